@@ -1,0 +1,23 @@
+//! # glints-methods — the glint method library
+//!
+//! Every method is one folder (`src/<id>/`): its WGSL module, its parameter struct and table,
+//! presets, its precomputed-data generator if it needs one, and a README. Nothing here knows
+//! about windows, scenes or wgpu: another engine can take the WGSL and the tables alone.
+//!
+//! Conventions (tangent frame, units, the `<id>_prepare` / `<id>_eval` contract) are stated
+//! once, at the top of `shaders/common/frame.wgsl`.
+
+pub mod material;
+pub mod params;
+pub mod reference;
+pub mod registry;
+pub mod shaders;
+
+pub mod none;
+
+pub use material::{BaseMaterial, Diffuse, MaterialGpu, Ndf};
+pub use params::{ParamDesc, ParamError, ParamKind, ParamStruct, ParamValues};
+pub use registry::{MethodInfo, PresetDef, PresetError, method, methods};
+
+/// The registry, `none` first. A new method adds its `INFO` here and nowhere else.
+pub(crate) static METHODS: [MethodInfo; 1] = [none::INFO];

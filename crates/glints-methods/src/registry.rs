@@ -1,0 +1,163 @@
+//! The registry: every method, selected by its id.
+
+use crate::params::{ParamDesc, ParamError, ParamStruct, ParamValues};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A named set of parameter values shipped with a method.
+#[derive(Clone, Copy, Debug)]
+pub struct PresetDef {
+    pub name: &'static str,
+    /// Where the values come from (thesis appendix D, the authors' demo, ...).
+    pub about: &'static str,
+    /// TOML, in the preset file format (see [`parse_preset`]). Empty for `default`.
+    pub toml: &'static str,
+}
+
+/// A WGSL texture or buffer a method reads (bound at group 1, binding 2 and up).
+#[derive(Clone, Copy, Debug)]
+pub struct ResourceDesc {
+    pub name: &'static str,
+}
+
+/// Everything the renderer and the tools need to know about one method.
+#[derive(Clone, Copy, Debug)]
+pub struct MethodInfo {
+    /// `<firstauthor><year>`: folder, WGSL prefix, preset names and `--method` value.
+    pub id: &'static str,
+    pub title: &'static str,
+    pub citation: &'static str,
+    /// The method's WGSL module (functions `<id>_prepare` and `<id>_eval`).
+    pub wgsl: &'static str,
+    /// WGSL names of the parameter and per-pixel structs.
+    pub params_struct: &'static str,
+    pub pixel_struct: &'static str,
+    pub table: &'static [ParamDesc],
+    /// Size in bytes of the GPU parameter struct.
+    pub params_size: usize,
+    /// Presets besides `default` (which is the table's defaults).
+    pub presets: &'static [PresetDef],
+    pub resources: &'static [ResourceDesc],
+}
+
+impl MethodInfo {
+    pub const fn new<P: ParamStruct>(
+        id: &'static str,
+        title: &'static str,
+        citation: &'static str,
+        wgsl: &'static str,
+        pixel_struct: &'static str,
+        presets: &'static [PresetDef],
+    ) -> Self {
+        Self {
+            id,
+            title,
+            citation,
+            wgsl,
+            params_struct: P::WGSL_NAME,
+            pixel_struct,
+            table: P::TABLE,
+            params_size: std::mem::size_of::<P>(),
+            presets,
+            resources: &[],
+        }
+    }
+
+    pub fn defaults(&self) -> ParamValues {
+        ParamValues::defaults(self.table, self.params_size)
+    }
+
+    pub fn preset_names(&self) -> Vec<&'static str> {
+        std::iter::once("default").chain(self.presets.iter().map(|p| p.name)).collect()
+    }
+
+    /// Values of a named preset or of a preset file (`*.toml`).
+    pub fn preset(&self, name_or_file: &str) -> Result<ParamValues, PresetError> {
+        if name_or_file.ends_with(".toml") {
+            let path = Path::new(name_or_file);
+            let text = std::fs::read_to_string(path).map_err(|e| PresetError {
+                what: format!("preset file {}", path.display()),
+                why: format!("cannot be read ({e}); check the path"),
+            })?;
+            return self.preset_from_toml(&text, &format!("preset file {}", path.display()));
+        }
+        if name_or_file == "default" {
+            return Ok(self.defaults());
+        }
+        let p = self.presets.iter().find(|p| p.name == name_or_file).ok_or_else(|| PresetError {
+            what: format!("preset `{name_or_file}`"),
+            why: format!(
+                "method `{}` has no such preset; use one of: {} (or a path to a .toml preset file)",
+                self.id,
+                self.preset_names().join(", ")
+            ),
+        })?;
+        self.preset_from_toml(p.toml, &format!("built-in preset `{}` of `{}`", p.name, self.id))
+    }
+
+    /// Parses the preset file format: `method = "<id>"` (optional) and a `[params]` table;
+    /// parameters not named keep their defaults.
+    pub fn preset_from_toml(&self, text: &str, what: &str) -> Result<ParamValues, PresetError> {
+        let err = |why: String| PresetError { what: what.to_string(), why };
+        let file: PresetFile = toml::from_str(text).map_err(|e| err(format!("is not a valid preset file: {}", e.message())))?;
+        if let Some(m) = &file.method
+            && m != self.id
+        {
+            return Err(err(format!("is for method `{m}`, not `{}`; pick a preset of `{}`", self.id, self.id)));
+        }
+        let mut v = self.defaults();
+        v.apply_toml(&file.params).map_err(|e: ParamError| err(e.to_string()))?;
+        Ok(v)
+    }
+
+    /// Writes values in the preset file format (the viewer's "save preset").
+    pub fn preset_to_toml(&self, v: &ParamValues) -> String {
+        let mut s = format!("method = \"{}\"\n\n[params]\n", self.id);
+        for (d, &x) in v.table.iter().zip(&v.values) {
+            let val = match d.kind {
+                crate::params::ParamKind::Choice(c) => format!("\"{}\"", c[x as usize]),
+                crate::params::ParamKind::Bool => (x != 0.0).to_string(),
+                crate::params::ParamKind::Int => format!("{}", x as i64),
+                crate::params::ParamKind::Float => format!("{x:?}"),
+            };
+            s += &format!("{} = {}  # {}\n", d.name, val, d.unit);
+        }
+        s
+    }
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PresetFile {
+    method: Option<String>,
+    #[serde(default)]
+    params: BTreeMap<String, toml::Value>,
+}
+
+/// A preset that cannot be used: which one and why.
+#[derive(Debug, Clone)]
+pub struct PresetError {
+    pub what: String,
+    pub why: String,
+}
+impl std::fmt::Display for PresetError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {}", self.what, self.why)
+    }
+}
+impl std::error::Error for PresetError {}
+
+/// Every registered method, `none` first.
+pub fn methods() -> &'static [MethodInfo] {
+    &crate::METHODS
+}
+
+/// Looks a method up by id; the error lists the known ids.
+pub fn method(id: &str) -> Result<&'static MethodInfo, String> {
+    methods().iter().find(|m| m.id == id).ok_or_else(|| {
+        format!(
+            "unknown method `{id}`; known methods: {} (run `glints methods` for details)",
+            methods().iter().map(|m| m.id).collect::<Vec<_>>().join(", ")
+        )
+    })
+}

@@ -1,0 +1,116 @@
+// Scene-side data shared by every pass: the frame uniform, lights, and the light loop that
+// calls the method's two stages. Layouts match `glints_render::gpu_types` (checked by a test).
+
+const LIGHT_POINT: u32 = 0u;
+const LIGHT_SPOT: u32 = 1u;
+const LIGHT_DIRECTIONAL: u32 = 2u;
+
+struct Light {
+    position: vec3f,
+    kind: u32,
+    // Linear colour times intensity: W/sr (point, spot) or W/m^2 (directional).
+    radiance: vec3f,
+    range: f32,
+    // Direction the light travels (spot, directional), world space, unit.
+    direction: vec3f,
+    cos_outer: f32,
+    cos_inner: f32,
+    _p0: f32,
+    _p1: f32,
+    _p2: f32,
+}
+
+struct Object {
+    model: mat4x4f,
+    // Inverse transpose of the model matrix (for normals and tangents).
+    normal_mat: mat4x4f,
+}
+
+struct LightSample {
+    // Unit direction toward the light, world space.
+    wi: vec3f,
+    // Irradiance on a surface facing the light, W/m^2 per channel.
+    irradiance: vec3f,
+}
+
+// Point and spot falloff: inverse square times the windowing of Karis 2013 ("Real Shading in
+// Unreal Engine 4"), which reaches exactly 0 at the range so culling by range is exact.
+fn range_window(d: f32, range: f32) -> f32 {
+    let r = d / range;
+    let r4 = r * r * r * r;
+    let w = clamp(1.0 - r4, 0.0, 1.0);
+    return w * w;
+}
+
+fn light_sample(l: Light, p: vec3f) -> LightSample {
+    if l.kind == LIGHT_DIRECTIONAL {
+        return LightSample(-l.direction, l.radiance);
+    }
+    let v = l.position - p;
+    // 1 mm floor: a light on the surface stays finite.
+    let d2 = max(dot(v, v), 1e-6);
+    let d = sqrt(d2);
+    let wi = v / d;
+    var e = l.radiance * (range_window(d, l.range) / d2);
+    if l.kind == LIGHT_SPOT {
+        let c = dot(-wi, l.direction);
+        e *= smoothstep(l.cos_outer, l.cos_inner, c);
+    }
+    return LightSample(wi, e);
+}
+
+fn to_tangent(s: GlintSurface, w: vec3f) -> vec3f {
+    return vec3f(dot(w, s.t), dot(w, s.b), dot(w, s.n));
+}
+
+// Radiance leaving the point toward the eye: the method's prepare stage once, then
+// (diffuse + method specular) times irradiance for every light.
+fn shade(s: GlintSurface, p: MethodParams, m: Material, world_pos: vec3f) -> vec3f {
+    let px = method_prepare(p, s, m);
+    var l_out = vec3f(0.0);
+    for (var i = 0u; i < frame.light_count; i++) {
+        let ls = light_sample(lights[i], world_pos);
+        let wi = to_tangent(s, ls.wi);
+        if wi.z <= 0.0 || all(ls.irradiance == vec3f(0.0)) {
+            continue;
+        }
+        let f = diffuse_cos(m, wi, s.wo) + method_eval(p, px, m, wi, s.wo);
+        l_out += f * ls.irradiance;
+    }
+    // Contract: never NaN or Inf, never negative.
+    let finite = all(l_out == l_out) && all(abs(l_out) < vec3f(3.0e38));
+    return select(vec3f(0.0), max(l_out, vec3f(0.0)), finite);
+}
+
+// Builds the method's GlintSurface from interpolated attributes (forward) or G-buffer (deferred).
+fn make_surface(uv: vec2f, duv_dx: vec2f, duv_dy: vec2f, pos_obj: vec3f, dpos_dx: vec3f, dpos_dy: vec3f,
+                world_pos: vec3f, n_in: vec3f, t_in: vec4f, seed: u32) -> GlintSurface {
+    var n = normalize(n_in);
+    var t = t_in.xyz - n * dot(n, t_in.xyz);
+    if dot(t, t) < 1e-12 {
+        // Degenerate tangent: any unit vector perpendicular to n.
+        t = select(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), abs(n.x) > 0.9);
+        t = t - n * dot(n, t);
+    }
+    t = normalize(t);
+    let b = cross(n, t) * select(1.0, -1.0, t_in.w < 0.0);
+    let to_eye = frame.eye - world_pos;
+    let dist = length(to_eye);
+    var s: GlintSurface;
+    s.uv = uv;
+    s.duv_dx = duv_dx;
+    s.duv_dy = duv_dy;
+    s.pos_obj = pos_obj;
+    s.dpos_dx = dpos_dx;
+    s.dpos_dy = dpos_dy;
+    s.view_dist = dist;
+    s.seed = seed;
+    s.t = t;
+    s.b = b;
+    s.n = n;
+    var wo = vec3f(dot(to_eye, t), dot(to_eye, b), dot(to_eye, n)) / max(dist, 1e-12);
+    // Interpolated normals can face slightly away at silhouettes: keep wo above the horizon.
+    wo.z = max(wo.z, COS_EPS);
+    s.wo = normalize(wo);
+    return s;
+}

@@ -1,0 +1,15 @@
+// The per-frame uniform (group 0, binding 0) of every pass. Layout: `glints_render::gpu_types::FrameGpu`.
+
+struct Frame {
+    view_proj: mat4x4f,
+    eye: vec3f,
+    light_count: u32,
+    viewport: vec2f,
+    // Linear exposure multiplier 2^EV (applied by the tone-mapping pass only).
+    exposure: f32,
+    // 0 = ACES (Narkowicz fit), 1 = Khronos PBR Neutral, 2 = clamp.
+    tonemap: u32,
+    background: vec3f,
+    _pad: u32,
+}
+

@@ -1,0 +1,20 @@
+//! # glints-render — the wgpu renderer
+//!
+//! `gpu` (adapter and device), `mesh` (procedural meshes), `scene` (TOML scenes, camera,
+//! lights), `renderer` (pipelines per method, forward path, tone mapping), `timing`
+//! (timestamps per pass), `output` (PNG/EXR), `probe` (run WGSL functions in tests).
+
+pub mod error;
+pub mod gpu;
+pub mod gpu_types;
+pub mod mesh;
+pub mod output;
+pub mod probe;
+pub mod renderer;
+pub mod scene;
+pub mod timing;
+
+pub use error::{Error, Result};
+pub use gpu::{Gpu, GpuOptions};
+pub use renderer::{FrameSettings, RenderOutput, Renderer, ShadingPath, Targets, ToneMap};
+pub use scene::Scene;

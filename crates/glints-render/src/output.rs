@@ -1,0 +1,51 @@
+//! Image files: PNG (sRGB 8-bit, tone-mapped) or EXR (linear float radiance, alpha = coverage),
+//! chosen by the file extension.
+
+use crate::error::{Error, Result};
+use crate::renderer::RenderOutput;
+use std::path::Path;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageKind {
+    Png,
+    Exr,
+}
+
+pub fn kind_of(path: &Path) -> Result<ImageKind> {
+    match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+        Some("png") => Ok(ImageKind::Png),
+        Some("exr") => Ok(ImageKind::Exr),
+        _ => Err(Error::new(format!("--out {}: unknown image type; end the file name in .png (sRGB 8-bit) or .exr (linear float)", path.display()))),
+    }
+}
+
+pub fn save_png(path: &Path, w: u32, h: u32, px: &[[u8; 4]]) -> Result<()> {
+    let img = image::RgbaImage::from_raw(w, h, px.iter().flatten().copied().collect()).ok_or_else(|| Error::new("image buffer size mismatch"))?;
+    img.save_with_format(path, image::ImageFormat::Png).map_err(|e| Error::new(format!("cannot write {}: {e}", path.display())))
+}
+
+pub fn save_exr(path: &Path, w: u32, h: u32, px: &[[f32; 4]]) -> Result<()> {
+    let img = image::Rgba32FImage::from_raw(w, h, px.iter().flatten().copied().collect()).ok_or_else(|| Error::new("image buffer size mismatch"))?;
+    image::DynamicImage::ImageRgba32F(img).save_with_format(path, image::ImageFormat::OpenExr).map_err(|e| Error::new(format!("cannot write {}: {e}", path.display())))
+}
+
+/// Writes the output in the format the extension names.
+pub fn save(path: &Path, out: &RenderOutput) -> Result<()> {
+    if let Some(dir) = path.parent()
+        && !dir.as_os_str().is_empty()
+        && !dir.exists()
+    {
+        return Err(Error::new(format!("--out {}: folder {} does not exist; create it first", path.display(), dir.display())));
+    }
+    match kind_of(path)? {
+        ImageKind::Png => save_png(path, out.width, out.height, &out.ldr),
+        ImageKind::Exr => save_exr(path, out.width, out.height, &out.hdr),
+    }
+}
+
+/// Reads a linear EXR back (tests, tools).
+pub fn load_exr(path: &Path) -> Result<(u32, u32, Vec<[f32; 4]>)> {
+    let img = image::open(path).map_err(|e| Error::new(format!("cannot read {}: {e}", path.display())))?.into_rgba32f();
+    let (w, h) = img.dimensions();
+    Ok((w, h, img.pixels().map(|p| p.0).collect()))
+}

@@ -1,0 +1,473 @@
+//! The renderer: pipelines per method, scene upload, the forward path and tone mapping.
+//!
+//! Shading paths are an enum so the deferred path (G-buffer + compute lighting) slots in beside
+//! the forward one; both call the same `shade()` of `shaders/scene.wgsl`.
+
+use crate::error::{Error, Result};
+use crate::gpu::Gpu;
+use crate::gpu_types::{FrameGpu, LightGpu, ObjectGpu};
+use crate::mesh::{MeshKind, Vertex};
+use crate::scene::Scene;
+use crate::timing::{PassTime, Timer};
+use glam::Mat4;
+use glints_methods::MethodInfo;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use wgpu::util::DeviceExt;
+
+pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+pub const LDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+pub const VIEW_WGSL: &str = include_str!("../shaders/view.wgsl");
+pub const SCENE_WGSL: &str = include_str!("../shaders/scene.wgsl");
+pub const FORWARD_WGSL: &str = include_str!("../shaders/forward.wgsl");
+pub const TONEMAP_WGSL: &str = include_str!("../shaders/tonemap.wgsl");
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum ShadingPath {
+    /// Fragment shading in the raster pass (the thesis's path).
+    #[default]
+    Forward,
+}
+
+impl ShadingPath {
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "forward" => Ok(Self::Forward),
+            "deferred" => Err(Error::new("--path deferred: the deferred path is not built yet (issue 3); use --path forward")),
+            _ => Err(Error::new(format!("--path `{s}` is unknown; use forward"))),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ToneMap {
+    #[default]
+    Aces,
+    Neutral,
+    Clamp,
+}
+
+impl ToneMap {
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "aces" => Ok(Self::Aces),
+            "neutral" => Ok(Self::Neutral),
+            "clamp" => Ok(Self::Clamp),
+            _ => Err(Error::new(format!("--tonemap `{s}` is unknown; use aces, neutral or clamp"))),
+        }
+    }
+}
+
+/// Display settings of one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameSettings {
+    /// Exposure in stops (EV); the tone mapper sees radiance * 2^EV.
+    pub exposure_ev: f32,
+    pub tonemap: ToneMap,
+    pub path: ShadingPath,
+}
+
+impl Default for FrameSettings {
+    fn default() -> Self {
+        Self { exposure_ev: 0.0, tonemap: ToneMap::Aces, path: ShadingPath::Forward }
+    }
+}
+
+/// Render targets of one size.
+pub struct Targets {
+    pub width: u32,
+    pub height: u32,
+    pub hdr: wgpu::Texture,
+    pub ldr: wgpu::Texture,
+    depth: wgpu::Texture,
+}
+
+/// Checks an image size against the adapter (message names the size and the fix).
+pub fn check_size(gpu: &Gpu, width: u32, height: u32) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(Error::new(format!("--size {width}x{height}: width and height must be at least 1, e.g. --size 512x512")));
+    }
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    if width > max || height > max {
+        return Err(Error::new(format!(
+            "--size {width}x{height}: larger than this adapter's maximum texture size {max}x{max}; choose a smaller size"
+        )));
+    }
+    // The HDR readback holds 8 bytes per pixel in one buffer.
+    let bytes = u64::from(padded_row(width, 8)) * u64::from(height);
+    let max_buf = gpu.device.limits().max_buffer_size;
+    if bytes > max_buf {
+        return Err(Error::new(format!(
+            "--size {width}x{height}: needs a {bytes}-byte readback buffer, above this adapter's limit of {max_buf} bytes; choose a smaller size"
+        )));
+    }
+    Ok(())
+}
+
+fn padded_row(width: u32, bpp: u32) -> u32 {
+    (width * bpp).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
+impl Targets {
+    pub fn new(gpu: &Gpu, width: u32, height: u32) -> Result<Self> {
+        check_size(gpu, width, height)?;
+        let tex = |label, format, usage| {
+            gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        use wgpu::TextureUsages as U;
+        Ok(Self {
+            width,
+            height,
+            hdr: tex("hdr", HDR_FORMAT, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC | U::STORAGE_BINDING),
+            ldr: tex("ldr", LDR_FORMAT, U::RENDER_ATTACHMENT | U::COPY_SRC),
+            depth: tex("depth", DEPTH_FORMAT, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING),
+        })
+    }
+}
+
+struct GpuMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    count: u32,
+}
+
+struct GpuMaterial {
+    method: &'static MethodInfo,
+    bind_group: wgpu::BindGroup,
+}
+
+struct GpuObject {
+    mesh: MeshKind,
+    material: usize,
+    bind_group: wgpu::BindGroup,
+}
+
+/// A scene uploaded to the GPU. Camera and frame settings are set per frame.
+pub struct GpuScene {
+    frame_buf: wgpu::Buffer,
+    frame_bg: wgpu::BindGroup,
+    meshes: HashMap<MeshKind, GpuMesh>,
+    materials: Vec<GpuMaterial>,
+    objects: Vec<GpuObject>,
+    light_count: u32,
+    pub scene: Scene,
+}
+
+/// What one frame returns: the time of each pass.
+#[derive(Clone, Debug)]
+pub struct FrameTimes {
+    pub passes: Vec<PassTime>,
+}
+
+impl FrameTimes {
+    pub fn get(&self, pass: &str) -> Option<f64> {
+        self.passes.iter().find(|p| p.pass == pass).map(|p| p.ms)
+    }
+    pub fn total_ms(&self) -> f64 {
+        self.passes.iter().map(|p| p.ms).sum()
+    }
+}
+
+pub struct Renderer {
+    pub gpu: Arc<Gpu>,
+    frame_bgl: wgpu::BindGroupLayout,
+    material_bgl: wgpu::BindGroupLayout,
+    object_bgl: wgpu::BindGroupLayout,
+    tonemap_bgl: wgpu::BindGroupLayout,
+    tonemap: wgpu::RenderPipeline,
+    forward: Mutex<HashMap<&'static str, Arc<wgpu::RenderPipeline>>>,
+    timer: Timer,
+}
+
+fn uniform_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility: vis, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }, count: None }
+}
+
+/// The forward module of one method: common files, method, adapter, view, scene, entry points.
+pub fn forward_source(m: &MethodInfo) -> String {
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, SCENE_WGSL, FORWARD_WGSL].join("\n"))
+}
+
+impl Renderer {
+    pub fn new(gpu: Arc<Gpu>) -> Result<Self> {
+        let d = &gpu.device;
+        let vf = wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE;
+        let frame_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("frame"),
+            entries: &[
+                uniform_entry(0, vf),
+                wgpu::BindGroupLayoutEntry { binding: 1, visibility: vf, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, has_dynamic_offset: false, min_binding_size: None }, count: None },
+            ],
+        });
+        let material_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("material"), entries: &[uniform_entry(0, vf), uniform_entry(1, vf)] });
+        let object_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("object"), entries: &[uniform_entry(0, vf)] });
+        let tonemap_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("tonemap"),
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
+                wgpu::BindGroupLayoutEntry { binding: 1, visibility: wgpu::ShaderStages::FRAGMENT, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: false }, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None },
+            ],
+        });
+        let src = [VIEW_WGSL, TONEMAP_WGSL].join("\n");
+        let module = gpu.shader("tonemap", &src)?;
+        let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("tonemap"), bind_group_layouts: &[Some(&tonemap_bgl)], immediate_size: 0 });
+        let tonemap = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("tonemap"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers: &[] },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState { module: &module, entry_point: Some("fs_main"), compilation_options: Default::default(), targets: &[Some(LDR_FORMAT.into())] }),
+            multiview_mask: None,
+            cache: None,
+        });
+        gpu.check("creating the tone-mapping pipeline")?;
+        let timer = Timer::new(&gpu);
+        Ok(Self { gpu, frame_bgl, material_bgl, object_bgl, tonemap_bgl, tonemap, forward: Mutex::new(HashMap::new()), timer })
+    }
+
+    pub fn timing_source(&self) -> crate::timing::TimingSource {
+        self.timer.source()
+    }
+
+    /// The forward pipeline of a method (compiled once, then cached).
+    pub fn forward_pipeline(&self, m: &'static MethodInfo) -> Result<Arc<wgpu::RenderPipeline>> {
+        if let Some(p) = self.forward.lock().unwrap_or_else(|p| p.into_inner()).get(m.id) {
+            return Ok(p.clone());
+        }
+        let d = &self.gpu.device;
+        let module = self.gpu.shader(&format!("forward/{}", m.id), &forward_source(m))?;
+        let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("forward"),
+            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.material_bgl), Some(&self.object_bgl)],
+            immediate_size: 0,
+        });
+        let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
+        let p = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(&format!("forward/{}", m.id)),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout { array_stride: std::mem::size_of::<Vertex>() as u64, step_mode: wgpu::VertexStepMode::Vertex, attributes: &attrs })],
+            },
+            primitive: wgpu::PrimitiveState { cull_mode: Some(wgpu::Face::Back), ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState { module: &module, entry_point: Some("fs_main"), compilation_options: Default::default(), targets: &[Some(HDR_FORMAT.into())] }),
+            multiview_mask: None,
+            cache: None,
+        });
+        self.gpu.check(&format!("creating the forward pipeline of `{}`", m.id))?;
+        let p = Arc::new(p);
+        self.forward.lock().unwrap_or_else(|p| p.into_inner()).insert(m.id, p.clone());
+        Ok(p)
+    }
+
+    /// Uploads a scene: meshes, material and object uniforms, lights.
+    pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
+        let d = &self.gpu.device;
+        let buf = |label: &str, contents: &[u8], usage| d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage });
+        use wgpu::BufferUsages as B;
+        let frame_buf = buf("frame", bytemuck::bytes_of(&FrameGpu::zeroed()), B::UNIFORM | B::COPY_DST);
+        let mut lights: Vec<LightGpu> = scene.lights.iter().map(LightGpu::from_light).collect();
+        let light_count = lights.len() as u32;
+        if lights.is_empty() {
+            lights.push(bytemuck::Zeroable::zeroed()); // storage buffers cannot be empty
+        }
+        let light_buf = buf("lights", bytemuck::cast_slice(&lights), B::STORAGE | B::COPY_DST);
+        let frame_bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame"),
+            layout: &self.frame_bgl,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: frame_buf.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: light_buf.as_entire_binding() }],
+        });
+        let mut meshes = HashMap::new();
+        for o in &scene.objects {
+            meshes.entry(o.mesh).or_insert_with(|| {
+                let m = o.mesh.build();
+                GpuMesh { vertices: buf("vertices", bytemuck::cast_slice(&m.vertices), B::VERTEX), indices: buf("indices", bytemuck::cast_slice(&m.indices), B::INDEX), count: m.indices.len() as u32 }
+            });
+        }
+        let mut materials = Vec::new();
+        for m in &scene.materials {
+            m.base.validate().map_err(|e| Error::new(format!("material `{}`: {e}", m.name)))?;
+            let mat = buf("material", bytemuck::bytes_of(&m.base.to_gpu(m.glints_on)), B::UNIFORM);
+            let params = buf("params", &m.params.to_bytes(), B::UNIFORM);
+            let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("material"),
+                layout: &self.material_bgl,
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: mat.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: params.as_entire_binding() }],
+            });
+            self.forward_pipeline(m.method)?;
+            materials.push(GpuMaterial { method: m.method, bind_group });
+        }
+        let mut objects = Vec::new();
+        for o in &scene.objects {
+            let g = ObjectGpu { model: o.transform.to_cols_array_2d(), normal_mat: o.transform.inverse().transpose().to_cols_array_2d() };
+            let b = buf("object", bytemuck::bytes_of(&g), B::UNIFORM);
+            let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("object"), layout: &self.object_bgl, entries: &[wgpu::BindGroupEntry { binding: 0, resource: b.as_entire_binding() }] });
+            objects.push(GpuObject { mesh: o.mesh, material: o.material, bind_group });
+        }
+        // Fewer pipeline switches: draw objects grouped by method.
+        objects.sort_by_key(|o| materials[o.material].method.id);
+        self.gpu.check("uploading the scene")?;
+        Ok(GpuScene { frame_buf, frame_bg, meshes, materials, objects, light_count, scene: scene.clone() })
+    }
+
+    /// Renders one frame of the scene's camera into `targets`; returns the pass times.
+    pub fn render(&self, s: &GpuScene, t: &Targets, settings: &FrameSettings) -> Result<FrameTimes> {
+        let cam = &s.scene.camera;
+        let aspect = t.width as f32 / t.height as f32;
+        let vp: Mat4 = cam.proj(aspect) * cam.view();
+        let frame = FrameGpu {
+            view_proj: vp.to_cols_array_2d(),
+            eye: cam.eye().into(),
+            light_count: s.light_count,
+            viewport: [t.width as f32, t.height as f32],
+            exposure: 2f32.powf(settings.exposure_ev),
+            tonemap: settings.tonemap as u32,
+            background: s.scene.background.into(),
+            _pad: 0,
+        };
+        self.gpu.queue.write_buffer(&s.frame_buf, 0, bytemuck::bytes_of(&frame));
+        let hdr_view = t.hdr.create_view(&Default::default());
+        let ldr_view = t.ldr.create_view(&Default::default());
+        let depth_view = t.depth.create_view(&Default::default());
+        let tonemap_bg = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("tonemap"),
+            layout: &self.tonemap_bgl,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: s.frame_buf.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&hdr_view) }],
+        });
+        let pipelines: Vec<Arc<wgpu::RenderPipeline>> = s.materials.iter().map(|m| self.forward_pipeline(m.method)).collect::<Result<_>>()?;
+        let forward = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("forward"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &hdr_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: timer.render_writes(i),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &s.frame_bg, &[]);
+            let mut current: Option<usize> = None;
+            for o in &s.objects {
+                if current != Some(o.material) {
+                    pass.set_pipeline(&pipelines[o.material]);
+                    pass.set_bind_group(1, &s.materials[o.material].bind_group, &[]);
+                    current = Some(o.material);
+                }
+                let mesh = &s.meshes[&o.mesh];
+                pass.set_bind_group(2, &o.bind_group, &[]);
+                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..mesh.count, 0, 0..1);
+            }
+        };
+        let tonemap = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("tonemap"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &ldr_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: timer.render_writes(i),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.tonemap);
+            pass.set_bind_group(0, &tonemap_bg, &[]);
+            pass.draw(0..3, 0..1);
+        };
+        let passes = self.timer.run(&self.gpu, &[("forward", &forward), ("tonemap", &tonemap)])?;
+        Ok(FrameTimes { passes })
+    }
+
+    /// Linear HDR radiance (RGBA, alpha = coverage), row-major from the top.
+    pub fn read_hdr(&self, t: &Targets) -> Result<Vec<[f32; 4]>> {
+        let raw = self.read_texture(&t.hdr, t.width, t.height, 8)?;
+        Ok(raw.chunks_exact(8).map(|px| {
+            let h: &[half::f16] = bytemuck::cast_slice(px);
+            [h[0].to_f32(), h[1].to_f32(), h[2].to_f32(), h[3].to_f32()]
+        }).collect())
+    }
+
+    /// Tone-mapped sRGB 8-bit pixels, row-major from the top.
+    pub fn read_ldr(&self, t: &Targets) -> Result<Vec<[u8; 4]>> {
+        let raw = self.read_texture(&t.ldr, t.width, t.height, 4)?;
+        Ok(raw.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]).collect())
+    }
+
+    fn read_texture(&self, tex: &wgpu::Texture, w: u32, h: u32, bpp: u32) -> Result<Vec<u8>> {
+        let row = padded_row(w, bpp);
+        let buf = self.gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readback"), size: u64::from(row) * u64::from(h), usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
+        let mut enc = self.gpu.device.create_command_encoder(&Default::default());
+        enc.copy_texture_to_buffer(
+            tex.as_image_copy(),
+            wgpu::TexelCopyBufferInfo { buffer: &buf, layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row), rows_per_image: Some(h) } },
+            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        );
+        self.gpu.queue.submit([enc.finish()]);
+        buf.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+        self.gpu.wait()?;
+        self.gpu.check("reading the image back")?;
+        let data = crate::gpu::mapped(&buf)?;
+        let mut out = Vec::with_capacity((w * h * bpp) as usize);
+        for y in 0..h as usize {
+            let start = y * row as usize;
+            out.extend_from_slice(&data[start..start + (w * bpp) as usize]);
+        }
+        Ok(out)
+    }
+}
+
+use bytemuck::Zeroable;
+
+/// A rendered image pair and its pass times.
+pub struct RenderOutput {
+    pub width: u32,
+    pub height: u32,
+    pub hdr: Vec<[f32; 4]>,
+    pub ldr: Vec<[u8; 4]>,
+    pub times: FrameTimes,
+}
+
+impl Renderer {
+    /// Uploads, renders once and reads both images back.
+    pub fn render_scene(&self, scene: &Scene, width: u32, height: u32, settings: &FrameSettings) -> Result<RenderOutput> {
+        let targets = Targets::new(&self.gpu, width, height)?;
+        let s = self.upload(scene)?;
+        let times = self.render(&s, &targets, settings)?;
+        Ok(RenderOutput { width, height, hdr: self.read_hdr(&targets)?, ldr: self.read_ldr(&targets)?, times })
+    }
+}

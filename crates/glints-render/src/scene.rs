@@ -1,0 +1,404 @@
+//! Scenes: objects, materials, lights and a camera, read from TOML (format in docs/scene-format.md).
+//! The built-in scenes are TOML files too (`assets/scenes/`), so there is one format.
+
+use crate::error::{Error, Result};
+use crate::mesh::MeshKind;
+use glam::{Mat4, Quat, Vec3};
+use glints_methods::{BaseMaterial, Diffuse, MethodInfo, Ndf, ParamValues};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// Orbit camera around `target`: yaw about +y, pitch above the horizon (degrees).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitCamera {
+    pub yaw_deg: f32,
+    pub pitch_deg: f32,
+    pub distance: f32,
+    pub target: Vec3,
+    pub fov_y_deg: f32,
+}
+
+impl Default for OrbitCamera {
+    fn default() -> Self {
+        Self { yaw_deg: 0.0, pitch_deg: 20.0, distance: 4.0, target: Vec3::ZERO, fov_y_deg: 40.0 }
+    }
+}
+
+impl OrbitCamera {
+    pub fn eye(&self) -> Vec3 {
+        let (y, p) = (self.yaw_deg.to_radians(), self.pitch_deg.to_radians());
+        self.target + self.distance * Vec3::new(p.cos() * y.sin(), p.sin(), p.cos() * y.cos())
+    }
+
+    pub fn view(&self) -> Mat4 {
+        Mat4::look_at_rh(self.eye(), self.target, Vec3::Y)
+    }
+
+    pub fn proj(&self, aspect: f32) -> Mat4 {
+        let near = (self.distance * 0.01).clamp(0.001, 0.1);
+        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, near, near * 1e5)
+    }
+
+    /// Parses `yaw,pitch,distance` (degrees, degrees, world units).
+    pub fn parse_override(&mut self, text: &str) -> Result<()> {
+        let parts: Vec<_> = text.split(',').map(|s| s.trim().parse::<f32>()).collect();
+        let bad = || Error::new(format!("--camera `{text}`: expected yaw,pitch,distance in degrees, degrees and world units, e.g. --camera 30,20,4"));
+        if parts.len() != 3 {
+            return Err(bad());
+        }
+        let v: Vec<f32> = parts.into_iter().collect::<std::result::Result<_, _>>().map_err(|_| bad())?;
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(bad());
+        }
+        if v[2] <= 0.0 {
+            return Err(Error::new(format!("--camera `{text}`: distance {} must be greater than 0", v[2])));
+        }
+        if v[1].abs() >= 90.0 {
+            return Err(Error::new(format!("--camera `{text}`: pitch {} must be inside (-90, 90) degrees", v[1])));
+        }
+        (self.yaw_deg, self.pitch_deg, self.distance) = (v[0], v[1], v[2]);
+        Ok(())
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// Point light with a range (m) beyond which it contributes nothing.
+    Point { position: Vec3, range: f32 },
+    /// Spot light: cone half-angles (degrees) for the smooth falloff from inner to outer.
+    Spot { position: Vec3, direction: Vec3, range: f32, inner_deg: f32, outer_deg: f32 },
+    /// Directional light travelling along `direction`.
+    Directional { direction: Vec3 },
+}
+
+/// A light. `intensity` is radiant intensity in W/sr for point and spot lights and
+/// irradiance in W/m^2 on a surface facing a directional light; `color` is linear RGB.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    pub kind: LightKind,
+    pub color: Vec3,
+    pub intensity: f32,
+}
+
+#[derive(Clone, Debug)]
+pub struct Material {
+    pub name: String,
+    pub base: BaseMaterial,
+    pub method: &'static MethodInfo,
+    pub preset: String,
+    pub params: ParamValues,
+    /// Whether `--method` overrides this material (false for e.g. a plain ground).
+    pub glinty: bool,
+    /// Glint term on (false = the benchmark's "glints off" shader).
+    pub glints_on: bool,
+}
+
+impl Material {
+    /// Switches the method (and its preset), keeping the base material.
+    pub fn set_method(&mut self, method: &'static MethodInfo, preset: &str) -> Result<()> {
+        self.params = method.preset(preset).map_err(|e| Error::new(e.to_string()))?;
+        self.method = method;
+        self.preset = preset.to_string();
+        Ok(())
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Object {
+    pub mesh: MeshKind,
+    pub transform: Mat4,
+    pub material: usize,
+}
+
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub camera: OrbitCamera,
+    pub materials: Vec<Material>,
+    pub objects: Vec<Object>,
+    pub lights: Vec<Light>,
+    /// Linear RGB radiance behind the objects.
+    pub background: Vec3,
+}
+
+/// The built-in scenes, by name, as TOML (assets/scenes/).
+pub const BUILTIN_SCENES: &[(&str, &str)] = &[
+    ("compare", include_str!("../../../assets/scenes/compare.toml")),
+    ("plane", include_str!("../../../assets/scenes/plane.toml")),
+    ("sphere", include_str!("../../../assets/scenes/sphere.toml")),
+    ("cube", include_str!("../../../assets/scenes/cube.toml")),
+    ("capsule", include_str!("../../../assets/scenes/capsule.toml")),
+    ("model", include_str!("../../../assets/scenes/model.toml")),
+];
+
+impl Scene {
+    /// A built-in scene name or a path to a `.toml` scene file.
+    pub fn load(name_or_path: &str) -> Result<Scene> {
+        if let Some((name, text)) = BUILTIN_SCENES.iter().find(|(n, _)| *n == name_or_path) {
+            return Scene::from_toml(text, name);
+        }
+        if name_or_path.ends_with(".toml") {
+            let text = std::fs::read_to_string(name_or_path)
+                .map_err(|e| Error::new(format!("scene file {name_or_path}: cannot be read ({e}); check the path")))?;
+            return Scene::from_toml(&text, name_or_path);
+        }
+        Err(Error::new(format!(
+            "unknown scene `{name_or_path}`; use a built-in scene ({}) or a path to a .toml scene file",
+            BUILTIN_SCENES.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+        )))
+    }
+
+    pub fn from_toml(text: &str, name: &str) -> Result<Scene> {
+        let what = if BUILTIN_SCENES.iter().any(|(n, _)| *n == name) { format!("built-in scene `{name}`") } else { format!("scene file {name}") };
+        let err = |why: String| Error::new(format!("{what}: {why}"));
+        let f: SceneFile = toml::from_str(text).map_err(|e| err(format!("is not a valid scene ({}); see docs/scene-format.md", e.to_string().trim())))?;
+        let mut materials = Vec::new();
+        for m in &f.material {
+            materials.push(m.build().map_err(|e| err(format!("material `{}`: {e}", m.name)))?);
+        }
+        if materials.is_empty() {
+            return Err(err("has no [[material]]; add at least one".into()));
+        }
+        let mut objects = Vec::new();
+        for (i, o) in f.object.iter().enumerate() {
+            let mi = match &o.material {
+                None => 0,
+                Some(n) => materials.iter().position(|m| &m.name == n).ok_or_else(|| {
+                    err(format!("object {} uses material `{n}`, which no [[material]] defines", i + 1))
+                })?,
+            };
+            objects.push(o.build(mi).map_err(|e| err(format!("object {}: {e}", i + 1)))?);
+        }
+        if objects.is_empty() {
+            return Err(err("has no [[object]]; add at least one".into()));
+        }
+        let lights = f.light.iter().enumerate().map(|(i, l)| l.build().map_err(|e| err(format!("light {}: {e}", i + 1)))).collect::<Result<Vec<_>>>()?;
+        let camera = match &f.camera {
+            None => OrbitCamera::default(),
+            Some(c) => c.build().map_err(|e| err(format!("[camera]: {e}")))?,
+        };
+        let background = Vec3::from(f.background.unwrap_or([0.02, 0.02, 0.025]));
+        if !background.is_finite() || background.min_element() < 0.0 {
+            return Err(err("background must be three finite non-negative numbers".into()));
+        }
+        Ok(Scene { name: name.to_string(), camera, materials, objects, lights, background })
+    }
+
+    /// Applies `--method` / `--preset` to every glinty material.
+    pub fn set_method(&mut self, method: &'static MethodInfo, preset: &str) -> Result<()> {
+        for m in self.materials.iter_mut().filter(|m| m.glinty) {
+            m.set_method(method, preset)?;
+        }
+        Ok(())
+    }
+
+    /// Offsets every material's seed (the `--seed` option).
+    pub fn set_seed(&mut self, seed: u32) {
+        for (i, m) in self.materials.iter_mut().enumerate() {
+            m.base.seed = seed.wrapping_add(i as u32);
+        }
+    }
+}
+
+// ---- the file format ----
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    camera: Option<CameraDesc>,
+    background: Option<[f32; 3]>,
+    #[serde(default)]
+    material: Vec<MaterialDesc>,
+    #[serde(default)]
+    object: Vec<ObjectDesc>,
+    #[serde(default)]
+    light: Vec<LightDesc>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraDesc {
+    yaw: Option<f32>,
+    pitch: Option<f32>,
+    distance: Option<f32>,
+    target: Option<[f32; 3]>,
+    fov_y: Option<f32>,
+}
+
+impl CameraDesc {
+    fn build(&self) -> std::result::Result<OrbitCamera, String> {
+        let d = OrbitCamera::default();
+        let c = OrbitCamera {
+            yaw_deg: self.yaw.unwrap_or(d.yaw_deg),
+            pitch_deg: self.pitch.unwrap_or(d.pitch_deg),
+            distance: self.distance.unwrap_or(d.distance),
+            target: self.target.map(Vec3::from).unwrap_or(d.target),
+            fov_y_deg: self.fov_y.unwrap_or(d.fov_y_deg),
+        };
+        if !(c.distance.is_finite() && c.distance > 0.0) {
+            return Err(format!("distance {} must be a finite number > 0", c.distance));
+        }
+        if !(c.pitch_deg.abs() < 90.0) {
+            return Err(format!("pitch {} must be inside (-90, 90) degrees", c.pitch_deg));
+        }
+        if !(c.fov_y_deg > 1.0 && c.fov_y_deg < 170.0) {
+            return Err(format!("fov_y {} must be inside (1, 170) degrees", c.fov_y_deg));
+        }
+        if !c.yaw_deg.is_finite() || !c.target.is_finite() {
+            return Err("yaw and target must be finite".into());
+        }
+        Ok(c)
+    }
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(untagged)]
+enum Roughness {
+    Iso(f32),
+    Aniso([f32; 2]),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialDesc {
+    name: String,
+    base_color: Option<[f32; 3]>,
+    metallic: Option<f32>,
+    roughness: Option<Roughness>,
+    ndf: Option<Ndf>,
+    diffuse: Option<Diffuse>,
+    f0_dielectric: Option<f32>,
+    seed: Option<u32>,
+    method: Option<String>,
+    preset: Option<String>,
+    glinty: Option<bool>,
+    #[serde(default)]
+    params: BTreeMap<String, toml::Value>,
+}
+
+impl MaterialDesc {
+    fn build(&self) -> std::result::Result<Material, String> {
+        let d = BaseMaterial::default();
+        let base = BaseMaterial {
+            base_color: self.base_color.unwrap_or(d.base_color),
+            metallic: self.metallic.unwrap_or(d.metallic),
+            alpha: match self.roughness {
+                None => d.alpha,
+                Some(Roughness::Iso(a)) => [a, a],
+                Some(Roughness::Aniso(a)) => a,
+            },
+            ndf: self.ndf.unwrap_or(d.ndf),
+            diffuse: self.diffuse.unwrap_or(d.diffuse),
+            f0_dielectric: self.f0_dielectric.unwrap_or(d.f0_dielectric),
+            seed: self.seed.unwrap_or(d.seed),
+        };
+        base.validate()?;
+        let method = glints_methods::method(self.method.as_deref().unwrap_or("none"))?;
+        let preset = self.preset.clone().unwrap_or_else(|| "default".into());
+        let mut params = method.preset(&preset).map_err(|e| e.to_string())?;
+        params.apply_toml(&self.params).map_err(|e| e.to_string())?;
+        Ok(Material { name: self.name.clone(), base, method, preset, params, glinty: self.glinty.unwrap_or(true), glints_on: true })
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectDesc {
+    mesh: MeshKind,
+    material: Option<String>,
+    position: Option<[f32; 3]>,
+    /// Euler angles in degrees, applied X then Y then Z.
+    rotation: Option<[f32; 3]>,
+    scale: Option<Scale>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(untagged)]
+enum Scale {
+    Uniform(f32),
+    Axes([f32; 3]),
+}
+
+impl ObjectDesc {
+    fn build(&self, material: usize) -> std::result::Result<Object, String> {
+        let p = Vec3::from(self.position.unwrap_or([0.0; 3]));
+        let r = Vec3::from(self.rotation.unwrap_or([0.0; 3]));
+        let s = match self.scale {
+            None => Vec3::ONE,
+            Some(Scale::Uniform(s)) => Vec3::splat(s),
+            Some(Scale::Axes(a)) => Vec3::from(a),
+        };
+        if !p.is_finite() || !r.is_finite() {
+            return Err("position and rotation must be finite".into());
+        }
+        if !s.is_finite() || s.min_element() <= 0.0 {
+            return Err(format!("scale {s} must be finite and > 0 on every axis"));
+        }
+        let q = Quat::from_euler(glam::EulerRot::ZYX, r.z.to_radians(), r.y.to_radians(), r.x.to_radians());
+        Ok(Object { mesh: self.mesh, transform: Mat4::from_scale_rotation_translation(s, q, p), material })
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "lowercase")]
+enum LightType {
+    Point,
+    Spot,
+    Directional,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightDesc {
+    #[serde(rename = "type")]
+    kind: LightType,
+    position: Option<[f32; 3]>,
+    direction: Option<[f32; 3]>,
+    color: Option<[f32; 3]>,
+    intensity: f32,
+    range: Option<f32>,
+    inner_angle: Option<f32>,
+    outer_angle: Option<f32>,
+}
+
+impl LightDesc {
+    fn build(&self) -> std::result::Result<Light, String> {
+        let color = Vec3::from(self.color.unwrap_or([1.0; 3]));
+        if !color.is_finite() || color.min_element() < 0.0 {
+            return Err("color must be three finite non-negative numbers".into());
+        }
+        if !self.intensity.is_finite() || self.intensity < 0.0 {
+            return Err(format!("intensity {} must be a finite number >= 0", self.intensity));
+        }
+        let need = |v: Option<[f32; 3]>, what: &str| v.map(Vec3::from).ok_or_else(|| format!("needs `{what}`"));
+        let dir = |v: Option<[f32; 3]>| -> std::result::Result<Vec3, String> {
+            let d = need(v, "direction")?;
+            if !d.is_finite() || d.length() < 1e-6 {
+                return Err("direction must be a finite non-zero vector".into());
+            }
+            Ok(d.normalize())
+        };
+        let range = self.range.unwrap_or(200.0);
+        if !(range.is_finite() && range > 0.0) {
+            return Err(format!("range {range} must be a finite number > 0 (metres)"));
+        }
+        let kind = match self.kind {
+            LightType::Point => LightKind::Point { position: need(self.position, "position")?, range },
+            LightType::Directional => LightKind::Directional { direction: dir(self.direction)? },
+            LightType::Spot => {
+                let inner_deg = self.inner_angle.unwrap_or(20.0);
+                let outer_deg = self.outer_angle.unwrap_or(30.0);
+                if !(0.0..90.0).contains(&outer_deg) || !(0.0..=outer_deg).contains(&inner_deg) {
+                    return Err(format!("spot angles inner {inner_deg} / outer {outer_deg}: need 0 <= inner <= outer < 90 degrees"));
+                }
+                LightKind::Spot { position: need(self.position, "position")?, direction: dir(self.direction)?, range, inner_deg, outer_deg }
+            }
+        };
+        if let LightKind::Point { position, .. } | LightKind::Spot { position, .. } = kind
+            && !position.is_finite()
+        {
+            return Err("position must be finite".into());
+        }
+        Ok(Light { kind, color, intensity: self.intensity })
+    }
+}

@@ -1,0 +1,226 @@
+//! `glints` — render, compare and inspect glint methods. Run `glints --help`.
+
+mod compare;
+mod label;
+
+use anyhow::{Context, Result, anyhow};
+use clap::{Args, Parser, Subcommand};
+use glints_render::{FrameSettings, Gpu, GpuOptions, Renderer, Scene, ShadingPath, ToneMap};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+#[derive(Parser)]
+#[command(name = "glints", version, about = "Real-time glinty materials: render, compare and measure glint methods")]
+struct Cli {
+    #[command(flatten)]
+    gpu: GpuArgs,
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Args)]
+struct GpuArgs {
+    /// Graphics backend: vulkan, metal, dx12, gl or all (default: all; env GLINTS_BACKEND).
+    #[arg(long, global = true)]
+    backend: Option<String>,
+    /// Adapter to use: its index or part of its name (default: the fastest found, software last).
+    #[arg(long, global = true)]
+    adapter: Option<String>,
+}
+
+#[derive(Args, Clone)]
+struct ViewArgs {
+    /// Image size WIDTHxHEIGHT in pixels.
+    #[arg(long, default_value = "512x512")]
+    size: String,
+    /// Exposure in stops (EV): the tone mapper sees radiance * 2^EV.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    exposure: f32,
+    /// Tone mapper for PNG output: aces, neutral or clamp (EXR is always linear).
+    #[arg(long, default_value = "aces")]
+    tonemap: String,
+    /// Shading path: forward.
+    #[arg(long, default_value = "forward")]
+    path: String,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Render one scene with one method and preset to a PNG (sRGB) or EXR (linear) file.
+    Render {
+        /// Built-in scene (compare, plane, sphere, cube, capsule, model) or a .toml scene file.
+        #[arg(long, default_value = "sphere")]
+        scene: String,
+        /// Glint method id for every glinty material (see `glints methods`); default: the scene's.
+        #[arg(long)]
+        method: Option<String>,
+        /// Preset name or .toml preset file (default: `default`).
+        #[arg(long)]
+        preset: Option<String>,
+        /// Camera override yaw,pitch,distance (degrees, degrees, world units).
+        #[arg(long, allow_hyphen_values = true)]
+        camera: Option<String>,
+        /// Material seed: material i gets seed N + i.
+        #[arg(long)]
+        seed: Option<u32>,
+        #[command(flatten)]
+        view: ViewArgs,
+        /// Output file: .png or .exr.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Render every method side by side on the comparison scene into one labelled image.
+    Compare {
+        /// Size of each tile, WIDTHxHEIGHT.
+        #[arg(long, default_value = "384x384")]
+        size: String,
+        /// Output image (.png).
+        #[arg(long, default_value = "compare.png")]
+        out: PathBuf,
+        /// Methods to show (comma-separated ids; default: all).
+        #[arg(long, value_delimiter = ',')]
+        methods: Vec<String>,
+        /// Exposure in stops (EV).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        exposure: f32,
+        /// Shading path: forward.
+        #[arg(long, default_value = "forward")]
+        path: String,
+    },
+    /// List every method with its parameter table and presets.
+    Methods {
+        /// Only this method.
+        id: Option<String>,
+    },
+    /// List the GPU adapters found, in the order they are preferred.
+    Adapters,
+}
+
+/// Parses WIDTHxHEIGHT.
+pub fn parse_size(s: &str) -> Result<(u32, u32)> {
+    let bad = || anyhow!("--size `{s}`: expected WIDTHxHEIGHT in pixels, e.g. --size 512x512");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if w == 0 || h == 0 {
+        return Err(anyhow!("--size {w}x{h}: width and height must be at least 1, e.g. --size 512x512"));
+    }
+    Ok((w, h))
+}
+
+fn gpu_options(a: &GpuArgs) -> Result<GpuOptions> {
+    Ok(GpuOptions { backends: a.backend.as_deref().map(GpuOptions::parse_backend).transpose()?, adapter: a.adapter.clone() })
+}
+
+fn settings(v: &ViewArgs) -> Result<FrameSettings> {
+    if !v.exposure.is_finite() || v.exposure.abs() > 64.0 {
+        return Err(anyhow!("--exposure {}: must be a finite number of stops in [-64, 64]", v.exposure));
+    }
+    Ok(FrameSettings { exposure_ev: v.exposure, tonemap: ToneMap::parse(&v.tonemap)?, path: ShadingPath::parse(&v.path)? })
+}
+
+fn open_renderer(a: &GpuArgs) -> Result<Renderer> {
+    let gpu = Gpu::new(&gpu_options(a)?)?;
+    Ok(Renderer::new(Arc::new(gpu))?)
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.cmd {
+        Cmd::Render { scene, method, preset, camera, seed, view, out } => {
+            // Everything that can be checked without a GPU is checked first.
+            let (w, h) = parse_size(&view.size)?;
+            let fs = settings(&view)?;
+            glints_render::output::kind_of(&out)?;
+            let mut sc = Scene::load(&scene)?;
+            if method.is_some() || preset.is_some() {
+                let m = match &method {
+                    Some(id) => glints_methods::method(id).map_err(|e| anyhow!("--method: {e}"))?,
+                    None => sc.materials.iter().find(|m| m.glinty).map(|m| m.method).unwrap_or(&glints_methods::methods()[0]),
+                };
+                sc.set_method(m, preset.as_deref().unwrap_or("default")).map_err(|e| anyhow!("--preset: {e}"))?;
+            }
+            if let Some(c) = &camera {
+                sc.camera.parse_override(c)?;
+            }
+            if let Some(s) = seed {
+                sc.set_seed(s);
+            }
+            let r = open_renderer(&cli.gpu)?;
+            let o = r.render_scene(&sc, w, h, &fs)?;
+            glints_render::output::save(&out, &o)?;
+            let t: Vec<String> = o.times.passes.iter().map(|p| format!("{} {:.3} ms", p.pass, p.ms)).collect();
+            println!("wrote {} ({w}x{h}, {}, {}; {})", out.display(), r.gpu.describe(), timing_label(&r), t.join(", "));
+            Ok(())
+        }
+        Cmd::Compare { size, out, methods, exposure, path } => {
+            let (w, h) = parse_size(&size)?;
+            let view = ViewArgs { size, exposure, tonemap: "aces".into(), path };
+            let fs = settings(&view)?;
+            let ms = if methods.is_empty() {
+                glints_methods::methods().iter().collect::<Vec<_>>()
+            } else {
+                methods.iter().map(|id| glints_methods::method(id).map_err(|e| anyhow!("--methods: {e}"))).collect::<Result<_>>()?
+            };
+            if !matches!(glints_render::output::kind_of(&out)?, glints_render::output::ImageKind::Png) {
+                return Err(anyhow!("--out {}: compare writes a labelled PNG; end the name in .png", out.display()));
+            }
+            let r = open_renderer(&cli.gpu)?;
+            compare::run(&r, &ms, w, h, &fs, &out)
+        }
+        Cmd::Methods { id } => {
+            let list: Vec<_> = match id {
+                Some(id) => vec![glints_methods::method(&id).map_err(|e| anyhow!(e))?],
+                None => glints_methods::methods().iter().collect(),
+            };
+            for m in list {
+                print!("{}", describe_method(m));
+            }
+            Ok(())
+        }
+        Cmd::Adapters => {
+            for (i, a) in glints_render::gpu::list_adapters(&gpu_options(&cli.gpu)?)?.iter().enumerate() {
+                println!("{i}: {a}");
+            }
+            Ok(())
+        }
+    }
+}
+
+pub fn timing_label(r: &Renderer) -> &'static str {
+    match r.timing_source() {
+        glints_render::timing::TimingSource::GpuTimestamps => "GPU timestamps",
+        glints_render::timing::TimingSource::CpuFallback => "CPU timing (no timestamp queries)",
+    }
+}
+
+/// The `glints methods` text of one method: citation, parameter table, presets.
+pub fn describe_method(m: &glints_methods::MethodInfo) -> String {
+    let mut s = format!("{} — {}\n  source: {}\n", m.id, m.title, m.citation);
+    if m.table.is_empty() {
+        s += "  parameters: none of its own (the base material: base_color, metallic, roughness as alpha, ndf ggx|beckmann, diffuse lambert|burley)\n";
+    } else {
+        s += &format!("  {:<22} {:<10} {:<24} {:<10} meaning\n", "parameter", "unit", "range", "default");
+        for d in m.table {
+            s += &format!("  {:<22} {:<10} {:<24} {:<10} {}\n", d.name, d.unit, d.range_text(), d.value_text(d.default), d.meaning);
+        }
+    }
+    s += "  presets:\n";
+    s += "    default  the documented defaults above\n";
+    for p in m.presets {
+        s += &format!("    {:<8} {}\n", p.name, p.about);
+    }
+    s + "\n"
+}
+
+fn main() {
+    // A panic is a bug: say so plainly and exit 101 (never a silent success).
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("glints: internal error (a bug, please report it): {info}");
+    }));
+    let cli = Cli::parse();
+    if let Err(e) = run(cli).context("glints") {
+        let chain: Vec<String> = e.chain().skip(1).map(|c| c.to_string()).collect();
+        eprintln!("error: {}", chain.join(": "));
+        std::process::exit(1);
+    }
+}
