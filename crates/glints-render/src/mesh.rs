@@ -105,12 +105,18 @@ fn parametric(nu: u32, nv: u32, uv_scale: Vec2, f: impl Fn(f32, f32) -> (Vec3, V
             let u = i as f32 / nu as f32;
             let (p, n) = f(u, v);
             let e = 1e-3;
-            let (pa, _) = f((u - e).max(0.0), v);
-            let (pb, _) = f((u + e).min(1.0), v);
-            let mut t = pb - pa;
-            t -= n * n.dot(t);
+            let du = |v: f32| {
+                let (pa, _) = f((u - e).max(0.0), v);
+                let (pb, _) = f((u + e).min(1.0), v);
+                let t = pb - pa;
+                t - n * n.dot(t)
+            };
+            let mut t = du(v);
             if t.length_squared() < 1e-12 {
-                // Degenerate (a pole): any direction perpendicular to n.
+                // Degenerate (a pole, where dP/du = 0): the limit of dP/du from inside.
+                t = du(v.clamp(1e-2, 1.0 - 1e-2));
+            }
+            if t.length_squared() < 1e-12 {
                 t = n.any_orthonormal_vector();
             }
             let t = t.normalize();
@@ -244,8 +250,8 @@ mod tests {
                 let (e1, e2) = (p(1) - p(0), p(2) - p(0));
                 let (d1, d2) = (uv(1) - uv(0), uv(2) - uv(0));
                 let det = d1.x * d2.y - d1.y * d2.x;
-                if det.abs() < 1e-12 || d1.x.abs() > 0.5 || d2.x.abs() > 0.5 {
-                    continue; // degenerate or straddling a seam
+                if det.abs() < 1e-12 || e1.cross(e2).length_squared() < 1e-14 || d1.x.abs() > 0.5 || d2.x.abs() > 0.5 {
+                    continue; // degenerate in UV or in space (the sphere's poles), or straddling a seam
                 }
                 let dpdu = (e1 * d2.y - e2 * d1.y) / det;
                 let dpdv = (e2 * d1.x - e1 * d2.x) / det;

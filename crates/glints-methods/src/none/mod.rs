@@ -5,7 +5,7 @@ use crate::registry::MethodInfo;
 crate::glint_params! {
     /// `none` has no parameters of its own: the base material (roughness, NDF, colour) is it.
     pub struct NoneParams {}
-    pad [_unused]
+    pad [_unused0, _unused1, _unused2, _unused3]
 }
 
 pub const INFO: MethodInfo = MethodInfo::new::<NoneParams>(

@@ -5,8 +5,11 @@
 // references). No glints: this is what every glint method is measured against.
 
 struct NoneParams {
-    // WGSL has no empty structs; the field is unused.
-    _unused: u32,
+    // WGSL has no empty structs; padding to 16 bytes, unused.
+    _unused0: u32,
+    _unused1: u32,
+    _unused2: u32,
+    _unused3: u32,
 }
 
 struct NonePixel {

@@ -1,0 +1,11 @@
+//! GPU tests: one test binary (one link of wgpu), modules per topic. They run on whatever
+//! Vulkan adapter is found — Mesa's lavapipe in CI — and fail loudly when there is none.
+
+mod gpu {
+    pub mod support;
+
+    mod golden;
+    mod layout;
+    mod microfacet;
+    mod render;
+}

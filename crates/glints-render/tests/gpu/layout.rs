@@ -1,0 +1,58 @@
+//! Rust structs vs. their WGSL twins: naga's layout of every member against offset_of!,
+//! for the renderer's uniforms and every method's parameter struct. (No GPU needed, but it
+//! lives with the shader tests.)
+
+use glints_methods::{MaterialGpu, methods};
+use glints_render::gpu_types::{FrameGpu, LightGpu, ObjectGpu};
+use std::mem::{offset_of, size_of};
+
+/// (member name -> offset) and span of a named WGSL struct, by naga's layouter.
+fn wgsl_struct(module: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
+    for (_, ty) in module.types.iter() {
+        if ty.name.as_deref() == Some(name)
+            && let naga::TypeInner::Struct { members, span } = &ty.inner
+        {
+            return (members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset)).collect(), *span);
+        }
+    }
+    panic!("struct {name} not found in the WGSL module");
+}
+
+fn check(module: &naga::Module, name: &str, size: usize, rust: &[(&str, usize)]) {
+    let (members, span) = wgsl_struct(module, name);
+    assert_eq!(span as usize, size, "{name}: WGSL size {span}, Rust size {size}");
+    for (m, off) in &members {
+        if m.starts_with('_') {
+            continue; // padding
+        }
+        let r = rust.iter().find(|(n, _)| n == m).unwrap_or_else(|| panic!("{name}.{m} has no Rust field"));
+        assert_eq!(*off as usize, r.1, "{name}.{m}: WGSL offset {off}, Rust offset {}", r.1);
+    }
+    let named = members.iter().filter(|(m, _)| !m.starts_with('_')).count();
+    assert_eq!(named, rust.len(), "{name}: WGSL has {named} fields, Rust {}", rust.len());
+}
+
+macro_rules! offsets {
+    ($t:ty: $($f:ident),*) => { &[$((stringify!($f), offset_of!($t, $f))),*] };
+}
+
+#[test]
+fn uniform_structs_match_wgsl() {
+    let src = glints_render::renderer::forward_source(&methods()[0]);
+    let module = naga::front::wgsl::parse_str(&src).expect("forward module parses");
+    check(&module, "Material", size_of::<MaterialGpu>(), offsets!(MaterialGpu: base_color, metallic, alpha, ndf, diffuse, f0_dielectric, seed, glints));
+    check(&module, "Frame", size_of::<FrameGpu>(), offsets!(FrameGpu: view_proj, eye, light_count, viewport, exposure, tonemap, background));
+    check(&module, "Light", size_of::<LightGpu>(), offsets!(LightGpu: position, kind, radiance, range, direction, cos_outer, cos_inner));
+    check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat));
+}
+
+#[test]
+fn every_method_params_struct_matches_its_table() {
+    for m in methods() {
+        let src = glints_render::renderer::forward_source(m);
+        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}: {}", m.id, e.emit_to_string(&src)));
+        let rust: Vec<(&str, usize)> = m.table.iter().map(|d| (d.name, d.offset)).collect();
+        check(&module, m.params_struct, m.params_size, &rust);
+        assert_eq!(m.params_size % 16, 0, "{}: params struct size {} is not a multiple of 16", m.id, m.params_size);
+    }
+}

@@ -1,0 +1,85 @@
+//! End-to-end renders: images are lit, finite, have their highlight where the light puts it,
+//! and EXR round-trips linear values.
+
+use super::support::{luminance, renderer};
+use glints_render::{FrameSettings, Scene, output};
+
+#[test]
+fn sphere_has_a_specular_highlight() {
+    let r = renderer();
+    let scene = Scene::load("sphere").unwrap();
+    let o = r.render_scene(&scene, 128, 128, &FrameSettings::default()).unwrap();
+    let covered: Vec<_> = o.hdr.iter().filter(|p| p[3] > 0.0).collect();
+    assert!(covered.len() > 128 * 128 / 3, "sphere covers only {} pixels", covered.len());
+    assert!(o.hdr.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)), "non-finite or negative radiance");
+    let lum: Vec<f32> = covered.iter().map(|p| luminance(**p)).collect();
+    let max = lum.iter().cloned().fold(0.0, f32::max);
+    let mut sorted = lum.clone();
+    sorted.sort_by(f32::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    // A highlight: the peak is many times the typical lit value.
+    assert!(max > 4.0 * median && max > 0.2, "no highlight: max {max}, median {median}");
+    // The light is up and to the right of the camera: the peak must be in the upper right.
+    let (i, _) = o.hdr.iter().enumerate().max_by(|a, b| luminance(*a.1).total_cmp(&luminance(*b.1))).unwrap();
+    let (x, y) = (i % 128, i / 128);
+    assert!(x > 64 && y < 64, "highlight at ({x}, {y}), expected upper right");
+    // Without the light the image is black: the highlight comes from the light, not a constant.
+    let mut dark = scene.clone();
+    dark.lights.clear();
+    let d = r.render_scene(&dark, 128, 128, &FrameSettings::default()).unwrap();
+    assert!(d.hdr.iter().all(|p| luminance(*p) == 0.0));
+}
+
+#[test]
+fn exposure_scales_and_exr_is_linear() {
+    let r = renderer();
+    let scene = Scene::load("plane").unwrap();
+    let a = r.render_scene(&scene, 64, 64, &FrameSettings::default()).unwrap();
+    // Exposure is a display transform: the linear image does not change, the PNG does.
+    let b = r.render_scene(&scene, 64, 64, &FrameSettings { exposure_ev: 2.0, ..Default::default() }).unwrap();
+    assert_eq!(a.hdr, b.hdr);
+    let mean = |v: &[[u8; 4]]| v.iter().map(|p| p[1] as f64).sum::<f64>() / v.len() as f64;
+    assert!(mean(&b.ldr) > mean(&a.ldr) + 10.0, "exposure +2 EV did not brighten the PNG");
+    let dir = std::env::temp_dir().join(format!("glints-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("plane.exr");
+    output::save(&path, &a).unwrap();
+    let (w, h, px) = output::load_exr(&path).unwrap();
+    assert_eq!((w, h), (64, 64));
+    for (p, q) in px.iter().zip(&a.hdr) {
+        for c in 0..4 {
+            assert!((p[c] - q[c]).abs() <= 1e-6 * q[c].abs().max(1.0), "EXR value {} != {}", p[c], q[c]);
+        }
+    }
+}
+
+#[test]
+fn every_light_type_lights_the_plane() {
+    let r = renderer();
+    for (kind, extra) in [
+        ("point", "position = [0.0, 2.0, 0.0]\nrange = 50.0"),
+        ("spot", "position = [0.0, 2.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\ninner_angle = 20.0\nouter_angle = 30.0"),
+        ("directional", "direction = [0.3, -1.0, 0.2]"),
+    ] {
+        let text = format!(
+            "[camera]\npitch = 60.0\ndistance = 4.0\n[[material]]\nname = \"m\"\n[[object]]\nmesh = \"plane\"\n[[light]]\ntype = \"{kind}\"\nintensity = 5.0\n{extra}\n"
+        );
+        let scene = Scene::from_toml(&text, "test").unwrap();
+        let o = r.render_scene(&scene, 64, 64, &FrameSettings::default()).unwrap();
+        let lit = o.hdr.iter().filter(|p| luminance(**p) > 1e-3).count();
+        assert!(lit > 200, "{kind} light lit only {lit} pixels");
+        if kind == "spot" {
+            // The cone (30 degrees from 2 m up: radius ~1.15 m) leaves the plane's corners dark.
+            assert!(luminance(o.hdr[64 * 63 + 1]) < 1e-6 || luminance(o.hdr[64 * 60 + 2]) < 1e-6 || o.hdr[64 * 63 + 1][3] == 0.0);
+        }
+    }
+}
+
+#[test]
+fn point_light_range_is_a_hard_cutoff() {
+    // A point light whose range stops short of the plane contributes exactly nothing.
+    let r = renderer();
+    let text = "[camera]\npitch = 60.0\n[[material]]\nname = \"m\"\n[[object]]\nmesh = \"plane\"\n[[light]]\ntype = \"point\"\nposition = [0.0, 3.0, 0.0]\nintensity = 100.0\nrange = 2.9\n";
+    let o = r.render_scene(&Scene::from_toml(text, "t").unwrap(), 32, 32, &FrameSettings::default()).unwrap();
+    assert!(o.hdr.iter().all(|p| luminance(*p) == 0.0));
+}

@@ -1,0 +1,83 @@
+//! Shared test support: one GPU and renderer for all tests, golden-image comparison with FLIP.
+
+use glints_render::{Gpu, GpuOptions, Renderer};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
+
+/// The test GPU: Vulkan, requested explicitly (Mesa also ships a GL driver).
+pub fn gpu() -> Arc<Gpu> {
+    static GPU: OnceLock<Arc<Gpu>> = OnceLock::new();
+    GPU.get_or_init(|| {
+        let opts = GpuOptions { adapter: std::env::var("GLINTS_TEST_ADAPTER").ok(), ..GpuOptions::vulkan() };
+        match Gpu::new(&opts) {
+            Ok(g) => {
+                eprintln!("test adapter: {}", g.describe());
+                Arc::new(g)
+            }
+            Err(e) => panic!("GPU tests need a Vulkan adapter and found none: {e}"),
+        }
+    })
+    .clone()
+}
+
+pub fn renderer() -> &'static Renderer {
+    static R: OnceLock<Renderer> = OnceLock::new();
+    R.get_or_init(|| Renderer::new(gpu()).expect("renderer"))
+}
+
+pub fn golden_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
+}
+
+/// FLIP thresholds for one golden image (from `tests/golden/thresholds.toml`).
+#[derive(Debug, Clone, Copy)]
+pub struct Thresholds {
+    pub mean: f32,
+    pub p99: f32,
+}
+
+pub fn thresholds(name: &str) -> Thresholds {
+    let text = std::fs::read_to_string(golden_dir().join("thresholds.toml")).expect("tests/golden/thresholds.toml");
+    let t: toml::Table = toml::from_str(&text).expect("thresholds.toml parses");
+    let pick = |tab: &toml::Table, k: &str| tab.get(k).and_then(|v| v.as_float()).map(|v| v as f32);
+    let default = t.get("default").and_then(|v| v.as_table()).expect("[default] in thresholds.toml");
+    let own = t.get(name).and_then(|v| v.as_table());
+    let get = |k: &str| own.and_then(|o| pick(o, k)).or_else(|| pick(default, k)).expect("threshold value");
+    Thresholds { mean: get("mean"), p99: get("p99") }
+}
+
+/// Compares an sRGB image with `tests/golden/<name>.png` by FLIP. With GLINTS_BLESS=1 the
+/// golden is (re)written instead. On failure writes `<name>-actual.png` and `<name>-diff.png`.
+pub fn check_golden(name: &str, w: u32, h: u32, rgba: &[[u8; 4]]) {
+    let dir = golden_dir();
+    let path = dir.join(format!("{name}.png"));
+    let rgb: Vec<u8> = rgba.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
+    let img = image::RgbImage::from_raw(w, h, rgb.clone()).unwrap();
+    if std::env::var_os("GLINTS_BLESS").is_some() {
+        img.save(&path).unwrap();
+        eprintln!("blessed {}", path.display());
+        return;
+    }
+    let golden = image::open(&path)
+        .unwrap_or_else(|e| panic!("golden {} missing ({e}); run `GLINTS_BLESS=1 scripts/test.sh` to create it", path.display()))
+        .into_rgb8();
+    assert_eq!(golden.dimensions(), (w, h), "golden {name} has another size");
+    let reference = nv_flip::FlipImageRgb8::with_data(w, h, golden.as_raw());
+    let test = nv_flip::FlipImageRgb8::with_data(w, h, &rgb);
+    let err = nv_flip::flip(reference, test, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    let mut pool = nv_flip::FlipPool::from_image(&err);
+    let (mean, p99) = (pool.mean(), pool.get_percentile(0.99, true));
+    let t = thresholds(name);
+    eprintln!("golden {name}: FLIP mean {mean:.5} (max {}), p99 {p99:.5} (max {})", t.mean, t.p99);
+    if mean > t.mean || p99 > t.p99 {
+        img.save(dir.join(format!("{name}-actual.png"))).unwrap();
+        let diff = err.apply_color_lut(&nv_flip::magma_lut());
+        image::RgbImage::from_raw(w, h, diff.to_vec()).unwrap().save(dir.join(format!("{name}-diff.png"))).unwrap();
+        panic!("golden {name}: FLIP mean {mean} > {} or p99 {p99} > {}; see {name}-actual.png and {name}-diff.png in {}", t.mean, t.p99, dir.display());
+    }
+}
+
+/// Relative luminance of linear RGB.
+pub fn luminance(p: [f32; 4]) -> f32 {
+    0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]
+}
