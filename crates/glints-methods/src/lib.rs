@@ -17,7 +17,7 @@ pub mod none;
 
 pub use material::{BaseMaterial, Diffuse, MaterialGpu, Ndf};
 pub use params::{ParamDesc, ParamError, ParamKind, ParamStruct, ParamValues};
-pub use registry::{MethodInfo, PresetDef, PresetError, method, methods};
+pub use registry::{LutData, LutFormat, LutShape, MethodInfo, PresetDef, PresetError, ResourceDesc, method, methods};
 
 /// The registry, `none` first. A new method adds its `INFO` here and nowhere else.
 pub(crate) static METHODS: [MethodInfo; 1] = [none::INFO];

@@ -14,10 +14,61 @@ pub struct PresetDef {
     pub toml: &'static str,
 }
 
-/// A WGSL texture or buffer a method reads (bound at group 1, binding 2 and up).
+/// Texel format of a method's precomputed texture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LutFormat {
+    /// 4 x f32 per texel; WGSL `texture_2d<f32>` / `texture_2d_array<f32>` / `texture_3d<f32>`, read with textureLoad.
+    Rgba32Float,
+    /// 1 x f32 per texel; WGSL `texture_*<f32>`, read with textureLoad.
+    R32Float,
+    /// 4 x u32 per texel (e.g. 8 packed half floats, `unpack2x16float`); WGSL `texture_*<u32>`.
+    Rgba32Uint,
+}
+
+impl LutFormat {
+    pub fn bytes_per_texel(self) -> usize {
+        match self {
+            Self::Rgba32Float | Self::Rgba32Uint => 16,
+            Self::R32Float => 4,
+        }
+    }
+}
+
+/// Shape of a method's precomputed texture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LutShape {
+    /// `texture_2d`.
+    D2,
+    /// `texture_2d_array` (layers <= 256, wgpu's default limit).
+    D2Array,
+    /// `texture_3d`.
+    D3,
+}
+
+/// Precomputed data, generated (never downloaded): texels in row-major order, layer after layer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LutData {
+    pub width: u32,
+    pub height: u32,
+    /// Array layers (D2Array) or depth (D3); 1 for D2.
+    pub layers: u32,
+    pub format: LutFormat,
+    pub shape: LutShape,
+    pub bytes: Vec<u8>,
+}
+
+/// A texture a method reads, bound at group 1, binding `2 + index in MethodInfo::resources`.
+/// The method's WGSL declares it, e.g. `@group(1) @binding(2) var chermain2020_dict: texture_2d_array<f32>;`,
+/// and reads it with `textureLoad` only (no samplers: they complicate export to other engines).
 #[derive(Clone, Copy, Debug)]
 pub struct ResourceDesc {
     pub name: &'static str,
+    pub format: LutFormat,
+    pub shape: LutShape,
+    /// Builds the data deterministically from a seed (`glints lut <id> --seed N` writes the same).
+    pub generate: fn(seed: u64) -> LutData,
+    /// Seed used when the renderer builds the data itself.
+    pub default_seed: u64,
 }
 
 /// Everything the renderer and the tools need to know about one method.
@@ -41,6 +92,12 @@ pub struct MethodInfo {
 }
 
 impl MethodInfo {
+    /// Adds the method's precomputed textures (bound at group 1, binding 2 and up).
+    pub const fn with_resources(mut self, resources: &'static [ResourceDesc]) -> Self {
+        self.resources = resources;
+        self
+    }
+
     pub const fn new<P: ParamStruct>(
         id: &'static str,
         title: &'static str,

@@ -11,6 +11,7 @@ pub mod mesh;
 pub mod output;
 pub mod probe;
 pub mod renderer;
+pub mod resources;
 pub mod scene;
 pub mod timing;
 

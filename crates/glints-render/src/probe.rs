@@ -7,7 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
-use glints_methods::MethodInfo;
+use glints_methods::{MethodInfo, ParamValues};
 use wgpu::util::DeviceExt;
 
 const HARNESS: &str = "
@@ -26,7 +26,13 @@ fn probe_main(@builtin(global_invocation_id) id: vec3u) {
 
 /// Runs `body` over `count` items; `input` is any vec4 array; returns `count * out_per_item` vec4s.
 pub fn run(gpu: &Gpu, prelude: &str, body: &str, input: &[[f32; 4]], count: u32, out_per_item: u32) -> Result<Vec<[f32; 4]>> {
-    let src = format!("{prelude}\n{HARNESS}\n{body}\n{ENTRY}");
+    run_with(gpu, None, prelude, body, input, count, out_per_item)
+}
+
+fn run_with(gpu: &Gpu, method: Option<(&MethodInfo, &ParamValues)>, prelude: &str, body: &str, input: &[[f32; 4]], count: u32, out_per_item: u32) -> Result<Vec<[f32; 4]>> {
+    // With a method, its parameter values are the uniform `probe_params` (group 0, binding 3).
+    let params_decl = if method.is_some() { "@group(0) @binding(3) var<uniform> probe_params: MethodParams;\n" } else { "" };
+    let src = format!("{prelude}\n{HARNESS}\n{params_decl}{body}\n{ENTRY}");
     let module = gpu.shader("probe", &src)?;
     let d = &gpu.device;
     let input: Vec<[f32; 4]> = if input.is_empty() { vec![[0.0; 4]] } else { input.to_vec() };
@@ -35,21 +41,50 @@ pub fn run(gpu: &Gpu, prelude: &str, body: &str, input: &[[f32; 4]], count: u32,
     let outb = d.create_buffer(&wgpu::BufferDescriptor { label: Some("probe out"), size: out_size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
     let cnt = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("probe count"), contents: bytemuck::cast_slice(&[count, 0, 0, 0]), usage: wgpu::BufferUsages::UNIFORM });
     let read = d.create_buffer(&wgpu::BufferDescriptor { label: Some("probe read"), size: out_size, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-    let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("probe"), layout: None, module: &module, entry_point: Some("probe_main"), compilation_options: Default::default(), cache: None });
-    let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("probe"),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: inb.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: outb.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 2, resource: cnt.as_entire_binding() },
-        ],
+    let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    };
+    let uniform = |binding| wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }, count: None };
+    let mut entries0 = vec![storage(0, true), storage(1, false), uniform(2)];
+    if method.is_some() {
+        entries0.push(uniform(3));
+    }
+    let bgl0 = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("probe"), entries: &entries0 });
+    let params_buf = method.map(|(_, v)| d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("probe params"), contents: &v.to_bytes(), usage: wgpu::BufferUsages::UNIFORM }));
+    // Group 1: the method's precomputed textures, at the bindings the renderer uses.
+    let (bgl1, views) = match method {
+        Some((m, _)) if !m.resources.is_empty() => {
+            let entries: Vec<_> = m.resources.iter().enumerate().map(|(i, r)| crate::resources::resource_entry(r, i, wgpu::ShaderStages::COMPUTE)).collect();
+            (Some(d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("probe method"), entries: &entries })), crate::resources::method_views(gpu, m)?)
+        }
+        _ => (None, Vec::new()),
+    };
+    let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("probe"), bind_group_layouts: &[Some(&bgl0), bgl1.as_ref()], immediate_size: 0 });
+    let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("probe"), layout: Some(&layout), module: &module, entry_point: Some("probe_main"), compilation_options: Default::default(), cache: None });
+    let bg1 = bgl1.as_ref().map(|l| {
+        let entries: Vec<_> = views.iter().enumerate().map(|(i, v)| wgpu::BindGroupEntry { binding: crate::resources::FIRST_RESOURCE_BINDING + i as u32, resource: wgpu::BindingResource::TextureView(v) }).collect();
+        d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("probe method"), layout: l, entries: &entries })
     });
+    let mut e0 = vec![
+        wgpu::BindGroupEntry { binding: 0, resource: inb.as_entire_binding() },
+        wgpu::BindGroupEntry { binding: 1, resource: outb.as_entire_binding() },
+        wgpu::BindGroupEntry { binding: 2, resource: cnt.as_entire_binding() },
+    ];
+    if let Some(b) = &params_buf {
+        e0.push(wgpu::BindGroupEntry { binding: 3, resource: b.as_entire_binding() });
+    }
+    let bg = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("probe"), layout: &bgl0, entries: &e0 });
     let mut enc = d.create_command_encoder(&Default::default());
     {
         let mut pass = enc.begin_compute_pass(&Default::default());
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &bg, &[]);
+        if let Some(b) = &bg1 {
+            pass.set_bind_group(1, b, &[]);
+        }
         let groups = count.div_ceil(64).max(1);
         pass.dispatch_workgroups(groups.min(65535), groups.div_ceil(65535), 1);
     }
@@ -67,8 +102,10 @@ pub fn run_common(gpu: &Gpu, body: &str, input: &[[f32; 4]], count: u32, out_per
     run(gpu, &glints_methods::shaders::common(), body, input, count, out_per_item)
 }
 
-/// A probe over a method's module: `method_prepare` / `method_eval` are callable.
-pub fn run_method(gpu: &Gpu, m: &MethodInfo, body: &str, input: &[[f32; 4]], count: u32, out_per_item: u32) -> Result<Vec<[f32; 4]>> {
+/// A probe over a method's module: `method_prepare` / `method_eval` are callable, the
+/// method's textures are bound as the renderer binds them, and `params` is the uniform
+/// `probe_params: MethodParams`.
+pub fn run_method(gpu: &Gpu, m: &MethodInfo, params: &ParamValues, body: &str, input: &[[f32; 4]], count: u32, out_per_item: u32) -> Result<Vec<[f32; 4]>> {
     let prelude = format!("{}\n{}\n{}", glints_methods::shaders::common(), m.wgsl, glints_methods::shaders::adapter(m));
-    run(gpu, &prelude, body, input, count, out_per_item)
+    run_with(gpu, Some((m, params)), &prelude, body, input, count, out_per_item)
 }

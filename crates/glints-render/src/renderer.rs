@@ -179,10 +179,16 @@ impl FrameTimes {
     }
 }
 
+/// What the renderer keeps per method: its group-1 layout and its precomputed textures.
+pub struct MethodGpu {
+    pub layout: wgpu::BindGroupLayout,
+    pub views: Vec<wgpu::TextureView>,
+}
+
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
     frame_bgl: wgpu::BindGroupLayout,
-    material_bgl: wgpu::BindGroupLayout,
+    methods: Mutex<HashMap<&'static str, Arc<MethodGpu>>>,
     object_bgl: wgpu::BindGroupLayout,
     tonemap_bgl: wgpu::BindGroupLayout,
     tonemap: wgpu::RenderPipeline,
@@ -210,7 +216,6 @@ impl Renderer {
                 wgpu::BindGroupLayoutEntry { binding: 1, visibility: vf, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, has_dynamic_offset: false, min_binding_size: None }, count: None },
             ],
         });
-        let material_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("material"), entries: &[uniform_entry(0, vf), uniform_entry(1, vf)] });
         let object_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("object"), entries: &[uniform_entry(0, vf)] });
         let tonemap_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("tonemap"),
@@ -235,11 +240,26 @@ impl Renderer {
         });
         gpu.check("creating the tone-mapping pipeline")?;
         let timer = Timer::new(&gpu);
-        Ok(Self { gpu, frame_bgl, material_bgl, object_bgl, tonemap_bgl, tonemap, forward: Mutex::new(HashMap::new()), timer })
+        Ok(Self { gpu, frame_bgl, methods: Mutex::new(HashMap::new()), object_bgl, tonemap_bgl, tonemap, forward: Mutex::new(HashMap::new()), timer })
     }
 
     pub fn timing_source(&self) -> crate::timing::TimingSource {
         self.timer.source()
+    }
+
+    /// A method's group-1 layout (Material, params, its textures) and textures, built once.
+    pub fn method_gpu(&self, m: &'static MethodInfo) -> Result<Arc<MethodGpu>> {
+        if let Some(x) = self.methods.lock().unwrap_or_else(|p| p.into_inner()).get(m.id) {
+            return Ok(x.clone());
+        }
+        let vf = wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE;
+        let mut entries = vec![uniform_entry(0, vf), uniform_entry(1, vf)];
+        entries.extend(m.resources.iter().enumerate().map(|(i, r)| crate::resources::resource_entry(r, i, vf)));
+        let layout = self.gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(m.id), entries: &entries });
+        let views = crate::resources::method_views(&self.gpu, m)?;
+        let x = Arc::new(MethodGpu { layout, views });
+        self.methods.lock().unwrap_or_else(|p| p.into_inner()).insert(m.id, x.clone());
+        Ok(x)
     }
 
     /// The forward pipeline of a method (compiled once, then cached).
@@ -251,7 +271,7 @@ impl Renderer {
         let module = self.gpu.shader(&format!("forward/{}", m.id), &forward_source(m))?;
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("forward"),
-            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.material_bgl), Some(&self.object_bgl)],
+            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.method_gpu(m)?.layout), Some(&self.object_bgl)],
             immediate_size: 0,
         });
         let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
@@ -312,11 +332,13 @@ impl Renderer {
             m.base.validate().map_err(|e| Error::new(format!("material `{}`: {e}", m.name)))?;
             let mat = buf("material", bytemuck::bytes_of(&m.base.to_gpu(m.glints_on)), B::UNIFORM);
             let params = buf("params", &m.params.to_bytes(), B::UNIFORM);
-            let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("material"),
-                layout: &self.material_bgl,
-                entries: &[wgpu::BindGroupEntry { binding: 0, resource: mat.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: params.as_entire_binding() }],
-            });
+            let mg = self.method_gpu(m.method)?;
+            let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: mat.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: params.as_entire_binding() }];
+            entries.extend(mg.views.iter().enumerate().map(|(i, v)| wgpu::BindGroupEntry {
+                binding: crate::resources::FIRST_RESOURCE_BINDING + i as u32,
+                resource: wgpu::BindingResource::TextureView(v),
+            }));
+            let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("material"), layout: &mg.layout, entries: &entries });
             self.forward_pipeline(m.method)?;
             materials.push(GpuMaterial { method: m.method, bind_group });
         }

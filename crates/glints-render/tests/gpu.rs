@@ -7,5 +7,6 @@ mod gpu {
     mod golden;
     mod layout;
     mod microfacet;
+    mod none;
     mod render;
 }
