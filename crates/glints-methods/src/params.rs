@@ -265,3 +265,65 @@ macro_rules! glint_params {
         }
     };
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    crate::glint_params! {
+        /// A parameter struct for these tests.
+        pub struct TestParams {
+            /// Sparkle size.
+            size: f32 = 0.015, [0.001, 1.0], "cell", Float;
+            /// Grid count.
+            grids: u32 = 3, [1, 10], "", Int;
+            /// Normal distribution.
+            ndf: u32 = 1, [0, 1], "", Choice(&["ggx", "beckmann"]);
+            /// Noise on.
+            noise: u32 = 1, [0, 1], "", Bool;
+        }
+    }
+
+    fn values() -> ParamValues {
+        ParamValues::defaults(TestParams::TABLE, std::mem::size_of::<TestParams>())
+    }
+
+    #[test]
+    fn table_matches_struct() {
+        let t = TestParams::TABLE;
+        assert_eq!(t.iter().map(|d| d.name).collect::<Vec<_>>(), ["size", "grids", "ndf", "noise"]);
+        assert_eq!(t[1].offset, std::mem::offset_of!(TestParams, grids));
+        assert_eq!(t[0].meaning, "Sparkle size.");
+        assert_eq!((t[0].min, t[0].max, t[0].default), (0.001, 1.0, 0.015));
+        // Packing the table's defaults gives the struct's Default, byte for byte.
+        assert_eq!(values().to_bytes(), bytemuck::bytes_of(&TestParams::default()));
+    }
+
+    #[test]
+    fn validation_names_the_parameter() {
+        let mut v = values();
+        let e = v.set("size", 2.0).unwrap_err();
+        assert!(e.to_string().contains("`size`") && e.to_string().contains("outside its range [0.001, 1] cell"), "{e}");
+        assert!(v.set("size", f64::NAN).unwrap_err().to_string().contains("not finite"));
+        assert!(v.set("grids", 2.5).unwrap_err().to_string().contains("whole number"));
+        assert!(v.set("glitter", 1.0).unwrap_err().to_string().contains("no such parameter; known: size, grids, ndf, noise"));
+        v.set("grids", 10.0).unwrap();
+        assert_eq!(v.get("grids"), Some(10.0));
+    }
+
+    #[test]
+    fn toml_values_choices_and_bools() {
+        let mut v = values();
+        let t: BTreeMap<String, toml::Value> = toml::from_str("ndf = \"GGX\"\nnoise = false\nsize = 1\n").unwrap();
+        v.apply_toml(&t).unwrap();
+        assert_eq!((v.get("ndf"), v.get("noise"), v.get("size")), (Some(0.0), Some(0.0), Some(1.0)));
+        let bad: BTreeMap<String, toml::Value> = toml::from_str("ndf = \"phong\"\n").unwrap();
+        assert!(v.apply_toml(&bad).unwrap_err().to_string().contains("{ggx, beckmann}"));
+        // All or nothing: a bad entry leaves every value unchanged.
+        let mixed: BTreeMap<String, toml::Value> = toml::from_str("size = 0.5\ngrids = 99\n").unwrap();
+        assert!(v.apply_toml(&mixed).is_err());
+        assert_eq!(v.get("size"), Some(1.0));
+        let s: BTreeMap<String, toml::Value> = toml::from_str("size = \"big\"\n").unwrap();
+        assert!(v.apply_toml(&s).unwrap_err().to_string().contains("expected a number"));
+    }
+}

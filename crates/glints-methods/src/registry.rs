@@ -218,3 +218,43 @@ pub fn method(id: &str) -> Result<&'static MethodInfo, String> {
         )
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_are_unique_and_follow_the_convention() {
+        let ids: Vec<_> = methods().iter().map(|m| m.id).collect();
+        assert_eq!(ids[0], "none");
+        for (i, id) in ids.iter().enumerate() {
+            assert!(!ids[..i].contains(id), "duplicate id {id}");
+            assert!(id.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit()), "id {id} is not lower-case <author><year>");
+        }
+        for m in methods() {
+            // The WGSL defines the contract functions and structs with the method's prefix.
+            for f in [format!("fn {}_prepare(", m.id), format!("fn {}_eval(", m.id), format!("struct {} ", m.params_struct), format!("struct {} ", m.pixel_struct)] {
+                assert!(m.wgsl.contains(&f), "{}: WGSL lacks `{f}`", m.id);
+            }
+        }
+    }
+
+    #[test]
+    fn every_preset_parses_and_round_trips() {
+        for m in methods() {
+            for name in m.preset_names() {
+                let v = m.preset(name).unwrap_or_else(|e| panic!("{e}"));
+                let text = m.preset_to_toml(&v);
+                let back = m.preset_from_toml(&text, "round trip").unwrap();
+                assert_eq!(v.values, back.values, "{} preset {name} does not round-trip", m.id);
+            }
+        }
+    }
+
+    #[test]
+    fn unknown_lookups_list_what_exists() {
+        assert!(method("nope").unwrap_err().contains("known methods: none"));
+        let e = methods()[0].preset("nope").unwrap_err().to_string();
+        assert!(e.contains("no such preset") && e.contains("default"), "{e}");
+    }
+}

@@ -1,0 +1,157 @@
+//! The `glints` binary end to end: its main jobs write their files, and every bad input of
+//! SPEC §6 exits with status 1 or 2 and a message naming the input and the fix — never a panic.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn glints(args: &[&str]) -> Output {
+    glints_env(args, &[])
+}
+
+fn glints_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_glints"));
+    c.args(args).env("GLINTS_BACKEND", "vulkan");
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run glints")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("glints-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+/// Asserts a clean failure: status 1 or 2, no panic, and stderr containing every `needle`.
+#[track_caller]
+fn fails_with(o: &Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    let code = o.status.code();
+    assert!(matches!(code, Some(1) | Some(2)), "exit {code:?}, stderr:\n{err}");
+    assert!(!err.contains("panicked") && !err.contains("internal error"), "panicked:\n{err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr lacks `{n}`:\n{err}");
+    }
+}
+
+#[test]
+fn render_writes_png_and_exr() {
+    for ext in ["png", "exr"] {
+        let out = tmp(&format!("x.{ext}"));
+        let o = glints(&["render", "--scene", "sphere", "--method", "none", "--size", "64x48", "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let img = image::open(&out).unwrap();
+        assert_eq!((img.width(), img.height()), (64, 48));
+        // Not a black image: some pixel is clearly lit.
+        let lit = img.to_rgb32f().pixels().any(|p| p.0[1] > 0.05);
+        assert!(lit, "{ext} image is dark");
+    }
+}
+
+#[test]
+fn compare_writes_a_labelled_sheet_and_a_time_table() {
+    let out = tmp("compare.png");
+    let o = glints(&["compare", "--size", "96x96", "--out", out.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let img = image::open(&out).unwrap().to_rgb8();
+    let n = glints_methods::methods().len() as u32;
+    let cols = (n as f64).sqrt().ceil() as u32;
+    assert_eq!(img.width(), cols * 96, "one 96-pixel column per method column");
+    for m in glints_methods::methods() {
+        assert!(stdout.lines().any(|l| l.starts_with(m.id) && l.split_whitespace().nth(1).and_then(|t| t.parse::<f64>().ok()).is_some()), "no time for {}:\n{stdout}", m.id);
+    }
+    // The label bar holds light text pixels.
+    let label_px = (0..img.width().min(96)).flat_map(|x| (0..8).map(move |y| (x, y + 4))).filter(|&(x, y)| img.get_pixel(x, y).0[0] > 200).count();
+    assert!(label_px > 20, "no label text drawn");
+}
+
+#[test]
+fn methods_lists_tables_and_presets() {
+    let o = glints(&["methods"]);
+    assert!(o.status.success());
+    let s = String::from_utf8_lossy(&o.stdout);
+    for m in glints_methods::methods() {
+        assert!(s.contains(m.id), "{} missing", m.id);
+        for d in m.table {
+            assert!(s.contains(d.name) && s.contains(d.meaning), "{}.{} missing", m.id, d.name);
+        }
+    }
+    assert!(s.contains("presets:") && s.contains("default"));
+}
+
+#[test]
+fn bad_method_and_preset() {
+    fails_with(&glints(&["render", "--method", "sparkle9000", "--out", "x.png"]), &["unknown method `sparkle9000`", "known methods", "none"]);
+    fails_with(&glints(&["render", "--method", "none", "--preset", "shiny", "--out", "x.png"]), &["preset `shiny`", "no such preset", "default"]);
+    let p = tmp("bad-preset.toml");
+    std::fs::write(&p, "this is = = not toml").unwrap();
+    fails_with(&glints(&["render", "--preset", p.to_str().unwrap(), "--out", "x.png"]), &["bad-preset.toml", "not a valid preset file"]);
+    std::fs::write(&p, "[params]\nsparkle = 3.0\n").unwrap();
+    fails_with(&glints(&["render", "--preset", p.to_str().unwrap(), "--out", "x.png"]), &["sparkle", "no such parameter"]);
+    std::fs::write(&p, "method = \"other\"\n").unwrap();
+    fails_with(&glints(&["render", "--method", "none", "--preset", p.to_str().unwrap(), "--out", "x.png"]), &["is for method `other`"]);
+    fails_with(&glints(&["render", "--preset", "/nonexistent/p.toml", "--out", "x.png"]), &["/nonexistent/p.toml", "cannot be read"]);
+}
+
+#[test]
+fn parameters_out_of_range_or_not_finite() {
+    // Every method parameter: max + range and NaN are refused with the parameter's name.
+    for m in glints_methods::methods() {
+        for d in m.table {
+            let p = tmp(&format!("{}-{}.toml", m.id, d.name));
+            for v in [format!("{}", d.max + (d.max - d.min).abs() + 1.0), "nan".to_string()] {
+                std::fs::write(&p, format!("[params]\n{} = {v}\n", d.name)).unwrap();
+                fails_with(&glints(&["render", "--method", m.id, "--preset", p.to_str().unwrap(), "--out", "x.png"]), &[d.name]);
+            }
+        }
+    }
+    // Base-material values in a scene file.
+    let s = tmp("rough.toml");
+    std::fs::write(&s, "[[material]]\nname = \"m\"\nroughness = nan\n[[object]]\nmesh = \"sphere\"\n").unwrap();
+    fails_with(&glints(&["render", "--scene", s.to_str().unwrap(), "--out", "x.png"]), &["material `m`", "roughness", "alpha"]);
+    std::fs::write(&s, "[[material]]\nname = \"m\"\nmetallic = 2.0\n[[object]]\nmesh = \"sphere\"\n").unwrap();
+    fails_with(&glints(&["render", "--scene", s.to_str().unwrap(), "--out", "x.png"]), &["metallic", "[0, 1]"]);
+}
+
+#[test]
+fn bad_sizes() {
+    fails_with(&glints(&["render", "--size", "0x64", "--out", "x.png"]), &["--size", "at least 1"]);
+    fails_with(&glints(&["render", "--size", "big", "--out", "x.png"]), &["--size `big`", "WIDTHxHEIGHT"]);
+    fails_with(&glints(&["render", "--size", "100000x100000", "--out", tmp("huge.png").to_str().unwrap()]), &["--size 100000x100000", "maximum texture size"]);
+    fails_with(&glints(&["compare", "--size", "0x0"]), &["--size", "at least 1"]);
+}
+
+#[test]
+fn bad_scene_files() {
+    let s = tmp("scene.toml");
+    std::fs::write(&s, "[[object]]\nmesh = \"donut\"\n").unwrap();
+    fails_with(&glints(&["render", "--scene", s.to_str().unwrap(), "--out", "x.png"]), &["scene.toml", "not a valid scene", "donut"]);
+    std::fs::write(&s, "[[material]]\nname = \"a\"\n[[object]]\nmesh = \"cube\"\nmaterial = \"b\"\n").unwrap();
+    fails_with(&glints(&["render", "--scene", s.to_str().unwrap(), "--out", "x.png"]), &["material `b`", "no [[material]] defines"]);
+    std::fs::write(&s, "[[material]]\nname = \"a\"\n[[object]]\nmesh = \"cube\"\n[[light]]\ntype = \"spot\"\nintensity = 1.0\n").unwrap();
+    fails_with(&glints(&["render", "--scene", s.to_str().unwrap(), "--out", "x.png"]), &["light 1", "position"]);
+    fails_with(&glints(&["render", "--scene", "nowhere", "--out", "x.png"]), &["unknown scene `nowhere`", "built-in"]);
+    fails_with(&glints(&["render", "--scene", "/nonexistent/s.toml", "--out", "x.png"]), &["cannot be read"]);
+}
+
+#[test]
+fn bad_output_camera_and_options() {
+    fails_with(&glints(&["render", "--out", "x.jpg"]), &["x.jpg", ".png", ".exr"]);
+    fails_with(&glints(&["render", "--out", "/nonexistent/dir/x.png"]), &["/nonexistent/dir", "does not exist"]);
+    fails_with(&glints(&["render", "--camera", "1,2", "--out", "x.png"]), &["--camera", "yaw,pitch,distance"]);
+    fails_with(&glints(&["render", "--camera", "0,95,3", "--out", "x.png"]), &["pitch"]);
+    fails_with(&glints(&["render", "--tonemap", "filmic", "--out", "x.png"]), &["--tonemap", "aces"]);
+    fails_with(&glints(&["render", "--exposure", "inf", "--out", "x.png"]), &["--exposure"]);
+    fails_with(&glints(&["render"]), &["--out"]); // clap: missing argument, exit 2
+    fails_with(&glints(&["--backend", "glide", "render", "--out", "x.png"]), &["backend `glide`"]);
+    fails_with(&glints(&["--adapter", "voodoo", "render", "--out", "x.png"]), &["--adapter `voodoo`", "adapters here"]);
+}
+
+#[test]
+fn no_adapter() {
+    // Point the Vulkan loader at no driver: the program must say what to install.
+    let env = [("VK_DRIVER_FILES", "/nonexistent/icd.json"), ("VK_ICD_FILENAMES", "/nonexistent/icd.json")];
+    fails_with(&glints_env(&["render", "--out", tmp("n.png").to_str().unwrap()], &env), &["no GPU adapter found", "mesa-vulkan-drivers"]);
+}
