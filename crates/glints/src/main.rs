@@ -94,6 +94,17 @@ enum Cmd {
     },
     /// List the GPU adapters found, in the order they are preferred.
     Adapters,
+    /// Generate a method's precomputed data (deterministic from the seed), one file per texture.
+    Lut {
+        /// Method id (see `glints methods`).
+        method: String,
+        /// Seed of the generator (default: the method's own default seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output folder; files are named <method>-<resource>.glut (format: docs/lut-format.md).
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+    },
 }
 
 /// Parses WIDTHxHEIGHT.
@@ -177,6 +188,23 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Cmd::Lut { method, seed, out } => {
+            let m = glints_methods::method(&method).map_err(|e| anyhow!(e))?;
+            if m.resources.is_empty() {
+                return Err(anyhow!("method `{}` has no precomputed data; methods with data: {}", m.id, methods_with_data()));
+            }
+            if !out.is_dir() {
+                return Err(anyhow!("--out {}: not a folder; create it first", out.display()));
+            }
+            for r in m.resources {
+                let seed = seed.unwrap_or(r.default_seed);
+                let data = (r.generate)(seed);
+                let path = out.join(format!("{}-{}.glut", m.id, r.name));
+                std::fs::write(&path, glints_methods::lut::encode(m.id, r.name, seed, &data)).with_context(|| format!("cannot write {}", path.display()))?;
+                println!("wrote {} ({}x{}x{} {:?}, {} bytes, seed {seed})", path.display(), data.width, data.height, data.layers, data.format, data.bytes.len());
+            }
+            Ok(())
+        }
         Cmd::Adapters => {
             for (i, a) in glints_render::gpu::list_adapters(&gpu_options(&cli.gpu)?)?.iter().enumerate() {
                 println!("{i}: {a}");
@@ -184,6 +212,11 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn methods_with_data() -> String {
+    let v: Vec<_> = glints_methods::methods().iter().filter(|m| !m.resources.is_empty()).map(|m| m.id).collect();
+    if v.is_empty() { "(none yet)".into() } else { v.join(", ") }
 }
 
 pub fn timing_label(r: &Renderer) -> &'static str {

@@ -155,3 +155,25 @@ fn no_adapter() {
     let env = [("VK_DRIVER_FILES", "/nonexistent/icd.json"), ("VK_ICD_FILENAMES", "/nonexistent/icd.json")];
     fails_with(&glints_env(&["render", "--out", tmp("n.png").to_str().unwrap()], &env), &["no GPU adapter found", "mesa-vulkan-drivers"]);
 }
+
+#[test]
+fn lut_files_are_deterministic_and_decode() {
+    fails_with(&glints(&["lut", "none"]), &["`none` has no precomputed data"]);
+    fails_with(&glints(&["lut", "nope"]), &["unknown method `nope`"]);
+    for m in glints_methods::methods().iter().filter(|m| !m.resources.is_empty()) {
+        let (a, b) = (tmp(&format!("lut-a-{}", m.id)), tmp(&format!("lut-b-{}", m.id)));
+        for d in [&a, &b] {
+            std::fs::create_dir_all(d).unwrap();
+            let o = glints(&["lut", m.id, "--seed", "5", "--out", d.to_str().unwrap()]);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        }
+        for r in m.resources {
+            let name = format!("{}-{}.glut", m.id, r.name);
+            let (x, y) = (std::fs::read(a.join(&name)).unwrap(), std::fs::read(b.join(&name)).unwrap());
+            assert_eq!(x, y, "{name}: same seed, different bytes");
+            let f = glints_methods::lut::decode(&x).unwrap();
+            assert_eq!((f.method.as_str(), f.seed), (m.id, 5));
+            assert!(x.len() <= 4 << 20, "{name}: {} bytes > 4 MiB (SPEC §4)", x.len());
+        }
+    }
+}
