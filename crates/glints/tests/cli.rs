@@ -177,3 +177,16 @@ fn lut_files_are_deterministic_and_decode() {
         }
     }
 }
+
+#[test]
+fn cpu_timing_fallback_reports_positive_times() {
+    // GLINTS_CPU_TIMING forces the path taken on adapters without timestamp queries.
+    let out = tmp("cpu-timing.png");
+    let o = glints_env(&["render", "--scene", "cube", "--size", "32x32", "--out", out.to_str().unwrap()], &[("GLINTS_CPU_TIMING", "1")]);
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && s.contains("CPU timing"), "{s}");
+    for pass in ["forward", "tonemap"] {
+        let ms: f64 = s.split(&format!("{pass} ")).nth(1).and_then(|t| t.split(' ').next()).and_then(|t| t.parse().ok()).unwrap_or_else(|| panic!("no {pass} time in {s}"));
+        assert!(ms > 0.0 && ms.is_finite(), "{pass}: {ms}");
+    }
+}
