@@ -14,6 +14,7 @@ pub mod reference;
 pub mod registry;
 pub mod shaders;
 
+pub mod deliot2023;
 pub mod none;
 
 pub use material::{BaseMaterial, Diffuse, MaterialGpu, Ndf};
@@ -21,4 +22,4 @@ pub use params::{ParamDesc, ParamError, ParamKind, ParamStruct, ParamValues};
 pub use registry::{LutData, LutFormat, LutShape, MethodInfo, PresetDef, PresetError, ResourceDesc, method, methods};
 
 /// The registry, `none` first. A new method adds its `INFO` here and nowhere else.
-pub(crate) static METHODS: [MethodInfo; 1] = [none::INFO];
+pub(crate) static METHODS: [MethodInfo; 2] = [none::INFO, deliot2023::INFO];

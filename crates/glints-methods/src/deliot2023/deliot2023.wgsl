@@ -1,0 +1,383 @@
+// deliot2023 — T. Deliot, L. Belcour, "Real-Time Rendering of Glinty Appearances using
+// Distributed Binomial Laws on Anisotropic Grids", Computer Graphics Forum 42(8), HPG 2023.
+// With the fixes published with the authors' code (tomix1024/AreaLightGlintsUnityProject):
+// the count after the gate excludes the gated microfacet, the gate is continuous for N < 1,
+// and the output is sanitized to finite and non-negative.
+//
+// What it computes. A glint NDF D_g(h) replaces D(h) in Cook–Torrance:
+//     f_s cos_i = F(wi.h) D_g(h) G2(wi, wo) / (4 cos_o),
+//     D_g(h) = D(0) / R * sum_grids sum_cells weight * X / N,
+// where a surface cell holds N microfacets, each of which reflects h with probability
+// p = R D(h) / D(0) (paper §3: a binomial law B(N, p) per surface cell and slope cell), X is a
+// sample of that law, R is `microfacet_roughness`. E[X] = N p makes E[D_g] = D(h): the target
+// NDF D(h) and the maximum NDF D(0) are the material's base lobe (m.alpha, m.ndf).
+//
+// Steps (paper sections; prepare = once per pixel, eval = once per light):
+//  prepare 1. Footprint ellipse of the pixel in UV (§4.1): the exact ellipse of the Jacobian.
+//          2. LOD from the minor axis times the screen-space scale (§4.2).
+//          3. Anisotropy ratio = major/minor, in powers of two (§4.3).
+//          4. Orientation of the major axis, on an angular lattice that refines with the ratio (§4.3).
+//          5. Tetrahedral interpolation over (orientation, ratio, LOD): 4 grids with weights (§4.4).
+//          6. Per grid: rotated, scaled simplex grid of surface cells, 3 cells with barycentrics (§4.5);
+//             per cell a seeded log-normal density (§5) and a random slope-lattice offset.
+//  eval    7. p = R D(h)/D(0); per cell: slope cell of h, one noise texel = 4 slope cells (§4.6, §5).
+//          8. Binomial count approximation per slope cell (§4.7): gate + Gaussian for the rest.
+//          9. Bilinear over the slope cells, sum over cells and grids, Cook–Torrance, sanitize.
+//
+// Deviations from the paper (also on README.md):
+//  * `unbiased_count` (default on) rescales each cell's count by N p / E[approximate count] so the
+//    expectation is exactly N p; the paper's approximation is biased (up to +27 % at N p ~ 1..3).
+//  * The orientation/ratio/LOD prisms are split into tetrahedra by a vertex order (the standard
+//    "staircase" split), not by the paper's hand-written case table; both are continuous.
+//  * Slope cells use the signed projected slope (the authors' code mirrors it with abs()).
+//  * A surface cell's area is that of its simplex-lattice vertex (sqrt(3)/2 of the rectangle),
+//    so the density is literally per unit UV area; the authors' code uses the rectangle.
+//  * LOD clamped to [-24, 24], ratio to [1, 1024], counts to [e^-40, e^80]: finite in f32.
+
+struct Deliot2023Params {
+    screen_space_scale: f32,
+    log_microfacet_density: f32,
+    microfacet_roughness: f32,
+    density_randomization: f32,
+    unbiased_count: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// The noise texture (noise.rs): texel (x, y) = the (uniform, Gaussian) pairs of slope cells
+// (x+dx, y+dy), component 2 dx + dy, each unpack2x16float(word) = vec2f(uniform, gaussian).
+@group(1) @binding(2) var deliot2023_noise: texture_2d<u32>;
+
+// Per-cell log density clamp (Rust: deliot2023::LOG_DENSITY_MIN/MAX; a test checks they agree).
+const DELIOT2023_LOG_DENSITY_MIN: f32 = 0.0;
+const DELIOT2023_LOG_DENSITY_MAX: f32 = 50.0;
+// LOD range: cells from 2^-24 (6e-8 UV: cell ids stay exact in f32/i32 for |uv| < 128) to 2^24.
+const DELIOT2023_LOD_MIN: f32 = -24.0;
+const DELIOT2023_LOD_MAX: f32 = 24.0;
+// Largest anisotropy ratio (2^10): ~1/cos(89.95 deg); beyond it the cells are shorter than the
+// footprint, which only lowers the variance reduction, not the expectation.
+const DELIOT2023_MAX_RATIO: f32 = 1024.0;
+// Log microfacet count per cell kept in [-40, 80]: 1/N and N stay far inside f32 (max 3.4e38).
+const DELIOT2023_LOG_COUNT_MIN: f32 = -40.0;
+const DELIOT2023_LOG_COUNT_MAX: f32 = 80.0;
+// sqrt(3)/2: area of one vertex of the unit equilateral (simplex) lattice = the lattice determinant.
+const DELIOT2023_SIMPLEX_AREA: f32 = 0.8660254037844386;
+// 1/sqrt(3) and 2/sqrt(3): skew of the equilateral lattice onto the unit square lattice
+// (basis (1, 0), (1/2, sqrt(3)/2) becomes (1, 0), (0, 1)).
+const DELIOT2023_INV_SQRT3: f32 = 0.5773502691896258;
+const DELIOT2023_TWO_INV_SQRT3: f32 = 1.1547005383792515;
+
+// 12 surface cells per pixel: 4 grids (tetrahedron vertices) x 3 simplex vertices.
+struct Deliot2023Pixel {
+    // Per cell: x = blended count N_b = N * grid weight (drives the binomial law),
+    // y = simplex barycentric / N (turns a count into a fraction), zw = slope-lattice offset
+    // in slope cells (a random texel and sub-cell shift per surface cell).
+    cells: array<vec4f, 12>,
+}
+
+// ---------------------------------------------------------------------------------------
+// Small numerics.
+
+// log(1 - p) for p in [0, 1): a series where 1 - p would lose p's digits in f32.
+fn deliot2023_log1m(p: f32) -> f32 {
+    if p < 1e-2 {
+        // -(p + p^2/2 + p^3/3 + p^4/4); the next term p^5/5 < 2e-11 relative.
+        return -p * (1.0 + p * (0.5 + p * (0.33333334 + p * 0.25)));
+    }
+    return log(1.0 - p);
+}
+
+// exp(x) - 1 for x <= 0, accurate for small |x| (Taylor, next term x^5/120 < 1e-12).
+fn deliot2023_expm1(x: f32) -> f32 {
+    if x > -1e-2 {
+        return x * (1.0 + x * 0.5 * (1.0 + x * (1.0 / 3.0) * (1.0 + x * 0.25)));
+    }
+    return exp(x) - 1.0;
+}
+
+// E[max(m + s G, 0)], G ~ N(0, 1): s phi(m/s) + m Phi(m/s) (mean of a rectified Gaussian).
+fn deliot2023_rectified_mean(m: f32, s: f32) -> f32 {
+    if s < 1e-12 { return max(m, 0.0); }
+    let x = m / s;
+    // phi(x) = exp(-x^2/2) / sqrt(2 pi); Phi(x) = (1 + erf(x / sqrt(2))) / 2.
+    let pdf = exp(-0.5 * min(x * x, 200.0)) * 0.3989422804014327;
+    let cdf = 0.5 * (1.0 + erf_approx(x * 0.7071067811865476));
+    return max(s * pdf + m * cdf, 0.0);
+}
+
+// ---------------------------------------------------------------------------------------
+// prepare
+
+// Grid vertex of the (orientation, ratio) lattice: level j (ratio 2^j) and angle index k.
+// At level j >= 1 there are 4 * 2^j angles, k * 45deg / 2^j in [0, 180); level 0 is isotropic
+// (one vertex, no rotation). The key orders vertices for the tetrahedral split.
+fn deliot2023_key(j: u32, k: u32) -> u32 {
+    return (j << 16u) | k;
+}
+
+// Angle of lattice vertex (j, k) in radians.
+fn deliot2023_angle(j: u32, k: u32) -> f32 {
+    if j == 0u { return 0.0; }
+    return PI * f32(k) / f32(4u << j);
+}
+
+fn deliot2023_prepare(p: Deliot2023Params, s: GlintSurface, m: Material) -> Deliot2023Pixel {
+    var px: Deliot2023Pixel;
+    if m.glints == 0u { return px; }
+
+    // 1. Footprint ellipse (§4.1). The pixel's unit disk maps to UV through J = [duv_dx duv_dy];
+    // its image is the ellipse x^T (J J^T)^-1 x <= 1 — the quadric of the inverse Jacobian.
+    // Its semi-axes are the square roots of the eigenvalues of M = J J^T (the quadric has the
+    // same eigenvectors, reciprocal eigenvalues), which needs no inverse and so also works for
+    // a singular J. J is first scaled to unit max-norm so tiny or huge derivatives neither
+    // underflow nor overflow in the squares.
+    let big = 1e8; // |duv| beyond 1e8 UV per pixel means nothing; keeps everything finite.
+    let dx0 = clamp(s.duv_dx, vec2f(-big), vec2f(big));
+    let dy0 = clamp(s.duv_dy, vec2f(-big), vec2f(big));
+    let jscale = max(max(abs(dx0.x), abs(dx0.y)), max(abs(dy0.x), abs(dy0.y)));
+    var major = 0.0;
+    var minor = 0.0;
+    var axis = vec2f(0.0, 1.0);
+    if jscale > 0.0 {
+        let dx = dx0 / jscale;
+        let dy = dy0 / jscale;
+        let a = dx.x * dx.x + dy.x * dy.x;
+        let b = dx.x * dx.y + dy.x * dy.y;
+        let d = dx.y * dx.y + dy.y * dy.y;
+        let lmax = 0.5 * (a + d) + sqrt(0.25 * (a - d) * (a - d) + b * b);
+        let det = abs(dx.x * dy.y - dx.y * dy.x); // sqrt(det M) = |det J|
+        let sl = sqrt(lmax);                       // lmax >= max(a, d) >= 1/2 after the scaling
+        major = sl * jscale;
+        minor = det / sl * jscale;                 // sqrt(lmin) = sqrt(det M / lmax), no cancellation
+        // Eigenvector of lmax: (b, lmax - a) or (lmax - d, b), whichever is longer (both are
+        // valid; one vanishes when M is diagonal).
+        let e1 = vec2f(b, lmax - a);
+        let e2 = vec2f(lmax - d, b);
+        let e = select(e2, e1, dot(e1, e1) >= dot(e2, e2));
+        let el = length(e);
+        if el > 1e-12 { axis = e / el; }
+    }
+
+    // 2. LOD (§4.2): cells as wide as the minor axis times the screen-space scale, in powers of
+    // two, blended between the two nearest levels.
+    let lod = clamp(log2(max(minor * p.screen_space_scale, 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
+    let lod0 = floor(lod);
+    let lod_t = lod - lod0;
+
+    // 3. Anisotropy ratio (§4.3), between powers of two r0 = 2^j0 and 2 r0.
+    let ratio = clamp(major / max(minor, 1e-30), 1.0, DELIOT2023_MAX_RATIO);
+    let j0 = u32(clamp(floor(log2(ratio)), 0.0, 10.0));
+    let r0 = f32(1u << j0);
+    let ratio_t = clamp((ratio - r0) / r0, 0.0, 1.0);
+
+    // 4. Orientation (§4.3): angle of the major axis from +v, in [0, pi) (an axis has no sign).
+    var theta = atan2(-axis.x, axis.y);
+    theta = theta - PI * floor(theta / PI);
+    let turn = clamp(theta / PI, 0.0, 0.99999994); // fraction of 180 deg
+
+    // 5. Tetrahedral interpolation (§4.4). The (orientation, ratio) cell is a triangle of the
+    // lattice (three vertices, barycentrics tw), the LOD adds a third dimension: a prism. The
+    // prism is split into three tetrahedra by the order of its vertices ("staircase" split):
+    // lifting vertices to the upper LOD in key order gives the same diagonal on every shared
+    // face, hence a continuous, piecewise-linear blend of 4 grids.
+    var tj: array<u32, 3>;
+    var tk: array<u32, 3>;
+    var tw: array<f32, 3>;
+    if j0 == 0u {
+        // Isotropic corner: the level-0 vertex (no rotation) and two neighbours of level 1.
+        let q = turn * 8.0;
+        let k = u32(floor(q)) % 8u;
+        let x = q - floor(q);
+        tj = array<u32, 3>(0u, 1u, 1u);
+        tk = array<u32, 3>(0u, k, (k + 1u) % 8u);
+        tw = array<f32, 3>(1.0 - ratio_t, ratio_t * (1.0 - x), ratio_t * x);
+    } else {
+        // Angles at level j0 are 45deg/r0 apart, at level j0 + 1 half that: the cell
+        // [k0, k0 + 1] has vertices b = k0, d = k0 + 1 below and a = 2k0, c = 2k0 + 1, e = 2k0 + 2
+        // above, split into triangles (b, a, c), (b, d, c), (d, e, c).
+        let n0 = 4u << j0;
+        let q = turn * f32(n0);
+        let k0 = u32(floor(q)) % n0;
+        let x = q - floor(q);
+        let y = ratio_t;
+        let n1 = 2u * n0;
+        if x <= 0.5 * y {
+            tj = array<u32, 3>(j0, j0 + 1u, j0 + 1u);
+            tk = array<u32, 3>(k0, 2u * k0, 2u * k0 + 1u);
+            tw = array<f32, 3>(1.0 - y, y - 2.0 * x, 2.0 * x);
+        } else if x >= 1.0 - 0.5 * y {
+            tj = array<u32, 3>(j0, j0 + 1u, j0 + 1u);
+            tk = array<u32, 3>((k0 + 1u) % n0, (2u * k0 + 2u) % n1, 2u * k0 + 1u);
+            tw = array<f32, 3>(1.0 - y, y - 2.0 * (1.0 - x), 2.0 * (1.0 - x));
+        } else {
+            tj = array<u32, 3>(j0, j0, j0 + 1u);
+            tk = array<u32, 3>(k0, (k0 + 1u) % n0, 2u * k0 + 1u);
+            tw = array<f32, 3>(max(1.0 - x - 0.5 * y, 0.0), max(x - 0.5 * y, 0.0), y);
+        }
+    }
+    // Sort the three vertices by key (three compare-exchanges).
+    for (var it = 0u; it < 3u; it++) {
+        let i = select(0u, 1u, it == 1u);
+        let ka = deliot2023_key(tj[i], tk[i]);
+        let kb = deliot2023_key(tj[i + 1u], tk[i + 1u]);
+        if ka > kb {
+            let sj = tj[i]; tj[i] = tj[i + 1u]; tj[i + 1u] = sj;
+            let sk = tk[i]; tk[i] = tk[i + 1u]; tk[i + 1u] = sk;
+            let sw = tw[i]; tw[i] = tw[i + 1u]; tw[i + 1u] = sw;
+        }
+    }
+    // Lift in order: vertex i takes upper-LOD weight t_i = min(w_i, what is left of lod_t).
+    // The tetrahedron is the set of the (at most) four non-zero (vertex, LOD) weights.
+    var gv: array<u32, 4>;  // index into tj/tk
+    var gl: array<f32, 4>;  // LOD level of the grid
+    var gw: array<f32, 4>;  // weight
+    let z = lod_t;
+    let lod1 = lod0 + 1.0;
+    if z <= tw[0] {
+        gv = array<u32, 4>(0u, 0u, 1u, 2u);
+        gl = array<f32, 4>(lod0, lod1, lod0, lod0);
+        gw = array<f32, 4>(tw[0] - z, z, tw[1], tw[2]);
+    } else if z <= tw[0] + tw[1] {
+        let t1 = z - tw[0];
+        gv = array<u32, 4>(0u, 1u, 1u, 2u);
+        gl = array<f32, 4>(lod1, lod0, lod1, lod0);
+        gw = array<f32, 4>(tw[0], tw[1] - t1, t1, tw[2]);
+    } else {
+        let t2 = max(z - tw[0] - tw[1], 0.0);
+        gv = array<u32, 4>(0u, 1u, 2u, 2u);
+        gl = array<f32, 4>(lod1, lod1, lod0, lod1);
+        gw = array<f32, 4>(tw[0], tw[1], max(tw[2] - t2, 0.0), t2);
+    }
+
+    // 6. Surface cells of each grid (§4.5, §5).
+    let noise_size = vec2f(textureDimensions(deliot2023_noise));
+    for (var g = 0u; g < 4u; g++) {
+        let j = tj[gv[g]];
+        let k = tk[gv[g]];
+        let level = gl[g];
+        let w = max(gw[g], 0.0);
+        // Grid frame: rotate UV by -phi so the grid's long (v) axis lies along the major axis
+        // (§4.3), then scale to cells of 2^level x 2^level * ratio (§4.2, §4.3).
+        let phi = deliot2023_angle(j, k);
+        let c = cos(phi);
+        let sn = sin(phi);
+        let cell = exp2(level);
+        let r = f32(1u << j);
+        let guv = vec2f(c * s.uv.x + sn * s.uv.y, -sn * s.uv.x + c * s.uv.y) / vec2f(cell, cell * r);
+        // Seed of this grid: LOD level, lattice vertex and the material seed (decorrelates objects).
+        let gseed = pcg3d(vec3u(bitcast<u32>(i32(level)), deliot2023_key(j, k), s.seed)).x;
+        // Simplex (equilateral triangle) lattice: skew to the square lattice, pick the triangle.
+        let sk = vec2f(guv.x - DELIOT2023_INV_SQRT3 * guv.y, DELIOT2023_TWO_INV_SQRT3 * guv.y);
+        let base = floor(sk);
+        let f = sk - base;
+        let ib = vec2i(base);
+        var ids: array<vec2i, 3>;
+        var bary: vec3f;
+        if f.x + f.y < 1.0 {
+            ids = array<vec2i, 3>(ib, ib + vec2i(1, 0), ib + vec2i(0, 1));
+            bary = vec3f(1.0 - f.x - f.y, f.x, f.y);
+        } else {
+            ids = array<vec2i, 3>(ib + vec2i(1, 1), ib + vec2i(0, 1), ib + vec2i(1, 0));
+            bary = vec3f(f.x + f.y - 1.0, 1.0 - f.x, 1.0 - f.y);
+        }
+        // UV area of one lattice vertex: sqrt(3)/2 of the cell rectangle.
+        let log_area = log(DELIOT2023_SIMPLEX_AREA) + (level * 0.6931471805599453 + log(r));
+        for (var v = 0u; v < 3u; v++) {
+            let hv = pcg3d(vec3u(bitcast<u32>(ids[v].x), bitcast<u32>(ids[v].y), gseed));
+            // Per-cell log density (§5 "density randomization"): Gaussian by Box–Muller from two
+            // uniforms (1 - u in (0, 1] keeps the log finite), clamped as in the authors' code.
+            let u1 = 1.0 - u32_to_unit(hv.x);
+            let u2 = u32_to_unit(hv.y);
+            let gauss = sqrt(-2.0 * log(u1)) * cos(2.0 * PI * u2);
+            let log_density = clamp(p.log_microfacet_density + p.density_randomization * gauss, DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
+            let n = exp(clamp(log_area + log_density, DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
+            // Random offset of the slope lattice, uniform over the texture (16 bits per axis).
+            let off = vec2f(f32(hv.z & 0xffffu), f32(hv.z >> 16u)) * (1.0 / 65536.0) * noise_size;
+            px.cells[3u * g + v] = vec4f(n * w, bary[v] / n, off);
+        }
+    }
+    return px;
+}
+
+// ---------------------------------------------------------------------------------------
+// eval
+
+// 8. Sampled counts of n microfacets hitting with probability p, for four slope cells with
+// uniforms u and Gaussians g (§4.7): X = gate * (1 + Y). The gate says "at least one hit"
+// (probability P1 = 1 - (1-p)^n); Y ~ N((n-1)p, (n-1)p(1-p)) counts the others, clamped to
+// [0, n - 1] (fix: the gated microfacet is not counted again). For n < 1 the gate probability
+// is n p (fix: continuous at n = 1, where both are p).
+fn deliot2023_counts(u: vec4f, g: vec4f, n: f32, p: f32, unbiased: bool) -> vec4f {
+    var p1: f32;
+    if n < 1.0 {
+        p1 = n * p;
+    } else {
+        p1 = -deliot2023_expm1(n * deliot2023_log1m(p));
+    }
+    // Smoothed gate (authors' code): a ramp of half-width w around P1 instead of a step, so a
+    // glint fades in and out as h moves; w <= min(P1, 1 - P1), so E[gate] = P1 exactly.
+    let w = 0.1 * clamp(10.0 * p1, 0.0, 1.0) * clamp(10.0 * (1.0 - p1), 0.0, 1.0);
+    var gate: vec4f;
+    if w > 1e-7 {
+        gate = clamp((vec4f(p1 + w) - u) / (2.0 * w), vec4f(0.0), vec4f(1.0));
+    } else {
+        gate = select(vec4f(0.0), vec4f(1.0), u < vec4f(p1));
+    }
+    let rest = max(n - 1.0, 0.0);
+    let mu = rest * p;
+    let sigma = sqrt(rest * p * (1.0 - p));
+    let y = clamp(vec4f(mu) + sigma * g, vec4f(0.0), vec4f(rest));
+    var k = 1.0;
+    if unbiased {
+        // E[X] = P1 (1 + E[clamp(Y)]) with E[clamp(Z, 0, U)] = E[max(Z, 0)] - E[max(Z - U, 0)];
+        // scale it to the binomial mean n p.
+        let ey = max(deliot2023_rectified_mean(mu, sigma) - deliot2023_rectified_mean(mu - rest, sigma), 0.0);
+        let e = p1 * (1.0 + ey);
+        k = select(1.0, n * p / e, e > 1e-30);
+    }
+    return gate * (vec4f(1.0) + y) * k;
+}
+
+fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {
+    if m.glints == 0u {
+        return microfacet_specular_cos(wi, wo, m.alpha, m.ndf, material_f0(m));
+    }
+    if wi.z <= 0.0 || wo.z <= 0.0 { return vec3f(0.0); }
+    let h = normalize(wi + wo);
+    let rr = p.microfacet_roughness;
+    // 7. Hit probability of one microfacet (§4.6): R D(h) / D(0), D the base lobe; <= R.
+    let d_max = ndf_eval(vec3f(0.0, 0.0, 1.0), m.alpha, m.ndf);
+    let hit = clamp(rr * ndf_eval(h, m.alpha, m.ndf) / d_max, 0.0, rr);
+    if !(hit > 0.0) { return vec3f(0.0); }
+    // Slope lattice: cells of width R in the projected half vector h.xy (§4.6).
+    let slope = h.xy / rr;
+    let size = vec2i(textureDimensions(deliot2023_noise));
+    let unbiased = p.unbiased_count != 0u;
+    var cells = px.cells;
+    var sum = 0.0;
+    for (var c = 0u; c < 12u; c++) {
+        let cell = cells[c];
+        if !(cell.x > 0.0) { continue; } // zero grid weight: no microfacets in this blend
+        let sp = slope + cell.zw;
+        let sf = floor(sp);
+        let st = sp - sf;
+        let texel = ((vec2i(sf) % size) + size) % size;
+        let t = textureLoad(deliot2023_noise, texel, 0);
+        let q0 = unpack2x16float(t.x);
+        let q1 = unpack2x16float(t.y);
+        let q2 = unpack2x16float(t.z);
+        let q3 = unpack2x16float(t.w);
+        let x = deliot2023_counts(vec4f(q0.x, q1.x, q2.x, q3.x), vec4f(q0.y, q1.y, q2.y, q3.y), cell.x, hit, unbiased);
+        // 9. Bilinear over the four slope cells: components (00, 01, 10, 11) = (dx, dy).
+        let v = mix(mix(x.x, x.z, st.x), mix(x.y, x.w, st.x), st.y);
+        sum += cell.y * v;
+    }
+    let d_glint = sum * d_max / rr;
+    let f = fresnel_schlick(material_f0(m), dot(wi, h));
+    let g2 = smith_g2(wi, wo, m.alpha, m.ndf);
+    let res = f * (d_glint * g2 / (4.0 * max(wo.z, COS_EPS)));
+    // Fix: finite and non-negative whatever happened upstream (NaN compares false).
+    let ok = (res >= vec3f(0.0)) & (res < vec3f(1e30));
+    return select(vec3f(0.0), res, ok);
+}
