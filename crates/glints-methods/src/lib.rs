@@ -14,6 +14,7 @@ pub mod reference;
 pub mod registry;
 pub mod shaders;
 
+pub mod chermain2020;
 pub mod deliot2023;
 pub mod none;
 

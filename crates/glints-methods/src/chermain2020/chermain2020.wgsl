@@ -1,0 +1,290 @@
+// chermain2020 — X. Chermain, B. Sauvage, J.-M. Dischler, C. Dachsbacher, "Procedural Physically
+// based BRDF for Real-Time Rendering of Glints", CGF 39(7) 2020. Equation and algorithm numbers
+// below are the paper's ("Alg. 1" = BRDF evaluation, "Alg. 2" = SDF of one LOD over the pixel
+// footprint, "Alg. 3" = SDF of one cell).
+//
+// The surface is tiled by a pyramid of square cells in UV: level k has 2^(L-1-k) cells per UV
+// unit. Each cell holds a random slope distribution function (SDF) P22: the product of two 1D
+// marginals picked from a precomputed dictionary (independently for x and y), rotated by a random
+// angle, scaled from the dictionary's roughness to the material's, with as many microfacets as
+// the log density puts in the cell. A pixel averages the cells under its footprint ellipse (EWA)
+// at the two pyramid levels nearest its size. Averaged over many cells, the SDF is the Beckmann
+// one of the same roughness, so the BRDF converges to the smooth Beckmann microfacet BRDF.
+//
+// Dictionary (group 1, binding 2; built by dict.rs): R32Float, 64 x (16 * 192); row
+// `level * 192 + marginal`, texel i = density (1/slope) at slope i * X / 63, X = 4 dict_alpha / sqrt 2.
+
+struct Chermain2020Params {
+    alpha_x: f32,
+    alpha_y: f32,
+    log_density: f32,
+    levels: u32,
+    max_anisotropy: f32,
+    relative_area: f32,
+    dict_alpha: f32,
+    density_randomization: f32,
+}
+
+@group(1) @binding(2) var chermain2020_dict: texture_2d<f32>;
+
+// Marginals per level in the dictionary and texels per marginal (dict.rs N_MARGINALS, N_TEXELS).
+const CH20_N_MARGINALS: u32 = 192u;
+const CH20_LAST_TEXEL: f32 = 63.0;
+// Levels stored in the dictionary; the `levels` parameter may use fewer.
+const CH20_DICT_LEVELS: u32 = 16u;
+// Hard bound on the cells visited per level (the anisotropy clamp keeps the ellipse below about
+// pi * sqrt(5 (4 A^2 + 1)) cells, 112 for A = 8 and 224 for A = 16).
+const CH20_MAX_CELLS: u32 = 256u;
+// EWA weight exp(-b r^2) - exp(-b) inside the unit ellipse: pbrt-v3's Gaussian filter, b = 2.
+const CH20_EWA_B: f32 = 2.0;
+// 1 / ln 4: converts a natural-log microfacet count into a level (4^l microfacets at level l).
+const CH20_INV_LN4: f32 = 0.7213475204444817;
+// Density-randomization samples are truncated at this many standard deviations, so that whole
+// levels can be proven to lie above the dictionary (and skipped) in prepare.
+const CH20_Z_MAX: f32 = 4.0;
+const CH20_SQRT2: f32 = 1.4142135623730951;
+
+const CH20_MODE_SMOOTH: u32 = 0u;
+const CH20_MODE_GLINTS: u32 = 1u;
+
+struct Chermain2020Pixel {
+    f0: vec3f,
+    // CH20_MODE_SMOOTH: the smooth Beckmann BRDF times `smooth_scale`; CH20_MODE_GLINTS: the glint SDF.
+    mode: u32,
+    uv: vec2f,
+    // Continuous pyramid level of the footprint (>= 0; Alg. 1 line 6).
+    lod: f32,
+    seed: u32,
+    // Footprint covariance in UV^2 (xx, xy, yy), after the anisotropy clamp.
+    cov: vec3f,
+    smooth_scale: f32,
+}
+
+fn ch20_alpha(p: Chermain2020Params) -> vec2f {
+    return max(vec2f(p.alpha_x, p.alpha_y), vec2f(1e-3));
+}
+
+fn ch20_levels(p: Chermain2020Params) -> u32 {
+    return clamp(p.levels, 1u, CH20_DICT_LEVELS);
+}
+
+// Finite and not absurdly large (also false for NaN, whose comparisons are all false).
+fn ch20_ok(x: f32) -> bool {
+    return abs(x) < 1e30;
+}
+
+fn chermain2020_prepare(p: Chermain2020Params, s: GlintSurface, m: Material) -> Chermain2020Pixel {
+    var px: Chermain2020Pixel;
+    px.f0 = material_f0(m);
+    px.mode = CH20_MODE_SMOOTH;
+    px.uv = s.uv;
+    px.lod = 0.0;
+    px.seed = s.seed;
+    px.cov = vec3f(0.0);
+    // Glints off (benchmark): the plain smooth Beckmann BRDF.
+    px.smooth_scale = 1.0;
+    if m.glints == 0u {
+        return px;
+    }
+    // Without glinty cells the expected SDF is the Beckmann one times the relative area.
+    px.smooth_scale = clamp(p.relative_area, 0.0, 1.0);
+
+    // EWA footprint (Heckbert 1989 §3.5; Alg. 1 lines 3-5): covariance J J^T of the UV Jacobian.
+    let a = s.duv_dx;
+    let b = s.duv_dy;
+    let sxx = a.x * a.x + b.x * b.x;
+    let sxy = a.x * a.y + b.x * b.y;
+    let syy = a.y * a.y + b.y * b.y;
+    if !(ch20_ok(sxx) && ch20_ok(sxy) && ch20_ok(syy)) {
+        return px;
+    }
+    // Eigen-decomposition: the ellipse's axes (squared lengths l1 >= l2) and orientation.
+    let half_tr = 0.5 * (sxx + syy);
+    let dev = sqrt(max(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy, 0.0));
+    let l1 = half_tr + dev;
+    let major = sqrt(max(l1, 0.0));
+    // A zero footprint has no cells to average: the smooth (expected) BRDF, as in the paper's demo.
+    if !(major > 1e-20) {
+        return px;
+    }
+    let minor_raw = sqrt(max(half_tr - dev, 0.0));
+    // Eccentricity clamp (Alg. 1 line 4): widen the minor axis to major / max_anisotropy, which
+    // bounds the number of cells along the major axis and so the per-pixel work.
+    let minor = max(minor_raw, major / max(p.max_anisotropy, 1.0));
+    var ang = 0.0;
+    if abs(sxy) > 1e-30 * l1 || abs(sxx - syy) > 1e-30 * l1 {
+        ang = 0.5 * atan2(2.0 * sxy, sxx - syy);
+    }
+    let e1 = vec2f(cos(ang), sin(ang));
+    let mj2 = major * major;
+    let mn2 = minor * minor;
+    px.cov = vec3f(mj2 * e1.x * e1.x + mn2 * e1.y * e1.y, (mj2 - mn2) * e1.x * e1.y, mj2 * e1.y * e1.y + mn2 * e1.x * e1.x);
+
+    // LOD (Alg. 1 line 6): the level whose cells are as wide as the minor axis.
+    let nl = ch20_levels(p);
+    let lod = max(0.0, f32(nl - 1u) + log2(minor));
+    if !ch20_ok(lod) {
+        return px;
+    }
+    // If even the finer of the two levels has every cell above the dictionary's top level
+    // (distribution level >= L with the density randomization at -4 sigma), every cell is the
+    // analytic Beckmann SDF: skip the cells (their expectation is relative_area * Beckmann).
+    let level0 = p.log_density * CH20_INV_LN4 - f32(nl - 1u);
+    if level0 + floor(lod) - CH20_Z_MAX * max(p.density_randomization, 0.0) >= f32(nl) - 0.5 + 1e-3 {
+        return px;
+    }
+    px.lod = lod;
+    px.mode = CH20_MODE_GLINTS;
+    return px;
+}
+
+// Anisotropic Beckmann SDF (paper eq. 2): P22(s) = exp(-(sx^2/ax^2 + sy^2/ay^2)) / (pi ax ay).
+fn ch20_p22_beckmann(slope: vec2f, alpha: vec2f) -> f32 {
+    let t = slope / alpha;
+    return exp(-dot(t, t)) / (PI * alpha.x * alpha.y);
+}
+
+// One dictionary marginal at |slope| (slope at the dictionary's roughness), linear interpolation.
+fn ch20_marginal(p: Chermain2020Params, level: u32, index: u32, abs_slope: f32) -> f32 {
+    let x_max = 4.0 * p.dict_alpha / CH20_SQRT2;
+    let f = abs_slope / x_max * CH20_LAST_TEXEL;
+    if !(f < CH20_LAST_TEXEL) {
+        return 0.0; // beyond 4 sigma of the dictionary's target: stored as zero
+    }
+    let i0 = i32(f);
+    let w = f - f32(i0);
+    let row = i32(level * CH20_N_MARGINALS + index);
+    let v0 = textureLoad(chermain2020_dict, vec2i(i0, row), 0).x;
+    let v1 = textureLoad(chermain2020_dict, vec2i(i0 + 1, row), 0).x;
+    return mix(v0, v1, w);
+}
+
+// SDF of one cell (Alg. 3): cell (i, j) of pyramid level k.
+fn ch20_cell_p22(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, i: i32, j: i32, slope: vec2f) -> f32 {
+    let nl = ch20_levels(p);
+    let alpha = ch20_alpha(p);
+    // Coherent index (eq. 8, Alg. 3 line 1): the index of the cell's first level-0 descendant, so
+    // that a cell and that descendant draw the same random numbers (same marginals, rotation and
+    // density offset): with the nested dictionary, the parent keeps the child's glints.
+    let scale = 1u << min(k, 31u);
+    let hv = pcg3d(vec3u(bitcast<u32>(i) * scale, bitcast<u32>(j) * scale, px.seed));
+    let hw = pcg3d(hv ^ vec3u(0x9e3779b9u, 0x85ebca6bu, 0xc2b2ae35u));
+    // Relative-area discard (Alg. 3 lines 3-4): a cell holds microfacets with probability r.
+    if u32_to_unit(hv.x) >= p.relative_area {
+        return 0.0;
+    }
+    // Microfacets in the cell: density * cell area, cell area = 4^(k-(L-1)) UV^2; as a dictionary
+    // level (4^l microfacets at level l): ln(n) / ln 4 (Alg. 3 lines 5-6).
+    let l_mean = p.log_density * CH20_INV_LN4 + f32(k) - f32(nl - 1u);
+    // Density randomization (Alg. 3 lines 7-9): a normal offset of standard deviation zeta on the
+    // level (Box-Muller from two hashes; truncated at 4 sigma), rounded to a dictionary level.
+    let u1 = (f32(hv.y >> 8u) + 0.5) * (1.0 / 16777216.0);
+    let z = clamp(sqrt(-2.0 * log(u1)) * cos(2.0 * PI * u32_to_unit(hv.z)), -CH20_Z_MAX, CH20_Z_MAX);
+    let ld = clamp(floor(l_mean + max(p.density_randomization, 0.0) * z + 0.5), 0.0, f32(nl));
+    // At and above the top level, the analytic SDF (Alg. 3 lines 10-11).
+    if ld >= f32(nl) {
+        return ch20_p22_beckmann(slope, alpha);
+    }
+    // Random rotation (Alg. 3 lines 13-15) after scaling to the dictionary's roughness (eq. 11,
+    // Alg. 3 line 16): P22_alpha(s) = P22_dict(R (s alpha_dict / alpha)) alpha_dict^2 / (ax ay).
+    let theta = 2.0 * PI * u32_to_unit(hw.x);
+    let c = cos(theta);
+    let sn = sin(theta);
+    let sd = slope * (p.dict_alpha / alpha);
+    let t = vec2f(c * sd.x + sn * sd.y, -sn * sd.x + c * sd.y);
+    // Two marginals, drawn INDEPENDENTLY for x and y (Alg. 3 lines 17-18).
+    let mi = hw.y % CH20_N_MARGINALS;
+    let mj = hw.z % CH20_N_MARGINALS;
+    let lvl = u32(ld);
+    let pxm = ch20_marginal(p, lvl, mi, abs(t.x));
+    if pxm <= 0.0 {
+        return 0.0;
+    }
+    let pym = ch20_marginal(p, lvl, mj, abs(t.y));
+    return pxm * pym * (p.dict_alpha * p.dict_alpha / (alpha.x * alpha.y));
+}
+
+// SDF of one pyramid level over the footprint (Alg. 2): EWA-weighted average of its cells.
+fn ch20_level_p22(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, slope: vec2f) -> f32 {
+    let nl = ch20_levels(p);
+    let cells_per_uv = exp2(f32(nl - 1u) - f32(k));
+    let r2 = cells_per_uv * cells_per_uv;
+    // Footprint covariance in cell units plus the unit-variance reconstruction filter (Heckbert
+    // 1989 §3.5.8): the ellipse always spans at least one cell, even under magnification.
+    let cxx = px.cov.x * r2 + 1.0;
+    let cxy = px.cov.y * r2;
+    let cyy = px.cov.z * r2 + 1.0;
+    let inv_det = 1.0 / max(cxx * cyy - cxy * cxy, 1e-12);
+    let ixx = cyy * inv_det;
+    let ixy = -cxy * inv_det;
+    let iyy = cxx * inv_det;
+    // Cell (i, j) covers [i, i+1) x [j, j+1) in cell units; d = its centre minus the pixel's.
+    let q = px.uv * cells_per_uv - vec2f(0.5);
+    let ey = sqrt(cyy);
+    let j0 = i32(ceil(q.y - ey));
+    let j1 = min(i32(floor(q.y + ey)), j0 + 64);
+    let cut = exp(-CH20_EWA_B);
+    var sum = 0.0;
+    var sum_w = 0.0;
+    var count = 0u;
+    for (var j = j0; j <= j1; j++) {
+        let dy = f32(j) - q.y;
+        // The row's span inside the ellipse d^T C^-1 d < 1: a quadratic in dx.
+        let disc = ixy * ixy * dy * dy - ixx * (iyy * dy * dy - 1.0);
+        if disc <= 0.0 {
+            continue;
+        }
+        let sq = sqrt(disc);
+        let i0 = i32(ceil(q.x + (-ixy * dy - sq) / ixx));
+        let i1 = i32(floor(q.x + (-ixy * dy + sq) / ixx));
+        for (var i = i0; i <= i1; i++) {
+            if count >= CH20_MAX_CELLS {
+                break;
+            }
+            count++;
+            let dx = f32(i) - q.x;
+            let rr = ixx * dx * dx + 2.0 * ixy * dx * dy + iyy * dy * dy;
+            let w = exp(-CH20_EWA_B * rr) - cut;
+            if w > 0.0 {
+                sum += w * ch20_cell_p22(p, px, k, i, j, slope);
+                sum_w += w;
+            }
+        }
+    }
+    return sum / max(sum_w, 1e-30);
+}
+
+fn chermain2020_eval(p: Chermain2020Params, px: Chermain2020Pixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {
+    if wi.z <= 0.0 || wo.z <= 0.0 {
+        return vec3f(0.0);
+    }
+    let alpha = ch20_alpha(p);
+    if px.mode == CH20_MODE_SMOOTH {
+        return microfacet_specular_cos(wi, wo, alpha, NDF_BECKMANN, px.f0) * px.smooth_scale;
+    }
+    // Half vector and its slope (eq. 1, Alg. 1 lines 1-2).
+    let h = normalize(wi + wo);
+    if !(h.z > 1e-4) || dot(wi, h) <= 0.0 || dot(wo, h) <= 0.0 {
+        return vec3f(0.0);
+    }
+    let slope = -h.xy / h.z;
+    // Blend of the two levels around the footprint's LOD (Alg. 1 lines 6-8).
+    let k0 = floor(px.lod);
+    let w = px.lod - k0;
+    let k = u32(k0);
+    var p22 = 0.0;
+    if w < 1.0 {
+        p22 += (1.0 - w) * ch20_level_p22(p, px, k, slope);
+    }
+    if w > 0.0 {
+        p22 += w * ch20_level_p22(p, px, k + 1u, slope);
+    }
+    // NDF from the SDF (eq. 6): D = P22 / cos^4; Cook-Torrance with Beckmann masking (eq. 14).
+    let c2 = h.z * h.z;
+    let d = p22 / (c2 * c2);
+    let g = smith_g2(wi, wo, alpha, NDF_BECKMANN);
+    let f = fresnel_schlick(px.f0, dot(wi, h));
+    let r = f * (d * g / (4.0 * max(wo.z, COS_EPS)));
+    // Never NaN, Inf or negative.
+    return select(vec3f(0.0), r, r >= vec3f(0.0) & r < vec3f(1e30));
+}
