@@ -4,6 +4,7 @@
 mod gpu {
     pub mod support;
 
+    mod deliot2023;
     mod golden;
     mod layout;
     mod microfacet;

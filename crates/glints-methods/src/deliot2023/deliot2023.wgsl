@@ -281,8 +281,8 @@ fn deliot2023_prepare(p: Deliot2023Params, s: GlintSurface, m: Material) -> Deli
             ids = array<vec2i, 3>(ib + vec2i(1, 1), ib + vec2i(0, 1), ib + vec2i(1, 0));
             bary = vec3f(f.x + f.y - 1.0, 1.0 - f.x, 1.0 - f.y);
         }
-        // UV area of one lattice vertex: sqrt(3)/2 of the cell rectangle.
-        let log_area = log(DELIOT2023_SIMPLEX_AREA) + (level * 0.6931471805599453 + log(r));
+        // UV area of one lattice vertex: sqrt(3)/2 of the cell rectangle 2^level x 2^level r.
+        let log_area = log(DELIOT2023_SIMPLEX_AREA) + (2.0 * level * 0.6931471805599453 + log(r));
         for (var v = 0u; v < 3u; v++) {
             let hv = pcg3d(vec3u(bitcast<u32>(ids[v].x), bitcast<u32>(ids[v].y), gseed));
             // Per-cell log density (§5 "density randomization"): Gaussian by Box–Muller from two
