@@ -98,7 +98,9 @@ fn deliot2023_expm1(x: f32) -> f32 {
 
 // E[max(m + s G, 0)], G ~ N(0, 1): s phi(m/s) + m Phi(m/s) (mean of a rectified Gaussian).
 fn deliot2023_rectified_mean(m: f32, s: f32) -> f32 {
-    if s < 1e-12 { return max(m, 0.0); }
+    // Beyond 8 standard deviations phi and 1 - Phi are < 1e-15: the mean is max(m, 0) to f32
+    // precision, and the two transcendentals below are skipped (the common case for large N).
+    if s < 1e-12 || abs(m) > 8.0 * s { return max(m, 0.0); }
     let x = m / s;
     // phi(x) = exp(-x^2/2) / sqrt(2 pi); Phi(x) = (1 + erf(x / sqrt(2))) / 2.
     let pdf = exp(-0.5 * min(x * x, 200.0)) * 0.3989422804014327;

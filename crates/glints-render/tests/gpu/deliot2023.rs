@@ -266,6 +266,13 @@ fn deliot2023_no_pop_across_lattice_boundaries() {
         ("angle 22.5 deg at ratio 2.5", (3e-3, 2.5, 22.5 * deg * (1.0 - eps)), (3e-3, 2.5, 22.5 * deg * (1.0 + eps))),
         ("angle 45 deg at ratio 1.5", (3e-3, 1.5, 45.0 * deg * (1.0 - eps)), (3e-3, 1.5, 45.0 * deg * (1.0 + eps))),
         ("angle wrap 180/0 deg at ratio 3", (3e-3, 3.0, std::f32::consts::PI - 1e-4), (3e-3, 3.0, 1e-4)),
+        ("angle wrap 180/0 deg at ratio 1.5", (3e-3, 1.5, std::f32::consts::PI - 1e-4), (3e-3, 1.5, 1e-4)),
+        // Faces that only a consistent tetrahedral split keeps continuous: the upper edge of the
+        // third triangle of a cell, the wrap of the isotropic corner, and the inner face
+        // between the second and third triangles (ratio 2.5: x = 1 - y/2 = 0.875).
+        ("ratio 4 in the third triangle", (3e-3, 4.0 * (1.0 - eps), 130.5 * deg), (3e-3, 4.0 * (1.0 + eps), 130.5 * deg)),
+        ("ratio 2 at the angle wrap", (3e-3, 2.0 * (1.0 - eps), 179.0 * deg), (3e-3, 2.0 * (1.0 + eps), 179.0 * deg)),
+        ("inner face at ratio 2.5", (3e-3, 2.5, 64.6875 * deg * (1.0 - eps)), (3e-3, 2.5, 64.6875 * deg * (1.0 + eps))),
     ];
     for (what, a, b) in &pairs {
         let fa = eval(a.0, a.1, a.2);
