@@ -8,25 +8,26 @@
 //     f_s cos_i = F(wi.h) D_g(h) G2(wi, wo) / (4 cos_o),
 //     D_g(h) = D(0) / R * sum_grids sum_cells weight * X / N,
 // where a surface cell holds N microfacets, each of which reflects h with probability
-// p = R D(h) / D(0) (paper §3: a binomial law B(N, p) per surface cell and slope cell), X is a
+// p = R D(h) / D(0) (the paper's model: a binomial law B(N, p) per surface cell and slope cell), X is a
 // sample of that law, R is `microfacet_roughness`. E[X] = N p makes E[D_g] = D(h): the target
 // NDF D(h) and the maximum NDF D(0) are the material's base lobe (m.alpha, m.ndf).
 //
-// Steps (paper sections; prepare = once per pixel, eval = once per light):
-//  prepare 1. Footprint ellipse of the pixel in UV (§4.1): the exact ellipse of the Jacobian.
-//          2. LOD from the minor axis times the screen-space scale (§4.2).
-//          3. Anisotropy ratio = major/minor, in powers of two (§4.3).
-//          4. Orientation of the major axis, on an angular lattice that refines with the ratio (§4.3).
-//          5. Tetrahedral interpolation over (orientation, ratio, LOD): 4 grids with weights (§4.4).
-//          6. Per grid: rotated, scaled simplex grid of surface cells, 3 cells with barycentrics (§4.5);
-//             per cell a seeded log-normal density (§5) and a random slope-lattice offset.
-//  eval    7. p = R D(h)/D(0); per cell: slope cell of h, one noise texel = 4 slope cells (§4.6, §5).
-//          8. Binomial count approximation per slope cell (§4.7): gate + Gaussian for the rest.
+// Steps ([paper: ...] names the part of the paper each follows; prepare = once per pixel,
+// eval = once per light):
+//  prepare 1. Footprint ellipse of the pixel in UV [paper: exact pixel footprint]: the exact ellipse of the Jacobian.
+//          2. LOD from the minor axis times the screen-space scale [paper: LOD grid].
+//          3. Anisotropy ratio = major/minor, in powers of two [paper: anisotropic grids, ratio].
+//          4. Orientation of the major axis, on an angular lattice that refines with the ratio [paper: anisotropic grids, rotation].
+//          5. Tetrahedral interpolation over (orientation, ratio, LOD): 4 grids with weights [paper: tetrahedral interpolation].
+//          6. Per grid: rotated, scaled simplex grid of surface cells, 3 cells with barycentrics [paper: simplex grid];
+//             per cell a seeded log-normal density [paper: density randomization] and a random slope-lattice offset.
+//  eval    7. p = R D(h)/D(0); per cell: slope cell of h, one noise texel = 4 slope cells [paper: slope grid, noise texture].
+//          8. Binomial count approximation per slope cell [paper: binomial approximation]: gate + Gaussian for the rest.
 //          9. Bilinear over the slope cells, sum over cells and grids, Cook–Torrance, sanitize.
 //
 // Deviations from the paper (also on README.md):
 //  * `unbiased_count` (default on) rescales each cell's count by N p / E[approximate count] so the
-//    expectation is exactly N p; the paper's approximation is biased (up to +27 % at N p ~ 1..3).
+//    expectation is exactly N p; the paper's approximation is biased (up to +33 % near N p = 1.4).
 //  * The orientation/ratio/LOD prisms are split into tetrahedra by a vertex order (the standard
 //    "staircase" split), not by the paper's hand-written case table; both are continuous.
 //  * Slope cells use the signed projected slope (the authors' code mirrors it with abs()).
@@ -128,7 +129,7 @@ fn deliot2023_prepare(p: Deliot2023Params, s: GlintSurface, m: Material) -> Deli
     var px: Deliot2023Pixel;
     if m.glints == 0u { return px; }
 
-    // 1. Footprint ellipse (§4.1). The pixel's unit disk maps to UV through J = [duv_dx duv_dy];
+    // 1. Footprint ellipse [paper: exact pixel footprint]. The pixel's unit disk maps to UV through J = [duv_dx duv_dy];
     // its image is the ellipse x^T (J J^T)^-1 x <= 1 — the quadric of the inverse Jacobian.
     // Its semi-axes are the square roots of the eigenvalues of M = J J^T (the quadric has the
     // same eigenvectors, reciprocal eigenvalues), which needs no inverse and so also works for
@@ -161,24 +162,24 @@ fn deliot2023_prepare(p: Deliot2023Params, s: GlintSurface, m: Material) -> Deli
         if el > 1e-12 { axis = e / el; }
     }
 
-    // 2. LOD (§4.2): cells as wide as the minor axis times the screen-space scale, in powers of
+    // 2. LOD [paper: LOD grid]: cells as wide as the minor axis times the screen-space scale, in powers of
     // two, blended between the two nearest levels.
     let lod = clamp(log2(max(minor * p.screen_space_scale, 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
     let lod0 = floor(lod);
     let lod_t = lod - lod0;
 
-    // 3. Anisotropy ratio (§4.3), between powers of two r0 = 2^j0 and 2 r0.
+    // 3. Anisotropy ratio [paper: anisotropic grids], between powers of two r0 = 2^j0 and 2 r0.
     let ratio = clamp(major / max(minor, 1e-30), 1.0, DELIOT2023_MAX_RATIO);
     let j0 = u32(clamp(floor(log2(ratio)), 0.0, 10.0));
     let r0 = f32(1u << j0);
     let ratio_t = clamp((ratio - r0) / r0, 0.0, 1.0);
 
-    // 4. Orientation (§4.3): angle of the major axis from +v, in [0, pi) (an axis has no sign).
+    // 4. Orientation [paper: anisotropic grids]: angle of the major axis from +v, in [0, pi) (an axis has no sign).
     var theta = atan2(-axis.x, axis.y);
     theta = theta - PI * floor(theta / PI);
     let turn = clamp(theta / PI, 0.0, 0.99999994); // fraction of 180 deg
 
-    // 5. Tetrahedral interpolation (§4.4). The (orientation, ratio) cell is a triangle of the
+    // 5. Tetrahedral interpolation [paper: tetrahedral interpolation]. The (orientation, ratio) cell is a triangle of the
     // lattice (three vertices, barycentrics tw), the LOD adds a third dimension: a prism. The
     // prism is split into three tetrahedra by the order of its vertices ("staircase" split):
     // lifting vertices to the upper LOD in key order gives the same diagonal on every shared
@@ -252,15 +253,15 @@ fn deliot2023_prepare(p: Deliot2023Params, s: GlintSurface, m: Material) -> Deli
         gw = array<f32, 4>(tw[0], tw[1], max(tw[2] - t2, 0.0), t2);
     }
 
-    // 6. Surface cells of each grid (§4.5, §5).
+    // 6. Surface cells of each grid [paper: simplex grid, density randomization].
     let noise_size = vec2f(textureDimensions(deliot2023_noise));
     for (var g = 0u; g < 4u; g++) {
         let j = tj[gv[g]];
         let k = tk[gv[g]];
         let level = gl[g];
         let w = max(gw[g], 0.0);
-        // Grid frame: rotate UV by -phi so the grid's long (v) axis lies along the major axis
-        // (§4.3), then scale to cells of 2^level x 2^level * ratio (§4.2, §4.3).
+        // Grid frame: rotate UV by -phi so the grid's long (v) axis lies along the major axis,
+        // then scale to cells of 2^level x 2^level * ratio.
         let phi = deliot2023_angle(j, k);
         let c = cos(phi);
         let sn = sin(phi);
@@ -287,7 +288,7 @@ fn deliot2023_prepare(p: Deliot2023Params, s: GlintSurface, m: Material) -> Deli
         let log_area = log(DELIOT2023_SIMPLEX_AREA) + (2.0 * level * 0.6931471805599453 + log(r));
         for (var v = 0u; v < 3u; v++) {
             let hv = pcg3d(vec3u(bitcast<u32>(ids[v].x), bitcast<u32>(ids[v].y), gseed));
-            // Per-cell log density (§5 "density randomization"): Gaussian by Box–Muller from two
+            // Per-cell log density [paper: density randomization]: Gaussian by Box–Muller from two
             // uniforms (1 - u in (0, 1] keeps the log finite), clamped as in the authors' code.
             let u1 = 1.0 - u32_to_unit(hv.x);
             let u2 = u32_to_unit(hv.y);
@@ -306,7 +307,7 @@ fn deliot2023_prepare(p: Deliot2023Params, s: GlintSurface, m: Material) -> Deli
 // eval
 
 // 8. Sampled counts of n microfacets hitting with probability p, for four slope cells with
-// uniforms u and Gaussians g (§4.7): X = gate * (1 + Y). The gate says "at least one hit"
+// uniforms u and Gaussians g [paper: binomial approximation]: X = gate * (1 + Y). The gate says "at least one hit"
 // (probability P1 = 1 - (1-p)^n); Y ~ N((n-1)p, (n-1)p(1-p)) counts the others, clamped to
 // [0, n - 1] (fix: the gated microfacet is not counted again). For n < 1 the gate probability
 // is n p (fix: continuous at n = 1, where both are p).
@@ -348,11 +349,11 @@ fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: ve
     if wi.z <= 0.0 || wo.z <= 0.0 { return vec3f(0.0); }
     let h = normalize(wi + wo);
     let rr = p.microfacet_roughness;
-    // 7. Hit probability of one microfacet (§4.6): R D(h) / D(0), D the base lobe; <= R.
+    // 7. Hit probability of one microfacet [paper: target and max NDF]: R D(h) / D(0), D the base lobe; <= R.
     let d_max = ndf_eval(vec3f(0.0, 0.0, 1.0), m.alpha, m.ndf);
     let hit = clamp(rr * ndf_eval(h, m.alpha, m.ndf) / d_max, 0.0, rr);
     if !(hit > 0.0) { return vec3f(0.0); }
-    // Slope lattice: cells of width R in the projected half vector h.xy (§4.6).
+    // Slope lattice: cells of width R in the projected half vector h.xy [paper: slope grid].
     let slope = h.xy / rr;
     let size = vec2i(textureDimensions(deliot2023_noise));
     let unbiased = p.unbiased_count != 0u;

@@ -10,7 +10,7 @@ pub mod noise;
 use crate::registry::{MethodInfo, PresetDef};
 
 crate::glint_params! {
-    /// Parameters of `deliot2023` (Deliot & Belcour 2023, §4–5; SPEC §1).
+    /// Parameters of `deliot2023` (Deliot & Belcour 2023; SPEC §1).
     pub struct Deliot2023Params {
         /// Minimum glint size in pixels: the surface grid cells are at least this many footprints wide (1 aliases; the authors recommend 1.5).
         screen_space_scale: f32 = 1.5, [0.01, 4.0], "px", Float;
@@ -20,7 +20,7 @@ crate::glint_params! {
         microfacet_roughness: f32 = 0.005, [0.005, 0.25], "slope", Float;
         /// Standard deviation of the per-cell log density (log-normal; raises the mean density by exp(sigma²/2), see `effective_mean_density`).
         density_randomization: f32 = 2.0, [0.0, 5.0], "ln", Float;
-        /// Rescale each cell's sampled count so its expectation is exactly N·p (off = the paper's count approximation, biased up to +27 % at N·p ≈ 1-3).
+        /// Rescale each cell's sampled count so its expectation is exactly N·p (off = the paper's count approximation, biased up to +33 % near N·p = 1.4).
         unbiased_count: u32 = 1, [0, 1], "", Bool;
     }
     pad [_pad0, _pad1, _pad2]

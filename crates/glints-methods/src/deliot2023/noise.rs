@@ -1,5 +1,5 @@
 //! The `deliot2023` noise texture: precomputed random numbers of the slope cells
-//! (Deliot & Belcour 2023, §5 "implementation": the binomial draw of a surface cell at a slope
+//! (Deliot & Belcour 2023, implementation: the binomial draw of a surface cell at a slope
 //! cell needs one uniform number, for the "at least one reflecting microfacet" gate, and one
 //! standard Gaussian number, for the count of the others; reading them from a texture is much
 //! cheaper than hashing and inverting a CDF per light).
