@@ -2,6 +2,8 @@
 
 struct Frame {
     view_proj: mat4x4f,
+    // Inverse of view_proj: the deferred path rebuilds rays through pixel centres with it.
+    inv_view_proj: mat4x4f,
     eye: vec3f,
     light_count: u32,
     viewport: vec2f,

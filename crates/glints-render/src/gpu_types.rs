@@ -7,6 +7,7 @@ use crate::scene::{Light, LightKind};
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct FrameGpu {
     pub view_proj: [[f32; 4]; 4],
+    pub inv_view_proj: [[f32; 4]; 4],
     pub eye: [f32; 3],
     pub light_count: u32,
     pub viewport: [f32; 2],
@@ -34,7 +35,26 @@ pub struct LightGpu {
 pub struct ObjectGpu {
     pub model: [[f32; 4]; 4],
     pub normal_mat: [[f32; 4]; 4],
+    pub material: u32,
+    pub _p: [u32; 3],
 }
+
+/// `TileInfo` of classify.wgsl and deferred.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct TileInfoGpu {
+    pub n_tiles: u32,
+    pub tiles_x: u32,
+    pub width: u32,
+    pub height: u32,
+    pub method: u32,
+    pub _p: [u32; 3],
+}
+
+/// Bytes per pixel of the deferred G-buffer (`GPixel` of gbuffer_layout.wgsl).
+pub const GBUFFER_BYTES_PER_PIXEL: u64 = 64;
+/// Edge of a deferred tile in pixels (workgroup 16 x 16).
+pub const TILE: u32 = 16;
 
 impl LightGpu {
     pub fn from_light(l: &Light) -> Self {

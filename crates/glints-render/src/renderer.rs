@@ -5,7 +5,7 @@
 
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
-use crate::gpu_types::{FrameGpu, LightGpu, ObjectGpu};
+use crate::gpu_types::{FrameGpu, GBUFFER_BYTES_PER_PIXEL, LightGpu, ObjectGpu, TILE, TileInfoGpu};
 use crate::mesh::{MeshKind, Vertex};
 use crate::scene::Scene;
 use crate::timing::{PassTime, Timer};
@@ -20,8 +20,14 @@ pub const LDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 pub const VIEW_WGSL: &str = include_str!("../shaders/view.wgsl");
-pub const SCENE_WGSL: &str = include_str!("../shaders/scene.wgsl");
+pub const LIGHTS_WGSL: &str = include_str!("../shaders/lights.wgsl");
+pub const SHADE_WGSL: &str = include_str!("../shaders/shade.wgsl");
+pub const RASTER_WGSL: &str = include_str!("../shaders/raster.wgsl");
 pub const FORWARD_WGSL: &str = include_str!("../shaders/forward.wgsl");
+pub const GBUFFER_LAYOUT_WGSL: &str = include_str!("../shaders/gbuffer_layout.wgsl");
+pub const GBUFFER_WGSL: &str = include_str!("../shaders/gbuffer.wgsl");
+pub const CLASSIFY_WGSL: &str = include_str!("../shaders/classify.wgsl");
+pub const DEFERRED_WGSL: &str = include_str!("../shaders/deferred.wgsl");
 pub const TONEMAP_WGSL: &str = include_str!("../shaders/tonemap.wgsl");
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -29,14 +35,31 @@ pub enum ShadingPath {
     /// Fragment shading in the raster pass (the thesis's path).
     #[default]
     Forward,
+    /// Depth prepass, G-buffer raster pass, tile classification, lighting in compute per method.
+    Deferred,
 }
 
 impl ShadingPath {
     pub fn parse(s: &str) -> Result<Self> {
         match s {
             "forward" => Ok(Self::Forward),
-            "deferred" => Err(Error::new("--path deferred: the deferred path is not built yet (issue 3); use --path forward")),
-            _ => Err(Error::new(format!("--path `{s}` is unknown; use forward"))),
+            "deferred" => Ok(Self::Deferred),
+            _ => Err(Error::new(format!("--path `{s}` is unknown; use forward or deferred"))),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Forward => "forward",
+            Self::Deferred => "deferred",
+        }
+    }
+
+    /// The pass whose time is "the lighting pass" of the benchmark goals.
+    pub fn lighting_pass(self) -> &'static str {
+        match self {
+            Self::Forward => "forward",
+            Self::Deferred => "lighting",
         }
     }
 }
@@ -82,6 +105,30 @@ pub struct Targets {
     pub hdr: wgpu::Texture,
     pub ldr: wgpu::Texture,
     depth: wgpu::Texture,
+    deferred: std::sync::OnceLock<DeferredBuffers>,
+}
+
+/// The deferred path's per-size buffers (made on its first frame at this size).
+struct DeferredBuffers {
+    gbuffer: wgpu::Buffer,
+    tiles: wgpu::Buffer,
+    args: wgpu::Buffer,
+    info: TileInfoGpu,
+}
+
+/// Methods a deferred frame can classify (one bit each in the tile mask).
+const MAX_METHODS: usize = 32;
+
+/// Checks that the deferred G-buffer of this size fits the adapter's storage-buffer limit.
+pub fn check_deferred_size(gpu: &Gpu, width: u32, height: u32) -> Result<()> {
+    let bytes = u64::from(width) * u64::from(height) * GBUFFER_BYTES_PER_PIXEL;
+    let max = u64::from(gpu.device.limits().max_storage_buffer_binding_size);
+    if bytes > max {
+        return Err(Error::new(format!(
+            "--size {width}x{height} with --path deferred: the G-buffer needs {bytes} bytes, above this adapter's storage-buffer limit of {max}; choose a smaller size or --path forward"
+        )));
+    }
+    Ok(())
 }
 
 /// Checks an image size against the adapter (message names the size and the fix).
@@ -132,6 +179,7 @@ impl Targets {
             hdr: tex("hdr", HDR_FORMAT, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC | U::STORAGE_BINDING),
             ldr: tex("ldr", LDR_FORMAT, U::RENDER_ATTACHMENT | U::COPY_SRC),
             depth: tex("depth", DEPTH_FORMAT, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING),
+            deferred: std::sync::OnceLock::new(),
         })
     }
 }
@@ -144,6 +192,13 @@ struct GpuMesh {
 
 struct GpuMaterial {
     method: &'static MethodInfo,
+    bind_group: wgpu::BindGroup,
+}
+
+/// One method of a scene in the deferred path: its lighting pipeline's group 1.
+struct DeferredMethod {
+    method: &'static MethodInfo,
+    index: u32,
     bind_group: wgpu::BindGroup,
 }
 
@@ -161,6 +216,8 @@ pub struct GpuScene {
     materials: Vec<GpuMaterial>,
     objects: Vec<GpuObject>,
     light_count: u32,
+    material_method: wgpu::Buffer,
+    deferred_methods: Vec<DeferredMethod>,
     pub scene: Scene,
 }
 
@@ -181,7 +238,10 @@ impl FrameTimes {
 
 /// What the renderer keeps per method: its group-1 layout and its precomputed textures.
 pub struct MethodGpu {
+    /// Forward: Material and params as uniforms, then the textures.
     pub layout: wgpu::BindGroupLayout,
+    /// Deferred: every material's Material and params as storage arrays, then the textures.
+    pub deferred_layout: wgpu::BindGroupLayout,
     pub views: Vec<wgpu::TextureView>,
 }
 
@@ -193,16 +253,65 @@ pub struct Renderer {
     tonemap_bgl: wgpu::BindGroupLayout,
     tonemap: wgpu::RenderPipeline,
     forward: Mutex<HashMap<&'static str, Arc<wgpu::RenderPipeline>>>,
+    deferred: std::sync::OnceLock<DeferredCore>,
+    lighting: Mutex<HashMap<&'static str, Arc<wgpu::ComputePipeline>>>,
     timer: Timer,
+}
+
+/// The method-independent half of the deferred path, built on its first use.
+struct DeferredCore {
+    gbuf_bgl: wgpu::BindGroupLayout,
+    classify_bgl: wgpu::BindGroupLayout,
+    light_bgl: wgpu::BindGroupLayout,
+    depth: wgpu::RenderPipeline,
+    gbuffer: wgpu::RenderPipeline,
+    classify: wgpu::ComputePipeline,
+}
+
+fn storage_entry(binding: u32, vis: wgpu::ShaderStages, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility: vis, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None }, count: None }
+}
+
+fn depth_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None }
+}
+
+fn hdr_storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE, ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format: HDR_FORMAT, view_dimension: wgpu::TextureViewDimension::D2 }, count: None }
+}
+
+fn entry<'a>(binding: u32, resource: wgpu::BindingResource<'a>) -> wgpu::BindGroupEntry<'a> {
+    wgpu::BindGroupEntry { binding, resource }
 }
 
 fn uniform_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry { binding, visibility: vis, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }, count: None }
 }
 
-/// The forward module of one method: common files, method, adapter, view, scene, entry points.
+/// The forward module of one method: common files, method, adapter, view, lights, light loop,
+/// vertex stage, fragment stage.
 pub fn forward_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, SCENE_WGSL, FORWARD_WGSL].join("\n"))
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, RASTER_WGSL, FORWARD_WGSL].join("\n"))
+}
+
+/// The deferred lighting module of one method.
+pub fn deferred_source(m: &MethodInfo) -> String {
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, GBUFFER_LAYOUT_WGSL, DEFERRED_WGSL].join("\n"))
+}
+
+/// The method-independent G-buffer module (depth prepass and G-buffer pass).
+pub fn gbuffer_source() -> String {
+    [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), RASTER_WGSL.into(), GBUFFER_LAYOUT_WGSL.into(), GBUFFER_WGSL.into()].join("\n")
+}
+
+/// The method-independent tile classification module.
+pub fn classify_source() -> String {
+    [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), GBUFFER_LAYOUT_WGSL.into(), CLASSIFY_WGSL.into()].join("\n")
+}
+
+/// Registry index of a method: its bit in the deferred tile masks.
+fn method_index(m: &MethodInfo) -> u32 {
+    glints_methods::methods().iter().position(|x| x.id == m.id).unwrap_or(0) as u32
 }
 
 impl Renderer {
@@ -240,7 +349,18 @@ impl Renderer {
         });
         gpu.check("creating the tone-mapping pipeline")?;
         let timer = Timer::new(&gpu);
-        Ok(Self { gpu, frame_bgl, methods: Mutex::new(HashMap::new()), object_bgl, tonemap_bgl, tonemap, forward: Mutex::new(HashMap::new()), timer })
+        Ok(Self {
+            gpu,
+            frame_bgl,
+            methods: Mutex::new(HashMap::new()),
+            object_bgl,
+            tonemap_bgl,
+            tonemap,
+            forward: Mutex::new(HashMap::new()),
+            deferred: std::sync::OnceLock::new(),
+            lighting: Mutex::new(HashMap::new()),
+            timer,
+        })
     }
 
     pub fn timing_source(&self) -> crate::timing::TimingSource {
@@ -256,8 +376,11 @@ impl Renderer {
         let mut entries = vec![uniform_entry(0, vf), uniform_entry(1, vf)];
         entries.extend(m.resources.iter().enumerate().map(|(i, r)| crate::resources::resource_entry(r, i, vf)));
         let layout = self.gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(m.id), entries: &entries });
+        entries[0] = storage_entry(0, wgpu::ShaderStages::COMPUTE, true);
+        entries[1] = storage_entry(1, wgpu::ShaderStages::COMPUTE, true);
+        let deferred_layout = self.gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(m.id), entries: &entries });
         let views = crate::resources::method_views(&self.gpu, m)?;
-        let x = Arc::new(MethodGpu { layout, views });
+        let x = Arc::new(MethodGpu { layout, deferred_layout, views });
         self.methods.lock().unwrap_or_else(|p| p.into_inner()).insert(m.id, x.clone());
         Ok(x)
     }
@@ -303,6 +426,73 @@ impl Renderer {
         Ok(p)
     }
 
+    fn deferred_core(&self) -> Result<&DeferredCore> {
+        if let Some(c) = self.deferred.get() {
+            return Ok(c);
+        }
+        let d = &self.gpu.device;
+        let c = wgpu::ShaderStages::COMPUTE;
+        let gbuf_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("gbuffer write"), entries: &[storage_entry(0, wgpu::ShaderStages::FRAGMENT, false)] });
+        let classify_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("classify"),
+            entries: &[storage_entry(0, c, true), depth_entry(1), storage_entry(2, c, false), storage_entry(3, c, false), hdr_storage_entry(4), storage_entry(5, c, true), uniform_entry(6, c)],
+        });
+        let light_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("deferred lighting"),
+            entries: &[storage_entry(0, c, true), depth_entry(1), storage_entry(2, c, true), hdr_storage_entry(3), storage_entry(4, c, true), uniform_entry(5, c)],
+        });
+        let module = self.gpu.shader("gbuffer", &gbuffer_source())?;
+        let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("gbuffer"), bind_group_layouts: &[Some(&self.frame_bgl), Some(&gbuf_bgl), Some(&self.object_bgl)], immediate_size: 0 });
+        let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
+        let vbuf = [Some(wgpu::VertexBufferLayout { array_stride: std::mem::size_of::<Vertex>() as u64, step_mode: wgpu::VertexStepMode::Vertex, attributes: &attrs })];
+        let raster = |label: &str, write: bool, cmp: wgpu::CompareFunction, fs: Option<wgpu::FragmentState>| {
+            d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers: &vbuf },
+                primitive: wgpu::PrimitiveState { cull_mode: Some(wgpu::Face::Back), ..Default::default() },
+                depth_stencil: Some(wgpu::DepthStencilState { format: DEPTH_FORMAT, depth_write_enabled: Some(write), depth_compare: Some(cmp), stencil: Default::default(), bias: Default::default() }),
+                multisample: Default::default(),
+                fragment: fs,
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let depth = raster("depth prepass", true, wgpu::CompareFunction::Less, None);
+        let gbuffer = raster(
+            "gbuffer",
+            false,
+            wgpu::CompareFunction::Equal,
+            Some(wgpu::FragmentState { module: &module, entry_point: Some("fs_gbuffer"), compilation_options: Default::default(), targets: &[] }),
+        );
+        let cmodule = self.gpu.shader("classify", &classify_source())?;
+        let clayout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("classify"), bind_group_layouts: &[Some(&self.frame_bgl), Some(&classify_bgl)], immediate_size: 0 });
+        let classify = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("classify"), layout: Some(&clayout), module: &cmodule, entry_point: Some("classify"), compilation_options: Default::default(), cache: None });
+        self.gpu.check("creating the deferred pipelines")?;
+        let _ = self.deferred.set(DeferredCore { gbuf_bgl, classify_bgl, light_bgl, depth, gbuffer, classify });
+        Ok(self.deferred.get().expect("just set"))
+    }
+
+    /// The deferred lighting pipeline of a method (compiled once, then cached).
+    pub fn lighting_pipeline(&self, m: &'static MethodInfo) -> Result<Arc<wgpu::ComputePipeline>> {
+        if let Some(p) = self.lighting.lock().unwrap_or_else(|p| p.into_inner()).get(m.id) {
+            return Ok(p.clone());
+        }
+        let core = self.deferred_core()?;
+        let d = &self.gpu.device;
+        let module = self.gpu.shader(&format!("deferred/{}", m.id), &deferred_source(m))?;
+        let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("deferred lighting"),
+            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.method_gpu(m)?.deferred_layout), Some(&core.light_bgl)],
+            immediate_size: 0,
+        });
+        let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some(&format!("deferred/{}", m.id)), layout: Some(&layout), module: &module, entry_point: Some("light_main"), compilation_options: Default::default(), cache: None });
+        self.gpu.check(&format!("creating the deferred lighting pipeline of `{}`", m.id))?;
+        let p = Arc::new(p);
+        self.lighting.lock().unwrap_or_else(|p| p.into_inner()).insert(m.id, p.clone());
+        Ok(p)
+    }
+
     /// Uploads a scene: meshes, material and object uniforms, lights.
     pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
         let d = &self.gpu.device;
@@ -342,9 +532,37 @@ impl Renderer {
             self.forward_pipeline(m.method)?;
             materials.push(GpuMaterial { method: m.method, bind_group });
         }
+        // Deferred: every material's data as storage arrays, indexed by the G-buffer's material index.
+        let mat_gpu: Vec<glints_methods::MaterialGpu> = scene.materials.iter().map(|m| m.base.to_gpu(m.glints_on)).collect();
+        let materials_storage = buf("materials", bytemuck::cast_slice(&mat_gpu), B::STORAGE);
+        let mm: Vec<u32> = scene.materials.iter().map(|m| method_index(m.method)).collect();
+        if mm.iter().any(|&i| i as usize >= MAX_METHODS) {
+            return Err(Error::new(format!("the deferred path classifies at most {MAX_METHODS} methods")));
+        }
+        let material_method = buf("material method", bytemuck::cast_slice(&mm), B::STORAGE);
+        let mut deferred_methods: Vec<DeferredMethod> = Vec::new();
+        for m in &scene.materials {
+            if deferred_methods.iter().any(|x| x.method.id == m.method.id) {
+                continue;
+            }
+            let mg = self.method_gpu(m.method)?;
+            // One params slot per material; slots of other methods' materials stay zero (never read).
+            let mut bytes = vec![0u8; m.method.params_size.max(16) * scene.materials.len()];
+            for (i, other) in scene.materials.iter().enumerate() {
+                if other.method.id == m.method.id {
+                    let p = other.params.to_bytes();
+                    bytes[i * m.method.params_size.max(16)..][..p.len()].copy_from_slice(&p);
+                }
+            }
+            let params = buf("params array", &bytes, B::STORAGE);
+            let mut entries = vec![entry(0, materials_storage.as_entire_binding()), entry(1, params.as_entire_binding())];
+            entries.extend(mg.views.iter().enumerate().map(|(i, v)| entry(crate::resources::FIRST_RESOURCE_BINDING + i as u32, wgpu::BindingResource::TextureView(v))));
+            let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("deferred material"), layout: &mg.deferred_layout, entries: &entries });
+            deferred_methods.push(DeferredMethod { method: m.method, index: method_index(m.method), bind_group });
+        }
         let mut objects = Vec::new();
         for o in &scene.objects {
-            let g = ObjectGpu { model: o.transform.to_cols_array_2d(), normal_mat: o.transform.inverse().transpose().to_cols_array_2d() };
+            let g = ObjectGpu { model: o.transform.to_cols_array_2d(), normal_mat: o.transform.inverse().transpose().to_cols_array_2d(), material: o.material as u32, _p: [0; 3] };
             let b = buf("object", bytemuck::bytes_of(&g), B::UNIFORM);
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("object"), layout: &self.object_bgl, entries: &[wgpu::BindGroupEntry { binding: 0, resource: b.as_entire_binding() }] });
             objects.push(GpuObject { mesh: o.mesh, material: o.material, bind_group });
@@ -352,7 +570,7 @@ impl Renderer {
         // Fewer pipeline switches: draw objects grouped by method.
         objects.sort_by_key(|o| materials[o.material].method.id);
         self.gpu.check("uploading the scene")?;
-        Ok(GpuScene { frame_buf, frame_bg, meshes, materials, objects, light_count, scene: scene.clone() })
+        Ok(GpuScene { frame_buf, frame_bg, meshes, materials, objects, light_count, material_method, deferred_methods, scene: scene.clone() })
     }
 
     /// Renders one frame of the scene's camera into `targets`; returns the pass times.
@@ -362,6 +580,7 @@ impl Renderer {
         let vp: Mat4 = cam.proj(aspect) * cam.view();
         let frame = FrameGpu {
             view_proj: vp.to_cols_array_2d(),
+            inv_view_proj: vp.inverse().to_cols_array_2d(),
             eye: cam.eye().into(),
             light_count: s.light_count,
             viewport: [t.width as f32, t.height as f32],
@@ -377,51 +596,12 @@ impl Renderer {
         let tonemap_bg = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tonemap"),
             layout: &self.tonemap_bgl,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: s.frame_buf.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&hdr_view) }],
+            entries: &[entry(0, s.frame_buf.as_entire_binding()), entry(1, wgpu::BindingResource::TextureView(&hdr_view))],
         });
-        let pipelines: Vec<Arc<wgpu::RenderPipeline>> = s.materials.iter().map(|m| self.forward_pipeline(m.method)).collect::<Result<_>>()?;
-        let forward = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("forward"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &hdr_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: timer.render_writes(i),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &s.frame_bg, &[]);
-            let mut current: Option<usize> = None;
-            for o in &s.objects {
-                if current != Some(o.material) {
-                    pass.set_pipeline(&pipelines[o.material]);
-                    pass.set_bind_group(1, &s.materials[o.material].bind_group, &[]);
-                    current = Some(o.material);
-                }
-                let mesh = &s.meshes[&o.mesh];
-                pass.set_bind_group(2, &o.bind_group, &[]);
-                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.count, 0, 0..1);
-            }
-        };
         let tonemap = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("tonemap"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &ldr_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
-                })],
+                color_attachments: &[Some(color_attachment(&ldr_view, wgpu::LoadOp::Clear(wgpu::Color::BLACK)))],
                 depth_stencil_attachment: None,
                 timestamp_writes: timer.render_writes(i),
                 occlusion_query_set: None,
@@ -431,8 +611,133 @@ impl Renderer {
             pass.set_bind_group(0, &tonemap_bg, &[]);
             pass.draw(0..3, 0..1);
         };
-        let passes = self.timer.run(&self.gpu, &[("forward", &forward), ("tonemap", &tonemap)])?;
+        let passes = match settings.path {
+            ShadingPath::Forward => {
+                let pipelines: Vec<Arc<wgpu::RenderPipeline>> = s.materials.iter().map(|m| self.forward_pipeline(m.method)).collect::<Result<_>>()?;
+                let forward = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+                    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: Some("forward"),
+                        color_attachments: &[Some(color_attachment(&hdr_view, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT)))],
+                        depth_stencil_attachment: Some(depth_attachment(&depth_view, wgpu::LoadOp::Clear(1.0))),
+                        timestamp_writes: timer.render_writes(i),
+                        occlusion_query_set: None,
+                        multiview_mask: None,
+                    });
+                    pass.set_bind_group(0, &s.frame_bg, &[]);
+                    draw_objects(&mut pass, s, Some(&pipelines));
+                };
+                self.timer.run(&self.gpu, &[("forward", &forward), ("tonemap", &tonemap)])?
+            }
+            ShadingPath::Deferred => {
+                check_deferred_size(&self.gpu, t.width, t.height)?;
+                if !self.gpu.device.features().contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST) {
+                    return Err(Error::new(format!("--path deferred needs early depth tests in fragment shaders, which {} lacks; use --path forward", self.gpu.describe())));
+                }
+                let core = self.deferred_core()?;
+                let bufs = self.deferred_buffers(t);
+                let d = &self.gpu.device;
+                // Reset every method's indirect dispatch to (0, 1, 1) tiles.
+                let args: Vec<u32> = (0..MAX_METHODS).flat_map(|_| [0u32, 1, 1]).collect();
+                self.gpu.queue.write_buffer(&bufs.args, 0, bytemuck::cast_slice(&args));
+                let gbuf_bg = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("gbuffer write"), layout: &core.gbuf_bgl, entries: &[entry(0, bufs.gbuffer.as_entire_binding())] });
+                let info_buf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tile info"), contents: bytemuck::bytes_of(&bufs.info), usage: wgpu::BufferUsages::UNIFORM });
+                let classify_bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("classify"),
+                    layout: &core.classify_bgl,
+                    entries: &[
+                        entry(0, bufs.gbuffer.as_entire_binding()),
+                        entry(1, wgpu::BindingResource::TextureView(&depth_view)),
+                        entry(2, bufs.tiles.as_entire_binding()),
+                        entry(3, bufs.args.as_entire_binding()),
+                        entry(4, wgpu::BindingResource::TextureView(&hdr_view)),
+                        entry(5, s.material_method.as_entire_binding()),
+                        entry(6, info_buf.as_entire_binding()),
+                    ],
+                });
+                let mut lights = Vec::new();
+                for dm in &s.deferred_methods {
+                    let info = TileInfoGpu { method: dm.index, ..bufs.info };
+                    let ib = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tile info"), contents: bytemuck::bytes_of(&info), usage: wgpu::BufferUsages::UNIFORM });
+                    let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("deferred lighting"),
+                        layout: &core.light_bgl,
+                        entries: &[
+                            entry(0, bufs.gbuffer.as_entire_binding()),
+                            entry(1, wgpu::BindingResource::TextureView(&depth_view)),
+                            entry(2, bufs.tiles.as_entire_binding()),
+                            entry(3, wgpu::BindingResource::TextureView(&hdr_view)),
+                            entry(4, s.material_method.as_entire_binding()),
+                            entry(5, ib.as_entire_binding()),
+                        ],
+                    });
+                    lights.push((self.lighting_pipeline(dm.method)?, bg, dm));
+                }
+                let depth = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+                    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: Some("depth prepass"),
+                        color_attachments: &[],
+                        depth_stencil_attachment: Some(depth_attachment(&depth_view, wgpu::LoadOp::Clear(1.0))),
+                        timestamp_writes: timer.render_writes(i),
+                        occlusion_query_set: None,
+                        multiview_mask: None,
+                    });
+                    pass.set_pipeline(&core.depth);
+                    pass.set_bind_group(0, &s.frame_bg, &[]);
+                    pass.set_bind_group(1, &gbuf_bg, &[]);
+                    draw_objects(&mut pass, s, None);
+                };
+                let gbuffer = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+                    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: Some("gbuffer"),
+                        color_attachments: &[],
+                        depth_stencil_attachment: Some(depth_attachment(&depth_view, wgpu::LoadOp::Load)),
+                        timestamp_writes: timer.render_writes(i),
+                        occlusion_query_set: None,
+                        multiview_mask: None,
+                    });
+                    pass.set_pipeline(&core.gbuffer);
+                    pass.set_bind_group(0, &s.frame_bg, &[]);
+                    pass.set_bind_group(1, &gbuf_bg, &[]);
+                    draw_objects(&mut pass, s, None);
+                };
+                let classify = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("classify"), timestamp_writes: timer.compute_writes(i) });
+                    pass.set_pipeline(&core.classify);
+                    pass.set_bind_group(0, &s.frame_bg, &[]);
+                    pass.set_bind_group(1, &classify_bg, &[]);
+                    pass.dispatch_workgroups(bufs.info.tiles_x, bufs.info.n_tiles / bufs.info.tiles_x, 1);
+                };
+                let lighting = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("lighting"), timestamp_writes: timer.compute_writes(i) });
+                    pass.set_bind_group(0, &s.frame_bg, &[]);
+                    for (p, bg, dm) in &lights {
+                        pass.set_pipeline(p);
+                        pass.set_bind_group(1, &dm.bind_group, &[]);
+                        pass.set_bind_group(2, bg, &[]);
+                        pass.dispatch_workgroups_indirect(&bufs.args, u64::from(dm.index) * 12);
+                    }
+                };
+                self.timer.run(&self.gpu, &[("depth", &depth), ("gbuffer", &gbuffer), ("classify", &classify), ("lighting", &lighting), ("tonemap", &tonemap)])?
+            }
+        };
         Ok(FrameTimes { passes })
+    }
+
+    fn deferred_buffers<'t>(&self, t: &'t Targets) -> &'t DeferredBuffers {
+        t.deferred.get_or_init(|| {
+            let d = &self.gpu.device;
+            let tiles_x = t.width.div_ceil(TILE);
+            let tiles_y = t.height.div_ceil(TILE);
+            let n_tiles = tiles_x * tiles_y;
+            use wgpu::BufferUsages as B;
+            let mk = |label, size: u64, usage| d.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
+            DeferredBuffers {
+                gbuffer: mk("gbuffer", u64::from(t.width) * u64::from(t.height) * GBUFFER_BYTES_PER_PIXEL, B::STORAGE),
+                tiles: mk("tile lists", u64::from(n_tiles) * MAX_METHODS as u64 * 4, B::STORAGE),
+                args: mk("dispatch args", MAX_METHODS as u64 * 12, B::STORAGE | B::INDIRECT | B::COPY_DST),
+                info: TileInfoGpu { n_tiles, tiles_x, width: t.width, height: t.height, method: 0, _p: [0; 3] },
+            }
+        })
     }
 
     /// Linear HDR radiance (RGBA, alpha = coverage), row-major from the top.
@@ -474,6 +779,33 @@ impl Renderer {
 }
 
 use bytemuck::Zeroable;
+
+fn color_attachment(view: &wgpu::TextureView, load: wgpu::LoadOp<wgpu::Color>) -> wgpu::RenderPassColorAttachment<'_> {
+    wgpu::RenderPassColorAttachment { view, depth_slice: None, resolve_target: None, ops: wgpu::Operations { load, store: wgpu::StoreOp::Store } }
+}
+
+fn depth_attachment(view: &wgpu::TextureView, load: wgpu::LoadOp<f32>) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+    wgpu::RenderPassDepthStencilAttachment { view, depth_ops: Some(wgpu::Operations { load, store: wgpu::StoreOp::Store }), stencil_ops: None }
+}
+
+/// Draws every object; with `pipelines`, switches pipeline and material bind group per material.
+fn draw_objects(pass: &mut wgpu::RenderPass<'_>, s: &GpuScene, pipelines: Option<&[Arc<wgpu::RenderPipeline>]>) {
+    let mut current: Option<usize> = None;
+    for o in &s.objects {
+        if let Some(p) = pipelines
+            && current != Some(o.material)
+        {
+            pass.set_pipeline(&p[o.material]);
+            pass.set_bind_group(1, &s.materials[o.material].bind_group, &[]);
+            current = Some(o.material);
+        }
+        let mesh = &s.meshes[&o.mesh];
+        pass.set_bind_group(2, &o.bind_group, &[]);
+        pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+        pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..mesh.count, 0, 0..1);
+    }
+}
 
 /// A rendered image pair and its pass times.
 pub struct RenderOutput {

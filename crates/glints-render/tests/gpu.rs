@@ -9,5 +9,6 @@ mod gpu {
     mod layout;
     mod microfacet;
     mod none;
+    mod paths;
     mod render;
 }

@@ -3,7 +3,7 @@
 //! lives with the shader tests.)
 
 use glints_methods::{MaterialGpu, methods};
-use glints_render::gpu_types::{FrameGpu, LightGpu, ObjectGpu};
+use glints_render::gpu_types::{FrameGpu, LightGpu, ObjectGpu, TileInfoGpu};
 use std::mem::{offset_of, size_of};
 
 /// (member name -> offset) and span of a named WGSL struct, by naga's layouter.
@@ -41,9 +41,14 @@ fn uniform_structs_match_wgsl() {
     let src = glints_render::renderer::forward_source(&methods()[0]);
     let module = naga::front::wgsl::parse_str(&src).expect("forward module parses");
     check(&module, "Material", size_of::<MaterialGpu>(), offsets!(MaterialGpu: base_color, metallic, alpha, ndf, diffuse, f0_dielectric, seed, glints));
-    check(&module, "Frame", size_of::<FrameGpu>(), offsets!(FrameGpu: view_proj, eye, light_count, viewport, exposure, tonemap, background));
+    check(&module, "Frame", size_of::<FrameGpu>(), offsets!(FrameGpu: view_proj, inv_view_proj, eye, light_count, viewport, exposure, tonemap, background));
     check(&module, "Light", size_of::<LightGpu>(), offsets!(LightGpu: position, kind, radiance, range, direction, cos_outer, cos_inner));
-    check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat));
+    check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material));
+    let d = naga::front::wgsl::parse_str(&glints_render::renderer::deferred_source(&methods()[0])).expect("deferred module parses");
+    check(&d, "TileInfo", size_of::<TileInfoGpu>(), offsets!(TileInfoGpu: n_tiles, tiles_x, width, height, method));
+    let g = naga::front::wgsl::parse_str(&glints_render::renderer::gbuffer_source()).expect("gbuffer module parses");
+    let (_, span) = wgsl_struct(&g, "GPixel");
+    assert_eq!(u64::from(span), glints_render::gpu_types::GBUFFER_BYTES_PER_PIXEL);
 }
 
 #[test]

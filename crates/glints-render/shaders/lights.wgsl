@@ -1,5 +1,9 @@
-// Scene-side data shared by every pass: the frame uniform, lights, and the light loop that
-// calls the method's two stages. Layouts match `glints_render::gpu_types` (checked by a test).
+// Scene-side data shared by every pass: the frame and light bindings (group 0), lights, the
+// object uniform, and the construction of a GlintSurface. Layouts match
+// `glints_render::gpu_types` (checked by a test).
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var<storage, read> lights: array<Light>;
 
 const LIGHT_POINT: u32 = 0u;
 const LIGHT_SPOT: u32 = 1u;
@@ -24,6 +28,11 @@ struct Object {
     model: mat4x4f,
     // Inverse transpose of the model matrix (for normals and tangents).
     normal_mat: mat4x4f,
+    // Index of the object's material in the scene (the deferred path's G-buffer stores it).
+    material: u32,
+    _p0: u32,
+    _p1: u32,
+    _p2: u32,
 }
 
 struct LightSample {
@@ -61,25 +70,6 @@ fn light_sample(l: Light, p: vec3f) -> LightSample {
 
 fn to_tangent(s: GlintSurface, w: vec3f) -> vec3f {
     return vec3f(dot(w, s.t), dot(w, s.b), dot(w, s.n));
-}
-
-// Radiance leaving the point toward the eye: the method's prepare stage once, then
-// (diffuse + method specular) times irradiance for every light.
-fn shade(s: GlintSurface, p: MethodParams, m: Material, world_pos: vec3f) -> vec3f {
-    let px = method_prepare(p, s, m);
-    var l_out = vec3f(0.0);
-    for (var i = 0u; i < frame.light_count; i++) {
-        let ls = light_sample(lights[i], world_pos);
-        let wi = to_tangent(s, ls.wi);
-        if wi.z <= 0.0 || all(ls.irradiance == vec3f(0.0)) {
-            continue;
-        }
-        let f = diffuse_cos(m, wi, s.wo) + method_eval(p, px, m, wi, s.wo);
-        l_out += f * ls.irradiance;
-    }
-    // Contract: never NaN or Inf, never negative.
-    let finite = all(l_out == l_out) && all(abs(l_out) < vec3f(3.0e38));
-    return select(vec3f(0.0), max(l_out, vec3f(0.0)), finite);
 }
 
 // Builds the method's GlintSurface from interpolated attributes (forward) or G-buffer (deferred).

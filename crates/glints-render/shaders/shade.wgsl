@@ -1,0 +1,22 @@
+// The light loop shared by the forward and deferred paths: the method's prepare stage once per
+// pixel, then (diffuse + method specular) times irradiance for every light.
+
+// Radiance leaving the point toward the eye: the method's prepare stage once, then
+// (diffuse + method specular) times irradiance for every light.
+fn shade(s: GlintSurface, p: MethodParams, m: Material, world_pos: vec3f) -> vec3f {
+    let px = method_prepare(p, s, m);
+    var l_out = vec3f(0.0);
+    for (var i = 0u; i < frame.light_count; i++) {
+        let ls = light_sample(lights[i], world_pos);
+        let wi = to_tangent(s, ls.wi);
+        if wi.z <= 0.0 || all(ls.irradiance == vec3f(0.0)) {
+            continue;
+        }
+        let f = diffuse_cos(m, wi, s.wo) + method_eval(p, px, m, wi, s.wo);
+        l_out += f * ls.irradiance;
+    }
+    // Contract: never NaN or Inf, never negative.
+    let finite = all(l_out == l_out) && all(abs(l_out) < vec3f(3.0e38));
+    return select(vec3f(0.0), max(l_out, vec3f(0.0)), finite);
+}
+

@@ -1,0 +1,75 @@
+//! The two shading paths give the same image: linear radiance inside the object mask.
+
+use super::support::{luminance, renderer};
+use glints_render::{FrameSettings, RenderOutput, Scene, ShadingPath};
+
+/// 99.9th percentile and max of |forward - deferred| (luminance) over pixels both cover,
+/// relative to the forward image's 99th-percentile luminance (its highlight level), and the
+/// fraction of pixels whose coverage differs.
+pub fn path_difference(f: &RenderOutput, d: &RenderOutput) -> (f32, f32, f32) {
+    let mut diffs = Vec::new();
+    let mut lum = Vec::new();
+    let mut mask_mismatch = 0usize;
+    for (a, b) in f.hdr.iter().zip(&d.hdr) {
+        if (a[3] > 0.0) != (b[3] > 0.0) {
+            mask_mismatch += 1;
+        } else if a[3] > 0.0 {
+            diffs.push((luminance(*a) - luminance(*b)).abs());
+            lum.push(luminance(*a));
+        }
+    }
+    diffs.sort_by(f32::total_cmp);
+    lum.sort_by(f32::total_cmp);
+    let scale = lum[lum.len() * 99 / 100].max(1e-6);
+    let p999 = diffs[(diffs.len() * 999 / 1000).min(diffs.len() - 1)];
+    (p999 / scale, diffs[diffs.len() - 1] / scale, mask_mismatch as f32 / f.hdr.len() as f32)
+}
+
+/// Bound on the 99.9th percentile of the relative difference. Measured (lavapipe, 2026-12-14,
+/// every built-in scene with `none`, isotropic and anisotropic, 160x160): at most 1.2e-3. The
+/// deferred path differs from forward only by f16 object-space derivatives, 16-bit octahedral
+/// normals and tangents, and the world position rebuilt along the pixel ray. Sensitivity,
+/// measured: the tangent decoded from the normal's word gives 2.0; the view distance off by
+/// 1 % gives 0.099. (A wrong bitangent sign is invisible to `none`, whose anisotropic NDF is
+/// symmetric in y; the glint methods' own forward/deferred tests see it.) So 0.01.
+pub const PATH_P999_BOUND: f32 = 0.01;
+
+#[test]
+fn forward_equals_deferred_with_none() {
+    let r = renderer();
+    for (name, _) in glints_render::scene::BUILTIN_SCENES {
+      // Anisotropic roughness too: it makes the tangent and bitangent (sign bit) visible.
+      for aniso in [false, true] {
+        let mut scene = Scene::load(name).unwrap();
+        if aniso {
+            for m in &mut scene.materials {
+                m.base.alpha = [0.05, 0.4];
+            }
+        }
+        let f = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Forward, ..Default::default() }).unwrap();
+        let d = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Deferred, ..Default::default() }).unwrap();
+        let (p999, max, mask) = path_difference(&f, &d);
+        eprintln!("{name} (anisotropic {aniso}): forward vs deferred p99.9 {p999:.2e}, max {max:.2e} (relative), mask mismatch {mask:.2e}");
+        assert!(p999 < PATH_P999_BOUND, "{name}: p99.9 {p999} >= {PATH_P999_BOUND}");
+        assert!(mask < 1e-3, "{name}: object masks differ on {mask} of the pixels");
+        assert!(d.hdr.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)));
+      }
+    }
+}
+
+#[test]
+fn deferred_lights_every_pixel_it_covers() {
+    // Every covered pixel is shaded (lit > 0 under a light that reaches everything), so no
+    // tile was dropped by classification or the indirect dispatch.
+    let r = renderer();
+    let scene = Scene::from_toml(
+        "[camera]\npitch = 60.0\ndistance = 3.0\n[[material]]\nname = \"m\"\nmetallic = 0.0\n[[object]]\nmesh = \"plane\"\nscale = 3.0\n[[light]]\ntype = \"directional\"\ndirection = [0.0, -1.0, 0.0]\nintensity = 3.0\n",
+        "t",
+    )
+    .unwrap();
+    let d = r.render_scene(&scene, 100, 70, &FrameSettings { path: ShadingPath::Deferred, ..Default::default() }).unwrap();
+    let covered = d.hdr.iter().filter(|p| p[3] > 0.0).count();
+    let lit = d.hdr.iter().filter(|p| p[3] > 0.0 && luminance(**p) > 0.0).count();
+    assert!(covered > 5000, "plane covers {covered}");
+    assert_eq!(lit, covered, "covered but unlit pixels: {}", covered - lit);
+}
