@@ -36,5 +36,5 @@ fn light_main(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) li
     let m = materials[mat];
     let world = pixel_ray_point(px, gbuffer_view_dist(g));
     let s = gbuffer_decode(g, world, m.seed);
-    textureStore(hdr_out, px, vec4f(shade(s, method_params[mat], m, world), 1.0));
+    textureStore(hdr_out, px, vec4f(shade(s, method_params[mat], m, world, px), 1.0));
 }

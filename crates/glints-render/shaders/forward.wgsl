@@ -9,5 +9,5 @@ fn fs_main(i: VsOut) -> @location(0) vec4f {
     let s = make_surface(i.uv, dpdx(i.uv), dpdy(i.uv), i.obj, dpdx(i.obj), dpdy(i.obj),
                          i.world, i.normal, i.tangent, material.seed);
     // Alpha 1 marks covered pixels (the object mask of the tests).
-    return vec4f(shade(s, params, material, i.world), 1.0);
+    return vec4f(shade(s, params, material, i.world, vec2u(i.clip.xy)), 1.0);
 }

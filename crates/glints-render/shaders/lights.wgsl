@@ -4,6 +4,11 @@
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
+// Per culling tile: the number of lights that may reach it, then their indices
+// (stride light_count + 1). Written by cull.wgsl.
+@group(0) @binding(2) var<storage, read> tile_lights: array<u32>;
+
+const CULL_TILE: u32 = 16u;
 
 const LIGHT_POINT: u32 = 0u;
 const LIGHT_SPOT: u32 = 1u;

@@ -2,11 +2,22 @@
 // pixel, then (diffuse + method specular) times irradiance for every light.
 
 // Radiance leaving the point toward the eye: the method's prepare stage once, then
-// (diffuse + method specular) times irradiance for every light.
-fn shade(s: GlintSurface, p: MethodParams, m: Material, world_pos: vec3f) -> vec3f {
+// (diffuse + method specular) times irradiance for every light of the pixel's culling tile
+// (`pixel` in integer coordinates), or for every light when culling is off.
+fn shade(s: GlintSurface, p: MethodParams, m: Material, world_pos: vec3f, pixel: vec2u) -> vec3f {
     let px = method_prepare(p, s, m);
     var l_out = vec3f(0.0);
-    for (var i = 0u; i < frame.light_count; i++) {
+    let culled = frame.cull_tiles_x != 0u;
+    var count = frame.light_count;
+    var base = 0u;
+    if culled {
+        let tile = (pixel.y / CULL_TILE) * frame.cull_tiles_x + pixel.x / CULL_TILE;
+        base = tile * (frame.light_count + 1u);
+        count = tile_lights[base];
+    }
+    for (var k = 0u; k < count; k++) {
+        var i = k;
+        if culled { i = tile_lights[base + 1u + k]; }
         let ls = light_sample(lights[i], world_pos);
         let wi = to_tangent(s, ls.wi);
         if wi.z <= 0.0 || all(ls.irradiance == vec3f(0.0)) {

@@ -12,6 +12,8 @@ struct Frame {
     // 0 = ACES (Narkowicz fit), 1 = Khronos PBR Neutral, 2 = clamp.
     tonemap: u32,
     background: vec3f,
-    _pad: u32,
+    // Tiles per row of the light-culling grid (TILE = 16 pixels); 0 = no culling: every
+    // pixel loops over every light (the brute-force reference of the culling test).
+    cull_tiles_x: u32,
 }
 

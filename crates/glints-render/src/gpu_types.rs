@@ -14,7 +14,7 @@ pub struct FrameGpu {
     pub exposure: f32,
     pub tonemap: u32,
     pub background: [f32; 3],
-    pub _pad: u32,
+    pub cull_tiles_x: u32,
 }
 
 #[repr(C)]

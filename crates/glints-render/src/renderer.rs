@@ -28,6 +28,7 @@ pub const GBUFFER_LAYOUT_WGSL: &str = include_str!("../shaders/gbuffer_layout.wg
 pub const GBUFFER_WGSL: &str = include_str!("../shaders/gbuffer.wgsl");
 pub const CLASSIFY_WGSL: &str = include_str!("../shaders/classify.wgsl");
 pub const DEFERRED_WGSL: &str = include_str!("../shaders/deferred.wgsl");
+pub const CULL_WGSL: &str = include_str!("../shaders/cull.wgsl");
 pub const TONEMAP_WGSL: &str = include_str!("../shaders/tonemap.wgsl");
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -90,11 +91,13 @@ pub struct FrameSettings {
     pub exposure_ev: f32,
     pub tonemap: ToneMap,
     pub path: ShadingPath,
+    /// Tiled light culling (default on); off = every pixel loops over every light.
+    pub cull_lights: bool,
 }
 
 impl Default for FrameSettings {
     fn default() -> Self {
-        Self { exposure_ev: 0.0, tonemap: ToneMap::Aces, path: ShadingPath::Forward }
+        Self { exposure_ev: 0.0, tonemap: ToneMap::Aces, path: ShadingPath::Forward, cull_lights: true }
     }
 }
 
@@ -106,6 +109,8 @@ pub struct Targets {
     pub ldr: wgpu::Texture,
     depth: wgpu::Texture,
     deferred: std::sync::OnceLock<DeferredBuffers>,
+    /// Light-culling lists (grown on demand: their size depends on the scene's light count).
+    tile_lights: Mutex<Option<Arc<wgpu::Buffer>>>,
 }
 
 /// The deferred path's per-size buffers (made on its first frame at this size).
@@ -180,6 +185,7 @@ impl Targets {
             ldr: tex("ldr", LDR_FORMAT, U::RENDER_ATTACHMENT | U::COPY_SRC),
             depth: tex("depth", DEPTH_FORMAT, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING),
             deferred: std::sync::OnceLock::new(),
+            tile_lights: Mutex::new(None),
         })
     }
 }
@@ -211,7 +217,7 @@ struct GpuObject {
 /// A scene uploaded to the GPU. Camera and frame settings are set per frame.
 pub struct GpuScene {
     frame_buf: wgpu::Buffer,
-    frame_bg: wgpu::BindGroup,
+    light_buf: wgpu::Buffer,
     meshes: HashMap<MeshKind, GpuMesh>,
     materials: Vec<GpuMaterial>,
     objects: Vec<GpuObject>,
@@ -254,6 +260,8 @@ pub struct Renderer {
     tonemap: wgpu::RenderPipeline,
     forward: Mutex<HashMap<&'static str, Arc<wgpu::RenderPipeline>>>,
     deferred: std::sync::OnceLock<DeferredCore>,
+    cull_bgl: wgpu::BindGroupLayout,
+    cull: wgpu::ComputePipeline,
     lighting: Mutex<HashMap<&'static str, Arc<wgpu::ComputePipeline>>>,
     timer: Timer,
 }
@@ -309,6 +317,11 @@ pub fn classify_source() -> String {
     [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), GBUFFER_LAYOUT_WGSL.into(), CLASSIFY_WGSL.into()].join("\n")
 }
 
+/// The light-culling module.
+pub fn cull_source() -> String {
+    [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), CULL_WGSL.into()].join("\n")
+}
+
 /// Registry index of a method: its bit in the deferred tile masks.
 fn method_index(m: &MethodInfo) -> u32 {
     glints_methods::methods().iter().position(|x| x.id == m.id).unwrap_or(0) as u32
@@ -322,7 +335,8 @@ impl Renderer {
             label: Some("frame"),
             entries: &[
                 uniform_entry(0, vf),
-                wgpu::BindGroupLayoutEntry { binding: 1, visibility: vf, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, has_dynamic_offset: false, min_binding_size: None }, count: None },
+                storage_entry(1, vf, true),
+                storage_entry(2, vf, true),
             ],
         });
         let object_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("object"), entries: &[uniform_entry(0, vf)] });
@@ -348,8 +362,15 @@ impl Renderer {
             cache: None,
         });
         gpu.check("creating the tone-mapping pipeline")?;
+        let cull_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("cull"), entries: &[storage_entry(0, wgpu::ShaderStages::COMPUTE, false)] });
+        let cmod = gpu.shader("cull", &cull_source())?;
+        let clayout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("cull"), bind_group_layouts: &[Some(&frame_bgl), Some(&cull_bgl)], immediate_size: 0 });
+        let cull = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("cull"), layout: Some(&clayout), module: &cmod, entry_point: Some("cull"), compilation_options: Default::default(), cache: None });
+        gpu.check("creating the light-culling pipeline")?;
         let timer = Timer::new(&gpu);
         Ok(Self {
+            cull_bgl,
+            cull,
             gpu,
             frame_bgl,
             methods: Mutex::new(HashMap::new()),
@@ -505,11 +526,6 @@ impl Renderer {
             lights.push(bytemuck::Zeroable::zeroed()); // storage buffers cannot be empty
         }
         let light_buf = buf("lights", bytemuck::cast_slice(&lights), B::STORAGE | B::COPY_DST);
-        let frame_bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("frame"),
-            layout: &self.frame_bgl,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: frame_buf.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: light_buf.as_entire_binding() }],
-        });
         let mut meshes = HashMap::new();
         for o in &scene.objects {
             meshes.entry(o.mesh).or_insert_with(|| {
@@ -570,7 +586,7 @@ impl Renderer {
         // Fewer pipeline switches: draw objects grouped by method.
         objects.sort_by_key(|o| materials[o.material].method.id);
         self.gpu.check("uploading the scene")?;
-        Ok(GpuScene { frame_buf, frame_bg, meshes, materials, objects, light_count, material_method, deferred_methods, scene: scene.clone() })
+        Ok(GpuScene { frame_buf, light_buf, meshes, materials, objects, light_count, material_method, deferred_methods, scene: scene.clone() })
     }
 
     /// Renders one frame of the scene's camera into `targets`; returns the pass times.
@@ -587,9 +603,43 @@ impl Renderer {
             exposure: 2f32.powf(settings.exposure_ev),
             tonemap: settings.tonemap as u32,
             background: s.scene.background.into(),
-            _pad: 0,
+            cull_tiles_x: if settings.cull_lights { t.width.div_ceil(TILE) } else { 0 },
         };
         self.gpu.queue.write_buffer(&s.frame_buf, 0, bytemuck::bytes_of(&frame));
+        let d = &self.gpu.device;
+        // Light lists: (light count + 1) words per tile.
+        let need = u64::from(t.width.div_ceil(TILE) * t.height.div_ceil(TILE)) * (u64::from(s.light_count) + 1) * 4;
+        let tile_lights = {
+            let mut slot = t.tile_lights.lock().unwrap_or_else(|p| p.into_inner());
+            match slot.as_ref() {
+                Some(b) if b.size() >= need => b.clone(),
+                _ => {
+                    let b = Arc::new(d.create_buffer(&wgpu::BufferDescriptor { label: Some("tile lights"), size: need.max(16), usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false }));
+                    *slot = Some(b.clone());
+                    b
+                }
+            }
+        };
+        let frame_group = |tiles: &wgpu::Buffer| {
+            d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("frame"),
+                layout: &self.frame_bgl,
+                entries: &[entry(0, s.frame_buf.as_entire_binding()), entry(1, s.light_buf.as_entire_binding()), entry(2, tiles.as_entire_binding())],
+            })
+        };
+        let frame_bg = frame_group(&tile_lights);
+        // The cull pass writes the lists, so its group 0 binds a placeholder in their place.
+        let placeholder = d.create_buffer(&wgpu::BufferDescriptor { label: Some("no tile lights"), size: 16, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
+        let cull_frame_bg = frame_group(&placeholder);
+        let cull_bg = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("cull"), layout: &self.cull_bgl, entries: &[entry(0, tile_lights.as_entire_binding())] });
+        let n_cull_tiles = t.width.div_ceil(TILE) * t.height.div_ceil(TILE);
+        let cull = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("cull"), timestamp_writes: timer.compute_writes(i) });
+            pass.set_pipeline(&self.cull);
+            pass.set_bind_group(0, &cull_frame_bg, &[]);
+            pass.set_bind_group(1, &cull_bg, &[]);
+            pass.dispatch_workgroups(n_cull_tiles.div_ceil(64), 1, 1);
+        };
         let hdr_view = t.hdr.create_view(&Default::default());
         let ldr_view = t.ldr.create_view(&Default::default());
         let depth_view = t.depth.create_view(&Default::default());
@@ -623,10 +673,14 @@ impl Renderer {
                         occlusion_query_set: None,
                         multiview_mask: None,
                     });
-                    pass.set_bind_group(0, &s.frame_bg, &[]);
+                    pass.set_bind_group(0, &frame_bg, &[]);
                     draw_objects(&mut pass, s, Some(&pipelines));
                 };
-                self.timer.run(&self.gpu, &[("forward", &forward), ("tonemap", &tonemap)])?
+                let mut passes: Vec<(&'static str, &dyn Fn(&mut wgpu::CommandEncoder, &Timer, u32))> = vec![("forward", &forward), ("tonemap", &tonemap)];
+                if settings.cull_lights {
+                    passes.insert(0, ("cull", &cull));
+                }
+                self.timer.run(&self.gpu, &passes)?
             }
             ShadingPath::Deferred => {
                 check_deferred_size(&self.gpu, t.width, t.height)?;
@@ -635,7 +689,6 @@ impl Renderer {
                 }
                 let core = self.deferred_core()?;
                 let bufs = self.deferred_buffers(t);
-                let d = &self.gpu.device;
                 // Reset every method's indirect dispatch to (0, 1, 1) tiles.
                 let args: Vec<u32> = (0..MAX_METHODS).flat_map(|_| [0u32, 1, 1]).collect();
                 self.gpu.queue.write_buffer(&bufs.args, 0, bytemuck::cast_slice(&args));
@@ -682,7 +735,7 @@ impl Renderer {
                         multiview_mask: None,
                     });
                     pass.set_pipeline(&core.depth);
-                    pass.set_bind_group(0, &s.frame_bg, &[]);
+                    pass.set_bind_group(0, &frame_bg, &[]);
                     pass.set_bind_group(1, &gbuf_bg, &[]);
                     draw_objects(&mut pass, s, None);
                 };
@@ -696,20 +749,20 @@ impl Renderer {
                         multiview_mask: None,
                     });
                     pass.set_pipeline(&core.gbuffer);
-                    pass.set_bind_group(0, &s.frame_bg, &[]);
+                    pass.set_bind_group(0, &frame_bg, &[]);
                     pass.set_bind_group(1, &gbuf_bg, &[]);
                     draw_objects(&mut pass, s, None);
                 };
                 let classify = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
                     let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("classify"), timestamp_writes: timer.compute_writes(i) });
                     pass.set_pipeline(&core.classify);
-                    pass.set_bind_group(0, &s.frame_bg, &[]);
+                    pass.set_bind_group(0, &frame_bg, &[]);
                     pass.set_bind_group(1, &classify_bg, &[]);
                     pass.dispatch_workgroups(bufs.info.tiles_x, bufs.info.n_tiles / bufs.info.tiles_x, 1);
                 };
                 let lighting = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
                     let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("lighting"), timestamp_writes: timer.compute_writes(i) });
-                    pass.set_bind_group(0, &s.frame_bg, &[]);
+                    pass.set_bind_group(0, &frame_bg, &[]);
                     for (p, bg, dm) in &lights {
                         pass.set_pipeline(p);
                         pass.set_bind_group(1, &dm.bind_group, &[]);
@@ -717,7 +770,12 @@ impl Renderer {
                         pass.dispatch_workgroups_indirect(&bufs.args, u64::from(dm.index) * 12);
                     }
                 };
-                self.timer.run(&self.gpu, &[("depth", &depth), ("gbuffer", &gbuffer), ("classify", &classify), ("lighting", &lighting), ("tonemap", &tonemap)])?
+                let mut passes: Vec<(&'static str, &dyn Fn(&mut wgpu::CommandEncoder, &Timer, u32))> =
+                    vec![("depth", &depth), ("gbuffer", &gbuffer), ("classify", &classify), ("lighting", &lighting), ("tonemap", &tonemap)];
+                if settings.cull_lights {
+                    passes.insert(2, ("cull", &cull));
+                }
+                self.timer.run(&self.gpu, &passes)?
             }
         };
         Ok(FrameTimes { passes })
@@ -747,6 +805,20 @@ impl Renderer {
             let h: &[half::f16] = bytemuck::cast_slice(px);
             [h[0].to_f32(), h[1].to_f32(), h[2].to_f32(), h[3].to_f32()]
         }).collect())
+    }
+
+    /// The light count of every culling tile after the last culled frame (tests, diagnostics).
+    pub fn read_tile_light_counts(&self, t: &Targets, light_count: u32) -> Result<Vec<u32>> {
+        let buf = t.tile_lights.lock().unwrap_or_else(|p| p.into_inner()).clone().ok_or_else(|| Error::new("no culled frame rendered yet"))?;
+        let read = self.gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("tile lights read"), size: buf.size(), usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
+        let mut enc = self.gpu.device.create_command_encoder(&Default::default());
+        enc.copy_buffer_to_buffer(&buf, 0, &read, 0, buf.size());
+        self.gpu.queue.submit([enc.finish()]);
+        read.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+        self.gpu.wait()?;
+        let words: Vec<u32> = bytemuck::cast_slice(&crate::gpu::mapped(&read)?).to_vec();
+        let n = (t.width.div_ceil(TILE) * t.height.div_ceil(TILE)) as usize;
+        Ok((0..n).map(|i| words[i * (light_count as usize + 1)]).collect())
     }
 
     /// Tone-mapped sRGB 8-bit pixels, row-major from the top.

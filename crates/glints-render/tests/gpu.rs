@@ -4,6 +4,7 @@
 mod gpu {
     pub mod support;
 
+    mod culling;
     mod deliot2023;
     mod golden;
     mod layout;

@@ -28,7 +28,7 @@ pub fn run(r: &Renderer, methods: &[&'static MethodInfo], w: u32, h: u32, fs: &F
         for _ in 0..=TIMED_FRAMES {
             times.push(r.render(&gs, &targets, fs)?);
         }
-        let mut fwd: Vec<f64> = times[1..].iter().map(|t| t.get("forward").unwrap_or(f64::NAN)).collect();
+        let mut fwd: Vec<f64> = times[1..].iter().map(|t| t.get(fs.path.lighting_pass()).unwrap_or(f64::NAN)).collect();
         fwd.sort_by(f64::total_cmp);
         let median = fwd[fwd.len() / 2];
         let ldr = r.read_ldr(&targets)?;
@@ -45,7 +45,7 @@ pub fn run(r: &Renderer, methods: &[&'static MethodInfo], w: u32, h: u32, fs: &F
     sheet.save(out).map_err(|e| anyhow!("cannot write {}: {e}", out.display()))?;
     println!("wrote {} ({} methods, tiles {w}x{h})", out.display(), methods.len());
     println!("adapter: {}; {}; path {:?}; median of {TIMED_FRAMES} frames", r.gpu.describe(), crate::timing_label(r), fs.path);
-    println!("{:<16} {:>12}", "method", "forward ms");
+    println!("{:<16} {:>12}", "method", format!("{} ms", fs.path.lighting_pass()));
     for (id, ms) in table {
         println!("{id:<16} {ms:>12.3}");
     }

@@ -39,9 +39,12 @@ struct ViewArgs {
     /// Tone mapper for PNG output: aces, neutral or clamp (EXR is always linear).
     #[arg(long, default_value = "aces")]
     tonemap: String,
-    /// Shading path: forward.
+    /// Shading path: forward (fragment shading) or deferred (G-buffer, compute lighting).
     #[arg(long, default_value = "forward")]
     path: String,
+    /// Turn tiled light culling off: every pixel loops over every light (a reference).
+    #[arg(long)]
+    no_cull: bool,
 }
 
 #[derive(Subcommand)]
@@ -83,7 +86,7 @@ enum Cmd {
         /// Exposure in stops (EV).
         #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         exposure: f32,
-        /// Shading path: forward.
+        /// Shading path: forward or deferred.
         #[arg(long, default_value = "forward")]
         path: String,
     },
@@ -127,7 +130,7 @@ fn settings(v: &ViewArgs) -> Result<FrameSettings> {
     if !v.exposure.is_finite() || v.exposure.abs() > 64.0 {
         return Err(anyhow!("--exposure {}: must be a finite number of stops in [-64, 64]", v.exposure));
     }
-    Ok(FrameSettings { exposure_ev: v.exposure, tonemap: ToneMap::parse(&v.tonemap)?, path: ShadingPath::parse(&v.path)? })
+    Ok(FrameSettings { exposure_ev: v.exposure, tonemap: ToneMap::parse(&v.tonemap)?, path: ShadingPath::parse(&v.path)?, cull_lights: !v.no_cull })
 }
 
 fn open_renderer(a: &GpuArgs) -> Result<Renderer> {
@@ -165,7 +168,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Cmd::Compare { size, out, methods, exposure, path } => {
             let (w, h) = parse_size(&size)?;
-            let view = ViewArgs { size, exposure, tonemap: "aces".into(), path };
+            let view = ViewArgs { size, exposure, tonemap: "aces".into(), path, no_cull: false };
             let fs = settings(&view)?;
             let ms = if methods.is_empty() {
                 glints_methods::methods().iter().collect::<Vec<_>>()
