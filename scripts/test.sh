@@ -7,4 +7,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/setup.sh
 export GLINTS_BACKEND=vulkan
-cargo test --workspace --locked "$@"
+log="$(mktemp)"
+status=0
+cargo test --workspace --locked --lib --bins --tests "$@" 2>&1 | tee "$log" || status=$?
+# One closing line over every test binary.
+totals=$(awk '/^test result:/ { for (i = 1; i < NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } } END { printf "%d passed, %d failed", p, f }' "$log")
+rm -f "$log"
+echo "tests: $totals"
+exit "$status"
