@@ -344,3 +344,45 @@ fn deliot2023_sparkles_inside_the_highlight_with_its_mean_radiance() {
         assert!((mb / ma - 1.0).abs() < 0.10, "{name}: mean highlight luminance {mb} vs none {ma}");
     }
 }
+
+#[test]
+fn deliot2023_forward_equals_deferred() {
+    // The same sparkles in the same places on both shading paths: the G-buffer must carry the
+    // UV, its derivatives and the tangent frame precisely enough for the footprint, the grids and
+    // the slope cells. Compared on linear luminance over pixels both paths cover.
+    use super::support::{luminance, renderer};
+    use glints_render::{FrameSettings, Scene, ShadingPath};
+    let r = renderer();
+    for name in ["plane", "sphere"] {
+        for aniso in [false, true] {
+            let mut scene = Scene::load(name).unwrap();
+            scene.set_method(method(), "default").unwrap();
+            if aniso {
+                for m in &mut scene.materials {
+                    m.base.alpha = [0.05, 0.4];
+                }
+            }
+            let f = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Forward, ..Default::default() }).unwrap();
+            let d = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Deferred, ..Default::default() }).unwrap();
+            let mut diffs = Vec::new();
+            let mut lum = Vec::new();
+            for (a, b) in f.hdr.iter().zip(&d.hdr) {
+                if a[3] > 0.0 && b[3] > 0.0 {
+                    diffs.push(f64::from((luminance(*a) - luminance(*b)).abs()));
+                    lum.push(f64::from(luminance(*a)));
+                }
+            }
+            let l1 = diffs.iter().sum::<f64>() / lum.iter().sum::<f64>();
+            diffs.sort_by(f64::total_cmp);
+            lum.sort_by(f64::total_cmp);
+            let scale = lum[lum.len() * 99 / 100].max(1e-6);
+            let p99 = diffs[diffs.len() * 99 / 100] / scale;
+            eprintln!("deliot2023 {name} (anisotropic {aniso}): forward vs deferred relative L1 {l1:.2e}, p99 {p99:.2e}");
+            assert!(d.hdr.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)));
+            // Measured (lavapipe, 2026-12-14): L1 <= 1.5e-3, p99 <= 3.8e-3 (sphere; f16 G-buffer
+            // derivatives move the LOD blend a little). Re-drawn sparkles (a wrong frame, UV
+            // precision loss) give L1 of order 1. Bounds ~5x the measurement.
+            assert!(l1 < 0.008 && p99 < 0.02, "{name}: forward and deferred differ (L1 {l1}, p99 {p99})");
+        }
+    }
+}
