@@ -263,7 +263,8 @@ pub struct Renderer {
     cull_bgl: wgpu::BindGroupLayout,
     cull: wgpu::ComputePipeline,
     lighting: Mutex<HashMap<&'static str, Arc<wgpu::ComputePipeline>>>,
-    timer: Timer,
+    /// One frame at a time uses the timestamp buffers (renders from several threads queue here).
+    timer: Mutex<Timer>,
 }
 
 /// The method-independent half of the deferred path, built on its first use.
@@ -367,7 +368,7 @@ impl Renderer {
         let clayout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("cull"), bind_group_layouts: &[Some(&frame_bgl), Some(&cull_bgl)], immediate_size: 0 });
         let cull = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("cull"), layout: Some(&clayout), module: &cmod, entry_point: Some("cull"), compilation_options: Default::default(), cache: None });
         gpu.check("creating the light-culling pipeline")?;
-        let timer = Timer::new(&gpu);
+        let timer = Mutex::new(Timer::new(&gpu));
         Ok(Self {
             cull_bgl,
             cull,
@@ -385,7 +386,7 @@ impl Renderer {
     }
 
     pub fn timing_source(&self) -> crate::timing::TimingSource {
-        self.timer.source()
+        self.timer.lock().unwrap_or_else(|p| p.into_inner()).source()
     }
 
     /// A method's group-1 layout (Material, params, its textures) and textures, built once.
@@ -680,7 +681,7 @@ impl Renderer {
                 if settings.cull_lights {
                     passes.insert(0, ("cull", &cull));
                 }
-                self.timer.run(&self.gpu, &passes)?
+                self.timer.lock().unwrap_or_else(|p| p.into_inner()).run(&self.gpu, &passes)?
             }
             ShadingPath::Deferred => {
                 check_deferred_size(&self.gpu, t.width, t.height)?;
@@ -775,7 +776,7 @@ impl Renderer {
                 if settings.cull_lights {
                     passes.insert(2, ("cull", &cull));
                 }
-                self.timer.run(&self.gpu, &passes)?
+                self.timer.lock().unwrap_or_else(|p| p.into_inner()).run(&self.gpu, &passes)?
             }
         };
         Ok(FrameTimes { passes })

@@ -73,3 +73,58 @@ fn deferred_lights_every_pixel_it_covers() {
     assert!(covered > 5000, "plane covers {covered}");
     assert_eq!(lit, covered, "covered but unlit pixels: {}", covered - lit);
 }
+
+fn with_method(scene: &Scene, material: &str, id: &str) -> Scene {
+    let mut s = scene.clone();
+    let m = glints_methods::method(id).unwrap();
+    for mat in s.materials.iter_mut().filter(|x| x.name == material || material == "*") {
+        mat.set_method(m, "default").unwrap();
+    }
+    s
+}
+
+#[test]
+fn forward_equals_deferred_with_a_glint_method() {
+    // The same sparkles in the same places: deliot2023 on the comparison scene.
+    let r = renderer();
+    let scene = with_method(&Scene::load("compare").unwrap(), "*", "deliot2023");
+    let f = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Forward, ..Default::default() }).unwrap();
+    let d = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Deferred, ..Default::default() }).unwrap();
+    let (p999, max, mask) = path_difference(&f, &d);
+    eprintln!("deliot2023 compare: forward vs deferred p99.9 {p999:.2e}, max {max:.2e} (relative), mask mismatch {mask:.2e}");
+    assert!(p999 < PATH_P999_BOUND, "p99.9 {p999} >= {PATH_P999_BOUND}");
+    assert!(mask < 1e-3);
+}
+
+#[test]
+fn two_methods_stay_on_their_materials() {
+    // Ball with deliot2023, floor with none, in one frame: every ball pixel must equal the
+    // all-deliot2023 frame and every other pixel the all-none frame, in both paths. Tiles on
+    // the ball's outline hold both methods (each method's pipeline shades its own pixels).
+    let r = renderer();
+    let base = Scene::load("compare").unwrap();
+    let mixed = with_method(&base, "ball", "deliot2023");
+    let all_glint = with_method(&base, "*", "deliot2023");
+    let mut ball_only = base.clone();
+    ball_only.objects.retain(|o| ball_only.materials[o.material].name == "ball");
+    for path in [ShadingPath::Forward, ShadingPath::Deferred] {
+        let fs = FrameSettings { path, ..Default::default() };
+        let (w, h) = (160, 160);
+        let m = r.render_scene(&mixed, w, h, &fs).unwrap();
+        let g = r.render_scene(&all_glint, w, h, &fs).unwrap();
+        let n = r.render_scene(&base, w, h, &fs).unwrap();
+        let ball = r.render_scene(&ball_only, w, h, &fs).unwrap();
+        let (mut on_ball, mut bad) = (0, 0);
+        for i in 0..m.hdr.len() {
+            let want = if ball.hdr[i][3] > 0.0 { on_ball += 1; g.hdr[i] } else { n.hdr[i] };
+            if m.hdr[i] != want {
+                bad += 1;
+            }
+        }
+        assert!(on_ball > 2000, "ball covers {on_ball} pixels");
+        // The two methods really differ on the ball, so the check can see a bleed.
+        let differ = (0..m.hdr.len()).filter(|&i| ball.hdr[i][3] > 0.0 && g.hdr[i] != n.hdr[i]).count();
+        assert!(differ > on_ball / 10, "{path:?}: deliot2023 and none look the same on the ball");
+        assert_eq!(bad, 0, "{path:?}: {bad} pixels show the other material's method");
+    }
+}
