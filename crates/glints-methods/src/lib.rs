@@ -23,4 +23,4 @@ pub use params::{ParamDesc, ParamError, ParamKind, ParamStruct, ParamValues};
 pub use registry::{LutData, LutFormat, LutShape, MethodInfo, PresetDef, PresetError, ResourceDesc, method, methods};
 
 /// The registry, `none` first. A new method adds its `INFO` here and nowhere else.
-pub(crate) static METHODS: [MethodInfo; 2] = [none::INFO, deliot2023::INFO];
+pub(crate) static METHODS: [MethodInfo; 3] = [none::INFO, chermain2020::INFO, deliot2023::INFO];
