@@ -103,7 +103,7 @@ fn chermain2020_finite_and_non_negative_everywhere() {
                 for (dx, dy) in derivs {
                     k += 1;
                     let uv = [(k as f32 * 0.137).fract() * 3.0 - 1.0, (k as f32 * 0.291).fract() * 5.0];
-                    cases.push(Case { wi: r::sph(ti * deg, pi * deg), wo: r::sph(to * deg, 0.3), uv, dx, dy, seed: k % 5, glints: k % 9 != 0 });
+                    cases.push(Case { wi: r::sph(ti * deg, pi * deg), wo: r::sph(to * deg, 0.3), uv, dx, dy, seed: k % 5, glints: !k.is_multiple_of(9) });
                 }
             }
         }
@@ -158,9 +158,12 @@ fn chermain2020_glints_off_is_the_smooth_brdf() {
     }
 }
 
+/// One footprint: uv, duv_dx, duv_dy, material seed.
+type Footprint = ([f32; 2], [f32; 2], [f32; 2], u32);
+
 /// `n` random footprints: uniform position in [0, 4)^2, minor axis log-uniform in `minor_range`
 /// (UV per pixel), eccentricity 1..4, random orientation, random material seed.
-fn random_footprints(n: usize, seed: u64, minor_range: (f32, f32)) -> Vec<([f32; 2], [f32; 2], [f32; 2], u32)> {
+fn random_footprints(n: usize, seed: u64, minor_range: (f32, f32)) -> Vec<Footprint> {
     let mut rng = SplitMix64::new(seed);
     let mut u = || rng.next_f64() as f32;
     (0..n)
