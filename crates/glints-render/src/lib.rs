@@ -8,6 +8,7 @@ pub mod error;
 pub mod gpu;
 pub mod gpu_types;
 pub mod mesh;
+pub mod night;
 pub mod output;
 pub mod probe;
 pub mod renderer;

@@ -97,6 +97,8 @@ enum Cmd {
     },
     /// List the GPU adapters found, in the order they are preferred.
     Adapters,
+    /// Benchmark the thesis's scenarios (SPEC §4): per-pass GPU times, JSON, report, plots.
+    Bench(glints_eval::BenchArgs),
     /// Generate a method's precomputed data (deterministic from the seed), one file per texture.
     Lut {
         /// Method id (see `glints methods`).
@@ -207,6 +209,12 @@ fn run(cli: Cli) -> Result<()> {
                 println!("wrote {} ({}x{}x{} {:?}, {} bytes, seed {seed})", path.display(), data.width, data.height, data.layers, data.format, data.bytes.len());
             }
             Ok(())
+        }
+        Cmd::Bench(args) => {
+            glints_eval::bench::plan(&args)?; // usage errors before opening a GPU
+            let r = if args.report_only { None } else { Some(open_renderer(&cli.gpu)?) };
+            let command = std::env::args().collect::<Vec<_>>().join(" ");
+            glints_eval::run(r.as_ref(), &args, &command).map(|_| ())
         }
         Cmd::Adapters => {
             for (i, a) in glints_render::gpu::list_adapters(&gpu_options(&cli.gpu)?)?.iter().enumerate() {

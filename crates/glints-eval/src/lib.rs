@@ -1,0 +1,13 @@
+//! # glints-eval — the evaluation of glint methods
+//!
+//! `scenarios` (the benchmark scenes as data; the night scene lives in `glints_render::night`),
+//! `stats` (frame statistics), `bench` (`glints bench`: run, resume, JSON), `report` (the
+//! Markdown report beside the thesis's tables), `plot` (PNG plots drawn with `image`).
+
+pub mod bench;
+pub mod plot;
+pub mod report;
+pub mod scenarios;
+pub mod stats;
+
+pub use bench::{BenchArgs, run};

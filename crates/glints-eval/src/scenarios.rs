@@ -1,0 +1,172 @@
+//! The benchmark's scenarios as data: which objects, lights and camera each configuration
+//! renders (SPEC §4; thesis section 4.3). Scenario 3 is `glints_render::night` (shared with
+//! the viewer).
+
+use anyhow::{Result, anyhow};
+use glam::{Mat4, Quat, Vec3};
+use glints_methods::{BaseMaterial, MethodInfo};
+use glints_render::mesh::MeshKind;
+use glints_render::scene::{Light, LightKind, Material, Object, OrbitCamera, Scene};
+
+/// Objects of scenarios 1 and 2 (the thesis's order: plane, cube, sphere, model, all).
+pub const OBJECTS: [&str; 5] = ["plane", "cube", "sphere", "model", "all"];
+
+/// Light counts of the light-count sweep (point lights over the plane).
+pub const SWEEP_LIGHTS: [usize; 6] = [1, 3, 9, 27, 81, 135];
+
+/// What a configuration shades with: the plain material, a method's pipeline with its glint
+/// term off, or the method.
+#[derive(Clone, Copy, Debug)]
+pub enum Variant {
+    None,
+    Off(&'static MethodInfo),
+    On(&'static MethodInfo),
+}
+
+impl Variant {
+    /// The name in results: `none`, `<id>:off`, `<id>`.
+    pub fn name(&self) -> String {
+        match self {
+            Variant::None => "none".into(),
+            Variant::Off(m) => format!("{}:off", m.id),
+            Variant::On(m) => m.id.into(),
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Variant> {
+        if s == "none" {
+            return Ok(Variant::None);
+        }
+        let (id, off) = match s.strip_suffix(":off") {
+            Some(id) => (id, true),
+            None => (s, false),
+        };
+        let m = glints_methods::method(id).map_err(|e| anyhow!("--methods `{s}`: {e} (use none, <id> or <id>:off)"))?;
+        if m.id == "none" {
+            return Ok(Variant::None);
+        }
+        Ok(if off { Variant::Off(m) } else { Variant::On(m) })
+    }
+
+    /// `none`, then `<id>:off` and `<id>` for every registered method.
+    pub fn all() -> Vec<Variant> {
+        let mut v = vec![Variant::None];
+        for m in glints_methods::methods().iter().filter(|m| m.id != "none") {
+            v.push(Variant::Off(m));
+            v.push(Variant::On(m));
+        }
+        v
+    }
+
+    /// The method (the registry's `none` for the plain variant).
+    pub fn method(&self) -> &'static MethodInfo {
+        match self {
+            Variant::None => glints_methods::method("none").expect("`none` is always registered"),
+            Variant::Off(m) | Variant::On(m) => m,
+        }
+    }
+
+    /// Puts this variant on every glinty material of `scene`.
+    pub fn apply(&self, scene: &mut Scene) -> Result<()> {
+        scene.set_method(self.method(), "default")?;
+        let on = !matches!(self, Variant::Off(_));
+        for m in scene.materials.iter_mut().filter(|m| m.glinty) {
+            m.glints_on = on;
+        }
+        Ok(())
+    }
+}
+
+fn glinty(name: &str, color: [f32; 3], metallic: f32, alpha: f32, seed: u32) -> Material {
+    let method = glints_methods::method("none").expect("`none` is always registered");
+    let base = BaseMaterial { base_color: color, metallic, alpha: [alpha, alpha], seed, ..BaseMaterial::default() };
+    Material { name: name.into(), base, method, preset: "default".into(), params: method.defaults(), glinty: true, glints_on: true }
+}
+
+fn obj(mesh: MeshKind, material: usize, pos: Vec3, scale: f32) -> Object {
+    Object { mesh, transform: Mat4::from_scale_rotation_translation(Vec3::splat(scale), Quat::IDENTITY, pos), material }
+}
+
+fn point(pos: Vec3, intensity: f32) -> Light {
+    Light { kind: LightKind::Point { position: pos, range: 200.0 }, color: Vec3::new(1.0, 0.97, 0.92), intensity }
+}
+
+/// Objects of scenario 1/2 for `object` (one of [`OBJECTS`]) and the camera that frames them.
+fn objects(object: &str) -> Result<(Vec<Material>, Vec<Object>, OrbitCamera)> {
+    let mats = vec![
+        glinty("plane", [0.04, 0.045, 0.06], 0.0, 0.15, 1),
+        glinty("cube", [0.5, 0.1, 0.1], 0.2, 0.15, 2),
+        glinty("sphere", [0.03, 0.04, 0.08], 0.0, 0.15, 3),
+        glinty("model", [0.8, 0.7, 0.4], 1.0, 0.15, 4),
+    ];
+    let cam = |pitch: f32, distance: f32, y: f32| OrbitCamera { yaw_deg: 0.0, pitch_deg: pitch, distance, target: Vec3::new(0.0, y, 0.0), fov_y_deg: 40.0 };
+    let (objects, camera) = match object {
+        "plane" => (vec![obj(MeshKind::Plane, 0, Vec3::ZERO, 2.0)], cam(35.0, 4.5, 0.0)),
+        "cube" => (vec![obj(MeshKind::Cube, 1, Vec3::ZERO, 1.0)], cam(25.0, 5.0, 0.0)),
+        "sphere" => (vec![obj(MeshKind::Sphere, 2, Vec3::ZERO, 1.0)], cam(20.0, 4.0, 0.0)),
+        "model" => (vec![obj(MeshKind::Model, 3, Vec3::ZERO, 1.0)], cam(25.0, 4.5, 0.0)),
+        // Together, overlapping (the thesis wants occlusion, not looks).
+        "all" => (
+            vec![
+                obj(MeshKind::Plane, 0, Vec3::ZERO, 3.0),
+                obj(MeshKind::Cube, 1, Vec3::new(-1.6, 0.7, 0.0), 0.7),
+                obj(MeshKind::Sphere, 2, Vec3::new(0.0, 0.8, 0.5), 0.8),
+                obj(MeshKind::Model, 3, Vec3::new(1.6, 1.0, -0.3), 0.8),
+            ],
+            cam(30.0, 6.5, 0.5),
+        ),
+        _ => return Err(anyhow!("unknown object `{object}`; use one of {}", OBJECTS.join(", "))),
+    };
+    Ok((mats, objects, camera))
+}
+
+fn scene(name: String, object: &str, lights: Vec<Light>) -> Result<Scene> {
+    let (materials, objects, camera) = objects(object)?;
+    // Through the scene format, so fields added to `Scene` later keep their defaults.
+    let mut s = Scene::from_toml("[[material]]\nname = \"m\"\n[[object]]\nmesh = \"plane\"\n", &name)?;
+    (s.camera, s.materials, s.objects, s.lights, s.background) = (camera, materials, objects, lights, Vec3::new(0.015, 0.015, 0.02));
+    Ok(s)
+}
+
+/// Scenario 1: one point light (range 200 m) above the object, slightly behind it so the
+/// highlight is in view.
+pub fn scenario1(object: &str) -> Result<Scene> {
+    scene(format!("scenario 1 {object}"), object, vec![point(Vec3::new(0.0, 3.1, -2.5), 120.0)])
+}
+
+/// Scenario 2: three point lights side by side (along x), away from the camera (at -z).
+pub fn scenario2(object: &str) -> Result<Scene> {
+    let lights = [-2.5f32, 0.0, 2.5].iter().map(|&x| point(Vec3::new(x, 3.1, -3.0), 80.0)).collect();
+    scene(format!("scenario 2 {object}"), object, lights)
+}
+
+/// The light-count sweep: `n` point lights (range 200 m: every light reaches every pixel)
+/// on a grid over the plane of scenario 1, total power kept constant.
+pub fn sweep(n: usize) -> Result<Scene> {
+    let side = (n as f32).sqrt().ceil() as usize;
+    let lights = (0..n)
+        .map(|i| {
+            let (gx, gz) = ((i % side) as f32, (i / side) as f32);
+            let f = |g: f32| if side > 1 { -2.0 + 4.0 * g / (side - 1) as f32 } else { 0.0 };
+            point(Vec3::new(f(gx), 3.1, f(gz) - 2.5), 120.0 / n as f32)
+        })
+        .collect();
+    scene(format!("sweep {n} lights"), "plane", lights)
+}
+
+/// Scenario 3: the night scene (camera set per frame by [`night_camera`]).
+pub fn scenario3() -> Scene {
+    glints_render::night::night_scene(glints_methods::method("none").expect("`none` is always registered"))
+}
+
+pub use glints_render::night::{NIGHT_LOOP_SECONDS, night_camera};
+
+/// The time of frame `i` of `n` timed frames: a fixed step over one loop, so every run with
+/// the same `n` renders the same frames.
+pub fn night_time(i: usize, n: usize) -> f32 {
+    NIGHT_LOOP_SECONDS * i as f32 / n.max(1) as f32
+}
+
+// Hook for later: `kica2024` with runtime noise vs. its noise texture (thesis table 4.5).
+// That method is not registered yet; when it is, add two variants that differ in its
+// noise parameter here (e.g. `Variant::Param(m, "noise", value)`) and a table in report.rs.
