@@ -5,6 +5,7 @@
 //! (timestamps per pass), `output` (PNG/EXR), `probe` (run WGSL functions in tests).
 
 pub mod error;
+pub mod gltf_load;
 pub mod gpu;
 pub mod gpu_types;
 pub mod mesh;

@@ -34,6 +34,9 @@ pub enum MeshKind {
     Capsule,
     /// (2,3) torus knot, tube radius 0.18, about 1.1 in radius: the test model with UV seams.
     Model,
+    /// Mesh number N of the scene's imported meshes (`Scene::meshes`, from glTF files).
+    #[serde(skip)]
+    Imported(u32),
 }
 
 impl MeshKind {
@@ -46,6 +49,7 @@ impl MeshKind {
             Self::Sphere => "sphere",
             Self::Capsule => "capsule",
             Self::Model => "model",
+            Self::Imported(_) => "imported",
         }
     }
 
@@ -56,6 +60,8 @@ impl MeshKind {
             Self::Sphere => uv_sphere(96, 48),
             Self::Capsule => capsule(96, 16, 8),
             Self::Model => torus_knot(512, 48),
+            // Imported meshes live in the scene (Scene::mesh_data); alone, they are empty.
+            Self::Imported(_) => Mesh::default(),
         }
     }
 }

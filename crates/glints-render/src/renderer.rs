@@ -530,7 +530,7 @@ impl Renderer {
         let mut meshes = HashMap::new();
         for o in &scene.objects {
             meshes.entry(o.mesh).or_insert_with(|| {
-                let m = o.mesh.build();
+                let m = scene.mesh_data(o.mesh);
                 GpuMesh { vertices: buf("vertices", bytemuck::cast_slice(&m.vertices), B::VERTEX), indices: buf("indices", bytemuck::cast_slice(&m.indices), B::INDEX), count: m.indices.len() as u32 }
             });
         }

@@ -119,6 +119,8 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Linear RGB radiance behind the objects.
     pub background: Vec3,
+    /// Meshes imported from glTF files, drawn by objects with `MeshKind::Imported(index)`.
+    pub meshes: Vec<std::sync::Arc<crate::mesh::Mesh>>,
 }
 
 /// The built-in scenes, by name, as TOML (assets/scenes/).
@@ -132,10 +134,26 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
 ];
 
 impl Scene {
-    /// A built-in scene name or a path to a `.toml` scene file.
+    /// The vertices and indices an object's mesh kind stands for.
+    pub fn mesh_data(&self, kind: MeshKind) -> crate::mesh::Mesh {
+        match kind {
+            MeshKind::Imported(i) => self.meshes.get(i as usize).map(|m| (**m).clone()).unwrap_or_default(),
+            k => k.build(),
+        }
+    }
+
+    /// A built-in scene name, a `.toml` scene file or a `.gltf` / `.glb` file (framed by a
+    /// default camera and lit by a default light).
     pub fn load(name_or_path: &str) -> Result<Scene> {
         if let Some((name, text)) = BUILTIN_SCENES.iter().find(|(n, _)| *n == name_or_path) {
             return Scene::from_toml(text, name);
+        }
+        let lower = name_or_path.to_ascii_lowercase();
+        if lower.ends_with(".gltf") || lower.ends_with(".glb") {
+            let mut s = Scene { name: name_or_path.to_string(), camera: OrbitCamera::default(), materials: Vec::new(), objects: Vec::new(), lights: Vec::new(), background: Vec3::new(0.02, 0.02, 0.025), meshes: Vec::new() };
+            s.import_gltf(std::path::Path::new(name_or_path), &[])?;
+            s.frame_default();
+            return Ok(s);
         }
         if name_or_path.ends_with(".toml") {
             let text = std::fs::read_to_string(name_or_path)
@@ -143,7 +161,7 @@ impl Scene {
             return Scene::from_toml(&text, name_or_path);
         }
         Err(Error::new(format!(
-            "unknown scene `{name_or_path}`; use a built-in scene ({}) or a path to a .toml scene file",
+            "unknown scene `{name_or_path}`; use a built-in scene ({}), a .toml scene file or a .gltf/.glb file",
             BUILTIN_SCENES.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
         )))
     }
@@ -160,6 +178,12 @@ impl Scene {
             return Err(err("has no [[material]]; add at least one".into()));
         }
         let mut objects = Vec::new();
+        let mut imported = Scene { name: name.to_string(), camera: OrbitCamera::default(), materials: Vec::new(), objects: Vec::new(), lights: Vec::new(), background: Vec3::ZERO, meshes: Vec::new() };
+        for g in &f.gltf {
+            let base = std::path::Path::new(name).parent().unwrap_or(std::path::Path::new("."));
+            let p = if std::path::Path::new(&g.path).is_absolute() { std::path::PathBuf::from(&g.path) } else { base.join(&g.path) };
+            imported.import_gltf(&p, &materials)?;
+        }
         for (i, o) in f.object.iter().enumerate() {
             let mi = match &o.material {
                 None => 0,
@@ -168,9 +192,6 @@ impl Scene {
                 })?,
             };
             objects.push(o.build(mi).map_err(|e| err(format!("object {}: {e}", i + 1)))?);
-        }
-        if objects.is_empty() {
-            return Err(err("has no [[object]]; add at least one".into()));
         }
         let lights = f.light.iter().enumerate().map(|(i, l)| l.build().map_err(|e| err(format!("light {}: {e}", i + 1)))).collect::<Result<Vec<_>>>()?;
         let camera = match &f.camera {
@@ -181,7 +202,85 @@ impl Scene {
         if !background.is_finite() || background.min_element() < 0.0 {
             return Err(err("background must be three finite non-negative numbers".into()));
         }
-        Ok(Scene { name: name.to_string(), camera, materials, objects, lights, background })
+        // Imported objects come after the file's own; their materials after the file's.
+        let offset = materials.len();
+        materials.extend(imported.materials);
+        objects.extend(imported.objects.into_iter().map(|mut o| {
+            o.material += offset;
+            o
+        }));
+        if objects.is_empty() {
+            return Err(err("has no [[object]] and no [[gltf]]; add at least one".into()));
+        }
+        Ok(Scene { name: name.to_string(), camera, materials, objects, lights, background, meshes: imported.meshes })
+    }
+
+    /// Adds a glTF file's meshes, objects and materials. A material of `overrides` whose name
+    /// equals a glTF material's name replaces it (that is how a glint method and its parameters
+    /// are attached to a glTF material from a scene file).
+    pub fn import_gltf(&mut self, path: &std::path::Path, overrides: &[Material]) -> Result<()> {
+        let g = crate::gltf_load::load(path)?;
+        for note in &g.ignored {
+            eprintln!("note: glTF file {}: not used: {note}", path.display());
+        }
+        let mesh_base = self.meshes.len() as u32;
+        self.meshes.extend(g.meshes.into_iter().map(std::sync::Arc::new));
+        let mat_base = self.materials.len();
+        for gm in &g.materials {
+            let m = match overrides.iter().find(|o| o.name == gm.name) {
+                Some(o) => o.clone(),
+                None => Material {
+                    name: gm.name.clone(),
+                    base: BaseMaterial { base_color: gm.base_color, metallic: gm.metallic, alpha: [gm.alpha; 2], ..BaseMaterial::default() },
+                    method: &glints_methods::methods()[0],
+                    preset: "default".into(),
+                    params: glints_methods::methods()[0].defaults(),
+                    glinty: true,
+                    glints_on: true,
+                },
+            };
+            self.materials.push(m);
+        }
+        let default_mat = self.materials.len();
+        let mut need_default = false;
+        for o in g.objects {
+            let material = match o.material {
+                Some(i) => mat_base + i,
+                None => {
+                    need_default = true;
+                    default_mat
+                }
+            };
+            self.objects.push(Object { mesh: MeshKind::Imported(mesh_base + o.mesh as u32), transform: o.transform, material });
+        }
+        if need_default {
+            let none = &glints_methods::methods()[0];
+            self.materials.push(Material { name: "gltf-default".into(), base: BaseMaterial::default(), method: none, preset: "default".into(), params: none.defaults(), glinty: true, glints_on: true });
+        }
+        Ok(())
+    }
+
+    /// Frames every object with the default camera and adds a default point light beside it.
+    pub fn frame_default(&mut self) {
+        let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+        for o in &self.objects {
+            for v in &self.mesh_data(o.mesh).vertices {
+                let p = o.transform.transform_point3(Vec3::from(v.position));
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        let centre = (lo + hi) * 0.5;
+        let radius = ((hi - lo).length() * 0.5).max(1e-3);
+        // Looking down 30 degrees from a distance at which the bounding sphere fills the view.
+        let mut cam = OrbitCamera { target: centre, pitch_deg: 30.0, ..OrbitCamera::default() };
+        cam.distance = radius / (cam.fov_y_deg.to_radians() * 0.5).sin();
+        self.camera = cam;
+        let eye = cam.eye();
+        let pos = eye + (Vec3::Y * 0.6 + cam.view().inverse().x_axis.truncate() * 0.4) * cam.distance;
+        let d = (pos - centre).length();
+        // Irradiance about 3 W/m^2 at the centre, like the built-in scenes.
+        self.lights.push(Light { kind: LightKind::Point { position: pos, range: 10.0 * d }, color: Vec3::ONE, intensity: 3.0 * d * d });
     }
 
     /// Applies `--method` / `--preset` to every glinty material.
@@ -213,6 +312,16 @@ struct SceneFile {
     object: Vec<ObjectDesc>,
     #[serde(default)]
     light: Vec<LightDesc>,
+    #[serde(default)]
+    gltf: Vec<GltfDesc>,
+}
+
+/// `[[gltf]] path = "file.glb"`: imports the file's meshes and materials; a `[[material]]`
+/// with the same name as a glTF material replaces it (method, preset, params, base values).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GltfDesc {
+    path: String,
 }
 
 #[derive(Deserialize)]

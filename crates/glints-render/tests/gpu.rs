@@ -7,6 +7,7 @@ mod gpu {
     mod chermain2020;
     mod culling;
     mod deliot2023;
+    mod gltf;
     mod golden;
     mod layout;
     mod microfacet;
