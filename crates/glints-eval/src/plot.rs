@@ -70,7 +70,7 @@ fn step(max: f64) -> f64 {
 }
 
 fn fmt_tick(v: f64) -> String {
-    if v == 0.0 { "0".into() } else if v.abs() >= 100.0 { format!("{v:.0}") } else if v.abs() >= 1.0 { format!("{v:.1}") } else { format!("{v:.3}") }
+    if v.fract() == 0.0 || v.abs() >= 100.0 { format!("{v:.0}") } else if v.abs() >= 1.0 { format!("{v:.1}") } else { format!("{v:.3}") }
 }
 
 struct Frame {

@@ -143,7 +143,7 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
         for x in f.results.iter().filter(|x| x.kind == "scenario" && x.method == *m && x.scenario != "3") {
             if let Some(n) = find(f, "scenario", &x.scenario, &x.object, "none", &x.path) {
                 let q = x.lighting_ms / n.lighting_ms;
-                if !(q <= worst.0) {
+                if worst.0.is_nan() || q > worst.0 {
                     worst = (q, format!("{:.3} (scenario {} {} {})", q, x.scenario, x.object, x.path));
                 }
             }
@@ -185,7 +185,11 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
     }
     // Scenario 3.
     writeln!(w, "\n### Scenario 3: deliot2023 lighting ≤ 1.5× `none`'s; two runs agree within 10 % for ≥ 99.9 % of frames ({gp})\n")?;
-    writeln!(w, "| method | lighting ms | ratio to none | frames within 10 % (run 1 vs repeat) | result |\n|---|---|---|---|---|")?;
+    if !f.results.iter().any(|r| r.scenario == "3" && r.path == gp) {
+        writeln!(w, "Not measured (run `--scenario 3,repeat`).")?;
+    } else {
+        writeln!(w, "| method | lighting ms | ratio to none | frames within 10 % (run 1 vs repeat) | result |\n|---|---|---|---|---|")?;
+    }
     let none3 = find(f, "scenario", "3", "night", "none", gp).map(|r| r.lighting_ms);
     for m in methods.iter().filter(|m| !m.ends_with(":off")) {
         let Some(r1) = find(f, "scenario", "3", "night", m, gp) else { continue };
