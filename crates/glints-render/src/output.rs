@@ -29,14 +29,20 @@ pub fn save_exr(path: &Path, w: u32, h: u32, px: &[[f32; 4]]) -> Result<()> {
     image::DynamicImage::ImageRgba32F(img).save_with_format(path, image::ImageFormat::OpenExr).map_err(|e| Error::new(format!("cannot write {}: {e}", path.display())))
 }
 
-/// Writes the output in the format the extension names.
-pub fn save(path: &Path, out: &RenderOutput) -> Result<()> {
+/// Fails when the folder of an output file does not exist (checked before any rendering).
+pub fn check_out_dir(path: &Path) -> Result<()> {
     if let Some(dir) = path.parent()
         && !dir.as_os_str().is_empty()
         && !dir.exists()
     {
         return Err(Error::new(format!("--out {}: folder {} does not exist; create it first", path.display(), dir.display())));
     }
+    Ok(())
+}
+
+/// Writes the output in the format the extension names.
+pub fn save(path: &Path, out: &RenderOutput) -> Result<()> {
+    check_out_dir(path)?;
     match kind_of(path)? {
         ImageKind::Png => save_png(path, out.width, out.height, &out.ldr),
         ImageKind::Exr => save_exr(path, out.width, out.height, &out.hdr),

@@ -37,8 +37,9 @@ pub fn run(r: &Renderer, methods: &[&'static MethodInfo], w: u32, h: u32, fs: &F
             sheet.put_pixel(x0 + k as u32 % w, y0 + bar + k as u32 / w, image::Rgba(*px));
         }
         let label = format!("{}  {:.2} ms", m.id, median);
-        let label = if text_width(&label, scale) + 8 > w { m.id.to_string() } else { label };
-        draw_text(&mut sheet, x0 + 4, y0 + 4, scale, [235, 235, 235, 255], &label);
+        // Smaller text where the tile is too narrow for the label at the bar's scale.
+        let s = if text_width(&label, scale) + 8 > w { 1 } else { scale };
+        draw_text(&mut sheet, x0 + 4, y0 + 4 + (scale - s) * 4, s, [235, 235, 235, 255], &label);
         table.push((m.id, median));
     }
     eprintln!();

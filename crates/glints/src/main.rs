@@ -147,6 +147,7 @@ fn run(cli: Cli) -> Result<()> {
             let (w, h) = parse_size(&view.size)?;
             let fs = settings(&view)?;
             glints_render::output::kind_of(&out)?;
+            glints_render::output::check_out_dir(&out)?;
             let mut sc = Scene::load(&scene)?;
             if method.is_some() || preset.is_some() {
                 let m = match &method {
@@ -180,6 +181,7 @@ fn run(cli: Cli) -> Result<()> {
             if !matches!(glints_render::output::kind_of(&out)?, glints_render::output::ImageKind::Png) {
                 return Err(anyhow!("--out {}: compare writes a labelled PNG; end the name in .png", out.display()));
             }
+            glints_render::output::check_out_dir(&out)?;
             let r = open_renderer(&cli.gpu)?;
             compare::run(&r, &ms, w, h, &fs, &out)
         }

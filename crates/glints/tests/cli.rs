@@ -121,6 +121,7 @@ fn bad_sizes() {
     fails_with(&glints(&["render", "--size", "big", "--out", "x.png"]), &["--size `big`", "WIDTHxHEIGHT"]);
     fails_with(&glints(&["render", "--size", "100000x100000", "--out", tmp("huge.png").to_str().unwrap()]), &["--size 100000x100000", "maximum texture size"]);
     fails_with(&glints(&["compare", "--size", "0x0"]), &["--size", "at least 1"]);
+    fails_with(&glints(&["compare", "--out", "/nonexistent/dir/c.png"]), &["/nonexistent/dir", "does not exist"]);
 }
 
 #[test]
