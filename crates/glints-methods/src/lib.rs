@@ -12,6 +12,7 @@ pub mod material;
 pub mod params;
 pub mod reference;
 pub mod registry;
+pub mod rng;
 pub mod shaders;
 
 pub mod chermain2020;

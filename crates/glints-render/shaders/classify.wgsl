@@ -3,18 +3,6 @@
 // counters are the x of each method's indirect dispatch. Uncovered pixels are written as
 // transparent black here (the lighting pipelines touch only their own method's pixels).
 
-struct TileInfo {
-    // Tiles per method list (= tiles on screen), tiles per row, image width, height.
-    n_tiles: u32,
-    tiles_x: u32,
-    width: u32,
-    height: u32,
-    // Unused here (the lighting pass's method index).
-    method: u32,
-    _p0: u32,
-    _p1: u32,
-    _p2: u32,
-}
 
 // Group 0 is the frame (lights.wgsl); group 1:
 @group(1) @binding(0) var<storage, read> gbuffer: array<GPixel>;

@@ -3,17 +3,6 @@
 // shades the pixels whose material uses the method. A tile holding two methods is in both
 // lists; each pipeline writes only its own pixels.
 
-struct TileInfo {
-    n_tiles: u32,
-    tiles_x: u32,
-    width: u32,
-    height: u32,
-    // Registry index of this pipeline's method (which list to read, which pixels are ours).
-    method: u32,
-    _p0: u32,
-    _p1: u32,
-    _p2: u32,
-}
 
 @group(1) @binding(0) var<storage, read> materials: array<Material>;
 @group(1) @binding(1) var<storage, read> method_params: array<MethodParams>;

@@ -76,3 +76,17 @@ fn pixel_ray_point(px: vec2u, dist: f32) -> vec3f {
     let dir = normalize(far.xyz / far.w - frame.eye);
     return frame.eye + dir * dist;
 }
+
+// The deferred path's tile grid (classify.wgsl, deferred.wgsl). Layout: `gpu_types::TileInfoGpu`.
+struct TileInfo {
+    // Tiles per method list (= tiles on screen), tiles per row, image width, height.
+    n_tiles: u32,
+    tiles_x: u32,
+    width: u32,
+    height: u32,
+    // Registry index of the lighting pipeline's method (which list, which pixels); unused by classify.
+    method: u32,
+    _p0: u32,
+    _p1: u32,
+    _p2: u32,
+}

@@ -35,36 +35,7 @@ pub const RESOURCE: ResourceDesc = ResourceDesc {
     default_seed: DEFAULT_SEED,
 };
 
-/// SplitMix64: a 64-bit state advanced by the golden-ratio increment, output through a
-/// bijective mixer (the constants are those of the published generator).
-#[derive(Clone, Debug)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1) with 53 random bits (every such f64 is exact).
-    pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
-    }
-
-    /// Standard normal by the Box–Muller transform: sqrt(-2 ln u1) cos(2 pi u2), u1 in (0, 1].
-    pub fn next_gaussian(&mut self) -> f64 {
-        let u1 = 1.0 - self.next_f64();
-        let u2 = self.next_f64();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-}
+pub use crate::rng::SplitMix64;
 
 /// Largest f16 below 1 (1 - 2^-11): a uniform that rounds up to 1.0 is stored as this, so the
 /// stored uniforms stay in [0, 1) as the gate `u < P` needs.

@@ -9,7 +9,8 @@
 //!   flat along a footprint-size sweep.
 
 use super::support::gpu;
-use glints_methods::chermain2020::{self, dict::SplitMix64};
+use glints_methods::chermain2020;
+use glints_methods::rng::SplitMix64;
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::{MethodInfo, ParamValues};
 use glints_render::probe;
