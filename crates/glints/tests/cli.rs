@@ -174,7 +174,8 @@ fn lut_files_are_deterministic_and_decode() {
             assert_eq!(x, y, "{name}: same seed, different bytes");
             let f = glints_methods::lut::decode(&x).unwrap();
             assert_eq!((f.method.as_str(), f.seed), (m.id, 5));
-            assert!(x.len() <= 4 << 20, "{name}: {} bytes > 4 MiB (SPEC §4)", x.len());
+            // SPEC §4: the precomputed data (the texture, not the file's header) is <= 4 MiB.
+            assert!(f.data.bytes.len() <= 4 << 20, "{name}: {} bytes of data > 4 MiB (SPEC §4)", f.data.bytes.len());
         }
     }
 }
