@@ -146,7 +146,7 @@ fn read_primitive(prim: &gltf::Primitive, buffers: &[Vec<u8>], ignored: &mut Vec
         Some(i) => i.into_u32().collect(),
         None => (0..n as u32).collect(),
     };
-    if indices.len() % 3 != 0 {
+    if !indices.len().is_multiple_of(3) {
         return Err(format!("{} indices is not a whole number of triangles", indices.len()));
     }
     if let Some(bad) = indices.iter().find(|&&i| i as usize >= n) {

@@ -127,7 +127,7 @@ const MAX_METHODS: usize = 32;
 /// Checks that the deferred G-buffer of this size fits the adapter's storage-buffer limit.
 pub fn check_deferred_size(gpu: &Gpu, width: u32, height: u32) -> Result<()> {
     let bytes = u64::from(width) * u64::from(height) * GBUFFER_BYTES_PER_PIXEL;
-    let max = u64::from(gpu.device.limits().max_storage_buffer_binding_size);
+    let max = gpu.device.limits().max_storage_buffer_binding_size;
     if bytes > max {
         return Err(Error::new(format!(
             "--size {width}x{height} with --path deferred: the G-buffer needs {bytes} bytes, above this adapter's storage-buffer limit of {max}; choose a smaller size or --path forward"
@@ -677,7 +677,7 @@ impl Renderer {
                     pass.set_bind_group(0, &frame_bg, &[]);
                     draw_objects(&mut pass, s, Some(&pipelines));
                 };
-                let mut passes: Vec<(&'static str, &dyn Fn(&mut wgpu::CommandEncoder, &Timer, u32))> = vec![("forward", &forward), ("tonemap", &tonemap)];
+                let mut passes: Vec<(&'static str, crate::timing::PassFn<'_>)> = vec![("forward", &forward), ("tonemap", &tonemap)];
                 if settings.cull_lights {
                     passes.insert(0, ("cull", &cull));
                 }
@@ -771,7 +771,7 @@ impl Renderer {
                         pass.dispatch_workgroups_indirect(&bufs.args, u64::from(dm.index) * 12);
                     }
                 };
-                let mut passes: Vec<(&'static str, &dyn Fn(&mut wgpu::CommandEncoder, &Timer, u32))> =
+                let mut passes: Vec<(&'static str, crate::timing::PassFn<'_>)> =
                     vec![("depth", &depth), ("gbuffer", &gbuffer), ("classify", &classify), ("lighting", &lighting), ("tonemap", &tonemap)];
                 if settings.cull_lights {
                     passes.insert(2, ("cull", &cull));

@@ -347,7 +347,7 @@ impl CameraDesc {
         if !(c.distance.is_finite() && c.distance > 0.0) {
             return Err(format!("distance {} must be a finite number > 0", c.distance));
         }
-        if !(c.pitch_deg.abs() < 90.0) {
+        if c.pitch_deg.is_nan() || c.pitch_deg.abs() >= 90.0 {
             return Err(format!("pitch {} must be inside (-90, 90) degrees", c.pitch_deg));
         }
         if !(c.fov_y_deg > 1.0 && c.fov_y_deg < 170.0) {

@@ -19,6 +19,9 @@ pub enum TimingSource {
 
 pub const MAX_PASSES: u32 = 8;
 
+/// One pass: records its commands into the encoder, with the timer's writes for slot `i`.
+pub type PassFn<'a> = &'a dyn Fn(&mut wgpu::CommandEncoder, &Timer, u32);
+
 pub struct Timer {
     queries: Option<(wgpu::QuerySet, wgpu::Buffer, wgpu::Buffer)>,
 }
@@ -50,7 +53,7 @@ impl Timer {
     }
 
     /// Runs the passes (each a closure recording into an encoder), returns their times.
-    pub fn run(&self, gpu: &Gpu, passes: &[(&'static str, &dyn Fn(&mut wgpu::CommandEncoder, &Timer, u32))]) -> Result<Vec<PassTime>> {
+    pub fn run(&self, gpu: &Gpu, passes: &[(&'static str, PassFn<'_>)]) -> Result<Vec<PassTime>> {
         assert!(passes.len() as u32 <= MAX_PASSES);
         match &self.queries {
             Some((set, resolve, read)) => {
