@@ -121,6 +121,9 @@ fn bad_sizes() {
     fails_with(&glints(&["render", "--size", "big", "--out", "x.png"]), &["--size `big`", "WIDTHxHEIGHT"]);
     fails_with(&glints(&["render", "--size", "100000x100000", "--out", tmp("huge.png").to_str().unwrap()]), &["--size 100000x100000", "maximum texture size"]);
     fails_with(&glints(&["compare", "--size", "0x0"]), &["--size", "at least 1"]);
+    // A deferred G-buffer beyond the adapter's storage-buffer limit: 8192^2 x 64 B = 4 GiB,
+    // above any binding size wgpu allows (u32), while the image itself fits.
+    fails_with(&glints(&["render", "--size", "8192x8192", "--path", "deferred", "--out", tmp("g.png").to_str().unwrap()]), &["--path deferred", "G-buffer", "--path forward"]);
     fails_with(&glints(&["compare", "--out", "/nonexistent/dir/c.png"]), &["/nonexistent/dir", "does not exist"]);
 }
 
@@ -144,6 +147,7 @@ fn bad_output_camera_and_options() {
     fails_with(&glints(&["render", "--camera", "1,2", "--out", "x.png"]), &["--camera", "yaw,pitch,distance"]);
     fails_with(&glints(&["render", "--camera", "0,95,3", "--out", "x.png"]), &["pitch"]);
     fails_with(&glints(&["render", "--tonemap", "filmic", "--out", "x.png"]), &["--tonemap", "aces"]);
+    fails_with(&glints(&["render", "--path", "sideways", "--out", "x.png"]), &["--path `sideways`", "forward or deferred"]);
     fails_with(&glints(&["render", "--exposure", "inf", "--out", "x.png"]), &["--exposure"]);
     fails_with(&glints(&["render"]), &["--out"]); // clap: missing argument, exit 2
     fails_with(&glints(&["--backend", "glide", "render", "--out", "x.png"]), &["backend `glide`"]);
