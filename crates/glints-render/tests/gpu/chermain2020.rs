@@ -8,7 +8,11 @@
 //! * no pop: per-pixel values are continuous across LOD boundaries, and the expected value is
 //!   flat along a footprint-size sweep.
 
-use super::support::gpu;
+use super::support::{f3, gpu, params_with, relative_l1 as jump};
+
+fn with(set: &[(&str, f64)]) -> ParamValues {
+    params_with(method(), set)
+}
 use glints_methods::chermain2020;
 use glints_methods::rng::SplitMix64;
 use glints_methods::reference::{self as r, Dist};
@@ -47,9 +51,6 @@ struct Case {
     glints: bool,
 }
 
-fn f3(v: [f64; 3], w: f32) -> [f32; 4] {
-    [v[0] as f32, v[1] as f32, v[2] as f32, w]
-}
 
 fn method() -> &'static MethodInfo {
     &chermain2020::INFO
@@ -64,13 +65,6 @@ fn run(params: &ParamValues, cases: &[Case]) -> Vec<f32> {
     out.iter().map(|v| v[0]).collect()
 }
 
-fn with(set: &[(&str, f64)]) -> ParamValues {
-    let mut p = method().defaults();
-    for (k, v) in set {
-        p.set(k, *v).unwrap();
-    }
-    p
-}
 
 /// An ellipse footprint: minor axis `minor` (UV per pixel), `ratio` >= 1, orientation `theta`.
 fn footprint(minor: f32, ratio: f32, theta: f32) -> ([f32; 2], [f32; 2]) {
@@ -244,11 +238,6 @@ fn chermain2020_relative_area_scales_the_expected_value() {
     assert!((got - want).abs() < 0.03 * want + 3.0 * se, "relative area 0.25: {got} vs {want}");
 }
 
-fn jump(a: &[f32], b: &[f32]) -> f64 {
-    let num: f64 = a.iter().zip(b).map(|(x, y)| (f64::from(*x) - f64::from(*y)).abs()).sum();
-    let den: f64 = a.iter().zip(b).map(|(x, y)| 0.5 * (f64::from(*x) + f64::from(*y))).sum();
-    num / den.max(1e-30)
-}
 
 #[test]
 fn chermain2020_no_pop_across_lod_boundaries() {

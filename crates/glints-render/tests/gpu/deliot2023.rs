@@ -7,7 +7,11 @@
 //! * no pop: per-pixel values are continuous across LOD, ratio and orientation lattice
 //!   boundaries, and the expected value is flat along a footprint-size sweep.
 
-use super::support::gpu;
+use super::support::{f3, gpu, params_with, relative_l1 as jump};
+
+fn with(set: &[(&str, f64)]) -> ParamValues {
+    params_with(method(), set)
+}
 use glints_methods::deliot2023::noise::SplitMix64;
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::{MethodInfo, ParamValues};
@@ -46,9 +50,6 @@ struct Case {
     dy: [f32; 2],
 }
 
-fn f3(v: [f64; 3], w: f32) -> [f32; 4] {
-    [v[0] as f32, v[1] as f32, v[2] as f32, w]
-}
 
 fn method() -> &'static MethodInfo {
     glints_methods::method("deliot2023").expect("deliot2023 registered")
@@ -70,13 +71,6 @@ fn run(params: &ParamValues, cases: &[Case]) -> Vec<f32> {
     out.iter().map(|v| v[0]).collect()
 }
 
-fn with(set: &[(&str, f64)]) -> ParamValues {
-    let mut p = method().defaults();
-    for (k, v) in set {
-        p.set(k, *v).unwrap();
-    }
-    p
-}
 
 /// A footprint with minor semi-axis `minor`, ratio `ratio`, major axis at `theta` from +v.
 fn footprint(minor: f32, ratio: f32, theta: f32) -> ([f32; 2], [f32; 2]) {
@@ -234,12 +228,6 @@ fn deliot2023_converges_to_the_smooth_brdf() {
     assert!(paper_worst > TOL, "the paper's approximation should be measurably biased here ({paper_worst})");
 }
 
-/// Relative L1 jump between two evaluations of the same pixels.
-fn jump(a: &[f32], b: &[f32]) -> f64 {
-    let d: f64 = a.iter().zip(b).map(|(x, y)| f64::from((x - y).abs())).sum();
-    let s: f64 = a.iter().zip(b).map(|(x, y)| 0.5 * f64::from(x + y)).sum();
-    d / s.max(1e-30)
-}
 
 #[test]
 fn deliot2023_no_pop_across_lattice_boundaries() {

@@ -81,3 +81,24 @@ pub fn check_golden(name: &str, w: u32, h: u32, rgba: &[[u8; 4]]) {
 pub fn luminance(p: [f32; 4]) -> f32 {
     0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]
 }
+
+/// A CPU direction plus a fourth component, as a probe input vec4.
+pub fn f3(v: [f64; 3], w: f32) -> [f32; 4] {
+    [v[0] as f32, v[1] as f32, v[2] as f32, w]
+}
+
+/// A method's defaults with some parameters set (panics on a bad name or value: a test bug).
+pub fn params_with(m: &glints_methods::MethodInfo, set: &[(&str, f64)]) -> glints_methods::ParamValues {
+    let mut p = m.defaults();
+    for (k, v) in set {
+        p.set(k, *v).unwrap();
+    }
+    p
+}
+
+/// Relative L1 difference of two sample sets: sum |a - b| over sum (a + b) / 2, in f64.
+pub fn relative_l1(a: &[f32], b: &[f32]) -> f64 {
+    let num: f64 = a.iter().zip(b).map(|(x, y)| (f64::from(*x) - f64::from(*y)).abs()).sum();
+    let den: f64 = a.iter().zip(b).map(|(x, y)| 0.5 * (f64::from(*x) + f64::from(*y))).sum();
+    num / den.max(1e-30)
+}
