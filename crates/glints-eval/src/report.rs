@@ -106,7 +106,7 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
         writeln!(w, "- command: `{c}`")?;
     }
     writeln!(w, "\nDefinitions: {}\n", f.definitions)?;
-    writeln!(w, "Variants: `none` = the plain material (thesis: Lit shader); `<id>:off` = that method's pipeline with the glint term off (thesis: CustomLit without glints); `<id>` = the method; `<id>@<preset>` = the method with that built-in preset (`kica2024@texture`: the noise texture instead of runtime noise).\n")?;
+    writeln!(w, "Variants: `none` = the plain material (thesis: Lit shader); `<id>:off` = that method's shader with glints off: its pipeline specialized with the constant `GLINTS_ON = false`, which leaves only the method's smooth lobe (thesis: CustomLit without glints); `<id>` = the method; `<id>@<preset>` = the method with that built-in preset (`kica2024@texture`: the noise texture instead of runtime noise).\n")?;
     writeln!(w, "The thesis's figures are **other hardware** (GTX 1660 Ti laptop, Unity HDRP with ambient occlusion) and **whole frames** (CPU + GPU frame time); ours are GPU pass times of this renderer. Compare ratios within a column, not absolute numbers across them.\n")?;
 
     // ---- Goals ----

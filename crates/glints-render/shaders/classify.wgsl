@@ -1,6 +1,8 @@
 // Deferred path, tile classification: one 16x16 workgroup per screen tile builds the set of
-// methods its pixels use and appends the tile to each of those methods' lists; the lists'
-// counters are the x of each method's indirect dispatch. Uncovered pixels are written as
+// lighting pipelines its pixels use (`material_method`: a pipeline slot per material, the
+// method's registry index for glints on, plus 16 for glints off; renderer.rs `pipeline_slot`)
+// and appends the tile to each of those pipelines' lists; the lists' counters are the x of each
+// pipeline's indirect dispatch. Uncovered pixels are written as
 // transparent black here (the lighting pipelines touch only their own method's pixels).
 
 

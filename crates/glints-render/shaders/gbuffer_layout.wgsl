@@ -105,7 +105,7 @@ struct TileInfo {
     tiles_x: u32,
     width: u32,
     height: u32,
-    // Registry index of the lighting pipeline's method (which list, which pixels); unused by classify.
+    // Slot of the lighting pipeline (method and glints on/off: which list, which pixels); unused by classify.
     method: u32,
     _p0: u32,
     _p1: u32,

@@ -1,10 +1,21 @@
 // The light loop shared by the forward and deferred paths: the method's prepare stage once per
 // pixel, then (diffuse + method specular) times irradiance for every light.
 
+// Pipeline-overridable constant: each method's forward and deferred lighting pipelines are built
+// twice, with GLINTS_ON = true for materials with glints on and false for materials with glints
+// off (the benchmark's `<id>:off`). With false the material's `glints` flag is the constant 0, so
+// the method's own glints-off branch (its smooth lobe) is the only code left once the driver folds
+// constants: the glint code costs no registers and no time there (SPEC §4, glints off ≤ 1.02×
+// `none`). The flag itself stays in `Material` for code that runs the method without this pass
+// (probe kernels, exported shaders).
+override GLINTS_ON: bool = true;
+
 // Radiance leaving the point toward the eye: the method's prepare stage once, then
 // (diffuse + method specular) times irradiance for every light of the pixel's culling tile
 // (`pixel` in integer coordinates), or for every light when culling is off.
-fn shade(s: GlintSurface, p: MethodParams, m: Material, world_pos: vec3f, pixel: vec2u) -> vec3f {
+fn shade(s: GlintSurface, p: MethodParams, mat_in: Material, world_pos: vec3f, pixel: vec2u) -> vec3f {
+    var m = mat_in;
+    if !GLINTS_ON { m.glints = 0u; }
     let px = method_prepare(p, s, m);
     var l_out = vec3f(0.0);
     let culled = frame.cull_tiles_x != 0u;

@@ -202,6 +202,7 @@ struct GpuMesh {
 
 struct GpuMaterial {
     method: &'static MethodInfo,
+    glints_on: bool,
     bind_group: wgpu::BindGroup,
     /// Group 3: the material's textures (placeholders without).
     textures: wgpu::BindGroup,
@@ -210,6 +211,8 @@ struct GpuMaterial {
 /// One method of a scene in the deferred path: its lighting pipeline's group 1.
 struct DeferredMethod {
     method: &'static MethodInfo,
+    glints_on: bool,
+    /// Its list and dispatch slot: [`pipeline_slot`].
     index: u32,
     bind_group: wgpu::BindGroup,
 }
@@ -268,11 +271,12 @@ pub struct Renderer {
     tex_bgl: wgpu::BindGroupLayout,
     tonemap_bgl: wgpu::BindGroupLayout,
     tonemap: wgpu::RenderPipeline,
-    forward: Mutex<HashMap<&'static str, Arc<wgpu::RenderPipeline>>>,
+    /// Keyed by (method id, glints on): see [`glints_constants`].
+    forward: Mutex<HashMap<(&'static str, bool), Arc<wgpu::RenderPipeline>>>,
     deferred: std::sync::OnceLock<DeferredCore>,
     cull_bgl: wgpu::BindGroupLayout,
     cull: wgpu::ComputePipeline,
-    lighting: Mutex<HashMap<&'static str, Arc<wgpu::ComputePipeline>>>,
+    lighting: Mutex<HashMap<(&'static str, bool), Arc<wgpu::ComputePipeline>>>,
     /// One frame at a time uses the timestamp buffers (renders from several threads queue here).
     timer: Mutex<Timer>,
 }
@@ -333,9 +337,28 @@ pub fn cull_source() -> String {
     [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), CULL_WGSL.into()].join("\n")
 }
 
-/// Registry index of a method: its bit in the deferred tile masks.
+/// Registry index of a method.
 fn method_index(m: &MethodInfo) -> u32 {
     glints_methods::methods().iter().position(|x| x.id == m.id).unwrap_or(0) as u32
+}
+
+/// The deferred lighting pipeline of a material's method and glints flag: its bit in the tile
+/// masks, its tile list and its indirect dispatch. Glints-on pipelines take the registry index,
+/// glints-off pipelines the index plus `MAX_METHODS / 2`.
+fn pipeline_slot(m: &MethodInfo, glints_on: bool) -> u32 {
+    method_index(m) + if glints_on { 0 } else { (MAX_METHODS / 2) as u32 }
+}
+
+/// The pipeline constants of a method's shading pipelines: `GLINTS_ON` of `shaders/shade.wgsl`.
+/// A material with glints off is drawn by the method's pipeline specialized with `GLINTS_ON =
+/// false`, in which the glint code is dead (the thesis's "CustomLit without glints" is the same
+/// shader with its glint keyword off).
+fn glints_constants(glints_on: bool) -> [(&'static str, f64); 1] {
+    [("GLINTS_ON", if glints_on { 1.0 } else { 0.0 })]
+}
+
+fn pipeline_label(kind: &str, m: &MethodInfo, glints_on: bool) -> String {
+    format!("{kind}/{}{}", m.id, if glints_on { "" } else { ":off" })
 }
 
 impl Renderer {
@@ -419,9 +442,10 @@ impl Renderer {
         Ok(x)
     }
 
-    /// The forward pipeline of a method (compiled once, then cached).
-    pub fn forward_pipeline(&self, m: &'static MethodInfo) -> Result<Arc<wgpu::RenderPipeline>> {
-        if let Some(p) = self.forward.lock().unwrap_or_else(|p| p.into_inner()).get(m.id) {
+    /// The forward pipeline of a method, for materials with glints on or off (compiled once,
+    /// then cached).
+    pub fn forward_pipeline(&self, m: &'static MethodInfo, glints_on: bool) -> Result<Arc<wgpu::RenderPipeline>> {
+        if let Some(p) = self.forward.lock().unwrap_or_else(|p| p.into_inner()).get(&(m.id, glints_on)) {
             return Ok(p.clone());
         }
         let d = &self.gpu.device;
@@ -433,7 +457,7 @@ impl Renderer {
         });
         let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
         let p = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&format!("forward/{}", m.id)),
+            label: Some(&pipeline_label("forward", m, glints_on)),
             layout: Some(&layout),
             vertex: wgpu::VertexState {
                 module: &module,
@@ -450,13 +474,18 @@ impl Renderer {
                 bias: Default::default(),
             }),
             multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState { module: &module, entry_point: Some("fs_main"), compilation_options: Default::default(), targets: &[Some(HDR_FORMAT.into())] }),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &glints_constants(glints_on), ..Default::default() },
+                targets: &[Some(HDR_FORMAT.into())],
+            }),
             multiview_mask: None,
             cache: None,
         });
-        self.gpu.check(&format!("creating the forward pipeline of `{}`", m.id))?;
+        self.gpu.check(&format!("creating the forward pipeline `{}`", pipeline_label("forward", m, glints_on)))?;
         let p = Arc::new(p);
-        self.forward.lock().unwrap_or_else(|p| p.into_inner()).insert(m.id, p.clone());
+        self.forward.lock().unwrap_or_else(|p| p.into_inner()).insert((m.id, glints_on), p.clone());
         Ok(p)
     }
 
@@ -507,9 +536,10 @@ impl Renderer {
         Ok(self.deferred.get().expect("just set"))
     }
 
-    /// The deferred lighting pipeline of a method (compiled once, then cached).
-    pub fn lighting_pipeline(&self, m: &'static MethodInfo) -> Result<Arc<wgpu::ComputePipeline>> {
-        if let Some(p) = self.lighting.lock().unwrap_or_else(|p| p.into_inner()).get(m.id) {
+    /// The deferred lighting pipeline of a method, for materials with glints on or off
+    /// (compiled once, then cached).
+    pub fn lighting_pipeline(&self, m: &'static MethodInfo, glints_on: bool) -> Result<Arc<wgpu::ComputePipeline>> {
+        if let Some(p) = self.lighting.lock().unwrap_or_else(|p| p.into_inner()).get(&(m.id, glints_on)) {
             return Ok(p.clone());
         }
         let core = self.deferred_core()?;
@@ -520,10 +550,17 @@ impl Renderer {
             bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.method_gpu(m)?.deferred_layout), Some(&core.light_bgl)],
             immediate_size: 0,
         });
-        let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some(&format!("deferred/{}", m.id)), layout: Some(&layout), module: &module, entry_point: Some("light_main"), compilation_options: Default::default(), cache: None });
-        self.gpu.check(&format!("creating the deferred lighting pipeline of `{}`", m.id))?;
+        let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(&pipeline_label("deferred", m, glints_on)),
+            layout: Some(&layout),
+            module: &module,
+            entry_point: Some("light_main"),
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &glints_constants(glints_on), ..Default::default() },
+            cache: None,
+        });
+        self.gpu.check(&format!("creating the deferred lighting pipeline `{}`", pipeline_label("deferred", m, glints_on)))?;
         let p = Arc::new(p);
-        self.lighting.lock().unwrap_or_else(|p| p.into_inner()).insert(m.id, p.clone());
+        self.lighting.lock().unwrap_or_else(|p| p.into_inner()).insert((m.id, glints_on), p.clone());
         Ok(p)
     }
 
@@ -558,21 +595,21 @@ impl Renderer {
                 resource: wgpu::BindingResource::TextureView(v),
             }));
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("material"), layout: &mg.layout, entries: &entries });
-            self.forward_pipeline(m.method)?;
+            self.forward_pipeline(m.method, m.glints_on)?;
             let textures = crate::textures::bind_group(&self.gpu, &self.tex_bgl, m.textures.as_deref());
-            materials.push(GpuMaterial { method: m.method, bind_group, textures });
+            materials.push(GpuMaterial { method: m.method, glints_on: m.glints_on, bind_group, textures });
         }
         // Deferred: every material's data as storage arrays, indexed by the G-buffer's material index.
         let mat_gpu: Vec<glints_methods::MaterialGpu> = scene.materials.iter().map(|m| m.base.to_gpu(m.glints_on)).collect();
         let materials_storage = buf("materials", bytemuck::cast_slice(&mat_gpu), B::STORAGE);
-        let mm: Vec<u32> = scene.materials.iter().map(|m| method_index(m.method)).collect();
-        if mm.iter().any(|&i| i as usize >= MAX_METHODS) {
-            return Err(Error::new(format!("the deferred path classifies at most {MAX_METHODS} methods")));
+        let mm: Vec<u32> = scene.materials.iter().map(|m| pipeline_slot(m.method, m.glints_on)).collect();
+        if scene.materials.iter().any(|m| method_index(m.method) as usize >= MAX_METHODS / 2) {
+            return Err(Error::new(format!("the deferred path classifies at most {} methods (each with glints on and off)", MAX_METHODS / 2)));
         }
         let material_method = buf("material method", bytemuck::cast_slice(&mm), B::STORAGE);
         let mut deferred_methods: Vec<DeferredMethod> = Vec::new();
         for m in &scene.materials {
-            if deferred_methods.iter().any(|x| x.method.id == m.method.id) {
+            if deferred_methods.iter().any(|x| x.method.id == m.method.id && x.glints_on == m.glints_on) {
                 continue;
             }
             let mg = self.method_gpu(m.method)?;
@@ -588,7 +625,7 @@ impl Renderer {
             let mut entries = vec![entry(0, materials_storage.as_entire_binding()), entry(1, params.as_entire_binding())];
             entries.extend(mg.views.iter().enumerate().map(|(i, v)| entry(crate::resources::FIRST_RESOURCE_BINDING + i as u32, wgpu::BindingResource::TextureView(v))));
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("deferred material"), layout: &mg.deferred_layout, entries: &entries });
-            deferred_methods.push(DeferredMethod { method: m.method, index: method_index(m.method), bind_group });
+            deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_on, index: pipeline_slot(m.method, m.glints_on), bind_group });
         }
         let mut objects = Vec::new();
         for o in &scene.objects {
@@ -597,8 +634,8 @@ impl Renderer {
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("object"), layout: &self.object_bgl, entries: &[wgpu::BindGroupEntry { binding: 0, resource: b.as_entire_binding() }] });
             objects.push(GpuObject { mesh: o.mesh, material: o.material, bind_group });
         }
-        // Fewer pipeline switches: draw objects grouped by method.
-        objects.sort_by_key(|o| materials[o.material].method.id);
+        // Fewer pipeline switches: draw objects grouped by pipeline.
+        objects.sort_by_key(|o| (materials[o.material].method.id, materials[o.material].glints_on));
         self.gpu.check("uploading the scene")?;
         let textured = scene.materials.iter().any(|m| m.textures.as_ref().is_some_and(|t| t.flags() != 0));
         Ok(GpuScene { frame_buf, light_buf, meshes, materials, objects, light_count, material_method, deferred_methods, textured, scene: scene.clone() })
@@ -678,7 +715,7 @@ impl Renderer {
         };
         let passes = match settings.path {
             ShadingPath::Forward => {
-                let pipelines: Vec<Arc<wgpu::RenderPipeline>> = s.materials.iter().map(|m| self.forward_pipeline(m.method)).collect::<Result<_>>()?;
+                let pipelines: Vec<Arc<wgpu::RenderPipeline>> = s.materials.iter().map(|m| self.forward_pipeline(m.method, m.glints_on)).collect::<Result<_>>()?;
                 let forward = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
                     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                         label: Some("forward"),
@@ -748,7 +785,7 @@ impl Renderer {
                             entry(6, texels.as_entire_binding()),
                         ],
                     });
-                    lights.push((self.lighting_pipeline(dm.method)?, bg, dm));
+                    lights.push((self.lighting_pipeline(dm.method, dm.glints_on)?, bg, dm));
                 }
                 let depth = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
                     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {

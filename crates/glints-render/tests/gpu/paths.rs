@@ -128,3 +128,76 @@ fn two_methods_stay_on_their_materials() {
         assert_eq!(bad, 0, "{path:?}: {bad} pixels show the other material's method");
     }
 }
+
+/// `scene` with every material on `id`, glints on or off (the benchmark's `<id>:off`).
+fn with_glints(scene: &Scene, id: &str, on: bool) -> Scene {
+    let mut s = with_method(scene, "*", id);
+    for m in &mut s.materials {
+        m.glints_on = on;
+    }
+    s
+}
+
+#[test]
+fn glints_off_pipelines_render_the_smooth_lobe() {
+    // A material with glints off is drawn by its method's pipeline specialized with
+    // GLINTS_ON = false (shade.wgsl). Every method's glints-off branch is the smooth lobe of the
+    // material's distribution (Beckmann here, the one chermain2020 and zirr2016 always use), so
+    // each `<id>:off` frame must equal the `none` frame in both paths. A specialization that
+    // left glint code live, or an off pipeline that shaded with the wrong constant, shows here
+    // as sparkles (deliot2023 on this scene differs from `none` on > 10 % of the ball, see
+    // `two_methods_stay_on_their_materials`).
+    let r = renderer();
+    let mut base = Scene::load("compare").unwrap();
+    for m in &mut base.materials {
+        m.base.ndf = glints_methods::Ndf::Beckmann;
+    }
+    for path in [ShadingPath::Forward, ShadingPath::Deferred] {
+        let fs = FrameSettings { path, ..Default::default() };
+        let n = r.render_scene(&base, 160, 160, &fs).unwrap();
+        for m in glints_methods::methods().iter().filter(|m| m.id != "none") {
+            let off = r.render_scene(&with_glints(&base, m.id, false), 160, 160, &fs).unwrap();
+            let (p999, max, mask) = path_difference(&n, &off);
+            eprintln!("{path:?} {}:off vs none: p99.9 {p999:.2e}, max {max:.2e} (relative)", m.id);
+            assert!(p999 < 1e-3 && mask < 1e-3, "{path:?} {}:off differs from none: p99.9 {p999}, mask {mask}", m.id);
+        }
+    }
+}
+
+#[test]
+fn glints_on_and_off_materials_of_one_method_keep_their_pipelines() {
+    // Ball with deliot2023 glints on, floor with deliot2023 glints off, in one frame: the two
+    // are different pipelines (and, in the deferred path, different tile lists). Every ball
+    // pixel must equal the all-on frame and every other pixel the all-off frame, in both
+    // paths; a tile list or dispatch slot shared by the two, or the wrong pipeline constant on
+    // one of them, would move sparkles onto the floor or take them off the ball.
+    let r = renderer();
+    let base = Scene::load("compare").unwrap();
+    let all_on = with_glints(&base, "deliot2023", true);
+    let all_off = with_glints(&base, "deliot2023", false);
+    let mut mixed = all_on.clone();
+    for m in mixed.materials.iter_mut().filter(|m| m.name != "ball") {
+        m.glints_on = false;
+    }
+    let mut ball_only = base.clone();
+    ball_only.objects.retain(|o| ball_only.materials[o.material].name == "ball");
+    for path in [ShadingPath::Forward, ShadingPath::Deferred] {
+        let fs = FrameSettings { path, ..Default::default() };
+        let (w, h) = (160, 160);
+        let m = r.render_scene(&mixed, w, h, &fs).unwrap();
+        let on = r.render_scene(&all_on, w, h, &fs).unwrap();
+        let off = r.render_scene(&all_off, w, h, &fs).unwrap();
+        let ball = r.render_scene(&ball_only, w, h, &fs).unwrap();
+        let (mut on_ball, mut bad) = (0, 0);
+        for i in 0..m.hdr.len() {
+            let want = if ball.hdr[i][3] > 0.0 { on_ball += 1; on.hdr[i] } else { off.hdr[i] };
+            if m.hdr[i] != want {
+                bad += 1;
+            }
+        }
+        assert!(on_ball > 2000, "ball covers {on_ball} pixels");
+        let differ = (0..m.hdr.len()).filter(|&i| ball.hdr[i][3] > 0.0 && on.hdr[i] != off.hdr[i]).count();
+        assert!(differ > on_ball / 10, "{path:?}: glints on and off look the same on the ball");
+        assert_eq!(bad, 0, "{path:?}: {bad} pixels shaded by the other pipeline");
+    }
+}
