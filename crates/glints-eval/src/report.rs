@@ -51,6 +51,10 @@ const T44: [[f64; 5]; 7] = [
     [22.3, 15.2, 30.9, 14.9, 13.1],
 ];
 
+/// Table 4.5 (scenario 3, kica2024, ms: avg, min, max, 1 % low, 0.1 % low; min/max put back):
+/// procedural (runtime) noise, then the noise texture.
+const T45: [[f64; 5]; 2] = [[44.8, 32.4, 65.8, 67.0, 76.6], [25.3, 19.5, 32.4, 35.2, 37.9]];
+
 /// Lighting-pass goals over `none` (SPEC §4, scenario 1 plane, deferred).
 pub const LIGHTING_GOALS: [(&str, f64); 7] =
     [("chermain2020", 2.0), ("deliot2023", 2.0), ("zirr2016", 2.0), ("kemppinen2025", 1.5), ("wang2016", 1.2), ("kica2024", 1.2), ("shopf", 1.2)];
@@ -300,9 +304,35 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
         writeln!(w, "![scenario 3 frame times {p}]({file})\n")?;
     }
 
-    // ---- Table 4.5 (hook) ----
+    // ---- Table 4.5 ----
     writeln!(w, "## Table 4.5 — kica2024, runtime noise vs. noise texture\n")?;
-    writeln!(w, "Not measured: `kica2024` is not registered yet (hook: `scenarios.rs`, end of file). Thesis (other hardware, whole frames, min/max put back): procedural noise avg 44.8, min 32.4, max 65.8, 1 % low 67.0, 0.1 % low 76.6 ms; noise texture avg 25.3, min 19.5, max 32.4, 1 % low 35.2, 0.1 % low 37.9 ms.\n")?;
+    writeln!(w, "Scenario 3 (night scene), `kica2024` (runtime Perlin noise) against `kica2024@texture` (its precomputed 3D noise texture). Thesis (other hardware, whole frames, min/max put back) in parentheses.\n")?;
+    let mut any45 = false;
+    for p in &paths {
+        let rt = find(f, "scenario", "3", "night", "kica2024", p);
+        let tx = find(f, "scenario", "3", "night", "kica2024@texture", p);
+        if rt.is_none() && tx.is_none() {
+            continue;
+        }
+        any45 = true;
+        writeln!(w, "{p} path:\n\n| noise | avg ms | min ms | max ms | 1 % low ms | 0.1 % low ms | lighting ms |\n|---|---|---|---|---|---|---|")?;
+        for (label, r, th) in [("runtime (kica2024)", rt, T45[0]), ("texture (kica2024@texture)", tx, T45[1])] {
+            match r {
+                Some(r) => {
+                    let s = r.frame_ms;
+                    writeln!(w, "| {label} | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} |", f2(s.avg), th[0], f2(s.min), th[1], f2(s.max), th[2], f2(s.low1), th[3], f2(s.low01), th[4], f2(r.lighting_ms))?;
+                }
+                None => writeln!(w, "| {label} | not measured ({}) | ({}) | ({}) | ({}) | ({}) | — |", th[0], th[1], th[2], th[3], th[4])?,
+            }
+        }
+        if let (Some(a), Some(b)) = (rt, tx) {
+            writeln!(w, "\nLighting pass, texture over runtime: {:.2}× (thesis, whole frames: {:.2}×).", b.lighting_ms / a.lighting_ms, T45[1][0] / T45[0][0])?;
+        }
+        writeln!(w)?;
+    }
+    if !any45 {
+        writeln!(w, "Not measured in this run (scenario 3 with `kica2024` and `kica2024@texture`).\n")?;
+    }
 
     // ---- Sweep ----
     for p in &paths {

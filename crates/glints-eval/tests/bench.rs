@@ -100,6 +100,13 @@ fn all_scenarios_one_record_per_configuration() {
     // Report and plots.
     let md = std::fs::read_to_string(&report).unwrap();
     assert!(md.contains("Table 4.1") && md.contains("Tables 4.3 / 4.4") && md.contains("SPEC §4 goals"));
+    // Table 4.5 is filled from the scenario-3 records of kica2024 and kica2024@texture (both
+    // paths ran here), with the texture-over-runtime ratio: a report that left it unfilled fails.
+    let t45 = &md[md.find("## Table 4.5").expect("Table 4.5 section")..];
+    let t45 = &t45[..t45[3..].find("\n## ").map_or(t45.len(), |i| i + 3)];
+    assert!(t45.contains("| runtime (kica2024) | ") && t45.contains("| texture (kica2024@texture) | "), "{t45}");
+    assert!(!t45.contains("not measured"), "{t45}");
+    assert_eq!(t45.matches("texture over runtime").count(), 2, "one ratio per path: {t45}");
     for png in ["report-s1-deferred.png", "report-s2-forward.png", "report-s3-series-deferred.png", "report-lights-forward.png"] {
         assert!(md.contains(png), "{png} not linked");
         let img = image::open(d.join(png)).unwrap_or_else(|e| panic!("{png}: {e}"));
