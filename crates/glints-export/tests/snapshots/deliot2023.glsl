@@ -61,6 +61,7 @@ struct Deliot2023Params {
 };
 struct Deliot2023Pixel {
     vec4 cells[12];
+    float d_max;
 };
 struct GlintsSample {
     vec4 uv_duv_dx;
@@ -313,9 +314,12 @@ float deliot2023_rectified_mean(float m_2, float s) {
         return max(m_2, 0.0);
     }
     float x_4 = (m_2 / s);
-    float pdf = (exp((-0.5 * min((x_4 * x_4), 200.0))) * 0.3989423);
-    float _e26 = erf_approx((x_4 * 0.70710677));
-    float cdf = (0.5 * (1.0 + _e26));
+    float e_1 = exp((-0.5 * min((x_4 * x_4), 200.0)));
+    float pdf = (e_1 * 0.3989423);
+    float a_2 = (abs(x_4) * 0.70710677);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_2)));
+    float poly_1 = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
+    float cdf = (0.5 * (1.0 + (sign(x_4) * (1.0 - (poly_1 * e_1)))));
     return max(((s * pdf) + (m_2 * cdf)), 0.0);
 }
 
@@ -331,7 +335,7 @@ float deliot2023_angle(uint j_1, uint k_1) {
 }
 
 Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Material m_3) {
-    Deliot2023Pixel px = Deliot2023Pixel(vec4[12](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0)));
+    Deliot2023Pixel px = Deliot2023Pixel(vec4[12](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0)), 0.0);
     float major = 0.0;
     float minor = 0.0;
     vec2 axis = vec2(0.0, 1.0);
@@ -351,46 +355,48 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
         Deliot2023Pixel _e7 = px;
         return _e7;
     }
+    float _e15 = ndf_eval(vec3(0.0, 0.0, 1.0), m_3.alpha, m_3.ndf);
+    px.d_max = _e15;
     vec2 dx0_ = clamp(s_1.duv_dx, vec2(-(100000000.0)), vec2(100000000.0));
     vec2 dy0_ = clamp(s_1.duv_dy, vec2(-(100000000.0)), vec2(100000000.0));
     float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
     if ((jscale > 0.0)) {
         vec2 dx = (dx0_ / vec2(jscale));
         vec2 dy = (dy0_ / vec2(jscale));
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float a_3 = ((dx.x * dx.x) + (dy.x * dy.x));
         float b = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float lmax = ((0.5 * (a_3 + d_1)) + sqrt((((0.25 * (a_3 - d_1)) * (a_3 - d_1)) + (b * b))));
         float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         major = (sl * jscale);
         minor = ((det / sl) * jscale);
-        vec2 e1_ = vec2(b, (lmax - a_2));
+        vec2 e1_ = vec2(b, (lmax - a_3));
         vec2 e2_ = vec2((lmax - d_1), b);
-        vec2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_1);
+        vec2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_2);
         if ((el > 1e-12)) {
-            axis = (e_1 / vec2(el));
+            axis = (e_2 / vec2(el));
         }
     }
-    float _e102 = minor;
-    float lod = clamp(log2(max((_e102 * p_1.screen_space_scale), 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
+    float _e110 = minor;
+    float lod = clamp(log2(max((_e110 * p_1.screen_space_scale), 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
     float lod0_ = floor(lod);
     float z = (lod - lod0_);
-    float _e113 = major;
-    float _e114 = minor;
-    float ratio = clamp((_e113 / max(_e114, 1e-30)), 1.0, DELIOT2023_MAX_RATIO);
+    float _e121 = major;
+    float _e122 = minor;
+    float ratio = clamp((_e121 / max(_e122, 1e-30)), 1.0, DELIOT2023_MAX_RATIO);
     uint j0_ = uint(clamp(floor(log2(ratio)), 0.0, 10.0));
     float r0_ = float((1u << j0_));
     float y_1 = clamp(((ratio - r0_) / r0_), 0.0, 1.0);
-    float _e136 = axis.x;
-    float _e139 = axis.y;
-    theta = atan(-(_e136), _e139);
-    float _e142 = theta;
-    float _e144 = theta;
-    theta = (_e142 - (PI * floor((_e144 / PI))));
+    float _e144 = axis.x;
+    float _e147 = axis.y;
+    theta = atan(-(_e144), _e147);
     float _e150 = theta;
-    float turn = clamp((_e150 / PI), 0.0, 0.99999994);
+    float _e152 = theta;
+    theta = (_e150 - (PI * floor((_e152 / PI))));
+    float _e158 = theta;
+    float turn = clamp((_e158 / PI), 0.0, 0.99999994);
     if ((j0_ == 0u)) {
         float q = (turn * 8.0);
         uint k_3 = (uint(floor(q)) % 8u);
@@ -423,107 +429,110 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            uint _e336 = it;
-            it = (_e336 + 1u);
+            uint _e344 = it;
+            it = (_e344 + 1u);
         }
         loop_init = false;
-        uint _e281 = it;
-        if ((_e281 < 3u)) {
+        uint _e289 = it;
+        if ((_e289 < 3u)) {
         } else {
             break;
         }
         {
-            uint _e286 = it;
-            uint i = ((_e286 == 1u) ? 1u : 0u);
-            uint _e291 = tj[i];
-            uint _e293 = tk[i];
-            uint _e294 = deliot2023_key(_e291, _e293);
-            uint _e298 = tj[(i + 1u)];
-            uint _e302 = tk[(i + 1u)];
-            uint _e303 = deliot2023_key(_e298, _e302);
-            if ((_e294 > _e303)) {
+            uint _e294 = it;
+            uint i = ((_e294 == 1u) ? 1u : 0u);
+            uint _e299 = tj[i];
+            uint _e301 = tk[i];
+            uint _e302 = deliot2023_key(_e299, _e301);
+            uint _e306 = tj[(i + 1u)];
+            uint _e310 = tk[(i + 1u)];
+            uint _e311 = deliot2023_key(_e306, _e310);
+            if ((_e302 > _e311)) {
                 uint sj = tj[i];
-                uint _e311 = tj[(i + 1u)];
-                tj[i] = _e311;
+                uint _e319 = tj[(i + 1u)];
+                tj[i] = _e319;
                 tj[(i + 1u)] = sj;
                 uint sk = tk[i];
-                uint _e321 = tk[(i + 1u)];
-                tk[i] = _e321;
+                uint _e329 = tk[(i + 1u)];
+                tk[i] = _e329;
                 tk[(i + 1u)] = sk;
                 float sw = tw[i];
-                float _e331 = tw[(i + 1u)];
-                tw[i] = _e331;
+                float _e339 = tw[(i + 1u)];
+                tw[i] = _e339;
                 tw[(i + 1u)] = sw;
             }
         }
     }
     float lod1_ = (lod0_ + 1.0);
-    float _e344 = tw[0];
-    if ((z <= _e344)) {
+    float _e352 = tw[0];
+    if ((z <= _e352)) {
         gv = uint[4](0u, 0u, 1u, 2u);
         gl = float[4](lod0_, lod1_, lod0_, lod0_);
-        float _e353 = tw[0];
-        float _e356 = tw[1];
-        float _e358 = tw[2];
-        gw = float[4]((_e353 - z), z, _e356, _e358);
-    } else {
         float _e361 = tw[0];
-        float _e363 = tw[1];
-        if ((z <= (_e361 + _e363))) {
-            float _e367 = tw[0];
-            float t1_ = (z - _e367);
+        float _e364 = tw[1];
+        float _e366 = tw[2];
+        gw = float[4]((_e361 - z), z, _e364, _e366);
+    } else {
+        float _e369 = tw[0];
+        float _e371 = tw[1];
+        if ((z <= (_e369 + _e371))) {
+            float _e375 = tw[0];
+            float t1_ = (z - _e375);
             gv = uint[4](0u, 1u, 1u, 2u);
             gl = float[4](lod1_, lod0_, lod1_, lod0_);
-            float _e376 = tw[0];
-            float _e378 = tw[1];
-            float _e381 = tw[2];
-            gw = float[4](_e376, (_e378 - t1_), t1_, _e381);
-        } else {
             float _e384 = tw[0];
-            float _e387 = tw[1];
-            float t2_ = max(((z - _e384) - _e387), 0.0);
+            float _e386 = tw[1];
+            float _e389 = tw[2];
+            gw = float[4](_e384, (_e386 - t1_), t1_, _e389);
+        } else {
+            float _e392 = tw[0];
+            float _e395 = tw[1];
+            float t2_ = max(((z - _e392) - _e395), 0.0);
             gv = uint[4](0u, 1u, 2u, 2u);
             gl = float[4](lod1_, lod1_, lod0_, lod1_);
-            float _e398 = tw[0];
-            float _e400 = tw[1];
-            float _e402 = tw[2];
-            gw = float[4](_e398, _e400, max((_e402 - t2_), 0.0), t2_);
+            float _e406 = tw[0];
+            float _e408 = tw[1];
+            float _e410 = tw[2];
+            gw = float[4](_e406, _e408, max((_e410 - t2_), 0.0), t2_);
         }
     }
     vec2 noise_size = vec2(uvec2(textureSize(deliot2023_noise, 0).xy));
     bool loop_init_1 = true;
     while(true) {
         if (!loop_init_1) {
-            uint _e609 = g;
-            g = (_e609 + 1u);
+            uint _e620 = g;
+            g = (_e620 + 1u);
         }
         loop_init_1 = false;
-        uint _e412 = g;
-        if ((_e412 < 4u)) {
+        uint _e420 = g;
+        if ((_e420 < 4u)) {
         } else {
             break;
         }
         {
-            uint _e415 = g;
-            uint _e417 = gv[_e415];
-            uint j_2 = tj[_e417];
-            uint _e420 = g;
-            uint _e422 = gv[_e420];
-            uint k_4 = tk[_e422];
-            uint _e425 = g;
-            float level = gl[_e425];
+            uint _e423 = g;
+            uint _e425 = gv[_e423];
+            uint j_2 = tj[_e425];
             uint _e428 = g;
-            float _e430 = gw[_e428];
-            float w_5 = max(_e430, 0.0);
-            float _e433 = deliot2023_angle(j_2, k_4);
-            float c_2 = cos(_e433);
-            float sn = sin(_e433);
+            uint _e430 = gv[_e428];
+            uint k_4 = tk[_e430];
+            uint _e433 = g;
+            float level = gl[_e433];
+            uint _e436 = g;
+            float _e438 = gw[_e436];
+            float w_5 = max(_e438, 0.0);
+            if (!((w_5 > 0.0))) {
+                continue;
+            }
+            float _e444 = deliot2023_angle(j_2, k_4);
+            float c_2 = cos(_e444);
+            float sn = sin(_e444);
             float cell = exp2(level);
             float r_1 = float((1u << j_2));
             vec2 guv = (vec2(((c_2 * s_1.uv.x) + (sn * s_1.uv.y)), ((-(sn) * s_1.uv.x) + (c_2 * s_1.uv.y))) / vec2(cell, (cell * r_1)));
-            uint _e461 = deliot2023_key(j_2, k_4);
-            uvec3 _e464 = pcg3d(uvec3(uint(int(level)), _e461, s_1.seed));
-            uint gseed = _e464.x;
+            uint _e472 = deliot2023_key(j_2, k_4);
+            uvec3 _e475 = pcg3d(uvec3(uint(int(level)), _e472, s_1.seed));
+            uint gseed = _e475.x;
             vec2 sk_1 = vec2((guv.x - (DELIOT2023_INV_SQRT3_ * guv.y)), (DELIOT2023_TWO_INV_SQRT3_ * guv.y));
             vec2 base = floor(sk_1);
             vec2 f = (sk_1 - base);
@@ -542,50 +551,49 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
             bool loop_init_2 = true;
             while(true) {
                 if (!loop_init_2) {
-                    uint _e606 = v_3;
-                    v_3 = (_e606 + 1u);
+                    uint _e617 = v_3;
+                    v_3 = (_e617 + 1u);
                 }
                 loop_init_2 = false;
-                uint _e539 = v_3;
-                if ((_e539 < 3u)) {
+                uint _e550 = v_3;
+                if ((_e550 < 3u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e542 = v_3;
-                    int _e545 = ids[_e542].x;
-                    uint _e547 = v_3;
-                    int _e550 = ids[_e547].y;
-                    uvec3 _e553 = pcg3d(uvec3(uint(_e545), uint(_e550), gseed));
-                    float _e555 = u32_to_unit(_e553.x);
-                    float u1_ = (1.0 - _e555);
-                    float _e559 = u32_to_unit(_e553.y);
-                    float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e559)));
+                    uint _e553 = v_3;
+                    int _e556 = ids[_e553].x;
+                    uint _e558 = v_3;
+                    int _e561 = ids[_e558].y;
+                    uvec3 _e564 = pcg3d(uvec3(uint(_e556), uint(_e561), gseed));
+                    float _e566 = u32_to_unit(_e564.x);
+                    float u1_ = (1.0 - _e566);
+                    float _e570 = u32_to_unit(_e564.y);
+                    float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e570)));
                     float log_density = clamp((p_1.log_microfacet_density + (p_1.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
                     float n_1 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
-                    vec2 off = ((vec2(float((_e553.z & 65535u)), float((_e553.z >> 16u))) * 1.5258789e-5) * noise_size);
-                    uint _e594 = g;
-                    uint _e596 = v_3;
-                    uint _e600 = v_3;
-                    float _e602 = bary[_e600];
-                    px.cells[((3u * _e594) + _e596)] = vec4((n_1 * w_5), (_e602 / n_1), off);
+                    vec2 off = ((vec2(float((_e564.z & 65535u)), float((_e564.z >> 16u))) * 1.5258789e-5) * noise_size);
+                    uint _e605 = g;
+                    uint _e607 = v_3;
+                    uint _e611 = v_3;
+                    float _e613 = bary[_e611];
+                    px.cells[((3u * _e605) + _e607)] = vec4((n_1 * w_5), (_e613 / n_1), off);
                 }
             }
         }
     }
-    Deliot2023Pixel _e611 = px;
-    return _e611;
+    Deliot2023Pixel _e622 = px;
+    return _e622;
 }
 
-vec4 deliot2023_counts(vec4 u, vec4 g_1, float n, float p_2, bool unbiased) {
+vec4 deliot2023_counts(vec4 u, vec4 g_1, float n, float p_2, float log1m_p, bool unbiased) {
     float p1_ = 0.0;
     vec4 gate = vec4(0.0);
     float k_2 = 1.0;
     if ((n < 1.0)) {
         p1_ = (n * p_2);
     } else {
-        float _e9 = deliot2023_log1m(p_2);
-        float _e11 = deliot2023_expm1_((n * _e9));
+        float _e11 = deliot2023_expm1_((n * log1m_p));
         p1_ = -(_e11);
     }
     float _e13 = p1_;
@@ -598,21 +606,25 @@ vec4 deliot2023_counts(vec4 u, vec4 g_1, float n, float p_2, bool unbiased) {
         float _e50 = p1_;
         gate = mix(vec4(0.0), vec4(1.0), lessThan(u, vec4(_e50)));
     }
+    vec4 _e54 = gate;
+    if (all(equal(_e54, vec4(0.0)))) {
+        return vec4(0.0);
+    }
     float rest = max((n - 1.0), 0.0);
     float mu = (rest * p_2);
     float sigma = sqrt(((rest * p_2) * (1.0 - p_2)));
     vec4 y_2 = clamp((vec4(mu) + (sigma * g_1)), vec4(0.0), vec4(rest));
     if (unbiased) {
-        float _e73 = deliot2023_rectified_mean(mu, sigma);
-        float _e75 = deliot2023_rectified_mean((mu - rest), sigma);
-        float ey = max((_e73 - _e75), 0.0);
-        float _e79 = p1_;
-        float e_2 = (_e79 * (1.0 + ey));
-        k_2 = ((e_2 > 1e-30) ? ((n * p_2) / e_2) : 1.0);
+        float _e80 = deliot2023_rectified_mean(mu, sigma);
+        float _e82 = deliot2023_rectified_mean((mu - rest), sigma);
+        float ey = max((_e80 - _e82), 0.0);
+        float _e86 = p1_;
+        float e_3 = (_e86 * (1.0 + ey));
+        k_2 = ((e_3 > 1e-30) ? ((n * p_2) / e_3) : 1.0);
     }
-    vec4 _e89 = gate;
-    float _e94 = k_2;
-    return ((_e89 * (vec4(1.0) + y_2)) * _e94);
+    vec4 _e96 = gate;
+    float _e101 = k_2;
+    return ((_e96 * (vec4(1.0) + y_2)) * _e101);
 }
 
 vec3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4, vec3 wi_3, vec3 wo_3) {
@@ -620,6 +632,7 @@ vec3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4, v
     vec4 cells[12] = vec4[12](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0));
     float sum = 0.0;
     uint c = 0u;
+    ivec2 texel = ivec2(0);
     if ((m_4.glints == 0u)) {
         vec3 _e10 = material_f0_(m_4);
         vec3 _e11 = microfacet_specular_cos(wi_3, wo_3, m_4.alpha, m_4.ndf, _e10);
@@ -636,55 +649,61 @@ vec3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4, v
     }
     vec3 h_5 = normalize((wi_3 + wo_3));
     float rr = p_3.microfacet_roughness;
-    float _e34 = ndf_eval(vec3(0.0, 0.0, 1.0), m_4.alpha, m_4.ndf);
-    float _e37 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
-    float hit = clamp(((rr * _e37) / _e34), 0.0, rr);
+    float d_max = px_1.d_max;
+    float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
+    float hit = clamp(((rr * _e31) / d_max), 0.0, rr);
     if (!((hit > 0.0))) {
         return vec3(0.0);
     }
     vec2 slope = (h_5.xy / vec2(rr));
     ivec2 size = ivec2(uvec2(textureSize(deliot2023_noise, 0).xy));
+    bool pow2_ = all(equal((size & (size - ivec2(1))), ivec2(0)));
     bool unbiased_1 = (p_3.unbiased_count != 0u);
+    float _e58 = deliot2023_log1m(hit);
     cells = px_1.cells;
     bool loop_init_3 = true;
     while(true) {
         if (!loop_init_3) {
-            uint _e118 = c;
-            c = (_e118 + 1u);
+            uint _e129 = c;
+            c = (_e129 + 1u);
         }
         loop_init_3 = false;
-        uint _e62 = c;
-        if ((_e62 < 12u)) {
+        uint _e65 = c;
+        if ((_e65 < 12u)) {
         } else {
             break;
         }
         {
-            uint _e65 = c;
-            vec4 cell_1 = cells[_e65];
+            uint _e68 = c;
+            vec4 cell_1 = cells[_e68];
             if (!((cell_1.x > 0.0))) {
                 continue;
             }
             vec2 sp = (slope + cell_1.zw);
             vec2 sf = floor(sp);
             vec2 st = (sp - sf);
-            ivec2 texel = (((ivec2(sf) % size) + size) % size);
-            uvec4 t_1 = texelFetch(deliot2023_noise, texel, 0);
-            vec2 q0_ = unpackHalf2x16(t_1.x);
-            vec2 q1_ = unpackHalf2x16(t_1.y);
-            vec2 q2_ = unpackHalf2x16(t_1.z);
-            vec2 q3_ = unpackHalf2x16(t_1.w);
-            vec4 _e102 = deliot2023_counts(vec4(q0_.x, q1_.x, q2_.x, q3_.x), vec4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, unbiased_1);
-            float v_4 = mix(mix(_e102.x, _e102.z, st.x), mix(_e102.y, _e102.w, st.x), st.y);
-            float _e113 = sum;
-            sum = (_e113 + (cell_1.y * v_4));
+            texel = (ivec2(sf) & (size - ivec2(1)));
+            if (!(pow2_)) {
+                texel = (((ivec2(sf) % size) + size) % size);
+            }
+            ivec2 _e91 = texel;
+            uvec4 t_2 = texelFetch(deliot2023_noise, _e91, 0);
+            vec2 q0_ = unpackHalf2x16(t_2.x);
+            vec2 q1_ = unpackHalf2x16(t_2.y);
+            vec2 q2_ = unpackHalf2x16(t_2.z);
+            vec2 q3_ = unpackHalf2x16(t_2.w);
+            vec4 _e113 = deliot2023_counts(vec4(q0_.x, q1_.x, q2_.x, q3_.x), vec4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
+            float v_4 = mix(mix(_e113.x, _e113.z, st.x), mix(_e113.y, _e113.w, st.x), st.y);
+            float _e124 = sum;
+            sum = (_e124 + (cell_1.y * v_4));
         }
     }
-    float _e120 = sum;
-    float d_glint = ((_e120 * _e34) / rr);
-    vec3 _e123 = material_f0_(m_4);
-    vec3 _e125 = fresnel_schlick(_e123, dot(wi_3, h_5));
-    float _e128 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
-    vec3 res = (_e125 * ((d_glint * _e128) / (4.0 * max(wo_3.z, COS_EPS))));
+    float _e131 = sum;
+    float d_glint = ((_e131 * d_max) / rr);
+    vec3 _e134 = material_f0_(m_4);
+    vec3 _e136 = fresnel_schlick(_e134, dot(wi_3, h_5));
+    float _e139 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
+    vec3 res = (_e136 * ((d_glint * _e139) / (4.0 * max(wo_3.z, COS_EPS))));
     bvec3 ok = bvec3(greaterThanEqual(res, vec3(0.0)).x && lessThan(res, vec3(1e30)).x, greaterThanEqual(res, vec3(0.0)).y && lessThan(res, vec3(1e30)).y, greaterThanEqual(res, vec3(0.0)).z && lessThan(res, vec3(1e30)).z);
     return mix(vec3(0.0), res, ok);
 }

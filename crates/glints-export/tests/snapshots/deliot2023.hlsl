@@ -67,6 +67,10 @@ struct Deliot2023Params {
 
 struct Deliot2023Pixel {
     float4 cells[12];
+    float d_max;
+    int _end_pad_0;
+    int _end_pad_1;
+    int _end_pad_2;
 };
 
 struct GlintsSample {
@@ -340,9 +344,12 @@ float deliot2023_rectified_mean(float m_2, float s)
         return max(m_2, 0.0);
     }
     float x_4 = (m_2 / s);
-    float pdf = (exp((-0.5 * min((x_4 * x_4), 200.0))) * 0.3989423);
-    const float _e26 = erf_approx((x_4 * 0.70710677));
-    float cdf = (0.5 * (1.0 + _e26));
+    float e_1 = exp((-0.5 * min((x_4 * x_4), 200.0)));
+    float pdf = (e_1 * 0.3989423);
+    float a_2 = (abs(x_4) * 0.70710677);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_2)));
+    float poly_1 = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
+    float cdf = (0.5 * (1.0 + (sign(x_4) * (1.0 - (poly_1 * e_1)))));
     return max(((s * pdf) + (m_2 * cdf)), 0.0);
 }
 
@@ -447,46 +454,48 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
         const Deliot2023Pixel deliot2023pixel = _e7;
         return deliot2023pixel;
     }
+    const float _e15 = ndf_eval(float3(0.0, 0.0, 1.0), m_3.alpha, m_3.ndf);
+    px.d_max = _e15;
     float2 dx0_ = clamp(s_1.duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
     float2 dy0_ = clamp(s_1.duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
     float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
     if ((jscale > 0.0)) {
         float2 dx = (dx0_ / (jscale).xx);
         float2 dy = (dy0_ / (jscale).xx);
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float a_3 = ((dx.x * dx.x) + (dy.x * dy.x));
         float b = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float lmax = ((0.5 * (a_3 + d_1)) + sqrt((((0.25 * (a_3 - d_1)) * (a_3 - d_1)) + (b * b))));
         float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         major = (sl * jscale);
         minor = ((det / sl) * jscale);
-        float2 e1_ = float2(b, (lmax - a_2));
+        float2 e1_ = float2(b, (lmax - a_3));
         float2 e2_ = float2((lmax - d_1), b);
-        float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_1);
+        float2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_2);
         if ((el > 1e-12)) {
-            axis = (e_1 / (el).xx);
+            axis = (e_2 / (el).xx);
         }
     }
-    float _e102 = minor;
-    float lod = clamp(log2(max((_e102 * p_1.screen_space_scale), 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
+    float _e110 = minor;
+    float lod = clamp(log2(max((_e110 * p_1.screen_space_scale), 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
     float lod0_ = floor(lod);
     float z = (lod - lod0_);
-    float _e113 = major;
-    float _e114 = minor;
-    float ratio = clamp((_e113 / max(_e114, 1e-30)), 1.0, DELIOT2023_MAX_RATIO);
+    float _e121 = major;
+    float _e122 = minor;
+    float ratio = clamp((_e121 / max(_e122, 1e-30)), 1.0, DELIOT2023_MAX_RATIO);
     uint j0_ = naga_f2u32(clamp(floor(log2(ratio)), 0.0, 10.0));
     float r0_ = float((1u << j0_));
     float y_1 = clamp(((ratio - r0_) / r0_), 0.0, 1.0);
-    float _e136 = axis.x;
-    float _e139 = axis.y;
-    theta = atan2(-(_e136), _e139);
-    float _e142 = theta;
-    float _e144 = theta;
-    theta = (_e142 - (PI * floor((_e144 / PI))));
+    float _e144 = axis.x;
+    float _e147 = axis.y;
+    theta = atan2(-(_e144), _e147);
     float _e150 = theta;
-    float turn = clamp((_e150 / PI), 0.0, 0.99999994);
+    float _e152 = theta;
+    theta = (_e150 - (PI * floor((_e152 / PI))));
+    float _e158 = theta;
+    float turn = clamp((_e158 / PI), 0.0, 0.99999994);
     if ((j0_ == 0u)) {
         float q = (turn * 8.0);
         uint k_3 = naga_mod(naga_f2u32(floor(q)), 8u);
@@ -522,71 +531,71 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
         if (all(loop_bound == uint2(0u, 0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e336 = it;
-            it = (_e336 + 1u);
+            uint _e344 = it;
+            it = (_e344 + 1u);
         }
         loop_init = false;
-        uint _e281 = it;
-        if ((_e281 < 3u)) {
+        uint _e289 = it;
+        if ((_e289 < 3u)) {
         } else {
             break;
         }
         {
-            uint _e286 = it;
-            uint i = ((_e286 == 1u) ? 1u : 0u);
-            uint _e291 = tj[min(uint(i), 2u)];
-            uint _e293 = tk[min(uint(i), 2u)];
-            const uint _e294 = deliot2023_key(_e291, _e293);
-            uint _e298 = tj[min(uint((i + 1u)), 2u)];
-            uint _e302 = tk[min(uint((i + 1u)), 2u)];
-            const uint _e303 = deliot2023_key(_e298, _e302);
-            if ((_e294 > _e303)) {
+            uint _e294 = it;
+            uint i = ((_e294 == 1u) ? 1u : 0u);
+            uint _e299 = tj[min(uint(i), 2u)];
+            uint _e301 = tk[min(uint(i), 2u)];
+            const uint _e302 = deliot2023_key(_e299, _e301);
+            uint _e306 = tj[min(uint((i + 1u)), 2u)];
+            uint _e310 = tk[min(uint((i + 1u)), 2u)];
+            const uint _e311 = deliot2023_key(_e306, _e310);
+            if ((_e302 > _e311)) {
                 uint sj = tj[min(uint(i), 2u)];
-                uint _e311 = tj[min(uint((i + 1u)), 2u)];
-                tj[min(uint(i), 2u)] = _e311;
+                uint _e319 = tj[min(uint((i + 1u)), 2u)];
+                tj[min(uint(i), 2u)] = _e319;
                 tj[min(uint((i + 1u)), 2u)] = sj;
                 uint sk = tk[min(uint(i), 2u)];
-                uint _e321 = tk[min(uint((i + 1u)), 2u)];
-                tk[min(uint(i), 2u)] = _e321;
+                uint _e329 = tk[min(uint((i + 1u)), 2u)];
+                tk[min(uint(i), 2u)] = _e329;
                 tk[min(uint((i + 1u)), 2u)] = sk;
                 float sw = tw[min(uint(i), 2u)];
-                float _e331 = tw[min(uint((i + 1u)), 2u)];
-                tw[min(uint(i), 2u)] = _e331;
+                float _e339 = tw[min(uint((i + 1u)), 2u)];
+                tw[min(uint(i), 2u)] = _e339;
                 tw[min(uint((i + 1u)), 2u)] = sw;
             }
         }
     }
     float lod1_ = (lod0_ + 1.0);
-    float _e344 = tw[0];
-    if ((z <= _e344)) {
+    float _e352 = tw[0];
+    if ((z <= _e352)) {
         gv = Constructarray4_uint_(0u, 0u, 1u, 2u);
         gl = Constructarray4_float_(lod0_, lod1_, lod0_, lod0_);
-        float _e353 = tw[0];
-        float _e356 = tw[1];
-        float _e358 = tw[2];
-        gw = Constructarray4_float_((_e353 - z), z, _e356, _e358);
-    } else {
         float _e361 = tw[0];
-        float _e363 = tw[1];
-        if ((z <= (_e361 + _e363))) {
-            float _e367 = tw[0];
-            float t1_ = (z - _e367);
+        float _e364 = tw[1];
+        float _e366 = tw[2];
+        gw = Constructarray4_float_((_e361 - z), z, _e364, _e366);
+    } else {
+        float _e369 = tw[0];
+        float _e371 = tw[1];
+        if ((z <= (_e369 + _e371))) {
+            float _e375 = tw[0];
+            float t1_ = (z - _e375);
             gv = Constructarray4_uint_(0u, 1u, 1u, 2u);
             gl = Constructarray4_float_(lod1_, lod0_, lod1_, lod0_);
-            float _e376 = tw[0];
-            float _e378 = tw[1];
-            float _e381 = tw[2];
-            gw = Constructarray4_float_(_e376, (_e378 - t1_), t1_, _e381);
-        } else {
             float _e384 = tw[0];
-            float _e387 = tw[1];
-            float t2_ = max(((z - _e384) - _e387), 0.0);
+            float _e386 = tw[1];
+            float _e389 = tw[2];
+            gw = Constructarray4_float_(_e384, (_e386 - t1_), t1_, _e389);
+        } else {
+            float _e392 = tw[0];
+            float _e395 = tw[1];
+            float t2_ = max(((z - _e392) - _e395), 0.0);
             gv = Constructarray4_uint_(0u, 1u, 2u, 2u);
             gl = Constructarray4_float_(lod1_, lod1_, lod0_, lod1_);
-            float _e398 = tw[0];
-            float _e400 = tw[1];
-            float _e402 = tw[2];
-            gw = Constructarray4_float_(_e398, _e400, max((_e402 - t2_), 0.0), t2_);
+            float _e406 = tw[0];
+            float _e408 = tw[1];
+            float _e410 = tw[2];
+            gw = Constructarray4_float_(_e406, _e408, max((_e410 - t2_), 0.0), t2_);
         }
     }
     float2 noise_size = float2(NagaDimensions2D(deliot2023_noise));
@@ -596,36 +605,39 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e609 = g;
-            g = (_e609 + 1u);
+            uint _e620 = g;
+            g = (_e620 + 1u);
         }
         loop_init_1 = false;
-        uint _e412 = g;
-        if ((_e412 < 4u)) {
+        uint _e420 = g;
+        if ((_e420 < 4u)) {
         } else {
             break;
         }
         {
-            uint _e415 = g;
-            uint _e417 = gv[min(uint(_e415), 3u)];
-            uint j_2 = tj[min(uint(_e417), 2u)];
-            uint _e420 = g;
-            uint _e422 = gv[min(uint(_e420), 3u)];
-            uint k_4 = tk[min(uint(_e422), 2u)];
-            uint _e425 = g;
-            float level = gl[min(uint(_e425), 3u)];
+            uint _e423 = g;
+            uint _e425 = gv[min(uint(_e423), 3u)];
+            uint j_2 = tj[min(uint(_e425), 2u)];
             uint _e428 = g;
-            float _e430 = gw[min(uint(_e428), 3u)];
-            float w_5 = max(_e430, 0.0);
-            const float _e433 = deliot2023_angle(j_2, k_4);
-            float c_2 = cos(_e433);
-            float sn = sin(_e433);
+            uint _e430 = gv[min(uint(_e428), 3u)];
+            uint k_4 = tk[min(uint(_e430), 2u)];
+            uint _e433 = g;
+            float level = gl[min(uint(_e433), 3u)];
+            uint _e436 = g;
+            float _e438 = gw[min(uint(_e436), 3u)];
+            float w_5 = max(_e438, 0.0);
+            if (!((w_5 > 0.0))) {
+                continue;
+            }
+            const float _e444 = deliot2023_angle(j_2, k_4);
+            float c_2 = cos(_e444);
+            float sn = sin(_e444);
             float cell = exp2(level);
             float r_1 = float((1u << j_2));
             float2 guv = (float2(((c_2 * s_1.uv.x) + (sn * s_1.uv.y)), ((-(sn) * s_1.uv.x) + (c_2 * s_1.uv.y))) / float2(cell, (cell * r_1)));
-            const uint _e461 = deliot2023_key(j_2, k_4);
-            const uint3 _e464 = pcg3d(uint3(asuint(naga_f2i32(level)), _e461, s_1.seed));
-            uint gseed = _e464.x;
+            const uint _e472 = deliot2023_key(j_2, k_4);
+            const uint3 _e475 = pcg3d(uint3(asuint(naga_f2i32(level)), _e472, s_1.seed));
+            uint gseed = _e475.x;
             float2 sk_1 = float2((guv.x - (DELIOT2023_INV_SQRT3_ * guv.y)), (DELIOT2023_TWO_INV_SQRT3_ * guv.y));
             float2 base = floor(sk_1);
             float2 f = (sk_1 - base);
@@ -647,43 +659,43 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
                 if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
                 loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
                 if (!loop_init_2) {
-                    uint _e606 = v_3;
-                    v_3 = (_e606 + 1u);
+                    uint _e617 = v_3;
+                    v_3 = (_e617 + 1u);
                 }
                 loop_init_2 = false;
-                uint _e539 = v_3;
-                if ((_e539 < 3u)) {
+                uint _e550 = v_3;
+                if ((_e550 < 3u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e542 = v_3;
-                    int _e545 = ids[min(uint(_e542), 2u)].x;
-                    uint _e547 = v_3;
-                    int _e550 = ids[min(uint(_e547), 2u)].y;
-                    const uint3 _e553 = pcg3d(uint3(asuint(_e545), asuint(_e550), gseed));
-                    const float _e555 = u32_to_unit(_e553.x);
-                    float u1_ = (1.0 - _e555);
-                    const float _e559 = u32_to_unit(_e553.y);
-                    float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e559)));
+                    uint _e553 = v_3;
+                    int _e556 = ids[min(uint(_e553), 2u)].x;
+                    uint _e558 = v_3;
+                    int _e561 = ids[min(uint(_e558), 2u)].y;
+                    const uint3 _e564 = pcg3d(uint3(asuint(_e556), asuint(_e561), gseed));
+                    const float _e566 = u32_to_unit(_e564.x);
+                    float u1_ = (1.0 - _e566);
+                    const float _e570 = u32_to_unit(_e564.y);
+                    float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e570)));
                     float log_density = clamp((p_1.log_microfacet_density + (p_1.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
                     float n_1 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
-                    float2 off = ((float2(float((_e553.z & 65535u)), float((_e553.z >> 16u))) * 1.5258789e-5) * noise_size);
-                    uint _e594 = g;
-                    uint _e596 = v_3;
-                    uint _e600 = v_3;
-                    float _e602 = bary[min(uint(_e600), 2u)];
-                    px.cells[min(uint(((3u * _e594) + _e596)), 11u)] = float4((n_1 * w_5), (_e602 / n_1), off);
+                    float2 off = ((float2(float((_e564.z & 65535u)), float((_e564.z >> 16u))) * 1.5258789e-5) * noise_size);
+                    uint _e605 = g;
+                    uint _e607 = v_3;
+                    uint _e611 = v_3;
+                    float _e613 = bary[min(uint(_e611), 2u)];
+                    px.cells[min(uint(((3u * _e605) + _e607)), 11u)] = float4((n_1 * w_5), (_e613 / n_1), off);
                 }
             }
         }
     }
-    Deliot2023Pixel _e611 = px;
-    const Deliot2023Pixel deliot2023pixel_1 = _e611;
+    Deliot2023Pixel _e622 = px;
+    const Deliot2023Pixel deliot2023pixel_1 = _e622;
     return deliot2023pixel_1;
 }
 
-float4 deliot2023_counts(float4 u, float4 g_1, float n, float p_2, bool unbiased)
+float4 deliot2023_counts(float4 u, float4 g_1, float n, float p_2, float log1m_p, bool unbiased)
 {
     float p1_ = (float)0;
     float4 gate = (float4)0;
@@ -692,8 +704,7 @@ float4 deliot2023_counts(float4 u, float4 g_1, float n, float p_2, bool unbiased
     if ((n < 1.0)) {
         p1_ = (n * p_2);
     } else {
-        const float _e9 = deliot2023_log1m(p_2);
-        const float _e11 = deliot2023_expm1_((n * _e9));
+        const float _e11 = deliot2023_expm1_((n * log1m_p));
         p1_ = -(_e11);
     }
     float _e13 = p1_;
@@ -706,21 +717,25 @@ float4 deliot2023_counts(float4 u, float4 g_1, float n, float p_2, bool unbiased
         float _e50 = p1_;
         gate = ((u < (_e50).xxxx) ? (1.0).xxxx : (0.0).xxxx);
     }
+    float4 _e54 = gate;
+    if (all((_e54 == (0.0).xxxx))) {
+        return (0.0).xxxx;
+    }
     float rest = max((n - 1.0), 0.0);
     float mu = (rest * p_2);
     float sigma = sqrt(((rest * p_2) * (1.0 - p_2)));
     float4 y_2 = clamp(((mu).xxxx + (sigma * g_1)), (0.0).xxxx, (rest).xxxx);
     if (unbiased) {
-        const float _e73 = deliot2023_rectified_mean(mu, sigma);
-        const float _e75 = deliot2023_rectified_mean((mu - rest), sigma);
-        float ey = max((_e73 - _e75), 0.0);
-        float _e79 = p1_;
-        float e_2 = (_e79 * (1.0 + ey));
-        k_2 = ((e_2 > 1e-30) ? ((n * p_2) / e_2) : 1.0);
+        const float _e80 = deliot2023_rectified_mean(mu, sigma);
+        const float _e82 = deliot2023_rectified_mean((mu - rest), sigma);
+        float ey = max((_e80 - _e82), 0.0);
+        float _e86 = p1_;
+        float e_3 = (_e86 * (1.0 + ey));
+        k_2 = ((e_3 > 1e-30) ? ((n * p_2) / e_3) : 1.0);
     }
-    float4 _e89 = gate;
-    float _e94 = k_2;
-    return ((_e89 * ((1.0).xxxx + y_2)) * _e94);
+    float4 _e96 = gate;
+    float _e101 = k_2;
+    return ((_e96 * ((1.0).xxxx + y_2)) * _e101);
 }
 
 int2 naga_mod(int2 lhs, int2 rhs) {
@@ -734,6 +749,7 @@ float3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4,
     float4 cells[12] = { (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0 };
     float sum = 0.0;
     uint c = 0u;
+    int2 texel = (int2)0;
 
     if ((m_4.glints == 0u)) {
         const float3 _e10 = material_f0_(m_4);
@@ -751,15 +767,17 @@ float3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4,
     }
     float3 h_5 = normalize((wi_3 + wo_3));
     float rr = p_3.microfacet_roughness;
-    const float _e34 = ndf_eval(float3(0.0, 0.0, 1.0), m_4.alpha, m_4.ndf);
-    const float _e37 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
-    float hit = clamp(((rr * _e37) / _e34), 0.0, rr);
+    float d_max = px_1.d_max;
+    const float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
+    float hit = clamp(((rr * _e31) / d_max), 0.0, rr);
     if (!((hit > 0.0))) {
         return (0.0).xxx;
     }
     float2 slope = (h_5.xy / (rr).xx);
     int2 size = int2(NagaDimensions2D(deliot2023_noise));
+    bool pow2_ = all(((size & asint(asuint(size) - asuint((int(1)).xx))) == (int(0)).xx));
     bool unbiased_1 = (p_3.unbiased_count != 0u);
+    const float _e58 = deliot2023_log1m(hit);
     cells = px_1.cells;
     uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
     bool loop_init_3 = true;
@@ -767,46 +785,50 @@ float3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4,
         if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
         loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
         if (!loop_init_3) {
-            uint _e118 = c;
-            c = (_e118 + 1u);
+            uint _e129 = c;
+            c = (_e129 + 1u);
         }
         loop_init_3 = false;
-        uint _e62 = c;
-        if ((_e62 < 12u)) {
+        uint _e65 = c;
+        if ((_e65 < 12u)) {
         } else {
             break;
         }
         {
-            uint _e65 = c;
-            float4 cell_1 = cells[min(uint(_e65), 11u)];
+            uint _e68 = c;
+            float4 cell_1 = cells[min(uint(_e68), 11u)];
             if (!((cell_1.x > 0.0))) {
                 continue;
             }
             float2 sp = (slope + cell_1.zw);
             float2 sf = floor(sp);
             float2 st = (sp - sf);
-            int2 texel = naga_mod(asint(asuint(naga_mod(naga_f2i32(sf), size)) + asuint(size)), size);
-            uint4 t_1 = deliot2023_noise.Load(int3(texel, int(0)));
-            uint _e83 = t_1.x;
-            float2 q0_ = float2(f16tof32(_e83), f16tof32((_e83) >> 16));
-            uint _e85 = t_1.y;
-            float2 q1_ = float2(f16tof32(_e85), f16tof32((_e85) >> 16));
-            uint _e87 = t_1.z;
-            float2 q2_ = float2(f16tof32(_e87), f16tof32((_e87) >> 16));
-            uint _e89 = t_1.w;
-            float2 q3_ = float2(f16tof32(_e89), f16tof32((_e89) >> 16));
-            const float4 _e102 = deliot2023_counts(float4(q0_.x, q1_.x, q2_.x, q3_.x), float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, unbiased_1);
-            float v_4 = lerp(lerp(_e102.x, _e102.z, st.x), lerp(_e102.y, _e102.w, st.x), st.y);
-            float _e113 = sum;
-            sum = (_e113 + (cell_1.y * v_4));
+            texel = (naga_f2i32(sf) & asint(asuint(size) - asuint((int(1)).xx)));
+            if (!(pow2_)) {
+                texel = naga_mod(asint(asuint(naga_mod(naga_f2i32(sf), size)) + asuint(size)), size);
+            }
+            int2 _e91 = texel;
+            uint4 t_2 = deliot2023_noise.Load(int3(_e91, int(0)));
+            uint _e94 = t_2.x;
+            float2 q0_ = float2(f16tof32(_e94), f16tof32((_e94) >> 16));
+            uint _e96 = t_2.y;
+            float2 q1_ = float2(f16tof32(_e96), f16tof32((_e96) >> 16));
+            uint _e98 = t_2.z;
+            float2 q2_ = float2(f16tof32(_e98), f16tof32((_e98) >> 16));
+            uint _e100 = t_2.w;
+            float2 q3_ = float2(f16tof32(_e100), f16tof32((_e100) >> 16));
+            const float4 _e113 = deliot2023_counts(float4(q0_.x, q1_.x, q2_.x, q3_.x), float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
+            float v_4 = lerp(lerp(_e113.x, _e113.z, st.x), lerp(_e113.y, _e113.w, st.x), st.y);
+            float _e124 = sum;
+            sum = (_e124 + (cell_1.y * v_4));
         }
     }
-    float _e120 = sum;
-    float d_glint = ((_e120 * _e34) / rr);
-    const float3 _e123 = material_f0_(m_4);
-    const float3 _e125 = fresnel_schlick(_e123, dot(wi_3, h_5));
-    const float _e128 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
-    float3 res = (_e125 * ((d_glint * _e128) / (4.0 * max(wo_3.z, COS_EPS))));
+    float _e131 = sum;
+    float d_glint = ((_e131 * d_max) / rr);
+    const float3 _e134 = material_f0_(m_4);
+    const float3 _e136 = fresnel_schlick(_e134, dot(wi_3, h_5));
+    const float _e139 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
+    float3 res = (_e136 * ((d_glint * _e139) / (4.0 * max(wo_3.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
 }

@@ -68,6 +68,8 @@ struct type_8 {
 };
 struct Deliot2023Pixel {
     type_8 cells;
+    float d_max;
+    char _pad2[12];
 };
 struct type_9 {
     uint inner[3];
@@ -385,9 +387,12 @@ float deliot2023_rectified_mean(
         return metal::max(m_2, 0.0);
     }
     float x_4 = m_2 / s;
-    float pdf = metal::exp(-0.5 * metal::min(x_4 * x_4, 200.0)) * 0.3989423;
-    float _e26 = erf_approx(x_4 * 0.70710677);
-    float cdf = 0.5 * (1.0 + _e26);
+    float e_1 = metal::exp(-0.5 * metal::min(x_4 * x_4, 200.0));
+    float pdf = e_1 * 0.3989423;
+    float a_2 = metal::abs(x_4) * 0.70710677;
+    float t_1 = 1.0 / (1.0 + (0.3275911 * a_2));
+    float poly_1 = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
+    float cdf = 0.5 * (1.0 + (metal::sign(x_4) * (1.0 - (poly_1 * e_1))));
     return metal::max((s * pdf) + (m_2 * cdf), 0.0);
 }
 
@@ -450,46 +455,48 @@ Deliot2023Pixel deliot2023_prepare(
         Deliot2023Pixel _e7 = px;
         return _e7;
     }
+    float _e15 = ndf_eval(metal::float3(0.0, 0.0, 1.0), m_3.alpha, m_3.ndf);
+    px.d_max = _e15;
     metal::float2 dx0_ = metal::clamp(s_1.duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
     metal::float2 dy0_ = metal::clamp(s_1.duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
     float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
     if (jscale > 0.0) {
         metal::float2 dx = dx0_ / metal::float2(jscale);
         metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
+        float a_3 = (dx.x * dx.x) + (dy.x * dy.x);
         float b = (dx.x * dx.y) + (dy.x * dy.y);
         float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
+        float lmax = (0.5 * (a_3 + d_1)) + metal::sqrt(((0.25 * (a_3 - d_1)) * (a_3 - d_1)) + (b * b));
         float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
         float sl = metal::sqrt(lmax);
         major = sl * jscale;
         minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b, lmax - a_2);
+        metal::float2 e1_ = metal::float2(b, lmax - a_3);
         metal::float2 e2_ = metal::float2(lmax - d_1, b);
-        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
-        float el = metal::length(e_1);
+        metal::float2 e_2 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
+        float el = metal::length(e_2);
         if (el > 0.000000000001) {
-            axis = e_1 / metal::float2(el);
+            axis = e_2 / metal::float2(el);
         }
     }
-    float _e102 = minor;
-    float lod = metal::clamp(metal::log2(metal::max(_e102 * p_1.screen_space_scale, 0.000000000000000000000000000001)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
+    float _e110 = minor;
+    float lod = metal::clamp(metal::log2(metal::max(_e110 * p_1.screen_space_scale, 0.000000000000000000000000000001)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
     float lod0_ = metal::floor(lod);
     float z = lod - lod0_;
-    float _e113 = major;
-    float _e114 = minor;
-    float ratio = metal::clamp(_e113 / metal::max(_e114, 0.000000000000000000000000000001), 1.0, DELIOT2023_MAX_RATIO);
+    float _e121 = major;
+    float _e122 = minor;
+    float ratio = metal::clamp(_e121 / metal::max(_e122, 0.000000000000000000000000000001), 1.0, DELIOT2023_MAX_RATIO);
     uint j0_ = naga_f2u32(metal::clamp(metal::floor(metal::log2(ratio)), 0.0, 10.0));
     float r0_ = static_cast<float>(1u << j0_);
     float y_1 = metal::clamp((ratio - r0_) / r0_, 0.0, 1.0);
-    float _e136 = axis.x;
-    float _e139 = axis.y;
-    theta = metal::atan2(-(_e136), _e139);
-    float _e142 = theta;
-    float _e144 = theta;
-    theta = _e142 - (PI * metal::floor(_e144 / PI));
+    float _e144 = axis.x;
+    float _e147 = axis.y;
+    theta = metal::atan2(-(_e144), _e147);
     float _e150 = theta;
-    float turn = metal::clamp(_e150 / PI, 0.0, 0.99999994);
+    float _e152 = theta;
+    theta = _e150 - (PI * metal::floor(_e152 / PI));
+    float _e158 = theta;
+    float turn = metal::clamp(_e158 / PI, 0.0, 0.99999994);
     if (j0_ == 0u) {
         float q = turn * 8.0;
         uint k_3 = naga_mod(naga_f2u32(metal::floor(q)), 8u);
@@ -525,71 +532,71 @@ Deliot2023Pixel deliot2023_prepare(
         if (metal::all(loop_bound == uint2(0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e336 = it;
-            it = _e336 + 1u;
+            uint _e344 = it;
+            it = _e344 + 1u;
         }
         loop_init = false;
-        uint _e281 = it;
-        if (_e281 < 3u) {
+        uint _e289 = it;
+        if (_e289 < 3u) {
         } else {
             break;
         }
         {
-            uint _e286 = it;
-            uint i = (_e286 == 1u) ? 1u : 0u;
-            uint _e291 = tj.inner[i];
-            uint _e293 = tk.inner[i];
-            uint _e294 = deliot2023_key(_e291, _e293);
-            uint _e298 = tj.inner[i + 1u];
-            uint _e302 = tk.inner[i + 1u];
-            uint _e303 = deliot2023_key(_e298, _e302);
-            if (_e294 > _e303) {
+            uint _e294 = it;
+            uint i = (_e294 == 1u) ? 1u : 0u;
+            uint _e299 = tj.inner[i];
+            uint _e301 = tk.inner[i];
+            uint _e302 = deliot2023_key(_e299, _e301);
+            uint _e306 = tj.inner[i + 1u];
+            uint _e310 = tk.inner[i + 1u];
+            uint _e311 = deliot2023_key(_e306, _e310);
+            if (_e302 > _e311) {
                 uint sj = tj.inner[i];
-                uint _e311 = tj.inner[i + 1u];
-                tj.inner[i] = _e311;
+                uint _e319 = tj.inner[i + 1u];
+                tj.inner[i] = _e319;
                 tj.inner[i + 1u] = sj;
                 uint sk = tk.inner[i];
-                uint _e321 = tk.inner[i + 1u];
-                tk.inner[i] = _e321;
+                uint _e329 = tk.inner[i + 1u];
+                tk.inner[i] = _e329;
                 tk.inner[i + 1u] = sk;
                 float sw = tw.inner[i];
-                float _e331 = tw.inner[i + 1u];
-                tw.inner[i] = _e331;
+                float _e339 = tw.inner[i + 1u];
+                tw.inner[i] = _e339;
                 tw.inner[i + 1u] = sw;
             }
         }
     }
     float lod1_ = lod0_ + 1.0;
-    float _e344 = tw.inner[0];
-    if (z <= _e344) {
+    float _e352 = tw.inner[0];
+    if (z <= _e352) {
         gv = type_11 {{0u, 0u, 1u, 2u}};
         gl = type_12 {{lod0_, lod1_, lod0_, lod0_}};
-        float _e353 = tw.inner[0];
-        float _e356 = tw.inner[1];
-        float _e358 = tw.inner[2];
-        gw = type_12 {{_e353 - z, z, _e356, _e358}};
-    } else {
         float _e361 = tw.inner[0];
-        float _e363 = tw.inner[1];
-        if (z <= (_e361 + _e363)) {
-            float _e367 = tw.inner[0];
-            float t1_ = z - _e367;
+        float _e364 = tw.inner[1];
+        float _e366 = tw.inner[2];
+        gw = type_12 {{_e361 - z, z, _e364, _e366}};
+    } else {
+        float _e369 = tw.inner[0];
+        float _e371 = tw.inner[1];
+        if (z <= (_e369 + _e371)) {
+            float _e375 = tw.inner[0];
+            float t1_ = z - _e375;
             gv = type_11 {{0u, 1u, 1u, 2u}};
             gl = type_12 {{lod1_, lod0_, lod1_, lod0_}};
-            float _e376 = tw.inner[0];
-            float _e378 = tw.inner[1];
-            float _e381 = tw.inner[2];
-            gw = type_12 {{_e376, _e378 - t1_, t1_, _e381}};
-        } else {
             float _e384 = tw.inner[0];
-            float _e387 = tw.inner[1];
-            float t2_ = metal::max((z - _e384) - _e387, 0.0);
+            float _e386 = tw.inner[1];
+            float _e389 = tw.inner[2];
+            gw = type_12 {{_e384, _e386 - t1_, t1_, _e389}};
+        } else {
+            float _e392 = tw.inner[0];
+            float _e395 = tw.inner[1];
+            float t2_ = metal::max((z - _e392) - _e395, 0.0);
             gv = type_11 {{0u, 1u, 2u, 2u}};
             gl = type_12 {{lod1_, lod1_, lod0_, lod1_}};
-            float _e398 = tw.inner[0];
-            float _e400 = tw.inner[1];
-            float _e402 = tw.inner[2];
-            gw = type_12 {{_e398, _e400, metal::max(_e402 - t2_, 0.0), t2_}};
+            float _e406 = tw.inner[0];
+            float _e408 = tw.inner[1];
+            float _e410 = tw.inner[2];
+            gw = type_12 {{_e406, _e408, metal::max(_e410 - t2_, 0.0), t2_}};
         }
     }
     metal::float2 noise_size = static_cast<metal::float2>(metal::uint2(deliot2023_noise.get_width(), deliot2023_noise.get_height()));
@@ -599,36 +606,39 @@ Deliot2023Pixel deliot2023_prepare(
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e609 = g;
-            g = _e609 + 1u;
+            uint _e620 = g;
+            g = _e620 + 1u;
         }
         loop_init_1 = false;
-        uint _e412 = g;
-        if (_e412 < 4u) {
+        uint _e420 = g;
+        if (_e420 < 4u) {
         } else {
             break;
         }
         {
-            uint _e415 = g;
-            uint _e417 = gv.inner[_e415];
-            uint j_2 = tj.inner[_e417];
-            uint _e420 = g;
-            uint _e422 = gv.inner[_e420];
-            uint k_4 = tk.inner[_e422];
-            uint _e425 = g;
-            float level = gl.inner[_e425];
+            uint _e423 = g;
+            uint _e425 = gv.inner[_e423];
+            uint j_2 = tj.inner[_e425];
             uint _e428 = g;
-            float _e430 = gw.inner[_e428];
-            float w_5 = metal::max(_e430, 0.0);
-            float _e433 = deliot2023_angle(j_2, k_4);
-            float c_2 = metal::cos(_e433);
-            float sn = metal::sin(_e433);
+            uint _e430 = gv.inner[_e428];
+            uint k_4 = tk.inner[_e430];
+            uint _e433 = g;
+            float level = gl.inner[_e433];
+            uint _e436 = g;
+            float _e438 = gw.inner[_e436];
+            float w_5 = metal::max(_e438, 0.0);
+            if (!((w_5 > 0.0))) {
+                continue;
+            }
+            float _e444 = deliot2023_angle(j_2, k_4);
+            float c_2 = metal::cos(_e444);
+            float sn = metal::sin(_e444);
             float cell = metal::exp2(level);
             float r_1 = static_cast<float>(1u << j_2);
             metal::float2 guv = metal::float2((c_2 * s_1.uv.x) + (sn * s_1.uv.y), (-(sn) * s_1.uv.x) + (c_2 * s_1.uv.y)) / metal::float2(cell, cell * r_1);
-            uint _e461 = deliot2023_key(j_2, k_4);
-            metal::uint3 _e464 = pcg3d(metal::uint3(as_type<uint>(naga_f2i32(level)), _e461, s_1.seed));
-            uint gseed = _e464.x;
+            uint _e472 = deliot2023_key(j_2, k_4);
+            metal::uint3 _e475 = pcg3d(metal::uint3(as_type<uint>(naga_f2i32(level)), _e472, s_1.seed));
+            uint gseed = _e475.x;
             metal::float2 sk_1 = metal::float2(guv.x - (DELIOT2023_INV_SQRT3_ * guv.y), DELIOT2023_TWO_INV_SQRT3_ * guv.y);
             metal::float2 base = metal::floor(sk_1);
             metal::float2 f = sk_1 - base;
@@ -650,39 +660,39 @@ Deliot2023Pixel deliot2023_prepare(
                 if (metal::all(loop_bound_2 == uint2(0u))) { break; }
                 loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
                 if (!loop_init_2) {
-                    uint _e606 = v_3;
-                    v_3 = _e606 + 1u;
+                    uint _e617 = v_3;
+                    v_3 = _e617 + 1u;
                 }
                 loop_init_2 = false;
-                uint _e539 = v_3;
-                if (_e539 < 3u) {
+                uint _e550 = v_3;
+                if (_e550 < 3u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e542 = v_3;
-                    int _e545 = ids.inner[_e542].x;
-                    uint _e547 = v_3;
-                    int _e550 = ids.inner[_e547].y;
-                    metal::uint3 _e553 = pcg3d(metal::uint3(as_type<uint>(_e545), as_type<uint>(_e550), gseed));
-                    float _e555 = u32_to_unit(_e553.x);
-                    float u1_ = 1.0 - _e555;
-                    float _e559 = u32_to_unit(_e553.y);
-                    float gauss = metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e559);
+                    uint _e553 = v_3;
+                    int _e556 = ids.inner[_e553].x;
+                    uint _e558 = v_3;
+                    int _e561 = ids.inner[_e558].y;
+                    metal::uint3 _e564 = pcg3d(metal::uint3(as_type<uint>(_e556), as_type<uint>(_e561), gseed));
+                    float _e566 = u32_to_unit(_e564.x);
+                    float u1_ = 1.0 - _e566;
+                    float _e570 = u32_to_unit(_e564.y);
+                    float gauss = metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e570);
                     float log_density = metal::clamp(p_1.log_microfacet_density + (p_1.density_randomization * gauss), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
                     float n_1 = metal::exp(metal::clamp(log_area + log_density, DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
-                    metal::float2 off = (metal::float2(static_cast<float>(_e553.z & 65535u), static_cast<float>(_e553.z >> 16u)) * 0.000015258789) * noise_size;
-                    uint _e594 = g;
-                    uint _e596 = v_3;
-                    uint _e600 = v_3;
-                    float _e602 = bary[_e600];
-                    px.cells.inner[(3u * _e594) + _e596] = metal::float4(n_1 * w_5, _e602 / n_1, off);
+                    metal::float2 off = (metal::float2(static_cast<float>(_e564.z & 65535u), static_cast<float>(_e564.z >> 16u)) * 0.000015258789) * noise_size;
+                    uint _e605 = g;
+                    uint _e607 = v_3;
+                    uint _e611 = v_3;
+                    float _e613 = bary[_e611];
+                    px.cells.inner[(3u * _e605) + _e607] = metal::float4(n_1 * w_5, _e613 / n_1, off);
                 }
             }
         }
     }
-    Deliot2023Pixel _e611 = px;
-    return _e611;
+    Deliot2023Pixel _e622 = px;
+    return _e622;
 }
 
 metal::float4 deliot2023_counts(
@@ -690,6 +700,7 @@ metal::float4 deliot2023_counts(
     metal::float4 g_1,
     float n,
     float p_2,
+    float log1m_p,
     bool unbiased
 ) {
     float p1_ = {};
@@ -698,8 +709,7 @@ metal::float4 deliot2023_counts(
     if (n < 1.0) {
         p1_ = n * p_2;
     } else {
-        float _e9 = deliot2023_log1m(p_2);
-        float _e11 = deliot2023_expm1_(n * _e9);
+        float _e11 = deliot2023_expm1_(n * log1m_p);
         p1_ = -(_e11);
     }
     float _e13 = p1_;
@@ -712,21 +722,25 @@ metal::float4 deliot2023_counts(
         float _e50 = p1_;
         gate = metal::select(metal::float4(0.0), metal::float4(1.0), u < metal::float4(_e50));
     }
+    metal::float4 _e54 = gate;
+    if (metal::all(_e54 == metal::float4(0.0))) {
+        return metal::float4(0.0);
+    }
     float rest = metal::max(n - 1.0, 0.0);
     float mu = rest * p_2;
     float sigma = metal::sqrt((rest * p_2) * (1.0 - p_2));
     metal::float4 y_2 = metal::clamp(metal::float4(mu) + (sigma * g_1), metal::float4(0.0), metal::float4(rest));
     if (unbiased) {
-        float _e73 = deliot2023_rectified_mean(mu, sigma);
-        float _e75 = deliot2023_rectified_mean(mu - rest, sigma);
-        float ey = metal::max(_e73 - _e75, 0.0);
-        float _e79 = p1_;
-        float e_2 = _e79 * (1.0 + ey);
-        k_2 = (e_2 > 0.000000000000000000000000000001) ? ((n * p_2) / e_2) : 1.0;
+        float _e80 = deliot2023_rectified_mean(mu, sigma);
+        float _e82 = deliot2023_rectified_mean(mu - rest, sigma);
+        float ey = metal::max(_e80 - _e82, 0.0);
+        float _e86 = p1_;
+        float e_3 = _e86 * (1.0 + ey);
+        k_2 = (e_3 > 0.000000000000000000000000000001) ? ((n * p_2) / e_3) : 1.0;
     }
-    metal::float4 _e89 = gate;
-    float _e94 = k_2;
-    return (_e89 * (metal::float4(1.0) + y_2)) * _e94;
+    metal::float4 _e96 = gate;
+    float _e101 = k_2;
+    return (_e96 * (metal::float4(1.0) + y_2)) * _e101;
 }
 
 metal::int2 naga_mod(metal::int2 lhs, metal::int2 rhs) {
@@ -746,6 +760,7 @@ metal::float3 deliot2023_eval(
     type_8 cells = {};
     float sum = 0.0;
     uint c = 0u;
+    metal::int2 texel = {};
     if (m_4.glints == 0u) {
         metal::float3 _e10 = material_f0_(m_4);
         metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_3, m_4.alpha, m_4.ndf, _e10);
@@ -762,15 +777,17 @@ metal::float3 deliot2023_eval(
     }
     metal::float3 h_5 = metal::normalize(wi_3 + wo_3);
     float rr = p_3.microfacet_roughness;
-    float _e34 = ndf_eval(metal::float3(0.0, 0.0, 1.0), m_4.alpha, m_4.ndf);
-    float _e37 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
-    float hit = metal::clamp((rr * _e37) / _e34, 0.0, rr);
+    float d_max = px_1.d_max;
+    float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
+    float hit = metal::clamp((rr * _e31) / d_max, 0.0, rr);
     if (!((hit > 0.0))) {
         return metal::float3(0.0);
     }
     metal::float2 slope = h_5.xy / metal::float2(rr);
     metal::int2 size = static_cast<metal::int2>(metal::uint2(deliot2023_noise.get_width(), deliot2023_noise.get_height()));
+    bool pow2_ = metal::all((size & as_type<metal::int2>(as_type<metal::uint2>(size) - as_type<metal::uint2>(metal::int2(1)))) == metal::int2(0));
     bool unbiased_1 = p_3.unbiased_count != 0u;
+    float _e58 = deliot2023_log1m(hit);
     cells = px_1.cells;
     uint2 loop_bound_3 = uint2(4294967295u);
     bool loop_init_3 = true;
@@ -778,42 +795,46 @@ metal::float3 deliot2023_eval(
         if (metal::all(loop_bound_3 == uint2(0u))) { break; }
         loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
         if (!loop_init_3) {
-            uint _e118 = c;
-            c = _e118 + 1u;
+            uint _e129 = c;
+            c = _e129 + 1u;
         }
         loop_init_3 = false;
-        uint _e62 = c;
-        if (_e62 < 12u) {
+        uint _e65 = c;
+        if (_e65 < 12u) {
         } else {
             break;
         }
         {
-            uint _e65 = c;
-            metal::float4 cell_1 = cells.inner[_e65];
+            uint _e68 = c;
+            metal::float4 cell_1 = cells.inner[_e68];
             if (!((cell_1.x > 0.0))) {
                 continue;
             }
             metal::float2 sp = slope + cell_1.zw;
             metal::float2 sf = metal::floor(sp);
             metal::float2 st = sp - sf;
-            metal::int2 texel = naga_mod(as_type<metal::int2>(as_type<metal::uint2>(naga_mod(naga_f2i32(sf), size)) + as_type<metal::uint2>(size)), size);
-            metal::uint4 t_1 = deliot2023_noise.read(metal::uint2(texel), 0);
-            metal::float2 q0_ = float2(as_type<half2>(t_1.x));
-            metal::float2 q1_ = float2(as_type<half2>(t_1.y));
-            metal::float2 q2_ = float2(as_type<half2>(t_1.z));
-            metal::float2 q3_ = float2(as_type<half2>(t_1.w));
-            metal::float4 _e102 = deliot2023_counts(metal::float4(q0_.x, q1_.x, q2_.x, q3_.x), metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, unbiased_1);
-            float v_4 = metal::mix(metal::mix(_e102.x, _e102.z, st.x), metal::mix(_e102.y, _e102.w, st.x), st.y);
-            float _e113 = sum;
-            sum = _e113 + (cell_1.y * v_4);
+            texel = naga_f2i32(sf) & as_type<metal::int2>(as_type<metal::uint2>(size) - as_type<metal::uint2>(metal::int2(1)));
+            if (!(pow2_)) {
+                texel = naga_mod(as_type<metal::int2>(as_type<metal::uint2>(naga_mod(naga_f2i32(sf), size)) + as_type<metal::uint2>(size)), size);
+            }
+            metal::int2 _e91 = texel;
+            metal::uint4 t_2 = deliot2023_noise.read(metal::uint2(_e91), 0);
+            metal::float2 q0_ = float2(as_type<half2>(t_2.x));
+            metal::float2 q1_ = float2(as_type<half2>(t_2.y));
+            metal::float2 q2_ = float2(as_type<half2>(t_2.z));
+            metal::float2 q3_ = float2(as_type<half2>(t_2.w));
+            metal::float4 _e113 = deliot2023_counts(metal::float4(q0_.x, q1_.x, q2_.x, q3_.x), metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
+            float v_4 = metal::mix(metal::mix(_e113.x, _e113.z, st.x), metal::mix(_e113.y, _e113.w, st.x), st.y);
+            float _e124 = sum;
+            sum = _e124 + (cell_1.y * v_4);
         }
     }
-    float _e120 = sum;
-    float d_glint = (_e120 * _e34) / rr;
-    metal::float3 _e123 = material_f0_(m_4);
-    metal::float3 _e125 = fresnel_schlick(_e123, metal::dot(wi_3, h_5));
-    float _e128 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
-    metal::float3 res = _e125 * ((d_glint * _e128) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    float _e131 = sum;
+    float d_glint = (_e131 * d_max) / rr;
+    metal::float3 _e134 = material_f0_(m_4);
+    metal::float3 _e136 = fresnel_schlick(_e134, metal::dot(wi_3, h_5));
+    float _e139 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
+    metal::float3 res = _e136 * ((d_glint * _e139) / (4.0 * metal::max(wo_3.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
 }

@@ -308,6 +308,8 @@ struct Deliot2023Pixel {
     // y = simplex barycentric / N (turns a count into a fraction), zw = slope-lattice offset
     // in slope cells (a random texel and sub-cell shift per surface cell).
     cells: array<vec4f, 12>,
+    // D(0) of the base lobe (the "max NDF" of step 7): light-independent, so evaluated once here.
+    d_max: f32,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -337,8 +339,16 @@ fn deliot2023_rectified_mean(m: f32, s: f32) -> f32 {
     if s < 1e-12 || abs(m) > 8.0 * s { return max(m, 0.0); }
     let x = m / s;
     // phi(x) = exp(-x^2/2) / sqrt(2 pi); Phi(x) = (1 + erf(x / sqrt(2))) / 2.
-    let pdf = exp(-0.5 * min(x * x, 200.0)) * 0.3989422804014327;
-    let cdf = 0.5 * (1.0 + erf_approx(x * 0.7071067811865476));
+    let e = exp(-0.5 * min(x * x, 200.0));
+    let pdf = e * 0.3989422804014327;
+    // erf(a), a = x / sqrt(2), by Abramowitz & Stegun 7.1.26 with the constants of `erf_approx`
+    // (common/microfacet.wgsl, max abs error 1.5e-7): sign(a) (1 - t poly(t) exp(-a^2)),
+    // t = 1 / (1 + 0.3275911 |a|). Its exp(-a^2) is exp(-x^2/2) = e above, so one exp serves
+    // both (erf_approx would compute it again; the two differ only by float rounding).
+    let a = abs(x) * 0.7071067811865476;
+    let t = 1.0 / (1.0 + 0.3275911 * a);
+    let poly = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
+    let cdf = 0.5 * (1.0 + sign(x) * (1.0 - poly * e));
     return max(s * pdf + m * cdf, 0.0);
 }
 
@@ -361,6 +371,7 @@ fn deliot2023_angle(j: u32, k: u32) -> f32 {
 fn deliot2023_prepare(p: Deliot2023Params, s: GlintSurface, m: Material) -> Deliot2023Pixel {
     var px: Deliot2023Pixel;
     if m.glints == 0u { return px; }
+    px.d_max = ndf_eval(vec3f(0.0, 0.0, 1.0), m.alpha, m.ndf);
 
     // 1. Footprint ellipse [paper: exact pixel footprint]. The pixel's unit disk maps to UV through J = [duv_dx duv_dy];
     // its image is the ellipse x^T (J J^T)^-1 x <= 1 — the quadric of the inverse Jacobian.
@@ -493,6 +504,9 @@ fn deliot2023_prepare(p: Deliot2023Params, s: GlintSurface, m: Material) -> Deli
         let k = tk[gv[g]];
         let level = gl[g];
         let w = max(gw[g], 0.0);
+        // A grid of weight 0 holds no microfacets in the blend: its cells stay (0, 0, 0, 0),
+        // which eval skips, so their hashes and Box–Muller are not computed.
+        if !(w > 0.0) { continue; }
         // Grid frame: rotate UV by -phi so the grid's long (v) axis lies along the major axis,
         // then scale to cells of 2^level x 2^level * ratio.
         let phi = deliot2023_angle(j, k);
@@ -544,12 +558,13 @@ fn deliot2023_prepare(p: Deliot2023Params, s: GlintSurface, m: Material) -> Deli
 // (probability P1 = 1 - (1-p)^n); Y ~ N((n-1)p, (n-1)p(1-p)) counts the others, clamped to
 // [0, n - 1] (fix: the gated microfacet is not counted again). For n < 1 the gate probability
 // is n p (fix: continuous at n = 1, where both are p).
-fn deliot2023_counts(u: vec4f, g: vec4f, n: f32, p: f32, unbiased: bool) -> vec4f {
+// `log1m_p` = log(1 - p), the same for every cell: computed once per light by the caller.
+fn deliot2023_counts(u: vec4f, g: vec4f, n: f32, p: f32, log1m_p: f32, unbiased: bool) -> vec4f {
     var p1: f32;
     if n < 1.0 {
         p1 = n * p;
     } else {
-        p1 = -deliot2023_expm1(n * deliot2023_log1m(p));
+        p1 = -deliot2023_expm1(n * log1m_p);
     }
     // Smoothed gate (authors' code): a ramp of half-width w around P1 instead of a step, so a
     // glint fades in and out as h moves; w <= min(P1, 1 - P1), so E[gate] = P1 exactly.
@@ -560,6 +575,9 @@ fn deliot2023_counts(u: vec4f, g: vec4f, n: f32, p: f32, unbiased: bool) -> vec4
     } else {
         gate = select(vec4f(0.0), vec4f(1.0), u < vec4f(p1));
     }
+    // All four gates closed (the common case away from a glint): the counts are 0 whatever Y
+    // and the unbiasing factor k are (both finite), so their sqrt, exps and divisions are skipped.
+    if all(gate == vec4f(0.0)) { return vec4f(0.0); }
     let rest = max(n - 1.0, 0.0);
     let mu = rest * p;
     let sigma = sqrt(rest * p * (1.0 - p));
@@ -583,13 +601,19 @@ fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: ve
     let h = normalize(wi + wo);
     let rr = p.microfacet_roughness;
     // 7. Hit probability of one microfacet [paper: target and max NDF]: R D(h) / D(0), D the base lobe; <= R.
-    let d_max = ndf_eval(vec3f(0.0, 0.0, 1.0), m.alpha, m.ndf);
+    let d_max = px.d_max;
     let hit = clamp(rr * ndf_eval(h, m.alpha, m.ndf) / d_max, 0.0, rr);
     if !(hit > 0.0) { return vec3f(0.0); }
     // Slope lattice: cells of width R in the projected half vector h.xy [paper: slope grid].
     let slope = h.xy / rr;
     let size = vec2i(textureDimensions(deliot2023_noise));
+    // Texel wrap: for a power-of-two size (noise.rs: 512) x & (size - 1) is the non-negative
+    // x mod size of two's complement, exactly ((x % size) + size) % size without two integer
+    // divisions per axis and cell; other sizes keep the modulo (a uniform branch).
+    let pow2 = all((size & (size - vec2i(1))) == vec2i(0));
     let unbiased = p.unbiased_count != 0u;
+    // log(1 - p): depends only on the light, shared by the 12 cells.
+    let log1m_p = deliot2023_log1m(hit);
     var cells = px.cells;
     var sum = 0.0;
     for (var c = 0u; c < 12u; c++) {
@@ -598,13 +622,14 @@ fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: ve
         let sp = slope + cell.zw;
         let sf = floor(sp);
         let st = sp - sf;
-        let texel = ((vec2i(sf) % size) + size) % size;
+        var texel = vec2i(sf) & (size - vec2i(1));
+        if !pow2 { texel = ((vec2i(sf) % size) + size) % size; }
         let t = textureLoad(deliot2023_noise, texel, 0);
         let q0 = unpack2x16float(t.x);
         let q1 = unpack2x16float(t.y);
         let q2 = unpack2x16float(t.z);
         let q3 = unpack2x16float(t.w);
-        let x = deliot2023_counts(vec4f(q0.x, q1.x, q2.x, q3.x), vec4f(q0.y, q1.y, q2.y, q3.y), cell.x, hit, unbiased);
+        let x = deliot2023_counts(vec4f(q0.x, q1.x, q2.x, q3.x), vec4f(q0.y, q1.y, q2.y, q3.y), cell.x, hit, log1m_p, unbiased);
         // 9. Bilinear over the four slope cells: components (00, 01, 10, 11) = (dx, dy).
         let v = mix(mix(x.x, x.z, st.x), mix(x.y, x.w, st.x), st.y);
         sum += cell.y * v;
