@@ -34,13 +34,15 @@
 //!
 //! # Storage (the "file format" of `glints lut chermain2020`)
 //!
-//! `R32Float`, 2D texture, width `T` = 64, height `L * N` = 3072, row `l * N + m` = marginal `m`
-//! at level `l`. Texel `i` holds the density (1/slope units) at slope `x_i = i * X / (T - 1)`,
+//! Row `l * N + m` = marginal `m` at level `l`, `T` = 64 values per row. Value `i` holds the
+//! density (1/slope units) at slope `x_i = i * X / (T - 1)`,
 //! `X = 4 alpha_dict / sqrt(2)` (four standard deviations of the target, the range the paper's
 //! shader reads). The method interpolates linearly between texels and takes 0 beyond `X`; each
 //! stored row is normalized so that exactly this reconstruction integrates to 1 over the real
 //! line: `2 h (sum_i P_i - P_0/2 - P_{T-1}/2) = 1`, `h = X / (T - 1)`.
-//! 64 x 3072 x 4 bytes = 768 KiB.
+//! On the GPU (and in the exported file) the rows are packed for one read per interpolation
+//! (see [`Dictionary::to_lut`]): `Rgba32Float`, 2D texture, width 32, height `L * N` = 3072,
+//! texel `j` = values `2j .. 2j + 3` of its row (0 past the end). 32 x 3072 x 16 bytes = 1.5 MiB.
 
 use crate::reference::erf;
 use crate::registry::{LutData, LutFormat, LutShape};
@@ -109,14 +111,27 @@ impl Dictionary {
         row_integral(self.row(level, marginal), self.cfg.texel_step())
     }
 
+    /// The GPU texture: `Rgba32Float`, `T / 2` = 32 texels wide, one row per stored row. Texel
+    /// `j` of a row holds its values `2j, 2j + 1, 2j + 2, 2j + 3` (0 past the row's end), so
+    /// the two values `i, i + 1` of the shader's linear interpolation are one read: `.xy` of
+    /// texel `i / 2` for even `i`, `.yz` for odd `i`.
     pub fn to_lut(&self) -> LutData {
+        let t = self.cfg.n_texels;
+        let w = t.div_ceil(2);
+        let rows = self.cfg.n_levels * self.cfg.n_marginals;
+        let mut packed = Vec::with_capacity(rows * w * 4);
+        for row in self.values.chunks(t) {
+            for j in 0..w {
+                packed.extend((0..4).map(|c| row.get(2 * j + c).copied().unwrap_or(0.0)));
+            }
+        }
         LutData {
-            width: self.cfg.n_texels as u32,
-            height: (self.cfg.n_levels * self.cfg.n_marginals) as u32,
+            width: w as u32,
+            height: rows as u32,
             layers: 1,
-            format: LutFormat::R32Float,
+            format: LutFormat::Rgba32Float,
             shape: LutShape::D2,
-            bytes: bytemuck::cast_slice(&self.values).to_vec(),
+            bytes: bytemuck::cast_slice(&packed).to_vec(),
         }
     }
 }
@@ -321,12 +336,35 @@ mod tests {
         assert_eq!(a.bytes, b.bytes);
         let c = generate(43);
         assert_ne!(a.bytes, c.bytes);
-        // Not just a few bytes: most rows differ.
-        let t = N_TEXELS * 4;
+        // Not just a few bytes: most rows differ (a packed row: 32 texels of 16 bytes).
+        let t = a.width as usize * 16;
         let differ = a.bytes.chunks(t).zip(c.bytes.chunks(t)).filter(|(x, y)| x != y).count();
         assert!(differ > N_LEVELS * N_MARGINALS * 9 / 10, "only {differ} rows differ");
         assert!(a.bytes.len() <= 4 << 20);
-        assert_eq!((a.width, a.height), (64, 3072));
+        assert_eq!((a.width, a.height), (32, 3072));
+    }
+
+    #[test]
+    fn packed_texture_gives_both_interpolation_texels_in_one_read() {
+        // The shader reads texel i / 2 of row r and takes .xy (even i) or .yz (odd i) as the
+        // stored values i and i + 1, for every i in 0..T-1 (texel coordinate f in [0, 63)).
+        let d = dict(5);
+        let lut = d.to_lut();
+        assert_eq!(lut.format, LutFormat::Rgba32Float);
+        let texels: Vec<f32> = lut.bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+        let w = lut.width as usize;
+        assert_eq!(texels.len(), w * 4 * lut.height as usize);
+        for l in 0..N_LEVELS {
+            for m in 0..N_MARGINALS {
+                let row = d.row(l, m);
+                let r = l * N_MARGINALS + m;
+                for i in 0..N_TEXELS - 1 {
+                    let t = &texels[(r * w + i / 2) * 4..][..4];
+                    let (v0, v1) = if i % 2 == 0 { (t[0], t[1]) } else { (t[1], t[2]) };
+                    assert_eq!((v0.to_bits(), v1.to_bits()), (row[i].to_bits(), row[i + 1].to_bits()), "level {l} marginal {m} texel {i}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -58,10 +58,11 @@ pub static PRESETS: [PresetDef; 2] = [
     PresetDef { name: "authors", about: "the authors' public demo (real_time_glint): log density 27", toml: AUTHORS },
 ];
 
-/// The dictionary: 192 marginals x 16 levels x 64 texels, R32Float 64 x 3072 (see dict.rs).
+/// The dictionary: 192 marginals x 16 levels x 64 values, packed four consecutive values per
+/// texel, Rgba32Float 32 x 3072 (see dict.rs `Dictionary::to_lut`).
 pub static RESOURCES: [ResourceDesc; 1] = [ResourceDesc {
     name: "chermain2020_dict",
-    format: LutFormat::R32Float,
+    format: LutFormat::Rgba32Float,
     shape: LutShape::D2,
     generate: dict::generate,
     default_seed: 2020,
