@@ -78,6 +78,12 @@ struct Chermain2020Pixel {
     int _end_pad_1;
 };
 
+struct Ch20Light {
+    float2 st;
+    bool far;
+    int _end_pad_0;
+};
+
 struct GlintsSample {
     float4 uv_duv_dx;
     float4 duv_dy_dist_seed;
@@ -436,91 +442,132 @@ float ch20_p22_beckmann(float2 slope, float2 alpha_10)
     return (exp(-(dot(t_1, t_1))) / ((PI * alpha_10.x) * alpha_10.y));
 }
 
-int naga_f2i32(float value) {
-    return int(clamp(value, -2147483600.0, 2147483500.0));
-}
-
-float ch20_marginal(Chermain2020Params p_2, uint level, uint index, float abs_slope)
+Ch20Light ch20_light(Chermain2020Params p_2, float2 alpha_11, float2 slope_1)
 {
+    Ch20Light lt = (Ch20Light)0;
+
     float x_max = ((4.0 * p_2.dict_alpha) / CH20_SQRT2_);
-    float f = ((abs_slope / x_max) * CH20_LAST_TEXEL);
-    if (!((f < CH20_LAST_TEXEL))) {
-        return 0.0;
-    }
-    int i0_ = naga_f2i32(f);
-    float w_5 = (f - float(i0_));
-    int row = int(((level * CH20_N_MARGINALS) + index));
-    float4 _e26 = chermain2020_dict.Load(int3(int2(i0_, row), int(0)));
-    float v0_ = _e26.x;
-    float4 _e33 = chermain2020_dict.Load(int3(int2(asint(asuint(i0_) + asuint(int(1))), row), int(0)));
-    float v1_ = _e33.x;
-    return lerp(v0_, v1_, w_5);
+    lt.st = ((slope_1 * ((p_2.dict_alpha).xx / alpha_11)) * (CH20_LAST_TEXEL / x_max));
+    float2 _e19 = lt.st;
+    float2 _e21 = lt.st;
+    lt.far = (dot(_e19, _e21) >= 8099.1743);
+    Ch20Light _e25 = lt;
+    const Ch20Light ch20light = _e25;
+    return ch20light;
 }
 
-uint naga_mod(uint lhs, uint rhs) {
-    return lhs % (rhs == 0u ? 1u : rhs);
+float ch20_level_mean(Chermain2020Params p_3, uint k)
+{
+    const uint _e7 = ch20_levels(p_3);
+    return (((p_3.log_density * CH20_INV_LN4_) + float(k)) - float((_e7 - 1u)));
+}
+
+bool ch20_level_has_beckmann(Chermain2020Params p_4, uint k_1)
+{
+    float zeta = max(p_4.density_randomization, 0.0);
+    const float _e5 = ch20_level_mean(p_4, k_1);
+    const uint _e11 = ch20_levels(p_4);
+    return (((_e5 + (zeta * CH20_Z_MAX)) + 0.5) >= (float(_e11) - 0.001));
 }
 
 uint naga_f2u32(float value) {
     return uint(clamp(value, 0.0, 4294967000.0));
 }
 
-float ch20_cell_p22_(Chermain2020Params p_3, Chermain2020Pixel px_1, uint k, int i, int j, float2 slope_1)
+float ch20_marginal(uint row, float f)
 {
-    const uint _e6 = ch20_levels(p_3);
-    float2 alpha_11 = px_1.alpha;
-    uint scale = (1u << min(k, 31u));
-    const uint3 _e18 = pcg3d(uint3((asuint(i) * scale), (asuint(j) * scale), px_1.seed));
-    const uint3 _e24 = pcg3d((_e18 ^ uint3(2654435769u, 2246822507u, 3266489909u)));
-    const float _e26 = u32_to_unit(_e18.x);
-    if ((_e26 >= p_3.relative_area)) {
-        return 0.0;
-    }
-    float l_mean = (((p_3.log_density * CH20_INV_LN4_) + float(k)) - float((_e6 - 1u)));
-    float u1_ = ((float((_e18.y >> 8u)) + 0.5) * 5.9604645e-8);
-    const float _e53 = u32_to_unit(_e18.z);
-    float z = clamp((sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e53))), -4.0, CH20_Z_MAX);
-    float ld = clamp(floor(((l_mean + (max(p_3.density_randomization, 0.0) * z)) + 0.5)), 0.0, float(_e6));
-    if ((ld >= float(_e6))) {
-        const float _e73 = ch20_p22_beckmann(slope_1, alpha_11);
-        return _e73;
-    }
-    const float _e76 = u32_to_unit(_e24.x);
-    float theta = (6.2831855 * _e76);
-    float c_1 = cos(theta);
-    float sn = sin(theta);
-    float2 sd = (slope_1 * ((p_3.dict_alpha).xx / alpha_11));
-    float2 t_2 = float2(((c_1 * sd.x) + (sn * sd.y)), ((-(sn) * sd.x) + (c_1 * sd.y)));
-    uint mi = naga_mod(_e24.y, CH20_N_MARGINALS);
-    uint mj = naga_mod(_e24.z, CH20_N_MARGINALS);
-    uint lvl = naga_f2u32(ld);
-    const float _e105 = ch20_marginal(p_3, lvl, mi, abs(t_2.x));
-    if ((_e105 <= 0.0)) {
-        return 0.0;
-    }
-    const float _e111 = ch20_marginal(p_3, lvl, mj, abs(t_2.y));
-    return ((_e105 * _e111) * ((p_3.dict_alpha * p_3.dict_alpha) / (alpha_11.x * alpha_11.y)));
+    uint i0_ = naga_f2u32(f);
+    float w_5 = (f - float(i0_));
+    float4 t_2 = chermain2020_dict.Load(int3(int2(int((i0_ >> 1u)), int(row)), int(0)));
+    bool odd = ((i0_ & 1u) != 0u);
+    return lerp((odd ? t_2.y : t_2.x), (odd ? t_2.z : t_2.y), w_5);
 }
 
-float ch20_level_p22_(Chermain2020Params p_4, Chermain2020Pixel px_2, uint k_1, float2 slope_2)
+uint naga_mod(uint lhs, uint rhs) {
+    return lhs % (rhs == 0u ? 1u : rhs);
+}
+
+float2 ch20_cell_p22_(Chermain2020Params p_5, uint seed, uint scale, float l_mean, int i, int j, Ch20Light lt_1)
 {
-    float sum = 0.0;
+    bool local_6 = (bool)0;
+
+    const uint _e7 = ch20_levels(p_5);
+    const uint3 _e13 = pcg3d(uint3((asuint(i) * scale), (asuint(j) * scale), seed));
+    const float _e15 = u32_to_unit(_e13.x);
+    if ((_e15 >= p_5.relative_area)) {
+        return (0.0).xx;
+    }
+    float u1_ = ((float((_e13.y >> 8u)) + 0.5) * 5.9604645e-8);
+    const float _e34 = u32_to_unit(_e13.z);
+    float z = clamp((sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e34))), -4.0, CH20_Z_MAX);
+    float ld = clamp(floor(((l_mean + (max(p_5.density_randomization, 0.0) * z)) + 0.5)), 0.0, float(_e7));
+    if ((ld >= float(_e7))) {
+        return float2(0.0, 1.0);
+    }
+    if (lt_1.far) {
+        return (0.0).xx;
+    }
+    const uint3 _e65 = pcg3d((_e13 ^ uint3(2654435769u, 2246822507u, 3266489909u)));
+    const float _e68 = u32_to_unit(_e65.x);
+    float theta = (6.2831855 * _e68);
+    float c_1 = cos(theta);
+    float sn = sin(theta);
+    float fx = abs(((c_1 * lt_1.st.x) + (sn * lt_1.st.y)));
+    float fy = abs(((-(sn) * lt_1.st.x) + (c_1 * lt_1.st.y)));
+    if (!(!((fx < CH20_LAST_TEXEL)))) {
+        local_6 = !((fy < CH20_LAST_TEXEL));
+    } else {
+        local_6 = true;
+    }
+    bool _e99 = local_6;
+    if (_e99) {
+        return (0.0).xx;
+    }
+    uint row_1 = (naga_f2u32(ld) * CH20_N_MARGINALS);
+    const float _e109 = ch20_marginal((row_1 + naga_mod(_e65.y, CH20_N_MARGINALS)), fx);
+    if ((_e109 <= 0.0)) {
+        return (0.0).xx;
+    }
+    const float _e118 = ch20_marginal((row_1 + naga_mod(_e65.z, CH20_N_MARGINALS)), fy);
+    return float2((_e109 * _e118), 0.0);
+}
+
+int naga_f2i32(float value) {
+    return int(clamp(value, -2147483600.0, 2147483500.0));
+}
+
+float2 ch20_level_p22_(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, Ch20Light lt_2)
+{
+    bool local_7 = (bool)0;
+    float2 sum = (0.0).xx;
     float sum_w = 0.0;
     uint count = 0u;
     int j_1 = (int)0;
     int i_1 = (int)0;
 
-    const uint _e4 = ch20_levels(p_4);
-    float cells_per_uv = exp2((float((_e4 - 1u)) - float(k_1)));
+    if (lt_2.far) {
+        const bool _e7 = ch20_level_has_beckmann(p_6, k_2);
+        local_7 = !(_e7);
+    } else {
+        local_7 = false;
+    }
+    bool _e10 = local_7;
+    if (_e10) {
+        return (0.0).xx;
+    }
+    const uint _e13 = ch20_levels(p_6);
+    const float _e14 = ch20_level_mean(p_6, k_2);
+    uint scale_1 = (1u << min(k_2, 31u));
+    float cells_per_uv = exp2((float((_e13 - 1u)) - float(k_2)));
     float r2_ = (cells_per_uv * cells_per_uv);
-    float cxx = ((px_2.cov.x * r2_) + 1.0);
-    float cxy = (px_2.cov.y * r2_);
-    float cyy = ((px_2.cov.z * r2_) + 1.0);
+    float cxx = ((px_1.cov.x * r2_) + 1.0);
+    float cxy = (px_1.cov.y * r2_);
+    float cyy = ((px_1.cov.z * r2_) + 1.0);
     float inv_det = (1.0 / max(((cxx * cyy) - (cxy * cxy)), 1e-12));
     float ixx = (cyy * inv_det);
     float ixy = (-(cxy) * inv_det);
     float iyy = (cxx * inv_det);
-    float2 q = ((px_2.uv * cells_per_uv) - (0.5).xx);
+    float2 q = ((px_1.uv * cells_per_uv) - (0.5).xx);
     float ey = sqrt(cyy);
     int j0_ = naga_f2i32(ceil((q.y - ey)));
     int j1_ = min(naga_f2i32(floor((q.y + ey))), asint(asuint(j0_) + asuint(int(64))));
@@ -531,18 +578,18 @@ float ch20_level_p22_(Chermain2020Params p_4, Chermain2020Pixel px_2, uint k_1, 
         if (all(loop_bound == uint2(0u, 0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            int _e136 = j_1;
-            j_1 = asint(asuint(_e136) + asuint(int(1)));
+            int _e152 = j_1;
+            j_1 = asint(asuint(_e152) + asuint(int(1)));
         }
         loop_init = false;
-        int _e61 = j_1;
-        if ((_e61 <= j1_)) {
+        int _e76 = j_1;
+        if ((_e76 <= j1_)) {
         } else {
             break;
         }
         {
-            int _e63 = j_1;
-            float dy = (float(_e63) - q.y);
+            int _e78 = j_1;
+            float dy = (float(_e78) - q.y);
             float disc = ((((ixy * ixy) * dy) * dy) - (ixx * (((iyy * dy) * dy) - 1.0)));
             if ((disc <= 0.0)) {
                 continue;
@@ -557,101 +604,124 @@ float ch20_level_p22_(Chermain2020Params p_4, Chermain2020Pixel px_2, uint k_1, 
                 if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
                 loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
                 if (!loop_init_1) {
-                    int _e133 = i_1;
-                    i_1 = asint(asuint(_e133) + asuint(int(1)));
+                    int _e149 = i_1;
+                    i_1 = asint(asuint(_e149) + asuint(int(1)));
                 }
                 loop_init_1 = false;
-                int _e96 = i_1;
-                if ((_e96 <= i1_)) {
+                int _e111 = i_1;
+                if ((_e111 <= i1_)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e98 = count;
-                    if ((_e98 >= CH20_MAX_CELLS)) {
+                    uint _e113 = count;
+                    if ((_e113 >= CH20_MAX_CELLS)) {
                         break;
                     }
-                    uint _e102 = count;
-                    count = (_e102 + 1u);
-                    int _e104 = i_1;
-                    float dx = (float(_e104) - q.x);
+                    uint _e117 = count;
+                    count = (_e117 + 1u);
+                    int _e119 = i_1;
+                    float dx = (float(_e119) - q.x);
                     float rr = ((((ixx * dx) * dx) + (((2.0 * ixy) * dx) * dy)) + ((iyy * dy) * dy));
                     float w_6 = (exp((-2.0 * rr)) - 0.13533528);
                     if ((w_6 > 0.0)) {
-                        float _e124 = sum;
-                        int _e125 = i_1;
-                        int _e126 = j_1;
-                        const float _e127 = ch20_cell_p22_(p_4, px_2, k_1, _e125, _e126, slope_2);
-                        sum = (_e124 + (w_6 * _e127));
-                        float _e130 = sum_w;
-                        sum_w = (_e130 + w_6);
+                        float2 _e139 = sum;
+                        int _e141 = i_1;
+                        int _e142 = j_1;
+                        const float2 _e143 = ch20_cell_p22_(p_6, px_1.seed, scale_1, _e14, _e141, _e142, lt_2);
+                        sum = (_e139 + (w_6 * _e143));
+                        float _e146 = sum_w;
+                        sum_w = (_e146 + w_6);
                     }
                 }
             }
         }
     }
-    float _e138 = sum;
-    float _e139 = sum_w;
-    return (_e138 / max(_e139, 1e-30));
+    float2 _e154 = sum;
+    float _e155 = sum_w;
+    return (_e154 / (max(_e155, 1e-30)).xx);
 }
 
-float3 chermain2020_eval(Chermain2020Params p_5, Chermain2020Pixel px_3, Material m_4, float3 wi_3, float3 wo_3)
+float3 chermain2020_eval(Chermain2020Params p_7, Chermain2020Pixel px_2, Material m_4, float3 wi_3, float3 wo_3)
 {
-    bool local_6 = (bool)0;
-    bool local_7 = (bool)0;
     bool local_8 = (bool)0;
-    float p22_ = 0.0;
+    bool local_9 = (bool)0;
+    bool local_10 = (bool)0;
+    float2 ab = (0.0).xx;
+    bool local_11 = (bool)0;
+    float p22_ = (float)0;
 
     if (!((wi_3.z <= 0.0))) {
-        local_6 = (wo_3.z <= 0.0);
-    } else {
-        local_6 = true;
-    }
-    bool _e15 = local_6;
-    if (_e15) {
-        return (0.0).xxx;
-    }
-    float2 alpha_12 = px_3.alpha;
-    if ((px_3.mode == CH20_MODE_SMOOTH)) {
-        const float3 _e24 = microfacet_specular_cos(wi_3, wo_3, alpha_12, NDF_BECKMANN, px_3.f0_);
-        return (_e24 * px_3.smooth_scale);
-    }
-    float3 h_5 = normalize((wi_3 + wo_3));
-    if (!(!((h_5.z > 0.0001)))) {
-        local_7 = (dot(wi_3, h_5) <= 0.0);
-    } else {
-        local_7 = true;
-    }
-    bool _e40 = local_7;
-    if (!(_e40)) {
-        local_8 = (dot(wo_3, h_5) <= 0.0);
+        local_8 = (wo_3.z <= 0.0);
     } else {
         local_8 = true;
     }
-    bool _e48 = local_8;
+    bool _e15 = local_8;
+    if (_e15) {
+        return (0.0).xxx;
+    }
+    float2 alpha_12 = px_2.alpha;
+    if ((px_2.mode == CH20_MODE_SMOOTH)) {
+        const float3 _e24 = microfacet_specular_cos(wi_3, wo_3, alpha_12, NDF_BECKMANN, px_2.f0_);
+        return (_e24 * px_2.smooth_scale);
+    }
+    float3 h_5 = normalize((wi_3 + wo_3));
+    if (!(!((h_5.z > 0.0001)))) {
+        local_9 = (dot(wi_3, h_5) <= 0.0);
+    } else {
+        local_9 = true;
+    }
+    bool _e40 = local_9;
+    if (!(_e40)) {
+        local_10 = (dot(wo_3, h_5) <= 0.0);
+    } else {
+        local_10 = true;
+    }
+    bool _e48 = local_10;
     if (_e48) {
         return (0.0).xxx;
     }
-    float2 slope_3 = (-(h_5.xy) / (h_5.z).xx);
-    float k0_ = floor(px_3.lod);
-    float w_7 = (px_3.lod - k0_);
-    uint k_2 = naga_f2u32(k0_);
+    float2 slope_2 = (-(h_5.xy) / (h_5.z).xx);
+    const Ch20Light _e56 = ch20_light(p_7, alpha_12, slope_2);
+    float k0_ = floor(px_2.lod);
+    float w_7 = (px_2.lod - k0_);
+    uint k_3 = naga_f2u32(k0_);
     if ((w_7 < 1.0)) {
-        float _e65 = p22_;
-        const float _e68 = ch20_level_p22_(p_5, px_3, k_2, slope_3);
-        p22_ = (_e65 + ((1.0 - w_7) * _e68));
+        float2 _e67 = ab;
+        const float2 _e70 = ch20_level_p22_(p_7, px_2, k_3, _e56);
+        ab = (_e67 + ((1.0 - w_7) * _e70));
     }
     if ((w_7 > 0.0)) {
-        float _e73 = p22_;
-        const float _e76 = ch20_level_p22_(p_5, px_3, (k_2 + 1u), slope_3);
-        p22_ = (_e73 + (w_7 * _e76));
+        float2 _e75 = ab;
+        const float2 _e78 = ch20_level_p22_(p_7, px_2, (k_3 + 1u), _e56);
+        ab = (_e75 + (w_7 * _e78));
+    }
+    float _e82 = ab.x;
+    if (!((_e82 > 0.0))) {
+        float _e89 = ab.y;
+        local_11 = (_e89 > 0.0);
+    } else {
+        local_11 = true;
+    }
+    bool _e93 = local_11;
+    if (!(_e93)) {
+        return (0.0).xxx;
+    }
+    float _e98 = ab.x;
+    p22_ = (_e98 * ((p_7.dict_alpha * p_7.dict_alpha) / (alpha_12.x * alpha_12.y)));
+    float _e109 = ab.y;
+    if ((_e109 > 0.0)) {
+        float _e112 = p22_;
+        float _e114 = ab.y;
+        const float _e115 = ch20_p22_beckmann(slope_2, alpha_12);
+        p22_ = (_e112 + (_e114 * _e115));
     }
     float c2_2 = (h_5.z * h_5.z);
-    float _e82 = p22_;
-    float d_1 = (_e82 / (c2_2 * c2_2));
-    const float _e86 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
-    const float3 _e89 = fresnel_schlick(px_3.f0_, dot(wi_3, h_5));
-    float3 r_1 = (_e89 * ((d_1 * _e86) / (4.0 * max(wo_3.z, COS_EPS))));
+    float _e121 = p22_;
+    float d_1 = (_e121 / (c2_2 * c2_2));
+    const float _e125 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
+    const float3 _e128 = fresnel_schlick(px_2.f0_, dot(wi_3, h_5));
+    float3 r_1 = (_e128 * ((d_1 * _e125) / (4.0 * max(wo_3.z, COS_EPS))));
     return (((r_1 >= (0.0).xxx) & (r_1 < (1e30).xxx)) ? r_1 : (0.0).xxx);
 }
 

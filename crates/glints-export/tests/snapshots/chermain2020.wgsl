@@ -244,8 +244,9 @@ fn hash_unit(v: u32) -> f32 {
 // at the two pyramid levels nearest its size. Averaged over many cells, the SDF is the Beckmann
 // one of the same roughness, so the BRDF converges to the smooth Beckmann microfacet BRDF.
 //
-// Dictionary (group 1, binding 2; built by dict.rs): R32Float, 64 x (16 * 192); row
-// `level * 192 + marginal`, texel i = density (1/slope) at slope i * X / 63, X = 4 dict_alpha / sqrt 2.
+// Dictionary (group 1, binding 2; built by dict.rs): Rgba32Float, 32 x (16 * 192); row
+// `level * 192 + marginal` holds 64 values, value i = density (1/slope) at slope i * X / 63,
+// X = 4 dict_alpha / sqrt 2; texel j holds values 2j, 2j+1, 2j+2, 2j+3 (0 past value 63).
 
 struct Chermain2020Params {
     log_density: f32,
@@ -382,38 +383,66 @@ fn ch20_p22_beckmann(slope: vec2f, alpha: vec2f) -> f32 {
     return exp(-dot(t, t)) / (PI * alpha.x * alpha.y);
 }
 
-// One dictionary marginal at |slope| (slope at the dictionary's roughness), linear interpolation.
-fn ch20_marginal(p: Chermain2020Params, level: u32, index: u32, abs_slope: f32) -> f32 {
-    let x_max = 4.0 * p.dict_alpha / CH20_SQRT2;
-    let f = abs_slope / x_max * CH20_LAST_TEXEL;
-    if !(f < CH20_LAST_TEXEL) {
-        return 0.0; // beyond 4 sigma of the dictionary's target: stored as zero
-    }
-    let i0 = i32(f);
-    let w = f - f32(i0);
-    let row = i32(level * CH20_N_MARGINALS + index);
-    let v0 = textureLoad(chermain2020_dict, vec2i(i0, row), 0).x;
-    let v1 = textureLoad(chermain2020_dict, vec2i(i0 + 1, row), 0).x;
-    return mix(v0, v1, w);
+// Per-light values shared by every cell of both levels (hoisted out of the cell loops).
+struct Ch20Light {
+    // The half vector's slope scaled to the dictionary's roughness (eq. 11) and expressed in
+    // texels: st = slope * (alpha_dict / alpha) * (63 / X), X = 4 alpha_dict / sqrt 2. A cell
+    // reads its marginals at |R st| (R its random rotation).
+    st: vec2f,
+    // |st| >= sqrt 2 * 63 / 0.99: for every rotation max(|(R st).x|, |(R st).y|) >= |st| / sqrt 2
+    // is beyond the last texel, where the dictionary is zero, so every dictionary cell's SDF is
+    // exactly 0 and only cells at the top level (analytic Beckmann) can contribute. The 1 %
+    // margin covers the error of the GPU's sin/cos (|c^2 + s^2 - 1| << 2 %).
+    far: bool,
 }
 
-// SDF of one cell (Alg. 3): cell (i, j) of pyramid level k.
-fn ch20_cell_p22(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, i: i32, j: i32, slope: vec2f) -> f32 {
+fn ch20_light(p: Chermain2020Params, alpha: vec2f, slope: vec2f) -> Ch20Light {
+    var lt: Ch20Light;
+    let x_max = 4.0 * p.dict_alpha / CH20_SQRT2;
+    lt.st = slope * (p.dict_alpha / alpha) * (CH20_LAST_TEXEL / x_max);
+    lt.far = dot(lt.st, lt.st) >= (2.0 / (0.99 * 0.99)) * CH20_LAST_TEXEL * CH20_LAST_TEXEL;
+    return lt;
+}
+
+// Mean dictionary level of the cells of pyramid level k (Alg. 3 lines 5-6): a cell of level k
+// has area 4^(k-(L-1)) UV^2, so ln(density * area) / ln 4 = log_density / ln 4 + k - (L - 1).
+fn ch20_level_mean(p: Chermain2020Params, k: u32) -> f32 {
+    return p.log_density * CH20_INV_LN4 + f32(k) - f32(ch20_levels(p) - 1u);
+}
+
+// Whether some cell of pyramid level k can reach the dictionary's top level (analytic Beckmann):
+// the largest distribution level a cell can draw is floor(l_mean + zeta Z_MAX + 0.5) (z is
+// clamped to +-Z_MAX). The 1e-3 keeps the test conservative under rounding.
+fn ch20_level_has_beckmann(p: Chermain2020Params, k: u32) -> bool {
+    let zeta = max(p.density_randomization, 0.0);
+    return ch20_level_mean(p, k) + zeta * CH20_Z_MAX + 0.5 >= f32(ch20_levels(p)) - 1e-3;
+}
+
+// One dictionary marginal at texel coordinate f in [0, 63) of dictionary row `row`: linear
+// interpolation between stored values floor(f) and floor(f) + 1, both in one read of the packed
+// texel floor(f) / 2 (.xy for even floor(f), .yz for odd; see the dictionary layout above).
+fn ch20_marginal(row: u32, f: f32) -> f32 {
+    let i0 = u32(f);
+    let w = f - f32(i0);
+    let t = textureLoad(chermain2020_dict, vec2i(i32(i0 >> 1u), i32(row)), 0);
+    let odd = (i0 & 1u) != 0u;
+    return mix(select(t.x, t.y, odd), select(t.y, t.z, odd), w);
+}
+
+// SDF of one cell (Alg. 3): cell (i, j) of a pyramid level whose coherent-index scale is `scale`
+// and mean dictionary level `l_mean`. Returns (a, b): the cell's SDF is
+// a * alpha_dict^2 / (ax ay) + b * Beckmann(slope); b is 1 for cells at the top level, else 0.
+// The two factors are the same for every cell and applied once per light by the caller.
+fn ch20_cell_p22(p: Chermain2020Params, seed: u32, scale: u32, l_mean: f32, i: i32, j: i32, lt: Ch20Light) -> vec2f {
     let nl = ch20_levels(p);
-    let alpha = px.alpha;
     // Coherent index (eq. 8, Alg. 3 line 1): the index of the cell's first level-0 descendant, so
     // that a cell and that descendant draw the same random numbers (same marginals, rotation and
     // density offset): with the nested dictionary, the parent keeps the child's glints.
-    let scale = 1u << min(k, 31u);
-    let hv = pcg3d(vec3u(bitcast<u32>(i) * scale, bitcast<u32>(j) * scale, px.seed));
-    let hw = pcg3d(hv ^ vec3u(0x9e3779b9u, 0x85ebca6bu, 0xc2b2ae35u));
+    let hv = pcg3d(vec3u(bitcast<u32>(i) * scale, bitcast<u32>(j) * scale, seed));
     // Relative-area discard (Alg. 3 lines 3-4): a cell holds microfacets with probability r.
     if u32_to_unit(hv.x) >= p.relative_area {
-        return 0.0;
+        return vec2f(0.0);
     }
-    // Microfacets in the cell: density * cell area, cell area = 4^(k-(L-1)) UV^2; as a dictionary
-    // level (4^l microfacets at level l): ln(n) / ln 4 (Alg. 3 lines 5-6).
-    let l_mean = p.log_density * CH20_INV_LN4 + f32(k) - f32(nl - 1u);
     // Density randomization (Alg. 3 lines 7-9): a normal offset of standard deviation zeta on the
     // level (Box-Muller from two hashes; truncated at 4 sigma), rounded to a dictionary level.
     let u1 = (f32(hv.y >> 8u) + 0.5) * (1.0 / 16777216.0);
@@ -421,30 +450,46 @@ fn ch20_cell_p22(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, i: i32, j
     let ld = clamp(floor(l_mean + max(p.density_randomization, 0.0) * z + 0.5), 0.0, f32(nl));
     // At and above the top level, the analytic SDF (Alg. 3 lines 10-11).
     if ld >= f32(nl) {
-        return ch20_p22_beckmann(slope, alpha);
+        return vec2f(0.0, 1.0);
     }
-    // Random rotation (Alg. 3 lines 13-15) after scaling to the dictionary's roughness (eq. 11,
-    // Alg. 3 line 16): P22_alpha(s) = P22_dict(R (s alpha_dict / alpha)) alpha_dict^2 / (ax ay).
+    // Exact skip: beyond the dictionary's range for every rotation (see Ch20Light.far).
+    if lt.far {
+        return vec2f(0.0);
+    }
+    let hw = pcg3d(hv ^ vec3u(0x9e3779b9u, 0x85ebca6bu, 0xc2b2ae35u));
+    // Random rotation (Alg. 3 lines 13-15) of the slope scaled to the dictionary's roughness
+    // (eq. 11, Alg. 3 line 16): P22_alpha(s) = P22_dict(R (s alpha_dict / alpha)) alpha_dict^2 / (ax ay).
     let theta = 2.0 * PI * u32_to_unit(hw.x);
     let c = cos(theta);
     let sn = sin(theta);
-    let sd = slope * (p.dict_alpha / alpha);
-    let t = vec2f(c * sd.x + sn * sd.y, -sn * sd.x + c * sd.y);
-    // Two marginals, drawn INDEPENDENTLY for x and y (Alg. 3 lines 17-18).
-    let mi = hw.y % CH20_N_MARGINALS;
-    let mj = hw.z % CH20_N_MARGINALS;
-    let lvl = u32(ld);
-    let pxm = ch20_marginal(p, lvl, mi, abs(t.x));
-    if pxm <= 0.0 {
-        return 0.0;
+    let fx = abs(c * lt.st.x + sn * lt.st.y);
+    let fy = abs(-sn * lt.st.x + c * lt.st.y);
+    // Beyond 4 sigma of the dictionary's target the marginals are stored as zero; testing both
+    // before any texture read skips the reads of cells whose y marginal is out of range.
+    if !(fx < CH20_LAST_TEXEL) || !(fy < CH20_LAST_TEXEL) {
+        return vec2f(0.0);
     }
-    let pym = ch20_marginal(p, lvl, mj, abs(t.y));
-    return pxm * pym * (p.dict_alpha * p.dict_alpha / (alpha.x * alpha.y));
+    // Two marginals, drawn INDEPENDENTLY for x and y (Alg. 3 lines 17-18).
+    let row = u32(ld) * CH20_N_MARGINALS;
+    let pxm = ch20_marginal(row + hw.y % CH20_N_MARGINALS, fx);
+    if pxm <= 0.0 {
+        return vec2f(0.0);
+    }
+    let pym = ch20_marginal(row + hw.z % CH20_N_MARGINALS, fy);
+    return vec2f(pxm * pym, 0.0);
 }
 
-// SDF of one pyramid level over the footprint (Alg. 2): EWA-weighted average of its cells.
-fn ch20_level_p22(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, slope: vec2f) -> f32 {
+// SDF of one pyramid level over the footprint (Alg. 2): EWA-weighted average of its cells, as
+// the (a, b) pair of ch20_cell_p22.
+fn ch20_level_p22(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, lt: Ch20Light) -> vec2f {
+    // Exact skip: no cell of this level can be Beckmann and the slope is beyond every dictionary
+    // cell's support, so every cell's SDF is 0 (the original loop would return 0 / sum_w = 0).
+    if lt.far && !ch20_level_has_beckmann(p, k) {
+        return vec2f(0.0);
+    }
     let nl = ch20_levels(p);
+    let l_mean = ch20_level_mean(p, k);
+    let scale = 1u << min(k, 31u);
     let cells_per_uv = exp2(f32(nl - 1u) - f32(k));
     let r2 = cells_per_uv * cells_per_uv;
     // Footprint covariance in cell units plus the unit-variance reconstruction filter (Heckbert
@@ -462,7 +507,7 @@ fn ch20_level_p22(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, slope: v
     let j0 = i32(ceil(q.y - ey));
     let j1 = min(i32(floor(q.y + ey)), j0 + 64);
     let cut = exp(-CH20_EWA_B);
-    var sum = 0.0;
+    var sum = vec2f(0.0);
     var sum_w = 0.0;
     var count = 0u;
     for (var j = j0; j <= j1; j++) {
@@ -484,7 +529,7 @@ fn ch20_level_p22(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, slope: v
             let rr = ixx * dx * dx + 2.0 * ixy * dx * dy + iyy * dy * dy;
             let w = exp(-CH20_EWA_B * rr) - cut;
             if w > 0.0 {
-                sum += w * ch20_cell_p22(p, px, k, i, j, slope);
+                sum += w * ch20_cell_p22(p, px.seed, scale, l_mean, i, j, lt);
                 sum_w += w;
             }
         }
@@ -506,16 +551,27 @@ fn chermain2020_eval(p: Chermain2020Params, px: Chermain2020Pixel, m: Material, 
         return vec3f(0.0);
     }
     let slope = -h.xy / h.z;
+    let lt = ch20_light(p, alpha, slope);
     // Blend of the two levels around the footprint's LOD (Alg. 1 lines 6-8).
     let k0 = floor(px.lod);
     let w = px.lod - k0;
     let k = u32(k0);
-    var p22 = 0.0;
+    var ab = vec2f(0.0);
     if w < 1.0 {
-        p22 += (1.0 - w) * ch20_level_p22(p, px, k, slope);
+        ab += (1.0 - w) * ch20_level_p22(p, px, k, lt);
     }
     if w > 0.0 {
-        p22 += w * ch20_level_p22(p, px, k + 1u, slope);
+        ab += w * ch20_level_p22(p, px, k + 1u, lt);
+    }
+    // Exact skip: a zero SDF gives a zero BRDF (the select below would return 0 too).
+    if !(ab.x > 0.0 || ab.y > 0.0) {
+        return vec3f(0.0);
+    }
+    // The per-cell factors, once per light: the dictionary's scale (eq. 11) and the analytic SDF
+    // of the top-level cells.
+    var p22 = ab.x * (p.dict_alpha * p.dict_alpha / (alpha.x * alpha.y));
+    if ab.y > 0.0 {
+        p22 += ab.y * ch20_p22_beckmann(slope, alpha);
     }
     // NDF from the SDF (eq. 6): D = P22 / cos^4; Cook-Torrance with Beckmann masking (eq. 14).
     let c2 = h.z * h.z;
