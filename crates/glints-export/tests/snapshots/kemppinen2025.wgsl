@@ -297,17 +297,19 @@ struct Kemppinen2025Pixel {
     // Per level: xyz = position minus its nearest cell corner (cell units), w = normalization
     // 1 / ((2 pi)^(3/2) sqrt(det cov)).
     frac: array<vec4f, 2>,
-    // Per level: nearest cell corner (integer cell index of the upper cells).
-    base: array<vec3i, 2>,
     // Per level: mass of the filter inside the evaluated block of spatial cells.
     mass_s: vec2f,
     // 4 spatial cells (UV) or 8 (UV-free).
     cells_s: u32,
-    seed: u32,
     // (cos, sin) of the angle from the tangent frame's x to the azimuth reference of the facet
     // normals: (1, 0) in the UV mode; in the UV-free mode with isotropic roughness, the
     // UV-independent frame of kemppinen2025_reference.
     rot: vec2f,
+    // Index 8 k + js (level k, spatial cell js < cells_s <= 8): the first hash round of the
+    // facets of that spatial cell (kemppinen2025_cell_hash). It depends on the spatial cell, the
+    // level and the seed only, so prepare computes it once; per light, kemppinen2025_facet does
+    // the two rounds that depend on the angular cell (which follows h). 16 x 3 words.
+    hash_s: array<vec3u, 16>,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -451,24 +453,35 @@ struct Kemppinen2025Facet {
     pos: vec3f,
     // Position in its angular cell, [0, 1)^2.
     dir: vec2f,
-    // Roulette threshold and colour hue, uniform [0, 1).
+    // Roulette threshold, uniform [0, 1), and the key of the colour hue's hash.
     roulette: f32,
-    hue: f32,
+    hue_key: u32,
 }
 
-fn kemppinen2025_facet(cs: vec3i, ca: vec2i, level: f32, seed: u32) -> Kemppinen2025Facet {
-    // pcg3d (hash.wgsl) of the spatial cell salted with level and seed, then of the angular cell
-    // salted with that; a third round gives the remaining numbers. Constants: odd 32-bit mixers.
+// pcg3d (hash.wgsl) of the spatial cell salted with level and seed: the first of the facet's
+// hash rounds (light-independent: prepare stores it in Kemppinen2025Pixel.hash_s).
+// Constants: odd 32-bit mixers.
+fn kemppinen2025_cell_hash(cs: vec3i, level: f32, seed: u32) -> vec3u {
     let l = u32(level);
-    let a = pcg3d(vec3u(bitcast<u32>(cs.x) ^ seed, bitcast<u32>(cs.y) ^ (l * 0x9E3779B9u), bitcast<u32>(cs.z) + 0x85EBCA6Bu * (l + 1u)));
+    return pcg3d(vec3u(bitcast<u32>(cs.x) ^ seed, bitcast<u32>(cs.y) ^ (l * 0x9E3779B9u), bitcast<u32>(cs.z) + 0x85EBCA6Bu * (l + 1u)));
+}
+
+// The facet of (spatial cell, angular cell ca): pcg3d of the angular cell salted with the cell
+// hash a, then a third round gives the remaining numbers. The hue's own hash is
+// kemppinen2025_hue (only coloured particles need it).
+fn kemppinen2025_facet(a: vec3u, ca: vec2i) -> Kemppinen2025Facet {
     let b = pcg3d(vec3u(bitcast<u32>(ca.x) ^ a.x, bitcast<u32>(ca.y) ^ a.y, a.z));
     let c = pcg3d(b ^ vec3u(0x68E31DA4u, 0xB5297A4Du, 0x1B56C4E9u));
     var f: Kemppinen2025Facet;
     f.pos = vec3f(u32_to_unit(b.x), u32_to_unit(b.y), u32_to_unit(b.z));
     f.dir = vec2f(u32_to_unit(c.x), u32_to_unit(c.y));
     f.roulette = u32_to_unit(c.z);
-    f.hue = hash_unit(b.x ^ c.y);
+    f.hue_key = b.x ^ c.y;
     return f;
+}
+
+fn kemppinen2025_hue(f: Kemppinen2025Facet) -> f32 {
+    return hash_unit(f.hue_key);
 }
 
 // Colour of a particle (individually coloured particles): 1 + s cos(2 pi (hue - k/3)) per
@@ -521,7 +534,7 @@ fn kemppinen2025_from_ref(px: Kemppinen2025Pixel, h: vec3f) -> vec3f {
 
 fn kemppinen2025_prepare(p: Kemppinen2025Params, s: GlintSurface, m: Material) -> Kemppinen2025Pixel {
     var px: Kemppinen2025Pixel;
-    px.seed = m.seed * 0x27D4EB2Du + 0x165667B1u;
+    let seed = m.seed * 0x27D4EB2Du + 0x165667B1u;
     px.rot = vec2f(1.0, 0.0);
     if m.glints == 0u { return px; }
     // Anisotropic lobes are defined in the UV tangent frame and keep it.
@@ -597,7 +610,10 @@ fn kemppinen2025_prepare(p: Kemppinen2025Params, s: GlintSurface, m: Material) -
         let tc = x * res_s;
         let base = round(tc);
         let fr = select(tc - base, vec3f(tc.xy - base.xy, 0.0), p.uv_free == 0u);
-        px.base[k] = vec3i(clamp(base, vec3f(-2e9), vec3f(2e9)));
+        let base_i = vec3i(clamp(base, vec3f(-2e9), vec3f(2e9)));
+        for (var js = 0u; js < px.cells_s; js++) {
+            px.hash_s[8u * k + js] = kemppinen2025_cell_hash(base_i + kemppinen2025_offset_s(js), l, seed);
+        }
         px.frac[k] = vec4f(fr, 1.0 / (15.749609945722419 * sqrt(det))); // (2 pi)^(3/2)
         // 5. Filter mass inside the evaluated block [corner - 1, corner + 1) on each axis, from the
         // marginal stds (exact for axis-aligned footprints; an approximation otherwise).
@@ -620,13 +636,27 @@ struct Kemppinen2025Ndf {
     visited: u32,
 }
 
+// Kernel product of one facet without the level's constant normalizations (Kemppinen2025Pixel
+// frac.w and the angular norm_a, applied once per level by kemppinen2025_ndf):
+// presence x exp(-(spatial quadratic form q + angular |da|^2 / var) / 2), coloured or not.
+// One exp for both kernels: exp(-q/2) exp(-r/2) = exp(-(q + r)/2).
+fn kemppinen2025_facet_term(p: Kemppinen2025Params, pres: f32, q: f32, da: vec2f, inv_va: f32, fac: Kemppinen2025Facet) -> vec3f {
+    let g = pres * exp(-0.5 * (q + dot(da, da) * inv_va));
+    // particle_saturation = 0: every colour is exactly 1 (skips the hue hash and three cosines).
+    if p.particle_saturation == 0.0 { return vec3f(g); }
+    return g * kemppinen2025_colour(kemppinen2025_hue(fac), p.particle_saturation);
+}
+
 fn kemppinen2025_ndf(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Material, h_tan: vec3f) -> Kemppinen2025Ndf {
     var out: Kemppinen2025Ndf;
     out.d = vec3f(0.0);
     if h_tan.z <= 0.0 { return out; }
     let h = kemppinen2025_to_ref(px, h_tan);
     let y = kemppinen2025_to_square(h, m.alpha, m.ndf);
-    let sigma_a = kemppinen2025_sigma_a(p, h, m.alpha, m.ndf);
+    // D(h) once: the kernel width (kemppinen2025_sigma_a, through the Jacobian D cos) and the
+    // final scale share it.
+    let d_smooth = ndf_eval(h, m.alpha, m.ndf);
+    let sigma_a = clamp(p.microfacet_roughness * sqrt(d_smooth * max(h.z, 0.0)), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
     var sum = vec3f(0.0);
     for (var k = 0u; k < 2u; k++) {
         let lv = px.level[k];
@@ -641,23 +671,39 @@ fn kemppinen2025_ndf(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Material
         let norm_a = inv_va / (2.0 * PI);
         let ba = vec2i(base_a);
         let fs = px.frac[k];
+        let ic = px.inv_cov[k];
+        // The UV mode's filter has no cross terms with its dummy third axis (prepare) and the
+        // offsets' z is 0 there, so its quadratic form is the 2x2 block's, exactly.
+        let ic2 = mat2x2f(ic[0].xy, ic[1].xy);
+        var lsum = vec3f(0.0);
         for (var ja = 0u; ja < 4u; ja++) {
             let oa = vec2i(i32(ja & 1u), i32(ja >> 1u)) - vec2i(1, 1);
-            for (var js = 0u; js < px.cells_s; js++) {
-                let os = kemppinen2025_offset_s(js);
-                let fac = kemppinen2025_facet(px.base[k] + os, ba + oa, lv.x, px.seed);
-                out.visited += 1u;
-                let pres = kemppinen2025_presence(lv.w, fac.roulette);
-                if pres <= 0.0 { continue; }
-                // Offsets from the facet, in cell units: spatial (z = 0 in the UV mode) and angular.
-                var ds = fs.xyz - (vec3f(os) + fac.pos);
-                if px.cells_s == 4u { ds.z = 0.0; }
-                let da = fa - (vec2f(oa) + fac.dir);
-                let gs = fs.w * exp(-0.5 * dot(ds, px.inv_cov[k] * ds));
-                let ga = norm_a * exp(-0.5 * dot(da, da) * inv_va);
-                sum += (pres * gs * ga) * kemppinen2025_colour(fac.hue, p.particle_saturation);
+            let ca = ba + oa;
+            // Two copies of the spatial loop with constant trip counts (4 or 8 cells), so the
+            // cell hashes are read at constant indices.
+            if px.cells_s == 4u {
+                for (var js = 0u; js < 4u; js++) {
+                    let fac = kemppinen2025_facet(px.hash_s[8u * k + js], ca);
+                    let pres = kemppinen2025_presence(lv.w, fac.roulette);
+                    if pres <= 0.0 { continue; }
+                    // Offsets from the facet, in cell units: spatial and angular.
+                    let ds = fs.xy - (vec2f(kemppinen2025_offset_s(js).xy) + fac.pos.xy);
+                    let da = fa - (vec2f(oa) + fac.dir);
+                    lsum += kemppinen2025_facet_term(p, pres, dot(ds, ic2 * ds), da, inv_va, fac);
+                }
+            } else {
+                for (var js = 0u; js < 8u; js++) {
+                    let fac = kemppinen2025_facet(px.hash_s[8u * k + js], ca);
+                    let pres = kemppinen2025_presence(lv.w, fac.roulette);
+                    if pres <= 0.0 { continue; }
+                    let ds = fs.xyz - (vec3f(kemppinen2025_offset_s(js)) + fac.pos);
+                    let da = fa - (vec2f(oa) + fac.dir);
+                    lsum += kemppinen2025_facet_term(p, pres, dot(ds, ic * ds), da, inv_va, fac);
+                }
             }
         }
+        out.visited += 4u * px.cells_s;
+        sum += (fs.w * norm_a) * lsum;
         // Compensation [paper: glint_compensation]: the facets outside the evaluated block, in
         // expectation. Per unit (cell x cell) every pair holds one facet, so the expected sum
         // of all kernels is 1; the block holds mass_s * mass_a of it.
@@ -666,7 +712,7 @@ fn kemppinen2025_ndf(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Material
     }
     // In cell units the kernels' normalizations and the facet density cancel
     // (res_s^2 res_a^2 = N per unit UV area and unit square), so D = D_smooth(h) * sum.
-    out.d = ndf_eval(h, m.alpha, m.ndf) * sum;
+    out.d = d_smooth * sum;
     return out;
 }
 
@@ -764,7 +810,7 @@ fn kemppinen2025_pdf_square(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: M
                     * (kemppinen2025_corner_len(c.y, res_a) + kemppinen2025_corner_len(c.y + 1, res_a));
             if sel <= 0.0 { continue; }
             for (var js = 0u; js < px.cells_s; js++) {
-                let fac = kemppinen2025_facet(px.base[k] + kemppinen2025_offset_s(js), c, lv.x, px.seed);
+                let fac = kemppinen2025_facet(px.hash_s[8u * k + js], c);
                 let acc = kemppinen2025_accept(px, k, js, fac);
                 if acc <= 0.0 { continue; }
                 let yk = (vec2f(c) + fac.dir) / res_a;
@@ -777,7 +823,7 @@ fn kemppinen2025_pdf_square(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: M
         for (var ja = 0u; ja < 4u; ja++) {
             let c = v + vec2i(i32(ja & 1u), i32(ja >> 1u)) - vec2i(1, 1);
             for (var js = 0u; js < px.cells_s; js++) {
-                let fac = kemppinen2025_facet(px.base[k] + kemppinen2025_offset_s(js), c, lv.x, px.seed);
+                let fac = kemppinen2025_facet(px.hash_s[8u * k + js], c);
                 acc_sum += kemppinen2025_accept(px, k, js, fac);
             }
         }
@@ -818,7 +864,7 @@ fn kemppinen2025_sample(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Mater
         // 2. Corner of y0 and the chosen facet around it.
         let v = vec2i(round(u.yz * res_a));
         let c = v + vec2i(i32(ja & 1u), i32(ja >> 1u)) - vec2i(1, 1);
-        let fac = kemppinen2025_facet(px.base[k] + kemppinen2025_offset_s(js), c, lv.x, px.seed);
+        let fac = kemppinen2025_facet(px.hash_s[8u * k + js], c);
         if u.w < kemppinen2025_accept(px, k, js, fac) {
             // 3. Uniform in the facet's disk, folded into the square.
             let yk = (vec2f(c) + fac.dir) / res_a;
