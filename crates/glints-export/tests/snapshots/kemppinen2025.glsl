@@ -63,17 +63,16 @@ struct Kemppinen2025Pixel {
     vec4 level[2];
     mat3x3 inv_cov[2];
     vec4 frac[2];
-    ivec3 base[2];
     vec2 mass_s;
     uint cells_s;
-    uint seed;
     vec2 rot;
+    uvec3 hash_s[16];
 };
 struct Kemppinen2025Facet {
     vec3 pos;
     vec2 dir;
     float roulette;
-    float hue;
+    uint hue_key;
 };
 struct Kemppinen2025Ndf {
     vec3 d;
@@ -112,9 +111,9 @@ const float KEMPPINEN2025_NORMAL_VAR = 0.15915494;
 const float KEMPPINEN2025_SIGMA_A_MAX = 0.25;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
-layout(std430, binding = 0) readonly buffer type_15_block_0Compute { GlintsSample glints_samples[]; };
+layout(std430, binding = 0) readonly buffer type_16_block_0Compute { GlintsSample glints_samples[]; };
 
-layout(std430, binding = 1) buffer type_16_block_1Compute { vec4 glints_results[]; };
+layout(std430, binding = 1) buffer type_17_block_1Compute { vec4 glints_results[]; };
 
 layout(std140, binding = 2) uniform Material_block_2Compute { Material glints_material; };
 
@@ -162,10 +161,10 @@ float alpha_tan(vec3 w, vec2 alpha_3) {
 
 float erf_approx(float x) {
     float s_4 = sign(x);
-    float a_2 = abs(x);
-    float t_1 = (1.0 / (1.0 + (0.3275911 * a_2)));
+    float a_3 = abs(x);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
     float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
-    return (s_4 * (1.0 - (poly * exp((-(a_2) * a_2)))));
+    return (s_4 * (1.0 - (poly * exp((-(a_3) * a_3)))));
 }
 
 float lambda_ggx(vec3 w_1, vec2 alpha_4) {
@@ -178,9 +177,9 @@ float lambda_beckmann(vec3 w_2, vec2 alpha_5) {
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_3 = (1.0 / _e2);
-    float _e8 = erf_approx(a_3);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_3) * a_3)) / ((2.0 * a_3) * 1.7724539))), 0.0);
+    float a_4 = (1.0 / _e2);
+    float _e8 = erf_approx(a_4);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(vec3 w_3, vec2 alpha_6, uint ndf_1) {
@@ -319,8 +318,8 @@ float kemppinen2025_ramp_integral(float u) {
     if ((u >= (0.5 * KEMPPINEN2025_RAMP))) {
         return u;
     }
-    float a_4 = (u + (0.5 * KEMPPINEN2025_RAMP));
-    return ((a_4 * a_4) / (2.0 * KEMPPINEN2025_RAMP));
+    float a_5 = (u + (0.5 * KEMPPINEN2025_RAMP));
+    return ((a_5 * a_5) / (2.0 * KEMPPINEN2025_RAMP));
 }
 
 float kemppinen2025_presence(float w_5, float r) {
@@ -463,30 +462,38 @@ float kemppinen2025_sigma_a(Kemppinen2025Params p, vec3 h_6, vec2 alpha_15, uint
     return clamp((p.microfacet_roughness * sqrt(_e5)), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
 }
 
-Kemppinen2025Facet kemppinen2025_facet(ivec3 cs, ivec2 ca, float level, uint seed) {
-    Kemppinen2025Facet f = Kemppinen2025Facet(vec3(0.0), vec2(0.0), 0.0, 0.0);
+uvec3 kemppinen2025_cell_hash(ivec3 cs, float level, uint seed) {
     uint l = uint(level);
-    uvec3 _e21 = pcg3d(uvec3((uint(cs.x) ^ seed), (uint(cs.y) ^ (l * 2654435769u)), (uint(cs.z) + (2246822507u * (l + 1u)))));
-    uvec3 _e32 = pcg3d(uvec3((uint(ca.x) ^ _e21.x), (uint(ca.y) ^ _e21.y), _e21.z));
-    uvec3 _e38 = pcg3d((_e32 ^ uvec3(1759714724u, 3039394381u, 458671337u)));
-    float _e42 = u32_to_unit(_e32.x);
-    float _e44 = u32_to_unit(_e32.y);
-    float _e46 = u32_to_unit(_e32.z);
-    f.pos = vec3(_e42, _e44, _e46);
-    float _e50 = u32_to_unit(_e38.x);
-    float _e52 = u32_to_unit(_e38.y);
-    f.dir = vec2(_e50, _e52);
-    float _e56 = u32_to_unit(_e38.z);
-    f.roulette = _e56;
-    float _e61 = hash_unit((_e32.x ^ _e38.y));
-    f.hue = _e61;
-    Kemppinen2025Facet _e62 = f;
-    return _e62;
+    uvec3 _e20 = pcg3d(uvec3((uint(cs.x) ^ seed), (uint(cs.y) ^ (l * 2654435769u)), (uint(cs.z) + (2246822507u * (l + 1u)))));
+    return _e20;
+}
+
+Kemppinen2025Facet kemppinen2025_facet(uvec3 a_1, ivec2 ca) {
+    Kemppinen2025Facet f = Kemppinen2025Facet(vec3(0.0), vec2(0.0), 0.0, 0u);
+    uvec3 _e12 = pcg3d(uvec3((uint(ca.x) ^ a_1.x), (uint(ca.y) ^ a_1.y), a_1.z));
+    uvec3 _e18 = pcg3d((_e12 ^ uvec3(1759714724u, 3039394381u, 458671337u)));
+    float _e22 = u32_to_unit(_e12.x);
+    float _e24 = u32_to_unit(_e12.y);
+    float _e26 = u32_to_unit(_e12.z);
+    f.pos = vec3(_e22, _e24, _e26);
+    float _e30 = u32_to_unit(_e18.x);
+    float _e32 = u32_to_unit(_e18.y);
+    f.dir = vec2(_e30, _e32);
+    float _e36 = u32_to_unit(_e18.z);
+    f.roulette = _e36;
+    f.hue_key = (_e12.x ^ _e18.y);
+    Kemppinen2025Facet _e41 = f;
+    return _e41;
+}
+
+float kemppinen2025_hue(Kemppinen2025Facet f_1) {
+    float _e2 = hash_unit(f_1.hue_key);
+    return _e2;
 }
 
 vec3 kemppinen2025_colour(float hue, float s_1) {
-    float a_5 = (6.2831855 * hue);
-    return (vec3(1.0) + (s_1 * cos(vec3(a_5, (a_5 - 2.0943952), (a_5 - 4.1887903)))));
+    float a_6 = (6.2831855 * hue);
+    return (vec3(1.0) + (s_1 * cos(vec3(a_6, (a_6 - 2.0943952), (a_6 - 4.1887903)))));
 }
 
 ivec3 kemppinen2025_offset_s(uint j) {
@@ -518,171 +525,205 @@ vec3 kemppinen2025_from_ref(Kemppinen2025Pixel px_1, vec3 h_8) {
 }
 
 Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s_3, Material m_2) {
-    Kemppinen2025Pixel px_2 = Kemppinen2025Pixel(vec4[2](vec4(0.0), vec4(0.0)), mat3x3[2](mat3x3(0.0), mat3x3(0.0)), vec4[2](vec4(0.0), vec4(0.0)), ivec3[2](ivec3(0), ivec3(0)), vec2(0.0), 0u, 0u, vec2(0.0));
+    Kemppinen2025Pixel px_2 = Kemppinen2025Pixel(vec4[2](vec4(0.0), vec4(0.0)), mat3x3[2](mat3x3(0.0), mat3x3(0.0)), vec4[2](vec4(0.0), vec4(0.0)), vec2(0.0), 0u, vec2(0.0), uvec3[16](uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u)));
     bool local_4 = false;
     vec3 x_5 = vec3(0.0);
-    vec3 a_1 = vec3(0.0);
+    vec3 a_2 = vec3(0.0);
     vec3 b = vec3(0.0);
     vec3 n = vec3(0.0, 0.0, 1.0);
     bool local_5 = false;
     uint k_1 = 0u;
     mat3x3 cov = mat3x3(0.0);
     bool local_6 = false;
+    uint js = 0u;
     float ms = 0.0;
-    px_2.seed = ((m_2.seed * 668265261u) + 374761393u);
+    uint seed_1 = ((m_2.seed * 668265261u) + 374761393u);
     px_2.rot = vec2(1.0, 0.0);
     if ((m_2.glints == 0u)) {
-        Kemppinen2025Pixel _e17 = px_2;
-        return _e17;
+        Kemppinen2025Pixel _e16 = px_2;
+        return _e16;
     }
     if ((p_1.uv_free != 0u)) {
         local_4 = (m_2.alpha.x == m_2.alpha.y);
     } else {
         local_4 = false;
     }
-    bool _e29 = local_4;
-    if (_e29) {
-        vec2 _e31 = kemppinen2025_reference(s_3);
-        px_2.rot = _e31;
+    bool _e28 = local_4;
+    if (_e28) {
+        vec2 _e30 = kemppinen2025_reference(s_3);
+        px_2.rot = _e30;
     }
     if ((p_1.uv_free != 0u)) {
         x_5 = s_3.pos_obj;
-        a_1 = clamp(s_3.dpos_dx, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
+        a_2 = clamp(s_3.dpos_dx, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
         b = clamp(s_3.dpos_dy, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
         px_2.cells_s = 8u;
     } else {
         x_5 = vec3(s_3.uv, 0.0);
-        a_1 = vec3(clamp(s_3.duv_dx, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
+        a_2 = vec3(clamp(s_3.duv_dx, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
         b = vec3(clamp(s_3.duv_dy, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
         px_2.cells_s = 4u;
     }
-    float f_1 = p_1.filter_size;
-    vec3 _e77 = a_1;
-    vec3 _e78 = a_1;
-    float g00_ = dot(_e77, _e78);
-    vec3 _e80 = a_1;
-    vec3 _e81 = b;
-    float g01_ = dot(_e80, _e81);
+    float f_2 = p_1.filter_size;
+    vec3 _e76 = a_2;
+    vec3 _e77 = a_2;
+    float g00_ = dot(_e76, _e77);
+    vec3 _e79 = a_2;
+    vec3 _e80 = b;
+    float g01_ = dot(_e79, _e80);
+    vec3 _e82 = b;
     vec3 _e83 = b;
-    vec3 _e84 = b;
-    float g11_ = dot(_e83, _e84);
+    float g11_ = dot(_e82, _e83);
     float tr = (0.5 * (g00_ + g11_));
     float lmax = (tr + sqrt(max(((tr * tr) - ((g00_ * g11_) - (g01_ * g01_))), 0.0)));
-    float major = (f_1 * sqrt(max(lmax, 0.0)));
+    float major = (f_2 * sqrt(max(lmax, 0.0)));
     if ((p_1.uv_free != 0u)) {
-        vec3 _e105 = a_1;
-        vec3 _e106 = b;
-        vec3 c_3 = cross(_e105, _e106);
+        vec3 _e104 = a_2;
+        vec3 _e105 = b;
+        vec3 c_3 = cross(_e104, _e105);
         float cl = length(c_3);
         if ((cl > 1e-30)) {
             local_5 = (cl < 1e30);
         } else {
             local_5 = false;
         }
-        bool _e120 = local_5;
-        n = (_e120 ? (c_3 / vec3(cl)) : vec3(0.0));
+        bool _e119 = local_5;
+        n = (_e119 ? (c_3 / vec3(cl)) : vec3(0.0));
     }
     float res_1 = exp((0.5 * p_1.log_density));
-    float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_1)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
+    float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_2)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
     float l0_ = floor(lambda);
     float t_3 = (lambda - l0_);
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            uint _e350 = k_1;
-            k_1 = (_e350 + 1u);
+            uint _e366 = k_1;
+            k_1 = (_e366 + 1u);
         }
         loop_init = false;
-        uint _e139 = k_1;
-        if ((_e139 < 2u)) {
+        uint _e138 = k_1;
+        if ((_e138 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e142 = k_1;
-            float l_2 = (l0_ + float(_e142));
-            uint _e147 = k_1;
-            float w_7 = ((_e147 == 1u) ? t_3 : (1.0 - t_3));
+            uint _e141 = k_1;
+            float l_2 = (l0_ + float(_e141));
+            uint _e146 = k_1;
+            float w_7 = ((_e146 == 1u) ? t_3 : (1.0 - t_3));
             float res_s = (res_1 * exp2(-(l_2)));
-            uint _e155 = k_1;
-            float _e157 = kemppinen2025_expected_presence(w_7);
-            px_2.level[_e155] = vec4(l_2, _e157, res_s, w_7);
-            vec3 _e159 = a_1;
-            vec3 ac = (_e159 * (f_1 * res_s));
-            vec3 _e162 = b;
-            vec3 bc = (_e162 * (f_1 * res_s));
+            uint _e154 = k_1;
+            float _e156 = kemppinen2025_expected_presence(w_7);
+            px_2.level[_e154] = vec4(l_2, _e156, res_s, w_7);
+            vec3 _e158 = a_2;
+            vec3 ac = (_e158 * (f_2 * res_s));
+            vec3 _e161 = b;
+            vec3 bc = (_e161 * (f_2 * res_s));
             vec3 acn = (ac * min(1.0, (10000.0 / max(length(ac), 1e-30))));
             vec3 bcn = (bc * min(1.0, (10000.0 / max(length(bc), 1e-30))));
             cov = mat3x3(((acn * acn.x) + (bcn * bcn.x)), ((acn * acn.y) + (bcn * bcn.y)), ((acn * acn.z) + (bcn * bcn.z)));
             if ((p_1.uv_free != 0u)) {
+                vec3 _e202 = n;
                 vec3 _e203 = n;
-                vec3 _e204 = n;
-                local_6 = (dot(_e203, _e204) > 0.0);
+                local_6 = (dot(_e202, _e203) > 0.0);
             } else {
                 local_6 = false;
             }
-            bool _e209 = local_6;
-            if (_e209) {
-                mat3x3 _e210 = cov;
-                vec3 _e212 = n;
-                float _e214 = n.x;
-                vec3 _e216 = n;
-                float _e218 = n.y;
-                vec3 _e220 = n;
-                float _e222 = n.z;
-                cov = (_e210 + (KEMPPINEN2025_NORMAL_VAR * mat3x3((_e212 * _e214), (_e216 * _e218), (_e220 * _e222))));
+            bool _e208 = local_6;
+            if (_e208) {
+                mat3x3 _e209 = cov;
+                vec3 _e211 = n;
+                float _e213 = n.x;
+                vec3 _e215 = n;
+                float _e217 = n.y;
+                vec3 _e219 = n;
+                float _e221 = n.z;
+                cov = (_e209 + (KEMPPINEN2025_NORMAL_VAR * mat3x3((_e211 * _e213), (_e215 * _e217), (_e219 * _e221))));
             } else {
                 if ((p_1.uv_free != 0u)) {
-                    mat3x3 _e230 = cov;
-                    cov = (_e230 + mat3x3(vec3(0.15915494, 0.0, 0.0), vec3(0.0, 0.15915494, 0.0), vec3(0.0, 0.0, 0.15915494)));
+                    mat3x3 _e229 = cov;
+                    cov = (_e229 + mat3x3(vec3(0.15915494, 0.0, 0.0), vec3(0.0, 0.15915494, 0.0), vec3(0.0, 0.0, 0.15915494)));
                 } else {
-                    float _e247 = cov[2][2];
-                    cov[2][2] = (_e247 + KEMPPINEN2025_NORMAL_VAR);
+                    float _e246 = cov[2][2];
+                    cov[2][2] = (_e246 + KEMPPINEN2025_NORMAL_VAR);
                 }
             }
-            mat3x3 _e250 = cov;
-            cov = (_e250 + mat3x3(vec3(1e-6, 0.0, 0.0), vec3(0.0, 1e-6, 0.0), vec3(0.0, 0.0, 1e-6)));
-            mat3x3 _e265 = cov;
-            float det_1 = max(determinant(_e265), 1e-30);
-            uint _e270 = k_1;
-            mat3x3 _e272 = cov;
-            mat3x3 _e273 = kemppinen2025_inverse3_(_e272, det_1);
-            px_2.inv_cov[_e270] = _e273;
-            vec3 _e274 = x_5;
-            vec3 tc = (_e274 * res_s);
+            mat3x3 _e249 = cov;
+            cov = (_e249 + mat3x3(vec3(1e-6, 0.0, 0.0), vec3(0.0, 1e-6, 0.0), vec3(0.0, 0.0, 1e-6)));
+            mat3x3 _e264 = cov;
+            float det_1 = max(determinant(_e264), 1e-30);
+            uint _e269 = k_1;
+            mat3x3 _e271 = cov;
+            mat3x3 _e272 = kemppinen2025_inverse3_(_e271, det_1);
+            px_2.inv_cov[_e269] = _e272;
+            vec3 _e273 = x_5;
+            vec3 tc = (_e273 * res_s);
             vec3 base = roundEven(tc);
             vec3 fr = ((p_1.uv_free == 0u) ? vec3((tc.xy - base.xy), 0.0) : (tc - base));
-            uint _e288 = k_1;
-            px_2.base[_e288] = ivec3(clamp(base, vec3(-2000000000.0), vec3(2000000000.0)));
-            uint _e297 = k_1;
-            px_2.frac[_e297] = vec4(fr, (1.0 / (15.74961 * sqrt(det_1))));
-            float _e313 = cov[0][0];
-            float _e315 = kemppinen2025_interval((-1.0 - fr.x), (1.0 - fr.x), sqrt(_e313));
-            float _e324 = cov[1][1];
-            float _e326 = kemppinen2025_interval((-1.0 - fr.y), (1.0 - fr.y), sqrt(_e324));
-            ms = (_e315 * _e326);
-            if ((p_1.uv_free != 0u)) {
-                float _e332 = ms;
-                float _e341 = cov[2][2];
-                float _e343 = kemppinen2025_interval((-1.0 - fr.z), (1.0 - fr.z), sqrt(_e341));
-                ms = (_e332 * _e343);
+            ivec3 base_i = ivec3(clamp(base, vec3(-2000000000.0), vec3(2000000000.0)));
+            js = 0u;
+            bool loop_init_1 = true;
+            while(true) {
+                if (!loop_init_1) {
+                    uint _e310 = js;
+                    js = (_e310 + 1u);
+                }
+                loop_init_1 = false;
+                uint _e294 = js;
+                uint _e296 = px_2.cells_s;
+                if ((_e294 < _e296)) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e300 = k_1;
+                    uint _e302 = js;
+                    uint _e305 = js;
+                    ivec3 _e306 = kemppinen2025_offset_s(_e305);
+                    uvec3 _e308 = kemppinen2025_cell_hash((base_i + _e306), l_2, seed_1);
+                    px_2.hash_s[((8u * _e300) + _e302)] = _e308;
+                }
             }
-            uint _e346 = k_1;
-            float _e348 = ms;
-            px_2.mass_s[_e346] = _e348;
+            uint _e313 = k_1;
+            px_2.frac[_e313] = vec4(fr, (1.0 / (15.74961 * sqrt(det_1))));
+            float _e329 = cov[0][0];
+            float _e331 = kemppinen2025_interval((-1.0 - fr.x), (1.0 - fr.x), sqrt(_e329));
+            float _e340 = cov[1][1];
+            float _e342 = kemppinen2025_interval((-1.0 - fr.y), (1.0 - fr.y), sqrt(_e340));
+            ms = (_e331 * _e342);
+            if ((p_1.uv_free != 0u)) {
+                float _e348 = ms;
+                float _e357 = cov[2][2];
+                float _e359 = kemppinen2025_interval((-1.0 - fr.z), (1.0 - fr.z), sqrt(_e357));
+                ms = (_e348 * _e359);
+            }
+            uint _e362 = k_1;
+            float _e364 = ms;
+            px_2.mass_s[_e362] = _e364;
         }
     }
-    Kemppinen2025Pixel _e352 = px_2;
-    return _e352;
+    Kemppinen2025Pixel _e368 = px_2;
+    return _e368;
 }
 
-Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_2, Kemppinen2025Pixel px_3, Material m_3, vec3 h_tan) {
+vec3 kemppinen2025_facet_term(Kemppinen2025Params p_2, float pres, float q_1, vec2 da, float inv_va, Kemppinen2025Facet fac) {
+    float g = (pres * exp((-0.5 * (q_1 + (dot(da, da) * inv_va)))));
+    if ((p_2.particle_saturation == 0.0)) {
+        return vec3(g);
+    }
+    float _e17 = kemppinen2025_hue(fac);
+    vec3 _e19 = kemppinen2025_colour(_e17, p_2.particle_saturation);
+    return (g * _e19);
+}
+
+Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel px_3, Material m_3, vec3 h_tan) {
     Kemppinen2025Ndf out_ = Kemppinen2025Ndf(vec3(0.0), 0u);
     vec3 sum = vec3(0.0);
     uint k_2 = 0u;
+    vec3 lsum = vec3(0.0);
     uint ja = 0u;
-    uint js = 0u;
-    vec3 ds = vec3(0.0);
+    uint js_1 = 0u;
+    uint js_2 = 0u;
     out_.d = vec3(0.0);
     if ((h_tan.z <= 0.0)) {
         Kemppinen2025Ndf _e11 = out_;
@@ -690,22 +731,23 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_2, Kemppinen2025Pixel p
     }
     vec3 _e12 = kemppinen2025_to_ref(px_3, h_tan);
     vec2 _e15 = kemppinen2025_to_square(_e12, m_3.alpha, m_3.ndf);
-    float _e18 = kemppinen2025_sigma_a(p_2, _e12, m_3.alpha, m_3.ndf);
-    bool loop_init_1 = true;
+    float _e18 = ndf_eval(_e12, m_3.alpha, m_3.ndf);
+    float sigma_a = clamp((p_3.microfacet_roughness * sqrt((_e18 * max(_e12.z, 0.0)))), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
+    bool loop_init_2 = true;
     while(true) {
-        if (!loop_init_1) {
-            uint _e168 = k_2;
-            k_2 = (_e168 + 1u);
+        if (!loop_init_2) {
+            uint _e213 = k_2;
+            k_2 = (_e213 + 1u);
         }
-        loop_init_1 = false;
-        uint _e24 = k_2;
-        if ((_e24 < 2u)) {
+        loop_init_2 = false;
+        uint _e34 = k_2;
+        if ((_e34 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e28 = k_2;
-            vec4 lv = px_3.level[_e28];
+            uint _e38 = k_2;
+            vec4 lv = px_3.level[_e38];
             if ((lv.y <= 0.0)) {
                 continue;
             }
@@ -713,86 +755,119 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_2, Kemppinen2025Pixel p
             vec2 ta = (_e15 * res_a_1);
             vec2 base_a = roundEven(ta);
             vec2 fa = (ta - base_a);
-            float sa = max((_e18 * res_a_1), 0.001);
-            float inv_va = (1.0 / (sa * sa));
-            float norm_a = (inv_va / 6.2831855);
+            float sa = max((sigma_a * res_a_1), 0.001);
+            float inv_va_1 = (1.0 / (sa * sa));
+            float norm_a = (inv_va_1 / 6.2831855);
             ivec2 ba = ivec2(base_a);
-            uint _e48 = k_2;
-            vec4 fs = px_3.frac[_e48];
+            uint _e58 = k_2;
+            vec4 fs = px_3.frac[_e58];
+            uint _e61 = k_2;
+            mat3x3 ic = px_3.inv_cov[_e61];
+            mat2x2 ic2_ = mat2x2(ic[0].xy, ic[1].xy);
+            lsum = vec3(0.0);
             ja = 0u;
-            bool loop_init_2 = true;
+            bool loop_init_3 = true;
             while(true) {
-                if (!loop_init_2) {
-                    uint _e137 = ja;
-                    ja = (_e137 + 1u);
+                if (!loop_init_3) {
+                    uint _e170 = ja;
+                    ja = (_e170 + 1u);
                 }
-                loop_init_2 = false;
-                uint _e52 = ja;
-                if ((_e52 < 4u)) {
+                loop_init_3 = false;
+                uint _e73 = ja;
+                if ((_e73 < 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e55 = ja;
-                    uint _e59 = ja;
-                    ivec2 oa = (ivec2(int((_e55 & 1u)), int((_e59 >> 1u))) - ivec2(1, 1));
-                    js = 0u;
-                    bool loop_init_3 = true;
-                    while(true) {
-                        if (!loop_init_3) {
-                            uint _e134 = js;
-                            js = (_e134 + 1u);
-                        }
-                        loop_init_3 = false;
-                        uint _e70 = js;
-                        if ((_e70 < px_3.cells_s)) {
-                        } else {
-                            break;
-                        }
-                        {
-                            uint _e73 = js;
-                            ivec3 _e74 = kemppinen2025_offset_s(_e73);
-                            uint _e76 = k_2;
-                            Kemppinen2025Facet _e82 = kemppinen2025_facet((px_3.base[_e76] + _e74), (ba + oa), lv.x, px_3.seed);
-                            uint _e84 = out_.visited;
-                            out_.visited = (_e84 + 1u);
-                            float _e89 = kemppinen2025_presence(lv.w, _e82.roulette);
-                            if ((_e89 <= 0.0)) {
-                                continue;
+                    uint _e76 = ja;
+                    uint _e80 = ja;
+                    ivec2 oa = (ivec2(int((_e76 & 1u)), int((_e80 >> 1u))) - ivec2(1, 1));
+                    ivec2 ca_1 = (ba + oa);
+                    if ((px_3.cells_s == 4u)) {
+                        js_1 = 0u;
+                        bool loop_init_4 = true;
+                        while(true) {
+                            if (!loop_init_4) {
+                                uint _e130 = js_1;
+                                js_1 = (_e130 + 1u);
                             }
-                            ds = (fs.xyz - (vec3(_e74) + _e82.pos));
-                            if ((px_3.cells_s == 4u)) {
-                                ds.z = 0.0;
+                            loop_init_4 = false;
+                            uint _e95 = js_1;
+                            if ((_e95 < 4u)) {
+                            } else {
+                                break;
                             }
-                            vec2 da = (fa - (vec2(oa) + _e82.dir));
-                            vec3 _e108 = ds;
-                            uint _e110 = k_2;
-                            vec3 _e112 = ds;
-                            float gs = (fs.w * exp((-0.5 * dot(_e108, (px_3.inv_cov[_e110] * _e112)))));
-                            float ga = (norm_a * exp(((-0.5 * dot(da, da)) * inv_va)));
-                            vec3 _e125 = sum;
-                            vec3 _e130 = kemppinen2025_colour(_e82.hue, p_2.particle_saturation);
-                            sum = (_e125 + (((_e89 * gs) * ga) * _e130));
+                            {
+                                uint _e100 = k_2;
+                                uint _e102 = js_1;
+                                Kemppinen2025Facet _e105 = kemppinen2025_facet(px_3.hash_s[((8u * _e100) + _e102)], ca_1);
+                                float _e108 = kemppinen2025_presence(lv.w, _e105.roulette);
+                                if ((_e108 <= 0.0)) {
+                                    continue;
+                                }
+                                uint _e112 = js_1;
+                                ivec3 _e113 = kemppinen2025_offset_s(_e112);
+                                vec2 ds_1 = (fs.xy - (vec2(_e113.xy) + _e105.pos.xy));
+                                vec2 da_1 = (fa - (vec2(oa) + _e105.dir));
+                                vec3 _e124 = lsum;
+                                vec3 _e127 = kemppinen2025_facet_term(p_3, _e108, dot(ds_1, (ic2_ * ds_1)), da_1, inv_va_1, _e105);
+                                lsum = (_e124 + _e127);
+                            }
+                        }
+                    } else {
+                        js_2 = 0u;
+                        bool loop_init_5 = true;
+                        while(true) {
+                            if (!loop_init_5) {
+                                uint _e167 = js_2;
+                                js_2 = (_e167 + 1u);
+                            }
+                            loop_init_5 = false;
+                            uint _e134 = js_2;
+                            if ((_e134 < 8u)) {
+                            } else {
+                                break;
+                            }
+                            {
+                                uint _e139 = k_2;
+                                uint _e141 = js_2;
+                                Kemppinen2025Facet _e144 = kemppinen2025_facet(px_3.hash_s[((8u * _e139) + _e141)], ca_1);
+                                float _e147 = kemppinen2025_presence(lv.w, _e144.roulette);
+                                if ((_e147 <= 0.0)) {
+                                    continue;
+                                }
+                                uint _e151 = js_2;
+                                ivec3 _e152 = kemppinen2025_offset_s(_e151);
+                                vec3 ds_2 = (fs.xyz - (vec3(_e152) + _e144.pos));
+                                vec2 da_2 = (fa - (vec2(oa) + _e144.dir));
+                                vec3 _e161 = lsum;
+                                vec3 _e164 = kemppinen2025_facet_term(p_3, _e147, dot(ds_2, (ic * ds_2)), da_2, inv_va_1, _e144);
+                                lsum = (_e161 + _e164);
+                            }
                         }
                     }
                 }
             }
-            float _e145 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
-            float _e152 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
-            float mass_a = (_e145 * _e152);
-            vec3 _e154 = sum;
-            uint _e157 = k_2;
-            sum = (_e154 + vec3((lv.y * max((1.0 - (px_3.mass_s[_e157] * mass_a)), 0.0))));
+            uint _e173 = out_.visited;
+            out_.visited = (_e173 + (4u * px_3.cells_s));
+            vec3 _e178 = sum;
+            vec3 _e181 = lsum;
+            sum = (_e178 + ((fs.w * norm_a) * _e181));
+            float _e190 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
+            float _e197 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
+            float mass_a = (_e190 * _e197);
+            vec3 _e199 = sum;
+            uint _e202 = k_2;
+            sum = (_e199 + vec3((lv.y * max((1.0 - (px_3.mass_s[_e202] * mass_a)), 0.0))));
         }
     }
-    float _e173 = ndf_eval(_e12, m_3.alpha, m_3.ndf);
-    vec3 _e174 = sum;
-    out_.d = (_e173 * _e174);
-    Kemppinen2025Ndf _e176 = out_;
-    return _e176;
+    vec3 _e216 = sum;
+    out_.d = (_e18 * _e216);
+    Kemppinen2025Ndf _e218 = out_;
+    return _e218;
 }
 
-vec3 kemppinen2025_eval(Kemppinen2025Params p_3, Kemppinen2025Pixel px_4, Material m_4, vec3 wi_3, vec3 wo_3) {
+vec3 kemppinen2025_eval(Kemppinen2025Params p_4, Kemppinen2025Pixel px_4, Material m_4, vec3 wi_3, vec3 wo_3) {
     bool local_7 = false;
     if ((m_4.glints == 0u)) {
         vec3 _e10 = material_f0_(m_4);
@@ -809,7 +884,7 @@ vec3 kemppinen2025_eval(Kemppinen2025Params p_3, Kemppinen2025Pixel px_4, Materi
         return vec3(0.0);
     }
     vec3 h_11 = normalize((wi_3 + wo_3));
-    Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_3, px_4, m_4, h_11);
+    Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_4, px_4, m_4, h_11);
     vec3 d_1 = _e27.d;
     float _e31 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
     vec3 _e32 = material_f0_(m_4);
@@ -842,22 +917,22 @@ float kemppinen2025_corner_len(int i, float res) {
     return (1.0 / res);
 }
 
-float kemppinen2025_accept(Kemppinen2025Pixel px_5, uint k_3, uint js_1, Kemppinen2025Facet fac) {
-    vec3 ds_1 = vec3(0.0);
-    ivec3 _e4 = kemppinen2025_offset_s(js_1);
-    ds_1 = (px_5.frac[k_3].xyz - (vec3(_e4) + fac.pos));
+float kemppinen2025_accept(Kemppinen2025Pixel px_5, uint k_3, uint js_3, Kemppinen2025Facet fac_1) {
+    vec3 ds = vec3(0.0);
+    ivec3 _e4 = kemppinen2025_offset_s(js_3);
+    ds = (px_5.frac[k_3].xyz - (vec3(_e4) + fac_1.pos));
     if ((px_5.cells_s == 4u)) {
-        ds_1.z = 0.0;
+        ds.z = 0.0;
     }
-    float _e22 = kemppinen2025_presence(px_5.level[k_3].w, fac.roulette);
-    vec3 _e23 = ds_1;
-    vec3 _e26 = ds_1;
+    float _e22 = kemppinen2025_presence(px_5.level[k_3].w, fac_1.roulette);
+    vec3 _e23 = ds;
+    vec3 _e26 = ds;
     return (_e22 * exp((-0.5 * dot(_e23, (px_5.inv_cov[k_3] * _e26)))));
 }
 
-float kemppinen2025_radius(Kemppinen2025Params p_4, Material m_5, vec2 yk, float res_a) {
+float kemppinen2025_radius(Kemppinen2025Params p_5, Material m_5, vec2 yk, float res_a) {
     vec3 _e11 = kemppinen2025_from_square(clamp(yk, vec2(0.0), vec2(1.0)), m_5.alpha, m_5.ndf);
-    float _e14 = kemppinen2025_sigma_a(p_4, _e11, m_5.alpha, m_5.ndf);
+    float _e14 = kemppinen2025_sigma_a(p_5, _e11, m_5.alpha, m_5.ndf);
     return clamp((2.0 * _e14), (0.25 / res_a), min(0.5, (1.0 / res_a)));
 }
 
@@ -867,13 +942,13 @@ float kemppinen2025_folded_disk(vec2 y_1, vec2 c, float r_2) {
     uint j_1 = 0u;
     float xs[3] = float[3](y_1.x, -(y_1.x), (2.0 - y_1.x));
     float ys[3] = float[3](y_1.y, -(y_1.y), (2.0 - y_1.y));
-    bool loop_init_4 = true;
+    bool loop_init_6 = true;
     while(true) {
-        if (!loop_init_4) {
+        if (!loop_init_6) {
             uint _e45 = i_1;
             i_1 = (_e45 + 1u);
         }
-        loop_init_4 = false;
+        loop_init_6 = false;
         uint _e21 = i_1;
         if ((_e21 < 3u)) {
         } else {
@@ -881,13 +956,13 @@ float kemppinen2025_folded_disk(vec2 y_1, vec2 c, float r_2) {
         }
         {
             j_1 = 0u;
-            bool loop_init_5 = true;
+            bool loop_init_7 = true;
             while(true) {
-                if (!loop_init_5) {
+                if (!loop_init_7) {
                     uint _e42 = j_1;
                     j_1 = (_e42 + 1u);
                 }
-                loop_init_5 = false;
+                loop_init_7 = false;
                 uint _e26 = j_1;
                 if ((_e26 < 3u)) {
                 } else {
@@ -909,25 +984,25 @@ float kemppinen2025_folded_disk(vec2 y_1, vec2 c, float r_2) {
     return (_e47 / ((PI * r_2) * r_2));
 }
 
-float kemppinen2025_pdf_square(Kemppinen2025Params p_5, Kemppinen2025Pixel px_6, Material m_6, vec2 y_2) {
+float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6, Material m_6, vec2 y_2) {
     float pdf = 0.0;
     uint k_4 = 0u;
     float lev = 0.0;
     uint i_2 = 0u;
-    uint js_2 = 0u;
+    uint js_4 = 0u;
     float acc_sum = 0.0;
     uint ja_1 = 0u;
-    uint js_3 = 0u;
+    uint js_5 = 0u;
     vec2 ek = vec2(px_6.level[0].y, px_6.level[1].y);
     float etot = (ek.x + ek.y);
     float kc = float((4u * px_6.cells_s));
-    bool loop_init_6 = true;
+    bool loop_init_8 = true;
     while(true) {
-        if (!loop_init_6) {
-            uint _e177 = k_4;
-            k_4 = (_e177 + 1u);
+        if (!loop_init_8) {
+            uint _e175 = k_4;
+            k_4 = (_e175 + 1u);
         }
-        loop_init_6 = false;
+        loop_init_8 = false;
         uint _e22 = k_4;
         if ((_e22 < 2u)) {
         } else {
@@ -944,13 +1019,13 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_5, Kemppinen2025Pixel px_6,
             lev = 0.0;
             ivec2 cy = ivec2(floor((y_2 * res_a_2)));
             i_2 = 0u;
-            bool loop_init_7 = true;
+            bool loop_init_9 = true;
             while(true) {
-                if (!loop_init_7) {
-                    uint _e110 = i_2;
-                    i_2 = (_e110 + 1u);
+                if (!loop_init_9) {
+                    uint _e109 = i_2;
+                    i_2 = (_e109 + 1u);
                 }
-                loop_init_7 = false;
+                loop_init_9 = false;
                 uint _e41 = i_2;
                 if ((_e41 < 9u)) {
                 } else {
@@ -968,35 +1043,34 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_5, Kemppinen2025Pixel px_6,
                     if ((sel <= 0.0)) {
                         continue;
                     }
-                    js_2 = 0u;
-                    bool loop_init_8 = true;
+                    js_4 = 0u;
+                    bool loop_init_10 = true;
                     while(true) {
-                        if (!loop_init_8) {
-                            uint _e107 = js_2;
-                            js_2 = (_e107 + 1u);
+                        if (!loop_init_10) {
+                            uint _e106 = js_4;
+                            js_4 = (_e106 + 1u);
                         }
-                        loop_init_8 = false;
-                        uint _e77 = js_2;
+                        loop_init_10 = false;
+                        uint _e77 = js_4;
                         if ((_e77 < px_6.cells_s)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e81 = k_4;
-                            uint _e83 = js_2;
-                            ivec3 _e84 = kemppinen2025_offset_s(_e83);
-                            Kemppinen2025Facet _e88 = kemppinen2025_facet((px_6.base[_e81] + _e84), c_4, lv_1.x, px_6.seed);
-                            uint _e89 = k_4;
-                            uint _e90 = js_2;
-                            float _e91 = kemppinen2025_accept(px_6, _e89, _e90, _e88);
-                            if ((_e91 <= 0.0)) {
+                            uint _e82 = k_4;
+                            uint _e84 = js_4;
+                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[((8u * _e82) + _e84)], c_4);
+                            uint _e88 = k_4;
+                            uint _e89 = js_4;
+                            float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
+                            if ((_e90 <= 0.0)) {
                                 continue;
                             }
-                            vec2 yk_1 = ((vec2(c_4) + _e88.dir) / vec2(res_a_2));
-                            float _e99 = lev;
-                            float _e102 = kemppinen2025_radius(p_5, m_6, yk_1, res_a_2);
-                            float _e103 = kemppinen2025_folded_disk(y_2, yk_1, _e102);
-                            lev = (_e99 + (((sel / kc) * _e91) * _e103));
+                            vec2 yk_1 = ((vec2(c_4) + _e87.dir) / vec2(res_a_2));
+                            float _e98 = lev;
+                            float _e101 = kemppinen2025_radius(p_6, m_6, yk_1, res_a_2);
+                            float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
+                            lev = (_e98 + (((sel / kc) * _e90) * _e102));
                         }
                     }
                 }
@@ -1004,63 +1078,62 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_5, Kemppinen2025Pixel px_6,
             ivec2 v_3 = ivec2(roundEven((y_2 * res_a_2)));
             acc_sum = 0.0;
             ja_1 = 0u;
-            bool loop_init_9 = true;
+            bool loop_init_11 = true;
             while(true) {
-                if (!loop_init_9) {
-                    uint _e159 = ja_1;
-                    ja_1 = (_e159 + 1u);
+                if (!loop_init_11) {
+                    uint _e157 = ja_1;
+                    ja_1 = (_e157 + 1u);
                 }
-                loop_init_9 = false;
-                uint _e119 = ja_1;
-                if ((_e119 < 4u)) {
+                loop_init_11 = false;
+                uint _e118 = ja_1;
+                if ((_e118 < 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e122 = ja_1;
-                    uint _e126 = ja_1;
-                    ivec2 c_5 = ((v_3 + ivec2(int((_e122 & 1u)), int((_e126 >> 1u)))) - ivec2(1, 1));
-                    js_3 = 0u;
-                    bool loop_init_10 = true;
+                    uint _e121 = ja_1;
+                    uint _e125 = ja_1;
+                    ivec2 c_5 = ((v_3 + ivec2(int((_e121 & 1u)), int((_e125 >> 1u)))) - ivec2(1, 1));
+                    js_5 = 0u;
+                    bool loop_init_12 = true;
                     while(true) {
-                        if (!loop_init_10) {
-                            uint _e156 = js_3;
-                            js_3 = (_e156 + 1u);
+                        if (!loop_init_12) {
+                            uint _e154 = js_5;
+                            js_5 = (_e154 + 1u);
                         }
-                        loop_init_10 = false;
-                        uint _e138 = js_3;
-                        if ((_e138 < px_6.cells_s)) {
+                        loop_init_12 = false;
+                        uint _e137 = js_5;
+                        if ((_e137 < px_6.cells_s)) {
                         } else {
                             break;
                         }
                         {
                             uint _e142 = k_4;
-                            uint _e144 = js_3;
-                            ivec3 _e145 = kemppinen2025_offset_s(_e144);
-                            Kemppinen2025Facet _e149 = kemppinen2025_facet((px_6.base[_e142] + _e145), c_5, lv_1.x, px_6.seed);
-                            float _e150 = acc_sum;
-                            uint _e151 = k_4;
-                            uint _e152 = js_3;
-                            float _e153 = kemppinen2025_accept(px_6, _e151, _e152, _e149);
-                            acc_sum = (_e150 + _e153);
+                            uint _e144 = js_5;
+                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[((8u * _e142) + _e144)], c_5);
+                            float _e148 = acc_sum;
+                            uint _e149 = k_4;
+                            uint _e150 = js_5;
+                            float _e151 = kemppinen2025_accept(px_6, _e149, _e150, _e147);
+                            acc_sum = (_e148 + _e151);
                         }
                     }
                 }
             }
-            float _e161 = lev;
-            float _e162 = acc_sum;
-            lev = (_e161 + max((1.0 - (_e162 / kc)), 0.0));
-            float _e169 = pdf;
-            uint _e170 = k_4;
-            float _e173 = lev;
-            pdf = (_e169 + ((ek[_e170] / etot) * _e173));
+            float _e159 = lev;
+            float _e160 = acc_sum;
+            lev = (_e159 + max((1.0 - (_e160 / kc)), 0.0));
+            float _e167 = pdf;
+            uint _e168 = k_4;
+            float _e171 = lev;
+            pdf = (_e167 + ((ek[_e168] / etot) * _e171));
         }
     }
-    float _e179 = pdf;
-    return _e179;
+    float _e177 = pdf;
+    return _e177;
 }
 
-float kemppinen2025_pdf_h(Kemppinen2025Params p_6, Kemppinen2025Pixel px_7, Material m_7, vec3 h_tan_1) {
+float kemppinen2025_pdf_h(Kemppinen2025Params p_7, Kemppinen2025Pixel px_7, Material m_7, vec3 h_tan_1) {
     bool local_10 = false;
     if ((h_tan_1.z <= 0.0)) {
         return 0.0;
@@ -1077,12 +1150,12 @@ float kemppinen2025_pdf_h(Kemppinen2025Params p_6, Kemppinen2025Pixel px_7, Mate
         return _e28;
     }
     vec2 _e31 = kemppinen2025_to_square(_e8, m_7.alpha, m_7.ndf);
-    float _e32 = kemppinen2025_pdf_square(p_6, px_7, m_7, _e31);
+    float _e32 = kemppinen2025_pdf_square(p_7, px_7, m_7, _e31);
     float _e35 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
     return (_e32 * _e35);
 }
 
-Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_7, Kemppinen2025Pixel px_8, Material m_8, vec3 wo_4, vec4 u_1, vec2 u2_) {
+Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_8, Kemppinen2025Pixel px_8, Material m_8, vec3 wo_4, vec4 u_1, vec2 u2_) {
     vec2 y_3 = vec2(0.0);
     bool local_11 = false;
     uint k_5 = 0u;
@@ -1117,56 +1190,55 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_7, Kemppinen2025P
         float _e50 = uk;
         uint idx = min(uint((_e50 * float(kc_1))), (kc_1 - 1u));
         uint ja_2 = (idx / px_8.cells_s);
-        uint js_4 = (idx % px_8.cells_s);
+        uint js_6 = (idx % px_8.cells_s);
         ivec2 v_4 = ivec2(roundEven((u_1.yz * res_a_3)));
         ivec2 c_6 = ((v_4 + ivec2(int((ja_2 & 1u)), int((ja_2 >> 1u)))) - ivec2(1, 1));
-        uint _e78 = k_5;
-        ivec3 _e80 = kemppinen2025_offset_s(js_4);
-        Kemppinen2025Facet _e84 = kemppinen2025_facet((px_8.base[_e78] + _e80), c_6, lv_2.x, px_8.seed);
-        uint _e86 = k_5;
-        float _e87 = kemppinen2025_accept(px_8, _e86, js_4, _e84);
-        if ((u_1.w < _e87)) {
-            vec2 yk_2 = ((vec2(c_6) + _e84.dir) / vec2(res_a_3));
-            float _e94 = kemppinen2025_radius(p_7, m_8, yk_2, res_a_3);
-            float r_6 = (_e94 * sqrt(u2_.x));
+        uint _e79 = k_5;
+        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[((8u * _e79) + js_6)], c_6);
+        uint _e85 = k_5;
+        float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
+        if ((u_1.w < _e86)) {
+            vec2 yk_2 = ((vec2(c_6) + _e83.dir) / vec2(res_a_3));
+            float _e93 = kemppinen2025_radius(p_8, m_8, yk_2, res_a_3);
+            float r_6 = (_e93 * sqrt(u2_.x));
             float phi_2 = (6.2831855 * u2_.y);
             z = (yk_2 + (r_6 * vec2(cos(phi_2), sin(phi_2))));
+            vec2 _e106 = z;
             vec2 _e107 = z;
-            vec2 _e108 = z;
-            vec2 _e110 = z;
-            z = mix(_e107, -(_e108), lessThan(_e110, vec2(0.0)));
+            vec2 _e109 = z;
+            z = mix(_e106, -(_e107), lessThan(_e109, vec2(0.0)));
+            vec2 _e114 = z;
             vec2 _e115 = z;
-            vec2 _e116 = z;
-            vec2 _e120 = z;
-            z = mix(_e115, (vec2(2.0) - _e116), greaterThan(_e120, vec2(1.0)));
-            vec2 _e125 = z;
-            y_3 = clamp(_e125, vec2(0.0), vec2(1.0));
+            vec2 _e119 = z;
+            z = mix(_e114, (vec2(2.0) - _e115), greaterThan(_e119, vec2(1.0)));
+            vec2 _e124 = z;
+            y_3 = clamp(_e124, vec2(0.0), vec2(1.0));
         }
     }
-    vec2 _e133 = y_3;
-    vec3 _e136 = kemppinen2025_from_square(_e133, m_8.alpha, m_8.ndf);
-    vec3 _e137 = kemppinen2025_from_ref(px_8, _e136);
-    out_1.h = _e137;
-    vec3 _e140 = out_1.h;
-    float _e141 = kemppinen2025_pdf_h(p_7, px_8, m_8, _e140);
-    out_1.pdf_h = _e141;
-    vec3 _e143 = out_1.h;
-    float c_7 = dot(wo_4, _e143);
-    vec3 _e149 = out_1.h;
-    out_1.wi = (((2.0 * c_7) * _e149) - wo_4);
+    vec2 _e132 = y_3;
+    vec3 _e135 = kemppinen2025_from_square(_e132, m_8.alpha, m_8.ndf);
+    vec3 _e136 = kemppinen2025_from_ref(px_8, _e135);
+    out_1.h = _e136;
+    vec3 _e139 = out_1.h;
+    float _e140 = kemppinen2025_pdf_h(p_8, px_8, m_8, _e139);
+    out_1.pdf_h = _e140;
+    vec3 _e142 = out_1.h;
+    float c_7 = dot(wo_4, _e142);
+    vec3 _e148 = out_1.h;
+    out_1.wi = (((2.0 * c_7) * _e148) - wo_4);
     if ((c_7 > 0.0)) {
-        float _e158 = out_1.wi.z;
-        local_12 = (_e158 > 0.0);
+        float _e157 = out_1.wi.z;
+        local_12 = (_e157 > 0.0);
     } else {
         local_12 = false;
     }
-    bool _e162 = local_12;
-    if (_e162) {
-        float _e165 = out_1.pdf_h;
-        out_1.pdf_wi = (_e165 / (4.0 * c_7));
+    bool _e161 = local_12;
+    if (_e161) {
+        float _e164 = out_1.pdf_h;
+        out_1.pdf_wi = (_e164 / (4.0 * c_7));
     }
-    Kemppinen2025Sample _e169 = out_1;
-    return _e169;
+    Kemppinen2025Sample _e168 = out_1;
+    return _e168;
 }
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
@@ -1183,14 +1255,14 @@ void main() {
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = glints_samples[i_3];
-    GlintSurface s_5 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz);
+    GlintsSample q_2 = glints_samples[i_3];
+    GlintSurface s_5 = GlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, floatBitsToUint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz);
     Kemppinen2025Params _e43 = glints_params;
     Material _e45 = glints_material;
     Kemppinen2025Pixel _e46 = kemppinen2025_prepare(_e43, s_5, _e45);
     Kemppinen2025Params _e50 = glints_params;
     Material _e52 = glints_material;
-    vec3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
+    vec3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
     glints_results[i_3] = vec4(_e57, 1.0);
     return;
 }
