@@ -847,3 +847,57 @@ fn zirr2016_continuous_in_the_footprint() {
     eprintln!("zirr2016 no pop: control (footprint x1.5): relative change {:.1} %", 100.0 * j);
     assert!(j > 0.1, "control jump only {j}");
 }
+
+#[test]
+fn zirr2016_zero_count_shortcut_changes_nothing() {
+    // Eval stops a cell after its hash when its uniform lies below a bound on P(count = 0)
+    // (zirr2016_zero_below, once per level and light, and again in the sampler): an exact
+    // shortcut. Here the method is compared with itself with the shortcut off, on random
+    // footprints and light/view pairs around the highlight for several parameter sets, glints
+    // dense and sparse: every output must be the same (to float rounding; the arithmetic of the
+    // cells that are not skipped is unchanged). Control: the bound without its factor 1 / 0.9
+    // (the trial probability's rounding up to a power of 0.9) skips cells that do glint.
+    const SHORTCUT: &str = "return 1.0 - ZIRR2016_ZERO_SLACK * (bound / ZIRR2016_P_STEP) - ZIRR2016_ZERO_ABS;";
+    let off = variant(SHORTCUT, "return -1.0;");
+    let loose = variant(SHORTCUT, "return 1.0 - bound;");
+    let m = method();
+    let mut sets = vec![
+        m.defaults(),
+        with(&[("variation", 0.0)]),
+        with(&[("density", 1e8), ("search_cone", 0.0)]),
+        with(&[("density", 1e4), ("micro_roughness", 0.5)]),
+    ];
+    for pre in ["thesis", "authors"] {
+        sets.push(m.preset(pre).unwrap());
+    }
+    let pi = std::f64::consts::PI;
+    let mut rng = SplitMix64::new(31);
+    const N: usize = 1 << 13;
+    let cases: Vec<Case> = (0..N)
+        .map(|_| {
+            let uv = [(rng.next_f64() * 16.0) as f32, (rng.next_f64() * 16.0) as f32];
+            // Minor width 1e-4..1e-2 UV (0.05 .. 500 microdetails per cell by default), ratio 1..6.
+            let minor = (1e-4f64 * 100f64.powf(rng.next_f64())) as f32;
+            let ratio = (6f64.powf(rng.next_f64())) as f32;
+            let (dx, dy) = footprint(minor, ratio, (rng.next_f64() * pi) as f32);
+            // Light and view mirrored about the normal, perturbed: h within ~0.3 rad of n.
+            let t = rng.next_f64() * 1.2;
+            let ph = rng.next_f64() * 2.0 * pi;
+            let wi = r::sph(t + 0.3 * (rng.next_f64() - 0.5), ph + pi + 0.6 * (rng.next_f64() - 0.5));
+            let alpha = [[0.15f32, 0.15], [0.3, 0.1], [0.05, 0.05]][rng.next_u64() as usize % 3];
+            Case { wi, wo: r::sph(t, ph), uv, alpha, glints: true, dx, dy, seed: 9 }
+        })
+        .collect();
+    let (mut nonzero, mut loose_diff) = (0usize, 0usize);
+    for p in &sets {
+        let (a, b, c) = (run(p, &cases), run_on(off, p, &cases), run_on(loose, p, &cases));
+        for k in 0..N {
+            assert!((a[k] - b[k]).abs() <= 1e-5 * b[k].abs() + 1e-30, "params {:?}: case {k} {:?}: {} with the shortcut, {} without", p.values, cases[k], a[k], b[k]);
+            nonzero += usize::from(b[k] > 0.0);
+            loose_diff += usize::from((c[k] - b[k]).abs() > 1e-5 * b[k].abs() + 1e-30);
+        }
+    }
+    eprintln!("zirr2016 zero-count shortcut: {} sets x {N} cases, {nonzero} non-zero, all equal; a bound without 1 / 0.9 changes {loose_diff}", sets.len());
+    assert!(nonzero > sets.len() * N / 20, "only {nonzero} non-zero outputs: nothing to compare");
+    assert!(loose_diff > 0, "control: a too-high bound went unnoticed");
+}
