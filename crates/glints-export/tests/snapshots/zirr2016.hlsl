@@ -68,8 +68,11 @@ struct Zirr2016Params {
 struct Zirr2016Pixel {
     float2 alpha;
     float2 count;
+    float2 trials_max;
+    uint level_cells;
     uint seed[40];
     float weight[40];
+    int _end_pad_0;
 };
 
 struct GlintsSample {
@@ -94,7 +97,6 @@ static const uint DIFFUSE_BURLEY = 1u;
 static const float COS_EPS = 0.0001;
 static const float ZIRR2016_MAX_ANISO = 4.0;
 static const uint ZIRR2016_MAX_HALF_TAPS = 2u;
-static const uint ZIRR2016_LEVEL_CELLS = 20u;
 static const uint ZIRR2016_CELLS = 40u;
 static const float ZIRR2016_LOD_MIN = -24.0;
 static const float ZIRR2016_LOD_MAX = 24.0;
@@ -102,6 +104,9 @@ static const float ZIRR2016_INDEX_MAX = 1073741800.0;
 static const float ZIRR2016_GAUSS_MEAN = 5.0;
 static const uint ZIRR2016_MAX_K = 16u;
 static const float ZIRR2016_P_STEP = 0.9;
+static const float ZIRR2016_ERFINV_MAX = 2.33;
+static const float ZIRR2016_ZERO_SLACK = 1.01;
+static const float ZIRR2016_ZERO_ABS = 0.0001;
 static const float ZIRR2016_PARABOLOID_SCALE = 0.75;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
@@ -437,6 +442,11 @@ float zirr2016_binomial_icdf(float u, float n, float p_1)
     return min(_e43, n);
 }
 
+float zirr2016_zero_below(float bound)
+{
+    return ((1.0 - (ZIRR2016_ZERO_SLACK * (bound / ZIRR2016_P_STEP))) - ZIRR2016_ZERO_ABS);
+}
+
 float zirr2016_binomial(float u_1, float n_1, float p_2)
 {
     bool local_3 = (bool)0;
@@ -462,13 +472,17 @@ float zirr2016_binomial(float u_1, float n_1, float p_2)
     }
     float nt = max(ceil(n_1), 1.0);
     float pt = min(((p_2 * n_1) / nt), 1.0);
+    const float _e46 = zirr2016_zero_below((nt * pt));
+    if ((u_1 < _e46)) {
+        return 0.0;
+    }
     float e_1 = max((log2(pt) / -0.15200312), 0.0);
     float e0_ = floor(e_1);
     float p_hi = exp2((e0_ * -0.15200312));
     float p_lo = (p_hi * ZIRR2016_P_STEP);
-    const float _e56 = zirr2016_binomial_icdf(u_1, nt, p_hi);
-    const float _e57 = zirr2016_binomial_icdf(u_1, nt, p_lo);
-    return lerp(_e56, _e57, (e_1 - e0_));
+    const float _e60 = zirr2016_binomial_icdf(u_1, nt, p_hi);
+    const float _e61 = zirr2016_binomial_icdf(u_1, nt, p_lo);
+    return lerp(_e60, _e61, (e_1 - e0_));
 }
 
 uint zirr2016_cell_seed(int i_1, int j, int level, uint material_seed)
@@ -574,27 +588,30 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
             }
         }
     }
+    uint k0_ = (ZIRR2016_MAX_HALF_TAPS - mhalf);
+    px.level_cells = (4u * ((2u * mhalf) + 1u));
+    float mls_max = max((1.0 + (abs(p_3.variation) * ZIRR2016_ERFINV_MAX)), 1.0);
     uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
     bool loop_init_2 = true;
     while(true) {
         if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e314 = lv;
-            lv = (_e314 + 1u);
+            uint _e344 = lv;
+            lv = (_e344 + 1u);
         }
         loop_init_2 = false;
-        uint _e183 = lv;
-        if ((_e183 < 2u)) {
+        uint _e200 = lv;
+        if ((_e200 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e186 = lv;
-            float level_1 = (l0_ + float(_e186));
+            uint _e203 = lv;
+            float level_1 = (l0_ + float(_e203));
             float cell = exp2(level_1);
-            uint _e192 = lv;
-            float lweight = ((_e192 == 1u) ? lt : (1.0 - lt));
+            uint _e209 = lv;
+            float lweight = ((_e209 == 1u) ? lt : (1.0 - lt));
             k_2 = 0u;
             uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
             bool loop_init_3 = true;
@@ -602,25 +619,25 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
                 if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e298 = k_2;
-                    k_2 = (_e298 + 1u);
+                    uint _e317 = k_2;
+                    k_2 = (_e317 + 1u);
                 }
                 loop_init_3 = false;
-                uint _e198 = k_2;
-                if ((_e198 <= 4u)) {
+                uint _e215 = k_2;
+                if ((_e215 <= 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e201 = k_2;
-                    float mm_1 = (float(_e201) - 2.0);
+                    uint _e218 = k_2;
+                    float mm_1 = (float(_e218) - 2.0);
                     if ((abs(mm_1) > float(mhalf))) {
                         continue;
                     }
-                    float _e215 = tsum;
-                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e215);
-                    float2 _e217 = axis;
-                    float2 pos = (uv + (_e217 * (mm_1 * w_6)));
+                    float _e232 = tsum;
+                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e232);
+                    float2 _e234 = axis;
+                    float2 pos = (uv + (_e234 * (mm_1 * w_6)));
                     float2 q_1 = ((pos / (cell).xx) - (0.5).xx);
                     float2 base = clamp(floor(q_1), (-1073741800.0).xx, (1073741800.0).xx);
                     float2 f = clamp((q_1 - base), (0.0).xx, (1.0).xx);
@@ -632,42 +649,50 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
                         if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
                         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                         if (!loop_init_4) {
-                            uint _e295 = c;
-                            c = (_e295 + 1u);
+                            uint _e314 = c;
+                            c = (_e314 + 1u);
                         }
                         loop_init_4 = false;
-                        uint _e241 = c;
-                        if ((_e241 < 4u)) {
+                        uint _e258 = c;
+                        if ((_e258 < 4u)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e244 = c;
-                            uint _e248 = c;
-                            int2 o = int2(int((_e244 & 1u)), int((_e248 >> 1u)));
+                            uint _e261 = c;
+                            uint _e265 = c;
+                            int2 o = int2(int((_e261 & 1u)), int((_e265 >> 1u)));
                             float bw = (((o.x == int(1)) ? f.x : (1.0 - f.x)) * ((o.y == int(1)) ? f.y : (1.0 - f.y)));
-                            uint _e271 = lv;
-                            uint _e274 = k_2;
-                            uint _e277 = c;
-                            uint idx = (((ZIRR2016_LEVEL_CELLS * _e271) + (4u * _e274)) + _e277);
-                            const uint _e289 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
-                            px.seed[min(uint(idx), 39u)] = _e289;
+                            uint _e288 = px.level_cells;
+                            uint _e289 = lv;
+                            uint _e292 = k_2;
+                            uint _e296 = c;
+                            uint idx = (((_e288 * _e289) + (4u * (_e292 - k0_))) + _e296);
+                            const uint _e308 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
+                            px.seed[min(uint(idx), 39u)] = _e308;
                             px.weight[min(uint(idx), 39u)] = ((lweight * bw) * tw);
                         }
                     }
                 }
             }
             float lc = clamp(((p_3.density * cell) * cell), 0.0, 1e30);
-            uint _e306 = lv;
-            if ((_e306 == 0u)) {
+            uint _e325 = lv;
+            if ((_e325 == 0u)) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
+            float tm = max(ceil((lc * mls_max)), 1.0);
+            uint _e336 = lv;
+            if ((_e336 == 0u)) {
+                px.trials_max.x = tm;
+            } else {
+                px.trials_max.y = tm;
+            }
         }
     }
-    Zirr2016Pixel _e316 = px;
-    const Zirr2016Pixel zirr2016pixel_1 = _e316;
+    Zirr2016Pixel _e346 = px;
+    const Zirr2016Pixel zirr2016pixel_1 = _e346;
     return zirr2016pixel_1;
 }
 
@@ -714,60 +739,77 @@ float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float
     float2 hp = ((ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * (mu + (p_4.search_cone).xx)));
     float _e85 = hit;
     float cap = (p_4.dynamic_range * _e85);
+    float _e89 = hit;
+    const float _e91 = zirr2016_zero_below((px_1.trials_max.x * _e89));
+    float _e94 = hit;
+    const float _e96 = zirr2016_zero_below((px_1.trials_max.y * _e94));
+    float2 zero_below = float2(_e91, _e96);
     seeds = px_1.seed;
     weights = px_1.weight;
+    uint cells = min((2u * px_1.level_cells), ZIRR2016_CELLS);
     uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
     bool loop_init_5 = true;
     while(true) {
         if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e172 = c_1;
-            c_1 = (_e172 + 1u);
+            uint _e193 = c_1;
+            c_1 = (_e193 + 1u);
         }
         loop_init_5 = false;
-        uint _e95 = c_1;
-        if ((_e95 < ZIRR2016_CELLS)) {
+        uint _e111 = c_1;
+        if ((_e111 < cells)) {
         } else {
             break;
         }
         {
-            uint _e98 = c_1;
-            float w_7 = weights[min(uint(_e98), 39u)];
+            uint _e113 = c_1;
+            float w_7 = weights[min(uint(_e113), 39u)];
             if (!((w_7 > 0.0))) {
                 continue;
             }
-            uint _e104 = c_1;
-            uint seed = seeds[min(uint(_e104), 39u)];
-            uint _e111 = c_1;
-            float n_2 = ((_e111 >= ZIRR2016_LEVEL_CELLS) ? px_1.count.y : px_1.count.x);
+            uint _e119 = c_1;
+            uint seed = seeds[min(uint(_e119), 39u)];
+            uint _e122 = c_1;
+            bool fine = (_e122 < px_1.level_cells);
+            float n_2 = (fine ? px_1.count.x : px_1.count.y);
             float2 off = (float2(float((seed & 65535u)), float((seed >> 16u))) * 1.5258789e-5);
             int2 cone = naga_f2i32(clamp(floor((hp + off)), (-1073741800.0).xx, (1073741800.0).xx));
-            const uint3 _e137 = pcg3d(uint3(seed, asuint(cone.x), asuint(cone.y)));
-            const float _e140 = u32_to_unit(_e137.y);
-            const float _e144 = zirr2016_erfinv(lerp(-0.999, 0.999, _e140));
-            mls = (1.0 + (p_4.variation * _e144));
-            float _e149 = mls;
-            if ((_e149 <= 0.0)) {
-                float _e152 = mls;
-                float _e154 = mls;
-                mls = (frac(_e152) / (1.0 - _e154));
+            const uint3 _e152 = pcg3d(uint3(seed, asuint(cone.x), asuint(cone.y)));
+            const float _e154 = u32_to_unit(_e152.x);
+            if ((_e154 < (fine ? zero_below.x : zero_below.y))) {
+                continue;
             }
-            float _e158 = mls;
-            float ns = (n_2 * max(_e158, 1e-12));
-            const float _e163 = u32_to_unit(_e137.x);
-            float _e164 = hit;
-            const float _e165 = zirr2016_binomial(_e163, ns, _e164);
-            float _e166 = sum;
-            sum = (_e166 + (w_7 * min((_e165 / ns), cap)));
+            const float _e161 = u32_to_unit(_e152.y);
+            const float _e165 = zirr2016_erfinv(lerp(-0.999, 0.999, _e161));
+            mls = (1.0 + (p_4.variation * _e165));
+            float _e170 = mls;
+            if ((_e170 <= 0.0)) {
+                float _e173 = mls;
+                float _e175 = mls;
+                mls = (frac(_e173) / (1.0 - _e175));
+            }
+            float _e179 = mls;
+            float ns = (n_2 * max(_e179, 1e-12));
+            float _e183 = hit;
+            const float _e184 = zirr2016_binomial(_e154, ns, _e183);
+            if ((_e184 == 0.0)) {
+                continue;
+            }
+            float _e187 = sum;
+            sum = (_e187 + (w_7 * min((_e184 / ns), cap)));
         }
     }
-    float _e174 = sum;
-    float d_2 = (dl0_ * _e174);
-    const float3 _e176 = material_f0_(m_3);
-    const float3 _e178 = fresnel_schlick(_e176, dot(wi_3, h_5));
-    const float _e180 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
-    float3 res = (_e178 * ((d_2 * _e180) / (4.0 * max(wo_3.z, COS_EPS))));
+    float _e195 = sum;
+    if ((_e195 == 0.0)) {
+        return (0.0).xxx;
+    }
+    float _e200 = sum;
+    float d_2 = (dl0_ * _e200);
+    const float3 _e202 = material_f0_(m_3);
+    const float3 _e204 = fresnel_schlick(_e202, dot(wi_3, h_5));
+    const float _e206 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
+    float3 res = (_e204 * ((d_2 * _e206) / (4.0 * max(wo_3.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
 }

@@ -72,8 +72,11 @@ struct type_7 {
 struct Zirr2016Pixel {
     metal::float2 alpha;
     metal::float2 count;
+    metal::float2 trials_max;
+    uint level_cells;
     type_6 seed;
     type_7 weight;
+    char _pad6[4];
 };
 struct GlintsSample {
     metal::float4 uv_duv_dx;
@@ -98,7 +101,6 @@ constant uint DIFFUSE_BURLEY = 1u;
 constant float COS_EPS = 0.0001;
 constant float ZIRR2016_MAX_ANISO = 4.0;
 constant uint ZIRR2016_MAX_HALF_TAPS = 2u;
-constant uint ZIRR2016_LEVEL_CELLS = 20u;
 constant uint ZIRR2016_CELLS = 40u;
 constant float ZIRR2016_LOD_MIN = -24.0;
 constant float ZIRR2016_LOD_MAX = 24.0;
@@ -106,6 +108,9 @@ constant float ZIRR2016_INDEX_MAX = 1073741800.0;
 constant float ZIRR2016_GAUSS_MEAN = 5.0;
 constant uint ZIRR2016_MAX_K = 16u;
 constant float ZIRR2016_P_STEP = 0.9;
+constant float ZIRR2016_ERFINV_MAX = 2.33;
+constant float ZIRR2016_ZERO_SLACK = 1.01;
+constant float ZIRR2016_ZERO_ABS = 0.0001;
 constant float ZIRR2016_PARABOLOID_SCALE = 0.75;
 
 metal::float3 material_f0_(
@@ -473,6 +478,12 @@ float zirr2016_binomial_icdf(
     return metal::min(_e43, n);
 }
 
+float zirr2016_zero_below(
+    float bound
+) {
+    return (1.0 - (ZIRR2016_ZERO_SLACK * (bound / ZIRR2016_P_STEP))) - ZIRR2016_ZERO_ABS;
+}
+
 float zirr2016_binomial(
     float u_1,
     float n_1,
@@ -500,13 +511,17 @@ float zirr2016_binomial(
     }
     float nt = metal::max(metal::ceil(n_1), 1.0);
     float pt = metal::min((p_2 * n_1) / nt, 1.0);
+    float _e46 = zirr2016_zero_below(nt * pt);
+    if (u_1 < _e46) {
+        return 0.0;
+    }
     float e_1 = metal::max(metal::log2(pt) / -0.15200312, 0.0);
     float e0_ = metal::floor(e_1);
     float p_hi = metal::exp2(e0_ * -0.15200312);
     float p_lo = p_hi * ZIRR2016_P_STEP;
-    float _e56 = zirr2016_binomial_icdf(u_1, nt, p_hi);
-    float _e57 = zirr2016_binomial_icdf(u_1, nt, p_lo);
-    return metal::mix(_e56, _e57, e_1 - e0_);
+    float _e60 = zirr2016_binomial_icdf(u_1, nt, p_hi);
+    float _e61 = zirr2016_binomial_icdf(u_1, nt, p_lo);
+    return metal::mix(_e60, _e61, e_1 - e0_);
 }
 
 uint zirr2016_cell_seed(
@@ -617,27 +632,30 @@ Zirr2016Pixel zirr2016_prepare(
             }
         }
     }
+    uint k0_ = ZIRR2016_MAX_HALF_TAPS - mhalf;
+    px.level_cells = 4u * ((2u * mhalf) + 1u);
+    float mls_max = metal::max(1.0 + (metal::abs(p_3.variation) * ZIRR2016_ERFINV_MAX), 1.0);
     uint2 loop_bound_2 = uint2(4294967295u);
     bool loop_init_2 = true;
     while(true) {
         if (metal::all(loop_bound_2 == uint2(0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e314 = lv;
-            lv = _e314 + 1u;
+            uint _e344 = lv;
+            lv = _e344 + 1u;
         }
         loop_init_2 = false;
-        uint _e183 = lv;
-        if (_e183 < 2u) {
+        uint _e200 = lv;
+        if (_e200 < 2u) {
         } else {
             break;
         }
         {
-            uint _e186 = lv;
-            float level_1 = l0_ + static_cast<float>(_e186);
+            uint _e203 = lv;
+            float level_1 = l0_ + static_cast<float>(_e203);
             float cell = metal::exp2(level_1);
-            uint _e192 = lv;
-            float lweight = (_e192 == 1u) ? lt : (1.0 - lt);
+            uint _e209 = lv;
+            float lweight = (_e209 == 1u) ? lt : (1.0 - lt);
             k_2 = 0u;
             uint2 loop_bound_3 = uint2(4294967295u);
             bool loop_init_3 = true;
@@ -645,25 +663,25 @@ Zirr2016Pixel zirr2016_prepare(
                 if (metal::all(loop_bound_3 == uint2(0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e298 = k_2;
-                    k_2 = _e298 + 1u;
+                    uint _e317 = k_2;
+                    k_2 = _e317 + 1u;
                 }
                 loop_init_3 = false;
-                uint _e198 = k_2;
-                if (_e198 <= 4u) {
+                uint _e215 = k_2;
+                if (_e215 <= 4u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e201 = k_2;
-                    float mm_1 = static_cast<float>(_e201) - 2.0;
+                    uint _e218 = k_2;
+                    float mm_1 = static_cast<float>(_e218) - 2.0;
                     if (metal::abs(mm_1) > static_cast<float>(mhalf)) {
                         continue;
                     }
-                    float _e215 = tsum;
-                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e215;
-                    metal::float2 _e217 = axis;
-                    metal::float2 pos = uv + (_e217 * (mm_1 * w_6));
+                    float _e232 = tsum;
+                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e232;
+                    metal::float2 _e234 = axis;
+                    metal::float2 pos = uv + (_e234 * (mm_1 * w_6));
                     metal::float2 q_1 = (pos / metal::float2(cell)) - metal::float2(0.5);
                     metal::float2 base = metal::clamp(metal::floor(q_1), metal::float2(-1073741800.0), metal::float2(1073741800.0));
                     metal::float2 f = metal::clamp(q_1 - base, metal::float2(0.0), metal::float2(1.0));
@@ -675,42 +693,50 @@ Zirr2016Pixel zirr2016_prepare(
                         if (metal::all(loop_bound_4 == uint2(0u))) { break; }
                         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                         if (!loop_init_4) {
-                            uint _e295 = c;
-                            c = _e295 + 1u;
+                            uint _e314 = c;
+                            c = _e314 + 1u;
                         }
                         loop_init_4 = false;
-                        uint _e241 = c;
-                        if (_e241 < 4u) {
+                        uint _e258 = c;
+                        if (_e258 < 4u) {
                         } else {
                             break;
                         }
                         {
-                            uint _e244 = c;
-                            uint _e248 = c;
-                            metal::int2 o = metal::int2(static_cast<int>(_e244 & 1u), static_cast<int>(_e248 >> 1u));
+                            uint _e261 = c;
+                            uint _e265 = c;
+                            metal::int2 o = metal::int2(static_cast<int>(_e261 & 1u), static_cast<int>(_e265 >> 1u));
                             float bw = ((o.x == 1) ? f.x : (1.0 - f.x)) * ((o.y == 1) ? f.y : (1.0 - f.y));
-                            uint _e271 = lv;
-                            uint _e274 = k_2;
-                            uint _e277 = c;
-                            uint idx = ((ZIRR2016_LEVEL_CELLS * _e271) + (4u * _e274)) + _e277;
-                            uint _e289 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
-                            px.seed.inner[idx] = _e289;
+                            uint _e288 = px.level_cells;
+                            uint _e289 = lv;
+                            uint _e292 = k_2;
+                            uint _e296 = c;
+                            uint idx = ((_e288 * _e289) + (4u * (_e292 - k0_))) + _e296;
+                            uint _e308 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
+                            px.seed.inner[idx] = _e308;
                             px.weight.inner[idx] = (lweight * bw) * tw;
                         }
                     }
                 }
             }
             float lc = metal::clamp((p_3.density * cell) * cell, 0.0, 1000000000000000000000000000000.0);
-            uint _e306 = lv;
-            if (_e306 == 0u) {
+            uint _e325 = lv;
+            if (_e325 == 0u) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
+            float tm = metal::max(metal::ceil(lc * mls_max), 1.0);
+            uint _e336 = lv;
+            if (_e336 == 0u) {
+                px.trials_max.x = tm;
+            } else {
+                px.trials_max.y = tm;
+            }
         }
     }
-    Zirr2016Pixel _e316 = px;
-    return _e316;
+    Zirr2016Pixel _e346 = px;
+    return _e346;
 }
 
 metal::float3 zirr2016_eval(
@@ -760,60 +786,77 @@ metal::float3 zirr2016_eval(
     metal::float2 hp = (ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * (mu + metal::float2(p_4.search_cone)));
     float _e85 = hit;
     float cap = p_4.dynamic_range * _e85;
+    float _e89 = hit;
+    float _e91 = zirr2016_zero_below(px_1.trials_max.x * _e89);
+    float _e94 = hit;
+    float _e96 = zirr2016_zero_below(px_1.trials_max.y * _e94);
+    metal::float2 zero_below = metal::float2(_e91, _e96);
     seeds = px_1.seed;
     weights = px_1.weight;
+    uint cells = metal::min(2u * px_1.level_cells, ZIRR2016_CELLS);
     uint2 loop_bound_5 = uint2(4294967295u);
     bool loop_init_5 = true;
     while(true) {
         if (metal::all(loop_bound_5 == uint2(0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e172 = c_1;
-            c_1 = _e172 + 1u;
+            uint _e193 = c_1;
+            c_1 = _e193 + 1u;
         }
         loop_init_5 = false;
-        uint _e95 = c_1;
-        if (_e95 < ZIRR2016_CELLS) {
+        uint _e111 = c_1;
+        if (_e111 < cells) {
         } else {
             break;
         }
         {
-            uint _e98 = c_1;
-            float w_7 = weights.inner[_e98];
+            uint _e113 = c_1;
+            float w_7 = weights.inner[_e113];
             if (!((w_7 > 0.0))) {
                 continue;
             }
-            uint _e104 = c_1;
-            uint seed = seeds.inner[_e104];
-            uint _e111 = c_1;
-            float n_2 = (_e111 >= ZIRR2016_LEVEL_CELLS) ? px_1.count.y : px_1.count.x;
+            uint _e119 = c_1;
+            uint seed = seeds.inner[_e119];
+            uint _e122 = c_1;
+            bool fine = _e122 < px_1.level_cells;
+            float n_2 = fine ? px_1.count.x : px_1.count.y;
             metal::float2 off = metal::float2(static_cast<float>(seed & 65535u), static_cast<float>(seed >> 16u)) * 0.000015258789;
             metal::int2 cone = naga_f2i32(metal::clamp(metal::floor(hp + off), metal::float2(-1073741800.0), metal::float2(1073741800.0)));
-            metal::uint3 _e137 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
-            float _e140 = u32_to_unit(_e137.y);
-            float _e144 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e140));
-            mls = 1.0 + (p_4.variation * _e144);
-            float _e149 = mls;
-            if (_e149 <= 0.0) {
-                float _e152 = mls;
-                float _e154 = mls;
-                mls = metal::fract(_e152) / (1.0 - _e154);
+            metal::uint3 _e152 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
+            float _e154 = u32_to_unit(_e152.x);
+            if (_e154 < (fine ? zero_below.x : zero_below.y)) {
+                continue;
             }
-            float _e158 = mls;
-            float ns = n_2 * metal::max(_e158, 0.000000000001);
-            float _e163 = u32_to_unit(_e137.x);
-            float _e164 = hit;
-            float _e165 = zirr2016_binomial(_e163, ns, _e164);
-            float _e166 = sum;
-            sum = _e166 + (w_7 * metal::min(_e165 / ns, cap));
+            float _e161 = u32_to_unit(_e152.y);
+            float _e165 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e161));
+            mls = 1.0 + (p_4.variation * _e165);
+            float _e170 = mls;
+            if (_e170 <= 0.0) {
+                float _e173 = mls;
+                float _e175 = mls;
+                mls = metal::fract(_e173) / (1.0 - _e175);
+            }
+            float _e179 = mls;
+            float ns = n_2 * metal::max(_e179, 0.000000000001);
+            float _e183 = hit;
+            float _e184 = zirr2016_binomial(_e154, ns, _e183);
+            if (_e184 == 0.0) {
+                continue;
+            }
+            float _e187 = sum;
+            sum = _e187 + (w_7 * metal::min(_e184 / ns, cap));
         }
     }
-    float _e174 = sum;
-    float d_2 = dl0_ * _e174;
-    metal::float3 _e176 = material_f0_(m_3);
-    metal::float3 _e178 = fresnel_schlick(_e176, metal::dot(wi_3, h_5));
-    float _e180 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
-    metal::float3 res = _e178 * ((d_2 * _e180) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    float _e195 = sum;
+    if (_e195 == 0.0) {
+        return metal::float3(0.0);
+    }
+    float _e200 = sum;
+    float d_2 = dl0_ * _e200;
+    metal::float3 _e202 = material_f0_(m_3);
+    metal::float3 _e204 = fresnel_schlick(_e202, metal::dot(wi_3, h_5));
+    float _e206 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
+    metal::float3 res = _e204 * ((d_2 * _e206) / (4.0 * metal::max(wo_3.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
 }

@@ -255,11 +255,15 @@ fn hash_unit(v: u32) -> f32 {
 //             anisotropic footprint marching].
 //          4. Per cell a seed that a coarse cell shares with its lower-left child, so counts of
 //             neighbouring levels are consistent [paper: coherent noise across levels].
+//             Cells packed per level (eval visits only the filled ones); per level a bound on the
+//             trial count (for the shortcut in step 7).
 //  eval    5. Hit probability p = D_g(h) / D_l(0), flattened by the search cone [paper: search cone].
 //          6. Half-vector cell: paraboloid map of h, cells of (mu + cone), lattice offset per
 //             surface cell [paper: view-dependent counting, perturbed half-vector grid].
 //          7. Per (surface cell, half-vector cell): count multiplier (variation), binomial count
 //             (exact inverse CDF for small N p, Gaussian beyond) capped by the dynamic range.
+//             Exact shortcut: a cell whose uniform lies below a bound on P(count = 0) (Bernoulli's
+//             inequality, once per level and light) stops after its hash; most cells do.
 //          8. Weighted sum, Cook–Torrance with Beckmann G2 and Schlick Fresnel, sanitize.
 //
 // Deviations from the paper and the authors' code (also on README.md):
@@ -298,8 +302,7 @@ struct Zirr2016Params {
 const ZIRR2016_MAX_ANISO: f32 = 4.0;
 // Taps m = -2..2: the tent of half-length (sig1 + w) / 2 <= 2.5 w holds at most 5 taps w apart.
 const ZIRR2016_MAX_HALF_TAPS: u32 = 2u;
-// Cells per level: 5 taps x 4 bilinear cells; two levels.
-const ZIRR2016_LEVEL_CELLS: u32 = 20u;
+// Cells: 5 taps x 4 bilinear cells per level; two levels.
 const ZIRR2016_CELLS: u32 = 40u;
 // Level range: cells from 2^-24 UV (cell indices stay exact in i32 for |uv| < 128) to 2^24.
 const ZIRR2016_LOD_MIN: f32 = -24.0;
@@ -312,6 +315,14 @@ const ZIRR2016_GAUSS_MEAN: f32 = 5.0;
 const ZIRR2016_MAX_K: u32 = 16u;
 // Quantization step of p for the stable binomial (authors' code): powers of 0.9.
 const ZIRR2016_P_STEP: f32 = 0.9;
+// Largest count multiplier per unit variation: erfinv of the multiplier's largest argument
+// 0.999 is 2.3268 (Giles' approximation below gives the same to 1e-6); 2.33 bounds it.
+const ZIRR2016_ERFINV_MAX: f32 = 2.33;
+// Slack of the zero-count shortcut (see zirr2016_zero_below): the bound 1 - N p / 0.9 on
+// P(count = 0) is lowered by 1 % of N p / 0.9 and by 1e-4, far more than the float error of
+// exp(N log(1 - p)) (<= 2e-5 relative where N p < 1, even with approximate GPU exp/log).
+const ZIRR2016_ZERO_SLACK: f32 = 1.01;
+const ZIRR2016_ZERO_ABS: f32 = 1e-4;
 // Scale of the paraboloid map (authors' code): a half-vector cell spans (mu + cone) / 0.75 in
 // h.xy / (1 + h.z), about 2.7 (mu + cone) radians near the normal.
 const ZIRR2016_PARABOLOID_SCALE: f32 = 0.75;
@@ -321,8 +332,13 @@ struct Zirr2016Pixel {
     alpha: vec2f,
     // Expected microdetail count of one cell at the fine (x) and coarse (y) level.
     count: vec2f,
+    // Per level: max(ceil(count x largest count multiplier), 1), at least the sampler's trial
+    // count nt of any cell of the level (the zero-count shortcut in eval).
+    trials_max: vec2f,
+    // Cells per level actually filled: 4 per tap, taps packed from index 0 (4 .. 20).
+    level_cells: u32,
     // Per cell: seed and weight (level weight x tap weight x bilinear weight; 0 = unused).
-    // Cells 0-19 are the fine level, 20-39 the coarse one.
+    // Cells 0 .. level_cells - 1 are the fine level, level_cells .. 2 level_cells - 1 the coarse one.
     seed: array<u32, 40>,
     weight: array<f32, 40>,
 }
@@ -387,6 +403,17 @@ fn zirr2016_binomial_icdf(u: f32, n: f32, p: f32) -> f32 {
     return min(k, n);
 }
 
+// Zero-count shortcut, exact (it changes no result). The exact branch of the sampler below draws
+// from B(nt, q) at q = p_hi and q = p_lo < p_hi, p_hi the power of 0.9 at or above the trial
+// probability pt, so nt q <= nt pt / 0.9. Its inverse CDF returns 0 when u < P(0) = (1 - q)^nt,
+// and (1 - q)^nt >= 1 - nt q (Bernoulli's inequality, nt a whole number): so u < 1 - nt pt / 0.9
+// gives count 0 at both powers. `bound` is nt pt or anything larger; the result (less the slack
+// for float rounding) is negative once bound >= 0.9 / 1.01, so the Gaussian branch (N p > 5) and
+// p >= 1 (count N) never take it.
+fn zirr2016_zero_below(bound: f32) -> f32 {
+    return 1.0 - ZIRR2016_ZERO_SLACK * (bound / ZIRR2016_P_STEP) - ZIRR2016_ZERO_ABS;
+}
+
 // Sample of B(n, p) from the uniform u [paper: counting process; the authors' code's "stable
 // binomial"]. Real n becomes ceil(n) trials with p n / ceil(n) (same expectation n p, also for
 // n < 1). Small n p: the exact inverse CDF at the two powers of 0.9 around p, blended in log p,
@@ -405,6 +432,8 @@ fn zirr2016_binomial(u: f32, n: f32, p: f32) -> f32 {
     }
     let nt = max(ceil(n), 1.0);
     let pt = min(p * n / nt, 1.0);
+    // Count 0 for sure (zirr2016_zero_below): skips the logs and exps below.
+    if u < zirr2016_zero_below(nt * pt) { return 0.0; }
     // e = log_0.9(pt) >= 0; p_hi = 0.9^floor(e) >= pt > p_lo = 0.9 p_hi.
     let e = max(log2(pt) / log2(ZIRR2016_P_STEP), 0.0);
     let e0 = floor(e);
@@ -489,6 +518,12 @@ fn zirr2016_prepare(p: Zirr2016Params, s: GlintSurface, m: Material) -> Zirr2016
         if abs(mm) <= f32(mhalf) { tsum += max(1.0 - abs(mm) * w / half, 0.0); }
     }
 
+    // Taps k = 2 - mhalf .. 2 + mhalf are packed from index 0 of each level: eval visits only
+    // the 4 (2 mhalf + 1) cells per level that a tap fills.
+    let k0 = ZIRR2016_MAX_HALF_TAPS - mhalf;
+    px.level_cells = 4u * (2u * mhalf + 1u);
+    // Largest count multiplier: 1 + |variation| erfinv(x) for x <= 0.999; the folded ones are < 1.
+    let mls_max = max(1.0 + abs(p.variation) * ZIRR2016_ERFINV_MAX, 1.0);
     for (var lv = 0u; lv < 2u; lv++) {
         let level = l0 + f32(lv);
         let cell = exp2(level);
@@ -506,7 +541,7 @@ fn zirr2016_prepare(p: Zirr2016Params, s: GlintSurface, m: Material) -> Zirr2016
             for (var c = 0u; c < 4u; c++) {
                 let o = vec2i(i32(c & 1u), i32(c >> 1u));
                 let bw = select(1.0 - f.x, f.x, o.x == 1) * select(1.0 - f.y, f.y, o.y == 1);
-                let idx = ZIRR2016_LEVEL_CELLS * lv + 4u * k + c;
+                let idx = px.level_cells * lv + 4u * (k - k0) + c;
                 px.seed[idx] = zirr2016_cell_seed(ib.x + o.x, ib.y + o.y, i32(level), s.seed);
                 px.weight[idx] = lweight * bw * tw;
             }
@@ -514,6 +549,10 @@ fn zirr2016_prepare(p: Zirr2016Params, s: GlintSurface, m: Material) -> Zirr2016
         // Expected number of microdetails in one cell of this level.
         let lc = clamp(p.density * cell * cell, 0.0, 1e30);
         if lv == 0u { px.count.x = lc; } else { px.count.y = lc; }
+        // A cell's trials nt = max(ceil(ns), 1), ns = n max(mls, 1e-12) <= n mls_max (eval;
+        // ZIRR2016_ERFINV_MAX's margin covers the rounding of ns).
+        let tm = max(ceil(lc * mls_max), 1.0);
+        if lv == 0u { px.trials_max.x = tm; } else { px.trials_max.y = tm; }
     }
     return px;
 }
@@ -547,28 +586,40 @@ fn zirr2016_eval(p: Zirr2016Params, px: Zirr2016Pixel, m: Material, wi: vec3f, w
     // (about uniform in solid angle), cells (mu + cone) / 0.75 wide.
     let hp = ZIRR2016_PARABOLOID_SCALE * h.xy / ((1.0 + h.z) * (mu + vec2f(p.search_cone)));
     let cap = p.dynamic_range * hit;
+    // Per level, once per light: below this uniform a cell's count is 0 whatever its count
+    // multiplier (zirr2016_zero_below with nt pt <= trials_max p, as pt <= p): most cells stop
+    // after their hash, before the erfinv and the binomial sampler. Exact: no result changes.
+    let zero_below = vec2f(zirr2016_zero_below(px.trials_max.x * hit), zirr2016_zero_below(px.trials_max.y * hit));
     var seeds = px.seed;
     var weights = px.weight;
     var sum = 0.0;
-    for (var c = 0u; c < ZIRR2016_CELLS; c++) {
+    let cells = min(2u * px.level_cells, ZIRR2016_CELLS);
+    for (var c = 0u; c < cells; c++) {
         let w = weights[c];
         if !(w > 0.0) { continue; }
         let seed = seeds[c];
-        let n = select(px.count.x, px.count.y, c >= ZIRR2016_LEVEL_CELLS);
+        let fine = c < px.level_cells;
+        let n = select(px.count.y, px.count.x, fine);
         // Lattice offset of this surface cell (its seed's two 16-bit halves) [paper: perturbed
         // half-vector grid]: glints of different cells switch at different h, never all at once.
         let off = vec2f(f32(seed & 0xffffu), f32(seed >> 16u)) * (1.0 / 65536.0);
         let cone = vec2i(clamp(floor(hp + off), vec2f(-ZIRR2016_INDEX_MAX), vec2f(ZIRR2016_INDEX_MAX)));
         let hv = pcg3d(vec3u(seed, bitcast<u32>(cone.x), bitcast<u32>(cone.y)));
+        let u = u32_to_unit(hv.x);
+        if u < select(zero_below.y, zero_below.x, fine) { continue; }
         // 7. Count multiplier [paper: variation of microdetails]: 1 + variation erfinv(2u - 1);
         // negatives folded into (0, 1) as in the authors' code (few, bright microdetails).
         var mls = 1.0 + p.variation * zirr2016_erfinv(mix(-0.999, 0.999, u32_to_unit(hv.y)));
         if mls <= 0.0 { mls = fract(mls) / (1.0 - mls); }
         let ns = n * max(mls, 1e-12);
-        let k = zirr2016_binomial(u32_to_unit(hv.x), ns, hit);
+        let k = zirr2016_binomial(u, ns, hit);
+        // No reflecting microdetail: the term below is w min(0 / ns, cap) = 0 (ns > 0).
+        if k == 0.0 { continue; }
         // Reflecting fraction, capped at dynamic_range * p [paper: dynamic range].
         sum += w * min(k / ns, cap);
     }
+    // No glint under any cell: the result below is 0 (or a non-finite value sanitized to 0).
+    if sum == 0.0 { return vec3f(0.0); }
 
     // 8. D_glint = D_l(0) * fraction; Cook–Torrance with the Beckmann lobe's G2 and Schlick F.
     let d = dl0 * sum;
