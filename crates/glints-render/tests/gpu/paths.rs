@@ -101,18 +101,26 @@ fn two_methods_stay_on_their_materials() {
     // Ball with deliot2023, floor with none, in one frame: every ball pixel must equal the
     // all-deliot2023 frame and every other pixel the all-none frame, in both paths. Tiles on
     // the ball's outline hold both methods (each method's pipeline shades its own pixels).
-    let r = renderer();
     let base = Scene::load("compare").unwrap();
     let mixed = with_method(&base, "ball", "deliot2023");
     let all_glint = with_method(&base, "*", "deliot2023");
+    split_frames_match(&base, &mixed, &all_glint, &base, "deliot2023 and none");
+}
+
+/// Renders `mixed` (the ball of `base` with one material, everything else with another) and
+/// checks, in both paths, that every ball pixel equals the `ball_frame` scene's frame and every
+/// other pixel the `rest_frame` scene's frame, exactly; `what` names the two materials. The two
+/// must really differ on the ball (> 10 % of its pixels), so the check can see a bleed.
+fn split_frames_match(base: &Scene, mixed: &Scene, ball_frame: &Scene, rest_frame: &Scene, what: &str) {
+    let r = renderer();
     let mut ball_only = base.clone();
     ball_only.objects.retain(|o| ball_only.materials[o.material].name == "ball");
     for path in [ShadingPath::Forward, ShadingPath::Deferred] {
         let fs = FrameSettings { path, ..Default::default() };
         let (w, h) = (160, 160);
-        let m = r.render_scene(&mixed, w, h, &fs).unwrap();
-        let g = r.render_scene(&all_glint, w, h, &fs).unwrap();
-        let n = r.render_scene(&base, w, h, &fs).unwrap();
+        let m = r.render_scene(mixed, w, h, &fs).unwrap();
+        let g = r.render_scene(ball_frame, w, h, &fs).unwrap();
+        let n = r.render_scene(rest_frame, w, h, &fs).unwrap();
         let ball = r.render_scene(&ball_only, w, h, &fs).unwrap();
         let (mut on_ball, mut bad) = (0, 0);
         for i in 0..m.hdr.len() {
@@ -122,10 +130,9 @@ fn two_methods_stay_on_their_materials() {
             }
         }
         assert!(on_ball > 2000, "ball covers {on_ball} pixels");
-        // The two methods really differ on the ball, so the check can see a bleed.
         let differ = (0..m.hdr.len()).filter(|&i| ball.hdr[i][3] > 0.0 && g.hdr[i] != n.hdr[i]).count();
-        assert!(differ > on_ball / 10, "{path:?}: deliot2023 and none look the same on the ball");
-        assert_eq!(bad, 0, "{path:?}: {bad} pixels show the other material's method");
+        assert!(differ > on_ball / 10, "{path:?}: {what} look the same on the ball");
+        assert_eq!(bad, 0, "{path:?}: {bad} pixels show the other material's shading ({what})");
     }
 }
 
@@ -171,7 +178,6 @@ fn glints_on_and_off_materials_of_one_method_keep_their_pipelines() {
     // pixel must equal the all-on frame and every other pixel the all-off frame, in both
     // paths; a tile list or dispatch slot shared by the two, or the wrong pipeline constant on
     // one of them, would move sparkles onto the floor or take them off the ball.
-    let r = renderer();
     let base = Scene::load("compare").unwrap();
     let all_on = with_glints(&base, "deliot2023", true);
     let all_off = with_glints(&base, "deliot2023", false);
@@ -179,25 +185,5 @@ fn glints_on_and_off_materials_of_one_method_keep_their_pipelines() {
     for m in mixed.materials.iter_mut().filter(|m| m.name != "ball") {
         m.glints_on = false;
     }
-    let mut ball_only = base.clone();
-    ball_only.objects.retain(|o| ball_only.materials[o.material].name == "ball");
-    for path in [ShadingPath::Forward, ShadingPath::Deferred] {
-        let fs = FrameSettings { path, ..Default::default() };
-        let (w, h) = (160, 160);
-        let m = r.render_scene(&mixed, w, h, &fs).unwrap();
-        let on = r.render_scene(&all_on, w, h, &fs).unwrap();
-        let off = r.render_scene(&all_off, w, h, &fs).unwrap();
-        let ball = r.render_scene(&ball_only, w, h, &fs).unwrap();
-        let (mut on_ball, mut bad) = (0, 0);
-        for i in 0..m.hdr.len() {
-            let want = if ball.hdr[i][3] > 0.0 { on_ball += 1; on.hdr[i] } else { off.hdr[i] };
-            if m.hdr[i] != want {
-                bad += 1;
-            }
-        }
-        assert!(on_ball > 2000, "ball covers {on_ball} pixels");
-        let differ = (0..m.hdr.len()).filter(|&i| ball.hdr[i][3] > 0.0 && on.hdr[i] != off.hdr[i]).count();
-        assert!(differ > on_ball / 10, "{path:?}: glints on and off look the same on the ball");
-        assert_eq!(bad, 0, "{path:?}: {bad} pixels shaded by the other pipeline");
-    }
+    split_frames_match(&base, &mixed, &all_on, &all_off, "deliot2023 glints on and off");
 }
