@@ -8,7 +8,7 @@
 //! * no pop: per-pixel values are continuous across LOD boundaries, and the expected value is
 //!   flat along a footprint-size sweep.
 
-use super::support::{f3, gpu, params_with, relative_l1 as jump};
+use super::support::{f3, gpu, params_with, relative_l1 as jump, UV_FOOTPRINT_PROBE};
 
 fn with(set: &[(&str, f64)]) -> ParamValues {
     params_with(method(), set)
@@ -19,26 +19,6 @@ use glints_methods::reference::{self as r, Dist};
 use glints_methods::{MethodInfo, ParamValues};
 use glints_render::probe;
 
-/// Input per item (4 vec4): [wi, seed], [wo, glints on], [uv, alpha x, alpha y], [duv_dx, duv_dy].
-/// Base colour 1, metallic 1: F0 = 1, so Fresnel is 1 and the output is D G2 / (4 cos_o).
-const BODY: &str = "
-fn probe(i: u32) {
-    let a = probe_in[4u * i];
-    let b = probe_in[4u * i + 1u];
-    let c = probe_in[4u * i + 2u];
-    let d = probe_in[4u * i + 3u];
-    var s: GlintSurface;
-    s.uv = c.xy;
-    s.duv_dx = d.xy;
-    s.duv_dy = d.zw;
-    s.wo = b.xyz;
-    s.seed = u32(a.w);
-    s.n = vec3f(0.0, 0.0, 1.0);
-    let m = Material(vec3f(1.0), 1.0, c.zw, 1u, 0u, 0.04, u32(a.w), u32(b.w), 0u);
-    let px = method_prepare(probe_params, s, m);
-    probe_out[i] = vec4f(method_eval(probe_params, px, m, a.xyz, b.xyz), 0.0);
-}
-";
 
 #[derive(Clone, Copy, Debug)]
 struct Case {
@@ -63,7 +43,7 @@ fn run(params: &ParamValues, cases: &[Case]) -> Vec<f32> {
         .iter()
         .flat_map(|c| [f3(c.wi, c.seed as f32), f3(c.wo, if c.glints { 1.0 } else { 0.0 }), [c.uv[0], c.uv[1], c.alpha[0], c.alpha[1]], [c.dx[0], c.dx[1], c.dy[0], c.dy[1]]])
         .collect();
-    let out = probe::run_method(&gpu(), method(), params, BODY, &input, cases.len() as u32, 1).unwrap();
+    let out = probe::run_method(&gpu(), method(), params, UV_FOOTPRINT_PROBE, &input, cases.len() as u32, 1).unwrap();
     out.iter().map(|v| v[0]).collect()
 }
 

@@ -144,3 +144,26 @@ pub fn light_type_planes() -> Vec<(&'static str, glints_render::Scene)> {
 pub fn sparkle_pixels(glinty: &[[f32; 4]], plain: &[[f32; 4]]) -> usize {
     glinty.iter().zip(plain).filter(|(g, p)| luminance(**g) > 2.0 * luminance(**p) + 0.05).count()
 }
+
+/// Probe body shared by the footprint-based method tests (chermain2020, zirr2016): input per
+/// item (4 vec4) [wi, material seed], [wo, glints on], [uv, alpha x, alpha y],
+/// [duv_dx, duv_dy]; base colour 1, metallic 1, so F0 = 1 and Fresnel is 1 (the output is
+/// D G2 / (4 cos_o)).
+pub const UV_FOOTPRINT_PROBE: &str = "
+fn probe(i: u32) {
+    let a = probe_in[4u * i];
+    let b = probe_in[4u * i + 1u];
+    let c = probe_in[4u * i + 2u];
+    let d = probe_in[4u * i + 3u];
+    var s: GlintSurface;
+    s.uv = c.xy;
+    s.duv_dx = d.xy;
+    s.duv_dy = d.zw;
+    s.wo = b.xyz;
+    s.seed = u32(a.w);
+    s.n = vec3f(0.0, 0.0, 1.0);
+    let m = Material(vec3f(1.0), 1.0, c.zw, 1u, 0u, 0.04, u32(a.w), u32(b.w), 0u);
+    let px = method_prepare(probe_params, s, m);
+    probe_out[i] = vec4f(method_eval(probe_params, px, m, a.xyz, b.xyz), 0.0);
+}
+";
