@@ -612,6 +612,12 @@ impl Renderer {
             if deferred_methods.iter().any(|x| x.method.id == m.method.id && x.glints_on == m.glints_on) {
                 continue;
             }
+            // The glints-on and glints-off pipelines of one method read the same group 1.
+            if let Some(twin) = deferred_methods.iter().find(|x| x.method.id == m.method.id) {
+                let bind_group = twin.bind_group.clone();
+                deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_on, index: pipeline_slot(m.method, m.glints_on), bind_group });
+                continue;
+            }
             let mg = self.method_gpu(m.method)?;
             // One params slot per material; slots of other methods' materials stay zero (never read).
             let mut bytes = vec![0u8; m.method.params_size.max(16) * scene.materials.len()];
