@@ -7,7 +7,7 @@
 //! * no pop: per-pixel values are continuous across LOD, ratio and orientation lattice
 //!   boundaries, and the expected value is flat along a footprint-size sweep.
 
-use super::support::{f3, gpu, params_with, relative_l1 as jump};
+use super::support::{f3, gpu, params_with, relative_l1 as jump, DEGENERATE_FOOTPRINTS, SWEEP_ANGLES_DEG};
 
 fn with(set: &[(&str, f64)]) -> ParamValues {
     params_with(method(), set)
@@ -84,23 +84,11 @@ fn deliot2023_finite_and_non_negative_everywhere() {
     let sets = super::support::range_end_params(method());
 
     let mut cases = Vec::new();
-    let degs = [0.0f64, 30.0, 60.0, 80.0, 85.0, 89.0, 89.9];
-    let duvs: [([f32; 2], [f32; 2]); 9] = [
-        ([0.0, 0.0], [0.0, 0.0]),          // zero
-        ([1e-12, 0.0], [0.0, 1e-12]),      // tiny
-        ([1e-6, 3e-7], [-2e-7, 1e-6]),     // small
-        ([1e-3, 0.0], [0.0, 1e-3]),        // ordinary
-        ([1e-3, 1e-3], [2e-3, 2e-3]),      // singular (parallel derivatives)
-        ([0.1, 0.0], [0.0, 1e-7]),         // extreme anisotropy
-        ([3.0, -1.0], [0.5, 2.0]),         // huge
-        ([1e9, 1e9], [-1e9, 1e9]),         // beyond the clamp
-        ([1e30, 0.0], [0.0, 1e30]),        // absurd
-    ];
     for dist in [Dist::Ggx, Dist::Beckmann] {
         for alpha in [[0.001f32, 0.001], [0.05, 0.3], [1.0, 1.0]] {
-            for &ti in &degs {
+            for &ti in &SWEEP_ANGLES_DEG {
                 for &to in &[0.0f64, 45.0, 89.9] {
-                    for (k, &(dx, dy)) in duvs.iter().enumerate() {
+                    for (k, &(dx, dy)) in DEGENERATE_FOOTPRINTS.iter().enumerate() {
                         let uv = [[0.3f32, 0.7], [-123.4, 77.7], [1e4, -3e3]][k % 3];
                         cases.push(Case { wi: r::sph(ti.to_radians(), 0.4 + k as f64), wo: r::sph(to.to_radians(), 2.0), uv, alpha, dist, glints: true, dx, dy });
                     }
@@ -109,7 +97,7 @@ fn deliot2023_finite_and_non_negative_everywhere() {
         }
     }
     // Specular directions exactly (h = n, the NDF maximum) and below-horizon lights.
-    for &t in &degs {
+    for &t in &SWEEP_ANGLES_DEG {
         let (dx, dy) = footprint(1e-3, 1.0, 0.0);
         cases.push(Case { wi: r::sph(t.to_radians(), std::f64::consts::PI), wo: r::sph(t.to_radians(), 0.0), uv: [0.5, 0.5], alpha: [0.3, 0.3], dist: Dist::Ggx, glints: true, dx, dy });
         cases.push(Case { wi: [0.0, 0.6, -0.8], wo: r::sph(t.to_radians(), 0.0), uv: [0.5, 0.5], alpha: [0.3, 0.3], dist: Dist::Ggx, glints: true, dx, dy });

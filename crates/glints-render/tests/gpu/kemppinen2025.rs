@@ -11,7 +11,7 @@
 //! * goldens (plane, sphere, UV-free model) and no seam in the UV-free mode where the model's
 //!   UVs have one (while the UV mode shows it).
 
-use super::support::{check_golden, f3, gpu, luminance, params_with, renderer};
+use super::support::{check_golden, f3, gpu, luminance, params_with, renderer, DEGENERATE_FOOTPRINTS, SWEEP_ANGLES_DEG};
 use glints_methods::deliot2023::noise::SplitMix64;
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::{MethodInfo, ParamValues};
@@ -144,24 +144,12 @@ fn all_param_sets() -> Vec<ParamValues> {
 
 #[test]
 fn kemppinen2025_finite_and_non_negative_everywhere() {
-    let degs = [0.0f64, 30.0, 60.0, 80.0, 85.0, 89.0, 89.9];
-    let duvs: [([f32; 2], [f32; 2]); 9] = [
-        ([0.0, 0.0], [0.0, 0.0]),      // zero
-        ([1e-12, 0.0], [0.0, 1e-12]),  // tiny
-        ([1e-6, 3e-7], [-2e-7, 1e-6]), // small
-        ([1e-3, 0.0], [0.0, 1e-3]),    // ordinary
-        ([1e-3, 1e-3], [2e-3, 2e-3]),  // singular (parallel derivatives)
-        ([0.1, 0.0], [0.0, 1e-7]),     // extreme anisotropy
-        ([3.0, -1.0], [0.5, 2.0]),     // huge
-        ([1e9, 1e9], [-1e9, 1e9]),     // beyond the clamps
-        ([1e30, 0.0], [0.0, 1e30]),    // absurd
-    ];
     let mut cases = Vec::new();
     for dist in [Dist::Ggx, Dist::Beckmann] {
         for alpha in [[0.001f32, 0.001], [0.05, 0.3], [1.0, 1.0]] {
-            for &ti in &degs {
+            for &ti in &SWEEP_ANGLES_DEG {
                 for &to in &[0.0f64, 45.0, 89.9] {
-                    for (k, &fp) in duvs.iter().enumerate() {
+                    for (k, &fp) in DEGENERATE_FOOTPRINTS.iter().enumerate() {
                         let uv = [[0.3f32, 0.7], [-123.4, 77.7], [1e4, -3e3]][k % 3];
                         cases.push(Case::new(r::sph(ti.to_radians(), 0.4 + k as f64), r::sph(to.to_radians(), 2.0), uv, fp, alpha, dist));
                     }
@@ -170,7 +158,7 @@ fn kemppinen2025_finite_and_non_negative_everywhere() {
         }
     }
     // Specular directions exactly (h = n) and below-horizon lights.
-    for &t in &degs {
+    for &t in &SWEEP_ANGLES_DEG {
         let fp = footprint(1e-3, 1.0, 0.0);
         cases.push(Case::new(r::sph(t.to_radians(), std::f64::consts::PI), r::sph(t.to_radians(), 0.0), [0.5, 0.5], fp, [0.3, 0.3], Dist::Ggx));
         cases.push(Case::new([0.0, 0.6, -0.8], r::sph(t.to_radians(), 0.0), [0.5, 0.5], fp, [0.3, 0.3], Dist::Ggx));

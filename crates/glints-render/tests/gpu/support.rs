@@ -167,3 +167,20 @@ fn probe(i: u32) {
     probe_out[i] = vec4f(method_eval(probe_params, px, m, a.xyz, b.xyz), 0.0);
 }
 ";
+
+/// Polar angles (degrees) of the finite-and-non-negative sweeps: head-on to 0.1 deg from grazing.
+pub const SWEEP_ANGLES_DEG: [f64; 7] = [0.0, 30.0, 60.0, 80.0, 85.0, 89.0, 89.9];
+
+/// UV footprints (duv_dx, duv_dy) of the finite-and-non-negative sweeps, from zero through
+/// singular and extremely anisotropic to far beyond every clamp.
+pub const DEGENERATE_FOOTPRINTS: [([f32; 2], [f32; 2]); 9] = [
+    ([0.0, 0.0], [0.0, 0.0]),          // zero
+    ([1e-12, 0.0], [0.0, 1e-12]),      // tiny
+    ([1e-6, 3e-7], [-2e-7, 1e-6]),     // small
+    ([1e-3, 0.0], [0.0, 1e-3]),        // ordinary
+    ([1e-3, 1e-3], [2e-3, 2e-3]),      // singular (parallel derivatives)
+    ([0.1, 0.0], [0.0, 1e-7]),         // extreme anisotropy
+    ([3.0, -1.0], [0.5, 2.0]),         // huge
+    ([1e9, 1e9], [-1e9, 1e9]),         // beyond the clamp
+    ([1e30, 0.0], [0.0, 1e30]),        // absurd
+];

@@ -14,7 +14,7 @@
 //! * no pop: per-pixel values are continuous across every discrete choice of the footprint;
 //! * determinism, seed decorrelation, every light type on both shading paths, goldens.
 
-use super::support::{check_golden, f3, gpu, luminance, params_with, renderer, UV_FOOTPRINT_PROBE};
+use super::support::{check_golden, f3, gpu, luminance, params_with, renderer, SWEEP_ANGLES_DEG, UV_FOOTPRINT_PROBE};
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::rng::SplitMix64;
 use glints_methods::{MethodInfo, ParamValues};
@@ -82,7 +82,6 @@ fn zirr2016_finite_and_non_negative_everywhere() {
     }
 
     let mut cases = Vec::new();
-    let degs = [0.0f64, 30.0, 60.0, 80.0, 85.0, 89.0, 89.9];
     let duvs: [([f32; 2], [f32; 2]); 10] = [
         ([0.0, 0.0], [0.0, 0.0]),         // zero
         ([1e-30, 0.0], [0.0, 1e-30]),     // tiny (denormal-free but far below the LOD range)
@@ -96,7 +95,7 @@ fn zirr2016_finite_and_non_negative_everywhere() {
         ([1e30, 0.0], [0.0, 1e30]),       // absurd
     ];
     for alpha in [[0.001f32, 0.001], [0.05, 0.3], [1.0, 1.0]] {
-        for &ti in &degs {
+        for &ti in &SWEEP_ANGLES_DEG {
             for &to in &[0.0f64, 45.0, 89.9] {
                 for (k, &(dx, dy)) in duvs.iter().enumerate() {
                     let uv = [[0.3f32, 0.7], [-123.4, 77.7], [1e4, -3e3]][k % 3];
@@ -106,7 +105,7 @@ fn zirr2016_finite_and_non_negative_everywhere() {
         }
     }
     // Specular directions exactly (h = n), below-horizon lights, glints off.
-    for &t in &degs {
+    for &t in &SWEEP_ANGLES_DEG {
         let (dx, dy) = footprint(1e-3, 1.0, 0.0);
         cases.push(Case { wi: r::sph(t.to_radians(), std::f64::consts::PI), wo: r::sph(t.to_radians(), 0.0), uv: [0.5, 0.5], alpha: [0.3, 0.3], glints: true, dx, dy, seed: 3 });
         cases.push(Case { wi: [0.0, 0.6, -0.8], wo: r::sph(t.to_radians(), 0.0), uv: [0.5, 0.5], alpha: [0.3, 0.3], glints: true, dx, dy, seed: 3 });
