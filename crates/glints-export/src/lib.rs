@@ -39,7 +39,7 @@ pub const SAMPLE_VEC4S: usize = 10;
 /// The source files a method's export is made from, relative to the repository root, in the
 /// order they are composed (`glints_methods::shaders::compose`'s order).
 pub fn source_files(m: &MethodInfo) -> Vec<String> {
-    let mut v: Vec<String> = ["frame", "microfacet", "hash"].iter().map(|f| format!("crates/glints-methods/shaders/common/{f}.wgsl")).collect();
+    let mut v: Vec<String> = glints_methods::shaders::COMMON_FILES.iter().map(|(f, _)| format!("crates/glints-methods/shaders/common/{f}.wgsl")).collect();
     v.push(format!("crates/glints-methods/src/{0}/{0}.wgsl", m.id));
     v
 }

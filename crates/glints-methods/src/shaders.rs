@@ -9,10 +9,14 @@ use crate::registry::MethodInfo;
 pub const FRAME_WGSL: &str = include_str!("../shaders/common/frame.wgsl");
 pub const MICROFACET_WGSL: &str = include_str!("../shaders/common/microfacet.wgsl");
 pub const HASH_WGSL: &str = include_str!("../shaders/common/hash.wgsl");
+pub const FOOTPRINT_WGSL: &str = include_str!("../shaders/common/footprint.wgsl");
+
+/// The common files (`shaders/common/<name>.wgsl`), in dependency order.
+pub const COMMON_FILES: [(&str, &str); 4] = [("frame", FRAME_WGSL), ("microfacet", MICROFACET_WGSL), ("hash", HASH_WGSL), ("footprint", FOOTPRINT_WGSL)];
 
 /// The common files, in dependency order.
 pub fn common() -> String {
-    [FRAME_WGSL, MICROFACET_WGSL, HASH_WGSL].join("\n")
+    COMMON_FILES.map(|(_, src)| src).join("\n")
 }
 
 /// `MethodParams`, `MethodPixel`, `method_prepare` and `method_eval` for one method.

@@ -95,33 +95,23 @@ fn chermain2020_prepare(p: Chermain2020Params, s: GlintSurface, m: Material) -> 
     // Without glinty cells the expected SDF is the Beckmann one times the relative area.
     px.smooth_scale = clamp(p.relative_area, 0.0, 1.0);
 
-    // EWA footprint (Heckbert 1989 §3.5; Alg. 1 lines 3-5): covariance J J^T of the UV Jacobian.
-    let a = s.duv_dx;
-    let b = s.duv_dy;
-    let sxx = a.x * a.x + b.x * b.x;
-    let sxy = a.x * a.y + b.x * b.y;
-    let syy = a.y * a.y + b.y * b.y;
-    if !(ch20_ok(sxx) && ch20_ok(sxy) && ch20_ok(syy)) {
+    // EWA footprint (Heckbert 1989 §3.5; Alg. 1 lines 3-5): the ellipse of the UV Jacobian, its
+    // semi-axes and orientation (common/footprint.wgsl). Non-finite derivatives: smooth.
+    let ja = s.duv_dx;
+    let jb = s.duv_dy;
+    if !(ch20_ok(ja.x) && ch20_ok(ja.y) && ch20_ok(jb.x) && ch20_ok(jb.y)) {
         return px;
     }
-    // Eigen-decomposition: the ellipse's axes (squared lengths l1 >= l2) and orientation.
-    let half_tr = 0.5 * (sxx + syy);
-    let dev = sqrt(max(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy, 0.0));
-    let l1 = half_tr + dev;
-    let major = sqrt(max(l1, 0.0));
+    let fp = footprint_axes(ja, jb, vec2f(1.0, 0.0));
+    let major = fp.major;
     // A zero footprint has no cells to average: the smooth (expected) BRDF, as in the paper's demo.
     if !(major > 1e-20) {
         return px;
     }
-    let minor_raw = sqrt(max(half_tr - dev, 0.0));
     // Eccentricity clamp (Alg. 1 line 4): widen the minor axis to major / max_anisotropy, which
     // bounds the number of cells along the major axis and so the per-pixel work.
-    let minor = max(minor_raw, major / max(p.max_anisotropy, 1.0));
-    var ang = 0.0;
-    if abs(sxy) > 1e-30 * l1 || abs(sxx - syy) > 1e-30 * l1 {
-        ang = 0.5 * atan2(2.0 * sxy, sxx - syy);
-    }
-    let e1 = vec2f(cos(ang), sin(ang));
+    let minor = max(fp.minor, major / max(p.max_anisotropy, 1.0));
+    let e1 = fp.axis;
     let mj2 = major * major;
     let mn2 = minor * minor;
     px.cov = vec3f(mj2 * e1.x * e1.x + mn2 * e1.y * e1.y, (mj2 - mn2) * e1.x * e1.y, mj2 * e1.y * e1.y + mn2 * e1.x * e1.x);

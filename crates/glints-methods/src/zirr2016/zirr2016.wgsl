@@ -236,32 +236,11 @@ fn zirr2016_prepare(p: Zirr2016Params, s: GlintSurface, m: Material) -> Zirr2016
 
     // 1. Footprint [paper: footprint]. The pixel (unit square, unit disk) maps to UV through
     // J = [duv_dx duv_dy]; the singular values sig1 >= sig2 of J are the widths of its image
-    // along the major and minor axes. They are the square roots of the eigenvalues of J J^T,
-    // computed after scaling J to unit max-norm (no overflow or underflow in the squares).
-    let big = 1e8; // |duv| beyond 1e8 UV per pixel means nothing; keeps everything finite.
-    let dx0 = clamp(s.duv_dx, vec2f(-big), vec2f(big));
-    let dy0 = clamp(s.duv_dy, vec2f(-big), vec2f(big));
-    let jscale = max(max(abs(dx0.x), abs(dx0.y)), max(abs(dy0.x), abs(dy0.y)));
-    var sig1 = 0.0;
-    var sig2 = 0.0;
-    var axis = vec2f(1.0, 0.0);
-    if jscale > 0.0 {
-        let dx = dx0 / jscale;
-        let dy = dy0 / jscale;
-        let a = dx.x * dx.x + dy.x * dy.x;
-        let b = dx.x * dx.y + dy.x * dy.y;
-        let d = dx.y * dx.y + dy.y * dy.y;
-        let lmax = 0.5 * (a + d) + sqrt(0.25 * (a - d) * (a - d) + b * b);
-        let sl = sqrt(lmax); // lmax >= 1/2 after the scaling
-        sig1 = sl * jscale;
-        sig2 = abs(dx.x * dy.y - dx.y * dy.x) / sl * jscale; // |det J| / sig1
-        // Eigenvector of lmax: (b, lmax - a) or (lmax - d, b), whichever is longer.
-        let e1 = vec2f(b, lmax - a);
-        let e2 = vec2f(lmax - d, b);
-        let e = select(e2, e1, dot(e1, e1) >= dot(e2, e2));
-        let el = length(e);
-        if el > 1e-12 { axis = e / el; }
-    }
+    // along the major and minor axes (common/footprint.wgsl).
+    let fp = footprint_axes(s.duv_dx, s.duv_dy, vec2f(1.0, 0.0));
+    let sig1 = fp.major;
+    let sig2 = fp.minor;
+    let axis = fp.axis;
 
     // 2. Levels [paper: multiscale grid hierarchy]: cells of 2^level UV, the pair around the
     // footprint width w along its short axis (at least a quarter of the long axis), blended
