@@ -9,9 +9,9 @@ use anyhow::{Context, Result};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// Thesis columns, in its order, and which of our variants sits under each.
-const THESIS_COLS: [(&str, &str); 7] =
-    [("Lit", "none"), ("CustomLit off", ":off"), ("Chermain", "chermain2020"), ("Deliot", "deliot2023"), ("Zirr", "zirr2016"), ("Wang", "wang2016"), ("ours (kica2024)", "kica2024")];
+/// Thesis columns, in its order. A method sits under the column its contract names
+/// (`thesis_column`); every `<id>:off` variant under "CustomLit off".
+const THESIS_COLS: [&str; 7] = ["Lit", "CustomLit off", "Chermain", "Deliot", "Zirr", "Wang", "ours"];
 
 /// Table 4.1 (scenario 1, ms). Its last row repeats 50.48 for five methods (flagged).
 const T41: [(&str, [f64; 7]); 5] = [
@@ -55,15 +55,27 @@ const T44: [[f64; 5]; 7] = [
 /// procedural (runtime) noise, then the noise texture.
 const T45: [[f64; 5]; 2] = [[44.8, 32.4, 65.8, 67.0, 76.6], [25.3, 19.5, 32.4, 35.2, 37.9]];
 
-/// Lighting-pass goals over `none` (SPEC §4, scenario 1 plane, deferred).
-pub const LIGHTING_GOALS: [(&str, f64); 7] =
-    [("chermain2020", 2.0), ("deliot2023", 2.0), ("zirr2016", 2.0), ("kemppinen2025", 1.5), ("wang2016", 1.2), ("kica2024", 1.2), ("shopf", 1.2)];
+/// The registered method of a result's variant name (`<id>`, `<id>:off`, `<id>@<preset>`).
+fn method_of(variant: &str) -> Option<&'static glints_methods::MethodInfo> {
+    let id = variant.split(['@', ':']).next().unwrap_or(variant);
+    glints_methods::method(id).ok()
+}
+
+/// SPEC §4's lighting-pass goal over `none` of a variant's method (scenario 1 plane, deferred;
+/// `contract.speed.scenario1`). A preset variant is held to its method's goal.
+pub fn lighting_goal(variant: &str) -> Option<f64> {
+    method_of(variant).and_then(|m| m.contract.speed.scenario1)
+}
 
 fn thesis_col(method: &str) -> Option<usize> {
     if method.ends_with(":off") {
         return Some(1);
     }
-    THESIS_COLS.iter().position(|(_, id)| *id == method)
+    if method.contains('@') {
+        return None;
+    }
+    let label = method_of(method)?.contract.thesis_column?;
+    THESIS_COLS.iter().position(|c| *c == label)
 }
 
 fn f2(v: f64) -> String {
@@ -110,7 +122,9 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
         writeln!(w, "- command: `{c}`")?;
     }
     writeln!(w, "\nDefinitions: {}\n", f.definitions)?;
-    writeln!(w, "Variants: `none` = the plain material (thesis: Lit shader); `<id>:off` = that method's shader with glints off: its pipeline specialized with the constant `GLINTS_ON = false`, which leaves only the method's smooth lobe (thesis: CustomLit without glints); `<id>` = the method; `<id>@<preset>` = the method with that built-in preset (`kica2024@texture`: the noise texture instead of runtime noise).\n")?;
+    let bench_variants: Vec<String> = glints_methods::methods().iter().flat_map(|m| m.contract.bench_variants.iter().map(move |b| format!("`{}@{}`: {}", m.id, b.preset, b.about))).collect();
+    let bench_variants = if bench_variants.is_empty() { String::new() } else { format!(" ({})", bench_variants.join("; ")) };
+    writeln!(w, "Variants: `none` = the plain material (thesis: Lit shader); `<id>:off` = that method's shader with glints off: its pipeline specialized with the constant `GLINTS_ON = false`, which leaves only the method's smooth lobe (thesis: CustomLit without glints); `<id>` = the method; `<id>@<preset>` = the method with that built-in preset{bench_variants}.\n")?;
     writeln!(w, "The thesis's figures are **other hardware** (GTX 1660 Ti laptop, Unity HDRP with ambient occlusion) and **whole frames** (CPU + GPU frame time); ours are GPU pass times of this renderer. Compare ratios within a column, not absolute numbers across them.\n")?;
 
     // ---- Goals ----
@@ -119,13 +133,13 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
     if gp != "deferred" {
         writeln!(w, "(No deferred results in this file: the goals are evaluated on the `{gp}` path instead.)\n")?;
     }
-    let none1 = find(f, "scenario", "1", "plane", "none", gp).map(|r| r.lighting_ms);
+    let none_id = glints_methods::baseline().id;
+    let none1 = find(f, "scenario", "1", "plane", none_id, gp).map(|r| r.lighting_ms);
     writeln!(w, "### Lighting pass over `none`, scenario 1 plane, {gp}\n")?;
     writeln!(w, "| method | lighting ms | none ms | ratio | goal | result |\n|---|---|---|---|---|---|")?;
-    for m in methods.iter().filter(|m| *m != "none" && !m.ends_with(":off")) {
+    for m in methods.iter().filter(|m| *m != none_id && !m.ends_with(":off")) {
         // A preset variant `<id>@<preset>` is held to its method's goal.
-        let base = m.split('@').next().unwrap_or(m);
-        let goal = LIGHTING_GOALS.iter().find(|(id, _)| *id == base).map(|g| g.1);
+        let goal = lighting_goal(m);
         let (l, ratio) = match (find(f, "scenario", "1", "plane", m, gp), none1) {
             (Some(r), Some(n)) => (r.lighting_ms, r.lighting_ms / n),
             _ => (f64::NAN, f64::NAN),
@@ -141,7 +155,12 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
     let presets: Vec<&String> = methods.iter().filter(|m| m.contains('@')).collect();
     if !presets.is_empty() {
         writeln!(w, "\n### Preset variants vs the method's default preset, lighting pass, scenario 1 plane, {gp}\n")?;
-        writeln!(w, "`kica2024@texture` over `kica2024`: the noise texture's cost relative to runtime Perlin noise (the thesis measured runtime noise at 1.77× the frame time without noise, its table 4.5).\n")?;
+        for m in glints_methods::methods() {
+            for b in m.contract.bench_variants {
+                writeln!(w, "`{0}@{1}` over `{0}`: {2}.", m.id, b.preset, b.about)?;
+            }
+        }
+        writeln!(w)?;
         writeln!(w, "| variant | lighting ms | default ms | ratio |\n|---|---|---|---|")?;
         for m in presets {
             let base = m.split('@').next().unwrap_or(m);
@@ -163,7 +182,7 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
         };
         let mut worst = (f64::NAN, String::new());
         for x in f.results.iter().filter(|x| x.kind == "scenario" && x.method == *m && x.scenario != "3") {
-            if let Some(n) = find(f, "scenario", &x.scenario, &x.object, "none", &x.path) {
+            if let Some(n) = find(f, "scenario", &x.scenario, &x.object, none_id, &x.path) {
                 let q = x.lighting_ms / n.lighting_ms;
                 if worst.0.is_nan() || q > worst.0 {
                     worst = (q, format!("{:.3} (scenario {} {} {})", q, x.scenario, x.object, x.path));
@@ -185,8 +204,8 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
     if sweep_n.len() >= 2 {
         let (n0, n1) = (sweep_n[0], *sweep_n.last().unwrap_or(&1));
         writeln!(w, "| method | g({n0}) ms | g({n1}) ms | per extra light ms | ratio to g({n0}) | result |\n|---|---|---|---|---|---|")?;
-        for m in methods.iter().filter(|m| *m != "none" && !m.ends_with(":off")) {
-            let g = |n: usize| match (sweep_rec(f, m, gp, n), sweep_rec(f, "none", gp, n)) {
+        for m in methods.iter().filter(|m| *m != none_id && !m.ends_with(":off")) {
+            let g = |n: usize| match (sweep_rec(f, m, gp, n), sweep_rec(f, none_id, gp, n)) {
                 (Some(a), Some(b)) => a.lighting_ms - b.lighting_ms,
                 _ => f64::NAN,
             };
@@ -206,23 +225,27 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
         writeln!(w, "Not measured (run `--scenario sweep`).")?;
     }
     // Scenario 3.
-    writeln!(w, "\n### Scenario 3: deliot2023 lighting ≤ 1.5× `none`'s; two runs agree within 10 % for ≥ 99.9 % of frames ({gp})\n")?;
+    // The scenario-3 goals of the methods that have one (`contract.speed.scenario3`).
+    let goals3: Vec<String> = glints_methods::methods().iter().filter_map(|m| m.contract.speed.scenario3.map(|g| format!("{} lighting ≤ {g}× `none`'s", m.id))).collect();
+    let goals3 = if goals3.is_empty() { "no lighting goal".to_string() } else { goals3.join(", ") };
+    writeln!(w, "\n### Scenario 3: {goals3}; two runs agree within 10 % for ≥ 99.9 % of frames ({gp})\n")?;
     if !f.results.iter().any(|r| r.scenario == "3" && r.path == gp) {
         writeln!(w, "Not measured (run `--scenario 3,repeat`).")?;
     } else {
         writeln!(w, "| method | lighting ms | ratio to none | frames within 10 % (run 1 vs repeat) | result |\n|---|---|---|---|---|")?;
     }
-    let none3 = find(f, "scenario", "3", "night", "none", gp).map(|r| r.lighting_ms);
+    let none3 = find(f, "scenario", "3", "night", none_id, gp).map(|r| r.lighting_ms);
     for m in methods.iter().filter(|m| !m.ends_with(":off")) {
         let Some(r1) = find(f, "scenario", "3", "night", m, gp) else { continue };
         let ratio = none3.map(|n| r1.lighting_ms / n).unwrap_or(f64::NAN);
         let agree = find(f, "repeat", "3", "night", m, gp).map(|r2| stats::agreement(&r1.series_ms, &r2.series_ms, 0.10)).unwrap_or(f64::NAN);
-        let res = if m == "deliot2023" {
-            let a = if ratio.is_finite() { format!("ratio {} ({ratio:.2}×)", verdict(ratio <= 1.5)) } else { "ratio not measured".into() };
+        let goal3 = if m.contains('@') { None } else { method_of(m).and_then(|x| x.contract.speed.scenario3) };
+        let res = if let Some(g3) = goal3 {
+            let a = if ratio.is_finite() { format!("ratio {} ({ratio:.2}× vs ≤ {g3}×)", verdict(ratio <= g3)) } else { "ratio not measured".into() };
             let b = if agree.is_finite() { format!("agreement {} ({:.1} %)", verdict(agree >= 0.999), 100.0 * agree) } else { "agreement not measured".into() };
             format!("{a}; {b}")
         } else {
-            "— (goal is on deliot2023)".into()
+            "— (no scenario-3 goal)".into()
         };
         writeln!(w, "| {m} | {} | {} | {} | {res} |", f2(r1.lighting_ms), f2(ratio), if agree.is_finite() { format!("{:.1} %", 100.0 * agree) } else { "—".into() })?;
     }
@@ -304,34 +327,37 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
         writeln!(w, "![scenario 3 frame times {p}]({file})\n")?;
     }
 
-    // ---- Table 4.5 ----
-    writeln!(w, "## Table 4.5 — kica2024, runtime noise vs. noise texture\n")?;
-    writeln!(w, "Scenario 3 (night scene), `kica2024` (runtime Perlin noise) against `kica2024@texture` (its precomputed 3D noise texture). Thesis (other hardware, whole frames, min/max put back) in parentheses.\n")?;
-    let mut any45 = false;
-    for p in &paths {
-        let rt = find(f, "scenario", "3", "night", "kica2024", p);
-        let tx = find(f, "scenario", "3", "night", "kica2024@texture", p);
-        if rt.is_none() && tx.is_none() {
-            continue;
-        }
-        any45 = true;
-        writeln!(w, "{p} path:\n\n| noise | avg ms | min ms | max ms | 1 % low ms | 0.1 % low ms | lighting ms |\n|---|---|---|---|---|---|---|")?;
-        for (label, r, th) in [("runtime (kica2024)", rt, T45[0]), ("texture (kica2024@texture)", tx, T45[1])] {
-            match r {
-                Some(r) => {
-                    let s = r.frame_ms;
-                    writeln!(w, "| {label} | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} |", f2(s.avg), th[0], f2(s.min), th[1], f2(s.max), th[2], f2(s.low1), th[3], f2(s.low01), th[4], f2(r.lighting_ms))?;
-                }
-                None => writeln!(w, "| {label} | not measured ({}) | ({}) | ({}) | ({}) | ({}) | — |", th[0], th[1], th[2], th[3], th[4])?,
+    // ---- Table 4.5: a method's bench variant that the thesis compared (`thesis_table`) ----
+    for (m, b) in glints_methods::methods().iter().flat_map(|m| m.contract.bench_variants.iter().map(move |b| (m, b))).filter(|(_, b)| b.thesis_table == Some("4.5")) {
+        let (id, var) = (m.id, format!("{}@{}", m.id, b.preset));
+        writeln!(w, "## Table 4.5 — {id}, default vs. `{var}` ({})\n", b.about)?;
+        writeln!(w, "Scenario 3 (night scene), `{id}` (its default preset) against `{var}`. Thesis (other hardware, whole frames, min/max put back) in parentheses.\n")?;
+        let mut any45 = false;
+        for p in &paths {
+            let rt = find(f, "scenario", "3", "night", id, p);
+            let tx = find(f, "scenario", "3", "night", &var, p);
+            if rt.is_none() && tx.is_none() {
+                continue;
             }
+            any45 = true;
+            writeln!(w, "{p} path:\n\n| variant | avg ms | min ms | max ms | 1 % low ms | 0.1 % low ms | lighting ms |\n|---|---|---|---|---|---|---|")?;
+            for (label, r, th) in [(format!("default ({id})"), rt, T45[0]), (format!("{} ({var})", b.preset), tx, T45[1])] {
+                match r {
+                    Some(r) => {
+                        let s = r.frame_ms;
+                        writeln!(w, "| {label} | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} |", f2(s.avg), th[0], f2(s.min), th[1], f2(s.max), th[2], f2(s.low1), th[3], f2(s.low01), th[4], f2(r.lighting_ms))?;
+                    }
+                    None => writeln!(w, "| {label} | not measured ({}) | ({}) | ({}) | ({}) | ({}) | — |", th[0], th[1], th[2], th[3], th[4])?,
+                }
+            }
+            if let (Some(a), Some(bb)) = (rt, tx) {
+                writeln!(w, "\nLighting pass, `{var}` over `{id}`: {:.2}× (thesis, whole frames: {:.2}×).", bb.lighting_ms / a.lighting_ms, T45[1][0] / T45[0][0])?;
+            }
+            writeln!(w)?;
         }
-        if let (Some(a), Some(b)) = (rt, tx) {
-            writeln!(w, "\nLighting pass, texture over runtime: {:.2}× (thesis, whole frames: {:.2}×).", b.lighting_ms / a.lighting_ms, T45[1][0] / T45[0][0])?;
+        if !any45 {
+            writeln!(w, "Not measured in this run (scenario 3 with `{id}` and `{var}`).\n")?;
         }
-        writeln!(w)?;
-    }
-    if !any45 {
-        writeln!(w, "Not measured in this run (scenario 3 with `kica2024` and `kica2024@texture`).\n")?;
     }
 
     // ---- Sweep ----

@@ -15,8 +15,15 @@ pub const OBJECTS: [&str; 5] = ["plane", "cube", "sphere", "model", "all"];
 pub const SWEEP_LIGHTS: [usize; 6] = [1, 3, 9, 27, 81, 135];
 
 /// Preset variants (`<id>@<preset>`) measured by default besides `<id>` (its `default`
-/// preset): SPEC §4 compares kica2024 with runtime noise (its default) and with the noise texture.
-pub const PRESET_VARIANTS: [&str; 1] = ["kica2024@texture"];
+/// preset): every registered method's `contract.bench_variants` (SPEC §4 compares kica2024 with
+/// runtime noise, its default, and with the noise texture).
+pub fn preset_variants() -> Vec<String> {
+    glints_methods::methods().iter().flat_map(|m| m.contract.bench_variants.iter().map(move |b| format!("{}@{}", m.id, b.preset))).collect()
+}
+
+fn is_baseline(m: &MethodInfo) -> bool {
+    m.id == glints_methods::baseline().id
+}
 
 /// What a configuration shades with: the plain material, a method's pipeline with its glint
 /// term off, the method (its `default` preset), or the method with another built-in preset
@@ -30,10 +37,10 @@ pub enum Variant {
 }
 
 impl Variant {
-    /// The name in results: `none`, `<id>:off`, `<id>`.
+    /// The name in results: `none` (the baseline's id), `<id>:off`, `<id>`.
     pub fn name(&self) -> String {
         match self {
-            Variant::None => "none".into(),
+            Variant::None => glints_methods::baseline().id.into(),
             Variant::Off(m) => format!("{}:off", m.id),
             Variant::On(m) => m.id.into(),
             Variant::Preset(m, i) => format!("{}@{}", m.id, m.presets[*i].name),
@@ -41,13 +48,13 @@ impl Variant {
     }
 
     pub fn parse(s: &str) -> Result<Variant> {
-        if s == "none" {
+        if s == glints_methods::baseline().id {
             return Ok(Variant::None);
         }
         if let Some((id, preset)) = s.split_once('@') {
             let m = glints_methods::method(id).map_err(|e| anyhow!("--methods `{s}`: {e} (use none, <id>, <id>:off or <id>@<preset>)"))?;
             if preset == "default" {
-                return Ok(if m.id == "none" { Variant::None } else { Variant::On(m) });
+                return Ok(if is_baseline(m) { Variant::None } else { Variant::On(m) });
             }
             let i = m.presets.iter().position(|p| p.name == preset).ok_or_else(|| {
                 anyhow!("--methods `{s}`: method `{}` has no preset `{preset}`; use one of: {}", m.id, m.preset_names().join(", "))
@@ -59,28 +66,28 @@ impl Variant {
             None => (s, false),
         };
         let m = glints_methods::method(id).map_err(|e| anyhow!("--methods `{s}`: {e} (use none, <id>, <id>:off or <id>@<preset>)"))?;
-        if m.id == "none" {
+        if is_baseline(m) {
             return Ok(Variant::None);
         }
         Ok(if off { Variant::Off(m) } else { Variant::On(m) })
     }
 
-    /// `none`, then `<id>:off` and `<id>` for every registered method, then [`PRESET_VARIANTS`]
-    /// of registered methods.
+    /// `none`, then `<id>:off` and `<id>` for every registered method, then its
+    /// [`preset_variants`].
     pub fn all() -> Vec<Variant> {
         let mut v = vec![Variant::None];
-        for m in glints_methods::methods().iter().filter(|m| m.id != "none") {
+        for m in glints_methods::methods().iter().filter(|m| !is_baseline(m)) {
             v.push(Variant::Off(m));
             v.push(Variant::On(m));
         }
-        v.extend(PRESET_VARIANTS.iter().filter_map(|s| Variant::parse(s).ok()));
+        v.extend(preset_variants().iter().filter_map(|s| Variant::parse(s).ok()));
         v
     }
 
     /// The method (the registry's `none` for the plain variant).
     pub fn method(&self) -> &'static MethodInfo {
         match self {
-            Variant::None => glints_methods::method("none").expect("`none` is always registered"),
+            Variant::None => glints_methods::baseline(),
             Variant::Off(m) | Variant::On(m) | Variant::Preset(m, _) => m,
         }
     }
@@ -98,7 +105,7 @@ impl Variant {
 }
 
 fn glinty(name: &str, color: [f32; 3], metallic: f32, alpha: f32, seed: u32) -> Material {
-    let method = glints_methods::method("none").expect("`none` is always registered");
+    let method = glints_methods::baseline();
     let base = BaseMaterial { base_color: color, metallic, alpha: [alpha, alpha], seed, ..BaseMaterial::default() };
     Material { name: name.into(), base, method, preset: "default".into(), params: method.defaults(), glinty: true, glints_on: true, textures: None }
 }
@@ -176,7 +183,7 @@ pub fn sweep(n: usize) -> Result<Scene> {
 
 /// Scenario 3: the night scene (camera set per frame by [`night_camera`]).
 pub fn scenario3() -> Scene {
-    glints_render::night::night_scene(glints_methods::method("none").expect("`none` is always registered"))
+    glints_render::night::night_scene(glints_methods::baseline())
 }
 
 pub use glints_render::night::{NIGHT_LOOP_SECONDS, night_camera};
@@ -186,10 +193,6 @@ pub use glints_render::night::{NIGHT_LOOP_SECONDS, night_camera};
 pub fn night_time(i: usize, n: usize) -> f32 {
     NIGHT_LOOP_SECONDS * i as f32 / n.max(1) as f32
 }
-
-// Hook for later: `kica2024` with runtime noise vs. its noise texture (thesis table 4.5).
-// That method is not registered yet; when it is, add two variants that differ in its
-// noise parameter here (e.g. `Variant::Param(m, "noise", value)`) and a table in report.rs.
 
 #[cfg(test)]
 mod variant_tests {

@@ -104,9 +104,9 @@ fn all_scenarios_one_record_per_configuration() {
     // paths ran here), with the texture-over-runtime ratio: a report that left it unfilled fails.
     let t45 = &md[md.find("## Table 4.5").expect("Table 4.5 section")..];
     let t45 = &t45[..t45[3..].find("\n## ").map_or(t45.len(), |i| i + 3)];
-    assert!(t45.contains("| runtime (kica2024) | ") && t45.contains("| texture (kica2024@texture) | "), "{t45}");
+    assert!(t45.contains("| default (kica2024) | ") && t45.contains("| texture (kica2024@texture) | "), "{t45}");
     assert!(!t45.contains("not measured"), "{t45}");
-    assert_eq!(t45.matches("texture over runtime").count(), 2, "one ratio per path: {t45}");
+    assert_eq!(t45.matches("`kica2024@texture` over `kica2024`").count(), 2, "one ratio per path: {t45}");
     for png in ["report-s1-deferred.png", "report-s2-forward.png", "report-s3-series-deferred.png", "report-lights-forward.png"] {
         assert!(md.contains(png), "{png} not linked");
         let img = image::open(d.join(png)).unwrap_or_else(|e| panic!("{png}: {e}"));

@@ -93,8 +93,12 @@ fn banner(m: &MethodInfo, target: Target) -> String {
     s += &format!(
         "// Contract: {id}_prepare(params, surface, material) once per pixel, {id}_eval(params, pixel,\n\
          // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).\n\
-         // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.\n",
-        id = m.id
+         // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.\n\
+         // Method: {kind}.\n\
+         // Lights: {lights}.\n",
+        id = m.id,
+        kind = m.contract.describe_kind(),
+        lights = m.contract.lights.describe(),
     );
     s += &target_notes(m, target);
     s += "\n";

@@ -26,7 +26,10 @@ pub mod wang2016;
 
 pub use material::{BaseMaterial, Diffuse, MaterialGpu, Ndf};
 pub use params::{ParamDesc, ParamError, ParamKind, ParamStruct, ParamValues};
-pub use registry::{LutData, LutFormat, LutShape, MethodInfo, PresetDef, PresetError, ResourceDesc, method, methods};
+pub use registry::{
+    BenchVariant, Contract, Convergence, FlakeLobe, LightSupport, Lights, LutData, LutFormat, LutShape, MethodInfo, MethodKind, PresetDef, PresetError, Randomization, ResourceDesc, SmoothLobe,
+    SpeedGoals, baseline, method, methods,
+};
 
 /// The registry, `none` first. A new method adds its `INFO` here and nowhere else.
 pub(crate) static METHODS: [MethodInfo; 8] = [none::INFO, chermain2020::INFO, deliot2023::INFO, zirr2016::INFO, wang2016::INFO, kica2024::INFO, shopf::INFO, kemppinen2025::INFO];

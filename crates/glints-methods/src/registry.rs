@@ -71,6 +71,190 @@ pub struct ResourceDesc {
     pub default_seed: u64,
 }
 
+/// The smooth lobe of a method: what it shows with glints off and, for a physically based method,
+/// what the average of its glints over many footprints converges to. Cook–Torrance
+/// (`microfacet_specular_cos` of common/microfacet.wgsl; CPU twin `reference::specular_cos`)
+/// with the material's alpha.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SmoothLobe {
+    /// The material's NDF (GGX or Beckmann, `Material.ndf`).
+    MaterialNdf,
+    /// Beckmann, whatever `Material.ndf` says (the method is built on Beckmann statistics).
+    Beckmann,
+}
+
+impl SmoothLobe {
+    /// The NDF selector (`Material.ndf`: 0 GGX, 1 Beckmann) the lobe uses for a material of `ndf`.
+    pub fn ndf(self, material_ndf: u32) -> u32 {
+        match self {
+            Self::MaterialNdf => material_ndf,
+            Self::Beckmann => 1,
+        }
+    }
+}
+
+/// The contract suite's convergence check of a physically based method: the mean over
+/// `samples` random footprints (minor semi-axis log-uniform in `minor_uv`, UV per pixel, ratio
+/// log-uniform in [1, 4], any orientation and position) is within `tolerance` (relative) of
+/// its smooth lobe, at a specular and an off-specular direction pair.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Convergence {
+    /// SPEC §5 asks 2 % of the physically based methods.
+    pub tolerance: f64,
+    /// Parameters set for the check (the others keep their defaults).
+    pub params: &'static [(&'static str, f64)],
+    pub minor_uv: (f32, f32),
+    pub samples: u32,
+    /// Why this regime (density, footprints) is the one the tolerance is about.
+    pub why: &'static str,
+}
+
+/// What a method is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MethodKind {
+    /// A microfacet model (or the plain material itself): its footprint average converges to its
+    /// smooth lobe within the stated tolerance.
+    PhysicallyBased(Convergence),
+    /// A sparkle effect over its smooth lobe, not a microfacet model: the sparkles follow `over`
+    /// (a description) and add energy by design; no convergence is claimed.
+    Sparkle { over: &'static str },
+}
+
+/// How a method randomizes its density per cell (what the quality reference must match).
+#[derive(Clone, Copy, Debug)]
+pub enum Randomization {
+    None,
+    /// Natural-log std in the named parameter (unit "ln"): mean over median exp(s²/2), or
+    /// `mean(mu, s)` (the mean density for log median `mu`) where the method clamps the
+    /// log density and so has its own mean.
+    LogNormal { param: &'static str, mean: Option<fn(mu: f64, s: f64) -> f64> },
+    /// Std in dictionary levels (factor 4 in density per level), rounded to whole levels, the
+    /// normal deviate clamped to ±`z_max` (chermain2020: `ld = floor(l_mean + s z + 0.5)`,
+    /// `CH20_Z_MAX`; a test checks the WGSL constant equals `z_max`).
+    Log4Levels { param: &'static str, z_max: f64 },
+}
+
+/// The flake lobe the quality reference gives each flake (std on the projected disk).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FlakeLobe {
+    /// A constant std.
+    Const(f64),
+    /// The named parameter times a factor.
+    Param(&'static str, f64),
+}
+
+/// How a method shades one kind of light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightSupport {
+    /// `<id>_eval` once per light at the light's direction (a delta light: the renderer's
+    /// point, spot and directional lights).
+    PerLightEval,
+    /// Not supported: the renderer has no such light yet, or the method cannot shade it.
+    Unsupported,
+}
+
+/// Light types and how the method handles each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Lights {
+    pub point: LightSupport,
+    pub spot: LightSupport,
+    pub directional: LightSupport,
+    pub area: LightSupport,
+    pub environment: LightSupport,
+}
+
+impl Lights {
+    /// Point, spot and directional lights by one eval each; no area or environment lights.
+    pub const DELTA: Lights = Lights { point: LightSupport::PerLightEval, spot: LightSupport::PerLightEval, directional: LightSupport::PerLightEval, area: LightSupport::Unsupported, environment: LightSupport::Unsupported };
+
+    /// (name as in scene files, support), every light type.
+    pub fn all(&self) -> [(&'static str, LightSupport); 5] {
+        [("point", self.point), ("spot", self.spot), ("directional", self.directional), ("area", self.area), ("environment", self.environment)]
+    }
+}
+
+impl Lights {
+    /// One line: "point, spot, directional: one eval per light; area, environment: unsupported".
+    pub fn describe(&self) -> String {
+        let names = |want: LightSupport| self.all().iter().filter(|(_, s)| *s == want).map(|(n, _)| *n).collect::<Vec<_>>().join(", ");
+        let mut parts = Vec::new();
+        let per = names(LightSupport::PerLightEval);
+        if !per.is_empty() {
+            parts.push(format!("{per}: one eval per light"));
+        }
+        let un = names(LightSupport::Unsupported);
+        if !un.is_empty() {
+            parts.push(format!("{un}: unsupported"));
+        }
+        parts.join("; ")
+    }
+}
+
+impl Contract {
+    /// One line on what the method is, for `glints methods` and the export banners.
+    pub fn describe_kind(&self) -> String {
+        let lobe = match self.smooth {
+            SmoothLobe::MaterialNdf => "the material's NDF",
+            SmoothLobe::Beckmann => "Beckmann",
+        };
+        match self.kind {
+            MethodKind::PhysicallyBased(c) => format!("physically based: converges to Cook-Torrance with {lobe} and the material's alpha (within {} %)", 100.0 * c.tolerance),
+            MethodKind::Sparkle { over } => format!("a sparkle effect over {over}; glints off is Cook-Torrance with {lobe}"),
+        }
+    }
+}
+
+/// SPEC §4 speed goals: the deferred lighting pass over `none`'s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpeedGoals {
+    /// Scenario 1 (plane), at most this many times `none`'s lighting pass.
+    pub scenario1: Option<f64>,
+    /// Scenario 3 (night scene), at most this many times `none`'s.
+    pub scenario3: Option<f64>,
+}
+
+/// A variant of a method the bench measures besides its default: `<id>@<preset>`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BenchVariant {
+    /// A built-in preset of the method.
+    pub preset: &'static str,
+    /// What it changes (the report's text).
+    pub about: &'static str,
+    /// The thesis table that compares it with the default, if any (e.g. "4.5").
+    pub thesis_table: Option<&'static str>,
+}
+
+/// What a method promises and how the tools treat it: read by the contract suite
+/// (glints-render/tests/gpu/contract.rs), the quality reference, the bench and its report, the
+/// viewer and the export. Set in the method's `mod.rs`; nothing outside the method's folder is
+/// keyed by its id.
+#[derive(Clone, Copy, Debug)]
+pub struct Contract {
+    pub kind: MethodKind,
+    pub smooth: SmoothLobe,
+    pub lights: Lights,
+    /// The contract suite's render check: in the plane's and sphere's highlight the method
+    /// sparkles (far more high-frequency detail than its smooth lobe). False: a physically
+    /// based method then shows exactly its smooth lobe; a sparkle effect sparkles elsewhere.
+    pub sparkles_in_highlight: bool,
+    /// ... and (almost) none where its smooth lobe is below 1 % of its peak: the glints follow
+    /// the lobe (sparkle pixels on at most 1 % of those pixels; a lobe's tail holds a few).
+    pub no_sparkles_outside_lobe: bool,
+    /// The quality reference: density randomization and flake lobe (docs/quality-method.md).
+    pub randomization: Randomization,
+    pub flake_lobe: FlakeLobe,
+    /// Why the reference matches it this way (recorded in `glints quality`'s JSON).
+    pub reference_note: &'static str,
+    /// SPEC §5 energy goal (footprint average within 2 % of the smooth BRDF) applies.
+    pub energy_goal: bool,
+    pub speed: SpeedGoals,
+    /// The thesis's column for this method in its tables 4.1–4.4 (e.g. "Chermain"), if any.
+    pub thesis_column: Option<&'static str>,
+    pub bench_variants: &'static [BenchVariant],
+    /// The viewer's default glint method (exactly one method says so; a test checks).
+    pub viewer_default: bool,
+}
+
 /// Everything the renderer and the tools need to know about one method.
 #[derive(Clone, Copy, Debug)]
 pub struct MethodInfo {
@@ -89,6 +273,8 @@ pub struct MethodInfo {
     /// Presets besides `default` (which is the table's defaults).
     pub presets: &'static [PresetDef],
     pub resources: &'static [ResourceDesc],
+    /// What it promises and how the tools treat it.
+    pub contract: Contract,
 }
 
 impl MethodInfo {
@@ -105,6 +291,7 @@ impl MethodInfo {
         wgsl: &'static str,
         pixel_struct: &'static str,
         presets: &'static [PresetDef],
+        contract: Contract,
     ) -> Self {
         Self {
             id,
@@ -117,6 +304,7 @@ impl MethodInfo {
             params_size: std::mem::size_of::<P>(),
             presets,
             resources: &[],
+            contract,
         }
     }
 
@@ -167,6 +355,65 @@ impl MethodInfo {
         Ok(v)
     }
 
+    /// Every preset (`default` and the built-in ones) parses, has a value per parameter, each
+    /// in its range (`ParamDesc::check`), and round-trips through the preset file format. The
+    /// error names the preset and the parameter.
+    pub fn check_presets(&self) -> Result<(), String> {
+        for name in self.preset_names() {
+            let v = self.preset(name).map_err(|e| e.to_string())?;
+            if v.values.len() != self.table.len() {
+                return Err(format!("preset `{name}`: {} values for {} parameters", v.values.len(), self.table.len()));
+            }
+            for (d, &x) in self.table.iter().zip(&v.values) {
+                d.check(x).map_err(|e| format!("preset `{name}`: {e}"))?;
+            }
+            let back = self.preset_from_toml(&self.preset_to_toml(&v), "round trip").map_err(|e| format!("preset `{name}` does not round-trip: {e}"))?;
+            if back.values != v.values {
+                return Err(format!("preset `{name}` does not round-trip: {:?} became {:?}", v.values, back.values));
+            }
+        }
+        Ok(())
+    }
+
+    /// The contract data agrees with the parameter table and presets: every parameter it names
+    /// exists (and its values are in range), the energy goal only on a physically based method, a
+    /// the bench variants are presets. The error says which field is wrong.
+    pub fn check_contract_data(&self) -> Result<(), String> {
+        let c = &self.contract;
+        let param = |field: &str, name: &str| -> Result<&ParamDesc, String> {
+            self.table.iter().find(|d| d.name == name).ok_or_else(|| format!("contract.{field} names parameter `{name}`, which `{}` does not have (its parameters: {})", self.id, self.defaults().names()))
+        };
+        if let MethodKind::PhysicallyBased(cv) = c.kind {
+            if !(cv.tolerance > 0.0 && cv.tolerance <= 0.1) {
+                return Err(format!("contract.kind: convergence tolerance {} is not in (0, 0.1]", cv.tolerance));
+            }
+            if !(cv.minor_uv.0 > 0.0 && cv.minor_uv.0 < cv.minor_uv.1 && cv.minor_uv.1.is_finite()) || cv.samples < 16 {
+                return Err(format!("contract.kind: convergence footprints {:?} (need 0 < min < max) or samples {} (need >= 16)", cv.minor_uv, cv.samples));
+            }
+            for (name, v) in cv.params {
+                param("kind (convergence params)", name)?.check(*v).map_err(|e| format!("contract.kind (convergence params): {e}"))?;
+            }
+        }
+        match c.randomization {
+            Randomization::None => {}
+            Randomization::LogNormal { param: p, .. } | Randomization::Log4Levels { param: p, .. } => {
+                param("randomization", p)?;
+            }
+        }
+        if let FlakeLobe::Param(p, _) = c.flake_lobe {
+            param("flake_lobe", p)?;
+        }
+        for b in c.bench_variants {
+            if !self.presets.iter().any(|p| p.name == b.preset) {
+                return Err(format!("contract.bench_variants names preset `{}`, which `{}` does not have (presets: {})", b.preset, self.id, self.preset_names().join(", ")));
+            }
+        }
+        if c.energy_goal && !matches!(c.kind, MethodKind::PhysicallyBased(_)) {
+            return Err("contract.energy_goal is set on a sparkle effect: SPEC §5's energy goal is for physically based methods".into());
+        }
+        Ok(())
+    }
+
     /// Writes values in the preset file format (the viewer's "save preset").
     pub fn preset_to_toml(&self, v: &ParamValues) -> String {
         let mut s = format!("method = \"{}\"\n\n[params]\n", self.id);
@@ -209,6 +456,12 @@ pub fn methods() -> &'static [MethodInfo] {
     &crate::METHODS
 }
 
+/// The plain material (`none`), first in the registry: the baseline every method is measured
+/// against and the default of scenes that name no method.
+pub fn baseline() -> &'static MethodInfo {
+    &methods()[0]
+}
+
 /// Looks a method up by id; the error lists the known ids.
 pub fn method(id: &str) -> Result<&'static MethodInfo, String> {
     methods().iter().find(|m| m.id == id).ok_or_else(|| {
@@ -249,6 +502,25 @@ mod tests {
                 assert_eq!(v.values, back.values, "{} preset {name} does not round-trip", m.id);
             }
         }
+    }
+
+    #[test]
+    fn every_contract_agrees_with_its_table_and_the_registry() {
+        for m in methods() {
+            m.check_contract_data().unwrap_or_else(|e| panic!("{}: {e}", m.id));
+            m.check_presets().unwrap_or_else(|e| panic!("{}: {e}", m.id));
+        }
+        let defaults: Vec<_> = methods().iter().filter(|m| m.contract.viewer_default).map(|m| m.id).collect();
+        assert_eq!(defaults.len(), 1, "exactly one method is the viewer's default: {defaults:?}");
+        let cols: Vec<_> = methods().iter().filter_map(|m| m.contract.thesis_column).collect();
+        for (i, c) in cols.iter().enumerate() {
+            assert!(!cols[..i].contains(c), "two methods claim the thesis column {c}");
+        }
+        assert_eq!(baseline().id, "none");
+        // The check sees a wrong name (it is not vacuous).
+        let mut bad = methods()[1];
+        bad.contract.flake_lobe = FlakeLobe::Param("no_such_param", 1.0);
+        assert!(bad.check_contract_data().unwrap_err().contains("contract.flake_lobe names parameter `no_such_param`"));
     }
 
     #[test]

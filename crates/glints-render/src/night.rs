@@ -51,7 +51,7 @@ fn object(mesh: MeshKind, material: usize, pos: Vec3, yaw_deg: f32, scale: Vec3)
 
 /// The night scene with `method` on every glinty material.
 pub fn night_scene(method: &'static MethodInfo) -> Scene {
-    let plain = glints_methods::method("none").unwrap_or(method);
+    let plain = glints_methods::baseline();
     // Materials: glinty ones first (index = what objects refer to).
     let mut materials = vec![
         material("snow ground", method, [0.85, 0.88, 0.95], 0.0, 0.25, 101, true),

@@ -409,7 +409,7 @@ impl MaterialDesc {
             seed: self.seed.unwrap_or(d.seed),
         };
         base.validate()?;
-        let method = glints_methods::method(self.method.as_deref().unwrap_or("none"))?;
+        let method = glints_methods::method(self.method.as_deref().unwrap_or(glints_methods::baseline().id))?;
         let preset = self.preset.clone().unwrap_or_else(|| "default".into());
         let mut params = method.preset(&preset).map_err(|e| e.to_string())?;
         params.apply_toml(&self.params).map_err(|e| e.to_string())?;

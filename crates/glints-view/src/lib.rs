@@ -59,12 +59,13 @@ pub enum SceneKind {
     Night,
 }
 
-/// The method both scenes start with: `deliot2023` (its defaults sparkle at viewer distances;
-/// `chermain2020`'s defaults look converged there, see its docs page), else the first registered
-/// glint method, else `none`.
+/// The method both scenes start with: the one whose contract says `viewer_default`
+/// (deliot2023: its defaults sparkle at viewer distances; chermain2020's defaults look converged
+/// there, see its docs page), else the first registered glint method, else `none`.
 pub fn default_method() -> &'static glints_methods::MethodInfo {
     let all = glints_methods::methods();
-    all.iter().find(|m| m.id == "deliot2023").or_else(|| all.iter().find(|m| m.id != "none")).unwrap_or(&all[0])
+    let none = glints_methods::baseline();
+    all.iter().find(|m| m.contract.viewer_default).or_else(|| all.iter().find(|m| m.id != none.id)).unwrap_or(none)
 }
 
 /// What `run` checked before opening a window.

@@ -296,7 +296,7 @@ pub fn timing_label(r: &Renderer) -> &'static str {
 
 /// The `glints methods` text of one method: citation, parameter table, presets.
 pub fn describe_method(m: &glints_methods::MethodInfo) -> String {
-    let mut s = format!("{} — {}\n  source: {}\n", m.id, m.title, m.citation);
+    let mut s = format!("{} — {}\n  source: {}\n  kind: {}\n  lights: {}\n", m.id, m.title, m.citation, m.contract.describe_kind(), m.contract.lights.describe());
     if m.table.is_empty() {
         s += "  parameters: none of its own (the base material: base_color, metallic, roughness as alpha, ndf ggx|beckmann, diffuse lambert|burley)\n";
     } else {

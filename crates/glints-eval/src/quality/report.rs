@@ -75,8 +75,14 @@ fn pass(ok: bool) -> &'static str {
     if ok { "yes" } else { "**no**" }
 }
 
-/// SPEC §5: the energy goal applies to the physically based methods.
-pub const ENERGY_GOAL_METHODS: [&str; 3] = ["chermain2020", "deliot2023", "kemppinen2025"];
+/// SPEC §5: the energy goal applies to the methods whose contract says so (`energy_goal`).
+pub fn energy_goal_methods() -> Vec<&'static str> {
+    glints_methods::methods().iter().filter(|m| m.contract.energy_goal).map(|m| m.id).collect()
+}
+
+fn has_energy_goal(id: &str) -> bool {
+    glints_methods::method(id).is_ok_and(|m| m.contract.energy_goal)
+}
 
 /// Writes the report and its plots next to it; returns the number of images referenced.
 pub fn write(f: &QualityFile, path: &Path) -> Result<usize> {
@@ -86,10 +92,10 @@ pub fn write(f: &QualityFile, path: &Path) -> Result<usize> {
     writeln!(s, "# Image quality (glints quality)\n")?;
     writeln!(s, "Adapter: **{}** ({}, {}). Size {}x{} per view; {} orbit frames, {} zoom frames; {:.0} s. {}.\n", f.adapter.name, f.adapter.backend, f.adapter.driver, f.size[0], f.size[1], f.orbit_frames, f.zoom_frames, f.seconds, f.date)?;
     writeln!(s, "Configuration: Beckmann/base alpha {}, grey metal F0 0.9, log density {} per unit UV area given to every method with a log-density parameter; the reference matches each method's mean density (log-normal randomization: exp(mu + s²/2)). Definitions: docs/quality-method.md. Command: `{}`\n", f.alpha, f.log_density, f.command)?;
-    writeln!(s, "## Energy (footprint average over the smooth BRDF; goal within 2 % for {})\n", ENERGY_GOAL_METHODS.join(", "))?;
+    writeln!(s, "## Energy (footprint average over the smooth BRDF; goal within 2 % for {})\n", energy_goal_methods().join(", "))?;
     writeln!(s, "| method | point light | directional | reference (point / dir.) | goal met |\n|---|---|---|---|---|")?;
     for r in &f.results {
-        let goal = if ENERGY_GOAL_METHODS.contains(&r.method.as_str()) { pass((r.energy_point - 1.0).abs() <= 0.02 && (r.energy_directional - 1.0).abs() <= 0.02).to_string() } else { "(no goal)".into() };
+        let goal = if has_energy_goal(&r.method) { pass((r.energy_point - 1.0).abs() <= 0.02 && (r.energy_directional - 1.0).abs() <= 0.02).to_string() } else { "(no goal)".into() };
         writeln!(s, "| {} | {} | {} | {} / {} | {goal} |", r.method, num(r.energy_point), num(r.energy_directional), num(r.ref_energy_point), num(r.ref_energy_directional))?;
     }
     writeln!(s, "\n## Contrast and glint count (reference at matched density)\n")?;

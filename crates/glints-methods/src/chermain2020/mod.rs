@@ -68,6 +68,10 @@ pub static RESOURCES: [ResourceDesc; 1] = [ResourceDesc {
     default_seed: 2020,
 }];
 
+/// The clamp of the normal deviate of a cell's level offset (`CH20_Z_MAX` in chermain2020.wgsl;
+/// a test checks they agree). The quality reference reads it from `INFO.contract`.
+pub const CH20_Z_MAX: f64 = 4.0;
+
 pub const INFO: MethodInfo = MethodInfo::new::<Chermain2020Params>(
     "chermain2020",
     "Procedural physically based glints from a dictionary of multiscale 1D marginals",
@@ -75,6 +79,28 @@ pub const INFO: MethodInfo = MethodInfo::new::<Chermain2020Params>(
     include_str!("chermain2020.wgsl"),
     "Chermain2020Pixel",
     &PRESETS,
+    crate::registry::Contract {
+        kind: crate::registry::MethodKind::PhysicallyBased(crate::registry::Convergence {
+            tolerance: 0.02,
+            params: &[("log_density", 27.0)],
+            minor_uv: (2e-4, 1e-2),
+            samples: 1 << 15,
+            why: "SPEC §5's 2 % at the authors' density (27): many microfacets per cell; coarse footprints of the built-in scenes",
+        }),
+        smooth: crate::registry::SmoothLobe::Beckmann,
+        lights: crate::registry::Lights::DELTA,
+        sparkles_in_highlight: true,
+        no_sparkles_outside_lobe: true,
+        // chermain2020.wgsl: `ld = floor(l_mean + s z + 0.5)`, z clamped to ±CH20_Z_MAX.
+        randomization: crate::registry::Randomization::Log4Levels { param: "density_randomization", z_max: CH20_Z_MAX },
+        flake_lobe: crate::registry::FlakeLobe::Const(0.02),
+        reference_note: "converges to Beckmann of the material's alpha; dictionary lobe sigma 0.02 (SPEC §1); level randomization in factors of 4",
+        energy_goal: true,
+        speed: crate::registry::SpeedGoals { scenario1: Some(2.0), scenario3: None },
+        thesis_column: Some("Chermain"),
+        bench_variants: &[],
+        viewer_default: false,
+    },
 )
 .with_resources(&RESOURCES);
 
@@ -96,19 +122,9 @@ mod tests {
     }
 
     #[test]
-    fn wgsl_parses_and_params_match_the_rust_struct() {
-        let src = crate::shaders::compose(&INFO, "");
-        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
-        let ty = module.types.iter().find(|(_, t)| t.name.as_deref() == Some("Chermain2020Params")).expect("struct in WGSL").1;
-        let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("not a struct") };
-        assert_eq!(*span as usize, INFO.params_size);
-        for (m, d) in members.iter().zip(INFO.table) {
-            assert_eq!(m.name.as_deref(), Some(d.name));
-            assert_eq!(m.offset as usize, d.offset, "{}", d.name);
-        }
-        // The table, then only the trailing padding fields.
-        assert!(members[INFO.table.len()..].iter().all(|m| m.name.as_deref().is_some_and(|n| n.starts_with("_pad"))));
-        let mut v = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all());
-        v.validate(&module).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+    fn wgsl_z_max_agrees_with_the_contract() {
+        assert!(INFO.wgsl.contains(&format!("const CH20_Z_MAX: f32 = {CH20_Z_MAX:.1};")), "chermain2020.wgsl's CH20_Z_MAX is not {CH20_Z_MAX}");
+        let crate::registry::Randomization::Log4Levels { z_max, .. } = INFO.contract.randomization else { panic!("chermain2020 declares level randomization") };
+        assert_eq!(z_max, CH20_Z_MAX);
     }
 }

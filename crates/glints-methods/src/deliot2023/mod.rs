@@ -87,6 +87,28 @@ pub const INFO: MethodInfo = MethodInfo::new::<Deliot2023Params>(
     include_str!("deliot2023.wgsl"),
     "Deliot2023Pixel",
     PRESETS,
+    crate::registry::Contract {
+        kind: crate::registry::MethodKind::PhysicallyBased(crate::registry::Convergence {
+            tolerance: 0.02,
+            params: &[],
+            minor_uv: (1e-3, 3e-2),
+            samples: 1 << 16,
+            why: "SPEC §5's 2 % at the defaults; footprints 1e-3..3e-2 UV (smaller ones hold too few microfacets for the heavy-tailed mean to settle in this many samples)",
+        }),
+        smooth: crate::registry::SmoothLobe::MaterialNdf,
+        lights: crate::registry::Lights::DELTA,
+        sparkles_in_highlight: true,
+        no_sparkles_outside_lobe: true,
+        randomization: crate::registry::Randomization::LogNormal { param: "density_randomization", mean: Some(effective_mean_density) },
+        // A slope cell of width r has the peak of a Gaussian of std r / sqrt(2 pi) of equal mass.
+        flake_lobe: crate::registry::FlakeLobe::Param("microfacet_roughness", 0.398_942_280_4),
+        reference_note: "target NDF = base NDF; slope cell of width microfacet_roughness ~ Gaussian lobe of equal peak, std r/sqrt(2 pi); mean density from deliot2023::effective_mean_density",
+        energy_goal: true,
+        speed: crate::registry::SpeedGoals { scenario1: Some(2.0), scenario3: Some(1.5) },
+        thesis_column: Some("Deliot"),
+        bench_variants: &[],
+        viewer_default: true,
+    },
 )
 .with_resources(&[noise::RESOURCE]);
 
@@ -137,15 +159,5 @@ mod tests {
         assert_eq!(Deliot2023Params::TABLE.len(), 5);
         assert_eq!(INFO.resources.len(), 1);
         assert_eq!(INFO.resources[0].name, "deliot2023_noise");
-    }
-
-    #[test]
-    fn wgsl_parses_with_the_common_files() {
-        let src = crate::shaders::compose(&INFO, "");
-        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("deliot2023.wgsl does not parse:\n{}", e.emit_to_string(&src)));
-        // unpack2x16float needs SHADER_FLOAT16_IN_FLOAT32, which wgpu grants on every downlevel-compliant adapter.
-        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::SHADER_FLOAT16_IN_FLOAT32)
-            .validate(&module)
-            .unwrap_or_else(|e| panic!("deliot2023.wgsl does not validate:\n{}", e.emit_to_string(&src)));
     }
 }

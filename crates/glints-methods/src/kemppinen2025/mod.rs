@@ -61,6 +61,27 @@ pub const INFO: MethodInfo = MethodInfo::new::<Kemppinen2025Params>(
     include_str!("kemppinen2025.wgsl"),
     "Kemppinen2025Pixel",
     PRESETS,
+    crate::registry::Contract {
+        kind: crate::registry::MethodKind::PhysicallyBased(crate::registry::Convergence {
+            tolerance: 0.02,
+            params: &[],
+            minor_uv: (1.5e-3, 3e-2),
+            samples: 1 << 16,
+            why: "SPEC §5's 2 % at the defaults (ln N = 14); levels 3 to 11 and their blends",
+        }),
+        smooth: crate::registry::SmoothLobe::MaterialNdf,
+        lights: crate::registry::Lights::DELTA,
+        sparkles_in_highlight: true,
+        no_sparkles_outside_lobe: true,
+        randomization: crate::registry::Randomization::None,
+        flake_lobe: crate::registry::FlakeLobe::Param("microfacet_roughness", 1.0),
+        reference_note: "converges to the base NDF (GGX or Beckmann) of the material's alpha; facet lobe width microfacet_roughness (rad ~ slope std at the peak)",
+        energy_goal: true,
+        speed: crate::registry::SpeedGoals { scenario1: Some(1.5), scenario3: None },
+        thesis_column: None,
+        bench_variants: &[],
+        viewer_default: false,
+    },
 );
 
 #[cfg(test)]
@@ -83,20 +104,5 @@ mod tests {
     #[test]
     fn wgsl_level_max_agrees_with_rust() {
         assert!(INFO.wgsl.contains(&format!("const KEMPPINEN2025_LEVEL_MAX: f32 = {LEVEL_MAX:.1};")));
-    }
-
-    #[test]
-    fn wgsl_parses_and_params_match_the_rust_struct() {
-        let src = crate::shaders::compose(&INFO, "");
-        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
-        let ty = module.types.iter().find(|(_, t)| t.name.as_deref() == Some("Kemppinen2025Params")).expect("struct in WGSL").1;
-        let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("not a struct") };
-        assert_eq!(*span as usize, INFO.params_size);
-        for (m, d) in members.iter().zip(INFO.table) {
-            assert_eq!(m.name.as_deref(), Some(d.name));
-            assert_eq!(m.offset as usize, d.offset, "{}", d.name);
-        }
-        let mut v = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty());
-        v.validate(&module).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
     }
 }

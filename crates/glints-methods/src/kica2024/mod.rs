@@ -67,6 +67,22 @@ pub const INFO: MethodInfo = MethodInfo::new::<Kica2024Params>(
     concat!(include_str!("../wang2016/perlin.wgsl"), "\n", include_str!("../wang2016/wang2016.wgsl"), "\n", include_str!("kica2024.wgsl")),
     "Kica2024Pixel",
     PRESETS,
+    crate::registry::Contract {
+        kind: crate::registry::MethodKind::Sparkle { over: "a Ward anisotropic lobe (roughness_x, roughness_y), added to the material's Cook-Torrance lobe" },
+        smooth: crate::registry::SmoothLobe::MaterialNdf,
+        lights: crate::registry::Lights::DELTA,
+        sparkles_in_highlight: true,
+        no_sparkles_outside_lobe: false,
+        randomization: crate::registry::Randomization::None,
+        flake_lobe: crate::registry::FlakeLobe::Const(0.02),
+        reference_note: "a sparkle effect over a Ward lobe, not a microfacet model: its ratios describe its look, not an error",
+        energy_goal: false,
+        speed: crate::registry::SpeedGoals { scenario1: Some(1.2), scenario3: None },
+        thesis_column: Some("ours"),
+        // Thesis table 4.5: runtime Perlin noise (the default) against the precomputed texture.
+        bench_variants: &[crate::registry::BenchVariant { preset: "texture", about: "the noise texture instead of runtime noise", thesis_table: Some("4.5") }],
+        viewer_default: false,
+    },
 )
 .with_resources(&[noise::RESOURCE]);
 
@@ -91,14 +107,5 @@ mod tests {
         let w = include_str!("kica2024.wgsl");
         assert!(w.contains(&format!("const KICA2024_NOISE_SIZE: i32 = {};", noise::SIZE)));
         assert!(w.contains(&format!("const KICA2024_TEXELS_PER_UNIT: f32 = {}.0;", noise::TEXELS_PER_UNIT)));
-    }
-
-    #[test]
-    fn wgsl_parses_and_validates() {
-        let src = crate::shaders::compose(&INFO, "");
-        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("kica2024.wgsl does not parse:\n{}", e.emit_to_string(&src)));
-        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
-            .validate(&module)
-            .unwrap_or_else(|e| panic!("kica2024.wgsl does not validate:\n{}", e.emit_to_string(&src)));
     }
 }

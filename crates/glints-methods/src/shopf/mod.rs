@@ -40,6 +40,23 @@ pub const INFO: MethodInfo = MethodInfo::new::<ShopfParams>(
     concat!(include_str!("../wang2016/perlin.wgsl"), "\n", include_str!("shopf.wgsl")),
     "ShopfPixel",
     PRESETS,
+    crate::registry::Contract {
+        kind: crate::registry::MethodKind::Sparkle { over: "a wide Phong-like lobe (reflected view . light)^lobe_exponent, added to the material's Cook-Torrance lobe" },
+        smooth: crate::registry::SmoothLobe::MaterialNdf,
+        lights: crate::registry::Lights::DELTA,
+        // Its sparse stars sit in its own wide lobe: none in the sphere's highlight at 160²
+        // with the defaults (measured: 0 there, 20 elsewhere; 4 in the plane's).
+        sparkles_in_highlight: false,
+        no_sparkles_outside_lobe: false,
+        randomization: crate::registry::Randomization::None,
+        flake_lobe: crate::registry::FlakeLobe::Const(0.02),
+        reference_note: "a sparkle effect, not a microfacet model: its ratios describe its look, not an error",
+        energy_goal: false,
+        speed: crate::registry::SpeedGoals { scenario1: Some(1.2), scenario3: None },
+        thesis_column: None,
+        bench_variants: &[],
+        viewer_default: false,
+    },
 );
 
 #[cfg(test)]
@@ -54,14 +71,5 @@ mod tests {
         assert_eq!(std::mem::size_of::<ShopfParams>() % 16, 0);
         assert_eq!(ShopfParams::TABLE.len(), 7);
         assert_eq!(INFO.preset("authors").unwrap().get("grid_density"), Some(0.7));
-    }
-
-    #[test]
-    fn wgsl_parses_and_validates() {
-        let src = crate::shaders::compose(&INFO, "");
-        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("shopf.wgsl does not parse:\n{}", e.emit_to_string(&src)));
-        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
-            .validate(&module)
-            .unwrap_or_else(|e| panic!("shopf.wgsl does not validate:\n{}", e.emit_to_string(&src)));
     }
 }

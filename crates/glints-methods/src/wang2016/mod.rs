@@ -49,6 +49,21 @@ pub const INFO: MethodInfo = MethodInfo::new::<Wang2016Params>(
     concat!(include_str!("perlin.wgsl"), "\n", include_str!("wang2016.wgsl")),
     "Wang2016Pixel",
     PRESETS,
+    crate::registry::Contract {
+        kind: crate::registry::MethodKind::Sparkle { over: "the material's Cook-Torrance lobe (sparkle strength times the base specular)" },
+        smooth: crate::registry::SmoothLobe::MaterialNdf,
+        lights: crate::registry::Lights::DELTA,
+        sparkles_in_highlight: true,
+        no_sparkles_outside_lobe: false,
+        randomization: crate::registry::Randomization::None,
+        flake_lobe: crate::registry::FlakeLobe::Const(0.02),
+        reference_note: "a sparkle effect, not a microfacet model: its ratios describe its look against a physical surface of the material's lobe, not an error",
+        energy_goal: false,
+        speed: crate::registry::SpeedGoals { scenario1: Some(1.2), scenario3: None },
+        thesis_column: Some("Wang"),
+        bench_variants: &[],
+        viewer_default: false,
+    },
 );
 
 #[cfg(test)]
@@ -65,14 +80,5 @@ mod tests {
         assert_eq!(Wang2016Params::TABLE.len(), 7);
         // The thesis preset is the SPEC's defaults.
         assert_eq!(INFO.preset("thesis").unwrap().values, INFO.defaults().values);
-    }
-
-    #[test]
-    fn wgsl_parses_and_validates() {
-        let src = crate::shaders::compose(&INFO, "");
-        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("wang2016.wgsl does not parse:\n{}", e.emit_to_string(&src)));
-        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
-            .validate(&module)
-            .unwrap_or_else(|e| panic!("wang2016.wgsl does not validate:\n{}", e.emit_to_string(&src)));
     }
 }

@@ -56,6 +56,32 @@ pub const INFO: MethodInfo = MethodInfo::new::<Zirr2016Params>(
     include_str!("zirr2016.wgsl"),
     "Zirr2016Pixel",
     PRESETS,
+    crate::registry::Contract {
+        // Search cone 0 (its flattening is phenomenological and adds energy by design), no
+        // variation, no dynamic-range cap; density 1e6: the sparse regime of 0.25..100
+        // microdetails per cell, where a biased count sampler shows.
+        kind: crate::registry::MethodKind::PhysicallyBased(crate::registry::Convergence {
+            tolerance: 0.03,
+            params: &[("search_cone", 0.0), ("variation", 0.0), ("dynamic_range", 1e6), ("density", 1e6)],
+            minor_uv: (1e-3, 1e-2),
+            samples: 1 << 16,
+            why: "binomial counts with the right expectation; 3 %: the paper makes no energy claim (no SPEC §5 goal)",
+        }),
+        smooth: crate::registry::SmoothLobe::Beckmann,
+        lights: crate::registry::Lights::DELTA,
+        sparkles_in_highlight: true,
+        // Its search cone widens the lobe the glints are found in (phenomenological: measured
+        // 61 sparkle pixels of 1479 outside the smooth lobe on the sphere, 160², defaults).
+        no_sparkles_outside_lobe: false,
+        randomization: crate::registry::Randomization::None,
+        flake_lobe: crate::registry::FlakeLobe::Const(0.02),
+        reference_note: "converges to Beckmann of the material's alpha (material_roughness on); its linear `density` (1/UV²) is set to exp(log density); the flake lobe stands in for its micro roughness",
+        energy_goal: false,
+        speed: crate::registry::SpeedGoals { scenario1: Some(2.0), scenario3: None },
+        thesis_column: Some("Zirr"),
+        bench_variants: &[],
+        viewer_default: false,
+    },
 );
 
 #[cfg(test)]
@@ -79,14 +105,5 @@ mod tests {
         assert_eq!(std::mem::size_of::<Zirr2016Params>() % 16, 0);
         assert_eq!(Zirr2016Params::TABLE.len(), 8);
         assert!(INFO.resources.is_empty());
-    }
-
-    #[test]
-    fn wgsl_parses_with_the_common_files() {
-        let src = crate::shaders::compose(&INFO, "");
-        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("zirr2016.wgsl does not parse:\n{}", e.emit_to_string(&src)));
-        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
-            .validate(&module)
-            .unwrap_or_else(|e| panic!("zirr2016.wgsl does not validate:\n{}", e.emit_to_string(&src)));
     }
 }
