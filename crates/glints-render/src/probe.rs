@@ -58,7 +58,7 @@ impl ProbeKernel {
             entries0.push(uniform(3));
         }
         let bgl0 = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("probe"), entries: &entries0 });
-        let params = method.map(|(_, v)| d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("probe params"), contents: &v.to_bytes(), usage: wgpu::BufferUsages::UNIFORM }));
+        let params = method.map(|(_, v)| d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("probe params"), contents: &v.to_bytes(), usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST }));
         // Group 1: the method's precomputed textures, at the bindings the renderer uses.
         let (bgl1, views) = match method {
             Some((m, _)) if !m.resources.is_empty() => {
@@ -75,6 +75,18 @@ impl ProbeKernel {
         });
         gpu.check("building a probe kernel")?;
         Ok(Self { pipeline, bgl0, params, bg1, _views: views })
+    }
+
+    /// Replaces the method parameters (`probe_params`) of a method kernel for the next
+    /// dispatches: one compiled kernel serves a sweep over parameter sets.
+    pub fn set_params(&self, gpu: &Gpu, v: &ParamValues) -> Result<()> {
+        let b = self.params.as_ref().ok_or_else(|| Error::new("set_params on a probe kernel without a method (build it with probe::method_kernel)"))?;
+        let bytes = v.to_bytes();
+        if bytes.len() as u64 != b.size() {
+            return Err(Error::new(format!("set_params: {} bytes of parameters for a {}-byte uniform (values of another method?)", bytes.len(), b.size())));
+        }
+        gpu.queue.write_buffer(b, 0, &bytes);
+        Ok(())
     }
 
     /// Runs the kernel over `count` items (`probe_count = (count, salt)`); `input` is any vec4
@@ -142,6 +154,16 @@ pub fn run_common(gpu: &Gpu, body: &str, input: &[[f32; 4]], count: u32, out_per
 /// method's textures are bound as the renderer binds them, and `params` is the uniform
 /// `probe_params: MethodParams`.
 pub fn run_method(gpu: &Gpu, m: &MethodInfo, params: &ParamValues, body: &str, input: &[[f32; 4]], count: u32, out_per_item: u32) -> Result<Vec<[f32; 4]>> {
-    let prelude = format!("{}\n{}\n{}", glints_methods::shaders::common(), m.wgsl, glints_methods::shaders::adapter(m));
-    run_with(gpu, Some((m, params)), &prelude, body, input, count, out_per_item)
+    run_with(gpu, Some((m, params)), &method_prelude(m), body, input, count, out_per_item)
+}
+
+fn method_prelude(m: &MethodInfo) -> String {
+    format!("{}\n{}\n{}", glints_methods::shaders::common(), m.wgsl, glints_methods::shaders::adapter(m))
+}
+
+/// The kernel of [`run_method`], compiled once: dispatch it as often as needed, with
+/// [`ProbeKernel::set_params`] between dispatches to sweep parameter sets.
+pub fn method_kernel(gpu: &Gpu, m: &MethodInfo, params: &ParamValues, body: &str) -> Result<ProbeKernel> {
+    let src = format!("{}\n{HARNESS}\n{PARAMS_DECL}{body}\n{ENTRY}", method_prelude(m));
+    ProbeKernel::new(gpu, &src, Some((m, params))).map_err(|e| Error::new(format!("{e}\n--- probe source ---\n{body}")))
 }

@@ -5,12 +5,13 @@ mod gpu {
     pub mod support;
 
     mod chermain2020;
+    mod contract;
     mod culling;
     mod deliot2023;
     mod gltf;
     mod golden;
     mod kemppinen2025;
-    mod layout;
+    pub mod layout;
     mod microfacet;
     mod none;
     pub mod paths;

@@ -1,52 +1,30 @@
-//! `chermain2020` through the method contract, on the GPU (probe kernels over the real WGSL, with
-//! the dictionary bound as the renderer binds it):
-//! * finite and non-negative over grazing angles (to 89.9 degrees), zero, tiny and huge UV
-//!   derivatives and every parameter at the ends of its range;
-//! * glints off is the smooth Beckmann BRDF;
+//! `chermain2020` on the GPU beyond the contract suite (contract.rs: finite sweeps, glints off
+//! = smooth Beckmann, sparkles in the highlight, forward = deferred, goldens), probe kernels over
+//! the real WGSL with the dictionary bound as the renderer binds it:
 //! * convergence: the average over many random footprints approaches the smooth Beckmann BRDF of
 //!   the same roughness at relative area 1 (CPU reference, `glints_methods::reference`);
 //! * no pop: per-pixel values are continuous across LOD boundaries, and the expected value is
 //!   flat along a footprint-size sweep.
 
-use super::support::{f3, gpu, params_with, relative_l1 as jump, UV_FOOTPRINT_PROBE};
-
-fn with(set: &[(&str, f64)]) -> ParamValues {
-    params_with(method(), set)
-}
+use super::support::{params_with, probe_eval, relative_l1 as jump, ProbeCase as Case};
 use glints_methods::chermain2020;
 use glints_methods::rng::SplitMix64;
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::{MethodInfo, ParamValues};
-use glints_render::probe;
 
-
-#[derive(Clone, Copy, Debug)]
-struct Case {
-    wi: [f64; 3],
-    wo: [f64; 3],
-    uv: [f32; 2],
-    dx: [f32; 2],
-    dy: [f32; 2],
-    seed: u32,
-    glints: bool,
-    /// The material's Beckmann alpha (x, y), which the method converges to.
-    alpha: [f32; 2],
+fn with(set: &[(&str, f64)]) -> ParamValues {
+    params_with(method(), set)
 }
-
 
 fn method() -> &'static MethodInfo {
     &chermain2020::INFO
 }
 
+/// Eval (channel 0) per case on a Beckmann material: support::EVAL_PROBE.
 fn run(params: &ParamValues, cases: &[Case]) -> Vec<f32> {
-    let input: Vec<[f32; 4]> = cases
-        .iter()
-        .flat_map(|c| [f3(c.wi, c.seed as f32), f3(c.wo, if c.glints { 1.0 } else { 0.0 }), [c.uv[0], c.uv[1], c.alpha[0], c.alpha[1]], [c.dx[0], c.dx[1], c.dy[0], c.dy[1]]])
-        .collect();
-    let out = probe::run_method(&gpu(), method(), params, UV_FOOTPRINT_PROBE, &input, cases.len() as u32, 1).unwrap();
-    out.iter().map(|v| v[0]).collect()
+    let pc: Vec<Case> = cases.iter().map(|c| Case { dist: Dist::Beckmann, ..*c }).collect();
+    probe_eval(method(), params, &pc).iter().map(|v| v[0]).collect()
 }
-
 
 /// An ellipse footprint: minor axis `minor` (UV per pixel), `ratio` >= 1, orientation `theta`.
 fn footprint(minor: f32, ratio: f32, theta: f32) -> ([f32; 2], [f32; 2]) {
@@ -56,87 +34,6 @@ fn footprint(minor: f32, ratio: f32, theta: f32) -> ([f32; 2], [f32; 2]) {
 
 fn smooth(wi: [f64; 3], wo: [f64; 3], ax: f64, ay: f64) -> f64 {
     r::specular_cos(Dist::Beckmann, wi, wo, ax, ay, 1.0)
-}
-
-#[test]
-fn chermain2020_finite_and_non_negative_everywhere() {
-    // Material roughness: the ends of the material's alpha range, anisotropic, and between.
-    const ALPHAS: [[f32; 2]; 5] = [[0.5, 0.5], [0.001, 0.001], [1.0, 1.0], [0.001, 1.0], [0.2, 0.07]];
-    assert_eq!(glints_methods::material::ALPHA_RANGE, (0.001, 1.0), "keep ALPHAS at the material's range ends");
-    let deg = std::f64::consts::PI / 180.0;
-    let mut cases = Vec::new();
-    let derivs: [([f32; 2], [f32; 2]); 9] = [
-        ([0.0, 0.0], [0.0, 0.0]),
-        ([1e-12, 0.0], [0.0, 1e-12]),
-        ([1e-7, 2e-8], [-3e-8, 1e-7]),
-        ([3e-5, 0.0], [0.0, 3e-5]),
-        ([1e-3, 1e-7], [0.0, 1e-9]),
-        ([0.0, 0.0], [0.0, 4e-4]),
-        ([0.2, 0.1], [-0.1, 0.3]),
-        ([1e6, 0.0], [0.0, 1e6]),
-        ([3e4, -2e4], [1e-20, 0.0]),
-    ];
-    let mut k = 0u32;
-    for ti in [0.0, 30.0, 60.0, 85.0, 89.0, 89.9] {
-        for to in [0.0, 45.0, 80.0, 89.9] {
-            for pi in [0.0, 90.0, 180.0, 250.0] {
-                for (dx, dy) in derivs {
-                    k += 1;
-                    let uv = [(k as f32 * 0.137).fract() * 3.0 - 1.0, (k as f32 * 0.291).fract() * 5.0];
-                    cases.push(Case { wi: r::sph(ti * deg, pi * deg), wo: r::sph(to * deg, 0.3), uv, dx, dy, seed: k % 5, glints: !k.is_multiple_of(9), alpha: ALPHAS[k as usize % ALPHAS.len()] });
-                }
-            }
-        }
-    }
-    // Near-specular pairs, where the glints light up.
-    for t in [10.0, 50.0, 89.9] {
-        for (dx, dy) in derivs {
-            cases.push(Case { wi: r::sph(t * deg, 0.1), wo: r::sph(t * deg, 0.1 + std::f64::consts::PI), uv: [0.3, 0.6], dx, dy, seed: 3, glints: true, alpha: [0.5, 0.5] });
-            cases.push(Case { wi: r::sph(t * deg, 0.1), wo: r::sph(t * deg, 0.1 + std::f64::consts::PI), uv: [0.3, 0.6], dx, dy, seed: 3, glints: true, alpha: [0.001, 0.001] });
-        }
-    }
-    let mut params = vec![method().defaults()];
-    for d in method().table {
-        for v in [d.min, d.max] {
-            params.push(with(&[(d.name, v)]));
-        }
-    }
-    let all = |f: fn(&glints_methods::ParamDesc) -> f64| {
-        let mut p = method().defaults();
-        for d in method().table {
-            p.set(d.name, f(d)).unwrap();
-        }
-        p
-    };
-    params.push(all(|d| d.min));
-    params.push(all(|d| d.max));
-    let mut nonzero = 0;
-    for p in &params {
-        let out = run(p, &cases);
-        for (k, v) in out.iter().enumerate() {
-            assert!(v.is_finite() && *v >= 0.0, "params {:?}: case {k} {:?} gives {v}", p.values, cases[k]);
-            nonzero += usize::from(*v > 0.0);
-        }
-    }
-    eprintln!("chermain2020 finite sweep: {} parameter sets x {} cases, {nonzero} non-zero", params.len(), cases.len());
-    assert!(nonzero > params.len() * cases.len() / 20, "only {nonzero} non-zero outputs");
-}
-
-#[test]
-fn chermain2020_glints_off_is_the_smooth_brdf() {
-    let p = method().defaults();
-    let mut cases = Vec::new();
-    for ti in [0.1, 0.7, 1.2] {
-        for to in [0.2, 0.9] {
-            cases.push(Case { wi: r::sph(ti, 0.4), wo: r::sph(to, 2.9), uv: [0.4, 0.2], dx: [1e-4, 0.0], dy: [0.0, 1e-4], seed: 1, glints: false, alpha: [0.3, 0.6] });
-        }
-    }
-    let out = run(&p, &cases);
-    for (k, c) in cases.iter().enumerate() {
-        let want = smooth(c.wi, c.wo, 0.3, 0.6);
-        let got = f64::from(out[k]);
-        assert!((got - want).abs() <= 3e-3 * want + 1e-6, "case {k}: {got} vs smooth {want}");
-    }
 }
 
 /// One footprint: uv, duv_dx, duv_dy, material seed.
@@ -159,7 +56,7 @@ fn random_footprints(n: usize, seed: u64, minor_range: (f32, f32)) -> Vec<Footpr
 
 /// Mean and standard error of the method over random footprints for one direction pair.
 fn footprint_mean(p: &ParamValues, alpha: [f32; 2], wi: [f64; 3], wo: [f64; 3], n: usize, seed: u64, minor_range: (f32, f32)) -> (f64, f64) {
-    let cases: Vec<Case> = random_footprints(n, seed, minor_range).into_iter().map(|(uv, dx, dy, s)| Case { wi, wo, uv, dx, dy, seed: s, glints: true, alpha }).collect();
+    let cases: Vec<Case> = random_footprints(n, seed, minor_range).into_iter().map(|(uv, dx, dy, s)| Case { alpha, seed: s, ..Case::new(wi, wo, uv, (dx, dy)) }).collect();
     let out = run(p, &cases);
     let mean = out.iter().map(|&v| f64::from(v)).sum::<f64>() / n as f64;
     let var = out.iter().map(|&v| (f64::from(v) - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
@@ -240,7 +137,7 @@ fn chermain2020_no_pop_across_lod_boundaries() {
     let mut rng = SplitMix64::new(99);
     let pos: Vec<[f32; 2]> = (0..4096).map(|_| [rng.next_f64() as f32, rng.next_f64() as f32]).collect();
     let at = |minor: f32| -> Vec<f32> {
-        let cases: Vec<Case> = pos.iter().map(|&uv| Case { wi, wo, uv, dx: [minor, 0.0], dy: [0.0, minor], seed: 4, glints: true, alpha: [0.5, 0.5] }).collect();
+        let cases: Vec<Case> = pos.iter().map(|&uv| Case { alpha: [0.5, 0.5], seed: 4, ..Case::new(wi, wo, uv, ([minor, 0.0], [0.0, minor])) }).collect();
         run(&p, &cases)
     };
     for k in [2i32, 5, 8] {
@@ -283,43 +180,3 @@ fn chermain2020_no_pop_across_lod_boundaries() {
     eprintln!("chermain2020 no pop: largest change of the expected value between sweep steps {:.3} %, largest deviation {:.3} %", 100.0 * worst_step, 100.0 * worst_dev);
 }
 
-#[test]
-fn chermain2020_sparkles_inside_the_highlight_with_its_mean_radiance() {
-    // `none` with a Beckmann NDF of the scene's roughness against `chermain2020` with its default
-    // preset (which takes the material's roughness): same distribution, so the same mean.
-    use super::support::{luminance, renderer};
-    use glints_render::{FrameSettings, Scene};
-    let r = renderer();
-    for name in ["plane", "sphere"] {
-        let mut smooth = Scene::load(name).unwrap();
-        smooth.set_method(glints_methods::method("none").unwrap(), "default").unwrap();
-        for m in smooth.materials.iter_mut().filter(|m| m.glinty) {
-            m.base.ndf = glints_methods::Ndf::Beckmann;
-        }
-        let mut glinty = smooth.clone();
-        glinty.set_method(method(), "default").unwrap();
-        let (w, h) = (256, 256);
-        let a = r.render_scene(&smooth, w, h, &FrameSettings::default()).unwrap();
-        let b = r.render_scene(&glinty, w, h, &FrameSettings::default()).unwrap();
-        let la: Vec<f64> = a.hdr.iter().map(|p| f64::from(luminance(*p))).collect();
-        let lb: Vec<f64> = b.hdr.iter().map(|p| f64::from(luminance(*p))).collect();
-        let peak = la.iter().cloned().fold(0.0, f64::max);
-        // The highlight: where the smooth image is above a quarter of its peak.
-        let idx: Vec<usize> = (0..la.len()).filter(|&i| la[i] > 0.25 * peak).collect();
-        assert!(idx.len() > 200, "{name}: highlight of only {} pixels", idx.len());
-        let ma = idx.iter().map(|&i| la[i]).sum::<f64>() / idx.len() as f64;
-        let mb = idx.iter().map(|&i| lb[i]).sum::<f64>() / idx.len() as f64;
-        // Sparkles: high-frequency detail, the mean |pixel - mean of its 4 neighbours| relative
-        // to the highlight's mean (the smooth highlight's gradient hardly registers).
-        let (w, h) = (w as usize, h as usize);
-        let hf = |l: &[f64], m: f64| {
-            let inner: Vec<usize> = idx.iter().cloned().filter(|&i| i % w > 0 && i % w < w - 1 && i / w > 0 && i / w < h - 1).collect();
-            inner.iter().map(|&i| (l[i] - 0.25 * (l[i - 1] + l[i + 1] + l[i - w] + l[i + w])).abs()).sum::<f64>() / inner.len() as f64 / m
-        };
-        let (ca, cb) = (hf(&la, ma), hf(&lb, mb));
-        eprintln!("chermain2020 {name}: highlight {} px, mean luminance none (Beckmann) {ma:.4} chermain2020 {mb:.4} (ratio {:.3}), high-frequency detail {ca:.4} vs {cb:.4}", idx.len(), mb / ma);
-        assert!(cb > 10.0 * ca + 0.05, "{name}: no sparkles (high-frequency detail {cb} vs smooth {ca})");
-        // One image: glint noise allows 10 % (the expectation is tested by the convergence test).
-        assert!((mb / ma - 1.0).abs() < 0.10, "{name}: mean highlight luminance {mb} vs none {ma}");
-    }
-}

@@ -1,6 +1,6 @@
 //! `kemppinen2025` on the GPU: probe kernels over the real WGSL (glints_render::probe) and renders.
-//! * finite and non-negative everywhere (grazing, degenerate and extreme derivatives, every
-//!   parameter at its range ends, both NDFs, anisotropic, UV and UV-free, coloured particles);
+//! (Finite sweeps, glints off, the light types, forward = deferred in the UV mode and the
+//! plane/sphere goldens: the contract suite, contract.rs.)
 //! * constant cost: the facets visited per pixel (a counter in `kemppinen2025_ndf`) are bounded
 //!   by a constant for tiny and huge footprints;
 //! * convergence: the footprint-averaged BRDF is the smooth Cook–Torrance BRDF of the base lobe
@@ -8,10 +8,10 @@
 //!   isotropic and anisotropic, UV and UV-free;
 //! * sampling: chi-square of the sampler's histogram against its pdf, and the pdf integrates
 //!   to 1 over the hemisphere;
-//! * goldens (plane, sphere, UV-free model) and no seam in the UV-free mode where the model's
+//! * UV-free: golden (model), forward = deferred, and no seam in the UV-free mode where the model's
 //!   UVs have one (while the UV mode shows it).
 
-use super::support::{check_golden, f3, gpu, luminance, params_with, renderer, DEGENERATE_FOOTPRINTS, SWEEP_ANGLES_DEG};
+use super::support::{check_golden, footprint, gpu, luminance, params_with, probe_input, renderer, ProbeCase as Case, SURFACE_SETUP};
 use glints_methods::deliot2023::noise::SplitMix64;
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::{MethodInfo, ParamValues};
@@ -25,32 +25,8 @@ fn with(set: &[(&str, f64)]) -> ParamValues {
     params_with(method(), set)
 }
 
-/// Surface set-up shared by the probes. Input per item (7 vec4): [wi, ndf], [wo, glints on],
-/// [uv, alpha x, alpha y], [duv_dx, duv_dy], [pos_obj, -], [dpos_dx, -], [dpos_dy, -].
-/// Base colour 1, metallic 1: F0 = 1, Fresnel is 1 and eval is D G2 / (4 cos_o).
-const SETUP: &str = "
-fn surface(i: u32) -> GlintSurface {
-    var s: GlintSurface;
-    let c = probe_in[7u * i + 2u];
-    let d = probe_in[7u * i + 3u];
-    s.uv = c.xy;
-    s.duv_dx = d.xy;
-    s.duv_dy = d.zw;
-    s.pos_obj = probe_in[7u * i + 4u].xyz;
-    s.dpos_dx = probe_in[7u * i + 5u].xyz;
-    s.dpos_dy = probe_in[7u * i + 6u].xyz;
-    s.wo = probe_in[7u * i + 1u].xyz;
-    s.seed = 7u;
-    s.n = vec3f(0.0, 0.0, 1.0);
-    return s;
-}
-fn material(i: u32) -> Material {
-    let a = probe_in[7u * i];
-    let b = probe_in[7u * i + 1u];
-    let c = probe_in[7u * i + 2u];
-    return Material(vec3f(1.0), 1.0, c.zw, u32(a.w), 0u, 0.04, 7u, u32(b.w), 0u);
-}
-";
+// Probes: support::SURFACE_SETUP (`surface(i)`, `material(i)`, 7 vec4 per item; material seed 7).
+const SETUP: &str = SURFACE_SETUP;
 
 /// Output per item: [eval rgb, facets visited].
 const BODY_EVAL: &str = "
@@ -65,61 +41,14 @@ fn probe(i: u32) {
 }
 ";
 
-/// Output per item: [eval rgb, facets visited], [sampled h, pdf_h], [sampled wi, pdf_wi].
-const BODY_EVAL_AND_SAMPLE: &str = "
-fn probe(i: u32) {
-    let s = surface(i);
-    let m = material(i);
-    let wi = probe_in[7u * i].xyz;
-    let px = method_prepare(probe_params, s, m);
-    let e = method_eval(probe_params, px, m, wi, s.wo);
-    let n = kemppinen2025_ndf(probe_params, px, m, normalize(wi + s.wo));
-    let a = pcg3d(vec3u(i, 99u, 7u));
-    let u = vec4f(u32_to_unit(a.x), u32_to_unit(a.y), u32_to_unit(a.z), u32_to_unit(a.x ^ a.y));
-    let smp = kemppinen2025_sample(probe_params, px, m, s.wo, u, vec2f(u32_to_unit(a.y ^ a.z), u32_to_unit(a.z ^ a.x)));
-    probe_out[3u * i] = vec4f(e, f32(n.visited));
-    probe_out[3u * i + 1u] = vec4f(smp.h, smp.pdf_h);
-    probe_out[3u * i + 2u] = vec4f(smp.wi, smp.pdf_wi);
-}
-";
-
-#[derive(Clone, Copy, Debug)]
-struct Case {
-    wi: [f64; 3],
-    wo: [f64; 3],
-    uv: [f32; 2],
-    alpha: [f32; 2],
-    dist: Dist,
-    glints: bool,
-    dx: [f32; 2],
-    dy: [f32; 2],
-    pos: [f32; 3],
-    dpx: [f32; 3],
-    dpy: [f32; 3],
-}
-
-impl Case {
-    fn new(wi: [f64; 3], wo: [f64; 3], uv: [f32; 2], (dx, dy): ([f32; 2], [f32; 2]), alpha: [f32; 2], dist: Dist) -> Self {
-        // Object space: the UV plane embedded at z = 0.3, so both modes see the same footprint.
-        Case { wi, wo, uv, alpha, dist, glints: true, dx, dy, pos: [uv[0], uv[1], 0.3], dpx: [dx[0], dx[1], 0.0], dpy: [dy[0], dy[1], 0.0] }
-    }
+/// A shading point (support::ProbeCase) with object space the UV plane embedded at z = 0.3, so
+/// both modes see the same footprint.
+fn case(wi: [f64; 3], wo: [f64; 3], uv: [f32; 2], fp: ([f32; 2], [f32; 2]), alpha: [f32; 2], dist: Dist) -> Case {
+    Case { alpha, dist, pos: [uv[0], uv[1], 0.3], ..Case::new(wi, wo, uv, fp) }
 }
 
 fn input(cases: &[Case]) -> Vec<[f32; 4]> {
-    cases
-        .iter()
-        .flat_map(|c| {
-            [
-                f3(c.wi, if c.dist == Dist::Beckmann { 1.0 } else { 0.0 }),
-                f3(c.wo, if c.glints { 1.0 } else { 0.0 }),
-                [c.uv[0], c.uv[1], c.alpha[0], c.alpha[1]],
-                [c.dx[0], c.dx[1], c.dy[0], c.dy[1]],
-                [c.pos[0], c.pos[1], c.pos[2], 0.0],
-                [c.dpx[0], c.dpx[1], c.dpx[2], 0.0],
-                [c.dpy[0], c.dpy[1], c.dpy[2], 0.0],
-            ]
-        })
-        .collect()
+    probe_input(cases)
 }
 
 fn run_body(params: &ParamValues, body: &str, cases: &[Case], out_per_item: u32) -> Vec<[f32; 4]> {
@@ -130,55 +59,6 @@ fn run_body(params: &ParamValues, body: &str, cases: &[Case], out_per_item: u32)
 /// (eval rgb, facets visited) per case.
 fn run(params: &ParamValues, cases: &[Case]) -> Vec<([f32; 3], u32)> {
     run_body(params, BODY_EVAL, cases, 1).into_iter().map(|v| ([v[0], v[1], v[2]], v[3] as u32)).collect()
-}
-
-/// A footprint with minor semi-axis `minor`, ratio `ratio`, major axis at `theta` from +v.
-fn footprint(minor: f32, ratio: f32, theta: f32) -> ([f32; 2], [f32; 2]) {
-    let (s, c) = theta.sin_cos();
-    ([-s * minor * ratio, c * minor * ratio], [c * minor, s * minor])
-}
-
-fn all_param_sets() -> Vec<ParamValues> {
-    super::support::range_end_params(method())
-}
-
-#[test]
-fn kemppinen2025_finite_and_non_negative_everywhere() {
-    let mut cases = Vec::new();
-    for dist in [Dist::Ggx, Dist::Beckmann] {
-        for alpha in [[0.001f32, 0.001], [0.05, 0.3], [1.0, 1.0]] {
-            for &ti in &SWEEP_ANGLES_DEG {
-                for &to in &[0.0f64, 45.0, 89.9] {
-                    for (k, &fp) in DEGENERATE_FOOTPRINTS.iter().enumerate() {
-                        let uv = [[0.3f32, 0.7], [-123.4, 77.7], [1e4, -3e3]][k % 3];
-                        cases.push(Case::new(r::sph(ti.to_radians(), 0.4 + k as f64), r::sph(to.to_radians(), 2.0), uv, fp, alpha, dist));
-                    }
-                }
-            }
-        }
-    }
-    // Specular directions exactly (h = n) and below-horizon lights.
-    for &t in &SWEEP_ANGLES_DEG {
-        let fp = footprint(1e-3, 1.0, 0.0);
-        cases.push(Case::new(r::sph(t.to_radians(), std::f64::consts::PI), r::sph(t.to_radians(), 0.0), [0.5, 0.5], fp, [0.3, 0.3], Dist::Ggx));
-        cases.push(Case::new([0.0, 0.6, -0.8], r::sph(t.to_radians(), 0.0), [0.5, 0.5], fp, [0.3, 0.3], Dist::Ggx));
-    }
-    let mut nonzero = 0usize;
-    let mut sets = all_param_sets();
-    // The UV-free mode and coloured particles over the same sweep.
-    sets.push(with(&[("uv_free", 1.0), ("particle_saturation", 1.0)]));
-    for p in &sets {
-        // The BRDF, and the sampler's h, wi and pdfs (finite; pdfs non-negative).
-        let out = run_body(p, BODY_EVAL_AND_SAMPLE, &cases, 3);
-        for (k, c) in out.chunks(3).enumerate() {
-            let v = &c[0][..3];
-            assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0), "params {:?}: case {k} {:?} gives {v:?}", p.values, cases[k]);
-            assert!(c[1].iter().chain(c[2].iter()).all(|x| x.is_finite()) && c[1][3] >= 0.0 && c[2][3] >= 0.0, "params {:?}: case {k} {:?}: sample {:?} {:?}", p.values, cases[k], c[1], c[2]);
-            nonzero += usize::from(v[0] > 0.0);
-        }
-    }
-    // Not vacuous: the sweep does light up.
-    assert!(nonzero > cases.len(), "only {nonzero} non-zero outputs");
 }
 
 #[test]
@@ -194,7 +74,7 @@ fn kemppinen2025_cells_visited_are_bounded_whatever_the_footprint() {
         for ratio in [1.0f32, 16.0] {
             for k in 0..16 {
                 let uv = [0.1 + 0.37 * k as f32, 0.2 + 0.61 * k as f32];
-                cases.push(Case::new(wi, wo, uv, footprint(minor, ratio, 0.3 * k as f32), [0.3, 0.3], Dist::Ggx));
+                cases.push(case(wi, wo, uv, footprint(minor, ratio, 0.3 * k as f32), [0.3, 0.3], Dist::Ggx));
             }
         }
     }
@@ -216,26 +96,6 @@ fn kemppinen2025_cells_visited_are_bounded_whatever_the_footprint() {
     }
 }
 
-#[test]
-fn kemppinen2025_glints_off_is_the_smooth_brdf() {
-    let mut cases = Vec::new();
-    for ti in [0.0f64, 0.5, 1.2, 1.5] {
-        for to in [0.1f64, 0.9, 1.4] {
-            for dist in [Dist::Ggx, Dist::Beckmann] {
-                let mut c = Case::new(r::sph(ti, 0.3), r::sph(to, 2.9), [0.2, 0.9], footprint(2e-3, 3.0, 0.7), [0.2, 0.4], dist);
-                c.glints = false;
-                cases.push(c);
-            }
-        }
-    }
-    let out = run(&method().defaults(), &cases);
-    for (k, c) in cases.iter().enumerate() {
-        let want = r::specular_cos(c.dist, c.wi, c.wo, 0.2, 0.4, 1.0);
-        let got = f64::from(out[k].0[0]);
-        assert!((got - want).abs() <= 3e-3 * want + 1e-6, "case {k}: {got} vs smooth {want}");
-    }
-}
-
 /// Random footprints: uv uniform over a wide area, minor axis log-uniform, ratio log-uniform
 /// in [1, 16], orientation uniform.
 fn random_cases(n: usize, seed: u64, minor_range: (f32, f32), wi: [f64; 3], wo: [f64; 3], alpha: [f32; 2], dist: Dist) -> Vec<Case> {
@@ -247,7 +107,7 @@ fn random_cases(n: usize, seed: u64, minor_range: (f32, f32), wi: [f64; 3], wo: 
             let minor = (l0 + (l1 - l0) * rng.next_f64() as f32).exp();
             let ratio = (16f32.ln() * rng.next_f64() as f32).exp();
             let theta = (rng.next_f64() * std::f64::consts::PI) as f32;
-            Case::new(wi, wo, uv, footprint(minor, ratio, theta), alpha, dist)
+            case(wi, wo, uv, footprint(minor, ratio, theta), alpha, dist)
         })
         .collect()
 }
@@ -336,7 +196,7 @@ fn kemppinen2025_large_footprints_are_the_smooth_brdf_per_pixel() {
         let want = r::specular_cos(dist, wi, wo, 0.3, 0.3, 1.0);
         let mut prev_cv = f64::INFINITY;
         for minor in [1e-3f32, 1e-2, 1e-1, 1.0] {
-            let cases: Vec<Case> = (0..2048).map(|k| Case::new(wi, wo, [0.37 * k as f32, 0.11 * k as f32], footprint(minor, 1.5, 0.2 * k as f32), [0.3, 0.3], dist)).collect();
+            let cases: Vec<Case> = (0..2048).map(|k| case(wi, wo, [0.37 * k as f32, 0.11 * k as f32], footprint(minor, 1.5, 0.2 * k as f32), [0.3, 0.3], dist)).collect();
             let out = run(&method().defaults(), &cases);
             let v: Vec<f64> = out.iter().map(|x| f64::from(x.0[0]) / want).collect();
             let mean = v.iter().sum::<f64>() / v.len() as f64;
@@ -429,7 +289,7 @@ fn kemppinen2025_sampler_matches_its_pdf_and_the_pdf_integrates_to_one() {
     const G: usize = 512; // integration points per side
     for (alpha, dist, uv_free) in [([0.3f32, 0.3], Dist::Ggx, 0.0), ([0.15, 0.4], Dist::Beckmann, 0.0), ([0.3, 0.3], Dist::Beckmann, 1.0)] {
         let p = with(&[("microfacet_roughness", 0.02), ("uv_free", uv_free)]);
-        let mut c = Case::new(r::sph(0.5, pi), wo, [0.4, 0.6], footprint(3e-3, 1.5, 0.4), alpha, dist);
+        let mut c = case(r::sph(0.5, pi), wo, [0.4, 0.6], footprint(3e-3, 1.5, 0.4), alpha, dist);
         c.dpx[2] = 0.0;
         let tag = format!("{dist:?} alpha {alpha:?} uv_free {uv_free}");
         // Probe input: item 0's surface, and the grid size at vec4 7.
@@ -492,12 +352,12 @@ fn kemppinen2025_sampler_matches_its_pdf_and_the_pdf_integrates_to_one() {
 }
 
 #[test]
-fn golden_kemppinen2025_plane_sphere_and_uv_free_model() {
-    // Default preset on the plane and the sphere (UV mode), and the UV-free mode on the test
-    // model (torus knot with UV seams), 160x160.
+fn golden_kemppinen2025_uv_free_model() {
+    // The UV-free mode on the test model (torus knot with UV seams), 160x160 (the default
+    // preset on plane and sphere: contract.rs, `goldens`).
     use glints_render::{FrameSettings, Scene};
     let r = renderer();
-    for (scene_name, golden, set) in [("plane", "kemppinen2025-plane", vec![]), ("sphere", "kemppinen2025-sphere", vec![]), ("model", "kemppinen2025-model-uvfree", vec![("uv_free", 1.0)])] {
+    for (scene_name, golden, set) in [("model", "kemppinen2025-model-uvfree", vec![("uv_free", 1.0)])] {
         let mut scene = Scene::load(scene_name).unwrap();
         scene.set_method(method(), "default").unwrap();
         for m in scene.materials.iter_mut().filter(|m| m.glinty) {
@@ -536,7 +396,7 @@ fn kemppinen2025_uv_free_has_no_seam_where_the_uvs_have_one() {
         for k in 0..PER {
             let x = x0 + step * k as f32;
             let uv = if k < PER / 2 { [x, 0.5 + y0] } else { [x + 17.31, 2.9 + y0] };
-            let mut c = Case::new(wi, wo, uv, footprint(minor, 1.0, 0.0), [0.3, 0.3], Dist::Ggx);
+            let mut c = case(wi, wo, uv, footprint(minor, 1.0, 0.0), [0.3, 0.3], Dist::Ggx);
             c.pos = [x, y0, 0.3];
             cases.push(c);
         }
@@ -649,7 +509,7 @@ fn kemppinen2025_uv_free_ignores_uvs_and_tangent_frame() {
         .map(|_| {
             let uv = [(rng.next_f64() * 8.0) as f32, (rng.next_f64() * 8.0) as f32];
             let wi = r::sph(0.3 + 0.4 * rng.next_f64(), pi + rng.next_f64() - 0.5);
-            Case::new(wi, r::sph(0.5, 0.1), uv, footprint(4e-3, 1.3, 0.5), [0.3, 0.3], Dist::Ggx)
+            case(wi, r::sph(0.5, 0.1), uv, footprint(4e-3, 1.3, 0.5), [0.3, 0.3], Dist::Ggx)
         })
         .collect();
     for (name, set, same) in [("UV-free", vec![("uv_free", 1.0)], true), ("UV", vec![], false)] {
@@ -667,14 +527,15 @@ fn kemppinen2025_uv_free_ignores_uvs_and_tangent_frame() {
 }
 
 #[test]
-fn kemppinen2025_forward_equals_deferred() {
-    // Same glints on both shading paths, UV and UV-free: the G-buffer must carry UV, position,
-    // their derivatives and the frame precisely enough for the grid cells (re-drawn glints give
-    // relative L1 of order 1). Compared on linear luminance over pixels both paths cover.
+fn kemppinen2025_uv_free_forward_equals_deferred() {
+    // Same glints on both shading paths in the UV-free mode (the UV mode, its default: contract.rs):
+    // the G-buffer must carry the position, its derivatives and the frame precisely enough for
+    // the grid cells (re-drawn glints give relative L1 of order 1). Compared on linear
+    // luminance over pixels both paths cover.
     use glints_render::{FrameSettings, Scene, ShadingPath};
     let r = renderer();
     for name in ["plane", "sphere"] {
-        for (mode, set) in [("UV", vec![]), ("UV-free", vec![("uv_free", 1.0)])] {
+        for (mode, set) in [("UV-free", vec![("uv_free", 1.0)])] {
             let mut scene = Scene::load(name).unwrap();
             scene.set_method(method(), "default").unwrap();
             for m in scene.materials.iter_mut().filter(|m| m.glinty) {
@@ -700,23 +561,3 @@ fn kemppinen2025_forward_equals_deferred() {
     }
 }
 
-#[test]
-fn kemppinen2025_glints_from_point_spot_and_directional_lights() {
-    // SPEC §1: glints from all three light types, in both paths (the shared plane of
-    // support::light_type_planes, against `none`); would catch a light type the method's eval
-    // gets no glints from, or a path that drops them.
-    let r = renderer();
-    for (kind, plain) in super::support::light_type_planes() {
-        for path in [glints_render::ShadingPath::Forward, glints_render::ShadingPath::Deferred] {
-            let fs = glints_render::FrameSettings { path, ..Default::default() };
-            let base = r.render_scene(&plain, 128, 128, &fs).unwrap();
-            let mut s = plain.clone();
-            s.set_method(method(), "default").unwrap();
-            let o = r.render_scene(&s, 128, 128, &fs).unwrap();
-            assert!(o.hdr.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)), "{kind} {path:?}: non-finite radiance");
-            let n = super::support::sparkle_pixels(&o.hdr, &base.hdr);
-            eprintln!("kemppinen2025 {kind} {path:?}: {n} sparkle pixels");
-            assert!(n >= 100, "only {n} sparkle pixels under a {kind} light ({path:?} path)");
-        }
-    }
-}

@@ -49,19 +49,26 @@ pub fn thresholds(name: &str) -> Thresholds {
 /// Compares an sRGB image with `tests/golden/<name>.png` by FLIP. With GLINTS_BLESS=1 the
 /// golden is (re)written instead. On failure writes `<name>-actual.png` and `<name>-diff.png`.
 pub fn check_golden(name: &str, w: u32, h: u32, rgba: &[[u8; 4]]) {
+    if let Err(e) = golden_result(name, w, h, rgba) {
+        panic!("{e}");
+    }
+}
+
+/// [`check_golden`] as a result: the error names the golden and the FLIP numbers.
+pub fn golden_result(name: &str, w: u32, h: u32, rgba: &[[u8; 4]]) -> Result<(), String> {
     let dir = golden_dir();
     let path = dir.join(format!("{name}.png"));
     let rgb: Vec<u8> = rgba.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
-    let img = image::RgbImage::from_raw(w, h, rgb.clone()).unwrap();
+    let img = image::RgbImage::from_raw(w, h, rgb.clone()).ok_or_else(|| format!("golden {name}: {} pixels for {w}x{h}", rgba.len()))?;
     if std::env::var_os("GLINTS_BLESS").is_some() {
-        img.save(&path).unwrap();
+        img.save(&path).map_err(|e| format!("golden {name}: cannot write {} ({e})", path.display()))?;
         eprintln!("blessed {}", path.display());
-        return;
+        return Ok(());
     }
-    let golden = image::open(&path)
-        .unwrap_or_else(|e| panic!("golden {} missing ({e}); run `GLINTS_BLESS=1 scripts/test.sh` to create it", path.display()))
-        .into_rgb8();
-    assert_eq!(golden.dimensions(), (w, h), "golden {name} has another size");
+    let golden = image::open(&path).map_err(|e| format!("golden {} missing ({e}); run `GLINTS_BLESS=1 scripts/test.sh` to create it", path.display()))?.into_rgb8();
+    if golden.dimensions() != (w, h) {
+        return Err(format!("golden {name} is {:?}, the image {w}x{h}", golden.dimensions()));
+    }
     let reference = nv_flip::FlipImageRgb8::with_data(w, h, golden.as_raw());
     let test = nv_flip::FlipImageRgb8::with_data(w, h, &rgb);
     let err = nv_flip::flip(reference, test, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
@@ -70,11 +77,14 @@ pub fn check_golden(name: &str, w: u32, h: u32, rgba: &[[u8; 4]]) {
     let t = thresholds(name);
     eprintln!("golden {name}: FLIP mean {mean:.5} (max {}), p99 {p99:.5} (max {})", t.mean, t.p99);
     if mean > t.mean || p99 > t.p99 {
-        img.save(dir.join(format!("{name}-actual.png"))).unwrap();
+        let _ = img.save(dir.join(format!("{name}-actual.png")));
         let diff = err.apply_color_lut(&nv_flip::magma_lut());
-        image::RgbImage::from_raw(w, h, diff.to_vec()).unwrap().save(dir.join(format!("{name}-diff.png"))).unwrap();
-        panic!("golden {name}: FLIP mean {mean} > {} or p99 {p99} > {}; see {name}-actual.png and {name}-diff.png in {}", t.mean, t.p99, dir.display());
+        if let Some(d) = image::RgbImage::from_raw(w, h, diff.to_vec()) {
+            let _ = d.save(dir.join(format!("{name}-diff.png")));
+        }
+        return Err(format!("golden {name}: FLIP mean {mean} > {} or p99 {p99} > {}; see {name}-actual.png and {name}-diff.png in {}", t.mean, t.p99, dir.display()));
     }
+    Ok(())
 }
 
 /// Relative luminance of linear RGB.
@@ -145,28 +155,127 @@ pub fn sparkle_pixels(glinty: &[[f32; 4]], plain: &[[f32; 4]]) -> usize {
     glinty.iter().zip(plain).filter(|(g, p)| luminance(**g) > 2.0 * luminance(**p) + 0.05).count()
 }
 
-/// Probe body shared by the footprint-based method tests (chermain2020, zirr2016): input per
-/// item (4 vec4) [wi, material seed], [wo, glints on], [uv, alpha x, alpha y],
-/// [duv_dx, duv_dy]; base colour 1, metallic 1, so F0 = 1 and Fresnel is 1 (the output is
-/// D G2 / (4 cos_o)).
-pub const UV_FOOTPRINT_PROBE: &str = "
-fn probe(i: u32) {
-    let a = probe_in[4u * i];
-    let b = probe_in[4u * i + 1u];
-    let c = probe_in[4u * i + 2u];
-    let d = probe_in[4u * i + 3u];
+/// One shading point of the probe kernels (contract.rs and the per-method tests): directions
+/// in the tangent frame, the material's NDF, alpha and glints flag, the UV footprint, the
+/// object-space position and its derivatives, the view distance and the material seed.
+#[derive(Clone, Copy, Debug)]
+pub struct ProbeCase {
+    pub wi: [f64; 3],
+    pub wo: [f64; 3],
+    pub dist: glints_methods::reference::Dist,
+    pub glints: bool,
+    pub uv: [f32; 2],
+    pub alpha: [f32; 2],
+    pub dx: [f32; 2],
+    pub dy: [f32; 2],
+    pub pos: [f32; 3],
+    pub dpx: [f32; 3],
+    pub dpy: [f32; 3],
+    pub view_dist: f32,
+    pub seed: u32,
+}
+
+impl ProbeCase {
+    /// The UV plane embedded in object space at z = 0 (position (uv, 0), derivatives (duv, 0): UV
+    /// and object-space methods see the same footprint), GGX of alpha 0.3, glints on, view
+    /// distance 3, material seed 7.
+    pub fn new(wi: [f64; 3], wo: [f64; 3], uv: [f32; 2], (dx, dy): ([f32; 2], [f32; 2])) -> Self {
+        ProbeCase {
+            wi,
+            wo,
+            dist: glints_methods::reference::Dist::Ggx,
+            glints: true,
+            uv,
+            alpha: [0.3, 0.3],
+            dx,
+            dy,
+            pos: [uv[0], uv[1], 0.0],
+            dpx: [dx[0], dx[1], 0.0],
+            dpy: [dy[0], dy[1], 0.0],
+            view_dist: 3.0,
+            seed: 7,
+        }
+    }
+}
+
+/// `surface(i)` and `material(i)` of item i of [`probe_input`] (7 vec4 per item): [wi, ndf],
+/// [wo, glints on], [uv, alpha x, alpha y], [duv_dx, duv_dy], [pos_obj, view distance],
+/// [dpos_dx, material seed], [dpos_dy, -]. Tangent frame = identity; base colour 1, metallic 1
+/// (F0 = 1: Fresnel is 1 and eval is D G2 / (4 cos_o) for a microfacet lobe).
+pub const SURFACE_SETUP: &str = "
+fn surface(i: u32) -> GlintSurface {
     var s: GlintSurface;
+    let c = probe_in[7u * i + 2u];
+    let d = probe_in[7u * i + 3u];
+    let e = probe_in[7u * i + 4u];
+    let f = probe_in[7u * i + 5u];
     s.uv = c.xy;
     s.duv_dx = d.xy;
     s.duv_dy = d.zw;
-    s.wo = b.xyz;
-    s.seed = u32(a.w);
+    s.pos_obj = e.xyz;
+    s.dpos_dx = f.xyz;
+    s.dpos_dy = probe_in[7u * i + 6u].xyz;
+    s.view_dist = e.w;
+    s.seed = u32(f.w);
+    s.t = vec3f(1.0, 0.0, 0.0);
+    s.b = vec3f(0.0, 1.0, 0.0);
     s.n = vec3f(0.0, 0.0, 1.0);
-    let m = Material(vec3f(1.0), 1.0, c.zw, 1u, 0u, 0.04, u32(a.w), u32(b.w), 0u);
-    let px = method_prepare(probe_params, s, m);
-    probe_out[i] = vec4f(method_eval(probe_params, px, m, a.xyz, b.xyz), 0.0);
+    s.wo = probe_in[7u * i + 1u].xyz;
+    return s;
+}
+fn material(i: u32) -> Material {
+    let a = probe_in[7u * i];
+    let b = probe_in[7u * i + 1u];
+    let c = probe_in[7u * i + 2u];
+    return Material(vec3f(1.0), 1.0, c.zw, u32(a.w), 0u, 0.04, u32(probe_in[7u * i + 5u].w), u32(b.w), 0u);
 }
 ";
+
+/// Probe body: item i's eval (rgb) at its wi.
+pub const EVAL_PROBE: &str = "
+fn probe(i: u32) {
+    let s = surface(i);
+    let m = material(i);
+    let px = method_prepare(probe_params, s, m);
+    probe_out[i] = vec4f(method_eval(probe_params, px, m, probe_in[7u * i].xyz, s.wo), 0.0);
+}
+";
+
+/// [`SURFACE_SETUP`] + a probe body using it.
+pub fn probe_source(body: &str) -> String {
+    format!("{SURFACE_SETUP}\n{body}")
+}
+
+/// The probe input of [`SURFACE_SETUP`].
+pub fn probe_input(cases: &[ProbeCase]) -> Vec<[f32; 4]> {
+    use glints_methods::reference::Dist;
+    cases
+        .iter()
+        .flat_map(|c| {
+            [
+                f3(c.wi, if c.dist == Dist::Beckmann { 1.0 } else { 0.0 }),
+                f3(c.wo, if c.glints { 1.0 } else { 0.0 }),
+                [c.uv[0], c.uv[1], c.alpha[0], c.alpha[1]],
+                [c.dx[0], c.dx[1], c.dy[0], c.dy[1]],
+                [c.pos[0], c.pos[1], c.pos[2], c.view_dist],
+                [c.dpx[0], c.dpx[1], c.dpx[2], c.seed as f32],
+                [c.dpy[0], c.dpy[1], c.dpy[2], 0.0],
+            ]
+        })
+        .collect()
+}
+
+/// The method's eval (rgb) per case ([`EVAL_PROBE`]); panics on a kernel error (a test bug).
+pub fn probe_eval(m: &glints_methods::MethodInfo, p: &glints_methods::ParamValues, cases: &[ProbeCase]) -> Vec<[f32; 3]> {
+    let out = glints_render::probe::run_method(&gpu(), m, p, &probe_source(EVAL_PROBE), &probe_input(cases), cases.len() as u32, 1).unwrap_or_else(|e| panic!("{}: {e}", m.id));
+    out.iter().map(|v| [v[0], v[1], v[2]]).collect()
+}
+
+/// A footprint with minor semi-axis `minor`, ratio `ratio`, major axis at `theta` from +v.
+pub fn footprint(minor: f32, ratio: f32, theta: f32) -> ([f32; 2], [f32; 2]) {
+    let (s, c) = theta.sin_cos();
+    ([-s * minor * ratio, c * minor * ratio], [c * minor, s * minor])
+}
 
 /// Polar angles (degrees) of the finite-and-non-negative sweeps: head-on to 0.1 deg from grazing.
 pub const SWEEP_ANGLES_DEG: [f64; 7] = [0.0, 30.0, 60.0, 80.0, 85.0, 89.0, 89.9];

@@ -1,20 +1,18 @@
 //! The sparkle-grid methods `wang2016`, `kica2024` and `shopf` through the method contract, on
 //! the GPU (probe kernels over the real WGSL, kica2024's noise texture bound as the renderer
 //! binds it), and rendered:
-//! * finite and non-negative over grazing angles, degenerate and huge footprints and distances,
-//!   every parameter at the ends of its range; deterministic; glints off = the smooth BRDF;
+//! * deterministic, no mask with glints off (finite sweeps, glints off = the smooth lobe,
+//!   goldens, light types, forward = deferred: the contract suite, contract.rs);
 //! * per light, the eval is the documented formula of the prepared mask (CPU Ward lobe);
 //! * the material seed decorrelates objects; the distance bands keep the sparkle size on screen
 //!   and blend without a jump; the EWA-like stretch lengthens sparkles along the footprint;
-//! * kica2024: runtime noise and the noise texture give sparkles of the same statistics;
-//! * renders: goldens on plane and sphere, sparkles from point, spot and directional lights,
-//!   forward = deferred.
+//! * kica2024: runtime noise and the noise texture give sparkles of the same statistics.
 
-use super::support::{check_golden, f3, gpu, luminance, params_with, renderer, sparkle_pixels};
+use super::support::{f3, gpu, luminance, params_with, renderer, sparkle_pixels};
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::rng::SplitMix64;
 use glints_methods::{MethodInfo, ParamValues};
-use glints_render::{FrameSettings, Scene, ShadingPath, probe};
+use glints_render::{FrameSettings, Scene, probe};
 
 const IDS: [&str; 3] = ["wang2016", "kica2024", "shopf"];
 
@@ -104,67 +102,9 @@ fn plane_points(n: usize, seed: u64, side: f64, base: Case) -> Vec<Case> {
     (0..n).map(|_| Case { pos: [(rng.next_f64() * side) as f32, (rng.next_f64() * side) as f32, 0.0], ..base }).collect()
 }
 
-/// Every parameter at both ends of its range (others default), all at min, all at max.
-fn param_sets(m: &MethodInfo) -> Vec<ParamValues> {
-    super::support::range_end_params(m)
-}
-
 #[test]
-fn sparkle_methods_finite_and_non_negative_everywhere() {
-    let degs = [0.0f64, 30.0, 60.0, 85.0, 89.0, 89.9, 90.0];
-    let derivs: [([f32; 3], [f32; 3]); 7] = [
-        ([0.0; 3], [0.0; 3]),                    // zero
-        ([1e-20, 0.0, 0.0], [0.0, 1e-20, 0.0]),  // tiny
-        ([2e-3, 0.0, 0.0], [0.0, 2e-3, 0.0]),    // ordinary
-        ([1e-3, 1e-3, 0.0], [2e-3, 2e-3, 0.0]),  // singular (parallel)
-        ([1e-3, 0.0, 0.0], [0.0, 0.5, 0.1]),     // extreme anisotropy (grazing)
-        ([30.0, 0.0, 0.0], [0.0, -20.0, 5.0]),   // huge
-        ([1e30, 0.0, 1e30], [0.0, 1e30, -1e30]), // absurd
-    ];
-    let dists = [0.0f32, 1e-6, 0.5, 3.0, 1e4, 1e30];
-    let positions = [[0.3f32, -0.2, 0.0], [1e4, -3e3, 7.0], [-1e7, 1e7, 1e7]];
-    let mut cases = Vec::new();
-    for &ti in &degs {
-        for &to in &[0.0f64, 45.0, 89.9] {
-            for (k, &(dx, dy)) in derivs.iter().enumerate() {
-                for (j, &dist) in dists.iter().enumerate() {
-                    let alpha = [0.001f32, 0.3, 1.0][(k + j) % 3];
-                    cases.push(Case {
-                        wi: r::sph(ti.to_radians(), 0.4 + k as f64),
-                        wo: r::sph(to.to_radians(), 2.0 + j as f64),
-                        glints: true,
-                        dist,
-                        pos: positions[(k + 2 * j) % 3],
-                        alpha,
-                        dx,
-                        dy,
-                        seed: (k * 7 + j) as u32,
-                    });
-                }
-            }
-        }
-    }
-    // Mirror configurations (the lobes' peaks) over many points, and lights below the horizon.
-    cases.extend(plane_points(2000, 3, 2.0, Case::at([0.0; 3])));
-    cases.extend(plane_points(200, 4, 2.0, Case { wi: [0.0, 0.6, -0.8], ..Case::at([0.0; 3]) }));
-    for id in IDS {
-        let m = method(id);
-        let mut sparkling = 0usize;
-        for p in param_sets(m) {
-            let out = run(m, &p, &cases);
-            for (k, v) in out.iter().enumerate() {
-                assert!(v.iter().all(|c| c.is_finite() && *c >= 0.0), "{id} params {:?}: case {k} {:?} gives {v:?}", p.values, cases[k]);
-                sparkling += usize::from(v[3] > 0.0);
-            }
-        }
-        // Not vacuous: sparkles do appear in the sweep.
-        eprintln!("{id}: {sparkling} sparkling outputs in the finite sweep");
-        assert!(sparkling > cases.len() / 50, "{id}: only {sparkling} outputs with a sparkle");
-    }
-}
-
-#[test]
-fn sparkle_methods_deterministic_and_glints_off_is_the_smooth_brdf() {
+fn sparkle_methods_deterministic_and_no_mask_with_glints_off() {
+    // (That glints off is the smooth lobe itself: contract.rs, `glints_off_is_smooth`.)
     let cases = plane_points(4096, 9, 2.0, Case::at([0.0; 3]));
     let off: Vec<Case> = cases.iter().map(|c| Case { glints: false, ..*c }).collect();
     for id in IDS {
@@ -173,12 +113,9 @@ fn sparkle_methods_deterministic_and_glints_off_is_the_smooth_brdf() {
         let b = run(m, &m.defaults(), &cases);
         // Bit-identical re-runs (would catch reading uninitialized or racy data).
         assert!(a.iter().zip(&b).all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)), "{id}: two runs differ");
-        let o = run(m, &m.defaults(), &off);
-        let want = r::specular_cos(Dist::Ggx, off[0].wi, off[0].wo, 0.3, 0.3, 1.0);
-        for v in &o {
-            // Glints off: no mask, and exactly the material's Cook-Torrance term (CPU reference).
+        assert!(a.iter().any(|v| v[3] > 0.0), "{id}: no sparkle mask at all in {} points", cases.len());
+        for v in run(m, &m.defaults(), &off) {
             assert_eq!(v[3], 0.0, "{id}: mask with glints off");
-            assert!((f64::from(v[0]) - want).abs() <= 2e-3 * want, "{id}: glints off gives {} vs smooth {want}", v[0]);
         }
     }
 }
@@ -414,49 +351,7 @@ fn glinty_scene(name: &str, id: &str, preset: &str) -> Scene {
     scene
 }
 
-#[test]
-fn golden_sparkle_methods_plane_and_sphere() {
-    let r = renderer();
-    for id in IDS {
-        for name in ["plane", "sphere"] {
-            let o = r.render_scene(&glinty_scene(name, id, "default"), 160, 160, &FrameSettings::default()).unwrap();
-            assert!(o.hdr.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)), "{id}-{name}: non-finite or negative radiance");
-            check_golden(&format!("{id}-{name}"), 160, 160, &o.ldr);
-        }
-    }
-}
-
 /// Pixels of `glinty` much brighter than the same pixel of `plain` (sparkles).
-
-#[test]
-fn sparkles_from_point_spot_and_directional_lights() {
-    // SPEC §1: every method gives glints from all three light types. The plane of the light
-    // test in render.rs, with each method against `none`.
-    let r = renderer();
-    for (kind, plain) in super::support::light_type_planes() {
-        for path in [ShadingPath::Forward, ShadingPath::Deferred] {
-            let fs = FrameSettings { path, ..Default::default() };
-            let base = r.render_scene(&plain, 128, 128, &fs).unwrap();
-            for id in IDS {
-                let mut s = plain.clone();
-                s.set_method(method(id), "default").unwrap();
-                if id == "shopf" {
-                    // shopf's star-shaped sparkles are sparse by design (3-7 pixels here at the
-                    // default sharpness 7; they cover ~0.5 % of the surface): fatter stars, so the
-                    // count says something.
-                    for m in s.materials.iter_mut().filter(|m| m.glinty) {
-                        m.params.set("sharpness", 4.0).unwrap();
-                    }
-                }
-                let o = r.render_scene(&s, 128, 128, &fs).unwrap();
-                let n = sparkle_pixels(&o.hdr, &base.hdr);
-                eprintln!("{id} {kind} {path:?}: {n} sparkle pixels");
-                let min = if id == "shopf" { 20 } else { 200 };
-                assert!(n >= min, "{id}: only {n} sparkle pixels under a {kind} light ({path:?} path)");
-            }
-        }
-    }
-}
 
 #[test]
 fn kica2024_levels_blend_and_grids_add() {
@@ -476,34 +371,6 @@ fn kica2024_levels_blend_and_grids_add() {
     // 65 536 points, a few thousand sparkles each: relative standard error ~2 %.
     assert!((on / off - 1.0).abs() < 0.08, "scale levels change the mean mask by {}", on / off);
     assert!((g3 / g1 / 3.0 - 1.0).abs() < 0.08, "3 grids give {} x the mean of 1", g3 / g1);
-}
-
-#[test]
-fn sparkle_methods_forward_equals_deferred() {
-    // The same sparkles in the same places on both paths: the G-buffer carries the object-space
-    // position (f32), view distance and view vector the grids use.
-    let r = renderer();
-    for id in IDS {
-        for name in ["plane", "sphere"] {
-            let scene = glinty_scene(name, id, "default");
-            let f = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Forward, ..Default::default() }).unwrap();
-            let d = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Deferred, ..Default::default() }).unwrap();
-            let (mut diff, mut lum, mut differ, mut covered) = (0.0f64, 0.0f64, 0usize, 0usize);
-            for (a, b) in f.hdr.iter().zip(&d.hdr) {
-                if a[3] > 0.0 && b[3] > 0.0 {
-                    let (la, lb) = (f64::from(luminance(*a)), f64::from(luminance(*b)));
-                    diff += (la - lb).abs();
-                    lum += la;
-                    covered += 1;
-                    differ += usize::from((la - lb).abs() > 0.05 * la.max(lb) + 1e-3);
-                }
-            }
-            let l1 = diff / lum.max(1e-30);
-            eprintln!("{id} {name}: forward vs deferred relative L1 {l1:.2e}, {differ} of {covered} pixels differ by > 5 %");
-            // A re-drawn sparkle pattern differs in most sparkle pixels (L1 of order 0.5).
-            assert!(l1 < 0.02 && differ * 200 < covered, "{id} {name}: forward and deferred differ (L1 {l1}, {differ} pixels)");
-        }
-    }
 }
 
 #[test]

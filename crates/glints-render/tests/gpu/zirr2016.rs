@@ -1,7 +1,5 @@
-//! `zirr2016` through the method contract, on the GPU (probe kernels over the real WGSL, and
-//! renders):
-//! * finite and non-negative over grazing angles, degenerate and extreme UV derivatives and
-//!   every parameter at the ends of its range;
+//! `zirr2016` on the GPU beyond the contract suite (contract.rs: finite sweeps, glints off =
+//! smooth Beckmann, goldens, forward = deferred), probe kernels over the real WGSL and renders:
 //! * the footprint-averaged result converges to the smooth Beckmann BRDF (the binomial counts
 //!   have the right expectation);
 //! * no grid artifacts: on a plane seen at an angle and up close, the glint mask's spectrum has
@@ -12,9 +10,9 @@
 //!   switch to the Gaussian (controls: Poisson variance in either branch);
 //! * correlated levels: a lit cell's parent is lit (and not with independent levels);
 //! * no pop: per-pixel values are continuous across every discrete choice of the footprint;
-//! * determinism, seed decorrelation, every light type on both shading paths, goldens.
+//! * determinism, seed decorrelation, every light type on both shading paths.
 
-use super::support::{check_golden, f3, gpu, luminance, params_with, renderer, SWEEP_ANGLES_DEG, UV_FOOTPRINT_PROBE};
+use super::support::{gpu, luminance, params_with, probe_eval, renderer, ProbeCase as Case};
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::rng::SplitMix64;
 use glints_methods::{MethodInfo, ParamValues};
@@ -29,27 +27,14 @@ fn with(set: &[(&str, f64)]) -> ParamValues {
 }
 
 
-#[derive(Clone, Copy, Debug)]
-struct Case {
-    wi: [f64; 3],
-    wo: [f64; 3],
-    uv: [f32; 2],
-    alpha: [f32; 2],
-    glints: bool,
-    dx: [f32; 2],
-    dy: [f32; 2],
-    seed: u32,
+/// A shading point on a Beckmann material (support::ProbeCase), glints on.
+fn case(wi: [f64; 3], wo: [f64; 3], uv: [f32; 2], alpha: [f32; 2], (dx, dy): ([f32; 2], [f32; 2]), seed: u32) -> Case {
+    Case { dist: Dist::Beckmann, alpha, seed, ..Case::new(wi, wo, uv, (dx, dy)) }
 }
 
+/// Eval (channel 0) per case: support::EVAL_PROBE.
 fn run_on(m: &MethodInfo, params: &ParamValues, cases: &[Case]) -> Vec<f32> {
-    let input: Vec<[f32; 4]> = cases
-        .iter()
-        .flat_map(|c| {
-            [f3(c.wi, c.seed as f32), f3(c.wo, if c.glints { 1.0 } else { 0.0 }), [c.uv[0], c.uv[1], c.alpha[0], c.alpha[1]], [c.dx[0], c.dx[1], c.dy[0], c.dy[1]]]
-        })
-        .collect();
-    let out = probe::run_method(&gpu(), m, params, UV_FOOTPRINT_PROBE, &input, cases.len() as u32, 1).unwrap();
-    out.iter().map(|v| v[0]).collect()
+    probe_eval(m, params, cases).iter().map(|v| v[0]).collect()
 }
 
 fn run(params: &ParamValues, cases: &[Case]) -> Vec<f32> {
@@ -70,75 +55,6 @@ fn variant(from: &str, to: &str) -> &'static MethodInfo {
 fn footprint(minor: f32, ratio: f32, theta: f32) -> ([f32; 2], [f32; 2]) {
     let (s, c) = theta.sin_cos();
     ([c * minor * ratio, s * minor * ratio], [-s * minor, c * minor])
-}
-
-#[test]
-fn zirr2016_finite_and_non_negative_everywhere() {
-    let m = method();
-    // Every parameter at both ends of its range (others default), all at min, all at max.
-    let mut sets = super::support::range_end_params(m);
-    for pre in ["thesis", "authors"] {
-        sets.push(m.preset(pre).unwrap());
-    }
-
-    let mut cases = Vec::new();
-    let duvs: [([f32; 2], [f32; 2]); 10] = [
-        ([0.0, 0.0], [0.0, 0.0]),         // zero
-        ([1e-30, 0.0], [0.0, 1e-30]),     // tiny (denormal-free but far below the LOD range)
-        ([1e-12, 0.0], [0.0, 1e-12]),     // tiny
-        ([1e-6, 3e-7], [-2e-7, 1e-6]),    // small
-        ([1e-3, 0.0], [0.0, 1e-3]),       // ordinary
-        ([1e-3, 1e-3], [2e-3, 2e-3]),     // singular (parallel derivatives)
-        ([0.1, 0.0], [0.0, 1e-7]),        // extreme anisotropy
-        ([3.0, -1.0], [0.5, 2.0]),        // huge
-        ([1e9, 1e9], [-1e9, 1e9]),        // beyond the clamp
-        ([1e30, 0.0], [0.0, 1e30]),       // absurd
-    ];
-    for alpha in [[0.001f32, 0.001], [0.05, 0.3], [1.0, 1.0]] {
-        for &ti in &SWEEP_ANGLES_DEG {
-            for &to in &[0.0f64, 45.0, 89.9] {
-                for (k, &(dx, dy)) in duvs.iter().enumerate() {
-                    let uv = [[0.3f32, 0.7], [-123.4, 77.7], [1e4, -3e3]][k % 3];
-                    cases.push(Case { wi: r::sph(ti.to_radians(), 0.4 + k as f64), wo: r::sph(to.to_radians(), 2.0), uv, alpha, glints: true, dx, dy, seed: 7 });
-                }
-            }
-        }
-    }
-    // Specular directions exactly (h = n), below-horizon lights, glints off.
-    for &t in &SWEEP_ANGLES_DEG {
-        let (dx, dy) = footprint(1e-3, 1.0, 0.0);
-        cases.push(Case { wi: r::sph(t.to_radians(), std::f64::consts::PI), wo: r::sph(t.to_radians(), 0.0), uv: [0.5, 0.5], alpha: [0.3, 0.3], glints: true, dx, dy, seed: 3 });
-        cases.push(Case { wi: [0.0, 0.6, -0.8], wo: r::sph(t.to_radians(), 0.0), uv: [0.5, 0.5], alpha: [0.3, 0.3], glints: true, dx, dy, seed: 3 });
-        cases.push(Case { wi: r::sph(t.to_radians(), 1.0), wo: r::sph(t.to_radians(), 0.0), uv: [0.5, 0.5], alpha: [0.3, 0.3], glints: false, dx, dy, seed: 3 });
-    }
-    let mut nonzero = 0usize;
-    for p in &sets {
-        let out = run(p, &cases);
-        for (k, v) in out.iter().enumerate() {
-            assert!(v.is_finite() && *v >= 0.0, "params {:?}: case {k} {:?} gives {v}", p.values, cases[k]);
-            nonzero += usize::from(*v > 0.0);
-        }
-    }
-    eprintln!("zirr2016 sweep: {} parameter sets x {} cases, {nonzero} non-zero", sets.len(), cases.len());
-    // Not vacuous: glints do appear in the sweep.
-    assert!(nonzero > sets.len() * cases.len() / 50, "only {nonzero} non-zero outputs");
-}
-
-#[test]
-fn zirr2016_glints_off_is_the_smooth_beckmann_brdf() {
-    let mut cases = Vec::new();
-    for ti in [0.0f64, 0.5, 1.2, 1.5] {
-        for to in [0.1f64, 0.9, 1.4] {
-            let (dx, dy) = footprint(2e-3, 3.0, 0.7);
-            cases.push(Case { wi: r::sph(ti, 0.3), wo: r::sph(to, 2.9), uv: [0.2, 0.9], alpha: [0.2, 0.4], glints: false, dx, dy, seed: 1 });
-        }
-    }
-    let out = run(&method().defaults(), &cases);
-    for (k, c) in cases.iter().enumerate() {
-        let want = r::specular_cos(Dist::Beckmann, c.wi, c.wo, 0.2, 0.4, 1.0);
-        let got = f64::from(out[k]);
-        assert!((got - want).abs() <= 3e-3 * want + 1e-6, "case {k}: {got} vs smooth {want}");
-    }
 }
 
 #[test]
@@ -169,7 +85,7 @@ fn zirr2016_converges_to_the_smooth_beckmann_brdf() {
                 let minor = (1e-3f64 * 10f64.powf(rng.next_f64())) as f32;
                 let ratio = (4f64.powf(rng.next_f64())) as f32;
                 let (dx, dy) = footprint(minor, ratio, (rng.next_f64() * pi) as f32);
-                Case { wi: *wi, wo: *wo, uv, alpha: *alpha, glints: true, dx, dy, seed: 5 }
+                case(*wi, *wo, uv, *alpha, (dx, dy), 5)
             })
             .collect();
         let out = run(&p, &cases);
@@ -331,7 +247,7 @@ fn probe_image(m: &MethodInfo, p: &ParamValues, seed: u32, lod_ratio: f32) -> Ve
         .map(|i| {
             let (x, y) = ((i % IMG) as f32, (i / IMG) as f32);
             let uv = [0.37 + x * dx[0] + y * dy[0], 0.61 + x * dx[1] + y * dy[1]];
-            Case { wi: r::sph(0.45, pi), wo: r::sph(0.5, 0.05), uv, alpha: [0.3, 0.3], glints: true, dx, dy, seed }
+            case(r::sph(0.45, pi), r::sph(0.5, 0.05), uv, [0.3, 0.3], (dx, dy), seed)
         })
         .collect();
     run_on(m, p, &cases)
@@ -529,7 +445,7 @@ fn probe_image_head_on(m: &MethodInfo, p: &ParamValues, seed: u32, point: bool, 
             let l = if point { [-pos[0], -pos[1], 1.0] } else { [0.0, 0.0, 1.0] };
             let len = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
             let uv = [0.37 + x * S * pitch, 0.61 + y * S * pitch];
-            Case { wi: [l[0] / len, l[1] / len, l[2] / len], wo: [0.0, 0.0, 1.0], uv, alpha: [0.3, 0.3], glints: true, dx: [S, 0.0], dy: [0.0, S], seed }
+            case([l[0] / len, l[1] / len, l[2] / len], [0.0, 0.0, 1.0], uv, [0.3, 0.3], ([S, 0.0], [0.0, S]), seed)
         })
         .collect();
     run_on(m, p, &cases)
@@ -648,19 +564,6 @@ fn scene_with(name: &str) -> Scene {
 }
 
 #[test]
-fn zirr2016_golden_plane_and_sphere() {
-    let r = renderer();
-    for name in ["plane", "sphere"] {
-        let o = r.render_scene(&scene_with(name), 160, 160, &FrameSettings::default()).unwrap();
-        assert!(o.hdr.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)), "zirr2016-{name}: non-finite or negative radiance");
-        let n = sparkles(&o.hdr, 160, 160).iter().filter(|&&b| b).count();
-        eprintln!("zirr2016-{name} golden: {n} sparkle pixels");
-        assert!(n >= 10, "zirr2016-{name}: only {n} sparkles at 160x160 with the default preset");
-        check_golden(&format!("zirr2016-{name}"), 160, 160, &o.ldr);
-    }
-}
-
-#[test]
 fn zirr2016_is_deterministic() {
     // Two renders of the same scene are bit-identical (no uninitialized cell slots, no
     // order-dependent sums): a glint method that flickers between identical frames is broken.
@@ -758,7 +661,7 @@ fn zirr2016_levels_are_correlated() {
             .map(|k| {
                 let (i, j) = ((k % cells) as f32 + 40.0, (k / cells) as f32 + 17.0);
                 let uv = if fine { [(2.0 * i + 0.5) * c, (2.0 * j + 0.5) * c] } else { [(i + 0.5) * 2.0 * c, (j + 0.5) * 2.0 * c] };
-                Case { wi: r::sph(0.3, pi), wo: r::sph(0.3, 0.0), uv, alpha: [0.15, 0.15], glints: true, dx: [size, 0.0], dy: [0.0, size], seed: 9 }
+                case(r::sph(0.3, pi), r::sph(0.3, 0.0), uv, [0.15, 0.15], ([size, 0.0], [0.0, size]), 9)
             })
             .collect();
         run_on(m, &method().defaults(), &cases).iter().map(|&v| v > 0.0).collect()
@@ -796,7 +699,7 @@ fn zirr2016_continuous_in_the_footprint() {
     let uvs: Vec<[f32; 2]> = (0..8192).map(|_| [(rng.next_f64() * 16.0) as f32, (rng.next_f64() * 16.0) as f32]).collect();
     let eval = |minor: f32, ratio: f32, theta: f32| -> Vec<f32> {
         let (dx, dy) = footprint(minor, ratio, theta);
-        let cases: Vec<Case> = uvs.iter().map(|&uv| Case { wi: r::sph(0.45, pi), wo: r::sph(0.5, 0.05), uv, alpha: [0.15, 0.15], glints: true, dx, dy, seed: 4 }).collect();
+        let cases: Vec<Case> = uvs.iter().map(|&uv| case(r::sph(0.45, pi), r::sph(0.5, 0.05), uv, [0.15, 0.15], (dx, dy), 4)).collect();
         run(&p, &cases)
     };
     let eps = 1e-4f32;
@@ -864,7 +767,7 @@ fn zirr2016_zero_count_shortcut_changes_nothing() {
             let ph = rng.next_f64() * 2.0 * pi;
             let wi = r::sph(t + 0.3 * (rng.next_f64() - 0.5), ph + pi + 0.6 * (rng.next_f64() - 0.5));
             let alpha = [[0.15f32, 0.15], [0.3, 0.1], [0.05, 0.05]][rng.next_u64() as usize % 3];
-            Case { wi, wo: r::sph(t, ph), uv, alpha, glints: true, dx, dy, seed: 9 }
+            case(wi, r::sph(t, ph), uv, alpha, (dx, dy), 9)
         })
         .collect();
     let (mut nonzero, mut loose_diff) = (0usize, 0usize);
