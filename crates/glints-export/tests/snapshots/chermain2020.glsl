@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/chermain2020/chermain2020.wgsl
 // Contract: chermain2020_prepare(params, surface, material) once per pixel, chermain2020_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 2 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: chermain2020_dict (WGSL group 1, binding 2).
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
@@ -48,6 +51,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    vec2 axis;
 };
 struct Chermain2020Params {
     float log_density;
@@ -298,6 +306,35 @@ float hash_unit(uint v_2) {
     return _e2;
 }
 
+FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
+    FootprintAxes f = FootprintAxes(0.0, 0.0, vec2(0.0));
+    f = FootprintAxes(0.0, 0.0, fallback);
+    vec2 dx0_ = clamp(duv_dx, vec2(-(100000000.0)), vec2(100000000.0));
+    vec2 dy0_ = clamp(duv_dy, vec2(-(100000000.0)), vec2(100000000.0));
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        vec2 dx = (dx0_ / vec2(jscale));
+        vec2 dy = (dy0_ / vec2(jscale));
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det / sl) * jscale);
+        vec2 e1_ = vec2(b, (lmax - a_2));
+        vec2 e2_ = vec2((lmax - d_1), b);
+        vec2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_1);
+        if ((el > 1e-12)) {
+            f.axis = (e_1 / vec2(el));
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 vec2 ch20_alpha(Material m_2) {
     return max(m_2.alpha, vec2(0.001));
 }
@@ -314,7 +351,6 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
     Chermain2020Pixel px = Chermain2020Pixel(vec3(0.0), 0u, vec2(0.0), 0.0, 0u, vec3(0.0), 0.0, vec2(0.0));
     bool local_3 = false;
     bool local_4 = false;
-    float ang = 0.0;
     bool local_5 = false;
     vec3 _e5 = material_f0_(m_3);
     px.f0_ = _e5;
@@ -331,71 +367,61 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
         return _e24;
     }
     px.smooth_scale = clamp(p_1.relative_area, 0.0, 1.0);
-    vec2 a_2 = s.duv_dx;
-    vec2 b = s.duv_dy;
-    float sxx = ((a_2.x * a_2.x) + (b.x * b.x));
-    float sxy = ((a_2.x * a_2.y) + (b.x * b.y));
-    float syy = ((a_2.y * a_2.y) + (b.y * b.y));
-    bool _e53 = ch20_ok(sxx);
-    if (_e53) {
-        bool _e56 = ch20_ok(sxy);
-        local_3 = _e56;
+    vec2 ja = s.duv_dx;
+    vec2 jb = s.duv_dy;
+    bool _e33 = ch20_ok(ja.x);
+    if (_e33) {
+        bool _e37 = ch20_ok(ja.y);
+        local_3 = _e37;
     } else {
         local_3 = false;
     }
-    bool _e58 = local_3;
-    if (_e58) {
-        bool _e61 = ch20_ok(syy);
-        local_4 = _e61;
+    bool _e39 = local_3;
+    if (_e39) {
+        bool _e43 = ch20_ok(jb.x);
+        local_4 = _e43;
     } else {
         local_4 = false;
     }
-    bool _e63 = local_4;
-    if (!(_e63)) {
-        Chermain2020Pixel _e65 = px;
-        return _e65;
-    }
-    float half_tr = (0.5 * (sxx + syy));
-    float dev = sqrt(max((((0.25 * (sxx - syy)) * (sxx - syy)) + (sxy * sxy)), 0.0));
-    float l1_ = (half_tr + dev);
-    float major = sqrt(max(l1_, 0.0));
-    if (!((major > 1e-20))) {
-        Chermain2020Pixel _e86 = px;
-        return _e86;
-    }
-    float minor_raw = sqrt(max((half_tr - dev), 0.0));
-    float minor = max(minor_raw, (major / max(p_1.max_anisotropy, 1.0)));
-    if (!((abs(sxy) > (1e-30 * l1_)))) {
-        local_5 = (abs((sxx - syy)) > (1e-30 * l1_));
+    bool _e45 = local_4;
+    if (_e45) {
+        bool _e49 = ch20_ok(jb.y);
+        local_5 = _e49;
     } else {
-        local_5 = true;
+        local_5 = false;
     }
-    bool _e111 = local_5;
-    if (_e111) {
-        ang = (0.5 * atan((2.0 * sxy), (sxx - syy)));
+    bool _e51 = local_5;
+    if (!(_e51)) {
+        Chermain2020Pixel _e53 = px;
+        return _e53;
     }
-    float _e118 = ang;
-    float _e120 = ang;
-    vec2 e1_ = vec2(cos(_e118), sin(_e120));
+    FootprintAxes _e57 = footprint_axes(ja, jb, vec2(1.0, 0.0));
+    float major = _e57.major;
+    if (!((major > 1e-20))) {
+        Chermain2020Pixel _e62 = px;
+        return _e62;
+    }
+    float minor = max(_e57.minor, (major / max(p_1.max_anisotropy, 1.0)));
+    vec2 e1_1 = _e57.axis;
     float mj2_ = (major * major);
     float mn2_ = (minor * minor);
-    px.cov = vec3((((mj2_ * e1_.x) * e1_.x) + ((mn2_ * e1_.y) * e1_.y)), (((mj2_ - mn2_) * e1_.x) * e1_.y), (((mj2_ * e1_.y) * e1_.y) + ((mn2_ * e1_.x) * e1_.x)));
-    uint _e150 = ch20_levels(p_1);
-    float lod = max(0.0, (float((_e150 - 1u)) + log2(minor)));
-    bool _e158 = ch20_ok(lod);
-    if (!(_e158)) {
-        Chermain2020Pixel _e160 = px;
-        return _e160;
+    px.cov = vec3((((mj2_ * e1_1.x) * e1_1.x) + ((mn2_ * e1_1.y) * e1_1.y)), (((mj2_ - mn2_) * e1_1.x) * e1_1.y), (((mj2_ * e1_1.y) * e1_1.y) + ((mn2_ * e1_1.x) * e1_1.x)));
+    uint _e97 = ch20_levels(p_1);
+    float lod = max(0.0, (float((_e97 - 1u)) + log2(minor)));
+    bool _e105 = ch20_ok(lod);
+    if (!(_e105)) {
+        Chermain2020Pixel _e107 = px;
+        return _e107;
     }
-    float level0_ = ((p_1.log_density * CH20_INV_LN4_) - float((_e150 - 1u)));
-    if ((((level0_ + floor(lod)) - (CH20_Z_MAX * max(p_1.density_randomization, 0.0))) >= ((float(_e150) - 0.5) + 0.001))) {
-        Chermain2020Pixel _e182 = px;
-        return _e182;
+    float level0_ = ((p_1.log_density * CH20_INV_LN4_) - float((_e97 - 1u)));
+    if ((((level0_ + floor(lod)) - (CH20_Z_MAX * max(p_1.density_randomization, 0.0))) >= ((float(_e97) - 0.5) + 0.001))) {
+        Chermain2020Pixel _e129 = px;
+        return _e129;
     }
     px.lod = lod;
     px.mode = CH20_MODE_GLINTS;
-    Chermain2020Pixel _e186 = px;
-    return _e186;
+    Chermain2020Pixel _e133 = px;
+    return _e133;
 }
 
 float ch20_p22_beckmann(vec2 slope, vec2 alpha_10) {
@@ -426,9 +452,9 @@ bool ch20_level_has_beckmann(Chermain2020Params p_4, uint k_1) {
     return (((_e5 + (zeta * CH20_Z_MAX)) + 0.5) >= (float(_e11) - 0.001));
 }
 
-float ch20_marginal(uint row, float f) {
-    uint i0_ = uint(f);
-    float w_5 = (f - float(i0_));
+float ch20_marginal(uint row, float f_1) {
+    uint i0_ = uint(f_1);
+    float w_5 = (f_1 - float(i0_));
     vec4 t_2 = texelFetch(chermain2020_dict, ivec2(int((i0_ >> 1u)), int(row)), 0);
     bool odd = ((i0_ & 1u) != 0u);
     return mix((odd ? t_2.y : t_2.x), (odd ? t_2.z : t_2.y), w_5);
@@ -525,14 +551,14 @@ vec2 ch20_level_p22_(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, C
         }
         {
             int _e78 = j_1;
-            float dy = (float(_e78) - q.y);
-            float disc = ((((ixy * ixy) * dy) * dy) - (ixx * (((iyy * dy) * dy) - 1.0)));
+            float dy_1 = (float(_e78) - q.y);
+            float disc = ((((ixy * ixy) * dy_1) * dy_1) - (ixx * (((iyy * dy_1) * dy_1) - 1.0)));
             if ((disc <= 0.0)) {
                 continue;
             }
             float sq = sqrt(disc);
-            int i0_1 = int(ceil((q.x + (((-(ixy) * dy) - sq) / ixx))));
-            int i1_ = int(floor((q.x + (((-(ixy) * dy) + sq) / ixx))));
+            int i0_1 = int(ceil((q.x + (((-(ixy) * dy_1) - sq) / ixx))));
+            int i1_ = int(floor((q.x + (((-(ixy) * dy_1) + sq) / ixx))));
             i_1 = i0_1;
             bool loop_init_1 = true;
             while(true) {
@@ -554,8 +580,8 @@ vec2 ch20_level_p22_(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, C
                     uint _e117 = count;
                     count = (_e117 + 1u);
                     int _e119 = i_1;
-                    float dx = (float(_e119) - q.x);
-                    float rr = ((((ixx * dx) * dx) + (((2.0 * ixy) * dx) * dy)) + ((iyy * dy) * dy));
+                    float dx_1 = (float(_e119) - q.x);
+                    float rr = ((((ixx * dx_1) * dx_1) + (((2.0 * ixy) * dx_1) * dy_1)) + ((iyy * dy_1) * dy_1));
                     float w_6 = (exp((-2.0 * rr)) - 0.13533528);
                     if ((w_6 > 0.0)) {
                         vec2 _e139 = sum;
@@ -649,10 +675,10 @@ vec3 chermain2020_eval(Chermain2020Params p_7, Chermain2020Pixel px_2, Material 
     }
     float c2_2 = (h_5.z * h_5.z);
     float _e121 = p22_;
-    float d_1 = (_e121 / (c2_2 * c2_2));
+    float d_2 = (_e121 / (c2_2 * c2_2));
     float _e125 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
     vec3 _e128 = fresnel_schlick(px_2.f0_, dot(wi_3, h_5));
-    vec3 r_1 = (_e128 * ((d_1 * _e125) / (4.0 * max(wo_3.z, COS_EPS))));
+    vec3 r_1 = (_e128 * ((d_2 * _e125) / (4.0 * max(wo_3.z, COS_EPS))));
     return mix(vec3(0.0), r_1, bvec3(greaterThanEqual(r_1, vec3(0.0)).x && lessThan(r_1, vec3(1e30)).x, greaterThanEqual(r_1, vec3(0.0)).y && lessThan(r_1, vec3(1e30)).y, greaterThanEqual(r_1, vec3(0.0)).z && lessThan(r_1, vec3(1e30)).z));
 }
 

@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/chermain2020/chermain2020.wgsl
 // Contract: chermain2020_prepare(params, surface, material) once per pixel, chermain2020_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 2 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: chermain2020_dict (WGSL group 1, binding 2).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -52,6 +55,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    metal::float2 axis;
 };
 struct Chermain2020Params {
     float log_density;
@@ -347,6 +355,39 @@ float hash_unit(
     return _e2;
 }
 
+FootprintAxes footprint_axes(
+    metal::float2 duv_dx,
+    metal::float2 duv_dy,
+    metal::float2 fallback
+) {
+    FootprintAxes f = {};
+    f = FootprintAxes {0.0, 0.0, fallback};
+    metal::float2 dx0_ = metal::clamp(duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    metal::float2 dy0_ = metal::clamp(duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
+    if (jscale > 0.0) {
+        metal::float2 dx = dx0_ / metal::float2(jscale);
+        metal::float2 dy = dy0_ / metal::float2(jscale);
+        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
+        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
+        float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
+        float sl = metal::sqrt(lmax);
+        f.major = sl * jscale;
+        f.minor = (det / sl) * jscale;
+        metal::float2 e1_ = metal::float2(b, lmax - a_2);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b);
+        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
+        float el = metal::length(e_1);
+        if (el > 0.000000000001) {
+            f.axis = e_1 / metal::float2(el);
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 metal::float2 ch20_alpha(
     Material m_2
 ) {
@@ -373,7 +414,6 @@ Chermain2020Pixel chermain2020_prepare(
     Chermain2020Pixel px = {};
     bool local_3 = {};
     bool local_4 = {};
-    float ang = 0.0;
     bool local_5 = {};
     metal::float3 _e5 = material_f0_(m_3);
     px.f0_ = _e5;
@@ -390,71 +430,61 @@ Chermain2020Pixel chermain2020_prepare(
         return _e24;
     }
     px.smooth_scale = metal::clamp(p_1.relative_area, 0.0, 1.0);
-    metal::float2 a_2 = s.duv_dx;
-    metal::float2 b = s.duv_dy;
-    float sxx = (s.duv_dx.x * s.duv_dx.x) + (s.duv_dy.x * s.duv_dy.x);
-    float sxy = (s.duv_dx.x * s.duv_dx.y) + (s.duv_dy.x * s.duv_dy.y);
-    float syy = (s.duv_dx.y * s.duv_dx.y) + (s.duv_dy.y * s.duv_dy.y);
-    bool _e53 = ch20_ok(sxx);
-    if (_e53) {
-        bool _e56 = ch20_ok(sxy);
-        local_3 = _e56;
+    metal::float2 ja = s.duv_dx;
+    metal::float2 jb = s.duv_dy;
+    bool _e33 = ch20_ok(s.duv_dx.x);
+    if (_e33) {
+        bool _e37 = ch20_ok(s.duv_dx.y);
+        local_3 = _e37;
     } else {
         local_3 = false;
     }
-    bool _e58 = local_3;
-    if (_e58) {
-        bool _e61 = ch20_ok(syy);
-        local_4 = _e61;
+    bool _e39 = local_3;
+    if (_e39) {
+        bool _e43 = ch20_ok(s.duv_dy.x);
+        local_4 = _e43;
     } else {
         local_4 = false;
     }
-    bool _e63 = local_4;
-    if (!(_e63)) {
-        Chermain2020Pixel _e65 = px;
-        return _e65;
-    }
-    float half_tr = 0.5 * (sxx + syy);
-    float dev = metal::sqrt(metal::max(((0.25 * (sxx - syy)) * (sxx - syy)) + (sxy * sxy), 0.0));
-    float l1_ = half_tr + dev;
-    float major = metal::sqrt(metal::max(l1_, 0.0));
-    if (!((major > 0.00000000000000000001))) {
-        Chermain2020Pixel _e86 = px;
-        return _e86;
-    }
-    float minor_raw = metal::sqrt(metal::max(half_tr - dev, 0.0));
-    float minor = metal::max(minor_raw, major / metal::max(p_1.max_anisotropy, 1.0));
-    if (!((metal::abs(sxy) > (0.000000000000000000000000000001 * l1_)))) {
-        local_5 = metal::abs(sxx - syy) > (0.000000000000000000000000000001 * l1_);
+    bool _e45 = local_4;
+    if (_e45) {
+        bool _e49 = ch20_ok(s.duv_dy.y);
+        local_5 = _e49;
     } else {
-        local_5 = true;
+        local_5 = false;
     }
-    bool _e111 = local_5;
-    if (_e111) {
-        ang = 0.5 * metal::atan2(2.0 * sxy, sxx - syy);
+    bool _e51 = local_5;
+    if (!(_e51)) {
+        Chermain2020Pixel _e53 = px;
+        return _e53;
     }
-    float _e118 = ang;
-    float _e120 = ang;
-    metal::float2 e1_ = metal::float2(metal::cos(_e118), metal::sin(_e120));
+    FootprintAxes _e57 = footprint_axes(ja, jb, metal::float2(1.0, 0.0));
+    float major = _e57.major;
+    if (!((major > 0.00000000000000000001))) {
+        Chermain2020Pixel _e62 = px;
+        return _e62;
+    }
+    float minor = metal::max(_e57.minor, major / metal::max(p_1.max_anisotropy, 1.0));
+    metal::float2 e1_1 = _e57.axis;
     float mj2_ = major * major;
     float mn2_ = minor * minor;
-    px.cov = metal::float3(((mj2_ * e1_.x) * e1_.x) + ((mn2_ * e1_.y) * e1_.y), ((mj2_ - mn2_) * e1_.x) * e1_.y, ((mj2_ * e1_.y) * e1_.y) + ((mn2_ * e1_.x) * e1_.x));
-    uint _e150 = ch20_levels(p_1);
-    float lod = metal::max(0.0, static_cast<float>(_e150 - 1u) + metal::log2(minor));
-    bool _e158 = ch20_ok(lod);
-    if (!(_e158)) {
-        Chermain2020Pixel _e160 = px;
-        return _e160;
+    px.cov = metal::float3(((mj2_ * _e57.axis.x) * _e57.axis.x) + ((mn2_ * _e57.axis.y) * _e57.axis.y), ((mj2_ - mn2_) * _e57.axis.x) * _e57.axis.y, ((mj2_ * _e57.axis.y) * _e57.axis.y) + ((mn2_ * _e57.axis.x) * _e57.axis.x));
+    uint _e97 = ch20_levels(p_1);
+    float lod = metal::max(0.0, static_cast<float>(_e97 - 1u) + metal::log2(minor));
+    bool _e105 = ch20_ok(lod);
+    if (!(_e105)) {
+        Chermain2020Pixel _e107 = px;
+        return _e107;
     }
-    float level0_ = (p_1.log_density * CH20_INV_LN4_) - static_cast<float>(_e150 - 1u);
-    if (((level0_ + metal::floor(lod)) - (CH20_Z_MAX * metal::max(p_1.density_randomization, 0.0))) >= ((static_cast<float>(_e150) - 0.5) + 0.001)) {
-        Chermain2020Pixel _e182 = px;
-        return _e182;
+    float level0_ = (p_1.log_density * CH20_INV_LN4_) - static_cast<float>(_e97 - 1u);
+    if (((level0_ + metal::floor(lod)) - (CH20_Z_MAX * metal::max(p_1.density_randomization, 0.0))) >= ((static_cast<float>(_e97) - 0.5) + 0.001)) {
+        Chermain2020Pixel _e129 = px;
+        return _e129;
     }
     px.lod = lod;
     px.mode = CH20_MODE_GLINTS;
-    Chermain2020Pixel _e186 = px;
-    return _e186;
+    Chermain2020Pixel _e133 = px;
+    return _e133;
 }
 
 float ch20_p22_beckmann(
@@ -504,11 +534,11 @@ uint naga_f2u32(float value) {
 
 float ch20_marginal(
     uint row,
-    float f,
+    float f_1,
     metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
-    uint i0_ = naga_f2u32(f);
-    float w_5 = f - static_cast<float>(i0_);
+    uint i0_ = naga_f2u32(f_1);
+    float w_5 = f_1 - static_cast<float>(i0_);
     metal::float4 t_2 = chermain2020_dict.read(metal::uint2(metal::int2(static_cast<int>(i0_ >> 1u), static_cast<int>(row))), 0);
     bool odd = (i0_ & 1u) != 0u;
     return metal::mix(odd ? t_2.y : t_2.x, odd ? t_2.z : t_2.y, w_5);
@@ -631,14 +661,14 @@ metal::float2 ch20_level_p22_(
         }
         {
             int _e78 = j_1;
-            float dy = static_cast<float>(_e78) - q.y;
-            float disc = (((ixy * ixy) * dy) * dy) - (ixx * (((iyy * dy) * dy) - 1.0));
+            float dy_1 = static_cast<float>(_e78) - q.y;
+            float disc = (((ixy * ixy) * dy_1) * dy_1) - (ixx * (((iyy * dy_1) * dy_1) - 1.0));
             if (disc <= 0.0) {
                 continue;
             }
             float sq = metal::sqrt(disc);
-            int i0_1 = naga_f2i32(metal::ceil(q.x + (((-(ixy) * dy) - sq) / ixx)));
-            int i1_ = naga_f2i32(metal::floor(q.x + (((-(ixy) * dy) + sq) / ixx)));
+            int i0_1 = naga_f2i32(metal::ceil(q.x + (((-(ixy) * dy_1) - sq) / ixx)));
+            int i1_ = naga_f2i32(metal::floor(q.x + (((-(ixy) * dy_1) + sq) / ixx)));
             i_1 = i0_1;
             uint2 loop_bound_1 = uint2(4294967295u);
             bool loop_init_1 = true;
@@ -663,8 +693,8 @@ metal::float2 ch20_level_p22_(
                     uint _e117 = count;
                     count = _e117 + 1u;
                     int _e119 = i_1;
-                    float dx = static_cast<float>(_e119) - q.x;
-                    float rr = (((ixx * dx) * dx) + (((2.0 * ixy) * dx) * dy)) + ((iyy * dy) * dy);
+                    float dx_1 = static_cast<float>(_e119) - q.x;
+                    float rr = (((ixx * dx_1) * dx_1) + (((2.0 * ixy) * dx_1) * dy_1)) + ((iyy * dy_1) * dy_1);
                     float w_6 = metal::exp(-2.0 * rr) - 0.13533528;
                     if (w_6 > 0.0) {
                         metal::float2 _e139 = sum;
@@ -765,10 +795,10 @@ metal::float3 chermain2020_eval(
     }
     float c2_2 = h_5.z * h_5.z;
     float _e121 = p22_;
-    float d_1 = _e121 / (c2_2 * c2_2);
+    float d_2 = _e121 / (c2_2 * c2_2);
     float _e125 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
     metal::float3 _e128 = fresnel_schlick(px_2.f0_, metal::dot(wi_3, h_5));
-    metal::float3 r_1 = _e128 * ((d_1 * _e125) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    metal::float3 r_1 = _e128 * ((d_2 * _e125) / (4.0 * metal::max(wo_3.z, COS_EPS)));
     return metal::select(metal::float3(0.0), r_1, (r_1 >= metal::float3(0.0)) & (r_1 < metal::float3(1000000000000000000000000000000.0)));
 }
 

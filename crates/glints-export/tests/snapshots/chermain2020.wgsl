@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/chermain2020/chermain2020.wgsl
 // Contract: chermain2020_prepare(params, surface, material) once per pixel, chermain2020_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 2 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: chermain2020_dict (WGSL group 1, binding 2).
 // The example kernel is `glints_kernel` at the end.
 
@@ -230,6 +233,53 @@ fn hash_unit(v: u32) -> f32 {
     return u32_to_unit(pcg(v));
 }
 
+// The pixel footprint in UV, shared by the methods that walk UV cells (chermain2020,
+// deliot2023, zirr2016).
+//
+// The pixel's unit disk maps to UV through the Jacobian J = [duv_dx duv_dy]; its image is the
+// ellipse x^T (J J^T)^-1 x <= 1 (Heckbert 1989 §3.5: the EWA footprint). Its semi-axes are the
+// singular values of J, the square roots of the eigenvalues of M = J J^T (the ellipse's quadric
+// (J J^T)^-1 has the same eigenvectors and reciprocal eigenvalues), which needs no inverse and
+// so also works for a singular J. J is first scaled to unit max-norm so tiny or huge
+// derivatives neither underflow nor overflow in the squares.
+
+struct FootprintAxes {
+    // Semi-axis lengths in UV, major >= minor >= 0 (both 0 for a zero Jacobian).
+    major: f32,
+    minor: f32,
+    // Unit direction of the major axis in UV (sign arbitrary); `fallback` where the footprint
+    // has no direction (zero, or a circle to rounding).
+    axis: vec2f,
+}
+
+fn footprint_axes(duv_dx: vec2f, duv_dy: vec2f, fallback: vec2f) -> FootprintAxes {
+    var f = FootprintAxes(0.0, 0.0, fallback);
+    let big = 1e8; // |duv| beyond 1e8 UV per pixel means nothing; keeps everything finite.
+    let dx0 = clamp(duv_dx, vec2f(-big), vec2f(big));
+    let dy0 = clamp(duv_dy, vec2f(-big), vec2f(big));
+    let jscale = max(max(abs(dx0.x), abs(dx0.y)), max(abs(dy0.x), abs(dy0.y)));
+    if jscale > 0.0 {
+        let dx = dx0 / jscale;
+        let dy = dy0 / jscale;
+        let a = dx.x * dx.x + dy.x * dy.x;
+        let b = dx.x * dx.y + dy.x * dy.y;
+        let d = dx.y * dx.y + dy.y * dy.y;
+        let lmax = 0.5 * (a + d) + sqrt(0.25 * (a - d) * (a - d) + b * b);
+        let det = abs(dx.x * dy.y - dx.y * dy.x); // sqrt(det M) = |det J|
+        let sl = sqrt(lmax);                       // lmax >= max(a, d) >= 1/2 after the scaling
+        f.major = sl * jscale;
+        f.minor = det / sl * jscale;               // sqrt(lmin) = sqrt(det M / lmax), no cancellation
+        // Eigenvector of lmax: (b, lmax - a) or (lmax - d, b), whichever is longer (both are
+        // valid; one vanishes when M is diagonal).
+        let e1 = vec2f(b, lmax - a);
+        let e2 = vec2f(lmax - d, b);
+        let e = select(e2, e1, dot(e1, e1) >= dot(e2, e2));
+        let el = length(e);
+        if el > 1e-12 { f.axis = e / el; }
+    }
+    return f;
+}
+
 // ---- method `chermain2020` ----
 // chermain2020 — X. Chermain, B. Sauvage, J.-M. Dischler, C. Dachsbacher, "Procedural Physically
 // based BRDF for Real-Time Rendering of Glints", CGF 39(7) 2020. Equation and algorithm numbers
@@ -328,33 +378,23 @@ fn chermain2020_prepare(p: Chermain2020Params, s: GlintSurface, m: Material) -> 
     // Without glinty cells the expected SDF is the Beckmann one times the relative area.
     px.smooth_scale = clamp(p.relative_area, 0.0, 1.0);
 
-    // EWA footprint (Heckbert 1989 §3.5; Alg. 1 lines 3-5): covariance J J^T of the UV Jacobian.
-    let a = s.duv_dx;
-    let b = s.duv_dy;
-    let sxx = a.x * a.x + b.x * b.x;
-    let sxy = a.x * a.y + b.x * b.y;
-    let syy = a.y * a.y + b.y * b.y;
-    if !(ch20_ok(sxx) && ch20_ok(sxy) && ch20_ok(syy)) {
+    // EWA footprint (Heckbert 1989 §3.5; Alg. 1 lines 3-5): the ellipse of the UV Jacobian, its
+    // semi-axes and orientation (common/footprint.wgsl). Non-finite derivatives: smooth.
+    let ja = s.duv_dx;
+    let jb = s.duv_dy;
+    if !(ch20_ok(ja.x) && ch20_ok(ja.y) && ch20_ok(jb.x) && ch20_ok(jb.y)) {
         return px;
     }
-    // Eigen-decomposition: the ellipse's axes (squared lengths l1 >= l2) and orientation.
-    let half_tr = 0.5 * (sxx + syy);
-    let dev = sqrt(max(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy, 0.0));
-    let l1 = half_tr + dev;
-    let major = sqrt(max(l1, 0.0));
+    let fp = footprint_axes(ja, jb, vec2f(1.0, 0.0));
+    let major = fp.major;
     // A zero footprint has no cells to average: the smooth (expected) BRDF, as in the paper's demo.
     if !(major > 1e-20) {
         return px;
     }
-    let minor_raw = sqrt(max(half_tr - dev, 0.0));
     // Eccentricity clamp (Alg. 1 line 4): widen the minor axis to major / max_anisotropy, which
     // bounds the number of cells along the major axis and so the per-pixel work.
-    let minor = max(minor_raw, major / max(p.max_anisotropy, 1.0));
-    var ang = 0.0;
-    if abs(sxy) > 1e-30 * l1 || abs(sxx - syy) > 1e-30 * l1 {
-        ang = 0.5 * atan2(2.0 * sxy, sxx - syy);
-    }
-    let e1 = vec2f(cos(ang), sin(ang));
+    let minor = max(fp.minor, major / max(p.max_anisotropy, 1.0));
+    let e1 = fp.axis;
     let mj2 = major * major;
     let mn2 = minor * minor;
     px.cov = vec3f(mj2 * e1.x * e1.x + mn2 * e1.y * e1.y, (mj2 - mn2) * e1.x * e1.y, mj2 * e1.y * e1.y + mn2 * e1.x * e1.x);

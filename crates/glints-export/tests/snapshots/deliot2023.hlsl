@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -52,6 +55,12 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+
+struct FootprintAxes {
+    float major;
+    float minor;
+    float2 axis;
 };
 
 struct Deliot2023Params {
@@ -314,6 +323,46 @@ float hash_unit(uint v_2)
     return _e2;
 }
 
+FootprintAxes ConstructFootprintAxes(float arg0, float arg1, float2 arg2) {
+    FootprintAxes ret = (FootprintAxes)0;
+    ret.major = arg0;
+    ret.minor = arg1;
+    ret.axis = arg2;
+    return ret;
+}
+
+FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
+{
+    FootprintAxes f = (FootprintAxes)0;
+
+    f = ConstructFootprintAxes(0.0, 0.0, fallback);
+    float2 dx0_ = clamp(duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
+    float2 dy0_ = clamp(duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        float2 dx = (dx0_ / (jscale).xx);
+        float2 dy = (dy0_ / (jscale).xx);
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det / sl) * jscale);
+        float2 e1_ = float2(b, (lmax - a_2));
+        float2 e2_ = float2((lmax - d_1), b);
+        float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_1);
+        if ((el > 1e-12)) {
+            f.axis = (e_1 / (el).xx);
+        }
+    }
+    FootprintAxes _e94 = f;
+    const FootprintAxes footprintaxes = _e94;
+    return footprintaxes;
+}
+
 float deliot2023_log1m(float p)
 {
     if ((p < 0.01)) {
@@ -344,12 +393,12 @@ float deliot2023_rectified_mean(float m_2, float s)
         return max(m_2, 0.0);
     }
     float x_4 = (m_2 / s);
-    float e_1 = exp((-0.5 * min((x_4 * x_4), 200.0)));
-    float pdf = (e_1 * 0.3989423);
-    float a_2 = (abs(x_4) * 0.70710677);
-    float t_1 = (1.0 / (1.0 + (0.3275911 * a_2)));
+    float e_2 = exp((-0.5 * min((x_4 * x_4), 200.0)));
+    float pdf = (e_2 * 0.3989423);
+    float a_3 = (abs(x_4) * 0.70710677);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
     float poly_1 = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
-    float cdf = (0.5 * (1.0 + (sign(x_4) * (1.0 - (poly_1 * e_1)))));
+    float cdf = (0.5 * (1.0 + (sign(x_4) * (1.0 - (poly_1 * e_2)))));
     return max(((s * pdf) + (m_2 * cdf)), 0.0);
 }
 
@@ -433,9 +482,6 @@ uint2 NagaDimensions2D(Texture2D<uint4> tex)
 Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Material m_3)
 {
     Deliot2023Pixel px = (Deliot2023Pixel)0;
-    float major = 0.0;
-    float minor = 0.0;
-    float2 axis = float2(0.0, 1.0);
     float theta = (float)0;
     uint tj[3] = { (uint)0, (uint)0, (uint)0 };
     uint tk[3] = { (uint)0, (uint)0, (uint)0 };
@@ -456,46 +502,23 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
     }
     const float _e15 = ndf_eval(float3(0.0, 0.0, 1.0), m_3.alpha, m_3.ndf);
     px.d_max = _e15;
-    float2 dx0_ = clamp(s_1.duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
-    float2 dy0_ = clamp(s_1.duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
-    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
-    if ((jscale > 0.0)) {
-        float2 dx = (dx0_ / (jscale).xx);
-        float2 dy = (dy0_ / (jscale).xx);
-        float a_3 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
-        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_3 + d_1)) + sqrt((((0.25 * (a_3 - d_1)) * (a_3 - d_1)) + (b * b))));
-        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
-        float sl = sqrt(lmax);
-        major = (sl * jscale);
-        minor = ((det / sl) * jscale);
-        float2 e1_ = float2(b, (lmax - a_3));
-        float2 e2_ = float2((lmax - d_1), b);
-        float2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_2);
-        if ((el > 1e-12)) {
-            axis = (e_2 / (el).xx);
-        }
-    }
-    float _e110 = minor;
-    float lod = clamp(log2(max((_e110 * p_1.screen_space_scale), 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
+    const FootprintAxes _e21 = footprint_axes(s_1.duv_dx, s_1.duv_dy, float2(0.0, 1.0));
+    float major = _e21.major;
+    float minor = _e21.minor;
+    float2 axis = _e21.axis;
+    float lod = clamp(log2(max((minor * p_1.screen_space_scale), 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
     float lod0_ = floor(lod);
     float z = (lod - lod0_);
-    float _e121 = major;
-    float _e122 = minor;
-    float ratio = clamp((_e121 / max(_e122, 1e-30)), 1.0, DELIOT2023_MAX_RATIO);
+    float ratio = clamp((major / max(minor, 1e-30)), 1.0, DELIOT2023_MAX_RATIO);
     uint j0_ = naga_f2u32(clamp(floor(log2(ratio)), 0.0, 10.0));
     float r0_ = float((1u << j0_));
     float y_1 = clamp(((ratio - r0_) / r0_), 0.0, 1.0);
-    float _e144 = axis.x;
-    float _e147 = axis.y;
-    theta = atan2(-(_e144), _e147);
-    float _e150 = theta;
-    float _e152 = theta;
-    theta = (_e150 - (PI * floor((_e152 / PI))));
-    float _e158 = theta;
-    float turn = clamp((_e158 / PI), 0.0, 0.99999994);
+    theta = atan2(-(axis.x), axis.y);
+    float _e60 = theta;
+    float _e62 = theta;
+    theta = (_e60 - (PI * floor((_e62 / PI))));
+    float _e68 = theta;
+    float turn = clamp((_e68 / PI), 0.0, 0.99999994);
     if ((j0_ == 0u)) {
         float q = (turn * 8.0);
         uint k_3 = naga_mod(naga_f2u32(floor(q)), 8u);
@@ -531,71 +554,71 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
         if (all(loop_bound == uint2(0u, 0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e344 = it;
-            it = (_e344 + 1u);
+            uint _e254 = it;
+            it = (_e254 + 1u);
         }
         loop_init = false;
-        uint _e289 = it;
-        if ((_e289 < 3u)) {
+        uint _e199 = it;
+        if ((_e199 < 3u)) {
         } else {
             break;
         }
         {
-            uint _e294 = it;
-            uint i = ((_e294 == 1u) ? 1u : 0u);
-            uint _e299 = tj[min(uint(i), 2u)];
-            uint _e301 = tk[min(uint(i), 2u)];
-            const uint _e302 = deliot2023_key(_e299, _e301);
-            uint _e306 = tj[min(uint((i + 1u)), 2u)];
-            uint _e310 = tk[min(uint((i + 1u)), 2u)];
-            const uint _e311 = deliot2023_key(_e306, _e310);
-            if ((_e302 > _e311)) {
+            uint _e204 = it;
+            uint i = ((_e204 == 1u) ? 1u : 0u);
+            uint _e209 = tj[min(uint(i), 2u)];
+            uint _e211 = tk[min(uint(i), 2u)];
+            const uint _e212 = deliot2023_key(_e209, _e211);
+            uint _e216 = tj[min(uint((i + 1u)), 2u)];
+            uint _e220 = tk[min(uint((i + 1u)), 2u)];
+            const uint _e221 = deliot2023_key(_e216, _e220);
+            if ((_e212 > _e221)) {
                 uint sj = tj[min(uint(i), 2u)];
-                uint _e319 = tj[min(uint((i + 1u)), 2u)];
-                tj[min(uint(i), 2u)] = _e319;
+                uint _e229 = tj[min(uint((i + 1u)), 2u)];
+                tj[min(uint(i), 2u)] = _e229;
                 tj[min(uint((i + 1u)), 2u)] = sj;
                 uint sk = tk[min(uint(i), 2u)];
-                uint _e329 = tk[min(uint((i + 1u)), 2u)];
-                tk[min(uint(i), 2u)] = _e329;
+                uint _e239 = tk[min(uint((i + 1u)), 2u)];
+                tk[min(uint(i), 2u)] = _e239;
                 tk[min(uint((i + 1u)), 2u)] = sk;
                 float sw = tw[min(uint(i), 2u)];
-                float _e339 = tw[min(uint((i + 1u)), 2u)];
-                tw[min(uint(i), 2u)] = _e339;
+                float _e249 = tw[min(uint((i + 1u)), 2u)];
+                tw[min(uint(i), 2u)] = _e249;
                 tw[min(uint((i + 1u)), 2u)] = sw;
             }
         }
     }
     float lod1_ = (lod0_ + 1.0);
-    float _e352 = tw[0];
-    if ((z <= _e352)) {
+    float _e262 = tw[0];
+    if ((z <= _e262)) {
         gv = Constructarray4_uint_(0u, 0u, 1u, 2u);
         gl = Constructarray4_float_(lod0_, lod1_, lod0_, lod0_);
-        float _e361 = tw[0];
-        float _e364 = tw[1];
-        float _e366 = tw[2];
-        gw = Constructarray4_float_((_e361 - z), z, _e364, _e366);
+        float _e271 = tw[0];
+        float _e274 = tw[1];
+        float _e276 = tw[2];
+        gw = Constructarray4_float_((_e271 - z), z, _e274, _e276);
     } else {
-        float _e369 = tw[0];
-        float _e371 = tw[1];
-        if ((z <= (_e369 + _e371))) {
-            float _e375 = tw[0];
-            float t1_ = (z - _e375);
+        float _e279 = tw[0];
+        float _e281 = tw[1];
+        if ((z <= (_e279 + _e281))) {
+            float _e285 = tw[0];
+            float t1_ = (z - _e285);
             gv = Constructarray4_uint_(0u, 1u, 1u, 2u);
             gl = Constructarray4_float_(lod1_, lod0_, lod1_, lod0_);
-            float _e384 = tw[0];
-            float _e386 = tw[1];
-            float _e389 = tw[2];
-            gw = Constructarray4_float_(_e384, (_e386 - t1_), t1_, _e389);
+            float _e294 = tw[0];
+            float _e296 = tw[1];
+            float _e299 = tw[2];
+            gw = Constructarray4_float_(_e294, (_e296 - t1_), t1_, _e299);
         } else {
-            float _e392 = tw[0];
-            float _e395 = tw[1];
-            float t2_ = max(((z - _e392) - _e395), 0.0);
+            float _e302 = tw[0];
+            float _e305 = tw[1];
+            float t2_ = max(((z - _e302) - _e305), 0.0);
             gv = Constructarray4_uint_(0u, 1u, 2u, 2u);
             gl = Constructarray4_float_(lod1_, lod1_, lod0_, lod1_);
-            float _e406 = tw[0];
-            float _e408 = tw[1];
-            float _e410 = tw[2];
-            gw = Constructarray4_float_(_e406, _e408, max((_e410 - t2_), 0.0), t2_);
+            float _e316 = tw[0];
+            float _e318 = tw[1];
+            float _e320 = tw[2];
+            gw = Constructarray4_float_(_e316, _e318, max((_e320 - t2_), 0.0), t2_);
         }
     }
     float2 noise_size = float2(NagaDimensions2D(deliot2023_noise));
@@ -605,51 +628,51 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e620 = g;
-            g = (_e620 + 1u);
+            uint _e530 = g;
+            g = (_e530 + 1u);
         }
         loop_init_1 = false;
-        uint _e420 = g;
-        if ((_e420 < 4u)) {
+        uint _e330 = g;
+        if ((_e330 < 4u)) {
         } else {
             break;
         }
         {
-            uint _e423 = g;
-            uint _e425 = gv[min(uint(_e423), 3u)];
-            uint j_2 = tj[min(uint(_e425), 2u)];
-            uint _e428 = g;
-            uint _e430 = gv[min(uint(_e428), 3u)];
-            uint k_4 = tk[min(uint(_e430), 2u)];
-            uint _e433 = g;
-            float level = gl[min(uint(_e433), 3u)];
-            uint _e436 = g;
-            float _e438 = gw[min(uint(_e436), 3u)];
-            float w_5 = max(_e438, 0.0);
+            uint _e333 = g;
+            uint _e335 = gv[min(uint(_e333), 3u)];
+            uint j_2 = tj[min(uint(_e335), 2u)];
+            uint _e338 = g;
+            uint _e340 = gv[min(uint(_e338), 3u)];
+            uint k_4 = tk[min(uint(_e340), 2u)];
+            uint _e343 = g;
+            float level = gl[min(uint(_e343), 3u)];
+            uint _e346 = g;
+            float _e348 = gw[min(uint(_e346), 3u)];
+            float w_5 = max(_e348, 0.0);
             if (!((w_5 > 0.0))) {
                 continue;
             }
-            const float _e444 = deliot2023_angle(j_2, k_4);
-            float c_2 = cos(_e444);
-            float sn = sin(_e444);
+            const float _e354 = deliot2023_angle(j_2, k_4);
+            float c_2 = cos(_e354);
+            float sn = sin(_e354);
             float cell = exp2(level);
             float r_1 = float((1u << j_2));
             float2 guv = (float2(((c_2 * s_1.uv.x) + (sn * s_1.uv.y)), ((-(sn) * s_1.uv.x) + (c_2 * s_1.uv.y))) / float2(cell, (cell * r_1)));
-            const uint _e472 = deliot2023_key(j_2, k_4);
-            const uint3 _e475 = pcg3d(uint3(asuint(naga_f2i32(level)), _e472, s_1.seed));
-            uint gseed = _e475.x;
+            const uint _e382 = deliot2023_key(j_2, k_4);
+            const uint3 _e385 = pcg3d(uint3(asuint(naga_f2i32(level)), _e382, s_1.seed));
+            uint gseed = _e385.x;
             float2 sk_1 = float2((guv.x - (DELIOT2023_INV_SQRT3_ * guv.y)), (DELIOT2023_TWO_INV_SQRT3_ * guv.y));
             float2 base = floor(sk_1);
-            float2 f = (sk_1 - base);
+            float2 f_1 = (sk_1 - base);
             int2 ib = naga_f2i32(base);
             ids = ZeroValuearray3_int2_();
             bary = ZeroValuefloat3();
-            if (((f.x + f.y) < 1.0)) {
+            if (((f_1.x + f_1.y) < 1.0)) {
                 ids = Constructarray3_int2_(ib, asint(asuint(ib) + asuint(int2(int(1), int(0)))), asint(asuint(ib) + asuint(int2(int(0), int(1)))));
-                bary = float3(((1.0 - f.x) - f.y), f.x, f.y);
+                bary = float3(((1.0 - f_1.x) - f_1.y), f_1.x, f_1.y);
             } else {
                 ids = Constructarray3_int2_(asint(asuint(ib) + asuint(int2(int(1), int(1)))), asint(asuint(ib) + asuint(int2(int(0), int(1)))), asint(asuint(ib) + asuint(int2(int(1), int(0)))));
-                bary = float3(((f.x + f.y) - 1.0), (1.0 - f.x), (1.0 - f.y));
+                bary = float3(((f_1.x + f_1.y) - 1.0), (1.0 - f_1.x), (1.0 - f_1.y));
             }
             float log_area = (-0.14384106 + (((2.0 * level) * 0.6931472) + log(r_1)));
             v_3 = 0u;
@@ -659,39 +682,39 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
                 if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
                 loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
                 if (!loop_init_2) {
-                    uint _e617 = v_3;
-                    v_3 = (_e617 + 1u);
+                    uint _e527 = v_3;
+                    v_3 = (_e527 + 1u);
                 }
                 loop_init_2 = false;
-                uint _e550 = v_3;
-                if ((_e550 < 3u)) {
+                uint _e460 = v_3;
+                if ((_e460 < 3u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e553 = v_3;
-                    int _e556 = ids[min(uint(_e553), 2u)].x;
-                    uint _e558 = v_3;
-                    int _e561 = ids[min(uint(_e558), 2u)].y;
-                    const uint3 _e564 = pcg3d(uint3(asuint(_e556), asuint(_e561), gseed));
-                    const float _e566 = u32_to_unit(_e564.x);
-                    float u1_ = (1.0 - _e566);
-                    const float _e570 = u32_to_unit(_e564.y);
-                    float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e570)));
+                    uint _e463 = v_3;
+                    int _e466 = ids[min(uint(_e463), 2u)].x;
+                    uint _e468 = v_3;
+                    int _e471 = ids[min(uint(_e468), 2u)].y;
+                    const uint3 _e474 = pcg3d(uint3(asuint(_e466), asuint(_e471), gseed));
+                    const float _e476 = u32_to_unit(_e474.x);
+                    float u1_ = (1.0 - _e476);
+                    const float _e480 = u32_to_unit(_e474.y);
+                    float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e480)));
                     float log_density = clamp((p_1.log_microfacet_density + (p_1.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
                     float n_1 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
-                    float2 off = ((float2(float((_e564.z & 65535u)), float((_e564.z >> 16u))) * 1.5258789e-5) * noise_size);
-                    uint _e605 = g;
-                    uint _e607 = v_3;
-                    uint _e611 = v_3;
-                    float _e613 = bary[min(uint(_e611), 2u)];
-                    px.cells[min(uint(((3u * _e605) + _e607)), 11u)] = float4((n_1 * w_5), (_e613 / n_1), off);
+                    float2 off = ((float2(float((_e474.z & 65535u)), float((_e474.z >> 16u))) * 1.5258789e-5) * noise_size);
+                    uint _e515 = g;
+                    uint _e517 = v_3;
+                    uint _e521 = v_3;
+                    float _e523 = bary[min(uint(_e521), 2u)];
+                    px.cells[min(uint(((3u * _e515) + _e517)), 11u)] = float4((n_1 * w_5), (_e523 / n_1), off);
                 }
             }
         }
     }
-    Deliot2023Pixel _e622 = px;
-    const Deliot2023Pixel deliot2023pixel_1 = _e622;
+    Deliot2023Pixel _e532 = px;
+    const Deliot2023Pixel deliot2023pixel_1 = _e532;
     return deliot2023pixel_1;
 }
 

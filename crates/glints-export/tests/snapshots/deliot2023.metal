@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -52,6 +55,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    metal::float2 axis;
 };
 struct Deliot2023Params {
     float screen_space_scale;
@@ -354,6 +362,39 @@ float hash_unit(
     return _e2;
 }
 
+FootprintAxes footprint_axes(
+    metal::float2 duv_dx,
+    metal::float2 duv_dy,
+    metal::float2 fallback
+) {
+    FootprintAxes f = {};
+    f = FootprintAxes {0.0, 0.0, fallback};
+    metal::float2 dx0_ = metal::clamp(duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    metal::float2 dy0_ = metal::clamp(duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
+    if (jscale > 0.0) {
+        metal::float2 dx = dx0_ / metal::float2(jscale);
+        metal::float2 dy = dy0_ / metal::float2(jscale);
+        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
+        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
+        float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
+        float sl = metal::sqrt(lmax);
+        f.major = sl * jscale;
+        f.minor = (det / sl) * jscale;
+        metal::float2 e1_ = metal::float2(b, lmax - a_2);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b);
+        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
+        float el = metal::length(e_1);
+        if (el > 0.000000000001) {
+            f.axis = e_1 / metal::float2(el);
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 float deliot2023_log1m(
     float p
 ) {
@@ -387,12 +428,12 @@ float deliot2023_rectified_mean(
         return metal::max(m_2, 0.0);
     }
     float x_4 = m_2 / s;
-    float e_1 = metal::exp(-0.5 * metal::min(x_4 * x_4, 200.0));
-    float pdf = e_1 * 0.3989423;
-    float a_2 = metal::abs(x_4) * 0.70710677;
-    float t_1 = 1.0 / (1.0 + (0.3275911 * a_2));
+    float e_2 = metal::exp(-0.5 * metal::min(x_4 * x_4, 200.0));
+    float pdf = e_2 * 0.3989423;
+    float a_3 = metal::abs(x_4) * 0.70710677;
+    float t_1 = 1.0 / (1.0 + (0.3275911 * a_3));
     float poly_1 = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
-    float cdf = 0.5 * (1.0 + (metal::sign(x_4) * (1.0 - (poly_1 * e_1))));
+    float cdf = 0.5 * (1.0 + (metal::sign(x_4) * (1.0 - (poly_1 * e_2))));
     return metal::max((s * pdf) + (m_2 * cdf), 0.0);
 }
 
@@ -436,9 +477,6 @@ Deliot2023Pixel deliot2023_prepare(
     metal::texture2d<uint, metal::access::sample> deliot2023_noise
 ) {
     Deliot2023Pixel px = {};
-    float major = 0.0;
-    float minor = 0.0;
-    metal::float2 axis = metal::float2(0.0, 1.0);
     float theta = {};
     type_9 tj = {};
     type_9 tk = {};
@@ -457,46 +495,23 @@ Deliot2023Pixel deliot2023_prepare(
     }
     float _e15 = ndf_eval(metal::float3(0.0, 0.0, 1.0), m_3.alpha, m_3.ndf);
     px.d_max = _e15;
-    metal::float2 dx0_ = metal::clamp(s_1.duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
-    metal::float2 dy0_ = metal::clamp(s_1.duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
-    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
-    if (jscale > 0.0) {
-        metal::float2 dx = dx0_ / metal::float2(jscale);
-        metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_3 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b = (dx.x * dx.y) + (dy.x * dy.y);
-        float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_3 + d_1)) + metal::sqrt(((0.25 * (a_3 - d_1)) * (a_3 - d_1)) + (b * b));
-        float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
-        float sl = metal::sqrt(lmax);
-        major = sl * jscale;
-        minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b, lmax - a_3);
-        metal::float2 e2_ = metal::float2(lmax - d_1, b);
-        metal::float2 e_2 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
-        float el = metal::length(e_2);
-        if (el > 0.000000000001) {
-            axis = e_2 / metal::float2(el);
-        }
-    }
-    float _e110 = minor;
-    float lod = metal::clamp(metal::log2(metal::max(_e110 * p_1.screen_space_scale, 0.000000000000000000000000000001)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
+    FootprintAxes _e21 = footprint_axes(s_1.duv_dx, s_1.duv_dy, metal::float2(0.0, 1.0));
+    float major = _e21.major;
+    float minor = _e21.minor;
+    metal::float2 axis = _e21.axis;
+    float lod = metal::clamp(metal::log2(metal::max(minor * p_1.screen_space_scale, 0.000000000000000000000000000001)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
     float lod0_ = metal::floor(lod);
     float z = lod - lod0_;
-    float _e121 = major;
-    float _e122 = minor;
-    float ratio = metal::clamp(_e121 / metal::max(_e122, 0.000000000000000000000000000001), 1.0, DELIOT2023_MAX_RATIO);
+    float ratio = metal::clamp(major / metal::max(minor, 0.000000000000000000000000000001), 1.0, DELIOT2023_MAX_RATIO);
     uint j0_ = naga_f2u32(metal::clamp(metal::floor(metal::log2(ratio)), 0.0, 10.0));
     float r0_ = static_cast<float>(1u << j0_);
     float y_1 = metal::clamp((ratio - r0_) / r0_, 0.0, 1.0);
-    float _e144 = axis.x;
-    float _e147 = axis.y;
-    theta = metal::atan2(-(_e144), _e147);
-    float _e150 = theta;
-    float _e152 = theta;
-    theta = _e150 - (PI * metal::floor(_e152 / PI));
-    float _e158 = theta;
-    float turn = metal::clamp(_e158 / PI, 0.0, 0.99999994);
+    theta = metal::atan2(-(_e21.axis.x), _e21.axis.y);
+    float _e60 = theta;
+    float _e62 = theta;
+    theta = _e60 - (PI * metal::floor(_e62 / PI));
+    float _e68 = theta;
+    float turn = metal::clamp(_e68 / PI, 0.0, 0.99999994);
     if (j0_ == 0u) {
         float q = turn * 8.0;
         uint k_3 = naga_mod(naga_f2u32(metal::floor(q)), 8u);
@@ -532,71 +547,71 @@ Deliot2023Pixel deliot2023_prepare(
         if (metal::all(loop_bound == uint2(0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e344 = it;
-            it = _e344 + 1u;
+            uint _e254 = it;
+            it = _e254 + 1u;
         }
         loop_init = false;
-        uint _e289 = it;
-        if (_e289 < 3u) {
+        uint _e199 = it;
+        if (_e199 < 3u) {
         } else {
             break;
         }
         {
-            uint _e294 = it;
-            uint i = (_e294 == 1u) ? 1u : 0u;
-            uint _e299 = tj.inner[i];
-            uint _e301 = tk.inner[i];
-            uint _e302 = deliot2023_key(_e299, _e301);
-            uint _e306 = tj.inner[i + 1u];
-            uint _e310 = tk.inner[i + 1u];
-            uint _e311 = deliot2023_key(_e306, _e310);
-            if (_e302 > _e311) {
+            uint _e204 = it;
+            uint i = (_e204 == 1u) ? 1u : 0u;
+            uint _e209 = tj.inner[i];
+            uint _e211 = tk.inner[i];
+            uint _e212 = deliot2023_key(_e209, _e211);
+            uint _e216 = tj.inner[i + 1u];
+            uint _e220 = tk.inner[i + 1u];
+            uint _e221 = deliot2023_key(_e216, _e220);
+            if (_e212 > _e221) {
                 uint sj = tj.inner[i];
-                uint _e319 = tj.inner[i + 1u];
-                tj.inner[i] = _e319;
+                uint _e229 = tj.inner[i + 1u];
+                tj.inner[i] = _e229;
                 tj.inner[i + 1u] = sj;
                 uint sk = tk.inner[i];
-                uint _e329 = tk.inner[i + 1u];
-                tk.inner[i] = _e329;
+                uint _e239 = tk.inner[i + 1u];
+                tk.inner[i] = _e239;
                 tk.inner[i + 1u] = sk;
                 float sw = tw.inner[i];
-                float _e339 = tw.inner[i + 1u];
-                tw.inner[i] = _e339;
+                float _e249 = tw.inner[i + 1u];
+                tw.inner[i] = _e249;
                 tw.inner[i + 1u] = sw;
             }
         }
     }
     float lod1_ = lod0_ + 1.0;
-    float _e352 = tw.inner[0];
-    if (z <= _e352) {
+    float _e262 = tw.inner[0];
+    if (z <= _e262) {
         gv = type_11 {{0u, 0u, 1u, 2u}};
         gl = type_12 {{lod0_, lod1_, lod0_, lod0_}};
-        float _e361 = tw.inner[0];
-        float _e364 = tw.inner[1];
-        float _e366 = tw.inner[2];
-        gw = type_12 {{_e361 - z, z, _e364, _e366}};
+        float _e271 = tw.inner[0];
+        float _e274 = tw.inner[1];
+        float _e276 = tw.inner[2];
+        gw = type_12 {{_e271 - z, z, _e274, _e276}};
     } else {
-        float _e369 = tw.inner[0];
-        float _e371 = tw.inner[1];
-        if (z <= (_e369 + _e371)) {
-            float _e375 = tw.inner[0];
-            float t1_ = z - _e375;
+        float _e279 = tw.inner[0];
+        float _e281 = tw.inner[1];
+        if (z <= (_e279 + _e281)) {
+            float _e285 = tw.inner[0];
+            float t1_ = z - _e285;
             gv = type_11 {{0u, 1u, 1u, 2u}};
             gl = type_12 {{lod1_, lod0_, lod1_, lod0_}};
-            float _e384 = tw.inner[0];
-            float _e386 = tw.inner[1];
-            float _e389 = tw.inner[2];
-            gw = type_12 {{_e384, _e386 - t1_, t1_, _e389}};
+            float _e294 = tw.inner[0];
+            float _e296 = tw.inner[1];
+            float _e299 = tw.inner[2];
+            gw = type_12 {{_e294, _e296 - t1_, t1_, _e299}};
         } else {
-            float _e392 = tw.inner[0];
-            float _e395 = tw.inner[1];
-            float t2_ = metal::max((z - _e392) - _e395, 0.0);
+            float _e302 = tw.inner[0];
+            float _e305 = tw.inner[1];
+            float t2_ = metal::max((z - _e302) - _e305, 0.0);
             gv = type_11 {{0u, 1u, 2u, 2u}};
             gl = type_12 {{lod1_, lod1_, lod0_, lod1_}};
-            float _e406 = tw.inner[0];
-            float _e408 = tw.inner[1];
-            float _e410 = tw.inner[2];
-            gw = type_12 {{_e406, _e408, metal::max(_e410 - t2_, 0.0), t2_}};
+            float _e316 = tw.inner[0];
+            float _e318 = tw.inner[1];
+            float _e320 = tw.inner[2];
+            gw = type_12 {{_e316, _e318, metal::max(_e320 - t2_, 0.0), t2_}};
         }
     }
     metal::float2 noise_size = static_cast<metal::float2>(metal::uint2(deliot2023_noise.get_width(), deliot2023_noise.get_height()));
@@ -606,51 +621,51 @@ Deliot2023Pixel deliot2023_prepare(
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e620 = g;
-            g = _e620 + 1u;
+            uint _e530 = g;
+            g = _e530 + 1u;
         }
         loop_init_1 = false;
-        uint _e420 = g;
-        if (_e420 < 4u) {
+        uint _e330 = g;
+        if (_e330 < 4u) {
         } else {
             break;
         }
         {
-            uint _e423 = g;
-            uint _e425 = gv.inner[_e423];
-            uint j_2 = tj.inner[_e425];
-            uint _e428 = g;
-            uint _e430 = gv.inner[_e428];
-            uint k_4 = tk.inner[_e430];
-            uint _e433 = g;
-            float level = gl.inner[_e433];
-            uint _e436 = g;
-            float _e438 = gw.inner[_e436];
-            float w_5 = metal::max(_e438, 0.0);
+            uint _e333 = g;
+            uint _e335 = gv.inner[_e333];
+            uint j_2 = tj.inner[_e335];
+            uint _e338 = g;
+            uint _e340 = gv.inner[_e338];
+            uint k_4 = tk.inner[_e340];
+            uint _e343 = g;
+            float level = gl.inner[_e343];
+            uint _e346 = g;
+            float _e348 = gw.inner[_e346];
+            float w_5 = metal::max(_e348, 0.0);
             if (!((w_5 > 0.0))) {
                 continue;
             }
-            float _e444 = deliot2023_angle(j_2, k_4);
-            float c_2 = metal::cos(_e444);
-            float sn = metal::sin(_e444);
+            float _e354 = deliot2023_angle(j_2, k_4);
+            float c_2 = metal::cos(_e354);
+            float sn = metal::sin(_e354);
             float cell = metal::exp2(level);
             float r_1 = static_cast<float>(1u << j_2);
             metal::float2 guv = metal::float2((c_2 * s_1.uv.x) + (sn * s_1.uv.y), (-(sn) * s_1.uv.x) + (c_2 * s_1.uv.y)) / metal::float2(cell, cell * r_1);
-            uint _e472 = deliot2023_key(j_2, k_4);
-            metal::uint3 _e475 = pcg3d(metal::uint3(as_type<uint>(naga_f2i32(level)), _e472, s_1.seed));
-            uint gseed = _e475.x;
+            uint _e382 = deliot2023_key(j_2, k_4);
+            metal::uint3 _e385 = pcg3d(metal::uint3(as_type<uint>(naga_f2i32(level)), _e382, s_1.seed));
+            uint gseed = _e385.x;
             metal::float2 sk_1 = metal::float2(guv.x - (DELIOT2023_INV_SQRT3_ * guv.y), DELIOT2023_TWO_INV_SQRT3_ * guv.y);
             metal::float2 base = metal::floor(sk_1);
-            metal::float2 f = sk_1 - base;
+            metal::float2 f_1 = sk_1 - base;
             metal::int2 ib = naga_f2i32(base);
             ids = type_14 {};
             bary = metal::float3 {};
-            if ((f.x + f.y) < 1.0) {
+            if ((f_1.x + f_1.y) < 1.0) {
                 ids = type_14 {{ib, as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1)))}};
-                bary = metal::float3((1.0 - f.x) - f.y, f.x, f.y);
+                bary = metal::float3((1.0 - f_1.x) - f_1.y, f_1.x, f_1.y);
             } else {
                 ids = type_14 {{as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0)))}};
-                bary = metal::float3((f.x + f.y) - 1.0, 1.0 - f.x, 1.0 - f.y);
+                bary = metal::float3((f_1.x + f_1.y) - 1.0, 1.0 - f_1.x, 1.0 - f_1.y);
             }
             float log_area = -0.14384106 + (((2.0 * level) * 0.6931472) + metal::log(r_1));
             v_3 = 0u;
@@ -660,39 +675,39 @@ Deliot2023Pixel deliot2023_prepare(
                 if (metal::all(loop_bound_2 == uint2(0u))) { break; }
                 loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
                 if (!loop_init_2) {
-                    uint _e617 = v_3;
-                    v_3 = _e617 + 1u;
+                    uint _e527 = v_3;
+                    v_3 = _e527 + 1u;
                 }
                 loop_init_2 = false;
-                uint _e550 = v_3;
-                if (_e550 < 3u) {
+                uint _e460 = v_3;
+                if (_e460 < 3u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e553 = v_3;
-                    int _e556 = ids.inner[_e553].x;
-                    uint _e558 = v_3;
-                    int _e561 = ids.inner[_e558].y;
-                    metal::uint3 _e564 = pcg3d(metal::uint3(as_type<uint>(_e556), as_type<uint>(_e561), gseed));
-                    float _e566 = u32_to_unit(_e564.x);
-                    float u1_ = 1.0 - _e566;
-                    float _e570 = u32_to_unit(_e564.y);
-                    float gauss = metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e570);
+                    uint _e463 = v_3;
+                    int _e466 = ids.inner[_e463].x;
+                    uint _e468 = v_3;
+                    int _e471 = ids.inner[_e468].y;
+                    metal::uint3 _e474 = pcg3d(metal::uint3(as_type<uint>(_e466), as_type<uint>(_e471), gseed));
+                    float _e476 = u32_to_unit(_e474.x);
+                    float u1_ = 1.0 - _e476;
+                    float _e480 = u32_to_unit(_e474.y);
+                    float gauss = metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e480);
                     float log_density = metal::clamp(p_1.log_microfacet_density + (p_1.density_randomization * gauss), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
                     float n_1 = metal::exp(metal::clamp(log_area + log_density, DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
-                    metal::float2 off = (metal::float2(static_cast<float>(_e564.z & 65535u), static_cast<float>(_e564.z >> 16u)) * 0.000015258789) * noise_size;
-                    uint _e605 = g;
-                    uint _e607 = v_3;
-                    uint _e611 = v_3;
-                    float _e613 = bary[_e611];
-                    px.cells.inner[(3u * _e605) + _e607] = metal::float4(n_1 * w_5, _e613 / n_1, off);
+                    metal::float2 off = (metal::float2(static_cast<float>(_e474.z & 65535u), static_cast<float>(_e474.z >> 16u)) * 0.000015258789) * noise_size;
+                    uint _e515 = g;
+                    uint _e517 = v_3;
+                    uint _e521 = v_3;
+                    float _e523 = bary[_e521];
+                    px.cells.inner[(3u * _e515) + _e517] = metal::float4(n_1 * w_5, _e523 / n_1, off);
                 }
             }
         }
     }
-    Deliot2023Pixel _e622 = px;
-    return _e622;
+    Deliot2023Pixel _e532 = px;
+    return _e532;
 }
 
 metal::float4 deliot2023_counts(

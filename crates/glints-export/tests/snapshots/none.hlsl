@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/none/none.wgsl
 // Contract: none_prepare(params, surface, material) once per pixel, none_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 0.3 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -52,6 +55,12 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+
+struct FootprintAxes {
+    float major;
+    float minor;
+    float2 axis;
 };
 
 struct NoneParams {
@@ -292,6 +301,46 @@ float hash_unit(uint v_2)
     const uint _e1 = pcg(v_2);
     const float _e2 = u32_to_unit(_e1);
     return _e2;
+}
+
+FootprintAxes ConstructFootprintAxes(float arg0, float arg1, float2 arg2) {
+    FootprintAxes ret = (FootprintAxes)0;
+    ret.major = arg0;
+    ret.minor = arg1;
+    ret.axis = arg2;
+    return ret;
+}
+
+FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
+{
+    FootprintAxes f = (FootprintAxes)0;
+
+    f = ConstructFootprintAxes(0.0, 0.0, fallback);
+    float2 dx0_ = clamp(duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
+    float2 dy0_ = clamp(duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        float2 dx = (dx0_ / (jscale).xx);
+        float2 dy = (dy0_ / (jscale).xx);
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det / sl) * jscale);
+        float2 e1_ = float2(b, (lmax - a_2));
+        float2 e2_ = float2((lmax - d_1), b);
+        float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_1);
+        if ((el > 1e-12)) {
+            f.axis = (e_1 / (el).xx);
+        }
+    }
+    FootprintAxes _e94 = f;
+    const FootprintAxes footprintaxes = _e94;
+    return footprintaxes;
 }
 
 NonePixel ConstructNonePixel(float3 arg0) {

@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/none/none.wgsl
 // Contract: none_prepare(params, surface, material) once per pixel, none_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 0.3 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -52,6 +55,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    metal::float2 axis;
 };
 struct NoneParams {
     uint _unused0_;
@@ -318,6 +326,39 @@ float hash_unit(
     uint _e1 = pcg(v_2);
     float _e2 = u32_to_unit(_e1);
     return _e2;
+}
+
+FootprintAxes footprint_axes(
+    metal::float2 duv_dx,
+    metal::float2 duv_dy,
+    metal::float2 fallback
+) {
+    FootprintAxes f = {};
+    f = FootprintAxes {0.0, 0.0, fallback};
+    metal::float2 dx0_ = metal::clamp(duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    metal::float2 dy0_ = metal::clamp(duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
+    if (jscale > 0.0) {
+        metal::float2 dx = dx0_ / metal::float2(jscale);
+        metal::float2 dy = dy0_ / metal::float2(jscale);
+        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
+        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
+        float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
+        float sl = metal::sqrt(lmax);
+        f.major = sl * jscale;
+        f.minor = (det / sl) * jscale;
+        metal::float2 e1_ = metal::float2(b, lmax - a_2);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b);
+        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
+        float el = metal::length(e_1);
+        if (el > 0.000000000001) {
+            f.axis = e_1 / metal::float2(el);
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
 }
 
 NonePixel none_prepare(

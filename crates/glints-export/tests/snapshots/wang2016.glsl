@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/wang2016/wang2016.wgsl
 // Contract: wang2016_prepare(params, surface, material) once per pixel, wang2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: a sparkle effect over the material's Cook-Torrance lobe (sparkle strength times the base specular); glints off is Cook-Torrance with the material's NDF.
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
@@ -48,6 +51,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    vec2 axis;
 };
 struct Wang2016Params {
     float glitter_strength;
@@ -286,6 +294,35 @@ float hash_unit(uint v_2) {
     return _e2;
 }
 
+FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
+    FootprintAxes f = FootprintAxes(0.0, 0.0, vec2(0.0));
+    f = FootprintAxes(0.0, 0.0, fallback);
+    vec2 dx0_ = clamp(duv_dx, vec2(-(100000000.0)), vec2(100000000.0));
+    vec2 dy0_ = clamp(duv_dy, vec2(-(100000000.0)), vec2(100000000.0));
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        vec2 dx = (dx0_ / vec2(jscale));
+        vec2 dy = (dy0_ / vec2(jscale));
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_3 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_3)) + sqrt((((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b))));
+        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det / sl) * jscale);
+        vec2 e1_ = vec2(b, (lmax - a_2));
+        vec2 e2_ = vec2((lmax - d_3), b);
+        vec2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_2);
+        if ((el > 1e-12)) {
+            f.axis = (e_2 / vec2(el));
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 vec3 perlin_fade(vec3 t) {
     return (((t * t) * t) * ((t * ((t * 6.0) - vec3(15.0))) + vec3(10.0)));
 }
@@ -312,17 +349,17 @@ float perlin_corner(ivec3 c, vec3 d_1) {
 float perlin3_(vec3 p_in) {
     vec3 p_2 = clamp(p_in, vec3(-4194304.0), vec3(4194304.0));
     vec3 c_2 = floor(p_2);
-    vec3 f = (p_2 - c_2);
+    vec3 f_1 = (p_2 - c_2);
     ivec3 i = ivec3(c_2);
-    vec3 _e9 = perlin_fade(f);
-    float _e10 = perlin_corner(i, f);
-    float _e21 = perlin_corner((i + ivec3(1, 0, 0)), (f - vec3(1.0, 0.0, 0.0)));
-    float _e32 = perlin_corner((i + ivec3(0, 1, 0)), (f - vec3(0.0, 1.0, 0.0)));
-    float _e43 = perlin_corner((i + ivec3(1, 1, 0)), (f - vec3(1.0, 1.0, 0.0)));
-    float _e54 = perlin_corner((i + ivec3(0, 0, 1)), (f - vec3(0.0, 0.0, 1.0)));
-    float _e65 = perlin_corner((i + ivec3(1, 0, 1)), (f - vec3(1.0, 0.0, 1.0)));
-    float _e76 = perlin_corner((i + ivec3(0, 1, 1)), (f - vec3(0.0, 1.0, 1.0)));
-    float _e87 = perlin_corner((i + ivec3(1, 1, 1)), (f - vec3(1.0, 1.0, 1.0)));
+    vec3 _e9 = perlin_fade(f_1);
+    float _e10 = perlin_corner(i, f_1);
+    float _e21 = perlin_corner((i + ivec3(1, 0, 0)), (f_1 - vec3(1.0, 0.0, 0.0)));
+    float _e32 = perlin_corner((i + ivec3(0, 1, 0)), (f_1 - vec3(0.0, 1.0, 0.0)));
+    float _e43 = perlin_corner((i + ivec3(1, 1, 0)), (f_1 - vec3(1.0, 1.0, 0.0)));
+    float _e54 = perlin_corner((i + ivec3(0, 0, 1)), (f_1 - vec3(0.0, 0.0, 1.0)));
+    float _e65 = perlin_corner((i + ivec3(1, 0, 1)), (f_1 - vec3(1.0, 0.0, 1.0)));
+    float _e76 = perlin_corner((i + ivec3(0, 1, 1)), (f_1 - vec3(0.0, 1.0, 1.0)));
+    float _e87 = perlin_corner((i + ivec3(1, 1, 1)), (f_1 - vec3(1.0, 1.0, 1.0)));
     float x00_ = mix(_e10, _e21, _e9.x);
     float x10_ = mix(_e32, _e43, _e9.x);
     float x01_ = mix(_e54, _e65, _e9.x);
@@ -336,33 +373,33 @@ vec3 sparkle_jitter3_(float amplified) {
 
 vec4 sparkle_footprint(vec3 dx_in, vec3 dy_in, float min_ratio) {
     vec2 e = vec2(0.0);
-    vec3 dx0_ = clamp(dx_in, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
-    vec3 dy0_ = clamp(dy_in, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
-    float sc = max(max(max(abs(dx0_.x), abs(dx0_.y)), abs(dx0_.z)), max(max(abs(dy0_.x), abs(dy0_.y)), abs(dy0_.z)));
+    vec3 dx0_1 = clamp(dx_in, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
+    vec3 dy0_1 = clamp(dy_in, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
+    float sc = max(max(max(abs(dx0_1.x), abs(dx0_1.y)), abs(dx0_1.z)), max(max(abs(dy0_1.x), abs(dy0_1.y)), abs(dy0_1.z)));
     if (!((sc > 0.0))) {
         return vec4(1.0, 0.0, 0.0, 1.0);
     }
-    vec3 dx = (dx0_ / vec3(sc));
-    vec3 dy = (dy0_ / vec3(sc));
-    float a_2 = dot(dx, dx);
-    float b = dot(dx, dy);
-    float d_3 = dot(dy, dy);
-    float mean = (0.5 * (a_2 + d_3));
-    float disc = sqrt(max((((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b)), 0.0));
+    vec3 dx_1 = (dx0_1 / vec3(sc));
+    vec3 dy_1 = (dy0_1 / vec3(sc));
+    float a_3 = dot(dx_1, dx_1);
+    float b_1 = dot(dx_1, dy_1);
+    float d_4 = dot(dy_1, dy_1);
+    float mean = (0.5 * (a_3 + d_4));
+    float disc = sqrt(max((((0.25 * (a_3 - d_4)) * (a_3 - d_4)) + (b_1 * b_1)), 0.0));
     float l1_ = (mean + disc);
     float l2_ = max((mean - disc), 0.0);
     if (!((l1_ > 1e-12))) {
         return vec4(1.0, 0.0, 0.0, 1.0);
     }
-    e = vec2(b, (l1_ - a_2));
+    e = vec2(b_1, (l1_ - a_3));
     vec2 _e72 = e;
     vec2 _e73 = e;
     if ((dot(_e72, _e73) < 1e-12)) {
-        e = ((a_2 >= d_3) ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
+        e = ((a_3 >= d_4) ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
     }
     float _e86 = e.x;
     float _e89 = e.y;
-    vec3 axis = ((dx * _e86) + (dy * _e89));
+    vec3 axis = ((dx_1 * _e86) + (dy_1 * _e89));
     float len = length(axis);
     if (!((len > 1e-12))) {
         return vec4(1.0, 0.0, 0.0, 1.0);

@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 3 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -52,6 +55,12 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+
+struct FootprintAxes {
+    float major;
+    float minor;
+    float2 axis;
 };
 
 struct Zirr2016Params {
@@ -316,6 +325,46 @@ float hash_unit(uint v_2)
     return _e2;
 }
 
+FootprintAxes ConstructFootprintAxes(float arg0, float arg1, float2 arg2) {
+    FootprintAxes ret = (FootprintAxes)0;
+    ret.major = arg0;
+    ret.minor = arg1;
+    ret.axis = arg2;
+    return ret;
+}
+
+FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
+{
+    FootprintAxes f = (FootprintAxes)0;
+
+    f = ConstructFootprintAxes(0.0, 0.0, fallback);
+    float2 dx0_ = clamp(duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
+    float2 dy0_ = clamp(duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        float2 dx = (dx0_ / (jscale).xx);
+        float2 dy = (dy0_ / (jscale).xx);
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det / sl) * jscale);
+        float2 e1_ = float2(b, (lmax - a_2));
+        float2 e2_ = float2((lmax - d_1), b);
+        float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_1);
+        if ((el > 1e-12)) {
+            f.axis = (e_1 / (el).xx);
+        }
+    }
+    FootprintAxes _e94 = f;
+    const FootprintAxes footprintaxes = _e94;
+    return footprintaxes;
+}
+
 float zirr2016_erfinv(float x_2)
 {
     float w_5 = (float)0;
@@ -476,13 +525,13 @@ float zirr2016_binomial(float u_1, float n_1, float p_2)
     if ((u_1 < _e46)) {
         return 0.0;
     }
-    float e_1 = max((log2(pt) / -0.15200312), 0.0);
-    float e0_ = floor(e_1);
+    float e_2 = max((log2(pt) / -0.15200312), 0.0);
+    float e0_ = floor(e_2);
     float p_hi = exp2((e0_ * -0.15200312));
     float p_lo = (p_hi * ZIRR2016_P_STEP);
     const float _e60 = zirr2016_binomial_icdf(u_1, nt, p_hi);
     const float _e61 = zirr2016_binomial_icdf(u_1, nt, p_lo);
-    return lerp(_e60, _e61, (e_1 - e0_));
+    return lerp(_e60, _e61, (e_2 - e0_));
 }
 
 uint zirr2016_cell_seed(int i_1, int j, int level, uint material_seed)
@@ -513,9 +562,6 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
 {
     Zirr2016Pixel px = (Zirr2016Pixel)0;
     float2 alpha_10 = (float2)0;
-    float sig1_ = 0.0;
-    float sig2_ = 0.0;
-    float2 axis = float2(1.0, 0.0);
     float tsum = 0.0;
     uint k_1 = 0u;
     uint lv = 0u;
@@ -533,36 +579,16 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         const Zirr2016Pixel zirr2016pixel = _e22;
         return zirr2016pixel;
     }
-    float2 dx0_ = clamp(s.duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
-    float2 dy0_ = clamp(s.duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
-    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
-    if ((jscale > 0.0)) {
-        float2 dx = (dx0_ / (jscale).xx);
-        float2 dy = (dy0_ / (jscale).xx);
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
-        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
-        float sl = sqrt(lmax);
-        sig1_ = (sl * jscale);
-        sig2_ = ((abs(((dx.x * dy.y) - (dx.y * dy.x))) / sl) * jscale);
-        float2 e1_ = float2(b, (lmax - a_2));
-        float2 e2_ = float2((lmax - d_1), b);
-        float2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_2);
-        if ((el > 1e-12)) {
-            axis = (e_2 / (el).xx);
-        }
-    }
-    float _e117 = sig2_;
-    float _e118 = sig1_;
-    float w_6 = max(_e117, (_e118 / ZIRR2016_MAX_ANISO));
+    const FootprintAxes _e28 = footprint_axes(s.duv_dx, s.duv_dy, float2(1.0, 0.0));
+    float sig1_ = _e28.major;
+    float sig2_ = _e28.minor;
+    float2 axis = _e28.axis;
+    float w_6 = max(sig2_, (sig1_ / ZIRR2016_MAX_ANISO));
     float lod = clamp(log2(max(w_6, 1e-30)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
     float l0_ = floor(lod);
     float lt = (lod - l0_);
     float2 uv = ((abs(s.uv) < (1e30).xx) ? s.uv : (0.0).xx);
-    float _e139 = sig1_;
-    float half_ = max((0.5 * (_e139 + w_6)), 1e-30);
+    float half_ = max((0.5 * (sig1_ + w_6)), 1e-30);
     uint mhalf = naga_f2u32(clamp((ceil((half_ / max(w_6, 1e-30))) - 1.0), 0.0, 2.0));
     uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
     bool loop_init_1 = true;
@@ -570,21 +596,21 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e179 = k_1;
-            k_1 = (_e179 + 1u);
+            uint _e91 = k_1;
+            k_1 = (_e91 + 1u);
         }
         loop_init_1 = false;
-        uint _e159 = k_1;
-        if ((_e159 <= 4u)) {
+        uint _e71 = k_1;
+        if ((_e71 <= 4u)) {
         } else {
             break;
         }
         {
-            uint _e162 = k_1;
-            float mm = (float(_e162) - 2.0);
+            uint _e74 = k_1;
+            float mm = (float(_e74) - 2.0);
             if ((abs(mm) <= float(mhalf))) {
-                float _e169 = tsum;
-                tsum = (_e169 + max((1.0 - ((abs(mm) * w_6) / half_)), 0.0));
+                float _e81 = tsum;
+                tsum = (_e81 + max((1.0 - ((abs(mm) * w_6) / half_)), 0.0));
             }
         }
     }
@@ -597,21 +623,21 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e344 = lv;
-            lv = (_e344 + 1u);
+            uint _e255 = lv;
+            lv = (_e255 + 1u);
         }
         loop_init_2 = false;
-        uint _e200 = lv;
-        if ((_e200 < 2u)) {
+        uint _e112 = lv;
+        if ((_e112 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e203 = lv;
-            float level_1 = (l0_ + float(_e203));
+            uint _e115 = lv;
+            float level_1 = (l0_ + float(_e115));
             float cell = exp2(level_1);
-            uint _e209 = lv;
-            float lweight = ((_e209 == 1u) ? lt : (1.0 - lt));
+            uint _e121 = lv;
+            float lweight = ((_e121 == 1u) ? lt : (1.0 - lt));
             k_2 = 0u;
             uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
             bool loop_init_3 = true;
@@ -619,28 +645,27 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
                 if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e317 = k_2;
-                    k_2 = (_e317 + 1u);
+                    uint _e228 = k_2;
+                    k_2 = (_e228 + 1u);
                 }
                 loop_init_3 = false;
-                uint _e215 = k_2;
-                if ((_e215 <= 4u)) {
+                uint _e127 = k_2;
+                if ((_e127 <= 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e218 = k_2;
-                    float mm_1 = (float(_e218) - 2.0);
+                    uint _e130 = k_2;
+                    float mm_1 = (float(_e130) - 2.0);
                     if ((abs(mm_1) > float(mhalf))) {
                         continue;
                     }
-                    float _e232 = tsum;
-                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e232);
-                    float2 _e234 = axis;
-                    float2 pos = (uv + (_e234 * (mm_1 * w_6)));
+                    float _e144 = tsum;
+                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e144);
+                    float2 pos = (uv + (axis * (mm_1 * w_6)));
                     float2 q_1 = ((pos / (cell).xx) - (0.5).xx);
                     float2 base = clamp(floor(q_1), (-1073741800.0).xx, (1073741800.0).xx);
-                    float2 f = clamp((q_1 - base), (0.0).xx, (1.0).xx);
+                    float2 f_1 = clamp((q_1 - base), (0.0).xx, (1.0).xx);
                     int2 ib = naga_f2i32(base);
                     c = 0u;
                     uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
@@ -649,50 +674,50 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
                         if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
                         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                         if (!loop_init_4) {
-                            uint _e314 = c;
-                            c = (_e314 + 1u);
+                            uint _e225 = c;
+                            c = (_e225 + 1u);
                         }
                         loop_init_4 = false;
-                        uint _e258 = c;
-                        if ((_e258 < 4u)) {
+                        uint _e169 = c;
+                        if ((_e169 < 4u)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e261 = c;
-                            uint _e265 = c;
-                            int2 o = int2(int((_e261 & 1u)), int((_e265 >> 1u)));
-                            float bw = (((o.x == int(1)) ? f.x : (1.0 - f.x)) * ((o.y == int(1)) ? f.y : (1.0 - f.y)));
-                            uint _e288 = px.level_cells;
-                            uint _e289 = lv;
-                            uint _e292 = k_2;
-                            uint _e296 = c;
-                            uint idx = (((_e288 * _e289) + (4u * (_e292 - k0_))) + _e296);
-                            const uint _e308 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
-                            px.seed[min(uint(idx), 39u)] = _e308;
+                            uint _e172 = c;
+                            uint _e176 = c;
+                            int2 o = int2(int((_e172 & 1u)), int((_e176 >> 1u)));
+                            float bw = (((o.x == int(1)) ? f_1.x : (1.0 - f_1.x)) * ((o.y == int(1)) ? f_1.y : (1.0 - f_1.y)));
+                            uint _e199 = px.level_cells;
+                            uint _e200 = lv;
+                            uint _e203 = k_2;
+                            uint _e207 = c;
+                            uint idx = (((_e199 * _e200) + (4u * (_e203 - k0_))) + _e207);
+                            const uint _e219 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
+                            px.seed[min(uint(idx), 39u)] = _e219;
                             px.weight[min(uint(idx), 39u)] = ((lweight * bw) * tw);
                         }
                     }
                 }
             }
             float lc = clamp(((p_3.density * cell) * cell), 0.0, 1e30);
-            uint _e325 = lv;
-            if ((_e325 == 0u)) {
+            uint _e236 = lv;
+            if ((_e236 == 0u)) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
             float tm = max(ceil((lc * mls_max)), 1.0);
-            uint _e336 = lv;
-            if ((_e336 == 0u)) {
+            uint _e247 = lv;
+            if ((_e247 == 0u)) {
                 px.trials_max.x = tm;
             } else {
                 px.trials_max.y = tm;
             }
         }
     }
-    Zirr2016Pixel _e346 = px;
-    const Zirr2016Pixel zirr2016pixel_1 = _e346;
+    Zirr2016Pixel _e257 = px;
+    const Zirr2016Pixel zirr2016pixel_1 = _e257;
     return zirr2016pixel_1;
 }
 
