@@ -6,7 +6,7 @@
 //! * no pop: per-pixel values are continuous across LOD boundaries, and the expected value is
 //!   flat along a footprint-size sweep.
 
-use super::support::{params_with, probe_eval, relative_l1 as jump, ProbeCase as Case};
+use super::support::{mean_and_se, params_with, probe_eval, relative_l1 as jump, ProbeCase as Case};
 use glints_methods::chermain2020;
 use glints_methods::rng::SplitMix64;
 use glints_methods::reference::{self as r, Dist};
@@ -57,10 +57,7 @@ fn random_footprints(n: usize, seed: u64, minor_range: (f32, f32)) -> Vec<Footpr
 /// Mean and standard error of the method over random footprints for one direction pair.
 fn footprint_mean(p: &ParamValues, alpha: [f32; 2], wi: [f64; 3], wo: [f64; 3], n: usize, seed: u64, minor_range: (f32, f32)) -> (f64, f64) {
     let cases: Vec<Case> = random_footprints(n, seed, minor_range).into_iter().map(|(uv, dx, dy, s)| Case { alpha, seed: s, ..Case::new(wi, wo, uv, (dx, dy)) }).collect();
-    let out = run(p, &cases);
-    let mean = out.iter().map(|&v| f64::from(v)).sum::<f64>() / n as f64;
-    let var = out.iter().map(|&v| (f64::from(v) - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    (mean, (var / n as f64).sqrt())
+    mean_and_se(&run(p, &cases).iter().map(|&v| f64::from(v)).collect::<Vec<_>>())
 }
 
 fn configs() -> Vec<([f64; 3], [f64; 3])> {

@@ -14,7 +14,7 @@
 //! sparkle methods' distance bands, the convergence tests in their methods' regimes and with
 //! their controls).
 
-use super::support::{DEGENERATE_FOOTPRINTS, EVAL_PROBE, ProbeCase, SWEEP_ANGLES_DEG, footprint, golden_result, gpu, luminance, probe_input, probe_source, range_end_params, renderer, sparkle_pixels};
+use super::support::{DEGENERATE_FOOTPRINTS, EVAL_PROBE, ProbeCase, SWEEP_ANGLES_DEG, footprint, golden_result, gpu, luminance, mean_and_se, random_footprints, probe_input, probe_source, range_end_params, renderer, sparkle_pixels};
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::rng::SplitMix64;
 use glints_methods::{LightSupport, MethodInfo, MethodKind, ParamValues, SmoothLobe, methods};
@@ -257,24 +257,15 @@ fn converges_to_smooth_lobe(m: &'static MethodInfo) -> Result<(), String> {
     let pi = std::f64::consts::PI;
     let configs = [(r::sph(0.5, pi), r::sph(0.5, 0.0), Dist::Ggx), (r::sph(0.2, pi), r::sph(0.7, 0.3), Dist::Ggx), (r::sph(0.5, pi), r::sph(0.5, 0.0), Dist::Beckmann)];
     for (k, &(wi, wo, dist)) in configs.iter().enumerate() {
-        let mut rng = SplitMix64::new(11 + k as u64);
-        let (l0, l1) = (cv.minor_uv.0.ln(), cv.minor_uv.1.ln());
-        let cases: Vec<Case> = (0..cv.samples)
-            .map(|_| {
-                let uv = [(rng.next_f64() * 64.0) as f32, (rng.next_f64() * 64.0) as f32];
-                let minor = (l0 + (l1 - l0) * rng.next_f64() as f32).exp();
-                let ratio = (4f32.ln() * rng.next_f64() as f32).exp();
-                let theta = (rng.next_f64() * pi) as f32;
-                Case { dist, seed: (rng.next_f64() * 1e6) as u32, ..Case::new(wi, wo, uv, footprint(minor, ratio, theta)) }
-            })
+        let mut seeds = SplitMix64::new(100 + k as u64);
+        let cases: Vec<Case> = random_footprints(cv.samples as usize, 11 + k as u64, cv.minor_uv, 4.0)
+            .into_iter()
+            .map(|(uv, fp)| Case { dist, seed: (seeds.next_f64() * 1e6) as u32, ..Case::new(wi, wo, uv, fp) })
             .collect();
         let out = eval(m, &p, &cases)?;
         let want = smooth_cos(m, dist, wi, wo, [0.3, 0.3]);
-        let n = out.len() as f64;
         for ch in 0..3 {
-            let mean = out.iter().map(|v| f64::from(v[ch])).sum::<f64>() / n;
-            let var = out.iter().map(|v| (f64::from(v[ch]) - mean).powi(2)).sum::<f64>() / (n - 1.0);
-            let se = (var / n).sqrt();
+            let (mean, se) = mean_and_se(&out.iter().map(|v| f64::from(v[ch])).collect::<Vec<_>>());
             let err = (mean - want).abs() / want;
             if ch == 0 {
                 eprintln!("contract {}: convergence config {k} ({dist:?}): mean {mean:.5} smooth {want:.5} rel. error {:.3} % (std. error {:.3} %, tolerance {} %)", m.id, 100.0 * err, 100.0 * se / want, 100.0 * cv.tolerance);

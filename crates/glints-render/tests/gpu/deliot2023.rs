@@ -6,7 +6,7 @@
 //! * no pop: per-pixel values are continuous across LOD, ratio and orientation lattice
 //!   boundaries, and the expected value is flat along a footprint-size sweep.
 
-use super::support::{footprint, params_with, probe_eval, relative_l1 as jump, ProbeCase as Case};
+use super::support::{footprint, mean_and_se, random_footprints, params_with, probe_eval, relative_l1 as jump, ProbeCase as Case};
 use glints_methods::deliot2023::noise::SplitMix64;
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::{MethodInfo, ParamValues};
@@ -24,31 +24,10 @@ fn run(params: &ParamValues, cases: &[Case]) -> Vec<f32> {
     probe_eval(method(), params, cases).iter().map(|v| v[0]).collect()
 }
 
-/// Random footprints: uv uniform over a wide area, minor axis log-uniform, ratio log-uniform
-/// in [1, 16], orientation uniform.
-fn random_footprints(n: usize, seed: u64, minor_range: (f32, f32)) -> Vec<([f32; 2], [f32; 2], [f32; 2])> {
-    let mut rng = SplitMix64::new(seed);
-    (0..n)
-        .map(|_| {
-            let uv = [(rng.next_f64() * 64.0) as f32, (rng.next_f64() * 64.0) as f32];
-            let (l0, l1) = (minor_range.0.ln(), minor_range.1.ln());
-            let minor = (l0 + (l1 - l0) * rng.next_f64() as f32).exp();
-            let ratio = (16f32.ln() * rng.next_f64() as f32).exp();
-            let theta = (rng.next_f64() * std::f64::consts::PI) as f32;
-            let (dx, dy) = footprint(minor, ratio, theta);
-            (uv, dx, dy)
-        })
-        .collect()
-}
-
 /// Mean of the glint BRDF over `n` random footprints for (wi, wo), with its standard error.
 fn footprint_mean(p: &ParamValues, wi: [f64; 3], wo: [f64; 3], alpha: [f32; 2], dist: Dist, n: usize, seed: u64, minor_range: (f32, f32)) -> (f64, f64) {
-    let cases: Vec<Case> = random_footprints(n, seed, minor_range).into_iter().map(|(uv, dx, dy)| Case { alpha, dist, ..Case::new(wi, wo, uv, (dx, dy)) }).collect();
-    let out = run(p, &cases);
-    let nf = out.len() as f64;
-    let mean = out.iter().map(|&v| f64::from(v)).sum::<f64>() / nf;
-    let var = out.iter().map(|&v| (f64::from(v) - mean).powi(2)).sum::<f64>() / (nf - 1.0);
-    (mean, (var / nf).sqrt())
+    let cases: Vec<Case> = random_footprints(n, seed, minor_range, 16.0).into_iter().map(|(uv, fp)| Case { alpha, dist, ..Case::new(wi, wo, uv, fp) }).collect();
+    mean_and_se(&run(p, &cases).iter().map(|&v| f64::from(v)).collect::<Vec<_>>())
 }
 
 #[test]

@@ -11,7 +11,7 @@
 //! * UV-free: golden (model), forward = deferred, and no seam in the UV-free mode where the model's
 //!   UVs have one (while the UV mode shows it).
 
-use super::support::{check_golden, footprint, gpu, luminance, params_with, probe_input, renderer, ProbeCase as Case, SURFACE_SETUP};
+use super::support::{check_golden, footprint, gpu, luminance, mean_and_se, random_footprints, params_with, probe_input, renderer, ProbeCase as Case, SURFACE_SETUP};
 use glints_methods::deliot2023::noise::SplitMix64;
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::{MethodInfo, ParamValues};
@@ -96,34 +96,12 @@ fn kemppinen2025_cells_visited_are_bounded_whatever_the_footprint() {
     }
 }
 
-/// Random footprints: uv uniform over a wide area, minor axis log-uniform, ratio log-uniform
-/// in [1, 16], orientation uniform.
-fn random_cases(n: usize, seed: u64, minor_range: (f32, f32), wi: [f64; 3], wo: [f64; 3], alpha: [f32; 2], dist: Dist) -> Vec<Case> {
-    let mut rng = SplitMix64::new(seed);
-    (0..n)
-        .map(|_| {
-            let uv = [(rng.next_f64() * 64.0) as f32, (rng.next_f64() * 64.0) as f32];
-            let (l0, l1) = (minor_range.0.ln(), minor_range.1.ln());
-            let minor = (l0 + (l1 - l0) * rng.next_f64() as f32).exp();
-            let ratio = (16f32.ln() * rng.next_f64() as f32).exp();
-            let theta = (rng.next_f64() * std::f64::consts::PI) as f32;
-            case(wi, wo, uv, footprint(minor, ratio, theta), alpha, dist)
-        })
-        .collect()
-}
-
 /// Mean (per channel) of the BRDF over the cases, and the standard error of channel 0.
 fn mean_of(p: &ParamValues, cases: &[Case]) -> ([f64; 3], f64) {
     let out = run(p, cases);
-    let n = out.len() as f64;
-    let mut mean = [0.0; 3];
-    for (v, _) in &out {
-        for c in 0..3 {
-            mean[c] += f64::from(v[c]) / n;
-        }
-    }
-    let var = out.iter().map(|(v, _)| (f64::from(v[0]) - mean[0]).powi(2)).sum::<f64>() / (n - 1.0);
-    (mean, (var / n).sqrt())
+    let ch = |c: usize| mean_and_se(&out.iter().map(|(v, _)| f64::from(v[c])).collect::<Vec<_>>());
+    let ((m0, se), (m1, _), (m2, _)) = (ch(0), ch(1), ch(2));
+    ([m0, m1, m2], se)
 }
 
 /// (wi, wo, alpha, ndf) of one convergence configuration.
@@ -161,7 +139,7 @@ fn kemppinen2025_converges_to_ggx_and_beckmann() {
                 continue; // the other modes on half the configurations (time)
             }
             let want = r::specular_cos(*dist, *wi, *wo, f64::from(alpha[0]), f64::from(alpha[1]), 1.0);
-            let cases = random_cases(*n, 11 + k as u64, MINOR, *wi, *wo, *alpha, *dist);
+            let cases: Vec<Case> = random_footprints(*n, 11 + k as u64, MINOR, 16.0).into_iter().map(|(uv, fp)| case(*wi, *wo, uv, fp, *alpha, *dist)).collect();
             let (got, se) = mean_of(pset, &cases);
             // Control: the other NDF of the same alpha is more than the tolerance away, so the
             // test tells GGX from Beckmann (a method converging to the wrong lobe fails).

@@ -125,6 +125,31 @@ pub fn range_end_params(m: &glints_methods::MethodInfo) -> Vec<glints_methods::P
     sets
 }
 
+/// `n` random footprints (uv, (duv_dx, duv_dy)): uv uniform in [0, 64)², minor semi-axis
+/// log-uniform in `minor_range` (UV per pixel), ratio log-uniform in [1, `max_ratio`], major
+/// axis uniform in [0, pi) from +v ([`footprint`]).
+pub fn random_footprints(n: usize, seed: u64, minor_range: (f32, f32), max_ratio: f32) -> Vec<([f32; 2], ([f32; 2], [f32; 2]))> {
+    let mut rng = glints_methods::rng::SplitMix64::new(seed);
+    let (l0, l1) = (minor_range.0.ln(), minor_range.1.ln());
+    (0..n)
+        .map(|_| {
+            let uv = [(rng.next_f64() * 64.0) as f32, (rng.next_f64() * 64.0) as f32];
+            let minor = (l0 + (l1 - l0) * rng.next_f64() as f32).exp();
+            let ratio = (max_ratio.ln() * rng.next_f64() as f32).exp();
+            let theta = (rng.next_f64() * std::f64::consts::PI) as f32;
+            (uv, footprint(minor, ratio, theta))
+        })
+        .collect()
+}
+
+/// Mean of `v` and the standard error of the mean (sample variance with n - 1), in f64.
+pub fn mean_and_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
+
 /// Relative L1 difference of two sample sets: sum |a - b| over sum (a + b) / 2, in f64.
 pub fn relative_l1(a: &[f32], b: &[f32]) -> f64 {
     let num: f64 = a.iter().zip(b).map(|(x, y)| (f64::from(*x) - f64::from(*y)).abs()).sum();

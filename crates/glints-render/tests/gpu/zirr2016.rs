@@ -12,7 +12,7 @@
 //! * no pop: per-pixel values are continuous across every discrete choice of the footprint;
 //! * determinism, seed decorrelation, every light type on both shading paths.
 
-use super::support::{gpu, luminance, params_with, probe_eval, renderer, ProbeCase as Case};
+use super::support::{gpu, luminance, mean_and_se, params_with, probe_eval, renderer, ProbeCase as Case};
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::rng::SplitMix64;
 use glints_methods::{MethodInfo, ParamValues};
@@ -88,10 +88,7 @@ fn zirr2016_converges_to_the_smooth_beckmann_brdf() {
                 case(*wi, *wo, uv, *alpha, (dx, dy), 5)
             })
             .collect();
-        let out = run(&p, &cases);
-        let mean = out.iter().map(|&v| f64::from(v)).sum::<f64>() / N as f64;
-        let var = out.iter().map(|&v| (f64::from(v) - mean).powi(2)).sum::<f64>() / (N as f64 - 1.0);
-        let se = (var / N as f64).sqrt();
+        let (mean, se) = mean_and_se(&run(&p, &cases).iter().map(|&v| f64::from(v)).collect::<Vec<_>>());
         let want = r::specular_cos(Dist::Beckmann, *wi, *wo, f64::from(alpha[0]), f64::from(alpha[1]), 1.0);
         let err = (mean - want).abs() / want;
         eprintln!("zirr2016 convergence config {k}: mean {mean:.5} smooth {want:.5} rel. error {:.2} % (std. error {:.2} %)", 100.0 * err, 100.0 * se / want);
