@@ -249,7 +249,10 @@ fn glints_off_is_smooth(m: &'static MethodInfo) -> Result<(), String> {
 /// a specular and an off-specular pair with the material's GGX, and at the specular pair with
 /// Beckmann (a method that forces Beckmann must do so whatever the material says).
 fn converges_to_smooth_lobe(m: &'static MethodInfo) -> Result<(), String> {
-    let MethodKind::PhysicallyBased(cv) = m.contract.kind else { return Ok(()) };
+    let MethodKind::PhysicallyBased(cv) = m.contract.kind else {
+        eprintln!("contract {}: convergence not applicable (a sparkle effect claims none)", m.id);
+        return Ok(());
+    };
     let mut p = m.defaults();
     for (k, v) in cv.params {
         p.set(k, *v).map_err(|e| e.to_string())?;
