@@ -1,55 +1,94 @@
-// Tiled light culling (both paths): one thread per 16x16-pixel screen tile lists the lights
-// whose sphere of influence (centre, range) can touch the tile's view frustum. The test is
-// conservative — a listed light may still contribute nothing — and exact where it matters:
-// a light is dropped only if its range sphere lies wholly outside a side plane of the tile or
-// behind the eye, and beyond its range a light contributes exactly 0 (range_window), so the
-// culled image equals the brute-force one. Directional lights are in every list. No depth
-// bounds are used, so the forward path needs no depth prepass for it.
+// Tiled light culling (both paths): one 16x16 workgroup per screen tile lists the lights that
+// may reach it (the tests of cull_tile.wgsl: range sphere against the tile's side planes, spot
+// cone against the tile's bounding sphere). The deferred path has the depth buffer before this
+// pass, so its entry point first reduces the tile's pixels to their depth bounds (workgroup
+// atomics on the depths' bits: non-negative floats order as their bits) and also drops lights
+// whose sphere misses the tile's depth range (2.5D culling: Harada et al. 2012, "Forward+");
+// a tile without geometry gets an empty list (no pixel of it is shaded). The forward path has
+// no depth before its raster pass and tests against the whole frustum in front of the eye.
+// Every test is exact (cull_tile.wgsl), so the culled image equals the brute-force one.
+//
+// The 256 threads test 256 lights at a time; the list keeps light index order (so the shading
+// sums lights in the same order as without culling): each kept light finds its slot from the
+// bits of the lights kept before it in a workgroup bit set.
 
 @group(1) @binding(0) var<storage, read_write> tile_lights_out: array<u32>;
+@group(1) @binding(1) var depth_tex: texture_depth_2d;
 
-// World-space unit direction from the eye through a point of the screen (pixel coordinates).
-fn screen_ray(p: vec2f) -> vec3f {
-    let ndc = vec2f(p.x / frame.viewport.x * 2.0 - 1.0, 1.0 - p.y / frame.viewport.y * 2.0);
-    let far = frame.inv_view_proj * vec4f(ndc, 1.0, 1.0);
-    return normalize(far.xyz / far.w - frame.eye);
+var<workgroup> depth_lo: atomic<u32>;
+var<workgroup> depth_hi: atomic<u32>;
+var<workgroup> keep_bits: array<atomic<u32>, 8>;
+
+// Writes the tile's list: lights that pass light_in_tile for view depths [z0, z1]; none when
+// `empty`. Called by every thread of the workgroup (uniform control flow: it has barriers).
+fn build_list(t: vec2u, li: u32, z0: f32, z1: f32, empty: bool) {
+    let f = tile_frustum(t);
+    let base = (t.y * frame.cull_tiles_x + t.x) * (frame.light_count + 1u);
+    var total = 0u;
+    for (var first = 0u; first < frame.light_count; first += 256u) {
+        let i = first + li;
+        var keep = false;
+        if i < frame.light_count && !empty {
+            keep = light_in_tile(f, lights[i], z0, z1);
+        }
+        if li < 8u { atomicStore(&keep_bits[li], 0u); }
+        workgroupBarrier();
+        if keep { atomicOr(&keep_bits[li / 32u], 1u << (li % 32u)); }
+        workgroupBarrier();
+        var before = 0u;
+        var kept = 0u;
+        for (var w = 0u; w < 8u; w++) {
+            let bits = atomicLoad(&keep_bits[w]);
+            if w < li / 32u {
+                before += countOneBits(bits);
+            } else if w == li / 32u {
+                before += countOneBits(bits & ((1u << (li % 32u)) - 1u));
+            }
+            kept += countOneBits(bits);
+        }
+        if keep { tile_lights_out[base + 1u + total + before] = i; }
+        total += kept;
+        workgroupBarrier();
+    }
+    if li == 0u { tile_lights_out[base] = total; }
 }
 
-@compute @workgroup_size(64)
-fn cull(@builtin(global_invocation_id) id: vec3u) {
-    let tiles_x = frame.cull_tiles_x;
-    let tiles_y = (u32(frame.viewport.y) + CULL_TILE - 1u) / CULL_TILE;
-    let tile = id.x;
-    if tile >= tiles_x * tiles_y { return; }
-    let t = vec2u(tile % tiles_x, tile / tiles_x);
-    let lo = vec2f(t * CULL_TILE);
-    let hi = min(vec2f((t + 1u) * CULL_TILE), frame.viewport);
-    let corners = array<vec3f, 4>(screen_ray(lo), screen_ray(vec2f(hi.x, lo.y)), screen_ray(hi), screen_ray(vec2f(lo.x, hi.y)));
-    let centre = screen_ray(0.5 * (lo + hi));
-    let forward = screen_ray(0.5 * frame.viewport);
-    // Side planes through the eye, normals pointing into the tile's frustum.
-    var planes: array<vec3f, 4>;
-    for (var k = 0u; k < 4u; k++) {
-        var n = normalize(cross(corners[k], corners[(k + 1u) % 4u]));
-        if dot(n, centre) < 0.0 { n = -n; }
-        planes[k] = n;
+@compute @workgroup_size(16, 16)
+fn cull_forward(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) li: u32) {
+    build_list(wg.xy, li, 0.0, 3.0e38, false);
+}
+
+@compute @workgroup_size(16, 16)
+fn cull_deferred(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) lid: vec3u, @builtin(local_invocation_index) li: u32) {
+    if li == 0u {
+        atomicStore(&depth_lo, 0xffffffffu);
+        atomicStore(&depth_hi, 0u);
     }
-    let base = tile * (frame.light_count + 1u);
-    var count = 0u;
-    for (var i = 0u; i < frame.light_count; i++) {
-        let l = lights[i];
-        var keep = true;
-        if l.kind != LIGHT_DIRECTIONAL {
-            let c = l.position - frame.eye;
-            keep = dot(c, forward) >= -l.range;
-            for (var k = 0u; k < 4u; k++) {
-                keep = keep && dot(planes[k], c) >= -l.range;
-            }
-        }
-        if keep {
-            tile_lights_out[base + 1u + count] = i;
-            count++;
+    workgroupBarrier();
+    let px = wg.xy * CULL_TILE + lid.xy;
+    if f32(px.x) < frame.viewport.x && f32(px.y) < frame.viewport.y {
+        let d = textureLoad(depth_tex, px, 0);
+        // Cleared depth (1) = no geometry: the lighting pass skips those pixels too.
+        if d < 1.0 {
+            let bits = bitcast<u32>(max(d, 0.0)) & 0x7fffffffu;
+            atomicMin(&depth_lo, bits);
+            atomicMax(&depth_hi, bits);
         }
     }
-    tile_lights_out[base] = count;
+    workgroupBarrier();
+    let lo_bits = atomicLoad(&depth_lo);
+    let hi_bits = atomicLoad(&depth_hi);
+    let empty = lo_bits > hi_bits;
+    var z0 = 0.0;
+    var z1 = 3.0e38;
+    if !empty {
+        let f = tile_frustum(wg.xy);
+        let d0 = max(bitcast<f32>(lo_bits) - CULL_DEPTH_EPS, 0.0);
+        let d1 = bitcast<f32>(hi_bits) + CULL_DEPTH_EPS;
+        let m = CULL_REL * length(frame.eye);
+        z0 = max(view_depth(f, d0) * (1.0 - CULL_REL) - m, 0.0);
+        // At the far plane and beyond, no upper bound.
+        if d1 < 1.0 { z1 = view_depth(f, d1) * (1.0 + CULL_REL) + m; }
+    }
+    build_list(wg.xy, li, z0, z1, empty);
 }

@@ -4,6 +4,7 @@
 //! lights), `renderer` (pipelines per method, forward path, tone mapping), `timing`
 //! (timestamps per pass), `output` (PNG/EXR), `probe` (run WGSL functions in tests).
 
+pub mod cull;
 pub mod error;
 pub mod gltf_load;
 pub mod gpu;

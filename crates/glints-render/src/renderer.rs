@@ -15,6 +15,9 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
 
+mod light_stats;
+pub use light_stats::{LightStats, light_stats_source};
+
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const LDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -274,8 +277,8 @@ pub struct Renderer {
     /// Keyed by (method id, glints on): see [`glints_constants`].
     forward: Mutex<HashMap<(&'static str, bool), Arc<wgpu::RenderPipeline>>>,
     deferred: std::sync::OnceLock<DeferredCore>,
-    cull_bgl: wgpu::BindGroupLayout,
-    cull: wgpu::ComputePipeline,
+    /// Light culling: forward (frustum, cones) and deferred (also the tiles' depth bounds).
+    cull: crate::cull::CullPipelines,
     lighting: Mutex<HashMap<(&'static str, bool), Arc<wgpu::ComputePipeline>>>,
     /// One frame at a time uses the timestamp buffers (renders from several threads queue here).
     timer: Mutex<Timer>,
@@ -334,7 +337,7 @@ pub fn classify_source() -> String {
 
 /// The light-culling module.
 pub fn cull_source() -> String {
-    [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), CULL_WGSL.into()].join("\n")
+    crate::cull::cull_source()
 }
 
 /// Registry index of a method.
@@ -396,15 +399,10 @@ impl Renderer {
             cache: None,
         });
         gpu.check("creating the tone-mapping pipeline")?;
-        let cull_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("cull"), entries: &[storage_entry(0, wgpu::ShaderStages::COMPUTE, false)] });
-        let cmod = gpu.shader("cull", &cull_source())?;
-        let clayout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("cull"), bind_group_layouts: &[Some(&frame_bgl), Some(&cull_bgl)], immediate_size: 0 });
-        let cull = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("cull"), layout: Some(&clayout), module: &cmod, entry_point: Some("cull"), compilation_options: Default::default(), cache: None });
-        gpu.check("creating the light-culling pipeline")?;
+        let cull = crate::cull::CullPipelines::new(&gpu, &frame_bgl)?;
         let timer = Mutex::new(Timer::new(&gpu));
         let tex_bgl = crate::textures::layout(&gpu.device);
         Ok(Self {
-            cull_bgl,
             cull,
             gpu,
             frame_bgl,
@@ -689,18 +687,17 @@ impl Renderer {
         // The cull pass writes the lists, so its group 0 binds a placeholder in their place.
         let placeholder = d.create_buffer(&wgpu::BufferDescriptor { label: Some("no tile lights"), size: 16, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
         let cull_frame_bg = frame_group(&placeholder);
-        let cull_bg = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("cull"), layout: &self.cull_bgl, entries: &[entry(0, tile_lights.as_entire_binding())] });
-        let n_cull_tiles = t.width.div_ceil(TILE) * t.height.div_ceil(TILE);
-        let cull = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("cull"), timestamp_writes: timer.compute_writes(i) });
-            pass.set_pipeline(&self.cull);
-            pass.set_bind_group(0, &cull_frame_bg, &[]);
-            pass.set_bind_group(1, &cull_bg, &[]);
-            pass.dispatch_workgroups(n_cull_tiles.div_ceil(64), 1, 1);
-        };
         let hdr_view = t.hdr.create_view(&Default::default());
         let ldr_view = t.ldr.create_view(&Default::default());
         let depth_view = t.depth.create_view(&Default::default());
+        let cull_bg = self.cull.bind_group(&self.gpu, &tile_lights, &depth_view);
+        let cull = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("cull"), timestamp_writes: timer.compute_writes(i) });
+            pass.set_bind_group(0, &cull_frame_bg, &[]);
+            pass.set_bind_group(1, &cull_bg, &[]);
+            // The deferred path culls after its depth prepass: by the tiles' depth bounds too.
+            self.cull.dispatch(&mut pass, settings.path == ShadingPath::Deferred, t.width, t.height);
+        };
         let tonemap_bg = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tonemap"),
             layout: &self.tonemap_bgl,

@@ -56,6 +56,110 @@ fn culled_equals_brute_force_with_135_lights() {
         let max = *counts.iter().max().unwrap();
         eprintln!("{path:?}: lights per tile mean {mean:.1}, max {max} of 136");
         assert!(mean < 40.0, "{path:?}: culling keeps {mean} lights per tile on average");
-        assert!(counts.iter().all(|&c| c >= 1), "the directional light must be in every tile");
+        // The directional light is in every tile with geometry (the deferred path leaves tiles
+        // without any covered pixel empty: nothing there is shaded).
+        let covered = tile_coverage(&culled, w, h);
+        for (i, (&c, &cov)) in counts.iter().zip(&covered).enumerate() {
+            assert!(c >= 1 || (path == ShadingPath::Deferred && !cov), "{path:?}: tile {i} (covered: {cov}) lost the directional light");
+        }
+        // Statistics: the lists hold every light that reaches a pixel (the image test above is
+        // the exact check; this is its mean), and the depth bounds and cones make them shorter
+        // than the frustum-only test.
+        let st = r.light_stats(&gs, &targets).unwrap();
+        eprintln!(
+            "{path:?}: lights per tile {:.2} (frustum only {:.2}); per pixel: list {:.2}, frustum only {:.2}, reaching {:.2}; tightest tile list {:.2}",
+            st.per_tile, st.frustum_per_tile, st.per_pixel, st.frustum_per_pixel, st.reaching_per_pixel, st.reaching_per_tile
+        );
+        assert!((st.per_tile - mean).abs() < 1e-9, "{path:?}: statistics {} vs tile counts {mean}", st.per_tile);
+        assert!(st.reaching_per_pixel > 1.0 && st.reaching_per_pixel <= st.per_pixel, "{path:?}: {st:?}");
+        assert!(st.reaching_per_tile <= st.per_covered_tile, "{path:?}: {st:?}");
+        assert!(st.per_pixel < st.frustum_per_pixel, "{path:?}: cones (and depth bounds) shorten no list: {st:?}");
+    }
+}
+
+/// Per culling tile (16×16, row-major): whether any of its pixels is covered (HDR alpha 1).
+fn tile_coverage(hdr: &[[f32; 4]], w: u32, h: u32) -> Vec<bool> {
+    let tx = w.div_ceil(16);
+    let mut out = vec![false; (tx * h.div_ceil(16)) as usize];
+    for y in 0..h {
+        for x in 0..w {
+            if hdr[(y * w + x) as usize][3] > 0.0 {
+                out[((y / 16) * tx + x / 16) as usize] = true;
+            }
+        }
+    }
+    out
+}
+
+/// A plane under the camera (yaw 0: the eye is in the plane x = 0, which projects to the
+/// image's middle column) and one spot light at the origin, just above the plane.
+fn spot_scene(direction: [f32; 3]) -> Scene {
+    let t = format!(
+        "[camera]\npitch = 40.0\ndistance = 8.0\nyaw = 0.0\n\
+         [[material]]\nname = \"ground\"\nbase_color = [0.5, 0.5, 0.5]\nmetallic = 0.0\nroughness = 0.3\n\
+         [[object]]\nmesh = \"plane\"\nmaterial = \"ground\"\nscale = 10.0\n\
+         [[light]]\ntype = \"spot\"\nposition = [0.0, 0.3, 0.0]\ndirection = {direction:?}\nrange = 2.5\nintensity = 20.0\nouter_angle = 30.0\ninner_angle = 20.0\n"
+    );
+    Scene::from_toml(&t, "spot").unwrap()
+}
+
+#[test]
+fn spot_light_pointing_away_from_a_tile_is_not_in_its_list() {
+    // The spot points to +x (right), then to -x (left). Tiles of the image's left third see
+    // only points with x < 0, which the right-pointing cone (30°) never reaches although its
+    // range sphere does: they must not list it. Pointing left, the same tiles do list it (so
+    // the range sphere reaches them and the cone test is what dropped it). Both paths; the
+    // culled image equals the brute-force one.
+    let r = renderer();
+    let (w, h) = (160, 96);
+    let tx = w.div_ceil(16);
+    let left = |counts: &[u32]| -> Vec<u32> { counts.iter().enumerate().filter(|(i, _)| (*i as u32 % tx) < tx / 3).map(|(_, &c)| c).collect() };
+    for path in [ShadingPath::Forward, ShadingPath::Deferred] {
+        let mut lists = Vec::new();
+        for dir in [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]] {
+            let scene = spot_scene(dir);
+            let targets = Targets::new(&r.gpu, w, h).unwrap();
+            let gs = r.upload(&scene).unwrap();
+            r.render(&gs, &targets, &FrameSettings { path, cull_lights: false, ..Default::default() }).unwrap();
+            let brute = r.read_hdr(&targets).unwrap();
+            r.render(&gs, &targets, &FrameSettings { path, cull_lights: true, ..Default::default() }).unwrap();
+            let culled = r.read_hdr(&targets).unwrap();
+            assert!(brute == culled, "{path:?} {dir:?}: culled image differs from brute force");
+            assert!(culled.iter().filter(|p| luminance(**p) > 1e-3).count() > 50, "{path:?} {dir:?}: the spot lights nothing");
+            lists.push(left(&r.read_tile_light_counts(&targets, 1).unwrap()));
+        }
+        assert!(lists[0].iter().all(|&c| c == 0), "{path:?}: a left tile lists the right-pointing spot: {:?}", lists[0]);
+        assert!(lists[1].iter().any(|&c| c == 1), "{path:?}: no left tile lists the left-pointing spot (test geometry broken)");
+    }
+}
+
+#[test]
+fn point_light_behind_the_tiles_depth_range_is_culled_in_the_deferred_path() {
+    // A point light 1.5 m under the ground plane, range 1.2 m: its sphere never reaches the
+    // visible surface, but it lies inside the frustums of the tiles in front of it. The forward
+    // path (no depth before culling) lists it there; the deferred path, culling by each tile's
+    // depth range, must list it nowhere. (That the depth bounds drop no light that reaches a
+    // pixel is the 135-light test's bit-identical image.)
+    let t = "[camera]\npitch = 60.0\ndistance = 6.0\n\
+             [[material]]\nname = \"ground\"\nbase_color = [0.5, 0.5, 0.5]\nmetallic = 0.0\nroughness = 0.3\n\
+             [[object]]\nmesh = \"plane\"\nmaterial = \"ground\"\nscale = 10.0\n\
+             [[light]]\ntype = \"point\"\nposition = [0.0, -1.5, 0.0]\nrange = 1.2\nintensity = 5.0\n";
+    let scene = Scene::from_toml(t, "buried light").unwrap();
+    let r = renderer();
+    let (w, h) = (128, 96);
+    for path in [ShadingPath::Forward, ShadingPath::Deferred] {
+        let targets = Targets::new(&r.gpu, w, h).unwrap();
+        let gs = r.upload(&scene).unwrap();
+        r.render(&gs, &targets, &FrameSettings { path, cull_lights: true, ..Default::default() }).unwrap();
+        let counts = r.read_tile_light_counts(&targets, 1).unwrap();
+        let listed = counts.iter().filter(|&&c| c == 1).count();
+        let st = r.light_stats(&gs, &targets).unwrap();
+        eprintln!("{path:?}: buried light listed in {listed} of {} tiles; {st:?}", counts.len());
+        assert_eq!(st.reaching_per_pixel, 0.0, "{path:?}: the buried light reaches a visible point (test geometry broken)");
+        assert_eq!(st.covered_tiles, st.tiles, "{path:?}: the ground must cover every tile");
+        match path {
+            ShadingPath::Forward => assert!(listed > 0, "forward: the buried light is in no tile's frustum (test geometry broken)"),
+            ShadingPath::Deferred => assert_eq!(listed, 0, "deferred: the buried light is listed behind the tiles' depth range"),
+        }
     }
 }

@@ -1,0 +1,60 @@
+//! Tiled light culling (`shaders/cull.wgsl`, tests in `shaders/cull_tile.wgsl`): one 16×16
+//! workgroup per tile. The forward path culls by the tile's frustum and spot cones; the deferred
+//! path, whose depth buffer exists before culling, also by the tile's depth bounds (2.5D).
+
+use crate::error::Result;
+use crate::gpu::Gpu;
+
+pub const CULL_TILE_WGSL: &str = include_str!("../shaders/cull_tile.wgsl");
+
+/// The culling pipelines and their group-1 layout (list out, depth texture).
+pub struct CullPipelines {
+    pub bgl: wgpu::BindGroupLayout,
+    /// Frustum and cone tests only (no depth exists before the forward raster pass).
+    pub forward: wgpu::ComputePipeline,
+    /// Also the tile's depth bounds, reduced from the depth buffer in the same workgroup.
+    pub deferred: wgpu::ComputePipeline,
+}
+
+/// The light-culling module: frame, lights, the tile tests, the entry points.
+pub fn cull_source() -> String {
+    [glints_methods::shaders::common(), crate::renderer::VIEW_WGSL.into(), crate::renderer::LIGHTS_WGSL.into(), CULL_TILE_WGSL.into(), crate::renderer::CULL_WGSL.into()].join("\n")
+}
+
+impl CullPipelines {
+    pub fn new(gpu: &Gpu, frame_bgl: &wgpu::BindGroupLayout) -> Result<Self> {
+        let d = &gpu.device;
+        let c = wgpu::ShaderStages::COMPUTE;
+        let bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("cull"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry { binding: 0, visibility: c, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None }, count: None },
+                wgpu::BindGroupLayoutEntry { binding: 1, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None },
+            ],
+        });
+        let module = gpu.shader("cull", &cull_source())?;
+        let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("cull"), bind_group_layouts: &[Some(frame_bgl), Some(&bgl)], immediate_size: 0 });
+        let pipeline = |entry: &str| {
+            d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some(entry), layout: Some(&layout), module: &module, entry_point: Some(entry), compilation_options: Default::default(), cache: None })
+        };
+        let (forward, deferred) = (pipeline("cull_forward"), pipeline("cull_deferred"));
+        gpu.check("creating the light-culling pipelines")?;
+        Ok(Self { bgl, forward, deferred })
+    }
+
+    /// Group 1 of a cull pass: the lists it writes and the depth buffer (read by the deferred
+    /// entry point only).
+    pub fn bind_group(&self, gpu: &Gpu, lists: &wgpu::Buffer, depth: &wgpu::TextureView) -> wgpu::BindGroup {
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("cull"),
+            layout: &self.bgl,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: lists.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(depth) }],
+        })
+    }
+
+    /// Records the pass: one workgroup per tile of a `width`×`height` image.
+    pub fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, deferred: bool, width: u32, height: u32) {
+        pass.set_pipeline(if deferred { &self.deferred } else { &self.forward });
+        pass.dispatch_workgroups(width.div_ceil(crate::gpu_types::TILE), height.div_ceil(crate::gpu_types::TILE), 1);
+    }
+}
