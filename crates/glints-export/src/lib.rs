@@ -14,6 +14,7 @@
 //! ([`data`]). How to call the functions from an engine: `docs/integration.md`.
 
 pub mod data;
+pub mod ops;
 mod targets;
 
 pub use targets::{export_method, ExportFile, Target};
