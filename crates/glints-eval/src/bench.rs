@@ -47,6 +47,12 @@ pub struct BenchArgs {
     /// Render nothing: rebuild --json and --report from <json>.parts.jsonl.
     #[arg(long)]
     pub report_only: bool,
+    /// Where the time goes, per method: adds `<id>:off` and `<id>:prepare` (the method's prepare
+    /// stage in full, every light shaded by its smooth lobe) beside every `<id>` variant, and
+    /// the report's breakdown table (prepare ms = `<id>:prepare` − `<id>:off`; per-light ms = the
+    /// sweep's slope of `<id>` − `<id>:prepare`; memory of the G-buffer and method textures).
+    #[arg(long)]
+    pub breakdown: bool,
     /// Stop after this many newly finished configurations (simulates an interruption; tests).
     #[arg(long, hide = true)]
     pub stop_after: Option<usize>,
@@ -101,6 +107,68 @@ pub struct Record {
     /// Scenario 3 and its repeat: every frame's time, in order (for the frame-by-frame comparison).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub series_ms: Vec<f64>,
+    /// Light lists after the timed frames (`Renderer::light_stats`; scenario 3: the mean over 4
+    /// camera positions of the loop). Absent in files of older versions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light_stats: Option<LightListStats>,
+    /// The configuration's GPU memory (from the renderer's allocation sizes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub memory: Option<Memory>,
+}
+
+/// Light-list statistics of a configuration (means; "pixel" = covered pixel).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LightListStats {
+    /// Lights per culling tile (16×16), over all tiles.
+    pub per_tile: f64,
+    /// Lights in the list of a pixel's tile: the loop the shading runs.
+    pub per_pixel: f64,
+    /// Lights with non-zero irradiance at the pixel's point (range window, spot cone).
+    pub reaching_per_pixel: f64,
+    /// Lights reaching at least one pixel of a tile (the tightest tile list), over covered tiles.
+    pub reaching_per_tile: f64,
+    /// Before depth bounds and spot cones (the tile frustum's side planes only): per tile and per pixel.
+    pub frustum_per_tile: f64,
+    pub frustum_per_pixel: f64,
+}
+
+impl LightListStats {
+    fn of(s: &glints_render::renderer::LightStats) -> Self {
+        LightListStats {
+            per_tile: s.per_tile,
+            per_pixel: s.per_pixel,
+            reaching_per_pixel: s.reaching_per_pixel,
+            reaching_per_tile: s.reaching_per_tile,
+            frustum_per_tile: s.frustum_per_tile,
+            frustum_per_pixel: s.frustum_per_pixel,
+        }
+    }
+
+    fn mean(all: &[LightListStats]) -> Option<Self> {
+        let n = all.len() as f64;
+        let m = |f: fn(&LightListStats) -> f64| all.iter().map(f).sum::<f64>() / n;
+        (!all.is_empty()).then(|| LightListStats {
+            per_tile: m(|s| s.per_tile),
+            per_pixel: m(|s| s.per_pixel),
+            reaching_per_pixel: m(|s| s.reaching_per_pixel),
+            reaching_per_tile: m(|s| s.reaching_per_tile),
+            frustum_per_tile: m(|s| s.frustum_per_tile),
+            frustum_per_pixel: m(|s| s.frustum_per_pixel),
+        })
+    }
+}
+
+/// GPU memory of a configuration, bytes: what the renderer allocates for it (renderer.rs sizes).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Memory {
+    /// Deferred G-buffer (64 B per pixel); 0 on the forward path.
+    pub gbuffer: u64,
+    /// Deferred material texels (16 B per pixel, scenes with textured materials); else 0.
+    pub material_texels: u64,
+    /// The scene's methods' precomputed textures (each method once).
+    pub method_textures: u64,
+    /// Light-culling lists: tiles × (lights + 1) × 4 B.
+    pub light_lists: u64,
 }
 
 impl Record {
@@ -194,12 +262,17 @@ pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
         "both" => vec![ShadingPath::Forward, ShadingPath::Deferred],
         p => vec![ShadingPath::parse(p).map_err(|_| anyhow!("--path `{p}`: use forward, deferred or both"))?],
     };
-    let variants = if a.methods.is_empty() { Variant::all() } else { a.methods.iter().map(|m| Variant::parse(m.trim())).collect::<Result<Vec<_>>>()? };
+    let mut variants = if a.methods.is_empty() { Variant::all() } else { a.methods.iter().map(|m| Variant::parse(m.trim())).collect::<Result<Vec<_>>>()? };
+    if a.breakdown {
+        variants = with_breakdown(&variants);
+    }
     if a.frames == 0 {
         return Err(anyhow!("--frames 0: need at least one timed frame"));
     }
     // Sweep and repeat: the plain material and the methods (glints-off variants add nothing there).
     let on: Vec<Variant> = variants.iter().copied().filter(|v| !matches!(v, Variant::Off(_))).collect();
+    // The repeat checks run-to-run agreement: the breakdown's prepare-only variants add nothing there.
+    let on_repeat: Vec<Variant> = on.iter().copied().filter(|v| !matches!(v, Variant::Prepare(_))).collect();
     let mut out = Vec::new();
     let mut seen = HashSet::new();
     let mut push = |c: Config| {
@@ -221,7 +294,7 @@ pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
             }
             "3" | "repeat" => {
                 for &p in &paths {
-                    let (kind, run, vs) = if s == "3" { ("scenario", 1, &variants) } else { ("repeat", 2, &on) };
+                    let (kind, run, vs) = if s == "3" { ("scenario", 1, &variants) } else { ("repeat", 2, &on_repeat) };
                     for &v in vs {
                         push(Config { kind, scenario: "3".into(), object: "night".into(), variant: v, path: p, lights: 135, run });
                     }
@@ -239,6 +312,56 @@ pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
         }
     }
     Ok(out)
+}
+
+/// The breakdown's variants: after every `<id>`, its `<id>:off` (if not listed) and `<id>:prepare`.
+fn with_breakdown(variants: &[Variant]) -> Vec<Variant> {
+    let listed = |name: &str| variants.iter().any(|v| v.name() == name);
+    let mut out = Vec::new();
+    for &v in variants {
+        out.push(v);
+        if let Variant::On(m) = v {
+            if !listed(&Variant::Off(m).name()) {
+                out.push(Variant::Off(m));
+            }
+            if !listed(&Variant::Prepare(m).name()) {
+                out.push(Variant::Prepare(m));
+            }
+        }
+    }
+    out
+}
+
+/// Bytes of a method's precomputed textures (generated once per method and process).
+fn method_texture_bytes(m: &'static glints_methods::MethodInfo) -> u64 {
+    static CACHE: std::sync::OnceLock<std::sync::Mutex<BTreeMap<&'static str, u64>>> = std::sync::OnceLock::new();
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some(&b) = cache.lock().unwrap_or_else(|p| p.into_inner()).get(m.id) {
+        return b;
+    }
+    let b = m.resources.iter().map(|r| (r.generate)(r.default_seed).bytes.len() as u64).sum();
+    cache.lock().unwrap_or_else(|p| p.into_inner()).insert(m.id, b);
+    b
+}
+
+/// The memory of rendering `scene` on `path` at `w`×`h` (the renderer's allocation sizes).
+pub fn memory_of(scene: &glints_render::Scene, path: ShadingPath, w: u32, h: u32) -> Memory {
+    use glints_render::gpu_types::{GBUFFER_BYTES_PER_PIXEL, MATERIAL_TEXEL_BYTES, TILE};
+    let px = u64::from(w) * u64::from(h);
+    let deferred = path == ShadingPath::Deferred;
+    let textured = scene.materials.iter().any(|m| m.textures.as_ref().is_some_and(|t| t.flags() != 0));
+    let mut ids: Vec<&'static glints_methods::MethodInfo> = Vec::new();
+    for m in &scene.materials {
+        if !ids.iter().any(|x| x.id == m.method.id) {
+            ids.push(m.method);
+        }
+    }
+    Memory {
+        gbuffer: if deferred { px * GBUFFER_BYTES_PER_PIXEL } else { 0 },
+        material_texels: if deferred && textured { px * MATERIAL_TEXEL_BYTES } else { 0 },
+        method_textures: ids.into_iter().map(method_texture_bytes).sum(),
+        light_lists: u64::from(w.div_ceil(TILE) * h.div_ceil(TILE)) * (scene.lights.len() as u64 + 1) * 4,
+    }
 }
 
 pub fn sidecar(json: &Path) -> PathBuf {
@@ -305,7 +428,7 @@ fn timing_of(r: &Renderer) -> String {
 fn measure(r: &Renderer, t: &Targets, c: &Config, frames: usize, warmup: usize) -> Result<Record> {
     let scene = c.scene()?;
     let mut gs = r.upload(&scene)?;
-    let fs = FrameSettings { path: c.path, ..FrameSettings::default() };
+    let fs = FrameSettings { path: c.path, prepare_only: matches!(c.variant, Variant::Prepare(_)), ..FrameSettings::default() };
     let night = c.scenario == "3";
     for i in 0..warmup {
         if night {
@@ -325,6 +448,18 @@ fn measure(r: &Renderer, t: &Targets, c: &Config, frames: usize, warmup: usize) 
         }
         frame.push(ft.total_ms());
     }
+    // Light lists, after the timed frames (a counting pass and a readback: not timed). Scenario
+    // 3 moves its camera: 4 positions of the loop.
+    let mut ls = Vec::new();
+    if night {
+        for k in 0..4 {
+            gs.scene.camera = scenarios::night_camera(scenarios::night_time(k * frames / 4, frames));
+            r.render(&gs, t, &fs)?;
+            ls.push(LightListStats::of(&r.light_stats(&gs, t)?));
+        }
+    } else {
+        ls.push(LightListStats::of(&r.light_stats(&gs, t)?));
+    }
     let passes: BTreeMap<String, PassStats> = per_pass.iter().map(|(k, v)| (k.clone(), PassStats { median_ms: stats::median(v), p99_ms: stats::percentile(v, 99.0) })).collect();
     let lighting_ms = passes.get(c.path.lighting_pass()).map(|p| p.median_ms).unwrap_or(f64::NAN);
     let fstats = FrameStats::of(&frame);
@@ -343,6 +478,8 @@ fn measure(r: &Renderer, t: &Targets, c: &Config, frames: usize, warmup: usize) 
         frames,
         warmup,
         series_ms: if night { frame } else { Vec::new() },
+        light_stats: LightListStats::mean(&ls),
+        memory: Some(memory_of(&scene, c.path, t.width, t.height)),
     })
 }
 

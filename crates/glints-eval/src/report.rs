@@ -122,7 +122,7 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
     let none1 = find(f, "scenario", "1", "plane", "none", gp).map(|r| r.lighting_ms);
     writeln!(w, "### Lighting pass over `none`, scenario 1 plane, {gp}\n")?;
     writeln!(w, "| method | lighting ms | none ms | ratio | goal | result |\n|---|---|---|---|---|---|")?;
-    for m in methods.iter().filter(|m| *m != "none" && !m.ends_with(":off")) {
+    for m in methods.iter().filter(|m| *m != "none" && !m.contains(':')) {
         // A preset variant `<id>@<preset>` is held to its method's goal.
         let base = m.split('@').next().unwrap_or(m);
         let goal = LIGHTING_GOALS.iter().find(|(id, _)| *id == base).map(|g| g.1);
@@ -185,7 +185,7 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
     if sweep_n.len() >= 2 {
         let (n0, n1) = (sweep_n[0], *sweep_n.last().unwrap_or(&1));
         writeln!(w, "| method | g({n0}) ms | g({n1}) ms | per extra light ms | ratio to g({n0}) | result |\n|---|---|---|---|---|---|")?;
-        for m in methods.iter().filter(|m| *m != "none" && !m.ends_with(":off")) {
+        for m in methods.iter().filter(|m| *m != "none" && !m.contains(':')) {
             let g = |n: usize| match (sweep_rec(f, m, gp, n), sweep_rec(f, "none", gp, n)) {
                 (Some(a), Some(b)) => a.lighting_ms - b.lighting_ms,
                 _ => f64::NAN,
@@ -334,6 +334,9 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
         writeln!(w, "Not measured in this run (scenario 3 with `kica2024` and `kica2024@texture`).\n")?;
     }
 
+    breakdown(w, f, &paths, &methods)?;
+    light_lists(w, f, &paths)?;
+
     // ---- Sweep ----
     for p in &paths {
         let ms: Vec<&String> = methods.iter().filter(|m| f.results.iter().any(|r| r.kind == "sweep" && r.method == **m && r.path == *p)).collect();
@@ -354,4 +357,87 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
     }
     std::fs::write(path, md).with_context(|| format!("cannot write {}", path.display()))?;
     Ok(plots)
+}
+
+/// Least-squares slope of y over x (NaN with fewer than 2 distinct x).
+fn slope(pts: &[(f64, f64)]) -> f64 {
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    if pts.len() < 2 || sxx <= 0.0 {
+        return f64::NAN;
+    }
+    pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / sxx
+}
+
+fn mb(bytes: u64) -> String {
+    format!("{:.1}", bytes as f64 / 1e6)
+}
+
+/// `glints bench --breakdown`: where the time goes, per method and path.
+fn breakdown(w: &mut String, f: &BenchFile, paths: &[String], methods: &[String]) -> Result<()> {
+    let ids: Vec<&str> = methods.iter().filter_map(|m| m.strip_suffix(":prepare")).collect();
+    if ids.is_empty() {
+        return Ok(());
+    }
+    for p in paths {
+        writeln!(w, "## Breakdown — where the time goes, {p} path (lighting pass median ms)
+")?;
+        writeln!(
+            w,
+            "Scenario 1 plane (1 light): full = `<id>`, off = `<id>:off` (the smooth lobe only), prepare-only = `<id>:prepare` (the method's prepare stage in full, the light shaded by the smooth lobe; its image is the glints-off image). **prepare** = prepare-only − off: the prepare stage. **eval (1 light)** = full − prepare-only. **per light** = the light-count sweep's least-squares slope of full − prepare-only over the light count: what each light's eval costs. Memory: the G-buffer (deferred) and the method's precomputed textures, as allocated.\n"
+        )?;
+        writeln!(w, "| method | full ms | off ms | prepare-only ms | prepare ms | eval (1 light) ms | per light ms | G-buffer MB | method textures MB |\n|---|---|---|---|---|---|---|---|---|")?;
+        for id in &ids {
+            let get = |m: &str| find(f, "scenario", "1", "plane", m, p);
+            let (full, off, prep) = (get(id), get(&format!("{id}:off")), get(&format!("{id}:prepare")));
+            let ms = |r: Option<&Record>| r.map(|r| r.lighting_ms).unwrap_or(f64::NAN);
+            let pts: Vec<(f64, f64)> = f
+                .results
+                .iter()
+                .filter(|r| r.kind == "sweep" && r.path == *p && r.method == *id)
+                .filter_map(|r| sweep_rec(f, &format!("{id}:prepare"), p, r.lights).map(|q| (r.lights as f64, r.lighting_ms - q.lighting_ms)))
+                .collect();
+            let mem = full.or(prep).and_then(|r| r.memory);
+            writeln!(
+                w,
+                "| {id} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                f2(ms(full)),
+                f2(ms(off)),
+                f2(ms(prep)),
+                f2(ms(prep) - ms(off)),
+                f2(ms(full) - ms(prep)),
+                f2(slope(&pts)),
+                mem.map(|m| mb(m.gbuffer + m.material_texels)).unwrap_or("—".into()),
+                mem.map(|m| mb(m.method_textures)).unwrap_or("—".into())
+            )?;
+        }
+        writeln!(w)?;
+    }
+    Ok(())
+}
+
+/// Light-list statistics (every record carries them; the `none` records are shown: lists do not
+/// depend on the method).
+fn light_lists(w: &mut String, f: &BenchFile, paths: &[String]) -> Result<()> {
+    for p in paths {
+        let recs: Vec<&Record> = f.results.iter().filter(|r| r.path == *p && r.method == "none" && r.kind != "repeat" && r.light_stats.is_some()).collect();
+        if recs.is_empty() {
+            continue;
+        }
+        writeln!(w, "## Light lists, {p} path\n")?;
+        writeln!(w, "Per 16×16 culling tile and per covered pixel (the list of the pixel's tile: the loop the shading runs). \"before\" = the tile frustum's side planes only (no depth bounds, no spot cones); \"now\" = this renderer's lists (spot cones, and on the deferred path the tiles' depth bounds); \"reaching\" = lights with non-zero irradiance at the pixel's point; \"tightest\" = lights reaching at least one pixel of the tile.\n")?;
+        writeln!(w, "| configuration | lights | per tile before | per tile now | per pixel before | per pixel now | reaching per pixel | tightest per tile |\n|---|---|---|---|---|---|---|---|")?;
+        for r in recs {
+            let Some(s) = r.light_stats else { continue };
+            let what = if r.kind == "sweep" { format!("sweep {}", r.lights) } else { format!("scenario {} {}", r.scenario, r.object) };
+            writeln!(
+                w,
+                "| {what} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+                r.lights, s.frustum_per_tile, s.per_tile, s.frustum_per_pixel, s.per_pixel, s.reaching_per_pixel, s.reaching_per_tile
+            )?;
+        }
+        writeln!(w)?;
+    }
+    Ok(())
 }

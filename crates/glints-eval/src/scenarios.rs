@@ -20,13 +20,16 @@ pub const PRESET_VARIANTS: [&str; 1] = ["kica2024@texture"];
 
 /// What a configuration shades with: the plain material, a method's pipeline with its glint
 /// term off, the method (its `default` preset), or the method with another built-in preset
-/// (`<id>@<preset>`; the index is into `MethodInfo::presets`).
+/// (`<id>@<preset>`; the index is into `MethodInfo::presets`), or the breakdown's prepare-only
+/// variant (`<id>:prepare`: the method's prepare stage in full, every light shaded by its smooth
+/// lobe; `FrameSettings::prepare_only`).
 #[derive(Clone, Copy, Debug)]
 pub enum Variant {
     None,
     Off(&'static MethodInfo),
     On(&'static MethodInfo),
     Preset(&'static MethodInfo, usize),
+    Prepare(&'static MethodInfo),
 }
 
 impl Variant {
@@ -37,6 +40,7 @@ impl Variant {
             Variant::Off(m) => format!("{}:off", m.id),
             Variant::On(m) => m.id.into(),
             Variant::Preset(m, i) => format!("{}@{}", m.id, m.presets[*i].name),
+            Variant::Prepare(m) => format!("{}:prepare", m.id),
         }
     }
 
@@ -54,11 +58,18 @@ impl Variant {
             })?;
             return Ok(Variant::Preset(m, i));
         }
+        if let Some(id) = s.strip_suffix(":prepare") {
+            let m = glints_methods::method(id).map_err(|e| anyhow!("--methods `{s}`: {e} (use none, <id>, <id>:off, <id>:prepare or <id>@<preset>)"))?;
+            if m.id == "none" {
+                return Err(anyhow!("--methods `{s}`: `none` has no prepare stage to separate; use none"));
+            }
+            return Ok(Variant::Prepare(m));
+        }
         let (id, off) = match s.strip_suffix(":off") {
             Some(id) => (id, true),
             None => (s, false),
         };
-        let m = glints_methods::method(id).map_err(|e| anyhow!("--methods `{s}`: {e} (use none, <id>, <id>:off or <id>@<preset>)"))?;
+        let m = glints_methods::method(id).map_err(|e| anyhow!("--methods `{s}`: {e} (use none, <id>, <id>:off, <id>:prepare or <id>@<preset>)"))?;
         if m.id == "none" {
             return Ok(Variant::None);
         }
@@ -81,7 +92,7 @@ impl Variant {
     pub fn method(&self) -> &'static MethodInfo {
         match self {
             Variant::None => glints_methods::method("none").expect("`none` is always registered"),
-            Variant::Off(m) | Variant::On(m) | Variant::Preset(m, _) => m,
+            Variant::Off(m) | Variant::On(m) | Variant::Preset(m, _) | Variant::Prepare(m) => m,
         }
     }
 

@@ -156,3 +156,49 @@ fn plan_rejects_bad_options() {
     let p = glints_eval::bench::plan(&args("--scenario 1 --path deferred --methods none")).unwrap();
     assert_eq!(p.len(), OBJECTS.len());
 }
+
+#[test]
+fn breakdown_records_and_table_for_every_method() {
+    // --breakdown adds `<id>:off` and `<id>:prepare` beside every method; each record carries
+    // its light-list statistics and memory; the report's breakdown table has a row per method
+    // with the prepare stage and the eval filled in. (Timings on a CPU adapter are noise: only
+    // the structure is checked; that the prepare-only pipeline shades the smooth lobe is
+    // glints-render's `prepare_only_renders_the_glints_off_image`.)
+    let d = tmp("breakdown");
+    let json = d.join("b.json");
+    let report = d.join("report.md");
+    let (w, h) = (32u32, 18u32);
+    let line = format!("--scenario 1 --size {w}x{h} --frames 1 --warmup 0 --path deferred --breakdown --json {} --report {}", json.display(), report.display());
+    let r = renderer();
+    glints_eval::run(Some(&r), &args(&line), &format!("glints bench {line}")).unwrap();
+    let f: BenchFile = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let md = std::fs::read_to_string(&report).unwrap();
+    let table = &md[md.find("## Breakdown — where the time goes, deferred path").expect("breakdown section")..];
+    let table = &table[..table[3..].find("\n## ").map_or(table.len(), |i| i + 3)];
+    for m in glints_methods::methods().iter().filter(|m| m.id != "none") {
+        for v in [m.id.to_string(), format!("{}:off", m.id), format!("{}:prepare", m.id)] {
+            let rec = f.results.iter().find(|x| x.scenario == "1" && x.object == "plane" && x.method == v).unwrap_or_else(|| panic!("no record for {v}"));
+            assert!(rec.lighting_ms.is_finite(), "{v}");
+        }
+        let row = table.lines().find(|l| l.starts_with(&format!("| {} |", m.id))).unwrap_or_else(|| panic!("no breakdown row for {}:\n{table}", m.id));
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        // method, full, off, prepare-only, prepare, eval, per light (no sweep here: —), G-buffer MB, textures MB.
+        for (i, what) in [(2, "full"), (3, "off"), (4, "prepare-only"), (5, "prepare"), (6, "eval")] {
+            assert!(cells[i].parse::<f64>().is_ok(), "{}: {what} cell `{}` in {row}", m.id, cells[i]);
+        }
+        assert_eq!(cells[7], "—", "{}: per-light needs the sweep: {row}", m.id);
+        let want_gb = format!("{:.1}", (w * h) as f64 * 64.0 / 1e6);
+        assert_eq!(cells[8], want_gb, "{row}");
+        let tex: f64 = cells[9].parse().unwrap();
+        assert_eq!(tex > 0.0, !m.resources.is_empty(), "{}: method textures {tex} MB", m.id);
+    }
+    for rec in &f.results {
+        let st = rec.light_stats.unwrap_or_else(|| panic!("{} has no light statistics", rec.key()));
+        assert!(st.reaching_per_pixel <= st.per_pixel && st.per_pixel <= rec.lights as f64, "{}: {st:?}", rec.key());
+        let mem = rec.memory.unwrap_or_else(|| panic!("{} has no memory", rec.key()));
+        assert_eq!(mem.gbuffer, u64::from(w * h) * 64, "{}", rec.key());
+        assert_eq!(mem.light_lists, u64::from(w.div_ceil(16) * h.div_ceil(16)) * (rec.lights as u64 + 1) * 4);
+    }
+    assert!(md.contains("## Light lists, deferred path"), "light-list section");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -10,6 +10,15 @@
 // (probe kernels, exported shaders).
 override GLINTS_ON: bool = true;
 
+// Pipeline-overridable constant of the breakdown (`glints bench --breakdown`, renderer
+// prepare_only.rs): true = the method's prepare stage runs in full (glints on) once per pixel,
+// but every light is shaded with the glints-off prepare and eval (the smooth lobe), so the
+// image is the glints-off image and the time is the glints-off time plus the prepare stage.
+// The full prepare's result feeds method_pixel_sink, compared with a sum it never reaches in
+// practice (a compiler can neither fold the test nor skip the prepare it depends on).
+override PREPARE_ONLY: bool = false;
+const PREPARE_SINK_NEVER: f32 = -3.0e38;
+
 // Radiance leaving the point toward the eye: the method's prepare stage once, then
 // (diffuse + method specular) times irradiance for every light of the pixel's culling tile
 // (`pixel` in integer coordinates), or for every light when culling is off.
@@ -17,6 +26,14 @@ fn shade(s: GlintSurface, p: MethodParams, mat_in: Material, world_pos: vec3f, p
     var m = mat_in;
     if !GLINTS_ON { m.glints = 0u; }
     let px = method_prepare(p, s, m);
+    // What the light loop evaluates: the pixel's own material and prepare, or (PREPARE_ONLY)
+    // the glints-off ones; without PREPARE_ONLY these are px and m and fold away.
+    var m_eval = m;
+    var px_eval = px;
+    if PREPARE_ONLY {
+        m_eval.glints = 0u;
+        px_eval = method_prepare(p, s, m_eval);
+    }
     var l_out = vec3f(0.0);
     let culled = frame.cull_tiles_x != 0u;
     var count = frame.light_count;
@@ -34,8 +51,11 @@ fn shade(s: GlintSurface, p: MethodParams, mat_in: Material, world_pos: vec3f, p
         if wi.z <= 0.0 || all(ls.irradiance == vec3f(0.0)) {
             continue;
         }
-        let f = diffuse_cos(m, wi, s.wo) + method_eval(p, px, m, wi, s.wo);
+        let f = diffuse_cos(m, wi, s.wo) + method_eval(p, px_eval, m_eval, wi, s.wo);
         l_out += f * ls.irradiance;
+    }
+    if PREPARE_ONLY && method_pixel_sink(px) == PREPARE_SINK_NEVER {
+        l_out.x += 1e-30;
     }
     // Contract: never NaN or Inf, never negative.
     let finite = all(l_out == l_out) && all(abs(l_out) < vec3f(3.0e38));

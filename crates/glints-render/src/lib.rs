@@ -12,6 +12,7 @@ pub mod gpu_types;
 pub mod mesh;
 pub mod night;
 pub mod output;
+pub mod prepare_only;
 pub mod probe;
 pub mod renderer;
 pub mod resources;

@@ -97,11 +97,15 @@ pub struct FrameSettings {
     pub path: ShadingPath,
     /// Tiled light culling (default on); off = every pixel loops over every light.
     pub cull_lights: bool,
+    /// The breakdown's prepare-only pipelines (`PREPARE_ONLY` of shaders/shade.wgsl,
+    /// prepare_only.rs): glinty materials run their full prepare stage but shade every light
+    /// with the smooth lobe. Off by default.
+    pub prepare_only: bool,
 }
 
 impl Default for FrameSettings {
     fn default() -> Self {
-        Self { exposure_ev: 0.0, tonemap: ToneMap::Aces, path: ShadingPath::Forward, cull_lights: true }
+        Self { exposure_ev: 0.0, tonemap: ToneMap::Aces, path: ShadingPath::Forward, cull_lights: true, prepare_only: false }
     }
 }
 
@@ -274,12 +278,12 @@ pub struct Renderer {
     tex_bgl: wgpu::BindGroupLayout,
     tonemap_bgl: wgpu::BindGroupLayout,
     tonemap: wgpu::RenderPipeline,
-    /// Keyed by (method id, glints on): see [`glints_constants`].
-    forward: Mutex<HashMap<(&'static str, bool), Arc<wgpu::RenderPipeline>>>,
+    /// Keyed by (method id, glints on, prepare only): see [`glints_constants`].
+    forward: Mutex<HashMap<(&'static str, bool, bool), Arc<wgpu::RenderPipeline>>>,
     deferred: std::sync::OnceLock<DeferredCore>,
     /// Light culling: forward (frustum, cones) and deferred (also the tiles' depth bounds).
     cull: crate::cull::CullPipelines,
-    lighting: Mutex<HashMap<(&'static str, bool), Arc<wgpu::ComputePipeline>>>,
+    lighting: Mutex<HashMap<(&'static str, bool, bool), Arc<wgpu::ComputePipeline>>>,
     /// One frame at a time uses the timestamp buffers (renders from several threads queue here).
     timer: Mutex<Timer>,
 }
@@ -317,12 +321,12 @@ fn uniform_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayout
 /// The forward module of one method: common files, method, adapter, view, lights, light loop,
 /// vertex stage, fragment stage.
 pub fn forward_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, RASTER_WGSL, GBUFFER_LAYOUT_WGSL, MATERIAL_TEX_WGSL, FORWARD_WGSL].join("\n"))
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), RASTER_WGSL, GBUFFER_LAYOUT_WGSL, MATERIAL_TEX_WGSL, FORWARD_WGSL].join("\n"))
 }
 
 /// The deferred lighting module of one method.
 pub fn deferred_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, GBUFFER_LAYOUT_WGSL, DEFERRED_WGSL].join("\n"))
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), GBUFFER_LAYOUT_WGSL, DEFERRED_WGSL].join("\n"))
 }
 
 /// The method-independent G-buffer module (depth prepass and G-buffer pass).
@@ -356,8 +360,9 @@ fn pipeline_slot(m: &MethodInfo, glints_on: bool) -> u32 {
 /// A material with glints off is drawn by the method's pipeline specialized with `GLINTS_ON =
 /// false`, in which the glint code is dead (the thesis's "CustomLit without glints" is the same
 /// shader with its glint keyword off).
-fn glints_constants(glints_on: bool) -> [(&'static str, f64); 1] {
-    [("GLINTS_ON", if glints_on { 1.0 } else { 0.0 })]
+/// `PREPARE_ONLY` is the breakdown's variant (prepare_only.rs).
+fn glints_constants(glints_on: bool, prepare_only: bool) -> [(&'static str, f64); 2] {
+    [("GLINTS_ON", if glints_on { 1.0 } else { 0.0 }), ("PREPARE_ONLY", if prepare_only { 1.0 } else { 0.0 })]
 }
 
 fn pipeline_label(kind: &str, m: &MethodInfo, glints_on: bool) -> String {
@@ -443,7 +448,12 @@ impl Renderer {
     /// The forward pipeline of a method, for materials with glints on or off (compiled once,
     /// then cached).
     pub fn forward_pipeline(&self, m: &'static MethodInfo, glints_on: bool) -> Result<Arc<wgpu::RenderPipeline>> {
-        if let Some(p) = self.forward.lock().unwrap_or_else(|p| p.into_inner()).get(&(m.id, glints_on)) {
+        self.forward_pipeline_for(m, glints_on, false)
+    }
+
+    /// [`Self::forward_pipeline`], or its prepare-only variant (prepare_only.rs).
+    pub fn forward_pipeline_for(&self, m: &'static MethodInfo, glints_on: bool, prepare_only: bool) -> Result<Arc<wgpu::RenderPipeline>> {
+        if let Some(p) = self.forward.lock().unwrap_or_else(|p| p.into_inner()).get(&(m.id, glints_on, prepare_only)) {
             return Ok(p.clone());
         }
         let d = &self.gpu.device;
@@ -475,7 +485,7 @@ impl Renderer {
             fragment: Some(wgpu::FragmentState {
                 module: &module,
                 entry_point: Some("fs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions { constants: &glints_constants(glints_on), ..Default::default() },
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &glints_constants(glints_on, prepare_only), ..Default::default() },
                 targets: &[Some(HDR_FORMAT.into())],
             }),
             multiview_mask: None,
@@ -483,7 +493,7 @@ impl Renderer {
         });
         self.gpu.check(&format!("creating the forward pipeline `{}`", pipeline_label("forward", m, glints_on)))?;
         let p = Arc::new(p);
-        self.forward.lock().unwrap_or_else(|p| p.into_inner()).insert((m.id, glints_on), p.clone());
+        self.forward.lock().unwrap_or_else(|p| p.into_inner()).insert((m.id, glints_on, prepare_only), p.clone());
         Ok(p)
     }
 
@@ -537,7 +547,12 @@ impl Renderer {
     /// The deferred lighting pipeline of a method, for materials with glints on or off
     /// (compiled once, then cached).
     pub fn lighting_pipeline(&self, m: &'static MethodInfo, glints_on: bool) -> Result<Arc<wgpu::ComputePipeline>> {
-        if let Some(p) = self.lighting.lock().unwrap_or_else(|p| p.into_inner()).get(&(m.id, glints_on)) {
+        self.lighting_pipeline_for(m, glints_on, false)
+    }
+
+    /// [`Self::lighting_pipeline`], or its prepare-only variant (prepare_only.rs).
+    pub fn lighting_pipeline_for(&self, m: &'static MethodInfo, glints_on: bool, prepare_only: bool) -> Result<Arc<wgpu::ComputePipeline>> {
+        if let Some(p) = self.lighting.lock().unwrap_or_else(|p| p.into_inner()).get(&(m.id, glints_on, prepare_only)) {
             return Ok(p.clone());
         }
         let core = self.deferred_core()?;
@@ -553,12 +568,12 @@ impl Renderer {
             layout: Some(&layout),
             module: &module,
             entry_point: Some("light_main"),
-            compilation_options: wgpu::PipelineCompilationOptions { constants: &glints_constants(glints_on), ..Default::default() },
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &glints_constants(glints_on, prepare_only), ..Default::default() },
             cache: None,
         });
         self.gpu.check(&format!("creating the deferred lighting pipeline `{}`", pipeline_label("deferred", m, glints_on)))?;
         let p = Arc::new(p);
-        self.lighting.lock().unwrap_or_else(|p| p.into_inner()).insert((m.id, glints_on), p.clone());
+        self.lighting.lock().unwrap_or_else(|p| p.into_inner()).insert((m.id, glints_on, prepare_only), p.clone());
         Ok(p)
     }
 
@@ -718,7 +733,7 @@ impl Renderer {
         };
         let passes = match settings.path {
             ShadingPath::Forward => {
-                let pipelines: Vec<Arc<wgpu::RenderPipeline>> = s.materials.iter().map(|m| self.forward_pipeline(m.method, m.glints_on)).collect::<Result<_>>()?;
+                let pipelines: Vec<Arc<wgpu::RenderPipeline>> = s.materials.iter().map(|m| self.forward_pipeline_for(m.method, m.glints_on, settings.prepare_only)).collect::<Result<_>>()?;
                 let forward = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
                     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                         label: Some("forward"),
@@ -788,7 +803,7 @@ impl Renderer {
                             entry(6, texels.as_entire_binding()),
                         ],
                     });
-                    lights.push((self.lighting_pipeline(dm.method, dm.glints_on)?, bg, dm));
+                    lights.push((self.lighting_pipeline_for(dm.method, dm.glints_on, settings.prepare_only)?, bg, dm));
                 }
                 let depth = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
                     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {

@@ -4,6 +4,7 @@
 mod gpu {
     pub mod support;
 
+    mod breakdown;
     mod chermain2020;
     mod culling;
     mod deliot2023;

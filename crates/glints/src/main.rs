@@ -94,6 +94,10 @@ enum Cmd {
     Methods {
         /// Only this method.
         id: Option<String>,
+        /// Print the static operation counts of `<id>_prepare` and `<id>_eval` instead
+        /// (counted from the WGSL through naga's IR; docs/integration.md "Operation counts").
+        #[arg(long)]
+        ops: bool,
     },
     /// List the GPU adapters found, in the order they are preferred.
     Adapters,
@@ -153,7 +157,7 @@ fn settings(v: &ViewArgs) -> Result<FrameSettings> {
     if !v.exposure.is_finite() || v.exposure.abs() > 64.0 {
         return Err(anyhow!("--exposure {}: must be a finite number of stops in [-64, 64]", v.exposure));
     }
-    Ok(FrameSettings { exposure_ev: v.exposure, tonemap: ToneMap::parse(&v.tonemap)?, path: ShadingPath::parse(&v.path)?, cull_lights: !v.no_cull })
+    Ok(FrameSettings { exposure_ev: v.exposure, tonemap: ToneMap::parse(&v.tonemap)?, path: ShadingPath::parse(&v.path)?, cull_lights: !v.no_cull, prepare_only: false })
 }
 
 fn open_renderer(a: &GpuArgs) -> Result<Renderer> {
@@ -206,11 +210,15 @@ fn run(cli: Cli) -> Result<()> {
             let r = open_renderer(&cli.gpu)?;
             compare::run(&r, &ms, w, h, &fs, &out)
         }
-        Cmd::Methods { id } => {
+        Cmd::Methods { id, ops } => {
             let list: Vec<_> = match id {
                 Some(id) => vec![glints_methods::method(&id).map_err(|e| anyhow!(e))?],
                 None => glints_methods::methods().iter().collect(),
             };
+            if ops {
+                print!("{}", glints_export::ops::describe(&list).map_err(|e| anyhow!(e))?);
+                return Ok(());
+            }
             for m in list {
                 print!("{}", describe_method(m));
             }
