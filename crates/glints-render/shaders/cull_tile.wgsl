@@ -98,17 +98,17 @@ fn cone_reaches(f: TileFrustum, l: Light, c: vec3f, z0: f32, z1: f32) -> bool {
 
 // The spot's reach (the spherical sector: apex, axis, outer cone, range) against one plane,
 // inside where dot(n, x) + off >= 0 (x relative to the eye): whether some sector point is inside.
-// The sector's least dot(n, x) is at the apex or at range along the cone direction nearest -n:
-// for an axis at angle α to n, that direction makes α + θ with n, or points along -n when
-// α + θ >= 180° (dot(n, axis) <= -cos θ).
+// The sector's greatest dot(n, x) is at the apex or at range along the cone direction nearest n:
+// for an axis at angle α to n, that direction makes α - θ with n, or is n itself when α <= θ
+// (dot(n, axis) >= cos θ).
 fn sector_meets_plane(n: vec3f, off: f32, c: vec3f, l: Light, eps: f32) -> bool {
     let cd = dot(n, l.direction);
     let ct = l.cos_outer;
-    var m = -1.0;
-    if cd > -ct {
-        m = cd * ct - sqrt(max(1.0 - cd * cd, 0.0)) * sqrt(max(1.0 - ct * ct, 0.0));
+    var m = 1.0;
+    if cd < ct {
+        m = cd * ct + sqrt(max(1.0 - cd * cd, 0.0)) * sqrt(max(1.0 - ct * ct, 0.0));
     }
-    return dot(n, c) + off + l.range * min(m, 0.0) + eps >= 0.0;
+    return dot(n, c) + off + l.range * max(m, 0.0) + eps >= 0.0;
 }
 
 // The spot's sector against the tile's side planes and its view depths [z0, z1].

@@ -111,7 +111,7 @@ fn spot_light_pointing_away_from_a_tile_is_not_in_its_list() {
     // the range sphere reaches them and the cone test is what dropped it). Both paths; the
     // culled image equals the brute-force one.
     let r = renderer();
-    let (w, h) = (160, 96);
+    let (w, h) = (160u32, 96u32);
     let tx = w.div_ceil(16);
     let left = |counts: &[u32]| -> Vec<u32> { counts.iter().enumerate().filter(|(i, _)| (*i as u32 % tx) < tx / 3).map(|(_, &c)| c).collect() };
     for path in [ShadingPath::Forward, ShadingPath::Deferred] {
@@ -135,15 +135,17 @@ fn spot_light_pointing_away_from_a_tile_is_not_in_its_list() {
 
 #[test]
 fn point_light_behind_the_tiles_depth_range_is_culled_in_the_deferred_path() {
-    // A point light 1.5 m under the ground plane, range 1.2 m: its sphere never reaches the
-    // visible surface, but it lies inside the frustums of the tiles in front of it. The forward
+    // A point light 2.5 m under the ground plane, range 1.2 m, seen from nearly overhead (so
+    // a tile's ground patch spans little depth): its sphere never reaches the visible surface
+    // and lies wholly behind the ground's depth in every tile, but inside the frustums of the
+    // tiles in front of it. The forward
     // path (no depth before culling) lists it there; the deferred path, culling by each tile's
     // depth range, must list it nowhere. (That the depth bounds drop no light that reaches a
     // pixel is the 135-light test's bit-identical image.)
-    let t = "[camera]\npitch = 60.0\ndistance = 6.0\n\
+    let t = "[camera]\npitch = 80.0\ndistance = 6.0\n\
              [[material]]\nname = \"ground\"\nbase_color = [0.5, 0.5, 0.5]\nmetallic = 0.0\nroughness = 0.3\n\
              [[object]]\nmesh = \"plane\"\nmaterial = \"ground\"\nscale = 10.0\n\
-             [[light]]\ntype = \"point\"\nposition = [0.0, -1.5, 0.0]\nrange = 1.2\nintensity = 5.0\n";
+             [[light]]\ntype = \"point\"\nposition = [0.0, -2.5, 0.0]\nrange = 1.2\nintensity = 5.0\n";
     let scene = Scene::from_toml(t, "buried light").unwrap();
     let r = renderer();
     let (w, h) = (128, 96);
