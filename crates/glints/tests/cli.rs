@@ -82,6 +82,20 @@ fn methods_lists_tables_and_presets() {
 }
 
 #[test]
+fn methods_ops_counts_prepare_and_eval() {
+    // `glints methods --ops`: one prepare and one eval line per method (counts from naga's IR;
+    // the counting rules are unit-tested in glints_export::ops).
+    let o = glints(&["methods", "--ops"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(s.matches("  prepare (per pixel): ").count(), glints_methods::methods().len(), "{s}");
+    assert_eq!(s.matches("  eval (per pixel and light): ").count(), glints_methods::methods().len(), "{s}");
+    let one = String::from_utf8_lossy(&glints(&["methods", "deliot2023", "--ops"]).stdout).to_string();
+    assert!(one.contains("deliot2023\n") && one.contains("transcendental") && !one.contains("zirr2016"), "{one}");
+    fails_with(&glints(&["methods", "sparkle9000", "--ops"]), &["unknown method `sparkle9000`"]);
+}
+
+#[test]
 fn bad_method_and_preset() {
     fails_with(&glints(&["render", "--method", "sparkle9000", "--out", "x.png"]), &["unknown method `sparkle9000`", "known methods", "none"]);
     fails_with(&glints(&["render", "--method", "none", "--preset", "shiny", "--out", "x.png"]), &["preset `shiny`", "no such preset", "default"]);
