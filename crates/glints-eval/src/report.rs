@@ -441,3 +441,14 @@ fn light_lists(w: &mut String, f: &BenchFile, paths: &[String]) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod breakdown_tests {
+    #[test]
+    fn slope_is_the_least_squares_fit() {
+        // y = 2x + 1 with noise that cancels: slope 2; one point or one x: undefined.
+        assert_eq!(super::slope(&[(1.0, 3.5), (3.0, 6.5), (5.0, 10.5), (7.0, 15.5)]), 2.0);
+        assert!(super::slope(&[(1.0, 2.0)]).is_nan());
+        assert!(super::slope(&[(2.0, 1.0), (2.0, 5.0)]).is_nan());
+    }
+}
