@@ -15,6 +15,9 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
 
+mod light_stats;
+pub use light_stats::{LightStats, light_stats_source};
+
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const LDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -94,11 +97,15 @@ pub struct FrameSettings {
     pub path: ShadingPath,
     /// Tiled light culling (default on); off = every pixel loops over every light.
     pub cull_lights: bool,
+    /// The breakdown's prepare-only pipelines (`PREPARE_ONLY` of shaders/shade.wgsl,
+    /// prepare_only.rs): glinty materials run their full prepare stage but shade every light
+    /// with the smooth lobe. Off by default.
+    pub prepare_only: bool,
 }
 
 impl Default for FrameSettings {
     fn default() -> Self {
-        Self { exposure_ev: 0.0, tonemap: ToneMap::Aces, path: ShadingPath::Forward, cull_lights: true }
+        Self { exposure_ev: 0.0, tonemap: ToneMap::Aces, path: ShadingPath::Forward, cull_lights: true, prepare_only: false }
     }
 }
 
@@ -271,12 +278,12 @@ pub struct Renderer {
     tex_bgl: wgpu::BindGroupLayout,
     tonemap_bgl: wgpu::BindGroupLayout,
     tonemap: wgpu::RenderPipeline,
-    /// Keyed by (method id, glints on): see [`glints_constants`].
-    forward: Mutex<HashMap<(&'static str, bool), Arc<wgpu::RenderPipeline>>>,
+    /// Keyed by (method id, glints on, prepare only): see [`glints_constants`].
+    forward: Mutex<HashMap<(&'static str, bool, bool), Arc<wgpu::RenderPipeline>>>,
     deferred: std::sync::OnceLock<DeferredCore>,
-    cull_bgl: wgpu::BindGroupLayout,
-    cull: wgpu::ComputePipeline,
-    lighting: Mutex<HashMap<(&'static str, bool), Arc<wgpu::ComputePipeline>>>,
+    /// Light culling: forward (frustum, cones) and deferred (also the tiles' depth bounds).
+    cull: crate::cull::CullPipelines,
+    lighting: Mutex<HashMap<(&'static str, bool, bool), Arc<wgpu::ComputePipeline>>>,
     /// One frame at a time uses the timestamp buffers (renders from several threads queue here).
     timer: Mutex<Timer>,
 }
@@ -314,12 +321,12 @@ fn uniform_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayout
 /// The forward module of one method: common files, method, adapter, view, lights, light loop,
 /// vertex stage, fragment stage.
 pub fn forward_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, RASTER_WGSL, GBUFFER_LAYOUT_WGSL, MATERIAL_TEX_WGSL, FORWARD_WGSL].join("\n"))
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), RASTER_WGSL, GBUFFER_LAYOUT_WGSL, MATERIAL_TEX_WGSL, FORWARD_WGSL].join("\n"))
 }
 
 /// The deferred lighting module of one method.
 pub fn deferred_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, GBUFFER_LAYOUT_WGSL, DEFERRED_WGSL].join("\n"))
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), GBUFFER_LAYOUT_WGSL, DEFERRED_WGSL].join("\n"))
 }
 
 /// The method-independent G-buffer module (depth prepass and G-buffer pass).
@@ -334,7 +341,7 @@ pub fn classify_source() -> String {
 
 /// The light-culling module.
 pub fn cull_source() -> String {
-    [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), CULL_WGSL.into()].join("\n")
+    crate::cull::cull_source()
 }
 
 /// Registry index of a method.
@@ -353,8 +360,9 @@ fn pipeline_slot(m: &MethodInfo, glints_on: bool) -> u32 {
 /// A material with glints off is drawn by the method's pipeline specialized with `GLINTS_ON =
 /// false`, in which the glint code is dead (the thesis's "CustomLit without glints" is the same
 /// shader with its glint keyword off).
-fn glints_constants(glints_on: bool) -> [(&'static str, f64); 1] {
-    [("GLINTS_ON", if glints_on { 1.0 } else { 0.0 })]
+/// `PREPARE_ONLY` is the breakdown's variant (prepare_only.rs).
+fn glints_constants(glints_on: bool, prepare_only: bool) -> [(&'static str, f64); 2] {
+    [("GLINTS_ON", if glints_on { 1.0 } else { 0.0 }), ("PREPARE_ONLY", if prepare_only { 1.0 } else { 0.0 })]
 }
 
 fn pipeline_label(kind: &str, m: &MethodInfo, glints_on: bool) -> String {
@@ -396,15 +404,10 @@ impl Renderer {
             cache: None,
         });
         gpu.check("creating the tone-mapping pipeline")?;
-        let cull_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("cull"), entries: &[storage_entry(0, wgpu::ShaderStages::COMPUTE, false)] });
-        let cmod = gpu.shader("cull", &cull_source())?;
-        let clayout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("cull"), bind_group_layouts: &[Some(&frame_bgl), Some(&cull_bgl)], immediate_size: 0 });
-        let cull = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("cull"), layout: Some(&clayout), module: &cmod, entry_point: Some("cull"), compilation_options: Default::default(), cache: None });
-        gpu.check("creating the light-culling pipeline")?;
+        let cull = crate::cull::CullPipelines::new(&gpu, &frame_bgl)?;
         let timer = Mutex::new(Timer::new(&gpu));
         let tex_bgl = crate::textures::layout(&gpu.device);
         Ok(Self {
-            cull_bgl,
             cull,
             gpu,
             frame_bgl,
@@ -445,7 +448,12 @@ impl Renderer {
     /// The forward pipeline of a method, for materials with glints on or off (compiled once,
     /// then cached).
     pub fn forward_pipeline(&self, m: &'static MethodInfo, glints_on: bool) -> Result<Arc<wgpu::RenderPipeline>> {
-        if let Some(p) = self.forward.lock().unwrap_or_else(|p| p.into_inner()).get(&(m.id, glints_on)) {
+        self.forward_pipeline_for(m, glints_on, false)
+    }
+
+    /// [`Self::forward_pipeline`], or its prepare-only variant (prepare_only.rs).
+    pub fn forward_pipeline_for(&self, m: &'static MethodInfo, glints_on: bool, prepare_only: bool) -> Result<Arc<wgpu::RenderPipeline>> {
+        if let Some(p) = self.forward.lock().unwrap_or_else(|p| p.into_inner()).get(&(m.id, glints_on, prepare_only)) {
             return Ok(p.clone());
         }
         let d = &self.gpu.device;
@@ -477,7 +485,7 @@ impl Renderer {
             fragment: Some(wgpu::FragmentState {
                 module: &module,
                 entry_point: Some("fs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions { constants: &glints_constants(glints_on), ..Default::default() },
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &glints_constants(glints_on, prepare_only), ..Default::default() },
                 targets: &[Some(HDR_FORMAT.into())],
             }),
             multiview_mask: None,
@@ -485,7 +493,7 @@ impl Renderer {
         });
         self.gpu.check(&format!("creating the forward pipeline `{}`", pipeline_label("forward", m, glints_on)))?;
         let p = Arc::new(p);
-        self.forward.lock().unwrap_or_else(|p| p.into_inner()).insert((m.id, glints_on), p.clone());
+        self.forward.lock().unwrap_or_else(|p| p.into_inner()).insert((m.id, glints_on, prepare_only), p.clone());
         Ok(p)
     }
 
@@ -539,7 +547,12 @@ impl Renderer {
     /// The deferred lighting pipeline of a method, for materials with glints on or off
     /// (compiled once, then cached).
     pub fn lighting_pipeline(&self, m: &'static MethodInfo, glints_on: bool) -> Result<Arc<wgpu::ComputePipeline>> {
-        if let Some(p) = self.lighting.lock().unwrap_or_else(|p| p.into_inner()).get(&(m.id, glints_on)) {
+        self.lighting_pipeline_for(m, glints_on, false)
+    }
+
+    /// [`Self::lighting_pipeline`], or its prepare-only variant (prepare_only.rs).
+    pub fn lighting_pipeline_for(&self, m: &'static MethodInfo, glints_on: bool, prepare_only: bool) -> Result<Arc<wgpu::ComputePipeline>> {
+        if let Some(p) = self.lighting.lock().unwrap_or_else(|p| p.into_inner()).get(&(m.id, glints_on, prepare_only)) {
             return Ok(p.clone());
         }
         let core = self.deferred_core()?;
@@ -555,12 +568,12 @@ impl Renderer {
             layout: Some(&layout),
             module: &module,
             entry_point: Some("light_main"),
-            compilation_options: wgpu::PipelineCompilationOptions { constants: &glints_constants(glints_on), ..Default::default() },
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &glints_constants(glints_on, prepare_only), ..Default::default() },
             cache: None,
         });
         self.gpu.check(&format!("creating the deferred lighting pipeline `{}`", pipeline_label("deferred", m, glints_on)))?;
         let p = Arc::new(p);
-        self.lighting.lock().unwrap_or_else(|p| p.into_inner()).insert((m.id, glints_on), p.clone());
+        self.lighting.lock().unwrap_or_else(|p| p.into_inner()).insert((m.id, glints_on, prepare_only), p.clone());
         Ok(p)
     }
 
@@ -689,18 +702,17 @@ impl Renderer {
         // The cull pass writes the lists, so its group 0 binds a placeholder in their place.
         let placeholder = d.create_buffer(&wgpu::BufferDescriptor { label: Some("no tile lights"), size: 16, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
         let cull_frame_bg = frame_group(&placeholder);
-        let cull_bg = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("cull"), layout: &self.cull_bgl, entries: &[entry(0, tile_lights.as_entire_binding())] });
-        let n_cull_tiles = t.width.div_ceil(TILE) * t.height.div_ceil(TILE);
-        let cull = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("cull"), timestamp_writes: timer.compute_writes(i) });
-            pass.set_pipeline(&self.cull);
-            pass.set_bind_group(0, &cull_frame_bg, &[]);
-            pass.set_bind_group(1, &cull_bg, &[]);
-            pass.dispatch_workgroups(n_cull_tiles.div_ceil(64), 1, 1);
-        };
         let hdr_view = t.hdr.create_view(&Default::default());
         let ldr_view = t.ldr.create_view(&Default::default());
         let depth_view = t.depth.create_view(&Default::default());
+        let cull_bg = self.cull.bind_group(&self.gpu, &tile_lights, &depth_view);
+        let cull = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("cull"), timestamp_writes: timer.compute_writes(i) });
+            pass.set_bind_group(0, &cull_frame_bg, &[]);
+            pass.set_bind_group(1, &cull_bg, &[]);
+            // The deferred path culls after its depth prepass: by the tiles' depth bounds too.
+            self.cull.dispatch(&mut pass, settings.path == ShadingPath::Deferred, t.width, t.height);
+        };
         let tonemap_bg = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tonemap"),
             layout: &self.tonemap_bgl,
@@ -721,7 +733,7 @@ impl Renderer {
         };
         let passes = match settings.path {
             ShadingPath::Forward => {
-                let pipelines: Vec<Arc<wgpu::RenderPipeline>> = s.materials.iter().map(|m| self.forward_pipeline(m.method, m.glints_on)).collect::<Result<_>>()?;
+                let pipelines: Vec<Arc<wgpu::RenderPipeline>> = s.materials.iter().map(|m| self.forward_pipeline_for(m.method, m.glints_on, settings.prepare_only)).collect::<Result<_>>()?;
                 let forward = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
                     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                         label: Some("forward"),
@@ -791,7 +803,7 @@ impl Renderer {
                             entry(6, texels.as_entire_binding()),
                         ],
                     });
-                    lights.push((self.lighting_pipeline(dm.method, dm.glints_on)?, bg, dm));
+                    lights.push((self.lighting_pipeline_for(dm.method, dm.glints_on, settings.prepare_only)?, bg, dm));
                 }
                 let depth = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
                     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
