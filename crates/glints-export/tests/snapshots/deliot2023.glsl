@@ -660,22 +660,23 @@ vec3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4, v
     bool pow2_ = all(equal((size & (size - ivec2(1))), ivec2(0)));
     bool unbiased_1 = (p_3.unbiased_count != 0u);
     float _e58 = deliot2023_log1m(hit);
+    float gate_bound = (-2.004 * _e58);
     cells = px_1.cells;
     bool loop_init_3 = true;
     while(true) {
         if (!loop_init_3) {
-            uint _e129 = c;
-            c = (_e129 + 1u);
+            uint _e141 = c;
+            c = (_e141 + 1u);
         }
         loop_init_3 = false;
-        uint _e65 = c;
-        if ((_e65 < 12u)) {
+        uint _e67 = c;
+        if ((_e67 < 12u)) {
         } else {
             break;
         }
         {
-            uint _e68 = c;
-            vec4 cell_1 = cells[_e68];
+            uint _e70 = c;
+            vec4 cell_1 = cells[_e70];
             if (!((cell_1.x > 0.0))) {
                 continue;
             }
@@ -686,24 +687,28 @@ vec3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4, v
             if (!(pow2_)) {
                 texel = (((ivec2(sf) % size) + size) % size);
             }
-            ivec2 _e91 = texel;
-            uvec4 t_2 = texelFetch(deliot2023_noise, _e91, 0);
+            ivec2 _e93 = texel;
+            uvec4 t_2 = texelFetch(deliot2023_noise, _e93, 0);
             vec2 q0_ = unpackHalf2x16(t_2.x);
             vec2 q1_ = unpackHalf2x16(t_2.y);
             vec2 q2_ = unpackHalf2x16(t_2.z);
             vec2 q3_ = unpackHalf2x16(t_2.w);
-            vec4 _e113 = deliot2023_counts(vec4(q0_.x, q1_.x, q2_.x, q3_.x), vec4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
-            float v_4 = mix(mix(_e113.x, _e113.z, st.x), mix(_e113.y, _e113.w, st.x), st.y);
-            float _e124 = sum;
-            sum = (_e124 + (cell_1.y * v_4));
+            vec4 u_1 = vec4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if ((min(min(u_1.x, u_1.y), min(u_1.z, u_1.w)) >= (gate_bound * cell_1.x))) {
+                continue;
+            }
+            vec4 _e125 = deliot2023_counts(u_1, vec4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
+            float v_4 = mix(mix(_e125.x, _e125.z, st.x), mix(_e125.y, _e125.w, st.x), st.y);
+            float _e136 = sum;
+            sum = (_e136 + (cell_1.y * v_4));
         }
     }
-    float _e131 = sum;
-    float d_glint = ((_e131 * d_max) / rr);
-    vec3 _e134 = material_f0_(m_4);
-    vec3 _e136 = fresnel_schlick(_e134, dot(wi_3, h_5));
-    float _e139 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
-    vec3 res = (_e136 * ((d_glint * _e139) / (4.0 * max(wo_3.z, COS_EPS))));
+    float _e143 = sum;
+    float d_glint = ((_e143 * d_max) / rr);
+    vec3 _e146 = material_f0_(m_4);
+    vec3 _e148 = fresnel_schlick(_e146, dot(wi_3, h_5));
+    float _e151 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
+    vec3 res = (_e148 * ((d_glint * _e151) / (4.0 * max(wo_3.z, COS_EPS))));
     bvec3 ok = bvec3(greaterThanEqual(res, vec3(0.0)).x && lessThan(res, vec3(1e30)).x, greaterThanEqual(res, vec3(0.0)).y && lessThan(res, vec3(1e30)).y, greaterThanEqual(res, vec3(0.0)).z && lessThan(res, vec3(1e30)).z);
     return mix(vec3(0.0), res, ok);
 }

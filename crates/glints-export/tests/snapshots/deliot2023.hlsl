@@ -778,6 +778,7 @@ float3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4,
     bool pow2_ = all(((size & asint(asuint(size) - asuint((int(1)).xx))) == (int(0)).xx));
     bool unbiased_1 = (p_3.unbiased_count != 0u);
     const float _e58 = deliot2023_log1m(hit);
+    float gate_bound = (-2.004 * _e58);
     cells = px_1.cells;
     uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
     bool loop_init_3 = true;
@@ -785,18 +786,18 @@ float3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4,
         if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
         loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
         if (!loop_init_3) {
-            uint _e129 = c;
-            c = (_e129 + 1u);
+            uint _e141 = c;
+            c = (_e141 + 1u);
         }
         loop_init_3 = false;
-        uint _e65 = c;
-        if ((_e65 < 12u)) {
+        uint _e67 = c;
+        if ((_e67 < 12u)) {
         } else {
             break;
         }
         {
-            uint _e68 = c;
-            float4 cell_1 = cells[min(uint(_e68), 11u)];
+            uint _e70 = c;
+            float4 cell_1 = cells[min(uint(_e70), 11u)];
             if (!((cell_1.x > 0.0))) {
                 continue;
             }
@@ -807,28 +808,32 @@ float3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4,
             if (!(pow2_)) {
                 texel = naga_mod(asint(asuint(naga_mod(naga_f2i32(sf), size)) + asuint(size)), size);
             }
-            int2 _e91 = texel;
-            uint4 t_2 = deliot2023_noise.Load(int3(_e91, int(0)));
-            uint _e94 = t_2.x;
-            float2 q0_ = float2(f16tof32(_e94), f16tof32((_e94) >> 16));
-            uint _e96 = t_2.y;
-            float2 q1_ = float2(f16tof32(_e96), f16tof32((_e96) >> 16));
-            uint _e98 = t_2.z;
-            float2 q2_ = float2(f16tof32(_e98), f16tof32((_e98) >> 16));
-            uint _e100 = t_2.w;
-            float2 q3_ = float2(f16tof32(_e100), f16tof32((_e100) >> 16));
-            const float4 _e113 = deliot2023_counts(float4(q0_.x, q1_.x, q2_.x, q3_.x), float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
-            float v_4 = lerp(lerp(_e113.x, _e113.z, st.x), lerp(_e113.y, _e113.w, st.x), st.y);
-            float _e124 = sum;
-            sum = (_e124 + (cell_1.y * v_4));
+            int2 _e93 = texel;
+            uint4 t_2 = deliot2023_noise.Load(int3(_e93, int(0)));
+            uint _e96 = t_2.x;
+            float2 q0_ = float2(f16tof32(_e96), f16tof32((_e96) >> 16));
+            uint _e98 = t_2.y;
+            float2 q1_ = float2(f16tof32(_e98), f16tof32((_e98) >> 16));
+            uint _e100 = t_2.z;
+            float2 q2_ = float2(f16tof32(_e100), f16tof32((_e100) >> 16));
+            uint _e102 = t_2.w;
+            float2 q3_ = float2(f16tof32(_e102), f16tof32((_e102) >> 16));
+            float4 u_1 = float4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if ((min(min(u_1.x, u_1.y), min(u_1.z, u_1.w)) >= (gate_bound * cell_1.x))) {
+                continue;
+            }
+            const float4 _e125 = deliot2023_counts(u_1, float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
+            float v_4 = lerp(lerp(_e125.x, _e125.z, st.x), lerp(_e125.y, _e125.w, st.x), st.y);
+            float _e136 = sum;
+            sum = (_e136 + (cell_1.y * v_4));
         }
     }
-    float _e131 = sum;
-    float d_glint = ((_e131 * d_max) / rr);
-    const float3 _e134 = material_f0_(m_4);
-    const float3 _e136 = fresnel_schlick(_e134, dot(wi_3, h_5));
-    const float _e139 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
-    float3 res = (_e136 * ((d_glint * _e139) / (4.0 * max(wo_3.z, COS_EPS))));
+    float _e143 = sum;
+    float d_glint = ((_e143 * d_max) / rr);
+    const float3 _e146 = material_f0_(m_4);
+    const float3 _e148 = fresnel_schlick(_e146, dot(wi_3, h_5));
+    const float _e151 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
+    float3 res = (_e148 * ((d_glint * _e151) / (4.0 * max(wo_3.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
 }

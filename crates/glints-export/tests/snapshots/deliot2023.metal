@@ -788,6 +788,7 @@ metal::float3 deliot2023_eval(
     bool pow2_ = metal::all((size & as_type<metal::int2>(as_type<metal::uint2>(size) - as_type<metal::uint2>(metal::int2(1)))) == metal::int2(0));
     bool unbiased_1 = p_3.unbiased_count != 0u;
     float _e58 = deliot2023_log1m(hit);
+    float gate_bound = -2.004 * _e58;
     cells = px_1.cells;
     uint2 loop_bound_3 = uint2(4294967295u);
     bool loop_init_3 = true;
@@ -795,18 +796,18 @@ metal::float3 deliot2023_eval(
         if (metal::all(loop_bound_3 == uint2(0u))) { break; }
         loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
         if (!loop_init_3) {
-            uint _e129 = c;
-            c = _e129 + 1u;
+            uint _e141 = c;
+            c = _e141 + 1u;
         }
         loop_init_3 = false;
-        uint _e65 = c;
-        if (_e65 < 12u) {
+        uint _e67 = c;
+        if (_e67 < 12u) {
         } else {
             break;
         }
         {
-            uint _e68 = c;
-            metal::float4 cell_1 = cells.inner[_e68];
+            uint _e70 = c;
+            metal::float4 cell_1 = cells.inner[_e70];
             if (!((cell_1.x > 0.0))) {
                 continue;
             }
@@ -817,24 +818,28 @@ metal::float3 deliot2023_eval(
             if (!(pow2_)) {
                 texel = naga_mod(as_type<metal::int2>(as_type<metal::uint2>(naga_mod(naga_f2i32(sf), size)) + as_type<metal::uint2>(size)), size);
             }
-            metal::int2 _e91 = texel;
-            metal::uint4 t_2 = deliot2023_noise.read(metal::uint2(_e91), 0);
+            metal::int2 _e93 = texel;
+            metal::uint4 t_2 = deliot2023_noise.read(metal::uint2(_e93), 0);
             metal::float2 q0_ = float2(as_type<half2>(t_2.x));
             metal::float2 q1_ = float2(as_type<half2>(t_2.y));
             metal::float2 q2_ = float2(as_type<half2>(t_2.z));
             metal::float2 q3_ = float2(as_type<half2>(t_2.w));
-            metal::float4 _e113 = deliot2023_counts(metal::float4(q0_.x, q1_.x, q2_.x, q3_.x), metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
-            float v_4 = metal::mix(metal::mix(_e113.x, _e113.z, st.x), metal::mix(_e113.y, _e113.w, st.x), st.y);
-            float _e124 = sum;
-            sum = _e124 + (cell_1.y * v_4);
+            metal::float4 u_1 = metal::float4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if (metal::min(metal::min(u_1.x, u_1.y), metal::min(u_1.z, u_1.w)) >= (gate_bound * cell_1.x)) {
+                continue;
+            }
+            metal::float4 _e125 = deliot2023_counts(u_1, metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
+            float v_4 = metal::mix(metal::mix(_e125.x, _e125.z, st.x), metal::mix(_e125.y, _e125.w, st.x), st.y);
+            float _e136 = sum;
+            sum = _e136 + (cell_1.y * v_4);
         }
     }
-    float _e131 = sum;
-    float d_glint = (_e131 * d_max) / rr;
-    metal::float3 _e134 = material_f0_(m_4);
-    metal::float3 _e136 = fresnel_schlick(_e134, metal::dot(wi_3, h_5));
-    float _e139 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
-    metal::float3 res = _e136 * ((d_glint * _e139) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    float _e143 = sum;
+    float d_glint = (_e143 * d_max) / rr;
+    metal::float3 _e146 = material_f0_(m_4);
+    metal::float3 _e148 = fresnel_schlick(_e146, metal::dot(wi_3, h_5));
+    float _e151 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
+    metal::float3 res = _e148 * ((d_glint * _e151) / (4.0 * metal::max(wo_3.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
 }

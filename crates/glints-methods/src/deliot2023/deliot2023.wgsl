@@ -381,6 +381,11 @@ fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: ve
     let unbiased = p.unbiased_count != 0u;
     // log(1 - p): depends only on the light, shared by the 12 cells.
     let log1m_p = deliot2023_log1m(hit);
+    // Closed-gate bound (exact skip, below): a cell's gates are all closed when its smallest
+    // uniform is >= 2 P1, P1 <= n (-log(1 - p)) (1 - (1-p)^n <= -n log(1-p) for the exp branch,
+    // n p <= -n log(1-p) for n < 1). `gate_bound` = 2 (1 + 2e-3) (-log(1 - p)): the 2e-3 covers
+    // the rounding of P1, of w <= P1 (so P1 + w <= 2 P1) and of the GPU's exp (rel. <= 1e-4 here).
+    let gate_bound = -2.004 * log1m_p;
     var cells = px.cells;
     var sum = 0.0;
     for (var c = 0u; c < 12u; c++) {
@@ -396,7 +401,13 @@ fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: ve
         let q1 = unpack2x16float(t.y);
         let q2 = unpack2x16float(t.z);
         let q3 = unpack2x16float(t.w);
-        let x = deliot2023_counts(vec4f(q0.x, q1.x, q2.x, q3.x), vec4f(q0.y, q1.y, q2.y, q3.y), cell.x, hit, log1m_p, unbiased);
+        let u = vec4f(q0.x, q1.x, q2.x, q3.x);
+        // Exact skip: every uniform at or above 2 P1 (>= P1 + w) closes all four gates, so
+        // deliot2023_counts would return exactly 0 (and 0 adds nothing to the sum); this saves
+        // its exp and gate arithmetic in most cells away from a glint (small n p). A NaN bound
+        // compares false and takes the full path.
+        if min(min(u.x, u.y), min(u.z, u.w)) >= gate_bound * cell.x { continue; }
+        let x = deliot2023_counts(u, vec4f(q0.y, q1.y, q2.y, q3.y), cell.x, hit, log1m_p, unbiased);
         // 9. Bilinear over the four slope cells: components (00, 01, 10, 11) = (dx, dy).
         let v = mix(mix(x.x, x.z, st.x), mix(x.y, x.w, st.x), st.y);
         sum += cell.y * v;

@@ -56,6 +56,10 @@ fn method() -> &'static MethodInfo {
 }
 
 fn run(params: &ParamValues, cases: &[Case]) -> Vec<f32> {
+    run_on(method(), params, cases)
+}
+
+fn run_on(m: &MethodInfo, params: &ParamValues, cases: &[Case]) -> Vec<f32> {
     let input: Vec<[f32; 4]> = cases
         .iter()
         .flat_map(|c| {
@@ -67,7 +71,7 @@ fn run(params: &ParamValues, cases: &[Case]) -> Vec<f32> {
             ]
         })
         .collect();
-    let out = probe::run_method(&gpu(), method(), params, BODY, &input, cases.len() as u32, 1).unwrap();
+    let out = probe::run_method(&gpu(), m, params, BODY, &input, cases.len() as u32, 1).unwrap();
     out.iter().map(|v| v[0]).collect()
 }
 
@@ -346,5 +350,70 @@ fn deliot2023_forward_equals_deferred() {
             // precision loss) give L1 of order 1. Bounds ~5x the measurement.
             assert!(l1 < 0.008 && p99 < 0.02, "{name}: forward and deferred differ (L1 {l1}, p99 {p99})");
         }
+    }
+}
+
+/// A copy of the method whose WGSL has `from` replaced by `to`. Panics if `from` is not in the
+/// WGSL, so the test cannot silently compare the method with itself after an edit.
+fn variant(from: &str, to: &str) -> &'static MethodInfo {
+    let m = method();
+    assert!(m.wgsl.contains(from), "variant: `{from}` not found in deliot2023.wgsl");
+    let src: &'static str = Box::leak(m.wgsl.replacen(from, to, 1).into_boxed_str());
+    Box::leak(Box::new(MethodInfo { wgsl: src, ..*m }))
+}
+
+#[test]
+fn deliot2023_closed_gate_skip_is_exact() {
+    // The per-light skip of cells whose four gates are provably closed (eval, `gate_bound`)
+    // must not change a single value: the method with it vs without it, over random footprints,
+    // directions on and off the highlight, both count approximations, few microfacets per cell
+    // (density 10: n from 1e-4 to ~20, so both gate branches) and many (density 24), the
+    // smallest and large slope cell widths R.
+    const SKIP: &str = "if min(min(u.x, u.y), min(u.z, u.w)) >= gate_bound * cell.x { continue; }";
+    let without = variant(SKIP, "");
+    // Control: the same skip made visible (it adds 1 to the glint sum), so the comparison below
+    // is known to run through the skip in many of its cases.
+    let marked = variant(SKIP, "if min(min(u.x, u.y), min(u.z, u.w)) >= gate_bound * cell.x { sum += 1.0; continue; }");
+    let mut rng = SplitMix64::new(1616);
+    let pi = std::f64::consts::PI;
+    let sets = [
+        with(&[]),
+        with(&[("unbiased_count", 0.0)]),
+        with(&[("log_microfacet_density", 10.0), ("microfacet_roughness", 0.25)]),
+        with(&[("log_microfacet_density", 24.0), ("microfacet_roughness", 0.1)]),
+        with(&[("density_randomization", 0.0), ("microfacet_roughness", 0.25)]),
+    ];
+    for (si, p) in sets.iter().enumerate() {
+        let cases: Vec<Case> = random_footprints(4096, 77 + si as u64, (1e-4, 3e-2))
+            .into_iter()
+            .map(|(uv, dx, dy)| {
+                // Around the mirror direction (theta_h up to ~0.5 rad) and beyond it.
+                let th_o = rng.next_f64() * 1.3;
+                let th_i = (th_o + (rng.next_f64() - 0.5) * 1.0).clamp(0.0, 1.5);
+                let phi_i = pi + (rng.next_f64() - 0.5) * 0.8;
+                let dist = if rng.next_f64() < 0.3 { Dist::Beckmann } else { Dist::Ggx };
+                Case { wi: r::sph(th_i, phi_i), wo: r::sph(th_o, 0.0), uv, alpha: [0.3, 0.2], dist, glints: true, dx, dy }
+            })
+            .collect();
+        let a = run(p, &cases);
+        let b = run_on(without, p, &cases);
+        let c = run_on(marked, p, &cases);
+        let mut differ = 0usize;
+        let mut skipped = 0usize;
+        let mut nonzero = 0usize;
+        for i in 0..cases.len() {
+            let tol = 1e-6 * a[i].abs().max(b[i].abs());
+            if (a[i] - b[i]).abs() > tol {
+                differ += 1;
+                eprintln!("set {si} case {i}: with skip {} without {} ({:?})", a[i], b[i], cases[i]);
+            }
+            skipped += usize::from(c[i] != a[i]);
+            nonzero += usize::from(a[i] > 0.0);
+        }
+        eprintln!("deliot2023 closed-gate skip, set {si}: {differ} of {} values differ, skip taken in {skipped}, {nonzero} non-zero", cases.len());
+        assert_eq!(differ, 0, "set {si}: the closed-gate skip changed {differ} values");
+        // (Set 3, many microfacets per cell, rarely has all four gates provably closed.)
+        assert!(skipped > cases.len() / 50, "set {si}: the skip was taken in only {skipped} cases: the comparison does not test it");
+        assert!(nonzero > cases.len() / 10, "set {si}: only {nonzero} non-zero values: the cases miss the glints");
     }
 }
