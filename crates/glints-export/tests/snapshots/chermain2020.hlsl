@@ -65,6 +65,18 @@ struct Chermain2020Params {
     uint _pad1_;
 };
 
+struct Ch20Cache {
+    bool ready;
+    uint n_cells;
+    float beckmann;
+    uint rest_level;
+    int rest_j;
+    int rest_i;
+    uint rest_count;
+    int _pad7_0;
+    float2 level_scale;
+};
+
 struct Chermain2020Pixel {
     float3 f0_;
     uint mode;
@@ -81,6 +93,18 @@ struct Chermain2020Pixel {
 struct Ch20Light {
     float2 st;
     bool far;
+    int _end_pad_0;
+};
+
+struct Ch20Level {
+    float2 q;
+    int _pad1_0;
+    int _pad1_1;
+    float3 inv;
+    int j0_;
+    int j1_;
+    uint scale;
+    float l_mean;
     int _end_pad_0;
 };
 
@@ -114,10 +138,16 @@ static const float CH20_Z_MAX = 4.0;
 static const float CH20_SQRT2_ = 1.4142135;
 static const uint CH20_MODE_SMOOTH = 0u;
 static const uint CH20_MODE_GLINTS = 1u;
+static const uint CH20_CACHE_CELLS = 16u;
+static const uint CH20_CACHE_USED = 16u;
+static const uint CH20_NO_REST = 4294967295u;
+static const int CH20_ROW_MIN = int(-2147483647);
 
 #ifndef CHERMAIN2020_DICT_DECLARED
 Texture2D<float4> chermain2020_dict : register(t2, space1);
 #endif
+static uint4 ch20_cells[16] = { (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0 };
+static Ch20Cache ch20_cache = (Ch20Cache)0;
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 ByteAddressBuffer glints_samples : register(t0);
 RWByteAddressBuffer glints_results : register(u1);
@@ -219,9 +249,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c * c);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c)));
+    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_2 * c_2);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_2)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -348,19 +378,20 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
     float ang = 0.0;
     bool local_5 = (bool)0;
 
-    const float3 _e5 = material_f0_(m_3);
-    px.f0_ = _e5;
+    ch20_cache.ready = false;
+    const float3 _e8 = material_f0_(m_3);
+    px.f0_ = _e8;
     px.mode = CH20_MODE_SMOOTH;
     px.uv = s.uv;
     px.lod = 0.0;
     px.seed = s.seed;
     px.cov = (0.0).xxx;
-    const float2 _e18 = ch20_alpha(m_3);
-    px.alpha = _e18;
+    const float2 _e21 = ch20_alpha(m_3);
+    px.alpha = _e21;
     px.smooth_scale = 1.0;
     if ((m_3.glints == 0u)) {
-        Chermain2020Pixel _e24 = px;
-        const Chermain2020Pixel chermain2020pixel = _e24;
+        Chermain2020Pixel _e27 = px;
+        const Chermain2020Pixel chermain2020pixel = _e27;
         return chermain2020pixel;
     }
     px.smooth_scale = clamp(p_1.relative_area, 0.0, 1.0);
@@ -369,24 +400,24 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
     float sxx = ((a_2.x * a_2.x) + (b.x * b.x));
     float sxy = ((a_2.x * a_2.y) + (b.x * b.y));
     float syy = ((a_2.y * a_2.y) + (b.y * b.y));
-    const bool _e53 = ch20_ok(sxx);
-    if (_e53) {
-        const bool _e56 = ch20_ok(sxy);
-        local_3 = _e56;
+    const bool _e56 = ch20_ok(sxx);
+    if (_e56) {
+        const bool _e59 = ch20_ok(sxy);
+        local_3 = _e59;
     } else {
         local_3 = false;
     }
-    bool _e58 = local_3;
-    if (_e58) {
-        const bool _e61 = ch20_ok(syy);
-        local_4 = _e61;
+    bool _e61 = local_3;
+    if (_e61) {
+        const bool _e64 = ch20_ok(syy);
+        local_4 = _e64;
     } else {
         local_4 = false;
     }
-    bool _e63 = local_4;
-    if (!(_e63)) {
-        Chermain2020Pixel _e65 = px;
-        const Chermain2020Pixel chermain2020pixel_1 = _e65;
+    bool _e66 = local_4;
+    if (!(_e66)) {
+        Chermain2020Pixel _e68 = px;
+        const Chermain2020Pixel chermain2020pixel_1 = _e68;
         return chermain2020pixel_1;
     }
     float half_tr = (0.5 * (sxx + syy));
@@ -394,8 +425,8 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
     float l1_ = (half_tr + dev);
     float major = sqrt(max(l1_, 0.0));
     if (!((major > 1e-20))) {
-        Chermain2020Pixel _e86 = px;
-        const Chermain2020Pixel chermain2020pixel_2 = _e86;
+        Chermain2020Pixel _e89 = px;
+        const Chermain2020Pixel chermain2020pixel_2 = _e89;
         return chermain2020pixel_2;
     }
     float minor_raw = sqrt(max((half_tr - dev), 0.0));
@@ -405,34 +436,34 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
     } else {
         local_5 = true;
     }
-    bool _e111 = local_5;
-    if (_e111) {
+    bool _e114 = local_5;
+    if (_e114) {
         ang = (0.5 * atan2((2.0 * sxy), (sxx - syy)));
     }
-    float _e118 = ang;
-    float _e120 = ang;
-    float2 e1_ = float2(cos(_e118), sin(_e120));
+    float _e121 = ang;
+    float _e123 = ang;
+    float2 e1_ = float2(cos(_e121), sin(_e123));
     float mj2_ = (major * major);
     float mn2_ = (minor * minor);
     px.cov = float3((((mj2_ * e1_.x) * e1_.x) + ((mn2_ * e1_.y) * e1_.y)), (((mj2_ - mn2_) * e1_.x) * e1_.y), (((mj2_ * e1_.y) * e1_.y) + ((mn2_ * e1_.x) * e1_.x)));
-    const uint _e150 = ch20_levels(p_1);
-    float lod = max(0.0, (float((_e150 - 1u)) + log2(minor)));
-    const bool _e158 = ch20_ok(lod);
-    if (!(_e158)) {
-        Chermain2020Pixel _e160 = px;
-        const Chermain2020Pixel chermain2020pixel_3 = _e160;
+    const uint _e153 = ch20_levels(p_1);
+    float lod = max(0.0, (float((_e153 - 1u)) + log2(minor)));
+    const bool _e161 = ch20_ok(lod);
+    if (!(_e161)) {
+        Chermain2020Pixel _e163 = px;
+        const Chermain2020Pixel chermain2020pixel_3 = _e163;
         return chermain2020pixel_3;
     }
-    float level0_ = ((p_1.log_density * CH20_INV_LN4_) - float((_e150 - 1u)));
-    if ((((level0_ + floor(lod)) - (CH20_Z_MAX * max(p_1.density_randomization, 0.0))) >= ((float(_e150) - 0.5) + 0.001))) {
-        Chermain2020Pixel _e182 = px;
-        const Chermain2020Pixel chermain2020pixel_4 = _e182;
+    float level0_ = ((p_1.log_density * CH20_INV_LN4_) - float((_e153 - 1u)));
+    if ((((level0_ + floor(lod)) - (CH20_Z_MAX * max(p_1.density_randomization, 0.0))) >= ((float(_e153) - 0.5) + 0.001))) {
+        Chermain2020Pixel _e185 = px;
+        const Chermain2020Pixel chermain2020pixel_4 = _e185;
         return chermain2020pixel_4;
     }
     px.lod = lod;
     px.mode = CH20_MODE_GLINTS;
-    Chermain2020Pixel _e186 = px;
-    const Chermain2020Pixel chermain2020pixel_5 = _e186;
+    Chermain2020Pixel _e189 = px;
+    const Chermain2020Pixel chermain2020pixel_5 = _e189;
     return chermain2020pixel_5;
 }
 
@@ -462,14 +493,6 @@ float ch20_level_mean(Chermain2020Params p_3, uint k)
     return (((p_3.log_density * CH20_INV_LN4_) + float(k)) - float((_e7 - 1u)));
 }
 
-bool ch20_level_has_beckmann(Chermain2020Params p_4, uint k_1)
-{
-    float zeta = max(p_4.density_randomization, 0.0);
-    const float _e5 = ch20_level_mean(p_4, k_1);
-    const uint _e11 = ch20_levels(p_4);
-    return (((_e5 + (zeta * CH20_Z_MAX)) + 0.5) >= (float(_e11) - 0.001));
-}
-
 uint naga_f2u32(float value) {
     return uint(clamp(value, 0.0, 4294967000.0));
 }
@@ -483,245 +506,476 @@ float ch20_marginal(uint row, float f)
     return lerp((odd ? t_2.y : t_2.x), (odd ? t_2.z : t_2.y), w_5);
 }
 
+int naga_f2i32(float value) {
+    return int(clamp(value, -2147483600.0, 2147483500.0));
+}
+
+Ch20Level ch20_level(Chermain2020Params p_4, float2 uv, float3 cov, uint k_1)
+{
+    Ch20Level lv = (Ch20Level)0;
+
+    const uint _e5 = ch20_levels(p_4);
+    const float _e7 = ch20_level_mean(p_4, k_1);
+    lv.l_mean = _e7;
+    lv.scale = (1u << min(k_1, 31u));
+    float cells_per_uv = exp2((float((_e5 - 1u)) - float(k_1)));
+    float r2_ = (cells_per_uv * cells_per_uv);
+    float cxx = ((cov.x * r2_) + 1.0);
+    float cxy = (cov.y * r2_);
+    float cyy = ((cov.z * r2_) + 1.0);
+    float inv_det = (1.0 / max(((cxx * cyy) - (cxy * cxy)), 1e-12));
+    lv.inv = float3((cyy * inv_det), (-(cxy) * inv_det), (cxx * inv_det));
+    lv.q = ((uv * cells_per_uv) - (0.5).xx);
+    float ey = sqrt(cyy);
+    float _e52 = lv.q.y;
+    lv.j0_ = naga_f2i32(ceil((_e52 - ey)));
+    float _e59 = lv.q.y;
+    int _e64 = lv.j0_;
+    lv.j1_ = min(naga_f2i32(floor((_e59 + ey))), asint(asuint(_e64) + asuint(int(64))));
+    Ch20Level _e68 = lv;
+    const Ch20Level ch20level = _e68;
+    return ch20level;
+}
+
+int2 ch20_row(Ch20Level lv_1, int j)
+{
+    float dy = (float(j) - lv_1.q.y);
+    float disc = ((((lv_1.inv.y * lv_1.inv.y) * dy) * dy) - (lv_1.inv.x * (((lv_1.inv.z * dy) * dy) - 1.0)));
+    if ((disc <= 0.0)) {
+        return int2(int(1), int(0));
+    }
+    float sq = sqrt(disc);
+    return int2(naga_f2i32(ceil((lv_1.q.x + (((-(lv_1.inv.y) * dy) - sq) / lv_1.inv.x)))), naga_f2i32(floor((lv_1.q.x + (((-(lv_1.inv.y) * dy) + sq) / lv_1.inv.x)))));
+}
+
+float ch20_ewa(Ch20Level lv_2, int i, int j_1)
+{
+    float dx = (float(i) - lv_2.q.x);
+    float dy_1 = (float(j_1) - lv_2.q.y);
+    float rr = ((((lv_2.inv.x * dx) * dx) + (((2.0 * lv_2.inv.y) * dx) * dy_1)) + ((lv_2.inv.z * dy_1) * dy_1));
+    return (exp((-2.0 * rr)) - 0.13533528);
+}
+
+uint3 ch20_cell_hash(uint seed, uint scale, int i_1, int j_2)
+{
+    const uint3 _e9 = pcg3d(uint3((asuint(i_1) * scale), (asuint(j_2) * scale), seed));
+    return _e9;
+}
+
+float ch20_cell_ld(Chermain2020Params p_5, uint3 hv, float l_mean)
+{
+    float u1_ = ((float((hv.y >> 8u)) + 0.5) * 5.9604645e-8);
+    const float _e17 = u32_to_unit(hv.z);
+    float z = clamp((sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e17))), -4.0, CH20_Z_MAX);
+    const uint _e32 = ch20_levels(p_5);
+    return clamp(floor(((l_mean + (max(p_5.density_randomization, 0.0) * z)) + 0.5)), 0.0, float(_e32));
+}
+
 uint naga_mod(uint lhs, uint rhs) {
     return lhs % (rhs == 0u ? 1u : rhs);
 }
 
-float2 ch20_cell_p22_(Chermain2020Params p_5, uint seed, uint scale, float l_mean, int i, int j, Ch20Light lt_1)
+uint3 ch20_cell_rotation(uint3 hv_1, float ld)
+{
+    const uint3 _e7 = pcg3d((hv_1 ^ uint3(2654435769u, 2246822507u, 3266489909u)));
+    const float _e10 = u32_to_unit(_e7.x);
+    float theta = (6.2831855 * _e10);
+    uint row_1 = (naga_f2u32(ld) * CH20_N_MARGINALS);
+    return uint3(asuint(cos(theta)), asuint(sin(theta)), ((row_1 + naga_mod(_e7.y, CH20_N_MARGINALS)) | ((row_1 + naga_mod(_e7.z, CH20_N_MARGINALS)) << 16u)));
+}
+
+float ch20_cell_dict(float2 st, uint3 rot)
 {
     bool local_6 = (bool)0;
 
-    const uint _e7 = ch20_levels(p_5);
-    const uint3 _e13 = pcg3d(uint3((asuint(i) * scale), (asuint(j) * scale), seed));
-    const float _e15 = u32_to_unit(_e13.x);
-    if ((_e15 >= p_5.relative_area)) {
-        return (0.0).xx;
-    }
-    float u1_ = ((float((_e13.y >> 8u)) + 0.5) * 5.9604645e-8);
-    const float _e34 = u32_to_unit(_e13.z);
-    float z = clamp((sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e34))), -4.0, CH20_Z_MAX);
-    float ld = clamp(floor(((l_mean + (max(p_5.density_randomization, 0.0) * z)) + 0.5)), 0.0, float(_e7));
-    if ((ld >= float(_e7))) {
-        return float2(0.0, 1.0);
-    }
-    if (lt_1.far) {
-        return (0.0).xx;
-    }
-    const uint3 _e65 = pcg3d((_e13 ^ uint3(2654435769u, 2246822507u, 3266489909u)));
-    const float _e68 = u32_to_unit(_e65.x);
-    float theta = (6.2831855 * _e68);
-    float c_1 = cos(theta);
-    float sn = sin(theta);
-    float fx = abs(((c_1 * lt_1.st.x) + (sn * lt_1.st.y)));
-    float fy = abs(((-(sn) * lt_1.st.x) + (c_1 * lt_1.st.y)));
+    float c_3 = asfloat(rot.x);
+    float sn = asfloat(rot.y);
+    float fx = abs(((c_3 * st.x) + (sn * st.y)));
+    float fy = abs(((-(sn) * st.x) + (c_3 * st.y)));
     if (!(!((fx < CH20_LAST_TEXEL)))) {
         local_6 = !((fy < CH20_LAST_TEXEL));
     } else {
         local_6 = true;
     }
-    bool _e99 = local_6;
-    if (_e99) {
-        return (0.0).xx;
+    bool _e29 = local_6;
+    if (_e29) {
+        return 0.0;
     }
-    uint row_1 = (naga_f2u32(ld) * CH20_N_MARGINALS);
-    const float _e109 = ch20_marginal((row_1 + naga_mod(_e65.y, CH20_N_MARGINALS)), fx);
-    if ((_e109 <= 0.0)) {
-        return (0.0).xx;
+    const float _e34 = ch20_marginal((rot.z & 65535u), fx);
+    if ((_e34 <= 0.0)) {
+        return 0.0;
     }
-    const float _e118 = ch20_marginal((row_1 + naga_mod(_e65.z, CH20_N_MARGINALS)), fy);
-    return float2((_e109 * _e118), 0.0);
+    const float _e41 = ch20_marginal((rot.z >> 16u), fy);
+    return (_e34 * _e41);
 }
 
-int naga_f2i32(float value) {
-    return int(clamp(value, -2147483600.0, 2147483500.0));
-}
-
-float2 ch20_level_p22_(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, Ch20Light lt_2)
+void ch20_fill_level(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, float lw, uint slot)
 {
-    bool local_7 = (bool)0;
-    float2 sum = (0.0).xx;
     float sum_w = 0.0;
+    float beck = 0.0;
     uint count = 0u;
-    int j_1 = (int)0;
-    int i_1 = (int)0;
+    int j_3 = (int)0;
+    int i_2 = (int)0;
+    uint c = (uint)0;
 
-    if (lt_2.far) {
-        const bool _e7 = ch20_level_has_beckmann(p_6, k_2);
-        local_7 = !(_e7);
-    } else {
-        local_7 = false;
-    }
-    bool _e10 = local_7;
-    if (_e10) {
-        return (0.0).xx;
-    }
-    const uint _e13 = ch20_levels(p_6);
-    const float _e14 = ch20_level_mean(p_6, k_2);
-    uint scale_1 = (1u << min(k_2, 31u));
-    float cells_per_uv = exp2((float((_e13 - 1u)) - float(k_2)));
-    float r2_ = (cells_per_uv * cells_per_uv);
-    float cxx = ((px_1.cov.x * r2_) + 1.0);
-    float cxy = (px_1.cov.y * r2_);
-    float cyy = ((px_1.cov.z * r2_) + 1.0);
-    float inv_det = (1.0 / max(((cxx * cyy) - (cxy * cxy)), 1e-12));
-    float ixx = (cyy * inv_det);
-    float ixy = (-(cxy) * inv_det);
-    float iyy = (cxx * inv_det);
-    float2 q = ((px_1.uv * cells_per_uv) - (0.5).xx);
-    float ey = sqrt(cyy);
-    int j0_ = naga_f2i32(ceil((q.y - ey)));
-    int j1_ = min(naga_f2i32(floor((q.y + ey))), asint(asuint(j0_) + asuint(int(64))));
-    j_1 = j0_;
+    const Ch20Level _e7 = ch20_level(p_6, px_1.uv, px_1.cov, k_2);
+    const uint _e8 = ch20_levels(p_6);
+    float nl = float(_e8);
+    uint first = ch20_cache.n_cells;
+    j_3 = _e7.j0_;
     uint2 loop_bound = uint2(4294967295u, 4294967295u);
     bool loop_init = true;
     while(true) {
         if (all(loop_bound == uint2(0u, 0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            int _e152 = j_1;
-            j_1 = asint(asuint(_e152) + asuint(int(1)));
+            int _e97 = j_3;
+            j_3 = asint(asuint(_e97) + asuint(int(1)));
         }
         loop_init = false;
-        int _e76 = j_1;
-        if ((_e76 <= j1_)) {
+        int _e21 = j_3;
+        if ((_e21 <= _e7.j1_)) {
         } else {
             break;
         }
         {
-            int _e78 = j_1;
-            float dy = (float(_e78) - q.y);
-            float disc = ((((ixy * ixy) * dy) * dy) - (ixx * (((iyy * dy) * dy) - 1.0)));
-            if ((disc <= 0.0)) {
-                continue;
-            }
-            float sq = sqrt(disc);
-            int i0_1 = naga_f2i32(ceil((q.x + (((-(ixy) * dy) - sq) / ixx))));
-            int i1_ = naga_f2i32(floor((q.x + (((-(ixy) * dy) + sq) / ixx))));
-            i_1 = i0_1;
+            int _e24 = j_3;
+            const int2 _e25 = ch20_row(_e7, _e24);
+            i_2 = _e25.x;
             uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
             bool loop_init_1 = true;
             while(true) {
                 if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
                 loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
                 if (!loop_init_1) {
-                    int _e149 = i_1;
-                    i_1 = asint(asuint(_e149) + asuint(int(1)));
+                    int _e94 = i_2;
+                    i_2 = asint(asuint(_e94) + asuint(int(1)));
                 }
                 loop_init_1 = false;
-                int _e111 = i_1;
-                if ((_e111 <= i1_)) {
+                int _e28 = i_2;
+                if ((_e28 <= _e25.y)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e113 = count;
-                    if ((_e113 >= CH20_MAX_CELLS)) {
+                    uint _e31 = count;
+                    if ((_e31 >= CH20_MAX_CELLS)) {
                         break;
                     }
-                    uint _e117 = count;
-                    count = (_e117 + 1u);
-                    int _e119 = i_1;
-                    float dx = (float(_e119) - q.x);
-                    float rr = ((((ixx * dx) * dx) + (((2.0 * ixy) * dx) * dy)) + ((iyy * dy) * dy));
-                    float w_6 = (exp((-2.0 * rr)) - 0.13533528);
-                    if ((w_6 > 0.0)) {
-                        float2 _e139 = sum;
-                        int _e141 = i_1;
-                        int _e142 = j_1;
-                        const float2 _e143 = ch20_cell_p22_(p_6, px_1.seed, scale_1, _e14, _e141, _e142, lt_2);
-                        sum = (_e139 + (w_6 * _e143));
-                        float _e146 = sum_w;
-                        sum_w = (_e146 + w_6);
+                    uint _e35 = count;
+                    count = (_e35 + 1u);
+                    int _e37 = i_2;
+                    int _e38 = j_3;
+                    const float _e39 = ch20_ewa(_e7, _e37, _e38);
+                    if (!((_e39 > 0.0))) {
+                        continue;
+                    }
+                    float _e43 = sum_w;
+                    sum_w = (_e43 + _e39);
+                    int _e47 = i_2;
+                    int _e48 = j_3;
+                    const uint3 _e49 = ch20_cell_hash(px_1.seed, _e7.scale, _e47, _e48);
+                    const float _e51 = u32_to_unit(_e49.x);
+                    if ((_e51 >= p_6.relative_area)) {
+                        continue;
+                    }
+                    const float _e55 = ch20_cell_ld(p_6, _e49, _e7.l_mean);
+                    if ((_e55 >= nl)) {
+                        float _e57 = beck;
+                        beck = (_e57 + _e39);
+                        continue;
+                    }
+                    uint _e61 = ch20_cache.rest_level;
+                    if ((_e61 != CH20_NO_REST)) {
+                        continue;
+                    }
+                    uint n = ch20_cache.n_cells;
+                    if ((n < CH20_CACHE_USED)) {
+                        const uint3 _e69 = ch20_cell_rotation(_e49, _e55);
+                        ch20_cells[min(uint(min(n, 15u)), 15u)] = uint4(asuint(_e39), _e69);
+                        ch20_cache.n_cells = (n + 1u);
+                    } else {
+                        ch20_cache.rest_level = k_2;
+                        int _e84 = j_3;
+                        ch20_cache.rest_j = _e84;
+                        int _e87 = i_2;
+                        ch20_cache.rest_i = _e87;
+                        uint _e90 = count;
+                        ch20_cache.rest_count = (_e90 - 1u);
                     }
                 }
             }
         }
     }
-    float2 _e154 = sum;
-    float _e155 = sum_w;
-    return (_e154 / (max(_e155, 1e-30)).xx);
+    float _e99 = sum_w;
+    float f_1 = (lw / max(_e99, 1e-30));
+    c = first;
+    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e127 = c;
+            c = (_e127 + 1u);
+        }
+        loop_init_2 = false;
+        uint _e104 = c;
+        uint _e107 = ch20_cache.n_cells;
+        if ((_e104 < _e107)) {
+        } else {
+            break;
+        }
+        {
+            uint _e110 = c;
+            uint4 e_1 = ch20_cells[min(uint(min(_e110, 15u)), 15u)];
+            uint _e116 = c;
+            ch20_cells[min(uint(min(_e116, 15u)), 15u)] = uint4(asuint((asfloat(e_1.x) * f_1)), e_1.yzw);
+        }
+    }
+    float _e131 = ch20_cache.beckmann;
+    float _e132 = beck;
+    ch20_cache.beckmann = (_e131 + (_e132 * f_1));
+    ch20_cache.level_scale[min(uint(slot), 1u)] = f_1;
+    return;
 }
 
-float3 chermain2020_eval(Chermain2020Params p_7, Chermain2020Pixel px_2, Material m_4, float3 wi_3, float3 wo_3)
+Ch20Cache ConstructCh20Cache(bool arg0, uint arg1, float arg2, uint arg3, int arg4, int arg5, uint arg6, float2 arg7) {
+    Ch20Cache ret = (Ch20Cache)0;
+    ret.ready = arg0;
+    ret.n_cells = arg1;
+    ret.beckmann = arg2;
+    ret.rest_level = arg3;
+    ret.rest_j = arg4;
+    ret.rest_i = arg5;
+    ret.rest_count = arg6;
+    ret.level_scale = arg7;
+    return ret;
+}
+
+void ch20_fill(Chermain2020Params p_7, Chermain2020Pixel px_2)
 {
+    ch20_cache = ConstructCh20Cache(true, 0u, 0.0, 4294967295u, int(0), int(0), 0u, (0.0).xx);
+    float k0_ = floor(px_2.lod);
+    float lw_1 = (px_2.lod - k0_);
+    if ((lw_1 < 1.0)) {
+        ch20_fill_level(p_7, px_2, naga_f2u32(k0_), (1.0 - lw_1), 0u);
+    }
+    if ((lw_1 > 0.0)) {
+        ch20_fill_level(p_7, px_2, (naga_f2u32(k0_) + 1u), lw_1, 1u);
+        return;
+    } else {
+        return;
+    }
+}
+
+float ch20_rest_level(Chermain2020Params p_8, Chermain2020Pixel px_3, uint k_3, float2 st_1, int j_start, int i_start, uint count_start)
+{
+    float sum = 0.0;
+    uint count_1 = (uint)0;
+    int j_4 = (int)0;
+    int i_3 = (int)0;
+
+    const Ch20Level _e9 = ch20_level(p_8, px_3.uv, px_3.cov, k_3);
+    const uint _e10 = ch20_levels(p_8);
+    float nl_1 = float(_e10);
+    count_1 = count_start;
+    j_4 = max(j_start, _e9.j0_);
+    uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
+    bool loop_init_3 = true;
+    while(true) {
+        if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
+            int _e65 = j_4;
+            j_4 = asint(asuint(_e65) + asuint(int(1)));
+        }
+        loop_init_3 = false;
+        int _e18 = j_4;
+        if ((_e18 <= _e9.j1_)) {
+        } else {
+            break;
+        }
+        {
+            int _e21 = j_4;
+            const int2 _e22 = ch20_row(_e9, _e21);
+            i_3 = _e22.x;
+            int _e25 = j_4;
+            if ((_e25 == j_start)) {
+                int _e27 = i_3;
+                i_3 = max(_e27, i_start);
+            }
+            uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
+            bool loop_init_4 = true;
+            while(true) {
+                if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
+                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+                if (!loop_init_4) {
+                    int _e62 = i_3;
+                    i_3 = asint(asuint(_e62) + asuint(int(1)));
+                }
+                loop_init_4 = false;
+                int _e29 = i_3;
+                if ((_e29 <= _e22.y)) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e32 = count_1;
+                    if ((_e32 >= CH20_MAX_CELLS)) {
+                        break;
+                    }
+                    uint _e36 = count_1;
+                    count_1 = (_e36 + 1u);
+                    int _e38 = i_3;
+                    int _e39 = j_4;
+                    const float _e40 = ch20_ewa(_e9, _e38, _e39);
+                    if (!((_e40 > 0.0))) {
+                        continue;
+                    }
+                    int _e46 = i_3;
+                    int _e47 = j_4;
+                    const uint3 _e48 = ch20_cell_hash(px_3.seed, _e9.scale, _e46, _e47);
+                    const float _e50 = u32_to_unit(_e48.x);
+                    if ((_e50 >= p_8.relative_area)) {
+                        continue;
+                    }
+                    const float _e54 = ch20_cell_ld(p_8, _e48, _e9.l_mean);
+                    if ((_e54 >= nl_1)) {
+                        continue;
+                    }
+                    float _e56 = sum;
+                    const uint3 _e57 = ch20_cell_rotation(_e48, _e54);
+                    const float _e58 = ch20_cell_dict(st_1, _e57);
+                    sum = (_e56 + (_e40 * _e58));
+                }
+            }
+        }
+    }
+    float _e67 = sum;
+    return _e67;
+}
+
+float3 chermain2020_eval(Chermain2020Params p_9, Chermain2020Pixel px_4, Material m_4, float3 wi_3, float3 wo_3)
+{
+    bool local_7 = (bool)0;
     bool local_8 = (bool)0;
     bool local_9 = (bool)0;
+    float2 ab = (float2)0;
+    uint c_1 = 0u;
     bool local_10 = (bool)0;
-    float2 ab = (0.0).xx;
     bool local_11 = (bool)0;
     float p22_ = (float)0;
 
     if (!((wi_3.z <= 0.0))) {
-        local_8 = (wo_3.z <= 0.0);
+        local_7 = (wo_3.z <= 0.0);
     } else {
-        local_8 = true;
+        local_7 = true;
     }
-    bool _e15 = local_8;
+    bool _e15 = local_7;
     if (_e15) {
         return (0.0).xxx;
     }
-    float2 alpha_12 = px_2.alpha;
-    if ((px_2.mode == CH20_MODE_SMOOTH)) {
-        const float3 _e24 = microfacet_specular_cos(wi_3, wo_3, alpha_12, NDF_BECKMANN, px_2.f0_);
-        return (_e24 * px_2.smooth_scale);
+    float2 alpha_12 = px_4.alpha;
+    if ((px_4.mode == CH20_MODE_SMOOTH)) {
+        const float3 _e24 = microfacet_specular_cos(wi_3, wo_3, alpha_12, NDF_BECKMANN, px_4.f0_);
+        return (_e24 * px_4.smooth_scale);
     }
     float3 h_5 = normalize((wi_3 + wo_3));
     if (!(!((h_5.z > 0.0001)))) {
-        local_9 = (dot(wi_3, h_5) <= 0.0);
+        local_8 = (dot(wi_3, h_5) <= 0.0);
+    } else {
+        local_8 = true;
+    }
+    bool _e40 = local_8;
+    if (!(_e40)) {
+        local_9 = (dot(wo_3, h_5) <= 0.0);
     } else {
         local_9 = true;
     }
-    bool _e40 = local_9;
-    if (!(_e40)) {
-        local_10 = (dot(wo_3, h_5) <= 0.0);
-    } else {
-        local_10 = true;
-    }
-    bool _e48 = local_10;
+    bool _e48 = local_9;
     if (_e48) {
         return (0.0).xxx;
     }
     float2 slope_2 = (-(h_5.xy) / (h_5.z).xx);
-    const Ch20Light _e56 = ch20_light(p_7, alpha_12, slope_2);
-    float k0_ = floor(px_2.lod);
-    float w_7 = (px_2.lod - k0_);
-    uint k_3 = naga_f2u32(k0_);
-    if ((w_7 < 1.0)) {
-        float2 _e67 = ab;
-        const float2 _e70 = ch20_level_p22_(p_7, px_2, k_3, _e56);
-        ab = (_e67 + ((1.0 - w_7) * _e70));
+    const Ch20Light _e56 = ch20_light(p_9, alpha_12, slope_2);
+    bool _e59 = ch20_cache.ready;
+    if (!(_e59)) {
+        ch20_fill(p_9, px_4);
     }
-    if ((w_7 > 0.0)) {
-        float2 _e75 = ab;
-        const float2 _e78 = ch20_level_p22_(p_7, px_2, (k_3 + 1u), _e56);
-        ab = (_e75 + (w_7 * _e78));
+    float _e63 = ch20_cache.beckmann;
+    ab = float2(0.0, _e63);
+    if (!(_e56.far)) {
+        uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
+        bool loop_init_5 = true;
+        while(true) {
+            if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
+            loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+            if (!loop_init_5) {
+                uint _e92 = c_1;
+                c_1 = (_e92 + 1u);
+            }
+            loop_init_5 = false;
+            uint _e71 = c_1;
+            uint _e74 = ch20_cache.n_cells;
+            if ((_e71 < _e74)) {
+            } else {
+                break;
+            }
+            {
+                uint _e77 = c_1;
+                uint4 e_2 = ch20_cells[min(uint(min(_e77, 15u)), 15u)];
+                float _e83 = ab.x;
+                const float _e88 = ch20_cell_dict(_e56.st, e_2.yzw);
+                ab.x = (_e83 + (asfloat(e_2.x) * _e88));
+            }
+        }
+        Ch20Cache cache = ch20_cache;
+        if ((cache.rest_level != CH20_NO_REST)) {
+            uint k0_1 = naga_f2u32(floor(px_4.lod));
+            uint slot_1 = min((cache.rest_level - k0_1), 1u);
+            float _e107 = ab.x;
+            const float _e115 = ch20_rest_level(p_9, px_4, cache.rest_level, _e56.st, cache.rest_j, cache.rest_i, cache.rest_count);
+            ab.x = (_e107 + (cache.level_scale[min(uint(slot_1), 1u)] * _e115));
+            if ((slot_1 == 0u)) {
+                local_10 = ((px_4.lod - floor(px_4.lod)) > 0.0);
+            } else {
+                local_10 = false;
+            }
+            bool _e129 = local_10;
+            if (_e129) {
+                float _e131 = ab.x;
+                const float _e140 = ch20_rest_level(p_9, px_4, (k0_1 + 1u), _e56.st, CH20_ROW_MIN, CH20_ROW_MIN, 0u);
+                ab.x = (_e131 + (cache.level_scale.y * _e140));
+            }
+        }
     }
-    float _e82 = ab.x;
-    if (!((_e82 > 0.0))) {
-        float _e89 = ab.y;
-        local_11 = (_e89 > 0.0);
+    float _e144 = ab.x;
+    if (!((_e144 > 0.0))) {
+        float _e151 = ab.y;
+        local_11 = (_e151 > 0.0);
     } else {
         local_11 = true;
     }
-    bool _e93 = local_11;
-    if (!(_e93)) {
+    bool _e155 = local_11;
+    if (!(_e155)) {
         return (0.0).xxx;
     }
-    float _e98 = ab.x;
-    p22_ = (_e98 * ((p_7.dict_alpha * p_7.dict_alpha) / (alpha_12.x * alpha_12.y)));
-    float _e109 = ab.y;
-    if ((_e109 > 0.0)) {
-        float _e112 = p22_;
-        float _e114 = ab.y;
-        const float _e115 = ch20_p22_beckmann(slope_2, alpha_12);
-        p22_ = (_e112 + (_e114 * _e115));
+    float _e160 = ab.x;
+    p22_ = (_e160 * ((p_9.dict_alpha * p_9.dict_alpha) / (alpha_12.x * alpha_12.y)));
+    float _e171 = ab.y;
+    if ((_e171 > 0.0)) {
+        float _e174 = p22_;
+        float _e176 = ab.y;
+        const float _e177 = ch20_p22_beckmann(slope_2, alpha_12);
+        p22_ = (_e174 + (_e176 * _e177));
     }
     float c2_2 = (h_5.z * h_5.z);
-    float _e121 = p22_;
-    float d_1 = (_e121 / (c2_2 * c2_2));
-    const float _e125 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
-    const float3 _e128 = fresnel_schlick(px_2.f0_, dot(wi_3, h_5));
-    float3 r_1 = (_e128 * ((d_1 * _e125) / (4.0 * max(wo_3.z, COS_EPS))));
+    float _e183 = p22_;
+    float d_1 = (_e183 / (c2_2 * c2_2));
+    const float _e187 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
+    const float3 _e190 = fresnel_schlick(px_4.f0_, dot(wi_3, h_5));
+    float3 r_1 = (_e190 * ((d_1 * _e187) / (4.0 * max(wo_3.z, COS_EPS))));
     return (((r_1 >= (0.0).xxx) & (r_1 < (1e30).xxx)) ? r_1 : (0.0).xxx);
 }
 
@@ -777,9 +1031,9 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 {
     bool local = (bool)0;
 
-    uint i_2 = id.x;
-    if (!((i_2 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_2 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+    uint i_4 = id.x;
+    if (!((i_4 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
+        local = (i_4 >= ((NagaBufferLength(glints_samples) - 0) / 160));
     } else {
         local = true;
     }
@@ -787,15 +1041,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_2*160+0)), asfloat(glints_samples.Load4(i_2*160+16)), asfloat(glints_samples.Load4(i_2*160+32)), asfloat(glints_samples.Load4(i_2*160+48)), asfloat(glints_samples.Load4(i_2*160+64)), asfloat(glints_samples.Load4(i_2*160+80)), asfloat(glints_samples.Load4(i_2*160+96)), asfloat(glints_samples.Load4(i_2*160+112)), asfloat(glints_samples.Load4(i_2*160+128)), asfloat(glints_samples.Load4(i_2*160+144)));
-    GlintSurface s_2 = ConstructGlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, asuint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz);
+    GlintsSample q = ConstructGlintsSample(asfloat(glints_samples.Load4(i_4*160+0)), asfloat(glints_samples.Load4(i_4*160+16)), asfloat(glints_samples.Load4(i_4*160+32)), asfloat(glints_samples.Load4(i_4*160+48)), asfloat(glints_samples.Load4(i_4*160+64)), asfloat(glints_samples.Load4(i_4*160+80)), asfloat(glints_samples.Load4(i_4*160+96)), asfloat(glints_samples.Load4(i_4*160+112)), asfloat(glints_samples.Load4(i_4*160+128)), asfloat(glints_samples.Load4(i_4*160+144)));
+    GlintSurface s_2 = ConstructGlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz, q.duv_dy_dist_seed.z, asuint(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz);
     Chermain2020Params _e43 = glints_params;
     Material _e45 = glints_material;
     const Chermain2020Pixel _e46 = chermain2020_prepare(_e43, s_2, _e45);
     Chermain2020Params _e50 = glints_params;
     Material _e52 = glints_material;
-    const float3 _e57 = chermain2020_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results.Store4(i_2*16, asuint(float4(_e57, 1.0)));
+    const float3 _e57 = chermain2020_eval(_e50, _e46, _e52, q.wi.xyz, q.wo.xyz);
+    glints_results.Store4(i_4*16, asuint(float4(_e57, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

@@ -22,8 +22,8 @@
 using metal::uint;
 
 struct _mslBufferSizes {
-    uint size1;
-    uint size2;
+    uint size3;
+    uint size4;
 };
 
 struct GlintSurface {
@@ -63,6 +63,21 @@ struct Chermain2020Params {
     uint _pad0_;
     uint _pad1_;
 };
+struct type_8 {
+    metal::uint4 inner[16];
+};
+struct Ch20Cache {
+    bool ready;
+    char _pad1[3];
+    uint n_cells;
+    float beckmann;
+    uint rest_level;
+    int rest_j;
+    int rest_i;
+    uint rest_count;
+    char _pad7[4];
+    metal::float2 level_scale;
+};
 struct Chermain2020Pixel {
     metal::packed_float3 f0_;
     uint mode;
@@ -79,6 +94,16 @@ struct Ch20Light {
     bool far;
     char _pad2[7];
 };
+struct Ch20Level {
+    metal::float2 q;
+    char _pad1[8];
+    metal::packed_float3 inv;
+    int j0_;
+    int j1_;
+    uint scale;
+    float l_mean;
+    char _pad6[4];
+};
 struct GlintsSample {
     metal::float4 uv_duv_dx;
     metal::float4 duv_dy_dist_seed;
@@ -91,8 +116,8 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
 };
-typedef GlintsSample type_10[1];
-typedef metal::float4 type_11[1];
+typedef GlintsSample type_12[1];
+typedef metal::float4 type_13[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -110,6 +135,10 @@ constant float CH20_Z_MAX = 4.0;
 constant float CH20_SQRT2_ = 1.4142135;
 constant uint CH20_MODE_SMOOTH = 0u;
 constant uint CH20_MODE_GLINTS = 1u;
+constant uint CH20_CACHE_CELLS = 16u;
+constant uint CH20_CACHE_USED = 16u;
+constant uint CH20_NO_REST = 4294967295u;
+constant int CH20_ROW_MIN = -2147483647;
 
 metal::float3 material_f0_(
     Material m
@@ -232,9 +261,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c * c;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c));
+    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_2 * c_2;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -368,26 +397,28 @@ bool ch20_ok(
 Chermain2020Pixel chermain2020_prepare(
     Chermain2020Params p_1,
     GlintSurface s,
-    Material m_3
+    Material m_3,
+    thread Ch20Cache& ch20_cache
 ) {
     Chermain2020Pixel px = {};
     bool local_3 = {};
     bool local_4 = {};
     float ang = 0.0;
     bool local_5 = {};
-    metal::float3 _e5 = material_f0_(m_3);
-    px.f0_ = _e5;
+    ch20_cache.ready = false;
+    metal::float3 _e8 = material_f0_(m_3);
+    px.f0_ = _e8;
     px.mode = CH20_MODE_SMOOTH;
     px.uv = s.uv;
     px.lod = 0.0;
     px.seed = s.seed;
     px.cov = metal::float3(0.0);
-    metal::float2 _e18 = ch20_alpha(m_3);
-    px.alpha = _e18;
+    metal::float2 _e21 = ch20_alpha(m_3);
+    px.alpha = _e21;
     px.smooth_scale = 1.0;
     if (m_3.glints == 0u) {
-        Chermain2020Pixel _e24 = px;
-        return _e24;
+        Chermain2020Pixel _e27 = px;
+        return _e27;
     }
     px.smooth_scale = metal::clamp(p_1.relative_area, 0.0, 1.0);
     metal::float2 a_2 = s.duv_dx;
@@ -395,32 +426,32 @@ Chermain2020Pixel chermain2020_prepare(
     float sxx = (s.duv_dx.x * s.duv_dx.x) + (s.duv_dy.x * s.duv_dy.x);
     float sxy = (s.duv_dx.x * s.duv_dx.y) + (s.duv_dy.x * s.duv_dy.y);
     float syy = (s.duv_dx.y * s.duv_dx.y) + (s.duv_dy.y * s.duv_dy.y);
-    bool _e53 = ch20_ok(sxx);
-    if (_e53) {
-        bool _e56 = ch20_ok(sxy);
-        local_3 = _e56;
+    bool _e56 = ch20_ok(sxx);
+    if (_e56) {
+        bool _e59 = ch20_ok(sxy);
+        local_3 = _e59;
     } else {
         local_3 = false;
     }
-    bool _e58 = local_3;
-    if (_e58) {
-        bool _e61 = ch20_ok(syy);
-        local_4 = _e61;
+    bool _e61 = local_3;
+    if (_e61) {
+        bool _e64 = ch20_ok(syy);
+        local_4 = _e64;
     } else {
         local_4 = false;
     }
-    bool _e63 = local_4;
-    if (!(_e63)) {
-        Chermain2020Pixel _e65 = px;
-        return _e65;
+    bool _e66 = local_4;
+    if (!(_e66)) {
+        Chermain2020Pixel _e68 = px;
+        return _e68;
     }
     float half_tr = 0.5 * (sxx + syy);
     float dev = metal::sqrt(metal::max(((0.25 * (sxx - syy)) * (sxx - syy)) + (sxy * sxy), 0.0));
     float l1_ = half_tr + dev;
     float major = metal::sqrt(metal::max(l1_, 0.0));
     if (!((major > 0.00000000000000000001))) {
-        Chermain2020Pixel _e86 = px;
-        return _e86;
+        Chermain2020Pixel _e89 = px;
+        return _e89;
     }
     float minor_raw = metal::sqrt(metal::max(half_tr - dev, 0.0));
     float minor = metal::max(minor_raw, major / metal::max(p_1.max_anisotropy, 1.0));
@@ -429,32 +460,32 @@ Chermain2020Pixel chermain2020_prepare(
     } else {
         local_5 = true;
     }
-    bool _e111 = local_5;
-    if (_e111) {
+    bool _e114 = local_5;
+    if (_e114) {
         ang = 0.5 * metal::atan2(2.0 * sxy, sxx - syy);
     }
-    float _e118 = ang;
-    float _e120 = ang;
-    metal::float2 e1_ = metal::float2(metal::cos(_e118), metal::sin(_e120));
+    float _e121 = ang;
+    float _e123 = ang;
+    metal::float2 e1_ = metal::float2(metal::cos(_e121), metal::sin(_e123));
     float mj2_ = major * major;
     float mn2_ = minor * minor;
     px.cov = metal::float3(((mj2_ * e1_.x) * e1_.x) + ((mn2_ * e1_.y) * e1_.y), ((mj2_ - mn2_) * e1_.x) * e1_.y, ((mj2_ * e1_.y) * e1_.y) + ((mn2_ * e1_.x) * e1_.x));
-    uint _e150 = ch20_levels(p_1);
-    float lod = metal::max(0.0, static_cast<float>(_e150 - 1u) + metal::log2(minor));
-    bool _e158 = ch20_ok(lod);
-    if (!(_e158)) {
-        Chermain2020Pixel _e160 = px;
-        return _e160;
+    uint _e153 = ch20_levels(p_1);
+    float lod = metal::max(0.0, static_cast<float>(_e153 - 1u) + metal::log2(minor));
+    bool _e161 = ch20_ok(lod);
+    if (!(_e161)) {
+        Chermain2020Pixel _e163 = px;
+        return _e163;
     }
-    float level0_ = (p_1.log_density * CH20_INV_LN4_) - static_cast<float>(_e150 - 1u);
-    if (((level0_ + metal::floor(lod)) - (CH20_Z_MAX * metal::max(p_1.density_randomization, 0.0))) >= ((static_cast<float>(_e150) - 0.5) + 0.001)) {
-        Chermain2020Pixel _e182 = px;
-        return _e182;
+    float level0_ = (p_1.log_density * CH20_INV_LN4_) - static_cast<float>(_e153 - 1u);
+    if (((level0_ + metal::floor(lod)) - (CH20_Z_MAX * metal::max(p_1.density_randomization, 0.0))) >= ((static_cast<float>(_e153) - 0.5) + 0.001)) {
+        Chermain2020Pixel _e185 = px;
+        return _e185;
     }
     px.lod = lod;
     px.mode = CH20_MODE_GLINTS;
-    Chermain2020Pixel _e186 = px;
-    return _e186;
+    Chermain2020Pixel _e189 = px;
+    return _e189;
 }
 
 float ch20_p22_beckmann(
@@ -488,16 +519,6 @@ float ch20_level_mean(
     return ((p_3.log_density * CH20_INV_LN4_) + static_cast<float>(k)) - static_cast<float>(_e7 - 1u);
 }
 
-bool ch20_level_has_beckmann(
-    Chermain2020Params p_4,
-    uint k_1
-) {
-    float zeta = metal::max(p_4.density_randomization, 0.0);
-    float _e5 = ch20_level_mean(p_4, k_1);
-    uint _e11 = ch20_levels(p_4);
-    return ((_e5 + (zeta * CH20_Z_MAX)) + 0.5) >= (static_cast<float>(_e11) - 0.001);
-}
-
 uint naga_f2u32(float value) {
     return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
 }
@@ -514,261 +535,505 @@ float ch20_marginal(
     return metal::mix(odd ? t_2.y : t_2.x, odd ? t_2.z : t_2.y, w_5);
 }
 
+int naga_f2i32(float value) {
+    return static_cast<int>(metal::clamp(value, -2147483600.0, 2147483500.0));
+}
+
+Ch20Level ch20_level(
+    Chermain2020Params p_4,
+    metal::float2 uv,
+    metal::float3 cov,
+    uint k_1
+) {
+    Ch20Level lv = {};
+    uint _e5 = ch20_levels(p_4);
+    float _e7 = ch20_level_mean(p_4, k_1);
+    lv.l_mean = _e7;
+    lv.scale = 1u << metal::min(k_1, 31u);
+    float cells_per_uv = metal::exp2(static_cast<float>(_e5 - 1u) - static_cast<float>(k_1));
+    float r2_ = cells_per_uv * cells_per_uv;
+    float cxx = (cov.x * r2_) + 1.0;
+    float cxy = cov.y * r2_;
+    float cyy = (cov.z * r2_) + 1.0;
+    float inv_det = 1.0 / metal::max((cxx * cyy) - (cxy * cxy), 0.000000000001);
+    lv.inv = metal::float3(cyy * inv_det, -(cxy) * inv_det, cxx * inv_det);
+    lv.q = (uv * cells_per_uv) - metal::float2(0.5);
+    float ey = metal::sqrt(cyy);
+    float _e52 = lv.q.y;
+    lv.j0_ = naga_f2i32(metal::ceil(_e52 - ey));
+    float _e59 = lv.q.y;
+    int _e64 = lv.j0_;
+    lv.j1_ = metal::min(naga_f2i32(metal::floor(_e59 + ey)), as_type<int>(as_type<uint>(_e64) + as_type<uint>(64)));
+    Ch20Level _e68 = lv;
+    return _e68;
+}
+
+metal::int2 ch20_row(
+    Ch20Level lv_1,
+    int j
+) {
+    float dy = static_cast<float>(j) - lv_1.q.y;
+    float disc = (((lv_1.inv[1] * lv_1.inv[1]) * dy) * dy) - (lv_1.inv[0] * (((lv_1.inv[2] * dy) * dy) - 1.0));
+    if (disc <= 0.0) {
+        return metal::int2(1, 0);
+    }
+    float sq = metal::sqrt(disc);
+    return metal::int2(naga_f2i32(metal::ceil(lv_1.q.x + (((-(lv_1.inv[1]) * dy) - sq) / lv_1.inv[0]))), naga_f2i32(metal::floor(lv_1.q.x + (((-(lv_1.inv[1]) * dy) + sq) / lv_1.inv[0]))));
+}
+
+float ch20_ewa(
+    Ch20Level lv_2,
+    int i,
+    int j_1
+) {
+    float dx = static_cast<float>(i) - lv_2.q.x;
+    float dy_1 = static_cast<float>(j_1) - lv_2.q.y;
+    float rr = (((lv_2.inv[0] * dx) * dx) + (((2.0 * lv_2.inv[1]) * dx) * dy_1)) + ((lv_2.inv[2] * dy_1) * dy_1);
+    return metal::exp(-2.0 * rr) - 0.13533528;
+}
+
+metal::uint3 ch20_cell_hash(
+    uint seed,
+    uint scale,
+    int i_1,
+    int j_2
+) {
+    metal::uint3 _e9 = pcg3d(metal::uint3(as_type<uint>(i_1) * scale, as_type<uint>(j_2) * scale, seed));
+    return _e9;
+}
+
+float ch20_cell_ld(
+    Chermain2020Params p_5,
+    metal::uint3 hv,
+    float l_mean
+) {
+    float u1_ = (static_cast<float>(hv.y >> 8u) + 0.5) * 0.000000059604645;
+    float _e17 = u32_to_unit(hv.z);
+    float z = metal::clamp(metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e17), -4.0, CH20_Z_MAX);
+    uint _e32 = ch20_levels(p_5);
+    return metal::clamp(metal::floor((l_mean + (metal::max(p_5.density_randomization, 0.0) * z)) + 0.5), 0.0, static_cast<float>(_e32));
+}
+
 uint naga_mod(uint lhs, uint rhs) {
     return lhs % metal::select(rhs, 1u, rhs == 0u);
 }
 
-metal::float2 ch20_cell_p22_(
-    Chermain2020Params p_5,
-    uint seed,
-    uint scale,
-    float l_mean,
-    int i,
-    int j,
-    Ch20Light lt_1,
+metal::uint3 ch20_cell_rotation(
+    metal::uint3 hv_1,
+    float ld
+) {
+    metal::uint3 _e7 = pcg3d(hv_1 ^ metal::uint3(2654435769u, 2246822507u, 3266489909u));
+    float _e10 = u32_to_unit(_e7.x);
+    float theta = 6.2831855 * _e10;
+    uint row_1 = naga_f2u32(ld) * CH20_N_MARGINALS;
+    return metal::uint3(as_type<uint>(metal::cos(theta)), as_type<uint>(metal::sin(theta)), (row_1 + naga_mod(_e7.y, CH20_N_MARGINALS)) | ((row_1 + naga_mod(_e7.z, CH20_N_MARGINALS)) << 16u));
+}
+
+float ch20_cell_dict(
+    metal::float2 st,
+    metal::uint3 rot,
     metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
     bool local_6 = {};
-    uint _e7 = ch20_levels(p_5);
-    metal::uint3 _e13 = pcg3d(metal::uint3(as_type<uint>(i) * scale, as_type<uint>(j) * scale, seed));
-    float _e15 = u32_to_unit(_e13.x);
-    if (_e15 >= p_5.relative_area) {
-        return metal::float2(0.0);
-    }
-    float u1_ = (static_cast<float>(_e13.y >> 8u) + 0.5) * 0.000000059604645;
-    float _e34 = u32_to_unit(_e13.z);
-    float z = metal::clamp(metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e34), -4.0, CH20_Z_MAX);
-    float ld = metal::clamp(metal::floor((l_mean + (metal::max(p_5.density_randomization, 0.0) * z)) + 0.5), 0.0, static_cast<float>(_e7));
-    if (ld >= static_cast<float>(_e7)) {
-        return metal::float2(0.0, 1.0);
-    }
-    if (lt_1.far) {
-        return metal::float2(0.0);
-    }
-    metal::uint3 _e65 = pcg3d(_e13 ^ metal::uint3(2654435769u, 2246822507u, 3266489909u));
-    float _e68 = u32_to_unit(_e65.x);
-    float theta = 6.2831855 * _e68;
-    float c_1 = metal::cos(theta);
-    float sn = metal::sin(theta);
-    float fx = metal::abs((c_1 * lt_1.st.x) + (sn * lt_1.st.y));
-    float fy = metal::abs((-(sn) * lt_1.st.x) + (c_1 * lt_1.st.y));
+    float c_3 = as_type<float>(rot.x);
+    float sn = as_type<float>(rot.y);
+    float fx = metal::abs((c_3 * st.x) + (sn * st.y));
+    float fy = metal::abs((-(sn) * st.x) + (c_3 * st.y));
     if (!(!((fx < CH20_LAST_TEXEL)))) {
         local_6 = !((fy < CH20_LAST_TEXEL));
     } else {
         local_6 = true;
     }
-    bool _e99 = local_6;
-    if (_e99) {
-        return metal::float2(0.0);
+    bool _e29 = local_6;
+    if (_e29) {
+        return 0.0;
     }
-    uint row_1 = naga_f2u32(ld) * CH20_N_MARGINALS;
-    float _e109 = ch20_marginal(row_1 + naga_mod(_e65.y, CH20_N_MARGINALS), fx, chermain2020_dict);
-    if (_e109 <= 0.0) {
-        return metal::float2(0.0);
+    float _e34 = ch20_marginal(rot.z & 65535u, fx, chermain2020_dict);
+    if (_e34 <= 0.0) {
+        return 0.0;
     }
-    float _e118 = ch20_marginal(row_1 + naga_mod(_e65.z, CH20_N_MARGINALS), fy, chermain2020_dict);
-    return metal::float2(_e109 * _e118, 0.0);
+    float _e41 = ch20_marginal(rot.z >> 16u, fy, chermain2020_dict);
+    return _e34 * _e41;
 }
 
-int naga_f2i32(float value) {
-    return static_cast<int>(metal::clamp(value, -2147483600.0, 2147483500.0));
-}
-
-metal::float2 ch20_level_p22_(
+void ch20_fill_level(
     Chermain2020Params p_6,
     Chermain2020Pixel px_1,
     uint k_2,
-    Ch20Light lt_2,
-    metal::texture2d<float, metal::access::sample> chermain2020_dict
+    float lw,
+    uint slot,
+    thread type_8& ch20_cells,
+    thread Ch20Cache& ch20_cache
 ) {
-    bool local_7 = {};
-    metal::float2 sum = metal::float2(0.0);
     float sum_w = 0.0;
+    float beck = 0.0;
     uint count = 0u;
-    int j_1 = {};
-    int i_1 = {};
-    if (lt_2.far) {
-        bool _e7 = ch20_level_has_beckmann(p_6, k_2);
-        local_7 = !(_e7);
-    } else {
-        local_7 = false;
-    }
-    bool _e10 = local_7;
-    if (_e10) {
-        return metal::float2(0.0);
-    }
-    uint _e13 = ch20_levels(p_6);
-    float _e14 = ch20_level_mean(p_6, k_2);
-    uint scale_1 = 1u << metal::min(k_2, 31u);
-    float cells_per_uv = metal::exp2(static_cast<float>(_e13 - 1u) - static_cast<float>(k_2));
-    float r2_ = cells_per_uv * cells_per_uv;
-    float cxx = (px_1.cov[0] * r2_) + 1.0;
-    float cxy = px_1.cov[1] * r2_;
-    float cyy = (px_1.cov[2] * r2_) + 1.0;
-    float inv_det = 1.0 / metal::max((cxx * cyy) - (cxy * cxy), 0.000000000001);
-    float ixx = cyy * inv_det;
-    float ixy = -(cxy) * inv_det;
-    float iyy = cxx * inv_det;
-    metal::float2 q = (px_1.uv * cells_per_uv) - metal::float2(0.5);
-    float ey = metal::sqrt(cyy);
-    int j0_ = naga_f2i32(metal::ceil(q.y - ey));
-    int j1_ = metal::min(naga_f2i32(metal::floor(q.y + ey)), as_type<int>(as_type<uint>(j0_) + as_type<uint>(64)));
-    j_1 = j0_;
+    int j_3 = {};
+    int i_2 = {};
+    uint c = {};
+    Ch20Level _e7 = ch20_level(p_6, px_1.uv, px_1.cov, k_2);
+    uint _e8 = ch20_levels(p_6);
+    float nl = static_cast<float>(_e8);
+    uint first = ch20_cache.n_cells;
+    j_3 = _e7.j0_;
     uint2 loop_bound = uint2(4294967295u);
     bool loop_init = true;
     while(true) {
         if (metal::all(loop_bound == uint2(0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            int _e152 = j_1;
-            j_1 = as_type<int>(as_type<uint>(_e152) + as_type<uint>(1));
+            int _e97 = j_3;
+            j_3 = as_type<int>(as_type<uint>(_e97) + as_type<uint>(1));
         }
         loop_init = false;
-        int _e76 = j_1;
-        if (_e76 <= j1_) {
+        int _e21 = j_3;
+        if (_e21 <= _e7.j1_) {
         } else {
             break;
         }
         {
-            int _e78 = j_1;
-            float dy = static_cast<float>(_e78) - q.y;
-            float disc = (((ixy * ixy) * dy) * dy) - (ixx * (((iyy * dy) * dy) - 1.0));
-            if (disc <= 0.0) {
-                continue;
-            }
-            float sq = metal::sqrt(disc);
-            int i0_1 = naga_f2i32(metal::ceil(q.x + (((-(ixy) * dy) - sq) / ixx)));
-            int i1_ = naga_f2i32(metal::floor(q.x + (((-(ixy) * dy) + sq) / ixx)));
-            i_1 = i0_1;
+            int _e24 = j_3;
+            metal::int2 _e25 = ch20_row(_e7, _e24);
+            i_2 = _e25.x;
             uint2 loop_bound_1 = uint2(4294967295u);
             bool loop_init_1 = true;
             while(true) {
                 if (metal::all(loop_bound_1 == uint2(0u))) { break; }
                 loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
                 if (!loop_init_1) {
-                    int _e149 = i_1;
-                    i_1 = as_type<int>(as_type<uint>(_e149) + as_type<uint>(1));
+                    int _e94 = i_2;
+                    i_2 = as_type<int>(as_type<uint>(_e94) + as_type<uint>(1));
                 }
                 loop_init_1 = false;
-                int _e111 = i_1;
-                if (_e111 <= i1_) {
+                int _e28 = i_2;
+                if (_e28 <= _e25.y) {
                 } else {
                     break;
                 }
                 {
-                    uint _e113 = count;
-                    if (_e113 >= CH20_MAX_CELLS) {
+                    uint _e31 = count;
+                    if (_e31 >= CH20_MAX_CELLS) {
                         break;
                     }
-                    uint _e117 = count;
-                    count = _e117 + 1u;
-                    int _e119 = i_1;
-                    float dx = static_cast<float>(_e119) - q.x;
-                    float rr = (((ixx * dx) * dx) + (((2.0 * ixy) * dx) * dy)) + ((iyy * dy) * dy);
-                    float w_6 = metal::exp(-2.0 * rr) - 0.13533528;
-                    if (w_6 > 0.0) {
-                        metal::float2 _e139 = sum;
-                        int _e141 = i_1;
-                        int _e142 = j_1;
-                        metal::float2 _e143 = ch20_cell_p22_(p_6, px_1.seed, scale_1, _e14, _e141, _e142, lt_2, chermain2020_dict);
-                        sum = _e139 + (w_6 * _e143);
-                        float _e146 = sum_w;
-                        sum_w = _e146 + w_6;
+                    uint _e35 = count;
+                    count = _e35 + 1u;
+                    int _e37 = i_2;
+                    int _e38 = j_3;
+                    float _e39 = ch20_ewa(_e7, _e37, _e38);
+                    if (!((_e39 > 0.0))) {
+                        continue;
+                    }
+                    float _e43 = sum_w;
+                    sum_w = _e43 + _e39;
+                    int _e47 = i_2;
+                    int _e48 = j_3;
+                    metal::uint3 _e49 = ch20_cell_hash(px_1.seed, _e7.scale, _e47, _e48);
+                    float _e51 = u32_to_unit(_e49.x);
+                    if (_e51 >= p_6.relative_area) {
+                        continue;
+                    }
+                    float _e55 = ch20_cell_ld(p_6, _e49, _e7.l_mean);
+                    if (_e55 >= nl) {
+                        float _e57 = beck;
+                        beck = _e57 + _e39;
+                        continue;
+                    }
+                    uint _e61 = ch20_cache.rest_level;
+                    if (_e61 != CH20_NO_REST) {
+                        continue;
+                    }
+                    uint n = ch20_cache.n_cells;
+                    if (n < CH20_CACHE_USED) {
+                        metal::uint3 _e69 = ch20_cell_rotation(_e49, _e55);
+                        ch20_cells.inner[metal::min(n, 15u)] = metal::uint4(as_type<uint>(_e39), _e69);
+                        ch20_cache.n_cells = n + 1u;
+                    } else {
+                        ch20_cache.rest_level = k_2;
+                        int _e84 = j_3;
+                        ch20_cache.rest_j = _e84;
+                        int _e87 = i_2;
+                        ch20_cache.rest_i = _e87;
+                        uint _e90 = count;
+                        ch20_cache.rest_count = _e90 - 1u;
                     }
                 }
             }
         }
     }
-    metal::float2 _e154 = sum;
-    float _e155 = sum_w;
-    return _e154 / metal::float2(metal::max(_e155, 0.000000000000000000000000000001));
+    float _e99 = sum_w;
+    float f_1 = lw / metal::max(_e99, 0.000000000000000000000000000001);
+    c = first;
+    uint2 loop_bound_2 = uint2(4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e127 = c;
+            c = _e127 + 1u;
+        }
+        loop_init_2 = false;
+        uint _e104 = c;
+        uint _e107 = ch20_cache.n_cells;
+        if (_e104 < _e107) {
+        } else {
+            break;
+        }
+        {
+            uint _e110 = c;
+            metal::uint4 e_1 = ch20_cells.inner[metal::min(_e110, 15u)];
+            uint _e116 = c;
+            ch20_cells.inner[metal::min(_e116, 15u)] = metal::uint4(as_type<uint>(as_type<float>(e_1.x) * f_1), e_1.yzw);
+        }
+    }
+    float _e131 = ch20_cache.beckmann;
+    float _e132 = beck;
+    ch20_cache.beckmann = _e131 + (_e132 * f_1);
+    ch20_cache.level_scale[slot] = f_1;
+    return;
+}
+
+void ch20_fill(
+    Chermain2020Params p_7,
+    Chermain2020Pixel px_2,
+    thread type_8& ch20_cells,
+    thread Ch20Cache& ch20_cache
+) {
+    ch20_cache = Ch20Cache {true, {}, 0u, 0.0, 4294967295u, 0, 0, 0u, {}, metal::float2(0.0)};
+    float k0_ = metal::floor(px_2.lod);
+    float lw_1 = px_2.lod - k0_;
+    if (lw_1 < 1.0) {
+        ch20_fill_level(p_7, px_2, naga_f2u32(k0_), 1.0 - lw_1, 0u, ch20_cells, ch20_cache);
+    }
+    if (lw_1 > 0.0) {
+        ch20_fill_level(p_7, px_2, naga_f2u32(k0_) + 1u, lw_1, 1u, ch20_cells, ch20_cache);
+        return;
+    } else {
+        return;
+    }
+}
+
+float ch20_rest_level(
+    Chermain2020Params p_8,
+    Chermain2020Pixel px_3,
+    uint k_3,
+    metal::float2 st_1,
+    int j_start,
+    int i_start,
+    uint count_start,
+    metal::texture2d<float, metal::access::sample> chermain2020_dict
+) {
+    float sum = 0.0;
+    uint count_1 = {};
+    int j_4 = {};
+    int i_3 = {};
+    Ch20Level _e9 = ch20_level(p_8, px_3.uv, px_3.cov, k_3);
+    uint _e10 = ch20_levels(p_8);
+    float nl_1 = static_cast<float>(_e10);
+    count_1 = count_start;
+    j_4 = metal::max(j_start, _e9.j0_);
+    uint2 loop_bound_3 = uint2(4294967295u);
+    bool loop_init_3 = true;
+    while(true) {
+        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
+            int _e65 = j_4;
+            j_4 = as_type<int>(as_type<uint>(_e65) + as_type<uint>(1));
+        }
+        loop_init_3 = false;
+        int _e18 = j_4;
+        if (_e18 <= _e9.j1_) {
+        } else {
+            break;
+        }
+        {
+            int _e21 = j_4;
+            metal::int2 _e22 = ch20_row(_e9, _e21);
+            i_3 = _e22.x;
+            int _e25 = j_4;
+            if (_e25 == j_start) {
+                int _e27 = i_3;
+                i_3 = metal::max(_e27, i_start);
+            }
+            uint2 loop_bound_4 = uint2(4294967295u);
+            bool loop_init_4 = true;
+            while(true) {
+                if (metal::all(loop_bound_4 == uint2(0u))) { break; }
+                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+                if (!loop_init_4) {
+                    int _e62 = i_3;
+                    i_3 = as_type<int>(as_type<uint>(_e62) + as_type<uint>(1));
+                }
+                loop_init_4 = false;
+                int _e29 = i_3;
+                if (_e29 <= _e22.y) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e32 = count_1;
+                    if (_e32 >= CH20_MAX_CELLS) {
+                        break;
+                    }
+                    uint _e36 = count_1;
+                    count_1 = _e36 + 1u;
+                    int _e38 = i_3;
+                    int _e39 = j_4;
+                    float _e40 = ch20_ewa(_e9, _e38, _e39);
+                    if (!((_e40 > 0.0))) {
+                        continue;
+                    }
+                    int _e46 = i_3;
+                    int _e47 = j_4;
+                    metal::uint3 _e48 = ch20_cell_hash(px_3.seed, _e9.scale, _e46, _e47);
+                    float _e50 = u32_to_unit(_e48.x);
+                    if (_e50 >= p_8.relative_area) {
+                        continue;
+                    }
+                    float _e54 = ch20_cell_ld(p_8, _e48, _e9.l_mean);
+                    if (_e54 >= nl_1) {
+                        continue;
+                    }
+                    float _e56 = sum;
+                    metal::uint3 _e57 = ch20_cell_rotation(_e48, _e54);
+                    float _e58 = ch20_cell_dict(st_1, _e57, chermain2020_dict);
+                    sum = _e56 + (_e40 * _e58);
+                }
+            }
+        }
+    }
+    float _e67 = sum;
+    return _e67;
 }
 
 metal::float3 chermain2020_eval(
-    Chermain2020Params p_7,
-    Chermain2020Pixel px_2,
+    Chermain2020Params p_9,
+    Chermain2020Pixel px_4,
     Material m_4,
     metal::float3 wi_3,
     metal::float3 wo_3,
-    metal::texture2d<float, metal::access::sample> chermain2020_dict
+    metal::texture2d<float, metal::access::sample> chermain2020_dict,
+    thread type_8& ch20_cells,
+    thread Ch20Cache& ch20_cache
 ) {
+    bool local_7 = {};
     bool local_8 = {};
     bool local_9 = {};
+    metal::float2 ab = {};
+    uint c_1 = 0u;
     bool local_10 = {};
-    metal::float2 ab = metal::float2(0.0);
     bool local_11 = {};
     float p22_ = {};
     if (!((wi_3.z <= 0.0))) {
-        local_8 = wo_3.z <= 0.0;
+        local_7 = wo_3.z <= 0.0;
     } else {
-        local_8 = true;
+        local_7 = true;
     }
-    bool _e15 = local_8;
+    bool _e15 = local_7;
     if (_e15) {
         return metal::float3(0.0);
     }
-    metal::float2 alpha_12 = px_2.alpha;
-    if (px_2.mode == CH20_MODE_SMOOTH) {
-        metal::float3 _e24 = microfacet_specular_cos(wi_3, wo_3, alpha_12, NDF_BECKMANN, px_2.f0_);
-        return _e24 * px_2.smooth_scale;
+    metal::float2 alpha_12 = px_4.alpha;
+    if (px_4.mode == CH20_MODE_SMOOTH) {
+        metal::float3 _e24 = microfacet_specular_cos(wi_3, wo_3, alpha_12, NDF_BECKMANN, px_4.f0_);
+        return _e24 * px_4.smooth_scale;
     }
     metal::float3 h_5 = metal::normalize(wi_3 + wo_3);
     if (!(!((h_5.z > 0.0001)))) {
-        local_9 = metal::dot(wi_3, h_5) <= 0.0;
+        local_8 = metal::dot(wi_3, h_5) <= 0.0;
+    } else {
+        local_8 = true;
+    }
+    bool _e40 = local_8;
+    if (!(_e40)) {
+        local_9 = metal::dot(wo_3, h_5) <= 0.0;
     } else {
         local_9 = true;
     }
-    bool _e40 = local_9;
-    if (!(_e40)) {
-        local_10 = metal::dot(wo_3, h_5) <= 0.0;
-    } else {
-        local_10 = true;
-    }
-    bool _e48 = local_10;
+    bool _e48 = local_9;
     if (_e48) {
         return metal::float3(0.0);
     }
     metal::float2 slope_2 = -(h_5.xy) / metal::float2(h_5.z);
-    Ch20Light _e56 = ch20_light(p_7, alpha_12, slope_2);
-    float k0_ = metal::floor(px_2.lod);
-    float w_7 = px_2.lod - k0_;
-    uint k_3 = naga_f2u32(k0_);
-    if (w_7 < 1.0) {
-        metal::float2 _e67 = ab;
-        metal::float2 _e70 = ch20_level_p22_(p_7, px_2, k_3, _e56, chermain2020_dict);
-        ab = _e67 + ((1.0 - w_7) * _e70);
+    Ch20Light _e56 = ch20_light(p_9, alpha_12, slope_2);
+    bool _e59 = ch20_cache.ready;
+    if (!(_e59)) {
+        ch20_fill(p_9, px_4, ch20_cells, ch20_cache);
     }
-    if (w_7 > 0.0) {
-        metal::float2 _e75 = ab;
-        metal::float2 _e78 = ch20_level_p22_(p_7, px_2, k_3 + 1u, _e56, chermain2020_dict);
-        ab = _e75 + (w_7 * _e78);
+    float _e63 = ch20_cache.beckmann;
+    ab = metal::float2(0.0, _e63);
+    if (!(_e56.far)) {
+        uint2 loop_bound_5 = uint2(4294967295u);
+        bool loop_init_5 = true;
+        while(true) {
+            if (metal::all(loop_bound_5 == uint2(0u))) { break; }
+            loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+            if (!loop_init_5) {
+                uint _e92 = c_1;
+                c_1 = _e92 + 1u;
+            }
+            loop_init_5 = false;
+            uint _e71 = c_1;
+            uint _e74 = ch20_cache.n_cells;
+            if (_e71 < _e74) {
+            } else {
+                break;
+            }
+            {
+                uint _e77 = c_1;
+                metal::uint4 e_2 = ch20_cells.inner[metal::min(_e77, 15u)];
+                float _e83 = ab.x;
+                float _e88 = ch20_cell_dict(_e56.st, e_2.yzw, chermain2020_dict);
+                ab.x = _e83 + (as_type<float>(e_2.x) * _e88);
+            }
+        }
+        Ch20Cache cache = ch20_cache;
+        if (cache.rest_level != CH20_NO_REST) {
+            uint k0_1 = naga_f2u32(metal::floor(px_4.lod));
+            uint slot_1 = metal::min(cache.rest_level - k0_1, 1u);
+            float _e107 = ab.x;
+            float _e115 = ch20_rest_level(p_9, px_4, cache.rest_level, _e56.st, cache.rest_j, cache.rest_i, cache.rest_count, chermain2020_dict);
+            ab.x = _e107 + (cache.level_scale[slot_1] * _e115);
+            if (slot_1 == 0u) {
+                local_10 = (px_4.lod - metal::floor(px_4.lod)) > 0.0;
+            } else {
+                local_10 = false;
+            }
+            bool _e129 = local_10;
+            if (_e129) {
+                float _e131 = ab.x;
+                float _e140 = ch20_rest_level(p_9, px_4, k0_1 + 1u, _e56.st, CH20_ROW_MIN, CH20_ROW_MIN, 0u, chermain2020_dict);
+                ab.x = _e131 + (cache.level_scale.y * _e140);
+            }
+        }
     }
-    float _e82 = ab.x;
-    if (!((_e82 > 0.0))) {
-        float _e89 = ab.y;
-        local_11 = _e89 > 0.0;
+    float _e144 = ab.x;
+    if (!((_e144 > 0.0))) {
+        float _e151 = ab.y;
+        local_11 = _e151 > 0.0;
     } else {
         local_11 = true;
     }
-    bool _e93 = local_11;
-    if (!(_e93)) {
+    bool _e155 = local_11;
+    if (!(_e155)) {
         return metal::float3(0.0);
     }
-    float _e98 = ab.x;
-    p22_ = _e98 * ((p_7.dict_alpha * p_7.dict_alpha) / (px_2.alpha.x * px_2.alpha.y));
-    float _e109 = ab.y;
-    if (_e109 > 0.0) {
-        float _e112 = p22_;
-        float _e114 = ab.y;
-        float _e115 = ch20_p22_beckmann(slope_2, alpha_12);
-        p22_ = _e112 + (_e114 * _e115);
+    float _e160 = ab.x;
+    p22_ = _e160 * ((p_9.dict_alpha * p_9.dict_alpha) / (px_4.alpha.x * px_4.alpha.y));
+    float _e171 = ab.y;
+    if (_e171 > 0.0) {
+        float _e174 = p22_;
+        float _e176 = ab.y;
+        float _e177 = ch20_p22_beckmann(slope_2, alpha_12);
+        p22_ = _e174 + (_e176 * _e177);
     }
     float c2_2 = h_5.z * h_5.z;
-    float _e121 = p22_;
-    float d_1 = _e121 / (c2_2 * c2_2);
-    float _e125 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
-    metal::float3 _e128 = fresnel_schlick(px_2.f0_, metal::dot(wi_3, h_5));
-    metal::float3 r_1 = _e128 * ((d_1 * _e125) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    float _e183 = p22_;
+    float d_1 = _e183 / (c2_2 * c2_2);
+    float _e187 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
+    metal::float3 _e190 = fresnel_schlick(px_4.f0_, metal::dot(wi_3, h_5));
+    metal::float3 r_1 = _e190 * ((d_1 * _e187) / (4.0 * metal::max(wo_3.z, COS_EPS)));
     return metal::select(metal::float3(0.0), r_1, (r_1 >= metal::float3(0.0)) & (r_1 < metal::float3(1000000000000000000000000000000.0)));
 }
 
@@ -777,16 +1042,18 @@ struct glints_kernelInput {
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
 , metal::texture2d<float, metal::access::sample> chermain2020_dict [[texture(0)]]
-, device type_10 const& glints_samples [[buffer(0)]]
-, device type_11& glints_results [[buffer(1)]]
+, device type_12 const& glints_samples [[buffer(0)]]
+, device type_13& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Chermain2020Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
+    type_8 ch20_cells = {};
+    Ch20Cache ch20_cache = {};
     bool local = {};
-    uint i_2 = id.x;
-    if (!((i_2 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
-        local = i_2 >= (1 + (_buffer_sizes.size1 - 0 - 160) / 160);
+    uint i_4 = id.x;
+    if (!((i_4 >= (1 + (_buffer_sizes.size4 - 0 - 16) / 16)))) {
+        local = i_4 >= (1 + (_buffer_sizes.size3 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -794,14 +1061,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = glints_samples[i_2];
-    GlintSurface s_2 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz};
+    GlintsSample q = glints_samples[i_4];
+    GlintSurface s_2 = GlintSurface {q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, {}, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz, q.duv_dy_dist_seed.z, as_type<uint>(q.duv_dy_dist_seed.w), {}, q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz};
     Chermain2020Params _e43 = glints_params;
     Material _e45 = glints_material;
-    Chermain2020Pixel _e46 = chermain2020_prepare(_e43, s_2, _e45);
+    Chermain2020Pixel _e46 = chermain2020_prepare(_e43, s_2, _e45, ch20_cache);
     Chermain2020Params _e50 = glints_params;
     Material _e52 = glints_material;
-    metal::float3 _e57 = chermain2020_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz, chermain2020_dict);
-    glints_results[i_2] = metal::float4(_e57, 1.0);
+    metal::float3 _e57 = chermain2020_eval(_e50, _e46, _e52, q.wi.xyz, q.wo.xyz, chermain2020_dict, ch20_cells, ch20_cache);
+    glints_results[i_4] = metal::float4(_e57, 1.0);
     return;
 }

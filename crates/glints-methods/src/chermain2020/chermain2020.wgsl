@@ -48,6 +48,52 @@ const CH20_SQRT2: f32 = 1.4142135623730951;
 const CH20_MODE_SMOOTH: u32 = 0u;
 const CH20_MODE_GLINTS: u32 = 1u;
 
+// Per-pixel cell cache. Of a cell's work only the rotation of the half vector's slope and the
+// dictionary reads depend on the light; its EWA weight, hashes, density randomization, rotation
+// angle and marginal rows do not. They are computed once per pixel for the first
+// CH20_CACHE_CELLS dictionary cells of the footprint (both levels; top-level and discarded
+// cells need no entry), 4 words each, and read for every light. Cells beyond the cache (wide
+// footprints: up to ~150 at anisotropy 8) keep the per-light computation, resumed where the
+// cache filled (Ch20Cache.rest_*). 16 cells hold every isotropic footprint (10-22 cells over
+// the two levels) and most up to anisotropy ~2: 64 words per pixel.
+// Entry: x = EWA weight x level blend weight / the level's weight sum (f32 bits), y, z = cos and
+// sin of the cell's rotation (f32 bits), w = dictionary row of the x marginal | row of y << 16.
+// The cache is filled by the pixel's first eval that needs the cell sum (ch20_fill), not by
+// prepare, so that pixels no light reaches do not pay for it; prepare marks it stale. It is
+// per-invocation private memory: eval must follow the prepare of its own pixel in the same
+// invocation (as shade.wgsl, the probe kernels and the export kernel call them).
+const CH20_CACHE_CELLS: u32 = 16u;
+// Entries used (<= CH20_CACHE_CELLS; the tests set it to 0 and 3 to compare with the uncached
+// per-light path).
+const CH20_CACHE_USED: u32 = CH20_CACHE_CELLS;
+var<private> ch20_cells: array<vec4u, CH20_CACHE_CELLS>;
+
+struct Ch20Cache {
+    // Filled for the pixel of the last prepare.
+    ready: bool,
+    // Dictionary cells in ch20_cells.
+    n_cells: u32,
+    // The footprint's SDF is a * alpha_dict^2 / (ax ay) + b * Beckmann(slope) (eq. 11; Alg. 2
+    // and Alg. 1 blend both sums over the two levels): a from the dictionary cells, per light;
+    // b = `beckmann`, the blended, EWA-normalized weight of the cells at or above the top level,
+    // which does not depend on the light.
+    beckmann: f32,
+    // Where the cache filled: the first uncached dictionary cell is cell `rest_i` of row `rest_j`
+    // of pyramid level `rest_level` (CH20_NO_REST: none), the `rest_count`-th cell visited there;
+    // eval scans from it (and all of the next level, if that one is blended in) per light.
+    rest_level: u32,
+    rest_j: i32,
+    rest_i: i32,
+    rest_count: u32,
+    // Level blend weight / EWA weight sum of the levels floor(lod) (x) and floor(lod) + 1 (y).
+    level_scale: vec2f,
+}
+var<private> ch20_cache: Ch20Cache;
+// rest_level when every dictionary cell is in the cache.
+const CH20_NO_REST: u32 = 0xffffffffu;
+// Below every row index (a level scanned from its start).
+const CH20_ROW_MIN: i32 = -2147483647;
+
 struct Chermain2020Pixel {
     f0: vec3f,
     // CH20_MODE_SMOOTH: the smooth Beckmann BRDF times `smooth_scale`; CH20_MODE_GLINTS: the glint SDF.
@@ -80,6 +126,8 @@ fn ch20_ok(x: f32) -> bool {
 
 fn chermain2020_prepare(p: Chermain2020Params, s: GlintSurface, m: Material) -> Chermain2020Pixel {
     var px: Chermain2020Pixel;
+    // A new pixel: the cell cache of the previous one is stale.
+    ch20_cache.ready = false;
     px.f0 = material_f0(m);
     px.mode = CH20_MODE_SMOOTH;
     px.uv = s.uv;
@@ -177,14 +225,6 @@ fn ch20_level_mean(p: Chermain2020Params, k: u32) -> f32 {
     return p.log_density * CH20_INV_LN4 + f32(k) - f32(ch20_levels(p) - 1u);
 }
 
-// Whether some cell of pyramid level k can reach the dictionary's top level (analytic Beckmann):
-// the largest distribution level a cell can draw is floor(l_mean + zeta Z_MAX + 0.5) (z is
-// clamped to +-Z_MAX). The 1e-3 keeps the test conservative under rounding.
-fn ch20_level_has_beckmann(p: Chermain2020Params, k: u32) -> bool {
-    let zeta = max(p.density_randomization, 0.0);
-    return ch20_level_mean(p, k) + zeta * CH20_Z_MAX + 0.5 >= f32(ch20_levels(p)) - 1e-3;
-}
-
 // One dictionary marginal at texel coordinate f in [0, 63) of dictionary row `row`: linear
 // interpolation between stored values floor(f) and floor(f) + 1, both in one read of the packed
 // texel floor(f) / 2 (.xy for even floor(f), .yz for odd; see the dictionary layout above).
@@ -196,112 +236,220 @@ fn ch20_marginal(row: u32, f: f32) -> f32 {
     return mix(select(t.x, t.y, odd), select(t.y, t.z, odd), w);
 }
 
-// SDF of one cell (Alg. 3): cell (i, j) of a pyramid level whose coherent-index scale is `scale`
-// and mean dictionary level `l_mean`. Returns (a, b): the cell's SDF is
-// a * alpha_dict^2 / (ax ay) + b * Beckmann(slope); b is 1 for cells at the top level, else 0.
-// The two factors are the same for every cell and applied once per light by the caller.
-fn ch20_cell_p22(p: Chermain2020Params, seed: u32, scale: u32, l_mean: f32, i: i32, j: i32, lt: Ch20Light) -> vec2f {
-    let nl = ch20_levels(p);
-    // Coherent index (eq. 8, Alg. 3 line 1): the index of the cell's first level-0 descendant, so
-    // that a cell and that descendant draw the same random numbers (same marginals, rotation and
-    // density offset): with the nested dictionary, the parent keeps the child's glints.
-    let hv = pcg3d(vec3u(bitcast<u32>(i) * scale, bitcast<u32>(j) * scale, seed));
-    // Relative-area discard (Alg. 3 lines 3-4): a cell holds microfacets with probability r.
-    if u32_to_unit(hv.x) >= p.relative_area {
-        return vec2f(0.0);
-    }
-    // Density randomization (Alg. 3 lines 7-9): a normal offset of standard deviation zeta on the
-    // level (Box-Muller from two hashes; truncated at 4 sigma), rounded to a dictionary level.
-    let u1 = (f32(hv.y >> 8u) + 0.5) * (1.0 / 16777216.0);
-    let z = clamp(sqrt(-2.0 * log(u1)) * cos(2.0 * PI * u32_to_unit(hv.z)), -CH20_Z_MAX, CH20_Z_MAX);
-    let ld = clamp(floor(l_mean + max(p.density_randomization, 0.0) * z + 0.5), 0.0, f32(nl));
-    // At and above the top level, the analytic SDF (Alg. 3 lines 10-11).
-    if ld >= f32(nl) {
-        return vec2f(0.0, 1.0);
-    }
-    // Exact skip: beyond the dictionary's range for every rotation (see Ch20Light.far).
-    if lt.far {
-        return vec2f(0.0);
-    }
-    let hw = pcg3d(hv ^ vec3u(0x9e3779b9u, 0x85ebca6bu, 0xc2b2ae35u));
-    // Random rotation (Alg. 3 lines 13-15) of the slope scaled to the dictionary's roughness
-    // (eq. 11, Alg. 3 line 16): P22_alpha(s) = P22_dict(R (s alpha_dict / alpha)) alpha_dict^2 / (ax ay).
-    let theta = 2.0 * PI * u32_to_unit(hw.x);
-    let c = cos(theta);
-    let sn = sin(theta);
-    let fx = abs(c * lt.st.x + sn * lt.st.y);
-    let fy = abs(-sn * lt.st.x + c * lt.st.y);
-    // Beyond 4 sigma of the dictionary's target the marginals are stored as zero; testing both
-    // before any texture read skips the reads of cells whose y marginal is out of range.
-    if !(fx < CH20_LAST_TEXEL) || !(fy < CH20_LAST_TEXEL) {
-        return vec2f(0.0);
-    }
-    // Two marginals, drawn INDEPENDENTLY for x and y (Alg. 3 lines 17-18).
-    let row = u32(ld) * CH20_N_MARGINALS;
-    let pxm = ch20_marginal(row + hw.y % CH20_N_MARGINALS, fx);
-    if pxm <= 0.0 {
-        return vec2f(0.0);
-    }
-    let pym = ch20_marginal(row + hw.z % CH20_N_MARGINALS, fy);
-    return vec2f(pxm * pym, 0.0);
+// The EWA ellipse of the footprint at one pyramid level (Alg. 2), in cell units.
+struct Ch20Level {
+    // The pixel's centre in cell units minus 1/2: cell (i, j) is at offset (i, j) - q.
+    q: vec2f,
+    // Inverse covariance (xx, xy, yy) of footprint + reconstruction filter.
+    inv: vec3f,
+    // Rows of the ellipse's bounding box.
+    j0: i32,
+    j1: i32,
+    // Coherent-index scale 2^k and mean dictionary level of the level's cells.
+    scale: u32,
+    l_mean: f32,
 }
 
-// SDF of one pyramid level over the footprint (Alg. 2): EWA-weighted average of its cells, as
-// the (a, b) pair of ch20_cell_p22.
-fn ch20_level_p22(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, lt: Ch20Light) -> vec2f {
-    // Exact skip: no cell of this level can be Beckmann and the slope is beyond every dictionary
-    // cell's support, so every cell's SDF is 0 (the original loop would return 0 / sum_w = 0).
-    if lt.far && !ch20_level_has_beckmann(p, k) {
-        return vec2f(0.0);
-    }
+fn ch20_level(p: Chermain2020Params, uv: vec2f, cov: vec3f, k: u32) -> Ch20Level {
+    var lv: Ch20Level;
     let nl = ch20_levels(p);
-    let l_mean = ch20_level_mean(p, k);
-    let scale = 1u << min(k, 31u);
+    lv.l_mean = ch20_level_mean(p, k);
+    lv.scale = 1u << min(k, 31u);
     let cells_per_uv = exp2(f32(nl - 1u) - f32(k));
     let r2 = cells_per_uv * cells_per_uv;
     // Footprint covariance in cell units plus the unit-variance reconstruction filter (Heckbert
     // 1989 §3.5.8): the ellipse always spans at least one cell, even under magnification.
-    let cxx = px.cov.x * r2 + 1.0;
-    let cxy = px.cov.y * r2;
-    let cyy = px.cov.z * r2 + 1.0;
+    let cxx = cov.x * r2 + 1.0;
+    let cxy = cov.y * r2;
+    let cyy = cov.z * r2 + 1.0;
     let inv_det = 1.0 / max(cxx * cyy - cxy * cxy, 1e-12);
-    let ixx = cyy * inv_det;
-    let ixy = -cxy * inv_det;
-    let iyy = cxx * inv_det;
+    lv.inv = vec3f(cyy * inv_det, -cxy * inv_det, cxx * inv_det);
     // Cell (i, j) covers [i, i+1) x [j, j+1) in cell units; d = its centre minus the pixel's.
-    let q = px.uv * cells_per_uv - vec2f(0.5);
+    lv.q = uv * cells_per_uv - vec2f(0.5);
     let ey = sqrt(cyy);
-    let j0 = i32(ceil(q.y - ey));
-    let j1 = min(i32(floor(q.y + ey)), j0 + 64);
-    let cut = exp(-CH20_EWA_B);
-    var sum = vec2f(0.0);
+    lv.j0 = i32(ceil(lv.q.y - ey));
+    lv.j1 = min(i32(floor(lv.q.y + ey)), lv.j0 + 64);
+    return lv;
+}
+
+// The cells (i0, i1) of row j inside the ellipse d^T C^-1 d < 1 (a quadratic in dx); i0 > i1
+// for a row that misses it.
+fn ch20_row(lv: Ch20Level, j: i32) -> vec2i {
+    let dy = f32(j) - lv.q.y;
+    let disc = lv.inv.y * lv.inv.y * dy * dy - lv.inv.x * (lv.inv.z * dy * dy - 1.0);
+    if disc <= 0.0 {
+        return vec2i(1, 0);
+    }
+    let sq = sqrt(disc);
+    return vec2i(i32(ceil(lv.q.x + (-lv.inv.y * dy - sq) / lv.inv.x)), i32(floor(lv.q.x + (-lv.inv.y * dy + sq) / lv.inv.x)));
+}
+
+// EWA weight of cell (i, j): pbrt's truncated Gaussian exp(-b r^2) - exp(-b), <= 0 outside.
+fn ch20_ewa(lv: Ch20Level, i: i32, j: i32) -> f32 {
+    let dx = f32(i) - lv.q.x;
+    let dy = f32(j) - lv.q.y;
+    let rr = lv.inv.x * dx * dx + 2.0 * lv.inv.y * dx * dy + lv.inv.z * dy * dy;
+    return exp(-CH20_EWA_B * rr) - exp(-CH20_EWA_B);
+}
+
+// The random numbers of cell (i, j) (Alg. 3): its hash, or, through `ld`, its dictionary level.
+// Coherent index (eq. 8, Alg. 3 line 1): the index of the cell's first level-0 descendant, so
+// that a cell and that descendant draw the same random numbers (same marginals, rotation and
+// density offset): with the nested dictionary, the parent keeps the child's glints.
+fn ch20_cell_hash(seed: u32, scale: u32, i: i32, j: i32) -> vec3u {
+    return pcg3d(vec3u(bitcast<u32>(i) * scale, bitcast<u32>(j) * scale, seed));
+}
+
+// Dictionary level of a cell that holds microfacets (the relative-area discard, Alg. 3 lines
+// 3-4, is the caller's: u32_to_unit(hv.x) >= relative_area). Density randomization (Alg. 3
+// lines 7-9): a normal offset of standard deviation zeta on the level (Box-Muller from two
+// hashes; truncated at 4 sigma), rounded to a dictionary level. At and above the top level
+// (>= levels) the cell's SDF is the analytic one (Alg. 3 lines 10-11).
+fn ch20_cell_ld(p: Chermain2020Params, hv: vec3u, l_mean: f32) -> f32 {
+    let u1 = (f32(hv.y >> 8u) + 0.5) * (1.0 / 16777216.0);
+    let z = clamp(sqrt(-2.0 * log(u1)) * cos(2.0 * PI * u32_to_unit(hv.z)), -CH20_Z_MAX, CH20_Z_MAX);
+    return clamp(floor(l_mean + max(p.density_randomization, 0.0) * z + 0.5), 0.0, f32(ch20_levels(p)));
+}
+
+// The light-independent rest of a dictionary cell (ld below the top level): its random
+// rotation (Alg. 3 lines 13-15) as (cos, sin) f32 bits, and its two marginals' dictionary rows,
+// drawn INDEPENDENTLY for x and y (Alg. 3 lines 17-18), as row_x | row_y << 16 (< 3072 each).
+fn ch20_cell_rotation(hv: vec3u, ld: f32) -> vec3u {
+    let hw = pcg3d(hv ^ vec3u(0x9e3779b9u, 0x85ebca6bu, 0xc2b2ae35u));
+    let theta = 2.0 * PI * u32_to_unit(hw.x);
+    let row = u32(ld) * CH20_N_MARGINALS;
+    return vec3u(bitcast<u32>(cos(theta)), bitcast<u32>(sin(theta)), (row + hw.y % CH20_N_MARGINALS) | ((row + hw.z % CH20_N_MARGINALS) << 16u));
+}
+
+// The light-dependent part of a dictionary cell: the rotated slope (eq. 11, Alg. 3 line 16:
+// P22_alpha(s) = P22_dict(R (s alpha_dict / alpha)) alpha_dict^2 / (ax ay), the last factor the
+// caller's) and the product of the two marginals read there (Alg. 3 lines 17-18).
+fn ch20_cell_dict(st: vec2f, rot: vec3u) -> f32 {
+    let c = bitcast<f32>(rot.x);
+    let sn = bitcast<f32>(rot.y);
+    let fx = abs(c * st.x + sn * st.y);
+    let fy = abs(-sn * st.x + c * st.y);
+    // Beyond 4 sigma of the dictionary's target the marginals are stored as zero; testing both
+    // before any texture read skips the reads of cells whose y marginal is out of range.
+    if !(fx < CH20_LAST_TEXEL) || !(fy < CH20_LAST_TEXEL) {
+        return 0.0;
+    }
+    let pxm = ch20_marginal(rot.z & 0xffffu, fx);
+    if pxm <= 0.0 {
+        return 0.0;
+    }
+    return pxm * ch20_marginal(rot.z >> 16u, fy);
+}
+
+// Fill the cache for one pyramid level of blend weight `lw` (`slot` 0: floor(lod), 1: the
+// next), Alg. 2 without the light: visit the footprint's cells, sum their EWA weights, add the
+// weight of the top-level (Beckmann) cells to the cache's `beckmann`, and put the dictionary
+// cells in the cache until it is full (then record where the per-light scan resumes). Weights
+// are stored already divided by the level's weight sum and multiplied by lw, so eval only sums
+// weight x SDF over the cache.
+fn ch20_fill_level(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, lw: f32, slot: u32) {
+    let lv = ch20_level(p, px.uv, px.cov, k);
+    let nl = f32(ch20_levels(p));
+    let first = ch20_cache.n_cells;
     var sum_w = 0.0;
+    var beck = 0.0;
     var count = 0u;
-    for (var j = j0; j <= j1; j++) {
-        let dy = f32(j) - q.y;
-        // The row's span inside the ellipse d^T C^-1 d < 1: a quadratic in dx.
-        let disc = ixy * ixy * dy * dy - ixx * (iyy * dy * dy - 1.0);
-        if disc <= 0.0 {
-            continue;
-        }
-        let sq = sqrt(disc);
-        let i0 = i32(ceil(q.x + (-ixy * dy - sq) / ixx));
-        let i1 = i32(floor(q.x + (-ixy * dy + sq) / ixx));
-        for (var i = i0; i <= i1; i++) {
+    for (var j = lv.j0; j <= lv.j1; j++) {
+        let span = ch20_row(lv, j);
+        for (var i = span.x; i <= span.y; i++) {
             if count >= CH20_MAX_CELLS {
                 break;
             }
             count++;
-            let dx = f32(i) - q.x;
-            let rr = ixx * dx * dx + 2.0 * ixy * dx * dy + iyy * dy * dy;
-            let w = exp(-CH20_EWA_B * rr) - cut;
-            if w > 0.0 {
-                sum += w * ch20_cell_p22(p, px.seed, scale, l_mean, i, j, lt);
-                sum_w += w;
+            let w = ch20_ewa(lv, i, j);
+            if !(w > 0.0) {
+                continue;
+            }
+            sum_w += w;
+            let hv = ch20_cell_hash(px.seed, lv.scale, i, j);
+            if u32_to_unit(hv.x) >= p.relative_area {
+                continue;
+            }
+            let ld = ch20_cell_ld(p, hv, lv.l_mean);
+            if ld >= nl {
+                beck += w;
+                continue;
+            }
+            if ch20_cache.rest_level != CH20_NO_REST {
+                continue;
+            }
+            let n = ch20_cache.n_cells;
+            if n < CH20_CACHE_USED {
+                let rot = ch20_cell_rotation(hv, ld);
+                ch20_cells[min(n, CH20_CACHE_CELLS - 1u)] = vec4u(bitcast<u32>(w), rot);
+                ch20_cache.n_cells = n + 1u;
+            } else {
+                ch20_cache.rest_level = k;
+                ch20_cache.rest_j = j;
+                ch20_cache.rest_i = i;
+                ch20_cache.rest_count = count - 1u;
             }
         }
     }
-    return sum / max(sum_w, 1e-30);
+    // Alg. 2's normalization by the weight sum, and Alg. 1's level blend.
+    let f = lw / max(sum_w, 1e-30);
+    for (var c = first; c < ch20_cache.n_cells; c++) {
+        let e = ch20_cells[min(c, CH20_CACHE_CELLS - 1u)];
+        ch20_cells[min(c, CH20_CACHE_CELLS - 1u)] = vec4u(bitcast<u32>(bitcast<f32>(e.x) * f), e.yzw);
+    }
+    ch20_cache.beckmann += beck * f;
+    ch20_cache.level_scale[slot] = f;
+}
+
+// The light-independent part of both levels' cells (Alg. 1 lines 6-8, Alg. 2, Alg. 3 up to the
+// rotation) into the cache, once per pixel.
+fn ch20_fill(p: Chermain2020Params, px: Chermain2020Pixel) {
+    ch20_cache = Ch20Cache(true, 0u, 0.0, CH20_NO_REST, 0, 0, 0u, vec2f(0.0));
+    let k0 = floor(px.lod);
+    let lw = px.lod - k0;
+    if lw < 1.0 {
+        ch20_fill_level(p, px, u32(k0), 1.0 - lw, 0u);
+    }
+    if lw > 0.0 {
+        ch20_fill_level(p, px, u32(k0) + 1u, lw, 1u);
+    }
+}
+
+// The uncached dictionary cells of pyramid level k, from cell `i_start` of row `j_start` on
+// (`count` cells of the level visited before it), for one light: sum of EWA weight x
+// dictionary SDF (Alg. 2's sum without the normalization, which the caller applies).
+fn ch20_rest_level(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, st: vec2f, j_start: i32, i_start: i32, count_start: u32) -> f32 {
+    let lv = ch20_level(p, px.uv, px.cov, k);
+    let nl = f32(ch20_levels(p));
+    var sum = 0.0;
+    var count = count_start;
+    for (var j = max(j_start, lv.j0); j <= lv.j1; j++) {
+        let span = ch20_row(lv, j);
+        var i = span.x;
+        if j == j_start {
+            i = max(i, i_start);
+        }
+        for (; i <= span.y; i++) {
+            if count >= CH20_MAX_CELLS {
+                break;
+            }
+            count++;
+            let w = ch20_ewa(lv, i, j);
+            if !(w > 0.0) {
+                continue;
+            }
+            let hv = ch20_cell_hash(px.seed, lv.scale, i, j);
+            if u32_to_unit(hv.x) >= p.relative_area {
+                continue;
+            }
+            let ld = ch20_cell_ld(p, hv, lv.l_mean);
+            if ld >= nl {
+                continue;
+            }
+            sum += w * ch20_cell_dict(st, ch20_cell_rotation(hv, ld));
+        }
+    }
+    return sum;
 }
 
 fn chermain2020_eval(p: Chermain2020Params, px: Chermain2020Pixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {
@@ -319,16 +467,31 @@ fn chermain2020_eval(p: Chermain2020Params, px: Chermain2020Pixel, m: Material, 
     }
     let slope = -h.xy / h.z;
     let lt = ch20_light(p, alpha, slope);
-    // Blend of the two levels around the footprint's LOD (Alg. 1 lines 6-8).
-    let k0 = floor(px.lod);
-    let w = px.lod - k0;
-    let k = u32(k0);
-    var ab = vec2f(0.0);
-    if w < 1.0 {
-        ab += (1.0 - w) * ch20_level_p22(p, px, k, lt);
+    // The pixel's light-independent cell data, at its first light that gets here.
+    if !ch20_cache.ready {
+        ch20_fill(p, px);
     }
-    if w > 0.0 {
-        ab += w * ch20_level_p22(p, px, k + 1u, lt);
+    // Blend of the two levels around the footprint's LOD (Alg. 1 lines 6-8) as the (a, b) of
+    // Ch20Cache.beckmann: b from the cache; a sums the dictionary cells' weight x SDF, from the
+    // cell cache and, past it, per light.
+    var ab = vec2f(0.0, ch20_cache.beckmann);
+    // Exact skip: beyond the dictionary's range for every rotation (see Ch20Light.far), every
+    // dictionary cell's SDF is 0.
+    if !lt.far {
+        for (var c = 0u; c < ch20_cache.n_cells; c++) {
+            let e = ch20_cells[min(c, CH20_CACHE_CELLS - 1u)];
+            ab.x += bitcast<f32>(e.x) * ch20_cell_dict(lt.st, e.yzw);
+        }
+        let cache = ch20_cache;
+        if cache.rest_level != CH20_NO_REST {
+            let k0 = u32(floor(px.lod));
+            let slot = min(cache.rest_level - k0, 1u);
+            ab.x += cache.level_scale[slot] * ch20_rest_level(p, px, cache.rest_level, lt.st, cache.rest_j, cache.rest_i, cache.rest_count);
+            // The cache filled in the first level: all of the second one, if blended in.
+            if slot == 0u && px.lod - floor(px.lod) > 0.0 {
+                ab.x += cache.level_scale.y * ch20_rest_level(p, px, k0 + 1u, lt.st, CH20_ROW_MIN, CH20_ROW_MIN, 0u);
+            }
+        }
     }
     // Exact skip: a zero SDF gives a zero BRDF (the select below would return 0 too).
     if !(ab.x > 0.0 || ab.y > 0.0) {

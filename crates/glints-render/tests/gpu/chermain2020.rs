@@ -39,11 +39,15 @@ fn method() -> &'static MethodInfo {
 }
 
 fn run(params: &ParamValues, cases: &[Case]) -> Vec<f32> {
+    run_on(method(), params, cases)
+}
+
+fn run_on(m: &MethodInfo, params: &ParamValues, cases: &[Case]) -> Vec<f32> {
     let input: Vec<[f32; 4]> = cases
         .iter()
         .flat_map(|c| [f3(c.wi, c.seed as f32), f3(c.wo, if c.glints { 1.0 } else { 0.0 }), [c.uv[0], c.uv[1], c.alpha[0], c.alpha[1]], [c.dx[0], c.dx[1], c.dy[0], c.dy[1]]])
         .collect();
-    let out = probe::run_method(&gpu(), method(), params, UV_FOOTPRINT_PROBE, &input, cases.len() as u32, 1).unwrap();
+    let out = probe::run_method(&gpu(), m, params, UV_FOOTPRINT_PROBE, &input, cases.len() as u32, 1).unwrap();
     out.iter().map(|v| v[0]).collect()
 }
 
@@ -322,4 +326,184 @@ fn chermain2020_sparkles_inside_the_highlight_with_its_mean_radiance() {
         // One image: glint noise allows 10 % (the expectation is tested by the convergence test).
         assert!((mb / ma - 1.0).abs() < 0.10, "{name}: mean highlight luminance {mb} vs none {ma}");
     }
+}
+
+/// A copy of the method whose WGSL has `from` replaced by `to`. Panics if `from` is not in the
+/// WGSL, so the test cannot silently compare the method with itself after an edit.
+fn variant(from: &str, to: &str) -> &'static MethodInfo {
+    let m = method();
+    assert!(m.wgsl.contains(from), "variant: `{from}` not found in chermain2020.wgsl");
+    let src: &'static str = Box::leak(m.wgsl.replacen(from, to, 1).into_boxed_str());
+    Box::leak(Box::new(MethodInfo { wgsl: src, ..*m }))
+}
+
+#[test]
+fn chermain2020_cell_cache_equals_the_per_light_cells() {
+    // The per-pixel cell cache (each dictionary cell's weight, rotation and rows computed once
+    // per pixel; eval only rotates the slope and reads) must give the values of the per-light
+    // computation of every cell: the method vs the same WGSL with no cache entries (every cell
+    // through the per-light scan, i.e. the computation before the cache) and with 3 entries (the
+    // scan resumes after the cache, mid-row or in the next level, in most cases here). Over
+    // footprints from isotropic to beyond the anisotropy clamp, at densities with strong glints
+    // (14), the default (20) and mostly top-level (analytic Beckmann) cells (30), relative area
+    // 0.3 and anisotropy 16, directions on and off the highlight. Equal up to float rounding
+    // (the cache folds the level's normalization into each weight): 1e-5 relative.
+    const USED: &str = "const CH20_CACHE_USED: u32 = CH20_CACHE_CELLS;";
+    let uncached = variant(USED, "const CH20_CACHE_USED: u32 = 0u;");
+    let three = variant(USED, "const CH20_CACHE_USED: u32 = 3u;");
+    // Control: with 3 entries and the resumed scan left out, many values must change (so the
+    // cases do overflow the cache and the comparison tests the resume).
+    const REST: &str = "ab.x += cache.level_scale[slot] * ch20_rest_level(";
+    let src3: &'static str = Box::leak(three.wgsl.replacen(REST, "ab.x += 0.0 * ch20_rest_level(", 1).into_boxed_str());
+    assert!(three.wgsl.contains(REST), "`{REST}` not found in chermain2020.wgsl");
+    let no_rest: &'static MethodInfo = Box::leak(Box::new(MethodInfo { wgsl: src3, ..*three }));
+    let mut rng = SplitMix64::new(2020);
+    let mut u = move || rng.next_f64();
+    let sets = [
+        with(&[("log_density", 14.0)]),
+        with(&[]),
+        with(&[("log_density", 30.0)]),
+        with(&[("relative_area", 0.3), ("max_anisotropy", 16.0)]),
+    ];
+    for (si, p) in sets.iter().enumerate() {
+        let cases: Vec<Case> = (0..3000)
+            .map(|_| {
+                let minor = (1e-5f64 * (1e-2f64 / 1e-5).powf(u())) as f32;
+                let ratio = (20f64.powf(u())) as f32;
+                let (dx, dy) = footprint(minor, ratio, (std::f64::consts::TAU * u()) as f32);
+                let th_o = u() * 1.3;
+                let th_i = (th_o + (u() - 0.5) * 1.2).clamp(0.0, 1.5);
+                let wi = r::sph(th_i, std::f64::consts::PI + (u() - 0.5) * 1.0);
+                let alpha = if u() < 0.5 { [0.5, 0.5] } else { [0.2, 0.4] };
+                Case { wi, wo: r::sph(th_o, 0.0), uv: [(8.0 * u()) as f32, (8.0 * u()) as f32], dx, dy, seed: (u() * 1e6) as u32, glints: true, alpha }
+            })
+            .collect();
+        let a = run(p, &cases);
+        let b = run_on(uncached, p, &cases);
+        let c = run_on(three, p, &cases);
+        let d = run_on(no_rest, p, &cases);
+        let (mut differ, mut resumed, mut nonzero) = (0usize, 0usize, 0usize);
+        for i in 0..cases.len() {
+            let tol = 1e-5 * a[i].abs().max(b[i].abs()) + 1e-30;
+            for (name, v) in [("no cache", b[i]), ("3 entries", c[i])] {
+                if (a[i] - v).abs() > tol {
+                    differ += 1;
+                    eprintln!("set {si} case {i}: cache {} vs {name} {v} ({:?})", a[i], cases[i]);
+                }
+            }
+            resumed += usize::from((d[i] - c[i]).abs() > 1e-3 * c[i].abs());
+            nonzero += usize::from(a[i] > 0.0);
+        }
+        eprintln!("chermain2020 cell cache, set {si}: {differ} of {} values differ; resumed scan changes {resumed}; {nonzero} non-zero", 2 * cases.len());
+        assert_eq!(differ, 0, "set {si}: the cell cache changed {differ} values");
+        assert!(nonzero > cases.len() / 10, "set {si}: only {nonzero} non-zero values: the cases miss the highlight");
+        // Set 2 (density 30) has mostly top-level cells: the dictionary cells are few.
+        if si != 2 {
+            assert!(resumed > cases.len() / 10, "set {si}: the resumed scan matters in only {resumed} cases: the comparison does not test it");
+        }
+    }
+}
+
+#[test]
+fn chermain2020_forward_equals_deferred_with_several_lights() {
+    // The cell cache is per-invocation private memory filled at a pixel's first light, in a
+    // fragment shader on the forward path and in the compute shader of the deferred path (tile
+    // light lists): both must give the same sparkles under several lights. Plane and sphere
+    // with their key light and three more point lights around it.
+    use super::support::{luminance, renderer};
+    use glints_render::scene::{Light, LightKind};
+    use glints_render::{FrameSettings, Scene, ShadingPath};
+    let r = renderer();
+    for name in ["plane", "sphere"] {
+        let mut scene = Scene::load(name).unwrap();
+        scene.set_method(method(), "default").unwrap();
+        let key = scene.lights[0];
+        let LightKind::Point { position, range } = key.kind else { panic!("{name}: the first light is not a point light") };
+        for (k, off) in [glam::Vec3::new(1.5, 0.0, 0.5), glam::Vec3::new(-1.0, 0.3, 1.0), glam::Vec3::new(0.2, 0.5, -1.5)].into_iter().enumerate() {
+            scene.lights.push(Light { kind: LightKind::Point { position: position + off, range }, color: glam::Vec3::new(1.0, 0.8 + 0.1 * k as f32, 0.7), intensity: key.intensity * 0.7 });
+        }
+        let f = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Forward, ..Default::default() }).unwrap();
+        let d = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Deferred, ..Default::default() }).unwrap();
+        let mut diffs = Vec::new();
+        let mut lum = Vec::new();
+        for (a, b) in f.hdr.iter().zip(&d.hdr) {
+            if a[3] > 0.0 && b[3] > 0.0 {
+                diffs.push(f64::from((luminance(*a) - luminance(*b)).abs()));
+                lum.push(f64::from(luminance(*a)));
+            }
+        }
+        let l1 = diffs.iter().sum::<f64>() / lum.iter().sum::<f64>();
+        diffs.sort_by(f64::total_cmp);
+        lum.sort_by(f64::total_cmp);
+        let scale = lum[lum.len() * 99 / 100].max(1e-6);
+        let p99 = diffs[diffs.len() * 99 / 100] / scale;
+        eprintln!("chermain2020 {name}, 4 lights: forward vs deferred relative L1 {l1:.2e}, p99 {p99:.2e}");
+        assert!(d.hdr.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)));
+        // The bounds of deliot2023's forward = deferred test (f16 G-buffer derivatives move the
+        // LOD blend a little); a stale or shared cache re-draws the sparkles (L1 of order 1).
+        assert!(l1 < 0.008 && p99 < 0.02, "{name}: forward and deferred differ (L1 {l1}, p99 {p99})");
+    }
+}
+
+#[test]
+fn chermain2020_prepare_of_another_pixel_resets_the_cache() {
+    // The cache belongs to the last prepare of the invocation: a probe that first prepares and
+    // evaluates another pixel (item i ^ 1: another footprint, seed and directions), then item i,
+    // must give item i's own value. A cache that survived the first pixel would give i the
+    // other pixel's cells.
+    const TWICE: &str = "
+fn surface_of(i: u32) -> GlintSurface {
+    var s: GlintSurface;
+    s.uv = probe_in[4u * i + 2u].xy;
+    s.duv_dx = probe_in[4u * i + 3u].xy;
+    s.duv_dy = probe_in[4u * i + 3u].zw;
+    s.wo = probe_in[4u * i + 1u].xyz;
+    s.seed = u32(probe_in[4u * i].w);
+    s.n = vec3f(0.0, 0.0, 1.0);
+    return s;
+}
+fn material_of(i: u32) -> Material {
+    let c = probe_in[4u * i + 2u];
+    return Material(vec3f(1.0), 1.0, c.zw, 1u, 0u, 0.04, u32(probe_in[4u * i].w), u32(probe_in[4u * i + 1u].w), 0u);
+}
+fn probe(i: u32) {
+    let o = i ^ 1u;
+    let so = surface_of(o);
+    let mo = material_of(o);
+    let first = method_eval(probe_params, method_prepare(probe_params, so, mo), mo, probe_in[4u * o].xyz, so.wo);
+    let s = surface_of(i);
+    let m = material_of(i);
+    let px = method_prepare(probe_params, s, m);
+    probe_out[i] = vec4f(method_eval(probe_params, px, m, probe_in[4u * i].xyz, s.wo).x, first.x, 0.0, 0.0);
+}
+";
+    let mut rng = SplitMix64::new(5);
+    let mut u = move || rng.next_f64();
+    let cases: Vec<Case> = (0..2048)
+        .map(|_| {
+            let minor = (1e-5f64 * (1e-3f64 / 1e-5).powf(u())) as f32;
+            let (dx, dy) = footprint(minor, 1.0 + 2.0 * u() as f32, (std::f64::consts::TAU * u()) as f32);
+            let th = u() * 0.8;
+            Case { wi: r::sph(th, std::f64::consts::PI), wo: r::sph(th + 0.1 * (u() - 0.5), 0.0), uv: [(4.0 * u()) as f32, (4.0 * u()) as f32], dx, dy, seed: (u() * 1e6) as u32, glints: true, alpha: [0.5, 0.5] }
+        })
+        .collect();
+    let p = with(&[("log_density", 14.0)]);
+    let single = run(&p, &cases);
+    let input: Vec<[f32; 4]> = cases
+        .iter()
+        .flat_map(|c| [f3(c.wi, c.seed as f32), f3(c.wo, if c.glints { 1.0 } else { 0.0 }), [c.uv[0], c.uv[1], c.alpha[0], c.alpha[1]], [c.dx[0], c.dx[1], c.dy[0], c.dy[1]]])
+        .collect();
+    let out = probe::run_method(&gpu(), method(), &p, TWICE, &input, cases.len() as u32, 1).unwrap();
+    let mut differ = 0;
+    let mut pairs_differ = 0;
+    for i in 0..cases.len() {
+        differ += usize::from(out[i][0] != single[i]);
+        // The first value of the probe is item i ^ 1's, which must differ from i's in most
+        // pairs (or the test could not see a stale cache).
+        pairs_differ += usize::from(single[i ^ 1] != single[i]);
+        assert_eq!(out[i][1], single[i ^ 1], "item {i}: the first pixel's value itself changed");
+    }
+    eprintln!("chermain2020 cache reset: {differ} of {} values differ after another pixel; {pairs_differ} pairs differ", cases.len());
+    assert_eq!(differ, 0, "{differ} values changed when another pixel was prepared and evaluated first");
+    assert!(pairs_differ > cases.len() / 2, "only {pairs_differ} pairs differ");
 }
