@@ -287,8 +287,9 @@ const CH20_MODE_GLINTS: u32 = 1u;
 // CH20_CACHE_CELLS dictionary cells of the footprint (both levels; top-level and discarded
 // cells need no entry), 4 words each, and read for every light. Cells beyond the cache (wide
 // footprints: up to ~150 at anisotropy 8) keep the per-light computation, resumed where the
-// cache filled (Ch20Cache.rest_*). 16 cells hold every isotropic footprint (10-22 cells over
-// the two levels) and most up to anisotropy ~2: 64 words per pixel.
+// cache filled (Ch20Cache.rest_*). An isotropic footprint covers about pi (1.25 m^2 + 2) =
+// 10-22 cells over its two levels (m in [1, 2): its minor axis in cells of the finer level), so
+// 16 entries (64 words per pixel) hold all of them for m <= 1.57, 65 % of each LOD step.
 // Entry: x = EWA weight x level blend weight / the level's weight sum (f32 bits), y, z = cos and
 // sin of the cell's rotation (f32 bits), w = dictionary row of the x marginal | row of y << 16.
 // The cache is filled by the pixel's first eval that needs the cell sum (ch20_fill), not by
