@@ -119,6 +119,7 @@ const float WANG2016_MIN_RATIO = 0.0625;
 const mat3x3 WANG2016_ROT = mat3x3(vec3(0.5731379, 0.7403488, -0.3512785), vec3(-0.6090066, 0.6716445, 0.4219059), vec3(0.5482918, -0.0278793, 0.8358223));
 const int KICA2024_NOISE_SIZE = 64;
 const float KICA2024_TEXELS_PER_UNIT = 4.0;
+const float KICA2024_NOISE_RANGE = 1.25;
 const float KICA2024_RHO_S = 0.045;
 const float KICA2024_NOISE_CELLS = 75.0;
 const uint KICA2024_NOISE_RUNTIME = 0u;
@@ -126,12 +127,12 @@ const uint KICA2024_NOISE_RUNTIME = 0u;
 #ifndef KICA2024_NOISE_BINDING
 #define KICA2024_NOISE_BINDING 4
 #endif
-layout(binding = KICA2024_NOISE_BINDING) uniform sampler3D kica2024_noise;
+layout(binding = KICA2024_NOISE_BINDING) uniform usampler3D kica2024_noise;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
-layout(std430, binding = 0) readonly buffer type_12_block_0Compute { GlintsSample glints_samples[]; };
+layout(std430, binding = 0) readonly buffer type_11_block_0Compute { GlintsSample glints_samples[]; };
 
-layout(std430, binding = 1) buffer type_13_block_1Compute { vec4 glints_results[]; };
+layout(std430, binding = 1) buffer type_12_block_1Compute { vec4 glints_results[]; };
 
 layout(std140, binding = 2) uniform Material_block_2Compute { Material glints_material; };
 
@@ -331,8 +332,8 @@ float perlin_grad(uint h_3, vec3 d) {
         local_3 = true;
     }
     bool _e17 = local_3;
-    float v_4 = ((h_3 < 4u) ? d.y : (_e17 ? d.x : d.z));
-    return ((((h_3 & 1u) == 0u) ? u_2 : -(u_2)) + (((h_3 & 2u) == 0u) ? v_4 : -(v_4)));
+    float v_3 = ((h_3 < 4u) ? d.y : (_e17 ? d.x : d.z));
+    return ((((h_3 & 1u) == 0u) ? u_2 : -(u_2)) + (((h_3 & 2u) == 0u) ? v_3 : -(v_3)));
 }
 
 float perlin_corner(ivec3 c, vec3 d_1) {
@@ -410,8 +411,8 @@ vec3 wang2016_seed_shift(uint seed, uint k) {
 vec2 wang2016_band(float z) {
     float zc = clamp(z, WANG2016_Z_MIN, WANG2016_Z_MAX);
     float l = (log(zc) * WANG2016_INV_LN_BAND);
-    float k_3 = floor(l);
-    return vec2(k_3, (l - k_3));
+    float k_2 = floor(l);
+    return vec2(k_2, (l - k_2));
 }
 
 float wang2016_r2_(float size, float density) {
@@ -474,11 +475,11 @@ Wang2016Pixel wang2016_prepare(Wang2016Params p, GlintSurface s_1, Material m_2)
         }
         {
             uint _e26 = j;
-            float k_4 = (_e13.x + float(_e26));
+            float k_3 = (_e13.x + float(_e26));
             uint _e33 = j;
             float w_6 = ((_e33 == 1u) ? _e13.y : (1.0 - _e13.y));
-            vec3 _e40 = wang2016_seed_shift(s_1.seed, uint(int(k_4)));
-            SparkleCell _e46 = wang2016_cell(s_1.pos_obj, s_1.wo, k_4, p.sparkle_density, p.view_amount, _e40, p.noise_density);
+            vec3 _e40 = wang2016_seed_shift(s_1.seed, uint(int(k_3)));
+            SparkleCell _e46 = wang2016_cell(s_1.pos_obj, s_1.wo, k_3, p.sparkle_density, p.view_amount, _e40, p.noise_density);
             float _e47 = mask;
             float _e50 = perlin3_(_e46.noise_at);
             float _e55 = wang2016_sparkle(_e46.local, _e50, p.noise_amount, _e16, _e17, (p.anisotropy != 0u));
@@ -497,46 +498,17 @@ vec3 wang2016_eval(Wang2016Params p_1, Wang2016Pixel px_1, Material m_3, vec3 wi
 }
 
 float kica2024_noise_texture(vec3 u) {
-    float v_3[8] = float[8](0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    int k_2 = 0;
     vec3 x_3 = ((u - (floor((u / vec3(16.0))) * 16.0)) * KICA2024_TEXELS_PER_UNIT);
     vec3 c_3 = floor(x_3);
     vec3 f_1 = (x_3 - c_3);
-    ivec3 i_1 = ivec3(c_3);
-    bool loop_init_1 = true;
-    while(true) {
-        if (!loop_init_1) {
-            int _e49 = k_2;
-            k_2 = (_e49 + 1);
-        }
-        loop_init_1 = false;
-        int _e15 = k_2;
-        if ((_e15 < 8)) {
-        } else {
-            break;
-        }
-        {
-            int _e18 = k_2;
-            int _e21 = k_2;
-            int _e26 = k_2;
-            ivec3 o_1 = ivec3((_e18 & 1), ((_e21 >> 1u) & 1), ((_e26 >> 2u) & 1));
-            ivec3 t_2 = ((i_1 + o_1) % ivec3(64));
-            int _e36 = k_2;
-            vec4 _e46 = texelFetch(kica2024_noise, ((t_2 + ivec3(64)) % ivec3(64)), 0);
-            v_3[_e36] = _e46.x;
-        }
-    }
-    float _e52 = v_3[0];
-    float _e54 = v_3[1];
-    float _e58 = v_3[2];
-    float _e60 = v_3[3];
-    float x0_ = mix(mix(_e52, _e54, f_1.x), mix(_e58, _e60, f_1.x), f_1.y);
-    float _e66 = v_3[4];
-    float _e68 = v_3[5];
-    float _e72 = v_3[6];
-    float _e74 = v_3[7];
-    float x1_ = mix(mix(_e66, _e68, f_1.x), mix(_e72, _e74, f_1.x), f_1.y);
-    return mix(x0_, x1_, f_1.z);
+    uvec4 t_2 = texelFetch(kica2024_noise, (ivec3(c_3) & ivec3(63)), 0);
+    vec2 c0_ = unpackSnorm2x16(t_2.x);
+    vec2 c1_ = unpackSnorm2x16(t_2.y);
+    vec2 c2_2 = unpackSnorm2x16(t_2.z);
+    vec2 c3_ = unpackSnorm2x16(t_2.w);
+    vec4 ex = mix(vec4(c0_.x, c1_.x, c2_2.x, c3_.x), vec4(c0_.y, c1_.y, c2_2.y, c3_.y), f_1.x);
+    vec2 ey = mix(ex.xz, ex.yw, f_1.y);
+    return (KICA2024_NOISE_RANGE * mix(ey.x, ey.y, f_1.z));
 }
 
 float kica2024_noise_at(Kica2024Params p_2, vec3 u_1) {
@@ -601,13 +573,13 @@ Kica2024Pixel kica2024_prepare(Kica2024Params p_3, GlintSurface s_2, Material m_
     vec4 _e59 = wang2016_footprint(s_2);
     float noise_scale = (p_3.jitter_scale / KICA2024_NOISE_CELLS);
     uint grids = min(max(p_3.grid_count, 1u), 10u);
-    bool loop_init_2 = true;
+    bool loop_init_1 = true;
     while(true) {
-        if (!loop_init_2) {
+        if (!loop_init_1) {
             uint _e116 = g;
             g = (_e116 + 1u);
         }
-        loop_init_2 = false;
+        loop_init_1 = false;
         uint _e71 = g;
         if ((_e71 < grids)) {
         } else {
@@ -615,13 +587,13 @@ Kica2024Pixel kica2024_prepare(Kica2024Params p_3, GlintSurface s_2, Material m_
         }
         {
             j_1 = 0u;
-            bool loop_init_3 = true;
+            bool loop_init_2 = true;
             while(true) {
-                if (!loop_init_3) {
+                if (!loop_init_2) {
                     uint _e113 = j_1;
                     j_1 = (_e113 + 1u);
                 }
-                loop_init_3 = false;
+                loop_init_2 = false;
                 uint _e75 = j_1;
                 uint _e76 = n_lev;
                 if ((_e75 < _e76)) {
@@ -631,11 +603,11 @@ Kica2024Pixel kica2024_prepare(Kica2024Params p_3, GlintSurface s_2, Material m_
                 {
                     float _e78 = lev0_;
                     uint _e79 = j_1;
-                    float k_5 = (_e78 + float(_e79));
+                    float k_4 = (_e78 + float(_e79));
                     uint _e83 = g;
                     uint _e87 = pcg((s_2.seed ^ (_e83 * 2654435769u)));
-                    vec3 _e90 = wang2016_seed_shift(_e87, uint(int(k_5)));
-                    SparkleCell _e97 = wang2016_cell(s_2.pos_obj, s_2.wo, k_5, p_3.sparkle_density, p_3.view_amount, _e90, (p_3.noise_density * noise_scale));
+                    vec3 _e90 = wang2016_seed_shift(_e87, uint(int(k_4)));
+                    SparkleCell _e97 = wang2016_cell(s_2.pos_obj, s_2.wo, k_4, p_3.sparkle_density, p_3.view_amount, _e90, (p_3.noise_density * noise_scale));
                     float _e98 = mask_1;
                     uint _e99 = j_1;
                     float _e101 = w_5[_e99];
@@ -663,9 +635,9 @@ vec3 kica2024_eval(Kica2024Params p_4, Kica2024Pixel px_3, Material m_5, vec3 wi
 void main() {
     uvec3 id = gl_GlobalInvocationID;
     bool local = false;
-    uint i_2 = id.x;
-    if (!((i_2 >= uint(glints_results.length())))) {
-        local = (i_2 >= uint(glints_samples.length()));
+    uint i_1 = id.x;
+    if (!((i_1 >= uint(glints_results.length())))) {
+        local = (i_1 >= uint(glints_samples.length()));
     } else {
         local = true;
     }
@@ -673,7 +645,7 @@ void main() {
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = glints_samples[i_2];
+    GlintsSample q_1 = glints_samples[i_1];
     GlintSurface s_4 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz);
     Kica2024Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -681,7 +653,7 @@ void main() {
     Kica2024Params _e50 = glints_params;
     Material _e52 = glints_material;
     vec3 _e57 = kica2024_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results[i_2] = vec4(_e57, 1.0);
+    glints_results[i_1] = vec4(_e57, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

@@ -132,12 +132,13 @@ static const float WANG2016_MIN_RATIO = 0.0625;
 static const float3x3 WANG2016_ROT = float3x3(float3(0.5731379, 0.7403488, -0.3512785), float3(-0.6090066, 0.6716445, 0.4219059), float3(0.5482918, -0.0278793, 0.8358223));
 static const int KICA2024_NOISE_SIZE = int(64);
 static const float KICA2024_TEXELS_PER_UNIT = 4.0;
+static const float KICA2024_NOISE_RANGE = 1.25;
 static const float KICA2024_RHO_S = 0.045;
 static const float KICA2024_NOISE_CELLS = 75.0;
 static const uint KICA2024_NOISE_RUNTIME = 0u;
 
 #ifndef KICA2024_NOISE_DECLARED
-Texture3D<float4> kica2024_noise : register(t2, space1);
+Texture3D<uint4> kica2024_noise : register(t2, space1);
 #endif
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 ByteAddressBuffer glints_samples : register(t0);
@@ -362,8 +363,8 @@ float perlin_grad(uint h_3, float3 d)
         local_3 = true;
     }
     bool _e17 = local_3;
-    float v_4 = ((h_3 < 4u) ? d.y : (_e17 ? d.x : d.z));
-    return ((((h_3 & 1u) == 0u) ? u_2 : -(u_2)) + (((h_3 & 2u) == 0u) ? v_4 : -(v_4)));
+    float v_3 = ((h_3 < 4u) ? d.y : (_e17 ? d.x : d.z));
+    return ((((h_3 & 1u) == 0u) ? u_2 : -(u_2)) + (((h_3 & 2u) == 0u) ? v_3 : -(v_3)));
 }
 
 float perlin_corner(int3 c, float3 d_1)
@@ -452,8 +453,8 @@ float2 wang2016_band(float z)
 {
     float zc = clamp(z, WANG2016_Z_MIN, WANG2016_Z_MAX);
     float l = (log(zc) * WANG2016_INV_LN_BAND);
-    float k_3 = floor(l);
-    return float2(k_3, (l - k_3));
+    float k_2 = floor(l);
+    return float2(k_2, (l - k_2));
 }
 
 float wang2016_r2_(float size, float density)
@@ -539,11 +540,11 @@ Wang2016Pixel wang2016_prepare(Wang2016Params p, GlintSurface s_1, Material m_2)
         }
         {
             uint _e26 = j;
-            float k_4 = (_e13.x + float(_e26));
+            float k_3 = (_e13.x + float(_e26));
             uint _e33 = j;
             float w_6 = ((_e33 == 1u) ? _e13.y : (1.0 - _e13.y));
-            const float3 _e40 = wang2016_seed_shift(s_1.seed, asuint(naga_f2i32(k_4)));
-            const SparkleCell _e46 = wang2016_cell(s_1.pos_obj, s_1.wo, k_4, p.sparkle_density, p.view_amount, _e40, p.noise_density);
+            const float3 _e40 = wang2016_seed_shift(s_1.seed, asuint(naga_f2i32(k_3)));
+            const SparkleCell _e46 = wang2016_cell(s_1.pos_obj, s_1.wo, k_3, p.sparkle_density, p.view_amount, _e40, p.noise_density);
             float _e47 = mask;
             const float _e50 = perlin3_(_e46.noise_at);
             const float _e55 = wang2016_sparkle(_e46.local, _e50, p.noise_amount, _e16, _e17, (p.anisotropy != 0u));
@@ -563,57 +564,23 @@ float3 wang2016_eval(Wang2016Params p_1, Wang2016Pixel px_1, Material m_3, float
     return (_e8 * (1.0 + (p_1.glitter_strength * px_1.mask)));
 }
 
-int3 naga_mod(int3 lhs, int3 rhs) {
-    int3 divisor = ((lhs == int(-2147483647 - 1) & rhs == -1) | (rhs == 0)) ? 1 : rhs;
-    return lhs - (lhs / divisor) * divisor;
-}
-
 float kica2024_noise_texture(float3 u)
 {
-    float v_3[8] = { (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0 };
-    int k_2 = int(0);
-
     float3 x_3 = ((u - (floor((u / (16.0).xxx)) * 16.0)) * KICA2024_TEXELS_PER_UNIT);
     float3 c_3 = floor(x_3);
     float3 f_1 = (x_3 - c_3);
-    int3 i_1 = naga_f2i32(c_3);
-    uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
-    bool loop_init_1 = true;
-    while(true) {
-        if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
-        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
-        if (!loop_init_1) {
-            int _e49 = k_2;
-            k_2 = asint(asuint(_e49) + asuint(int(1)));
-        }
-        loop_init_1 = false;
-        int _e15 = k_2;
-        if ((_e15 < int(8))) {
-        } else {
-            break;
-        }
-        {
-            int _e18 = k_2;
-            int _e21 = k_2;
-            int _e26 = k_2;
-            int3 o_1 = int3((_e18 & int(1)), ((_e21 >> 1u) & int(1)), ((_e26 >> 2u) & int(1)));
-            int3 t_2 = naga_mod(asint(asuint(i_1) + asuint(o_1)), (int(64)).xxx);
-            int _e36 = k_2;
-            float4 _e46 = kica2024_noise.Load(int4(naga_mod(asint(asuint(t_2) + asuint((int(64)).xxx)), (int(64)).xxx), int(0)));
-            v_3[min(uint(_e36), 7u)] = _e46.x;
-        }
-    }
-    float _e52 = v_3[0];
-    float _e54 = v_3[1];
-    float _e58 = v_3[2];
-    float _e60 = v_3[3];
-    float x0_ = lerp(lerp(_e52, _e54, f_1.x), lerp(_e58, _e60, f_1.x), f_1.y);
-    float _e66 = v_3[4];
-    float _e68 = v_3[5];
-    float _e72 = v_3[6];
-    float _e74 = v_3[7];
-    float x1_ = lerp(lerp(_e66, _e68, f_1.x), lerp(_e72, _e74, f_1.x), f_1.y);
-    return lerp(x0_, x1_, f_1.z);
+    uint4 t_2 = kica2024_noise.Load(int4((naga_f2i32(c_3) & (int(63)).xxx), int(0)));
+    uint _e18 = t_2.x;
+    float2 c0_ = (float2(int2(_e18 << 16, _e18) >> 16) / 32767.0);
+    uint _e20 = t_2.y;
+    float2 c1_ = (float2(int2(_e20 << 16, _e20) >> 16) / 32767.0);
+    uint _e22 = t_2.z;
+    float2 c2_2 = (float2(int2(_e22 << 16, _e22) >> 16) / 32767.0);
+    uint _e24 = t_2.w;
+    float2 c3_ = (float2(int2(_e24 << 16, _e24) >> 16) / 32767.0);
+    float4 ex = lerp(float4(c0_.x, c1_.x, c2_2.x, c3_.x), float4(c0_.y, c1_.y, c2_2.y, c3_.y), f_1.x);
+    float2 ey = lerp(ex.xz, ex.yw, f_1.y);
+    return (KICA2024_NOISE_RANGE * lerp(ey.x, ey.y, f_1.z));
 }
 
 float kica2024_noise_at(Kica2024Params p_2, float3 u_1)
@@ -684,16 +651,16 @@ Kica2024Pixel kica2024_prepare(Kica2024Params p_3, GlintSurface s_2, Material m_
     const float4 _e59 = wang2016_footprint(s_2);
     float noise_scale = (p_3.jitter_scale / KICA2024_NOISE_CELLS);
     uint grids = clamp(p_3.grid_count, 1u, 10u);
-    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
-    bool loop_init_2 = true;
+    uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
+    bool loop_init_1 = true;
     while(true) {
-        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
             uint _e116 = g;
             g = (_e116 + 1u);
         }
-        loop_init_2 = false;
+        loop_init_1 = false;
         uint _e71 = g;
         if ((_e71 < grids)) {
         } else {
@@ -701,16 +668,16 @@ Kica2024Pixel kica2024_prepare(Kica2024Params p_3, GlintSurface s_2, Material m_
         }
         {
             j_1 = 0u;
-            uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
+            bool loop_init_2 = true;
             while(true) {
-                if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
+                loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+                if (!loop_init_2) {
                     uint _e113 = j_1;
                     j_1 = (_e113 + 1u);
                 }
-                loop_init_3 = false;
+                loop_init_2 = false;
                 uint _e75 = j_1;
                 uint _e76 = n_lev;
                 if ((_e75 < _e76)) {
@@ -720,11 +687,11 @@ Kica2024Pixel kica2024_prepare(Kica2024Params p_3, GlintSurface s_2, Material m_
                 {
                     float _e78 = lev0_;
                     uint _e79 = j_1;
-                    float k_5 = (_e78 + float(_e79));
+                    float k_4 = (_e78 + float(_e79));
                     uint _e83 = g;
                     const uint _e87 = pcg((s_2.seed ^ (_e83 * 2654435769u)));
-                    const float3 _e90 = wang2016_seed_shift(_e87, asuint(naga_f2i32(k_5)));
-                    const SparkleCell _e97 = wang2016_cell(s_2.pos_obj, s_2.wo, k_5, p_3.sparkle_density, p_3.view_amount, _e90, (p_3.noise_density * noise_scale));
+                    const float3 _e90 = wang2016_seed_shift(_e87, asuint(naga_f2i32(k_4)));
+                    const SparkleCell _e97 = wang2016_cell(s_2.pos_obj, s_2.wo, k_4, p_3.sparkle_density, p_3.view_amount, _e90, (p_3.noise_density * noise_scale));
                     float _e98 = mask_1;
                     uint _e99 = j_1;
                     float _e101 = w_5[min(uint(_e99), 2u)];
@@ -802,9 +769,9 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 {
     bool local = (bool)0;
 
-    uint i_2 = id.x;
-    if (!((i_2 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_2 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+    uint i_1 = id.x;
+    if (!((i_1 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
+        local = (i_1 >= ((NagaBufferLength(glints_samples) - 0) / 160));
     } else {
         local = true;
     }
@@ -812,7 +779,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_2*160+0)), asfloat(glints_samples.Load4(i_2*160+16)), asfloat(glints_samples.Load4(i_2*160+32)), asfloat(glints_samples.Load4(i_2*160+48)), asfloat(glints_samples.Load4(i_2*160+64)), asfloat(glints_samples.Load4(i_2*160+80)), asfloat(glints_samples.Load4(i_2*160+96)), asfloat(glints_samples.Load4(i_2*160+112)), asfloat(glints_samples.Load4(i_2*160+128)), asfloat(glints_samples.Load4(i_2*160+144)));
+    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_1*160+0)), asfloat(glints_samples.Load4(i_1*160+16)), asfloat(glints_samples.Load4(i_1*160+32)), asfloat(glints_samples.Load4(i_1*160+48)), asfloat(glints_samples.Load4(i_1*160+64)), asfloat(glints_samples.Load4(i_1*160+80)), asfloat(glints_samples.Load4(i_1*160+96)), asfloat(glints_samples.Load4(i_1*160+112)), asfloat(glints_samples.Load4(i_1*160+128)), asfloat(glints_samples.Load4(i_1*160+144)));
     GlintSurface s_4 = ConstructGlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, asuint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz);
     Kica2024Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -820,7 +787,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     Kica2024Params _e50 = glints_params;
     Material _e52 = glints_material;
     const float3 _e57 = kica2024_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results.Store4(i_2*16, asuint(float4(_e57, 1.0)));
+    glints_results.Store4(i_1*16, asuint(float4(_e57, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

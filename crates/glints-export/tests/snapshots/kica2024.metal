@@ -93,9 +93,6 @@ struct Kica2024Pixel {
     metal::packed_float3 f0_;
     float mask;
 };
-struct type_11 {
-    float inner[8];
-};
 struct GlintsSample {
     metal::float4 uv_duv_dx;
     metal::float4 duv_dy_dist_seed;
@@ -108,8 +105,8 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
 };
-typedef GlintsSample type_12[1];
-typedef metal::float4 type_13[1];
+typedef GlintsSample type_11[1];
+typedef metal::float4 type_12[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -128,6 +125,7 @@ constant float WANG2016_MIN_RATIO = 0.0625;
 constant metal::float3x3 WANG2016_ROT = metal::float3x3(metal::float3(0.5731379, 0.7403488, -0.3512785), metal::float3(-0.6090066, 0.6716445, 0.4219059), metal::float3(0.5482918, -0.0278793, 0.8358223));
 constant int KICA2024_NOISE_SIZE = 64;
 constant float KICA2024_TEXELS_PER_UNIT = 4.0;
+constant float KICA2024_NOISE_RANGE = 1.25;
 constant float KICA2024_RHO_S = 0.045;
 constant float KICA2024_NOISE_CELLS = 75.0;
 constant uint KICA2024_NOISE_RUNTIME = 0u;
@@ -386,8 +384,8 @@ float perlin_grad(
         local_3 = true;
     }
     bool _e17 = local_3;
-    float v_4 = (h_3 < 4u) ? d.y : (_e17 ? d.x : d.z);
-    return (((h_3 & 1u) == 0u) ? u_2 : -(u_2)) + (((h_3 & 2u) == 0u) ? v_4 : -(v_4));
+    float v_3 = (h_3 < 4u) ? d.y : (_e17 ? d.x : d.z);
+    return (((h_3 & 1u) == 0u) ? u_2 : -(u_2)) + (((h_3 & 2u) == 0u) ? v_3 : -(v_3));
 }
 
 float perlin_corner(
@@ -485,8 +483,8 @@ metal::float2 wang2016_band(
 ) {
     float zc = metal::clamp(z, WANG2016_Z_MIN, WANG2016_Z_MAX);
     float l = metal::log(zc) * WANG2016_INV_LN_BAND;
-    float k_3 = metal::floor(l);
-    return metal::float2(k_3, l - k_3);
+    float k_2 = metal::floor(l);
+    return metal::float2(k_2, l - k_2);
 }
 
 float wang2016_r2_(
@@ -580,11 +578,11 @@ Wang2016Pixel wang2016_prepare(
         }
         {
             uint _e26 = j;
-            float k_4 = _e13.x + static_cast<float>(_e26);
+            float k_3 = _e13.x + static_cast<float>(_e26);
             uint _e33 = j;
             float w_6 = (_e33 == 1u) ? _e13.y : (1.0 - _e13.y);
-            metal::float3 _e40 = wang2016_seed_shift(s_1.seed, as_type<uint>(naga_f2i32(k_4)));
-            SparkleCell _e46 = wang2016_cell(s_1.pos_obj, s_1.wo, k_4, p.sparkle_density, p.view_amount, _e40, p.noise_density);
+            metal::float3 _e40 = wang2016_seed_shift(s_1.seed, as_type<uint>(naga_f2i32(k_3)));
+            SparkleCell _e46 = wang2016_cell(s_1.pos_obj, s_1.wo, k_3, p.sparkle_density, p.view_amount, _e40, p.noise_density);
             float _e47 = mask;
             float _e50 = perlin3_(_e46.noise_at);
             float _e55 = wang2016_sparkle(_e46.local, _e50, p.noise_amount, _e16, _e17, p.anisotropy != 0u);
@@ -608,64 +606,27 @@ metal::float3 wang2016_eval(
     return _e8 * (1.0 + (p_1.glitter_strength * px_1.mask));
 }
 
-metal::int3 naga_mod(metal::int3 lhs, metal::int3 rhs) {
-    metal::int3 divisor = metal::select(rhs, 1, (lhs == (-2147483647 - 1) & rhs == -1) | (rhs == 0));
-    return lhs - (lhs / divisor) * divisor;
-}
-
 float kica2024_noise_texture(
     metal::float3 u,
-    metal::texture3d<float, metal::access::sample> kica2024_noise
+    metal::texture3d<uint, metal::access::sample> kica2024_noise
 ) {
-    type_11 v_3 = {};
-    int k_2 = 0;
     metal::float3 x_3 = (u - (metal::floor(u / metal::float3(16.0)) * 16.0)) * KICA2024_TEXELS_PER_UNIT;
     metal::float3 c_3 = metal::floor(x_3);
     metal::float3 f_1 = x_3 - c_3;
-    metal::int3 i_1 = naga_f2i32(c_3);
-    uint2 loop_bound_1 = uint2(4294967295u);
-    bool loop_init_1 = true;
-    while(true) {
-        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
-        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
-        if (!loop_init_1) {
-            int _e49 = k_2;
-            k_2 = as_type<int>(as_type<uint>(_e49) + as_type<uint>(1));
-        }
-        loop_init_1 = false;
-        int _e15 = k_2;
-        if (_e15 < 8) {
-        } else {
-            break;
-        }
-        {
-            int _e18 = k_2;
-            int _e21 = k_2;
-            int _e26 = k_2;
-            metal::int3 o_1 = metal::int3(_e18 & 1, (_e21 >> 1u) & 1, (_e26 >> 2u) & 1);
-            metal::int3 t_2 = naga_mod(as_type<metal::int3>(as_type<metal::uint3>(i_1) + as_type<metal::uint3>(o_1)), metal::int3(64));
-            int _e36 = k_2;
-            metal::float4 _e46 = kica2024_noise.read(metal::uint3(naga_mod(as_type<metal::int3>(as_type<metal::uint3>(t_2) + as_type<metal::uint3>(metal::int3(64))), metal::int3(64))), 0);
-            v_3.inner[_e36] = _e46.x;
-        }
-    }
-    float _e52 = v_3.inner[0];
-    float _e54 = v_3.inner[1];
-    float _e58 = v_3.inner[2];
-    float _e60 = v_3.inner[3];
-    float x0_ = metal::mix(metal::mix(_e52, _e54, f_1.x), metal::mix(_e58, _e60, f_1.x), f_1.y);
-    float _e66 = v_3.inner[4];
-    float _e68 = v_3.inner[5];
-    float _e72 = v_3.inner[6];
-    float _e74 = v_3.inner[7];
-    float x1_ = metal::mix(metal::mix(_e66, _e68, f_1.x), metal::mix(_e72, _e74, f_1.x), f_1.y);
-    return metal::mix(x0_, x1_, f_1.z);
+    metal::uint4 t_2 = kica2024_noise.read(metal::uint3(naga_f2i32(c_3) & metal::int3(63)), 0);
+    metal::float2 c0_ = metal::unpack_snorm2x16_to_float(t_2.x);
+    metal::float2 c1_ = metal::unpack_snorm2x16_to_float(t_2.y);
+    metal::float2 c2_2 = metal::unpack_snorm2x16_to_float(t_2.z);
+    metal::float2 c3_ = metal::unpack_snorm2x16_to_float(t_2.w);
+    metal::float4 ex = metal::mix(metal::float4(c0_.x, c1_.x, c2_2.x, c3_.x), metal::float4(c0_.y, c1_.y, c2_2.y, c3_.y), f_1.x);
+    metal::float2 ey = metal::mix(ex.xz, ex.yw, f_1.y);
+    return KICA2024_NOISE_RANGE * metal::mix(ey.x, ey.y, f_1.z);
 }
 
 float kica2024_noise_at(
     Kica2024Params p_2,
     metal::float3 u_1,
-    metal::texture3d<float, metal::access::sample> kica2024_noise
+    metal::texture3d<uint, metal::access::sample> kica2024_noise
 ) {
     if (p_2.noise_source == KICA2024_NOISE_RUNTIME) {
         float _e5 = perlin3_(u_1);
@@ -705,7 +666,7 @@ Kica2024Pixel kica2024_prepare(
     Kica2024Params p_3,
     GlintSurface s_2,
     Material m_4,
-    metal::texture3d<float, metal::access::sample> kica2024_noise
+    metal::texture3d<uint, metal::access::sample> kica2024_noise
 ) {
     Kica2024Pixel px_2 = {};
     float lev0_ = {};
@@ -738,16 +699,16 @@ Kica2024Pixel kica2024_prepare(
     metal::float4 _e59 = wang2016_footprint(s_2);
     float noise_scale = p_3.jitter_scale / KICA2024_NOISE_CELLS;
     uint grids = metal::clamp(p_3.grid_count, 1u, 10u);
-    uint2 loop_bound_2 = uint2(4294967295u);
-    bool loop_init_2 = true;
+    uint2 loop_bound_1 = uint2(4294967295u);
+    bool loop_init_1 = true;
     while(true) {
-        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
             uint _e116 = g;
             g = _e116 + 1u;
         }
-        loop_init_2 = false;
+        loop_init_1 = false;
         uint _e71 = g;
         if (_e71 < grids) {
         } else {
@@ -755,16 +716,16 @@ Kica2024Pixel kica2024_prepare(
         }
         {
             j_1 = 0u;
-            uint2 loop_bound_3 = uint2(4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_2 = uint2(4294967295u);
+            bool loop_init_2 = true;
             while(true) {
-                if (metal::all(loop_bound_3 == uint2(0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+                loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+                if (!loop_init_2) {
                     uint _e113 = j_1;
                     j_1 = _e113 + 1u;
                 }
-                loop_init_3 = false;
+                loop_init_2 = false;
                 uint _e75 = j_1;
                 uint _e76 = n_lev;
                 if (_e75 < _e76) {
@@ -774,11 +735,11 @@ Kica2024Pixel kica2024_prepare(
                 {
                     float _e78 = lev0_;
                     uint _e79 = j_1;
-                    float k_5 = _e78 + static_cast<float>(_e79);
+                    float k_4 = _e78 + static_cast<float>(_e79);
                     uint _e83 = g;
                     uint _e87 = pcg(s_2.seed ^ (_e83 * 2654435769u));
-                    metal::float3 _e90 = wang2016_seed_shift(_e87, as_type<uint>(naga_f2i32(k_5)));
-                    SparkleCell _e97 = wang2016_cell(s_2.pos_obj, s_2.wo, k_5, p_3.sparkle_density, p_3.view_amount, _e90, p_3.noise_density * noise_scale);
+                    metal::float3 _e90 = wang2016_seed_shift(_e87, as_type<uint>(naga_f2i32(k_4)));
+                    SparkleCell _e97 = wang2016_cell(s_2.pos_obj, s_2.wo, k_4, p_3.sparkle_density, p_3.view_amount, _e90, p_3.noise_density * noise_scale);
                     float _e98 = mask_1;
                     uint _e99 = j_1;
                     float _e101 = w_5[_e99];
@@ -812,17 +773,17 @@ struct glints_kernelInput {
 };
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
-, metal::texture3d<float, metal::access::sample> kica2024_noise [[texture(0)]]
-, device type_12 const& glints_samples [[buffer(0)]]
-, device type_13& glints_results [[buffer(1)]]
+, metal::texture3d<uint, metal::access::sample> kica2024_noise [[texture(0)]]
+, device type_11 const& glints_samples [[buffer(0)]]
+, device type_12& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Kica2024Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
-    uint i_2 = id.x;
-    if (!((i_2 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
-        local = i_2 >= (1 + (_buffer_sizes.size1 - 0 - 160) / 160);
+    uint i_1 = id.x;
+    if (!((i_1 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
+        local = i_1 >= (1 + (_buffer_sizes.size1 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -830,7 +791,7 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = glints_samples[i_2];
+    GlintsSample q_1 = glints_samples[i_1];
     GlintSurface s_4 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz};
     Kica2024Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -838,6 +799,6 @@ struct glints_kernelInput {
     Kica2024Params _e50 = glints_params;
     Material _e52 = glints_material;
     metal::float3 _e57 = kica2024_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results[i_2] = metal::float4(_e57, 1.0);
+    glints_results[i_1] = metal::float4(_e57, 1.0);
     return;
 }

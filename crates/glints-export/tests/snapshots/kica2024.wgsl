@@ -547,33 +547,38 @@ struct Kica2024Pixel {
 }
 
 // The 3D noise texture (noise.rs): Perlin noise sampled at KICA2024_TEXELS_PER_UNIT texels per
-// lattice unit, KICA2024_NOISE_SIZE texels per side, periodic.
-@group(1) @binding(2) var kica2024_noise: texture_3d<f32>;
+// lattice unit, KICA2024_NOISE_SIZE texels per side, periodic. Each texel holds the 8 corners of
+// its trilinear cell as snorm16 of value / KICA2024_NOISE_RANGE (word j = corners 2j, 2j + 1;
+// corner k = dx + 2 dy + 4 dz), so a noise value is one textureLoad.
+@group(1) @binding(2) var kica2024_noise: texture_3d<u32>;
 const KICA2024_NOISE_SIZE: i32 = 64;
 const KICA2024_TEXELS_PER_UNIT: f32 = 4.0;
+const KICA2024_NOISE_RANGE: f32 = 1.25;
 // Ward's specular albedo rho_s (the thesis's constant `ro`).
 const KICA2024_RHO_S: f32 = 0.045;
 // Cells per unit of the thesis's noise coordinate (15 * its default density 5, see above).
 const KICA2024_NOISE_CELLS: f32 = 75.0;
 const KICA2024_NOISE_RUNTIME: u32 = 0u;
 
-// Trilinear interpolation of the periodic noise texture (textureLoad only: no sampler).
+// Trilinear interpolation of the periodic noise texture (textureLoad only: no sampler). One
+// load per call: the texel of the cell's lower corner holds all 8 corners (noise.rs).
 fn kica2024_noise_texture(u: vec3f) -> f32 {
     // Keep the coordinate small before wrapping: the texture's period is 16 lattice units.
     let period = f32(KICA2024_NOISE_SIZE) / KICA2024_TEXELS_PER_UNIT;
     let x = (u - floor(u / period) * period) * KICA2024_TEXELS_PER_UNIT;
     let c = floor(x);
     let f = x - c;
-    let i = vec3i(c);
-    var v: array<f32, 8>;
-    for (var k = 0; k < 8; k++) {
-        let o = vec3i(k & 1, (k >> 1) & 1, (k >> 2) & 1);
-        let t = (i + o) % KICA2024_NOISE_SIZE;
-        v[k] = textureLoad(kica2024_noise, (t + KICA2024_NOISE_SIZE) % KICA2024_NOISE_SIZE, 0).r;
-    }
-    let x0 = mix(mix(v[0], v[1], f.x), mix(v[2], v[3], f.x), f.y);
-    let x1 = mix(mix(v[4], v[5], f.x), mix(v[6], v[7], f.x), f.y);
-    return mix(x0, x1, f.z);
+    // c is in [0, SIZE] (SIZE or -1 only by rounding); SIZE is a power of two, so the bitwise
+    // and wraps it (two's complement: -1 & 63 = 63).
+    let t = textureLoad(kica2024_noise, vec3i(c) & vec3i(KICA2024_NOISE_SIZE - 1), 0);
+    let c0 = unpack2x16snorm(t.x); // corners (0,0,0), (1,0,0)
+    let c1 = unpack2x16snorm(t.y); // (0,1,0), (1,1,0)
+    let c2 = unpack2x16snorm(t.z); // (0,0,1), (1,0,1)
+    let c3 = unpack2x16snorm(t.w); // (0,1,1), (1,1,1)
+    // Along x for the four (y, z) edges, then y, then z.
+    let ex = mix(vec4f(c0.x, c1.x, c2.x, c3.x), vec4f(c0.y, c1.y, c2.y, c3.y), f.x);
+    let ey = mix(ex.xz, ex.yw, f.y);
+    return KICA2024_NOISE_RANGE * mix(ey.x, ey.y, f.z);
 }
 
 fn kica2024_noise_at(p: Kica2024Params, u: vec3f) -> f32 {

@@ -91,6 +91,7 @@ mod tests {
         let w = include_str!("kica2024.wgsl");
         assert!(w.contains(&format!("const KICA2024_NOISE_SIZE: i32 = {};", noise::SIZE)));
         assert!(w.contains(&format!("const KICA2024_TEXELS_PER_UNIT: f32 = {}.0;", noise::TEXELS_PER_UNIT)));
+        assert!(w.contains(&format!("const KICA2024_NOISE_RANGE: f32 = {:?};", noise::RANGE)));
     }
 
     #[test]

@@ -408,6 +408,49 @@ fn kica2024_runtime_noise_and_noise_texture_agree_in_statistics() {
     }
 }
 
+#[test]
+fn kica2024_noise_texture_is_one_load_of_the_trilinear_lattice() {
+    // The shader's texture noise (one textureLoad of a texel holding its cell's 8 corners, then
+    // trilinear) against the CPU's trilinear interpolation of the unpacked lattice
+    // (noise::values of the renderer's seed), at 4096 points over several periods, negative
+    // coordinates and texel corners included. Tolerance 1e-4: the 16-bit step of the corners is
+    // 3.8e-5, f32 rounding of the wrap ~1e-5; a wrong corner order or wrap gives errors of the
+    // noise's own size (~0.1-1).
+    use glints_methods::kica2024::noise;
+    let m = method("kica2024");
+    let body = "
+fn probe(i: u32) {
+    probe_out[i] = vec4f(kica2024_noise_texture(probe_in[i].xyz), 0.0, 0.0, 0.0);
+}
+";
+    let mut rng = SplitMix64::new(404);
+    let mut pts: Vec<[f32; 4]> = (0..4096).map(|_| [(rng.next_f64() * 80.0 - 40.0) as f32, (rng.next_f64() * 80.0 - 40.0) as f32, (rng.next_f64() * 80.0 - 40.0) as f32, 0.0]).collect();
+    // Texel corners (f = 0 exactly) and the period's edges.
+    pts.extend([[0.0, 0.0, 0.0, 0.0], [16.0, -16.0, 32.0, 0.0], [15.75, 0.25, -0.25, 0.0], [-1e-3, 15.999, 7.5, 0.0]]);
+    let out = probe::run_method(&gpu(), m, &m.defaults(), body, &pts, pts.len() as u32, 1).unwrap();
+    let v = noise::values(noise::DEFAULT_SEED);
+    let n = noise::SIZE as i64;
+    let at = |x: i64, y: i64, z: i64| f64::from(v[((z.rem_euclid(n) * n + y.rem_euclid(n)) * n + x.rem_euclid(n)) as usize]);
+    let period = f64::from(noise::PERIOD);
+    let mut worst = 0f64;
+    let mut spread = 0f64;
+    for (p, o) in pts.iter().zip(&out) {
+        let x: Vec<f64> = p[..3].iter().map(|&u| (f64::from(u) - (f64::from(u) / period).floor() * period) * f64::from(noise::TEXELS_PER_UNIT)).collect();
+        let c: Vec<i64> = x.iter().map(|t| t.floor() as i64).collect();
+        let f: Vec<f64> = x.iter().zip(&c).map(|(t, &ci)| t - ci as f64).collect();
+        let lerp = |a: f64, b: f64, t: f64| a + (b - a) * t;
+        let e = |dy: i64, dz: i64| lerp(at(c[0], c[1] + dy, c[2] + dz), at(c[0] + 1, c[1] + dy, c[2] + dz), f[0]);
+        let want = lerp(lerp(e(0, 0), e(1, 0), f[1]), lerp(e(0, 1), e(1, 1), f[1]), f[2]);
+        let got = f64::from(o[0]);
+        assert!(got.is_finite(), "noise at {p:?} is {got}");
+        worst = worst.max((got - want).abs());
+        spread = spread.max(want.abs());
+    }
+    eprintln!("kica2024 noise texture vs CPU trilinear lattice: worst |difference| {worst:.2e} (|noise| up to {spread:.3})");
+    assert!(spread > 0.3, "the lattice is flat ({spread}): nothing tested");
+    assert!(worst < 1e-4, "texture noise differs from the trilinear lattice by {worst}");
+}
+
 fn glinty_scene(name: &str, id: &str, preset: &str) -> Scene {
     let mut scene = Scene::load(name).unwrap();
     scene.set_method(method(id), preset).unwrap();
