@@ -69,7 +69,10 @@ struct Zirr2016Pixel {
     float2 alpha;
     float2 count;
     float2 trials_max;
-    uint level_cells;
+    uint tap_lo;
+    int _pad4_0;
+    float2 mu_cone;
+    float dl0_;
     uint seed[40];
     float weight[40];
     int _end_pad_0;
@@ -210,9 +213,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_2 * c_2);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_2)));
+    float c_3 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_3 * c_3);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_3)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -316,6 +319,11 @@ float hash_unit(uint v_2)
     return _e2;
 }
 
+uint zirr2016_slot(uint lv, uint k, uint c)
+{
+    return (((20u * lv) + (4u * k)) + c);
+}
+
 float zirr2016_erfinv(float x_2)
 {
     float w_5 = (float)0;
@@ -392,54 +400,65 @@ float zirr2016_log1m(float p)
     return log((1.0 - p));
 }
 
-float zirr2016_binomial_icdf(float u, float n, float p_1)
+float2 zirr2016_binomial_icdf2_(float u, float n, float2 p_1)
 {
-    float pk = (float)0;
-    float cdf = (float)0;
-    float k = 0.0;
+    float2 pk = (float2)0;
+    float2 cdf = (float2)0;
+    float2 k_1 = (0.0).xx;
+    bool2 live = (bool2)0;
     uint i = 0u;
 
-    if ((p_1 >= 0.999999)) {
-        return n;
-    }
-    const float _e5 = zirr2016_log1m(p_1);
-    pk = exp((n * _e5));
-    float _e9 = pk;
-    cdf = _e9;
-    float r_1 = (p_1 / (1.0 - p_1));
+    bool2 certain = (p_1 >= (0.999999).xx);
+    const float _e9 = zirr2016_log1m(min(p_1.x, 0.999999));
+    const float _e13 = zirr2016_log1m(p_1.y);
+    pk = float2(exp((n * _e9)), exp((n * _e13)));
+    float2 _e18 = pk;
+    cdf = _e18;
+    float2 r_1 = (p_1 / ((1.0).xx - min(p_1, (0.999999).xx)));
+    live = !(certain);
     uint2 loop_bound = uint2(4294967295u, 4294967295u);
     bool loop_init = true;
     while(true) {
         if (all(loop_bound == uint2(0u, 0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e41 = i;
-            i = (_e41 + 1u);
+            uint _e76 = i;
+            i = (_e76 + 1u);
         }
         loop_init = false;
-        uint _e18 = i;
-        if ((_e18 < ZIRR2016_MAX_K)) {
+        uint _e34 = i;
+        if ((_e34 < ZIRR2016_MAX_K)) {
         } else {
             break;
         }
         {
-            float _e21 = cdf;
-            if ((u < _e21)) {
+            bool2 _e37 = live;
+            float2 _e39 = cdf;
+            live = (_e37 & !(((u).xx < _e39)));
+            bool2 _e43 = live;
+            if (!(any(_e43))) {
                 break;
             }
-            float _e23 = pk;
-            float _e24 = k;
-            float _e28 = k;
-            pk = (_e23 * ((max((n - _e24), 0.0) / (_e28 + 1.0)) * r_1));
-            float _e34 = k;
-            k = (_e34 + 1.0);
-            float _e37 = cdf;
-            float _e38 = pk;
-            cdf = (_e37 + _e38);
+            uint _e46 = i;
+            uint _e51 = i;
+            float fac = (max((n - float(_e46)), 0.0) / (float(_e51) + 1.0));
+            float2 _e56 = pk;
+            float2 _e57 = pk;
+            bool2 _e60 = live;
+            pk = (_e60 ? (_e57 * (fac * r_1)) : _e56);
+            float2 _e62 = k_1;
+            float2 _e63 = k_1;
+            bool2 _e67 = live;
+            k_1 = (_e67 ? (_e63 + (1.0).xx) : _e62);
+            float2 _e69 = cdf;
+            float2 _e70 = cdf;
+            float2 _e71 = pk;
+            bool2 _e73 = live;
+            cdf = (_e73 ? (_e70 + _e71) : _e69);
         }
     }
-    float _e43 = k;
-    return min(_e43, n);
+    float2 _e78 = k_1;
+    return (certain ? (n).xx : min(_e78, (n).xx));
 }
 
 float zirr2016_zero_below(float bound)
@@ -480,9 +499,8 @@ float zirr2016_binomial(float u_1, float n_1, float p_2)
     float e0_ = floor(e_1);
     float p_hi = exp2((e0_ * -0.15200312));
     float p_lo = (p_hi * ZIRR2016_P_STEP);
-    const float _e60 = zirr2016_binomial_icdf(u_1, nt, p_hi);
-    const float _e61 = zirr2016_binomial_icdf(u_1, nt, p_lo);
-    return lerp(_e60, _e61, (e_1 - e0_));
+    const float2 _e61 = zirr2016_binomial_icdf2_(u_1, nt, float2(p_hi, p_lo));
+    return lerp(_e61.x, _e61.y, (e_1 - e0_));
 }
 
 uint zirr2016_cell_seed(int i_1, int j, int level, uint material_seed)
@@ -517,10 +535,10 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
     float sig2_ = 0.0;
     float2 axis = float2(1.0, 0.0);
     float tsum = 0.0;
-    uint k_1 = 0u;
-    uint lv = 0u;
-    uint k_2 = (uint)0;
-    uint c = (uint)0;
+    uint k_2 = 0u;
+    uint lv_1 = 0u;
+    uint k_3 = (uint)0;
+    uint c_1 = (uint)0;
 
     alpha_10 = float2(p_3.roughness_x, p_3.roughness_y);
     if ((p_3.material_roughness != 0u)) {
@@ -570,17 +588,17 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e179 = k_1;
-            k_1 = (_e179 + 1u);
+            uint _e179 = k_2;
+            k_2 = (_e179 + 1u);
         }
         loop_init_1 = false;
-        uint _e159 = k_1;
+        uint _e159 = k_2;
         if ((_e159 <= 4u)) {
         } else {
             break;
         }
         {
-            uint _e162 = k_1;
+            uint _e162 = k_2;
             float mm = (float(_e162) - 2.0);
             if ((abs(mm) <= float(mhalf))) {
                 float _e169 = tsum;
@@ -588,8 +606,11 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
             }
         }
     }
-    uint k0_ = (ZIRR2016_MAX_HALF_TAPS - mhalf);
-    px.level_cells = (4u * ((2u * mhalf) + 1u));
+    px.tap_lo = (ZIRR2016_MAX_HALF_TAPS - mhalf);
+    float2 _e185 = px.alpha;
+    float2 mu = max((_e185 * p_3.micro_roughness), (0.0001).xx);
+    px.dl0_ = (1.0 / ((PI * mu.x) * mu.y));
+    px.mu_cone = (mu + (p_3.search_cone).xx);
     float mls_max = max((1.0 + (abs(p_3.variation) * ZIRR2016_ERFINV_MAX)), 1.0);
     uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
     bool loop_init_2 = true;
@@ -597,103 +618,106 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e344 = lv;
-            lv = (_e344 + 1u);
+            uint _e350 = lv_1;
+            lv_1 = (_e350 + 1u);
         }
         loop_init_2 = false;
-        uint _e200 = lv;
-        if ((_e200 < 2u)) {
+        uint _e213 = lv_1;
+        if ((_e213 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e203 = lv;
-            float level_1 = (l0_ + float(_e203));
+            uint _e216 = lv_1;
+            float level_1 = (l0_ + float(_e216));
             float cell = exp2(level_1);
-            uint _e209 = lv;
-            float lweight = ((_e209 == 1u) ? lt : (1.0 - lt));
-            k_2 = 0u;
+            uint _e222 = lv_1;
+            float lweight = ((_e222 == 1u) ? lt : (1.0 - lt));
+            k_3 = 0u;
             uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
             bool loop_init_3 = true;
             while(true) {
                 if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e317 = k_2;
-                    k_2 = (_e317 + 1u);
+                    uint _e323 = k_3;
+                    k_3 = (_e323 + 1u);
                 }
                 loop_init_3 = false;
-                uint _e215 = k_2;
-                if ((_e215 <= 4u)) {
+                uint _e228 = k_3;
+                if ((_e228 <= 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e218 = k_2;
-                    float mm_1 = (float(_e218) - 2.0);
+                    uint _e231 = k_3;
+                    float mm_1 = (float(_e231) - 2.0);
                     if ((abs(mm_1) > float(mhalf))) {
                         continue;
                     }
-                    float _e232 = tsum;
-                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e232);
-                    float2 _e234 = axis;
-                    float2 pos = (uv + (_e234 * (mm_1 * w_6)));
+                    float _e245 = tsum;
+                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e245);
+                    float2 _e247 = axis;
+                    float2 pos = (uv + (_e247 * (mm_1 * w_6)));
                     float2 q_1 = ((pos / (cell).xx) - (0.5).xx);
                     float2 base = clamp(floor(q_1), (-1073741800.0).xx, (1073741800.0).xx);
                     float2 f = clamp((q_1 - base), (0.0).xx, (1.0).xx);
                     int2 ib = naga_f2i32(base);
-                    c = 0u;
+                    c_1 = 0u;
                     uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
                     bool loop_init_4 = true;
                     while(true) {
                         if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
                         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                         if (!loop_init_4) {
-                            uint _e314 = c;
-                            c = (_e314 + 1u);
+                            uint _e320 = c_1;
+                            c_1 = (_e320 + 1u);
                         }
                         loop_init_4 = false;
-                        uint _e258 = c;
-                        if ((_e258 < 4u)) {
+                        uint _e271 = c_1;
+                        if ((_e271 < 4u)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e261 = c;
-                            uint _e265 = c;
-                            int2 o = int2(int((_e261 & 1u)), int((_e265 >> 1u)));
+                            uint _e274 = c_1;
+                            uint _e278 = c_1;
+                            int2 o = int2(int((_e274 & 1u)), int((_e278 >> 1u)));
                             float bw = (((o.x == int(1)) ? f.x : (1.0 - f.x)) * ((o.y == int(1)) ? f.y : (1.0 - f.y)));
-                            uint _e288 = px.level_cells;
-                            uint _e289 = lv;
-                            uint _e292 = k_2;
-                            uint _e296 = c;
-                            uint idx = (((_e288 * _e289) + (4u * (_e292 - k0_))) + _e296);
-                            const uint _e308 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
-                            px.seed[min(uint(idx), 39u)] = _e308;
-                            px.weight[min(uint(idx), 39u)] = ((lweight * bw) * tw);
+                            uint _e300 = lv_1;
+                            uint _e301 = k_3;
+                            uint _e302 = c_1;
+                            const uint _e303 = zirr2016_slot(_e300, _e301, _e302);
+                            const uint _e314 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
+                            px.seed[min(uint(_e303), 39u)] = _e314;
+                            px.weight[min(uint(_e303), 39u)] = ((lweight * bw) * tw);
                         }
                     }
                 }
             }
             float lc = clamp(((p_3.density * cell) * cell), 0.0, 1e30);
-            uint _e325 = lv;
-            if ((_e325 == 0u)) {
+            uint _e331 = lv_1;
+            if ((_e331 == 0u)) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
             float tm = max(ceil((lc * mls_max)), 1.0);
-            uint _e336 = lv;
-            if ((_e336 == 0u)) {
+            uint _e342 = lv_1;
+            if ((_e342 == 0u)) {
                 px.trials_max.x = tm;
             } else {
                 px.trials_max.y = tm;
             }
         }
     }
-    Zirr2016Pixel _e346 = px;
-    const Zirr2016Pixel zirr2016pixel_1 = _e346;
+    Zirr2016Pixel _e352 = px;
+    const Zirr2016Pixel zirr2016pixel_1 = _e352;
     return zirr2016pixel_1;
+}
+
+uint2 naga_f2u32(float2 value) {
+    return uint2(clamp(value, 0.0, 4294967000.0));
 }
 
 float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float3 wi_3, float3 wo_3)
@@ -703,7 +727,10 @@ float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float
     uint seeds[40] = { (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0 };
     float weights[40] = { (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0 };
     float sum = 0.0;
-    uint c_1 = 0u;
+    uint lv_2 = 0u;
+    uint k_4 = (uint)0;
+    bool local_5 = (bool)0;
+    uint c_2 = (uint)0;
     float mls = (float)0;
 
     float2 alpha_11 = px_1.alpha;
@@ -725,91 +752,142 @@ float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float
     if (!((h_5.z > COS_EPS))) {
         return (0.0).xxx;
     }
-    float2 mu = max((alpha_11 * p_4.micro_roughness), (0.0001).xx);
-    float dl0_ = (1.0 / ((PI * mu.x) * mu.y));
-    const float _e45 = ndf_beckmann(h_5, alpha_11);
-    hit = (_e45 / dl0_);
+    float dl0_ = px_1.dl0_;
+    const float _e34 = ndf_beckmann(h_5, alpha_11);
+    hit = (_e34 / dl0_);
     float area = ((p_4.search_cone * p_4.search_cone) / ((4.0 * max(dot(wi_3, h_5), COS_EPS)) * h_5.z));
-    float _e59 = hit;
-    hit = min(lerp(_e59, 1.0, clamp(area, 0.0, 1.0)), 1.0);
-    float _e67 = hit;
-    if (!((_e67 > 0.0))) {
+    float _e48 = hit;
+    hit = min(lerp(_e48, 1.0, clamp(area, 0.0, 1.0)), 1.0);
+    float _e56 = hit;
+    if (!((_e56 > 0.0))) {
         return (0.0).xxx;
     }
-    float2 hp = ((ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * (mu + (p_4.search_cone).xx)));
+    float2 hp = ((ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * px_1.mu_cone));
+    int2 hq = naga_f2i32(clamp(floor((hp * 65536.0)), (-1073741800.0).xx, (1073741800.0).xx));
+    float _e81 = hit;
+    float cap = (p_4.dynamic_range * _e81);
     float _e85 = hit;
-    float cap = (p_4.dynamic_range * _e85);
-    float _e89 = hit;
-    const float _e91 = zirr2016_zero_below((px_1.trials_max.x * _e89));
-    float _e94 = hit;
-    const float _e96 = zirr2016_zero_below((px_1.trials_max.y * _e94));
-    float2 zero_below = float2(_e91, _e96);
+    const float _e87 = zirr2016_zero_below((px_1.trials_max.x * _e85));
+    float _e90 = hit;
+    const float _e92 = zirr2016_zero_below((px_1.trials_max.y * _e90));
+    float2 zero_below = float2(_e87, _e92);
+    uint2 zero_below_q = naga_f2u32(clamp(ceil((zero_below * 16777216.0)), (0.0).xx, (16777216.0).xx));
     seeds = px_1.seed;
     weights = px_1.weight;
-    uint cells = min((2u * px_1.level_cells), ZIRR2016_CELLS);
     uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
     bool loop_init_5 = true;
     while(true) {
         if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e193 = c_1;
-            c_1 = (_e193 + 1u);
+            uint _e225 = lv_2;
+            lv_2 = (_e225 + 1u);
         }
         loop_init_5 = false;
-        uint _e111 = c_1;
-        if ((_e111 < cells)) {
+        uint _e111 = lv_2;
+        if ((_e111 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e113 = c_1;
-            float w_7 = weights[min(uint(_e113), 39u)];
-            if (!((w_7 > 0.0))) {
-                continue;
+            uint _e118 = lv_2;
+            float n_2 = ((_e118 == 0u) ? px_1.count.x : px_1.count.y);
+            uint _e124 = lv_2;
+            uint zq = ((_e124 == 0u) ? zero_below_q.x : zero_below_q.y);
+            k_4 = 0u;
+            uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
+            bool loop_init_6 = true;
+            while(true) {
+                if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
+                loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                if (!loop_init_6) {
+                    uint _e222 = k_4;
+                    k_4 = (_e222 + 1u);
+                }
+                loop_init_6 = false;
+                uint _e130 = k_4;
+                if ((_e130 <= 4u)) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e133 = k_4;
+                    if (!((_e133 < px_1.tap_lo))) {
+                        uint _e139 = k_4;
+                        local_5 = (_e139 > (4u - px_1.tap_lo));
+                    } else {
+                        local_5 = true;
+                    }
+                    bool _e145 = local_5;
+                    if (_e145) {
+                        continue;
+                    }
+                    c_2 = 0u;
+                    uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
+                    bool loop_init_7 = true;
+                    while(true) {
+                        if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
+                        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+                        if (!loop_init_7) {
+                            uint _e219 = c_2;
+                            c_2 = (_e219 + 1u);
+                        }
+                        loop_init_7 = false;
+                        uint _e148 = c_2;
+                        if ((_e148 < 4u)) {
+                        } else {
+                            break;
+                        }
+                        {
+                            uint _e151 = lv_2;
+                            uint _e152 = k_4;
+                            uint _e153 = c_2;
+                            const uint _e154 = zirr2016_slot(_e151, _e152, _e153);
+                            float w_7 = weights[min(uint(_e154), 39u)];
+                            if (!((w_7 > 0.0))) {
+                                continue;
+                            }
+                            uint seed = seeds[min(uint(_e154), 39u)];
+                            int2 cone = (asint(asuint(hq) + asuint(int2(int((seed & 65535u)), int((seed >> 16u))))) >> (16u).xx);
+                            const uint3 _e178 = pcg3d(uint3(seed, asuint(cone.x), asuint(cone.y)));
+                            if (((_e178.x >> 8u) < zq)) {
+                                continue;
+                            }
+                            const float _e184 = u32_to_unit(_e178.x);
+                            const float _e187 = u32_to_unit(_e178.y);
+                            const float _e191 = zirr2016_erfinv(lerp(-0.999, 0.999, _e187));
+                            mls = (1.0 + (p_4.variation * _e191));
+                            float _e196 = mls;
+                            if ((_e196 <= 0.0)) {
+                                float _e199 = mls;
+                                float _e201 = mls;
+                                mls = (frac(_e199) / (1.0 - _e201));
+                            }
+                            float _e205 = mls;
+                            float ns = (n_2 * max(_e205, 1e-12));
+                            float _e209 = hit;
+                            const float _e210 = zirr2016_binomial(_e184, ns, _e209);
+                            if ((_e210 == 0.0)) {
+                                continue;
+                            }
+                            float _e213 = sum;
+                            sum = (_e213 + (w_7 * min((_e210 / ns), cap)));
+                        }
+                    }
+                }
             }
-            uint _e119 = c_1;
-            uint seed = seeds[min(uint(_e119), 39u)];
-            uint _e122 = c_1;
-            bool fine = (_e122 < px_1.level_cells);
-            float n_2 = (fine ? px_1.count.x : px_1.count.y);
-            float2 off = (float2(float((seed & 65535u)), float((seed >> 16u))) * 1.5258789e-5);
-            int2 cone = naga_f2i32(clamp(floor((hp + off)), (-1073741800.0).xx, (1073741800.0).xx));
-            const uint3 _e152 = pcg3d(uint3(seed, asuint(cone.x), asuint(cone.y)));
-            const float _e154 = u32_to_unit(_e152.x);
-            if ((_e154 < (fine ? zero_below.x : zero_below.y))) {
-                continue;
-            }
-            const float _e161 = u32_to_unit(_e152.y);
-            const float _e165 = zirr2016_erfinv(lerp(-0.999, 0.999, _e161));
-            mls = (1.0 + (p_4.variation * _e165));
-            float _e170 = mls;
-            if ((_e170 <= 0.0)) {
-                float _e173 = mls;
-                float _e175 = mls;
-                mls = (frac(_e173) / (1.0 - _e175));
-            }
-            float _e179 = mls;
-            float ns = (n_2 * max(_e179, 1e-12));
-            float _e183 = hit;
-            const float _e184 = zirr2016_binomial(_e154, ns, _e183);
-            if ((_e184 == 0.0)) {
-                continue;
-            }
-            float _e187 = sum;
-            sum = (_e187 + (w_7 * min((_e184 / ns), cap)));
         }
     }
-    float _e195 = sum;
-    if ((_e195 == 0.0)) {
+    float _e227 = sum;
+    if ((_e227 == 0.0)) {
         return (0.0).xxx;
     }
-    float _e200 = sum;
-    float d_2 = (dl0_ * _e200);
-    const float3 _e202 = material_f0_(m_3);
-    const float3 _e204 = fresnel_schlick(_e202, dot(wi_3, h_5));
-    const float _e206 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
-    float3 res = (_e204 * ((d_2 * _e206) / (4.0 * max(wo_3.z, COS_EPS))));
+    float _e232 = sum;
+    float d_2 = (dl0_ * _e232);
+    const float3 _e234 = material_f0_(m_3);
+    const float3 _e236 = fresnel_schlick(_e234, dot(wi_3, h_5));
+    const float _e238 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
+    float3 res = (_e236 * ((d_2 * _e238) / (4.0 * max(wo_3.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
 }

@@ -73,10 +73,13 @@ struct Zirr2016Pixel {
     metal::float2 alpha;
     metal::float2 count;
     metal::float2 trials_max;
-    uint level_cells;
+    uint tap_lo;
+    char _pad4[4];
+    metal::float2 mu_cone;
+    float dl0_;
     type_6 seed;
     type_7 weight;
-    char _pad6[4];
+    char _pad8[4];
 };
 struct GlintsSample {
     metal::float4 uv_duv_dx;
@@ -90,8 +93,8 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
 };
-typedef GlintsSample type_11[1];
-typedef metal::float4 type_12[1];
+typedef GlintsSample type_12[1];
+typedef metal::float4 type_13[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -234,9 +237,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_2 * c_2;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
+    float c_3 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_3 * c_3;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_3));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -349,6 +352,14 @@ float hash_unit(
     return _e2;
 }
 
+uint zirr2016_slot(
+    uint lv,
+    uint k,
+    uint c
+) {
+    return ((20u * lv) + (4u * k)) + c;
+}
+
 float zirr2016_erfinv(
     float x_2
 ) {
@@ -426,56 +437,67 @@ float zirr2016_log1m(
     return metal::log(1.0 - p);
 }
 
-float zirr2016_binomial_icdf(
+metal::float2 zirr2016_binomial_icdf2_(
     float u,
     float n,
-    float p_1
+    metal::float2 p_1
 ) {
-    float pk = {};
-    float cdf = {};
-    float k = 0.0;
+    metal::float2 pk = {};
+    metal::float2 cdf = {};
+    metal::float2 k_1 = metal::float2(0.0);
+    metal::bool2 live = {};
     uint i = 0u;
-    if (p_1 >= 0.999999) {
-        return n;
-    }
-    float _e5 = zirr2016_log1m(p_1);
-    pk = metal::exp(n * _e5);
-    float _e9 = pk;
-    cdf = _e9;
-    float r_1 = p_1 / (1.0 - p_1);
+    metal::bool2 certain = p_1 >= metal::float2(0.999999);
+    float _e9 = zirr2016_log1m(metal::min(p_1.x, 0.999999));
+    float _e13 = zirr2016_log1m(p_1.y);
+    pk = metal::float2(metal::exp(n * _e9), metal::exp(n * _e13));
+    metal::float2 _e18 = pk;
+    cdf = _e18;
+    metal::float2 r_1 = p_1 / (metal::float2(1.0) - metal::min(p_1, metal::float2(0.999999)));
+    live = !(certain);
     uint2 loop_bound = uint2(4294967295u);
     bool loop_init = true;
     while(true) {
         if (metal::all(loop_bound == uint2(0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e41 = i;
-            i = _e41 + 1u;
+            uint _e76 = i;
+            i = _e76 + 1u;
         }
         loop_init = false;
-        uint _e18 = i;
-        if (_e18 < ZIRR2016_MAX_K) {
+        uint _e34 = i;
+        if (_e34 < ZIRR2016_MAX_K) {
         } else {
             break;
         }
         {
-            float _e21 = cdf;
-            if (u < _e21) {
+            metal::bool2 _e37 = live;
+            metal::float2 _e39 = cdf;
+            live = _e37 & !((metal::float2(u) < _e39));
+            metal::bool2 _e43 = live;
+            if (!(metal::any(_e43))) {
                 break;
             }
-            float _e23 = pk;
-            float _e24 = k;
-            float _e28 = k;
-            pk = _e23 * ((metal::max(n - _e24, 0.0) / (_e28 + 1.0)) * r_1);
-            float _e34 = k;
-            k = _e34 + 1.0;
-            float _e37 = cdf;
-            float _e38 = pk;
-            cdf = _e37 + _e38;
+            uint _e46 = i;
+            uint _e51 = i;
+            float fac = metal::max(n - static_cast<float>(_e46), 0.0) / (static_cast<float>(_e51) + 1.0);
+            metal::float2 _e56 = pk;
+            metal::float2 _e57 = pk;
+            metal::bool2 _e60 = live;
+            pk = metal::select(_e56, _e57 * (fac * r_1), _e60);
+            metal::float2 _e62 = k_1;
+            metal::float2 _e63 = k_1;
+            metal::bool2 _e67 = live;
+            k_1 = metal::select(_e62, _e63 + metal::float2(1.0), _e67);
+            metal::float2 _e69 = cdf;
+            metal::float2 _e70 = cdf;
+            metal::float2 _e71 = pk;
+            metal::bool2 _e73 = live;
+            cdf = metal::select(_e69, _e70 + _e71, _e73);
         }
     }
-    float _e43 = k;
-    return metal::min(_e43, n);
+    metal::float2 _e78 = k_1;
+    return metal::select(metal::min(_e78, metal::float2(n)), metal::float2(n), certain);
 }
 
 float zirr2016_zero_below(
@@ -519,9 +541,8 @@ float zirr2016_binomial(
     float e0_ = metal::floor(e_1);
     float p_hi = metal::exp2(e0_ * -0.15200312);
     float p_lo = p_hi * ZIRR2016_P_STEP;
-    float _e60 = zirr2016_binomial_icdf(u_1, nt, p_hi);
-    float _e61 = zirr2016_binomial_icdf(u_1, nt, p_lo);
-    return metal::mix(_e60, _e61, e_1 - e0_);
+    metal::float2 _e61 = zirr2016_binomial_icdf2_(u_1, nt, metal::float2(p_hi, p_lo));
+    return metal::mix(_e61.x, _e61.y, e_1 - e0_);
 }
 
 uint zirr2016_cell_seed(
@@ -563,10 +584,10 @@ Zirr2016Pixel zirr2016_prepare(
     float sig2_ = 0.0;
     metal::float2 axis = metal::float2(1.0, 0.0);
     float tsum = 0.0;
-    uint k_1 = 0u;
-    uint lv = 0u;
-    uint k_2 = {};
-    uint c = {};
+    uint k_2 = 0u;
+    uint lv_1 = 0u;
+    uint k_3 = {};
+    uint c_1 = {};
     alpha_10 = metal::float2(p_3.roughness_x, p_3.roughness_y);
     if (p_3.material_roughness != 0u) {
         alpha_10 = m_2.alpha;
@@ -614,17 +635,17 @@ Zirr2016Pixel zirr2016_prepare(
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e179 = k_1;
-            k_1 = _e179 + 1u;
+            uint _e179 = k_2;
+            k_2 = _e179 + 1u;
         }
         loop_init_1 = false;
-        uint _e159 = k_1;
+        uint _e159 = k_2;
         if (_e159 <= 4u) {
         } else {
             break;
         }
         {
-            uint _e162 = k_1;
+            uint _e162 = k_2;
             float mm = static_cast<float>(_e162) - 2.0;
             if (metal::abs(mm) <= static_cast<float>(mhalf)) {
                 float _e169 = tsum;
@@ -632,8 +653,11 @@ Zirr2016Pixel zirr2016_prepare(
             }
         }
     }
-    uint k0_ = ZIRR2016_MAX_HALF_TAPS - mhalf;
-    px.level_cells = 4u * ((2u * mhalf) + 1u);
+    px.tap_lo = ZIRR2016_MAX_HALF_TAPS - mhalf;
+    metal::float2 _e185 = px.alpha;
+    metal::float2 mu = metal::max(_e185 * p_3.micro_roughness, metal::float2(0.0001));
+    px.dl0_ = 1.0 / ((PI * mu.x) * mu.y);
+    px.mu_cone = mu + metal::float2(p_3.search_cone);
     float mls_max = metal::max(1.0 + (metal::abs(p_3.variation) * ZIRR2016_ERFINV_MAX), 1.0);
     uint2 loop_bound_2 = uint2(4294967295u);
     bool loop_init_2 = true;
@@ -641,102 +665,105 @@ Zirr2016Pixel zirr2016_prepare(
         if (metal::all(loop_bound_2 == uint2(0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e344 = lv;
-            lv = _e344 + 1u;
+            uint _e350 = lv_1;
+            lv_1 = _e350 + 1u;
         }
         loop_init_2 = false;
-        uint _e200 = lv;
-        if (_e200 < 2u) {
+        uint _e213 = lv_1;
+        if (_e213 < 2u) {
         } else {
             break;
         }
         {
-            uint _e203 = lv;
-            float level_1 = l0_ + static_cast<float>(_e203);
+            uint _e216 = lv_1;
+            float level_1 = l0_ + static_cast<float>(_e216);
             float cell = metal::exp2(level_1);
-            uint _e209 = lv;
-            float lweight = (_e209 == 1u) ? lt : (1.0 - lt);
-            k_2 = 0u;
+            uint _e222 = lv_1;
+            float lweight = (_e222 == 1u) ? lt : (1.0 - lt);
+            k_3 = 0u;
             uint2 loop_bound_3 = uint2(4294967295u);
             bool loop_init_3 = true;
             while(true) {
                 if (metal::all(loop_bound_3 == uint2(0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e317 = k_2;
-                    k_2 = _e317 + 1u;
+                    uint _e323 = k_3;
+                    k_3 = _e323 + 1u;
                 }
                 loop_init_3 = false;
-                uint _e215 = k_2;
-                if (_e215 <= 4u) {
+                uint _e228 = k_3;
+                if (_e228 <= 4u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e218 = k_2;
-                    float mm_1 = static_cast<float>(_e218) - 2.0;
+                    uint _e231 = k_3;
+                    float mm_1 = static_cast<float>(_e231) - 2.0;
                     if (metal::abs(mm_1) > static_cast<float>(mhalf)) {
                         continue;
                     }
-                    float _e232 = tsum;
-                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e232;
-                    metal::float2 _e234 = axis;
-                    metal::float2 pos = uv + (_e234 * (mm_1 * w_6));
+                    float _e245 = tsum;
+                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e245;
+                    metal::float2 _e247 = axis;
+                    metal::float2 pos = uv + (_e247 * (mm_1 * w_6));
                     metal::float2 q_1 = (pos / metal::float2(cell)) - metal::float2(0.5);
                     metal::float2 base = metal::clamp(metal::floor(q_1), metal::float2(-1073741800.0), metal::float2(1073741800.0));
                     metal::float2 f = metal::clamp(q_1 - base, metal::float2(0.0), metal::float2(1.0));
                     metal::int2 ib = naga_f2i32(base);
-                    c = 0u;
+                    c_1 = 0u;
                     uint2 loop_bound_4 = uint2(4294967295u);
                     bool loop_init_4 = true;
                     while(true) {
                         if (metal::all(loop_bound_4 == uint2(0u))) { break; }
                         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                         if (!loop_init_4) {
-                            uint _e314 = c;
-                            c = _e314 + 1u;
+                            uint _e320 = c_1;
+                            c_1 = _e320 + 1u;
                         }
                         loop_init_4 = false;
-                        uint _e258 = c;
-                        if (_e258 < 4u) {
+                        uint _e271 = c_1;
+                        if (_e271 < 4u) {
                         } else {
                             break;
                         }
                         {
-                            uint _e261 = c;
-                            uint _e265 = c;
-                            metal::int2 o = metal::int2(static_cast<int>(_e261 & 1u), static_cast<int>(_e265 >> 1u));
+                            uint _e274 = c_1;
+                            uint _e278 = c_1;
+                            metal::int2 o = metal::int2(static_cast<int>(_e274 & 1u), static_cast<int>(_e278 >> 1u));
                             float bw = ((o.x == 1) ? f.x : (1.0 - f.x)) * ((o.y == 1) ? f.y : (1.0 - f.y));
-                            uint _e288 = px.level_cells;
-                            uint _e289 = lv;
-                            uint _e292 = k_2;
-                            uint _e296 = c;
-                            uint idx = ((_e288 * _e289) + (4u * (_e292 - k0_))) + _e296;
-                            uint _e308 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
-                            px.seed.inner[idx] = _e308;
-                            px.weight.inner[idx] = (lweight * bw) * tw;
+                            uint _e300 = lv_1;
+                            uint _e301 = k_3;
+                            uint _e302 = c_1;
+                            uint _e303 = zirr2016_slot(_e300, _e301, _e302);
+                            uint _e314 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
+                            px.seed.inner[_e303] = _e314;
+                            px.weight.inner[_e303] = (lweight * bw) * tw;
                         }
                     }
                 }
             }
             float lc = metal::clamp((p_3.density * cell) * cell, 0.0, 1000000000000000000000000000000.0);
-            uint _e325 = lv;
-            if (_e325 == 0u) {
+            uint _e331 = lv_1;
+            if (_e331 == 0u) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
             float tm = metal::max(metal::ceil(lc * mls_max), 1.0);
-            uint _e336 = lv;
-            if (_e336 == 0u) {
+            uint _e342 = lv_1;
+            if (_e342 == 0u) {
                 px.trials_max.x = tm;
             } else {
                 px.trials_max.y = tm;
             }
         }
     }
-    Zirr2016Pixel _e346 = px;
-    return _e346;
+    Zirr2016Pixel _e352 = px;
+    return _e352;
+}
+
+metal::uint2 naga_f2u32(metal::float2 value) {
+    return static_cast<metal::uint2>(metal::clamp(value, 0.0, 4294967000.0));
 }
 
 metal::float3 zirr2016_eval(
@@ -751,7 +778,10 @@ metal::float3 zirr2016_eval(
     type_6 seeds = {};
     type_7 weights = {};
     float sum = 0.0;
-    uint c_1 = 0u;
+    uint lv_2 = 0u;
+    uint k_4 = {};
+    bool local_5 = {};
+    uint c_2 = {};
     float mls = {};
     metal::float2 alpha_11 = px_1.alpha;
     if (m_3.glints == 0u) {
@@ -772,91 +802,142 @@ metal::float3 zirr2016_eval(
     if (!((h_5.z > COS_EPS))) {
         return metal::float3(0.0);
     }
-    metal::float2 mu = metal::max(alpha_11 * p_4.micro_roughness, metal::float2(0.0001));
-    float dl0_ = 1.0 / ((PI * mu.x) * mu.y);
-    float _e45 = ndf_beckmann(h_5, alpha_11);
-    hit = _e45 / dl0_;
+    float dl0_ = px_1.dl0_;
+    float _e34 = ndf_beckmann(h_5, alpha_11);
+    hit = _e34 / dl0_;
     float area = (p_4.search_cone * p_4.search_cone) / ((4.0 * metal::max(metal::dot(wi_3, h_5), COS_EPS)) * h_5.z);
-    float _e59 = hit;
-    hit = metal::min(metal::mix(_e59, 1.0, metal::clamp(area, 0.0, 1.0)), 1.0);
-    float _e67 = hit;
-    if (!((_e67 > 0.0))) {
+    float _e48 = hit;
+    hit = metal::min(metal::mix(_e48, 1.0, metal::clamp(area, 0.0, 1.0)), 1.0);
+    float _e56 = hit;
+    if (!((_e56 > 0.0))) {
         return metal::float3(0.0);
     }
-    metal::float2 hp = (ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * (mu + metal::float2(p_4.search_cone)));
+    metal::float2 hp = (ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * px_1.mu_cone);
+    metal::int2 hq = naga_f2i32(metal::clamp(metal::floor(hp * 65536.0), metal::float2(-1073741800.0), metal::float2(1073741800.0)));
+    float _e81 = hit;
+    float cap = p_4.dynamic_range * _e81;
     float _e85 = hit;
-    float cap = p_4.dynamic_range * _e85;
-    float _e89 = hit;
-    float _e91 = zirr2016_zero_below(px_1.trials_max.x * _e89);
-    float _e94 = hit;
-    float _e96 = zirr2016_zero_below(px_1.trials_max.y * _e94);
-    metal::float2 zero_below = metal::float2(_e91, _e96);
+    float _e87 = zirr2016_zero_below(px_1.trials_max.x * _e85);
+    float _e90 = hit;
+    float _e92 = zirr2016_zero_below(px_1.trials_max.y * _e90);
+    metal::float2 zero_below = metal::float2(_e87, _e92);
+    metal::uint2 zero_below_q = naga_f2u32(metal::clamp(metal::ceil(zero_below * 16777216.0), metal::float2(0.0), metal::float2(16777216.0)));
     seeds = px_1.seed;
     weights = px_1.weight;
-    uint cells = metal::min(2u * px_1.level_cells, ZIRR2016_CELLS);
     uint2 loop_bound_5 = uint2(4294967295u);
     bool loop_init_5 = true;
     while(true) {
         if (metal::all(loop_bound_5 == uint2(0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e193 = c_1;
-            c_1 = _e193 + 1u;
+            uint _e225 = lv_2;
+            lv_2 = _e225 + 1u;
         }
         loop_init_5 = false;
-        uint _e111 = c_1;
-        if (_e111 < cells) {
+        uint _e111 = lv_2;
+        if (_e111 < 2u) {
         } else {
             break;
         }
         {
-            uint _e113 = c_1;
-            float w_7 = weights.inner[_e113];
-            if (!((w_7 > 0.0))) {
-                continue;
+            uint _e118 = lv_2;
+            float n_2 = (_e118 == 0u) ? px_1.count.x : px_1.count.y;
+            uint _e124 = lv_2;
+            uint zq = (_e124 == 0u) ? zero_below_q.x : zero_below_q.y;
+            k_4 = 0u;
+            uint2 loop_bound_6 = uint2(4294967295u);
+            bool loop_init_6 = true;
+            while(true) {
+                if (metal::all(loop_bound_6 == uint2(0u))) { break; }
+                loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                if (!loop_init_6) {
+                    uint _e222 = k_4;
+                    k_4 = _e222 + 1u;
+                }
+                loop_init_6 = false;
+                uint _e130 = k_4;
+                if (_e130 <= 4u) {
+                } else {
+                    break;
+                }
+                {
+                    uint _e133 = k_4;
+                    if (!((_e133 < px_1.tap_lo))) {
+                        uint _e139 = k_4;
+                        local_5 = _e139 > (4u - px_1.tap_lo);
+                    } else {
+                        local_5 = true;
+                    }
+                    bool _e145 = local_5;
+                    if (_e145) {
+                        continue;
+                    }
+                    c_2 = 0u;
+                    uint2 loop_bound_7 = uint2(4294967295u);
+                    bool loop_init_7 = true;
+                    while(true) {
+                        if (metal::all(loop_bound_7 == uint2(0u))) { break; }
+                        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+                        if (!loop_init_7) {
+                            uint _e219 = c_2;
+                            c_2 = _e219 + 1u;
+                        }
+                        loop_init_7 = false;
+                        uint _e148 = c_2;
+                        if (_e148 < 4u) {
+                        } else {
+                            break;
+                        }
+                        {
+                            uint _e151 = lv_2;
+                            uint _e152 = k_4;
+                            uint _e153 = c_2;
+                            uint _e154 = zirr2016_slot(_e151, _e152, _e153);
+                            float w_7 = weights.inner[_e154];
+                            if (!((w_7 > 0.0))) {
+                                continue;
+                            }
+                            uint seed = seeds.inner[_e154];
+                            metal::int2 cone = as_type<metal::int2>(as_type<metal::uint2>(hq) + as_type<metal::uint2>(metal::int2(static_cast<int>(seed & 65535u), static_cast<int>(seed >> 16u)))) >> metal::uint2(16u);
+                            metal::uint3 _e178 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
+                            if ((_e178.x >> 8u) < zq) {
+                                continue;
+                            }
+                            float _e184 = u32_to_unit(_e178.x);
+                            float _e187 = u32_to_unit(_e178.y);
+                            float _e191 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e187));
+                            mls = 1.0 + (p_4.variation * _e191);
+                            float _e196 = mls;
+                            if (_e196 <= 0.0) {
+                                float _e199 = mls;
+                                float _e201 = mls;
+                                mls = metal::fract(_e199) / (1.0 - _e201);
+                            }
+                            float _e205 = mls;
+                            float ns = n_2 * metal::max(_e205, 0.000000000001);
+                            float _e209 = hit;
+                            float _e210 = zirr2016_binomial(_e184, ns, _e209);
+                            if (_e210 == 0.0) {
+                                continue;
+                            }
+                            float _e213 = sum;
+                            sum = _e213 + (w_7 * metal::min(_e210 / ns, cap));
+                        }
+                    }
+                }
             }
-            uint _e119 = c_1;
-            uint seed = seeds.inner[_e119];
-            uint _e122 = c_1;
-            bool fine = _e122 < px_1.level_cells;
-            float n_2 = fine ? px_1.count.x : px_1.count.y;
-            metal::float2 off = metal::float2(static_cast<float>(seed & 65535u), static_cast<float>(seed >> 16u)) * 0.000015258789;
-            metal::int2 cone = naga_f2i32(metal::clamp(metal::floor(hp + off), metal::float2(-1073741800.0), metal::float2(1073741800.0)));
-            metal::uint3 _e152 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
-            float _e154 = u32_to_unit(_e152.x);
-            if (_e154 < (fine ? zero_below.x : zero_below.y)) {
-                continue;
-            }
-            float _e161 = u32_to_unit(_e152.y);
-            float _e165 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e161));
-            mls = 1.0 + (p_4.variation * _e165);
-            float _e170 = mls;
-            if (_e170 <= 0.0) {
-                float _e173 = mls;
-                float _e175 = mls;
-                mls = metal::fract(_e173) / (1.0 - _e175);
-            }
-            float _e179 = mls;
-            float ns = n_2 * metal::max(_e179, 0.000000000001);
-            float _e183 = hit;
-            float _e184 = zirr2016_binomial(_e154, ns, _e183);
-            if (_e184 == 0.0) {
-                continue;
-            }
-            float _e187 = sum;
-            sum = _e187 + (w_7 * metal::min(_e184 / ns, cap));
         }
     }
-    float _e195 = sum;
-    if (_e195 == 0.0) {
+    float _e227 = sum;
+    if (_e227 == 0.0) {
         return metal::float3(0.0);
     }
-    float _e200 = sum;
-    float d_2 = dl0_ * _e200;
-    metal::float3 _e202 = material_f0_(m_3);
-    metal::float3 _e204 = fresnel_schlick(_e202, metal::dot(wi_3, h_5));
-    float _e206 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
-    metal::float3 res = _e204 * ((d_2 * _e206) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    float _e232 = sum;
+    float d_2 = dl0_ * _e232;
+    metal::float3 _e234 = material_f0_(m_3);
+    metal::float3 _e236 = fresnel_schlick(_e234, metal::dot(wi_3, h_5));
+    float _e238 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
+    metal::float3 res = _e236 * ((d_2 * _e238) / (4.0 * metal::max(wo_3.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
 }
@@ -865,8 +946,8 @@ struct glints_kernelInput {
 };
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
-, device type_11 const& glints_samples [[buffer(0)]]
-, device type_12& glints_results [[buffer(1)]]
+, device type_12 const& glints_samples [[buffer(0)]]
+, device type_13& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Zirr2016Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]

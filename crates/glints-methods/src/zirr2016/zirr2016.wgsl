@@ -22,15 +22,18 @@
 //             anisotropic footprint marching].
 //          4. Per cell a seed that a coarse cell shares with its lower-left child, so counts of
 //             neighbouring levels are consistent [paper: coherent noise across levels].
-//             Cells packed per level (eval visits only the filled ones); per level a bound on the
-//             trial count (for the shortcut in step 7).
+//             Cells in fixed slots (level, tap, corner), so eval's loops have constant trip
+//             counts and constant indices once unrolled (the arrays can stay in registers); per
+//             level a bound on the trial count (for the shortcut in step 7); the light-independent
+//             constants of steps 5-6 (D_l(0), the half-vector cell width).
 //  eval    5. Hit probability p = D_g(h) / D_l(0), flattened by the search cone [paper: search cone].
 //          6. Half-vector cell: paraboloid map of h, cells of (mu + cone), lattice offset per
 //             surface cell [paper: view-dependent counting, perturbed half-vector grid].
 //          7. Per (surface cell, half-vector cell): count multiplier (variation), binomial count
 //             (exact inverse CDF for small N p, Gaussian beyond) capped by the dynamic range.
 //             Exact shortcut: a cell whose uniform lies below a bound on P(count = 0) (Bernoulli's
-//             inequality, once per level and light) stops after its hash; most cells do.
+//             inequality, once per level and light) stops after its hash, an integer compare of
+//             the hash's top 24 bits; most cells do.
 //          8. Weighted sum, Cook–Torrance with Beckmann G2 and Schlick Fresnel, sanitize.
 //
 // Deviations from the paper and the authors' code (also on README.md):
@@ -94,6 +97,7 @@ const ZIRR2016_ZERO_ABS: f32 = 1e-4;
 // h.xy / (1 + h.z), about 2.7 (mu + cone) radians near the normal.
 const ZIRR2016_PARABOLOID_SCALE: f32 = 0.75;
 
+// 2 + 2 + 2 + 1 + 2 + 1 + 40 + 40 = 90 words (32-bit registers per thread if kept on chip).
 struct Zirr2016Pixel {
     // Global roughness (material's or the parameters').
     alpha: vec2f,
@@ -102,12 +106,21 @@ struct Zirr2016Pixel {
     // Per level: max(ceil(count x largest count multiplier), 1), at least the sampler's trial
     // count nt of any cell of the level (the zero-count shortcut in eval).
     trials_max: vec2f,
-    // Cells per level actually filled: 4 per tap, taps packed from index 0 (4 .. 20).
-    level_cells: u32,
-    // Per cell: seed and weight (level weight x tap weight x bilinear weight; 0 = unused).
-    // Cells 0 .. level_cells - 1 are the fine level, level_cells .. 2 level_cells - 1 the coarse one.
+    // First tap in use, 2 - M (taps 2 - M .. 2 + M of 0 .. 4 hold cells; M <= 2, step 3).
+    tap_lo: u32,
+    // mu + search cone per axis (the half-vector cell width x 0.75, step 6) and D_l(0) =
+    // 1 / (pi mu_x mu_y) (step 5): light-independent, so computed here.
+    mu_cone: vec2f,
+    dl0: f32,
+    // Per cell: seed and weight (level weight x tap weight x bilinear weight). Slot
+    // 20 level + 4 tap + corner (zirr2016_slot); the slots of unused taps are never read.
     seed: array<u32, 40>,
     weight: array<f32, 40>,
+}
+
+// Slot of (level 0/1, tap 0..4, bilinear corner 0..3) in Zirr2016Pixel.seed / weight.
+fn zirr2016_slot(lv: u32, k: u32, c: u32) -> u32 {
+    return 20u * lv + 4u * k + c;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -153,21 +166,30 @@ fn zirr2016_log1m(p: f32) -> f32 {
     return log(1.0 - p);
 }
 
-// Smallest k with u < P(X <= k), X ~ B(n, p), n a whole number >= 1 and n p <= 5.6: sums the
-// binomial probabilities P(k+1) = P(k) (n - k) / (k + 1) * p / (1 - p) from P(0) = (1 - p)^n.
-fn zirr2016_binomial_icdf(u: f32, n: f32, p: f32) -> f32 {
-    if p >= 0.999999 { return n; }
-    var pk = exp(n * zirr2016_log1m(p));
+// Smallest k with u < P(X <= k), X ~ B(n, p), for the two trial probabilities p = (p_hi, p_lo)
+// at once (one loop, one division per term for both), n a whole number >= 1 and n p <= 5.6:
+// sums the binomial probabilities P(k+1) = P(k) (n - k) / (k + 1) * p / (1 - p) from
+// P(0) = (1 - p)^n. Per component the same operations in the same order as one inverse CDF
+// alone (a lane stops where that one would break), so the counts are those of two separate
+// calls; the fused loop runs max(k_hi, k_lo) terms instead of k_hi + k_lo.
+fn zirr2016_binomial_icdf2(u: f32, n: f32, p: vec2f) -> vec2f {
+    // p >= 0.999999: count n (only p_hi can be; its lane never runs).
+    let certain = p >= vec2f(0.999999);
+    var pk = vec2f(exp(n * zirr2016_log1m(min(p.x, 0.999999))), exp(n * zirr2016_log1m(p.y)));
     var cdf = pk;
-    let r = p / (1.0 - p);
-    var k = 0.0;
+    let r = p / (1.0 - min(p, vec2f(0.999999)));
+    var k = vec2f(0.0);
+    var live = !certain;
     for (var i = 0u; i < ZIRR2016_MAX_K; i++) {
-        if u < cdf { break; }
-        pk *= max(n - k, 0.0) / (k + 1.0) * r;
-        k += 1.0;
-        cdf += pk;
+        live = live & !(vec2f(u) < cdf);
+        if !any(live) { break; }
+        // k = i in every live lane.
+        let fac = max(n - f32(i), 0.0) / (f32(i) + 1.0);
+        pk = select(pk, pk * (fac * r), live);
+        k = select(k, k + 1.0, live);
+        cdf = select(cdf, cdf + pk, live);
     }
-    return min(k, n);
+    return select(min(k, vec2f(n)), vec2f(n), certain);
 }
 
 // Zero-count shortcut, exact (it changes no result). The exact branch of the sampler below draws
@@ -206,9 +228,8 @@ fn zirr2016_binomial(u: f32, n: f32, p: f32) -> f32 {
     let e0 = floor(e);
     let p_hi = exp2(e0 * log2(ZIRR2016_P_STEP));
     let p_lo = p_hi * ZIRR2016_P_STEP;
-    let k_hi = zirr2016_binomial_icdf(u, nt, p_hi);
-    let k_lo = zirr2016_binomial_icdf(u, nt, p_lo);
-    return mix(k_hi, k_lo, e - e0);
+    let k = zirr2016_binomial_icdf2(u, nt, vec2f(p_hi, p_lo));
+    return mix(k.x, k.y, e - e0);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -285,10 +306,13 @@ fn zirr2016_prepare(p: Zirr2016Params, s: GlintSurface, m: Material) -> Zirr2016
         if abs(mm) <= f32(mhalf) { tsum += max(1.0 - abs(mm) * w / half, 0.0); }
     }
 
-    // Taps k = 2 - mhalf .. 2 + mhalf are packed from index 0 of each level: eval visits only
-    // the 4 (2 mhalf + 1) cells per level that a tap fills.
-    let k0 = ZIRR2016_MAX_HALF_TAPS - mhalf;
-    px.level_cells = 4u * (2u * mhalf + 1u);
+    // Taps k = 2 - mhalf .. 2 + mhalf are in use: eval visits only their 4 (2 mhalf + 1) cells
+    // per level.
+    px.tap_lo = ZIRR2016_MAX_HALF_TAPS - mhalf;
+    // Steps 5-6's light-independent part: microdetail width mu = micro_roughness * alpha.
+    let mu = max(px.alpha * p.micro_roughness, vec2f(1e-4));
+    px.dl0 = 1.0 / (PI * mu.x * mu.y);
+    px.mu_cone = mu + vec2f(p.search_cone);
     // Largest count multiplier: 1 + |variation| erfinv(x) for x <= 0.999; the folded ones are < 1.
     let mls_max = max(1.0 + abs(p.variation) * ZIRR2016_ERFINV_MAX, 1.0);
     for (var lv = 0u; lv < 2u; lv++) {
@@ -308,7 +332,7 @@ fn zirr2016_prepare(p: Zirr2016Params, s: GlintSurface, m: Material) -> Zirr2016
             for (var c = 0u; c < 4u; c++) {
                 let o = vec2i(i32(c & 1u), i32(c >> 1u));
                 let bw = select(1.0 - f.x, f.x, o.x == 1) * select(1.0 - f.y, f.y, o.y == 1);
-                let idx = px.level_cells * lv + 4u * (k - k0) + c;
+                let idx = zirr2016_slot(lv, k, c);
                 px.seed[idx] = zirr2016_cell_seed(ib.x + o.x, ib.y + o.y, i32(level), s.seed);
                 px.weight[idx] = lweight * bw * tw;
             }
@@ -339,9 +363,8 @@ fn zirr2016_eval(p: Zirr2016Params, px: Zirr2016Pixel, m: Material, wi: vec3f, w
 
     // 5. Hit probability of one microdetail [paper: biscale NDF, discretization]:
     // p = D_g(h) / D_l(0), D_g the Beckmann lobe of width alpha, D_l(0) = 1 / (pi mu_x mu_y) the
-    // peak of a microdetail's lobe of width mu = micro_roughness * alpha.
-    let mu = max(alpha * p.micro_roughness, vec2f(1e-4));
-    let dl0 = 1.0 / (PI * mu.x * mu.y);
+    // peak of a microdetail's lobe of width mu = micro_roughness * alpha (prepare).
+    let dl0 = px.dl0;
     var hit = ndf_beckmann(h, alpha) / dl0;
     // Search cone [paper: search cone; authors' code, phenomenological]: a wider cone catches
     // more microdetails; p moves toward 1 by the cone's projected area cone^2 / (4 (wi.h) h.z).
@@ -351,39 +374,54 @@ fn zirr2016_eval(p: Zirr2016Params, px: Zirr2016Pixel, m: Material, wi: vec3f, w
 
     // 6. Half-vector cell [paper: view-dependent counting]: paraboloid map h.xy / (1 + h.z)
     // (about uniform in solid angle), cells (mu + cone) / 0.75 wide.
-    let hp = ZIRR2016_PARABOLOID_SCALE * h.xy / ((1.0 + h.z) * (mu + vec2f(p.search_cone)));
+    let hp = ZIRR2016_PARABOLOID_SCALE * h.xy / ((1.0 + h.z) * px.mu_cone);
+    // In 16.16 fixed point, once per light: a cell's lattice offset is its seed's two 16-bit
+    // halves / 65536, so its half-vector cell floor(hp + off) is (floor(hp 65536) + half) >> 16
+    // (arithmetic shift = floor division; exact, where the float sum hp + off rounds). |hp| <=
+    // 0.75 / 1e-4 (|h.xy| / (1 + h.z) <= 1, mu >= 1e-4), so |hp| 65536 < 4.9e8 fits an i32.
+    let hq = vec2i(clamp(floor(hp * 65536.0), vec2f(-ZIRR2016_INDEX_MAX), vec2f(ZIRR2016_INDEX_MAX)));
     let cap = p.dynamic_range * hit;
     // Per level, once per light: below this uniform a cell's count is 0 whatever its count
     // multiplier (zirr2016_zero_below with nt pt <= trials_max p, as pt <= p): most cells stop
     // after their hash, before the erfinv and the binomial sampler. Exact: no result changes.
+    // As an integer bound on the hash's top 24 bits: u = (x >> 8) / 2^24 (u32_to_unit) is below
+    // z exactly when the integer x >> 8 is below ceil(z 2^24) (z 2^24 is exact in f32).
     let zero_below = vec2f(zirr2016_zero_below(px.trials_max.x * hit), zirr2016_zero_below(px.trials_max.y * hit));
+    let zero_below_q = vec2u(clamp(ceil(zero_below * 16777216.0), vec2f(0.0), vec2f(16777216.0)));
     var seeds = px.seed;
     var weights = px.weight;
     var sum = 0.0;
-    let cells = min(2u * px.level_cells, ZIRR2016_CELLS);
-    for (var c = 0u; c < cells; c++) {
-        let w = weights[c];
-        if !(w > 0.0) { continue; }
-        let seed = seeds[c];
-        let fine = c < px.level_cells;
-        let n = select(px.count.y, px.count.x, fine);
-        // Lattice offset of this surface cell (its seed's two 16-bit halves) [paper: perturbed
-        // half-vector grid]: glints of different cells switch at different h, never all at once.
-        let off = vec2f(f32(seed & 0xffffu), f32(seed >> 16u)) * (1.0 / 65536.0);
-        let cone = vec2i(clamp(floor(hp + off), vec2f(-ZIRR2016_INDEX_MAX), vec2f(ZIRR2016_INDEX_MAX)));
-        let hv = pcg3d(vec3u(seed, bitcast<u32>(cone.x), bitcast<u32>(cone.y)));
-        let u = u32_to_unit(hv.x);
-        if u < select(zero_below.y, zero_below.x, fine) { continue; }
-        // 7. Count multiplier [paper: variation of microdetails]: 1 + variation erfinv(2u - 1);
-        // negatives folded into (0, 1) as in the authors' code (few, bright microdetails).
-        var mls = 1.0 + p.variation * zirr2016_erfinv(mix(-0.999, 0.999, u32_to_unit(hv.y)));
-        if mls <= 0.0 { mls = fract(mls) / (1.0 - mls); }
-        let ns = n * max(mls, 1e-12);
-        let k = zirr2016_binomial(u, ns, hit);
-        // No reflecting microdetail: the term below is w min(0 / ns, cap) = 0 (ns > 0).
-        if k == 0.0 { continue; }
-        // Reflecting fraction, capped at dynamic_range * p [paper: dynamic range].
-        sum += w * min(k / ns, cap);
+    // Constant trip counts (2 levels x 5 taps x 4 corners; unused taps skipped by one test per
+    // tap), so the slots are constant indices once the loops are unrolled.
+    for (var lv = 0u; lv < 2u; lv++) {
+        let n = select(px.count.y, px.count.x, lv == 0u);
+        let zq = select(zero_below_q.y, zero_below_q.x, lv == 0u);
+        for (var k = 0u; k <= 2u * ZIRR2016_MAX_HALF_TAPS; k++) {
+            if k < px.tap_lo || k > 2u * ZIRR2016_MAX_HALF_TAPS - px.tap_lo { continue; }
+            for (var c = 0u; c < 4u; c++) {
+                let slot = zirr2016_slot(lv, k, c);
+                let w = weights[slot];
+                if !(w > 0.0) { continue; }
+                let seed = seeds[slot];
+                // Lattice offset of this surface cell (its seed's two 16-bit halves) [paper:
+                // perturbed half-vector grid]: glints of different cells switch at different h,
+                // never all at once.
+                let cone = (hq + vec2i(i32(seed & 0xffffu), i32(seed >> 16u))) >> vec2u(16u);
+                let hv = pcg3d(vec3u(seed, bitcast<u32>(cone.x), bitcast<u32>(cone.y)));
+                if (hv.x >> 8u) < zq { continue; }
+                let u = u32_to_unit(hv.x);
+                // 7. Count multiplier [paper: variation of microdetails]: 1 + variation erfinv(2u - 1);
+                // negatives folded into (0, 1) as in the authors' code (few, bright microdetails).
+                var mls = 1.0 + p.variation * zirr2016_erfinv(mix(-0.999, 0.999, u32_to_unit(hv.y)));
+                if mls <= 0.0 { mls = fract(mls) / (1.0 - mls); }
+                let ns = n * max(mls, 1e-12);
+                let kc = zirr2016_binomial(u, ns, hit);
+                // No reflecting microdetail: the term below is w min(0 / ns, cap) = 0 (ns > 0).
+                if kc == 0.0 { continue; }
+                // Reflecting fraction, capped at dynamic_range * p [paper: dynamic range].
+                sum += w * min(kc / ns, cap);
+            }
+        }
     }
     // No glint under any cell: the result below is 0 (or a non-finite value sanitized to 0).
     if sum == 0.0 { return vec3f(0.0); }

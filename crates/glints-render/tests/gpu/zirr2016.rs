@@ -288,21 +288,10 @@ fn zirr2016_binomial_sampler_matches_the_binomial_law() {
     let gauss = variant("let sd = sqrt(mean * (1.0 - p));", "let sd = sqrt(mean);");
     let z_gauss = binomial_z("Poisson-variance Gaussian", &binomial_moments(gauss, N), N);
     // Control 2: the exact branch drawing a Poisson law of the same mean (capped at N).
-    let pois = variant(
-        "var pk = exp(n * zirr2016_log1m(p));
-    var cdf = pk;
-    let r = p / (1.0 - p);
-    var k = 0.0;
-    for (var i = 0u; i < ZIRR2016_MAX_K; i++) {
-        if u < cdf { break; }
-        pk *= max(n - k, 0.0) / (k + 1.0) * r;",
-        "var pk = exp(-n * p);
-    var cdf = pk;
-    var k = 0.0;
-    for (var i = 0u; i < ZIRR2016_MAX_K; i++) {
-        if u < cdf { break; }
-        pk *= n * p / (k + 1.0);",
-    );
+    let pois = variant_all(&[
+        ("var pk = vec2f(exp(n * zirr2016_log1m(min(p.x, 0.999999))), exp(n * zirr2016_log1m(p.y)));", "var pk = exp(-n * p);"),
+        ("pk = select(pk, pk * (fac * r), live);", "pk = select(pk, pk * (n * p / (f32(i) + 1.0)), live);"),
+    ]);
     let z_pois = binomial_z("Poisson exact branch", &binomial_moments(pois, N), N);
     eprintln!("zirr2016 binomial: worst deviation / tolerance: ours {:.2} ({:.1} se), Poisson-variance Gaussian {:.1} ({:.1} se), Poisson exact branch {:.1} ({:.1} se)", z.0, z.1, z_gauss.0, z_gauss.1, z_pois.0, z_pois.1);
     // Measured (lavapipe, 2026-12-14): ours 0.53 x the tolerance (worst: N p = 5.1, variance
@@ -827,18 +816,9 @@ fn zirr2016_continuous_in_the_footprint() {
     assert!(j > 0.1, "control jump only {j}");
 }
 
-#[test]
-fn zirr2016_zero_count_shortcut_changes_nothing() {
-    // Eval stops a cell after its hash when its uniform lies below a bound on P(count = 0)
-    // (zirr2016_zero_below, once per level and light, and again in the sampler): an exact
-    // shortcut. Here the method is compared with itself with the shortcut off, on random
-    // footprints and light/view pairs around the highlight for several parameter sets, glints
-    // dense and sparse: every output must be the same (to float rounding; the arithmetic of the
-    // cells that are not skipped is unchanged). Control: the bound without its factor 1 / 0.9
-    // (the trial probability's rounding up to a power of 0.9) skips cells that do glint.
-    const SHORTCUT: &str = "return 1.0 - ZIRR2016_ZERO_SLACK * (bound / ZIRR2016_P_STEP) - ZIRR2016_ZERO_ABS;";
-    let off = variant(SHORTCUT, "return -1.0;");
-    let loose = variant(SHORTCUT, "return 1.0 - bound;");
+/// Parameter sets (glints dense and sparse) and random footprints and light/view pairs around
+/// the highlight, shared by the exactness tests of eval's shortcuts.
+fn exactness_cases() -> (Vec<ParamValues>, Vec<Case>) {
     let m = method();
     let mut sets = vec![
         m.defaults(),
@@ -867,6 +847,23 @@ fn zirr2016_zero_count_shortcut_changes_nothing() {
             Case { wi, wo: r::sph(t, ph), uv, alpha, glints: true, dx, dy, seed: 9 }
         })
         .collect();
+    (sets, cases)
+}
+
+#[test]
+fn zirr2016_zero_count_shortcut_changes_nothing() {
+    // Eval stops a cell after its hash when its uniform lies below a bound on P(count = 0)
+    // (zirr2016_zero_below, once per level and light, and again in the sampler): an exact
+    // shortcut. Here the method is compared with itself with the shortcut off, on random
+    // footprints and light/view pairs around the highlight for several parameter sets, glints
+    // dense and sparse: every output must be the same (to float rounding; the arithmetic of the
+    // cells that are not skipped is unchanged). Control: the bound without its factor 1 / 0.9
+    // (the trial probability's rounding up to a power of 0.9) skips cells that do glint.
+    const SHORTCUT: &str = "return 1.0 - ZIRR2016_ZERO_SLACK * (bound / ZIRR2016_P_STEP) - ZIRR2016_ZERO_ABS;";
+    let off = variant(SHORTCUT, "return -1.0;");
+    let loose = variant(SHORTCUT, "return 1.0 - bound;");
+    let (sets, cases) = exactness_cases();
+    const N: usize = 1 << 13;
     let (mut nonzero, mut loose_diff) = (0usize, 0usize);
     for p in &sets {
         let (a, b, c) = (run(p, &cases), run_on(off, p, &cases), run_on(loose, p, &cases));
@@ -879,4 +876,97 @@ fn zirr2016_zero_count_shortcut_changes_nothing() {
     eprintln!("zirr2016 zero-count shortcut: {} sets x {N} cases, {nonzero} non-zero, all equal; a bound without 1 / 0.9 changes {loose_diff}", sets.len());
     assert!(nonzero > sets.len() * N / 20, "only {nonzero} non-zero outputs: nothing to compare");
     assert!(loose_diff > 0, "control: a too-high bound went unnoticed");
+}
+
+/// A copy of the method with every (from, to) replaced once (each `from` must be present).
+fn variant_all(subs: &[(&str, &str)]) -> &'static MethodInfo {
+    let m = method();
+    let mut src = m.wgsl.to_string();
+    for (from, to) in subs {
+        assert!(src.contains(from), "variant: `{from}` not found in zirr2016.wgsl");
+        src = src.replacen(from, to, 1);
+    }
+    let src: &'static str = Box::leak(src.into_boxed_str());
+    Box::leak(Box::new(MethodInfo { wgsl: src, ..*m }))
+}
+
+#[test]
+fn zirr2016_fused_binomial_equals_two_inverse_cdfs() {
+    // The sampler draws both inverse CDFs (at p_hi and p_lo) in one loop. Against the former
+    // form, one inverse CDF at a time (its text below), every output is the same (to rounding;
+    // the operations per lane are the same). Control: the two probabilities swapped in the
+    // fused call change the outputs (the comparison sees the sampler).
+    const OLD_ICDF: &str = "
+fn zirr2016_binomial_icdf(u: f32, n: f32, p: f32) -> f32 {
+    if p >= 0.999999 { return n; }
+    var pk = exp(n * zirr2016_log1m(p));
+    var cdf = pk;
+    let r = p / (1.0 - p);
+    var k = 0.0;
+    for (var i = 0u; i < ZIRR2016_MAX_K; i++) {
+        if u < cdf { break; }
+        pk *= max(n - k, 0.0) / (k + 1.0) * r;
+        k += 1.0;
+        cdf += pk;
+    }
+    return min(k, n);
+}
+";
+    const HEAD: &str = "fn zirr2016_binomial_icdf2(";
+    const CALL: &str = "let k = zirr2016_binomial_icdf2(u, nt, vec2f(p_hi, p_lo));";
+    let old_head = format!("{OLD_ICDF}\n{HEAD}");
+    let separate = variant_all(&[(HEAD, old_head.as_str()), (CALL, "let k = vec2f(zirr2016_binomial_icdf(u, nt, p_hi), zirr2016_binomial_icdf(u, nt, p_lo));")]);
+    let swapped = variant_all(&[(CALL, "let k = zirr2016_binomial_icdf2(u, nt, vec2f(p_lo, p_hi));")]);
+    let (sets, cases) = exactness_cases();
+    let differ = |a: &[f32], b: &[f32]| a.iter().zip(b).filter(|(x, y)| (*x - *y).abs() > 1e-5 * y.abs() + 1e-30).count();
+    let (mut nonzero, mut changed, mut control) = (0usize, 0usize, 0usize);
+    for p in &sets {
+        let (a, b, c) = (run(p, &cases), run_on(separate, p, &cases), run_on(swapped, p, &cases));
+        nonzero += b.iter().filter(|&&v| v > 0.0).count();
+        changed += differ(&a, &b);
+        control += differ(&c, &b);
+    }
+    eprintln!("zirr2016 fused binomial: {} sets x {} cases, {nonzero} non-zero, {changed} differ from two inverse CDFs; p swapped: {control} differ", sets.len(), cases.len());
+    assert!(nonzero > sets.len() * cases.len() / 20, "only {nonzero} non-zero outputs: nothing to compare");
+    assert_eq!(changed, 0, "the fused sampler changes {changed} outputs");
+    assert!(control > nonzero / 100, "control: swapping p_hi and p_lo changed only {control} outputs");
+}
+
+#[test]
+fn zirr2016_integer_lattice_and_threshold_match_the_float_forms() {
+    // Eval finds a cell's half-vector cell in 16.16 fixed point, (floor(hp 65536) + offset bits)
+    // >> 16, and tests the zero-count shortcut on the hash's integer top 24 bits. Against the
+    // float forms they replace (floor(hp + offset / 65536) and u32_to_unit(x) < bound): the
+    // integer test is exact, so only the lattice may differ, where the f32 sum hp + offset rounds
+    // across a cell edge (about 1 in 10^5 cells here). Control: the lattice without its per-cell
+    // offset changes most glinting outputs (the comparison sees a changed lattice).
+    const LATTICE: &str = "let cone = (hq + vec2i(i32(seed & 0xffffu), i32(seed >> 16u))) >> vec2u(16u);";
+    const FLOAT_LATTICE: &str = "let cone = vec2i(clamp(floor(hp + vec2f(f32(seed & 0xffffu), f32(seed >> 16u)) * (1.0 / 65536.0)), vec2f(-ZIRR2016_INDEX_MAX), vec2f(ZIRR2016_INDEX_MAX)));";
+    const THRESHOLD: &str = "if (hv.x >> 8u) < zq { continue; }";
+    const FLOAT_THRESHOLD: &str = "if u32_to_unit(hv.x) < select(zero_below.y, zero_below.x, lv == 0u) { continue; }";
+    let m = method();
+    let float_forms = {
+        let a = variant(LATTICE, FLOAT_LATTICE);
+        assert!(a.wgsl.contains(THRESHOLD));
+        let src: &'static str = Box::leak(a.wgsl.replacen(THRESHOLD, FLOAT_THRESHOLD, 1).into_boxed_str());
+        &*Box::leak(Box::new(MethodInfo { wgsl: src, ..*m }))
+    };
+    let no_offset = variant(LATTICE, "let cone = hq >> vec2u(16u);");
+    let (sets, cases) = exactness_cases();
+    let differ = |a: &[f32], b: &[f32]| a.iter().zip(b).filter(|(x, y)| (*x - *y).abs() > 1e-5 * y.abs() + 1e-30).count();
+    let (mut nonzero, mut changed, mut control, mut total) = (0usize, 0usize, 0usize, 0usize);
+    for p in &sets {
+        let (a, b, c) = (run(p, &cases), run_on(float_forms, p, &cases), run_on(no_offset, p, &cases));
+        nonzero += b.iter().filter(|&&v| v > 0.0).count();
+        changed += differ(&a, &b);
+        control += differ(&c, &b);
+        total += a.len();
+    }
+    eprintln!(
+        "zirr2016 integer lattice and threshold vs float forms: {} sets, {total} outputs, {nonzero} non-zero, {changed} differ; without the lattice offset {control} differ",
+        sets.len()
+    );
+    assert!(nonzero > total / 20, "only {nonzero} non-zero outputs: nothing to compare");
+    assert!(changed * 1000 <= total, "{changed} of {total} outputs differ from the float forms (only rounding-edge cells may)");
+    assert!(control * 10 > nonzero, "control: dropping the lattice offset changed only {control} of {nonzero} outputs");
 }
