@@ -109,6 +109,8 @@ const float KEMPPINEN2025_RAMP = 0.2;
 const float KEMPPINEN2025_VAR_FLOOR = 1e-6;
 const float KEMPPINEN2025_NORMAL_VAR = 0.15915494;
 const float KEMPPINEN2025_SIGMA_A_MAX = 0.25;
+const float KEMPPINEN2025_Q = 16777216.0;
+const float KEMPPINEN2025_Q2_INV = 3.5527137e-15;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 layout(std430, binding = 0) readonly buffer type_16_block_0Compute { GlintsSample glints_samples[]; };
@@ -161,10 +163,10 @@ float alpha_tan(vec3 w, vec2 alpha_3) {
 
 float erf_approx(float x) {
     float s_4 = sign(x);
-    float a_3 = abs(x);
-    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
+    float a_4 = abs(x);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_4)));
     float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
-    return (s_4 * (1.0 - (poly * exp((-(a_3) * a_3)))));
+    return (s_4 * (1.0 - (poly * exp((-(a_4) * a_4)))));
 }
 
 float lambda_ggx(vec3 w_1, vec2 alpha_4) {
@@ -177,9 +179,9 @@ float lambda_beckmann(vec3 w_2, vec2 alpha_5) {
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_4 = (1.0 / _e2);
-    float _e8 = erf_approx(a_4);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
+    float a_5 = (1.0 / _e2);
+    float _e8 = erf_approx(a_5);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_5) * a_5)) / ((2.0 * a_5) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(vec3 w_3, vec2 alpha_6, uint ndf_1) {
@@ -203,9 +205,9 @@ float smith_g1_(vec3 w_4, vec2 alpha_8, uint ndf_3) {
 }
 
 vec3 fresnel_schlick(vec3 f0_, float cos_theta) {
-    float c_1 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_1 * c_1);
-    return (f0_ + ((vec3(1.0) - f0_) * ((c2_1 * c2_1) * c_1)));
+    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_2 * c_2);
+    return (f0_ + ((vec3(1.0) - f0_) * ((c2_1 * c2_1) * c_2)));
 }
 
 vec3 microfacet_specular_cos(vec3 wi_1, vec3 wo_1, vec2 alpha_9, uint ndf_4, vec3 f0_1) {
@@ -318,8 +320,8 @@ float kemppinen2025_ramp_integral(float u) {
     if ((u >= (0.5 * KEMPPINEN2025_RAMP))) {
         return u;
     }
-    float a_5 = (u + (0.5 * KEMPPINEN2025_RAMP));
-    return ((a_5 * a_5) / (2.0 * KEMPPINEN2025_RAMP));
+    float a_6 = (u + (0.5 * KEMPPINEN2025_RAMP));
+    return ((a_6 * a_6) / (2.0 * KEMPPINEN2025_RAMP));
 }
 
 float kemppinen2025_presence(float w_5, float r) {
@@ -468,22 +470,32 @@ uvec3 kemppinen2025_cell_hash(ivec3 cs, float level, uint seed) {
     return _e20;
 }
 
-Kemppinen2025Facet kemppinen2025_facet(uvec3 a_1, ivec2 ca) {
-    Kemppinen2025Facet f = Kemppinen2025Facet(vec3(0.0), vec2(0.0), 0.0, 0u);
+uvec3 kemppinen2025_hash_b(uvec3 a_1, ivec2 ca) {
     uvec3 _e12 = pcg3d(uvec3((uint(ca.x) ^ a_1.x), (uint(ca.y) ^ a_1.y), a_1.z));
-    uvec3 _e18 = pcg3d((_e12 ^ uvec3(1759714724u, 3039394381u, 458671337u)));
-    float _e22 = u32_to_unit(_e12.x);
-    float _e24 = u32_to_unit(_e12.y);
-    float _e26 = u32_to_unit(_e12.z);
-    f.pos = vec3(_e22, _e24, _e26);
-    float _e30 = u32_to_unit(_e18.x);
-    float _e32 = u32_to_unit(_e18.y);
-    f.dir = vec2(_e30, _e32);
-    float _e36 = u32_to_unit(_e18.z);
-    f.roulette = _e36;
-    f.hue_key = (_e12.x ^ _e18.y);
-    Kemppinen2025Facet _e41 = f;
-    return _e41;
+    return _e12;
+}
+
+uvec3 kemppinen2025_hash_c(uvec3 b) {
+    uvec3 _e6 = pcg3d((b ^ uvec3(1759714724u, 3039394381u, 458671337u)));
+    return _e6;
+}
+
+Kemppinen2025Facet kemppinen2025_facet(uvec3 a_2, ivec2 ca_1) {
+    Kemppinen2025Facet f = Kemppinen2025Facet(vec3(0.0), vec2(0.0), 0.0, 0u);
+    uvec3 _e2 = kemppinen2025_hash_b(a_2, ca_1);
+    uvec3 _e3 = kemppinen2025_hash_c(_e2);
+    float _e7 = u32_to_unit(_e2.x);
+    float _e9 = u32_to_unit(_e2.y);
+    float _e11 = u32_to_unit(_e2.z);
+    f.pos = vec3(_e7, _e9, _e11);
+    float _e15 = u32_to_unit(_e3.x);
+    float _e17 = u32_to_unit(_e3.y);
+    f.dir = vec2(_e15, _e17);
+    float _e21 = u32_to_unit(_e3.z);
+    f.roulette = _e21;
+    f.hue_key = (_e2.x ^ _e3.y);
+    Kemppinen2025Facet _e26 = f;
+    return _e26;
 }
 
 float kemppinen2025_hue(Kemppinen2025Facet f_1) {
@@ -492,8 +504,8 @@ float kemppinen2025_hue(Kemppinen2025Facet f_1) {
 }
 
 vec3 kemppinen2025_colour(float hue, float s_1) {
-    float a_6 = (6.2831855 * hue);
-    return (vec3(1.0) + (s_1 * cos(vec3(a_6, (a_6 - 2.0943952), (a_6 - 4.1887903)))));
+    float a_7 = (6.2831855 * hue);
+    return (vec3(1.0) + (s_1 * cos(vec3(a_7, (a_7 - 2.0943952), (a_7 - 4.1887903)))));
 }
 
 ivec3 kemppinen2025_offset_s(uint j) {
@@ -503,11 +515,11 @@ ivec3 kemppinen2025_offset_s(uint j) {
 vec2 kemppinen2025_reference(GlintSurface s_2) {
     vec3 t = vec3(0.0);
     vec3 n_1 = s_2.n;
-    float c_2 = (1.0 + n_1.y);
-    if ((c_2 < 0.0001)) {
+    float c_3 = (1.0 + n_1.y);
+    if ((c_3 < 0.0001)) {
         t = vec3(1.0, 0.0, 0.0);
     } else {
-        t = vec3((1.0 - ((n_1.x * n_1.x) / c_2)), -(n_1.x), ((-(n_1.x) * n_1.z) / c_2));
+        t = vec3((1.0 - ((n_1.x * n_1.x) / c_3)), -(n_1.x), ((-(n_1.x) * n_1.z) / c_3));
     }
     vec3 _e26 = t;
     vec3 _e29 = t;
@@ -528,8 +540,8 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
     Kemppinen2025Pixel px_2 = Kemppinen2025Pixel(vec4[2](vec4(0.0), vec4(0.0)), mat3x3[2](mat3x3(0.0), mat3x3(0.0)), vec4[2](vec4(0.0), vec4(0.0)), vec2(0.0), 0u, vec2(0.0), uvec3[16](uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u)));
     bool local_4 = false;
     vec3 x_5 = vec3(0.0);
-    vec3 a_2 = vec3(0.0);
-    vec3 b = vec3(0.0);
+    vec3 a_3 = vec3(0.0);
+    vec3 b_1 = vec3(0.0);
     vec3 n = vec3(0.0, 0.0, 1.0);
     bool local_5 = false;
     uint k_1 = 0u;
@@ -555,40 +567,40 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
     }
     if ((p_1.uv_free != 0u)) {
         x_5 = s_3.pos_obj;
-        a_2 = clamp(s_3.dpos_dx, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
-        b = clamp(s_3.dpos_dy, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
+        a_3 = clamp(s_3.dpos_dx, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
+        b_1 = clamp(s_3.dpos_dy, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
         px_2.cells_s = 8u;
     } else {
         x_5 = vec3(s_3.uv, 0.0);
-        a_2 = vec3(clamp(s_3.duv_dx, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
-        b = vec3(clamp(s_3.duv_dy, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
+        a_3 = vec3(clamp(s_3.duv_dx, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
+        b_1 = vec3(clamp(s_3.duv_dy, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
         px_2.cells_s = 4u;
     }
     float f_2 = p_1.filter_size;
-    vec3 _e76 = a_2;
-    vec3 _e77 = a_2;
+    vec3 _e76 = a_3;
+    vec3 _e77 = a_3;
     float g00_ = dot(_e76, _e77);
-    vec3 _e79 = a_2;
-    vec3 _e80 = b;
+    vec3 _e79 = a_3;
+    vec3 _e80 = b_1;
     float g01_ = dot(_e79, _e80);
-    vec3 _e82 = b;
-    vec3 _e83 = b;
+    vec3 _e82 = b_1;
+    vec3 _e83 = b_1;
     float g11_ = dot(_e82, _e83);
     float tr = (0.5 * (g00_ + g11_));
     float lmax = (tr + sqrt(max(((tr * tr) - ((g00_ * g11_) - (g01_ * g01_))), 0.0)));
     float major = (f_2 * sqrt(max(lmax, 0.0)));
     if ((p_1.uv_free != 0u)) {
-        vec3 _e104 = a_2;
-        vec3 _e105 = b;
-        vec3 c_3 = cross(_e104, _e105);
-        float cl = length(c_3);
+        vec3 _e104 = a_3;
+        vec3 _e105 = b_1;
+        vec3 c_4 = cross(_e104, _e105);
+        float cl = length(c_4);
         if ((cl > 1e-30)) {
             local_5 = (cl < 1e30);
         } else {
             local_5 = false;
         }
         bool _e119 = local_5;
-        n = (_e119 ? (c_3 / vec3(cl)) : vec3(0.0));
+        n = (_e119 ? (c_4 / vec3(cl)) : vec3(0.0));
     }
     float res_1 = exp((0.5 * p_1.log_density));
     float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_2)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
@@ -615,9 +627,9 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
             uint _e154 = k_1;
             float _e156 = kemppinen2025_expected_presence(w_7);
             px_2.level[_e154] = vec4(l_2, _e156, res_s, w_7);
-            vec3 _e158 = a_2;
+            vec3 _e158 = a_3;
             vec3 ac = (_e158 * (f_2 * res_s));
-            vec3 _e161 = b;
+            vec3 _e161 = b_1;
             vec3 bc = (_e161 * (f_2 * res_s));
             vec3 acn = (ac * min(1.0, (10000.0 / max(length(ac), 1e-30))));
             vec3 bcn = (bc * min(1.0, (10000.0 / max(length(bc), 1e-30))));
@@ -706,14 +718,14 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
     return _e368;
 }
 
-vec3 kemppinen2025_facet_term(Kemppinen2025Params p_2, float pres, float q_1, vec2 da, float inv_va, Kemppinen2025Facet fac) {
-    float g = (pres * exp((-0.5 * (q_1 + (dot(da, da) * inv_va)))));
-    if ((p_2.particle_saturation == 0.0)) {
-        return vec3(g);
-    }
-    float _e17 = kemppinen2025_hue(fac);
-    vec3 _e19 = kemppinen2025_colour(_e17, p_2.particle_saturation);
-    return (g * _e19);
+float kemppinen2025_facet_g(float pres, float q_1, vec2 da_q, float inv_va_q) {
+    return (pres * exp((-0.5 * (q_1 + (dot(da_q, da_q) * inv_va_q)))));
+}
+
+vec3 kemppinen2025_facet_colour(Kemppinen2025Params p_2, uvec3 b_2, uvec3 c) {
+    float _e6 = hash_unit((b_2.x ^ c.y));
+    vec3 _e8 = kemppinen2025_colour(_e6, p_2.particle_saturation);
+    return _e8;
 }
 
 Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel px_3, Material m_3, vec3 h_tan) {
@@ -721,6 +733,7 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
     vec3 sum = vec3(0.0);
     uint k_2 = 0u;
     vec3 lsum = vec3(0.0);
+    float gsum = 0.0;
     uint ja = 0u;
     uint js_1 = 0u;
     uint js_2 = 0u;
@@ -736,8 +749,8 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
     bool loop_init_2 = true;
     while(true) {
         if (!loop_init_2) {
-            uint _e213 = k_2;
-            k_2 = (_e213 + 1u);
+            uint _e261 = k_2;
+            k_2 = (_e261 + 1u);
         }
         loop_init_2 = false;
         uint _e34 = k_2;
@@ -756,62 +769,76 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
             vec2 base_a = roundEven(ta);
             vec2 fa = (ta - base_a);
             float sa = max((sigma_a * res_a_1), 0.001);
-            float inv_va_1 = (1.0 / (sa * sa));
-            float norm_a = (inv_va_1 / 6.2831855);
+            float inv_va = (1.0 / (sa * sa));
+            float norm_a = (inv_va / 6.2831855);
             ivec2 ba = ivec2(base_a);
             uint _e58 = k_2;
             vec4 fs = px_3.frac[_e58];
             uint _e61 = k_2;
-            mat3x3 ic = px_3.inv_cov[_e61];
+            mat3x3 ic = (px_3.inv_cov[_e61] * KEMPPINEN2025_Q2_INV);
             mat2x2 ic2_ = mat2x2(ic[0].xy, ic[1].xy);
+            vec3 fs_q = (fs.xyz * KEMPPINEN2025_Q);
+            vec2 fa_q = (fa * KEMPPINEN2025_Q);
+            float inv_va_q_1 = (inv_va * KEMPPINEN2025_Q2_INV);
+            bool coloured = (p_3.particle_saturation != 0.0);
             lsum = vec3(0.0);
+            gsum = 0.0;
             ja = 0u;
             bool loop_init_3 = true;
             while(true) {
                 if (!loop_init_3) {
-                    uint _e170 = ja;
-                    ja = (_e170 + 1u);
+                    uint _e214 = ja;
+                    ja = (_e214 + 1u);
                 }
                 loop_init_3 = false;
-                uint _e73 = ja;
-                if ((_e73 < 4u)) {
+                uint _e87 = ja;
+                if ((_e87 < 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e76 = ja;
-                    uint _e80 = ja;
-                    ivec2 oa = (ivec2(int((_e76 & 1u)), int((_e80 >> 1u))) - ivec2(1, 1));
-                    ivec2 ca_1 = (ba + oa);
+                    uint _e90 = ja;
+                    uint _e94 = ja;
+                    ivec2 oa = (ivec2(int((_e90 & 1u)), int((_e94 >> 1u))) - ivec2(1, 1));
+                    ivec2 ca_2 = (ba + oa);
+                    vec2 oa_q = (vec2(oa) * KEMPPINEN2025_Q);
                     if ((px_3.cells_s == 4u)) {
                         js_1 = 0u;
                         bool loop_init_4 = true;
                         while(true) {
                             if (!loop_init_4) {
-                                uint _e130 = js_1;
-                                js_1 = (_e130 + 1u);
+                                uint _e161 = js_1;
+                                js_1 = (_e161 + 1u);
                             }
                             loop_init_4 = false;
-                            uint _e95 = js_1;
-                            if ((_e95 < 4u)) {
+                            uint _e112 = js_1;
+                            if ((_e112 < 4u)) {
                             } else {
                                 break;
                             }
                             {
-                                uint _e100 = k_2;
-                                uint _e102 = js_1;
-                                Kemppinen2025Facet _e105 = kemppinen2025_facet(px_3.hash_s[((8u * _e100) + _e102)], ca_1);
-                                float _e108 = kemppinen2025_presence(lv.w, _e105.roulette);
-                                if ((_e108 <= 0.0)) {
+                                uint _e117 = k_2;
+                                uint _e119 = js_1;
+                                uvec3 _e122 = kemppinen2025_hash_b(px_3.hash_s[((8u * _e117) + _e119)], ca_2);
+                                uvec3 _e123 = kemppinen2025_hash_c(_e122);
+                                float _e126 = u32_to_unit(_e123.z);
+                                float _e127 = kemppinen2025_presence(lv.w, _e126);
+                                if ((_e127 <= 0.0)) {
                                     continue;
                                 }
-                                uint _e112 = js_1;
-                                ivec3 _e113 = kemppinen2025_offset_s(_e112);
-                                vec2 ds_1 = (fs.xy - (vec2(_e113.xy) + _e105.pos.xy));
-                                vec2 da_1 = (fa - (vec2(oa) + _e105.dir));
-                                vec3 _e124 = lsum;
-                                vec3 _e127 = kemppinen2025_facet_term(p_3, _e108, dot(ds_1, (ic2_ * ds_1)), da_1, inv_va_1, _e105);
-                                lsum = (_e124 + _e127);
+                                uint _e131 = js_1;
+                                ivec3 _e132 = kemppinen2025_offset_s(_e131);
+                                vec2 ds_1 = (fs_q.xy - ((vec2(_e132.xy) * KEMPPINEN2025_Q) + vec2((_e122.xy >> uvec2(8u)))));
+                                vec2 da = (fa_q - (oa_q + vec2((_e123.xy >> uvec2(8u)))));
+                                float _e153 = kemppinen2025_facet_g(_e127, dot(ds_1, (ic2_ * ds_1)), da, inv_va_q_1);
+                                if (coloured) {
+                                    vec3 _e154 = lsum;
+                                    vec3 _e155 = kemppinen2025_facet_colour(p_3, _e122, _e123);
+                                    lsum = (_e154 + (_e153 * _e155));
+                                } else {
+                                    float _e158 = gsum;
+                                    gsum = (_e158 + _e153);
+                                }
                             }
                         }
                     } else {
@@ -819,52 +846,63 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
                         bool loop_init_5 = true;
                         while(true) {
                             if (!loop_init_5) {
-                                uint _e167 = js_2;
-                                js_2 = (_e167 + 1u);
+                                uint _e211 = js_2;
+                                js_2 = (_e211 + 1u);
                             }
                             loop_init_5 = false;
-                            uint _e134 = js_2;
-                            if ((_e134 < 8u)) {
+                            uint _e165 = js_2;
+                            if ((_e165 < 8u)) {
                             } else {
                                 break;
                             }
                             {
-                                uint _e139 = k_2;
-                                uint _e141 = js_2;
-                                Kemppinen2025Facet _e144 = kemppinen2025_facet(px_3.hash_s[((8u * _e139) + _e141)], ca_1);
-                                float _e147 = kemppinen2025_presence(lv.w, _e144.roulette);
-                                if ((_e147 <= 0.0)) {
+                                uint _e170 = k_2;
+                                uint _e172 = js_2;
+                                uvec3 _e175 = kemppinen2025_hash_b(px_3.hash_s[((8u * _e170) + _e172)], ca_2);
+                                uvec3 _e176 = kemppinen2025_hash_c(_e175);
+                                float _e179 = u32_to_unit(_e176.z);
+                                float _e180 = kemppinen2025_presence(lv.w, _e179);
+                                if ((_e180 <= 0.0)) {
                                     continue;
                                 }
-                                uint _e151 = js_2;
-                                ivec3 _e152 = kemppinen2025_offset_s(_e151);
-                                vec3 ds_2 = (fs.xyz - (vec3(_e152) + _e144.pos));
-                                vec2 da_2 = (fa - (vec2(oa) + _e144.dir));
-                                vec3 _e161 = lsum;
-                                vec3 _e164 = kemppinen2025_facet_term(p_3, _e147, dot(ds_2, (ic * ds_2)), da_2, inv_va_1, _e144);
-                                lsum = (_e161 + _e164);
+                                uint _e183 = js_2;
+                                ivec3 _e184 = kemppinen2025_offset_s(_e183);
+                                vec3 ds_2 = (fs_q - ((vec3(_e184) * KEMPPINEN2025_Q) + vec3((_e175 >> uvec3(8u)))));
+                                vec2 da_1 = (fa_q - (oa_q + vec2((_e176.xy >> uvec2(8u)))));
+                                float _e203 = kemppinen2025_facet_g(_e180, dot(ds_2, (ic * ds_2)), da_1, inv_va_q_1);
+                                if (coloured) {
+                                    vec3 _e204 = lsum;
+                                    vec3 _e205 = kemppinen2025_facet_colour(p_3, _e175, _e176);
+                                    lsum = (_e204 + (_e203 * _e205));
+                                } else {
+                                    float _e208 = gsum;
+                                    gsum = (_e208 + _e203);
+                                }
                             }
                         }
                     }
                 }
             }
-            uint _e173 = out_.visited;
-            out_.visited = (_e173 + (4u * px_3.cells_s));
-            vec3 _e178 = sum;
-            vec3 _e181 = lsum;
-            sum = (_e178 + ((fs.w * norm_a) * _e181));
-            float _e190 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
-            float _e197 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
-            float mass_a = (_e190 * _e197);
-            vec3 _e199 = sum;
-            uint _e202 = k_2;
-            sum = (_e199 + vec3((lv.y * max((1.0 - (px_3.mass_s[_e202] * mass_a)), 0.0))));
+            vec3 _e216 = lsum;
+            float _e217 = gsum;
+            lsum = (_e216 + vec3(_e217));
+            uint _e221 = out_.visited;
+            out_.visited = (_e221 + (4u * px_3.cells_s));
+            vec3 _e226 = sum;
+            vec3 _e229 = lsum;
+            sum = (_e226 + ((fs.w * norm_a) * _e229));
+            float _e238 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
+            float _e245 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
+            float mass_a = (_e238 * _e245);
+            vec3 _e247 = sum;
+            uint _e250 = k_2;
+            sum = (_e247 + vec3((lv.y * max((1.0 - (px_3.mass_s[_e250] * mass_a)), 0.0))));
         }
     }
-    vec3 _e216 = sum;
-    out_.d = (_e18 * _e216);
-    Kemppinen2025Ndf _e218 = out_;
-    return _e218;
+    vec3 _e264 = sum;
+    out_.d = (_e18 * _e264);
+    Kemppinen2025Ndf _e266 = out_;
+    return _e266;
 }
 
 vec3 kemppinen2025_eval(Kemppinen2025Params p_4, Kemppinen2025Pixel px_4, Material m_4, vec3 wi_3, vec3 wo_3) {
@@ -917,14 +955,14 @@ float kemppinen2025_corner_len(int i, float res) {
     return (1.0 / res);
 }
 
-float kemppinen2025_accept(Kemppinen2025Pixel px_5, uint k_3, uint js_3, Kemppinen2025Facet fac_1) {
+float kemppinen2025_accept(Kemppinen2025Pixel px_5, uint k_3, uint js_3, Kemppinen2025Facet fac) {
     vec3 ds = vec3(0.0);
     ivec3 _e4 = kemppinen2025_offset_s(js_3);
-    ds = (px_5.frac[k_3].xyz - (vec3(_e4) + fac_1.pos));
+    ds = (px_5.frac[k_3].xyz - (vec3(_e4) + fac.pos));
     if ((px_5.cells_s == 4u)) {
         ds.z = 0.0;
     }
-    float _e22 = kemppinen2025_presence(px_5.level[k_3].w, fac_1.roulette);
+    float _e22 = kemppinen2025_presence(px_5.level[k_3].w, fac.roulette);
     vec3 _e23 = ds;
     vec3 _e26 = ds;
     return (_e22 * exp((-0.5 * dot(_e23, (px_5.inv_cov[k_3] * _e26)))));
@@ -936,7 +974,7 @@ float kemppinen2025_radius(Kemppinen2025Params p_5, Material m_5, vec2 yk, float
     return clamp((2.0 * _e14), (0.25 / res_a), min(0.5, (1.0 / res_a)));
 }
 
-float kemppinen2025_folded_disk(vec2 y_1, vec2 c, float r_2) {
+float kemppinen2025_folded_disk(vec2 y_1, vec2 c_1, float r_2) {
     float hits = 0.0;
     uint i_1 = 0u;
     uint j_1 = 0u;
@@ -971,7 +1009,7 @@ float kemppinen2025_folded_disk(vec2 y_1, vec2 c, float r_2) {
                 {
                     uint _e29 = i_1;
                     uint _e31 = j_1;
-                    vec2 d_2 = (vec2(xs[_e29], ys[_e31]) - c);
+                    vec2 d_2 = (vec2(xs[_e29], ys[_e31]) - c_1);
                     if ((dot(d_2, d_2) < (r_2 * r_2))) {
                         float _e38 = hits;
                         hits = (_e38 + 1.0);
@@ -1034,11 +1072,11 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                 {
                     uint _e44 = i_2;
                     uint _e48 = i_2;
-                    ivec2 c_4 = ((cy + ivec2(int((_e44 % 3u)), int((_e48 / 3u)))) - ivec2(1, 1));
-                    float _e59 = kemppinen2025_corner_len(c_4.x, res_a_2);
-                    float _e63 = kemppinen2025_corner_len((c_4.x + 1), res_a_2);
-                    float _e66 = kemppinen2025_corner_len(c_4.y, res_a_2);
-                    float _e70 = kemppinen2025_corner_len((c_4.y + 1), res_a_2);
+                    ivec2 c_5 = ((cy + ivec2(int((_e44 % 3u)), int((_e48 / 3u)))) - ivec2(1, 1));
+                    float _e59 = kemppinen2025_corner_len(c_5.x, res_a_2);
+                    float _e63 = kemppinen2025_corner_len((c_5.x + 1), res_a_2);
+                    float _e66 = kemppinen2025_corner_len(c_5.y, res_a_2);
+                    float _e70 = kemppinen2025_corner_len((c_5.y + 1), res_a_2);
                     float sel = ((_e59 + _e63) * (_e66 + _e70));
                     if ((sel <= 0.0)) {
                         continue;
@@ -1059,14 +1097,14 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                         {
                             uint _e82 = k_4;
                             uint _e84 = js_4;
-                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[((8u * _e82) + _e84)], c_4);
+                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[((8u * _e82) + _e84)], c_5);
                             uint _e88 = k_4;
                             uint _e89 = js_4;
                             float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
                             if ((_e90 <= 0.0)) {
                                 continue;
                             }
-                            vec2 yk_1 = ((vec2(c_4) + _e87.dir) / vec2(res_a_2));
+                            vec2 yk_1 = ((vec2(c_5) + _e87.dir) / vec2(res_a_2));
                             float _e98 = lev;
                             float _e101 = kemppinen2025_radius(p_6, m_6, yk_1, res_a_2);
                             float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
@@ -1093,7 +1131,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    ivec2 c_5 = ((v_3 + ivec2(int((_e121 & 1u)), int((_e125 >> 1u)))) - ivec2(1, 1));
+                    ivec2 c_6 = ((v_3 + ivec2(int((_e121 & 1u)), int((_e125 >> 1u)))) - ivec2(1, 1));
                     js_5 = 0u;
                     bool loop_init_12 = true;
                     while(true) {
@@ -1110,7 +1148,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                         {
                             uint _e142 = k_4;
                             uint _e144 = js_5;
-                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[((8u * _e142) + _e144)], c_5);
+                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[((8u * _e142) + _e144)], c_6);
                             float _e148 = acc_sum;
                             uint _e149 = k_4;
                             uint _e150 = js_5;
@@ -1192,13 +1230,13 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_8, Kemppinen2025P
         uint ja_2 = (idx / px_8.cells_s);
         uint js_6 = (idx % px_8.cells_s);
         ivec2 v_4 = ivec2(roundEven((u_1.yz * res_a_3)));
-        ivec2 c_6 = ((v_4 + ivec2(int((ja_2 & 1u)), int((ja_2 >> 1u)))) - ivec2(1, 1));
+        ivec2 c_7 = ((v_4 + ivec2(int((ja_2 & 1u)), int((ja_2 >> 1u)))) - ivec2(1, 1));
         uint _e79 = k_5;
-        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[((8u * _e79) + js_6)], c_6);
+        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[((8u * _e79) + js_6)], c_7);
         uint _e85 = k_5;
         float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
         if ((u_1.w < _e86)) {
-            vec2 yk_2 = ((vec2(c_6) + _e83.dir) / vec2(res_a_3));
+            vec2 yk_2 = ((vec2(c_7) + _e83.dir) / vec2(res_a_3));
             float _e93 = kemppinen2025_radius(p_8, m_8, yk_2, res_a_3);
             float r_6 = (_e93 * sqrt(u2_.x));
             float phi_2 = (6.2831855 * u2_.y);
@@ -1223,10 +1261,10 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_8, Kemppinen2025P
     float _e140 = kemppinen2025_pdf_h(p_8, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     vec3 _e142 = out_1.h;
-    float c_7 = dot(wo_4, _e142);
+    float c_8 = dot(wo_4, _e142);
     vec3 _e148 = out_1.h;
-    out_1.wi = (((2.0 * c_7) * _e148) - wo_4);
-    if ((c_7 > 0.0)) {
+    out_1.wi = (((2.0 * c_8) * _e148) - wo_4);
+    if ((c_8 > 0.0)) {
         float _e157 = out_1.wi.z;
         local_12 = (_e157 > 0.0);
     } else {
@@ -1235,7 +1273,7 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_8, Kemppinen2025P
     bool _e161 = local_12;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = (_e164 / (4.0 * c_7));
+        out_1.pdf_wi = (_e164 / (4.0 * c_8));
     }
     Kemppinen2025Sample _e168 = out_1;
     return _e168;

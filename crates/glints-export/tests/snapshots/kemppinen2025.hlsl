@@ -130,6 +130,8 @@ static const float KEMPPINEN2025_RAMP = 0.2;
 static const float KEMPPINEN2025_VAR_FLOOR = 1e-6;
 static const float KEMPPINEN2025_NORMAL_VAR = 0.15915494;
 static const float KEMPPINEN2025_SIGMA_A_MAX = 0.25;
+static const float KEMPPINEN2025_Q = 16777216.0;
+static const float KEMPPINEN2025_Q2_INV = 3.5527137e-15;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 ByteAddressBuffer glints_samples : register(t0);
@@ -184,10 +186,10 @@ float alpha_tan(float3 w, float2 alpha_3)
 float erf_approx(float x)
 {
     float s_4 = sign(x);
-    float a_3 = abs(x);
-    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
+    float a_4 = abs(x);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_4)));
     float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
-    return (s_4 * (1.0 - (poly * exp((-(a_3) * a_3)))));
+    return (s_4 * (1.0 - (poly * exp((-(a_4) * a_4)))));
 }
 
 float lambda_ggx(float3 w_1, float2 alpha_4)
@@ -202,9 +204,9 @@ float lambda_beckmann(float3 w_2, float2 alpha_5)
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_4 = (1.0 / _e2);
-    const float _e8 = erf_approx(a_4);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
+    float a_5 = (1.0 / _e2);
+    const float _e8 = erf_approx(a_5);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_5) * a_5)) / ((2.0 * a_5) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(float3 w_3, float2 alpha_6, uint ndf_1)
@@ -232,9 +234,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c_1 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_1 * c_1);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_1)));
+    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_2 * c_2);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_2)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -359,8 +361,8 @@ float kemppinen2025_ramp_integral(float u)
     if ((u >= (0.5 * KEMPPINEN2025_RAMP))) {
         return u;
     }
-    float a_5 = (u + (0.5 * KEMPPINEN2025_RAMP));
-    return ((a_5 * a_5) / (2.0 * KEMPPINEN2025_RAMP));
+    float a_6 = (u + (0.5 * KEMPPINEN2025_RAMP));
+    return ((a_6 * a_6) / (2.0 * KEMPPINEN2025_RAMP));
 }
 
 float kemppinen2025_presence(float w_5, float r)
@@ -529,24 +531,36 @@ uint3 kemppinen2025_cell_hash(int3 cs, float level, uint seed)
     return _e20;
 }
 
-Kemppinen2025Facet kemppinen2025_facet(uint3 a_1, int2 ca)
+uint3 kemppinen2025_hash_b(uint3 a_1, int2 ca)
+{
+    const uint3 _e12 = pcg3d(uint3((asuint(ca.x) ^ a_1.x), (asuint(ca.y) ^ a_1.y), a_1.z));
+    return _e12;
+}
+
+uint3 kemppinen2025_hash_c(uint3 b)
+{
+    const uint3 _e6 = pcg3d((b ^ uint3(1759714724u, 3039394381u, 458671337u)));
+    return _e6;
+}
+
+Kemppinen2025Facet kemppinen2025_facet(uint3 a_2, int2 ca_1)
 {
     Kemppinen2025Facet f = (Kemppinen2025Facet)0;
 
-    const uint3 _e12 = pcg3d(uint3((asuint(ca.x) ^ a_1.x), (asuint(ca.y) ^ a_1.y), a_1.z));
-    const uint3 _e18 = pcg3d((_e12 ^ uint3(1759714724u, 3039394381u, 458671337u)));
-    const float _e22 = u32_to_unit(_e12.x);
-    const float _e24 = u32_to_unit(_e12.y);
-    const float _e26 = u32_to_unit(_e12.z);
-    f.pos = float3(_e22, _e24, _e26);
-    const float _e30 = u32_to_unit(_e18.x);
-    const float _e32 = u32_to_unit(_e18.y);
-    f.dir = float2(_e30, _e32);
-    const float _e36 = u32_to_unit(_e18.z);
-    f.roulette = _e36;
-    f.hue_key = (_e12.x ^ _e18.y);
-    Kemppinen2025Facet _e41 = f;
-    const Kemppinen2025Facet kemppinen2025facet = _e41;
+    const uint3 _e2 = kemppinen2025_hash_b(a_2, ca_1);
+    const uint3 _e3 = kemppinen2025_hash_c(_e2);
+    const float _e7 = u32_to_unit(_e2.x);
+    const float _e9 = u32_to_unit(_e2.y);
+    const float _e11 = u32_to_unit(_e2.z);
+    f.pos = float3(_e7, _e9, _e11);
+    const float _e15 = u32_to_unit(_e3.x);
+    const float _e17 = u32_to_unit(_e3.y);
+    f.dir = float2(_e15, _e17);
+    const float _e21 = u32_to_unit(_e3.z);
+    f.roulette = _e21;
+    f.hue_key = (_e2.x ^ _e3.y);
+    Kemppinen2025Facet _e26 = f;
+    const Kemppinen2025Facet kemppinen2025facet = _e26;
     return kemppinen2025facet;
 }
 
@@ -558,8 +572,8 @@ float kemppinen2025_hue(Kemppinen2025Facet f_1)
 
 float3 kemppinen2025_colour(float hue, float s_1)
 {
-    float a_6 = (6.2831855 * hue);
-    return ((1.0).xxx + (s_1 * cos(float3(a_6, (a_6 - 2.0943952), (a_6 - 4.1887903)))));
+    float a_7 = (6.2831855 * hue);
+    return ((1.0).xxx + (s_1 * cos(float3(a_7, (a_7 - 2.0943952), (a_7 - 4.1887903)))));
 }
 
 int3 kemppinen2025_offset_s(uint j)
@@ -572,11 +586,11 @@ float2 kemppinen2025_reference(GlintSurface s_2)
     float3 t = (float3)0;
 
     float3 n_1 = s_2.n;
-    float c_2 = (1.0 + n_1.y);
-    if ((c_2 < 0.0001)) {
+    float c_3 = (1.0 + n_1.y);
+    if ((c_3 < 0.0001)) {
         t = float3(1.0, 0.0, 0.0);
     } else {
-        t = float3((1.0 - ((n_1.x * n_1.x) / c_2)), -(n_1.x), ((-(n_1.x) * n_1.z) / c_2));
+        t = float3((1.0 - ((n_1.x * n_1.x) / c_3)), -(n_1.x), ((-(n_1.x) * n_1.z) / c_3));
     }
     float3 _e26 = t;
     float3 _e29 = t;
@@ -604,8 +618,8 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
     Kemppinen2025Pixel px_2 = (Kemppinen2025Pixel)0;
     bool local_4 = (bool)0;
     float3 x_5 = (float3)0;
-    float3 a_2 = (float3)0;
-    float3 b = (float3)0;
+    float3 a_3 = (float3)0;
+    float3 b_1 = (float3)0;
     float3 n = float3(0.0, 0.0, 1.0);
     bool local_5 = (bool)0;
     uint k_1 = 0u;
@@ -633,40 +647,40 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
     }
     if ((p_1.uv_free != 0u)) {
         x_5 = s_3.pos_obj;
-        a_2 = clamp(s_3.dpos_dx, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
-        b = clamp(s_3.dpos_dy, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
+        a_3 = clamp(s_3.dpos_dx, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
+        b_1 = clamp(s_3.dpos_dy, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
         px_2.cells_s = 8u;
     } else {
         x_5 = float3(s_3.uv, 0.0);
-        a_2 = float3(clamp(s_3.duv_dx, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
-        b = float3(clamp(s_3.duv_dy, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
+        a_3 = float3(clamp(s_3.duv_dx, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
+        b_1 = float3(clamp(s_3.duv_dy, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
         px_2.cells_s = 4u;
     }
     float f_2 = p_1.filter_size;
-    float3 _e76 = a_2;
-    float3 _e77 = a_2;
+    float3 _e76 = a_3;
+    float3 _e77 = a_3;
     float g00_ = dot(_e76, _e77);
-    float3 _e79 = a_2;
-    float3 _e80 = b;
+    float3 _e79 = a_3;
+    float3 _e80 = b_1;
     float g01_ = dot(_e79, _e80);
-    float3 _e82 = b;
-    float3 _e83 = b;
+    float3 _e82 = b_1;
+    float3 _e83 = b_1;
     float g11_ = dot(_e82, _e83);
     float tr = (0.5 * (g00_ + g11_));
     float lmax = (tr + sqrt(max(((tr * tr) - ((g00_ * g11_) - (g01_ * g01_))), 0.0)));
     float major = (f_2 * sqrt(max(lmax, 0.0)));
     if ((p_1.uv_free != 0u)) {
-        float3 _e104 = a_2;
-        float3 _e105 = b;
-        float3 c_3 = cross(_e104, _e105);
-        float cl = length(c_3);
+        float3 _e104 = a_3;
+        float3 _e105 = b_1;
+        float3 c_4 = cross(_e104, _e105);
+        float cl = length(c_4);
         if ((cl > 1e-30)) {
             local_5 = (cl < 1e30);
         } else {
             local_5 = false;
         }
         bool _e119 = local_5;
-        n = (_e119 ? (c_3 / (cl).xxx) : (0.0).xxx);
+        n = (_e119 ? (c_4 / (cl).xxx) : (0.0).xxx);
     }
     float res_1 = exp((0.5 * p_1.log_density));
     float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_2)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
@@ -696,9 +710,9 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
             uint _e154 = k_1;
             const float _e156 = kemppinen2025_expected_presence(w_7);
             px_2.level[min(uint(_e154), 1u)] = float4(l_2, _e156, res_s, w_7);
-            float3 _e158 = a_2;
+            float3 _e158 = a_3;
             float3 ac = (_e158 * (f_2 * res_s));
-            float3 _e161 = b;
+            float3 _e161 = b_1;
             float3 bc = (_e161 * (f_2 * res_s));
             float3 acn = (ac * min(1.0, (10000.0 / max(length(ac), 1e-30))));
             float3 bcn = (bc * min(1.0, (10000.0 / max(length(bc), 1e-30))));
@@ -791,15 +805,16 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
     return kemppinen2025pixel_1;
 }
 
-float3 kemppinen2025_facet_term(Kemppinen2025Params p_2, float pres, float q_1, float2 da, float inv_va, Kemppinen2025Facet fac)
+float kemppinen2025_facet_g(float pres, float q_1, float2 da_q, float inv_va_q)
 {
-    float g = (pres * exp((-0.5 * (q_1 + (dot(da, da) * inv_va)))));
-    if ((p_2.particle_saturation == 0.0)) {
-        return (g).xxx;
-    }
-    const float _e17 = kemppinen2025_hue(fac);
-    const float3 _e19 = kemppinen2025_colour(_e17, p_2.particle_saturation);
-    return (g * _e19);
+    return (pres * exp((-0.5 * (q_1 + (dot(da_q, da_q) * inv_va_q)))));
+}
+
+float3 kemppinen2025_facet_colour(Kemppinen2025Params p_2, uint3 b_2, uint3 c)
+{
+    const float _e6 = hash_unit((b_2.x ^ c.y));
+    const float3 _e8 = kemppinen2025_colour(_e6, p_2.particle_saturation);
+    return _e8;
 }
 
 int2 naga_f2i32(float2 value) {
@@ -812,6 +827,7 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
     float3 sum = (0.0).xxx;
     uint k_2 = 0u;
     float3 lsum = (float3)0;
+    float gsum = (float)0;
     uint ja = (uint)0;
     uint js_1 = (uint)0;
     uint js_2 = (uint)0;
@@ -832,8 +848,8 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
         if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e213 = k_2;
-            k_2 = (_e213 + 1u);
+            uint _e261 = k_2;
+            k_2 = (_e261 + 1u);
         }
         loop_init_2 = false;
         uint _e34 = k_2;
@@ -852,15 +868,20 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
             float2 base_a = round(ta);
             float2 fa = (ta - base_a);
             float sa = max((sigma_a * res_a_1), 0.001);
-            float inv_va_1 = (1.0 / (sa * sa));
-            float norm_a = (inv_va_1 / 6.2831855);
+            float inv_va = (1.0 / (sa * sa));
+            float norm_a = (inv_va / 6.2831855);
             int2 ba = naga_f2i32(base_a);
             uint _e58 = k_2;
             float4 fs = px_3.frac_[min(uint(_e58), 1u)];
             uint _e61 = k_2;
-            float3x3 ic = px_3.inv_cov[min(uint(_e61), 1u)];
+            float3x3 ic = mul(KEMPPINEN2025_Q2_INV, px_3.inv_cov[min(uint(_e61), 1u)]);
             float2x2 ic2_ = float2x2(ic[0].xy, ic[1].xy);
+            float3 fs_q = (fs.xyz * KEMPPINEN2025_Q);
+            float2 fa_q = (fa * KEMPPINEN2025_Q);
+            float inv_va_q_1 = (inv_va * KEMPPINEN2025_Q2_INV);
+            bool coloured = (p_3.particle_saturation != 0.0);
             lsum = (0.0).xxx;
+            gsum = 0.0;
             ja = 0u;
             uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
             bool loop_init_3 = true;
@@ -868,20 +889,21 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
                 if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e170 = ja;
-                    ja = (_e170 + 1u);
+                    uint _e214 = ja;
+                    ja = (_e214 + 1u);
                 }
                 loop_init_3 = false;
-                uint _e73 = ja;
-                if ((_e73 < 4u)) {
+                uint _e87 = ja;
+                if ((_e87 < 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e76 = ja;
-                    uint _e80 = ja;
-                    int2 oa = asint(asuint(int2(int((_e76 & 1u)), int((_e80 >> 1u)))) - asuint(int2(int(1), int(1))));
-                    int2 ca_1 = asint(asuint(ba) + asuint(oa));
+                    uint _e90 = ja;
+                    uint _e94 = ja;
+                    int2 oa = asint(asuint(int2(int((_e90 & 1u)), int((_e94 >> 1u)))) - asuint(int2(int(1), int(1))));
+                    int2 ca_2 = asint(asuint(ba) + asuint(oa));
+                    float2 oa_q = (float2(oa) * KEMPPINEN2025_Q);
                     if ((px_3.cells_s == 4u)) {
                         js_1 = 0u;
                         uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
@@ -890,30 +912,38 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
                             if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
                             loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                             if (!loop_init_4) {
-                                uint _e130 = js_1;
-                                js_1 = (_e130 + 1u);
+                                uint _e161 = js_1;
+                                js_1 = (_e161 + 1u);
                             }
                             loop_init_4 = false;
-                            uint _e95 = js_1;
-                            if ((_e95 < 4u)) {
+                            uint _e112 = js_1;
+                            if ((_e112 < 4u)) {
                             } else {
                                 break;
                             }
                             {
-                                uint _e100 = k_2;
-                                uint _e102 = js_1;
-                                const Kemppinen2025Facet _e105 = kemppinen2025_facet(px_3.hash_s[min(uint(((8u * _e100) + _e102)), 15u)], ca_1);
-                                const float _e108 = kemppinen2025_presence(lv.w, _e105.roulette);
-                                if ((_e108 <= 0.0)) {
+                                uint _e117 = k_2;
+                                uint _e119 = js_1;
+                                const uint3 _e122 = kemppinen2025_hash_b(px_3.hash_s[min(uint(((8u * _e117) + _e119)), 15u)], ca_2);
+                                const uint3 _e123 = kemppinen2025_hash_c(_e122);
+                                const float _e126 = u32_to_unit(_e123.z);
+                                const float _e127 = kemppinen2025_presence(lv.w, _e126);
+                                if ((_e127 <= 0.0)) {
                                     continue;
                                 }
-                                uint _e112 = js_1;
-                                const int3 _e113 = kemppinen2025_offset_s(_e112);
-                                float2 ds_1 = (fs.xy - (float2(_e113.xy) + _e105.pos.xy));
-                                float2 da_1 = (fa - (float2(oa) + _e105.dir));
-                                float3 _e124 = lsum;
-                                const float3 _e127 = kemppinen2025_facet_term(p_3, _e108, dot(ds_1, mul(ds_1, ic2_)), da_1, inv_va_1, _e105);
-                                lsum = (_e124 + _e127);
+                                uint _e131 = js_1;
+                                const int3 _e132 = kemppinen2025_offset_s(_e131);
+                                float2 ds_1 = (fs_q.xy - ((float2(_e132.xy) * KEMPPINEN2025_Q) + float2((_e122.xy >> (8u).xx))));
+                                float2 da = (fa_q - (oa_q + float2((_e123.xy >> (8u).xx))));
+                                const float _e153 = kemppinen2025_facet_g(_e127, dot(ds_1, mul(ds_1, ic2_)), da, inv_va_q_1);
+                                if (coloured) {
+                                    float3 _e154 = lsum;
+                                    const float3 _e155 = kemppinen2025_facet_colour(p_3, _e122, _e123);
+                                    lsum = (_e154 + (_e153 * _e155));
+                                } else {
+                                    float _e158 = gsum;
+                                    gsum = (_e158 + _e153);
+                                }
                             }
                         }
                     } else {
@@ -924,52 +954,63 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
                             if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
                             loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
                             if (!loop_init_5) {
-                                uint _e167 = js_2;
-                                js_2 = (_e167 + 1u);
+                                uint _e211 = js_2;
+                                js_2 = (_e211 + 1u);
                             }
                             loop_init_5 = false;
-                            uint _e134 = js_2;
-                            if ((_e134 < 8u)) {
+                            uint _e165 = js_2;
+                            if ((_e165 < 8u)) {
                             } else {
                                 break;
                             }
                             {
-                                uint _e139 = k_2;
-                                uint _e141 = js_2;
-                                const Kemppinen2025Facet _e144 = kemppinen2025_facet(px_3.hash_s[min(uint(((8u * _e139) + _e141)), 15u)], ca_1);
-                                const float _e147 = kemppinen2025_presence(lv.w, _e144.roulette);
-                                if ((_e147 <= 0.0)) {
+                                uint _e170 = k_2;
+                                uint _e172 = js_2;
+                                const uint3 _e175 = kemppinen2025_hash_b(px_3.hash_s[min(uint(((8u * _e170) + _e172)), 15u)], ca_2);
+                                const uint3 _e176 = kemppinen2025_hash_c(_e175);
+                                const float _e179 = u32_to_unit(_e176.z);
+                                const float _e180 = kemppinen2025_presence(lv.w, _e179);
+                                if ((_e180 <= 0.0)) {
                                     continue;
                                 }
-                                uint _e151 = js_2;
-                                const int3 _e152 = kemppinen2025_offset_s(_e151);
-                                float3 ds_2 = (fs.xyz - (float3(_e152) + _e144.pos));
-                                float2 da_2 = (fa - (float2(oa) + _e144.dir));
-                                float3 _e161 = lsum;
-                                const float3 _e164 = kemppinen2025_facet_term(p_3, _e147, dot(ds_2, mul(ds_2, ic)), da_2, inv_va_1, _e144);
-                                lsum = (_e161 + _e164);
+                                uint _e183 = js_2;
+                                const int3 _e184 = kemppinen2025_offset_s(_e183);
+                                float3 ds_2 = (fs_q - ((float3(_e184) * KEMPPINEN2025_Q) + float3((_e175 >> (8u).xxx))));
+                                float2 da_1 = (fa_q - (oa_q + float2((_e176.xy >> (8u).xx))));
+                                const float _e203 = kemppinen2025_facet_g(_e180, dot(ds_2, mul(ds_2, ic)), da_1, inv_va_q_1);
+                                if (coloured) {
+                                    float3 _e204 = lsum;
+                                    const float3 _e205 = kemppinen2025_facet_colour(p_3, _e175, _e176);
+                                    lsum = (_e204 + (_e203 * _e205));
+                                } else {
+                                    float _e208 = gsum;
+                                    gsum = (_e208 + _e203);
+                                }
                             }
                         }
                     }
                 }
             }
-            uint _e173 = out_.visited;
-            out_.visited = (_e173 + (4u * px_3.cells_s));
-            float3 _e178 = sum;
-            float3 _e181 = lsum;
-            sum = (_e178 + ((fs.w * norm_a) * _e181));
-            const float _e190 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
-            const float _e197 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
-            float mass_a = (_e190 * _e197);
-            float3 _e199 = sum;
-            uint _e202 = k_2;
-            sum = (_e199 + ((lv.y * max((1.0 - (px_3.mass_s[min(uint(_e202), 1u)] * mass_a)), 0.0))).xxx);
+            float3 _e216 = lsum;
+            float _e217 = gsum;
+            lsum = (_e216 + (_e217).xxx);
+            uint _e221 = out_.visited;
+            out_.visited = (_e221 + (4u * px_3.cells_s));
+            float3 _e226 = sum;
+            float3 _e229 = lsum;
+            sum = (_e226 + ((fs.w * norm_a) * _e229));
+            const float _e238 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
+            const float _e245 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
+            float mass_a = (_e238 * _e245);
+            float3 _e247 = sum;
+            uint _e250 = k_2;
+            sum = (_e247 + ((lv.y * max((1.0 - (px_3.mass_s[min(uint(_e250), 1u)] * mass_a)), 0.0))).xxx);
         }
     }
-    float3 _e216 = sum;
-    out_.d = (_e18 * _e216);
-    Kemppinen2025Ndf _e218 = out_;
-    const Kemppinen2025Ndf kemppinen2025ndf_1 = _e218;
+    float3 _e264 = sum;
+    out_.d = (_e18 * _e264);
+    Kemppinen2025Ndf _e266 = out_;
+    const Kemppinen2025Ndf kemppinen2025ndf_1 = _e266;
     return kemppinen2025ndf_1;
 }
 
@@ -1027,16 +1068,16 @@ float kemppinen2025_corner_len(int i, float res)
     return (1.0 / res);
 }
 
-float kemppinen2025_accept(Kemppinen2025Pixel px_5, uint k_3, uint js_3, Kemppinen2025Facet fac_1)
+float kemppinen2025_accept(Kemppinen2025Pixel px_5, uint k_3, uint js_3, Kemppinen2025Facet fac)
 {
     float3 ds = (float3)0;
 
     const int3 _e4 = kemppinen2025_offset_s(js_3);
-    ds = (px_5.frac_[min(uint(k_3), 1u)].xyz - (float3(_e4) + fac_1.pos));
+    ds = (px_5.frac_[min(uint(k_3), 1u)].xyz - (float3(_e4) + fac.pos));
     if ((px_5.cells_s == 4u)) {
         ds.z = 0.0;
     }
-    const float _e22 = kemppinen2025_presence(px_5.level[min(uint(k_3), 1u)].w, fac_1.roulette);
+    const float _e22 = kemppinen2025_presence(px_5.level[min(uint(k_3), 1u)].w, fac.roulette);
     float3 _e23 = ds;
     float3 _e26 = ds;
     return (_e22 * exp((-0.5 * dot(_e23, mul(_e26, px_5.inv_cov[min(uint(k_3), 1u)])))));
@@ -1055,7 +1096,7 @@ ret_Constructarray3_float_ Constructarray3_float_(float arg0, float arg1, float 
     return ret;
 }
 
-float kemppinen2025_folded_disk(float2 y_1, float2 c, float r_2)
+float kemppinen2025_folded_disk(float2 y_1, float2 c_1, float r_2)
 {
     float hits = 0.0;
     uint i_1 = 0u;
@@ -1098,7 +1139,7 @@ float kemppinen2025_folded_disk(float2 y_1, float2 c, float r_2)
                 {
                     uint _e29 = i_1;
                     uint _e31 = j_1;
-                    float2 d_2 = (float2(xs[min(uint(_e29), 2u)], ys[min(uint(_e31), 2u)]) - c);
+                    float2 d_2 = (float2(xs[min(uint(_e29), 2u)], ys[min(uint(_e31), 2u)]) - c_1);
                     if ((dot(d_2, d_2) < (r_2 * r_2))) {
                         float _e38 = hits;
                         hits = (_e38 + 1.0);
@@ -1177,11 +1218,11 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                 {
                     uint _e44 = i_2;
                     uint _e48 = i_2;
-                    int2 c_4 = asint(asuint(asint(asuint(cy) + asuint(int2(int(naga_mod(_e44, 3u)), int(naga_div(_e48, 3u)))))) - asuint(int2(int(1), int(1))));
-                    const float _e59 = kemppinen2025_corner_len(c_4.x, res_a_2);
-                    const float _e63 = kemppinen2025_corner_len(asint(asuint(c_4.x) + asuint(int(1))), res_a_2);
-                    const float _e66 = kemppinen2025_corner_len(c_4.y, res_a_2);
-                    const float _e70 = kemppinen2025_corner_len(asint(asuint(c_4.y) + asuint(int(1))), res_a_2);
+                    int2 c_5 = asint(asuint(asint(asuint(cy) + asuint(int2(int(naga_mod(_e44, 3u)), int(naga_div(_e48, 3u)))))) - asuint(int2(int(1), int(1))));
+                    const float _e59 = kemppinen2025_corner_len(c_5.x, res_a_2);
+                    const float _e63 = kemppinen2025_corner_len(asint(asuint(c_5.x) + asuint(int(1))), res_a_2);
+                    const float _e66 = kemppinen2025_corner_len(c_5.y, res_a_2);
+                    const float _e70 = kemppinen2025_corner_len(asint(asuint(c_5.y) + asuint(int(1))), res_a_2);
                     float sel = ((_e59 + _e63) * (_e66 + _e70));
                     if ((sel <= 0.0)) {
                         continue;
@@ -1205,14 +1246,14 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                         {
                             uint _e82 = k_4;
                             uint _e84 = js_4;
-                            const Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e82) + _e84)), 15u)], c_4);
+                            const Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e82) + _e84)), 15u)], c_5);
                             uint _e88 = k_4;
                             uint _e89 = js_4;
                             const float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
                             if ((_e90 <= 0.0)) {
                                 continue;
                             }
-                            float2 yk_1 = ((float2(c_4) + _e87.dir) / (res_a_2).xx);
+                            float2 yk_1 = ((float2(c_5) + _e87.dir) / (res_a_2).xx);
                             float _e98 = lev;
                             const float _e101 = kemppinen2025_radius(p_6, m_6, yk_1, res_a_2);
                             const float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
@@ -1242,7 +1283,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    int2 c_5 = asint(asuint(asint(asuint(v_3) + asuint(int2(int((_e121 & 1u)), int((_e125 >> 1u)))))) - asuint(int2(int(1), int(1))));
+                    int2 c_6 = asint(asuint(asint(asuint(v_3) + asuint(int2(int((_e121 & 1u)), int((_e125 >> 1u)))))) - asuint(int2(int(1), int(1))));
                     js_5 = 0u;
                     uint2 loop_bound_12 = uint2(4294967295u, 4294967295u);
                     bool loop_init_12 = true;
@@ -1262,7 +1303,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                         {
                             uint _e142 = k_4;
                             uint _e144 = js_5;
-                            const Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e142) + _e144)), 15u)], c_5);
+                            const Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e142) + _e144)), 15u)], c_6);
                             float _e148 = acc_sum;
                             uint _e149 = k_4;
                             uint _e150 = js_5;
@@ -1348,13 +1389,13 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_8, Kemppinen2025P
         uint ja_2 = naga_div(idx, px_8.cells_s);
         uint js_6 = naga_mod(idx, px_8.cells_s);
         int2 v_4 = naga_f2i32(round((u_1.yz * res_a_3)));
-        int2 c_6 = asint(asuint(asint(asuint(v_4) + asuint(int2(int((ja_2 & 1u)), int((ja_2 >> 1u)))))) - asuint(int2(int(1), int(1))));
+        int2 c_7 = asint(asuint(asint(asuint(v_4) + asuint(int2(int((ja_2 & 1u)), int((ja_2 >> 1u)))))) - asuint(int2(int(1), int(1))));
         uint _e79 = k_5;
-        const Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[min(uint(((8u * _e79) + js_6)), 15u)], c_6);
+        const Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[min(uint(((8u * _e79) + js_6)), 15u)], c_7);
         uint _e85 = k_5;
         const float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
         if ((u_1.w < _e86)) {
-            float2 yk_2 = ((float2(c_6) + _e83.dir) / (res_a_3).xx);
+            float2 yk_2 = ((float2(c_7) + _e83.dir) / (res_a_3).xx);
             const float _e93 = kemppinen2025_radius(p_8, m_8, yk_2, res_a_3);
             float r_6 = (_e93 * sqrt(u2_.x));
             float phi_2 = (6.2831855 * u2_.y);
@@ -1379,10 +1420,10 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_8, Kemppinen2025P
     const float _e140 = kemppinen2025_pdf_h(p_8, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     float3 _e142 = out_1.h;
-    float c_7 = dot(wo_4, _e142);
+    float c_8 = dot(wo_4, _e142);
     float3 _e148 = out_1.h;
-    out_1.wi = (((2.0 * c_7) * _e148) - wo_4);
-    if ((c_7 > 0.0)) {
+    out_1.wi = (((2.0 * c_8) * _e148) - wo_4);
+    if ((c_8 > 0.0)) {
         float _e157 = out_1.wi.z;
         local_12 = (_e157 > 0.0);
     } else {
@@ -1391,7 +1432,7 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_8, Kemppinen2025P
     bool _e161 = local_12;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = (_e164 / (4.0 * c_7));
+        out_1.pdf_wi = (_e164 / (4.0 * c_8));
     }
     Kemppinen2025Sample _e168 = out_1;
     const Kemppinen2025Sample kemppinen2025sample = _e168;

@@ -130,6 +130,8 @@ constant float KEMPPINEN2025_RAMP = 0.2;
 constant float KEMPPINEN2025_VAR_FLOOR = 0.000001;
 constant float KEMPPINEN2025_NORMAL_VAR = 0.15915494;
 constant float KEMPPINEN2025_SIGMA_A_MAX = 0.25;
+constant float KEMPPINEN2025_Q = 16777216.0;
+constant float KEMPPINEN2025_Q2_INV = 0.0000000000000035527137;
 
 metal::float3 material_f0_(
     Material m
@@ -188,10 +190,10 @@ float erf_approx(
     float x
 ) {
     float s_4 = metal::sign(x);
-    float a_3 = metal::abs(x);
-    float t_1 = 1.0 / (1.0 + (0.3275911 * a_3));
+    float a_4 = metal::abs(x);
+    float t_1 = 1.0 / (1.0 + (0.3275911 * a_4));
     float poly = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
-    return s_4 * (1.0 - (poly * metal::exp(-(a_3) * a_3)));
+    return s_4 * (1.0 - (poly * metal::exp(-(a_4) * a_4)));
 }
 
 float lambda_ggx(
@@ -210,9 +212,9 @@ float lambda_beckmann(
     if (_e2 < 0.000001) {
         return 0.0;
     }
-    float a_4 = 1.0 / _e2;
-    float _e8 = erf_approx(a_4);
-    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_4) * a_4) / ((2.0 * a_4) * 1.7724539)), 0.0);
+    float a_5 = 1.0 / _e2;
+    float _e8 = erf_approx(a_5);
+    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_5) * a_5) / ((2.0 * a_5) * 1.7724539)), 0.0);
 }
 
 float smith_lambda(
@@ -252,9 +254,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_1 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_1 * c_1;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_1));
+    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_2 * c_2;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -393,8 +395,8 @@ float kemppinen2025_ramp_integral(
     if (u >= (0.5 * KEMPPINEN2025_RAMP)) {
         return u;
     }
-    float a_5 = u + (0.5 * KEMPPINEN2025_RAMP);
-    return (a_5 * a_5) / (2.0 * KEMPPINEN2025_RAMP);
+    float a_6 = u + (0.5 * KEMPPINEN2025_RAMP);
+    return (a_6 * a_6) / (2.0 * KEMPPINEN2025_RAMP);
 }
 
 float kemppinen2025_presence(
@@ -588,25 +590,40 @@ metal::uint3 kemppinen2025_cell_hash(
     return _e20;
 }
 
-Kemppinen2025Facet kemppinen2025_facet(
+metal::uint3 kemppinen2025_hash_b(
     metal::uint3 a_1,
     metal::int2 ca
 ) {
-    Kemppinen2025Facet f = {};
     metal::uint3 _e12 = pcg3d(metal::uint3(as_type<uint>(ca.x) ^ a_1.x, as_type<uint>(ca.y) ^ a_1.y, a_1.z));
-    metal::uint3 _e18 = pcg3d(_e12 ^ metal::uint3(1759714724u, 3039394381u, 458671337u));
-    float _e22 = u32_to_unit(_e12.x);
-    float _e24 = u32_to_unit(_e12.y);
-    float _e26 = u32_to_unit(_e12.z);
-    f.pos = metal::float3(_e22, _e24, _e26);
-    float _e30 = u32_to_unit(_e18.x);
-    float _e32 = u32_to_unit(_e18.y);
-    f.dir = metal::float2(_e30, _e32);
-    float _e36 = u32_to_unit(_e18.z);
-    f.roulette = _e36;
-    f.hue_key = _e12.x ^ _e18.y;
-    Kemppinen2025Facet _e41 = f;
-    return _e41;
+    return _e12;
+}
+
+metal::uint3 kemppinen2025_hash_c(
+    metal::uint3 b
+) {
+    metal::uint3 _e6 = pcg3d(b ^ metal::uint3(1759714724u, 3039394381u, 458671337u));
+    return _e6;
+}
+
+Kemppinen2025Facet kemppinen2025_facet(
+    metal::uint3 a_2,
+    metal::int2 ca_1
+) {
+    Kemppinen2025Facet f = {};
+    metal::uint3 _e2 = kemppinen2025_hash_b(a_2, ca_1);
+    metal::uint3 _e3 = kemppinen2025_hash_c(_e2);
+    float _e7 = u32_to_unit(_e2.x);
+    float _e9 = u32_to_unit(_e2.y);
+    float _e11 = u32_to_unit(_e2.z);
+    f.pos = metal::float3(_e7, _e9, _e11);
+    float _e15 = u32_to_unit(_e3.x);
+    float _e17 = u32_to_unit(_e3.y);
+    f.dir = metal::float2(_e15, _e17);
+    float _e21 = u32_to_unit(_e3.z);
+    f.roulette = _e21;
+    f.hue_key = _e2.x ^ _e3.y;
+    Kemppinen2025Facet _e26 = f;
+    return _e26;
 }
 
 float kemppinen2025_hue(
@@ -620,8 +637,8 @@ metal::float3 kemppinen2025_colour(
     float hue,
     float s_1
 ) {
-    float a_6 = 6.2831855 * hue;
-    return metal::float3(1.0) + (s_1 * metal::cos(metal::float3(a_6, a_6 - 2.0943952, a_6 - 4.1887903)));
+    float a_7 = 6.2831855 * hue;
+    return metal::float3(1.0) + (s_1 * metal::cos(metal::float3(a_7, a_7 - 2.0943952, a_7 - 4.1887903)));
 }
 
 metal::int3 kemppinen2025_offset_s(
@@ -635,11 +652,11 @@ metal::float2 kemppinen2025_reference(
 ) {
     metal::float3 t = {};
     metal::float3 n_1 = s_2.n;
-    float c_2 = 1.0 + s_2.n.y;
-    if (c_2 < 0.0001) {
+    float c_3 = 1.0 + s_2.n.y;
+    if (c_3 < 0.0001) {
         t = metal::float3(1.0, 0.0, 0.0);
     } else {
-        t = metal::float3(1.0 - ((s_2.n.x * s_2.n.x) / c_2), -(s_2.n.x), (-(s_2.n.x) * s_2.n.z) / c_2);
+        t = metal::float3(1.0 - ((s_2.n.x * s_2.n.x) / c_3), -(s_2.n.x), (-(s_2.n.x) * s_2.n.z) / c_3);
     }
     metal::float3 _e26 = t;
     metal::float3 _e29 = t;
@@ -674,8 +691,8 @@ Kemppinen2025Pixel kemppinen2025_prepare(
     Kemppinen2025Pixel px_2 = {};
     bool local_4 = {};
     metal::float3 x_5 = {};
-    metal::float3 a_2 = {};
-    metal::float3 b = {};
+    metal::float3 a_3 = {};
+    metal::float3 b_1 = {};
     metal::float3 n = metal::float3(0.0, 0.0, 1.0);
     bool local_5 = {};
     uint k_1 = 0u;
@@ -701,40 +718,40 @@ Kemppinen2025Pixel kemppinen2025_prepare(
     }
     if (p_1.uv_free != 0u) {
         x_5 = s_3.pos_obj;
-        a_2 = metal::clamp(s_3.dpos_dx, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
-        b = metal::clamp(s_3.dpos_dy, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
+        a_3 = metal::clamp(s_3.dpos_dx, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
+        b_1 = metal::clamp(s_3.dpos_dy, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
         px_2.cells_s = 8u;
     } else {
         x_5 = metal::float3(s_3.uv, 0.0);
-        a_2 = metal::float3(metal::clamp(s_3.duv_dx, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
-        b = metal::float3(metal::clamp(s_3.duv_dy, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
+        a_3 = metal::float3(metal::clamp(s_3.duv_dx, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
+        b_1 = metal::float3(metal::clamp(s_3.duv_dy, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
         px_2.cells_s = 4u;
     }
     float f_2 = p_1.filter_size;
-    metal::float3 _e76 = a_2;
-    metal::float3 _e77 = a_2;
+    metal::float3 _e76 = a_3;
+    metal::float3 _e77 = a_3;
     float g00_ = metal::dot(_e76, _e77);
-    metal::float3 _e79 = a_2;
-    metal::float3 _e80 = b;
+    metal::float3 _e79 = a_3;
+    metal::float3 _e80 = b_1;
     float g01_ = metal::dot(_e79, _e80);
-    metal::float3 _e82 = b;
-    metal::float3 _e83 = b;
+    metal::float3 _e82 = b_1;
+    metal::float3 _e83 = b_1;
     float g11_ = metal::dot(_e82, _e83);
     float tr = 0.5 * (g00_ + g11_);
     float lmax = tr + metal::sqrt(metal::max((tr * tr) - ((g00_ * g11_) - (g01_ * g01_)), 0.0));
     float major = f_2 * metal::sqrt(metal::max(lmax, 0.0));
     if (p_1.uv_free != 0u) {
-        metal::float3 _e104 = a_2;
-        metal::float3 _e105 = b;
-        metal::float3 c_3 = metal::cross(_e104, _e105);
-        float cl = metal::length(c_3);
+        metal::float3 _e104 = a_3;
+        metal::float3 _e105 = b_1;
+        metal::float3 c_4 = metal::cross(_e104, _e105);
+        float cl = metal::length(c_4);
         if (cl > 0.000000000000000000000000000001) {
             local_5 = cl < 1000000000000000000000000000000.0;
         } else {
             local_5 = false;
         }
         bool _e119 = local_5;
-        n = _e119 ? (c_3 / metal::float3(cl)) : metal::float3(0.0);
+        n = _e119 ? (c_4 / metal::float3(cl)) : metal::float3(0.0);
     }
     float res_1 = metal::exp(0.5 * p_1.log_density);
     float lambda = metal::clamp(metal::log2(metal::max(major * res_1, 0.000000000000000000000000000001)) + metal::exp2(f_2), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
@@ -764,9 +781,9 @@ Kemppinen2025Pixel kemppinen2025_prepare(
             uint _e154 = k_1;
             float _e156 = kemppinen2025_expected_presence(w_7);
             px_2.level.inner[_e154] = metal::float4(l_2, _e156, res_s, w_7);
-            metal::float3 _e158 = a_2;
+            metal::float3 _e158 = a_3;
             metal::float3 ac = _e158 * (f_2 * res_s);
-            metal::float3 _e161 = b;
+            metal::float3 _e161 = b_1;
             metal::float3 bc = _e161 * (f_2 * res_s);
             metal::float3 acn = ac * metal::min(1.0, 10000.0 / metal::max(metal::length(ac), 0.000000000000000000000000000001));
             metal::float3 bcn = bc * metal::min(1.0, 10000.0 / metal::max(metal::length(bc), 0.000000000000000000000000000001));
@@ -858,21 +875,23 @@ Kemppinen2025Pixel kemppinen2025_prepare(
     return _e368;
 }
 
-metal::float3 kemppinen2025_facet_term(
-    Kemppinen2025Params p_2,
+float kemppinen2025_facet_g(
     float pres,
     float q_1,
-    metal::float2 da,
-    float inv_va,
-    Kemppinen2025Facet fac
+    metal::float2 da_q,
+    float inv_va_q
 ) {
-    float g = pres * metal::exp(-0.5 * (q_1 + (metal::dot(da, da) * inv_va)));
-    if (p_2.particle_saturation == 0.0) {
-        return metal::float3(g);
-    }
-    float _e17 = kemppinen2025_hue(fac);
-    metal::float3 _e19 = kemppinen2025_colour(_e17, p_2.particle_saturation);
-    return g * _e19;
+    return pres * metal::exp(-0.5 * (q_1 + (metal::dot(da_q, da_q) * inv_va_q)));
+}
+
+metal::float3 kemppinen2025_facet_colour(
+    Kemppinen2025Params p_2,
+    metal::uint3 b_2,
+    metal::uint3 c
+) {
+    float _e6 = hash_unit(b_2.x ^ c.y);
+    metal::float3 _e8 = kemppinen2025_colour(_e6, p_2.particle_saturation);
+    return _e8;
 }
 
 metal::int2 naga_f2i32(metal::float2 value) {
@@ -889,6 +908,7 @@ Kemppinen2025Ndf kemppinen2025_ndf(
     metal::float3 sum = metal::float3(0.0);
     uint k_2 = 0u;
     metal::float3 lsum = {};
+    float gsum = {};
     uint ja = {};
     uint js_1 = {};
     uint js_2 = {};
@@ -907,8 +927,8 @@ Kemppinen2025Ndf kemppinen2025_ndf(
         if (metal::all(loop_bound_2 == uint2(0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e213 = k_2;
-            k_2 = _e213 + 1u;
+            uint _e261 = k_2;
+            k_2 = _e261 + 1u;
         }
         loop_init_2 = false;
         uint _e34 = k_2;
@@ -927,15 +947,20 @@ Kemppinen2025Ndf kemppinen2025_ndf(
             metal::float2 base_a = metal::rint(ta);
             metal::float2 fa = ta - base_a;
             float sa = metal::max(sigma_a * res_a_1, 0.001);
-            float inv_va_1 = 1.0 / (sa * sa);
-            float norm_a = inv_va_1 / 6.2831855;
+            float inv_va = 1.0 / (sa * sa);
+            float norm_a = inv_va / 6.2831855;
             metal::int2 ba = naga_f2i32(base_a);
             uint _e58 = k_2;
             metal::float4 fs = px_3.frac.inner[_e58];
             uint _e61 = k_2;
-            metal::float3x3 ic = px_3.inv_cov.inner[_e61];
-            metal::float2x2 ic2_ = metal::float2x2(px_3.inv_cov.inner[_e61][0].xy, px_3.inv_cov.inner[_e61][1].xy);
+            metal::float3x3 ic = px_3.inv_cov.inner[_e61] * KEMPPINEN2025_Q2_INV;
+            metal::float2x2 ic2_ = metal::float2x2(ic[0].xy, ic[1].xy);
+            metal::float3 fs_q = fs.xyz * KEMPPINEN2025_Q;
+            metal::float2 fa_q = fa * KEMPPINEN2025_Q;
+            float inv_va_q_1 = inv_va * KEMPPINEN2025_Q2_INV;
+            bool coloured = p_3.particle_saturation != 0.0;
             lsum = metal::float3(0.0);
+            gsum = 0.0;
             ja = 0u;
             uint2 loop_bound_3 = uint2(4294967295u);
             bool loop_init_3 = true;
@@ -943,20 +968,21 @@ Kemppinen2025Ndf kemppinen2025_ndf(
                 if (metal::all(loop_bound_3 == uint2(0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e170 = ja;
-                    ja = _e170 + 1u;
+                    uint _e214 = ja;
+                    ja = _e214 + 1u;
                 }
                 loop_init_3 = false;
-                uint _e73 = ja;
-                if (_e73 < 4u) {
+                uint _e87 = ja;
+                if (_e87 < 4u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e76 = ja;
-                    uint _e80 = ja;
-                    metal::int2 oa = as_type<metal::int2>(as_type<metal::uint2>(metal::int2(static_cast<int>(_e76 & 1u), static_cast<int>(_e80 >> 1u))) - as_type<metal::uint2>(metal::int2(1, 1)));
-                    metal::int2 ca_1 = as_type<metal::int2>(as_type<metal::uint2>(ba) + as_type<metal::uint2>(oa));
+                    uint _e90 = ja;
+                    uint _e94 = ja;
+                    metal::int2 oa = as_type<metal::int2>(as_type<metal::uint2>(metal::int2(static_cast<int>(_e90 & 1u), static_cast<int>(_e94 >> 1u))) - as_type<metal::uint2>(metal::int2(1, 1)));
+                    metal::int2 ca_2 = as_type<metal::int2>(as_type<metal::uint2>(ba) + as_type<metal::uint2>(oa));
+                    metal::float2 oa_q = static_cast<metal::float2>(oa) * KEMPPINEN2025_Q;
                     if (px_3.cells_s == 4u) {
                         js_1 = 0u;
                         uint2 loop_bound_4 = uint2(4294967295u);
@@ -965,30 +991,38 @@ Kemppinen2025Ndf kemppinen2025_ndf(
                             if (metal::all(loop_bound_4 == uint2(0u))) { break; }
                             loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                             if (!loop_init_4) {
-                                uint _e130 = js_1;
-                                js_1 = _e130 + 1u;
+                                uint _e161 = js_1;
+                                js_1 = _e161 + 1u;
                             }
                             loop_init_4 = false;
-                            uint _e95 = js_1;
-                            if (_e95 < 4u) {
+                            uint _e112 = js_1;
+                            if (_e112 < 4u) {
                             } else {
                                 break;
                             }
                             {
-                                uint _e100 = k_2;
-                                uint _e102 = js_1;
-                                Kemppinen2025Facet _e105 = kemppinen2025_facet(px_3.hash_s.inner[(8u * _e100) + _e102], ca_1);
-                                float _e108 = kemppinen2025_presence(px_3.level.inner[_e38].w, _e105.roulette);
-                                if (_e108 <= 0.0) {
+                                uint _e117 = k_2;
+                                uint _e119 = js_1;
+                                metal::uint3 _e122 = kemppinen2025_hash_b(px_3.hash_s.inner[(8u * _e117) + _e119], ca_2);
+                                metal::uint3 _e123 = kemppinen2025_hash_c(_e122);
+                                float _e126 = u32_to_unit(_e123.z);
+                                float _e127 = kemppinen2025_presence(px_3.level.inner[_e38].w, _e126);
+                                if (_e127 <= 0.0) {
                                     continue;
                                 }
-                                uint _e112 = js_1;
-                                metal::int3 _e113 = kemppinen2025_offset_s(_e112);
-                                metal::float2 ds_1 = fs.xy - (static_cast<metal::float2>(_e113.xy) + _e105.pos.xy);
-                                metal::float2 da_1 = fa - (static_cast<metal::float2>(oa) + _e105.dir);
-                                metal::float3 _e124 = lsum;
-                                metal::float3 _e127 = kemppinen2025_facet_term(p_3, _e108, metal::dot(ds_1, ic2_ * ds_1), da_1, inv_va_1, _e105);
-                                lsum = _e124 + _e127;
+                                uint _e131 = js_1;
+                                metal::int3 _e132 = kemppinen2025_offset_s(_e131);
+                                metal::float2 ds_1 = fs_q.xy - ((static_cast<metal::float2>(_e132.xy) * KEMPPINEN2025_Q) + static_cast<metal::float2>(_e122.xy >> metal::uint2(8u)));
+                                metal::float2 da = fa_q - (oa_q + static_cast<metal::float2>(_e123.xy >> metal::uint2(8u)));
+                                float _e153 = kemppinen2025_facet_g(_e127, metal::dot(ds_1, ic2_ * ds_1), da, inv_va_q_1);
+                                if (coloured) {
+                                    metal::float3 _e154 = lsum;
+                                    metal::float3 _e155 = kemppinen2025_facet_colour(p_3, _e122, _e123);
+                                    lsum = _e154 + (_e153 * _e155);
+                                } else {
+                                    float _e158 = gsum;
+                                    gsum = _e158 + _e153;
+                                }
                             }
                         }
                     } else {
@@ -999,52 +1033,63 @@ Kemppinen2025Ndf kemppinen2025_ndf(
                             if (metal::all(loop_bound_5 == uint2(0u))) { break; }
                             loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
                             if (!loop_init_5) {
-                                uint _e167 = js_2;
-                                js_2 = _e167 + 1u;
+                                uint _e211 = js_2;
+                                js_2 = _e211 + 1u;
                             }
                             loop_init_5 = false;
-                            uint _e134 = js_2;
-                            if (_e134 < 8u) {
+                            uint _e165 = js_2;
+                            if (_e165 < 8u) {
                             } else {
                                 break;
                             }
                             {
-                                uint _e139 = k_2;
-                                uint _e141 = js_2;
-                                Kemppinen2025Facet _e144 = kemppinen2025_facet(px_3.hash_s.inner[(8u * _e139) + _e141], ca_1);
-                                float _e147 = kemppinen2025_presence(px_3.level.inner[_e38].w, _e144.roulette);
-                                if (_e147 <= 0.0) {
+                                uint _e170 = k_2;
+                                uint _e172 = js_2;
+                                metal::uint3 _e175 = kemppinen2025_hash_b(px_3.hash_s.inner[(8u * _e170) + _e172], ca_2);
+                                metal::uint3 _e176 = kemppinen2025_hash_c(_e175);
+                                float _e179 = u32_to_unit(_e176.z);
+                                float _e180 = kemppinen2025_presence(px_3.level.inner[_e38].w, _e179);
+                                if (_e180 <= 0.0) {
                                     continue;
                                 }
-                                uint _e151 = js_2;
-                                metal::int3 _e152 = kemppinen2025_offset_s(_e151);
-                                metal::float3 ds_2 = fs.xyz - (static_cast<metal::float3>(_e152) + _e144.pos);
-                                metal::float2 da_2 = fa - (static_cast<metal::float2>(oa) + _e144.dir);
-                                metal::float3 _e161 = lsum;
-                                metal::float3 _e164 = kemppinen2025_facet_term(p_3, _e147, metal::dot(ds_2, ic * ds_2), da_2, inv_va_1, _e144);
-                                lsum = _e161 + _e164;
+                                uint _e183 = js_2;
+                                metal::int3 _e184 = kemppinen2025_offset_s(_e183);
+                                metal::float3 ds_2 = fs_q - ((static_cast<metal::float3>(_e184) * KEMPPINEN2025_Q) + static_cast<metal::float3>(_e175 >> metal::uint3(8u)));
+                                metal::float2 da_1 = fa_q - (oa_q + static_cast<metal::float2>(_e176.xy >> metal::uint2(8u)));
+                                float _e203 = kemppinen2025_facet_g(_e180, metal::dot(ds_2, ic * ds_2), da_1, inv_va_q_1);
+                                if (coloured) {
+                                    metal::float3 _e204 = lsum;
+                                    metal::float3 _e205 = kemppinen2025_facet_colour(p_3, _e175, _e176);
+                                    lsum = _e204 + (_e203 * _e205);
+                                } else {
+                                    float _e208 = gsum;
+                                    gsum = _e208 + _e203;
+                                }
                             }
                         }
                     }
                 }
             }
-            uint _e173 = out.visited;
-            out.visited = _e173 + (4u * px_3.cells_s);
-            metal::float3 _e178 = sum;
-            metal::float3 _e181 = lsum;
-            sum = _e178 + ((px_3.frac.inner[_e58].w * norm_a) * _e181);
-            float _e190 = kemppinen2025_interval(-1.0 - fa.x, 1.0 - fa.x, sa);
-            float _e197 = kemppinen2025_interval(-1.0 - fa.y, 1.0 - fa.y, sa);
-            float mass_a = _e190 * _e197;
-            metal::float3 _e199 = sum;
-            uint _e202 = k_2;
-            sum = _e199 + metal::float3(px_3.level.inner[_e38].y * metal::max(1.0 - (px_3.mass_s[_e202] * mass_a), 0.0));
+            metal::float3 _e216 = lsum;
+            float _e217 = gsum;
+            lsum = _e216 + metal::float3(_e217);
+            uint _e221 = out.visited;
+            out.visited = _e221 + (4u * px_3.cells_s);
+            metal::float3 _e226 = sum;
+            metal::float3 _e229 = lsum;
+            sum = _e226 + ((px_3.frac.inner[_e58].w * norm_a) * _e229);
+            float _e238 = kemppinen2025_interval(-1.0 - fa.x, 1.0 - fa.x, sa);
+            float _e245 = kemppinen2025_interval(-1.0 - fa.y, 1.0 - fa.y, sa);
+            float mass_a = _e238 * _e245;
+            metal::float3 _e247 = sum;
+            uint _e250 = k_2;
+            sum = _e247 + metal::float3(px_3.level.inner[_e38].y * metal::max(1.0 - (px_3.mass_s[_e250] * mass_a), 0.0));
         }
     }
-    metal::float3 _e216 = sum;
-    out.d = _e18 * _e216;
-    Kemppinen2025Ndf _e218 = out;
-    return _e218;
+    metal::float3 _e264 = sum;
+    out.d = _e18 * _e264;
+    Kemppinen2025Ndf _e266 = out;
+    return _e266;
 }
 
 metal::float3 kemppinen2025_eval(
@@ -1110,15 +1155,15 @@ float kemppinen2025_accept(
     Kemppinen2025Pixel px_5,
     uint k_3,
     uint js_3,
-    Kemppinen2025Facet fac_1
+    Kemppinen2025Facet fac
 ) {
     metal::float3 ds = {};
     metal::int3 _e4 = kemppinen2025_offset_s(js_3);
-    ds = px_5.frac.inner[k_3].xyz - (static_cast<metal::float3>(_e4) + fac_1.pos);
+    ds = px_5.frac.inner[k_3].xyz - (static_cast<metal::float3>(_e4) + fac.pos);
     if (px_5.cells_s == 4u) {
         ds.z = 0.0;
     }
-    float _e22 = kemppinen2025_presence(px_5.level.inner[k_3].w, fac_1.roulette);
+    float _e22 = kemppinen2025_presence(px_5.level.inner[k_3].w, fac.roulette);
     metal::float3 _e23 = ds;
     metal::float3 _e26 = ds;
     return _e22 * metal::exp(-0.5 * metal::dot(_e23, px_5.inv_cov.inner[k_3] * _e26));
@@ -1137,7 +1182,7 @@ float kemppinen2025_radius(
 
 float kemppinen2025_folded_disk(
     metal::float2 y_1,
-    metal::float2 c,
+    metal::float2 c_1,
     float r_2
 ) {
     float hits = 0.0;
@@ -1180,7 +1225,7 @@ float kemppinen2025_folded_disk(
                 {
                     uint _e29 = i_1;
                     uint _e31 = j_1;
-                    metal::float2 d_2 = metal::float2(xs.inner[_e29], ys.inner[_e31]) - c;
+                    metal::float2 d_2 = metal::float2(xs.inner[_e29], ys.inner[_e31]) - c_1;
                     if (metal::dot(d_2, d_2) < (r_2 * r_2)) {
                         float _e38 = hits;
                         hits = _e38 + 1.0;
@@ -1262,11 +1307,11 @@ float kemppinen2025_pdf_square(
                 {
                     uint _e44 = i_2;
                     uint _e48 = i_2;
-                    metal::int2 c_4 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(cy) + as_type<metal::uint2>(metal::int2(static_cast<int>(naga_mod(_e44, 3u)), static_cast<int>(naga_div(_e48, 3u)))))) - as_type<metal::uint2>(metal::int2(1, 1)));
-                    float _e59 = kemppinen2025_corner_len(c_4.x, res_a_2);
-                    float _e63 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_4.x) + as_type<uint>(1)), res_a_2);
-                    float _e66 = kemppinen2025_corner_len(c_4.y, res_a_2);
-                    float _e70 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_4.y) + as_type<uint>(1)), res_a_2);
+                    metal::int2 c_5 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(cy) + as_type<metal::uint2>(metal::int2(static_cast<int>(naga_mod(_e44, 3u)), static_cast<int>(naga_div(_e48, 3u)))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+                    float _e59 = kemppinen2025_corner_len(c_5.x, res_a_2);
+                    float _e63 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_5.x) + as_type<uint>(1)), res_a_2);
+                    float _e66 = kemppinen2025_corner_len(c_5.y, res_a_2);
+                    float _e70 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_5.y) + as_type<uint>(1)), res_a_2);
                     float sel = (_e59 + _e63) * (_e66 + _e70);
                     if (sel <= 0.0) {
                         continue;
@@ -1290,14 +1335,14 @@ float kemppinen2025_pdf_square(
                         {
                             uint _e82 = k_4;
                             uint _e84 = js_4;
-                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e82) + _e84], c_4);
+                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e82) + _e84], c_5);
                             uint _e88 = k_4;
                             uint _e89 = js_4;
                             float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
                             if (_e90 <= 0.0) {
                                 continue;
                             }
-                            metal::float2 yk_1 = (static_cast<metal::float2>(c_4) + _e87.dir) / metal::float2(res_a_2);
+                            metal::float2 yk_1 = (static_cast<metal::float2>(c_5) + _e87.dir) / metal::float2(res_a_2);
                             float _e98 = lev;
                             float _e101 = kemppinen2025_radius(p_6, m_6, yk_1, res_a_2);
                             float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
@@ -1327,7 +1372,7 @@ float kemppinen2025_pdf_square(
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    metal::int2 c_5 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_3) + as_type<metal::uint2>(metal::int2(static_cast<int>(_e121 & 1u), static_cast<int>(_e125 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+                    metal::int2 c_6 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_3) + as_type<metal::uint2>(metal::int2(static_cast<int>(_e121 & 1u), static_cast<int>(_e125 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
                     js_5 = 0u;
                     uint2 loop_bound_12 = uint2(4294967295u);
                     bool loop_init_12 = true;
@@ -1347,7 +1392,7 @@ float kemppinen2025_pdf_square(
                         {
                             uint _e142 = k_4;
                             uint _e144 = js_5;
-                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e142) + _e144], c_5);
+                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e142) + _e144], c_6);
                             float _e148 = acc_sum;
                             uint _e149 = k_4;
                             uint _e150 = js_5;
@@ -1441,13 +1486,13 @@ Kemppinen2025Sample kemppinen2025_sample(
         uint ja_2 = naga_div(idx, px_8.cells_s);
         uint js_6 = naga_mod(idx, px_8.cells_s);
         metal::int2 v_4 = naga_f2i32(metal::rint(u_1.yz * res_a_3));
-        metal::int2 c_6 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_4) + as_type<metal::uint2>(metal::int2(static_cast<int>(ja_2 & 1u), static_cast<int>(ja_2 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+        metal::int2 c_7 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_4) + as_type<metal::uint2>(metal::int2(static_cast<int>(ja_2 & 1u), static_cast<int>(ja_2 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
         uint _e79 = k_5;
-        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s.inner[(8u * _e79) + js_6], c_6);
+        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s.inner[(8u * _e79) + js_6], c_7);
         uint _e85 = k_5;
         float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
         if (u_1.w < _e86) {
-            metal::float2 yk_2 = (static_cast<metal::float2>(c_6) + _e83.dir) / metal::float2(res_a_3);
+            metal::float2 yk_2 = (static_cast<metal::float2>(c_7) + _e83.dir) / metal::float2(res_a_3);
             float _e93 = kemppinen2025_radius(p_8, m_8, yk_2, res_a_3);
             float r_6 = _e93 * metal::sqrt(u2_.x);
             float phi_2 = 6.2831855 * u2_.y;
@@ -1472,10 +1517,10 @@ Kemppinen2025Sample kemppinen2025_sample(
     float _e140 = kemppinen2025_pdf_h(p_8, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     metal::float3 _e142 = out_1.h;
-    float c_7 = metal::dot(wo_4, _e142);
+    float c_8 = metal::dot(wo_4, _e142);
     metal::float3 _e148 = out_1.h;
-    out_1.wi = ((2.0 * c_7) * _e148) - wo_4;
-    if (c_7 > 0.0) {
+    out_1.wi = ((2.0 * c_8) * _e148) - wo_4;
+    if (c_8 > 0.0) {
         float _e157 = out_1.wi[2];
         local_12 = _e157 > 0.0;
     } else {
@@ -1484,7 +1529,7 @@ Kemppinen2025Sample kemppinen2025_sample(
     bool _e161 = local_12;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = _e164 / (4.0 * c_7);
+        out_1.pdf_wi = _e164 / (4.0 * c_8);
     }
     Kemppinen2025Sample _e168 = out_1;
     return _e168;

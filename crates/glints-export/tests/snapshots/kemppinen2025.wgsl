@@ -469,9 +469,18 @@ fn kemppinen2025_cell_hash(cs: vec3i, level: f32, seed: u32) -> vec3u {
 // The facet of (spatial cell, angular cell ca): pcg3d of the angular cell salted with the cell
 // hash a, then a third round gives the remaining numbers. The hue's own hash is
 // kemppinen2025_hue (only coloured particles need it).
+// Its two light-dependent hash rounds as raw words (kemppinen2025_ndf reads them directly).
+fn kemppinen2025_hash_b(a: vec3u, ca: vec2i) -> vec3u {
+    return pcg3d(vec3u(bitcast<u32>(ca.x) ^ a.x, bitcast<u32>(ca.y) ^ a.y, a.z));
+}
+
+fn kemppinen2025_hash_c(b: vec3u) -> vec3u {
+    return pcg3d(b ^ vec3u(0x68E31DA4u, 0xB5297A4Du, 0x1B56C4E9u));
+}
+
 fn kemppinen2025_facet(a: vec3u, ca: vec2i) -> Kemppinen2025Facet {
-    let b = pcg3d(vec3u(bitcast<u32>(ca.x) ^ a.x, bitcast<u32>(ca.y) ^ a.y, a.z));
-    let c = pcg3d(b ^ vec3u(0x68E31DA4u, 0xB5297A4Du, 0x1B56C4E9u));
+    let b = kemppinen2025_hash_b(a, ca);
+    let c = kemppinen2025_hash_c(b);
     var f: Kemppinen2025Facet;
     f.pos = vec3f(u32_to_unit(b.x), u32_to_unit(b.y), u32_to_unit(b.z));
     f.dir = vec2f(u32_to_unit(c.x), u32_to_unit(c.y));
@@ -638,14 +647,30 @@ struct Kemppinen2025Ndf {
 
 // Kernel product of one facet without the level's constant normalizations (Kemppinen2025Pixel
 // frac.w and the angular norm_a, applied once per level by kemppinen2025_ndf):
-// presence x exp(-(spatial quadratic form q + angular |da|^2 / var) / 2), coloured or not.
-// One exp for both kernels: exp(-q/2) exp(-r/2) = exp(-(q + r)/2).
-fn kemppinen2025_facet_term(p: Kemppinen2025Params, pres: f32, q: f32, da: vec2f, inv_va: f32, fac: Kemppinen2025Facet) -> vec3f {
-    let g = pres * exp(-0.5 * (q + dot(da, da) * inv_va));
-    // particle_saturation = 0: every colour is exactly 1 (skips the hue hash and three cosines).
-    if p.particle_saturation == 0.0 { return vec3f(g); }
-    return g * kemppinen2025_colour(kemppinen2025_hue(fac), p.particle_saturation);
+// presence x exp(-(spatial quadratic form q + angular |da|^2 / var) / 2). One exp for both
+// kernels: exp(-q/2) exp(-r/2) = exp(-(q + r)/2). q and |da|^2 / var come in units of 2^-24
+// cell (see kemppinen2025_ndf), with the form's matrix and 1 / var scaled by 2^-48: the same
+// products.
+fn kemppinen2025_facet_g(pres: f32, q: f32, da_q: vec2f, inv_va_q: f32) -> f32 {
+    return pres * exp(-0.5 * (q + dot(da_q, da_q) * inv_va_q));
 }
+
+// Colour of one facet term (particle_saturation > 0 only: at 0 every colour is exactly 1, and
+// kemppinen2025_ndf sums the plain terms, skipping the hue hash and three cosines).
+fn kemppinen2025_facet_colour(p: Kemppinen2025Params, b: vec3u, c: vec3u) -> vec3f {
+    return kemppinen2025_colour(hash_unit(b.x ^ c.y), p.particle_saturation);
+}
+
+// Units of 2^-24 cell: a facet's position and direction in its cell are its hash words' top
+// 24 bits times 2^-24 (u32_to_unit); offsets are taken in units of 2^-24 cell instead (the
+// integers as they are, the pixel's offsets and cell corners times 2^24, the quadratic forms'
+// matrices times 2^-48). Scaling by powers of two is exact in f32 (|offsets| < 2^26 cannot
+// overflow; a matrix entry would underflow only below 3e-24, and the diagonal is >= 5e-9 even
+// for the largest footprints (covariance <= 2e8), so such an entry moves q by less than its
+// rounding), so every sum and product is the former one times a power of two and rounds the
+// same: the same result, 4 multiplies fewer per facet.
+const KEMPPINEN2025_Q: f32 = 16777216.0;
+const KEMPPINEN2025_Q2_INV: f32 = 3.552713678800501e-15; // 2^-48
 
 fn kemppinen2025_ndf(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Material, h_tan: vec3f) -> Kemppinen2025Ndf {
     var out: Kemppinen2025Ndf;
@@ -671,37 +696,50 @@ fn kemppinen2025_ndf(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Material
         let norm_a = inv_va / (2.0 * PI);
         let ba = vec2i(base_a);
         let fs = px.frac[k];
-        let ic = px.inv_cov[k];
+        let ic = px.inv_cov[k] * KEMPPINEN2025_Q2_INV;
         // The UV mode's filter has no cross terms with its dummy third axis (prepare) and the
         // offsets' z is 0 there, so its quadratic form is the 2x2 block's, exactly.
         let ic2 = mat2x2f(ic[0].xy, ic[1].xy);
+        // Units of 2^-24 cell (KEMPPINEN2025_Q).
+        let fs_q = fs.xyz * KEMPPINEN2025_Q;
+        let fa_q = fa * KEMPPINEN2025_Q;
+        let inv_va_q = inv_va * KEMPPINEN2025_Q2_INV;
+        let coloured = p.particle_saturation != 0.0;
         var lsum = vec3f(0.0);
+        var gsum = 0.0;
         for (var ja = 0u; ja < 4u; ja++) {
             let oa = vec2i(i32(ja & 1u), i32(ja >> 1u)) - vec2i(1, 1);
             let ca = ba + oa;
+            let oa_q = vec2f(oa) * KEMPPINEN2025_Q;
             // Two copies of the spatial loop with constant trip counts (4 or 8 cells), so the
             // cell hashes are read at constant indices.
             if px.cells_s == 4u {
                 for (var js = 0u; js < 4u; js++) {
-                    let fac = kemppinen2025_facet(px.hash_s[8u * k + js], ca);
-                    let pres = kemppinen2025_presence(lv.w, fac.roulette);
+                    let b = kemppinen2025_hash_b(px.hash_s[8u * k + js], ca);
+                    let c = kemppinen2025_hash_c(b);
+                    let pres = kemppinen2025_presence(lv.w, u32_to_unit(c.z));
                     if pres <= 0.0 { continue; }
-                    // Offsets from the facet, in cell units: spatial and angular.
-                    let ds = fs.xy - (vec2f(kemppinen2025_offset_s(js).xy) + fac.pos.xy);
-                    let da = fa - (vec2f(oa) + fac.dir);
-                    lsum += kemppinen2025_facet_term(p, pres, dot(ds, ic2 * ds), da, inv_va, fac);
+                    // Offsets from the facet (position b.xy, direction c.xy), spatial and angular.
+                    let ds = fs_q.xy - (vec2f(kemppinen2025_offset_s(js).xy) * KEMPPINEN2025_Q + vec2f(b.xy >> vec2u(8u)));
+                    let da = fa_q - (oa_q + vec2f(c.xy >> vec2u(8u)));
+                    let g = kemppinen2025_facet_g(pres, dot(ds, ic2 * ds), da, inv_va_q);
+                    if coloured { lsum += g * kemppinen2025_facet_colour(p, b, c); } else { gsum += g; }
                 }
             } else {
                 for (var js = 0u; js < 8u; js++) {
-                    let fac = kemppinen2025_facet(px.hash_s[8u * k + js], ca);
-                    let pres = kemppinen2025_presence(lv.w, fac.roulette);
+                    let b = kemppinen2025_hash_b(px.hash_s[8u * k + js], ca);
+                    let c = kemppinen2025_hash_c(b);
+                    let pres = kemppinen2025_presence(lv.w, u32_to_unit(c.z));
                     if pres <= 0.0 { continue; }
-                    let ds = fs.xyz - (vec3f(kemppinen2025_offset_s(js)) + fac.pos);
-                    let da = fa - (vec2f(oa) + fac.dir);
-                    lsum += kemppinen2025_facet_term(p, pres, dot(ds, ic * ds), da, inv_va, fac);
+                    let ds = fs_q - (vec3f(kemppinen2025_offset_s(js)) * KEMPPINEN2025_Q + vec3f(b >> vec3u(8u)));
+                    let da = fa_q - (oa_q + vec2f(c.xy >> vec2u(8u)));
+                    let g = kemppinen2025_facet_g(pres, dot(ds, ic * ds), da, inv_va_q);
+                    if coloured { lsum += g * kemppinen2025_facet_colour(p, b, c); } else { gsum += g; }
                 }
             }
         }
+        // One of the two sums is zero (x + 0 = x: the same as summing vec3f(g) per facet).
+        lsum += vec3f(gsum);
         out.visited += 4u * px.cells_s;
         sum += (fs.w * norm_a) * lsum;
         // Compensation [paper: glint_compensation]: the facets outside the evaluated block, in

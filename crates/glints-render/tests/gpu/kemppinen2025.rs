@@ -720,3 +720,55 @@ fn kemppinen2025_glints_from_point_spot_and_directional_lights() {
         }
     }
 }
+
+#[test]
+fn kemppinen2025_offsets_in_hash_units_change_nothing() {
+    // Eval takes each facet's offsets in units of 2^-24 cell (the hash words' top 24 bits as
+    // they are, the pixel's offsets times 2^24, the quadratic forms' matrices times 2^-48):
+    // powers of two, so every product and sum is the former one scaled and rounds the same.
+    // Against the former form (positions and directions through u32_to_unit, unscaled: the
+    // variant below), over random footprints and light/view pairs, UV and UV-free, GGX and
+    // Beckmann, plain and coloured particles: every output the same to 1e-5 (relative).
+    // Control: a wrong scale (2^23 for the offsets) changes most glinting outputs.
+    let m = method();
+    let variant = |subs: &[(&str, &str)]| -> &'static MethodInfo {
+        let mut src = m.wgsl.to_string();
+        for (from, to) in subs {
+            assert!(src.contains(from), "variant: `{from}` not found in kemppinen2025.wgsl");
+            src = src.replace(from, to);
+        }
+        let src: &'static str = Box::leak(src.into_boxed_str());
+        Box::leak(Box::new(MethodInfo { wgsl: src, ..*m }))
+    };
+    let former = variant(&[
+        ("const KEMPPINEN2025_Q: f32 = 16777216.0;", "const KEMPPINEN2025_Q: f32 = 1.0;"),
+        ("const KEMPPINEN2025_Q2_INV: f32 = 3.552713678800501e-15;", "const KEMPPINEN2025_Q2_INV: f32 = 1.0;"),
+        ("vec2f(b.xy >> vec2u(8u))", "vec2f(u32_to_unit(b.x), u32_to_unit(b.y))"),
+        ("vec3f(b >> vec3u(8u))", "vec3f(u32_to_unit(b.x), u32_to_unit(b.y), u32_to_unit(b.z))"),
+        ("vec2f(c.xy >> vec2u(8u))", "vec2f(u32_to_unit(c.x), u32_to_unit(c.y))"),
+    ]);
+    let wrong = variant(&[("const KEMPPINEN2025_Q: f32 = 16777216.0;", "const KEMPPINEN2025_Q: f32 = 8388608.0;")]);
+    let run_on = |mi: &MethodInfo, p: &ParamValues, cases: &[Case]| -> Vec<[f32; 4]> {
+        probe::run_method(&gpu(), mi, p, &format!("{SETUP}\n{BODY_EVAL}"), &input(cases), cases.len() as u32, 1).unwrap()
+    };
+    let pi = std::f64::consts::PI;
+    let mut cases = Vec::new();
+    for (k, dist) in [Dist::Ggx, Dist::Beckmann].into_iter().enumerate() {
+        cases.extend(random_cases(2048, 40 + k as u64, (1e-4, 1e-2), r::sph(0.4, pi), r::sph(0.45, 0.1), [0.2, 0.2], dist));
+        cases.extend(random_cases(1024, 50 + k as u64, (1e-5, 1e-3), r::sph(0.6, pi + 0.2), r::sph(0.5, 0.0), [0.3, 0.15], dist));
+    }
+    let sets = vec![with(&[]), with(&[("uv_free", 1.0)]), with(&[("particle_saturation", 0.8)]), with(&[("uv_free", 1.0), ("particle_saturation", 0.5)])];
+    let differ = |a: &[[f32; 4]], b: &[[f32; 4]]| a.iter().zip(b).filter(|(x, y)| (0..3).any(|c| (x[c] - y[c]).abs() > 1e-5 * y[c].abs() + 1e-30)).count();
+    let (mut nonzero, mut changed, mut control, mut total) = (0usize, 0usize, 0usize, 0usize);
+    for p in &sets {
+        let (a, b, c) = (run_on(m, p, &cases), run_on(former, p, &cases), run_on(wrong, p, &cases));
+        nonzero += b.iter().filter(|v| v[0] > 0.0).count();
+        changed += differ(&a, &b);
+        control += differ(&c, &b);
+        total += a.len();
+    }
+    eprintln!("kemppinen2025 offsets in hash units: {total} outputs, {nonzero} non-zero, {changed} differ from the former form; wrong scale: {control} differ");
+    assert!(nonzero > total / 2, "only {nonzero} non-zero outputs: nothing to compare");
+    assert_eq!(changed, 0, "{changed} of {total} outputs differ from the former arithmetic");
+    assert!(control > nonzero / 10, "control: a wrong scale changed only {control} outputs");
+}
