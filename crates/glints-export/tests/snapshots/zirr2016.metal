@@ -73,7 +73,7 @@ struct Zirr2016Pixel {
     metal::float2 alpha;
     metal::float2 count;
     metal::float2 trials_max;
-    uint tap_lo;
+    uint level_cells;
     char _pad4[4];
     metal::float2 mu_cone;
     float dl0_;
@@ -237,9 +237,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_3 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_3 * c_3;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_3));
+    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_2 * c_2;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -352,14 +352,6 @@ float hash_unit(
     return _e2;
 }
 
-uint zirr2016_slot(
-    uint lv,
-    uint k,
-    uint c
-) {
-    return ((20u * lv) + (4u * k)) + c;
-}
-
 float zirr2016_erfinv(
     float x_2
 ) {
@@ -444,7 +436,7 @@ metal::float2 zirr2016_binomial_icdf2_(
 ) {
     metal::float2 pk = {};
     metal::float2 cdf = {};
-    metal::float2 k_1 = metal::float2(0.0);
+    metal::float2 k = metal::float2(0.0);
     metal::bool2 live = {};
     uint i = 0u;
     metal::bool2 certain = p_1 >= metal::float2(0.999999);
@@ -485,10 +477,10 @@ metal::float2 zirr2016_binomial_icdf2_(
             metal::float2 _e57 = pk;
             metal::bool2 _e60 = live;
             pk = metal::select(_e56, _e57 * (fac * r_1), _e60);
-            metal::float2 _e62 = k_1;
-            metal::float2 _e63 = k_1;
+            metal::float2 _e62 = k;
+            metal::float2 _e63 = k;
             metal::bool2 _e67 = live;
-            k_1 = metal::select(_e62, _e63 + metal::float2(1.0), _e67);
+            k = metal::select(_e62, _e63 + metal::float2(1.0), _e67);
             metal::float2 _e69 = cdf;
             metal::float2 _e70 = cdf;
             metal::float2 _e71 = pk;
@@ -496,7 +488,7 @@ metal::float2 zirr2016_binomial_icdf2_(
             cdf = metal::select(_e69, _e70 + _e71, _e73);
         }
     }
-    metal::float2 _e78 = k_1;
+    metal::float2 _e78 = k;
     return metal::select(metal::min(_e78, metal::float2(n)), metal::float2(n), certain);
 }
 
@@ -584,10 +576,10 @@ Zirr2016Pixel zirr2016_prepare(
     float sig2_ = 0.0;
     metal::float2 axis = metal::float2(1.0, 0.0);
     float tsum = 0.0;
-    uint k_2 = 0u;
-    uint lv_1 = 0u;
-    uint k_3 = {};
-    uint c_1 = {};
+    uint k_1 = 0u;
+    uint lv = 0u;
+    uint k_2 = {};
+    uint c = {};
     alpha_10 = metal::float2(p_3.roughness_x, p_3.roughness_y);
     if (p_3.material_roughness != 0u) {
         alpha_10 = m_2.alpha;
@@ -635,17 +627,17 @@ Zirr2016Pixel zirr2016_prepare(
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e179 = k_2;
-            k_2 = _e179 + 1u;
+            uint _e179 = k_1;
+            k_1 = _e179 + 1u;
         }
         loop_init_1 = false;
-        uint _e159 = k_2;
+        uint _e159 = k_1;
         if (_e159 <= 4u) {
         } else {
             break;
         }
         {
-            uint _e162 = k_2;
+            uint _e162 = k_1;
             float mm = static_cast<float>(_e162) - 2.0;
             if (metal::abs(mm) <= static_cast<float>(mhalf)) {
                 float _e169 = tsum;
@@ -653,9 +645,10 @@ Zirr2016Pixel zirr2016_prepare(
             }
         }
     }
-    px.tap_lo = ZIRR2016_MAX_HALF_TAPS - mhalf;
-    metal::float2 _e185 = px.alpha;
-    metal::float2 mu = metal::max(_e185 * p_3.micro_roughness, metal::float2(0.0001));
+    uint k0_ = ZIRR2016_MAX_HALF_TAPS - mhalf;
+    px.level_cells = 4u * ((2u * mhalf) + 1u);
+    metal::float2 _e191 = px.alpha;
+    metal::float2 mu = metal::max(_e191 * p_3.micro_roughness, metal::float2(0.0001));
     px.dl0_ = 1.0 / ((PI * mu.x) * mu.y);
     px.mu_cone = mu + metal::float2(p_3.search_cone);
     float mls_max = metal::max(1.0 + (metal::abs(p_3.variation) * ZIRR2016_ERFINV_MAX), 1.0);
@@ -665,101 +658,102 @@ Zirr2016Pixel zirr2016_prepare(
         if (metal::all(loop_bound_2 == uint2(0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e350 = lv_1;
-            lv_1 = _e350 + 1u;
+            uint _e363 = lv;
+            lv = _e363 + 1u;
         }
         loop_init_2 = false;
-        uint _e213 = lv_1;
-        if (_e213 < 2u) {
+        uint _e219 = lv;
+        if (_e219 < 2u) {
         } else {
             break;
         }
         {
-            uint _e216 = lv_1;
-            float level_1 = l0_ + static_cast<float>(_e216);
+            uint _e222 = lv;
+            float level_1 = l0_ + static_cast<float>(_e222);
             float cell = metal::exp2(level_1);
-            uint _e222 = lv_1;
-            float lweight = (_e222 == 1u) ? lt : (1.0 - lt);
-            k_3 = 0u;
+            uint _e228 = lv;
+            float lweight = (_e228 == 1u) ? lt : (1.0 - lt);
+            k_2 = 0u;
             uint2 loop_bound_3 = uint2(4294967295u);
             bool loop_init_3 = true;
             while(true) {
                 if (metal::all(loop_bound_3 == uint2(0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e323 = k_3;
-                    k_3 = _e323 + 1u;
+                    uint _e336 = k_2;
+                    k_2 = _e336 + 1u;
                 }
                 loop_init_3 = false;
-                uint _e228 = k_3;
-                if (_e228 <= 4u) {
+                uint _e234 = k_2;
+                if (_e234 <= 4u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e231 = k_3;
-                    float mm_1 = static_cast<float>(_e231) - 2.0;
+                    uint _e237 = k_2;
+                    float mm_1 = static_cast<float>(_e237) - 2.0;
                     if (metal::abs(mm_1) > static_cast<float>(mhalf)) {
                         continue;
                     }
-                    float _e245 = tsum;
-                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e245;
-                    metal::float2 _e247 = axis;
-                    metal::float2 pos = uv + (_e247 * (mm_1 * w_6));
+                    float _e251 = tsum;
+                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e251;
+                    metal::float2 _e253 = axis;
+                    metal::float2 pos = uv + (_e253 * (mm_1 * w_6));
                     metal::float2 q_1 = (pos / metal::float2(cell)) - metal::float2(0.5);
                     metal::float2 base = metal::clamp(metal::floor(q_1), metal::float2(-1073741800.0), metal::float2(1073741800.0));
                     metal::float2 f = metal::clamp(q_1 - base, metal::float2(0.0), metal::float2(1.0));
                     metal::int2 ib = naga_f2i32(base);
-                    c_1 = 0u;
+                    c = 0u;
                     uint2 loop_bound_4 = uint2(4294967295u);
                     bool loop_init_4 = true;
                     while(true) {
                         if (metal::all(loop_bound_4 == uint2(0u))) { break; }
                         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                         if (!loop_init_4) {
-                            uint _e320 = c_1;
-                            c_1 = _e320 + 1u;
+                            uint _e333 = c;
+                            c = _e333 + 1u;
                         }
                         loop_init_4 = false;
-                        uint _e271 = c_1;
-                        if (_e271 < 4u) {
+                        uint _e277 = c;
+                        if (_e277 < 4u) {
                         } else {
                             break;
                         }
                         {
-                            uint _e274 = c_1;
-                            uint _e278 = c_1;
-                            metal::int2 o = metal::int2(static_cast<int>(_e274 & 1u), static_cast<int>(_e278 >> 1u));
+                            uint _e280 = c;
+                            uint _e284 = c;
+                            metal::int2 o = metal::int2(static_cast<int>(_e280 & 1u), static_cast<int>(_e284 >> 1u));
                             float bw = ((o.x == 1) ? f.x : (1.0 - f.x)) * ((o.y == 1) ? f.y : (1.0 - f.y));
-                            uint _e300 = lv_1;
-                            uint _e301 = k_3;
-                            uint _e302 = c_1;
-                            uint _e303 = zirr2016_slot(_e300, _e301, _e302);
-                            uint _e314 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
-                            px.seed.inner[_e303] = _e314;
-                            px.weight.inner[_e303] = (lweight * bw) * tw;
+                            uint _e307 = px.level_cells;
+                            uint _e308 = lv;
+                            uint _e311 = k_2;
+                            uint _e315 = c;
+                            uint idx = ((_e307 * _e308) + (4u * (_e311 - k0_))) + _e315;
+                            uint _e327 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
+                            px.seed.inner[idx] = _e327;
+                            px.weight.inner[idx] = (lweight * bw) * tw;
                         }
                     }
                 }
             }
             float lc = metal::clamp((p_3.density * cell) * cell, 0.0, 1000000000000000000000000000000.0);
-            uint _e331 = lv_1;
-            if (_e331 == 0u) {
+            uint _e344 = lv;
+            if (_e344 == 0u) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
             float tm = metal::max(metal::ceil(lc * mls_max), 1.0);
-            uint _e342 = lv_1;
-            if (_e342 == 0u) {
+            uint _e355 = lv;
+            if (_e355 == 0u) {
                 px.trials_max.x = tm;
             } else {
                 px.trials_max.y = tm;
             }
         }
     }
-    Zirr2016Pixel _e352 = px;
-    return _e352;
+    Zirr2016Pixel _e365 = px;
+    return _e365;
 }
 
 metal::uint2 naga_f2u32(metal::float2 value) {
@@ -778,10 +772,7 @@ metal::float3 zirr2016_eval(
     type_6 seeds = {};
     type_7 weights = {};
     float sum = 0.0;
-    uint lv_2 = 0u;
-    uint k_4 = {};
-    bool local_5 = {};
-    uint c_2 = {};
+    uint c_1 = 0u;
     float mls = {};
     metal::float2 alpha_11 = px_1.alpha;
     if (m_3.glints == 0u) {
@@ -824,120 +815,69 @@ metal::float3 zirr2016_eval(
     metal::uint2 zero_below_q = naga_f2u32(metal::clamp(metal::ceil(zero_below * 16777216.0), metal::float2(0.0), metal::float2(16777216.0)));
     seeds = px_1.seed;
     weights = px_1.weight;
+    uint cells = metal::min(2u * px_1.level_cells, ZIRR2016_CELLS);
     uint2 loop_bound_5 = uint2(4294967295u);
     bool loop_init_5 = true;
     while(true) {
         if (metal::all(loop_bound_5 == uint2(0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e225 = lv_2;
-            lv_2 = _e225 + 1u;
+            uint _e195 = c_1;
+            c_1 = _e195 + 1u;
         }
         loop_init_5 = false;
-        uint _e111 = lv_2;
-        if (_e111 < 2u) {
+        uint _e116 = c_1;
+        if (_e116 < cells) {
         } else {
             break;
         }
         {
-            uint _e118 = lv_2;
-            float n_2 = (_e118 == 0u) ? px_1.count.x : px_1.count.y;
-            uint _e124 = lv_2;
-            uint zq = (_e124 == 0u) ? zero_below_q.x : zero_below_q.y;
-            k_4 = 0u;
-            uint2 loop_bound_6 = uint2(4294967295u);
-            bool loop_init_6 = true;
-            while(true) {
-                if (metal::all(loop_bound_6 == uint2(0u))) { break; }
-                loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
-                if (!loop_init_6) {
-                    uint _e222 = k_4;
-                    k_4 = _e222 + 1u;
-                }
-                loop_init_6 = false;
-                uint _e130 = k_4;
-                if (_e130 <= 4u) {
-                } else {
-                    break;
-                }
-                {
-                    uint _e133 = k_4;
-                    if (!((_e133 < px_1.tap_lo))) {
-                        uint _e139 = k_4;
-                        local_5 = _e139 > (4u - px_1.tap_lo);
-                    } else {
-                        local_5 = true;
-                    }
-                    bool _e145 = local_5;
-                    if (_e145) {
-                        continue;
-                    }
-                    c_2 = 0u;
-                    uint2 loop_bound_7 = uint2(4294967295u);
-                    bool loop_init_7 = true;
-                    while(true) {
-                        if (metal::all(loop_bound_7 == uint2(0u))) { break; }
-                        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
-                        if (!loop_init_7) {
-                            uint _e219 = c_2;
-                            c_2 = _e219 + 1u;
-                        }
-                        loop_init_7 = false;
-                        uint _e148 = c_2;
-                        if (_e148 < 4u) {
-                        } else {
-                            break;
-                        }
-                        {
-                            uint _e151 = lv_2;
-                            uint _e152 = k_4;
-                            uint _e153 = c_2;
-                            uint _e154 = zirr2016_slot(_e151, _e152, _e153);
-                            float w_7 = weights.inner[_e154];
-                            if (!((w_7 > 0.0))) {
-                                continue;
-                            }
-                            uint seed = seeds.inner[_e154];
-                            metal::int2 cone = as_type<metal::int2>(as_type<metal::uint2>(hq) + as_type<metal::uint2>(metal::int2(static_cast<int>(seed & 65535u), static_cast<int>(seed >> 16u)))) >> metal::uint2(16u);
-                            metal::uint3 _e178 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
-                            if ((_e178.x >> 8u) < zq) {
-                                continue;
-                            }
-                            float _e184 = u32_to_unit(_e178.x);
-                            float _e187 = u32_to_unit(_e178.y);
-                            float _e191 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e187));
-                            mls = 1.0 + (p_4.variation * _e191);
-                            float _e196 = mls;
-                            if (_e196 <= 0.0) {
-                                float _e199 = mls;
-                                float _e201 = mls;
-                                mls = metal::fract(_e199) / (1.0 - _e201);
-                            }
-                            float _e205 = mls;
-                            float ns = n_2 * metal::max(_e205, 0.000000000001);
-                            float _e209 = hit;
-                            float _e210 = zirr2016_binomial(_e184, ns, _e209);
-                            if (_e210 == 0.0) {
-                                continue;
-                            }
-                            float _e213 = sum;
-                            sum = _e213 + (w_7 * metal::min(_e210 / ns, cap));
-                        }
-                    }
-                }
+            uint _e118 = c_1;
+            float w_7 = weights.inner[_e118];
+            if (!((w_7 > 0.0))) {
+                continue;
             }
+            uint _e124 = c_1;
+            uint seed = seeds.inner[_e124];
+            uint _e127 = c_1;
+            bool fine = _e127 < px_1.level_cells;
+            metal::int2 cone = as_type<metal::int2>(as_type<metal::uint2>(hq) + as_type<metal::uint2>(metal::int2(static_cast<int>(seed & 65535u), static_cast<int>(seed >> 16u)))) >> metal::uint2(16u);
+            metal::uint3 _e146 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
+            if ((_e146.x >> 8u) < (fine ? zero_below_q.x : zero_below_q.y)) {
+                continue;
+            }
+            float n_2 = fine ? px_1.count.x : px_1.count.y;
+            float _e160 = u32_to_unit(_e146.x);
+            float _e163 = u32_to_unit(_e146.y);
+            float _e167 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e163));
+            mls = 1.0 + (p_4.variation * _e167);
+            float _e172 = mls;
+            if (_e172 <= 0.0) {
+                float _e175 = mls;
+                float _e177 = mls;
+                mls = metal::fract(_e175) / (1.0 - _e177);
+            }
+            float _e181 = mls;
+            float ns = n_2 * metal::max(_e181, 0.000000000001);
+            float _e185 = hit;
+            float _e186 = zirr2016_binomial(_e160, ns, _e185);
+            if (_e186 == 0.0) {
+                continue;
+            }
+            float _e189 = sum;
+            sum = _e189 + (w_7 * metal::min(_e186 / ns, cap));
         }
     }
-    float _e227 = sum;
-    if (_e227 == 0.0) {
+    float _e197 = sum;
+    if (_e197 == 0.0) {
         return metal::float3(0.0);
     }
-    float _e232 = sum;
-    float d_2 = dl0_ * _e232;
-    metal::float3 _e234 = material_f0_(m_3);
-    metal::float3 _e236 = fresnel_schlick(_e234, metal::dot(wi_3, h_5));
-    float _e238 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
-    metal::float3 res = _e236 * ((d_2 * _e238) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    float _e202 = sum;
+    float d_2 = dl0_ * _e202;
+    metal::float3 _e204 = material_f0_(m_3);
+    metal::float3 _e206 = fresnel_schlick(_e204, metal::dot(wi_3, h_5));
+    float _e208 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
+    metal::float3 res = _e206 * ((d_2 * _e208) / (4.0 * metal::max(wo_3.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
 }

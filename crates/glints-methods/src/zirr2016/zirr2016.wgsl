@@ -22,10 +22,9 @@
 //             anisotropic footprint marching].
 //          4. Per cell a seed that a coarse cell shares with its lower-left child, so counts of
 //             neighbouring levels are consistent [paper: coherent noise across levels].
-//             Cells in fixed slots (level, tap, corner), so eval's loops have constant trip
-//             counts and constant indices once unrolled (the arrays can stay in registers); per
-//             level a bound on the trial count (for the shortcut in step 7); the light-independent
-//             constants of steps 5-6 (D_l(0), the half-vector cell width).
+//             Cells packed per level (eval visits only the filled ones); per level a bound on the
+//             trial count (for the shortcut in step 7); the light-independent constants of
+//             steps 5-6 (D_l(0), the half-vector cell width).
 //  eval    5. Hit probability p = D_g(h) / D_l(0), flattened by the search cone [paper: search cone].
 //          6. Half-vector cell: paraboloid map of h, cells of (mu + cone), lattice offset per
 //             surface cell [paper: view-dependent counting, perturbed half-vector grid].
@@ -106,21 +105,16 @@ struct Zirr2016Pixel {
     // Per level: max(ceil(count x largest count multiplier), 1), at least the sampler's trial
     // count nt of any cell of the level (the zero-count shortcut in eval).
     trials_max: vec2f,
-    // First tap in use, 2 - M (taps 2 - M .. 2 + M of 0 .. 4 hold cells; M <= 2, step 3).
-    tap_lo: u32,
+    // Cells per level actually filled: 4 per tap, taps packed from index 0 (4 .. 20).
+    level_cells: u32,
     // mu + search cone per axis (the half-vector cell width x 0.75, step 6) and D_l(0) =
     // 1 / (pi mu_x mu_y) (step 5): light-independent, so computed here.
     mu_cone: vec2f,
     dl0: f32,
-    // Per cell: seed and weight (level weight x tap weight x bilinear weight). Slot
-    // 20 level + 4 tap + corner (zirr2016_slot); the slots of unused taps are never read.
+    // Per cell: seed and weight (level weight x tap weight x bilinear weight; 0 = unused).
+    // Cells 0 .. level_cells - 1 are the fine level, level_cells .. 2 level_cells - 1 the coarse one.
     seed: array<u32, 40>,
     weight: array<f32, 40>,
-}
-
-// Slot of (level 0/1, tap 0..4, bilinear corner 0..3) in Zirr2016Pixel.seed / weight.
-fn zirr2016_slot(lv: u32, k: u32, c: u32) -> u32 {
-    return 20u * lv + 4u * k + c;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -306,9 +300,10 @@ fn zirr2016_prepare(p: Zirr2016Params, s: GlintSurface, m: Material) -> Zirr2016
         if abs(mm) <= f32(mhalf) { tsum += max(1.0 - abs(mm) * w / half, 0.0); }
     }
 
-    // Taps k = 2 - mhalf .. 2 + mhalf are in use: eval visits only their 4 (2 mhalf + 1) cells
-    // per level.
-    px.tap_lo = ZIRR2016_MAX_HALF_TAPS - mhalf;
+    // Taps k = 2 - mhalf .. 2 + mhalf are packed from index 0 of each level: eval visits only
+    // the 4 (2 mhalf + 1) cells per level that a tap fills.
+    let k0 = ZIRR2016_MAX_HALF_TAPS - mhalf;
+    px.level_cells = 4u * (2u * mhalf + 1u);
     // Steps 5-6's light-independent part: microdetail width mu = micro_roughness * alpha.
     let mu = max(px.alpha * p.micro_roughness, vec2f(1e-4));
     px.dl0 = 1.0 / (PI * mu.x * mu.y);
@@ -332,7 +327,7 @@ fn zirr2016_prepare(p: Zirr2016Params, s: GlintSurface, m: Material) -> Zirr2016
             for (var c = 0u; c < 4u; c++) {
                 let o = vec2i(i32(c & 1u), i32(c >> 1u));
                 let bw = select(1.0 - f.x, f.x, o.x == 1) * select(1.0 - f.y, f.y, o.y == 1);
-                let idx = zirr2016_slot(lv, k, c);
+                let idx = px.level_cells * lv + 4u * (k - k0) + c;
                 px.seed[idx] = zirr2016_cell_seed(ib.x + o.x, ib.y + o.y, i32(level), s.seed);
                 px.weight[idx] = lweight * bw * tw;
             }
@@ -391,37 +386,29 @@ fn zirr2016_eval(p: Zirr2016Params, px: Zirr2016Pixel, m: Material, wi: vec3f, w
     var seeds = px.seed;
     var weights = px.weight;
     var sum = 0.0;
-    // Constant trip counts (2 levels x 5 taps x 4 corners; unused taps skipped by one test per
-    // tap), so the slots are constant indices once the loops are unrolled.
-    for (var lv = 0u; lv < 2u; lv++) {
-        let n = select(px.count.y, px.count.x, lv == 0u);
-        let zq = select(zero_below_q.y, zero_below_q.x, lv == 0u);
-        for (var k = 0u; k <= 2u * ZIRR2016_MAX_HALF_TAPS; k++) {
-            if k < px.tap_lo || k > 2u * ZIRR2016_MAX_HALF_TAPS - px.tap_lo { continue; }
-            for (var c = 0u; c < 4u; c++) {
-                let slot = zirr2016_slot(lv, k, c);
-                let w = weights[slot];
-                if !(w > 0.0) { continue; }
-                let seed = seeds[slot];
-                // Lattice offset of this surface cell (its seed's two 16-bit halves) [paper:
-                // perturbed half-vector grid]: glints of different cells switch at different h,
-                // never all at once.
-                let cone = (hq + vec2i(i32(seed & 0xffffu), i32(seed >> 16u))) >> vec2u(16u);
-                let hv = pcg3d(vec3u(seed, bitcast<u32>(cone.x), bitcast<u32>(cone.y)));
-                if (hv.x >> 8u) < zq { continue; }
-                let u = u32_to_unit(hv.x);
-                // 7. Count multiplier [paper: variation of microdetails]: 1 + variation erfinv(2u - 1);
-                // negatives folded into (0, 1) as in the authors' code (few, bright microdetails).
-                var mls = 1.0 + p.variation * zirr2016_erfinv(mix(-0.999, 0.999, u32_to_unit(hv.y)));
-                if mls <= 0.0 { mls = fract(mls) / (1.0 - mls); }
-                let ns = n * max(mls, 1e-12);
-                let kc = zirr2016_binomial(u, ns, hit);
-                // No reflecting microdetail: the term below is w min(0 / ns, cap) = 0 (ns > 0).
-                if kc == 0.0 { continue; }
-                // Reflecting fraction, capped at dynamic_range * p [paper: dynamic range].
-                sum += w * min(kc / ns, cap);
-            }
-        }
+    let cells = min(2u * px.level_cells, ZIRR2016_CELLS);
+    for (var c = 0u; c < cells; c++) {
+        let w = weights[c];
+        if !(w > 0.0) { continue; }
+        let seed = seeds[c];
+        let fine = c < px.level_cells;
+        // Lattice offset of this surface cell (its seed's two 16-bit halves) [paper: perturbed
+        // half-vector grid]: glints of different cells switch at different h, never all at once.
+        let cone = (hq + vec2i(i32(seed & 0xffffu), i32(seed >> 16u))) >> vec2u(16u);
+        let hv = pcg3d(vec3u(seed, bitcast<u32>(cone.x), bitcast<u32>(cone.y)));
+        if (hv.x >> 8u) < select(zero_below_q.y, zero_below_q.x, fine) { continue; }
+        let n = select(px.count.y, px.count.x, fine);
+        let u = u32_to_unit(hv.x);
+        // 7. Count multiplier [paper: variation of microdetails]: 1 + variation erfinv(2u - 1);
+        // negatives folded into (0, 1) as in the authors' code (few, bright microdetails).
+        var mls = 1.0 + p.variation * zirr2016_erfinv(mix(-0.999, 0.999, u32_to_unit(hv.y)));
+        if mls <= 0.0 { mls = fract(mls) / (1.0 - mls); }
+        let ns = n * max(mls, 1e-12);
+        let kc = zirr2016_binomial(u, ns, hit);
+        // No reflecting microdetail: the term below is w min(0 / ns, cap) = 0 (ns > 0).
+        if kc == 0.0 { continue; }
+        // Reflecting fraction, capped at dynamic_range * p [paper: dynamic range].
+        sum += w * min(kc / ns, cap);
     }
     // No glint under any cell: the result below is 0 (or a non-finite value sanitized to 0).
     if sum == 0.0 { return vec3f(0.0); }

@@ -942,8 +942,8 @@ fn zirr2016_integer_lattice_and_threshold_match_the_float_forms() {
     // offset changes most glinting outputs (the comparison sees a changed lattice).
     const LATTICE: &str = "let cone = (hq + vec2i(i32(seed & 0xffffu), i32(seed >> 16u))) >> vec2u(16u);";
     const FLOAT_LATTICE: &str = "let cone = vec2i(clamp(floor(hp + vec2f(f32(seed & 0xffffu), f32(seed >> 16u)) * (1.0 / 65536.0)), vec2f(-ZIRR2016_INDEX_MAX), vec2f(ZIRR2016_INDEX_MAX)));";
-    const THRESHOLD: &str = "if (hv.x >> 8u) < zq { continue; }";
-    const FLOAT_THRESHOLD: &str = "if u32_to_unit(hv.x) < select(zero_below.y, zero_below.x, lv == 0u) { continue; }";
+    const THRESHOLD: &str = "if (hv.x >> 8u) < select(zero_below_q.y, zero_below_q.x, fine) { continue; }";
+    const FLOAT_THRESHOLD: &str = "if u32_to_unit(hv.x) < select(zero_below.y, zero_below.x, fine) { continue; }";
     let m = method();
     let float_forms = {
         let a = variant(LATTICE, FLOAT_LATTICE);
