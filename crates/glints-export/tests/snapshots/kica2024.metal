@@ -6,13 +6,10 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
-//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/kica2024/kica2024.wgsl
 // Contract: kica2024_prepare(params, surface, material) once per pixel, kica2024_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
-// Method: a sparkle effect over a Ward anisotropic lobe (roughness_x, roughness_y), added to the material's Cook-Torrance lobe; glints off is Cook-Torrance with the material's NDF.
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: kica2024_noise (WGSL group 1, binding 2).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -56,11 +53,6 @@ struct Material {
     uint glints;
     uint _pad;
 };
-struct FootprintAxes {
-    float major;
-    float minor;
-    metal::float2 axis;
-};
 struct Wang2016Params {
     float glitter_strength;
     uint anisotropy;
@@ -101,9 +93,6 @@ struct Kica2024Pixel {
     metal::packed_float3 f0_;
     float mask;
 };
-struct type_11 {
-    float inner[8];
-};
 struct GlintsSample {
     metal::float4 uv_duv_dx;
     metal::float4 duv_dy_dist_seed;
@@ -116,8 +105,8 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
 };
-typedef GlintsSample type_12[1];
-typedef metal::float4 type_13[1];
+typedef GlintsSample type_11[1];
+typedef metal::float4 type_12[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -136,6 +125,7 @@ constant float WANG2016_MIN_RATIO = 0.0625;
 constant metal::float3x3 WANG2016_ROT = metal::float3x3(metal::float3(0.5731379, 0.7403488, -0.3512785), metal::float3(-0.6090066, 0.6716445, 0.4219059), metal::float3(0.5482918, -0.0278793, 0.8358223));
 constant int KICA2024_NOISE_SIZE = 64;
 constant float KICA2024_TEXELS_PER_UNIT = 4.0;
+constant float KICA2024_NOISE_RANGE = 1.25;
 constant float KICA2024_RHO_S = 0.045;
 constant float KICA2024_NOISE_CELLS = 75.0;
 constant uint KICA2024_NOISE_RUNTIME = 0u;
@@ -376,39 +366,6 @@ float hash_unit(
     return _e2;
 }
 
-FootprintAxes footprint_axes(
-    metal::float2 duv_dx,
-    metal::float2 duv_dy,
-    metal::float2 fallback
-) {
-    FootprintAxes f = {};
-    f = FootprintAxes {0.0, 0.0, fallback};
-    metal::float2 dx0_ = metal::clamp(duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
-    metal::float2 dy0_ = metal::clamp(duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
-    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
-    if (jscale > 0.0) {
-        metal::float2 dx = dx0_ / metal::float2(jscale);
-        metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b = (dx.x * dx.y) + (dy.x * dy.y);
-        float d_3 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_2 + d_3)) + metal::sqrt(((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b));
-        float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
-        float sl = metal::sqrt(lmax);
-        f.major = sl * jscale;
-        f.minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b, lmax - a_2);
-        metal::float2 e2_ = metal::float2(lmax - d_3, b);
-        metal::float2 e_2 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
-        float el = metal::length(e_2);
-        if (el > 0.000000000001) {
-            f.axis = e_2 / metal::float2(el);
-        }
-    }
-    FootprintAxes _e94 = f;
-    return _e94;
-}
-
 metal::float3 perlin_fade(
     metal::float3 t
 ) {
@@ -427,8 +384,8 @@ float perlin_grad(
         local_3 = true;
     }
     bool _e17 = local_3;
-    float v_4 = (h_3 < 4u) ? d.y : (_e17 ? d.x : d.z);
-    return (((h_3 & 1u) == 0u) ? u_2 : -(u_2)) + (((h_3 & 2u) == 0u) ? v_4 : -(v_4));
+    float v_3 = (h_3 < 4u) ? d.y : (_e17 ? d.x : d.z);
+    return (((h_3 & 1u) == 0u) ? u_2 : -(u_2)) + (((h_3 & 2u) == 0u) ? v_3 : -(v_3));
 }
 
 float perlin_corner(
@@ -449,17 +406,17 @@ float perlin3_(
 ) {
     metal::float3 p_5 = metal::clamp(p_in, metal::float3(-4194304.0), metal::float3(4194304.0));
     metal::float3 c_2 = metal::floor(p_5);
-    metal::float3 f_1 = p_5 - c_2;
+    metal::float3 f = p_5 - c_2;
     metal::int3 i = naga_f2i32(c_2);
-    metal::float3 _e9 = perlin_fade(f_1);
-    float _e10 = perlin_corner(i, f_1);
-    float _e21 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 0, 0))), f_1 - metal::float3(1.0, 0.0, 0.0));
-    float _e32 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 1, 0))), f_1 - metal::float3(0.0, 1.0, 0.0));
-    float _e43 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 1, 0))), f_1 - metal::float3(1.0, 1.0, 0.0));
-    float _e54 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 0, 1))), f_1 - metal::float3(0.0, 0.0, 1.0));
-    float _e65 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 0, 1))), f_1 - metal::float3(1.0, 0.0, 1.0));
-    float _e76 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 1, 1))), f_1 - metal::float3(0.0, 1.0, 1.0));
-    float _e87 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 1, 1))), f_1 - metal::float3(1.0, 1.0, 1.0));
+    metal::float3 _e9 = perlin_fade(f);
+    float _e10 = perlin_corner(i, f);
+    float _e21 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 0, 0))), f - metal::float3(1.0, 0.0, 0.0));
+    float _e32 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 1, 0))), f - metal::float3(0.0, 1.0, 0.0));
+    float _e43 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 1, 0))), f - metal::float3(1.0, 1.0, 0.0));
+    float _e54 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 0, 1))), f - metal::float3(0.0, 0.0, 1.0));
+    float _e65 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 0, 1))), f - metal::float3(1.0, 0.0, 1.0));
+    float _e76 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 1, 1))), f - metal::float3(0.0, 1.0, 1.0));
+    float _e87 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 1, 1))), f - metal::float3(1.0, 1.0, 1.0));
     float x00_ = metal::mix(_e10, _e21, _e9.x);
     float x10_ = metal::mix(_e32, _e43, _e9.x);
     float x01_ = metal::mix(_e54, _e65, _e9.x);
@@ -479,33 +436,33 @@ metal::float4 sparkle_footprint(
     float min_ratio
 ) {
     metal::float2 e = {};
-    metal::float3 dx0_1 = metal::clamp(dx_in, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
-    metal::float3 dy0_1 = metal::clamp(dy_in, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
-    float sc = metal::max(metal::max(metal::max(metal::abs(dx0_1.x), metal::abs(dx0_1.y)), metal::abs(dx0_1.z)), metal::max(metal::max(metal::abs(dy0_1.x), metal::abs(dy0_1.y)), metal::abs(dy0_1.z)));
+    metal::float3 dx0_ = metal::clamp(dx_in, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
+    metal::float3 dy0_ = metal::clamp(dy_in, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
+    float sc = metal::max(metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::abs(dx0_.z)), metal::max(metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)), metal::abs(dy0_.z)));
     if (!((sc > 0.0))) {
         return metal::float4(1.0, 0.0, 0.0, 1.0);
     }
-    metal::float3 dx_1 = dx0_1 / metal::float3(sc);
-    metal::float3 dy_1 = dy0_1 / metal::float3(sc);
-    float a_3 = metal::dot(dx_1, dx_1);
-    float b_1 = metal::dot(dx_1, dy_1);
-    float d_4 = metal::dot(dy_1, dy_1);
-    float mean = 0.5 * (a_3 + d_4);
-    float disc = metal::sqrt(metal::max(((0.25 * (a_3 - d_4)) * (a_3 - d_4)) + (b_1 * b_1), 0.0));
+    metal::float3 dx = dx0_ / metal::float3(sc);
+    metal::float3 dy = dy0_ / metal::float3(sc);
+    float a_2 = metal::dot(dx, dx);
+    float b = metal::dot(dx, dy);
+    float d_3 = metal::dot(dy, dy);
+    float mean = 0.5 * (a_2 + d_3);
+    float disc = metal::sqrt(metal::max(((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b), 0.0));
     float l1_ = mean + disc;
     float l2_ = metal::max(mean - disc, 0.0);
     if (!((l1_ > 0.000000000001))) {
         return metal::float4(1.0, 0.0, 0.0, 1.0);
     }
-    e = metal::float2(b_1, l1_ - a_3);
+    e = metal::float2(b, l1_ - a_2);
     metal::float2 _e72 = e;
     metal::float2 _e73 = e;
     if (metal::dot(_e72, _e73) < 0.000000000001) {
-        e = (a_3 >= d_4) ? metal::float2(1.0, 0.0) : metal::float2(0.0, 1.0);
+        e = (a_2 >= d_3) ? metal::float2(1.0, 0.0) : metal::float2(0.0, 1.0);
     }
     float _e86 = e.x;
     float _e89 = e.y;
-    metal::float3 axis = (dx_1 * _e86) + (dy_1 * _e89);
+    metal::float3 axis = (dx * _e86) + (dy * _e89);
     float len = metal::length(axis);
     if (!((len > 0.000000000001))) {
         return metal::float4(1.0, 0.0, 0.0, 1.0);
@@ -526,8 +483,8 @@ metal::float2 wang2016_band(
 ) {
     float zc = metal::clamp(z, WANG2016_Z_MIN, WANG2016_Z_MAX);
     float l = metal::log(zc) * WANG2016_INV_LN_BAND;
-    float k_3 = metal::floor(l);
-    return metal::float2(k_3, l - k_3);
+    float k_2 = metal::floor(l);
+    return metal::float2(k_2, l - k_2);
 }
 
 float wang2016_r2_(
@@ -621,11 +578,11 @@ Wang2016Pixel wang2016_prepare(
         }
         {
             uint _e26 = j;
-            float k_4 = _e13.x + static_cast<float>(_e26);
+            float k_3 = _e13.x + static_cast<float>(_e26);
             uint _e33 = j;
             float w_6 = (_e33 == 1u) ? _e13.y : (1.0 - _e13.y);
-            metal::float3 _e40 = wang2016_seed_shift(s_1.seed, as_type<uint>(naga_f2i32(k_4)));
-            SparkleCell _e46 = wang2016_cell(s_1.pos_obj, s_1.wo, k_4, p.sparkle_density, p.view_amount, _e40, p.noise_density);
+            metal::float3 _e40 = wang2016_seed_shift(s_1.seed, as_type<uint>(naga_f2i32(k_3)));
+            SparkleCell _e46 = wang2016_cell(s_1.pos_obj, s_1.wo, k_3, p.sparkle_density, p.view_amount, _e40, p.noise_density);
             float _e47 = mask;
             float _e50 = perlin3_(_e46.noise_at);
             float _e55 = wang2016_sparkle(_e46.local, _e50, p.noise_amount, _e16, _e17, p.anisotropy != 0u);
@@ -649,64 +606,27 @@ metal::float3 wang2016_eval(
     return _e8 * (1.0 + (p_1.glitter_strength * px_1.mask));
 }
 
-metal::int3 naga_mod(metal::int3 lhs, metal::int3 rhs) {
-    metal::int3 divisor = metal::select(rhs, 1, (lhs == (-2147483647 - 1) & rhs == -1) | (rhs == 0));
-    return lhs - (lhs / divisor) * divisor;
-}
-
 float kica2024_noise_texture(
     metal::float3 u,
-    metal::texture3d<float, metal::access::sample> kica2024_noise
+    metal::texture3d<uint, metal::access::sample> kica2024_noise
 ) {
-    type_11 v_3 = {};
-    int k_2 = 0;
     metal::float3 x_3 = (u - (metal::floor(u / metal::float3(16.0)) * 16.0)) * KICA2024_TEXELS_PER_UNIT;
     metal::float3 c_3 = metal::floor(x_3);
-    metal::float3 f_2 = x_3 - c_3;
-    metal::int3 i_1 = naga_f2i32(c_3);
-    uint2 loop_bound_1 = uint2(4294967295u);
-    bool loop_init_1 = true;
-    while(true) {
-        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
-        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
-        if (!loop_init_1) {
-            int _e49 = k_2;
-            k_2 = as_type<int>(as_type<uint>(_e49) + as_type<uint>(1));
-        }
-        loop_init_1 = false;
-        int _e15 = k_2;
-        if (_e15 < 8) {
-        } else {
-            break;
-        }
-        {
-            int _e18 = k_2;
-            int _e21 = k_2;
-            int _e26 = k_2;
-            metal::int3 o_1 = metal::int3(_e18 & 1, (_e21 >> 1u) & 1, (_e26 >> 2u) & 1);
-            metal::int3 t_2 = naga_mod(as_type<metal::int3>(as_type<metal::uint3>(i_1) + as_type<metal::uint3>(o_1)), metal::int3(64));
-            int _e36 = k_2;
-            metal::float4 _e46 = kica2024_noise.read(metal::uint3(naga_mod(as_type<metal::int3>(as_type<metal::uint3>(t_2) + as_type<metal::uint3>(metal::int3(64))), metal::int3(64))), 0);
-            v_3.inner[_e36] = _e46.x;
-        }
-    }
-    float _e52 = v_3.inner[0];
-    float _e54 = v_3.inner[1];
-    float _e58 = v_3.inner[2];
-    float _e60 = v_3.inner[3];
-    float x0_ = metal::mix(metal::mix(_e52, _e54, f_2.x), metal::mix(_e58, _e60, f_2.x), f_2.y);
-    float _e66 = v_3.inner[4];
-    float _e68 = v_3.inner[5];
-    float _e72 = v_3.inner[6];
-    float _e74 = v_3.inner[7];
-    float x1_ = metal::mix(metal::mix(_e66, _e68, f_2.x), metal::mix(_e72, _e74, f_2.x), f_2.y);
-    return metal::mix(x0_, x1_, f_2.z);
+    metal::float3 f_1 = x_3 - c_3;
+    metal::uint4 t_2 = kica2024_noise.read(metal::uint3(naga_f2i32(c_3) & metal::int3(63)), 0);
+    metal::float2 c0_ = metal::unpack_snorm2x16_to_float(t_2.x);
+    metal::float2 c1_ = metal::unpack_snorm2x16_to_float(t_2.y);
+    metal::float2 c2_2 = metal::unpack_snorm2x16_to_float(t_2.z);
+    metal::float2 c3_ = metal::unpack_snorm2x16_to_float(t_2.w);
+    metal::float4 ex = metal::mix(metal::float4(c0_.x, c1_.x, c2_2.x, c3_.x), metal::float4(c0_.y, c1_.y, c2_2.y, c3_.y), f_1.x);
+    metal::float2 ey = metal::mix(ex.xz, ex.yw, f_1.y);
+    return KICA2024_NOISE_RANGE * metal::mix(ey.x, ey.y, f_1.z);
 }
 
 float kica2024_noise_at(
     Kica2024Params p_2,
     metal::float3 u_1,
-    metal::texture3d<float, metal::access::sample> kica2024_noise
+    metal::texture3d<uint, metal::access::sample> kica2024_noise
 ) {
     if (p_2.noise_source == KICA2024_NOISE_RUNTIME) {
         float _e5 = perlin3_(u_1);
@@ -736,17 +656,17 @@ float kica2024_ward_cos(
     float hz = metal::max(h_6.z, COS_EPS);
     float t1_ = h_6.x / ax;
     float t2_ = h_6.y / ay;
-    float e_3 = metal::min(((t1_ * t1_) + (t2_ * t2_)) / (hz * hz), 80.0);
+    float e_2 = metal::min(((t1_ * t1_) + (t2_ * t2_)) / (hz * hz), 80.0);
     float ci = metal::max(wi_4.z, COS_EPS);
     float co = metal::max(wo_5.z, COS_EPS);
-    return ((KICA2024_RHO_S / (((12.566371 * ax) * ay) * metal::sqrt(ci * co))) * metal::exp(-(e_3))) * ci;
+    return ((KICA2024_RHO_S / (((12.566371 * ax) * ay) * metal::sqrt(ci * co))) * metal::exp(-(e_2))) * ci;
 }
 
 Kica2024Pixel kica2024_prepare(
     Kica2024Params p_3,
     GlintSurface s_2,
     Material m_4,
-    metal::texture3d<float, metal::access::sample> kica2024_noise
+    metal::texture3d<uint, metal::access::sample> kica2024_noise
 ) {
     Kica2024Pixel px_2 = {};
     float lev0_ = {};
@@ -779,16 +699,16 @@ Kica2024Pixel kica2024_prepare(
     metal::float4 _e59 = wang2016_footprint(s_2);
     float noise_scale = p_3.jitter_scale / KICA2024_NOISE_CELLS;
     uint grids = metal::clamp(p_3.grid_count, 1u, 10u);
-    uint2 loop_bound_2 = uint2(4294967295u);
-    bool loop_init_2 = true;
+    uint2 loop_bound_1 = uint2(4294967295u);
+    bool loop_init_1 = true;
     while(true) {
-        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
             uint _e116 = g;
             g = _e116 + 1u;
         }
-        loop_init_2 = false;
+        loop_init_1 = false;
         uint _e71 = g;
         if (_e71 < grids) {
         } else {
@@ -796,16 +716,16 @@ Kica2024Pixel kica2024_prepare(
         }
         {
             j_1 = 0u;
-            uint2 loop_bound_3 = uint2(4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_2 = uint2(4294967295u);
+            bool loop_init_2 = true;
             while(true) {
-                if (metal::all(loop_bound_3 == uint2(0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+                loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+                if (!loop_init_2) {
                     uint _e113 = j_1;
                     j_1 = _e113 + 1u;
                 }
-                loop_init_3 = false;
+                loop_init_2 = false;
                 uint _e75 = j_1;
                 uint _e76 = n_lev;
                 if (_e75 < _e76) {
@@ -815,11 +735,11 @@ Kica2024Pixel kica2024_prepare(
                 {
                     float _e78 = lev0_;
                     uint _e79 = j_1;
-                    float k_5 = _e78 + static_cast<float>(_e79);
+                    float k_4 = _e78 + static_cast<float>(_e79);
                     uint _e83 = g;
                     uint _e87 = pcg(s_2.seed ^ (_e83 * 2654435769u));
-                    metal::float3 _e90 = wang2016_seed_shift(_e87, as_type<uint>(naga_f2i32(k_5)));
-                    SparkleCell _e97 = wang2016_cell(s_2.pos_obj, s_2.wo, k_5, p_3.sparkle_density, p_3.view_amount, _e90, p_3.noise_density * noise_scale);
+                    metal::float3 _e90 = wang2016_seed_shift(_e87, as_type<uint>(naga_f2i32(k_4)));
+                    SparkleCell _e97 = wang2016_cell(s_2.pos_obj, s_2.wo, k_4, p_3.sparkle_density, p_3.view_amount, _e90, p_3.noise_density * noise_scale);
                     float _e98 = mask_1;
                     uint _e99 = j_1;
                     float _e101 = w_5[_e99];
@@ -853,17 +773,17 @@ struct glints_kernelInput {
 };
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
-, metal::texture3d<float, metal::access::sample> kica2024_noise [[texture(0)]]
-, device type_12 const& glints_samples [[buffer(0)]]
-, device type_13& glints_results [[buffer(1)]]
+, metal::texture3d<uint, metal::access::sample> kica2024_noise [[texture(0)]]
+, device type_11 const& glints_samples [[buffer(0)]]
+, device type_12& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Kica2024Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
-    uint i_2 = id.x;
-    if (!((i_2 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
-        local = i_2 >= (1 + (_buffer_sizes.size1 - 0 - 160) / 160);
+    uint i_1 = id.x;
+    if (!((i_1 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
+        local = i_1 >= (1 + (_buffer_sizes.size1 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -871,7 +791,7 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = glints_samples[i_2];
+    GlintsSample q_1 = glints_samples[i_1];
     GlintSurface s_4 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz};
     Kica2024Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -879,6 +799,6 @@ struct glints_kernelInput {
     Kica2024Params _e50 = glints_params;
     Material _e52 = glints_material;
     metal::float3 _e57 = kica2024_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results[i_2] = metal::float4(_e57, 1.0);
+    glints_results[i_1] = metal::float4(_e57, 1.0);
     return;
 }

@@ -6,13 +6,10 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
-//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
-// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 3 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -57,12 +54,6 @@ struct Material {
     uint _pad;
 };
 
-struct FootprintAxes {
-    float major;
-    float minor;
-    float2 axis;
-};
-
 struct Zirr2016Params {
     uint material_roughness;
     float roughness_x;
@@ -79,6 +70,9 @@ struct Zirr2016Pixel {
     float2 count;
     float2 trials_max;
     uint level_cells;
+    int _pad4_0;
+    float2 mu_cone;
+    float dl0_;
     uint seed[40];
     float weight[40];
     int _end_pad_0;
@@ -325,46 +319,6 @@ float hash_unit(uint v_2)
     return _e2;
 }
 
-FootprintAxes ConstructFootprintAxes(float arg0, float arg1, float2 arg2) {
-    FootprintAxes ret = (FootprintAxes)0;
-    ret.major = arg0;
-    ret.minor = arg1;
-    ret.axis = arg2;
-    return ret;
-}
-
-FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
-{
-    FootprintAxes f = (FootprintAxes)0;
-
-    f = ConstructFootprintAxes(0.0, 0.0, fallback);
-    float2 dx0_ = clamp(duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
-    float2 dy0_ = clamp(duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
-    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
-    if ((jscale > 0.0)) {
-        float2 dx = (dx0_ / (jscale).xx);
-        float2 dy = (dy0_ / (jscale).xx);
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
-        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
-        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
-        float sl = sqrt(lmax);
-        f.major = (sl * jscale);
-        f.minor = ((det / sl) * jscale);
-        float2 e1_ = float2(b, (lmax - a_2));
-        float2 e2_ = float2((lmax - d_1), b);
-        float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_1);
-        if ((el > 1e-12)) {
-            f.axis = (e_1 / (el).xx);
-        }
-    }
-    FootprintAxes _e94 = f;
-    const FootprintAxes footprintaxes = _e94;
-    return footprintaxes;
-}
-
 float zirr2016_erfinv(float x_2)
 {
     float w_5 = (float)0;
@@ -441,54 +395,65 @@ float zirr2016_log1m(float p)
     return log((1.0 - p));
 }
 
-float zirr2016_binomial_icdf(float u, float n, float p_1)
+float2 zirr2016_binomial_icdf2_(float u, float n, float2 p_1)
 {
-    float pk = (float)0;
-    float cdf = (float)0;
-    float k = 0.0;
+    float2 pk = (float2)0;
+    float2 cdf = (float2)0;
+    float2 k = (0.0).xx;
+    bool2 live = (bool2)0;
     uint i = 0u;
 
-    if ((p_1 >= 0.999999)) {
-        return n;
-    }
-    const float _e5 = zirr2016_log1m(p_1);
-    pk = exp((n * _e5));
-    float _e9 = pk;
-    cdf = _e9;
-    float r_1 = (p_1 / (1.0 - p_1));
+    bool2 certain = (p_1 >= (0.999999).xx);
+    const float _e9 = zirr2016_log1m(min(p_1.x, 0.999999));
+    const float _e13 = zirr2016_log1m(p_1.y);
+    pk = float2(exp((n * _e9)), exp((n * _e13)));
+    float2 _e18 = pk;
+    cdf = _e18;
+    float2 r_1 = (p_1 / ((1.0).xx - min(p_1, (0.999999).xx)));
+    live = !(certain);
     uint2 loop_bound = uint2(4294967295u, 4294967295u);
     bool loop_init = true;
     while(true) {
         if (all(loop_bound == uint2(0u, 0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e41 = i;
-            i = (_e41 + 1u);
+            uint _e76 = i;
+            i = (_e76 + 1u);
         }
         loop_init = false;
-        uint _e18 = i;
-        if ((_e18 < ZIRR2016_MAX_K)) {
+        uint _e34 = i;
+        if ((_e34 < ZIRR2016_MAX_K)) {
         } else {
             break;
         }
         {
-            float _e21 = cdf;
-            if ((u < _e21)) {
+            bool2 _e37 = live;
+            float2 _e39 = cdf;
+            live = (_e37 & !(((u).xx < _e39)));
+            bool2 _e43 = live;
+            if (!(any(_e43))) {
                 break;
             }
-            float _e23 = pk;
-            float _e24 = k;
-            float _e28 = k;
-            pk = (_e23 * ((max((n - _e24), 0.0) / (_e28 + 1.0)) * r_1));
-            float _e34 = k;
-            k = (_e34 + 1.0);
-            float _e37 = cdf;
-            float _e38 = pk;
-            cdf = (_e37 + _e38);
+            uint _e46 = i;
+            uint _e51 = i;
+            float fac = (max((n - float(_e46)), 0.0) / (float(_e51) + 1.0));
+            float2 _e56 = pk;
+            float2 _e57 = pk;
+            bool2 _e60 = live;
+            pk = (_e60 ? (_e57 * (fac * r_1)) : _e56);
+            float2 _e62 = k;
+            float2 _e63 = k;
+            bool2 _e67 = live;
+            k = (_e67 ? (_e63 + (1.0).xx) : _e62);
+            float2 _e69 = cdf;
+            float2 _e70 = cdf;
+            float2 _e71 = pk;
+            bool2 _e73 = live;
+            cdf = (_e73 ? (_e70 + _e71) : _e69);
         }
     }
-    float _e43 = k;
-    return min(_e43, n);
+    float2 _e78 = k;
+    return (certain ? (n).xx : min(_e78, (n).xx));
 }
 
 float zirr2016_zero_below(float bound)
@@ -525,13 +490,12 @@ float zirr2016_binomial(float u_1, float n_1, float p_2)
     if ((u_1 < _e46)) {
         return 0.0;
     }
-    float e_2 = max((log2(pt) / -0.15200312), 0.0);
-    float e0_ = floor(e_2);
+    float e_1 = max((log2(pt) / -0.15200312), 0.0);
+    float e0_ = floor(e_1);
     float p_hi = exp2((e0_ * -0.15200312));
     float p_lo = (p_hi * ZIRR2016_P_STEP);
-    const float _e60 = zirr2016_binomial_icdf(u_1, nt, p_hi);
-    const float _e61 = zirr2016_binomial_icdf(u_1, nt, p_lo);
-    return lerp(_e60, _e61, (e_2 - e0_));
+    const float2 _e61 = zirr2016_binomial_icdf2_(u_1, nt, float2(p_hi, p_lo));
+    return lerp(_e61.x, _e61.y, (e_1 - e0_));
 }
 
 uint zirr2016_cell_seed(int i_1, int j, int level, uint material_seed)
@@ -562,6 +526,9 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
 {
     Zirr2016Pixel px = (Zirr2016Pixel)0;
     float2 alpha_10 = (float2)0;
+    float sig1_ = 0.0;
+    float sig2_ = 0.0;
+    float2 axis = float2(1.0, 0.0);
     float tsum = 0.0;
     uint k_1 = 0u;
     uint lv = 0u;
@@ -579,16 +546,36 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         const Zirr2016Pixel zirr2016pixel = _e22;
         return zirr2016pixel;
     }
-    const FootprintAxes _e28 = footprint_axes(s.duv_dx, s.duv_dy, float2(1.0, 0.0));
-    float sig1_ = _e28.major;
-    float sig2_ = _e28.minor;
-    float2 axis = _e28.axis;
-    float w_6 = max(sig2_, (sig1_ / ZIRR2016_MAX_ANISO));
+    float2 dx0_ = clamp(s.duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
+    float2 dy0_ = clamp(s.duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        float2 dx = (dx0_ / (jscale).xx);
+        float2 dy = (dy0_ / (jscale).xx);
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float sl = sqrt(lmax);
+        sig1_ = (sl * jscale);
+        sig2_ = ((abs(((dx.x * dy.y) - (dx.y * dy.x))) / sl) * jscale);
+        float2 e1_ = float2(b, (lmax - a_2));
+        float2 e2_ = float2((lmax - d_1), b);
+        float2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_2);
+        if ((el > 1e-12)) {
+            axis = (e_2 / (el).xx);
+        }
+    }
+    float _e117 = sig2_;
+    float _e118 = sig1_;
+    float w_6 = max(_e117, (_e118 / ZIRR2016_MAX_ANISO));
     float lod = clamp(log2(max(w_6, 1e-30)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
     float l0_ = floor(lod);
     float lt = (lod - l0_);
     float2 uv = ((abs(s.uv) < (1e30).xx) ? s.uv : (0.0).xx);
-    float half_ = max((0.5 * (sig1_ + w_6)), 1e-30);
+    float _e139 = sig1_;
+    float half_ = max((0.5 * (_e139 + w_6)), 1e-30);
     uint mhalf = naga_f2u32(clamp((ceil((half_ / max(w_6, 1e-30))) - 1.0), 0.0, 2.0));
     uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
     bool loop_init_1 = true;
@@ -596,26 +583,30 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e91 = k_1;
-            k_1 = (_e91 + 1u);
+            uint _e179 = k_1;
+            k_1 = (_e179 + 1u);
         }
         loop_init_1 = false;
-        uint _e71 = k_1;
-        if ((_e71 <= 4u)) {
+        uint _e159 = k_1;
+        if ((_e159 <= 4u)) {
         } else {
             break;
         }
         {
-            uint _e74 = k_1;
-            float mm = (float(_e74) - 2.0);
+            uint _e162 = k_1;
+            float mm = (float(_e162) - 2.0);
             if ((abs(mm) <= float(mhalf))) {
-                float _e81 = tsum;
-                tsum = (_e81 + max((1.0 - ((abs(mm) * w_6) / half_)), 0.0));
+                float _e169 = tsum;
+                tsum = (_e169 + max((1.0 - ((abs(mm) * w_6) / half_)), 0.0));
             }
         }
     }
     uint k0_ = (ZIRR2016_MAX_HALF_TAPS - mhalf);
     px.level_cells = (4u * ((2u * mhalf) + 1u));
+    float2 _e191 = px.alpha;
+    float2 mu = max((_e191 * p_3.micro_roughness), (0.0001).xx);
+    px.dl0_ = (1.0 / ((PI * mu.x) * mu.y));
+    px.mu_cone = (mu + (p_3.search_cone).xx);
     float mls_max = max((1.0 + (abs(p_3.variation) * ZIRR2016_ERFINV_MAX)), 1.0);
     uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
     bool loop_init_2 = true;
@@ -623,21 +614,21 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e255 = lv;
-            lv = (_e255 + 1u);
+            uint _e363 = lv;
+            lv = (_e363 + 1u);
         }
         loop_init_2 = false;
-        uint _e112 = lv;
-        if ((_e112 < 2u)) {
+        uint _e219 = lv;
+        if ((_e219 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e115 = lv;
-            float level_1 = (l0_ + float(_e115));
+            uint _e222 = lv;
+            float level_1 = (l0_ + float(_e222));
             float cell = exp2(level_1);
-            uint _e121 = lv;
-            float lweight = ((_e121 == 1u) ? lt : (1.0 - lt));
+            uint _e228 = lv;
+            float lweight = ((_e228 == 1u) ? lt : (1.0 - lt));
             k_2 = 0u;
             uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
             bool loop_init_3 = true;
@@ -645,27 +636,28 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
                 if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e228 = k_2;
-                    k_2 = (_e228 + 1u);
+                    uint _e336 = k_2;
+                    k_2 = (_e336 + 1u);
                 }
                 loop_init_3 = false;
-                uint _e127 = k_2;
-                if ((_e127 <= 4u)) {
+                uint _e234 = k_2;
+                if ((_e234 <= 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e130 = k_2;
-                    float mm_1 = (float(_e130) - 2.0);
+                    uint _e237 = k_2;
+                    float mm_1 = (float(_e237) - 2.0);
                     if ((abs(mm_1) > float(mhalf))) {
                         continue;
                     }
-                    float _e144 = tsum;
-                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e144);
-                    float2 pos = (uv + (axis * (mm_1 * w_6)));
+                    float _e251 = tsum;
+                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e251);
+                    float2 _e253 = axis;
+                    float2 pos = (uv + (_e253 * (mm_1 * w_6)));
                     float2 q_1 = ((pos / (cell).xx) - (0.5).xx);
                     float2 base = clamp(floor(q_1), (-1073741800.0).xx, (1073741800.0).xx);
-                    float2 f_1 = clamp((q_1 - base), (0.0).xx, (1.0).xx);
+                    float2 f = clamp((q_1 - base), (0.0).xx, (1.0).xx);
                     int2 ib = naga_f2i32(base);
                     c = 0u;
                     uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
@@ -674,51 +666,55 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
                         if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
                         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                         if (!loop_init_4) {
-                            uint _e225 = c;
-                            c = (_e225 + 1u);
+                            uint _e333 = c;
+                            c = (_e333 + 1u);
                         }
                         loop_init_4 = false;
-                        uint _e169 = c;
-                        if ((_e169 < 4u)) {
+                        uint _e277 = c;
+                        if ((_e277 < 4u)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e172 = c;
-                            uint _e176 = c;
-                            int2 o = int2(int((_e172 & 1u)), int((_e176 >> 1u)));
-                            float bw = (((o.x == int(1)) ? f_1.x : (1.0 - f_1.x)) * ((o.y == int(1)) ? f_1.y : (1.0 - f_1.y)));
-                            uint _e199 = px.level_cells;
-                            uint _e200 = lv;
-                            uint _e203 = k_2;
-                            uint _e207 = c;
-                            uint idx = (((_e199 * _e200) + (4u * (_e203 - k0_))) + _e207);
-                            const uint _e219 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
-                            px.seed[min(uint(idx), 39u)] = _e219;
+                            uint _e280 = c;
+                            uint _e284 = c;
+                            int2 o = int2(int((_e280 & 1u)), int((_e284 >> 1u)));
+                            float bw = (((o.x == int(1)) ? f.x : (1.0 - f.x)) * ((o.y == int(1)) ? f.y : (1.0 - f.y)));
+                            uint _e307 = px.level_cells;
+                            uint _e308 = lv;
+                            uint _e311 = k_2;
+                            uint _e315 = c;
+                            uint idx = (((_e307 * _e308) + (4u * (_e311 - k0_))) + _e315);
+                            const uint _e327 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
+                            px.seed[min(uint(idx), 39u)] = _e327;
                             px.weight[min(uint(idx), 39u)] = ((lweight * bw) * tw);
                         }
                     }
                 }
             }
             float lc = clamp(((p_3.density * cell) * cell), 0.0, 1e30);
-            uint _e236 = lv;
-            if ((_e236 == 0u)) {
+            uint _e344 = lv;
+            if ((_e344 == 0u)) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
             float tm = max(ceil((lc * mls_max)), 1.0);
-            uint _e247 = lv;
-            if ((_e247 == 0u)) {
+            uint _e355 = lv;
+            if ((_e355 == 0u)) {
                 px.trials_max.x = tm;
             } else {
                 px.trials_max.y = tm;
             }
         }
     }
-    Zirr2016Pixel _e257 = px;
-    const Zirr2016Pixel zirr2016pixel_1 = _e257;
+    Zirr2016Pixel _e365 = px;
+    const Zirr2016Pixel zirr2016pixel_1 = _e365;
     return zirr2016pixel_1;
+}
+
+uint2 naga_f2u32(float2 value) {
+    return uint2(clamp(value, 0.0, 4294967000.0));
 }
 
 float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float3 wi_3, float3 wo_3)
@@ -750,25 +746,26 @@ float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float
     if (!((h_5.z > COS_EPS))) {
         return (0.0).xxx;
     }
-    float2 mu = max((alpha_11 * p_4.micro_roughness), (0.0001).xx);
-    float dl0_ = (1.0 / ((PI * mu.x) * mu.y));
-    const float _e45 = ndf_beckmann(h_5, alpha_11);
-    hit = (_e45 / dl0_);
+    float dl0_ = px_1.dl0_;
+    const float _e34 = ndf_beckmann(h_5, alpha_11);
+    hit = (_e34 / dl0_);
     float area = ((p_4.search_cone * p_4.search_cone) / ((4.0 * max(dot(wi_3, h_5), COS_EPS)) * h_5.z));
-    float _e59 = hit;
-    hit = min(lerp(_e59, 1.0, clamp(area, 0.0, 1.0)), 1.0);
-    float _e67 = hit;
-    if (!((_e67 > 0.0))) {
+    float _e48 = hit;
+    hit = min(lerp(_e48, 1.0, clamp(area, 0.0, 1.0)), 1.0);
+    float _e56 = hit;
+    if (!((_e56 > 0.0))) {
         return (0.0).xxx;
     }
-    float2 hp = ((ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * (mu + (p_4.search_cone).xx)));
+    float2 hp = ((ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * px_1.mu_cone));
+    int2 hq = naga_f2i32(clamp(floor((hp * 65536.0)), (-1073741800.0).xx, (1073741800.0).xx));
+    float _e81 = hit;
+    float cap = (p_4.dynamic_range * _e81);
     float _e85 = hit;
-    float cap = (p_4.dynamic_range * _e85);
-    float _e89 = hit;
-    const float _e91 = zirr2016_zero_below((px_1.trials_max.x * _e89));
-    float _e94 = hit;
-    const float _e96 = zirr2016_zero_below((px_1.trials_max.y * _e94));
-    float2 zero_below = float2(_e91, _e96);
+    const float _e87 = zirr2016_zero_below((px_1.trials_max.x * _e85));
+    float _e90 = hit;
+    const float _e92 = zirr2016_zero_below((px_1.trials_max.y * _e90));
+    float2 zero_below = float2(_e87, _e92);
+    uint2 zero_below_q = naga_f2u32(clamp(ceil((zero_below * 16777216.0)), (0.0).xx, (16777216.0).xx));
     seeds = px_1.seed;
     weights = px_1.weight;
     uint cells = min((2u * px_1.level_cells), ZIRR2016_CELLS);
@@ -778,63 +775,62 @@ float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float
         if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e193 = c_1;
-            c_1 = (_e193 + 1u);
+            uint _e195 = c_1;
+            c_1 = (_e195 + 1u);
         }
         loop_init_5 = false;
-        uint _e111 = c_1;
-        if ((_e111 < cells)) {
+        uint _e116 = c_1;
+        if ((_e116 < cells)) {
         } else {
             break;
         }
         {
-            uint _e113 = c_1;
-            float w_7 = weights[min(uint(_e113), 39u)];
+            uint _e118 = c_1;
+            float w_7 = weights[min(uint(_e118), 39u)];
             if (!((w_7 > 0.0))) {
                 continue;
             }
-            uint _e119 = c_1;
-            uint seed = seeds[min(uint(_e119), 39u)];
-            uint _e122 = c_1;
-            bool fine = (_e122 < px_1.level_cells);
+            uint _e124 = c_1;
+            uint seed = seeds[min(uint(_e124), 39u)];
+            uint _e127 = c_1;
+            bool fine = (_e127 < px_1.level_cells);
+            int2 cone = (asint(asuint(hq) + asuint(int2(int((seed & 65535u)), int((seed >> 16u))))) >> (16u).xx);
+            const uint3 _e146 = pcg3d(uint3(seed, asuint(cone.x), asuint(cone.y)));
+            if (((_e146.x >> 8u) < (fine ? zero_below_q.x : zero_below_q.y))) {
+                continue;
+            }
             float n_2 = (fine ? px_1.count.x : px_1.count.y);
-            float2 off = (float2(float((seed & 65535u)), float((seed >> 16u))) * 1.5258789e-5);
-            int2 cone = naga_f2i32(clamp(floor((hp + off)), (-1073741800.0).xx, (1073741800.0).xx));
-            const uint3 _e152 = pcg3d(uint3(seed, asuint(cone.x), asuint(cone.y)));
-            const float _e154 = u32_to_unit(_e152.x);
-            if ((_e154 < (fine ? zero_below.x : zero_below.y))) {
-                continue;
-            }
-            const float _e161 = u32_to_unit(_e152.y);
-            const float _e165 = zirr2016_erfinv(lerp(-0.999, 0.999, _e161));
-            mls = (1.0 + (p_4.variation * _e165));
-            float _e170 = mls;
-            if ((_e170 <= 0.0)) {
-                float _e173 = mls;
+            const float _e160 = u32_to_unit(_e146.x);
+            const float _e163 = u32_to_unit(_e146.y);
+            const float _e167 = zirr2016_erfinv(lerp(-0.999, 0.999, _e163));
+            mls = (1.0 + (p_4.variation * _e167));
+            float _e172 = mls;
+            if ((_e172 <= 0.0)) {
                 float _e175 = mls;
-                mls = (frac(_e173) / (1.0 - _e175));
+                float _e177 = mls;
+                mls = (frac(_e175) / (1.0 - _e177));
             }
-            float _e179 = mls;
-            float ns = (n_2 * max(_e179, 1e-12));
-            float _e183 = hit;
-            const float _e184 = zirr2016_binomial(_e154, ns, _e183);
-            if ((_e184 == 0.0)) {
+            float _e181 = mls;
+            float ns = (n_2 * max(_e181, 1e-12));
+            float _e185 = hit;
+            const float _e186 = zirr2016_binomial(_e160, ns, _e185);
+            if ((_e186 == 0.0)) {
                 continue;
             }
-            float _e187 = sum;
-            sum = (_e187 + (w_7 * min((_e184 / ns), cap)));
+            float _e189 = sum;
+            sum = (_e189 + (w_7 * min((_e186 / ns), cap)));
         }
     }
-    float _e195 = sum;
-    if ((_e195 == 0.0)) {
+    float _e197 = sum;
+    if ((_e197 == 0.0)) {
         return (0.0).xxx;
     }
-    float _e200 = sum;
-    float d_2 = (dl0_ * _e200);
-    const float3 _e202 = material_f0_(m_3);
-    const float3 _e204 = fresnel_schlick(_e202, dot(wi_3, h_5));
-    const float _e206 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
-    float3 res = (_e204 * ((d_2 * _e206) / (4.0 * max(wo_3.z, COS_EPS))));
+    float _e202 = sum;
+    float d_2 = (dl0_ * _e202);
+    const float3 _e204 = material_f0_(m_3);
+    const float3 _e206 = fresnel_schlick(_e204, dot(wi_3, h_5));
+    const float _e208 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
+    float3 res = (_e206 * ((d_2 * _e208) / (4.0 * max(wo_3.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
 }

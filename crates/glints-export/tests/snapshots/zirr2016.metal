@@ -6,13 +6,10 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
-//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
-// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 3 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -56,11 +53,6 @@ struct Material {
     uint glints;
     uint _pad;
 };
-struct FootprintAxes {
-    float major;
-    float minor;
-    metal::float2 axis;
-};
 struct Zirr2016Params {
     uint material_roughness;
     float roughness_x;
@@ -82,9 +74,12 @@ struct Zirr2016Pixel {
     metal::float2 count;
     metal::float2 trials_max;
     uint level_cells;
+    char _pad4[4];
+    metal::float2 mu_cone;
+    float dl0_;
     type_6 seed;
     type_7 weight;
-    char _pad6[4];
+    char _pad8[4];
 };
 struct GlintsSample {
     metal::float4 uv_duv_dx;
@@ -98,8 +93,8 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
 };
-typedef GlintsSample type_11[1];
-typedef metal::float4 type_12[1];
+typedef GlintsSample type_12[1];
+typedef metal::float4 type_13[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -357,39 +352,6 @@ float hash_unit(
     return _e2;
 }
 
-FootprintAxes footprint_axes(
-    metal::float2 duv_dx,
-    metal::float2 duv_dy,
-    metal::float2 fallback
-) {
-    FootprintAxes f = {};
-    f = FootprintAxes {0.0, 0.0, fallback};
-    metal::float2 dx0_ = metal::clamp(duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
-    metal::float2 dy0_ = metal::clamp(duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
-    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
-    if (jscale > 0.0) {
-        metal::float2 dx = dx0_ / metal::float2(jscale);
-        metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b = (dx.x * dx.y) + (dy.x * dy.y);
-        float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
-        float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
-        float sl = metal::sqrt(lmax);
-        f.major = sl * jscale;
-        f.minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b, lmax - a_2);
-        metal::float2 e2_ = metal::float2(lmax - d_1, b);
-        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
-        float el = metal::length(e_1);
-        if (el > 0.000000000001) {
-            f.axis = e_1 / metal::float2(el);
-        }
-    }
-    FootprintAxes _e94 = f;
-    return _e94;
-}
-
 float zirr2016_erfinv(
     float x_2
 ) {
@@ -467,56 +429,67 @@ float zirr2016_log1m(
     return metal::log(1.0 - p);
 }
 
-float zirr2016_binomial_icdf(
+metal::float2 zirr2016_binomial_icdf2_(
     float u,
     float n,
-    float p_1
+    metal::float2 p_1
 ) {
-    float pk = {};
-    float cdf = {};
-    float k = 0.0;
+    metal::float2 pk = {};
+    metal::float2 cdf = {};
+    metal::float2 k = metal::float2(0.0);
+    metal::bool2 live = {};
     uint i = 0u;
-    if (p_1 >= 0.999999) {
-        return n;
-    }
-    float _e5 = zirr2016_log1m(p_1);
-    pk = metal::exp(n * _e5);
-    float _e9 = pk;
-    cdf = _e9;
-    float r_1 = p_1 / (1.0 - p_1);
+    metal::bool2 certain = p_1 >= metal::float2(0.999999);
+    float _e9 = zirr2016_log1m(metal::min(p_1.x, 0.999999));
+    float _e13 = zirr2016_log1m(p_1.y);
+    pk = metal::float2(metal::exp(n * _e9), metal::exp(n * _e13));
+    metal::float2 _e18 = pk;
+    cdf = _e18;
+    metal::float2 r_1 = p_1 / (metal::float2(1.0) - metal::min(p_1, metal::float2(0.999999)));
+    live = !(certain);
     uint2 loop_bound = uint2(4294967295u);
     bool loop_init = true;
     while(true) {
         if (metal::all(loop_bound == uint2(0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e41 = i;
-            i = _e41 + 1u;
+            uint _e76 = i;
+            i = _e76 + 1u;
         }
         loop_init = false;
-        uint _e18 = i;
-        if (_e18 < ZIRR2016_MAX_K) {
+        uint _e34 = i;
+        if (_e34 < ZIRR2016_MAX_K) {
         } else {
             break;
         }
         {
-            float _e21 = cdf;
-            if (u < _e21) {
+            metal::bool2 _e37 = live;
+            metal::float2 _e39 = cdf;
+            live = _e37 & !((metal::float2(u) < _e39));
+            metal::bool2 _e43 = live;
+            if (!(metal::any(_e43))) {
                 break;
             }
-            float _e23 = pk;
-            float _e24 = k;
-            float _e28 = k;
-            pk = _e23 * ((metal::max(n - _e24, 0.0) / (_e28 + 1.0)) * r_1);
-            float _e34 = k;
-            k = _e34 + 1.0;
-            float _e37 = cdf;
-            float _e38 = pk;
-            cdf = _e37 + _e38;
+            uint _e46 = i;
+            uint _e51 = i;
+            float fac = metal::max(n - static_cast<float>(_e46), 0.0) / (static_cast<float>(_e51) + 1.0);
+            metal::float2 _e56 = pk;
+            metal::float2 _e57 = pk;
+            metal::bool2 _e60 = live;
+            pk = metal::select(_e56, _e57 * (fac * r_1), _e60);
+            metal::float2 _e62 = k;
+            metal::float2 _e63 = k;
+            metal::bool2 _e67 = live;
+            k = metal::select(_e62, _e63 + metal::float2(1.0), _e67);
+            metal::float2 _e69 = cdf;
+            metal::float2 _e70 = cdf;
+            metal::float2 _e71 = pk;
+            metal::bool2 _e73 = live;
+            cdf = metal::select(_e69, _e70 + _e71, _e73);
         }
     }
-    float _e43 = k;
-    return metal::min(_e43, n);
+    metal::float2 _e78 = k;
+    return metal::select(metal::min(_e78, metal::float2(n)), metal::float2(n), certain);
 }
 
 float zirr2016_zero_below(
@@ -556,13 +529,12 @@ float zirr2016_binomial(
     if (u_1 < _e46) {
         return 0.0;
     }
-    float e_2 = metal::max(metal::log2(pt) / -0.15200312, 0.0);
-    float e0_ = metal::floor(e_2);
+    float e_1 = metal::max(metal::log2(pt) / -0.15200312, 0.0);
+    float e0_ = metal::floor(e_1);
     float p_hi = metal::exp2(e0_ * -0.15200312);
     float p_lo = p_hi * ZIRR2016_P_STEP;
-    float _e60 = zirr2016_binomial_icdf(u_1, nt, p_hi);
-    float _e61 = zirr2016_binomial_icdf(u_1, nt, p_lo);
-    return metal::mix(_e60, _e61, e_2 - e0_);
+    metal::float2 _e61 = zirr2016_binomial_icdf2_(u_1, nt, metal::float2(p_hi, p_lo));
+    return metal::mix(_e61.x, _e61.y, e_1 - e0_);
 }
 
 uint zirr2016_cell_seed(
@@ -600,6 +572,9 @@ Zirr2016Pixel zirr2016_prepare(
 ) {
     Zirr2016Pixel px = {};
     metal::float2 alpha_10 = {};
+    float sig1_ = 0.0;
+    float sig2_ = 0.0;
+    metal::float2 axis = metal::float2(1.0, 0.0);
     float tsum = 0.0;
     uint k_1 = 0u;
     uint lv = 0u;
@@ -615,16 +590,36 @@ Zirr2016Pixel zirr2016_prepare(
         Zirr2016Pixel _e22 = px;
         return _e22;
     }
-    FootprintAxes _e28 = footprint_axes(s.duv_dx, s.duv_dy, metal::float2(1.0, 0.0));
-    float sig1_ = _e28.major;
-    float sig2_ = _e28.minor;
-    metal::float2 axis = _e28.axis;
-    float w_6 = metal::max(sig2_, sig1_ / ZIRR2016_MAX_ANISO);
+    metal::float2 dx0_ = metal::clamp(s.duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    metal::float2 dy0_ = metal::clamp(s.duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
+    if (jscale > 0.0) {
+        metal::float2 dx = dx0_ / metal::float2(jscale);
+        metal::float2 dy = dy0_ / metal::float2(jscale);
+        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
+        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
+        float sl = metal::sqrt(lmax);
+        sig1_ = sl * jscale;
+        sig2_ = (metal::abs((dx.x * dy.y) - (dx.y * dy.x)) / sl) * jscale;
+        metal::float2 e1_ = metal::float2(b, lmax - a_2);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b);
+        metal::float2 e_2 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
+        float el = metal::length(e_2);
+        if (el > 0.000000000001) {
+            axis = e_2 / metal::float2(el);
+        }
+    }
+    float _e117 = sig2_;
+    float _e118 = sig1_;
+    float w_6 = metal::max(_e117, _e118 / ZIRR2016_MAX_ANISO);
     float lod = metal::clamp(metal::log2(metal::max(w_6, 0.000000000000000000000000000001)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
     float l0_ = metal::floor(lod);
     float lt = lod - l0_;
     metal::float2 uv = metal::select(metal::float2(0.0), s.uv, metal::abs(s.uv) < metal::float2(1000000000000000000000000000000.0));
-    float half_ = metal::max(0.5 * (sig1_ + w_6), 0.000000000000000000000000000001);
+    float _e139 = sig1_;
+    float half_ = metal::max(0.5 * (_e139 + w_6), 0.000000000000000000000000000001);
     uint mhalf = naga_f2u32(metal::clamp(metal::ceil(half_ / metal::max(w_6, 0.000000000000000000000000000001)) - 1.0, 0.0, 2.0));
     uint2 loop_bound_1 = uint2(4294967295u);
     bool loop_init_1 = true;
@@ -632,26 +627,30 @@ Zirr2016Pixel zirr2016_prepare(
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e91 = k_1;
-            k_1 = _e91 + 1u;
+            uint _e179 = k_1;
+            k_1 = _e179 + 1u;
         }
         loop_init_1 = false;
-        uint _e71 = k_1;
-        if (_e71 <= 4u) {
+        uint _e159 = k_1;
+        if (_e159 <= 4u) {
         } else {
             break;
         }
         {
-            uint _e74 = k_1;
-            float mm = static_cast<float>(_e74) - 2.0;
+            uint _e162 = k_1;
+            float mm = static_cast<float>(_e162) - 2.0;
             if (metal::abs(mm) <= static_cast<float>(mhalf)) {
-                float _e81 = tsum;
-                tsum = _e81 + metal::max(1.0 - ((metal::abs(mm) * w_6) / half_), 0.0);
+                float _e169 = tsum;
+                tsum = _e169 + metal::max(1.0 - ((metal::abs(mm) * w_6) / half_), 0.0);
             }
         }
     }
     uint k0_ = ZIRR2016_MAX_HALF_TAPS - mhalf;
     px.level_cells = 4u * ((2u * mhalf) + 1u);
+    metal::float2 _e191 = px.alpha;
+    metal::float2 mu = metal::max(_e191 * p_3.micro_roughness, metal::float2(0.0001));
+    px.dl0_ = 1.0 / ((PI * mu.x) * mu.y);
+    px.mu_cone = mu + metal::float2(p_3.search_cone);
     float mls_max = metal::max(1.0 + (metal::abs(p_3.variation) * ZIRR2016_ERFINV_MAX), 1.0);
     uint2 loop_bound_2 = uint2(4294967295u);
     bool loop_init_2 = true;
@@ -659,21 +658,21 @@ Zirr2016Pixel zirr2016_prepare(
         if (metal::all(loop_bound_2 == uint2(0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e255 = lv;
-            lv = _e255 + 1u;
+            uint _e363 = lv;
+            lv = _e363 + 1u;
         }
         loop_init_2 = false;
-        uint _e112 = lv;
-        if (_e112 < 2u) {
+        uint _e219 = lv;
+        if (_e219 < 2u) {
         } else {
             break;
         }
         {
-            uint _e115 = lv;
-            float level_1 = l0_ + static_cast<float>(_e115);
+            uint _e222 = lv;
+            float level_1 = l0_ + static_cast<float>(_e222);
             float cell = metal::exp2(level_1);
-            uint _e121 = lv;
-            float lweight = (_e121 == 1u) ? lt : (1.0 - lt);
+            uint _e228 = lv;
+            float lweight = (_e228 == 1u) ? lt : (1.0 - lt);
             k_2 = 0u;
             uint2 loop_bound_3 = uint2(4294967295u);
             bool loop_init_3 = true;
@@ -681,27 +680,28 @@ Zirr2016Pixel zirr2016_prepare(
                 if (metal::all(loop_bound_3 == uint2(0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e228 = k_2;
-                    k_2 = _e228 + 1u;
+                    uint _e336 = k_2;
+                    k_2 = _e336 + 1u;
                 }
                 loop_init_3 = false;
-                uint _e127 = k_2;
-                if (_e127 <= 4u) {
+                uint _e234 = k_2;
+                if (_e234 <= 4u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e130 = k_2;
-                    float mm_1 = static_cast<float>(_e130) - 2.0;
+                    uint _e237 = k_2;
+                    float mm_1 = static_cast<float>(_e237) - 2.0;
                     if (metal::abs(mm_1) > static_cast<float>(mhalf)) {
                         continue;
                     }
-                    float _e144 = tsum;
-                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e144;
-                    metal::float2 pos = uv + (axis * (mm_1 * w_6));
+                    float _e251 = tsum;
+                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e251;
+                    metal::float2 _e253 = axis;
+                    metal::float2 pos = uv + (_e253 * (mm_1 * w_6));
                     metal::float2 q_1 = (pos / metal::float2(cell)) - metal::float2(0.5);
                     metal::float2 base = metal::clamp(metal::floor(q_1), metal::float2(-1073741800.0), metal::float2(1073741800.0));
-                    metal::float2 f_1 = metal::clamp(q_1 - base, metal::float2(0.0), metal::float2(1.0));
+                    metal::float2 f = metal::clamp(q_1 - base, metal::float2(0.0), metal::float2(1.0));
                     metal::int2 ib = naga_f2i32(base);
                     c = 0u;
                     uint2 loop_bound_4 = uint2(4294967295u);
@@ -710,50 +710,54 @@ Zirr2016Pixel zirr2016_prepare(
                         if (metal::all(loop_bound_4 == uint2(0u))) { break; }
                         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                         if (!loop_init_4) {
-                            uint _e225 = c;
-                            c = _e225 + 1u;
+                            uint _e333 = c;
+                            c = _e333 + 1u;
                         }
                         loop_init_4 = false;
-                        uint _e169 = c;
-                        if (_e169 < 4u) {
+                        uint _e277 = c;
+                        if (_e277 < 4u) {
                         } else {
                             break;
                         }
                         {
-                            uint _e172 = c;
-                            uint _e176 = c;
-                            metal::int2 o = metal::int2(static_cast<int>(_e172 & 1u), static_cast<int>(_e176 >> 1u));
-                            float bw = ((o.x == 1) ? f_1.x : (1.0 - f_1.x)) * ((o.y == 1) ? f_1.y : (1.0 - f_1.y));
-                            uint _e199 = px.level_cells;
-                            uint _e200 = lv;
-                            uint _e203 = k_2;
-                            uint _e207 = c;
-                            uint idx = ((_e199 * _e200) + (4u * (_e203 - k0_))) + _e207;
-                            uint _e219 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
-                            px.seed.inner[idx] = _e219;
+                            uint _e280 = c;
+                            uint _e284 = c;
+                            metal::int2 o = metal::int2(static_cast<int>(_e280 & 1u), static_cast<int>(_e284 >> 1u));
+                            float bw = ((o.x == 1) ? f.x : (1.0 - f.x)) * ((o.y == 1) ? f.y : (1.0 - f.y));
+                            uint _e307 = px.level_cells;
+                            uint _e308 = lv;
+                            uint _e311 = k_2;
+                            uint _e315 = c;
+                            uint idx = ((_e307 * _e308) + (4u * (_e311 - k0_))) + _e315;
+                            uint _e327 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
+                            px.seed.inner[idx] = _e327;
                             px.weight.inner[idx] = (lweight * bw) * tw;
                         }
                     }
                 }
             }
             float lc = metal::clamp((p_3.density * cell) * cell, 0.0, 1000000000000000000000000000000.0);
-            uint _e236 = lv;
-            if (_e236 == 0u) {
+            uint _e344 = lv;
+            if (_e344 == 0u) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
             float tm = metal::max(metal::ceil(lc * mls_max), 1.0);
-            uint _e247 = lv;
-            if (_e247 == 0u) {
+            uint _e355 = lv;
+            if (_e355 == 0u) {
                 px.trials_max.x = tm;
             } else {
                 px.trials_max.y = tm;
             }
         }
     }
-    Zirr2016Pixel _e257 = px;
-    return _e257;
+    Zirr2016Pixel _e365 = px;
+    return _e365;
+}
+
+metal::uint2 naga_f2u32(metal::float2 value) {
+    return static_cast<metal::uint2>(metal::clamp(value, 0.0, 4294967000.0));
 }
 
 metal::float3 zirr2016_eval(
@@ -789,25 +793,26 @@ metal::float3 zirr2016_eval(
     if (!((h_5.z > COS_EPS))) {
         return metal::float3(0.0);
     }
-    metal::float2 mu = metal::max(alpha_11 * p_4.micro_roughness, metal::float2(0.0001));
-    float dl0_ = 1.0 / ((PI * mu.x) * mu.y);
-    float _e45 = ndf_beckmann(h_5, alpha_11);
-    hit = _e45 / dl0_;
+    float dl0_ = px_1.dl0_;
+    float _e34 = ndf_beckmann(h_5, alpha_11);
+    hit = _e34 / dl0_;
     float area = (p_4.search_cone * p_4.search_cone) / ((4.0 * metal::max(metal::dot(wi_3, h_5), COS_EPS)) * h_5.z);
-    float _e59 = hit;
-    hit = metal::min(metal::mix(_e59, 1.0, metal::clamp(area, 0.0, 1.0)), 1.0);
-    float _e67 = hit;
-    if (!((_e67 > 0.0))) {
+    float _e48 = hit;
+    hit = metal::min(metal::mix(_e48, 1.0, metal::clamp(area, 0.0, 1.0)), 1.0);
+    float _e56 = hit;
+    if (!((_e56 > 0.0))) {
         return metal::float3(0.0);
     }
-    metal::float2 hp = (ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * (mu + metal::float2(p_4.search_cone)));
+    metal::float2 hp = (ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * px_1.mu_cone);
+    metal::int2 hq = naga_f2i32(metal::clamp(metal::floor(hp * 65536.0), metal::float2(-1073741800.0), metal::float2(1073741800.0)));
+    float _e81 = hit;
+    float cap = p_4.dynamic_range * _e81;
     float _e85 = hit;
-    float cap = p_4.dynamic_range * _e85;
-    float _e89 = hit;
-    float _e91 = zirr2016_zero_below(px_1.trials_max.x * _e89);
-    float _e94 = hit;
-    float _e96 = zirr2016_zero_below(px_1.trials_max.y * _e94);
-    metal::float2 zero_below = metal::float2(_e91, _e96);
+    float _e87 = zirr2016_zero_below(px_1.trials_max.x * _e85);
+    float _e90 = hit;
+    float _e92 = zirr2016_zero_below(px_1.trials_max.y * _e90);
+    metal::float2 zero_below = metal::float2(_e87, _e92);
+    metal::uint2 zero_below_q = naga_f2u32(metal::clamp(metal::ceil(zero_below * 16777216.0), metal::float2(0.0), metal::float2(16777216.0)));
     seeds = px_1.seed;
     weights = px_1.weight;
     uint cells = metal::min(2u * px_1.level_cells, ZIRR2016_CELLS);
@@ -817,63 +822,62 @@ metal::float3 zirr2016_eval(
         if (metal::all(loop_bound_5 == uint2(0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e193 = c_1;
-            c_1 = _e193 + 1u;
+            uint _e195 = c_1;
+            c_1 = _e195 + 1u;
         }
         loop_init_5 = false;
-        uint _e111 = c_1;
-        if (_e111 < cells) {
+        uint _e116 = c_1;
+        if (_e116 < cells) {
         } else {
             break;
         }
         {
-            uint _e113 = c_1;
-            float w_7 = weights.inner[_e113];
+            uint _e118 = c_1;
+            float w_7 = weights.inner[_e118];
             if (!((w_7 > 0.0))) {
                 continue;
             }
-            uint _e119 = c_1;
-            uint seed = seeds.inner[_e119];
-            uint _e122 = c_1;
-            bool fine = _e122 < px_1.level_cells;
+            uint _e124 = c_1;
+            uint seed = seeds.inner[_e124];
+            uint _e127 = c_1;
+            bool fine = _e127 < px_1.level_cells;
+            metal::int2 cone = as_type<metal::int2>(as_type<metal::uint2>(hq) + as_type<metal::uint2>(metal::int2(static_cast<int>(seed & 65535u), static_cast<int>(seed >> 16u)))) >> metal::uint2(16u);
+            metal::uint3 _e146 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
+            if ((_e146.x >> 8u) < (fine ? zero_below_q.x : zero_below_q.y)) {
+                continue;
+            }
             float n_2 = fine ? px_1.count.x : px_1.count.y;
-            metal::float2 off = metal::float2(static_cast<float>(seed & 65535u), static_cast<float>(seed >> 16u)) * 0.000015258789;
-            metal::int2 cone = naga_f2i32(metal::clamp(metal::floor(hp + off), metal::float2(-1073741800.0), metal::float2(1073741800.0)));
-            metal::uint3 _e152 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
-            float _e154 = u32_to_unit(_e152.x);
-            if (_e154 < (fine ? zero_below.x : zero_below.y)) {
-                continue;
-            }
-            float _e161 = u32_to_unit(_e152.y);
-            float _e165 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e161));
-            mls = 1.0 + (p_4.variation * _e165);
-            float _e170 = mls;
-            if (_e170 <= 0.0) {
-                float _e173 = mls;
+            float _e160 = u32_to_unit(_e146.x);
+            float _e163 = u32_to_unit(_e146.y);
+            float _e167 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e163));
+            mls = 1.0 + (p_4.variation * _e167);
+            float _e172 = mls;
+            if (_e172 <= 0.0) {
                 float _e175 = mls;
-                mls = metal::fract(_e173) / (1.0 - _e175);
+                float _e177 = mls;
+                mls = metal::fract(_e175) / (1.0 - _e177);
             }
-            float _e179 = mls;
-            float ns = n_2 * metal::max(_e179, 0.000000000001);
-            float _e183 = hit;
-            float _e184 = zirr2016_binomial(_e154, ns, _e183);
-            if (_e184 == 0.0) {
+            float _e181 = mls;
+            float ns = n_2 * metal::max(_e181, 0.000000000001);
+            float _e185 = hit;
+            float _e186 = zirr2016_binomial(_e160, ns, _e185);
+            if (_e186 == 0.0) {
                 continue;
             }
-            float _e187 = sum;
-            sum = _e187 + (w_7 * metal::min(_e184 / ns, cap));
+            float _e189 = sum;
+            sum = _e189 + (w_7 * metal::min(_e186 / ns, cap));
         }
     }
-    float _e195 = sum;
-    if (_e195 == 0.0) {
+    float _e197 = sum;
+    if (_e197 == 0.0) {
         return metal::float3(0.0);
     }
-    float _e200 = sum;
-    float d_2 = dl0_ * _e200;
-    metal::float3 _e202 = material_f0_(m_3);
-    metal::float3 _e204 = fresnel_schlick(_e202, metal::dot(wi_3, h_5));
-    float _e206 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
-    metal::float3 res = _e204 * ((d_2 * _e206) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    float _e202 = sum;
+    float d_2 = dl0_ * _e202;
+    metal::float3 _e204 = material_f0_(m_3);
+    metal::float3 _e206 = fresnel_schlick(_e204, metal::dot(wi_3, h_5));
+    float _e208 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
+    metal::float3 res = _e206 * ((d_2 * _e208) / (4.0 * metal::max(wo_3.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
 }
@@ -882,8 +886,8 @@ struct glints_kernelInput {
 };
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
-, device type_11 const& glints_samples [[buffer(0)]]
-, device type_12& glints_results [[buffer(1)]]
+, device type_12 const& glints_samples [[buffer(0)]]
+, device type_13& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Zirr2016Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
