@@ -572,8 +572,8 @@ fn kemppinen2025_offsets_in_hash_units_change_nothing() {
     let pi = std::f64::consts::PI;
     let mut cases = Vec::new();
     for (k, dist) in [Dist::Ggx, Dist::Beckmann].into_iter().enumerate() {
-        cases.extend(random_cases(2048, 40 + k as u64, (1e-4, 1e-2), r::sph(0.4, pi), r::sph(0.45, 0.1), [0.2, 0.2], dist));
-        cases.extend(random_cases(1024, 50 + k as u64, (1e-5, 1e-3), r::sph(0.6, pi + 0.2), r::sph(0.5, 0.0), [0.3, 0.15], dist));
+        cases.extend(random_footprints(2048, 40 + k as u64, (1e-4, 1e-2), 16.0).into_iter().map(|(uv, fp)| case(r::sph(0.4, pi), r::sph(0.45, 0.1), uv, fp, [0.2, 0.2], dist)));
+        cases.extend(random_footprints(1024, 50 + k as u64, (1e-5, 1e-3), 16.0).into_iter().map(|(uv, fp)| case(r::sph(0.6, pi + 0.2), r::sph(0.5, 0.0), uv, fp, [0.3, 0.15], dist)));
     }
     let sets = vec![with(&[]), with(&[("uv_free", 1.0)]), with(&[("particle_saturation", 0.8)]), with(&[("uv_free", 1.0), ("particle_saturation", 0.5)])];
     let differ = |a: &[[f32; 4]], b: &[[f32; 4]]| a.iter().zip(b).filter(|(x, y)| (0..3).any(|c| (x[c] - y[c]).abs() > 1e-5 * y[c].abs() + 1e-30)).count();
