@@ -6,9 +6,9 @@
 
 @fragment
 fn fs_main(i: VsOut) -> @location(0) vec4f {
-    // Material textures (group 3, material_tex.wgsl), applied through the deferred path's
-    // material texel encoding so both paths see the same rounded values.
-    let ts = tex_sample(i.uv, i.normal, i.tangent);
+    // Material textures (group 3, material_tex.wgsl; tex_implicit.wgsl ignores the explicit
+    // derivatives), rounded by gmat_encode as in the deferred path so both see the same values.
+    let ts = tex_sample(i.uv, vec2f(0.0), vec2f(0.0), i.normal, i.tangent);
     var m = material;
     if tex_info.flags != 0u {
         m = gmat_apply(material, gmat_encode(ts.color, ts.metallic, ts.alpha_scale));

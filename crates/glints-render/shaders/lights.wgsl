@@ -33,11 +33,14 @@ struct Object {
     model: mat4x4f,
     // Inverse transpose of the model matrix (for normals and tangents).
     normal_mat: mat4x4f,
-    // Index of the object's material in the scene (the deferred path's G-buffer stores it).
+    // Index of the object's material in the scene.
     material: u32,
-    _p0: u32,
-    _p1: u32,
-    _p2: u32,
+    // The object's index in the scene's draw order (visibility_layout.wgsl).
+    draw: u32,
+    // Its mesh in the scene geometry buffer (lighting.wgsl): the word of its first index, and
+    // the number of the vertex its indices count from.
+    index_word: u32,
+    base_vertex: u32,
 }
 
 struct LightSample {
@@ -77,7 +80,8 @@ fn to_tangent(s: GlintSurface, w: vec3f) -> vec3f {
     return vec3f(dot(w, s.t), dot(w, s.b), dot(w, s.n));
 }
 
-// Builds the method's GlintSurface from interpolated attributes (forward) or G-buffer (deferred).
+// Builds the method's GlintSurface from interpolated attributes (forward) or the attributes
+// rebuilt from the visibility buffer (deferred, lighting.wgsl).
 fn make_surface(uv: vec2f, duv_dx: vec2f, duv_dy: vec2f, pos_obj: vec3f, dpos_dx: vec3f, dpos_dy: vec3f,
                 world_pos: vec3f, n_in: vec3f, t_in: vec4f, seed: u32) -> GlintSurface {
     var n = normalize(n_in);

@@ -1,5 +1,7 @@
-// Material textures (glTF 2.0 metallic-roughness), group 3 of the forward and G-buffer passes;
-// made by src/textures.rs. A material without textures binds placeholders and flags 0: every
+// Material textures (glTF 2.0 metallic-roughness), group 3 of the forward pass and of the
+// deferred lighting pass; made by src/textures.rs. The lookups go through `tex_read_*`, which
+// each path defines: tex_implicit.wgsl (forward: textureSample, the rasterizer's derivatives)
+// and tex_grad.wgsl (deferred: textureSampleGrad with the analytic UV derivatives). A material without textures binds placeholders and flags 0: every
 // lookup is skipped by a branch on a uniform, and the result is the identity (TexSample below).
 
 struct TexInfo {
@@ -33,7 +35,7 @@ struct TexSample {
     normal: vec3f,
 }
 
-fn tex_sample(uv: vec2f, n_in: vec3f, t_in: vec4f) -> TexSample {
+fn tex_sample(uv: vec2f, duv_dx: vec2f, duv_dy: vec2f, n_in: vec3f, t_in: vec4f) -> TexSample {
     var r: TexSample;
     r.color = vec3f(1.0);
     r.metallic = 1.0;
@@ -41,17 +43,17 @@ fn tex_sample(uv: vec2f, n_in: vec3f, t_in: vec4f) -> TexSample {
     let n = normalize(n_in);
     r.normal = n;
     if (tex_info.flags & TEX_BASE_COLOR) != 0u {
-        r.color = textureSample(tex_base_color, tex_sampler, uv).rgb;
+        r.color = tex_read_base_color(uv, duv_dx, duv_dy).rgb;
     }
     if (tex_info.flags & TEX_METALLIC_ROUGHNESS) != 0u {
-        let mr = textureSample(tex_metal_rough, tex_sampler, uv);
+        let mr = tex_read_metal_rough(uv, duv_dx, duv_dy);
         r.metallic = mr.b;
         r.alpha_scale = mr.g * mr.g;
     }
     if (tex_info.flags & TEX_NORMAL) != 0u {
         // Tangent-space normal (glTF: RGB = 0.5 n + 0.5, x along the tangent, y along the
         // bitangent = cross(n, t) * sign), scaled in x and y, into world space.
-        let m = textureSample(tex_normal, tex_sampler, uv).xyz * 2.0 - 1.0;
+        let m = tex_read_normal(uv, duv_dx, duv_dy).xyz * 2.0 - 1.0;
         var t = t_in.xyz - n * dot(n, t_in.xyz);
         if dot(t, t) > 1e-12 {
             t = normalize(t);
@@ -62,5 +64,24 @@ fn tex_sample(uv: vec2f, n_in: vec3f, t_in: vec4f) -> TexSample {
             }
         }
     }
+    return r;
+}
+
+// What the textures made of the material, rounded as 4 x f16 + f32 (both paths apply the same
+// rounding, so their materials are equal bit for bit): colour multiplier r, g, b and metallic
+// multiplier (f16), alpha multiplier (f32).
+fn gmat_encode(color: vec3f, metallic: f32, alpha_scale: f32) -> vec4u {
+    return vec4u(pack2x16float(color.rg), pack2x16float(vec2f(color.b, metallic)), bitcast<u32>(alpha_scale), 0u);
+}
+
+// The material `m` with the rounded texture multipliers applied (glTF: texture times factor).
+fn gmat_apply(m: Material, g: vec4u) -> Material {
+    var r = m;
+    let rg = unpack2x16float(g.x);
+    let bm = unpack2x16float(g.y);
+    r.base_color = m.base_color * vec3f(rg, bm.x);
+    r.metallic = m.metallic * bm.y;
+    // ALPHA_RANGE (glints_methods::material): alpha stays in [0.001, 1].
+    r.alpha = clamp(m.alpha * bitcast<f32>(g.z), vec2f(0.001), vec2f(1.0));
     return r;
 }

@@ -1,4 +1,4 @@
-// The vertex stage shared by every raster pass (forward, depth prepass, G-buffer).
+// The object uniform (group 2) of both raster passes and the forward vertex stage (the visibility pass has its own, visibility.wgsl).
 
 @group(2) @binding(0) var<uniform> object: Object;
 
@@ -10,7 +10,7 @@ struct VsIn {
 }
 
 struct VsOut {
-    // Invariant: the deferred path's depth prepass and G-buffer pass must agree exactly.
+    // Invariant: the same position as the visibility pass (visibility.wgsl).
     @builtin(position) @invariant clip: vec4f,
     @location(0) world: vec3f,
     @location(1) obj: vec3f,

@@ -1,14 +1,10 @@
-// Display transform: exposure, a tone mapper, and sRGB encoding (by the Rgba8UnormSrgb target).
+// Display transform, in compute (both paths): exposure, a tone mapper, and sRGB encoding,
+// written to the Rgba8Unorm output (an sRGB format cannot be a storage texture, so the
+// encoding is done here; renderer.rs `LDR_FORMAT`). One thread per pixel, 16x16 per workgroup.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var hdr: texture_2d<f32>;
-
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
-    // One triangle covering the screen.
-    let p = vec2f(f32((i << 1u) & 2u), f32(i & 2u));
-    return vec4f(p * 2.0 - 1.0, 0.0, 1.0);
-}
+@group(0) @binding(2) var ldr: texture_storage_2d<rgba8unorm, write>;
 
 // K. Narkowicz, "ACES Filmic Tone Mapping Curve" (2015): a fit of the ACES RRT+ODT.
 fn aces_fitted(x: vec3f) -> vec3f {
@@ -31,9 +27,17 @@ fn pbr_neutral(c_in: vec3f) -> vec3f {
     return mix(c, vec3f(new_peak), g);
 }
 
-@fragment
-fn fs_main(@builtin(position) pos: vec4f) -> @location(0) vec4f {
-    let texel = textureLoad(hdr, vec2i(pos.xy), 0);
+// IEC 61966-2-1 sRGB encoding of a linear value in [0, 1].
+fn srgb_encode(c: vec3f) -> vec3f {
+    let x = clamp(c, vec3f(0.0), vec3f(1.0));
+    return select(1.055 * pow(x, vec3f(1.0 / 2.4)) - 0.055, 12.92 * x, x <= vec3f(0.0031308));
+}
+
+@compute @workgroup_size(16, 16)
+fn tonemap(@builtin(global_invocation_id) id: vec3u) {
+    let size = textureDimensions(hdr);
+    if id.x >= size.x || id.y >= size.y { return; }
+    let texel = textureLoad(hdr, id.xy, 0);
     // Uncovered pixels show the background radiance.
     let lin = select(frame.background, texel.rgb, texel.a > 0.0) * frame.exposure;
     var c: vec3f;
@@ -42,5 +46,9 @@ fn fs_main(@builtin(position) pos: vec4f) -> @location(0) vec4f {
         case 2u: { c = clamp(lin, vec3f(0.0), vec3f(1.0)); }
         default: { c = aces_fitted(lin); }
     }
-    return vec4f(c, 1.0);
+    // Quantized here to the nearest of the 256 codes, then a quarter code above it, so the
+    // storage conversion gives that code whether it rounds or truncates (implementations
+    // differ; lavapipe truncates).
+    let code = round(srgb_encode(c) * 255.0);
+    textureStore(ldr, id.xy, vec4f((code + 0.25) / 255.0, 1.0));
 }

@@ -115,9 +115,9 @@ impl Gpu {
         if timestamps {
             features |= wgpu::Features::TIMESTAMP_QUERY;
         }
-        // The deferred G-buffer pass writes storage from fragments behind a forced early depth test.
-        if adapter.features().contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST) {
-            features |= wgpu::Features::SHADER_EARLY_DEPTH_TEST;
+        // The deferred path's visibility pass writes the triangle index (primitive_index).
+        if adapter.features().contains(wgpu::Features::PRIMITIVE_INDEX) {
+            features |= wgpu::Features::PRIMITIVE_INDEX;
         }
         // The adapter's own limits: 4K readback buffers need more than the default 256 MiB.
         let limits = adapter.limits();

@@ -36,10 +36,14 @@ pub struct ObjectGpu {
     pub model: [[f32; 4]; 4],
     pub normal_mat: [[f32; 4]; 4],
     pub material: u32,
-    pub _p: [u32; 3],
+    /// Index in the scene's draw order (the visibility buffer's draw id).
+    pub draw: u32,
+    /// Word of the mesh's first index in the scene geometry buffer.
+    pub index_word: u32,
+    pub base_vertex: u32,
 }
 
-/// `TileInfo` of classify.wgsl and deferred.wgsl.
+/// `TileInfo` of visibility_layout.wgsl (classify.wgsl, lighting.wgsl).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct TileInfoGpu {
@@ -48,14 +52,9 @@ pub struct TileInfoGpu {
     pub width: u32,
     pub height: u32,
     pub method: u32,
-    pub _p: [u32; 3],
+    pub material: u32,
+    pub _p: [u32; 2],
 }
-
-/// Bytes per pixel of the deferred G-buffer (`GPixel` of gbuffer_layout.wgsl).
-pub const GBUFFER_BYTES_PER_PIXEL: u64 = 64;
-/// Bytes of one deferred material texel (gbuffer_layout.wgsl `gmat_encode`), per pixel of a
-/// scene with textured materials.
-pub const MATERIAL_TEXEL_BYTES: u64 = 16;
 /// Edge of a deferred tile in pixels (workgroup 16 x 16).
 pub const TILE: u32 = 16;
 

@@ -1,11 +1,12 @@
 //! The renderer: pipelines per method, scene upload, the forward path and tone mapping.
 //!
-//! Shading paths are an enum so the deferred path (G-buffer + compute lighting) slots in beside
-//! the forward one; both call the same `shade()` of `shaders/scene.wgsl`.
+//! Two shading paths, both calling the same `shade()` of `shaders/shade.wgsl`: forward (the
+//! fragment shader shades) and deferred (a visibility buffer, then tile classification and
+//! compute lighting per method that rebuilds the attributes from the visible triangle).
 
 use crate::error::{Error, Result};
 use crate::gpu::Gpu;
-use crate::gpu_types::{FrameGpu, GBUFFER_BYTES_PER_PIXEL, LightGpu, MATERIAL_TEXEL_BYTES, ObjectGpu, TILE, TileInfoGpu};
+use crate::gpu_types::{FrameGpu, LightGpu, ObjectGpu, TILE, TileInfoGpu};
 use crate::mesh::{MeshKind, Vertex};
 use crate::scene::Scene;
 use crate::timing::{PassTime, Timer};
@@ -16,7 +17,20 @@ use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
 
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// What the output bytes are: sRGB-encoded RGBA8 (a texture to show them in has this format).
+/// The `ldr` target itself is [`LDR_STORAGE_FORMAT`], written by the compute tone mapper with
+/// the encoding done in the shader (sRGB formats cannot be storage textures); copies between
+/// the two are allowed (they differ only in sRGB-ness), and `ldr` can be viewed as this format.
 pub const LDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub const LDR_STORAGE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// The visibility buffer: one id per pixel (`shaders/visibility_layout.wgsl`).
+pub const VIS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// Bits of the triangle index in a visibility id; the draw index + 1 takes the other 12.
+pub const VIS_TRIANGLE_BITS: u32 = 20;
+/// Most objects (draws) a deferred frame can name: draw + 1 in 12 bits, 0 = no object.
+pub const VIS_MAX_DRAWS: usize = (1 << (32 - VIS_TRIANGLE_BITS)) - 1;
+/// Most triangles per mesh a deferred frame can name.
+pub const VIS_MAX_TRIANGLES: usize = 1 << VIS_TRIANGLE_BITS;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 pub const VIEW_WGSL: &str = include_str!("../shaders/view.wgsl");
@@ -24,10 +38,12 @@ pub const LIGHTS_WGSL: &str = include_str!("../shaders/lights.wgsl");
 pub const SHADE_WGSL: &str = include_str!("../shaders/shade.wgsl");
 pub const RASTER_WGSL: &str = include_str!("../shaders/raster.wgsl");
 pub const FORWARD_WGSL: &str = include_str!("../shaders/forward.wgsl");
-pub const GBUFFER_LAYOUT_WGSL: &str = include_str!("../shaders/gbuffer_layout.wgsl");
-pub const GBUFFER_WGSL: &str = include_str!("../shaders/gbuffer.wgsl");
+pub const VISIBILITY_LAYOUT_WGSL: &str = include_str!("../shaders/visibility_layout.wgsl");
+pub const VISIBILITY_WGSL: &str = include_str!("../shaders/visibility.wgsl");
 pub const CLASSIFY_WGSL: &str = include_str!("../shaders/classify.wgsl");
-pub const DEFERRED_WGSL: &str = include_str!("../shaders/deferred.wgsl");
+pub const LIGHTING_WGSL: &str = include_str!("../shaders/lighting.wgsl");
+pub const TEX_IMPLICIT_WGSL: &str = include_str!("../shaders/tex_implicit.wgsl");
+pub const TEX_GRAD_WGSL: &str = include_str!("../shaders/tex_grad.wgsl");
 pub const CULL_WGSL: &str = include_str!("../shaders/cull.wgsl");
 pub const MATERIAL_TEX_WGSL: &str = include_str!("../shaders/material_tex.wgsl");
 pub const TONEMAP_WGSL: &str = include_str!("../shaders/tonemap.wgsl");
@@ -37,7 +53,7 @@ pub enum ShadingPath {
     /// Fragment shading in the raster pass (the thesis's path).
     #[default]
     Forward,
-    /// Depth prepass, G-buffer raster pass, tile classification, lighting in compute per method.
+    /// Visibility buffer (one raster pass), tile classification, lighting in compute per method.
     Deferred,
 }
 
@@ -108,32 +124,69 @@ pub struct Targets {
     pub height: u32,
     pub hdr: wgpu::Texture,
     pub ldr: wgpu::Texture,
+    /// Depth of both paths' raster pass (Depth32Float); the deferred path binds it to
+    /// classification too (for depth-bounded light culling).
     depth: wgpu::Texture,
     deferred: std::sync::OnceLock<DeferredBuffers>,
     /// Light-culling lists (grown on demand: their size depends on the scene's light count).
     tile_lights: Mutex<Option<Arc<wgpu::Buffer>>>,
-    /// Deferred material texels, made on the first textured frame at this size.
-    material_texels: std::sync::OnceLock<wgpu::Buffer>,
 }
 
-/// The deferred path's per-size buffers (made on its first frame at this size).
+/// The deferred path's per-size targets (made on its first frame at this size).
 struct DeferredBuffers {
-    gbuffer: wgpu::Buffer,
+    /// The visibility buffer (R32Uint, 4 bytes a pixel).
+    vis: wgpu::Texture,
+    /// Per pipeline slot, the list of tiles it lights ([`slot_count`] lists of `n_tiles` words).
     tiles: wgpu::Buffer,
+    /// Per slot, its indirect dispatch (x = tiles listed, 1, 1).
     args: wgpu::Buffer,
     info: TileInfoGpu,
 }
 
-/// Methods a deferred frame can classify (one bit each in the tile mask).
-const MAX_METHODS: usize = 32;
+/// Lighting pipeline slots of the deferred path: one per (registry method, glints on/off).
+/// Classification's per-tile bit set has `slot_count().div_ceil(32)` words (composed into
+/// classify.wgsl), so the registry may hold any number of methods.
+pub fn slot_count() -> usize {
+    2 * glints_methods::methods().len()
+}
 
-/// Checks that the deferred G-buffer of this size fits the adapter's storage-buffer limit.
+/// Bytes of the deferred tile lists at this size: one word per tile per slot.
+fn tile_list_bytes(width: u32, height: u32) -> u64 {
+    u64::from(width.div_ceil(TILE) * height.div_ceil(TILE)) * slot_count() as u64 * 4
+}
+
+/// Checks that the deferred path's buffers of this size fit the adapter's storage-buffer
+/// limit. Its only per-size buffer is the tile lists (a word per 16x16 tile per pipeline slot,
+/// 1.8 MB at 3840x2160): any size whose image fits the adapter does.
 pub fn check_deferred_size(gpu: &Gpu, width: u32, height: u32) -> Result<()> {
-    let bytes = u64::from(width) * u64::from(height) * GBUFFER_BYTES_PER_PIXEL;
+    let bytes = tile_list_bytes(width, height);
     let max = gpu.device.limits().max_storage_buffer_binding_size;
     if bytes > max {
         return Err(Error::new(format!(
-            "--size {width}x{height} with --path deferred: the G-buffer needs {bytes} bytes, above this adapter's storage-buffer limit of {max}; choose a smaller size or --path forward"
+            "--size {width}x{height} with --path deferred: the tile lists need {bytes} bytes, above this adapter's storage-buffer limit of {max}; choose a smaller size or --path forward"
+        )));
+    }
+    Ok(())
+}
+
+/// Checks a scene against the visibility buffer's limits (`VIS_MAX_DRAWS` objects,
+/// `VIS_MAX_TRIANGLES` triangles per mesh) and the storage-buffer limit for the scene's
+/// geometry, which deferred lighting reads. The message names the limit and what to do.
+pub fn check_visibility_limits(draws: usize, max_triangles: usize, geometry_bytes: u64, max_binding: u64) -> Result<()> {
+    if draws > VIS_MAX_DRAWS {
+        return Err(Error::new(format!(
+            "--path deferred: the scene has {draws} objects, more than the {VIS_MAX_DRAWS} the visibility buffer can name ({} bits of draw index); merge objects or use --path forward",
+            32 - VIS_TRIANGLE_BITS
+        )));
+    }
+    if max_triangles > VIS_MAX_TRIANGLES {
+        return Err(Error::new(format!(
+            "--path deferred: a mesh of the scene has {max_triangles} triangles, more than the {VIS_MAX_TRIANGLES} the visibility buffer can name ({VIS_TRIANGLE_BITS} bits of triangle index); split the mesh or use --path forward"
+        )));
+    }
+    if geometry_bytes > max_binding {
+        return Err(Error::new(format!(
+            "--path deferred: the scene's vertices and indices take {geometry_bytes} bytes, above this adapter's storage-buffer limit of {max_binding}, which deferred lighting reads them through; use a smaller scene or --path forward"
         )));
     }
     Ok(())
@@ -185,18 +238,28 @@ impl Targets {
             width,
             height,
             hdr: tex("hdr", HDR_FORMAT, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC | U::STORAGE_BINDING),
-            ldr: tex("ldr", LDR_FORMAT, U::RENDER_ATTACHMENT | U::COPY_SRC),
+            ldr: gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("ldr"),
+                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: LDR_STORAGE_FORMAT,
+                usage: U::STORAGE_BINDING | U::TEXTURE_BINDING | U::COPY_SRC,
+                view_formats: &[LDR_FORMAT],
+            }),
             depth: tex("depth", DEPTH_FORMAT, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING),
             deferred: std::sync::OnceLock::new(),
             tile_lights: Mutex::new(None),
-            material_texels: std::sync::OnceLock::new(),
         })
     }
 }
 
+/// A mesh's place in the scene geometry buffer.
 struct GpuMesh {
-    vertices: wgpu::Buffer,
-    indices: wgpu::Buffer,
+    /// First index, counted from the start of the index region.
+    first_index: u32,
+    base_vertex: u32,
     count: u32,
 }
 
@@ -208,14 +271,24 @@ struct GpuMaterial {
     textures: wgpu::BindGroup,
 }
 
-/// One method of a scene in the deferred path: its lighting pipeline's group 1.
+/// One (method, glints on) of a scene in the deferred path: its lighting pipeline's group 1
+/// and its dispatches.
 struct DeferredMethod {
     method: &'static MethodInfo,
     glints_on: bool,
     /// Its list and dispatch slot: [`pipeline_slot`].
     index: u32,
     bind_group: wgpu::BindGroup,
+    /// One dispatch over the slot's tiles per entry: `(TileInfo.material, the material whose
+    /// group 3 it binds)`. Untextured materials share one (NO_MATERIAL, placeholders); each
+    /// textured material has its own, which binds its textures.
+    dispatches: Vec<(u32, usize)>,
 }
+
+/// `TileInfo.material` of a dispatch over the slot's untextured materials (visibility_layout.wgsl).
+const NO_MATERIAL: u32 = u32::MAX;
+/// Bit 31 of a `material_method` word: the material has textures (visibility_layout.wgsl).
+const MATERIAL_TEXTURED: u32 = 1 << 31;
 
 struct GpuObject {
     mesh: MeshKind,
@@ -223,18 +296,32 @@ struct GpuObject {
     bind_group: wgpu::BindGroup,
 }
 
+/// The scene's meshes in one buffer: vertices (`Vertex`, 48 bytes), then indices (u32),
+/// bound as vertex and index buffers by the raster passes and as storage by deferred lighting.
+struct Geometry {
+    buffer: wgpu::Buffer,
+    /// Byte offset of the index region.
+    index_offset: u64,
+}
+
 /// A scene uploaded to the GPU. Camera and frame settings are set per frame.
 pub struct GpuScene {
     frame_buf: wgpu::Buffer,
     light_buf: wgpu::Buffer,
     meshes: HashMap<MeshKind, GpuMesh>,
+    geometry: Geometry,
     materials: Vec<GpuMaterial>,
+    /// In draw order (grouped by pipeline); `ObjectGpu::draw` is the index here.
     objects: Vec<GpuObject>,
+    /// Every object's `ObjectGpu`, in draw order (deferred classification and lighting).
+    objects_storage: wgpu::Buffer,
     light_count: u32,
+    /// Per material: its pipeline slot, | MATERIAL_TEXTURED (visibility_layout.wgsl).
     material_method: wgpu::Buffer,
     deferred_methods: Vec<DeferredMethod>,
-    /// Some material has textures: the deferred path needs its material texels.
-    textured: bool,
+    /// Why this scene cannot take the deferred path (visibility-buffer limits), if so:
+    /// found at upload, returned by a deferred frame.
+    deferred_refusal: Option<Error>,
     pub scene: Scene,
 }
 
@@ -270,7 +357,7 @@ pub struct Renderer {
     /// Group 3 of the raster passes: material textures (textures.rs).
     tex_bgl: wgpu::BindGroupLayout,
     tonemap_bgl: wgpu::BindGroupLayout,
-    tonemap: wgpu::RenderPipeline,
+    tonemap: wgpu::ComputePipeline,
     /// Keyed by (method id, glints on): see [`glints_constants`].
     forward: Mutex<HashMap<(&'static str, bool), Arc<wgpu::RenderPipeline>>>,
     deferred: std::sync::OnceLock<DeferredCore>,
@@ -283,11 +370,9 @@ pub struct Renderer {
 
 /// The method-independent half of the deferred path, built on its first use.
 struct DeferredCore {
-    gbuf_bgl: wgpu::BindGroupLayout,
     classify_bgl: wgpu::BindGroupLayout,
     light_bgl: wgpu::BindGroupLayout,
-    depth: wgpu::RenderPipeline,
-    gbuffer: wgpu::RenderPipeline,
+    visibility: wgpu::RenderPipeline,
     classify: wgpu::ComputePipeline,
 }
 
@@ -299,8 +384,16 @@ fn depth_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None }
 }
 
+fn storage_texture_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE, ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format, view_dimension: wgpu::TextureViewDimension::D2 }, count: None }
+}
+
 fn hdr_storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE, ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format: HDR_FORMAT, view_dimension: wgpu::TextureViewDimension::D2 }, count: None }
+    storage_texture_entry(binding, HDR_FORMAT)
+}
+
+fn texture_entry(binding: u32, sample_type: wgpu::TextureSampleType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE, ty: wgpu::BindingType::Texture { sample_type, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None }
 }
 
 fn entry<'a>(binding: u32, resource: wgpu::BindingResource<'a>) -> wgpu::BindGroupEntry<'a> {
@@ -312,24 +405,27 @@ fn uniform_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayout
 }
 
 /// The forward module of one method: common files, method, adapter, view, lights, light loop,
-/// vertex stage, fragment stage.
+/// vertex stage, material textures, fragment stage.
 pub fn forward_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, RASTER_WGSL, GBUFFER_LAYOUT_WGSL, MATERIAL_TEX_WGSL, FORWARD_WGSL].join("\n"))
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, RASTER_WGSL, MATERIAL_TEX_WGSL, TEX_IMPLICIT_WGSL, FORWARD_WGSL].join("\n"))
 }
 
-/// The deferred lighting module of one method.
+/// The deferred lighting module of one method (attribute rebuild, textures, light loop).
 pub fn deferred_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, GBUFFER_LAYOUT_WGSL, DEFERRED_WGSL].join("\n"))
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, VISIBILITY_LAYOUT_WGSL, MATERIAL_TEX_WGSL, TEX_GRAD_WGSL, LIGHTING_WGSL].join("\n"))
 }
 
-/// The method-independent G-buffer module (depth prepass and G-buffer pass).
-pub fn gbuffer_source() -> String {
-    [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), RASTER_WGSL.into(), GBUFFER_LAYOUT_WGSL.into(), MATERIAL_TEX_WGSL.into(), GBUFFER_WGSL.into()].join("\n")
+/// The method-independent visibility module (the deferred path's raster pass). It needs
+/// `@builtin(primitive_index)`, whose enable directive must open the module.
+pub fn visibility_source() -> String {
+    ["enable primitive_index;".into(), glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), RASTER_WGSL.into(), VISIBILITY_LAYOUT_WGSL.into(), VISIBILITY_WGSL.into()].join("\n")
 }
 
-/// The method-independent tile classification module.
+/// The method-independent tile classification module, with its bit set sized for
+/// [`slot_count`] slots.
 pub fn classify_source() -> String {
-    [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), GBUFFER_LAYOUT_WGSL.into(), CLASSIFY_WGSL.into()].join("\n")
+    let words = format!("// Words of the per-tile set of lighting slots (renderer.rs `slot_count`).\nconst SLOT_WORDS: u32 = {}u;", slot_count().div_ceil(32));
+    [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), VISIBILITY_LAYOUT_WGSL.into(), words, CLASSIFY_WGSL.into()].join("\n")
 }
 
 /// The light-culling module.
@@ -343,10 +439,10 @@ fn method_index(m: &MethodInfo) -> u32 {
 }
 
 /// The deferred lighting pipeline of a material's method and glints flag: its bit in the tile
-/// masks, its tile list and its indirect dispatch. Glints-on pipelines take the registry index,
-/// glints-off pipelines the index plus `MAX_METHODS / 2`.
+/// sets, its tile list and its indirect dispatch: 2 x registry index, + 1 for glints off
+/// (below [`slot_count`]).
 fn pipeline_slot(m: &MethodInfo, glints_on: bool) -> u32 {
-    method_index(m) + if glints_on { 0 } else { (MAX_METHODS / 2) as u32 }
+    2 * method_index(m) + u32::from(!glints_on)
 }
 
 /// The pipeline constants of a method's shading pipelines: `GLINTS_ON` of `shaders/shade.wgsl`.
@@ -376,25 +472,12 @@ impl Renderer {
         let object_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("object"), entries: &[uniform_entry(0, vf)] });
         let tonemap_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("tonemap"),
-            entries: &[
-                uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
-                wgpu::BindGroupLayoutEntry { binding: 1, visibility: wgpu::ShaderStages::FRAGMENT, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: false }, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None },
-            ],
+            entries: &[uniform_entry(0, wgpu::ShaderStages::COMPUTE), texture_entry(1, wgpu::TextureSampleType::Float { filterable: false }), storage_texture_entry(2, LDR_STORAGE_FORMAT)],
         });
         let src = [VIEW_WGSL, TONEMAP_WGSL].join("\n");
         let module = gpu.shader("tonemap", &src)?;
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("tonemap"), bind_group_layouts: &[Some(&tonemap_bgl)], immediate_size: 0 });
-        let tonemap = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("tonemap"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers: &[] },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState { module: &module, entry_point: Some("fs_main"), compilation_options: Default::default(), targets: &[Some(LDR_FORMAT.into())] }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let tonemap = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("tonemap"), layout: Some(&layout), module: &module, entry_point: Some("tonemap"), compilation_options: Default::default(), cache: None });
         gpu.check("creating the tone-mapping pipeline")?;
         let cull_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("cull"), entries: &[storage_entry(0, wgpu::ShaderStages::COMPUTE, false)] });
         let cmod = gpu.shader("cull", &cull_source())?;
@@ -493,46 +576,44 @@ impl Renderer {
         if let Some(c) = self.deferred.get() {
             return Ok(c);
         }
+        if !self.gpu.device.features().contains(wgpu::Features::PRIMITIVE_INDEX) {
+            return Err(Error::new(format!(
+                "--path deferred needs the triangle index in fragment shaders (primitive-index), which {} lacks; use --path forward",
+                self.gpu.describe()
+            )));
+        }
         let d = &self.gpu.device;
         let c = wgpu::ShaderStages::COMPUTE;
-        let gbuf_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("gbuffer write"), entries: &[storage_entry(0, wgpu::ShaderStages::FRAGMENT, false), storage_entry(1, wgpu::ShaderStages::FRAGMENT, false)] });
+        let uint = wgpu::TextureSampleType::Uint;
         let classify_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("classify"),
-            entries: &[storage_entry(0, c, true), depth_entry(1), storage_entry(2, c, false), storage_entry(3, c, false), hdr_storage_entry(4), storage_entry(5, c, true), uniform_entry(6, c)],
+            entries: &[texture_entry(0, uint), depth_entry(1), storage_entry(2, c, false), storage_entry(3, c, false), hdr_storage_entry(4), storage_entry(5, c, true), uniform_entry(6, c), storage_entry(7, c, true)],
         });
         let light_bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("deferred lighting"),
-            entries: &[storage_entry(0, c, true), depth_entry(1), storage_entry(2, c, true), hdr_storage_entry(3), storage_entry(4, c, true), uniform_entry(5, c), storage_entry(6, c, true)],
+            entries: &[texture_entry(0, uint), storage_entry(1, c, true), hdr_storage_entry(2), storage_entry(3, c, true), uniform_entry(4, c), storage_entry(5, c, true), storage_entry(6, c, true)],
         });
-        let module = self.gpu.shader("gbuffer", &gbuffer_source())?;
-        let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("gbuffer"), bind_group_layouts: &[Some(&self.frame_bgl), Some(&gbuf_bgl), Some(&self.object_bgl), Some(&self.tex_bgl)], immediate_size: 0 });
-        let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
+        let module = self.gpu.shader("visibility", &visibility_source())?;
+        let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("visibility"), bind_group_layouts: &[Some(&self.frame_bgl), None, Some(&self.object_bgl)], immediate_size: 0 });
+        // Positions only: the first 12 bytes of each `Vertex`.
+        let attrs = wgpu::vertex_attr_array![0 => Float32x3];
         let vbuf = [Some(wgpu::VertexBufferLayout { array_stride: std::mem::size_of::<Vertex>() as u64, step_mode: wgpu::VertexStepMode::Vertex, attributes: &attrs })];
-        let raster = |label: &str, write: bool, cmp: wgpu::CompareFunction, fs: Option<wgpu::FragmentState>| {
-            d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_main"), compilation_options: Default::default(), buffers: &vbuf },
-                primitive: wgpu::PrimitiveState { cull_mode: Some(wgpu::Face::Back), ..Default::default() },
-                depth_stencil: Some(wgpu::DepthStencilState { format: DEPTH_FORMAT, depth_write_enabled: Some(write), depth_compare: Some(cmp), stencil: Default::default(), bias: Default::default() }),
-                multisample: Default::default(),
-                fragment: fs,
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let depth = raster("depth prepass", true, wgpu::CompareFunction::Less, None);
-        let gbuffer = raster(
-            "gbuffer",
-            false,
-            wgpu::CompareFunction::Equal,
-            Some(wgpu::FragmentState { module: &module, entry_point: Some("fs_gbuffer"), compilation_options: Default::default(), targets: &[] }),
-        );
+        let visibility = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("visibility"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_vis"), compilation_options: Default::default(), buffers: &vbuf },
+            primitive: wgpu::PrimitiveState { cull_mode: Some(wgpu::Face::Back), ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState { format: DEPTH_FORMAT, depth_write_enabled: Some(true), depth_compare: Some(wgpu::CompareFunction::Less), stencil: Default::default(), bias: Default::default() }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState { module: &module, entry_point: Some("fs_vis"), compilation_options: Default::default(), targets: &[Some(VIS_FORMAT.into())] }),
+            multiview_mask: None,
+            cache: None,
+        });
         let cmodule = self.gpu.shader("classify", &classify_source())?;
         let clayout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("classify"), bind_group_layouts: &[Some(&self.frame_bgl), Some(&classify_bgl)], immediate_size: 0 });
         let classify = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("classify"), layout: Some(&clayout), module: &cmodule, entry_point: Some("classify"), compilation_options: Default::default(), cache: None });
         self.gpu.check("creating the deferred pipelines")?;
-        let _ = self.deferred.set(DeferredCore { gbuf_bgl, classify_bgl, light_bgl, depth, gbuffer, classify });
+        let _ = self.deferred.set(DeferredCore { classify_bgl, light_bgl, visibility, classify });
         Ok(self.deferred.get().expect("just set"))
     }
 
@@ -547,7 +628,7 @@ impl Renderer {
         let module = self.gpu.shader(&format!("deferred/{}", m.id), &deferred_source(m))?;
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("deferred lighting"),
-            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.method_gpu(m)?.deferred_layout), Some(&core.light_bgl)],
+            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.method_gpu(m)?.deferred_layout), Some(&core.light_bgl), Some(&self.tex_bgl)],
             immediate_size: 0,
         });
         let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -576,13 +657,28 @@ impl Renderer {
             lights.push(bytemuck::Zeroable::zeroed()); // storage buffers cannot be empty
         }
         let light_buf = buf("lights", bytemuck::cast_slice(&lights), B::STORAGE | B::COPY_DST);
+        // Every mesh the objects use, once, in one geometry buffer: vertices, then indices.
         let mut meshes = HashMap::new();
+        let mut vertices: Vec<Vertex> = Vec::new();
+        let mut indices: Vec<u32> = Vec::new();
+        let mut max_triangles = 0usize;
         for o in &scene.objects {
-            meshes.entry(o.mesh).or_insert_with(|| {
+            if let std::collections::hash_map::Entry::Vacant(e) = meshes.entry(o.mesh) {
                 let m = scene.mesh_data(o.mesh);
-                GpuMesh { vertices: buf("vertices", bytemuck::cast_slice(&m.vertices), B::VERTEX), indices: buf("indices", bytemuck::cast_slice(&m.indices), B::INDEX), count: m.indices.len() as u32 }
-            });
+                max_triangles = max_triangles.max(m.indices.len() / 3);
+                e.insert(GpuMesh { first_index: indices.len() as u32, base_vertex: vertices.len() as u32, count: m.indices.len() as u32 });
+                vertices.extend_from_slice(&m.vertices);
+                indices.extend_from_slice(&m.indices);
+            }
         }
+        if vertices.is_empty() {
+            vertices.push(Vertex::zeroed()); // buffers cannot be empty
+        }
+        let index_offset = std::mem::size_of_val(vertices.as_slice()) as u64;
+        let mut geo_bytes: Vec<u8> = bytemuck::cast_slice(&vertices).to_vec();
+        geo_bytes.extend_from_slice(bytemuck::cast_slice(&indices));
+        let geometry = Geometry { buffer: buf("geometry", &geo_bytes, B::VERTEX | B::INDEX | B::STORAGE), index_offset };
+        let deferred_refusal = check_visibility_limits(scene.objects.len(), max_triangles, geo_bytes.len() as u64, d.limits().max_storage_buffer_binding_size).err();
         let mut materials = Vec::new();
         for m in &scene.materials {
             m.base.validate().map_err(|e| Error::new(format!("material `{}`: {e}", m.name)))?;
@@ -599,23 +695,29 @@ impl Renderer {
             let textures = crate::textures::bind_group(&self.gpu, &self.tex_bgl, m.textures.as_deref());
             materials.push(GpuMaterial { method: m.method, glints_on: m.glints_on, bind_group, textures });
         }
-        // Deferred: every material's data as storage arrays, indexed by the G-buffer's material index.
+        let textured: Vec<bool> = scene.materials.iter().map(|m| m.textures.as_ref().is_some_and(|t| t.flags() != 0)).collect();
+        // Deferred: every material's data as storage arrays, indexed by the object's material.
         let mat_gpu: Vec<glints_methods::MaterialGpu> = scene.materials.iter().map(|m| m.base.to_gpu(m.glints_on)).collect();
         let materials_storage = buf("materials", bytemuck::cast_slice(&mat_gpu), B::STORAGE);
-        let mm: Vec<u32> = scene.materials.iter().map(|m| pipeline_slot(m.method, m.glints_on)).collect();
-        if scene.materials.iter().any(|m| method_index(m.method) as usize >= MAX_METHODS / 2) {
-            return Err(Error::new(format!("the deferred path classifies at most {} methods (each with glints on and off)", MAX_METHODS / 2)));
+        let mut mm: Vec<u32> = scene.materials.iter().zip(&textured).map(|(m, &t)| pipeline_slot(m.method, m.glints_on) | if t { MATERIAL_TEXTURED } else { 0 }).collect();
+        if mm.is_empty() {
+            mm.push(0); // storage buffers cannot be empty
         }
         let material_method = buf("material method", bytemuck::cast_slice(&mm), B::STORAGE);
         let mut deferred_methods: Vec<DeferredMethod> = Vec::new();
-        for m in &scene.materials {
-            if deferred_methods.iter().any(|x| x.method.id == m.method.id && x.glints_on == m.glints_on) {
+        for (mi, m) in scene.materials.iter().enumerate() {
+            // This material's dispatch: its own if textured, else its slot's untextured one.
+            let dispatch = if textured[mi] { (mi as u32, mi) } else { (NO_MATERIAL, mi) };
+            if let Some(x) = deferred_methods.iter_mut().find(|x| x.method.id == m.method.id && x.glints_on == m.glints_on) {
+                if !x.dispatches.iter().any(|(k, _)| *k == dispatch.0) {
+                    x.dispatches.push(dispatch);
+                }
                 continue;
             }
             // The glints-on and glints-off pipelines of one method read the same group 1.
             if let Some(twin) = deferred_methods.iter().find(|x| x.method.id == m.method.id) {
                 let bind_group = twin.bind_group.clone();
-                deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_on, index: pipeline_slot(m.method, m.glints_on), bind_group });
+                deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_on, index: pipeline_slot(m.method, m.glints_on), bind_group, dispatches: vec![dispatch] });
                 continue;
             }
             let mg = self.method_gpu(m.method)?;
@@ -631,20 +733,38 @@ impl Renderer {
             let mut entries = vec![entry(0, materials_storage.as_entire_binding()), entry(1, params.as_entire_binding())];
             entries.extend(mg.views.iter().enumerate().map(|(i, v)| entry(crate::resources::FIRST_RESOURCE_BINDING + i as u32, wgpu::BindingResource::TextureView(v))));
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("deferred material"), layout: &mg.deferred_layout, entries: &entries });
-            deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_on, index: pipeline_slot(m.method, m.glints_on), bind_group });
+            deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_on, index: pipeline_slot(m.method, m.glints_on), bind_group, dispatches: vec![dispatch] });
         }
+        // Draw order: grouped by pipeline (fewer switches); an object's draw index is its place here.
+        let mut order: Vec<usize> = (0..scene.objects.len()).collect();
+        order.sort_by_key(|&i| {
+            let m = &materials[scene.objects[i].material];
+            (m.method.id, m.glints_on)
+        });
         let mut objects = Vec::new();
-        for o in &scene.objects {
-            let g = ObjectGpu { model: o.transform.to_cols_array_2d(), normal_mat: o.transform.inverse().transpose().to_cols_array_2d(), material: o.material as u32, _p: [0; 3] };
+        let mut object_gpu = Vec::new();
+        for (draw, &i) in order.iter().enumerate() {
+            let o = &scene.objects[i];
+            let mesh = &meshes[&o.mesh];
+            let g = ObjectGpu {
+                model: o.transform.to_cols_array_2d(),
+                normal_mat: o.transform.inverse().transpose().to_cols_array_2d(),
+                material: o.material as u32,
+                draw: draw as u32,
+                index_word: (index_offset / 4) as u32 + mesh.first_index,
+                base_vertex: mesh.base_vertex,
+            };
             let b = buf("object", bytemuck::bytes_of(&g), B::UNIFORM);
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("object"), layout: &self.object_bgl, entries: &[wgpu::BindGroupEntry { binding: 0, resource: b.as_entire_binding() }] });
             objects.push(GpuObject { mesh: o.mesh, material: o.material, bind_group });
+            object_gpu.push(g);
         }
-        // Fewer pipeline switches: draw objects grouped by pipeline.
-        objects.sort_by_key(|o| (materials[o.material].method.id, materials[o.material].glints_on));
+        if object_gpu.is_empty() {
+            object_gpu.push(ObjectGpu::zeroed()); // storage buffers cannot be empty
+        }
+        let objects_storage = buf("objects", bytemuck::cast_slice(&object_gpu), B::STORAGE);
         self.gpu.check("uploading the scene")?;
-        let textured = scene.materials.iter().any(|m| m.textures.as_ref().is_some_and(|t| t.flags() != 0));
-        Ok(GpuScene { frame_buf, light_buf, meshes, materials, objects, light_count, material_method, deferred_methods, textured, scene: scene.clone() })
+        Ok(GpuScene { frame_buf, light_buf, meshes, geometry, materials, objects, objects_storage, light_count, material_method, deferred_methods, deferred_refusal, scene: scene.clone() })
     }
 
     /// Renders one frame of the scene's camera into `targets`; returns the pass times.
@@ -704,20 +824,13 @@ impl Renderer {
         let tonemap_bg = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tonemap"),
             layout: &self.tonemap_bgl,
-            entries: &[entry(0, s.frame_buf.as_entire_binding()), entry(1, wgpu::BindingResource::TextureView(&hdr_view))],
+            entries: &[entry(0, s.frame_buf.as_entire_binding()), entry(1, wgpu::BindingResource::TextureView(&hdr_view)), entry(2, wgpu::BindingResource::TextureView(&ldr_view))],
         });
         let tonemap = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("tonemap"),
-                color_attachments: &[Some(color_attachment(&ldr_view, wgpu::LoadOp::Clear(wgpu::Color::BLACK)))],
-                depth_stencil_attachment: None,
-                timestamp_writes: timer.render_writes(i),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("tonemap"), timestamp_writes: timer.compute_writes(i) });
             pass.set_pipeline(&self.tonemap);
             pass.set_bind_group(0, &tonemap_bg, &[]);
-            pass.draw(0..3, 0..1);
+            pass.dispatch_workgroups(t.width.div_ceil(16), t.height.div_ceil(16), 1);
         };
         let passes = match settings.path {
             ShadingPath::Forward => {
@@ -742,83 +855,65 @@ impl Renderer {
             }
             ShadingPath::Deferred => {
                 check_deferred_size(&self.gpu, t.width, t.height)?;
-                if !self.gpu.device.features().contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST) {
-                    return Err(Error::new(format!("--path deferred needs early depth tests in fragment shaders, which {} lacks; use --path forward", self.gpu.describe())));
+                if let Some(e) = &s.deferred_refusal {
+                    return Err(e.clone());
                 }
                 let core = self.deferred_core()?;
                 let bufs = self.deferred_buffers(t);
-                // Reset every method's indirect dispatch to (0, 1, 1) tiles.
-                let args: Vec<u32> = (0..MAX_METHODS).flat_map(|_| [0u32, 1, 1]).collect();
+                let vis_view = bufs.vis.create_view(&Default::default());
+                // Reset every slot's indirect dispatch to (0, 1, 1) tiles.
+                let args: Vec<u32> = (0..slot_count()).flat_map(|_| [0u32, 1, 1]).collect();
                 self.gpu.queue.write_buffer(&bufs.args, 0, bytemuck::cast_slice(&args));
-                // Material texels: full size for a textured scene, else the 16-byte placeholder
-                // (one element: arrayLength tells the shaders not to use it).
-                let texel_placeholder;
-                let texels = if s.textured {
-                    t.material_texels.get_or_init(|| d.create_buffer(&wgpu::BufferDescriptor { label: Some("material texels"), size: u64::from(t.width) * u64::from(t.height) * MATERIAL_TEXEL_BYTES, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false }))
-                } else {
-                    texel_placeholder = d.create_buffer(&wgpu::BufferDescriptor { label: Some("no material texels"), size: MATERIAL_TEXEL_BYTES, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
-                    &texel_placeholder
-                };
-                let gbuf_bg = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("gbuffer write"), layout: &core.gbuf_bgl, entries: &[entry(0, bufs.gbuffer.as_entire_binding()), entry(1, texels.as_entire_binding())] });
                 let info_buf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tile info"), contents: bytemuck::bytes_of(&bufs.info), usage: wgpu::BufferUsages::UNIFORM });
                 let classify_bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("classify"),
                     layout: &core.classify_bgl,
                     entries: &[
-                        entry(0, bufs.gbuffer.as_entire_binding()),
+                        entry(0, wgpu::BindingResource::TextureView(&vis_view)),
                         entry(1, wgpu::BindingResource::TextureView(&depth_view)),
                         entry(2, bufs.tiles.as_entire_binding()),
                         entry(3, bufs.args.as_entire_binding()),
                         entry(4, wgpu::BindingResource::TextureView(&hdr_view)),
                         entry(5, s.material_method.as_entire_binding()),
                         entry(6, info_buf.as_entire_binding()),
+                        entry(7, s.objects_storage.as_entire_binding()),
                     ],
                 });
+                // Per dispatch: pipeline, group 1 (the method's), group 2 (its slot and
+                // material), group 3 (the material's textures), slot.
                 let mut lights = Vec::new();
                 for dm in &s.deferred_methods {
-                    let info = TileInfoGpu { method: dm.index, ..bufs.info };
-                    let ib = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tile info"), contents: bytemuck::bytes_of(&info), usage: wgpu::BufferUsages::UNIFORM });
-                    let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("deferred lighting"),
-                        layout: &core.light_bgl,
-                        entries: &[
-                            entry(0, bufs.gbuffer.as_entire_binding()),
-                            entry(1, wgpu::BindingResource::TextureView(&depth_view)),
-                            entry(2, bufs.tiles.as_entire_binding()),
-                            entry(3, wgpu::BindingResource::TextureView(&hdr_view)),
-                            entry(4, s.material_method.as_entire_binding()),
-                            entry(5, ib.as_entire_binding()),
-                            entry(6, texels.as_entire_binding()),
-                        ],
-                    });
-                    lights.push((self.lighting_pipeline(dm.method, dm.glints_on)?, bg, dm));
+                    let pipeline = self.lighting_pipeline(dm.method, dm.glints_on)?;
+                    for &(material, tex_of) in &dm.dispatches {
+                        let info = TileInfoGpu { method: dm.index, material, ..bufs.info };
+                        let ib = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tile info"), contents: bytemuck::bytes_of(&info), usage: wgpu::BufferUsages::UNIFORM });
+                        let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some("deferred lighting"),
+                            layout: &core.light_bgl,
+                            entries: &[
+                                entry(0, wgpu::BindingResource::TextureView(&vis_view)),
+                                entry(1, bufs.tiles.as_entire_binding()),
+                                entry(2, wgpu::BindingResource::TextureView(&hdr_view)),
+                                entry(3, s.material_method.as_entire_binding()),
+                                entry(4, ib.as_entire_binding()),
+                                entry(5, s.objects_storage.as_entire_binding()),
+                                entry(6, s.geometry.buffer.as_entire_binding()),
+                            ],
+                        });
+                        lights.push((pipeline.clone(), bg, dm, tex_of));
+                    }
                 }
-                let depth = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
+                let visibility = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
                     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                        label: Some("depth prepass"),
-                        color_attachments: &[],
+                        label: Some("visibility"),
+                        color_attachments: &[Some(color_attachment(&vis_view, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT)))],
                         depth_stencil_attachment: Some(depth_attachment(&depth_view, wgpu::LoadOp::Clear(1.0))),
                         timestamp_writes: timer.render_writes(i),
                         occlusion_query_set: None,
                         multiview_mask: None,
                     });
-                    pass.set_pipeline(&core.depth);
+                    pass.set_pipeline(&core.visibility);
                     pass.set_bind_group(0, &frame_bg, &[]);
-                    pass.set_bind_group(1, &gbuf_bg, &[]);
-                    draw_objects(&mut pass, s, None);
-                };
-                let gbuffer = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
-                    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                        label: Some("gbuffer"),
-                        color_attachments: &[],
-                        depth_stencil_attachment: Some(depth_attachment(&depth_view, wgpu::LoadOp::Load)),
-                        timestamp_writes: timer.render_writes(i),
-                        occlusion_query_set: None,
-                        multiview_mask: None,
-                    });
-                    pass.set_pipeline(&core.gbuffer);
-                    pass.set_bind_group(0, &frame_bg, &[]);
-                    pass.set_bind_group(1, &gbuf_bg, &[]);
                     draw_objects(&mut pass, s, None);
                 };
                 let classify = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
@@ -831,17 +926,17 @@ impl Renderer {
                 let lighting = |enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32| {
                     let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("lighting"), timestamp_writes: timer.compute_writes(i) });
                     pass.set_bind_group(0, &frame_bg, &[]);
-                    for (p, bg, dm) in &lights {
+                    for (p, bg, dm, tex_of) in &lights {
                         pass.set_pipeline(p);
                         pass.set_bind_group(1, &dm.bind_group, &[]);
                         pass.set_bind_group(2, bg, &[]);
+                        pass.set_bind_group(3, &s.materials[*tex_of].textures, &[]);
                         pass.dispatch_workgroups_indirect(&bufs.args, u64::from(dm.index) * 12);
                     }
                 };
-                let mut passes: Vec<(&'static str, crate::timing::PassFn<'_>)> =
-                    vec![("depth", &depth), ("gbuffer", &gbuffer), ("classify", &classify), ("lighting", &lighting), ("tonemap", &tonemap)];
+                let mut passes: Vec<(&'static str, crate::timing::PassFn<'_>)> = vec![("visibility", &visibility), ("classify", &classify), ("lighting", &lighting), ("tonemap", &tonemap)];
                 if settings.cull_lights {
-                    passes.insert(2, ("cull", &cull));
+                    passes.insert(1, ("cull", &cull));
                 }
                 self.timer.lock().unwrap_or_else(|p| p.into_inner()).run(&self.gpu, &passes)?
             }
@@ -858,10 +953,19 @@ impl Renderer {
             use wgpu::BufferUsages as B;
             let mk = |label, size: u64, usage| d.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
             DeferredBuffers {
-                gbuffer: mk("gbuffer", u64::from(t.width) * u64::from(t.height) * GBUFFER_BYTES_PER_PIXEL, B::STORAGE),
-                tiles: mk("tile lists", u64::from(n_tiles) * MAX_METHODS as u64 * 4, B::STORAGE),
-                args: mk("dispatch args", MAX_METHODS as u64 * 12, B::STORAGE | B::INDIRECT | B::COPY_DST),
-                info: TileInfoGpu { n_tiles, tiles_x, width: t.width, height: t.height, method: 0, _p: [0; 3] },
+                vis: d.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("visibility"),
+                    size: wgpu::Extent3d { width: t.width, height: t.height, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: VIS_FORMAT,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                }),
+                tiles: mk("tile lists", tile_list_bytes(t.width, t.height), B::STORAGE),
+                args: mk("dispatch args", slot_count() as u64 * 12, B::STORAGE | B::INDIRECT | B::COPY_DST),
+                info: TileInfoGpu { n_tiles, tiles_x, width: t.width, height: t.height, method: 0, material: NO_MATERIAL, _p: [0; 2] },
             }
         })
     }
@@ -928,23 +1032,28 @@ fn depth_attachment(view: &wgpu::TextureView, load: wgpu::LoadOp<f32>) -> wgpu::
     wgpu::RenderPassDepthStencilAttachment { view, depth_ops: Some(wgpu::Operations { load, store: wgpu::StoreOp::Store }), stencil_ops: None }
 }
 
-/// Draws every object; with `pipelines`, switches pipeline and material bind group per material.
+/// Draws every object from the scene geometry buffer. With `pipelines` (forward), switches
+/// pipeline, material group 1 and textures group 3 per material; without (visibility pass,
+/// whose pipeline is set), only the object's group 2.
 fn draw_objects(pass: &mut wgpu::RenderPass<'_>, s: &GpuScene, pipelines: Option<&[Arc<wgpu::RenderPipeline>]>) {
+    if s.objects.is_empty() {
+        return;
+    }
     let mut current: Option<usize> = None;
+    pass.set_vertex_buffer(0, s.geometry.buffer.slice(..s.geometry.index_offset));
+    pass.set_index_buffer(s.geometry.buffer.slice(s.geometry.index_offset..), wgpu::IndexFormat::Uint32);
     for o in &s.objects {
-        if current != Some(o.material) {
-            if let Some(p) = pipelines {
-                pass.set_pipeline(&p[o.material]);
-                pass.set_bind_group(1, &s.materials[o.material].bind_group, &[]);
-            }
+        if let Some(p) = pipelines
+            && current != Some(o.material)
+        {
+            pass.set_pipeline(&p[o.material]);
+            pass.set_bind_group(1, &s.materials[o.material].bind_group, &[]);
             pass.set_bind_group(3, &s.materials[o.material].textures, &[]);
             current = Some(o.material);
         }
         let mesh = &s.meshes[&o.mesh];
         pass.set_bind_group(2, &o.bind_group, &[]);
-        pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-        pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..mesh.count, 0, 0..1);
+        pass.draw_indexed(mesh.first_index..mesh.first_index + mesh.count, mesh.base_vertex as i32, 0..1);
     }
 }
 

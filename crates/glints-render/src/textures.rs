@@ -1,12 +1,12 @@
 //! Material textures (glTF 2.0 metallic-roughness: base colour, metallic-roughness, normal) on
-//! the GPU: group 3 of the forward and G-buffer passes (`shaders/material_tex.wgsl`).
+//! the GPU: group 3 of the forward pass and of deferred lighting (`shaders/material_tex.wgsl`).
 //!
 //! Every material has a group 3; one without textures binds 1x1 placeholders and flag 0, so the
 //! shaders skip the lookups with a uniform branch. Images are RGBA8 with a full mip chain made
 //! here (box filter, in linear light for sRGB data), sampled trilinearly with the file's wrap
-//! modes. The deferred path resolves the textures in the G-buffer pass (which draws per
-//! object, so it has the material's group 3) and hands the result to lighting through a
-//! second, 8-byte-per-pixel buffer (`gbuffer_layout.wgsl`, "material texel").
+//! modes. Deferred lighting samples them with `textureSampleGrad` from the analytic UV
+//! derivatives of its attribute rebuild, one dispatch per textured material (which binds that
+//! material's group 3; `shaders/lighting.wgsl`).
 
 use crate::gpu::Gpu;
 use std::sync::Arc;
@@ -78,7 +78,8 @@ struct TexInfoGpu {
 
 /// Layout of group 3: base colour, metallic-roughness, normal, sampler, TexInfo.
 pub fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let f = wgpu::ShaderStages::FRAGMENT;
+    // Forward fragment shader and deferred lighting (compute).
+    let f = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
     let tex = |binding| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: f,

@@ -325,7 +325,7 @@ impl ViewerApp {
             for p in [ShadingPath::Forward, ShadingPath::Deferred] {
                 let tip = match p {
                     ShadingPath::Forward => "fragment shading in the raster pass",
-                    ShadingPath::Deferred => "depth prepass, G-buffer, tile classification, compute lighting per method",
+                    ShadingPath::Deferred => "visibility buffer, tile classification, compute lighting per method",
                 };
                 if ui.selectable_label(self.settings.path == p, p.name()).on_hover_text(tip).clicked() {
                     self.settings.path = p;

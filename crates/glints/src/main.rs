@@ -39,7 +39,7 @@ struct ViewArgs {
     /// Tone mapper for PNG output: aces, neutral or clamp (EXR is always linear).
     #[arg(long, default_value = "aces")]
     tonemap: String,
-    /// Shading path: forward (fragment shading) or deferred (G-buffer, compute lighting).
+    /// Shading path: forward (fragment shading) or deferred (visibility buffer, compute lighting).
     #[arg(long, default_value = "forward")]
     path: String,
     /// Turn tiled light culling off: every pixel loops over every light (a reference).

@@ -121,10 +121,23 @@ fn bad_sizes() {
     fails_with(&glints(&["render", "--size", "big", "--out", "x.png"]), &["--size `big`", "WIDTHxHEIGHT"]);
     fails_with(&glints(&["render", "--size", "100000x100000", "--out", tmp("huge.png").to_str().unwrap()]), &["--size 100000x100000", "maximum texture size"]);
     fails_with(&glints(&["compare", "--size", "0x0"]), &["--size", "at least 1"]);
-    // A deferred G-buffer beyond the adapter's storage-buffer limit: 8192^2 x 64 B = 4 GiB,
-    // above any binding size wgpu allows (u32), while the image itself fits.
-    fails_with(&glints(&["render", "--size", "8192x8192", "--path", "deferred", "--out", tmp("g.png").to_str().unwrap()]), &["--path deferred", "G-buffer", "--path forward"]);
     fails_with(&glints(&["compare", "--out", "/nonexistent/dir/c.png"]), &["/nonexistent/dir", "does not exist"]);
+}
+
+#[test]
+fn deferred_refuses_scenes_beyond_the_visibility_buffer() {
+    // 4096 objects: one more than the 12 bits of draw index name (renderer.rs VIS_MAX_DRAWS).
+    // The forward path draws the same scene.
+    let s = tmp("many.toml");
+    let mut text = String::from("[[material]]\nname = \"m\"\n");
+    for i in 0..4096 {
+        text += &format!("[[object]]\nmesh = \"cube\"\nposition = [{}.0, 0.0, 0.0]\nscale = 0.01\n", i % 64);
+    }
+    std::fs::write(&s, text).unwrap();
+    let out = tmp("many.png");
+    fails_with(&glints(&["render", "--scene", s.to_str().unwrap(), "--size", "16x16", "--path", "deferred", "--out", out.to_str().unwrap()]), &["--path deferred", "4096 objects", "4095", "--path forward"]);
+    let o = glints(&["render", "--scene", s.to_str().unwrap(), "--size", "16x16", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "forward: {}", String::from_utf8_lossy(&o.stderr));
 }
 
 #[test]

@@ -43,12 +43,32 @@ fn uniform_structs_match_wgsl() {
     check(&module, "Material", size_of::<MaterialGpu>(), offsets!(MaterialGpu: base_color, metallic, alpha, ndf, diffuse, f0_dielectric, seed, glints));
     check(&module, "Frame", size_of::<FrameGpu>(), offsets!(FrameGpu: view_proj, inv_view_proj, eye, light_count, viewport, exposure, tonemap, background, cull_tiles_x));
     check(&module, "Light", size_of::<LightGpu>(), offsets!(LightGpu: position, kind, radiance, range, direction, cos_outer, cos_inner));
-    check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material));
+    check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
     let d = naga::front::wgsl::parse_str(&glints_render::renderer::deferred_source(&methods()[0])).expect("deferred module parses");
-    check(&d, "TileInfo", size_of::<TileInfoGpu>(), offsets!(TileInfoGpu: n_tiles, tiles_x, width, height, method));
-    let g = naga::front::wgsl::parse_str(&glints_render::renderer::gbuffer_source()).expect("gbuffer module parses");
-    let (_, span) = wgsl_struct(&g, "GPixel");
-    assert_eq!(u64::from(span), glints_render::gpu_types::GBUFFER_BYTES_PER_PIXEL);
+    check(&d, "TileInfo", size_of::<TileInfoGpu>(), offsets!(TileInfoGpu: n_tiles, tiles_x, width, height, method, material));
+    check(&d, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
+}
+
+/// The WGSL constants of the visibility buffer and of the scene geometry equal the Rust ones
+/// (the bit split, the vertex stride and the material-word flag).
+#[test]
+fn visibility_constants_match_wgsl() {
+    let d = naga::front::wgsl::parse_str(&glints_render::renderer::deferred_source(&methods()[0])).expect("deferred module parses");
+    let konst = |name: &str| -> u32 {
+        let (_, c) = d.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("const {name} not in the lighting module"));
+        match d.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref e => panic!("const {name} is {e:?}, not a u32 literal"),
+        }
+    };
+    assert_eq!(konst("VIS_TRIANGLE_BITS"), glints_render::renderer::VIS_TRIANGLE_BITS);
+    assert_eq!(konst("VIS_TRIANGLE_MASK"), (1u32 << glints_render::renderer::VIS_TRIANGLE_BITS) - 1);
+    assert_eq!(konst("VERTEX_WORDS") as usize * 4, size_of::<glints_render::mesh::Vertex>());
+    assert_eq!(konst("MATERIAL_TEXTURED"), 1 << 31);
+    assert_eq!(konst("NO_MATERIAL"), u32::MAX);
+    // Both other deferred modules parse (classify's set size is composed in).
+    naga::front::wgsl::parse_str(&glints_render::renderer::classify_source()).expect("classify module parses");
+    naga::front::wgsl::parse_str(&glints_render::renderer::visibility_source()).expect("visibility module parses");
 }
 
 #[test]

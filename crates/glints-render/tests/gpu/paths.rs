@@ -187,3 +187,99 @@ fn glints_on_and_off_materials_of_one_method_keep_their_pipelines() {
     }
     split_frames_match(&base, &mixed, &all_on, &all_off, "deliot2023 glints on and off");
 }
+
+/// A 256x256 sRGB white-noise base colour (a hash per texel). Its box-filtered mips have ever
+/// less contrast (the variance of a 2^k x 2^k mean falls as 4^-k), so a sampled value depends
+/// on the LOD at every level, that is on the UV derivatives the sampler is given.
+fn noise_texture() -> std::sync::Arc<glints_render::textures::MaterialTextures> {
+    let n = 256u32;
+    let mut rgba8 = Vec::with_capacity((n * n * 4) as usize);
+    for i in 0..n * n {
+        // Integer hash (Wang 1997, "Integer hash function"), one byte of it per texel.
+        let mut h = i ^ 61 ^ (i >> 16);
+        h = h.wrapping_mul(9);
+        h ^= h >> 4;
+        h = h.wrapping_mul(0x27d4_eb2d);
+        h ^= h >> 15;
+        let v = (h & 0xff) as u8;
+        rgba8.extend_from_slice(&[v, v, v, 255]);
+    }
+    let img = std::sync::Arc::new(glints_render::textures::TexImage { width: n, height: n, rgba8, wrap: Default::default() });
+    std::sync::Arc::new(glints_render::textures::MaterialTextures { base_color: Some(img), metallic_roughness: None, normal: None, normal_scale: 1.0 })
+}
+
+#[test]
+fn deferred_derivatives_are_continuous_across_triangle_edges_and_uv_seams() {
+    // The plane is two triangles sharing a diagonal; the torus knot (`model`) has UV seams
+    // where its tube and the knot close (vertices with u = 1 beside vertices with u = 0). A
+    // noise texture makes the UV derivatives visible (noise_texture). The forward path's
+    // derivatives are the rasterizer's, per triangle (helper lanes extrapolate the same
+    // triangle), so its image has no line along an edge or a seam; derivatives taken as
+    // differences of neighbouring pixels' attributes would jump there (by a whole UV unit
+    // across a seam), and the deferred image would show a line of wrong LOD along it.
+    let r = renderer();
+    for name in ["plane", "model"] {
+        let mut scene = Scene::load(name).unwrap();
+        for m in &mut scene.materials {
+            m.base.base_color = [0.8, 0.8, 0.8].into();
+            m.base.metallic = 0.0;
+            m.textures = Some(noise_texture());
+        }
+        let f = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Forward, ..Default::default() }).unwrap();
+        let d = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Deferred, ..Default::default() }).unwrap();
+        let (p999, max, mask) = path_difference(&f, &d);
+        // Pixels off by more than 5 % of the highlight level: a line of wrong LOD one pixel
+        // wide along the knot's seams would be > 1 % of its pixels.
+        let covered: Vec<usize> = (0..f.hdr.len()).filter(|&i| f.hdr[i][3] > 0.0 && d.hdr[i][3] > 0.0).collect();
+        let mut lum: Vec<f32> = covered.iter().map(|&i| luminance(f.hdr[i])).collect();
+        lum.sort_by(f32::total_cmp);
+        let scale = lum[lum.len() * 99 / 100];
+        let off = covered.iter().filter(|&&i| (luminance(f.hdr[i]) - luminance(d.hdr[i])).abs() > 0.05 * scale).count();
+        let frac = off as f32 / covered.len() as f32;
+        // The texture must really show: neighbouring pixels differ (noise, not a flat colour).
+        let contrast = covered.windows(2).filter(|w| w[1] == w[0] + 1 && (luminance(f.hdr[w[0]]) - luminance(f.hdr[w[1]])).abs() > 0.02 * scale).count();
+        eprintln!("{name} noise-textured: forward vs deferred p99.9 {p999:.2e}, max {max:.2e}, pixels off by > 5 %: {frac:.2e}, mask mismatch {mask:.2e}, textured contrast on {contrast} of {} pixels", covered.len());
+        assert!(contrast > covered.len() / 4, "{name}: the noise texture does not show ({contrast} of {} pixels)", covered.len());
+        assert!(p999 < PATH_P999_BOUND, "{name}: p99.9 {p999} >= {PATH_P999_BOUND}");
+        assert!(frac < 1e-3, "{name}: {off} pixels ({frac}) differ by > 5 %: a line along an edge or seam?");
+    }
+}
+
+#[test]
+fn visibility_buffer_limits_are_refused_with_a_message() {
+    use glints_render::renderer::{VIS_MAX_DRAWS, VIS_MAX_TRIANGLES, check_visibility_limits};
+    // 12 bits of draw index (0 = no object) and 20 of triangle index fill the 32-bit id.
+    assert_eq!(VIS_MAX_DRAWS, 4095);
+    assert_eq!(VIS_MAX_TRIANGLES, 1 << 20);
+    assert!(check_visibility_limits(VIS_MAX_DRAWS, VIS_MAX_TRIANGLES, 1000, 1 << 27).is_ok());
+    let e = check_visibility_limits(VIS_MAX_DRAWS + 1, 12, 1000, 1 << 27).unwrap_err().to_string();
+    assert!(e.contains("4096 objects") && e.contains("4095") && e.contains("--path forward"), "{e}");
+    let e = check_visibility_limits(10, VIS_MAX_TRIANGLES + 1, 1000, 1 << 27).unwrap_err().to_string();
+    assert!(e.contains("1048577 triangles") && e.contains("split the mesh") && e.contains("--path forward"), "{e}");
+    let e = check_visibility_limits(10, 12, (1 << 27) + 1, 1 << 27).unwrap_err().to_string();
+    assert!(e.contains("vertices and indices") && e.contains("--path forward"), "{e}");
+    // A scene over the draw limit renders forward, and deferred returns the message.
+    let mut scene = Scene::load("cube").unwrap();
+    let o = scene.objects[0].clone();
+    scene.objects = vec![o.clone(); VIS_MAX_DRAWS + 1];
+    let r = renderer();
+    let s = r.upload(&scene).unwrap();
+    let t = glints_render::Targets::new(&r.gpu, 16, 16).unwrap();
+    r.render(&s, &t, &FrameSettings { path: ShadingPath::Forward, ..Default::default() }).unwrap();
+    let e = r.render(&s, &t, &FrameSettings { path: ShadingPath::Deferred, ..Default::default() }).unwrap_err().to_string();
+    assert!(e.contains("4096 objects"), "{e}");
+    // At the limit the last draw's id (draw + 1 = 0xfff, all 12 bits) still names its object:
+    // VIS_MAX_DRAWS nested cubes, each a little larger than the one before, so the last one
+    // drawn is the one seen, in the same image as forward.
+    scene.objects = (0..VIS_MAX_DRAWS)
+        .map(|i| {
+            let mut c = o.clone();
+            c.transform *= glam::Mat4::from_scale(glam::Vec3::splat(1.0 + i as f32 * 1e-4));
+            c
+        })
+        .collect();
+    let d = r.render_scene(&scene, 32, 32, &FrameSettings { path: ShadingPath::Deferred, ..Default::default() }).unwrap();
+    let f = r.render_scene(&scene, 32, 32, &FrameSettings { path: ShadingPath::Forward, ..Default::default() }).unwrap();
+    let (p999, _, mask) = path_difference(&f, &d);
+    assert!(p999 < PATH_P999_BOUND && mask < 1e-3, "at {VIS_MAX_DRAWS} draws: p99.9 {p999}, mask {mask}");
+}

@@ -83,3 +83,34 @@ fn point_light_range_is_a_hard_cutoff() {
     let o = r.render_scene(&Scene::from_toml(text, "t").unwrap(), 32, 32, &FrameSettings::default()).unwrap();
     assert!(o.hdr.iter().all(|p| luminance(*p) == 0.0));
 }
+
+#[test]
+fn tonemap_writes_the_srgb_encoding_of_aces() {
+    // The compute tone mapper (shaders/tonemap.wgsl) against the same formulas on the CPU:
+    // Narkowicz's ACES fit, then the IEC 61966-2-1 sRGB encoding rounded to the nearest code.
+    // Uncovered pixels get the background. f32 on both sides: at most one code apart (pow
+    // differs in its last bits), and most pixels equal.
+    let r = renderer();
+    let scene = Scene::load("plane").unwrap();
+    let o = r.render_scene(&scene, 96, 96, &FrameSettings::default()).unwrap();
+    let aces = |x: f32| ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0);
+    let srgb = |c: f32| if c <= 0.003_130_8 { 12.92 * c } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 };
+    let (mut equal, mut total, mut worst) = (0usize, 0usize, 0i32);
+    let mut hist = [0usize; 3];
+    for (h, l) in o.hdr.iter().zip(&o.ldr) {
+        let bg: [f32; 3] = scene.background.into();
+        for c in 0..3 {
+            let lin = if h[3] > 0.0 { h[c] } else { bg[c] };
+            let want = (srgb(aces(lin)) * 255.0).round() as i32;
+            let d = i32::from(l[c]) - want;
+            worst = worst.max(d.abs());
+            total += 1;
+            equal += usize::from(d == 0);
+            hist[(d.clamp(-1, 1) + 1) as usize] += 1;
+        }
+        assert_eq!(l[3], 255);
+    }
+    eprintln!("tonemap vs CPU: {equal} of {total} channels equal, worst {worst} codes, (-1, 0, +1): {hist:?}");
+    assert!(worst <= 1, "tone-mapped bytes {worst} codes from the formula");
+    assert!(equal * 100 >= total * 99, "only {equal} of {total} channels equal the formula's code");
+}
