@@ -81,3 +81,65 @@ fn every_method_params_struct_matches_its_table() {
         assert_eq!(m.params_size % 16, 0, "{}: params struct size {} is not a multiple of 16", m.id, m.params_size);
     }
 }
+
+/// A binding's kind, as the WGSL declares it.
+fn wgsl_kind(m: &naga::Module, v: &naga::GlobalVariable) -> String {
+    match (&v.space, &m.types[v.ty].inner) {
+        (naga::AddressSpace::Uniform, _) => "uniform".into(),
+        (naga::AddressSpace::Storage { access }, _) => if access.contains(naga::StorageAccess::STORE) { "storage read_write" } else { "storage read" }.into(),
+        (_, naga::TypeInner::Image { class: naga::ImageClass::Sampled { kind, .. }, .. }) => format!("texture {kind:?}").to_lowercase(),
+        (_, naga::TypeInner::Image { class: naga::ImageClass::Depth { .. }, .. }) => "texture depth".into(),
+        (_, naga::TypeInner::Image { class: naga::ImageClass::Storage { format, .. }, .. }) => format!("storage texture {format:?}").to_lowercase(),
+        (_, naga::TypeInner::Sampler { .. }) => "sampler".into(),
+        (s, t) => format!("{s:?} {t:?}"),
+    }
+}
+
+/// The same, as the Rust layout declares it.
+fn rust_kind(e: &wgpu::BindGroupLayoutEntry) -> String {
+    match e.ty {
+        wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, .. } => "uniform".into(),
+        wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, .. } => if read_only { "storage read" } else { "storage read_write" }.into(),
+        wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Uint, .. } => "texture uint".into(),
+        wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Sint, .. } => "texture sint".into(),
+        wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { .. }, .. } => "texture float".into(),
+        wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, .. } => "texture depth".into(),
+        wgpu::BindingType::StorageTexture { format, .. } => format!("storage texture {format:?}").to_lowercase(),
+        wgpu::BindingType::Sampler(_) => "sampler".into(),
+        ref t => format!("{t:?}"),
+    }
+}
+
+/// Every `@group(group)` variable of `src` against the Rust table, both ways.
+fn check_bindings(what: &str, src: &str, group: u32, rust: &[wgpu::BindGroupLayoutEntry]) {
+    let m = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{what}: {}", e.emit_to_string(src)));
+    let mut wgsl: Vec<(u32, String)> = m.global_variables.iter().filter_map(|(_, v)| v.binding.as_ref().filter(|b| b.group == group).map(|b| (b.binding, wgsl_kind(&m, v)))).collect();
+    let mut ours: Vec<(u32, String)> = rust.iter().map(|e| (e.binding, rust_kind(e))).collect();
+    wgsl.sort();
+    ours.sort();
+    assert_eq!(wgsl, ours, "{what}, group {group}: WGSL (left) and the Rust layout (right) differ");
+}
+
+#[test]
+fn bindings_match_wgsl() {
+    use glints_render::renderer::*;
+    check_bindings("cull", &cull_source(), 0, &frame_bindings());
+    check_bindings("cull", &cull_source(), 1, &cull_bindings());
+    check_bindings("classify", &classify_source(), 0, &frame_bindings());
+    check_bindings("classify", &classify_source(), 1, &classify_bindings());
+    check_bindings("visibility", &visibility_source(), 0, &frame_bindings());
+    check_bindings("visibility", &visibility_source(), 2, &object_bindings());
+    check_bindings("tonemap", &tonemap_source(), 0, &tonemap_bindings());
+    for m in methods() {
+        check_bindings(&format!("forward/{}", m.id), &forward_source(m), 0, &frame_bindings());
+        check_bindings(&format!("forward/{}", m.id), &forward_source(m), 2, &object_bindings());
+        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 0, &frame_bindings());
+        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 2, &lighting_bindings());
+    }
+    // The check can fail: a table with one binding's kind changed differs.
+    let mut wrong = classify_bindings();
+    wrong[2] = frame_bindings()[0];
+    wrong[2].binding = 2;
+    let r = std::panic::catch_unwind(|| check_bindings("classify", &classify_source(), 1, &wrong));
+    assert!(r.is_err(), "a uniform in place of the tile lists went unnoticed");
+}

@@ -1,0 +1,87 @@
+//! Every bind group layout of the renderer's own passes, as data: the passes build their
+//! layouts from these tables, and a test (`tests/gpu/layout.rs`, `bindings_match_wgsl`) parses
+//! each pass's WGSL with naga and checks its `@group(g) @binding(b)` variables against the
+//! table, both ways (same bindings, same kinds: uniform, storage read-only or read-write,
+//! texture sample type, storage texture format, sampler).
+
+use super::{HDR_FORMAT, LDR_STORAGE_FORMAT};
+use wgpu::{BindGroupLayoutEntry as E, ShaderStages as S};
+
+pub(crate) fn storage_entry(binding: u32, vis: S, read_only: bool) -> E {
+    E { binding, visibility: vis, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None }, count: None }
+}
+
+pub(crate) fn uniform_entry(binding: u32, vis: S) -> E {
+    E { binding, visibility: vis, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }, count: None }
+}
+
+fn texture_entry(binding: u32, sample_type: wgpu::TextureSampleType) -> E {
+    E { binding, visibility: S::COMPUTE, ty: wgpu::BindingType::Texture { sample_type, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None }
+}
+
+fn storage_texture_entry(binding: u32, format: wgpu::TextureFormat) -> E {
+    E { binding, visibility: S::COMPUTE, ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format, view_dimension: wgpu::TextureViewDimension::D2 }, count: None }
+}
+
+pub(crate) fn entry<'a>(binding: u32, resource: wgpu::BindingResource<'a>) -> wgpu::BindGroupEntry<'a> {
+    wgpu::BindGroupEntry { binding, resource }
+}
+
+/// The stages of the shared groups: both raster passes and every compute pass.
+const ALL: S = S::VERTEX_FRAGMENT.union(S::COMPUTE);
+
+/// Group 0 of every pass but tone mapping (`lights.wgsl`): Frame, lights, the light lists.
+pub fn frame() -> Vec<E> {
+    vec![uniform_entry(0, ALL), storage_entry(1, ALL, true), storage_entry(2, ALL, true)]
+}
+
+/// Group 2 of the raster passes (`raster.wgsl`): the object.
+pub fn object() -> Vec<E> {
+    vec![uniform_entry(0, ALL)]
+}
+
+/// Group 1 of light culling (`cull.wgsl`): the light lists it writes.
+pub fn cull() -> Vec<E> {
+    vec![storage_entry(0, S::COMPUTE, false)]
+}
+
+/// Group 1 of classification (`classify.wgsl`): visibility, depth, tile lists, dispatch
+/// arguments, HDR target, material words, tile info, objects.
+pub fn classify() -> Vec<E> {
+    let c = S::COMPUTE;
+    vec![
+        texture_entry(0, wgpu::TextureSampleType::Uint),
+        texture_entry(1, wgpu::TextureSampleType::Depth),
+        storage_entry(2, c, false),
+        storage_entry(3, c, false),
+        storage_texture_entry(4, HDR_FORMAT),
+        storage_entry(5, c, true),
+        uniform_entry(6, c),
+        storage_entry(7, c, true),
+    ]
+}
+
+/// Group 2 of deferred lighting (`lighting.wgsl`): visibility, tile lists, HDR target,
+/// material words, tile info, objects, scene geometry.
+pub fn lighting() -> Vec<E> {
+    let c = S::COMPUTE;
+    vec![
+        texture_entry(0, wgpu::TextureSampleType::Uint),
+        storage_entry(1, c, true),
+        storage_texture_entry(2, HDR_FORMAT),
+        storage_entry(3, c, true),
+        uniform_entry(4, c),
+        storage_entry(5, c, true),
+        storage_entry(6, c, true),
+    ]
+}
+
+/// Group 0 of tone mapping (`tonemap.wgsl`): Frame, HDR target, output.
+pub fn tonemap() -> Vec<E> {
+    vec![uniform_entry(0, S::COMPUTE), texture_entry(1, wgpu::TextureSampleType::Float { filterable: false }), storage_texture_entry(2, LDR_STORAGE_FORMAT)]
+}
+
+/// A layout from one of the tables above.
+pub(crate) fn layout(d: &wgpu::Device, label: &str, entries: &[E]) -> wgpu::BindGroupLayout {
+    d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries })
+}

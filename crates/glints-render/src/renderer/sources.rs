@@ -1,0 +1,53 @@
+//! The WGSL files of the renderer and the modules composed from them, one per pipeline kind.
+
+use super::slot_count;
+use glints_methods::MethodInfo;
+
+pub const VIEW_WGSL: &str = include_str!("../../shaders/view.wgsl");
+pub const LIGHTS_WGSL: &str = include_str!("../../shaders/lights.wgsl");
+pub const SHADE_WGSL: &str = include_str!("../../shaders/shade.wgsl");
+pub const RASTER_WGSL: &str = include_str!("../../shaders/raster.wgsl");
+pub const FORWARD_WGSL: &str = include_str!("../../shaders/forward.wgsl");
+pub const VISIBILITY_LAYOUT_WGSL: &str = include_str!("../../shaders/visibility_layout.wgsl");
+pub const VISIBILITY_WGSL: &str = include_str!("../../shaders/visibility.wgsl");
+pub const CLASSIFY_WGSL: &str = include_str!("../../shaders/classify.wgsl");
+pub const LIGHTING_WGSL: &str = include_str!("../../shaders/lighting.wgsl");
+pub const TEX_IMPLICIT_WGSL: &str = include_str!("../../shaders/tex_implicit.wgsl");
+pub const TEX_GRAD_WGSL: &str = include_str!("../../shaders/tex_grad.wgsl");
+pub const CULL_WGSL: &str = include_str!("../../shaders/cull.wgsl");
+pub const MATERIAL_TEX_WGSL: &str = include_str!("../../shaders/material_tex.wgsl");
+pub const TONEMAP_WGSL: &str = include_str!("../../shaders/tonemap.wgsl");
+
+/// The forward module of one method: common files, method, adapter, view, lights, light loop,
+/// vertex stage, material textures, fragment stage.
+pub fn forward_source(m: &MethodInfo) -> String {
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, RASTER_WGSL, MATERIAL_TEX_WGSL, TEX_IMPLICIT_WGSL, FORWARD_WGSL].join("\n"))
+}
+
+/// The deferred lighting module of one method (attribute rebuild, textures, light loop).
+pub fn deferred_source(m: &MethodInfo) -> String {
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, VISIBILITY_LAYOUT_WGSL, MATERIAL_TEX_WGSL, TEX_GRAD_WGSL, LIGHTING_WGSL].join("\n"))
+}
+
+/// The method-independent visibility module (the deferred path's raster pass). It needs
+/// `@builtin(primitive_index)`, whose enable directive must open the module.
+pub fn visibility_source() -> String {
+    ["enable primitive_index;".into(), glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), RASTER_WGSL.into(), VISIBILITY_LAYOUT_WGSL.into(), VISIBILITY_WGSL.into()].join("\n")
+}
+
+/// The method-independent tile classification module, with its bit set sized for
+/// [`slot_count`] slots.
+pub fn classify_source() -> String {
+    let words = format!("// Words of the per-tile set of lighting slots (renderer.rs `slot_count`).\nconst SLOT_WORDS: u32 = {}u;", slot_count().div_ceil(32));
+    [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), VISIBILITY_LAYOUT_WGSL.into(), words, CLASSIFY_WGSL.into()].join("\n")
+}
+
+/// The light-culling module.
+pub fn cull_source() -> String {
+    [glints_methods::shaders::common(), VIEW_WGSL.into(), LIGHTS_WGSL.into(), CULL_WGSL.into()].join("\n")
+}
+
+/// The tone-mapping module.
+pub fn tonemap_source() -> String {
+    [VIEW_WGSL, TONEMAP_WGSL].join("\n")
+}
