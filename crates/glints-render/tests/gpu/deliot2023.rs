@@ -309,8 +309,8 @@ fn deliot2023_sparkles_inside_the_highlight_with_its_mean_radiance() {
 
 #[test]
 fn deliot2023_forward_equals_deferred() {
-    // The same sparkles in the same places on both shading paths: the G-buffer must carry the
-    // UV, its derivatives and the tangent frame precisely enough for the footprint, the grids and
+    // The same sparkles in the same places on both shading paths: the deferred attribute rebuild
+    // (lighting.wgsl) must give the UV, its derivatives and the tangent frame precisely enough for the footprint, the grids and
     // the slope cells. Compared on linear luminance over pixels both paths cover.
     use super::support::{luminance, renderer};
     use glints_render::{FrameSettings, Scene, ShadingPath};
@@ -341,8 +341,8 @@ fn deliot2023_forward_equals_deferred() {
             let p99 = diffs[diffs.len() * 99 / 100] / scale;
             eprintln!("deliot2023 {name} (anisotropic {aniso}): forward vs deferred relative L1 {l1:.2e}, p99 {p99:.2e}");
             assert!(d.hdr.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)));
-            // Measured (lavapipe, 2026-12-14): L1 <= 1.5e-3, p99 <= 3.8e-3 (sphere; f16 G-buffer
-            // derivatives move the LOD blend a little). Re-drawn sparkles (a wrong frame, UV
+            // Measured (lavapipe, 2026-12-16, visibility buffer): L1 <= 4.6e-5, p99 <= 1.4e-4
+            // (the G-buffer's f16 derivatives gave 1.5e-3 and 3.8e-3). Re-drawn sparkles (a wrong frame, UV
             // precision loss) give L1 of order 1. Bounds ~5x the measurement.
             assert!(l1 < 0.008 && p99 < 0.02, "{name}: forward and deferred differ (L1 {l1}, p99 {p99})");
         }

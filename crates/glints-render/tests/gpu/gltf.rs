@@ -169,7 +169,7 @@ fn texture_values_multiply_the_factors_as_gltf_says() {
         let p999 = relative_p999(&a, &e);
         eprintln!("texture factors {path:?}: p99.9 relative difference {p999:.2e}");
         // The GPU's sRGB decode against the formula (measured 2.5e-3 alone on lavapipe), f16
-        // rounding of the multipliers (gbuffer_layout.wgsl) and of the HDR target (4.9e-4).
+        // rounding of the multipliers (material_tex.wgsl gmat_encode) and of the HDR target (4.9e-4).
         assert!(p999 < 5e-3, "{path:?}: textured sphere differs from its factors by {p999}");
         // Sensitivity: roughness taken as G instead of G^2 must fail the same bound.
         let mut wrong = expect.clone();

@@ -668,8 +668,8 @@ fn kemppinen2025_uv_free_ignores_uvs_and_tangent_frame() {
 
 #[test]
 fn kemppinen2025_forward_equals_deferred() {
-    // Same glints on both shading paths, UV and UV-free: the G-buffer must carry UV, position,
-    // their derivatives and the frame precisely enough for the grid cells (re-drawn glints give
+    // Same glints on both shading paths, UV and UV-free: the deferred attribute rebuild must give UV,
+    // position, their derivatives and the frame precisely enough for the grid cells (re-drawn glints give
     // relative L1 of order 1). Compared on linear luminance over pixels both paths cover.
     use glints_render::{FrameSettings, Scene, ShadingPath};
     let r = renderer();

@@ -25,13 +25,16 @@ pub fn path_difference(f: &RenderOutput, d: &RenderOutput) -> (f32, f32, f32) {
     (p999 / scale, diffs[diffs.len() - 1] / scale, mask_mismatch as f32 / f.hdr.len() as f32)
 }
 
-/// Bound on the 99.9th percentile of the relative difference. Measured (lavapipe, 2026-12-14,
-/// every built-in scene with `none`, isotropic and anisotropic, 160x160): at most 1.2e-3. The
-/// deferred path differs from forward only by f16 object-space derivatives, 16-bit octahedral
-/// normals and tangents, and the world position rebuilt along the pixel ray. Sensitivity,
-/// measured: the tangent decoded from the normal's word gives 2.0; the view distance off by
-/// 1 % gives 0.099. (A wrong bitangent sign is invisible to `none`, whose anisotropic NDF is
-/// symmetric in y; the glint methods' own forward/deferred tests see it.) So 0.01.
+/// Bound on the 99.9th percentile of the relative difference. Measured (lavapipe, 2026-12-16,
+/// every built-in scene with `none`, isotropic and anisotropic, 160x160): at most 8.6e-5 (the
+/// G-buffer it replaced gave 1.2e-3). The deferred path rebuilds the attributes from the
+/// visible triangle in f32 (lighting.wgsl); it differs from the rasterizer's interpolation only
+/// by rounding (the rasterizer's fixed-point pixel coordinates, the order of operations), and
+/// its derivatives from the hardware's by the same. The bound, kept from the G-buffer, leaves
+/// room for the glint methods' level-of-detail blends (deliot2023 on `compare`: 1.2e-3); a
+/// wrong tangent frame or a view distance off by 1 % gave 2.0 and 0.099. (A wrong bitangent
+/// sign is invisible to `none`, whose anisotropic NDF is symmetric in y; the glint methods' own
+/// forward/deferred tests see it.) So 0.01.
 pub const PATH_P999_BOUND: f32 = 0.01;
 
 #[test]
@@ -229,7 +232,10 @@ fn deferred_derivatives_are_continuous_across_triangle_edges_and_uv_seams() {
         let d = r.render_scene(&scene, 160, 160, &FrameSettings { path: ShadingPath::Deferred, ..Default::default() }).unwrap();
         let (p999, max, mask) = path_difference(&f, &d);
         // Pixels off by more than 5 % of the highlight level: a line of wrong LOD one pixel
-        // wide along the knot's seams would be > 1 % of its pixels.
+        // wide along the knot's seams would be > 1 % of its pixels. Measured (lavapipe,
+        // 2026-12-16): none on either mesh (p99.9 3.5e-4 plane, 1.7e-3 knot). Sensitivity,
+        // measured: the deferred UV derivatives times 4 (LOD + 2) put 12 % of the plane's
+        // pixels beyond 5 % (p99.9 0.12).
         let covered: Vec<usize> = (0..f.hdr.len()).filter(|&i| f.hdr[i][3] > 0.0 && d.hdr[i][3] > 0.0).collect();
         let mut lum: Vec<f32> = covered.iter().map(|&i| luminance(f.hdr[i])).collect();
         lum.sort_by(f32::total_cmp);

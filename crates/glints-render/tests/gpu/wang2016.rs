@@ -480,8 +480,8 @@ fn kica2024_levels_blend_and_grids_add() {
 
 #[test]
 fn sparkle_methods_forward_equals_deferred() {
-    // The same sparkles in the same places on both paths: the G-buffer carries the object-space
-    // position (f32), view distance and view vector the grids use.
+    // The same sparkles in the same places on both paths: the deferred attribute rebuild gives
+    // the object-space position, view distance and view vector the grids use.
     let r = renderer();
     for id in IDS {
         for name in ["plane", "sphere"] {

@@ -733,7 +733,7 @@ fn zirr2016_every_light_type_on_both_paths() {
         assert!(n_smooth <= 2, "{kind}: `none` shows {n_smooth} sparkles: the detector is not specific");
         let l1 = lum[0].iter().zip(&lum[1]).map(|(a, b)| (a - b).abs()).sum::<f64>() / lum[0].iter().sum::<f64>();
         eprintln!("zirr2016 {kind} light: forward vs deferred relative L1 {l1:.2e}");
-        // Re-drawn sparkles give L1 of order 1; f16 G-buffer derivatives move a few level blends.
+        // Re-drawn sparkles give L1 of order 1; measured 1.8e-5 (visibility buffer, 2026-12-16).
         assert!(l1 < 0.02, "{kind}: forward and deferred differ (relative L1 {l1})");
     }
 }
