@@ -50,7 +50,7 @@ pub struct BenchArgs {
     /// Where the time goes, per method: adds `<id>:off` and `<id>:prepare` (the method's prepare
     /// stage in full, every light shaded by its smooth lobe) beside every `<id>` variant, and
     /// the report's breakdown table (prepare ms = `<id>:prepare` − `<id>:off`; per-light ms = the
-    /// sweep's slope of `<id>` − `<id>:prepare`; memory of the G-buffer and method textures).
+    /// sweep's slope of `<id>` − `<id>:prepare`; memory of the visibility buffer and method textures).
     #[arg(long)]
     pub breakdown: bool,
     /// Stop after this many newly finished configurations (simulates an interruption; tests).
@@ -161,10 +161,9 @@ impl LightListStats {
 /// GPU memory of a configuration, bytes: what the renderer allocates for it (renderer.rs sizes).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Memory {
-    /// Deferred G-buffer (64 B per pixel); 0 on the forward path.
-    pub gbuffer: u64,
-    /// Deferred material texels (16 B per pixel, scenes with textured materials); else 0.
-    pub material_texels: u64,
+    /// The deferred path's visibility buffer (triangle ids, 4 B per pixel; it replaced the 64 B
+    /// G-buffer); 0 on the forward path.
+    pub visibility: u64,
     /// The scene's methods' precomputed textures (each method once).
     pub method_textures: u64,
     /// Light-culling lists: tiles × (lights + 1) × 4 B.
@@ -346,10 +345,10 @@ fn method_texture_bytes(m: &'static glints_methods::MethodInfo) -> u64 {
 
 /// The memory of rendering `scene` on `path` at `w`×`h` (the renderer's allocation sizes).
 pub fn memory_of(scene: &glints_render::Scene, path: ShadingPath, w: u32, h: u32) -> Memory {
-    use glints_render::gpu_types::{GBUFFER_BYTES_PER_PIXEL, MATERIAL_TEXEL_BYTES, TILE};
+    use glints_render::gpu_types::TILE;
+    let vis_bytes = u64::from(glints_render::renderer::VIS_FORMAT.block_copy_size(None).unwrap_or(4));
     let px = u64::from(w) * u64::from(h);
     let deferred = path == ShadingPath::Deferred;
-    let textured = scene.materials.iter().any(|m| m.textures.as_ref().is_some_and(|t| t.flags() != 0));
     let mut ids: Vec<&'static glints_methods::MethodInfo> = Vec::new();
     for m in &scene.materials {
         if !ids.iter().any(|x| x.id == m.method.id) {
@@ -357,8 +356,7 @@ pub fn memory_of(scene: &glints_render::Scene, path: ShadingPath, w: u32, h: u32
         }
     }
     Memory {
-        gbuffer: if deferred { px * GBUFFER_BYTES_PER_PIXEL } else { 0 },
-        material_texels: if deferred && textured { px * MATERIAL_TEXEL_BYTES } else { 0 },
+        visibility: if deferred { px * vis_bytes } else { 0 },
         method_textures: ids.into_iter().map(method_texture_bytes).sum(),
         light_lists: u64::from(w.div_ceil(TILE) * h.div_ceil(TILE)) * (scene.lights.len() as u64 + 1) * 4,
     }

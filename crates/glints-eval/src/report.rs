@@ -411,9 +411,9 @@ fn breakdown(w: &mut String, f: &BenchFile, paths: &[String], methods: &[String]
 ")?;
         writeln!(
             w,
-            "Scenario 1 plane (1 light): full = `<id>`, off = `<id>:off` (the smooth lobe only), prepare-only = `<id>:prepare` (the method's prepare stage in full, the light shaded by the smooth lobe; its image is the glints-off image). **prepare** = prepare-only − off: the prepare stage. **eval (1 light)** = full − prepare-only. **per light** = the light-count sweep's least-squares slope of full − prepare-only over the light count: what each light's eval costs. Memory: the G-buffer (deferred) and the method's precomputed textures, as allocated.\n"
+            "Scenario 1 plane (1 light): full = `<id>`, off = `<id>:off` (the smooth lobe only), prepare-only = `<id>:prepare` (the method's prepare stage in full, the light shaded by the smooth lobe; its image is the glints-off image). **prepare** = prepare-only − off: the prepare stage. **eval (1 light)** = full − prepare-only. **per light** = the light-count sweep's least-squares slope of full − prepare-only over the light count: what each light's eval costs. Memory: the visibility buffer (deferred, 4 B per pixel) and the method's precomputed textures, as allocated.\n"
         )?;
-        writeln!(w, "| method | full ms | off ms | prepare-only ms | prepare ms | eval (1 light) ms | per light ms | G-buffer MB | method textures MB |\n|---|---|---|---|---|---|---|---|---|")?;
+        writeln!(w, "| method | full ms | off ms | prepare-only ms | prepare ms | eval (1 light) ms | per light ms | visibility MB | method textures MB |\n|---|---|---|---|---|---|---|---|---|")?;
         for id in &ids {
             let get = |m: &str| find(f, "scenario", "1", "plane", m, p);
             let (full, off, prep) = (get(id), get(&format!("{id}:off")), get(&format!("{id}:prepare")));
@@ -434,7 +434,7 @@ fn breakdown(w: &mut String, f: &BenchFile, paths: &[String], methods: &[String]
                 f2(ms(prep) - ms(off)),
                 f2(ms(full) - ms(prep)),
                 f2(slope(&pts)),
-                mem.map(|m| mb(m.gbuffer + m.material_texels)).unwrap_or("—".into()),
+                mem.map(|m| mb(m.visibility)).unwrap_or("—".into()),
                 mem.map(|m| mb(m.method_textures)).unwrap_or("—".into())
             )?;
         }

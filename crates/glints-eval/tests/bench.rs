@@ -182,7 +182,7 @@ fn breakdown_records_and_table_for_every_method() {
         }
         let row = table.lines().find(|l| l.starts_with(&format!("| {} |", m.id))).unwrap_or_else(|| panic!("no breakdown row for {}:\n{table}", m.id));
         let cells: Vec<&str> = row.split('|').map(str::trim).collect();
-        // method, full, off, prepare-only, prepare, eval, per light (no sweep here: —), G-buffer MB, textures MB.
+        // method, full, off, prepare-only, prepare, eval, per light (no sweep here: —), visibility MB, textures MB.
         for (i, what) in [(2, "full"), (3, "off"), (4, "prepare-only"), (5, "prepare"), (6, "eval")] {
             assert!(cells[i].parse::<f64>().is_ok(), "{}: {what} cell `{}` in {row}", m.id, cells[i]);
         }
@@ -196,7 +196,7 @@ fn breakdown_records_and_table_for_every_method() {
         let st = rec.light_stats.unwrap_or_else(|| panic!("{} has no light statistics", rec.key()));
         assert!(st.reaching_per_pixel <= st.per_pixel && st.per_pixel <= rec.lights as f64, "{}: {st:?}", rec.key());
         let mem = rec.memory.unwrap_or_else(|| panic!("{} has no memory", rec.key()));
-        assert_eq!(mem.gbuffer, u64::from(w * h) * 64, "{}", rec.key());
+        assert_eq!(mem.visibility, u64::from(w * h) * 4, "{}", rec.key());
         assert_eq!(mem.light_lists, u64::from(w.div_ceil(16) * h.div_ceil(16)) * (rec.lights as u64 + 1) * 4);
     }
     assert!(md.contains("## Light lists, deferred path"), "light-list section");

@@ -24,14 +24,8 @@ pub fn cull_source() -> String {
 impl CullPipelines {
     pub fn new(gpu: &Gpu, frame_bgl: &wgpu::BindGroupLayout) -> Result<Self> {
         let d = &gpu.device;
-        let c = wgpu::ShaderStages::COMPUTE;
-        let bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("cull"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry { binding: 0, visibility: c, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None }, count: None },
-                wgpu::BindGroupLayoutEntry { binding: 1, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None },
-            ],
-        });
+        // The layout is the table of renderer/bindings.rs (checked against the WGSL there).
+        let bgl = crate::renderer::bindings_layout(d, "cull", &crate::renderer::cull_bindings());
         let module = gpu.shader("cull", &cull_source())?;
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("cull"), bind_group_layouts: &[Some(frame_bgl), Some(&bgl)], immediate_size: 0 });
         let pipeline = |entry: &str| {

@@ -84,7 +84,7 @@ impl Renderer {
         let lists = t.tile_lights.lock().unwrap_or_else(|p| p.into_inner()).clone().ok_or_else(|| Error::new("light statistics: no frame rendered into these targets yet; render one first"))?;
         let d = &self.gpu.device;
         let c = wgpu::ShaderStages::COMPUTE;
-        let bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("light stats"), entries: &[super::depth_entry(0), super::storage_entry(1, c, false)] });
+        let bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("light stats"), entries: &[wgpu::BindGroupLayoutEntry { binding: 0, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None }, super::storage_entry(1, c, false)] });
         let module = self.gpu.shader("light stats", &light_stats_source())?;
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("light stats"), bind_group_layouts: &[Some(&self.frame_bgl), Some(&bgl)], immediate_size: 0 });
         let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("light stats"), layout: Some(&layout), module: &module, entry_point: Some("light_stats"), compilation_options: Default::default(), cache: None });

@@ -507,7 +507,7 @@ fn kemppinen2025_uv_free_ignores_uvs_and_tangent_frame() {
 #[test]
 fn kemppinen2025_uv_free_forward_equals_deferred() {
     // Same glints on both shading paths in the UV-free mode (the UV mode, its default: contract.rs):
-    // the G-buffer must carry the position, its derivatives and the frame precisely enough for
+    // the deferred attribute rebuild must give the position, its derivatives and the frame precisely enough for
     // the grid cells (re-drawn glints give relative L1 of order 1). Compared on linear
     // luminance over pixels both paths cover.
     use glints_render::{FrameSettings, Scene, ShadingPath};

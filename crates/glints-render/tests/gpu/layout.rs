@@ -58,13 +58,95 @@ fn uniform_structs_match_wgsl() {
     check(&module, "Material", size_of::<MaterialGpu>(), offsets!(MaterialGpu: base_color, metallic, alpha, ndf, diffuse, f0_dielectric, seed, glints));
     check(&module, "Frame", size_of::<FrameGpu>(), offsets!(FrameGpu: view_proj, inv_view_proj, eye, light_count, viewport, exposure, tonemap, background, cull_tiles_x));
     check(&module, "Light", size_of::<LightGpu>(), offsets!(LightGpu: position, kind, radiance, range, direction, cos_outer, cos_inner));
-    check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material));
+    check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
     let d = naga::front::wgsl::parse_str(&glints_render::renderer::deferred_source(&methods()[0])).expect("deferred module parses");
-    check(&d, "TileInfo", size_of::<TileInfoGpu>(), offsets!(TileInfoGpu: n_tiles, tiles_x, width, height, method));
-    let g = naga::front::wgsl::parse_str(&glints_render::renderer::gbuffer_source()).expect("gbuffer module parses");
-    let (_, span) = wgsl_struct(&g, "GPixel").unwrap();
-    assert_eq!(u64::from(span), glints_render::gpu_types::GBUFFER_BYTES_PER_PIXEL);
+    check(&d, "TileInfo", size_of::<TileInfoGpu>(), offsets!(TileInfoGpu: n_tiles, tiles_x, width, height, method, material));
+    check(&d, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
+}
+
+/// The WGSL constants of the visibility buffer and of the scene geometry equal the Rust ones
+/// (the bit split, the vertex stride and the material-word flag).
+#[test]
+fn visibility_constants_match_wgsl() {
+    let d = naga::front::wgsl::parse_str(&glints_render::renderer::deferred_source(&methods()[0])).expect("deferred module parses");
+    let konst = |name: &str| -> u32 {
+        let (_, c) = d.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("const {name} not in the lighting module"));
+        match d.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref e => panic!("const {name} is {e:?}, not a u32 literal"),
+        }
+    };
+    assert_eq!(konst("VIS_TRIANGLE_BITS"), glints_render::renderer::VIS_TRIANGLE_BITS);
+    assert_eq!(konst("VIS_TRIANGLE_MASK"), (1u32 << glints_render::renderer::VIS_TRIANGLE_BITS) - 1);
+    assert_eq!(konst("VERTEX_WORDS") as usize * 4, size_of::<glints_render::mesh::Vertex>());
+    assert_eq!(konst("MATERIAL_TEXTURED"), 1 << 31);
+    assert_eq!(konst("NO_MATERIAL"), u32::MAX);
+    // Both other deferred modules parse (classify's set size is composed in).
+    naga::front::wgsl::parse_str(&glints_render::renderer::classify_source()).expect("classify module parses");
+    naga::front::wgsl::parse_str(&glints_render::renderer::visibility_source()).expect("visibility module parses");
 }
 
 // Every method's parameter struct against its table: the contract suite (contract.rs,
 // `contract_wgsl_layout_and_presets`).
+
+/// A binding's kind, as the WGSL declares it.
+fn wgsl_kind(m: &naga::Module, v: &naga::GlobalVariable) -> String {
+    match (&v.space, &m.types[v.ty].inner) {
+        (naga::AddressSpace::Uniform, _) => "uniform".into(),
+        (naga::AddressSpace::Storage { access }, _) => if access.contains(naga::StorageAccess::STORE) { "storage read_write" } else { "storage read" }.into(),
+        (_, naga::TypeInner::Image { class: naga::ImageClass::Sampled { kind, .. }, .. }) => format!("texture {kind:?}").to_lowercase(),
+        (_, naga::TypeInner::Image { class: naga::ImageClass::Depth { .. }, .. }) => "texture depth".into(),
+        (_, naga::TypeInner::Image { class: naga::ImageClass::Storage { format, .. }, .. }) => format!("storage texture {format:?}").to_lowercase(),
+        (_, naga::TypeInner::Sampler { .. }) => "sampler".into(),
+        (s, t) => format!("{s:?} {t:?}"),
+    }
+}
+
+/// The same, as the Rust layout declares it.
+fn rust_kind(e: &wgpu::BindGroupLayoutEntry) -> String {
+    match e.ty {
+        wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, .. } => "uniform".into(),
+        wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, .. } => if read_only { "storage read" } else { "storage read_write" }.into(),
+        wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Uint, .. } => "texture uint".into(),
+        wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Sint, .. } => "texture sint".into(),
+        wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { .. }, .. } => "texture float".into(),
+        wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, .. } => "texture depth".into(),
+        wgpu::BindingType::StorageTexture { format, .. } => format!("storage texture {format:?}").to_lowercase(),
+        wgpu::BindingType::Sampler(_) => "sampler".into(),
+        ref t => format!("{t:?}"),
+    }
+}
+
+/// Every `@group(group)` variable of `src` against the Rust table, both ways.
+fn check_bindings(what: &str, src: &str, group: u32, rust: &[wgpu::BindGroupLayoutEntry]) {
+    let m = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{what}: {}", e.emit_to_string(src)));
+    let mut wgsl: Vec<(u32, String)> = m.global_variables.iter().filter_map(|(_, v)| v.binding.as_ref().filter(|b| b.group == group).map(|b| (b.binding, wgsl_kind(&m, v)))).collect();
+    let mut ours: Vec<(u32, String)> = rust.iter().map(|e| (e.binding, rust_kind(e))).collect();
+    wgsl.sort();
+    ours.sort();
+    assert_eq!(wgsl, ours, "{what}, group {group}: WGSL (left) and the Rust layout (right) differ");
+}
+
+#[test]
+fn bindings_match_wgsl() {
+    use glints_render::renderer::*;
+    check_bindings("cull", &cull_source(), 0, &frame_bindings());
+    check_bindings("cull", &cull_source(), 1, &cull_bindings());
+    check_bindings("classify", &classify_source(), 0, &frame_bindings());
+    check_bindings("classify", &classify_source(), 1, &classify_bindings());
+    check_bindings("visibility", &visibility_source(), 0, &frame_bindings());
+    check_bindings("visibility", &visibility_source(), 2, &object_bindings());
+    check_bindings("tonemap", &tonemap_source(), 0, &tonemap_bindings());
+    for m in methods() {
+        check_bindings(&format!("forward/{}", m.id), &forward_source(m), 0, &frame_bindings());
+        check_bindings(&format!("forward/{}", m.id), &forward_source(m), 2, &object_bindings());
+        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 0, &frame_bindings());
+        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 2, &lighting_bindings());
+    }
+    // The check can fail: a table with one binding's kind changed differs.
+    let mut wrong = classify_bindings();
+    wrong[2] = frame_bindings()[0];
+    wrong[2].binding = 2;
+    let r = std::panic::catch_unwind(|| check_bindings("classify", &classify_source(), 1, &wrong));
+    assert!(r.is_err(), "a uniform in place of the tile lists went unnoticed");
+}
