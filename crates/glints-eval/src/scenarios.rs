@@ -100,7 +100,7 @@ impl Variant {
 fn glinty(name: &str, color: [f32; 3], metallic: f32, alpha: f32, seed: u32) -> Material {
     let method = glints_methods::method("none").expect("`none` is always registered");
     let base = BaseMaterial { base_color: color, metallic, alpha: [alpha, alpha], seed, ..BaseMaterial::default() };
-    Material { name: name.into(), base, method, preset: "default".into(), params: method.defaults(), glinty: true, glints_on: true, textures: None }
+    Material { name: name.into(), base, method, preset: "default".into(), params: method.defaults(), glinty: true, glints_on: true, textures: None, uv_less: false }
 }
 
 fn obj(mesh: MeshKind, material: usize, pos: Vec3, scale: f32) -> Object {

@@ -89,6 +89,10 @@ pub struct MethodInfo {
     /// Presets besides `default` (which is the table's defaults).
     pub presets: &'static [PresetDef],
     pub resources: &'static [ResourceDesc],
+    /// Whether its glints are placed by the surface's UVs (TEXCOORD_0). On a glTF mesh without
+    /// UVs (all 0) such a method falls back: to its UV-free mode where its table has a `uv_free`
+    /// parameter, else to glints off (`Material::uv_less` in glints-render).
+    pub uses_uv: bool,
 }
 
 impl MethodInfo {
@@ -117,7 +121,14 @@ impl MethodInfo {
             params_size: std::mem::size_of::<P>(),
             presets,
             resources: &[],
+            uses_uv: false,
         }
+    }
+
+    /// Marks the method as placing its glints by UV (see [`MethodInfo::uses_uv`]).
+    pub const fn with_uv(mut self) -> Self {
+        self.uses_uv = true;
+        self
     }
 
     pub fn defaults(&self) -> ParamValues {
@@ -222,6 +233,15 @@ pub fn method(id: &str) -> Result<&'static MethodInfo, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn uses_uv_matches_whether_the_wgsl_reads_the_surface_uv() {
+        // The UV-less fallback of glTF meshes (glints-render scene.rs) trusts this flag.
+        for m in methods() {
+            let reads = ["s.uv", "s.duv_dx", "s.duv_dy"].iter().any(|f| m.wgsl.contains(f));
+            assert_eq!(m.uses_uv, reads, "{}: uses_uv is {} but its WGSL {} the surface UV", m.id, m.uses_uv, if reads { "reads" } else { "never reads" });
+        }
+    }
 
     #[test]
     fn ids_are_unique_and_follow_the_convention() {

@@ -42,7 +42,7 @@ fn material(name: &str, method: &'static MethodInfo, color: [f32; 3], metallic: 
     let base = BaseMaterial { base_color: color, metallic, alpha: [alpha, alpha], seed, ..BaseMaterial::default() };
     // "default" always exists (the documented defaults); a failure here is a registry bug.
     let params = method.preset("default").unwrap_or_else(|_| method.defaults());
-    Material { name: name.into(), base, method, preset: "default".into(), params, glinty, glints_on: true, textures: None }
+    Material { name: name.into(), base, method, preset: "default".into(), params, glinty, glints_on: true, textures: None, uv_less: false }
 }
 
 fn object(mesh: MeshKind, material: usize, pos: Vec3, yaw_deg: f32, scale: Vec3) -> Object {

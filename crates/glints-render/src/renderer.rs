@@ -586,7 +586,7 @@ impl Renderer {
         let mut materials = Vec::new();
         for m in &scene.materials {
             m.base.validate().map_err(|e| Error::new(format!("material `{}`: {e}", m.name)))?;
-            let mat = buf("material", bytemuck::bytes_of(&m.base.to_gpu(m.glints_on)), B::UNIFORM);
+            let mat = buf("material", bytemuck::bytes_of(&m.base.to_gpu(m.glints_active())), B::UNIFORM);
             let params = buf("params", &m.params.to_bytes(), B::UNIFORM);
             let mg = self.method_gpu(m.method)?;
             let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: mat.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: params.as_entire_binding() }];
@@ -595,27 +595,27 @@ impl Renderer {
                 resource: wgpu::BindingResource::TextureView(v),
             }));
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("material"), layout: &mg.layout, entries: &entries });
-            self.forward_pipeline(m.method, m.glints_on)?;
+            self.forward_pipeline(m.method, m.glints_active())?;
             let textures = crate::textures::bind_group(&self.gpu, &self.tex_bgl, m.textures.as_deref());
-            materials.push(GpuMaterial { method: m.method, glints_on: m.glints_on, bind_group, textures });
+            materials.push(GpuMaterial { method: m.method, glints_on: m.glints_active(), bind_group, textures });
         }
         // Deferred: every material's data as storage arrays, indexed by the G-buffer's material index.
-        let mat_gpu: Vec<glints_methods::MaterialGpu> = scene.materials.iter().map(|m| m.base.to_gpu(m.glints_on)).collect();
+        let mat_gpu: Vec<glints_methods::MaterialGpu> = scene.materials.iter().map(|m| m.base.to_gpu(m.glints_active())).collect();
         let materials_storage = buf("materials", bytemuck::cast_slice(&mat_gpu), B::STORAGE);
-        let mm: Vec<u32> = scene.materials.iter().map(|m| pipeline_slot(m.method, m.glints_on)).collect();
+        let mm: Vec<u32> = scene.materials.iter().map(|m| pipeline_slot(m.method, m.glints_active())).collect();
         if scene.materials.iter().any(|m| method_index(m.method) as usize >= MAX_METHODS / 2) {
             return Err(Error::new(format!("the deferred path classifies at most {} methods (each with glints on and off)", MAX_METHODS / 2)));
         }
         let material_method = buf("material method", bytemuck::cast_slice(&mm), B::STORAGE);
         let mut deferred_methods: Vec<DeferredMethod> = Vec::new();
         for m in &scene.materials {
-            if deferred_methods.iter().any(|x| x.method.id == m.method.id && x.glints_on == m.glints_on) {
+            if deferred_methods.iter().any(|x| x.method.id == m.method.id && x.glints_on == m.glints_active()) {
                 continue;
             }
             // The glints-on and glints-off pipelines of one method read the same group 1.
             if let Some(twin) = deferred_methods.iter().find(|x| x.method.id == m.method.id) {
                 let bind_group = twin.bind_group.clone();
-                deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_on, index: pipeline_slot(m.method, m.glints_on), bind_group });
+                deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_active(), index: pipeline_slot(m.method, m.glints_active()), bind_group });
                 continue;
             }
             let mg = self.method_gpu(m.method)?;
@@ -631,7 +631,7 @@ impl Renderer {
             let mut entries = vec![entry(0, materials_storage.as_entire_binding()), entry(1, params.as_entire_binding())];
             entries.extend(mg.views.iter().enumerate().map(|(i, v)| entry(crate::resources::FIRST_RESOURCE_BINDING + i as u32, wgpu::BindingResource::TextureView(v))));
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("deferred material"), layout: &mg.deferred_layout, entries: &entries });
-            deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_on, index: pipeline_slot(m.method, m.glints_on), bind_group });
+            deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_active(), index: pipeline_slot(m.method, m.glints_active()), bind_group });
         }
         let mut objects = Vec::new();
         for o in &scene.objects {

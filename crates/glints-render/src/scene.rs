@@ -94,6 +94,13 @@ pub struct Material {
     /// Base colour / metallic-roughness / normal textures (glTF materials), multiplying the
     /// base material's factors.
     pub textures: Option<std::sync::Arc<crate::textures::MaterialTextures>>,
+    /// Drawn on glTF meshes without TEXCOORD_0 (their UVs are all 0). A method that places its
+    /// glints by UV (`MethodInfo::uses_uv`) would show nothing there (deliot2023, zirr2016 and
+    /// kemppinen2025 render black), so it falls back: to its UV-free mode where its table has a
+    /// `uv_free` parameter (kemppinen2025), else to glints off, its smooth lobe
+    /// ([`Material::glints_active`]). The import makes a separate copy of a material for its
+    /// UV-less objects.
+    pub uv_less: bool,
 }
 
 impl Material {
@@ -102,7 +109,30 @@ impl Material {
         self.params = method.preset(preset).map_err(|e| Error::new(e.to_string()))?;
         self.method = method;
         self.preset = preset.to_string();
+        self.apply_uv_fallback();
         Ok(())
+    }
+
+    /// Whether the glint term is drawn: `glints_on`, unless the material is [`uv_less`] and its
+    /// method needs UVs and has no UV-free mode (then its smooth lobe is drawn).
+    ///
+    /// [`uv_less`]: Material::uv_less
+    pub fn glints_active(&self) -> bool {
+        self.glints_on && !(self.uv_less && self.method.uses_uv && self.params.get("uv_free").is_none())
+    }
+
+    /// For a [`uv_less`](Material::uv_less) material whose method places glints by UV: turns the
+    /// method's UV-free mode on where it has one, and says which fallback is taken (None: no
+    /// fallback needed).
+    pub fn apply_uv_fallback(&mut self) -> Option<String> {
+        if !self.uv_less || !self.method.uses_uv {
+            return None;
+        }
+        let what = format!("material `{}` with {} on a mesh without TEXCOORD_0", self.name, self.method.id);
+        if self.params.set("uv_free", 1.0).is_ok() {
+            return Some(format!("{what}: its UV-free mode is used there (uv_free = 1)"));
+        }
+        Some(format!("{what}: the method needs UVs, so its glints are off there (the smooth lobe is drawn); add TEXCOORD_0 to the mesh for glints"))
     }
 }
 
@@ -241,6 +271,7 @@ impl Scene {
                     glinty: true,
                     glints_on: true,
                     textures: None,
+                    uv_less: false,
                 },
             };
             // The file's textures stay with its material, also where a scene file attaches a
@@ -250,6 +281,10 @@ impl Scene {
         }
         let default_mat = self.materials.len();
         let mut need_default = false;
+        // Objects on meshes without UVs get a UV-less copy of their material (made once per
+        // material), whose method falls back (`Material::uv_less`).
+        let mut uv_less_copy: std::collections::HashMap<usize, usize> = std::collections::HashMap::new();
+        let mut objects = Vec::new();
         for o in g.objects {
             let material = match o.material {
                 Some(i) => mat_base + i,
@@ -258,11 +293,26 @@ impl Scene {
                     default_mat
                 }
             };
-            self.objects.push(Object { mesh: MeshKind::Imported(mesh_base + o.mesh as u32), transform: o.transform, material });
+            objects.push((o.mesh, o.transform, material, g.mesh_has_uv.get(o.mesh).copied().unwrap_or(true)));
         }
         if need_default {
             let none = &glints_methods::methods()[0];
-            self.materials.push(Material { name: "gltf-default".into(), base: BaseMaterial::default(), method: none, preset: "default".into(), params: none.defaults(), glinty: true, glints_on: true, textures: None });
+            self.materials.push(Material { name: "gltf-default".into(), base: BaseMaterial::default(), method: none, preset: "default".into(), params: none.defaults(), glinty: true, glints_on: true, textures: None, uv_less: false });
+        }
+        for (mesh, transform, mut material, has_uv) in objects {
+            if !has_uv {
+                material = *uv_less_copy.entry(material).or_insert_with(|| {
+                    let mut m = self.materials[material].clone();
+                    m.name = format!("{} (no UV)", m.name);
+                    m.uv_less = true;
+                    if let Some(note) = m.apply_uv_fallback() {
+                        eprintln!("note: glTF file {}: {note}", path.display());
+                    }
+                    self.materials.push(m);
+                    self.materials.len() - 1
+                });
+            }
+            self.objects.push(Object { mesh: MeshKind::Imported(mesh_base + mesh as u32), transform, material });
         }
         Ok(())
     }
@@ -294,6 +344,9 @@ impl Scene {
     pub fn set_method(&mut self, method: &'static MethodInfo, preset: &str) -> Result<()> {
         for m in self.materials.iter_mut().filter(|m| m.glinty) {
             m.set_method(method, preset)?;
+            if let Some(note) = m.apply_uv_fallback() {
+                eprintln!("note: {note}");
+            }
         }
         Ok(())
     }
@@ -413,7 +466,7 @@ impl MaterialDesc {
         let preset = self.preset.clone().unwrap_or_else(|| "default".into());
         let mut params = method.preset(&preset).map_err(|e| e.to_string())?;
         params.apply_toml(&self.params).map_err(|e| e.to_string())?;
-        Ok(Material { name: self.name.clone(), base, method, preset, params, glinty: self.glinty.unwrap_or(true), glints_on: true, textures: None })
+        Ok(Material { name: self.name.clone(), base, method, preset, params, glinty: self.glinty.unwrap_or(true), glints_on: true, textures: None, uv_less: false })
     }
 }
 

@@ -76,7 +76,8 @@ pub const INFO: MethodInfo = MethodInfo::new::<Chermain2020Params>(
     "Chermain2020Pixel",
     &PRESETS,
 )
-.with_resources(&RESOURCES);
+.with_resources(&RESOURCES)
+.with_uv();
 
 #[cfg(test)]
 mod tests {

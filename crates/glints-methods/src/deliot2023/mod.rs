@@ -88,7 +88,8 @@ pub const INFO: MethodInfo = MethodInfo::new::<Deliot2023Params>(
     "Deliot2023Pixel",
     PRESETS,
 )
-.with_resources(&[noise::RESOURCE]);
+.with_resources(&[noise::RESOURCE])
+.with_uv();
 
 #[cfg(test)]
 mod tests {

@@ -61,7 +61,8 @@ pub const INFO: MethodInfo = MethodInfo::new::<Kemppinen2025Params>(
     include_str!("kemppinen2025.wgsl"),
     "Kemppinen2025Pixel",
     PRESETS,
-);
+)
+.with_uv();
 
 #[cfg(test)]
 mod tests {

@@ -56,7 +56,8 @@ pub const INFO: MethodInfo = MethodInfo::new::<Zirr2016Params>(
     include_str!("zirr2016.wgsl"),
     "Zirr2016Pixel",
     PRESETS,
-);
+)
+.with_uv();
 
 #[cfg(test)]
 mod tests {

@@ -206,3 +206,38 @@ fn broken_gltf_textures_are_refused_with_their_name() {
     let t = s.materials[0].textures.as_ref().unwrap();
     assert!(t.base_color.is_none() && t.metallic_roughness.is_some(), "TEXCOORD_1 texture should be left out");
 }
+
+/// Issue 15, point 5: a cube mesh without TEXCOORD_0 rendered with each UV-based method is lit
+/// (it was exactly black with deliot2023, zirr2016 and kemppinen2025): deliot2023 and zirr2016
+/// fall back to their smooth lobe, kemppinen2025 to its UV-free mode. Its mean radiance is
+/// compared with the plain (`none`) cube's.
+#[test]
+fn gltf_missing_uv_glints_visible() {
+    let text = std::fs::read_to_string(asset("two-cubes.gltf")).unwrap();
+    let no_uv = text.replacen("\"NORMAL\": 1,\n      \"TEXCOORD_0\": 2", "\"NORMAL\": 1", 1);
+    assert_ne!(text, no_uv, "the cube mesh's TEXCOORD_0 was not removed");
+    let dir = std::env::temp_dir().join(format!("glints-gltf-nouv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("no-uv.gltf");
+    std::fs::write(&p, no_uv).unwrap();
+    let r = renderer();
+    let red = |o: &glints_render::RenderOutput| -> (usize, f32) {
+        let px: Vec<f32> = o.hdr.iter().filter(|p| p[3] > 0.0 && p[0] > 3.0 * p[2] && luminance(**p) > 1e-4).map(|p| luminance(*p)).collect();
+        (px.len(), px.iter().sum::<f32>() / px.len().max(1) as f32)
+    };
+    for path in [ShadingPath::Forward, ShadingPath::Deferred] {
+        let s = FrameSettings { path, ..Default::default() };
+        let mut scene = Scene::load(p.to_str().unwrap()).unwrap();
+        let (n0, l0) = red(&r.render_scene(&scene, 96, 96, &s).unwrap());
+        assert!(n0 > 100, "{path:?}: the plain cubes show only {n0} red pixels");
+        for id in ["deliot2023", "zirr2016", "kemppinen2025"] {
+            scene.set_method(glints_methods::method(id).unwrap(), "default").unwrap();
+            let o = r.render_scene(&scene, 96, 96, &s).unwrap();
+            assert!(o.hdr.iter().all(|p| p.iter().all(|c| c.is_finite())), "{path:?} {id}: non-finite radiance");
+            let (n, l) = red(&o);
+            eprintln!("no-UV cubes {path:?} {id}: {n} red pixels, mean luminance {l:.4} (none: {n0}, {l0:.4})");
+            assert!(n > n0 * 8 / 10, "{path:?} {id}: only {n} of the {n0} cube pixels are lit (black cubes)");
+            assert!(l > 0.5 * l0 && l < 2.0 * l0, "{path:?} {id}: mean luminance {l} against {l0} for the plain cubes");
+        }
+    }
+}
