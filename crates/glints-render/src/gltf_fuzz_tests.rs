@@ -222,7 +222,9 @@ fn check_scene(s: &GltfScene) -> std::result::Result<(), String> {
     for (mi, m) in s.meshes.iter().enumerate() {
         for (i, v) in m.vertices.iter().enumerate() {
             let (p, n, t) = (Vec3::from(v.position), Vec3::from(v.normal), Vec3::from_slice(&v.tangent[..3]));
-            if !(p.abs().max_element() <= MAX_COORD) || !Vec2::from(v.uv).is_finite() || !((n.length() - 1.0).abs() < 1e-3) || !((t.length() - 1.0).abs() < 1e-3) || v.tangent[3].abs() != 1.0 {
+            // `within` is false for NaN.
+            let within = |x: f32, bound: f32| x.abs() <= bound;
+            if !within(p.abs().max_element(), MAX_COORD) || !Vec2::from(v.uv).is_finite() || !within(n.length() - 1.0, 1e-3) || !within(t.length() - 1.0, 1e-3) || v.tangent[3].abs() != 1.0 {
                 return Err(format!("mesh {mi} vertex {i}: {v:?}"));
             }
         }

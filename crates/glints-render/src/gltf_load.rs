@@ -251,7 +251,7 @@ pub fn load_slice(bytes: &[u8], dir: &Path, name: &str, opened: &mut Vec<PathBuf
                 for &(mi, mat) in &prim_mesh[mesh.index()] {
                     let (lo, hi) = mesh_bounds[mi];
                     let far = corners(lo, hi).map(|c| world.transform_point3(c).abs().max_element()).into_iter().fold(0.0f32, f32::max);
-                    if !(far <= MAX_COORD) {
+                    if far.is_nan() || far > MAX_COORD {
                         return Err(err(format!("node {ni}: its transform puts mesh {} primitive up to {far:e} m from the origin, beyond the ±{MAX_COORD:e} m supported; scale or re-centre the scene", mesh.index())));
                     }
                     out.objects.push(GltfObject { mesh: mi, transform: world, material: mat });
@@ -535,7 +535,7 @@ fn check_attribute(prim: &gltf::Primitive, sem: gltf::Semantic, label: &str) -> 
 
 /// The first element of an attribute with a non-finite value, or with a value beyond `bound`.
 fn check_floats<const K: usize>(v: &[[f32; K]], bound: f32, label: &str, accessor: Option<usize>, fix: &str) -> std::result::Result<(), String> {
-    let Some(i) = v.iter().position(|e| e.iter().any(|x| !(x.abs() <= bound))) else { return Ok(()) };
+    let Some(i) = v.iter().position(|e| e.iter().any(|x| x.is_nan() || x.abs() > bound)) else { return Ok(()) };
     let acc = accessor.map_or(String::new(), |a| format!(" (accessor {a})"));
     let why = if v[i].iter().all(|x| x.is_finite()) { format!("beyond ±{bound:e}") } else { "not finite".into() };
     Err(format!("{label}{acc} element {i} is {:?}, {why}; {fix}", v[i]))
@@ -576,7 +576,7 @@ fn read_primitive(prim: &gltf::Primitive, buffers: &[Vec<u8>], ignored: &mut Vec
             uv.into_iter().map(Vec2::from).collect()
         }
         None => {
-            ignored.push("a primitive without TEXCOORD_0 (its UVs are 0: UV-based glint methods fall back there, see the notes below)".into());
+            ignored.push("a primitive without TEXCOORD_0 (its UVs are 0: a UV-based glint method on it uses its UV-free mode or its smooth lobe; see docs/scene-format.md)".into());
             vec![Vec2::ZERO; n]
         }
     };
@@ -757,7 +757,7 @@ pub fn accumulated_tangents(p: &[Vec3], n: &[Vec3], uv: &[Vec2], idx: &[u32]) ->
         let (e1, e2) = (p[i[1]] - p[i[0]], p[i[2]] - p[i[0]]);
         let (d1, d2) = (uv[i[1]] - uv[i[0]], uv[i[2]] - uv[i[0]]);
         let det = d1.perp_dot(d2);
-        if !(det.abs() > 0.0) {
+        if det.is_nan() || det == 0.0 {
             continue;
         }
         // T = (e1 d2.y - e2 d1.y) / det; multiplied by |det| instead (a weight by UV area),
