@@ -431,6 +431,8 @@ fn gltf_buffer_file_reads_exactly_byte_length() {
     std::fs::write(dir.join("short.gltf"), with_buffer_uri(&cubes(), "short.bin")).unwrap();
     let e = load_bounded(&dir.join("short.gltf")).0.map(|_| ()).unwrap_err();
     assert!(e.contains("short.bin") && e.contains("500 bytes") && e.contains("980"), "{e}");
+    // The sparse 4 GiB file is not left in the temp folder.
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 // --- point 4: URIs inside the folder ---
