@@ -275,6 +275,10 @@ pub struct MethodInfo {
     pub resources: &'static [ResourceDesc],
     /// What it promises and how the tools treat it.
     pub contract: Contract,
+    /// Whether its glints are placed by the surface's UVs (TEXCOORD_0). On a glTF mesh without
+    /// UVs (all 0) such a method falls back: to its UV-free mode where its table has a `uv_free`
+    /// parameter, else to glints off (`Material::uv_less` in glints-render).
+    pub uses_uv: bool,
 }
 
 impl MethodInfo {
@@ -305,7 +309,14 @@ impl MethodInfo {
             presets,
             resources: &[],
             contract,
+            uses_uv: false,
         }
+    }
+
+    /// Marks the method as placing its glints by UV (see [`MethodInfo::uses_uv`]).
+    pub const fn with_uv(mut self) -> Self {
+        self.uses_uv = true;
+        self
     }
 
     pub fn defaults(&self) -> ParamValues {
@@ -475,6 +486,15 @@ pub fn method(id: &str) -> Result<&'static MethodInfo, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn uses_uv_matches_whether_the_wgsl_reads_the_surface_uv() {
+        // The UV-less fallback of glTF meshes (glints-render scene.rs) trusts this flag.
+        for m in methods() {
+            let reads = ["s.uv", "s.duv_dx", "s.duv_dy"].iter().any(|f| m.wgsl.contains(f));
+            assert_eq!(m.uses_uv, reads, "{}: uses_uv is {} but its WGSL {} the surface UV", m.id, m.uses_uv, if reads { "reads" } else { "never reads" });
+        }
+    }
 
     #[test]
     fn ids_are_unique_and_follow_the_convention() {

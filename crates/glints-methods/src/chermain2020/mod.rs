@@ -102,7 +102,8 @@ pub const INFO: MethodInfo = MethodInfo::new::<Chermain2020Params>(
         viewer_default: false,
     },
 )
-.with_resources(&RESOURCES);
+.with_resources(&RESOURCES)
+.with_uv();
 
 #[cfg(test)]
 mod tests {

@@ -110,7 +110,8 @@ pub const INFO: MethodInfo = MethodInfo::new::<Deliot2023Params>(
         viewer_default: true,
     },
 )
-.with_resources(&[noise::RESOURCE]);
+.with_resources(&[noise::RESOURCE])
+.with_uv();
 
 #[cfg(test)]
 mod tests {

@@ -82,7 +82,8 @@ pub const INFO: MethodInfo = MethodInfo::new::<Kemppinen2025Params>(
         bench_variants: &[],
         viewer_default: false,
     },
-);
+)
+.with_uv();
 
 #[cfg(test)]
 mod tests {

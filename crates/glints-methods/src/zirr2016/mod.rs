@@ -82,7 +82,8 @@ pub const INFO: MethodInfo = MethodInfo::new::<Zirr2016Params>(
         bench_variants: &[],
         viewer_default: false,
     },
-);
+)
+.with_uv();
 
 #[cfg(test)]
 mod tests {

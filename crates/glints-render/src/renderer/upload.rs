@@ -150,7 +150,7 @@ impl Renderer {
         let mut materials = Vec::new();
         for m in &scene.materials {
             m.base.validate().map_err(|e| Error::new(format!("material `{}`: {e}", m.name)))?;
-            let mat = buf("material", bytemuck::bytes_of(&m.base.to_gpu(m.glints_on)), B::UNIFORM);
+            let mat = buf("material", bytemuck::bytes_of(&m.base.to_gpu(m.glints_active())), B::UNIFORM);
             let params = buf("params", &m.params.to_bytes(), B::UNIFORM);
             let mg = self.method_gpu(m.method)?;
             let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: mat.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: params.as_entire_binding() }];
@@ -159,15 +159,15 @@ impl Renderer {
                 resource: wgpu::BindingResource::TextureView(v),
             }));
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("material"), layout: &mg.layout, entries: &entries });
-            self.forward_pipeline(m.method, m.glints_on)?;
+            self.forward_pipeline(m.method, m.glints_active())?;
             let textures = crate::textures::bind_group(&self.gpu, &self.tex_bgl, m.textures.as_deref());
-            materials.push(GpuMaterial { method: m.method, glints_on: m.glints_on, bind_group, textures });
+            materials.push(GpuMaterial { method: m.method, glints_on: m.glints_active(), bind_group, textures });
         }
         let textured: Vec<bool> = scene.materials.iter().map(|m| m.textures.as_ref().is_some_and(|t| t.flags() != 0)).collect();
         // Deferred: every material's data as storage arrays, indexed by the object's material.
-        let mat_gpu: Vec<glints_methods::MaterialGpu> = scene.materials.iter().map(|m| m.base.to_gpu(m.glints_on)).collect();
+        let mat_gpu: Vec<glints_methods::MaterialGpu> = scene.materials.iter().map(|m| m.base.to_gpu(m.glints_active())).collect();
         let materials_storage = buf("materials", bytemuck::cast_slice(&mat_gpu), B::STORAGE);
-        let mut mm: Vec<u32> = scene.materials.iter().zip(&textured).map(|(m, &t)| pipeline_slot(m.method, m.glints_on) | if t { MATERIAL_TEXTURED } else { 0 }).collect();
+        let mut mm: Vec<u32> = scene.materials.iter().zip(&textured).map(|(m, &t)| pipeline_slot(m.method, m.glints_active()) | if t { MATERIAL_TEXTURED } else { 0 }).collect();
         if mm.is_empty() {
             mm.push(0); // storage buffers cannot be empty
         }
@@ -176,7 +176,7 @@ impl Renderer {
         for (mi, m) in scene.materials.iter().enumerate() {
             // This material's dispatch: its own if textured, else its slot's untextured one.
             let dispatch = if textured[mi] { (mi as u32, mi) } else { (NO_MATERIAL, mi) };
-            if let Some(x) = deferred_methods.iter_mut().find(|x| x.method.id == m.method.id && x.glints_on == m.glints_on) {
+            if let Some(x) = deferred_methods.iter_mut().find(|x| x.method.id == m.method.id && x.glints_on == m.glints_active()) {
                 if !x.dispatches.iter().any(|(k, _)| *k == dispatch.0) {
                     x.dispatches.push(dispatch);
                 }
@@ -185,7 +185,7 @@ impl Renderer {
             // The glints-on and glints-off pipelines of one method read the same group 1.
             if let Some(twin) = deferred_methods.iter().find(|x| x.method.id == m.method.id) {
                 let bind_group = twin.bind_group.clone();
-                deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_on, index: pipeline_slot(m.method, m.glints_on), bind_group, dispatches: vec![dispatch] });
+                deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_active(), index: pipeline_slot(m.method, m.glints_active()), bind_group, dispatches: vec![dispatch] });
                 continue;
             }
             let mg = self.method_gpu(m.method)?;
@@ -201,7 +201,7 @@ impl Renderer {
             let mut entries = vec![entry(0, materials_storage.as_entire_binding()), entry(1, params.as_entire_binding())];
             entries.extend(mg.views.iter().enumerate().map(|(i, v)| entry(crate::resources::FIRST_RESOURCE_BINDING + i as u32, wgpu::BindingResource::TextureView(v))));
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("deferred material"), layout: &mg.deferred_layout, entries: &entries });
-            deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_on, index: pipeline_slot(m.method, m.glints_on), bind_group, dispatches: vec![dispatch] });
+            deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_active(), index: pipeline_slot(m.method, m.glints_active()), bind_group, dispatches: vec![dispatch] });
         }
         // Draw order: grouped by pipeline (fewer switches); an object's draw index is its place here.
         let mut order: Vec<usize> = (0..scene.objects.len()).collect();
