@@ -19,7 +19,7 @@ pub struct BenchArgs {
     #[arg(long, default_value = "all", value_delimiter = ',')]
     pub scenario: Vec<String>,
     /// Image size WIDTHxHEIGHT in pixels.
-    #[arg(long, default_value = "3840x2160")]
+    #[arg(long, default_value = "3840x2160", allow_hyphen_values = true)]
     pub size: String,
     /// Timed frames per configuration (scenario 3: the 31 s camera loop at 31 s / N steps).
     #[arg(long, default_value_t = 100)]
@@ -171,17 +171,12 @@ pub struct Summary {
 }
 
 pub fn parse_size(s: &str) -> Result<(u32, u32)> {
-    let bad = || anyhow!("--size `{s}`: expected WIDTHxHEIGHT in pixels, e.g. --size 3840x2160");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
-    if w == 0 || h == 0 {
-        return Err(bad());
-    }
-    Ok((w, h))
+    Ok(glints_render::renderer::parse_size(s, "3840x2160")?)
 }
 
 /// The configurations of these options, in run order.
 pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
+    parse_size(&a.size)?;
     let mut sc: Vec<&str> = Vec::new();
     for s in &a.scenario {
         match s.trim() {
@@ -238,6 +233,11 @@ pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
             }
         }
     }
+    // Output files need their folder (checked before any GPU work; files are written atomically).
+    glints_render::output::check_out_dir(&a.json)?;
+    if let Some(rp) = &a.report {
+        glints_render::output::check_out_dir(rp)?;
+    }
     Ok(out)
 }
 
@@ -266,10 +266,14 @@ pub fn read_sidecar(path: &Path) -> Result<(Vec<Header>, Vec<Record>)> {
     Ok((headers, records))
 }
 
+/// Appends one line to the `--resume` sidecar. The one file not written through
+/// `write_atomic`: it is append-only by design (each finished configuration is kept at once,
+/// and synced, so an interrupted run resumes from there); a torn last line from a crash is
+/// skipped when it is read back (`read_sidecar` ignores lines that are not JSON).
 fn append(path: &Path, tag: &str, value: &impl Serialize) -> Result<()> {
-    let mut f = std::fs::OpenOptions::new().create(true).append(true).open(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut f = std::fs::OpenOptions::new().create(true).append(true).open(path).with_context(|| format!("writing {}", path.display()))?;
     let line = serde_json::to_string(&serde_json::json!({ tag: value }))?;
-    writeln!(f, "{line}").and_then(|_| f.sync_data()).with_context(|| format!("cannot write {}", path.display()))
+    writeln!(f, "{line}").and_then(|_| f.sync_data()).with_context(|| format!("writing {}", path.display()))
 }
 
 /// UTC date and time of now, ISO 8601 (no calendar crate: days to civil, H. Hinnant's algorithm).
@@ -360,6 +364,7 @@ pub fn run(r: Option<&Renderer>, a: &BenchArgs, command: &str) -> Result<Summary
         let r = r.ok_or_else(|| anyhow!("glints bench needs a GPU adapter"))?;
         glints_render::renderer::check_size(&r.gpu, w, h)?;
         if a.path != "forward" {
+            glints_render::renderer::check_deferred_backend(r.gpu.info.backend)?;
             glints_render::renderer::check_deferred_size(&r.gpu, w, h)?;
         }
         let header = Header { adapter: adapter_of(r), size: [w, h], date: now_utc(), command: command.into(), timing: timing_of(r), frames: a.frames, warmup: a.warmup };
@@ -413,11 +418,11 @@ pub fn run(r: Option<&Renderer>, a: &BenchArgs, command: &str) -> Result<Summary
     }
     let file = merge(&side)?;
     let text = serde_json::to_string_pretty(&file)?;
-    std::fs::write(&a.json, text).with_context(|| format!("cannot write {}", a.json.display()))?;
-    println!("wrote {} ({} results, {}x{}, {})", a.json.display(), file.results.len(), file.size[0], file.size[1], file.adapter.name);
+    glints_render::output::write_bytes_atomic(&a.json, text.as_bytes())?;
+    glints_methods::outln!("wrote {} ({} results, {}x{}, {})", a.json.display(), file.results.len(), file.size[0], file.size[1], file.adapter.name);
     if let Some(rp) = &a.report {
         let files = crate::report::write(&file, rp)?;
-        println!("wrote {} and {} plots", rp.display(), files.len());
+        glints_methods::outln!("wrote {} and {} plots", rp.display(), files.len());
     }
     Ok(summary)
 }

@@ -112,7 +112,7 @@ impl Frame {
         }
     }
     fn save(self, path: &Path) -> Result<()> {
-        self.img.save(path).map_err(|e| anyhow!("cannot write {}: {e}", path.display()))
+        glints_render::output::save_image(path, &image::DynamicImage::ImageRgb8(self.img), image::ImageFormat::Png).map_err(|e| anyhow!("{e}"))
     }
 }
 

@@ -5,7 +5,7 @@
 use crate::bench::{BenchFile, Record};
 use crate::plot;
 use crate::stats;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -352,6 +352,6 @@ pub fn write(f: &BenchFile, path: &Path) -> Result<Vec<PathBuf>> {
         plots.push(dir.join(&file));
         writeln!(w, "\n![cost vs light count {p}]({file})\n")?;
     }
-    std::fs::write(path, md).with_context(|| format!("cannot write {}", path.display()))?;
+    glints_render::output::write_bytes_atomic(path, md.as_bytes())?;
     Ok(plots)
 }

@@ -156,7 +156,7 @@ pub fn export_resources(m: &MethodInfo, seed: Option<u64>, dir: &Path) -> Result
         let exr = encode_exr(&d)?;
         let json = serde_json::to_string_pretty(&describe(m, i, r, &d, seed, &exr_name)).map_err(|e| Error(e.to_string()))? + "\n";
         for (name, bytes) in [(&exr_name, exr), (&json_name, json.into_bytes())] {
-            std::fs::write(dir.join(name), bytes).map_err(|e| Error(format!("cannot write {}: {e}", dir.join(name).display())))?;
+            glints_methods::io::write_bytes_atomic(&dir.join(name), &bytes).map_err(|e| Error(e.to_string()))?;
             written.push(name.clone());
         }
     }

@@ -7,6 +7,7 @@
 //! Conventions (tangent frame, units, the `<id>_prepare` / `<id>_eval` contract) are stated
 //! once, at the top of `shaders/common/frame.wgsl`.
 
+pub mod io;
 pub mod lut;
 pub mod material;
 pub mod params;

@@ -132,10 +132,7 @@ impl MethodInfo {
     pub fn preset(&self, name_or_file: &str) -> Result<ParamValues, PresetError> {
         if name_or_file.ends_with(".toml") {
             let path = Path::new(name_or_file);
-            let text = std::fs::read_to_string(path).map_err(|e| PresetError {
-                what: format!("preset file {}", path.display()),
-                why: format!("cannot be read ({e}); check the path"),
-            })?;
+            let text = read_preset_file(path)?;
             return self.preset_from_toml(&text, &format!("preset file {}", path.display()));
         }
         if name_or_file == "default" {
@@ -181,6 +178,31 @@ impl MethodInfo {
         }
         s
     }
+}
+
+/// A text file's bytes as UTF-8, or a message saying where the encoding breaks (a file that
+/// exists but is not UTF-8 is an encoding problem, not a path problem).
+pub fn utf8_text(bytes: Vec<u8>) -> Result<String, String> {
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        format!("is not UTF-8 text (invalid byte 0x{:02x} at byte offset {at}); save it as UTF-8 (TOML files are UTF-8)", e.as_bytes()[at])
+    })
+}
+
+fn read_preset_file(path: &Path) -> Result<String, PresetError> {
+    let what = || format!("preset file {}", path.display());
+    let bytes = std::fs::read(path).map_err(|e| PresetError { what: what(), why: format!("cannot be read ({e}); check the path") })?;
+    utf8_text(bytes).map_err(|why| PresetError { what: what(), why })
+}
+
+/// The method a preset file names with `method = "<id>"` (None where it names none): what
+/// `--preset file.toml` without `--method` uses.
+pub fn preset_file_method(path: &str) -> Result<Option<&'static MethodInfo>, PresetError> {
+    let p = Path::new(path);
+    let what = format!("preset file {}", p.display());
+    let text = read_preset_file(p)?;
+    let file: PresetFile = toml::from_str(&text).map_err(|e| PresetError { what: what.clone(), why: format!("is not a valid preset file: {}", e.message()) })?;
+    file.method.map(|id| method(&id).map_err(|e| PresetError { what, why: format!("names {e}") })).transpose()
 }
 
 #[derive(serde::Deserialize)]

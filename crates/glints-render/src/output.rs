@@ -19,23 +19,48 @@ pub fn kind_of(path: &Path) -> Result<ImageKind> {
     }
 }
 
+pub use glints_methods::io::{Sink, WriteError, write_atomic, write_bytes_atomic};
+
+/// [`write_atomic`] for the renderer's errors ("writing <path>: <why>").
+pub fn write_file<F>(path: &Path, write: F) -> Result<()>
+where
+    F: FnOnce(&mut Sink) -> std::io::Result<()>,
+{
+    write_atomic(path, write).map_err(|e| Error::new(e.to_string()))
+}
+
+/// Encodes an image into the sink; the encoder's error becomes an I/O error for the message.
+fn encode(w: &mut Sink, img: &image::DynamicImage, format: image::ImageFormat) -> std::io::Result<()> {
+    img.write_to(w, format).map_err(|e| match e {
+        image::ImageError::IoError(e) => e,
+        e => std::io::Error::other(e.to_string()),
+    })
+}
+
 pub fn save_png(path: &Path, w: u32, h: u32, px: &[[u8; 4]]) -> Result<()> {
     let img = image::RgbaImage::from_raw(w, h, px.iter().flatten().copied().collect()).ok_or_else(|| Error::new("image buffer size mismatch"))?;
-    img.save_with_format(path, image::ImageFormat::Png).map_err(|e| Error::new(format!("cannot write {}: {e}", path.display())))
+    save_image(path, &image::DynamicImage::ImageRgba8(img), image::ImageFormat::Png)
 }
 
 pub fn save_exr(path: &Path, w: u32, h: u32, px: &[[f32; 4]]) -> Result<()> {
     let img = image::Rgba32FImage::from_raw(w, h, px.iter().flatten().copied().collect()).ok_or_else(|| Error::new("image buffer size mismatch"))?;
-    image::DynamicImage::ImageRgba32F(img).save_with_format(path, image::ImageFormat::OpenExr).map_err(|e| Error::new(format!("cannot write {}: {e}", path.display())))
+    save_image(path, &image::DynamicImage::ImageRgba32F(img), image::ImageFormat::OpenExr)
+}
+
+/// Writes any image in the given format through [`write_atomic`] (plots, sheets, screenshots).
+pub fn save_image(path: &Path, img: &image::DynamicImage, format: image::ImageFormat) -> Result<()> {
+    write_file(path, |w| encode(w, img, format))
 }
 
 /// Fails when the folder of an output file does not exist (checked before any rendering).
+/// Output *files* (`render --out x.png`, `bench --json`, `--report`, `--screenshot`) need an
+/// existing folder; options that name a *folder* (`lut --out`, `export --out`) create it.
 pub fn check_out_dir(path: &Path) -> Result<()> {
     if let Some(dir) = path.parent()
         && !dir.as_os_str().is_empty()
-        && !dir.exists()
+        && !dir.is_dir()
     {
-        return Err(Error::new(format!("--out {}: folder {} does not exist; create it first", path.display(), dir.display())));
+        return Err(Error::new(format!("output file {}: folder {} does not exist; create it first", path.display(), dir.display())));
     }
     Ok(())
 }

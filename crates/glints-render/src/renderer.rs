@@ -139,6 +139,32 @@ pub fn check_deferred_size(gpu: &Gpu, width: u32, height: u32) -> Result<()> {
     Ok(())
 }
 
+/// Checks that the adapter's backend can run the deferred path. wgpu's GL backend (GLSL ES)
+/// cannot `textureLoad` from depth textures, which the deferred path's passes do, so on GL the
+/// pipelines would fail validation with a raw wgpu error; this says so first.
+pub fn check_deferred_backend(backend: wgpu::Backend) -> Result<()> {
+    if backend == wgpu::Backend::Gl {
+        return Err(Error::new(
+            "--path deferred: the GL backend has no deferred path (GLSL cannot read depth textures with textureLoad); use --path forward, or another backend (--backend vulkan, metal or dx12)",
+        ));
+    }
+    Ok(())
+}
+
+/// Parses a `--size WIDTHxHEIGHT` value; `example` is the size the messages suggest.
+pub fn parse_size(s: &str, example: &str) -> Result<(u32, u32)> {
+    let bad = || Error::new(format!("--size `{s}`: expected WIDTHxHEIGHT in pixels, e.g. --size {example}"));
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (i64, i64) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    if w <= 0 || h <= 0 {
+        return Err(Error::new(format!("--size {s}: width and height must be positive integers (at least 1), e.g. --size {example}")));
+    }
+    match (u32::try_from(w), u32::try_from(h)) {
+        (Ok(w), Ok(h)) => Ok((w, h)),
+        _ => Err(Error::new(format!("--size {s}: too large; width and height are at most {}, e.g. --size {example}", u32::MAX))),
+    }
+}
+
 /// Checks an image size against the adapter (message names the size and the fix).
 pub fn check_size(gpu: &Gpu, width: u32, height: u32) -> Result<()> {
     if width == 0 || height == 0 {
@@ -741,6 +767,7 @@ impl Renderer {
                 self.timer.lock().unwrap_or_else(|p| p.into_inner()).run(&self.gpu, &passes)?
             }
             ShadingPath::Deferred => {
+                check_deferred_backend(self.gpu.info.backend)?;
                 check_deferred_size(&self.gpu, t.width, t.height)?;
                 if !self.gpu.device.features().contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST) {
                     return Err(Error::new(format!("--path deferred needs early depth tests in fragment shaders, which {} lacks; use --path forward", self.gpu.describe())));
@@ -964,5 +991,33 @@ impl Renderer {
         let s = self.upload(scene)?;
         let times = self.render(&s, &targets, settings)?;
         Ok(RenderOutput { width, height, hdr: self.read_hdr(&targets)?, ldr: self.read_ldr(&targets)?, times })
+    }
+}
+
+#[cfg(test)]
+mod io_checks {
+    use super::*;
+
+    #[test]
+    fn check_deferred_backend_refuses_gl() {
+        // Issue 15, point 9: on GL the deferred pipelines fail wgpu's validation with a raw
+        // error; the check must refuse GL by name, say what to use, and let the others through.
+        let e = check_deferred_backend(wgpu::Backend::Gl).unwrap_err().0;
+        assert!(e.contains("GL backend has no deferred path") && e.contains("--path forward") && e.contains("--backend vulkan"), "{e}");
+        for b in [wgpu::Backend::Vulkan, wgpu::Backend::Metal, wgpu::Backend::Dx12] {
+            assert!(check_deferred_backend(b).is_ok(), "{b:?} refused");
+        }
+    }
+
+    #[test]
+    fn sizes_parse_and_bad_ones_say_why() {
+        assert_eq!(parse_size("640x360", "512x512").unwrap(), (640, 360));
+        assert_eq!(parse_size(" 8 X 4 ", "512x512").unwrap(), (8, 4));
+        let e = parse_size("-5x10", "512x512").unwrap_err().0;
+        assert_eq!(e, "--size -5x10: width and height must be positive integers (at least 1), e.g. --size 512x512");
+        assert!(parse_size("0x4", "512x512").unwrap_err().0.contains("positive integers"));
+        assert!(parse_size("big", "512x512").unwrap_err().0.contains("expected WIDTHxHEIGHT"));
+        assert!(parse_size("1.5x2", "512x512").unwrap_err().0.contains("expected WIDTHxHEIGHT"));
+        assert!(parse_size("99999999999x2", "512x512").unwrap_err().0.contains("too large"));
     }
 }

@@ -159,8 +159,8 @@ impl Scene {
             return Ok(s);
         }
         if name_or_path.ends_with(".toml") {
-            let text = std::fs::read_to_string(name_or_path)
-                .map_err(|e| Error::new(format!("scene file {name_or_path}: cannot be read ({e}); check the path")))?;
+            let bytes = std::fs::read(name_or_path).map_err(|e| Error::new(format!("scene file {name_or_path}: cannot be read ({e}); check the path")))?;
+            let text = glints_methods::registry::utf8_text(bytes).map_err(|why| Error::new(format!("scene file {name_or_path}: {why}")))?;
             return Scene::from_toml(&text, name_or_path);
         }
         Err(Error::new(format!(
@@ -172,7 +172,7 @@ impl Scene {
     pub fn from_toml(text: &str, name: &str) -> Result<Scene> {
         let what = if BUILTIN_SCENES.iter().any(|(n, _)| *n == name) { format!("built-in scene `{name}`") } else { format!("scene file {name}") };
         let err = |why: String| Error::new(format!("{what}: {why}"));
-        let f: SceneFile = toml::from_str(text).map_err(|e| err(format!("is not a valid scene ({}); see docs/scene-format.md", e.to_string().trim())))?;
+        let f: SceneFile = toml::from_str(text).map_err(|e| err(format!("is not a valid scene ({}); see docs/scene-format.md", toml_error(&e, text))))?;
         let mut materials = Vec::new();
         for m in &f.material {
             materials.push(m.build().map_err(|e| err(format!("material `{}`: {e}", m.name)))?);
@@ -201,7 +201,7 @@ impl Scene {
             None => OrbitCamera::default(),
             Some(c) => c.build().map_err(|e| err(format!("[camera]: {e}")))?,
         };
-        let background = Vec3::from(f.background.unwrap_or([0.02, 0.02, 0.025]));
+        let background = vec3(&f.background, "background", RGB).map_err(err)?.unwrap_or(Vec3::new(0.02, 0.02, 0.025));
         if !background.is_finite() || background.min_element() < 0.0 {
             return Err(err("background must be three finite non-negative numbers".into()));
         }
@@ -312,7 +312,7 @@ impl Scene {
 #[serde(deny_unknown_fields)]
 struct SceneFile {
     camera: Option<CameraDesc>,
-    background: Option<[f32; 3]>,
+    background: Option<toml::Value>,
     #[serde(default)]
     material: Vec<MaterialDesc>,
     #[serde(default)]
@@ -337,7 +337,7 @@ struct CameraDesc {
     yaw: Option<f32>,
     pitch: Option<f32>,
     distance: Option<f32>,
-    target: Option<[f32; 3]>,
+    target: Option<toml::Value>,
     fov_y: Option<f32>,
 }
 
@@ -348,7 +348,7 @@ impl CameraDesc {
             yaw_deg: self.yaw.unwrap_or(d.yaw_deg),
             pitch_deg: self.pitch.unwrap_or(d.pitch_deg),
             distance: self.distance.unwrap_or(d.distance),
-            target: self.target.map(Vec3::from).unwrap_or(d.target),
+            target: vec3(&self.target, "target", XYZ)?.unwrap_or(d.target),
             fov_y_deg: self.fov_y.unwrap_or(d.fov_y_deg),
         };
         if !(c.distance.is_finite() && c.distance > 0.0) {
@@ -367,20 +367,13 @@ impl CameraDesc {
     }
 }
 
-#[derive(Deserialize, Clone, Copy)]
-#[serde(untagged)]
-enum Roughness {
-    Iso(f32),
-    Aniso([f32; 2]),
-}
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MaterialDesc {
     name: String,
-    base_color: Option<[f32; 3]>,
+    base_color: Option<toml::Value>,
     metallic: Option<f32>,
-    roughness: Option<Roughness>,
+    roughness: Option<toml::Value>,
     ndf: Option<Ndf>,
     diffuse: Option<Diffuse>,
     f0_dielectric: Option<f32>,
@@ -396,12 +389,14 @@ impl MaterialDesc {
     fn build(&self) -> std::result::Result<Material, String> {
         let d = BaseMaterial::default();
         let base = BaseMaterial {
-            base_color: self.base_color.unwrap_or(d.base_color),
+            base_color: vec3(&self.base_color, "base_color", RGB)?.map(Vec3::to_array).unwrap_or(d.base_color),
             metallic: self.metallic.unwrap_or(d.metallic),
-            alpha: match self.roughness {
+            alpha: match &self.roughness {
                 None => d.alpha,
-                Some(Roughness::Iso(a)) => [a, a],
-                Some(Roughness::Aniso(a)) => a,
+                Some(v) => match number(v) {
+                    Some(a) => [a, a],
+                    None => numbers::<2>(v, "roughness", "a number (microfacet alpha) or an array of 2 numbers [alpha_x, alpha_y]")?,
+                },
             },
             ndf: self.ndf.unwrap_or(d.ndf),
             diffuse: self.diffuse.unwrap_or(d.diffuse),
@@ -422,27 +417,23 @@ impl MaterialDesc {
 struct ObjectDesc {
     mesh: MeshKind,
     material: Option<String>,
-    position: Option<[f32; 3]>,
+    position: Option<toml::Value>,
     /// Euler angles in degrees, applied X then Y then Z.
-    rotation: Option<[f32; 3]>,
-    scale: Option<Scale>,
-}
-
-#[derive(Deserialize, Clone, Copy)]
-#[serde(untagged)]
-enum Scale {
-    Uniform(f32),
-    Axes([f32; 3]),
+    rotation: Option<toml::Value>,
+    /// A number (uniform) or [x, y, z].
+    scale: Option<toml::Value>,
 }
 
 impl ObjectDesc {
     fn build(&self, material: usize) -> std::result::Result<Object, String> {
-        let p = Vec3::from(self.position.unwrap_or([0.0; 3]));
-        let r = Vec3::from(self.rotation.unwrap_or([0.0; 3]));
-        let s = match self.scale {
+        let p = vec3(&self.position, "position", XYZ)?.unwrap_or(Vec3::ZERO);
+        let r = vec3(&self.rotation, "rotation", "[x, y, z] in degrees")?.unwrap_or(Vec3::ZERO);
+        let s = match &self.scale {
             None => Vec3::ONE,
-            Some(Scale::Uniform(s)) => Vec3::splat(s),
-            Some(Scale::Axes(a)) => Vec3::from(a),
+            Some(v) => match number(v) {
+                Some(s) => Vec3::splat(s),
+                None => Vec3::from(numbers::<3>(v, "scale", "a number (uniform) or an array of 3 numbers [x, y, z]")?),
+            },
         };
         if !p.is_finite() || !r.is_finite() {
             return Err("position and rotation must be finite".into());
@@ -468,9 +459,9 @@ enum LightType {
 struct LightDesc {
     #[serde(rename = "type")]
     kind: LightType,
-    position: Option<[f32; 3]>,
-    direction: Option<[f32; 3]>,
-    color: Option<[f32; 3]>,
+    position: Option<toml::Value>,
+    direction: Option<toml::Value>,
+    color: Option<toml::Value>,
     intensity: f32,
     range: Option<f32>,
     inner_angle: Option<f32>,
@@ -479,15 +470,15 @@ struct LightDesc {
 
 impl LightDesc {
     fn build(&self) -> std::result::Result<Light, String> {
-        let color = Vec3::from(self.color.unwrap_or([1.0; 3]));
+        let color = vec3(&self.color, "color", RGB)?.unwrap_or(Vec3::ONE);
         if !color.is_finite() || color.min_element() < 0.0 {
             return Err("color must be three finite non-negative numbers".into());
         }
         if !self.intensity.is_finite() || self.intensity < 0.0 {
             return Err(format!("intensity {} must be a finite number >= 0", self.intensity));
         }
-        let need = |v: Option<[f32; 3]>, what: &str| v.map(Vec3::from).ok_or_else(|| format!("needs `{what}`"));
-        let dir = |v: Option<[f32; 3]>| -> std::result::Result<Vec3, String> {
+        let need = |v: &Option<toml::Value>, what: &str| vec3(v, what, XYZ)?.ok_or_else(|| format!("needs `{what}`"));
+        let dir = |v: &Option<toml::Value>| -> std::result::Result<Vec3, String> {
             let d = need(v, "direction")?;
             if !d.is_finite() || d.length() < 1e-6 {
                 return Err("direction must be a finite non-zero vector".into());
@@ -499,15 +490,15 @@ impl LightDesc {
             return Err(format!("range {range} must be a finite number > 0 (metres)"));
         }
         let kind = match self.kind {
-            LightType::Point => LightKind::Point { position: need(self.position, "position")?, range },
-            LightType::Directional => LightKind::Directional { direction: dir(self.direction)? },
+            LightType::Point => LightKind::Point { position: need(&self.position, "position")?, range },
+            LightType::Directional => LightKind::Directional { direction: dir(&self.direction)? },
             LightType::Spot => {
                 let inner_deg = self.inner_angle.unwrap_or(20.0);
                 let outer_deg = self.outer_angle.unwrap_or(30.0);
                 if !(0.0..90.0).contains(&outer_deg) || !(0.0..=outer_deg).contains(&inner_deg) {
                     return Err(format!("spot angles inner {inner_deg} / outer {outer_deg}: need 0 <= inner <= outer < 90 degrees"));
                 }
-                LightKind::Spot { position: need(self.position, "position")?, direction: dir(self.direction)?, range, inner_deg, outer_deg }
+                LightKind::Spot { position: need(&self.position, "position")?, direction: dir(&self.direction)?, range, inner_deg, outer_deg }
             }
         };
         if let LightKind::Point { position, .. } | LightKind::Spot { position, .. } = kind
@@ -518,3 +509,68 @@ impl LightDesc {
         Ok(Light { kind, color, intensity: self.intensity })
     }
 }
+
+/// A TOML error as one bounded line: where, what, and the start of the line (the `toml` crate's
+/// own text quotes the whole line, which may be a million-element array).
+fn toml_error(e: &toml::de::Error, text: &str) -> String {
+    let short = |s: &str, n: usize| if s.chars().count() > n { format!("{}...", s.chars().take(n).collect::<String>()) } else { s.to_string() };
+    let msg = short(e.message().trim(), 300);
+    let Some(span) = e.span().filter(|s| s.start <= text.len() && text.is_char_boundary(s.start)) else { return msg };
+    let before = &text[..span.start];
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[span.start..].find('\n').map_or(text.len(), |i| span.start + i);
+    let (line, col) = (before.matches('\n').count() + 1, before[line_start..].chars().count() + 1);
+    format!("line {line}, column {col}: {msg}; the line reads `{}`", short(text[line_start..line_end].trim_end(), 80))
+}
+
+// ---- arrays of numbers, checked whole ----
+// serde's fixed-size arrays read the first N elements and ignore the rest (`[0, 1, 0, 7]` was
+// a position), so array-valued keys are read as TOML values and checked here: exactly N
+// elements, every one a number. Messages name the key and the expected shape; the caller adds
+// the object / material / light.
+
+const XYZ: &str = "[x, y, z]";
+const RGB: &str = "[r, g, b] (linear RGB)";
+
+/// A TOML integer or float as f32 (out-of-range values become infinite and are refused by the
+/// finiteness checks of each key).
+fn number(v: &toml::Value) -> Option<f32> {
+    match v {
+        toml::Value::Float(f) => Some(*f as f32),
+        toml::Value::Integer(i) => Some(*i as f32),
+        _ => None,
+    }
+}
+
+/// What a TOML value is, for messages (never the value itself: it may be a million elements).
+fn kind_of(v: &toml::Value) -> String {
+    match v {
+        toml::Value::Array(a) => format!("an array of {} element{}", a.len(), if a.len() == 1 { "" } else { "s" }),
+        toml::Value::Table(_) => "a table".into(),
+        toml::Value::Integer(_) => "an integer".into(),
+        other => format!("a {}", other.type_str()),
+    }
+}
+
+/// Exactly `N` numbers; `shape` says what the key expects, e.g. "an array of 3 numbers [x, y, z]".
+fn numbers<const N: usize>(v: &toml::Value, key: &str, shape: &str) -> std::result::Result<[f32; N], String> {
+    let bad = |found: String| format!("`{key}` must be {shape}; found {found}");
+    let toml::Value::Array(a) = v else { return Err(bad(kind_of(v))) };
+    if a.len() != N {
+        return Err(bad(kind_of(v)));
+    }
+    let mut out = [0.0; N];
+    for (i, (o, x)) in out.iter_mut().zip(a).enumerate() {
+        *o = number(x).ok_or_else(|| bad(format!("{} as element {}", kind_of(x), i + 1)))?;
+    }
+    Ok(out)
+}
+
+/// An optional `[a, b, c]` key: `what` names the components, e.g. "[x, y, z]".
+fn vec3(v: &Option<toml::Value>, key: &str, what: &str) -> std::result::Result<Option<Vec3>, String> {
+    v.as_ref().map(|v| numbers::<3>(v, key, &format!("an array of 3 numbers {what}")).map(Vec3::from)).transpose()
+}
+
+#[cfg(test)]
+#[path = "scene_fuzz.rs"]
+mod fuzz;

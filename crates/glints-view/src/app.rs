@@ -92,6 +92,19 @@ struct Script {
     frames: u64,
     screenshot: Option<PathBuf>,
     asked: bool,
+    /// Resident memory (kB) after frame 1000, to compare with the last frame's.
+    rss_at_1000: Option<u64>,
+}
+
+/// The process's resident memory in kB (`VmRSS` of /proc/self/status; None off Linux).
+fn resident_kb() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    s.lines().find_map(|l| l.strip_prefix("VmRSS:"))?.trim().trim_end_matches("kB").trim().parse().ok()
+}
+
+/// Frames after which scripted mode reports the resident memory: 1, 10, 100, every 1000th, the last.
+fn reports_memory_at(frame: u64, last: u64) -> bool {
+    matches!(frame, 1 | 10 | 100) || frame % 1000 == 0 || frame == last
 }
 
 pub struct ViewerApp {
@@ -144,7 +157,7 @@ impl ViewerApp {
         cmp.set_method(plan.method, &plan.preset)?;
         let mut presets = PresetStore { dir: plan.preset_dir.clone(), ..Default::default() };
         presets.refresh();
-        let script = plan.frames.map(|frames| Script { frames, screenshot: plan.screenshot.clone(), asked: false });
+        let script = plan.frames.map(|frames| Script { frames, screenshot: plan.screenshot.clone(), asked: false, rss_at_1000: None });
         let fields = [field_texts(&cmp, 0), field_texts(&cmp, 1)];
         Ok(Self {
             r,
@@ -162,7 +175,7 @@ impl ViewerApp {
             animate: false,
             anim_speed: 20.0,
             settings: FrameSettings { path: plan.path, ..FrameSettings::default() },
-            ui_visible: true,
+            ui_visible: !plan.hide_ui,
             stats: FrameStats::default(),
             last_frame: None,
             last_times: None,
@@ -250,6 +263,28 @@ impl ViewerApp {
         Ok(())
     }
 
+    /// Scripted mode: the resident memory after some frames (stderr), and from frame 1000 to
+    /// the last (stdout), to show that a long run does not grow.
+    fn report_memory(&mut self) {
+        let n = self.frames_rendered;
+        let Some(s) = self.script.as_mut() else { return };
+        if n > s.frames || !reports_memory_at(n, s.frames) {
+            return;
+        }
+        let Some(kb) = resident_kb() else { return };
+        eprintln!("glints view: after frame {n}: resident memory {kb} kB (VmRSS)");
+        if n == 1000 {
+            s.rss_at_1000 = Some(kb);
+        }
+        if n == s.frames
+            && let Some(k0) = s.rss_at_1000
+            && n > 1000
+        {
+            let change = 100.0 * (kb as f64 - k0 as f64) / k0 as f64;
+            glints_methods::outln!("resident memory: {k0} kB after frame 1000, {kb} kB after frame {n} ({change:+.2} %)");
+        }
+    }
+
     fn keys(&mut self, ctx: &egui::Context) {
         let (f1, space) = ctx.input(|i| (i.key_pressed(egui::Key::F1), i.key_pressed(egui::Key::Space)));
         if f1 {
@@ -301,7 +336,7 @@ impl ViewerApp {
         let bytes: Vec<u8> = img.pixels.iter().flat_map(|c| c.to_array()).collect();
         let res = image::RgbaImage::from_raw(w as u32, h as u32, bytes)
             .ok_or_else(|| "the screenshot has the wrong size".to_string())
-            .and_then(|im| im.save(&shot.path).map_err(|e| format!("cannot write {}: {e}", shot.path.display())))
+            .and_then(|im| glints_render::output::save_image(&shot.path, &image::DynamicImage::ImageRgba8(im), image::ImageFormat::Png).map_err(|e| e.to_string()))
             .map(|_| {
                 let [x, y, vw, vh] = shot.view_px;
                 let [ox, oy, ow, oh] = shot.overlay_px;
@@ -661,9 +696,9 @@ fn save_preset(mat: &Material, store: &PresetStore) -> String {
         return format!("cannot create the preset folder {}: {e}", store.dir.display());
     }
     let path = store.dir.join(format!("{name}.toml"));
-    match std::fs::write(&path, mat.method.preset_to_toml(&mat.params)) {
+    match glints_render::output::write_bytes_atomic(&path, mat.method.preset_to_toml(&mat.params).as_bytes()) {
         Ok(()) => format!("saved {}", path.display()),
-        Err(e) => format!("cannot write {}: {e}", path.display()),
+        Err(e) => e.to_string(),
     }
 }
 
@@ -686,7 +721,7 @@ impl eframe::App for ViewerApp {
             let text = res.unwrap_or_else(|e| e);
             if self.script.is_some() {
                 if ok {
-                    println!("{text}");
+                    glints_methods::outln!("{text}");
                 } else {
                     self.outcome.fail(text.clone());
                 }
@@ -739,6 +774,7 @@ impl eframe::App for ViewerApp {
                 Ok(()) => {
                     self.error = None;
                     self.frames_rendered += 1;
+                    self.report_memory();
                 }
                 Err(e) => {
                     if self.script.is_some() {
@@ -772,7 +808,7 @@ impl eframe::App for ViewerApp {
                 None => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
                 Some(p) if matches!(glints_render::output::kind_of(&p), Ok(glints_render::output::ImageKind::Exr)) => {
                     match self.save_exr(&p) {
-                        Ok(m) => println!("{m}"),
+                        Ok(m) => glints_methods::outln!("{m}"),
                         Err(e) => self.outcome.fail(e),
                     }
                     ctx.send_viewport_cmd(egui::ViewportCommand::Close);

@@ -38,9 +38,11 @@ pub struct ViewerArgs {
     #[arg(long, default_value = "forward")]
     pub path: String,
     /// Window size WIDTHxHEIGHT in points.
-    #[arg(long, default_value = "1280x800")]
+    #[arg(long, default_value = "1280x800", allow_hyphen_values = true)]
     pub size: String,
     /// Scripted mode: run this many frames, then (with --screenshot) save the window and exit.
+    /// Prints the resident memory (Linux: VmRSS) to stderr after frames 1, 10, 100 and every
+    /// 1000th frame, and the change from frame 1000 to the last one on stdout.
     #[arg(long)]
     pub frames: Option<u64>,
     /// Scripted mode: after --frames N, save what the window shows (UI included) to this .png,
@@ -50,6 +52,9 @@ pub struct ViewerArgs {
     /// Folder of saved presets (listed in the preset picker, written by "save preset").
     #[arg(long, default_value = "presets")]
     pub preset_dir: PathBuf,
+    /// Start with the UI hidden (as after F1): the 3D view fills the window.
+    #[arg(long)]
+    pub hide_ui: bool,
 }
 
 /// Which scene the viewer shows.
@@ -78,6 +83,7 @@ pub(crate) struct Plan {
     pub frames: Option<u64>,
     pub screenshot: Option<PathBuf>,
     pub preset_dir: PathBuf,
+    pub hide_ui: bool,
 }
 
 /// Checks the options (no GPU, no window): every bad value's message names it and the fix.
@@ -94,10 +100,10 @@ pub(crate) fn plan(a: &ViewerArgs) -> Result<Plan> {
     let preset = a.preset.clone().unwrap_or_else(|| "default".into());
     method.preset(&preset).map_err(|e| anyhow!("--preset: {e}"))?;
     let path = ShadingPath::parse(&a.path)?;
-    let bad_size = || anyhow!("--size `{}`: expected WIDTHxHEIGHT in points, at least 320x240, e.g. --size 1280x800", a.size);
+    let bad_size = || anyhow!("--size `{}`: expected WIDTHxHEIGHT in points, at least 320x180, e.g. --size 1280x800", a.size);
     let (w, h) = a.size.split_once(['x', 'X']).ok_or_else(bad_size)?;
     let size: (u32, u32) = (w.trim().parse().map_err(|_| bad_size())?, h.trim().parse().map_err(|_| bad_size())?);
-    if size.0 < 320 || size.1 < 240 || size.0 > 16384 || size.1 > 16384 {
+    if size.0 < 320 || size.1 < 180 || size.0 > 16384 || size.1 > 16384 {
         return Err(bad_size());
     }
     if a.frames == Some(0) {
@@ -113,7 +119,7 @@ pub(crate) fn plan(a: &ViewerArgs) -> Result<Plan> {
             return Err(anyhow!("--screenshot {}: folder {} does not exist; create it first", p.display(), dir.display()));
         }
     }
-    Ok(Plan { scene, method, preset, split: a.split, path, size, frames: a.frames, screenshot: a.screenshot.clone(), preset_dir: a.preset_dir.clone() })
+    Ok(Plan { scene, method, preset, split: a.split, path, size, frames: a.frames, screenshot: a.screenshot.clone(), preset_dir: a.preset_dir.clone(), hide_ui: a.hide_ui })
 }
 
 /// Opens the window and runs until it is closed (or, in scripted mode, after the frames).

@@ -3,7 +3,7 @@
 
 use crate::label::{draw_text, text_width};
 use anyhow::{Result, anyhow};
-use glints_methods::MethodInfo;
+use glints_methods::{MethodInfo, outln};
 use glints_render::{FrameSettings, Renderer, Scene, Targets};
 use std::path::Path;
 
@@ -43,12 +43,12 @@ pub fn run(r: &Renderer, methods: &[&'static MethodInfo], w: u32, h: u32, fs: &F
         table.push((m.id, median));
     }
     eprintln!();
-    sheet.save(out).map_err(|e| anyhow!("cannot write {}: {e}", out.display()))?;
-    println!("wrote {} ({} methods, tiles {w}x{h})", out.display(), methods.len());
-    println!("adapter: {}; {}; path {:?}; median of {TIMED_FRAMES} frames", r.gpu.describe(), crate::timing_label(r), fs.path);
-    println!("{:<16} {:>12}", "method", format!("{} ms", fs.path.lighting_pass()));
+    glints_render::output::save_image(out, &image::DynamicImage::ImageRgba8(sheet), image::ImageFormat::Png).map_err(|e| anyhow!("{e}"))?;
+    outln!("wrote {} ({} methods, tiles {w}x{h})", out.display(), methods.len());
+    outln!("adapter: {}; {}; path {:?}; median of {TIMED_FRAMES} frames", r.gpu.describe(), crate::timing_label(r), fs.path);
+    outln!("{:<16} {:>12}", "method", format!("{} ms", fs.path.lighting_pass()));
     for (id, ms) in table {
-        println!("{id:<16} {ms:>12.3}");
+        outln!("{id:<16} {ms:>12.3}");
     }
     Ok(())
 }

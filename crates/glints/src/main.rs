@@ -5,6 +5,7 @@ mod label;
 
 use anyhow::{Context, Result, anyhow};
 use clap::{Args, Parser, Subcommand};
+use glints_methods::{out, outln};
 use glints_render::{FrameSettings, Gpu, GpuOptions, Renderer, Scene, ShadingPath, ToneMap};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -31,7 +32,7 @@ struct GpuArgs {
 #[derive(Args, Clone)]
 struct ViewArgs {
     /// Image size WIDTHxHEIGHT in pixels.
-    #[arg(long, default_value = "512x512")]
+    #[arg(long, default_value = "512x512", allow_hyphen_values = true)]
     size: String,
     /// Exposure in stops (EV): the tone mapper sees radiance * 2^EV.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
@@ -57,7 +58,8 @@ enum Cmd {
         /// Glint method id for every glinty material (see `glints methods`); default: the scene's.
         #[arg(long)]
         method: Option<String>,
-        /// Preset name or .toml preset file (default: `default`).
+        /// Preset name or .toml preset file (default: `default`); without --method, a preset
+        /// file's own `method` is used.
         #[arg(long)]
         preset: Option<String>,
         /// Camera override yaw,pitch,distance (degrees, degrees, world units).
@@ -75,7 +77,7 @@ enum Cmd {
     /// Render every method side by side on the comparison scene into one labelled image.
     Compare {
         /// Size of each tile, WIDTHxHEIGHT.
-        #[arg(long, default_value = "384x384")]
+        #[arg(long, default_value = "384x384", allow_hyphen_values = true)]
         size: String,
         /// Output image (.png).
         #[arg(long, default_value = "compare.png")]
@@ -111,7 +113,7 @@ enum Cmd {
         /// Seed of the generator (default: the method's own default seed).
         #[arg(long)]
         seed: Option<u64>,
-        /// Output folder; files are named <method>-<resource>.glut (format: docs/lut-format.md).
+        /// Output folder (created if missing); files are named <method>-<resource>.glut (format: docs/lut-format.md).
         #[arg(long, default_value = ".")]
         out: PathBuf,
     },
@@ -135,14 +137,7 @@ enum Cmd {
 
 /// Parses WIDTHxHEIGHT.
 pub fn parse_size(s: &str) -> Result<(u32, u32)> {
-    let bad = || anyhow!("--size `{s}`: expected WIDTHxHEIGHT in pixels, e.g. --size 512x512");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let w: u32 = w.trim().parse().map_err(|_| bad())?;
-    let h: u32 = h.trim().parse().map_err(|_| bad())?;
-    if w == 0 || h == 0 {
-        return Err(anyhow!("--size {w}x{h}: width and height must be at least 1, e.g. --size 512x512"));
-    }
-    Ok((w, h))
+    Ok(glints_render::renderer::parse_size(s, "512x512")?)
 }
 
 fn gpu_options(a: &GpuArgs) -> Result<GpuOptions> {
@@ -171,9 +166,15 @@ fn run(cli: Cli) -> Result<()> {
             glints_render::output::check_out_dir(&out)?;
             let mut sc = Scene::load(&scene)?;
             if method.is_some() || preset.is_some() {
-                let m = match &method {
-                    Some(id) => glints_methods::method(id).map_err(|e| anyhow!("--method: {e}"))?,
-                    None => sc.materials.iter().find(|m| m.glinty).map(|m| m.method).unwrap_or(&glints_methods::methods()[0]),
+                // Without --method: the preset file's own method, else the scene's.
+                let file_method = match (&method, &preset) {
+                    (None, Some(p)) if p.ends_with(".toml") => glints_methods::registry::preset_file_method(p).map_err(|e| anyhow!("--preset: {e}"))?,
+                    _ => None,
+                };
+                let m = match (&method, file_method) {
+                    (Some(id), _) => glints_methods::method(id).map_err(|e| anyhow!("--method: {e}"))?,
+                    (None, Some(m)) => m,
+                    (None, None) => sc.materials.iter().find(|m| m.glinty).map(|m| m.method).unwrap_or(&glints_methods::methods()[0]),
                 };
                 sc.set_method(m, preset.as_deref().unwrap_or("default")).map_err(|e| anyhow!("--preset: {e}"))?;
             }
@@ -184,10 +185,13 @@ fn run(cli: Cli) -> Result<()> {
                 sc.set_seed(s);
             }
             let r = open_renderer(&cli.gpu)?;
+            if fs.path == ShadingPath::Deferred {
+                glints_render::renderer::check_deferred_backend(r.gpu.info.backend)?;
+            }
             let o = r.render_scene(&sc, w, h, &fs)?;
             glints_render::output::save(&out, &o)?;
             let t: Vec<String> = o.times.passes.iter().map(|p| format!("{} {:.3} ms", p.pass, p.ms)).collect();
-            println!("wrote {} ({w}x{h}, {}, {}; {})", out.display(), r.gpu.describe(), timing_label(&r), t.join(", "));
+            outln!("wrote {} ({w}x{h}, {}, {}; {})", out.display(), r.gpu.describe(), timing_label(&r), t.join(", "));
             Ok(())
         }
         Cmd::Compare { size, out, methods, exposure, path } => {
@@ -204,6 +208,9 @@ fn run(cli: Cli) -> Result<()> {
             }
             glints_render::output::check_out_dir(&out)?;
             let r = open_renderer(&cli.gpu)?;
+            if fs.path == ShadingPath::Deferred {
+                glints_render::renderer::check_deferred_backend(r.gpu.info.backend)?;
+            }
             compare::run(&r, &ms, w, h, &fs, &out)
         }
         Cmd::Methods { id } => {
@@ -212,7 +219,7 @@ fn run(cli: Cli) -> Result<()> {
                 None => glints_methods::methods().iter().collect(),
             };
             for m in list {
-                print!("{}", describe_method(m));
+                out!("{}", describe_method(m));
             }
             Ok(())
         }
@@ -221,15 +228,13 @@ fn run(cli: Cli) -> Result<()> {
             if m.resources.is_empty() {
                 return Err(anyhow!("method `{}` has no precomputed data; methods with data: {}", m.id, methods_with_data()));
             }
-            if !out.is_dir() {
-                return Err(anyhow!("--out {}: not a folder; create it first", out.display()));
-            }
+            create_out_folder(&out)?;
             for r in m.resources {
                 let seed = seed.unwrap_or(r.default_seed);
                 let data = (r.generate)(seed);
                 let path = out.join(format!("{}-{}.glut", m.id, r.name));
-                std::fs::write(&path, glints_methods::lut::encode(m.id, r.name, seed, &data)).with_context(|| format!("cannot write {}", path.display()))?;
-                println!("wrote {} ({}x{}x{} {:?}, {} bytes, seed {seed})", path.display(), data.width, data.height, data.layers, data.format, data.bytes.len());
+                glints_methods::io::write_bytes_atomic(&path, &glints_methods::lut::encode(m.id, r.name, seed, &data))?;
+                outln!("wrote {} ({}x{}x{} {:?}, {} bytes, seed {seed})", path.display(), data.width, data.height, data.layers, data.format, data.bytes.len());
             }
             Ok(())
         }
@@ -249,7 +254,7 @@ fn run(cli: Cli) -> Result<()> {
         Cmd::View(args) => glints_view::run(&gpu_options(&cli.gpu)?, &args),
         Cmd::Adapters => {
             for (i, a) in glints_render::gpu::list_adapters(&gpu_options(&cli.gpu)?)?.iter().enumerate() {
-                println!("{i}: {a}");
+                outln!("{i}: {a}");
             }
             Ok(())
         }
@@ -265,21 +270,29 @@ fn export(target: &str, method: &str, out: &std::path::Path, no_data: bool) -> R
     } else {
         vec![glints_methods::method(method).map_err(|e| anyhow!("--method: {e} (or all)"))?]
     };
-    std::fs::create_dir_all(out).with_context(|| format!("--out {}: cannot create the folder", out.display()))?;
+    create_out_folder(out)?;
     for m in &methods {
         for &t in &targets {
             let f = glints_export::export_method(m, t)?;
             let path = out.join(&f.name);
-            std::fs::write(&path, &f.bytes).with_context(|| format!("cannot write {}", path.display()))?;
-            println!("wrote {} ({} bytes)", path.display(), f.bytes.len());
+            glints_methods::io::write_bytes_atomic(&path, &f.bytes)?;
+            outln!("wrote {} ({} bytes)", path.display(), f.bytes.len());
         }
         if !no_data {
             for name in glints_export::data::export_resources(m, None, out)? {
-                println!("wrote {}", out.join(name).display());
+                outln!("wrote {}", out.join(name).display());
             }
         }
     }
     Ok(())
+}
+
+/// An `--out` that names a folder (`lut`, `export`): created with its parents where missing.
+fn create_out_folder(out: &std::path::Path) -> Result<()> {
+    if out.exists() && !out.is_dir() {
+        return Err(anyhow!("--out {}: is a file, not a folder; give a folder (it is created if missing)", out.display()));
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("--out {}: cannot create the folder", out.display()))
 }
 
 fn methods_with_data() -> String {

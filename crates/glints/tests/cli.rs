@@ -220,3 +220,162 @@ fn export_writes_every_method_target_and_data() {
         }
     }
 }
+
+// ---- issue 15: hostile input and faults (points 6-10) ----
+
+/// Files of a folder whose names mark them as the atomic writer's temporary files.
+fn temporaries(dir: &std::path::Path) -> Vec<String> {
+    std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with('.') && n.ends_with(".tmp")).collect()
+}
+
+/// Point 6: arrays of the wrong length or with elements that are not numbers were silently
+/// accepted (`[0, 1, 0, 7]` read as [0, 1, 0]); now they are errors naming the key, the object /
+/// material / light and the expected shape.
+#[test]
+fn scene_arrays_of_the_wrong_length_or_type_are_refused() {
+    let s = tmp("arrays.toml");
+    let scene = |m: &str, o: &str, l: &str| format!("[[material]]\nname = \"m\"\n{m}\n[[object]]\nmesh = \"sphere\"\n[[object]]\nmesh = \"cube\"\n{o}\n[[light]]\ntype = \"point\"\nposition = [0, 2, 0]\nintensity = 1\n{l}\n");
+    let million = format!("position = [{}]", vec!["0"; 1_000_000].join(", "));
+    for (text, needles) in [
+        (scene("", "position = [0, 1, 0, 7]", ""), &["object 2", "`position`", "an array of 3 numbers [x, y, z]", "4 elements"][..]),
+        (scene("", &million, ""), &["object 2", "`position`", "1000000 elements"][..]),
+        (scene("base_color = [0.05, 0.03, 0.08, \"junk\", {a = 1}]", "", ""), &["material `m`", "`base_color`", "3 numbers [r, g, b]", "5 elements"][..]),
+        (scene("", "", "color = [1, \"red\", 1]"), &["light 1", "`color`", "a string as element 2"][..]),
+    ] {
+        std::fs::write(&s, text).unwrap();
+        let o = glints(&["render", "--scene", s.to_str().unwrap(), "--out", "x.png"]);
+        fails_with(&o, needles);
+        assert!(o.stderr.len() < 1000, "a {}-byte message", o.stderr.len());
+    }
+}
+
+/// Point 7: a failed EXR write said "Format error decoding OpenExr"; now it says "writing
+/// <path>: <why>" (here a full disk: the output is a link to /dev/full), and no temporary file
+/// is left in the folder.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_failed_write_names_the_file_and_the_reason() {
+    let dir = tmp("full-disk");
+    std::fs::create_dir_all(&dir).unwrap();
+    for ext in ["exr", "png"] {
+        let out = dir.join(format!("full.{ext}"));
+        let _ = std::fs::remove_file(&out);
+        std::os::unix::fs::symlink("/dev/full", &out).unwrap();
+        let o = glints(&["render", "--scene", "cube", "--size", "32x32", "--out", out.to_str().unwrap()]);
+        fails_with(&o, &[&format!("writing {}", out.display()), "No space left on device"]);
+        assert!(!String::from_utf8_lossy(&o.stderr).contains("decoding"));
+    }
+    let lut = dir.join("lut");
+    std::fs::create_dir_all(&lut).unwrap();
+    let m = glints_methods::methods().iter().find(|m| !m.resources.is_empty()).expect("a method with data");
+    let f = lut.join(format!("{}-{}.glut", m.id, m.resources[0].name));
+    let _ = std::fs::remove_file(&f);
+    std::os::unix::fs::symlink("/dev/full", &f).unwrap();
+    fails_with(&glints(&["lut", m.id, "--out", lut.to_str().unwrap()]), &[&format!("writing {}", f.display()), "No space left on device"]);
+    assert!(temporaries(&dir).is_empty() && temporaries(&lut).is_empty(), "temporary files left: {:?} {:?}", temporaries(&dir), temporaries(&lut));
+}
+
+/// Point 7: writing over an existing output replaces it whole and leaves nothing else behind.
+#[test]
+fn outputs_replace_old_files_whole_and_leave_no_temporaries() {
+    let dir = tmp("replace");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("r.png");
+    std::fs::write(&out, vec![0u8; 1 << 20]).unwrap(); // an old, larger file
+    let o = glints(&["render", "--scene", "cube", "--size", "24x16", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(image::open(&out).unwrap().width(), 24);
+    assert!(std::fs::metadata(&out).unwrap().len() < 1 << 16, "old bytes left at the end");
+    assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
+}
+
+/// Point 8: `glints methods | head -1` panicked (exit 101) on the closed pipe. Now every command
+/// that prints ends quietly with 141 (128 + SIGPIPE, what a shell reports for `cat` there).
+/// The pipe's reading end is closed before the program starts, so every write fails.
+#[test]
+fn a_closed_stdout_ends_quietly_with_status_141() {
+    let dir = tmp("pipe-lut");
+    let m = glints_methods::methods().iter().find(|m| !m.resources.is_empty()).unwrap();
+    for args in [&["methods"][..], &["methods", "none"][..], &["lut", m.id, "--out", dir.to_str().unwrap()][..], &["render", "--scene", "cube", "--size", "16x16", "--out", tmp("pipe.png").to_str().unwrap()][..]] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let o = Command::new(env!("CARGO_BIN_EXE_glints")).args(args).env("GLINTS_BACKEND", "vulkan").stdout(writer).stderr(std::process::Stdio::piped()).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(141), "{args:?}: {:?}\n{err}", o.status);
+        assert!(!err.contains("panicked") && !err.contains("internal error") && !err.contains("error:"), "{args:?}: {err}");
+    }
+}
+
+/// Point 9: the GL backend cannot run the deferred path (wgpu's GLSL has no textureLoad from
+/// depth textures); with a GL adapter present the program says so before making pipelines.
+/// Without one (the check's unit test is `check_deferred_backend_refuses_gl` in glints-render)
+/// this test says it ran nothing.
+#[test]
+fn gl_backend_deferred_path_is_refused_with_a_clear_message() {
+    let a = glints(&["--backend", "gl", "adapters"]);
+    if !a.status.success() || a.stdout.is_empty() {
+        println!("no GL adapter here: end-to-end GL check not run ({})", String::from_utf8_lossy(&a.stderr).trim());
+        return;
+    }
+    let o = glints(&["--backend", "gl", "render", "--path", "deferred", "--size", "32x32", "--out", tmp("gl.png").to_str().unwrap()]);
+    fails_with(&o, &["GL backend has no deferred path", "--path forward"]);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("textureLoad from depth"), "the raw wgpu error got through");
+}
+
+/// Point 10: `lut --out DIR` creates the folder (as `export --out` does); a file there is refused.
+#[test]
+fn lut_creates_its_out_folder() {
+    let m = glints_methods::methods().iter().find(|m| !m.resources.is_empty()).unwrap();
+    let dir = tmp("lut-new").join("a/b");
+    let _ = std::fs::remove_dir_all(tmp("lut-new"));
+    let o = glints(&["lut", m.id, "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for r in m.resources {
+        assert!(dir.join(format!("{}-{}.glut", m.id, r.name)).is_file());
+    }
+    let file = tmp("lut-file");
+    std::fs::write(&file, "x").unwrap();
+    fails_with(&glints(&["lut", m.id, "--out", file.to_str().unwrap()]), &["is a file, not a folder"]);
+    fails_with(&glints(&["export", "--target", "wgsl", "--out", file.to_str().unwrap()]), &["is a file, not a folder"]);
+}
+
+/// Point 10: a negative size is a size error, not "unexpected argument" from clap.
+#[test]
+fn negative_sizes_are_size_errors() {
+    for cmd in [&["render", "--out", "x.png", "--size"][..], &["compare", "--size"][..], &["bench", "--size"][..], &["quality", "--size"][..]] {
+        let mut args = cmd.to_vec();
+        args.push("-5x10");
+        fails_with(&glints(&args), &["--size -5x10", "width and height must be positive integers"]);
+    }
+    fails_with(&glints(&["render", "--size", "-5x10", "--out", "x.png"]), &["--size -5x10: width and height must be positive integers", "e.g. --size 512x512"]);
+    fails_with(&glints(&["view", "--size", "-5x10"]), &["--size `-5x10`", "at least 320x180"]);
+}
+
+/// Point 10: `--preset file.toml` without `--method` uses the method the file names (it said the
+/// preset is not for `none`, the scene's method).
+#[test]
+fn a_preset_file_without_method_uses_its_own_method() {
+    let m = glints_methods::methods().iter().find(|m| m.id != "none" && !m.table.is_empty()).unwrap();
+    let p = tmp("own-method.toml");
+    std::fs::write(&p, m.preset_to_toml(&m.defaults())).unwrap();
+    let out = tmp("own-method.png");
+    let o = glints(&["render", "--scene", "sphere", "--size", "16x16", "--preset", p.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::write(&p, "method = \"sparkle9000\"\n").unwrap();
+    fails_with(&glints(&["render", "--preset", p.to_str().unwrap(), "--out", "x.png"]), &["own-method.toml", "unknown method `sparkle9000`"]);
+    // With --method, the file must match it (as before).
+    std::fs::write(&p, m.preset_to_toml(&m.defaults())).unwrap();
+    fails_with(&glints(&["render", "--method", "none", "--preset", p.to_str().unwrap(), "--out", "x.png"]), &[&format!("is for method `{}`", m.id)]);
+}
+
+/// Point 10: a scene or preset file that is not UTF-8 is an encoding problem naming the file,
+/// not "cannot be read ...; check the path".
+#[test]
+fn non_utf8_scene_and_preset_files_are_encoding_errors() {
+    let s = tmp("latin1.toml");
+    std::fs::write(&s, b"[[material]]\nname = \"caf\xe9\"\n[[object]]\nmesh = \"cube\"\n").unwrap();
+    let o = glints(&["render", "--scene", s.to_str().unwrap(), "--out", "x.png"]);
+    fails_with(&o, &["latin1.toml", "is not UTF-8 text", "0xe9", "save it as UTF-8"]);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("check the path"));
+    fails_with(&glints(&["render", "--method", "none", "--preset", s.to_str().unwrap(), "--out", "x.png"]), &["preset file", "latin1.toml", "is not UTF-8 text"]);
+}

@@ -31,7 +31,7 @@ pub struct QualityArgs {
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
     /// Image size WIDTHxHEIGHT of every view (512x512 is sized, by estimate, for a full run of 8 methods in about 5 minutes on an H100).
-    #[arg(long, default_value = "512x512")]
+    #[arg(long, default_value = "512x512", allow_hyphen_values = true)]
     pub size: String,
     /// Results (JSON).
     #[arg(long, default_value = "quality.json")]
@@ -579,11 +579,11 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
         definitions: DEFINITIONS.into(),
         results,
     };
-    std::fs::write(&a.json, serde_json::to_string_pretty(&file)?).with_context(|| format!("cannot write {}", a.json.display()))?;
-    println!("wrote {} ({} methods, {}x{}, {})", a.json.display(), file.results.len(), w, h, file.adapter.name);
+    glints_render::output::write_bytes_atomic(&a.json, serde_json::to_string_pretty(&file)?.as_bytes())?;
+    glints_methods::outln!("wrote {} ({} methods, {}x{}, {})", a.json.display(), file.results.len(), w, h, file.adapter.name);
     if let Some(rp) = &a.report {
         let n = report::write(&file, rp)?;
-        println!("wrote {} with {n} images", rp.display());
+        glints_methods::outln!("wrote {} with {n} images", rp.display());
     }
     Ok(file)
 }

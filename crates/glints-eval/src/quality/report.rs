@@ -1,7 +1,7 @@
 //! The Markdown report of `glints quality`, its image grids (method | reference) and plots.
 
 use super::{QualityFile, Views};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use font8x8::UnicodeFonts;
 use image::{Rgb, RgbImage};
 use std::fmt::Write as _;
@@ -55,7 +55,7 @@ pub fn grid_png(dir: &Path, stem: &str, id: &str, v: &Views, method: &[Vec<f32>]
     }
     let file = format!("{stem}-{id}.png");
     let path = dir.join(&file);
-    img.save(&path).with_context(|| format!("cannot write {}", path.display()))?;
+    glints_render::output::save_image(&path, &image::DynamicImage::ImageRgb8(img), image::ImageFormat::Png)?;
     Ok(file)
 }
 
@@ -132,6 +132,6 @@ pub fn write(f: &QualityFile, path: &Path) -> Result<usize> {
         writeln!(s, "### {}\n\n![{}]({})\n\nReference: {} ({}); density {} /UV² (x{} for randomization), lobe sigma {}.\n", r.method, r.method, r.grid, r.matched.source, r.matched.note, num(r.matched.lambda), num(r.matched.mean_factor), num(r.matched.lobe_sigma))?;
         images += 1;
     }
-    std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))?;
+    glints_render::output::write_bytes_atomic(path, s.as_bytes())?;
     Ok(images)
 }

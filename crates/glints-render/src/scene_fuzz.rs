@@ -1,0 +1,228 @@
+//! A bounded fuzz test of the scene-file reader (CPU only; runs with the unit tests): fixed-seed
+//! mutations of the built-in scenes (`assets/scenes/*.toml`) — byte flips, truncations, extreme
+//! numbers, long and wrong-length arrays, wrong types, inserted and duplicated lines, invalid
+//! UTF-8 — each read as a scene file is (bytes -> UTF-8 check -> TOML -> scene). It fails on any
+//! panic, on a case that takes longer than `CASE_LIMIT`, on an accepted scene holding a
+//! non-finite number, and on an error message that is empty or unbounded (a message must not
+//! echo a million-element array).
+
+use super::{BUILTIN_SCENES, Scene};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// Cases and seed: 1500 mutations take a few seconds here (debug build, one core).
+const CASES: usize = 1500;
+const SEED: u64 = 0x5EED_0F_5CE4E5;
+/// A case that takes longer counts as a hang (the slowest legitimate case, a 200 000-element
+/// array, parses in well under a second).
+const CASE_LIMIT: Duration = Duration::from_secs(5);
+/// The longest error message allowed.
+const MAX_MESSAGE: usize = 2000;
+
+/// Marsaglia's xorshift64 (13, 7, 17): deterministic, no dependency.
+struct XorShift(u64);
+impl XorShift {
+    fn next(&mut self) -> u64 {
+        let mut x = self.0;
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        self.0 = x;
+        x
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+    fn pick<'a, T>(&mut self, v: &'a [T]) -> &'a T {
+        &v[self.below(v.len())]
+    }
+}
+
+const EXTREME_NUMBERS: &[&str] = &[
+    "nan", "-nan", "inf", "-inf", "1e39", "-1e39", "1e308", "-1e308", "1e-45", "-0.0", "0", "9223372036854775807", "-9223372036854775808", "4294967296", "-1", "3.4028235e38",
+];
+const WRONG_VALUES: &[&str] = &["\"junk\"", "{a = 1}", "true", "[]", "[[1, 2, 3]]", "1979-05-27T07:32:00Z", "[1, \"x\", {a = 1}]", "{}", "[0.05, 0.03, 0.08, \"junk\", {a = 1}]", "\"\"", "'''multi\nline'''"];
+const LINES: &[&str] = &[
+    "[[object]]\nmesh = \"sphere\"",
+    "[[light]]\ntype = \"point\"\nintensity = 1.0",
+    "[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\nintensity = 1",
+    "[[light]]\ntype = \"directional\"\ndirection = [0, 0, 0]\nintensity = 2",
+    "[[material]]\nname = \"x\"",
+    "[camera]",
+    "position = [0, 1, 0, 7]",
+    "base_color = [0.05, 0.03, 0.08, \"junk\", {a = 1}]",
+    "background = [1, 2]",
+    "scale = [1, 2, 3, 4]",
+    "roughness = [0.1, 0.2, 0.3]",
+    "[material.params]\ndensity = [1, 2]",
+    "method = \"zirr2016\"",
+    "preset = \"nope\"",
+    "glinty = 3",
+];
+
+/// One mutation of `text`.
+fn mutate(rng: &mut XorShift, text: &str) -> Vec<u8> {
+    let mut b = text.as_bytes().to_vec();
+    let rounds = 1 + rng.below(3);
+    for _ in 0..rounds {
+        let at = rng.below(b.len() + 1);
+        match rng.below(9) {
+            // Flip one bit or set one byte to anything (invalid UTF-8 included).
+            0 => {
+                if let Some(x) = b.get_mut(at) {
+                    *x ^= 1 << rng.below(8);
+                }
+            }
+            1 => {
+                if let Some(x) = b.get_mut(at) {
+                    *x = rng.next() as u8;
+                }
+            }
+            // Truncate.
+            2 => b.truncate(at),
+            // Replace the number that starts at or after `at` with an extreme one.
+            3 => {
+                if let Some(s) = (at..b.len()).find(|&i| b[i].is_ascii_digit()) {
+                    let e = (s..b.len()).find(|&i| !(b[i].is_ascii_alphanumeric() || b[i] == b'.' || b[i] == b'-' || b[i] == b'+')).unwrap_or(b.len());
+                    b.splice(s..e, rng.pick(EXTREME_NUMBERS).bytes());
+                }
+            }
+            // Replace the value after the next `=` with a wrong type, or a long array.
+            4 | 5 => {
+                if let Some(eq) = (at..b.len()).find(|&i| b[i] == b'=') {
+                    let end = (eq..b.len()).find(|&i| b[i] == b'\n').unwrap_or(b.len());
+                    let value = if rng.below(2) == 0 {
+                        rng.pick(WRONG_VALUES).to_string()
+                    } else {
+                        // 2 to 5 elements, or a long one (up to 200 000 elements).
+                        let n = if rng.below(4) == 0 { 1000 + rng.below(200_000) } else { 2 + rng.below(4) };
+                        let elem = rng.pick(&["0.5", "1", "\"s\"", "{a = 1}", "nan", "[1]"]).to_string();
+                        format!("[{}]", vec![elem; n].join(", "))
+                    };
+                    b.splice(eq + 1..end, format!(" {value}").into_bytes());
+                }
+            }
+            // Insert a line (keys out of place, sections, duplicates).
+            6 | 7 => {
+                let line = (0..at).rev().find(|&i| b[i] == b'\n').map(|i| i + 1).unwrap_or(0);
+                b.splice(line..line, format!("{}\n", rng.pick(LINES)).into_bytes());
+            }
+            // Duplicate a stretch (repeated tables and keys).
+            _ => {
+                let len = rng.below(200).min(b.len() - at.min(b.len()));
+                let piece: Vec<u8> = b[at..at + len].to_vec();
+                b.splice(at..at, piece);
+            }
+        }
+    }
+    b
+}
+
+/// What one case gave: Ok (checked finite) or the error message.
+fn read(bytes: Vec<u8>, name: &str) -> Result<(), String> {
+    let text = glints_methods::registry::utf8_text(bytes).map_err(|e| format!("scene file {name}: {e}"))?;
+    let s = Scene::from_toml(&text, name).map_err(|e| e.0)?;
+    let c = &s.camera;
+    let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
+    assert!(finite(&[c.yaw_deg, c.pitch_deg, c.distance, c.fov_y_deg]) && c.target.is_finite(), "accepted a non-finite camera: {c:?}");
+    assert!(s.background.is_finite(), "accepted a non-finite background");
+    for l in &s.lights {
+        assert!(l.color.is_finite() && l.intensity.is_finite(), "accepted a non-finite light: {l:?}");
+    }
+    for m in &s.materials {
+        assert!(finite(&m.base.base_color) && finite(&m.base.alpha) && m.base.metallic.is_finite(), "accepted a non-finite material: {:?}", m.base);
+        assert!(m.params.values.iter().all(|v| v.is_finite()), "accepted a non-finite parameter of `{}`", m.name);
+    }
+    for o in &s.objects {
+        assert!(o.transform.is_finite(), "accepted a non-finite transform: {:?}", o.transform);
+    }
+    Ok(())
+}
+
+#[test]
+fn mutated_scene_files_never_panic_hang_or_accept_non_finite_values() {
+    let mut rng = XorShift(SEED);
+    let cases: Vec<Vec<u8>> = (0..CASES)
+        .map(|_| {
+            let text = rng_scene(&mut rng);
+            mutate(&mut rng, text)
+        })
+        .collect();
+    // The cases run on a worker thread; this thread waits for each with a time limit, so a hang
+    // fails the test (naming the case) instead of stalling it.
+    let (tx, rx) = mpsc::channel::<(usize, std::thread::Result<Result<(), String>>, Duration)>();
+    let work = cases.clone();
+    std::thread::spawn(move || {
+        for (i, c) in work.into_iter().enumerate() {
+            let t = Instant::now();
+            let r = std::panic::catch_unwind(|| read(c, &format!("fuzz-{i}.toml")));
+            if tx.send((i, r, t.elapsed())).is_err() {
+                return;
+            }
+        }
+    });
+    let (mut ok, mut refused, mut slowest) = (0, 0, Duration::ZERO);
+    for i in 0..CASES {
+        let (k, r, took) = rx.recv_timeout(CASE_LIMIT).unwrap_or_else(|_| panic!("case {i} (seed {SEED:#x}) took longer than {CASE_LIMIT:?}:\n{}", preview(&cases[i])));
+        assert_eq!(k, i);
+        slowest = slowest.max(took);
+        match r {
+            Err(_) => panic!("case {i} (seed {SEED:#x}) panicked:\n{}", preview(&cases[i])),
+            Ok(Ok(())) => ok += 1,
+            Ok(Err(msg)) => {
+                assert!(msg.starts_with(&format!("scene file fuzz-{i}.toml: ")) && msg.len() > 30, "case {i}: message `{msg}` does not name the file and the problem");
+                assert!(msg.len() <= MAX_MESSAGE, "case {i}: a {}-byte message:\n{}...", msg.len(), &msg[..300.min(msg.len())]);
+                refused += 1;
+            }
+        }
+    }
+    println!("{CASES} mutated scene files (seed {SEED:#x}): {ok} accepted, {refused} refused, 0 panics; slowest case {slowest:?}");
+    // The mutations must reach both outcomes, or the test exercises nothing.
+    assert!(ok >= CASES / 50 && refused >= CASES / 2, "{ok} accepted, {refused} refused: the mutations are too weak or too strong");
+}
+
+fn rng_scene(rng: &mut XorShift) -> &'static str {
+    rng.pick(BUILTIN_SCENES).1
+}
+
+/// The start of a case, for the failure message.
+fn preview(b: &[u8]) -> String {
+    let s = String::from_utf8_lossy(&b[..b.len().min(1500)]).into_owned();
+    if b.len() > 1500 { format!("{s}\n... ({} bytes in all)", b.len()) } else { s }
+}
+
+#[test]
+fn arrays_of_the_wrong_length_or_type_are_errors_naming_the_key() {
+    // Issue 15, point 6: these were silently accepted (serde's fixed arrays ignore the rest).
+    let base = "[[material]]\nname = \"m\"\n{M}\n[[object]]\nmesh = \"sphere\"\n{O}\n[[light]]\ntype = \"point\"\nposition = [0, 2, 0]\nintensity = 1\n{L}\n";
+    let long = format!("[{}]", vec!["0"; 1_000_000].join(","));
+    let case = |m: &str, o: &str, l: &str| {
+        let text = base.replace("{M}", m).replace("{O}", o).replace("{L}", l);
+        Scene::from_toml(&text, "t.toml").err().map(|e| e.0).unwrap_or_default()
+    };
+    for (m, o, l, needles) in [
+        ("", "position = [0, 1, 0, 7]", "", &["object 1", "`position`", "3 numbers", "4 elements"][..]),
+        ("", &format!("position = {long}"), "", &["object 1", "`position`", "1000000 elements"][..]),
+        ("base_color = [0.05, 0.03, 0.08, \"junk\", {a = 1}]", "", "", &["material `m`", "`base_color`", "3 numbers", "5 elements"][..]),
+        ("base_color = [0.05, \"junk\", 0.08]", "", "", &["material `m`", "`base_color`", "a string as element 2"][..]),
+        ("roughness = [0.1, 0.2, 0.3]", "", "", &["`roughness`", "2 numbers"][..]),
+        ("roughness = \"rough\"", "", "", &["`roughness`", "a number"][..]),
+        ("", "scale = [1, 2]", "", &["object 1", "`scale`", "3 numbers"][..]),
+        ("", "rotation = 5", "", &["object 1", "`rotation`", "found an integer"][..]),
+        ("", "", "color = [1, 1, 1, 1]", &["light 1", "`color`", "4 elements"][..]),
+        ("", "", "direction = [[0, 1, 0]]", &["light 1", "`direction`"][..]),
+    ] {
+        let e = case(m, o, l);
+        for n in needles {
+            assert!(e.contains(n), "{m}{o}{l}: `{e}` lacks `{n}`");
+        }
+        assert!(e.len() < 400, "message of {} bytes", e.len());
+    }
+    let e = Scene::from_toml("background = [0, 0, 0, 0]\n[[material]]\nname = \"m\"\n[[object]]\nmesh = \"cube\"\n", "t.toml").unwrap_err().0;
+    assert!(e.contains("`background`") && e.contains("4 elements"), "{e}");
+    let e = Scene::from_toml("[camera]\ntarget = [0, 0]\n[[material]]\nname = \"m\"\n[[object]]\nmesh = \"cube\"\n", "t.toml").unwrap_err().0;
+    assert!(e.contains("[camera]") && e.contains("`target`") && e.contains("2 elements"), "{e}");
+    // Correct shapes still read, integers included.
+    let ok = case("base_color = [0, 0.5, 1]\nroughness = [0.1, 0.2]", "position = [0, 1, 0]\nscale = [1, 2, 3]\nrotation = [0, 90, 0]", "color = [1, 0.5, 0]");
+    assert_eq!(ok, "", "a valid scene was refused");
+}
