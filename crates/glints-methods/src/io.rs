@@ -154,9 +154,8 @@ where
     let mut t = match sink.into_inner() {
         Ok(t) => t,
         Err(e) => {
-            let why = e.error().to_string();
-            let (t, _) = e.into_parts();
-            return Err(t.first_error.unwrap_or(why));
+            let (err, t) = e.into_parts();
+            return Err(t.get_ref().first_error.clone().unwrap_or_else(|| err.to_string()));
         }
     };
     match r {

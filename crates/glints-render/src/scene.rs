@@ -389,7 +389,7 @@ impl MaterialDesc {
     fn build(&self) -> std::result::Result<Material, String> {
         let d = BaseMaterial::default();
         let base = BaseMaterial {
-            base_color: vec3(&self.base_color, "base_color", RGB)?.map(Vec3::to_array).unwrap_or(d.base_color),
+            base_color: vec3(&self.base_color, "base_color", RGB)?.map(|v| v.to_array()).unwrap_or(d.base_color),
             metallic: self.metallic.unwrap_or(d.metallic),
             alpha: match &self.roughness {
                 None => d.alpha,
@@ -470,6 +470,15 @@ struct LightDesc {
 
 impl LightDesc {
     fn build(&self) -> std::result::Result<Light, String> {
+        // Keys another light type would use are errors, not silently ignored.
+        let (name, unused): (&str, &[(&str, bool)]) = match self.kind {
+            LightType::Point => ("point", &[("direction", self.direction.is_some()), ("inner_angle", self.inner_angle.is_some()), ("outer_angle", self.outer_angle.is_some())]),
+            LightType::Directional => ("directional", &[("position", self.position.is_some()), ("range", self.range.is_some()), ("inner_angle", self.inner_angle.is_some()), ("outer_angle", self.outer_angle.is_some())]),
+            LightType::Spot => ("spot", &[]),
+        };
+        if let Some((key, _)) = unused.iter().find(|(_, set)| *set) {
+            return Err(format!("`{key}` does not apply to a {name} light; remove it (point: position, range; spot: position, direction, range, angles; directional: direction)"));
+        }
         let color = vec3(&self.color, "color", RGB)?.unwrap_or(Vec3::ONE);
         if !color.is_finite() || color.min_element() < 0.0 {
             return Err("color must be three finite non-negative numbers".into());

@@ -210,7 +210,9 @@ fn arrays_of_the_wrong_length_or_type_are_errors_naming_the_key() {
         ("", "scale = [1, 2]", "", &["object 1", "`scale`", "3 numbers"][..]),
         ("", "rotation = 5", "", &["object 1", "`rotation`", "found an integer"][..]),
         ("", "", "color = [1, 1, 1, 1]", &["light 1", "`color`", "4 elements"][..]),
-        ("", "", "direction = [[0, 1, 0]]", &["light 1", "`direction`"][..]),
+        ("", "", "direction = [0, 1, 0]", &["light 1", "`direction` does not apply to a point light"][..]),
+        // A scalar key of the wrong type: the TOML reader's message, with the line.
+        ("", "", "range = [5]", &["invalid type", "the line reads `range = [5]`"][..]),
     ] {
         let e = case(m, o, l);
         for n in needles {
@@ -218,6 +220,8 @@ fn arrays_of_the_wrong_length_or_type_are_errors_naming_the_key() {
         }
         assert!(e.len() < 400, "message of {} bytes", e.len());
     }
+    let e = Scene::from_toml("[[material]]\nname = \"m\"\n[[object]]\nmesh = \"cube\"\n[[light]]\ntype = \"directional\"\nintensity = 1\ndirection = [0, [1], 0]\n", "t.toml").unwrap_err().0;
+    assert!(e.contains("light 1") && e.contains("`direction`") && e.contains("an array of 1 element as element 2"), "{e}");
     let e = Scene::from_toml("background = [0, 0, 0, 0]\n[[material]]\nname = \"m\"\n[[object]]\nmesh = \"cube\"\n", "t.toml").unwrap_err().0;
     assert!(e.contains("`background`") && e.contains("4 elements"), "{e}");
     let e = Scene::from_toml("[camera]\ntarget = [0, 0]\n[[material]]\nname = \"m\"\n[[object]]\nmesh = \"cube\"\n", "t.toml").unwrap_err().0;

@@ -302,7 +302,8 @@ fn a_closed_stdout_ends_quietly_with_status_141() {
         let o = Command::new(env!("CARGO_BIN_EXE_glints")).args(args).env("GLINTS_BACKEND", "vulkan").stdout(writer).stderr(std::process::Stdio::piped()).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(141), "{args:?}: {:?}\n{err}", o.status);
-        assert!(!err.contains("panicked") && !err.contains("internal error") && !err.contains("error:"), "{args:?}: {err}");
+        // (The Vulkan loader may complain about XDG_RUNTIME_DIR on stderr; that is not ours.)
+        assert!(!err.contains("panicked") && !err.contains("internal error") && !err.contains("standard output"), "{args:?}: {err}");
     }
 }
 
