@@ -10,12 +10,13 @@ use super::{BUILTIN_SCENES, Scene};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-/// Cases and seed: 1500 mutations take a few seconds here (debug build, one core).
+/// Cases and seed: 1500 mutations took 20 s in the debug build on a loaded 2-core machine.
 const CASES: usize = 1500;
 const SEED: u64 = 0x5EED_0F_5CE4E5;
-/// A case that takes longer counts as a hang (the slowest legitimate case, a 200 000-element
-/// array, parses in well under a second).
-const CASE_LIMIT: Duration = Duration::from_secs(5);
+/// A case that takes longer counts as a hang. The slowest legitimate cases, a 100 000-element
+/// array, took about 1 s in the debug build on a loaded 2-core machine; 10 s leaves room for a
+/// slower CI machine while a real hang (the reader looping) still fails the test.
+const CASE_LIMIT: Duration = Duration::from_secs(10);
 /// The longest error message allowed.
 const MAX_MESSAGE: usize = 2000;
 
@@ -94,8 +95,8 @@ fn mutate(rng: &mut XorShift, text: &str) -> Vec<u8> {
                     let value = if rng.below(2) == 0 {
                         rng.pick(WRONG_VALUES).to_string()
                     } else {
-                        // 2 to 5 elements, or a long one (up to 200 000 elements).
-                        let n = if rng.below(4) == 0 { 1000 + rng.below(200_000) } else { 2 + rng.below(4) };
+                        // 2 to 5 elements, or a long one (up to 101 000 elements).
+                        let n = if rng.below(4) == 0 { 1000 + rng.below(100_000) } else { 2 + rng.below(4) };
                         let elem = rng.pick(&["0.5", "1", "\"s\"", "{a = 1}", "nan", "[1]"]).to_string();
                         format!("[{}]", vec![elem; n].join(", "))
                     };

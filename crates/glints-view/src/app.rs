@@ -92,8 +92,8 @@ struct Script {
     frames: u64,
     screenshot: Option<PathBuf>,
     asked: bool,
-    /// Resident memory (kB) after frame 1000, to compare with the last frame's.
-    rss_at_1000: Option<u64>,
+    /// Resident memory (kB) after the reference frame, to compare with the last frame's.
+    rss_ref: Option<u64>,
 }
 
 /// The process's resident memory in kB (`VmRSS` of /proc/self/status; None off Linux).
@@ -102,9 +102,15 @@ fn resident_kb() -> Option<u64> {
     s.lines().find_map(|l| l.strip_prefix("VmRSS:"))?.trim().trim_end_matches("kB").trim().parse().ok()
 }
 
-/// Frames after which scripted mode reports the resident memory: 1, 10, 100, every 1000th, the last.
+/// Frames after which scripted mode reports the resident memory: 1, 10, every 100th, the last.
 fn reports_memory_at(frame: u64, last: u64) -> bool {
-    matches!(frame, 1 | 10 | 100) || frame % 1000 == 0 || frame == last
+    matches!(frame, 1 | 10) || frame % 100 == 0 || frame == last
+}
+
+/// The frame whose resident memory the last frame's is compared with: 1000 (past the warm-up:
+/// pipelines made, caches filled), or 100 for runs shorter than 2000 frames.
+fn memory_reference_frame(last: u64) -> u64 {
+    if last >= 2000 { 1000 } else { 100 }
 }
 
 pub struct ViewerApp {
@@ -157,7 +163,7 @@ impl ViewerApp {
         cmp.set_method(plan.method, &plan.preset)?;
         let mut presets = PresetStore { dir: plan.preset_dir.clone(), ..Default::default() };
         presets.refresh();
-        let script = plan.frames.map(|frames| Script { frames, screenshot: plan.screenshot.clone(), asked: false, rss_at_1000: None });
+        let script = plan.frames.map(|frames| Script { frames, screenshot: plan.screenshot.clone(), asked: false, rss_ref: None });
         let fields = [field_texts(&cmp, 0), field_texts(&cmp, 1)];
         Ok(Self {
             r,
@@ -263,8 +269,8 @@ impl ViewerApp {
         Ok(())
     }
 
-    /// Scripted mode: the resident memory after some frames (stderr), and from frame 1000 to
-    /// the last (stdout), to show that a long run does not grow.
+    /// Scripted mode: the resident memory after some frames (stderr), and from the reference
+    /// frame to the last (stdout), to show that a long run does not grow.
     fn report_memory(&mut self) {
         let n = self.frames_rendered;
         let Some(s) = self.script.as_mut() else { return };
@@ -273,15 +279,16 @@ impl ViewerApp {
         }
         let Some(kb) = resident_kb() else { return };
         eprintln!("glints view: after frame {n}: resident memory {kb} kB (VmRSS)");
-        if n == 1000 {
-            s.rss_at_1000 = Some(kb);
+        let r = memory_reference_frame(s.frames);
+        if n == r {
+            s.rss_ref = Some(kb);
         }
         if n == s.frames
-            && let Some(k0) = s.rss_at_1000
-            && n > 1000
+            && let Some(k0) = s.rss_ref
+            && n > r
         {
             let change = 100.0 * (kb as f64 - k0 as f64) / k0 as f64;
-            glints_methods::outln!("resident memory: {k0} kB after frame 1000, {kb} kB after frame {n} ({change:+.2} %)");
+            glints_methods::outln!("resident memory: {k0} kB after frame {r}, {kb} kB after frame {n} ({change:+.2} %)");
         }
     }
 

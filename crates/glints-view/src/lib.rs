@@ -41,8 +41,8 @@ pub struct ViewerArgs {
     #[arg(long, default_value = "1280x800", allow_hyphen_values = true)]
     pub size: String,
     /// Scripted mode: run this many frames, then (with --screenshot) save the window and exit.
-    /// Prints the resident memory (Linux: VmRSS) to stderr after frames 1, 10, 100 and every
-    /// 1000th frame, and the change from frame 1000 to the last one on stdout.
+    /// Prints the resident memory (Linux: VmRSS) to stderr after frames 1, 10 and every 100th,
+    /// and on stdout its change from frame 1000 (100 for runs under 2000 frames) to the last.
     #[arg(long)]
     pub frames: Option<u64>,
     /// Scripted mode: after --frames N, save what the window shows (UI included) to this .png,
