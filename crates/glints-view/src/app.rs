@@ -874,6 +874,22 @@ mod tests {
     }
 
     #[test]
+    fn memory_report_schedule_and_reading() {
+        // Would catch a schedule that misses frame 1000 / the last frame (the must-show pair)
+        // or a VmRSS parse that silently gives nothing on Linux.
+        for (f, last, yes) in [(1, 10_000, true), (10, 10_000, true), (100, 10_000, true), (1000, 10_000, true), (1050, 10_000, false), (9999, 10_000, false), (10_000, 10_000, true), (37, 37, true), (5, 37, false)] {
+            assert_eq!(reports_memory_at(f, last), yes, "frame {f} of {last}");
+        }
+        assert_eq!(memory_reference_frame(10_000), 1000);
+        assert_eq!(memory_reference_frame(500), 100);
+        #[cfg(target_os = "linux")]
+        {
+            let kb = resident_kb().expect("VmRSS of /proc/self/status");
+            assert!(kb > 1000, "resident memory {kb} kB");
+        }
+    }
+
+    #[test]
     fn saved_preset_is_listed_and_loads_back() {
         // Would catch a file the picker does not list for its method, one listed for another
         // method, or values that do not survive the round trip (e.g. a lost parameter).
