@@ -274,6 +274,27 @@ mod tests {
     }
 
     #[test]
+    fn preset_files_refuse_arrays_and_tables_naming_the_parameter() {
+        // Issue 15, point 6, for presets: every parameter is a scalar, so an array (of any
+        // length) or a table is refused by name, never read in part.
+        let m = methods().iter().find(|m| m.table.iter().any(|d| matches!(d.kind, crate::params::ParamKind::Float))).unwrap();
+        let d = m.table.iter().find(|d| matches!(d.kind, crate::params::ParamKind::Float)).unwrap();
+        for v in ["[1.0]", "[1.0, 2.0, 3.0, 4.0]", "[0.05, \"junk\", {a = 1}]", "{a = 1}"] {
+            let e = m.preset_from_toml(&format!("[params]\n{} = {v}\n", d.name), "p.toml").unwrap_err().to_string();
+            assert!(e.contains(d.name) && e.contains("expected a number"), "{v}: {e}");
+        }
+        let e = m.preset_from_toml("method = [1, 2]\n", "p.toml").unwrap_err().to_string();
+        assert!(e.contains("not a valid preset file"), "{e}");
+    }
+
+    #[test]
+    fn utf8_check_names_the_bad_byte() {
+        assert_eq!(utf8_text(b"ok".to_vec()).unwrap(), "ok");
+        let e = utf8_text(b"caf\xe9".to_vec()).unwrap_err();
+        assert!(e.contains("not UTF-8") && e.contains("0xe9") && e.contains("offset 3"), "{e}");
+    }
+
+    #[test]
     fn unknown_lookups_list_what_exists() {
         assert!(method("nope").unwrap_err().contains("known methods: none"));
         let e = methods()[0].preset("nope").unwrap_err().to_string();
