@@ -331,10 +331,7 @@ impl MethodInfo {
     pub fn preset(&self, name_or_file: &str) -> Result<ParamValues, PresetError> {
         if name_or_file.ends_with(".toml") {
             let path = Path::new(name_or_file);
-            let text = std::fs::read_to_string(path).map_err(|e| PresetError {
-                what: format!("preset file {}", path.display()),
-                why: format!("cannot be read ({e}); check the path"),
-            })?;
+            let text = read_preset_file(path)?;
             return self.preset_from_toml(&text, &format!("preset file {}", path.display()));
         }
         if name_or_file == "default" {
@@ -441,6 +438,31 @@ impl MethodInfo {
     }
 }
 
+/// A text file's bytes as UTF-8, or a message saying where the encoding breaks (a file that
+/// exists but is not UTF-8 is an encoding problem, not a path problem).
+pub fn utf8_text(bytes: Vec<u8>) -> Result<String, String> {
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        format!("is not UTF-8 text (invalid byte 0x{:02x} at byte offset {at}); save it as UTF-8 (TOML files are UTF-8)", e.as_bytes()[at])
+    })
+}
+
+fn read_preset_file(path: &Path) -> Result<String, PresetError> {
+    let what = || format!("preset file {}", path.display());
+    let bytes = std::fs::read(path).map_err(|e| PresetError { what: what(), why: format!("cannot be read ({e}); check the path") })?;
+    utf8_text(bytes).map_err(|why| PresetError { what: what(), why })
+}
+
+/// The method a preset file names with `method = "<id>"` (None where it names none): what
+/// `--preset file.toml` without `--method` uses.
+pub fn preset_file_method(path: &str) -> Result<Option<&'static MethodInfo>, PresetError> {
+    let p = Path::new(path);
+    let what = format!("preset file {}", p.display());
+    let text = read_preset_file(p)?;
+    let file: PresetFile = toml::from_str(&text).map_err(|e| PresetError { what: what.clone(), why: format!("is not a valid preset file: {}", e.message()) })?;
+    file.method.map(|id| method(&id).map_err(|e| PresetError { what, why: format!("names {e}") })).transpose()
+}
+
 #[derive(serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PresetFile {
@@ -541,6 +563,27 @@ mod tests {
         let mut bad = methods()[1];
         bad.contract.flake_lobe = FlakeLobe::Param("no_such_param", 1.0);
         assert!(bad.check_contract_data().unwrap_err().contains("contract.flake_lobe names parameter `no_such_param`"));
+    }
+
+    #[test]
+    fn preset_files_refuse_arrays_and_tables_naming_the_parameter() {
+        // Issue 15, point 6, for presets: every parameter is a scalar, so an array (of any
+        // length) or a table is refused by name, never read in part.
+        let m = methods().iter().find(|m| m.table.iter().any(|d| matches!(d.kind, crate::params::ParamKind::Float))).unwrap();
+        let d = m.table.iter().find(|d| matches!(d.kind, crate::params::ParamKind::Float)).unwrap();
+        for v in ["[1.0]", "[1.0, 2.0, 3.0, 4.0]", "[0.05, \"junk\", {a = 1}]", "{a = 1}"] {
+            let e = m.preset_from_toml(&format!("[params]\n{} = {v}\n", d.name), "p.toml").unwrap_err().to_string();
+            assert!(e.contains(d.name) && e.contains("expected a number"), "{v}: {e}");
+        }
+        let e = m.preset_from_toml("method = [1, 2]\n", "p.toml").unwrap_err().to_string();
+        assert!(e.contains("not a valid preset file"), "{e}");
+    }
+
+    #[test]
+    fn utf8_check_names_the_bad_byte() {
+        assert_eq!(utf8_text(b"ok".to_vec()).unwrap(), "ok");
+        let e = utf8_text(b"caf\xe9".to_vec()).unwrap_err();
+        assert!(e.contains("not UTF-8") && e.contains("0xe9") && e.contains("offset 3"), "{e}");
     }
 
     #[test]

@@ -289,6 +289,7 @@ impl Renderer {
                 run(vec![("cull", &cull), ("forward", &forward), ("tonemap", &tonemap)])?
             }
             ShadingPath::Deferred => {
+                check_deferred_backend(self.gpu.info.backend)?;
                 check_deferred_size(&self.gpu, t.width, t.height)?;
                 if let Some(e) = &s.deferred_refusal {
                     return Err(e.clone());
