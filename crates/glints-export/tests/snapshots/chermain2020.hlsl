@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/chermain2020/chermain2020.wgsl
 // Contract: chermain2020_prepare(params, surface, material) once per pixel, chermain2020_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 2 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: chermain2020_dict (WGSL group 1, binding 2).
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -52,6 +55,12 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+
+struct FootprintAxes {
+    float major;
+    float minor;
+    float2 axis;
 };
 
 struct Chermain2020Params {
@@ -355,6 +364,46 @@ float hash_unit(uint v_2)
     return _e2;
 }
 
+FootprintAxes ConstructFootprintAxes(float arg0, float arg1, float2 arg2) {
+    FootprintAxes ret = (FootprintAxes)0;
+    ret.major = arg0;
+    ret.minor = arg1;
+    ret.axis = arg2;
+    return ret;
+}
+
+FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
+{
+    FootprintAxes f = (FootprintAxes)0;
+
+    f = ConstructFootprintAxes(0.0, 0.0, fallback);
+    float2 dx0_ = clamp(duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
+    float2 dy0_ = clamp(duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        float2 dx = (dx0_ / (jscale).xx);
+        float2 dy = (dy0_ / (jscale).xx);
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det / sl) * jscale);
+        float2 e1_ = float2(b, (lmax - a_2));
+        float2 e2_ = float2((lmax - d_1), b);
+        float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_1);
+        if ((el > 1e-12)) {
+            f.axis = (e_1 / (el).xx);
+        }
+    }
+    FootprintAxes _e94 = f;
+    const FootprintAxes footprintaxes = _e94;
+    return footprintaxes;
+}
+
 float2 ch20_alpha(Material m_2)
 {
     return max(m_2.alpha, (0.001).xx);
@@ -375,7 +424,6 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
     Chermain2020Pixel px = (Chermain2020Pixel)0;
     bool local_3 = (bool)0;
     bool local_4 = (bool)0;
-    float ang = 0.0;
     bool local_5 = (bool)0;
 
     ch20_cache.ready = false;
@@ -395,75 +443,65 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
         return chermain2020pixel;
     }
     px.smooth_scale = clamp(p_1.relative_area, 0.0, 1.0);
-    float2 a_2 = s.duv_dx;
-    float2 b = s.duv_dy;
-    float sxx = ((a_2.x * a_2.x) + (b.x * b.x));
-    float sxy = ((a_2.x * a_2.y) + (b.x * b.y));
-    float syy = ((a_2.y * a_2.y) + (b.y * b.y));
-    const bool _e56 = ch20_ok(sxx);
-    if (_e56) {
-        const bool _e59 = ch20_ok(sxy);
-        local_3 = _e59;
+    float2 ja = s.duv_dx;
+    float2 jb = s.duv_dy;
+    const bool _e36 = ch20_ok(ja.x);
+    if (_e36) {
+        const bool _e40 = ch20_ok(ja.y);
+        local_3 = _e40;
     } else {
         local_3 = false;
     }
-    bool _e61 = local_3;
-    if (_e61) {
-        const bool _e64 = ch20_ok(syy);
-        local_4 = _e64;
+    bool _e42 = local_3;
+    if (_e42) {
+        const bool _e46 = ch20_ok(jb.x);
+        local_4 = _e46;
     } else {
         local_4 = false;
     }
-    bool _e66 = local_4;
-    if (!(_e66)) {
-        Chermain2020Pixel _e68 = px;
-        const Chermain2020Pixel chermain2020pixel_1 = _e68;
+    bool _e48 = local_4;
+    if (_e48) {
+        const bool _e52 = ch20_ok(jb.y);
+        local_5 = _e52;
+    } else {
+        local_5 = false;
+    }
+    bool _e54 = local_5;
+    if (!(_e54)) {
+        Chermain2020Pixel _e56 = px;
+        const Chermain2020Pixel chermain2020pixel_1 = _e56;
         return chermain2020pixel_1;
     }
-    float half_tr = (0.5 * (sxx + syy));
-    float dev = sqrt(max((((0.25 * (sxx - syy)) * (sxx - syy)) + (sxy * sxy)), 0.0));
-    float l1_ = (half_tr + dev);
-    float major = sqrt(max(l1_, 0.0));
+    const FootprintAxes _e60 = footprint_axes(ja, jb, float2(1.0, 0.0));
+    float major = _e60.major;
     if (!((major > 1e-20))) {
-        Chermain2020Pixel _e89 = px;
-        const Chermain2020Pixel chermain2020pixel_2 = _e89;
+        Chermain2020Pixel _e65 = px;
+        const Chermain2020Pixel chermain2020pixel_2 = _e65;
         return chermain2020pixel_2;
     }
-    float minor_raw = sqrt(max((half_tr - dev), 0.0));
-    float minor = max(minor_raw, (major / max(p_1.max_anisotropy, 1.0)));
-    if (!((abs(sxy) > (1e-30 * l1_)))) {
-        local_5 = (abs((sxx - syy)) > (1e-30 * l1_));
-    } else {
-        local_5 = true;
-    }
-    bool _e114 = local_5;
-    if (_e114) {
-        ang = (0.5 * atan2((2.0 * sxy), (sxx - syy)));
-    }
-    float _e121 = ang;
-    float _e123 = ang;
-    float2 e1_ = float2(cos(_e121), sin(_e123));
+    float minor = max(_e60.minor, (major / max(p_1.max_anisotropy, 1.0)));
+    float2 e1_1 = _e60.axis;
     float mj2_ = (major * major);
     float mn2_ = (minor * minor);
-    px.cov = float3((((mj2_ * e1_.x) * e1_.x) + ((mn2_ * e1_.y) * e1_.y)), (((mj2_ - mn2_) * e1_.x) * e1_.y), (((mj2_ * e1_.y) * e1_.y) + ((mn2_ * e1_.x) * e1_.x)));
-    const uint _e153 = ch20_levels(p_1);
-    float lod = max(0.0, (float((_e153 - 1u)) + log2(minor)));
-    const bool _e161 = ch20_ok(lod);
-    if (!(_e161)) {
-        Chermain2020Pixel _e163 = px;
-        const Chermain2020Pixel chermain2020pixel_3 = _e163;
+    px.cov = float3((((mj2_ * e1_1.x) * e1_1.x) + ((mn2_ * e1_1.y) * e1_1.y)), (((mj2_ - mn2_) * e1_1.x) * e1_1.y), (((mj2_ * e1_1.y) * e1_1.y) + ((mn2_ * e1_1.x) * e1_1.x)));
+    const uint _e100 = ch20_levels(p_1);
+    float lod = max(0.0, (float((_e100 - 1u)) + log2(minor)));
+    const bool _e108 = ch20_ok(lod);
+    if (!(_e108)) {
+        Chermain2020Pixel _e110 = px;
+        const Chermain2020Pixel chermain2020pixel_3 = _e110;
         return chermain2020pixel_3;
     }
-    float level0_ = ((p_1.log_density * CH20_INV_LN4_) - float((_e153 - 1u)));
-    if ((((level0_ + floor(lod)) - (CH20_Z_MAX * max(p_1.density_randomization, 0.0))) >= ((float(_e153) - 0.5) + 0.001))) {
-        Chermain2020Pixel _e185 = px;
-        const Chermain2020Pixel chermain2020pixel_4 = _e185;
+    float level0_ = ((p_1.log_density * CH20_INV_LN4_) - float((_e100 - 1u)));
+    if ((((level0_ + floor(lod)) - (CH20_Z_MAX * max(p_1.density_randomization, 0.0))) >= ((float(_e100) - 0.5) + 0.001))) {
+        Chermain2020Pixel _e132 = px;
+        const Chermain2020Pixel chermain2020pixel_4 = _e132;
         return chermain2020pixel_4;
     }
     px.lod = lod;
     px.mode = CH20_MODE_GLINTS;
-    Chermain2020Pixel _e189 = px;
-    const Chermain2020Pixel chermain2020pixel_5 = _e189;
+    Chermain2020Pixel _e136 = px;
+    const Chermain2020Pixel chermain2020pixel_5 = _e136;
     return chermain2020pixel_5;
 }
 
@@ -497,10 +535,10 @@ uint naga_f2u32(float value) {
     return uint(clamp(value, 0.0, 4294967000.0));
 }
 
-float ch20_marginal(uint row, float f)
+float ch20_marginal(uint row, float f_1)
 {
-    uint i0_ = naga_f2u32(f);
-    float w_5 = (f - float(i0_));
+    uint i0_ = naga_f2u32(f_1);
+    float w_5 = (f_1 - float(i0_));
     float4 t_2 = chermain2020_dict.Load(int3(int2(int((i0_ >> 1u)), int(row)), int(0)));
     bool odd = ((i0_ & 1u) != 0u);
     return lerp((odd ? t_2.y : t_2.x), (odd ? t_2.z : t_2.y), w_5);
@@ -539,20 +577,20 @@ Ch20Level ch20_level(Chermain2020Params p_4, float2 uv, float3 cov, uint k_1)
 
 int2 ch20_row(Ch20Level lv_1, int j)
 {
-    float dy = (float(j) - lv_1.q.y);
-    float disc = ((((lv_1.inv.y * lv_1.inv.y) * dy) * dy) - (lv_1.inv.x * (((lv_1.inv.z * dy) * dy) - 1.0)));
+    float dy_1 = (float(j) - lv_1.q.y);
+    float disc = ((((lv_1.inv.y * lv_1.inv.y) * dy_1) * dy_1) - (lv_1.inv.x * (((lv_1.inv.z * dy_1) * dy_1) - 1.0)));
     if ((disc <= 0.0)) {
         return int2(int(1), int(0));
     }
     float sq = sqrt(disc);
-    return int2(naga_f2i32(ceil((lv_1.q.x + (((-(lv_1.inv.y) * dy) - sq) / lv_1.inv.x)))), naga_f2i32(floor((lv_1.q.x + (((-(lv_1.inv.y) * dy) + sq) / lv_1.inv.x)))));
+    return int2(naga_f2i32(ceil((lv_1.q.x + (((-(lv_1.inv.y) * dy_1) - sq) / lv_1.inv.x)))), naga_f2i32(floor((lv_1.q.x + (((-(lv_1.inv.y) * dy_1) + sq) / lv_1.inv.x)))));
 }
 
 float ch20_ewa(Ch20Level lv_2, int i, int j_1)
 {
-    float dx = (float(i) - lv_2.q.x);
-    float dy_1 = (float(j_1) - lv_2.q.y);
-    float rr = ((((lv_2.inv.x * dx) * dx) + (((2.0 * lv_2.inv.y) * dx) * dy_1)) + ((lv_2.inv.z * dy_1) * dy_1));
+    float dx_1 = (float(i) - lv_2.q.x);
+    float dy_2 = (float(j_1) - lv_2.q.y);
+    float rr = ((((lv_2.inv.x * dx_1) * dx_1) + (((2.0 * lv_2.inv.y) * dx_1) * dy_2)) + ((lv_2.inv.z * dy_2) * dy_2));
     return (exp((-2.0 * rr)) - 0.13533528);
 }
 
@@ -708,7 +746,7 @@ void ch20_fill_level(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, f
         }
     }
     float _e99 = sum_w;
-    float f_1 = (lw / max(_e99, 1e-30));
+    float f_2 = (lw / max(_e99, 1e-30));
     c = first;
     uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
     bool loop_init_2 = true;
@@ -728,15 +766,15 @@ void ch20_fill_level(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, f
         }
         {
             uint _e110 = c;
-            uint4 e_1 = ch20_cells[min(uint(min(_e110, 15u)), 15u)];
+            uint4 e_2 = ch20_cells[min(uint(min(_e110, 15u)), 15u)];
             uint _e116 = c;
-            ch20_cells[min(uint(min(_e116, 15u)), 15u)] = uint4(asuint((asfloat(e_1.x) * f_1)), e_1.yzw);
+            ch20_cells[min(uint(min(_e116, 15u)), 15u)] = uint4(asuint((asfloat(e_2.x) * f_2)), e_2.yzw);
         }
     }
     float _e131 = ch20_cache.beckmann;
     float _e132 = beck;
-    ch20_cache.beckmann = (_e131 + (_e132 * f_1));
-    ch20_cache.level_scale[min(uint(slot), 1u)] = f_1;
+    ch20_cache.beckmann = (_e131 + (_e132 * f_2));
+    ch20_cache.level_scale[min(uint(slot), 1u)] = f_2;
     return;
 }
 
@@ -924,10 +962,10 @@ float3 chermain2020_eval(Chermain2020Params p_9, Chermain2020Pixel px_4, Materia
             }
             {
                 uint _e77 = c_1;
-                uint4 e_2 = ch20_cells[min(uint(min(_e77, 15u)), 15u)];
+                uint4 e_3 = ch20_cells[min(uint(min(_e77, 15u)), 15u)];
                 float _e83 = ab.x;
-                const float _e88 = ch20_cell_dict(_e56.st, e_2.yzw);
-                ab.x = (_e83 + (asfloat(e_2.x) * _e88));
+                const float _e88 = ch20_cell_dict(_e56.st, e_3.yzw);
+                ab.x = (_e83 + (asfloat(e_3.x) * _e88));
             }
         }
         Ch20Cache cache = ch20_cache;
@@ -972,10 +1010,10 @@ float3 chermain2020_eval(Chermain2020Params p_9, Chermain2020Pixel px_4, Materia
     }
     float c2_2 = (h_5.z * h_5.z);
     float _e183 = p22_;
-    float d_1 = (_e183 / (c2_2 * c2_2));
+    float d_2 = (_e183 / (c2_2 * c2_2));
     const float _e187 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
     const float3 _e190 = fresnel_schlick(px_4.f0_, dot(wi_3, h_5));
-    float3 r_1 = (_e190 * ((d_1 * _e187) / (4.0 * max(wo_3.z, COS_EPS))));
+    float3 r_1 = (_e190 * ((d_2 * _e187) / (4.0 * max(wo_3.z, COS_EPS))));
     return (((r_1 >= (0.0).xxx) & (r_1 < (1e30).xxx)) ? r_1 : (0.0).xxx);
 }
 

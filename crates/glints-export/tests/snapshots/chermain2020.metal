@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/chermain2020/chermain2020.wgsl
 // Contract: chermain2020_prepare(params, surface, material) once per pixel, chermain2020_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 2 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: chermain2020_dict (WGSL group 1, binding 2).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -52,6 +55,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    metal::float2 axis;
 };
 struct Chermain2020Params {
     float log_density;
@@ -376,6 +384,39 @@ float hash_unit(
     return _e2;
 }
 
+FootprintAxes footprint_axes(
+    metal::float2 duv_dx,
+    metal::float2 duv_dy,
+    metal::float2 fallback
+) {
+    FootprintAxes f = {};
+    f = FootprintAxes {0.0, 0.0, fallback};
+    metal::float2 dx0_ = metal::clamp(duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    metal::float2 dy0_ = metal::clamp(duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
+    if (jscale > 0.0) {
+        metal::float2 dx = dx0_ / metal::float2(jscale);
+        metal::float2 dy = dy0_ / metal::float2(jscale);
+        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
+        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
+        float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
+        float sl = metal::sqrt(lmax);
+        f.major = sl * jscale;
+        f.minor = (det / sl) * jscale;
+        metal::float2 e1_ = metal::float2(b, lmax - a_2);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b);
+        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
+        float el = metal::length(e_1);
+        if (el > 0.000000000001) {
+            f.axis = e_1 / metal::float2(el);
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 metal::float2 ch20_alpha(
     Material m_2
 ) {
@@ -403,7 +444,6 @@ Chermain2020Pixel chermain2020_prepare(
     Chermain2020Pixel px = {};
     bool local_3 = {};
     bool local_4 = {};
-    float ang = 0.0;
     bool local_5 = {};
     ch20_cache.ready = false;
     metal::float3 _e8 = material_f0_(m_3);
@@ -421,71 +461,61 @@ Chermain2020Pixel chermain2020_prepare(
         return _e27;
     }
     px.smooth_scale = metal::clamp(p_1.relative_area, 0.0, 1.0);
-    metal::float2 a_2 = s.duv_dx;
-    metal::float2 b = s.duv_dy;
-    float sxx = (s.duv_dx.x * s.duv_dx.x) + (s.duv_dy.x * s.duv_dy.x);
-    float sxy = (s.duv_dx.x * s.duv_dx.y) + (s.duv_dy.x * s.duv_dy.y);
-    float syy = (s.duv_dx.y * s.duv_dx.y) + (s.duv_dy.y * s.duv_dy.y);
-    bool _e56 = ch20_ok(sxx);
-    if (_e56) {
-        bool _e59 = ch20_ok(sxy);
-        local_3 = _e59;
+    metal::float2 ja = s.duv_dx;
+    metal::float2 jb = s.duv_dy;
+    bool _e36 = ch20_ok(s.duv_dx.x);
+    if (_e36) {
+        bool _e40 = ch20_ok(s.duv_dx.y);
+        local_3 = _e40;
     } else {
         local_3 = false;
     }
-    bool _e61 = local_3;
-    if (_e61) {
-        bool _e64 = ch20_ok(syy);
-        local_4 = _e64;
+    bool _e42 = local_3;
+    if (_e42) {
+        bool _e46 = ch20_ok(s.duv_dy.x);
+        local_4 = _e46;
     } else {
         local_4 = false;
     }
-    bool _e66 = local_4;
-    if (!(_e66)) {
-        Chermain2020Pixel _e68 = px;
-        return _e68;
-    }
-    float half_tr = 0.5 * (sxx + syy);
-    float dev = metal::sqrt(metal::max(((0.25 * (sxx - syy)) * (sxx - syy)) + (sxy * sxy), 0.0));
-    float l1_ = half_tr + dev;
-    float major = metal::sqrt(metal::max(l1_, 0.0));
-    if (!((major > 0.00000000000000000001))) {
-        Chermain2020Pixel _e89 = px;
-        return _e89;
-    }
-    float minor_raw = metal::sqrt(metal::max(half_tr - dev, 0.0));
-    float minor = metal::max(minor_raw, major / metal::max(p_1.max_anisotropy, 1.0));
-    if (!((metal::abs(sxy) > (0.000000000000000000000000000001 * l1_)))) {
-        local_5 = metal::abs(sxx - syy) > (0.000000000000000000000000000001 * l1_);
+    bool _e48 = local_4;
+    if (_e48) {
+        bool _e52 = ch20_ok(s.duv_dy.y);
+        local_5 = _e52;
     } else {
-        local_5 = true;
+        local_5 = false;
     }
-    bool _e114 = local_5;
-    if (_e114) {
-        ang = 0.5 * metal::atan2(2.0 * sxy, sxx - syy);
+    bool _e54 = local_5;
+    if (!(_e54)) {
+        Chermain2020Pixel _e56 = px;
+        return _e56;
     }
-    float _e121 = ang;
-    float _e123 = ang;
-    metal::float2 e1_ = metal::float2(metal::cos(_e121), metal::sin(_e123));
+    FootprintAxes _e60 = footprint_axes(ja, jb, metal::float2(1.0, 0.0));
+    float major = _e60.major;
+    if (!((major > 0.00000000000000000001))) {
+        Chermain2020Pixel _e65 = px;
+        return _e65;
+    }
+    float minor = metal::max(_e60.minor, major / metal::max(p_1.max_anisotropy, 1.0));
+    metal::float2 e1_1 = _e60.axis;
     float mj2_ = major * major;
     float mn2_ = minor * minor;
-    px.cov = metal::float3(((mj2_ * e1_.x) * e1_.x) + ((mn2_ * e1_.y) * e1_.y), ((mj2_ - mn2_) * e1_.x) * e1_.y, ((mj2_ * e1_.y) * e1_.y) + ((mn2_ * e1_.x) * e1_.x));
-    uint _e153 = ch20_levels(p_1);
-    float lod = metal::max(0.0, static_cast<float>(_e153 - 1u) + metal::log2(minor));
-    bool _e161 = ch20_ok(lod);
-    if (!(_e161)) {
-        Chermain2020Pixel _e163 = px;
-        return _e163;
+    px.cov = metal::float3(((mj2_ * _e60.axis.x) * _e60.axis.x) + ((mn2_ * _e60.axis.y) * _e60.axis.y), ((mj2_ - mn2_) * _e60.axis.x) * _e60.axis.y, ((mj2_ * _e60.axis.y) * _e60.axis.y) + ((mn2_ * _e60.axis.x) * _e60.axis.x));
+    uint _e100 = ch20_levels(p_1);
+    float lod = metal::max(0.0, static_cast<float>(_e100 - 1u) + metal::log2(minor));
+    bool _e108 = ch20_ok(lod);
+    if (!(_e108)) {
+        Chermain2020Pixel _e110 = px;
+        return _e110;
     }
-    float level0_ = (p_1.log_density * CH20_INV_LN4_) - static_cast<float>(_e153 - 1u);
-    if (((level0_ + metal::floor(lod)) - (CH20_Z_MAX * metal::max(p_1.density_randomization, 0.0))) >= ((static_cast<float>(_e153) - 0.5) + 0.001)) {
-        Chermain2020Pixel _e185 = px;
-        return _e185;
+    float level0_ = (p_1.log_density * CH20_INV_LN4_) - static_cast<float>(_e100 - 1u);
+    if (((level0_ + metal::floor(lod)) - (CH20_Z_MAX * metal::max(p_1.density_randomization, 0.0))) >= ((static_cast<float>(_e100) - 0.5) + 0.001)) {
+        Chermain2020Pixel _e132 = px;
+        return _e132;
     }
     px.lod = lod;
     px.mode = CH20_MODE_GLINTS;
-    Chermain2020Pixel _e189 = px;
-    return _e189;
+    Chermain2020Pixel _e136 = px;
+    return _e136;
 }
 
 float ch20_p22_beckmann(
@@ -525,11 +555,11 @@ uint naga_f2u32(float value) {
 
 float ch20_marginal(
     uint row,
-    float f,
+    float f_1,
     metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
-    uint i0_ = naga_f2u32(f);
-    float w_5 = f - static_cast<float>(i0_);
+    uint i0_ = naga_f2u32(f_1);
+    float w_5 = f_1 - static_cast<float>(i0_);
     metal::float4 t_2 = chermain2020_dict.read(metal::uint2(metal::int2(static_cast<int>(i0_ >> 1u), static_cast<int>(row))), 0);
     bool odd = (i0_ & 1u) != 0u;
     return metal::mix(odd ? t_2.y : t_2.x, odd ? t_2.z : t_2.y, w_5);
@@ -572,13 +602,13 @@ metal::int2 ch20_row(
     Ch20Level lv_1,
     int j
 ) {
-    float dy = static_cast<float>(j) - lv_1.q.y;
-    float disc = (((lv_1.inv[1] * lv_1.inv[1]) * dy) * dy) - (lv_1.inv[0] * (((lv_1.inv[2] * dy) * dy) - 1.0));
+    float dy_1 = static_cast<float>(j) - lv_1.q.y;
+    float disc = (((lv_1.inv[1] * lv_1.inv[1]) * dy_1) * dy_1) - (lv_1.inv[0] * (((lv_1.inv[2] * dy_1) * dy_1) - 1.0));
     if (disc <= 0.0) {
         return metal::int2(1, 0);
     }
     float sq = metal::sqrt(disc);
-    return metal::int2(naga_f2i32(metal::ceil(lv_1.q.x + (((-(lv_1.inv[1]) * dy) - sq) / lv_1.inv[0]))), naga_f2i32(metal::floor(lv_1.q.x + (((-(lv_1.inv[1]) * dy) + sq) / lv_1.inv[0]))));
+    return metal::int2(naga_f2i32(metal::ceil(lv_1.q.x + (((-(lv_1.inv[1]) * dy_1) - sq) / lv_1.inv[0]))), naga_f2i32(metal::floor(lv_1.q.x + (((-(lv_1.inv[1]) * dy_1) + sq) / lv_1.inv[0]))));
 }
 
 float ch20_ewa(
@@ -586,9 +616,9 @@ float ch20_ewa(
     int i,
     int j_1
 ) {
-    float dx = static_cast<float>(i) - lv_2.q.x;
-    float dy_1 = static_cast<float>(j_1) - lv_2.q.y;
-    float rr = (((lv_2.inv[0] * dx) * dx) + (((2.0 * lv_2.inv[1]) * dx) * dy_1)) + ((lv_2.inv[2] * dy_1) * dy_1);
+    float dx_1 = static_cast<float>(i) - lv_2.q.x;
+    float dy_2 = static_cast<float>(j_1) - lv_2.q.y;
+    float rr = (((lv_2.inv[0] * dx_1) * dx_1) + (((2.0 * lv_2.inv[1]) * dx_1) * dy_2)) + ((lv_2.inv[2] * dy_2) * dy_2);
     return metal::exp(-2.0 * rr) - 0.13533528;
 }
 
@@ -761,7 +791,7 @@ void ch20_fill_level(
         }
     }
     float _e99 = sum_w;
-    float f_1 = lw / metal::max(_e99, 0.000000000000000000000000000001);
+    float f_2 = lw / metal::max(_e99, 0.000000000000000000000000000001);
     c = first;
     uint2 loop_bound_2 = uint2(4294967295u);
     bool loop_init_2 = true;
@@ -781,15 +811,15 @@ void ch20_fill_level(
         }
         {
             uint _e110 = c;
-            metal::uint4 e_1 = ch20_cells.inner[metal::min(_e110, 15u)];
+            metal::uint4 e_2 = ch20_cells.inner[metal::min(_e110, 15u)];
             uint _e116 = c;
-            ch20_cells.inner[metal::min(_e116, 15u)] = metal::uint4(as_type<uint>(as_type<float>(e_1.x) * f_1), e_1.yzw);
+            ch20_cells.inner[metal::min(_e116, 15u)] = metal::uint4(as_type<uint>(as_type<float>(e_2.x) * f_2), e_2.yzw);
         }
     }
     float _e131 = ch20_cache.beckmann;
     float _e132 = beck;
-    ch20_cache.beckmann = _e131 + (_e132 * f_1);
-    ch20_cache.level_scale[slot] = f_1;
+    ch20_cache.beckmann = _e131 + (_e132 * f_2);
+    ch20_cache.level_scale[slot] = f_2;
     return;
 }
 
@@ -982,10 +1012,10 @@ metal::float3 chermain2020_eval(
             }
             {
                 uint _e77 = c_1;
-                metal::uint4 e_2 = ch20_cells.inner[metal::min(_e77, 15u)];
+                metal::uint4 e_3 = ch20_cells.inner[metal::min(_e77, 15u)];
                 float _e83 = ab.x;
-                float _e88 = ch20_cell_dict(_e56.st, e_2.yzw, chermain2020_dict);
-                ab.x = _e83 + (as_type<float>(e_2.x) * _e88);
+                float _e88 = ch20_cell_dict(_e56.st, e_3.yzw, chermain2020_dict);
+                ab.x = _e83 + (as_type<float>(e_3.x) * _e88);
             }
         }
         Ch20Cache cache = ch20_cache;
@@ -1030,10 +1060,10 @@ metal::float3 chermain2020_eval(
     }
     float c2_2 = h_5.z * h_5.z;
     float _e183 = p22_;
-    float d_1 = _e183 / (c2_2 * c2_2);
+    float d_2 = _e183 / (c2_2 * c2_2);
     float _e187 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
     metal::float3 _e190 = fresnel_schlick(px_4.f0_, metal::dot(wi_3, h_5));
-    metal::float3 r_1 = _e190 * ((d_1 * _e187) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    metal::float3 r_1 = _e190 * ((d_2 * _e187) / (4.0 * metal::max(wo_3.z, COS_EPS)));
     return metal::select(metal::float3(0.0), r_1, (r_1 >= metal::float3(0.0)) & (r_1 < metal::float3(1000000000000000000000000000000.0)));
 }
 

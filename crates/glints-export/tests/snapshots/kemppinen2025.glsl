@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
@@ -48,6 +51,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    vec2 axis;
 };
 struct Kemppinen2025Params {
     float log_density;
@@ -302,6 +310,35 @@ float hash_unit(uint v_2) {
     return _e2;
 }
 
+FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
+    FootprintAxes f = FootprintAxes(0.0, 0.0, vec2(0.0));
+    f = FootprintAxes(0.0, 0.0, fallback);
+    vec2 dx0_ = clamp(duv_dx, vec2(-(100000000.0)), vec2(100000000.0));
+    vec2 dy0_ = clamp(duv_dy, vec2(-(100000000.0)), vec2(100000000.0));
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        vec2 dx = (dx0_ / vec2(jscale));
+        vec2 dy = (dy0_ / vec2(jscale));
+        float a_6 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_3 = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_6 + d_1)) + sqrt((((0.25 * (a_6 - d_1)) * (a_6 - d_1)) + (b_3 * b_3))));
+        float det_1 = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det_1 / sl) * jscale);
+        vec2 e1_ = vec2(b_3, (lmax - a_6));
+        vec2 e2_ = vec2((lmax - d_1), b_3);
+        vec2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_1);
+        if ((el > 1e-12)) {
+            f.axis = (e_1 / vec2(el));
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 float kemppinen2025_phi(float x_2) {
     float _e3 = erf_approx((x_2 * 0.70710677));
     return (0.5 + (0.5 * _e3));
@@ -320,8 +357,8 @@ float kemppinen2025_ramp_integral(float u) {
     if ((u >= (0.5 * KEMPPINEN2025_RAMP))) {
         return u;
     }
-    float a_6 = (u + (0.5 * KEMPPINEN2025_RAMP));
-    return ((a_6 * a_6) / (2.0 * KEMPPINEN2025_RAMP));
+    float a_7 = (u + (0.5 * KEMPPINEN2025_RAMP));
+    return ((a_7 * a_7) / (2.0 * KEMPPINEN2025_RAMP));
 }
 
 float kemppinen2025_presence(float w_5, float r) {
@@ -481,31 +518,31 @@ uvec3 kemppinen2025_hash_c(uvec3 b) {
 }
 
 Kemppinen2025Facet kemppinen2025_facet(uvec3 a_2, ivec2 ca_1) {
-    Kemppinen2025Facet f = Kemppinen2025Facet(vec3(0.0), vec2(0.0), 0.0, 0u);
+    Kemppinen2025Facet f_1 = Kemppinen2025Facet(vec3(0.0), vec2(0.0), 0.0, 0u);
     uvec3 _e2 = kemppinen2025_hash_b(a_2, ca_1);
     uvec3 _e3 = kemppinen2025_hash_c(_e2);
     float _e7 = u32_to_unit(_e2.x);
     float _e9 = u32_to_unit(_e2.y);
     float _e11 = u32_to_unit(_e2.z);
-    f.pos = vec3(_e7, _e9, _e11);
+    f_1.pos = vec3(_e7, _e9, _e11);
     float _e15 = u32_to_unit(_e3.x);
     float _e17 = u32_to_unit(_e3.y);
-    f.dir = vec2(_e15, _e17);
+    f_1.dir = vec2(_e15, _e17);
     float _e21 = u32_to_unit(_e3.z);
-    f.roulette = _e21;
-    f.hue_key = (_e2.x ^ _e3.y);
-    Kemppinen2025Facet _e26 = f;
+    f_1.roulette = _e21;
+    f_1.hue_key = (_e2.x ^ _e3.y);
+    Kemppinen2025Facet _e26 = f_1;
     return _e26;
 }
 
-float kemppinen2025_hue(Kemppinen2025Facet f_1) {
-    float _e2 = hash_unit(f_1.hue_key);
+float kemppinen2025_hue(Kemppinen2025Facet f_2) {
+    float _e2 = hash_unit(f_2.hue_key);
     return _e2;
 }
 
 vec3 kemppinen2025_colour(float hue, float s_1) {
-    float a_7 = (6.2831855 * hue);
-    return (vec3(1.0) + (s_1 * cos(vec3(a_7, (a_7 - 2.0943952), (a_7 - 4.1887903)))));
+    float a_8 = (6.2831855 * hue);
+    return (vec3(1.0) + (s_1 * cos(vec3(a_8, (a_8 - 2.0943952), (a_8 - 4.1887903)))));
 }
 
 ivec3 kemppinen2025_offset_s(uint j) {
@@ -576,7 +613,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
         b_1 = vec3(clamp(s_3.duv_dy, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
         px_2.cells_s = 4u;
     }
-    float f_2 = p_1.filter_size;
+    float f_3 = p_1.filter_size;
     vec3 _e76 = a_3;
     vec3 _e77 = a_3;
     float g00_ = dot(_e76, _e77);
@@ -587,8 +624,8 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
     vec3 _e83 = b_1;
     float g11_ = dot(_e82, _e83);
     float tr = (0.5 * (g00_ + g11_));
-    float lmax = (tr + sqrt(max(((tr * tr) - ((g00_ * g11_) - (g01_ * g01_))), 0.0)));
-    float major = (f_2 * sqrt(max(lmax, 0.0)));
+    float lmax_1 = (tr + sqrt(max(((tr * tr) - ((g00_ * g11_) - (g01_ * g01_))), 0.0)));
+    float major = (f_3 * sqrt(max(lmax_1, 0.0)));
     if ((p_1.uv_free != 0u)) {
         vec3 _e104 = a_3;
         vec3 _e105 = b_1;
@@ -603,7 +640,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
         n = (_e119 ? (c_4 / vec3(cl)) : vec3(0.0));
     }
     float res_1 = exp((0.5 * p_1.log_density));
-    float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_2)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
+    float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_3)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
     float l0_ = floor(lambda);
     float t_3 = (lambda - l0_);
     bool loop_init = true;
@@ -628,9 +665,9 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
             float _e156 = kemppinen2025_expected_presence(w_7);
             px_2.level[_e154] = vec4(l_2, _e156, res_s, w_7);
             vec3 _e158 = a_3;
-            vec3 ac = (_e158 * (f_2 * res_s));
+            vec3 ac = (_e158 * (f_3 * res_s));
             vec3 _e161 = b_1;
-            vec3 bc = (_e161 * (f_2 * res_s));
+            vec3 bc = (_e161 * (f_3 * res_s));
             vec3 acn = (ac * min(1.0, (10000.0 / max(length(ac), 1e-30))));
             vec3 bcn = (bc * min(1.0, (10000.0 / max(length(bc), 1e-30))));
             cov = mat3x3(((acn * acn.x) + (bcn * bcn.x)), ((acn * acn.y) + (bcn * bcn.y)), ((acn * acn.z) + (bcn * bcn.z)));
@@ -663,10 +700,10 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
             mat3x3 _e249 = cov;
             cov = (_e249 + mat3x3(vec3(1e-6, 0.0, 0.0), vec3(0.0, 1e-6, 0.0), vec3(0.0, 0.0, 1e-6)));
             mat3x3 _e264 = cov;
-            float det_1 = max(determinant(_e264), 1e-30);
+            float det_2 = max(determinant(_e264), 1e-30);
             uint _e269 = k_1;
             mat3x3 _e271 = cov;
-            mat3x3 _e272 = kemppinen2025_inverse3_(_e271, det_1);
+            mat3x3 _e272 = kemppinen2025_inverse3_(_e271, det_2);
             px_2.inv_cov[_e269] = _e272;
             vec3 _e273 = x_5;
             vec3 tc = (_e273 * res_s);
@@ -697,7 +734,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
                 }
             }
             uint _e313 = k_1;
-            px_2.frac[_e313] = vec4(fr, (1.0 / (15.74961 * sqrt(det_1))));
+            px_2.frac[_e313] = vec4(fr, (1.0 / (15.74961 * sqrt(det_2))));
             float _e329 = cov[0][0];
             float _e331 = kemppinen2025_interval((-1.0 - fr.x), (1.0 - fr.x), sqrt(_e329));
             float _e340 = cov[1][1];
@@ -923,11 +960,11 @@ vec3 kemppinen2025_eval(Kemppinen2025Params p_4, Kemppinen2025Pixel px_4, Materi
     }
     vec3 h_11 = normalize((wi_3 + wo_3));
     Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_4, px_4, m_4, h_11);
-    vec3 d_1 = _e27.d;
+    vec3 d_2 = _e27.d;
     float _e31 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
     vec3 _e32 = material_f0_(m_4);
     vec3 _e34 = fresnel_schlick(_e32, dot(wi_3, h_11));
-    return max(((_e34 * d_1) * (_e31 / (4.0 * max(wo_3.z, COS_EPS)))), vec3(0.0));
+    return max(((_e34 * d_2) * (_e31 / (4.0 * max(wo_3.z, COS_EPS)))), vec3(0.0));
 }
 
 float kemppinen2025_corner_len(int i, float res) {
@@ -1009,8 +1046,8 @@ float kemppinen2025_folded_disk(vec2 y_1, vec2 c_1, float r_2) {
                 {
                     uint _e29 = i_1;
                     uint _e31 = j_1;
-                    vec2 d_2 = (vec2(xs[_e29], ys[_e31]) - c_1);
-                    if ((dot(d_2, d_2) < (r_2 * r_2))) {
+                    vec2 d_3 = (vec2(xs[_e29], ys[_e31]) - c_1);
+                    if ((dot(d_3, d_3) < (r_2 * r_2))) {
                         float _e38 = hits;
                         hits = (_e38 + 1.0);
                     }

@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -52,6 +55,12 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+
+struct FootprintAxes {
+    float major;
+    float minor;
+    float2 axis;
 };
 
 struct Kemppinen2025Params {
@@ -340,6 +349,46 @@ float hash_unit(uint v_2)
     return _e2;
 }
 
+FootprintAxes ConstructFootprintAxes(float arg0, float arg1, float2 arg2) {
+    FootprintAxes ret = (FootprintAxes)0;
+    ret.major = arg0;
+    ret.minor = arg1;
+    ret.axis = arg2;
+    return ret;
+}
+
+FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
+{
+    FootprintAxes f = (FootprintAxes)0;
+
+    f = ConstructFootprintAxes(0.0, 0.0, fallback);
+    float2 dx0_ = clamp(duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
+    float2 dy0_ = clamp(duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        float2 dx = (dx0_ / (jscale).xx);
+        float2 dy = (dy0_ / (jscale).xx);
+        float a_6 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_3 = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_6 + d_1)) + sqrt((((0.25 * (a_6 - d_1)) * (a_6 - d_1)) + (b_3 * b_3))));
+        float det_1 = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det_1 / sl) * jscale);
+        float2 e1_ = float2(b_3, (lmax - a_6));
+        float2 e2_ = float2((lmax - d_1), b_3);
+        float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_1);
+        if ((el > 1e-12)) {
+            f.axis = (e_1 / (el).xx);
+        }
+    }
+    FootprintAxes _e94 = f;
+    const FootprintAxes footprintaxes = _e94;
+    return footprintaxes;
+}
+
 float kemppinen2025_phi(float x_2)
 {
     const float _e3 = erf_approx((x_2 * 0.70710677));
@@ -361,8 +410,8 @@ float kemppinen2025_ramp_integral(float u)
     if ((u >= (0.5 * KEMPPINEN2025_RAMP))) {
         return u;
     }
-    float a_6 = (u + (0.5 * KEMPPINEN2025_RAMP));
-    return ((a_6 * a_6) / (2.0 * KEMPPINEN2025_RAMP));
+    float a_7 = (u + (0.5 * KEMPPINEN2025_RAMP));
+    return ((a_7 * a_7) / (2.0 * KEMPPINEN2025_RAMP));
 }
 
 float kemppinen2025_presence(float w_5, float r)
@@ -545,35 +594,35 @@ uint3 kemppinen2025_hash_c(uint3 b)
 
 Kemppinen2025Facet kemppinen2025_facet(uint3 a_2, int2 ca_1)
 {
-    Kemppinen2025Facet f = (Kemppinen2025Facet)0;
+    Kemppinen2025Facet f_1 = (Kemppinen2025Facet)0;
 
     const uint3 _e2 = kemppinen2025_hash_b(a_2, ca_1);
     const uint3 _e3 = kemppinen2025_hash_c(_e2);
     const float _e7 = u32_to_unit(_e2.x);
     const float _e9 = u32_to_unit(_e2.y);
     const float _e11 = u32_to_unit(_e2.z);
-    f.pos = float3(_e7, _e9, _e11);
+    f_1.pos = float3(_e7, _e9, _e11);
     const float _e15 = u32_to_unit(_e3.x);
     const float _e17 = u32_to_unit(_e3.y);
-    f.dir = float2(_e15, _e17);
+    f_1.dir = float2(_e15, _e17);
     const float _e21 = u32_to_unit(_e3.z);
-    f.roulette = _e21;
-    f.hue_key = (_e2.x ^ _e3.y);
-    Kemppinen2025Facet _e26 = f;
+    f_1.roulette = _e21;
+    f_1.hue_key = (_e2.x ^ _e3.y);
+    Kemppinen2025Facet _e26 = f_1;
     const Kemppinen2025Facet kemppinen2025facet = _e26;
     return kemppinen2025facet;
 }
 
-float kemppinen2025_hue(Kemppinen2025Facet f_1)
+float kemppinen2025_hue(Kemppinen2025Facet f_2)
 {
-    const float _e2 = hash_unit(f_1.hue_key);
+    const float _e2 = hash_unit(f_2.hue_key);
     return _e2;
 }
 
 float3 kemppinen2025_colour(float hue, float s_1)
 {
-    float a_7 = (6.2831855 * hue);
-    return ((1.0).xxx + (s_1 * cos(float3(a_7, (a_7 - 2.0943952), (a_7 - 4.1887903)))));
+    float a_8 = (6.2831855 * hue);
+    return ((1.0).xxx + (s_1 * cos(float3(a_8, (a_8 - 2.0943952), (a_8 - 4.1887903)))));
 }
 
 int3 kemppinen2025_offset_s(uint j)
@@ -656,7 +705,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
         b_1 = float3(clamp(s_3.duv_dy, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
         px_2.cells_s = 4u;
     }
-    float f_2 = p_1.filter_size;
+    float f_3 = p_1.filter_size;
     float3 _e76 = a_3;
     float3 _e77 = a_3;
     float g00_ = dot(_e76, _e77);
@@ -667,8 +716,8 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
     float3 _e83 = b_1;
     float g11_ = dot(_e82, _e83);
     float tr = (0.5 * (g00_ + g11_));
-    float lmax = (tr + sqrt(max(((tr * tr) - ((g00_ * g11_) - (g01_ * g01_))), 0.0)));
-    float major = (f_2 * sqrt(max(lmax, 0.0)));
+    float lmax_1 = (tr + sqrt(max(((tr * tr) - ((g00_ * g11_) - (g01_ * g01_))), 0.0)));
+    float major = (f_3 * sqrt(max(lmax_1, 0.0)));
     if ((p_1.uv_free != 0u)) {
         float3 _e104 = a_3;
         float3 _e105 = b_1;
@@ -683,7 +732,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
         n = (_e119 ? (c_4 / (cl).xxx) : (0.0).xxx);
     }
     float res_1 = exp((0.5 * p_1.log_density));
-    float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_2)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
+    float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_3)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
     float l0_ = floor(lambda);
     float t_3 = (lambda - l0_);
     uint2 loop_bound = uint2(4294967295u, 4294967295u);
@@ -711,9 +760,9 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
             const float _e156 = kemppinen2025_expected_presence(w_7);
             px_2.level[min(uint(_e154), 1u)] = float4(l_2, _e156, res_s, w_7);
             float3 _e158 = a_3;
-            float3 ac = (_e158 * (f_2 * res_s));
+            float3 ac = (_e158 * (f_3 * res_s));
             float3 _e161 = b_1;
-            float3 bc = (_e161 * (f_2 * res_s));
+            float3 bc = (_e161 * (f_3 * res_s));
             float3 acn = (ac * min(1.0, (10000.0 / max(length(ac), 1e-30))));
             float3 bcn = (bc * min(1.0, (10000.0 / max(length(bc), 1e-30))));
             cov = float3x3(((acn * acn.x) + (bcn * bcn.x)), ((acn * acn.y) + (bcn * bcn.y)), ((acn * acn.z) + (bcn * bcn.z)));
@@ -746,10 +795,10 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
             float3x3 _e249 = cov;
             cov = (_e249 + float3x3(float3(1e-6, 0.0, 0.0), float3(0.0, 1e-6, 0.0), float3(0.0, 0.0, 1e-6)));
             float3x3 _e264 = cov;
-            float det_1 = max(determinant(_e264), 1e-30);
+            float det_2 = max(determinant(_e264), 1e-30);
             uint _e269 = k_1;
             float3x3 _e271 = cov;
-            const float3x3 _e272 = kemppinen2025_inverse3_(_e271, det_1);
+            const float3x3 _e272 = kemppinen2025_inverse3_(_e271, det_2);
             px_2.inv_cov[min(uint(_e269), 1u)] = _e272;
             float3 _e273 = x_5;
             float3 tc = (_e273 * res_s);
@@ -783,7 +832,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
                 }
             }
             uint _e313 = k_1;
-            px_2.frac_[min(uint(_e313), 1u)] = float4(fr, (1.0 / (15.74961 * sqrt(det_1))));
+            px_2.frac_[min(uint(_e313), 1u)] = float4(fr, (1.0 / (15.74961 * sqrt(det_2))));
             float _e329 = cov[0].x;
             const float _e331 = kemppinen2025_interval((-1.0 - fr.x), (1.0 - fr.x), sqrt(_e329));
             float _e340 = cov[1].y;
@@ -1034,11 +1083,11 @@ float3 kemppinen2025_eval(Kemppinen2025Params p_4, Kemppinen2025Pixel px_4, Mate
     }
     float3 h_11 = normalize((wi_3 + wo_3));
     const Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_4, px_4, m_4, h_11);
-    float3 d_1 = _e27.d;
+    float3 d_2 = _e27.d;
     const float _e31 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
     const float3 _e32 = material_f0_(m_4);
     const float3 _e34 = fresnel_schlick(_e32, dot(wi_3, h_11));
-    return max(((_e34 * d_1) * (_e31 / (4.0 * max(wo_3.z, COS_EPS)))), (0.0).xxx);
+    return max(((_e34 * d_2) * (_e31 / (4.0 * max(wo_3.z, COS_EPS)))), (0.0).xxx);
 }
 
 float kemppinen2025_corner_len(int i, float res)
@@ -1139,8 +1188,8 @@ float kemppinen2025_folded_disk(float2 y_1, float2 c_1, float r_2)
                 {
                     uint _e29 = i_1;
                     uint _e31 = j_1;
-                    float2 d_2 = (float2(xs[min(uint(_e29), 2u)], ys[min(uint(_e31), 2u)]) - c_1);
-                    if ((dot(d_2, d_2) < (r_2 * r_2))) {
+                    float2 d_3 = (float2(xs[min(uint(_e29), 2u)], ys[min(uint(_e31), 2u)]) - c_1);
+                    if ((dot(d_3, d_3) < (r_2 * r_2))) {
                         float _e38 = hits;
                         hits = (_e38 + 1.0);
                     }

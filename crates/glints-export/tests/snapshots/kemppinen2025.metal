@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -52,6 +55,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    metal::float2 axis;
 };
 struct Kemppinen2025Params {
     float log_density;
@@ -369,6 +377,39 @@ float hash_unit(
     return _e2;
 }
 
+FootprintAxes footprint_axes(
+    metal::float2 duv_dx,
+    metal::float2 duv_dy,
+    metal::float2 fallback
+) {
+    FootprintAxes f = {};
+    f = FootprintAxes {0.0, 0.0, fallback};
+    metal::float2 dx0_ = metal::clamp(duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    metal::float2 dy0_ = metal::clamp(duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
+    if (jscale > 0.0) {
+        metal::float2 dx = dx0_ / metal::float2(jscale);
+        metal::float2 dy = dy0_ / metal::float2(jscale);
+        float a_6 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b_3 = (dx.x * dx.y) + (dy.x * dy.y);
+        float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
+        float lmax = (0.5 * (a_6 + d_1)) + metal::sqrt(((0.25 * (a_6 - d_1)) * (a_6 - d_1)) + (b_3 * b_3));
+        float det_1 = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
+        float sl = metal::sqrt(lmax);
+        f.major = sl * jscale;
+        f.minor = (det_1 / sl) * jscale;
+        metal::float2 e1_ = metal::float2(b_3, lmax - a_6);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b_3);
+        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
+        float el = metal::length(e_1);
+        if (el > 0.000000000001) {
+            f.axis = e_1 / metal::float2(el);
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 float kemppinen2025_phi(
     float x_2
 ) {
@@ -395,8 +436,8 @@ float kemppinen2025_ramp_integral(
     if (u >= (0.5 * KEMPPINEN2025_RAMP)) {
         return u;
     }
-    float a_6 = u + (0.5 * KEMPPINEN2025_RAMP);
-    return (a_6 * a_6) / (2.0 * KEMPPINEN2025_RAMP);
+    float a_7 = u + (0.5 * KEMPPINEN2025_RAMP);
+    return (a_7 * a_7) / (2.0 * KEMPPINEN2025_RAMP);
 }
 
 float kemppinen2025_presence(
@@ -609,27 +650,27 @@ Kemppinen2025Facet kemppinen2025_facet(
     metal::uint3 a_2,
     metal::int2 ca_1
 ) {
-    Kemppinen2025Facet f = {};
+    Kemppinen2025Facet f_1 = {};
     metal::uint3 _e2 = kemppinen2025_hash_b(a_2, ca_1);
     metal::uint3 _e3 = kemppinen2025_hash_c(_e2);
     float _e7 = u32_to_unit(_e2.x);
     float _e9 = u32_to_unit(_e2.y);
     float _e11 = u32_to_unit(_e2.z);
-    f.pos = metal::float3(_e7, _e9, _e11);
+    f_1.pos = metal::float3(_e7, _e9, _e11);
     float _e15 = u32_to_unit(_e3.x);
     float _e17 = u32_to_unit(_e3.y);
-    f.dir = metal::float2(_e15, _e17);
+    f_1.dir = metal::float2(_e15, _e17);
     float _e21 = u32_to_unit(_e3.z);
-    f.roulette = _e21;
-    f.hue_key = _e2.x ^ _e3.y;
-    Kemppinen2025Facet _e26 = f;
+    f_1.roulette = _e21;
+    f_1.hue_key = _e2.x ^ _e3.y;
+    Kemppinen2025Facet _e26 = f_1;
     return _e26;
 }
 
 float kemppinen2025_hue(
-    Kemppinen2025Facet f_1
+    Kemppinen2025Facet f_2
 ) {
-    float _e2 = hash_unit(f_1.hue_key);
+    float _e2 = hash_unit(f_2.hue_key);
     return _e2;
 }
 
@@ -637,8 +678,8 @@ metal::float3 kemppinen2025_colour(
     float hue,
     float s_1
 ) {
-    float a_7 = 6.2831855 * hue;
-    return metal::float3(1.0) + (s_1 * metal::cos(metal::float3(a_7, a_7 - 2.0943952, a_7 - 4.1887903)));
+    float a_8 = 6.2831855 * hue;
+    return metal::float3(1.0) + (s_1 * metal::cos(metal::float3(a_8, a_8 - 2.0943952, a_8 - 4.1887903)));
 }
 
 metal::int3 kemppinen2025_offset_s(
@@ -727,7 +768,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(
         b_1 = metal::float3(metal::clamp(s_3.duv_dy, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
         px_2.cells_s = 4u;
     }
-    float f_2 = p_1.filter_size;
+    float f_3 = p_1.filter_size;
     metal::float3 _e76 = a_3;
     metal::float3 _e77 = a_3;
     float g00_ = metal::dot(_e76, _e77);
@@ -738,8 +779,8 @@ Kemppinen2025Pixel kemppinen2025_prepare(
     metal::float3 _e83 = b_1;
     float g11_ = metal::dot(_e82, _e83);
     float tr = 0.5 * (g00_ + g11_);
-    float lmax = tr + metal::sqrt(metal::max((tr * tr) - ((g00_ * g11_) - (g01_ * g01_)), 0.0));
-    float major = f_2 * metal::sqrt(metal::max(lmax, 0.0));
+    float lmax_1 = tr + metal::sqrt(metal::max((tr * tr) - ((g00_ * g11_) - (g01_ * g01_)), 0.0));
+    float major = f_3 * metal::sqrt(metal::max(lmax_1, 0.0));
     if (p_1.uv_free != 0u) {
         metal::float3 _e104 = a_3;
         metal::float3 _e105 = b_1;
@@ -754,7 +795,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(
         n = _e119 ? (c_4 / metal::float3(cl)) : metal::float3(0.0);
     }
     float res_1 = metal::exp(0.5 * p_1.log_density);
-    float lambda = metal::clamp(metal::log2(metal::max(major * res_1, 0.000000000000000000000000000001)) + metal::exp2(f_2), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
+    float lambda = metal::clamp(metal::log2(metal::max(major * res_1, 0.000000000000000000000000000001)) + metal::exp2(f_3), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
     float l0_ = metal::floor(lambda);
     float t_3 = lambda - l0_;
     uint2 loop_bound = uint2(4294967295u);
@@ -782,9 +823,9 @@ Kemppinen2025Pixel kemppinen2025_prepare(
             float _e156 = kemppinen2025_expected_presence(w_7);
             px_2.level.inner[_e154] = metal::float4(l_2, _e156, res_s, w_7);
             metal::float3 _e158 = a_3;
-            metal::float3 ac = _e158 * (f_2 * res_s);
+            metal::float3 ac = _e158 * (f_3 * res_s);
             metal::float3 _e161 = b_1;
-            metal::float3 bc = _e161 * (f_2 * res_s);
+            metal::float3 bc = _e161 * (f_3 * res_s);
             metal::float3 acn = ac * metal::min(1.0, 10000.0 / metal::max(metal::length(ac), 0.000000000000000000000000000001));
             metal::float3 bcn = bc * metal::min(1.0, 10000.0 / metal::max(metal::length(bc), 0.000000000000000000000000000001));
             cov = metal::float3x3((acn * acn.x) + (bcn * bcn.x), (acn * acn.y) + (bcn * bcn.y), (acn * acn.z) + (bcn * bcn.z));
@@ -817,10 +858,10 @@ Kemppinen2025Pixel kemppinen2025_prepare(
             metal::float3x3 _e249 = cov;
             cov = _e249 + metal::float3x3(metal::float3(0.000001, 0.0, 0.0), metal::float3(0.0, 0.000001, 0.0), metal::float3(0.0, 0.0, 0.000001));
             metal::float3x3 _e264 = cov;
-            float det_1 = metal::max(metal::determinant(_e264), 0.000000000000000000000000000001);
+            float det_2 = metal::max(metal::determinant(_e264), 0.000000000000000000000000000001);
             uint _e269 = k_1;
             metal::float3x3 _e271 = cov;
-            metal::float3x3 _e272 = kemppinen2025_inverse3_(_e271, det_1);
+            metal::float3x3 _e272 = kemppinen2025_inverse3_(_e271, det_2);
             px_2.inv_cov.inner[_e269] = _e272;
             metal::float3 _e273 = x_5;
             metal::float3 tc = _e273 * res_s;
@@ -854,7 +895,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(
                 }
             }
             uint _e313 = k_1;
-            px_2.frac.inner[_e313] = metal::float4(fr, 1.0 / (15.74961 * metal::sqrt(det_1)));
+            px_2.frac.inner[_e313] = metal::float4(fr, 1.0 / (15.74961 * metal::sqrt(det_2)));
             float _e329 = cov[0].x;
             float _e331 = kemppinen2025_interval(-1.0 - fr.x, 1.0 - fr.x, metal::sqrt(_e329));
             float _e340 = cov[1].y;
@@ -1116,11 +1157,11 @@ metal::float3 kemppinen2025_eval(
     }
     metal::float3 h_11 = metal::normalize(wi_3 + wo_3);
     Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_4, px_4, m_4, h_11);
-    metal::float3 d_1 = _e27.d;
+    metal::float3 d_2 = _e27.d;
     float _e31 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
     metal::float3 _e32 = material_f0_(m_4);
     metal::float3 _e34 = fresnel_schlick(_e32, metal::dot(wi_3, h_11));
-    return metal::max((_e34 * d_1) * (_e31 / (4.0 * metal::max(wo_3.z, COS_EPS))), metal::float3(0.0));
+    return metal::max((_e34 * d_2) * (_e31 / (4.0 * metal::max(wo_3.z, COS_EPS))), metal::float3(0.0));
 }
 
 float kemppinen2025_corner_len(
@@ -1225,8 +1266,8 @@ float kemppinen2025_folded_disk(
                 {
                     uint _e29 = i_1;
                     uint _e31 = j_1;
-                    metal::float2 d_2 = metal::float2(xs.inner[_e29], ys.inner[_e31]) - c_1;
-                    if (metal::dot(d_2, d_2) < (r_2 * r_2)) {
+                    metal::float2 d_3 = metal::float2(xs.inner[_e29], ys.inner[_e31]) - c_1;
+                    if (metal::dot(d_3, d_3) < (r_2 * r_2)) {
                         float _e38 = hits;
                         hits = _e38 + 1.0;
                     }

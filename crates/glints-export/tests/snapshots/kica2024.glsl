@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/kica2024/kica2024.wgsl
 // Contract: kica2024_prepare(params, surface, material) once per pixel, kica2024_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: a sparkle effect over a Ward anisotropic lobe (roughness_x, roughness_y), added to the material's Cook-Torrance lobe; glints off is Cook-Torrance with the material's NDF.
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: kica2024_noise (WGSL group 1, binding 2).
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
@@ -48,6 +51,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    vec2 axis;
 };
 struct Wang2016Params {
     float glitter_strength;
@@ -319,6 +327,35 @@ float hash_unit(uint v_2) {
     return _e2;
 }
 
+FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
+    FootprintAxes f = FootprintAxes(0.0, 0.0, vec2(0.0));
+    f = FootprintAxes(0.0, 0.0, fallback);
+    vec2 dx0_ = clamp(duv_dx, vec2(-(100000000.0)), vec2(100000000.0));
+    vec2 dy0_ = clamp(duv_dy, vec2(-(100000000.0)), vec2(100000000.0));
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        vec2 dx = (dx0_ / vec2(jscale));
+        vec2 dy = (dy0_ / vec2(jscale));
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_3 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_3)) + sqrt((((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b))));
+        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det / sl) * jscale);
+        vec2 e1_ = vec2(b, (lmax - a_2));
+        vec2 e2_ = vec2((lmax - d_3), b);
+        vec2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_2);
+        if ((el > 1e-12)) {
+            f.axis = (e_2 / vec2(el));
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 vec3 perlin_fade(vec3 t) {
     return (((t * t) * t) * ((t * ((t * 6.0) - vec3(15.0))) + vec3(10.0)));
 }
@@ -345,17 +382,17 @@ float perlin_corner(ivec3 c, vec3 d_1) {
 float perlin3_(vec3 p_in) {
     vec3 p_5 = clamp(p_in, vec3(-4194304.0), vec3(4194304.0));
     vec3 c_2 = floor(p_5);
-    vec3 f = (p_5 - c_2);
+    vec3 f_1 = (p_5 - c_2);
     ivec3 i = ivec3(c_2);
-    vec3 _e9 = perlin_fade(f);
-    float _e10 = perlin_corner(i, f);
-    float _e21 = perlin_corner((i + ivec3(1, 0, 0)), (f - vec3(1.0, 0.0, 0.0)));
-    float _e32 = perlin_corner((i + ivec3(0, 1, 0)), (f - vec3(0.0, 1.0, 0.0)));
-    float _e43 = perlin_corner((i + ivec3(1, 1, 0)), (f - vec3(1.0, 1.0, 0.0)));
-    float _e54 = perlin_corner((i + ivec3(0, 0, 1)), (f - vec3(0.0, 0.0, 1.0)));
-    float _e65 = perlin_corner((i + ivec3(1, 0, 1)), (f - vec3(1.0, 0.0, 1.0)));
-    float _e76 = perlin_corner((i + ivec3(0, 1, 1)), (f - vec3(0.0, 1.0, 1.0)));
-    float _e87 = perlin_corner((i + ivec3(1, 1, 1)), (f - vec3(1.0, 1.0, 1.0)));
+    vec3 _e9 = perlin_fade(f_1);
+    float _e10 = perlin_corner(i, f_1);
+    float _e21 = perlin_corner((i + ivec3(1, 0, 0)), (f_1 - vec3(1.0, 0.0, 0.0)));
+    float _e32 = perlin_corner((i + ivec3(0, 1, 0)), (f_1 - vec3(0.0, 1.0, 0.0)));
+    float _e43 = perlin_corner((i + ivec3(1, 1, 0)), (f_1 - vec3(1.0, 1.0, 0.0)));
+    float _e54 = perlin_corner((i + ivec3(0, 0, 1)), (f_1 - vec3(0.0, 0.0, 1.0)));
+    float _e65 = perlin_corner((i + ivec3(1, 0, 1)), (f_1 - vec3(1.0, 0.0, 1.0)));
+    float _e76 = perlin_corner((i + ivec3(0, 1, 1)), (f_1 - vec3(0.0, 1.0, 1.0)));
+    float _e87 = perlin_corner((i + ivec3(1, 1, 1)), (f_1 - vec3(1.0, 1.0, 1.0)));
     float x00_ = mix(_e10, _e21, _e9.x);
     float x10_ = mix(_e32, _e43, _e9.x);
     float x01_ = mix(_e54, _e65, _e9.x);
@@ -369,33 +406,33 @@ vec3 sparkle_jitter3_(float amplified) {
 
 vec4 sparkle_footprint(vec3 dx_in, vec3 dy_in, float min_ratio) {
     vec2 e = vec2(0.0);
-    vec3 dx0_ = clamp(dx_in, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
-    vec3 dy0_ = clamp(dy_in, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
-    float sc = max(max(max(abs(dx0_.x), abs(dx0_.y)), abs(dx0_.z)), max(max(abs(dy0_.x), abs(dy0_.y)), abs(dy0_.z)));
+    vec3 dx0_1 = clamp(dx_in, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
+    vec3 dy0_1 = clamp(dy_in, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
+    float sc = max(max(max(abs(dx0_1.x), abs(dx0_1.y)), abs(dx0_1.z)), max(max(abs(dy0_1.x), abs(dy0_1.y)), abs(dy0_1.z)));
     if (!((sc > 0.0))) {
         return vec4(1.0, 0.0, 0.0, 1.0);
     }
-    vec3 dx = (dx0_ / vec3(sc));
-    vec3 dy = (dy0_ / vec3(sc));
-    float a_2 = dot(dx, dx);
-    float b = dot(dx, dy);
-    float d_3 = dot(dy, dy);
-    float mean = (0.5 * (a_2 + d_3));
-    float disc = sqrt(max((((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b)), 0.0));
+    vec3 dx_1 = (dx0_1 / vec3(sc));
+    vec3 dy_1 = (dy0_1 / vec3(sc));
+    float a_3 = dot(dx_1, dx_1);
+    float b_1 = dot(dx_1, dy_1);
+    float d_4 = dot(dy_1, dy_1);
+    float mean = (0.5 * (a_3 + d_4));
+    float disc = sqrt(max((((0.25 * (a_3 - d_4)) * (a_3 - d_4)) + (b_1 * b_1)), 0.0));
     float l1_ = (mean + disc);
     float l2_ = max((mean - disc), 0.0);
     if (!((l1_ > 1e-12))) {
         return vec4(1.0, 0.0, 0.0, 1.0);
     }
-    e = vec2(b, (l1_ - a_2));
+    e = vec2(b_1, (l1_ - a_3));
     vec2 _e72 = e;
     vec2 _e73 = e;
     if ((dot(_e72, _e73) < 1e-12)) {
-        e = ((a_2 >= d_3) ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
+        e = ((a_3 >= d_4) ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
     }
     float _e86 = e.x;
     float _e89 = e.y;
-    vec3 axis = ((dx * _e86) + (dy * _e89));
+    vec3 axis = ((dx_1 * _e86) + (dy_1 * _e89));
     float len = length(axis);
     if (!((len > 1e-12))) {
         return vec4(1.0, 0.0, 0.0, 1.0);
@@ -500,15 +537,15 @@ vec3 wang2016_eval(Wang2016Params p_1, Wang2016Pixel px_1, Material m_3, vec3 wi
 float kica2024_noise_texture(vec3 u) {
     vec3 x_3 = ((u - (floor((u / vec3(16.0))) * 16.0)) * KICA2024_TEXELS_PER_UNIT);
     vec3 c_3 = floor(x_3);
-    vec3 f_1 = (x_3 - c_3);
+    vec3 f_2 = (x_3 - c_3);
     uvec4 t_2 = texelFetch(kica2024_noise, (ivec3(c_3) & ivec3(63)), 0);
     vec2 c0_ = unpackSnorm2x16(t_2.x);
     vec2 c1_ = unpackSnorm2x16(t_2.y);
     vec2 c2_2 = unpackSnorm2x16(t_2.z);
     vec2 c3_ = unpackSnorm2x16(t_2.w);
-    vec4 ex = mix(vec4(c0_.x, c1_.x, c2_2.x, c3_.x), vec4(c0_.y, c1_.y, c2_2.y, c3_.y), f_1.x);
-    vec2 ey = mix(ex.xz, ex.yw, f_1.y);
-    return (KICA2024_NOISE_RANGE * mix(ey.x, ey.y, f_1.z));
+    vec4 ex = mix(vec4(c0_.x, c1_.x, c2_2.x, c3_.x), vec4(c0_.y, c1_.y, c2_2.y, c3_.y), f_2.x);
+    vec2 ey = mix(ex.xz, ex.yw, f_2.y);
+    return (KICA2024_NOISE_RANGE * mix(ey.x, ey.y, f_2.z));
 }
 
 float kica2024_noise_at(Kica2024Params p_2, vec3 u_1) {
@@ -535,10 +572,10 @@ float kica2024_ward_cos(vec3 wi_4, vec3 wo_5, float ax, float ay) {
     float hz = max(h_6.z, COS_EPS);
     float t1_ = (h_6.x / ax);
     float t2_ = (h_6.y / ay);
-    float e_2 = min((((t1_ * t1_) + (t2_ * t2_)) / (hz * hz)), 80.0);
+    float e_3 = min((((t1_ * t1_) + (t2_ * t2_)) / (hz * hz)), 80.0);
     float ci = max(wi_4.z, COS_EPS);
     float co = max(wo_5.z, COS_EPS);
-    return (((KICA2024_RHO_S / (((12.566371 * ax) * ay) * sqrt((ci * co)))) * exp(-(e_2))) * ci);
+    return (((KICA2024_RHO_S / (((12.566371 * ax) * ay) * sqrt((ci * co)))) * exp(-(e_3))) * ci);
 }
 
 Kica2024Pixel kica2024_prepare(Kica2024Params p_3, GlintSurface s_2, Material m_4) {

@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/kica2024/kica2024.wgsl
 // Contract: kica2024_prepare(params, surface, material) once per pixel, kica2024_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: a sparkle effect over a Ward anisotropic lobe (roughness_x, roughness_y), added to the material's Cook-Torrance lobe; glints off is Cook-Torrance with the material's NDF.
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: kica2024_noise (WGSL group 1, binding 2).
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -52,6 +55,12 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+
+struct FootprintAxes {
+    float major;
+    float minor;
+    float2 axis;
 };
 
 struct Wang2016Params {
@@ -347,6 +356,46 @@ float hash_unit(uint v_2)
     return _e2;
 }
 
+FootprintAxes ConstructFootprintAxes(float arg0, float arg1, float2 arg2) {
+    FootprintAxes ret = (FootprintAxes)0;
+    ret.major = arg0;
+    ret.minor = arg1;
+    ret.axis = arg2;
+    return ret;
+}
+
+FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
+{
+    FootprintAxes f = (FootprintAxes)0;
+
+    f = ConstructFootprintAxes(0.0, 0.0, fallback);
+    float2 dx0_ = clamp(duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
+    float2 dy0_ = clamp(duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        float2 dx = (dx0_ / (jscale).xx);
+        float2 dy = (dy0_ / (jscale).xx);
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_3 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_3)) + sqrt((((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b))));
+        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det / sl) * jscale);
+        float2 e1_ = float2(b, (lmax - a_2));
+        float2 e2_ = float2((lmax - d_3), b);
+        float2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_2);
+        if ((el > 1e-12)) {
+            f.axis = (e_2 / (el).xx);
+        }
+    }
+    FootprintAxes _e94 = f;
+    const FootprintAxes footprintaxes = _e94;
+    return footprintaxes;
+}
+
 float3 perlin_fade(float3 t)
 {
     return (((t * t) * t) * ((t * ((t * 6.0) - (15.0).xxx)) + (10.0).xxx));
@@ -382,17 +431,17 @@ float perlin3_(float3 p_in)
 {
     float3 p_5 = clamp(p_in, (-4194304.0).xxx, (4194304.0).xxx);
     float3 c_2 = floor(p_5);
-    float3 f = (p_5 - c_2);
+    float3 f_1 = (p_5 - c_2);
     int3 i = naga_f2i32(c_2);
-    const float3 _e9 = perlin_fade(f);
-    const float _e10 = perlin_corner(i, f);
-    const float _e21 = perlin_corner(asint(asuint(i) + asuint(int3(int(1), int(0), int(0)))), (f - float3(1.0, 0.0, 0.0)));
-    const float _e32 = perlin_corner(asint(asuint(i) + asuint(int3(int(0), int(1), int(0)))), (f - float3(0.0, 1.0, 0.0)));
-    const float _e43 = perlin_corner(asint(asuint(i) + asuint(int3(int(1), int(1), int(0)))), (f - float3(1.0, 1.0, 0.0)));
-    const float _e54 = perlin_corner(asint(asuint(i) + asuint(int3(int(0), int(0), int(1)))), (f - float3(0.0, 0.0, 1.0)));
-    const float _e65 = perlin_corner(asint(asuint(i) + asuint(int3(int(1), int(0), int(1)))), (f - float3(1.0, 0.0, 1.0)));
-    const float _e76 = perlin_corner(asint(asuint(i) + asuint(int3(int(0), int(1), int(1)))), (f - float3(0.0, 1.0, 1.0)));
-    const float _e87 = perlin_corner(asint(asuint(i) + asuint(int3(int(1), int(1), int(1)))), (f - float3(1.0, 1.0, 1.0)));
+    const float3 _e9 = perlin_fade(f_1);
+    const float _e10 = perlin_corner(i, f_1);
+    const float _e21 = perlin_corner(asint(asuint(i) + asuint(int3(int(1), int(0), int(0)))), (f_1 - float3(1.0, 0.0, 0.0)));
+    const float _e32 = perlin_corner(asint(asuint(i) + asuint(int3(int(0), int(1), int(0)))), (f_1 - float3(0.0, 1.0, 0.0)));
+    const float _e43 = perlin_corner(asint(asuint(i) + asuint(int3(int(1), int(1), int(0)))), (f_1 - float3(1.0, 1.0, 0.0)));
+    const float _e54 = perlin_corner(asint(asuint(i) + asuint(int3(int(0), int(0), int(1)))), (f_1 - float3(0.0, 0.0, 1.0)));
+    const float _e65 = perlin_corner(asint(asuint(i) + asuint(int3(int(1), int(0), int(1)))), (f_1 - float3(1.0, 0.0, 1.0)));
+    const float _e76 = perlin_corner(asint(asuint(i) + asuint(int3(int(0), int(1), int(1)))), (f_1 - float3(0.0, 1.0, 1.0)));
+    const float _e87 = perlin_corner(asint(asuint(i) + asuint(int3(int(1), int(1), int(1)))), (f_1 - float3(1.0, 1.0, 1.0)));
     float x00_ = lerp(_e10, _e21, _e9.x);
     float x10_ = lerp(_e32, _e43, _e9.x);
     float x01_ = lerp(_e54, _e65, _e9.x);
@@ -409,33 +458,33 @@ float4 sparkle_footprint(float3 dx_in, float3 dy_in, float min_ratio)
 {
     float2 e = (float2)0;
 
-    float3 dx0_ = clamp(dx_in, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
-    float3 dy0_ = clamp(dy_in, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
-    float sc = max(max(max(abs(dx0_.x), abs(dx0_.y)), abs(dx0_.z)), max(max(abs(dy0_.x), abs(dy0_.y)), abs(dy0_.z)));
+    float3 dx0_1 = clamp(dx_in, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
+    float3 dy0_1 = clamp(dy_in, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
+    float sc = max(max(max(abs(dx0_1.x), abs(dx0_1.y)), abs(dx0_1.z)), max(max(abs(dy0_1.x), abs(dy0_1.y)), abs(dy0_1.z)));
     if (!((sc > 0.0))) {
         return float4(1.0, 0.0, 0.0, 1.0);
     }
-    float3 dx = (dx0_ / (sc).xxx);
-    float3 dy = (dy0_ / (sc).xxx);
-    float a_2 = dot(dx, dx);
-    float b = dot(dx, dy);
-    float d_3 = dot(dy, dy);
-    float mean = (0.5 * (a_2 + d_3));
-    float disc = sqrt(max((((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b)), 0.0));
+    float3 dx_1 = (dx0_1 / (sc).xxx);
+    float3 dy_1 = (dy0_1 / (sc).xxx);
+    float a_3 = dot(dx_1, dx_1);
+    float b_1 = dot(dx_1, dy_1);
+    float d_4 = dot(dy_1, dy_1);
+    float mean = (0.5 * (a_3 + d_4));
+    float disc = sqrt(max((((0.25 * (a_3 - d_4)) * (a_3 - d_4)) + (b_1 * b_1)), 0.0));
     float l1_ = (mean + disc);
     float l2_ = max((mean - disc), 0.0);
     if (!((l1_ > 1e-12))) {
         return float4(1.0, 0.0, 0.0, 1.0);
     }
-    e = float2(b, (l1_ - a_2));
+    e = float2(b_1, (l1_ - a_3));
     float2 _e72 = e;
     float2 _e73 = e;
     if ((dot(_e72, _e73) < 1e-12)) {
-        e = ((a_2 >= d_3) ? float2(1.0, 0.0) : float2(0.0, 1.0));
+        e = ((a_3 >= d_4) ? float2(1.0, 0.0) : float2(0.0, 1.0));
     }
     float _e86 = e.x;
     float _e89 = e.y;
-    float3 axis = ((dx * _e86) + (dy * _e89));
+    float3 axis = ((dx_1 * _e86) + (dy_1 * _e89));
     float len = length(axis);
     if (!((len > 1e-12))) {
         return float4(1.0, 0.0, 0.0, 1.0);
@@ -568,7 +617,7 @@ float kica2024_noise_texture(float3 u)
 {
     float3 x_3 = ((u - (floor((u / (16.0).xxx)) * 16.0)) * KICA2024_TEXELS_PER_UNIT);
     float3 c_3 = floor(x_3);
-    float3 f_1 = (x_3 - c_3);
+    float3 f_2 = (x_3 - c_3);
     uint4 t_2 = kica2024_noise.Load(int4((naga_f2i32(c_3) & (int(63)).xxx), int(0)));
     uint _e18 = t_2.x;
     float2 c0_ = (float2(int2(_e18 << 16, _e18) >> 16) / 32767.0);
@@ -578,9 +627,9 @@ float kica2024_noise_texture(float3 u)
     float2 c2_2 = (float2(int2(_e22 << 16, _e22) >> 16) / 32767.0);
     uint _e24 = t_2.w;
     float2 c3_ = (float2(int2(_e24 << 16, _e24) >> 16) / 32767.0);
-    float4 ex = lerp(float4(c0_.x, c1_.x, c2_2.x, c3_.x), float4(c0_.y, c1_.y, c2_2.y, c3_.y), f_1.x);
-    float2 ey = lerp(ex.xz, ex.yw, f_1.y);
-    return (KICA2024_NOISE_RANGE * lerp(ey.x, ey.y, f_1.z));
+    float4 ex = lerp(float4(c0_.x, c1_.x, c2_2.x, c3_.x), float4(c0_.y, c1_.y, c2_2.y, c3_.y), f_2.x);
+    float2 ey = lerp(ex.xz, ex.yw, f_2.y);
+    return (KICA2024_NOISE_RANGE * lerp(ey.x, ey.y, f_2.z));
 }
 
 float kica2024_noise_at(Kica2024Params p_2, float3 u_1)
@@ -610,10 +659,10 @@ float kica2024_ward_cos(float3 wi_4, float3 wo_5, float ax, float ay)
     float hz = max(h_6.z, COS_EPS);
     float t1_ = (h_6.x / ax);
     float t2_ = (h_6.y / ay);
-    float e_2 = min((((t1_ * t1_) + (t2_ * t2_)) / (hz * hz)), 80.0);
+    float e_3 = min((((t1_ * t1_) + (t2_ * t2_)) / (hz * hz)), 80.0);
     float ci = max(wi_4.z, COS_EPS);
     float co = max(wo_5.z, COS_EPS);
-    return (((KICA2024_RHO_S / (((12.566371 * ax) * ay) * sqrt((ci * co)))) * exp(-(e_2))) * ci);
+    return (((KICA2024_RHO_S / (((12.566371 * ax) * ay) * sqrt((ci * co)))) * exp(-(e_3))) * ci);
 }
 
 Kica2024Pixel kica2024_prepare(Kica2024Params p_3, GlintSurface s_2, Material m_4)

@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/kica2024/kica2024.wgsl
 // Contract: kica2024_prepare(params, surface, material) once per pixel, kica2024_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: a sparkle effect over a Ward anisotropic lobe (roughness_x, roughness_y), added to the material's Cook-Torrance lobe; glints off is Cook-Torrance with the material's NDF.
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: kica2024_noise (WGSL group 1, binding 2).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -52,6 +55,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    metal::float2 axis;
 };
 struct Wang2016Params {
     float glitter_strength;
@@ -366,6 +374,39 @@ float hash_unit(
     return _e2;
 }
 
+FootprintAxes footprint_axes(
+    metal::float2 duv_dx,
+    metal::float2 duv_dy,
+    metal::float2 fallback
+) {
+    FootprintAxes f = {};
+    f = FootprintAxes {0.0, 0.0, fallback};
+    metal::float2 dx0_ = metal::clamp(duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    metal::float2 dy0_ = metal::clamp(duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
+    if (jscale > 0.0) {
+        metal::float2 dx = dx0_ / metal::float2(jscale);
+        metal::float2 dy = dy0_ / metal::float2(jscale);
+        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float d_3 = (dx.y * dx.y) + (dy.y * dy.y);
+        float lmax = (0.5 * (a_2 + d_3)) + metal::sqrt(((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b));
+        float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
+        float sl = metal::sqrt(lmax);
+        f.major = sl * jscale;
+        f.minor = (det / sl) * jscale;
+        metal::float2 e1_ = metal::float2(b, lmax - a_2);
+        metal::float2 e2_ = metal::float2(lmax - d_3, b);
+        metal::float2 e_2 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
+        float el = metal::length(e_2);
+        if (el > 0.000000000001) {
+            f.axis = e_2 / metal::float2(el);
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 metal::float3 perlin_fade(
     metal::float3 t
 ) {
@@ -406,17 +447,17 @@ float perlin3_(
 ) {
     metal::float3 p_5 = metal::clamp(p_in, metal::float3(-4194304.0), metal::float3(4194304.0));
     metal::float3 c_2 = metal::floor(p_5);
-    metal::float3 f = p_5 - c_2;
+    metal::float3 f_1 = p_5 - c_2;
     metal::int3 i = naga_f2i32(c_2);
-    metal::float3 _e9 = perlin_fade(f);
-    float _e10 = perlin_corner(i, f);
-    float _e21 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 0, 0))), f - metal::float3(1.0, 0.0, 0.0));
-    float _e32 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 1, 0))), f - metal::float3(0.0, 1.0, 0.0));
-    float _e43 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 1, 0))), f - metal::float3(1.0, 1.0, 0.0));
-    float _e54 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 0, 1))), f - metal::float3(0.0, 0.0, 1.0));
-    float _e65 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 0, 1))), f - metal::float3(1.0, 0.0, 1.0));
-    float _e76 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 1, 1))), f - metal::float3(0.0, 1.0, 1.0));
-    float _e87 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 1, 1))), f - metal::float3(1.0, 1.0, 1.0));
+    metal::float3 _e9 = perlin_fade(f_1);
+    float _e10 = perlin_corner(i, f_1);
+    float _e21 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 0, 0))), f_1 - metal::float3(1.0, 0.0, 0.0));
+    float _e32 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 1, 0))), f_1 - metal::float3(0.0, 1.0, 0.0));
+    float _e43 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 1, 0))), f_1 - metal::float3(1.0, 1.0, 0.0));
+    float _e54 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 0, 1))), f_1 - metal::float3(0.0, 0.0, 1.0));
+    float _e65 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 0, 1))), f_1 - metal::float3(1.0, 0.0, 1.0));
+    float _e76 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 1, 1))), f_1 - metal::float3(0.0, 1.0, 1.0));
+    float _e87 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 1, 1))), f_1 - metal::float3(1.0, 1.0, 1.0));
     float x00_ = metal::mix(_e10, _e21, _e9.x);
     float x10_ = metal::mix(_e32, _e43, _e9.x);
     float x01_ = metal::mix(_e54, _e65, _e9.x);
@@ -436,33 +477,33 @@ metal::float4 sparkle_footprint(
     float min_ratio
 ) {
     metal::float2 e = {};
-    metal::float3 dx0_ = metal::clamp(dx_in, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
-    metal::float3 dy0_ = metal::clamp(dy_in, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
-    float sc = metal::max(metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::abs(dx0_.z)), metal::max(metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)), metal::abs(dy0_.z)));
+    metal::float3 dx0_1 = metal::clamp(dx_in, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
+    metal::float3 dy0_1 = metal::clamp(dy_in, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
+    float sc = metal::max(metal::max(metal::max(metal::abs(dx0_1.x), metal::abs(dx0_1.y)), metal::abs(dx0_1.z)), metal::max(metal::max(metal::abs(dy0_1.x), metal::abs(dy0_1.y)), metal::abs(dy0_1.z)));
     if (!((sc > 0.0))) {
         return metal::float4(1.0, 0.0, 0.0, 1.0);
     }
-    metal::float3 dx = dx0_ / metal::float3(sc);
-    metal::float3 dy = dy0_ / metal::float3(sc);
-    float a_2 = metal::dot(dx, dx);
-    float b = metal::dot(dx, dy);
-    float d_3 = metal::dot(dy, dy);
-    float mean = 0.5 * (a_2 + d_3);
-    float disc = metal::sqrt(metal::max(((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b), 0.0));
+    metal::float3 dx_1 = dx0_1 / metal::float3(sc);
+    metal::float3 dy_1 = dy0_1 / metal::float3(sc);
+    float a_3 = metal::dot(dx_1, dx_1);
+    float b_1 = metal::dot(dx_1, dy_1);
+    float d_4 = metal::dot(dy_1, dy_1);
+    float mean = 0.5 * (a_3 + d_4);
+    float disc = metal::sqrt(metal::max(((0.25 * (a_3 - d_4)) * (a_3 - d_4)) + (b_1 * b_1), 0.0));
     float l1_ = mean + disc;
     float l2_ = metal::max(mean - disc, 0.0);
     if (!((l1_ > 0.000000000001))) {
         return metal::float4(1.0, 0.0, 0.0, 1.0);
     }
-    e = metal::float2(b, l1_ - a_2);
+    e = metal::float2(b_1, l1_ - a_3);
     metal::float2 _e72 = e;
     metal::float2 _e73 = e;
     if (metal::dot(_e72, _e73) < 0.000000000001) {
-        e = (a_2 >= d_3) ? metal::float2(1.0, 0.0) : metal::float2(0.0, 1.0);
+        e = (a_3 >= d_4) ? metal::float2(1.0, 0.0) : metal::float2(0.0, 1.0);
     }
     float _e86 = e.x;
     float _e89 = e.y;
-    metal::float3 axis = (dx * _e86) + (dy * _e89);
+    metal::float3 axis = (dx_1 * _e86) + (dy_1 * _e89);
     float len = metal::length(axis);
     if (!((len > 0.000000000001))) {
         return metal::float4(1.0, 0.0, 0.0, 1.0);
@@ -612,15 +653,15 @@ float kica2024_noise_texture(
 ) {
     metal::float3 x_3 = (u - (metal::floor(u / metal::float3(16.0)) * 16.0)) * KICA2024_TEXELS_PER_UNIT;
     metal::float3 c_3 = metal::floor(x_3);
-    metal::float3 f_1 = x_3 - c_3;
+    metal::float3 f_2 = x_3 - c_3;
     metal::uint4 t_2 = kica2024_noise.read(metal::uint3(naga_f2i32(c_3) & metal::int3(63)), 0);
     metal::float2 c0_ = metal::unpack_snorm2x16_to_float(t_2.x);
     metal::float2 c1_ = metal::unpack_snorm2x16_to_float(t_2.y);
     metal::float2 c2_2 = metal::unpack_snorm2x16_to_float(t_2.z);
     metal::float2 c3_ = metal::unpack_snorm2x16_to_float(t_2.w);
-    metal::float4 ex = metal::mix(metal::float4(c0_.x, c1_.x, c2_2.x, c3_.x), metal::float4(c0_.y, c1_.y, c2_2.y, c3_.y), f_1.x);
-    metal::float2 ey = metal::mix(ex.xz, ex.yw, f_1.y);
-    return KICA2024_NOISE_RANGE * metal::mix(ey.x, ey.y, f_1.z);
+    metal::float4 ex = metal::mix(metal::float4(c0_.x, c1_.x, c2_2.x, c3_.x), metal::float4(c0_.y, c1_.y, c2_2.y, c3_.y), f_2.x);
+    metal::float2 ey = metal::mix(ex.xz, ex.yw, f_2.y);
+    return KICA2024_NOISE_RANGE * metal::mix(ey.x, ey.y, f_2.z);
 }
 
 float kica2024_noise_at(
@@ -656,10 +697,10 @@ float kica2024_ward_cos(
     float hz = metal::max(h_6.z, COS_EPS);
     float t1_ = h_6.x / ax;
     float t2_ = h_6.y / ay;
-    float e_2 = metal::min(((t1_ * t1_) + (t2_ * t2_)) / (hz * hz), 80.0);
+    float e_3 = metal::min(((t1_ * t1_) + (t2_ * t2_)) / (hz * hz), 80.0);
     float ci = metal::max(wi_4.z, COS_EPS);
     float co = metal::max(wo_5.z, COS_EPS);
-    return ((KICA2024_RHO_S / (((12.566371 * ax) * ay) * metal::sqrt(ci * co))) * metal::exp(-(e_2))) * ci;
+    return ((KICA2024_RHO_S / (((12.566371 * ax) * ay) * metal::sqrt(ci * co))) * metal::exp(-(e_3))) * ci;
 }
 
 Kica2024Pixel kica2024_prepare(

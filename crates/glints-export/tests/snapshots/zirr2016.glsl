@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 3 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
@@ -48,6 +51,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    vec2 axis;
 };
 struct Zirr2016Params {
     uint material_roughness;
@@ -292,6 +300,35 @@ float hash_unit(uint v_2) {
     return _e2;
 }
 
+FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
+    FootprintAxes f = FootprintAxes(0.0, 0.0, vec2(0.0));
+    f = FootprintAxes(0.0, 0.0, fallback);
+    vec2 dx0_ = clamp(duv_dx, vec2(-(100000000.0)), vec2(100000000.0));
+    vec2 dy0_ = clamp(duv_dy, vec2(-(100000000.0)), vec2(100000000.0));
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        vec2 dx = (dx0_ / vec2(jscale));
+        vec2 dy = (dy0_ / vec2(jscale));
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det / sl) * jscale);
+        vec2 e1_ = vec2(b, (lmax - a_2));
+        vec2 e2_ = vec2((lmax - d_1), b);
+        vec2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_1);
+        if ((el > 1e-12)) {
+            f.axis = (e_1 / vec2(el));
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 float zirr2016_erfinv(float x_2) {
     float w_5 = 0.0;
     float q = 0.0;
@@ -452,12 +489,12 @@ float zirr2016_binomial(float u_1, float n_1, float p_2) {
     if ((u_1 < _e46)) {
         return 0.0;
     }
-    float e_1 = max((log2(pt) / -0.15200312), 0.0);
-    float e0_ = floor(e_1);
+    float e_2 = max((log2(pt) / -0.15200312), 0.0);
+    float e0_ = floor(e_2);
     float p_hi = exp2((e0_ * -0.15200312));
     float p_lo = (p_hi * ZIRR2016_P_STEP);
     vec2 _e61 = zirr2016_binomial_icdf2_(u_1, nt, vec2(p_hi, p_lo));
-    return mix(_e61.x, _e61.y, (e_1 - e0_));
+    return mix(_e61.x, _e61.y, (e_2 - e0_));
 }
 
 uint zirr2016_cell_seed(int i_1, int j, int level, uint material_seed) {
@@ -474,9 +511,6 @@ uint zirr2016_cell_seed(int i_1, int j, int level, uint material_seed) {
 Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2) {
     Zirr2016Pixel px = Zirr2016Pixel(vec2(0.0), vec2(0.0), vec2(0.0), 0u, vec2(0.0), 0.0, uint[40](0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u), float[40](0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0));
     vec2 alpha_10 = vec2(0.0);
-    float sig1_ = 0.0;
-    float sig2_ = 0.0;
-    vec2 axis = vec2(1.0, 0.0);
     float tsum = 0.0;
     uint k_1 = 0u;
     uint lv = 0u;
@@ -492,158 +526,137 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         Zirr2016Pixel _e22 = px;
         return _e22;
     }
-    vec2 dx0_ = clamp(s.duv_dx, vec2(-(100000000.0)), vec2(100000000.0));
-    vec2 dy0_ = clamp(s.duv_dy, vec2(-(100000000.0)), vec2(100000000.0));
-    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
-    if ((jscale > 0.0)) {
-        vec2 dx = (dx0_ / vec2(jscale));
-        vec2 dy = (dy0_ / vec2(jscale));
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
-        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
-        float sl = sqrt(lmax);
-        sig1_ = (sl * jscale);
-        sig2_ = ((abs(((dx.x * dy.y) - (dx.y * dy.x))) / sl) * jscale);
-        vec2 e1_ = vec2(b, (lmax - a_2));
-        vec2 e2_ = vec2((lmax - d_1), b);
-        vec2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_2);
-        if ((el > 1e-12)) {
-            axis = (e_2 / vec2(el));
-        }
-    }
-    float _e117 = sig2_;
-    float _e118 = sig1_;
-    float w_6 = max(_e117, (_e118 / ZIRR2016_MAX_ANISO));
+    FootprintAxes _e28 = footprint_axes(s.duv_dx, s.duv_dy, vec2(1.0, 0.0));
+    float sig1_ = _e28.major;
+    float sig2_ = _e28.minor;
+    vec2 axis = _e28.axis;
+    float w_6 = max(sig2_, (sig1_ / ZIRR2016_MAX_ANISO));
     float lod = clamp(log2(max(w_6, 1e-30)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
     float l0_ = floor(lod);
     float lt = (lod - l0_);
     vec2 uv = mix(vec2(0.0), s.uv, lessThan(abs(s.uv), vec2(1e30)));
-    float _e139 = sig1_;
-    float half_ = max((0.5 * (_e139 + w_6)), 1e-30);
+    float half_ = max((0.5 * (sig1_ + w_6)), 1e-30);
     uint mhalf = uint(clamp((ceil((half_ / max(w_6, 1e-30))) - 1.0), 0.0, 2.0));
     bool loop_init_1 = true;
     while(true) {
         if (!loop_init_1) {
-            uint _e179 = k_1;
-            k_1 = (_e179 + 1u);
+            uint _e91 = k_1;
+            k_1 = (_e91 + 1u);
         }
         loop_init_1 = false;
-        uint _e159 = k_1;
-        if ((_e159 <= 4u)) {
+        uint _e71 = k_1;
+        if ((_e71 <= 4u)) {
         } else {
             break;
         }
         {
-            uint _e162 = k_1;
-            float mm = (float(_e162) - 2.0);
+            uint _e74 = k_1;
+            float mm = (float(_e74) - 2.0);
             if ((abs(mm) <= float(mhalf))) {
-                float _e169 = tsum;
-                tsum = (_e169 + max((1.0 - ((abs(mm) * w_6) / half_)), 0.0));
+                float _e81 = tsum;
+                tsum = (_e81 + max((1.0 - ((abs(mm) * w_6) / half_)), 0.0));
             }
         }
     }
     uint k0_ = (ZIRR2016_MAX_HALF_TAPS - mhalf);
     px.level_cells = (4u * ((2u * mhalf) + 1u));
-    vec2 _e191 = px.alpha;
-    vec2 mu = max((_e191 * p_3.micro_roughness), vec2(0.0001));
+    vec2 _e103 = px.alpha;
+    vec2 mu = max((_e103 * p_3.micro_roughness), vec2(0.0001));
     px.dl0_ = (1.0 / ((PI * mu.x) * mu.y));
     px.mu_cone = (mu + vec2(p_3.search_cone));
     float mls_max = max((1.0 + (abs(p_3.variation) * ZIRR2016_ERFINV_MAX)), 1.0);
     bool loop_init_2 = true;
     while(true) {
         if (!loop_init_2) {
-            uint _e363 = lv;
-            lv = (_e363 + 1u);
+            uint _e274 = lv;
+            lv = (_e274 + 1u);
         }
         loop_init_2 = false;
-        uint _e219 = lv;
-        if ((_e219 < 2u)) {
+        uint _e131 = lv;
+        if ((_e131 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e222 = lv;
-            float level_1 = (l0_ + float(_e222));
+            uint _e134 = lv;
+            float level_1 = (l0_ + float(_e134));
             float cell = exp2(level_1);
-            uint _e228 = lv;
-            float lweight = ((_e228 == 1u) ? lt : (1.0 - lt));
+            uint _e140 = lv;
+            float lweight = ((_e140 == 1u) ? lt : (1.0 - lt));
             k_2 = 0u;
             bool loop_init_3 = true;
             while(true) {
                 if (!loop_init_3) {
-                    uint _e336 = k_2;
-                    k_2 = (_e336 + 1u);
+                    uint _e247 = k_2;
+                    k_2 = (_e247 + 1u);
                 }
                 loop_init_3 = false;
-                uint _e234 = k_2;
-                if ((_e234 <= 4u)) {
+                uint _e146 = k_2;
+                if ((_e146 <= 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e237 = k_2;
-                    float mm_1 = (float(_e237) - 2.0);
+                    uint _e149 = k_2;
+                    float mm_1 = (float(_e149) - 2.0);
                     if ((abs(mm_1) > float(mhalf))) {
                         continue;
                     }
-                    float _e251 = tsum;
-                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e251);
-                    vec2 _e253 = axis;
-                    vec2 pos = (uv + (_e253 * (mm_1 * w_6)));
+                    float _e163 = tsum;
+                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e163);
+                    vec2 pos = (uv + (axis * (mm_1 * w_6)));
                     vec2 q_1 = ((pos / vec2(cell)) - vec2(0.5));
                     vec2 base = clamp(floor(q_1), vec2(-1073741800.0), vec2(1073741800.0));
-                    vec2 f = clamp((q_1 - base), vec2(0.0), vec2(1.0));
+                    vec2 f_1 = clamp((q_1 - base), vec2(0.0), vec2(1.0));
                     ivec2 ib = ivec2(base);
                     c = 0u;
                     bool loop_init_4 = true;
                     while(true) {
                         if (!loop_init_4) {
-                            uint _e333 = c;
-                            c = (_e333 + 1u);
+                            uint _e244 = c;
+                            c = (_e244 + 1u);
                         }
                         loop_init_4 = false;
-                        uint _e277 = c;
-                        if ((_e277 < 4u)) {
+                        uint _e188 = c;
+                        if ((_e188 < 4u)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e280 = c;
-                            uint _e284 = c;
-                            ivec2 o = ivec2(int((_e280 & 1u)), int((_e284 >> 1u)));
-                            float bw = (((o.x == 1) ? f.x : (1.0 - f.x)) * ((o.y == 1) ? f.y : (1.0 - f.y)));
-                            uint _e307 = px.level_cells;
-                            uint _e308 = lv;
-                            uint _e311 = k_2;
-                            uint _e315 = c;
-                            uint idx = (((_e307 * _e308) + (4u * (_e311 - k0_))) + _e315);
-                            uint _e327 = zirr2016_cell_seed((ib.x + o.x), (ib.y + o.y), int(level_1), s.seed);
-                            px.seed[idx] = _e327;
+                            uint _e191 = c;
+                            uint _e195 = c;
+                            ivec2 o = ivec2(int((_e191 & 1u)), int((_e195 >> 1u)));
+                            float bw = (((o.x == 1) ? f_1.x : (1.0 - f_1.x)) * ((o.y == 1) ? f_1.y : (1.0 - f_1.y)));
+                            uint _e218 = px.level_cells;
+                            uint _e219 = lv;
+                            uint _e222 = k_2;
+                            uint _e226 = c;
+                            uint idx = (((_e218 * _e219) + (4u * (_e222 - k0_))) + _e226);
+                            uint _e238 = zirr2016_cell_seed((ib.x + o.x), (ib.y + o.y), int(level_1), s.seed);
+                            px.seed[idx] = _e238;
                             px.weight[idx] = ((lweight * bw) * tw);
                         }
                     }
                 }
             }
             float lc = clamp(((p_3.density * cell) * cell), 0.0, 1e30);
-            uint _e344 = lv;
-            if ((_e344 == 0u)) {
+            uint _e255 = lv;
+            if ((_e255 == 0u)) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
             float tm = max(ceil((lc * mls_max)), 1.0);
-            uint _e355 = lv;
-            if ((_e355 == 0u)) {
+            uint _e266 = lv;
+            if ((_e266 == 0u)) {
                 px.trials_max.x = tm;
             } else {
                 px.trials_max.y = tm;
             }
         }
     }
-    Zirr2016Pixel _e365 = px;
-    return _e365;
+    Zirr2016Pixel _e276 = px;
+    return _e276;
 }
 
 vec3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, vec3 wi_3, vec3 wo_3) {

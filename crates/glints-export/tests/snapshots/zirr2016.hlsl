@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 3 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -52,6 +55,12 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+
+struct FootprintAxes {
+    float major;
+    float minor;
+    float2 axis;
 };
 
 struct Zirr2016Params {
@@ -319,6 +328,46 @@ float hash_unit(uint v_2)
     return _e2;
 }
 
+FootprintAxes ConstructFootprintAxes(float arg0, float arg1, float2 arg2) {
+    FootprintAxes ret = (FootprintAxes)0;
+    ret.major = arg0;
+    ret.minor = arg1;
+    ret.axis = arg2;
+    return ret;
+}
+
+FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
+{
+    FootprintAxes f = (FootprintAxes)0;
+
+    f = ConstructFootprintAxes(0.0, 0.0, fallback);
+    float2 dx0_ = clamp(duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
+    float2 dy0_ = clamp(duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
+    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
+    if ((jscale > 0.0)) {
+        float2 dx = (dx0_ / (jscale).xx);
+        float2 dy = (dy0_ / (jscale).xx);
+        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
+        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
+        float sl = sqrt(lmax);
+        f.major = (sl * jscale);
+        f.minor = ((det / sl) * jscale);
+        float2 e1_ = float2(b, (lmax - a_2));
+        float2 e2_ = float2((lmax - d_1), b);
+        float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
+        float el = length(e_1);
+        if ((el > 1e-12)) {
+            f.axis = (e_1 / (el).xx);
+        }
+    }
+    FootprintAxes _e94 = f;
+    const FootprintAxes footprintaxes = _e94;
+    return footprintaxes;
+}
+
 float zirr2016_erfinv(float x_2)
 {
     float w_5 = (float)0;
@@ -490,12 +539,12 @@ float zirr2016_binomial(float u_1, float n_1, float p_2)
     if ((u_1 < _e46)) {
         return 0.0;
     }
-    float e_1 = max((log2(pt) / -0.15200312), 0.0);
-    float e0_ = floor(e_1);
+    float e_2 = max((log2(pt) / -0.15200312), 0.0);
+    float e0_ = floor(e_2);
     float p_hi = exp2((e0_ * -0.15200312));
     float p_lo = (p_hi * ZIRR2016_P_STEP);
     const float2 _e61 = zirr2016_binomial_icdf2_(u_1, nt, float2(p_hi, p_lo));
-    return lerp(_e61.x, _e61.y, (e_1 - e0_));
+    return lerp(_e61.x, _e61.y, (e_2 - e0_));
 }
 
 uint zirr2016_cell_seed(int i_1, int j, int level, uint material_seed)
@@ -526,9 +575,6 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
 {
     Zirr2016Pixel px = (Zirr2016Pixel)0;
     float2 alpha_10 = (float2)0;
-    float sig1_ = 0.0;
-    float sig2_ = 0.0;
-    float2 axis = float2(1.0, 0.0);
     float tsum = 0.0;
     uint k_1 = 0u;
     uint lv = 0u;
@@ -546,36 +592,16 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         const Zirr2016Pixel zirr2016pixel = _e22;
         return zirr2016pixel;
     }
-    float2 dx0_ = clamp(s.duv_dx, (-(100000000.0)).xx, (100000000.0).xx);
-    float2 dy0_ = clamp(s.duv_dy, (-(100000000.0)).xx, (100000000.0).xx);
-    float jscale = max(max(abs(dx0_.x), abs(dx0_.y)), max(abs(dy0_.x), abs(dy0_.y)));
-    if ((jscale > 0.0)) {
-        float2 dx = (dx0_ / (jscale).xx);
-        float2 dy = (dy0_ / (jscale).xx);
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
-        float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
-        float sl = sqrt(lmax);
-        sig1_ = (sl * jscale);
-        sig2_ = ((abs(((dx.x * dy.y) - (dx.y * dy.x))) / sl) * jscale);
-        float2 e1_ = float2(b, (lmax - a_2));
-        float2 e2_ = float2((lmax - d_1), b);
-        float2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_2);
-        if ((el > 1e-12)) {
-            axis = (e_2 / (el).xx);
-        }
-    }
-    float _e117 = sig2_;
-    float _e118 = sig1_;
-    float w_6 = max(_e117, (_e118 / ZIRR2016_MAX_ANISO));
+    const FootprintAxes _e28 = footprint_axes(s.duv_dx, s.duv_dy, float2(1.0, 0.0));
+    float sig1_ = _e28.major;
+    float sig2_ = _e28.minor;
+    float2 axis = _e28.axis;
+    float w_6 = max(sig2_, (sig1_ / ZIRR2016_MAX_ANISO));
     float lod = clamp(log2(max(w_6, 1e-30)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
     float l0_ = floor(lod);
     float lt = (lod - l0_);
     float2 uv = ((abs(s.uv) < (1e30).xx) ? s.uv : (0.0).xx);
-    float _e139 = sig1_;
-    float half_ = max((0.5 * (_e139 + w_6)), 1e-30);
+    float half_ = max((0.5 * (sig1_ + w_6)), 1e-30);
     uint mhalf = naga_f2u32(clamp((ceil((half_ / max(w_6, 1e-30))) - 1.0), 0.0, 2.0));
     uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
     bool loop_init_1 = true;
@@ -583,28 +609,28 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e179 = k_1;
-            k_1 = (_e179 + 1u);
+            uint _e91 = k_1;
+            k_1 = (_e91 + 1u);
         }
         loop_init_1 = false;
-        uint _e159 = k_1;
-        if ((_e159 <= 4u)) {
+        uint _e71 = k_1;
+        if ((_e71 <= 4u)) {
         } else {
             break;
         }
         {
-            uint _e162 = k_1;
-            float mm = (float(_e162) - 2.0);
+            uint _e74 = k_1;
+            float mm = (float(_e74) - 2.0);
             if ((abs(mm) <= float(mhalf))) {
-                float _e169 = tsum;
-                tsum = (_e169 + max((1.0 - ((abs(mm) * w_6) / half_)), 0.0));
+                float _e81 = tsum;
+                tsum = (_e81 + max((1.0 - ((abs(mm) * w_6) / half_)), 0.0));
             }
         }
     }
     uint k0_ = (ZIRR2016_MAX_HALF_TAPS - mhalf);
     px.level_cells = (4u * ((2u * mhalf) + 1u));
-    float2 _e191 = px.alpha;
-    float2 mu = max((_e191 * p_3.micro_roughness), (0.0001).xx);
+    float2 _e103 = px.alpha;
+    float2 mu = max((_e103 * p_3.micro_roughness), (0.0001).xx);
     px.dl0_ = (1.0 / ((PI * mu.x) * mu.y));
     px.mu_cone = (mu + (p_3.search_cone).xx);
     float mls_max = max((1.0 + (abs(p_3.variation) * ZIRR2016_ERFINV_MAX)), 1.0);
@@ -614,21 +640,21 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
         if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e363 = lv;
-            lv = (_e363 + 1u);
+            uint _e274 = lv;
+            lv = (_e274 + 1u);
         }
         loop_init_2 = false;
-        uint _e219 = lv;
-        if ((_e219 < 2u)) {
+        uint _e131 = lv;
+        if ((_e131 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e222 = lv;
-            float level_1 = (l0_ + float(_e222));
+            uint _e134 = lv;
+            float level_1 = (l0_ + float(_e134));
             float cell = exp2(level_1);
-            uint _e228 = lv;
-            float lweight = ((_e228 == 1u) ? lt : (1.0 - lt));
+            uint _e140 = lv;
+            float lweight = ((_e140 == 1u) ? lt : (1.0 - lt));
             k_2 = 0u;
             uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
             bool loop_init_3 = true;
@@ -636,28 +662,27 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
                 if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e336 = k_2;
-                    k_2 = (_e336 + 1u);
+                    uint _e247 = k_2;
+                    k_2 = (_e247 + 1u);
                 }
                 loop_init_3 = false;
-                uint _e234 = k_2;
-                if ((_e234 <= 4u)) {
+                uint _e146 = k_2;
+                if ((_e146 <= 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e237 = k_2;
-                    float mm_1 = (float(_e237) - 2.0);
+                    uint _e149 = k_2;
+                    float mm_1 = (float(_e149) - 2.0);
                     if ((abs(mm_1) > float(mhalf))) {
                         continue;
                     }
-                    float _e251 = tsum;
-                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e251);
-                    float2 _e253 = axis;
-                    float2 pos = (uv + (_e253 * (mm_1 * w_6)));
+                    float _e163 = tsum;
+                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e163);
+                    float2 pos = (uv + (axis * (mm_1 * w_6)));
                     float2 q_1 = ((pos / (cell).xx) - (0.5).xx);
                     float2 base = clamp(floor(q_1), (-1073741800.0).xx, (1073741800.0).xx);
-                    float2 f = clamp((q_1 - base), (0.0).xx, (1.0).xx);
+                    float2 f_1 = clamp((q_1 - base), (0.0).xx, (1.0).xx);
                     int2 ib = naga_f2i32(base);
                     c = 0u;
                     uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
@@ -666,50 +691,50 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
                         if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
                         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                         if (!loop_init_4) {
-                            uint _e333 = c;
-                            c = (_e333 + 1u);
+                            uint _e244 = c;
+                            c = (_e244 + 1u);
                         }
                         loop_init_4 = false;
-                        uint _e277 = c;
-                        if ((_e277 < 4u)) {
+                        uint _e188 = c;
+                        if ((_e188 < 4u)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e280 = c;
-                            uint _e284 = c;
-                            int2 o = int2(int((_e280 & 1u)), int((_e284 >> 1u)));
-                            float bw = (((o.x == int(1)) ? f.x : (1.0 - f.x)) * ((o.y == int(1)) ? f.y : (1.0 - f.y)));
-                            uint _e307 = px.level_cells;
-                            uint _e308 = lv;
-                            uint _e311 = k_2;
-                            uint _e315 = c;
-                            uint idx = (((_e307 * _e308) + (4u * (_e311 - k0_))) + _e315);
-                            const uint _e327 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
-                            px.seed[min(uint(idx), 39u)] = _e327;
+                            uint _e191 = c;
+                            uint _e195 = c;
+                            int2 o = int2(int((_e191 & 1u)), int((_e195 >> 1u)));
+                            float bw = (((o.x == int(1)) ? f_1.x : (1.0 - f_1.x)) * ((o.y == int(1)) ? f_1.y : (1.0 - f_1.y)));
+                            uint _e218 = px.level_cells;
+                            uint _e219 = lv;
+                            uint _e222 = k_2;
+                            uint _e226 = c;
+                            uint idx = (((_e218 * _e219) + (4u * (_e222 - k0_))) + _e226);
+                            const uint _e238 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
+                            px.seed[min(uint(idx), 39u)] = _e238;
                             px.weight[min(uint(idx), 39u)] = ((lweight * bw) * tw);
                         }
                     }
                 }
             }
             float lc = clamp(((p_3.density * cell) * cell), 0.0, 1e30);
-            uint _e344 = lv;
-            if ((_e344 == 0u)) {
+            uint _e255 = lv;
+            if ((_e255 == 0u)) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
             float tm = max(ceil((lc * mls_max)), 1.0);
-            uint _e355 = lv;
-            if ((_e355 == 0u)) {
+            uint _e266 = lv;
+            if ((_e266 == 0u)) {
                 px.trials_max.x = tm;
             } else {
                 px.trials_max.y = tm;
             }
         }
     }
-    Zirr2016Pixel _e365 = px;
-    const Zirr2016Pixel zirr2016pixel_1 = _e365;
+    Zirr2016Pixel _e276 = px;
+    const Zirr2016Pixel zirr2016pixel_1 = _e276;
     return zirr2016pixel_1;
 }
 

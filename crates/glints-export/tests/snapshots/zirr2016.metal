@@ -6,10 +6,13 @@
 //   crates/glints-methods/shaders/common/frame.wgsl
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
+//   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
+// Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 3 %).
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: none.
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -52,6 +55,11 @@ struct Material {
     uint seed;
     uint glints;
     uint _pad;
+};
+struct FootprintAxes {
+    float major;
+    float minor;
+    metal::float2 axis;
 };
 struct Zirr2016Params {
     uint material_roughness;
@@ -352,6 +360,39 @@ float hash_unit(
     return _e2;
 }
 
+FootprintAxes footprint_axes(
+    metal::float2 duv_dx,
+    metal::float2 duv_dy,
+    metal::float2 fallback
+) {
+    FootprintAxes f = {};
+    f = FootprintAxes {0.0, 0.0, fallback};
+    metal::float2 dx0_ = metal::clamp(duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    metal::float2 dy0_ = metal::clamp(duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
+    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
+    if (jscale > 0.0) {
+        metal::float2 dx = dx0_ / metal::float2(jscale);
+        metal::float2 dy = dy0_ / metal::float2(jscale);
+        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
+        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
+        float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
+        float sl = metal::sqrt(lmax);
+        f.major = sl * jscale;
+        f.minor = (det / sl) * jscale;
+        metal::float2 e1_ = metal::float2(b, lmax - a_2);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b);
+        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
+        float el = metal::length(e_1);
+        if (el > 0.000000000001) {
+            f.axis = e_1 / metal::float2(el);
+        }
+    }
+    FootprintAxes _e94 = f;
+    return _e94;
+}
+
 float zirr2016_erfinv(
     float x_2
 ) {
@@ -529,12 +570,12 @@ float zirr2016_binomial(
     if (u_1 < _e46) {
         return 0.0;
     }
-    float e_1 = metal::max(metal::log2(pt) / -0.15200312, 0.0);
-    float e0_ = metal::floor(e_1);
+    float e_2 = metal::max(metal::log2(pt) / -0.15200312, 0.0);
+    float e0_ = metal::floor(e_2);
     float p_hi = metal::exp2(e0_ * -0.15200312);
     float p_lo = p_hi * ZIRR2016_P_STEP;
     metal::float2 _e61 = zirr2016_binomial_icdf2_(u_1, nt, metal::float2(p_hi, p_lo));
-    return metal::mix(_e61.x, _e61.y, e_1 - e0_);
+    return metal::mix(_e61.x, _e61.y, e_2 - e0_);
 }
 
 uint zirr2016_cell_seed(
@@ -572,9 +613,6 @@ Zirr2016Pixel zirr2016_prepare(
 ) {
     Zirr2016Pixel px = {};
     metal::float2 alpha_10 = {};
-    float sig1_ = 0.0;
-    float sig2_ = 0.0;
-    metal::float2 axis = metal::float2(1.0, 0.0);
     float tsum = 0.0;
     uint k_1 = 0u;
     uint lv = 0u;
@@ -590,36 +628,16 @@ Zirr2016Pixel zirr2016_prepare(
         Zirr2016Pixel _e22 = px;
         return _e22;
     }
-    metal::float2 dx0_ = metal::clamp(s.duv_dx, metal::float2(-(100000000.0)), metal::float2(100000000.0));
-    metal::float2 dy0_ = metal::clamp(s.duv_dy, metal::float2(-(100000000.0)), metal::float2(100000000.0));
-    float jscale = metal::max(metal::max(metal::abs(dx0_.x), metal::abs(dx0_.y)), metal::max(metal::abs(dy0_.x), metal::abs(dy0_.y)));
-    if (jscale > 0.0) {
-        metal::float2 dx = dx0_ / metal::float2(jscale);
-        metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b = (dx.x * dx.y) + (dy.x * dy.y);
-        float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
-        float sl = metal::sqrt(lmax);
-        sig1_ = sl * jscale;
-        sig2_ = (metal::abs((dx.x * dy.y) - (dx.y * dy.x)) / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b, lmax - a_2);
-        metal::float2 e2_ = metal::float2(lmax - d_1, b);
-        metal::float2 e_2 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
-        float el = metal::length(e_2);
-        if (el > 0.000000000001) {
-            axis = e_2 / metal::float2(el);
-        }
-    }
-    float _e117 = sig2_;
-    float _e118 = sig1_;
-    float w_6 = metal::max(_e117, _e118 / ZIRR2016_MAX_ANISO);
+    FootprintAxes _e28 = footprint_axes(s.duv_dx, s.duv_dy, metal::float2(1.0, 0.0));
+    float sig1_ = _e28.major;
+    float sig2_ = _e28.minor;
+    metal::float2 axis = _e28.axis;
+    float w_6 = metal::max(sig2_, sig1_ / ZIRR2016_MAX_ANISO);
     float lod = metal::clamp(metal::log2(metal::max(w_6, 0.000000000000000000000000000001)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
     float l0_ = metal::floor(lod);
     float lt = lod - l0_;
     metal::float2 uv = metal::select(metal::float2(0.0), s.uv, metal::abs(s.uv) < metal::float2(1000000000000000000000000000000.0));
-    float _e139 = sig1_;
-    float half_ = metal::max(0.5 * (_e139 + w_6), 0.000000000000000000000000000001);
+    float half_ = metal::max(0.5 * (sig1_ + w_6), 0.000000000000000000000000000001);
     uint mhalf = naga_f2u32(metal::clamp(metal::ceil(half_ / metal::max(w_6, 0.000000000000000000000000000001)) - 1.0, 0.0, 2.0));
     uint2 loop_bound_1 = uint2(4294967295u);
     bool loop_init_1 = true;
@@ -627,28 +645,28 @@ Zirr2016Pixel zirr2016_prepare(
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e179 = k_1;
-            k_1 = _e179 + 1u;
+            uint _e91 = k_1;
+            k_1 = _e91 + 1u;
         }
         loop_init_1 = false;
-        uint _e159 = k_1;
-        if (_e159 <= 4u) {
+        uint _e71 = k_1;
+        if (_e71 <= 4u) {
         } else {
             break;
         }
         {
-            uint _e162 = k_1;
-            float mm = static_cast<float>(_e162) - 2.0;
+            uint _e74 = k_1;
+            float mm = static_cast<float>(_e74) - 2.0;
             if (metal::abs(mm) <= static_cast<float>(mhalf)) {
-                float _e169 = tsum;
-                tsum = _e169 + metal::max(1.0 - ((metal::abs(mm) * w_6) / half_), 0.0);
+                float _e81 = tsum;
+                tsum = _e81 + metal::max(1.0 - ((metal::abs(mm) * w_6) / half_), 0.0);
             }
         }
     }
     uint k0_ = ZIRR2016_MAX_HALF_TAPS - mhalf;
     px.level_cells = 4u * ((2u * mhalf) + 1u);
-    metal::float2 _e191 = px.alpha;
-    metal::float2 mu = metal::max(_e191 * p_3.micro_roughness, metal::float2(0.0001));
+    metal::float2 _e103 = px.alpha;
+    metal::float2 mu = metal::max(_e103 * p_3.micro_roughness, metal::float2(0.0001));
     px.dl0_ = 1.0 / ((PI * mu.x) * mu.y);
     px.mu_cone = mu + metal::float2(p_3.search_cone);
     float mls_max = metal::max(1.0 + (metal::abs(p_3.variation) * ZIRR2016_ERFINV_MAX), 1.0);
@@ -658,21 +676,21 @@ Zirr2016Pixel zirr2016_prepare(
         if (metal::all(loop_bound_2 == uint2(0u))) { break; }
         loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
         if (!loop_init_2) {
-            uint _e363 = lv;
-            lv = _e363 + 1u;
+            uint _e274 = lv;
+            lv = _e274 + 1u;
         }
         loop_init_2 = false;
-        uint _e219 = lv;
-        if (_e219 < 2u) {
+        uint _e131 = lv;
+        if (_e131 < 2u) {
         } else {
             break;
         }
         {
-            uint _e222 = lv;
-            float level_1 = l0_ + static_cast<float>(_e222);
+            uint _e134 = lv;
+            float level_1 = l0_ + static_cast<float>(_e134);
             float cell = metal::exp2(level_1);
-            uint _e228 = lv;
-            float lweight = (_e228 == 1u) ? lt : (1.0 - lt);
+            uint _e140 = lv;
+            float lweight = (_e140 == 1u) ? lt : (1.0 - lt);
             k_2 = 0u;
             uint2 loop_bound_3 = uint2(4294967295u);
             bool loop_init_3 = true;
@@ -680,28 +698,27 @@ Zirr2016Pixel zirr2016_prepare(
                 if (metal::all(loop_bound_3 == uint2(0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    uint _e336 = k_2;
-                    k_2 = _e336 + 1u;
+                    uint _e247 = k_2;
+                    k_2 = _e247 + 1u;
                 }
                 loop_init_3 = false;
-                uint _e234 = k_2;
-                if (_e234 <= 4u) {
+                uint _e146 = k_2;
+                if (_e146 <= 4u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e237 = k_2;
-                    float mm_1 = static_cast<float>(_e237) - 2.0;
+                    uint _e149 = k_2;
+                    float mm_1 = static_cast<float>(_e149) - 2.0;
                     if (metal::abs(mm_1) > static_cast<float>(mhalf)) {
                         continue;
                     }
-                    float _e251 = tsum;
-                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e251;
-                    metal::float2 _e253 = axis;
-                    metal::float2 pos = uv + (_e253 * (mm_1 * w_6));
+                    float _e163 = tsum;
+                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e163;
+                    metal::float2 pos = uv + (axis * (mm_1 * w_6));
                     metal::float2 q_1 = (pos / metal::float2(cell)) - metal::float2(0.5);
                     metal::float2 base = metal::clamp(metal::floor(q_1), metal::float2(-1073741800.0), metal::float2(1073741800.0));
-                    metal::float2 f = metal::clamp(q_1 - base, metal::float2(0.0), metal::float2(1.0));
+                    metal::float2 f_1 = metal::clamp(q_1 - base, metal::float2(0.0), metal::float2(1.0));
                     metal::int2 ib = naga_f2i32(base);
                     c = 0u;
                     uint2 loop_bound_4 = uint2(4294967295u);
@@ -710,50 +727,50 @@ Zirr2016Pixel zirr2016_prepare(
                         if (metal::all(loop_bound_4 == uint2(0u))) { break; }
                         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
                         if (!loop_init_4) {
-                            uint _e333 = c;
-                            c = _e333 + 1u;
+                            uint _e244 = c;
+                            c = _e244 + 1u;
                         }
                         loop_init_4 = false;
-                        uint _e277 = c;
-                        if (_e277 < 4u) {
+                        uint _e188 = c;
+                        if (_e188 < 4u) {
                         } else {
                             break;
                         }
                         {
-                            uint _e280 = c;
-                            uint _e284 = c;
-                            metal::int2 o = metal::int2(static_cast<int>(_e280 & 1u), static_cast<int>(_e284 >> 1u));
-                            float bw = ((o.x == 1) ? f.x : (1.0 - f.x)) * ((o.y == 1) ? f.y : (1.0 - f.y));
-                            uint _e307 = px.level_cells;
-                            uint _e308 = lv;
-                            uint _e311 = k_2;
-                            uint _e315 = c;
-                            uint idx = ((_e307 * _e308) + (4u * (_e311 - k0_))) + _e315;
-                            uint _e327 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
-                            px.seed.inner[idx] = _e327;
+                            uint _e191 = c;
+                            uint _e195 = c;
+                            metal::int2 o = metal::int2(static_cast<int>(_e191 & 1u), static_cast<int>(_e195 >> 1u));
+                            float bw = ((o.x == 1) ? f_1.x : (1.0 - f_1.x)) * ((o.y == 1) ? f_1.y : (1.0 - f_1.y));
+                            uint _e218 = px.level_cells;
+                            uint _e219 = lv;
+                            uint _e222 = k_2;
+                            uint _e226 = c;
+                            uint idx = ((_e218 * _e219) + (4u * (_e222 - k0_))) + _e226;
+                            uint _e238 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
+                            px.seed.inner[idx] = _e238;
                             px.weight.inner[idx] = (lweight * bw) * tw;
                         }
                     }
                 }
             }
             float lc = metal::clamp((p_3.density * cell) * cell, 0.0, 1000000000000000000000000000000.0);
-            uint _e344 = lv;
-            if (_e344 == 0u) {
+            uint _e255 = lv;
+            if (_e255 == 0u) {
                 px.count.x = lc;
             } else {
                 px.count.y = lc;
             }
             float tm = metal::max(metal::ceil(lc * mls_max), 1.0);
-            uint _e355 = lv;
-            if (_e355 == 0u) {
+            uint _e266 = lv;
+            if (_e266 == 0u) {
                 px.trials_max.x = tm;
             } else {
                 px.trials_max.y = tm;
             }
         }
     }
-    Zirr2016Pixel _e365 = px;
-    return _e365;
+    Zirr2016Pixel _e276 = px;
+    return _e276;
 }
 
 metal::uint2 naga_f2u32(metal::float2 value) {
