@@ -159,6 +159,8 @@ struct DeferredCore {
     light_bgl: wgpu::BindGroupLayout,
     visibility: wgpu::RenderPipeline,
     classify: wgpu::ComputePipeline,
+    /// Light culling with the tiles' depth bounds (crate::cull).
+    cull: wgpu::ComputePipeline,
 }
 
 
@@ -228,6 +230,7 @@ impl Renderer {
         if let Some(c) = self.deferred.get() {
             return Ok(c);
         }
+        check_deferred_backend(self.gpu.info.backend)?;
         if !self.gpu.device.features().contains(wgpu::Features::PRIMITIVE_INDEX) {
             return Err(Error::new(format!(
                 "--path deferred needs the triangle index in fragment shaders (primitive-index), which {} lacks; use --path forward",
@@ -239,8 +242,9 @@ impl Renderer {
         let light_bgl = bindings::layout(d, "deferred lighting", &bindings::lighting());
         let visibility = passes::visibility::pipeline(self)?;
         let classify = passes::classify::pipeline(self, &classify_bgl)?;
+        let cull = self.cull.deferred_pipeline(&self.gpu)?;
         self.gpu.check("creating the deferred pipelines")?;
-        let _ = self.deferred.set(DeferredCore { classify_bgl, light_bgl, visibility, classify });
+        let _ = self.deferred.set(DeferredCore { classify_bgl, light_bgl, visibility, classify, cull });
         Ok(self.deferred.get().expect("just set"))
     }
 
@@ -272,7 +276,10 @@ impl Renderer {
         self.gpu.queue.write_buffer(&s.frame_buf, 0, bytemuck::bytes_of(&frame));
         let lists = passes::cull::light_lists(self, s, t);
         let frame_bg = self.frame_group(s, &lists);
-        let cull = passes::cull::Cull::new(self, s, t, &lists, settings.path == ShadingPath::Deferred);
+        if settings.path == ShadingPath::Deferred {
+            check_deferred_backend(self.gpu.info.backend)?;
+        }
+        let cull = passes::cull::Cull::new(self, s, t, &lists, settings.path == ShadingPath::Deferred)?;
         let tonemap = passes::tonemap::Tonemap::new(self, s, t);
         let cull = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| cull.record(e, tm, i);
         let tonemap = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| tonemap.record(e, tm, i);
@@ -289,7 +296,6 @@ impl Renderer {
                 run(vec![("cull", &cull), ("forward", &forward), ("tonemap", &tonemap)])?
             }
             ShadingPath::Deferred => {
-                check_deferred_backend(self.gpu.info.backend)?;
                 check_deferred_size(&self.gpu, t.width, t.height)?;
                 if let Some(e) = &s.deferred_refusal {
                     return Err(e.clone());

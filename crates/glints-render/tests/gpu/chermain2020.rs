@@ -182,13 +182,9 @@ fn chermain2020_no_pop_across_lod_boundaries() {
     eprintln!("chermain2020 no pop: largest change of the expected value between sweep steps {:.3} %, largest deviation {:.3} %", 100.0 * worst_step, 100.0 * worst_dev);
 }
 
-/// A copy of the method whose WGSL has `from` replaced by `to`. Panics if `from` is not in the
-/// WGSL, so the test cannot silently compare the method with itself after an edit.
+/// [`super::support::wgsl_variant`] of this method.
 fn variant(from: &str, to: &str) -> &'static MethodInfo {
-    let m = method();
-    assert!(m.wgsl.contains(from), "variant: `{from}` not found in chermain2020.wgsl");
-    let src: &'static str = Box::leak(m.wgsl.replacen(from, to, 1).into_boxed_str());
-    Box::leak(Box::new(MethodInfo { wgsl: src, ..*m }))
+    super::support::wgsl_variant(method(), from, to)
 }
 
 #[test]
@@ -208,9 +204,7 @@ fn chermain2020_cell_cache_equals_the_per_light_cells() {
     // Control: with 3 entries and the resumed scan left out, many values must change (so the
     // cases do overflow the cache and the comparison tests the resume).
     const REST: &str = "ab.x += cache.level_scale[slot] * ch20_rest_level(";
-    let src3: &'static str = Box::leak(three.wgsl.replacen(REST, "ab.x += 0.0 * ch20_rest_level(", 1).into_boxed_str());
-    assert!(three.wgsl.contains(REST), "`{REST}` not found in chermain2020.wgsl");
-    let no_rest: &'static MethodInfo = Box::leak(Box::new(MethodInfo { wgsl: src3, ..*three }));
+    let no_rest = super::support::wgsl_variant(three, REST, "ab.x += 0.0 * ch20_rest_level(");
     let mut rng = SplitMix64::new(2020);
     let mut u = move || rng.next_f64();
     let sets = [

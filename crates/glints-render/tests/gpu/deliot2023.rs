@@ -152,13 +152,9 @@ fn deliot2023_no_pop_across_lattice_boundaries() {
     assert!(worst_step < 0.05);
 }
 
-/// A copy of the method whose WGSL has `from` replaced by `to`. Panics if `from` is not in the
-/// WGSL, so the test cannot silently compare the method with itself after an edit.
+/// [`super::support::wgsl_variant`] of this method.
 fn variant(from: &str, to: &str) -> &'static MethodInfo {
-    let m = method();
-    assert!(m.wgsl.contains(from), "variant: `{from}` not found in deliot2023.wgsl");
-    let src: &'static str = Box::leak(m.wgsl.replacen(from, to, 1).into_boxed_str());
-    Box::leak(Box::new(MethodInfo { wgsl: src, ..*m }))
+    super::support::wgsl_variant(method(), from, to)
 }
 
 #[test]

@@ -318,3 +318,12 @@ pub const DEGENERATE_FOOTPRINTS: [([f32; 2], [f32; 2]); 9] = [
     ([1e9, 1e9], [-1e9, 1e9]),         // beyond the clamp
     ([1e30, 0.0], [0.0, 1e30]),        // absurd
 ];
+
+/// A copy of method `m` whose WGSL has the first `from` replaced by `to` (a test's variant or
+/// control). Panics if `from` is not in the WGSL, so a test cannot silently compare the method
+/// with itself after an edit of the shader.
+pub fn wgsl_variant(m: &'static glints_methods::MethodInfo, from: &str, to: &str) -> &'static glints_methods::MethodInfo {
+    assert!(m.wgsl.contains(from), "variant of {}: `{from}` not found in its WGSL", m.id);
+    let src: &'static str = Box::leak(m.wgsl.replacen(from, to, 1).into_boxed_str());
+    Box::leak(Box::new(glints_methods::MethodInfo { wgsl: src, ..*m }))
+}

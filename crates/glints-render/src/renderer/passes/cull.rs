@@ -3,6 +3,7 @@
 //! the deferred path (after the visibility pass) also the tile's depth bounds.
 
 use super::super::{GpuScene, Renderer, Targets};
+use crate::error::Result;
 use crate::gpu_types::TILE;
 use crate::timing::Timer;
 use std::sync::Arc;
@@ -22,27 +23,28 @@ pub(crate) fn light_lists(r: &Renderer, s: &GpuScene, t: &Targets) -> Arc<wgpu::
 }
 
 pub(crate) struct Cull<'a> {
-    r: &'a Renderer,
     frame_bg: wgpu::BindGroup,
     bg: wgpu::BindGroup,
-    deferred: bool,
+    pipeline: &'a wgpu::ComputePipeline,
     size: (u32, u32),
 }
 
 impl<'a> Cull<'a> {
-    pub(crate) fn new(r: &'a Renderer, s: &GpuScene, t: &Targets, lists: &wgpu::Buffer, deferred: bool) -> Self {
+    pub(crate) fn new(r: &'a Renderer, s: &GpuScene, t: &Targets, lists: &wgpu::Buffer, deferred: bool) -> Result<Self> {
+        // The deferred path culls after its visibility pass: by the tiles' depth bounds too.
+        let pipeline = if deferred { &r.deferred_core()?.cull } else { &r.cull.forward };
         let d = &r.gpu.device;
         // The pass writes the lists, so its group 0 binds a placeholder in their place.
         let placeholder = d.create_buffer(&wgpu::BufferDescriptor { label: Some("no tile lights"), size: 16, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
         let frame_bg = r.frame_group(s, &placeholder);
         let bg = r.cull.bind_group(&r.gpu, lists, &t.depth.create_view(&Default::default()));
-        Self { r, frame_bg, bg, deferred, size: (t.width, t.height) }
+        Ok(Self { frame_bg, bg, pipeline, size: (t.width, t.height) })
     }
 
     pub(crate) fn record(&self, enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32) {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("cull"), timestamp_writes: timer.compute_writes(i) });
         pass.set_bind_group(0, &self.frame_bg, &[]);
         pass.set_bind_group(1, &self.bg, &[]);
-        self.r.cull.dispatch(&mut pass, self.deferred, self.size.0, self.size.1);
+        crate::cull::CullPipelines::dispatch(&mut pass, self.pipeline, self.size.0, self.size.1);
     }
 }
