@@ -32,6 +32,20 @@ pub fn many_lights_scene() -> Scene {
     Scene::from_toml(&t, "many lights").unwrap()
 }
 
+/// Renders `scene` on `path` without and then with light culling into one set of targets:
+/// (the uploaded scene; the targets, holding the culled frame's lists; the brute-force image;
+/// the culled image).
+fn brute_and_culled(scene: &Scene, w: u32, h: u32, path: ShadingPath) -> (glints_render::renderer::GpuScene, Targets, Vec<[f32; 4]>, Vec<[f32; 4]>) {
+    let r = renderer();
+    let targets = Targets::new(&r.gpu, w, h).unwrap();
+    let gs = r.upload(scene).unwrap();
+    r.render(&gs, &targets, &FrameSettings { path, cull_lights: false, ..Default::default() }).unwrap();
+    let brute = r.read_hdr(&targets).unwrap();
+    r.render(&gs, &targets, &FrameSettings { path, cull_lights: true, ..Default::default() }).unwrap();
+    let culled = r.read_hdr(&targets).unwrap();
+    (gs, targets, brute, culled)
+}
+
 #[test]
 fn culled_equals_brute_force_with_135_lights() {
     let r = renderer();
@@ -39,12 +53,7 @@ fn culled_equals_brute_force_with_135_lights() {
     assert_eq!(scene.lights.len(), 136);
     let (w, h) = (192, 128);
     for path in [ShadingPath::Forward, ShadingPath::Deferred] {
-        let targets = Targets::new(&r.gpu, w, h).unwrap();
-        let gs = r.upload(&scene).unwrap();
-        r.render(&gs, &targets, &FrameSettings { path, cull_lights: false, ..Default::default() }).unwrap();
-        let brute = r.read_hdr(&targets).unwrap();
-        r.render(&gs, &targets, &FrameSettings { path, cull_lights: true, ..Default::default() }).unwrap();
-        let culled = r.read_hdr(&targets).unwrap();
+        let (gs, targets, brute, culled) = brute_and_culled(&scene, w, h, path);
         let counts = r.read_tile_light_counts(&targets, 136).unwrap();
         // Skipped lights contribute exactly 0 and the kept ones are summed in the same order,
         // so the images are bit-identical; any wrongly culled light shows as a difference.
@@ -118,12 +127,7 @@ fn spot_light_pointing_away_from_a_tile_is_not_in_its_list() {
         let mut lists = Vec::new();
         for dir in [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]] {
             let scene = spot_scene(dir);
-            let targets = Targets::new(&r.gpu, w, h).unwrap();
-            let gs = r.upload(&scene).unwrap();
-            r.render(&gs, &targets, &FrameSettings { path, cull_lights: false, ..Default::default() }).unwrap();
-            let brute = r.read_hdr(&targets).unwrap();
-            r.render(&gs, &targets, &FrameSettings { path, cull_lights: true, ..Default::default() }).unwrap();
-            let culled = r.read_hdr(&targets).unwrap();
+            let (_, targets, brute, culled) = brute_and_culled(&scene, w, h, path);
             assert!(brute == culled, "{path:?} {dir:?}: culled image differs from brute force");
             assert!(culled.iter().filter(|p| luminance(**p) > 1e-3).count() > 50, "{path:?} {dir:?}: the spot lights nothing");
             lists.push(left(&r.read_tile_light_counts(&targets, 1).unwrap()));
