@@ -149,6 +149,9 @@ pub enum LightSupport {
     /// `<id>_eval` once per light at the light's direction (a delta light: the renderer's
     /// point, spot and directional lights).
     PerLightEval,
+    /// The renderer shades the light with the method's smooth lobe only (no glints): the
+    /// environment by the split sum (glints-render `env_light.wgsl`, `env_shade`).
+    SmoothLobeOnly,
     /// Not supported: the renderer has no such light yet, or the method cannot shade it.
     Unsupported,
 }
@@ -164,8 +167,9 @@ pub struct Lights {
 }
 
 impl Lights {
-    /// Point, spot and directional lights by one eval each; no area or environment lights.
-    pub const DELTA: Lights = Lights { point: LightSupport::PerLightEval, spot: LightSupport::PerLightEval, directional: LightSupport::PerLightEval, area: LightSupport::Unsupported, environment: LightSupport::Unsupported };
+    /// Point, spot and directional lights by one eval each; the environment by the smooth lobe
+    /// (split sum, no glints); no area lights.
+    pub const DELTA: Lights = Lights { point: LightSupport::PerLightEval, spot: LightSupport::PerLightEval, directional: LightSupport::PerLightEval, area: LightSupport::Unsupported, environment: LightSupport::SmoothLobeOnly };
 
     /// (name as in scene files, support), every light type.
     pub fn all(&self) -> [(&'static str, LightSupport); 5] {
@@ -174,13 +178,17 @@ impl Lights {
 }
 
 impl Lights {
-    /// One line: "point, spot, directional: one eval per light; area, environment: unsupported".
+    /// One line: "point, spot, directional: one eval per light; environment: smooth lobe only (split sum, no glints); area: unsupported".
     pub fn describe(&self) -> String {
         let names = |want: LightSupport| self.all().iter().filter(|(_, s)| *s == want).map(|(n, _)| *n).collect::<Vec<_>>().join(", ");
         let mut parts = Vec::new();
         let per = names(LightSupport::PerLightEval);
         if !per.is_empty() {
             parts.push(format!("{per}: one eval per light"));
+        }
+        let smooth = names(LightSupport::SmoothLobeOnly);
+        if !smooth.is_empty() {
+            parts.push(format!("{smooth}: smooth lobe only (split sum, no glints)"));
         }
         let un = names(LightSupport::Unsupported);
         if !un.is_empty() {

@@ -5,6 +5,8 @@
 //! (timestamps per pass), `output` (PNG/EXR), `probe` (run WGSL functions in tests).
 
 pub mod cull;
+pub mod env;
+pub mod env_gpu;
 pub mod error;
 pub mod gltf_load;
 pub mod gpu;

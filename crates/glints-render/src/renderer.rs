@@ -16,7 +16,7 @@ mod sources;
 mod targets;
 mod upload;
 
-pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, lighting as lighting_bindings, object as object_bindings, tonemap as tonemap_bindings};
+pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, frame_shade as frame_shade_bindings, lighting as lighting_bindings, object as object_bindings, tonemap as tonemap_bindings};
 pub use light_stats::{LightStats, light_stats_source};
 pub use readback::RenderOutput;
 pub use sources::*;
@@ -137,6 +137,12 @@ pub struct MethodGpu {
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
     frame_bgl: wgpu::BindGroupLayout,
+    /// Group 0 of the shading passes: the frame's bindings and the environment's.
+    shade_bgl: wgpu::BindGroupLayout,
+    /// The last environment made (a re-upload of the same scene reuses it) and the
+    /// placeholder of scenes without one (env_gpu.rs).
+    env_cache: Mutex<Option<(crate::env::EnvSource, Arc<crate::env_gpu::EnvGpu>)>>,
+    env_none: Arc<crate::env_gpu::EnvGpu>,
     methods: Mutex<HashMap<&'static str, Arc<MethodGpu>>>,
     object_bgl: wgpu::BindGroupLayout,
     /// Group 3 of the raster passes: material textures (textures.rs).
@@ -181,6 +187,8 @@ impl Renderer {
     pub fn new(gpu: Arc<Gpu>) -> Result<Self> {
         let d = &gpu.device;
         let frame_bgl = bindings::layout(d, "frame", &bindings::frame());
+        let shade_bgl = bindings::layout(d, "frame and environment", &bindings::frame_shade());
+        let env_none = Arc::new(crate::env_gpu::EnvGpu::placeholder(&gpu));
         let object_bgl = bindings::layout(d, "object", &bindings::object());
         let tonemap_bgl = bindings::layout(d, "tonemap", &bindings::tonemap());
         let tonemap = passes::tonemap::pipeline(&gpu, &tonemap_bgl)?;
@@ -191,6 +199,9 @@ impl Renderer {
             cull,
             gpu,
             frame_bgl,
+            shade_bgl,
+            env_cache: Mutex::new(None),
+            env_none,
             methods: Mutex::new(HashMap::new()),
             object_bgl,
             tex_bgl,
@@ -257,6 +268,41 @@ impl Renderer {
         })
     }
 
+    /// The environment's textures for a scene: the placeholder without one, else the cached
+    /// one if the source is the same as last time, else made now (env_gpu.rs).
+    pub(crate) fn env_gpu(&self, e: Option<&crate::env::Environment>) -> Result<Arc<crate::env_gpu::EnvGpu>> {
+        let Some(e) = e else { return Ok(self.env_none.clone()) };
+        let mut cache = self.env_cache.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((src, g)) = cache.as_ref() {
+            if *src == e.source {
+                return Ok(g.clone());
+            }
+        }
+        let g = Arc::new(crate::env_gpu::EnvGpu::new(&self.gpu, e)?);
+        *cache = Some((e.source.clone(), g.clone()));
+        Ok(g)
+    }
+
+    /// Group 0 of the shading passes: the frame's entries and the environment's.
+    fn shade_group(&self, s: &GpuScene, tiles: &wgpu::Buffer) -> wgpu::BindGroup {
+        use wgpu::BindingResource as B;
+        let e = &s.env;
+        self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame and environment"),
+            layout: &self.shade_bgl,
+            entries: &[
+                entry(0, s.frame_buf.as_entire_binding()),
+                entry(1, s.light_buf.as_entire_binding()),
+                entry(2, tiles.as_entire_binding()),
+                entry(3, s.env_buf.as_entire_binding()),
+                entry(4, B::TextureView(&e.prefiltered)),
+                entry(5, B::TextureView(&e.irradiance)),
+                entry(6, B::TextureView(&e.dfg)),
+                entry(7, B::Sampler(&e.sampler)),
+            ],
+        })
+    }
+
     /// Renders one frame of the scene's camera into `targets`; returns the pass times.
     pub fn render(&self, s: &GpuScene, t: &Targets, settings: &FrameSettings) -> Result<FrameTimes> {
         let cam = &s.scene.camera;
@@ -274,8 +320,10 @@ impl Renderer {
             cull_tiles_x: if settings.cull_lights { t.width.div_ceil(TILE) } else { 0 },
         };
         self.gpu.queue.write_buffer(&s.frame_buf, 0, bytemuck::bytes_of(&frame));
+        self.gpu.queue.write_buffer(&s.env_buf, 0, bytemuck::bytes_of(&s.env.info(s.scene.environment.as_ref())));
         let lists = passes::cull::light_lists(self, s, t);
         let frame_bg = self.frame_group(s, &lists);
+        let shade_bg = self.shade_group(s, &lists);
         if settings.path == ShadingPath::Deferred {
             check_deferred_backend(self.gpu.info.backend)?;
         }
@@ -291,7 +339,7 @@ impl Renderer {
         };
         let passes = match settings.path {
             ShadingPath::Forward => {
-                let forward = passes::forward::Forward::new(self, s, t, &frame_bg, settings.prepare_only)?;
+                let forward = passes::forward::Forward::new(self, s, t, &shade_bg, settings.prepare_only)?;
                 let forward = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| forward.record(e, tm, i);
                 run(vec![("cull", &cull), ("forward", &forward), ("tonemap", &tonemap)])?
             }
@@ -304,7 +352,7 @@ impl Renderer {
                 let bufs = t.deferred(&self.gpu.device);
                 let visibility = passes::visibility::Visibility::new(&core.visibility, s, t, &bufs.vis, &frame_bg);
                 let classify = passes::classify::Classify::new(self, s, t, bufs, &frame_bg)?;
-                let lighting = passes::lighting::Lighting::new(self, s, t, bufs, &frame_bg, settings.prepare_only)?;
+                let lighting = passes::lighting::Lighting::new(self, s, t, bufs, &shade_bg, settings.prepare_only)?;
                 let visibility = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| visibility.record(e, tm, i);
                 let classify = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| classify.record(e, tm, i);
                 let lighting = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| lighting.record(e, tm, i);

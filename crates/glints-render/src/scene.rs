@@ -154,6 +154,8 @@ pub struct Scene {
     pub background: Vec3,
     /// Meshes imported from glTF files, drawn by objects with `MeshKind::Imported(index)`.
     pub meshes: Vec<std::sync::Arc<crate::mesh::Mesh>>,
+    /// Environment lighting (`[environment]`, `--env`); None = none.
+    pub environment: Option<crate::env::Environment>,
 }
 
 /// The built-in scenes, by name, as TOML (assets/scenes/).
@@ -183,7 +185,7 @@ impl Scene {
         }
         let lower = name_or_path.to_ascii_lowercase();
         if lower.ends_with(".gltf") || lower.ends_with(".glb") {
-            let mut s = Scene { name: name_or_path.to_string(), camera: OrbitCamera::default(), materials: Vec::new(), objects: Vec::new(), lights: Vec::new(), background: Vec3::new(0.02, 0.02, 0.025), meshes: Vec::new() };
+            let mut s = Scene { name: name_or_path.to_string(), camera: OrbitCamera::default(), materials: Vec::new(), objects: Vec::new(), lights: Vec::new(), background: Vec3::new(0.02, 0.02, 0.025), meshes: Vec::new(), environment: None };
             s.import_gltf(std::path::Path::new(name_or_path), &[])?;
             s.frame_default();
             return Ok(s);
@@ -211,7 +213,7 @@ impl Scene {
             return Err(err("has no [[material]]; add at least one".into()));
         }
         let mut objects = Vec::new();
-        let mut imported = Scene { name: name.to_string(), camera: OrbitCamera::default(), materials: Vec::new(), objects: Vec::new(), lights: Vec::new(), background: Vec3::ZERO, meshes: Vec::new() };
+        let mut imported = Scene { name: name.to_string(), camera: OrbitCamera::default(), materials: Vec::new(), objects: Vec::new(), lights: Vec::new(), background: Vec3::ZERO, meshes: Vec::new(), environment: None };
         for g in &f.gltf {
             let base = std::path::Path::new(name).parent().unwrap_or(std::path::Path::new("."));
             let p = if std::path::Path::new(&g.path).is_absolute() { std::path::PathBuf::from(&g.path) } else { base.join(&g.path) };
@@ -245,7 +247,12 @@ impl Scene {
         if objects.is_empty() {
             return Err(err("has no [[object]] and no [[gltf]]; add at least one".into()));
         }
-        Ok(Scene { name: name.to_string(), camera, materials, objects, lights, background, meshes: imported.meshes })
+        let base = std::path::Path::new(name).parent().unwrap_or(std::path::Path::new("."));
+        let environment = match &f.environment {
+            None => None,
+            Some(e) => Some(e.build(base).map_err(|e| err(format!("[environment]: {e}")))?),
+        };
+        Ok(Scene { name: name.to_string(), camera, materials, objects, lights, background, meshes: imported.meshes, environment })
     }
 
     /// Adds a glTF file's meshes, objects and materials. A material of `overrides` whose name
@@ -374,6 +381,66 @@ struct SceneFile {
     light: Vec<LightDesc>,
     #[serde(default)]
     gltf: Vec<GltfDesc>,
+    environment: Option<EnvironmentDesc>,
+}
+
+/// `[environment]`: `file = "sky.hdr"` (an equirectangular .hdr or .exr, relative to the
+/// scene file), `constant = [r, g, b]`, or neither (the procedural sky, tuned by
+/// `[environment.sky]`); `intensity`, `rotation` (degrees about +y), `background`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EnvironmentDesc {
+    file: Option<String>,
+    constant: Option<toml::Value>,
+    sky: Option<SkyDesc>,
+    intensity: Option<f32>,
+    rotation: Option<f32>,
+    background: Option<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SkyDesc {
+    zenith: Option<toml::Value>,
+    horizon: Option<toml::Value>,
+    ground: Option<toml::Value>,
+    sun: Option<toml::Value>,
+    sun_elevation: Option<f32>,
+    sun_azimuth: Option<f32>,
+    sun_diameter: Option<f32>,
+}
+
+impl EnvironmentDesc {
+    fn build(&self, base: &std::path::Path) -> std::result::Result<crate::env::Environment, String> {
+        use crate::env::{EnvSource, Environment, Sky};
+        let source = match (&self.file, &self.constant, &self.sky) {
+            (Some(_), Some(_), _) | (Some(_), _, Some(_)) | (_, Some(_), Some(_)) => {
+                return Err("give one of file, constant or [environment.sky], not several".into());
+            }
+            (Some(f), None, None) => {
+                let p = std::path::Path::new(f);
+                EnvSource::File(if p.is_absolute() { p.to_path_buf() } else { base.join(p) })
+            }
+            (None, Some(c), None) => EnvSource::Constant(vec3(&Some(c.clone()), "constant", RGB)?.unwrap_or(Vec3::ONE)),
+            (None, None, sky) => {
+                let d = Sky::default();
+                let mut s = d;
+                if let Some(k) = sky {
+                    s.zenith = vec3(&k.zenith, "sky zenith", RGB)?.unwrap_or(d.zenith);
+                    s.horizon = vec3(&k.horizon, "sky horizon", RGB)?.unwrap_or(d.horizon);
+                    s.ground = vec3(&k.ground, "sky ground", RGB)?.unwrap_or(d.ground);
+                    s.sun = vec3(&k.sun, "sky sun", RGB)?.unwrap_or(d.sun);
+                    s.sun_elevation_deg = k.sun_elevation.unwrap_or(d.sun_elevation_deg);
+                    s.sun_azimuth_deg = k.sun_azimuth.unwrap_or(d.sun_azimuth_deg);
+                    s.sun_diameter_deg = k.sun_diameter.unwrap_or(d.sun_diameter_deg);
+                }
+                EnvSource::Sky(s)
+            }
+        };
+        let e = Environment { source, intensity: self.intensity.unwrap_or(1.0), rotation_deg: self.rotation.unwrap_or(0.0), background: self.background.unwrap_or(true) };
+        e.validate()?;
+        Ok(e)
+    }
 }
 
 /// `[[gltf]] path = "file.glb"`: imports the file's meshes and materials; a `[[material]]`

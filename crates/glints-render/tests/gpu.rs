@@ -9,6 +9,7 @@ mod gpu {
     mod contract;
     mod culling;
     mod deliot2023;
+    mod env;
     mod gltf;
     mod golden;
     mod kemppinen2025;

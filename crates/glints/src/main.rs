@@ -68,6 +68,10 @@ enum Cmd {
         /// Material seed: material i gets seed N + i.
         #[arg(long)]
         seed: Option<u32>,
+        /// Environment lighting: `sky` (the procedural sky with a sun) or an equirectangular
+        /// .hdr / .exr file; replaces the scene's [environment] (docs/scene-format.md).
+        #[arg(long)]
+        env: Option<String>,
         #[command(flatten)]
         view: ViewArgs,
         /// Output file: .png or .exr.
@@ -162,7 +166,7 @@ fn open_renderer(a: &GpuArgs) -> Result<Renderer> {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.cmd {
-        Cmd::Render { scene, method, preset, camera, seed, view, out } => {
+        Cmd::Render { scene, method, preset, camera, seed, env, view, out } => {
             // Everything that can be checked without a GPU is checked first.
             let (w, h) = parse_size(&view.size)?;
             let fs = settings(&view)?;
@@ -187,6 +191,9 @@ fn run(cli: Cli) -> Result<()> {
             }
             if let Some(s) = seed {
                 sc.set_seed(s);
+            }
+            if let Some(e) = &env {
+                sc.environment = Some(glints_render::env::Environment::from_arg(e)?);
             }
             let r = open_renderer(&cli.gpu)?;
             if fs.path == ShadingPath::Deferred {

@@ -35,6 +35,28 @@ pub fn frame() -> Vec<E> {
     vec![uniform_entry(0, ALL), storage_entry(1, ALL, true), storage_entry(2, ALL, true)]
 }
 
+/// Group 0 of the shading passes (forward, deferred lighting): the frame's bindings, then the
+/// environment's (`env_light.wgsl`, env_gpu.rs): EnvInfo, prefiltered specular (2 layers),
+/// irradiance, the DFG table (2 layers), the filtering sampler.
+pub fn frame_shade() -> Vec<E> {
+    let mut v = frame();
+    v.extend(env_entries(3, ALL, true));
+    v
+}
+
+/// The environment's entries from `first`: EnvInfo, then (shading) prefiltered array,
+/// irradiance, DFG array, sampler, or (background) the radiance map and the sampler.
+fn env_entries(first: u32, vis: S, shading: bool) -> Vec<E> {
+    let tex = |binding: u32, dim: wgpu::TextureViewDimension| E { binding, visibility: vis, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: dim, multisampled: false }, count: None };
+    let samp = |binding: u32| E { binding, visibility: vis, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None };
+    use wgpu::TextureViewDimension as D;
+    if shading {
+        vec![uniform_entry(first, vis), tex(first + 1, D::D2Array), tex(first + 2, D::D2), tex(first + 3, D::D2Array), samp(first + 4)]
+    } else {
+        vec![uniform_entry(first, vis), tex(first + 1, D::D2), samp(first + 2)]
+    }
+}
+
 /// Group 2 of the raster passes (`raster.wgsl`): the object.
 pub fn object() -> Vec<E> {
     vec![uniform_entry(0, ALL)]
@@ -77,9 +99,12 @@ pub fn lighting() -> Vec<E> {
     ]
 }
 
-/// Group 0 of tone mapping (`tonemap.wgsl`): Frame, HDR target, output.
+/// Group 0 of tone mapping (`tonemap.wgsl`): Frame, HDR target, output, then the
+/// environment's background (`env_background` in tonemap.wgsl): EnvInfo, radiance, sampler.
 pub fn tonemap() -> Vec<E> {
-    vec![uniform_entry(0, S::COMPUTE), texture_entry(1, wgpu::TextureSampleType::Float { filterable: false }), storage_texture_entry(2, LDR_STORAGE_FORMAT)]
+    let mut v = vec![uniform_entry(0, S::COMPUTE), texture_entry(1, wgpu::TextureSampleType::Float { filterable: false }), storage_texture_entry(2, LDR_STORAGE_FORMAT)];
+    v.extend(env_entries(3, S::COMPUTE, false));
+    v
 }
 
 /// A layout from one of the tables above.

@@ -18,15 +18,26 @@ pub const CULL_WGSL: &str = include_str!("../../shaders/cull.wgsl");
 pub const MATERIAL_TEX_WGSL: &str = include_str!("../../shaders/material_tex.wgsl");
 pub const TONEMAP_WGSL: &str = include_str!("../../shaders/tonemap.wgsl");
 
+/// The environment's shading functions (env_light.wgsl) for one method, with the smooth lobe
+/// it shades the environment with: `ENV_SMOOTH_NDF` = -1 (the material's NDF) or 1 (Beckmann,
+/// for methods whose contract says their smooth lobe is Beckmann whatever the material's).
+fn env_light_source(m: &MethodInfo) -> String {
+    let ndf = match m.contract.smooth {
+        glints_methods::registry::SmoothLobe::MaterialNdf => -1,
+        glints_methods::registry::SmoothLobe::Beckmann => 1,
+    };
+    format!("// The NDF of {}'s smooth lobe under the environment (-1 = the material's).\nconst ENV_SMOOTH_NDF: i32 = {ndf};\n{}\n{}", m.id, crate::env_gpu::ENV_COMMON_WGSL, crate::env_gpu::ENV_LIGHT_WGSL)
+}
+
 /// The forward module of one method: common files, method, adapter, view, lights, light loop,
 /// vertex stage, material textures, fragment stage.
 pub fn forward_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), RASTER_WGSL, MATERIAL_TEX_WGSL, TEX_IMPLICIT_WGSL, FORWARD_WGSL].join("\n"))
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, &env_light_source(m), SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), RASTER_WGSL, MATERIAL_TEX_WGSL, TEX_IMPLICIT_WGSL, FORWARD_WGSL].join("\n"))
 }
 
 /// The deferred lighting module of one method (attribute rebuild, textures, light loop).
 pub fn deferred_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), VISIBILITY_LAYOUT_WGSL, MATERIAL_TEX_WGSL, TEX_GRAD_WGSL, LIGHTING_WGSL].join("\n"))
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, &env_light_source(m), SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), VISIBILITY_LAYOUT_WGSL, MATERIAL_TEX_WGSL, TEX_GRAD_WGSL, LIGHTING_WGSL].join("\n"))
 }
 
 /// The method-independent visibility module (the deferred path's raster pass). It needs
@@ -49,5 +60,5 @@ pub fn cull_source() -> String {
 
 /// The tone-mapping module.
 pub fn tonemap_source() -> String {
-    [VIEW_WGSL, TONEMAP_WGSL].join("\n")
+    [VIEW_WGSL, crate::env_gpu::ENV_COMMON_WGSL, TONEMAP_WGSL].join("\n")
 }

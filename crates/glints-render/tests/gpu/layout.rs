@@ -60,6 +60,8 @@ fn uniform_structs_match_wgsl() {
     check(&module, "Light", size_of::<LightGpu>(), offsets!(LightGpu: position, kind, radiance, range, direction, cos_outer, cos_inner));
     check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
     let d = naga::front::wgsl::parse_str(&glints_render::renderer::deferred_source(&methods()[0])).expect("deferred module parses");
+    use glints_render::env_gpu::EnvInfoGpu;
+    check(&module, "EnvInfo", size_of::<EnvInfoGpu>(), offsets!(EnvInfoGpu: rot_cos, rot_sin, intensity, enabled, max_level, background));
     check(&d, "TileInfo", size_of::<TileInfoGpu>(), offsets!(TileInfoGpu: n_tiles, tiles_x, width, height, method, material));
     check(&d, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
 }
@@ -138,9 +140,9 @@ fn bindings_match_wgsl() {
     check_bindings("visibility", &visibility_source(), 2, &object_bindings());
     check_bindings("tonemap", &tonemap_source(), 0, &tonemap_bindings());
     for m in methods() {
-        check_bindings(&format!("forward/{}", m.id), &forward_source(m), 0, &frame_bindings());
+        check_bindings(&format!("forward/{}", m.id), &forward_source(m), 0, &frame_shade_bindings());
         check_bindings(&format!("forward/{}", m.id), &forward_source(m), 2, &object_bindings());
-        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 0, &frame_bindings());
+        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 0, &frame_shade_bindings());
         check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 2, &lighting_bindings());
     }
     // The check can fail: a table with one binding's kind changed differs.

@@ -26,7 +26,7 @@ impl Renderer {
         let module = self.gpu.shader(&format!("forward/{}", m.id), &forward_source(m))?;
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("forward"),
-            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.method_gpu(m)?.layout), Some(&self.object_bgl), Some(&self.tex_bgl)],
+            bind_group_layouts: &[Some(&self.shade_bgl), Some(&self.method_gpu(m)?.layout), Some(&self.object_bgl), Some(&self.tex_bgl)],
             immediate_size: 0,
         });
         let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];

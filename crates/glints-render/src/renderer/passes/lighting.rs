@@ -29,7 +29,7 @@ impl Renderer {
         let module = self.gpu.shader(&format!("deferred/{}", m.id), &deferred_source(m))?;
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("deferred lighting"),
-            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.method_gpu(m)?.deferred_layout), Some(&core.light_bgl), Some(&self.tex_bgl)],
+            bind_group_layouts: &[Some(&self.shade_bgl), Some(&self.method_gpu(m)?.deferred_layout), Some(&core.light_bgl), Some(&self.tex_bgl)],
             immediate_size: 0,
         });
         let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

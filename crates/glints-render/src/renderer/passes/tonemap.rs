@@ -30,7 +30,14 @@ impl<'a> Tonemap<'a> {
         let bg = r.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tonemap"),
             layout: &r.tonemap_bgl,
-            entries: &[entry(0, s.frame_buf.as_entire_binding()), entry(1, wgpu::BindingResource::TextureView(&hdr)), entry(2, wgpu::BindingResource::TextureView(&ldr))],
+            entries: &[
+                entry(0, s.frame_buf.as_entire_binding()),
+                entry(1, wgpu::BindingResource::TextureView(&hdr)),
+                entry(2, wgpu::BindingResource::TextureView(&ldr)),
+                entry(3, s.env_buf.as_entire_binding()),
+                entry(4, wgpu::BindingResource::TextureView(&s.env.radiance)),
+                entry(5, wgpu::BindingResource::Sampler(&s.env.sampler)),
+            ],
         });
         Self { r, bg, size: (t.width, t.height) }
     }
