@@ -494,6 +494,14 @@ mod tests {
         let img = load_file(&ok).unwrap().resample(BASE_W, BASE_H);
         assert_eq!((img.width, img.height), (BASE_W, BASE_H));
         assert!(img.texels.iter().all(|t| (t[2] - 2.0).abs() < 1e-5));
+        // A valid Radiance .hdr loads too (RGBE rounding: within 1 %).
+        let hdr = dir.join("ok.hdr");
+        let px = vec![image::Rgb([0.25f32, 4.0, 100.0]); 16 * 8];
+        let f = std::fs::File::create(&hdr).unwrap();
+        image::codecs::hdr::HdrEncoder::new(f).encode(&px, 16, 8).unwrap();
+        let img = load_file(&hdr).unwrap();
+        assert_eq!((img.width, img.height), (16, 8));
+        assert!(img.texels.iter().all(|t| (t[1] - 4.0).abs() < 0.04 && (t[2] - 100.0).abs() < 1.0), "{:?}", img.texels[0]);
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
