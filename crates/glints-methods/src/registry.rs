@@ -171,6 +171,11 @@ impl Lights {
     /// (split sum, no glints); no area lights.
     pub const DELTA: Lights = Lights { point: LightSupport::PerLightEval, spot: LightSupport::PerLightEval, directional: LightSupport::PerLightEval, area: LightSupport::Unsupported, environment: LightSupport::SmoothLobeOnly };
 
+    /// [`Lights::DELTA`] without the environment: methods whose pipelines Mesa 22.3's lavapipe
+    /// crashed on (segfault while drawing) once the environment's uniform was in their layout
+    /// (glints-render env_gpu.rs `env_supported`); investigation open, issue 21.
+    pub const DELTA_NO_ENV: Lights = Lights { environment: LightSupport::Unsupported, ..Lights::DELTA };
+
     /// (name as in scene files, support), every light type.
     pub fn all(&self) -> [(&'static str, LightSupport); 5] {
         [("point", self.point), ("spot", self.spot), ("directional", self.directional), ("area", self.area), ("environment", self.environment)]

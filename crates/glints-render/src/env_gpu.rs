@@ -56,6 +56,46 @@ pub struct EnvInfoGpu {
     pub _p: [u32; 2],
 }
 
+/// Whether the renderer shades the environment for a method: as its contract declares
+/// (`Lights.environment`). deliot2023, chermain2020 and kemppinen2025 declare it unsupported
+/// for now: Mesa 22.3's lavapipe crashed (segfault while drawing) on their pipelines once the
+/// environment's uniform or textures were in their layout, even with the environment's code
+/// stubbed out; the cause is not found. Their pipelines keep the plain frame layout.
+pub fn env_supported(m: &glints_methods::MethodInfo) -> bool {
+    m.contract.lights.environment == glints_methods::registry::LightSupport::SmoothLobeOnly
+}
+
+/// The first group-1 binding of the environment's textures for a method (after its resources):
+/// prefiltered, irradiance, DFG.
+pub fn env_first_binding(m: &glints_methods::MethodInfo) -> u32 {
+    crate::resources::FIRST_RESOURCE_BINDING + m.resources.len() as u32
+}
+
+/// Group-1 layout entries of the environment's textures (after the method's resources).
+pub fn env_entries(m: &glints_methods::MethodInfo, vis: wgpu::ShaderStages) -> Vec<wgpu::BindGroupLayoutEntry> {
+    if !env_supported(m) {
+        return Vec::new();
+    }
+    let b = env_first_binding(m);
+    let tex = |binding: u32, dim: wgpu::TextureViewDimension| wgpu::BindGroupLayoutEntry { binding, visibility: vis, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: false }, view_dimension: dim, multisampled: false }, count: None };
+    vec![tex(b, wgpu::TextureViewDimension::D2Array), tex(b + 1, wgpu::TextureViewDimension::D2), tex(b + 2, wgpu::TextureViewDimension::D2Array)]
+}
+
+impl EnvGpu {
+    /// Group-1 bind group entries of the environment's textures for a method.
+    pub fn entries<'a>(&'a self, m: &glints_methods::MethodInfo) -> Vec<wgpu::BindGroupEntry<'a>> {
+        if !env_supported(m) {
+            return Vec::new();
+        }
+        let b = env_first_binding(m);
+        vec![
+            wgpu::BindGroupEntry { binding: b, resource: wgpu::BindingResource::TextureView(&self.prefiltered) },
+            wgpu::BindGroupEntry { binding: b + 1, resource: wgpu::BindingResource::TextureView(&self.irradiance) },
+            wgpu::BindGroupEntry { binding: b + 2, resource: wgpu::BindingResource::TextureView(&self.dfg) },
+        ]
+    }
+}
+
 /// The WGSL of the environment (sources.rs composes it).
 pub const ENV_COMMON_WGSL: &str = include_str!("../shaders/env_common.wgsl");
 pub const ENV_LIGHT_WGSL: &str = include_str!("../shaders/env_light.wgsl");

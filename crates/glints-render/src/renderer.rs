@@ -150,11 +150,12 @@ pub struct Renderer {
     tonemap_bgl: wgpu::BindGroupLayout,
     tonemap: wgpu::ComputePipeline,
     /// Keyed by (method id, glints on, prepare only): see [`glints_constants`].
-    forward: Mutex<HashMap<(&'static str, bool, bool), Arc<wgpu::RenderPipeline>>>,
+    /// Keyed by (method id, glints on, prepare only, with the environment's code).
+    forward: Mutex<HashMap<(&'static str, bool, bool, bool), Arc<wgpu::RenderPipeline>>>,
     deferred: std::sync::OnceLock<DeferredCore>,
     /// Light culling: forward (frustum, cones) and deferred (also the tiles' depth bounds).
     cull: crate::cull::CullPipelines,
-    lighting: Mutex<HashMap<(&'static str, bool, bool), Arc<wgpu::ComputePipeline>>>,
+    lighting: Mutex<HashMap<(&'static str, bool, bool, bool), Arc<wgpu::ComputePipeline>>>,
     /// One frame at a time uses the timestamp buffers (renders from several threads queue here).
     timer: Mutex<Timer>,
 }
@@ -226,6 +227,7 @@ impl Renderer {
         let vf = wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE;
         let mut entries = vec![uniform_entry(0, vf), uniform_entry(1, vf)];
         entries.extend(m.resources.iter().enumerate().map(|(i, r)| crate::resources::resource_entry(r, i, vf)));
+        entries.extend(crate::env_gpu::env_entries(m, vf));
         let layout = self.gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(m.id), entries: &entries });
         entries[0] = storage_entry(0, wgpu::ShaderStages::COMPUTE, true);
         entries[1] = storage_entry(1, wgpu::ShaderStages::COMPUTE, true);
@@ -283,10 +285,14 @@ impl Renderer {
         Ok(g)
     }
 
+    /// Group 0 layout of a method's shading pipelines: with the environment's uniform where
+    /// the method shades the environment, else the plain frame layout.
+    pub(crate) fn group0_layout(&self, m: &MethodInfo) -> &wgpu::BindGroupLayout {
+        if crate::env_gpu::env_supported(m) { &self.shade_bgl } else { &self.frame_bgl }
+    }
+
     /// Group 0 of the shading passes: the frame's entries and the environment's.
     fn shade_group(&self, s: &GpuScene, tiles: &wgpu::Buffer) -> wgpu::BindGroup {
-        use wgpu::BindingResource as B;
-        let e = &s.env;
         self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame and environment"),
             layout: &self.shade_bgl,
@@ -295,10 +301,6 @@ impl Renderer {
                 entry(1, s.light_buf.as_entire_binding()),
                 entry(2, tiles.as_entire_binding()),
                 entry(3, s.env_buf.as_entire_binding()),
-                entry(4, B::TextureView(&e.prefiltered)),
-                entry(5, B::TextureView(&e.irradiance)),
-                entry(6, B::TextureView(&e.dfg)),
-                entry(7, B::Sampler(&e.sampler)),
             ],
         })
     }
@@ -339,7 +341,7 @@ impl Renderer {
         };
         let passes = match settings.path {
             ShadingPath::Forward => {
-                let forward = passes::forward::Forward::new(self, s, t, &shade_bg, settings.prepare_only)?;
+                let forward = passes::forward::Forward::new(self, s, t, &frame_bg, &shade_bg, settings.prepare_only)?;
                 let forward = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| forward.record(e, tm, i);
                 run(vec![("cull", &cull), ("forward", &forward), ("tonemap", &tonemap)])?
             }
@@ -352,7 +354,7 @@ impl Renderer {
                 let bufs = t.deferred(&self.gpu.device);
                 let visibility = passes::visibility::Visibility::new(&core.visibility, s, t, &bufs.vis, &frame_bg);
                 let classify = passes::classify::Classify::new(self, s, t, bufs, &frame_bg)?;
-                let lighting = passes::lighting::Lighting::new(self, s, t, bufs, &shade_bg, settings.prepare_only)?;
+                let lighting = passes::lighting::Lighting::new(self, s, t, bufs, &frame_bg, &shade_bg, settings.prepare_only)?;
                 let visibility = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| visibility.record(e, tm, i);
                 let classify = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| classify.record(e, tm, i);
                 let lighting = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| lighting.record(e, tm, i);

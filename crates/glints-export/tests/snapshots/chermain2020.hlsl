@@ -12,7 +12,7 @@
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; environment: smooth lobe only (split sum, no glints); area: unsupported.
+// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
 // Textures: chermain2020_dict (WGSL group 1, binding 2).
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.

@@ -70,7 +70,7 @@ pub const INFO: MethodInfo = MethodInfo::new::<Kemppinen2025Params>(
             why: "SPEC §5's 2 % at the defaults (ln N = 14); levels 3 to 11 and their blends",
         }),
         smooth: crate::registry::SmoothLobe::MaterialNdf,
-        lights: crate::registry::Lights::DELTA,
+        lights: crate::registry::Lights::DELTA_NO_ENV,
         sparkles_in_highlight: true,
         no_sparkles_outside_lobe: true,
         randomization: crate::registry::Randomization::None,

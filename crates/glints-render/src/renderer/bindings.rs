@@ -36,8 +36,7 @@ pub fn frame() -> Vec<E> {
 }
 
 /// Group 0 of the shading passes (forward, deferred lighting): the frame's bindings, then the
-/// environment's (`env_light.wgsl`, env_gpu.rs): EnvInfo, prefiltered specular (2 layers),
-/// irradiance, the DFG table (2 layers), the filtering sampler.
+/// environment's uniform EnvInfo (`env_light.wgsl`); its textures are in group 1.
 pub fn frame_shade() -> Vec<E> {
     let mut v = frame();
     v.extend(env_entries(3, ALL, true));
@@ -45,13 +44,14 @@ pub fn frame_shade() -> Vec<E> {
 }
 
 /// The environment's entries from `first`: EnvInfo, then (shading) prefiltered array,
-/// irradiance, DFG array, sampler, or (background) the radiance map and the sampler.
+/// irradiance, DFG array, or (background) the radiance map and the sampler.
 fn env_entries(first: u32, vis: S, shading: bool) -> Vec<E> {
     let tex = |binding: u32, dim: wgpu::TextureViewDimension| E { binding, visibility: vis, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: dim, multisampled: false }, count: None };
     let samp = |binding: u32| E { binding, visibility: vis, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None };
     use wgpu::TextureViewDimension as D;
     if shading {
-        vec![uniform_entry(first, vis), tex(first + 1, D::D2Array), tex(first + 2, D::D2), tex(first + 3, D::D2Array), samp(first + 4)]
+        // The textures are in group 1, after the method's (env_gpu.rs `env_entries`).
+        vec![uniform_entry(first, vis)]
     } else {
         vec![uniform_entry(first, vis), tex(first + 1, D::D2), samp(first + 2)]
     }

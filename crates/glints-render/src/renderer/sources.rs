@@ -21,23 +21,65 @@ pub const TONEMAP_WGSL: &str = include_str!("../../shaders/tonemap.wgsl");
 /// The environment's shading functions (env_light.wgsl) for one method, with the smooth lobe
 /// it shades the environment with: `ENV_SMOOTH_NDF` = -1 (the material's NDF) or 1 (Beckmann,
 /// for methods whose contract says their smooth lobe is Beckmann whatever the material's).
-fn env_light_source(m: &MethodInfo) -> String {
+/// Without `env` (a scene without an environment) a stub: the uniform and an `env_shade` of 0,
+/// no textures. Mesa 22.3's lavapipe crashes (segfault while drawing) the modules of methods
+/// with their own textures once the environment's code is in them; scenes without an
+/// environment must not pay for that, so they get modules without it.
+fn env_light_source(m: &MethodInfo, env: bool) -> String {
+    if !crate::env_gpu::env_supported(m) {
+        // Not even the uniform: these pipelines keep the plain frame layout (env_gpu.rs `env_supported`).
+        return format!(
+            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// {} does not shade the environment yet (env_gpu.rs env_supported): a zero EnvInfo.\nvar<private> env: EnvInfo;\nfn env_shade(s: GlintSurface, m: Material) -> vec3f {{ return vec3f(0.0); }}\n",
+            crate::env_gpu::ENV_COMMON_WGSL,
+            m.id
+        );
+    }
+    if !env {
+        return format!(
+            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// No environment in this scene: nothing to add.\n@group(0) @binding(3) var<uniform> env: EnvInfo;\nfn env_shade(s: GlintSurface, m: Material) -> vec3f {{ return vec3f(0.0); }}\n",
+            crate::env_gpu::ENV_COMMON_WGSL
+        );
+    }
     let ndf = match m.contract.smooth {
         glints_methods::registry::SmoothLobe::MaterialNdf => -1,
         glints_methods::registry::SmoothLobe::Beckmann => 1,
     };
-    format!("// The NDF of {}'s smooth lobe under the environment (-1 = the material's).\nconst ENV_SMOOTH_NDF: i32 = {ndf};\n{}\n{}", m.id, crate::env_gpu::ENV_COMMON_WGSL, crate::env_gpu::ENV_LIGHT_WGSL)
+    let b = crate::env_gpu::env_first_binding(m);
+    format!(
+        "// The NDF of {}'s smooth lobe under the environment (-1 = the material's).\nconst ENV_SMOOTH_NDF: i32 = {ndf};\n\
+         // The environment's textures, after the method's resources (env_light.wgsl).\n\
+         @group(1) @binding({}) var env_prefiltered: texture_2d_array<f32>;\n\
+         @group(1) @binding({}) var env_irradiance_map: texture_2d<f32>;\n\
+         @group(1) @binding({}) var env_dfg: texture_2d_array<f32>;\n{}\n{}",
+        m.id,
+        b,
+        b + 1,
+        b + 2,
+        crate::env_gpu::ENV_COMMON_WGSL,
+        crate::env_gpu::ENV_LIGHT_WGSL
+    )
 }
 
 /// The forward module of one method: common files, method, adapter, view, lights, light loop,
-/// vertex stage, material textures, fragment stage.
+/// vertex stage, material textures, fragment stage; with the environment's shading.
 pub fn forward_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, &env_light_source(m), SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), RASTER_WGSL, MATERIAL_TEX_WGSL, TEX_IMPLICIT_WGSL, FORWARD_WGSL].join("\n"))
+    forward_source_env(m, crate::env_gpu::env_supported(m))
 }
 
-/// The deferred lighting module of one method (attribute rebuild, textures, light loop).
+/// [`forward_source`] with (`env`) or without the environment's shading code.
+pub fn forward_source_env(m: &MethodInfo, env: bool) -> String {
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, &env_light_source(m, env), SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), RASTER_WGSL, MATERIAL_TEX_WGSL, TEX_IMPLICIT_WGSL, FORWARD_WGSL].join("\n"))
+}
+
+/// The deferred lighting module of one method (attribute rebuild, textures, light loop), with
+/// the environment's shading.
 pub fn deferred_source(m: &MethodInfo) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, &env_light_source(m), SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), VISIBILITY_LAYOUT_WGSL, MATERIAL_TEX_WGSL, TEX_GRAD_WGSL, LIGHTING_WGSL].join("\n"))
+    deferred_source_env(m, crate::env_gpu::env_supported(m))
+}
+
+/// [`deferred_source`] with (`env`) or without the environment's shading code.
+pub fn deferred_source_env(m: &MethodInfo, env: bool) -> String {
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, &env_light_source(m, env), SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), VISIBILITY_LAYOUT_WGSL, MATERIAL_TEX_WGSL, TEX_GRAD_WGSL, LIGHTING_WGSL].join("\n"))
 }
 
 /// The method-independent visibility module (the deferred path's raster pass). It needs

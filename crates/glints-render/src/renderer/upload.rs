@@ -150,6 +150,7 @@ impl Renderer {
         geo_bytes.extend_from_slice(bytemuck::cast_slice(&indices));
         let geometry = Geometry { buffer: buf("geometry", &geo_bytes, B::VERTEX | B::INDEX | B::STORAGE), index_offset };
         let deferred_refusal = check_visibility_limits(scene.objects.len(), max_triangles, geo_bytes.len() as u64, d.limits().max_storage_buffer_binding_size).err();
+        let env = self.env_gpu(scene.environment.as_ref())?;
         let mut materials = Vec::new();
         for m in &scene.materials {
             m.base.validate().map_err(|e| Error::new(format!("material `{}`: {e}", m.name)))?;
@@ -161,6 +162,7 @@ impl Renderer {
                 binding: crate::resources::FIRST_RESOURCE_BINDING + i as u32,
                 resource: wgpu::BindingResource::TextureView(v),
             }));
+            entries.extend(env.entries(m.method));
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("material"), layout: &mg.layout, entries: &entries });
             self.forward_pipeline(m.method, m.glints_active())?;
             let textures = crate::textures::bind_group(&self.gpu, &self.tex_bgl, m.textures.as_deref());
@@ -203,6 +205,7 @@ impl Renderer {
             let params = buf("params array", &bytes, B::STORAGE);
             let mut entries = vec![entry(0, materials_storage.as_entire_binding()), entry(1, params.as_entire_binding())];
             entries.extend(mg.views.iter().enumerate().map(|(i, v)| entry(crate::resources::FIRST_RESOURCE_BINDING + i as u32, wgpu::BindingResource::TextureView(v))));
+            entries.extend(env.entries(m.method));
             let bind_group = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("deferred material"), layout: &mg.deferred_layout, entries: &entries });
             deferred_methods.push(DeferredMethod { method: m.method, glints_on: m.glints_active(), index: pipeline_slot(m.method, m.glints_active()), bind_group, dispatches: vec![dispatch] });
         }
@@ -234,7 +237,6 @@ impl Renderer {
             object_gpu.push(ObjectGpu::zeroed()); // storage buffers cannot be empty
         }
         let objects_storage = buf("objects", bytemuck::cast_slice(&object_gpu), B::STORAGE);
-        let env = self.env_gpu(scene.environment.as_ref())?;
         let env_buf = buf("environment", bytemuck::bytes_of(&env.info(scene.environment.as_ref())), B::UNIFORM | B::COPY_DST);
         self.gpu.check("uploading the scene")?;
         Ok(GpuScene { frame_buf, light_buf, meshes, geometry, materials, objects, objects_storage, light_count, material_method, deferred_methods, deferred_refusal, env, env_buf, scene: scene.clone() })

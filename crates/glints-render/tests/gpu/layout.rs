@@ -140,9 +140,10 @@ fn bindings_match_wgsl() {
     check_bindings("visibility", &visibility_source(), 2, &object_bindings());
     check_bindings("tonemap", &tonemap_source(), 0, &tonemap_bindings());
     for m in methods() {
-        check_bindings(&format!("forward/{}", m.id), &forward_source(m), 0, &frame_shade_bindings());
+        let g0 = if glints_render::env_gpu::env_supported(m) { frame_shade_bindings() } else { frame_bindings() };
+        check_bindings(&format!("forward/{}", m.id), &forward_source(m), 0, &g0);
         check_bindings(&format!("forward/{}", m.id), &forward_source(m), 2, &object_bindings());
-        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 0, &frame_shade_bindings());
+        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 0, &g0);
         check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 2, &lighting_bindings());
     }
     // The check can fail: a table with one binding's kind changed differs.
