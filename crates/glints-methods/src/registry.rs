@@ -149,6 +149,17 @@ pub enum LightSupport {
     /// `<id>_eval` once per light at the light's direction (a delta light: the renderer's
     /// point, spot and directional lights).
     PerLightEval,
+    /// Area lights (`common/area.wgsl`) by the method's own entry point
+    /// `<id>_eval_area(p, px, m, light, wo)`; the text says in one line what it does.
+    AreaEntryPoint(&'static str),
+    /// Area lights by the generated adapter's generic fallback (`shaders::adapter`): glints off,
+    /// the smooth lobe integrated over the emitter; glints on, `<id>_eval` at the emitter's most
+    /// representative direction (Karis 2013), scaled by the smooth lobe's integral over its value
+    /// there (so the footprint average keeps the smooth lobe's energy and a tiny light gives the
+    /// point-light result). Its glints are those of one point light: they do not spread with the
+    /// light's size. `bias` states the measured bias of that approximation (or that it is not
+    /// measured yet).
+    RepresentativePoint { bias: &'static str },
     /// Not supported: the renderer has no such light yet, or the method cannot shade it.
     Unsupported,
 }
@@ -164,8 +175,22 @@ pub struct Lights {
 }
 
 impl Lights {
-    /// Point, spot and directional lights by one eval each; no area or environment lights.
-    pub const DELTA: Lights = Lights { point: LightSupport::PerLightEval, spot: LightSupport::PerLightEval, directional: LightSupport::PerLightEval, area: LightSupport::Unsupported, environment: LightSupport::Unsupported };
+    /// Point, spot and directional lights by one eval each, area lights by the adapter's
+    /// representative-point fallback ([`LightSupport::RepresentativePoint`]); no environment
+    /// lights. A method with its own area entry point sets
+    /// `Lights { area: LightSupport::AreaEntryPoint(".."), ..Lights::DELTA }`.
+    pub const DELTA: Lights = Lights {
+        point: LightSupport::PerLightEval,
+        spot: LightSupport::PerLightEval,
+        directional: LightSupport::PerLightEval,
+        area: LightSupport::RepresentativePoint { bias: "not measured yet" },
+        environment: LightSupport::Unsupported,
+    };
+
+    /// Whether the method has its own `<id>_eval_area` (the adapter then calls it).
+    pub fn has_area_entry_point(&self) -> bool {
+        matches!(self.area, LightSupport::AreaEntryPoint(_))
+    }
 
     /// (name as in scene files, support), every light type.
     pub fn all(&self) -> [(&'static str, LightSupport); 5] {
@@ -181,6 +206,11 @@ impl Lights {
         let per = names(LightSupport::PerLightEval);
         if !per.is_empty() {
             parts.push(format!("{per}: one eval per light"));
+        }
+        match self.area {
+            LightSupport::AreaEntryPoint(what) => parts.push(format!("area: own entry point (eval_area: {what})")),
+            LightSupport::RepresentativePoint { bias } => parts.push(format!("area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: {bias})")),
+            _ => {}
         }
         let un = names(LightSupport::Unsupported);
         if !un.is_empty() {
@@ -516,6 +546,18 @@ mod tests {
             let reads = ["s.uv", "s.duv_dx", "s.duv_dy"].iter().any(|f| m.wgsl.contains(f));
             assert_eq!(m.uses_uv, reads, "{}: uses_uv is {} but its WGSL {} the surface UV", m.id, m.uses_uv, if reads { "reads" } else { "never reads" });
         }
+    }
+
+    #[test]
+    fn area_entry_point_is_declared_exactly_when_the_wgsl_defines_it() {
+        // The adapter calls `<id>_eval_area` only when the contract says so.
+        for m in methods() {
+            let defines = m.wgsl.contains(&format!("fn {}_eval_area(", m.id));
+            assert_eq!(m.contract.lights.has_area_entry_point(), defines, "{}: contract.lights.area is {:?} but its WGSL {} `{}_eval_area`", m.id, m.contract.lights.area, if defines { "defines" } else { "does not define" }, m.id);
+        }
+        let l = Lights { area: LightSupport::AreaEntryPoint("x"), ..Lights::DELTA };
+        assert!(l.describe().contains("area: own entry point (eval_area: x)"), "{}", l.describe());
+        assert!(Lights::DELTA.describe().contains("area: smooth lobe integrated"), "{}", Lights::DELTA.describe());
     }
 
     #[test]

@@ -10,24 +10,55 @@ pub const FRAME_WGSL: &str = include_str!("../shaders/common/frame.wgsl");
 pub const MICROFACET_WGSL: &str = include_str!("../shaders/common/microfacet.wgsl");
 pub const HASH_WGSL: &str = include_str!("../shaders/common/hash.wgsl");
 pub const FOOTPRINT_WGSL: &str = include_str!("../shaders/common/footprint.wgsl");
+pub const AREA_WGSL: &str = include_str!("../shaders/common/area.wgsl");
 
 /// The common files (`shaders/common/<name>.wgsl`), in dependency order.
-pub const COMMON_FILES: [(&str, &str); 4] = [("frame", FRAME_WGSL), ("microfacet", MICROFACET_WGSL), ("hash", HASH_WGSL), ("footprint", FOOTPRINT_WGSL)];
+pub const COMMON_FILES: [(&str, &str); 5] = [("frame", FRAME_WGSL), ("microfacet", MICROFACET_WGSL), ("hash", HASH_WGSL), ("footprint", FOOTPRINT_WGSL), ("area", AREA_WGSL)];
 
 /// The common files, in dependency order.
 pub fn common() -> String {
     COMMON_FILES.map(|(_, src)| src).join("\n")
 }
 
-/// `MethodParams`, `MethodPixel`, `method_prepare` and `method_eval` for one method.
+/// `MethodParams`, `MethodPixel`, `method_prepare`, `method_eval` and `method_eval_area` for
+/// one method.
+///
+/// `method_eval_area(p, px, m, light, wo)` (meaning: `common/area.wgsl`) calls the method's
+/// `<id>_eval_area` where its contract declares one ([`crate::LightSupport::AreaEntryPoint`]),
+/// else the generic fallback ([`crate::LightSupport::RepresentativePoint`]):
+/// - glints off (`m.glints == 0`): the smooth lobe of the contract (Cook-Torrance with the
+///   material's or Beckmann's NDF) integrated over the emitter, `area_smooth_specular`;
+/// - glints on: `method_eval` at the emitter's representative direction `wr` (Karis 2013's
+///   most representative point for lights wider than the lobe, the centre for small ones)
+///   times `w = Σ smooth / Σ lobe(wr)` (channel sums; the smooth lobe's integral over its value
+///   at `wr`, an effective solid angle, capped at 2π): where the method's footprint average
+///   converges to its smooth lobe at `wr`, the fallback's converges to the integrated smooth
+///   lobe, and for a tiny light `w` tends to the light's solid angle, the point-light result.
+///   Where the lobe is 0 at `wr` (numerically: Σ < 1e-20) `w` is the solid angle.
 pub fn adapter(m: &MethodInfo) -> String {
     let id = m.id;
+    let ndf = match m.contract.smooth {
+        crate::SmoothLobe::MaterialNdf => "m.ndf",
+        crate::SmoothLobe::Beckmann => "NDF_BECKMANN",
+    };
+    let area = if m.contract.lights.has_area_entry_point() {
+        format!("    return {id}_eval_area(p, px, m, light, wo);\n")
+    } else {
+        format!(
+            "    let integral = area_smooth_specular(light, wo, m.alpha, {ndf}, material_f0(m));\n\
+             \x20   if m.glints == 0u {{ return integral; }}\n\
+             \x20   let wr = area_representative_dir(light, wo, m.alpha);\n\
+             \x20   let lobe = microfacet_specular_cos(wr, wo, m.alpha, {ndf}, material_f0(m));\n\
+             \x20   return method_eval(p, px, m, wr, wo) * area_point_weight(light, integral, lobe);\n"
+        )
+    };
     format!(
         "// ---- adapter for `{id}` (generated) ----\n\
          alias MethodParams = {p};\n\
          alias MethodPixel = {px};\n\
          fn method_prepare(p: MethodParams, s: GlintSurface, m: Material) -> MethodPixel {{ return {id}_prepare(p, s, m); }}\n\
-         fn method_eval(p: MethodParams, px: MethodPixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {{ return {id}_eval(p, px, m, wi, wo); }}\n",
+         fn method_eval(p: MethodParams, px: MethodPixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {{ return {id}_eval(p, px, m, wi, wo); }}\n\
+         fn method_eval_area(p: MethodParams, px: MethodPixel, m: Material, light: AreaLight, wo: vec3f) -> vec3f {{\n{area}}}\n",
         p = m.params_struct,
         px = m.pixel_struct,
     )

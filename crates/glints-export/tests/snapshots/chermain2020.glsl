@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/chermain2020/chermain2020.wgsl
 // Contract: chermain2020_prepare(params, surface, material) once per pixel, chermain2020_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: chermain2020_dict (WGSL group 1, binding 2).
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
@@ -56,6 +57,14 @@ struct FootprintAxes {
     float major;
     float minor;
     vec2 axis;
+};
+struct AreaLight {
+    vec3 center;
+    uint shape;
+    vec3 ex;
+    float radius;
+    vec3 ey;
+    float _pad;
 };
 struct Chermain2020Params {
     float log_density;
@@ -118,6 +127,11 @@ const uint NDF_BECKMANN = 1u;
 const uint DIFFUSE_LAMBERT = 0u;
 const uint DIFFUSE_BURLEY = 1u;
 const float COS_EPS = 0.0001;
+const uint AREA_RECT = 0u;
+const uint AREA_DISK = 1u;
+const uint AREA_SPHERE = 2u;
+const uint AREA_DISK_EDGES = 16u;
+const float AREA_DISK_SCALE = 1.0130016;
 const uint CH20_N_MARGINALS = 192u;
 const float CH20_LAST_TEXEL = 63.0;
 const uint CH20_DICT_LEVELS = 16u;
@@ -143,9 +157,9 @@ uvec4 ch20_cells[16] = uvec4[16](uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uve
 Ch20Cache ch20_cache = Ch20Cache(false, 0u, 0.0, 0u, 0, 0, 0u, vec2(0.0));
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
-layout(std430, binding = 0) readonly buffer type_12_block_0Compute { GlintsSample glints_samples[]; };
+layout(std430, binding = 0) readonly buffer type_13_block_0Compute { GlintsSample glints_samples[]; };
 
-layout(std430, binding = 1) buffer type_13_block_1Compute { vec4 glints_results[]; };
+layout(std430, binding = 1) buffer type_14_block_1Compute { vec4 glints_results[]; };
 
 layout(std140, binding = 2) uniform Material_block_2Compute { Material glints_material; };
 
@@ -192,11 +206,11 @@ float alpha_tan(vec3 w, vec2 alpha_3) {
 }
 
 float erf_approx(float x) {
-    float s_1 = sign(x);
-    float a = abs(x);
-    float t = (1.0 / (1.0 + (0.3275911 * a)));
-    float poly = (t * (0.2548296 + (t * (-0.28449672 + (t * (1.4214138 + (t * (-1.4531521 + (t * 1.0614054)))))))));
-    return (s_1 * (1.0 - (poly * exp((-(a) * a)))));
+    float s_2 = sign(x);
+    float a_3 = abs(x);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
+    float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
+    return (s_2 * (1.0 - (poly * exp((-(a_3) * a_3)))));
 }
 
 float lambda_ggx(vec3 w_1, vec2 alpha_4) {
@@ -209,9 +223,9 @@ float lambda_beckmann(vec3 w_2, vec2 alpha_5) {
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_1 = (1.0 / _e2);
-    float _e8 = erf_approx(a_1);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_1) * a_1)) / ((2.0 * a_1) * 1.7724539))), 0.0);
+    float a_4 = (1.0 / _e2);
+    float _e8 = erf_approx(a_4);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(vec3 w_3, vec2 alpha_6, uint ndf_1) {
@@ -235,9 +249,9 @@ float smith_g1_(vec3 w_4, vec2 alpha_8, uint ndf_3) {
 }
 
 vec3 fresnel_schlick(vec3 f0_, float cos_theta) {
-    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_2 * c_2);
-    return (f0_ + ((vec3(1.0) - f0_) * ((c2_1 * c2_1) * c_2)));
+    float c_3 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_3 * c_3);
+    return (f0_ + ((vec3(1.0) - f0_) * ((c2_1 * c2_1) * c_3)));
 }
 
 vec3 microfacet_specular_cos(vec3 wi_1, vec3 wo_1, vec2 alpha_9, uint ndf_4, vec3 f0_1) {
@@ -341,16 +355,16 @@ FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
     if ((jscale > 0.0)) {
         vec2 dx = (dx0_ / vec2(jscale));
         vec2 dy = (dy0_ / vec2(jscale));
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_5 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_2 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float lmax = ((0.5 * (a_5 + d_1)) + sqrt((((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2))));
         float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det / sl) * jscale);
-        vec2 e1_ = vec2(b, (lmax - a_2));
-        vec2 e2_ = vec2((lmax - d_1), b);
+        vec2 e1_ = vec2(b_2, (lmax - a_5));
+        vec2 e2_ = vec2((lmax - d_1), b_2);
         vec2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
         float el = length(e_1);
         if ((el > 1e-12)) {
@@ -361,30 +375,318 @@ FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
     return _e94;
 }
 
+AreaLight area_facing(AreaLight al) {
+    if ((al.shape != AREA_SPHERE)) {
+        return al;
+    }
+    float d2_ = max(dot(al.center, al.center), 1e-30);
+    float d_2 = sqrt(d2_);
+    float r_1 = min(al.radius, (0.9999 * d_2));
+    vec3 w_6 = (al.center / vec3(d_2));
+    vec3 c_4 = (al.center * (1.0 - ((r_1 * r_1) / d2_)));
+    float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
+    vec3 a_6 = ((abs(w_6.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
+    vec3 u_1 = normalize(cross(a_6, w_6));
+    vec3 v_4 = cross(u_1, w_6);
+    return AreaLight(c_4, AREA_DISK, (u_1 * rs), rs, (v_4 * rs), 0.0);
+}
+
+uint area_vertex_count(AreaLight al_1) {
+    return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
+}
+
+vec3 area_vertex(AreaLight al_2, uint i) {
+    bool local_3 = false;
+    bool local_4 = false;
+    if ((al_2.shape == AREA_RECT)) {
+        if (!((i == 0u))) {
+            local_3 = (i == 1u);
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = (_e13 ? 1.0 : -1.0);
+        if (!((i == 1u))) {
+            local_4 = (i == 2u);
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = (_e25 ? 1.0 : -1.0);
+        return ((al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+    }
+    float t_2 = ((6.2831855 * float(i)) / 16.0);
+    return (al_2.center + (AREA_DISK_SCALE * ((cos(t_2) * al_2.ex) + (sin(t_2) * al_2.ey))));
+}
+
+bool area_faces_point(AreaLight al_3) {
+    return (dot(al_3.center, cross(al_3.ex, al_3.ey)) < 0.0);
+}
+
+float area_edge(vec3 a, vec3 b) {
+    vec3 c_5 = cross(a, b);
+    float s_3 = length(c_5);
+    if ((s_3 < 1e-30)) {
+        return 0.0;
+    }
+    return ((atan(s_3, dot(a, b)) * c_5.z) / s_3);
+}
+
+float area_poly_cos_integral(AreaLight al_4, mat3x3 t) {
+    float sum = 0.0;
+    vec3 exit_p = vec3(0.0);
+    vec3 entry_p = vec3(0.0);
+    uint crossings = 0u;
+    vec3 a_1 = vec3(0.0);
+    uint i_1 = 0u;
+    bool local_5 = false;
+    uint _e2 = area_vertex_count(al_4);
+    vec3 _e15 = area_vertex(al_4, (_e2 - 1u));
+    a_1 = (t * _e15);
+    bool loop_init = true;
+    while(true) {
+        if (!loop_init) {
+            uint _e64 = i_1;
+            i_1 = (_e64 + 1u);
+        }
+        loop_init = false;
+        uint _e20 = i_1;
+        if ((_e20 < _e2)) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            vec3 _e23 = area_vertex(al_4, _e22);
+            vec3 b_3 = (t * _e23);
+            float _e26 = a_1.z;
+            bool a_up = (_e26 >= 0.0);
+            bool b_up = (b_3.z >= 0.0);
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                vec3 _e37 = a_1;
+                float _e38 = area_edge(_e37, b_3);
+                sum = (_e36 + _e38);
+            } else {
+                if ((a_up != b_up)) {
+                    vec3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    vec3 x_4 = mix(_e41, b_3, (_e43 / (_e45 - b_3.z)));
+                    vec3 xh = vec3(x_4.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        vec3 _e54 = a_1;
+                        float _e55 = area_edge(_e54, xh);
+                        sum = (_e53 + _e55);
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        float _e58 = area_edge(xh, b_3);
+                        sum = (_e57 + _e58);
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = (_e60 + 1u);
+                }
+            }
+            a_1 = b_3;
+        }
+    }
+    uint _e66 = crossings;
+    if ((_e66 >= 2u)) {
+        float _e69 = sum;
+        vec3 _e70 = exit_p;
+        vec3 _e71 = entry_p;
+        float _e72 = area_edge(_e70, _e71);
+        sum = (_e69 + _e72);
+    }
+    float _e74 = sum;
+    return (0.5 * abs(_e74));
+}
+
+float area_form_factor(AreaLight light) {
+    AreaLight _e1 = area_facing(light);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    float _e18 = area_poly_cos_integral(_e1, mat3x3(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(vec3 a_2, vec3 b_1, vec3 c) {
+    float la = length(a_2);
+    float lb = length(b_1);
+    float lc = length(c);
+    float num = dot(a_2, cross(b_1, c));
+    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    return abs((2.0 * atan(num, den)));
+}
+
+float area_solid_angle(AreaLight light_1) {
+    float s = 0.0;
+    uint i_2 = 1u;
+    AreaLight _e1 = area_facing(light_1);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    uint _e5 = area_vertex_count(_e1);
+    vec3 _e7 = area_vertex(_e1, 0u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = (_e26 + 1u);
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if (((_e12 + 1u) < _e5)) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            vec3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            vec3 _e22 = area_vertex(_e1, (_e19 + 1u));
+            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = (_e16 + _e23);
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+vec3 area_center_dir(AreaLight al_5) {
+    float lc_1 = length(al_5.center);
+    return ((lc_1 > 1e-30) ? (al_5.center / vec3(lc_1)) : vec3(0.0, 0.0, 1.0));
+}
+
+vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
+    vec3 p = vec3(0.0);
+    vec3 q = vec3(0.0);
+    float u = 0.0;
+    float v_3 = 0.0;
+    vec3 w_5 = vec3(0.0);
+    vec3 r_2 = vec3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center;
+    if ((al_6.shape == AREA_SPHERE)) {
+        float along = dot(al_6.center, r_2);
+        vec3 to_ray = ((r_2 * max(along, 0.0)) - al_6.center);
+        p = (al_6.center + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    } else {
+        vec3 nrm = cross(al_6.ex, al_6.ey);
+        float den_1 = dot(r_2, nrm);
+        q = al_6.center;
+        if ((abs(den_1) > 1e-30)) {
+            float t_3 = (dot(al_6.center, nrm) / den_1);
+            if ((t_3 > 0.0)) {
+                q = (r_2 * t_3);
+            }
+        }
+        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
+        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        vec3 _e56 = q;
+        u = (dot((_e56 - al_6.center), al_6.ex) / ex2_);
+        vec3 _e63 = q;
+        v_3 = (dot((_e63 - al_6.center), al_6.ey) / ey2_);
+        if ((al_6.shape == AREA_RECT)) {
+            float _e73 = u;
+            u = clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = length(vec2(_e81, _e82));
+            if ((l > 1.0)) {
+                float _e87 = u;
+                u = (_e87 / l);
+                float _e89 = v_3;
+                v_3 = (_e89 / l);
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = ((al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+    }
+    vec3 _e100 = p;
+    float l_1 = length(_e100);
+    vec3 _e106 = p;
+    w_5 = ((l_1 > 1e-30) ? (_e106 / vec3(l_1)) : vec3(0.0, 0.0, 1.0));
+    float _e114 = w_5.z;
+    if ((_e114 <= 0.0)) {
+        vec3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    vec3 _e118 = w_5;
+    return _e118;
+}
+
+vec3 area_representative_dir(AreaLight al_7, vec3 wo_4, vec2 alpha_10) {
+    vec3 _e3 = area_center_dir(al_7);
+    float _e4 = area_solid_angle(al_7);
+    float rho = sqrt((_e4 * INV_PI));
+    float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
+    float s_4 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
+    if ((s_4 <= 0.0)) {
+        return _e3;
+    }
+    vec3 _e28 = area_karis_dir(al_7, wo_4);
+    vec3 w_7 = (_e3 + (s_4 * (_e28 - _e3)));
+    float l_2 = length(w_7);
+    return ((l_2 > 1e-20) ? (w_7 / vec3(l_2)) : _e3);
+}
+
+vec3 area_smooth_specular(AreaLight light_2, vec3 wo_5, vec2 alpha_11, uint ndf_5, vec3 f0_2) {
+    vec3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    vec3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    float _e7 = area_solid_angle(light_2);
+    return (_e6 * _e7);
+}
+
+float area_point_weight(AreaLight light_3, vec3 integral, vec3 lobe) {
+    float sl_1 = ((lobe.x + lobe.y) + lobe.z);
+    if (!((sl_1 > 1e-20))) {
+        float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
 vec2 ch20_alpha(Material m_2) {
     return max(m_2.alpha, vec2(0.001));
 }
 
-uint ch20_levels(Chermain2020Params p) {
-    return min(max(p.levels, 1u), CH20_DICT_LEVELS);
+uint ch20_levels(Chermain2020Params p_1) {
+    return min(max(p_1.levels, 1u), CH20_DICT_LEVELS);
 }
 
 bool ch20_ok(float x_2) {
     return (abs(x_2) < 1e30);
 }
 
-Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, Material m_3) {
+Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_2, GlintSurface s_1, Material m_3) {
     Chermain2020Pixel px = Chermain2020Pixel(vec3(0.0), 0u, vec2(0.0), 0.0, 0u, vec3(0.0), 0.0, vec2(0.0));
-    bool local_3 = false;
-    bool local_4 = false;
-    bool local_5 = false;
+    bool local_6 = false;
+    bool local_7 = false;
+    bool local_8 = false;
     ch20_cache.ready = false;
     vec3 _e8 = material_f0_(m_3);
     px.f0_ = _e8;
     px.mode = CH20_MODE_SMOOTH;
-    px.uv = s.uv;
+    px.uv = s_1.uv;
     px.lod = 0.0;
-    px.seed = s.seed;
+    px.seed = s_1.seed;
     px.cov = vec3(0.0);
     vec2 _e21 = ch20_alpha(m_3);
     px.alpha = _e21;
@@ -393,31 +695,31 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
         Chermain2020Pixel _e27 = px;
         return _e27;
     }
-    px.smooth_scale = clamp(p_1.relative_area, 0.0, 1.0);
-    vec2 ja = s.duv_dx;
-    vec2 jb = s.duv_dy;
+    px.smooth_scale = clamp(p_2.relative_area, 0.0, 1.0);
+    vec2 ja = s_1.duv_dx;
+    vec2 jb = s_1.duv_dy;
     bool _e36 = ch20_ok(ja.x);
     if (_e36) {
         bool _e40 = ch20_ok(ja.y);
-        local_3 = _e40;
+        local_6 = _e40;
     } else {
-        local_3 = false;
+        local_6 = false;
     }
-    bool _e42 = local_3;
+    bool _e42 = local_6;
     if (_e42) {
         bool _e46 = ch20_ok(jb.x);
-        local_4 = _e46;
+        local_7 = _e46;
     } else {
-        local_4 = false;
+        local_7 = false;
     }
-    bool _e48 = local_4;
+    bool _e48 = local_7;
     if (_e48) {
         bool _e52 = ch20_ok(jb.y);
-        local_5 = _e52;
+        local_8 = _e52;
     } else {
-        local_5 = false;
+        local_8 = false;
     }
-    bool _e54 = local_5;
+    bool _e54 = local_8;
     if (!(_e54)) {
         Chermain2020Pixel _e56 = px;
         return _e56;
@@ -428,20 +730,20 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
         Chermain2020Pixel _e65 = px;
         return _e65;
     }
-    float minor = max(_e60.minor, (major / max(p_1.max_anisotropy, 1.0)));
+    float minor = max(_e60.minor, (major / max(p_2.max_anisotropy, 1.0)));
     vec2 e1_1 = _e60.axis;
     float mj2_ = (major * major);
     float mn2_ = (minor * minor);
     px.cov = vec3((((mj2_ * e1_1.x) * e1_1.x) + ((mn2_ * e1_1.y) * e1_1.y)), (((mj2_ - mn2_) * e1_1.x) * e1_1.y), (((mj2_ * e1_1.y) * e1_1.y) + ((mn2_ * e1_1.x) * e1_1.x)));
-    uint _e100 = ch20_levels(p_1);
+    uint _e100 = ch20_levels(p_2);
     float lod = max(0.0, (float((_e100 - 1u)) + log2(minor)));
     bool _e108 = ch20_ok(lod);
     if (!(_e108)) {
         Chermain2020Pixel _e110 = px;
         return _e110;
     }
-    float level0_ = ((p_1.log_density * CH20_INV_LN4_) - float((_e100 - 1u)));
-    if ((((level0_ + floor(lod)) - (CH20_Z_MAX * max(p_1.density_randomization, 0.0))) >= ((float(_e100) - 0.5) + 0.001))) {
+    float level0_ = ((p_2.log_density * CH20_INV_LN4_) - float((_e100 - 1u)));
+    if ((((level0_ + floor(lod)) - (CH20_Z_MAX * max(p_2.density_randomization, 0.0))) >= ((float(_e100) - 0.5) + 0.001))) {
         Chermain2020Pixel _e132 = px;
         return _e132;
     }
@@ -451,15 +753,15 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_1, GlintSurface s, M
     return _e136;
 }
 
-float ch20_p22_beckmann(vec2 slope, vec2 alpha_10) {
-    vec2 t_1 = (slope / alpha_10);
-    return (exp(-(dot(t_1, t_1))) / ((PI * alpha_10.x) * alpha_10.y));
+float ch20_p22_beckmann(vec2 slope, vec2 alpha_12) {
+    vec2 t_4 = (slope / alpha_12);
+    return (exp(-(dot(t_4, t_4))) / ((PI * alpha_12.x) * alpha_12.y));
 }
 
-Ch20Light ch20_light(Chermain2020Params p_2, vec2 alpha_11, vec2 slope_1) {
+Ch20Light ch20_light(Chermain2020Params p_3, vec2 alpha_13, vec2 slope_1) {
     Ch20Light lt = Ch20Light(vec2(0.0), false);
-    float x_max = ((4.0 * p_2.dict_alpha) / CH20_SQRT2_);
-    lt.st = ((slope_1 * (vec2(p_2.dict_alpha) / alpha_11)) * (CH20_LAST_TEXEL / x_max));
+    float x_max = ((4.0 * p_3.dict_alpha) / CH20_SQRT2_);
+    lt.st = ((slope_1 * (vec2(p_3.dict_alpha) / alpha_13)) * (CH20_LAST_TEXEL / x_max));
     vec2 _e19 = lt.st;
     vec2 _e21 = lt.st;
     lt.far = (dot(_e19, _e21) >= 8099.1743);
@@ -467,23 +769,23 @@ Ch20Light ch20_light(Chermain2020Params p_2, vec2 alpha_11, vec2 slope_1) {
     return _e25;
 }
 
-float ch20_level_mean(Chermain2020Params p_3, uint k) {
-    uint _e7 = ch20_levels(p_3);
-    return (((p_3.log_density * CH20_INV_LN4_) + float(k)) - float((_e7 - 1u)));
+float ch20_level_mean(Chermain2020Params p_4, uint k) {
+    uint _e7 = ch20_levels(p_4);
+    return (((p_4.log_density * CH20_INV_LN4_) + float(k)) - float((_e7 - 1u)));
 }
 
 float ch20_marginal(uint row, float f_1) {
     uint i0_ = uint(f_1);
-    float w_5 = (f_1 - float(i0_));
-    vec4 t_2 = texelFetch(chermain2020_dict, ivec2(int((i0_ >> 1u)), int(row)), 0);
+    float w_8 = (f_1 - float(i0_));
+    vec4 t_5 = texelFetch(chermain2020_dict, ivec2(int((i0_ >> 1u)), int(row)), 0);
     bool odd = ((i0_ & 1u) != 0u);
-    return mix((odd ? t_2.y : t_2.x), (odd ? t_2.z : t_2.y), w_5);
+    return mix((odd ? t_5.y : t_5.x), (odd ? t_5.z : t_5.y), w_8);
 }
 
-Ch20Level ch20_level(Chermain2020Params p_4, vec2 uv, vec3 cov, uint k_1) {
+Ch20Level ch20_level(Chermain2020Params p_5, vec2 uv, vec3 cov, uint k_1) {
     Ch20Level lv = Ch20Level(vec2(0.0), vec3(0.0), 0, 0, 0u, 0.0);
-    uint _e5 = ch20_levels(p_4);
-    float _e7 = ch20_level_mean(p_4, k_1);
+    uint _e5 = ch20_levels(p_5);
+    float _e7 = ch20_level_mean(p_5, k_1);
     lv.l_mean = _e7;
     lv.scale = (1u << min(k_1, 31u));
     float cells_per_uv = exp2((float((_e5 - 1u)) - float(k_1)));
@@ -514,24 +816,24 @@ ivec2 ch20_row(Ch20Level lv_1, int j) {
     return ivec2(int(ceil((lv_1.q.x + (((-(lv_1.inv.y) * dy_1) - sq) / lv_1.inv.x)))), int(floor((lv_1.q.x + (((-(lv_1.inv.y) * dy_1) + sq) / lv_1.inv.x)))));
 }
 
-float ch20_ewa(Ch20Level lv_2, int i, int j_1) {
-    float dx_1 = (float(i) - lv_2.q.x);
+float ch20_ewa(Ch20Level lv_2, int i_3, int j_1) {
+    float dx_1 = (float(i_3) - lv_2.q.x);
     float dy_2 = (float(j_1) - lv_2.q.y);
     float rr = ((((lv_2.inv.x * dx_1) * dx_1) + (((2.0 * lv_2.inv.y) * dx_1) * dy_2)) + ((lv_2.inv.z * dy_2) * dy_2));
     return (exp((-2.0 * rr)) - 0.13533528);
 }
 
-uvec3 ch20_cell_hash(uint seed, uint scale, int i_1, int j_2) {
-    uvec3 _e9 = pcg3d(uvec3((uint(i_1) * scale), (uint(j_2) * scale), seed));
+uvec3 ch20_cell_hash(uint seed, uint scale, int i_4, int j_2) {
+    uvec3 _e9 = pcg3d(uvec3((uint(i_4) * scale), (uint(j_2) * scale), seed));
     return _e9;
 }
 
-float ch20_cell_ld(Chermain2020Params p_5, uvec3 hv, float l_mean) {
+float ch20_cell_ld(Chermain2020Params p_6, uvec3 hv, float l_mean) {
     float u1_ = ((float((hv.y >> 8u)) + 0.5) * 5.9604645e-8);
     float _e17 = u32_to_unit(hv.z);
     float z = clamp((sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e17))), -4.0, CH20_Z_MAX);
-    uint _e32 = ch20_levels(p_5);
-    return clamp(floor(((l_mean + (max(p_5.density_randomization, 0.0) * z)) + 0.5)), 0.0, float(_e32));
+    uint _e32 = ch20_levels(p_6);
+    return clamp(floor(((l_mean + (max(p_6.density_randomization, 0.0) * z)) + 0.5)), 0.0, float(_e32));
 }
 
 uvec3 ch20_cell_rotation(uvec3 hv_1, float ld) {
@@ -543,17 +845,17 @@ uvec3 ch20_cell_rotation(uvec3 hv_1, float ld) {
 }
 
 float ch20_cell_dict(vec2 st, uvec3 rot) {
-    bool local_6 = false;
-    float c_3 = uintBitsToFloat(rot.x);
+    bool local_9 = false;
+    float c_6 = uintBitsToFloat(rot.x);
     float sn = uintBitsToFloat(rot.y);
-    float fx = abs(((c_3 * st.x) + (sn * st.y)));
-    float fy = abs(((-(sn) * st.x) + (c_3 * st.y)));
+    float fx = abs(((c_6 * st.x) + (sn * st.y)));
+    float fy = abs(((-(sn) * st.x) + (c_6 * st.y)));
     if (!(!((fx < CH20_LAST_TEXEL)))) {
-        local_6 = !((fy < CH20_LAST_TEXEL));
+        local_9 = !((fy < CH20_LAST_TEXEL));
     } else {
-        local_6 = true;
+        local_9 = true;
     }
-    bool _e29 = local_6;
+    bool _e29 = local_9;
     if (_e29) {
         return 0.0;
     }
@@ -565,25 +867,25 @@ float ch20_cell_dict(vec2 st, uvec3 rot) {
     return (_e34 * _e41);
 }
 
-void ch20_fill_level(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, float lw, uint slot) {
+void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_2, float lw, uint slot) {
     float sum_w = 0.0;
     float beck = 0.0;
     uint count = 0u;
     int j_3 = 0;
-    int i_2 = 0;
-    uint c = 0u;
-    Ch20Level _e7 = ch20_level(p_6, px_1.uv, px_1.cov, k_2);
-    uint _e8 = ch20_levels(p_6);
+    int i_5 = 0;
+    uint c_1 = 0u;
+    Ch20Level _e7 = ch20_level(p_7, px_1.uv, px_1.cov, k_2);
+    uint _e8 = ch20_levels(p_7);
     float nl = float(_e8);
     uint first = ch20_cache.n_cells;
     j_3 = _e7.j0_;
-    bool loop_init = true;
+    bool loop_init_2 = true;
     while(true) {
-        if (!loop_init) {
+        if (!loop_init_2) {
             int _e97 = j_3;
             j_3 = (_e97 + 1);
         }
-        loop_init = false;
+        loop_init_2 = false;
         int _e21 = j_3;
         if ((_e21 <= _e7.j1_)) {
         } else {
@@ -592,15 +894,15 @@ void ch20_fill_level(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, f
         {
             int _e24 = j_3;
             ivec2 _e25 = ch20_row(_e7, _e24);
-            i_2 = _e25.x;
-            bool loop_init_1 = true;
+            i_5 = _e25.x;
+            bool loop_init_3 = true;
             while(true) {
-                if (!loop_init_1) {
-                    int _e94 = i_2;
-                    i_2 = (_e94 + 1);
+                if (!loop_init_3) {
+                    int _e94 = i_5;
+                    i_5 = (_e94 + 1);
                 }
-                loop_init_1 = false;
-                int _e28 = i_2;
+                loop_init_3 = false;
+                int _e28 = i_5;
                 if ((_e28 <= _e25.y)) {
                 } else {
                     break;
@@ -612,7 +914,7 @@ void ch20_fill_level(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, f
                     }
                     uint _e35 = count;
                     count = (_e35 + 1u);
-                    int _e37 = i_2;
+                    int _e37 = i_5;
                     int _e38 = j_3;
                     float _e39 = ch20_ewa(_e7, _e37, _e38);
                     if (!((_e39 > 0.0))) {
@@ -620,14 +922,14 @@ void ch20_fill_level(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, f
                     }
                     float _e43 = sum_w;
                     sum_w = (_e43 + _e39);
-                    int _e47 = i_2;
+                    int _e47 = i_5;
                     int _e48 = j_3;
                     uvec3 _e49 = ch20_cell_hash(px_1.seed, _e7.scale, _e47, _e48);
                     float _e51 = u32_to_unit(_e49.x);
-                    if ((_e51 >= p_6.relative_area)) {
+                    if ((_e51 >= p_7.relative_area)) {
                         continue;
                     }
-                    float _e55 = ch20_cell_ld(p_6, _e49, _e7.l_mean);
+                    float _e55 = ch20_cell_ld(p_7, _e49, _e7.l_mean);
                     if ((_e55 >= nl)) {
                         float _e57 = beck;
                         beck = (_e57 + _e39);
@@ -646,7 +948,7 @@ void ch20_fill_level(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, f
                         ch20_cache.rest_level = k_2;
                         int _e84 = j_3;
                         ch20_cache.rest_j = _e84;
-                        int _e87 = i_2;
+                        int _e87 = i_5;
                         ch20_cache.rest_i = _e87;
                         uint _e90 = count;
                         ch20_cache.rest_count = (_e90 - 1u);
@@ -657,24 +959,24 @@ void ch20_fill_level(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, f
     }
     float _e99 = sum_w;
     float f_2 = (lw / max(_e99, 1e-30));
-    c = first;
-    bool loop_init_2 = true;
+    c_1 = first;
+    bool loop_init_4 = true;
     while(true) {
-        if (!loop_init_2) {
-            uint _e127 = c;
-            c = (_e127 + 1u);
+        if (!loop_init_4) {
+            uint _e127 = c_1;
+            c_1 = (_e127 + 1u);
         }
-        loop_init_2 = false;
-        uint _e104 = c;
+        loop_init_4 = false;
+        uint _e104 = c_1;
         uint _e107 = ch20_cache.n_cells;
         if ((_e104 < _e107)) {
         } else {
             break;
         }
         {
-            uint _e110 = c;
+            uint _e110 = c_1;
             uvec4 e_2 = ch20_cells[min(_e110, 15u)];
-            uint _e116 = c;
+            uint _e116 = c_1;
             ch20_cells[min(_e116, 15u)] = uvec4(floatBitsToUint((uintBitsToFloat(e_2.x) * f_2)), e_2.yzw);
         }
     }
@@ -685,38 +987,38 @@ void ch20_fill_level(Chermain2020Params p_6, Chermain2020Pixel px_1, uint k_2, f
     return;
 }
 
-void ch20_fill(Chermain2020Params p_7, Chermain2020Pixel px_2) {
+void ch20_fill(Chermain2020Params p_8, Chermain2020Pixel px_2) {
     ch20_cache = Ch20Cache(true, 0u, 0.0, 4294967295u, 0, 0, 0u, vec2(0.0));
     float k0_ = floor(px_2.lod);
     float lw_1 = (px_2.lod - k0_);
     if ((lw_1 < 1.0)) {
-        ch20_fill_level(p_7, px_2, uint(k0_), (1.0 - lw_1), 0u);
+        ch20_fill_level(p_8, px_2, uint(k0_), (1.0 - lw_1), 0u);
     }
     if ((lw_1 > 0.0)) {
-        ch20_fill_level(p_7, px_2, (uint(k0_) + 1u), lw_1, 1u);
+        ch20_fill_level(p_8, px_2, (uint(k0_) + 1u), lw_1, 1u);
         return;
     } else {
         return;
     }
 }
 
-float ch20_rest_level(Chermain2020Params p_8, Chermain2020Pixel px_3, uint k_3, vec2 st_1, int j_start, int i_start, uint count_start) {
-    float sum = 0.0;
+float ch20_rest_level(Chermain2020Params p_9, Chermain2020Pixel px_3, uint k_3, vec2 st_1, int j_start, int i_start, uint count_start) {
+    float sum_1 = 0.0;
     uint count_1 = 0u;
     int j_4 = 0;
-    int i_3 = 0;
-    Ch20Level _e9 = ch20_level(p_8, px_3.uv, px_3.cov, k_3);
-    uint _e10 = ch20_levels(p_8);
+    int i_6 = 0;
+    Ch20Level _e9 = ch20_level(p_9, px_3.uv, px_3.cov, k_3);
+    uint _e10 = ch20_levels(p_9);
     float nl_1 = float(_e10);
     count_1 = count_start;
     j_4 = max(j_start, _e9.j0_);
-    bool loop_init_3 = true;
+    bool loop_init_5 = true;
     while(true) {
-        if (!loop_init_3) {
+        if (!loop_init_5) {
             int _e65 = j_4;
             j_4 = (_e65 + 1);
         }
-        loop_init_3 = false;
+        loop_init_5 = false;
         int _e18 = j_4;
         if ((_e18 <= _e9.j1_)) {
         } else {
@@ -725,20 +1027,20 @@ float ch20_rest_level(Chermain2020Params p_8, Chermain2020Pixel px_3, uint k_3, 
         {
             int _e21 = j_4;
             ivec2 _e22 = ch20_row(_e9, _e21);
-            i_3 = _e22.x;
+            i_6 = _e22.x;
             int _e25 = j_4;
             if ((_e25 == j_start)) {
-                int _e27 = i_3;
-                i_3 = max(_e27, i_start);
+                int _e27 = i_6;
+                i_6 = max(_e27, i_start);
             }
-            bool loop_init_4 = true;
+            bool loop_init_6 = true;
             while(true) {
-                if (!loop_init_4) {
-                    int _e62 = i_3;
-                    i_3 = (_e62 + 1);
+                if (!loop_init_6) {
+                    int _e62 = i_6;
+                    i_6 = (_e62 + 1);
                 }
-                loop_init_4 = false;
-                int _e29 = i_3;
+                loop_init_6 = false;
+                int _e29 = i_6;
                 if ((_e29 <= _e22.y)) {
                 } else {
                     break;
@@ -750,98 +1052,98 @@ float ch20_rest_level(Chermain2020Params p_8, Chermain2020Pixel px_3, uint k_3, 
                     }
                     uint _e36 = count_1;
                     count_1 = (_e36 + 1u);
-                    int _e38 = i_3;
+                    int _e38 = i_6;
                     int _e39 = j_4;
                     float _e40 = ch20_ewa(_e9, _e38, _e39);
                     if (!((_e40 > 0.0))) {
                         continue;
                     }
-                    int _e46 = i_3;
+                    int _e46 = i_6;
                     int _e47 = j_4;
                     uvec3 _e48 = ch20_cell_hash(px_3.seed, _e9.scale, _e46, _e47);
                     float _e50 = u32_to_unit(_e48.x);
-                    if ((_e50 >= p_8.relative_area)) {
+                    if ((_e50 >= p_9.relative_area)) {
                         continue;
                     }
-                    float _e54 = ch20_cell_ld(p_8, _e48, _e9.l_mean);
+                    float _e54 = ch20_cell_ld(p_9, _e48, _e9.l_mean);
                     if ((_e54 >= nl_1)) {
                         continue;
                     }
-                    float _e56 = sum;
+                    float _e56 = sum_1;
                     uvec3 _e57 = ch20_cell_rotation(_e48, _e54);
                     float _e58 = ch20_cell_dict(st_1, _e57);
-                    sum = (_e56 + (_e40 * _e58));
+                    sum_1 = (_e56 + (_e40 * _e58));
                 }
             }
         }
     }
-    float _e67 = sum;
+    float _e67 = sum_1;
     return _e67;
 }
 
-vec3 chermain2020_eval(Chermain2020Params p_9, Chermain2020Pixel px_4, Material m_4, vec3 wi_3, vec3 wo_3) {
-    bool local_7 = false;
-    bool local_8 = false;
-    bool local_9 = false;
-    vec2 ab = vec2(0.0);
-    uint c_1 = 0u;
+vec3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material m_4, vec3 wi_3, vec3 wo_6) {
     bool local_10 = false;
     bool local_11 = false;
+    bool local_12 = false;
+    vec2 ab = vec2(0.0);
+    uint c_2 = 0u;
+    bool local_13 = false;
+    bool local_14 = false;
     float p22_ = 0.0;
     if (!((wi_3.z <= 0.0))) {
-        local_7 = (wo_3.z <= 0.0);
+        local_10 = (wo_6.z <= 0.0);
     } else {
-        local_7 = true;
+        local_10 = true;
     }
-    bool _e15 = local_7;
+    bool _e15 = local_10;
     if (_e15) {
         return vec3(0.0);
     }
-    vec2 alpha_12 = px_4.alpha;
+    vec2 alpha_14 = px_4.alpha;
     if ((px_4.mode == CH20_MODE_SMOOTH)) {
-        vec3 _e24 = microfacet_specular_cos(wi_3, wo_3, alpha_12, NDF_BECKMANN, px_4.f0_);
+        vec3 _e24 = microfacet_specular_cos(wi_3, wo_6, alpha_14, NDF_BECKMANN, px_4.f0_);
         return (_e24 * px_4.smooth_scale);
     }
-    vec3 h_5 = normalize((wi_3 + wo_3));
+    vec3 h_5 = normalize((wi_3 + wo_6));
     if (!(!((h_5.z > 0.0001)))) {
-        local_8 = (dot(wi_3, h_5) <= 0.0);
+        local_11 = (dot(wi_3, h_5) <= 0.0);
     } else {
-        local_8 = true;
+        local_11 = true;
     }
-    bool _e40 = local_8;
+    bool _e40 = local_11;
     if (!(_e40)) {
-        local_9 = (dot(wo_3, h_5) <= 0.0);
+        local_12 = (dot(wo_6, h_5) <= 0.0);
     } else {
-        local_9 = true;
+        local_12 = true;
     }
-    bool _e48 = local_9;
+    bool _e48 = local_12;
     if (_e48) {
         return vec3(0.0);
     }
     vec2 slope_2 = (-(h_5.xy) / vec2(h_5.z));
-    Ch20Light _e56 = ch20_light(p_9, alpha_12, slope_2);
+    Ch20Light _e56 = ch20_light(p_10, alpha_14, slope_2);
     bool _e59 = ch20_cache.ready;
     if (!(_e59)) {
-        ch20_fill(p_9, px_4);
+        ch20_fill(p_10, px_4);
     }
     float _e63 = ch20_cache.beckmann;
     ab = vec2(0.0, _e63);
     if (!(_e56.far)) {
-        bool loop_init_5 = true;
+        bool loop_init_7 = true;
         while(true) {
-            if (!loop_init_5) {
-                uint _e92 = c_1;
-                c_1 = (_e92 + 1u);
+            if (!loop_init_7) {
+                uint _e92 = c_2;
+                c_2 = (_e92 + 1u);
             }
-            loop_init_5 = false;
-            uint _e71 = c_1;
+            loop_init_7 = false;
+            uint _e71 = c_2;
             uint _e74 = ch20_cache.n_cells;
             if ((_e71 < _e74)) {
             } else {
                 break;
             }
             {
-                uint _e77 = c_1;
+                uint _e77 = c_2;
                 uvec4 e_3 = ch20_cells[min(_e77, 15u)];
                 float _e83 = ab.x;
                 float _e88 = ch20_cell_dict(_e56.st, e_3.yzw);
@@ -853,17 +1155,17 @@ vec3 chermain2020_eval(Chermain2020Params p_9, Chermain2020Pixel px_4, Material 
             uint k0_1 = uint(floor(px_4.lod));
             uint slot_1 = min((cache.rest_level - k0_1), 1u);
             float _e107 = ab.x;
-            float _e115 = ch20_rest_level(p_9, px_4, cache.rest_level, _e56.st, cache.rest_j, cache.rest_i, cache.rest_count);
+            float _e115 = ch20_rest_level(p_10, px_4, cache.rest_level, _e56.st, cache.rest_j, cache.rest_i, cache.rest_count);
             ab.x = (_e107 + (cache.level_scale[slot_1] * _e115));
             if ((slot_1 == 0u)) {
-                local_10 = ((px_4.lod - floor(px_4.lod)) > 0.0);
+                local_13 = ((px_4.lod - floor(px_4.lod)) > 0.0);
             } else {
-                local_10 = false;
+                local_13 = false;
             }
-            bool _e129 = local_10;
+            bool _e129 = local_13;
             if (_e129) {
                 float _e131 = ab.x;
-                float _e140 = ch20_rest_level(p_9, px_4, (k0_1 + 1u), _e56.st, CH20_ROW_MIN, CH20_ROW_MIN, 0u);
+                float _e140 = ch20_rest_level(p_10, px_4, (k0_1 + 1u), _e56.st, CH20_ROW_MIN, CH20_ROW_MIN, 0u);
                 ab.x = (_e131 + (cache.level_scale.y * _e140));
             }
         }
@@ -871,39 +1173,39 @@ vec3 chermain2020_eval(Chermain2020Params p_9, Chermain2020Pixel px_4, Material 
     float _e144 = ab.x;
     if (!((_e144 > 0.0))) {
         float _e151 = ab.y;
-        local_11 = (_e151 > 0.0);
+        local_14 = (_e151 > 0.0);
     } else {
-        local_11 = true;
+        local_14 = true;
     }
-    bool _e155 = local_11;
+    bool _e155 = local_14;
     if (!(_e155)) {
         return vec3(0.0);
     }
     float _e160 = ab.x;
-    p22_ = (_e160 * ((p_9.dict_alpha * p_9.dict_alpha) / (alpha_12.x * alpha_12.y)));
+    p22_ = (_e160 * ((p_10.dict_alpha * p_10.dict_alpha) / (alpha_14.x * alpha_14.y)));
     float _e171 = ab.y;
     if ((_e171 > 0.0)) {
         float _e174 = p22_;
         float _e176 = ab.y;
-        float _e177 = ch20_p22_beckmann(slope_2, alpha_12);
+        float _e177 = ch20_p22_beckmann(slope_2, alpha_14);
         p22_ = (_e174 + (_e176 * _e177));
     }
     float c2_2 = (h_5.z * h_5.z);
     float _e183 = p22_;
-    float d_2 = (_e183 / (c2_2 * c2_2));
-    float _e187 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
+    float d_3 = (_e183 / (c2_2 * c2_2));
+    float _e187 = smith_g2_(wi_3, wo_6, alpha_14, NDF_BECKMANN);
     vec3 _e190 = fresnel_schlick(px_4.f0_, dot(wi_3, h_5));
-    vec3 r_1 = (_e190 * ((d_2 * _e187) / (4.0 * max(wo_3.z, COS_EPS))));
-    return mix(vec3(0.0), r_1, bvec3(greaterThanEqual(r_1, vec3(0.0)).x && lessThan(r_1, vec3(1e30)).x, greaterThanEqual(r_1, vec3(0.0)).y && lessThan(r_1, vec3(1e30)).y, greaterThanEqual(r_1, vec3(0.0)).z && lessThan(r_1, vec3(1e30)).z));
+    vec3 r_3 = (_e190 * ((d_3 * _e187) / (4.0 * max(wo_6.z, COS_EPS))));
+    return mix(vec3(0.0), r_3, bvec3(greaterThanEqual(r_3, vec3(0.0)).x && lessThan(r_3, vec3(1e30)).x, greaterThanEqual(r_3, vec3(0.0)).y && lessThan(r_3, vec3(1e30)).y, greaterThanEqual(r_3, vec3(0.0)).z && lessThan(r_3, vec3(1e30)).z));
 }
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 void main() {
     uvec3 id = gl_GlobalInvocationID;
     bool local = false;
-    uint i_4 = id.x;
-    if (!((i_4 >= uint(glints_results.length())))) {
-        local = (i_4 >= uint(glints_samples.length()));
+    uint i_7 = id.x;
+    if (!((i_7 >= uint(glints_results.length())))) {
+        local = (i_7 >= uint(glints_samples.length()));
     } else {
         local = true;
     }
@@ -911,15 +1213,15 @@ void main() {
     if (_e12) {
         return;
     }
-    GlintsSample q = glints_samples[i_4];
-    GlintSurface s_2 = GlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz, q.duv_dy_dist_seed.z, floatBitsToUint(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz);
+    GlintsSample q_1 = glints_samples[i_7];
+    GlintSurface s_5 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz);
     Chermain2020Params _e43 = glints_params;
     Material _e45 = glints_material;
-    Chermain2020Pixel _e46 = chermain2020_prepare(_e43, s_2, _e45);
+    Chermain2020Pixel _e46 = chermain2020_prepare(_e43, s_5, _e45);
     Chermain2020Params _e50 = glints_params;
     Material _e52 = glints_material;
-    vec3 _e57 = chermain2020_eval(_e50, _e46, _e52, q.wi.xyz, q.wo.xyz);
-    glints_results[i_4] = vec4(_e57, 1.0);
+    vec3 _e57 = chermain2020_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results[i_7] = vec4(_e57, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

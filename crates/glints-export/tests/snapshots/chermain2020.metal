@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/chermain2020/chermain2020.wgsl
 // Contract: chermain2020_prepare(params, surface, material) once per pixel, chermain2020_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: chermain2020_dict (WGSL group 1, binding 2).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -61,6 +62,14 @@ struct FootprintAxes {
     float minor;
     metal::float2 axis;
 };
+struct AreaLight {
+    metal::packed_float3 center;
+    uint shape;
+    metal::packed_float3 ex;
+    float radius;
+    metal::packed_float3 ey;
+    float _pad;
+};
 struct Chermain2020Params {
     float log_density;
     uint levels;
@@ -71,7 +80,7 @@ struct Chermain2020Params {
     uint _pad0_;
     uint _pad1_;
 };
-struct type_8 {
+struct type_9 {
     metal::uint4 inner[16];
 };
 struct Ch20Cache {
@@ -124,8 +133,8 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
 };
-typedef GlintsSample type_12[1];
-typedef metal::float4 type_13[1];
+typedef GlintsSample type_13[1];
+typedef metal::float4 type_14[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -133,6 +142,11 @@ constant uint NDF_BECKMANN = 1u;
 constant uint DIFFUSE_LAMBERT = 0u;
 constant uint DIFFUSE_BURLEY = 1u;
 constant float COS_EPS = 0.0001;
+constant uint AREA_RECT = 0u;
+constant uint AREA_DISK = 1u;
+constant uint AREA_SPHERE = 2u;
+constant uint AREA_DISK_EDGES = 16u;
+constant float AREA_DISK_SCALE = 1.0130016;
 constant uint CH20_N_MARGINALS = 192u;
 constant float CH20_LAST_TEXEL = 63.0;
 constant uint CH20_DICT_LEVELS = 16u;
@@ -204,11 +218,11 @@ float alpha_tan(
 float erf_approx(
     float x
 ) {
-    float s_1 = metal::sign(x);
-    float a = metal::abs(x);
-    float t = 1.0 / (1.0 + (0.3275911 * a));
-    float poly = t * (0.2548296 + (t * (-0.28449672 + (t * (1.4214138 + (t * (-1.4531521 + (t * 1.0614054))))))));
-    return s_1 * (1.0 - (poly * metal::exp(-(a) * a)));
+    float s_2 = metal::sign(x);
+    float a_3 = metal::abs(x);
+    float t_1 = 1.0 / (1.0 + (0.3275911 * a_3));
+    float poly = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
+    return s_2 * (1.0 - (poly * metal::exp(-(a_3) * a_3)));
 }
 
 float lambda_ggx(
@@ -227,9 +241,9 @@ float lambda_beckmann(
     if (_e2 < 0.000001) {
         return 0.0;
     }
-    float a_1 = 1.0 / _e2;
-    float _e8 = erf_approx(a_1);
-    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_1) * a_1) / ((2.0 * a_1) * 1.7724539)), 0.0);
+    float a_4 = 1.0 / _e2;
+    float _e8 = erf_approx(a_4);
+    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_4) * a_4) / ((2.0 * a_4) * 1.7724539)), 0.0);
 }
 
 float smith_lambda(
@@ -269,9 +283,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_2 * c_2;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
+    float c_3 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_3 * c_3;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_3));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -397,16 +411,16 @@ FootprintAxes footprint_axes(
     if (jscale > 0.0) {
         metal::float2 dx = dx0_ / metal::float2(jscale);
         metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float a_5 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b_2 = (dx.x * dx.y) + (dy.x * dy.y);
         float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
+        float lmax = (0.5 * (a_5 + d_1)) + metal::sqrt(((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2));
         float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
         float sl = metal::sqrt(lmax);
         f.major = sl * jscale;
         f.minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b, lmax - a_2);
-        metal::float2 e2_ = metal::float2(lmax - d_1, b);
+        metal::float2 e1_ = metal::float2(b_2, lmax - a_5);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b_2);
         metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
         float el = metal::length(e_1);
         if (el > 0.000000000001) {
@@ -417,6 +431,342 @@ FootprintAxes footprint_axes(
     return _e94;
 }
 
+AreaLight area_facing(
+    AreaLight al
+) {
+    if (al.shape != AREA_SPHERE) {
+        return al;
+    }
+    float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
+    float d_2 = metal::sqrt(d2_);
+    float r_1 = metal::min(al.radius, 0.9999 * d_2);
+    metal::float3 w_6 = al.center / metal::float3(d_2);
+    metal::float3 c_4 = al.center * (1.0 - ((r_1 * r_1) / d2_));
+    float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_2;
+    metal::float3 a_6 = (metal::abs(w_6.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_1 = metal::normalize(metal::cross(a_6, w_6));
+    metal::float3 v_4 = metal::cross(u_1, w_6);
+    return AreaLight {c_4, AREA_DISK, u_1 * rs, rs, v_4 * rs, 0.0};
+}
+
+uint area_vertex_count(
+    AreaLight al_1
+) {
+    return (al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES;
+}
+
+metal::float3 area_vertex(
+    AreaLight al_2,
+    uint i
+) {
+    bool local_3 = {};
+    bool local_4 = {};
+    if (al_2.shape == AREA_RECT) {
+        if (!((i == 0u))) {
+            local_3 = i == 1u;
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = _e13 ? 1.0 : -1.0;
+        if (!((i == 1u))) {
+            local_4 = i == 2u;
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = _e25 ? 1.0 : -1.0;
+        return (al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey);
+    }
+    float t_2 = (6.2831855 * static_cast<float>(i)) / 16.0;
+    return al_2.center + (AREA_DISK_SCALE * ((metal::cos(t_2) * al_2.ex) + (metal::sin(t_2) * al_2.ey)));
+}
+
+bool area_faces_point(
+    AreaLight al_3
+) {
+    return metal::dot(al_3.center, metal::cross(al_3.ex, al_3.ey)) < 0.0;
+}
+
+float area_edge(
+    metal::float3 a,
+    metal::float3 b
+) {
+    metal::float3 c_5 = metal::cross(a, b);
+    float s_3 = metal::length(c_5);
+    if (s_3 < 0.000000000000000000000000000001) {
+        return 0.0;
+    }
+    return (metal::atan2(s_3, metal::dot(a, b)) * c_5.z) / s_3;
+}
+
+float area_poly_cos_integral(
+    AreaLight al_4,
+    metal::float3x3 t
+) {
+    float sum = 0.0;
+    metal::float3 exit_p = metal::float3(0.0);
+    metal::float3 entry_p = metal::float3(0.0);
+    uint crossings = 0u;
+    metal::float3 a_1 = {};
+    uint i_1 = 0u;
+    bool local_5 = {};
+    uint _e2 = area_vertex_count(al_4);
+    metal::float3 _e15 = area_vertex(al_4, _e2 - 1u);
+    a_1 = t * _e15;
+    uint2 loop_bound = uint2(4294967295u);
+    bool loop_init = true;
+    while(true) {
+        if (metal::all(loop_bound == uint2(0u))) { break; }
+        loop_bound -= uint2(loop_bound.y == 0u, 1u);
+        if (!loop_init) {
+            uint _e64 = i_1;
+            i_1 = _e64 + 1u;
+        }
+        loop_init = false;
+        uint _e20 = i_1;
+        if (_e20 < _e2) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            metal::float3 _e23 = area_vertex(al_4, _e22);
+            metal::float3 b_3 = t * _e23;
+            float _e26 = a_1.z;
+            bool a_up = _e26 >= 0.0;
+            bool b_up = b_3.z >= 0.0;
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                metal::float3 _e37 = a_1;
+                float _e38 = area_edge(_e37, b_3);
+                sum = _e36 + _e38;
+            } else {
+                if (a_up != b_up) {
+                    metal::float3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    metal::float3 x_4 = metal::mix(_e41, b_3, _e43 / (_e45 - b_3.z));
+                    metal::float3 xh = metal::float3(x_4.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        metal::float3 _e54 = a_1;
+                        float _e55 = area_edge(_e54, xh);
+                        sum = _e53 + _e55;
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        float _e58 = area_edge(xh, b_3);
+                        sum = _e57 + _e58;
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = _e60 + 1u;
+                }
+            }
+            a_1 = b_3;
+        }
+    }
+    uint _e66 = crossings;
+    if (_e66 >= 2u) {
+        float _e69 = sum;
+        metal::float3 _e70 = exit_p;
+        metal::float3 _e71 = entry_p;
+        float _e72 = area_edge(_e70, _e71);
+        sum = _e69 + _e72;
+    }
+    float _e74 = sum;
+    return 0.5 * metal::abs(_e74);
+}
+
+float area_form_factor(
+    AreaLight light
+) {
+    AreaLight _e1 = area_facing(light);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    float _e18 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(
+    metal::float3 a_2,
+    metal::float3 b_1,
+    metal::float3 c
+) {
+    float la = metal::length(a_2);
+    float lb = metal::length(b_1);
+    float lc = metal::length(c);
+    float num = metal::dot(a_2, metal::cross(b_1, c));
+    float den = ((((la * lb) * lc) + (metal::dot(a_2, b_1) * lc)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    return metal::abs(2.0 * metal::atan2(num, den));
+}
+
+float area_solid_angle(
+    AreaLight light_1
+) {
+    float s = 0.0;
+    uint i_2 = 1u;
+    AreaLight _e1 = area_facing(light_1);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    uint _e5 = area_vertex_count(_e1);
+    metal::float3 _e7 = area_vertex(_e1, 0u);
+    uint2 loop_bound_1 = uint2(4294967295u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = _e26 + 1u;
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if ((_e12 + 1u) < _e5) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            metal::float3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            metal::float3 _e22 = area_vertex(_e1, _e19 + 1u);
+            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = _e16 + _e23;
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+metal::float3 area_center_dir(
+    AreaLight al_5
+) {
+    float lc_1 = metal::length(al_5.center);
+    return (lc_1 > 0.000000000000000000000000000001) ? (al_5.center / metal::float3(lc_1)) : metal::float3(0.0, 0.0, 1.0);
+}
+
+metal::float3 area_karis_dir(
+    AreaLight al_6,
+    metal::float3 wo_3
+) {
+    metal::float3 p = {};
+    metal::float3 q = {};
+    float u = {};
+    float v_3 = {};
+    metal::float3 w_5 = {};
+    metal::float3 r_2 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center;
+    if (al_6.shape == AREA_SPHERE) {
+        float along = metal::dot(al_6.center, r_2);
+        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_6.center;
+        p = al_6.center + (to_ray * metal::clamp(al_6.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    } else {
+        metal::float3 nrm = metal::cross(al_6.ex, al_6.ey);
+        float den_1 = metal::dot(r_2, nrm);
+        q = al_6.center;
+        if (metal::abs(den_1) > 0.000000000000000000000000000001) {
+            float t_3 = metal::dot(al_6.center, nrm) / den_1;
+            if (t_3 > 0.0) {
+                q = r_2 * t_3;
+            }
+        }
+        float ex2_ = metal::max(metal::dot(al_6.ex, al_6.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_6.ey, al_6.ey), 0.000000000000000000000000000001);
+        metal::float3 _e56 = q;
+        u = metal::dot(_e56 - al_6.center, al_6.ex) / ex2_;
+        metal::float3 _e63 = q;
+        v_3 = metal::dot(_e63 - al_6.center, al_6.ey) / ey2_;
+        if (al_6.shape == AREA_RECT) {
+            float _e73 = u;
+            u = metal::clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = metal::clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = metal::length(metal::float2(_e81, _e82));
+            if (l > 1.0) {
+                float _e87 = u;
+                u = _e87 / l;
+                float _e89 = v_3;
+                v_3 = _e89 / l;
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = (al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey);
+    }
+    metal::float3 _e100 = p;
+    float l_1 = metal::length(_e100);
+    metal::float3 _e106 = p;
+    w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
+    float _e114 = w_5.z;
+    if (_e114 <= 0.0) {
+        metal::float3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    metal::float3 _e118 = w_5;
+    return _e118;
+}
+
+metal::float3 area_representative_dir(
+    AreaLight al_7,
+    metal::float3 wo_4,
+    metal::float2 alpha_10
+) {
+    metal::float3 _e3 = area_center_dir(al_7);
+    float _e4 = area_solid_angle(al_7);
+    float rho = metal::sqrt(_e4 * INV_PI);
+    float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
+    float s_4 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
+    if (s_4 <= 0.0) {
+        return _e3;
+    }
+    metal::float3 _e28 = area_karis_dir(al_7, wo_4);
+    metal::float3 w_7 = _e3 + (s_4 * (_e28 - _e3));
+    float l_2 = metal::length(w_7);
+    return (l_2 > 0.00000000000000000001) ? (w_7 / metal::float3(l_2)) : _e3;
+}
+
+metal::float3 area_smooth_specular(
+    AreaLight light_2,
+    metal::float3 wo_5,
+    metal::float2 alpha_11,
+    uint ndf_5,
+    metal::float3 f0_2
+) {
+    metal::float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    metal::float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    float _e7 = area_solid_angle(light_2);
+    return _e6 * _e7;
+}
+
+float area_point_weight(
+    AreaLight light_3,
+    metal::float3 integral,
+    metal::float3 lobe
+) {
+    float sl_1 = (lobe.x + lobe.y) + lobe.z;
+    if (!((sl_1 > 0.00000000000000000001))) {
+        float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
+}
+
 metal::float2 ch20_alpha(
     Material m_2
 ) {
@@ -424,9 +774,9 @@ metal::float2 ch20_alpha(
 }
 
 uint ch20_levels(
-    Chermain2020Params p
+    Chermain2020Params p_1
 ) {
-    return metal::clamp(p.levels, 1u, CH20_DICT_LEVELS);
+    return metal::clamp(p_1.levels, 1u, CH20_DICT_LEVELS);
 }
 
 bool ch20_ok(
@@ -436,22 +786,22 @@ bool ch20_ok(
 }
 
 Chermain2020Pixel chermain2020_prepare(
-    Chermain2020Params p_1,
-    GlintSurface s,
+    Chermain2020Params p_2,
+    GlintSurface s_1,
     Material m_3,
     thread Ch20Cache& ch20_cache
 ) {
     Chermain2020Pixel px = {};
-    bool local_3 = {};
-    bool local_4 = {};
-    bool local_5 = {};
+    bool local_6 = {};
+    bool local_7 = {};
+    bool local_8 = {};
     ch20_cache.ready = false;
     metal::float3 _e8 = material_f0_(m_3);
     px.f0_ = _e8;
     px.mode = CH20_MODE_SMOOTH;
-    px.uv = s.uv;
+    px.uv = s_1.uv;
     px.lod = 0.0;
-    px.seed = s.seed;
+    px.seed = s_1.seed;
     px.cov = metal::float3(0.0);
     metal::float2 _e21 = ch20_alpha(m_3);
     px.alpha = _e21;
@@ -460,31 +810,31 @@ Chermain2020Pixel chermain2020_prepare(
         Chermain2020Pixel _e27 = px;
         return _e27;
     }
-    px.smooth_scale = metal::clamp(p_1.relative_area, 0.0, 1.0);
-    metal::float2 ja = s.duv_dx;
-    metal::float2 jb = s.duv_dy;
-    bool _e36 = ch20_ok(s.duv_dx.x);
+    px.smooth_scale = metal::clamp(p_2.relative_area, 0.0, 1.0);
+    metal::float2 ja = s_1.duv_dx;
+    metal::float2 jb = s_1.duv_dy;
+    bool _e36 = ch20_ok(s_1.duv_dx.x);
     if (_e36) {
-        bool _e40 = ch20_ok(s.duv_dx.y);
-        local_3 = _e40;
+        bool _e40 = ch20_ok(s_1.duv_dx.y);
+        local_6 = _e40;
     } else {
-        local_3 = false;
+        local_6 = false;
     }
-    bool _e42 = local_3;
+    bool _e42 = local_6;
     if (_e42) {
-        bool _e46 = ch20_ok(s.duv_dy.x);
-        local_4 = _e46;
+        bool _e46 = ch20_ok(s_1.duv_dy.x);
+        local_7 = _e46;
     } else {
-        local_4 = false;
+        local_7 = false;
     }
-    bool _e48 = local_4;
+    bool _e48 = local_7;
     if (_e48) {
-        bool _e52 = ch20_ok(s.duv_dy.y);
-        local_5 = _e52;
+        bool _e52 = ch20_ok(s_1.duv_dy.y);
+        local_8 = _e52;
     } else {
-        local_5 = false;
+        local_8 = false;
     }
-    bool _e54 = local_5;
+    bool _e54 = local_8;
     if (!(_e54)) {
         Chermain2020Pixel _e56 = px;
         return _e56;
@@ -495,20 +845,20 @@ Chermain2020Pixel chermain2020_prepare(
         Chermain2020Pixel _e65 = px;
         return _e65;
     }
-    float minor = metal::max(_e60.minor, major / metal::max(p_1.max_anisotropy, 1.0));
+    float minor = metal::max(_e60.minor, major / metal::max(p_2.max_anisotropy, 1.0));
     metal::float2 e1_1 = _e60.axis;
     float mj2_ = major * major;
     float mn2_ = minor * minor;
     px.cov = metal::float3(((mj2_ * _e60.axis.x) * _e60.axis.x) + ((mn2_ * _e60.axis.y) * _e60.axis.y), ((mj2_ - mn2_) * _e60.axis.x) * _e60.axis.y, ((mj2_ * _e60.axis.y) * _e60.axis.y) + ((mn2_ * _e60.axis.x) * _e60.axis.x));
-    uint _e100 = ch20_levels(p_1);
+    uint _e100 = ch20_levels(p_2);
     float lod = metal::max(0.0, static_cast<float>(_e100 - 1u) + metal::log2(minor));
     bool _e108 = ch20_ok(lod);
     if (!(_e108)) {
         Chermain2020Pixel _e110 = px;
         return _e110;
     }
-    float level0_ = (p_1.log_density * CH20_INV_LN4_) - static_cast<float>(_e100 - 1u);
-    if (((level0_ + metal::floor(lod)) - (CH20_Z_MAX * metal::max(p_1.density_randomization, 0.0))) >= ((static_cast<float>(_e100) - 0.5) + 0.001)) {
+    float level0_ = (p_2.log_density * CH20_INV_LN4_) - static_cast<float>(_e100 - 1u);
+    if (((level0_ + metal::floor(lod)) - (CH20_Z_MAX * metal::max(p_2.density_randomization, 0.0))) >= ((static_cast<float>(_e100) - 0.5) + 0.001)) {
         Chermain2020Pixel _e132 = px;
         return _e132;
     }
@@ -520,20 +870,20 @@ Chermain2020Pixel chermain2020_prepare(
 
 float ch20_p22_beckmann(
     metal::float2 slope,
-    metal::float2 alpha_10
+    metal::float2 alpha_12
 ) {
-    metal::float2 t_1 = slope / alpha_10;
-    return metal::exp(-(metal::dot(t_1, t_1))) / ((PI * alpha_10.x) * alpha_10.y);
+    metal::float2 t_4 = slope / alpha_12;
+    return metal::exp(-(metal::dot(t_4, t_4))) / ((PI * alpha_12.x) * alpha_12.y);
 }
 
 Ch20Light ch20_light(
-    Chermain2020Params p_2,
-    metal::float2 alpha_11,
+    Chermain2020Params p_3,
+    metal::float2 alpha_13,
     metal::float2 slope_1
 ) {
     Ch20Light lt = {};
-    float x_max = (4.0 * p_2.dict_alpha) / CH20_SQRT2_;
-    lt.st = (slope_1 * (metal::float2(p_2.dict_alpha) / alpha_11)) * (CH20_LAST_TEXEL / x_max);
+    float x_max = (4.0 * p_3.dict_alpha) / CH20_SQRT2_;
+    lt.st = (slope_1 * (metal::float2(p_3.dict_alpha) / alpha_13)) * (CH20_LAST_TEXEL / x_max);
     metal::float2 _e19 = lt.st;
     metal::float2 _e21 = lt.st;
     lt.far = metal::dot(_e19, _e21) >= 8099.1743;
@@ -542,11 +892,11 @@ Ch20Light ch20_light(
 }
 
 float ch20_level_mean(
-    Chermain2020Params p_3,
+    Chermain2020Params p_4,
     uint k
 ) {
-    uint _e7 = ch20_levels(p_3);
-    return ((p_3.log_density * CH20_INV_LN4_) + static_cast<float>(k)) - static_cast<float>(_e7 - 1u);
+    uint _e7 = ch20_levels(p_4);
+    return ((p_4.log_density * CH20_INV_LN4_) + static_cast<float>(k)) - static_cast<float>(_e7 - 1u);
 }
 
 uint naga_f2u32(float value) {
@@ -559,10 +909,10 @@ float ch20_marginal(
     metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
     uint i0_ = naga_f2u32(f_1);
-    float w_5 = f_1 - static_cast<float>(i0_);
-    metal::float4 t_2 = chermain2020_dict.read(metal::uint2(metal::int2(static_cast<int>(i0_ >> 1u), static_cast<int>(row))), 0);
+    float w_8 = f_1 - static_cast<float>(i0_);
+    metal::float4 t_5 = chermain2020_dict.read(metal::uint2(metal::int2(static_cast<int>(i0_ >> 1u), static_cast<int>(row))), 0);
     bool odd = (i0_ & 1u) != 0u;
-    return metal::mix(odd ? t_2.y : t_2.x, odd ? t_2.z : t_2.y, w_5);
+    return metal::mix(odd ? t_5.y : t_5.x, odd ? t_5.z : t_5.y, w_8);
 }
 
 int naga_f2i32(float value) {
@@ -570,14 +920,14 @@ int naga_f2i32(float value) {
 }
 
 Ch20Level ch20_level(
-    Chermain2020Params p_4,
+    Chermain2020Params p_5,
     metal::float2 uv,
     metal::float3 cov,
     uint k_1
 ) {
     Ch20Level lv = {};
-    uint _e5 = ch20_levels(p_4);
-    float _e7 = ch20_level_mean(p_4, k_1);
+    uint _e5 = ch20_levels(p_5);
+    float _e7 = ch20_level_mean(p_5, k_1);
     lv.l_mean = _e7;
     lv.scale = 1u << metal::min(k_1, 31u);
     float cells_per_uv = metal::exp2(static_cast<float>(_e5 - 1u) - static_cast<float>(k_1));
@@ -613,10 +963,10 @@ metal::int2 ch20_row(
 
 float ch20_ewa(
     Ch20Level lv_2,
-    int i,
+    int i_3,
     int j_1
 ) {
-    float dx_1 = static_cast<float>(i) - lv_2.q.x;
+    float dx_1 = static_cast<float>(i_3) - lv_2.q.x;
     float dy_2 = static_cast<float>(j_1) - lv_2.q.y;
     float rr = (((lv_2.inv[0] * dx_1) * dx_1) + (((2.0 * lv_2.inv[1]) * dx_1) * dy_2)) + ((lv_2.inv[2] * dy_2) * dy_2);
     return metal::exp(-2.0 * rr) - 0.13533528;
@@ -625,23 +975,23 @@ float ch20_ewa(
 metal::uint3 ch20_cell_hash(
     uint seed,
     uint scale,
-    int i_1,
+    int i_4,
     int j_2
 ) {
-    metal::uint3 _e9 = pcg3d(metal::uint3(as_type<uint>(i_1) * scale, as_type<uint>(j_2) * scale, seed));
+    metal::uint3 _e9 = pcg3d(metal::uint3(as_type<uint>(i_4) * scale, as_type<uint>(j_2) * scale, seed));
     return _e9;
 }
 
 float ch20_cell_ld(
-    Chermain2020Params p_5,
+    Chermain2020Params p_6,
     metal::uint3 hv,
     float l_mean
 ) {
     float u1_ = (static_cast<float>(hv.y >> 8u) + 0.5) * 0.000000059604645;
     float _e17 = u32_to_unit(hv.z);
     float z = metal::clamp(metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e17), -4.0, CH20_Z_MAX);
-    uint _e32 = ch20_levels(p_5);
-    return metal::clamp(metal::floor((l_mean + (metal::max(p_5.density_randomization, 0.0) * z)) + 0.5), 0.0, static_cast<float>(_e32));
+    uint _e32 = ch20_levels(p_6);
+    return metal::clamp(metal::floor((l_mean + (metal::max(p_6.density_randomization, 0.0) * z)) + 0.5), 0.0, static_cast<float>(_e32));
 }
 
 uint naga_mod(uint lhs, uint rhs) {
@@ -664,17 +1014,17 @@ float ch20_cell_dict(
     metal::uint3 rot,
     metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
-    bool local_6 = {};
-    float c_3 = as_type<float>(rot.x);
+    bool local_9 = {};
+    float c_6 = as_type<float>(rot.x);
     float sn = as_type<float>(rot.y);
-    float fx = metal::abs((c_3 * st.x) + (sn * st.y));
-    float fy = metal::abs((-(sn) * st.x) + (c_3 * st.y));
+    float fx = metal::abs((c_6 * st.x) + (sn * st.y));
+    float fy = metal::abs((-(sn) * st.x) + (c_6 * st.y));
     if (!(!((fx < CH20_LAST_TEXEL)))) {
-        local_6 = !((fy < CH20_LAST_TEXEL));
+        local_9 = !((fy < CH20_LAST_TEXEL));
     } else {
-        local_6 = true;
+        local_9 = true;
     }
-    bool _e29 = local_6;
+    bool _e29 = local_9;
     if (_e29) {
         return 0.0;
     }
@@ -687,35 +1037,35 @@ float ch20_cell_dict(
 }
 
 void ch20_fill_level(
-    Chermain2020Params p_6,
+    Chermain2020Params p_7,
     Chermain2020Pixel px_1,
     uint k_2,
     float lw,
     uint slot,
-    thread type_8& ch20_cells,
+    thread type_9& ch20_cells,
     thread Ch20Cache& ch20_cache
 ) {
     float sum_w = 0.0;
     float beck = 0.0;
     uint count = 0u;
     int j_3 = {};
-    int i_2 = {};
-    uint c = {};
-    Ch20Level _e7 = ch20_level(p_6, px_1.uv, px_1.cov, k_2);
-    uint _e8 = ch20_levels(p_6);
+    int i_5 = {};
+    uint c_1 = {};
+    Ch20Level _e7 = ch20_level(p_7, px_1.uv, px_1.cov, k_2);
+    uint _e8 = ch20_levels(p_7);
     float nl = static_cast<float>(_e8);
     uint first = ch20_cache.n_cells;
     j_3 = _e7.j0_;
-    uint2 loop_bound = uint2(4294967295u);
-    bool loop_init = true;
+    uint2 loop_bound_2 = uint2(4294967295u);
+    bool loop_init_2 = true;
     while(true) {
-        if (metal::all(loop_bound == uint2(0u))) { break; }
-        loop_bound -= uint2(loop_bound.y == 0u, 1u);
-        if (!loop_init) {
+        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
             int _e97 = j_3;
             j_3 = as_type<int>(as_type<uint>(_e97) + as_type<uint>(1));
         }
-        loop_init = false;
+        loop_init_2 = false;
         int _e21 = j_3;
         if (_e21 <= _e7.j1_) {
         } else {
@@ -724,18 +1074,18 @@ void ch20_fill_level(
         {
             int _e24 = j_3;
             metal::int2 _e25 = ch20_row(_e7, _e24);
-            i_2 = _e25.x;
-            uint2 loop_bound_1 = uint2(4294967295u);
-            bool loop_init_1 = true;
+            i_5 = _e25.x;
+            uint2 loop_bound_3 = uint2(4294967295u);
+            bool loop_init_3 = true;
             while(true) {
-                if (metal::all(loop_bound_1 == uint2(0u))) { break; }
-                loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
-                if (!loop_init_1) {
-                    int _e94 = i_2;
-                    i_2 = as_type<int>(as_type<uint>(_e94) + as_type<uint>(1));
+                if (metal::all(loop_bound_3 == uint2(0u))) { break; }
+                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+                if (!loop_init_3) {
+                    int _e94 = i_5;
+                    i_5 = as_type<int>(as_type<uint>(_e94) + as_type<uint>(1));
                 }
-                loop_init_1 = false;
-                int _e28 = i_2;
+                loop_init_3 = false;
+                int _e28 = i_5;
                 if (_e28 <= _e25.y) {
                 } else {
                     break;
@@ -747,7 +1097,7 @@ void ch20_fill_level(
                     }
                     uint _e35 = count;
                     count = _e35 + 1u;
-                    int _e37 = i_2;
+                    int _e37 = i_5;
                     int _e38 = j_3;
                     float _e39 = ch20_ewa(_e7, _e37, _e38);
                     if (!((_e39 > 0.0))) {
@@ -755,14 +1105,14 @@ void ch20_fill_level(
                     }
                     float _e43 = sum_w;
                     sum_w = _e43 + _e39;
-                    int _e47 = i_2;
+                    int _e47 = i_5;
                     int _e48 = j_3;
                     metal::uint3 _e49 = ch20_cell_hash(px_1.seed, _e7.scale, _e47, _e48);
                     float _e51 = u32_to_unit(_e49.x);
-                    if (_e51 >= p_6.relative_area) {
+                    if (_e51 >= p_7.relative_area) {
                         continue;
                     }
-                    float _e55 = ch20_cell_ld(p_6, _e49, _e7.l_mean);
+                    float _e55 = ch20_cell_ld(p_7, _e49, _e7.l_mean);
                     if (_e55 >= nl) {
                         float _e57 = beck;
                         beck = _e57 + _e39;
@@ -781,7 +1131,7 @@ void ch20_fill_level(
                         ch20_cache.rest_level = k_2;
                         int _e84 = j_3;
                         ch20_cache.rest_j = _e84;
-                        int _e87 = i_2;
+                        int _e87 = i_5;
                         ch20_cache.rest_i = _e87;
                         uint _e90 = count;
                         ch20_cache.rest_count = _e90 - 1u;
@@ -792,27 +1142,27 @@ void ch20_fill_level(
     }
     float _e99 = sum_w;
     float f_2 = lw / metal::max(_e99, 0.000000000000000000000000000001);
-    c = first;
-    uint2 loop_bound_2 = uint2(4294967295u);
-    bool loop_init_2 = true;
+    c_1 = first;
+    uint2 loop_bound_4 = uint2(4294967295u);
+    bool loop_init_4 = true;
     while(true) {
-        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
-            uint _e127 = c;
-            c = _e127 + 1u;
+        if (metal::all(loop_bound_4 == uint2(0u))) { break; }
+        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+        if (!loop_init_4) {
+            uint _e127 = c_1;
+            c_1 = _e127 + 1u;
         }
-        loop_init_2 = false;
-        uint _e104 = c;
+        loop_init_4 = false;
+        uint _e104 = c_1;
         uint _e107 = ch20_cache.n_cells;
         if (_e104 < _e107) {
         } else {
             break;
         }
         {
-            uint _e110 = c;
+            uint _e110 = c_1;
             metal::uint4 e_2 = ch20_cells.inner[metal::min(_e110, 15u)];
-            uint _e116 = c;
+            uint _e116 = c_1;
             ch20_cells.inner[metal::min(_e116, 15u)] = metal::uint4(as_type<uint>(as_type<float>(e_2.x) * f_2), e_2.yzw);
         }
     }
@@ -824,19 +1174,19 @@ void ch20_fill_level(
 }
 
 void ch20_fill(
-    Chermain2020Params p_7,
+    Chermain2020Params p_8,
     Chermain2020Pixel px_2,
-    thread type_8& ch20_cells,
+    thread type_9& ch20_cells,
     thread Ch20Cache& ch20_cache
 ) {
     ch20_cache = Ch20Cache {true, {}, 0u, 0.0, 4294967295u, 0, 0, 0u, {}, metal::float2(0.0)};
     float k0_ = metal::floor(px_2.lod);
     float lw_1 = px_2.lod - k0_;
     if (lw_1 < 1.0) {
-        ch20_fill_level(p_7, px_2, naga_f2u32(k0_), 1.0 - lw_1, 0u, ch20_cells, ch20_cache);
+        ch20_fill_level(p_8, px_2, naga_f2u32(k0_), 1.0 - lw_1, 0u, ch20_cells, ch20_cache);
     }
     if (lw_1 > 0.0) {
-        ch20_fill_level(p_7, px_2, naga_f2u32(k0_) + 1u, lw_1, 1u, ch20_cells, ch20_cache);
+        ch20_fill_level(p_8, px_2, naga_f2u32(k0_) + 1u, lw_1, 1u, ch20_cells, ch20_cache);
         return;
     } else {
         return;
@@ -844,7 +1194,7 @@ void ch20_fill(
 }
 
 float ch20_rest_level(
-    Chermain2020Params p_8,
+    Chermain2020Params p_9,
     Chermain2020Pixel px_3,
     uint k_3,
     metal::float2 st_1,
@@ -853,25 +1203,25 @@ float ch20_rest_level(
     uint count_start,
     metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
-    float sum = 0.0;
+    float sum_1 = 0.0;
     uint count_1 = {};
     int j_4 = {};
-    int i_3 = {};
-    Ch20Level _e9 = ch20_level(p_8, px_3.uv, px_3.cov, k_3);
-    uint _e10 = ch20_levels(p_8);
+    int i_6 = {};
+    Ch20Level _e9 = ch20_level(p_9, px_3.uv, px_3.cov, k_3);
+    uint _e10 = ch20_levels(p_9);
     float nl_1 = static_cast<float>(_e10);
     count_1 = count_start;
     j_4 = metal::max(j_start, _e9.j0_);
-    uint2 loop_bound_3 = uint2(4294967295u);
-    bool loop_init_3 = true;
+    uint2 loop_bound_5 = uint2(4294967295u);
+    bool loop_init_5 = true;
     while(true) {
-        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
-        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-        if (!loop_init_3) {
+        if (metal::all(loop_bound_5 == uint2(0u))) { break; }
+        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+        if (!loop_init_5) {
             int _e65 = j_4;
             j_4 = as_type<int>(as_type<uint>(_e65) + as_type<uint>(1));
         }
-        loop_init_3 = false;
+        loop_init_5 = false;
         int _e18 = j_4;
         if (_e18 <= _e9.j1_) {
         } else {
@@ -880,23 +1230,23 @@ float ch20_rest_level(
         {
             int _e21 = j_4;
             metal::int2 _e22 = ch20_row(_e9, _e21);
-            i_3 = _e22.x;
+            i_6 = _e22.x;
             int _e25 = j_4;
             if (_e25 == j_start) {
-                int _e27 = i_3;
-                i_3 = metal::max(_e27, i_start);
+                int _e27 = i_6;
+                i_6 = metal::max(_e27, i_start);
             }
-            uint2 loop_bound_4 = uint2(4294967295u);
-            bool loop_init_4 = true;
+            uint2 loop_bound_6 = uint2(4294967295u);
+            bool loop_init_6 = true;
             while(true) {
-                if (metal::all(loop_bound_4 == uint2(0u))) { break; }
-                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-                if (!loop_init_4) {
-                    int _e62 = i_3;
-                    i_3 = as_type<int>(as_type<uint>(_e62) + as_type<uint>(1));
+                if (metal::all(loop_bound_6 == uint2(0u))) { break; }
+                loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                if (!loop_init_6) {
+                    int _e62 = i_6;
+                    i_6 = as_type<int>(as_type<uint>(_e62) + as_type<uint>(1));
                 }
-                loop_init_4 = false;
-                int _e29 = i_3;
+                loop_init_6 = false;
+                int _e29 = i_6;
                 if (_e29 <= _e22.y) {
                 } else {
                     break;
@@ -908,110 +1258,110 @@ float ch20_rest_level(
                     }
                     uint _e36 = count_1;
                     count_1 = _e36 + 1u;
-                    int _e38 = i_3;
+                    int _e38 = i_6;
                     int _e39 = j_4;
                     float _e40 = ch20_ewa(_e9, _e38, _e39);
                     if (!((_e40 > 0.0))) {
                         continue;
                     }
-                    int _e46 = i_3;
+                    int _e46 = i_6;
                     int _e47 = j_4;
                     metal::uint3 _e48 = ch20_cell_hash(px_3.seed, _e9.scale, _e46, _e47);
                     float _e50 = u32_to_unit(_e48.x);
-                    if (_e50 >= p_8.relative_area) {
+                    if (_e50 >= p_9.relative_area) {
                         continue;
                     }
-                    float _e54 = ch20_cell_ld(p_8, _e48, _e9.l_mean);
+                    float _e54 = ch20_cell_ld(p_9, _e48, _e9.l_mean);
                     if (_e54 >= nl_1) {
                         continue;
                     }
-                    float _e56 = sum;
+                    float _e56 = sum_1;
                     metal::uint3 _e57 = ch20_cell_rotation(_e48, _e54);
                     float _e58 = ch20_cell_dict(st_1, _e57, chermain2020_dict);
-                    sum = _e56 + (_e40 * _e58);
+                    sum_1 = _e56 + (_e40 * _e58);
                 }
             }
         }
     }
-    float _e67 = sum;
+    float _e67 = sum_1;
     return _e67;
 }
 
 metal::float3 chermain2020_eval(
-    Chermain2020Params p_9,
+    Chermain2020Params p_10,
     Chermain2020Pixel px_4,
     Material m_4,
     metal::float3 wi_3,
-    metal::float3 wo_3,
+    metal::float3 wo_6,
     metal::texture2d<float, metal::access::sample> chermain2020_dict,
-    thread type_8& ch20_cells,
+    thread type_9& ch20_cells,
     thread Ch20Cache& ch20_cache
 ) {
-    bool local_7 = {};
-    bool local_8 = {};
-    bool local_9 = {};
-    metal::float2 ab = {};
-    uint c_1 = 0u;
     bool local_10 = {};
     bool local_11 = {};
+    bool local_12 = {};
+    metal::float2 ab = {};
+    uint c_2 = 0u;
+    bool local_13 = {};
+    bool local_14 = {};
     float p22_ = {};
     if (!((wi_3.z <= 0.0))) {
-        local_7 = wo_3.z <= 0.0;
+        local_10 = wo_6.z <= 0.0;
     } else {
-        local_7 = true;
+        local_10 = true;
     }
-    bool _e15 = local_7;
+    bool _e15 = local_10;
     if (_e15) {
         return metal::float3(0.0);
     }
-    metal::float2 alpha_12 = px_4.alpha;
+    metal::float2 alpha_14 = px_4.alpha;
     if (px_4.mode == CH20_MODE_SMOOTH) {
-        metal::float3 _e24 = microfacet_specular_cos(wi_3, wo_3, alpha_12, NDF_BECKMANN, px_4.f0_);
+        metal::float3 _e24 = microfacet_specular_cos(wi_3, wo_6, alpha_14, NDF_BECKMANN, px_4.f0_);
         return _e24 * px_4.smooth_scale;
     }
-    metal::float3 h_5 = metal::normalize(wi_3 + wo_3);
+    metal::float3 h_5 = metal::normalize(wi_3 + wo_6);
     if (!(!((h_5.z > 0.0001)))) {
-        local_8 = metal::dot(wi_3, h_5) <= 0.0;
+        local_11 = metal::dot(wi_3, h_5) <= 0.0;
     } else {
-        local_8 = true;
+        local_11 = true;
     }
-    bool _e40 = local_8;
+    bool _e40 = local_11;
     if (!(_e40)) {
-        local_9 = metal::dot(wo_3, h_5) <= 0.0;
+        local_12 = metal::dot(wo_6, h_5) <= 0.0;
     } else {
-        local_9 = true;
+        local_12 = true;
     }
-    bool _e48 = local_9;
+    bool _e48 = local_12;
     if (_e48) {
         return metal::float3(0.0);
     }
     metal::float2 slope_2 = -(h_5.xy) / metal::float2(h_5.z);
-    Ch20Light _e56 = ch20_light(p_9, alpha_12, slope_2);
+    Ch20Light _e56 = ch20_light(p_10, alpha_14, slope_2);
     bool _e59 = ch20_cache.ready;
     if (!(_e59)) {
-        ch20_fill(p_9, px_4, ch20_cells, ch20_cache);
+        ch20_fill(p_10, px_4, ch20_cells, ch20_cache);
     }
     float _e63 = ch20_cache.beckmann;
     ab = metal::float2(0.0, _e63);
     if (!(_e56.far)) {
-        uint2 loop_bound_5 = uint2(4294967295u);
-        bool loop_init_5 = true;
+        uint2 loop_bound_7 = uint2(4294967295u);
+        bool loop_init_7 = true;
         while(true) {
-            if (metal::all(loop_bound_5 == uint2(0u))) { break; }
-            loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-            if (!loop_init_5) {
-                uint _e92 = c_1;
-                c_1 = _e92 + 1u;
+            if (metal::all(loop_bound_7 == uint2(0u))) { break; }
+            loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+            if (!loop_init_7) {
+                uint _e92 = c_2;
+                c_2 = _e92 + 1u;
             }
-            loop_init_5 = false;
-            uint _e71 = c_1;
+            loop_init_7 = false;
+            uint _e71 = c_2;
             uint _e74 = ch20_cache.n_cells;
             if (_e71 < _e74) {
             } else {
                 break;
             }
             {
-                uint _e77 = c_1;
+                uint _e77 = c_2;
                 metal::uint4 e_3 = ch20_cells.inner[metal::min(_e77, 15u)];
                 float _e83 = ab.x;
                 float _e88 = ch20_cell_dict(_e56.st, e_3.yzw, chermain2020_dict);
@@ -1023,17 +1373,17 @@ metal::float3 chermain2020_eval(
             uint k0_1 = naga_f2u32(metal::floor(px_4.lod));
             uint slot_1 = metal::min(cache.rest_level - k0_1, 1u);
             float _e107 = ab.x;
-            float _e115 = ch20_rest_level(p_9, px_4, cache.rest_level, _e56.st, cache.rest_j, cache.rest_i, cache.rest_count, chermain2020_dict);
+            float _e115 = ch20_rest_level(p_10, px_4, cache.rest_level, _e56.st, cache.rest_j, cache.rest_i, cache.rest_count, chermain2020_dict);
             ab.x = _e107 + (cache.level_scale[slot_1] * _e115);
             if (slot_1 == 0u) {
-                local_10 = (px_4.lod - metal::floor(px_4.lod)) > 0.0;
+                local_13 = (px_4.lod - metal::floor(px_4.lod)) > 0.0;
             } else {
-                local_10 = false;
+                local_13 = false;
             }
-            bool _e129 = local_10;
+            bool _e129 = local_13;
             if (_e129) {
                 float _e131 = ab.x;
-                float _e140 = ch20_rest_level(p_9, px_4, k0_1 + 1u, _e56.st, CH20_ROW_MIN, CH20_ROW_MIN, 0u, chermain2020_dict);
+                float _e140 = ch20_rest_level(p_10, px_4, k0_1 + 1u, _e56.st, CH20_ROW_MIN, CH20_ROW_MIN, 0u, chermain2020_dict);
                 ab.x = _e131 + (cache.level_scale.y * _e140);
             }
         }
@@ -1041,30 +1391,30 @@ metal::float3 chermain2020_eval(
     float _e144 = ab.x;
     if (!((_e144 > 0.0))) {
         float _e151 = ab.y;
-        local_11 = _e151 > 0.0;
+        local_14 = _e151 > 0.0;
     } else {
-        local_11 = true;
+        local_14 = true;
     }
-    bool _e155 = local_11;
+    bool _e155 = local_14;
     if (!(_e155)) {
         return metal::float3(0.0);
     }
     float _e160 = ab.x;
-    p22_ = _e160 * ((p_9.dict_alpha * p_9.dict_alpha) / (px_4.alpha.x * px_4.alpha.y));
+    p22_ = _e160 * ((p_10.dict_alpha * p_10.dict_alpha) / (px_4.alpha.x * px_4.alpha.y));
     float _e171 = ab.y;
     if (_e171 > 0.0) {
         float _e174 = p22_;
         float _e176 = ab.y;
-        float _e177 = ch20_p22_beckmann(slope_2, alpha_12);
+        float _e177 = ch20_p22_beckmann(slope_2, alpha_14);
         p22_ = _e174 + (_e176 * _e177);
     }
     float c2_2 = h_5.z * h_5.z;
     float _e183 = p22_;
-    float d_2 = _e183 / (c2_2 * c2_2);
-    float _e187 = smith_g2_(wi_3, wo_3, alpha_12, NDF_BECKMANN);
+    float d_3 = _e183 / (c2_2 * c2_2);
+    float _e187 = smith_g2_(wi_3, wo_6, alpha_14, NDF_BECKMANN);
     metal::float3 _e190 = fresnel_schlick(px_4.f0_, metal::dot(wi_3, h_5));
-    metal::float3 r_1 = _e190 * ((d_2 * _e187) / (4.0 * metal::max(wo_3.z, COS_EPS)));
-    return metal::select(metal::float3(0.0), r_1, (r_1 >= metal::float3(0.0)) & (r_1 < metal::float3(1000000000000000000000000000000.0)));
+    metal::float3 r_3 = _e190 * ((d_3 * _e187) / (4.0 * metal::max(wo_6.z, COS_EPS)));
+    return metal::select(metal::float3(0.0), r_3, (r_3 >= metal::float3(0.0)) & (r_3 < metal::float3(1000000000000000000000000000000.0)));
 }
 
 struct glints_kernelInput {
@@ -1072,18 +1422,18 @@ struct glints_kernelInput {
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
 , metal::texture2d<float, metal::access::sample> chermain2020_dict [[texture(0)]]
-, device type_12 const& glints_samples [[buffer(0)]]
-, device type_13& glints_results [[buffer(1)]]
+, device type_13 const& glints_samples [[buffer(0)]]
+, device type_14& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Chermain2020Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
-    type_8 ch20_cells = {};
+    type_9 ch20_cells = {};
     Ch20Cache ch20_cache = {};
     bool local = {};
-    uint i_4 = id.x;
-    if (!((i_4 >= (1 + (_buffer_sizes.size4 - 0 - 16) / 16)))) {
-        local = i_4 >= (1 + (_buffer_sizes.size3 - 0 - 160) / 160);
+    uint i_7 = id.x;
+    if (!((i_7 >= (1 + (_buffer_sizes.size4 - 0 - 16) / 16)))) {
+        local = i_7 >= (1 + (_buffer_sizes.size3 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -1091,14 +1441,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q = glints_samples[i_4];
-    GlintSurface s_2 = GlintSurface {q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, {}, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz, q.duv_dy_dist_seed.z, as_type<uint>(q.duv_dy_dist_seed.w), {}, q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz};
+    GlintsSample q_1 = glints_samples[i_7];
+    GlintSurface s_5 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz};
     Chermain2020Params _e43 = glints_params;
     Material _e45 = glints_material;
-    Chermain2020Pixel _e46 = chermain2020_prepare(_e43, s_2, _e45, ch20_cache);
+    Chermain2020Pixel _e46 = chermain2020_prepare(_e43, s_5, _e45, ch20_cache);
     Chermain2020Params _e50 = glints_params;
     Material _e52 = glints_material;
-    metal::float3 _e57 = chermain2020_eval(_e50, _e46, _e52, q.wi.xyz, q.wo.xyz, chermain2020_dict, ch20_cells, ch20_cache);
-    glints_results[i_4] = metal::float4(_e57, 1.0);
+    metal::float3 _e57 = chermain2020_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz, chermain2020_dict, ch20_cells, ch20_cache);
+    glints_results[i_7] = metal::float4(_e57, 1.0);
     return;
 }

@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
@@ -57,6 +58,14 @@ struct FootprintAxes {
     float minor;
     vec2 axis;
 };
+struct AreaLight {
+    vec3 center;
+    uint shape;
+    vec3 ex;
+    float radius;
+    vec3 ey;
+    float _pad;
+};
 struct Deliot2023Params {
     float screen_space_scale;
     float log_microfacet_density;
@@ -90,6 +99,11 @@ const uint NDF_BECKMANN = 1u;
 const uint DIFFUSE_LAMBERT = 0u;
 const uint DIFFUSE_BURLEY = 1u;
 const float COS_EPS = 0.0001;
+const uint AREA_RECT = 0u;
+const uint AREA_DISK = 1u;
+const uint AREA_SPHERE = 2u;
+const uint AREA_DISK_EDGES = 16u;
+const float AREA_DISK_SCALE = 1.0130016;
 const float DELIOT2023_LOG_DENSITY_MIN = 0.0;
 const float DELIOT2023_LOG_DENSITY_MAX = 50.0;
 const float DELIOT2023_LOD_MIN = -24.0;
@@ -107,9 +121,9 @@ const float DELIOT2023_TWO_INV_SQRT3_ = 1.1547005;
 layout(binding = DELIOT2023_NOISE_BINDING) uniform usampler2D deliot2023_noise;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
-layout(std430, binding = 0) readonly buffer type_15_block_0Compute { GlintsSample glints_samples[]; };
+layout(std430, binding = 0) readonly buffer type_16_block_0Compute { GlintsSample glints_samples[]; };
 
-layout(std430, binding = 1) buffer type_16_block_1Compute { vec4 glints_results[]; };
+layout(std430, binding = 1) buffer type_17_block_1Compute { vec4 glints_results[]; };
 
 layout(std140, binding = 2) uniform Material_block_2Compute { Material glints_material; };
 
@@ -156,11 +170,11 @@ float alpha_tan(vec3 w, vec2 alpha_3) {
 }
 
 float erf_approx(float x) {
-    float s_2 = sign(x);
-    float a = abs(x);
-    float t = (1.0 / (1.0 + (0.3275911 * a)));
-    float poly = (t * (0.2548296 + (t * (-0.28449672 + (t * (1.4214138 + (t * (-1.4531521 + (t * 1.0614054)))))))));
-    return (s_2 * (1.0 - (poly * exp((-(a) * a)))));
+    float s_3 = sign(x);
+    float a_3 = abs(x);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
+    float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
+    return (s_3 * (1.0 - (poly * exp((-(a_3) * a_3)))));
 }
 
 float lambda_ggx(vec3 w_1, vec2 alpha_4) {
@@ -173,9 +187,9 @@ float lambda_beckmann(vec3 w_2, vec2 alpha_5) {
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_1 = (1.0 / _e2);
-    float _e8 = erf_approx(a_1);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_1) * a_1)) / ((2.0 * a_1) * 1.7724539))), 0.0);
+    float a_4 = (1.0 / _e2);
+    float _e8 = erf_approx(a_4);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(vec3 w_3, vec2 alpha_6, uint ndf_1) {
@@ -199,9 +213,9 @@ float smith_g1_(vec3 w_4, vec2 alpha_8, uint ndf_3) {
 }
 
 vec3 fresnel_schlick(vec3 f0_, float cos_theta) {
-    float c_1 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_1 * c_1);
-    return (f0_ + ((vec3(1.0) - f0_) * ((c2_1 * c2_1) * c_1)));
+    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_2 * c_2);
+    return (f0_ + ((vec3(1.0) - f0_) * ((c2_1 * c2_1) * c_2)));
 }
 
 vec3 microfacet_specular_cos(vec3 wi_1, vec3 wo_1, vec2 alpha_9, uint ndf_4, vec3 f0_1) {
@@ -305,16 +319,16 @@ FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
     if ((jscale > 0.0)) {
         vec2 dx = (dx0_ / vec2(jscale));
         vec2 dy = (dy0_ / vec2(jscale));
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_5 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_2 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float lmax = ((0.5 * (a_5 + d_1)) + sqrt((((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2))));
         float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det / sl) * jscale);
-        vec2 e1_ = vec2(b, (lmax - a_2));
-        vec2 e2_ = vec2((lmax - d_1), b);
+        vec2 e1_ = vec2(b_2, (lmax - a_5));
+        vec2 e2_ = vec2((lmax - d_1), b_2);
         vec2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
         float el = length(e_1);
         if ((el > 1e-12)) {
@@ -325,11 +339,299 @@ FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
     return _e94;
 }
 
-float deliot2023_log1m(float p) {
-    if ((p < 0.01)) {
-        return (-(p) * (1.0 + (p * (0.5 + (p * (0.33333334 + (p * 0.25)))))));
+AreaLight area_facing(AreaLight al) {
+    if ((al.shape != AREA_SPHERE)) {
+        return al;
     }
-    return log((1.0 - p));
+    float d2_ = max(dot(al.center, al.center), 1e-30);
+    float d_2 = sqrt(d2_);
+    float r_1 = min(al.radius, (0.9999 * d_2));
+    vec3 w_6 = (al.center / vec3(d_2));
+    vec3 c_3 = (al.center * (1.0 - ((r_1 * r_1) / d2_)));
+    float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
+    vec3 a_6 = ((abs(w_6.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
+    vec3 u_2 = normalize(cross(a_6, w_6));
+    vec3 v_5 = cross(u_2, w_6);
+    return AreaLight(c_3, AREA_DISK, (u_2 * rs), rs, (v_5 * rs), 0.0);
+}
+
+uint area_vertex_count(AreaLight al_1) {
+    return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
+}
+
+vec3 area_vertex(AreaLight al_2, uint i) {
+    bool local_3 = false;
+    bool local_4 = false;
+    if ((al_2.shape == AREA_RECT)) {
+        if (!((i == 0u))) {
+            local_3 = (i == 1u);
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = (_e13 ? 1.0 : -1.0);
+        if (!((i == 1u))) {
+            local_4 = (i == 2u);
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = (_e25 ? 1.0 : -1.0);
+        return ((al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+    }
+    float t_2 = ((6.2831855 * float(i)) / 16.0);
+    return (al_2.center + (AREA_DISK_SCALE * ((cos(t_2) * al_2.ex) + (sin(t_2) * al_2.ey))));
+}
+
+bool area_faces_point(AreaLight al_3) {
+    return (dot(al_3.center, cross(al_3.ex, al_3.ey)) < 0.0);
+}
+
+float area_edge(vec3 a, vec3 b) {
+    vec3 c_4 = cross(a, b);
+    float s_4 = length(c_4);
+    if ((s_4 < 1e-30)) {
+        return 0.0;
+    }
+    return ((atan(s_4, dot(a, b)) * c_4.z) / s_4);
+}
+
+float area_poly_cos_integral(AreaLight al_4, mat3x3 t) {
+    float sum = 0.0;
+    vec3 exit_p = vec3(0.0);
+    vec3 entry_p = vec3(0.0);
+    uint crossings = 0u;
+    vec3 a_1 = vec3(0.0);
+    uint i_1 = 0u;
+    bool local_5 = false;
+    uint _e2 = area_vertex_count(al_4);
+    vec3 _e15 = area_vertex(al_4, (_e2 - 1u));
+    a_1 = (t * _e15);
+    bool loop_init = true;
+    while(true) {
+        if (!loop_init) {
+            uint _e64 = i_1;
+            i_1 = (_e64 + 1u);
+        }
+        loop_init = false;
+        uint _e20 = i_1;
+        if ((_e20 < _e2)) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            vec3 _e23 = area_vertex(al_4, _e22);
+            vec3 b_3 = (t * _e23);
+            float _e26 = a_1.z;
+            bool a_up = (_e26 >= 0.0);
+            bool b_up = (b_3.z >= 0.0);
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                vec3 _e37 = a_1;
+                float _e38 = area_edge(_e37, b_3);
+                sum = (_e36 + _e38);
+            } else {
+                if ((a_up != b_up)) {
+                    vec3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    vec3 x_4 = mix(_e41, b_3, (_e43 / (_e45 - b_3.z)));
+                    vec3 xh = vec3(x_4.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        vec3 _e54 = a_1;
+                        float _e55 = area_edge(_e54, xh);
+                        sum = (_e53 + _e55);
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        float _e58 = area_edge(xh, b_3);
+                        sum = (_e57 + _e58);
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = (_e60 + 1u);
+                }
+            }
+            a_1 = b_3;
+        }
+    }
+    uint _e66 = crossings;
+    if ((_e66 >= 2u)) {
+        float _e69 = sum;
+        vec3 _e70 = exit_p;
+        vec3 _e71 = entry_p;
+        float _e72 = area_edge(_e70, _e71);
+        sum = (_e69 + _e72);
+    }
+    float _e74 = sum;
+    return (0.5 * abs(_e74));
+}
+
+float area_form_factor(AreaLight light) {
+    AreaLight _e1 = area_facing(light);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    float _e18 = area_poly_cos_integral(_e1, mat3x3(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(vec3 a_2, vec3 b_1, vec3 c) {
+    float la = length(a_2);
+    float lb = length(b_1);
+    float lc = length(c);
+    float num = dot(a_2, cross(b_1, c));
+    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    return abs((2.0 * atan(num, den)));
+}
+
+float area_solid_angle(AreaLight light_1) {
+    float s = 0.0;
+    uint i_2 = 1u;
+    AreaLight _e1 = area_facing(light_1);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    uint _e5 = area_vertex_count(_e1);
+    vec3 _e7 = area_vertex(_e1, 0u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = (_e26 + 1u);
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if (((_e12 + 1u) < _e5)) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            vec3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            vec3 _e22 = area_vertex(_e1, (_e19 + 1u));
+            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = (_e16 + _e23);
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+vec3 area_center_dir(AreaLight al_5) {
+    float lc_1 = length(al_5.center);
+    return ((lc_1 > 1e-30) ? (al_5.center / vec3(lc_1)) : vec3(0.0, 0.0, 1.0));
+}
+
+vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
+    vec3 p = vec3(0.0);
+    vec3 q = vec3(0.0);
+    float u = 0.0;
+    float v_3 = 0.0;
+    vec3 w_5 = vec3(0.0);
+    vec3 r_2 = vec3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center;
+    if ((al_6.shape == AREA_SPHERE)) {
+        float along = dot(al_6.center, r_2);
+        vec3 to_ray = ((r_2 * max(along, 0.0)) - al_6.center);
+        p = (al_6.center + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    } else {
+        vec3 nrm = cross(al_6.ex, al_6.ey);
+        float den_1 = dot(r_2, nrm);
+        q = al_6.center;
+        if ((abs(den_1) > 1e-30)) {
+            float t_3 = (dot(al_6.center, nrm) / den_1);
+            if ((t_3 > 0.0)) {
+                q = (r_2 * t_3);
+            }
+        }
+        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
+        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        vec3 _e56 = q;
+        u = (dot((_e56 - al_6.center), al_6.ex) / ex2_);
+        vec3 _e63 = q;
+        v_3 = (dot((_e63 - al_6.center), al_6.ey) / ey2_);
+        if ((al_6.shape == AREA_RECT)) {
+            float _e73 = u;
+            u = clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = length(vec2(_e81, _e82));
+            if ((l > 1.0)) {
+                float _e87 = u;
+                u = (_e87 / l);
+                float _e89 = v_3;
+                v_3 = (_e89 / l);
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = ((al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+    }
+    vec3 _e100 = p;
+    float l_1 = length(_e100);
+    vec3 _e106 = p;
+    w_5 = ((l_1 > 1e-30) ? (_e106 / vec3(l_1)) : vec3(0.0, 0.0, 1.0));
+    float _e114 = w_5.z;
+    if ((_e114 <= 0.0)) {
+        vec3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    vec3 _e118 = w_5;
+    return _e118;
+}
+
+vec3 area_representative_dir(AreaLight al_7, vec3 wo_4, vec2 alpha_10) {
+    vec3 _e3 = area_center_dir(al_7);
+    float _e4 = area_solid_angle(al_7);
+    float rho = sqrt((_e4 * INV_PI));
+    float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
+    float s_5 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
+    if ((s_5 <= 0.0)) {
+        return _e3;
+    }
+    vec3 _e28 = area_karis_dir(al_7, wo_4);
+    vec3 w_7 = (_e3 + (s_5 * (_e28 - _e3)));
+    float l_2 = length(w_7);
+    return ((l_2 > 1e-20) ? (w_7 / vec3(l_2)) : _e3);
+}
+
+vec3 area_smooth_specular(AreaLight light_2, vec3 wo_5, vec2 alpha_11, uint ndf_5, vec3 f0_2) {
+    vec3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    vec3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    float _e7 = area_solid_angle(light_2);
+    return (_e6 * _e7);
+}
+
+float area_point_weight(AreaLight light_3, vec3 integral, vec3 lobe) {
+    float sl_1 = ((lobe.x + lobe.y) + lobe.z);
+    if (!((sl_1 > 1e-20))) {
+        float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
+float deliot2023_log1m(float p_1) {
+    if ((p_1 < 0.01)) {
+        return (-(p_1) * (1.0 + (p_1 * (0.5 + (p_1 * (0.33333334 + (p_1 * 0.25)))))));
+    }
+    return log((1.0 - p_1));
 }
 
 float deliot2023_expm1_(float x_2) {
@@ -339,25 +641,25 @@ float deliot2023_expm1_(float x_2) {
     return (exp(x_2) - 1.0);
 }
 
-float deliot2023_rectified_mean(float m_2, float s) {
-    bool local_3 = false;
-    if (!((s < 1e-12))) {
-        local_3 = (abs(m_2) > (8.0 * s));
+float deliot2023_rectified_mean(float m_2, float s_1) {
+    bool local_6 = false;
+    if (!((s_1 < 1e-12))) {
+        local_6 = (abs(m_2) > (8.0 * s_1));
     } else {
-        local_3 = true;
+        local_6 = true;
     }
-    bool _e12 = local_3;
+    bool _e12 = local_6;
     if (_e12) {
         return max(m_2, 0.0);
     }
-    float x_4 = (m_2 / s);
-    float e_2 = exp((-0.5 * min((x_4 * x_4), 200.0)));
+    float x_5 = (m_2 / s_1);
+    float e_2 = exp((-0.5 * min((x_5 * x_5), 200.0)));
     float pdf = (e_2 * 0.3989423);
-    float a_3 = (abs(x_4) * 0.70710677);
-    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
-    float poly_1 = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
-    float cdf = (0.5 * (1.0 + (sign(x_4) * (1.0 - (poly_1 * e_2)))));
-    return max(((s * pdf) + (m_2 * cdf)), 0.0);
+    float a_7 = (abs(x_5) * 0.70710677);
+    float t_4 = (1.0 / (1.0 + (0.3275911 * a_7)));
+    float poly_1 = (t_4 * (0.2548296 + (t_4 * (-0.28449672 + (t_4 * (1.4214138 + (t_4 * (-1.4531521 + (t_4 * 1.0614054)))))))));
+    float cdf = (0.5 * (1.0 + (sign(x_5) * (1.0 - (poly_1 * e_2)))));
+    return max(((s_1 * pdf) + (m_2 * cdf)), 0.0);
 }
 
 uint deliot2023_key(uint j, uint k) {
@@ -371,7 +673,7 @@ float deliot2023_angle(uint j_1, uint k_1) {
     return ((PI * float(k_1)) / float((4u << j_1)));
 }
 
-Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Material m_3) {
+Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Material m_3) {
     Deliot2023Pixel px = Deliot2023Pixel(vec4[12](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0)), 0.0);
     float theta = 0.0;
     uint tj[3] = uint[3](0u, 0u, 0u);
@@ -384,18 +686,18 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
     uint g = 0u;
     ivec2 ids[3] = ivec2[3](ivec2(0), ivec2(0), ivec2(0));
     vec3 bary = vec3(0.0);
-    uint v_3 = 0u;
+    uint v_4 = 0u;
     if ((m_3.glints == 0u)) {
         Deliot2023Pixel _e7 = px;
         return _e7;
     }
     float _e15 = ndf_eval(vec3(0.0, 0.0, 1.0), m_3.alpha, m_3.ndf);
     px.d_max = _e15;
-    FootprintAxes _e21 = footprint_axes(s_1.duv_dx, s_1.duv_dy, vec2(0.0, 1.0));
+    FootprintAxes _e21 = footprint_axes(s_2.duv_dx, s_2.duv_dy, vec2(0.0, 1.0));
     float major = _e21.major;
     float minor = _e21.minor;
     vec2 axis = _e21.axis;
-    float lod = clamp(log2(max((minor * p_1.screen_space_scale), 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
+    float lod = clamp(log2(max((minor * p_2.screen_space_scale), 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
     float lod0_ = floor(lod);
     float z = (lod - lod0_);
     float ratio = clamp((major / max(minor, 1e-30)), 1.0, DELIOT2023_MAX_RATIO);
@@ -409,41 +711,41 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
     float _e68 = theta;
     float turn = clamp((_e68 / PI), 0.0, 0.99999994);
     if ((j0_ == 0u)) {
-        float q = (turn * 8.0);
-        uint k_3 = (uint(floor(q)) % 8u);
-        float x_5 = (q - floor(q));
+        float q_1 = (turn * 8.0);
+        uint k_3 = (uint(floor(q_1)) % 8u);
+        float x_6 = (q_1 - floor(q_1));
         tj = uint[3](0u, 1u, 1u);
         tk = uint[3](0u, k_3, ((k_3 + 1u) % 8u));
-        tw = float[3]((1.0 - y_1), (y_1 * (1.0 - x_5)), (y_1 * x_5));
+        tw = float[3]((1.0 - y_1), (y_1 * (1.0 - x_6)), (y_1 * x_6));
     } else {
         uint n0_ = (4u << j0_);
-        float q_1 = (turn * float(n0_));
-        uint k0_ = (uint(floor(q_1)) % n0_);
-        float x_6 = (q_1 - floor(q_1));
+        float q_2 = (turn * float(n0_));
+        uint k0_ = (uint(floor(q_2)) % n0_);
+        float x_7 = (q_2 - floor(q_2));
         uint n1_ = (2u * n0_);
-        if ((x_6 <= (0.5 * y_1))) {
+        if ((x_7 <= (0.5 * y_1))) {
             tj = uint[3](j0_, (j0_ + 1u), (j0_ + 1u));
             tk = uint[3](k0_, (2u * k0_), ((2u * k0_) + 1u));
-            tw = float[3]((1.0 - y_1), (y_1 - (2.0 * x_6)), (2.0 * x_6));
+            tw = float[3]((1.0 - y_1), (y_1 - (2.0 * x_7)), (2.0 * x_7));
         } else {
-            if ((x_6 >= (1.0 - (0.5 * y_1)))) {
+            if ((x_7 >= (1.0 - (0.5 * y_1)))) {
                 tj = uint[3](j0_, (j0_ + 1u), (j0_ + 1u));
                 tk = uint[3](((k0_ + 1u) % n0_), (((2u * k0_) + 2u) % n1_), ((2u * k0_) + 1u));
-                tw = float[3]((1.0 - y_1), (y_1 - (2.0 * (1.0 - x_6))), (2.0 * (1.0 - x_6)));
+                tw = float[3]((1.0 - y_1), (y_1 - (2.0 * (1.0 - x_7))), (2.0 * (1.0 - x_7)));
             } else {
                 tj = uint[3](j0_, j0_, (j0_ + 1u));
                 tk = uint[3](k0_, ((k0_ + 1u) % n0_), ((2u * k0_) + 1u));
-                tw = float[3](max(((1.0 - x_6) - (0.5 * y_1)), 0.0), max((x_6 - (0.5 * y_1)), 0.0), y_1);
+                tw = float[3](max(((1.0 - x_7) - (0.5 * y_1)), 0.0), max((x_7 - (0.5 * y_1)), 0.0), y_1);
             }
         }
     }
-    bool loop_init = true;
+    bool loop_init_2 = true;
     while(true) {
-        if (!loop_init) {
+        if (!loop_init_2) {
             uint _e254 = it;
             it = (_e254 + 1u);
         }
-        loop_init = false;
+        loop_init_2 = false;
         uint _e199 = it;
         if ((_e199 < 3u)) {
         } else {
@@ -451,26 +753,26 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
         }
         {
             uint _e204 = it;
-            uint i = ((_e204 == 1u) ? 1u : 0u);
-            uint _e209 = tj[i];
-            uint _e211 = tk[i];
+            uint i_3 = ((_e204 == 1u) ? 1u : 0u);
+            uint _e209 = tj[i_3];
+            uint _e211 = tk[i_3];
             uint _e212 = deliot2023_key(_e209, _e211);
-            uint _e216 = tj[(i + 1u)];
-            uint _e220 = tk[(i + 1u)];
+            uint _e216 = tj[(i_3 + 1u)];
+            uint _e220 = tk[(i_3 + 1u)];
             uint _e221 = deliot2023_key(_e216, _e220);
             if ((_e212 > _e221)) {
-                uint sj = tj[i];
-                uint _e229 = tj[(i + 1u)];
-                tj[i] = _e229;
-                tj[(i + 1u)] = sj;
-                uint sk = tk[i];
-                uint _e239 = tk[(i + 1u)];
-                tk[i] = _e239;
-                tk[(i + 1u)] = sk;
-                float sw = tw[i];
-                float _e249 = tw[(i + 1u)];
-                tw[i] = _e249;
-                tw[(i + 1u)] = sw;
+                uint sj = tj[i_3];
+                uint _e229 = tj[(i_3 + 1u)];
+                tj[i_3] = _e229;
+                tj[(i_3 + 1u)] = sj;
+                uint sk = tk[i_3];
+                uint _e239 = tk[(i_3 + 1u)];
+                tk[i_3] = _e239;
+                tk[(i_3 + 1u)] = sk;
+                float sw = tw[i_3];
+                float _e249 = tw[(i_3 + 1u)];
+                tw[i_3] = _e249;
+                tw[(i_3 + 1u)] = sw;
             }
         }
     }
@@ -508,13 +810,13 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
         }
     }
     vec2 noise_size = vec2(uvec2(textureSize(deliot2023_noise, 0).xy));
-    bool loop_init_1 = true;
+    bool loop_init_3 = true;
     while(true) {
-        if (!loop_init_1) {
+        if (!loop_init_3) {
             uint _e530 = g;
             g = (_e530 + 1u);
         }
-        loop_init_1 = false;
+        loop_init_3 = false;
         uint _e330 = g;
         if ((_e330 < 4u)) {
         } else {
@@ -531,18 +833,18 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
             float level = gl[_e343];
             uint _e346 = g;
             float _e348 = gw[_e346];
-            float w_5 = max(_e348, 0.0);
-            if (!((w_5 > 0.0))) {
+            float w_8 = max(_e348, 0.0);
+            if (!((w_8 > 0.0))) {
                 continue;
             }
             float _e354 = deliot2023_angle(j_2, k_4);
-            float c_2 = cos(_e354);
+            float c_5 = cos(_e354);
             float sn = sin(_e354);
             float cell = exp2(level);
-            float r_1 = float((1u << j_2));
-            vec2 guv = (vec2(((c_2 * s_1.uv.x) + (sn * s_1.uv.y)), ((-(sn) * s_1.uv.x) + (c_2 * s_1.uv.y))) / vec2(cell, (cell * r_1)));
+            float r_3 = float((1u << j_2));
+            vec2 guv = (vec2(((c_5 * s_2.uv.x) + (sn * s_2.uv.y)), ((-(sn) * s_2.uv.x) + (c_5 * s_2.uv.y))) / vec2(cell, (cell * r_3)));
             uint _e382 = deliot2023_key(j_2, k_4);
-            uvec3 _e385 = pcg3d(uvec3(uint(int(level)), _e382, s_1.seed));
+            uvec3 _e385 = pcg3d(uvec3(uint(int(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
             vec2 sk_1 = vec2((guv.x - (DELIOT2023_INV_SQRT3_ * guv.y)), (DELIOT2023_TWO_INV_SQRT3_ * guv.y));
             vec2 base = floor(sk_1);
@@ -557,38 +859,38 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
                 ids = ivec2[3]((ib + ivec2(1, 1)), (ib + ivec2(0, 1)), (ib + ivec2(1, 0)));
                 bary = vec3(((f_1.x + f_1.y) - 1.0), (1.0 - f_1.x), (1.0 - f_1.y));
             }
-            float log_area = (-0.14384106 + (((2.0 * level) * 0.6931472) + log(r_1)));
-            v_3 = 0u;
-            bool loop_init_2 = true;
+            float log_area = (-0.14384106 + (((2.0 * level) * 0.6931472) + log(r_3)));
+            v_4 = 0u;
+            bool loop_init_4 = true;
             while(true) {
-                if (!loop_init_2) {
-                    uint _e527 = v_3;
-                    v_3 = (_e527 + 1u);
+                if (!loop_init_4) {
+                    uint _e527 = v_4;
+                    v_4 = (_e527 + 1u);
                 }
-                loop_init_2 = false;
-                uint _e460 = v_3;
+                loop_init_4 = false;
+                uint _e460 = v_4;
                 if ((_e460 < 3u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e463 = v_3;
+                    uint _e463 = v_4;
                     int _e466 = ids[_e463].x;
-                    uint _e468 = v_3;
+                    uint _e468 = v_4;
                     int _e471 = ids[_e468].y;
                     uvec3 _e474 = pcg3d(uvec3(uint(_e466), uint(_e471), gseed));
                     float _e476 = u32_to_unit(_e474.x);
                     float u1_ = (1.0 - _e476);
                     float _e480 = u32_to_unit(_e474.y);
                     float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e480)));
-                    float log_density = clamp((p_1.log_microfacet_density + (p_1.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
+                    float log_density = clamp((p_2.log_microfacet_density + (p_2.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
                     float n_1 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     vec2 off = ((vec2(float((_e474.z & 65535u)), float((_e474.z >> 16u))) * 1.5258789e-5) * noise_size);
                     uint _e515 = g;
-                    uint _e517 = v_3;
-                    uint _e521 = v_3;
+                    uint _e517 = v_4;
+                    uint _e521 = v_4;
                     float _e523 = bary[_e521];
-                    px.cells[((3u * _e515) + _e517)] = vec4((n_1 * w_5), (_e523 / n_1), off);
+                    px.cells[((3u * _e515) + _e517)] = vec4((n_1 * w_8), (_e523 / n_1), off);
                 }
             }
         }
@@ -597,33 +899,33 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
     return _e532;
 }
 
-vec4 deliot2023_counts(vec4 u, vec4 g_1, float n, float p_2, float log1m_p, bool unbiased) {
+vec4 deliot2023_counts(vec4 u_1, vec4 g_1, float n, float p_3, float log1m_p, bool unbiased) {
     float p1_ = 0.0;
     vec4 gate = vec4(0.0);
     float k_2 = 1.0;
     if ((n < 1.0)) {
-        p1_ = (n * p_2);
+        p1_ = (n * p_3);
     } else {
         float _e11 = deliot2023_expm1_((n * log1m_p));
         p1_ = -(_e11);
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_6 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
-    if ((w_6 > 1e-7)) {
+    float w_9 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
+    if ((w_9 > 1e-7)) {
         float _e33 = p1_;
-        gate = clamp(((vec4((_e33 + w_6)) - u) / vec4((2.0 * w_6))), vec4(0.0), vec4(1.0));
+        gate = clamp(((vec4((_e33 + w_9)) - u_1) / vec4((2.0 * w_9))), vec4(0.0), vec4(1.0));
     } else {
         float _e50 = p1_;
-        gate = mix(vec4(0.0), vec4(1.0), lessThan(u, vec4(_e50)));
+        gate = mix(vec4(0.0), vec4(1.0), lessThan(u_1, vec4(_e50)));
     }
     vec4 _e54 = gate;
     if (all(equal(_e54, vec4(0.0)))) {
         return vec4(0.0);
     }
     float rest = max((n - 1.0), 0.0);
-    float mu = (rest * p_2);
-    float sigma = sqrt(((rest * p_2) * (1.0 - p_2)));
+    float mu = (rest * p_3);
+    float sigma = sqrt(((rest * p_3) * (1.0 - p_3)));
     vec4 y_2 = clamp((vec4(mu) + (sigma * g_1)), vec4(0.0), vec4(rest));
     if (unbiased) {
         float _e80 = deliot2023_rectified_mean(mu, sigma);
@@ -631,35 +933,35 @@ vec4 deliot2023_counts(vec4 u, vec4 g_1, float n, float p_2, float log1m_p, bool
         float ey = max((_e80 - _e82), 0.0);
         float _e86 = p1_;
         float e_3 = (_e86 * (1.0 + ey));
-        k_2 = ((e_3 > 1e-30) ? ((n * p_2) / e_3) : 1.0);
+        k_2 = ((e_3 > 1e-30) ? ((n * p_3) / e_3) : 1.0);
     }
     vec4 _e96 = gate;
     float _e101 = k_2;
     return ((_e96 * (vec4(1.0) + y_2)) * _e101);
 }
 
-vec3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4, vec3 wi_3, vec3 wo_3) {
-    bool local_4 = false;
+vec3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_1, Material m_4, vec3 wi_3, vec3 wo_6) {
+    bool local_7 = false;
     vec4 cells[12] = vec4[12](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0));
-    float sum = 0.0;
-    uint c = 0u;
+    float sum_1 = 0.0;
+    uint c_1 = 0u;
     ivec2 texel = ivec2(0);
     if ((m_4.glints == 0u)) {
         vec3 _e10 = material_f0_(m_4);
-        vec3 _e11 = microfacet_specular_cos(wi_3, wo_3, m_4.alpha, m_4.ndf, _e10);
+        vec3 _e11 = microfacet_specular_cos(wi_3, wo_6, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_4 = (wo_3.z <= 0.0);
+        local_7 = (wo_6.z <= 0.0);
     } else {
-        local_4 = true;
+        local_7 = true;
     }
-    bool _e22 = local_4;
+    bool _e22 = local_7;
     if (_e22) {
         return vec3(0.0);
     }
-    vec3 h_5 = normalize((wi_3 + wo_3));
-    float rr = p_3.microfacet_roughness;
+    vec3 h_5 = normalize((wi_3 + wo_6));
+    float rr = p_4.microfacet_roughness;
     float d_max = px_1.d_max;
     float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
     float hit = clamp(((rr * _e31) / d_max), 0.0, rr);
@@ -669,24 +971,24 @@ vec3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4, v
     vec2 slope = (h_5.xy / vec2(rr));
     ivec2 size = ivec2(uvec2(textureSize(deliot2023_noise, 0).xy));
     bool pow2_ = all(equal((size & (size - ivec2(1))), ivec2(0)));
-    bool unbiased_1 = (p_3.unbiased_count != 0u);
+    bool unbiased_1 = (p_4.unbiased_count != 0u);
     float _e58 = deliot2023_log1m(hit);
     float gate_bound = (-2.004 * _e58);
     cells = px_1.cells;
-    bool loop_init_3 = true;
+    bool loop_init_5 = true;
     while(true) {
-        if (!loop_init_3) {
-            uint _e141 = c;
-            c = (_e141 + 1u);
+        if (!loop_init_5) {
+            uint _e141 = c_1;
+            c_1 = (_e141 + 1u);
         }
-        loop_init_3 = false;
-        uint _e67 = c;
+        loop_init_5 = false;
+        uint _e67 = c_1;
         if ((_e67 < 12u)) {
         } else {
             break;
         }
         {
-            uint _e70 = c;
+            uint _e70 = c_1;
             vec4 cell_1 = cells[_e70];
             if (!((cell_1.x > 0.0))) {
                 continue;
@@ -699,27 +1001,27 @@ vec3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4, v
                 texel = (((ivec2(sf) % size) + size) % size);
             }
             ivec2 _e93 = texel;
-            uvec4 t_2 = texelFetch(deliot2023_noise, _e93, 0);
-            vec2 q0_ = unpackHalf2x16(t_2.x);
-            vec2 q1_ = unpackHalf2x16(t_2.y);
-            vec2 q2_ = unpackHalf2x16(t_2.z);
-            vec2 q3_ = unpackHalf2x16(t_2.w);
-            vec4 u_1 = vec4(q0_.x, q1_.x, q2_.x, q3_.x);
-            if ((min(min(u_1.x, u_1.y), min(u_1.z, u_1.w)) >= (gate_bound * cell_1.x))) {
+            uvec4 t_5 = texelFetch(deliot2023_noise, _e93, 0);
+            vec2 q0_ = unpackHalf2x16(t_5.x);
+            vec2 q1_ = unpackHalf2x16(t_5.y);
+            vec2 q2_ = unpackHalf2x16(t_5.z);
+            vec2 q3_ = unpackHalf2x16(t_5.w);
+            vec4 u_3 = vec4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if ((min(min(u_3.x, u_3.y), min(u_3.z, u_3.w)) >= (gate_bound * cell_1.x))) {
                 continue;
             }
-            vec4 _e125 = deliot2023_counts(u_1, vec4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
-            float v_4 = mix(mix(_e125.x, _e125.z, st.x), mix(_e125.y, _e125.w, st.x), st.y);
-            float _e136 = sum;
-            sum = (_e136 + (cell_1.y * v_4));
+            vec4 _e125 = deliot2023_counts(u_3, vec4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
+            float v_6 = mix(mix(_e125.x, _e125.z, st.x), mix(_e125.y, _e125.w, st.x), st.y);
+            float _e136 = sum_1;
+            sum_1 = (_e136 + (cell_1.y * v_6));
         }
     }
-    float _e143 = sum;
+    float _e143 = sum_1;
     float d_glint = ((_e143 * d_max) / rr);
     vec3 _e146 = material_f0_(m_4);
     vec3 _e148 = fresnel_schlick(_e146, dot(wi_3, h_5));
-    float _e151 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
-    vec3 res = (_e148 * ((d_glint * _e151) / (4.0 * max(wo_3.z, COS_EPS))));
+    float _e151 = smith_g2_(wi_3, wo_6, m_4.alpha, m_4.ndf);
+    vec3 res = (_e148 * ((d_glint * _e151) / (4.0 * max(wo_6.z, COS_EPS))));
     bvec3 ok = bvec3(greaterThanEqual(res, vec3(0.0)).x && lessThan(res, vec3(1e30)).x, greaterThanEqual(res, vec3(0.0)).y && lessThan(res, vec3(1e30)).y, greaterThanEqual(res, vec3(0.0)).z && lessThan(res, vec3(1e30)).z);
     return mix(vec3(0.0), res, ok);
 }
@@ -728,9 +1030,9 @@ vec3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4, v
 void main() {
     uvec3 id = gl_GlobalInvocationID;
     bool local = false;
-    uint i_1 = id.x;
-    if (!((i_1 >= uint(glints_results.length())))) {
-        local = (i_1 >= uint(glints_samples.length()));
+    uint i_4 = id.x;
+    if (!((i_4 >= uint(glints_results.length())))) {
+        local = (i_4 >= uint(glints_samples.length()));
     } else {
         local = true;
     }
@@ -738,15 +1040,15 @@ void main() {
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = glints_samples[i_1];
-    GlintSurface s_3 = GlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, floatBitsToUint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz);
+    GlintsSample q_3 = glints_samples[i_4];
+    GlintSurface s_6 = GlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, floatBitsToUint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
     Deliot2023Params _e43 = glints_params;
     Material _e45 = glints_material;
-    Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_3, _e45);
+    Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_6, _e45);
     Deliot2023Params _e50 = glints_params;
     Material _e52 = glints_material;
-    vec3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results[i_1] = vec4(_e57, 1.0);
+    vec3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results[i_4] = vec4(_e57, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

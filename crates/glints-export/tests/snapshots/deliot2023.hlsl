@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -63,6 +64,15 @@ struct FootprintAxes {
     float2 axis;
 };
 
+struct AreaLight {
+    float3 center_;
+    uint shape;
+    float3 ex;
+    float radius;
+    float3 ey;
+    float _pad;
+};
+
 struct Deliot2023Params {
     float screen_space_scale;
     float log_microfacet_density;
@@ -102,6 +112,11 @@ static const uint NDF_BECKMANN = 1u;
 static const uint DIFFUSE_LAMBERT = 0u;
 static const uint DIFFUSE_BURLEY = 1u;
 static const float COS_EPS = 0.0001;
+static const uint AREA_RECT = 0u;
+static const uint AREA_DISK = 1u;
+static const uint AREA_SPHERE = 2u;
+static const uint AREA_DISK_EDGES = 16u;
+static const float AREA_DISK_SCALE = 1.0130016;
 static const float DELIOT2023_LOG_DENSITY_MIN = 0.0;
 static const float DELIOT2023_LOG_DENSITY_MAX = 50.0;
 static const float DELIOT2023_LOD_MIN = -24.0;
@@ -168,11 +183,11 @@ float alpha_tan(float3 w, float2 alpha_3)
 
 float erf_approx(float x)
 {
-    float s_2 = sign(x);
-    float a = abs(x);
-    float t = (1.0 / (1.0 + (0.3275911 * a)));
-    float poly = (t * (0.2548296 + (t * (-0.28449672 + (t * (1.4214138 + (t * (-1.4531521 + (t * 1.0614054)))))))));
-    return (s_2 * (1.0 - (poly * exp((-(a) * a)))));
+    float s_3 = sign(x);
+    float a_3 = abs(x);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
+    float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
+    return (s_3 * (1.0 - (poly * exp((-(a_3) * a_3)))));
 }
 
 float lambda_ggx(float3 w_1, float2 alpha_4)
@@ -187,9 +202,9 @@ float lambda_beckmann(float3 w_2, float2 alpha_5)
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_1 = (1.0 / _e2);
-    const float _e8 = erf_approx(a_1);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_1) * a_1)) / ((2.0 * a_1) * 1.7724539))), 0.0);
+    float a_4 = (1.0 / _e2);
+    const float _e8 = erf_approx(a_4);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(float3 w_3, float2 alpha_6, uint ndf_1)
@@ -217,9 +232,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c_1 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_1 * c_1);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_1)));
+    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_2 * c_2);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_2)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -342,16 +357,16 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     if ((jscale > 0.0)) {
         float2 dx = (dx0_ / (jscale).xx);
         float2 dy = (dy0_ / (jscale).xx);
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_5 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_2 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float lmax = ((0.5 * (a_5 + d_1)) + sqrt((((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2))));
         float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det / sl) * jscale);
-        float2 e1_ = float2(b, (lmax - a_2));
-        float2 e2_ = float2((lmax - d_1), b);
+        float2 e1_ = float2(b_2, (lmax - a_5));
+        float2 e2_ = float2((lmax - d_1), b_2);
         float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
         float el = length(e_1);
         if ((el > 1e-12)) {
@@ -363,12 +378,337 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     return footprintaxes;
 }
 
-float deliot2023_log1m(float p)
+AreaLight ConstructAreaLight(float3 arg0, uint arg1, float3 arg2, float arg3, float3 arg4, float arg5) {
+    AreaLight ret = (AreaLight)0;
+    ret.center_ = arg0;
+    ret.shape = arg1;
+    ret.ex = arg2;
+    ret.radius = arg3;
+    ret.ey = arg4;
+    ret._pad = arg5;
+    return ret;
+}
+
+AreaLight area_facing(AreaLight al)
 {
-    if ((p < 0.01)) {
-        return (-(p) * (1.0 + (p * (0.5 + (p * (0.33333334 + (p * 0.25)))))));
+    if ((al.shape != AREA_SPHERE)) {
+        const AreaLight arealight = al;
+        return arealight;
     }
-    return log((1.0 - p));
+    float d2_ = max(dot(al.center_, al.center_), 1e-30);
+    float d_2 = sqrt(d2_);
+    float r_1 = min(al.radius, (0.9999 * d_2));
+    float3 w_6 = (al.center_ / (d_2).xxx);
+    float3 c_3 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
+    float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
+    float3 a_6 = ((abs(w_6.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_2 = normalize(cross(a_6, w_6));
+    float3 v_5 = cross(u_2, w_6);
+    const AreaLight arealight_1 = ConstructAreaLight(c_3, AREA_DISK, (u_2 * rs), rs, (v_5 * rs), 0.0);
+    return arealight_1;
+}
+
+uint area_vertex_count(AreaLight al_1)
+{
+    return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
+}
+
+float3 area_vertex(AreaLight al_2, uint i)
+{
+    bool local_3 = (bool)0;
+    bool local_4 = (bool)0;
+
+    if ((al_2.shape == AREA_RECT)) {
+        if (!((i == 0u))) {
+            local_3 = (i == 1u);
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = (_e13 ? 1.0 : -1.0);
+        if (!((i == 1u))) {
+            local_4 = (i == 2u);
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = (_e25 ? 1.0 : -1.0);
+        return ((al_2.center_ + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+    }
+    float t_2 = ((6.2831855 * float(i)) / 16.0);
+    return (al_2.center_ + (AREA_DISK_SCALE * ((cos(t_2) * al_2.ex) + (sin(t_2) * al_2.ey))));
+}
+
+bool area_faces_point(AreaLight al_3)
+{
+    return (dot(al_3.center_, cross(al_3.ex, al_3.ey)) < 0.0);
+}
+
+float area_edge(float3 a, float3 b)
+{
+    float3 c_4 = cross(a, b);
+    float s_4 = length(c_4);
+    if ((s_4 < 1e-30)) {
+        return 0.0;
+    }
+    return ((atan2(s_4, dot(a, b)) * c_4.z) / s_4);
+}
+
+float area_poly_cos_integral(AreaLight al_4, float3x3 t)
+{
+    float sum = 0.0;
+    float3 exit_p = (0.0).xxx;
+    float3 entry_p = (0.0).xxx;
+    uint crossings = 0u;
+    float3 a_1 = (float3)0;
+    uint i_1 = 0u;
+    bool local_5 = (bool)0;
+
+    const uint _e2 = area_vertex_count(al_4);
+    const float3 _e15 = area_vertex(al_4, (_e2 - 1u));
+    a_1 = mul(_e15, t);
+    uint2 loop_bound = uint2(4294967295u, 4294967295u);
+    bool loop_init = true;
+    while(true) {
+        if (all(loop_bound == uint2(0u, 0u))) { break; }
+        loop_bound -= uint2(loop_bound.y == 0u, 1u);
+        if (!loop_init) {
+            uint _e64 = i_1;
+            i_1 = (_e64 + 1u);
+        }
+        loop_init = false;
+        uint _e20 = i_1;
+        if ((_e20 < _e2)) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            const float3 _e23 = area_vertex(al_4, _e22);
+            float3 b_3 = mul(_e23, t);
+            float _e26 = a_1.z;
+            bool a_up = (_e26 >= 0.0);
+            bool b_up = (b_3.z >= 0.0);
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                float3 _e37 = a_1;
+                const float _e38 = area_edge(_e37, b_3);
+                sum = (_e36 + _e38);
+            } else {
+                if ((a_up != b_up)) {
+                    float3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    float3 x_4 = lerp(_e41, b_3, (_e43 / (_e45 - b_3.z)));
+                    float3 xh = float3(x_4.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        float3 _e54 = a_1;
+                        const float _e55 = area_edge(_e54, xh);
+                        sum = (_e53 + _e55);
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        const float _e58 = area_edge(xh, b_3);
+                        sum = (_e57 + _e58);
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = (_e60 + 1u);
+                }
+            }
+            a_1 = b_3;
+        }
+    }
+    uint _e66 = crossings;
+    if ((_e66 >= 2u)) {
+        float _e69 = sum;
+        float3 _e70 = exit_p;
+        float3 _e71 = entry_p;
+        const float _e72 = area_edge(_e70, _e71);
+        sum = (_e69 + _e72);
+    }
+    float _e74 = sum;
+    return (0.5 * abs(_e74));
+}
+
+float area_form_factor(AreaLight light)
+{
+    const AreaLight _e1 = area_facing(light);
+    const bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    const float _e18 = area_poly_cos_integral(_e1, float3x3(float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(float3 a_2, float3 b_1, float3 c)
+{
+    float la = length(a_2);
+    float lb = length(b_1);
+    float lc = length(c);
+    float num = dot(a_2, cross(b_1, c));
+    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    return abs((2.0 * atan2(num, den)));
+}
+
+float area_solid_angle(AreaLight light_1)
+{
+    float s = 0.0;
+    uint i_2 = 1u;
+
+    const AreaLight _e1 = area_facing(light_1);
+    const bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    const uint _e5 = area_vertex_count(_e1);
+    const float3 _e7 = area_vertex(_e1, 0u);
+    uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = (_e26 + 1u);
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if (((_e12 + 1u) < _e5)) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            const float3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            const float3 _e22 = area_vertex(_e1, (_e19 + 1u));
+            const float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = (_e16 + _e23);
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+float3 area_center_dir(AreaLight al_5)
+{
+    float lc_1 = length(al_5.center_);
+    return ((lc_1 > 1e-30) ? (al_5.center_ / (lc_1).xxx) : float3(0.0, 0.0, 1.0));
+}
+
+float3 area_karis_dir(AreaLight al_6, float3 wo_3)
+{
+    float3 p = (float3)0;
+    float3 q = (float3)0;
+    float u = (float)0;
+    float v_3 = (float)0;
+    float3 w_5 = (float3)0;
+
+    float3 r_2 = float3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center_;
+    if ((al_6.shape == AREA_SPHERE)) {
+        float along = dot(al_6.center_, r_2);
+        float3 to_ray = ((r_2 * max(along, 0.0)) - al_6.center_);
+        p = (al_6.center_ + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    } else {
+        float3 nrm = cross(al_6.ex, al_6.ey);
+        float den_1 = dot(r_2, nrm);
+        q = al_6.center_;
+        if ((abs(den_1) > 1e-30)) {
+            float t_3 = (dot(al_6.center_, nrm) / den_1);
+            if ((t_3 > 0.0)) {
+                q = (r_2 * t_3);
+            }
+        }
+        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
+        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        float3 _e56 = q;
+        u = (dot((_e56 - al_6.center_), al_6.ex) / ex2_);
+        float3 _e63 = q;
+        v_3 = (dot((_e63 - al_6.center_), al_6.ey) / ey2_);
+        if ((al_6.shape == AREA_RECT)) {
+            float _e73 = u;
+            u = clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = length(float2(_e81, _e82));
+            if ((l > 1.0)) {
+                float _e87 = u;
+                u = (_e87 / l);
+                float _e89 = v_3;
+                v_3 = (_e89 / l);
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = ((al_6.center_ + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+    }
+    float3 _e100 = p;
+    float l_1 = length(_e100);
+    float3 _e106 = p;
+    w_5 = ((l_1 > 1e-30) ? (_e106 / (l_1).xxx) : float3(0.0, 0.0, 1.0));
+    float _e114 = w_5.z;
+    if ((_e114 <= 0.0)) {
+        const float3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    float3 _e118 = w_5;
+    return _e118;
+}
+
+float3 area_representative_dir(AreaLight al_7, float3 wo_4, float2 alpha_10)
+{
+    const float3 _e3 = area_center_dir(al_7);
+    const float _e4 = area_solid_angle(al_7);
+    float rho = sqrt((_e4 * INV_PI));
+    float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
+    float s_5 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
+    if ((s_5 <= 0.0)) {
+        return _e3;
+    }
+    const float3 _e28 = area_karis_dir(al_7, wo_4);
+    float3 w_7 = (_e3 + (s_5 * (_e28 - _e3)));
+    float l_2 = length(w_7);
+    return ((l_2 > 1e-20) ? (w_7 / (l_2).xxx) : _e3);
+}
+
+float3 area_smooth_specular(AreaLight light_2, float3 wo_5, float2 alpha_11, uint ndf_5, float3 f0_2)
+{
+    const float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    const float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    const float _e7 = area_solid_angle(light_2);
+    return (_e6 * _e7);
+}
+
+float area_point_weight(AreaLight light_3, float3 integral, float3 lobe)
+{
+    float sl_1 = ((lobe.x + lobe.y) + lobe.z);
+    if (!((sl_1 > 1e-20))) {
+        const float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
+float deliot2023_log1m(float p_1)
+{
+    if ((p_1 < 0.01)) {
+        return (-(p_1) * (1.0 + (p_1 * (0.5 + (p_1 * (0.33333334 + (p_1 * 0.25)))))));
+    }
+    return log((1.0 - p_1));
 }
 
 float deliot2023_expm1_(float x_2)
@@ -379,27 +719,27 @@ float deliot2023_expm1_(float x_2)
     return (exp(x_2) - 1.0);
 }
 
-float deliot2023_rectified_mean(float m_2, float s)
+float deliot2023_rectified_mean(float m_2, float s_1)
 {
-    bool local_3 = (bool)0;
+    bool local_6 = (bool)0;
 
-    if (!((s < 1e-12))) {
-        local_3 = (abs(m_2) > (8.0 * s));
+    if (!((s_1 < 1e-12))) {
+        local_6 = (abs(m_2) > (8.0 * s_1));
     } else {
-        local_3 = true;
+        local_6 = true;
     }
-    bool _e12 = local_3;
+    bool _e12 = local_6;
     if (_e12) {
         return max(m_2, 0.0);
     }
-    float x_4 = (m_2 / s);
-    float e_2 = exp((-0.5 * min((x_4 * x_4), 200.0)));
+    float x_5 = (m_2 / s_1);
+    float e_2 = exp((-0.5 * min((x_5 * x_5), 200.0)));
     float pdf = (e_2 * 0.3989423);
-    float a_3 = (abs(x_4) * 0.70710677);
-    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
-    float poly_1 = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
-    float cdf = (0.5 * (1.0 + (sign(x_4) * (1.0 - (poly_1 * e_2)))));
-    return max(((s * pdf) + (m_2 * cdf)), 0.0);
+    float a_7 = (abs(x_5) * 0.70710677);
+    float t_4 = (1.0 / (1.0 + (0.3275911 * a_7)));
+    float poly_1 = (t_4 * (0.2548296 + (t_4 * (-0.28449672 + (t_4 * (1.4214138 + (t_4 * (-1.4531521 + (t_4 * 1.0614054)))))))));
+    float cdf = (0.5 * (1.0 + (sign(x_5) * (1.0 - (poly_1 * e_2)))));
+    return max(((s_1 * pdf) + (m_2 * cdf)), 0.0);
 }
 
 uint deliot2023_key(uint j, uint k)
@@ -479,7 +819,7 @@ uint2 NagaDimensions2D(Texture2D<uint4> tex)
     return ret.xy;
 }
 
-Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Material m_3)
+Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Material m_3)
 {
     Deliot2023Pixel px = (Deliot2023Pixel)0;
     float theta = (float)0;
@@ -493,7 +833,7 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
     uint g = 0u;
     int2 ids[3] = { (int2)0, (int2)0, (int2)0 };
     float3 bary = (float3)0;
-    uint v_3 = (uint)0;
+    uint v_4 = (uint)0;
 
     if ((m_3.glints == 0u)) {
         Deliot2023Pixel _e7 = px;
@@ -502,11 +842,11 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
     }
     const float _e15 = ndf_eval(float3(0.0, 0.0, 1.0), m_3.alpha, m_3.ndf);
     px.d_max = _e15;
-    const FootprintAxes _e21 = footprint_axes(s_1.duv_dx, s_1.duv_dy, float2(0.0, 1.0));
+    const FootprintAxes _e21 = footprint_axes(s_2.duv_dx, s_2.duv_dy, float2(0.0, 1.0));
     float major = _e21.major;
     float minor = _e21.minor;
     float2 axis = _e21.axis;
-    float lod = clamp(log2(max((minor * p_1.screen_space_scale), 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
+    float lod = clamp(log2(max((minor * p_2.screen_space_scale), 1e-30)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
     float lod0_ = floor(lod);
     float z = (lod - lod0_);
     float ratio = clamp((major / max(minor, 1e-30)), 1.0, DELIOT2023_MAX_RATIO);
@@ -520,44 +860,44 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
     float _e68 = theta;
     float turn = clamp((_e68 / PI), 0.0, 0.99999994);
     if ((j0_ == 0u)) {
-        float q = (turn * 8.0);
-        uint k_3 = naga_mod(naga_f2u32(floor(q)), 8u);
-        float x_5 = (q - floor(q));
+        float q_1 = (turn * 8.0);
+        uint k_3 = naga_mod(naga_f2u32(floor(q_1)), 8u);
+        float x_6 = (q_1 - floor(q_1));
         tj = Constructarray3_uint_(0u, 1u, 1u);
         tk = Constructarray3_uint_(0u, k_3, naga_mod((k_3 + 1u), 8u));
-        tw = Constructarray3_float_((1.0 - y_1), (y_1 * (1.0 - x_5)), (y_1 * x_5));
+        tw = Constructarray3_float_((1.0 - y_1), (y_1 * (1.0 - x_6)), (y_1 * x_6));
     } else {
         uint n0_ = (4u << j0_);
-        float q_1 = (turn * float(n0_));
-        uint k0_ = naga_mod(naga_f2u32(floor(q_1)), n0_);
-        float x_6 = (q_1 - floor(q_1));
+        float q_2 = (turn * float(n0_));
+        uint k0_ = naga_mod(naga_f2u32(floor(q_2)), n0_);
+        float x_7 = (q_2 - floor(q_2));
         uint n1_ = (2u * n0_);
-        if ((x_6 <= (0.5 * y_1))) {
+        if ((x_7 <= (0.5 * y_1))) {
             tj = Constructarray3_uint_(j0_, (j0_ + 1u), (j0_ + 1u));
             tk = Constructarray3_uint_(k0_, (2u * k0_), ((2u * k0_) + 1u));
-            tw = Constructarray3_float_((1.0 - y_1), (y_1 - (2.0 * x_6)), (2.0 * x_6));
+            tw = Constructarray3_float_((1.0 - y_1), (y_1 - (2.0 * x_7)), (2.0 * x_7));
         } else {
-            if ((x_6 >= (1.0 - (0.5 * y_1)))) {
+            if ((x_7 >= (1.0 - (0.5 * y_1)))) {
                 tj = Constructarray3_uint_(j0_, (j0_ + 1u), (j0_ + 1u));
                 tk = Constructarray3_uint_(naga_mod((k0_ + 1u), n0_), naga_mod(((2u * k0_) + 2u), n1_), ((2u * k0_) + 1u));
-                tw = Constructarray3_float_((1.0 - y_1), (y_1 - (2.0 * (1.0 - x_6))), (2.0 * (1.0 - x_6)));
+                tw = Constructarray3_float_((1.0 - y_1), (y_1 - (2.0 * (1.0 - x_7))), (2.0 * (1.0 - x_7)));
             } else {
                 tj = Constructarray3_uint_(j0_, j0_, (j0_ + 1u));
                 tk = Constructarray3_uint_(k0_, naga_mod((k0_ + 1u), n0_), ((2u * k0_) + 1u));
-                tw = Constructarray3_float_(max(((1.0 - x_6) - (0.5 * y_1)), 0.0), max((x_6 - (0.5 * y_1)), 0.0), y_1);
+                tw = Constructarray3_float_(max(((1.0 - x_7) - (0.5 * y_1)), 0.0), max((x_7 - (0.5 * y_1)), 0.0), y_1);
             }
         }
     }
-    uint2 loop_bound = uint2(4294967295u, 4294967295u);
-    bool loop_init = true;
+    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
+    bool loop_init_2 = true;
     while(true) {
-        if (all(loop_bound == uint2(0u, 0u))) { break; }
-        loop_bound -= uint2(loop_bound.y == 0u, 1u);
-        if (!loop_init) {
+        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
             uint _e254 = it;
             it = (_e254 + 1u);
         }
-        loop_init = false;
+        loop_init_2 = false;
         uint _e199 = it;
         if ((_e199 < 3u)) {
         } else {
@@ -565,26 +905,26 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
         }
         {
             uint _e204 = it;
-            uint i = ((_e204 == 1u) ? 1u : 0u);
-            uint _e209 = tj[min(uint(i), 2u)];
-            uint _e211 = tk[min(uint(i), 2u)];
+            uint i_3 = ((_e204 == 1u) ? 1u : 0u);
+            uint _e209 = tj[min(uint(i_3), 2u)];
+            uint _e211 = tk[min(uint(i_3), 2u)];
             const uint _e212 = deliot2023_key(_e209, _e211);
-            uint _e216 = tj[min(uint((i + 1u)), 2u)];
-            uint _e220 = tk[min(uint((i + 1u)), 2u)];
+            uint _e216 = tj[min(uint((i_3 + 1u)), 2u)];
+            uint _e220 = tk[min(uint((i_3 + 1u)), 2u)];
             const uint _e221 = deliot2023_key(_e216, _e220);
             if ((_e212 > _e221)) {
-                uint sj = tj[min(uint(i), 2u)];
-                uint _e229 = tj[min(uint((i + 1u)), 2u)];
-                tj[min(uint(i), 2u)] = _e229;
-                tj[min(uint((i + 1u)), 2u)] = sj;
-                uint sk = tk[min(uint(i), 2u)];
-                uint _e239 = tk[min(uint((i + 1u)), 2u)];
-                tk[min(uint(i), 2u)] = _e239;
-                tk[min(uint((i + 1u)), 2u)] = sk;
-                float sw = tw[min(uint(i), 2u)];
-                float _e249 = tw[min(uint((i + 1u)), 2u)];
-                tw[min(uint(i), 2u)] = _e249;
-                tw[min(uint((i + 1u)), 2u)] = sw;
+                uint sj = tj[min(uint(i_3), 2u)];
+                uint _e229 = tj[min(uint((i_3 + 1u)), 2u)];
+                tj[min(uint(i_3), 2u)] = _e229;
+                tj[min(uint((i_3 + 1u)), 2u)] = sj;
+                uint sk = tk[min(uint(i_3), 2u)];
+                uint _e239 = tk[min(uint((i_3 + 1u)), 2u)];
+                tk[min(uint(i_3), 2u)] = _e239;
+                tk[min(uint((i_3 + 1u)), 2u)] = sk;
+                float sw = tw[min(uint(i_3), 2u)];
+                float _e249 = tw[min(uint((i_3 + 1u)), 2u)];
+                tw[min(uint(i_3), 2u)] = _e249;
+                tw[min(uint((i_3 + 1u)), 2u)] = sw;
             }
         }
     }
@@ -622,16 +962,16 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
         }
     }
     float2 noise_size = float2(NagaDimensions2D(deliot2023_noise));
-    uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
-    bool loop_init_1 = true;
+    uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
-        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
-        if (!loop_init_1) {
+        if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
             uint _e530 = g;
             g = (_e530 + 1u);
         }
-        loop_init_1 = false;
+        loop_init_3 = false;
         uint _e330 = g;
         if ((_e330 < 4u)) {
         } else {
@@ -648,18 +988,18 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
             float level = gl[min(uint(_e343), 3u)];
             uint _e346 = g;
             float _e348 = gw[min(uint(_e346), 3u)];
-            float w_5 = max(_e348, 0.0);
-            if (!((w_5 > 0.0))) {
+            float w_8 = max(_e348, 0.0);
+            if (!((w_8 > 0.0))) {
                 continue;
             }
             const float _e354 = deliot2023_angle(j_2, k_4);
-            float c_2 = cos(_e354);
+            float c_5 = cos(_e354);
             float sn = sin(_e354);
             float cell = exp2(level);
-            float r_1 = float((1u << j_2));
-            float2 guv = (float2(((c_2 * s_1.uv.x) + (sn * s_1.uv.y)), ((-(sn) * s_1.uv.x) + (c_2 * s_1.uv.y))) / float2(cell, (cell * r_1)));
+            float r_3 = float((1u << j_2));
+            float2 guv = (float2(((c_5 * s_2.uv.x) + (sn * s_2.uv.y)), ((-(sn) * s_2.uv.x) + (c_5 * s_2.uv.y))) / float2(cell, (cell * r_3)));
             const uint _e382 = deliot2023_key(j_2, k_4);
-            const uint3 _e385 = pcg3d(uint3(asuint(naga_f2i32(level)), _e382, s_1.seed));
+            const uint3 _e385 = pcg3d(uint3(asuint(naga_f2i32(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
             float2 sk_1 = float2((guv.x - (DELIOT2023_INV_SQRT3_ * guv.y)), (DELIOT2023_TWO_INV_SQRT3_ * guv.y));
             float2 base = floor(sk_1);
@@ -674,41 +1014,41 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
                 ids = Constructarray3_int2_(asint(asuint(ib) + asuint(int2(int(1), int(1)))), asint(asuint(ib) + asuint(int2(int(0), int(1)))), asint(asuint(ib) + asuint(int2(int(1), int(0)))));
                 bary = float3(((f_1.x + f_1.y) - 1.0), (1.0 - f_1.x), (1.0 - f_1.y));
             }
-            float log_area = (-0.14384106 + (((2.0 * level) * 0.6931472) + log(r_1)));
-            v_3 = 0u;
-            uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
-            bool loop_init_2 = true;
+            float log_area = (-0.14384106 + (((2.0 * level) * 0.6931472) + log(r_3)));
+            v_4 = 0u;
+            uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
+            bool loop_init_4 = true;
             while(true) {
-                if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
-                loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-                if (!loop_init_2) {
-                    uint _e527 = v_3;
-                    v_3 = (_e527 + 1u);
+                if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
+                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+                if (!loop_init_4) {
+                    uint _e527 = v_4;
+                    v_4 = (_e527 + 1u);
                 }
-                loop_init_2 = false;
-                uint _e460 = v_3;
+                loop_init_4 = false;
+                uint _e460 = v_4;
                 if ((_e460 < 3u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e463 = v_3;
+                    uint _e463 = v_4;
                     int _e466 = ids[min(uint(_e463), 2u)].x;
-                    uint _e468 = v_3;
+                    uint _e468 = v_4;
                     int _e471 = ids[min(uint(_e468), 2u)].y;
                     const uint3 _e474 = pcg3d(uint3(asuint(_e466), asuint(_e471), gseed));
                     const float _e476 = u32_to_unit(_e474.x);
                     float u1_ = (1.0 - _e476);
                     const float _e480 = u32_to_unit(_e474.y);
                     float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e480)));
-                    float log_density = clamp((p_1.log_microfacet_density + (p_1.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
+                    float log_density = clamp((p_2.log_microfacet_density + (p_2.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
                     float n_1 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     float2 off = ((float2(float((_e474.z & 65535u)), float((_e474.z >> 16u))) * 1.5258789e-5) * noise_size);
                     uint _e515 = g;
-                    uint _e517 = v_3;
-                    uint _e521 = v_3;
+                    uint _e517 = v_4;
+                    uint _e521 = v_4;
                     float _e523 = bary[min(uint(_e521), 2u)];
-                    px.cells[min(uint(((3u * _e515) + _e517)), 11u)] = float4((n_1 * w_5), (_e523 / n_1), off);
+                    px.cells[min(uint(((3u * _e515) + _e517)), 11u)] = float4((n_1 * w_8), (_e523 / n_1), off);
                 }
             }
         }
@@ -718,35 +1058,35 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_1, GlintSurface s_1, Mater
     return deliot2023pixel_1;
 }
 
-float4 deliot2023_counts(float4 u, float4 g_1, float n, float p_2, float log1m_p, bool unbiased)
+float4 deliot2023_counts(float4 u_1, float4 g_1, float n, float p_3, float log1m_p, bool unbiased)
 {
     float p1_ = (float)0;
     float4 gate = (float4)0;
     float k_2 = 1.0;
 
     if ((n < 1.0)) {
-        p1_ = (n * p_2);
+        p1_ = (n * p_3);
     } else {
         const float _e11 = deliot2023_expm1_((n * log1m_p));
         p1_ = -(_e11);
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_6 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
-    if ((w_6 > 1e-7)) {
+    float w_9 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
+    if ((w_9 > 1e-7)) {
         float _e33 = p1_;
-        gate = clamp(((((_e33 + w_6)).xxxx - u) / ((2.0 * w_6)).xxxx), (0.0).xxxx, (1.0).xxxx);
+        gate = clamp(((((_e33 + w_9)).xxxx - u_1) / ((2.0 * w_9)).xxxx), (0.0).xxxx, (1.0).xxxx);
     } else {
         float _e50 = p1_;
-        gate = ((u < (_e50).xxxx) ? (1.0).xxxx : (0.0).xxxx);
+        gate = ((u_1 < (_e50).xxxx) ? (1.0).xxxx : (0.0).xxxx);
     }
     float4 _e54 = gate;
     if (all((_e54 == (0.0).xxxx))) {
         return (0.0).xxxx;
     }
     float rest = max((n - 1.0), 0.0);
-    float mu = (rest * p_2);
-    float sigma = sqrt(((rest * p_2) * (1.0 - p_2)));
+    float mu = (rest * p_3);
+    float sigma = sqrt(((rest * p_3) * (1.0 - p_3)));
     float4 y_2 = clamp(((mu).xxxx + (sigma * g_1)), (0.0).xxxx, (rest).xxxx);
     if (unbiased) {
         const float _e80 = deliot2023_rectified_mean(mu, sigma);
@@ -754,7 +1094,7 @@ float4 deliot2023_counts(float4 u, float4 g_1, float n, float p_2, float log1m_p
         float ey = max((_e80 - _e82), 0.0);
         float _e86 = p1_;
         float e_3 = (_e86 * (1.0 + ey));
-        k_2 = ((e_3 > 1e-30) ? ((n * p_2) / e_3) : 1.0);
+        k_2 = ((e_3 > 1e-30) ? ((n * p_3) / e_3) : 1.0);
     }
     float4 _e96 = gate;
     float _e101 = k_2;
@@ -766,30 +1106,30 @@ int2 naga_mod(int2 lhs, int2 rhs) {
     return lhs - (lhs / divisor) * divisor;
 }
 
-float3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4, float3 wi_3, float3 wo_3)
+float3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_1, Material m_4, float3 wi_3, float3 wo_6)
 {
-    bool local_4 = (bool)0;
+    bool local_7 = (bool)0;
     float4 cells[12] = { (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0 };
-    float sum = 0.0;
-    uint c = 0u;
+    float sum_1 = 0.0;
+    uint c_1 = 0u;
     int2 texel = (int2)0;
 
     if ((m_4.glints == 0u)) {
         const float3 _e10 = material_f0_(m_4);
-        const float3 _e11 = microfacet_specular_cos(wi_3, wo_3, m_4.alpha, m_4.ndf, _e10);
+        const float3 _e11 = microfacet_specular_cos(wi_3, wo_6, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_4 = (wo_3.z <= 0.0);
+        local_7 = (wo_6.z <= 0.0);
     } else {
-        local_4 = true;
+        local_7 = true;
     }
-    bool _e22 = local_4;
+    bool _e22 = local_7;
     if (_e22) {
         return (0.0).xxx;
     }
-    float3 h_5 = normalize((wi_3 + wo_3));
-    float rr = p_3.microfacet_roughness;
+    float3 h_5 = normalize((wi_3 + wo_6));
+    float rr = p_4.microfacet_roughness;
     float d_max = px_1.d_max;
     const float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
     float hit = clamp(((rr * _e31) / d_max), 0.0, rr);
@@ -799,27 +1139,27 @@ float3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4,
     float2 slope = (h_5.xy / (rr).xx);
     int2 size = int2(NagaDimensions2D(deliot2023_noise));
     bool pow2_ = all(((size & asint(asuint(size) - asuint((int(1)).xx))) == (int(0)).xx));
-    bool unbiased_1 = (p_3.unbiased_count != 0u);
+    bool unbiased_1 = (p_4.unbiased_count != 0u);
     const float _e58 = deliot2023_log1m(hit);
     float gate_bound = (-2.004 * _e58);
     cells = px_1.cells;
-    uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
-    bool loop_init_3 = true;
+    uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
+    bool loop_init_5 = true;
     while(true) {
-        if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
-        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-        if (!loop_init_3) {
-            uint _e141 = c;
-            c = (_e141 + 1u);
+        if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
+        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+        if (!loop_init_5) {
+            uint _e141 = c_1;
+            c_1 = (_e141 + 1u);
         }
-        loop_init_3 = false;
-        uint _e67 = c;
+        loop_init_5 = false;
+        uint _e67 = c_1;
         if ((_e67 < 12u)) {
         } else {
             break;
         }
         {
-            uint _e70 = c;
+            uint _e70 = c_1;
             float4 cell_1 = cells[min(uint(_e70), 11u)];
             if (!((cell_1.x > 0.0))) {
                 continue;
@@ -832,31 +1172,31 @@ float3 deliot2023_eval(Deliot2023Params p_3, Deliot2023Pixel px_1, Material m_4,
                 texel = naga_mod(asint(asuint(naga_mod(naga_f2i32(sf), size)) + asuint(size)), size);
             }
             int2 _e93 = texel;
-            uint4 t_2 = deliot2023_noise.Load(int3(_e93, int(0)));
-            uint _e96 = t_2.x;
+            uint4 t_5 = deliot2023_noise.Load(int3(_e93, int(0)));
+            uint _e96 = t_5.x;
             float2 q0_ = float2(f16tof32(_e96), f16tof32((_e96) >> 16));
-            uint _e98 = t_2.y;
+            uint _e98 = t_5.y;
             float2 q1_ = float2(f16tof32(_e98), f16tof32((_e98) >> 16));
-            uint _e100 = t_2.z;
+            uint _e100 = t_5.z;
             float2 q2_ = float2(f16tof32(_e100), f16tof32((_e100) >> 16));
-            uint _e102 = t_2.w;
+            uint _e102 = t_5.w;
             float2 q3_ = float2(f16tof32(_e102), f16tof32((_e102) >> 16));
-            float4 u_1 = float4(q0_.x, q1_.x, q2_.x, q3_.x);
-            if ((min(min(u_1.x, u_1.y), min(u_1.z, u_1.w)) >= (gate_bound * cell_1.x))) {
+            float4 u_3 = float4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if ((min(min(u_3.x, u_3.y), min(u_3.z, u_3.w)) >= (gate_bound * cell_1.x))) {
                 continue;
             }
-            const float4 _e125 = deliot2023_counts(u_1, float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
-            float v_4 = lerp(lerp(_e125.x, _e125.z, st.x), lerp(_e125.y, _e125.w, st.x), st.y);
-            float _e136 = sum;
-            sum = (_e136 + (cell_1.y * v_4));
+            const float4 _e125 = deliot2023_counts(u_3, float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
+            float v_6 = lerp(lerp(_e125.x, _e125.z, st.x), lerp(_e125.y, _e125.w, st.x), st.y);
+            float _e136 = sum_1;
+            sum_1 = (_e136 + (cell_1.y * v_6));
         }
     }
-    float _e143 = sum;
+    float _e143 = sum_1;
     float d_glint = ((_e143 * d_max) / rr);
     const float3 _e146 = material_f0_(m_4);
     const float3 _e148 = fresnel_schlick(_e146, dot(wi_3, h_5));
-    const float _e151 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
-    float3 res = (_e148 * ((d_glint * _e151) / (4.0 * max(wo_3.z, COS_EPS))));
+    const float _e151 = smith_g2_(wi_3, wo_6, m_4.alpha, m_4.ndf);
+    float3 res = (_e148 * ((d_glint * _e151) / (4.0 * max(wo_6.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
 }
@@ -913,9 +1253,9 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 {
     bool local = (bool)0;
 
-    uint i_1 = id.x;
-    if (!((i_1 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_1 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+    uint i_4 = id.x;
+    if (!((i_4 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
+        local = (i_4 >= ((NagaBufferLength(glints_samples) - 0) / 160));
     } else {
         local = true;
     }
@@ -923,15 +1263,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_1*160+0)), asfloat(glints_samples.Load4(i_1*160+16)), asfloat(glints_samples.Load4(i_1*160+32)), asfloat(glints_samples.Load4(i_1*160+48)), asfloat(glints_samples.Load4(i_1*160+64)), asfloat(glints_samples.Load4(i_1*160+80)), asfloat(glints_samples.Load4(i_1*160+96)), asfloat(glints_samples.Load4(i_1*160+112)), asfloat(glints_samples.Load4(i_1*160+128)), asfloat(glints_samples.Load4(i_1*160+144)));
-    GlintSurface s_3 = ConstructGlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, asuint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz);
+    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_4*160+0)), asfloat(glints_samples.Load4(i_4*160+16)), asfloat(glints_samples.Load4(i_4*160+32)), asfloat(glints_samples.Load4(i_4*160+48)), asfloat(glints_samples.Load4(i_4*160+64)), asfloat(glints_samples.Load4(i_4*160+80)), asfloat(glints_samples.Load4(i_4*160+96)), asfloat(glints_samples.Load4(i_4*160+112)), asfloat(glints_samples.Load4(i_4*160+128)), asfloat(glints_samples.Load4(i_4*160+144)));
+    GlintSurface s_6 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
     Deliot2023Params _e43 = glints_params;
     Material _e45 = glints_material;
-    const Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_3, _e45);
+    const Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_6, _e45);
     Deliot2023Params _e50 = glints_params;
     Material _e52 = glints_material;
-    const float3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results.Store4(i_1*16, asuint(float4(_e57, 1.0)));
+    const float3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results.Store4(i_4*16, asuint(float4(_e57, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -61,6 +62,14 @@ struct FootprintAxes {
     float minor;
     metal::float2 axis;
 };
+struct AreaLight {
+    metal::packed_float3 center;
+    uint shape;
+    metal::packed_float3 ex;
+    float radius;
+    metal::packed_float3 ey;
+    float _pad;
+};
 struct Deliot2023Params {
     float screen_space_scale;
     float log_microfacet_density;
@@ -71,27 +80,27 @@ struct Deliot2023Params {
     uint _pad1_;
     uint _pad2_;
 };
-struct type_8 {
+struct type_9 {
     metal::float4 inner[12];
 };
 struct Deliot2023Pixel {
-    type_8 cells;
+    type_9 cells;
     float d_max;
     char _pad2[12];
 };
-struct type_9 {
+struct type_10 {
     uint inner[3];
 };
-struct type_10 {
+struct type_11 {
     float inner[3];
 };
-struct type_11 {
+struct type_12 {
     uint inner[4];
 };
-struct type_12 {
+struct type_13 {
     float inner[4];
 };
-struct type_14 {
+struct type_15 {
     metal::int2 inner[3];
 };
 struct GlintsSample {
@@ -106,8 +115,8 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
 };
-typedef GlintsSample type_15[1];
-typedef metal::float4 type_16[1];
+typedef GlintsSample type_16[1];
+typedef metal::float4 type_17[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -115,6 +124,11 @@ constant uint NDF_BECKMANN = 1u;
 constant uint DIFFUSE_LAMBERT = 0u;
 constant uint DIFFUSE_BURLEY = 1u;
 constant float COS_EPS = 0.0001;
+constant uint AREA_RECT = 0u;
+constant uint AREA_DISK = 1u;
+constant uint AREA_SPHERE = 2u;
+constant uint AREA_DISK_EDGES = 16u;
+constant float AREA_DISK_SCALE = 1.0130016;
 constant float DELIOT2023_LOG_DENSITY_MIN = 0.0;
 constant float DELIOT2023_LOG_DENSITY_MAX = 50.0;
 constant float DELIOT2023_LOD_MIN = -24.0;
@@ -182,11 +196,11 @@ float alpha_tan(
 float erf_approx(
     float x
 ) {
-    float s_2 = metal::sign(x);
-    float a = metal::abs(x);
-    float t = 1.0 / (1.0 + (0.3275911 * a));
-    float poly = t * (0.2548296 + (t * (-0.28449672 + (t * (1.4214138 + (t * (-1.4531521 + (t * 1.0614054))))))));
-    return s_2 * (1.0 - (poly * metal::exp(-(a) * a)));
+    float s_3 = metal::sign(x);
+    float a_3 = metal::abs(x);
+    float t_1 = 1.0 / (1.0 + (0.3275911 * a_3));
+    float poly = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
+    return s_3 * (1.0 - (poly * metal::exp(-(a_3) * a_3)));
 }
 
 float lambda_ggx(
@@ -205,9 +219,9 @@ float lambda_beckmann(
     if (_e2 < 0.000001) {
         return 0.0;
     }
-    float a_1 = 1.0 / _e2;
-    float _e8 = erf_approx(a_1);
-    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_1) * a_1) / ((2.0 * a_1) * 1.7724539)), 0.0);
+    float a_4 = 1.0 / _e2;
+    float _e8 = erf_approx(a_4);
+    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_4) * a_4) / ((2.0 * a_4) * 1.7724539)), 0.0);
 }
 
 float smith_lambda(
@@ -247,9 +261,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_1 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_1 * c_1;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_1));
+    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_2 * c_2;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -375,16 +389,16 @@ FootprintAxes footprint_axes(
     if (jscale > 0.0) {
         metal::float2 dx = dx0_ / metal::float2(jscale);
         metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float a_5 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b_2 = (dx.x * dx.y) + (dy.x * dy.y);
         float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
+        float lmax = (0.5 * (a_5 + d_1)) + metal::sqrt(((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2));
         float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
         float sl = metal::sqrt(lmax);
         f.major = sl * jscale;
         f.minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b, lmax - a_2);
-        metal::float2 e2_ = metal::float2(lmax - d_1, b);
+        metal::float2 e1_ = metal::float2(b_2, lmax - a_5);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b_2);
         metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
         float el = metal::length(e_1);
         if (el > 0.000000000001) {
@@ -395,13 +409,349 @@ FootprintAxes footprint_axes(
     return _e94;
 }
 
-float deliot2023_log1m(
-    float p
+AreaLight area_facing(
+    AreaLight al
 ) {
-    if (p < 0.01) {
-        return -(p) * (1.0 + (p * (0.5 + (p * (0.33333334 + (p * 0.25))))));
+    if (al.shape != AREA_SPHERE) {
+        return al;
     }
-    return metal::log(1.0 - p);
+    float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
+    float d_2 = metal::sqrt(d2_);
+    float r_1 = metal::min(al.radius, 0.9999 * d_2);
+    metal::float3 w_6 = al.center / metal::float3(d_2);
+    metal::float3 c_3 = al.center * (1.0 - ((r_1 * r_1) / d2_));
+    float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_2;
+    metal::float3 a_6 = (metal::abs(w_6.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_2 = metal::normalize(metal::cross(a_6, w_6));
+    metal::float3 v_5 = metal::cross(u_2, w_6);
+    return AreaLight {c_3, AREA_DISK, u_2 * rs, rs, v_5 * rs, 0.0};
+}
+
+uint area_vertex_count(
+    AreaLight al_1
+) {
+    return (al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES;
+}
+
+metal::float3 area_vertex(
+    AreaLight al_2,
+    uint i
+) {
+    bool local_3 = {};
+    bool local_4 = {};
+    if (al_2.shape == AREA_RECT) {
+        if (!((i == 0u))) {
+            local_3 = i == 1u;
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = _e13 ? 1.0 : -1.0;
+        if (!((i == 1u))) {
+            local_4 = i == 2u;
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = _e25 ? 1.0 : -1.0;
+        return (al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey);
+    }
+    float t_2 = (6.2831855 * static_cast<float>(i)) / 16.0;
+    return al_2.center + (AREA_DISK_SCALE * ((metal::cos(t_2) * al_2.ex) + (metal::sin(t_2) * al_2.ey)));
+}
+
+bool area_faces_point(
+    AreaLight al_3
+) {
+    return metal::dot(al_3.center, metal::cross(al_3.ex, al_3.ey)) < 0.0;
+}
+
+float area_edge(
+    metal::float3 a,
+    metal::float3 b
+) {
+    metal::float3 c_4 = metal::cross(a, b);
+    float s_4 = metal::length(c_4);
+    if (s_4 < 0.000000000000000000000000000001) {
+        return 0.0;
+    }
+    return (metal::atan2(s_4, metal::dot(a, b)) * c_4.z) / s_4;
+}
+
+float area_poly_cos_integral(
+    AreaLight al_4,
+    metal::float3x3 t
+) {
+    float sum = 0.0;
+    metal::float3 exit_p = metal::float3(0.0);
+    metal::float3 entry_p = metal::float3(0.0);
+    uint crossings = 0u;
+    metal::float3 a_1 = {};
+    uint i_1 = 0u;
+    bool local_5 = {};
+    uint _e2 = area_vertex_count(al_4);
+    metal::float3 _e15 = area_vertex(al_4, _e2 - 1u);
+    a_1 = t * _e15;
+    uint2 loop_bound = uint2(4294967295u);
+    bool loop_init = true;
+    while(true) {
+        if (metal::all(loop_bound == uint2(0u))) { break; }
+        loop_bound -= uint2(loop_bound.y == 0u, 1u);
+        if (!loop_init) {
+            uint _e64 = i_1;
+            i_1 = _e64 + 1u;
+        }
+        loop_init = false;
+        uint _e20 = i_1;
+        if (_e20 < _e2) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            metal::float3 _e23 = area_vertex(al_4, _e22);
+            metal::float3 b_3 = t * _e23;
+            float _e26 = a_1.z;
+            bool a_up = _e26 >= 0.0;
+            bool b_up = b_3.z >= 0.0;
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                metal::float3 _e37 = a_1;
+                float _e38 = area_edge(_e37, b_3);
+                sum = _e36 + _e38;
+            } else {
+                if (a_up != b_up) {
+                    metal::float3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    metal::float3 x_4 = metal::mix(_e41, b_3, _e43 / (_e45 - b_3.z));
+                    metal::float3 xh = metal::float3(x_4.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        metal::float3 _e54 = a_1;
+                        float _e55 = area_edge(_e54, xh);
+                        sum = _e53 + _e55;
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        float _e58 = area_edge(xh, b_3);
+                        sum = _e57 + _e58;
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = _e60 + 1u;
+                }
+            }
+            a_1 = b_3;
+        }
+    }
+    uint _e66 = crossings;
+    if (_e66 >= 2u) {
+        float _e69 = sum;
+        metal::float3 _e70 = exit_p;
+        metal::float3 _e71 = entry_p;
+        float _e72 = area_edge(_e70, _e71);
+        sum = _e69 + _e72;
+    }
+    float _e74 = sum;
+    return 0.5 * metal::abs(_e74);
+}
+
+float area_form_factor(
+    AreaLight light
+) {
+    AreaLight _e1 = area_facing(light);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    float _e18 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(
+    metal::float3 a_2,
+    metal::float3 b_1,
+    metal::float3 c
+) {
+    float la = metal::length(a_2);
+    float lb = metal::length(b_1);
+    float lc = metal::length(c);
+    float num = metal::dot(a_2, metal::cross(b_1, c));
+    float den = ((((la * lb) * lc) + (metal::dot(a_2, b_1) * lc)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    return metal::abs(2.0 * metal::atan2(num, den));
+}
+
+float area_solid_angle(
+    AreaLight light_1
+) {
+    float s = 0.0;
+    uint i_2 = 1u;
+    AreaLight _e1 = area_facing(light_1);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    uint _e5 = area_vertex_count(_e1);
+    metal::float3 _e7 = area_vertex(_e1, 0u);
+    uint2 loop_bound_1 = uint2(4294967295u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = _e26 + 1u;
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if ((_e12 + 1u) < _e5) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            metal::float3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            metal::float3 _e22 = area_vertex(_e1, _e19 + 1u);
+            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = _e16 + _e23;
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+metal::float3 area_center_dir(
+    AreaLight al_5
+) {
+    float lc_1 = metal::length(al_5.center);
+    return (lc_1 > 0.000000000000000000000000000001) ? (al_5.center / metal::float3(lc_1)) : metal::float3(0.0, 0.0, 1.0);
+}
+
+metal::float3 area_karis_dir(
+    AreaLight al_6,
+    metal::float3 wo_3
+) {
+    metal::float3 p = {};
+    metal::float3 q = {};
+    float u = {};
+    float v_3 = {};
+    metal::float3 w_5 = {};
+    metal::float3 r_2 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center;
+    if (al_6.shape == AREA_SPHERE) {
+        float along = metal::dot(al_6.center, r_2);
+        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_6.center;
+        p = al_6.center + (to_ray * metal::clamp(al_6.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    } else {
+        metal::float3 nrm = metal::cross(al_6.ex, al_6.ey);
+        float den_1 = metal::dot(r_2, nrm);
+        q = al_6.center;
+        if (metal::abs(den_1) > 0.000000000000000000000000000001) {
+            float t_3 = metal::dot(al_6.center, nrm) / den_1;
+            if (t_3 > 0.0) {
+                q = r_2 * t_3;
+            }
+        }
+        float ex2_ = metal::max(metal::dot(al_6.ex, al_6.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_6.ey, al_6.ey), 0.000000000000000000000000000001);
+        metal::float3 _e56 = q;
+        u = metal::dot(_e56 - al_6.center, al_6.ex) / ex2_;
+        metal::float3 _e63 = q;
+        v_3 = metal::dot(_e63 - al_6.center, al_6.ey) / ey2_;
+        if (al_6.shape == AREA_RECT) {
+            float _e73 = u;
+            u = metal::clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = metal::clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = metal::length(metal::float2(_e81, _e82));
+            if (l > 1.0) {
+                float _e87 = u;
+                u = _e87 / l;
+                float _e89 = v_3;
+                v_3 = _e89 / l;
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = (al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey);
+    }
+    metal::float3 _e100 = p;
+    float l_1 = metal::length(_e100);
+    metal::float3 _e106 = p;
+    w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
+    float _e114 = w_5.z;
+    if (_e114 <= 0.0) {
+        metal::float3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    metal::float3 _e118 = w_5;
+    return _e118;
+}
+
+metal::float3 area_representative_dir(
+    AreaLight al_7,
+    metal::float3 wo_4,
+    metal::float2 alpha_10
+) {
+    metal::float3 _e3 = area_center_dir(al_7);
+    float _e4 = area_solid_angle(al_7);
+    float rho = metal::sqrt(_e4 * INV_PI);
+    float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
+    float s_5 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
+    if (s_5 <= 0.0) {
+        return _e3;
+    }
+    metal::float3 _e28 = area_karis_dir(al_7, wo_4);
+    metal::float3 w_7 = _e3 + (s_5 * (_e28 - _e3));
+    float l_2 = metal::length(w_7);
+    return (l_2 > 0.00000000000000000001) ? (w_7 / metal::float3(l_2)) : _e3;
+}
+
+metal::float3 area_smooth_specular(
+    AreaLight light_2,
+    metal::float3 wo_5,
+    metal::float2 alpha_11,
+    uint ndf_5,
+    metal::float3 f0_2
+) {
+    metal::float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    metal::float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    float _e7 = area_solid_angle(light_2);
+    return _e6 * _e7;
+}
+
+float area_point_weight(
+    AreaLight light_3,
+    metal::float3 integral,
+    metal::float3 lobe
+) {
+    float sl_1 = (lobe.x + lobe.y) + lobe.z;
+    if (!((sl_1 > 0.00000000000000000001))) {
+        float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
+}
+
+float deliot2023_log1m(
+    float p_1
+) {
+    if (p_1 < 0.01) {
+        return -(p_1) * (1.0 + (p_1 * (0.5 + (p_1 * (0.33333334 + (p_1 * 0.25))))));
+    }
+    return metal::log(1.0 - p_1);
 }
 
 float deliot2023_expm1_(
@@ -415,26 +765,26 @@ float deliot2023_expm1_(
 
 float deliot2023_rectified_mean(
     float m_2,
-    float s
+    float s_1
 ) {
-    bool local_3 = {};
-    if (!((s < 0.000000000001))) {
-        local_3 = metal::abs(m_2) > (8.0 * s);
+    bool local_6 = {};
+    if (!((s_1 < 0.000000000001))) {
+        local_6 = metal::abs(m_2) > (8.0 * s_1);
     } else {
-        local_3 = true;
+        local_6 = true;
     }
-    bool _e12 = local_3;
+    bool _e12 = local_6;
     if (_e12) {
         return metal::max(m_2, 0.0);
     }
-    float x_4 = m_2 / s;
-    float e_2 = metal::exp(-0.5 * metal::min(x_4 * x_4, 200.0));
+    float x_5 = m_2 / s_1;
+    float e_2 = metal::exp(-0.5 * metal::min(x_5 * x_5, 200.0));
     float pdf = e_2 * 0.3989423;
-    float a_3 = metal::abs(x_4) * 0.70710677;
-    float t_1 = 1.0 / (1.0 + (0.3275911 * a_3));
-    float poly_1 = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
-    float cdf = 0.5 * (1.0 + (metal::sign(x_4) * (1.0 - (poly_1 * e_2))));
-    return metal::max((s * pdf) + (m_2 * cdf), 0.0);
+    float a_7 = metal::abs(x_5) * 0.70710677;
+    float t_4 = 1.0 / (1.0 + (0.3275911 * a_7));
+    float poly_1 = t_4 * (0.2548296 + (t_4 * (-0.28449672 + (t_4 * (1.4214138 + (t_4 * (-1.4531521 + (t_4 * 1.0614054))))))));
+    float cdf = 0.5 * (1.0 + (metal::sign(x_5) * (1.0 - (poly_1 * e_2))));
+    return metal::max((s_1 * pdf) + (m_2 * cdf), 0.0);
 }
 
 uint deliot2023_key(
@@ -471,35 +821,35 @@ metal::int2 naga_f2i32(metal::float2 value) {
 }
 
 Deliot2023Pixel deliot2023_prepare(
-    Deliot2023Params p_1,
-    GlintSurface s_1,
+    Deliot2023Params p_2,
+    GlintSurface s_2,
     Material m_3,
     metal::texture2d<uint, metal::access::sample> deliot2023_noise
 ) {
     Deliot2023Pixel px = {};
     float theta = {};
-    type_9 tj = {};
-    type_9 tk = {};
-    type_10 tw = {};
+    type_10 tj = {};
+    type_10 tk = {};
+    type_11 tw = {};
     uint it = 0u;
-    type_11 gv = {};
-    type_12 gl = {};
-    type_12 gw = {};
+    type_12 gv = {};
+    type_13 gl = {};
+    type_13 gw = {};
     uint g = 0u;
-    type_14 ids = {};
+    type_15 ids = {};
     metal::float3 bary = {};
-    uint v_3 = {};
+    uint v_4 = {};
     if (m_3.glints == 0u) {
         Deliot2023Pixel _e7 = px;
         return _e7;
     }
     float _e15 = ndf_eval(metal::float3(0.0, 0.0, 1.0), m_3.alpha, m_3.ndf);
     px.d_max = _e15;
-    FootprintAxes _e21 = footprint_axes(s_1.duv_dx, s_1.duv_dy, metal::float2(0.0, 1.0));
+    FootprintAxes _e21 = footprint_axes(s_2.duv_dx, s_2.duv_dy, metal::float2(0.0, 1.0));
     float major = _e21.major;
     float minor = _e21.minor;
     metal::float2 axis = _e21.axis;
-    float lod = metal::clamp(metal::log2(metal::max(minor * p_1.screen_space_scale, 0.000000000000000000000000000001)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
+    float lod = metal::clamp(metal::log2(metal::max(minor * p_2.screen_space_scale, 0.000000000000000000000000000001)), DELIOT2023_LOD_MIN, DELIOT2023_LOD_MAX);
     float lod0_ = metal::floor(lod);
     float z = lod - lod0_;
     float ratio = metal::clamp(major / metal::max(minor, 0.000000000000000000000000000001), 1.0, DELIOT2023_MAX_RATIO);
@@ -513,44 +863,44 @@ Deliot2023Pixel deliot2023_prepare(
     float _e68 = theta;
     float turn = metal::clamp(_e68 / PI, 0.0, 0.99999994);
     if (j0_ == 0u) {
-        float q = turn * 8.0;
-        uint k_3 = naga_mod(naga_f2u32(metal::floor(q)), 8u);
-        float x_5 = q - metal::floor(q);
-        tj = type_9 {{0u, 1u, 1u}};
-        tk = type_9 {{0u, k_3, naga_mod(k_3 + 1u, 8u)}};
-        tw = type_10 {{1.0 - y_1, y_1 * (1.0 - x_5), y_1 * x_5}};
+        float q_1 = turn * 8.0;
+        uint k_3 = naga_mod(naga_f2u32(metal::floor(q_1)), 8u);
+        float x_6 = q_1 - metal::floor(q_1);
+        tj = type_10 {{0u, 1u, 1u}};
+        tk = type_10 {{0u, k_3, naga_mod(k_3 + 1u, 8u)}};
+        tw = type_11 {{1.0 - y_1, y_1 * (1.0 - x_6), y_1 * x_6}};
     } else {
         uint n0_ = 4u << j0_;
-        float q_1 = turn * static_cast<float>(n0_);
-        uint k0_ = naga_mod(naga_f2u32(metal::floor(q_1)), n0_);
-        float x_6 = q_1 - metal::floor(q_1);
+        float q_2 = turn * static_cast<float>(n0_);
+        uint k0_ = naga_mod(naga_f2u32(metal::floor(q_2)), n0_);
+        float x_7 = q_2 - metal::floor(q_2);
         uint n1_ = 2u * n0_;
-        if (x_6 <= (0.5 * y_1)) {
-            tj = type_9 {{j0_, j0_ + 1u, j0_ + 1u}};
-            tk = type_9 {{k0_, 2u * k0_, (2u * k0_) + 1u}};
-            tw = type_10 {{1.0 - y_1, y_1 - (2.0 * x_6), 2.0 * x_6}};
+        if (x_7 <= (0.5 * y_1)) {
+            tj = type_10 {{j0_, j0_ + 1u, j0_ + 1u}};
+            tk = type_10 {{k0_, 2u * k0_, (2u * k0_) + 1u}};
+            tw = type_11 {{1.0 - y_1, y_1 - (2.0 * x_7), 2.0 * x_7}};
         } else {
-            if (x_6 >= (1.0 - (0.5 * y_1))) {
-                tj = type_9 {{j0_, j0_ + 1u, j0_ + 1u}};
-                tk = type_9 {{naga_mod(k0_ + 1u, n0_), naga_mod((2u * k0_) + 2u, n1_), (2u * k0_) + 1u}};
-                tw = type_10 {{1.0 - y_1, y_1 - (2.0 * (1.0 - x_6)), 2.0 * (1.0 - x_6)}};
+            if (x_7 >= (1.0 - (0.5 * y_1))) {
+                tj = type_10 {{j0_, j0_ + 1u, j0_ + 1u}};
+                tk = type_10 {{naga_mod(k0_ + 1u, n0_), naga_mod((2u * k0_) + 2u, n1_), (2u * k0_) + 1u}};
+                tw = type_11 {{1.0 - y_1, y_1 - (2.0 * (1.0 - x_7)), 2.0 * (1.0 - x_7)}};
             } else {
-                tj = type_9 {{j0_, j0_, j0_ + 1u}};
-                tk = type_9 {{k0_, naga_mod(k0_ + 1u, n0_), (2u * k0_) + 1u}};
-                tw = type_10 {{metal::max((1.0 - x_6) - (0.5 * y_1), 0.0), metal::max(x_6 - (0.5 * y_1), 0.0), y_1}};
+                tj = type_10 {{j0_, j0_, j0_ + 1u}};
+                tk = type_10 {{k0_, naga_mod(k0_ + 1u, n0_), (2u * k0_) + 1u}};
+                tw = type_11 {{metal::max((1.0 - x_7) - (0.5 * y_1), 0.0), metal::max(x_7 - (0.5 * y_1), 0.0), y_1}};
             }
         }
     }
-    uint2 loop_bound = uint2(4294967295u);
-    bool loop_init = true;
+    uint2 loop_bound_2 = uint2(4294967295u);
+    bool loop_init_2 = true;
     while(true) {
-        if (metal::all(loop_bound == uint2(0u))) { break; }
-        loop_bound -= uint2(loop_bound.y == 0u, 1u);
-        if (!loop_init) {
+        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
             uint _e254 = it;
             it = _e254 + 1u;
         }
-        loop_init = false;
+        loop_init_2 = false;
         uint _e199 = it;
         if (_e199 < 3u) {
         } else {
@@ -558,73 +908,73 @@ Deliot2023Pixel deliot2023_prepare(
         }
         {
             uint _e204 = it;
-            uint i = (_e204 == 1u) ? 1u : 0u;
-            uint _e209 = tj.inner[i];
-            uint _e211 = tk.inner[i];
+            uint i_3 = (_e204 == 1u) ? 1u : 0u;
+            uint _e209 = tj.inner[i_3];
+            uint _e211 = tk.inner[i_3];
             uint _e212 = deliot2023_key(_e209, _e211);
-            uint _e216 = tj.inner[i + 1u];
-            uint _e220 = tk.inner[i + 1u];
+            uint _e216 = tj.inner[i_3 + 1u];
+            uint _e220 = tk.inner[i_3 + 1u];
             uint _e221 = deliot2023_key(_e216, _e220);
             if (_e212 > _e221) {
-                uint sj = tj.inner[i];
-                uint _e229 = tj.inner[i + 1u];
-                tj.inner[i] = _e229;
-                tj.inner[i + 1u] = sj;
-                uint sk = tk.inner[i];
-                uint _e239 = tk.inner[i + 1u];
-                tk.inner[i] = _e239;
-                tk.inner[i + 1u] = sk;
-                float sw = tw.inner[i];
-                float _e249 = tw.inner[i + 1u];
-                tw.inner[i] = _e249;
-                tw.inner[i + 1u] = sw;
+                uint sj = tj.inner[i_3];
+                uint _e229 = tj.inner[i_3 + 1u];
+                tj.inner[i_3] = _e229;
+                tj.inner[i_3 + 1u] = sj;
+                uint sk = tk.inner[i_3];
+                uint _e239 = tk.inner[i_3 + 1u];
+                tk.inner[i_3] = _e239;
+                tk.inner[i_3 + 1u] = sk;
+                float sw = tw.inner[i_3];
+                float _e249 = tw.inner[i_3 + 1u];
+                tw.inner[i_3] = _e249;
+                tw.inner[i_3 + 1u] = sw;
             }
         }
     }
     float lod1_ = lod0_ + 1.0;
     float _e262 = tw.inner[0];
     if (z <= _e262) {
-        gv = type_11 {{0u, 0u, 1u, 2u}};
-        gl = type_12 {{lod0_, lod1_, lod0_, lod0_}};
+        gv = type_12 {{0u, 0u, 1u, 2u}};
+        gl = type_13 {{lod0_, lod1_, lod0_, lod0_}};
         float _e271 = tw.inner[0];
         float _e274 = tw.inner[1];
         float _e276 = tw.inner[2];
-        gw = type_12 {{_e271 - z, z, _e274, _e276}};
+        gw = type_13 {{_e271 - z, z, _e274, _e276}};
     } else {
         float _e279 = tw.inner[0];
         float _e281 = tw.inner[1];
         if (z <= (_e279 + _e281)) {
             float _e285 = tw.inner[0];
             float t1_ = z - _e285;
-            gv = type_11 {{0u, 1u, 1u, 2u}};
-            gl = type_12 {{lod1_, lod0_, lod1_, lod0_}};
+            gv = type_12 {{0u, 1u, 1u, 2u}};
+            gl = type_13 {{lod1_, lod0_, lod1_, lod0_}};
             float _e294 = tw.inner[0];
             float _e296 = tw.inner[1];
             float _e299 = tw.inner[2];
-            gw = type_12 {{_e294, _e296 - t1_, t1_, _e299}};
+            gw = type_13 {{_e294, _e296 - t1_, t1_, _e299}};
         } else {
             float _e302 = tw.inner[0];
             float _e305 = tw.inner[1];
             float t2_ = metal::max((z - _e302) - _e305, 0.0);
-            gv = type_11 {{0u, 1u, 2u, 2u}};
-            gl = type_12 {{lod1_, lod1_, lod0_, lod1_}};
+            gv = type_12 {{0u, 1u, 2u, 2u}};
+            gl = type_13 {{lod1_, lod1_, lod0_, lod1_}};
             float _e316 = tw.inner[0];
             float _e318 = tw.inner[1];
             float _e320 = tw.inner[2];
-            gw = type_12 {{_e316, _e318, metal::max(_e320 - t2_, 0.0), t2_}};
+            gw = type_13 {{_e316, _e318, metal::max(_e320 - t2_, 0.0), t2_}};
         }
     }
     metal::float2 noise_size = static_cast<metal::float2>(metal::uint2(deliot2023_noise.get_width(), deliot2023_noise.get_height()));
-    uint2 loop_bound_1 = uint2(4294967295u);
-    bool loop_init_1 = true;
+    uint2 loop_bound_3 = uint2(4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
-        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
-        if (!loop_init_1) {
+        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
             uint _e530 = g;
             g = _e530 + 1u;
         }
-        loop_init_1 = false;
+        loop_init_3 = false;
         uint _e330 = g;
         if (_e330 < 4u) {
         } else {
@@ -641,67 +991,67 @@ Deliot2023Pixel deliot2023_prepare(
             float level = gl.inner[_e343];
             uint _e346 = g;
             float _e348 = gw.inner[_e346];
-            float w_5 = metal::max(_e348, 0.0);
-            if (!((w_5 > 0.0))) {
+            float w_8 = metal::max(_e348, 0.0);
+            if (!((w_8 > 0.0))) {
                 continue;
             }
             float _e354 = deliot2023_angle(j_2, k_4);
-            float c_2 = metal::cos(_e354);
+            float c_5 = metal::cos(_e354);
             float sn = metal::sin(_e354);
             float cell = metal::exp2(level);
-            float r_1 = static_cast<float>(1u << j_2);
-            metal::float2 guv = metal::float2((c_2 * s_1.uv.x) + (sn * s_1.uv.y), (-(sn) * s_1.uv.x) + (c_2 * s_1.uv.y)) / metal::float2(cell, cell * r_1);
+            float r_3 = static_cast<float>(1u << j_2);
+            metal::float2 guv = metal::float2((c_5 * s_2.uv.x) + (sn * s_2.uv.y), (-(sn) * s_2.uv.x) + (c_5 * s_2.uv.y)) / metal::float2(cell, cell * r_3);
             uint _e382 = deliot2023_key(j_2, k_4);
-            metal::uint3 _e385 = pcg3d(metal::uint3(as_type<uint>(naga_f2i32(level)), _e382, s_1.seed));
+            metal::uint3 _e385 = pcg3d(metal::uint3(as_type<uint>(naga_f2i32(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
             metal::float2 sk_1 = metal::float2(guv.x - (DELIOT2023_INV_SQRT3_ * guv.y), DELIOT2023_TWO_INV_SQRT3_ * guv.y);
             metal::float2 base = metal::floor(sk_1);
             metal::float2 f_1 = sk_1 - base;
             metal::int2 ib = naga_f2i32(base);
-            ids = type_14 {};
+            ids = type_15 {};
             bary = metal::float3 {};
             if ((f_1.x + f_1.y) < 1.0) {
-                ids = type_14 {{ib, as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1)))}};
+                ids = type_15 {{ib, as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1)))}};
                 bary = metal::float3((1.0 - f_1.x) - f_1.y, f_1.x, f_1.y);
             } else {
-                ids = type_14 {{as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0)))}};
+                ids = type_15 {{as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0)))}};
                 bary = metal::float3((f_1.x + f_1.y) - 1.0, 1.0 - f_1.x, 1.0 - f_1.y);
             }
-            float log_area = -0.14384106 + (((2.0 * level) * 0.6931472) + metal::log(r_1));
-            v_3 = 0u;
-            uint2 loop_bound_2 = uint2(4294967295u);
-            bool loop_init_2 = true;
+            float log_area = -0.14384106 + (((2.0 * level) * 0.6931472) + metal::log(r_3));
+            v_4 = 0u;
+            uint2 loop_bound_4 = uint2(4294967295u);
+            bool loop_init_4 = true;
             while(true) {
-                if (metal::all(loop_bound_2 == uint2(0u))) { break; }
-                loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-                if (!loop_init_2) {
-                    uint _e527 = v_3;
-                    v_3 = _e527 + 1u;
+                if (metal::all(loop_bound_4 == uint2(0u))) { break; }
+                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+                if (!loop_init_4) {
+                    uint _e527 = v_4;
+                    v_4 = _e527 + 1u;
                 }
-                loop_init_2 = false;
-                uint _e460 = v_3;
+                loop_init_4 = false;
+                uint _e460 = v_4;
                 if (_e460 < 3u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e463 = v_3;
+                    uint _e463 = v_4;
                     int _e466 = ids.inner[_e463].x;
-                    uint _e468 = v_3;
+                    uint _e468 = v_4;
                     int _e471 = ids.inner[_e468].y;
                     metal::uint3 _e474 = pcg3d(metal::uint3(as_type<uint>(_e466), as_type<uint>(_e471), gseed));
                     float _e476 = u32_to_unit(_e474.x);
                     float u1_ = 1.0 - _e476;
                     float _e480 = u32_to_unit(_e474.y);
                     float gauss = metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e480);
-                    float log_density = metal::clamp(p_1.log_microfacet_density + (p_1.density_randomization * gauss), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
+                    float log_density = metal::clamp(p_2.log_microfacet_density + (p_2.density_randomization * gauss), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
                     float n_1 = metal::exp(metal::clamp(log_area + log_density, DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     metal::float2 off = (metal::float2(static_cast<float>(_e474.z & 65535u), static_cast<float>(_e474.z >> 16u)) * 0.000015258789) * noise_size;
                     uint _e515 = g;
-                    uint _e517 = v_3;
-                    uint _e521 = v_3;
+                    uint _e517 = v_4;
+                    uint _e521 = v_4;
                     float _e523 = bary[_e521];
-                    px.cells.inner[(3u * _e515) + _e517] = metal::float4(n_1 * w_5, _e523 / n_1, off);
+                    px.cells.inner[(3u * _e515) + _e517] = metal::float4(n_1 * w_8, _e523 / n_1, off);
                 }
             }
         }
@@ -711,10 +1061,10 @@ Deliot2023Pixel deliot2023_prepare(
 }
 
 metal::float4 deliot2023_counts(
-    metal::float4 u,
+    metal::float4 u_1,
     metal::float4 g_1,
     float n,
-    float p_2,
+    float p_3,
     float log1m_p,
     bool unbiased
 ) {
@@ -722,28 +1072,28 @@ metal::float4 deliot2023_counts(
     metal::float4 gate = {};
     float k_2 = 1.0;
     if (n < 1.0) {
-        p1_ = n * p_2;
+        p1_ = n * p_3;
     } else {
         float _e11 = deliot2023_expm1_(n * log1m_p);
         p1_ = -(_e11);
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_6 = (0.1 * metal::clamp(10.0 * _e13, 0.0, 1.0)) * metal::clamp(10.0 * (1.0 - _e21), 0.0, 1.0);
-    if (w_6 > 0.0000001) {
+    float w_9 = (0.1 * metal::clamp(10.0 * _e13, 0.0, 1.0)) * metal::clamp(10.0 * (1.0 - _e21), 0.0, 1.0);
+    if (w_9 > 0.0000001) {
         float _e33 = p1_;
-        gate = metal::clamp((metal::float4(_e33 + w_6) - u) / metal::float4(2.0 * w_6), metal::float4(0.0), metal::float4(1.0));
+        gate = metal::clamp((metal::float4(_e33 + w_9) - u_1) / metal::float4(2.0 * w_9), metal::float4(0.0), metal::float4(1.0));
     } else {
         float _e50 = p1_;
-        gate = metal::select(metal::float4(0.0), metal::float4(1.0), u < metal::float4(_e50));
+        gate = metal::select(metal::float4(0.0), metal::float4(1.0), u_1 < metal::float4(_e50));
     }
     metal::float4 _e54 = gate;
     if (metal::all(_e54 == metal::float4(0.0))) {
         return metal::float4(0.0);
     }
     float rest = metal::max(n - 1.0, 0.0);
-    float mu = rest * p_2;
-    float sigma = metal::sqrt((rest * p_2) * (1.0 - p_2));
+    float mu = rest * p_3;
+    float sigma = metal::sqrt((rest * p_3) * (1.0 - p_3));
     metal::float4 y_2 = metal::clamp(metal::float4(mu) + (sigma * g_1), metal::float4(0.0), metal::float4(rest));
     if (unbiased) {
         float _e80 = deliot2023_rectified_mean(mu, sigma);
@@ -751,7 +1101,7 @@ metal::float4 deliot2023_counts(
         float ey = metal::max(_e80 - _e82, 0.0);
         float _e86 = p1_;
         float e_3 = _e86 * (1.0 + ey);
-        k_2 = (e_3 > 0.000000000000000000000000000001) ? ((n * p_2) / e_3) : 1.0;
+        k_2 = (e_3 > 0.000000000000000000000000000001) ? ((n * p_3) / e_3) : 1.0;
     }
     metal::float4 _e96 = gate;
     float _e101 = k_2;
@@ -764,34 +1114,34 @@ metal::int2 naga_mod(metal::int2 lhs, metal::int2 rhs) {
 }
 
 metal::float3 deliot2023_eval(
-    Deliot2023Params p_3,
+    Deliot2023Params p_4,
     Deliot2023Pixel px_1,
     Material m_4,
     metal::float3 wi_3,
-    metal::float3 wo_3,
+    metal::float3 wo_6,
     metal::texture2d<uint, metal::access::sample> deliot2023_noise
 ) {
-    bool local_4 = {};
-    type_8 cells = {};
-    float sum = 0.0;
-    uint c = 0u;
+    bool local_7 = {};
+    type_9 cells = {};
+    float sum_1 = 0.0;
+    uint c_1 = 0u;
     metal::int2 texel = {};
     if (m_4.glints == 0u) {
         metal::float3 _e10 = material_f0_(m_4);
-        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_3, m_4.alpha, m_4.ndf, _e10);
+        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_6, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_4 = wo_3.z <= 0.0;
+        local_7 = wo_6.z <= 0.0;
     } else {
-        local_4 = true;
+        local_7 = true;
     }
-    bool _e22 = local_4;
+    bool _e22 = local_7;
     if (_e22) {
         return metal::float3(0.0);
     }
-    metal::float3 h_5 = metal::normalize(wi_3 + wo_3);
-    float rr = p_3.microfacet_roughness;
+    metal::float3 h_5 = metal::normalize(wi_3 + wo_6);
+    float rr = p_4.microfacet_roughness;
     float d_max = px_1.d_max;
     float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
     float hit = metal::clamp((rr * _e31) / d_max, 0.0, rr);
@@ -801,27 +1151,27 @@ metal::float3 deliot2023_eval(
     metal::float2 slope = h_5.xy / metal::float2(rr);
     metal::int2 size = static_cast<metal::int2>(metal::uint2(deliot2023_noise.get_width(), deliot2023_noise.get_height()));
     bool pow2_ = metal::all((size & as_type<metal::int2>(as_type<metal::uint2>(size) - as_type<metal::uint2>(metal::int2(1)))) == metal::int2(0));
-    bool unbiased_1 = p_3.unbiased_count != 0u;
+    bool unbiased_1 = p_4.unbiased_count != 0u;
     float _e58 = deliot2023_log1m(hit);
     float gate_bound = -2.004 * _e58;
     cells = px_1.cells;
-    uint2 loop_bound_3 = uint2(4294967295u);
-    bool loop_init_3 = true;
+    uint2 loop_bound_5 = uint2(4294967295u);
+    bool loop_init_5 = true;
     while(true) {
-        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
-        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-        if (!loop_init_3) {
-            uint _e141 = c;
-            c = _e141 + 1u;
+        if (metal::all(loop_bound_5 == uint2(0u))) { break; }
+        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+        if (!loop_init_5) {
+            uint _e141 = c_1;
+            c_1 = _e141 + 1u;
         }
-        loop_init_3 = false;
-        uint _e67 = c;
+        loop_init_5 = false;
+        uint _e67 = c_1;
         if (_e67 < 12u) {
         } else {
             break;
         }
         {
-            uint _e70 = c;
+            uint _e70 = c_1;
             metal::float4 cell_1 = cells.inner[_e70];
             if (!((cell_1.x > 0.0))) {
                 continue;
@@ -834,27 +1184,27 @@ metal::float3 deliot2023_eval(
                 texel = naga_mod(as_type<metal::int2>(as_type<metal::uint2>(naga_mod(naga_f2i32(sf), size)) + as_type<metal::uint2>(size)), size);
             }
             metal::int2 _e93 = texel;
-            metal::uint4 t_2 = deliot2023_noise.read(metal::uint2(_e93), 0);
-            metal::float2 q0_ = float2(as_type<half2>(t_2.x));
-            metal::float2 q1_ = float2(as_type<half2>(t_2.y));
-            metal::float2 q2_ = float2(as_type<half2>(t_2.z));
-            metal::float2 q3_ = float2(as_type<half2>(t_2.w));
-            metal::float4 u_1 = metal::float4(q0_.x, q1_.x, q2_.x, q3_.x);
-            if (metal::min(metal::min(u_1.x, u_1.y), metal::min(u_1.z, u_1.w)) >= (gate_bound * cell_1.x)) {
+            metal::uint4 t_5 = deliot2023_noise.read(metal::uint2(_e93), 0);
+            metal::float2 q0_ = float2(as_type<half2>(t_5.x));
+            metal::float2 q1_ = float2(as_type<half2>(t_5.y));
+            metal::float2 q2_ = float2(as_type<half2>(t_5.z));
+            metal::float2 q3_ = float2(as_type<half2>(t_5.w));
+            metal::float4 u_3 = metal::float4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if (metal::min(metal::min(u_3.x, u_3.y), metal::min(u_3.z, u_3.w)) >= (gate_bound * cell_1.x)) {
                 continue;
             }
-            metal::float4 _e125 = deliot2023_counts(u_1, metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
-            float v_4 = metal::mix(metal::mix(_e125.x, _e125.z, st.x), metal::mix(_e125.y, _e125.w, st.x), st.y);
-            float _e136 = sum;
-            sum = _e136 + (cell_1.y * v_4);
+            metal::float4 _e125 = deliot2023_counts(u_3, metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
+            float v_6 = metal::mix(metal::mix(_e125.x, _e125.z, st.x), metal::mix(_e125.y, _e125.w, st.x), st.y);
+            float _e136 = sum_1;
+            sum_1 = _e136 + (cell_1.y * v_6);
         }
     }
-    float _e143 = sum;
+    float _e143 = sum_1;
     float d_glint = (_e143 * d_max) / rr;
     metal::float3 _e146 = material_f0_(m_4);
     metal::float3 _e148 = fresnel_schlick(_e146, metal::dot(wi_3, h_5));
-    float _e151 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
-    metal::float3 res = _e148 * ((d_glint * _e151) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    float _e151 = smith_g2_(wi_3, wo_6, m_4.alpha, m_4.ndf);
+    metal::float3 res = _e148 * ((d_glint * _e151) / (4.0 * metal::max(wo_6.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
 }
@@ -864,16 +1214,16 @@ struct glints_kernelInput {
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
 , metal::texture2d<uint, metal::access::sample> deliot2023_noise [[texture(0)]]
-, device type_15 const& glints_samples [[buffer(0)]]
-, device type_16& glints_results [[buffer(1)]]
+, device type_16 const& glints_samples [[buffer(0)]]
+, device type_17& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Deliot2023Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
-    uint i_1 = id.x;
-    if (!((i_1 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
-        local = i_1 >= (1 + (_buffer_sizes.size1 - 0 - 160) / 160);
+    uint i_4 = id.x;
+    if (!((i_4 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
+        local = i_4 >= (1 + (_buffer_sizes.size1 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -881,14 +1231,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = glints_samples[i_1];
-    GlintSurface s_3 = GlintSurface {q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, {}, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, as_type<uint>(q_2.duv_dy_dist_seed.w), {}, q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz};
+    GlintsSample q_3 = glints_samples[i_4];
+    GlintSurface s_6 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz};
     Deliot2023Params _e43 = glints_params;
     Material _e45 = glints_material;
-    Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_3, _e45, deliot2023_noise);
+    Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_6, _e45, deliot2023_noise);
     Deliot2023Params _e50 = glints_params;
     Material _e52 = glints_material;
-    metal::float3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz, deliot2023_noise);
-    glints_results[i_1] = metal::float4(_e57, 1.0);
+    metal::float3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz, deliot2023_noise);
+    glints_results[i_4] = metal::float4(_e57, 1.0);
     return;
 }

@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -61,6 +62,15 @@ struct FootprintAxes {
     float major;
     float minor;
     float2 axis;
+};
+
+struct AreaLight {
+    float3 center_;
+    uint shape;
+    float3 ex;
+    float radius;
+    float3 ey;
+    float _pad;
 };
 
 struct Kemppinen2025Params {
@@ -133,6 +143,11 @@ static const uint NDF_BECKMANN = 1u;
 static const uint DIFFUSE_LAMBERT = 0u;
 static const uint DIFFUSE_BURLEY = 1u;
 static const float COS_EPS = 0.0001;
+static const uint AREA_RECT = 0u;
+static const uint AREA_DISK = 1u;
+static const uint AREA_SPHERE = 2u;
+static const uint AREA_DISK_EDGES = 16u;
+static const float AREA_DISK_SCALE = 1.0130016;
 static const float KEMPPINEN2025_LEVEL_MIN = 0.0;
 static const float KEMPPINEN2025_LEVEL_MAX = 20.0;
 static const float KEMPPINEN2025_RAMP = 0.2;
@@ -194,11 +209,11 @@ float alpha_tan(float3 w, float2 alpha_3)
 
 float erf_approx(float x)
 {
-    float s_4 = sign(x);
-    float a_4 = abs(x);
-    float t_1 = (1.0 / (1.0 + (0.3275911 * a_4)));
-    float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
-    return (s_4 * (1.0 - (poly * exp((-(a_4) * a_4)))));
+    float s_5 = sign(x);
+    float a_7 = abs(x);
+    float t_2 = (1.0 / (1.0 + (0.3275911 * a_7)));
+    float poly = (t_2 * (0.2548296 + (t_2 * (-0.28449672 + (t_2 * (1.4214138 + (t_2 * (-1.4531521 + (t_2 * 1.0614054)))))))));
+    return (s_5 * (1.0 - (poly * exp((-(a_7) * a_7)))));
 }
 
 float lambda_ggx(float3 w_1, float2 alpha_4)
@@ -213,9 +228,9 @@ float lambda_beckmann(float3 w_2, float2 alpha_5)
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_5 = (1.0 / _e2);
-    const float _e8 = erf_approx(a_5);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_5) * a_5)) / ((2.0 * a_5) * 1.7724539))), 0.0);
+    float a_8 = (1.0 / _e2);
+    const float _e8 = erf_approx(a_8);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_8) * a_8)) / ((2.0 * a_8) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(float3 w_3, float2 alpha_6, uint ndf_1)
@@ -243,9 +258,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_2 * c_2);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_2)));
+    float c_3 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_3 * c_3);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_3)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -368,16 +383,16 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     if ((jscale > 0.0)) {
         float2 dx = (dx0_ / (jscale).xx);
         float2 dy = (dy0_ / (jscale).xx);
-        float a_6 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b_3 = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_9 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_5 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_6 + d_1)) + sqrt((((0.25 * (a_6 - d_1)) * (a_6 - d_1)) + (b_3 * b_3))));
+        float lmax = ((0.5 * (a_9 + d_1)) + sqrt((((0.25 * (a_9 - d_1)) * (a_9 - d_1)) + (b_5 * b_5))));
         float det_1 = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det_1 / sl) * jscale);
-        float2 e1_ = float2(b_3, (lmax - a_6));
-        float2 e2_ = float2((lmax - d_1), b_3);
+        float2 e1_ = float2(b_5, (lmax - a_9));
+        float2 e2_ = float2((lmax - d_1), b_5);
         float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
         float el = length(e_1);
         if ((el > 1e-12)) {
@@ -387,6 +402,331 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     FootprintAxes _e94 = f;
     const FootprintAxes footprintaxes = _e94;
     return footprintaxes;
+}
+
+AreaLight ConstructAreaLight(float3 arg0, uint arg1, float3 arg2, float arg3, float3 arg4, float arg5) {
+    AreaLight ret = (AreaLight)0;
+    ret.center_ = arg0;
+    ret.shape = arg1;
+    ret.ex = arg2;
+    ret.radius = arg3;
+    ret.ey = arg4;
+    ret._pad = arg5;
+    return ret;
+}
+
+AreaLight area_facing(AreaLight al)
+{
+    if ((al.shape != AREA_SPHERE)) {
+        const AreaLight arealight = al;
+        return arealight;
+    }
+    float d2_ = max(dot(al.center_, al.center_), 1e-30);
+    float d_2 = sqrt(d2_);
+    float r_4 = min(al.radius, (0.9999 * d_2));
+    float3 w_8 = (al.center_ / (d_2).xxx);
+    float3 c_4 = (al.center_ * (1.0 - ((r_4 * r_4) / d2_)));
+    float rs = ((r_4 * sqrt(max((d2_ - (r_4 * r_4)), 0.0))) / d_2);
+    float3 a_10 = ((abs(w_8.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_3 = normalize(cross(a_10, w_8));
+    float3 v_4 = cross(u_3, w_8);
+    const AreaLight arealight_1 = ConstructAreaLight(c_4, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
+    return arealight_1;
+}
+
+uint area_vertex_count(AreaLight al_1)
+{
+    return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
+}
+
+float3 area_vertex(AreaLight al_2, uint i)
+{
+    bool local_3 = (bool)0;
+    bool local_4 = (bool)0;
+
+    if ((al_2.shape == AREA_RECT)) {
+        if (!((i == 0u))) {
+            local_3 = (i == 1u);
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = (_e13 ? 1.0 : -1.0);
+        if (!((i == 1u))) {
+            local_4 = (i == 2u);
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = (_e25 ? 1.0 : -1.0);
+        return ((al_2.center_ + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+    }
+    float t_3 = ((6.2831855 * float(i)) / 16.0);
+    return (al_2.center_ + (AREA_DISK_SCALE * ((cos(t_3) * al_2.ex) + (sin(t_3) * al_2.ey))));
+}
+
+bool area_faces_point(AreaLight al_3)
+{
+    return (dot(al_3.center_, cross(al_3.ex, al_3.ey)) < 0.0);
+}
+
+float area_edge(float3 a, float3 b)
+{
+    float3 c_5 = cross(a, b);
+    float s_6 = length(c_5);
+    if ((s_6 < 1e-30)) {
+        return 0.0;
+    }
+    return ((atan2(s_6, dot(a, b)) * c_5.z) / s_6);
+}
+
+float area_poly_cos_integral(AreaLight al_4, float3x3 t)
+{
+    float sum = 0.0;
+    float3 exit_p = (0.0).xxx;
+    float3 entry_p = (0.0).xxx;
+    uint crossings = 0u;
+    float3 a_1 = (float3)0;
+    uint i_1 = 0u;
+    bool local_5 = (bool)0;
+
+    const uint _e2 = area_vertex_count(al_4);
+    const float3 _e15 = area_vertex(al_4, (_e2 - 1u));
+    a_1 = mul(_e15, t);
+    uint2 loop_bound = uint2(4294967295u, 4294967295u);
+    bool loop_init = true;
+    while(true) {
+        if (all(loop_bound == uint2(0u, 0u))) { break; }
+        loop_bound -= uint2(loop_bound.y == 0u, 1u);
+        if (!loop_init) {
+            uint _e64 = i_1;
+            i_1 = (_e64 + 1u);
+        }
+        loop_init = false;
+        uint _e20 = i_1;
+        if ((_e20 < _e2)) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            const float3 _e23 = area_vertex(al_4, _e22);
+            float3 b_6 = mul(_e23, t);
+            float _e26 = a_1.z;
+            bool a_up = (_e26 >= 0.0);
+            bool b_up = (b_6.z >= 0.0);
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                float3 _e37 = a_1;
+                const float _e38 = area_edge(_e37, b_6);
+                sum = (_e36 + _e38);
+            } else {
+                if ((a_up != b_up)) {
+                    float3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    float3 x_7 = lerp(_e41, b_6, (_e43 / (_e45 - b_6.z)));
+                    float3 xh = float3(x_7.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        float3 _e54 = a_1;
+                        const float _e55 = area_edge(_e54, xh);
+                        sum = (_e53 + _e55);
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        const float _e58 = area_edge(xh, b_6);
+                        sum = (_e57 + _e58);
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = (_e60 + 1u);
+                }
+            }
+            a_1 = b_6;
+        }
+    }
+    uint _e66 = crossings;
+    if ((_e66 >= 2u)) {
+        float _e69 = sum;
+        float3 _e70 = exit_p;
+        float3 _e71 = entry_p;
+        const float _e72 = area_edge(_e70, _e71);
+        sum = (_e69 + _e72);
+    }
+    float _e74 = sum;
+    return (0.5 * abs(_e74));
+}
+
+float area_form_factor(AreaLight light)
+{
+    const AreaLight _e1 = area_facing(light);
+    const bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    const float _e18 = area_poly_cos_integral(_e1, float3x3(float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(float3 a_2, float3 b_1, float3 c)
+{
+    float la = length(a_2);
+    float lb = length(b_1);
+    float lc = length(c);
+    float num = dot(a_2, cross(b_1, c));
+    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    return abs((2.0 * atan2(num, den)));
+}
+
+float area_solid_angle(AreaLight light_1)
+{
+    float s = 0.0;
+    uint i_2 = 1u;
+
+    const AreaLight _e1 = area_facing(light_1);
+    const bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    const uint _e5 = area_vertex_count(_e1);
+    const float3 _e7 = area_vertex(_e1, 0u);
+    uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = (_e26 + 1u);
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if (((_e12 + 1u) < _e5)) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            const float3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            const float3 _e22 = area_vertex(_e1, (_e19 + 1u));
+            const float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = (_e16 + _e23);
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+float3 area_center_dir(AreaLight al_5)
+{
+    float lc_1 = length(al_5.center_);
+    return ((lc_1 > 1e-30) ? (al_5.center_ / (lc_1).xxx) : float3(0.0, 0.0, 1.0));
+}
+
+float3 area_karis_dir(AreaLight al_6, float3 wo_3)
+{
+    float3 p = (float3)0;
+    float3 q = (float3)0;
+    float u = (float)0;
+    float v_3 = (float)0;
+    float3 w_5 = (float3)0;
+
+    float3 r_5 = float3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center_;
+    if ((al_6.shape == AREA_SPHERE)) {
+        float along = dot(al_6.center_, r_5);
+        float3 to_ray = ((r_5 * max(along, 0.0)) - al_6.center_);
+        p = (al_6.center_ + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    } else {
+        float3 nrm = cross(al_6.ex, al_6.ey);
+        float den_1 = dot(r_5, nrm);
+        q = al_6.center_;
+        if ((abs(den_1) > 1e-30)) {
+            float t_4 = (dot(al_6.center_, nrm) / den_1);
+            if ((t_4 > 0.0)) {
+                q = (r_5 * t_4);
+            }
+        }
+        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
+        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        float3 _e56 = q;
+        u = (dot((_e56 - al_6.center_), al_6.ex) / ex2_);
+        float3 _e63 = q;
+        v_3 = (dot((_e63 - al_6.center_), al_6.ey) / ey2_);
+        if ((al_6.shape == AREA_RECT)) {
+            float _e73 = u;
+            u = clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = length(float2(_e81, _e82));
+            if ((l > 1.0)) {
+                float _e87 = u;
+                u = (_e87 / l);
+                float _e89 = v_3;
+                v_3 = (_e89 / l);
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = ((al_6.center_ + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+    }
+    float3 _e100 = p;
+    float l_1 = length(_e100);
+    float3 _e106 = p;
+    w_5 = ((l_1 > 1e-30) ? (_e106 / (l_1).xxx) : float3(0.0, 0.0, 1.0));
+    float _e114 = w_5.z;
+    if ((_e114 <= 0.0)) {
+        const float3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    float3 _e118 = w_5;
+    return _e118;
+}
+
+float3 area_representative_dir(AreaLight al_7, float3 wo_4, float2 alpha_10)
+{
+    const float3 _e3 = area_center_dir(al_7);
+    const float _e4 = area_solid_angle(al_7);
+    float rho = sqrt((_e4 * INV_PI));
+    float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
+    float s_7 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
+    if ((s_7 <= 0.0)) {
+        return _e3;
+    }
+    const float3 _e28 = area_karis_dir(al_7, wo_4);
+    float3 w_9 = (_e3 + (s_7 * (_e28 - _e3)));
+    float l_2 = length(w_9);
+    return ((l_2 > 1e-20) ? (w_9 / (l_2).xxx) : _e3);
+}
+
+float3 area_smooth_specular(AreaLight light_2, float3 wo_5, float2 alpha_11, uint ndf_5, float3 f0_2)
+{
+    const float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    const float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    const float _e7 = area_solid_angle(light_2);
+    return (_e6 * _e7);
+}
+
+float area_point_weight(AreaLight light_3, float3 integral, float3 lobe)
+{
+    float sl_1 = ((lobe.x + lobe.y) + lobe.z);
+    if (!((sl_1 > 1e-20))) {
+        const float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
 }
 
 float kemppinen2025_phi(float x_2)
@@ -402,60 +742,60 @@ float kemppinen2025_interval(float lo, float hi, float sigma)
     return max((_e4 - _e6), 0.0);
 }
 
-float kemppinen2025_ramp_integral(float u)
+float kemppinen2025_ramp_integral(float u_1)
 {
-    if ((u <= (-0.5 * KEMPPINEN2025_RAMP))) {
+    if ((u_1 <= (-0.5 * KEMPPINEN2025_RAMP))) {
         return 0.0;
     }
-    if ((u >= (0.5 * KEMPPINEN2025_RAMP))) {
-        return u;
+    if ((u_1 >= (0.5 * KEMPPINEN2025_RAMP))) {
+        return u_1;
     }
-    float a_7 = (u + (0.5 * KEMPPINEN2025_RAMP));
-    return ((a_7 * a_7) / (2.0 * KEMPPINEN2025_RAMP));
+    float a_11 = (u_1 + (0.5 * KEMPPINEN2025_RAMP));
+    return ((a_11 * a_11) / (2.0 * KEMPPINEN2025_RAMP));
 }
 
-float kemppinen2025_presence(float w_5, float r)
+float kemppinen2025_presence(float w_6, float r)
 {
-    float t_2 = ((0.5 * KEMPPINEN2025_RAMP) + ((1.0 - KEMPPINEN2025_RAMP) * r));
-    return clamp((((w_5 - t_2) / KEMPPINEN2025_RAMP) + 0.5), 0.0, 1.0);
+    float t_5 = ((0.5 * KEMPPINEN2025_RAMP) + ((1.0 - KEMPPINEN2025_RAMP) * r));
+    return clamp((((w_6 - t_5) / KEMPPINEN2025_RAMP) + 0.5), 0.0, 1.0);
 }
 
-float kemppinen2025_expected_presence(float w_6)
+float kemppinen2025_expected_presence(float w_7)
 {
-    const float _e5 = kemppinen2025_ramp_integral((w_6 - (0.5 * KEMPPINEN2025_RAMP)));
-    const float _e11 = kemppinen2025_ramp_integral(((w_6 - 1.0) + (0.5 * KEMPPINEN2025_RAMP)));
+    const float _e5 = kemppinen2025_ramp_integral((w_7 - (0.5 * KEMPPINEN2025_RAMP)));
+    const float _e11 = kemppinen2025_ramp_integral(((w_7 - 1.0) + (0.5 * KEMPPINEN2025_RAMP)));
     return ((_e5 - _e11) / (1.0 - KEMPPINEN2025_RAMP));
 }
 
-float3x3 kemppinen2025_inverse3_(float3x3 a, float det)
+float3x3 kemppinen2025_inverse3_(float3x3 a_3, float det)
 {
-    float3 c0_ = cross(a[1], a[2]);
-    float3 c1_ = cross(a[2], a[0]);
-    float3 c2_2 = cross(a[0], a[1]);
+    float3 c0_ = cross(a_3[1], a_3[2]);
+    float3 c1_ = cross(a_3[2], a_3[0]);
+    float3 c2_2 = cross(a_3[0], a_3[1]);
     return mul((1.0 / det), transpose(float3x3(c0_, c1_, c2_2)));
 }
 
-float2 kemppinen2025_square_to_disk(float2 s)
+float2 kemppinen2025_square_to_disk(float2 s_1)
 {
-    bool local_3 = (bool)0;
+    bool local_6 = (bool)0;
     float r_1 = (float)0;
     float phi = (float)0;
 
-    if ((s.x == 0.0)) {
-        local_3 = (s.y == 0.0);
+    if ((s_1.x == 0.0)) {
+        local_6 = (s_1.y == 0.0);
     } else {
-        local_3 = false;
+        local_6 = false;
     }
-    bool _e10 = local_3;
+    bool _e10 = local_6;
     if (_e10) {
         return (0.0).xx;
     }
-    if ((abs(s.x) > abs(s.y))) {
-        r_1 = s.x;
-        phi = (0.7853982 * (s.y / s.x));
+    if ((abs(s_1.x) > abs(s_1.y))) {
+        r_1 = s_1.x;
+        phi = (0.7853982 * (s_1.y / s_1.x));
     } else {
-        r_1 = s.y;
-        phi = (1.5707964 - (0.7853982 * (s.x / s.y)));
+        r_1 = s_1.y;
+        phi = (1.5707964 - (0.7853982 * (s_1.x / s_1.y)));
     }
     float _e34 = r_1;
     float _e35 = phi;
@@ -467,8 +807,8 @@ float2 kemppinen2025_disk_to_square(float2 x_3)
 {
     float phi_1 = (float)0;
 
-    float r_4 = length(x_3);
-    if ((r_4 == 0.0)) {
+    float r_6 = length(x_3);
+    if ((r_6 == 0.0)) {
         return (0.0).xx;
     }
     phi_1 = atan2(x_3.y, x_3.x);
@@ -480,52 +820,52 @@ float2 kemppinen2025_disk_to_square(float2 x_3)
     float _e17 = phi_1;
     if ((_e17 < 0.7853982)) {
         float _e19 = phi_1;
-        return float2(r_4, ((r_4 * _e19) / 0.7853982));
+        return float2(r_6, ((r_6 * _e19) / 0.7853982));
     }
     float _e23 = phi_1;
     if ((_e23 < (3.0 * 0.7853982))) {
         float _e28 = phi_1;
-        return float2(((-(r_4) * (_e28 - (2.0 * 0.7853982))) / 0.7853982), r_4);
+        return float2(((-(r_6) * (_e28 - (2.0 * 0.7853982))) / 0.7853982), r_6);
     }
     float _e35 = phi_1;
     if ((_e35 < (5.0 * 0.7853982))) {
         float _e41 = phi_1;
-        return float2(-(r_4), ((-(r_4) * (_e41 - (4.0 * 0.7853982))) / 0.7853982));
+        return float2(-(r_6), ((-(r_6) * (_e41 - (4.0 * 0.7853982))) / 0.7853982));
     }
     float _e48 = phi_1;
-    return float2(((r_4 * (_e48 - (6.0 * 0.7853982))) / 0.7853982), -(r_4));
+    return float2(((r_6 * (_e48 - (6.0 * 0.7853982))) / 0.7853982), -(r_6));
 }
 
-float2 kemppinen2025_to_disk(float3 h_3, float2 alpha_10, uint ndf_5)
+float2 kemppinen2025_to_disk(float3 h_3, float2 alpha_12, uint ndf_6)
 {
-    float q = (float)0;
+    float q_1 = (float)0;
 
     float hz = max(h_3.z, 1e-7);
-    if ((ndf_5 == NDF_BECKMANN)) {
-        float2 m_9 = (float2((h_3.x / alpha_10.x), (h_3.y / alpha_10.y)) / (hz).xx);
+    if ((ndf_6 == NDF_BECKMANN)) {
+        float2 m_9 = (float2((h_3.x / alpha_12.x), (h_3.y / alpha_12.y)) / (hz).xx);
         float t2_1 = dot(m_9, m_9);
         if ((t2_1 < 0.0001)) {
-            q = sqrt(((1.0 - (0.5 * t2_1)) + ((t2_1 * t2_1) / 6.0)));
+            q_1 = sqrt(((1.0 - (0.5 * t2_1)) + ((t2_1 * t2_1) / 6.0)));
         } else {
             if ((t2_1 > 80.0)) {
-                q = rsqrt(t2_1);
+                q_1 = rsqrt(t2_1);
             } else {
-                q = sqrt(((1.0 - exp(-(t2_1))) / t2_1));
+                q_1 = sqrt(((1.0 - exp(-(t2_1))) / t2_1));
             }
         }
-        float _e39 = q;
+        float _e39 = q_1;
         return (m_9 * _e39);
     }
-    return normalize(float3((h_3.x / alpha_10.x), (h_3.y / alpha_10.y), hz)).xy;
+    return normalize(float3((h_3.x / alpha_12.x), (h_3.y / alpha_12.y), hz)).xy;
 }
 
-float3 kemppinen2025_from_disk(float2 x_4, float2 alpha_11, uint ndf_6)
+float3 kemppinen2025_from_disk(float2 x_4, float2 alpha_13, uint ndf_7)
 {
     float t2_ = (float)0;
     float k = 1.0;
 
     float r2_ = min(dot(x_4, x_4), 0.9999999);
-    if ((ndf_6 == NDF_BECKMANN)) {
+    if ((ndf_7 == NDF_BECKMANN)) {
         if ((r2_ < 0.0001)) {
             t2_ = (r2_ + ((0.5 * r2_) * r2_));
         } else {
@@ -537,36 +877,36 @@ float3 kemppinen2025_from_disk(float2 x_4, float2 alpha_11, uint ndf_6)
         }
         float _e26 = k;
         float2 m_10 = (x_4 * _e26);
-        return normalize(float3((m_10.x * alpha_11.x), (m_10.y * alpha_11.y), 1.0));
+        return normalize(float3((m_10.x * alpha_13.x), (m_10.y * alpha_13.y), 1.0));
     }
-    float3 u_2 = float3(x_4, sqrt(max((1.0 - dot(x_4, x_4)), 0.0)));
-    return normalize(float3((u_2.x * alpha_11.x), (u_2.y * alpha_11.y), u_2.z));
+    float3 u_4 = float3(x_4, sqrt(max((1.0 - dot(x_4, x_4)), 0.0)));
+    return normalize(float3((u_4.x * alpha_13.x), (u_4.y * alpha_13.y), u_4.z));
 }
 
-float2 kemppinen2025_to_square(float3 h_4, float2 alpha_12, uint ndf_7)
+float2 kemppinen2025_to_square(float3 h_4, float2 alpha_14, uint ndf_8)
 {
-    const float2 _e3 = kemppinen2025_to_disk(h_4, alpha_12, ndf_7);
+    const float2 _e3 = kemppinen2025_to_disk(h_4, alpha_14, ndf_8);
     const float2 _e4 = kemppinen2025_disk_to_square(_e3);
     return clamp(((0.5 * _e4) + (0.5).xx), (0.0).xx, (1.0).xx);
 }
 
-float3 kemppinen2025_from_square(float2 y, float2 alpha_13, uint ndf_8)
+float3 kemppinen2025_from_square(float2 y, float2 alpha_15, uint ndf_9)
 {
     const float2 _e8 = kemppinen2025_square_to_disk(((2.0 * y) - (1.0).xx));
-    const float3 _e9 = kemppinen2025_from_disk(_e8, alpha_13, ndf_8);
+    const float3 _e9 = kemppinen2025_from_disk(_e8, alpha_15, ndf_9);
     return _e9;
 }
 
-float kemppinen2025_jacobian(float3 h_5, float2 alpha_14, uint ndf_9)
+float kemppinen2025_jacobian(float3 h_5, float2 alpha_16, uint ndf_10)
 {
-    const float _e3 = ndf_eval(h_5, alpha_14, ndf_9);
+    const float _e3 = ndf_eval(h_5, alpha_16, ndf_10);
     return (_e3 * max(h_5.z, 0.0));
 }
 
-float kemppinen2025_sigma_a(Kemppinen2025Params p, float3 h_6, float2 alpha_15, uint ndf_10)
+float kemppinen2025_sigma_a(Kemppinen2025Params p_1, float3 h_6, float2 alpha_17, uint ndf_11)
 {
-    const float _e5 = kemppinen2025_jacobian(h_6, alpha_15, ndf_10);
-    return clamp((p.microfacet_roughness * sqrt(_e5)), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
+    const float _e5 = kemppinen2025_jacobian(h_6, alpha_17, ndf_11);
+    return clamp((p_1.microfacet_roughness * sqrt(_e5)), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
 }
 
 uint naga_f2u32(float value) {
@@ -575,28 +915,28 @@ uint naga_f2u32(float value) {
 
 uint3 kemppinen2025_cell_hash(int3 cs, float level, uint seed)
 {
-    uint l = naga_f2u32(level);
-    const uint3 _e20 = pcg3d(uint3((asuint(cs.x) ^ seed), (asuint(cs.y) ^ (l * 2654435769u)), (asuint(cs.z) + (2246822507u * (l + 1u)))));
+    uint l_3 = naga_f2u32(level);
+    const uint3 _e20 = pcg3d(uint3((asuint(cs.x) ^ seed), (asuint(cs.y) ^ (l_3 * 2654435769u)), (asuint(cs.z) + (2246822507u * (l_3 + 1u)))));
     return _e20;
 }
 
-uint3 kemppinen2025_hash_b(uint3 a_1, int2 ca)
+uint3 kemppinen2025_hash_b(uint3 a_4, int2 ca)
 {
-    const uint3 _e12 = pcg3d(uint3((asuint(ca.x) ^ a_1.x), (asuint(ca.y) ^ a_1.y), a_1.z));
+    const uint3 _e12 = pcg3d(uint3((asuint(ca.x) ^ a_4.x), (asuint(ca.y) ^ a_4.y), a_4.z));
     return _e12;
 }
 
-uint3 kemppinen2025_hash_c(uint3 b)
+uint3 kemppinen2025_hash_c(uint3 b_2)
 {
-    const uint3 _e6 = pcg3d((b ^ uint3(1759714724u, 3039394381u, 458671337u)));
+    const uint3 _e6 = pcg3d((b_2 ^ uint3(1759714724u, 3039394381u, 458671337u)));
     return _e6;
 }
 
-Kemppinen2025Facet kemppinen2025_facet(uint3 a_2, int2 ca_1)
+Kemppinen2025Facet kemppinen2025_facet(uint3 a_5, int2 ca_1)
 {
     Kemppinen2025Facet f_1 = (Kemppinen2025Facet)0;
 
-    const uint3 _e2 = kemppinen2025_hash_b(a_2, ca_1);
+    const uint3 _e2 = kemppinen2025_hash_b(a_5, ca_1);
     const uint3 _e3 = kemppinen2025_hash_c(_e2);
     const float _e7 = u32_to_unit(_e2.x);
     const float _e9 = u32_to_unit(_e2.y);
@@ -619,10 +959,10 @@ float kemppinen2025_hue(Kemppinen2025Facet f_2)
     return _e2;
 }
 
-float3 kemppinen2025_colour(float hue, float s_1)
+float3 kemppinen2025_colour(float hue, float s_2)
 {
-    float a_8 = (6.2831855 * hue);
-    return ((1.0).xxx + (s_1 * cos(float3(a_8, (a_8 - 2.0943952), (a_8 - 4.1887903)))));
+    float a_12 = (6.2831855 * hue);
+    return ((1.0).xxx + (s_2 * cos(float3(a_12, (a_12 - 2.0943952), (a_12 - 4.1887903)))));
 }
 
 int3 kemppinen2025_offset_s(uint j)
@@ -630,22 +970,22 @@ int3 kemppinen2025_offset_s(uint j)
     return asint(asuint(int3(int((j & 1u)), int(((j >> 1u) & 1u)), int(((j >> 2u) & 1u)))) - asuint(int3(int(1), int(1), int(1))));
 }
 
-float2 kemppinen2025_reference(GlintSurface s_2)
+float2 kemppinen2025_reference(GlintSurface s_3)
 {
-    float3 t = (float3)0;
+    float3 t_1 = (float3)0;
 
-    float3 n_1 = s_2.n;
-    float c_3 = (1.0 + n_1.y);
-    if ((c_3 < 0.0001)) {
-        t = float3(1.0, 0.0, 0.0);
+    float3 n_1 = s_3.n;
+    float c_6 = (1.0 + n_1.y);
+    if ((c_6 < 0.0001)) {
+        t_1 = float3(1.0, 0.0, 0.0);
     } else {
-        t = float3((1.0 - ((n_1.x * n_1.x) / c_3)), -(n_1.x), ((-(n_1.x) * n_1.z) / c_3));
+        t_1 = float3((1.0 - ((n_1.x * n_1.x) / c_6)), -(n_1.x), ((-(n_1.x) * n_1.z) / c_6));
     }
-    float3 _e26 = t;
-    float3 _e29 = t;
-    float2 r_5 = float2(dot(_e26, s_2.t), dot(_e29, s_2.b));
-    float l_1 = length(r_5);
-    return ((l_1 > 1e-6) ? (r_5 / (l_1).xx) : float2(1.0, 0.0));
+    float3 _e26 = t_1;
+    float3 _e29 = t_1;
+    float2 r_7 = float2(dot(_e26, s_3.t), dot(_e29, s_3.b));
+    float l_4 = length(r_7);
+    return ((l_4 > 1e-6) ? (r_7 / (l_4).xx) : float2(1.0, 0.0));
 }
 
 float3 kemppinen2025_to_ref(Kemppinen2025Pixel px, float3 h_7)
@@ -662,18 +1002,18 @@ int3 naga_f2i32(float3 value) {
     return int3(clamp(value, -2147483600.0, 2147483500.0));
 }
 
-Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s_3, Material m_2)
+Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s_4, Material m_2)
 {
     Kemppinen2025Pixel px_2 = (Kemppinen2025Pixel)0;
-    bool local_4 = (bool)0;
+    bool local_7 = (bool)0;
     float3 x_5 = (float3)0;
-    float3 a_3 = (float3)0;
-    float3 b_1 = (float3)0;
+    float3 a_6 = (float3)0;
+    float3 b_3 = (float3)0;
     float3 n = float3(0.0, 0.0, 1.0);
-    bool local_5 = (bool)0;
+    bool local_8 = (bool)0;
     uint k_1 = 0u;
     float3x3 cov = (float3x3)0;
-    bool local_6 = (bool)0;
+    bool local_9 = (bool)0;
     uint js = (uint)0;
     float ms = (float)0;
 
@@ -684,67 +1024,67 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
         const Kemppinen2025Pixel kemppinen2025pixel = _e16;
         return kemppinen2025pixel;
     }
-    if ((p_1.uv_free != 0u)) {
-        local_4 = (m_2.alpha.x == m_2.alpha.y);
+    if ((p_2.uv_free != 0u)) {
+        local_7 = (m_2.alpha.x == m_2.alpha.y);
     } else {
-        local_4 = false;
+        local_7 = false;
     }
-    bool _e28 = local_4;
+    bool _e28 = local_7;
     if (_e28) {
-        const float2 _e30 = kemppinen2025_reference(s_3);
+        const float2 _e30 = kemppinen2025_reference(s_4);
         px_2.rot = _e30;
     }
-    if ((p_1.uv_free != 0u)) {
-        x_5 = s_3.pos_obj;
-        a_3 = clamp(s_3.dpos_dx, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
-        b_1 = clamp(s_3.dpos_dy, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
+    if ((p_2.uv_free != 0u)) {
+        x_5 = s_4.pos_obj;
+        a_6 = clamp(s_4.dpos_dx, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
+        b_3 = clamp(s_4.dpos_dy, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
         px_2.cells_s = 8u;
     } else {
-        x_5 = float3(s_3.uv, 0.0);
-        a_3 = float3(clamp(s_3.duv_dx, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
-        b_1 = float3(clamp(s_3.duv_dy, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
+        x_5 = float3(s_4.uv, 0.0);
+        a_6 = float3(clamp(s_4.duv_dx, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
+        b_3 = float3(clamp(s_4.duv_dy, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
         px_2.cells_s = 4u;
     }
-    float f_3 = p_1.filter_size;
-    float3 _e76 = a_3;
-    float3 _e77 = a_3;
+    float f_3 = p_2.filter_size;
+    float3 _e76 = a_6;
+    float3 _e77 = a_6;
     float g00_ = dot(_e76, _e77);
-    float3 _e79 = a_3;
-    float3 _e80 = b_1;
+    float3 _e79 = a_6;
+    float3 _e80 = b_3;
     float g01_ = dot(_e79, _e80);
-    float3 _e82 = b_1;
-    float3 _e83 = b_1;
+    float3 _e82 = b_3;
+    float3 _e83 = b_3;
     float g11_ = dot(_e82, _e83);
     float tr = (0.5 * (g00_ + g11_));
     float lmax_1 = (tr + sqrt(max(((tr * tr) - ((g00_ * g11_) - (g01_ * g01_))), 0.0)));
     float major = (f_3 * sqrt(max(lmax_1, 0.0)));
-    if ((p_1.uv_free != 0u)) {
-        float3 _e104 = a_3;
-        float3 _e105 = b_1;
-        float3 c_4 = cross(_e104, _e105);
-        float cl = length(c_4);
+    if ((p_2.uv_free != 0u)) {
+        float3 _e104 = a_6;
+        float3 _e105 = b_3;
+        float3 c_7 = cross(_e104, _e105);
+        float cl = length(c_7);
         if ((cl > 1e-30)) {
-            local_5 = (cl < 1e30);
+            local_8 = (cl < 1e30);
         } else {
-            local_5 = false;
+            local_8 = false;
         }
-        bool _e119 = local_5;
-        n = (_e119 ? (c_4 / (cl).xxx) : (0.0).xxx);
+        bool _e119 = local_8;
+        n = (_e119 ? (c_7 / (cl).xxx) : (0.0).xxx);
     }
-    float res_1 = exp((0.5 * p_1.log_density));
+    float res_1 = exp((0.5 * p_2.log_density));
     float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_3)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
     float l0_ = floor(lambda);
-    float t_3 = (lambda - l0_);
-    uint2 loop_bound = uint2(4294967295u, 4294967295u);
-    bool loop_init = true;
+    float t_6 = (lambda - l0_);
+    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
+    bool loop_init_2 = true;
     while(true) {
-        if (all(loop_bound == uint2(0u, 0u))) { break; }
-        loop_bound -= uint2(loop_bound.y == 0u, 1u);
-        if (!loop_init) {
+        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
             uint _e366 = k_1;
             k_1 = (_e366 + 1u);
         }
-        loop_init = false;
+        loop_init_2 = false;
         uint _e138 = k_1;
         if ((_e138 < 2u)) {
         } else {
@@ -752,28 +1092,28 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
         }
         {
             uint _e141 = k_1;
-            float l_2 = (l0_ + float(_e141));
+            float l_5 = (l0_ + float(_e141));
             uint _e146 = k_1;
-            float w_7 = ((_e146 == 1u) ? t_3 : (1.0 - t_3));
-            float res_s = (res_1 * exp2(-(l_2)));
+            float w_10 = ((_e146 == 1u) ? t_6 : (1.0 - t_6));
+            float res_s = (res_1 * exp2(-(l_5)));
             uint _e154 = k_1;
-            const float _e156 = kemppinen2025_expected_presence(w_7);
-            px_2.level[min(uint(_e154), 1u)] = float4(l_2, _e156, res_s, w_7);
-            float3 _e158 = a_3;
+            const float _e156 = kemppinen2025_expected_presence(w_10);
+            px_2.level[min(uint(_e154), 1u)] = float4(l_5, _e156, res_s, w_10);
+            float3 _e158 = a_6;
             float3 ac = (_e158 * (f_3 * res_s));
-            float3 _e161 = b_1;
+            float3 _e161 = b_3;
             float3 bc = (_e161 * (f_3 * res_s));
             float3 acn = (ac * min(1.0, (10000.0 / max(length(ac), 1e-30))));
             float3 bcn = (bc * min(1.0, (10000.0 / max(length(bc), 1e-30))));
             cov = float3x3(((acn * acn.x) + (bcn * bcn.x)), ((acn * acn.y) + (bcn * bcn.y)), ((acn * acn.z) + (bcn * bcn.z)));
-            if ((p_1.uv_free != 0u)) {
+            if ((p_2.uv_free != 0u)) {
                 float3 _e202 = n;
                 float3 _e203 = n;
-                local_6 = (dot(_e202, _e203) > 0.0);
+                local_9 = (dot(_e202, _e203) > 0.0);
             } else {
-                local_6 = false;
+                local_9 = false;
             }
-            bool _e208 = local_6;
+            bool _e208 = local_9;
             if (_e208) {
                 float3x3 _e209 = cov;
                 float3 _e211 = n;
@@ -784,7 +1124,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
                 float _e221 = n.z;
                 cov = (_e209 + mul(float3x3((_e211 * _e213), (_e215 * _e217), (_e219 * _e221)), KEMPPINEN2025_NORMAL_VAR));
             } else {
-                if ((p_1.uv_free != 0u)) {
+                if ((p_2.uv_free != 0u)) {
                     float3x3 _e229 = cov;
                     cov = (_e229 + float3x3(float3(0.15915494, 0.0, 0.0), float3(0.0, 0.15915494, 0.0), float3(0.0, 0.0, 0.15915494)));
                 } else {
@@ -803,19 +1143,19 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
             float3 _e273 = x_5;
             float3 tc = (_e273 * res_s);
             float3 base = round(tc);
-            float3 fr = ((p_1.uv_free == 0u) ? float3((tc.xy - base.xy), 0.0) : (tc - base));
+            float3 fr = ((p_2.uv_free == 0u) ? float3((tc.xy - base.xy), 0.0) : (tc - base));
             int3 base_i = naga_f2i32(clamp(base, (-2000000000.0).xxx, (2000000000.0).xxx));
             js = 0u;
-            uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
-            bool loop_init_1 = true;
+            uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
+            bool loop_init_3 = true;
             while(true) {
-                if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
-                loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
-                if (!loop_init_1) {
+                if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
+                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+                if (!loop_init_3) {
                     uint _e310 = js;
                     js = (_e310 + 1u);
                 }
-                loop_init_1 = false;
+                loop_init_3 = false;
                 uint _e294 = js;
                 uint _e296 = px_2.cells_s;
                 if ((_e294 < _e296)) {
@@ -827,7 +1167,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
                     uint _e302 = js;
                     uint _e305 = js;
                     const int3 _e306 = kemppinen2025_offset_s(_e305);
-                    const uint3 _e308 = kemppinen2025_cell_hash(asint(asuint(base_i) + asuint(_e306)), l_2, seed_1);
+                    const uint3 _e308 = kemppinen2025_cell_hash(asint(asuint(base_i) + asuint(_e306)), l_5, seed_1);
                     px_2.hash_s[min(uint(((8u * _e300) + _e302)), 15u)] = _e308;
                 }
             }
@@ -838,7 +1178,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
             float _e340 = cov[1].y;
             const float _e342 = kemppinen2025_interval((-1.0 - fr.y), (1.0 - fr.y), sqrt(_e340));
             ms = (_e331 * _e342);
-            if ((p_1.uv_free != 0u)) {
+            if ((p_2.uv_free != 0u)) {
                 float _e348 = ms;
                 float _e357 = cov[2].z;
                 const float _e359 = kemppinen2025_interval((-1.0 - fr.z), (1.0 - fr.z), sqrt(_e357));
@@ -854,15 +1194,15 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_1, GlintSurface s
     return kemppinen2025pixel_1;
 }
 
-float kemppinen2025_facet_g(float pres, float q_1, float2 da_q, float inv_va_q)
+float kemppinen2025_facet_g(float pres, float q_2, float2 da_q, float inv_va_q)
 {
-    return (pres * exp((-0.5 * (q_1 + (dot(da_q, da_q) * inv_va_q)))));
+    return (pres * exp((-0.5 * (q_2 + (dot(da_q, da_q) * inv_va_q)))));
 }
 
-float3 kemppinen2025_facet_colour(Kemppinen2025Params p_2, uint3 b_2, uint3 c)
+float3 kemppinen2025_facet_colour(Kemppinen2025Params p_3, uint3 b_4, uint3 c_1)
 {
-    const float _e6 = hash_unit((b_2.x ^ c.y));
-    const float3 _e8 = kemppinen2025_colour(_e6, p_2.particle_saturation);
+    const float _e6 = hash_unit((b_4.x ^ c_1.y));
+    const float3 _e8 = kemppinen2025_colour(_e6, p_3.particle_saturation);
     return _e8;
 }
 
@@ -870,10 +1210,10 @@ int2 naga_f2i32(float2 value) {
     return int2(clamp(value, -2147483600.0, 2147483500.0));
 }
 
-Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel px_3, Material m_3, float3 h_tan)
+Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_4, Kemppinen2025Pixel px_3, Material m_3, float3 h_tan)
 {
     Kemppinen2025Ndf out_ = (Kemppinen2025Ndf)0;
-    float3 sum = (0.0).xxx;
+    float3 sum_1 = (0.0).xxx;
     uint k_2 = 0u;
     float3 lsum = (float3)0;
     float gsum = (float)0;
@@ -890,17 +1230,17 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
     const float3 _e12 = kemppinen2025_to_ref(px_3, h_tan);
     const float2 _e15 = kemppinen2025_to_square(_e12, m_3.alpha, m_3.ndf);
     const float _e18 = ndf_eval(_e12, m_3.alpha, m_3.ndf);
-    float sigma_a = clamp((p_3.microfacet_roughness * sqrt((_e18 * max(_e12.z, 0.0)))), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
-    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
-    bool loop_init_2 = true;
+    float sigma_a = clamp((p_4.microfacet_roughness * sqrt((_e18 * max(_e12.z, 0.0)))), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
+    uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
+    bool loop_init_4 = true;
     while(true) {
-        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
+        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+        if (!loop_init_4) {
             uint _e261 = k_2;
             k_2 = (_e261 + 1u);
         }
-        loop_init_2 = false;
+        loop_init_4 = false;
         uint _e34 = k_2;
         if ((_e34 < 2u)) {
         } else {
@@ -928,20 +1268,20 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
             float3 fs_q = (fs.xyz * KEMPPINEN2025_Q);
             float2 fa_q = (fa * KEMPPINEN2025_Q);
             float inv_va_q_1 = (inv_va * KEMPPINEN2025_Q2_INV);
-            bool coloured = (p_3.particle_saturation != 0.0);
+            bool coloured = (p_4.particle_saturation != 0.0);
             lsum = (0.0).xxx;
             gsum = 0.0;
             ja = 0u;
-            uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
+            bool loop_init_5 = true;
             while(true) {
-                if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
+                loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+                if (!loop_init_5) {
                     uint _e214 = ja;
                     ja = (_e214 + 1u);
                 }
-                loop_init_3 = false;
+                loop_init_5 = false;
                 uint _e87 = ja;
                 if ((_e87 < 4u)) {
                 } else {
@@ -955,16 +1295,16 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
                     float2 oa_q = (float2(oa) * KEMPPINEN2025_Q);
                     if ((px_3.cells_s == 4u)) {
                         js_1 = 0u;
-                        uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
-                        bool loop_init_4 = true;
+                        uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
+                        bool loop_init_6 = true;
                         while(true) {
-                            if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
-                            loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-                            if (!loop_init_4) {
+                            if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
+                            loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                            if (!loop_init_6) {
                                 uint _e161 = js_1;
                                 js_1 = (_e161 + 1u);
                             }
-                            loop_init_4 = false;
+                            loop_init_6 = false;
                             uint _e112 = js_1;
                             if ((_e112 < 4u)) {
                             } else {
@@ -987,7 +1327,7 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
                                 const float _e153 = kemppinen2025_facet_g(_e127, dot(ds_1, mul(ds_1, ic2_)), da, inv_va_q_1);
                                 if (coloured) {
                                     float3 _e154 = lsum;
-                                    const float3 _e155 = kemppinen2025_facet_colour(p_3, _e122, _e123);
+                                    const float3 _e155 = kemppinen2025_facet_colour(p_4, _e122, _e123);
                                     lsum = (_e154 + (_e153 * _e155));
                                 } else {
                                     float _e158 = gsum;
@@ -997,16 +1337,16 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
                         }
                     } else {
                         js_2 = 0u;
-                        uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
-                        bool loop_init_5 = true;
+                        uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
+                        bool loop_init_7 = true;
                         while(true) {
-                            if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
-                            loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-                            if (!loop_init_5) {
+                            if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
+                            loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+                            if (!loop_init_7) {
                                 uint _e211 = js_2;
                                 js_2 = (_e211 + 1u);
                             }
-                            loop_init_5 = false;
+                            loop_init_7 = false;
                             uint _e165 = js_2;
                             if ((_e165 < 8u)) {
                             } else {
@@ -1029,7 +1369,7 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
                                 const float _e203 = kemppinen2025_facet_g(_e180, dot(ds_2, mul(ds_2, ic)), da_1, inv_va_q_1);
                                 if (coloured) {
                                     float3 _e204 = lsum;
-                                    const float3 _e205 = kemppinen2025_facet_colour(p_3, _e175, _e176);
+                                    const float3 _e205 = kemppinen2025_facet_colour(p_4, _e175, _e176);
                                     lsum = (_e204 + (_e203 * _e205));
                                 } else {
                                     float _e208 = gsum;
@@ -1045,72 +1385,72 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_3, Kemppinen2025Pixel p
             lsum = (_e216 + (_e217).xxx);
             uint _e221 = out_.visited;
             out_.visited = (_e221 + (4u * px_3.cells_s));
-            float3 _e226 = sum;
+            float3 _e226 = sum_1;
             float3 _e229 = lsum;
-            sum = (_e226 + ((fs.w * norm_a) * _e229));
+            sum_1 = (_e226 + ((fs.w * norm_a) * _e229));
             const float _e238 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
             const float _e245 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
             float mass_a = (_e238 * _e245);
-            float3 _e247 = sum;
+            float3 _e247 = sum_1;
             uint _e250 = k_2;
-            sum = (_e247 + ((lv.y * max((1.0 - (px_3.mass_s[min(uint(_e250), 1u)] * mass_a)), 0.0))).xxx);
+            sum_1 = (_e247 + ((lv.y * max((1.0 - (px_3.mass_s[min(uint(_e250), 1u)] * mass_a)), 0.0))).xxx);
         }
     }
-    float3 _e264 = sum;
+    float3 _e264 = sum_1;
     out_.d = (_e18 * _e264);
     Kemppinen2025Ndf _e266 = out_;
     const Kemppinen2025Ndf kemppinen2025ndf_1 = _e266;
     return kemppinen2025ndf_1;
 }
 
-float3 kemppinen2025_eval(Kemppinen2025Params p_4, Kemppinen2025Pixel px_4, Material m_4, float3 wi_3, float3 wo_3)
+float3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Material m_4, float3 wi_3, float3 wo_6)
 {
-    bool local_7 = (bool)0;
+    bool local_10 = (bool)0;
 
     if ((m_4.glints == 0u)) {
         const float3 _e10 = material_f0_(m_4);
-        const float3 _e11 = microfacet_specular_cos(wi_3, wo_3, m_4.alpha, m_4.ndf, _e10);
+        const float3 _e11 = microfacet_specular_cos(wi_3, wo_6, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_7 = (wo_3.z <= 0.0);
+        local_10 = (wo_6.z <= 0.0);
     } else {
-        local_7 = true;
+        local_10 = true;
     }
-    bool _e22 = local_7;
+    bool _e22 = local_10;
     if (_e22) {
         return (0.0).xxx;
     }
-    float3 h_11 = normalize((wi_3 + wo_3));
-    const Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_4, px_4, m_4, h_11);
-    float3 d_2 = _e27.d;
-    const float _e31 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
+    float3 h_11 = normalize((wi_3 + wo_6));
+    const Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_5, px_4, m_4, h_11);
+    float3 d_3 = _e27.d;
+    const float _e31 = smith_g2_(wi_3, wo_6, m_4.alpha, m_4.ndf);
     const float3 _e32 = material_f0_(m_4);
     const float3 _e34 = fresnel_schlick(_e32, dot(wi_3, h_11));
-    return max(((_e34 * d_2) * (_e31 / (4.0 * max(wo_3.z, COS_EPS)))), (0.0).xxx);
+    return max(((_e34 * d_3) * (_e31 / (4.0 * max(wo_6.z, COS_EPS)))), (0.0).xxx);
 }
 
-float kemppinen2025_corner_len(int i, float res)
+float kemppinen2025_corner_len(int i_3, float res)
 {
-    bool local_8 = (bool)0;
-    bool local_9 = (bool)0;
+    bool local_11 = (bool)0;
+    bool local_12 = (bool)0;
 
-    float fi_1 = float(i);
+    float fi_1 = float(i_3);
     if (!((fi_1 < 0.0))) {
-        local_8 = (fi_1 > res);
+        local_11 = (fi_1 > res);
     } else {
-        local_8 = true;
+        local_11 = true;
     }
-    bool _e10 = local_8;
+    bool _e10 = local_11;
     if (_e10) {
         return 0.0;
     }
     if (!((fi_1 == 0.0))) {
-        local_9 = (fi_1 == res);
+        local_12 = (fi_1 == res);
     } else {
-        local_9 = true;
+        local_12 = true;
     }
-    bool _e19 = local_9;
+    bool _e19 = local_12;
     if (_e19) {
         return (0.5 / res);
     }
@@ -1132,10 +1472,10 @@ float kemppinen2025_accept(Kemppinen2025Pixel px_5, uint k_3, uint js_3, Kemppin
     return (_e22 * exp((-0.5 * dot(_e23, mul(_e26, px_5.inv_cov[min(uint(k_3), 1u)])))));
 }
 
-float kemppinen2025_radius(Kemppinen2025Params p_5, Material m_5, float2 yk, float res_a)
+float kemppinen2025_radius(Kemppinen2025Params p_6, Material m_5, float2 yk, float res_a)
 {
     const float3 _e11 = kemppinen2025_from_square(clamp(yk, (0.0).xx, (1.0).xx), m_5.alpha, m_5.ndf);
-    const float _e14 = kemppinen2025_sigma_a(p_5, _e11, m_5.alpha, m_5.ndf);
+    const float _e14 = kemppinen2025_sigma_a(p_6, _e11, m_5.alpha, m_5.ndf);
     return clamp((2.0 * _e14), (0.25 / res_a), min(0.5, (1.0 / res_a)));
 }
 
@@ -1145,51 +1485,51 @@ ret_Constructarray3_float_ Constructarray3_float_(float arg0, float arg1, float 
     return ret;
 }
 
-float kemppinen2025_folded_disk(float2 y_1, float2 c_1, float r_2)
+float kemppinen2025_folded_disk(float2 y_1, float2 c_2, float r_2)
 {
     float hits = 0.0;
-    uint i_1 = 0u;
+    uint i_4 = 0u;
     uint j_1 = (uint)0;
 
     float xs[3] = Constructarray3_float_(y_1.x, -(y_1.x), (2.0 - y_1.x));
     float ys[3] = Constructarray3_float_(y_1.y, -(y_1.y), (2.0 - y_1.y));
-    uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
-    bool loop_init_6 = true;
+    uint2 loop_bound_8 = uint2(4294967295u, 4294967295u);
+    bool loop_init_8 = true;
     while(true) {
-        if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
-        loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
-        if (!loop_init_6) {
-            uint _e45 = i_1;
-            i_1 = (_e45 + 1u);
+        if (all(loop_bound_8 == uint2(0u, 0u))) { break; }
+        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
+        if (!loop_init_8) {
+            uint _e45 = i_4;
+            i_4 = (_e45 + 1u);
         }
-        loop_init_6 = false;
-        uint _e21 = i_1;
+        loop_init_8 = false;
+        uint _e21 = i_4;
         if ((_e21 < 3u)) {
         } else {
             break;
         }
         {
             j_1 = 0u;
-            uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
-            bool loop_init_7 = true;
+            uint2 loop_bound_9 = uint2(4294967295u, 4294967295u);
+            bool loop_init_9 = true;
             while(true) {
-                if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
-                loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
-                if (!loop_init_7) {
+                if (all(loop_bound_9 == uint2(0u, 0u))) { break; }
+                loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
+                if (!loop_init_9) {
                     uint _e42 = j_1;
                     j_1 = (_e42 + 1u);
                 }
-                loop_init_7 = false;
+                loop_init_9 = false;
                 uint _e26 = j_1;
                 if ((_e26 < 3u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e29 = i_1;
+                    uint _e29 = i_4;
                     uint _e31 = j_1;
-                    float2 d_3 = (float2(xs[min(uint(_e29), 2u)], ys[min(uint(_e31), 2u)]) - c_1);
-                    if ((dot(d_3, d_3) < (r_2 * r_2))) {
+                    float2 d_4 = (float2(xs[min(uint(_e29), 2u)], ys[min(uint(_e31), 2u)]) - c_2);
+                    if ((dot(d_4, d_4) < (r_2 * r_2))) {
                         float _e38 = hits;
                         hits = (_e38 + 1.0);
                     }
@@ -1209,12 +1549,12 @@ uint naga_div(uint lhs, uint rhs) {
     return lhs / (rhs == 0u ? 1u : rhs);
 }
 
-float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6, Material m_6, float2 y_2)
+float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6, Material m_6, float2 y_2)
 {
     float pdf = 0.0;
     uint k_4 = 0u;
     float lev = (float)0;
-    uint i_2 = (uint)0;
+    uint i_5 = (uint)0;
     uint js_4 = (uint)0;
     float acc_sum = (float)0;
     uint ja_1 = (uint)0;
@@ -1223,16 +1563,16 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
     float2 ek = float2(px_6.level[0].y, px_6.level[1].y);
     float etot = (ek.x + ek.y);
     float kc = float((4u * px_6.cells_s));
-    uint2 loop_bound_8 = uint2(4294967295u, 4294967295u);
-    bool loop_init_8 = true;
+    uint2 loop_bound_10 = uint2(4294967295u, 4294967295u);
+    bool loop_init_10 = true;
     while(true) {
-        if (all(loop_bound_8 == uint2(0u, 0u))) { break; }
-        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
-        if (!loop_init_8) {
+        if (all(loop_bound_10 == uint2(0u, 0u))) { break; }
+        loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
+        if (!loop_init_10) {
             uint _e175 = k_4;
             k_4 = (_e175 + 1u);
         }
-        loop_init_8 = false;
+        loop_init_10 = false;
         uint _e22 = k_4;
         if ((_e22 < 2u)) {
         } else {
@@ -1248,45 +1588,45 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
             float res_a_2 = exp2(lv_1.x);
             lev = 0.0;
             int2 cy = naga_f2i32(floor((y_2 * res_a_2)));
-            i_2 = 0u;
-            uint2 loop_bound_9 = uint2(4294967295u, 4294967295u);
-            bool loop_init_9 = true;
+            i_5 = 0u;
+            uint2 loop_bound_11 = uint2(4294967295u, 4294967295u);
+            bool loop_init_11 = true;
             while(true) {
-                if (all(loop_bound_9 == uint2(0u, 0u))) { break; }
-                loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
-                if (!loop_init_9) {
-                    uint _e109 = i_2;
-                    i_2 = (_e109 + 1u);
+                if (all(loop_bound_11 == uint2(0u, 0u))) { break; }
+                loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
+                if (!loop_init_11) {
+                    uint _e109 = i_5;
+                    i_5 = (_e109 + 1u);
                 }
-                loop_init_9 = false;
-                uint _e41 = i_2;
+                loop_init_11 = false;
+                uint _e41 = i_5;
                 if ((_e41 < 9u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e44 = i_2;
-                    uint _e48 = i_2;
-                    int2 c_5 = asint(asuint(asint(asuint(cy) + asuint(int2(int(naga_mod(_e44, 3u)), int(naga_div(_e48, 3u)))))) - asuint(int2(int(1), int(1))));
-                    const float _e59 = kemppinen2025_corner_len(c_5.x, res_a_2);
-                    const float _e63 = kemppinen2025_corner_len(asint(asuint(c_5.x) + asuint(int(1))), res_a_2);
-                    const float _e66 = kemppinen2025_corner_len(c_5.y, res_a_2);
-                    const float _e70 = kemppinen2025_corner_len(asint(asuint(c_5.y) + asuint(int(1))), res_a_2);
+                    uint _e44 = i_5;
+                    uint _e48 = i_5;
+                    int2 c_8 = asint(asuint(asint(asuint(cy) + asuint(int2(int(naga_mod(_e44, 3u)), int(naga_div(_e48, 3u)))))) - asuint(int2(int(1), int(1))));
+                    const float _e59 = kemppinen2025_corner_len(c_8.x, res_a_2);
+                    const float _e63 = kemppinen2025_corner_len(asint(asuint(c_8.x) + asuint(int(1))), res_a_2);
+                    const float _e66 = kemppinen2025_corner_len(c_8.y, res_a_2);
+                    const float _e70 = kemppinen2025_corner_len(asint(asuint(c_8.y) + asuint(int(1))), res_a_2);
                     float sel = ((_e59 + _e63) * (_e66 + _e70));
                     if ((sel <= 0.0)) {
                         continue;
                     }
                     js_4 = 0u;
-                    uint2 loop_bound_10 = uint2(4294967295u, 4294967295u);
-                    bool loop_init_10 = true;
+                    uint2 loop_bound_12 = uint2(4294967295u, 4294967295u);
+                    bool loop_init_12 = true;
                     while(true) {
-                        if (all(loop_bound_10 == uint2(0u, 0u))) { break; }
-                        loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
-                        if (!loop_init_10) {
+                        if (all(loop_bound_12 == uint2(0u, 0u))) { break; }
+                        loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
+                        if (!loop_init_12) {
                             uint _e106 = js_4;
                             js_4 = (_e106 + 1u);
                         }
-                        loop_init_10 = false;
+                        loop_init_12 = false;
                         uint _e77 = js_4;
                         if ((_e77 < px_6.cells_s)) {
                         } else {
@@ -1295,35 +1635,35 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                         {
                             uint _e82 = k_4;
                             uint _e84 = js_4;
-                            const Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e82) + _e84)), 15u)], c_5);
+                            const Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e82) + _e84)), 15u)], c_8);
                             uint _e88 = k_4;
                             uint _e89 = js_4;
                             const float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
                             if ((_e90 <= 0.0)) {
                                 continue;
                             }
-                            float2 yk_1 = ((float2(c_5) + _e87.dir) / (res_a_2).xx);
+                            float2 yk_1 = ((float2(c_8) + _e87.dir) / (res_a_2).xx);
                             float _e98 = lev;
-                            const float _e101 = kemppinen2025_radius(p_6, m_6, yk_1, res_a_2);
+                            const float _e101 = kemppinen2025_radius(p_7, m_6, yk_1, res_a_2);
                             const float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
                             lev = (_e98 + (((sel / kc) * _e90) * _e102));
                         }
                     }
                 }
             }
-            int2 v_3 = naga_f2i32(round((y_2 * res_a_2)));
+            int2 v_5 = naga_f2i32(round((y_2 * res_a_2)));
             acc_sum = 0.0;
             ja_1 = 0u;
-            uint2 loop_bound_11 = uint2(4294967295u, 4294967295u);
-            bool loop_init_11 = true;
+            uint2 loop_bound_13 = uint2(4294967295u, 4294967295u);
+            bool loop_init_13 = true;
             while(true) {
-                if (all(loop_bound_11 == uint2(0u, 0u))) { break; }
-                loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
-                if (!loop_init_11) {
+                if (all(loop_bound_13 == uint2(0u, 0u))) { break; }
+                loop_bound_13 -= uint2(loop_bound_13.y == 0u, 1u);
+                if (!loop_init_13) {
                     uint _e157 = ja_1;
                     ja_1 = (_e157 + 1u);
                 }
-                loop_init_11 = false;
+                loop_init_13 = false;
                 uint _e118 = ja_1;
                 if ((_e118 < 4u)) {
                 } else {
@@ -1332,18 +1672,18 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    int2 c_6 = asint(asuint(asint(asuint(v_3) + asuint(int2(int((_e121 & 1u)), int((_e125 >> 1u)))))) - asuint(int2(int(1), int(1))));
+                    int2 c_9 = asint(asuint(asint(asuint(v_5) + asuint(int2(int((_e121 & 1u)), int((_e125 >> 1u)))))) - asuint(int2(int(1), int(1))));
                     js_5 = 0u;
-                    uint2 loop_bound_12 = uint2(4294967295u, 4294967295u);
-                    bool loop_init_12 = true;
+                    uint2 loop_bound_14 = uint2(4294967295u, 4294967295u);
+                    bool loop_init_14 = true;
                     while(true) {
-                        if (all(loop_bound_12 == uint2(0u, 0u))) { break; }
-                        loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
-                        if (!loop_init_12) {
+                        if (all(loop_bound_14 == uint2(0u, 0u))) { break; }
+                        loop_bound_14 -= uint2(loop_bound_14.y == 0u, 1u);
+                        if (!loop_init_14) {
                             uint _e154 = js_5;
                             js_5 = (_e154 + 1u);
                         }
-                        loop_init_12 = false;
+                        loop_init_14 = false;
                         uint _e137 = js_5;
                         if ((_e137 < px_6.cells_s)) {
                         } else {
@@ -1352,7 +1692,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
                         {
                             uint _e142 = k_4;
                             uint _e144 = js_5;
-                            const Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e142) + _e144)), 15u)], c_6);
+                            const Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e142) + _e144)), 15u)], c_9);
                             float _e148 = acc_sum;
                             uint _e149 = k_4;
                             uint _e150 = js_5;
@@ -1375,51 +1715,51 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_6, Kemppinen2025Pixel px_6,
     return _e177;
 }
 
-float kemppinen2025_pdf_h(Kemppinen2025Params p_7, Kemppinen2025Pixel px_7, Material m_7, float3 h_tan_1)
+float kemppinen2025_pdf_h(Kemppinen2025Params p_8, Kemppinen2025Pixel px_7, Material m_7, float3 h_tan_1)
 {
-    bool local_10 = (bool)0;
+    bool local_13 = (bool)0;
 
     if ((h_tan_1.z <= 0.0)) {
         return 0.0;
     }
     const float3 _e8 = kemppinen2025_to_ref(px_7, h_tan_1);
     if (!((m_7.glints == 0u))) {
-        local_10 = ((px_7.level[0].y + px_7.level[1].y) <= 0.0);
+        local_13 = ((px_7.level[0].y + px_7.level[1].y) <= 0.0);
     } else {
-        local_10 = true;
+        local_13 = true;
     }
-    bool _e25 = local_10;
+    bool _e25 = local_13;
     if (_e25) {
         const float _e28 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
         return _e28;
     }
     const float2 _e31 = kemppinen2025_to_square(_e8, m_7.alpha, m_7.ndf);
-    const float _e32 = kemppinen2025_pdf_square(p_7, px_7, m_7, _e31);
+    const float _e32 = kemppinen2025_pdf_square(p_8, px_7, m_7, _e31);
     const float _e35 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
     return (_e32 * _e35);
 }
 
-Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_8, Kemppinen2025Pixel px_8, Material m_8, float3 wo_4, float4 u_1, float2 u2_)
+Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025Pixel px_8, Material m_8, float3 wo_7, float4 u_2, float2 u2_)
 {
     float2 y_3 = (float2)0;
-    bool local_11 = (bool)0;
+    bool local_14 = (bool)0;
     uint k_5 = 0u;
     float uk = (float)0;
     float2 z = (float2)0;
     Kemppinen2025Sample out_1 = (Kemppinen2025Sample)0;
-    bool local_12 = (bool)0;
+    bool local_15 = (bool)0;
 
-    y_3 = u_1.yz;
+    y_3 = u_2.yz;
     float e0_ = px_8.level[0].y;
     float etot_1 = (e0_ + px_8.level[1].y);
     if ((m_8.glints != 0u)) {
-        local_11 = (etot_1 > 0.0);
+        local_14 = (etot_1 > 0.0);
     } else {
-        local_11 = false;
+        local_14 = false;
     }
-    bool _e23 = local_11;
+    bool _e23 = local_14;
     if (_e23) {
-        uk = (u_1.x * etot_1);
+        uk = (u_2.x * etot_1);
         float _e29 = uk;
         if ((_e29 >= e0_)) {
             k_5 = 1u;
@@ -1437,18 +1777,18 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_8, Kemppinen2025P
         uint idx = min(naga_f2u32((_e50 * float(kc_1))), (kc_1 - 1u));
         uint ja_2 = naga_div(idx, px_8.cells_s);
         uint js_6 = naga_mod(idx, px_8.cells_s);
-        int2 v_4 = naga_f2i32(round((u_1.yz * res_a_3)));
-        int2 c_7 = asint(asuint(asint(asuint(v_4) + asuint(int2(int((ja_2 & 1u)), int((ja_2 >> 1u)))))) - asuint(int2(int(1), int(1))));
+        int2 v_6 = naga_f2i32(round((u_2.yz * res_a_3)));
+        int2 c_10 = asint(asuint(asint(asuint(v_6) + asuint(int2(int((ja_2 & 1u)), int((ja_2 >> 1u)))))) - asuint(int2(int(1), int(1))));
         uint _e79 = k_5;
-        const Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[min(uint(((8u * _e79) + js_6)), 15u)], c_7);
+        const Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[min(uint(((8u * _e79) + js_6)), 15u)], c_10);
         uint _e85 = k_5;
         const float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
-        if ((u_1.w < _e86)) {
-            float2 yk_2 = ((float2(c_7) + _e83.dir) / (res_a_3).xx);
-            const float _e93 = kemppinen2025_radius(p_8, m_8, yk_2, res_a_3);
-            float r_6 = (_e93 * sqrt(u2_.x));
+        if ((u_2.w < _e86)) {
+            float2 yk_2 = ((float2(c_10) + _e83.dir) / (res_a_3).xx);
+            const float _e93 = kemppinen2025_radius(p_9, m_8, yk_2, res_a_3);
+            float r_8 = (_e93 * sqrt(u2_.x));
             float phi_2 = (6.2831855 * u2_.y);
-            z = (yk_2 + (r_6 * float2(cos(phi_2), sin(phi_2))));
+            z = (yk_2 + (r_8 * float2(cos(phi_2), sin(phi_2))));
             float2 _e106 = z;
             float2 _e107 = z;
             float2 _e109 = z;
@@ -1466,22 +1806,22 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_8, Kemppinen2025P
     const float3 _e136 = kemppinen2025_from_ref(px_8, _e135);
     out_1.h = _e136;
     float3 _e139 = out_1.h;
-    const float _e140 = kemppinen2025_pdf_h(p_8, px_8, m_8, _e139);
+    const float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     float3 _e142 = out_1.h;
-    float c_8 = dot(wo_4, _e142);
+    float c_11 = dot(wo_7, _e142);
     float3 _e148 = out_1.h;
-    out_1.wi = (((2.0 * c_8) * _e148) - wo_4);
-    if ((c_8 > 0.0)) {
+    out_1.wi = (((2.0 * c_11) * _e148) - wo_7);
+    if ((c_11 > 0.0)) {
         float _e157 = out_1.wi.z;
-        local_12 = (_e157 > 0.0);
+        local_15 = (_e157 > 0.0);
     } else {
-        local_12 = false;
+        local_15 = false;
     }
-    bool _e161 = local_12;
+    bool _e161 = local_15;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = (_e164 / (4.0 * c_8));
+        out_1.pdf_wi = (_e164 / (4.0 * c_11));
     }
     Kemppinen2025Sample _e168 = out_1;
     const Kemppinen2025Sample kemppinen2025sample = _e168;
@@ -1540,9 +1880,9 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 {
     bool local = (bool)0;
 
-    uint i_3 = id.x;
-    if (!((i_3 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_3 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+    uint i_6 = id.x;
+    if (!((i_6 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
+        local = (i_6 >= ((NagaBufferLength(glints_samples) - 0) / 160));
     } else {
         local = true;
     }
@@ -1550,15 +1890,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_3*160+0)), asfloat(glints_samples.Load4(i_3*160+16)), asfloat(glints_samples.Load4(i_3*160+32)), asfloat(glints_samples.Load4(i_3*160+48)), asfloat(glints_samples.Load4(i_3*160+64)), asfloat(glints_samples.Load4(i_3*160+80)), asfloat(glints_samples.Load4(i_3*160+96)), asfloat(glints_samples.Load4(i_3*160+112)), asfloat(glints_samples.Load4(i_3*160+128)), asfloat(glints_samples.Load4(i_3*160+144)));
-    GlintSurface s_5 = ConstructGlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, asuint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz);
+    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_6*160+0)), asfloat(glints_samples.Load4(i_6*160+16)), asfloat(glints_samples.Load4(i_6*160+32)), asfloat(glints_samples.Load4(i_6*160+48)), asfloat(glints_samples.Load4(i_6*160+64)), asfloat(glints_samples.Load4(i_6*160+80)), asfloat(glints_samples.Load4(i_6*160+96)), asfloat(glints_samples.Load4(i_6*160+112)), asfloat(glints_samples.Load4(i_6*160+128)), asfloat(glints_samples.Load4(i_6*160+144)));
+    GlintSurface s_8 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
     Kemppinen2025Params _e43 = glints_params;
     Material _e45 = glints_material;
-    const Kemppinen2025Pixel _e46 = kemppinen2025_prepare(_e43, s_5, _e45);
+    const Kemppinen2025Pixel _e46 = kemppinen2025_prepare(_e43, s_8, _e45);
     Kemppinen2025Params _e50 = glints_params;
     Material _e52 = glints_material;
-    const float3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results.Store4(i_3*16, asuint(float4(_e57, 1.0)));
+    const float3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results.Store4(i_6*16, asuint(float4(_e57, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

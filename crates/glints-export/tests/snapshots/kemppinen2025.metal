@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: none.
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -61,6 +62,14 @@ struct FootprintAxes {
     float minor;
     metal::float2 axis;
 };
+struct AreaLight {
+    metal::packed_float3 center;
+    uint shape;
+    metal::packed_float3 ex;
+    float radius;
+    metal::packed_float3 ey;
+    float _pad;
+};
 struct Kemppinen2025Params {
     float log_density;
     float microfacet_roughness;
@@ -71,7 +80,7 @@ struct Kemppinen2025Params {
     uint _pad1_;
     uint _pad2_;
 };
-struct type_7 {
+struct type_8 {
     metal::float4 inner[2];
 };
 struct type_9 {
@@ -81,9 +90,9 @@ struct type_10 {
     metal::uint3 inner[16];
 };
 struct Kemppinen2025Pixel {
-    type_7 level;
+    type_8 level;
     type_9 inv_cov;
-    type_7 frac;
+    type_8 frac;
     metal::float2 mass_s;
     uint cells_s;
     char _pad5[4];
@@ -132,6 +141,11 @@ constant uint NDF_BECKMANN = 1u;
 constant uint DIFFUSE_LAMBERT = 0u;
 constant uint DIFFUSE_BURLEY = 1u;
 constant float COS_EPS = 0.0001;
+constant uint AREA_RECT = 0u;
+constant uint AREA_DISK = 1u;
+constant uint AREA_SPHERE = 2u;
+constant uint AREA_DISK_EDGES = 16u;
+constant float AREA_DISK_SCALE = 1.0130016;
 constant float KEMPPINEN2025_LEVEL_MIN = 0.0;
 constant float KEMPPINEN2025_LEVEL_MAX = 20.0;
 constant float KEMPPINEN2025_RAMP = 0.2;
@@ -197,11 +211,11 @@ float alpha_tan(
 float erf_approx(
     float x
 ) {
-    float s_4 = metal::sign(x);
-    float a_4 = metal::abs(x);
-    float t_1 = 1.0 / (1.0 + (0.3275911 * a_4));
-    float poly = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
-    return s_4 * (1.0 - (poly * metal::exp(-(a_4) * a_4)));
+    float s_5 = metal::sign(x);
+    float a_7 = metal::abs(x);
+    float t_2 = 1.0 / (1.0 + (0.3275911 * a_7));
+    float poly = t_2 * (0.2548296 + (t_2 * (-0.28449672 + (t_2 * (1.4214138 + (t_2 * (-1.4531521 + (t_2 * 1.0614054))))))));
+    return s_5 * (1.0 - (poly * metal::exp(-(a_7) * a_7)));
 }
 
 float lambda_ggx(
@@ -220,9 +234,9 @@ float lambda_beckmann(
     if (_e2 < 0.000001) {
         return 0.0;
     }
-    float a_5 = 1.0 / _e2;
-    float _e8 = erf_approx(a_5);
-    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_5) * a_5) / ((2.0 * a_5) * 1.7724539)), 0.0);
+    float a_8 = 1.0 / _e2;
+    float _e8 = erf_approx(a_8);
+    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_8) * a_8) / ((2.0 * a_8) * 1.7724539)), 0.0);
 }
 
 float smith_lambda(
@@ -262,9 +276,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_2 * c_2;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
+    float c_3 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_3 * c_3;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_3));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -390,16 +404,16 @@ FootprintAxes footprint_axes(
     if (jscale > 0.0) {
         metal::float2 dx = dx0_ / metal::float2(jscale);
         metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_6 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b_3 = (dx.x * dx.y) + (dy.x * dy.y);
+        float a_9 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b_5 = (dx.x * dx.y) + (dy.x * dy.y);
         float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_6 + d_1)) + metal::sqrt(((0.25 * (a_6 - d_1)) * (a_6 - d_1)) + (b_3 * b_3));
+        float lmax = (0.5 * (a_9 + d_1)) + metal::sqrt(((0.25 * (a_9 - d_1)) * (a_9 - d_1)) + (b_5 * b_5));
         float det_1 = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
         float sl = metal::sqrt(lmax);
         f.major = sl * jscale;
         f.minor = (det_1 / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b_3, lmax - a_6);
-        metal::float2 e2_ = metal::float2(lmax - d_1, b_3);
+        metal::float2 e1_ = metal::float2(b_5, lmax - a_9);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b_5);
         metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
         float el = metal::length(e_1);
         if (el > 0.000000000001) {
@@ -408,6 +422,342 @@ FootprintAxes footprint_axes(
     }
     FootprintAxes _e94 = f;
     return _e94;
+}
+
+AreaLight area_facing(
+    AreaLight al
+) {
+    if (al.shape != AREA_SPHERE) {
+        return al;
+    }
+    float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
+    float d_2 = metal::sqrt(d2_);
+    float r_4 = metal::min(al.radius, 0.9999 * d_2);
+    metal::float3 w_8 = al.center / metal::float3(d_2);
+    metal::float3 c_4 = al.center * (1.0 - ((r_4 * r_4) / d2_));
+    float rs = (r_4 * metal::sqrt(metal::max(d2_ - (r_4 * r_4), 0.0))) / d_2;
+    metal::float3 a_10 = (metal::abs(w_8.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_3 = metal::normalize(metal::cross(a_10, w_8));
+    metal::float3 v_4 = metal::cross(u_3, w_8);
+    return AreaLight {c_4, AREA_DISK, u_3 * rs, rs, v_4 * rs, 0.0};
+}
+
+uint area_vertex_count(
+    AreaLight al_1
+) {
+    return (al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES;
+}
+
+metal::float3 area_vertex(
+    AreaLight al_2,
+    uint i
+) {
+    bool local_3 = {};
+    bool local_4 = {};
+    if (al_2.shape == AREA_RECT) {
+        if (!((i == 0u))) {
+            local_3 = i == 1u;
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = _e13 ? 1.0 : -1.0;
+        if (!((i == 1u))) {
+            local_4 = i == 2u;
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = _e25 ? 1.0 : -1.0;
+        return (al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey);
+    }
+    float t_3 = (6.2831855 * static_cast<float>(i)) / 16.0;
+    return al_2.center + (AREA_DISK_SCALE * ((metal::cos(t_3) * al_2.ex) + (metal::sin(t_3) * al_2.ey)));
+}
+
+bool area_faces_point(
+    AreaLight al_3
+) {
+    return metal::dot(al_3.center, metal::cross(al_3.ex, al_3.ey)) < 0.0;
+}
+
+float area_edge(
+    metal::float3 a,
+    metal::float3 b
+) {
+    metal::float3 c_5 = metal::cross(a, b);
+    float s_6 = metal::length(c_5);
+    if (s_6 < 0.000000000000000000000000000001) {
+        return 0.0;
+    }
+    return (metal::atan2(s_6, metal::dot(a, b)) * c_5.z) / s_6;
+}
+
+float area_poly_cos_integral(
+    AreaLight al_4,
+    metal::float3x3 t
+) {
+    float sum = 0.0;
+    metal::float3 exit_p = metal::float3(0.0);
+    metal::float3 entry_p = metal::float3(0.0);
+    uint crossings = 0u;
+    metal::float3 a_1 = {};
+    uint i_1 = 0u;
+    bool local_5 = {};
+    uint _e2 = area_vertex_count(al_4);
+    metal::float3 _e15 = area_vertex(al_4, _e2 - 1u);
+    a_1 = t * _e15;
+    uint2 loop_bound = uint2(4294967295u);
+    bool loop_init = true;
+    while(true) {
+        if (metal::all(loop_bound == uint2(0u))) { break; }
+        loop_bound -= uint2(loop_bound.y == 0u, 1u);
+        if (!loop_init) {
+            uint _e64 = i_1;
+            i_1 = _e64 + 1u;
+        }
+        loop_init = false;
+        uint _e20 = i_1;
+        if (_e20 < _e2) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            metal::float3 _e23 = area_vertex(al_4, _e22);
+            metal::float3 b_6 = t * _e23;
+            float _e26 = a_1.z;
+            bool a_up = _e26 >= 0.0;
+            bool b_up = b_6.z >= 0.0;
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                metal::float3 _e37 = a_1;
+                float _e38 = area_edge(_e37, b_6);
+                sum = _e36 + _e38;
+            } else {
+                if (a_up != b_up) {
+                    metal::float3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    metal::float3 x_7 = metal::mix(_e41, b_6, _e43 / (_e45 - b_6.z));
+                    metal::float3 xh = metal::float3(x_7.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        metal::float3 _e54 = a_1;
+                        float _e55 = area_edge(_e54, xh);
+                        sum = _e53 + _e55;
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        float _e58 = area_edge(xh, b_6);
+                        sum = _e57 + _e58;
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = _e60 + 1u;
+                }
+            }
+            a_1 = b_6;
+        }
+    }
+    uint _e66 = crossings;
+    if (_e66 >= 2u) {
+        float _e69 = sum;
+        metal::float3 _e70 = exit_p;
+        metal::float3 _e71 = entry_p;
+        float _e72 = area_edge(_e70, _e71);
+        sum = _e69 + _e72;
+    }
+    float _e74 = sum;
+    return 0.5 * metal::abs(_e74);
+}
+
+float area_form_factor(
+    AreaLight light
+) {
+    AreaLight _e1 = area_facing(light);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    float _e18 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(
+    metal::float3 a_2,
+    metal::float3 b_1,
+    metal::float3 c
+) {
+    float la = metal::length(a_2);
+    float lb = metal::length(b_1);
+    float lc = metal::length(c);
+    float num = metal::dot(a_2, metal::cross(b_1, c));
+    float den = ((((la * lb) * lc) + (metal::dot(a_2, b_1) * lc)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    return metal::abs(2.0 * metal::atan2(num, den));
+}
+
+float area_solid_angle(
+    AreaLight light_1
+) {
+    float s = 0.0;
+    uint i_2 = 1u;
+    AreaLight _e1 = area_facing(light_1);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    uint _e5 = area_vertex_count(_e1);
+    metal::float3 _e7 = area_vertex(_e1, 0u);
+    uint2 loop_bound_1 = uint2(4294967295u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = _e26 + 1u;
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if ((_e12 + 1u) < _e5) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            metal::float3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            metal::float3 _e22 = area_vertex(_e1, _e19 + 1u);
+            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = _e16 + _e23;
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+metal::float3 area_center_dir(
+    AreaLight al_5
+) {
+    float lc_1 = metal::length(al_5.center);
+    return (lc_1 > 0.000000000000000000000000000001) ? (al_5.center / metal::float3(lc_1)) : metal::float3(0.0, 0.0, 1.0);
+}
+
+metal::float3 area_karis_dir(
+    AreaLight al_6,
+    metal::float3 wo_3
+) {
+    metal::float3 p = {};
+    metal::float3 q = {};
+    float u = {};
+    float v_3 = {};
+    metal::float3 w_5 = {};
+    metal::float3 r_5 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center;
+    if (al_6.shape == AREA_SPHERE) {
+        float along = metal::dot(al_6.center, r_5);
+        metal::float3 to_ray = (r_5 * metal::max(along, 0.0)) - al_6.center;
+        p = al_6.center + (to_ray * metal::clamp(al_6.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    } else {
+        metal::float3 nrm = metal::cross(al_6.ex, al_6.ey);
+        float den_1 = metal::dot(r_5, nrm);
+        q = al_6.center;
+        if (metal::abs(den_1) > 0.000000000000000000000000000001) {
+            float t_4 = metal::dot(al_6.center, nrm) / den_1;
+            if (t_4 > 0.0) {
+                q = r_5 * t_4;
+            }
+        }
+        float ex2_ = metal::max(metal::dot(al_6.ex, al_6.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_6.ey, al_6.ey), 0.000000000000000000000000000001);
+        metal::float3 _e56 = q;
+        u = metal::dot(_e56 - al_6.center, al_6.ex) / ex2_;
+        metal::float3 _e63 = q;
+        v_3 = metal::dot(_e63 - al_6.center, al_6.ey) / ey2_;
+        if (al_6.shape == AREA_RECT) {
+            float _e73 = u;
+            u = metal::clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = metal::clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = metal::length(metal::float2(_e81, _e82));
+            if (l > 1.0) {
+                float _e87 = u;
+                u = _e87 / l;
+                float _e89 = v_3;
+                v_3 = _e89 / l;
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = (al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey);
+    }
+    metal::float3 _e100 = p;
+    float l_1 = metal::length(_e100);
+    metal::float3 _e106 = p;
+    w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
+    float _e114 = w_5.z;
+    if (_e114 <= 0.0) {
+        metal::float3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    metal::float3 _e118 = w_5;
+    return _e118;
+}
+
+metal::float3 area_representative_dir(
+    AreaLight al_7,
+    metal::float3 wo_4,
+    metal::float2 alpha_10
+) {
+    metal::float3 _e3 = area_center_dir(al_7);
+    float _e4 = area_solid_angle(al_7);
+    float rho = metal::sqrt(_e4 * INV_PI);
+    float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
+    float s_7 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
+    if (s_7 <= 0.0) {
+        return _e3;
+    }
+    metal::float3 _e28 = area_karis_dir(al_7, wo_4);
+    metal::float3 w_9 = _e3 + (s_7 * (_e28 - _e3));
+    float l_2 = metal::length(w_9);
+    return (l_2 > 0.00000000000000000001) ? (w_9 / metal::float3(l_2)) : _e3;
+}
+
+metal::float3 area_smooth_specular(
+    AreaLight light_2,
+    metal::float3 wo_5,
+    metal::float2 alpha_11,
+    uint ndf_5,
+    metal::float3 f0_2
+) {
+    metal::float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    metal::float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    float _e7 = area_solid_angle(light_2);
+    return _e6 * _e7;
+}
+
+float area_point_weight(
+    AreaLight light_3,
+    metal::float3 integral,
+    metal::float3 lobe
+) {
+    float sl_1 = (lobe.x + lobe.y) + lobe.z;
+    if (!((sl_1 > 0.00000000000000000001))) {
+        float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
 }
 
 float kemppinen2025_phi(
@@ -428,65 +778,65 @@ float kemppinen2025_interval(
 }
 
 float kemppinen2025_ramp_integral(
-    float u
+    float u_1
 ) {
-    if (u <= (-0.5 * KEMPPINEN2025_RAMP)) {
+    if (u_1 <= (-0.5 * KEMPPINEN2025_RAMP)) {
         return 0.0;
     }
-    if (u >= (0.5 * KEMPPINEN2025_RAMP)) {
-        return u;
+    if (u_1 >= (0.5 * KEMPPINEN2025_RAMP)) {
+        return u_1;
     }
-    float a_7 = u + (0.5 * KEMPPINEN2025_RAMP);
-    return (a_7 * a_7) / (2.0 * KEMPPINEN2025_RAMP);
+    float a_11 = u_1 + (0.5 * KEMPPINEN2025_RAMP);
+    return (a_11 * a_11) / (2.0 * KEMPPINEN2025_RAMP);
 }
 
 float kemppinen2025_presence(
-    float w_5,
+    float w_6,
     float r
 ) {
-    float t_2 = (0.5 * KEMPPINEN2025_RAMP) + ((1.0 - KEMPPINEN2025_RAMP) * r);
-    return metal::clamp(((w_5 - t_2) / KEMPPINEN2025_RAMP) + 0.5, 0.0, 1.0);
+    float t_5 = (0.5 * KEMPPINEN2025_RAMP) + ((1.0 - KEMPPINEN2025_RAMP) * r);
+    return metal::clamp(((w_6 - t_5) / KEMPPINEN2025_RAMP) + 0.5, 0.0, 1.0);
 }
 
 float kemppinen2025_expected_presence(
-    float w_6
+    float w_7
 ) {
-    float _e5 = kemppinen2025_ramp_integral(w_6 - (0.5 * KEMPPINEN2025_RAMP));
-    float _e11 = kemppinen2025_ramp_integral((w_6 - 1.0) + (0.5 * KEMPPINEN2025_RAMP));
+    float _e5 = kemppinen2025_ramp_integral(w_7 - (0.5 * KEMPPINEN2025_RAMP));
+    float _e11 = kemppinen2025_ramp_integral((w_7 - 1.0) + (0.5 * KEMPPINEN2025_RAMP));
     return (_e5 - _e11) / (1.0 - KEMPPINEN2025_RAMP);
 }
 
 metal::float3x3 kemppinen2025_inverse3_(
-    metal::float3x3 a,
+    metal::float3x3 a_3,
     float det
 ) {
-    metal::float3 c0_ = metal::cross(a[1], a[2]);
-    metal::float3 c1_ = metal::cross(a[2], a[0]);
-    metal::float3 c2_2 = metal::cross(a[0], a[1]);
+    metal::float3 c0_ = metal::cross(a_3[1], a_3[2]);
+    metal::float3 c1_ = metal::cross(a_3[2], a_3[0]);
+    metal::float3 c2_2 = metal::cross(a_3[0], a_3[1]);
     return metal::transpose(metal::float3x3(c0_, c1_, c2_2)) * (1.0 / det);
 }
 
 metal::float2 kemppinen2025_square_to_disk(
-    metal::float2 s
+    metal::float2 s_1
 ) {
-    bool local_3 = {};
+    bool local_6 = {};
     float r_1 = {};
     float phi = {};
-    if (s.x == 0.0) {
-        local_3 = s.y == 0.0;
+    if (s_1.x == 0.0) {
+        local_6 = s_1.y == 0.0;
     } else {
-        local_3 = false;
+        local_6 = false;
     }
-    bool _e10 = local_3;
+    bool _e10 = local_6;
     if (_e10) {
         return metal::float2(0.0);
     }
-    if (metal::abs(s.x) > metal::abs(s.y)) {
-        r_1 = s.x;
-        phi = 0.7853982 * (s.y / s.x);
+    if (metal::abs(s_1.x) > metal::abs(s_1.y)) {
+        r_1 = s_1.x;
+        phi = 0.7853982 * (s_1.y / s_1.x);
     } else {
-        r_1 = s.y;
-        phi = 1.5707964 - (0.7853982 * (s.x / s.y));
+        r_1 = s_1.y;
+        phi = 1.5707964 - (0.7853982 * (s_1.x / s_1.y));
     }
     float _e34 = r_1;
     float _e35 = phi;
@@ -498,8 +848,8 @@ metal::float2 kemppinen2025_disk_to_square(
     metal::float2 x_3
 ) {
     float phi_1 = {};
-    float r_4 = metal::length(x_3);
-    if (r_4 == 0.0) {
+    float r_6 = metal::length(x_3);
+    if (r_6 == 0.0) {
         return metal::float2(0.0);
     }
     phi_1 = metal::atan2(x_3.y, x_3.x);
@@ -511,56 +861,56 @@ metal::float2 kemppinen2025_disk_to_square(
     float _e17 = phi_1;
     if (_e17 < 0.7853982) {
         float _e19 = phi_1;
-        return metal::float2(r_4, (r_4 * _e19) / 0.7853982);
+        return metal::float2(r_6, (r_6 * _e19) / 0.7853982);
     }
     float _e23 = phi_1;
     if (_e23 < (3.0 * 0.7853982)) {
         float _e28 = phi_1;
-        return metal::float2((-(r_4) * (_e28 - (2.0 * 0.7853982))) / 0.7853982, r_4);
+        return metal::float2((-(r_6) * (_e28 - (2.0 * 0.7853982))) / 0.7853982, r_6);
     }
     float _e35 = phi_1;
     if (_e35 < (5.0 * 0.7853982)) {
         float _e41 = phi_1;
-        return metal::float2(-(r_4), (-(r_4) * (_e41 - (4.0 * 0.7853982))) / 0.7853982);
+        return metal::float2(-(r_6), (-(r_6) * (_e41 - (4.0 * 0.7853982))) / 0.7853982);
     }
     float _e48 = phi_1;
-    return metal::float2((r_4 * (_e48 - (6.0 * 0.7853982))) / 0.7853982, -(r_4));
+    return metal::float2((r_6 * (_e48 - (6.0 * 0.7853982))) / 0.7853982, -(r_6));
 }
 
 metal::float2 kemppinen2025_to_disk(
     metal::float3 h_3,
-    metal::float2 alpha_10,
-    uint ndf_5
+    metal::float2 alpha_12,
+    uint ndf_6
 ) {
-    float q = {};
+    float q_1 = {};
     float hz = metal::max(h_3.z, 0.0000001);
-    if (ndf_5 == NDF_BECKMANN) {
-        metal::float2 m_9 = metal::float2(h_3.x / alpha_10.x, h_3.y / alpha_10.y) / metal::float2(hz);
+    if (ndf_6 == NDF_BECKMANN) {
+        metal::float2 m_9 = metal::float2(h_3.x / alpha_12.x, h_3.y / alpha_12.y) / metal::float2(hz);
         float t2_1 = metal::dot(m_9, m_9);
         if (t2_1 < 0.0001) {
-            q = metal::sqrt((1.0 - (0.5 * t2_1)) + ((t2_1 * t2_1) / 6.0));
+            q_1 = metal::sqrt((1.0 - (0.5 * t2_1)) + ((t2_1 * t2_1) / 6.0));
         } else {
             if (t2_1 > 80.0) {
-                q = metal::rsqrt(t2_1);
+                q_1 = metal::rsqrt(t2_1);
             } else {
-                q = metal::sqrt((1.0 - metal::exp(-(t2_1))) / t2_1);
+                q_1 = metal::sqrt((1.0 - metal::exp(-(t2_1))) / t2_1);
             }
         }
-        float _e39 = q;
+        float _e39 = q_1;
         return m_9 * _e39;
     }
-    return metal::normalize(metal::float3(h_3.x / alpha_10.x, h_3.y / alpha_10.y, hz)).xy;
+    return metal::normalize(metal::float3(h_3.x / alpha_12.x, h_3.y / alpha_12.y, hz)).xy;
 }
 
 metal::float3 kemppinen2025_from_disk(
     metal::float2 x_4,
-    metal::float2 alpha_11,
-    uint ndf_6
+    metal::float2 alpha_13,
+    uint ndf_7
 ) {
     float t2_ = {};
     float k = 1.0;
     float r2_ = metal::min(metal::dot(x_4, x_4), 0.9999999);
-    if (ndf_6 == NDF_BECKMANN) {
+    if (ndf_7 == NDF_BECKMANN) {
         if (r2_ < 0.0001) {
             t2_ = r2_ + ((0.5 * r2_) * r2_);
         } else {
@@ -572,49 +922,49 @@ metal::float3 kemppinen2025_from_disk(
         }
         float _e26 = k;
         metal::float2 m_10 = x_4 * _e26;
-        return metal::normalize(metal::float3(m_10.x * alpha_11.x, m_10.y * alpha_11.y, 1.0));
+        return metal::normalize(metal::float3(m_10.x * alpha_13.x, m_10.y * alpha_13.y, 1.0));
     }
-    metal::float3 u_2 = metal::float3(x_4, metal::sqrt(metal::max(1.0 - metal::dot(x_4, x_4), 0.0)));
-    return metal::normalize(metal::float3(u_2.x * alpha_11.x, u_2.y * alpha_11.y, u_2.z));
+    metal::float3 u_4 = metal::float3(x_4, metal::sqrt(metal::max(1.0 - metal::dot(x_4, x_4), 0.0)));
+    return metal::normalize(metal::float3(u_4.x * alpha_13.x, u_4.y * alpha_13.y, u_4.z));
 }
 
 metal::float2 kemppinen2025_to_square(
     metal::float3 h_4,
-    metal::float2 alpha_12,
-    uint ndf_7
+    metal::float2 alpha_14,
+    uint ndf_8
 ) {
-    metal::float2 _e3 = kemppinen2025_to_disk(h_4, alpha_12, ndf_7);
+    metal::float2 _e3 = kemppinen2025_to_disk(h_4, alpha_14, ndf_8);
     metal::float2 _e4 = kemppinen2025_disk_to_square(_e3);
     return metal::clamp((0.5 * _e4) + metal::float2(0.5), metal::float2(0.0), metal::float2(1.0));
 }
 
 metal::float3 kemppinen2025_from_square(
     metal::float2 y,
-    metal::float2 alpha_13,
-    uint ndf_8
+    metal::float2 alpha_15,
+    uint ndf_9
 ) {
     metal::float2 _e8 = kemppinen2025_square_to_disk((2.0 * y) - metal::float2(1.0));
-    metal::float3 _e9 = kemppinen2025_from_disk(_e8, alpha_13, ndf_8);
+    metal::float3 _e9 = kemppinen2025_from_disk(_e8, alpha_15, ndf_9);
     return _e9;
 }
 
 float kemppinen2025_jacobian(
     metal::float3 h_5,
-    metal::float2 alpha_14,
-    uint ndf_9
+    metal::float2 alpha_16,
+    uint ndf_10
 ) {
-    float _e3 = ndf_eval(h_5, alpha_14, ndf_9);
+    float _e3 = ndf_eval(h_5, alpha_16, ndf_10);
     return _e3 * metal::max(h_5.z, 0.0);
 }
 
 float kemppinen2025_sigma_a(
-    Kemppinen2025Params p,
+    Kemppinen2025Params p_1,
     metal::float3 h_6,
-    metal::float2 alpha_15,
-    uint ndf_10
+    metal::float2 alpha_17,
+    uint ndf_11
 ) {
-    float _e5 = kemppinen2025_jacobian(h_6, alpha_15, ndf_10);
-    return metal::clamp(p.microfacet_roughness * metal::sqrt(_e5), 0.000001, KEMPPINEN2025_SIGMA_A_MAX);
+    float _e5 = kemppinen2025_jacobian(h_6, alpha_17, ndf_11);
+    return metal::clamp(p_1.microfacet_roughness * metal::sqrt(_e5), 0.000001, KEMPPINEN2025_SIGMA_A_MAX);
 }
 
 uint naga_f2u32(float value) {
@@ -626,32 +976,32 @@ metal::uint3 kemppinen2025_cell_hash(
     float level,
     uint seed
 ) {
-    uint l = naga_f2u32(level);
-    metal::uint3 _e20 = pcg3d(metal::uint3(as_type<uint>(cs.x) ^ seed, as_type<uint>(cs.y) ^ (l * 2654435769u), as_type<uint>(cs.z) + (2246822507u * (l + 1u))));
+    uint l_3 = naga_f2u32(level);
+    metal::uint3 _e20 = pcg3d(metal::uint3(as_type<uint>(cs.x) ^ seed, as_type<uint>(cs.y) ^ (l_3 * 2654435769u), as_type<uint>(cs.z) + (2246822507u * (l_3 + 1u))));
     return _e20;
 }
 
 metal::uint3 kemppinen2025_hash_b(
-    metal::uint3 a_1,
+    metal::uint3 a_4,
     metal::int2 ca
 ) {
-    metal::uint3 _e12 = pcg3d(metal::uint3(as_type<uint>(ca.x) ^ a_1.x, as_type<uint>(ca.y) ^ a_1.y, a_1.z));
+    metal::uint3 _e12 = pcg3d(metal::uint3(as_type<uint>(ca.x) ^ a_4.x, as_type<uint>(ca.y) ^ a_4.y, a_4.z));
     return _e12;
 }
 
 metal::uint3 kemppinen2025_hash_c(
-    metal::uint3 b
+    metal::uint3 b_2
 ) {
-    metal::uint3 _e6 = pcg3d(b ^ metal::uint3(1759714724u, 3039394381u, 458671337u));
+    metal::uint3 _e6 = pcg3d(b_2 ^ metal::uint3(1759714724u, 3039394381u, 458671337u));
     return _e6;
 }
 
 Kemppinen2025Facet kemppinen2025_facet(
-    metal::uint3 a_2,
+    metal::uint3 a_5,
     metal::int2 ca_1
 ) {
     Kemppinen2025Facet f_1 = {};
-    metal::uint3 _e2 = kemppinen2025_hash_b(a_2, ca_1);
+    metal::uint3 _e2 = kemppinen2025_hash_b(a_5, ca_1);
     metal::uint3 _e3 = kemppinen2025_hash_c(_e2);
     float _e7 = u32_to_unit(_e2.x);
     float _e9 = u32_to_unit(_e2.y);
@@ -676,10 +1026,10 @@ float kemppinen2025_hue(
 
 metal::float3 kemppinen2025_colour(
     float hue,
-    float s_1
+    float s_2
 ) {
-    float a_8 = 6.2831855 * hue;
-    return metal::float3(1.0) + (s_1 * metal::cos(metal::float3(a_8, a_8 - 2.0943952, a_8 - 4.1887903)));
+    float a_12 = 6.2831855 * hue;
+    return metal::float3(1.0) + (s_2 * metal::cos(metal::float3(a_12, a_12 - 2.0943952, a_12 - 4.1887903)));
 }
 
 metal::int3 kemppinen2025_offset_s(
@@ -689,21 +1039,21 @@ metal::int3 kemppinen2025_offset_s(
 }
 
 metal::float2 kemppinen2025_reference(
-    GlintSurface s_2
+    GlintSurface s_3
 ) {
-    metal::float3 t = {};
-    metal::float3 n_1 = s_2.n;
-    float c_3 = 1.0 + s_2.n.y;
-    if (c_3 < 0.0001) {
-        t = metal::float3(1.0, 0.0, 0.0);
+    metal::float3 t_1 = {};
+    metal::float3 n_1 = s_3.n;
+    float c_6 = 1.0 + s_3.n.y;
+    if (c_6 < 0.0001) {
+        t_1 = metal::float3(1.0, 0.0, 0.0);
     } else {
-        t = metal::float3(1.0 - ((s_2.n.x * s_2.n.x) / c_3), -(s_2.n.x), (-(s_2.n.x) * s_2.n.z) / c_3);
+        t_1 = metal::float3(1.0 - ((s_3.n.x * s_3.n.x) / c_6), -(s_3.n.x), (-(s_3.n.x) * s_3.n.z) / c_6);
     }
-    metal::float3 _e26 = t;
-    metal::float3 _e29 = t;
-    metal::float2 r_5 = metal::float2(metal::dot(_e26, s_2.t), metal::dot(_e29, s_2.b));
-    float l_1 = metal::length(r_5);
-    return (l_1 > 0.000001) ? (r_5 / metal::float2(l_1)) : metal::float2(1.0, 0.0);
+    metal::float3 _e26 = t_1;
+    metal::float3 _e29 = t_1;
+    metal::float2 r_7 = metal::float2(metal::dot(_e26, s_3.t), metal::dot(_e29, s_3.b));
+    float l_4 = metal::length(r_7);
+    return (l_4 > 0.000001) ? (r_7 / metal::float2(l_4)) : metal::float2(1.0, 0.0);
 }
 
 metal::float3 kemppinen2025_to_ref(
@@ -725,20 +1075,20 @@ metal::int3 naga_f2i32(metal::float3 value) {
 }
 
 Kemppinen2025Pixel kemppinen2025_prepare(
-    Kemppinen2025Params p_1,
-    GlintSurface s_3,
+    Kemppinen2025Params p_2,
+    GlintSurface s_4,
     Material m_2
 ) {
     Kemppinen2025Pixel px_2 = {};
-    bool local_4 = {};
+    bool local_7 = {};
     metal::float3 x_5 = {};
-    metal::float3 a_3 = {};
-    metal::float3 b_1 = {};
+    metal::float3 a_6 = {};
+    metal::float3 b_3 = {};
     metal::float3 n = metal::float3(0.0, 0.0, 1.0);
-    bool local_5 = {};
+    bool local_8 = {};
     uint k_1 = 0u;
     metal::float3x3 cov = {};
-    bool local_6 = {};
+    bool local_9 = {};
     uint js = {};
     float ms = {};
     uint seed_1 = (m_2.seed * 668265261u) + 374761393u;
@@ -747,67 +1097,67 @@ Kemppinen2025Pixel kemppinen2025_prepare(
         Kemppinen2025Pixel _e16 = px_2;
         return _e16;
     }
-    if (p_1.uv_free != 0u) {
-        local_4 = m_2.alpha.x == m_2.alpha.y;
+    if (p_2.uv_free != 0u) {
+        local_7 = m_2.alpha.x == m_2.alpha.y;
     } else {
-        local_4 = false;
+        local_7 = false;
     }
-    bool _e28 = local_4;
+    bool _e28 = local_7;
     if (_e28) {
-        metal::float2 _e30 = kemppinen2025_reference(s_3);
+        metal::float2 _e30 = kemppinen2025_reference(s_4);
         px_2.rot = _e30;
     }
-    if (p_1.uv_free != 0u) {
-        x_5 = s_3.pos_obj;
-        a_3 = metal::clamp(s_3.dpos_dx, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
-        b_1 = metal::clamp(s_3.dpos_dy, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
+    if (p_2.uv_free != 0u) {
+        x_5 = s_4.pos_obj;
+        a_6 = metal::clamp(s_4.dpos_dx, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
+        b_3 = metal::clamp(s_4.dpos_dy, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
         px_2.cells_s = 8u;
     } else {
-        x_5 = metal::float3(s_3.uv, 0.0);
-        a_3 = metal::float3(metal::clamp(s_3.duv_dx, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
-        b_1 = metal::float3(metal::clamp(s_3.duv_dy, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
+        x_5 = metal::float3(s_4.uv, 0.0);
+        a_6 = metal::float3(metal::clamp(s_4.duv_dx, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
+        b_3 = metal::float3(metal::clamp(s_4.duv_dy, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
         px_2.cells_s = 4u;
     }
-    float f_3 = p_1.filter_size;
-    metal::float3 _e76 = a_3;
-    metal::float3 _e77 = a_3;
+    float f_3 = p_2.filter_size;
+    metal::float3 _e76 = a_6;
+    metal::float3 _e77 = a_6;
     float g00_ = metal::dot(_e76, _e77);
-    metal::float3 _e79 = a_3;
-    metal::float3 _e80 = b_1;
+    metal::float3 _e79 = a_6;
+    metal::float3 _e80 = b_3;
     float g01_ = metal::dot(_e79, _e80);
-    metal::float3 _e82 = b_1;
-    metal::float3 _e83 = b_1;
+    metal::float3 _e82 = b_3;
+    metal::float3 _e83 = b_3;
     float g11_ = metal::dot(_e82, _e83);
     float tr = 0.5 * (g00_ + g11_);
     float lmax_1 = tr + metal::sqrt(metal::max((tr * tr) - ((g00_ * g11_) - (g01_ * g01_)), 0.0));
     float major = f_3 * metal::sqrt(metal::max(lmax_1, 0.0));
-    if (p_1.uv_free != 0u) {
-        metal::float3 _e104 = a_3;
-        metal::float3 _e105 = b_1;
-        metal::float3 c_4 = metal::cross(_e104, _e105);
-        float cl = metal::length(c_4);
+    if (p_2.uv_free != 0u) {
+        metal::float3 _e104 = a_6;
+        metal::float3 _e105 = b_3;
+        metal::float3 c_7 = metal::cross(_e104, _e105);
+        float cl = metal::length(c_7);
         if (cl > 0.000000000000000000000000000001) {
-            local_5 = cl < 1000000000000000000000000000000.0;
+            local_8 = cl < 1000000000000000000000000000000.0;
         } else {
-            local_5 = false;
+            local_8 = false;
         }
-        bool _e119 = local_5;
-        n = _e119 ? (c_4 / metal::float3(cl)) : metal::float3(0.0);
+        bool _e119 = local_8;
+        n = _e119 ? (c_7 / metal::float3(cl)) : metal::float3(0.0);
     }
-    float res_1 = metal::exp(0.5 * p_1.log_density);
+    float res_1 = metal::exp(0.5 * p_2.log_density);
     float lambda = metal::clamp(metal::log2(metal::max(major * res_1, 0.000000000000000000000000000001)) + metal::exp2(f_3), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
     float l0_ = metal::floor(lambda);
-    float t_3 = lambda - l0_;
-    uint2 loop_bound = uint2(4294967295u);
-    bool loop_init = true;
+    float t_6 = lambda - l0_;
+    uint2 loop_bound_2 = uint2(4294967295u);
+    bool loop_init_2 = true;
     while(true) {
-        if (metal::all(loop_bound == uint2(0u))) { break; }
-        loop_bound -= uint2(loop_bound.y == 0u, 1u);
-        if (!loop_init) {
+        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
             uint _e366 = k_1;
             k_1 = _e366 + 1u;
         }
-        loop_init = false;
+        loop_init_2 = false;
         uint _e138 = k_1;
         if (_e138 < 2u) {
         } else {
@@ -815,28 +1165,28 @@ Kemppinen2025Pixel kemppinen2025_prepare(
         }
         {
             uint _e141 = k_1;
-            float l_2 = l0_ + static_cast<float>(_e141);
+            float l_5 = l0_ + static_cast<float>(_e141);
             uint _e146 = k_1;
-            float w_7 = (_e146 == 1u) ? t_3 : (1.0 - t_3);
-            float res_s = res_1 * metal::exp2(-(l_2));
+            float w_10 = (_e146 == 1u) ? t_6 : (1.0 - t_6);
+            float res_s = res_1 * metal::exp2(-(l_5));
             uint _e154 = k_1;
-            float _e156 = kemppinen2025_expected_presence(w_7);
-            px_2.level.inner[_e154] = metal::float4(l_2, _e156, res_s, w_7);
-            metal::float3 _e158 = a_3;
+            float _e156 = kemppinen2025_expected_presence(w_10);
+            px_2.level.inner[_e154] = metal::float4(l_5, _e156, res_s, w_10);
+            metal::float3 _e158 = a_6;
             metal::float3 ac = _e158 * (f_3 * res_s);
-            metal::float3 _e161 = b_1;
+            metal::float3 _e161 = b_3;
             metal::float3 bc = _e161 * (f_3 * res_s);
             metal::float3 acn = ac * metal::min(1.0, 10000.0 / metal::max(metal::length(ac), 0.000000000000000000000000000001));
             metal::float3 bcn = bc * metal::min(1.0, 10000.0 / metal::max(metal::length(bc), 0.000000000000000000000000000001));
             cov = metal::float3x3((acn * acn.x) + (bcn * bcn.x), (acn * acn.y) + (bcn * bcn.y), (acn * acn.z) + (bcn * bcn.z));
-            if (p_1.uv_free != 0u) {
+            if (p_2.uv_free != 0u) {
                 metal::float3 _e202 = n;
                 metal::float3 _e203 = n;
-                local_6 = metal::dot(_e202, _e203) > 0.0;
+                local_9 = metal::dot(_e202, _e203) > 0.0;
             } else {
-                local_6 = false;
+                local_9 = false;
             }
-            bool _e208 = local_6;
+            bool _e208 = local_9;
             if (_e208) {
                 metal::float3x3 _e209 = cov;
                 metal::float3 _e211 = n;
@@ -847,7 +1197,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(
                 float _e221 = n.z;
                 cov = _e209 + (KEMPPINEN2025_NORMAL_VAR * metal::float3x3(_e211 * _e213, _e215 * _e217, _e219 * _e221));
             } else {
-                if (p_1.uv_free != 0u) {
+                if (p_2.uv_free != 0u) {
                     metal::float3x3 _e229 = cov;
                     cov = _e229 + metal::float3x3(metal::float3(0.15915494, 0.0, 0.0), metal::float3(0.0, 0.15915494, 0.0), metal::float3(0.0, 0.0, 0.15915494));
                 } else {
@@ -866,19 +1216,19 @@ Kemppinen2025Pixel kemppinen2025_prepare(
             metal::float3 _e273 = x_5;
             metal::float3 tc = _e273 * res_s;
             metal::float3 base = metal::rint(tc);
-            metal::float3 fr = (p_1.uv_free == 0u) ? metal::float3(tc.xy - base.xy, 0.0) : (tc - base);
+            metal::float3 fr = (p_2.uv_free == 0u) ? metal::float3(tc.xy - base.xy, 0.0) : (tc - base);
             metal::int3 base_i = naga_f2i32(metal::clamp(base, metal::float3(-2000000000.0), metal::float3(2000000000.0)));
             js = 0u;
-            uint2 loop_bound_1 = uint2(4294967295u);
-            bool loop_init_1 = true;
+            uint2 loop_bound_3 = uint2(4294967295u);
+            bool loop_init_3 = true;
             while(true) {
-                if (metal::all(loop_bound_1 == uint2(0u))) { break; }
-                loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
-                if (!loop_init_1) {
+                if (metal::all(loop_bound_3 == uint2(0u))) { break; }
+                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+                if (!loop_init_3) {
                     uint _e310 = js;
                     js = _e310 + 1u;
                 }
-                loop_init_1 = false;
+                loop_init_3 = false;
                 uint _e294 = js;
                 uint _e296 = px_2.cells_s;
                 if (_e294 < _e296) {
@@ -890,7 +1240,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(
                     uint _e302 = js;
                     uint _e305 = js;
                     metal::int3 _e306 = kemppinen2025_offset_s(_e305);
-                    metal::uint3 _e308 = kemppinen2025_cell_hash(as_type<metal::int3>(as_type<metal::uint3>(base_i) + as_type<metal::uint3>(_e306)), l_2, seed_1);
+                    metal::uint3 _e308 = kemppinen2025_cell_hash(as_type<metal::int3>(as_type<metal::uint3>(base_i) + as_type<metal::uint3>(_e306)), l_5, seed_1);
                     px_2.hash_s.inner[(8u * _e300) + _e302] = _e308;
                 }
             }
@@ -901,7 +1251,7 @@ Kemppinen2025Pixel kemppinen2025_prepare(
             float _e340 = cov[1].y;
             float _e342 = kemppinen2025_interval(-1.0 - fr.y, 1.0 - fr.y, metal::sqrt(_e340));
             ms = _e331 * _e342;
-            if (p_1.uv_free != 0u) {
+            if (p_2.uv_free != 0u) {
                 float _e348 = ms;
                 float _e357 = cov[2].z;
                 float _e359 = kemppinen2025_interval(-1.0 - fr.z, 1.0 - fr.z, metal::sqrt(_e357));
@@ -918,20 +1268,20 @@ Kemppinen2025Pixel kemppinen2025_prepare(
 
 float kemppinen2025_facet_g(
     float pres,
-    float q_1,
+    float q_2,
     metal::float2 da_q,
     float inv_va_q
 ) {
-    return pres * metal::exp(-0.5 * (q_1 + (metal::dot(da_q, da_q) * inv_va_q)));
+    return pres * metal::exp(-0.5 * (q_2 + (metal::dot(da_q, da_q) * inv_va_q)));
 }
 
 metal::float3 kemppinen2025_facet_colour(
-    Kemppinen2025Params p_2,
-    metal::uint3 b_2,
-    metal::uint3 c
+    Kemppinen2025Params p_3,
+    metal::uint3 b_4,
+    metal::uint3 c_1
 ) {
-    float _e6 = hash_unit(b_2.x ^ c.y);
-    metal::float3 _e8 = kemppinen2025_colour(_e6, p_2.particle_saturation);
+    float _e6 = hash_unit(b_4.x ^ c_1.y);
+    metal::float3 _e8 = kemppinen2025_colour(_e6, p_3.particle_saturation);
     return _e8;
 }
 
@@ -940,13 +1290,13 @@ metal::int2 naga_f2i32(metal::float2 value) {
 }
 
 Kemppinen2025Ndf kemppinen2025_ndf(
-    Kemppinen2025Params p_3,
+    Kemppinen2025Params p_4,
     Kemppinen2025Pixel px_3,
     Material m_3,
     metal::float3 h_tan
 ) {
     Kemppinen2025Ndf out = {};
-    metal::float3 sum = metal::float3(0.0);
+    metal::float3 sum_1 = metal::float3(0.0);
     uint k_2 = 0u;
     metal::float3 lsum = {};
     float gsum = {};
@@ -961,17 +1311,17 @@ Kemppinen2025Ndf kemppinen2025_ndf(
     metal::float3 _e12 = kemppinen2025_to_ref(px_3, h_tan);
     metal::float2 _e15 = kemppinen2025_to_square(_e12, m_3.alpha, m_3.ndf);
     float _e18 = ndf_eval(_e12, m_3.alpha, m_3.ndf);
-    float sigma_a = metal::clamp(p_3.microfacet_roughness * metal::sqrt(_e18 * metal::max(_e12.z, 0.0)), 0.000001, KEMPPINEN2025_SIGMA_A_MAX);
-    uint2 loop_bound_2 = uint2(4294967295u);
-    bool loop_init_2 = true;
+    float sigma_a = metal::clamp(p_4.microfacet_roughness * metal::sqrt(_e18 * metal::max(_e12.z, 0.0)), 0.000001, KEMPPINEN2025_SIGMA_A_MAX);
+    uint2 loop_bound_4 = uint2(4294967295u);
+    bool loop_init_4 = true;
     while(true) {
-        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (metal::all(loop_bound_4 == uint2(0u))) { break; }
+        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+        if (!loop_init_4) {
             uint _e261 = k_2;
             k_2 = _e261 + 1u;
         }
-        loop_init_2 = false;
+        loop_init_4 = false;
         uint _e34 = k_2;
         if (_e34 < 2u) {
         } else {
@@ -999,20 +1349,20 @@ Kemppinen2025Ndf kemppinen2025_ndf(
             metal::float3 fs_q = fs.xyz * KEMPPINEN2025_Q;
             metal::float2 fa_q = fa * KEMPPINEN2025_Q;
             float inv_va_q_1 = inv_va * KEMPPINEN2025_Q2_INV;
-            bool coloured = p_3.particle_saturation != 0.0;
+            bool coloured = p_4.particle_saturation != 0.0;
             lsum = metal::float3(0.0);
             gsum = 0.0;
             ja = 0u;
-            uint2 loop_bound_3 = uint2(4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_5 = uint2(4294967295u);
+            bool loop_init_5 = true;
             while(true) {
-                if (metal::all(loop_bound_3 == uint2(0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (metal::all(loop_bound_5 == uint2(0u))) { break; }
+                loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+                if (!loop_init_5) {
                     uint _e214 = ja;
                     ja = _e214 + 1u;
                 }
-                loop_init_3 = false;
+                loop_init_5 = false;
                 uint _e87 = ja;
                 if (_e87 < 4u) {
                 } else {
@@ -1026,16 +1376,16 @@ Kemppinen2025Ndf kemppinen2025_ndf(
                     metal::float2 oa_q = static_cast<metal::float2>(oa) * KEMPPINEN2025_Q;
                     if (px_3.cells_s == 4u) {
                         js_1 = 0u;
-                        uint2 loop_bound_4 = uint2(4294967295u);
-                        bool loop_init_4 = true;
+                        uint2 loop_bound_6 = uint2(4294967295u);
+                        bool loop_init_6 = true;
                         while(true) {
-                            if (metal::all(loop_bound_4 == uint2(0u))) { break; }
-                            loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-                            if (!loop_init_4) {
+                            if (metal::all(loop_bound_6 == uint2(0u))) { break; }
+                            loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                            if (!loop_init_6) {
                                 uint _e161 = js_1;
                                 js_1 = _e161 + 1u;
                             }
-                            loop_init_4 = false;
+                            loop_init_6 = false;
                             uint _e112 = js_1;
                             if (_e112 < 4u) {
                             } else {
@@ -1058,7 +1408,7 @@ Kemppinen2025Ndf kemppinen2025_ndf(
                                 float _e153 = kemppinen2025_facet_g(_e127, metal::dot(ds_1, ic2_ * ds_1), da, inv_va_q_1);
                                 if (coloured) {
                                     metal::float3 _e154 = lsum;
-                                    metal::float3 _e155 = kemppinen2025_facet_colour(p_3, _e122, _e123);
+                                    metal::float3 _e155 = kemppinen2025_facet_colour(p_4, _e122, _e123);
                                     lsum = _e154 + (_e153 * _e155);
                                 } else {
                                     float _e158 = gsum;
@@ -1068,16 +1418,16 @@ Kemppinen2025Ndf kemppinen2025_ndf(
                         }
                     } else {
                         js_2 = 0u;
-                        uint2 loop_bound_5 = uint2(4294967295u);
-                        bool loop_init_5 = true;
+                        uint2 loop_bound_7 = uint2(4294967295u);
+                        bool loop_init_7 = true;
                         while(true) {
-                            if (metal::all(loop_bound_5 == uint2(0u))) { break; }
-                            loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-                            if (!loop_init_5) {
+                            if (metal::all(loop_bound_7 == uint2(0u))) { break; }
+                            loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+                            if (!loop_init_7) {
                                 uint _e211 = js_2;
                                 js_2 = _e211 + 1u;
                             }
-                            loop_init_5 = false;
+                            loop_init_7 = false;
                             uint _e165 = js_2;
                             if (_e165 < 8u) {
                             } else {
@@ -1100,7 +1450,7 @@ Kemppinen2025Ndf kemppinen2025_ndf(
                                 float _e203 = kemppinen2025_facet_g(_e180, metal::dot(ds_2, ic * ds_2), da_1, inv_va_q_1);
                                 if (coloured) {
                                     metal::float3 _e204 = lsum;
-                                    metal::float3 _e205 = kemppinen2025_facet_colour(p_3, _e175, _e176);
+                                    metal::float3 _e205 = kemppinen2025_facet_colour(p_4, _e175, _e176);
                                     lsum = _e204 + (_e203 * _e205);
                                 } else {
                                     float _e208 = gsum;
@@ -1116,76 +1466,76 @@ Kemppinen2025Ndf kemppinen2025_ndf(
             lsum = _e216 + metal::float3(_e217);
             uint _e221 = out.visited;
             out.visited = _e221 + (4u * px_3.cells_s);
-            metal::float3 _e226 = sum;
+            metal::float3 _e226 = sum_1;
             metal::float3 _e229 = lsum;
-            sum = _e226 + ((px_3.frac.inner[_e58].w * norm_a) * _e229);
+            sum_1 = _e226 + ((px_3.frac.inner[_e58].w * norm_a) * _e229);
             float _e238 = kemppinen2025_interval(-1.0 - fa.x, 1.0 - fa.x, sa);
             float _e245 = kemppinen2025_interval(-1.0 - fa.y, 1.0 - fa.y, sa);
             float mass_a = _e238 * _e245;
-            metal::float3 _e247 = sum;
+            metal::float3 _e247 = sum_1;
             uint _e250 = k_2;
-            sum = _e247 + metal::float3(px_3.level.inner[_e38].y * metal::max(1.0 - (px_3.mass_s[_e250] * mass_a), 0.0));
+            sum_1 = _e247 + metal::float3(px_3.level.inner[_e38].y * metal::max(1.0 - (px_3.mass_s[_e250] * mass_a), 0.0));
         }
     }
-    metal::float3 _e264 = sum;
+    metal::float3 _e264 = sum_1;
     out.d = _e18 * _e264;
     Kemppinen2025Ndf _e266 = out;
     return _e266;
 }
 
 metal::float3 kemppinen2025_eval(
-    Kemppinen2025Params p_4,
+    Kemppinen2025Params p_5,
     Kemppinen2025Pixel px_4,
     Material m_4,
     metal::float3 wi_3,
-    metal::float3 wo_3
+    metal::float3 wo_6
 ) {
-    bool local_7 = {};
+    bool local_10 = {};
     if (m_4.glints == 0u) {
         metal::float3 _e10 = material_f0_(m_4);
-        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_3, m_4.alpha, m_4.ndf, _e10);
+        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_6, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_7 = wo_3.z <= 0.0;
+        local_10 = wo_6.z <= 0.0;
     } else {
-        local_7 = true;
+        local_10 = true;
     }
-    bool _e22 = local_7;
+    bool _e22 = local_10;
     if (_e22) {
         return metal::float3(0.0);
     }
-    metal::float3 h_11 = metal::normalize(wi_3 + wo_3);
-    Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_4, px_4, m_4, h_11);
-    metal::float3 d_2 = _e27.d;
-    float _e31 = smith_g2_(wi_3, wo_3, m_4.alpha, m_4.ndf);
+    metal::float3 h_11 = metal::normalize(wi_3 + wo_6);
+    Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_5, px_4, m_4, h_11);
+    metal::float3 d_3 = _e27.d;
+    float _e31 = smith_g2_(wi_3, wo_6, m_4.alpha, m_4.ndf);
     metal::float3 _e32 = material_f0_(m_4);
     metal::float3 _e34 = fresnel_schlick(_e32, metal::dot(wi_3, h_11));
-    return metal::max((_e34 * d_2) * (_e31 / (4.0 * metal::max(wo_3.z, COS_EPS))), metal::float3(0.0));
+    return metal::max((_e34 * d_3) * (_e31 / (4.0 * metal::max(wo_6.z, COS_EPS))), metal::float3(0.0));
 }
 
 float kemppinen2025_corner_len(
-    int i,
+    int i_3,
     float res
 ) {
-    bool local_8 = {};
-    bool local_9 = {};
-    float fi_1 = static_cast<float>(i);
+    bool local_11 = {};
+    bool local_12 = {};
+    float fi_1 = static_cast<float>(i_3);
     if (!((fi_1 < 0.0))) {
-        local_8 = fi_1 > res;
+        local_11 = fi_1 > res;
     } else {
-        local_8 = true;
+        local_11 = true;
     }
-    bool _e10 = local_8;
+    bool _e10 = local_11;
     if (_e10) {
         return 0.0;
     }
     if (!((fi_1 == 0.0))) {
-        local_9 = fi_1 == res;
+        local_12 = fi_1 == res;
     } else {
-        local_9 = true;
+        local_12 = true;
     }
-    bool _e19 = local_9;
+    bool _e19 = local_12;
     if (_e19) {
         return 0.5 / res;
     }
@@ -1211,63 +1561,63 @@ float kemppinen2025_accept(
 }
 
 float kemppinen2025_radius(
-    Kemppinen2025Params p_5,
+    Kemppinen2025Params p_6,
     Material m_5,
     metal::float2 yk,
     float res_a
 ) {
     metal::float3 _e11 = kemppinen2025_from_square(metal::clamp(yk, metal::float2(0.0), metal::float2(1.0)), m_5.alpha, m_5.ndf);
-    float _e14 = kemppinen2025_sigma_a(p_5, _e11, m_5.alpha, m_5.ndf);
+    float _e14 = kemppinen2025_sigma_a(p_6, _e11, m_5.alpha, m_5.ndf);
     return metal::clamp(2.0 * _e14, 0.25 / res_a, metal::min(0.5, 1.0 / res_a));
 }
 
 float kemppinen2025_folded_disk(
     metal::float2 y_1,
-    metal::float2 c_1,
+    metal::float2 c_2,
     float r_2
 ) {
     float hits = 0.0;
-    uint i_1 = 0u;
+    uint i_4 = 0u;
     uint j_1 = {};
     type_15 xs = type_15 {{y_1.x, -(y_1.x), 2.0 - y_1.x}};
     type_15 ys = type_15 {{y_1.y, -(y_1.y), 2.0 - y_1.y}};
-    uint2 loop_bound_6 = uint2(4294967295u);
-    bool loop_init_6 = true;
+    uint2 loop_bound_8 = uint2(4294967295u);
+    bool loop_init_8 = true;
     while(true) {
-        if (metal::all(loop_bound_6 == uint2(0u))) { break; }
-        loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
-        if (!loop_init_6) {
-            uint _e45 = i_1;
-            i_1 = _e45 + 1u;
+        if (metal::all(loop_bound_8 == uint2(0u))) { break; }
+        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
+        if (!loop_init_8) {
+            uint _e45 = i_4;
+            i_4 = _e45 + 1u;
         }
-        loop_init_6 = false;
-        uint _e21 = i_1;
+        loop_init_8 = false;
+        uint _e21 = i_4;
         if (_e21 < 3u) {
         } else {
             break;
         }
         {
             j_1 = 0u;
-            uint2 loop_bound_7 = uint2(4294967295u);
-            bool loop_init_7 = true;
+            uint2 loop_bound_9 = uint2(4294967295u);
+            bool loop_init_9 = true;
             while(true) {
-                if (metal::all(loop_bound_7 == uint2(0u))) { break; }
-                loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
-                if (!loop_init_7) {
+                if (metal::all(loop_bound_9 == uint2(0u))) { break; }
+                loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
+                if (!loop_init_9) {
                     uint _e42 = j_1;
                     j_1 = _e42 + 1u;
                 }
-                loop_init_7 = false;
+                loop_init_9 = false;
                 uint _e26 = j_1;
                 if (_e26 < 3u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e29 = i_1;
+                    uint _e29 = i_4;
                     uint _e31 = j_1;
-                    metal::float2 d_3 = metal::float2(xs.inner[_e29], ys.inner[_e31]) - c_1;
-                    if (metal::dot(d_3, d_3) < (r_2 * r_2)) {
+                    metal::float2 d_4 = metal::float2(xs.inner[_e29], ys.inner[_e31]) - c_2;
+                    if (metal::dot(d_4, d_4) < (r_2 * r_2)) {
                         float _e38 = hits;
                         hits = _e38 + 1.0;
                     }
@@ -1288,7 +1638,7 @@ uint naga_div(uint lhs, uint rhs) {
 }
 
 float kemppinen2025_pdf_square(
-    Kemppinen2025Params p_6,
+    Kemppinen2025Params p_7,
     Kemppinen2025Pixel px_6,
     Material m_6,
     metal::float2 y_2
@@ -1296,7 +1646,7 @@ float kemppinen2025_pdf_square(
     float pdf = 0.0;
     uint k_4 = 0u;
     float lev = {};
-    uint i_2 = {};
+    uint i_5 = {};
     uint js_4 = {};
     float acc_sum = {};
     uint ja_1 = {};
@@ -1304,16 +1654,16 @@ float kemppinen2025_pdf_square(
     metal::float2 ek = metal::float2(px_6.level.inner[0].y, px_6.level.inner[1].y);
     float etot = ek.x + ek.y;
     float kc = static_cast<float>(4u * px_6.cells_s);
-    uint2 loop_bound_8 = uint2(4294967295u);
-    bool loop_init_8 = true;
+    uint2 loop_bound_10 = uint2(4294967295u);
+    bool loop_init_10 = true;
     while(true) {
-        if (metal::all(loop_bound_8 == uint2(0u))) { break; }
-        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
-        if (!loop_init_8) {
+        if (metal::all(loop_bound_10 == uint2(0u))) { break; }
+        loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
+        if (!loop_init_10) {
             uint _e175 = k_4;
             k_4 = _e175 + 1u;
         }
-        loop_init_8 = false;
+        loop_init_10 = false;
         uint _e22 = k_4;
         if (_e22 < 2u) {
         } else {
@@ -1329,45 +1679,45 @@ float kemppinen2025_pdf_square(
             float res_a_2 = metal::exp2(px_6.level.inner[_e30].x);
             lev = 0.0;
             metal::int2 cy = naga_f2i32(metal::floor(y_2 * res_a_2));
-            i_2 = 0u;
-            uint2 loop_bound_9 = uint2(4294967295u);
-            bool loop_init_9 = true;
+            i_5 = 0u;
+            uint2 loop_bound_11 = uint2(4294967295u);
+            bool loop_init_11 = true;
             while(true) {
-                if (metal::all(loop_bound_9 == uint2(0u))) { break; }
-                loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
-                if (!loop_init_9) {
-                    uint _e109 = i_2;
-                    i_2 = _e109 + 1u;
+                if (metal::all(loop_bound_11 == uint2(0u))) { break; }
+                loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
+                if (!loop_init_11) {
+                    uint _e109 = i_5;
+                    i_5 = _e109 + 1u;
                 }
-                loop_init_9 = false;
-                uint _e41 = i_2;
+                loop_init_11 = false;
+                uint _e41 = i_5;
                 if (_e41 < 9u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e44 = i_2;
-                    uint _e48 = i_2;
-                    metal::int2 c_5 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(cy) + as_type<metal::uint2>(metal::int2(static_cast<int>(naga_mod(_e44, 3u)), static_cast<int>(naga_div(_e48, 3u)))))) - as_type<metal::uint2>(metal::int2(1, 1)));
-                    float _e59 = kemppinen2025_corner_len(c_5.x, res_a_2);
-                    float _e63 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_5.x) + as_type<uint>(1)), res_a_2);
-                    float _e66 = kemppinen2025_corner_len(c_5.y, res_a_2);
-                    float _e70 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_5.y) + as_type<uint>(1)), res_a_2);
+                    uint _e44 = i_5;
+                    uint _e48 = i_5;
+                    metal::int2 c_8 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(cy) + as_type<metal::uint2>(metal::int2(static_cast<int>(naga_mod(_e44, 3u)), static_cast<int>(naga_div(_e48, 3u)))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+                    float _e59 = kemppinen2025_corner_len(c_8.x, res_a_2);
+                    float _e63 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_8.x) + as_type<uint>(1)), res_a_2);
+                    float _e66 = kemppinen2025_corner_len(c_8.y, res_a_2);
+                    float _e70 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_8.y) + as_type<uint>(1)), res_a_2);
                     float sel = (_e59 + _e63) * (_e66 + _e70);
                     if (sel <= 0.0) {
                         continue;
                     }
                     js_4 = 0u;
-                    uint2 loop_bound_10 = uint2(4294967295u);
-                    bool loop_init_10 = true;
+                    uint2 loop_bound_12 = uint2(4294967295u);
+                    bool loop_init_12 = true;
                     while(true) {
-                        if (metal::all(loop_bound_10 == uint2(0u))) { break; }
-                        loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
-                        if (!loop_init_10) {
+                        if (metal::all(loop_bound_12 == uint2(0u))) { break; }
+                        loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
+                        if (!loop_init_12) {
                             uint _e106 = js_4;
                             js_4 = _e106 + 1u;
                         }
-                        loop_init_10 = false;
+                        loop_init_12 = false;
                         uint _e77 = js_4;
                         if (_e77 < px_6.cells_s) {
                         } else {
@@ -1376,35 +1726,35 @@ float kemppinen2025_pdf_square(
                         {
                             uint _e82 = k_4;
                             uint _e84 = js_4;
-                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e82) + _e84], c_5);
+                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e82) + _e84], c_8);
                             uint _e88 = k_4;
                             uint _e89 = js_4;
                             float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
                             if (_e90 <= 0.0) {
                                 continue;
                             }
-                            metal::float2 yk_1 = (static_cast<metal::float2>(c_5) + _e87.dir) / metal::float2(res_a_2);
+                            metal::float2 yk_1 = (static_cast<metal::float2>(c_8) + _e87.dir) / metal::float2(res_a_2);
                             float _e98 = lev;
-                            float _e101 = kemppinen2025_radius(p_6, m_6, yk_1, res_a_2);
+                            float _e101 = kemppinen2025_radius(p_7, m_6, yk_1, res_a_2);
                             float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
                             lev = _e98 + (((sel / kc) * _e90) * _e102);
                         }
                     }
                 }
             }
-            metal::int2 v_3 = naga_f2i32(metal::rint(y_2 * res_a_2));
+            metal::int2 v_5 = naga_f2i32(metal::rint(y_2 * res_a_2));
             acc_sum = 0.0;
             ja_1 = 0u;
-            uint2 loop_bound_11 = uint2(4294967295u);
-            bool loop_init_11 = true;
+            uint2 loop_bound_13 = uint2(4294967295u);
+            bool loop_init_13 = true;
             while(true) {
-                if (metal::all(loop_bound_11 == uint2(0u))) { break; }
-                loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
-                if (!loop_init_11) {
+                if (metal::all(loop_bound_13 == uint2(0u))) { break; }
+                loop_bound_13 -= uint2(loop_bound_13.y == 0u, 1u);
+                if (!loop_init_13) {
                     uint _e157 = ja_1;
                     ja_1 = _e157 + 1u;
                 }
-                loop_init_11 = false;
+                loop_init_13 = false;
                 uint _e118 = ja_1;
                 if (_e118 < 4u) {
                 } else {
@@ -1413,18 +1763,18 @@ float kemppinen2025_pdf_square(
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    metal::int2 c_6 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_3) + as_type<metal::uint2>(metal::int2(static_cast<int>(_e121 & 1u), static_cast<int>(_e125 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+                    metal::int2 c_9 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_5) + as_type<metal::uint2>(metal::int2(static_cast<int>(_e121 & 1u), static_cast<int>(_e125 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
                     js_5 = 0u;
-                    uint2 loop_bound_12 = uint2(4294967295u);
-                    bool loop_init_12 = true;
+                    uint2 loop_bound_14 = uint2(4294967295u);
+                    bool loop_init_14 = true;
                     while(true) {
-                        if (metal::all(loop_bound_12 == uint2(0u))) { break; }
-                        loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
-                        if (!loop_init_12) {
+                        if (metal::all(loop_bound_14 == uint2(0u))) { break; }
+                        loop_bound_14 -= uint2(loop_bound_14.y == 0u, 1u);
+                        if (!loop_init_14) {
                             uint _e154 = js_5;
                             js_5 = _e154 + 1u;
                         }
-                        loop_init_12 = false;
+                        loop_init_14 = false;
                         uint _e137 = js_5;
                         if (_e137 < px_6.cells_s) {
                         } else {
@@ -1433,7 +1783,7 @@ float kemppinen2025_pdf_square(
                         {
                             uint _e142 = k_4;
                             uint _e144 = js_5;
-                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e142) + _e144], c_6);
+                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e142) + _e144], c_9);
                             float _e148 = acc_sum;
                             uint _e149 = k_4;
                             uint _e150 = js_5;
@@ -1457,58 +1807,58 @@ float kemppinen2025_pdf_square(
 }
 
 float kemppinen2025_pdf_h(
-    Kemppinen2025Params p_7,
+    Kemppinen2025Params p_8,
     Kemppinen2025Pixel px_7,
     Material m_7,
     metal::float3 h_tan_1
 ) {
-    bool local_10 = {};
+    bool local_13 = {};
     if (h_tan_1.z <= 0.0) {
         return 0.0;
     }
     metal::float3 _e8 = kemppinen2025_to_ref(px_7, h_tan_1);
     if (!((m_7.glints == 0u))) {
-        local_10 = (px_7.level.inner[0].y + px_7.level.inner[1].y) <= 0.0;
+        local_13 = (px_7.level.inner[0].y + px_7.level.inner[1].y) <= 0.0;
     } else {
-        local_10 = true;
+        local_13 = true;
     }
-    bool _e25 = local_10;
+    bool _e25 = local_13;
     if (_e25) {
         float _e28 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
         return _e28;
     }
     metal::float2 _e31 = kemppinen2025_to_square(_e8, m_7.alpha, m_7.ndf);
-    float _e32 = kemppinen2025_pdf_square(p_7, px_7, m_7, _e31);
+    float _e32 = kemppinen2025_pdf_square(p_8, px_7, m_7, _e31);
     float _e35 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
     return _e32 * _e35;
 }
 
 Kemppinen2025Sample kemppinen2025_sample(
-    Kemppinen2025Params p_8,
+    Kemppinen2025Params p_9,
     Kemppinen2025Pixel px_8,
     Material m_8,
-    metal::float3 wo_4,
-    metal::float4 u_1,
+    metal::float3 wo_7,
+    metal::float4 u_2,
     metal::float2 u2_
 ) {
     metal::float2 y_3 = {};
-    bool local_11 = {};
+    bool local_14 = {};
     uint k_5 = 0u;
     float uk = {};
     metal::float2 z = {};
     Kemppinen2025Sample out_1 = {};
-    bool local_12 = {};
-    y_3 = u_1.yz;
+    bool local_15 = {};
+    y_3 = u_2.yz;
     float e0_ = px_8.level.inner[0].y;
     float etot_1 = e0_ + px_8.level.inner[1].y;
     if (m_8.glints != 0u) {
-        local_11 = etot_1 > 0.0;
+        local_14 = etot_1 > 0.0;
     } else {
-        local_11 = false;
+        local_14 = false;
     }
-    bool _e23 = local_11;
+    bool _e23 = local_14;
     if (_e23) {
-        uk = u_1.x * etot_1;
+        uk = u_2.x * etot_1;
         float _e29 = uk;
         if (_e29 >= e0_) {
             k_5 = 1u;
@@ -1526,18 +1876,18 @@ Kemppinen2025Sample kemppinen2025_sample(
         uint idx = metal::min(naga_f2u32(_e50 * static_cast<float>(kc_1)), kc_1 - 1u);
         uint ja_2 = naga_div(idx, px_8.cells_s);
         uint js_6 = naga_mod(idx, px_8.cells_s);
-        metal::int2 v_4 = naga_f2i32(metal::rint(u_1.yz * res_a_3));
-        metal::int2 c_7 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_4) + as_type<metal::uint2>(metal::int2(static_cast<int>(ja_2 & 1u), static_cast<int>(ja_2 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+        metal::int2 v_6 = naga_f2i32(metal::rint(u_2.yz * res_a_3));
+        metal::int2 c_10 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_6) + as_type<metal::uint2>(metal::int2(static_cast<int>(ja_2 & 1u), static_cast<int>(ja_2 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
         uint _e79 = k_5;
-        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s.inner[(8u * _e79) + js_6], c_7);
+        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s.inner[(8u * _e79) + js_6], c_10);
         uint _e85 = k_5;
         float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
-        if (u_1.w < _e86) {
-            metal::float2 yk_2 = (static_cast<metal::float2>(c_7) + _e83.dir) / metal::float2(res_a_3);
-            float _e93 = kemppinen2025_radius(p_8, m_8, yk_2, res_a_3);
-            float r_6 = _e93 * metal::sqrt(u2_.x);
+        if (u_2.w < _e86) {
+            metal::float2 yk_2 = (static_cast<metal::float2>(c_10) + _e83.dir) / metal::float2(res_a_3);
+            float _e93 = kemppinen2025_radius(p_9, m_8, yk_2, res_a_3);
+            float r_8 = _e93 * metal::sqrt(u2_.x);
             float phi_2 = 6.2831855 * u2_.y;
-            z = yk_2 + (r_6 * metal::float2(metal::cos(phi_2), metal::sin(phi_2)));
+            z = yk_2 + (r_8 * metal::float2(metal::cos(phi_2), metal::sin(phi_2)));
             metal::float2 _e106 = z;
             metal::float2 _e107 = z;
             metal::float2 _e109 = z;
@@ -1555,22 +1905,22 @@ Kemppinen2025Sample kemppinen2025_sample(
     metal::float3 _e136 = kemppinen2025_from_ref(px_8, _e135);
     out_1.h = _e136;
     metal::float3 _e139 = out_1.h;
-    float _e140 = kemppinen2025_pdf_h(p_8, px_8, m_8, _e139);
+    float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     metal::float3 _e142 = out_1.h;
-    float c_8 = metal::dot(wo_4, _e142);
+    float c_11 = metal::dot(wo_7, _e142);
     metal::float3 _e148 = out_1.h;
-    out_1.wi = ((2.0 * c_8) * _e148) - wo_4;
-    if (c_8 > 0.0) {
+    out_1.wi = ((2.0 * c_11) * _e148) - wo_7;
+    if (c_11 > 0.0) {
         float _e157 = out_1.wi[2];
-        local_12 = _e157 > 0.0;
+        local_15 = _e157 > 0.0;
     } else {
-        local_12 = false;
+        local_15 = false;
     }
-    bool _e161 = local_12;
+    bool _e161 = local_15;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = _e164 / (4.0 * c_8);
+        out_1.pdf_wi = _e164 / (4.0 * c_11);
     }
     Kemppinen2025Sample _e168 = out_1;
     return _e168;
@@ -1587,9 +1937,9 @@ struct glints_kernelInput {
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
-    uint i_3 = id.x;
-    if (!((i_3 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_3 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
+    uint i_6 = id.x;
+    if (!((i_6 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
+        local = i_6 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -1597,14 +1947,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = glints_samples[i_3];
-    GlintSurface s_5 = GlintSurface {q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, {}, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, as_type<uint>(q_2.duv_dy_dist_seed.w), {}, q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz};
+    GlintsSample q_3 = glints_samples[i_6];
+    GlintSurface s_8 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz};
     Kemppinen2025Params _e43 = glints_params;
     Material _e45 = glints_material;
-    Kemppinen2025Pixel _e46 = kemppinen2025_prepare(_e43, s_5, _e45);
+    Kemppinen2025Pixel _e46 = kemppinen2025_prepare(_e43, s_8, _e45);
     Kemppinen2025Params _e50 = glints_params;
     Material _e52 = glints_material;
-    metal::float3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results[i_3] = metal::float4(_e57, 1.0);
+    metal::float3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results[i_6] = metal::float4(_e57, 1.0);
     return;
 }

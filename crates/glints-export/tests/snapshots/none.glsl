@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/none/none.wgsl
 // Contract: none_prepare(params, surface, material) once per pixel, none_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 0.3 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
@@ -57,6 +58,14 @@ struct FootprintAxes {
     float minor;
     vec2 axis;
 };
+struct AreaLight {
+    vec3 center;
+    uint shape;
+    vec3 ex;
+    float radius;
+    vec3 ey;
+    float _pad;
+};
 struct NoneParams {
     uint _unused0_;
     uint _unused1_;
@@ -85,11 +94,16 @@ const uint NDF_BECKMANN = 1u;
 const uint DIFFUSE_LAMBERT = 0u;
 const uint DIFFUSE_BURLEY = 1u;
 const float COS_EPS = 0.0001;
+const uint AREA_RECT = 0u;
+const uint AREA_DISK = 1u;
+const uint AREA_SPHERE = 2u;
+const uint AREA_DISK_EDGES = 16u;
+const float AREA_DISK_SCALE = 1.0130016;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
-layout(std430, binding = 0) readonly buffer type_7_block_0Compute { GlintsSample glints_samples[]; };
+layout(std430, binding = 0) readonly buffer type_8_block_0Compute { GlintsSample glints_samples[]; };
 
-layout(std430, binding = 1) buffer type_8_block_1Compute { vec4 glints_results[]; };
+layout(std430, binding = 1) buffer type_9_block_1Compute { vec4 glints_results[]; };
 
 layout(std140, binding = 2) uniform Material_block_2Compute { Material glints_material; };
 
@@ -136,11 +150,11 @@ float alpha_tan(vec3 w, vec2 alpha_3) {
 }
 
 float erf_approx(float x) {
-    float s_1 = sign(x);
-    float a = abs(x);
-    float t = (1.0 / (1.0 + (0.3275911 * a)));
-    float poly = (t * (0.2548296 + (t * (-0.28449672 + (t * (1.4214138 + (t * (-1.4531521 + (t * 1.0614054)))))))));
-    return (s_1 * (1.0 - (poly * exp((-(a) * a)))));
+    float s_2 = sign(x);
+    float a_3 = abs(x);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
+    float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
+    return (s_2 * (1.0 - (poly * exp((-(a_3) * a_3)))));
 }
 
 float lambda_ggx(vec3 w_1, vec2 alpha_4) {
@@ -153,9 +167,9 @@ float lambda_beckmann(vec3 w_2, vec2 alpha_5) {
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_1 = (1.0 / _e2);
-    float _e8 = erf_approx(a_1);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_1) * a_1)) / ((2.0 * a_1) * 1.7724539))), 0.0);
+    float a_4 = (1.0 / _e2);
+    float _e8 = erf_approx(a_4);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(vec3 w_3, vec2 alpha_6, uint ndf_1) {
@@ -179,9 +193,9 @@ float smith_g1_(vec3 w_4, vec2 alpha_8, uint ndf_3) {
 }
 
 vec3 fresnel_schlick(vec3 f0_, float cos_theta) {
-    float c = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c * c);
-    return (f0_ + ((vec3(1.0) - f0_) * ((c2_1 * c2_1) * c)));
+    float c_1 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_1 * c_1);
+    return (f0_ + ((vec3(1.0) - f0_) * ((c2_1 * c2_1) * c_1)));
 }
 
 vec3 microfacet_specular_cos(vec3 wi_1, vec3 wo_1, vec2 alpha_9, uint ndf_4, vec3 f0_1) {
@@ -285,16 +299,16 @@ FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
     if ((jscale > 0.0)) {
         vec2 dx = (dx0_ / vec2(jscale));
         vec2 dy = (dy0_ / vec2(jscale));
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_5 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_2 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float lmax = ((0.5 * (a_5 + d_1)) + sqrt((((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2))));
         float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det / sl) * jscale);
-        vec2 e1_ = vec2(b, (lmax - a_2));
-        vec2 e2_ = vec2((lmax - d_1), b);
+        vec2 e1_ = vec2(b_2, (lmax - a_5));
+        vec2 e2_ = vec2((lmax - d_1), b_2);
         vec2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
         float el = length(e_1);
         if ((el > 1e-12)) {
@@ -305,13 +319,301 @@ FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
     return _e94;
 }
 
-NonePixel none_prepare(NoneParams p, GlintSurface s, Material m_2) {
+AreaLight area_facing(AreaLight al) {
+    if ((al.shape != AREA_SPHERE)) {
+        return al;
+    }
+    float d2_ = max(dot(al.center, al.center), 1e-30);
+    float d_2 = sqrt(d2_);
+    float r_1 = min(al.radius, (0.9999 * d_2));
+    vec3 w_6 = (al.center / vec3(d_2));
+    vec3 c_2 = (al.center * (1.0 - ((r_1 * r_1) / d2_)));
+    float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
+    vec3 a_6 = ((abs(w_6.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
+    vec3 u_1 = normalize(cross(a_6, w_6));
+    vec3 v_4 = cross(u_1, w_6);
+    return AreaLight(c_2, AREA_DISK, (u_1 * rs), rs, (v_4 * rs), 0.0);
+}
+
+uint area_vertex_count(AreaLight al_1) {
+    return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
+}
+
+vec3 area_vertex(AreaLight al_2, uint i) {
+    bool local_3 = false;
+    bool local_4 = false;
+    if ((al_2.shape == AREA_RECT)) {
+        if (!((i == 0u))) {
+            local_3 = (i == 1u);
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = (_e13 ? 1.0 : -1.0);
+        if (!((i == 1u))) {
+            local_4 = (i == 2u);
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = (_e25 ? 1.0 : -1.0);
+        return ((al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+    }
+    float t_2 = ((6.2831855 * float(i)) / 16.0);
+    return (al_2.center + (AREA_DISK_SCALE * ((cos(t_2) * al_2.ex) + (sin(t_2) * al_2.ey))));
+}
+
+bool area_faces_point(AreaLight al_3) {
+    return (dot(al_3.center, cross(al_3.ex, al_3.ey)) < 0.0);
+}
+
+float area_edge(vec3 a, vec3 b) {
+    vec3 c_3 = cross(a, b);
+    float s_3 = length(c_3);
+    if ((s_3 < 1e-30)) {
+        return 0.0;
+    }
+    return ((atan(s_3, dot(a, b)) * c_3.z) / s_3);
+}
+
+float area_poly_cos_integral(AreaLight al_4, mat3x3 t) {
+    float sum = 0.0;
+    vec3 exit_p = vec3(0.0);
+    vec3 entry_p = vec3(0.0);
+    uint crossings = 0u;
+    vec3 a_1 = vec3(0.0);
+    uint i_1 = 0u;
+    bool local_5 = false;
+    uint _e2 = area_vertex_count(al_4);
+    vec3 _e15 = area_vertex(al_4, (_e2 - 1u));
+    a_1 = (t * _e15);
+    bool loop_init = true;
+    while(true) {
+        if (!loop_init) {
+            uint _e64 = i_1;
+            i_1 = (_e64 + 1u);
+        }
+        loop_init = false;
+        uint _e20 = i_1;
+        if ((_e20 < _e2)) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            vec3 _e23 = area_vertex(al_4, _e22);
+            vec3 b_3 = (t * _e23);
+            float _e26 = a_1.z;
+            bool a_up = (_e26 >= 0.0);
+            bool b_up = (b_3.z >= 0.0);
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                vec3 _e37 = a_1;
+                float _e38 = area_edge(_e37, b_3);
+                sum = (_e36 + _e38);
+            } else {
+                if ((a_up != b_up)) {
+                    vec3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    vec3 x_3 = mix(_e41, b_3, (_e43 / (_e45 - b_3.z)));
+                    vec3 xh = vec3(x_3.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        vec3 _e54 = a_1;
+                        float _e55 = area_edge(_e54, xh);
+                        sum = (_e53 + _e55);
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        float _e58 = area_edge(xh, b_3);
+                        sum = (_e57 + _e58);
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = (_e60 + 1u);
+                }
+            }
+            a_1 = b_3;
+        }
+    }
+    uint _e66 = crossings;
+    if ((_e66 >= 2u)) {
+        float _e69 = sum;
+        vec3 _e70 = exit_p;
+        vec3 _e71 = entry_p;
+        float _e72 = area_edge(_e70, _e71);
+        sum = (_e69 + _e72);
+    }
+    float _e74 = sum;
+    return (0.5 * abs(_e74));
+}
+
+float area_form_factor(AreaLight light) {
+    AreaLight _e1 = area_facing(light);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    float _e18 = area_poly_cos_integral(_e1, mat3x3(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(vec3 a_2, vec3 b_1, vec3 c) {
+    float la = length(a_2);
+    float lb = length(b_1);
+    float lc = length(c);
+    float num = dot(a_2, cross(b_1, c));
+    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    return abs((2.0 * atan(num, den)));
+}
+
+float area_solid_angle(AreaLight light_1) {
+    float s = 0.0;
+    uint i_2 = 1u;
+    AreaLight _e1 = area_facing(light_1);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    uint _e5 = area_vertex_count(_e1);
+    vec3 _e7 = area_vertex(_e1, 0u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = (_e26 + 1u);
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if (((_e12 + 1u) < _e5)) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            vec3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            vec3 _e22 = area_vertex(_e1, (_e19 + 1u));
+            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = (_e16 + _e23);
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+vec3 area_center_dir(AreaLight al_5) {
+    float lc_1 = length(al_5.center);
+    return ((lc_1 > 1e-30) ? (al_5.center / vec3(lc_1)) : vec3(0.0, 0.0, 1.0));
+}
+
+vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
+    vec3 p = vec3(0.0);
+    vec3 q = vec3(0.0);
+    float u = 0.0;
+    float v_3 = 0.0;
+    vec3 w_5 = vec3(0.0);
+    vec3 r_2 = vec3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center;
+    if ((al_6.shape == AREA_SPHERE)) {
+        float along = dot(al_6.center, r_2);
+        vec3 to_ray = ((r_2 * max(along, 0.0)) - al_6.center);
+        p = (al_6.center + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    } else {
+        vec3 nrm = cross(al_6.ex, al_6.ey);
+        float den_1 = dot(r_2, nrm);
+        q = al_6.center;
+        if ((abs(den_1) > 1e-30)) {
+            float t_3 = (dot(al_6.center, nrm) / den_1);
+            if ((t_3 > 0.0)) {
+                q = (r_2 * t_3);
+            }
+        }
+        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
+        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        vec3 _e56 = q;
+        u = (dot((_e56 - al_6.center), al_6.ex) / ex2_);
+        vec3 _e63 = q;
+        v_3 = (dot((_e63 - al_6.center), al_6.ey) / ey2_);
+        if ((al_6.shape == AREA_RECT)) {
+            float _e73 = u;
+            u = clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = length(vec2(_e81, _e82));
+            if ((l > 1.0)) {
+                float _e87 = u;
+                u = (_e87 / l);
+                float _e89 = v_3;
+                v_3 = (_e89 / l);
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = ((al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+    }
+    vec3 _e100 = p;
+    float l_1 = length(_e100);
+    vec3 _e106 = p;
+    w_5 = ((l_1 > 1e-30) ? (_e106 / vec3(l_1)) : vec3(0.0, 0.0, 1.0));
+    float _e114 = w_5.z;
+    if ((_e114 <= 0.0)) {
+        vec3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    vec3 _e118 = w_5;
+    return _e118;
+}
+
+vec3 area_representative_dir(AreaLight al_7, vec3 wo_4, vec2 alpha_10) {
+    vec3 _e3 = area_center_dir(al_7);
+    float _e4 = area_solid_angle(al_7);
+    float rho = sqrt((_e4 * INV_PI));
+    float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
+    float s_4 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
+    if ((s_4 <= 0.0)) {
+        return _e3;
+    }
+    vec3 _e28 = area_karis_dir(al_7, wo_4);
+    vec3 w_7 = (_e3 + (s_4 * (_e28 - _e3)));
+    float l_2 = length(w_7);
+    return ((l_2 > 1e-20) ? (w_7 / vec3(l_2)) : _e3);
+}
+
+vec3 area_smooth_specular(AreaLight light_2, vec3 wo_5, vec2 alpha_11, uint ndf_5, vec3 f0_2) {
+    vec3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    vec3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    float _e7 = area_solid_angle(light_2);
+    return (_e6 * _e7);
+}
+
+float area_point_weight(AreaLight light_3, vec3 integral, vec3 lobe) {
+    float sl_1 = ((lobe.x + lobe.y) + lobe.z);
+    if (!((sl_1 > 1e-20))) {
+        float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
+NonePixel none_prepare(NoneParams p_1, GlintSurface s_1, Material m_2) {
     vec3 _e3 = material_f0_(m_2);
     return NonePixel(_e3);
 }
 
-vec3 none_eval(NoneParams p_1, NonePixel px, Material m_3, vec3 wi_3, vec3 wo_3) {
-    vec3 _e8 = microfacet_specular_cos(wi_3, wo_3, m_3.alpha, m_3.ndf, px.f0_);
+vec3 none_eval(NoneParams p_2, NonePixel px, Material m_3, vec3 wi_3, vec3 wo_6) {
+    vec3 _e8 = microfacet_specular_cos(wi_3, wo_6, m_3.alpha, m_3.ndf, px.f0_);
     return _e8;
 }
 
@@ -319,9 +621,9 @@ vec3 none_eval(NoneParams p_1, NonePixel px, Material m_3, vec3 wi_3, vec3 wo_3)
 void main() {
     uvec3 id = gl_GlobalInvocationID;
     bool local = false;
-    uint i = id.x;
-    if (!((i >= uint(glints_results.length())))) {
-        local = (i >= uint(glints_samples.length()));
+    uint i_3 = id.x;
+    if (!((i_3 >= uint(glints_results.length())))) {
+        local = (i_3 >= uint(glints_samples.length()));
     } else {
         local = true;
     }
@@ -329,15 +631,15 @@ void main() {
     if (_e12) {
         return;
     }
-    GlintsSample q = glints_samples[i];
-    GlintSurface s_2 = GlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz, q.duv_dy_dist_seed.z, floatBitsToUint(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz);
+    GlintsSample q_1 = glints_samples[i_3];
+    GlintSurface s_5 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz);
     NoneParams _e43 = glints_params;
     Material _e45 = glints_material;
-    NonePixel _e46 = none_prepare(_e43, s_2, _e45);
+    NonePixel _e46 = none_prepare(_e43, s_5, _e45);
     NoneParams _e50 = glints_params;
     Material _e52 = glints_material;
-    vec3 _e57 = none_eval(_e50, _e46, _e52, q.wi.xyz, q.wo.xyz);
-    glints_results[i] = vec4(_e57, 1.0);
+    vec3 _e57 = none_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results[i_3] = vec4(_e57, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/none/none.wgsl
 // Contract: none_prepare(params, surface, material) once per pixel, none_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 0.3 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -63,6 +64,15 @@ struct FootprintAxes {
     float2 axis;
 };
 
+struct AreaLight {
+    float3 center_;
+    uint shape;
+    float3 ex;
+    float radius;
+    float3 ey;
+    float _pad;
+};
+
 struct NoneParams {
     uint _unused0_;
     uint _unused1_;
@@ -95,6 +105,11 @@ static const uint NDF_BECKMANN = 1u;
 static const uint DIFFUSE_LAMBERT = 0u;
 static const uint DIFFUSE_BURLEY = 1u;
 static const float COS_EPS = 0.0001;
+static const uint AREA_RECT = 0u;
+static const uint AREA_DISK = 1u;
+static const uint AREA_SPHERE = 2u;
+static const uint AREA_DISK_EDGES = 16u;
+static const float AREA_DISK_SCALE = 1.0130016;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 ByteAddressBuffer glints_samples : register(t0);
@@ -148,11 +163,11 @@ float alpha_tan(float3 w, float2 alpha_3)
 
 float erf_approx(float x)
 {
-    float s_1 = sign(x);
-    float a = abs(x);
-    float t = (1.0 / (1.0 + (0.3275911 * a)));
-    float poly = (t * (0.2548296 + (t * (-0.28449672 + (t * (1.4214138 + (t * (-1.4531521 + (t * 1.0614054)))))))));
-    return (s_1 * (1.0 - (poly * exp((-(a) * a)))));
+    float s_2 = sign(x);
+    float a_3 = abs(x);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
+    float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
+    return (s_2 * (1.0 - (poly * exp((-(a_3) * a_3)))));
 }
 
 float lambda_ggx(float3 w_1, float2 alpha_4)
@@ -167,9 +182,9 @@ float lambda_beckmann(float3 w_2, float2 alpha_5)
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_1 = (1.0 / _e2);
-    const float _e8 = erf_approx(a_1);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_1) * a_1)) / ((2.0 * a_1) * 1.7724539))), 0.0);
+    float a_4 = (1.0 / _e2);
+    const float _e8 = erf_approx(a_4);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(float3 w_3, float2 alpha_6, uint ndf_1)
@@ -197,9 +212,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c * c);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c)));
+    float c_1 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_1 * c_1);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_1)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -322,16 +337,16 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     if ((jscale > 0.0)) {
         float2 dx = (dx0_ / (jscale).xx);
         float2 dy = (dy0_ / (jscale).xx);
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_5 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_2 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float lmax = ((0.5 * (a_5 + d_1)) + sqrt((((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2))));
         float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det / sl) * jscale);
-        float2 e1_ = float2(b, (lmax - a_2));
-        float2 e2_ = float2((lmax - d_1), b);
+        float2 e1_ = float2(b_2, (lmax - a_5));
+        float2 e2_ = float2((lmax - d_1), b_2);
         float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
         float el = length(e_1);
         if ((el > 1e-12)) {
@@ -343,22 +358,347 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     return footprintaxes;
 }
 
+AreaLight ConstructAreaLight(float3 arg0, uint arg1, float3 arg2, float arg3, float3 arg4, float arg5) {
+    AreaLight ret = (AreaLight)0;
+    ret.center_ = arg0;
+    ret.shape = arg1;
+    ret.ex = arg2;
+    ret.radius = arg3;
+    ret.ey = arg4;
+    ret._pad = arg5;
+    return ret;
+}
+
+AreaLight area_facing(AreaLight al)
+{
+    if ((al.shape != AREA_SPHERE)) {
+        const AreaLight arealight = al;
+        return arealight;
+    }
+    float d2_ = max(dot(al.center_, al.center_), 1e-30);
+    float d_2 = sqrt(d2_);
+    float r_1 = min(al.radius, (0.9999 * d_2));
+    float3 w_6 = (al.center_ / (d_2).xxx);
+    float3 c_2 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
+    float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
+    float3 a_6 = ((abs(w_6.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_1 = normalize(cross(a_6, w_6));
+    float3 v_4 = cross(u_1, w_6);
+    const AreaLight arealight_1 = ConstructAreaLight(c_2, AREA_DISK, (u_1 * rs), rs, (v_4 * rs), 0.0);
+    return arealight_1;
+}
+
+uint area_vertex_count(AreaLight al_1)
+{
+    return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
+}
+
+float3 area_vertex(AreaLight al_2, uint i)
+{
+    bool local_3 = (bool)0;
+    bool local_4 = (bool)0;
+
+    if ((al_2.shape == AREA_RECT)) {
+        if (!((i == 0u))) {
+            local_3 = (i == 1u);
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = (_e13 ? 1.0 : -1.0);
+        if (!((i == 1u))) {
+            local_4 = (i == 2u);
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = (_e25 ? 1.0 : -1.0);
+        return ((al_2.center_ + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+    }
+    float t_2 = ((6.2831855 * float(i)) / 16.0);
+    return (al_2.center_ + (AREA_DISK_SCALE * ((cos(t_2) * al_2.ex) + (sin(t_2) * al_2.ey))));
+}
+
+bool area_faces_point(AreaLight al_3)
+{
+    return (dot(al_3.center_, cross(al_3.ex, al_3.ey)) < 0.0);
+}
+
+float area_edge(float3 a, float3 b)
+{
+    float3 c_3 = cross(a, b);
+    float s_3 = length(c_3);
+    if ((s_3 < 1e-30)) {
+        return 0.0;
+    }
+    return ((atan2(s_3, dot(a, b)) * c_3.z) / s_3);
+}
+
+float area_poly_cos_integral(AreaLight al_4, float3x3 t)
+{
+    float sum = 0.0;
+    float3 exit_p = (0.0).xxx;
+    float3 entry_p = (0.0).xxx;
+    uint crossings = 0u;
+    float3 a_1 = (float3)0;
+    uint i_1 = 0u;
+    bool local_5 = (bool)0;
+
+    const uint _e2 = area_vertex_count(al_4);
+    const float3 _e15 = area_vertex(al_4, (_e2 - 1u));
+    a_1 = mul(_e15, t);
+    uint2 loop_bound = uint2(4294967295u, 4294967295u);
+    bool loop_init = true;
+    while(true) {
+        if (all(loop_bound == uint2(0u, 0u))) { break; }
+        loop_bound -= uint2(loop_bound.y == 0u, 1u);
+        if (!loop_init) {
+            uint _e64 = i_1;
+            i_1 = (_e64 + 1u);
+        }
+        loop_init = false;
+        uint _e20 = i_1;
+        if ((_e20 < _e2)) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            const float3 _e23 = area_vertex(al_4, _e22);
+            float3 b_3 = mul(_e23, t);
+            float _e26 = a_1.z;
+            bool a_up = (_e26 >= 0.0);
+            bool b_up = (b_3.z >= 0.0);
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                float3 _e37 = a_1;
+                const float _e38 = area_edge(_e37, b_3);
+                sum = (_e36 + _e38);
+            } else {
+                if ((a_up != b_up)) {
+                    float3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    float3 x_3 = lerp(_e41, b_3, (_e43 / (_e45 - b_3.z)));
+                    float3 xh = float3(x_3.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        float3 _e54 = a_1;
+                        const float _e55 = area_edge(_e54, xh);
+                        sum = (_e53 + _e55);
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        const float _e58 = area_edge(xh, b_3);
+                        sum = (_e57 + _e58);
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = (_e60 + 1u);
+                }
+            }
+            a_1 = b_3;
+        }
+    }
+    uint _e66 = crossings;
+    if ((_e66 >= 2u)) {
+        float _e69 = sum;
+        float3 _e70 = exit_p;
+        float3 _e71 = entry_p;
+        const float _e72 = area_edge(_e70, _e71);
+        sum = (_e69 + _e72);
+    }
+    float _e74 = sum;
+    return (0.5 * abs(_e74));
+}
+
+float area_form_factor(AreaLight light)
+{
+    const AreaLight _e1 = area_facing(light);
+    const bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    const float _e18 = area_poly_cos_integral(_e1, float3x3(float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(float3 a_2, float3 b_1, float3 c)
+{
+    float la = length(a_2);
+    float lb = length(b_1);
+    float lc = length(c);
+    float num = dot(a_2, cross(b_1, c));
+    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    return abs((2.0 * atan2(num, den)));
+}
+
+float area_solid_angle(AreaLight light_1)
+{
+    float s = 0.0;
+    uint i_2 = 1u;
+
+    const AreaLight _e1 = area_facing(light_1);
+    const bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    const uint _e5 = area_vertex_count(_e1);
+    const float3 _e7 = area_vertex(_e1, 0u);
+    uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = (_e26 + 1u);
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if (((_e12 + 1u) < _e5)) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            const float3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            const float3 _e22 = area_vertex(_e1, (_e19 + 1u));
+            const float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = (_e16 + _e23);
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+float3 area_center_dir(AreaLight al_5)
+{
+    float lc_1 = length(al_5.center_);
+    return ((lc_1 > 1e-30) ? (al_5.center_ / (lc_1).xxx) : float3(0.0, 0.0, 1.0));
+}
+
+float3 area_karis_dir(AreaLight al_6, float3 wo_3)
+{
+    float3 p = (float3)0;
+    float3 q = (float3)0;
+    float u = (float)0;
+    float v_3 = (float)0;
+    float3 w_5 = (float3)0;
+
+    float3 r_2 = float3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center_;
+    if ((al_6.shape == AREA_SPHERE)) {
+        float along = dot(al_6.center_, r_2);
+        float3 to_ray = ((r_2 * max(along, 0.0)) - al_6.center_);
+        p = (al_6.center_ + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    } else {
+        float3 nrm = cross(al_6.ex, al_6.ey);
+        float den_1 = dot(r_2, nrm);
+        q = al_6.center_;
+        if ((abs(den_1) > 1e-30)) {
+            float t_3 = (dot(al_6.center_, nrm) / den_1);
+            if ((t_3 > 0.0)) {
+                q = (r_2 * t_3);
+            }
+        }
+        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
+        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        float3 _e56 = q;
+        u = (dot((_e56 - al_6.center_), al_6.ex) / ex2_);
+        float3 _e63 = q;
+        v_3 = (dot((_e63 - al_6.center_), al_6.ey) / ey2_);
+        if ((al_6.shape == AREA_RECT)) {
+            float _e73 = u;
+            u = clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = length(float2(_e81, _e82));
+            if ((l > 1.0)) {
+                float _e87 = u;
+                u = (_e87 / l);
+                float _e89 = v_3;
+                v_3 = (_e89 / l);
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = ((al_6.center_ + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+    }
+    float3 _e100 = p;
+    float l_1 = length(_e100);
+    float3 _e106 = p;
+    w_5 = ((l_1 > 1e-30) ? (_e106 / (l_1).xxx) : float3(0.0, 0.0, 1.0));
+    float _e114 = w_5.z;
+    if ((_e114 <= 0.0)) {
+        const float3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    float3 _e118 = w_5;
+    return _e118;
+}
+
+float3 area_representative_dir(AreaLight al_7, float3 wo_4, float2 alpha_10)
+{
+    const float3 _e3 = area_center_dir(al_7);
+    const float _e4 = area_solid_angle(al_7);
+    float rho = sqrt((_e4 * INV_PI));
+    float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
+    float s_4 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
+    if ((s_4 <= 0.0)) {
+        return _e3;
+    }
+    const float3 _e28 = area_karis_dir(al_7, wo_4);
+    float3 w_7 = (_e3 + (s_4 * (_e28 - _e3)));
+    float l_2 = length(w_7);
+    return ((l_2 > 1e-20) ? (w_7 / (l_2).xxx) : _e3);
+}
+
+float3 area_smooth_specular(AreaLight light_2, float3 wo_5, float2 alpha_11, uint ndf_5, float3 f0_2)
+{
+    const float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    const float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    const float _e7 = area_solid_angle(light_2);
+    return (_e6 * _e7);
+}
+
+float area_point_weight(AreaLight light_3, float3 integral, float3 lobe)
+{
+    float sl_1 = ((lobe.x + lobe.y) + lobe.z);
+    if (!((sl_1 > 1e-20))) {
+        const float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
 NonePixel ConstructNonePixel(float3 arg0) {
     NonePixel ret = (NonePixel)0;
     ret.f0_ = arg0;
     return ret;
 }
 
-NonePixel none_prepare(NoneParams p, GlintSurface s, Material m_2)
+NonePixel none_prepare(NoneParams p_1, GlintSurface s_1, Material m_2)
 {
     const float3 _e3 = material_f0_(m_2);
     const NonePixel nonepixel = ConstructNonePixel(_e3);
     return nonepixel;
 }
 
-float3 none_eval(NoneParams p_1, NonePixel px, Material m_3, float3 wi_3, float3 wo_3)
+float3 none_eval(NoneParams p_2, NonePixel px, Material m_3, float3 wi_3, float3 wo_6)
 {
-    const float3 _e8 = microfacet_specular_cos(wi_3, wo_3, m_3.alpha, m_3.ndf, px.f0_);
+    const float3 _e8 = microfacet_specular_cos(wi_3, wo_6, m_3.alpha, m_3.ndf, px.f0_);
     return _e8;
 }
 
@@ -414,9 +754,9 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 {
     bool local = (bool)0;
 
-    uint i = id.x;
-    if (!((i >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i >= ((NagaBufferLength(glints_samples) - 0) / 160));
+    uint i_3 = id.x;
+    if (!((i_3 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
+        local = (i_3 >= ((NagaBufferLength(glints_samples) - 0) / 160));
     } else {
         local = true;
     }
@@ -424,15 +764,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q = ConstructGlintsSample(asfloat(glints_samples.Load4(i*160+0)), asfloat(glints_samples.Load4(i*160+16)), asfloat(glints_samples.Load4(i*160+32)), asfloat(glints_samples.Load4(i*160+48)), asfloat(glints_samples.Load4(i*160+64)), asfloat(glints_samples.Load4(i*160+80)), asfloat(glints_samples.Load4(i*160+96)), asfloat(glints_samples.Load4(i*160+112)), asfloat(glints_samples.Load4(i*160+128)), asfloat(glints_samples.Load4(i*160+144)));
-    GlintSurface s_2 = ConstructGlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz, q.duv_dy_dist_seed.z, asuint(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz);
+    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_3*160+0)), asfloat(glints_samples.Load4(i_3*160+16)), asfloat(glints_samples.Load4(i_3*160+32)), asfloat(glints_samples.Load4(i_3*160+48)), asfloat(glints_samples.Load4(i_3*160+64)), asfloat(glints_samples.Load4(i_3*160+80)), asfloat(glints_samples.Load4(i_3*160+96)), asfloat(glints_samples.Load4(i_3*160+112)), asfloat(glints_samples.Load4(i_3*160+128)), asfloat(glints_samples.Load4(i_3*160+144)));
+    GlintSurface s_5 = ConstructGlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, asuint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz);
     NoneParams _e43 = glints_params;
     Material _e45 = glints_material;
-    const NonePixel _e46 = none_prepare(_e43, s_2, _e45);
+    const NonePixel _e46 = none_prepare(_e43, s_5, _e45);
     NoneParams _e50 = glints_params;
     Material _e52 = glints_material;
-    const float3 _e57 = none_eval(_e50, _e46, _e52, q.wi.xyz, q.wo.xyz);
-    glints_results.Store4(i*16, asuint(float4(_e57, 1.0)));
+    const float3 _e57 = none_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results.Store4(i_3*16, asuint(float4(_e57, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/wang2016/wang2016.wgsl
 // Contract: wang2016_prepare(params, surface, material) once per pixel, wang2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: a sparkle effect over the material's Cook-Torrance lobe (sparkle strength times the base specular); glints off is Cook-Torrance with the material's NDF.
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: none.
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -61,6 +62,14 @@ struct FootprintAxes {
     float minor;
     metal::float2 axis;
 };
+struct AreaLight {
+    metal::packed_float3 center;
+    uint shape;
+    metal::packed_float3 ex;
+    float radius;
+    metal::packed_float3 ey;
+    float _pad;
+};
 struct Wang2016Params {
     float glitter_strength;
     uint anisotropy;
@@ -100,6 +109,11 @@ constant uint NDF_BECKMANN = 1u;
 constant uint DIFFUSE_LAMBERT = 0u;
 constant uint DIFFUSE_BURLEY = 1u;
 constant float COS_EPS = 0.0001;
+constant uint AREA_RECT = 0u;
+constant uint AREA_DISK = 1u;
+constant uint AREA_SPHERE = 2u;
+constant uint AREA_DISK_EDGES = 16u;
+constant float AREA_DISK_SCALE = 1.0130016;
 constant float WANG2016_CELLS = 60.0;
 constant float WANG2016_BAND_BASE = 1.3;
 constant float WANG2016_INV_LN_BAND = 3.8113642;
@@ -166,11 +180,11 @@ float alpha_tan(
 float erf_approx(
     float x
 ) {
-    float s_2 = metal::sign(x);
-    float a = metal::abs(x);
-    float t_1 = 1.0 / (1.0 + (0.3275911 * a));
-    float poly = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
-    return s_2 * (1.0 - (poly * metal::exp(-(a) * a)));
+    float s_3 = metal::sign(x);
+    float a_3 = metal::abs(x);
+    float t_2 = 1.0 / (1.0 + (0.3275911 * a_3));
+    float poly = t_2 * (0.2548296 + (t_2 * (-0.28449672 + (t_2 * (1.4214138 + (t_2 * (-1.4531521 + (t_2 * 1.0614054))))))));
+    return s_3 * (1.0 - (poly * metal::exp(-(a_3) * a_3)));
 }
 
 float lambda_ggx(
@@ -189,9 +203,9 @@ float lambda_beckmann(
     if (_e2 < 0.000001) {
         return 0.0;
     }
-    float a_1 = 1.0 / _e2;
-    float _e8 = erf_approx(a_1);
-    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_1) * a_1) / ((2.0 * a_1) * 1.7724539)), 0.0);
+    float a_4 = 1.0 / _e2;
+    float _e8 = erf_approx(a_4);
+    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_4) * a_4) / ((2.0 * a_4) * 1.7724539)), 0.0);
 }
 
 float smith_lambda(
@@ -231,9 +245,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_1 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_1 * c_1;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_1));
+    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_2 * c_2;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -359,16 +373,16 @@ FootprintAxes footprint_axes(
     if (jscale > 0.0) {
         metal::float2 dx = dx0_ / metal::float2(jscale);
         metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float a_5 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b_2 = (dx.x * dx.y) + (dy.x * dy.y);
         float d_3 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_2 + d_3)) + metal::sqrt(((0.25 * (a_2 - d_3)) * (a_2 - d_3)) + (b * b));
+        float lmax = (0.5 * (a_5 + d_3)) + metal::sqrt(((0.25 * (a_5 - d_3)) * (a_5 - d_3)) + (b_2 * b_2));
         float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
         float sl = metal::sqrt(lmax);
         f.major = sl * jscale;
         f.minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b, lmax - a_2);
-        metal::float2 e2_ = metal::float2(lmax - d_3, b);
+        metal::float2 e1_ = metal::float2(b_2, lmax - a_5);
+        metal::float2 e2_ = metal::float2(lmax - d_3, b_2);
         metal::float2 e_2 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
         float el = metal::length(e_2);
         if (el > 0.000000000001) {
@@ -379,33 +393,369 @@ FootprintAxes footprint_axes(
     return _e94;
 }
 
-metal::float3 perlin_fade(
-    metal::float3 t
+AreaLight area_facing(
+    AreaLight al
 ) {
-    return ((t * t) * t) * ((t * ((t * 6.0) - metal::float3(15.0))) + metal::float3(10.0));
+    if (al.shape != AREA_SPHERE) {
+        return al;
+    }
+    float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
+    float d_4 = metal::sqrt(d2_);
+    float r_1 = metal::min(al.radius, 0.9999 * d_4);
+    metal::float3 w_6 = al.center / metal::float3(d_4);
+    metal::float3 c_3 = al.center * (1.0 - ((r_1 * r_1) / d2_));
+    float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_4;
+    metal::float3 a_6 = (metal::abs(w_6.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_1 = metal::normalize(metal::cross(a_6, w_6));
+    metal::float3 v_4 = metal::cross(u_1, w_6);
+    return AreaLight {c_3, AREA_DISK, u_1 * rs, rs, v_4 * rs, 0.0};
+}
+
+uint area_vertex_count(
+    AreaLight al_1
+) {
+    return (al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES;
+}
+
+metal::float3 area_vertex(
+    AreaLight al_2,
+    uint i
+) {
+    bool local_3 = {};
+    bool local_4 = {};
+    if (al_2.shape == AREA_RECT) {
+        if (!((i == 0u))) {
+            local_3 = i == 1u;
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = _e13 ? 1.0 : -1.0;
+        if (!((i == 1u))) {
+            local_4 = i == 2u;
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = _e25 ? 1.0 : -1.0;
+        return (al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey);
+    }
+    float t_3 = (6.2831855 * static_cast<float>(i)) / 16.0;
+    return al_2.center + (AREA_DISK_SCALE * ((metal::cos(t_3) * al_2.ex) + (metal::sin(t_3) * al_2.ey)));
+}
+
+bool area_faces_point(
+    AreaLight al_3
+) {
+    return metal::dot(al_3.center, metal::cross(al_3.ex, al_3.ey)) < 0.0;
+}
+
+float area_edge(
+    metal::float3 a,
+    metal::float3 b
+) {
+    metal::float3 c_4 = metal::cross(a, b);
+    float s_4 = metal::length(c_4);
+    if (s_4 < 0.000000000000000000000000000001) {
+        return 0.0;
+    }
+    return (metal::atan2(s_4, metal::dot(a, b)) * c_4.z) / s_4;
+}
+
+float area_poly_cos_integral(
+    AreaLight al_4,
+    metal::float3x3 t
+) {
+    float sum = 0.0;
+    metal::float3 exit_p = metal::float3(0.0);
+    metal::float3 entry_p = metal::float3(0.0);
+    uint crossings = 0u;
+    metal::float3 a_1 = {};
+    uint i_1 = 0u;
+    bool local_5 = {};
+    uint _e2 = area_vertex_count(al_4);
+    metal::float3 _e15 = area_vertex(al_4, _e2 - 1u);
+    a_1 = t * _e15;
+    uint2 loop_bound = uint2(4294967295u);
+    bool loop_init = true;
+    while(true) {
+        if (metal::all(loop_bound == uint2(0u))) { break; }
+        loop_bound -= uint2(loop_bound.y == 0u, 1u);
+        if (!loop_init) {
+            uint _e64 = i_1;
+            i_1 = _e64 + 1u;
+        }
+        loop_init = false;
+        uint _e20 = i_1;
+        if (_e20 < _e2) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            metal::float3 _e23 = area_vertex(al_4, _e22);
+            metal::float3 b_3 = t * _e23;
+            float _e26 = a_1.z;
+            bool a_up = _e26 >= 0.0;
+            bool b_up = b_3.z >= 0.0;
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                metal::float3 _e37 = a_1;
+                float _e38 = area_edge(_e37, b_3);
+                sum = _e36 + _e38;
+            } else {
+                if (a_up != b_up) {
+                    metal::float3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    metal::float3 x_3 = metal::mix(_e41, b_3, _e43 / (_e45 - b_3.z));
+                    metal::float3 xh = metal::float3(x_3.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        metal::float3 _e54 = a_1;
+                        float _e55 = area_edge(_e54, xh);
+                        sum = _e53 + _e55;
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        float _e58 = area_edge(xh, b_3);
+                        sum = _e57 + _e58;
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = _e60 + 1u;
+                }
+            }
+            a_1 = b_3;
+        }
+    }
+    uint _e66 = crossings;
+    if (_e66 >= 2u) {
+        float _e69 = sum;
+        metal::float3 _e70 = exit_p;
+        metal::float3 _e71 = entry_p;
+        float _e72 = area_edge(_e70, _e71);
+        sum = _e69 + _e72;
+    }
+    float _e74 = sum;
+    return 0.5 * metal::abs(_e74);
+}
+
+float area_form_factor(
+    AreaLight light
+) {
+    AreaLight _e1 = area_facing(light);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    float _e18 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(
+    metal::float3 a_2,
+    metal::float3 b_1,
+    metal::float3 c
+) {
+    float la = metal::length(a_2);
+    float lb = metal::length(b_1);
+    float lc = metal::length(c);
+    float num = metal::dot(a_2, metal::cross(b_1, c));
+    float den = ((((la * lb) * lc) + (metal::dot(a_2, b_1) * lc)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    return metal::abs(2.0 * metal::atan2(num, den));
+}
+
+float area_solid_angle(
+    AreaLight light_1
+) {
+    float s = 0.0;
+    uint i_2 = 1u;
+    AreaLight _e1 = area_facing(light_1);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    uint _e5 = area_vertex_count(_e1);
+    metal::float3 _e7 = area_vertex(_e1, 0u);
+    uint2 loop_bound_1 = uint2(4294967295u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = _e26 + 1u;
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if ((_e12 + 1u) < _e5) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            metal::float3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            metal::float3 _e22 = area_vertex(_e1, _e19 + 1u);
+            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = _e16 + _e23;
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+metal::float3 area_center_dir(
+    AreaLight al_5
+) {
+    float lc_1 = metal::length(al_5.center);
+    return (lc_1 > 0.000000000000000000000000000001) ? (al_5.center / metal::float3(lc_1)) : metal::float3(0.0, 0.0, 1.0);
+}
+
+metal::float3 area_karis_dir(
+    AreaLight al_6,
+    metal::float3 wo_3
+) {
+    metal::float3 p = {};
+    metal::float3 q = {};
+    float u = {};
+    float v_3 = {};
+    metal::float3 w_5 = {};
+    metal::float3 r_2 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center;
+    if (al_6.shape == AREA_SPHERE) {
+        float along = metal::dot(al_6.center, r_2);
+        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_6.center;
+        p = al_6.center + (to_ray * metal::clamp(al_6.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    } else {
+        metal::float3 nrm = metal::cross(al_6.ex, al_6.ey);
+        float den_1 = metal::dot(r_2, nrm);
+        q = al_6.center;
+        if (metal::abs(den_1) > 0.000000000000000000000000000001) {
+            float t_4 = metal::dot(al_6.center, nrm) / den_1;
+            if (t_4 > 0.0) {
+                q = r_2 * t_4;
+            }
+        }
+        float ex2_ = metal::max(metal::dot(al_6.ex, al_6.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_6.ey, al_6.ey), 0.000000000000000000000000000001);
+        metal::float3 _e56 = q;
+        u = metal::dot(_e56 - al_6.center, al_6.ex) / ex2_;
+        metal::float3 _e63 = q;
+        v_3 = metal::dot(_e63 - al_6.center, al_6.ey) / ey2_;
+        if (al_6.shape == AREA_RECT) {
+            float _e73 = u;
+            u = metal::clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = metal::clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = metal::length(metal::float2(_e81, _e82));
+            if (l > 1.0) {
+                float _e87 = u;
+                u = _e87 / l;
+                float _e89 = v_3;
+                v_3 = _e89 / l;
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = (al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey);
+    }
+    metal::float3 _e100 = p;
+    float l_1 = metal::length(_e100);
+    metal::float3 _e106 = p;
+    w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
+    float _e114 = w_5.z;
+    if (_e114 <= 0.0) {
+        metal::float3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    metal::float3 _e118 = w_5;
+    return _e118;
+}
+
+metal::float3 area_representative_dir(
+    AreaLight al_7,
+    metal::float3 wo_4,
+    metal::float2 alpha_10
+) {
+    metal::float3 _e3 = area_center_dir(al_7);
+    float _e4 = area_solid_angle(al_7);
+    float rho = metal::sqrt(_e4 * INV_PI);
+    float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
+    float s_5 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
+    if (s_5 <= 0.0) {
+        return _e3;
+    }
+    metal::float3 _e28 = area_karis_dir(al_7, wo_4);
+    metal::float3 w_7 = _e3 + (s_5 * (_e28 - _e3));
+    float l_2 = metal::length(w_7);
+    return (l_2 > 0.00000000000000000001) ? (w_7 / metal::float3(l_2)) : _e3;
+}
+
+metal::float3 area_smooth_specular(
+    AreaLight light_2,
+    metal::float3 wo_5,
+    metal::float2 alpha_11,
+    uint ndf_5,
+    metal::float3 f0_2
+) {
+    metal::float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    metal::float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    float _e7 = area_solid_angle(light_2);
+    return _e6 * _e7;
+}
+
+float area_point_weight(
+    AreaLight light_3,
+    metal::float3 integral,
+    metal::float3 lobe
+) {
+    float sl_1 = (lobe.x + lobe.y) + lobe.z;
+    if (!((sl_1 > 0.00000000000000000001))) {
+        float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
+}
+
+metal::float3 perlin_fade(
+    metal::float3 t_1
+) {
+    return ((t_1 * t_1) * t_1) * ((t_1 * ((t_1 * 6.0) - metal::float3(15.0))) + metal::float3(10.0));
 }
 
 float perlin_grad(
     uint h_3,
     metal::float3 d
 ) {
-    bool local_3 = {};
-    float u = (h_3 < 8u) ? d.x : d.y;
+    bool local_6 = {};
+    float u_2 = (h_3 < 8u) ? d.x : d.y;
     if (!((h_3 == 12u))) {
-        local_3 = h_3 == 14u;
+        local_6 = h_3 == 14u;
     } else {
-        local_3 = true;
+        local_6 = true;
     }
-    bool _e17 = local_3;
-    float v_3 = (h_3 < 4u) ? d.y : (_e17 ? d.x : d.z);
-    return (((h_3 & 1u) == 0u) ? u : -(u)) + (((h_3 & 2u) == 0u) ? v_3 : -(v_3));
+    bool _e17 = local_6;
+    float v_5 = (h_3 < 4u) ? d.y : (_e17 ? d.x : d.z);
+    return (((h_3 & 1u) == 0u) ? u_2 : -(u_2)) + (((h_3 & 2u) == 0u) ? v_5 : -(v_5));
 }
 
 float perlin_corner(
-    metal::int3 c,
+    metal::int3 c_1,
     metal::float3 d_1
 ) {
-    metal::uint3 _e3 = pcg3d(as_type<metal::uint3>(c));
+    metal::uint3 _e3 = pcg3d(as_type<metal::uint3>(c_1));
     float _e7 = perlin_grad(_e3.x >> 28u, d_1);
     return _e7;
 }
@@ -417,19 +767,19 @@ metal::int3 naga_f2i32(metal::float3 value) {
 float perlin3_(
     metal::float3 p_in
 ) {
-    metal::float3 p_2 = metal::clamp(p_in, metal::float3(-4194304.0), metal::float3(4194304.0));
-    metal::float3 c_2 = metal::floor(p_2);
-    metal::float3 f_1 = p_2 - c_2;
-    metal::int3 i = naga_f2i32(c_2);
+    metal::float3 p_3 = metal::clamp(p_in, metal::float3(-4194304.0), metal::float3(4194304.0));
+    metal::float3 c_5 = metal::floor(p_3);
+    metal::float3 f_1 = p_3 - c_5;
+    metal::int3 i_3 = naga_f2i32(c_5);
     metal::float3 _e9 = perlin_fade(f_1);
-    float _e10 = perlin_corner(i, f_1);
-    float _e21 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 0, 0))), f_1 - metal::float3(1.0, 0.0, 0.0));
-    float _e32 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 1, 0))), f_1 - metal::float3(0.0, 1.0, 0.0));
-    float _e43 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 1, 0))), f_1 - metal::float3(1.0, 1.0, 0.0));
-    float _e54 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 0, 1))), f_1 - metal::float3(0.0, 0.0, 1.0));
-    float _e65 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 0, 1))), f_1 - metal::float3(1.0, 0.0, 1.0));
-    float _e76 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(0, 1, 1))), f_1 - metal::float3(0.0, 1.0, 1.0));
-    float _e87 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i) + as_type<metal::uint3>(metal::int3(1, 1, 1))), f_1 - metal::float3(1.0, 1.0, 1.0));
+    float _e10 = perlin_corner(i_3, f_1);
+    float _e21 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(1, 0, 0))), f_1 - metal::float3(1.0, 0.0, 0.0));
+    float _e32 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(0, 1, 0))), f_1 - metal::float3(0.0, 1.0, 0.0));
+    float _e43 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(1, 1, 0))), f_1 - metal::float3(1.0, 1.0, 0.0));
+    float _e54 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(0, 0, 1))), f_1 - metal::float3(0.0, 0.0, 1.0));
+    float _e65 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(1, 0, 1))), f_1 - metal::float3(1.0, 0.0, 1.0));
+    float _e76 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(0, 1, 1))), f_1 - metal::float3(0.0, 1.0, 1.0));
+    float _e87 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(1, 1, 1))), f_1 - metal::float3(1.0, 1.0, 1.0));
     float x00_ = metal::mix(_e10, _e21, _e9.x);
     float x10_ = metal::mix(_e32, _e43, _e9.x);
     float x01_ = metal::mix(_e54, _e65, _e9.x);
@@ -457,21 +807,21 @@ metal::float4 sparkle_footprint(
     }
     metal::float3 dx_1 = dx0_1 / metal::float3(sc);
     metal::float3 dy_1 = dy0_1 / metal::float3(sc);
-    float a_3 = metal::dot(dx_1, dx_1);
-    float b_1 = metal::dot(dx_1, dy_1);
-    float d_4 = metal::dot(dy_1, dy_1);
-    float mean = 0.5 * (a_3 + d_4);
-    float disc = metal::sqrt(metal::max(((0.25 * (a_3 - d_4)) * (a_3 - d_4)) + (b_1 * b_1), 0.0));
+    float a_7 = metal::dot(dx_1, dx_1);
+    float b_4 = metal::dot(dx_1, dy_1);
+    float d_5 = metal::dot(dy_1, dy_1);
+    float mean = 0.5 * (a_7 + d_5);
+    float disc = metal::sqrt(metal::max(((0.25 * (a_7 - d_5)) * (a_7 - d_5)) + (b_4 * b_4), 0.0));
     float l1_ = mean + disc;
     float l2_ = metal::max(mean - disc, 0.0);
     if (!((l1_ > 0.000000000001))) {
         return metal::float4(1.0, 0.0, 0.0, 1.0);
     }
-    e = metal::float2(b_1, l1_ - a_3);
+    e = metal::float2(b_4, l1_ - a_7);
     metal::float2 _e72 = e;
     metal::float2 _e73 = e;
     if (metal::dot(_e72, _e73) < 0.000000000001) {
-        e = (a_3 >= d_4) ? metal::float2(1.0, 0.0) : metal::float2(0.0, 1.0);
+        e = (a_7 >= d_5) ? metal::float2(1.0, 0.0) : metal::float2(0.0, 1.0);
     }
     float _e86 = e.x;
     float _e89 = e.y;
@@ -495,9 +845,9 @@ metal::float2 wang2016_band(
     float z
 ) {
     float zc = metal::clamp(z, WANG2016_Z_MIN, WANG2016_Z_MAX);
-    float l = metal::log(zc) * WANG2016_INV_LN_BAND;
-    float k_2 = metal::floor(l);
-    return metal::float2(k_2, l - k_2);
+    float l_3 = metal::log(zc) * WANG2016_INV_LN_BAND;
+    float k_2 = metal::floor(l_3);
+    return metal::float2(k_2, l_3 - k_2);
 }
 
 float wang2016_r2_(
@@ -509,7 +859,7 @@ float wang2016_r2_(
 
 SparkleCell wang2016_cell(
     metal::float3 pos,
-    metal::float3 wo_3,
+    metal::float3 wo_6,
     float k_1,
     float density_1,
     float view_amount,
@@ -517,20 +867,20 @@ SparkleCell wang2016_cell(
     float noise_density
 ) {
     float n_cells = (WANG2016_CELLS * density_1) * metal::exp(-(k_1) / WANG2016_INV_LN_BAND);
-    metal::float3 q = (((WANG2016_ROT * pos) * n_cells) + shift) + (view_amount * wo_3);
-    metal::float3 cell = metal::floor(q);
-    return SparkleCell {noise_density * (cell + metal::float3(0.5)), q - cell};
+    metal::float3 q_1 = (((WANG2016_ROT * pos) * n_cells) + shift) + (view_amount * wo_6);
+    metal::float3 cell = metal::floor(q_1);
+    return SparkleCell {noise_density * (cell + metal::float3(0.5)), q_1 - cell};
 }
 
 metal::float4 wang2016_footprint(
-    GlintSurface s
+    GlintSurface s_1
 ) {
-    metal::float4 _e4 = sparkle_footprint(s.dpos_dx, s.dpos_dy, WANG2016_MIN_RATIO);
+    metal::float4 _e4 = sparkle_footprint(s_1.dpos_dx, s_1.dpos_dy, WANG2016_MIN_RATIO);
     return metal::float4(WANG2016_ROT * _e4.xyz, _e4.w);
 }
 
 float wang2016_sparkle(
-    metal::float3 local_4,
+    metal::float3 local_7,
     float noise,
     float noise_amount,
     float r2_,
@@ -538,10 +888,10 @@ float wang2016_sparkle(
     bool stretch
 ) {
     metal::float3 o = {};
-    float r_1 = metal::sqrt(r2_);
+    float r_3 = metal::sqrt(r2_);
     metal::float3 _e13 = sparkle_jitter3_(noise_amount * noise);
-    metal::float3 centre = metal::float3(r_1) + ((1.0 - (2.0 * r_1)) * _e13);
-    o = local_4 - centre;
+    metal::float3 centre = metal::float3(r_3) + ((1.0 - (2.0 * r_3)) * _e13);
+    o = local_7 - centre;
     if (stretch) {
         metal::float3 _e18 = o;
         metal::float3 _e22 = o;
@@ -557,8 +907,8 @@ int naga_f2i32(float value) {
 }
 
 Wang2016Pixel wang2016_prepare(
-    Wang2016Params p,
-    GlintSurface s_1,
+    Wang2016Params p_1,
+    GlintSurface s_2,
     Material m_2
 ) {
     Wang2016Pixel px = {};
@@ -571,19 +921,19 @@ Wang2016Pixel wang2016_prepare(
         Wang2016Pixel _e11 = px;
         return _e11;
     }
-    metal::float2 _e13 = wang2016_band(s_1.view_dist);
-    float _e16 = wang2016_r2_(p.sparkle_size, p.sparkle_density);
-    metal::float4 _e17 = wang2016_footprint(s_1);
-    uint2 loop_bound = uint2(4294967295u);
-    bool loop_init = true;
+    metal::float2 _e13 = wang2016_band(s_2.view_dist);
+    float _e16 = wang2016_r2_(p_1.sparkle_size, p_1.sparkle_density);
+    metal::float4 _e17 = wang2016_footprint(s_2);
+    uint2 loop_bound_2 = uint2(4294967295u);
+    bool loop_init_2 = true;
     while(true) {
-        if (metal::all(loop_bound == uint2(0u))) { break; }
-        loop_bound -= uint2(loop_bound.y == 0u, 1u);
-        if (!loop_init) {
+        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
             uint _e59 = j;
             j = _e59 + 1u;
         }
-        loop_init = false;
+        loop_init_2 = false;
         uint _e22 = j;
         if (_e22 < 2u) {
         } else {
@@ -593,13 +943,13 @@ Wang2016Pixel wang2016_prepare(
             uint _e26 = j;
             float k_3 = _e13.x + static_cast<float>(_e26);
             uint _e33 = j;
-            float w_5 = (_e33 == 1u) ? _e13.y : (1.0 - _e13.y);
-            metal::float3 _e40 = wang2016_seed_shift(s_1.seed, as_type<uint>(naga_f2i32(k_3)));
-            SparkleCell _e46 = wang2016_cell(s_1.pos_obj, s_1.wo, k_3, p.sparkle_density, p.view_amount, _e40, p.noise_density);
+            float w_8 = (_e33 == 1u) ? _e13.y : (1.0 - _e13.y);
+            metal::float3 _e40 = wang2016_seed_shift(s_2.seed, as_type<uint>(naga_f2i32(k_3)));
+            SparkleCell _e46 = wang2016_cell(s_2.pos_obj, s_2.wo, k_3, p_1.sparkle_density, p_1.view_amount, _e40, p_1.noise_density);
             float _e47 = mask;
             float _e50 = perlin3_(_e46.noise_at);
-            float _e55 = wang2016_sparkle(_e46.local, _e50, p.noise_amount, _e16, _e17, p.anisotropy != 0u);
-            mask = _e47 + (w_5 * _e55);
+            float _e55 = wang2016_sparkle(_e46.local, _e50, p_1.noise_amount, _e16, _e17, p_1.anisotropy != 0u);
+            mask = _e47 + (w_8 * _e55);
         }
     }
     float _e62 = mask;
@@ -609,14 +959,14 @@ Wang2016Pixel wang2016_prepare(
 }
 
 metal::float3 wang2016_eval(
-    Wang2016Params p_1,
+    Wang2016Params p_2,
     Wang2016Pixel px_1,
     Material m_3,
     metal::float3 wi_3,
-    metal::float3 wo_4
+    metal::float3 wo_7
 ) {
-    metal::float3 _e8 = microfacet_specular_cos(wi_3, wo_4, m_3.alpha, m_3.ndf, px_1.f0_);
-    return _e8 * (1.0 + (p_1.glitter_strength * px_1.mask));
+    metal::float3 _e8 = microfacet_specular_cos(wi_3, wo_7, m_3.alpha, m_3.ndf, px_1.f0_);
+    return _e8 * (1.0 + (p_2.glitter_strength * px_1.mask));
 }
 
 struct glints_kernelInput {
@@ -630,9 +980,9 @@ struct glints_kernelInput {
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
-    uint i_1 = id.x;
-    if (!((i_1 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_1 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
+    uint i_4 = id.x;
+    if (!((i_4 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
+        local = i_4 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -640,14 +990,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = glints_samples[i_1];
-    GlintSurface s_3 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz};
+    GlintsSample q_2 = glints_samples[i_4];
+    GlintSurface s_6 = GlintSurface {q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, {}, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, as_type<uint>(q_2.duv_dy_dist_seed.w), {}, q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz};
     Wang2016Params _e43 = glints_params;
     Material _e45 = glints_material;
-    Wang2016Pixel _e46 = wang2016_prepare(_e43, s_3, _e45);
+    Wang2016Pixel _e46 = wang2016_prepare(_e43, s_6, _e45);
     Wang2016Params _e50 = glints_params;
     Material _e52 = glints_material;
-    metal::float3 _e57 = wang2016_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results[i_1] = metal::float4(_e57, 1.0);
+    metal::float3 _e57 = wang2016_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
+    glints_results[i_4] = metal::float4(_e57, 1.0);
     return;
 }

@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 3 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: none.
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -63,6 +64,15 @@ struct FootprintAxes {
     float2 axis;
 };
 
+struct AreaLight {
+    float3 center_;
+    uint shape;
+    float3 ex;
+    float radius;
+    float3 ey;
+    float _pad;
+};
+
 struct Zirr2016Params {
     uint material_roughness;
     float roughness_x;
@@ -107,6 +117,11 @@ static const uint NDF_BECKMANN = 1u;
 static const uint DIFFUSE_LAMBERT = 0u;
 static const uint DIFFUSE_BURLEY = 1u;
 static const float COS_EPS = 0.0001;
+static const uint AREA_RECT = 0u;
+static const uint AREA_DISK = 1u;
+static const uint AREA_SPHERE = 2u;
+static const uint AREA_DISK_EDGES = 16u;
+static const float AREA_DISK_SCALE = 1.0130016;
 static const float ZIRR2016_MAX_ANISO = 4.0;
 static const uint ZIRR2016_MAX_HALF_TAPS = 2u;
 static const uint ZIRR2016_CELLS = 40u;
@@ -173,11 +188,11 @@ float alpha_tan(float3 w, float2 alpha_3)
 
 float erf_approx(float x)
 {
-    float s_1 = sign(x);
-    float a = abs(x);
-    float t = (1.0 / (1.0 + (0.3275911 * a)));
-    float poly = (t * (0.2548296 + (t * (-0.28449672 + (t * (1.4214138 + (t * (-1.4531521 + (t * 1.0614054)))))))));
-    return (s_1 * (1.0 - (poly * exp((-(a) * a)))));
+    float s_2 = sign(x);
+    float a_3 = abs(x);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
+    float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
+    return (s_2 * (1.0 - (poly * exp((-(a_3) * a_3)))));
 }
 
 float lambda_ggx(float3 w_1, float2 alpha_4)
@@ -192,9 +207,9 @@ float lambda_beckmann(float3 w_2, float2 alpha_5)
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_1 = (1.0 / _e2);
-    const float _e8 = erf_approx(a_1);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_1) * a_1)) / ((2.0 * a_1) * 1.7724539))), 0.0);
+    float a_4 = (1.0 / _e2);
+    const float _e8 = erf_approx(a_4);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(float3 w_3, float2 alpha_6, uint ndf_1)
@@ -222,9 +237,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_2 * c_2);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_2)));
+    float c_3 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_3 * c_3);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_3)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -347,16 +362,16 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     if ((jscale > 0.0)) {
         float2 dx = (dx0_ / (jscale).xx);
         float2 dy = (dy0_ / (jscale).xx);
-        float a_2 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_5 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_2 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_2 + d_1)) + sqrt((((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b))));
+        float lmax = ((0.5 * (a_5 + d_1)) + sqrt((((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2))));
         float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det / sl) * jscale);
-        float2 e1_ = float2(b, (lmax - a_2));
-        float2 e2_ = float2((lmax - d_1), b);
+        float2 e1_ = float2(b_2, (lmax - a_5));
+        float2 e2_ = float2((lmax - d_1), b_2);
         float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
         float el = length(e_1);
         if ((el > 1e-12)) {
@@ -368,109 +383,434 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     return footprintaxes;
 }
 
-float zirr2016_erfinv(float x_2)
-{
-    float w_5 = (float)0;
-    float q = (float)0;
-
-    w_5 = -(log(max(((1.0 - x_2) * (1.0 + x_2)), 1e-30)));
-    float _e12 = w_5;
-    if ((_e12 < 5.0)) {
-        float _e15 = w_5;
-        w_5 = (_e15 - 2.5);
-        q = 2.8102264e-8;
-        float _e19 = q;
-        float _e20 = w_5;
-        q = (3.4327394e-7 + (_e19 * _e20));
-        float _e24 = q;
-        float _e25 = w_5;
-        q = (-3.5233877e-6 + (_e24 * _e25));
-        float _e29 = q;
-        float _e30 = w_5;
-        q = (-4.3915065e-6 + (_e29 * _e30));
-        float _e34 = q;
-        float _e35 = w_5;
-        q = (0.00021858087 + (_e34 * _e35));
-        float _e39 = q;
-        float _e40 = w_5;
-        q = (-0.001253725 + (_e39 * _e40));
-        float _e44 = q;
-        float _e45 = w_5;
-        q = (-0.0041776816 + (_e44 * _e45));
-        float _e49 = q;
-        float _e50 = w_5;
-        q = (0.24664073 + (_e49 * _e50));
-        float _e54 = q;
-        float _e55 = w_5;
-        q = (1.5014094 + (_e54 * _e55));
-    } else {
-        float _e59 = w_5;
-        w_5 = (sqrt(_e59) - 3.0);
-        q = -0.00020021426;
-        float _e64 = q;
-        float _e65 = w_5;
-        q = (0.00010095056 + (_e64 * _e65));
-        float _e69 = q;
-        float _e70 = w_5;
-        q = (0.0013493432 + (_e69 * _e70));
-        float _e74 = q;
-        float _e75 = w_5;
-        q = (-0.0036734284 + (_e74 * _e75));
-        float _e79 = q;
-        float _e80 = w_5;
-        q = (0.0057395077 + (_e79 * _e80));
-        float _e84 = q;
-        float _e85 = w_5;
-        q = (-0.0076224613 + (_e84 * _e85));
-        float _e89 = q;
-        float _e90 = w_5;
-        q = (0.0094388705 + (_e89 * _e90));
-        float _e94 = q;
-        float _e95 = w_5;
-        q = (1.001674 + (_e94 * _e95));
-        float _e99 = q;
-        float _e100 = w_5;
-        q = (2.8329768 + (_e99 * _e100));
-    }
-    float _e104 = q;
-    return (_e104 * x_2);
+AreaLight ConstructAreaLight(float3 arg0, uint arg1, float3 arg2, float arg3, float3 arg4, float arg5) {
+    AreaLight ret = (AreaLight)0;
+    ret.center_ = arg0;
+    ret.shape = arg1;
+    ret.ex = arg2;
+    ret.radius = arg3;
+    ret.ey = arg4;
+    ret._pad = arg5;
+    return ret;
 }
 
-float zirr2016_log1m(float p)
+AreaLight area_facing(AreaLight al)
 {
-    if ((p < 0.01)) {
-        return (-(p) * (1.0 + (p * (0.5 + (p * (0.33333334 + (p * 0.25)))))));
+    if ((al.shape != AREA_SPHERE)) {
+        const AreaLight arealight = al;
+        return arealight;
     }
-    return log((1.0 - p));
+    float d2_ = max(dot(al.center_, al.center_), 1e-30);
+    float d_2 = sqrt(d2_);
+    float r_1 = min(al.radius, (0.9999 * d_2));
+    float3 w_7 = (al.center_ / (d_2).xxx);
+    float3 c_4 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
+    float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
+    float3 a_6 = ((abs(w_7.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_3 = normalize(cross(a_6, w_7));
+    float3 v_4 = cross(u_3, w_7);
+    const AreaLight arealight_1 = ConstructAreaLight(c_4, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
+    return arealight_1;
 }
 
-float2 zirr2016_binomial_icdf2_(float u, float n, float2 p_1)
+uint area_vertex_count(AreaLight al_1)
 {
-    float2 pk = (float2)0;
-    float2 cdf = (float2)0;
-    float2 k = (0.0).xx;
-    bool2 live = (bool2)0;
-    uint i = 0u;
+    return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
+}
 
-    bool2 certain = (p_1 >= (0.999999).xx);
-    const float _e9 = zirr2016_log1m(min(p_1.x, 0.999999));
-    const float _e13 = zirr2016_log1m(p_1.y);
-    pk = float2(exp((n * _e9)), exp((n * _e13)));
-    float2 _e18 = pk;
-    cdf = _e18;
-    float2 r_1 = (p_1 / ((1.0).xx - min(p_1, (0.999999).xx)));
-    live = !(certain);
+float3 area_vertex(AreaLight al_2, uint i)
+{
+    bool local_3 = (bool)0;
+    bool local_4 = (bool)0;
+
+    if ((al_2.shape == AREA_RECT)) {
+        if (!((i == 0u))) {
+            local_3 = (i == 1u);
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = (_e13 ? 1.0 : -1.0);
+        if (!((i == 1u))) {
+            local_4 = (i == 2u);
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = (_e25 ? 1.0 : -1.0);
+        return ((al_2.center_ + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+    }
+    float t_2 = ((6.2831855 * float(i)) / 16.0);
+    return (al_2.center_ + (AREA_DISK_SCALE * ((cos(t_2) * al_2.ex) + (sin(t_2) * al_2.ey))));
+}
+
+bool area_faces_point(AreaLight al_3)
+{
+    return (dot(al_3.center_, cross(al_3.ex, al_3.ey)) < 0.0);
+}
+
+float area_edge(float3 a, float3 b)
+{
+    float3 c_5 = cross(a, b);
+    float s_3 = length(c_5);
+    if ((s_3 < 1e-30)) {
+        return 0.0;
+    }
+    return ((atan2(s_3, dot(a, b)) * c_5.z) / s_3);
+}
+
+float area_poly_cos_integral(AreaLight al_4, float3x3 t)
+{
+    float sum = 0.0;
+    float3 exit_p = (0.0).xxx;
+    float3 entry_p = (0.0).xxx;
+    uint crossings = 0u;
+    float3 a_1 = (float3)0;
+    uint i_1 = 0u;
+    bool local_5 = (bool)0;
+
+    const uint _e2 = area_vertex_count(al_4);
+    const float3 _e15 = area_vertex(al_4, (_e2 - 1u));
+    a_1 = mul(_e15, t);
     uint2 loop_bound = uint2(4294967295u, 4294967295u);
     bool loop_init = true;
     while(true) {
         if (all(loop_bound == uint2(0u, 0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e76 = i;
-            i = (_e76 + 1u);
+            uint _e64 = i_1;
+            i_1 = (_e64 + 1u);
         }
         loop_init = false;
-        uint _e34 = i;
+        uint _e20 = i_1;
+        if ((_e20 < _e2)) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            const float3 _e23 = area_vertex(al_4, _e22);
+            float3 b_3 = mul(_e23, t);
+            float _e26 = a_1.z;
+            bool a_up = (_e26 >= 0.0);
+            bool b_up = (b_3.z >= 0.0);
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                float3 _e37 = a_1;
+                const float _e38 = area_edge(_e37, b_3);
+                sum = (_e36 + _e38);
+            } else {
+                if ((a_up != b_up)) {
+                    float3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    float3 x_4 = lerp(_e41, b_3, (_e43 / (_e45 - b_3.z)));
+                    float3 xh = float3(x_4.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        float3 _e54 = a_1;
+                        const float _e55 = area_edge(_e54, xh);
+                        sum = (_e53 + _e55);
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        const float _e58 = area_edge(xh, b_3);
+                        sum = (_e57 + _e58);
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = (_e60 + 1u);
+                }
+            }
+            a_1 = b_3;
+        }
+    }
+    uint _e66 = crossings;
+    if ((_e66 >= 2u)) {
+        float _e69 = sum;
+        float3 _e70 = exit_p;
+        float3 _e71 = entry_p;
+        const float _e72 = area_edge(_e70, _e71);
+        sum = (_e69 + _e72);
+    }
+    float _e74 = sum;
+    return (0.5 * abs(_e74));
+}
+
+float area_form_factor(AreaLight light)
+{
+    const AreaLight _e1 = area_facing(light);
+    const bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    const float _e18 = area_poly_cos_integral(_e1, float3x3(float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(float3 a_2, float3 b_1, float3 c)
+{
+    float la = length(a_2);
+    float lb = length(b_1);
+    float lc = length(c);
+    float num = dot(a_2, cross(b_1, c));
+    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    return abs((2.0 * atan2(num, den)));
+}
+
+float area_solid_angle(AreaLight light_1)
+{
+    float s = 0.0;
+    uint i_2 = 1u;
+
+    const AreaLight _e1 = area_facing(light_1);
+    const bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    const uint _e5 = area_vertex_count(_e1);
+    const float3 _e7 = area_vertex(_e1, 0u);
+    uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = (_e26 + 1u);
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if (((_e12 + 1u) < _e5)) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            const float3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            const float3 _e22 = area_vertex(_e1, (_e19 + 1u));
+            const float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = (_e16 + _e23);
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+float3 area_center_dir(AreaLight al_5)
+{
+    float lc_1 = length(al_5.center_);
+    return ((lc_1 > 1e-30) ? (al_5.center_ / (lc_1).xxx) : float3(0.0, 0.0, 1.0));
+}
+
+float3 area_karis_dir(AreaLight al_6, float3 wo_3)
+{
+    float3 p = (float3)0;
+    float3 q = (float3)0;
+    float u = (float)0;
+    float v_3 = (float)0;
+    float3 w_5 = (float3)0;
+
+    float3 r_2 = float3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center_;
+    if ((al_6.shape == AREA_SPHERE)) {
+        float along = dot(al_6.center_, r_2);
+        float3 to_ray = ((r_2 * max(along, 0.0)) - al_6.center_);
+        p = (al_6.center_ + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    } else {
+        float3 nrm = cross(al_6.ex, al_6.ey);
+        float den_1 = dot(r_2, nrm);
+        q = al_6.center_;
+        if ((abs(den_1) > 1e-30)) {
+            float t_3 = (dot(al_6.center_, nrm) / den_1);
+            if ((t_3 > 0.0)) {
+                q = (r_2 * t_3);
+            }
+        }
+        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
+        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        float3 _e56 = q;
+        u = (dot((_e56 - al_6.center_), al_6.ex) / ex2_);
+        float3 _e63 = q;
+        v_3 = (dot((_e63 - al_6.center_), al_6.ey) / ey2_);
+        if ((al_6.shape == AREA_RECT)) {
+            float _e73 = u;
+            u = clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = length(float2(_e81, _e82));
+            if ((l > 1.0)) {
+                float _e87 = u;
+                u = (_e87 / l);
+                float _e89 = v_3;
+                v_3 = (_e89 / l);
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = ((al_6.center_ + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+    }
+    float3 _e100 = p;
+    float l_1 = length(_e100);
+    float3 _e106 = p;
+    w_5 = ((l_1 > 1e-30) ? (_e106 / (l_1).xxx) : float3(0.0, 0.0, 1.0));
+    float _e114 = w_5.z;
+    if ((_e114 <= 0.0)) {
+        const float3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    float3 _e118 = w_5;
+    return _e118;
+}
+
+float3 area_representative_dir(AreaLight al_7, float3 wo_4, float2 alpha_10)
+{
+    const float3 _e3 = area_center_dir(al_7);
+    const float _e4 = area_solid_angle(al_7);
+    float rho = sqrt((_e4 * INV_PI));
+    float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
+    float s_4 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
+    if ((s_4 <= 0.0)) {
+        return _e3;
+    }
+    const float3 _e28 = area_karis_dir(al_7, wo_4);
+    float3 w_8 = (_e3 + (s_4 * (_e28 - _e3)));
+    float l_2 = length(w_8);
+    return ((l_2 > 1e-20) ? (w_8 / (l_2).xxx) : _e3);
+}
+
+float3 area_smooth_specular(AreaLight light_2, float3 wo_5, float2 alpha_11, uint ndf_5, float3 f0_2)
+{
+    const float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    const float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    const float _e7 = area_solid_angle(light_2);
+    return (_e6 * _e7);
+}
+
+float area_point_weight(AreaLight light_3, float3 integral, float3 lobe)
+{
+    float sl_1 = ((lobe.x + lobe.y) + lobe.z);
+    if (!((sl_1 > 1e-20))) {
+        const float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
+float zirr2016_erfinv(float x_2)
+{
+    float w_6 = (float)0;
+    float q_1 = (float)0;
+
+    w_6 = -(log(max(((1.0 - x_2) * (1.0 + x_2)), 1e-30)));
+    float _e12 = w_6;
+    if ((_e12 < 5.0)) {
+        float _e15 = w_6;
+        w_6 = (_e15 - 2.5);
+        q_1 = 2.8102264e-8;
+        float _e19 = q_1;
+        float _e20 = w_6;
+        q_1 = (3.4327394e-7 + (_e19 * _e20));
+        float _e24 = q_1;
+        float _e25 = w_6;
+        q_1 = (-3.5233877e-6 + (_e24 * _e25));
+        float _e29 = q_1;
+        float _e30 = w_6;
+        q_1 = (-4.3915065e-6 + (_e29 * _e30));
+        float _e34 = q_1;
+        float _e35 = w_6;
+        q_1 = (0.00021858087 + (_e34 * _e35));
+        float _e39 = q_1;
+        float _e40 = w_6;
+        q_1 = (-0.001253725 + (_e39 * _e40));
+        float _e44 = q_1;
+        float _e45 = w_6;
+        q_1 = (-0.0041776816 + (_e44 * _e45));
+        float _e49 = q_1;
+        float _e50 = w_6;
+        q_1 = (0.24664073 + (_e49 * _e50));
+        float _e54 = q_1;
+        float _e55 = w_6;
+        q_1 = (1.5014094 + (_e54 * _e55));
+    } else {
+        float _e59 = w_6;
+        w_6 = (sqrt(_e59) - 3.0);
+        q_1 = -0.00020021426;
+        float _e64 = q_1;
+        float _e65 = w_6;
+        q_1 = (0.00010095056 + (_e64 * _e65));
+        float _e69 = q_1;
+        float _e70 = w_6;
+        q_1 = (0.0013493432 + (_e69 * _e70));
+        float _e74 = q_1;
+        float _e75 = w_6;
+        q_1 = (-0.0036734284 + (_e74 * _e75));
+        float _e79 = q_1;
+        float _e80 = w_6;
+        q_1 = (0.0057395077 + (_e79 * _e80));
+        float _e84 = q_1;
+        float _e85 = w_6;
+        q_1 = (-0.0076224613 + (_e84 * _e85));
+        float _e89 = q_1;
+        float _e90 = w_6;
+        q_1 = (0.0094388705 + (_e89 * _e90));
+        float _e94 = q_1;
+        float _e95 = w_6;
+        q_1 = (1.001674 + (_e94 * _e95));
+        float _e99 = q_1;
+        float _e100 = w_6;
+        q_1 = (2.8329768 + (_e99 * _e100));
+    }
+    float _e104 = q_1;
+    return (_e104 * x_2);
+}
+
+float zirr2016_log1m(float p_1)
+{
+    if ((p_1 < 0.01)) {
+        return (-(p_1) * (1.0 + (p_1 * (0.5 + (p_1 * (0.33333334 + (p_1 * 0.25)))))));
+    }
+    return log((1.0 - p_1));
+}
+
+float2 zirr2016_binomial_icdf2_(float u_1, float n, float2 p_2)
+{
+    float2 pk = (float2)0;
+    float2 cdf = (float2)0;
+    float2 k = (0.0).xx;
+    bool2 live = (bool2)0;
+    uint i_3 = 0u;
+
+    bool2 certain = (p_2 >= (0.999999).xx);
+    const float _e9 = zirr2016_log1m(min(p_2.x, 0.999999));
+    const float _e13 = zirr2016_log1m(p_2.y);
+    pk = float2(exp((n * _e9)), exp((n * _e13)));
+    float2 _e18 = pk;
+    cdf = _e18;
+    float2 r_3 = (p_2 / ((1.0).xx - min(p_2, (0.999999).xx)));
+    live = !(certain);
+    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e76 = i_3;
+            i_3 = (_e76 + 1u);
+        }
+        loop_init_2 = false;
+        uint _e34 = i_3;
         if ((_e34 < ZIRR2016_MAX_K)) {
         } else {
             break;
@@ -478,18 +818,18 @@ float2 zirr2016_binomial_icdf2_(float u, float n, float2 p_1)
         {
             bool2 _e37 = live;
             float2 _e39 = cdf;
-            live = (_e37 & !(((u).xx < _e39)));
+            live = (_e37 & !(((u_1).xx < _e39)));
             bool2 _e43 = live;
             if (!(any(_e43))) {
                 break;
             }
-            uint _e46 = i;
-            uint _e51 = i;
+            uint _e46 = i_3;
+            uint _e51 = i_3;
             float fac = (max((n - float(_e46)), 0.0) / (float(_e51) + 1.0));
             float2 _e56 = pk;
             float2 _e57 = pk;
             bool2 _e60 = live;
-            pk = (_e60 ? (_e57 * (fac * r_1)) : _e56);
+            pk = (_e60 ? (_e57 * (fac * r_3)) : _e56);
             float2 _e62 = k;
             float2 _e63 = k;
             bool2 _e67 = live;
@@ -510,49 +850,49 @@ float zirr2016_zero_below(float bound)
     return ((1.0 - (ZIRR2016_ZERO_SLACK * (bound / ZIRR2016_P_STEP))) - ZIRR2016_ZERO_ABS);
 }
 
-float zirr2016_binomial(float u_1, float n_1, float p_2)
+float zirr2016_binomial(float u_2, float n_1, float p_3)
 {
-    bool local_3 = (bool)0;
+    bool local_6 = (bool)0;
 
     if (!(!((n_1 > 0.0)))) {
-        local_3 = !((p_2 > 0.0));
+        local_6 = !((p_3 > 0.0));
     } else {
-        local_3 = true;
+        local_6 = true;
     }
-    bool _e13 = local_3;
+    bool _e13 = local_6;
     if (_e13) {
         return 0.0;
     }
-    if ((p_2 >= 1.0)) {
+    if ((p_3 >= 1.0)) {
         return n_1;
     }
-    float mean = (n_1 * p_2);
+    float mean = (n_1 * p_3);
     if ((mean > ZIRR2016_GAUSS_MEAN)) {
-        float sd = sqrt((mean * (1.0 - p_2)));
-        const float _e31 = zirr2016_erfinv(clamp(((2.0 * u_1) - 1.0), -0.999999, 0.999999));
+        float sd = sqrt((mean * (1.0 - p_3)));
+        const float _e31 = zirr2016_erfinv(clamp(((2.0 * u_2) - 1.0), -0.999999, 0.999999));
         float g = (1.4142135 * _e31);
         return clamp((mean + (sd * g)), 0.0, n_1);
     }
     float nt = max(ceil(n_1), 1.0);
-    float pt = min(((p_2 * n_1) / nt), 1.0);
+    float pt = min(((p_3 * n_1) / nt), 1.0);
     const float _e46 = zirr2016_zero_below((nt * pt));
-    if ((u_1 < _e46)) {
+    if ((u_2 < _e46)) {
         return 0.0;
     }
     float e_2 = max((log2(pt) / -0.15200312), 0.0);
     float e0_ = floor(e_2);
     float p_hi = exp2((e0_ * -0.15200312));
     float p_lo = (p_hi * ZIRR2016_P_STEP);
-    const float2 _e61 = zirr2016_binomial_icdf2_(u_1, nt, float2(p_hi, p_lo));
+    const float2 _e61 = zirr2016_binomial_icdf2_(u_2, nt, float2(p_hi, p_lo));
     return lerp(_e61.x, _e61.y, (e_2 - e0_));
 }
 
-uint zirr2016_cell_seed(int i_1, int j, int level, uint material_seed)
+uint zirr2016_cell_seed(int i_4, int j, int level, uint material_seed)
 {
-    uint t_1 = min(min(min(32u, firstbitlow(asuint(i_1))), min(32u, firstbitlow(asuint(j)))), 31u);
-    int ci = (i_1 >> t_1);
-    int cj = (j >> t_1);
-    int cl = asint(asuint(level) + asuint(int(t_1)));
+    uint t_4 = min(min(min(32u, firstbitlow(asuint(i_4))), min(32u, firstbitlow(asuint(j)))), 31u);
+    int ci = (i_4 >> t_4);
+    int cj = (j >> t_4);
+    int cl = asint(asuint(level) + asuint(int(t_4)));
     const uint _e18 = pcg(material_seed);
     const uint _e20 = pcg((asuint(cl) ^ _e18));
     const uint3 _e22 = pcg3d(uint3(asuint(ci), asuint(cj), _e20));
@@ -571,48 +911,48 @@ int naga_f2i32(float value) {
     return int(clamp(value, -2147483600.0, 2147483500.0));
 }
 
-Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
+Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_4, GlintSurface s_1, Material m_2)
 {
     Zirr2016Pixel px = (Zirr2016Pixel)0;
-    float2 alpha_10 = (float2)0;
+    float2 alpha_12 = (float2)0;
     float tsum = 0.0;
     uint k_1 = 0u;
     uint lv = 0u;
     uint k_2 = (uint)0;
-    uint c = (uint)0;
+    uint c_1 = (uint)0;
 
-    alpha_10 = float2(p_3.roughness_x, p_3.roughness_y);
-    if ((p_3.material_roughness != 0u)) {
-        alpha_10 = m_2.alpha;
+    alpha_12 = float2(p_4.roughness_x, p_4.roughness_y);
+    if ((p_4.material_roughness != 0u)) {
+        alpha_12 = m_2.alpha;
     }
-    float2 _e13 = alpha_10;
+    float2 _e13 = alpha_12;
     px.alpha = clamp(_e13, (0.01).xx, (1.0).xx);
     if ((m_2.glints == 0u)) {
         Zirr2016Pixel _e22 = px;
         const Zirr2016Pixel zirr2016pixel = _e22;
         return zirr2016pixel;
     }
-    const FootprintAxes _e28 = footprint_axes(s.duv_dx, s.duv_dy, float2(1.0, 0.0));
+    const FootprintAxes _e28 = footprint_axes(s_1.duv_dx, s_1.duv_dy, float2(1.0, 0.0));
     float sig1_ = _e28.major;
     float sig2_ = _e28.minor;
     float2 axis = _e28.axis;
-    float w_6 = max(sig2_, (sig1_ / ZIRR2016_MAX_ANISO));
-    float lod = clamp(log2(max(w_6, 1e-30)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
+    float w_9 = max(sig2_, (sig1_ / ZIRR2016_MAX_ANISO));
+    float lod = clamp(log2(max(w_9, 1e-30)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
     float l0_ = floor(lod);
     float lt = (lod - l0_);
-    float2 uv = ((abs(s.uv) < (1e30).xx) ? s.uv : (0.0).xx);
-    float half_ = max((0.5 * (sig1_ + w_6)), 1e-30);
-    uint mhalf = naga_f2u32(clamp((ceil((half_ / max(w_6, 1e-30))) - 1.0), 0.0, 2.0));
-    uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
-    bool loop_init_1 = true;
+    float2 uv = ((abs(s_1.uv) < (1e30).xx) ? s_1.uv : (0.0).xx);
+    float half_ = max((0.5 * (sig1_ + w_9)), 1e-30);
+    uint mhalf = naga_f2u32(clamp((ceil((half_ / max(w_9, 1e-30))) - 1.0), 0.0, 2.0));
+    uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
-        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
-        if (!loop_init_1) {
+        if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
             uint _e91 = k_1;
             k_1 = (_e91 + 1u);
         }
-        loop_init_1 = false;
+        loop_init_3 = false;
         uint _e71 = k_1;
         if ((_e71 <= 4u)) {
         } else {
@@ -623,27 +963,27 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
             float mm = (float(_e74) - 2.0);
             if ((abs(mm) <= float(mhalf))) {
                 float _e81 = tsum;
-                tsum = (_e81 + max((1.0 - ((abs(mm) * w_6) / half_)), 0.0));
+                tsum = (_e81 + max((1.0 - ((abs(mm) * w_9) / half_)), 0.0));
             }
         }
     }
     uint k0_ = (ZIRR2016_MAX_HALF_TAPS - mhalf);
     px.level_cells = (4u * ((2u * mhalf) + 1u));
     float2 _e103 = px.alpha;
-    float2 mu = max((_e103 * p_3.micro_roughness), (0.0001).xx);
+    float2 mu = max((_e103 * p_4.micro_roughness), (0.0001).xx);
     px.dl0_ = (1.0 / ((PI * mu.x) * mu.y));
-    px.mu_cone = (mu + (p_3.search_cone).xx);
-    float mls_max = max((1.0 + (abs(p_3.variation) * ZIRR2016_ERFINV_MAX)), 1.0);
-    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
-    bool loop_init_2 = true;
+    px.mu_cone = (mu + (p_4.search_cone).xx);
+    float mls_max = max((1.0 + (abs(p_4.variation) * ZIRR2016_ERFINV_MAX)), 1.0);
+    uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
+    bool loop_init_4 = true;
     while(true) {
-        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
+        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+        if (!loop_init_4) {
             uint _e274 = lv;
             lv = (_e274 + 1u);
         }
-        loop_init_2 = false;
+        loop_init_4 = false;
         uint _e131 = lv;
         if ((_e131 < 2u)) {
         } else {
@@ -656,16 +996,16 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
             uint _e140 = lv;
             float lweight = ((_e140 == 1u) ? lt : (1.0 - lt));
             k_2 = 0u;
-            uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
+            bool loop_init_5 = true;
             while(true) {
-                if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
+                loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+                if (!loop_init_5) {
                     uint _e247 = k_2;
                     k_2 = (_e247 + 1u);
                 }
-                loop_init_3 = false;
+                loop_init_5 = false;
                 uint _e146 = k_2;
                 if ((_e146 <= 4u)) {
                 } else {
@@ -678,53 +1018,53 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_3, GlintSurface s, Material m_2)
                         continue;
                     }
                     float _e163 = tsum;
-                    float tw = (max((1.0 - ((abs(mm_1) * w_6) / half_)), 0.0) / _e163);
-                    float2 pos = (uv + (axis * (mm_1 * w_6)));
-                    float2 q_1 = ((pos / (cell).xx) - (0.5).xx);
-                    float2 base = clamp(floor(q_1), (-1073741800.0).xx, (1073741800.0).xx);
-                    float2 f_1 = clamp((q_1 - base), (0.0).xx, (1.0).xx);
+                    float tw = (max((1.0 - ((abs(mm_1) * w_9) / half_)), 0.0) / _e163);
+                    float2 pos = (uv + (axis * (mm_1 * w_9)));
+                    float2 q_2 = ((pos / (cell).xx) - (0.5).xx);
+                    float2 base = clamp(floor(q_2), (-1073741800.0).xx, (1073741800.0).xx);
+                    float2 f_1 = clamp((q_2 - base), (0.0).xx, (1.0).xx);
                     int2 ib = naga_f2i32(base);
-                    c = 0u;
-                    uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
-                    bool loop_init_4 = true;
+                    c_1 = 0u;
+                    uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
+                    bool loop_init_6 = true;
                     while(true) {
-                        if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
-                        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-                        if (!loop_init_4) {
-                            uint _e244 = c;
-                            c = (_e244 + 1u);
+                        if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
+                        loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                        if (!loop_init_6) {
+                            uint _e244 = c_1;
+                            c_1 = (_e244 + 1u);
                         }
-                        loop_init_4 = false;
-                        uint _e188 = c;
+                        loop_init_6 = false;
+                        uint _e188 = c_1;
                         if ((_e188 < 4u)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e191 = c;
-                            uint _e195 = c;
+                            uint _e191 = c_1;
+                            uint _e195 = c_1;
                             int2 o = int2(int((_e191 & 1u)), int((_e195 >> 1u)));
                             float bw = (((o.x == int(1)) ? f_1.x : (1.0 - f_1.x)) * ((o.y == int(1)) ? f_1.y : (1.0 - f_1.y)));
                             uint _e218 = px.level_cells;
                             uint _e219 = lv;
                             uint _e222 = k_2;
-                            uint _e226 = c;
+                            uint _e226 = c_1;
                             uint idx = (((_e218 * _e219) + (4u * (_e222 - k0_))) + _e226);
-                            const uint _e238 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s.seed);
+                            const uint _e238 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s_1.seed);
                             px.seed[min(uint(idx), 39u)] = _e238;
                             px.weight[min(uint(idx), 39u)] = ((lweight * bw) * tw);
                         }
                     }
                 }
             }
-            float lc = clamp(((p_3.density * cell) * cell), 0.0, 1e30);
+            float lc_2 = clamp(((p_4.density * cell) * cell), 0.0, 1e30);
             uint _e255 = lv;
             if ((_e255 == 0u)) {
-                px.count.x = lc;
+                px.count.x = lc_2;
             } else {
-                px.count.y = lc;
+                px.count.y = lc_2;
             }
-            float tm = max(ceil((lc * mls_max)), 1.0);
+            float tm = max(ceil((lc_2 * mls_max)), 1.0);
             uint _e266 = lv;
             if ((_e266 == 0u)) {
                 px.trials_max.x = tm;
@@ -742,39 +1082,39 @@ uint2 naga_f2u32(float2 value) {
     return uint2(clamp(value, 0.0, 4294967000.0));
 }
 
-float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float3 wi_3, float3 wo_3)
+float3 zirr2016_eval(Zirr2016Params p_5, Zirr2016Pixel px_1, Material m_3, float3 wi_3, float3 wo_6)
 {
-    bool local_4 = (bool)0;
+    bool local_7 = (bool)0;
     float hit = (float)0;
     uint seeds[40] = { (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0 };
     float weights[40] = { (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0 };
-    float sum = 0.0;
-    uint c_1 = 0u;
+    float sum_1 = 0.0;
+    uint c_2 = 0u;
     float mls = (float)0;
 
-    float2 alpha_11 = px_1.alpha;
+    float2 alpha_13 = px_1.alpha;
     if ((m_3.glints == 0u)) {
         const float3 _e10 = material_f0_(m_3);
-        const float3 _e11 = microfacet_specular_cos(wi_3, wo_3, alpha_11, NDF_BECKMANN, _e10);
+        const float3 _e11 = microfacet_specular_cos(wi_3, wo_6, alpha_13, NDF_BECKMANN, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_4 = (wo_3.z <= 0.0);
+        local_7 = (wo_6.z <= 0.0);
     } else {
-        local_4 = true;
+        local_7 = true;
     }
-    bool _e22 = local_4;
+    bool _e22 = local_7;
     if (_e22) {
         return (0.0).xxx;
     }
-    float3 h_5 = normalize((wi_3 + wo_3));
+    float3 h_5 = normalize((wi_3 + wo_6));
     if (!((h_5.z > COS_EPS))) {
         return (0.0).xxx;
     }
     float dl0_ = px_1.dl0_;
-    const float _e34 = ndf_beckmann(h_5, alpha_11);
+    const float _e34 = ndf_beckmann(h_5, alpha_13);
     hit = (_e34 / dl0_);
-    float area = ((p_4.search_cone * p_4.search_cone) / ((4.0 * max(dot(wi_3, h_5), COS_EPS)) * h_5.z));
+    float area = ((p_5.search_cone * p_5.search_cone) / ((4.0 * max(dot(wi_3, h_5), COS_EPS)) * h_5.z));
     float _e48 = hit;
     hit = min(lerp(_e48, 1.0, clamp(area, 0.0, 1.0)), 1.0);
     float _e56 = hit;
@@ -784,7 +1124,7 @@ float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float
     float2 hp = ((ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * px_1.mu_cone));
     int2 hq = naga_f2i32(clamp(floor((hp * 65536.0)), (-1073741800.0).xx, (1073741800.0).xx));
     float _e81 = hit;
-    float cap = (p_4.dynamic_range * _e81);
+    float cap = (p_5.dynamic_range * _e81);
     float _e85 = hit;
     const float _e87 = zirr2016_zero_below((px_1.trials_max.x * _e85));
     float _e90 = hit;
@@ -794,30 +1134,30 @@ float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float
     seeds = px_1.seed;
     weights = px_1.weight;
     uint cells = min((2u * px_1.level_cells), ZIRR2016_CELLS);
-    uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
-    bool loop_init_5 = true;
+    uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
+    bool loop_init_7 = true;
     while(true) {
-        if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
-        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-        if (!loop_init_5) {
-            uint _e195 = c_1;
-            c_1 = (_e195 + 1u);
+        if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
+        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+        if (!loop_init_7) {
+            uint _e195 = c_2;
+            c_2 = (_e195 + 1u);
         }
-        loop_init_5 = false;
-        uint _e116 = c_1;
+        loop_init_7 = false;
+        uint _e116 = c_2;
         if ((_e116 < cells)) {
         } else {
             break;
         }
         {
-            uint _e118 = c_1;
-            float w_7 = weights[min(uint(_e118), 39u)];
-            if (!((w_7 > 0.0))) {
+            uint _e118 = c_2;
+            float w_10 = weights[min(uint(_e118), 39u)];
+            if (!((w_10 > 0.0))) {
                 continue;
             }
-            uint _e124 = c_1;
+            uint _e124 = c_2;
             uint seed = seeds[min(uint(_e124), 39u)];
-            uint _e127 = c_1;
+            uint _e127 = c_2;
             bool fine = (_e127 < px_1.level_cells);
             int2 cone = (asint(asuint(hq) + asuint(int2(int((seed & 65535u)), int((seed >> 16u))))) >> (16u).xx);
             const uint3 _e146 = pcg3d(uint3(seed, asuint(cone.x), asuint(cone.y)));
@@ -828,7 +1168,7 @@ float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float
             const float _e160 = u32_to_unit(_e146.x);
             const float _e163 = u32_to_unit(_e146.y);
             const float _e167 = zirr2016_erfinv(lerp(-0.999, 0.999, _e163));
-            mls = (1.0 + (p_4.variation * _e167));
+            mls = (1.0 + (p_5.variation * _e167));
             float _e172 = mls;
             if ((_e172 <= 0.0)) {
                 float _e175 = mls;
@@ -842,20 +1182,20 @@ float3 zirr2016_eval(Zirr2016Params p_4, Zirr2016Pixel px_1, Material m_3, float
             if ((_e186 == 0.0)) {
                 continue;
             }
-            float _e189 = sum;
-            sum = (_e189 + (w_7 * min((_e186 / ns), cap)));
+            float _e189 = sum_1;
+            sum_1 = (_e189 + (w_10 * min((_e186 / ns), cap)));
         }
     }
-    float _e197 = sum;
+    float _e197 = sum_1;
     if ((_e197 == 0.0)) {
         return (0.0).xxx;
     }
-    float _e202 = sum;
-    float d_2 = (dl0_ * _e202);
+    float _e202 = sum_1;
+    float d_3 = (dl0_ * _e202);
     const float3 _e204 = material_f0_(m_3);
     const float3 _e206 = fresnel_schlick(_e204, dot(wi_3, h_5));
-    const float _e208 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
-    float3 res = (_e206 * ((d_2 * _e208) / (4.0 * max(wo_3.z, COS_EPS))));
+    const float _e208 = smith_g2_(wi_3, wo_6, alpha_13, NDF_BECKMANN);
+    float3 res = (_e206 * ((d_3 * _e208) / (4.0 * max(wo_6.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
 }
@@ -912,9 +1252,9 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 {
     bool local = (bool)0;
 
-    uint i_2 = id.x;
-    if (!((i_2 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_2 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+    uint i_5 = id.x;
+    if (!((i_5 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
+        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 160));
     } else {
         local = true;
     }
@@ -922,15 +1262,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_2*160+0)), asfloat(glints_samples.Load4(i_2*160+16)), asfloat(glints_samples.Load4(i_2*160+32)), asfloat(glints_samples.Load4(i_2*160+48)), asfloat(glints_samples.Load4(i_2*160+64)), asfloat(glints_samples.Load4(i_2*160+80)), asfloat(glints_samples.Load4(i_2*160+96)), asfloat(glints_samples.Load4(i_2*160+112)), asfloat(glints_samples.Load4(i_2*160+128)), asfloat(glints_samples.Load4(i_2*160+144)));
-    GlintSurface s_2 = ConstructGlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, asuint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz);
+    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*160+0)), asfloat(glints_samples.Load4(i_5*160+16)), asfloat(glints_samples.Load4(i_5*160+32)), asfloat(glints_samples.Load4(i_5*160+48)), asfloat(glints_samples.Load4(i_5*160+64)), asfloat(glints_samples.Load4(i_5*160+80)), asfloat(glints_samples.Load4(i_5*160+96)), asfloat(glints_samples.Load4(i_5*160+112)), asfloat(glints_samples.Load4(i_5*160+128)), asfloat(glints_samples.Load4(i_5*160+144)));
+    GlintSurface s_5 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
     Zirr2016Params _e43 = glints_params;
     Material _e45 = glints_material;
-    const Zirr2016Pixel _e46 = zirr2016_prepare(_e43, s_2, _e45);
+    const Zirr2016Pixel _e46 = zirr2016_prepare(_e43, s_5, _e45);
     Zirr2016Params _e50 = glints_params;
     Material _e52 = glints_material;
-    const float3 _e57 = zirr2016_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results.Store4(i_2*16, asuint(float4(_e57, 1.0)));
+    const float3 _e57 = zirr2016_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results.Store4(i_5*16, asuint(float4(_e57, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

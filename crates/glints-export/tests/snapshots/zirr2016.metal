@@ -7,12 +7,13 @@
 //   crates/glints-methods/shaders/common/microfacet.wgsl
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
+//   crates/glints-methods/shaders/common/area.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 3 %).
-// Lights: point, spot, directional: one eval per light; area, environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
 // Textures: none.
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -61,6 +62,14 @@ struct FootprintAxes {
     float minor;
     metal::float2 axis;
 };
+struct AreaLight {
+    metal::packed_float3 center;
+    uint shape;
+    metal::packed_float3 ex;
+    float radius;
+    metal::packed_float3 ey;
+    float _pad;
+};
 struct Zirr2016Params {
     uint material_roughness;
     float roughness_x;
@@ -71,10 +80,10 @@ struct Zirr2016Params {
     float dynamic_range;
     float density;
 };
-struct type_6 {
+struct type_7 {
     uint inner[40];
 };
-struct type_7 {
+struct type_8 {
     float inner[40];
 };
 struct Zirr2016Pixel {
@@ -85,8 +94,8 @@ struct Zirr2016Pixel {
     char _pad4[4];
     metal::float2 mu_cone;
     float dl0_;
-    type_6 seed;
-    type_7 weight;
+    type_7 seed;
+    type_8 weight;
     char _pad8[4];
 };
 struct GlintsSample {
@@ -101,8 +110,8 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
 };
-typedef GlintsSample type_12[1];
-typedef metal::float4 type_13[1];
+typedef GlintsSample type_13[1];
+typedef metal::float4 type_14[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -110,6 +119,11 @@ constant uint NDF_BECKMANN = 1u;
 constant uint DIFFUSE_LAMBERT = 0u;
 constant uint DIFFUSE_BURLEY = 1u;
 constant float COS_EPS = 0.0001;
+constant uint AREA_RECT = 0u;
+constant uint AREA_DISK = 1u;
+constant uint AREA_SPHERE = 2u;
+constant uint AREA_DISK_EDGES = 16u;
+constant float AREA_DISK_SCALE = 1.0130016;
 constant float ZIRR2016_MAX_ANISO = 4.0;
 constant uint ZIRR2016_MAX_HALF_TAPS = 2u;
 constant uint ZIRR2016_CELLS = 40u;
@@ -180,11 +194,11 @@ float alpha_tan(
 float erf_approx(
     float x
 ) {
-    float s_1 = metal::sign(x);
-    float a = metal::abs(x);
-    float t = 1.0 / (1.0 + (0.3275911 * a));
-    float poly = t * (0.2548296 + (t * (-0.28449672 + (t * (1.4214138 + (t * (-1.4531521 + (t * 1.0614054))))))));
-    return s_1 * (1.0 - (poly * metal::exp(-(a) * a)));
+    float s_2 = metal::sign(x);
+    float a_3 = metal::abs(x);
+    float t_1 = 1.0 / (1.0 + (0.3275911 * a_3));
+    float poly = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
+    return s_2 * (1.0 - (poly * metal::exp(-(a_3) * a_3)));
 }
 
 float lambda_ggx(
@@ -203,9 +217,9 @@ float lambda_beckmann(
     if (_e2 < 0.000001) {
         return 0.0;
     }
-    float a_1 = 1.0 / _e2;
-    float _e8 = erf_approx(a_1);
-    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_1) * a_1) / ((2.0 * a_1) * 1.7724539)), 0.0);
+    float a_4 = 1.0 / _e2;
+    float _e8 = erf_approx(a_4);
+    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_4) * a_4) / ((2.0 * a_4) * 1.7724539)), 0.0);
 }
 
 float smith_lambda(
@@ -245,9 +259,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_2 * c_2;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
+    float c_3 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_3 * c_3;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_3));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -373,16 +387,16 @@ FootprintAxes footprint_axes(
     if (jscale > 0.0) {
         metal::float2 dx = dx0_ / metal::float2(jscale);
         metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_2 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b = (dx.x * dx.y) + (dy.x * dy.y);
+        float a_5 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b_2 = (dx.x * dx.y) + (dy.x * dy.y);
         float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_2 + d_1)) + metal::sqrt(((0.25 * (a_2 - d_1)) * (a_2 - d_1)) + (b * b));
+        float lmax = (0.5 * (a_5 + d_1)) + metal::sqrt(((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2));
         float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
         float sl = metal::sqrt(lmax);
         f.major = sl * jscale;
         f.minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b, lmax - a_2);
-        metal::float2 e2_ = metal::float2(lmax - d_1, b);
+        metal::float2 e1_ = metal::float2(b_2, lmax - a_5);
+        metal::float2 e2_ = metal::float2(lmax - d_1, b_2);
         metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
         float el = metal::length(e_1);
         if (el > 0.000000000001) {
@@ -393,112 +407,448 @@ FootprintAxes footprint_axes(
     return _e94;
 }
 
-float zirr2016_erfinv(
-    float x_2
+AreaLight area_facing(
+    AreaLight al
 ) {
-    float w_5 = {};
-    float q = {};
-    w_5 = -(metal::log(metal::max((1.0 - x_2) * (1.0 + x_2), 0.000000000000000000000000000001)));
-    float _e12 = w_5;
-    if (_e12 < 5.0) {
-        float _e15 = w_5;
-        w_5 = _e15 - 2.5;
-        q = 0.000000028102264;
-        float _e19 = q;
-        float _e20 = w_5;
-        q = 0.00000034327394 + (_e19 * _e20);
-        float _e24 = q;
-        float _e25 = w_5;
-        q = -0.0000035233877 + (_e24 * _e25);
-        float _e29 = q;
-        float _e30 = w_5;
-        q = -0.0000043915065 + (_e29 * _e30);
-        float _e34 = q;
-        float _e35 = w_5;
-        q = 0.00021858087 + (_e34 * _e35);
-        float _e39 = q;
-        float _e40 = w_5;
-        q = -0.001253725 + (_e39 * _e40);
-        float _e44 = q;
-        float _e45 = w_5;
-        q = -0.0041776816 + (_e44 * _e45);
-        float _e49 = q;
-        float _e50 = w_5;
-        q = 0.24664073 + (_e49 * _e50);
-        float _e54 = q;
-        float _e55 = w_5;
-        q = 1.5014094 + (_e54 * _e55);
-    } else {
-        float _e59 = w_5;
-        w_5 = metal::sqrt(_e59) - 3.0;
-        q = -0.00020021426;
-        float _e64 = q;
-        float _e65 = w_5;
-        q = 0.00010095056 + (_e64 * _e65);
-        float _e69 = q;
-        float _e70 = w_5;
-        q = 0.0013493432 + (_e69 * _e70);
-        float _e74 = q;
-        float _e75 = w_5;
-        q = -0.0036734284 + (_e74 * _e75);
-        float _e79 = q;
-        float _e80 = w_5;
-        q = 0.0057395077 + (_e79 * _e80);
-        float _e84 = q;
-        float _e85 = w_5;
-        q = -0.0076224613 + (_e84 * _e85);
-        float _e89 = q;
-        float _e90 = w_5;
-        q = 0.0094388705 + (_e89 * _e90);
-        float _e94 = q;
-        float _e95 = w_5;
-        q = 1.001674 + (_e94 * _e95);
-        float _e99 = q;
-        float _e100 = w_5;
-        q = 2.8329768 + (_e99 * _e100);
+    if (al.shape != AREA_SPHERE) {
+        return al;
     }
-    float _e104 = q;
-    return _e104 * x_2;
+    float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
+    float d_2 = metal::sqrt(d2_);
+    float r_1 = metal::min(al.radius, 0.9999 * d_2);
+    metal::float3 w_7 = al.center / metal::float3(d_2);
+    metal::float3 c_4 = al.center * (1.0 - ((r_1 * r_1) / d2_));
+    float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_2;
+    metal::float3 a_6 = (metal::abs(w_7.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_3 = metal::normalize(metal::cross(a_6, w_7));
+    metal::float3 v_4 = metal::cross(u_3, w_7);
+    return AreaLight {c_4, AREA_DISK, u_3 * rs, rs, v_4 * rs, 0.0};
 }
 
-float zirr2016_log1m(
-    float p
+uint area_vertex_count(
+    AreaLight al_1
 ) {
-    if (p < 0.01) {
-        return -(p) * (1.0 + (p * (0.5 + (p * (0.33333334 + (p * 0.25))))));
-    }
-    return metal::log(1.0 - p);
+    return (al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES;
 }
 
-metal::float2 zirr2016_binomial_icdf2_(
-    float u,
-    float n,
-    metal::float2 p_1
+metal::float3 area_vertex(
+    AreaLight al_2,
+    uint i
 ) {
-    metal::float2 pk = {};
-    metal::float2 cdf = {};
-    metal::float2 k = metal::float2(0.0);
-    metal::bool2 live = {};
-    uint i = 0u;
-    metal::bool2 certain = p_1 >= metal::float2(0.999999);
-    float _e9 = zirr2016_log1m(metal::min(p_1.x, 0.999999));
-    float _e13 = zirr2016_log1m(p_1.y);
-    pk = metal::float2(metal::exp(n * _e9), metal::exp(n * _e13));
-    metal::float2 _e18 = pk;
-    cdf = _e18;
-    metal::float2 r_1 = p_1 / (metal::float2(1.0) - metal::min(p_1, metal::float2(0.999999)));
-    live = !(certain);
+    bool local_3 = {};
+    bool local_4 = {};
+    if (al_2.shape == AREA_RECT) {
+        if (!((i == 0u))) {
+            local_3 = i == 1u;
+        } else {
+            local_3 = true;
+        }
+        bool _e13 = local_3;
+        float sx_1 = _e13 ? 1.0 : -1.0;
+        if (!((i == 1u))) {
+            local_4 = i == 2u;
+        } else {
+            local_4 = true;
+        }
+        bool _e25 = local_4;
+        float sy_1 = _e25 ? 1.0 : -1.0;
+        return (al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey);
+    }
+    float t_2 = (6.2831855 * static_cast<float>(i)) / 16.0;
+    return al_2.center + (AREA_DISK_SCALE * ((metal::cos(t_2) * al_2.ex) + (metal::sin(t_2) * al_2.ey)));
+}
+
+bool area_faces_point(
+    AreaLight al_3
+) {
+    return metal::dot(al_3.center, metal::cross(al_3.ex, al_3.ey)) < 0.0;
+}
+
+float area_edge(
+    metal::float3 a,
+    metal::float3 b
+) {
+    metal::float3 c_5 = metal::cross(a, b);
+    float s_3 = metal::length(c_5);
+    if (s_3 < 0.000000000000000000000000000001) {
+        return 0.0;
+    }
+    return (metal::atan2(s_3, metal::dot(a, b)) * c_5.z) / s_3;
+}
+
+float area_poly_cos_integral(
+    AreaLight al_4,
+    metal::float3x3 t
+) {
+    float sum = 0.0;
+    metal::float3 exit_p = metal::float3(0.0);
+    metal::float3 entry_p = metal::float3(0.0);
+    uint crossings = 0u;
+    metal::float3 a_1 = {};
+    uint i_1 = 0u;
+    bool local_5 = {};
+    uint _e2 = area_vertex_count(al_4);
+    metal::float3 _e15 = area_vertex(al_4, _e2 - 1u);
+    a_1 = t * _e15;
     uint2 loop_bound = uint2(4294967295u);
     bool loop_init = true;
     while(true) {
         if (metal::all(loop_bound == uint2(0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e76 = i;
-            i = _e76 + 1u;
+            uint _e64 = i_1;
+            i_1 = _e64 + 1u;
         }
         loop_init = false;
-        uint _e34 = i;
+        uint _e20 = i_1;
+        if (_e20 < _e2) {
+        } else {
+            break;
+        }
+        {
+            uint _e22 = i_1;
+            metal::float3 _e23 = area_vertex(al_4, _e22);
+            metal::float3 b_3 = t * _e23;
+            float _e26 = a_1.z;
+            bool a_up = _e26 >= 0.0;
+            bool b_up = b_3.z >= 0.0;
+            if (a_up) {
+                local_5 = b_up;
+            } else {
+                local_5 = false;
+            }
+            bool _e35 = local_5;
+            if (_e35) {
+                float _e36 = sum;
+                metal::float3 _e37 = a_1;
+                float _e38 = area_edge(_e37, b_3);
+                sum = _e36 + _e38;
+            } else {
+                if (a_up != b_up) {
+                    metal::float3 _e41 = a_1;
+                    float _e43 = a_1.z;
+                    float _e45 = a_1.z;
+                    metal::float3 x_4 = metal::mix(_e41, b_3, _e43 / (_e45 - b_3.z));
+                    metal::float3 xh = metal::float3(x_4.xy, 0.0);
+                    if (a_up) {
+                        float _e53 = sum;
+                        metal::float3 _e54 = a_1;
+                        float _e55 = area_edge(_e54, xh);
+                        sum = _e53 + _e55;
+                        exit_p = xh;
+                    } else {
+                        float _e57 = sum;
+                        float _e58 = area_edge(xh, b_3);
+                        sum = _e57 + _e58;
+                        entry_p = xh;
+                    }
+                    uint _e60 = crossings;
+                    crossings = _e60 + 1u;
+                }
+            }
+            a_1 = b_3;
+        }
+    }
+    uint _e66 = crossings;
+    if (_e66 >= 2u) {
+        float _e69 = sum;
+        metal::float3 _e70 = exit_p;
+        metal::float3 _e71 = entry_p;
+        float _e72 = area_edge(_e70, _e71);
+        sum = _e69 + _e72;
+    }
+    float _e74 = sum;
+    return 0.5 * metal::abs(_e74);
+}
+
+float area_form_factor(
+    AreaLight light
+) {
+    AreaLight _e1 = area_facing(light);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    float _e18 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
+    return _e18;
+}
+
+float area_tri_solid_angle(
+    metal::float3 a_2,
+    metal::float3 b_1,
+    metal::float3 c
+) {
+    float la = metal::length(a_2);
+    float lb = metal::length(b_1);
+    float lc = metal::length(c);
+    float num = metal::dot(a_2, metal::cross(b_1, c));
+    float den = ((((la * lb) * lc) + (metal::dot(a_2, b_1) * lc)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    return metal::abs(2.0 * metal::atan2(num, den));
+}
+
+float area_solid_angle(
+    AreaLight light_1
+) {
+    float s = 0.0;
+    uint i_2 = 1u;
+    AreaLight _e1 = area_facing(light_1);
+    bool _e2 = area_faces_point(_e1);
+    if (!(_e2)) {
+        return 0.0;
+    }
+    uint _e5 = area_vertex_count(_e1);
+    metal::float3 _e7 = area_vertex(_e1, 0u);
+    uint2 loop_bound_1 = uint2(4294967295u);
+    bool loop_init_1 = true;
+    while(true) {
+        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
+        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
+        if (!loop_init_1) {
+            uint _e26 = i_2;
+            i_2 = _e26 + 1u;
+        }
+        loop_init_1 = false;
+        uint _e12 = i_2;
+        if ((_e12 + 1u) < _e5) {
+        } else {
+            break;
+        }
+        {
+            float _e16 = s;
+            uint _e17 = i_2;
+            metal::float3 _e18 = area_vertex(_e1, _e17);
+            uint _e19 = i_2;
+            metal::float3 _e22 = area_vertex(_e1, _e19 + 1u);
+            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
+            s = _e16 + _e23;
+        }
+    }
+    float _e28 = s;
+    return _e28;
+}
+
+metal::float3 area_center_dir(
+    AreaLight al_5
+) {
+    float lc_1 = metal::length(al_5.center);
+    return (lc_1 > 0.000000000000000000000000000001) ? (al_5.center / metal::float3(lc_1)) : metal::float3(0.0, 0.0, 1.0);
+}
+
+metal::float3 area_karis_dir(
+    AreaLight al_6,
+    metal::float3 wo_3
+) {
+    metal::float3 p = {};
+    metal::float3 q = {};
+    float u = {};
+    float v_3 = {};
+    metal::float3 w_5 = {};
+    metal::float3 r_2 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
+    p = al_6.center;
+    if (al_6.shape == AREA_SPHERE) {
+        float along = metal::dot(al_6.center, r_2);
+        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_6.center;
+        p = al_6.center + (to_ray * metal::clamp(al_6.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    } else {
+        metal::float3 nrm = metal::cross(al_6.ex, al_6.ey);
+        float den_1 = metal::dot(r_2, nrm);
+        q = al_6.center;
+        if (metal::abs(den_1) > 0.000000000000000000000000000001) {
+            float t_3 = metal::dot(al_6.center, nrm) / den_1;
+            if (t_3 > 0.0) {
+                q = r_2 * t_3;
+            }
+        }
+        float ex2_ = metal::max(metal::dot(al_6.ex, al_6.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_6.ey, al_6.ey), 0.000000000000000000000000000001);
+        metal::float3 _e56 = q;
+        u = metal::dot(_e56 - al_6.center, al_6.ex) / ex2_;
+        metal::float3 _e63 = q;
+        v_3 = metal::dot(_e63 - al_6.center, al_6.ey) / ey2_;
+        if (al_6.shape == AREA_RECT) {
+            float _e73 = u;
+            u = metal::clamp(_e73, -1.0, 1.0);
+            float _e77 = v_3;
+            v_3 = metal::clamp(_e77, -1.0, 1.0);
+        } else {
+            float _e81 = u;
+            float _e82 = v_3;
+            float l = metal::length(metal::float2(_e81, _e82));
+            if (l > 1.0) {
+                float _e87 = u;
+                u = _e87 / l;
+                float _e89 = v_3;
+                v_3 = _e89 / l;
+            }
+        }
+        float _e92 = u;
+        float _e96 = v_3;
+        p = (al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey);
+    }
+    metal::float3 _e100 = p;
+    float l_1 = metal::length(_e100);
+    metal::float3 _e106 = p;
+    w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
+    float _e114 = w_5.z;
+    if (_e114 <= 0.0) {
+        metal::float3 _e117 = area_center_dir(al_6);
+        w_5 = _e117;
+    }
+    metal::float3 _e118 = w_5;
+    return _e118;
+}
+
+metal::float3 area_representative_dir(
+    AreaLight al_7,
+    metal::float3 wo_4,
+    metal::float2 alpha_10
+) {
+    metal::float3 _e3 = area_center_dir(al_7);
+    float _e4 = area_solid_angle(al_7);
+    float rho = metal::sqrt(_e4 * INV_PI);
+    float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
+    float s_4 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
+    if (s_4 <= 0.0) {
+        return _e3;
+    }
+    metal::float3 _e28 = area_karis_dir(al_7, wo_4);
+    metal::float3 w_8 = _e3 + (s_4 * (_e28 - _e3));
+    float l_2 = metal::length(w_8);
+    return (l_2 > 0.00000000000000000001) ? (w_8 / metal::float3(l_2)) : _e3;
+}
+
+metal::float3 area_smooth_specular(
+    AreaLight light_2,
+    metal::float3 wo_5,
+    metal::float2 alpha_11,
+    uint ndf_5,
+    metal::float3 f0_2
+) {
+    metal::float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
+    metal::float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
+    float _e7 = area_solid_angle(light_2);
+    return _e6 * _e7;
+}
+
+float area_point_weight(
+    AreaLight light_3,
+    metal::float3 integral,
+    metal::float3 lobe
+) {
+    float sl_1 = (lobe.x + lobe.y) + lobe.z;
+    if (!((sl_1 > 0.00000000000000000001))) {
+        float _e11 = area_solid_angle(light_3);
+        return _e11;
+    }
+    return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
+}
+
+float zirr2016_erfinv(
+    float x_2
+) {
+    float w_6 = {};
+    float q_1 = {};
+    w_6 = -(metal::log(metal::max((1.0 - x_2) * (1.0 + x_2), 0.000000000000000000000000000001)));
+    float _e12 = w_6;
+    if (_e12 < 5.0) {
+        float _e15 = w_6;
+        w_6 = _e15 - 2.5;
+        q_1 = 0.000000028102264;
+        float _e19 = q_1;
+        float _e20 = w_6;
+        q_1 = 0.00000034327394 + (_e19 * _e20);
+        float _e24 = q_1;
+        float _e25 = w_6;
+        q_1 = -0.0000035233877 + (_e24 * _e25);
+        float _e29 = q_1;
+        float _e30 = w_6;
+        q_1 = -0.0000043915065 + (_e29 * _e30);
+        float _e34 = q_1;
+        float _e35 = w_6;
+        q_1 = 0.00021858087 + (_e34 * _e35);
+        float _e39 = q_1;
+        float _e40 = w_6;
+        q_1 = -0.001253725 + (_e39 * _e40);
+        float _e44 = q_1;
+        float _e45 = w_6;
+        q_1 = -0.0041776816 + (_e44 * _e45);
+        float _e49 = q_1;
+        float _e50 = w_6;
+        q_1 = 0.24664073 + (_e49 * _e50);
+        float _e54 = q_1;
+        float _e55 = w_6;
+        q_1 = 1.5014094 + (_e54 * _e55);
+    } else {
+        float _e59 = w_6;
+        w_6 = metal::sqrt(_e59) - 3.0;
+        q_1 = -0.00020021426;
+        float _e64 = q_1;
+        float _e65 = w_6;
+        q_1 = 0.00010095056 + (_e64 * _e65);
+        float _e69 = q_1;
+        float _e70 = w_6;
+        q_1 = 0.0013493432 + (_e69 * _e70);
+        float _e74 = q_1;
+        float _e75 = w_6;
+        q_1 = -0.0036734284 + (_e74 * _e75);
+        float _e79 = q_1;
+        float _e80 = w_6;
+        q_1 = 0.0057395077 + (_e79 * _e80);
+        float _e84 = q_1;
+        float _e85 = w_6;
+        q_1 = -0.0076224613 + (_e84 * _e85);
+        float _e89 = q_1;
+        float _e90 = w_6;
+        q_1 = 0.0094388705 + (_e89 * _e90);
+        float _e94 = q_1;
+        float _e95 = w_6;
+        q_1 = 1.001674 + (_e94 * _e95);
+        float _e99 = q_1;
+        float _e100 = w_6;
+        q_1 = 2.8329768 + (_e99 * _e100);
+    }
+    float _e104 = q_1;
+    return _e104 * x_2;
+}
+
+float zirr2016_log1m(
+    float p_1
+) {
+    if (p_1 < 0.01) {
+        return -(p_1) * (1.0 + (p_1 * (0.5 + (p_1 * (0.33333334 + (p_1 * 0.25))))));
+    }
+    return metal::log(1.0 - p_1);
+}
+
+metal::float2 zirr2016_binomial_icdf2_(
+    float u_1,
+    float n,
+    metal::float2 p_2
+) {
+    metal::float2 pk = {};
+    metal::float2 cdf = {};
+    metal::float2 k = metal::float2(0.0);
+    metal::bool2 live = {};
+    uint i_3 = 0u;
+    metal::bool2 certain = p_2 >= metal::float2(0.999999);
+    float _e9 = zirr2016_log1m(metal::min(p_2.x, 0.999999));
+    float _e13 = zirr2016_log1m(p_2.y);
+    pk = metal::float2(metal::exp(n * _e9), metal::exp(n * _e13));
+    metal::float2 _e18 = pk;
+    cdf = _e18;
+    metal::float2 r_3 = p_2 / (metal::float2(1.0) - metal::min(p_2, metal::float2(0.999999)));
+    live = !(certain);
+    uint2 loop_bound_2 = uint2(4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e76 = i_3;
+            i_3 = _e76 + 1u;
+        }
+        loop_init_2 = false;
+        uint _e34 = i_3;
         if (_e34 < ZIRR2016_MAX_K) {
         } else {
             break;
@@ -506,18 +856,18 @@ metal::float2 zirr2016_binomial_icdf2_(
         {
             metal::bool2 _e37 = live;
             metal::float2 _e39 = cdf;
-            live = _e37 & !((metal::float2(u) < _e39));
+            live = _e37 & !((metal::float2(u_1) < _e39));
             metal::bool2 _e43 = live;
             if (!(metal::any(_e43))) {
                 break;
             }
-            uint _e46 = i;
-            uint _e51 = i;
+            uint _e46 = i_3;
+            uint _e51 = i_3;
             float fac = metal::max(n - static_cast<float>(_e46), 0.0) / (static_cast<float>(_e51) + 1.0);
             metal::float2 _e56 = pk;
             metal::float2 _e57 = pk;
             metal::bool2 _e60 = live;
-            pk = metal::select(_e56, _e57 * (fac * r_1), _e60);
+            pk = metal::select(_e56, _e57 * (fac * r_3), _e60);
             metal::float2 _e62 = k;
             metal::float2 _e63 = k;
             metal::bool2 _e67 = live;
@@ -540,54 +890,54 @@ float zirr2016_zero_below(
 }
 
 float zirr2016_binomial(
-    float u_1,
+    float u_2,
     float n_1,
-    float p_2
+    float p_3
 ) {
-    bool local_3 = {};
+    bool local_6 = {};
     if (!(!((n_1 > 0.0)))) {
-        local_3 = !((p_2 > 0.0));
+        local_6 = !((p_3 > 0.0));
     } else {
-        local_3 = true;
+        local_6 = true;
     }
-    bool _e13 = local_3;
+    bool _e13 = local_6;
     if (_e13) {
         return 0.0;
     }
-    if (p_2 >= 1.0) {
+    if (p_3 >= 1.0) {
         return n_1;
     }
-    float mean = n_1 * p_2;
+    float mean = n_1 * p_3;
     if (mean > ZIRR2016_GAUSS_MEAN) {
-        float sd = metal::sqrt(mean * (1.0 - p_2));
-        float _e31 = zirr2016_erfinv(metal::clamp((2.0 * u_1) - 1.0, -0.999999, 0.999999));
+        float sd = metal::sqrt(mean * (1.0 - p_3));
+        float _e31 = zirr2016_erfinv(metal::clamp((2.0 * u_2) - 1.0, -0.999999, 0.999999));
         float g = 1.4142135 * _e31;
         return metal::clamp(mean + (sd * g), 0.0, n_1);
     }
     float nt = metal::max(metal::ceil(n_1), 1.0);
-    float pt = metal::min((p_2 * n_1) / nt, 1.0);
+    float pt = metal::min((p_3 * n_1) / nt, 1.0);
     float _e46 = zirr2016_zero_below(nt * pt);
-    if (u_1 < _e46) {
+    if (u_2 < _e46) {
         return 0.0;
     }
     float e_2 = metal::max(metal::log2(pt) / -0.15200312, 0.0);
     float e0_ = metal::floor(e_2);
     float p_hi = metal::exp2(e0_ * -0.15200312);
     float p_lo = p_hi * ZIRR2016_P_STEP;
-    metal::float2 _e61 = zirr2016_binomial_icdf2_(u_1, nt, metal::float2(p_hi, p_lo));
+    metal::float2 _e61 = zirr2016_binomial_icdf2_(u_2, nt, metal::float2(p_hi, p_lo));
     return metal::mix(_e61.x, _e61.y, e_2 - e0_);
 }
 
 uint zirr2016_cell_seed(
-    int i_1,
+    int i_4,
     int j,
     int level,
     uint material_seed
 ) {
-    uint t_1 = metal::min(metal::min(metal::ctz(as_type<uint>(i_1)), metal::ctz(as_type<uint>(j))), 31u);
-    int ci = i_1 >> t_1;
-    int cj = j >> t_1;
-    int cl = as_type<int>(as_type<uint>(level) + as_type<uint>(static_cast<int>(t_1)));
+    uint t_4 = metal::min(metal::min(metal::ctz(as_type<uint>(i_4)), metal::ctz(as_type<uint>(j))), 31u);
+    int ci = i_4 >> t_4;
+    int cj = j >> t_4;
+    int cl = as_type<int>(as_type<uint>(level) + as_type<uint>(static_cast<int>(t_4)));
     uint _e18 = pcg(material_seed);
     uint _e20 = pcg(as_type<uint>(cl) ^ _e18);
     metal::uint3 _e22 = pcg3d(metal::uint3(as_type<uint>(ci), as_type<uint>(cj), _e20));
@@ -607,48 +957,48 @@ int naga_f2i32(float value) {
 }
 
 Zirr2016Pixel zirr2016_prepare(
-    Zirr2016Params p_3,
-    GlintSurface s,
+    Zirr2016Params p_4,
+    GlintSurface s_1,
     Material m_2
 ) {
     Zirr2016Pixel px = {};
-    metal::float2 alpha_10 = {};
+    metal::float2 alpha_12 = {};
     float tsum = 0.0;
     uint k_1 = 0u;
     uint lv = 0u;
     uint k_2 = {};
-    uint c = {};
-    alpha_10 = metal::float2(p_3.roughness_x, p_3.roughness_y);
-    if (p_3.material_roughness != 0u) {
-        alpha_10 = m_2.alpha;
+    uint c_1 = {};
+    alpha_12 = metal::float2(p_4.roughness_x, p_4.roughness_y);
+    if (p_4.material_roughness != 0u) {
+        alpha_12 = m_2.alpha;
     }
-    metal::float2 _e13 = alpha_10;
+    metal::float2 _e13 = alpha_12;
     px.alpha = metal::clamp(_e13, metal::float2(0.01), metal::float2(1.0));
     if (m_2.glints == 0u) {
         Zirr2016Pixel _e22 = px;
         return _e22;
     }
-    FootprintAxes _e28 = footprint_axes(s.duv_dx, s.duv_dy, metal::float2(1.0, 0.0));
+    FootprintAxes _e28 = footprint_axes(s_1.duv_dx, s_1.duv_dy, metal::float2(1.0, 0.0));
     float sig1_ = _e28.major;
     float sig2_ = _e28.minor;
     metal::float2 axis = _e28.axis;
-    float w_6 = metal::max(sig2_, sig1_ / ZIRR2016_MAX_ANISO);
-    float lod = metal::clamp(metal::log2(metal::max(w_6, 0.000000000000000000000000000001)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
+    float w_9 = metal::max(sig2_, sig1_ / ZIRR2016_MAX_ANISO);
+    float lod = metal::clamp(metal::log2(metal::max(w_9, 0.000000000000000000000000000001)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
     float l0_ = metal::floor(lod);
     float lt = lod - l0_;
-    metal::float2 uv = metal::select(metal::float2(0.0), s.uv, metal::abs(s.uv) < metal::float2(1000000000000000000000000000000.0));
-    float half_ = metal::max(0.5 * (sig1_ + w_6), 0.000000000000000000000000000001);
-    uint mhalf = naga_f2u32(metal::clamp(metal::ceil(half_ / metal::max(w_6, 0.000000000000000000000000000001)) - 1.0, 0.0, 2.0));
-    uint2 loop_bound_1 = uint2(4294967295u);
-    bool loop_init_1 = true;
+    metal::float2 uv = metal::select(metal::float2(0.0), s_1.uv, metal::abs(s_1.uv) < metal::float2(1000000000000000000000000000000.0));
+    float half_ = metal::max(0.5 * (sig1_ + w_9), 0.000000000000000000000000000001);
+    uint mhalf = naga_f2u32(metal::clamp(metal::ceil(half_ / metal::max(w_9, 0.000000000000000000000000000001)) - 1.0, 0.0, 2.0));
+    uint2 loop_bound_3 = uint2(4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (metal::all(loop_bound_1 == uint2(0u))) { break; }
-        loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
-        if (!loop_init_1) {
+        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
             uint _e91 = k_1;
             k_1 = _e91 + 1u;
         }
-        loop_init_1 = false;
+        loop_init_3 = false;
         uint _e71 = k_1;
         if (_e71 <= 4u) {
         } else {
@@ -659,27 +1009,27 @@ Zirr2016Pixel zirr2016_prepare(
             float mm = static_cast<float>(_e74) - 2.0;
             if (metal::abs(mm) <= static_cast<float>(mhalf)) {
                 float _e81 = tsum;
-                tsum = _e81 + metal::max(1.0 - ((metal::abs(mm) * w_6) / half_), 0.0);
+                tsum = _e81 + metal::max(1.0 - ((metal::abs(mm) * w_9) / half_), 0.0);
             }
         }
     }
     uint k0_ = ZIRR2016_MAX_HALF_TAPS - mhalf;
     px.level_cells = 4u * ((2u * mhalf) + 1u);
     metal::float2 _e103 = px.alpha;
-    metal::float2 mu = metal::max(_e103 * p_3.micro_roughness, metal::float2(0.0001));
+    metal::float2 mu = metal::max(_e103 * p_4.micro_roughness, metal::float2(0.0001));
     px.dl0_ = 1.0 / ((PI * mu.x) * mu.y);
-    px.mu_cone = mu + metal::float2(p_3.search_cone);
-    float mls_max = metal::max(1.0 + (metal::abs(p_3.variation) * ZIRR2016_ERFINV_MAX), 1.0);
-    uint2 loop_bound_2 = uint2(4294967295u);
-    bool loop_init_2 = true;
+    px.mu_cone = mu + metal::float2(p_4.search_cone);
+    float mls_max = metal::max(1.0 + (metal::abs(p_4.variation) * ZIRR2016_ERFINV_MAX), 1.0);
+    uint2 loop_bound_4 = uint2(4294967295u);
+    bool loop_init_4 = true;
     while(true) {
-        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (metal::all(loop_bound_4 == uint2(0u))) { break; }
+        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+        if (!loop_init_4) {
             uint _e274 = lv;
             lv = _e274 + 1u;
         }
-        loop_init_2 = false;
+        loop_init_4 = false;
         uint _e131 = lv;
         if (_e131 < 2u) {
         } else {
@@ -692,16 +1042,16 @@ Zirr2016Pixel zirr2016_prepare(
             uint _e140 = lv;
             float lweight = (_e140 == 1u) ? lt : (1.0 - lt);
             k_2 = 0u;
-            uint2 loop_bound_3 = uint2(4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_5 = uint2(4294967295u);
+            bool loop_init_5 = true;
             while(true) {
-                if (metal::all(loop_bound_3 == uint2(0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (metal::all(loop_bound_5 == uint2(0u))) { break; }
+                loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+                if (!loop_init_5) {
                     uint _e247 = k_2;
                     k_2 = _e247 + 1u;
                 }
-                loop_init_3 = false;
+                loop_init_5 = false;
                 uint _e146 = k_2;
                 if (_e146 <= 4u) {
                 } else {
@@ -714,53 +1064,53 @@ Zirr2016Pixel zirr2016_prepare(
                         continue;
                     }
                     float _e163 = tsum;
-                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_6) / half_), 0.0) / _e163;
-                    metal::float2 pos = uv + (axis * (mm_1 * w_6));
-                    metal::float2 q_1 = (pos / metal::float2(cell)) - metal::float2(0.5);
-                    metal::float2 base = metal::clamp(metal::floor(q_1), metal::float2(-1073741800.0), metal::float2(1073741800.0));
-                    metal::float2 f_1 = metal::clamp(q_1 - base, metal::float2(0.0), metal::float2(1.0));
+                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_9) / half_), 0.0) / _e163;
+                    metal::float2 pos = uv + (axis * (mm_1 * w_9));
+                    metal::float2 q_2 = (pos / metal::float2(cell)) - metal::float2(0.5);
+                    metal::float2 base = metal::clamp(metal::floor(q_2), metal::float2(-1073741800.0), metal::float2(1073741800.0));
+                    metal::float2 f_1 = metal::clamp(q_2 - base, metal::float2(0.0), metal::float2(1.0));
                     metal::int2 ib = naga_f2i32(base);
-                    c = 0u;
-                    uint2 loop_bound_4 = uint2(4294967295u);
-                    bool loop_init_4 = true;
+                    c_1 = 0u;
+                    uint2 loop_bound_6 = uint2(4294967295u);
+                    bool loop_init_6 = true;
                     while(true) {
-                        if (metal::all(loop_bound_4 == uint2(0u))) { break; }
-                        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-                        if (!loop_init_4) {
-                            uint _e244 = c;
-                            c = _e244 + 1u;
+                        if (metal::all(loop_bound_6 == uint2(0u))) { break; }
+                        loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                        if (!loop_init_6) {
+                            uint _e244 = c_1;
+                            c_1 = _e244 + 1u;
                         }
-                        loop_init_4 = false;
-                        uint _e188 = c;
+                        loop_init_6 = false;
+                        uint _e188 = c_1;
                         if (_e188 < 4u) {
                         } else {
                             break;
                         }
                         {
-                            uint _e191 = c;
-                            uint _e195 = c;
+                            uint _e191 = c_1;
+                            uint _e195 = c_1;
                             metal::int2 o = metal::int2(static_cast<int>(_e191 & 1u), static_cast<int>(_e195 >> 1u));
                             float bw = ((o.x == 1) ? f_1.x : (1.0 - f_1.x)) * ((o.y == 1) ? f_1.y : (1.0 - f_1.y));
                             uint _e218 = px.level_cells;
                             uint _e219 = lv;
                             uint _e222 = k_2;
-                            uint _e226 = c;
+                            uint _e226 = c_1;
                             uint idx = ((_e218 * _e219) + (4u * (_e222 - k0_))) + _e226;
-                            uint _e238 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s.seed);
+                            uint _e238 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s_1.seed);
                             px.seed.inner[idx] = _e238;
                             px.weight.inner[idx] = (lweight * bw) * tw;
                         }
                     }
                 }
             }
-            float lc = metal::clamp((p_3.density * cell) * cell, 0.0, 1000000000000000000000000000000.0);
+            float lc_2 = metal::clamp((p_4.density * cell) * cell, 0.0, 1000000000000000000000000000000.0);
             uint _e255 = lv;
             if (_e255 == 0u) {
-                px.count.x = lc;
+                px.count.x = lc_2;
             } else {
-                px.count.y = lc;
+                px.count.y = lc_2;
             }
-            float tm = metal::max(metal::ceil(lc * mls_max), 1.0);
+            float tm = metal::max(metal::ceil(lc_2 * mls_max), 1.0);
             uint _e266 = lv;
             if (_e266 == 0u) {
                 px.trials_max.x = tm;
@@ -778,42 +1128,42 @@ metal::uint2 naga_f2u32(metal::float2 value) {
 }
 
 metal::float3 zirr2016_eval(
-    Zirr2016Params p_4,
+    Zirr2016Params p_5,
     Zirr2016Pixel px_1,
     Material m_3,
     metal::float3 wi_3,
-    metal::float3 wo_3
+    metal::float3 wo_6
 ) {
-    bool local_4 = {};
+    bool local_7 = {};
     float hit = {};
-    type_6 seeds = {};
-    type_7 weights = {};
-    float sum = 0.0;
-    uint c_1 = 0u;
+    type_7 seeds = {};
+    type_8 weights = {};
+    float sum_1 = 0.0;
+    uint c_2 = 0u;
     float mls = {};
-    metal::float2 alpha_11 = px_1.alpha;
+    metal::float2 alpha_13 = px_1.alpha;
     if (m_3.glints == 0u) {
         metal::float3 _e10 = material_f0_(m_3);
-        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_3, alpha_11, NDF_BECKMANN, _e10);
+        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_6, alpha_13, NDF_BECKMANN, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_4 = wo_3.z <= 0.0;
+        local_7 = wo_6.z <= 0.0;
     } else {
-        local_4 = true;
+        local_7 = true;
     }
-    bool _e22 = local_4;
+    bool _e22 = local_7;
     if (_e22) {
         return metal::float3(0.0);
     }
-    metal::float3 h_5 = metal::normalize(wi_3 + wo_3);
+    metal::float3 h_5 = metal::normalize(wi_3 + wo_6);
     if (!((h_5.z > COS_EPS))) {
         return metal::float3(0.0);
     }
     float dl0_ = px_1.dl0_;
-    float _e34 = ndf_beckmann(h_5, alpha_11);
+    float _e34 = ndf_beckmann(h_5, alpha_13);
     hit = _e34 / dl0_;
-    float area = (p_4.search_cone * p_4.search_cone) / ((4.0 * metal::max(metal::dot(wi_3, h_5), COS_EPS)) * h_5.z);
+    float area = (p_5.search_cone * p_5.search_cone) / ((4.0 * metal::max(metal::dot(wi_3, h_5), COS_EPS)) * h_5.z);
     float _e48 = hit;
     hit = metal::min(metal::mix(_e48, 1.0, metal::clamp(area, 0.0, 1.0)), 1.0);
     float _e56 = hit;
@@ -823,7 +1173,7 @@ metal::float3 zirr2016_eval(
     metal::float2 hp = (ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * px_1.mu_cone);
     metal::int2 hq = naga_f2i32(metal::clamp(metal::floor(hp * 65536.0), metal::float2(-1073741800.0), metal::float2(1073741800.0)));
     float _e81 = hit;
-    float cap = p_4.dynamic_range * _e81;
+    float cap = p_5.dynamic_range * _e81;
     float _e85 = hit;
     float _e87 = zirr2016_zero_below(px_1.trials_max.x * _e85);
     float _e90 = hit;
@@ -833,30 +1183,30 @@ metal::float3 zirr2016_eval(
     seeds = px_1.seed;
     weights = px_1.weight;
     uint cells = metal::min(2u * px_1.level_cells, ZIRR2016_CELLS);
-    uint2 loop_bound_5 = uint2(4294967295u);
-    bool loop_init_5 = true;
+    uint2 loop_bound_7 = uint2(4294967295u);
+    bool loop_init_7 = true;
     while(true) {
-        if (metal::all(loop_bound_5 == uint2(0u))) { break; }
-        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-        if (!loop_init_5) {
-            uint _e195 = c_1;
-            c_1 = _e195 + 1u;
+        if (metal::all(loop_bound_7 == uint2(0u))) { break; }
+        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+        if (!loop_init_7) {
+            uint _e195 = c_2;
+            c_2 = _e195 + 1u;
         }
-        loop_init_5 = false;
-        uint _e116 = c_1;
+        loop_init_7 = false;
+        uint _e116 = c_2;
         if (_e116 < cells) {
         } else {
             break;
         }
         {
-            uint _e118 = c_1;
-            float w_7 = weights.inner[_e118];
-            if (!((w_7 > 0.0))) {
+            uint _e118 = c_2;
+            float w_10 = weights.inner[_e118];
+            if (!((w_10 > 0.0))) {
                 continue;
             }
-            uint _e124 = c_1;
+            uint _e124 = c_2;
             uint seed = seeds.inner[_e124];
-            uint _e127 = c_1;
+            uint _e127 = c_2;
             bool fine = _e127 < px_1.level_cells;
             metal::int2 cone = as_type<metal::int2>(as_type<metal::uint2>(hq) + as_type<metal::uint2>(metal::int2(static_cast<int>(seed & 65535u), static_cast<int>(seed >> 16u)))) >> metal::uint2(16u);
             metal::uint3 _e146 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
@@ -867,7 +1217,7 @@ metal::float3 zirr2016_eval(
             float _e160 = u32_to_unit(_e146.x);
             float _e163 = u32_to_unit(_e146.y);
             float _e167 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e163));
-            mls = 1.0 + (p_4.variation * _e167);
+            mls = 1.0 + (p_5.variation * _e167);
             float _e172 = mls;
             if (_e172 <= 0.0) {
                 float _e175 = mls;
@@ -881,20 +1231,20 @@ metal::float3 zirr2016_eval(
             if (_e186 == 0.0) {
                 continue;
             }
-            float _e189 = sum;
-            sum = _e189 + (w_7 * metal::min(_e186 / ns, cap));
+            float _e189 = sum_1;
+            sum_1 = _e189 + (w_10 * metal::min(_e186 / ns, cap));
         }
     }
-    float _e197 = sum;
+    float _e197 = sum_1;
     if (_e197 == 0.0) {
         return metal::float3(0.0);
     }
-    float _e202 = sum;
-    float d_2 = dl0_ * _e202;
+    float _e202 = sum_1;
+    float d_3 = dl0_ * _e202;
     metal::float3 _e204 = material_f0_(m_3);
     metal::float3 _e206 = fresnel_schlick(_e204, metal::dot(wi_3, h_5));
-    float _e208 = smith_g2_(wi_3, wo_3, alpha_11, NDF_BECKMANN);
-    metal::float3 res = _e206 * ((d_2 * _e208) / (4.0 * metal::max(wo_3.z, COS_EPS)));
+    float _e208 = smith_g2_(wi_3, wo_6, alpha_13, NDF_BECKMANN);
+    metal::float3 res = _e206 * ((d_3 * _e208) / (4.0 * metal::max(wo_6.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
 }
@@ -903,16 +1253,16 @@ struct glints_kernelInput {
 };
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
-, device type_12 const& glints_samples [[buffer(0)]]
-, device type_13& glints_results [[buffer(1)]]
+, device type_13 const& glints_samples [[buffer(0)]]
+, device type_14& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Zirr2016Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
-    uint i_2 = id.x;
-    if (!((i_2 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_2 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
+    uint i_5 = id.x;
+    if (!((i_5 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
+        local = i_5 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -920,14 +1270,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = glints_samples[i_2];
-    GlintSurface s_2 = GlintSurface {q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, {}, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, as_type<uint>(q_2.duv_dy_dist_seed.w), {}, q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz};
+    GlintsSample q_3 = glints_samples[i_5];
+    GlintSurface s_5 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz};
     Zirr2016Params _e43 = glints_params;
     Material _e45 = glints_material;
-    Zirr2016Pixel _e46 = zirr2016_prepare(_e43, s_2, _e45);
+    Zirr2016Pixel _e46 = zirr2016_prepare(_e43, s_5, _e45);
     Zirr2016Params _e50 = glints_params;
     Material _e52 = glints_material;
-    metal::float3 _e57 = zirr2016_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results[i_2] = metal::float4(_e57, 1.0);
+    metal::float3 _e57 = zirr2016_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results[i_5] = metal::float4(_e57, 1.0);
     return;
 }
