@@ -8,6 +8,7 @@
 //! once, at the top of `shaders/common/frame.wgsl`.
 
 pub mod io;
+pub mod ltc;
 pub mod lut;
 pub mod material;
 pub mod params;

@@ -15,6 +15,34 @@ pub const AREA_WGSL: &str = include_str!("../shaders/common/area.wgsl");
 /// The common files (`shaders/common/<name>.wgsl`), in dependency order.
 pub const COMMON_FILES: [(&str, &str); 5] = [("frame", FRAME_WGSL), ("microfacet", MICROFACET_WGSL), ("hash", HASH_WGSL), ("footprint", FOOTPRINT_WGSL), ("area", AREA_WGSL)];
 
+/// The LTC integration of the smooth lobe over area lights (`common/ltc.wgsl`). Not one of
+/// [`COMMON_FILES`] (passes without a method do not need it): [`method_module`] composes it
+/// before the method, with the composer's [`ltc_texture_wgsl`].
+pub const LTC_WGSL: &str = include_str!("../shaders/common/ltc.wgsl");
+
+/// Where the renderer's shading passes (forward, deferred lighting) bind the LTC table:
+/// (group, binding). [`compose`] uses it.
+pub const LTC_BINDING_RENDER: (u32, u32) = (0, 3);
+/// Where probe kernels, `glints quality`'s kernels and the export's example kernel bind it
+/// (their group 0 holds bindings 0 to 3).
+pub const LTC_BINDING_KERNEL: (u32, u32) = (0, 4);
+
+/// The composer's half of `common/ltc.wgsl`: the table (`glints_methods::ltc::table()`, a
+/// 2D-array Rgba32Float texture) at (group, binding) and `ltc_fetch`, which reads it.
+pub fn ltc_texture_wgsl((group, binding): (u32, u32)) -> String {
+    format!(
+        "// ---- the LTC table (bound by the composer: group {group}, binding {binding}) ----\n\
+         @group({group}) @binding({binding}) var ltc_table: texture_2d_array<f32>;\n\
+         fn ltc_fetch(layer: u32, ix: u32, iy: u32) -> vec4f {{ return textureLoad(ltc_table, vec2u(ix, iy), layer, 0); }}\n"
+    )
+}
+
+/// Common files + LTC (table at `ltc`) + the method's WGSL + its adapter: everything a kernel
+/// that runs the method needs before its own bindings and entry point.
+pub fn method_module(m: &MethodInfo, ltc: (u32, u32)) -> String {
+    format!("{}\n{LTC_WGSL}\n{}\n// ---- method `{}` ----\n{}\n{}", common(), ltc_texture_wgsl(ltc), m.id, m.wgsl, adapter(m))
+}
+
 /// The common files, in dependency order.
 pub fn common() -> String {
     COMMON_FILES.map(|(_, src)| src).join("\n")
@@ -64,14 +92,7 @@ pub fn adapter(m: &MethodInfo) -> String {
     )
 }
 
-/// Common files + method + adapter + `entry` (a pass's entry points, or a probe kernel).
+/// [`method_module`] with the renderer's LTC binding + `entry` (a pass's entry points).
 pub fn compose(m: &MethodInfo, entry: &str) -> String {
-    format!(
-        "{}\n// ---- method `{}` ----\n{}\n{}\n// ---- entry ----\n{}",
-        common(),
-        m.id,
-        m.wgsl,
-        adapter(m),
-        entry
-    )
+    format!("{}\n// ---- entry ----\n{}", method_module(m, LTC_BINDING_RENDER), entry)
 }

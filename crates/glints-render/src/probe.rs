@@ -11,7 +11,8 @@ use glints_methods::{MethodInfo, ParamValues};
 use wgpu::util::DeviceExt;
 
 /// The bindings every probe kernel declares (group 0): input, output, count (x = items,
-/// y = a caller's salt). With a method, `probe_params: MethodParams` is binding 3.
+/// y = a caller's salt). With a method, `probe_params: MethodParams` is binding 3 and the LTC
+/// table of area lights binding 4 (`shaders::LTC_BINDING_KERNEL`, declared by `method_module`).
 pub const HARNESS: &str = "
 @group(0) @binding(0) var<storage, read> probe_in: array<vec4f>;
 @group(0) @binding(1) var<storage, read_write> probe_out: array<vec4f>;
@@ -38,6 +39,7 @@ pub struct ProbeKernel {
     pipeline: wgpu::ComputePipeline,
     bgl0: wgpu::BindGroupLayout,
     params: Option<wgpu::Buffer>,
+    ltc: Option<wgpu::TextureView>,
     bg1: Option<wgpu::BindGroup>,
     _views: Vec<wgpu::TextureView>,
 }
@@ -56,7 +58,12 @@ impl ProbeKernel {
         let mut entries0 = vec![storage(0, true), storage(1, false), uniform(2)];
         if method.is_some() {
             entries0.push(uniform(3));
+            entries0.push(crate::resources::ltc_entry(glints_methods::shaders::LTC_BINDING_KERNEL.1, wgpu::ShaderStages::COMPUTE));
         }
+        let ltc = match method {
+            Some(_) => Some(crate::resources::ltc_view(gpu)?),
+            None => None,
+        };
         let bgl0 = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("probe"), entries: &entries0 });
         let params = method.map(|(_, v)| d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("probe params"), contents: &v.to_bytes(), usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST }));
         // Group 1: the method's precomputed textures, at the bindings the renderer uses.
@@ -74,7 +81,7 @@ impl ProbeKernel {
             d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("probe method"), layout: l, entries: &entries })
         });
         gpu.check("building a probe kernel")?;
-        Ok(Self { pipeline, bgl0, params, bg1, _views: views })
+        Ok(Self { pipeline, bgl0, params, ltc, bg1, _views: views })
     }
 
     /// Replaces the method parameters (`probe_params`) of a method kernel for the next
@@ -111,6 +118,9 @@ impl ProbeKernel {
         ];
         if let Some(b) = &self.params {
             e0.push(wgpu::BindGroupEntry { binding: 3, resource: b.as_entire_binding() });
+        }
+        if let Some(v) = &self.ltc {
+            e0.push(wgpu::BindGroupEntry { binding: glints_methods::shaders::LTC_BINDING_KERNEL.1, resource: wgpu::BindingResource::TextureView(v) });
         }
         let bg = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("probe"), layout: &self.bgl0, entries: &e0 });
         let mut enc = d.create_command_encoder(&Default::default());
@@ -157,8 +167,9 @@ pub fn run_method(gpu: &Gpu, m: &MethodInfo, params: &ParamValues, body: &str, i
     run_with(gpu, Some((m, params)), &method_prelude(m), body, input, count, out_per_item)
 }
 
-fn method_prelude(m: &MethodInfo) -> String {
-    format!("{}\n{}\n{}", glints_methods::shaders::common(), m.wgsl, glints_methods::shaders::adapter(m))
+/// The method's module with the kernels' LTC binding (what every method probe starts with).
+pub fn method_prelude(m: &MethodInfo) -> String {
+    glints_methods::shaders::method_module(m, glints_methods::shaders::LTC_BINDING_KERNEL)
 }
 
 /// The kernel of [`run_method`], compiled once: dispatch it as often as needed, with

@@ -16,7 +16,7 @@ mod sources;
 mod targets;
 mod upload;
 
-pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, lighting as lighting_bindings, object as object_bindings, tonemap as tonemap_bindings};
+pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, frame_base as frame_base_bindings, lighting as lighting_bindings, object as object_bindings, tonemap as tonemap_bindings};
 pub use light_stats::{LightStats, light_stats_source};
 pub use readback::RenderOutput;
 pub use sources::*;
@@ -137,6 +137,8 @@ pub struct MethodGpu {
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
     frame_bgl: wgpu::BindGroupLayout,
+    /// The LTC table of area lights (frame group, binding 3).
+    ltc_view: wgpu::TextureView,
     methods: Mutex<HashMap<&'static str, Arc<MethodGpu>>>,
     object_bgl: wgpu::BindGroupLayout,
     /// Group 3 of the raster passes: material textures (textures.rs).
@@ -181,6 +183,7 @@ impl Renderer {
     pub fn new(gpu: Arc<Gpu>) -> Result<Self> {
         let d = &gpu.device;
         let frame_bgl = bindings::layout(d, "frame", &bindings::frame());
+        let ltc_view = crate::resources::ltc_view(&gpu)?;
         let object_bgl = bindings::layout(d, "object", &bindings::object());
         let tonemap_bgl = bindings::layout(d, "tonemap", &bindings::tonemap());
         let tonemap = passes::tonemap::pipeline(&gpu, &tonemap_bgl)?;
@@ -191,6 +194,7 @@ impl Renderer {
             cull,
             gpu,
             frame_bgl,
+            ltc_view,
             methods: Mutex::new(HashMap::new()),
             object_bgl,
             tex_bgl,
@@ -253,7 +257,12 @@ impl Renderer {
         self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame"),
             layout: &self.frame_bgl,
-            entries: &[entry(0, s.frame_buf.as_entire_binding()), entry(1, s.light_buf.as_entire_binding()), entry(2, tiles.as_entire_binding())],
+            entries: &[
+                entry(0, s.frame_buf.as_entire_binding()),
+                entry(1, s.light_buf.as_entire_binding()),
+                entry(2, tiles.as_entire_binding()),
+                entry(glints_methods::shaders::LTC_BINDING_RENDER.1, wgpu::BindingResource::TextureView(&self.ltc_view)),
+            ],
         })
     }
 

@@ -43,6 +43,39 @@ pub fn resource_entry(r: &ResourceDesc, i: usize, visibility: wgpu::ShaderStages
     }
 }
 
+/// Layout entry of the LTC table of area lights (`glints_methods::ltc::table()`, read by
+/// `common/ltc.wgsl` through the composer's `ltc_fetch`).
+pub fn ltc_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: false }, view_dimension: wgpu::TextureViewDimension::D2Array, multisampled: false },
+        count: None,
+    }
+}
+
+/// The LTC table uploaded (64 KB: 32 × 32 × 4 layers of RGBA32F), as a view.
+pub fn ltc_view(gpu: &Gpu) -> Result<wgpu::TextureView> {
+    let d = glints_methods::ltc::table().map_err(Error::new)?;
+    let tex = gpu.device.create_texture_with_data(
+        &gpu.queue,
+        &wgpu::TextureDescriptor {
+            label: Some("ltc table"),
+            size: wgpu::Extent3d { width: d.width, height: d.height, depth_or_array_layers: d.layers },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &d.bytes,
+    );
+    gpu.check("uploading the LTC table")?;
+    Ok(tex.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() }))
+}
+
 /// Uploads generated data as a texture; checks it against what the method declared.
 pub fn upload_lut(gpu: &Gpu, m: &MethodInfo, r: &ResourceDesc, d: &LutData) -> Result<wgpu::Texture> {
     let what = format!("`{}` data `{}`", m.id, r.name);

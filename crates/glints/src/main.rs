@@ -110,9 +110,10 @@ enum Cmd {
     Bench(glints_eval::BenchArgs),
     /// Image quality against an explicit-flake reference (SPEC §5): energy, contrast, glint count, flicker, zoom jumps, patterns, seams, non-finite outputs.
     Quality(glints_eval::QualityArgs),
-    /// Generate a method's precomputed data (deterministic from the seed), one file per texture.
+    /// Generate a method's precomputed data (deterministic from the seed), one file per texture;
+    /// `glints lut ltc` fits the area lights' LTC table (docs/ltc.md) and prints its error.
     Lut {
-        /// Method id (see `glints methods`).
+        /// Method id (see `glints methods`), or `ltc` for the LTC table of area lights.
         method: String,
         /// Seed of the generator (default: the method's own default seed).
         #[arg(long)]
@@ -231,10 +232,24 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Cmd::Lut { method, seed, out } if method == "ltc" => {
+            if seed.is_some() {
+                return Err(anyhow!("--seed: the LTC fit is deterministic and has no seed; run `glints lut ltc [--out DIR]`"));
+            }
+            create_out_folder(&out)?;
+            let t0 = std::time::Instant::now();
+            let fit = glints_methods::ltc::fit();
+            let data = fit.data();
+            let path = out.join(glints_methods::ltc::FILE_NAME);
+            glints_methods::io::write_bytes_atomic(&path, &glints_methods::lut::encode("ltc", "table", 0, &data))?;
+            out!("{}", glints_methods::ltc::error_table(&fit));
+            outln!("wrote {} ({}x{}x{} {:?}, {} bytes; fitted in {:.1} s)", path.display(), data.width, data.height, data.layers, data.format, data.bytes.len(), t0.elapsed().as_secs_f64());
+            Ok(())
+        }
         Cmd::Lut { method, seed, out } => {
             let m = glints_methods::method(&method).map_err(|e| anyhow!(e))?;
             if m.resources.is_empty() {
-                return Err(anyhow!("method `{}` has no precomputed data; methods with data: {}", m.id, methods_with_data()));
+                return Err(anyhow!("method `{}` has no precomputed data; methods with data: {} (and `ltc`, the area lights' table)", m.id, methods_with_data()));
             }
             create_out_folder(&out)?;
             for r in m.resources {

@@ -119,10 +119,8 @@ impl Kernel {
     /// A method's kernel over records.
     pub fn method(gpu: &std::sync::Arc<Gpu>, m: &'static MethodInfo, p: &ParamValues, mat: &QMaterial) -> Result<Kernel> {
         let src = format!(
-            "{}\n{}\n{}\nconst RECORD_VEC4: u32 = {RECORD_VEC4}u;\n{HARNESS}\n{PARAMS_DECL}{READ_RECORD}\n{}\n{ENTRY}",
-            glints_methods::shaders::common(),
-            m.wgsl,
-            glints_methods::shaders::adapter(m),
+            "{}\nconst RECORD_VEC4: u32 = {RECORD_VEC4}u;\n{HARNESS}\n{PARAMS_DECL}{READ_RECORD}\n{}\n{ENTRY}",
+            glints_render::probe::method_prelude(m),
             method_body(mat)
         );
         Self::build(gpu, &src, Some((m, p)))
@@ -140,11 +138,11 @@ impl Kernel {
 
     /// Any kernel: `body` defines `fn probe(i: u32)` after the common files (and the method).
     pub fn custom(gpu: &std::sync::Arc<Gpu>, method: Option<(&'static MethodInfo, &ParamValues)>, body: &str) -> Result<Kernel> {
-        let (mw, ad, pd) = match method {
-            Some((m, _)) => (m.wgsl, glints_methods::shaders::adapter(m), PARAMS_DECL),
-            None => ("", String::new(), ""),
+        let (prelude, pd) = match method {
+            Some((m, _)) => (glints_render::probe::method_prelude(m), PARAMS_DECL),
+            None => (glints_methods::shaders::common(), ""),
         };
-        let src = format!("{}\n{mw}\n{ad}\n{HARNESS}\n{pd}{body}\n{ENTRY}", glints_methods::shaders::common());
+        let src = format!("{prelude}\n{HARNESS}\n{pd}{body}\n{ENTRY}");
         Self::build(gpu, &src, method)
     }
 

@@ -132,6 +132,7 @@ const uint AREA_DISK = 1u;
 const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
+const float AREA_SMALL_OMEGA = 0.0001;
 const uint CH20_N_MARGINALS = 192u;
 const float CH20_LAST_TEXEL = 63.0;
 const uint CH20_DICT_LEVELS = 16u;
@@ -511,22 +512,39 @@ float area_poly_cos_integral(AreaLight al_4, mat3x3 t) {
     return (0.5 * abs(_e74));
 }
 
+float area_small_solid_angle(AreaLight al_5) {
+    vec3 n = cross(al_5.ex, al_5.ey);
+    float d2_1 = max(dot(al_5.center, al_5.center), 1e-30);
+    float area = (((al_5.shape == AREA_RECT) ? 4.0 : PI) * length(n));
+    return ((area * abs(dot(n, al_5.center))) / ((max(length(n), 1e-30) * sqrt(d2_1)) * d2_1));
+}
+
+vec3 area_center_dir(AreaLight al_6) {
+    float lc = length(al_6.center);
+    return ((lc > 1e-30) ? (al_6.center / vec3(lc)) : vec3(0.0, 0.0, 1.0));
+}
+
 float area_form_factor(AreaLight light) {
     AreaLight _e1 = area_facing(light);
     bool _e2 = area_faces_point(_e1);
     if (!(_e2)) {
         return 0.0;
     }
-    float _e18 = area_poly_cos_integral(_e1, mat3x3(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0)));
-    return _e18;
+    float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        vec3 _e8 = area_center_dir(_e1);
+        return (_e5 * max(_e8.z, 0.0));
+    }
+    float _e26 = area_poly_cos_integral(_e1, mat3x3(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0)));
+    return _e26;
 }
 
 float area_tri_solid_angle(vec3 a_2, vec3 b_1, vec3 c) {
     float la = length(a_2);
     float lb = length(b_1);
-    float lc = length(c);
+    float lc_1 = length(c);
     float num = dot(a_2, cross(b_1, c));
-    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    float den = (((((la * lb) * lc_1) + (dot(a_2, b_1) * lc_1)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
     return abs((2.0 * atan(num, den)));
 }
 
@@ -538,68 +556,67 @@ float area_solid_angle(AreaLight light_1) {
     if (!(_e2)) {
         return 0.0;
     }
-    uint _e5 = area_vertex_count(_e1);
-    vec3 _e7 = area_vertex(_e1, 0u);
+    float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        return _e5;
+    }
+    uint _e8 = area_vertex_count(_e1);
+    vec3 _e10 = area_vertex(_e1, 0u);
     bool loop_init_1 = true;
     while(true) {
         if (!loop_init_1) {
-            uint _e26 = i_2;
-            i_2 = (_e26 + 1u);
+            uint _e29 = i_2;
+            i_2 = (_e29 + 1u);
         }
         loop_init_1 = false;
-        uint _e12 = i_2;
-        if (((_e12 + 1u) < _e5)) {
+        uint _e15 = i_2;
+        if (((_e15 + 1u) < _e8)) {
         } else {
             break;
         }
         {
-            float _e16 = s;
-            uint _e17 = i_2;
-            vec3 _e18 = area_vertex(_e1, _e17);
-            uint _e19 = i_2;
-            vec3 _e22 = area_vertex(_e1, (_e19 + 1u));
-            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
-            s = (_e16 + _e23);
+            float _e19 = s;
+            uint _e20 = i_2;
+            vec3 _e21 = area_vertex(_e1, _e20);
+            uint _e22 = i_2;
+            vec3 _e25 = area_vertex(_e1, (_e22 + 1u));
+            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
+            s = (_e19 + _e26);
         }
     }
-    float _e28 = s;
-    return _e28;
+    float _e31 = s;
+    return _e31;
 }
 
-vec3 area_center_dir(AreaLight al_5) {
-    float lc_1 = length(al_5.center);
-    return ((lc_1 > 1e-30) ? (al_5.center / vec3(lc_1)) : vec3(0.0, 0.0, 1.0));
-}
-
-vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
+vec3 area_karis_dir(AreaLight al_7, vec3 wo_3) {
     vec3 p = vec3(0.0);
     vec3 q = vec3(0.0);
     float u = 0.0;
     float v_3 = 0.0;
     vec3 w_5 = vec3(0.0);
     vec3 r_2 = vec3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_6.center;
-    if ((al_6.shape == AREA_SPHERE)) {
-        float along = dot(al_6.center, r_2);
-        vec3 to_ray = ((r_2 * max(along, 0.0)) - al_6.center);
-        p = (al_6.center + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    p = al_7.center;
+    if ((al_7.shape == AREA_SPHERE)) {
+        float along = dot(al_7.center, r_2);
+        vec3 to_ray = ((r_2 * max(along, 0.0)) - al_7.center);
+        p = (al_7.center + (to_ray * clamp((al_7.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
     } else {
-        vec3 nrm = cross(al_6.ex, al_6.ey);
+        vec3 nrm = cross(al_7.ex, al_7.ey);
         float den_1 = dot(r_2, nrm);
-        q = al_6.center;
+        q = al_7.center;
         if ((abs(den_1) > 1e-30)) {
-            float t_3 = (dot(al_6.center, nrm) / den_1);
+            float t_3 = (dot(al_7.center, nrm) / den_1);
             if ((t_3 > 0.0)) {
                 q = (r_2 * t_3);
             }
         }
-        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
-        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        float ex2_ = max(dot(al_7.ex, al_7.ex), 1e-30);
+        float ey2_ = max(dot(al_7.ey, al_7.ey), 1e-30);
         vec3 _e56 = q;
-        u = (dot((_e56 - al_6.center), al_6.ex) / ex2_);
+        u = (dot((_e56 - al_7.center), al_7.ex) / ex2_);
         vec3 _e63 = q;
-        v_3 = (dot((_e63 - al_6.center), al_6.ey) / ey2_);
-        if ((al_6.shape == AREA_RECT)) {
+        v_3 = (dot((_e63 - al_7.center), al_7.ey) / ey2_);
+        if ((al_7.shape == AREA_RECT)) {
             float _e73 = u;
             u = clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -617,7 +634,7 @@ vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = ((al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+        p = ((al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey));
     }
     vec3 _e100 = p;
     float l_1 = length(_e100);
@@ -625,39 +642,32 @@ vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
     w_5 = ((l_1 > 1e-30) ? (_e106 / vec3(l_1)) : vec3(0.0, 0.0, 1.0));
     float _e114 = w_5.z;
     if ((_e114 <= 0.0)) {
-        vec3 _e117 = area_center_dir(al_6);
+        vec3 _e117 = area_center_dir(al_7);
         w_5 = _e117;
     }
     vec3 _e118 = w_5;
     return _e118;
 }
 
-vec3 area_representative_dir(AreaLight al_7, vec3 wo_4, vec2 alpha_10) {
-    vec3 _e3 = area_center_dir(al_7);
-    float _e4 = area_solid_angle(al_7);
+vec3 area_representative_dir(AreaLight al_8, vec3 wo_4, vec2 alpha_10) {
+    vec3 _e3 = area_center_dir(al_8);
+    float _e4 = area_solid_angle(al_8);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
     float s_4 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_4 <= 0.0)) {
         return _e3;
     }
-    vec3 _e28 = area_karis_dir(al_7, wo_4);
+    vec3 _e28 = area_karis_dir(al_8, wo_4);
     vec3 w_7 = (_e3 + (s_4 * (_e28 - _e3)));
     float l_2 = length(w_7);
     return ((l_2 > 1e-20) ? (w_7 / vec3(l_2)) : _e3);
 }
 
-vec3 area_smooth_specular(AreaLight light_2, vec3 wo_5, vec2 alpha_11, uint ndf_5, vec3 f0_2) {
-    vec3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
-    vec3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
-    float _e7 = area_solid_angle(light_2);
-    return (_e6 * _e7);
-}
-
-float area_point_weight(AreaLight light_3, vec3 integral, vec3 lobe) {
+float area_point_weight(AreaLight light_2, vec3 integral, vec3 lobe) {
     float sl_1 = ((lobe.x + lobe.y) + lobe.z);
     if (!((sl_1 > 1e-20))) {
-        float _e11 = area_solid_angle(light_3);
+        float _e11 = area_solid_angle(light_2);
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
@@ -753,15 +763,15 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_2, GlintSurface s_1,
     return _e136;
 }
 
-float ch20_p22_beckmann(vec2 slope, vec2 alpha_12) {
-    vec2 t_4 = (slope / alpha_12);
-    return (exp(-(dot(t_4, t_4))) / ((PI * alpha_12.x) * alpha_12.y));
+float ch20_p22_beckmann(vec2 slope, vec2 alpha_11) {
+    vec2 t_4 = (slope / alpha_11);
+    return (exp(-(dot(t_4, t_4))) / ((PI * alpha_11.x) * alpha_11.y));
 }
 
-Ch20Light ch20_light(Chermain2020Params p_3, vec2 alpha_13, vec2 slope_1) {
+Ch20Light ch20_light(Chermain2020Params p_3, vec2 alpha_12, vec2 slope_1) {
     Ch20Light lt = Ch20Light(vec2(0.0), false);
     float x_max = ((4.0 * p_3.dict_alpha) / CH20_SQRT2_);
-    lt.st = ((slope_1 * (vec2(p_3.dict_alpha) / alpha_13)) * (CH20_LAST_TEXEL / x_max));
+    lt.st = ((slope_1 * (vec2(p_3.dict_alpha) / alpha_12)) * (CH20_LAST_TEXEL / x_max));
     vec2 _e19 = lt.st;
     vec2 _e21 = lt.st;
     lt.far = (dot(_e19, _e21) >= 8099.1743);
@@ -939,11 +949,11 @@ void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_2, f
                     if ((_e61 != CH20_NO_REST)) {
                         continue;
                     }
-                    uint n = ch20_cache.n_cells;
-                    if ((n < CH20_CACHE_USED)) {
+                    uint n_1 = ch20_cache.n_cells;
+                    if ((n_1 < CH20_CACHE_USED)) {
                         uvec3 _e69 = ch20_cell_rotation(_e49, _e55);
-                        ch20_cells[min(n, 15u)] = uvec4(floatBitsToUint(_e39), _e69);
-                        ch20_cache.n_cells = (n + 1u);
+                        ch20_cells[min(n_1, 15u)] = uvec4(floatBitsToUint(_e39), _e69);
+                        ch20_cache.n_cells = (n_1 + 1u);
                     } else {
                         ch20_cache.rest_level = k_2;
                         int _e84 = j_3;
@@ -1081,7 +1091,7 @@ float ch20_rest_level(Chermain2020Params p_9, Chermain2020Pixel px_3, uint k_3, 
     return _e67;
 }
 
-vec3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material m_4, vec3 wi_3, vec3 wo_6) {
+vec3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material m_4, vec3 wi_3, vec3 wo_5) {
     bool local_10 = false;
     bool local_11 = false;
     bool local_12 = false;
@@ -1091,7 +1101,7 @@ vec3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material
     bool local_14 = false;
     float p22_ = 0.0;
     if (!((wi_3.z <= 0.0))) {
-        local_10 = (wo_6.z <= 0.0);
+        local_10 = (wo_5.z <= 0.0);
     } else {
         local_10 = true;
     }
@@ -1099,12 +1109,12 @@ vec3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material
     if (_e15) {
         return vec3(0.0);
     }
-    vec2 alpha_14 = px_4.alpha;
+    vec2 alpha_13 = px_4.alpha;
     if ((px_4.mode == CH20_MODE_SMOOTH)) {
-        vec3 _e24 = microfacet_specular_cos(wi_3, wo_6, alpha_14, NDF_BECKMANN, px_4.f0_);
+        vec3 _e24 = microfacet_specular_cos(wi_3, wo_5, alpha_13, NDF_BECKMANN, px_4.f0_);
         return (_e24 * px_4.smooth_scale);
     }
-    vec3 h_5 = normalize((wi_3 + wo_6));
+    vec3 h_5 = normalize((wi_3 + wo_5));
     if (!(!((h_5.z > 0.0001)))) {
         local_11 = (dot(wi_3, h_5) <= 0.0);
     } else {
@@ -1112,7 +1122,7 @@ vec3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material
     }
     bool _e40 = local_11;
     if (!(_e40)) {
-        local_12 = (dot(wo_6, h_5) <= 0.0);
+        local_12 = (dot(wo_5, h_5) <= 0.0);
     } else {
         local_12 = true;
     }
@@ -1121,7 +1131,7 @@ vec3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material
         return vec3(0.0);
     }
     vec2 slope_2 = (-(h_5.xy) / vec2(h_5.z));
-    Ch20Light _e56 = ch20_light(p_10, alpha_14, slope_2);
+    Ch20Light _e56 = ch20_light(p_10, alpha_13, slope_2);
     bool _e59 = ch20_cache.ready;
     if (!(_e59)) {
         ch20_fill(p_10, px_4);
@@ -1182,20 +1192,20 @@ vec3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material
         return vec3(0.0);
     }
     float _e160 = ab.x;
-    p22_ = (_e160 * ((p_10.dict_alpha * p_10.dict_alpha) / (alpha_14.x * alpha_14.y)));
+    p22_ = (_e160 * ((p_10.dict_alpha * p_10.dict_alpha) / (alpha_13.x * alpha_13.y)));
     float _e171 = ab.y;
     if ((_e171 > 0.0)) {
         float _e174 = p22_;
         float _e176 = ab.y;
-        float _e177 = ch20_p22_beckmann(slope_2, alpha_14);
+        float _e177 = ch20_p22_beckmann(slope_2, alpha_13);
         p22_ = (_e174 + (_e176 * _e177));
     }
     float c2_2 = (h_5.z * h_5.z);
     float _e183 = p22_;
     float d_3 = (_e183 / (c2_2 * c2_2));
-    float _e187 = smith_g2_(wi_3, wo_6, alpha_14, NDF_BECKMANN);
+    float _e187 = smith_g2_(wi_3, wo_5, alpha_13, NDF_BECKMANN);
     vec3 _e190 = fresnel_schlick(px_4.f0_, dot(wi_3, h_5));
-    vec3 r_3 = (_e190 * ((d_3 * _e187) / (4.0 * max(wo_6.z, COS_EPS))));
+    vec3 r_3 = (_e190 * ((d_3 * _e187) / (4.0 * max(wo_5.z, COS_EPS))));
     return mix(vec3(0.0), r_3, bvec3(greaterThanEqual(r_3, vec3(0.0)).x && lessThan(r_3, vec3(1e30)).x, greaterThanEqual(r_3, vec3(0.0)).y && lessThan(r_3, vec3(1e30)).y, greaterThanEqual(r_3, vec3(0.0)).z && lessThan(r_3, vec3(1e30)).z));
 }
 

@@ -152,6 +152,7 @@ static const uint AREA_DISK = 1u;
 static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
+static const float AREA_SMALL_OMEGA = 0.0001;
 static const uint CH20_N_MARGINALS = 192u;
 static const float CH20_LAST_TEXEL = 63.0;
 static const uint CH20_DICT_LEVELS = 16u;
@@ -579,6 +580,20 @@ float area_poly_cos_integral(AreaLight al_4, float3x3 t)
     return (0.5 * abs(_e74));
 }
 
+float area_small_solid_angle(AreaLight al_5)
+{
+    float3 n = cross(al_5.ex, al_5.ey);
+    float d2_1 = max(dot(al_5.center_, al_5.center_), 1e-30);
+    float area = (((al_5.shape == AREA_RECT) ? 4.0 : PI) * length(n));
+    return ((area * abs(dot(n, al_5.center_))) / ((max(length(n), 1e-30) * sqrt(d2_1)) * d2_1));
+}
+
+float3 area_center_dir(AreaLight al_6)
+{
+    float lc = length(al_6.center_);
+    return ((lc > 1e-30) ? (al_6.center_ / (lc).xxx) : float3(0.0, 0.0, 1.0));
+}
+
 float area_form_factor(AreaLight light)
 {
     const AreaLight _e1 = area_facing(light);
@@ -586,17 +601,22 @@ float area_form_factor(AreaLight light)
     if (!(_e2)) {
         return 0.0;
     }
-    const float _e18 = area_poly_cos_integral(_e1, float3x3(float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0)));
-    return _e18;
+    const float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        const float3 _e8 = area_center_dir(_e1);
+        return (_e5 * max(_e8.z, 0.0));
+    }
+    const float _e26 = area_poly_cos_integral(_e1, float3x3(float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0)));
+    return _e26;
 }
 
 float area_tri_solid_angle(float3 a_2, float3 b_1, float3 c)
 {
     float la = length(a_2);
     float lb = length(b_1);
-    float lc = length(c);
+    float lc_1 = length(c);
     float num = dot(a_2, cross(b_1, c));
-    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    float den = (((((la * lb) * lc_1) + (dot(a_2, b_1) * lc_1)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
     return abs((2.0 * atan2(num, den)));
 }
 
@@ -610,44 +630,42 @@ float area_solid_angle(AreaLight light_1)
     if (!(_e2)) {
         return 0.0;
     }
-    const uint _e5 = area_vertex_count(_e1);
-    const float3 _e7 = area_vertex(_e1, 0u);
+    const float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        return _e5;
+    }
+    const uint _e8 = area_vertex_count(_e1);
+    const float3 _e10 = area_vertex(_e1, 0u);
     uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e26 = i_2;
-            i_2 = (_e26 + 1u);
+            uint _e29 = i_2;
+            i_2 = (_e29 + 1u);
         }
         loop_init_1 = false;
-        uint _e12 = i_2;
-        if (((_e12 + 1u) < _e5)) {
+        uint _e15 = i_2;
+        if (((_e15 + 1u) < _e8)) {
         } else {
             break;
         }
         {
-            float _e16 = s;
-            uint _e17 = i_2;
-            const float3 _e18 = area_vertex(_e1, _e17);
-            uint _e19 = i_2;
-            const float3 _e22 = area_vertex(_e1, (_e19 + 1u));
-            const float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
-            s = (_e16 + _e23);
+            float _e19 = s;
+            uint _e20 = i_2;
+            const float3 _e21 = area_vertex(_e1, _e20);
+            uint _e22 = i_2;
+            const float3 _e25 = area_vertex(_e1, (_e22 + 1u));
+            const float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
+            s = (_e19 + _e26);
         }
     }
-    float _e28 = s;
-    return _e28;
+    float _e31 = s;
+    return _e31;
 }
 
-float3 area_center_dir(AreaLight al_5)
-{
-    float lc_1 = length(al_5.center_);
-    return ((lc_1 > 1e-30) ? (al_5.center_ / (lc_1).xxx) : float3(0.0, 0.0, 1.0));
-}
-
-float3 area_karis_dir(AreaLight al_6, float3 wo_3)
+float3 area_karis_dir(AreaLight al_7, float3 wo_3)
 {
     float3 p = (float3)0;
     float3 q = (float3)0;
@@ -656,28 +674,28 @@ float3 area_karis_dir(AreaLight al_6, float3 wo_3)
     float3 w_5 = (float3)0;
 
     float3 r_2 = float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_6.center_;
-    if ((al_6.shape == AREA_SPHERE)) {
-        float along = dot(al_6.center_, r_2);
-        float3 to_ray = ((r_2 * max(along, 0.0)) - al_6.center_);
-        p = (al_6.center_ + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    p = al_7.center_;
+    if ((al_7.shape == AREA_SPHERE)) {
+        float along = dot(al_7.center_, r_2);
+        float3 to_ray = ((r_2 * max(along, 0.0)) - al_7.center_);
+        p = (al_7.center_ + (to_ray * clamp((al_7.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
     } else {
-        float3 nrm = cross(al_6.ex, al_6.ey);
+        float3 nrm = cross(al_7.ex, al_7.ey);
         float den_1 = dot(r_2, nrm);
-        q = al_6.center_;
+        q = al_7.center_;
         if ((abs(den_1) > 1e-30)) {
-            float t_3 = (dot(al_6.center_, nrm) / den_1);
+            float t_3 = (dot(al_7.center_, nrm) / den_1);
             if ((t_3 > 0.0)) {
                 q = (r_2 * t_3);
             }
         }
-        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
-        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        float ex2_ = max(dot(al_7.ex, al_7.ex), 1e-30);
+        float ey2_ = max(dot(al_7.ey, al_7.ey), 1e-30);
         float3 _e56 = q;
-        u = (dot((_e56 - al_6.center_), al_6.ex) / ex2_);
+        u = (dot((_e56 - al_7.center_), al_7.ex) / ex2_);
         float3 _e63 = q;
-        v_3 = (dot((_e63 - al_6.center_), al_6.ey) / ey2_);
-        if ((al_6.shape == AREA_RECT)) {
+        v_3 = (dot((_e63 - al_7.center_), al_7.ey) / ey2_);
+        if ((al_7.shape == AREA_RECT)) {
             float _e73 = u;
             u = clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -695,7 +713,7 @@ float3 area_karis_dir(AreaLight al_6, float3 wo_3)
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = ((al_6.center_ + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+        p = ((al_7.center_ + (_e92 * al_7.ex)) + (_e96 * al_7.ey));
     }
     float3 _e100 = p;
     float l_1 = length(_e100);
@@ -703,42 +721,34 @@ float3 area_karis_dir(AreaLight al_6, float3 wo_3)
     w_5 = ((l_1 > 1e-30) ? (_e106 / (l_1).xxx) : float3(0.0, 0.0, 1.0));
     float _e114 = w_5.z;
     if ((_e114 <= 0.0)) {
-        const float3 _e117 = area_center_dir(al_6);
+        const float3 _e117 = area_center_dir(al_7);
         w_5 = _e117;
     }
     float3 _e118 = w_5;
     return _e118;
 }
 
-float3 area_representative_dir(AreaLight al_7, float3 wo_4, float2 alpha_10)
+float3 area_representative_dir(AreaLight al_8, float3 wo_4, float2 alpha_10)
 {
-    const float3 _e3 = area_center_dir(al_7);
-    const float _e4 = area_solid_angle(al_7);
+    const float3 _e3 = area_center_dir(al_8);
+    const float _e4 = area_solid_angle(al_8);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
     float s_4 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_4 <= 0.0)) {
         return _e3;
     }
-    const float3 _e28 = area_karis_dir(al_7, wo_4);
+    const float3 _e28 = area_karis_dir(al_8, wo_4);
     float3 w_7 = (_e3 + (s_4 * (_e28 - _e3)));
     float l_2 = length(w_7);
     return ((l_2 > 1e-20) ? (w_7 / (l_2).xxx) : _e3);
 }
 
-float3 area_smooth_specular(AreaLight light_2, float3 wo_5, float2 alpha_11, uint ndf_5, float3 f0_2)
-{
-    const float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
-    const float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
-    const float _e7 = area_solid_angle(light_2);
-    return (_e6 * _e7);
-}
-
-float area_point_weight(AreaLight light_3, float3 integral, float3 lobe)
+float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
 {
     float sl_1 = ((lobe.x + lobe.y) + lobe.z);
     if (!((sl_1 > 1e-20))) {
-        const float _e11 = area_solid_angle(light_3);
+        const float _e11 = area_solid_angle(light_2);
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
@@ -845,18 +855,18 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_2, GlintSurface s_1,
     return chermain2020pixel_5;
 }
 
-float ch20_p22_beckmann(float2 slope, float2 alpha_12)
+float ch20_p22_beckmann(float2 slope, float2 alpha_11)
 {
-    float2 t_4 = (slope / alpha_12);
-    return (exp(-(dot(t_4, t_4))) / ((PI * alpha_12.x) * alpha_12.y));
+    float2 t_4 = (slope / alpha_11);
+    return (exp(-(dot(t_4, t_4))) / ((PI * alpha_11.x) * alpha_11.y));
 }
 
-Ch20Light ch20_light(Chermain2020Params p_3, float2 alpha_13, float2 slope_1)
+Ch20Light ch20_light(Chermain2020Params p_3, float2 alpha_12, float2 slope_1)
 {
     Ch20Light lt = (Ch20Light)0;
 
     float x_max = ((4.0 * p_3.dict_alpha) / CH20_SQRT2_);
-    lt.st = ((slope_1 * ((p_3.dict_alpha).xx / alpha_13)) * (CH20_LAST_TEXEL / x_max));
+    lt.st = ((slope_1 * ((p_3.dict_alpha).xx / alpha_12)) * (CH20_LAST_TEXEL / x_max));
     float2 _e19 = lt.st;
     float2 _e21 = lt.st;
     lt.far = (dot(_e19, _e21) >= 8099.1743);
@@ -1067,11 +1077,11 @@ void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_2, f
                     if ((_e61 != CH20_NO_REST)) {
                         continue;
                     }
-                    uint n = ch20_cache.n_cells;
-                    if ((n < CH20_CACHE_USED)) {
+                    uint n_1 = ch20_cache.n_cells;
+                    if ((n_1 < CH20_CACHE_USED)) {
                         const uint3 _e69 = ch20_cell_rotation(_e49, _e55);
-                        ch20_cells[min(uint(min(n, 15u)), 15u)] = uint4(asuint(_e39), _e69);
-                        ch20_cache.n_cells = (n + 1u);
+                        ch20_cells[min(uint(min(n_1, 15u)), 15u)] = uint4(asuint(_e39), _e69);
+                        ch20_cache.n_cells = (n_1 + 1u);
                     } else {
                         ch20_cache.rest_level = k_2;
                         int _e84 = j_3;
@@ -1234,7 +1244,7 @@ float ch20_rest_level(Chermain2020Params p_9, Chermain2020Pixel px_3, uint k_3, 
     return _e67;
 }
 
-float3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material m_4, float3 wi_3, float3 wo_6)
+float3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material m_4, float3 wi_3, float3 wo_5)
 {
     bool local_10 = (bool)0;
     bool local_11 = (bool)0;
@@ -1246,7 +1256,7 @@ float3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Materi
     float p22_ = (float)0;
 
     if (!((wi_3.z <= 0.0))) {
-        local_10 = (wo_6.z <= 0.0);
+        local_10 = (wo_5.z <= 0.0);
     } else {
         local_10 = true;
     }
@@ -1254,12 +1264,12 @@ float3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Materi
     if (_e15) {
         return (0.0).xxx;
     }
-    float2 alpha_14 = px_4.alpha;
+    float2 alpha_13 = px_4.alpha;
     if ((px_4.mode == CH20_MODE_SMOOTH)) {
-        const float3 _e24 = microfacet_specular_cos(wi_3, wo_6, alpha_14, NDF_BECKMANN, px_4.f0_);
+        const float3 _e24 = microfacet_specular_cos(wi_3, wo_5, alpha_13, NDF_BECKMANN, px_4.f0_);
         return (_e24 * px_4.smooth_scale);
     }
-    float3 h_5 = normalize((wi_3 + wo_6));
+    float3 h_5 = normalize((wi_3 + wo_5));
     if (!(!((h_5.z > 0.0001)))) {
         local_11 = (dot(wi_3, h_5) <= 0.0);
     } else {
@@ -1267,7 +1277,7 @@ float3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Materi
     }
     bool _e40 = local_11;
     if (!(_e40)) {
-        local_12 = (dot(wo_6, h_5) <= 0.0);
+        local_12 = (dot(wo_5, h_5) <= 0.0);
     } else {
         local_12 = true;
     }
@@ -1276,7 +1286,7 @@ float3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Materi
         return (0.0).xxx;
     }
     float2 slope_2 = (-(h_5.xy) / (h_5.z).xx);
-    const Ch20Light _e56 = ch20_light(p_10, alpha_14, slope_2);
+    const Ch20Light _e56 = ch20_light(p_10, alpha_13, slope_2);
     bool _e59 = ch20_cache.ready;
     if (!(_e59)) {
         ch20_fill(p_10, px_4);
@@ -1340,20 +1350,20 @@ float3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Materi
         return (0.0).xxx;
     }
     float _e160 = ab.x;
-    p22_ = (_e160 * ((p_10.dict_alpha * p_10.dict_alpha) / (alpha_14.x * alpha_14.y)));
+    p22_ = (_e160 * ((p_10.dict_alpha * p_10.dict_alpha) / (alpha_13.x * alpha_13.y)));
     float _e171 = ab.y;
     if ((_e171 > 0.0)) {
         float _e174 = p22_;
         float _e176 = ab.y;
-        const float _e177 = ch20_p22_beckmann(slope_2, alpha_14);
+        const float _e177 = ch20_p22_beckmann(slope_2, alpha_13);
         p22_ = (_e174 + (_e176 * _e177));
     }
     float c2_2 = (h_5.z * h_5.z);
     float _e183 = p22_;
     float d_3 = (_e183 / (c2_2 * c2_2));
-    const float _e187 = smith_g2_(wi_3, wo_6, alpha_14, NDF_BECKMANN);
+    const float _e187 = smith_g2_(wi_3, wo_5, alpha_13, NDF_BECKMANN);
     const float3 _e190 = fresnel_schlick(px_4.f0_, dot(wi_3, h_5));
-    float3 r_3 = (_e190 * ((d_3 * _e187) / (4.0 * max(wo_6.z, COS_EPS))));
+    float3 r_3 = (_e190 * ((d_3 * _e187) / (4.0 * max(wo_5.z, COS_EPS))));
     return (((r_3 >= (0.0).xxx) & (r_3 < (1e30).xxx)) ? r_3 : (0.0).xxx);
 }
 

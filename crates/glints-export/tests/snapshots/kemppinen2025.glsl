@@ -125,6 +125,7 @@ const uint AREA_DISK = 1u;
 const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
+const float AREA_SMALL_OMEGA = 0.0001;
 const float KEMPPINEN2025_LEVEL_MIN = 0.0;
 const float KEMPPINEN2025_LEVEL_MAX = 20.0;
 const float KEMPPINEN2025_RAMP = 0.2;
@@ -489,22 +490,39 @@ float area_poly_cos_integral(AreaLight al_4, mat3x3 t) {
     return (0.5 * abs(_e74));
 }
 
+float area_small_solid_angle(AreaLight al_5) {
+    vec3 n_1 = cross(al_5.ex, al_5.ey);
+    float d2_1 = max(dot(al_5.center, al_5.center), 1e-30);
+    float area = (((al_5.shape == AREA_RECT) ? 4.0 : PI) * length(n_1));
+    return ((area * abs(dot(n_1, al_5.center))) / ((max(length(n_1), 1e-30) * sqrt(d2_1)) * d2_1));
+}
+
+vec3 area_center_dir(AreaLight al_6) {
+    float lc = length(al_6.center);
+    return ((lc > 1e-30) ? (al_6.center / vec3(lc)) : vec3(0.0, 0.0, 1.0));
+}
+
 float area_form_factor(AreaLight light) {
     AreaLight _e1 = area_facing(light);
     bool _e2 = area_faces_point(_e1);
     if (!(_e2)) {
         return 0.0;
     }
-    float _e18 = area_poly_cos_integral(_e1, mat3x3(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0)));
-    return _e18;
+    float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        vec3 _e8 = area_center_dir(_e1);
+        return (_e5 * max(_e8.z, 0.0));
+    }
+    float _e26 = area_poly_cos_integral(_e1, mat3x3(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0)));
+    return _e26;
 }
 
 float area_tri_solid_angle(vec3 a_2, vec3 b_1, vec3 c) {
     float la = length(a_2);
     float lb = length(b_1);
-    float lc = length(c);
+    float lc_1 = length(c);
     float num = dot(a_2, cross(b_1, c));
-    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    float den = (((((la * lb) * lc_1) + (dot(a_2, b_1) * lc_1)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
     return abs((2.0 * atan(num, den)));
 }
 
@@ -516,68 +534,67 @@ float area_solid_angle(AreaLight light_1) {
     if (!(_e2)) {
         return 0.0;
     }
-    uint _e5 = area_vertex_count(_e1);
-    vec3 _e7 = area_vertex(_e1, 0u);
+    float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        return _e5;
+    }
+    uint _e8 = area_vertex_count(_e1);
+    vec3 _e10 = area_vertex(_e1, 0u);
     bool loop_init_1 = true;
     while(true) {
         if (!loop_init_1) {
-            uint _e26 = i_2;
-            i_2 = (_e26 + 1u);
+            uint _e29 = i_2;
+            i_2 = (_e29 + 1u);
         }
         loop_init_1 = false;
-        uint _e12 = i_2;
-        if (((_e12 + 1u) < _e5)) {
+        uint _e15 = i_2;
+        if (((_e15 + 1u) < _e8)) {
         } else {
             break;
         }
         {
-            float _e16 = s;
-            uint _e17 = i_2;
-            vec3 _e18 = area_vertex(_e1, _e17);
-            uint _e19 = i_2;
-            vec3 _e22 = area_vertex(_e1, (_e19 + 1u));
-            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
-            s = (_e16 + _e23);
+            float _e19 = s;
+            uint _e20 = i_2;
+            vec3 _e21 = area_vertex(_e1, _e20);
+            uint _e22 = i_2;
+            vec3 _e25 = area_vertex(_e1, (_e22 + 1u));
+            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
+            s = (_e19 + _e26);
         }
     }
-    float _e28 = s;
-    return _e28;
+    float _e31 = s;
+    return _e31;
 }
 
-vec3 area_center_dir(AreaLight al_5) {
-    float lc_1 = length(al_5.center);
-    return ((lc_1 > 1e-30) ? (al_5.center / vec3(lc_1)) : vec3(0.0, 0.0, 1.0));
-}
-
-vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
+vec3 area_karis_dir(AreaLight al_7, vec3 wo_3) {
     vec3 p = vec3(0.0);
     vec3 q = vec3(0.0);
     float u = 0.0;
     float v_3 = 0.0;
     vec3 w_5 = vec3(0.0);
     vec3 r_5 = vec3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_6.center;
-    if ((al_6.shape == AREA_SPHERE)) {
-        float along = dot(al_6.center, r_5);
-        vec3 to_ray = ((r_5 * max(along, 0.0)) - al_6.center);
-        p = (al_6.center + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    p = al_7.center;
+    if ((al_7.shape == AREA_SPHERE)) {
+        float along = dot(al_7.center, r_5);
+        vec3 to_ray = ((r_5 * max(along, 0.0)) - al_7.center);
+        p = (al_7.center + (to_ray * clamp((al_7.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
     } else {
-        vec3 nrm = cross(al_6.ex, al_6.ey);
+        vec3 nrm = cross(al_7.ex, al_7.ey);
         float den_1 = dot(r_5, nrm);
-        q = al_6.center;
+        q = al_7.center;
         if ((abs(den_1) > 1e-30)) {
-            float t_4 = (dot(al_6.center, nrm) / den_1);
+            float t_4 = (dot(al_7.center, nrm) / den_1);
             if ((t_4 > 0.0)) {
                 q = (r_5 * t_4);
             }
         }
-        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
-        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        float ex2_ = max(dot(al_7.ex, al_7.ex), 1e-30);
+        float ey2_ = max(dot(al_7.ey, al_7.ey), 1e-30);
         vec3 _e56 = q;
-        u = (dot((_e56 - al_6.center), al_6.ex) / ex2_);
+        u = (dot((_e56 - al_7.center), al_7.ex) / ex2_);
         vec3 _e63 = q;
-        v_3 = (dot((_e63 - al_6.center), al_6.ey) / ey2_);
-        if ((al_6.shape == AREA_RECT)) {
+        v_3 = (dot((_e63 - al_7.center), al_7.ey) / ey2_);
+        if ((al_7.shape == AREA_RECT)) {
             float _e73 = u;
             u = clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -595,7 +612,7 @@ vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = ((al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+        p = ((al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey));
     }
     vec3 _e100 = p;
     float l_1 = length(_e100);
@@ -603,39 +620,32 @@ vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
     w_5 = ((l_1 > 1e-30) ? (_e106 / vec3(l_1)) : vec3(0.0, 0.0, 1.0));
     float _e114 = w_5.z;
     if ((_e114 <= 0.0)) {
-        vec3 _e117 = area_center_dir(al_6);
+        vec3 _e117 = area_center_dir(al_7);
         w_5 = _e117;
     }
     vec3 _e118 = w_5;
     return _e118;
 }
 
-vec3 area_representative_dir(AreaLight al_7, vec3 wo_4, vec2 alpha_10) {
-    vec3 _e3 = area_center_dir(al_7);
-    float _e4 = area_solid_angle(al_7);
+vec3 area_representative_dir(AreaLight al_8, vec3 wo_4, vec2 alpha_10) {
+    vec3 _e3 = area_center_dir(al_8);
+    float _e4 = area_solid_angle(al_8);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
     float s_7 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_7 <= 0.0)) {
         return _e3;
     }
-    vec3 _e28 = area_karis_dir(al_7, wo_4);
+    vec3 _e28 = area_karis_dir(al_8, wo_4);
     vec3 w_9 = (_e3 + (s_7 * (_e28 - _e3)));
     float l_2 = length(w_9);
     return ((l_2 > 1e-20) ? (w_9 / vec3(l_2)) : _e3);
 }
 
-vec3 area_smooth_specular(AreaLight light_2, vec3 wo_5, vec2 alpha_11, uint ndf_5, vec3 f0_2) {
-    vec3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
-    vec3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
-    float _e7 = area_solid_angle(light_2);
-    return (_e6 * _e7);
-}
-
-float area_point_weight(AreaLight light_3, vec3 integral, vec3 lobe) {
+float area_point_weight(AreaLight light_2, vec3 integral, vec3 lobe) {
     float sl_1 = ((lobe.x + lobe.y) + lobe.z);
     if (!((sl_1 > 1e-20))) {
-        float _e11 = area_solid_angle(light_3);
+        float _e11 = area_solid_angle(light_2);
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
@@ -738,11 +748,11 @@ vec2 kemppinen2025_disk_to_square(vec2 x_3) {
     return vec2(((r_6 * (_e48 - (6.0 * 0.7853982))) / 0.7853982), -(r_6));
 }
 
-vec2 kemppinen2025_to_disk(vec3 h_3, vec2 alpha_12, uint ndf_6) {
+vec2 kemppinen2025_to_disk(vec3 h_3, vec2 alpha_11, uint ndf_5) {
     float q_1 = 0.0;
     float hz = max(h_3.z, 1e-7);
-    if ((ndf_6 == NDF_BECKMANN)) {
-        vec2 m_9 = (vec2((h_3.x / alpha_12.x), (h_3.y / alpha_12.y)) / vec2(hz));
+    if ((ndf_5 == NDF_BECKMANN)) {
+        vec2 m_9 = (vec2((h_3.x / alpha_11.x), (h_3.y / alpha_11.y)) / vec2(hz));
         float t2_1 = dot(m_9, m_9);
         if ((t2_1 < 0.0001)) {
             q_1 = sqrt(((1.0 - (0.5 * t2_1)) + ((t2_1 * t2_1) / 6.0)));
@@ -756,14 +766,14 @@ vec2 kemppinen2025_to_disk(vec3 h_3, vec2 alpha_12, uint ndf_6) {
         float _e39 = q_1;
         return (m_9 * _e39);
     }
-    return normalize(vec3((h_3.x / alpha_12.x), (h_3.y / alpha_12.y), hz)).xy;
+    return normalize(vec3((h_3.x / alpha_11.x), (h_3.y / alpha_11.y), hz)).xy;
 }
 
-vec3 kemppinen2025_from_disk(vec2 x_4, vec2 alpha_13, uint ndf_7) {
+vec3 kemppinen2025_from_disk(vec2 x_4, vec2 alpha_12, uint ndf_6) {
     float t2_ = 0.0;
     float k = 1.0;
     float r2_ = min(dot(x_4, x_4), 0.9999999);
-    if ((ndf_7 == NDF_BECKMANN)) {
+    if ((ndf_6 == NDF_BECKMANN)) {
         if ((r2_ < 0.0001)) {
             t2_ = (r2_ + ((0.5 * r2_) * r2_));
         } else {
@@ -775,31 +785,31 @@ vec3 kemppinen2025_from_disk(vec2 x_4, vec2 alpha_13, uint ndf_7) {
         }
         float _e26 = k;
         vec2 m_10 = (x_4 * _e26);
-        return normalize(vec3((m_10.x * alpha_13.x), (m_10.y * alpha_13.y), 1.0));
+        return normalize(vec3((m_10.x * alpha_12.x), (m_10.y * alpha_12.y), 1.0));
     }
     vec3 u_4 = vec3(x_4, sqrt(max((1.0 - dot(x_4, x_4)), 0.0)));
-    return normalize(vec3((u_4.x * alpha_13.x), (u_4.y * alpha_13.y), u_4.z));
+    return normalize(vec3((u_4.x * alpha_12.x), (u_4.y * alpha_12.y), u_4.z));
 }
 
-vec2 kemppinen2025_to_square(vec3 h_4, vec2 alpha_14, uint ndf_8) {
-    vec2 _e3 = kemppinen2025_to_disk(h_4, alpha_14, ndf_8);
+vec2 kemppinen2025_to_square(vec3 h_4, vec2 alpha_13, uint ndf_7) {
+    vec2 _e3 = kemppinen2025_to_disk(h_4, alpha_13, ndf_7);
     vec2 _e4 = kemppinen2025_disk_to_square(_e3);
     return clamp(((0.5 * _e4) + vec2(0.5)), vec2(0.0), vec2(1.0));
 }
 
-vec3 kemppinen2025_from_square(vec2 y, vec2 alpha_15, uint ndf_9) {
+vec3 kemppinen2025_from_square(vec2 y, vec2 alpha_14, uint ndf_8) {
     vec2 _e8 = kemppinen2025_square_to_disk(((2.0 * y) - vec2(1.0)));
-    vec3 _e9 = kemppinen2025_from_disk(_e8, alpha_15, ndf_9);
+    vec3 _e9 = kemppinen2025_from_disk(_e8, alpha_14, ndf_8);
     return _e9;
 }
 
-float kemppinen2025_jacobian(vec3 h_5, vec2 alpha_16, uint ndf_10) {
-    float _e3 = ndf_eval(h_5, alpha_16, ndf_10);
+float kemppinen2025_jacobian(vec3 h_5, vec2 alpha_15, uint ndf_9) {
+    float _e3 = ndf_eval(h_5, alpha_15, ndf_9);
     return (_e3 * max(h_5.z, 0.0));
 }
 
-float kemppinen2025_sigma_a(Kemppinen2025Params p_1, vec3 h_6, vec2 alpha_17, uint ndf_11) {
-    float _e5 = kemppinen2025_jacobian(h_6, alpha_17, ndf_11);
+float kemppinen2025_sigma_a(Kemppinen2025Params p_1, vec3 h_6, vec2 alpha_16, uint ndf_10) {
+    float _e5 = kemppinen2025_jacobian(h_6, alpha_16, ndf_10);
     return clamp((p_1.microfacet_roughness * sqrt(_e5)), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
 }
 
@@ -853,12 +863,12 @@ ivec3 kemppinen2025_offset_s(uint j) {
 
 vec2 kemppinen2025_reference(GlintSurface s_3) {
     vec3 t_1 = vec3(0.0);
-    vec3 n_1 = s_3.n;
-    float c_6 = (1.0 + n_1.y);
+    vec3 n_2 = s_3.n;
+    float c_6 = (1.0 + n_2.y);
     if ((c_6 < 0.0001)) {
         t_1 = vec3(1.0, 0.0, 0.0);
     } else {
-        t_1 = vec3((1.0 - ((n_1.x * n_1.x) / c_6)), -(n_1.x), ((-(n_1.x) * n_1.z) / c_6));
+        t_1 = vec3((1.0 - ((n_2.x * n_2.x) / c_6)), -(n_2.x), ((-(n_2.x) * n_2.z) / c_6));
     }
     vec3 _e26 = t_1;
     vec3 _e29 = t_1;
@@ -1244,15 +1254,15 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_4, Kemppinen2025Pixel p
     return _e266;
 }
 
-vec3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Material m_4, vec3 wi_3, vec3 wo_6) {
+vec3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Material m_4, vec3 wi_3, vec3 wo_5) {
     bool local_10 = false;
     if ((m_4.glints == 0u)) {
         vec3 _e10 = material_f0_(m_4);
-        vec3 _e11 = microfacet_specular_cos(wi_3, wo_6, m_4.alpha, m_4.ndf, _e10);
+        vec3 _e11 = microfacet_specular_cos(wi_3, wo_5, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_10 = (wo_6.z <= 0.0);
+        local_10 = (wo_5.z <= 0.0);
     } else {
         local_10 = true;
     }
@@ -1260,13 +1270,13 @@ vec3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Materi
     if (_e22) {
         return vec3(0.0);
     }
-    vec3 h_11 = normalize((wi_3 + wo_6));
+    vec3 h_11 = normalize((wi_3 + wo_5));
     Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_5, px_4, m_4, h_11);
     vec3 d_3 = _e27.d;
-    float _e31 = smith_g2_(wi_3, wo_6, m_4.alpha, m_4.ndf);
+    float _e31 = smith_g2_(wi_3, wo_5, m_4.alpha, m_4.ndf);
     vec3 _e32 = material_f0_(m_4);
     vec3 _e34 = fresnel_schlick(_e32, dot(wi_3, h_11));
-    return max(((_e34 * d_3) * (_e31 / (4.0 * max(wo_6.z, COS_EPS)))), vec3(0.0));
+    return max(((_e34 * d_3) * (_e31 / (4.0 * max(wo_5.z, COS_EPS)))), vec3(0.0));
 }
 
 float kemppinen2025_corner_len(int i_3, float res) {
@@ -1532,7 +1542,7 @@ float kemppinen2025_pdf_h(Kemppinen2025Params p_8, Kemppinen2025Pixel px_7, Mate
     return (_e32 * _e35);
 }
 
-Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025Pixel px_8, Material m_8, vec3 wo_7, vec4 u_2, vec2 u2_) {
+Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025Pixel px_8, Material m_8, vec3 wo_6, vec4 u_2, vec2 u2_) {
     vec2 y_3 = vec2(0.0);
     bool local_14 = false;
     uint k_5 = 0u;
@@ -1600,9 +1610,9 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
     float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     vec3 _e142 = out_1.h;
-    float c_11 = dot(wo_7, _e142);
+    float c_11 = dot(wo_6, _e142);
     vec3 _e148 = out_1.h;
-    out_1.wi = (((2.0 * c_11) * _e148) - wo_7);
+    out_1.wi = (((2.0 * c_11) * _e148) - wo_6);
     if ((c_11 > 0.0)) {
         float _e157 = out_1.wi.z;
         local_15 = (_e157 > 0.0);

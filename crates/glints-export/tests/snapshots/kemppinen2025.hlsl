@@ -148,6 +148,7 @@ static const uint AREA_DISK = 1u;
 static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
+static const float AREA_SMALL_OMEGA = 0.0001;
 static const float KEMPPINEN2025_LEVEL_MIN = 0.0;
 static const float KEMPPINEN2025_LEVEL_MAX = 20.0;
 static const float KEMPPINEN2025_RAMP = 0.2;
@@ -564,6 +565,20 @@ float area_poly_cos_integral(AreaLight al_4, float3x3 t)
     return (0.5 * abs(_e74));
 }
 
+float area_small_solid_angle(AreaLight al_5)
+{
+    float3 n_1 = cross(al_5.ex, al_5.ey);
+    float d2_1 = max(dot(al_5.center_, al_5.center_), 1e-30);
+    float area = (((al_5.shape == AREA_RECT) ? 4.0 : PI) * length(n_1));
+    return ((area * abs(dot(n_1, al_5.center_))) / ((max(length(n_1), 1e-30) * sqrt(d2_1)) * d2_1));
+}
+
+float3 area_center_dir(AreaLight al_6)
+{
+    float lc = length(al_6.center_);
+    return ((lc > 1e-30) ? (al_6.center_ / (lc).xxx) : float3(0.0, 0.0, 1.0));
+}
+
 float area_form_factor(AreaLight light)
 {
     const AreaLight _e1 = area_facing(light);
@@ -571,17 +586,22 @@ float area_form_factor(AreaLight light)
     if (!(_e2)) {
         return 0.0;
     }
-    const float _e18 = area_poly_cos_integral(_e1, float3x3(float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0)));
-    return _e18;
+    const float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        const float3 _e8 = area_center_dir(_e1);
+        return (_e5 * max(_e8.z, 0.0));
+    }
+    const float _e26 = area_poly_cos_integral(_e1, float3x3(float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0)));
+    return _e26;
 }
 
 float area_tri_solid_angle(float3 a_2, float3 b_1, float3 c)
 {
     float la = length(a_2);
     float lb = length(b_1);
-    float lc = length(c);
+    float lc_1 = length(c);
     float num = dot(a_2, cross(b_1, c));
-    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    float den = (((((la * lb) * lc_1) + (dot(a_2, b_1) * lc_1)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
     return abs((2.0 * atan2(num, den)));
 }
 
@@ -595,44 +615,42 @@ float area_solid_angle(AreaLight light_1)
     if (!(_e2)) {
         return 0.0;
     }
-    const uint _e5 = area_vertex_count(_e1);
-    const float3 _e7 = area_vertex(_e1, 0u);
+    const float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        return _e5;
+    }
+    const uint _e8 = area_vertex_count(_e1);
+    const float3 _e10 = area_vertex(_e1, 0u);
     uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e26 = i_2;
-            i_2 = (_e26 + 1u);
+            uint _e29 = i_2;
+            i_2 = (_e29 + 1u);
         }
         loop_init_1 = false;
-        uint _e12 = i_2;
-        if (((_e12 + 1u) < _e5)) {
+        uint _e15 = i_2;
+        if (((_e15 + 1u) < _e8)) {
         } else {
             break;
         }
         {
-            float _e16 = s;
-            uint _e17 = i_2;
-            const float3 _e18 = area_vertex(_e1, _e17);
-            uint _e19 = i_2;
-            const float3 _e22 = area_vertex(_e1, (_e19 + 1u));
-            const float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
-            s = (_e16 + _e23);
+            float _e19 = s;
+            uint _e20 = i_2;
+            const float3 _e21 = area_vertex(_e1, _e20);
+            uint _e22 = i_2;
+            const float3 _e25 = area_vertex(_e1, (_e22 + 1u));
+            const float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
+            s = (_e19 + _e26);
         }
     }
-    float _e28 = s;
-    return _e28;
+    float _e31 = s;
+    return _e31;
 }
 
-float3 area_center_dir(AreaLight al_5)
-{
-    float lc_1 = length(al_5.center_);
-    return ((lc_1 > 1e-30) ? (al_5.center_ / (lc_1).xxx) : float3(0.0, 0.0, 1.0));
-}
-
-float3 area_karis_dir(AreaLight al_6, float3 wo_3)
+float3 area_karis_dir(AreaLight al_7, float3 wo_3)
 {
     float3 p = (float3)0;
     float3 q = (float3)0;
@@ -641,28 +659,28 @@ float3 area_karis_dir(AreaLight al_6, float3 wo_3)
     float3 w_5 = (float3)0;
 
     float3 r_5 = float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_6.center_;
-    if ((al_6.shape == AREA_SPHERE)) {
-        float along = dot(al_6.center_, r_5);
-        float3 to_ray = ((r_5 * max(along, 0.0)) - al_6.center_);
-        p = (al_6.center_ + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    p = al_7.center_;
+    if ((al_7.shape == AREA_SPHERE)) {
+        float along = dot(al_7.center_, r_5);
+        float3 to_ray = ((r_5 * max(along, 0.0)) - al_7.center_);
+        p = (al_7.center_ + (to_ray * clamp((al_7.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
     } else {
-        float3 nrm = cross(al_6.ex, al_6.ey);
+        float3 nrm = cross(al_7.ex, al_7.ey);
         float den_1 = dot(r_5, nrm);
-        q = al_6.center_;
+        q = al_7.center_;
         if ((abs(den_1) > 1e-30)) {
-            float t_4 = (dot(al_6.center_, nrm) / den_1);
+            float t_4 = (dot(al_7.center_, nrm) / den_1);
             if ((t_4 > 0.0)) {
                 q = (r_5 * t_4);
             }
         }
-        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
-        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        float ex2_ = max(dot(al_7.ex, al_7.ex), 1e-30);
+        float ey2_ = max(dot(al_7.ey, al_7.ey), 1e-30);
         float3 _e56 = q;
-        u = (dot((_e56 - al_6.center_), al_6.ex) / ex2_);
+        u = (dot((_e56 - al_7.center_), al_7.ex) / ex2_);
         float3 _e63 = q;
-        v_3 = (dot((_e63 - al_6.center_), al_6.ey) / ey2_);
-        if ((al_6.shape == AREA_RECT)) {
+        v_3 = (dot((_e63 - al_7.center_), al_7.ey) / ey2_);
+        if ((al_7.shape == AREA_RECT)) {
             float _e73 = u;
             u = clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -680,7 +698,7 @@ float3 area_karis_dir(AreaLight al_6, float3 wo_3)
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = ((al_6.center_ + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+        p = ((al_7.center_ + (_e92 * al_7.ex)) + (_e96 * al_7.ey));
     }
     float3 _e100 = p;
     float l_1 = length(_e100);
@@ -688,42 +706,34 @@ float3 area_karis_dir(AreaLight al_6, float3 wo_3)
     w_5 = ((l_1 > 1e-30) ? (_e106 / (l_1).xxx) : float3(0.0, 0.0, 1.0));
     float _e114 = w_5.z;
     if ((_e114 <= 0.0)) {
-        const float3 _e117 = area_center_dir(al_6);
+        const float3 _e117 = area_center_dir(al_7);
         w_5 = _e117;
     }
     float3 _e118 = w_5;
     return _e118;
 }
 
-float3 area_representative_dir(AreaLight al_7, float3 wo_4, float2 alpha_10)
+float3 area_representative_dir(AreaLight al_8, float3 wo_4, float2 alpha_10)
 {
-    const float3 _e3 = area_center_dir(al_7);
-    const float _e4 = area_solid_angle(al_7);
+    const float3 _e3 = area_center_dir(al_8);
+    const float _e4 = area_solid_angle(al_8);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
     float s_7 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_7 <= 0.0)) {
         return _e3;
     }
-    const float3 _e28 = area_karis_dir(al_7, wo_4);
+    const float3 _e28 = area_karis_dir(al_8, wo_4);
     float3 w_9 = (_e3 + (s_7 * (_e28 - _e3)));
     float l_2 = length(w_9);
     return ((l_2 > 1e-20) ? (w_9 / (l_2).xxx) : _e3);
 }
 
-float3 area_smooth_specular(AreaLight light_2, float3 wo_5, float2 alpha_11, uint ndf_5, float3 f0_2)
-{
-    const float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
-    const float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
-    const float _e7 = area_solid_angle(light_2);
-    return (_e6 * _e7);
-}
-
-float area_point_weight(AreaLight light_3, float3 integral, float3 lobe)
+float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
 {
     float sl_1 = ((lobe.x + lobe.y) + lobe.z);
     if (!((sl_1 > 1e-20))) {
-        const float _e11 = area_solid_angle(light_3);
+        const float _e11 = area_solid_angle(light_2);
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
@@ -836,13 +846,13 @@ float2 kemppinen2025_disk_to_square(float2 x_3)
     return float2(((r_6 * (_e48 - (6.0 * 0.7853982))) / 0.7853982), -(r_6));
 }
 
-float2 kemppinen2025_to_disk(float3 h_3, float2 alpha_12, uint ndf_6)
+float2 kemppinen2025_to_disk(float3 h_3, float2 alpha_11, uint ndf_5)
 {
     float q_1 = (float)0;
 
     float hz = max(h_3.z, 1e-7);
-    if ((ndf_6 == NDF_BECKMANN)) {
-        float2 m_9 = (float2((h_3.x / alpha_12.x), (h_3.y / alpha_12.y)) / (hz).xx);
+    if ((ndf_5 == NDF_BECKMANN)) {
+        float2 m_9 = (float2((h_3.x / alpha_11.x), (h_3.y / alpha_11.y)) / (hz).xx);
         float t2_1 = dot(m_9, m_9);
         if ((t2_1 < 0.0001)) {
             q_1 = sqrt(((1.0 - (0.5 * t2_1)) + ((t2_1 * t2_1) / 6.0)));
@@ -856,16 +866,16 @@ float2 kemppinen2025_to_disk(float3 h_3, float2 alpha_12, uint ndf_6)
         float _e39 = q_1;
         return (m_9 * _e39);
     }
-    return normalize(float3((h_3.x / alpha_12.x), (h_3.y / alpha_12.y), hz)).xy;
+    return normalize(float3((h_3.x / alpha_11.x), (h_3.y / alpha_11.y), hz)).xy;
 }
 
-float3 kemppinen2025_from_disk(float2 x_4, float2 alpha_13, uint ndf_7)
+float3 kemppinen2025_from_disk(float2 x_4, float2 alpha_12, uint ndf_6)
 {
     float t2_ = (float)0;
     float k = 1.0;
 
     float r2_ = min(dot(x_4, x_4), 0.9999999);
-    if ((ndf_7 == NDF_BECKMANN)) {
+    if ((ndf_6 == NDF_BECKMANN)) {
         if ((r2_ < 0.0001)) {
             t2_ = (r2_ + ((0.5 * r2_) * r2_));
         } else {
@@ -877,35 +887,35 @@ float3 kemppinen2025_from_disk(float2 x_4, float2 alpha_13, uint ndf_7)
         }
         float _e26 = k;
         float2 m_10 = (x_4 * _e26);
-        return normalize(float3((m_10.x * alpha_13.x), (m_10.y * alpha_13.y), 1.0));
+        return normalize(float3((m_10.x * alpha_12.x), (m_10.y * alpha_12.y), 1.0));
     }
     float3 u_4 = float3(x_4, sqrt(max((1.0 - dot(x_4, x_4)), 0.0)));
-    return normalize(float3((u_4.x * alpha_13.x), (u_4.y * alpha_13.y), u_4.z));
+    return normalize(float3((u_4.x * alpha_12.x), (u_4.y * alpha_12.y), u_4.z));
 }
 
-float2 kemppinen2025_to_square(float3 h_4, float2 alpha_14, uint ndf_8)
+float2 kemppinen2025_to_square(float3 h_4, float2 alpha_13, uint ndf_7)
 {
-    const float2 _e3 = kemppinen2025_to_disk(h_4, alpha_14, ndf_8);
+    const float2 _e3 = kemppinen2025_to_disk(h_4, alpha_13, ndf_7);
     const float2 _e4 = kemppinen2025_disk_to_square(_e3);
     return clamp(((0.5 * _e4) + (0.5).xx), (0.0).xx, (1.0).xx);
 }
 
-float3 kemppinen2025_from_square(float2 y, float2 alpha_15, uint ndf_9)
+float3 kemppinen2025_from_square(float2 y, float2 alpha_14, uint ndf_8)
 {
     const float2 _e8 = kemppinen2025_square_to_disk(((2.0 * y) - (1.0).xx));
-    const float3 _e9 = kemppinen2025_from_disk(_e8, alpha_15, ndf_9);
+    const float3 _e9 = kemppinen2025_from_disk(_e8, alpha_14, ndf_8);
     return _e9;
 }
 
-float kemppinen2025_jacobian(float3 h_5, float2 alpha_16, uint ndf_10)
+float kemppinen2025_jacobian(float3 h_5, float2 alpha_15, uint ndf_9)
 {
-    const float _e3 = ndf_eval(h_5, alpha_16, ndf_10);
+    const float _e3 = ndf_eval(h_5, alpha_15, ndf_9);
     return (_e3 * max(h_5.z, 0.0));
 }
 
-float kemppinen2025_sigma_a(Kemppinen2025Params p_1, float3 h_6, float2 alpha_17, uint ndf_11)
+float kemppinen2025_sigma_a(Kemppinen2025Params p_1, float3 h_6, float2 alpha_16, uint ndf_10)
 {
-    const float _e5 = kemppinen2025_jacobian(h_6, alpha_17, ndf_11);
+    const float _e5 = kemppinen2025_jacobian(h_6, alpha_16, ndf_10);
     return clamp((p_1.microfacet_roughness * sqrt(_e5)), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
 }
 
@@ -974,12 +984,12 @@ float2 kemppinen2025_reference(GlintSurface s_3)
 {
     float3 t_1 = (float3)0;
 
-    float3 n_1 = s_3.n;
-    float c_6 = (1.0 + n_1.y);
+    float3 n_2 = s_3.n;
+    float c_6 = (1.0 + n_2.y);
     if ((c_6 < 0.0001)) {
         t_1 = float3(1.0, 0.0, 0.0);
     } else {
-        t_1 = float3((1.0 - ((n_1.x * n_1.x) / c_6)), -(n_1.x), ((-(n_1.x) * n_1.z) / c_6));
+        t_1 = float3((1.0 - ((n_2.x * n_2.x) / c_6)), -(n_2.x), ((-(n_2.x) * n_2.z) / c_6));
     }
     float3 _e26 = t_1;
     float3 _e29 = t_1;
@@ -1403,17 +1413,17 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_4, Kemppinen2025Pixel p
     return kemppinen2025ndf_1;
 }
 
-float3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Material m_4, float3 wi_3, float3 wo_6)
+float3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Material m_4, float3 wi_3, float3 wo_5)
 {
     bool local_10 = (bool)0;
 
     if ((m_4.glints == 0u)) {
         const float3 _e10 = material_f0_(m_4);
-        const float3 _e11 = microfacet_specular_cos(wi_3, wo_6, m_4.alpha, m_4.ndf, _e10);
+        const float3 _e11 = microfacet_specular_cos(wi_3, wo_5, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_10 = (wo_6.z <= 0.0);
+        local_10 = (wo_5.z <= 0.0);
     } else {
         local_10 = true;
     }
@@ -1421,13 +1431,13 @@ float3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Mate
     if (_e22) {
         return (0.0).xxx;
     }
-    float3 h_11 = normalize((wi_3 + wo_6));
+    float3 h_11 = normalize((wi_3 + wo_5));
     const Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_5, px_4, m_4, h_11);
     float3 d_3 = _e27.d;
-    const float _e31 = smith_g2_(wi_3, wo_6, m_4.alpha, m_4.ndf);
+    const float _e31 = smith_g2_(wi_3, wo_5, m_4.alpha, m_4.ndf);
     const float3 _e32 = material_f0_(m_4);
     const float3 _e34 = fresnel_schlick(_e32, dot(wi_3, h_11));
-    return max(((_e34 * d_3) * (_e31 / (4.0 * max(wo_6.z, COS_EPS)))), (0.0).xxx);
+    return max(((_e34 * d_3) * (_e31 / (4.0 * max(wo_5.z, COS_EPS)))), (0.0).xxx);
 }
 
 float kemppinen2025_corner_len(int i_3, float res)
@@ -1739,7 +1749,7 @@ float kemppinen2025_pdf_h(Kemppinen2025Params p_8, Kemppinen2025Pixel px_7, Mate
     return (_e32 * _e35);
 }
 
-Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025Pixel px_8, Material m_8, float3 wo_7, float4 u_2, float2 u2_)
+Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025Pixel px_8, Material m_8, float3 wo_6, float4 u_2, float2 u2_)
 {
     float2 y_3 = (float2)0;
     bool local_14 = (bool)0;
@@ -1809,9 +1819,9 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
     const float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     float3 _e142 = out_1.h;
-    float c_11 = dot(wo_7, _e142);
+    float c_11 = dot(wo_6, _e142);
     float3 _e148 = out_1.h;
-    out_1.wi = (((2.0 * c_11) * _e148) - wo_7);
+    out_1.wi = (((2.0 * c_11) * _e148) - wo_6);
     if ((c_11 > 0.0)) {
         float _e157 = out_1.wi.z;
         local_15 = (_e157 > 0.0);

@@ -146,6 +146,7 @@ constant uint AREA_DISK = 1u;
 constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
+constant float AREA_SMALL_OMEGA = 0.0001;
 constant float KEMPPINEN2025_LEVEL_MIN = 0.0;
 constant float KEMPPINEN2025_LEVEL_MAX = 20.0;
 constant float KEMPPINEN2025_RAMP = 0.2;
@@ -578,6 +579,22 @@ float area_poly_cos_integral(
     return 0.5 * metal::abs(_e74);
 }
 
+float area_small_solid_angle(
+    AreaLight al_5
+) {
+    metal::float3 n_1 = metal::cross(al_5.ex, al_5.ey);
+    float d2_1 = metal::max(metal::dot(al_5.center, al_5.center), 0.000000000000000000000000000001);
+    float area = ((al_5.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n_1);
+    return (area * metal::abs(metal::dot(n_1, al_5.center))) / ((metal::max(metal::length(n_1), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
+}
+
+metal::float3 area_center_dir(
+    AreaLight al_6
+) {
+    float lc = metal::length(al_6.center);
+    return (lc > 0.000000000000000000000000000001) ? (al_6.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
+}
+
 float area_form_factor(
     AreaLight light
 ) {
@@ -586,8 +603,13 @@ float area_form_factor(
     if (!(_e2)) {
         return 0.0;
     }
-    float _e18 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
-    return _e18;
+    float _e5 = area_small_solid_angle(_e1);
+    if (_e5 < AREA_SMALL_OMEGA) {
+        metal::float3 _e8 = area_center_dir(_e1);
+        return _e5 * metal::max(_e8.z, 0.0);
+    }
+    float _e26 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
+    return _e26;
 }
 
 float area_tri_solid_angle(
@@ -597,9 +619,9 @@ float area_tri_solid_angle(
 ) {
     float la = metal::length(a_2);
     float lb = metal::length(b_1);
-    float lc = metal::length(c);
+    float lc_1 = metal::length(c);
     float num = metal::dot(a_2, metal::cross(b_1, c));
-    float den = ((((la * lb) * lc) + (metal::dot(a_2, b_1) * lc)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    float den = ((((la * lb) * lc_1) + (metal::dot(a_2, b_1) * lc_1)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
     return metal::abs(2.0 * metal::atan2(num, den));
 }
 
@@ -613,46 +635,43 @@ float area_solid_angle(
     if (!(_e2)) {
         return 0.0;
     }
-    uint _e5 = area_vertex_count(_e1);
-    metal::float3 _e7 = area_vertex(_e1, 0u);
+    float _e5 = area_small_solid_angle(_e1);
+    if (_e5 < AREA_SMALL_OMEGA) {
+        return _e5;
+    }
+    uint _e8 = area_vertex_count(_e1);
+    metal::float3 _e10 = area_vertex(_e1, 0u);
     uint2 loop_bound_1 = uint2(4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e26 = i_2;
-            i_2 = _e26 + 1u;
+            uint _e29 = i_2;
+            i_2 = _e29 + 1u;
         }
         loop_init_1 = false;
-        uint _e12 = i_2;
-        if ((_e12 + 1u) < _e5) {
+        uint _e15 = i_2;
+        if ((_e15 + 1u) < _e8) {
         } else {
             break;
         }
         {
-            float _e16 = s;
-            uint _e17 = i_2;
-            metal::float3 _e18 = area_vertex(_e1, _e17);
-            uint _e19 = i_2;
-            metal::float3 _e22 = area_vertex(_e1, _e19 + 1u);
-            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
-            s = _e16 + _e23;
+            float _e19 = s;
+            uint _e20 = i_2;
+            metal::float3 _e21 = area_vertex(_e1, _e20);
+            uint _e22 = i_2;
+            metal::float3 _e25 = area_vertex(_e1, _e22 + 1u);
+            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
+            s = _e19 + _e26;
         }
     }
-    float _e28 = s;
-    return _e28;
-}
-
-metal::float3 area_center_dir(
-    AreaLight al_5
-) {
-    float lc_1 = metal::length(al_5.center);
-    return (lc_1 > 0.000000000000000000000000000001) ? (al_5.center / metal::float3(lc_1)) : metal::float3(0.0, 0.0, 1.0);
+    float _e31 = s;
+    return _e31;
 }
 
 metal::float3 area_karis_dir(
-    AreaLight al_6,
+    AreaLight al_7,
     metal::float3 wo_3
 ) {
     metal::float3 p = {};
@@ -661,28 +680,28 @@ metal::float3 area_karis_dir(
     float v_3 = {};
     metal::float3 w_5 = {};
     metal::float3 r_5 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_6.center;
-    if (al_6.shape == AREA_SPHERE) {
-        float along = metal::dot(al_6.center, r_5);
-        metal::float3 to_ray = (r_5 * metal::max(along, 0.0)) - al_6.center;
-        p = al_6.center + (to_ray * metal::clamp(al_6.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    p = al_7.center;
+    if (al_7.shape == AREA_SPHERE) {
+        float along = metal::dot(al_7.center, r_5);
+        metal::float3 to_ray = (r_5 * metal::max(along, 0.0)) - al_7.center;
+        p = al_7.center + (to_ray * metal::clamp(al_7.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
     } else {
-        metal::float3 nrm = metal::cross(al_6.ex, al_6.ey);
+        metal::float3 nrm = metal::cross(al_7.ex, al_7.ey);
         float den_1 = metal::dot(r_5, nrm);
-        q = al_6.center;
+        q = al_7.center;
         if (metal::abs(den_1) > 0.000000000000000000000000000001) {
-            float t_4 = metal::dot(al_6.center, nrm) / den_1;
+            float t_4 = metal::dot(al_7.center, nrm) / den_1;
             if (t_4 > 0.0) {
                 q = r_5 * t_4;
             }
         }
-        float ex2_ = metal::max(metal::dot(al_6.ex, al_6.ex), 0.000000000000000000000000000001);
-        float ey2_ = metal::max(metal::dot(al_6.ey, al_6.ey), 0.000000000000000000000000000001);
+        float ex2_ = metal::max(metal::dot(al_7.ex, al_7.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_7.ey, al_7.ey), 0.000000000000000000000000000001);
         metal::float3 _e56 = q;
-        u = metal::dot(_e56 - al_6.center, al_6.ex) / ex2_;
+        u = metal::dot(_e56 - al_7.center, al_7.ex) / ex2_;
         metal::float3 _e63 = q;
-        v_3 = metal::dot(_e63 - al_6.center, al_6.ey) / ey2_;
-        if (al_6.shape == AREA_RECT) {
+        v_3 = metal::dot(_e63 - al_7.center, al_7.ey) / ey2_;
+        if (al_7.shape == AREA_RECT) {
             float _e73 = u;
             u = metal::clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -700,7 +719,7 @@ metal::float3 area_karis_dir(
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = (al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey);
+        p = (al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey);
     }
     metal::float3 _e100 = p;
     float l_1 = metal::length(_e100);
@@ -708,7 +727,7 @@ metal::float3 area_karis_dir(
     w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
     float _e114 = w_5.z;
     if (_e114 <= 0.0) {
-        metal::float3 _e117 = area_center_dir(al_6);
+        metal::float3 _e117 = area_center_dir(al_7);
         w_5 = _e117;
     }
     metal::float3 _e118 = w_5;
@@ -716,45 +735,32 @@ metal::float3 area_karis_dir(
 }
 
 metal::float3 area_representative_dir(
-    AreaLight al_7,
+    AreaLight al_8,
     metal::float3 wo_4,
     metal::float2 alpha_10
 ) {
-    metal::float3 _e3 = area_center_dir(al_7);
-    float _e4 = area_solid_angle(al_7);
+    metal::float3 _e3 = area_center_dir(al_8);
+    float _e4 = area_solid_angle(al_8);
     float rho = metal::sqrt(_e4 * INV_PI);
     float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
     float s_7 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
     if (s_7 <= 0.0) {
         return _e3;
     }
-    metal::float3 _e28 = area_karis_dir(al_7, wo_4);
+    metal::float3 _e28 = area_karis_dir(al_8, wo_4);
     metal::float3 w_9 = _e3 + (s_7 * (_e28 - _e3));
     float l_2 = metal::length(w_9);
     return (l_2 > 0.00000000000000000001) ? (w_9 / metal::float3(l_2)) : _e3;
 }
 
-metal::float3 area_smooth_specular(
-    AreaLight light_2,
-    metal::float3 wo_5,
-    metal::float2 alpha_11,
-    uint ndf_5,
-    metal::float3 f0_2
-) {
-    metal::float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
-    metal::float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
-    float _e7 = area_solid_angle(light_2);
-    return _e6 * _e7;
-}
-
 float area_point_weight(
-    AreaLight light_3,
+    AreaLight light_2,
     metal::float3 integral,
     metal::float3 lobe
 ) {
     float sl_1 = (lobe.x + lobe.y) + lobe.z;
     if (!((sl_1 > 0.00000000000000000001))) {
-        float _e11 = area_solid_angle(light_3);
+        float _e11 = area_solid_angle(light_2);
         return _e11;
     }
     return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
@@ -879,13 +885,13 @@ metal::float2 kemppinen2025_disk_to_square(
 
 metal::float2 kemppinen2025_to_disk(
     metal::float3 h_3,
-    metal::float2 alpha_12,
-    uint ndf_6
+    metal::float2 alpha_11,
+    uint ndf_5
 ) {
     float q_1 = {};
     float hz = metal::max(h_3.z, 0.0000001);
-    if (ndf_6 == NDF_BECKMANN) {
-        metal::float2 m_9 = metal::float2(h_3.x / alpha_12.x, h_3.y / alpha_12.y) / metal::float2(hz);
+    if (ndf_5 == NDF_BECKMANN) {
+        metal::float2 m_9 = metal::float2(h_3.x / alpha_11.x, h_3.y / alpha_11.y) / metal::float2(hz);
         float t2_1 = metal::dot(m_9, m_9);
         if (t2_1 < 0.0001) {
             q_1 = metal::sqrt((1.0 - (0.5 * t2_1)) + ((t2_1 * t2_1) / 6.0));
@@ -899,18 +905,18 @@ metal::float2 kemppinen2025_to_disk(
         float _e39 = q_1;
         return m_9 * _e39;
     }
-    return metal::normalize(metal::float3(h_3.x / alpha_12.x, h_3.y / alpha_12.y, hz)).xy;
+    return metal::normalize(metal::float3(h_3.x / alpha_11.x, h_3.y / alpha_11.y, hz)).xy;
 }
 
 metal::float3 kemppinen2025_from_disk(
     metal::float2 x_4,
-    metal::float2 alpha_13,
-    uint ndf_7
+    metal::float2 alpha_12,
+    uint ndf_6
 ) {
     float t2_ = {};
     float k = 1.0;
     float r2_ = metal::min(metal::dot(x_4, x_4), 0.9999999);
-    if (ndf_7 == NDF_BECKMANN) {
+    if (ndf_6 == NDF_BECKMANN) {
         if (r2_ < 0.0001) {
             t2_ = r2_ + ((0.5 * r2_) * r2_);
         } else {
@@ -922,48 +928,48 @@ metal::float3 kemppinen2025_from_disk(
         }
         float _e26 = k;
         metal::float2 m_10 = x_4 * _e26;
-        return metal::normalize(metal::float3(m_10.x * alpha_13.x, m_10.y * alpha_13.y, 1.0));
+        return metal::normalize(metal::float3(m_10.x * alpha_12.x, m_10.y * alpha_12.y, 1.0));
     }
     metal::float3 u_4 = metal::float3(x_4, metal::sqrt(metal::max(1.0 - metal::dot(x_4, x_4), 0.0)));
-    return metal::normalize(metal::float3(u_4.x * alpha_13.x, u_4.y * alpha_13.y, u_4.z));
+    return metal::normalize(metal::float3(u_4.x * alpha_12.x, u_4.y * alpha_12.y, u_4.z));
 }
 
 metal::float2 kemppinen2025_to_square(
     metal::float3 h_4,
-    metal::float2 alpha_14,
-    uint ndf_8
+    metal::float2 alpha_13,
+    uint ndf_7
 ) {
-    metal::float2 _e3 = kemppinen2025_to_disk(h_4, alpha_14, ndf_8);
+    metal::float2 _e3 = kemppinen2025_to_disk(h_4, alpha_13, ndf_7);
     metal::float2 _e4 = kemppinen2025_disk_to_square(_e3);
     return metal::clamp((0.5 * _e4) + metal::float2(0.5), metal::float2(0.0), metal::float2(1.0));
 }
 
 metal::float3 kemppinen2025_from_square(
     metal::float2 y,
-    metal::float2 alpha_15,
-    uint ndf_9
+    metal::float2 alpha_14,
+    uint ndf_8
 ) {
     metal::float2 _e8 = kemppinen2025_square_to_disk((2.0 * y) - metal::float2(1.0));
-    metal::float3 _e9 = kemppinen2025_from_disk(_e8, alpha_15, ndf_9);
+    metal::float3 _e9 = kemppinen2025_from_disk(_e8, alpha_14, ndf_8);
     return _e9;
 }
 
 float kemppinen2025_jacobian(
     metal::float3 h_5,
-    metal::float2 alpha_16,
-    uint ndf_10
+    metal::float2 alpha_15,
+    uint ndf_9
 ) {
-    float _e3 = ndf_eval(h_5, alpha_16, ndf_10);
+    float _e3 = ndf_eval(h_5, alpha_15, ndf_9);
     return _e3 * metal::max(h_5.z, 0.0);
 }
 
 float kemppinen2025_sigma_a(
     Kemppinen2025Params p_1,
     metal::float3 h_6,
-    metal::float2 alpha_17,
-    uint ndf_11
+    metal::float2 alpha_16,
+    uint ndf_10
 ) {
-    float _e5 = kemppinen2025_jacobian(h_6, alpha_17, ndf_11);
+    float _e5 = kemppinen2025_jacobian(h_6, alpha_16, ndf_10);
     return metal::clamp(p_1.microfacet_roughness * metal::sqrt(_e5), 0.000001, KEMPPINEN2025_SIGMA_A_MAX);
 }
 
@@ -1042,7 +1048,7 @@ metal::float2 kemppinen2025_reference(
     GlintSurface s_3
 ) {
     metal::float3 t_1 = {};
-    metal::float3 n_1 = s_3.n;
+    metal::float3 n_2 = s_3.n;
     float c_6 = 1.0 + s_3.n.y;
     if (c_6 < 0.0001) {
         t_1 = metal::float3(1.0, 0.0, 0.0);
@@ -1488,16 +1494,16 @@ metal::float3 kemppinen2025_eval(
     Kemppinen2025Pixel px_4,
     Material m_4,
     metal::float3 wi_3,
-    metal::float3 wo_6
+    metal::float3 wo_5
 ) {
     bool local_10 = {};
     if (m_4.glints == 0u) {
         metal::float3 _e10 = material_f0_(m_4);
-        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_6, m_4.alpha, m_4.ndf, _e10);
+        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_5, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_10 = wo_6.z <= 0.0;
+        local_10 = wo_5.z <= 0.0;
     } else {
         local_10 = true;
     }
@@ -1505,13 +1511,13 @@ metal::float3 kemppinen2025_eval(
     if (_e22) {
         return metal::float3(0.0);
     }
-    metal::float3 h_11 = metal::normalize(wi_3 + wo_6);
+    metal::float3 h_11 = metal::normalize(wi_3 + wo_5);
     Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_5, px_4, m_4, h_11);
     metal::float3 d_3 = _e27.d;
-    float _e31 = smith_g2_(wi_3, wo_6, m_4.alpha, m_4.ndf);
+    float _e31 = smith_g2_(wi_3, wo_5, m_4.alpha, m_4.ndf);
     metal::float3 _e32 = material_f0_(m_4);
     metal::float3 _e34 = fresnel_schlick(_e32, metal::dot(wi_3, h_11));
-    return metal::max((_e34 * d_3) * (_e31 / (4.0 * metal::max(wo_6.z, COS_EPS))), metal::float3(0.0));
+    return metal::max((_e34 * d_3) * (_e31 / (4.0 * metal::max(wo_5.z, COS_EPS))), metal::float3(0.0));
 }
 
 float kemppinen2025_corner_len(
@@ -1837,7 +1843,7 @@ Kemppinen2025Sample kemppinen2025_sample(
     Kemppinen2025Params p_9,
     Kemppinen2025Pixel px_8,
     Material m_8,
-    metal::float3 wo_7,
+    metal::float3 wo_6,
     metal::float4 u_2,
     metal::float2 u2_
 ) {
@@ -1908,9 +1914,9 @@ Kemppinen2025Sample kemppinen2025_sample(
     float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     metal::float3 _e142 = out_1.h;
-    float c_11 = metal::dot(wo_7, _e142);
+    float c_11 = metal::dot(wo_6, _e142);
     metal::float3 _e148 = out_1.h;
-    out_1.wi = ((2.0 * c_11) * _e148) - wo_7;
+    out_1.wi = ((2.0 * c_11) * _e148) - wo_6;
     if (c_11 > 0.0) {
         float _e157 = out_1.wi[2];
         local_15 = _e157 > 0.0;

@@ -423,7 +423,24 @@ fn area_poly_cos_integral(al: AreaLight, t: mat3x3f) -> f32 {
 fn area_form_factor(light: AreaLight) -> f32 {
     let al = area_facing(light);
     if !area_faces_point(al) { return 0.0; }
+    // A tiny light: Ω cos θ of its centre (the edge sum cancels to noise in f32 there).
+    let om = area_small_solid_angle(al);
+    if om < AREA_SMALL_OMEGA { return om * max(area_center_dir(al).z, 0.0); }
     return area_poly_cos_integral(al, mat3x3f(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), vec3f(0.0, 0.0, 1.0)));
+}
+
+// Below this solid angle (sr; angular radius ~0.0056 rad) the helpers use the small-light forms
+// (area × cos θ_light / d²), whose relative error there is below 1e-4, where the polygon sums
+// lose their digits to cancellation in f32.
+const AREA_SMALL_OMEGA: f32 = 1e-4;
+
+// The small-light solid angle of the emitter (after area_facing): its area (rect 4 |ex × ey|,
+// disk π |ex × ey|) × |cos θ_light| / d².
+fn area_small_solid_angle(al: AreaLight) -> f32 {
+    let n = cross(al.ex, al.ey);
+    let d2 = max(dot(al.center, al.center), 1e-30);
+    let area = select(PI, 4.0, al.shape == AREA_RECT) * length(n);
+    return area * abs(dot(n, al.center)) / (max(length(n), 1e-30) * sqrt(d2) * d2);
 }
 
 // Solid angle (sr) of the triangle (0, a, b, c) seen from the origin: Van Oosterom & Strackee 1983.
@@ -442,6 +459,8 @@ fn area_tri_solid_angle(a: vec3f, b: vec3f, c: vec3f) -> f32 {
 fn area_solid_angle(light: AreaLight) -> f32 {
     let al = area_facing(light);
     if !area_faces_point(al) { return 0.0; }
+    let om = area_small_solid_angle(al);
+    if om < AREA_SMALL_OMEGA { return om; }
     let n = area_vertex_count(al);
     let v0 = area_vertex(al, 0u);
     var s = 0.0;
@@ -514,14 +533,8 @@ fn area_representative_dir(al: AreaLight, wo: vec3f, alpha: vec2f) -> vec3f {
 
 // ---- The smooth lobe under an area light ----
 
-// ∫ over the emitter of the Cook–Torrance specular × cos θ (microfacet_specular_cos with this
-// alpha, NDF and F0), dimensionless per channel: the smooth lobe of every method under the light.
-// Interim (until the LTC tables are wired): the lobe at the representative direction × the
-// emitter's solid angle — exact in the small-light limit, too bright for lights wider than the lobe.
-fn area_smooth_specular(light: AreaLight, wo: vec3f, alpha: vec2f, ndf: u32, f0: vec3f) -> vec3f {
-    let wr = area_representative_dir(light, wo, alpha);
-    return microfacet_specular_cos(wr, wo, alpha, ndf, f0) * area_solid_angle(light);
-}
+// The smooth lobe integrated over the emitter, `area_smooth_specular(light, wo, alpha, ndf, f0)`,
+// is in ltc.wgsl (composed with a method: it reads the LTC table).
 
 // The weight the adapter's representative-point fallback multiplies `method_eval(wr, wo)` by:
 // the smooth lobe's integral over the emitter (`integral`) over the lobe's value at wr (`lobe`),

@@ -110,6 +110,7 @@ constant uint AREA_DISK = 1u;
 constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
+constant float AREA_SMALL_OMEGA = 0.0001;
 constant float SHOPF_MAX_CELLS = 4194304.0;
 
 metal::float3 material_f0_(
@@ -535,6 +536,22 @@ float area_poly_cos_integral(
     return 0.5 * metal::abs(_e74);
 }
 
+float area_small_solid_angle(
+    AreaLight al_5
+) {
+    metal::float3 n = metal::cross(al_5.ex, al_5.ey);
+    float d2_1 = metal::max(metal::dot(al_5.center, al_5.center), 0.000000000000000000000000000001);
+    float area = ((al_5.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n);
+    return (area * metal::abs(metal::dot(n, al_5.center))) / ((metal::max(metal::length(n), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
+}
+
+metal::float3 area_center_dir(
+    AreaLight al_6
+) {
+    float lc = metal::length(al_6.center);
+    return (lc > 0.000000000000000000000000000001) ? (al_6.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
+}
+
 float area_form_factor(
     AreaLight light
 ) {
@@ -543,8 +560,13 @@ float area_form_factor(
     if (!(_e2)) {
         return 0.0;
     }
-    float _e18 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
-    return _e18;
+    float _e5 = area_small_solid_angle(_e1);
+    if (_e5 < AREA_SMALL_OMEGA) {
+        metal::float3 _e8 = area_center_dir(_e1);
+        return _e5 * metal::max(_e8.z, 0.0);
+    }
+    float _e26 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
+    return _e26;
 }
 
 float area_tri_solid_angle(
@@ -554,9 +576,9 @@ float area_tri_solid_angle(
 ) {
     float la = metal::length(a_2);
     float lb = metal::length(b_1);
-    float lc = metal::length(c);
+    float lc_1 = metal::length(c);
     float num = metal::dot(a_2, metal::cross(b_1, c));
-    float den = ((((la * lb) * lc) + (metal::dot(a_2, b_1) * lc)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    float den = ((((la * lb) * lc_1) + (metal::dot(a_2, b_1) * lc_1)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
     return metal::abs(2.0 * metal::atan2(num, den));
 }
 
@@ -570,46 +592,43 @@ float area_solid_angle(
     if (!(_e2)) {
         return 0.0;
     }
-    uint _e5 = area_vertex_count(_e1);
-    metal::float3 _e7 = area_vertex(_e1, 0u);
+    float _e5 = area_small_solid_angle(_e1);
+    if (_e5 < AREA_SMALL_OMEGA) {
+        return _e5;
+    }
+    uint _e8 = area_vertex_count(_e1);
+    metal::float3 _e10 = area_vertex(_e1, 0u);
     uint2 loop_bound_1 = uint2(4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e26 = i_2;
-            i_2 = _e26 + 1u;
+            uint _e29 = i_2;
+            i_2 = _e29 + 1u;
         }
         loop_init_1 = false;
-        uint _e12 = i_2;
-        if ((_e12 + 1u) < _e5) {
+        uint _e15 = i_2;
+        if ((_e15 + 1u) < _e8) {
         } else {
             break;
         }
         {
-            float _e16 = s;
-            uint _e17 = i_2;
-            metal::float3 _e18 = area_vertex(_e1, _e17);
-            uint _e19 = i_2;
-            metal::float3 _e22 = area_vertex(_e1, _e19 + 1u);
-            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
-            s = _e16 + _e23;
+            float _e19 = s;
+            uint _e20 = i_2;
+            metal::float3 _e21 = area_vertex(_e1, _e20);
+            uint _e22 = i_2;
+            metal::float3 _e25 = area_vertex(_e1, _e22 + 1u);
+            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
+            s = _e19 + _e26;
         }
     }
-    float _e28 = s;
-    return _e28;
-}
-
-metal::float3 area_center_dir(
-    AreaLight al_5
-) {
-    float lc_1 = metal::length(al_5.center);
-    return (lc_1 > 0.000000000000000000000000000001) ? (al_5.center / metal::float3(lc_1)) : metal::float3(0.0, 0.0, 1.0);
+    float _e31 = s;
+    return _e31;
 }
 
 metal::float3 area_karis_dir(
-    AreaLight al_6,
+    AreaLight al_7,
     metal::float3 wo_3
 ) {
     metal::float3 p = {};
@@ -618,28 +637,28 @@ metal::float3 area_karis_dir(
     float v_3 = {};
     metal::float3 w_5 = {};
     metal::float3 r_2 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_6.center;
-    if (al_6.shape == AREA_SPHERE) {
-        float along = metal::dot(al_6.center, r_2);
-        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_6.center;
-        p = al_6.center + (to_ray * metal::clamp(al_6.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    p = al_7.center;
+    if (al_7.shape == AREA_SPHERE) {
+        float along = metal::dot(al_7.center, r_2);
+        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_7.center;
+        p = al_7.center + (to_ray * metal::clamp(al_7.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
     } else {
-        metal::float3 nrm = metal::cross(al_6.ex, al_6.ey);
+        metal::float3 nrm = metal::cross(al_7.ex, al_7.ey);
         float den_1 = metal::dot(r_2, nrm);
-        q = al_6.center;
+        q = al_7.center;
         if (metal::abs(den_1) > 0.000000000000000000000000000001) {
-            float t_4 = metal::dot(al_6.center, nrm) / den_1;
+            float t_4 = metal::dot(al_7.center, nrm) / den_1;
             if (t_4 > 0.0) {
                 q = r_2 * t_4;
             }
         }
-        float ex2_ = metal::max(metal::dot(al_6.ex, al_6.ex), 0.000000000000000000000000000001);
-        float ey2_ = metal::max(metal::dot(al_6.ey, al_6.ey), 0.000000000000000000000000000001);
+        float ex2_ = metal::max(metal::dot(al_7.ex, al_7.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_7.ey, al_7.ey), 0.000000000000000000000000000001);
         metal::float3 _e56 = q;
-        u = metal::dot(_e56 - al_6.center, al_6.ex) / ex2_;
+        u = metal::dot(_e56 - al_7.center, al_7.ex) / ex2_;
         metal::float3 _e63 = q;
-        v_3 = metal::dot(_e63 - al_6.center, al_6.ey) / ey2_;
-        if (al_6.shape == AREA_RECT) {
+        v_3 = metal::dot(_e63 - al_7.center, al_7.ey) / ey2_;
+        if (al_7.shape == AREA_RECT) {
             float _e73 = u;
             u = metal::clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -657,7 +676,7 @@ metal::float3 area_karis_dir(
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = (al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey);
+        p = (al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey);
     }
     metal::float3 _e100 = p;
     float l_1 = metal::length(_e100);
@@ -665,7 +684,7 @@ metal::float3 area_karis_dir(
     w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
     float _e114 = w_5.z;
     if (_e114 <= 0.0) {
-        metal::float3 _e117 = area_center_dir(al_6);
+        metal::float3 _e117 = area_center_dir(al_7);
         w_5 = _e117;
     }
     metal::float3 _e118 = w_5;
@@ -673,45 +692,32 @@ metal::float3 area_karis_dir(
 }
 
 metal::float3 area_representative_dir(
-    AreaLight al_7,
+    AreaLight al_8,
     metal::float3 wo_4,
     metal::float2 alpha_10
 ) {
-    metal::float3 _e3 = area_center_dir(al_7);
-    float _e4 = area_solid_angle(al_7);
+    metal::float3 _e3 = area_center_dir(al_8);
+    float _e4 = area_solid_angle(al_8);
     float rho = metal::sqrt(_e4 * INV_PI);
     float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
     float s_4 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
     if (s_4 <= 0.0) {
         return _e3;
     }
-    metal::float3 _e28 = area_karis_dir(al_7, wo_4);
+    metal::float3 _e28 = area_karis_dir(al_8, wo_4);
     metal::float3 w_7 = _e3 + (s_4 * (_e28 - _e3));
     float l_2 = metal::length(w_7);
     return (l_2 > 0.00000000000000000001) ? (w_7 / metal::float3(l_2)) : _e3;
 }
 
-metal::float3 area_smooth_specular(
-    AreaLight light_2,
-    metal::float3 wo_5,
-    metal::float2 alpha_11,
-    uint ndf_5,
-    metal::float3 f0_2
-) {
-    metal::float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
-    metal::float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
-    float _e7 = area_solid_angle(light_2);
-    return _e6 * _e7;
-}
-
 float area_point_weight(
-    AreaLight light_3,
+    AreaLight light_2,
     metal::float3 integral,
     metal::float3 lobe
 ) {
     float sl_1 = (lobe.x + lobe.y) + lobe.z;
     if (!((sl_1 > 0.00000000000000000001))) {
-        float _e11 = area_solid_angle(light_3);
+        float _e11 = area_solid_angle(light_2);
         return _e11;
     }
     return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
@@ -856,12 +862,12 @@ metal::float3 shopf_eval(
     ShopfPixel px_1,
     Material m_3,
     metal::float3 wi_3,
-    metal::float3 wo_6
+    metal::float3 wo_5
 ) {
     bool local_7 = {};
-    metal::float3 _e8 = microfacet_specular_cos(wi_3, wo_6, m_3.alpha, m_3.ndf, px_1.f0_);
+    metal::float3 _e8 = microfacet_specular_cos(wi_3, wo_5, m_3.alpha, m_3.ndf, px_1.f0_);
     if (!((wi_3.z <= 0.0))) {
-        local_7 = wo_6.z <= 0.0;
+        local_7 = wo_5.z <= 0.0;
     } else {
         local_7 = true;
     }
@@ -869,7 +875,7 @@ metal::float3 shopf_eval(
     if (_e19) {
         return _e8;
     }
-    float spec_base = metal::max(metal::dot(metal::float3(-(wo_6.x), -(wo_6.y), wo_6.z), wi_3), 0.0);
+    float spec_base = metal::max(metal::dot(metal::float3(-(wo_5.x), -(wo_5.y), wo_5.z), wi_3), 0.0);
     float sparkle = px_1.glitter * metal::pow(spec_base, p_2.lobe_exponent);
     return _e8 + metal::float3(p_2.glitter_strength * sparkle);
 }

@@ -108,6 +108,7 @@ const uint AREA_DISK = 1u;
 const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
+const float AREA_SMALL_OMEGA = 0.0001;
 const float WANG2016_CELLS = 60.0;
 const float WANG2016_BAND_BASE = 1.3;
 const float WANG2016_INV_LN_BAND = 3.8113642;
@@ -473,22 +474,39 @@ float area_poly_cos_integral(AreaLight al_4, mat3x3 t) {
     return (0.5 * abs(_e74));
 }
 
+float area_small_solid_angle(AreaLight al_5) {
+    vec3 n = cross(al_5.ex, al_5.ey);
+    float d2_1 = max(dot(al_5.center, al_5.center), 1e-30);
+    float area = (((al_5.shape == AREA_RECT) ? 4.0 : PI) * length(n));
+    return ((area * abs(dot(n, al_5.center))) / ((max(length(n), 1e-30) * sqrt(d2_1)) * d2_1));
+}
+
+vec3 area_center_dir(AreaLight al_6) {
+    float lc = length(al_6.center);
+    return ((lc > 1e-30) ? (al_6.center / vec3(lc)) : vec3(0.0, 0.0, 1.0));
+}
+
 float area_form_factor(AreaLight light) {
     AreaLight _e1 = area_facing(light);
     bool _e2 = area_faces_point(_e1);
     if (!(_e2)) {
         return 0.0;
     }
-    float _e18 = area_poly_cos_integral(_e1, mat3x3(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0)));
-    return _e18;
+    float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        vec3 _e8 = area_center_dir(_e1);
+        return (_e5 * max(_e8.z, 0.0));
+    }
+    float _e26 = area_poly_cos_integral(_e1, mat3x3(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), vec3(0.0, 0.0, 1.0)));
+    return _e26;
 }
 
 float area_tri_solid_angle(vec3 a_2, vec3 b_1, vec3 c) {
     float la = length(a_2);
     float lb = length(b_1);
-    float lc = length(c);
+    float lc_1 = length(c);
     float num = dot(a_2, cross(b_1, c));
-    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    float den = (((((la * lb) * lc_1) + (dot(a_2, b_1) * lc_1)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
     return abs((2.0 * atan(num, den)));
 }
 
@@ -500,68 +518,67 @@ float area_solid_angle(AreaLight light_1) {
     if (!(_e2)) {
         return 0.0;
     }
-    uint _e5 = area_vertex_count(_e1);
-    vec3 _e7 = area_vertex(_e1, 0u);
+    float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        return _e5;
+    }
+    uint _e8 = area_vertex_count(_e1);
+    vec3 _e10 = area_vertex(_e1, 0u);
     bool loop_init_1 = true;
     while(true) {
         if (!loop_init_1) {
-            uint _e26 = i_2;
-            i_2 = (_e26 + 1u);
+            uint _e29 = i_2;
+            i_2 = (_e29 + 1u);
         }
         loop_init_1 = false;
-        uint _e12 = i_2;
-        if (((_e12 + 1u) < _e5)) {
+        uint _e15 = i_2;
+        if (((_e15 + 1u) < _e8)) {
         } else {
             break;
         }
         {
-            float _e16 = s;
-            uint _e17 = i_2;
-            vec3 _e18 = area_vertex(_e1, _e17);
-            uint _e19 = i_2;
-            vec3 _e22 = area_vertex(_e1, (_e19 + 1u));
-            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
-            s = (_e16 + _e23);
+            float _e19 = s;
+            uint _e20 = i_2;
+            vec3 _e21 = area_vertex(_e1, _e20);
+            uint _e22 = i_2;
+            vec3 _e25 = area_vertex(_e1, (_e22 + 1u));
+            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
+            s = (_e19 + _e26);
         }
     }
-    float _e28 = s;
-    return _e28;
+    float _e31 = s;
+    return _e31;
 }
 
-vec3 area_center_dir(AreaLight al_5) {
-    float lc_1 = length(al_5.center);
-    return ((lc_1 > 1e-30) ? (al_5.center / vec3(lc_1)) : vec3(0.0, 0.0, 1.0));
-}
-
-vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
+vec3 area_karis_dir(AreaLight al_7, vec3 wo_3) {
     vec3 p = vec3(0.0);
     vec3 q = vec3(0.0);
     float u = 0.0;
     float v_3 = 0.0;
     vec3 w_5 = vec3(0.0);
     vec3 r_2 = vec3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_6.center;
-    if ((al_6.shape == AREA_SPHERE)) {
-        float along = dot(al_6.center, r_2);
-        vec3 to_ray = ((r_2 * max(along, 0.0)) - al_6.center);
-        p = (al_6.center + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    p = al_7.center;
+    if ((al_7.shape == AREA_SPHERE)) {
+        float along = dot(al_7.center, r_2);
+        vec3 to_ray = ((r_2 * max(along, 0.0)) - al_7.center);
+        p = (al_7.center + (to_ray * clamp((al_7.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
     } else {
-        vec3 nrm = cross(al_6.ex, al_6.ey);
+        vec3 nrm = cross(al_7.ex, al_7.ey);
         float den_1 = dot(r_2, nrm);
-        q = al_6.center;
+        q = al_7.center;
         if ((abs(den_1) > 1e-30)) {
-            float t_4 = (dot(al_6.center, nrm) / den_1);
+            float t_4 = (dot(al_7.center, nrm) / den_1);
             if ((t_4 > 0.0)) {
                 q = (r_2 * t_4);
             }
         }
-        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
-        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        float ex2_ = max(dot(al_7.ex, al_7.ex), 1e-30);
+        float ey2_ = max(dot(al_7.ey, al_7.ey), 1e-30);
         vec3 _e56 = q;
-        u = (dot((_e56 - al_6.center), al_6.ex) / ex2_);
+        u = (dot((_e56 - al_7.center), al_7.ex) / ex2_);
         vec3 _e63 = q;
-        v_3 = (dot((_e63 - al_6.center), al_6.ey) / ey2_);
-        if ((al_6.shape == AREA_RECT)) {
+        v_3 = (dot((_e63 - al_7.center), al_7.ey) / ey2_);
+        if ((al_7.shape == AREA_RECT)) {
             float _e73 = u;
             u = clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -579,7 +596,7 @@ vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = ((al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+        p = ((al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey));
     }
     vec3 _e100 = p;
     float l_1 = length(_e100);
@@ -587,39 +604,32 @@ vec3 area_karis_dir(AreaLight al_6, vec3 wo_3) {
     w_5 = ((l_1 > 1e-30) ? (_e106 / vec3(l_1)) : vec3(0.0, 0.0, 1.0));
     float _e114 = w_5.z;
     if ((_e114 <= 0.0)) {
-        vec3 _e117 = area_center_dir(al_6);
+        vec3 _e117 = area_center_dir(al_7);
         w_5 = _e117;
     }
     vec3 _e118 = w_5;
     return _e118;
 }
 
-vec3 area_representative_dir(AreaLight al_7, vec3 wo_4, vec2 alpha_10) {
-    vec3 _e3 = area_center_dir(al_7);
-    float _e4 = area_solid_angle(al_7);
+vec3 area_representative_dir(AreaLight al_8, vec3 wo_4, vec2 alpha_10) {
+    vec3 _e3 = area_center_dir(al_8);
+    float _e4 = area_solid_angle(al_8);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
     float s_5 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_5 <= 0.0)) {
         return _e3;
     }
-    vec3 _e28 = area_karis_dir(al_7, wo_4);
+    vec3 _e28 = area_karis_dir(al_8, wo_4);
     vec3 w_7 = (_e3 + (s_5 * (_e28 - _e3)));
     float l_2 = length(w_7);
     return ((l_2 > 1e-20) ? (w_7 / vec3(l_2)) : _e3);
 }
 
-vec3 area_smooth_specular(AreaLight light_2, vec3 wo_5, vec2 alpha_11, uint ndf_5, vec3 f0_2) {
-    vec3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
-    vec3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
-    float _e7 = area_solid_angle(light_2);
-    return (_e6 * _e7);
-}
-
-float area_point_weight(AreaLight light_3, vec3 integral, vec3 lobe) {
+float area_point_weight(AreaLight light_2, vec3 integral, vec3 lobe) {
     float sl_1 = ((lobe.x + lobe.y) + lobe.z);
     if (!((sl_1 > 1e-20))) {
-        float _e11 = area_solid_angle(light_3);
+        float _e11 = area_solid_angle(light_2);
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
@@ -725,9 +735,9 @@ float wang2016_r2_(float size, float density) {
     return min((((WANG2016_SIZE_SCALE * size) * density) * density), WANG2016_R2_MAX);
 }
 
-SparkleCell wang2016_cell(vec3 pos, vec3 wo_6, float k_1, float density_1, float view_amount, vec3 shift, float noise_density) {
+SparkleCell wang2016_cell(vec3 pos, vec3 wo_5, float k_1, float density_1, float view_amount, vec3 shift, float noise_density) {
     float n_cells = ((WANG2016_CELLS * density_1) * exp((-(k_1) / WANG2016_INV_LN_BAND)));
-    vec3 q_1 = ((((WANG2016_ROT * pos) * n_cells) + shift) + (view_amount * wo_6));
+    vec3 q_1 = ((((WANG2016_ROT * pos) * n_cells) + shift) + (view_amount * wo_5));
     vec3 cell = floor(q_1);
     return SparkleCell((noise_density * (cell + vec3(0.5))), (q_1 - cell));
 }
@@ -798,8 +808,8 @@ Wang2016Pixel wang2016_prepare(Wang2016Params p_1, GlintSurface s_2, Material m_
     return _e66;
 }
 
-vec3 wang2016_eval(Wang2016Params p_2, Wang2016Pixel px_1, Material m_3, vec3 wi_3, vec3 wo_7) {
-    vec3 _e8 = microfacet_specular_cos(wi_3, wo_7, m_3.alpha, m_3.ndf, px_1.f0_);
+vec3 wang2016_eval(Wang2016Params p_2, Wang2016Pixel px_1, Material m_3, vec3 wi_3, vec3 wo_6) {
+    vec3 _e8 = microfacet_specular_cos(wi_3, wo_6, m_3.alpha, m_3.ndf, px_1.f0_);
     return (_e8 * (1.0 + (p_2.glitter_strength * px_1.mask)));
 }
 

@@ -122,6 +122,7 @@ static const uint AREA_DISK = 1u;
 static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
+static const float AREA_SMALL_OMEGA = 0.0001;
 static const float ZIRR2016_MAX_ANISO = 4.0;
 static const uint ZIRR2016_MAX_HALF_TAPS = 2u;
 static const uint ZIRR2016_CELLS = 40u;
@@ -543,6 +544,20 @@ float area_poly_cos_integral(AreaLight al_4, float3x3 t)
     return (0.5 * abs(_e74));
 }
 
+float area_small_solid_angle(AreaLight al_5)
+{
+    float3 n_2 = cross(al_5.ex, al_5.ey);
+    float d2_1 = max(dot(al_5.center_, al_5.center_), 1e-30);
+    float area = (((al_5.shape == AREA_RECT) ? 4.0 : PI) * length(n_2));
+    return ((area * abs(dot(n_2, al_5.center_))) / ((max(length(n_2), 1e-30) * sqrt(d2_1)) * d2_1));
+}
+
+float3 area_center_dir(AreaLight al_6)
+{
+    float lc = length(al_6.center_);
+    return ((lc > 1e-30) ? (al_6.center_ / (lc).xxx) : float3(0.0, 0.0, 1.0));
+}
+
 float area_form_factor(AreaLight light)
 {
     const AreaLight _e1 = area_facing(light);
@@ -550,17 +565,22 @@ float area_form_factor(AreaLight light)
     if (!(_e2)) {
         return 0.0;
     }
-    const float _e18 = area_poly_cos_integral(_e1, float3x3(float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0)));
-    return _e18;
+    const float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        const float3 _e8 = area_center_dir(_e1);
+        return (_e5 * max(_e8.z, 0.0));
+    }
+    const float _e26 = area_poly_cos_integral(_e1, float3x3(float3(1.0, 0.0, 0.0), float3(0.0, 1.0, 0.0), float3(0.0, 0.0, 1.0)));
+    return _e26;
 }
 
 float area_tri_solid_angle(float3 a_2, float3 b_1, float3 c)
 {
     float la = length(a_2);
     float lb = length(b_1);
-    float lc = length(c);
+    float lc_1 = length(c);
     float num = dot(a_2, cross(b_1, c));
-    float den = (((((la * lb) * lc) + (dot(a_2, b_1) * lc)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    float den = (((((la * lb) * lc_1) + (dot(a_2, b_1) * lc_1)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
     return abs((2.0 * atan2(num, den)));
 }
 
@@ -574,44 +594,42 @@ float area_solid_angle(AreaLight light_1)
     if (!(_e2)) {
         return 0.0;
     }
-    const uint _e5 = area_vertex_count(_e1);
-    const float3 _e7 = area_vertex(_e1, 0u);
+    const float _e5 = area_small_solid_angle(_e1);
+    if ((_e5 < AREA_SMALL_OMEGA)) {
+        return _e5;
+    }
+    const uint _e8 = area_vertex_count(_e1);
+    const float3 _e10 = area_vertex(_e1, 0u);
     uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e26 = i_2;
-            i_2 = (_e26 + 1u);
+            uint _e29 = i_2;
+            i_2 = (_e29 + 1u);
         }
         loop_init_1 = false;
-        uint _e12 = i_2;
-        if (((_e12 + 1u) < _e5)) {
+        uint _e15 = i_2;
+        if (((_e15 + 1u) < _e8)) {
         } else {
             break;
         }
         {
-            float _e16 = s;
-            uint _e17 = i_2;
-            const float3 _e18 = area_vertex(_e1, _e17);
-            uint _e19 = i_2;
-            const float3 _e22 = area_vertex(_e1, (_e19 + 1u));
-            const float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
-            s = (_e16 + _e23);
+            float _e19 = s;
+            uint _e20 = i_2;
+            const float3 _e21 = area_vertex(_e1, _e20);
+            uint _e22 = i_2;
+            const float3 _e25 = area_vertex(_e1, (_e22 + 1u));
+            const float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
+            s = (_e19 + _e26);
         }
     }
-    float _e28 = s;
-    return _e28;
+    float _e31 = s;
+    return _e31;
 }
 
-float3 area_center_dir(AreaLight al_5)
-{
-    float lc_1 = length(al_5.center_);
-    return ((lc_1 > 1e-30) ? (al_5.center_ / (lc_1).xxx) : float3(0.0, 0.0, 1.0));
-}
-
-float3 area_karis_dir(AreaLight al_6, float3 wo_3)
+float3 area_karis_dir(AreaLight al_7, float3 wo_3)
 {
     float3 p = (float3)0;
     float3 q = (float3)0;
@@ -620,28 +638,28 @@ float3 area_karis_dir(AreaLight al_6, float3 wo_3)
     float3 w_5 = (float3)0;
 
     float3 r_2 = float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_6.center_;
-    if ((al_6.shape == AREA_SPHERE)) {
-        float along = dot(al_6.center_, r_2);
-        float3 to_ray = ((r_2 * max(along, 0.0)) - al_6.center_);
-        p = (al_6.center_ + (to_ray * clamp((al_6.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    p = al_7.center_;
+    if ((al_7.shape == AREA_SPHERE)) {
+        float along = dot(al_7.center_, r_2);
+        float3 to_ray = ((r_2 * max(along, 0.0)) - al_7.center_);
+        p = (al_7.center_ + (to_ray * clamp((al_7.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
     } else {
-        float3 nrm = cross(al_6.ex, al_6.ey);
+        float3 nrm = cross(al_7.ex, al_7.ey);
         float den_1 = dot(r_2, nrm);
-        q = al_6.center_;
+        q = al_7.center_;
         if ((abs(den_1) > 1e-30)) {
-            float t_3 = (dot(al_6.center_, nrm) / den_1);
+            float t_3 = (dot(al_7.center_, nrm) / den_1);
             if ((t_3 > 0.0)) {
                 q = (r_2 * t_3);
             }
         }
-        float ex2_ = max(dot(al_6.ex, al_6.ex), 1e-30);
-        float ey2_ = max(dot(al_6.ey, al_6.ey), 1e-30);
+        float ex2_ = max(dot(al_7.ex, al_7.ex), 1e-30);
+        float ey2_ = max(dot(al_7.ey, al_7.ey), 1e-30);
         float3 _e56 = q;
-        u = (dot((_e56 - al_6.center_), al_6.ex) / ex2_);
+        u = (dot((_e56 - al_7.center_), al_7.ex) / ex2_);
         float3 _e63 = q;
-        v_3 = (dot((_e63 - al_6.center_), al_6.ey) / ey2_);
-        if ((al_6.shape == AREA_RECT)) {
+        v_3 = (dot((_e63 - al_7.center_), al_7.ey) / ey2_);
+        if ((al_7.shape == AREA_RECT)) {
             float _e73 = u;
             u = clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -659,7 +677,7 @@ float3 area_karis_dir(AreaLight al_6, float3 wo_3)
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = ((al_6.center_ + (_e92 * al_6.ex)) + (_e96 * al_6.ey));
+        p = ((al_7.center_ + (_e92 * al_7.ex)) + (_e96 * al_7.ey));
     }
     float3 _e100 = p;
     float l_1 = length(_e100);
@@ -667,42 +685,34 @@ float3 area_karis_dir(AreaLight al_6, float3 wo_3)
     w_5 = ((l_1 > 1e-30) ? (_e106 / (l_1).xxx) : float3(0.0, 0.0, 1.0));
     float _e114 = w_5.z;
     if ((_e114 <= 0.0)) {
-        const float3 _e117 = area_center_dir(al_6);
+        const float3 _e117 = area_center_dir(al_7);
         w_5 = _e117;
     }
     float3 _e118 = w_5;
     return _e118;
 }
 
-float3 area_representative_dir(AreaLight al_7, float3 wo_4, float2 alpha_10)
+float3 area_representative_dir(AreaLight al_8, float3 wo_4, float2 alpha_10)
 {
-    const float3 _e3 = area_center_dir(al_7);
-    const float _e4 = area_solid_angle(al_7);
+    const float3 _e3 = area_center_dir(al_8);
+    const float _e4 = area_solid_angle(al_8);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
     float s_4 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_4 <= 0.0)) {
         return _e3;
     }
-    const float3 _e28 = area_karis_dir(al_7, wo_4);
+    const float3 _e28 = area_karis_dir(al_8, wo_4);
     float3 w_8 = (_e3 + (s_4 * (_e28 - _e3)));
     float l_2 = length(w_8);
     return ((l_2 > 1e-20) ? (w_8 / (l_2).xxx) : _e3);
 }
 
-float3 area_smooth_specular(AreaLight light_2, float3 wo_5, float2 alpha_11, uint ndf_5, float3 f0_2)
-{
-    const float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
-    const float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
-    const float _e7 = area_solid_angle(light_2);
-    return (_e6 * _e7);
-}
-
-float area_point_weight(AreaLight light_3, float3 integral, float3 lobe)
+float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
 {
     float sl_1 = ((lobe.x + lobe.y) + lobe.z);
     if (!((sl_1 > 1e-20))) {
-        const float _e11 = area_solid_angle(light_3);
+        const float _e11 = area_solid_angle(light_2);
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
@@ -914,18 +924,18 @@ int naga_f2i32(float value) {
 Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_4, GlintSurface s_1, Material m_2)
 {
     Zirr2016Pixel px = (Zirr2016Pixel)0;
-    float2 alpha_12 = (float2)0;
+    float2 alpha_11 = (float2)0;
     float tsum = 0.0;
     uint k_1 = 0u;
     uint lv = 0u;
     uint k_2 = (uint)0;
     uint c_1 = (uint)0;
 
-    alpha_12 = float2(p_4.roughness_x, p_4.roughness_y);
+    alpha_11 = float2(p_4.roughness_x, p_4.roughness_y);
     if ((p_4.material_roughness != 0u)) {
-        alpha_12 = m_2.alpha;
+        alpha_11 = m_2.alpha;
     }
-    float2 _e13 = alpha_12;
+    float2 _e13 = alpha_11;
     px.alpha = clamp(_e13, (0.01).xx, (1.0).xx);
     if ((m_2.glints == 0u)) {
         Zirr2016Pixel _e22 = px;
@@ -1082,7 +1092,7 @@ uint2 naga_f2u32(float2 value) {
     return uint2(clamp(value, 0.0, 4294967000.0));
 }
 
-float3 zirr2016_eval(Zirr2016Params p_5, Zirr2016Pixel px_1, Material m_3, float3 wi_3, float3 wo_6)
+float3 zirr2016_eval(Zirr2016Params p_5, Zirr2016Pixel px_1, Material m_3, float3 wi_3, float3 wo_5)
 {
     bool local_7 = (bool)0;
     float hit = (float)0;
@@ -1092,14 +1102,14 @@ float3 zirr2016_eval(Zirr2016Params p_5, Zirr2016Pixel px_1, Material m_3, float
     uint c_2 = 0u;
     float mls = (float)0;
 
-    float2 alpha_13 = px_1.alpha;
+    float2 alpha_12 = px_1.alpha;
     if ((m_3.glints == 0u)) {
         const float3 _e10 = material_f0_(m_3);
-        const float3 _e11 = microfacet_specular_cos(wi_3, wo_6, alpha_13, NDF_BECKMANN, _e10);
+        const float3 _e11 = microfacet_specular_cos(wi_3, wo_5, alpha_12, NDF_BECKMANN, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_7 = (wo_6.z <= 0.0);
+        local_7 = (wo_5.z <= 0.0);
     } else {
         local_7 = true;
     }
@@ -1107,16 +1117,16 @@ float3 zirr2016_eval(Zirr2016Params p_5, Zirr2016Pixel px_1, Material m_3, float
     if (_e22) {
         return (0.0).xxx;
     }
-    float3 h_5 = normalize((wi_3 + wo_6));
+    float3 h_5 = normalize((wi_3 + wo_5));
     if (!((h_5.z > COS_EPS))) {
         return (0.0).xxx;
     }
     float dl0_ = px_1.dl0_;
-    const float _e34 = ndf_beckmann(h_5, alpha_13);
+    const float _e34 = ndf_beckmann(h_5, alpha_12);
     hit = (_e34 / dl0_);
-    float area = ((p_5.search_cone * p_5.search_cone) / ((4.0 * max(dot(wi_3, h_5), COS_EPS)) * h_5.z));
+    float area_1 = ((p_5.search_cone * p_5.search_cone) / ((4.0 * max(dot(wi_3, h_5), COS_EPS)) * h_5.z));
     float _e48 = hit;
-    hit = min(lerp(_e48, 1.0, clamp(area, 0.0, 1.0)), 1.0);
+    hit = min(lerp(_e48, 1.0, clamp(area_1, 0.0, 1.0)), 1.0);
     float _e56 = hit;
     if (!((_e56 > 0.0))) {
         return (0.0).xxx;
@@ -1164,7 +1174,7 @@ float3 zirr2016_eval(Zirr2016Params p_5, Zirr2016Pixel px_1, Material m_3, float
             if (((_e146.x >> 8u) < (fine ? zero_below_q.x : zero_below_q.y))) {
                 continue;
             }
-            float n_2 = (fine ? px_1.count.x : px_1.count.y);
+            float n_3 = (fine ? px_1.count.x : px_1.count.y);
             const float _e160 = u32_to_unit(_e146.x);
             const float _e163 = u32_to_unit(_e146.y);
             const float _e167 = zirr2016_erfinv(lerp(-0.999, 0.999, _e163));
@@ -1176,7 +1186,7 @@ float3 zirr2016_eval(Zirr2016Params p_5, Zirr2016Pixel px_1, Material m_3, float
                 mls = (frac(_e175) / (1.0 - _e177));
             }
             float _e181 = mls;
-            float ns = (n_2 * max(_e181, 1e-12));
+            float ns = (n_3 * max(_e181, 1e-12));
             float _e185 = hit;
             const float _e186 = zirr2016_binomial(_e160, ns, _e185);
             if ((_e186 == 0.0)) {
@@ -1194,8 +1204,8 @@ float3 zirr2016_eval(Zirr2016Params p_5, Zirr2016Pixel px_1, Material m_3, float
     float d_3 = (dl0_ * _e202);
     const float3 _e204 = material_f0_(m_3);
     const float3 _e206 = fresnel_schlick(_e204, dot(wi_3, h_5));
-    const float _e208 = smith_g2_(wi_3, wo_6, alpha_13, NDF_BECKMANN);
-    float3 res = (_e206 * ((d_3 * _e208) / (4.0 * max(wo_6.z, COS_EPS))));
+    const float _e208 = smith_g2_(wi_3, wo_5, alpha_12, NDF_BECKMANN);
+    float3 res = (_e206 * ((d_3 * _e208) / (4.0 * max(wo_5.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
 }

@@ -124,6 +124,7 @@ constant uint AREA_DISK = 1u;
 constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
+constant float AREA_SMALL_OMEGA = 0.0001;
 constant float ZIRR2016_MAX_ANISO = 4.0;
 constant uint ZIRR2016_MAX_HALF_TAPS = 2u;
 constant uint ZIRR2016_CELLS = 40u;
@@ -561,6 +562,22 @@ float area_poly_cos_integral(
     return 0.5 * metal::abs(_e74);
 }
 
+float area_small_solid_angle(
+    AreaLight al_5
+) {
+    metal::float3 n_2 = metal::cross(al_5.ex, al_5.ey);
+    float d2_1 = metal::max(metal::dot(al_5.center, al_5.center), 0.000000000000000000000000000001);
+    float area = ((al_5.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n_2);
+    return (area * metal::abs(metal::dot(n_2, al_5.center))) / ((metal::max(metal::length(n_2), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
+}
+
+metal::float3 area_center_dir(
+    AreaLight al_6
+) {
+    float lc = metal::length(al_6.center);
+    return (lc > 0.000000000000000000000000000001) ? (al_6.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
+}
+
 float area_form_factor(
     AreaLight light
 ) {
@@ -569,8 +586,13 @@ float area_form_factor(
     if (!(_e2)) {
         return 0.0;
     }
-    float _e18 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
-    return _e18;
+    float _e5 = area_small_solid_angle(_e1);
+    if (_e5 < AREA_SMALL_OMEGA) {
+        metal::float3 _e8 = area_center_dir(_e1);
+        return _e5 * metal::max(_e8.z, 0.0);
+    }
+    float _e26 = area_poly_cos_integral(_e1, metal::float3x3(metal::float3(1.0, 0.0, 0.0), metal::float3(0.0, 1.0, 0.0), metal::float3(0.0, 0.0, 1.0)));
+    return _e26;
 }
 
 float area_tri_solid_angle(
@@ -580,9 +602,9 @@ float area_tri_solid_angle(
 ) {
     float la = metal::length(a_2);
     float lb = metal::length(b_1);
-    float lc = metal::length(c);
+    float lc_1 = metal::length(c);
     float num = metal::dot(a_2, metal::cross(b_1, c));
-    float den = ((((la * lb) * lc) + (metal::dot(a_2, b_1) * lc)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    float den = ((((la * lb) * lc_1) + (metal::dot(a_2, b_1) * lc_1)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
     return metal::abs(2.0 * metal::atan2(num, den));
 }
 
@@ -596,46 +618,43 @@ float area_solid_angle(
     if (!(_e2)) {
         return 0.0;
     }
-    uint _e5 = area_vertex_count(_e1);
-    metal::float3 _e7 = area_vertex(_e1, 0u);
+    float _e5 = area_small_solid_angle(_e1);
+    if (_e5 < AREA_SMALL_OMEGA) {
+        return _e5;
+    }
+    uint _e8 = area_vertex_count(_e1);
+    metal::float3 _e10 = area_vertex(_e1, 0u);
     uint2 loop_bound_1 = uint2(4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e26 = i_2;
-            i_2 = _e26 + 1u;
+            uint _e29 = i_2;
+            i_2 = _e29 + 1u;
         }
         loop_init_1 = false;
-        uint _e12 = i_2;
-        if ((_e12 + 1u) < _e5) {
+        uint _e15 = i_2;
+        if ((_e15 + 1u) < _e8) {
         } else {
             break;
         }
         {
-            float _e16 = s;
-            uint _e17 = i_2;
-            metal::float3 _e18 = area_vertex(_e1, _e17);
-            uint _e19 = i_2;
-            metal::float3 _e22 = area_vertex(_e1, _e19 + 1u);
-            float _e23 = area_tri_solid_angle(_e7, _e18, _e22);
-            s = _e16 + _e23;
+            float _e19 = s;
+            uint _e20 = i_2;
+            metal::float3 _e21 = area_vertex(_e1, _e20);
+            uint _e22 = i_2;
+            metal::float3 _e25 = area_vertex(_e1, _e22 + 1u);
+            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
+            s = _e19 + _e26;
         }
     }
-    float _e28 = s;
-    return _e28;
-}
-
-metal::float3 area_center_dir(
-    AreaLight al_5
-) {
-    float lc_1 = metal::length(al_5.center);
-    return (lc_1 > 0.000000000000000000000000000001) ? (al_5.center / metal::float3(lc_1)) : metal::float3(0.0, 0.0, 1.0);
+    float _e31 = s;
+    return _e31;
 }
 
 metal::float3 area_karis_dir(
-    AreaLight al_6,
+    AreaLight al_7,
     metal::float3 wo_3
 ) {
     metal::float3 p = {};
@@ -644,28 +663,28 @@ metal::float3 area_karis_dir(
     float v_3 = {};
     metal::float3 w_5 = {};
     metal::float3 r_2 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_6.center;
-    if (al_6.shape == AREA_SPHERE) {
-        float along = metal::dot(al_6.center, r_2);
-        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_6.center;
-        p = al_6.center + (to_ray * metal::clamp(al_6.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    p = al_7.center;
+    if (al_7.shape == AREA_SPHERE) {
+        float along = metal::dot(al_7.center, r_2);
+        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_7.center;
+        p = al_7.center + (to_ray * metal::clamp(al_7.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
     } else {
-        metal::float3 nrm = metal::cross(al_6.ex, al_6.ey);
+        metal::float3 nrm = metal::cross(al_7.ex, al_7.ey);
         float den_1 = metal::dot(r_2, nrm);
-        q = al_6.center;
+        q = al_7.center;
         if (metal::abs(den_1) > 0.000000000000000000000000000001) {
-            float t_3 = metal::dot(al_6.center, nrm) / den_1;
+            float t_3 = metal::dot(al_7.center, nrm) / den_1;
             if (t_3 > 0.0) {
                 q = r_2 * t_3;
             }
         }
-        float ex2_ = metal::max(metal::dot(al_6.ex, al_6.ex), 0.000000000000000000000000000001);
-        float ey2_ = metal::max(metal::dot(al_6.ey, al_6.ey), 0.000000000000000000000000000001);
+        float ex2_ = metal::max(metal::dot(al_7.ex, al_7.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_7.ey, al_7.ey), 0.000000000000000000000000000001);
         metal::float3 _e56 = q;
-        u = metal::dot(_e56 - al_6.center, al_6.ex) / ex2_;
+        u = metal::dot(_e56 - al_7.center, al_7.ex) / ex2_;
         metal::float3 _e63 = q;
-        v_3 = metal::dot(_e63 - al_6.center, al_6.ey) / ey2_;
-        if (al_6.shape == AREA_RECT) {
+        v_3 = metal::dot(_e63 - al_7.center, al_7.ey) / ey2_;
+        if (al_7.shape == AREA_RECT) {
             float _e73 = u;
             u = metal::clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -683,7 +702,7 @@ metal::float3 area_karis_dir(
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = (al_6.center + (_e92 * al_6.ex)) + (_e96 * al_6.ey);
+        p = (al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey);
     }
     metal::float3 _e100 = p;
     float l_1 = metal::length(_e100);
@@ -691,7 +710,7 @@ metal::float3 area_karis_dir(
     w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
     float _e114 = w_5.z;
     if (_e114 <= 0.0) {
-        metal::float3 _e117 = area_center_dir(al_6);
+        metal::float3 _e117 = area_center_dir(al_7);
         w_5 = _e117;
     }
     metal::float3 _e118 = w_5;
@@ -699,45 +718,32 @@ metal::float3 area_karis_dir(
 }
 
 metal::float3 area_representative_dir(
-    AreaLight al_7,
+    AreaLight al_8,
     metal::float3 wo_4,
     metal::float2 alpha_10
 ) {
-    metal::float3 _e3 = area_center_dir(al_7);
-    float _e4 = area_solid_angle(al_7);
+    metal::float3 _e3 = area_center_dir(al_8);
+    float _e4 = area_solid_angle(al_8);
     float rho = metal::sqrt(_e4 * INV_PI);
     float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
     float s_4 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
     if (s_4 <= 0.0) {
         return _e3;
     }
-    metal::float3 _e28 = area_karis_dir(al_7, wo_4);
+    metal::float3 _e28 = area_karis_dir(al_8, wo_4);
     metal::float3 w_8 = _e3 + (s_4 * (_e28 - _e3));
     float l_2 = metal::length(w_8);
     return (l_2 > 0.00000000000000000001) ? (w_8 / metal::float3(l_2)) : _e3;
 }
 
-metal::float3 area_smooth_specular(
-    AreaLight light_2,
-    metal::float3 wo_5,
-    metal::float2 alpha_11,
-    uint ndf_5,
-    metal::float3 f0_2
-) {
-    metal::float3 _e5 = area_representative_dir(light_2, wo_5, alpha_11);
-    metal::float3 _e6 = microfacet_specular_cos(_e5, wo_5, alpha_11, ndf_5, f0_2);
-    float _e7 = area_solid_angle(light_2);
-    return _e6 * _e7;
-}
-
 float area_point_weight(
-    AreaLight light_3,
+    AreaLight light_2,
     metal::float3 integral,
     metal::float3 lobe
 ) {
     float sl_1 = (lobe.x + lobe.y) + lobe.z;
     if (!((sl_1 > 0.00000000000000000001))) {
-        float _e11 = area_solid_angle(light_3);
+        float _e11 = area_solid_angle(light_2);
         return _e11;
     }
     return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
@@ -962,17 +968,17 @@ Zirr2016Pixel zirr2016_prepare(
     Material m_2
 ) {
     Zirr2016Pixel px = {};
-    metal::float2 alpha_12 = {};
+    metal::float2 alpha_11 = {};
     float tsum = 0.0;
     uint k_1 = 0u;
     uint lv = 0u;
     uint k_2 = {};
     uint c_1 = {};
-    alpha_12 = metal::float2(p_4.roughness_x, p_4.roughness_y);
+    alpha_11 = metal::float2(p_4.roughness_x, p_4.roughness_y);
     if (p_4.material_roughness != 0u) {
-        alpha_12 = m_2.alpha;
+        alpha_11 = m_2.alpha;
     }
-    metal::float2 _e13 = alpha_12;
+    metal::float2 _e13 = alpha_11;
     px.alpha = metal::clamp(_e13, metal::float2(0.01), metal::float2(1.0));
     if (m_2.glints == 0u) {
         Zirr2016Pixel _e22 = px;
@@ -1132,7 +1138,7 @@ metal::float3 zirr2016_eval(
     Zirr2016Pixel px_1,
     Material m_3,
     metal::float3 wi_3,
-    metal::float3 wo_6
+    metal::float3 wo_5
 ) {
     bool local_7 = {};
     float hit = {};
@@ -1141,14 +1147,14 @@ metal::float3 zirr2016_eval(
     float sum_1 = 0.0;
     uint c_2 = 0u;
     float mls = {};
-    metal::float2 alpha_13 = px_1.alpha;
+    metal::float2 alpha_12 = px_1.alpha;
     if (m_3.glints == 0u) {
         metal::float3 _e10 = material_f0_(m_3);
-        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_6, alpha_13, NDF_BECKMANN, _e10);
+        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_5, alpha_12, NDF_BECKMANN, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_7 = wo_6.z <= 0.0;
+        local_7 = wo_5.z <= 0.0;
     } else {
         local_7 = true;
     }
@@ -1156,16 +1162,16 @@ metal::float3 zirr2016_eval(
     if (_e22) {
         return metal::float3(0.0);
     }
-    metal::float3 h_5 = metal::normalize(wi_3 + wo_6);
+    metal::float3 h_5 = metal::normalize(wi_3 + wo_5);
     if (!((h_5.z > COS_EPS))) {
         return metal::float3(0.0);
     }
     float dl0_ = px_1.dl0_;
-    float _e34 = ndf_beckmann(h_5, alpha_13);
+    float _e34 = ndf_beckmann(h_5, alpha_12);
     hit = _e34 / dl0_;
-    float area = (p_5.search_cone * p_5.search_cone) / ((4.0 * metal::max(metal::dot(wi_3, h_5), COS_EPS)) * h_5.z);
+    float area_1 = (p_5.search_cone * p_5.search_cone) / ((4.0 * metal::max(metal::dot(wi_3, h_5), COS_EPS)) * h_5.z);
     float _e48 = hit;
-    hit = metal::min(metal::mix(_e48, 1.0, metal::clamp(area, 0.0, 1.0)), 1.0);
+    hit = metal::min(metal::mix(_e48, 1.0, metal::clamp(area_1, 0.0, 1.0)), 1.0);
     float _e56 = hit;
     if (!((_e56 > 0.0))) {
         return metal::float3(0.0);
@@ -1213,7 +1219,7 @@ metal::float3 zirr2016_eval(
             if ((_e146.x >> 8u) < (fine ? zero_below_q.x : zero_below_q.y)) {
                 continue;
             }
-            float n_2 = fine ? px_1.count.x : px_1.count.y;
+            float n_3 = fine ? px_1.count.x : px_1.count.y;
             float _e160 = u32_to_unit(_e146.x);
             float _e163 = u32_to_unit(_e146.y);
             float _e167 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e163));
@@ -1225,7 +1231,7 @@ metal::float3 zirr2016_eval(
                 mls = metal::fract(_e175) / (1.0 - _e177);
             }
             float _e181 = mls;
-            float ns = n_2 * metal::max(_e181, 0.000000000001);
+            float ns = n_3 * metal::max(_e181, 0.000000000001);
             float _e185 = hit;
             float _e186 = zirr2016_binomial(_e160, ns, _e185);
             if (_e186 == 0.0) {
@@ -1243,8 +1249,8 @@ metal::float3 zirr2016_eval(
     float d_3 = dl0_ * _e202;
     metal::float3 _e204 = material_f0_(m_3);
     metal::float3 _e206 = fresnel_schlick(_e204, metal::dot(wi_3, h_5));
-    float _e208 = smith_g2_(wi_3, wo_6, alpha_13, NDF_BECKMANN);
-    metal::float3 res = _e206 * ((d_3 * _e208) / (4.0 * metal::max(wo_6.z, COS_EPS)));
+    float _e208 = smith_g2_(wi_3, wo_5, alpha_12, NDF_BECKMANN);
+    metal::float3 res = _e206 * ((d_3 * _e208) / (4.0 * metal::max(wo_5.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
 }

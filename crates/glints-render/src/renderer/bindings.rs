@@ -30,8 +30,19 @@ pub(crate) fn entry<'a>(binding: u32, resource: wgpu::BindingResource<'a>) -> wg
 /// The stages of the shared groups: both raster passes and every compute pass.
 const ALL: S = S::VERTEX_FRAGMENT.union(S::COMPUTE);
 
-/// Group 0 of every pass but tone mapping (`lights.wgsl`): Frame, lights, the light lists.
+/// Group 0 of every pass but tone mapping (`lights.wgsl`): Frame, lights, the light lists, and
+/// at binding 3 (`glints_methods::shaders::LTC_BINDING_RENDER`) the LTC table of area lights,
+/// which the shading passes' method modules declare (`shaders::ltc_texture_wgsl`); one layout
+/// and bind group serve every pass.
 pub fn frame() -> Vec<E> {
+    let mut v = frame_base();
+    v.push(crate::resources::ltc_entry(glints_methods::shaders::LTC_BINDING_RENDER.1, ALL));
+    v
+}
+
+/// [`frame`] without the LTC table: what the passes without a method (cull, classify,
+/// visibility, light statistics) declare.
+pub fn frame_base() -> Vec<E> {
     vec![uniform_entry(0, ALL), storage_entry(1, ALL, true), storage_entry(2, ALL, true)]
 }
 

@@ -96,7 +96,7 @@ impl Renderer {
         let frame_bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame"),
             layout: &self.frame_bgl,
-            entries: &[entry(0, s.frame_buf.as_entire_binding()), entry(1, s.light_buf.as_entire_binding()), entry(2, lists.as_entire_binding())],
+            entries: &[entry(0, s.frame_buf.as_entire_binding()), entry(1, s.light_buf.as_entire_binding()), entry(2, lists.as_entire_binding()), entry(glints_methods::shaders::LTC_BINDING_RENDER.1, wgpu::BindingResource::TextureView(&self.ltc_view))],
         });
         let bg = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("light stats"), layout: &bgl, entries: &[entry(0, wgpu::BindingResource::TextureView(&depth_view)), entry(1, out.as_entire_binding())] });
         let mut enc = d.create_command_encoder(&Default::default());

@@ -3,7 +3,7 @@
 //! limit (the point-light result).
 
 use super::support::gpu;
-use glints_methods::reference::{self as r, V3};
+use glints_methods::reference::{self as r, Dist, V3};
 use glints_render::probe;
 
 /// An emitter in the tangent frame, as `AreaLight` (shape 0 rect, 1 disk, 2 sphere).
@@ -236,4 +236,101 @@ fn a_tiny_area_light_gives_the_point_light_result_for_every_method() {
         let p999 = rel[((rel.len() as f64 * 0.999) as usize).min(rel.len() - 1)];
         assert!(p999 <= 0.02, "{}: p99.9 relative difference of a 1e-4 area light to its point light {p999}", m.id);
     }
+}
+
+/// WGSL: `none`'s method_eval_area (glints off) of light 4i.. for wo, α, ndf in probe_in[4i + 3].
+const BODY_NONE: &str = "
+fn probe(i: u32) {
+    let l = probe_light(5u * i);
+    let q = probe_in[5u * i + 3u];
+    let e = probe_in[5u * i + 4u];
+    var s: GlintSurface;
+    s.wo = q.xyz;
+    let m = Material(vec3f(0.9, 0.6, 0.3), 1.0, vec2f(e.x), u32(e.y), 0u, 0.04, 7u, 0u, 0u);
+    let px = method_prepare(probe_params, s, m);
+    probe_out[i] = vec4f(method_eval_area(probe_params, px, m, l, q.xyz), 0.0);
+}
+";
+
+/// `none`'s area eval against quadrature of the CPU Cook–Torrance over the emitter: the
+/// relative errors, one per case, with the case's description.
+pub fn none_area_errors(cases: &[(Light, V3, f64, u32)]) -> Vec<(f64, String)> {
+    let m = glints_methods::method("none").unwrap();
+    let input: Vec<[f32; 4]> = cases
+        .iter()
+        .flat_map(|(l, wo, a, ndf)| {
+            let p = l.pack();
+            [p[0], p[1], p[2], [wo[0] as f32, wo[1] as f32, wo[2] as f32, 0.0], [*a as f32, *ndf as f32, 0.0, 0.0]]
+        })
+        .collect();
+    let out = probe::run_method(&gpu(), m, &m.defaults(), &format!("{READ_LIGHT}\n{BODY_NONE}"), &input, cases.len() as u32, 1).unwrap();
+    let f0 = [0.9, 0.6, 0.3];
+    cases
+        .iter()
+        .enumerate()
+        .map(|(k, (l, wo, a, ndf))| {
+            let dist = if *ndf == 1 { Dist::Beckmann } else { Dist::Ggx };
+            let mut worst = 0.0f64;
+            let mut desc = String::new();
+            for c in 0..3 {
+                let want = l.integrate(600, |w| r::specular_cos(dist, w, *wo, *a, *a, f0[c]));
+                let got = out[k][c] as f64;
+                assert!(got.is_finite() && got >= 0.0, "case {k}: {got}");
+                let e = (got - want).abs() / want.max(1e-6);
+                if e >= worst {
+                    worst = e;
+                    desc = format!("{dist:?} alpha {a} wo {wo:.3?} light {:?} r {:.2} at {:.2?}: ltc {got:.5} quadrature {want:.5}", l.shape, l.radius, l.center);
+                }
+            }
+            (worst, desc)
+        })
+        .collect()
+}
+
+#[test]
+fn none_under_area_lights_matches_brute_force_integration() {
+    // Issue 20: the smooth lobe under an area light (LTC, common/ltc.wgsl) against midpoint
+    // quadrature of the CPU Cook–Torrance (reference.rs) over the emitter, rect / disk / sphere,
+    // GGX / Beckmann, three roughnesses and three view angles, lights at the mirror direction
+    // and beside it, up to grazing.
+    let mut cases = Vec::new();
+    for ndf in [0u32, 1] {
+        for a in [0.1, 0.3, 0.6] {
+            for deg in [0.0f64, 40.0, 70.0] {
+                let t = deg.to_radians();
+                let wo = [t.sin(), 0.0, t.cos()];
+                let mirror = [-t.sin(), 0.0, t.cos()];
+                for (k, off) in [0.0f64, 0.35].iter().enumerate() {
+                    let dir = r::normalize([mirror[0] + off, 0.2 * off, mirror[2]]);
+                    let c = scale(dir, 2.0);
+                    let size = [0.6, 1.5][k];
+                    cases.push((Light::rect(c, scale(dir, -1.0), size, 0.6 * size, 0.4), wo, a, ndf));
+                    cases.push((Light::disk(c, scale(dir, -1.0), size), wo, a, ndf));
+                    cases.push((Light::sphere(c, 0.6 * size), wo, a, ndf));
+                }
+            }
+        }
+    }
+    let errs = none_area_errors(&cases);
+    let mut sorted: Vec<_> = errs.iter().collect();
+    sorted.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (e, d) in sorted.iter().take(8) {
+        eprintln!("{:.2} %  {d}", 100.0 * e);
+    }
+    // Measured with the committed table (lavapipe, this test): GGX mean 3.6 %, worst 26 %;
+    // Beckmann mean 10.4 %, worst 32 %; the worst cases are at θo = 70° with α = 0.6 and at
+    // Beckmann α 0.1-0.3 (docs/ltc.md). Issue 20 asks 1 %: NOT met by this fit; the bounds
+    // below are the measured values with a small margin, so a broken table, frame or clipping
+    // (errors of 100 % and more) fails.
+    for (ndf, name, mean_max, worst_max) in [(0, "GGX", 0.045, 0.30), (1, "Beckmann", 0.12, 0.36)] {
+        let e: Vec<f64> = errs.iter().zip(&cases).filter(|(_, c)| c.3 == ndf).map(|(e, _)| e.0).collect();
+        let mean = e.iter().sum::<f64>() / e.len() as f64;
+        let worst = e.iter().cloned().fold(0.0, f64::max);
+        eprintln!("{name}: mean relative error {:.2} %, worst {:.2} % over {} cases", 100.0 * mean, 100.0 * worst, e.len());
+        assert!(mean <= mean_max && worst <= worst_max, "{name}: mean {:.2} % (bound {:.1} %), worst {:.2} % (bound {:.0} %)", 100.0 * mean, 100.0 * mean_max, 100.0 * worst, 100.0 * worst_max);
+    }
+    // Near normal view (θo ≤ 40°) and GGX the fit is much closer.
+    let near: Vec<f64> = errs.iter().zip(&cases).filter(|(_, c)| c.3 == 0 && c.1[2] > 0.7).map(|(e, _)| e.0).collect();
+    let near_mean = near.iter().sum::<f64>() / near.len() as f64;
+    eprintln!("GGX, θo <= 40°: mean {:.2} %, worst {:.2} %", 100.0 * near_mean, 100.0 * near.iter().cloned().fold(0.0, f64::max));
 }

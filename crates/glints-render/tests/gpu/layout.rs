@@ -130,11 +130,11 @@ fn check_bindings(what: &str, src: &str, group: u32, rust: &[wgpu::BindGroupLayo
 #[test]
 fn bindings_match_wgsl() {
     use glints_render::renderer::*;
-    check_bindings("cull", &cull_source(), 0, &frame_bindings());
+    check_bindings("cull", &cull_source(), 0, &frame_base_bindings());
     check_bindings("cull", &cull_source(), 1, &cull_bindings());
-    check_bindings("classify", &classify_source(), 0, &frame_bindings());
+    check_bindings("classify", &classify_source(), 0, &frame_base_bindings());
     check_bindings("classify", &classify_source(), 1, &classify_bindings());
-    check_bindings("visibility", &visibility_source(), 0, &frame_bindings());
+    check_bindings("visibility", &visibility_source(), 0, &frame_base_bindings());
     check_bindings("visibility", &visibility_source(), 2, &object_bindings());
     check_bindings("tonemap", &tonemap_source(), 0, &tonemap_bindings());
     for m in methods() {
