@@ -41,6 +41,9 @@ pub const SAMPLE_VEC4S: usize = 10;
 /// order they are composed (`glints_methods::shaders::compose`'s order).
 pub fn source_files(m: &MethodInfo) -> Vec<String> {
     let mut v: Vec<String> = glints_methods::shaders::COMMON_FILES.iter().map(|(f, _)| format!("crates/glints-methods/shaders/common/{f}.wgsl")).collect();
+    if glints_methods::shaders::uses_ltc(m) {
+        v.push("crates/glints-methods/shaders/common/ltc.wgsl".into());
+    }
     v.push(format!("crates/glints-methods/src/{0}/{0}.wgsl", m.id));
     v
 }
@@ -100,8 +103,14 @@ fn {KERNEL_ENTRY}(@builtin(global_invocation_id) id: vec3u) {{
 
 /// The WGSL a method's export is translated from: common files + method + example kernel.
 pub fn source(m: &MethodInfo) -> String {
+    // The LTC file and its table (group 0, binding 4) only for a method whose WGSL uses them.
+    let ltc = if glints_methods::shaders::uses_ltc(m) {
+        format!("{}\n{}", glints_methods::shaders::LTC_WGSL, glints_methods::shaders::ltc_texture_wgsl(glints_methods::shaders::LTC_BINDING_KERNEL))
+    } else {
+        String::new()
+    };
     format!(
-        "{}\n// ---- method `{}` ----\n{}\n{}",
+        "{}\n{ltc}\n// ---- method `{}` ----\n{}\n{}",
         glints_methods::shaders::common(),
         m.id,
         m.wgsl,

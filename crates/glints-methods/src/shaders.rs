@@ -37,6 +37,12 @@ pub fn ltc_texture_wgsl((group, binding): (u32, u32)) -> String {
     )
 }
 
+/// Whether a method's own WGSL uses the LTC file (its `<id>_eval_area` integrates the smooth
+/// lobe): the export then composes `ltc.wgsl` and the table's binding with it.
+pub fn uses_ltc(m: &MethodInfo) -> bool {
+    ["area_smooth_specular", "ltc_lookup", "ltc_light_mass", "ltc_density"].iter().any(|f| m.wgsl.contains(f))
+}
+
 /// Common files + LTC (table at `ltc`) + the method's WGSL + its adapter: everything a kernel
 /// that runs the method needs before its own bindings and entry point.
 pub fn method_module(m: &MethodInfo, ltc: (u32, u32)) -> String {

@@ -547,6 +547,7 @@ fn area_point_weight(light: AreaLight, integral: vec3f, lobe: vec3f) -> f32 {
     return min((integral.x + integral.y + integral.z) / sl, 2.0 * PI);
 }
 
+
 // ---- method `chermain2020` ----
 // chermain2020 — X. Chermain, B. Sauvage, J.-M. Dischler, C. Dachsbacher, "Procedural Physically
 // based BRDF for Real-Time Rendering of Glints", CGF 39(7) 2020. Equation and algorithm numbers

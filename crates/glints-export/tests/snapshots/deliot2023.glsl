@@ -8,12 +8,13 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
@@ -66,6 +67,11 @@ struct AreaLight {
     vec3 ey;
     float _pad;
 };
+struct Ltc {
+    mat3x3 minv;
+    float a;
+    float b;
+};
 struct Deliot2023Params {
     float screen_space_scale;
     float log_microfacet_density;
@@ -105,6 +111,8 @@ const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
 const float AREA_SMALL_OMEGA = 0.0001;
+const uint LTC_N = 32u;
+const float LTC_ALPHA_MIN = 0.01;
 const float DELIOT2023_LOG_DENSITY_MIN = 0.0;
 const float DELIOT2023_LOG_DENSITY_MAX = 50.0;
 const float DELIOT2023_LOD_MIN = -24.0;
@@ -115,6 +123,9 @@ const float DELIOT2023_LOG_COUNT_MAX = 80.0;
 const float DELIOT2023_SIMPLEX_AREA = 0.8660254;
 const float DELIOT2023_INV_SQRT3_ = 0.57735026;
 const float DELIOT2023_TWO_INV_SQRT3_ = 1.1547005;
+const float DELIOT2023_AREA_SWITCH = 1.0;
+
+layout(binding = 4) uniform sampler2DArray ltc_table;
 
 #ifndef DELIOT2023_NOISE_BINDING
 #define DELIOT2023_NOISE_BINDING 4
@@ -122,9 +133,9 @@ const float DELIOT2023_TWO_INV_SQRT3_ = 1.1547005;
 layout(binding = DELIOT2023_NOISE_BINDING) uniform usampler2D deliot2023_noise;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
-layout(std430, binding = 0) readonly buffer type_16_block_0Compute { GlintsSample glints_samples[]; };
+layout(std430, binding = 0) readonly buffer type_18_block_0Compute { GlintsSample glints_samples[]; };
 
-layout(std430, binding = 1) buffer type_17_block_1Compute { vec4 glints_results[]; };
+layout(std430, binding = 1) buffer type_19_block_1Compute { vec4 glints_results[]; };
 
 layout(std140, binding = 2) uniform Material_block_2Compute { Material glints_material; };
 
@@ -347,12 +358,12 @@ AreaLight area_facing(AreaLight al) {
     float d2_ = max(dot(al.center, al.center), 1e-30);
     float d_2 = sqrt(d2_);
     float r_1 = min(al.radius, (0.9999 * d_2));
-    vec3 w_6 = (al.center / vec3(d_2));
+    vec3 w_7 = (al.center / vec3(d_2));
     vec3 c_3 = (al.center * (1.0 - ((r_1 * r_1) / d2_)));
     float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
-    vec3 a_6 = ((abs(w_6.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
-    vec3 u_2 = normalize(cross(a_6, w_6));
-    vec3 v_5 = cross(u_2, w_6);
+    vec3 a_6 = ((abs(w_7.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
+    vec3 u_2 = normalize(cross(a_6, w_7));
+    vec3 v_5 = cross(u_2, w_7);
     return AreaLight(c_3, AREA_DISK, (u_2 * rs), rs, (v_5 * rs), 0.0);
 }
 
@@ -623,9 +634,9 @@ vec3 area_representative_dir(AreaLight al_8, vec3 wo_4, vec2 alpha_10) {
         return _e3;
     }
     vec3 _e28 = area_karis_dir(al_8, wo_4);
-    vec3 w_7 = (_e3 + (s_5 * (_e28 - _e3)));
-    float l_2 = length(w_7);
-    return ((l_2 > 1e-20) ? (w_7 / vec3(l_2)) : _e3);
+    vec3 w_8 = (_e3 + (s_5 * (_e28 - _e3)));
+    float l_2 = length(w_8);
+    return ((l_2 > 1e-20) ? (w_8 / vec3(l_2)) : _e3);
 }
 
 float area_point_weight(AreaLight light_2, vec3 integral, vec3 lobe) {
@@ -635,6 +646,77 @@ float area_point_weight(AreaLight light_2, vec3 integral, vec3 lobe) {
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
+vec4 ltc_fetch(uint layer, uint ix, uint iy) {
+    vec4 _e6 = texelFetch(ltc_table, ivec3(uvec2(ix, iy), layer), 0);
+    return _e6;
+}
+
+Ltc ltc_lookup(uint ndf_5, float cos_o, float alpha_11) {
+    float fy = (sqrt(clamp((1.0 - cos_o), 0.0, 1.0)) * 31.0);
+    float fx = (sqrt(clamp(((alpha_11 - LTC_ALPHA_MIN) / 0.99), 0.0, 1.0)) * 31.0);
+    uint x0_ = min(uint(fx), 30u);
+    uint y0_ = min(uint(fy), 30u);
+    float tx = clamp((fx - float(x0_)), 0.0, 1.0);
+    float ty = clamp((fy - float(y0_)), 0.0, 1.0);
+    uint l_3 = (2u * min(ndf_5, 1u));
+    vec4 _e40 = ltc_fetch(l_3, x0_, y0_);
+    vec4 _e43 = ltc_fetch(l_3, (x0_ + 1u), y0_);
+    vec4 _e47 = ltc_fetch(l_3, x0_, (y0_ + 1u));
+    vec4 _e52 = ltc_fetch(l_3, (x0_ + 1u), (y0_ + 1u));
+    vec4 m_6 = mix(mix(_e40, _e43, tx), mix(_e47, _e52, tx), ty);
+    vec4 _e57 = ltc_fetch((l_3 + 1u), x0_, y0_);
+    vec4 _e62 = ltc_fetch((l_3 + 1u), (x0_ + 1u), y0_);
+    vec4 _e68 = ltc_fetch((l_3 + 1u), x0_, (y0_ + 1u));
+    vec4 _e75 = ltc_fetch((l_3 + 1u), (x0_ + 1u), (y0_ + 1u));
+    vec4 s_6 = mix(mix(_e57, _e62, tx), mix(_e68, _e75, tx), ty);
+    mat3x3 minv = mat3x3(vec3(m_6.x, 0.0, m_6.w), vec3(0.0, m_6.z, 0.0), vec3(m_6.y, 0.0, 1.0));
+    return Ltc(minv, s_6.x, s_6.y);
+}
+
+mat3x3 ltc_frame(vec3 wo_5) {
+    float lxy = length(wo_5.xy);
+    float c_5 = ((lxy > 1e-7) ? (wo_5.x / lxy) : 1.0);
+    float s_7 = ((lxy > 1e-7) ? (wo_5.y / lxy) : 0.0);
+    return mat3x3(vec3(c_5, -(s_7), 0.0), vec3(s_7, c_5, 0.0), vec3(0.0, 0.0, 1.0));
+}
+
+float ltc_light_mass(AreaLight light_3, vec3 wo_6, Ltc ltc) {
+    AreaLight _e3 = area_facing(light_3);
+    bool _e4 = area_faces_point(_e3);
+    if (!(_e4)) {
+        return 0.0;
+    }
+    mat3x3 _e8 = ltc_frame(wo_6);
+    float _e10 = area_poly_cos_integral(_e3, (ltc.minv * _e8));
+    return clamp((_e10 * INV_PI), 0.0, 1.0);
+}
+
+float ltc_density(Ltc ltc_1, vec3 wo_7, vec3 w_6) {
+    mat3x3 _e4 = ltc_frame(wo_7);
+    vec3 l_4 = (ltc_1.minv * (_e4 * w_6));
+    float n_2 = length(l_4);
+    if (!((n_2 > 1e-20))) {
+        return 0.0;
+    }
+    return (((max((l_4.z / n_2), 0.0) * INV_PI) * abs(determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2));
+}
+
+vec3 area_smooth_specular(AreaLight light_4, vec3 wo_8, vec2 alpha_12, uint ndf_6, vec3 f0_2) {
+    if ((wo_8.z <= 0.0)) {
+        return vec3(0.0);
+    }
+    float a_iso = sqrt(max((alpha_12.x * alpha_12.y), 0.0));
+    float _e16 = area_solid_angle(light_4);
+    if ((sqrt((_e16 * INV_PI)) < (0.25 * max(a_iso, 0.0001)))) {
+        vec3 _e25 = area_center_dir(light_4);
+        vec3 _e26 = microfacet_specular_cos(_e25, wo_8, alpha_12, ndf_6, f0_2);
+        return (_e26 * _e16);
+    }
+    Ltc _e29 = ltc_lookup(ndf_6, wo_8.z, a_iso);
+    float _e35 = ltc_light_mass(light_4, wo_8, _e29);
+    return (((f0_2 * _e29.a) + vec3(_e29.b)) * _e35);
 }
 
 float deliot2023_log1m(float p_1) {
@@ -843,16 +925,16 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
             float level = gl[_e343];
             uint _e346 = g;
             float _e348 = gw[_e346];
-            float w_8 = max(_e348, 0.0);
-            if (!((w_8 > 0.0))) {
+            float w_9 = max(_e348, 0.0);
+            if (!((w_9 > 0.0))) {
                 continue;
             }
             float _e354 = deliot2023_angle(j_2, k_4);
-            float c_5 = cos(_e354);
+            float c_6 = cos(_e354);
             float sn = sin(_e354);
             float cell = exp2(level);
             float r_3 = float((1u << j_2));
-            vec2 guv = (vec2(((c_5 * s_2.uv.x) + (sn * s_2.uv.y)), ((-(sn) * s_2.uv.x) + (c_5 * s_2.uv.y))) / vec2(cell, (cell * r_3)));
+            vec2 guv = (vec2(((c_6 * s_2.uv.x) + (sn * s_2.uv.y)), ((-(sn) * s_2.uv.x) + (c_6 * s_2.uv.y))) / vec2(cell, (cell * r_3)));
             uint _e382 = deliot2023_key(j_2, k_4);
             uvec3 _e385 = pcg3d(uvec3(uint(int(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
@@ -894,13 +976,13 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
                     float _e480 = u32_to_unit(_e474.y);
                     float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e480)));
                     float log_density = clamp((p_2.log_microfacet_density + (p_2.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
-                    float n_2 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
+                    float n_3 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     vec2 off = ((vec2(float((_e474.z & 65535u)), float((_e474.z >> 16u))) * 1.5258789e-5) * noise_size);
                     uint _e515 = g;
                     uint _e517 = v_4;
                     uint _e521 = v_4;
                     float _e523 = bary[_e521];
-                    px.cells[((3u * _e515) + _e517)] = vec4((n_2 * w_8), (_e523 / n_2), off);
+                    px.cells[((3u * _e515) + _e517)] = vec4((n_3 * w_9), (_e523 / n_3), off);
                 }
             }
         }
@@ -921,10 +1003,10 @@ vec4 deliot2023_counts(vec4 u_1, vec4 g_1, float n, float p_3, float log1m_p, bo
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_9 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
-    if ((w_9 > 1e-7)) {
+    float w_10 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
+    if ((w_10 > 1e-7)) {
         float _e33 = p1_;
-        gate = clamp(((vec4((_e33 + w_9)) - u_1) / vec4((2.0 * w_9))), vec4(0.0), vec4(1.0));
+        gate = clamp(((vec4((_e33 + w_10)) - u_1) / vec4((2.0 * w_10))), vec4(0.0), vec4(1.0));
     } else {
         float _e50 = p1_;
         gate = mix(vec4(0.0), vec4(1.0), lessThan(u_1, vec4(_e50)));
@@ -950,56 +1032,31 @@ vec4 deliot2023_counts(vec4 u_1, vec4 g_1, float n, float p_3, float log1m_p, bo
     return ((_e96 * (vec4(1.0) + y_2)) * _e101);
 }
 
-vec3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_1, Material m_4, vec3 wi_3, vec3 wo_5) {
-    bool local_7 = false;
+float deliot2023_sum(Deliot2023Pixel px_1, vec2 slope, float hit, bool unbiased_1) {
     vec4 cells[12] = vec4[12](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0));
     float sum_1 = 0.0;
     uint c_1 = 0u;
     ivec2 texel = ivec2(0);
-    if ((m_4.glints == 0u)) {
-        vec3 _e10 = material_f0_(m_4);
-        vec3 _e11 = microfacet_specular_cos(wi_3, wo_5, m_4.alpha, m_4.ndf, _e10);
-        return _e11;
-    }
-    if (!((wi_3.z <= 0.0))) {
-        local_7 = (wo_5.z <= 0.0);
-    } else {
-        local_7 = true;
-    }
-    bool _e22 = local_7;
-    if (_e22) {
-        return vec3(0.0);
-    }
-    vec3 h_5 = normalize((wi_3 + wo_5));
-    float rr = p_4.microfacet_roughness;
-    float d_max = px_1.d_max;
-    float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
-    float hit = clamp(((rr * _e31) / d_max), 0.0, rr);
-    if (!((hit > 0.0))) {
-        return vec3(0.0);
-    }
-    vec2 slope = (h_5.xy / vec2(rr));
     ivec2 size = ivec2(uvec2(textureSize(deliot2023_noise, 0).xy));
     bool pow2_ = all(equal((size & (size - ivec2(1))), ivec2(0)));
-    bool unbiased_1 = (p_4.unbiased_count != 0u);
-    float _e58 = deliot2023_log1m(hit);
-    float gate_bound = (-2.004 * _e58);
+    float _e15 = deliot2023_log1m(hit);
+    float gate_bound = (-2.004 * _e15);
     cells = px_1.cells;
     bool loop_init_5 = true;
     while(true) {
         if (!loop_init_5) {
-            uint _e141 = c_1;
-            c_1 = (_e141 + 1u);
+            uint _e98 = c_1;
+            c_1 = (_e98 + 1u);
         }
         loop_init_5 = false;
-        uint _e67 = c_1;
-        if ((_e67 < 12u)) {
+        uint _e24 = c_1;
+        if ((_e24 < 12u)) {
         } else {
             break;
         }
         {
-            uint _e70 = c_1;
-            vec4 cell_1 = cells[_e70];
+            uint _e27 = c_1;
+            vec4 cell_1 = cells[_e27];
             if (!((cell_1.x > 0.0))) {
                 continue;
             }
@@ -1010,8 +1067,8 @@ vec3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_1, Material m_4, v
             if (!(pow2_)) {
                 texel = (((ivec2(sf) % size) + size) % size);
             }
-            ivec2 _e93 = texel;
-            uvec4 t_5 = texelFetch(deliot2023_noise, _e93, 0);
+            ivec2 _e50 = texel;
+            uvec4 t_5 = texelFetch(deliot2023_noise, _e50, 0);
             vec2 q0_ = unpackHalf2x16(t_5.x);
             vec2 q1_ = unpackHalf2x16(t_5.y);
             vec2 q2_ = unpackHalf2x16(t_5.z);
@@ -1020,20 +1077,88 @@ vec3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_1, Material m_4, v
             if ((min(min(u_3.x, u_3.y), min(u_3.z, u_3.w)) >= (gate_bound * cell_1.x))) {
                 continue;
             }
-            vec4 _e125 = deliot2023_counts(u_3, vec4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
-            float v_6 = mix(mix(_e125.x, _e125.z, st.x), mix(_e125.y, _e125.w, st.x), st.y);
-            float _e136 = sum_1;
-            sum_1 = (_e136 + (cell_1.y * v_6));
+            vec4 _e82 = deliot2023_counts(u_3, vec4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
+            float v_6 = mix(mix(_e82.x, _e82.z, st.x), mix(_e82.y, _e82.w, st.x), st.y);
+            float _e93 = sum_1;
+            sum_1 = (_e93 + (cell_1.y * v_6));
         }
     }
-    float _e143 = sum_1;
-    float d_glint = ((_e143 * d_max) / rr);
-    vec3 _e146 = material_f0_(m_4);
-    vec3 _e148 = fresnel_schlick(_e146, dot(wi_3, h_5));
-    float _e151 = smith_g2_(wi_3, wo_5, m_4.alpha, m_4.ndf);
-    vec3 res = (_e148 * ((d_glint * _e151) / (4.0 * max(wo_5.z, COS_EPS))));
+    float _e100 = sum_1;
+    return _e100;
+}
+
+vec3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_2, Material m_4, vec3 wi_3, vec3 wo_9) {
+    bool local_7 = false;
+    if ((m_4.glints == 0u)) {
+        vec3 _e10 = material_f0_(m_4);
+        vec3 _e11 = microfacet_specular_cos(wi_3, wo_9, m_4.alpha, m_4.ndf, _e10);
+        return _e11;
+    }
+    if (!((wi_3.z <= 0.0))) {
+        local_7 = (wo_9.z <= 0.0);
+    } else {
+        local_7 = true;
+    }
+    bool _e22 = local_7;
+    if (_e22) {
+        return vec3(0.0);
+    }
+    vec3 h_5 = normalize((wi_3 + wo_9));
+    float rr = p_4.microfacet_roughness;
+    float d_max = px_2.d_max;
+    float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
+    float hit_1 = clamp(((rr * _e31) / d_max), 0.0, rr);
+    if (!((hit_1 > 0.0))) {
+        return vec3(0.0);
+    }
+    float _e47 = deliot2023_sum(px_2, (h_5.xy / vec2(rr)), hit_1, (p_4.unbiased_count != 0u));
+    float d_glint = ((_e47 * d_max) / rr);
+    vec3 _e50 = material_f0_(m_4);
+    vec3 _e52 = fresnel_schlick(_e50, dot(wi_3, h_5));
+    float _e55 = smith_g2_(wi_3, wo_9, m_4.alpha, m_4.ndf);
+    vec3 res = (_e52 * ((d_glint * _e55) / (4.0 * max(wo_9.z, COS_EPS))));
     bvec3 ok = bvec3(greaterThanEqual(res, vec3(0.0)).x && lessThan(res, vec3(1e30)).x, greaterThanEqual(res, vec3(0.0)).y && lessThan(res, vec3(1e30)).y, greaterThanEqual(res, vec3(0.0)).z && lessThan(res, vec3(1e30)).z);
     return mix(vec3(0.0), res, ok);
+}
+
+vec3 deliot2023_eval_area(Deliot2023Params p_5, Deliot2023Pixel px_3, Material m_5, AreaLight light_5, vec3 wo_10) {
+    vec3 _e5 = material_f0_(m_5);
+    vec3 _e8 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, _e5);
+    if ((m_5.glints == 0u)) {
+        return _e8;
+    }
+    if ((wo_10.z <= 0.0)) {
+        return vec3(0.0);
+    }
+    float _e17 = area_solid_angle(light_5);
+    if (!((_e17 > 0.0))) {
+        return vec3(0.0);
+    }
+    vec3 _e24 = area_representative_dir(light_5, wo_10, m_5.alpha);
+    if ((_e24.z <= 0.0)) {
+        return _e8;
+    }
+    vec3 h_6 = normalize((_e24 + wo_10));
+    float rr_1 = p_5.microfacet_roughness;
+    float wh = max(dot(_e24, h_6), COS_EPS);
+    float k_cells = ((_e17 * h_6.z) / (((4.0 * wh) * rr_1) * rr_1));
+    if ((k_cells <= DELIOT2023_AREA_SWITCH)) {
+        vec3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_10);
+        return (_e43 * _e17);
+    }
+    vec3 _e49 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, vec3(1.0));
+    float i1_ = _e49.x;
+    float _e53 = smith_g2_(_e24, wo_10, m_5.alpha, m_5.ndf);
+    float g2_ = max(_e53, 1e-6);
+    float p_h = (((i1_ * wo_10.z) * h_6.z) / (g2_ * wh));
+    float hit_2 = clamp((p_h / (px_3.d_max * rr_1)), 0.0, 1.0);
+    if (!((hit_2 > 0.0))) {
+        return vec3(0.0);
+    }
+    float _e79 = deliot2023_sum(px_3, (h_6.xy / vec2(rr_1)), hit_2, (p_5.unbiased_count != 0u));
+    vec3 res_1 = (_e8 * (_e79 / hit_2));
+    bvec3 ok_1 = bvec3(greaterThanEqual(res_1, vec3(0.0)).x && lessThan(res_1, vec3(1e30)).x, greaterThanEqual(res_1, vec3(0.0)).y && lessThan(res_1, vec3(1e30)).y, greaterThanEqual(res_1, vec3(0.0)).z && lessThan(res_1, vec3(1e30)).z);
+    return mix(vec3(0.0), res_1, ok_1);
 }
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
@@ -1051,10 +1176,10 @@ void main() {
         return;
     }
     GlintsSample q_3 = glints_samples[i_4];
-    GlintSurface s_6 = GlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, floatBitsToUint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
+    GlintSurface s_8 = GlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, floatBitsToUint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
     Deliot2023Params _e43 = glints_params;
     Material _e45 = glints_material;
-    Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_6, _e45);
+    Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_8, _e45);
     Deliot2023Params _e50 = glints_params;
     Material _e52 = glints_material;
     vec3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);

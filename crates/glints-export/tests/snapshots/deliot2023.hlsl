@@ -8,12 +8,13 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
@@ -73,6 +74,15 @@ struct AreaLight {
     float _pad;
 };
 
+struct Ltc {
+    row_major float3x3 minv;
+    int _pad1_0;
+    float a;
+    float b;
+    int _end_pad_0;
+    int _end_pad_1;
+};
+
 struct Deliot2023Params {
     float screen_space_scale;
     float log_microfacet_density;
@@ -118,6 +128,8 @@ static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
 static const float AREA_SMALL_OMEGA = 0.0001;
+static const uint LTC_N = 32u;
+static const float LTC_ALPHA_MIN = 0.01;
 static const float DELIOT2023_LOG_DENSITY_MIN = 0.0;
 static const float DELIOT2023_LOG_DENSITY_MAX = 50.0;
 static const float DELIOT2023_LOD_MIN = -24.0;
@@ -128,7 +140,9 @@ static const float DELIOT2023_LOG_COUNT_MAX = 80.0;
 static const float DELIOT2023_SIMPLEX_AREA = 0.8660254;
 static const float DELIOT2023_INV_SQRT3_ = 0.57735026;
 static const float DELIOT2023_TWO_INV_SQRT3_ = 1.1547005;
+static const float DELIOT2023_AREA_SWITCH = 1.0;
 
+Texture2DArray<float4> ltc_table : register(t4);
 #ifndef DELIOT2023_NOISE_DECLARED
 Texture2D<uint4> deliot2023_noise : register(t2, space1);
 #endif
@@ -399,12 +413,12 @@ AreaLight area_facing(AreaLight al)
     float d2_ = max(dot(al.center_, al.center_), 1e-30);
     float d_2 = sqrt(d2_);
     float r_1 = min(al.radius, (0.9999 * d_2));
-    float3 w_6 = (al.center_ / (d_2).xxx);
+    float3 w_7 = (al.center_ / (d_2).xxx);
     float3 c_3 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
     float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
-    float3 a_6 = ((abs(w_6.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
-    float3 u_2 = normalize(cross(a_6, w_6));
-    float3 v_5 = cross(u_2, w_6);
+    float3 a_6 = ((abs(w_7.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_2 = normalize(cross(a_6, w_7));
+    float3 v_5 = cross(u_2, w_7);
     const AreaLight arealight_1 = ConstructAreaLight(c_3, AREA_DISK, (u_2 * rs), rs, (v_5 * rs), 0.0);
     return arealight_1;
 }
@@ -698,9 +712,9 @@ float3 area_representative_dir(AreaLight al_8, float3 wo_4, float2 alpha_10)
         return _e3;
     }
     const float3 _e28 = area_karis_dir(al_8, wo_4);
-    float3 w_7 = (_e3 + (s_5 * (_e28 - _e3)));
-    float l_2 = length(w_7);
-    return ((l_2 > 1e-20) ? (w_7 / (l_2).xxx) : _e3);
+    float3 w_8 = (_e3 + (s_5 * (_e28 - _e3)));
+    float l_2 = length(w_8);
+    return ((l_2 > 1e-20) ? (w_8 / (l_2).xxx) : _e3);
 }
 
 float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
@@ -711,6 +725,96 @@ float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
+float4 ltc_fetch(uint layer, uint ix, uint iy)
+{
+    float4 _e6 = ltc_table.Load(int4(uint2(ix, iy), layer, int(0)));
+    return _e6;
+}
+
+Ltc ConstructLtc(float3x3 arg0, float arg1, float arg2) {
+    Ltc ret = (Ltc)0;
+    ret.minv = arg0;
+    ret.a = arg1;
+    ret.b = arg2;
+    return ret;
+}
+
+uint naga_f2u32(float value) {
+    return uint(clamp(value, 0.0, 4294967000.0));
+}
+
+Ltc ltc_lookup(uint ndf_5, float cos_o, float alpha_11)
+{
+    float fy = (sqrt(clamp((1.0 - cos_o), 0.0, 1.0)) * 31.0);
+    float fx = (sqrt(clamp(((alpha_11 - LTC_ALPHA_MIN) / 0.99), 0.0, 1.0)) * 31.0);
+    uint x0_ = min(naga_f2u32(fx), 30u);
+    uint y0_ = min(naga_f2u32(fy), 30u);
+    float tx = clamp((fx - float(x0_)), 0.0, 1.0);
+    float ty = clamp((fy - float(y0_)), 0.0, 1.0);
+    uint l_3 = (2u * min(ndf_5, 1u));
+    const float4 _e40 = ltc_fetch(l_3, x0_, y0_);
+    const float4 _e43 = ltc_fetch(l_3, (x0_ + 1u), y0_);
+    const float4 _e47 = ltc_fetch(l_3, x0_, (y0_ + 1u));
+    const float4 _e52 = ltc_fetch(l_3, (x0_ + 1u), (y0_ + 1u));
+    float4 m_6 = lerp(lerp(_e40, _e43, tx), lerp(_e47, _e52, tx), ty);
+    const float4 _e57 = ltc_fetch((l_3 + 1u), x0_, y0_);
+    const float4 _e62 = ltc_fetch((l_3 + 1u), (x0_ + 1u), y0_);
+    const float4 _e68 = ltc_fetch((l_3 + 1u), x0_, (y0_ + 1u));
+    const float4 _e75 = ltc_fetch((l_3 + 1u), (x0_ + 1u), (y0_ + 1u));
+    float4 s_6 = lerp(lerp(_e57, _e62, tx), lerp(_e68, _e75, tx), ty);
+    float3x3 minv = float3x3(float3(m_6.x, 0.0, m_6.w), float3(0.0, m_6.z, 0.0), float3(m_6.y, 0.0, 1.0));
+    const Ltc ltc_2 = ConstructLtc(minv, s_6.x, s_6.y);
+    return ltc_2;
+}
+
+float3x3 ltc_frame(float3 wo_5)
+{
+    float lxy = length(wo_5.xy);
+    float c_5 = ((lxy > 1e-7) ? (wo_5.x / lxy) : 1.0);
+    float s_7 = ((lxy > 1e-7) ? (wo_5.y / lxy) : 0.0);
+    return float3x3(float3(c_5, -(s_7), 0.0), float3(s_7, c_5, 0.0), float3(0.0, 0.0, 1.0));
+}
+
+float ltc_light_mass(AreaLight light_3, float3 wo_6, Ltc ltc)
+{
+    const AreaLight _e3 = area_facing(light_3);
+    const bool _e4 = area_faces_point(_e3);
+    if (!(_e4)) {
+        return 0.0;
+    }
+    const float3x3 _e8 = ltc_frame(wo_6);
+    const float _e10 = area_poly_cos_integral(_e3, mul(_e8, ltc.minv));
+    return clamp((_e10 * INV_PI), 0.0, 1.0);
+}
+
+float ltc_density(Ltc ltc_1, float3 wo_7, float3 w_6)
+{
+    const float3x3 _e4 = ltc_frame(wo_7);
+    float3 l_4 = mul(mul(w_6, _e4), ltc_1.minv);
+    float n_2 = length(l_4);
+    if (!((n_2 > 1e-20))) {
+        return 0.0;
+    }
+    return (((max((l_4.z / n_2), 0.0) * INV_PI) * abs(determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2));
+}
+
+float3 area_smooth_specular(AreaLight light_4, float3 wo_8, float2 alpha_12, uint ndf_6, float3 f0_2)
+{
+    if ((wo_8.z <= 0.0)) {
+        return (0.0).xxx;
+    }
+    float a_iso = sqrt(max((alpha_12.x * alpha_12.y), 0.0));
+    const float _e16 = area_solid_angle(light_4);
+    if ((sqrt((_e16 * INV_PI)) < (0.25 * max(a_iso, 0.0001)))) {
+        const float3 _e25 = area_center_dir(light_4);
+        const float3 _e26 = microfacet_specular_cos(_e25, wo_8, alpha_12, ndf_6, f0_2);
+        return (_e26 * _e16);
+    }
+    const Ltc _e29 = ltc_lookup(ndf_6, wo_8.z, a_iso);
+    const float _e35 = ltc_light_mass(light_4, wo_8, _e29);
+    return (((f0_2 * _e29.a) + (_e29.b).xxx) * _e35);
 }
 
 float deliot2023_log1m(float p_1)
@@ -808,10 +912,6 @@ ret_ZeroValuearray3_int2_ ZeroValuearray3_int2_() {
 
 float3 ZeroValuefloat3() {
     return (float3)0;
-}
-
-uint naga_f2u32(float value) {
-    return uint(clamp(value, 0.0, 4294967000.0));
 }
 
 int naga_f2i32(float value) {
@@ -998,16 +1098,16 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
             float level = gl[min(uint(_e343), 3u)];
             uint _e346 = g;
             float _e348 = gw[min(uint(_e346), 3u)];
-            float w_8 = max(_e348, 0.0);
-            if (!((w_8 > 0.0))) {
+            float w_9 = max(_e348, 0.0);
+            if (!((w_9 > 0.0))) {
                 continue;
             }
             const float _e354 = deliot2023_angle(j_2, k_4);
-            float c_5 = cos(_e354);
+            float c_6 = cos(_e354);
             float sn = sin(_e354);
             float cell = exp2(level);
             float r_3 = float((1u << j_2));
-            float2 guv = (float2(((c_5 * s_2.uv.x) + (sn * s_2.uv.y)), ((-(sn) * s_2.uv.x) + (c_5 * s_2.uv.y))) / float2(cell, (cell * r_3)));
+            float2 guv = (float2(((c_6 * s_2.uv.x) + (sn * s_2.uv.y)), ((-(sn) * s_2.uv.x) + (c_6 * s_2.uv.y))) / float2(cell, (cell * r_3)));
             const uint _e382 = deliot2023_key(j_2, k_4);
             const uint3 _e385 = pcg3d(uint3(asuint(naga_f2i32(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
@@ -1052,13 +1152,13 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
                     const float _e480 = u32_to_unit(_e474.y);
                     float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e480)));
                     float log_density = clamp((p_2.log_microfacet_density + (p_2.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
-                    float n_2 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
+                    float n_3 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     float2 off = ((float2(float((_e474.z & 65535u)), float((_e474.z >> 16u))) * 1.5258789e-5) * noise_size);
                     uint _e515 = g;
                     uint _e517 = v_4;
                     uint _e521 = v_4;
                     float _e523 = bary[min(uint(_e521), 2u)];
-                    px.cells[min(uint(((3u * _e515) + _e517)), 11u)] = float4((n_2 * w_8), (_e523 / n_2), off);
+                    px.cells[min(uint(((3u * _e515) + _e517)), 11u)] = float4((n_3 * w_9), (_e523 / n_3), off);
                 }
             }
         }
@@ -1082,10 +1182,10 @@ float4 deliot2023_counts(float4 u_1, float4 g_1, float n, float p_3, float log1m
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_9 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
-    if ((w_9 > 1e-7)) {
+    float w_10 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
+    if ((w_10 > 1e-7)) {
         float _e33 = p1_;
-        gate = clamp(((((_e33 + w_9)).xxxx - u_1) / ((2.0 * w_9)).xxxx), (0.0).xxxx, (1.0).xxxx);
+        gate = clamp(((((_e33 + w_10)).xxxx - u_1) / ((2.0 * w_10)).xxxx), (0.0).xxxx, (1.0).xxxx);
     } else {
         float _e50 = p1_;
         gate = ((u_1 < (_e50).xxxx) ? (1.0).xxxx : (0.0).xxxx);
@@ -1116,42 +1216,17 @@ int2 naga_mod(int2 lhs, int2 rhs) {
     return lhs - (lhs / divisor) * divisor;
 }
 
-float3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_1, Material m_4, float3 wi_3, float3 wo_5)
+float deliot2023_sum(Deliot2023Pixel px_1, float2 slope, float hit, bool unbiased_1)
 {
-    bool local_7 = (bool)0;
     float4 cells[12] = { (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0 };
     float sum_1 = 0.0;
     uint c_1 = 0u;
     int2 texel = (int2)0;
 
-    if ((m_4.glints == 0u)) {
-        const float3 _e10 = material_f0_(m_4);
-        const float3 _e11 = microfacet_specular_cos(wi_3, wo_5, m_4.alpha, m_4.ndf, _e10);
-        return _e11;
-    }
-    if (!((wi_3.z <= 0.0))) {
-        local_7 = (wo_5.z <= 0.0);
-    } else {
-        local_7 = true;
-    }
-    bool _e22 = local_7;
-    if (_e22) {
-        return (0.0).xxx;
-    }
-    float3 h_5 = normalize((wi_3 + wo_5));
-    float rr = p_4.microfacet_roughness;
-    float d_max = px_1.d_max;
-    const float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
-    float hit = clamp(((rr * _e31) / d_max), 0.0, rr);
-    if (!((hit > 0.0))) {
-        return (0.0).xxx;
-    }
-    float2 slope = (h_5.xy / (rr).xx);
     int2 size = int2(NagaDimensions2D(deliot2023_noise));
     bool pow2_ = all(((size & asint(asuint(size) - asuint((int(1)).xx))) == (int(0)).xx));
-    bool unbiased_1 = (p_4.unbiased_count != 0u);
-    const float _e58 = deliot2023_log1m(hit);
-    float gate_bound = (-2.004 * _e58);
+    const float _e15 = deliot2023_log1m(hit);
+    float gate_bound = (-2.004 * _e15);
     cells = px_1.cells;
     uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
     bool loop_init_5 = true;
@@ -1159,18 +1234,18 @@ float3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_1, Material m_4,
         if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e141 = c_1;
-            c_1 = (_e141 + 1u);
+            uint _e98 = c_1;
+            c_1 = (_e98 + 1u);
         }
         loop_init_5 = false;
-        uint _e67 = c_1;
-        if ((_e67 < 12u)) {
+        uint _e24 = c_1;
+        if ((_e24 < 12u)) {
         } else {
             break;
         }
         {
-            uint _e70 = c_1;
-            float4 cell_1 = cells[min(uint(_e70), 11u)];
+            uint _e27 = c_1;
+            float4 cell_1 = cells[min(uint(_e27), 11u)];
             if (!((cell_1.x > 0.0))) {
                 continue;
             }
@@ -1181,34 +1256,105 @@ float3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_1, Material m_4,
             if (!(pow2_)) {
                 texel = naga_mod(asint(asuint(naga_mod(naga_f2i32(sf), size)) + asuint(size)), size);
             }
-            int2 _e93 = texel;
-            uint4 t_5 = deliot2023_noise.Load(int3(_e93, int(0)));
-            uint _e96 = t_5.x;
-            float2 q0_ = float2(f16tof32(_e96), f16tof32((_e96) >> 16));
-            uint _e98 = t_5.y;
-            float2 q1_ = float2(f16tof32(_e98), f16tof32((_e98) >> 16));
-            uint _e100 = t_5.z;
-            float2 q2_ = float2(f16tof32(_e100), f16tof32((_e100) >> 16));
-            uint _e102 = t_5.w;
-            float2 q3_ = float2(f16tof32(_e102), f16tof32((_e102) >> 16));
+            int2 _e50 = texel;
+            uint4 t_5 = deliot2023_noise.Load(int3(_e50, int(0)));
+            uint _e53 = t_5.x;
+            float2 q0_ = float2(f16tof32(_e53), f16tof32((_e53) >> 16));
+            uint _e55 = t_5.y;
+            float2 q1_ = float2(f16tof32(_e55), f16tof32((_e55) >> 16));
+            uint _e57 = t_5.z;
+            float2 q2_ = float2(f16tof32(_e57), f16tof32((_e57) >> 16));
+            uint _e59 = t_5.w;
+            float2 q3_ = float2(f16tof32(_e59), f16tof32((_e59) >> 16));
             float4 u_3 = float4(q0_.x, q1_.x, q2_.x, q3_.x);
             if ((min(min(u_3.x, u_3.y), min(u_3.z, u_3.w)) >= (gate_bound * cell_1.x))) {
                 continue;
             }
-            const float4 _e125 = deliot2023_counts(u_3, float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
-            float v_6 = lerp(lerp(_e125.x, _e125.z, st.x), lerp(_e125.y, _e125.w, st.x), st.y);
-            float _e136 = sum_1;
-            sum_1 = (_e136 + (cell_1.y * v_6));
+            const float4 _e82 = deliot2023_counts(u_3, float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
+            float v_6 = lerp(lerp(_e82.x, _e82.z, st.x), lerp(_e82.y, _e82.w, st.x), st.y);
+            float _e93 = sum_1;
+            sum_1 = (_e93 + (cell_1.y * v_6));
         }
     }
-    float _e143 = sum_1;
-    float d_glint = ((_e143 * d_max) / rr);
-    const float3 _e146 = material_f0_(m_4);
-    const float3 _e148 = fresnel_schlick(_e146, dot(wi_3, h_5));
-    const float _e151 = smith_g2_(wi_3, wo_5, m_4.alpha, m_4.ndf);
-    float3 res = (_e148 * ((d_glint * _e151) / (4.0 * max(wo_5.z, COS_EPS))));
+    float _e100 = sum_1;
+    return _e100;
+}
+
+float3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_2, Material m_4, float3 wi_3, float3 wo_9)
+{
+    bool local_7 = (bool)0;
+
+    if ((m_4.glints == 0u)) {
+        const float3 _e10 = material_f0_(m_4);
+        const float3 _e11 = microfacet_specular_cos(wi_3, wo_9, m_4.alpha, m_4.ndf, _e10);
+        return _e11;
+    }
+    if (!((wi_3.z <= 0.0))) {
+        local_7 = (wo_9.z <= 0.0);
+    } else {
+        local_7 = true;
+    }
+    bool _e22 = local_7;
+    if (_e22) {
+        return (0.0).xxx;
+    }
+    float3 h_5 = normalize((wi_3 + wo_9));
+    float rr = p_4.microfacet_roughness;
+    float d_max = px_2.d_max;
+    const float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
+    float hit_1 = clamp(((rr * _e31) / d_max), 0.0, rr);
+    if (!((hit_1 > 0.0))) {
+        return (0.0).xxx;
+    }
+    const float _e47 = deliot2023_sum(px_2, (h_5.xy / (rr).xx), hit_1, (p_4.unbiased_count != 0u));
+    float d_glint = ((_e47 * d_max) / rr);
+    const float3 _e50 = material_f0_(m_4);
+    const float3 _e52 = fresnel_schlick(_e50, dot(wi_3, h_5));
+    const float _e55 = smith_g2_(wi_3, wo_9, m_4.alpha, m_4.ndf);
+    float3 res = (_e52 * ((d_glint * _e55) / (4.0 * max(wo_9.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
+}
+
+float3 deliot2023_eval_area(Deliot2023Params p_5, Deliot2023Pixel px_3, Material m_5, AreaLight light_5, float3 wo_10)
+{
+    const float3 _e5 = material_f0_(m_5);
+    const float3 _e8 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, _e5);
+    if ((m_5.glints == 0u)) {
+        return _e8;
+    }
+    if ((wo_10.z <= 0.0)) {
+        return (0.0).xxx;
+    }
+    const float _e17 = area_solid_angle(light_5);
+    if (!((_e17 > 0.0))) {
+        return (0.0).xxx;
+    }
+    const float3 _e24 = area_representative_dir(light_5, wo_10, m_5.alpha);
+    if ((_e24.z <= 0.0)) {
+        return _e8;
+    }
+    float3 h_6 = normalize((_e24 + wo_10));
+    float rr_1 = p_5.microfacet_roughness;
+    float wh = max(dot(_e24, h_6), COS_EPS);
+    float k_cells = ((_e17 * h_6.z) / (((4.0 * wh) * rr_1) * rr_1));
+    if ((k_cells <= DELIOT2023_AREA_SWITCH)) {
+        const float3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_10);
+        return (_e43 * _e17);
+    }
+    const float3 _e49 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, (1.0).xxx);
+    float i1_ = _e49.x;
+    const float _e53 = smith_g2_(_e24, wo_10, m_5.alpha, m_5.ndf);
+    float g2_ = max(_e53, 1e-6);
+    float p_h = (((i1_ * wo_10.z) * h_6.z) / (g2_ * wh));
+    float hit_2 = clamp((p_h / (px_3.d_max * rr_1)), 0.0, 1.0);
+    if (!((hit_2 > 0.0))) {
+        return (0.0).xxx;
+    }
+    const float _e79 = deliot2023_sum(px_3, (h_6.xy / (rr_1).xx), hit_2, (p_5.unbiased_count != 0u));
+    float3 res_1 = (_e8 * (_e79 / hit_2));
+    bool3 ok_1 = ((res_1 >= (0.0).xxx) & (res_1 < (1e30).xxx));
+    return (ok_1 ? res_1 : (0.0).xxx);
 }
 
 GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11) {
@@ -1274,10 +1420,10 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
         return;
     }
     GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_4*160+0)), asfloat(glints_samples.Load4(i_4*160+16)), asfloat(glints_samples.Load4(i_4*160+32)), asfloat(glints_samples.Load4(i_4*160+48)), asfloat(glints_samples.Load4(i_4*160+64)), asfloat(glints_samples.Load4(i_4*160+80)), asfloat(glints_samples.Load4(i_4*160+96)), asfloat(glints_samples.Load4(i_4*160+112)), asfloat(glints_samples.Load4(i_4*160+128)), asfloat(glints_samples.Load4(i_4*160+144)));
-    GlintSurface s_6 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
+    GlintSurface s_8 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
     Deliot2023Params _e43 = glints_params;
     Material _e45 = glints_material;
-    const Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_6, _e45);
+    const Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_8, _e45);
     Deliot2023Params _e50 = glints_params;
     Material _e52 = glints_material;
     const float3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);

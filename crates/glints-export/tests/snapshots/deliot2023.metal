@@ -8,12 +8,13 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
@@ -26,8 +27,8 @@
 using metal::uint;
 
 struct _mslBufferSizes {
-    uint size1;
     uint size2;
+    uint size3;
 };
 
 struct GlintSurface {
@@ -70,6 +71,12 @@ struct AreaLight {
     metal::packed_float3 ey;
     float _pad;
 };
+struct Ltc {
+    metal::float3x3 minv;
+    float a;
+    float b;
+    char _pad3[8];
+};
 struct Deliot2023Params {
     float screen_space_scale;
     float log_microfacet_density;
@@ -80,27 +87,27 @@ struct Deliot2023Params {
     uint _pad1_;
     uint _pad2_;
 };
-struct type_9 {
+struct type_11 {
     metal::float4 inner[12];
 };
 struct Deliot2023Pixel {
-    type_9 cells;
+    type_11 cells;
     float d_max;
     char _pad2[12];
 };
-struct type_10 {
+struct type_12 {
     uint inner[3];
 };
-struct type_11 {
+struct type_13 {
     float inner[3];
 };
-struct type_12 {
+struct type_14 {
     uint inner[4];
 };
-struct type_13 {
+struct type_15 {
     float inner[4];
 };
-struct type_15 {
+struct type_17 {
     metal::int2 inner[3];
 };
 struct GlintsSample {
@@ -115,8 +122,8 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
 };
-typedef GlintsSample type_16[1];
-typedef metal::float4 type_17[1];
+typedef GlintsSample type_18[1];
+typedef metal::float4 type_19[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -130,6 +137,8 @@ constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
+constant uint LTC_N = 32u;
+constant float LTC_ALPHA_MIN = 0.01;
 constant float DELIOT2023_LOG_DENSITY_MIN = 0.0;
 constant float DELIOT2023_LOG_DENSITY_MAX = 50.0;
 constant float DELIOT2023_LOD_MIN = -24.0;
@@ -140,6 +149,7 @@ constant float DELIOT2023_LOG_COUNT_MAX = 80.0;
 constant float DELIOT2023_SIMPLEX_AREA = 0.8660254;
 constant float DELIOT2023_INV_SQRT3_ = 0.57735026;
 constant float DELIOT2023_TWO_INV_SQRT3_ = 1.1547005;
+constant float DELIOT2023_AREA_SWITCH = 1.0;
 
 metal::float3 material_f0_(
     Material m
@@ -419,12 +429,12 @@ AreaLight area_facing(
     float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
     float d_2 = metal::sqrt(d2_);
     float r_1 = metal::min(al.radius, 0.9999 * d_2);
-    metal::float3 w_6 = al.center / metal::float3(d_2);
+    metal::float3 w_7 = al.center / metal::float3(d_2);
     metal::float3 c_3 = al.center * (1.0 - ((r_1 * r_1) / d2_));
     float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_2;
-    metal::float3 a_6 = (metal::abs(w_6.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-    metal::float3 u_2 = metal::normalize(metal::cross(a_6, w_6));
-    metal::float3 v_5 = metal::cross(u_2, w_6);
+    metal::float3 a_6 = (metal::abs(w_7.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_2 = metal::normalize(metal::cross(a_6, w_7));
+    metal::float3 v_5 = metal::cross(u_2, w_7);
     return AreaLight {c_3, AREA_DISK, u_2 * rs, rs, v_5 * rs, 0.0};
 }
 
@@ -733,9 +743,9 @@ metal::float3 area_representative_dir(
         return _e3;
     }
     metal::float3 _e28 = area_karis_dir(al_8, wo_4);
-    metal::float3 w_7 = _e3 + (s_5 * (_e28 - _e3));
-    float l_2 = metal::length(w_7);
-    return (l_2 > 0.00000000000000000001) ? (w_7 / metal::float3(l_2)) : _e3;
+    metal::float3 w_8 = _e3 + (s_5 * (_e28 - _e3));
+    float l_2 = metal::length(w_8);
+    return (l_2 > 0.00000000000000000001) ? (w_8 / metal::float3(l_2)) : _e3;
 }
 
 float area_point_weight(
@@ -749,6 +759,108 @@ float area_point_weight(
         return _e11;
     }
     return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
+}
+
+metal::float4 ltc_fetch(
+    uint layer,
+    uint ix,
+    uint iy,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    metal::float4 _e6 = ltc_table.read(metal::uint2(metal::uint2(ix, iy)), layer, 0);
+    return _e6;
+}
+
+uint naga_f2u32(float value) {
+    return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
+}
+
+Ltc ltc_lookup(
+    uint ndf_5,
+    float cos_o,
+    float alpha_11,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    float fy = metal::sqrt(metal::clamp(1.0 - cos_o, 0.0, 1.0)) * 31.0;
+    float fx = metal::sqrt(metal::clamp((alpha_11 - LTC_ALPHA_MIN) / 0.99, 0.0, 1.0)) * 31.0;
+    uint x0_ = metal::min(naga_f2u32(fx), 30u);
+    uint y0_ = metal::min(naga_f2u32(fy), 30u);
+    float tx = metal::clamp(fx - static_cast<float>(x0_), 0.0, 1.0);
+    float ty = metal::clamp(fy - static_cast<float>(y0_), 0.0, 1.0);
+    uint l_3 = 2u * metal::min(ndf_5, 1u);
+    metal::float4 _e40 = ltc_fetch(l_3, x0_, y0_, ltc_table);
+    metal::float4 _e43 = ltc_fetch(l_3, x0_ + 1u, y0_, ltc_table);
+    metal::float4 _e47 = ltc_fetch(l_3, x0_, y0_ + 1u, ltc_table);
+    metal::float4 _e52 = ltc_fetch(l_3, x0_ + 1u, y0_ + 1u, ltc_table);
+    metal::float4 m_6 = metal::mix(metal::mix(_e40, _e43, tx), metal::mix(_e47, _e52, tx), ty);
+    metal::float4 _e57 = ltc_fetch(l_3 + 1u, x0_, y0_, ltc_table);
+    metal::float4 _e62 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_, ltc_table);
+    metal::float4 _e68 = ltc_fetch(l_3 + 1u, x0_, y0_ + 1u, ltc_table);
+    metal::float4 _e75 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_ + 1u, ltc_table);
+    metal::float4 s_6 = metal::mix(metal::mix(_e57, _e62, tx), metal::mix(_e68, _e75, tx), ty);
+    metal::float3x3 minv = metal::float3x3(metal::float3(m_6.x, 0.0, m_6.w), metal::float3(0.0, m_6.z, 0.0), metal::float3(m_6.y, 0.0, 1.0));
+    return Ltc {minv, s_6.x, s_6.y};
+}
+
+metal::float3x3 ltc_frame(
+    metal::float3 wo_5
+) {
+    float lxy = metal::length(wo_5.xy);
+    float c_5 = (lxy > 0.0000001) ? (wo_5.x / lxy) : 1.0;
+    float s_7 = (lxy > 0.0000001) ? (wo_5.y / lxy) : 0.0;
+    return metal::float3x3(metal::float3(c_5, -(s_7), 0.0), metal::float3(s_7, c_5, 0.0), metal::float3(0.0, 0.0, 1.0));
+}
+
+float ltc_light_mass(
+    AreaLight light_3,
+    metal::float3 wo_6,
+    Ltc ltc
+) {
+    AreaLight _e3 = area_facing(light_3);
+    bool _e4 = area_faces_point(_e3);
+    if (!(_e4)) {
+        return 0.0;
+    }
+    metal::float3x3 _e8 = ltc_frame(wo_6);
+    float _e10 = area_poly_cos_integral(_e3, ltc.minv * _e8);
+    return metal::clamp(_e10 * INV_PI, 0.0, 1.0);
+}
+
+float ltc_density(
+    Ltc ltc_1,
+    metal::float3 wo_7,
+    metal::float3 w_6
+) {
+    metal::float3x3 _e4 = ltc_frame(wo_7);
+    metal::float3 l_4 = ltc_1.minv * (_e4 * w_6);
+    float n_2 = metal::length(l_4);
+    if (!((n_2 > 0.00000000000000000001))) {
+        return 0.0;
+    }
+    return ((metal::max(l_4.z / n_2, 0.0) * INV_PI) * metal::abs(metal::determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2);
+}
+
+metal::float3 area_smooth_specular(
+    AreaLight light_4,
+    metal::float3 wo_8,
+    metal::float2 alpha_12,
+    uint ndf_6,
+    metal::float3 f0_2,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    if (wo_8.z <= 0.0) {
+        return metal::float3(0.0);
+    }
+    float a_iso = metal::sqrt(metal::max(alpha_12.x * alpha_12.y, 0.0));
+    float _e16 = area_solid_angle(light_4);
+    if (metal::sqrt(_e16 * INV_PI) < (0.25 * metal::max(a_iso, 0.0001))) {
+        metal::float3 _e25 = area_center_dir(light_4);
+        metal::float3 _e26 = microfacet_specular_cos(_e25, wo_8, alpha_12, ndf_6, f0_2);
+        return _e26 * _e16;
+    }
+    Ltc _e29 = ltc_lookup(ndf_6, wo_8.z, a_iso, ltc_table);
+    float _e35 = ltc_light_mass(light_4, wo_8, _e29);
+    return ((f0_2 * _e29.a) + metal::float3(_e29.b)) * _e35;
 }
 
 float deliot2023_log1m(
@@ -810,10 +922,6 @@ float deliot2023_angle(
     return (PI * static_cast<float>(k_1)) / static_cast<float>(4u << j_1);
 }
 
-uint naga_f2u32(float value) {
-    return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
-}
-
 uint naga_mod(uint lhs, uint rhs) {
     return lhs % metal::select(rhs, 1u, rhs == 0u);
 }
@@ -834,15 +942,15 @@ Deliot2023Pixel deliot2023_prepare(
 ) {
     Deliot2023Pixel px = {};
     float theta = {};
-    type_10 tj = {};
-    type_10 tk = {};
-    type_11 tw = {};
+    type_12 tj = {};
+    type_12 tk = {};
+    type_13 tw = {};
     uint it = 0u;
-    type_12 gv = {};
-    type_13 gl = {};
-    type_13 gw = {};
+    type_14 gv = {};
+    type_15 gl = {};
+    type_15 gw = {};
     uint g = 0u;
-    type_15 ids = {};
+    type_17 ids = {};
     metal::float3 bary = {};
     uint v_4 = {};
     if (m_3.glints == 0u) {
@@ -872,9 +980,9 @@ Deliot2023Pixel deliot2023_prepare(
         float q_1 = turn * 8.0;
         uint k_3 = naga_mod(naga_f2u32(metal::floor(q_1)), 8u);
         float x_6 = q_1 - metal::floor(q_1);
-        tj = type_10 {{0u, 1u, 1u}};
-        tk = type_10 {{0u, k_3, naga_mod(k_3 + 1u, 8u)}};
-        tw = type_11 {{1.0 - y_1, y_1 * (1.0 - x_6), y_1 * x_6}};
+        tj = type_12 {{0u, 1u, 1u}};
+        tk = type_12 {{0u, k_3, naga_mod(k_3 + 1u, 8u)}};
+        tw = type_13 {{1.0 - y_1, y_1 * (1.0 - x_6), y_1 * x_6}};
     } else {
         uint n0_ = 4u << j0_;
         float q_2 = turn * static_cast<float>(n0_);
@@ -882,18 +990,18 @@ Deliot2023Pixel deliot2023_prepare(
         float x_7 = q_2 - metal::floor(q_2);
         uint n1_ = 2u * n0_;
         if (x_7 <= (0.5 * y_1)) {
-            tj = type_10 {{j0_, j0_ + 1u, j0_ + 1u}};
-            tk = type_10 {{k0_, 2u * k0_, (2u * k0_) + 1u}};
-            tw = type_11 {{1.0 - y_1, y_1 - (2.0 * x_7), 2.0 * x_7}};
+            tj = type_12 {{j0_, j0_ + 1u, j0_ + 1u}};
+            tk = type_12 {{k0_, 2u * k0_, (2u * k0_) + 1u}};
+            tw = type_13 {{1.0 - y_1, y_1 - (2.0 * x_7), 2.0 * x_7}};
         } else {
             if (x_7 >= (1.0 - (0.5 * y_1))) {
-                tj = type_10 {{j0_, j0_ + 1u, j0_ + 1u}};
-                tk = type_10 {{naga_mod(k0_ + 1u, n0_), naga_mod((2u * k0_) + 2u, n1_), (2u * k0_) + 1u}};
-                tw = type_11 {{1.0 - y_1, y_1 - (2.0 * (1.0 - x_7)), 2.0 * (1.0 - x_7)}};
+                tj = type_12 {{j0_, j0_ + 1u, j0_ + 1u}};
+                tk = type_12 {{naga_mod(k0_ + 1u, n0_), naga_mod((2u * k0_) + 2u, n1_), (2u * k0_) + 1u}};
+                tw = type_13 {{1.0 - y_1, y_1 - (2.0 * (1.0 - x_7)), 2.0 * (1.0 - x_7)}};
             } else {
-                tj = type_10 {{j0_, j0_, j0_ + 1u}};
-                tk = type_10 {{k0_, naga_mod(k0_ + 1u, n0_), (2u * k0_) + 1u}};
-                tw = type_11 {{metal::max((1.0 - x_7) - (0.5 * y_1), 0.0), metal::max(x_7 - (0.5 * y_1), 0.0), y_1}};
+                tj = type_12 {{j0_, j0_, j0_ + 1u}};
+                tk = type_12 {{k0_, naga_mod(k0_ + 1u, n0_), (2u * k0_) + 1u}};
+                tw = type_13 {{metal::max((1.0 - x_7) - (0.5 * y_1), 0.0), metal::max(x_7 - (0.5 * y_1), 0.0), y_1}};
             }
         }
     }
@@ -940,34 +1048,34 @@ Deliot2023Pixel deliot2023_prepare(
     float lod1_ = lod0_ + 1.0;
     float _e262 = tw.inner[0];
     if (z <= _e262) {
-        gv = type_12 {{0u, 0u, 1u, 2u}};
-        gl = type_13 {{lod0_, lod1_, lod0_, lod0_}};
+        gv = type_14 {{0u, 0u, 1u, 2u}};
+        gl = type_15 {{lod0_, lod1_, lod0_, lod0_}};
         float _e271 = tw.inner[0];
         float _e274 = tw.inner[1];
         float _e276 = tw.inner[2];
-        gw = type_13 {{_e271 - z, z, _e274, _e276}};
+        gw = type_15 {{_e271 - z, z, _e274, _e276}};
     } else {
         float _e279 = tw.inner[0];
         float _e281 = tw.inner[1];
         if (z <= (_e279 + _e281)) {
             float _e285 = tw.inner[0];
             float t1_ = z - _e285;
-            gv = type_12 {{0u, 1u, 1u, 2u}};
-            gl = type_13 {{lod1_, lod0_, lod1_, lod0_}};
+            gv = type_14 {{0u, 1u, 1u, 2u}};
+            gl = type_15 {{lod1_, lod0_, lod1_, lod0_}};
             float _e294 = tw.inner[0];
             float _e296 = tw.inner[1];
             float _e299 = tw.inner[2];
-            gw = type_13 {{_e294, _e296 - t1_, t1_, _e299}};
+            gw = type_15 {{_e294, _e296 - t1_, t1_, _e299}};
         } else {
             float _e302 = tw.inner[0];
             float _e305 = tw.inner[1];
             float t2_ = metal::max((z - _e302) - _e305, 0.0);
-            gv = type_12 {{0u, 1u, 2u, 2u}};
-            gl = type_13 {{lod1_, lod1_, lod0_, lod1_}};
+            gv = type_14 {{0u, 1u, 2u, 2u}};
+            gl = type_15 {{lod1_, lod1_, lod0_, lod1_}};
             float _e316 = tw.inner[0];
             float _e318 = tw.inner[1];
             float _e320 = tw.inner[2];
-            gw = type_13 {{_e316, _e318, metal::max(_e320 - t2_, 0.0), t2_}};
+            gw = type_15 {{_e316, _e318, metal::max(_e320 - t2_, 0.0), t2_}};
         }
     }
     metal::float2 noise_size = static_cast<metal::float2>(metal::uint2(deliot2023_noise.get_width(), deliot2023_noise.get_height()));
@@ -997,16 +1105,16 @@ Deliot2023Pixel deliot2023_prepare(
             float level = gl.inner[_e343];
             uint _e346 = g;
             float _e348 = gw.inner[_e346];
-            float w_8 = metal::max(_e348, 0.0);
-            if (!((w_8 > 0.0))) {
+            float w_9 = metal::max(_e348, 0.0);
+            if (!((w_9 > 0.0))) {
                 continue;
             }
             float _e354 = deliot2023_angle(j_2, k_4);
-            float c_5 = metal::cos(_e354);
+            float c_6 = metal::cos(_e354);
             float sn = metal::sin(_e354);
             float cell = metal::exp2(level);
             float r_3 = static_cast<float>(1u << j_2);
-            metal::float2 guv = metal::float2((c_5 * s_2.uv.x) + (sn * s_2.uv.y), (-(sn) * s_2.uv.x) + (c_5 * s_2.uv.y)) / metal::float2(cell, cell * r_3);
+            metal::float2 guv = metal::float2((c_6 * s_2.uv.x) + (sn * s_2.uv.y), (-(sn) * s_2.uv.x) + (c_6 * s_2.uv.y)) / metal::float2(cell, cell * r_3);
             uint _e382 = deliot2023_key(j_2, k_4);
             metal::uint3 _e385 = pcg3d(metal::uint3(as_type<uint>(naga_f2i32(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
@@ -1014,13 +1122,13 @@ Deliot2023Pixel deliot2023_prepare(
             metal::float2 base = metal::floor(sk_1);
             metal::float2 f_1 = sk_1 - base;
             metal::int2 ib = naga_f2i32(base);
-            ids = type_15 {};
+            ids = type_17 {};
             bary = metal::float3 {};
             if ((f_1.x + f_1.y) < 1.0) {
-                ids = type_15 {{ib, as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1)))}};
+                ids = type_17 {{ib, as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1)))}};
                 bary = metal::float3((1.0 - f_1.x) - f_1.y, f_1.x, f_1.y);
             } else {
-                ids = type_15 {{as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0)))}};
+                ids = type_17 {{as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0)))}};
                 bary = metal::float3((f_1.x + f_1.y) - 1.0, 1.0 - f_1.x, 1.0 - f_1.y);
             }
             float log_area = -0.14384106 + (((2.0 * level) * 0.6931472) + metal::log(r_3));
@@ -1051,13 +1159,13 @@ Deliot2023Pixel deliot2023_prepare(
                     float _e480 = u32_to_unit(_e474.y);
                     float gauss = metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e480);
                     float log_density = metal::clamp(p_2.log_microfacet_density + (p_2.density_randomization * gauss), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
-                    float n_2 = metal::exp(metal::clamp(log_area + log_density, DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
+                    float n_3 = metal::exp(metal::clamp(log_area + log_density, DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     metal::float2 off = (metal::float2(static_cast<float>(_e474.z & 65535u), static_cast<float>(_e474.z >> 16u)) * 0.000015258789) * noise_size;
                     uint _e515 = g;
                     uint _e517 = v_4;
                     uint _e521 = v_4;
                     float _e523 = bary[_e521];
-                    px.cells.inner[(3u * _e515) + _e517] = metal::float4(n_2 * w_8, _e523 / n_2, off);
+                    px.cells.inner[(3u * _e515) + _e517] = metal::float4(n_3 * w_9, _e523 / n_3, off);
                 }
             }
         }
@@ -1085,10 +1193,10 @@ metal::float4 deliot2023_counts(
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_9 = (0.1 * metal::clamp(10.0 * _e13, 0.0, 1.0)) * metal::clamp(10.0 * (1.0 - _e21), 0.0, 1.0);
-    if (w_9 > 0.0000001) {
+    float w_10 = (0.1 * metal::clamp(10.0 * _e13, 0.0, 1.0)) * metal::clamp(10.0 * (1.0 - _e21), 0.0, 1.0);
+    if (w_10 > 0.0000001) {
         float _e33 = p1_;
-        gate = metal::clamp((metal::float4(_e33 + w_9) - u_1) / metal::float4(2.0 * w_9), metal::float4(0.0), metal::float4(1.0));
+        gate = metal::clamp((metal::float4(_e33 + w_10) - u_1) / metal::float4(2.0 * w_10), metal::float4(0.0), metal::float4(1.0));
     } else {
         float _e50 = p1_;
         gate = metal::select(metal::float4(0.0), metal::float4(1.0), u_1 < metal::float4(_e50));
@@ -1119,47 +1227,21 @@ metal::int2 naga_mod(metal::int2 lhs, metal::int2 rhs) {
     return lhs - (lhs / divisor) * divisor;
 }
 
-metal::float3 deliot2023_eval(
-    Deliot2023Params p_4,
+float deliot2023_sum(
     Deliot2023Pixel px_1,
-    Material m_4,
-    metal::float3 wi_3,
-    metal::float3 wo_5,
+    metal::float2 slope,
+    float hit,
+    bool unbiased_1,
     metal::texture2d<uint, metal::access::sample> deliot2023_noise
 ) {
-    bool local_7 = {};
-    type_9 cells = {};
+    type_11 cells = {};
     float sum_1 = 0.0;
     uint c_1 = 0u;
     metal::int2 texel = {};
-    if (m_4.glints == 0u) {
-        metal::float3 _e10 = material_f0_(m_4);
-        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_5, m_4.alpha, m_4.ndf, _e10);
-        return _e11;
-    }
-    if (!((wi_3.z <= 0.0))) {
-        local_7 = wo_5.z <= 0.0;
-    } else {
-        local_7 = true;
-    }
-    bool _e22 = local_7;
-    if (_e22) {
-        return metal::float3(0.0);
-    }
-    metal::float3 h_5 = metal::normalize(wi_3 + wo_5);
-    float rr = p_4.microfacet_roughness;
-    float d_max = px_1.d_max;
-    float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
-    float hit = metal::clamp((rr * _e31) / d_max, 0.0, rr);
-    if (!((hit > 0.0))) {
-        return metal::float3(0.0);
-    }
-    metal::float2 slope = h_5.xy / metal::float2(rr);
     metal::int2 size = static_cast<metal::int2>(metal::uint2(deliot2023_noise.get_width(), deliot2023_noise.get_height()));
     bool pow2_ = metal::all((size & as_type<metal::int2>(as_type<metal::uint2>(size) - as_type<metal::uint2>(metal::int2(1)))) == metal::int2(0));
-    bool unbiased_1 = p_4.unbiased_count != 0u;
-    float _e58 = deliot2023_log1m(hit);
-    float gate_bound = -2.004 * _e58;
+    float _e15 = deliot2023_log1m(hit);
+    float gate_bound = -2.004 * _e15;
     cells = px_1.cells;
     uint2 loop_bound_5 = uint2(4294967295u);
     bool loop_init_5 = true;
@@ -1167,18 +1249,18 @@ metal::float3 deliot2023_eval(
         if (metal::all(loop_bound_5 == uint2(0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e141 = c_1;
-            c_1 = _e141 + 1u;
+            uint _e98 = c_1;
+            c_1 = _e98 + 1u;
         }
         loop_init_5 = false;
-        uint _e67 = c_1;
-        if (_e67 < 12u) {
+        uint _e24 = c_1;
+        if (_e24 < 12u) {
         } else {
             break;
         }
         {
-            uint _e70 = c_1;
-            metal::float4 cell_1 = cells.inner[_e70];
+            uint _e27 = c_1;
+            metal::float4 cell_1 = cells.inner[_e27];
             if (!((cell_1.x > 0.0))) {
                 continue;
             }
@@ -1189,8 +1271,8 @@ metal::float3 deliot2023_eval(
             if (!(pow2_)) {
                 texel = naga_mod(as_type<metal::int2>(as_type<metal::uint2>(naga_mod(naga_f2i32(sf), size)) + as_type<metal::uint2>(size)), size);
             }
-            metal::int2 _e93 = texel;
-            metal::uint4 t_5 = deliot2023_noise.read(metal::uint2(_e93), 0);
+            metal::int2 _e50 = texel;
+            metal::uint4 t_5 = deliot2023_noise.read(metal::uint2(_e50), 0);
             metal::float2 q0_ = float2(as_type<half2>(t_5.x));
             metal::float2 q1_ = float2(as_type<half2>(t_5.y));
             metal::float2 q2_ = float2(as_type<half2>(t_5.z));
@@ -1199,20 +1281,103 @@ metal::float3 deliot2023_eval(
             if (metal::min(metal::min(u_3.x, u_3.y), metal::min(u_3.z, u_3.w)) >= (gate_bound * cell_1.x)) {
                 continue;
             }
-            metal::float4 _e125 = deliot2023_counts(u_3, metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e58, unbiased_1);
-            float v_6 = metal::mix(metal::mix(_e125.x, _e125.z, st.x), metal::mix(_e125.y, _e125.w, st.x), st.y);
-            float _e136 = sum_1;
-            sum_1 = _e136 + (cell_1.y * v_6);
+            metal::float4 _e82 = deliot2023_counts(u_3, metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
+            float v_6 = metal::mix(metal::mix(_e82.x, _e82.z, st.x), metal::mix(_e82.y, _e82.w, st.x), st.y);
+            float _e93 = sum_1;
+            sum_1 = _e93 + (cell_1.y * v_6);
         }
     }
-    float _e143 = sum_1;
-    float d_glint = (_e143 * d_max) / rr;
-    metal::float3 _e146 = material_f0_(m_4);
-    metal::float3 _e148 = fresnel_schlick(_e146, metal::dot(wi_3, h_5));
-    float _e151 = smith_g2_(wi_3, wo_5, m_4.alpha, m_4.ndf);
-    metal::float3 res = _e148 * ((d_glint * _e151) / (4.0 * metal::max(wo_5.z, COS_EPS)));
+    float _e100 = sum_1;
+    return _e100;
+}
+
+metal::float3 deliot2023_eval(
+    Deliot2023Params p_4,
+    Deliot2023Pixel px_2,
+    Material m_4,
+    metal::float3 wi_3,
+    metal::float3 wo_9,
+    metal::texture2d<uint, metal::access::sample> deliot2023_noise
+) {
+    bool local_7 = {};
+    if (m_4.glints == 0u) {
+        metal::float3 _e10 = material_f0_(m_4);
+        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_9, m_4.alpha, m_4.ndf, _e10);
+        return _e11;
+    }
+    if (!((wi_3.z <= 0.0))) {
+        local_7 = wo_9.z <= 0.0;
+    } else {
+        local_7 = true;
+    }
+    bool _e22 = local_7;
+    if (_e22) {
+        return metal::float3(0.0);
+    }
+    metal::float3 h_5 = metal::normalize(wi_3 + wo_9);
+    float rr = p_4.microfacet_roughness;
+    float d_max = px_2.d_max;
+    float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
+    float hit_1 = metal::clamp((rr * _e31) / d_max, 0.0, rr);
+    if (!((hit_1 > 0.0))) {
+        return metal::float3(0.0);
+    }
+    float _e47 = deliot2023_sum(px_2, h_5.xy / metal::float2(rr), hit_1, p_4.unbiased_count != 0u, deliot2023_noise);
+    float d_glint = (_e47 * d_max) / rr;
+    metal::float3 _e50 = material_f0_(m_4);
+    metal::float3 _e52 = fresnel_schlick(_e50, metal::dot(wi_3, h_5));
+    float _e55 = smith_g2_(wi_3, wo_9, m_4.alpha, m_4.ndf);
+    metal::float3 res = _e52 * ((d_glint * _e55) / (4.0 * metal::max(wo_9.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
+}
+
+metal::float3 deliot2023_eval_area(
+    Deliot2023Params p_5,
+    Deliot2023Pixel px_3,
+    Material m_5,
+    AreaLight light_5,
+    metal::float3 wo_10,
+    metal::texture2d_array<float, metal::access::sample> ltc_table,
+    metal::texture2d<uint, metal::access::sample> deliot2023_noise
+) {
+    metal::float3 _e5 = material_f0_(m_5);
+    metal::float3 _e8 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, _e5, ltc_table);
+    if (m_5.glints == 0u) {
+        return _e8;
+    }
+    if (wo_10.z <= 0.0) {
+        return metal::float3(0.0);
+    }
+    float _e17 = area_solid_angle(light_5);
+    if (!((_e17 > 0.0))) {
+        return metal::float3(0.0);
+    }
+    metal::float3 _e24 = area_representative_dir(light_5, wo_10, m_5.alpha);
+    if (_e24.z <= 0.0) {
+        return _e8;
+    }
+    metal::float3 h_6 = metal::normalize(_e24 + wo_10);
+    float rr_1 = p_5.microfacet_roughness;
+    float wh = metal::max(metal::dot(_e24, h_6), COS_EPS);
+    float k_cells = (_e17 * h_6.z) / (((4.0 * wh) * rr_1) * rr_1);
+    if (k_cells <= DELIOT2023_AREA_SWITCH) {
+        metal::float3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_10, deliot2023_noise);
+        return _e43 * _e17;
+    }
+    metal::float3 _e49 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, metal::float3(1.0), ltc_table);
+    float i1_ = _e49.x;
+    float _e53 = smith_g2_(_e24, wo_10, m_5.alpha, m_5.ndf);
+    float g2_ = metal::max(_e53, 0.000001);
+    float p_h = ((i1_ * wo_10.z) * h_6.z) / (g2_ * wh);
+    float hit_2 = metal::clamp(p_h / (px_3.d_max * rr_1), 0.0, 1.0);
+    if (!((hit_2 > 0.0))) {
+        return metal::float3(0.0);
+    }
+    float _e79 = deliot2023_sum(px_3, h_6.xy / metal::float2(rr_1), hit_2, p_5.unbiased_count != 0u, deliot2023_noise);
+    metal::float3 res_1 = _e8 * (_e79 / hit_2);
+    metal::bool3 ok_1 = (res_1 >= metal::float3(0.0)) & (res_1 < metal::float3(1000000000000000000000000000000.0));
+    return metal::select(metal::float3(0.0), res_1, ok_1);
 }
 
 struct glints_kernelInput {
@@ -1220,16 +1385,16 @@ struct glints_kernelInput {
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
 , metal::texture2d<uint, metal::access::sample> deliot2023_noise [[texture(0)]]
-, device type_16 const& glints_samples [[buffer(0)]]
-, device type_17& glints_results [[buffer(1)]]
+, device type_18 const& glints_samples [[buffer(0)]]
+, device type_19& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Deliot2023Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
     uint i_4 = id.x;
-    if (!((i_4 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
-        local = i_4 >= (1 + (_buffer_sizes.size1 - 0 - 160) / 160);
+    if (!((i_4 >= (1 + (_buffer_sizes.size3 - 0 - 16) / 16)))) {
+        local = i_4 >= (1 + (_buffer_sizes.size2 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -1238,10 +1403,10 @@ struct glints_kernelInput {
         return;
     }
     GlintsSample q_3 = glints_samples[i_4];
-    GlintSurface s_6 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz};
+    GlintSurface s_8 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz};
     Deliot2023Params _e43 = glints_params;
     Material _e45 = glints_material;
-    Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_6, _e45, deliot2023_noise);
+    Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_8, _e45, deliot2023_noise);
     Deliot2023Params _e50 = glints_params;
     Material _e52 = glints_material;
     metal::float3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz, deliot2023_noise);

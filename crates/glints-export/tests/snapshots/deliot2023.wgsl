@@ -8,12 +8,13 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // The example kernel is `glints_kernel` at the end.
 
@@ -547,6 +548,93 @@ fn area_point_weight(light: AreaLight, integral: vec3f, lobe: vec3f) -> f32 {
     return min((integral.x + integral.y + integral.z) / sl, 2.0 * PI);
 }
 
+// Linearly transformed cosines (Heitz, Dupuy, Hill & Neubelt, SIGGRAPH 2016): the smooth
+// Cook–Torrance lobe integrated over an area light (issue 20). The fitted table is ours
+// (`glints lut ltc`, glints-methods/src/ltc.rs, docs/ltc.md); this file only reads it.
+//
+// The table reaches the shader through `fn ltc_fetch(layer: u32, ix: u32, iy: u32) -> vec4f`,
+// which is NOT defined in the library's files but by whoever composes the module
+// (`shaders::ltc_texture_wgsl`: a texture_2d_array<f32> at the composer's binding, read with
+// textureLoad), so method code stays free of global bindings. Texel (ix, iy) of layer 2·ndf
+// holds (m00, m02, m11, m20) of M⁻¹ (m22 = 1, other entries 0) for roughness column ix and view
+// row iy; layer 2·ndf + 1 holds (A, B): ∫ f_s cos = F0 A + B over the hemisphere (Schlick).
+// Rows: iy / (N − 1) = √(1 − cos θo); columns: ix / (N − 1) = √((α − α_min) / (1 − α_min)).
+// Bilinear interpolation of the entries (as Heitz et al. filter their texture).
+
+const LTC_N: u32 = 32u;
+const LTC_ALPHA_MIN: f32 = 0.01;
+
+struct Ltc {
+    // M⁻¹ in the lobe frame (wo in the xz-plane, x toward wo's azimuth).
+    minv: mat3x3f,
+    // ∫ f_s cos over the hemisphere = F0 a + b.
+    a: f32,
+    b: f32,
+}
+
+fn ltc_lookup(ndf: u32, cos_o: f32, alpha: f32) -> Ltc {
+    let n1 = f32(LTC_N - 1u);
+    let fy = sqrt(clamp(1.0 - cos_o, 0.0, 1.0)) * n1;
+    let fx = sqrt(clamp((alpha - LTC_ALPHA_MIN) / (1.0 - LTC_ALPHA_MIN), 0.0, 1.0)) * n1;
+    let x0 = min(u32(fx), LTC_N - 2u);
+    let y0 = min(u32(fy), LTC_N - 2u);
+    let tx = clamp(fx - f32(x0), 0.0, 1.0);
+    let ty = clamp(fy - f32(y0), 0.0, 1.0);
+    let l = 2u * min(ndf, 1u);
+    let m = mix(mix(ltc_fetch(l, x0, y0), ltc_fetch(l, x0 + 1u, y0), tx), mix(ltc_fetch(l, x0, y0 + 1u), ltc_fetch(l, x0 + 1u, y0 + 1u), tx), ty);
+    let s = mix(mix(ltc_fetch(l + 1u, x0, y0), ltc_fetch(l + 1u, x0 + 1u, y0), tx), mix(ltc_fetch(l + 1u, x0, y0 + 1u), ltc_fetch(l + 1u, x0 + 1u, y0 + 1u), tx), ty);
+    // Columns of M⁻¹ = [[m00, 0, m02], [0, m11, 0], [m20, 0, 1]].
+    let minv = mat3x3f(vec3f(m.x, 0.0, m.w), vec3f(0.0, m.z, 0.0), vec3f(m.y, 0.0, 1.0));
+    return Ltc(minv, s.x, s.y);
+}
+
+// R^T: turns the tangent frame about z so that wo's azimuth is +x (the table's frame).
+fn ltc_frame(wo: vec3f) -> mat3x3f {
+    let lxy = length(wo.xy);
+    let c = select(1.0, wo.x / lxy, lxy > 1e-7);
+    let s = select(0.0, wo.y / lxy, lxy > 1e-7);
+    return mat3x3f(vec3f(c, -s, 0.0), vec3f(s, c, 0.0), vec3f(0.0, 0.0, 1.0));
+}
+
+// The probability mass of the fitted LTC over the emitter: the emitter's polygon through
+// M⁻¹ R^T, clipped to the horizon, cosine-integrated, over π. 0 for the back of a rect or disk.
+fn ltc_light_mass(light: AreaLight, wo: vec3f, ltc: Ltc) -> f32 {
+    let al = area_facing(light);
+    if !area_faces_point(al) { return 0.0; }
+    return clamp(area_poly_cos_integral(al, ltc.minv * ltc_frame(wo)) * INV_PI, 0.0, 1.0);
+}
+
+// The LTC's density at direction w (tangent frame): D_o(M⁻¹w / |M⁻¹w|) |det M⁻¹| / |M⁻¹w|³.
+fn ltc_density(ltc: Ltc, wo: vec3f, w: vec3f) -> f32 {
+    let l = ltc.minv * (ltc_frame(wo) * w);
+    let n = length(l);
+    if !(n > 1e-20) { return 0.0; }
+    return max(l.z / n, 0.0) * INV_PI * abs(determinant(ltc.minv)) / (n * n * n);
+}
+
+// ∫ over the emitter of the Cook–Torrance specular × cos θ (microfacet_specular_cos with this
+// alpha, NDF and F0), dimensionless per channel: the smooth lobe of every method under the
+// light. LTC: the light's mass P under the fitted distribution times the albedo F0 A + B.
+// A light small against the lobe (angular radius ρ = √(Ω/π) below 1/8 of the reflected lobe's
+// width 2α) takes the point-light value lobe(wc) Ω instead: the lobe is nearly constant over it,
+// this is the exact small-light limit, and the polygon integral of a tiny polygon loses its
+// digits to cancellation in f32. Anisotropic alpha is looked up at √(αx αy) (ltc.rs's module
+// doc). Error against quadrature: docs/ltc.md.
+fn area_smooth_specular(light: AreaLight, wo: vec3f, alpha: vec2f, ndf: u32, f0: vec3f) -> vec3f {
+    if wo.z <= 0.0 { return vec3f(0.0); }
+    let a_iso = sqrt(max(alpha.x * alpha.y, 0.0));
+    let omega = area_solid_angle(light);
+    if sqrt(omega * INV_PI) < 0.25 * max(a_iso, 1e-4) {
+        return microfacet_specular_cos(area_center_dir(light), wo, alpha, ndf, f0) * omega;
+    }
+    let ltc = ltc_lookup(ndf, wo.z, a_iso);
+    return (f0 * ltc.a + vec3f(ltc.b)) * ltc_light_mass(light, wo, ltc);
+}
+
+// ---- the LTC table (bound by the composer: group 0, binding 4) ----
+@group(0) @binding(4) var ltc_table: texture_2d_array<f32>;
+fn ltc_fetch(layer: u32, ix: u32, iy: u32) -> vec4f { return textureLoad(ltc_table, vec2u(ix, iy), layer, 0); }
+
 // ---- method `deliot2023` ----
 // deliot2023 — T. Deliot, L. Belcour, "Real-Time Rendering of Glinty Appearances using
 // Distributed Binomial Laws on Anisotropic Grids", Computer Graphics Forum 42(8), HPG 2023.
@@ -884,25 +972,15 @@ fn deliot2023_counts(u: vec4f, g: vec4f, n: f32, p: f32, log1m_p: f32, unbiased:
     return gate * (vec4f(1.0) + y) * k;
 }
 
-fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {
-    if m.glints == 0u {
-        return microfacet_specular_cos(wi, wo, m.alpha, m.ndf, material_f0(m));
-    }
-    if wi.z <= 0.0 || wo.z <= 0.0 { return vec3f(0.0); }
-    let h = normalize(wi + wo);
-    let rr = p.microfacet_roughness;
-    // 7. Hit probability of one microfacet [paper: target and max NDF]: R D(h) / D(0), D the base lobe; <= R.
-    let d_max = px.d_max;
-    let hit = clamp(rr * ndf_eval(h, m.alpha, m.ndf) / d_max, 0.0, rr);
-    if !(hit > 0.0) { return vec3f(0.0); }
-    // Slope lattice: cells of width R in the projected half vector h.xy [paper: slope grid].
-    let slope = h.xy / rr;
+// Steps 7-9 for one light: the sum over the pixel's 12 cells of weight × (bilinear sampled
+// count of microfacets hitting with probability `hit`) around `slope` (h.xy / R). Its
+// expectation is `hit` (the weights × counts sum to 1 with `unbiased_count`).
+fn deliot2023_sum(px: Deliot2023Pixel, slope: vec2f, hit: f32, unbiased: bool) -> f32 {
     let size = vec2i(textureDimensions(deliot2023_noise));
     // Texel wrap: for a power-of-two size (noise.rs: 512) x & (size - 1) is the non-negative
     // x mod size of two's complement, exactly ((x % size) + size) % size without two integer
     // divisions per axis and cell; other sizes keep the modulo (a uniform branch).
     let pow2 = all((size & (size - vec2i(1))) == vec2i(0));
-    let unbiased = p.unbiased_count != 0u;
     // log(1 - p): depends only on the light, shared by the 12 cells.
     let log1m_p = deliot2023_log1m(hit);
     // Closed-gate bound (exact skip, below): a cell's gates are all closed when its smallest
@@ -936,11 +1014,79 @@ fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: ve
         let v = mix(mix(x.x, x.z, st.x), mix(x.y, x.w, st.x), st.y);
         sum += cell.y * v;
     }
+    return sum;
+}
+
+fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {
+    if m.glints == 0u {
+        return microfacet_specular_cos(wi, wo, m.alpha, m.ndf, material_f0(m));
+    }
+    if wi.z <= 0.0 || wo.z <= 0.0 { return vec3f(0.0); }
+    let h = normalize(wi + wo);
+    let rr = p.microfacet_roughness;
+    // 7. Hit probability of one microfacet [paper: target and max NDF]: R D(h) / D(0), D the base lobe; <= R.
+    let d_max = px.d_max;
+    let hit = clamp(rr * ndf_eval(h, m.alpha, m.ndf) / d_max, 0.0, rr);
+    if !(hit > 0.0) { return vec3f(0.0); }
+    // Slope lattice: cells of width R in the projected half vector h.xy [paper: slope grid].
+    let sum = deliot2023_sum(px, h.xy / rr, hit, p.unbiased_count != 0u);
     let d_glint = sum * d_max / rr;
     let f = fresnel_schlick(material_f0(m), dot(wi, h));
     let g2 = smith_g2(wi, wo, m.alpha, m.ndf);
     let res = f * (d_glint * g2 / (4.0 * max(wo.z, COS_EPS)));
     // Fix: finite and non-negative whatever happened upstream (NaN compares false).
+    let ok = (res >= vec3f(0.0)) & (res < vec3f(1e30));
+    return select(vec3f(0.0), res, ok);
+}
+
+// ---------------------------------------------------------------------------------------
+// Area lights: Kneiphof & Klein, "Real-Time Rendering of Glints in the Presence of Area
+// Lights", PG 2024 (arXiv 2408.13611), on this method's counting; our own formulation.
+//
+// The expected radiance is the smooth lobe's integral over the emitter, I (LTC:
+// area_smooth_specular). The glints are one binomial count per cell, as for a point light, but
+// with the probability that a microfacet's normal falls in the light's half-vector region H:
+//  * the region's size in slope cells: K = Ω_h cos θh / R², Ω_h = Ω / (4 ω·h) the half-vector
+//    solid angle of the light (Ω its solid angle, at the representative direction ω), cos θh
+//    projecting it onto the slope plane h.xy where cells are R wide;
+//  * K <= DELIOT2023_AREA_SWITCH (1: H within about one slope cell) — the cap approximation,
+//    the NDF locally constant over H: the point-light eval at ω times Ω (exact as the light
+//    shrinks, and the same counts as the point light);
+//  * K > 1 — LTC: the probability mass of H, p_H = ∫_H D cos θh dΩ_h, from the LTC integral of
+//    the lobe with F = 1 (I₁ = ∫ D G2 / (4 cos θo) dω) as p_H ≈ I₁ cos θo cos θh / (G2 ω·h) at
+//    ω; spread over the K cells of probability R D/D(0) each, the cell's count has probability
+//    hit = p_H / (D(0) R) (<= 1), which at K = 1 is the point light's R D(h)/D(0) again (the
+//    switch is continuous up to D's variation over H); the glint value is I × (sum / hit), whose
+//    expectation is I. A larger light: a larger hit, more microfacets lit per cell, more and
+//    steadier sparkles, converging to the smooth I.
+// The counts use the random numbers of the slope cell of ω's half vector (one cell, as the
+// authors' code): the pattern moves with the light's centre, not with its shape.
+const DELIOT2023_AREA_SWITCH: f32 = 1.0;
+
+fn deliot2023_eval_area(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, light: AreaLight, wo: vec3f) -> vec3f {
+    let f0 = material_f0(m);
+    let smooth_i = area_smooth_specular(light, wo, m.alpha, m.ndf, f0);
+    if m.glints == 0u { return smooth_i; }
+    if wo.z <= 0.0 { return vec3f(0.0); }
+    let omega = area_solid_angle(light);
+    if !(omega > 0.0) { return vec3f(0.0); }
+    let w = area_representative_dir(light, wo, m.alpha);
+    // A light whose representative direction is below the horizon: its smooth lobe (no glints).
+    if w.z <= 0.0 { return smooth_i; }
+    let h = normalize(w + wo);
+    let rr = p.microfacet_roughness;
+    let wh = max(dot(w, h), COS_EPS);
+    let k_cells = omega * h.z / (4.0 * wh * rr * rr);
+    if k_cells <= DELIOT2023_AREA_SWITCH {
+        return deliot2023_eval(p, px, m, w, wo) * omega;
+    }
+    let i1 = area_smooth_specular(light, wo, m.alpha, m.ndf, vec3f(1.0)).x;
+    let g2 = max(smith_g2(w, wo, m.alpha, m.ndf), 1e-6);
+    let p_h = i1 * wo.z * h.z / (g2 * wh);
+    let hit = clamp(p_h / (px.d_max * rr), 0.0, 1.0);
+    if !(hit > 0.0) { return vec3f(0.0); }
+    let sum = deliot2023_sum(px, h.xy / rr, hit, p.unbiased_count != 0u);
+    let res = smooth_i * (sum / hit);
     let ok = (res >= vec3f(0.0)) & (res < vec3f(1e30));
     return select(vec3f(0.0), res, ok);
 }

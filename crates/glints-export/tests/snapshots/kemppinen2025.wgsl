@@ -547,6 +547,7 @@ fn area_point_weight(light: AreaLight, integral: vec3f, lobe: vec3f) -> f32 {
     return min((integral.x + integral.y + integral.z) / sl, 2.0 * PI);
 }
 
+
 // ---- method `kemppinen2025` ----
 // kemppinen2025 — P. Kemppinen, L. Paulin, T. Thonat, J.-M. Thiery, J. Lehtinen, T. Boubekeur,
 // "Evaluating and Sampling Glinty NDFs in Constant Time", SIGGRAPH Asia 2025.

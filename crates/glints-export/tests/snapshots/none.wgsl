@@ -547,6 +547,7 @@ fn area_point_weight(light: AreaLight, integral: vec3f, lobe: vec3f) -> f32 {
     return min((integral.x + integral.y + integral.z) / sl, 2.0 * PI);
 }
 
+
 // ---- method `none` ----
 // none — the "Lit" baseline of the thesis (its unmodified HDRP Lit specular).
 //

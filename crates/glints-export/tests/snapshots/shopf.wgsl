@@ -547,6 +547,7 @@ fn area_point_weight(light: AreaLight, integral: vec3f, lobe: vec3f) -> f32 {
     return min((integral.x + integral.y + integral.z) / sl, 2.0 * PI);
 }
 
+
 // ---- method `shopf` ----
 // Perlin gradient noise in 3D, shared by wang2016, kica2024 and shopf (their WGSL is this file
 // followed by the method's own). K. Perlin, "Improving Noise", SIGGRAPH 2002: quintic fade

@@ -547,6 +547,7 @@ fn area_point_weight(light: AreaLight, integral: vec3f, lobe: vec3f) -> f32 {
     return min((integral.x + integral.y + integral.z) / sl, 2.0 * PI);
 }
 
+
 // ---- method `zirr2016` ----
 // zirr2016 — T. Zirr, A. S. Kaplanyan, "Real-time Rendering of Procedural Multiscale Materials",
 // ACM SIGGRAPH Symposium on Interactive 3D Graphics and Games (I3D) 2016, pp. 139-148.

@@ -334,25 +334,15 @@ fn deliot2023_counts(u: vec4f, g: vec4f, n: f32, p: f32, log1m_p: f32, unbiased:
     return gate * (vec4f(1.0) + y) * k;
 }
 
-fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {
-    if m.glints == 0u {
-        return microfacet_specular_cos(wi, wo, m.alpha, m.ndf, material_f0(m));
-    }
-    if wi.z <= 0.0 || wo.z <= 0.0 { return vec3f(0.0); }
-    let h = normalize(wi + wo);
-    let rr = p.microfacet_roughness;
-    // 7. Hit probability of one microfacet [paper: target and max NDF]: R D(h) / D(0), D the base lobe; <= R.
-    let d_max = px.d_max;
-    let hit = clamp(rr * ndf_eval(h, m.alpha, m.ndf) / d_max, 0.0, rr);
-    if !(hit > 0.0) { return vec3f(0.0); }
-    // Slope lattice: cells of width R in the projected half vector h.xy [paper: slope grid].
-    let slope = h.xy / rr;
+// Steps 7-9 for one light: the sum over the pixel's 12 cells of weight × (bilinear sampled
+// count of microfacets hitting with probability `hit`) around `slope` (h.xy / R). Its
+// expectation is `hit` (the weights × counts sum to 1 with `unbiased_count`).
+fn deliot2023_sum(px: Deliot2023Pixel, slope: vec2f, hit: f32, unbiased: bool) -> f32 {
     let size = vec2i(textureDimensions(deliot2023_noise));
     // Texel wrap: for a power-of-two size (noise.rs: 512) x & (size - 1) is the non-negative
     // x mod size of two's complement, exactly ((x % size) + size) % size without two integer
     // divisions per axis and cell; other sizes keep the modulo (a uniform branch).
     let pow2 = all((size & (size - vec2i(1))) == vec2i(0));
-    let unbiased = p.unbiased_count != 0u;
     // log(1 - p): depends only on the light, shared by the 12 cells.
     let log1m_p = deliot2023_log1m(hit);
     // Closed-gate bound (exact skip, below): a cell's gates are all closed when its smallest
@@ -386,11 +376,79 @@ fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: ve
         let v = mix(mix(x.x, x.z, st.x), mix(x.y, x.w, st.x), st.y);
         sum += cell.y * v;
     }
+    return sum;
+}
+
+fn deliot2023_eval(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {
+    if m.glints == 0u {
+        return microfacet_specular_cos(wi, wo, m.alpha, m.ndf, material_f0(m));
+    }
+    if wi.z <= 0.0 || wo.z <= 0.0 { return vec3f(0.0); }
+    let h = normalize(wi + wo);
+    let rr = p.microfacet_roughness;
+    // 7. Hit probability of one microfacet [paper: target and max NDF]: R D(h) / D(0), D the base lobe; <= R.
+    let d_max = px.d_max;
+    let hit = clamp(rr * ndf_eval(h, m.alpha, m.ndf) / d_max, 0.0, rr);
+    if !(hit > 0.0) { return vec3f(0.0); }
+    // Slope lattice: cells of width R in the projected half vector h.xy [paper: slope grid].
+    let sum = deliot2023_sum(px, h.xy / rr, hit, p.unbiased_count != 0u);
     let d_glint = sum * d_max / rr;
     let f = fresnel_schlick(material_f0(m), dot(wi, h));
     let g2 = smith_g2(wi, wo, m.alpha, m.ndf);
     let res = f * (d_glint * g2 / (4.0 * max(wo.z, COS_EPS)));
     // Fix: finite and non-negative whatever happened upstream (NaN compares false).
+    let ok = (res >= vec3f(0.0)) & (res < vec3f(1e30));
+    return select(vec3f(0.0), res, ok);
+}
+
+// ---------------------------------------------------------------------------------------
+// Area lights: Kneiphof & Klein, "Real-Time Rendering of Glints in the Presence of Area
+// Lights", PG 2024 (arXiv 2408.13611), on this method's counting; our own formulation.
+//
+// The expected radiance is the smooth lobe's integral over the emitter, I (LTC:
+// area_smooth_specular). The glints are one binomial count per cell, as for a point light, but
+// with the probability that a microfacet's normal falls in the light's half-vector region H:
+//  * the region's size in slope cells: K = Ω_h cos θh / R², Ω_h = Ω / (4 ω·h) the half-vector
+//    solid angle of the light (Ω its solid angle, at the representative direction ω), cos θh
+//    projecting it onto the slope plane h.xy where cells are R wide;
+//  * K <= DELIOT2023_AREA_SWITCH (1: H within about one slope cell) — the cap approximation,
+//    the NDF locally constant over H: the point-light eval at ω times Ω (exact as the light
+//    shrinks, and the same counts as the point light);
+//  * K > 1 — LTC: the probability mass of H, p_H = ∫_H D cos θh dΩ_h, from the LTC integral of
+//    the lobe with F = 1 (I₁ = ∫ D G2 / (4 cos θo) dω) as p_H ≈ I₁ cos θo cos θh / (G2 ω·h) at
+//    ω; spread over the K cells of probability R D/D(0) each, the cell's count has probability
+//    hit = p_H / (D(0) R) (<= 1), which at K = 1 is the point light's R D(h)/D(0) again (the
+//    switch is continuous up to D's variation over H); the glint value is I × (sum / hit), whose
+//    expectation is I. A larger light: a larger hit, more microfacets lit per cell, more and
+//    steadier sparkles, converging to the smooth I.
+// The counts use the random numbers of the slope cell of ω's half vector (one cell, as the
+// authors' code): the pattern moves with the light's centre, not with its shape.
+const DELIOT2023_AREA_SWITCH: f32 = 1.0;
+
+fn deliot2023_eval_area(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, light: AreaLight, wo: vec3f) -> vec3f {
+    let f0 = material_f0(m);
+    let smooth_i = area_smooth_specular(light, wo, m.alpha, m.ndf, f0);
+    if m.glints == 0u { return smooth_i; }
+    if wo.z <= 0.0 { return vec3f(0.0); }
+    let omega = area_solid_angle(light);
+    if !(omega > 0.0) { return vec3f(0.0); }
+    let w = area_representative_dir(light, wo, m.alpha);
+    // A light whose representative direction is below the horizon: its smooth lobe (no glints).
+    if w.z <= 0.0 { return smooth_i; }
+    let h = normalize(w + wo);
+    let rr = p.microfacet_roughness;
+    let wh = max(dot(w, h), COS_EPS);
+    let k_cells = omega * h.z / (4.0 * wh * rr * rr);
+    if k_cells <= DELIOT2023_AREA_SWITCH {
+        return deliot2023_eval(p, px, m, w, wo) * omega;
+    }
+    let i1 = area_smooth_specular(light, wo, m.alpha, m.ndf, vec3f(1.0)).x;
+    let g2 = max(smith_g2(w, wo, m.alpha, m.ndf), 1e-6);
+    let p_h = i1 * wo.z * h.z / (g2 * wh);
+    let hit = clamp(p_h / (px.d_max * rr), 0.0, 1.0);
+    if !(hit > 0.0) { return vec3f(0.0); }
+    let sum = deliot2023_sum(px, h.xy / rr, hit, p.unbiased_count != 0u);
+    let res = smooth_i * (sum / hit);
     let ok = (res >= vec3f(0.0)) & (res < vec3f(1e30));
     return select(vec3f(0.0), res, ok);
 }

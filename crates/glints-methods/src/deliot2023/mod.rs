@@ -96,7 +96,10 @@ pub const INFO: MethodInfo = MethodInfo::new::<Deliot2023Params>(
             why: "SPEC §5's 2 % at the defaults; footprints 1e-3..3e-2 UV (smaller ones hold too few microfacets for the heavy-tailed mean to settle in this many samples)",
         }),
         smooth: crate::registry::SmoothLobe::MaterialNdf,
-        lights: crate::registry::Lights::DELTA,
+        lights: crate::registry::Lights {
+            area: crate::registry::LightSupport::AreaEntryPoint("Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below"),
+            ..crate::registry::Lights::DELTA
+        },
         sparkles_in_highlight: true,
         no_sparkles_outside_lobe: true,
         randomization: crate::registry::Randomization::LogNormal { param: "density_randomization", mean: Some(effective_mean_density) },

@@ -212,3 +212,71 @@ fn deliot2023_closed_gate_skip_is_exact() {
         assert!(nonzero > cases.len() / 10, "set {si}: only {nonzero} non-zero values: the cases miss the glints");
     }
 }
+
+/// Probe body: (eval_area glints as the case says, the LTC smooth integral) under `light`
+/// (WGSL `AreaLight(...)` expression), per case.
+fn area_body(light: &str) -> String {
+    format!(
+        "fn probe(i: u32) {{
+    let s = surface(i);
+    let m = material(i);
+    let px = method_prepare(probe_params, s, m);
+    let l = {light};
+    probe_out[i] = vec4f(method_eval_area(probe_params, px, m, l, s.wo).x, area_smooth_specular(l, s.wo, m.alpha, m.ndf, vec3f(1.0)).x, 0.0, 0.0);
+}}"
+    )
+}
+
+/// A square rect light of half-size `half` at distance 2 along the mirror direction of wo.
+fn mirror_rect(wo: [f64; 3], half: f64) -> String {
+    let c = [-2.0 * wo[0], -2.0 * wo[1], 2.0 * wo[2]];
+    // Edges ⟂ the direction, ex × ey toward the point.
+    let d = r::normalize(c);
+    let u = r::normalize([d[2], 0.0, -d[0]]);
+    let v = [d[1] * u[2] - d[2] * u[1], d[2] * u[0] - d[0] * u[2], d[0] * u[1] - d[1] * u[0]];
+    format!(
+        "AreaLight(vec3f({:?}, {:?}, {:?}), AREA_RECT, vec3f({:?}, {:?}, {:?}), 0.0, vec3f({:?}, {:?}, {:?}), 0.0)",
+        c[0] as f32, c[1] as f32, c[2] as f32, (u[0] * half) as f32, (u[1] * half) as f32, (u[2] * half) as f32, (-v[0] * half) as f32, (-v[1] * half) as f32, (-v[2] * half) as f32
+    )
+}
+
+#[test]
+fn deliot2023_under_area_lights_converges_to_the_ltc_smooth_lobe_and_sparkles_more_with_size() {
+    // Kneiphof & Klein 2024 on deliot2023 (eval_area): glints off = the LTC smooth integral;
+    // glints on, the mean over many random footprints is within 2 % of it (the LTC regime,
+    // lights over one slope cell); the share of footprints that reflect (non-zero) rises with
+    // the light's size.
+    let p = with(&[]);
+    let pi = std::f64::consts::PI;
+    let wo = r::sph(0.5, 0.0);
+    let mut lit_share = Vec::new();
+    for half in [0.002, 0.02, 0.1, 0.4] {
+        let light = mirror_rect(wo, half);
+        let mut cases: Vec<Case> = random_footprints(1 << 16, 21, (1e-3, 3e-2), 16.0).into_iter().map(|(uv, fp)| Case::new(r::sph(0.5, pi), wo, uv, fp)).collect();
+        let src = glints_render::probe::run_method(&super::support::gpu(), method(), &p, &super::support::probe_source(&area_body(&light)), &super::support::probe_input(&cases), cases.len() as u32, 1).unwrap();
+        let vals: Vec<f64> = src.iter().map(|v| f64::from(v[0])).collect();
+        let smooth = f64::from(src[0][1]);
+        assert!(vals.iter().all(|v| v.is_finite() && *v >= 0.0));
+        let (mean, se) = mean_and_se(&vals);
+        // The share of reflecting footprints, where few microfacets are in view (tiny footprints).
+        let tiny: Vec<Case> = random_footprints(1 << 14, 23, (1e-5, 1e-4), 4.0).into_iter().map(|(uv, fp)| Case::new(r::sph(0.5, pi), wo, uv, fp)).collect();
+        let t = glints_render::probe::run_method(&super::support::gpu(), method(), &p, &super::support::probe_source(&area_body(&light)), &super::support::probe_input(&tiny), tiny.len() as u32, 1).unwrap();
+        let share = t.iter().filter(|v| v[0] > 0.0).count() as f64 / t.len() as f64;
+        eprintln!("deliot2023 area half {half}: mean {mean:.5} (se {se:.5}) LTC smooth {smooth:.5}, reflecting share {share:.4}");
+        if half >= 0.1 {
+            assert!((mean - smooth).abs() < 0.02 * smooth, "half {half}: footprint mean {mean} vs LTC {smooth}");
+        }
+        lit_share.push(share);
+        // Glints off: exactly the LTC smooth integral.
+        for c in cases.iter_mut().take(64) {
+            c.glints = false;
+        }
+        let off = glints_render::probe::run_method(&super::support::gpu(), method(), &p, &super::support::probe_source(&area_body(&light)), &super::support::probe_input(&cases[..64]), 64, 1).unwrap();
+        for o in &off {
+            assert!((o[0] - o[1]).abs() <= 1e-6 * o[1].abs().max(1e-12), "glints off {} vs LTC {}", o[0], o[1]);
+        }
+    }
+    for w in lit_share.windows(2) {
+        assert!(w[1] > w[0], "the reflecting share does not rise with the light's size: {lit_share:?}");
+    }
+}
