@@ -192,6 +192,8 @@ fn no_adapter() {
 fn lut_files_are_deterministic_and_decode() {
     fails_with(&glints(&["lut", "none"]), &["`none` has no precomputed data"]);
     fails_with(&glints(&["lut", "nope"]), &["unknown method `nope`"]);
+    // The LTC table has no seed (a full refit, `glints lut ltc`, takes minutes: docs/ltc.md).
+    fails_with(&glints(&["lut", "ltc", "--seed", "3"]), &["--seed", "deterministic and has no seed", "glints lut ltc"]);
     for m in glints_methods::methods().iter().filter(|m| !m.resources.is_empty()) {
         let (a, b) = (tmp(&format!("lut-a-{}", m.id)), tmp(&format!("lut-b-{}", m.id)));
         for d in [&a, &b] {
