@@ -13,7 +13,7 @@
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: a sparkle effect over a Ward anisotropic lobe (roughness_x, roughness_y), added to the material's Cook-Torrance lobe; glints off is Cook-Torrance with the material's NDF.
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: a sparkle effect (no energy claim): its sparkles are those of one point light at the representative direction); environment: unsupported.
 // Textures: kica2024_noise (WGSL group 1, binding 2).
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.

@@ -13,7 +13,7 @@
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 0.3 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: none: its eval is the smooth lobe, so the fallback is the LTC integral exactly, glints on or off); environment: unsupported.
 // Textures: none.
 // The example kernel is `glints_kernel` at the end.
 

@@ -13,7 +13,7 @@
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: a sparkle effect over the material's Cook-Torrance lobe (sparkle strength times the base specular); glints off is Cook-Torrance with the material's NDF.
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: not measured yet); environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: a sparkle effect (no energy claim): its sparkles are those of one point light at the representative direction); environment: unsupported.
 // Textures: none.
 // The example kernel is `glints_kernel` at the end.
 

@@ -88,7 +88,12 @@ pub const INFO: MethodInfo = MethodInfo::new::<Chermain2020Params>(
             why: "SPEC §5's 2 % at the authors' density (27): many microfacets per cell; coarse footprints of the built-in scenes",
         }),
         smooth: crate::registry::SmoothLobe::Beckmann,
-        lights: crate::registry::Lights::DELTA,
+        lights: crate::registry::Lights {
+            area: crate::registry::LightSupport::RepresentativePoint {
+                bias: "energy: footprint mean +0.02 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)",
+            },
+            ..crate::registry::Lights::DELTA
+        },
         sparkles_in_highlight: true,
         no_sparkles_outside_lobe: true,
         // chermain2020.wgsl: `ld = floor(l_mean + s z + 0.5)`, z clamped to ±CH20_Z_MAX.

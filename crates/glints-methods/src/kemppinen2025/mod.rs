@@ -70,7 +70,12 @@ pub const INFO: MethodInfo = MethodInfo::new::<Kemppinen2025Params>(
             why: "SPEC §5's 2 % at the defaults (ln N = 14); levels 3 to 11 and their blends",
         }),
         smooth: crate::registry::SmoothLobe::MaterialNdf,
-        lights: crate::registry::Lights::DELTA,
+        lights: crate::registry::Lights {
+            area: crate::registry::LightSupport::RepresentativePoint {
+                bias: "energy: footprint mean -0.16 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)",
+            },
+            ..crate::registry::Lights::DELTA
+        },
         sparkles_in_highlight: true,
         no_sparkles_outside_lobe: true,
         randomization: crate::registry::Randomization::None,

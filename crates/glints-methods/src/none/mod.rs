@@ -25,7 +25,10 @@ pub const INFO: MethodInfo = MethodInfo::new::<NoneParams>(
             why: "the plain Cook-Torrance term: equal to the CPU reference up to f32 rounding",
         }),
         smooth: crate::registry::SmoothLobe::MaterialNdf,
-        lights: crate::registry::Lights::DELTA,
+        lights: crate::registry::Lights {
+            area: crate::registry::LightSupport::RepresentativePoint { bias: "none: its eval is the smooth lobe, so the fallback is the LTC integral exactly, glints on or off" },
+            ..crate::registry::Lights::DELTA
+        },
         sparkles_in_highlight: false,
         no_sparkles_outside_lobe: true,
         randomization: crate::registry::Randomization::None,

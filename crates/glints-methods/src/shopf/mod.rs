@@ -43,7 +43,10 @@ pub const INFO: MethodInfo = MethodInfo::new::<ShopfParams>(
     crate::registry::Contract {
         kind: crate::registry::MethodKind::Sparkle { over: "a wide Phong-like lobe (reflected view . light)^lobe_exponent, added to the material's Cook-Torrance lobe" },
         smooth: crate::registry::SmoothLobe::MaterialNdf,
-        lights: crate::registry::Lights::DELTA,
+        lights: crate::registry::Lights {
+            area: crate::registry::LightSupport::RepresentativePoint { bias: "a sparkle effect (no energy claim): its sparkles are those of one point light at the representative direction" },
+            ..crate::registry::Lights::DELTA
+        },
         // Its sparse stars sit in its own wide lobe: none in the sphere's highlight at 160²
         // with the defaults (measured: 0 there, 20 elsewhere; 4 in the plane's).
         sparkles_in_highlight: false,

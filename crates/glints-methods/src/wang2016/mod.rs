@@ -52,7 +52,10 @@ pub const INFO: MethodInfo = MethodInfo::new::<Wang2016Params>(
     crate::registry::Contract {
         kind: crate::registry::MethodKind::Sparkle { over: "the material's Cook-Torrance lobe (sparkle strength times the base specular)" },
         smooth: crate::registry::SmoothLobe::MaterialNdf,
-        lights: crate::registry::Lights::DELTA,
+        lights: crate::registry::Lights {
+            area: crate::registry::LightSupport::RepresentativePoint { bias: "a sparkle effect (no energy claim): its sparkles are those of one point light at the representative direction" },
+            ..crate::registry::Lights::DELTA
+        },
         sparkles_in_highlight: true,
         no_sparkles_outside_lobe: false,
         randomization: crate::registry::Randomization::None,

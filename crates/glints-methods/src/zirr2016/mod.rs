@@ -68,7 +68,12 @@ pub const INFO: MethodInfo = MethodInfo::new::<Zirr2016Params>(
             why: "binomial counts with the right expectation; 3 %: the paper makes no energy claim (no SPEC §5 goal)",
         }),
         smooth: crate::registry::SmoothLobe::Beckmann,
-        lights: crate::registry::Lights::DELTA,
+        lights: crate::registry::Lights {
+            area: crate::registry::LightSupport::RepresentativePoint {
+                bias: "energy: footprint mean -0.17 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)",
+            },
+            ..crate::registry::Lights::DELTA
+        },
         sparkles_in_highlight: true,
         // Its search cone widens the lobe the glints are found in (phenomenological: measured
         // 61 sparkle pixels of 1479 outside the smooth lobe on the sphere, 160², defaults).

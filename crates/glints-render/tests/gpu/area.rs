@@ -334,3 +334,46 @@ fn none_under_area_lights_matches_brute_force_integration() {
     let near_mean = near.iter().sum::<f64>() / near.len() as f64;
     eprintln!("GGX, θo <= 40°: mean {:.2} %, worst {:.2} %", 100.0 * near_mean, 100.0 * near.iter().cloned().fold(0.0, f64::max));
 }
+
+#[test]
+fn representative_point_fallback_energy_is_measured_for_the_physically_based_methods() {
+    // The adapter's fallback (LightSupport::RepresentativePoint) for the physically based glint
+    // methods: the mean over random footprints (the method's own convergence regime and
+    // parameters) of method_eval_area under square rects at the mirror direction, against the
+    // LTC smooth integral. By construction the mean is the LTC integral × (the method's own
+    // point-light convergence at the representative direction), so it must lie within the
+    // method's convergence tolerance + 1 %. The numbers are the measured bias in the contracts.
+    use super::support::{params_with, probe_input, probe_source, random_footprints, ProbeCase};
+    let pi = std::f64::consts::PI;
+    let wo = r::sph(0.5, 0.0);
+    for m in glints_methods::methods() {
+        let glints_methods::MethodKind::PhysicallyBased(cv) = m.contract.kind else { continue };
+        if m.id == "none" || m.contract.lights.has_area_entry_point() {
+            continue;
+        }
+        let p = params_with(m, cv.params);
+        for half in [0.1f64, 0.4] {
+            let c = [-2.0 * wo[0], -2.0 * wo[1], 2.0 * wo[2]];
+            let l = Light::rect(c, scale(c, -1.0), half, half, 0.0);
+            let pk = l.pack();
+            let light = format!(
+                "AreaLight(vec3f({:?}, {:?}, {:?}), AREA_RECT, vec3f({:?}, {:?}, {:?}), 0.0, vec3f({:?}, {:?}, {:?}), 0.0)",
+                pk[0][0], pk[0][1], pk[0][2], pk[1][0], pk[1][1], pk[1][2], pk[2][0], pk[2][1], pk[2][2]
+            );
+            let body = format!(
+                "fn probe(i: u32) {{ let s = surface(i); let m = material(i); let px = method_prepare(probe_params, s, m); let l = {light};
+                 probe_out[i] = vec4f(method_eval_area(probe_params, px, m, l, s.wo).x, area_smooth_specular(l, s.wo, m.alpha, {ndf}, vec3f(1.0)).x, 0.0, 0.0); }}",
+                ndf = if m.contract.smooth == glints_methods::SmoothLobe::Beckmann { "NDF_BECKMANN" } else { "m.ndf" }
+            );
+            let cases: Vec<ProbeCase> = random_footprints(1 << 16, 31, cv.minor_uv, 4.0).into_iter().map(|(uv, fp)| ProbeCase::new(r::sph(0.5, pi), wo, uv, fp)).collect();
+            let out = probe::run_method(&gpu(), m, &p, &probe_source(&body), &probe_input(&cases), cases.len() as u32, 1).unwrap();
+            let vals: Vec<f64> = out.iter().map(|v| f64::from(v[0])).collect();
+            assert!(vals.iter().all(|v| v.is_finite() && *v >= 0.0), "{}: non-finite or negative", m.id);
+            let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+            let smooth = f64::from(out[0][1]);
+            let bias = (mean - smooth) / smooth;
+            eprintln!("{} representative point, rect half-size {half}: footprint mean {mean:.5} LTC {smooth:.5} bias {:+.2} %", m.id, 100.0 * bias);
+            assert!(bias.abs() <= cv.tolerance + 0.01, "{}: half {half}: bias {:.2} % beyond its convergence tolerance {} % + 1 %", m.id, 100.0 * bias, 100.0 * cv.tolerance);
+        }
+    }
+}
