@@ -10,9 +10,10 @@ pub const FRAME_WGSL: &str = include_str!("../shaders/common/frame.wgsl");
 pub const MICROFACET_WGSL: &str = include_str!("../shaders/common/microfacet.wgsl");
 pub const HASH_WGSL: &str = include_str!("../shaders/common/hash.wgsl");
 pub const FOOTPRINT_WGSL: &str = include_str!("../shaders/common/footprint.wgsl");
+pub const AREA_WGSL: &str = include_str!("../shaders/common/area.wgsl");
 
 /// The common files (`shaders/common/<name>.wgsl`), in dependency order.
-pub const COMMON_FILES: [(&str, &str); 4] = [("frame", FRAME_WGSL), ("microfacet", MICROFACET_WGSL), ("hash", HASH_WGSL), ("footprint", FOOTPRINT_WGSL)];
+pub const COMMON_FILES: [(&str, &str); 5] = [("frame", FRAME_WGSL), ("microfacet", MICROFACET_WGSL), ("hash", HASH_WGSL), ("footprint", FOOTPRINT_WGSL), ("area", AREA_WGSL)];
 
 /// The common files, in dependency order.
 pub fn common() -> String {

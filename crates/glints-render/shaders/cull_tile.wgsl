@@ -4,7 +4,10 @@
 // image equals the brute-force one bit for bit:
 //   - beyond its range a point or spot light contributes exactly 0 (range_window of lights.wgsl);
 //   - outside its outer cone a spot light contributes exactly 0 (smoothstep(cos_outer, cos_inner,
-//     c) is 0 for c <= cos_outer, and from_light keeps cos_inner > cos_outer).
+//     c) is 0 for c <= cos_outer, and from_light keeps cos_inner > cos_outer);
+//   - an area light contributes exactly 0 beyond `range` of its nearest point (area_window), so
+//     outside the sphere of radius range + its bounding radius about its centre, and behind
+//     (or in) the plane of a one-sided rect or disk.
 // The margins below only widen the tests (they cover rounding between the culling geometry and
 // the shading's own reconstruction of the point), so they cost tightness, never correctness.
 
@@ -55,8 +58,25 @@ fn view_depth(f: TileFrustum, d: f32) -> f32 {
 }
 
 // The light's sphere of influence, widened by the margins; c = centre relative to the eye.
+// Area lights: range about the nearest emitter point, so range + the bounding radius about the
+// centre (l.radius, 0 for point and spot lights).
 fn cull_radius(l: Light, c: vec3f) -> f32 {
-    return l.range + CULL_REL * (l.range + length(c)) + CULL_ABS;
+    let r = l.range + l.radius;
+    return r + CULL_REL * (r + length(c)) + CULL_ABS;
+}
+
+// A one-sided area light (rect, disk: c its centre relative to the eye) against the part of the
+// tile frustum between view depths z0 <= z1: that part is the convex hull of its 8 corners, so
+// if every corner lies behind the emitter's plane (beyond the margin) so does every point the
+// tile shades there, and area_window gives 0 for all of them.
+fn area_front_in_tile(f: TileFrustum, l: Light, c: vec3f, z0: f32, z1: f32) -> bool {
+    if l.kind != LIGHT_RECT && l.kind != LIGHT_DISK { return true; }
+    let eps = CULL_REL * (l.range + l.radius + length(c)) + CULL_ABS;
+    var m = -3.0e38;
+    for (var k = 0u; k < 4u; k++) {
+        m = max(m, max(dot(f.corner[k] * z0 - c, l.direction), dot(f.corner[k] * z1 - c, l.direction)));
+    }
+    return m + eps > 0.0;
 }
 
 // Sphere (centre c relative to the eye, radius r) against the tile's side planes and the view
@@ -132,12 +152,15 @@ fn light_in_tile(f: TileFrustum, l: Light, z0: f32, z1: f32) -> bool {
     if !sector_in_tile(f, l, c, z0, z1) { return false; }
     // The cone only matters where the sphere and the depth range overlap.
     let zc = dot(c, f.forward);
-    return cone_reaches(f, l, c, max(max(z0, zc - r), 0.0), min(z1, zc + r));
+    let za = max(max(z0, zc - r), 0.0);
+    let zb = min(z1, zc + r);
+    if is_area_light(l) { return area_front_in_tile(f, l, c, za, zb); }
+    return cone_reaches(f, l, c, za, zb);
 }
 
 // The test before depth bounds and cones (kept for the statistics: lights per tile "before").
 fn light_in_tile_frustum_only(f: TileFrustum, l: Light) -> bool {
     if l.kind == LIGHT_DIRECTIONAL { return true; }
     let c = l.position - frame.eye;
-    return sphere_in_tile(f, c, l.range, 0.0, 3.0e38);
+    return sphere_in_tile(f, c, l.range + l.radius, 0.0, 3.0e38);
 }

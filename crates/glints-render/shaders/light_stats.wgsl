@@ -2,7 +2,8 @@
 // one 16x16 workgroup per culling tile. For every covered pixel (depth < 1) it rebuilds the
 // visible point from the depth buffer and counts the lights with non-zero irradiance there
 // (light_sample of lights.wgsl: range window and spot cone, before the surface's cosine —
-// culling by position can do no better). Per tile it writes 5 words: covered pixels, the sum of
+// culling by position can do no better; area lights: area_window, the range window of the
+// distance to the emitter and its one-sidedness). Per tile it writes 5 words: covered pixels, the sum of
 // those counts, the lights reaching at least one of its pixels (the tightest list a tile can
 // have), the length of its list (tile_lights; every light without culling) and the length the
 // frustum-only test gives (light_in_tile_frustum_only: the culling before depth bounds and cones).
@@ -44,7 +45,14 @@ fn light_stats(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) l
         if covered {
             let end = min(first + 256u, frame.light_count);
             for (var i = first; i < end; i++) {
-                if any(light_sample(lights[i], p).irradiance != vec3f(0.0)) {
+                let l = lights[i];
+                var reaches = false;
+                if is_area_light(l) {
+                    reaches = area_window(l, p) > 0.0 && any(l.radiance != vec3f(0.0));
+                } else {
+                    reaches = any(light_sample(l, p).irradiance != vec3f(0.0));
+                }
+                if reaches {
                     reach++;
                     atomicOr(&reach_bits[(i - first) / 32u], 1u << ((i - first) % 32u));
                 }

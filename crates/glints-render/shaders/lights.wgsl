@@ -13,20 +13,30 @@ const CULL_TILE: u32 = 16u;
 const LIGHT_POINT: u32 = 0u;
 const LIGHT_SPOT: u32 = 1u;
 const LIGHT_DIRECTIONAL: u32 = 2u;
+// Area lights (issue 20): kind = LIGHT_RECT + the contract's AREA_* shape (common/area.wgsl).
+const LIGHT_RECT: u32 = 3u;
+const LIGHT_DISK: u32 = 4u;
+const LIGHT_SPHERE: u32 = 5u;
 
 struct Light {
+    // Point, spot: the light's position; area lights: the emitter's centre. World space.
     position: vec3f,
     kind: u32,
-    // Linear colour times intensity: W/sr (point, spot) or W/m^2 (directional).
+    // Linear colour times intensity: W/sr (point, spot), W/m^2 (directional), or the emitter's
+    // radiance W m^-2 sr^-1 (area lights: power / (pi area), gpu_types::LightGpu::from_light).
     radiance: vec3f,
     range: f32,
-    // Direction the light travels (spot, directional), world space, unit.
+    // Direction the light travels (spot, directional), world space, unit; rect and disk: the
+    // normal of their emitting side (= normalize(cross(axis_x, axis_y))).
     direction: vec3f,
     cos_outer: f32,
+    // Rect: half its width and height along its edges; disk: two perpendicular radii.
+    axis_x: vec3f,
     cos_inner: f32,
-    _p0: f32,
-    _p1: f32,
-    _p2: f32,
+    axis_y: vec3f,
+    // Area lights: the emitter's bounding radius about `position` (rect: half-diagonal; disk,
+    // sphere: radius); 0 otherwise. Culling adds it to the range.
+    radius: f32,
 }
 
 struct Object {
@@ -78,6 +88,83 @@ fn light_sample(l: Light, p: vec3f) -> LightSample {
 
 fn to_tangent(s: GlintSurface, w: vec3f) -> vec3f {
     return vec3f(dot(w, s.t), dot(w, s.b), dot(w, s.n));
+}
+
+// ---- area lights (rect, disk, sphere; issue 20) ----
+
+fn is_area_light(l: Light) -> bool {
+    return l.kind >= LIGHT_RECT && l.kind <= LIGHT_SPHERE;
+}
+
+// Distance from p to the nearest point of the emitter (0 on or inside it).
+fn area_distance(l: Light, p: vec3f) -> f32 {
+    let v = p - l.position;
+    if l.kind == LIGHT_SPHERE {
+        return max(length(v) - l.radius, 0.0);
+    }
+    let h = dot(v, l.direction);
+    if l.kind == LIGHT_RECT {
+        // In-plane coordinates in units of the half-edges, clamped onto the rectangle.
+        let u = clamp(dot(v, l.axis_x) / max(dot(l.axis_x, l.axis_x), 1e-30), -1.0, 1.0);
+        let w = clamp(dot(v, l.axis_y) / max(dot(l.axis_y, l.axis_y), 1e-30), -1.0, 1.0);
+        return length(v - u * l.axis_x - w * l.axis_y);
+    }
+    let q = length(v - h * l.direction);
+    let out = max(q - l.radius, 0.0);
+    return sqrt(h * h + out * out);
+}
+
+// What an area light's contribution at p is multiplied by: Karis's range window of the
+// distance to the emitter (exactly 0 at `range` and beyond, so culling by the sphere of radius
+// range + radius about the centre is exact), and exactly 0 where the emitter cannot be seen
+// from its emitting side: behind or in the plane of a rect or disk, inside a sphere (whose
+// surface emits outward). Also what light_stats counts as "reaches the point".
+fn area_window(l: Light, p: vec3f) -> f32 {
+    let v = p - l.position;
+    if l.kind == LIGHT_SPHERE {
+        if dot(v, v) <= l.radius * l.radius { return 0.0; }
+    } else if dot(v, l.direction) <= 0.0 {
+        return 0.0;
+    }
+    return range_window(area_distance(l, p), l.range);
+}
+
+// The contract's AreaLight (common/area.wgsl) for the light seen from the surface point p:
+// centre relative to p and axes, in the surface's tangent frame. The frame is a rotation, or a
+// reflection where the tangent's sign flips the bitangent (mirrored UVs); a reflection turns
+// cross(ex, ey) to the back side, so ex and ey are then swapped (the same rectangle or disk,
+// its emitting side kept).
+fn area_light_local(s: GlintSurface, l: Light, p: vec3f) -> AreaLight {
+    var al: AreaLight;
+    al.center = to_tangent(s, l.position - p);
+    al.shape = l.kind - LIGHT_RECT;
+    al.ex = vec3f(0.0);
+    al.ey = vec3f(0.0);
+    al.radius = 0.0;
+    al._pad = 0.0;
+    if l.kind == LIGHT_SPHERE {
+        al.radius = l.radius;
+        return al;
+    }
+    if l.kind == LIGHT_DISK { al.radius = l.radius; }
+    let ex = to_tangent(s, l.axis_x);
+    let ey = to_tangent(s, l.axis_y);
+    let mirrored = dot(cross(s.t, s.b), s.n) < 0.0;
+    al.ex = select(ex, ey, mirrored);
+    al.ey = select(ey, ex, mirrored);
+    return al;
+}
+
+// The base material's diffuse term integrated over the emitter: ∫ f_d cos dω. Lambert: exactly
+// albedo/pi × the cosine-weighted solid angle `ff` (area_form_factor). Burley: its
+// retro-reflection factors evaluated once, at the direction of the emitter's centre (clamped
+// just above the horizon), times the same integral — an approximation, exact in the limit of
+// a small light and within Burley's own angular variation (a few per cent) across the emitter.
+fn diffuse_area(m: Material, al: AreaLight, ff: f32, wo: vec3f) -> vec3f {
+    var wr = al.center / max(length(al.center), 1e-30);
+    wr.z = max(wr.z, 1e-3);
+    wr = normalize(wr);
+    return diffuse_cos(m, wr, wo) * (ff / wr.z);
 }
 
 // Builds the method's GlintSurface from interpolated attributes (forward) or the attributes

@@ -1,5 +1,7 @@
 // The light loop shared by the forward and deferred paths: the method's prepare stage once per
-// pixel, then (diffuse + method specular) times irradiance for every light.
+// pixel, then (diffuse + method specular) times irradiance for every point, spot and
+// directional light, and (diffuse + the method's area entry point) times radiance for every
+// area light (rect, disk, sphere: lights.wgsl).
 
 // Pipeline-overridable constant: each method's forward and deferred lighting pipelines are built
 // twice, with GLINTS_ON = true for materials with glints on and false for materials with glints
@@ -46,7 +48,21 @@ fn shade(s: GlintSurface, p: MethodParams, mat_in: Material, world_pos: vec3f, p
     for (var k = 0u; k < count; k++) {
         var i = k;
         if culled { i = tile_lights[base + 1u + k]; }
-        let ls = light_sample(lights[i], world_pos);
+        let l = lights[i];
+        if is_area_light(l) {
+            // Area light: (diffuse + the method's area entry point, both ∫ f cos dω over the
+            // emitter) × its radiance × the range window (0 behind a one-sided emitter).
+            let win = area_window(l, world_pos);
+            if win <= 0.0 || all(l.radiance == vec3f(0.0)) { continue; }
+            let al = area_light_local(s, l, world_pos);
+            // Wholly below the horizon (every point's z <= centre z + bounding radius <= 0).
+            if al.center.z + l.radius <= 0.0 { continue; }
+            let ff = area_form_factor(al);
+            let f = diffuse_area(m, al, ff, s.wo) + method_eval_area(p, px_eval, m_eval, al, s.wo);
+            l_out += f * (l.radiance * win);
+            continue;
+        }
+        let ls = light_sample(l, world_pos);
         let wi = to_tangent(s, ls.wi);
         if wi.z <= 0.0 || all(ls.irradiance == vec3f(0.0)) {
             continue;
@@ -62,3 +78,23 @@ fn shade(s: GlintSurface, p: MethodParams, mat_in: Material, world_pos: vec3f, p
     return select(vec3f(0.0), max(l_out, vec3f(0.0)), finite);
 }
 
+
+// TEMPORARY (until h/ltc's adapter is merged): centre-point stand-ins.
+fn area_form_factor(al: AreaLight) -> f32 {
+    let d2 = dot(al.center, al.center);
+    let wi = al.center / sqrt(d2);
+    var a = 3.14159265 * al.radius * al.radius;
+    if al.shape == AREA_RECT {
+        let n = normalize(cross(al.ex, al.ey));
+        a = 4.0 * length(cross(al.ex, al.ey)) * max(-dot(n, wi), 0.0);
+    } else if al.shape == AREA_DISK {
+        let n = normalize(cross(al.ex, al.ey));
+        a = a * max(-dot(n, wi), 0.0);
+    }
+    return max(wi.z, 0.0) * a / d2;
+}
+fn method_eval_area(p: MethodParams, px: MethodPixel, m: Material, al: AreaLight, wo: vec3f) -> vec3f {
+    let wi = normalize(al.center);
+    if wi.z <= 0.0 { return vec3f(0.0); }
+    return method_eval(p, px, m, wi, wo) * (area_form_factor(al) / wi.z);
+}

@@ -69,15 +69,55 @@ pub enum LightKind {
     Spot { position: Vec3, direction: Vec3, range: f32, inner_deg: f32, outer_deg: f32 },
     /// Directional light travelling along `direction`.
     Directional { direction: Vec3 },
+    /// Rectangle of `width` × `height` metres centred on `position`, emitting from its front
+    /// side only, toward `direction` (unit); `up` (unit, ⟂ `direction`) runs along its height.
+    /// Contributes nothing beyond `range` metres of its nearest point.
+    Rect { position: Vec3, direction: Vec3, up: Vec3, width: f32, height: f32, range: f32 },
+    /// Disk of `radius` metres centred on `position`, emitting toward `direction` (unit) only.
+    Disk { position: Vec3, direction: Vec3, radius: f32, range: f32 },
+    /// Ball of `radius` metres around `position`, emitting outward everywhere.
+    Sphere { position: Vec3, radius: f32, range: f32 },
 }
 
-/// A light. `intensity` is radiant intensity in W/sr for point and spot lights and
-/// irradiance in W/m^2 on a surface facing a directional light; `color` is linear RGB.
+impl LightKind {
+    /// Whether this is an area light (rect, disk, sphere): shaded by the methods' area entry
+    /// point, its `intensity` the emitted power.
+    pub fn is_area(&self) -> bool {
+        matches!(self, LightKind::Rect { .. } | LightKind::Disk { .. } | LightKind::Sphere { .. })
+    }
+
+    /// The emitting area in m² of an area light (rect w h, disk π r², sphere 4 π r²); 0 otherwise.
+    pub fn area(&self) -> f32 {
+        match *self {
+            LightKind::Rect { width, height, .. } => width * height,
+            LightKind::Disk { radius, .. } => std::f32::consts::PI * radius * radius,
+            LightKind::Sphere { radius, .. } => 4.0 * std::f32::consts::PI * radius * radius,
+            _ => 0.0,
+        }
+    }
+}
+
+/// A light. `intensity` is radiant intensity in W/sr for point and spot lights, irradiance in
+/// W/m^2 on a surface facing a directional light, and the emitted power (radiant flux) in W
+/// for area lights (rect, disk, sphere: uniform Lambertian emitters, so their radiance is
+/// `intensity / (π × area)`, [`Light::area_radiance`]); `color` is linear RGB and multiplies
+/// it. A point light of intensity I emits 4π I watts: an area light with `intensity` 4π I has
+/// the same power.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
     pub kind: LightKind,
     pub color: Vec3,
     pub intensity: f32,
+}
+
+impl Light {
+    /// An area light's radiance per unit colour, W m⁻² sr⁻¹: a uniform Lambertian emitter of
+    /// power P over area A emits P = π L A (one-sided rect and disk: A their area; sphere: A =
+    /// 4π r², its whole surface). 0 for the other kinds.
+    pub fn area_radiance(&self) -> f32 {
+        let a = self.kind.area();
+        if a > 0.0 { self.intensity / (std::f32::consts::PI * a) } else { 0.0 }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -164,6 +204,7 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
     ("cube", include_str!("../../../assets/scenes/cube.toml")),
     ("capsule", include_str!("../../../assets/scenes/capsule.toml")),
     ("model", include_str!("../../../assets/scenes/model.toml")),
+    ("softbox", include_str!("../../../assets/scenes/softbox.toml")),
 ];
 
 impl Scene {
@@ -505,6 +546,9 @@ enum LightType {
     Point,
     Spot,
     Directional,
+    Rect,
+    Disk,
+    Sphere,
 }
 
 #[derive(Deserialize)]
@@ -515,30 +559,69 @@ struct LightDesc {
     position: Option<toml::Value>,
     direction: Option<toml::Value>,
     color: Option<toml::Value>,
-    intensity: f32,
+    intensity: Option<f32>,
+    power: Option<f32>,
     range: Option<f32>,
     inner_angle: Option<f32>,
     outer_angle: Option<f32>,
+    width: Option<f32>,
+    height: Option<f32>,
+    radius: Option<f32>,
+    up: Option<toml::Value>,
 }
+
+/// Smallest and largest size (width, height, radius) of an area light, metres: below 1 µm the
+/// radiance P / (π A) of a watt-scale light nears f32's range; beyond 10 km is not a scene.
+const AREA_SIZE_MIN: f32 = 1e-6;
+const AREA_SIZE_MAX: f32 = 1e4;
 
 impl LightDesc {
     fn build(&self) -> std::result::Result<Light, String> {
         // Keys another light type would use are errors, not silently ignored.
-        let (name, unused): (&str, &[(&str, bool)]) = match self.kind {
-            LightType::Point => ("point", &[("direction", self.direction.is_some()), ("inner_angle", self.inner_angle.is_some()), ("outer_angle", self.outer_angle.is_some())]),
-            LightType::Directional => ("directional", &[("position", self.position.is_some()), ("range", self.range.is_some()), ("inner_angle", self.inner_angle.is_some()), ("outer_angle", self.outer_angle.is_some())]),
-            LightType::Spot => ("spot", &[]),
+        let set: [(&str, bool); 10] = [
+            ("position", self.position.is_some()),
+            ("direction", self.direction.is_some()),
+            ("intensity", self.intensity.is_some()),
+            ("power", self.power.is_some()),
+            ("range", self.range.is_some()),
+            ("inner_angle", self.inner_angle.is_some() || self.outer_angle.is_some()),
+            ("width", self.width.is_some()),
+            ("height", self.height.is_some()),
+            ("radius", self.radius.is_some()),
+            ("up", self.up.is_some()),
+        ];
+        let (name, allowed): (&str, &[&str]) = match self.kind {
+            LightType::Point => ("point", &["position", "intensity", "range"]),
+            LightType::Spot => ("spot", &["position", "direction", "intensity", "range", "inner_angle"]),
+            LightType::Directional => ("directional", &["direction", "intensity"]),
+            LightType::Rect => ("rect", &["position", "direction", "power", "range", "width", "height", "up"]),
+            LightType::Disk => ("disk", &["position", "direction", "power", "range", "radius"]),
+            LightType::Sphere => ("sphere", &["position", "power", "range", "radius"]),
         };
-        if let Some((key, _)) = unused.iter().find(|(_, set)| *set) {
-            return Err(format!("`{key}` does not apply to a {name} light; remove it (point: position, range; spot: position, direction, range, angles; directional: direction)"));
+        if let Some((key, _)) = set.iter().find(|(k, on)| *on && !allowed.contains(k)) {
+            let key = if *key == "inner_angle" { if self.inner_angle.is_some() { "inner_angle" } else { "outer_angle" } } else { key };
+            return Err(format!(
+                "`{key}` does not apply to a {name} light; remove it (point: position, intensity, range; spot: position, direction, intensity, range, angles; directional: direction, intensity; rect: position, direction, width, height, up, power, range; disk: position, direction, radius, power, range; sphere: position, radius, power, range)"
+            ));
         }
         let color = vec3(&self.color, "color", RGB)?.unwrap_or(Vec3::ONE);
         if !color.is_finite() || color.min_element() < 0.0 {
             return Err("color must be three finite non-negative numbers".into());
         }
-        if !self.intensity.is_finite() || self.intensity < 0.0 {
-            return Err(format!("intensity {} must be a finite number >= 0", self.intensity));
-        }
+        let area = matches!(self.kind, LightType::Rect | LightType::Disk | LightType::Sphere);
+        let intensity = if area {
+            let p = self.power.ok_or_else(|| format!("a {name} light needs `power` (W, the light's total emitted power)"))?;
+            if !p.is_finite() || p < 0.0 {
+                return Err(format!("power {p} must be a finite number >= 0 (W)"));
+            }
+            p
+        } else {
+            let i = self.intensity.ok_or_else(|| format!("a {name} light needs `intensity` ({})", if name == "directional" { "W/m^2" } else { "W/sr" }))?;
+            if !i.is_finite() || i < 0.0 {
+                return Err(format!("intensity {i} must be a finite number >= 0"));
+            }
+            i
+        };
         let need = |v: &Option<toml::Value>, what: &str| vec3(v, what, XYZ)?.ok_or_else(|| format!("needs `{what}`"));
         let dir = |v: &Option<toml::Value>| -> std::result::Result<Vec3, String> {
             let d = need(v, "direction")?;
@@ -546,6 +629,13 @@ impl LightDesc {
                 return Err("direction must be a finite non-zero vector".into());
             }
             Ok(d.normalize())
+        };
+        let size = |v: Option<f32>, key: &str| -> std::result::Result<f32, String> {
+            let x = v.ok_or_else(|| format!("a {name} light needs `{key}` (metres)"))?;
+            if !(x.is_finite() && (AREA_SIZE_MIN..=AREA_SIZE_MAX).contains(&x)) {
+                return Err(format!("{key} {x} must be a finite number in [{AREA_SIZE_MIN:e}, {AREA_SIZE_MAX:e}] metres"));
+            }
+            Ok(x)
         };
         let range = self.range.unwrap_or(200.0);
         if !(range.is_finite() && range > 0.0) {
@@ -562,14 +652,42 @@ impl LightDesc {
                 }
                 LightKind::Spot { position: need(&self.position, "position")?, direction: dir(&self.direction)?, range, inner_deg, outer_deg }
             }
+            LightType::Rect => {
+                let direction = dir(&self.direction)?;
+                let up = rect_up(direction, vec3(&self.up, "up", XYZ)?)?;
+                LightKind::Rect { position: need(&self.position, "position")?, direction, up, width: size(self.width, "width")?, height: size(self.height, "height")?, range }
+            }
+            LightType::Disk => LightKind::Disk { position: need(&self.position, "position")?, direction: dir(&self.direction)?, radius: size(self.radius, "radius")?, range },
+            LightType::Sphere => LightKind::Sphere { position: need(&self.position, "position")?, radius: size(self.radius, "radius")?, range },
         };
-        if let LightKind::Point { position, .. } | LightKind::Spot { position, .. } = kind
+        if let LightKind::Point { position, .. } | LightKind::Spot { position, .. } | LightKind::Rect { position, .. } | LightKind::Disk { position, .. } | LightKind::Sphere { position, .. } = kind
             && !position.is_finite()
         {
             return Err("position must be finite".into());
         }
-        Ok(Light { kind, color, intensity: self.intensity })
+        let light = Light { kind, color, intensity };
+        let l = light.area_radiance() * color.max_element();
+        if !l.is_finite() || l > 1e30 {
+            return Err(format!("power {intensity} W over {:e} m^2 gives a radiance of {l:e} W/m^2/sr, beyond what the renderer can hold; use a larger light or less power", light.kind.area()));
+        }
+        Ok(light)
     }
+}
+
+/// A rect light's height direction: `up` (default world +y, or -z for a light facing straight
+/// up or down) made perpendicular to the light's `direction`, unit.
+fn rect_up(direction: Vec3, up: Option<Vec3>) -> std::result::Result<Vec3, String> {
+    let given = up.is_some();
+    let u = up.unwrap_or(if direction.y.abs() > 0.99 { Vec3::NEG_Z } else { Vec3::Y });
+    if !u.is_finite() || u.length() < 1e-6 {
+        return Err("up must be a finite non-zero vector".into());
+    }
+    let u = u.normalize();
+    let p = u - direction * direction.dot(u);
+    if p.length() < 1e-3 {
+        return Err(format!("up {u} is parallel to direction {direction}{}; give an `up` across the light", if given { "" } else { " (default up)" }));
+    }
+    Ok(p.normalize())
 }
 
 /// A TOML error as one bounded line: where, what, and the start of the line (the `toml` crate's

@@ -6,7 +6,7 @@
 //! non-finite number, and on an error message that is empty or unbounded (a message must not
 //! echo a million-element array).
 
-use super::{BUILTIN_SCENES, Scene};
+use super::{BUILTIN_SCENES, LightKind, Scene};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -48,6 +48,13 @@ const LINES: &[&str] = &[
     "[[light]]\ntype = \"point\"\nintensity = 1.0",
     "[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\nintensity = 1",
     "[[light]]\ntype = \"directional\"\ndirection = [0, 0, 0]\nintensity = 2",
+    "[[light]]\ntype = \"rect\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nwidth = 1\nheight = 0.5\npower = 100",
+    "[[light]]\ntype = \"disk\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nradius = 0.3\npower = 50",
+    "[[light]]\ntype = \"sphere\"\nposition = [0, 2, 0]\nradius = 0.2\npower = 50\nrange = 9",
+    "up = [0, 0, 1]",
+    "width = 1e-9",
+    "radius = -1",
+    "power = 1e38",
     "[[material]]\nname = \"x\"",
     "[camera]",
     "position = [0, 1, 0, 7]",
@@ -129,6 +136,12 @@ fn read(bytes: Vec<u8>, name: &str) -> Result<(), String> {
     assert!(s.background.is_finite(), "accepted a non-finite background");
     for l in &s.lights {
         assert!(l.color.is_finite() && l.intensity.is_finite(), "accepted a non-finite light: {l:?}");
+        // Area lights: sizes in range and a radiance the GPU can hold (f32, finite).
+        let g = crate::gpu_types::LightGpu::from_light(l);
+        assert!(g.radiance.iter().chain(&g.axis_x).chain(&g.axis_y).chain(&g.direction).all(|x| x.is_finite()) && g.radius.is_finite(), "accepted a light the GPU cannot hold: {l:?}");
+        if let LightKind::Rect { width: a, height: b, .. } = l.kind {
+            assert!(a > 0.0 && b > 0.0, "accepted a degenerate rect: {l:?}");
+        }
     }
     for m in &s.materials {
         assert!(finite(&m.base.base_color) && finite(&m.base.alpha) && m.base.metallic.is_finite(), "accepted a non-finite material: {:?}", m.base);
@@ -190,6 +203,44 @@ fn rng_scene(rng: &mut XorShift) -> &'static str {
 fn preview(b: &[u8]) -> String {
     let s = String::from_utf8_lossy(&b[..b.len().min(1500)]).into_owned();
     if b.len() > 1500 { format!("{s}\n... ({} bytes in all)", b.len()) } else { s }
+}
+
+#[test]
+fn area_lights_read_and_every_bad_value_is_refused_by_name() {
+    let scene = |l: &str| Scene::from_toml(&format!("[[material]]\nname = \"m\"\n[[object]]\nmesh = \"plane\"\n[[light]]\n{l}\n"), "t.toml");
+    let rect = "type = \"rect\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nwidth = 2\nheight = 0.5\npower = 100";
+    let s = scene(rect).unwrap();
+    let LightKind::Rect { direction, up, width, height, range, .. } = s.lights[0].kind else { panic!("{:?}", s.lights[0]) };
+    assert_eq!((width, height, range), (2.0, 0.5, 200.0));
+    // Facing straight down: the default up is -z, perpendicular to the direction.
+    assert!((direction - glam::Vec3::NEG_Y).length() < 1e-6 && (up - glam::Vec3::NEG_Z).length() < 1e-6, "{direction} {up}");
+    // Power 100 W over 1 m^2, one-sided Lambertian: L = P / (pi A).
+    assert!((s.lights[0].area_radiance() - 100.0 / std::f32::consts::PI).abs() < 1e-4);
+    let sph = scene("type = \"sphere\"\nposition = [0, 2, 0]\nradius = 0.5\npower = 10").unwrap();
+    // Sphere: A = 4 pi r^2, so L = P / (4 pi^2 r^2) and its intensity L pi r^2 = P / (4 pi).
+    let l = sph.lights[0].area_radiance();
+    assert!((l * std::f32::consts::PI * 0.25 - 10.0 / (4.0 * std::f32::consts::PI)).abs() < 1e-5, "{l}");
+    for (l, needles) in [
+        ("type = \"rect\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nheight = 1\npower = 1", &["light 1", "needs `width`"][..]),
+        ("type = \"rect\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nwidth = 0\nheight = 1\npower = 1", &["light 1", "width 0", "metres"][..]),
+        ("type = \"rect\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nwidth = 1\nheight = 1\npower = 1\nup = [0, 2, 0]", &["light 1", "up", "parallel to direction"][..]),
+        ("type = \"rect\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nwidth = 1\nheight = 1\nintensity = 1", &["light 1", "`intensity` does not apply to a rect light"][..]),
+        ("type = \"rect\"\nposition = [0, 2, 0]\nwidth = 1\nheight = 1\npower = 1", &["light 1", "needs `direction`"][..]),
+        ("type = \"disk\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nradius = 1\npower = -1", &["light 1", "power -1", "W"][..]),
+        ("type = \"disk\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\nradius = 1\nwidth = 1\npower = 1", &["light 1", "`width` does not apply to a disk light"][..]),
+        ("type = \"sphere\"\nposition = [0, 2, 0]\nradius = 1e5\npower = 1", &["light 1", "radius 100000"][..]),
+        ("type = \"sphere\"\nposition = [0, 2, 0]\nradius = 1\npower = 1\ndirection = [0, 1, 0]", &["light 1", "`direction` does not apply to a sphere light"][..]),
+        ("type = \"sphere\"\nposition = [0, 2, 0]\nradius = 1e-6\npower = 3e38", &["light 1", "radiance", "larger light or less power"][..]),
+        ("type = \"sphere\"\nradius = 1\npower = 1", &["light 1", "needs `position`"][..]),
+        ("type = \"sphere\"\nposition = [0, 2, 0]\nradius = 1\npower = 1\nrange = 0", &["light 1", "range 0"][..]),
+        ("type = \"point\"\nposition = [0, 2, 0]\npower = 1", &["light 1", "`power` does not apply to a point light"][..]),
+        ("type = \"point\"\nposition = [0, 2, 0]", &["light 1", "needs `intensity`"][..]),
+    ] {
+        let e = scene(l).err().map(|e| e.0).unwrap_or_default();
+        for n in needles {
+            assert!(e.contains(n), "{l}: `{e}` lacks `{n}`");
+        }
+    }
 }
 
 #[test]

@@ -4,6 +4,7 @@
 mod gpu {
     pub mod support;
 
+    mod area;
     mod breakdown;
     mod chermain2020;
     mod contract;

@@ -36,6 +36,24 @@ fn read_record(i: u32, s: ptr<function, GlintSurface>, wi: ptr<function, vec3f>,
 }
 ";
 
+/// Record `i`'s area light (vec4 9's w = 1, vec4s 10-12: the contract's AreaLight in the
+/// tangent frame; views.rs): whether it has one. Its `e` is then the light's radiance.
+const READ_AREA: &str = "
+fn read_area(i: u32, al: ptr<function, AreaLight>) -> bool {
+    let base = RECORD_VEC4 * i;
+    let a = probe_in[base + 10u];
+    let x = probe_in[base + 11u];
+    let y = probe_in[base + 12u];
+    (*al).center = a.xyz;
+    (*al).shape = u32(a.w + 0.5);
+    (*al).ex = x.xyz;
+    (*al).radius = x.w;
+    (*al).ey = y.xyz;
+    (*al)._pad = 0.0;
+    return probe_in[base + 9u].w > 0.5;
+}
+";
+
 /// The base material of a quality configuration.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct QMaterial {
@@ -49,8 +67,10 @@ pub struct QMaterial {
 }
 
 impl QMaterial {
-    fn wgsl(&self) -> String {
-        format!("Material(vec3f({f0:?}), 1.0, vec2f({ax:?}, {ay:?}), {ndf}u, 0u, 0.04, {seed}u, 1u, 0u)", f0 = self.f0, ax = self.alpha[0], ay = self.alpha[1], ndf = self.ndf, seed = self.seed)
+    /// The WGSL `Material` with the glint term on, or off (the method's smooth lobe: under an area light its
+    /// integrated smooth lobe, e.g. LTC).
+    fn wgsl_glints(&self, on: bool) -> String {
+        format!("Material(vec3f({f0:?}), 1.0, vec2f({ax:?}, {ay:?}), {ndf}u, 0u, 0.04, {seed}u, {g}u, 0u)", f0 = self.f0, ax = self.alpha[0], ay = self.alpha[1], ndf = self.ndf, seed = self.seed, g = u32::from(on))
     }
 }
 
@@ -77,8 +97,9 @@ pub struct Kernel {
     kernel: ProbeKernel,
 }
 
-/// The body of a method kernel: output = (specular f cos * E, same, same, 0) per record.
-fn method_body(mat: &QMaterial) -> String {
+/// The body of a method kernel: output = (specular f cos * E, same, same, 0) per record;
+/// under an area light (∫ f cos dω over it, `method_eval_area`) * L.
+fn method_body(mat: &QMaterial, glints: bool) -> String {
     format!(
         "fn probe(i: u32) {{
     var s: GlintSurface;
@@ -88,11 +109,17 @@ fn method_body(mat: &QMaterial) -> String {
     s.seed = {seed}u;
     let m = {m};
     let px = method_prepare(probe_params, s, m);
-    let f = method_eval(probe_params, px, m, wi, s.wo);
+    var al: AreaLight;
+    var f: vec3f;
+    if read_area(i, &al) {{
+        f = method_eval_area(probe_params, px, m, al, s.wo);
+    }} else {{
+        f = method_eval(probe_params, px, m, wi, s.wo);
+    }}
     probe_out[i] = vec4f(f * e, 0.0);
 }}",
         seed = mat.seed,
-        m = mat.wgsl()
+        m = mat.wgsl_glints(glints)
     )
 }
 
@@ -103,8 +130,65 @@ fn probe(i: u32) {
     var wi: vec3f;
     var e: f32;
     if !read_record(i, &s, &wi, &e) { probe_out[i] = vec4f(0.0); return; }
-    let r = reference_eval(s, wi, s.wo);
+    var al: AreaLight;
+    var r: vec4f;
+    if read_area(i, &al) {
+        r = reference_eval_area(s, al, s.wo);
+    } else {
+        r = reference_eval(s, wi, s.wo);
+    }
     probe_out[i] = vec4f(r.x * e, r.y, r.z, r.w);
+}
+";
+
+/// The smooth BRDF (the reference's NDF, alpha, F0) integrated over a record's area light by
+/// quadrature, times L: a 64 x 64 midpoint grid over the rect (dω = cos θ_l dA / d²), or over
+/// the solid angle of the sphere's visible cap (uniform in cos and azimuth about the centre
+/// direction, dω = 2π (1 - cos β) / N). Relative error well below 1e-3 for the lights of
+/// `glints quality --light` (smooth lobes: α = 0.5); the energy metrics divide by it.
+const SMOOTH_AREA_BODY: &str = "
+fn probe(i: u32) {
+    var s: GlintSurface;
+    var wi: vec3f;
+    var e: f32;
+    var al: AreaLight;
+    if !read_record(i, &s, &wi, &e) || !read_area(i, &al) { probe_out[i] = vec4f(0.0); return; }
+    let n = 64u;
+    var sum = 0.0;
+    if al.shape == AREA_SPHERE {
+        let d = length(al.center);
+        if d <= al.radius { probe_out[i] = vec4f(0.0); return; }
+        let wc = al.center / d;
+        let cb = sqrt(max(1.0 - al.radius * al.radius / (d * d), 0.0));
+        let t = normalize(select(cross(wc, vec3f(0.0, 0.0, 1.0)), cross(wc, vec3f(1.0, 0.0, 0.0)), abs(wc.z) > 0.9));
+        let b = cross(wc, t);
+        for (var a = 0u; a < n; a += 1u) {
+            for (var k = 0u; k < n; k += 1u) {
+                let ct = mix(cb, 1.0, (f32(a) + 0.5) / f32(n));
+                let st = sqrt(max(1.0 - ct * ct, 0.0));
+                let ph = 2.0 * PI * (f32(k) + 0.5) / f32(n);
+                let w = ct * wc + st * (cos(ph) * t + sin(ph) * b);
+                sum += microfacet_specular_cos(w, s.wo, Q_ALPHA, Q_NDF, vec3f(Q_F0)).x;
+            }
+        }
+        sum *= 2.0 * PI * (1.0 - cb) / f32(n * n);
+    } else {
+        let nrm = normalize(cross(al.ex, al.ey));
+        let da = 4.0 * length(cross(al.ex, al.ey)) / f32(n * n);
+        for (var a = 0u; a < n; a += 1u) {
+            for (var k = 0u; k < n; k += 1u) {
+                let u = 2.0 * (f32(a) + 0.5) / f32(n) - 1.0;
+                let v = 2.0 * (f32(k) + 0.5) / f32(n) - 1.0;
+                let q = al.center + u * al.ex + v * al.ey;
+                let d2 = dot(q, q);
+                let w = q / sqrt(d2);
+                let cl = -dot(w, nrm);
+                if cl <= 0.0 { continue; }
+                sum += microfacet_specular_cos(w, s.wo, Q_ALPHA, Q_NDF, vec3f(Q_F0)).x * cl / d2 * da;
+            }
+        }
+    }
+    probe_out[i] = vec4f(sum * e, 0.0, 0.0, 0.0);
 }
 ";
 
@@ -118,20 +202,36 @@ pub fn reference_constants(mat: &QMaterial, f: &FlakeParams) -> String {
 impl Kernel {
     /// A method's kernel over records.
     pub fn method(gpu: &std::sync::Arc<Gpu>, m: &'static MethodInfo, p: &ParamValues, mat: &QMaterial) -> Result<Kernel> {
+        Self::method_glints(gpu, m, p, mat, true)
+    }
+
+    /// A method's kernel with its glint term on or off (off: its smooth lobe).
+    pub fn method_glints(gpu: &std::sync::Arc<Gpu>, m: &'static MethodInfo, p: &ParamValues, mat: &QMaterial, glints: bool) -> Result<Kernel> {
         let src = format!(
-            "{}\n{}\n{}\nconst RECORD_VEC4: u32 = {RECORD_VEC4}u;\n{HARNESS}\n{PARAMS_DECL}{READ_RECORD}\n{}\n{ENTRY}",
+            "{}\n{}\n{}\nconst RECORD_VEC4: u32 = {RECORD_VEC4}u;\n{HARNESS}\n{PARAMS_DECL}{READ_RECORD}{READ_AREA}\n{}\n{ENTRY}",
             glints_methods::shaders::common(),
             m.wgsl,
             glints_methods::shaders::adapter(m),
-            method_body(mat)
+            method_body(mat, glints)
         );
         Self::build(gpu, &src, Some((m, p)))
+    }
+
+    /// The smooth BRDF integrated over each record's area light by quadrature (0 for records
+    /// without one).
+    pub fn smooth_area(gpu: &std::sync::Arc<Gpu>, mat: &QMaterial, f: &FlakeParams) -> Result<Kernel> {
+        let src = format!(
+            "{}\n{}\nconst RECORD_VEC4: u32 = {RECORD_VEC4}u;\n{HARNESS}\n{READ_RECORD}{READ_AREA}\n{SMOOTH_AREA_BODY}\n{ENTRY}",
+            glints_methods::shaders::common(),
+            reference_constants(mat, f)
+        );
+        Self::build(gpu, &src, None)
     }
 
     /// The explicit-flake reference kernel over records.
     pub fn reference(gpu: &std::sync::Arc<Gpu>, mat: &QMaterial, f: &FlakeParams) -> Result<Kernel> {
         let src = format!(
-            "{}\n{}\n{REFERENCE_WGSL}\nconst RECORD_VEC4: u32 = {RECORD_VEC4}u;\n{HARNESS}\n{READ_RECORD}\n{REFERENCE_BODY}\n{ENTRY}",
+            "{}\n{}\n{REFERENCE_WGSL}\nconst RECORD_VEC4: u32 = {RECORD_VEC4}u;\n{HARNESS}\n{READ_RECORD}{READ_AREA}\n{REFERENCE_BODY}\n{ENTRY}",
             glints_methods::shaders::common(),
             reference_constants(mat, f)
         );

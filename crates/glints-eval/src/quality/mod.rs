@@ -51,6 +51,41 @@ pub struct QualityArgs {
     /// Frames of the zoom from 2 to 5 units (scale continuity).
     #[arg(long, default_value_t = 12)]
     pub zoom_frames: usize,
+    /// Area-light views (issue 20), comma-separated: `rect:SIZE` (a square rect light SIZE m a side) or `sphere:RADIUS` (m), each in (0, 2], placed where the point light of the still view is (3 m from the view centre, facing it) with the same power (4π × 9 W); per light: energy and glint count of method and reference (results `area`).
+    #[arg(long, value_delimiter = ',')]
+    pub light: Vec<String>,
+}
+
+/// One `--light` spec: (kind, size in metres).
+pub fn parse_light(spec: &str) -> Result<(String, f32)> {
+    let bad = || anyhow!("--light `{spec}`: give rect:SIZE or sphere:RADIUS in metres, in (0, 2], e.g. --light rect:0.5,sphere:0.25");
+    let (kind, size) = spec.trim().split_once(':').ok_or_else(bad)?;
+    let size: f32 = size.trim().parse().map_err(|_| bad())?;
+    if !matches!(kind, "rect" | "sphere") || !(size.is_finite() && size > 0.0 && size <= 2.0) {
+        return Err(bad());
+    }
+    Ok((kind.to_string(), size))
+}
+
+/// `glints quality --light`: one method under one area light on the still plane view.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct AreaResult {
+    /// The `--light` spec, e.g. `rect:0.5`.
+    pub light: String,
+    /// Σ method (glints on) / Σ the smooth BRDF integrated over the light by quadrature.
+    pub energy: f64,
+    /// Σ method (glints on) / Σ its own glints-off result under the light (its smooth lobe
+    /// integrated over the light: LTC where the method has it, docs/quality-method.md).
+    pub energy_vs_smooth_lobe: f64,
+    /// Σ glints-off / Σ quadrature: the smooth lobe's own integration error.
+    pub smooth_lobe_vs_quadrature: f64,
+    /// Σ reference / Σ quadrature.
+    pub ref_energy: f64,
+    pub glints_per_uv: f64,
+    pub ref_glints_per_uv: f64,
+    pub glint_ratio: f64,
+    /// Pixels whose reference sum was estimated from a subset of its flakes (Q_BUDGET).
+    pub ref_estimated_pixels: u64,
 }
 
 /// The configuration every method is measured in.
@@ -112,6 +147,9 @@ pub struct MethodResult {
     pub pixels: u64,
     /// Image grid (method | reference; rows: point light, pattern view, test model, far zoom).
     pub grid: String,
+    /// Under each `--light` area light (empty without the option).
+    #[serde(default)]
+    pub area: Vec<AreaResult>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -202,6 +240,46 @@ pub fn build_views(w: u32, h: u32, orbit_frames: usize, zoom_frames: usize) -> V
     let mlight = Light::Point { pos: mcam.eye + Vec3::new(1.0, 1.5, 0.0), intensity: 12.0 };
     let seam = views::render_records(&model, &mcam, &mlight, w, h);
     Views { still_point, still_dir, orbit, zoom, zoom_dist, pattern, seam }
+}
+
+/// The still plane view (camera of `still_point`) under a `--light` area light: at the point
+/// light's position (mirror of the eye about the normal, DIST from the view centre), facing the
+/// centre, with the point light's power 4π DIST² (W).
+pub fn area_view(light: &(String, f32), w: u32, h: u32) -> Frame {
+    let plane = views::big_plane(8.0, 0.5);
+    let p = PITCH.to_radians();
+    let mirror = Vec3::new(0.0, p.sin(), -p.cos());
+    let power = 4.0 * std::f32::consts::PI * DIST * DIST;
+    let l = Light::area(&light.0, light.1, mirror * DIST, Vec3::ZERO, power).expect("checked by parse_light");
+    views::render_records(&plane, &Camera::orbit(Vec3::ZERO, 0.0, PITCH, DIST, FOV), &l, w, h)
+}
+
+/// Energy and glint count of a method (glints on and off) and the reference under one area
+/// light, against the smooth BRDF integrated over the light by quadrature.
+fn measure_area(name: &str, f: &Frame, k_on: &Kernel, k_off: &Kernel, k_ref: &Kernel, k_quad: &Kernel) -> Result<AreaResult> {
+    let on = channel(&k_on.run(&f.records)?, 1);
+    let off = channel(&k_off.run(&f.records)?, 1);
+    let rr = k_ref.run(&f.records)?;
+    let refv = channel(&rr, 0);
+    let quad: Vec<f64> = k_quad.run(&f.records)?.iter().map(|o| f64::from(o[0])).collect();
+    let off64: Vec<f64> = off.iter().map(|x| f64::from(*x)).collect();
+    let valid = valid_mask(f);
+    let hl = metrics::highlight_mask(&quad, &valid, HIGHLIGHT_FRACTION);
+    let uv_area: Vec<f32> = f.pixels.iter().map(|p| p.uv_area).collect();
+    let (w, h) = (f.width as usize, f.height as usize);
+    let (_, glints) = metrics::glint_count(&on, &quad, &hl, &uv_area, w, h, GLINT_THRESHOLD);
+    let (_, ref_glints) = metrics::glint_count(&refv, &quad, &hl, &uv_area, w, h, GLINT_THRESHOLD);
+    Ok(AreaResult {
+        light: name.into(),
+        energy: metrics::energy(&on, &quad, &valid),
+        energy_vs_smooth_lobe: metrics::energy(&on, &off64, &valid),
+        smooth_lobe_vs_quadrature: metrics::energy(&off, &quad, &valid),
+        ref_energy: metrics::energy(&refv, &quad, &valid),
+        glints_per_uv: glints,
+        ref_glints_per_uv: ref_glints,
+        glint_ratio: metrics::ratio(glints, ref_glints),
+        ref_estimated_pixels: rr.iter().filter(|o| o[3] > 0.5).count() as u64,
+    })
 }
 
 /// Widest 3-sigma footprint box (UV) of a frame's pixels, per pixel.
@@ -479,6 +557,9 @@ pub fn plan(a: &QualityArgs) -> Result<Vec<&'static MethodInfo>> {
     if a.orbit_frames < 2 || a.zoom_frames < 2 {
         return Err(anyhow!("--orbit-frames and --zoom-frames need at least 2 frames (they measure frame-to-frame change)"));
     }
+    for l in &a.light {
+        parse_light(l)?;
+    }
     if a.methods.is_empty() {
         return Ok(glints_methods::methods().iter().collect());
     }
@@ -502,6 +583,7 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
     prog.show(0, 0.0, "rasterizing the views");
     let v = build_views(w, h, a.orbit_frames, a.zoom_frames);
     let frames = v.all();
+    let area_views: Vec<(String, Frame)> = a.light.iter().map(|l| -> Result<(String, Frame)> { Ok((l.trim().to_string(), area_view(&parse_light(l)?, w, h))) }).collect::<Result<_>>()?;
     let out_dir = a.report.as_ref().and_then(|p| p.parent().map(|d| d.to_path_buf())).unwrap_or_else(|| a.json.parent().map(|d| d.to_path_buf()).unwrap_or_default());
     let stem = a.report.as_ref().or(Some(&a.json)).and_then(|p| p.file_stem()).map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "quality".into());
     let mut results = Vec::new();
@@ -526,6 +608,14 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
         }
         let sv = &smooth_cache.as_ref().map(|c| &c.1).expect("just filled");
         let mo = measure(&v, &rendered, sv);
+        let area = if area_views.is_empty() {
+            Vec::new()
+        } else {
+            prog.show(step, 1.0, &format!("{}: area lights", m.id));
+            let k_off = Kernel::method_glints(&r.gpu, m, &p, &mat, false).with_context(|| format!("method {} (glints off)", m.id))?;
+            let k_quad = Kernel::smooth_area(&r.gpu, &mat, &fp).context("the smooth area-light kernel")?;
+            area_views.iter().map(|(name, f)| measure_area(name, f, &km, &k_off, &kr, &k_quad)).collect::<Result<Vec<_>>>()?
+        };
         let grid = report::grid_png(&out_dir, &stem, m.id, &v, &rendered.method, &rendered.reference, sv)?;
         results.push(MethodResult {
             method: m.id.into(),
@@ -562,6 +652,7 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
             pixels: frames.iter().map(|f| f.pixels.len() as u64).sum(),
             grid,
             matched,
+            area,
         });
     }
     eprintln!("\r\x1b[2K{} methods measured in {:.0}s", ms.len(), start.elapsed().as_secs_f64());

@@ -168,3 +168,141 @@ fn reference_eval(s: GlintSurface, wi: vec3f, wo: vec3f) -> vec4f {
     let v = d_disc * smith_g2(wi, wo, Q_ALPHA, Q_NDF) * f / (4.0 * max(wo.z, COS_EPS));
     return vec4f(select(0.0, v, v == v && v < 3.0e38), hits, clipped, estimated);
 }
+
+// ---- under an area light (issue 20) ----
+//
+// Each flake is a mirror: it reflects the emitter toward the eye exactly when its mirror
+// direction r = 2 (wo.m) m - wo hits the emitter's emitting side (ray/rect, ray/disk,
+// ray/sphere from the shading point). The flake lobe is not used here: the light's extent is
+// the smoothing, and a mirror flake is the exact limit of the point-light reference's lobe
+// (Q_SIGMA -> 0). With the footprint weight k, the pixel value (∫ f cos dω over the emitter, the
+// contract's method_eval_area; unitless) is
+//   (1 / lambda) sum_j k(u_j - uv) [r_j hits] G2(r_j, wo) F(wo.m_j) (wo.m_j) / (wo.z m_j.z),
+// whose mean over the flake process is ∫_H D(m) G2 F (wo.m) / wo.z dω_m over the half-vectors H
+// of the emitter = ∫_light D G2 F / (4 wo.z) dω (dω = 4 (wo.h) dω_h): the smooth BRDF
+// integrated over the light, as the point-light reference's mean is the smooth BRDF.
+//
+// The normal bins searched cover every half-vector of the emitter: its directions lie in the
+// cone of half-angle beta = asin(R / |c|) about the centre direction (R the bounding radius),
+// and along a great circle from the centre direction the half-vector h = normalize(w + wo)
+// moves at most 1 / (2 cos(theta / 2)) as fast as w (theta the angle between w and wo; the
+// tangential stretch of the half-angle map), so within beta / (2 cos((theta_c + beta) / 2)) of
+// the centre's half-vector; disk coordinates move no more than the angle. Where the cone
+// reaches -wo (theta_c + beta >= pi, or the point inside R), the whole disk is searched.
+
+// Whether the ray from the origin along unit r hits the emitter from its emitting side.
+fn q_area_hit(al: AreaLight, r: vec3f) -> bool {
+    if al.shape == AREA_SPHERE {
+        let tc = dot(al.center, r);
+        if tc <= 0.0 { return false; }
+        let d2 = dot(al.center, al.center) - tc * tc;
+        return d2 <= al.radius * al.radius;
+    }
+    let nrm = cross(al.ex, al.ey);
+    // Emitting side toward nrm: the point must be in front (dot(-c, nrm) > 0) and the ray
+    // travel against nrm.
+    let dn = dot(r, nrm);
+    let cn = dot(al.center, nrm);
+    if cn >= 0.0 || dn >= 0.0 { return false; }
+    let t = cn / dn;
+    let q = r * t - al.center;
+    if al.shape == AREA_RECT {
+        return abs(dot(q, al.ex)) <= dot(al.ex, al.ex) && abs(dot(q, al.ey)) <= dot(al.ey, al.ey);
+    }
+    return dot(q, q) <= al.radius * al.radius;
+}
+
+// The bounding radius of the emitter about al.center.
+fn q_area_bound(al: AreaLight) -> f32 {
+    if al.shape == AREA_RECT { return max(length(al.ex + al.ey), length(al.ex - al.ey)); }
+    return al.radius;
+}
+
+// The reference ∫ f cos dω over the emitter for one pixel: (value, flakes that reflect it,
+// clipped, estimated), as reference_eval.
+fn reference_eval_area(s: GlintSurface, al: AreaLight, wo: vec3f) -> vec4f {
+    if wo.z <= 0.0 { return vec4f(0.0); }
+    let dist = length(al.center);
+    let rb = q_area_bound(al);
+    // Wholly below the horizon: nothing.
+    if al.center.z + rb <= 0.0 { return vec4f(0.0); }
+    // The disk box of the emitter's half-vectors (see above).
+    var lo_d = vec2f(-1.0);
+    var hi_d = vec2f(1.0);
+    if dist > rb {
+        let beta = asin(clamp(rb / dist, 0.0, 1.0));
+        let wc = al.center / dist;
+        let theta_c = acos(clamp(dot(wc, wo), -1.0, 1.0));
+        let th = theta_c + beta;
+        if th < PI - 1e-3 {
+            let hc = normalize(wc + wo);
+            let ext = beta / (2.0 * cos(0.5 * th)) * 1.001 + 1e-6;
+            lo_d = max(hc.xy - ext, vec2f(-1.0));
+            hi_d = min(hc.xy + ext, vec2f(1.0));
+        }
+    }
+    let s2 = Q_PIX_SIGMA * Q_PIX_SIGMA;
+    let reg = (1e-3 * Q_CELL) * (1e-3 * Q_CELL);
+    let a = s2 * (s.duv_dx.x * s.duv_dx.x + s.duv_dy.x * s.duv_dy.x) + reg;
+    let b = s2 * (s.duv_dx.x * s.duv_dx.y + s.duv_dy.x * s.duv_dy.y);
+    let c = s2 * (s.duv_dx.y * s.duv_dx.y + s.duv_dy.y * s.duv_dy.y) + reg;
+    let det = max(a * c - b * b, reg * reg);
+    let inv = vec3f(c, -b, a) / det;
+    let norm_k = 1.0 / (2.0 * PI * sqrt(det) * Q_MASS3);
+    let ext = 3.0 * sqrt(vec2f(a, c));
+    var c0 = vec2i(floor((s.uv - ext) / Q_CELL));
+    var c1 = vec2i(floor((s.uv + ext) / Q_CELL));
+    var clipped = 0.0;
+    let centre = vec2i(floor(s.uv / Q_CELL));
+    let half = Q_MAX_CELLS / 2;
+    if c1.x - c0.x >= Q_MAX_CELLS { c0.x = centre.x - half; c1.x = centre.x + half - 1; clipped = 1.0; }
+    if c1.y - c0.y >= Q_MAX_CELLS { c0.y = centre.y - half; c1.y = centre.y + half - 1; clipped = 1.0; }
+    let b0 = vec2i(floor(lo_d / Q_BIN));
+    let b1 = vec2i(floor(hi_d / Q_BIN));
+    let ncb = u32(c1.x - c0.x + 1) * u32(c1.y - c0.y + 1) * u32(b1.x - b0.x + 1) * u32(b1.y - b0.y + 1);
+    let kmax = max(Q_BUDGET / max(ncb, 1u), 1u);
+    var estimated = 0.0;
+    var sum = 0.0;
+    var hits = 0.0;
+    for (var bx = b0.x; bx <= b1.x; bx += 1) {
+        for (var by = b0.y; by <= b1.y; by += 1) {
+            let lo = vec2f(f32(bx), f32(by)) * Q_BIN;
+            let hi = lo + vec2f(Q_BIN);
+            let dmax = q_dmax(lo, hi);
+            if dmax <= 0.0 { continue; }
+            let mu = Q_LAMBDA * Q_CELL * Q_CELL * Q_BIN * Q_BIN * dmax;
+            for (var cx = c0.x; cx <= c1.x; cx += 1) {
+                for (var cy = c0.y; cy <= c1.y; cy += 1) {
+                    // The same flakes as reference_eval (same hash, same draws).
+                    var st = q_cell_hash(vec2i(cx, cy), vec2i(bx, by));
+                    let n = q_poisson(mu, &st);
+                    let ne = min(n, kmax);
+                    if ne < n { estimated = 1.0; }
+                    let scale = f32(n) / f32(max(ne, 1u));
+                    var part = 0.0;
+                    for (var k = 0u; k < ne; k += 1u) {
+                        let pu = (vec2f(f32(cx), f32(cy)) + vec2f(q_next(&st), q_next(&st))) * Q_CELL;
+                        let md = lo + vec2f(q_next(&st), q_next(&st)) * Q_BIN;
+                        let keep = q_next(&st) * dmax < q_ndf(md);
+                        let du = pu - s.uv;
+                        let q = (inv.x * du.x * du.x + 2.0 * inv.y * du.x * du.y + inv.z * du.y * du.y);
+                        if !keep || q >= 9.0 { continue; }
+                        let mz = sqrt(max(1.0 - dot(md, md), 0.0));
+                        if mz <= 0.0 { continue; }
+                        let m = vec3f(md, mz);
+                        let om = dot(wo, m);
+                        if om <= 0.0 { continue; }
+                        let r = 2.0 * om * m - wo;
+                        if r.z <= 0.0 || !q_area_hit(al, r) { continue; }
+                        let f = fresnel_schlick(vec3f(Q_F0), om).x;
+                        part += exp(-0.5 * q) * smith_g2(r, wo, Q_ALPHA, Q_NDF) * f * om / mz;
+                        hits += 1.0;
+                    }
+                    sum += part * scale;
+                }
+            }
+        }
+    }
+    let v = sum * norm_k / (Q_LAMBDA * max(wo.z, COS_EPS));
+    return vec4f(select(0.0, v, v == v && v < 3.0e38), hits, clipped, estimated);
+}

@@ -13,8 +13,8 @@ use glam::Vec3;
 use glints_methods::reference::{self as cpu, Dist};
 use glints_render::mesh::{Mesh, Vertex};
 
-/// vec4s per record (layout in kernel.rs, READ_RECORD).
-pub const RECORD_VEC4: u32 = 10;
+/// vec4s per record (layout in kernel.rs, READ_RECORD and READ_AREA).
+pub const RECORD_VEC4: u32 = 13;
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Record(pub [[f32; 4]; RECORD_VEC4 as usize]);
@@ -25,6 +25,30 @@ pub enum Light {
     Point { pos: Vec3, intensity: f32 },
     /// Direction toward the light (unit) and irradiance (W/m²).
     Directional { to_light: Vec3, irradiance: f32 },
+    /// An area light (issue 20), world space: `shape` the contract's AREA_* (0 rect, 1 disk,
+    /// 2 sphere), corners centre ± ex ± ey (rect), centre + cos t ex + sin t ey (disk, |ex| =
+    /// |ey| = radius), or the ball of `radius` (sphere); rect and disk emit toward cross(ex,
+    /// ey). `radiance` W m⁻² sr⁻¹.
+    Area { shape: u32, center: Vec3, ex: Vec3, ey: Vec3, radius: f32, radiance: f32 },
+}
+
+impl Light {
+    /// A square rect light of side `size` (m) at `center` facing `toward`, or a sphere of radius
+    /// `size`, emitting `power` W (radiance power / (π area), scene-format.md's convention).
+    pub fn area(kind: &str, size: f32, center: Vec3, toward: Vec3, power: f32) -> Option<Light> {
+        let pi = std::f32::consts::PI;
+        match kind {
+            "rect" => {
+                let n = (toward - center).normalize();
+                let up = if n.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
+                let ey = (up - n * n.dot(up)).normalize() * (0.5 * size);
+                let ex = ey.cross(n).normalize() * (0.5 * size);
+                Some(Light::Area { shape: 0, center, ex, ey, radius: 0.0, radiance: power / (pi * size * size) })
+            }
+            "sphere" => Some(Light::Area { shape: 2, center, ex: Vec3::ZERO, ey: Vec3::ZERO, radius: size, radiance: power / (4.0 * pi * pi * size * size) }),
+            _ => None,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -208,6 +232,7 @@ pub fn render_records(mesh: &Mesh, camera: &Camera, light: &Light, w: u32, h: u3
                 continue;
             }
             let wo = -dir;
+            let tan = |v: Vec3| Vec3::new(v.dot(tg), v.dot(bt), v.dot(nrm));
             let (wi, e) = match *light {
                 Light::Point { pos: lp, intensity } => {
                     let l = lp - p0;
@@ -215,10 +240,21 @@ pub fn render_records(mesh: &Mesh, camera: &Camera, light: &Light, w: u32, h: u3
                     (l / d2.sqrt(), intensity / d2)
                 }
                 Light::Directional { to_light, irradiance } => (to_light.normalize(), irradiance),
+                Light::Area { center, radiance, .. } => ((center - p0).normalize(), radiance),
             };
-            let tan = |v: Vec3| Vec3::new(v.dot(tg), v.dot(bt), v.dot(nrm));
             let (wo_t, wi_t) = (tan(wo), tan(wi));
             let r = &mut records[i].0;
+            if let Light::Area { shape, center, ex, ey, radius, .. } = *light {
+                // The contract's AreaLight in this point's tangent frame; a mirrored frame
+                // (bitangent sign -1) swaps ex and ey to keep the emitting side (as the
+                // renderer's area_light_local does).
+                let (ex, ey) = if tg.cross(bt).dot(nrm) < 0.0 { (ey, ex) } else { (ex, ey) };
+                let (c, x, y) = (tan(center - p0), tan(ex), tan(ey));
+                r[10] = [c.x, c.y, c.z, shape as f32];
+                r[11] = [x.x, x.y, x.z, radius];
+                r[12] = [y.x, y.y, y.z, 0.0];
+            }
+            let is_area = if matches!(light, Light::Area { .. }) { 1.0 } else { 0.0 };
             r[0] = [uv0[0], uv0[1], duv_dx[0], duv_dx[1]];
             r[1] = [duv_dy[0], duv_dy[1], tt, 1.0];
             r[2] = [p0.x, p0.y, p0.z, e];
@@ -228,7 +264,7 @@ pub fn render_records(mesh: &Mesh, camera: &Camera, light: &Light, w: u32, h: u3
             r[6] = [bt.x, bt.y, bt.z, 0.0];
             r[7] = [nrm.x, nrm.y, nrm.z, 0.0];
             r[8] = [wo_t.x, wo_t.y, wo_t.z, 0.0];
-            r[9] = [wi_t.x, wi_t.y, wi_t.z, 0.0];
+            r[9] = [wi_t.x, wi_t.y, wi_t.z, is_area];
             pixels[i] = PixelInfo {
                 valid: true,
                 tri: tri[i],

@@ -57,7 +57,7 @@ fn uniform_structs_match_wgsl() {
     let module = naga::front::wgsl::parse_str(&src).expect("forward module parses");
     check(&module, "Material", size_of::<MaterialGpu>(), offsets!(MaterialGpu: base_color, metallic, alpha, ndf, diffuse, f0_dielectric, seed, glints));
     check(&module, "Frame", size_of::<FrameGpu>(), offsets!(FrameGpu: view_proj, inv_view_proj, eye, light_count, viewport, exposure, tonemap, background, cull_tiles_x));
-    check(&module, "Light", size_of::<LightGpu>(), offsets!(LightGpu: position, kind, radiance, range, direction, cos_outer, cos_inner));
+    check(&module, "Light", size_of::<LightGpu>(), offsets!(LightGpu: position, kind, radiance, range, direction, cos_outer, axis_x, cos_inner, axis_y, radius));
     check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
     let d = naga::front::wgsl::parse_str(&glints_render::renderer::deferred_source(&methods()[0])).expect("deferred module parses");
     check(&d, "TileInfo", size_of::<TileInfoGpu>(), offsets!(TileInfoGpu: n_tiles, tiles_x, width, height, method, material));

@@ -44,6 +44,7 @@ fn forward_equals_deferred_with_none() {
       // Anisotropic roughness too: it makes the tangent and bitangent (sign bit) visible.
       for aniso in [false, true] {
         let mut scene = Scene::load(name).unwrap();
+        scene.set_method(&glints_methods::methods()[0], "default").unwrap();
         if aniso {
             for m in &mut scene.materials {
                 m.base.alpha = [0.05, 0.4];
