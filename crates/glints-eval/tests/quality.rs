@@ -63,6 +63,74 @@ fn reference_footprint_average_converges_to_the_smooth_brdf() {
     }
 }
 
+/// `record` under an area light: the contract's AreaLight (tangent frame) in vec4s 10-12,
+/// vec4 9's w = 1, radiance 1.
+fn area_record(uv: [f32; 2], duv: f32, wo: [f64; 3], shape: u32, c: [f32; 3], ex: [f32; 3], ey: [f32; 3], radius: f32) -> Record {
+    let mut r = record(uv, duv, [0.0, 0.0, 1.0], wo);
+    r.0[9][3] = 1.0;
+    r.0[10] = [c[0], c[1], c[2], shape as f32];
+    r.0[11] = [ex[0], ex[1], ex[2], radius];
+    r.0[12] = [ey[0], ey[1], ey[2], 0.0];
+    r
+}
+
+#[test]
+fn area_reference_converges_to_the_smooth_brdf_integrated_over_the_light() {
+    // Mirror flakes lit when their mirror direction hits the emitter (reference_eval_area):
+    // at 1e9 flakes per UV² a 0.004-UV footprint holds ~300 flakes reflecting a 0.6 m rect 3 m
+    // away (per-pixel noise ~6 %, the mean over 512 footprints ~0.3 %); there is no lobe blur
+    // under an area light, so the mean must match the smooth BRDF integrated over the light
+    // (64² quadrature, Kernel::smooth_area) within 2 %. Would catch a wrong Jacobian (the
+    // 4 (wo.h) of dω = 4 (wo.h) dω_h: a factor 4 or cos off), a wrong ray/emitter test or
+    // emitting side, a half-vector search box that misses bins (energy lost), or a wrong G2/F.
+    let mat = QMaterial { alpha: [0.5, 0.5], ndf: 1, f0: 0.9, seed: 3 };
+    let fp = FlakeParams { lambda: 1e9, sigma: 0.03, cell: 0.004, bin: 0.09, pixel_sigma: 0.5, max_cells: 64 };
+    let gpu = gpu();
+    let k = Kernel::reference(&gpu, &mat, &fp).unwrap();
+    let kq = Kernel::smooth_area(&gpu, &mat, &fp).unwrap();
+    let mut rng = SplitMix64::new(5);
+    let v3 = |v: [f64; 3], s: f64| [(v[0] * s) as f32, (v[1] * s) as f32, (v[2] * s) as f32];
+    let mut hits_by_size = Vec::new();
+    for (name, ti, po, half) in [("rect", 0.5f64, 0.5f64, 0.3f64), ("rect", 0.9, 0.3, 0.3), ("rect", 0.5, 0.5, 0.15), ("sphere", 0.5, 0.5, 0.3), ("sphere", 0.3, 1.0, 0.5)] {
+        let wc = cpu::sph(ti, 0.0);
+        let wo = cpu::sph(po, std::f64::consts::PI);
+        // Rect facing the shading point: normal -wc, edges perpendicular to it.
+        let e1 = cpu::normalize([wc[2], 0.0, -wc[0]]);
+        let e2 = [wc[1] * e1[2] - wc[2] * e1[1], wc[2] * e1[0] - wc[0] * e1[2], wc[0] * e1[1] - wc[1] * e1[0]];
+        // cross(ex, ey) must point back at the point (-wc): swap if needed.
+        let cr = [e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]];
+        let (ex, ey) = if cr[0] * wc[0] + cr[1] * wc[1] + cr[2] * wc[2] < 0.0 { (e1, e2) } else { (e2, e1) };
+        let (shape, ex, ey, radius) = if name == "rect" { (0u32, v3(ex, half), v3(ey, half), 0.0) } else { (2u32, [0.0; 3], [0.0; 3], half as f32) };
+        let recs: Vec<Record> = (0..512).map(|_| area_record([(rng.next_f64() * 50.0 - 25.0) as f32, (rng.next_f64() * 50.0 - 25.0) as f32], 0.004, wo, shape, v3(wc, 3.0), ex, ey, radius)).collect();
+        let out = k.run(&recs).unwrap();
+        let q = kq.run(&recs).unwrap();
+        let mean = out.iter().map(|o| f64::from(o[0])).sum::<f64>() / out.len() as f64;
+        let smooth = q.iter().map(|o| f64::from(o[0])).sum::<f64>() / q.len() as f64;
+        let hits = out.iter().map(|o| f64::from(o[1])).sum::<f64>() / out.len() as f64;
+        let est = out.iter().filter(|o| o[3] > 0.5).count();
+        eprintln!("{name} {half} at {ti}, wo {po}: reference mean {mean:.5e} smooth (quadrature) {smooth:.5e} ratio {:.4}; {hits:.1} flakes per pixel (estimated pixels {est})", mean / smooth);
+        assert!(smooth > 0.0 && (mean / smooth - 1.0).abs() < 0.02, "{name} at {ti}/{po}: reference {mean} vs smooth {smooth}");
+        assert!(out.iter().all(|o| o[0].is_finite() && o[0] >= 0.0));
+        if name == "rect" && ti == 0.5 {
+            hits_by_size.push((half, hits));
+        }
+        // Its back: the same rect turned away (cross(ey, ex)) reflects nothing.
+        if name == "rect" {
+            let back: Vec<Record> = recs.iter().map(|r| {
+                let mut r = *r;
+                r.0.swap(11, 12);
+                r
+            }).collect();
+            let b = k.run(&back).unwrap();
+            assert!(b.iter().all(|o| o[0] == 0.0 && o[1] == 0.0), "{name}: flakes reflect the back of a one-sided emitter");
+        }
+    }
+    // A rect of twice the side (4x the area, 4x the half-vector region) lights about 4x the
+    // flakes: the glint statistics follow the light's size.
+    let ratio = hits_by_size[0].1 / hits_by_size[1].1;
+    assert!((3.0..5.0).contains(&ratio), "flakes lit: {hits_by_size:?}");
+}
+
 #[test]
 fn reference_is_deterministic_and_sparse_flakes_give_glints() {
     // At 2e5 flakes per UV² and lobe 0.01, a footprint of 0.004 UV holds ~0.2 flakes in the

@@ -52,7 +52,7 @@ struct ViewArgs {
 enum Cmd {
     /// Render one scene with one method and preset to a PNG (sRGB) or EXR (linear) file.
     Render {
-        /// Built-in scene (compare, plane, sphere, cube, capsule, model) or a .toml scene file.
+        /// Built-in scene (compare, plane, sphere, cube, capsule, model, softbox) or a .toml scene file.
         #[arg(long, default_value = "sphere")]
         scene: String,
         /// Glint method id for every glinty material (see `glints methods`); default: the scene's.
