@@ -79,22 +79,3 @@ fn shade(s: GlintSurface, p: MethodParams, mat_in: Material, world_pos: vec3f, p
 }
 
 
-// TEMPORARY (until h/ltc's adapter is merged): centre-point stand-ins.
-fn area_form_factor(al: AreaLight) -> f32 {
-    let d2 = dot(al.center, al.center);
-    let wi = al.center / sqrt(d2);
-    var a = 3.14159265 * al.radius * al.radius;
-    if al.shape == AREA_RECT {
-        let n = normalize(cross(al.ex, al.ey));
-        a = 4.0 * length(cross(al.ex, al.ey)) * max(-dot(n, wi), 0.0);
-    } else if al.shape == AREA_DISK {
-        let n = normalize(cross(al.ex, al.ey));
-        a = a * max(-dot(n, wi), 0.0);
-    }
-    return max(wi.z, 0.0) * a / d2;
-}
-fn method_eval_area(p: MethodParams, px: MethodPixel, m: Material, al: AreaLight, wo: vec3f) -> vec3f {
-    let wi = normalize(al.center);
-    if wi.z <= 0.0 { return vec3f(0.0); }
-    return method_eval(p, px, m, wi, wo) * (area_form_factor(al) / wi.z);
-}

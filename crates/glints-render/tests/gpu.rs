@@ -4,7 +4,8 @@
 mod gpu {
     pub mod support;
 
-    mod area;
+    pub mod area;
+    mod area_lights;
     mod breakdown;
     mod chermain2020;
     mod contract;
