@@ -114,6 +114,17 @@ pub fn write(f: &QualityFile, path: &Path) -> Result<usize> {
         writeln!(s, "| {} | {} | {} | {} | {} | {} | {} / {} | {} | {} |", r.method, num(r.periodicity), num(r.ref_periodicity), num(r.seam), num(r.ref_seam), r.seam_pixels, r.nonfinite, r.negative, r.nonfinite_inputs, pass(r.nonfinite == 0 && r.negative == 0 && r.nonfinite_inputs >= 10_000_000))?;
     }
     writeln!(s, "\nReference pixels clipped (footprint wider than {} cells) / estimated from a subset of their flakes, of all pixels of all views: {}.\n", super::MAX_CELLS, f.results.iter().map(|r| format!("{} {} / {} of {}", r.method, r.ref_clipped_pixels, r.ref_estimated_pixels, r.pixels)).collect::<Vec<_>>().join(", "))?;
+    if f.results.iter().any(|r| !r.area.is_empty()) {
+        writeln!(s, "## Under area lights (`--light`; goal: energy within 2 % of the smooth lobe under the light for {}, glint ratio within 0.5–2)\n", energy_goal_methods().join(", "))?;
+        writeln!(s, "| method | light | energy / smooth lobe (goal met) | energy / quadrature | smooth lobe / quadrature | reference / quadrature | glints / UV² | reference | ratio | reference pixels estimated |\n|---|---|---|---|---|---|---|---|---|---|")?;
+        for r in &f.results {
+            for a in &r.area {
+                let goal = if has_energy_goal(&r.method) { pass((a.energy_vs_smooth_lobe - 1.0).abs() <= 0.02).to_string() } else { "(no goal)".into() };
+                writeln!(s, "| {} | {} | {} {goal} | {} | {} | {} | {} | {} | {} {} | {} |", r.method, a.light, num(a.energy_vs_smooth_lobe), num(a.energy), num(a.smooth_lobe_vs_quadrature), num(a.ref_energy), num(a.glints_per_uv), num(a.ref_glints_per_uv), num(a.glint_ratio), pass((0.5..=2.0).contains(&a.glint_ratio)), a.ref_estimated_pixels)?;
+            }
+        }
+        writeln!(s)?;
+    }
     let mut images = 0;
     writeln!(s, "## Plots\n")?;
     let groups: Vec<String> = f.results.iter().map(|r| r.method.clone()).collect();
