@@ -5,6 +5,7 @@ mod gpu {
     pub mod support;
 
     pub mod area;
+    mod area_lights;
     mod breakdown;
     mod chermain2020;
     mod contract;
