@@ -2,7 +2,9 @@
 //! keys, screenshots and the scripted mode (`--frames N --screenshot out.png`).
 
 use crate::comparison::Comparison;
+use crate::lights::{LightEdit, LightList, NewLight};
 use crate::numbers::parse_decimal;
+use crate::scene_file::{self, OpenedScene, Source};
 use crate::stats::{FrameStats, fps};
 use crate::{Plan, SceneKind};
 use eframe::egui::{self, Color32, Pos2, Rect, Sense, Stroke, Vec2};
@@ -11,7 +13,7 @@ use glints_methods::MethodInfo;
 use glints_render::mesh::MeshKind;
 use glints_render::night::{self, NIGHT_LOOP_SECONDS};
 use glints_render::renderer::{FrameTimes, GpuScene};
-use glints_render::scene::Material;
+use glints_render::scene::{LightKind, Material, OrbitCamera};
 use glints_render::{FrameSettings, Renderer, Scene, ShadingPath, Targets};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
@@ -121,6 +123,20 @@ pub struct ViewerApp {
     cmp: Comparison,
     night: Night,
     gpu_scene: Option<GpuScene>,
+    /// The scene opened from a file (`--scene FILE`, Open, drag and drop), if any.
+    file: Option<OpenedScene>,
+    /// The method last put on every glinty material of the file scene (None: as the file says).
+    file_method: Option<&'static MethodInfo>,
+    /// The lights of each scene kind (comparison, night, file) as the Lights panel edited them;
+    /// None until the scene is first shown (then its own lights).
+    light_sets: [Option<LightList>; 3],
+    /// The lights changed: rewrite the light buffer before the next frame (no re-upload).
+    lights_dirty: bool,
+    /// The new light type the Lights panel adds.
+    new_light: NewLight,
+    /// The Open and "save scene as" fields.
+    open_path: String,
+    save_path: String,
     dirty: bool,
     /// The half the material panel edits: 0 = left, 1 = right.
     edit: usize,
@@ -139,6 +155,8 @@ pub struct ViewerApp {
     last_times: Option<FrameTimes>,
     /// The last message (saved file, refused input) and the last render error.
     status: String,
+    /// The status is an error (shown in red).
+    status_bad: bool,
     error: Option<String>,
     presets: PresetStore,
     pending: Option<PendingShot>,
@@ -170,6 +188,13 @@ impl ViewerApp {
             egui_renderer: rs.renderer.clone(),
             view: None,
             scene: plan.scene,
+            file: plan.file,
+            file_method: None,
+            light_sets: [None, None, None],
+            lights_dirty: false,
+            new_light: NewLight::Point,
+            open_path: String::new(),
+            save_path: "scene.toml".into(),
             cmp,
             night: Night { t: 0.0, playing: true, snow: true, method: plan.method, preset: plan.preset.clone() },
             gpu_scene: None,
@@ -186,6 +211,7 @@ impl ViewerApp {
             last_frame: None,
             last_times: None,
             status: String::new(),
+            status_bad: false,
             error: None,
             presets,
             pending: None,
@@ -197,9 +223,103 @@ impl ViewerApp {
         })
     }
 
-    /// The renderer scene of the current state.
-    fn build_scene(&self) -> Scene {
+    /// The renderer scene of the current state, with the Lights panel's lights that are on.
+    fn build_scene(&mut self) -> Scene {
+        let mut s = self.base_scene();
+        s.lights = self.light_set().lit();
+        s
+    }
+
+    /// Index of the current scene kind in `light_sets`.
+    fn kind_index(&self) -> usize {
         match self.scene {
+            SceneKind::Comparison => 0,
+            SceneKind::Night => 1,
+            SceneKind::File => 2,
+        }
+    }
+
+    /// The current scene's light list (its own lights the first time).
+    fn light_set(&mut self) -> &mut LightList {
+        let k = self.kind_index();
+        if self.light_sets[k].is_none() {
+            let l = LightList::new(&self.base_scene().lights);
+            self.light_sets[k] = Some(l);
+        }
+        self.light_sets[k].get_or_insert_with(LightList::default)
+    }
+
+    /// The camera the current scene is seen through (the file scene's orbits like the
+    /// comparison's; the night demo's follows its timeline).
+    fn camera(&self) -> OrbitCamera {
+        match self.scene {
+            SceneKind::Comparison => self.cmp.camera,
+            SceneKind::Night => night::night_camera(self.night.t),
+            SceneKind::File => self.file.as_ref().map(|f| f.scene.camera).unwrap_or_default(),
+        }
+    }
+
+    fn orbit_camera_mut(&mut self) -> Option<&mut OrbitCamera> {
+        match self.scene {
+            SceneKind::Comparison => Some(&mut self.cmp.camera),
+            SceneKind::Night => None,
+            SceneKind::File => self.file.as_mut().map(|f| &mut f.scene.camera),
+        }
+    }
+
+    /// Opens a scene file, glTF file or built-in scene name; on failure the message is shown
+    /// and the current scene stays.
+    fn open(&mut self, what: &str) {
+        let what = what.trim();
+        if what.is_empty() {
+            self.set_status("open: type a .toml, .gltf or .glb path (or drop the file on the window)".into(), true);
+            return;
+        }
+        match scene_file::open(what) {
+            Ok(o) => {
+                let msg = format!("opened {} ({} objects, {} lights)", o.label, o.scene.objects.len(), o.scene.lights.len());
+                self.file = Some(o);
+                self.file_method = None;
+                self.light_sets[2] = None;
+                self.scene = SceneKind::File;
+                self.dirty = true;
+                self.stats.clear();
+                self.set_status(msg, false);
+            }
+            Err(e) => self.set_status(format!("open {what}: {e} (the current scene stays)"), true),
+        }
+    }
+
+    fn set_status(&mut self, text: String, bad: bool) {
+        self.status = text;
+        self.status_bad = bad;
+    }
+
+    /// "Save scene as": the current scene as shown (camera, lights that are on; the ones off as
+    /// comments) to a scene file.
+    fn save_scene(&mut self) {
+        let path = PathBuf::from(self.save_path.trim());
+        let mut scene = self.base_scene();
+        scene.camera = self.camera();
+        let lights = self.light_set().clone();
+        scene.lights = lights.lit();
+        let source = match (&self.scene, &self.file) {
+            (SceneKind::File, Some(f)) => f.source.clone(),
+            _ => Source::own(&scene),
+        };
+        match scene_file::save(&path, &scene, &source, &lights.off()) {
+            Ok(m) => self.set_status(m, false),
+            Err(e) => self.set_status(e, true),
+        }
+    }
+
+    /// The scene of the current state as built or loaded, with its own lights.
+    fn base_scene(&self) -> Scene {
+        match self.scene {
+            SceneKind::File => match &self.file {
+                Some(f) => f.scene.clone(),
+                None => self.cmp.scene(),
+            },
             SceneKind::Comparison => self.cmp.scene(),
             SceneKind::Night => {
                 let mut s = night::night_scene(self.night.method);
@@ -253,12 +373,18 @@ impl ViewerApp {
             let scene = self.build_scene();
             self.gpu_scene = Some(self.r.upload(&scene)?);
             self.dirty = false;
+            self.lights_dirty = false;
         }
+        if self.lights_dirty {
+            let lit = self.light_set().lit();
+            if let Some(gs) = self.gpu_scene.as_mut() {
+                self.r.set_lights(gs, &lit)?;
+            }
+            self.lights_dirty = false;
+        }
+        let camera = self.camera();
         let (Some(gs), Some(v)) = (self.gpu_scene.as_mut(), self.view.as_ref()) else { return Ok(()) };
-        gs.scene.camera = match self.scene {
-            SceneKind::Comparison => self.cmp.camera,
-            SceneKind::Night => night::night_camera(self.night.t),
-        };
+        gs.scene.camera = camera;
         let times = self.r.render(gs, &v.targets, &self.settings)?;
         let gpu = &self.r.gpu;
         let mut enc = gpu.device.create_command_encoder(&Default::default());
@@ -302,6 +428,7 @@ impl ViewerApp {
             match self.scene {
                 SceneKind::Night => self.night.playing = !self.night.playing,
                 SceneKind::Comparison => self.animate = !self.animate,
+                SceneKind::File => {}
             }
         }
     }
@@ -311,6 +438,7 @@ impl ViewerApp {
         let scene = match self.scene {
             SceneKind::Comparison => "comparison",
             SceneKind::Night => "night",
+            SceneKind::File => "file",
         };
         (1..).map(|n| PathBuf::from(format!("glints-{scene}-{n}.{ext}"))).find(|p| !p.exists()).unwrap_or_default()
     }
@@ -355,12 +483,31 @@ impl ViewerApp {
     fn top_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
             ui.label("scene:");
-            for (k, name) in [(SceneKind::Comparison, "comparison"), (SceneKind::Night, "night demo")] {
-                if ui.selectable_label(self.scene == k, name).clicked() && self.scene != k {
+            let file_label = self.file.as_ref().map(|f| {
+                let name = Path::new(&f.label).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| f.label.clone());
+                (name, f.label.clone())
+            });
+            let mut kinds = vec![(SceneKind::Comparison, "comparison".to_string(), "one object, or two side by side".to_string()), (SceneKind::Night, "night demo".into(), "the benchmark's scene".into())];
+            if let Some((name, full)) = file_label {
+                kinds.push((SceneKind::File, name, full));
+            }
+            for (k, name, tip) in kinds {
+                if ui.selectable_label(self.scene == k, name).on_hover_text(tip).clicked() && self.scene != k {
                     self.scene = k;
                     self.dirty = true;
                     self.stats.clear();
                 }
+            }
+            ui.separator();
+            ui.add(egui::TextEdit::singleline(&mut self.open_path).hint_text("scene .toml / .gltf / .glb").desired_width(150.0))
+                .on_hover_text("a scene file, a glTF file or a built-in scene name; or drop a file on the window");
+            if ui.button("open").on_hover_text("open the file named to the left (the current scene stays if it fails)").clicked() {
+                let p = self.open_path.clone();
+                self.open(&p);
+            }
+            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(110.0)).on_hover_text("the scene file to write (.toml)");
+            if ui.button("save scene as").on_hover_text("write the scene as shown (camera, lights; lights that are off as comments) to the .toml file named to the left").clicked() {
+                self.save_scene();
             }
             ui.separator();
             ui.label("path:");
@@ -390,7 +537,8 @@ impl ViewerApp {
             ui.weak("F1 hides the UI");
         });
         if !self.status.is_empty() {
-            ui.label(&self.status);
+            let color = if self.status_bad { Color32::from_rgb(255, 110, 110) } else { ui.visuals().text_color() };
+            ui.colored_label(color, &self.status);
         }
     }
 
@@ -466,6 +614,109 @@ impl ViewerApp {
         }
         if let Some(m) = msg {
             self.status = m;
+        }
+    }
+
+    fn file_panel(&mut self, ui: &mut egui::Ui) {
+        let Some(f) = &mut self.file else {
+            ui.label("no file open");
+            return;
+        };
+        ui.heading("Scene file");
+        ui.label(&f.label);
+        let glinty = f.scene.materials.iter().filter(|m| m.glinty).count();
+        ui.label(format!("{} objects, {} materials ({glinty} glinty), {} lights", f.scene.objects.len(), f.scene.materials.len(), f.scene.lights.len()));
+        ui.weak("drag: orbit · wheel: zoom");
+        ui.separator();
+        ui.label("method of every glinty material:").on_hover_text("as --method does; to give materials their own methods write a scene file ([[material]] by the glTF material's name, docs/scene-format.md)");
+        let mut pick = None;
+        ui.horizontal_wrapped(|ui| {
+            for m in glints_methods::methods() {
+                if ui.selectable_label(self.file_method.is_some_and(|x| x.id == m.id), m.id).on_hover_text(m.title).clicked() {
+                    pick = Some(m);
+                }
+            }
+        });
+        if let Some(m) = pick {
+            match f.scene.set_method(m, "default") {
+                Ok(()) => {
+                    self.file_method = Some(m);
+                    self.dirty = true;
+                }
+                Err(e) => {
+                    self.status = e.to_string();
+                    self.status_bad = true;
+                }
+            }
+        }
+    }
+
+    /// The Lights panel: every light of the current scene with its on/off switch, type,
+    /// position / direction, range, cone, colour and intensity (with its unit); add and remove.
+    /// Edits go through [`LightList::apply`] (clamped to the documented ranges) and reach the
+    /// GPU on the next frame without re-uploading the scene.
+    fn lights_panel(&mut self, ui: &mut egui::Ui) {
+        let cam = self.camera();
+        // New lights are placed for the sphere the camera frames (Scene::frame_default's inverse).
+        let (centre, radius) = (cam.target, (cam.distance * (cam.fov_y_deg.to_radians() * 0.5).sin()).max(0.05));
+        let mut edits: Vec<LightEdit> = Vec::new();
+        let mut new_light = self.new_light;
+        let list = self.light_set();
+        let n = list.lights.len();
+        egui::CollapsingHeader::new(format!("Lights ({n}, {} on)", list.lit().len())).default_open(n <= 16).show(ui, |ui| {
+            ui.horizontal(|ui| {
+                egui::ComboBox::from_id_salt("new light").selected_text(new_light.name()).show_ui(ui, |ui| {
+                    for k in NewLight::ALL {
+                        ui.selectable_value(&mut new_light, k, k.name());
+                    }
+                });
+                if ui.button("add light").on_hover_text("above and beside the scene, about 3 W/m² at its centre").clicked() {
+                    edits.push(LightEdit::Add { kind: new_light, centre, radius });
+                }
+            });
+            // Drag speeds follow the scene's size.
+            let step = (radius * 0.01).max(1e-3);
+            for (i, e) in list.lights.iter().enumerate() {
+                let l = e.light;
+                // One row per light (on, name, colour, intensity, remove); its geometry folds out.
+                let id = ui.make_persistent_id(("light", i));
+                egui::collapsing_header::CollapsingState::load_with_default_open(ui.ctx(), id, false)
+                    .show_header(ui, |ui| {
+                        let mut on = e.on;
+                        if ui.checkbox(&mut on, format!("{} {}", i + 1, crate::lights::kind_name(&l.kind))).on_hover_text("on / off (off: not drawn; saved as a comment)").changed() {
+                            edits.push(LightEdit::SetOn(i, on));
+                        }
+                        let mut c = l.color.to_array();
+                        if ui.color_edit_button_rgb(&mut c).on_hover_text("colour (linear RGB, each in [0, 1])").changed() {
+                            edits.push(LightEdit::Color(i, glam::Vec3::from(c)));
+                        }
+                        let unit = crate::lights::intensity_unit(&l.kind);
+                        let mut x = l.intensity;
+                        let speed = (x * 0.01).max(0.01);
+                        if ui
+                            .add(egui::DragValue::new(&mut x).range(0.0..=crate::lights::INTENSITY_MAX).speed(speed).suffix(format!(" {unit}")))
+                            .on_hover_text(format!("intensity, {unit} (0 to {}); drag or type", crate::lights::INTENSITY_MAX))
+                            .changed()
+                        {
+                            edits.push(LightEdit::Intensity(i, x));
+                        }
+                        if ui.small_button("remove").on_hover_text("remove this light").clicked() {
+                            edits.push(LightEdit::Remove(i));
+                        }
+                    })
+                    .body(|ui| light_details(ui, i, &l, step, &mut edits));
+            }
+            if n == 0 {
+                ui.weak("no lights: the scene shows only its background");
+            }
+        });
+        self.new_light = new_light;
+        for e in edits {
+            let list = self.light_set();
+            match list.apply(e) {
+                Ok(()) => self.lights_dirty = true,
+                Err(m) => self.set_status(m, true),
+            }
         }
     }
 
@@ -547,6 +798,67 @@ impl ViewerApp {
             })
             .response
             .rect
+    }
+}
+
+/// A light's position, direction, range and cone as drag values; changed ones become edits.
+fn light_details(ui: &mut egui::Ui, i: usize, l: &glints_render::scene::Light, step: f32, edits: &mut Vec<LightEdit>) {
+    let pos = |ui: &mut egui::Ui, p: glam::Vec3, edits: &mut Vec<LightEdit>| {
+        ui.horizontal(|ui| {
+            ui.label("position m");
+            let mut v = p.to_array();
+            let mut changed = false;
+            for (k, axis) in ["x ", "y ", "z "].iter().enumerate() {
+                changed |= ui.add(egui::DragValue::new(&mut v[k]).speed(step).prefix(*axis)).changed();
+            }
+            if changed {
+                edits.push(LightEdit::Position(i, glam::Vec3::from(v)));
+            }
+        });
+    };
+    let dir = |ui: &mut egui::Ui, d: glam::Vec3, edits: &mut Vec<LightEdit>| {
+        ui.horizontal(|ui| {
+            let (mut az, mut el) = crate::lights::to_angles(d);
+            ui.label("direction");
+            let a = ui.add(egui::DragValue::new(&mut az).speed(0.5).suffix("°").prefix("az ")).on_hover_text("azimuth about +y, 0 = towards -z");
+            let e = ui.add(egui::DragValue::new(&mut el).range(-90.0..=90.0).speed(0.5).suffix("°").prefix("el ")).on_hover_text("elevation above the horizon (negative: downwards)");
+            if a.changed() || e.changed() {
+                edits.push(LightEdit::Direction(i, crate::lights::from_angles(az, el)));
+            }
+        });
+        ui.weak(format!("travels along ({:.3}, {:.3}, {:.3})", d.x, d.y, d.z));
+    };
+    let range = |ui: &mut egui::Ui, r: f32, edits: &mut Vec<LightEdit>| {
+        let mut r2 = r;
+        if ui
+            .add(egui::DragValue::new(&mut r2).range(crate::lights::RANGE_MIN..=crate::lights::RANGE_MAX).speed((r * 0.01).max(0.01)).prefix("range ").suffix(" m"))
+            .on_hover_text("beyond it the light contributes exactly 0")
+            .changed()
+        {
+            edits.push(LightEdit::Range(i, r2));
+        }
+    };
+    match l.kind {
+        LightKind::Point { position, range: r } => {
+            pos(ui, position, edits);
+            range(ui, r, edits);
+        }
+        LightKind::Spot { position, direction, range: r, inner_deg, outer_deg } => {
+            pos(ui, position, edits);
+            dir(ui, direction, edits);
+            range(ui, r, edits);
+            ui.horizontal(|ui| {
+                let (mut a, mut b) = (inner_deg, outer_deg);
+                let ca = ui.add(egui::DragValue::new(&mut a).range(0.0..=outer_deg).speed(0.2).prefix("inner ").suffix("°")).on_hover_text("full intensity inside this half-angle");
+                let cb = ui
+                    .add(egui::DragValue::new(&mut b).range(crate::lights::OUTER_MIN_DEG..=crate::lights::OUTER_MAX_DEG).speed(0.2).prefix("outer ").suffix("°"))
+                    .on_hover_text("zero outside this half-angle");
+                if ca.changed() || cb.changed() {
+                    edits.push(LightEdit::Cone(i, a, b));
+                }
+            });
+        }
+        LightKind::Directional { direction } => dir(ui, direction, edits),
     }
 }
 
@@ -737,12 +1049,24 @@ impl eframe::App for ViewerApp {
             self.status = text;
         }
 
+        // Drag and drop: a file dropped on the window is opened (the first, if several).
+        let dropped: Option<PathBuf> = ctx.input(|i| i.raw.dropped_files.first().map(|f| f.path().to_path_buf()));
+        if let Some(p) = dropped {
+            let text = p.to_string_lossy().into_owned();
+            self.open_path = text.clone();
+            self.open(&text);
+        }
         if self.ui_visible {
             egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
             egui::Panel::left("controls").default_size(330.0).show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| match self.scene {
-                    SceneKind::Comparison => self.comparison_panel(ui),
-                    SceneKind::Night => self.night_panel(ui),
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    match self.scene {
+                        SceneKind::Comparison => self.comparison_panel(ui),
+                        SceneKind::Night => self.night_panel(ui),
+                        SceneKind::File => self.file_panel(ui),
+                    }
+                    ui.separator();
+                    self.lights_panel(ui);
                 });
             });
             if self.scene == SceneKind::Night {
@@ -763,16 +1087,14 @@ impl eframe::App for ViewerApp {
                 self.cmp.fit_camera(rect.width() / rect.height());
                 self.fit_pending = false;
             }
-            if self.scene == SceneKind::Comparison {
+            let scroll = if resp.hovered() { ui.input(|i| i.smooth_scroll_delta().y) } else { 0.0 };
+            if let Some(cam) = self.orbit_camera_mut() {
                 // Drag: 0.3 degrees per point; wheel: 0.2 % of the distance per point scrolled.
                 let d = resp.drag_delta();
-                let cam = &mut self.cmp.camera;
                 cam.yaw_deg -= 0.3 * d.x;
                 cam.pitch_deg = (cam.pitch_deg + 0.3 * d.y).clamp(-89.0, 89.0);
-                if resp.hovered() {
-                    let scroll = ui.input(|i| i.smooth_scroll_delta().y);
-                    cam.distance = (cam.distance * (-0.002 * scroll).exp()).clamp(0.3, 200.0);
-                }
+                // 1 cm to 100 km: a file scene may be much larger or smaller than the comparison's object.
+                cam.distance = (cam.distance * (-0.002 * scroll).exp()).clamp(0.01, 1.0e5);
             }
             let ppp = ctx.pixels_per_point();
             let (w, h) = ((rect.width() * ppp).round().max(1.0) as u32, (rect.height() * ppp).round().max(1.0) as u32);
@@ -794,6 +1116,10 @@ impl eframe::App for ViewerApp {
             if let Some(v) = &self.view {
                 let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
                 ui.painter().image(v.id, rect, uv, Color32::WHITE);
+            }
+            if ctx.input(|i| !i.raw.hovered_files.is_empty()) {
+                ui.painter().rect_filled(rect, 0.0, Color32::from_black_alpha(160));
+                ui.painter().text(rect.center(), egui::Align2::CENTER_CENTER, "drop a .toml scene, .gltf or .glb file to open it", egui::FontId::proportional(18.0), Color32::WHITE);
             }
             if let Some(e) = &self.error {
                 ui.painter().text(rect.center(), egui::Align2::CENTER_CENTER, e, egui::FontId::proportional(14.0), Color32::from_rgb(255, 90, 90));

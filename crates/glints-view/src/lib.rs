@@ -5,12 +5,15 @@
 //! (`WgpuSetup::Existing`): each frame the renderer draws into its own targets, the tone-mapped
 //! image is copied on the GPU into a texture registered with egui, and egui shows it under the UI.
 //!
-//! Modules: `app` (the window), `comparison` (the comparison scene's state), `stats` (frame-time
-//! statistics), `numbers` (the comma-or-dot number fields).
+//! Modules: `app` (the window), `comparison` (the comparison scene's state), `lights` (the
+//! Lights panel's edits, testable without a window), `scene_file` (scenes opened from files and
+//! "save scene as"), `stats` (frame-time statistics), `numbers` (the comma-or-dot number fields).
 
 mod app;
 pub mod comparison;
+pub mod lights;
 pub mod numbers;
+pub mod scene_file;
 pub mod stats;
 
 use anyhow::{Result, anyhow};
@@ -21,7 +24,9 @@ use std::sync::Arc;
 /// `glints view` options.
 #[derive(clap::Args, Clone, Debug)]
 pub struct ViewerArgs {
-    /// Scene to open: comparison (one object or two side by side) or night (the demo scene).
+    /// Scene to open: comparison (one object or two side by side), night (the demo scene), a
+    /// built-in scene name (see `glints render --help`), a .toml scene file or a .gltf/.glb file
+    /// (framed by a default camera and lit by a default light).
     #[arg(long, default_value = "comparison")]
     pub scene: String,
     /// Method of the glinty materials at start (both halves of the comparison; see `glints methods`);
@@ -62,6 +67,8 @@ pub struct ViewerArgs {
 pub enum SceneKind {
     Comparison,
     Night,
+    /// A scene file, glTF file or built-in scene name opened with `--scene`, Open or drag and drop.
+    File,
 }
 
 /// The method both scenes start with: the one whose contract says `viewer_default`
@@ -76,6 +83,9 @@ pub fn default_method() -> &'static glints_methods::MethodInfo {
 /// What `run` checked before opening a window.
 pub(crate) struct Plan {
     pub scene: SceneKind,
+    /// The scene `--scene` named when it is not comparison or night (loaded here, so a bad file
+    /// fails before a window opens).
+    pub file: Option<scene_file::OpenedScene>,
     pub method: &'static glints_methods::MethodInfo,
     pub preset: String,
     pub split: bool,
@@ -89,10 +99,15 @@ pub(crate) struct Plan {
 
 /// Checks the options (no GPU, no window): every bad value's message names it and the fix.
 pub(crate) fn plan(a: &ViewerArgs) -> Result<Plan> {
-    let scene = match a.scene.as_str() {
-        "comparison" | "compare" => SceneKind::Comparison,
-        "night" => SceneKind::Night,
-        s => return Err(anyhow!("--scene `{s}` is unknown; use comparison or night")),
+    let (scene, file) = match a.scene.as_str() {
+        // `compare` was the comparison's alias before files could be opened; it stays one (the
+        // built-in render scene of that name opens as assets/scenes/compare.toml).
+        "comparison" | "compare" => (SceneKind::Comparison, None),
+        "night" => (SceneKind::Night, None),
+        s => match scene_file::open(s) {
+            Ok(o) => (SceneKind::File, Some(o)),
+            Err(e) => return Err(anyhow!("--scene `{s}`: {e}; or comparison / night, the viewer's own scenes")),
+        },
     };
     let method = match a.method.as_deref() {
         Some(id) => glints_methods::method(id).map_err(|e| anyhow!("--method: {e}"))?,
@@ -120,7 +135,7 @@ pub(crate) fn plan(a: &ViewerArgs) -> Result<Plan> {
             return Err(anyhow!("--screenshot {}: folder {} does not exist; create it first", p.display(), dir.display()));
         }
     }
-    Ok(Plan { scene, method, preset, split: a.split, path, size, frames: a.frames, screenshot: a.screenshot.clone(), preset_dir: a.preset_dir.clone(), hide_ui: a.hide_ui })
+    Ok(Plan { scene, file, method, preset, split: a.split, path, size, frames: a.frames, screenshot: a.screenshot.clone(), preset_dir: a.preset_dir.clone(), hide_ui: a.hide_ui })
 }
 
 /// Opens the window and runs until it is closed (or, in scripted mode, after the frames).

@@ -140,11 +140,46 @@ fn night_and_split_screenshots_show_the_scene() {
 }
 
 #[test]
+fn a_gltf_file_opens_framed_and_lit() {
+    // `glints view --scene FILE.gltf`: the file's two cubes, framed by the default camera and
+    // lit by the default light. Would catch a refused path, a camera that misses the content
+    // (a flat background) or a scene without light (black cubes).
+    let x = Xvfb::start();
+    let gltf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/test/two-cubes.gltf");
+    let shot = tmp("gltf.png");
+    let so = view(&x, &["--scene", gltf, "--frames", "5", "--size", "640x400", "--screenshot", shot.to_str().unwrap()]);
+    let (mean, sd, p99, levels) = region_stats(&shot, &so);
+    println!("gltf: mean {mean:.1}, sd {sd:.1}, p99 {p99}, {levels} levels");
+    assert!(p99 >= 40, "glTF view is black: p99 luminance {p99}");
+    assert!(sd >= 3.0 && levels >= 16, "glTF view is flat: sd {sd:.1}, {levels} levels");
+}
+
+#[test]
+fn a_hostile_scene_file_fails_with_the_loaders_message() {
+    // A glTF whose buffer is shorter than it says, and a scene file with a bad key: refused
+    // before a window opens, with the loader's message (the window's Open shows the same text
+    // and keeps the current scene).
+    let dir = tmp("hostile");
+    std::fs::create_dir_all(&dir).unwrap();
+    let gltf = dir.join("short.gltf");
+    std::fs::write(&gltf, r#"{"asset":{"version":"2.0"},"buffers":[{"byteLength":1000,"uri":"data:application/octet-stream;base64,AAAA"}]}"#).unwrap();
+    let toml = dir.join("bad.toml");
+    std::fs::write(&toml, "[[material]]\nname = \"m\"\ncolour = [1, 0, 0]\n").unwrap();
+    for (file, needle) in [(&gltf, "short.gltf"), (&toml, "colour")] {
+        let o = Command::new(env!("CARGO_BIN_EXE_glints")).args(["view", "--scene", file.to_str().unwrap()]).env("DISPLAY", ":9999").output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{file:?}: {err}");
+        assert!(err.contains(needle) && err.contains("--scene") && !err.contains("panicked"), "{file:?}: stderr lacks `{needle}`:\n{err}");
+    }
+}
+
+#[test]
 fn bad_viewer_options_fail_before_a_window_opens() {
     // Checked without a display: each message names the option and the fix.
     let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_glints")).arg("view").args(args).env("DISPLAY", ":9999").output().unwrap();
     for (args, needle) in [
-        (&["--scene", "moon"][..], "--scene `moon` is unknown; use comparison or night"),
+        (&["--scene", "moon"][..], "--scene `moon`: unknown scene `moon`"),
+        (&["--scene", "/no/such/scene.toml"][..], "cannot be read"),
         (&["--method", "nope"][..], "--method"),
         (&["--path", "sideways"][..], "--path `sideways` is unknown"),
         (&["--screenshot", "x.png"][..], "needs --frames N"),

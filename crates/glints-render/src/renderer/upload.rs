@@ -77,6 +77,13 @@ pub struct GpuScene {
     pub scene: Scene,
 }
 
+impl GpuScene {
+    /// How many lights the light buffer holds for the shaders (`Frame.light_count`).
+    pub fn light_count(&self) -> u32 {
+        self.light_count
+    }
+}
+
 /// Checks a scene against the visibility buffer's limits (`VIS_MAX_DRAWS` objects,
 /// `VIS_MAX_TRIANGLES` triangles per mesh) and the storage-buffer limit for the scene's
 /// geometry, which deferred lighting reads. The message names the limit and what to do.
@@ -113,6 +120,31 @@ pub(crate) fn pipeline_slot(m: &MethodInfo, glints_on: bool) -> u32 {
 }
 
 impl Renderer {
+    /// Replaces an uploaded scene's lights (the viewer's light editing): rewrites the light
+    /// buffer in place, or makes a new one when the count changes, and `s.scene.lights`; the
+    /// next frame's bind groups and light lists (made per frame) see only these lights. Meshes,
+    /// materials and textures stay uploaded.
+    pub fn set_lights(&self, s: &mut GpuScene, lights: &[crate::scene::Light]) -> Result<()> {
+        let mut gpu: Vec<LightGpu> = lights.iter().map(LightGpu::from_light).collect();
+        let count = gpu.len() as u32;
+        if gpu.is_empty() {
+            gpu.push(bytemuck::Zeroable::zeroed()); // storage buffers cannot be empty
+        }
+        let bytes: &[u8] = bytemuck::cast_slice(&gpu);
+        if s.light_buf.size() == bytes.len() as u64 {
+            self.gpu.queue.write_buffer(&s.light_buf, 0, bytes);
+        } else {
+            s.light_buf = self.gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("lights"),
+                contents: bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            });
+        }
+        s.light_count = count;
+        s.scene.lights = lights.to_vec();
+        self.gpu.check("updating the scene's lights")
+    }
+
     /// Uploads a scene: meshes, material and object uniforms, lights.
     pub fn upload(&self, scene: &Scene) -> Result<GpuScene> {
         let d = &self.gpu.device;

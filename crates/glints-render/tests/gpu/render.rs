@@ -114,3 +114,55 @@ fn tonemap_writes_the_srgb_encoding_of_aces() {
     assert!(worst <= 1, "tone-mapped bytes {worst} codes from the formula");
     assert!(equal * 100 >= total * 99, "only {equal} of {total} channels equal the formula's code");
 }
+
+#[test]
+fn set_lights_replaces_the_lights_the_next_frame_draws() {
+    // The viewer's light editing rewrites the light buffer of an uploaded scene
+    // (`Renderer::set_lights`) instead of re-uploading it. Would catch a removed light still in
+    // the buffer (or the count not lowered), an added one not drawn (a buffer not grown), or an
+    // edit drawn only by one path: after each change the frame equals a fresh upload of the
+    // same lights, bit for bit, in both paths, and differs from the frame before.
+    use glam::Vec3;
+    use glints_render::scene::{Light, LightKind};
+    use glints_render::{ShadingPath, Targets};
+    let r = renderer();
+    let base = Scene::load("compare").unwrap();
+    let spot = Light { kind: LightKind::Spot { position: Vec3::new(-2.0, 3.0, 1.0), direction: Vec3::new(0.5, -1.0, -0.2).normalize(), range: 30.0, inner_deg: 15.0, outer_deg: 35.0 }, color: Vec3::new(0.2, 0.4, 1.0), intensity: 60.0 };
+    let sun = Light { kind: LightKind::Directional { direction: Vec3::new(0.2, -1.0, 0.3).normalize() }, color: Vec3::new(1.0, 0.6, 0.3), intensity: 1.5 };
+    let t = Targets::new(&r.gpu, 64, 48).unwrap();
+    for path in [ShadingPath::Forward, ShadingPath::Deferred] {
+        let fs = FrameSettings { path, ..FrameSettings::default() };
+        let frame = |gs: &glints_render::renderer::GpuScene| {
+            r.render(gs, &t, &fs).unwrap();
+            r.read_hdr(&t).unwrap()
+        };
+        let fresh = |lights: &[Light]| {
+            let mut s = base.clone();
+            s.lights = lights.to_vec();
+            frame(&r.upload(&s).unwrap())
+        };
+        let mut all = base.clone();
+        all.lights.extend([spot, sun]);
+        let mut gs = r.upload(&all).unwrap();
+        let before = frame(&gs);
+        assert_eq!(before, fresh(&all.lights), "{path:?}: the uploaded frame");
+        // Remove the spot (same count would reuse the buffer; fewer makes a smaller one).
+        let fewer = vec![all.lights[0], sun];
+        r.set_lights(&mut gs, &fewer).unwrap();
+        assert_eq!(gs.light_count(), 2);
+        let after = frame(&gs);
+        assert_ne!(after, before, "{path:?}: removing the spot changed nothing");
+        assert_eq!(after, fresh(&fewer), "{path:?}: the removed light is still drawn");
+        // Same count, edited values (written in place).
+        let mut dimmer = fewer.clone();
+        dimmer[1].intensity = 0.25;
+        r.set_lights(&mut gs, &dimmer).unwrap();
+        assert_eq!(frame(&gs), fresh(&dimmer), "{path:?}: an edit in place");
+        // More lights (a bigger buffer), then none.
+        r.set_lights(&mut gs, &all.lights).unwrap();
+        assert_eq!(frame(&gs), before, "{path:?}: lights added back");
+        r.set_lights(&mut gs, &[]).unwrap();
+        assert_eq!(gs.light_count(), 0);
+        assert!(frame(&gs).iter().all(|p| luminance(*p) == 0.0), "{path:?}: no lights, yet lit");
+    }
+}
