@@ -4,6 +4,8 @@
 mod gpu {
     pub mod support;
 
+    pub mod area;
+    mod area_lights;
     mod breakdown;
     mod chermain2020;
     mod contract;
