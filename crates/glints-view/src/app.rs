@@ -859,7 +859,50 @@ fn light_details(ui: &mut egui::Ui, i: usize, l: &glints_render::scene::Light, s
             });
         }
         LightKind::Directional { direction } => dir(ui, direction, edits),
+        LightKind::Rect { position, direction, up, width, height, range: r } => {
+            pos(ui, position, edits);
+            dir(ui, direction, edits);
+            ui.horizontal(|ui| {
+                let (mut w, mut h) = (width, height);
+                let cw = size_value(ui, &mut w, "width ");
+                let ch = size_value(ui, &mut h, "height ");
+                if cw || ch {
+                    edits.push(LightEdit::Size(i, w, h));
+                }
+                let mut turn = crate::lights::rect_turn(direction, up);
+                if ui.add(egui::DragValue::new(&mut turn).speed(0.5).prefix("turn ").suffix("°")).on_hover_text("turn about the light's normal (0: the height edge as close to +y as it can be)").changed() {
+                    edits.push(LightEdit::Up(i, crate::lights::rect_up_turned(direction, turn)));
+                }
+            });
+            range(ui, r, edits);
+        }
+        LightKind::Disk { position, direction, radius, range: r } => {
+            pos(ui, position, edits);
+            dir(ui, direction, edits);
+            let mut x = radius;
+            if size_value(ui, &mut x, "radius ") {
+                edits.push(LightEdit::Size(i, x, x));
+            }
+            range(ui, r, edits);
+        }
+        LightKind::Sphere { position, radius, range: r } => {
+            pos(ui, position, edits);
+            let mut x = radius;
+            if size_value(ui, &mut x, "radius ") {
+                edits.push(LightEdit::Size(i, x, x));
+            }
+            range(ui, r, edits);
+        }
     }
+    if l.kind.is_area() {
+        ui.weak("power in W: resizing keeps the power and spreads it (docs/scene-format.md)");
+    }
+}
+
+/// An area light's size (metres) as a drag value; true when changed.
+fn size_value(ui: &mut egui::Ui, x: &mut f32, prefix: &str) -> bool {
+    let speed = (*x * 0.01).max(1e-4);
+    ui.add(egui::DragValue::new(x).range(crate::lights::SIZE_MIN..=crate::lights::SIZE_MAX).speed(speed).prefix(prefix).suffix(" m")).changed()
 }
 
 /// The frame-time graph: the last frames' times, scaled to the largest.

@@ -8,7 +8,8 @@
 use glam::Vec3;
 use glints_render::scene::{Light, LightKind};
 
-/// Intensity range: W/sr for point and spot lights, W/m² for directional ones.
+/// Intensity range: W/sr for point and spot lights, W/m² for directional ones, W (the emitted
+/// power) for the area lights rect, disk and sphere.
 pub const INTENSITY_MAX: f32 = 1.0e6;
 /// Range of a point or spot light, metres: beyond it the light contributes exactly 0.
 pub const RANGE_MIN: f32 = 0.01;
@@ -23,6 +24,10 @@ pub const OUTER_MAX_DEG: f32 = 89.0;
 /// Colour: linear RGB, each channel in [0, 1] (the colour picker's range; the brightness is
 /// the intensity).
 pub const COLOR_MAX: f32 = 1.0;
+/// Area light sizes (rect width and height, disk and sphere radius), metres. The scene file
+/// accepts [1e-6, 1e4]; edits stop at 0.1 mm, where a light is a point light for any view.
+pub const SIZE_MIN: f32 = 1.0e-4;
+pub const SIZE_MAX: f32 = 1.0e4;
 /// At most this many lights: the per-tile light lists grow with the count (at 4K, 256 lights
 /// take 32 400 tiles × 257 × 4 B = 33 MB).
 pub const MAX_LIGHTS: usize = 256;
@@ -33,15 +38,21 @@ pub enum NewLight {
     Point,
     Spot,
     Directional,
+    Rect,
+    Disk,
+    Sphere,
 }
 
 impl NewLight {
-    pub const ALL: [NewLight; 3] = [NewLight::Point, NewLight::Spot, NewLight::Directional];
+    pub const ALL: [NewLight; 6] = [NewLight::Point, NewLight::Spot, NewLight::Directional, NewLight::Rect, NewLight::Disk, NewLight::Sphere];
     pub fn name(self) -> &'static str {
         match self {
             NewLight::Point => "point",
             NewLight::Spot => "spot",
             NewLight::Directional => "directional",
+            NewLight::Rect => "rect",
+            NewLight::Disk => "disk",
+            NewLight::Sphere => "sphere",
         }
     }
 }
@@ -54,16 +65,21 @@ pub enum LightEdit {
     Add { kind: NewLight, centre: Vec3, radius: f32 },
     Remove(usize),
     SetOn(usize, bool),
-    /// Point and spot lights: metres.
+    /// Every light but directional ones: metres (an area light's centre).
     Position(usize, Vec3),
-    /// Spot and directional lights: where the light travels (normalized here).
+    /// Spot and directional lights: where the light travels; rect and disk lights: the side
+    /// that emits (normalized here; a rect's `up` is kept perpendicular to it).
     Direction(usize, Vec3),
-    /// Point and spot lights: metres.
+    /// Rect lights: the height edge's direction (made perpendicular to the light's direction).
+    Up(usize, Vec3),
+    /// Every light but directional ones: metres (area lights: from the emitter's nearest point).
     Range(usize, f32),
+    /// Area lights, metres: rect width and height; disk and sphere radius (the second ignored).
+    Size(usize, f32, f32),
     /// Spot lights: inner and outer cone half-angles, degrees.
     Cone(usize, f32, f32),
     Color(usize, Vec3),
-    /// W/sr (point, spot) or W/m² (directional).
+    /// W/sr (point, spot), W/m² (directional) or W (rect, disk, sphere: the emitted power).
     Intensity(usize, f32),
 }
 
@@ -84,6 +100,7 @@ pub struct LightList {
 pub fn intensity_unit(kind: &LightKind) -> &'static str {
     match kind {
         LightKind::Directional { .. } => "W/m²",
+        k if k.is_area() => "W",
         _ => "W/sr",
     }
 }
@@ -94,7 +111,24 @@ pub fn kind_name(kind: &LightKind) -> &'static str {
         LightKind::Point { .. } => "point",
         LightKind::Spot { .. } => "spot",
         LightKind::Directional { .. } => "directional",
+        LightKind::Rect { .. } => "rect",
+        LightKind::Disk { .. } => "disk",
+        LightKind::Sphere { .. } => "sphere",
     }
+}
+
+/// `up` made perpendicular to `direction` (both unit); None where they are (nearly) parallel.
+fn perpendicular(up: Vec3, direction: Vec3) -> Option<Vec3> {
+    let p = up - direction * direction.dot(up);
+    (p.length() >= 1e-3).then(|| p.normalize())
+}
+
+/// A rect's `up` after its direction changed: the old one made perpendicular, or (turned onto
+/// the new direction) world +y, or -z for a light facing straight up or down.
+fn keep_up(up: Vec3, direction: Vec3) -> Vec3 {
+    perpendicular(up, direction)
+        .or_else(|| perpendicular(if direction.y.abs() > 0.99 { Vec3::NEG_Z } else { Vec3::Y }, direction))
+        .unwrap_or(Vec3::X)
 }
 
 fn finite(v: Vec3, what: &str) -> Result<Vec3, String> {
@@ -127,6 +161,24 @@ pub fn to_angles(d: Vec3) -> (f32, f32) {
 pub fn from_angles(az_deg: f32, el_deg: f32) -> Vec3 {
     let (a, e) = (az_deg.to_radians(), el_deg.clamp(-90.0, 90.0).to_radians());
     Vec3::new(e.cos() * a.sin(), e.sin(), -e.cos() * a.cos())
+}
+
+/// A rect light's turn about its normal, degrees: the angle from the default `up` (world +y
+/// made perpendicular to `direction`, or -z for a light facing straight up or down) to `up`,
+/// the panel's "turn" drag value.
+pub fn rect_turn(direction: Vec3, up: Vec3) -> f32 {
+    let e0 = keep_up(Vec3::Y, direction);
+    let e1 = direction.cross(e0);
+    up.dot(e1).atan2(up.dot(e0)).to_degrees()
+}
+
+/// The `up` of a rect light turned `deg` degrees about its normal from the default (the
+/// inverse of [`rect_turn`]).
+pub fn rect_up_turned(direction: Vec3, deg: f32) -> Vec3 {
+    let e0 = keep_up(Vec3::Y, direction);
+    let e1 = direction.cross(e0);
+    let (s, c) = deg.to_radians().sin_cos();
+    (c * e0 + s * e1).normalize()
 }
 
 impl LightList {
@@ -162,16 +214,27 @@ impl LightList {
                 let pos = centre + Vec3::new(1.5 * r, 2.0 * r, 0.0);
                 let d = (pos - centre).length();
                 let towards = (centre - pos).normalize();
+                let range = (10.0 * d).clamp(RANGE_MIN, RANGE_MAX);
+                let size = |x: f32| x.clamp(SIZE_MIN, SIZE_MAX);
                 let kind = match kind {
-                    NewLight::Point => LightKind::Point { position: pos, range: (10.0 * d).clamp(RANGE_MIN, RANGE_MAX) },
-                    NewLight::Spot => LightKind::Spot { position: pos, direction: towards, range: (10.0 * d).clamp(RANGE_MIN, RANGE_MAX), inner_deg: 20.0, outer_deg: 30.0 },
+                    NewLight::Point => LightKind::Point { position: pos, range },
+                    NewLight::Spot => LightKind::Spot { position: pos, direction: towards, range, inner_deg: 20.0, outer_deg: 30.0 },
                     NewLight::Directional => LightKind::Directional { direction: Vec3::new(-0.3, -1.0, -0.2).normalize() },
+                    NewLight::Rect => LightKind::Rect { position: pos, direction: towards, up: keep_up(Vec3::Y, towards), width: size(r), height: size(0.5 * r), range },
+                    NewLight::Disk => LightKind::Disk { position: pos, direction: towards, radius: size(0.3 * r), range },
+                    NewLight::Sphere => LightKind::Sphere { position: pos, radius: size(0.2 * r), range },
                 };
-                // About 3 W/m² at the centre, like the built-in scenes: I = E d² for point and spot.
+                // About 3 W/m² at the centre, like the built-in scenes: I = E d² for point and
+                // spot; an area light's power for that intensity towards the centre
+                // (docs/scene-format.md): P = π I one-sided facing it (rect, disk), 4π I (sphere).
+                let i = 3.0 * d * d;
                 let intensity = match kind {
                     LightKind::Directional { .. } => 3.0,
-                    _ => (3.0 * d * d).min(INTENSITY_MAX),
-                };
+                    LightKind::Rect { .. } | LightKind::Disk { .. } => std::f32::consts::PI * i,
+                    LightKind::Sphere { .. } => 4.0 * std::f32::consts::PI * i,
+                    _ => i,
+                }
+                .min(INTENSITY_MAX);
                 self.lights.push(EditLight { light: Light { kind, color: Vec3::ONE, intensity }, on: true });
             }
             LightEdit::Remove(i) => {
@@ -181,21 +244,52 @@ impl LightList {
             LightEdit::Position(i, p) => {
                 let p = finite(p, "position")?.clamp(Vec3::splat(-POSITION_MAX), Vec3::splat(POSITION_MAX));
                 match &mut self.lights[at(i)?].light.kind {
-                    LightKind::Point { position, .. } | LightKind::Spot { position, .. } => *position = p,
+                    LightKind::Point { position, .. }
+                    | LightKind::Spot { position, .. }
+                    | LightKind::Rect { position, .. }
+                    | LightKind::Disk { position, .. }
+                    | LightKind::Sphere { position, .. } => *position = p,
                     LightKind::Directional { .. } => return Err(format!("light {}: a directional light has no position (it is at infinity); edit its direction", i + 1)),
                 }
             }
             LightEdit::Direction(i, d) => {
                 let d = direction(d)?;
                 match &mut self.lights[at(i)?].light.kind {
-                    LightKind::Spot { direction, .. } | LightKind::Directional { direction } => *direction = d,
-                    LightKind::Point { .. } => return Err(format!("light {}: a point light shines every way; it has no direction", i + 1)),
+                    LightKind::Spot { direction, .. } | LightKind::Directional { direction } | LightKind::Disk { direction, .. } => *direction = d,
+                    LightKind::Rect { direction, up, .. } => {
+                        *up = keep_up(*up, d);
+                        *direction = d;
+                    }
+                    LightKind::Point { .. } | LightKind::Sphere { .. } => return Err(format!("light {}: a point or sphere light shines every way; it has no direction", i + 1)),
+                }
+            }
+            LightEdit::Up(i, u) => {
+                let u = finite(u, "up")?;
+                let n = i + 1;
+                match &mut self.lights[at(i)?].light.kind {
+                    LightKind::Rect { direction, up, .. } => {
+                        *up = perpendicular(u.normalize_or_zero(), *direction).ok_or_else(|| format!("light {n}: up {u} is parallel to the light's direction; give one across it"))?
+                    }
+                    _ => return Err(format!("light {n}: only a rect light has an up direction")),
+                }
+            }
+            LightEdit::Size(i, a, b) => {
+                let a = finite_f(a, "size")?.clamp(SIZE_MIN, SIZE_MAX);
+                let b = finite_f(b, "height")?.clamp(SIZE_MIN, SIZE_MAX);
+                match &mut self.lights[at(i)?].light.kind {
+                    LightKind::Rect { width, height, .. } => (*width, *height) = (a, b),
+                    LightKind::Disk { radius, .. } | LightKind::Sphere { radius, .. } => *radius = a,
+                    _ => return Err(format!("light {}: only area lights (rect, disk, sphere) have a size", i + 1)),
                 }
             }
             LightEdit::Range(i, r) => {
                 let r = finite_f(r, "range")?.clamp(RANGE_MIN, RANGE_MAX);
                 match &mut self.lights[at(i)?].light.kind {
-                    LightKind::Point { range, .. } | LightKind::Spot { range, .. } => *range = r,
+                    LightKind::Point { range, .. }
+                    | LightKind::Spot { range, .. }
+                    | LightKind::Rect { range, .. }
+                    | LightKind::Disk { range, .. }
+                    | LightKind::Sphere { range, .. } => *range = r,
                     LightKind::Directional { .. } => return Err(format!("light {}: a directional light has no range", i + 1)),
                 }
             }
@@ -231,24 +325,35 @@ mod tests {
                 position.is_finite() && (direction.length() - 1.0).abs() < 1e-5 && range > 0.0 && (0.0..=outer_deg).contains(&inner_deg) && outer_deg < 90.0
             }
             LightKind::Directional { direction } => (direction.length() - 1.0).abs() < 1e-5,
+            LightKind::Rect { position, direction, up, width, height, range } => {
+                position.is_finite() && (direction.length() - 1.0).abs() < 1e-5 && (up.length() - 1.0).abs() < 1e-5 && up.dot(direction).abs() < 1e-5 && (SIZE_MIN..=SIZE_MAX).contains(&width) && (SIZE_MIN..=SIZE_MAX).contains(&height) && range > 0.0
+            }
+            LightKind::Disk { position, direction, radius, range } => position.is_finite() && (direction.length() - 1.0).abs() < 1e-5 && (SIZE_MIN..=SIZE_MAX).contains(&radius) && range > 0.0,
+            LightKind::Sphere { position, radius, range } => position.is_finite() && (SIZE_MIN..=SIZE_MAX).contains(&radius) && range > 0.0,
         };
         v && l.color.is_finite() && l.color.min_element() >= 0.0 && l.intensity.is_finite() && l.intensity >= 0.0
     }
 
-    fn three() -> LightList {
+    /// One light of each type that `kinds` names, in order.
+    fn of(kinds: &[NewLight]) -> LightList {
         let mut l = LightList::default();
-        for kind in NewLight::ALL {
+        for &kind in kinds {
             l.apply(LightEdit::Add { kind, centre: Vec3::new(0.0, 0.5, 0.0), radius: 1.0 }).unwrap();
         }
         l
+    }
+
+    /// One light of every type: point, spot, directional, rect, disk, sphere.
+    fn every() -> LightList {
+        of(&NewLight::ALL)
     }
 
     #[test]
     fn added_lights_are_valid_and_light_the_centre() {
         // Would catch a new light that points away from the scene, sits inside it, or has a
         // zero / runaway intensity.
-        let l = three();
-        assert_eq!(l.lights.iter().map(|l| kind_name(&l.light.kind)).collect::<Vec<_>>(), ["point", "spot", "directional"]);
+        let l = every();
+        assert_eq!(l.lights.iter().map(|l| kind_name(&l.light.kind)).collect::<Vec<_>>(), ["point", "spot", "directional", "rect", "disk", "sphere"]);
         let c = Vec3::new(0.0, 0.5, 0.0);
         for e in &l.lights {
             assert!(e.on && all_finite(&e.light), "{e:?}");
@@ -259,8 +364,17 @@ mod tests {
                     let irradiance = e.light.intensity / (d * d);
                     assert!((irradiance - 3.0).abs() < 0.01, "irradiance {irradiance}");
                 }
-                LightKind::Spot { position, direction, .. } => assert!(direction.dot((c - position).normalize()) > 0.999, "the spot misses the centre"),
+                LightKind::Spot { position, direction, .. } | LightKind::Rect { position, direction, .. } | LightKind::Disk { position, direction, .. } => {
+                    assert!(direction.dot((c - position).normalize()) > 0.999, "{e:?} misses the centre")
+                }
                 LightKind::Directional { direction } => assert!(direction.y < -0.5, "a directional light from below"),
+                LightKind::Sphere { position, radius, .. } => {
+                    // Power 4π I: the intensity towards the centre is I, as for the point light.
+                    let d = (position - c).length();
+                    assert!(radius < 0.5 * d);
+                    let irradiance = e.light.intensity / (4.0 * std::f32::consts::PI) / (d * d);
+                    assert!((irradiance - 3.0).abs() < 0.01, "irradiance {irradiance}");
+                }
             }
         }
     }
@@ -269,7 +383,7 @@ mod tests {
     fn edits_clamp_to_the_documented_ranges_and_never_make_nan() {
         // Would catch an edit that lets a value out of its range (a negative intensity, a range
         // of 0, inner > outer, outer >= 90) or a NaN / zero vector reaching the light.
-        let mut l = three();
+        let mut l = every();
         let huge = 1.0e30;
         for i in 0..3 {
             l.apply(LightEdit::Intensity(i, huge)).unwrap();
@@ -289,6 +403,21 @@ mod tests {
         l.apply(LightEdit::Cone(1, 50.0, 10.0)).unwrap();
         let LightKind::Spot { inner_deg, outer_deg, .. } = l.lights[1].light.kind else { panic!() };
         assert_eq!((inner_deg, outer_deg), (10.0, 10.0), "inner is clamped to outer");
+        // Area lights: sizes clamp; a rect keeps up ⟂ direction when turned, even onto its up.
+        l.apply(LightEdit::Size(3, 0.0, 1e9)).unwrap();
+        let LightKind::Rect { width, height, up, .. } = l.lights[3].light.kind else { panic!() };
+        assert_eq!((width, height), (SIZE_MIN, SIZE_MAX));
+        l.apply(LightEdit::Direction(3, up)).unwrap();
+        l.apply(LightEdit::Size(4, -1.0, 0.0)).unwrap();
+        l.apply(LightEdit::Size(5, 2.0, f32::MAX)).unwrap();
+        assert!(matches!(l.lights[4].light.kind, LightKind::Disk { radius: SIZE_MIN, .. }));
+        assert!(matches!(l.lights[5].light.kind, LightKind::Sphere { radius: 2.0, .. }));
+        l.apply(LightEdit::Up(3, Vec3::new(1.0, 0.0, 1.0))).unwrap();
+        l.apply(LightEdit::Range(5, -3.0)).unwrap();
+        l.apply(LightEdit::Position(5, Vec3::new(0.0, 1e30, 0.0))).unwrap();
+        l.apply(LightEdit::Intensity(5, 1e12)).unwrap();
+        assert_eq!(l.lights[5].light.kind, LightKind::Sphere { position: Vec3::new(0.0, POSITION_MAX, 0.0), radius: 2.0, range: RANGE_MIN });
+        assert!(l.lights[5].light.area_radiance().is_finite());
         l.apply(LightEdit::Direction(2, Vec3::new(0.0, -3.0, 4.0))).unwrap();
         assert_eq!(l.lights[2].light.kind, LightKind::Directional { direction: Vec3::new(0.0, -0.6, 0.8) });
         // Meaningless edits are refused and change nothing.
@@ -305,7 +434,12 @@ mod tests {
             LightEdit::Direction(0, Vec3::Y),
             LightEdit::Range(2, 3.0),
             LightEdit::Cone(0, 10.0, 20.0),
-            LightEdit::Remove(3),
+            LightEdit::Size(0, 1.0, 1.0),
+            LightEdit::Size(3, f32::NAN, 1.0),
+            LightEdit::Up(4, Vec3::Y),
+            LightEdit::Direction(5, Vec3::Y),
+            LightEdit::Up(3, Vec3::ZERO),
+            LightEdit::Remove(6),
             LightEdit::SetOn(7, false),
             LightEdit::Add { kind: NewLight::Point, centre: Vec3::splat(f32::NAN), radius: 1.0 },
         ] {
@@ -319,7 +453,7 @@ mod tests {
     #[test]
     fn off_and_removed_lights_leave_the_lit_list() {
         // Would catch a switched-off light still drawn, or a removal that drops the wrong one.
-        let mut l = three();
+        let mut l = of(&[NewLight::Point, NewLight::Spot, NewLight::Directional]);
         l.apply(LightEdit::SetOn(0, false)).unwrap();
         assert_eq!(l.lit().len(), 2);
         assert_eq!(l.off().len(), 1);
@@ -343,5 +477,13 @@ mod tests {
             assert!(from_angles(az, el).distance(d) < 1e-5, "{d} -> ({az}, {el}) -> {}", from_angles(az, el));
         }
         assert!(from_angles(0.0, 0.0).distance(Vec3::NEG_Z) < 1e-6);
+        // A rect's turn about its normal: the up it gives is perpendicular and turns back.
+        for d in [Vec3::new(0.0, -1.0, 0.0), Vec3::new(0.3, -0.8, 0.5).normalize(), Vec3::Z] {
+            for deg in [0.0, 37.0, -120.0, 179.0] {
+                let up = rect_up_turned(d, deg);
+                assert!(up.dot(d).abs() < 1e-5 && (up.length() - 1.0).abs() < 1e-5);
+                assert!((rect_turn(d, up) - deg).abs() < 1e-3, "{d} {deg} -> {}", rect_turn(d, up));
+            }
+        }
     }
 }

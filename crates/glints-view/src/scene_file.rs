@@ -143,9 +143,30 @@ fn light(out: &mut String, l: &Light, prefix: &str) {
             lines.push(format!("outer_angle = {}  # degrees", num(outer_deg)));
         }
         LightKind::Directional { direction } => lines.push(format!("direction = {}", v3(direction))),
+        LightKind::Rect { position, direction, up, width, height, range } => {
+            lines.push(format!("position = {}", v3(position)));
+            lines.push(format!("direction = {}", v3(direction)));
+            lines.push(format!("up = {}", v3(up)));
+            lines.push(format!("width = {}  # m", num(width)));
+            lines.push(format!("height = {}  # m", num(height)));
+            lines.push(format!("range = {}  # m", num(range)));
+        }
+        LightKind::Disk { position, direction, radius, range } => {
+            lines.push(format!("position = {}", v3(position)));
+            lines.push(format!("direction = {}", v3(direction)));
+            lines.push(format!("radius = {}  # m", num(radius)));
+            lines.push(format!("range = {}  # m", num(range)));
+        }
+        LightKind::Sphere { position, radius, range } => {
+            lines.push(format!("position = {}", v3(position)));
+            lines.push(format!("radius = {}  # m", num(radius)));
+            lines.push(format!("range = {}  # m", num(range)));
+        }
     }
     lines.push(format!("color = {}", v3(l.color)));
-    lines.push(format!("intensity = {}  # {}", num(l.intensity), crate::lights::intensity_unit(&l.kind)));
+    // Area lights are given by their emitted power (docs/scene-format.md), the others by intensity.
+    let key = if l.kind.is_area() { "power" } else { "intensity" };
+    lines.push(format!("{key} = {}  # {}", num(l.intensity), crate::lights::intensity_unit(&l.kind)));
     for line in lines {
         let _ = writeln!(out, "{prefix}{line}");
     }
@@ -243,7 +264,12 @@ mod tests {
     fn assert_same(a: &Scene, b: &Scene, what: &str) {
         let close = |x: f32, y: f32| (x - y).abs() <= 1e-5 * x.abs().max(y.abs()).max(1.0);
         let close3 = |x: Vec3, y: Vec3| close(x.x, y.x) && close(x.y, y.y) && close(x.z, y.z);
-        assert_eq!(a.lights, b.lights, "{what}: lights");
+        // Lights: same types and numbers, up to the reader's re-normalization of directions.
+        assert_eq!(a.lights.len(), b.lights.len(), "{what}: lights");
+        for (x, y) in a.lights.iter().zip(&b.lights) {
+            let (fx, fy) = (light_numbers(x), light_numbers(y));
+            assert!(crate::lights::kind_name(&x.kind) == crate::lights::kind_name(&y.kind) && fx.len() == fy.len() && fx.iter().zip(&fy).all(|(p, q)| close(*p, *q)), "{what}: light\n{x:?}\n{y:?}");
+        }
         assert_eq!(a.camera, b.camera, "{what}: camera");
         assert_eq!(a.background, b.background, "{what}: background");
         assert_eq!(a.objects.len(), b.objects.len(), "{what}: objects");
@@ -259,6 +285,20 @@ mod tests {
             assert_eq!((mx.glinty, mx.uv_less, mx.textures.is_some()), (my.glinty, my.uv_less, my.textures.is_some()), "{what}: {} flags", mx.name);
             assert!(close3(Vec3::from(mx.base.base_color), Vec3::from(my.base.base_color)));
         }
+    }
+
+    /// Every number of a light, in a fixed order.
+    fn light_numbers(l: &Light) -> Vec<f32> {
+        let mut v = vec![l.color.x, l.color.y, l.color.z, l.intensity];
+        match l.kind {
+            LightKind::Point { position, range } => v.extend([position.to_array().as_slice(), &[range]].concat()),
+            LightKind::Spot { position, direction, range, inner_deg, outer_deg } => v.extend([position.to_array().as_slice(), &direction.to_array(), &[range, inner_deg, outer_deg]].concat()),
+            LightKind::Directional { direction } => v.extend(direction.to_array()),
+            LightKind::Rect { position, direction, up, width, height, range } => v.extend([position.to_array().as_slice(), &direction.to_array(), &up.to_array(), &[width, height, range]].concat()),
+            LightKind::Disk { position, direction, radius, range } => v.extend([position.to_array().as_slice(), &direction.to_array(), &[radius, range]].concat()),
+            LightKind::Sphere { position, radius, range } => v.extend([position.to_array().as_slice(), &[radius, range]].concat()),
+        }
+        v
     }
 
     fn round_trip(o: &OpenedScene, off: &[Light], what: &str) -> Scene {
@@ -305,10 +345,18 @@ mod tests {
         l.apply(LightEdit::Cone(1, 12.5, 33.0)).unwrap();
         l.apply(LightEdit::Color(1, Vec3::new(0.9, 0.2, 0.1))).unwrap();
         l.apply(LightEdit::Intensity(2, 0.75)).unwrap();
+        for kind in [NewLight::Rect, NewLight::Disk, NewLight::Sphere] {
+            l.apply(LightEdit::Add { kind, centre: Vec3::ZERO, radius: 2.0 }).unwrap();
+        }
+        l.apply(LightEdit::Size(3, 1.25, 0.4)).unwrap();
+        l.apply(LightEdit::Up(3, Vec3::new(1.0, 0.2, 0.0))).unwrap();
+        l.apply(LightEdit::Size(4, 0.3, 0.0)).unwrap();
+        l.apply(LightEdit::Intensity(5, 321.0)).unwrap();
         l.apply(LightEdit::SetOn(0, false)).unwrap();
         o.scene.lights = l.lit();
         let back = round_trip(&o, &l.off(), "edited");
-        assert_eq!(back.lights.len(), 2, "the switched-off light is not loaded");
+        assert_eq!(back.lights.len(), 5, "the switched-off light is not loaded");
+        assert_eq!(back.lights.iter().filter(|l| l.kind.is_area()).count(), 3);
         assert!(back.materials.iter().filter(|m| m.glinty).all(|x| x.method.id == m.id));
         let text = to_toml(&o.scene, &o.source, &l.off()).unwrap();
         assert!(text.contains("# [[light]]\n# type = \"point\""), "the off light is kept as a comment:\n{text}");
