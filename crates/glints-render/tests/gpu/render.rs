@@ -129,6 +129,9 @@ fn set_lights_replaces_the_lights_the_next_frame_draws() {
     let base = Scene::load("compare").unwrap();
     let spot = Light { kind: LightKind::Spot { position: Vec3::new(-2.0, 3.0, 1.0), direction: Vec3::new(0.5, -1.0, -0.2).normalize(), range: 30.0, inner_deg: 15.0, outer_deg: 35.0 }, color: Vec3::new(0.2, 0.4, 1.0), intensity: 60.0 };
     let sun = Light { kind: LightKind::Directional { direction: Vec3::new(0.2, -1.0, 0.3).normalize() }, color: Vec3::new(1.0, 0.6, 0.3), intensity: 1.5 };
+    // An area light too (h/area's rect): its axes and size travel in the same buffer.
+    let rect = Light { kind: LightKind::Rect { position: Vec3::new(1.5, 2.5, 2.0), direction: Vec3::new(-0.4, -1.0, -0.5).normalize(), up: Vec3::new(0.0, 0.5, -1.0).normalize(), width: 1.0, height: 0.5, range: 50.0 }, color: Vec3::new(1.0, 0.9, 0.8), intensity: 200.0 };
+    let rect = Light { kind: match rect.kind { LightKind::Rect { position, direction, up, width, height, range } => LightKind::Rect { position, direction, up: (up - direction * direction.dot(up)).normalize(), width, height, range }, k => k }, ..rect };
     let t = Targets::new(&r.gpu, 64, 48).unwrap();
     for path in [ShadingPath::Forward, ShadingPath::Deferred] {
         let fs = FrameSettings { path, ..FrameSettings::default() };
@@ -142,20 +145,23 @@ fn set_lights_replaces_the_lights_the_next_frame_draws() {
             frame(&r.upload(&s).unwrap())
         };
         let mut all = base.clone();
-        all.lights.extend([spot, sun]);
+        all.lights.extend([spot, sun, rect]);
         let mut gs = r.upload(&all).unwrap();
         let before = frame(&gs);
         assert_eq!(before, fresh(&all.lights), "{path:?}: the uploaded frame");
         // Remove the spot (same count would reuse the buffer; fewer makes a smaller one).
-        let fewer = vec![all.lights[0], sun];
+        let fewer = vec![all.lights[0], sun, rect];
         r.set_lights(&mut gs, &fewer).unwrap();
-        assert_eq!(gs.light_count(), 2);
+        assert_eq!(gs.light_count(), 3);
         let after = frame(&gs);
         assert_ne!(after, before, "{path:?}: removing the spot changed nothing");
         assert_eq!(after, fresh(&fewer), "{path:?}: the removed light is still drawn");
-        // Same count, edited values (written in place).
+        // Same count, edited values (written in place): the sun dimmed, the rect widened.
         let mut dimmer = fewer.clone();
         dimmer[1].intensity = 0.25;
+        if let LightKind::Rect { width, .. } = &mut dimmer[2].kind {
+            *width = 2.0;
+        }
         r.set_lights(&mut gs, &dimmer).unwrap();
         assert_eq!(frame(&gs), fresh(&dimmer), "{path:?}: an edit in place");
         // More lights (a bigger buffer), then none.
