@@ -59,6 +59,7 @@ fn rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
 }
 
 /// The instance and its adapters, best first; an error when there are none.
+#[cfg(not(target_arch = "wasm32"))]
 fn sorted_adapters(opts: &GpuOptions) -> Result<(wgpu::Instance, Vec<wgpu::Adapter>)> {
     let backends = opts.resolved_backends()?;
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
@@ -76,6 +77,7 @@ fn sorted_adapters(opts: &GpuOptions) -> Result<(wgpu::Instance, Vec<wgpu::Adapt
 }
 
 /// Every adapter found, best first (what `--adapter N` indexes).
+#[cfg(not(target_arch = "wasm32"))]
 pub fn list_adapters(opts: &GpuOptions) -> Result<Vec<String>> {
     Ok(sorted_adapters(opts)?.1.iter().map(|a| describe(&a.get_info())).collect())
 }
@@ -92,6 +94,7 @@ pub struct Gpu {
 }
 
 impl Gpu {
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn new(opts: &GpuOptions) -> Result<Gpu> {
         let (instance, mut adapters) = sorted_adapters(opts)?;
         let adapter = match &opts.adapter {
@@ -109,6 +112,31 @@ impl Gpu {
                 }
             }
         };
+        // The adapter's own limits: 4K readback buffers need more than the default 256 MiB.
+        let limits = adapter.limits();
+        pollster::block_on(Self::open(instance, adapter, limits))
+    }
+
+    /// The browser's WebGPU adapter (glints-web): there is one adapter, asked for with
+    /// `requestAdapter` (high performance). The device gets the adapter's limits, as natively;
+    /// WebGPU guarantees at least its defaults (128 MiB storage bindings, 8 storage buffers a
+    /// stage), which the forward path fits at any size; the deferred path checks its buffers
+    /// against the device's limits per frame (`check_deferred_size`) and says so when they do not fit.
+    #[cfg(target_arch = "wasm32")]
+    pub async fn new_web() -> Result<Gpu> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = wgpu::Backends::BROWSER_WEBGPU;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions { power_preference: wgpu::PowerPreference::HighPerformance, force_fallback_adapter: false, compatible_surface: None })
+            .await
+            .map_err(|e| Error::new(format!("this browser offers WebGPU but no adapter ({e}); enable hardware acceleration, or in Chrome try chrome://flags/#enable-unsafe-webgpu")))?;
+        let limits = adapter.limits();
+        Self::open(instance, adapter, limits).await
+    }
+
+    /// Opens the device on `adapter` with timestamps and the triangle index where offered.
+    async fn open(instance: wgpu::Instance, adapter: wgpu::Adapter, limits: wgpu::Limits) -> Result<Gpu> {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let mut features = wgpu::Features::empty();
@@ -119,17 +147,17 @@ impl Gpu {
         if adapter.features().contains(wgpu::Features::PRIMITIVE_INDEX) {
             features |= wgpu::Features::PRIMITIVE_INDEX;
         }
-        // The adapter's own limits: 4K readback buffers need more than the default 256 MiB.
-        let limits = adapter.limits();
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("glints"),
-            required_features: features,
-            required_limits: limits,
-            experimental_features: wgpu::ExperimentalFeatures::disabled(),
-            memory_hints: wgpu::MemoryHints::Performance,
-            trace: wgpu::Trace::Off,
-        }))
-        .map_err(|e| Error::new(format!("adapter {}: cannot open a device ({e})", describe(&info))))?;
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("glints"),
+                required_features: features,
+                required_limits: limits,
+                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                memory_hints: wgpu::MemoryHints::Performance,
+                trace: wgpu::Trace::Off,
+            })
+            .await
+            .map_err(|e| Error::new(format!("adapter {}: cannot open a device ({e})", describe(&info))))?;
         let errors = Arc::new(Mutex::new(Vec::new()));
         let sink = errors.clone();
         // Validation errors become Err results (see `check`), never panics.
@@ -168,12 +196,21 @@ impl Gpu {
         if let Err(e) = naga::front::wgsl::parse_str(source) {
             return Err(Error::new(format!("shader `{label}` does not compile:\n{}", e.emit_to_string(source))));
         }
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let m = self.device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(source.into()) });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::new(format!("shader `{label}` is invalid: {e}")));
+        let desc = wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(source.into()) };
+        // In a browser an error scope resolves only when the page yields to its event loop, so
+        // nothing can wait for it here: the browser's own compile errors reach the device's
+        // error sink (`check`) and the console instead.
+        #[cfg(target_arch = "wasm32")]
+        return Ok(self.device.create_shader_module(desc));
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let m = self.device.create_shader_module(desc);
+            if let Some(e) = pollster::block_on(scope.pop()) {
+                return Err(Error::new(format!("shader `{label}` is invalid: {e}")));
+            }
+            Ok(m)
         }
-        Ok(m)
     }
 }
 
@@ -187,4 +224,36 @@ pub fn mapped(buf: &wgpu::Buffer) -> Result<Vec<u8>> {
     let v = buf.slice(..).get_mapped_range().map_err(|e| Error::new(format!("reading a GPU buffer failed: {e}")))?.to_vec();
     buf.unmap();
     Ok(v)
+}
+
+/// Maps a MAP_READ buffer and returns its bytes without blocking: the browser build's readback
+/// (the mapping completes when the page yields to its event loop, which awaiting does).
+#[cfg(target_arch = "wasm32")]
+pub async fn mapped_async(buf: &wgpu::Buffer) -> Result<Vec<u8>> {
+    use std::cell::RefCell;
+    use std::rc::Rc;
+    use std::task::{Poll, Waker};
+    type Slot = (Option<std::result::Result<(), wgpu::BufferAsyncError>>, Option<Waker>);
+    let slot: Rc<RefCell<Slot>> = Rc::default();
+    let s = slot.clone();
+    buf.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        let mut s = s.borrow_mut();
+        s.0 = Some(r);
+        if let Some(w) = s.1.take() {
+            w.wake();
+        }
+    });
+    let r = std::future::poll_fn(|cx| {
+        let mut s = slot.borrow_mut();
+        match s.0.take() {
+            Some(r) => Poll::Ready(r),
+            None => {
+                s.1 = Some(cx.waker().clone());
+                Poll::Pending
+            }
+        }
+    })
+    .await;
+    r.map_err(|e| Error::new(format!("reading a GPU buffer failed: {e}")))?;
+    mapped(buf)
 }

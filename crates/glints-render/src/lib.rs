@@ -2,7 +2,8 @@
 //!
 //! `gpu` (adapter and device), `mesh` (procedural meshes), `scene` (TOML scenes, camera,
 //! lights), `renderer` (pipelines per method, forward path, tone mapping), `timing`
-//! (timestamps per pass), `output` (PNG/EXR), `probe` (run WGSL functions in tests).
+//! (timestamps per pass), `output` (PNG/EXR), `probe` (run WGSL functions in tests), `sparkle`
+//! (the sparkle measure of the contract suite and the browser test).
 
 pub mod cull;
 pub mod error;
@@ -17,6 +18,7 @@ pub mod probe;
 pub mod renderer;
 pub mod resources;
 pub mod scene;
+pub mod sparkle;
 pub mod textures;
 pub mod timing;
 

@@ -6,16 +6,22 @@
 //! image is copied on the GPU into a texture registered with egui, and egui shows it under the UI.
 //!
 //! Modules: `app` (the window), `comparison` (the comparison scene's state), `stats` (frame-time
-//! statistics), `numbers` (the comma-or-dot number fields).
+//! statistics), `numbers` (the comma-or-dot number fields). Without the default feature
+//! `window` only `comparison`, `numbers` and `stats` are built (no eframe): the browser build
+//! (`crates/glints-web`) reuses them.
 
+#[cfg(feature = "window")]
 mod app;
 pub mod comparison;
 pub mod numbers;
 pub mod stats;
 
 use anyhow::{Result, anyhow};
-use glints_render::{Gpu, GpuOptions, Renderer, ShadingPath};
+use glints_render::ShadingPath;
+#[cfg(feature = "window")]
+use glints_render::{Gpu, GpuOptions, Renderer};
 use std::path::PathBuf;
+#[cfg(feature = "window")]
 use std::sync::Arc;
 
 /// `glints view` options.
@@ -74,6 +80,7 @@ pub fn default_method() -> &'static glints_methods::MethodInfo {
 }
 
 /// What `run` checked before opening a window.
+#[cfg_attr(not(feature = "window"), allow(dead_code))]
 pub(crate) struct Plan {
     pub scene: SceneKind,
     pub method: &'static glints_methods::MethodInfo,
@@ -88,6 +95,7 @@ pub(crate) struct Plan {
 }
 
 /// Checks the options (no GPU, no window): every bad value's message names it and the fix.
+#[cfg_attr(not(feature = "window"), allow(dead_code))]
 pub(crate) fn plan(a: &ViewerArgs) -> Result<Plan> {
     let scene = match a.scene.as_str() {
         "comparison" | "compare" => SceneKind::Comparison,
@@ -124,6 +132,7 @@ pub(crate) fn plan(a: &ViewerArgs) -> Result<Plan> {
 }
 
 /// Opens the window and runs until it is closed (or, in scripted mode, after the frames).
+#[cfg(feature = "window")]
 pub fn run(gpu: &GpuOptions, args: &ViewerArgs) -> Result<()> {
     let plan = plan(args)?;
     let gpu = Arc::new(Gpu::new(gpu)?);

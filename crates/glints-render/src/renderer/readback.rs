@@ -33,7 +33,34 @@ impl Renderer {
         Ok(raw.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]).collect())
     }
 
-    fn read_texture(&self, tex: &wgpu::Texture, w: u32, h: u32, bpp: u32) -> Result<Vec<u8>> {
+    /// [`Self::read_hdr`] without blocking (the browser build).
+    #[cfg(target_arch = "wasm32")]
+    pub async fn read_hdr_async(&self, t: &Targets) -> Result<Vec<[f32; 4]>> {
+        let raw = self.read_texture_async(&t.hdr, t.width, t.height, 8).await?;
+        Ok(raw.chunks_exact(8).map(|px| {
+            let h: &[half::f16] = bytemuck::cast_slice(px);
+            [h[0].to_f32(), h[1].to_f32(), h[2].to_f32(), h[3].to_f32()]
+        }).collect())
+    }
+
+    /// [`Self::read_ldr`] without blocking (the browser build).
+    #[cfg(target_arch = "wasm32")]
+    pub async fn read_ldr_async(&self, t: &Targets) -> Result<Vec<[u8; 4]>> {
+        let raw = self.read_texture_async(&t.ldr, t.width, t.height, 4).await?;
+        Ok(raw.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]).collect())
+    }
+
+    /// The copy of `read_texture`, awaited instead of waited for.
+    #[cfg(target_arch = "wasm32")]
+    async fn read_texture_async(&self, tex: &wgpu::Texture, w: u32, h: u32, bpp: u32) -> Result<Vec<u8>> {
+        let (buf, row) = self.copy_to_buffer(tex, w, h, bpp);
+        let data = crate::gpu::mapped_async(&buf).await?;
+        self.gpu.check("reading the image back")?;
+        Ok(unpad(&data, w, h, bpp, row))
+    }
+
+    /// Copies a texture into a new MAP_READ buffer (rows padded to the copy alignment).
+    fn copy_to_buffer(&self, tex: &wgpu::Texture, w: u32, h: u32, bpp: u32) -> (wgpu::Buffer, u32) {
         let row = padded_row(w, bpp);
         let buf = self.gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readback"), size: u64::from(row) * u64::from(h), usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
         let mut enc = self.gpu.device.create_command_encoder(&Default::default());
@@ -43,17 +70,27 @@ impl Renderer {
             wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
         );
         self.gpu.queue.submit([enc.finish()]);
+        (buf, row)
+    }
+
+    fn read_texture(&self, tex: &wgpu::Texture, w: u32, h: u32, bpp: u32) -> Result<Vec<u8>> {
+        let (buf, row) = self.copy_to_buffer(tex, w, h, bpp);
         buf.slice(..).map_async(wgpu::MapMode::Read, |_| {});
         self.gpu.wait()?;
         self.gpu.check("reading the image back")?;
         let data = crate::gpu::mapped(&buf)?;
-        let mut out = Vec::with_capacity((w * h * bpp) as usize);
-        for y in 0..h as usize {
-            let start = y * row as usize;
-            out.extend_from_slice(&data[start..start + (w * bpp) as usize]);
-        }
-        Ok(out)
+        Ok(unpad(&data, w, h, bpp, row))
     }
+}
+
+/// The rows of a padded copy, without the padding.
+fn unpad(data: &[u8], w: u32, h: u32, bpp: u32, row: u32) -> Vec<u8> {
+    let mut out = Vec::with_capacity((w * h * bpp) as usize);
+    for y in 0..h as usize {
+        let start = y * row as usize;
+        out.extend_from_slice(&data[start..start + (w * bpp) as usize]);
+    }
+    out
 }
 
 /// A rendered image pair and its pass times.

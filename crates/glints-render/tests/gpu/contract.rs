@@ -18,7 +18,7 @@ use super::support::{DEGENERATE_FOOTPRINTS, EVAL_PROBE, ProbeCase, SWEEP_ANGLES_
 use glints_methods::reference::{self as r, Dist};
 use glints_methods::rng::SplitMix64;
 use glints_methods::{LightSupport, MethodInfo, MethodKind, ParamValues, SmoothLobe, methods};
-use glints_render::{FrameSettings, Scene, ShadingPath, probe};
+use glints_render::{FrameSettings, Scene, ShadingPath, probe, sparkle};
 
 /// A contract check: `Err` says what is wrong (the runner adds the method and the check).
 pub type Check = fn(&'static MethodInfo) -> Result<(), String>;
@@ -345,48 +345,10 @@ fn sparkles_where_declared(m: &'static MethodInfo) -> Result<(), String> {
         glinty.set_method(m, "default").map_err(|e| e.to_string())?;
         let a = render(&smooth, w as u32, h as u32, ShadingPath::Forward)?;
         let b = render(&glinty, w as u32, h as u32, ShadingPath::Forward)?;
-        let la: Vec<f64> = a.hdr.iter().map(|p| f64::from(luminance(*p))).collect();
-        let lb: Vec<f64> = b.hdr.iter().map(|p| f64::from(luminance(*p))).collect();
-        let peak = la.iter().cloned().fold(0.0, f64::max);
-        let inner = |i: usize| i % w > 0 && i % w < w - 1 && i / w > 0 && i / w < h - 1 && a.hdr[i][3] > 0.0;
-        // The highlight: where the smooth image is above a quarter of its peak.
-        let idx: Vec<usize> = (0..la.len()).filter(|&i| inner(i) && la[i] > 0.25 * peak).collect();
-        if idx.len() < 50 {
-            return Err(format!("{name}: highlight of only {} pixels (scene changed?)", idx.len()));
-        }
-        let ma = idx.iter().map(|&i| la[i]).sum::<f64>() / idx.len() as f64;
-        let mb = idx.iter().map(|&i| lb[i]).sum::<f64>() / idx.len() as f64;
-        // High-frequency detail: mean |pixel - mean of its 4 neighbours| over the highlight mean.
-        let hf = |l: &[f64], mean: f64| idx.iter().map(|&i| (l[i] - 0.25 * (l[i - 1] + l[i + 1] + l[i - w] + l[i + w])).abs()).sum::<f64>() / idx.len() as f64 / mean;
-        let (ca, cb) = (hf(&la, ma), hf(&lb, mb));
-        let outside: Vec<usize> = (0..la.len()).filter(|&i| inner(i) && la[i] < 0.01 * peak).collect();
-        let plain_out: Vec<[f32; 4]> = outside.iter().map(|&i| a.hdr[i]).collect();
-        let glint_out: Vec<[f32; 4]> = outside.iter().map(|&i| b.hdr[i]).collect();
-        let n_out = sparkle_pixels(&glint_out, &plain_out);
-        let n_all = sparkle_pixels(&b.hdr, &a.hdr);
-        let n_in = idx.iter().filter(|&&i| luminance(b.hdr[i]) > 2.0 * luminance(a.hdr[i]) + 0.05).count();
-        eprintln!(
-            "contract {} {name}: highlight {} px, mean luminance smooth {ma:.4} method {mb:.4} (ratio {:.3}), detail {ca:.4} vs {cb:.4}, {n_in} sparkle px in it; {n_out} sparkle px of {} outside the lobe, {n_all} in all",
-            m.id,
-            idx.len(),
-            mb / ma,
-            outside.len()
-        );
-        if c.sparkles_in_highlight {
-            if cb <= 3.0 * ca + 0.002 {
-                return Err(format!("{name}: no sparkles in the highlight ({n_in} sparkle pixels; high-frequency detail {cb:.4} vs smooth {ca:.4})"));
-            }
-            if c.energy_goal && (mb / ma - 1.0).abs() > 0.15 {
-                return Err(format!("{name}: mean highlight luminance {mb:.4} vs smooth lobe {ma:.4} (more than 15 % apart)"));
-            }
-        } else if matches!(c.kind, MethodKind::PhysicallyBased(_)) && n_all > 0 {
-            return Err(format!("{name}: {n_all} sparkle pixels from a method that declares none"));
-        } else if matches!(c.kind, MethodKind::Sparkle { .. }) && n_all == 0 {
-            return Err(format!("{name}: a sparkle effect without a single sparkle pixel"));
-        }
-        if c.no_sparkles_outside_lobe && n_out * 100 > outside.len() {
-            return Err(format!("{name}: {n_out} sparkle pixels of {} where the smooth lobe is below 1 % of its peak", outside.len()));
-        }
+        // The measure and the rule are glints_render::sparkle's, shared with the browser test.
+        let x = sparkle::measure(&a.hdr, &b.hdr, w, h).map_err(|e| format!("{name}: {e} (scene changed?)"))?;
+        eprintln!("contract {} {name}: {}", m.id, x.describe());
+        sparkle::judge(c, &x, true).map_err(|e| format!("{name}: {e}"))?;
     }
     Ok(())
 }

@@ -87,10 +87,8 @@ pub fn golden_result(name: &str, w: u32, h: u32, rgba: &[[u8; 4]]) -> Result<(),
     Ok(())
 }
 
-/// Relative luminance of linear RGB.
-pub fn luminance(p: [f32; 4]) -> f32 {
-    0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]
-}
+/// Relative luminance of linear RGB, and the sparkle pixel count (glints_render::sparkle).
+pub use glints_render::sparkle::{luminance, sparkle_pixels};
 
 /// A CPU direction plus a fourth component, as a probe input vec4.
 pub fn f3(v: [f64; 3], w: f32) -> [f32; 4] {
@@ -175,10 +173,6 @@ pub fn light_type_planes() -> Vec<(&'static str, glints_render::Scene)> {
     .collect()
 }
 
-/// Pixels of `glinty` brighter than twice the plain image's (plus 0.05): its sparkles.
-pub fn sparkle_pixels(glinty: &[[f32; 4]], plain: &[[f32; 4]]) -> usize {
-    glinty.iter().zip(plain).filter(|(g, p)| luminance(**g) > 2.0 * luminance(**p) + 0.05).count()
-}
 
 /// One shading point of the probe kernels (contract.rs and the per-method tests): directions
 /// in the tangent frame, the material's NDF, alpha and glints flag, the UV footprint, the
