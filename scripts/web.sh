@@ -3,6 +3,8 @@
 # glints_web.js, glints_web_bg.wasm) and serves it on 127.0.0.1.
 #   scripts/web.sh           build, then serve on port 8000 (GLINTS_WEB_PORT=N for another)
 #   scripts/web.sh build     build only (what scripts/test.sh runs before the browser test)
+# GLINTS_WEB_PROFILE=dev builds with the dev profile instead of `web` (Cargo.toml: opt-level "z",
+# no debug info): a faster build of a larger .wasm, for working on the page.
 # Installs what is missing: the wasm32-unknown-unknown target (rustup) and wasm-bindgen-cli at
 # exactly the version of the wasm-bindgen crate in Cargo.lock (cargo install); the JS glue and
 # the .wasm must come from the same wasm-bindgen version. wasm-opt is used only if present.
@@ -55,10 +57,12 @@ fi
 
 # --- build ---
 t0=$(date +%s)
-nice cargo build --locked -p glints-web --lib --target wasm32-unknown-unknown --profile web >&2
+profile="${GLINTS_WEB_PROFILE:-web}"
+case "$profile" in dev) dir=debug ;; *) dir="$profile" ;; esac
+nice cargo build --locked -p glints-web --lib --target wasm32-unknown-unknown --profile "$profile" >&2
 out=target/web
 rm -rf "$out.tmp" && mkdir -p "$out.tmp"
-wasm-bindgen --target web --no-typescript --out-dir "$out.tmp" target/wasm32-unknown-unknown/web/glints_web.wasm
+wasm-bindgen --target web --no-typescript --out-dir "$out.tmp" "target/wasm32-unknown-unknown/$dir/glints_web.wasm"
 if command -v wasm-opt >/dev/null 2>&1; then
     wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals \
         "$out.tmp/glints_web_bg.wasm" -o "$out.tmp/glints_web_bg.opt.wasm" && mv "$out.tmp/glints_web_bg.opt.wasm" "$out.tmp/glints_web_bg.wasm"
@@ -67,7 +71,7 @@ cp crates/glints-web/web/index.html "$out.tmp/"
 rm -rf "$out" && mv "$out.tmp" "$out"
 bytes=$(stat -c %s "$out/glints_web_bg.wasm")
 gz=$(gzip -9c "$out/glints_web_bg.wasm" | wc -c)
-say "built $out/ in $(( $(date +%s) - t0 )) s: glints_web_bg.wasm $bytes bytes ($gz gzipped)"
+say "built $out/ ($profile profile) in $(( $(date +%s) - t0 )) s: glints_web_bg.wasm $bytes bytes ($gz gzipped)"
 
 [ "$mode" = build ] && exit 0
 
@@ -80,6 +84,10 @@ if ! command -v python3 >/dev/null 2>&1; then
         say "serving needs python3 (Debian/Ubuntu: sudo apt-get install python3-minimal), or serve $out/ with any static server"
         exit 1
     fi
+fi
+if ! python3 -c "import socket; s = socket.socket(); s.bind(('127.0.0.1', $port))" 2>/dev/null; then
+    say "port $port on 127.0.0.1 is taken; choose another with GLINTS_WEB_PORT=N"
+    exit 1
 fi
 echo "glints web: open http://127.0.0.1:$port/ in a browser with WebGPU (Ctrl-C stops the server)"
 exec python3 -m http.server "$port" --bind 127.0.0.1 --directory "$out" >/dev/null 2>&1

@@ -34,6 +34,7 @@ impl GpuOptions {
         })
     }
 
+    #[cfg(not(target_arch = "wasm32"))]
     fn resolved_backends(&self) -> Result<wgpu::Backends> {
         if let Some(b) = self.backends {
             return Ok(b);
@@ -46,6 +47,7 @@ impl GpuOptions {
 }
 
 /// Where an adapter ranks (lower is preferred).
+#[cfg(not(target_arch = "wasm32"))]
 fn rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
     let t = match info.device_type {
         wgpu::DeviceType::DiscreteGpu => 0,
@@ -128,7 +130,7 @@ impl Gpu {
         desc.backends = wgpu::Backends::BROWSER_WEBGPU;
         let instance = wgpu::Instance::new(desc);
         let adapter = instance
-            .request_adapter(&wgpu::RequestAdapterOptions { power_preference: wgpu::PowerPreference::HighPerformance, force_fallback_adapter: false, compatible_surface: None })
+            .request_adapter(&wgpu::RequestAdapterOptions { power_preference: wgpu::PowerPreference::HighPerformance, ..Default::default() })
             .await
             .map_err(|e| Error::new(format!("this browser offers WebGPU but no adapter ({e}); enable hardware acceleration, or in Chrome try chrome://flags/#enable-unsafe-webgpu")))?;
         let limits = adapter.limits();

@@ -1,8 +1,11 @@
 //! The wasm side: the page's `App` (exported to JavaScript with wasm-bindgen).
 //!
-//! Each frame the renderer draws the scene into its own targets (`Targets`, the canvas's size)
-//! and the tone-mapped `ldr` target (Rgba8Unorm, sRGB-encoded bytes) is copied into the
-//! canvas's texture, configured as Rgba8Unorm so the bytes are shown as they are. GPU times are
+//! Each frame the renderer draws the scene into its own targets (`Targets`, the canvas's size);
+//! the page reads the tone-mapped `ldr` target back (`read_canvas`, sRGB-encoded RGBA8) and puts
+//! it on a 2D canvas. Not a WebGPU canvas: Chromium's headless SwiftShader cannot back a WebGPU
+//! swap chain ("Could not find SharedImageBackingFactory ... WebgpuSwapChainTexture"), after
+//! which its device fails, and the page must run where the browser test runs it. The readback
+//! costs a copy per frame; presenting through a WebGPU canvas where it works is open work. GPU times are
 //! the renderer's timestamp queries where the adapter offers them, read back a frame or two
 //! late (glints-render `timing`); nothing here blocks on the GPU.
 
@@ -22,15 +25,6 @@ type JsResult<T> = Result<T, JsValue>;
 
 fn err(e: impl std::fmt::Display) -> JsValue {
     JsValue::from_str(&e.to_string())
-}
-
-/// The canvas format: the `ldr` target's bytes are already sRGB-encoded.
-const CANVAS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-
-/// Panics go to the console (and so to the browser test) as errors, not as a bare trap.
-#[wasm_bindgen(start)]
-pub fn start() {
-    std::panic::set_hook(Box::new(|info| web_sys::console::error_1(&format!("glints-web panicked: {info}").into())));
 }
 
 /// JSON string literal.
@@ -65,7 +59,6 @@ enum Which {
 struct State {
     gpu: Arc<Gpu>,
     r: Rc<Renderer>,
-    surface: wgpu::Surface<'static>,
     targets: Rc<Targets>,
     cmp: Comparison,
     which: Which,
@@ -87,19 +80,6 @@ impl State {
         glints_methods::method(id).map_err(err)
     }
 
-    fn configure(&self) {
-        let Some(mut c) = self.surface.get_default_config(&self.gpu.adapter, self.targets.width, self.targets.height) else {
-            web_sys::console::error_1(&"glints-web: the canvas offers no configuration for this adapter".into());
-            return;
-        };
-        c.usage = wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::RENDER_ATTACHMENT;
-        c.format = CANVAS_FORMAT;
-        c.present_mode = wgpu::PresentMode::Fifo;
-        c.alpha_mode = wgpu::CompositeAlphaMode::Opaque;
-        c.view_formats = vec![];
-        self.surface.configure(&self.gpu.device, &c);
-    }
-
     fn scene(&self) -> Scene {
         match self.which {
             Which::Comparison => self.cmp.scene(),
@@ -115,20 +95,12 @@ pub struct App {
     s: Rc<RefCell<State>>,
 }
 
-/// Opens WebGPU on the canvas. Rejects with a message the page shows when the browser has no
-/// WebGPU adapter or the canvas cannot take a WebGPU context.
+/// Opens WebGPU, with targets of `width × height` pixels. Rejects with a message the page
+/// shows when the browser has no WebGPU adapter or device.
 #[wasm_bindgen]
-pub async fn open(canvas: web_sys::HtmlCanvasElement) -> JsResult<App> {
+pub async fn open(width: u32, height: u32) -> JsResult<App> {
     let gpu = Arc::new(Gpu::new_web().await.map_err(err)?);
-    let (w, h) = (canvas.width().max(1), canvas.height().max(1));
-    let surface = gpu
-        .instance
-        .create_surface(wgpu::SurfaceTarget::Canvas(canvas))
-        .map_err(|e| err(format!("the canvas cannot show WebGPU ({e})")))?;
-    let caps = surface.get_capabilities(&gpu.adapter);
-    if !caps.formats.contains(&CANVAS_FORMAT) {
-        return Err(err(format!("the canvas offers {:?}, not rgba8unorm, which the page needs", caps.formats)));
-    }
+    let (w, h) = (width.max(1), height.max(1));
     let r = Rc::new(Renderer::new(gpu.clone()).map_err(err)?);
     let targets = Rc::new(Targets::new(&gpu, w, h).map_err(err)?);
     let mut cmp = Comparison::new();
@@ -138,7 +110,6 @@ pub async fn open(canvas: web_sys::HtmlCanvasElement) -> JsResult<App> {
     let state = State {
         gpu,
         r,
-        surface,
         targets,
         cmp,
         which: Which::Comparison,
@@ -150,7 +121,6 @@ pub async fn open(canvas: web_sys::HtmlCanvasElement) -> JsResult<App> {
         dirty: true,
         broken: Vec::new(),
     };
-    state.configure();
     Ok(App { s: Rc::new(RefCell::new(state)) })
 }
 
@@ -319,19 +289,21 @@ impl App {
         }
     }
 
-    /// New canvas size in pixels (the page calls it when the canvas is resized).
+    /// New canvas size in pixels (the page calls it when the canvas is resized); the camera
+    /// distance is fitted to it again.
     pub fn resize(&self, width: u32, height: u32) -> JsResult<()> {
         let mut s = self.s.borrow_mut();
         if width == 0 || height == 0 || (width, height) == (s.targets.width, s.targets.height) {
             return Ok(());
         }
         s.targets = Rc::new(Targets::new(&s.gpu, width, height).map_err(err)?);
-        s.configure();
+        // Frame the object for the new aspect (the canvas's first size comes with its first frame).
+        s.cmp.fit_camera(width as f32 / height as f32);
         Ok(())
     }
 
-    /// Draws one frame into the canvas, `dt` seconds after the last (the night camera's
-    /// clock). Returns the GPU times per pass as JSON (`[]` until the first timestamps arrive,
+    /// Renders one frame into the targets (the page then shows it with `read_canvas`), `dt`
+    /// seconds after the last (the night camera's clock). Returns the GPU times per pass as JSON (`[]` until the first timestamps arrive,
     /// and always without timestamp queries).
     pub fn frame(&self, dt: f32) -> JsResult<String> {
         let mut guard = self.s.borrow_mut();
@@ -355,23 +327,7 @@ impl App {
         let gs = s.scene.as_mut().expect("uploaded above");
         gs.scene.camera = camera;
         let times = s.r.render(gs, &s.targets, &s.settings).map_err(err)?;
-        let frame = s.surface.get_current_texture();
-        let tex = match frame {
-            wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
-            other => {
-                s.configure();
-                return Err(err(format!("the canvas gave no texture this frame ({other:?})")));
-            }
-        };
-        let mut enc = s.gpu.device.create_command_encoder(&Default::default());
-        enc.copy_texture_to_texture(
-            s.targets.ldr.as_image_copy(),
-            tex.texture.as_image_copy(),
-            wgpu::Extent3d { width: s.targets.width, height: s.targets.height, depth_or_array_layers: 1 },
-        );
-        s.gpu.queue.submit([enc.finish()]);
-        tex.present();
-        s.gpu.check("showing the frame").map_err(err)?;
+        s.gpu.check("rendering the frame").map_err(err)?;
         Ok(format!("[{}]", times.passes.iter().map(|p| format!("{{\"pass\":{},\"ms\":{}}}", js(p.pass), num(p.ms))).collect::<Vec<_>>().join(",")))
     }
 

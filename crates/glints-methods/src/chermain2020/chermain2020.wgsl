@@ -501,5 +501,5 @@ fn chermain2020_eval(p: Chermain2020Params, px: Chermain2020Pixel, m: Material, 
     let f = fresnel_schlick(px.f0, dot(wi, h));
     let r = f * (d * g / (4.0 * max(wo.z, COS_EPS)));
     // Never NaN, Inf or negative.
-    return select(vec3f(0.0), r, r >= vec3f(0.0) & r < vec3f(1e30));
+    return select(vec3f(0.0), r, (r >= vec3f(0.0)) & (r < vec3f(1e30)));
 }
