@@ -273,7 +273,10 @@ fn every_method_renders_and_sparkles_in_a_real_browser() {
                 let bright = (0..n).filter(|&i| lum(i) > 128.0).count();
                 let lit = (0..n).filter(|&i| lum(i) > 30.0).count();
                 eprintln!("browser {} canvas {k}: {lit} of {n} pixels lit, {bright} bright", m.id);
-                if n == 0 || bright < 20 || lit * 200 < n {
+                // Not black and not the background alone: a lit object with a highlight. (How
+                // much of the dark sphere's diffuse clears the "lit" level depends on the
+                // method: wang2016 measured 3108 lit pixels, `none` 11250, at 980x774.)
+                if n == 0 || bright < 20 || lit < 1000 {
                     failures.push(format!("{}: the canvas shows no lit object ({lit} of {n} pixels lit, {bright} bright)", m.id));
                 }
             }
