@@ -177,6 +177,18 @@ impl App {
         let copy: &'static MethodInfo = Box::leak(Box::new(MethodInfo { wgsl: src, ..*m }));
         let mut s = self.s.borrow_mut();
         s.broken.push(copy);
+        // The renderer caches pipelines by method id, so the copy must be in place before the
+        // method's first frame: the page calls this at start, and the halves already holding
+        // the method (the viewer's default) get the copy now.
+        for side in &mut s.cmp.sides {
+            if side.material.method.id == id {
+                let preset = side.material.preset.clone();
+                side.material.set_method(copy, &preset).map_err(err)?;
+            }
+        }
+        if s.night_method.id == id {
+            s.night_method = copy;
+        }
         s.dirty = true;
         web_sys::console::warn_1(&format!("glints-web: method {id} replaced by a broken copy ({mode:?}) on request (?break)").into());
         Ok(())
