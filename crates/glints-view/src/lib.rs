@@ -8,7 +8,10 @@
 //! Modules: `app` (the window), `comparison` (the comparison scene's state), `lights` (the
 //! Lights panel's edits, testable without a window), `scene_file` (scenes opened from files and
 //! "save scene as"), `stats` (frame-time statistics), `numbers` (the comma-or-dot number fields).
+//! Without the default feature `window` everything but `app` is built (no eframe): the browser
+//! build (`crates/glints-web`) reuses `comparison`, `numbers` and `stats`.
 
+#[cfg(feature = "window")]
 mod app;
 pub mod comparison;
 pub mod lights;
@@ -17,8 +20,11 @@ pub mod scene_file;
 pub mod stats;
 
 use anyhow::{Result, anyhow};
-use glints_render::{Gpu, GpuOptions, Renderer, ShadingPath};
+use glints_render::ShadingPath;
+#[cfg(feature = "window")]
+use glints_render::{Gpu, GpuOptions, Renderer};
 use std::path::PathBuf;
+#[cfg(feature = "window")]
 use std::sync::Arc;
 
 /// `glints view` options.
@@ -81,6 +87,7 @@ pub fn default_method() -> &'static glints_methods::MethodInfo {
 }
 
 /// What `run` checked before opening a window.
+#[cfg_attr(not(feature = "window"), allow(dead_code))]
 pub(crate) struct Plan {
     pub scene: SceneKind,
     /// The scene `--scene` named when it is not comparison or night (loaded here, so a bad file
@@ -98,6 +105,7 @@ pub(crate) struct Plan {
 }
 
 /// Checks the options (no GPU, no window): every bad value's message names it and the fix.
+#[cfg_attr(not(feature = "window"), allow(dead_code))]
 pub(crate) fn plan(a: &ViewerArgs) -> Result<Plan> {
     let (scene, file) = match a.scene.as_str() {
         // `compare` was the comparison's alias before files could be opened; it stays one (the
@@ -139,6 +147,7 @@ pub(crate) fn plan(a: &ViewerArgs) -> Result<Plan> {
 }
 
 /// Opens the window and runs until it is closed (or, in scripted mode, after the frames).
+#[cfg(feature = "window")]
 pub fn run(gpu: &GpuOptions, args: &ViewerArgs) -> Result<()> {
     let plan = plan(args)?;
     let gpu = Arc::new(Gpu::new(gpu)?);
