@@ -190,8 +190,8 @@ float ndf_beckmann(
         return 0.0;
     }
     float c2_ = h_1.z * h_1.z;
-    float e = (((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_;
-    return metal::exp(-(e)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_);
+    float e_1 = (((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_;
+    return metal::exp(-(e_1)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_);
 }
 
 float ndf_eval(
@@ -220,10 +220,10 @@ float erf_approx(
     float x
 ) {
     float s_2 = metal::sign(x);
-    float a_3 = metal::abs(x);
-    float t_1 = 1.0 / (1.0 + (0.3275911 * a_3));
+    float a_5 = metal::abs(x);
+    float t_1 = 1.0 / (1.0 + (0.3275911 * a_5));
     float poly = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
-    return s_2 * (1.0 - (poly * metal::exp(-(a_3) * a_3)));
+    return s_2 * (1.0 - (poly * metal::exp(-(a_5) * a_5)));
 }
 
 float lambda_ggx(
@@ -242,9 +242,9 @@ float lambda_beckmann(
     if (_e2 < 0.000001) {
         return 0.0;
     }
-    float a_4 = 1.0 / _e2;
-    float _e8 = erf_approx(a_4);
-    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_4) * a_4) / ((2.0 * a_4) * 1.7724539)), 0.0);
+    float a_6 = 1.0 / _e2;
+    float _e8 = erf_approx(a_6);
+    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_6) * a_6) / ((2.0 * a_6) * 1.7724539)), 0.0);
 }
 
 float smith_lambda(
@@ -284,9 +284,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_3 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_3 * c_3;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_3));
+    float c_4 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_4 * c_4;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_4));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -412,20 +412,20 @@ FootprintAxes footprint_axes(
     if (jscale > 0.0) {
         metal::float2 dx = dx0_ / metal::float2(jscale);
         metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_5 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b_2 = (dx.x * dx.y) + (dy.x * dy.y);
+        float a_7 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b_4 = (dx.x * dx.y) + (dy.x * dy.y);
         float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_5 + d_1)) + metal::sqrt(((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2));
+        float lmax = (0.5 * (a_7 + d_1)) + metal::sqrt(((0.25 * (a_7 - d_1)) * (a_7 - d_1)) + (b_4 * b_4));
         float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
         float sl = metal::sqrt(lmax);
         f.major = sl * jscale;
         f.minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b_2, lmax - a_5);
-        metal::float2 e2_ = metal::float2(lmax - d_1, b_2);
-        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
-        float el = metal::length(e_1);
+        metal::float2 e1_1 = metal::float2(b_4, lmax - a_7);
+        metal::float2 e2_1 = metal::float2(lmax - d_1, b_4);
+        metal::float2 e_2 = (metal::dot(e1_1, e1_1) >= metal::dot(e2_1, e2_1)) ? e1_1 : e2_1;
+        float el = metal::length(e_2);
         if (el > 0.000000000001) {
-            f.axis = e_1 / metal::float2(el);
+            f.axis = e_2 / metal::float2(el);
         }
     }
     FootprintAxes _e94 = f;
@@ -442,12 +442,12 @@ AreaLight area_facing(
     float d_2 = metal::sqrt(d2_);
     float r_1 = metal::min(al.radius, 0.9999 * d_2);
     metal::float3 w_6 = al.center / metal::float3(d_2);
-    metal::float3 c_4 = al.center * (1.0 - ((r_1 * r_1) / d2_));
+    metal::float3 c_5 = al.center * (1.0 - ((r_1 * r_1) / d2_));
     float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_2;
-    metal::float3 a_6 = (metal::abs(w_6.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-    metal::float3 u_1 = metal::normalize(metal::cross(a_6, w_6));
+    metal::float3 a_8 = (metal::abs(w_6.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_1 = metal::normalize(metal::cross(a_8, w_6));
     metal::float3 v_4 = metal::cross(u_1, w_6);
-    return AreaLight {c_4, AREA_DISK, u_1 * rs, rs, v_4 * rs, 0.0};
+    return AreaLight {c_5, AREA_DISK, u_1 * rs, rs, v_4 * rs, 0.0};
 }
 
 uint area_vertex_count(
@@ -456,7 +456,7 @@ uint area_vertex_count(
     return (al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES;
 }
 
-metal::float3 area_vertex(
+metal::float3 area_vertex_offset(
     AreaLight al_2,
     uint i
 ) {
@@ -477,129 +477,152 @@ metal::float3 area_vertex(
         }
         bool _e25 = local_4;
         float sy_1 = _e25 ? 1.0 : -1.0;
-        return (al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey);
+        return (sx_1 * al_2.ex) + (sy_1 * al_2.ey);
     }
     float t_2 = (6.2831855 * static_cast<float>(i)) / 16.0;
-    return al_2.center + (AREA_DISK_SCALE * ((metal::cos(t_2) * al_2.ex) + (metal::sin(t_2) * al_2.ey)));
+    return AREA_DISK_SCALE * ((metal::cos(t_2) * al_2.ex) + (metal::sin(t_2) * al_2.ey));
+}
+
+metal::float3 area_vertex(
+    AreaLight al_3,
+    uint i_1
+) {
+    metal::float3 _e3 = area_vertex_offset(al_3, i_1);
+    return al_3.center + _e3;
 }
 
 bool area_faces_point(
-    AreaLight al_3
+    AreaLight al_4
 ) {
-    return metal::dot(al_3.center, metal::cross(al_3.ex, al_3.ey)) < 0.0;
+    return metal::dot(al_4.center, metal::cross(al_4.ex, al_4.ey)) < 0.0;
 }
 
-float area_edge(
+float area_edge_e(
     metal::float3 a,
-    metal::float3 b
+    metal::float3 b,
+    metal::float3 e
 ) {
-    metal::float3 c_5 = metal::cross(a, b);
-    float s_3 = metal::length(c_5);
+    metal::float3 c_6 = metal::cross(a, e);
+    float s_3 = metal::length(c_6);
     if (s_3 < 0.000000000000000000000000000001) {
         return 0.0;
     }
-    return (metal::atan2(s_3, metal::dot(a, b)) * c_5.z) / s_3;
+    return (metal::atan2(s_3, metal::dot(a, b)) * c_6.z) / s_3;
+}
+
+float area_edge(
+    metal::float3 a_1,
+    metal::float3 b_1
+) {
+    float _e3 = area_edge_e(a_1, b_1, b_1 - a_1);
+    return _e3;
 }
 
 float area_poly_cos_integral(
-    AreaLight al_4,
+    AreaLight al_5,
     metal::float3x3 t
 ) {
     float sum = 0.0;
     metal::float3 exit_p = metal::float3(0.0);
     metal::float3 entry_p = metal::float3(0.0);
     uint crossings = 0u;
-    metal::float3 a_1 = {};
-    uint i_1 = 0u;
+    metal::float3 a_2 = {};
+    metal::float3 a_off = {};
+    uint i_2 = 0u;
     bool local_5 = {};
-    uint _e2 = area_vertex_count(al_4);
-    metal::float3 _e15 = area_vertex(al_4, _e2 - 1u);
-    a_1 = t * _e15;
+    uint _e2 = area_vertex_count(al_5);
+    metal::float3 _e15 = area_vertex(al_5, _e2 - 1u);
+    a_2 = t * _e15;
+    metal::float3 _e20 = area_vertex_offset(al_5, _e2 - 1u);
+    a_off = _e20;
     uint2 loop_bound = uint2(4294967295u);
     bool loop_init = true;
     while(true) {
         if (metal::all(loop_bound == uint2(0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e64 = i_1;
-            i_1 = _e64 + 1u;
+            uint _e73 = i_2;
+            i_2 = _e73 + 1u;
         }
         loop_init = false;
-        uint _e20 = i_1;
-        if (_e20 < _e2) {
+        uint _e24 = i_2;
+        if (_e24 < _e2) {
         } else {
             break;
         }
         {
-            uint _e22 = i_1;
-            metal::float3 _e23 = area_vertex(al_4, _e22);
-            metal::float3 b_3 = t * _e23;
-            float _e26 = a_1.z;
-            bool a_up = _e26 >= 0.0;
-            bool b_up = b_3.z >= 0.0;
+            uint _e26 = i_2;
+            metal::float3 _e27 = area_vertex_offset(al_5, _e26);
+            metal::float3 b_5 = t * (al_5.center + _e27);
+            metal::float3 _e31 = a_off;
+            metal::float3 e_3 = t * (_e27 - _e31);
+            a_off = _e27;
+            float _e35 = a_2.z;
+            bool a_up = _e35 >= 0.0;
+            bool b_up = b_5.z >= 0.0;
             if (a_up) {
                 local_5 = b_up;
             } else {
                 local_5 = false;
             }
-            bool _e35 = local_5;
-            if (_e35) {
-                float _e36 = sum;
-                metal::float3 _e37 = a_1;
-                float _e38 = area_edge(_e37, b_3);
-                sum = _e36 + _e38;
+            bool _e44 = local_5;
+            if (_e44) {
+                float _e45 = sum;
+                metal::float3 _e46 = a_2;
+                float _e47 = area_edge_e(_e46, b_5, e_3);
+                sum = _e45 + _e47;
             } else {
                 if (a_up != b_up) {
-                    metal::float3 _e41 = a_1;
-                    float _e43 = a_1.z;
-                    float _e45 = a_1.z;
-                    metal::float3 x_4 = metal::mix(_e41, b_3, _e43 / (_e45 - b_3.z));
+                    metal::float3 _e50 = a_2;
+                    float _e52 = a_2.z;
+                    float _e54 = a_2.z;
+                    metal::float3 x_4 = metal::mix(_e50, b_5, _e52 / (_e54 - b_5.z));
                     metal::float3 xh = metal::float3(x_4.xy, 0.0);
                     if (a_up) {
-                        float _e53 = sum;
-                        metal::float3 _e54 = a_1;
-                        float _e55 = area_edge(_e54, xh);
-                        sum = _e53 + _e55;
+                        float _e62 = sum;
+                        metal::float3 _e63 = a_2;
+                        float _e64 = area_edge(_e63, xh);
+                        sum = _e62 + _e64;
                         exit_p = xh;
                     } else {
-                        float _e57 = sum;
-                        float _e58 = area_edge(xh, b_3);
-                        sum = _e57 + _e58;
+                        float _e66 = sum;
+                        float _e67 = area_edge(xh, b_5);
+                        sum = _e66 + _e67;
                         entry_p = xh;
                     }
-                    uint _e60 = crossings;
-                    crossings = _e60 + 1u;
+                    uint _e69 = crossings;
+                    crossings = _e69 + 1u;
                 }
             }
-            a_1 = b_3;
+            a_2 = b_5;
         }
     }
-    uint _e66 = crossings;
-    if (_e66 >= 2u) {
-        float _e69 = sum;
-        metal::float3 _e70 = exit_p;
-        metal::float3 _e71 = entry_p;
-        float _e72 = area_edge(_e70, _e71);
-        sum = _e69 + _e72;
+    uint _e75 = crossings;
+    if (_e75 >= 2u) {
+        float _e78 = sum;
+        metal::float3 _e79 = exit_p;
+        metal::float3 _e80 = entry_p;
+        float _e81 = area_edge(_e79, _e80);
+        sum = _e78 + _e81;
     }
-    float _e74 = sum;
-    return 0.5 * metal::abs(_e74);
+    float _e83 = sum;
+    return 0.5 * metal::abs(_e83);
 }
 
 float area_small_solid_angle(
-    AreaLight al_5
+    AreaLight al_6
 ) {
-    metal::float3 n = metal::cross(al_5.ex, al_5.ey);
-    float d2_1 = metal::max(metal::dot(al_5.center, al_5.center), 0.000000000000000000000000000001);
-    float area = ((al_5.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n);
-    return (area * metal::abs(metal::dot(n, al_5.center))) / ((metal::max(metal::length(n), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
+    metal::float3 n = metal::cross(al_6.ex, al_6.ey);
+    float d2_1 = metal::max(metal::dot(al_6.center, al_6.center), 0.000000000000000000000000000001);
+    float area = ((al_6.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n);
+    return (area * metal::abs(metal::dot(n, al_6.center))) / ((metal::max(metal::length(n), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
 }
 
 metal::float3 area_center_dir(
-    AreaLight al_6
+    AreaLight al_7
 ) {
-    float lc = metal::length(al_6.center);
-    return (lc > 0.000000000000000000000000000001) ? (al_6.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
+    float lc = metal::length(al_7.center);
+    return (lc > 0.000000000000000000000000000001) ? (al_7.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
 }
 
 float area_form_factor(
@@ -619,24 +642,35 @@ float area_form_factor(
     return _e26;
 }
 
-float area_tri_solid_angle(
-    metal::float3 a_2,
-    metal::float3 b_1,
-    metal::float3 c
+float area_tri_solid_angle_e(
+    metal::float3 a_3,
+    metal::float3 b_2,
+    metal::float3 c,
+    metal::float3 e1_,
+    metal::float3 e2_
 ) {
-    float la = metal::length(a_2);
-    float lb = metal::length(b_1);
+    float la = metal::length(a_3);
+    float lb = metal::length(b_2);
     float lc_1 = metal::length(c);
-    float num = metal::dot(a_2, metal::cross(b_1, c));
-    float den = ((((la * lb) * lc_1) + (metal::dot(a_2, b_1) * lc_1)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    float num = metal::dot(a_3, metal::cross(e1_, e2_));
+    float den = ((((la * lb) * lc_1) + (metal::dot(a_3, b_2) * lc_1)) + (metal::dot(a_3, c) * lb)) + (metal::dot(b_2, c) * la);
     return metal::abs(2.0 * metal::atan2(num, den));
+}
+
+float area_tri_solid_angle(
+    metal::float3 a_4,
+    metal::float3 b_3,
+    metal::float3 c_1
+) {
+    float _e5 = area_tri_solid_angle_e(a_4, b_3, c_1, b_3 - a_4, c_1 - a_4);
+    return _e5;
 }
 
 float area_solid_angle(
     AreaLight light_1
 ) {
     float s = 0.0;
-    uint i_2 = 1u;
+    uint i_3 = 1u;
     AreaLight _e1 = area_facing(light_1);
     bool _e2 = area_faces_point(_e1);
     if (!(_e2)) {
@@ -647,38 +681,39 @@ float area_solid_angle(
         return _e5;
     }
     uint _e8 = area_vertex_count(_e1);
-    metal::float3 _e10 = area_vertex(_e1, 0u);
+    metal::float3 _e10 = area_vertex_offset(_e1, 0u);
+    metal::float3 v0_ = _e1.center + _e10;
     uint2 loop_bound_1 = uint2(4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e29 = i_2;
-            i_2 = _e29 + 1u;
+            uint _e37 = i_3;
+            i_3 = _e37 + 1u;
         }
         loop_init_1 = false;
-        uint _e15 = i_2;
-        if ((_e15 + 1u) < _e8) {
+        uint _e17 = i_3;
+        if ((_e17 + 1u) < _e8) {
         } else {
             break;
         }
         {
-            float _e19 = s;
-            uint _e20 = i_2;
-            metal::float3 _e21 = area_vertex(_e1, _e20);
-            uint _e22 = i_2;
-            metal::float3 _e25 = area_vertex(_e1, _e22 + 1u);
-            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
-            s = _e19 + _e26;
+            uint _e21 = i_3;
+            metal::float3 _e22 = area_vertex_offset(_e1, _e21);
+            uint _e23 = i_3;
+            metal::float3 _e26 = area_vertex_offset(_e1, _e23 + 1u);
+            float _e27 = s;
+            float _e34 = area_tri_solid_angle_e(v0_, _e1.center + _e22, _e1.center + _e26, _e22 - _e10, _e26 - _e10);
+            s = _e27 + _e34;
         }
     }
-    float _e31 = s;
-    return _e31;
+    float _e39 = s;
+    return _e39;
 }
 
 metal::float3 area_karis_dir(
-    AreaLight al_7,
+    AreaLight al_8,
     metal::float3 wo_3
 ) {
     metal::float3 p = {};
@@ -687,28 +722,28 @@ metal::float3 area_karis_dir(
     float v_3 = {};
     metal::float3 w_5 = {};
     metal::float3 r_2 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_7.center;
-    if (al_7.shape == AREA_SPHERE) {
-        float along = metal::dot(al_7.center, r_2);
-        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_7.center;
-        p = al_7.center + (to_ray * metal::clamp(al_7.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    p = al_8.center;
+    if (al_8.shape == AREA_SPHERE) {
+        float along = metal::dot(al_8.center, r_2);
+        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_8.center;
+        p = al_8.center + (to_ray * metal::clamp(al_8.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
     } else {
-        metal::float3 nrm = metal::cross(al_7.ex, al_7.ey);
+        metal::float3 nrm = metal::cross(al_8.ex, al_8.ey);
         float den_1 = metal::dot(r_2, nrm);
-        q = al_7.center;
+        q = al_8.center;
         if (metal::abs(den_1) > 0.000000000000000000000000000001) {
-            float t_3 = metal::dot(al_7.center, nrm) / den_1;
+            float t_3 = metal::dot(al_8.center, nrm) / den_1;
             if (t_3 > 0.0) {
                 q = r_2 * t_3;
             }
         }
-        float ex2_ = metal::max(metal::dot(al_7.ex, al_7.ex), 0.000000000000000000000000000001);
-        float ey2_ = metal::max(metal::dot(al_7.ey, al_7.ey), 0.000000000000000000000000000001);
+        float ex2_ = metal::max(metal::dot(al_8.ex, al_8.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_8.ey, al_8.ey), 0.000000000000000000000000000001);
         metal::float3 _e56 = q;
-        u = metal::dot(_e56 - al_7.center, al_7.ex) / ex2_;
+        u = metal::dot(_e56 - al_8.center, al_8.ex) / ex2_;
         metal::float3 _e63 = q;
-        v_3 = metal::dot(_e63 - al_7.center, al_7.ey) / ey2_;
-        if (al_7.shape == AREA_RECT) {
+        v_3 = metal::dot(_e63 - al_8.center, al_8.ey) / ey2_;
+        if (al_8.shape == AREA_RECT) {
             float _e73 = u;
             u = metal::clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -726,7 +761,7 @@ metal::float3 area_karis_dir(
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = (al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey);
+        p = (al_8.center + (_e92 * al_8.ex)) + (_e96 * al_8.ey);
     }
     metal::float3 _e100 = p;
     float l_1 = metal::length(_e100);
@@ -734,7 +769,7 @@ metal::float3 area_karis_dir(
     w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
     float _e114 = w_5.z;
     if (_e114 <= 0.0) {
-        metal::float3 _e117 = area_center_dir(al_7);
+        metal::float3 _e117 = area_center_dir(al_8);
         w_5 = _e117;
     }
     metal::float3 _e118 = w_5;
@@ -742,19 +777,19 @@ metal::float3 area_karis_dir(
 }
 
 metal::float3 area_representative_dir(
-    AreaLight al_8,
+    AreaLight al_9,
     metal::float3 wo_4,
     metal::float2 alpha_10
 ) {
-    metal::float3 _e3 = area_center_dir(al_8);
-    float _e4 = area_solid_angle(al_8);
+    metal::float3 _e3 = area_center_dir(al_9);
+    float _e4 = area_solid_angle(al_9);
     float rho = metal::sqrt(_e4 * INV_PI);
     float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
     float s_4 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
     if (s_4 <= 0.0) {
         return _e3;
     }
-    metal::float3 _e28 = area_karis_dir(al_8, wo_4);
+    metal::float3 _e28 = area_karis_dir(al_9, wo_4);
     metal::float3 w_7 = _e3 + (s_4 * (_e28 - _e3));
     float l_2 = metal::length(w_7);
     return (l_2 > 0.00000000000000000001) ? (w_7 / metal::float3(l_2)) : _e3;
@@ -852,7 +887,7 @@ Chermain2020Pixel chermain2020_prepare(
         return _e65;
     }
     float minor = metal::max(_e60.minor, major / metal::max(p_2.max_anisotropy, 1.0));
-    metal::float2 e1_1 = _e60.axis;
+    metal::float2 e1_2 = _e60.axis;
     float mj2_ = major * major;
     float mn2_ = minor * minor;
     px.cov = metal::float3(((mj2_ * _e60.axis.x) * _e60.axis.x) + ((mn2_ * _e60.axis.y) * _e60.axis.y), ((mj2_ - mn2_) * _e60.axis.x) * _e60.axis.y, ((mj2_ * _e60.axis.y) * _e60.axis.y) + ((mn2_ * _e60.axis.x) * _e60.axis.x));
@@ -969,10 +1004,10 @@ metal::int2 ch20_row(
 
 float ch20_ewa(
     Ch20Level lv_2,
-    int i_3,
+    int i_4,
     int j_1
 ) {
-    float dx_1 = static_cast<float>(i_3) - lv_2.q.x;
+    float dx_1 = static_cast<float>(i_4) - lv_2.q.x;
     float dy_2 = static_cast<float>(j_1) - lv_2.q.y;
     float rr = (((lv_2.inv[0] * dx_1) * dx_1) + (((2.0 * lv_2.inv[1]) * dx_1) * dy_2)) + ((lv_2.inv[2] * dy_2) * dy_2);
     return metal::exp(-2.0 * rr) - 0.13533528;
@@ -981,10 +1016,10 @@ float ch20_ewa(
 metal::uint3 ch20_cell_hash(
     uint seed,
     uint scale,
-    int i_4,
+    int i_5,
     int j_2
 ) {
-    metal::uint3 _e9 = pcg3d(metal::uint3(as_type<uint>(i_4) * scale, as_type<uint>(j_2) * scale, seed));
+    metal::uint3 _e9 = pcg3d(metal::uint3(as_type<uint>(i_5) * scale, as_type<uint>(j_2) * scale, seed));
     return _e9;
 }
 
@@ -1021,10 +1056,10 @@ float ch20_cell_dict(
     metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
     bool local_9 = {};
-    float c_6 = as_type<float>(rot.x);
+    float c_7 = as_type<float>(rot.x);
     float sn = as_type<float>(rot.y);
-    float fx = metal::abs((c_6 * st.x) + (sn * st.y));
-    float fy = metal::abs((-(sn) * st.x) + (c_6 * st.y));
+    float fx = metal::abs((c_7 * st.x) + (sn * st.y));
+    float fy = metal::abs((-(sn) * st.x) + (c_7 * st.y));
     if (!(!((fx < CH20_LAST_TEXEL)))) {
         local_9 = !((fy < CH20_LAST_TEXEL));
     } else {
@@ -1055,8 +1090,8 @@ void ch20_fill_level(
     float beck = 0.0;
     uint count = 0u;
     int j_3 = {};
-    int i_5 = {};
-    uint c_1 = {};
+    int i_6 = {};
+    uint c_2 = {};
     Ch20Level _e7 = ch20_level(p_7, px_1.uv, px_1.cov, k_2);
     uint _e8 = ch20_levels(p_7);
     float nl = static_cast<float>(_e8);
@@ -1080,18 +1115,18 @@ void ch20_fill_level(
         {
             int _e24 = j_3;
             metal::int2 _e25 = ch20_row(_e7, _e24);
-            i_5 = _e25.x;
+            i_6 = _e25.x;
             uint2 loop_bound_3 = uint2(4294967295u);
             bool loop_init_3 = true;
             while(true) {
                 if (metal::all(loop_bound_3 == uint2(0u))) { break; }
                 loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
                 if (!loop_init_3) {
-                    int _e94 = i_5;
-                    i_5 = as_type<int>(as_type<uint>(_e94) + as_type<uint>(1));
+                    int _e94 = i_6;
+                    i_6 = as_type<int>(as_type<uint>(_e94) + as_type<uint>(1));
                 }
                 loop_init_3 = false;
-                int _e28 = i_5;
+                int _e28 = i_6;
                 if (_e28 <= _e25.y) {
                 } else {
                     break;
@@ -1103,7 +1138,7 @@ void ch20_fill_level(
                     }
                     uint _e35 = count;
                     count = _e35 + 1u;
-                    int _e37 = i_5;
+                    int _e37 = i_6;
                     int _e38 = j_3;
                     float _e39 = ch20_ewa(_e7, _e37, _e38);
                     if (!((_e39 > 0.0))) {
@@ -1111,7 +1146,7 @@ void ch20_fill_level(
                     }
                     float _e43 = sum_w;
                     sum_w = _e43 + _e39;
-                    int _e47 = i_5;
+                    int _e47 = i_6;
                     int _e48 = j_3;
                     metal::uint3 _e49 = ch20_cell_hash(px_1.seed, _e7.scale, _e47, _e48);
                     float _e51 = u32_to_unit(_e49.x);
@@ -1137,7 +1172,7 @@ void ch20_fill_level(
                         ch20_cache.rest_level = k_2;
                         int _e84 = j_3;
                         ch20_cache.rest_j = _e84;
-                        int _e87 = i_5;
+                        int _e87 = i_6;
                         ch20_cache.rest_i = _e87;
                         uint _e90 = count;
                         ch20_cache.rest_count = _e90 - 1u;
@@ -1148,28 +1183,28 @@ void ch20_fill_level(
     }
     float _e99 = sum_w;
     float f_2 = lw / metal::max(_e99, 0.000000000000000000000000000001);
-    c_1 = first;
+    c_2 = first;
     uint2 loop_bound_4 = uint2(4294967295u);
     bool loop_init_4 = true;
     while(true) {
         if (metal::all(loop_bound_4 == uint2(0u))) { break; }
         loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
         if (!loop_init_4) {
-            uint _e127 = c_1;
-            c_1 = _e127 + 1u;
+            uint _e127 = c_2;
+            c_2 = _e127 + 1u;
         }
         loop_init_4 = false;
-        uint _e104 = c_1;
+        uint _e104 = c_2;
         uint _e107 = ch20_cache.n_cells;
         if (_e104 < _e107) {
         } else {
             break;
         }
         {
-            uint _e110 = c_1;
-            metal::uint4 e_2 = ch20_cells.inner[metal::min(_e110, 15u)];
-            uint _e116 = c_1;
-            ch20_cells.inner[metal::min(_e116, 15u)] = metal::uint4(as_type<uint>(as_type<float>(e_2.x) * f_2), e_2.yzw);
+            uint _e110 = c_2;
+            metal::uint4 e_4 = ch20_cells.inner[metal::min(_e110, 15u)];
+            uint _e116 = c_2;
+            ch20_cells.inner[metal::min(_e116, 15u)] = metal::uint4(as_type<uint>(as_type<float>(e_4.x) * f_2), e_4.yzw);
         }
     }
     float _e131 = ch20_cache.beckmann;
@@ -1212,7 +1247,7 @@ float ch20_rest_level(
     float sum_1 = 0.0;
     uint count_1 = {};
     int j_4 = {};
-    int i_6 = {};
+    int i_7 = {};
     Ch20Level _e9 = ch20_level(p_9, px_3.uv, px_3.cov, k_3);
     uint _e10 = ch20_levels(p_9);
     float nl_1 = static_cast<float>(_e10);
@@ -1236,11 +1271,11 @@ float ch20_rest_level(
         {
             int _e21 = j_4;
             metal::int2 _e22 = ch20_row(_e9, _e21);
-            i_6 = _e22.x;
+            i_7 = _e22.x;
             int _e25 = j_4;
             if (_e25 == j_start) {
-                int _e27 = i_6;
-                i_6 = metal::max(_e27, i_start);
+                int _e27 = i_7;
+                i_7 = metal::max(_e27, i_start);
             }
             uint2 loop_bound_6 = uint2(4294967295u);
             bool loop_init_6 = true;
@@ -1248,11 +1283,11 @@ float ch20_rest_level(
                 if (metal::all(loop_bound_6 == uint2(0u))) { break; }
                 loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
                 if (!loop_init_6) {
-                    int _e62 = i_6;
-                    i_6 = as_type<int>(as_type<uint>(_e62) + as_type<uint>(1));
+                    int _e62 = i_7;
+                    i_7 = as_type<int>(as_type<uint>(_e62) + as_type<uint>(1));
                 }
                 loop_init_6 = false;
-                int _e29 = i_6;
+                int _e29 = i_7;
                 if (_e29 <= _e22.y) {
                 } else {
                     break;
@@ -1264,13 +1299,13 @@ float ch20_rest_level(
                     }
                     uint _e36 = count_1;
                     count_1 = _e36 + 1u;
-                    int _e38 = i_6;
+                    int _e38 = i_7;
                     int _e39 = j_4;
                     float _e40 = ch20_ewa(_e9, _e38, _e39);
                     if (!((_e40 > 0.0))) {
                         continue;
                     }
-                    int _e46 = i_6;
+                    int _e46 = i_7;
                     int _e47 = j_4;
                     metal::uint3 _e48 = ch20_cell_hash(px_3.seed, _e9.scale, _e46, _e47);
                     float _e50 = u32_to_unit(_e48.x);
@@ -1307,7 +1342,7 @@ metal::float3 chermain2020_eval(
     bool local_11 = {};
     bool local_12 = {};
     metal::float2 ab = {};
-    uint c_2 = 0u;
+    uint c_3 = 0u;
     bool local_13 = {};
     bool local_14 = {};
     float p22_ = {};
@@ -1356,22 +1391,22 @@ metal::float3 chermain2020_eval(
             if (metal::all(loop_bound_7 == uint2(0u))) { break; }
             loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
             if (!loop_init_7) {
-                uint _e92 = c_2;
-                c_2 = _e92 + 1u;
+                uint _e92 = c_3;
+                c_3 = _e92 + 1u;
             }
             loop_init_7 = false;
-            uint _e71 = c_2;
+            uint _e71 = c_3;
             uint _e74 = ch20_cache.n_cells;
             if (_e71 < _e74) {
             } else {
                 break;
             }
             {
-                uint _e77 = c_2;
-                metal::uint4 e_3 = ch20_cells.inner[metal::min(_e77, 15u)];
+                uint _e77 = c_3;
+                metal::uint4 e_5 = ch20_cells.inner[metal::min(_e77, 15u)];
                 float _e83 = ab.x;
-                float _e88 = ch20_cell_dict(_e56.st, e_3.yzw, chermain2020_dict);
-                ab.x = _e83 + (as_type<float>(e_3.x) * _e88);
+                float _e88 = ch20_cell_dict(_e56.st, e_5.yzw, chermain2020_dict);
+                ab.x = _e83 + (as_type<float>(e_5.x) * _e88);
             }
         }
         Ch20Cache cache = ch20_cache;
@@ -1437,9 +1472,9 @@ struct glints_kernelInput {
     type_9 ch20_cells = {};
     Ch20Cache ch20_cache = {};
     bool local = {};
-    uint i_7 = id.x;
-    if (!((i_7 >= (1 + (_buffer_sizes.size4 - 0 - 16) / 16)))) {
-        local = i_7 >= (1 + (_buffer_sizes.size3 - 0 - 160) / 160);
+    uint i_8 = id.x;
+    if (!((i_8 >= (1 + (_buffer_sizes.size4 - 0 - 16) / 16)))) {
+        local = i_8 >= (1 + (_buffer_sizes.size3 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -1447,7 +1482,7 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = glints_samples[i_7];
+    GlintsSample q_1 = glints_samples[i_8];
     GlintSurface s_5 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz};
     Chermain2020Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -1455,6 +1490,6 @@ struct glints_kernelInput {
     Chermain2020Params _e50 = glints_params;
     Material _e52 = glints_material;
     metal::float3 _e57 = chermain2020_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz, chermain2020_dict, ch20_cells, ch20_cache);
-    glints_results[i_7] = metal::float4(_e57, 1.0);
+    glints_results[i_8] = metal::float4(_e57, 1.0);
     return;
 }

@@ -354,13 +354,22 @@ fn area_vertex_count(al: AreaLight) -> u32 {
 
 // Vertex i of the emitter's polygon (after area_facing), counter-clockwise around ex × ey.
 fn area_vertex(al: AreaLight, i: u32) -> vec3f {
+    return al.center + area_vertex_offset(al, i);
+}
+
+// Vertex i relative to the centre. Edge vectors are taken as differences of these (small,
+// accurate) offsets, not of the vertices: a vertex carries the rounding of the centre (an ulp of
+// the distance, ~1e-7 d), which for a light of size 1e-4 d is 1e-3 of an edge and, through the
+// cancellation of the edge sum (terms ~ size / d, sum ~ (size / d)²), an error of order 1 in
+// the integral (h/area's shrink test, tests/gpu/area_lights.rs).
+fn area_vertex_offset(al: AreaLight, i: u32) -> vec3f {
     if al.shape == AREA_RECT {
         let sx = select(-1.0, 1.0, i == 0u || i == 1u);
         let sy = select(-1.0, 1.0, i == 1u || i == 2u);
-        return al.center + sx * al.ex + sy * al.ey;
+        return sx * al.ex + sy * al.ey;
     }
     let t = 2.0 * PI * f32(i) / f32(AREA_DISK_EDGES);
-    return al.center + AREA_DISK_SCALE * (cos(t) * al.ex + sin(t) * al.ey);
+    return AREA_DISK_SCALE * (cos(t) * al.ex + sin(t) * al.ey);
 }
 
 // Whether the point (the origin) sees the emitting side (after area_facing).
@@ -372,7 +381,13 @@ fn area_faces_point(al: AreaLight) -> bool {
 // polygon: the angle between a and b times the z of the unit normal of their great circle
 // (a, b need not be unit: the atan2 form is exact for any lengths and stable for short edges).
 fn area_edge(a: vec3f, b: vec3f) -> f32 {
-    let c = cross(a, b);
+    return area_edge_e(a, b, b - a);
+}
+
+// The same with the edge vector e = b - a given (accurately) by the caller: cross(a, b) =
+// cross(a, e) exactly, without the cancellation of two nearly parallel long vectors.
+fn area_edge_e(a: vec3f, b: vec3f, e: vec3f) -> f32 {
+    let c = cross(a, e);
     let s = length(c);
     if s < 1e-30 { return 0.0; }
     return atan2(s, dot(a, b)) * c.z / s;
@@ -391,12 +406,16 @@ fn area_poly_cos_integral(al: AreaLight, t: mat3x3f) -> f32 {
     var entry_p = vec3f(0.0);
     var crossings = 0u;
     var a = t * area_vertex(al, n - 1u);
+    var a_off = area_vertex_offset(al, n - 1u);
     for (var i = 0u; i < n; i++) {
-        let b = t * area_vertex(al, i);
+        let b_off = area_vertex_offset(al, i);
+        let b = t * (al.center + b_off);
+        let e = t * (b_off - a_off);
+        a_off = b_off;
         let a_up = a.z >= 0.0;
         let b_up = b.z >= 0.0;
         if a_up && b_up {
-            sum += area_edge(a, b);
+            sum += area_edge_e(a, b, e);
         } else if a_up != b_up {
             // The point of the segment on the horizon plane.
             let x = mix(a, b, a.z / (a.z - b.z));
@@ -445,10 +464,17 @@ fn area_small_solid_angle(al: AreaLight) -> f32 {
 
 // Solid angle (sr) of the triangle (0, a, b, c) seen from the origin: Van Oosterom & Strackee 1983.
 fn area_tri_solid_angle(a: vec3f, b: vec3f, c: vec3f) -> f32 {
+    return area_tri_solid_angle_e(a, b, c, b - a, c - a);
+}
+
+// The same with the edges e1 = b - a, e2 = c - a given accurately by the caller: the triple
+// product a · (b × c) = a · (e1 × e2) exactly, without cancelling long nearly parallel vectors
+// (see area_vertex_offset).
+fn area_tri_solid_angle_e(a: vec3f, b: vec3f, c: vec3f, e1: vec3f, e2: vec3f) -> f32 {
     let la = length(a);
     let lb = length(b);
     let lc = length(c);
-    let num = dot(a, cross(b, c));
+    let num = dot(a, cross(e1, e2));
     let den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
     return abs(2.0 * atan2(num, den));
 }
@@ -462,10 +488,13 @@ fn area_solid_angle(light: AreaLight) -> f32 {
     let om = area_small_solid_angle(al);
     if om < AREA_SMALL_OMEGA { return om; }
     let n = area_vertex_count(al);
-    let v0 = area_vertex(al, 0u);
+    let o0 = area_vertex_offset(al, 0u);
+    let v0 = al.center + o0;
     var s = 0.0;
     for (var i = 1u; i + 1u < n; i++) {
-        s += area_tri_solid_angle(v0, area_vertex(al, i), area_vertex(al, i + 1u));
+        let o1 = area_vertex_offset(al, i);
+        let o2 = area_vertex_offset(al, i + 1u);
+        s += area_tri_solid_angle_e(v0, al.center + o1, al.center + o2, o1 - o0, o2 - o0);
     }
     return s;
 }

@@ -175,8 +175,8 @@ float ndf_beckmann(float3 h_1, float2 alpha_1)
         return 0.0;
     }
     float c2_ = (h_1.z * h_1.z);
-    float e = ((((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_);
-    return (exp(-(e)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_));
+    float e_1 = ((((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_);
+    return (exp(-(e_1)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_));
 }
 
 float ndf_eval(float3 h_2, float2 alpha_2, uint ndf)
@@ -199,10 +199,10 @@ float alpha_tan(float3 w, float2 alpha_3)
 float erf_approx(float x)
 {
     float s_3 = sign(x);
-    float a_3 = abs(x);
-    float t_1 = (1.0 / (1.0 + (0.3275911 * a_3)));
+    float a_5 = abs(x);
+    float t_1 = (1.0 / (1.0 + (0.3275911 * a_5)));
     float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
-    return (s_3 * (1.0 - (poly * exp((-(a_3) * a_3)))));
+    return (s_3 * (1.0 - (poly * exp((-(a_5) * a_5)))));
 }
 
 float lambda_ggx(float3 w_1, float2 alpha_4)
@@ -217,9 +217,9 @@ float lambda_beckmann(float3 w_2, float2 alpha_5)
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_4 = (1.0 / _e2);
-    const float _e8 = erf_approx(a_4);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
+    float a_6 = (1.0 / _e2);
+    const float _e8 = erf_approx(a_6);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_6) * a_6)) / ((2.0 * a_6) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(float3 w_3, float2 alpha_6, uint ndf_1)
@@ -247,9 +247,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_2 * c_2);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_2)));
+    float c_3 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_3 * c_3);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_3)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -372,20 +372,20 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     if ((jscale > 0.0)) {
         float2 dx = (dx0_ / (jscale).xx);
         float2 dy = (dy0_ / (jscale).xx);
-        float a_5 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b_2 = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_7 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_4 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_5 + d_1)) + sqrt((((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2))));
+        float lmax = ((0.5 * (a_7 + d_1)) + sqrt((((0.25 * (a_7 - d_1)) * (a_7 - d_1)) + (b_4 * b_4))));
         float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det / sl) * jscale);
-        float2 e1_ = float2(b_2, (lmax - a_5));
-        float2 e2_ = float2((lmax - d_1), b_2);
-        float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_1);
+        float2 e1_1 = float2(b_4, (lmax - a_7));
+        float2 e2_1 = float2((lmax - d_1), b_4);
+        float2 e_2 = ((dot(e1_1, e1_1) >= dot(e2_1, e2_1)) ? e1_1 : e2_1);
+        float el = length(e_2);
         if ((el > 1e-12)) {
-            f.axis = (e_1 / (el).xx);
+            f.axis = (e_2 / (el).xx);
         }
     }
     FootprintAxes _e94 = f;
@@ -414,12 +414,12 @@ AreaLight area_facing(AreaLight al)
     float d_2 = sqrt(d2_);
     float r_1 = min(al.radius, (0.9999 * d_2));
     float3 w_7 = (al.center_ / (d_2).xxx);
-    float3 c_3 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
+    float3 c_4 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
     float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
-    float3 a_6 = ((abs(w_7.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
-    float3 u_2 = normalize(cross(a_6, w_7));
+    float3 a_8 = ((abs(w_7.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_2 = normalize(cross(a_8, w_7));
     float3 v_5 = cross(u_2, w_7);
-    const AreaLight arealight_1 = ConstructAreaLight(c_3, AREA_DISK, (u_2 * rs), rs, (v_5 * rs), 0.0);
+    const AreaLight arealight_1 = ConstructAreaLight(c_4, AREA_DISK, (u_2 * rs), rs, (v_5 * rs), 0.0);
     return arealight_1;
 }
 
@@ -428,7 +428,7 @@ uint area_vertex_count(AreaLight al_1)
     return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
 }
 
-float3 area_vertex(AreaLight al_2, uint i)
+float3 area_vertex_offset(AreaLight al_2, uint i)
 {
     bool local_3 = (bool)0;
     bool local_4 = (bool)0;
@@ -448,123 +448,141 @@ float3 area_vertex(AreaLight al_2, uint i)
         }
         bool _e25 = local_4;
         float sy_1 = (_e25 ? 1.0 : -1.0);
-        return ((al_2.center_ + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+        return ((sx_1 * al_2.ex) + (sy_1 * al_2.ey));
     }
     float t_2 = ((6.2831855 * float(i)) / 16.0);
-    return (al_2.center_ + (AREA_DISK_SCALE * ((cos(t_2) * al_2.ex) + (sin(t_2) * al_2.ey))));
+    return (AREA_DISK_SCALE * ((cos(t_2) * al_2.ex) + (sin(t_2) * al_2.ey)));
 }
 
-bool area_faces_point(AreaLight al_3)
+float3 area_vertex(AreaLight al_3, uint i_1)
 {
-    return (dot(al_3.center_, cross(al_3.ex, al_3.ey)) < 0.0);
+    const float3 _e3 = area_vertex_offset(al_3, i_1);
+    return (al_3.center_ + _e3);
 }
 
-float area_edge(float3 a, float3 b)
+bool area_faces_point(AreaLight al_4)
 {
-    float3 c_4 = cross(a, b);
-    float s_4 = length(c_4);
+    return (dot(al_4.center_, cross(al_4.ex, al_4.ey)) < 0.0);
+}
+
+float area_edge_e(float3 a, float3 b, float3 e)
+{
+    float3 c_5 = cross(a, e);
+    float s_4 = length(c_5);
     if ((s_4 < 1e-30)) {
         return 0.0;
     }
-    return ((atan2(s_4, dot(a, b)) * c_4.z) / s_4);
+    return ((atan2(s_4, dot(a, b)) * c_5.z) / s_4);
 }
 
-float area_poly_cos_integral(AreaLight al_4, float3x3 t)
+float area_edge(float3 a_1, float3 b_1)
+{
+    const float _e3 = area_edge_e(a_1, b_1, (b_1 - a_1));
+    return _e3;
+}
+
+float area_poly_cos_integral(AreaLight al_5, float3x3 t)
 {
     float sum = 0.0;
     float3 exit_p = (0.0).xxx;
     float3 entry_p = (0.0).xxx;
     uint crossings = 0u;
-    float3 a_1 = (float3)0;
-    uint i_1 = 0u;
+    float3 a_2 = (float3)0;
+    float3 a_off = (float3)0;
+    uint i_2 = 0u;
     bool local_5 = (bool)0;
 
-    const uint _e2 = area_vertex_count(al_4);
-    const float3 _e15 = area_vertex(al_4, (_e2 - 1u));
-    a_1 = mul(_e15, t);
+    const uint _e2 = area_vertex_count(al_5);
+    const float3 _e15 = area_vertex(al_5, (_e2 - 1u));
+    a_2 = mul(_e15, t);
+    const float3 _e20 = area_vertex_offset(al_5, (_e2 - 1u));
+    a_off = _e20;
     uint2 loop_bound = uint2(4294967295u, 4294967295u);
     bool loop_init = true;
     while(true) {
         if (all(loop_bound == uint2(0u, 0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e64 = i_1;
-            i_1 = (_e64 + 1u);
+            uint _e73 = i_2;
+            i_2 = (_e73 + 1u);
         }
         loop_init = false;
-        uint _e20 = i_1;
-        if ((_e20 < _e2)) {
+        uint _e24 = i_2;
+        if ((_e24 < _e2)) {
         } else {
             break;
         }
         {
-            uint _e22 = i_1;
-            const float3 _e23 = area_vertex(al_4, _e22);
-            float3 b_3 = mul(_e23, t);
-            float _e26 = a_1.z;
-            bool a_up = (_e26 >= 0.0);
-            bool b_up = (b_3.z >= 0.0);
+            uint _e26 = i_2;
+            const float3 _e27 = area_vertex_offset(al_5, _e26);
+            float3 b_5 = mul((al_5.center_ + _e27), t);
+            float3 _e31 = a_off;
+            float3 e_3 = mul((_e27 - _e31), t);
+            a_off = _e27;
+            float _e35 = a_2.z;
+            bool a_up = (_e35 >= 0.0);
+            bool b_up = (b_5.z >= 0.0);
             if (a_up) {
                 local_5 = b_up;
             } else {
                 local_5 = false;
             }
-            bool _e35 = local_5;
-            if (_e35) {
-                float _e36 = sum;
-                float3 _e37 = a_1;
-                const float _e38 = area_edge(_e37, b_3);
-                sum = (_e36 + _e38);
+            bool _e44 = local_5;
+            if (_e44) {
+                float _e45 = sum;
+                float3 _e46 = a_2;
+                const float _e47 = area_edge_e(_e46, b_5, e_3);
+                sum = (_e45 + _e47);
             } else {
                 if ((a_up != b_up)) {
-                    float3 _e41 = a_1;
-                    float _e43 = a_1.z;
-                    float _e45 = a_1.z;
-                    float3 x_4 = lerp(_e41, b_3, (_e43 / (_e45 - b_3.z)));
+                    float3 _e50 = a_2;
+                    float _e52 = a_2.z;
+                    float _e54 = a_2.z;
+                    float3 x_4 = lerp(_e50, b_5, (_e52 / (_e54 - b_5.z)));
                     float3 xh = float3(x_4.xy, 0.0);
                     if (a_up) {
-                        float _e53 = sum;
-                        float3 _e54 = a_1;
-                        const float _e55 = area_edge(_e54, xh);
-                        sum = (_e53 + _e55);
+                        float _e62 = sum;
+                        float3 _e63 = a_2;
+                        const float _e64 = area_edge(_e63, xh);
+                        sum = (_e62 + _e64);
                         exit_p = xh;
                     } else {
-                        float _e57 = sum;
-                        const float _e58 = area_edge(xh, b_3);
-                        sum = (_e57 + _e58);
+                        float _e66 = sum;
+                        const float _e67 = area_edge(xh, b_5);
+                        sum = (_e66 + _e67);
                         entry_p = xh;
                     }
-                    uint _e60 = crossings;
-                    crossings = (_e60 + 1u);
+                    uint _e69 = crossings;
+                    crossings = (_e69 + 1u);
                 }
             }
-            a_1 = b_3;
+            a_2 = b_5;
         }
     }
-    uint _e66 = crossings;
-    if ((_e66 >= 2u)) {
-        float _e69 = sum;
-        float3 _e70 = exit_p;
-        float3 _e71 = entry_p;
-        const float _e72 = area_edge(_e70, _e71);
-        sum = (_e69 + _e72);
+    uint _e75 = crossings;
+    if ((_e75 >= 2u)) {
+        float _e78 = sum;
+        float3 _e79 = exit_p;
+        float3 _e80 = entry_p;
+        const float _e81 = area_edge(_e79, _e80);
+        sum = (_e78 + _e81);
     }
-    float _e74 = sum;
-    return (0.5 * abs(_e74));
+    float _e83 = sum;
+    return (0.5 * abs(_e83));
 }
 
-float area_small_solid_angle(AreaLight al_5)
+float area_small_solid_angle(AreaLight al_6)
 {
-    float3 n_1 = cross(al_5.ex, al_5.ey);
-    float d2_1 = max(dot(al_5.center_, al_5.center_), 1e-30);
-    float area = (((al_5.shape == AREA_RECT) ? 4.0 : PI) * length(n_1));
-    return ((area * abs(dot(n_1, al_5.center_))) / ((max(length(n_1), 1e-30) * sqrt(d2_1)) * d2_1));
+    float3 n_1 = cross(al_6.ex, al_6.ey);
+    float d2_1 = max(dot(al_6.center_, al_6.center_), 1e-30);
+    float area = (((al_6.shape == AREA_RECT) ? 4.0 : PI) * length(n_1));
+    return ((area * abs(dot(n_1, al_6.center_))) / ((max(length(n_1), 1e-30) * sqrt(d2_1)) * d2_1));
 }
 
-float3 area_center_dir(AreaLight al_6)
+float3 area_center_dir(AreaLight al_7)
 {
-    float lc = length(al_6.center_);
-    return ((lc > 1e-30) ? (al_6.center_ / (lc).xxx) : float3(0.0, 0.0, 1.0));
+    float lc = length(al_7.center_);
+    return ((lc > 1e-30) ? (al_7.center_ / (lc).xxx) : float3(0.0, 0.0, 1.0));
 }
 
 float area_form_factor(AreaLight light)
@@ -583,20 +601,26 @@ float area_form_factor(AreaLight light)
     return _e26;
 }
 
-float area_tri_solid_angle(float3 a_2, float3 b_1, float3 c)
+float area_tri_solid_angle_e(float3 a_3, float3 b_2, float3 c, float3 e1_, float3 e2_)
 {
-    float la = length(a_2);
-    float lb = length(b_1);
+    float la = length(a_3);
+    float lb = length(b_2);
     float lc_1 = length(c);
-    float num = dot(a_2, cross(b_1, c));
-    float den = (((((la * lb) * lc_1) + (dot(a_2, b_1) * lc_1)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    float num = dot(a_3, cross(e1_, e2_));
+    float den = (((((la * lb) * lc_1) + (dot(a_3, b_2) * lc_1)) + (dot(a_3, c) * lb)) + (dot(b_2, c) * la));
     return abs((2.0 * atan2(num, den)));
+}
+
+float area_tri_solid_angle(float3 a_4, float3 b_3, float3 c_1)
+{
+    const float _e5 = area_tri_solid_angle_e(a_4, b_3, c_1, (b_3 - a_4), (c_1 - a_4));
+    return _e5;
 }
 
 float area_solid_angle(AreaLight light_1)
 {
     float s = 0.0;
-    uint i_2 = 1u;
+    uint i_3 = 1u;
 
     const AreaLight _e1 = area_facing(light_1);
     const bool _e2 = area_faces_point(_e1);
@@ -608,37 +632,38 @@ float area_solid_angle(AreaLight light_1)
         return _e5;
     }
     const uint _e8 = area_vertex_count(_e1);
-    const float3 _e10 = area_vertex(_e1, 0u);
+    const float3 _e10 = area_vertex_offset(_e1, 0u);
+    float3 v0_ = (_e1.center_ + _e10);
     uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e29 = i_2;
-            i_2 = (_e29 + 1u);
+            uint _e37 = i_3;
+            i_3 = (_e37 + 1u);
         }
         loop_init_1 = false;
-        uint _e15 = i_2;
-        if (((_e15 + 1u) < _e8)) {
+        uint _e17 = i_3;
+        if (((_e17 + 1u) < _e8)) {
         } else {
             break;
         }
         {
-            float _e19 = s;
-            uint _e20 = i_2;
-            const float3 _e21 = area_vertex(_e1, _e20);
-            uint _e22 = i_2;
-            const float3 _e25 = area_vertex(_e1, (_e22 + 1u));
-            const float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
-            s = (_e19 + _e26);
+            uint _e21 = i_3;
+            const float3 _e22 = area_vertex_offset(_e1, _e21);
+            uint _e23 = i_3;
+            const float3 _e26 = area_vertex_offset(_e1, (_e23 + 1u));
+            float _e27 = s;
+            const float _e34 = area_tri_solid_angle_e(v0_, (_e1.center_ + _e22), (_e1.center_ + _e26), (_e22 - _e10), (_e26 - _e10));
+            s = (_e27 + _e34);
         }
     }
-    float _e31 = s;
-    return _e31;
+    float _e39 = s;
+    return _e39;
 }
 
-float3 area_karis_dir(AreaLight al_7, float3 wo_3)
+float3 area_karis_dir(AreaLight al_8, float3 wo_3)
 {
     float3 p = (float3)0;
     float3 q = (float3)0;
@@ -647,28 +672,28 @@ float3 area_karis_dir(AreaLight al_7, float3 wo_3)
     float3 w_5 = (float3)0;
 
     float3 r_2 = float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_7.center_;
-    if ((al_7.shape == AREA_SPHERE)) {
-        float along = dot(al_7.center_, r_2);
-        float3 to_ray = ((r_2 * max(along, 0.0)) - al_7.center_);
-        p = (al_7.center_ + (to_ray * clamp((al_7.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    p = al_8.center_;
+    if ((al_8.shape == AREA_SPHERE)) {
+        float along = dot(al_8.center_, r_2);
+        float3 to_ray = ((r_2 * max(along, 0.0)) - al_8.center_);
+        p = (al_8.center_ + (to_ray * clamp((al_8.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
     } else {
-        float3 nrm = cross(al_7.ex, al_7.ey);
+        float3 nrm = cross(al_8.ex, al_8.ey);
         float den_1 = dot(r_2, nrm);
-        q = al_7.center_;
+        q = al_8.center_;
         if ((abs(den_1) > 1e-30)) {
-            float t_3 = (dot(al_7.center_, nrm) / den_1);
+            float t_3 = (dot(al_8.center_, nrm) / den_1);
             if ((t_3 > 0.0)) {
                 q = (r_2 * t_3);
             }
         }
-        float ex2_ = max(dot(al_7.ex, al_7.ex), 1e-30);
-        float ey2_ = max(dot(al_7.ey, al_7.ey), 1e-30);
+        float ex2_ = max(dot(al_8.ex, al_8.ex), 1e-30);
+        float ey2_ = max(dot(al_8.ey, al_8.ey), 1e-30);
         float3 _e56 = q;
-        u = (dot((_e56 - al_7.center_), al_7.ex) / ex2_);
+        u = (dot((_e56 - al_8.center_), al_8.ex) / ex2_);
         float3 _e63 = q;
-        v_3 = (dot((_e63 - al_7.center_), al_7.ey) / ey2_);
-        if ((al_7.shape == AREA_RECT)) {
+        v_3 = (dot((_e63 - al_8.center_), al_8.ey) / ey2_);
+        if ((al_8.shape == AREA_RECT)) {
             float _e73 = u;
             u = clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -686,7 +711,7 @@ float3 area_karis_dir(AreaLight al_7, float3 wo_3)
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = ((al_7.center_ + (_e92 * al_7.ex)) + (_e96 * al_7.ey));
+        p = ((al_8.center_ + (_e92 * al_8.ex)) + (_e96 * al_8.ey));
     }
     float3 _e100 = p;
     float l_1 = length(_e100);
@@ -694,24 +719,24 @@ float3 area_karis_dir(AreaLight al_7, float3 wo_3)
     w_5 = ((l_1 > 1e-30) ? (_e106 / (l_1).xxx) : float3(0.0, 0.0, 1.0));
     float _e114 = w_5.z;
     if ((_e114 <= 0.0)) {
-        const float3 _e117 = area_center_dir(al_7);
+        const float3 _e117 = area_center_dir(al_8);
         w_5 = _e117;
     }
     float3 _e118 = w_5;
     return _e118;
 }
 
-float3 area_representative_dir(AreaLight al_8, float3 wo_4, float2 alpha_10)
+float3 area_representative_dir(AreaLight al_9, float3 wo_4, float2 alpha_10)
 {
-    const float3 _e3 = area_center_dir(al_8);
-    const float _e4 = area_solid_angle(al_8);
+    const float3 _e3 = area_center_dir(al_9);
+    const float _e4 = area_solid_angle(al_9);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
     float s_5 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_5 <= 0.0)) {
         return _e3;
     }
-    const float3 _e28 = area_karis_dir(al_8, wo_4);
+    const float3 _e28 = area_karis_dir(al_9, wo_4);
     float3 w_8 = (_e3 + (s_5 * (_e28 - _e3)));
     float l_2 = length(w_8);
     return ((l_2 > 1e-20) ? (w_8 / (l_2).xxx) : _e3);
@@ -772,9 +797,9 @@ Ltc ltc_lookup(uint ndf_5, float cos_o, float alpha_11)
 float3x3 ltc_frame(float3 wo_5)
 {
     float lxy = length(wo_5.xy);
-    float c_5 = ((lxy > 1e-7) ? (wo_5.x / lxy) : 1.0);
+    float c_6 = ((lxy > 1e-7) ? (wo_5.x / lxy) : 1.0);
     float s_7 = ((lxy > 1e-7) ? (wo_5.y / lxy) : 0.0);
-    return float3x3(float3(c_5, -(s_7), 0.0), float3(s_7, c_5, 0.0), float3(0.0, 0.0, 1.0));
+    return float3x3(float3(c_6, -(s_7), 0.0), float3(s_7, c_6, 0.0), float3(0.0, 0.0, 1.0));
 }
 
 float ltc_light_mass(AreaLight light_3, float3 wo_6, Ltc ltc)
@@ -847,12 +872,12 @@ float deliot2023_rectified_mean(float m_2, float s_1)
         return max(m_2, 0.0);
     }
     float x_5 = (m_2 / s_1);
-    float e_2 = exp((-0.5 * min((x_5 * x_5), 200.0)));
-    float pdf = (e_2 * 0.3989423);
-    float a_7 = (abs(x_5) * 0.70710677);
-    float t_4 = (1.0 / (1.0 + (0.3275911 * a_7)));
+    float e_4 = exp((-0.5 * min((x_5 * x_5), 200.0)));
+    float pdf = (e_4 * 0.3989423);
+    float a_9 = (abs(x_5) * 0.70710677);
+    float t_4 = (1.0 / (1.0 + (0.3275911 * a_9)));
     float poly_1 = (t_4 * (0.2548296 + (t_4 * (-0.28449672 + (t_4 * (1.4214138 + (t_4 * (-1.4531521 + (t_4 * 1.0614054)))))))));
-    float cdf = (0.5 * (1.0 + (sign(x_5) * (1.0 - (poly_1 * e_2)))));
+    float cdf = (0.5 * (1.0 + (sign(x_5) * (1.0 - (poly_1 * e_4)))));
     return max(((s_1 * pdf) + (m_2 * cdf)), 0.0);
 }
 
@@ -1015,26 +1040,26 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
         }
         {
             uint _e204 = it;
-            uint i_3 = ((_e204 == 1u) ? 1u : 0u);
-            uint _e209 = tj[min(uint(i_3), 2u)];
-            uint _e211 = tk[min(uint(i_3), 2u)];
+            uint i_4 = ((_e204 == 1u) ? 1u : 0u);
+            uint _e209 = tj[min(uint(i_4), 2u)];
+            uint _e211 = tk[min(uint(i_4), 2u)];
             const uint _e212 = deliot2023_key(_e209, _e211);
-            uint _e216 = tj[min(uint((i_3 + 1u)), 2u)];
-            uint _e220 = tk[min(uint((i_3 + 1u)), 2u)];
+            uint _e216 = tj[min(uint((i_4 + 1u)), 2u)];
+            uint _e220 = tk[min(uint((i_4 + 1u)), 2u)];
             const uint _e221 = deliot2023_key(_e216, _e220);
             if ((_e212 > _e221)) {
-                uint sj = tj[min(uint(i_3), 2u)];
-                uint _e229 = tj[min(uint((i_3 + 1u)), 2u)];
-                tj[min(uint(i_3), 2u)] = _e229;
-                tj[min(uint((i_3 + 1u)), 2u)] = sj;
-                uint sk = tk[min(uint(i_3), 2u)];
-                uint _e239 = tk[min(uint((i_3 + 1u)), 2u)];
-                tk[min(uint(i_3), 2u)] = _e239;
-                tk[min(uint((i_3 + 1u)), 2u)] = sk;
-                float sw = tw[min(uint(i_3), 2u)];
-                float _e249 = tw[min(uint((i_3 + 1u)), 2u)];
-                tw[min(uint(i_3), 2u)] = _e249;
-                tw[min(uint((i_3 + 1u)), 2u)] = sw;
+                uint sj = tj[min(uint(i_4), 2u)];
+                uint _e229 = tj[min(uint((i_4 + 1u)), 2u)];
+                tj[min(uint(i_4), 2u)] = _e229;
+                tj[min(uint((i_4 + 1u)), 2u)] = sj;
+                uint sk = tk[min(uint(i_4), 2u)];
+                uint _e239 = tk[min(uint((i_4 + 1u)), 2u)];
+                tk[min(uint(i_4), 2u)] = _e239;
+                tk[min(uint((i_4 + 1u)), 2u)] = sk;
+                float sw = tw[min(uint(i_4), 2u)];
+                float _e249 = tw[min(uint((i_4 + 1u)), 2u)];
+                tw[min(uint(i_4), 2u)] = _e249;
+                tw[min(uint((i_4 + 1u)), 2u)] = sw;
             }
         }
     }
@@ -1103,11 +1128,11 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
                 continue;
             }
             const float _e354 = deliot2023_angle(j_2, k_4);
-            float c_6 = cos(_e354);
+            float c_7 = cos(_e354);
             float sn = sin(_e354);
             float cell = exp2(level);
             float r_3 = float((1u << j_2));
-            float2 guv = (float2(((c_6 * s_2.uv.x) + (sn * s_2.uv.y)), ((-(sn) * s_2.uv.x) + (c_6 * s_2.uv.y))) / float2(cell, (cell * r_3)));
+            float2 guv = (float2(((c_7 * s_2.uv.x) + (sn * s_2.uv.y)), ((-(sn) * s_2.uv.x) + (c_7 * s_2.uv.y))) / float2(cell, (cell * r_3)));
             const uint _e382 = deliot2023_key(j_2, k_4);
             const uint3 _e385 = pcg3d(uint3(asuint(naga_f2i32(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
@@ -1203,8 +1228,8 @@ float4 deliot2023_counts(float4 u_1, float4 g_1, float n, float p_3, float log1m
         const float _e82 = deliot2023_rectified_mean((mu - rest), sigma);
         float ey = max((_e80 - _e82), 0.0);
         float _e86 = p1_;
-        float e_3 = (_e86 * (1.0 + ey));
-        k_2 = ((e_3 > 1e-30) ? ((n * p_3) / e_3) : 1.0);
+        float e_5 = (_e86 * (1.0 + ey));
+        k_2 = ((e_5 > 1e-30) ? ((n * p_3) / e_5) : 1.0);
     }
     float4 _e96 = gate;
     float _e101 = k_2;
@@ -1220,7 +1245,7 @@ float deliot2023_sum(Deliot2023Pixel px_1, float2 slope, float hit, bool unbiase
 {
     float4 cells[12] = { (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0 };
     float sum_1 = 0.0;
-    uint c_1 = 0u;
+    uint c_2 = 0u;
     int2 texel = (int2)0;
 
     int2 size = int2(NagaDimensions2D(deliot2023_noise));
@@ -1234,17 +1259,17 @@ float deliot2023_sum(Deliot2023Pixel px_1, float2 slope, float hit, bool unbiase
         if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e98 = c_1;
-            c_1 = (_e98 + 1u);
+            uint _e98 = c_2;
+            c_2 = (_e98 + 1u);
         }
         loop_init_5 = false;
-        uint _e24 = c_1;
+        uint _e24 = c_2;
         if ((_e24 < 12u)) {
         } else {
             break;
         }
         {
-            uint _e27 = c_1;
+            uint _e27 = c_2;
             float4 cell_1 = cells[min(uint(_e27), 11u)];
             if (!((cell_1.x > 0.0))) {
                 continue;
@@ -1409,9 +1434,9 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 {
     bool local = (bool)0;
 
-    uint i_4 = id.x;
-    if (!((i_4 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_4 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+    uint i_5 = id.x;
+    if (!((i_5 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
+        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 160));
     } else {
         local = true;
     }
@@ -1419,7 +1444,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_4*160+0)), asfloat(glints_samples.Load4(i_4*160+16)), asfloat(glints_samples.Load4(i_4*160+32)), asfloat(glints_samples.Load4(i_4*160+48)), asfloat(glints_samples.Load4(i_4*160+64)), asfloat(glints_samples.Load4(i_4*160+80)), asfloat(glints_samples.Load4(i_4*160+96)), asfloat(glints_samples.Load4(i_4*160+112)), asfloat(glints_samples.Load4(i_4*160+128)), asfloat(glints_samples.Load4(i_4*160+144)));
+    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*160+0)), asfloat(glints_samples.Load4(i_5*160+16)), asfloat(glints_samples.Load4(i_5*160+32)), asfloat(glints_samples.Load4(i_5*160+48)), asfloat(glints_samples.Load4(i_5*160+64)), asfloat(glints_samples.Load4(i_5*160+80)), asfloat(glints_samples.Load4(i_5*160+96)), asfloat(glints_samples.Load4(i_5*160+112)), asfloat(glints_samples.Load4(i_5*160+128)), asfloat(glints_samples.Load4(i_5*160+144)));
     GlintSurface s_8 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
     Deliot2023Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -1427,7 +1452,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     Deliot2023Params _e50 = glints_params;
     Material _e52 = glints_material;
     const float3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
-    glints_results.Store4(i_4*16, asuint(float4(_e57, 1.0)));
+    glints_results.Store4(i_5*16, asuint(float4(_e57, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

@@ -178,8 +178,8 @@ float ndf_beckmann(
         return 0.0;
     }
     float c2_ = h_1.z * h_1.z;
-    float e = (((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_;
-    return metal::exp(-(e)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_);
+    float e_1 = (((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_;
+    return metal::exp(-(e_1)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_);
 }
 
 float ndf_eval(
@@ -208,10 +208,10 @@ float erf_approx(
     float x
 ) {
     float s_3 = metal::sign(x);
-    float a_3 = metal::abs(x);
-    float t_1 = 1.0 / (1.0 + (0.3275911 * a_3));
+    float a_5 = metal::abs(x);
+    float t_1 = 1.0 / (1.0 + (0.3275911 * a_5));
     float poly = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
-    return s_3 * (1.0 - (poly * metal::exp(-(a_3) * a_3)));
+    return s_3 * (1.0 - (poly * metal::exp(-(a_5) * a_5)));
 }
 
 float lambda_ggx(
@@ -230,9 +230,9 @@ float lambda_beckmann(
     if (_e2 < 0.000001) {
         return 0.0;
     }
-    float a_4 = 1.0 / _e2;
-    float _e8 = erf_approx(a_4);
-    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_4) * a_4) / ((2.0 * a_4) * 1.7724539)), 0.0);
+    float a_6 = 1.0 / _e2;
+    float _e8 = erf_approx(a_6);
+    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_6) * a_6) / ((2.0 * a_6) * 1.7724539)), 0.0);
 }
 
 float smith_lambda(
@@ -272,9 +272,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_2 * c_2;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
+    float c_3 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_3 * c_3;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_3));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -400,20 +400,20 @@ FootprintAxes footprint_axes(
     if (jscale > 0.0) {
         metal::float2 dx = dx0_ / metal::float2(jscale);
         metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_5 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b_2 = (dx.x * dx.y) + (dy.x * dy.y);
+        float a_7 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b_4 = (dx.x * dx.y) + (dy.x * dy.y);
         float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_5 + d_1)) + metal::sqrt(((0.25 * (a_5 - d_1)) * (a_5 - d_1)) + (b_2 * b_2));
+        float lmax = (0.5 * (a_7 + d_1)) + metal::sqrt(((0.25 * (a_7 - d_1)) * (a_7 - d_1)) + (b_4 * b_4));
         float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
         float sl = metal::sqrt(lmax);
         f.major = sl * jscale;
         f.minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b_2, lmax - a_5);
-        metal::float2 e2_ = metal::float2(lmax - d_1, b_2);
-        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
-        float el = metal::length(e_1);
+        metal::float2 e1_1 = metal::float2(b_4, lmax - a_7);
+        metal::float2 e2_1 = metal::float2(lmax - d_1, b_4);
+        metal::float2 e_2 = (metal::dot(e1_1, e1_1) >= metal::dot(e2_1, e2_1)) ? e1_1 : e2_1;
+        float el = metal::length(e_2);
         if (el > 0.000000000001) {
-            f.axis = e_1 / metal::float2(el);
+            f.axis = e_2 / metal::float2(el);
         }
     }
     FootprintAxes _e94 = f;
@@ -430,12 +430,12 @@ AreaLight area_facing(
     float d_2 = metal::sqrt(d2_);
     float r_1 = metal::min(al.radius, 0.9999 * d_2);
     metal::float3 w_7 = al.center / metal::float3(d_2);
-    metal::float3 c_3 = al.center * (1.0 - ((r_1 * r_1) / d2_));
+    metal::float3 c_4 = al.center * (1.0 - ((r_1 * r_1) / d2_));
     float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_2;
-    metal::float3 a_6 = (metal::abs(w_7.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-    metal::float3 u_2 = metal::normalize(metal::cross(a_6, w_7));
+    metal::float3 a_8 = (metal::abs(w_7.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_2 = metal::normalize(metal::cross(a_8, w_7));
     metal::float3 v_5 = metal::cross(u_2, w_7);
-    return AreaLight {c_3, AREA_DISK, u_2 * rs, rs, v_5 * rs, 0.0};
+    return AreaLight {c_4, AREA_DISK, u_2 * rs, rs, v_5 * rs, 0.0};
 }
 
 uint area_vertex_count(
@@ -444,7 +444,7 @@ uint area_vertex_count(
     return (al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES;
 }
 
-metal::float3 area_vertex(
+metal::float3 area_vertex_offset(
     AreaLight al_2,
     uint i
 ) {
@@ -465,129 +465,152 @@ metal::float3 area_vertex(
         }
         bool _e25 = local_4;
         float sy_1 = _e25 ? 1.0 : -1.0;
-        return (al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey);
+        return (sx_1 * al_2.ex) + (sy_1 * al_2.ey);
     }
     float t_2 = (6.2831855 * static_cast<float>(i)) / 16.0;
-    return al_2.center + (AREA_DISK_SCALE * ((metal::cos(t_2) * al_2.ex) + (metal::sin(t_2) * al_2.ey)));
+    return AREA_DISK_SCALE * ((metal::cos(t_2) * al_2.ex) + (metal::sin(t_2) * al_2.ey));
+}
+
+metal::float3 area_vertex(
+    AreaLight al_3,
+    uint i_1
+) {
+    metal::float3 _e3 = area_vertex_offset(al_3, i_1);
+    return al_3.center + _e3;
 }
 
 bool area_faces_point(
-    AreaLight al_3
+    AreaLight al_4
 ) {
-    return metal::dot(al_3.center, metal::cross(al_3.ex, al_3.ey)) < 0.0;
+    return metal::dot(al_4.center, metal::cross(al_4.ex, al_4.ey)) < 0.0;
 }
 
-float area_edge(
+float area_edge_e(
     metal::float3 a,
-    metal::float3 b
+    metal::float3 b,
+    metal::float3 e
 ) {
-    metal::float3 c_4 = metal::cross(a, b);
-    float s_4 = metal::length(c_4);
+    metal::float3 c_5 = metal::cross(a, e);
+    float s_4 = metal::length(c_5);
     if (s_4 < 0.000000000000000000000000000001) {
         return 0.0;
     }
-    return (metal::atan2(s_4, metal::dot(a, b)) * c_4.z) / s_4;
+    return (metal::atan2(s_4, metal::dot(a, b)) * c_5.z) / s_4;
+}
+
+float area_edge(
+    metal::float3 a_1,
+    metal::float3 b_1
+) {
+    float _e3 = area_edge_e(a_1, b_1, b_1 - a_1);
+    return _e3;
 }
 
 float area_poly_cos_integral(
-    AreaLight al_4,
+    AreaLight al_5,
     metal::float3x3 t
 ) {
     float sum = 0.0;
     metal::float3 exit_p = metal::float3(0.0);
     metal::float3 entry_p = metal::float3(0.0);
     uint crossings = 0u;
-    metal::float3 a_1 = {};
-    uint i_1 = 0u;
+    metal::float3 a_2 = {};
+    metal::float3 a_off = {};
+    uint i_2 = 0u;
     bool local_5 = {};
-    uint _e2 = area_vertex_count(al_4);
-    metal::float3 _e15 = area_vertex(al_4, _e2 - 1u);
-    a_1 = t * _e15;
+    uint _e2 = area_vertex_count(al_5);
+    metal::float3 _e15 = area_vertex(al_5, _e2 - 1u);
+    a_2 = t * _e15;
+    metal::float3 _e20 = area_vertex_offset(al_5, _e2 - 1u);
+    a_off = _e20;
     uint2 loop_bound = uint2(4294967295u);
     bool loop_init = true;
     while(true) {
         if (metal::all(loop_bound == uint2(0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e64 = i_1;
-            i_1 = _e64 + 1u;
+            uint _e73 = i_2;
+            i_2 = _e73 + 1u;
         }
         loop_init = false;
-        uint _e20 = i_1;
-        if (_e20 < _e2) {
+        uint _e24 = i_2;
+        if (_e24 < _e2) {
         } else {
             break;
         }
         {
-            uint _e22 = i_1;
-            metal::float3 _e23 = area_vertex(al_4, _e22);
-            metal::float3 b_3 = t * _e23;
-            float _e26 = a_1.z;
-            bool a_up = _e26 >= 0.0;
-            bool b_up = b_3.z >= 0.0;
+            uint _e26 = i_2;
+            metal::float3 _e27 = area_vertex_offset(al_5, _e26);
+            metal::float3 b_5 = t * (al_5.center + _e27);
+            metal::float3 _e31 = a_off;
+            metal::float3 e_3 = t * (_e27 - _e31);
+            a_off = _e27;
+            float _e35 = a_2.z;
+            bool a_up = _e35 >= 0.0;
+            bool b_up = b_5.z >= 0.0;
             if (a_up) {
                 local_5 = b_up;
             } else {
                 local_5 = false;
             }
-            bool _e35 = local_5;
-            if (_e35) {
-                float _e36 = sum;
-                metal::float3 _e37 = a_1;
-                float _e38 = area_edge(_e37, b_3);
-                sum = _e36 + _e38;
+            bool _e44 = local_5;
+            if (_e44) {
+                float _e45 = sum;
+                metal::float3 _e46 = a_2;
+                float _e47 = area_edge_e(_e46, b_5, e_3);
+                sum = _e45 + _e47;
             } else {
                 if (a_up != b_up) {
-                    metal::float3 _e41 = a_1;
-                    float _e43 = a_1.z;
-                    float _e45 = a_1.z;
-                    metal::float3 x_4 = metal::mix(_e41, b_3, _e43 / (_e45 - b_3.z));
+                    metal::float3 _e50 = a_2;
+                    float _e52 = a_2.z;
+                    float _e54 = a_2.z;
+                    metal::float3 x_4 = metal::mix(_e50, b_5, _e52 / (_e54 - b_5.z));
                     metal::float3 xh = metal::float3(x_4.xy, 0.0);
                     if (a_up) {
-                        float _e53 = sum;
-                        metal::float3 _e54 = a_1;
-                        float _e55 = area_edge(_e54, xh);
-                        sum = _e53 + _e55;
+                        float _e62 = sum;
+                        metal::float3 _e63 = a_2;
+                        float _e64 = area_edge(_e63, xh);
+                        sum = _e62 + _e64;
                         exit_p = xh;
                     } else {
-                        float _e57 = sum;
-                        float _e58 = area_edge(xh, b_3);
-                        sum = _e57 + _e58;
+                        float _e66 = sum;
+                        float _e67 = area_edge(xh, b_5);
+                        sum = _e66 + _e67;
                         entry_p = xh;
                     }
-                    uint _e60 = crossings;
-                    crossings = _e60 + 1u;
+                    uint _e69 = crossings;
+                    crossings = _e69 + 1u;
                 }
             }
-            a_1 = b_3;
+            a_2 = b_5;
         }
     }
-    uint _e66 = crossings;
-    if (_e66 >= 2u) {
-        float _e69 = sum;
-        metal::float3 _e70 = exit_p;
-        metal::float3 _e71 = entry_p;
-        float _e72 = area_edge(_e70, _e71);
-        sum = _e69 + _e72;
+    uint _e75 = crossings;
+    if (_e75 >= 2u) {
+        float _e78 = sum;
+        metal::float3 _e79 = exit_p;
+        metal::float3 _e80 = entry_p;
+        float _e81 = area_edge(_e79, _e80);
+        sum = _e78 + _e81;
     }
-    float _e74 = sum;
-    return 0.5 * metal::abs(_e74);
+    float _e83 = sum;
+    return 0.5 * metal::abs(_e83);
 }
 
 float area_small_solid_angle(
-    AreaLight al_5
+    AreaLight al_6
 ) {
-    metal::float3 n_1 = metal::cross(al_5.ex, al_5.ey);
-    float d2_1 = metal::max(metal::dot(al_5.center, al_5.center), 0.000000000000000000000000000001);
-    float area = ((al_5.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n_1);
-    return (area * metal::abs(metal::dot(n_1, al_5.center))) / ((metal::max(metal::length(n_1), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
+    metal::float3 n_1 = metal::cross(al_6.ex, al_6.ey);
+    float d2_1 = metal::max(metal::dot(al_6.center, al_6.center), 0.000000000000000000000000000001);
+    float area = ((al_6.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n_1);
+    return (area * metal::abs(metal::dot(n_1, al_6.center))) / ((metal::max(metal::length(n_1), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
 }
 
 metal::float3 area_center_dir(
-    AreaLight al_6
+    AreaLight al_7
 ) {
-    float lc = metal::length(al_6.center);
-    return (lc > 0.000000000000000000000000000001) ? (al_6.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
+    float lc = metal::length(al_7.center);
+    return (lc > 0.000000000000000000000000000001) ? (al_7.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
 }
 
 float area_form_factor(
@@ -607,24 +630,35 @@ float area_form_factor(
     return _e26;
 }
 
-float area_tri_solid_angle(
-    metal::float3 a_2,
-    metal::float3 b_1,
-    metal::float3 c
+float area_tri_solid_angle_e(
+    metal::float3 a_3,
+    metal::float3 b_2,
+    metal::float3 c,
+    metal::float3 e1_,
+    metal::float3 e2_
 ) {
-    float la = metal::length(a_2);
-    float lb = metal::length(b_1);
+    float la = metal::length(a_3);
+    float lb = metal::length(b_2);
     float lc_1 = metal::length(c);
-    float num = metal::dot(a_2, metal::cross(b_1, c));
-    float den = ((((la * lb) * lc_1) + (metal::dot(a_2, b_1) * lc_1)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    float num = metal::dot(a_3, metal::cross(e1_, e2_));
+    float den = ((((la * lb) * lc_1) + (metal::dot(a_3, b_2) * lc_1)) + (metal::dot(a_3, c) * lb)) + (metal::dot(b_2, c) * la);
     return metal::abs(2.0 * metal::atan2(num, den));
+}
+
+float area_tri_solid_angle(
+    metal::float3 a_4,
+    metal::float3 b_3,
+    metal::float3 c_1
+) {
+    float _e5 = area_tri_solid_angle_e(a_4, b_3, c_1, b_3 - a_4, c_1 - a_4);
+    return _e5;
 }
 
 float area_solid_angle(
     AreaLight light_1
 ) {
     float s = 0.0;
-    uint i_2 = 1u;
+    uint i_3 = 1u;
     AreaLight _e1 = area_facing(light_1);
     bool _e2 = area_faces_point(_e1);
     if (!(_e2)) {
@@ -635,38 +669,39 @@ float area_solid_angle(
         return _e5;
     }
     uint _e8 = area_vertex_count(_e1);
-    metal::float3 _e10 = area_vertex(_e1, 0u);
+    metal::float3 _e10 = area_vertex_offset(_e1, 0u);
+    metal::float3 v0_ = _e1.center + _e10;
     uint2 loop_bound_1 = uint2(4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e29 = i_2;
-            i_2 = _e29 + 1u;
+            uint _e37 = i_3;
+            i_3 = _e37 + 1u;
         }
         loop_init_1 = false;
-        uint _e15 = i_2;
-        if ((_e15 + 1u) < _e8) {
+        uint _e17 = i_3;
+        if ((_e17 + 1u) < _e8) {
         } else {
             break;
         }
         {
-            float _e19 = s;
-            uint _e20 = i_2;
-            metal::float3 _e21 = area_vertex(_e1, _e20);
-            uint _e22 = i_2;
-            metal::float3 _e25 = area_vertex(_e1, _e22 + 1u);
-            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
-            s = _e19 + _e26;
+            uint _e21 = i_3;
+            metal::float3 _e22 = area_vertex_offset(_e1, _e21);
+            uint _e23 = i_3;
+            metal::float3 _e26 = area_vertex_offset(_e1, _e23 + 1u);
+            float _e27 = s;
+            float _e34 = area_tri_solid_angle_e(v0_, _e1.center + _e22, _e1.center + _e26, _e22 - _e10, _e26 - _e10);
+            s = _e27 + _e34;
         }
     }
-    float _e31 = s;
-    return _e31;
+    float _e39 = s;
+    return _e39;
 }
 
 metal::float3 area_karis_dir(
-    AreaLight al_7,
+    AreaLight al_8,
     metal::float3 wo_3
 ) {
     metal::float3 p = {};
@@ -675,28 +710,28 @@ metal::float3 area_karis_dir(
     float v_3 = {};
     metal::float3 w_5 = {};
     metal::float3 r_2 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_7.center;
-    if (al_7.shape == AREA_SPHERE) {
-        float along = metal::dot(al_7.center, r_2);
-        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_7.center;
-        p = al_7.center + (to_ray * metal::clamp(al_7.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    p = al_8.center;
+    if (al_8.shape == AREA_SPHERE) {
+        float along = metal::dot(al_8.center, r_2);
+        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_8.center;
+        p = al_8.center + (to_ray * metal::clamp(al_8.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
     } else {
-        metal::float3 nrm = metal::cross(al_7.ex, al_7.ey);
+        metal::float3 nrm = metal::cross(al_8.ex, al_8.ey);
         float den_1 = metal::dot(r_2, nrm);
-        q = al_7.center;
+        q = al_8.center;
         if (metal::abs(den_1) > 0.000000000000000000000000000001) {
-            float t_3 = metal::dot(al_7.center, nrm) / den_1;
+            float t_3 = metal::dot(al_8.center, nrm) / den_1;
             if (t_3 > 0.0) {
                 q = r_2 * t_3;
             }
         }
-        float ex2_ = metal::max(metal::dot(al_7.ex, al_7.ex), 0.000000000000000000000000000001);
-        float ey2_ = metal::max(metal::dot(al_7.ey, al_7.ey), 0.000000000000000000000000000001);
+        float ex2_ = metal::max(metal::dot(al_8.ex, al_8.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_8.ey, al_8.ey), 0.000000000000000000000000000001);
         metal::float3 _e56 = q;
-        u = metal::dot(_e56 - al_7.center, al_7.ex) / ex2_;
+        u = metal::dot(_e56 - al_8.center, al_8.ex) / ex2_;
         metal::float3 _e63 = q;
-        v_3 = metal::dot(_e63 - al_7.center, al_7.ey) / ey2_;
-        if (al_7.shape == AREA_RECT) {
+        v_3 = metal::dot(_e63 - al_8.center, al_8.ey) / ey2_;
+        if (al_8.shape == AREA_RECT) {
             float _e73 = u;
             u = metal::clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -714,7 +749,7 @@ metal::float3 area_karis_dir(
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = (al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey);
+        p = (al_8.center + (_e92 * al_8.ex)) + (_e96 * al_8.ey);
     }
     metal::float3 _e100 = p;
     float l_1 = metal::length(_e100);
@@ -722,7 +757,7 @@ metal::float3 area_karis_dir(
     w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
     float _e114 = w_5.z;
     if (_e114 <= 0.0) {
-        metal::float3 _e117 = area_center_dir(al_7);
+        metal::float3 _e117 = area_center_dir(al_8);
         w_5 = _e117;
     }
     metal::float3 _e118 = w_5;
@@ -730,19 +765,19 @@ metal::float3 area_karis_dir(
 }
 
 metal::float3 area_representative_dir(
-    AreaLight al_8,
+    AreaLight al_9,
     metal::float3 wo_4,
     metal::float2 alpha_10
 ) {
-    metal::float3 _e3 = area_center_dir(al_8);
-    float _e4 = area_solid_angle(al_8);
+    metal::float3 _e3 = area_center_dir(al_9);
+    float _e4 = area_solid_angle(al_9);
     float rho = metal::sqrt(_e4 * INV_PI);
     float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
     float s_5 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
     if (s_5 <= 0.0) {
         return _e3;
     }
-    metal::float3 _e28 = area_karis_dir(al_8, wo_4);
+    metal::float3 _e28 = area_karis_dir(al_9, wo_4);
     metal::float3 w_8 = _e3 + (s_5 * (_e28 - _e3));
     float l_2 = metal::length(w_8);
     return (l_2 > 0.00000000000000000001) ? (w_8 / metal::float3(l_2)) : _e3;
@@ -806,9 +841,9 @@ metal::float3x3 ltc_frame(
     metal::float3 wo_5
 ) {
     float lxy = metal::length(wo_5.xy);
-    float c_5 = (lxy > 0.0000001) ? (wo_5.x / lxy) : 1.0;
+    float c_6 = (lxy > 0.0000001) ? (wo_5.x / lxy) : 1.0;
     float s_7 = (lxy > 0.0000001) ? (wo_5.y / lxy) : 0.0;
-    return metal::float3x3(metal::float3(c_5, -(s_7), 0.0), metal::float3(s_7, c_5, 0.0), metal::float3(0.0, 0.0, 1.0));
+    return metal::float3x3(metal::float3(c_6, -(s_7), 0.0), metal::float3(s_7, c_6, 0.0), metal::float3(0.0, 0.0, 1.0));
 }
 
 float ltc_light_mass(
@@ -896,12 +931,12 @@ float deliot2023_rectified_mean(
         return metal::max(m_2, 0.0);
     }
     float x_5 = m_2 / s_1;
-    float e_2 = metal::exp(-0.5 * metal::min(x_5 * x_5, 200.0));
-    float pdf = e_2 * 0.3989423;
-    float a_7 = metal::abs(x_5) * 0.70710677;
-    float t_4 = 1.0 / (1.0 + (0.3275911 * a_7));
+    float e_4 = metal::exp(-0.5 * metal::min(x_5 * x_5, 200.0));
+    float pdf = e_4 * 0.3989423;
+    float a_9 = metal::abs(x_5) * 0.70710677;
+    float t_4 = 1.0 / (1.0 + (0.3275911 * a_9));
     float poly_1 = t_4 * (0.2548296 + (t_4 * (-0.28449672 + (t_4 * (1.4214138 + (t_4 * (-1.4531521 + (t_4 * 1.0614054))))))));
-    float cdf = 0.5 * (1.0 + (metal::sign(x_5) * (1.0 - (poly_1 * e_2))));
+    float cdf = 0.5 * (1.0 + (metal::sign(x_5) * (1.0 - (poly_1 * e_4))));
     return metal::max((s_1 * pdf) + (m_2 * cdf), 0.0);
 }
 
@@ -1022,26 +1057,26 @@ Deliot2023Pixel deliot2023_prepare(
         }
         {
             uint _e204 = it;
-            uint i_3 = (_e204 == 1u) ? 1u : 0u;
-            uint _e209 = tj.inner[i_3];
-            uint _e211 = tk.inner[i_3];
+            uint i_4 = (_e204 == 1u) ? 1u : 0u;
+            uint _e209 = tj.inner[i_4];
+            uint _e211 = tk.inner[i_4];
             uint _e212 = deliot2023_key(_e209, _e211);
-            uint _e216 = tj.inner[i_3 + 1u];
-            uint _e220 = tk.inner[i_3 + 1u];
+            uint _e216 = tj.inner[i_4 + 1u];
+            uint _e220 = tk.inner[i_4 + 1u];
             uint _e221 = deliot2023_key(_e216, _e220);
             if (_e212 > _e221) {
-                uint sj = tj.inner[i_3];
-                uint _e229 = tj.inner[i_3 + 1u];
-                tj.inner[i_3] = _e229;
-                tj.inner[i_3 + 1u] = sj;
-                uint sk = tk.inner[i_3];
-                uint _e239 = tk.inner[i_3 + 1u];
-                tk.inner[i_3] = _e239;
-                tk.inner[i_3 + 1u] = sk;
-                float sw = tw.inner[i_3];
-                float _e249 = tw.inner[i_3 + 1u];
-                tw.inner[i_3] = _e249;
-                tw.inner[i_3 + 1u] = sw;
+                uint sj = tj.inner[i_4];
+                uint _e229 = tj.inner[i_4 + 1u];
+                tj.inner[i_4] = _e229;
+                tj.inner[i_4 + 1u] = sj;
+                uint sk = tk.inner[i_4];
+                uint _e239 = tk.inner[i_4 + 1u];
+                tk.inner[i_4] = _e239;
+                tk.inner[i_4 + 1u] = sk;
+                float sw = tw.inner[i_4];
+                float _e249 = tw.inner[i_4 + 1u];
+                tw.inner[i_4] = _e249;
+                tw.inner[i_4 + 1u] = sw;
             }
         }
     }
@@ -1110,11 +1145,11 @@ Deliot2023Pixel deliot2023_prepare(
                 continue;
             }
             float _e354 = deliot2023_angle(j_2, k_4);
-            float c_6 = metal::cos(_e354);
+            float c_7 = metal::cos(_e354);
             float sn = metal::sin(_e354);
             float cell = metal::exp2(level);
             float r_3 = static_cast<float>(1u << j_2);
-            metal::float2 guv = metal::float2((c_6 * s_2.uv.x) + (sn * s_2.uv.y), (-(sn) * s_2.uv.x) + (c_6 * s_2.uv.y)) / metal::float2(cell, cell * r_3);
+            metal::float2 guv = metal::float2((c_7 * s_2.uv.x) + (sn * s_2.uv.y), (-(sn) * s_2.uv.x) + (c_7 * s_2.uv.y)) / metal::float2(cell, cell * r_3);
             uint _e382 = deliot2023_key(j_2, k_4);
             metal::uint3 _e385 = pcg3d(metal::uint3(as_type<uint>(naga_f2i32(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
@@ -1214,8 +1249,8 @@ metal::float4 deliot2023_counts(
         float _e82 = deliot2023_rectified_mean(mu - rest, sigma);
         float ey = metal::max(_e80 - _e82, 0.0);
         float _e86 = p1_;
-        float e_3 = _e86 * (1.0 + ey);
-        k_2 = (e_3 > 0.000000000000000000000000000001) ? ((n * p_3) / e_3) : 1.0;
+        float e_5 = _e86 * (1.0 + ey);
+        k_2 = (e_5 > 0.000000000000000000000000000001) ? ((n * p_3) / e_5) : 1.0;
     }
     metal::float4 _e96 = gate;
     float _e101 = k_2;
@@ -1236,7 +1271,7 @@ float deliot2023_sum(
 ) {
     type_11 cells = {};
     float sum_1 = 0.0;
-    uint c_1 = 0u;
+    uint c_2 = 0u;
     metal::int2 texel = {};
     metal::int2 size = static_cast<metal::int2>(metal::uint2(deliot2023_noise.get_width(), deliot2023_noise.get_height()));
     bool pow2_ = metal::all((size & as_type<metal::int2>(as_type<metal::uint2>(size) - as_type<metal::uint2>(metal::int2(1)))) == metal::int2(0));
@@ -1249,17 +1284,17 @@ float deliot2023_sum(
         if (metal::all(loop_bound_5 == uint2(0u))) { break; }
         loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
         if (!loop_init_5) {
-            uint _e98 = c_1;
-            c_1 = _e98 + 1u;
+            uint _e98 = c_2;
+            c_2 = _e98 + 1u;
         }
         loop_init_5 = false;
-        uint _e24 = c_1;
+        uint _e24 = c_2;
         if (_e24 < 12u) {
         } else {
             break;
         }
         {
-            uint _e27 = c_1;
+            uint _e27 = c_2;
             metal::float4 cell_1 = cells.inner[_e27];
             if (!((cell_1.x > 0.0))) {
                 continue;
@@ -1392,9 +1427,9 @@ struct glints_kernelInput {
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
-    uint i_4 = id.x;
-    if (!((i_4 >= (1 + (_buffer_sizes.size3 - 0 - 16) / 16)))) {
-        local = i_4 >= (1 + (_buffer_sizes.size2 - 0 - 160) / 160);
+    uint i_5 = id.x;
+    if (!((i_5 >= (1 + (_buffer_sizes.size3 - 0 - 16) / 16)))) {
+        local = i_5 >= (1 + (_buffer_sizes.size2 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -1402,7 +1437,7 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = glints_samples[i_4];
+    GlintsSample q_3 = glints_samples[i_5];
     GlintSurface s_8 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz};
     Deliot2023Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -1410,6 +1445,6 @@ struct glints_kernelInput {
     Deliot2023Params _e50 = glints_params;
     Material _e52 = glints_material;
     metal::float3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz, deliot2023_noise);
-    glints_results[i_4] = metal::float4(_e57, 1.0);
+    glints_results[i_5] = metal::float4(_e57, 1.0);
     return;
 }

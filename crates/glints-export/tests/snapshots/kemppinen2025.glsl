@@ -165,8 +165,8 @@ float ndf_beckmann(vec3 h_1, vec2 alpha_1) {
         return 0.0;
     }
     float c2_ = (h_1.z * h_1.z);
-    float e = ((((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_);
-    return (exp(-(e)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_));
+    float e_1 = ((((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_);
+    return (exp(-(e_1)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_));
 }
 
 float ndf_eval(vec3 h_2, vec2 alpha_2, uint ndf) {
@@ -186,10 +186,10 @@ float alpha_tan(vec3 w, vec2 alpha_3) {
 
 float erf_approx(float x) {
     float s_5 = sign(x);
-    float a_7 = abs(x);
-    float t_2 = (1.0 / (1.0 + (0.3275911 * a_7)));
+    float a_9 = abs(x);
+    float t_2 = (1.0 / (1.0 + (0.3275911 * a_9)));
     float poly = (t_2 * (0.2548296 + (t_2 * (-0.28449672 + (t_2 * (1.4214138 + (t_2 * (-1.4531521 + (t_2 * 1.0614054)))))))));
-    return (s_5 * (1.0 - (poly * exp((-(a_7) * a_7)))));
+    return (s_5 * (1.0 - (poly * exp((-(a_9) * a_9)))));
 }
 
 float lambda_ggx(vec3 w_1, vec2 alpha_4) {
@@ -202,9 +202,9 @@ float lambda_beckmann(vec3 w_2, vec2 alpha_5) {
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_8 = (1.0 / _e2);
-    float _e8 = erf_approx(a_8);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_8) * a_8)) / ((2.0 * a_8) * 1.7724539))), 0.0);
+    float a_10 = (1.0 / _e2);
+    float _e8 = erf_approx(a_10);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_10) * a_10)) / ((2.0 * a_10) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(vec3 w_3, vec2 alpha_6, uint ndf_1) {
@@ -228,9 +228,9 @@ float smith_g1_(vec3 w_4, vec2 alpha_8, uint ndf_3) {
 }
 
 vec3 fresnel_schlick(vec3 f0_, float cos_theta) {
-    float c_3 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_3 * c_3);
-    return (f0_ + ((vec3(1.0) - f0_) * ((c2_1 * c2_1) * c_3)));
+    float c_4 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_4 * c_4);
+    return (f0_ + ((vec3(1.0) - f0_) * ((c2_1 * c2_1) * c_4)));
 }
 
 vec3 microfacet_specular_cos(vec3 wi_1, vec3 wo_1, vec2 alpha_9, uint ndf_4, vec3 f0_1) {
@@ -334,20 +334,20 @@ FootprintAxes footprint_axes(vec2 duv_dx, vec2 duv_dy, vec2 fallback) {
     if ((jscale > 0.0)) {
         vec2 dx = (dx0_ / vec2(jscale));
         vec2 dy = (dy0_ / vec2(jscale));
-        float a_9 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b_5 = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_11 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_7 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_9 + d_1)) + sqrt((((0.25 * (a_9 - d_1)) * (a_9 - d_1)) + (b_5 * b_5))));
+        float lmax = ((0.5 * (a_11 + d_1)) + sqrt((((0.25 * (a_11 - d_1)) * (a_11 - d_1)) + (b_7 * b_7))));
         float det_1 = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det_1 / sl) * jscale);
-        vec2 e1_ = vec2(b_5, (lmax - a_9));
-        vec2 e2_ = vec2((lmax - d_1), b_5);
-        vec2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_1);
+        vec2 e1_1 = vec2(b_7, (lmax - a_11));
+        vec2 e2_1 = vec2((lmax - d_1), b_7);
+        vec2 e_2 = ((dot(e1_1, e1_1) >= dot(e2_1, e2_1)) ? e1_1 : e2_1);
+        float el = length(e_2);
         if ((el > 1e-12)) {
-            f.axis = (e_1 / vec2(el));
+            f.axis = (e_2 / vec2(el));
         }
     }
     FootprintAxes _e94 = f;
@@ -362,19 +362,19 @@ AreaLight area_facing(AreaLight al) {
     float d_2 = sqrt(d2_);
     float r_4 = min(al.radius, (0.9999 * d_2));
     vec3 w_8 = (al.center / vec3(d_2));
-    vec3 c_4 = (al.center * (1.0 - ((r_4 * r_4) / d2_)));
+    vec3 c_5 = (al.center * (1.0 - ((r_4 * r_4) / d2_)));
     float rs = ((r_4 * sqrt(max((d2_ - (r_4 * r_4)), 0.0))) / d_2);
-    vec3 a_10 = ((abs(w_8.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
-    vec3 u_3 = normalize(cross(a_10, w_8));
+    vec3 a_12 = ((abs(w_8.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
+    vec3 u_3 = normalize(cross(a_12, w_8));
     vec3 v_4 = cross(u_3, w_8);
-    return AreaLight(c_4, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
+    return AreaLight(c_5, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
 }
 
 uint area_vertex_count(AreaLight al_1) {
     return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
 }
 
-vec3 area_vertex(AreaLight al_2, uint i) {
+vec3 area_vertex_offset(AreaLight al_2, uint i) {
     bool local_3 = false;
     bool local_4 = false;
     if ((al_2.shape == AREA_RECT)) {
@@ -392,114 +392,130 @@ vec3 area_vertex(AreaLight al_2, uint i) {
         }
         bool _e25 = local_4;
         float sy_1 = (_e25 ? 1.0 : -1.0);
-        return ((al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+        return ((sx_1 * al_2.ex) + (sy_1 * al_2.ey));
     }
     float t_3 = ((6.2831855 * float(i)) / 16.0);
-    return (al_2.center + (AREA_DISK_SCALE * ((cos(t_3) * al_2.ex) + (sin(t_3) * al_2.ey))));
+    return (AREA_DISK_SCALE * ((cos(t_3) * al_2.ex) + (sin(t_3) * al_2.ey)));
 }
 
-bool area_faces_point(AreaLight al_3) {
-    return (dot(al_3.center, cross(al_3.ex, al_3.ey)) < 0.0);
+vec3 area_vertex(AreaLight al_3, uint i_1) {
+    vec3 _e3 = area_vertex_offset(al_3, i_1);
+    return (al_3.center + _e3);
 }
 
-float area_edge(vec3 a, vec3 b) {
-    vec3 c_5 = cross(a, b);
-    float s_6 = length(c_5);
+bool area_faces_point(AreaLight al_4) {
+    return (dot(al_4.center, cross(al_4.ex, al_4.ey)) < 0.0);
+}
+
+float area_edge_e(vec3 a, vec3 b, vec3 e) {
+    vec3 c_6 = cross(a, e);
+    float s_6 = length(c_6);
     if ((s_6 < 1e-30)) {
         return 0.0;
     }
-    return ((atan(s_6, dot(a, b)) * c_5.z) / s_6);
+    return ((atan(s_6, dot(a, b)) * c_6.z) / s_6);
 }
 
-float area_poly_cos_integral(AreaLight al_4, mat3x3 t) {
+float area_edge(vec3 a_1, vec3 b_1) {
+    float _e3 = area_edge_e(a_1, b_1, (b_1 - a_1));
+    return _e3;
+}
+
+float area_poly_cos_integral(AreaLight al_5, mat3x3 t) {
     float sum = 0.0;
     vec3 exit_p = vec3(0.0);
     vec3 entry_p = vec3(0.0);
     uint crossings = 0u;
-    vec3 a_1 = vec3(0.0);
-    uint i_1 = 0u;
+    vec3 a_2 = vec3(0.0);
+    vec3 a_off = vec3(0.0);
+    uint i_2 = 0u;
     bool local_5 = false;
-    uint _e2 = area_vertex_count(al_4);
-    vec3 _e15 = area_vertex(al_4, (_e2 - 1u));
-    a_1 = (t * _e15);
+    uint _e2 = area_vertex_count(al_5);
+    vec3 _e15 = area_vertex(al_5, (_e2 - 1u));
+    a_2 = (t * _e15);
+    vec3 _e20 = area_vertex_offset(al_5, (_e2 - 1u));
+    a_off = _e20;
     bool loop_init = true;
     while(true) {
         if (!loop_init) {
-            uint _e64 = i_1;
-            i_1 = (_e64 + 1u);
+            uint _e73 = i_2;
+            i_2 = (_e73 + 1u);
         }
         loop_init = false;
-        uint _e20 = i_1;
-        if ((_e20 < _e2)) {
+        uint _e24 = i_2;
+        if ((_e24 < _e2)) {
         } else {
             break;
         }
         {
-            uint _e22 = i_1;
-            vec3 _e23 = area_vertex(al_4, _e22);
-            vec3 b_6 = (t * _e23);
-            float _e26 = a_1.z;
-            bool a_up = (_e26 >= 0.0);
-            bool b_up = (b_6.z >= 0.0);
+            uint _e26 = i_2;
+            vec3 _e27 = area_vertex_offset(al_5, _e26);
+            vec3 b_8 = (t * (al_5.center + _e27));
+            vec3 _e31 = a_off;
+            vec3 e_3 = (t * (_e27 - _e31));
+            a_off = _e27;
+            float _e35 = a_2.z;
+            bool a_up = (_e35 >= 0.0);
+            bool b_up = (b_8.z >= 0.0);
             if (a_up) {
                 local_5 = b_up;
             } else {
                 local_5 = false;
             }
-            bool _e35 = local_5;
-            if (_e35) {
-                float _e36 = sum;
-                vec3 _e37 = a_1;
-                float _e38 = area_edge(_e37, b_6);
-                sum = (_e36 + _e38);
+            bool _e44 = local_5;
+            if (_e44) {
+                float _e45 = sum;
+                vec3 _e46 = a_2;
+                float _e47 = area_edge_e(_e46, b_8, e_3);
+                sum = (_e45 + _e47);
             } else {
                 if ((a_up != b_up)) {
-                    vec3 _e41 = a_1;
-                    float _e43 = a_1.z;
-                    float _e45 = a_1.z;
-                    vec3 x_7 = mix(_e41, b_6, (_e43 / (_e45 - b_6.z)));
+                    vec3 _e50 = a_2;
+                    float _e52 = a_2.z;
+                    float _e54 = a_2.z;
+                    vec3 x_7 = mix(_e50, b_8, (_e52 / (_e54 - b_8.z)));
                     vec3 xh = vec3(x_7.xy, 0.0);
                     if (a_up) {
-                        float _e53 = sum;
-                        vec3 _e54 = a_1;
-                        float _e55 = area_edge(_e54, xh);
-                        sum = (_e53 + _e55);
+                        float _e62 = sum;
+                        vec3 _e63 = a_2;
+                        float _e64 = area_edge(_e63, xh);
+                        sum = (_e62 + _e64);
                         exit_p = xh;
                     } else {
-                        float _e57 = sum;
-                        float _e58 = area_edge(xh, b_6);
-                        sum = (_e57 + _e58);
+                        float _e66 = sum;
+                        float _e67 = area_edge(xh, b_8);
+                        sum = (_e66 + _e67);
                         entry_p = xh;
                     }
-                    uint _e60 = crossings;
-                    crossings = (_e60 + 1u);
+                    uint _e69 = crossings;
+                    crossings = (_e69 + 1u);
                 }
             }
-            a_1 = b_6;
+            a_2 = b_8;
         }
     }
-    uint _e66 = crossings;
-    if ((_e66 >= 2u)) {
-        float _e69 = sum;
-        vec3 _e70 = exit_p;
-        vec3 _e71 = entry_p;
-        float _e72 = area_edge(_e70, _e71);
-        sum = (_e69 + _e72);
+    uint _e75 = crossings;
+    if ((_e75 >= 2u)) {
+        float _e78 = sum;
+        vec3 _e79 = exit_p;
+        vec3 _e80 = entry_p;
+        float _e81 = area_edge(_e79, _e80);
+        sum = (_e78 + _e81);
     }
-    float _e74 = sum;
-    return (0.5 * abs(_e74));
+    float _e83 = sum;
+    return (0.5 * abs(_e83));
 }
 
-float area_small_solid_angle(AreaLight al_5) {
-    vec3 n_1 = cross(al_5.ex, al_5.ey);
-    float d2_1 = max(dot(al_5.center, al_5.center), 1e-30);
-    float area = (((al_5.shape == AREA_RECT) ? 4.0 : PI) * length(n_1));
-    return ((area * abs(dot(n_1, al_5.center))) / ((max(length(n_1), 1e-30) * sqrt(d2_1)) * d2_1));
+float area_small_solid_angle(AreaLight al_6) {
+    vec3 n_1 = cross(al_6.ex, al_6.ey);
+    float d2_1 = max(dot(al_6.center, al_6.center), 1e-30);
+    float area = (((al_6.shape == AREA_RECT) ? 4.0 : PI) * length(n_1));
+    return ((area * abs(dot(n_1, al_6.center))) / ((max(length(n_1), 1e-30) * sqrt(d2_1)) * d2_1));
 }
 
-vec3 area_center_dir(AreaLight al_6) {
-    float lc = length(al_6.center);
-    return ((lc > 1e-30) ? (al_6.center / vec3(lc)) : vec3(0.0, 0.0, 1.0));
+vec3 area_center_dir(AreaLight al_7) {
+    float lc = length(al_7.center);
+    return ((lc > 1e-30) ? (al_7.center / vec3(lc)) : vec3(0.0, 0.0, 1.0));
 }
 
 float area_form_factor(AreaLight light) {
@@ -517,18 +533,23 @@ float area_form_factor(AreaLight light) {
     return _e26;
 }
 
-float area_tri_solid_angle(vec3 a_2, vec3 b_1, vec3 c) {
-    float la = length(a_2);
-    float lb = length(b_1);
+float area_tri_solid_angle_e(vec3 a_3, vec3 b_2, vec3 c, vec3 e1_, vec3 e2_) {
+    float la = length(a_3);
+    float lb = length(b_2);
     float lc_1 = length(c);
-    float num = dot(a_2, cross(b_1, c));
-    float den = (((((la * lb) * lc_1) + (dot(a_2, b_1) * lc_1)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    float num = dot(a_3, cross(e1_, e2_));
+    float den = (((((la * lb) * lc_1) + (dot(a_3, b_2) * lc_1)) + (dot(a_3, c) * lb)) + (dot(b_2, c) * la));
     return abs((2.0 * atan(num, den)));
+}
+
+float area_tri_solid_angle(vec3 a_4, vec3 b_3, vec3 c_1) {
+    float _e5 = area_tri_solid_angle_e(a_4, b_3, c_1, (b_3 - a_4), (c_1 - a_4));
+    return _e5;
 }
 
 float area_solid_angle(AreaLight light_1) {
     float s = 0.0;
-    uint i_2 = 1u;
+    uint i_3 = 1u;
     AreaLight _e1 = area_facing(light_1);
     bool _e2 = area_faces_point(_e1);
     if (!(_e2)) {
@@ -539,62 +560,63 @@ float area_solid_angle(AreaLight light_1) {
         return _e5;
     }
     uint _e8 = area_vertex_count(_e1);
-    vec3 _e10 = area_vertex(_e1, 0u);
+    vec3 _e10 = area_vertex_offset(_e1, 0u);
+    vec3 v0_ = (_e1.center + _e10);
     bool loop_init_1 = true;
     while(true) {
         if (!loop_init_1) {
-            uint _e29 = i_2;
-            i_2 = (_e29 + 1u);
+            uint _e37 = i_3;
+            i_3 = (_e37 + 1u);
         }
         loop_init_1 = false;
-        uint _e15 = i_2;
-        if (((_e15 + 1u) < _e8)) {
+        uint _e17 = i_3;
+        if (((_e17 + 1u) < _e8)) {
         } else {
             break;
         }
         {
-            float _e19 = s;
-            uint _e20 = i_2;
-            vec3 _e21 = area_vertex(_e1, _e20);
-            uint _e22 = i_2;
-            vec3 _e25 = area_vertex(_e1, (_e22 + 1u));
-            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
-            s = (_e19 + _e26);
+            uint _e21 = i_3;
+            vec3 _e22 = area_vertex_offset(_e1, _e21);
+            uint _e23 = i_3;
+            vec3 _e26 = area_vertex_offset(_e1, (_e23 + 1u));
+            float _e27 = s;
+            float _e34 = area_tri_solid_angle_e(v0_, (_e1.center + _e22), (_e1.center + _e26), (_e22 - _e10), (_e26 - _e10));
+            s = (_e27 + _e34);
         }
     }
-    float _e31 = s;
-    return _e31;
+    float _e39 = s;
+    return _e39;
 }
 
-vec3 area_karis_dir(AreaLight al_7, vec3 wo_3) {
+vec3 area_karis_dir(AreaLight al_8, vec3 wo_3) {
     vec3 p = vec3(0.0);
     vec3 q = vec3(0.0);
     float u = 0.0;
     float v_3 = 0.0;
     vec3 w_5 = vec3(0.0);
     vec3 r_5 = vec3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_7.center;
-    if ((al_7.shape == AREA_SPHERE)) {
-        float along = dot(al_7.center, r_5);
-        vec3 to_ray = ((r_5 * max(along, 0.0)) - al_7.center);
-        p = (al_7.center + (to_ray * clamp((al_7.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    p = al_8.center;
+    if ((al_8.shape == AREA_SPHERE)) {
+        float along = dot(al_8.center, r_5);
+        vec3 to_ray = ((r_5 * max(along, 0.0)) - al_8.center);
+        p = (al_8.center + (to_ray * clamp((al_8.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
     } else {
-        vec3 nrm = cross(al_7.ex, al_7.ey);
+        vec3 nrm = cross(al_8.ex, al_8.ey);
         float den_1 = dot(r_5, nrm);
-        q = al_7.center;
+        q = al_8.center;
         if ((abs(den_1) > 1e-30)) {
-            float t_4 = (dot(al_7.center, nrm) / den_1);
+            float t_4 = (dot(al_8.center, nrm) / den_1);
             if ((t_4 > 0.0)) {
                 q = (r_5 * t_4);
             }
         }
-        float ex2_ = max(dot(al_7.ex, al_7.ex), 1e-30);
-        float ey2_ = max(dot(al_7.ey, al_7.ey), 1e-30);
+        float ex2_ = max(dot(al_8.ex, al_8.ex), 1e-30);
+        float ey2_ = max(dot(al_8.ey, al_8.ey), 1e-30);
         vec3 _e56 = q;
-        u = (dot((_e56 - al_7.center), al_7.ex) / ex2_);
+        u = (dot((_e56 - al_8.center), al_8.ex) / ex2_);
         vec3 _e63 = q;
-        v_3 = (dot((_e63 - al_7.center), al_7.ey) / ey2_);
-        if ((al_7.shape == AREA_RECT)) {
+        v_3 = (dot((_e63 - al_8.center), al_8.ey) / ey2_);
+        if ((al_8.shape == AREA_RECT)) {
             float _e73 = u;
             u = clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -612,7 +634,7 @@ vec3 area_karis_dir(AreaLight al_7, vec3 wo_3) {
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = ((al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey));
+        p = ((al_8.center + (_e92 * al_8.ex)) + (_e96 * al_8.ey));
     }
     vec3 _e100 = p;
     float l_1 = length(_e100);
@@ -620,23 +642,23 @@ vec3 area_karis_dir(AreaLight al_7, vec3 wo_3) {
     w_5 = ((l_1 > 1e-30) ? (_e106 / vec3(l_1)) : vec3(0.0, 0.0, 1.0));
     float _e114 = w_5.z;
     if ((_e114 <= 0.0)) {
-        vec3 _e117 = area_center_dir(al_7);
+        vec3 _e117 = area_center_dir(al_8);
         w_5 = _e117;
     }
     vec3 _e118 = w_5;
     return _e118;
 }
 
-vec3 area_representative_dir(AreaLight al_8, vec3 wo_4, vec2 alpha_10) {
-    vec3 _e3 = area_center_dir(al_8);
-    float _e4 = area_solid_angle(al_8);
+vec3 area_representative_dir(AreaLight al_9, vec3 wo_4, vec2 alpha_10) {
+    vec3 _e3 = area_center_dir(al_9);
+    float _e4 = area_solid_angle(al_9);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
     float s_7 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_7 <= 0.0)) {
         return _e3;
     }
-    vec3 _e28 = area_karis_dir(al_8, wo_4);
+    vec3 _e28 = area_karis_dir(al_9, wo_4);
     vec3 w_9 = (_e3 + (s_7 * (_e28 - _e3)));
     float l_2 = length(w_9);
     return ((l_2 > 1e-20) ? (w_9 / vec3(l_2)) : _e3);
@@ -669,8 +691,8 @@ float kemppinen2025_ramp_integral(float u_1) {
     if ((u_1 >= (0.5 * KEMPPINEN2025_RAMP))) {
         return u_1;
     }
-    float a_11 = (u_1 + (0.5 * KEMPPINEN2025_RAMP));
-    return ((a_11 * a_11) / (2.0 * KEMPPINEN2025_RAMP));
+    float a_13 = (u_1 + (0.5 * KEMPPINEN2025_RAMP));
+    return ((a_13 * a_13) / (2.0 * KEMPPINEN2025_RAMP));
 }
 
 float kemppinen2025_presence(float w_6, float r) {
@@ -684,10 +706,10 @@ float kemppinen2025_expected_presence(float w_7) {
     return ((_e5 - _e11) / (1.0 - KEMPPINEN2025_RAMP));
 }
 
-mat3x3 kemppinen2025_inverse3_(mat3x3 a_3, float det) {
-    vec3 c0_ = cross(a_3[1], a_3[2]);
-    vec3 c1_ = cross(a_3[2], a_3[0]);
-    vec3 c2_2 = cross(a_3[0], a_3[1]);
+mat3x3 kemppinen2025_inverse3_(mat3x3 a_5, float det) {
+    vec3 c0_ = cross(a_5[1], a_5[2]);
+    vec3 c1_ = cross(a_5[2], a_5[0]);
+    vec3 c2_2 = cross(a_5[0], a_5[1]);
     return (transpose(mat3x3(c0_, c1_, c2_2)) * (1.0 / det));
 }
 
@@ -819,19 +841,19 @@ uvec3 kemppinen2025_cell_hash(ivec3 cs, float level, uint seed) {
     return _e20;
 }
 
-uvec3 kemppinen2025_hash_b(uvec3 a_4, ivec2 ca) {
-    uvec3 _e12 = pcg3d(uvec3((uint(ca.x) ^ a_4.x), (uint(ca.y) ^ a_4.y), a_4.z));
+uvec3 kemppinen2025_hash_b(uvec3 a_6, ivec2 ca) {
+    uvec3 _e12 = pcg3d(uvec3((uint(ca.x) ^ a_6.x), (uint(ca.y) ^ a_6.y), a_6.z));
     return _e12;
 }
 
-uvec3 kemppinen2025_hash_c(uvec3 b_2) {
-    uvec3 _e6 = pcg3d((b_2 ^ uvec3(1759714724u, 3039394381u, 458671337u)));
+uvec3 kemppinen2025_hash_c(uvec3 b_4) {
+    uvec3 _e6 = pcg3d((b_4 ^ uvec3(1759714724u, 3039394381u, 458671337u)));
     return _e6;
 }
 
-Kemppinen2025Facet kemppinen2025_facet(uvec3 a_5, ivec2 ca_1) {
+Kemppinen2025Facet kemppinen2025_facet(uvec3 a_7, ivec2 ca_1) {
     Kemppinen2025Facet f_1 = Kemppinen2025Facet(vec3(0.0), vec2(0.0), 0.0, 0u);
-    uvec3 _e2 = kemppinen2025_hash_b(a_5, ca_1);
+    uvec3 _e2 = kemppinen2025_hash_b(a_7, ca_1);
     uvec3 _e3 = kemppinen2025_hash_c(_e2);
     float _e7 = u32_to_unit(_e2.x);
     float _e9 = u32_to_unit(_e2.y);
@@ -853,8 +875,8 @@ float kemppinen2025_hue(Kemppinen2025Facet f_2) {
 }
 
 vec3 kemppinen2025_colour(float hue, float s_2) {
-    float a_12 = (6.2831855 * hue);
-    return (vec3(1.0) + (s_2 * cos(vec3(a_12, (a_12 - 2.0943952), (a_12 - 4.1887903)))));
+    float a_14 = (6.2831855 * hue);
+    return (vec3(1.0) + (s_2 * cos(vec3(a_14, (a_14 - 2.0943952), (a_14 - 4.1887903)))));
 }
 
 ivec3 kemppinen2025_offset_s(uint j) {
@@ -864,11 +886,11 @@ ivec3 kemppinen2025_offset_s(uint j) {
 vec2 kemppinen2025_reference(GlintSurface s_3) {
     vec3 t_1 = vec3(0.0);
     vec3 n_2 = s_3.n;
-    float c_6 = (1.0 + n_2.y);
-    if ((c_6 < 0.0001)) {
+    float c_7 = (1.0 + n_2.y);
+    if ((c_7 < 0.0001)) {
         t_1 = vec3(1.0, 0.0, 0.0);
     } else {
-        t_1 = vec3((1.0 - ((n_2.x * n_2.x) / c_6)), -(n_2.x), ((-(n_2.x) * n_2.z) / c_6));
+        t_1 = vec3((1.0 - ((n_2.x * n_2.x) / c_7)), -(n_2.x), ((-(n_2.x) * n_2.z) / c_7));
     }
     vec3 _e26 = t_1;
     vec3 _e29 = t_1;
@@ -889,8 +911,8 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
     Kemppinen2025Pixel px_2 = Kemppinen2025Pixel(vec4[2](vec4(0.0), vec4(0.0)), mat3x3[2](mat3x3(0.0), mat3x3(0.0)), vec4[2](vec4(0.0), vec4(0.0)), vec2(0.0), 0u, vec2(0.0), uvec3[16](uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u)));
     bool local_7 = false;
     vec3 x_5 = vec3(0.0);
-    vec3 a_6 = vec3(0.0);
-    vec3 b_3 = vec3(0.0);
+    vec3 a_8 = vec3(0.0);
+    vec3 b_5 = vec3(0.0);
     vec3 n = vec3(0.0, 0.0, 1.0);
     bool local_8 = false;
     uint k_1 = 0u;
@@ -916,40 +938,40 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
     }
     if ((p_2.uv_free != 0u)) {
         x_5 = s_4.pos_obj;
-        a_6 = clamp(s_4.dpos_dx, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
-        b_3 = clamp(s_4.dpos_dy, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
+        a_8 = clamp(s_4.dpos_dx, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
+        b_5 = clamp(s_4.dpos_dy, vec3(-(1000000000000000.0)), vec3(1000000000000000.0));
         px_2.cells_s = 8u;
     } else {
         x_5 = vec3(s_4.uv, 0.0);
-        a_6 = vec3(clamp(s_4.duv_dx, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
-        b_3 = vec3(clamp(s_4.duv_dy, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
+        a_8 = vec3(clamp(s_4.duv_dx, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
+        b_5 = vec3(clamp(s_4.duv_dy, vec2(-(1000000000000000.0)), vec2(1000000000000000.0)), 0.0);
         px_2.cells_s = 4u;
     }
     float f_3 = p_2.filter_size;
-    vec3 _e76 = a_6;
-    vec3 _e77 = a_6;
+    vec3 _e76 = a_8;
+    vec3 _e77 = a_8;
     float g00_ = dot(_e76, _e77);
-    vec3 _e79 = a_6;
-    vec3 _e80 = b_3;
+    vec3 _e79 = a_8;
+    vec3 _e80 = b_5;
     float g01_ = dot(_e79, _e80);
-    vec3 _e82 = b_3;
-    vec3 _e83 = b_3;
+    vec3 _e82 = b_5;
+    vec3 _e83 = b_5;
     float g11_ = dot(_e82, _e83);
     float tr = (0.5 * (g00_ + g11_));
     float lmax_1 = (tr + sqrt(max(((tr * tr) - ((g00_ * g11_) - (g01_ * g01_))), 0.0)));
     float major = (f_3 * sqrt(max(lmax_1, 0.0)));
     if ((p_2.uv_free != 0u)) {
-        vec3 _e104 = a_6;
-        vec3 _e105 = b_3;
-        vec3 c_7 = cross(_e104, _e105);
-        float cl = length(c_7);
+        vec3 _e104 = a_8;
+        vec3 _e105 = b_5;
+        vec3 c_8 = cross(_e104, _e105);
+        float cl = length(c_8);
         if ((cl > 1e-30)) {
             local_8 = (cl < 1e30);
         } else {
             local_8 = false;
         }
         bool _e119 = local_8;
-        n = (_e119 ? (c_7 / vec3(cl)) : vec3(0.0));
+        n = (_e119 ? (c_8 / vec3(cl)) : vec3(0.0));
     }
     float res_1 = exp((0.5 * p_2.log_density));
     float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_3)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
@@ -976,9 +998,9 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
             uint _e154 = k_1;
             float _e156 = kemppinen2025_expected_presence(w_10);
             px_2.level[_e154] = vec4(l_5, _e156, res_s, w_10);
-            vec3 _e158 = a_6;
+            vec3 _e158 = a_8;
             vec3 ac = (_e158 * (f_3 * res_s));
-            vec3 _e161 = b_3;
+            vec3 _e161 = b_5;
             vec3 bc = (_e161 * (f_3 * res_s));
             vec3 acn = (ac * min(1.0, (10000.0 / max(length(ac), 1e-30))));
             vec3 bcn = (bc * min(1.0, (10000.0 / max(length(bc), 1e-30))));
@@ -1071,8 +1093,8 @@ float kemppinen2025_facet_g(float pres, float q_2, vec2 da_q, float inv_va_q) {
     return (pres * exp((-0.5 * (q_2 + (dot(da_q, da_q) * inv_va_q)))));
 }
 
-vec3 kemppinen2025_facet_colour(Kemppinen2025Params p_3, uvec3 b_4, uvec3 c_1) {
-    float _e6 = hash_unit((b_4.x ^ c_1.y));
+vec3 kemppinen2025_facet_colour(Kemppinen2025Params p_3, uvec3 b_6, uvec3 c_2) {
+    float _e6 = hash_unit((b_6.x ^ c_2.y));
     vec3 _e8 = kemppinen2025_colour(_e6, p_3.particle_saturation);
     return _e8;
 }
@@ -1279,10 +1301,10 @@ vec3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Materi
     return max(((_e34 * d_3) * (_e31 / (4.0 * max(wo_5.z, COS_EPS)))), vec3(0.0));
 }
 
-float kemppinen2025_corner_len(int i_3, float res) {
+float kemppinen2025_corner_len(int i_4, float res) {
     bool local_11 = false;
     bool local_12 = false;
-    float fi_1 = float(i_3);
+    float fi_1 = float(i_4);
     if (!((fi_1 < 0.0))) {
         local_11 = (fi_1 > res);
     } else {
@@ -1323,20 +1345,20 @@ float kemppinen2025_radius(Kemppinen2025Params p_6, Material m_5, vec2 yk, float
     return clamp((2.0 * _e14), (0.25 / res_a), min(0.5, (1.0 / res_a)));
 }
 
-float kemppinen2025_folded_disk(vec2 y_1, vec2 c_2, float r_2) {
+float kemppinen2025_folded_disk(vec2 y_1, vec2 c_3, float r_2) {
     float hits = 0.0;
-    uint i_4 = 0u;
+    uint i_5 = 0u;
     uint j_1 = 0u;
     float xs[3] = float[3](y_1.x, -(y_1.x), (2.0 - y_1.x));
     float ys[3] = float[3](y_1.y, -(y_1.y), (2.0 - y_1.y));
     bool loop_init_8 = true;
     while(true) {
         if (!loop_init_8) {
-            uint _e45 = i_4;
-            i_4 = (_e45 + 1u);
+            uint _e45 = i_5;
+            i_5 = (_e45 + 1u);
         }
         loop_init_8 = false;
-        uint _e21 = i_4;
+        uint _e21 = i_5;
         if ((_e21 < 3u)) {
         } else {
             break;
@@ -1356,9 +1378,9 @@ float kemppinen2025_folded_disk(vec2 y_1, vec2 c_2, float r_2) {
                     break;
                 }
                 {
-                    uint _e29 = i_4;
+                    uint _e29 = i_5;
                     uint _e31 = j_1;
-                    vec2 d_4 = (vec2(xs[_e29], ys[_e31]) - c_2);
+                    vec2 d_4 = (vec2(xs[_e29], ys[_e31]) - c_3);
                     if ((dot(d_4, d_4) < (r_2 * r_2))) {
                         float _e38 = hits;
                         hits = (_e38 + 1.0);
@@ -1375,7 +1397,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
     float pdf = 0.0;
     uint k_4 = 0u;
     float lev = 0.0;
-    uint i_5 = 0u;
+    uint i_6 = 0u;
     uint js_4 = 0u;
     float acc_sum = 0.0;
     uint ja_1 = 0u;
@@ -1405,27 +1427,27 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
             float res_a_2 = exp2(lv_1.x);
             lev = 0.0;
             ivec2 cy = ivec2(floor((y_2 * res_a_2)));
-            i_5 = 0u;
+            i_6 = 0u;
             bool loop_init_11 = true;
             while(true) {
                 if (!loop_init_11) {
-                    uint _e109 = i_5;
-                    i_5 = (_e109 + 1u);
+                    uint _e109 = i_6;
+                    i_6 = (_e109 + 1u);
                 }
                 loop_init_11 = false;
-                uint _e41 = i_5;
+                uint _e41 = i_6;
                 if ((_e41 < 9u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e44 = i_5;
-                    uint _e48 = i_5;
-                    ivec2 c_8 = ((cy + ivec2(int((_e44 % 3u)), int((_e48 / 3u)))) - ivec2(1, 1));
-                    float _e59 = kemppinen2025_corner_len(c_8.x, res_a_2);
-                    float _e63 = kemppinen2025_corner_len((c_8.x + 1), res_a_2);
-                    float _e66 = kemppinen2025_corner_len(c_8.y, res_a_2);
-                    float _e70 = kemppinen2025_corner_len((c_8.y + 1), res_a_2);
+                    uint _e44 = i_6;
+                    uint _e48 = i_6;
+                    ivec2 c_9 = ((cy + ivec2(int((_e44 % 3u)), int((_e48 / 3u)))) - ivec2(1, 1));
+                    float _e59 = kemppinen2025_corner_len(c_9.x, res_a_2);
+                    float _e63 = kemppinen2025_corner_len((c_9.x + 1), res_a_2);
+                    float _e66 = kemppinen2025_corner_len(c_9.y, res_a_2);
+                    float _e70 = kemppinen2025_corner_len((c_9.y + 1), res_a_2);
                     float sel = ((_e59 + _e63) * (_e66 + _e70));
                     if ((sel <= 0.0)) {
                         continue;
@@ -1446,14 +1468,14 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
                         {
                             uint _e82 = k_4;
                             uint _e84 = js_4;
-                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[((8u * _e82) + _e84)], c_8);
+                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[((8u * _e82) + _e84)], c_9);
                             uint _e88 = k_4;
                             uint _e89 = js_4;
                             float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
                             if ((_e90 <= 0.0)) {
                                 continue;
                             }
-                            vec2 yk_1 = ((vec2(c_8) + _e87.dir) / vec2(res_a_2));
+                            vec2 yk_1 = ((vec2(c_9) + _e87.dir) / vec2(res_a_2));
                             float _e98 = lev;
                             float _e101 = kemppinen2025_radius(p_7, m_6, yk_1, res_a_2);
                             float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
@@ -1480,7 +1502,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    ivec2 c_9 = ((v_5 + ivec2(int((_e121 & 1u)), int((_e125 >> 1u)))) - ivec2(1, 1));
+                    ivec2 c_10 = ((v_5 + ivec2(int((_e121 & 1u)), int((_e125 >> 1u)))) - ivec2(1, 1));
                     js_5 = 0u;
                     bool loop_init_14 = true;
                     while(true) {
@@ -1497,7 +1519,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
                         {
                             uint _e142 = k_4;
                             uint _e144 = js_5;
-                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[((8u * _e142) + _e144)], c_9);
+                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[((8u * _e142) + _e144)], c_10);
                             float _e148 = acc_sum;
                             uint _e149 = k_4;
                             uint _e150 = js_5;
@@ -1579,13 +1601,13 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
         uint ja_2 = (idx / px_8.cells_s);
         uint js_6 = (idx % px_8.cells_s);
         ivec2 v_6 = ivec2(roundEven((u_2.yz * res_a_3)));
-        ivec2 c_10 = ((v_6 + ivec2(int((ja_2 & 1u)), int((ja_2 >> 1u)))) - ivec2(1, 1));
+        ivec2 c_11 = ((v_6 + ivec2(int((ja_2 & 1u)), int((ja_2 >> 1u)))) - ivec2(1, 1));
         uint _e79 = k_5;
-        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[((8u * _e79) + js_6)], c_10);
+        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[((8u * _e79) + js_6)], c_11);
         uint _e85 = k_5;
         float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
         if ((u_2.w < _e86)) {
-            vec2 yk_2 = ((vec2(c_10) + _e83.dir) / vec2(res_a_3));
+            vec2 yk_2 = ((vec2(c_11) + _e83.dir) / vec2(res_a_3));
             float _e93 = kemppinen2025_radius(p_9, m_8, yk_2, res_a_3);
             float r_8 = (_e93 * sqrt(u2_.x));
             float phi_2 = (6.2831855 * u2_.y);
@@ -1610,10 +1632,10 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
     float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     vec3 _e142 = out_1.h;
-    float c_11 = dot(wo_6, _e142);
+    float c_12 = dot(wo_6, _e142);
     vec3 _e148 = out_1.h;
-    out_1.wi = (((2.0 * c_11) * _e148) - wo_6);
-    if ((c_11 > 0.0)) {
+    out_1.wi = (((2.0 * c_12) * _e148) - wo_6);
+    if ((c_12 > 0.0)) {
         float _e157 = out_1.wi.z;
         local_15 = (_e157 > 0.0);
     } else {
@@ -1622,7 +1644,7 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
     bool _e161 = local_15;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = (_e164 / (4.0 * c_11));
+        out_1.pdf_wi = (_e164 / (4.0 * c_12));
     }
     Kemppinen2025Sample _e168 = out_1;
     return _e168;
@@ -1632,9 +1654,9 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
 void main() {
     uvec3 id = gl_GlobalInvocationID;
     bool local = false;
-    uint i_6 = id.x;
-    if (!((i_6 >= uint(glints_results.length())))) {
-        local = (i_6 >= uint(glints_samples.length()));
+    uint i_7 = id.x;
+    if (!((i_7 >= uint(glints_results.length())))) {
+        local = (i_7 >= uint(glints_samples.length()));
     } else {
         local = true;
     }
@@ -1642,7 +1664,7 @@ void main() {
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = glints_samples[i_6];
+    GlintsSample q_3 = glints_samples[i_7];
     GlintSurface s_8 = GlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, floatBitsToUint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
     Kemppinen2025Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -1650,7 +1672,7 @@ void main() {
     Kemppinen2025Params _e50 = glints_params;
     Material _e52 = glints_material;
     vec3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
-    glints_results[i_6] = vec4(_e57, 1.0);
+    glints_results[i_7] = vec4(_e57, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

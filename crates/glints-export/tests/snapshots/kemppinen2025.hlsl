@@ -187,8 +187,8 @@ float ndf_beckmann(float3 h_1, float2 alpha_1)
         return 0.0;
     }
     float c2_ = (h_1.z * h_1.z);
-    float e = ((((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_);
-    return (exp(-(e)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_));
+    float e_1 = ((((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_);
+    return (exp(-(e_1)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_));
 }
 
 float ndf_eval(float3 h_2, float2 alpha_2, uint ndf)
@@ -211,10 +211,10 @@ float alpha_tan(float3 w, float2 alpha_3)
 float erf_approx(float x)
 {
     float s_5 = sign(x);
-    float a_7 = abs(x);
-    float t_2 = (1.0 / (1.0 + (0.3275911 * a_7)));
+    float a_9 = abs(x);
+    float t_2 = (1.0 / (1.0 + (0.3275911 * a_9)));
     float poly = (t_2 * (0.2548296 + (t_2 * (-0.28449672 + (t_2 * (1.4214138 + (t_2 * (-1.4531521 + (t_2 * 1.0614054)))))))));
-    return (s_5 * (1.0 - (poly * exp((-(a_7) * a_7)))));
+    return (s_5 * (1.0 - (poly * exp((-(a_9) * a_9)))));
 }
 
 float lambda_ggx(float3 w_1, float2 alpha_4)
@@ -229,9 +229,9 @@ float lambda_beckmann(float3 w_2, float2 alpha_5)
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_8 = (1.0 / _e2);
-    const float _e8 = erf_approx(a_8);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_8) * a_8)) / ((2.0 * a_8) * 1.7724539))), 0.0);
+    float a_10 = (1.0 / _e2);
+    const float _e8 = erf_approx(a_10);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_10) * a_10)) / ((2.0 * a_10) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(float3 w_3, float2 alpha_6, uint ndf_1)
@@ -259,9 +259,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c_3 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_3 * c_3);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_3)));
+    float c_4 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_4 * c_4);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_4)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -384,20 +384,20 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     if ((jscale > 0.0)) {
         float2 dx = (dx0_ / (jscale).xx);
         float2 dy = (dy0_ / (jscale).xx);
-        float a_9 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b_5 = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_11 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_7 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_1 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_9 + d_1)) + sqrt((((0.25 * (a_9 - d_1)) * (a_9 - d_1)) + (b_5 * b_5))));
+        float lmax = ((0.5 * (a_11 + d_1)) + sqrt((((0.25 * (a_11 - d_1)) * (a_11 - d_1)) + (b_7 * b_7))));
         float det_1 = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det_1 / sl) * jscale);
-        float2 e1_ = float2(b_5, (lmax - a_9));
-        float2 e2_ = float2((lmax - d_1), b_5);
-        float2 e_1 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_1);
+        float2 e1_1 = float2(b_7, (lmax - a_11));
+        float2 e2_1 = float2((lmax - d_1), b_7);
+        float2 e_2 = ((dot(e1_1, e1_1) >= dot(e2_1, e2_1)) ? e1_1 : e2_1);
+        float el = length(e_2);
         if ((el > 1e-12)) {
-            f.axis = (e_1 / (el).xx);
+            f.axis = (e_2 / (el).xx);
         }
     }
     FootprintAxes _e94 = f;
@@ -426,12 +426,12 @@ AreaLight area_facing(AreaLight al)
     float d_2 = sqrt(d2_);
     float r_4 = min(al.radius, (0.9999 * d_2));
     float3 w_8 = (al.center_ / (d_2).xxx);
-    float3 c_4 = (al.center_ * (1.0 - ((r_4 * r_4) / d2_)));
+    float3 c_5 = (al.center_ * (1.0 - ((r_4 * r_4) / d2_)));
     float rs = ((r_4 * sqrt(max((d2_ - (r_4 * r_4)), 0.0))) / d_2);
-    float3 a_10 = ((abs(w_8.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
-    float3 u_3 = normalize(cross(a_10, w_8));
+    float3 a_12 = ((abs(w_8.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_3 = normalize(cross(a_12, w_8));
     float3 v_4 = cross(u_3, w_8);
-    const AreaLight arealight_1 = ConstructAreaLight(c_4, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
+    const AreaLight arealight_1 = ConstructAreaLight(c_5, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
     return arealight_1;
 }
 
@@ -440,7 +440,7 @@ uint area_vertex_count(AreaLight al_1)
     return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
 }
 
-float3 area_vertex(AreaLight al_2, uint i)
+float3 area_vertex_offset(AreaLight al_2, uint i)
 {
     bool local_3 = (bool)0;
     bool local_4 = (bool)0;
@@ -460,123 +460,141 @@ float3 area_vertex(AreaLight al_2, uint i)
         }
         bool _e25 = local_4;
         float sy_1 = (_e25 ? 1.0 : -1.0);
-        return ((al_2.center_ + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+        return ((sx_1 * al_2.ex) + (sy_1 * al_2.ey));
     }
     float t_3 = ((6.2831855 * float(i)) / 16.0);
-    return (al_2.center_ + (AREA_DISK_SCALE * ((cos(t_3) * al_2.ex) + (sin(t_3) * al_2.ey))));
+    return (AREA_DISK_SCALE * ((cos(t_3) * al_2.ex) + (sin(t_3) * al_2.ey)));
 }
 
-bool area_faces_point(AreaLight al_3)
+float3 area_vertex(AreaLight al_3, uint i_1)
 {
-    return (dot(al_3.center_, cross(al_3.ex, al_3.ey)) < 0.0);
+    const float3 _e3 = area_vertex_offset(al_3, i_1);
+    return (al_3.center_ + _e3);
 }
 
-float area_edge(float3 a, float3 b)
+bool area_faces_point(AreaLight al_4)
 {
-    float3 c_5 = cross(a, b);
-    float s_6 = length(c_5);
+    return (dot(al_4.center_, cross(al_4.ex, al_4.ey)) < 0.0);
+}
+
+float area_edge_e(float3 a, float3 b, float3 e)
+{
+    float3 c_6 = cross(a, e);
+    float s_6 = length(c_6);
     if ((s_6 < 1e-30)) {
         return 0.0;
     }
-    return ((atan2(s_6, dot(a, b)) * c_5.z) / s_6);
+    return ((atan2(s_6, dot(a, b)) * c_6.z) / s_6);
 }
 
-float area_poly_cos_integral(AreaLight al_4, float3x3 t)
+float area_edge(float3 a_1, float3 b_1)
+{
+    const float _e3 = area_edge_e(a_1, b_1, (b_1 - a_1));
+    return _e3;
+}
+
+float area_poly_cos_integral(AreaLight al_5, float3x3 t)
 {
     float sum = 0.0;
     float3 exit_p = (0.0).xxx;
     float3 entry_p = (0.0).xxx;
     uint crossings = 0u;
-    float3 a_1 = (float3)0;
-    uint i_1 = 0u;
+    float3 a_2 = (float3)0;
+    float3 a_off = (float3)0;
+    uint i_2 = 0u;
     bool local_5 = (bool)0;
 
-    const uint _e2 = area_vertex_count(al_4);
-    const float3 _e15 = area_vertex(al_4, (_e2 - 1u));
-    a_1 = mul(_e15, t);
+    const uint _e2 = area_vertex_count(al_5);
+    const float3 _e15 = area_vertex(al_5, (_e2 - 1u));
+    a_2 = mul(_e15, t);
+    const float3 _e20 = area_vertex_offset(al_5, (_e2 - 1u));
+    a_off = _e20;
     uint2 loop_bound = uint2(4294967295u, 4294967295u);
     bool loop_init = true;
     while(true) {
         if (all(loop_bound == uint2(0u, 0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e64 = i_1;
-            i_1 = (_e64 + 1u);
+            uint _e73 = i_2;
+            i_2 = (_e73 + 1u);
         }
         loop_init = false;
-        uint _e20 = i_1;
-        if ((_e20 < _e2)) {
+        uint _e24 = i_2;
+        if ((_e24 < _e2)) {
         } else {
             break;
         }
         {
-            uint _e22 = i_1;
-            const float3 _e23 = area_vertex(al_4, _e22);
-            float3 b_6 = mul(_e23, t);
-            float _e26 = a_1.z;
-            bool a_up = (_e26 >= 0.0);
-            bool b_up = (b_6.z >= 0.0);
+            uint _e26 = i_2;
+            const float3 _e27 = area_vertex_offset(al_5, _e26);
+            float3 b_8 = mul((al_5.center_ + _e27), t);
+            float3 _e31 = a_off;
+            float3 e_3 = mul((_e27 - _e31), t);
+            a_off = _e27;
+            float _e35 = a_2.z;
+            bool a_up = (_e35 >= 0.0);
+            bool b_up = (b_8.z >= 0.0);
             if (a_up) {
                 local_5 = b_up;
             } else {
                 local_5 = false;
             }
-            bool _e35 = local_5;
-            if (_e35) {
-                float _e36 = sum;
-                float3 _e37 = a_1;
-                const float _e38 = area_edge(_e37, b_6);
-                sum = (_e36 + _e38);
+            bool _e44 = local_5;
+            if (_e44) {
+                float _e45 = sum;
+                float3 _e46 = a_2;
+                const float _e47 = area_edge_e(_e46, b_8, e_3);
+                sum = (_e45 + _e47);
             } else {
                 if ((a_up != b_up)) {
-                    float3 _e41 = a_1;
-                    float _e43 = a_1.z;
-                    float _e45 = a_1.z;
-                    float3 x_7 = lerp(_e41, b_6, (_e43 / (_e45 - b_6.z)));
+                    float3 _e50 = a_2;
+                    float _e52 = a_2.z;
+                    float _e54 = a_2.z;
+                    float3 x_7 = lerp(_e50, b_8, (_e52 / (_e54 - b_8.z)));
                     float3 xh = float3(x_7.xy, 0.0);
                     if (a_up) {
-                        float _e53 = sum;
-                        float3 _e54 = a_1;
-                        const float _e55 = area_edge(_e54, xh);
-                        sum = (_e53 + _e55);
+                        float _e62 = sum;
+                        float3 _e63 = a_2;
+                        const float _e64 = area_edge(_e63, xh);
+                        sum = (_e62 + _e64);
                         exit_p = xh;
                     } else {
-                        float _e57 = sum;
-                        const float _e58 = area_edge(xh, b_6);
-                        sum = (_e57 + _e58);
+                        float _e66 = sum;
+                        const float _e67 = area_edge(xh, b_8);
+                        sum = (_e66 + _e67);
                         entry_p = xh;
                     }
-                    uint _e60 = crossings;
-                    crossings = (_e60 + 1u);
+                    uint _e69 = crossings;
+                    crossings = (_e69 + 1u);
                 }
             }
-            a_1 = b_6;
+            a_2 = b_8;
         }
     }
-    uint _e66 = crossings;
-    if ((_e66 >= 2u)) {
-        float _e69 = sum;
-        float3 _e70 = exit_p;
-        float3 _e71 = entry_p;
-        const float _e72 = area_edge(_e70, _e71);
-        sum = (_e69 + _e72);
+    uint _e75 = crossings;
+    if ((_e75 >= 2u)) {
+        float _e78 = sum;
+        float3 _e79 = exit_p;
+        float3 _e80 = entry_p;
+        const float _e81 = area_edge(_e79, _e80);
+        sum = (_e78 + _e81);
     }
-    float _e74 = sum;
-    return (0.5 * abs(_e74));
+    float _e83 = sum;
+    return (0.5 * abs(_e83));
 }
 
-float area_small_solid_angle(AreaLight al_5)
+float area_small_solid_angle(AreaLight al_6)
 {
-    float3 n_1 = cross(al_5.ex, al_5.ey);
-    float d2_1 = max(dot(al_5.center_, al_5.center_), 1e-30);
-    float area = (((al_5.shape == AREA_RECT) ? 4.0 : PI) * length(n_1));
-    return ((area * abs(dot(n_1, al_5.center_))) / ((max(length(n_1), 1e-30) * sqrt(d2_1)) * d2_1));
+    float3 n_1 = cross(al_6.ex, al_6.ey);
+    float d2_1 = max(dot(al_6.center_, al_6.center_), 1e-30);
+    float area = (((al_6.shape == AREA_RECT) ? 4.0 : PI) * length(n_1));
+    return ((area * abs(dot(n_1, al_6.center_))) / ((max(length(n_1), 1e-30) * sqrt(d2_1)) * d2_1));
 }
 
-float3 area_center_dir(AreaLight al_6)
+float3 area_center_dir(AreaLight al_7)
 {
-    float lc = length(al_6.center_);
-    return ((lc > 1e-30) ? (al_6.center_ / (lc).xxx) : float3(0.0, 0.0, 1.0));
+    float lc = length(al_7.center_);
+    return ((lc > 1e-30) ? (al_7.center_ / (lc).xxx) : float3(0.0, 0.0, 1.0));
 }
 
 float area_form_factor(AreaLight light)
@@ -595,20 +613,26 @@ float area_form_factor(AreaLight light)
     return _e26;
 }
 
-float area_tri_solid_angle(float3 a_2, float3 b_1, float3 c)
+float area_tri_solid_angle_e(float3 a_3, float3 b_2, float3 c, float3 e1_, float3 e2_)
 {
-    float la = length(a_2);
-    float lb = length(b_1);
+    float la = length(a_3);
+    float lb = length(b_2);
     float lc_1 = length(c);
-    float num = dot(a_2, cross(b_1, c));
-    float den = (((((la * lb) * lc_1) + (dot(a_2, b_1) * lc_1)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    float num = dot(a_3, cross(e1_, e2_));
+    float den = (((((la * lb) * lc_1) + (dot(a_3, b_2) * lc_1)) + (dot(a_3, c) * lb)) + (dot(b_2, c) * la));
     return abs((2.0 * atan2(num, den)));
+}
+
+float area_tri_solid_angle(float3 a_4, float3 b_3, float3 c_1)
+{
+    const float _e5 = area_tri_solid_angle_e(a_4, b_3, c_1, (b_3 - a_4), (c_1 - a_4));
+    return _e5;
 }
 
 float area_solid_angle(AreaLight light_1)
 {
     float s = 0.0;
-    uint i_2 = 1u;
+    uint i_3 = 1u;
 
     const AreaLight _e1 = area_facing(light_1);
     const bool _e2 = area_faces_point(_e1);
@@ -620,37 +644,38 @@ float area_solid_angle(AreaLight light_1)
         return _e5;
     }
     const uint _e8 = area_vertex_count(_e1);
-    const float3 _e10 = area_vertex(_e1, 0u);
+    const float3 _e10 = area_vertex_offset(_e1, 0u);
+    float3 v0_ = (_e1.center_ + _e10);
     uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e29 = i_2;
-            i_2 = (_e29 + 1u);
+            uint _e37 = i_3;
+            i_3 = (_e37 + 1u);
         }
         loop_init_1 = false;
-        uint _e15 = i_2;
-        if (((_e15 + 1u) < _e8)) {
+        uint _e17 = i_3;
+        if (((_e17 + 1u) < _e8)) {
         } else {
             break;
         }
         {
-            float _e19 = s;
-            uint _e20 = i_2;
-            const float3 _e21 = area_vertex(_e1, _e20);
-            uint _e22 = i_2;
-            const float3 _e25 = area_vertex(_e1, (_e22 + 1u));
-            const float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
-            s = (_e19 + _e26);
+            uint _e21 = i_3;
+            const float3 _e22 = area_vertex_offset(_e1, _e21);
+            uint _e23 = i_3;
+            const float3 _e26 = area_vertex_offset(_e1, (_e23 + 1u));
+            float _e27 = s;
+            const float _e34 = area_tri_solid_angle_e(v0_, (_e1.center_ + _e22), (_e1.center_ + _e26), (_e22 - _e10), (_e26 - _e10));
+            s = (_e27 + _e34);
         }
     }
-    float _e31 = s;
-    return _e31;
+    float _e39 = s;
+    return _e39;
 }
 
-float3 area_karis_dir(AreaLight al_7, float3 wo_3)
+float3 area_karis_dir(AreaLight al_8, float3 wo_3)
 {
     float3 p = (float3)0;
     float3 q = (float3)0;
@@ -659,28 +684,28 @@ float3 area_karis_dir(AreaLight al_7, float3 wo_3)
     float3 w_5 = (float3)0;
 
     float3 r_5 = float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_7.center_;
-    if ((al_7.shape == AREA_SPHERE)) {
-        float along = dot(al_7.center_, r_5);
-        float3 to_ray = ((r_5 * max(along, 0.0)) - al_7.center_);
-        p = (al_7.center_ + (to_ray * clamp((al_7.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    p = al_8.center_;
+    if ((al_8.shape == AREA_SPHERE)) {
+        float along = dot(al_8.center_, r_5);
+        float3 to_ray = ((r_5 * max(along, 0.0)) - al_8.center_);
+        p = (al_8.center_ + (to_ray * clamp((al_8.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
     } else {
-        float3 nrm = cross(al_7.ex, al_7.ey);
+        float3 nrm = cross(al_8.ex, al_8.ey);
         float den_1 = dot(r_5, nrm);
-        q = al_7.center_;
+        q = al_8.center_;
         if ((abs(den_1) > 1e-30)) {
-            float t_4 = (dot(al_7.center_, nrm) / den_1);
+            float t_4 = (dot(al_8.center_, nrm) / den_1);
             if ((t_4 > 0.0)) {
                 q = (r_5 * t_4);
             }
         }
-        float ex2_ = max(dot(al_7.ex, al_7.ex), 1e-30);
-        float ey2_ = max(dot(al_7.ey, al_7.ey), 1e-30);
+        float ex2_ = max(dot(al_8.ex, al_8.ex), 1e-30);
+        float ey2_ = max(dot(al_8.ey, al_8.ey), 1e-30);
         float3 _e56 = q;
-        u = (dot((_e56 - al_7.center_), al_7.ex) / ex2_);
+        u = (dot((_e56 - al_8.center_), al_8.ex) / ex2_);
         float3 _e63 = q;
-        v_3 = (dot((_e63 - al_7.center_), al_7.ey) / ey2_);
-        if ((al_7.shape == AREA_RECT)) {
+        v_3 = (dot((_e63 - al_8.center_), al_8.ey) / ey2_);
+        if ((al_8.shape == AREA_RECT)) {
             float _e73 = u;
             u = clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -698,7 +723,7 @@ float3 area_karis_dir(AreaLight al_7, float3 wo_3)
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = ((al_7.center_ + (_e92 * al_7.ex)) + (_e96 * al_7.ey));
+        p = ((al_8.center_ + (_e92 * al_8.ex)) + (_e96 * al_8.ey));
     }
     float3 _e100 = p;
     float l_1 = length(_e100);
@@ -706,24 +731,24 @@ float3 area_karis_dir(AreaLight al_7, float3 wo_3)
     w_5 = ((l_1 > 1e-30) ? (_e106 / (l_1).xxx) : float3(0.0, 0.0, 1.0));
     float _e114 = w_5.z;
     if ((_e114 <= 0.0)) {
-        const float3 _e117 = area_center_dir(al_7);
+        const float3 _e117 = area_center_dir(al_8);
         w_5 = _e117;
     }
     float3 _e118 = w_5;
     return _e118;
 }
 
-float3 area_representative_dir(AreaLight al_8, float3 wo_4, float2 alpha_10)
+float3 area_representative_dir(AreaLight al_9, float3 wo_4, float2 alpha_10)
 {
-    const float3 _e3 = area_center_dir(al_8);
-    const float _e4 = area_solid_angle(al_8);
+    const float3 _e3 = area_center_dir(al_9);
+    const float _e4 = area_solid_angle(al_9);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
     float s_7 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_7 <= 0.0)) {
         return _e3;
     }
-    const float3 _e28 = area_karis_dir(al_8, wo_4);
+    const float3 _e28 = area_karis_dir(al_9, wo_4);
     float3 w_9 = (_e3 + (s_7 * (_e28 - _e3)));
     float l_2 = length(w_9);
     return ((l_2 > 1e-20) ? (w_9 / (l_2).xxx) : _e3);
@@ -760,8 +785,8 @@ float kemppinen2025_ramp_integral(float u_1)
     if ((u_1 >= (0.5 * KEMPPINEN2025_RAMP))) {
         return u_1;
     }
-    float a_11 = (u_1 + (0.5 * KEMPPINEN2025_RAMP));
-    return ((a_11 * a_11) / (2.0 * KEMPPINEN2025_RAMP));
+    float a_13 = (u_1 + (0.5 * KEMPPINEN2025_RAMP));
+    return ((a_13 * a_13) / (2.0 * KEMPPINEN2025_RAMP));
 }
 
 float kemppinen2025_presence(float w_6, float r)
@@ -777,11 +802,11 @@ float kemppinen2025_expected_presence(float w_7)
     return ((_e5 - _e11) / (1.0 - KEMPPINEN2025_RAMP));
 }
 
-float3x3 kemppinen2025_inverse3_(float3x3 a_3, float det)
+float3x3 kemppinen2025_inverse3_(float3x3 a_5, float det)
 {
-    float3 c0_ = cross(a_3[1], a_3[2]);
-    float3 c1_ = cross(a_3[2], a_3[0]);
-    float3 c2_2 = cross(a_3[0], a_3[1]);
+    float3 c0_ = cross(a_5[1], a_5[2]);
+    float3 c1_ = cross(a_5[2], a_5[0]);
+    float3 c2_2 = cross(a_5[0], a_5[1]);
     return mul((1.0 / det), transpose(float3x3(c0_, c1_, c2_2)));
 }
 
@@ -930,23 +955,23 @@ uint3 kemppinen2025_cell_hash(int3 cs, float level, uint seed)
     return _e20;
 }
 
-uint3 kemppinen2025_hash_b(uint3 a_4, int2 ca)
+uint3 kemppinen2025_hash_b(uint3 a_6, int2 ca)
 {
-    const uint3 _e12 = pcg3d(uint3((asuint(ca.x) ^ a_4.x), (asuint(ca.y) ^ a_4.y), a_4.z));
+    const uint3 _e12 = pcg3d(uint3((asuint(ca.x) ^ a_6.x), (asuint(ca.y) ^ a_6.y), a_6.z));
     return _e12;
 }
 
-uint3 kemppinen2025_hash_c(uint3 b_2)
+uint3 kemppinen2025_hash_c(uint3 b_4)
 {
-    const uint3 _e6 = pcg3d((b_2 ^ uint3(1759714724u, 3039394381u, 458671337u)));
+    const uint3 _e6 = pcg3d((b_4 ^ uint3(1759714724u, 3039394381u, 458671337u)));
     return _e6;
 }
 
-Kemppinen2025Facet kemppinen2025_facet(uint3 a_5, int2 ca_1)
+Kemppinen2025Facet kemppinen2025_facet(uint3 a_7, int2 ca_1)
 {
     Kemppinen2025Facet f_1 = (Kemppinen2025Facet)0;
 
-    const uint3 _e2 = kemppinen2025_hash_b(a_5, ca_1);
+    const uint3 _e2 = kemppinen2025_hash_b(a_7, ca_1);
     const uint3 _e3 = kemppinen2025_hash_c(_e2);
     const float _e7 = u32_to_unit(_e2.x);
     const float _e9 = u32_to_unit(_e2.y);
@@ -971,8 +996,8 @@ float kemppinen2025_hue(Kemppinen2025Facet f_2)
 
 float3 kemppinen2025_colour(float hue, float s_2)
 {
-    float a_12 = (6.2831855 * hue);
-    return ((1.0).xxx + (s_2 * cos(float3(a_12, (a_12 - 2.0943952), (a_12 - 4.1887903)))));
+    float a_14 = (6.2831855 * hue);
+    return ((1.0).xxx + (s_2 * cos(float3(a_14, (a_14 - 2.0943952), (a_14 - 4.1887903)))));
 }
 
 int3 kemppinen2025_offset_s(uint j)
@@ -985,11 +1010,11 @@ float2 kemppinen2025_reference(GlintSurface s_3)
     float3 t_1 = (float3)0;
 
     float3 n_2 = s_3.n;
-    float c_6 = (1.0 + n_2.y);
-    if ((c_6 < 0.0001)) {
+    float c_7 = (1.0 + n_2.y);
+    if ((c_7 < 0.0001)) {
         t_1 = float3(1.0, 0.0, 0.0);
     } else {
-        t_1 = float3((1.0 - ((n_2.x * n_2.x) / c_6)), -(n_2.x), ((-(n_2.x) * n_2.z) / c_6));
+        t_1 = float3((1.0 - ((n_2.x * n_2.x) / c_7)), -(n_2.x), ((-(n_2.x) * n_2.z) / c_7));
     }
     float3 _e26 = t_1;
     float3 _e29 = t_1;
@@ -1017,8 +1042,8 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
     Kemppinen2025Pixel px_2 = (Kemppinen2025Pixel)0;
     bool local_7 = (bool)0;
     float3 x_5 = (float3)0;
-    float3 a_6 = (float3)0;
-    float3 b_3 = (float3)0;
+    float3 a_8 = (float3)0;
+    float3 b_5 = (float3)0;
     float3 n = float3(0.0, 0.0, 1.0);
     bool local_8 = (bool)0;
     uint k_1 = 0u;
@@ -1046,40 +1071,40 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
     }
     if ((p_2.uv_free != 0u)) {
         x_5 = s_4.pos_obj;
-        a_6 = clamp(s_4.dpos_dx, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
-        b_3 = clamp(s_4.dpos_dy, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
+        a_8 = clamp(s_4.dpos_dx, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
+        b_5 = clamp(s_4.dpos_dy, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
         px_2.cells_s = 8u;
     } else {
         x_5 = float3(s_4.uv, 0.0);
-        a_6 = float3(clamp(s_4.duv_dx, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
-        b_3 = float3(clamp(s_4.duv_dy, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
+        a_8 = float3(clamp(s_4.duv_dx, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
+        b_5 = float3(clamp(s_4.duv_dy, (-(1000000000000000.0)).xx, (1000000000000000.0).xx), 0.0);
         px_2.cells_s = 4u;
     }
     float f_3 = p_2.filter_size;
-    float3 _e76 = a_6;
-    float3 _e77 = a_6;
+    float3 _e76 = a_8;
+    float3 _e77 = a_8;
     float g00_ = dot(_e76, _e77);
-    float3 _e79 = a_6;
-    float3 _e80 = b_3;
+    float3 _e79 = a_8;
+    float3 _e80 = b_5;
     float g01_ = dot(_e79, _e80);
-    float3 _e82 = b_3;
-    float3 _e83 = b_3;
+    float3 _e82 = b_5;
+    float3 _e83 = b_5;
     float g11_ = dot(_e82, _e83);
     float tr = (0.5 * (g00_ + g11_));
     float lmax_1 = (tr + sqrt(max(((tr * tr) - ((g00_ * g11_) - (g01_ * g01_))), 0.0)));
     float major = (f_3 * sqrt(max(lmax_1, 0.0)));
     if ((p_2.uv_free != 0u)) {
-        float3 _e104 = a_6;
-        float3 _e105 = b_3;
-        float3 c_7 = cross(_e104, _e105);
-        float cl = length(c_7);
+        float3 _e104 = a_8;
+        float3 _e105 = b_5;
+        float3 c_8 = cross(_e104, _e105);
+        float cl = length(c_8);
         if ((cl > 1e-30)) {
             local_8 = (cl < 1e30);
         } else {
             local_8 = false;
         }
         bool _e119 = local_8;
-        n = (_e119 ? (c_7 / (cl).xxx) : (0.0).xxx);
+        n = (_e119 ? (c_8 / (cl).xxx) : (0.0).xxx);
     }
     float res_1 = exp((0.5 * p_2.log_density));
     float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_3)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
@@ -1109,9 +1134,9 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
             uint _e154 = k_1;
             const float _e156 = kemppinen2025_expected_presence(w_10);
             px_2.level[min(uint(_e154), 1u)] = float4(l_5, _e156, res_s, w_10);
-            float3 _e158 = a_6;
+            float3 _e158 = a_8;
             float3 ac = (_e158 * (f_3 * res_s));
-            float3 _e161 = b_3;
+            float3 _e161 = b_5;
             float3 bc = (_e161 * (f_3 * res_s));
             float3 acn = (ac * min(1.0, (10000.0 / max(length(ac), 1e-30))));
             float3 bcn = (bc * min(1.0, (10000.0 / max(length(bc), 1e-30))));
@@ -1209,9 +1234,9 @@ float kemppinen2025_facet_g(float pres, float q_2, float2 da_q, float inv_va_q)
     return (pres * exp((-0.5 * (q_2 + (dot(da_q, da_q) * inv_va_q)))));
 }
 
-float3 kemppinen2025_facet_colour(Kemppinen2025Params p_3, uint3 b_4, uint3 c_1)
+float3 kemppinen2025_facet_colour(Kemppinen2025Params p_3, uint3 b_6, uint3 c_2)
 {
-    const float _e6 = hash_unit((b_4.x ^ c_1.y));
+    const float _e6 = hash_unit((b_6.x ^ c_2.y));
     const float3 _e8 = kemppinen2025_colour(_e6, p_3.particle_saturation);
     return _e8;
 }
@@ -1440,12 +1465,12 @@ float3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Mate
     return max(((_e34 * d_3) * (_e31 / (4.0 * max(wo_5.z, COS_EPS)))), (0.0).xxx);
 }
 
-float kemppinen2025_corner_len(int i_3, float res)
+float kemppinen2025_corner_len(int i_4, float res)
 {
     bool local_11 = (bool)0;
     bool local_12 = (bool)0;
 
-    float fi_1 = float(i_3);
+    float fi_1 = float(i_4);
     if (!((fi_1 < 0.0))) {
         local_11 = (fi_1 > res);
     } else {
@@ -1495,10 +1520,10 @@ ret_Constructarray3_float_ Constructarray3_float_(float arg0, float arg1, float 
     return ret;
 }
 
-float kemppinen2025_folded_disk(float2 y_1, float2 c_2, float r_2)
+float kemppinen2025_folded_disk(float2 y_1, float2 c_3, float r_2)
 {
     float hits = 0.0;
-    uint i_4 = 0u;
+    uint i_5 = 0u;
     uint j_1 = (uint)0;
 
     float xs[3] = Constructarray3_float_(y_1.x, -(y_1.x), (2.0 - y_1.x));
@@ -1509,11 +1534,11 @@ float kemppinen2025_folded_disk(float2 y_1, float2 c_2, float r_2)
         if (all(loop_bound_8 == uint2(0u, 0u))) { break; }
         loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
         if (!loop_init_8) {
-            uint _e45 = i_4;
-            i_4 = (_e45 + 1u);
+            uint _e45 = i_5;
+            i_5 = (_e45 + 1u);
         }
         loop_init_8 = false;
-        uint _e21 = i_4;
+        uint _e21 = i_5;
         if ((_e21 < 3u)) {
         } else {
             break;
@@ -1536,9 +1561,9 @@ float kemppinen2025_folded_disk(float2 y_1, float2 c_2, float r_2)
                     break;
                 }
                 {
-                    uint _e29 = i_4;
+                    uint _e29 = i_5;
                     uint _e31 = j_1;
-                    float2 d_4 = (float2(xs[min(uint(_e29), 2u)], ys[min(uint(_e31), 2u)]) - c_2);
+                    float2 d_4 = (float2(xs[min(uint(_e29), 2u)], ys[min(uint(_e31), 2u)]) - c_3);
                     if ((dot(d_4, d_4) < (r_2 * r_2))) {
                         float _e38 = hits;
                         hits = (_e38 + 1.0);
@@ -1564,7 +1589,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
     float pdf = 0.0;
     uint k_4 = 0u;
     float lev = (float)0;
-    uint i_5 = (uint)0;
+    uint i_6 = (uint)0;
     uint js_4 = (uint)0;
     float acc_sum = (float)0;
     uint ja_1 = (uint)0;
@@ -1598,30 +1623,30 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
             float res_a_2 = exp2(lv_1.x);
             lev = 0.0;
             int2 cy = naga_f2i32(floor((y_2 * res_a_2)));
-            i_5 = 0u;
+            i_6 = 0u;
             uint2 loop_bound_11 = uint2(4294967295u, 4294967295u);
             bool loop_init_11 = true;
             while(true) {
                 if (all(loop_bound_11 == uint2(0u, 0u))) { break; }
                 loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
                 if (!loop_init_11) {
-                    uint _e109 = i_5;
-                    i_5 = (_e109 + 1u);
+                    uint _e109 = i_6;
+                    i_6 = (_e109 + 1u);
                 }
                 loop_init_11 = false;
-                uint _e41 = i_5;
+                uint _e41 = i_6;
                 if ((_e41 < 9u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e44 = i_5;
-                    uint _e48 = i_5;
-                    int2 c_8 = asint(asuint(asint(asuint(cy) + asuint(int2(int(naga_mod(_e44, 3u)), int(naga_div(_e48, 3u)))))) - asuint(int2(int(1), int(1))));
-                    const float _e59 = kemppinen2025_corner_len(c_8.x, res_a_2);
-                    const float _e63 = kemppinen2025_corner_len(asint(asuint(c_8.x) + asuint(int(1))), res_a_2);
-                    const float _e66 = kemppinen2025_corner_len(c_8.y, res_a_2);
-                    const float _e70 = kemppinen2025_corner_len(asint(asuint(c_8.y) + asuint(int(1))), res_a_2);
+                    uint _e44 = i_6;
+                    uint _e48 = i_6;
+                    int2 c_9 = asint(asuint(asint(asuint(cy) + asuint(int2(int(naga_mod(_e44, 3u)), int(naga_div(_e48, 3u)))))) - asuint(int2(int(1), int(1))));
+                    const float _e59 = kemppinen2025_corner_len(c_9.x, res_a_2);
+                    const float _e63 = kemppinen2025_corner_len(asint(asuint(c_9.x) + asuint(int(1))), res_a_2);
+                    const float _e66 = kemppinen2025_corner_len(c_9.y, res_a_2);
+                    const float _e70 = kemppinen2025_corner_len(asint(asuint(c_9.y) + asuint(int(1))), res_a_2);
                     float sel = ((_e59 + _e63) * (_e66 + _e70));
                     if ((sel <= 0.0)) {
                         continue;
@@ -1645,14 +1670,14 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
                         {
                             uint _e82 = k_4;
                             uint _e84 = js_4;
-                            const Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e82) + _e84)), 15u)], c_8);
+                            const Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e82) + _e84)), 15u)], c_9);
                             uint _e88 = k_4;
                             uint _e89 = js_4;
                             const float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
                             if ((_e90 <= 0.0)) {
                                 continue;
                             }
-                            float2 yk_1 = ((float2(c_8) + _e87.dir) / (res_a_2).xx);
+                            float2 yk_1 = ((float2(c_9) + _e87.dir) / (res_a_2).xx);
                             float _e98 = lev;
                             const float _e101 = kemppinen2025_radius(p_7, m_6, yk_1, res_a_2);
                             const float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
@@ -1682,7 +1707,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    int2 c_9 = asint(asuint(asint(asuint(v_5) + asuint(int2(int((_e121 & 1u)), int((_e125 >> 1u)))))) - asuint(int2(int(1), int(1))));
+                    int2 c_10 = asint(asuint(asint(asuint(v_5) + asuint(int2(int((_e121 & 1u)), int((_e125 >> 1u)))))) - asuint(int2(int(1), int(1))));
                     js_5 = 0u;
                     uint2 loop_bound_14 = uint2(4294967295u, 4294967295u);
                     bool loop_init_14 = true;
@@ -1702,7 +1727,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
                         {
                             uint _e142 = k_4;
                             uint _e144 = js_5;
-                            const Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e142) + _e144)), 15u)], c_9);
+                            const Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e142) + _e144)), 15u)], c_10);
                             float _e148 = acc_sum;
                             uint _e149 = k_4;
                             uint _e150 = js_5;
@@ -1788,13 +1813,13 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
         uint ja_2 = naga_div(idx, px_8.cells_s);
         uint js_6 = naga_mod(idx, px_8.cells_s);
         int2 v_6 = naga_f2i32(round((u_2.yz * res_a_3)));
-        int2 c_10 = asint(asuint(asint(asuint(v_6) + asuint(int2(int((ja_2 & 1u)), int((ja_2 >> 1u)))))) - asuint(int2(int(1), int(1))));
+        int2 c_11 = asint(asuint(asint(asuint(v_6) + asuint(int2(int((ja_2 & 1u)), int((ja_2 >> 1u)))))) - asuint(int2(int(1), int(1))));
         uint _e79 = k_5;
-        const Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[min(uint(((8u * _e79) + js_6)), 15u)], c_10);
+        const Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[min(uint(((8u * _e79) + js_6)), 15u)], c_11);
         uint _e85 = k_5;
         const float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
         if ((u_2.w < _e86)) {
-            float2 yk_2 = ((float2(c_10) + _e83.dir) / (res_a_3).xx);
+            float2 yk_2 = ((float2(c_11) + _e83.dir) / (res_a_3).xx);
             const float _e93 = kemppinen2025_radius(p_9, m_8, yk_2, res_a_3);
             float r_8 = (_e93 * sqrt(u2_.x));
             float phi_2 = (6.2831855 * u2_.y);
@@ -1819,10 +1844,10 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
     const float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     float3 _e142 = out_1.h;
-    float c_11 = dot(wo_6, _e142);
+    float c_12 = dot(wo_6, _e142);
     float3 _e148 = out_1.h;
-    out_1.wi = (((2.0 * c_11) * _e148) - wo_6);
-    if ((c_11 > 0.0)) {
+    out_1.wi = (((2.0 * c_12) * _e148) - wo_6);
+    if ((c_12 > 0.0)) {
         float _e157 = out_1.wi.z;
         local_15 = (_e157 > 0.0);
     } else {
@@ -1831,7 +1856,7 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
     bool _e161 = local_15;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = (_e164 / (4.0 * c_11));
+        out_1.pdf_wi = (_e164 / (4.0 * c_12));
     }
     Kemppinen2025Sample _e168 = out_1;
     const Kemppinen2025Sample kemppinen2025sample = _e168;
@@ -1890,9 +1915,9 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 {
     bool local = (bool)0;
 
-    uint i_6 = id.x;
-    if (!((i_6 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_6 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+    uint i_7 = id.x;
+    if (!((i_7 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
+        local = (i_7 >= ((NagaBufferLength(glints_samples) - 0) / 160));
     } else {
         local = true;
     }
@@ -1900,7 +1925,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_6*160+0)), asfloat(glints_samples.Load4(i_6*160+16)), asfloat(glints_samples.Load4(i_6*160+32)), asfloat(glints_samples.Load4(i_6*160+48)), asfloat(glints_samples.Load4(i_6*160+64)), asfloat(glints_samples.Load4(i_6*160+80)), asfloat(glints_samples.Load4(i_6*160+96)), asfloat(glints_samples.Load4(i_6*160+112)), asfloat(glints_samples.Load4(i_6*160+128)), asfloat(glints_samples.Load4(i_6*160+144)));
+    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_7*160+0)), asfloat(glints_samples.Load4(i_7*160+16)), asfloat(glints_samples.Load4(i_7*160+32)), asfloat(glints_samples.Load4(i_7*160+48)), asfloat(glints_samples.Load4(i_7*160+64)), asfloat(glints_samples.Load4(i_7*160+80)), asfloat(glints_samples.Load4(i_7*160+96)), asfloat(glints_samples.Load4(i_7*160+112)), asfloat(glints_samples.Load4(i_7*160+128)), asfloat(glints_samples.Load4(i_7*160+144)));
     GlintSurface s_8 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
     Kemppinen2025Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -1908,7 +1933,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     Kemppinen2025Params _e50 = glints_params;
     Material _e52 = glints_material;
     const float3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
-    glints_results.Store4(i_6*16, asuint(float4(_e57, 1.0)));
+    glints_results.Store4(i_7*16, asuint(float4(_e57, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

@@ -183,8 +183,8 @@ float ndf_beckmann(
         return 0.0;
     }
     float c2_ = h_1.z * h_1.z;
-    float e = (((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_;
-    return metal::exp(-(e)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_);
+    float e_1 = (((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_;
+    return metal::exp(-(e_1)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_);
 }
 
 float ndf_eval(
@@ -213,10 +213,10 @@ float erf_approx(
     float x
 ) {
     float s_5 = metal::sign(x);
-    float a_7 = metal::abs(x);
-    float t_2 = 1.0 / (1.0 + (0.3275911 * a_7));
+    float a_9 = metal::abs(x);
+    float t_2 = 1.0 / (1.0 + (0.3275911 * a_9));
     float poly = t_2 * (0.2548296 + (t_2 * (-0.28449672 + (t_2 * (1.4214138 + (t_2 * (-1.4531521 + (t_2 * 1.0614054))))))));
-    return s_5 * (1.0 - (poly * metal::exp(-(a_7) * a_7)));
+    return s_5 * (1.0 - (poly * metal::exp(-(a_9) * a_9)));
 }
 
 float lambda_ggx(
@@ -235,9 +235,9 @@ float lambda_beckmann(
     if (_e2 < 0.000001) {
         return 0.0;
     }
-    float a_8 = 1.0 / _e2;
-    float _e8 = erf_approx(a_8);
-    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_8) * a_8) / ((2.0 * a_8) * 1.7724539)), 0.0);
+    float a_10 = 1.0 / _e2;
+    float _e8 = erf_approx(a_10);
+    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_10) * a_10) / ((2.0 * a_10) * 1.7724539)), 0.0);
 }
 
 float smith_lambda(
@@ -277,9 +277,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_3 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_3 * c_3;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_3));
+    float c_4 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_4 * c_4;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_4));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -405,20 +405,20 @@ FootprintAxes footprint_axes(
     if (jscale > 0.0) {
         metal::float2 dx = dx0_ / metal::float2(jscale);
         metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_9 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b_5 = (dx.x * dx.y) + (dy.x * dy.y);
+        float a_11 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b_7 = (dx.x * dx.y) + (dy.x * dy.y);
         float d_1 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_9 + d_1)) + metal::sqrt(((0.25 * (a_9 - d_1)) * (a_9 - d_1)) + (b_5 * b_5));
+        float lmax = (0.5 * (a_11 + d_1)) + metal::sqrt(((0.25 * (a_11 - d_1)) * (a_11 - d_1)) + (b_7 * b_7));
         float det_1 = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
         float sl = metal::sqrt(lmax);
         f.major = sl * jscale;
         f.minor = (det_1 / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b_5, lmax - a_9);
-        metal::float2 e2_ = metal::float2(lmax - d_1, b_5);
-        metal::float2 e_1 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
-        float el = metal::length(e_1);
+        metal::float2 e1_1 = metal::float2(b_7, lmax - a_11);
+        metal::float2 e2_1 = metal::float2(lmax - d_1, b_7);
+        metal::float2 e_2 = (metal::dot(e1_1, e1_1) >= metal::dot(e2_1, e2_1)) ? e1_1 : e2_1;
+        float el = metal::length(e_2);
         if (el > 0.000000000001) {
-            f.axis = e_1 / metal::float2(el);
+            f.axis = e_2 / metal::float2(el);
         }
     }
     FootprintAxes _e94 = f;
@@ -435,12 +435,12 @@ AreaLight area_facing(
     float d_2 = metal::sqrt(d2_);
     float r_4 = metal::min(al.radius, 0.9999 * d_2);
     metal::float3 w_8 = al.center / metal::float3(d_2);
-    metal::float3 c_4 = al.center * (1.0 - ((r_4 * r_4) / d2_));
+    metal::float3 c_5 = al.center * (1.0 - ((r_4 * r_4) / d2_));
     float rs = (r_4 * metal::sqrt(metal::max(d2_ - (r_4 * r_4), 0.0))) / d_2;
-    metal::float3 a_10 = (metal::abs(w_8.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-    metal::float3 u_3 = metal::normalize(metal::cross(a_10, w_8));
+    metal::float3 a_12 = (metal::abs(w_8.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_3 = metal::normalize(metal::cross(a_12, w_8));
     metal::float3 v_4 = metal::cross(u_3, w_8);
-    return AreaLight {c_4, AREA_DISK, u_3 * rs, rs, v_4 * rs, 0.0};
+    return AreaLight {c_5, AREA_DISK, u_3 * rs, rs, v_4 * rs, 0.0};
 }
 
 uint area_vertex_count(
@@ -449,7 +449,7 @@ uint area_vertex_count(
     return (al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES;
 }
 
-metal::float3 area_vertex(
+metal::float3 area_vertex_offset(
     AreaLight al_2,
     uint i
 ) {
@@ -470,129 +470,152 @@ metal::float3 area_vertex(
         }
         bool _e25 = local_4;
         float sy_1 = _e25 ? 1.0 : -1.0;
-        return (al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey);
+        return (sx_1 * al_2.ex) + (sy_1 * al_2.ey);
     }
     float t_3 = (6.2831855 * static_cast<float>(i)) / 16.0;
-    return al_2.center + (AREA_DISK_SCALE * ((metal::cos(t_3) * al_2.ex) + (metal::sin(t_3) * al_2.ey)));
+    return AREA_DISK_SCALE * ((metal::cos(t_3) * al_2.ex) + (metal::sin(t_3) * al_2.ey));
+}
+
+metal::float3 area_vertex(
+    AreaLight al_3,
+    uint i_1
+) {
+    metal::float3 _e3 = area_vertex_offset(al_3, i_1);
+    return al_3.center + _e3;
 }
 
 bool area_faces_point(
-    AreaLight al_3
+    AreaLight al_4
 ) {
-    return metal::dot(al_3.center, metal::cross(al_3.ex, al_3.ey)) < 0.0;
+    return metal::dot(al_4.center, metal::cross(al_4.ex, al_4.ey)) < 0.0;
 }
 
-float area_edge(
+float area_edge_e(
     metal::float3 a,
-    metal::float3 b
+    metal::float3 b,
+    metal::float3 e
 ) {
-    metal::float3 c_5 = metal::cross(a, b);
-    float s_6 = metal::length(c_5);
+    metal::float3 c_6 = metal::cross(a, e);
+    float s_6 = metal::length(c_6);
     if (s_6 < 0.000000000000000000000000000001) {
         return 0.0;
     }
-    return (metal::atan2(s_6, metal::dot(a, b)) * c_5.z) / s_6;
+    return (metal::atan2(s_6, metal::dot(a, b)) * c_6.z) / s_6;
+}
+
+float area_edge(
+    metal::float3 a_1,
+    metal::float3 b_1
+) {
+    float _e3 = area_edge_e(a_1, b_1, b_1 - a_1);
+    return _e3;
 }
 
 float area_poly_cos_integral(
-    AreaLight al_4,
+    AreaLight al_5,
     metal::float3x3 t
 ) {
     float sum = 0.0;
     metal::float3 exit_p = metal::float3(0.0);
     metal::float3 entry_p = metal::float3(0.0);
     uint crossings = 0u;
-    metal::float3 a_1 = {};
-    uint i_1 = 0u;
+    metal::float3 a_2 = {};
+    metal::float3 a_off = {};
+    uint i_2 = 0u;
     bool local_5 = {};
-    uint _e2 = area_vertex_count(al_4);
-    metal::float3 _e15 = area_vertex(al_4, _e2 - 1u);
-    a_1 = t * _e15;
+    uint _e2 = area_vertex_count(al_5);
+    metal::float3 _e15 = area_vertex(al_5, _e2 - 1u);
+    a_2 = t * _e15;
+    metal::float3 _e20 = area_vertex_offset(al_5, _e2 - 1u);
+    a_off = _e20;
     uint2 loop_bound = uint2(4294967295u);
     bool loop_init = true;
     while(true) {
         if (metal::all(loop_bound == uint2(0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e64 = i_1;
-            i_1 = _e64 + 1u;
+            uint _e73 = i_2;
+            i_2 = _e73 + 1u;
         }
         loop_init = false;
-        uint _e20 = i_1;
-        if (_e20 < _e2) {
+        uint _e24 = i_2;
+        if (_e24 < _e2) {
         } else {
             break;
         }
         {
-            uint _e22 = i_1;
-            metal::float3 _e23 = area_vertex(al_4, _e22);
-            metal::float3 b_6 = t * _e23;
-            float _e26 = a_1.z;
-            bool a_up = _e26 >= 0.0;
-            bool b_up = b_6.z >= 0.0;
+            uint _e26 = i_2;
+            metal::float3 _e27 = area_vertex_offset(al_5, _e26);
+            metal::float3 b_8 = t * (al_5.center + _e27);
+            metal::float3 _e31 = a_off;
+            metal::float3 e_3 = t * (_e27 - _e31);
+            a_off = _e27;
+            float _e35 = a_2.z;
+            bool a_up = _e35 >= 0.0;
+            bool b_up = b_8.z >= 0.0;
             if (a_up) {
                 local_5 = b_up;
             } else {
                 local_5 = false;
             }
-            bool _e35 = local_5;
-            if (_e35) {
-                float _e36 = sum;
-                metal::float3 _e37 = a_1;
-                float _e38 = area_edge(_e37, b_6);
-                sum = _e36 + _e38;
+            bool _e44 = local_5;
+            if (_e44) {
+                float _e45 = sum;
+                metal::float3 _e46 = a_2;
+                float _e47 = area_edge_e(_e46, b_8, e_3);
+                sum = _e45 + _e47;
             } else {
                 if (a_up != b_up) {
-                    metal::float3 _e41 = a_1;
-                    float _e43 = a_1.z;
-                    float _e45 = a_1.z;
-                    metal::float3 x_7 = metal::mix(_e41, b_6, _e43 / (_e45 - b_6.z));
+                    metal::float3 _e50 = a_2;
+                    float _e52 = a_2.z;
+                    float _e54 = a_2.z;
+                    metal::float3 x_7 = metal::mix(_e50, b_8, _e52 / (_e54 - b_8.z));
                     metal::float3 xh = metal::float3(x_7.xy, 0.0);
                     if (a_up) {
-                        float _e53 = sum;
-                        metal::float3 _e54 = a_1;
-                        float _e55 = area_edge(_e54, xh);
-                        sum = _e53 + _e55;
+                        float _e62 = sum;
+                        metal::float3 _e63 = a_2;
+                        float _e64 = area_edge(_e63, xh);
+                        sum = _e62 + _e64;
                         exit_p = xh;
                     } else {
-                        float _e57 = sum;
-                        float _e58 = area_edge(xh, b_6);
-                        sum = _e57 + _e58;
+                        float _e66 = sum;
+                        float _e67 = area_edge(xh, b_8);
+                        sum = _e66 + _e67;
                         entry_p = xh;
                     }
-                    uint _e60 = crossings;
-                    crossings = _e60 + 1u;
+                    uint _e69 = crossings;
+                    crossings = _e69 + 1u;
                 }
             }
-            a_1 = b_6;
+            a_2 = b_8;
         }
     }
-    uint _e66 = crossings;
-    if (_e66 >= 2u) {
-        float _e69 = sum;
-        metal::float3 _e70 = exit_p;
-        metal::float3 _e71 = entry_p;
-        float _e72 = area_edge(_e70, _e71);
-        sum = _e69 + _e72;
+    uint _e75 = crossings;
+    if (_e75 >= 2u) {
+        float _e78 = sum;
+        metal::float3 _e79 = exit_p;
+        metal::float3 _e80 = entry_p;
+        float _e81 = area_edge(_e79, _e80);
+        sum = _e78 + _e81;
     }
-    float _e74 = sum;
-    return 0.5 * metal::abs(_e74);
+    float _e83 = sum;
+    return 0.5 * metal::abs(_e83);
 }
 
 float area_small_solid_angle(
-    AreaLight al_5
+    AreaLight al_6
 ) {
-    metal::float3 n_1 = metal::cross(al_5.ex, al_5.ey);
-    float d2_1 = metal::max(metal::dot(al_5.center, al_5.center), 0.000000000000000000000000000001);
-    float area = ((al_5.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n_1);
-    return (area * metal::abs(metal::dot(n_1, al_5.center))) / ((metal::max(metal::length(n_1), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
+    metal::float3 n_1 = metal::cross(al_6.ex, al_6.ey);
+    float d2_1 = metal::max(metal::dot(al_6.center, al_6.center), 0.000000000000000000000000000001);
+    float area = ((al_6.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n_1);
+    return (area * metal::abs(metal::dot(n_1, al_6.center))) / ((metal::max(metal::length(n_1), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
 }
 
 metal::float3 area_center_dir(
-    AreaLight al_6
+    AreaLight al_7
 ) {
-    float lc = metal::length(al_6.center);
-    return (lc > 0.000000000000000000000000000001) ? (al_6.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
+    float lc = metal::length(al_7.center);
+    return (lc > 0.000000000000000000000000000001) ? (al_7.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
 }
 
 float area_form_factor(
@@ -612,24 +635,35 @@ float area_form_factor(
     return _e26;
 }
 
-float area_tri_solid_angle(
-    metal::float3 a_2,
-    metal::float3 b_1,
-    metal::float3 c
+float area_tri_solid_angle_e(
+    metal::float3 a_3,
+    metal::float3 b_2,
+    metal::float3 c,
+    metal::float3 e1_,
+    metal::float3 e2_
 ) {
-    float la = metal::length(a_2);
-    float lb = metal::length(b_1);
+    float la = metal::length(a_3);
+    float lb = metal::length(b_2);
     float lc_1 = metal::length(c);
-    float num = metal::dot(a_2, metal::cross(b_1, c));
-    float den = ((((la * lb) * lc_1) + (metal::dot(a_2, b_1) * lc_1)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    float num = metal::dot(a_3, metal::cross(e1_, e2_));
+    float den = ((((la * lb) * lc_1) + (metal::dot(a_3, b_2) * lc_1)) + (metal::dot(a_3, c) * lb)) + (metal::dot(b_2, c) * la);
     return metal::abs(2.0 * metal::atan2(num, den));
+}
+
+float area_tri_solid_angle(
+    metal::float3 a_4,
+    metal::float3 b_3,
+    metal::float3 c_1
+) {
+    float _e5 = area_tri_solid_angle_e(a_4, b_3, c_1, b_3 - a_4, c_1 - a_4);
+    return _e5;
 }
 
 float area_solid_angle(
     AreaLight light_1
 ) {
     float s = 0.0;
-    uint i_2 = 1u;
+    uint i_3 = 1u;
     AreaLight _e1 = area_facing(light_1);
     bool _e2 = area_faces_point(_e1);
     if (!(_e2)) {
@@ -640,38 +674,39 @@ float area_solid_angle(
         return _e5;
     }
     uint _e8 = area_vertex_count(_e1);
-    metal::float3 _e10 = area_vertex(_e1, 0u);
+    metal::float3 _e10 = area_vertex_offset(_e1, 0u);
+    metal::float3 v0_ = _e1.center + _e10;
     uint2 loop_bound_1 = uint2(4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e29 = i_2;
-            i_2 = _e29 + 1u;
+            uint _e37 = i_3;
+            i_3 = _e37 + 1u;
         }
         loop_init_1 = false;
-        uint _e15 = i_2;
-        if ((_e15 + 1u) < _e8) {
+        uint _e17 = i_3;
+        if ((_e17 + 1u) < _e8) {
         } else {
             break;
         }
         {
-            float _e19 = s;
-            uint _e20 = i_2;
-            metal::float3 _e21 = area_vertex(_e1, _e20);
-            uint _e22 = i_2;
-            metal::float3 _e25 = area_vertex(_e1, _e22 + 1u);
-            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
-            s = _e19 + _e26;
+            uint _e21 = i_3;
+            metal::float3 _e22 = area_vertex_offset(_e1, _e21);
+            uint _e23 = i_3;
+            metal::float3 _e26 = area_vertex_offset(_e1, _e23 + 1u);
+            float _e27 = s;
+            float _e34 = area_tri_solid_angle_e(v0_, _e1.center + _e22, _e1.center + _e26, _e22 - _e10, _e26 - _e10);
+            s = _e27 + _e34;
         }
     }
-    float _e31 = s;
-    return _e31;
+    float _e39 = s;
+    return _e39;
 }
 
 metal::float3 area_karis_dir(
-    AreaLight al_7,
+    AreaLight al_8,
     metal::float3 wo_3
 ) {
     metal::float3 p = {};
@@ -680,28 +715,28 @@ metal::float3 area_karis_dir(
     float v_3 = {};
     metal::float3 w_5 = {};
     metal::float3 r_5 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_7.center;
-    if (al_7.shape == AREA_SPHERE) {
-        float along = metal::dot(al_7.center, r_5);
-        metal::float3 to_ray = (r_5 * metal::max(along, 0.0)) - al_7.center;
-        p = al_7.center + (to_ray * metal::clamp(al_7.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    p = al_8.center;
+    if (al_8.shape == AREA_SPHERE) {
+        float along = metal::dot(al_8.center, r_5);
+        metal::float3 to_ray = (r_5 * metal::max(along, 0.0)) - al_8.center;
+        p = al_8.center + (to_ray * metal::clamp(al_8.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
     } else {
-        metal::float3 nrm = metal::cross(al_7.ex, al_7.ey);
+        metal::float3 nrm = metal::cross(al_8.ex, al_8.ey);
         float den_1 = metal::dot(r_5, nrm);
-        q = al_7.center;
+        q = al_8.center;
         if (metal::abs(den_1) > 0.000000000000000000000000000001) {
-            float t_4 = metal::dot(al_7.center, nrm) / den_1;
+            float t_4 = metal::dot(al_8.center, nrm) / den_1;
             if (t_4 > 0.0) {
                 q = r_5 * t_4;
             }
         }
-        float ex2_ = metal::max(metal::dot(al_7.ex, al_7.ex), 0.000000000000000000000000000001);
-        float ey2_ = metal::max(metal::dot(al_7.ey, al_7.ey), 0.000000000000000000000000000001);
+        float ex2_ = metal::max(metal::dot(al_8.ex, al_8.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_8.ey, al_8.ey), 0.000000000000000000000000000001);
         metal::float3 _e56 = q;
-        u = metal::dot(_e56 - al_7.center, al_7.ex) / ex2_;
+        u = metal::dot(_e56 - al_8.center, al_8.ex) / ex2_;
         metal::float3 _e63 = q;
-        v_3 = metal::dot(_e63 - al_7.center, al_7.ey) / ey2_;
-        if (al_7.shape == AREA_RECT) {
+        v_3 = metal::dot(_e63 - al_8.center, al_8.ey) / ey2_;
+        if (al_8.shape == AREA_RECT) {
             float _e73 = u;
             u = metal::clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -719,7 +754,7 @@ metal::float3 area_karis_dir(
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = (al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey);
+        p = (al_8.center + (_e92 * al_8.ex)) + (_e96 * al_8.ey);
     }
     metal::float3 _e100 = p;
     float l_1 = metal::length(_e100);
@@ -727,7 +762,7 @@ metal::float3 area_karis_dir(
     w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
     float _e114 = w_5.z;
     if (_e114 <= 0.0) {
-        metal::float3 _e117 = area_center_dir(al_7);
+        metal::float3 _e117 = area_center_dir(al_8);
         w_5 = _e117;
     }
     metal::float3 _e118 = w_5;
@@ -735,19 +770,19 @@ metal::float3 area_karis_dir(
 }
 
 metal::float3 area_representative_dir(
-    AreaLight al_8,
+    AreaLight al_9,
     metal::float3 wo_4,
     metal::float2 alpha_10
 ) {
-    metal::float3 _e3 = area_center_dir(al_8);
-    float _e4 = area_solid_angle(al_8);
+    metal::float3 _e3 = area_center_dir(al_9);
+    float _e4 = area_solid_angle(al_9);
     float rho = metal::sqrt(_e4 * INV_PI);
     float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
     float s_7 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
     if (s_7 <= 0.0) {
         return _e3;
     }
-    metal::float3 _e28 = area_karis_dir(al_8, wo_4);
+    metal::float3 _e28 = area_karis_dir(al_9, wo_4);
     metal::float3 w_9 = _e3 + (s_7 * (_e28 - _e3));
     float l_2 = metal::length(w_9);
     return (l_2 > 0.00000000000000000001) ? (w_9 / metal::float3(l_2)) : _e3;
@@ -792,8 +827,8 @@ float kemppinen2025_ramp_integral(
     if (u_1 >= (0.5 * KEMPPINEN2025_RAMP)) {
         return u_1;
     }
-    float a_11 = u_1 + (0.5 * KEMPPINEN2025_RAMP);
-    return (a_11 * a_11) / (2.0 * KEMPPINEN2025_RAMP);
+    float a_13 = u_1 + (0.5 * KEMPPINEN2025_RAMP);
+    return (a_13 * a_13) / (2.0 * KEMPPINEN2025_RAMP);
 }
 
 float kemppinen2025_presence(
@@ -813,12 +848,12 @@ float kemppinen2025_expected_presence(
 }
 
 metal::float3x3 kemppinen2025_inverse3_(
-    metal::float3x3 a_3,
+    metal::float3x3 a_5,
     float det
 ) {
-    metal::float3 c0_ = metal::cross(a_3[1], a_3[2]);
-    metal::float3 c1_ = metal::cross(a_3[2], a_3[0]);
-    metal::float3 c2_2 = metal::cross(a_3[0], a_3[1]);
+    metal::float3 c0_ = metal::cross(a_5[1], a_5[2]);
+    metal::float3 c1_ = metal::cross(a_5[2], a_5[0]);
+    metal::float3 c2_2 = metal::cross(a_5[0], a_5[1]);
     return metal::transpose(metal::float3x3(c0_, c1_, c2_2)) * (1.0 / det);
 }
 
@@ -988,26 +1023,26 @@ metal::uint3 kemppinen2025_cell_hash(
 }
 
 metal::uint3 kemppinen2025_hash_b(
-    metal::uint3 a_4,
+    metal::uint3 a_6,
     metal::int2 ca
 ) {
-    metal::uint3 _e12 = pcg3d(metal::uint3(as_type<uint>(ca.x) ^ a_4.x, as_type<uint>(ca.y) ^ a_4.y, a_4.z));
+    metal::uint3 _e12 = pcg3d(metal::uint3(as_type<uint>(ca.x) ^ a_6.x, as_type<uint>(ca.y) ^ a_6.y, a_6.z));
     return _e12;
 }
 
 metal::uint3 kemppinen2025_hash_c(
-    metal::uint3 b_2
+    metal::uint3 b_4
 ) {
-    metal::uint3 _e6 = pcg3d(b_2 ^ metal::uint3(1759714724u, 3039394381u, 458671337u));
+    metal::uint3 _e6 = pcg3d(b_4 ^ metal::uint3(1759714724u, 3039394381u, 458671337u));
     return _e6;
 }
 
 Kemppinen2025Facet kemppinen2025_facet(
-    metal::uint3 a_5,
+    metal::uint3 a_7,
     metal::int2 ca_1
 ) {
     Kemppinen2025Facet f_1 = {};
-    metal::uint3 _e2 = kemppinen2025_hash_b(a_5, ca_1);
+    metal::uint3 _e2 = kemppinen2025_hash_b(a_7, ca_1);
     metal::uint3 _e3 = kemppinen2025_hash_c(_e2);
     float _e7 = u32_to_unit(_e2.x);
     float _e9 = u32_to_unit(_e2.y);
@@ -1034,8 +1069,8 @@ metal::float3 kemppinen2025_colour(
     float hue,
     float s_2
 ) {
-    float a_12 = 6.2831855 * hue;
-    return metal::float3(1.0) + (s_2 * metal::cos(metal::float3(a_12, a_12 - 2.0943952, a_12 - 4.1887903)));
+    float a_14 = 6.2831855 * hue;
+    return metal::float3(1.0) + (s_2 * metal::cos(metal::float3(a_14, a_14 - 2.0943952, a_14 - 4.1887903)));
 }
 
 metal::int3 kemppinen2025_offset_s(
@@ -1049,11 +1084,11 @@ metal::float2 kemppinen2025_reference(
 ) {
     metal::float3 t_1 = {};
     metal::float3 n_2 = s_3.n;
-    float c_6 = 1.0 + s_3.n.y;
-    if (c_6 < 0.0001) {
+    float c_7 = 1.0 + s_3.n.y;
+    if (c_7 < 0.0001) {
         t_1 = metal::float3(1.0, 0.0, 0.0);
     } else {
-        t_1 = metal::float3(1.0 - ((s_3.n.x * s_3.n.x) / c_6), -(s_3.n.x), (-(s_3.n.x) * s_3.n.z) / c_6);
+        t_1 = metal::float3(1.0 - ((s_3.n.x * s_3.n.x) / c_7), -(s_3.n.x), (-(s_3.n.x) * s_3.n.z) / c_7);
     }
     metal::float3 _e26 = t_1;
     metal::float3 _e29 = t_1;
@@ -1088,8 +1123,8 @@ Kemppinen2025Pixel kemppinen2025_prepare(
     Kemppinen2025Pixel px_2 = {};
     bool local_7 = {};
     metal::float3 x_5 = {};
-    metal::float3 a_6 = {};
-    metal::float3 b_3 = {};
+    metal::float3 a_8 = {};
+    metal::float3 b_5 = {};
     metal::float3 n = metal::float3(0.0, 0.0, 1.0);
     bool local_8 = {};
     uint k_1 = 0u;
@@ -1115,40 +1150,40 @@ Kemppinen2025Pixel kemppinen2025_prepare(
     }
     if (p_2.uv_free != 0u) {
         x_5 = s_4.pos_obj;
-        a_6 = metal::clamp(s_4.dpos_dx, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
-        b_3 = metal::clamp(s_4.dpos_dy, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
+        a_8 = metal::clamp(s_4.dpos_dx, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
+        b_5 = metal::clamp(s_4.dpos_dy, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
         px_2.cells_s = 8u;
     } else {
         x_5 = metal::float3(s_4.uv, 0.0);
-        a_6 = metal::float3(metal::clamp(s_4.duv_dx, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
-        b_3 = metal::float3(metal::clamp(s_4.duv_dy, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
+        a_8 = metal::float3(metal::clamp(s_4.duv_dx, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
+        b_5 = metal::float3(metal::clamp(s_4.duv_dy, metal::float2(-(1000000000000000.0)), metal::float2(1000000000000000.0)), 0.0);
         px_2.cells_s = 4u;
     }
     float f_3 = p_2.filter_size;
-    metal::float3 _e76 = a_6;
-    metal::float3 _e77 = a_6;
+    metal::float3 _e76 = a_8;
+    metal::float3 _e77 = a_8;
     float g00_ = metal::dot(_e76, _e77);
-    metal::float3 _e79 = a_6;
-    metal::float3 _e80 = b_3;
+    metal::float3 _e79 = a_8;
+    metal::float3 _e80 = b_5;
     float g01_ = metal::dot(_e79, _e80);
-    metal::float3 _e82 = b_3;
-    metal::float3 _e83 = b_3;
+    metal::float3 _e82 = b_5;
+    metal::float3 _e83 = b_5;
     float g11_ = metal::dot(_e82, _e83);
     float tr = 0.5 * (g00_ + g11_);
     float lmax_1 = tr + metal::sqrt(metal::max((tr * tr) - ((g00_ * g11_) - (g01_ * g01_)), 0.0));
     float major = f_3 * metal::sqrt(metal::max(lmax_1, 0.0));
     if (p_2.uv_free != 0u) {
-        metal::float3 _e104 = a_6;
-        metal::float3 _e105 = b_3;
-        metal::float3 c_7 = metal::cross(_e104, _e105);
-        float cl = metal::length(c_7);
+        metal::float3 _e104 = a_8;
+        metal::float3 _e105 = b_5;
+        metal::float3 c_8 = metal::cross(_e104, _e105);
+        float cl = metal::length(c_8);
         if (cl > 0.000000000000000000000000000001) {
             local_8 = cl < 1000000000000000000000000000000.0;
         } else {
             local_8 = false;
         }
         bool _e119 = local_8;
-        n = _e119 ? (c_7 / metal::float3(cl)) : metal::float3(0.0);
+        n = _e119 ? (c_8 / metal::float3(cl)) : metal::float3(0.0);
     }
     float res_1 = metal::exp(0.5 * p_2.log_density);
     float lambda = metal::clamp(metal::log2(metal::max(major * res_1, 0.000000000000000000000000000001)) + metal::exp2(f_3), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
@@ -1178,9 +1213,9 @@ Kemppinen2025Pixel kemppinen2025_prepare(
             uint _e154 = k_1;
             float _e156 = kemppinen2025_expected_presence(w_10);
             px_2.level.inner[_e154] = metal::float4(l_5, _e156, res_s, w_10);
-            metal::float3 _e158 = a_6;
+            metal::float3 _e158 = a_8;
             metal::float3 ac = _e158 * (f_3 * res_s);
-            metal::float3 _e161 = b_3;
+            metal::float3 _e161 = b_5;
             metal::float3 bc = _e161 * (f_3 * res_s);
             metal::float3 acn = ac * metal::min(1.0, 10000.0 / metal::max(metal::length(ac), 0.000000000000000000000000000001));
             metal::float3 bcn = bc * metal::min(1.0, 10000.0 / metal::max(metal::length(bc), 0.000000000000000000000000000001));
@@ -1283,10 +1318,10 @@ float kemppinen2025_facet_g(
 
 metal::float3 kemppinen2025_facet_colour(
     Kemppinen2025Params p_3,
-    metal::uint3 b_4,
-    metal::uint3 c_1
+    metal::uint3 b_6,
+    metal::uint3 c_2
 ) {
-    float _e6 = hash_unit(b_4.x ^ c_1.y);
+    float _e6 = hash_unit(b_6.x ^ c_2.y);
     metal::float3 _e8 = kemppinen2025_colour(_e6, p_3.particle_saturation);
     return _e8;
 }
@@ -1521,12 +1556,12 @@ metal::float3 kemppinen2025_eval(
 }
 
 float kemppinen2025_corner_len(
-    int i_3,
+    int i_4,
     float res
 ) {
     bool local_11 = {};
     bool local_12 = {};
-    float fi_1 = static_cast<float>(i_3);
+    float fi_1 = static_cast<float>(i_4);
     if (!((fi_1 < 0.0))) {
         local_11 = fi_1 > res;
     } else {
@@ -1579,11 +1614,11 @@ float kemppinen2025_radius(
 
 float kemppinen2025_folded_disk(
     metal::float2 y_1,
-    metal::float2 c_2,
+    metal::float2 c_3,
     float r_2
 ) {
     float hits = 0.0;
-    uint i_4 = 0u;
+    uint i_5 = 0u;
     uint j_1 = {};
     type_15 xs = type_15 {{y_1.x, -(y_1.x), 2.0 - y_1.x}};
     type_15 ys = type_15 {{y_1.y, -(y_1.y), 2.0 - y_1.y}};
@@ -1593,11 +1628,11 @@ float kemppinen2025_folded_disk(
         if (metal::all(loop_bound_8 == uint2(0u))) { break; }
         loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
         if (!loop_init_8) {
-            uint _e45 = i_4;
-            i_4 = _e45 + 1u;
+            uint _e45 = i_5;
+            i_5 = _e45 + 1u;
         }
         loop_init_8 = false;
-        uint _e21 = i_4;
+        uint _e21 = i_5;
         if (_e21 < 3u) {
         } else {
             break;
@@ -1620,9 +1655,9 @@ float kemppinen2025_folded_disk(
                     break;
                 }
                 {
-                    uint _e29 = i_4;
+                    uint _e29 = i_5;
                     uint _e31 = j_1;
-                    metal::float2 d_4 = metal::float2(xs.inner[_e29], ys.inner[_e31]) - c_2;
+                    metal::float2 d_4 = metal::float2(xs.inner[_e29], ys.inner[_e31]) - c_3;
                     if (metal::dot(d_4, d_4) < (r_2 * r_2)) {
                         float _e38 = hits;
                         hits = _e38 + 1.0;
@@ -1652,7 +1687,7 @@ float kemppinen2025_pdf_square(
     float pdf = 0.0;
     uint k_4 = 0u;
     float lev = {};
-    uint i_5 = {};
+    uint i_6 = {};
     uint js_4 = {};
     float acc_sum = {};
     uint ja_1 = {};
@@ -1685,30 +1720,30 @@ float kemppinen2025_pdf_square(
             float res_a_2 = metal::exp2(px_6.level.inner[_e30].x);
             lev = 0.0;
             metal::int2 cy = naga_f2i32(metal::floor(y_2 * res_a_2));
-            i_5 = 0u;
+            i_6 = 0u;
             uint2 loop_bound_11 = uint2(4294967295u);
             bool loop_init_11 = true;
             while(true) {
                 if (metal::all(loop_bound_11 == uint2(0u))) { break; }
                 loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
                 if (!loop_init_11) {
-                    uint _e109 = i_5;
-                    i_5 = _e109 + 1u;
+                    uint _e109 = i_6;
+                    i_6 = _e109 + 1u;
                 }
                 loop_init_11 = false;
-                uint _e41 = i_5;
+                uint _e41 = i_6;
                 if (_e41 < 9u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e44 = i_5;
-                    uint _e48 = i_5;
-                    metal::int2 c_8 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(cy) + as_type<metal::uint2>(metal::int2(static_cast<int>(naga_mod(_e44, 3u)), static_cast<int>(naga_div(_e48, 3u)))))) - as_type<metal::uint2>(metal::int2(1, 1)));
-                    float _e59 = kemppinen2025_corner_len(c_8.x, res_a_2);
-                    float _e63 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_8.x) + as_type<uint>(1)), res_a_2);
-                    float _e66 = kemppinen2025_corner_len(c_8.y, res_a_2);
-                    float _e70 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_8.y) + as_type<uint>(1)), res_a_2);
+                    uint _e44 = i_6;
+                    uint _e48 = i_6;
+                    metal::int2 c_9 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(cy) + as_type<metal::uint2>(metal::int2(static_cast<int>(naga_mod(_e44, 3u)), static_cast<int>(naga_div(_e48, 3u)))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+                    float _e59 = kemppinen2025_corner_len(c_9.x, res_a_2);
+                    float _e63 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_9.x) + as_type<uint>(1)), res_a_2);
+                    float _e66 = kemppinen2025_corner_len(c_9.y, res_a_2);
+                    float _e70 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_9.y) + as_type<uint>(1)), res_a_2);
                     float sel = (_e59 + _e63) * (_e66 + _e70);
                     if (sel <= 0.0) {
                         continue;
@@ -1732,14 +1767,14 @@ float kemppinen2025_pdf_square(
                         {
                             uint _e82 = k_4;
                             uint _e84 = js_4;
-                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e82) + _e84], c_8);
+                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e82) + _e84], c_9);
                             uint _e88 = k_4;
                             uint _e89 = js_4;
                             float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
                             if (_e90 <= 0.0) {
                                 continue;
                             }
-                            metal::float2 yk_1 = (static_cast<metal::float2>(c_8) + _e87.dir) / metal::float2(res_a_2);
+                            metal::float2 yk_1 = (static_cast<metal::float2>(c_9) + _e87.dir) / metal::float2(res_a_2);
                             float _e98 = lev;
                             float _e101 = kemppinen2025_radius(p_7, m_6, yk_1, res_a_2);
                             float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
@@ -1769,7 +1804,7 @@ float kemppinen2025_pdf_square(
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    metal::int2 c_9 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_5) + as_type<metal::uint2>(metal::int2(static_cast<int>(_e121 & 1u), static_cast<int>(_e125 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+                    metal::int2 c_10 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_5) + as_type<metal::uint2>(metal::int2(static_cast<int>(_e121 & 1u), static_cast<int>(_e125 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
                     js_5 = 0u;
                     uint2 loop_bound_14 = uint2(4294967295u);
                     bool loop_init_14 = true;
@@ -1789,7 +1824,7 @@ float kemppinen2025_pdf_square(
                         {
                             uint _e142 = k_4;
                             uint _e144 = js_5;
-                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e142) + _e144], c_9);
+                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e142) + _e144], c_10);
                             float _e148 = acc_sum;
                             uint _e149 = k_4;
                             uint _e150 = js_5;
@@ -1883,13 +1918,13 @@ Kemppinen2025Sample kemppinen2025_sample(
         uint ja_2 = naga_div(idx, px_8.cells_s);
         uint js_6 = naga_mod(idx, px_8.cells_s);
         metal::int2 v_6 = naga_f2i32(metal::rint(u_2.yz * res_a_3));
-        metal::int2 c_10 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_6) + as_type<metal::uint2>(metal::int2(static_cast<int>(ja_2 & 1u), static_cast<int>(ja_2 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+        metal::int2 c_11 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_6) + as_type<metal::uint2>(metal::int2(static_cast<int>(ja_2 & 1u), static_cast<int>(ja_2 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
         uint _e79 = k_5;
-        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s.inner[(8u * _e79) + js_6], c_10);
+        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s.inner[(8u * _e79) + js_6], c_11);
         uint _e85 = k_5;
         float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
         if (u_2.w < _e86) {
-            metal::float2 yk_2 = (static_cast<metal::float2>(c_10) + _e83.dir) / metal::float2(res_a_3);
+            metal::float2 yk_2 = (static_cast<metal::float2>(c_11) + _e83.dir) / metal::float2(res_a_3);
             float _e93 = kemppinen2025_radius(p_9, m_8, yk_2, res_a_3);
             float r_8 = _e93 * metal::sqrt(u2_.x);
             float phi_2 = 6.2831855 * u2_.y;
@@ -1914,10 +1949,10 @@ Kemppinen2025Sample kemppinen2025_sample(
     float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
     out_1.pdf_h = _e140;
     metal::float3 _e142 = out_1.h;
-    float c_11 = metal::dot(wo_6, _e142);
+    float c_12 = metal::dot(wo_6, _e142);
     metal::float3 _e148 = out_1.h;
-    out_1.wi = ((2.0 * c_11) * _e148) - wo_6;
-    if (c_11 > 0.0) {
+    out_1.wi = ((2.0 * c_12) * _e148) - wo_6;
+    if (c_12 > 0.0) {
         float _e157 = out_1.wi[2];
         local_15 = _e157 > 0.0;
     } else {
@@ -1926,7 +1961,7 @@ Kemppinen2025Sample kemppinen2025_sample(
     bool _e161 = local_15;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = _e164 / (4.0 * c_11);
+        out_1.pdf_wi = _e164 / (4.0 * c_12);
     }
     Kemppinen2025Sample _e168 = out_1;
     return _e168;
@@ -1943,9 +1978,9 @@ struct glints_kernelInput {
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
-    uint i_6 = id.x;
-    if (!((i_6 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_6 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
+    uint i_7 = id.x;
+    if (!((i_7 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
+        local = i_7 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -1953,7 +1988,7 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = glints_samples[i_6];
+    GlintsSample q_3 = glints_samples[i_7];
     GlintSurface s_8 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz};
     Kemppinen2025Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -1961,6 +1996,6 @@ struct glints_kernelInput {
     Kemppinen2025Params _e50 = glints_params;
     Material _e52 = glints_material;
     metal::float3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
-    glints_results[i_6] = metal::float4(_e57, 1.0);
+    glints_results[i_7] = metal::float4(_e57, 1.0);
     return;
 }

@@ -194,8 +194,8 @@ float ndf_beckmann(float3 h_1, float2 alpha_1)
         return 0.0;
     }
     float c2_ = (h_1.z * h_1.z);
-    float e_1 = ((((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_);
-    return (exp(-(e_1)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_));
+    float e_2 = ((((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_);
+    return (exp(-(e_2)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_));
 }
 
 float ndf_eval(float3 h_2, float2 alpha_2, uint ndf)
@@ -218,10 +218,10 @@ float alpha_tan(float3 w, float2 alpha_3)
 float erf_approx(float x)
 {
     float s_4 = sign(x);
-    float a_3 = abs(x);
-    float t_2 = (1.0 / (1.0 + (0.3275911 * a_3)));
+    float a_5 = abs(x);
+    float t_2 = (1.0 / (1.0 + (0.3275911 * a_5)));
     float poly = (t_2 * (0.2548296 + (t_2 * (-0.28449672 + (t_2 * (1.4214138 + (t_2 * (-1.4531521 + (t_2 * 1.0614054)))))))));
-    return (s_4 * (1.0 - (poly * exp((-(a_3) * a_3)))));
+    return (s_4 * (1.0 - (poly * exp((-(a_5) * a_5)))));
 }
 
 float lambda_ggx(float3 w_1, float2 alpha_4)
@@ -236,9 +236,9 @@ float lambda_beckmann(float3 w_2, float2 alpha_5)
     if ((_e2 < 1e-6)) {
         return 0.0;
     }
-    float a_4 = (1.0 / _e2);
-    const float _e8 = erf_approx(a_4);
-    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_4) * a_4)) / ((2.0 * a_4) * 1.7724539))), 0.0);
+    float a_6 = (1.0 / _e2);
+    const float _e8 = erf_approx(a_6);
+    return max(((0.5 * (_e8 - 1.0)) + (exp((-(a_6) * a_6)) / ((2.0 * a_6) * 1.7724539))), 0.0);
 }
 
 float smith_lambda(float3 w_3, float2 alpha_6, uint ndf_1)
@@ -266,9 +266,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c_2 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_2 * c_2);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_2)));
+    float c_3 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_3 * c_3);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_3)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -391,20 +391,20 @@ FootprintAxes footprint_axes(float2 duv_dx, float2 duv_dy, float2 fallback)
     if ((jscale > 0.0)) {
         float2 dx = (dx0_ / (jscale).xx);
         float2 dy = (dy0_ / (jscale).xx);
-        float a_5 = ((dx.x * dx.x) + (dy.x * dy.x));
-        float b_2 = ((dx.x * dx.y) + (dy.x * dy.y));
+        float a_7 = ((dx.x * dx.x) + (dy.x * dy.x));
+        float b_4 = ((dx.x * dx.y) + (dy.x * dy.y));
         float d_3 = ((dx.y * dx.y) + (dy.y * dy.y));
-        float lmax = ((0.5 * (a_5 + d_3)) + sqrt((((0.25 * (a_5 - d_3)) * (a_5 - d_3)) + (b_2 * b_2))));
+        float lmax = ((0.5 * (a_7 + d_3)) + sqrt((((0.25 * (a_7 - d_3)) * (a_7 - d_3)) + (b_4 * b_4))));
         float det = abs(((dx.x * dy.y) - (dx.y * dy.x)));
         float sl = sqrt(lmax);
         f.major = (sl * jscale);
         f.minor = ((det / sl) * jscale);
-        float2 e1_ = float2(b_2, (lmax - a_5));
-        float2 e2_ = float2((lmax - d_3), b_2);
-        float2 e_2 = ((dot(e1_, e1_) >= dot(e2_, e2_)) ? e1_ : e2_);
-        float el = length(e_2);
+        float2 e1_1 = float2(b_4, (lmax - a_7));
+        float2 e2_1 = float2((lmax - d_3), b_4);
+        float2 e_3 = ((dot(e1_1, e1_1) >= dot(e2_1, e2_1)) ? e1_1 : e2_1);
+        float el = length(e_3);
         if ((el > 1e-12)) {
-            f.axis = (e_2 / (el).xx);
+            f.axis = (e_3 / (el).xx);
         }
     }
     FootprintAxes _e94 = f;
@@ -433,12 +433,12 @@ AreaLight area_facing(AreaLight al)
     float d_4 = sqrt(d2_);
     float r_1 = min(al.radius, (0.9999 * d_4));
     float3 w_7 = (al.center_ / (d_4).xxx);
-    float3 c_3 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
+    float3 c_4 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
     float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_4);
-    float3 a_6 = ((abs(w_7.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
-    float3 u_3 = normalize(cross(a_6, w_7));
+    float3 a_8 = ((abs(w_7.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_3 = normalize(cross(a_8, w_7));
     float3 v_4 = cross(u_3, w_7);
-    const AreaLight arealight_1 = ConstructAreaLight(c_3, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
+    const AreaLight arealight_1 = ConstructAreaLight(c_4, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
     return arealight_1;
 }
 
@@ -447,7 +447,7 @@ uint area_vertex_count(AreaLight al_1)
     return ((al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES);
 }
 
-float3 area_vertex(AreaLight al_2, uint i)
+float3 area_vertex_offset(AreaLight al_2, uint i)
 {
     bool local_3 = (bool)0;
     bool local_4 = (bool)0;
@@ -467,123 +467,141 @@ float3 area_vertex(AreaLight al_2, uint i)
         }
         bool _e25 = local_4;
         float sy_1 = (_e25 ? 1.0 : -1.0);
-        return ((al_2.center_ + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey));
+        return ((sx_1 * al_2.ex) + (sy_1 * al_2.ey));
     }
     float t_3 = ((6.2831855 * float(i)) / 16.0);
-    return (al_2.center_ + (AREA_DISK_SCALE * ((cos(t_3) * al_2.ex) + (sin(t_3) * al_2.ey))));
+    return (AREA_DISK_SCALE * ((cos(t_3) * al_2.ex) + (sin(t_3) * al_2.ey)));
 }
 
-bool area_faces_point(AreaLight al_3)
+float3 area_vertex(AreaLight al_3, uint i_1)
 {
-    return (dot(al_3.center_, cross(al_3.ex, al_3.ey)) < 0.0);
+    const float3 _e3 = area_vertex_offset(al_3, i_1);
+    return (al_3.center_ + _e3);
 }
 
-float area_edge(float3 a, float3 b)
+bool area_faces_point(AreaLight al_4)
 {
-    float3 c_4 = cross(a, b);
-    float s_5 = length(c_4);
+    return (dot(al_4.center_, cross(al_4.ex, al_4.ey)) < 0.0);
+}
+
+float area_edge_e(float3 a, float3 b, float3 e)
+{
+    float3 c_5 = cross(a, e);
+    float s_5 = length(c_5);
     if ((s_5 < 1e-30)) {
         return 0.0;
     }
-    return ((atan2(s_5, dot(a, b)) * c_4.z) / s_5);
+    return ((atan2(s_5, dot(a, b)) * c_5.z) / s_5);
 }
 
-float area_poly_cos_integral(AreaLight al_4, float3x3 t)
+float area_edge(float3 a_1, float3 b_1)
+{
+    const float _e3 = area_edge_e(a_1, b_1, (b_1 - a_1));
+    return _e3;
+}
+
+float area_poly_cos_integral(AreaLight al_5, float3x3 t)
 {
     float sum = 0.0;
     float3 exit_p = (0.0).xxx;
     float3 entry_p = (0.0).xxx;
     uint crossings = 0u;
-    float3 a_1 = (float3)0;
-    uint i_1 = 0u;
+    float3 a_2 = (float3)0;
+    float3 a_off = (float3)0;
+    uint i_2 = 0u;
     bool local_5 = (bool)0;
 
-    const uint _e2 = area_vertex_count(al_4);
-    const float3 _e15 = area_vertex(al_4, (_e2 - 1u));
-    a_1 = mul(_e15, t);
+    const uint _e2 = area_vertex_count(al_5);
+    const float3 _e15 = area_vertex(al_5, (_e2 - 1u));
+    a_2 = mul(_e15, t);
+    const float3 _e20 = area_vertex_offset(al_5, (_e2 - 1u));
+    a_off = _e20;
     uint2 loop_bound = uint2(4294967295u, 4294967295u);
     bool loop_init = true;
     while(true) {
         if (all(loop_bound == uint2(0u, 0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e64 = i_1;
-            i_1 = (_e64 + 1u);
+            uint _e73 = i_2;
+            i_2 = (_e73 + 1u);
         }
         loop_init = false;
-        uint _e20 = i_1;
-        if ((_e20 < _e2)) {
+        uint _e24 = i_2;
+        if ((_e24 < _e2)) {
         } else {
             break;
         }
         {
-            uint _e22 = i_1;
-            const float3 _e23 = area_vertex(al_4, _e22);
-            float3 b_3 = mul(_e23, t);
-            float _e26 = a_1.z;
-            bool a_up = (_e26 >= 0.0);
-            bool b_up = (b_3.z >= 0.0);
+            uint _e26 = i_2;
+            const float3 _e27 = area_vertex_offset(al_5, _e26);
+            float3 b_5 = mul((al_5.center_ + _e27), t);
+            float3 _e31 = a_off;
+            float3 e_4 = mul((_e27 - _e31), t);
+            a_off = _e27;
+            float _e35 = a_2.z;
+            bool a_up = (_e35 >= 0.0);
+            bool b_up = (b_5.z >= 0.0);
             if (a_up) {
                 local_5 = b_up;
             } else {
                 local_5 = false;
             }
-            bool _e35 = local_5;
-            if (_e35) {
-                float _e36 = sum;
-                float3 _e37 = a_1;
-                const float _e38 = area_edge(_e37, b_3);
-                sum = (_e36 + _e38);
+            bool _e44 = local_5;
+            if (_e44) {
+                float _e45 = sum;
+                float3 _e46 = a_2;
+                const float _e47 = area_edge_e(_e46, b_5, e_4);
+                sum = (_e45 + _e47);
             } else {
                 if ((a_up != b_up)) {
-                    float3 _e41 = a_1;
-                    float _e43 = a_1.z;
-                    float _e45 = a_1.z;
-                    float3 x_3 = lerp(_e41, b_3, (_e43 / (_e45 - b_3.z)));
+                    float3 _e50 = a_2;
+                    float _e52 = a_2.z;
+                    float _e54 = a_2.z;
+                    float3 x_3 = lerp(_e50, b_5, (_e52 / (_e54 - b_5.z)));
                     float3 xh = float3(x_3.xy, 0.0);
                     if (a_up) {
-                        float _e53 = sum;
-                        float3 _e54 = a_1;
-                        const float _e55 = area_edge(_e54, xh);
-                        sum = (_e53 + _e55);
+                        float _e62 = sum;
+                        float3 _e63 = a_2;
+                        const float _e64 = area_edge(_e63, xh);
+                        sum = (_e62 + _e64);
                         exit_p = xh;
                     } else {
-                        float _e57 = sum;
-                        const float _e58 = area_edge(xh, b_3);
-                        sum = (_e57 + _e58);
+                        float _e66 = sum;
+                        const float _e67 = area_edge(xh, b_5);
+                        sum = (_e66 + _e67);
                         entry_p = xh;
                     }
-                    uint _e60 = crossings;
-                    crossings = (_e60 + 1u);
+                    uint _e69 = crossings;
+                    crossings = (_e69 + 1u);
                 }
             }
-            a_1 = b_3;
+            a_2 = b_5;
         }
     }
-    uint _e66 = crossings;
-    if ((_e66 >= 2u)) {
-        float _e69 = sum;
-        float3 _e70 = exit_p;
-        float3 _e71 = entry_p;
-        const float _e72 = area_edge(_e70, _e71);
-        sum = (_e69 + _e72);
+    uint _e75 = crossings;
+    if ((_e75 >= 2u)) {
+        float _e78 = sum;
+        float3 _e79 = exit_p;
+        float3 _e80 = entry_p;
+        const float _e81 = area_edge(_e79, _e80);
+        sum = (_e78 + _e81);
     }
-    float _e74 = sum;
-    return (0.5 * abs(_e74));
+    float _e83 = sum;
+    return (0.5 * abs(_e83));
 }
 
-float area_small_solid_angle(AreaLight al_5)
+float area_small_solid_angle(AreaLight al_6)
 {
-    float3 n = cross(al_5.ex, al_5.ey);
-    float d2_1 = max(dot(al_5.center_, al_5.center_), 1e-30);
-    float area = (((al_5.shape == AREA_RECT) ? 4.0 : PI) * length(n));
-    return ((area * abs(dot(n, al_5.center_))) / ((max(length(n), 1e-30) * sqrt(d2_1)) * d2_1));
+    float3 n = cross(al_6.ex, al_6.ey);
+    float d2_1 = max(dot(al_6.center_, al_6.center_), 1e-30);
+    float area = (((al_6.shape == AREA_RECT) ? 4.0 : PI) * length(n));
+    return ((area * abs(dot(n, al_6.center_))) / ((max(length(n), 1e-30) * sqrt(d2_1)) * d2_1));
 }
 
-float3 area_center_dir(AreaLight al_6)
+float3 area_center_dir(AreaLight al_7)
 {
-    float lc = length(al_6.center_);
-    return ((lc > 1e-30) ? (al_6.center_ / (lc).xxx) : float3(0.0, 0.0, 1.0));
+    float lc = length(al_7.center_);
+    return ((lc > 1e-30) ? (al_7.center_ / (lc).xxx) : float3(0.0, 0.0, 1.0));
 }
 
 float area_form_factor(AreaLight light)
@@ -602,20 +620,26 @@ float area_form_factor(AreaLight light)
     return _e26;
 }
 
-float area_tri_solid_angle(float3 a_2, float3 b_1, float3 c)
+float area_tri_solid_angle_e(float3 a_3, float3 b_2, float3 c, float3 e1_, float3 e2_)
 {
-    float la = length(a_2);
-    float lb = length(b_1);
+    float la = length(a_3);
+    float lb = length(b_2);
     float lc_1 = length(c);
-    float num = dot(a_2, cross(b_1, c));
-    float den = (((((la * lb) * lc_1) + (dot(a_2, b_1) * lc_1)) + (dot(a_2, c) * lb)) + (dot(b_1, c) * la));
+    float num = dot(a_3, cross(e1_, e2_));
+    float den = (((((la * lb) * lc_1) + (dot(a_3, b_2) * lc_1)) + (dot(a_3, c) * lb)) + (dot(b_2, c) * la));
     return abs((2.0 * atan2(num, den)));
+}
+
+float area_tri_solid_angle(float3 a_4, float3 b_3, float3 c_1)
+{
+    const float _e5 = area_tri_solid_angle_e(a_4, b_3, c_1, (b_3 - a_4), (c_1 - a_4));
+    return _e5;
 }
 
 float area_solid_angle(AreaLight light_1)
 {
     float s = 0.0;
-    uint i_2 = 1u;
+    uint i_3 = 1u;
 
     const AreaLight _e1 = area_facing(light_1);
     const bool _e2 = area_faces_point(_e1);
@@ -627,37 +651,38 @@ float area_solid_angle(AreaLight light_1)
         return _e5;
     }
     const uint _e8 = area_vertex_count(_e1);
-    const float3 _e10 = area_vertex(_e1, 0u);
+    const float3 _e10 = area_vertex_offset(_e1, 0u);
+    float3 v0_ = (_e1.center_ + _e10);
     uint2 loop_bound_1 = uint2(4294967295u, 4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (all(loop_bound_1 == uint2(0u, 0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e29 = i_2;
-            i_2 = (_e29 + 1u);
+            uint _e37 = i_3;
+            i_3 = (_e37 + 1u);
         }
         loop_init_1 = false;
-        uint _e15 = i_2;
-        if (((_e15 + 1u) < _e8)) {
+        uint _e17 = i_3;
+        if (((_e17 + 1u) < _e8)) {
         } else {
             break;
         }
         {
-            float _e19 = s;
-            uint _e20 = i_2;
-            const float3 _e21 = area_vertex(_e1, _e20);
-            uint _e22 = i_2;
-            const float3 _e25 = area_vertex(_e1, (_e22 + 1u));
-            const float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
-            s = (_e19 + _e26);
+            uint _e21 = i_3;
+            const float3 _e22 = area_vertex_offset(_e1, _e21);
+            uint _e23 = i_3;
+            const float3 _e26 = area_vertex_offset(_e1, (_e23 + 1u));
+            float _e27 = s;
+            const float _e34 = area_tri_solid_angle_e(v0_, (_e1.center_ + _e22), (_e1.center_ + _e26), (_e22 - _e10), (_e26 - _e10));
+            s = (_e27 + _e34);
         }
     }
-    float _e31 = s;
-    return _e31;
+    float _e39 = s;
+    return _e39;
 }
 
-float3 area_karis_dir(AreaLight al_7, float3 wo_3)
+float3 area_karis_dir(AreaLight al_8, float3 wo_3)
 {
     float3 p = (float3)0;
     float3 q = (float3)0;
@@ -666,28 +691,28 @@ float3 area_karis_dir(AreaLight al_7, float3 wo_3)
     float3 w_5 = (float3)0;
 
     float3 r_2 = float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_7.center_;
-    if ((al_7.shape == AREA_SPHERE)) {
-        float along = dot(al_7.center_, r_2);
-        float3 to_ray = ((r_2 * max(along, 0.0)) - al_7.center_);
-        p = (al_7.center_ + (to_ray * clamp((al_7.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
+    p = al_8.center_;
+    if ((al_8.shape == AREA_SPHERE)) {
+        float along = dot(al_8.center_, r_2);
+        float3 to_ray = ((r_2 * max(along, 0.0)) - al_8.center_);
+        p = (al_8.center_ + (to_ray * clamp((al_8.radius / max(length(to_ray), 1e-30)), 0.0, 1.0)));
     } else {
-        float3 nrm = cross(al_7.ex, al_7.ey);
+        float3 nrm = cross(al_8.ex, al_8.ey);
         float den_1 = dot(r_2, nrm);
-        q = al_7.center_;
+        q = al_8.center_;
         if ((abs(den_1) > 1e-30)) {
-            float t_4 = (dot(al_7.center_, nrm) / den_1);
+            float t_4 = (dot(al_8.center_, nrm) / den_1);
             if ((t_4 > 0.0)) {
                 q = (r_2 * t_4);
             }
         }
-        float ex2_ = max(dot(al_7.ex, al_7.ex), 1e-30);
-        float ey2_ = max(dot(al_7.ey, al_7.ey), 1e-30);
+        float ex2_ = max(dot(al_8.ex, al_8.ex), 1e-30);
+        float ey2_ = max(dot(al_8.ey, al_8.ey), 1e-30);
         float3 _e56 = q;
-        u = (dot((_e56 - al_7.center_), al_7.ex) / ex2_);
+        u = (dot((_e56 - al_8.center_), al_8.ex) / ex2_);
         float3 _e63 = q;
-        v_3 = (dot((_e63 - al_7.center_), al_7.ey) / ey2_);
-        if ((al_7.shape == AREA_RECT)) {
+        v_3 = (dot((_e63 - al_8.center_), al_8.ey) / ey2_);
+        if ((al_8.shape == AREA_RECT)) {
             float _e73 = u;
             u = clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -705,7 +730,7 @@ float3 area_karis_dir(AreaLight al_7, float3 wo_3)
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = ((al_7.center_ + (_e92 * al_7.ex)) + (_e96 * al_7.ey));
+        p = ((al_8.center_ + (_e92 * al_8.ex)) + (_e96 * al_8.ey));
     }
     float3 _e100 = p;
     float l_1 = length(_e100);
@@ -713,24 +738,24 @@ float3 area_karis_dir(AreaLight al_7, float3 wo_3)
     w_5 = ((l_1 > 1e-30) ? (_e106 / (l_1).xxx) : float3(0.0, 0.0, 1.0));
     float _e114 = w_5.z;
     if ((_e114 <= 0.0)) {
-        const float3 _e117 = area_center_dir(al_7);
+        const float3 _e117 = area_center_dir(al_8);
         w_5 = _e117;
     }
     float3 _e118 = w_5;
     return _e118;
 }
 
-float3 area_representative_dir(AreaLight al_8, float3 wo_4, float2 alpha_10)
+float3 area_representative_dir(AreaLight al_9, float3 wo_4, float2 alpha_10)
 {
-    const float3 _e3 = area_center_dir(al_8);
-    const float _e4 = area_solid_angle(al_8);
+    const float3 _e3 = area_center_dir(al_9);
+    const float _e4 = area_solid_angle(al_9);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
     float s_6 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_6 <= 0.0)) {
         return _e3;
     }
-    const float3 _e28 = area_karis_dir(al_8, wo_4);
+    const float3 _e28 = area_karis_dir(al_9, wo_4);
     float3 w_8 = (_e3 + (s_6 * (_e28 - _e3)));
     float l_2 = length(w_8);
     return ((l_2 > 1e-20) ? (w_8 / (l_2).xxx) : _e3);
@@ -766,9 +791,9 @@ float perlin_grad(uint h_3, float3 d)
     return ((((h_3 & 1u) == 0u) ? u_4 : -(u_4)) + (((h_3 & 2u) == 0u) ? v_5 : -(v_5)));
 }
 
-float perlin_corner(int3 c_1, float3 d_1)
+float perlin_corner(int3 c_2, float3 d_1)
 {
-    const uint3 _e3 = pcg3d(asuint(c_1));
+    const uint3 _e3 = pcg3d(asuint(c_2));
     const float _e7 = perlin_grad((_e3.x >> 28u), d_1);
     return _e7;
 }
@@ -780,18 +805,18 @@ int3 naga_f2i32(float3 value) {
 float perlin3_(float3 p_in)
 {
     float3 p_6 = clamp(p_in, (-4194304.0).xxx, (4194304.0).xxx);
-    float3 c_5 = floor(p_6);
-    float3 f_1 = (p_6 - c_5);
-    int3 i_3 = naga_f2i32(c_5);
+    float3 c_6 = floor(p_6);
+    float3 f_1 = (p_6 - c_6);
+    int3 i_4 = naga_f2i32(c_6);
     const float3 _e9 = perlin_fade(f_1);
-    const float _e10 = perlin_corner(i_3, f_1);
-    const float _e21 = perlin_corner(asint(asuint(i_3) + asuint(int3(int(1), int(0), int(0)))), (f_1 - float3(1.0, 0.0, 0.0)));
-    const float _e32 = perlin_corner(asint(asuint(i_3) + asuint(int3(int(0), int(1), int(0)))), (f_1 - float3(0.0, 1.0, 0.0)));
-    const float _e43 = perlin_corner(asint(asuint(i_3) + asuint(int3(int(1), int(1), int(0)))), (f_1 - float3(1.0, 1.0, 0.0)));
-    const float _e54 = perlin_corner(asint(asuint(i_3) + asuint(int3(int(0), int(0), int(1)))), (f_1 - float3(0.0, 0.0, 1.0)));
-    const float _e65 = perlin_corner(asint(asuint(i_3) + asuint(int3(int(1), int(0), int(1)))), (f_1 - float3(1.0, 0.0, 1.0)));
-    const float _e76 = perlin_corner(asint(asuint(i_3) + asuint(int3(int(0), int(1), int(1)))), (f_1 - float3(0.0, 1.0, 1.0)));
-    const float _e87 = perlin_corner(asint(asuint(i_3) + asuint(int3(int(1), int(1), int(1)))), (f_1 - float3(1.0, 1.0, 1.0)));
+    const float _e10 = perlin_corner(i_4, f_1);
+    const float _e21 = perlin_corner(asint(asuint(i_4) + asuint(int3(int(1), int(0), int(0)))), (f_1 - float3(1.0, 0.0, 0.0)));
+    const float _e32 = perlin_corner(asint(asuint(i_4) + asuint(int3(int(0), int(1), int(0)))), (f_1 - float3(0.0, 1.0, 0.0)));
+    const float _e43 = perlin_corner(asint(asuint(i_4) + asuint(int3(int(1), int(1), int(0)))), (f_1 - float3(1.0, 1.0, 0.0)));
+    const float _e54 = perlin_corner(asint(asuint(i_4) + asuint(int3(int(0), int(0), int(1)))), (f_1 - float3(0.0, 0.0, 1.0)));
+    const float _e65 = perlin_corner(asint(asuint(i_4) + asuint(int3(int(1), int(0), int(1)))), (f_1 - float3(1.0, 0.0, 1.0)));
+    const float _e76 = perlin_corner(asint(asuint(i_4) + asuint(int3(int(0), int(1), int(1)))), (f_1 - float3(0.0, 1.0, 1.0)));
+    const float _e87 = perlin_corner(asint(asuint(i_4) + asuint(int3(int(1), int(1), int(1)))), (f_1 - float3(1.0, 1.0, 1.0)));
     float x00_ = lerp(_e10, _e21, _e9.x);
     float x10_ = lerp(_e32, _e43, _e9.x);
     float x01_ = lerp(_e54, _e65, _e9.x);
@@ -806,7 +831,7 @@ float3 sparkle_jitter3_(float amplified)
 
 float4 sparkle_footprint(float3 dx_in, float3 dy_in, float min_ratio)
 {
-    float2 e = (float2)0;
+    float2 e_1 = (float2)0;
 
     float3 dx0_1 = clamp(dx_in, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
     float3 dy0_1 = clamp(dy_in, (-(1000000000000000.0)).xxx, (1000000000000000.0).xxx);
@@ -816,24 +841,24 @@ float4 sparkle_footprint(float3 dx_in, float3 dy_in, float min_ratio)
     }
     float3 dx_1 = (dx0_1 / (sc).xxx);
     float3 dy_1 = (dy0_1 / (sc).xxx);
-    float a_7 = dot(dx_1, dx_1);
-    float b_4 = dot(dx_1, dy_1);
+    float a_9 = dot(dx_1, dx_1);
+    float b_6 = dot(dx_1, dy_1);
     float d_5 = dot(dy_1, dy_1);
-    float mean = (0.5 * (a_7 + d_5));
-    float disc = sqrt(max((((0.25 * (a_7 - d_5)) * (a_7 - d_5)) + (b_4 * b_4)), 0.0));
+    float mean = (0.5 * (a_9 + d_5));
+    float disc = sqrt(max((((0.25 * (a_9 - d_5)) * (a_9 - d_5)) + (b_6 * b_6)), 0.0));
     float l1_ = (mean + disc);
     float l2_ = max((mean - disc), 0.0);
     if (!((l1_ > 1e-12))) {
         return float4(1.0, 0.0, 0.0, 1.0);
     }
-    e = float2(b_4, (l1_ - a_7));
-    float2 _e72 = e;
-    float2 _e73 = e;
+    e_1 = float2(b_6, (l1_ - a_9));
+    float2 _e72 = e_1;
+    float2 _e73 = e_1;
     if ((dot(_e72, _e73) < 1e-12)) {
-        e = ((a_7 >= d_5) ? float2(1.0, 0.0) : float2(0.0, 1.0));
+        e_1 = ((a_9 >= d_5) ? float2(1.0, 0.0) : float2(0.0, 1.0));
     }
-    float _e86 = e.x;
-    float _e89 = e.y;
+    float _e86 = e_1.x;
+    float _e89 = e_1.y;
     float3 axis = ((dx_1 * _e86) + (dy_1 * _e89));
     float len = length(axis);
     if (!((len > 1e-12))) {
@@ -966,9 +991,9 @@ float3 wang2016_eval(Wang2016Params p_2, Wang2016Pixel px_1, Material m_3, float
 float kica2024_noise_texture(float3 u_1)
 {
     float3 x_4 = ((u_1 - (floor((u_1 / (16.0).xxx)) * 16.0)) * KICA2024_TEXELS_PER_UNIT);
-    float3 c_6 = floor(x_4);
-    float3 f_2 = (x_4 - c_6);
-    uint4 t_5 = kica2024_noise.Load(int4((naga_f2i32(c_6) & (int(63)).xxx), int(0)));
+    float3 c_7 = floor(x_4);
+    float3 f_2 = (x_4 - c_7);
+    uint4 t_5 = kica2024_noise.Load(int4((naga_f2i32(c_7) & (int(63)).xxx), int(0)));
     uint _e18 = t_5.x;
     float2 c0_ = (float2(int2(_e18 << 16, _e18) >> 16) / 32767.0);
     uint _e20 = t_5.y;
@@ -1009,10 +1034,10 @@ float kica2024_ward_cos(float3 wi_4, float3 wo_7, float ax, float ay)
     float hz = max(h_6.z, COS_EPS);
     float t1_ = (h_6.x / ax);
     float t2_ = (h_6.y / ay);
-    float e_3 = min((((t1_ * t1_) + (t2_ * t2_)) / (hz * hz)), 80.0);
+    float e_5 = min((((t1_ * t1_) + (t2_ * t2_)) / (hz * hz)), 80.0);
     float ci = max(wi_4.z, COS_EPS);
     float co = max(wo_7.z, COS_EPS);
-    return (((KICA2024_RHO_S / (((12.566371 * ax) * ay) * sqrt((ci * co)))) * exp(-(e_3))) * ci);
+    return (((KICA2024_RHO_S / (((12.566371 * ax) * ay) * sqrt((ci * co)))) * exp(-(e_5))) * ci);
 }
 
 Kica2024Pixel kica2024_prepare(Kica2024Params p_4, GlintSurface s_3, Material m_4)
@@ -1036,9 +1061,9 @@ Kica2024Pixel kica2024_prepare(Kica2024Params p_4, GlintSurface s_3, Material m_
     const float2 _e13 = wang2016_band(s_3.view_dist);
     if ((p_4.scale_levels != 0u)) {
         float l_4 = (_e13.x + _e13.y);
-        float c_7 = floor((l_4 + 0.5));
-        float t_6 = (l_4 - c_7);
-        lev0_ = (c_7 - 1.0);
+        float c_8 = floor((l_4 + 0.5));
+        float t_6 = (l_4 - c_8);
+        lev0_ = (c_8 - 1.0);
         w_6 = float3(((0.5 * (0.5 - t_6)) * (0.5 - t_6)), (0.75 - (t_6 * t_6)), ((0.5 * (0.5 + t_6)) * (0.5 + t_6)));
         n_lev = 3u;
     } else {
@@ -1168,9 +1193,9 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 {
     bool local = (bool)0;
 
-    uint i_4 = id.x;
-    if (!((i_4 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_4 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+    uint i_5 = id.x;
+    if (!((i_5 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
+        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 160));
     } else {
         local = true;
     }
@@ -1178,7 +1203,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_4*160+0)), asfloat(glints_samples.Load4(i_4*160+16)), asfloat(glints_samples.Load4(i_4*160+32)), asfloat(glints_samples.Load4(i_4*160+48)), asfloat(glints_samples.Load4(i_4*160+64)), asfloat(glints_samples.Load4(i_4*160+80)), asfloat(glints_samples.Load4(i_4*160+96)), asfloat(glints_samples.Load4(i_4*160+112)), asfloat(glints_samples.Load4(i_4*160+128)), asfloat(glints_samples.Load4(i_4*160+144)));
+    GlintsSample q_2 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*160+0)), asfloat(glints_samples.Load4(i_5*160+16)), asfloat(glints_samples.Load4(i_5*160+32)), asfloat(glints_samples.Load4(i_5*160+48)), asfloat(glints_samples.Load4(i_5*160+64)), asfloat(glints_samples.Load4(i_5*160+80)), asfloat(glints_samples.Load4(i_5*160+96)), asfloat(glints_samples.Load4(i_5*160+112)), asfloat(glints_samples.Load4(i_5*160+128)), asfloat(glints_samples.Load4(i_5*160+144)));
     GlintSurface s_7 = ConstructGlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, asuint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz);
     Kica2024Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -1186,7 +1211,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     Kica2024Params _e50 = glints_params;
     Material _e52 = glints_material;
     const float3 _e57 = kica2024_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results.Store4(i_4*16, asuint(float4(_e57, 1.0)));
+    glints_results.Store4(i_5*16, asuint(float4(_e57, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

@@ -152,8 +152,8 @@ float ndf_beckmann(
         return 0.0;
     }
     float c2_ = h_1.z * h_1.z;
-    float e_1 = (((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_;
-    return metal::exp(-(e_1)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_);
+    float e_2 = (((h_1.x * h_1.x) / (alpha_1.x * alpha_1.x)) + ((h_1.y * h_1.y) / (alpha_1.y * alpha_1.y))) / c2_;
+    return metal::exp(-(e_2)) / ((((PI * alpha_1.x) * alpha_1.y) * c2_) * c2_);
 }
 
 float ndf_eval(
@@ -182,10 +182,10 @@ float erf_approx(
     float x
 ) {
     float s_3 = metal::sign(x);
-    float a_3 = metal::abs(x);
-    float t_2 = 1.0 / (1.0 + (0.3275911 * a_3));
+    float a_5 = metal::abs(x);
+    float t_2 = 1.0 / (1.0 + (0.3275911 * a_5));
     float poly = t_2 * (0.2548296 + (t_2 * (-0.28449672 + (t_2 * (1.4214138 + (t_2 * (-1.4531521 + (t_2 * 1.0614054))))))));
-    return s_3 * (1.0 - (poly * metal::exp(-(a_3) * a_3)));
+    return s_3 * (1.0 - (poly * metal::exp(-(a_5) * a_5)));
 }
 
 float lambda_ggx(
@@ -204,9 +204,9 @@ float lambda_beckmann(
     if (_e2 < 0.000001) {
         return 0.0;
     }
-    float a_4 = 1.0 / _e2;
-    float _e8 = erf_approx(a_4);
-    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_4) * a_4) / ((2.0 * a_4) * 1.7724539)), 0.0);
+    float a_6 = 1.0 / _e2;
+    float _e8 = erf_approx(a_6);
+    return metal::max((0.5 * (_e8 - 1.0)) + (metal::exp(-(a_6) * a_6) / ((2.0 * a_6) * 1.7724539)), 0.0);
 }
 
 float smith_lambda(
@@ -246,9 +246,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_2 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_2 * c_2;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_2));
+    float c_3 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_3 * c_3;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_3));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -374,20 +374,20 @@ FootprintAxes footprint_axes(
     if (jscale > 0.0) {
         metal::float2 dx = dx0_ / metal::float2(jscale);
         metal::float2 dy = dy0_ / metal::float2(jscale);
-        float a_5 = (dx.x * dx.x) + (dy.x * dy.x);
-        float b_2 = (dx.x * dx.y) + (dy.x * dy.y);
+        float a_7 = (dx.x * dx.x) + (dy.x * dy.x);
+        float b_4 = (dx.x * dx.y) + (dy.x * dy.y);
         float d_3 = (dx.y * dx.y) + (dy.y * dy.y);
-        float lmax = (0.5 * (a_5 + d_3)) + metal::sqrt(((0.25 * (a_5 - d_3)) * (a_5 - d_3)) + (b_2 * b_2));
+        float lmax = (0.5 * (a_7 + d_3)) + metal::sqrt(((0.25 * (a_7 - d_3)) * (a_7 - d_3)) + (b_4 * b_4));
         float det = metal::abs((dx.x * dy.y) - (dx.y * dy.x));
         float sl = metal::sqrt(lmax);
         f.major = sl * jscale;
         f.minor = (det / sl) * jscale;
-        metal::float2 e1_ = metal::float2(b_2, lmax - a_5);
-        metal::float2 e2_ = metal::float2(lmax - d_3, b_2);
-        metal::float2 e_2 = (metal::dot(e1_, e1_) >= metal::dot(e2_, e2_)) ? e1_ : e2_;
-        float el = metal::length(e_2);
+        metal::float2 e1_1 = metal::float2(b_4, lmax - a_7);
+        metal::float2 e2_1 = metal::float2(lmax - d_3, b_4);
+        metal::float2 e_3 = (metal::dot(e1_1, e1_1) >= metal::dot(e2_1, e2_1)) ? e1_1 : e2_1;
+        float el = metal::length(e_3);
         if (el > 0.000000000001) {
-            f.axis = e_2 / metal::float2(el);
+            f.axis = e_3 / metal::float2(el);
         }
     }
     FootprintAxes _e94 = f;
@@ -404,12 +404,12 @@ AreaLight area_facing(
     float d_4 = metal::sqrt(d2_);
     float r_1 = metal::min(al.radius, 0.9999 * d_4);
     metal::float3 w_6 = al.center / metal::float3(d_4);
-    metal::float3 c_3 = al.center * (1.0 - ((r_1 * r_1) / d2_));
+    metal::float3 c_4 = al.center * (1.0 - ((r_1 * r_1) / d2_));
     float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_4;
-    metal::float3 a_6 = (metal::abs(w_6.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-    metal::float3 u_1 = metal::normalize(metal::cross(a_6, w_6));
+    metal::float3 a_8 = (metal::abs(w_6.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_1 = metal::normalize(metal::cross(a_8, w_6));
     metal::float3 v_4 = metal::cross(u_1, w_6);
-    return AreaLight {c_3, AREA_DISK, u_1 * rs, rs, v_4 * rs, 0.0};
+    return AreaLight {c_4, AREA_DISK, u_1 * rs, rs, v_4 * rs, 0.0};
 }
 
 uint area_vertex_count(
@@ -418,7 +418,7 @@ uint area_vertex_count(
     return (al_1.shape == AREA_RECT) ? 4u : AREA_DISK_EDGES;
 }
 
-metal::float3 area_vertex(
+metal::float3 area_vertex_offset(
     AreaLight al_2,
     uint i
 ) {
@@ -439,129 +439,152 @@ metal::float3 area_vertex(
         }
         bool _e25 = local_4;
         float sy_1 = _e25 ? 1.0 : -1.0;
-        return (al_2.center + (sx_1 * al_2.ex)) + (sy_1 * al_2.ey);
+        return (sx_1 * al_2.ex) + (sy_1 * al_2.ey);
     }
     float t_3 = (6.2831855 * static_cast<float>(i)) / 16.0;
-    return al_2.center + (AREA_DISK_SCALE * ((metal::cos(t_3) * al_2.ex) + (metal::sin(t_3) * al_2.ey)));
+    return AREA_DISK_SCALE * ((metal::cos(t_3) * al_2.ex) + (metal::sin(t_3) * al_2.ey));
+}
+
+metal::float3 area_vertex(
+    AreaLight al_3,
+    uint i_1
+) {
+    metal::float3 _e3 = area_vertex_offset(al_3, i_1);
+    return al_3.center + _e3;
 }
 
 bool area_faces_point(
-    AreaLight al_3
+    AreaLight al_4
 ) {
-    return metal::dot(al_3.center, metal::cross(al_3.ex, al_3.ey)) < 0.0;
+    return metal::dot(al_4.center, metal::cross(al_4.ex, al_4.ey)) < 0.0;
 }
 
-float area_edge(
+float area_edge_e(
     metal::float3 a,
-    metal::float3 b
+    metal::float3 b,
+    metal::float3 e
 ) {
-    metal::float3 c_4 = metal::cross(a, b);
-    float s_4 = metal::length(c_4);
+    metal::float3 c_5 = metal::cross(a, e);
+    float s_4 = metal::length(c_5);
     if (s_4 < 0.000000000000000000000000000001) {
         return 0.0;
     }
-    return (metal::atan2(s_4, metal::dot(a, b)) * c_4.z) / s_4;
+    return (metal::atan2(s_4, metal::dot(a, b)) * c_5.z) / s_4;
+}
+
+float area_edge(
+    metal::float3 a_1,
+    metal::float3 b_1
+) {
+    float _e3 = area_edge_e(a_1, b_1, b_1 - a_1);
+    return _e3;
 }
 
 float area_poly_cos_integral(
-    AreaLight al_4,
+    AreaLight al_5,
     metal::float3x3 t
 ) {
     float sum = 0.0;
     metal::float3 exit_p = metal::float3(0.0);
     metal::float3 entry_p = metal::float3(0.0);
     uint crossings = 0u;
-    metal::float3 a_1 = {};
-    uint i_1 = 0u;
+    metal::float3 a_2 = {};
+    metal::float3 a_off = {};
+    uint i_2 = 0u;
     bool local_5 = {};
-    uint _e2 = area_vertex_count(al_4);
-    metal::float3 _e15 = area_vertex(al_4, _e2 - 1u);
-    a_1 = t * _e15;
+    uint _e2 = area_vertex_count(al_5);
+    metal::float3 _e15 = area_vertex(al_5, _e2 - 1u);
+    a_2 = t * _e15;
+    metal::float3 _e20 = area_vertex_offset(al_5, _e2 - 1u);
+    a_off = _e20;
     uint2 loop_bound = uint2(4294967295u);
     bool loop_init = true;
     while(true) {
         if (metal::all(loop_bound == uint2(0u))) { break; }
         loop_bound -= uint2(loop_bound.y == 0u, 1u);
         if (!loop_init) {
-            uint _e64 = i_1;
-            i_1 = _e64 + 1u;
+            uint _e73 = i_2;
+            i_2 = _e73 + 1u;
         }
         loop_init = false;
-        uint _e20 = i_1;
-        if (_e20 < _e2) {
+        uint _e24 = i_2;
+        if (_e24 < _e2) {
         } else {
             break;
         }
         {
-            uint _e22 = i_1;
-            metal::float3 _e23 = area_vertex(al_4, _e22);
-            metal::float3 b_3 = t * _e23;
-            float _e26 = a_1.z;
-            bool a_up = _e26 >= 0.0;
-            bool b_up = b_3.z >= 0.0;
+            uint _e26 = i_2;
+            metal::float3 _e27 = area_vertex_offset(al_5, _e26);
+            metal::float3 b_5 = t * (al_5.center + _e27);
+            metal::float3 _e31 = a_off;
+            metal::float3 e_4 = t * (_e27 - _e31);
+            a_off = _e27;
+            float _e35 = a_2.z;
+            bool a_up = _e35 >= 0.0;
+            bool b_up = b_5.z >= 0.0;
             if (a_up) {
                 local_5 = b_up;
             } else {
                 local_5 = false;
             }
-            bool _e35 = local_5;
-            if (_e35) {
-                float _e36 = sum;
-                metal::float3 _e37 = a_1;
-                float _e38 = area_edge(_e37, b_3);
-                sum = _e36 + _e38;
+            bool _e44 = local_5;
+            if (_e44) {
+                float _e45 = sum;
+                metal::float3 _e46 = a_2;
+                float _e47 = area_edge_e(_e46, b_5, e_4);
+                sum = _e45 + _e47;
             } else {
                 if (a_up != b_up) {
-                    metal::float3 _e41 = a_1;
-                    float _e43 = a_1.z;
-                    float _e45 = a_1.z;
-                    metal::float3 x_3 = metal::mix(_e41, b_3, _e43 / (_e45 - b_3.z));
+                    metal::float3 _e50 = a_2;
+                    float _e52 = a_2.z;
+                    float _e54 = a_2.z;
+                    metal::float3 x_3 = metal::mix(_e50, b_5, _e52 / (_e54 - b_5.z));
                     metal::float3 xh = metal::float3(x_3.xy, 0.0);
                     if (a_up) {
-                        float _e53 = sum;
-                        metal::float3 _e54 = a_1;
-                        float _e55 = area_edge(_e54, xh);
-                        sum = _e53 + _e55;
+                        float _e62 = sum;
+                        metal::float3 _e63 = a_2;
+                        float _e64 = area_edge(_e63, xh);
+                        sum = _e62 + _e64;
                         exit_p = xh;
                     } else {
-                        float _e57 = sum;
-                        float _e58 = area_edge(xh, b_3);
-                        sum = _e57 + _e58;
+                        float _e66 = sum;
+                        float _e67 = area_edge(xh, b_5);
+                        sum = _e66 + _e67;
                         entry_p = xh;
                     }
-                    uint _e60 = crossings;
-                    crossings = _e60 + 1u;
+                    uint _e69 = crossings;
+                    crossings = _e69 + 1u;
                 }
             }
-            a_1 = b_3;
+            a_2 = b_5;
         }
     }
-    uint _e66 = crossings;
-    if (_e66 >= 2u) {
-        float _e69 = sum;
-        metal::float3 _e70 = exit_p;
-        metal::float3 _e71 = entry_p;
-        float _e72 = area_edge(_e70, _e71);
-        sum = _e69 + _e72;
+    uint _e75 = crossings;
+    if (_e75 >= 2u) {
+        float _e78 = sum;
+        metal::float3 _e79 = exit_p;
+        metal::float3 _e80 = entry_p;
+        float _e81 = area_edge(_e79, _e80);
+        sum = _e78 + _e81;
     }
-    float _e74 = sum;
-    return 0.5 * metal::abs(_e74);
+    float _e83 = sum;
+    return 0.5 * metal::abs(_e83);
 }
 
 float area_small_solid_angle(
-    AreaLight al_5
+    AreaLight al_6
 ) {
-    metal::float3 n = metal::cross(al_5.ex, al_5.ey);
-    float d2_1 = metal::max(metal::dot(al_5.center, al_5.center), 0.000000000000000000000000000001);
-    float area = ((al_5.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n);
-    return (area * metal::abs(metal::dot(n, al_5.center))) / ((metal::max(metal::length(n), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
+    metal::float3 n = metal::cross(al_6.ex, al_6.ey);
+    float d2_1 = metal::max(metal::dot(al_6.center, al_6.center), 0.000000000000000000000000000001);
+    float area = ((al_6.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n);
+    return (area * metal::abs(metal::dot(n, al_6.center))) / ((metal::max(metal::length(n), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
 }
 
 metal::float3 area_center_dir(
-    AreaLight al_6
+    AreaLight al_7
 ) {
-    float lc = metal::length(al_6.center);
-    return (lc > 0.000000000000000000000000000001) ? (al_6.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
+    float lc = metal::length(al_7.center);
+    return (lc > 0.000000000000000000000000000001) ? (al_7.center / metal::float3(lc)) : metal::float3(0.0, 0.0, 1.0);
 }
 
 float area_form_factor(
@@ -581,24 +604,35 @@ float area_form_factor(
     return _e26;
 }
 
-float area_tri_solid_angle(
-    metal::float3 a_2,
-    metal::float3 b_1,
-    metal::float3 c
+float area_tri_solid_angle_e(
+    metal::float3 a_3,
+    metal::float3 b_2,
+    metal::float3 c,
+    metal::float3 e1_,
+    metal::float3 e2_
 ) {
-    float la = metal::length(a_2);
-    float lb = metal::length(b_1);
+    float la = metal::length(a_3);
+    float lb = metal::length(b_2);
     float lc_1 = metal::length(c);
-    float num = metal::dot(a_2, metal::cross(b_1, c));
-    float den = ((((la * lb) * lc_1) + (metal::dot(a_2, b_1) * lc_1)) + (metal::dot(a_2, c) * lb)) + (metal::dot(b_1, c) * la);
+    float num = metal::dot(a_3, metal::cross(e1_, e2_));
+    float den = ((((la * lb) * lc_1) + (metal::dot(a_3, b_2) * lc_1)) + (metal::dot(a_3, c) * lb)) + (metal::dot(b_2, c) * la);
     return metal::abs(2.0 * metal::atan2(num, den));
+}
+
+float area_tri_solid_angle(
+    metal::float3 a_4,
+    metal::float3 b_3,
+    metal::float3 c_1
+) {
+    float _e5 = area_tri_solid_angle_e(a_4, b_3, c_1, b_3 - a_4, c_1 - a_4);
+    return _e5;
 }
 
 float area_solid_angle(
     AreaLight light_1
 ) {
     float s = 0.0;
-    uint i_2 = 1u;
+    uint i_3 = 1u;
     AreaLight _e1 = area_facing(light_1);
     bool _e2 = area_faces_point(_e1);
     if (!(_e2)) {
@@ -609,38 +643,39 @@ float area_solid_angle(
         return _e5;
     }
     uint _e8 = area_vertex_count(_e1);
-    metal::float3 _e10 = area_vertex(_e1, 0u);
+    metal::float3 _e10 = area_vertex_offset(_e1, 0u);
+    metal::float3 v0_ = _e1.center + _e10;
     uint2 loop_bound_1 = uint2(4294967295u);
     bool loop_init_1 = true;
     while(true) {
         if (metal::all(loop_bound_1 == uint2(0u))) { break; }
         loop_bound_1 -= uint2(loop_bound_1.y == 0u, 1u);
         if (!loop_init_1) {
-            uint _e29 = i_2;
-            i_2 = _e29 + 1u;
+            uint _e37 = i_3;
+            i_3 = _e37 + 1u;
         }
         loop_init_1 = false;
-        uint _e15 = i_2;
-        if ((_e15 + 1u) < _e8) {
+        uint _e17 = i_3;
+        if ((_e17 + 1u) < _e8) {
         } else {
             break;
         }
         {
-            float _e19 = s;
-            uint _e20 = i_2;
-            metal::float3 _e21 = area_vertex(_e1, _e20);
-            uint _e22 = i_2;
-            metal::float3 _e25 = area_vertex(_e1, _e22 + 1u);
-            float _e26 = area_tri_solid_angle(_e10, _e21, _e25);
-            s = _e19 + _e26;
+            uint _e21 = i_3;
+            metal::float3 _e22 = area_vertex_offset(_e1, _e21);
+            uint _e23 = i_3;
+            metal::float3 _e26 = area_vertex_offset(_e1, _e23 + 1u);
+            float _e27 = s;
+            float _e34 = area_tri_solid_angle_e(v0_, _e1.center + _e22, _e1.center + _e26, _e22 - _e10, _e26 - _e10);
+            s = _e27 + _e34;
         }
     }
-    float _e31 = s;
-    return _e31;
+    float _e39 = s;
+    return _e39;
 }
 
 metal::float3 area_karis_dir(
-    AreaLight al_7,
+    AreaLight al_8,
     metal::float3 wo_3
 ) {
     metal::float3 p = {};
@@ -649,28 +684,28 @@ metal::float3 area_karis_dir(
     float v_3 = {};
     metal::float3 w_5 = {};
     metal::float3 r_2 = metal::float3(-(wo_3.x), -(wo_3.y), wo_3.z);
-    p = al_7.center;
-    if (al_7.shape == AREA_SPHERE) {
-        float along = metal::dot(al_7.center, r_2);
-        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_7.center;
-        p = al_7.center + (to_ray * metal::clamp(al_7.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
+    p = al_8.center;
+    if (al_8.shape == AREA_SPHERE) {
+        float along = metal::dot(al_8.center, r_2);
+        metal::float3 to_ray = (r_2 * metal::max(along, 0.0)) - al_8.center;
+        p = al_8.center + (to_ray * metal::clamp(al_8.radius / metal::max(metal::length(to_ray), 0.000000000000000000000000000001), 0.0, 1.0));
     } else {
-        metal::float3 nrm = metal::cross(al_7.ex, al_7.ey);
+        metal::float3 nrm = metal::cross(al_8.ex, al_8.ey);
         float den_1 = metal::dot(r_2, nrm);
-        q = al_7.center;
+        q = al_8.center;
         if (metal::abs(den_1) > 0.000000000000000000000000000001) {
-            float t_4 = metal::dot(al_7.center, nrm) / den_1;
+            float t_4 = metal::dot(al_8.center, nrm) / den_1;
             if (t_4 > 0.0) {
                 q = r_2 * t_4;
             }
         }
-        float ex2_ = metal::max(metal::dot(al_7.ex, al_7.ex), 0.000000000000000000000000000001);
-        float ey2_ = metal::max(metal::dot(al_7.ey, al_7.ey), 0.000000000000000000000000000001);
+        float ex2_ = metal::max(metal::dot(al_8.ex, al_8.ex), 0.000000000000000000000000000001);
+        float ey2_ = metal::max(metal::dot(al_8.ey, al_8.ey), 0.000000000000000000000000000001);
         metal::float3 _e56 = q;
-        u = metal::dot(_e56 - al_7.center, al_7.ex) / ex2_;
+        u = metal::dot(_e56 - al_8.center, al_8.ex) / ex2_;
         metal::float3 _e63 = q;
-        v_3 = metal::dot(_e63 - al_7.center, al_7.ey) / ey2_;
-        if (al_7.shape == AREA_RECT) {
+        v_3 = metal::dot(_e63 - al_8.center, al_8.ey) / ey2_;
+        if (al_8.shape == AREA_RECT) {
             float _e73 = u;
             u = metal::clamp(_e73, -1.0, 1.0);
             float _e77 = v_3;
@@ -688,7 +723,7 @@ metal::float3 area_karis_dir(
         }
         float _e92 = u;
         float _e96 = v_3;
-        p = (al_7.center + (_e92 * al_7.ex)) + (_e96 * al_7.ey);
+        p = (al_8.center + (_e92 * al_8.ex)) + (_e96 * al_8.ey);
     }
     metal::float3 _e100 = p;
     float l_1 = metal::length(_e100);
@@ -696,7 +731,7 @@ metal::float3 area_karis_dir(
     w_5 = (l_1 > 0.000000000000000000000000000001) ? (_e106 / metal::float3(l_1)) : metal::float3(0.0, 0.0, 1.0);
     float _e114 = w_5.z;
     if (_e114 <= 0.0) {
-        metal::float3 _e117 = area_center_dir(al_7);
+        metal::float3 _e117 = area_center_dir(al_8);
         w_5 = _e117;
     }
     metal::float3 _e118 = w_5;
@@ -704,19 +739,19 @@ metal::float3 area_karis_dir(
 }
 
 metal::float3 area_representative_dir(
-    AreaLight al_8,
+    AreaLight al_9,
     metal::float3 wo_4,
     metal::float2 alpha_10
 ) {
-    metal::float3 _e3 = area_center_dir(al_8);
-    float _e4 = area_solid_angle(al_8);
+    metal::float3 _e3 = area_center_dir(al_9);
+    float _e4 = area_solid_angle(al_9);
     float rho = metal::sqrt(_e4 * INV_PI);
     float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
     float s_5 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
     if (s_5 <= 0.0) {
         return _e3;
     }
-    metal::float3 _e28 = area_karis_dir(al_8, wo_4);
+    metal::float3 _e28 = area_karis_dir(al_9, wo_4);
     metal::float3 w_7 = _e3 + (s_5 * (_e28 - _e3));
     float l_2 = metal::length(w_7);
     return (l_2 > 0.00000000000000000001) ? (w_7 / metal::float3(l_2)) : _e3;
@@ -758,10 +793,10 @@ float perlin_grad(
 }
 
 float perlin_corner(
-    metal::int3 c_1,
+    metal::int3 c_2,
     metal::float3 d_1
 ) {
-    metal::uint3 _e3 = pcg3d(as_type<metal::uint3>(c_1));
+    metal::uint3 _e3 = pcg3d(as_type<metal::uint3>(c_2));
     float _e7 = perlin_grad(_e3.x >> 28u, d_1);
     return _e7;
 }
@@ -774,18 +809,18 @@ float perlin3_(
     metal::float3 p_in
 ) {
     metal::float3 p_3 = metal::clamp(p_in, metal::float3(-4194304.0), metal::float3(4194304.0));
-    metal::float3 c_5 = metal::floor(p_3);
-    metal::float3 f_1 = p_3 - c_5;
-    metal::int3 i_3 = naga_f2i32(c_5);
+    metal::float3 c_6 = metal::floor(p_3);
+    metal::float3 f_1 = p_3 - c_6;
+    metal::int3 i_4 = naga_f2i32(c_6);
     metal::float3 _e9 = perlin_fade(f_1);
-    float _e10 = perlin_corner(i_3, f_1);
-    float _e21 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(1, 0, 0))), f_1 - metal::float3(1.0, 0.0, 0.0));
-    float _e32 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(0, 1, 0))), f_1 - metal::float3(0.0, 1.0, 0.0));
-    float _e43 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(1, 1, 0))), f_1 - metal::float3(1.0, 1.0, 0.0));
-    float _e54 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(0, 0, 1))), f_1 - metal::float3(0.0, 0.0, 1.0));
-    float _e65 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(1, 0, 1))), f_1 - metal::float3(1.0, 0.0, 1.0));
-    float _e76 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(0, 1, 1))), f_1 - metal::float3(0.0, 1.0, 1.0));
-    float _e87 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_3) + as_type<metal::uint3>(metal::int3(1, 1, 1))), f_1 - metal::float3(1.0, 1.0, 1.0));
+    float _e10 = perlin_corner(i_4, f_1);
+    float _e21 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_4) + as_type<metal::uint3>(metal::int3(1, 0, 0))), f_1 - metal::float3(1.0, 0.0, 0.0));
+    float _e32 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_4) + as_type<metal::uint3>(metal::int3(0, 1, 0))), f_1 - metal::float3(0.0, 1.0, 0.0));
+    float _e43 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_4) + as_type<metal::uint3>(metal::int3(1, 1, 0))), f_1 - metal::float3(1.0, 1.0, 0.0));
+    float _e54 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_4) + as_type<metal::uint3>(metal::int3(0, 0, 1))), f_1 - metal::float3(0.0, 0.0, 1.0));
+    float _e65 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_4) + as_type<metal::uint3>(metal::int3(1, 0, 1))), f_1 - metal::float3(1.0, 0.0, 1.0));
+    float _e76 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_4) + as_type<metal::uint3>(metal::int3(0, 1, 1))), f_1 - metal::float3(0.0, 1.0, 1.0));
+    float _e87 = perlin_corner(as_type<metal::int3>(as_type<metal::uint3>(i_4) + as_type<metal::uint3>(metal::int3(1, 1, 1))), f_1 - metal::float3(1.0, 1.0, 1.0));
     float x00_ = metal::mix(_e10, _e21, _e9.x);
     float x10_ = metal::mix(_e32, _e43, _e9.x);
     float x01_ = metal::mix(_e54, _e65, _e9.x);
@@ -804,7 +839,7 @@ metal::float4 sparkle_footprint(
     metal::float3 dy_in,
     float min_ratio
 ) {
-    metal::float2 e = {};
+    metal::float2 e_1 = {};
     metal::float3 dx0_1 = metal::clamp(dx_in, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
     metal::float3 dy0_1 = metal::clamp(dy_in, metal::float3(-(1000000000000000.0)), metal::float3(1000000000000000.0));
     float sc = metal::max(metal::max(metal::max(metal::abs(dx0_1.x), metal::abs(dx0_1.y)), metal::abs(dx0_1.z)), metal::max(metal::max(metal::abs(dy0_1.x), metal::abs(dy0_1.y)), metal::abs(dy0_1.z)));
@@ -813,24 +848,24 @@ metal::float4 sparkle_footprint(
     }
     metal::float3 dx_1 = dx0_1 / metal::float3(sc);
     metal::float3 dy_1 = dy0_1 / metal::float3(sc);
-    float a_7 = metal::dot(dx_1, dx_1);
-    float b_4 = metal::dot(dx_1, dy_1);
+    float a_9 = metal::dot(dx_1, dx_1);
+    float b_6 = metal::dot(dx_1, dy_1);
     float d_5 = metal::dot(dy_1, dy_1);
-    float mean = 0.5 * (a_7 + d_5);
-    float disc = metal::sqrt(metal::max(((0.25 * (a_7 - d_5)) * (a_7 - d_5)) + (b_4 * b_4), 0.0));
+    float mean = 0.5 * (a_9 + d_5);
+    float disc = metal::sqrt(metal::max(((0.25 * (a_9 - d_5)) * (a_9 - d_5)) + (b_6 * b_6), 0.0));
     float l1_ = mean + disc;
     float l2_ = metal::max(mean - disc, 0.0);
     if (!((l1_ > 0.000000000001))) {
         return metal::float4(1.0, 0.0, 0.0, 1.0);
     }
-    e = metal::float2(b_4, l1_ - a_7);
-    metal::float2 _e72 = e;
-    metal::float2 _e73 = e;
+    e_1 = metal::float2(b_6, l1_ - a_9);
+    metal::float2 _e72 = e_1;
+    metal::float2 _e73 = e_1;
     if (metal::dot(_e72, _e73) < 0.000000000001) {
-        e = (a_7 >= d_5) ? metal::float2(1.0, 0.0) : metal::float2(0.0, 1.0);
+        e_1 = (a_9 >= d_5) ? metal::float2(1.0, 0.0) : metal::float2(0.0, 1.0);
     }
-    float _e86 = e.x;
-    float _e89 = e.y;
+    float _e86 = e_1.x;
+    float _e89 = e_1.y;
     metal::float3 axis = (dx_1 * _e86) + (dy_1 * _e89);
     float len = metal::length(axis);
     if (!((len > 0.000000000001))) {
@@ -986,9 +1021,9 @@ struct glints_kernelInput {
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
-    uint i_4 = id.x;
-    if (!((i_4 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_4 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
+    uint i_5 = id.x;
+    if (!((i_5 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
+        local = i_5 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
     } else {
         local = true;
     }
@@ -996,7 +1031,7 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = glints_samples[i_4];
+    GlintsSample q_2 = glints_samples[i_5];
     GlintSurface s_6 = GlintSurface {q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, {}, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, as_type<uint>(q_2.duv_dy_dist_seed.w), {}, q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz};
     Wang2016Params _e43 = glints_params;
     Material _e45 = glints_material;
@@ -1004,6 +1039,6 @@ struct glints_kernelInput {
     Wang2016Params _e50 = glints_params;
     Material _e52 = glints_material;
     metal::float3 _e57 = wang2016_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results[i_4] = metal::float4(_e57, 1.0);
+    glints_results[i_5] = metal::float4(_e57, 1.0);
     return;
 }
