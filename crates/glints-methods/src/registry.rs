@@ -152,6 +152,17 @@ pub enum LightSupport {
     /// The renderer shades the light with the method's smooth lobe only (no glints): the
     /// environment by the split sum (glints-render `env_light.wgsl`, `env_shade`).
     SmoothLobeOnly,
+    /// Area lights (`common/area.wgsl`) by the method's own entry point
+    /// `<id>_eval_area(p, px, m, light, wo)`; the text says in one line what it does.
+    AreaEntryPoint(&'static str),
+    /// Area lights by the generated adapter's generic fallback (`shaders::adapter`): glints off,
+    /// the smooth lobe integrated over the emitter; glints on, `<id>_eval` at the emitter's most
+    /// representative direction (Karis 2013), scaled by the smooth lobe's integral over its value
+    /// there (so the footprint average keeps the smooth lobe's energy and a tiny light gives the
+    /// point-light result). Its glints are those of one point light: they do not spread with the
+    /// light's size. `bias` states the measured bias of that approximation (or that it is not
+    /// measured yet).
+    RepresentativePoint { bias: &'static str },
     /// Not supported: the renderer has no such light yet, or the method cannot shade it.
     Unsupported,
 }
@@ -167,14 +178,27 @@ pub struct Lights {
 }
 
 impl Lights {
-    /// Point, spot and directional lights by one eval each; the environment by the smooth lobe
-    /// (split sum, no glints); no area lights.
-    pub const DELTA: Lights = Lights { point: LightSupport::PerLightEval, spot: LightSupport::PerLightEval, directional: LightSupport::PerLightEval, area: LightSupport::Unsupported, environment: LightSupport::SmoothLobeOnly };
+    /// Point, spot and directional lights by one eval each, area lights by the adapter's
+    /// representative-point fallback ([`LightSupport::RepresentativePoint`]), the environment by
+    /// the smooth lobe (split sum, no glints). A method with its own area entry point sets
+    /// `Lights { area: LightSupport::AreaEntryPoint(".."), ..Lights::DELTA }`.
+    pub const DELTA: Lights = Lights {
+        point: LightSupport::PerLightEval,
+        spot: LightSupport::PerLightEval,
+        directional: LightSupport::PerLightEval,
+        area: LightSupport::RepresentativePoint { bias: "not measured yet" },
+        environment: LightSupport::SmoothLobeOnly,
+    };
 
     /// [`Lights::DELTA`] without the environment: methods whose pipelines Mesa 22.3's lavapipe
     /// crashed on (segfault while drawing) once the environment's uniform was in their layout
     /// (glints-render env_gpu.rs `env_supported`); investigation open, issue 21.
     pub const DELTA_NO_ENV: Lights = Lights { environment: LightSupport::Unsupported, ..Lights::DELTA };
+
+    /// Whether the method has its own `<id>_eval_area` (the adapter then calls it).
+    pub fn has_area_entry_point(&self) -> bool {
+        matches!(self.area, LightSupport::AreaEntryPoint(_))
+    }
 
     /// (name as in scene files, support), every light type.
     pub fn all(&self) -> [(&'static str, LightSupport); 5] {
@@ -191,9 +215,13 @@ impl Lights {
         if !per.is_empty() {
             parts.push(format!("{per}: one eval per light"));
         }
-        let smooth = names(LightSupport::SmoothLobeOnly);
-        if !smooth.is_empty() {
-            parts.push(format!("{smooth}: smooth lobe only (split sum, no glints)"));
+        match self.area {
+            LightSupport::AreaEntryPoint(what) => parts.push(format!("area: own entry point (eval_area: {what})")),
+            LightSupport::RepresentativePoint { bias } => parts.push(format!("area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: {bias})")),
+            _ => {}
+        }
+        if self.environment == LightSupport::SmoothLobeOnly {
+            parts.push("environment: smooth lobe only (split sum, no glints)".to_string());
         }
         let un = names(LightSupport::Unsupported);
         if !un.is_empty() {
@@ -529,6 +557,18 @@ mod tests {
             let reads = ["s.uv", "s.duv_dx", "s.duv_dy"].iter().any(|f| m.wgsl.contains(f));
             assert_eq!(m.uses_uv, reads, "{}: uses_uv is {} but its WGSL {} the surface UV", m.id, m.uses_uv, if reads { "reads" } else { "never reads" });
         }
+    }
+
+    #[test]
+    fn area_entry_point_is_declared_exactly_when_the_wgsl_defines_it() {
+        // The adapter calls `<id>_eval_area` only when the contract says so.
+        for m in methods() {
+            let defines = m.wgsl.contains(&format!("fn {}_eval_area(", m.id));
+            assert_eq!(m.contract.lights.has_area_entry_point(), defines, "{}: contract.lights.area is {:?} but its WGSL {} `{}_eval_area`", m.id, m.contract.lights.area, if defines { "defines" } else { "does not define" }, m.id);
+        }
+        let l = Lights { area: LightSupport::AreaEntryPoint("x"), ..Lights::DELTA };
+        assert!(l.describe().contains("area: own entry point (eval_area: x)"), "{}", l.describe());
+        assert!(Lights::DELTA.describe().contains("area: smooth lobe integrated"), "{}", Lights::DELTA.describe());
     }
 
     #[test]

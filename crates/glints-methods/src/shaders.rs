@@ -10,37 +10,95 @@ pub const FRAME_WGSL: &str = include_str!("../shaders/common/frame.wgsl");
 pub const MICROFACET_WGSL: &str = include_str!("../shaders/common/microfacet.wgsl");
 pub const HASH_WGSL: &str = include_str!("../shaders/common/hash.wgsl");
 pub const FOOTPRINT_WGSL: &str = include_str!("../shaders/common/footprint.wgsl");
+pub const AREA_WGSL: &str = include_str!("../shaders/common/area.wgsl");
 
 /// The common files (`shaders/common/<name>.wgsl`), in dependency order.
-pub const COMMON_FILES: [(&str, &str); 4] = [("frame", FRAME_WGSL), ("microfacet", MICROFACET_WGSL), ("hash", HASH_WGSL), ("footprint", FOOTPRINT_WGSL)];
+pub const COMMON_FILES: [(&str, &str); 5] = [("frame", FRAME_WGSL), ("microfacet", MICROFACET_WGSL), ("hash", HASH_WGSL), ("footprint", FOOTPRINT_WGSL), ("area", AREA_WGSL)];
+
+/// The LTC integration of the smooth lobe over area lights (`common/ltc.wgsl`). Not one of
+/// [`COMMON_FILES`] (passes without a method do not need it): [`method_module`] composes it
+/// before the method, with the composer's [`ltc_texture_wgsl`].
+pub const LTC_WGSL: &str = include_str!("../shaders/common/ltc.wgsl");
+
+/// Where the renderer's shading passes (forward, deferred lighting) bind the LTC table:
+/// (group, binding). [`compose`] uses it.
+pub const LTC_BINDING_RENDER: (u32, u32) = (0, 3);
+/// Where probe kernels, `glints quality`'s kernels and the export's example kernel bind it
+/// (their group 0 holds bindings 0 to 3).
+pub const LTC_BINDING_KERNEL: (u32, u32) = (0, 4);
+
+/// The composer's half of `common/ltc.wgsl`: the table (`glints_methods::ltc::table()`, a
+/// 2D-array Rgba32Float texture) at (group, binding) and `ltc_fetch`, which reads it.
+pub fn ltc_texture_wgsl((group, binding): (u32, u32)) -> String {
+    format!(
+        "// ---- the LTC table (bound by the composer: group {group}, binding {binding}) ----\n\
+         @group({group}) @binding({binding}) var ltc_table: texture_2d_array<f32>;\n\
+         fn ltc_fetch(layer: u32, ix: u32, iy: u32) -> vec4f {{ return textureLoad(ltc_table, vec2u(ix, iy), layer, 0); }}\n"
+    )
+}
+
+/// Whether a method's own WGSL uses the LTC file (its `<id>_eval_area` integrates the smooth
+/// lobe): the export then composes `ltc.wgsl` and the table's binding with it.
+pub fn uses_ltc(m: &MethodInfo) -> bool {
+    ["area_smooth_specular", "ltc_lookup", "ltc_light_mass", "ltc_density"].iter().any(|f| m.wgsl.contains(f))
+}
+
+/// Common files + LTC (table at `ltc`) + the method's WGSL + its adapter: everything a kernel
+/// that runs the method needs before its own bindings and entry point.
+pub fn method_module(m: &MethodInfo, ltc: (u32, u32)) -> String {
+    format!("{}\n{LTC_WGSL}\n{}\n// ---- method `{}` ----\n{}\n{}", common(), ltc_texture_wgsl(ltc), m.id, m.wgsl, adapter(m))
+}
 
 /// The common files, in dependency order.
 pub fn common() -> String {
     COMMON_FILES.map(|(_, src)| src).join("\n")
 }
 
-/// `MethodParams`, `MethodPixel`, `method_prepare` and `method_eval` for one method.
+/// `MethodParams`, `MethodPixel`, `method_prepare`, `method_eval` and `method_eval_area` for
+/// one method.
+///
+/// `method_eval_area(p, px, m, light, wo)` (meaning: `common/area.wgsl`) calls the method's
+/// `<id>_eval_area` where its contract declares one ([`crate::LightSupport::AreaEntryPoint`]),
+/// else the generic fallback ([`crate::LightSupport::RepresentativePoint`]):
+/// - glints off (`m.glints == 0`): the smooth lobe of the contract (Cook-Torrance with the
+///   material's or Beckmann's NDF) integrated over the emitter, `area_smooth_specular`;
+/// - glints on: `method_eval` at the emitter's representative direction `wr` (Karis 2013's
+///   most representative point for lights wider than the lobe, the centre for small ones)
+///   times `w = Σ smooth / Σ lobe(wr)` (channel sums; the smooth lobe's integral over its value
+///   at `wr`, an effective solid angle, capped at 2π): where the method's footprint average
+///   converges to its smooth lobe at `wr`, the fallback's converges to the integrated smooth
+///   lobe, and for a tiny light `w` tends to the light's solid angle, the point-light result.
+///   Where the lobe is 0 at `wr` (numerically: Σ < 1e-20) `w` is the solid angle.
 pub fn adapter(m: &MethodInfo) -> String {
     let id = m.id;
+    let ndf = match m.contract.smooth {
+        crate::SmoothLobe::MaterialNdf => "m.ndf",
+        crate::SmoothLobe::Beckmann => "NDF_BECKMANN",
+    };
+    let area = if m.contract.lights.has_area_entry_point() {
+        format!("    return {id}_eval_area(p, px, m, light, wo);\n")
+    } else {
+        format!(
+            "    let integral = area_smooth_specular(light, wo, m.alpha, {ndf}, material_f0(m));\n\
+             \x20   if m.glints == 0u {{ return integral; }}\n\
+             \x20   let wr = area_representative_dir(light, wo, m.alpha);\n\
+             \x20   let lobe = microfacet_specular_cos(wr, wo, m.alpha, {ndf}, material_f0(m));\n\
+             \x20   return method_eval(p, px, m, wr, wo) * area_point_weight(light, integral, lobe);\n"
+        )
+    };
     format!(
         "// ---- adapter for `{id}` (generated) ----\n\
          alias MethodParams = {p};\n\
          alias MethodPixel = {px};\n\
          fn method_prepare(p: MethodParams, s: GlintSurface, m: Material) -> MethodPixel {{ return {id}_prepare(p, s, m); }}\n\
-         fn method_eval(p: MethodParams, px: MethodPixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {{ return {id}_eval(p, px, m, wi, wo); }}\n",
+         fn method_eval(p: MethodParams, px: MethodPixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {{ return {id}_eval(p, px, m, wi, wo); }}\n\
+         fn method_eval_area(p: MethodParams, px: MethodPixel, m: Material, light: AreaLight, wo: vec3f) -> vec3f {{\n{area}}}\n",
         p = m.params_struct,
         px = m.pixel_struct,
     )
 }
 
-/// Common files + method + adapter + `entry` (a pass's entry points, or a probe kernel).
+/// [`method_module`] with the renderer's LTC binding + `entry` (a pass's entry points).
 pub fn compose(m: &MethodInfo, entry: &str) -> String {
-    format!(
-        "{}\n// ---- method `{}` ----\n{}\n{}\n// ---- entry ----\n{}",
-        common(),
-        m.id,
-        m.wgsl,
-        adapter(m),
-        entry
-    )
+    format!("{}\n// ---- entry ----\n{}", method_module(m, LTC_BINDING_RENDER), entry)
 }

@@ -1,9 +1,10 @@
 // The environment as one more light of shade() (shade.wgsl): the smooth lobe by the split sum
 // (Karis 2013, "Real Shading in Unreal Engine 4"; prefiltered radiance x the DFG table) and
-// the diffuse term from the irradiance map. Bindings of group 0 after the frame's own
-// (renderer bindings.rs `frame_shade`), built by env_gpu.rs.
+// the diffuse term from the irradiance map. Bindings of group 0 after the frame's own, whose
+// last is the LTC table at 3 (renderer bindings.rs `frame_shade`, `ENV_INFO_BINDING` = 4),
+// built by env_gpu.rs.
 
-@group(0) @binding(3) var<uniform> env: EnvInfo;
+@group(0) @binding(4) var<uniform> env: EnvInfo;
 // The textures are declared by sources.rs `env_light_source` in group 1, after the method's own
 // resources (so their binding numbers depend on the method):
 //   env_prefiltered: texture_2d_array<f32> — radiance prefiltered with the NDF at n = v = r,

@@ -1,5 +1,7 @@
 // The light loop shared by the forward and deferred paths: the method's prepare stage once per
-// pixel, then (diffuse + method specular) times irradiance for every light.
+// pixel, then (diffuse + method specular) times irradiance for every point, spot and
+// directional light, and (diffuse + the method's area entry point) times radiance for every
+// area light (rect, disk, sphere: lights.wgsl).
 
 // Pipeline-overridable constant: each method's forward and deferred lighting pipelines are built
 // twice, with GLINTS_ON = true for materials with glints on and false for materials with glints
@@ -46,7 +48,21 @@ fn shade(s: GlintSurface, p: MethodParams, mat_in: Material, world_pos: vec3f, p
     for (var k = 0u; k < count; k++) {
         var i = k;
         if culled { i = tile_lights[base + 1u + k]; }
-        let ls = light_sample(lights[i], world_pos);
+        let l = lights[i];
+        if is_area_light(l) {
+            // Area light: (diffuse + the method's area entry point, both ∫ f cos dω over the
+            // emitter) × its radiance × the range window (0 behind a one-sided emitter).
+            let win = area_window(l, world_pos);
+            if win <= 0.0 || all(l.radiance == vec3f(0.0)) { continue; }
+            let al = area_light_local(s, l, world_pos);
+            // Wholly below the horizon (every point's z <= centre z + bounding radius <= 0).
+            if al.center.z + l.radius <= 0.0 { continue; }
+            let ff = area_form_factor(al);
+            let f = diffuse_area(m, al, ff, s.wo) + method_eval_area(p, px_eval, m_eval, al, s.wo);
+            l_out += f * (l.radiance * win);
+            continue;
+        }
+        let ls = light_sample(l, world_pos);
         let wi = to_tangent(s, ls.wi);
         if wi.z <= 0.0 || all(ls.irradiance == vec3f(0.0)) {
             continue;
@@ -66,4 +82,5 @@ fn shade(s: GlintSurface, p: MethodParams, mat_in: Material, world_pos: vec3f, p
     let finite = all(l_out == l_out) && all(abs(l_out) < vec3f(3.0e38));
     return select(vec3f(0.0), max(l_out, vec3f(0.0)), finite);
 }
+
 

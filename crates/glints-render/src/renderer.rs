@@ -16,7 +16,7 @@ mod sources;
 mod targets;
 mod upload;
 
-pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, frame_shade as frame_shade_bindings, lighting as lighting_bindings, object as object_bindings, tonemap as tonemap_bindings};
+pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, frame_base as frame_base_bindings, frame_shade as frame_shade_bindings, lighting as lighting_bindings, object as object_bindings, tonemap as tonemap_bindings};
 pub use light_stats::{LightStats, light_stats_source};
 pub use readback::RenderOutput;
 pub use sources::*;
@@ -143,6 +143,8 @@ pub struct Renderer {
     /// placeholder of scenes without one (env_gpu.rs).
     env_cache: Mutex<Option<(crate::env::EnvSource, Arc<crate::env_gpu::EnvGpu>)>>,
     env_none: Arc<crate::env_gpu::EnvGpu>,
+    /// The LTC table of area lights (frame group, binding 3).
+    ltc_view: wgpu::TextureView,
     methods: Mutex<HashMap<&'static str, Arc<MethodGpu>>>,
     object_bgl: wgpu::BindGroupLayout,
     /// Group 3 of the raster passes: material textures (textures.rs).
@@ -190,6 +192,7 @@ impl Renderer {
         let frame_bgl = bindings::layout(d, "frame", &bindings::frame());
         let shade_bgl = bindings::layout(d, "frame and environment", &bindings::frame_shade());
         let env_none = Arc::new(crate::env_gpu::EnvGpu::placeholder(&gpu));
+        let ltc_view = crate::resources::ltc_view(&gpu)?;
         let object_bgl = bindings::layout(d, "object", &bindings::object());
         let tonemap_bgl = bindings::layout(d, "tonemap", &bindings::tonemap());
         let tonemap = passes::tonemap::pipeline(&gpu, &tonemap_bgl)?;
@@ -203,6 +206,7 @@ impl Renderer {
             shade_bgl,
             env_cache: Mutex::new(None),
             env_none,
+            ltc_view,
             methods: Mutex::new(HashMap::new()),
             object_bgl,
             tex_bgl,
@@ -266,7 +270,12 @@ impl Renderer {
         self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame"),
             layout: &self.frame_bgl,
-            entries: &[entry(0, s.frame_buf.as_entire_binding()), entry(1, s.light_buf.as_entire_binding()), entry(2, tiles.as_entire_binding())],
+            entries: &[
+                entry(0, s.frame_buf.as_entire_binding()),
+                entry(1, s.light_buf.as_entire_binding()),
+                entry(2, tiles.as_entire_binding()),
+                entry(glints_methods::shaders::LTC_BINDING_RENDER.1, wgpu::BindingResource::TextureView(&self.ltc_view)),
+            ],
         })
     }
 
@@ -291,7 +300,8 @@ impl Renderer {
         if crate::env_gpu::env_supported(m) { &self.shade_bgl } else { &self.frame_bgl }
     }
 
-    /// Group 0 of the shading passes: the frame's entries and the environment's.
+    /// Group 0 of the shading passes: the frame's entries (LTC table included) and the
+    /// environment's uniform after them.
     fn shade_group(&self, s: &GpuScene, tiles: &wgpu::Buffer) -> wgpu::BindGroup {
         self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame and environment"),
@@ -300,7 +310,8 @@ impl Renderer {
                 entry(0, s.frame_buf.as_entire_binding()),
                 entry(1, s.light_buf.as_entire_binding()),
                 entry(2, tiles.as_entire_binding()),
-                entry(3, s.env_buf.as_entire_binding()),
+                entry(glints_methods::shaders::LTC_BINDING_RENDER.1, wgpu::BindingResource::TextureView(&self.ltc_view)),
+                entry(bindings::ENV_INFO_BINDING, s.env_buf.as_entire_binding()),
             ],
         })
     }

@@ -30,16 +30,33 @@ pub(crate) fn entry<'a>(binding: u32, resource: wgpu::BindingResource<'a>) -> wg
 /// The stages of the shared groups: both raster passes and every compute pass.
 const ALL: S = S::VERTEX_FRAGMENT.union(S::COMPUTE);
 
-/// Group 0 of every pass but tone mapping (`lights.wgsl`): Frame, lights, the light lists.
+/// Group 0 of every pass but tone mapping (`lights.wgsl`): Frame, lights, the light lists, and
+/// at binding 3 (`glints_methods::shaders::LTC_BINDING_RENDER`) the LTC table of area lights,
+/// which the shading passes' method modules declare (`shaders::ltc_texture_wgsl`); one layout
+/// and bind group serve every pass.
 pub fn frame() -> Vec<E> {
+    let mut v = frame_base();
+    v.push(crate::resources::ltc_entry(glints_methods::shaders::LTC_BINDING_RENDER.1, ALL));
+    v
+}
+
+/// [`frame`] without the LTC table: what the passes without a method (cull, classify,
+/// visibility, light statistics) declare.
+pub fn frame_base() -> Vec<E> {
     vec![uniform_entry(0, ALL), storage_entry(1, ALL, true), storage_entry(2, ALL, true)]
 }
 
-/// Group 0 of the shading passes (forward, deferred lighting): the frame's bindings, then the
-/// environment's uniform EnvInfo (`env_light.wgsl`); its textures are in group 1.
+/// Binding of the environment's uniform EnvInfo in group 0 of the shading passes
+/// (`env_light.wgsl`): right after the frame's own, whose last is the LTC table at
+/// `glints_methods::shaders::LTC_BINDING_RENDER` (3).
+pub const ENV_INFO_BINDING: u32 = glints_methods::shaders::LTC_BINDING_RENDER.1 + 1;
+
+/// Group 0 of the shading passes (forward, deferred lighting): the frame's bindings (with the
+/// LTC table at 3), then the environment's uniform EnvInfo at [`ENV_INFO_BINDING`] (4,
+/// `env_light.wgsl`); its textures are in group 1.
 pub fn frame_shade() -> Vec<E> {
     let mut v = frame();
-    v.extend(env_entries(3, ALL, true));
+    v.extend(env_entries(ENV_INFO_BINDING, ALL, true));
     v
 }
 

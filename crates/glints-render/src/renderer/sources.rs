@@ -36,8 +36,9 @@ fn env_light_source(m: &MethodInfo, env: bool) -> String {
     }
     if !env {
         return format!(
-            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// No environment in this scene: nothing to add.\n@group(0) @binding(3) var<uniform> env: EnvInfo;\nfn env_shade(s: GlintSurface, m: Material) -> vec3f {{ return vec3f(0.0); }}\n",
-            crate::env_gpu::ENV_COMMON_WGSL
+            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// No environment in this scene: nothing to add.\n@group(0) @binding({}) var<uniform> env: EnvInfo;\nfn env_shade(s: GlintSurface, m: Material) -> vec3f {{ return vec3f(0.0); }}\n",
+            crate::env_gpu::ENV_COMMON_WGSL,
+            super::bindings::ENV_INFO_BINDING
         );
     }
     let ndf = match m.contract.smooth {

@@ -57,7 +57,7 @@ fn uniform_structs_match_wgsl() {
     let module = naga::front::wgsl::parse_str(&src).expect("forward module parses");
     check(&module, "Material", size_of::<MaterialGpu>(), offsets!(MaterialGpu: base_color, metallic, alpha, ndf, diffuse, f0_dielectric, seed, glints));
     check(&module, "Frame", size_of::<FrameGpu>(), offsets!(FrameGpu: view_proj, inv_view_proj, eye, light_count, viewport, exposure, tonemap, background, cull_tiles_x));
-    check(&module, "Light", size_of::<LightGpu>(), offsets!(LightGpu: position, kind, radiance, range, direction, cos_outer, cos_inner));
+    check(&module, "Light", size_of::<LightGpu>(), offsets!(LightGpu: position, kind, radiance, range, direction, cos_outer, axis_x, cos_inner, axis_y, radius));
     check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
     let d = naga::front::wgsl::parse_str(&glints_render::renderer::deferred_source(&methods()[0])).expect("deferred module parses");
     use glints_render::env_gpu::EnvInfoGpu;
@@ -132,11 +132,11 @@ fn check_bindings(what: &str, src: &str, group: u32, rust: &[wgpu::BindGroupLayo
 #[test]
 fn bindings_match_wgsl() {
     use glints_render::renderer::*;
-    check_bindings("cull", &cull_source(), 0, &frame_bindings());
+    check_bindings("cull", &cull_source(), 0, &frame_base_bindings());
     check_bindings("cull", &cull_source(), 1, &cull_bindings());
-    check_bindings("classify", &classify_source(), 0, &frame_bindings());
+    check_bindings("classify", &classify_source(), 0, &frame_base_bindings());
     check_bindings("classify", &classify_source(), 1, &classify_bindings());
-    check_bindings("visibility", &visibility_source(), 0, &frame_bindings());
+    check_bindings("visibility", &visibility_source(), 0, &frame_base_bindings());
     check_bindings("visibility", &visibility_source(), 2, &object_bindings());
     check_bindings("tonemap", &tonemap_source(), 0, &tonemap_bindings());
     for m in methods() {
