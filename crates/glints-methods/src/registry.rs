@@ -190,11 +190,6 @@ impl Lights {
         environment: LightSupport::SmoothLobeOnly,
     };
 
-    /// [`Lights::DELTA`] without the environment: methods whose pipelines Mesa 22.3's lavapipe
-    /// crashed on (segfault while drawing) once the environment's uniform was in their layout
-    /// (glints-render env_gpu.rs `env_supported`); investigation open, issue 21.
-    pub const DELTA_NO_ENV: Lights = Lights { environment: LightSupport::Unsupported, ..Lights::DELTA };
-
     /// Whether the method has its own `<id>_eval_area` (the adapter then calls it).
     pub fn has_area_entry_point(&self) -> bool {
         matches!(self.area, LightSupport::AreaEntryPoint(_))

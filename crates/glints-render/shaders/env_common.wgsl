@@ -6,21 +6,7 @@
 // Environment frame: +y up; u = atan2(d.x, d.z) / 2pi + 0.5, v = acos(d.y) / pi (v = 0 at the
 // zenith). A world direction is turned into the environment frame by R_y(-rotation).
 
-struct EnvInfo {
-    // cos and sin of the environment's rotation about +y.
-    rot_cos: f32,
-    rot_sin: f32,
-    // Multiplier of the radiance (scene `intensity`).
-    intensity: f32,
-    // 1 = the scene has an environment; 0 = none (every env term is skipped).
-    enabled: u32,
-    // Highest level of the prefiltered specular maps (ENV_LEVELS - 1, env_gpu.rs).
-    max_level: f32,
-    // 1 = draw the environment behind the objects (tonemap.wgsl).
-    background: u32,
-    _p0: u32,
-    _p1: u32,
-}
+// EnvInfo (the per-frame environment uniform) is defined in view.wgsl: it is Frame.env.
 
 const ENV_TWO_PI: f32 = 6.283185307179586;
 const ENV_INV_PI: f32 = 0.3183098861837907;

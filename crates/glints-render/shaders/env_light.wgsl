@@ -1,19 +1,14 @@
 // The environment as one more light of shade() (shade.wgsl): the smooth lobe by the split sum
 // (Karis 2013, "Real Shading in Unreal Engine 4"; prefiltered radiance x the DFG table) and
-// the diffuse term from the irradiance map. Bindings of group 0 after the frame's own, whose
-// last is the LTC table at 3 (renderer bindings.rs `frame_shade`, `ENV_INFO_BINDING` = 4),
-// built by env_gpu.rs.
-
-@group(0) @binding(4) var<uniform> env: EnvInfo;
+// the diffuse term from the irradiance map. The per-frame values are Frame.env (view.wgsl), the
+// textures made by env_gpu.rs.
 // The textures are declared by sources.rs `env_light_source` in group 1, after the method's own
 // resources (so their binding numbers depend on the method):
 //   env_prefiltered: texture_2d_array<f32> — radiance prefiltered with the NDF at n = v = r,
 //     layer ndf * levels + k (ndf 0 GGX, 1 Beckmann) holding alpha = (k / max_level)^2;
 //   env_irradiance_map: texture_2d<f32> — irradiance E(n), W/m^2, equirectangular;
 //   env_dfg: texture_2d_array<f32> — split-sum [A, B] at (cos theta_o, sqrt alpha), layer 0
-//     GGX, 1 Beckmann (env.rs dfg_table).
-// Group 1 rather than group 0: Mesa 22.3's lavapipe crashed drawing methods with their own
-// textures once group 0 held textures too; beside the method's textures it is fine.
+//     GGX, 1 Beckmann (frame.env.rs dfg_table).
 
 // No sampler: bilinear filtering by four textureLoads (the library's rule for method data, and
 // Mesa 22.3's lavapipe crashed drawing methods with their own textures beside a sampler here).
@@ -48,20 +43,20 @@ fn env_load_prefiltered(uv: vec2f, layer: u32) -> vec3f {
 // Radiance of the environment prefiltered for a lobe of width alpha around world direction r.
 fn env_specular(r: vec3f, alpha: f32, ndf: u32) -> vec3f {
     // Linear in sqrt(alpha) between the two nearest levels.
-    let x = sqrt(clamp(alpha, 0.0, 1.0)) * env.max_level;
-    let k0 = min(floor(x), env.max_level - 1.0);
+    let x = sqrt(clamp(alpha, 0.0, 1.0)) * frame.env.max_level;
+    let k0 = min(floor(x), frame.env.max_level - 1.0);
     let t = x - k0;
-    let first = select(0u, u32(env.max_level) + 1u, ndf == NDF_BECKMANN) + u32(k0);
-    let uv = env_uv(env_to_frame(env, r));
-    return mix(env_load_prefiltered(uv, first), env_load_prefiltered(uv, first + 1u), t) * env.intensity;
+    let first = select(0u, u32(frame.env.max_level) + 1u, ndf == NDF_BECKMANN) + u32(k0);
+    let uv = env_uv(env_to_frame(frame.env, r));
+    return mix(env_load_prefiltered(uv, first), env_load_prefiltered(uv, first + 1u), t) * frame.env.intensity;
 }
 
 // Irradiance on a surface with world normal n, W/m^2.
 fn env_irradiance(n: vec3f) -> vec3f {
-    let t = env_taps(env_uv(env_to_frame(env, n)), textureDimensions(env_irradiance_map), true);
+    let t = env_taps(env_uv(env_to_frame(frame.env, n)), textureDimensions(env_irradiance_map), true);
     let a = mix(textureLoad(env_irradiance_map, vec2i(t.x.x, t.y.x), 0).rgb, textureLoad(env_irradiance_map, vec2i(t.x.y, t.y.x), 0).rgb, t.w.x);
     let b = mix(textureLoad(env_irradiance_map, vec2i(t.x.x, t.y.y), 0).rgb, textureLoad(env_irradiance_map, vec2i(t.x.y, t.y.y), 0).rgb, t.w.x);
-    return mix(a, b, t.w.y) * env.intensity;
+    return mix(a, b, t.w.y) * frame.env.intensity;
 }
 
 // Directional albedo terms of the specular lobe: F0 A + B = integral of f_s cos over the hemisphere.

@@ -5,11 +5,10 @@
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var hdr: texture_2d<f32>;
 @group(0) @binding(2) var ldr: texture_storage_2d<rgba8unorm, write>;
-// The environment drawn where no object covers (env_common.wgsl; env_gpu.rs): its uniform,
-// its radiance map (with mips) and a linear sampler.
-@group(0) @binding(3) var<uniform> env: EnvInfo;
-@group(0) @binding(4) var env_radiance: texture_2d<f32>;
-@group(0) @binding(5) var env_sampler: sampler;
+// The environment drawn where no object covers (env_common.wgsl; env_gpu.rs): frame.env says
+// whether and how; its radiance map (with mips) and a linear sampler.
+@group(0) @binding(3) var env_radiance: texture_2d<f32>;
+@group(0) @binding(4) var env_sampler: sampler;
 
 // Radiance of the environment seen through pixel `px`: the ray through the pixel centre,
 // rebuilt with the inverse view-projection, looked up in the full-resolution level.
@@ -17,7 +16,7 @@ fn env_background(px: vec2u, size: vec2u) -> vec3f {
     let ndc = vec2f((f32(px.x) + 0.5) / f32(size.x) * 2.0 - 1.0, 1.0 - (f32(px.y) + 0.5) / f32(size.y) * 2.0);
     let p = frame.inv_view_proj * vec4f(ndc, 0.5, 1.0);
     let d = p.xyz / p.w - frame.eye;
-    return textureSampleLevel(env_radiance, env_sampler, env_uv(env_to_frame(env, d)), 0.0).rgb * env.intensity;
+    return textureSampleLevel(env_radiance, env_sampler, env_uv(env_to_frame(frame.env, d)), 0.0).rgb * frame.env.intensity;
 }
 
 // K. Narkowicz, "ACES Filmic Tone Mapping Curve" (2015): a fit of the ACES RRT+ODT.
@@ -54,7 +53,7 @@ fn tonemap(@builtin(global_invocation_id) id: vec3u) {
     let texel = textureLoad(hdr, id.xy, 0);
     // Uncovered pixels show the background radiance.
     var back = frame.background;
-    if env.background != 0u { back = env_background(id.xy, size); }
+    if frame.env.background != 0u { back = env_background(id.xy, size); }
     let lin = select(back, texel.rgb, texel.a > 0.0) * frame.exposure;
     var c: vec3f;
     switch frame.tonemap {

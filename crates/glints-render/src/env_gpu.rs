@@ -57,10 +57,10 @@ pub struct EnvInfoGpu {
 }
 
 /// Whether the renderer shades the environment for a method: as its contract declares
-/// (`Lights.environment`). deliot2023, chermain2020 and kemppinen2025 declare it unsupported
-/// for now: Mesa 22.3's lavapipe crashed (segfault while drawing) on their pipelines once the
-/// environment's uniform or textures were in their layout, even with the environment's code
-/// stubbed out; the cause is not found. Their pipelines keep the plain frame layout.
+/// (`Lights.environment`; every method does today). The per-frame values are `Frame.env`, not
+/// a uniform binding of their own: Mesa 22.3's lavapipe segfaulted drawing the forward
+/// pipelines of deliot2023, chermain2020 and kemppinen2025 once group 0 held one more uniform
+/// binding, even one the shader never read (ARCHITECTURE.md "Environment lighting").
 pub fn env_supported(m: &glints_methods::MethodInfo) -> bool {
     m.contract.lights.environment == glints_methods::registry::LightSupport::SmoothLobeOnly
 }
@@ -194,7 +194,8 @@ impl EnvGpu {
             usage: U::TEXTURE_BINDING | U::STORAGE_BINDING,
             view_formats: &[],
         });
-        let src = [crate::env_gpu::ENV_COMMON_WGSL, ENV_PREFILTER_WGSL].join("\n");
+        // view.wgsl for the EnvInfo struct that env_common.wgsl's mapping takes (structs only, no bindings).
+        let src = [crate::renderer::VIEW_WGSL, crate::env_gpu::ENV_COMMON_WGSL, ENV_PREFILTER_WGSL].join("\n");
         let module = gpu.shader("env prefilter", &src)?;
         let pipe = |entry: &str| d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some(entry), layout: None, module: &module, entry_point: Some(entry), compilation_options: Default::default(), cache: None });
         let (down, pre, irr) = (pipe("downsample"), pipe("prefilter"), pipe("irradiance"));

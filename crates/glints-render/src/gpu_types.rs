@@ -15,6 +15,8 @@ pub struct FrameGpu {
     pub tonemap: u32,
     pub background: [f32; 3],
     pub cull_tiles_x: u32,
+    /// The environment's per-frame values (`Frame.env`, env_light.wgsl and tonemap.wgsl).
+    pub env: crate::env_gpu::EnvInfoGpu,
 }
 
 #[repr(C)]

@@ -16,7 +16,7 @@ mod sources;
 mod targets;
 mod upload;
 
-pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, frame_base as frame_base_bindings, frame_shade as frame_shade_bindings, lighting as lighting_bindings, object as object_bindings, tonemap as tonemap_bindings};
+pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, frame_base as frame_base_bindings, lighting as lighting_bindings, object as object_bindings, tonemap as tonemap_bindings};
 pub use light_stats::{LightStats, light_stats_source};
 pub use readback::RenderOutput;
 pub use sources::*;
@@ -137,8 +137,6 @@ pub struct MethodGpu {
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
     frame_bgl: wgpu::BindGroupLayout,
-    /// Group 0 of the shading passes: the frame's bindings and the environment's.
-    shade_bgl: wgpu::BindGroupLayout,
     /// The last environment made (a re-upload of the same scene reuses it) and the
     /// placeholder of scenes without one (env_gpu.rs).
     env_cache: Mutex<Option<(crate::env::EnvSource, Arc<crate::env_gpu::EnvGpu>)>>,
@@ -190,7 +188,6 @@ impl Renderer {
     pub fn new(gpu: Arc<Gpu>) -> Result<Self> {
         let d = &gpu.device;
         let frame_bgl = bindings::layout(d, "frame", &bindings::frame());
-        let shade_bgl = bindings::layout(d, "frame and environment", &bindings::frame_shade());
         let env_none = Arc::new(crate::env_gpu::EnvGpu::placeholder(&gpu));
         let ltc_view = crate::resources::ltc_view(&gpu)?;
         let object_bgl = bindings::layout(d, "object", &bindings::object());
@@ -203,7 +200,6 @@ impl Renderer {
             cull,
             gpu,
             frame_bgl,
-            shade_bgl,
             env_cache: Mutex::new(None),
             env_none,
             ltc_view,
@@ -294,28 +290,6 @@ impl Renderer {
         Ok(g)
     }
 
-    /// Group 0 layout of a method's shading pipelines: with the environment's uniform where
-    /// the method shades the environment, else the plain frame layout.
-    pub(crate) fn group0_layout(&self, m: &MethodInfo) -> &wgpu::BindGroupLayout {
-        if crate::env_gpu::env_supported(m) { &self.shade_bgl } else { &self.frame_bgl }
-    }
-
-    /// Group 0 of the shading passes: the frame's entries (LTC table included) and the
-    /// environment's uniform after them.
-    fn shade_group(&self, s: &GpuScene, tiles: &wgpu::Buffer) -> wgpu::BindGroup {
-        self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("frame and environment"),
-            layout: &self.shade_bgl,
-            entries: &[
-                entry(0, s.frame_buf.as_entire_binding()),
-                entry(1, s.light_buf.as_entire_binding()),
-                entry(2, tiles.as_entire_binding()),
-                entry(glints_methods::shaders::LTC_BINDING_RENDER.1, wgpu::BindingResource::TextureView(&self.ltc_view)),
-                entry(bindings::ENV_INFO_BINDING, s.env_buf.as_entire_binding()),
-            ],
-        })
-    }
-
     /// Renders one frame of the scene's camera into `targets`; returns the pass times.
     pub fn render(&self, s: &GpuScene, t: &Targets, settings: &FrameSettings) -> Result<FrameTimes> {
         let cam = &s.scene.camera;
@@ -331,12 +305,11 @@ impl Renderer {
             tonemap: settings.tonemap as u32,
             background: s.scene.background.into(),
             cull_tiles_x: if settings.cull_lights { t.width.div_ceil(TILE) } else { 0 },
+            env: s.env.info(s.scene.environment.as_ref()),
         };
         self.gpu.queue.write_buffer(&s.frame_buf, 0, bytemuck::bytes_of(&frame));
-        self.gpu.queue.write_buffer(&s.env_buf, 0, bytemuck::bytes_of(&s.env.info(s.scene.environment.as_ref())));
         let lists = passes::cull::light_lists(self, s, t);
         let frame_bg = self.frame_group(s, &lists);
-        let shade_bg = self.shade_group(s, &lists);
         if settings.path == ShadingPath::Deferred {
             check_deferred_backend(self.gpu.info.backend)?;
         }
@@ -352,7 +325,7 @@ impl Renderer {
         };
         let passes = match settings.path {
             ShadingPath::Forward => {
-                let forward = passes::forward::Forward::new(self, s, t, &frame_bg, &shade_bg, settings.prepare_only)?;
+                let forward = passes::forward::Forward::new(self, s, t, &frame_bg, settings.prepare_only)?;
                 let forward = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| forward.record(e, tm, i);
                 run(vec![("cull", &cull), ("forward", &forward), ("tonemap", &tonemap)])?
             }
@@ -365,7 +338,7 @@ impl Renderer {
                 let bufs = t.deferred(&self.gpu.device);
                 let visibility = passes::visibility::Visibility::new(&core.visibility, s, t, &bufs.vis, &frame_bg);
                 let classify = passes::classify::Classify::new(self, s, t, bufs, &frame_bg)?;
-                let lighting = passes::lighting::Lighting::new(self, s, t, bufs, &frame_bg, &shade_bg, settings.prepare_only)?;
+                let lighting = passes::lighting::Lighting::new(self, s, t, bufs, &frame_bg, settings.prepare_only)?;
                 let visibility = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| visibility.record(e, tm, i);
                 let classify = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| classify.record(e, tm, i);
                 let lighting = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| lighting.record(e, tm, i);

@@ -14,7 +14,7 @@
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: smooth lobe only (split sum, no glints).
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // The example kernel is `glints_kernel` at the end.
 

@@ -13,7 +13,7 @@
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: energy: footprint mean -0.16 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)); environment: unsupported.
+// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: energy: footprint mean -0.16 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)); environment: smooth lobe only (split sum, no glints).
 // Textures: none.
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.

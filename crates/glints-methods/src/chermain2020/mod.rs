@@ -92,7 +92,7 @@ pub const INFO: MethodInfo = MethodInfo::new::<Chermain2020Params>(
             area: crate::registry::LightSupport::RepresentativePoint {
                 bias: "energy: footprint mean +0.02 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)",
             },
-            ..crate::registry::Lights::DELTA_NO_ENV
+            ..crate::registry::Lights::DELTA
         },
         sparkles_in_highlight: true,
         no_sparkles_outside_lobe: true,

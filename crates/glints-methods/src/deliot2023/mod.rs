@@ -98,7 +98,7 @@ pub const INFO: MethodInfo = MethodInfo::new::<Deliot2023Params>(
         smooth: crate::registry::SmoothLobe::MaterialNdf,
         lights: crate::registry::Lights {
             area: crate::registry::LightSupport::AreaEntryPoint("Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below"),
-            ..crate::registry::Lights::DELTA_NO_ENV
+            ..crate::registry::Lights::DELTA
         },
         sparkles_in_highlight: true,
         no_sparkles_outside_lobe: true,

@@ -46,34 +46,6 @@ pub fn frame_base() -> Vec<E> {
     vec![uniform_entry(0, ALL), storage_entry(1, ALL, true), storage_entry(2, ALL, true)]
 }
 
-/// Binding of the environment's uniform EnvInfo in group 0 of the shading passes
-/// (`env_light.wgsl`): right after the frame's own, whose last is the LTC table at
-/// `glints_methods::shaders::LTC_BINDING_RENDER` (3).
-pub const ENV_INFO_BINDING: u32 = glints_methods::shaders::LTC_BINDING_RENDER.1 + 1;
-
-/// Group 0 of the shading passes (forward, deferred lighting): the frame's bindings (with the
-/// LTC table at 3), then the environment's uniform EnvInfo at [`ENV_INFO_BINDING`] (4,
-/// `env_light.wgsl`); its textures are in group 1.
-pub fn frame_shade() -> Vec<E> {
-    let mut v = frame();
-    v.extend(env_entries(ENV_INFO_BINDING, ALL, true));
-    v
-}
-
-/// The environment's entries from `first`: EnvInfo, then (shading) prefiltered array,
-/// irradiance, DFG array, or (background) the radiance map and the sampler.
-fn env_entries(first: u32, vis: S, shading: bool) -> Vec<E> {
-    let tex = |binding: u32, dim: wgpu::TextureViewDimension| E { binding, visibility: vis, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: dim, multisampled: false }, count: None };
-    let samp = |binding: u32| E { binding, visibility: vis, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None };
-    use wgpu::TextureViewDimension as D;
-    if shading {
-        // The textures are in group 1, after the method's (env_gpu.rs `env_entries`).
-        vec![uniform_entry(first, vis)]
-    } else {
-        vec![uniform_entry(first, vis), tex(first + 1, D::D2), samp(first + 2)]
-    }
-}
-
 /// Group 2 of the raster passes (`raster.wgsl`): the object.
 pub fn object() -> Vec<E> {
     vec![uniform_entry(0, ALL)]
@@ -116,12 +88,18 @@ pub fn lighting() -> Vec<E> {
     ]
 }
 
-/// Group 0 of tone mapping (`tonemap.wgsl`): Frame, HDR target, output, then the
-/// environment's background (`env_background` in tonemap.wgsl): EnvInfo, radiance, sampler.
+/// Group 0 of tone mapping (`tonemap.wgsl`): Frame (its `env` says whether and how to draw
+/// the environment), HDR target, output, then the environment's background
+/// (`env_background` in tonemap.wgsl): the radiance map and its sampler.
 pub fn tonemap() -> Vec<E> {
-    let mut v = vec![uniform_entry(0, S::COMPUTE), texture_entry(1, wgpu::TextureSampleType::Float { filterable: false }), storage_texture_entry(2, LDR_STORAGE_FORMAT)];
-    v.extend(env_entries(3, S::COMPUTE, false));
-    v
+    let c = S::COMPUTE;
+    vec![
+        uniform_entry(0, c),
+        texture_entry(1, wgpu::TextureSampleType::Float { filterable: false }),
+        storage_texture_entry(2, LDR_STORAGE_FORMAT),
+        E { binding: 3, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None },
+        E { binding: 4, visibility: c, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None },
+    ]
 }
 
 /// A layout from one of the tables above.

@@ -21,24 +21,19 @@ pub const TONEMAP_WGSL: &str = include_str!("../../shaders/tonemap.wgsl");
 /// The environment's shading functions (env_light.wgsl) for one method, with the smooth lobe
 /// it shades the environment with: `ENV_SMOOTH_NDF` = -1 (the material's NDF) or 1 (Beckmann,
 /// for methods whose contract says their smooth lobe is Beckmann whatever the material's).
-/// Without `env` (a scene without an environment) a stub: the uniform and an `env_shade` of 0,
-/// no textures. Mesa 22.3's lavapipe crashes (segfault while drawing) the modules of methods
-/// with their own textures once the environment's code is in them; scenes without an
-/// environment must not pay for that, so they get modules without it.
+/// Without `env` (a scene without an environment) a stub: an `env_shade` of 0, no textures (scenes without an environment do not pay for its code).
 fn env_light_source(m: &MethodInfo, env: bool) -> String {
     if !crate::env_gpu::env_supported(m) {
-        // Not even the uniform: these pipelines keep the plain frame layout (env_gpu.rs `env_supported`).
         return format!(
-            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// {} does not shade the environment yet (env_gpu.rs env_supported): a zero EnvInfo.\nvar<private> env: EnvInfo;\nfn env_shade(s: GlintSurface, m: Material) -> vec3f {{ return vec3f(0.0); }}\n",
+            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// {} does not shade the environment (env_gpu.rs env_supported).\nfn env_shade(s: GlintSurface, m: Material) -> vec3f {{ return vec3f(0.0); }}\n",
             crate::env_gpu::ENV_COMMON_WGSL,
             m.id
         );
     }
     if !env {
         return format!(
-            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// No environment in this scene: nothing to add.\n@group(0) @binding({}) var<uniform> env: EnvInfo;\nfn env_shade(s: GlintSurface, m: Material) -> vec3f {{ return vec3f(0.0); }}\n",
-            crate::env_gpu::ENV_COMMON_WGSL,
-            super::bindings::ENV_INFO_BINDING
+            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// No environment in this scene: nothing to add.\nfn env_shade(s: GlintSurface, m: Material) -> vec3f {{ return vec3f(0.0); }}\n",
+            crate::env_gpu::ENV_COMMON_WGSL
         );
     }
     let ndf = match m.contract.smooth {

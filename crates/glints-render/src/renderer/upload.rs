@@ -74,9 +74,8 @@ pub struct GpuScene {
     /// Why this scene cannot take the deferred path (visibility-buffer limits), if so:
     /// found at upload, returned by a deferred frame.
     pub(crate) deferred_refusal: Option<Error>,
-    /// The environment's textures (or the placeholder) and its per-frame uniform (EnvInfo).
+    /// The environment's textures (or the placeholder); its per-frame values are Frame.env.
     pub(crate) env: std::sync::Arc<crate::env_gpu::EnvGpu>,
-    pub(crate) env_buf: wgpu::Buffer,
     pub scene: Scene,
 }
 
@@ -269,9 +268,8 @@ impl Renderer {
             object_gpu.push(ObjectGpu::zeroed()); // storage buffers cannot be empty
         }
         let objects_storage = buf("objects", bytemuck::cast_slice(&object_gpu), B::STORAGE);
-        let env_buf = buf("environment", bytemuck::bytes_of(&env.info(scene.environment.as_ref())), B::UNIFORM | B::COPY_DST);
         self.gpu.check("uploading the scene")?;
-        Ok(GpuScene { frame_buf, light_buf, meshes, geometry, materials, objects, objects_storage, light_count, material_method, deferred_methods, deferred_refusal, env, env_buf, scene: scene.clone() })
+        Ok(GpuScene { frame_buf, light_buf, meshes, geometry, materials, objects, objects_storage, light_count, material_method, deferred_methods, deferred_refusal, env, scene: scene.clone() })
     }
 
 }

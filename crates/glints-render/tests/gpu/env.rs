@@ -197,3 +197,28 @@ fn env_scene_errors_name_the_field() {
     let e = renderer().upload(&s).err().expect("a missing environment file uploads").to_string();
     assert!(e.contains("no-such-sky.hdr") && e.contains("cannot be read"), "{e}");
 }
+
+#[test]
+fn env_every_method_shades_the_environment_in_both_paths() {
+    // Every method that declares the environment (all of them) renders the sphere under the
+    // default sky with no other light, in both paths: every covered pixel finite and lit.
+    // Drawing deliot2023, chermain2020 and kemppinen2025 forward segfaulted in Mesa 22.3's
+    // lavapipe while the environment's values were a uniform binding of their own in group 0
+    // (now Frame.env; issue 21).
+    let r = renderer();
+    for m in glints_methods::methods() {
+        assert_eq!(m.contract.lights.environment, glints_methods::registry::LightSupport::SmoothLobeOnly, "{} does not shade the environment", m.id);
+        let mut scene = Scene::load("sphere").unwrap();
+        scene.set_method(m, "default").unwrap();
+        scene.lights.clear();
+        scene.environment = Some(Environment::default());
+        for path in [ShadingPath::Forward, ShadingPath::Deferred] {
+            let o = r.render_scene(&scene, 48, 48, &FrameSettings { path, ..Default::default() }).unwrap();
+            let covered: Vec<[f32; 4]> = o.hdr.iter().copied().filter(|p| p[3] > 0.0).collect();
+            assert!(covered.len() > 200, "{} {path:?}: the sphere covers {} pixels", m.id, covered.len());
+            assert!(covered.iter().all(|p| p.iter().all(|c| c.is_finite())), "{} {path:?}: non-finite pixels under the environment", m.id);
+            let lit = covered.iter().filter(|p| luminance(**p) > 1e-4).count();
+            assert!(lit == covered.len(), "{} {path:?}: {} of {} covered pixels are black under the sky", m.id, covered.len() - lit, covered.len());
+        }
+    }
+}

@@ -56,7 +56,7 @@ fn uniform_structs_match_wgsl() {
     let src = glints_render::renderer::forward_source(&methods()[0]);
     let module = naga::front::wgsl::parse_str(&src).expect("forward module parses");
     check(&module, "Material", size_of::<MaterialGpu>(), offsets!(MaterialGpu: base_color, metallic, alpha, ndf, diffuse, f0_dielectric, seed, glints));
-    check(&module, "Frame", size_of::<FrameGpu>(), offsets!(FrameGpu: view_proj, inv_view_proj, eye, light_count, viewport, exposure, tonemap, background, cull_tiles_x));
+    check(&module, "Frame", size_of::<FrameGpu>(), offsets!(FrameGpu: view_proj, inv_view_proj, eye, light_count, viewport, exposure, tonemap, background, cull_tiles_x, env));
     check(&module, "Light", size_of::<LightGpu>(), offsets!(LightGpu: position, kind, radiance, range, direction, cos_outer, axis_x, cos_inner, axis_y, radius));
     check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
     let d = naga::front::wgsl::parse_str(&glints_render::renderer::deferred_source(&methods()[0])).expect("deferred module parses");
@@ -140,7 +140,7 @@ fn bindings_match_wgsl() {
     check_bindings("visibility", &visibility_source(), 2, &object_bindings());
     check_bindings("tonemap", &tonemap_source(), 0, &tonemap_bindings());
     for m in methods() {
-        let g0 = if glints_render::env_gpu::env_supported(m) { frame_shade_bindings() } else { frame_bindings() };
+        let g0 = frame_bindings();
         check_bindings(&format!("forward/{}", m.id), &forward_source(m), 0, &g0);
         check_bindings(&format!("forward/{}", m.id), &forward_source(m), 2, &object_bindings());
         check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 0, &g0);

@@ -32,7 +32,7 @@ impl Renderer {
         let module = self.gpu.shader(&format!("forward/{}", m.id), &forward_source_env(m, env))?;
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("forward"),
-            bind_group_layouts: &[Some(self.group0_layout(m)), Some(&self.method_gpu(m)?.layout), Some(&self.object_bgl), Some(&self.tex_bgl)],
+            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.method_gpu(m)?.layout), Some(&self.object_bgl), Some(&self.tex_bgl)],
             immediate_size: 0,
         });
         let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
@@ -74,18 +74,15 @@ impl Renderer {
 pub(crate) struct Forward<'a> {
     s: &'a GpuScene,
     frame_bg: &'a wgpu::BindGroup,
-    /// Group 0 per material (env_gpu.rs `env_supported`).
-    group0: Vec<&'a wgpu::BindGroup>,
     pipelines: Vec<Arc<wgpu::RenderPipeline>>,
     hdr: wgpu::TextureView,
     depth: wgpu::TextureView,
 }
 
 impl<'a> Forward<'a> {
-    pub(crate) fn new(r: &Renderer, s: &'a GpuScene, t: &Targets, frame_bg: &'a wgpu::BindGroup, shade_bg: &'a wgpu::BindGroup, prepare_only: bool) -> Result<Self> {
+    pub(crate) fn new(r: &Renderer, s: &'a GpuScene, t: &Targets, frame_bg: &'a wgpu::BindGroup, prepare_only: bool) -> Result<Self> {
         let pipelines = s.materials.iter().map(|m| r.forward_pipeline_env(m.method, m.glints_on, prepare_only, s.env.enabled && crate::env_gpu::env_supported(m.method))).collect::<Result<_>>()?;
-        let group0 = s.materials.iter().map(|m| if crate::env_gpu::env_supported(m.method) { shade_bg } else { frame_bg }).collect();
-        Ok(Self { s, frame_bg, group0, pipelines, hdr: t.hdr.create_view(&Default::default()), depth: t.depth.create_view(&Default::default()) })
+        Ok(Self { s, frame_bg, pipelines, hdr: t.hdr.create_view(&Default::default()), depth: t.depth.create_view(&Default::default()) })
     }
 
     pub(crate) fn record(&self, enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32) {
@@ -98,7 +95,7 @@ impl<'a> Forward<'a> {
             multiview_mask: None,
         });
         pass.set_bind_group(0, self.frame_bg, &[]);
-        draw_objects(&mut pass, self.s, Some((&self.pipelines, &self.group0)));
+        draw_objects(&mut pass, self.s, Some(&self.pipelines));
     }
 }
 
@@ -113,7 +110,7 @@ pub(crate) fn depth_attachment(view: &wgpu::TextureView, load: wgpu::LoadOp<f32>
 /// Draws every object from the scene geometry buffer. With `pipelines` (forward), switches
 /// pipeline, material group 1 and textures group 3 per material; without (visibility pass,
 /// whose pipeline is set), only the object's group 2.
-pub(crate) fn draw_objects(pass: &mut wgpu::RenderPass<'_>, s: &GpuScene, pipelines: Option<(&[Arc<wgpu::RenderPipeline>], &[&wgpu::BindGroup])>) {
+pub(crate) fn draw_objects(pass: &mut wgpu::RenderPass<'_>, s: &GpuScene, pipelines: Option<&[Arc<wgpu::RenderPipeline>]>) {
     if s.objects.is_empty() {
         return;
     }
@@ -121,12 +118,10 @@ pub(crate) fn draw_objects(pass: &mut wgpu::RenderPass<'_>, s: &GpuScene, pipeli
     pass.set_vertex_buffer(0, s.geometry.buffer.slice(..s.geometry.index_offset));
     pass.set_index_buffer(s.geometry.buffer.slice(s.geometry.index_offset..), wgpu::IndexFormat::Uint32);
     for o in &s.objects {
-        if let Some((p, g0)) = pipelines
+        if let Some(p) = pipelines
             && current != Some(o.material)
         {
             pass.set_pipeline(&p[o.material]);
-            // Group 0: with the environment's uniform or without (env_gpu.rs `env_supported`).
-            pass.set_bind_group(0, g0[o.material], &[]);
             pass.set_bind_group(1, &s.materials[o.material].bind_group, &[]);
             pass.set_bind_group(3, &s.materials[o.material].textures, &[]);
             current = Some(o.material);

@@ -35,7 +35,7 @@ impl Renderer {
         let module = self.gpu.shader(&format!("deferred/{}", m.id), &deferred_source_env(m, env))?;
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("deferred lighting"),
-            bind_group_layouts: &[Some(self.group0_layout(m)), Some(&self.method_gpu(m)?.deferred_layout), Some(&core.light_bgl), Some(&self.tex_bgl)],
+            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.method_gpu(m)?.deferred_layout), Some(&core.light_bgl), Some(&self.tex_bgl)],
             immediate_size: 0,
         });
         let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -57,7 +57,6 @@ impl Renderer {
 pub(crate) struct Lighting<'a> {
     s: &'a GpuScene,
     frame_bg: &'a wgpu::BindGroup,
-    shade_bg: &'a wgpu::BindGroup,
     args: &'a wgpu::Buffer,
     /// Per dispatch: pipeline, group 2 (its slot and material), its slot's method (group 1),
     /// the material whose textures are group 3.
@@ -65,7 +64,7 @@ pub(crate) struct Lighting<'a> {
 }
 
 impl<'a> Lighting<'a> {
-    pub(crate) fn new(r: &Renderer, s: &'a GpuScene, t: &Targets, bufs: &'a DeferredBuffers, frame_bg: &'a wgpu::BindGroup, shade_bg: &'a wgpu::BindGroup, prepare_only: bool) -> Result<Self> {
+    pub(crate) fn new(r: &Renderer, s: &'a GpuScene, t: &Targets, bufs: &'a DeferredBuffers, frame_bg: &'a wgpu::BindGroup, prepare_only: bool) -> Result<Self> {
         let d = &r.gpu.device;
         let core = r.deferred_core()?;
         let vis = bufs.vis.create_view(&Default::default());
@@ -92,7 +91,7 @@ impl<'a> Lighting<'a> {
                 dispatches.push((pipeline.clone(), bg, dm, tex_of));
             }
         }
-        Ok(Self { s, frame_bg, shade_bg, args: &bufs.args, dispatches })
+        Ok(Self { s, frame_bg, args: &bufs.args, dispatches })
     }
 
     pub(crate) fn record(&self, enc: &mut wgpu::CommandEncoder, timer: &Timer, i: u32) {
@@ -100,8 +99,6 @@ impl<'a> Lighting<'a> {
         pass.set_bind_group(0, self.frame_bg, &[]);
         for (p, bg, dm, tex_of) in &self.dispatches {
             pass.set_pipeline(p);
-            // Group 0: with the environment's uniform or without (env_gpu.rs `env_supported`).
-            pass.set_bind_group(0, if crate::env_gpu::env_supported(dm.method) { self.shade_bg } else { self.frame_bg }, &[]);
             pass.set_bind_group(1, &dm.bind_group, &[]);
             pass.set_bind_group(2, bg, &[]);
             pass.set_bind_group(3, &self.s.materials[*tex_of].textures, &[]);

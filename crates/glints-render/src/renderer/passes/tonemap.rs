@@ -34,9 +34,8 @@ impl<'a> Tonemap<'a> {
                 entry(0, s.frame_buf.as_entire_binding()),
                 entry(1, wgpu::BindingResource::TextureView(&hdr)),
                 entry(2, wgpu::BindingResource::TextureView(&ldr)),
-                entry(3, s.env_buf.as_entire_binding()),
-                entry(4, wgpu::BindingResource::TextureView(&s.env.radiance)),
-                entry(5, wgpu::BindingResource::Sampler(&s.env.sampler)),
+                entry(3, wgpu::BindingResource::TextureView(&s.env.radiance)),
+                entry(4, wgpu::BindingResource::Sampler(&s.env.sampler)),
             ],
         });
         Self { r, bg, size: (t.width, t.height) }
