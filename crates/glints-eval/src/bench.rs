@@ -53,6 +53,11 @@ pub struct BenchArgs {
     /// sweep's slope of `<id>` − `<id>:prepare`; memory of the visibility buffer and method textures).
     #[arg(long)]
     pub breakdown: bool,
+    /// Environment lighting added to every configuration's scene: `sky` (the procedural sky
+    /// with a sun) or an equirectangular .hdr / .exr file; the scenes' lights are kept. Each
+    /// record then carries `env` (docs/scene-format.md, [environment]).
+    #[arg(long)]
+    pub env: Option<String>,
     /// Stop after this many newly finished configurations (simulates an interruption; tests).
     #[arg(long, hide = true)]
     pub stop_after: Option<usize>,
@@ -114,6 +119,9 @@ pub struct Record {
     /// The configuration's GPU memory (from the renderer's allocation sizes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub memory: Option<Memory>,
+    /// `--env`: the environment added to the scene (`sky` or the file); absent without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub env: Option<String>,
 }
 
 /// Light-list statistics of a configuration (means; "pixel" = covered pixel).
@@ -172,7 +180,7 @@ pub struct Memory {
 
 impl Record {
     pub fn key(&self) -> String {
-        format!("{}|{}|{}|{}|{}|{}|{}", self.kind, self.scenario, self.object, self.method, self.path, self.lights, self.run)
+        format!("{}|{}|{}|{}|{}|{}|{}{}", self.kind, self.scenario, self.object, self.method, self.path, self.lights, self.run, env_key(&self.env))
     }
 }
 
@@ -192,6 +200,11 @@ pub struct BenchFile {
 
 pub const DEFINITIONS: &str = "Times are GPU timestamps per pass (ms). A frame is the sum of its pass times. median and p99: nearest rank. low1 / low01: the mean of the slowest 1 % / 0.1 % of frame times (at least one frame). FPS = 1000 / ms (min FPS from max ms). lighting_ms: median of the lighting pass (forward path: `forward`; deferred: `lighting`).";
 
+/// The key's suffix of a configuration under `--env` (none without, so older keys stay).
+fn env_key(env: &Option<String>) -> String {
+    env.as_ref().map(|e| format!("|env={e}")).unwrap_or_default()
+}
+
 /// One configuration to run.
 #[derive(Clone, Debug)]
 pub struct Config {
@@ -202,11 +215,13 @@ pub struct Config {
     pub path: ShadingPath,
     pub lights: usize,
     pub run: u32,
+    /// `--env`, added to the scene.
+    pub env: Option<String>,
 }
 
 impl Config {
     fn key(&self) -> String {
-        format!("{}|{}|{}|{}|{}|{}|{}", self.kind, self.scenario, self.object, self.variant.name(), self.path.name(), self.lights, self.run)
+        format!("{}|{}|{}|{}|{}|{}|{}{}", self.kind, self.scenario, self.object, self.variant.name(), self.path.name(), self.lights, self.run, env_key(&self.env))
     }
     fn label(&self) -> String {
         let what = match self.kind {
@@ -224,6 +239,9 @@ impl Config {
             _ => scenarios::scenario3(),
         };
         self.variant.apply(&mut s)?;
+        if let Some(e) = &self.env {
+            s.environment = Some(glints_render::env::Environment::from_arg(e)?);
+        }
         Ok(s)
     }
 }
@@ -244,6 +262,9 @@ pub fn parse_size(s: &str) -> Result<(u32, u32)> {
 /// The configurations of these options, in run order.
 pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
     parse_size(&a.size)?;
+    if let Some(e) = &a.env {
+        glints_render::env::Environment::from_arg(e)?;
+    }
     let mut sc: Vec<&str> = Vec::new();
     for s in &a.scenario {
         match s.trim() {
@@ -281,7 +302,7 @@ pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
                 for o in OBJECTS {
                     for &p in &paths {
                         for &v in &variants {
-                            push(Config { kind: "scenario", scenario: s.into(), object: o.into(), variant: v, path: p, lights, run: 1 });
+                            push(Config { kind: "scenario", scenario: s.into(), object: o.into(), variant: v, path: p, lights, run: 1, env: a.env.clone() });
                         }
                     }
                 }
@@ -290,7 +311,7 @@ pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
                 for &p in &paths {
                     let (kind, run, vs) = if s == "3" { ("scenario", 1, &variants) } else { ("repeat", 2, &on_repeat) };
                     for &v in vs {
-                        push(Config { kind, scenario: "3".into(), object: "night".into(), variant: v, path: p, lights: 135, run });
+                        push(Config { kind, scenario: "3".into(), object: "night".into(), variant: v, path: p, lights: 135, run, env: a.env.clone() });
                     }
                 }
             }
@@ -298,7 +319,7 @@ pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
                 for n in SWEEP_LIGHTS {
                     for &p in &paths {
                         for &v in &on {
-                            push(Config { kind: "sweep", scenario: "sweep".into(), object: "plane".into(), variant: v, path: p, lights: n, run: 1 });
+                            push(Config { kind: "sweep", scenario: "sweep".into(), object: "plane".into(), variant: v, path: p, lights: n, run: 1, env: a.env.clone() });
                         }
                     }
                 }
@@ -482,6 +503,7 @@ fn measure(r: &Renderer, t: &Targets, c: &Config, frames: usize, warmup: usize) 
         series_ms: if night { frame } else { Vec::new() },
         light_stats: LightListStats::mean(&ls),
         memory: Some(memory_of(&scene, c.path, t.width, t.height)),
+        env: c.env.clone(),
     })
 }
 

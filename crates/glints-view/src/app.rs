@@ -166,6 +166,8 @@ pub struct ViewerApp {
     frames_rendered: u64,
     script: Option<Script>,
     outcome: crate::app::Outcome,
+    /// The Environment panel (environment.rs).
+    env: crate::environment::EnvPick,
 }
 
 fn field_texts(c: &Comparison, side: usize) -> [String; 4] {
@@ -220,6 +222,7 @@ impl ViewerApp {
             frames_rendered: 0,
             script,
             outcome,
+            env: crate::environment::EnvPick::from_env(plan.env.as_ref()),
         })
     }
 
@@ -227,6 +230,11 @@ impl ViewerApp {
     fn build_scene(&mut self) -> Scene {
         let mut s = self.base_scene();
         s.lights = self.light_set().lit();
+        if let Err(m) = self.env.apply(&mut s) {
+            // The picker's refusal (a file that is not .hdr / .exr): shown, no environment.
+            s.environment = None;
+            self.set_status(m, true);
+        }
         s
     }
 
@@ -720,6 +728,52 @@ impl ViewerApp {
         }
     }
 
+    /// The environment: source (scene's own, off, sky, constant, file), intensity, rotation.
+    /// Any change re-uploads the scene; the renderer keeps the last environment's textures, so
+    /// intensity and rotation do not prefilter again.
+    fn env_panel(&mut self, ui: &mut egui::Ui) {
+        use crate::environment::{CONSTANT_MAX, INTENSITY_MAX, Source};
+        let before = self.env.clone();
+        let e = &mut self.env;
+        let mut file_done = false;
+        egui::CollapsingHeader::new("Environment").default_open(false).show(ui, |ui| {
+            egui::ComboBox::from_id_salt("env source").selected_text(e.source.name()).show_ui(ui, |ui| {
+                for s in Source::ALL {
+                    ui.selectable_value(&mut e.source, s, s.name());
+                }
+            });
+            match e.source {
+                Source::Constant => {
+                    ui.horizontal(|ui| {
+                        ui.label("radiance");
+                        for c in &mut e.constant {
+                            ui.add(egui::DragValue::new(c).range(0.0..=CONSTANT_MAX).speed(0.01)).on_hover_text("W/(m² sr), linear RGB");
+                        }
+                    });
+                }
+                Source::File => {
+                    ui.horizontal(|ui| {
+                        ui.label("file");
+                        file_done = ui.text_edit_singleline(&mut e.file).on_hover_text("an equirectangular .hdr or .exr, twice as wide as high; Enter to load").lost_focus();
+                    });
+                }
+                _ => {}
+            }
+            if e.source != Source::Off {
+                ui.add(egui::Slider::new(&mut e.intensity, 0.0..=INTENSITY_MAX).logarithmic(true).text("intensity")).on_hover_text("multiplier of the radiance (0 to 1e6)");
+                ui.add(egui::Slider::new(&mut e.rotation_deg, -360.0..=360.0).suffix("°").text("rotation")).on_hover_text("turn about +y, degrees");
+            }
+        });
+        self.env.clamp();
+        // A file path is loaded when its field loses focus (Enter or a click elsewhere), not per
+        // keystroke; every other change at once.
+        let typing = before.file != self.env.file && !file_done;
+        let other = EnvPickNoFile(&before) != EnvPickNoFile(&self.env);
+        if other || (self.env.source == Source::File && before.file != self.env.file && !typing) || (file_done && self.env.source == Source::File) {
+            self.dirty = true;
+        }
+    }
+
     fn night_panel(&mut self, ui: &mut egui::Ui) {
         ui.heading("Night demo");
         ui.label(format!("{} lights, {} glinty objects", night::NIGHT_SPOT_LIGHTS + night::NIGHT_POINT_LIGHTS + 1, night::NIGHT_GLINTY_OBJECTS));
@@ -1048,6 +1102,16 @@ fn material_panel(ui: &mut egui::Ui, mat: &mut Material, store: &mut PresetStore
     changed
 }
 
+/// An environment pick compared without its file field (the path is applied on commit only).
+struct EnvPickNoFile<'a>(&'a crate::environment::EnvPick);
+
+impl PartialEq for EnvPickNoFile<'_> {
+    fn eq(&self, o: &Self) -> bool {
+        let (a, b) = (self.0, o.0);
+        a.source == b.source && a.constant == b.constant && a.intensity == b.intensity && a.rotation_deg == b.rotation_deg
+    }
+}
+
 /// Writes the material's parameters as a preset file; returns the message to show.
 fn save_preset(mat: &Material, store: &PresetStore) -> String {
     let name = store.save_name.trim();
@@ -1110,6 +1174,7 @@ impl eframe::App for ViewerApp {
                     }
                     ui.separator();
                     self.lights_panel(ui);
+                    self.env_panel(ui);
                 });
             });
             if self.scene == SceneKind::Night {

@@ -6,7 +6,8 @@
 //! image is copied on the GPU into a texture registered with egui, and egui shows it under the UI.
 //!
 //! Modules: `app` (the window), `comparison` (the comparison scene's state), `lights` (the
-//! Lights panel's edits, testable without a window), `scene_file` (scenes opened from files and
+//! Lights panel's edits, testable without a window), `environment` (the Environment panel's
+//! picker: scene's own, off, sky, constant or file, intensity, rotation), `scene_file` (scenes opened from files and
 //! "save scene as"), `stats` (frame-time statistics), `numbers` (the comma-or-dot number fields).
 //! Without the default feature `window` everything but `app` is built (no eframe): the browser
 //! build (`crates/glints-web`) reuses `comparison`, `numbers` and `stats`.
@@ -14,6 +15,7 @@
 #[cfg(feature = "window")]
 mod app;
 pub mod comparison;
+pub mod environment;
 pub mod lights;
 pub mod numbers;
 pub mod scene_file;
@@ -66,6 +68,11 @@ pub struct ViewerArgs {
     /// Start with the UI hidden (as after F1): the 3D view fills the window.
     #[arg(long)]
     pub hide_ui: bool,
+    /// Environment lighting at start: `sky` (the procedural sky with a sun) or an
+    /// equirectangular .hdr / .exr file; replaces the scene's own [environment] (the
+    /// Environment panel changes it).
+    #[arg(long)]
+    pub env: Option<String>,
 }
 
 /// Which scene the viewer shows.
@@ -102,6 +109,8 @@ pub(crate) struct Plan {
     pub screenshot: Option<PathBuf>,
     pub preset_dir: PathBuf,
     pub hide_ui: bool,
+    /// `--env`: the environment the picker starts with (none: the scene's own).
+    pub env: Option<glints_render::env::Environment>,
 }
 
 /// Checks the options (no GPU, no window): every bad value's message names it and the fix.
@@ -143,7 +152,8 @@ pub(crate) fn plan(a: &ViewerArgs) -> Result<Plan> {
             return Err(anyhow!("--screenshot {}: folder {} does not exist; create it first", p.display(), dir.display()));
         }
     }
-    Ok(Plan { scene, file, method, preset, split: a.split, path, size, frames: a.frames, screenshot: a.screenshot.clone(), preset_dir: a.preset_dir.clone(), hide_ui: a.hide_ui })
+    let env = a.env.as_deref().map(glints_render::env::Environment::from_arg).transpose().map_err(|e| anyhow!("{e}"))?;
+    Ok(Plan { scene, file, method, preset, split: a.split, path, size, frames: a.frames, screenshot: a.screenshot.clone(), preset_dir: a.preset_dir.clone(), hide_ui: a.hide_ui, env })
 }
 
 /// Opens the window and runs until it is closed (or, in scripted mode, after the frames).

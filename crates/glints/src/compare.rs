@@ -10,7 +10,8 @@ use std::path::Path;
 /// Frames rendered per method for the time column (median); the first is a warm-up.
 const TIMED_FRAMES: usize = 5;
 
-pub fn run(r: &Renderer, methods: &[&'static MethodInfo], w: u32, h: u32, fs: &FrameSettings, out: &Path) -> Result<()> {
+/// `env`: environment lighting added to the comparison scene (`--env`), its lights kept.
+pub fn run(r: &Renderer, methods: &[&'static MethodInfo], w: u32, h: u32, fs: &FrameSettings, env: Option<&glints_render::env::Environment>, out: &Path) -> Result<()> {
     let cols = (methods.len() as f64).sqrt().ceil().max(1.0) as u32;
     let rows = (methods.len() as u32).div_ceil(cols);
     let scale = if w >= 256 { 2 } else { 1 };
@@ -23,6 +24,9 @@ pub fn run(r: &Renderer, methods: &[&'static MethodInfo], w: u32, h: u32, fs: &F
         eprint!("\r[{}/{}] {:<16}", i + 1, methods.len(), m.id);
         let mut scene = Scene::load("compare")?;
         scene.set_method(m, "default")?;
+        if let Some(e) = env {
+            scene.environment = Some(e.clone());
+        }
         let gs = r.upload(&scene)?;
         let mut times = Vec::new();
         for _ in 0..=TIMED_FRAMES {

@@ -95,6 +95,10 @@ enum Cmd {
         /// Shading path: forward or deferred.
         #[arg(long, default_value = "forward")]
         path: String,
+        /// Environment lighting: `sky` (the procedural sky with a sun) or an equirectangular
+        /// .hdr / .exr file, added to the comparison scene (its lights are kept).
+        #[arg(long)]
+        env: Option<String>,
     },
     /// List every method with its parameter table and presets.
     Methods {
@@ -206,7 +210,7 @@ fn run(cli: Cli) -> Result<()> {
             outln!("wrote {} ({w}x{h}, {}, {}; {})", out.display(), r.gpu.describe(), timing_label(&r), t.join(", "));
             Ok(())
         }
-        Cmd::Compare { size, out, methods, exposure, path } => {
+        Cmd::Compare { size, out, methods, exposure, path, env } => {
             let (w, h) = parse_size(&size)?;
             let view = ViewArgs { size, exposure, tonemap: "aces".into(), path, no_cull: false };
             let fs = settings(&view)?;
@@ -219,11 +223,12 @@ fn run(cli: Cli) -> Result<()> {
                 return Err(anyhow!("--out {}: compare writes a labelled PNG; end the name in .png", out.display()));
             }
             glints_render::output::check_out_dir(&out)?;
+            let env = env.as_deref().map(glints_render::env::Environment::from_arg).transpose()?;
             let r = open_renderer(&cli.gpu)?;
             if fs.path == ShadingPath::Deferred {
                 glints_render::renderer::check_deferred_backend(r.gpu.info.backend)?;
             }
-            compare::run(&r, &ms, w, h, &fs, &out)
+            compare::run(&r, &ms, w, h, &fs, env.as_ref(), &out)
         }
         Cmd::Methods { id, ops } => {
             let list: Vec<_> = match id {

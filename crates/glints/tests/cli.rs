@@ -409,3 +409,24 @@ fn non_utf8_scene_and_preset_files_are_encoding_errors() {
     assert!(!String::from_utf8_lossy(&o.stderr).contains("check the path"));
     fails_with(&glints(&["render", "--method", "none", "--preset", s.to_str().unwrap(), "--out", "x.png"]), &["preset file", "latin1.toml", "is not UTF-8 text"]);
 }
+
+#[test]
+fn env_on_compare_and_bench_lights_the_scene_or_is_refused_by_name() {
+    // A bad --env is refused before any GPU work, naming the option.
+    fails_with(&glints(&["compare", "--env", "sky.png", "--out", tmp("c.png").to_str().unwrap()]), &["--env `sky.png`", ".hdr", ".exr"]);
+    fails_with(&glints(&["bench", "--env", "sky.jpg", "--scenario", "1"]), &["--env `sky.jpg`", ".hdr"]);
+    // Under the sky, compare's sheet differs from the one without it (the environment lights
+    // the comparison scene and its background).
+    let (a, b) = (tmp("c-plain.png"), tmp("c-sky.png"));
+    for (out, env) in [(&a, None), (&b, Some("sky"))] {
+        let mut args = vec!["compare", "--size", "48x48", "--methods", "deliot2023", "--out", out.to_str().unwrap()];
+        if let Some(e) = env {
+            args.extend(["--env", e]);
+        }
+        let o = glints(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let (a, b) = (image::open(&a).unwrap().to_rgb8(), image::open(&b).unwrap().to_rgb8());
+    let changed = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(changed > (a.width() * a.height() / 4) as usize, "--env sky changed only {changed} pixels of compare's sheet");
+}
