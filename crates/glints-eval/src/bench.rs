@@ -287,8 +287,13 @@ pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
                 }
             }
             "3" | "repeat" => {
+                // Scenario 3 also measures the hybrids `<near>+<far>` (issue 24) by default.
+                let mut with_hybrids = variants.clone();
+                if a.methods.is_empty() && s == "3" {
+                    with_hybrids.extend(scenarios::hybrid_variants()?);
+                }
                 for &p in &paths {
-                    let (kind, run, vs) = if s == "3" { ("scenario", 1, &variants) } else { ("repeat", 2, &on_repeat) };
+                    let (kind, run, vs) = if s == "3" { ("scenario", 1, &with_hybrids) } else { ("repeat", 2, &on_repeat) };
                     for &v in vs {
                         push(Config { kind, scenario: "3".into(), object: "night".into(), variant: v, path: p, lights: 135, run });
                     }

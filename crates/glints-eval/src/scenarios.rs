@@ -21,6 +21,13 @@ pub fn preset_variants() -> Vec<String> {
     glints_methods::methods().iter().flat_map(|m| m.contract.bench_variants.iter().map(move |b| format!("{}@{}", m.id, b.preset))).collect()
 }
 
+/// The hybrid variants `<near>+<far>` scenario 3 measures by default besides the registered
+/// methods (`glints_methods::hybrid::BENCH_PAIRS`: a physically based near method, a cheap
+/// procedural far one; issue 24). Any `<near>+<far>` is accepted by `--methods`.
+pub fn hybrid_variants() -> Result<Vec<Variant>> {
+    glints_methods::hybrid::BENCH_PAIRS.iter().map(|s| Variant::parse(s)).collect()
+}
+
 fn is_baseline(m: &MethodInfo) -> bool {
     m.id == glints_methods::baseline().id
 }
@@ -208,6 +215,25 @@ pub fn night_time(i: usize, n: usize) -> f32 {
 #[cfg(test)]
 mod variant_tests {
     use super::*;
+
+    #[test]
+    fn hybrid_variants_parse_and_apply_to_the_night_scene() {
+        // `deliot2023+kica2024` is a variant named as given; on scenario 3 every glinty
+        // material gets the hybrid with kica2024 matched to deliot2023 (its roughness to the
+        // material's alpha) and the band's density from deliot2023's parameters.
+        let v = Variant::parse("deliot2023+kica2024").unwrap();
+        assert_eq!(v.name(), "deliot2023+kica2024");
+        assert!(hybrid_variants().unwrap().iter().any(|x| x.name() == "chermain2020+shopf"));
+        let mut s = scenario3();
+        v.apply(&mut s).unwrap();
+        let m = s.materials.iter().find(|m| m.glinty).unwrap();
+        assert_eq!(m.method.id, "deliot2023+kica2024");
+        assert_eq!(m.params.get("far_roughness_x"), Some(f64::from(m.base.alpha[0])));
+        let rho = glints_methods::hybrid::near_density(glints_methods::method("deliot2023").unwrap(), &glints_methods::hybrid::near_values(m.method, &m.params).unwrap()).unwrap();
+        assert!((m.params.get("band_density").unwrap() / rho - 1.0).abs() < 1e-6);
+        let e = Variant::parse("deliot2023+nope").unwrap_err().to_string();
+        assert!(e.contains("unknown method `nope`"), "{e}");
+    }
 
     #[test]
     fn preset_variants_parse_apply_and_are_in_all() {

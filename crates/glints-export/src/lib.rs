@@ -44,7 +44,15 @@ pub fn source_files(m: &MethodInfo) -> Vec<String> {
     if glints_methods::shaders::uses_ltc(m) {
         v.push("crates/glints-methods/shaders/common/ltc.wgsl".into());
     }
-    v.push(format!("crates/glints-methods/src/{0}/{0}.wgsl", m.id));
+    match glints_methods::hybrid::parts(m) {
+        // A hybrid (issue 24): both methods' files and the band's, the glue is generated.
+        Some((near, far)) => {
+            v.push(format!("crates/glints-methods/src/{0}/{0}.wgsl", near.id));
+            v.push(format!("crates/glints-methods/src/{0}/{0}.wgsl", far.id));
+            v.push("crates/glints-methods/src/hybrid/hybrid.wgsl".into());
+        }
+        None => v.push(format!("crates/glints-methods/src/{0}/{0}.wgsl", m.id)),
+    }
     v
 }
 

@@ -7,6 +7,7 @@
 //! Conventions (tangent frame, units, the `<id>_prepare` / `<id>_eval` contract) are stated
 //! once, at the top of `shaders/common/frame.wgsl`.
 
+pub mod hybrid;
 pub mod io;
 pub mod ltc;
 pub mod lut;

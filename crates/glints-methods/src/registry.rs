@@ -525,8 +525,17 @@ pub fn baseline() -> &'static MethodInfo {
     &methods()[0]
 }
 
-/// Looks a method up by id; the error lists the known ids.
+/// Looks a method up by id; the error lists the known ids. A hybrid id `<near>+<far>` gives
+/// the hybrid of two registered methods ([`crate::hybrid`]), made on first use.
 pub fn method(id: &str) -> Result<&'static MethodInfo, String> {
+    if crate::hybrid::split_id(id).is_some() {
+        return crate::hybrid::by_id(id);
+    }
+    registered(id)
+}
+
+/// A registered method by id (not a hybrid); the error lists the known ids.
+pub fn registered(id: &str) -> Result<&'static MethodInfo, String> {
     methods().iter().find(|m| m.id == id).ok_or_else(|| {
         format!(
             "unknown method `{id}`; known methods: {} (run `glints methods` for details)",

@@ -70,32 +70,42 @@ pub fn common() -> String {
 ///   lobe, and for a tiny light `w` tends to the light's solid angle, the point-light result.
 ///   Where the lobe is 0 at `wr` (numerically: Σ < 1e-20) `w` is the solid angle.
 pub fn adapter(m: &MethodInfo) -> String {
-    let id = m.id;
-    let ndf = match m.contract.smooth {
-        crate::SmoothLobe::MaterialNdf => "m.ndf",
-        crate::SmoothLobe::Beckmann => "NDF_BECKMANN",
-    };
-    let area = if m.contract.lights.has_area_entry_point() {
-        format!("    return {id}_eval_area(p, px, m, light, wo);\n")
-    } else {
-        format!(
-            "    let integral = area_smooth_specular(light, wo, m.alpha, {ndf}, material_f0(m));\n\
-             \x20   if m.glints == 0u {{ return integral; }}\n\
-             \x20   let wr = area_representative_dir(light, wo, m.alpha);\n\
-             \x20   let lobe = microfacet_specular_cos(wr, wo, m.alpha, {ndf}, material_f0(m));\n\
-             \x20   return method_eval(p, px, m, wr, wo) * area_point_weight(light, integral, lobe);\n"
-        )
-    };
+    let id = crate::hybrid::wgsl_prefix(m.id);
+    let area = area_body(m, "p", "px", "m", "method_eval");
     format!(
-        "// ---- adapter for `{id}` (generated) ----\n\
+        "// ---- adapter for `{}` (generated) ----\n\
          alias MethodParams = {p};\n\
          alias MethodPixel = {px};\n\
          fn method_prepare(p: MethodParams, s: GlintSurface, m: Material) -> MethodPixel {{ return {id}_prepare(p, s, m); }}\n\
          fn method_eval(p: MethodParams, px: MethodPixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {{ return {id}_eval(p, px, m, wi, wo); }}\n\
          fn method_eval_area(p: MethodParams, px: MethodPixel, m: Material, light: AreaLight, wo: vec3f) -> vec3f {{\n{area}}}\n",
+        m.id,
         p = m.params_struct,
         px = m.pixel_struct,
     )
+}
+
+/// The body of a method's area-light function (meaning: [`adapter`]) over the variables `p`
+/// (its params), `px` (its pixel), `mat` (the Material), `light` and `wo`: a call of the
+/// method's own `<id>_eval_area`, or the representative-point fallback through `eval_fn` (the
+/// method's point eval: `method_eval` in the adapter, `<id>_eval` in a hybrid's glue).
+pub fn area_body(m: &MethodInfo, p: &str, px: &str, mat: &str, eval_fn: &str) -> String {
+    let id = crate::hybrid::wgsl_prefix(m.id);
+    let ndf = match m.contract.smooth {
+        crate::SmoothLobe::MaterialNdf => format!("{mat}.ndf"),
+        crate::SmoothLobe::Beckmann => "NDF_BECKMANN".to_string(),
+    };
+    if m.contract.lights.has_area_entry_point() {
+        format!("    return {id}_eval_area({p}, {px}, {mat}, light, wo);\n")
+    } else {
+        format!(
+            "    let integral = area_smooth_specular(light, wo, {mat}.alpha, {ndf}, material_f0({mat}));\n\
+             \x20   if {mat}.glints == 0u {{ return integral; }}\n\
+             \x20   let wr = area_representative_dir(light, wo, {mat}.alpha);\n\
+             \x20   let lobe = microfacet_specular_cos(wr, wo, {mat}.alpha, {ndf}, material_f0({mat}));\n\
+             \x20   return {eval_fn}({p}, {px}, {mat}, wr, wo) * area_point_weight(light, integral, lobe);\n"
+        )
+    }
 }
 
 /// [`method_module`] with the renderer's LTC binding + `entry` (a pass's entry points).

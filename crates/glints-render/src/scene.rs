@@ -147,8 +147,50 @@ impl Material {
     /// Switches the method (and its preset), keeping the base material.
     pub fn set_method(&mut self, method: &'static MethodInfo, preset: &str) -> Result<()> {
         self.params = method.preset(preset).map_err(|e| Error::new(e.to_string()))?;
+        if glints_methods::hybrid::is_hybrid(method) {
+            // The far method's roughness follows this material's alpha.
+            glints_methods::hybrid::rematch(method, &mut self.params, Some(self.base.alpha)).map_err(Error::new)?;
+        }
         self.method = method;
         self.preset = preset.to_string();
+        self.apply_uv_fallback();
+        Ok(())
+    }
+
+    /// The near method: the method itself, or a hybrid's near method (issue 24).
+    pub fn near_method(&self) -> &'static MethodInfo {
+        glints_methods::hybrid::parts(self.method).map_or(self.method, |(n, _)| n)
+    }
+
+    /// A hybrid's far method (None: not a hybrid).
+    pub fn far_method(&self) -> Option<&'static MethodInfo> {
+        glints_methods::hybrid::parts(self.method).map(|(_, f)| f)
+    }
+
+    /// Gives the material a far method (a hybrid `<near>+<far>`, the far method matched to the
+    /// near one's current values and the material's alpha; a hybrid's band settings are kept),
+    /// or none (`None`: the near method alone, with its current values).
+    pub fn set_far(&mut self, far: Option<&'static MethodInfo>) -> Result<()> {
+        use glints_methods::hybrid;
+        let near = self.near_method();
+        let nv = hybrid::near_values(self.method, &self.params).unwrap_or_else(|| self.params.clone());
+        let Some(far) = far else {
+            self.method = near;
+            self.params = nv;
+            self.apply_uv_fallback();
+            return Ok(());
+        };
+        let h = hybrid::hybrid(near, far).map_err(Error::new)?;
+        let mut v = hybrid::values(h, near, &nv, far, None, Some(self.base.alpha)).map_err(Error::new)?;
+        if hybrid::is_hybrid(self.method) {
+            for name in ["band_start", "band_end", "band_blend", "band_view"] {
+                if let Some(x) = self.params.get(name) {
+                    v.set(name, x).map_err(|e| Error::new(e.to_string()))?;
+                }
+            }
+        }
+        self.method = h;
+        self.params = v;
         self.apply_uv_fallback();
         Ok(())
     }
@@ -477,6 +519,14 @@ struct MaterialDesc {
     glinty: Option<bool>,
     #[serde(default)]
     params: BTreeMap<String, toml::Value>,
+    /// Hybrid near/far glints (issue 24): the far method, its preset and parameters (set after
+    /// matching it to the near one), the band in microfacets per pixel and the band's blend.
+    far: Option<String>,
+    far_preset: Option<String>,
+    #[serde(default)]
+    far_params: BTreeMap<String, toml::Value>,
+    band: Option<toml::Value>,
+    blend: Option<String>,
 }
 
 impl MaterialDesc {
@@ -502,7 +552,57 @@ impl MaterialDesc {
         let preset = self.preset.clone().unwrap_or_else(|| "default".into());
         let mut params = method.preset(&preset).map_err(|e| e.to_string())?;
         params.apply_toml(&self.params).map_err(|e| e.to_string())?;
+        let (method, params) = self.hybrid(method, params, base.alpha)?;
         Ok(Material { name: self.name.clone(), base, method, preset, params, glinty: self.glinty.unwrap_or(true), glints_on: true, textures: None, uv_less: false })
+    }
+
+    /// `far`, `far_preset`, `far_params`, `band`, `blend` (docs/scene-format.md): the hybrid of
+    /// `method` (near, with its values `nv`) and `far`, the far method matched to the near one
+    /// (`glints_methods::hybrid::values`), then `far_params`, the band and the blend. Without
+    /// `far` the others are refused by name; `method = "<near>+<far>"` takes the band options
+    /// too (its params then name the far ones `far_<name>`).
+    fn hybrid(&self, method: &'static MethodInfo, nv: ParamValues, alpha: [f32; 2]) -> std::result::Result<(&'static MethodInfo, ParamValues), String> {
+        use glints_methods::hybrid;
+        let far_only = [("far_preset", self.far_preset.is_some()), ("far_params", !self.far_params.is_empty())];
+        let (h, mut v) = match &self.far {
+            None => {
+                if let Some((name, _)) = far_only.iter().find(|(_, set)| *set) {
+                    return Err(format!("`{name}` needs `far = \"<method>\"` (the far method of a hybrid material)"));
+                }
+                if !hybrid::is_hybrid(method) {
+                    if self.band.is_some() || self.blend.is_some() {
+                        let name = if self.band.is_some() { "band" } else { "blend" };
+                        return Err(format!("`{name}` needs `far = \"<method>\"` (the far method of a hybrid material)"));
+                    }
+                    return Ok((method, nv));
+                }
+                (method, nv)
+            }
+            Some(far_id) => {
+                if hybrid::is_hybrid(method) {
+                    return Err(format!("`far` = \"{far_id}\" with method = \"{}\", already a hybrid; give method = the near method alone", method.id));
+                }
+                let far = glints_methods::method(far_id).map_err(|e| format!("`far`: {e}"))?;
+                let h = hybrid::hybrid(method, far).map_err(|e| format!("`far`: {e}"))?;
+                let mut v = hybrid::values(h, method, &nv, far, self.far_preset.as_deref(), Some(alpha))?;
+                if !self.far_params.is_empty() {
+                    let prefixed: BTreeMap<String, toml::Value> = self.far_params.iter().map(|(k, x)| (format!("{}{k}", hybrid::FAR_PREFIX), x.clone())).collect();
+                    v.apply_toml(&prefixed).map_err(|e| format!("`far_params`: {e}"))?;
+                }
+                (h, v)
+            }
+        };
+        if let Some(b) = &self.band {
+            let [a, e] = numbers::<2>(b, "band", "an array of 2 numbers [start, end] in microfacets per pixel")?;
+            hybrid::set_band(&mut v, f64::from(a), f64::from(e))?;
+        }
+        if let Some(bl) = &self.blend {
+            let i = ["mix", "dither"].iter().position(|x| x == bl).ok_or_else(|| format!("`blend` = \"{bl}\": give \"mix\" (both methods in the band, weighted) or \"dither\" (one per pixel)"))?;
+            v.set("band_blend", i as f64).map_err(|e| e.to_string())?;
+        }
+        let (a, e) = (v.get("band_start").unwrap_or(0.0), v.get("band_end").unwrap_or(0.0));
+        hybrid::check_band(a, e)?;
+        Ok((h, v))
     }
 }
 

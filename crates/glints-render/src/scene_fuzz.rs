@@ -282,3 +282,55 @@ fn arrays_of_the_wrong_length_or_type_are_errors_naming_the_key() {
     let ok = case("base_color = [0, 0.5, 1]\nroughness = [0.1, 0.2]", "position = [0, 1, 0]\nscale = [1, 2, 3]\nrotation = [0, 90, 0]", "color = [1, 0.5, 0]");
     assert_eq!(ok, "", "a valid scene was refused");
 }
+
+#[test]
+fn hybrid_materials_read_match_and_bad_values_are_refused_by_name() {
+    // Issue 24: `far`, `far_preset`, `far_params`, `band`, `blend`.
+    let base = "[[object]]\nmesh = \"cube\"\nmaterial = \"m\"\n[[material]]\nname = \"m\"\nroughness = 0.35\nmethod = \"deliot2023\"\n";
+    let ok = format!("{base}far = \"kica2024\"\nband = [1000, 50000]\nblend = \"dither\"\n[material.params]\nlog_microfacet_density = 17.0\n[material.far_params]\nglitter_strength = 20.0\n");
+    let s = Scene::from_toml(&ok, "t.toml").unwrap();
+    let m = &s.materials[0];
+    assert_eq!(m.method.id, "deliot2023+kica2024");
+    assert_eq!(m.near_method().id, "deliot2023");
+    assert_eq!(m.far_method().unwrap().id, "kica2024");
+    assert_eq!((m.params.get("band_start"), m.params.get("band_end"), m.params.get("band_blend")), (Some(1000.0), Some(50000.0), Some(1.0)));
+    assert_eq!(m.params.get("log_microfacet_density"), Some(17.0));
+    // Matched: kica2024's roughness is the material's alpha; far_params applied after.
+    assert_eq!(m.params.get("far_roughness_x"), Some(f64::from(0.35f32)));
+    assert_eq!(m.params.get("far_glitter_strength"), Some(20.0));
+    // The band's density follows the near method's (e^17 and its randomization).
+    let near = glints_methods::method("deliot2023").unwrap();
+    let rho = glints_methods::hybrid::near_density(near, &glints_methods::hybrid::near_values(m.method, &m.params).unwrap()).unwrap();
+    assert!(rho > 17f64.exp() && (m.params.get("band_density").unwrap() / rho - 1.0).abs() < 1e-9);
+    // The same through the hybrid id.
+    let s2 = Scene::from_toml(&format!("{}far_glitter_strength = 20.0\n", base.replace("\"deliot2023\"", "\"deliot2023+kica2024\"") + "band = [1000, 50000]\n[material.params]\n"), "t.toml").unwrap();
+    assert_eq!(s2.materials[0].method.id, "deliot2023+kica2024");
+    assert_eq!(s2.materials[0].params.get("far_glitter_strength"), Some(20.0));
+    // Bad values, each refused by name.
+    for (extra, want) in [
+        ("far = \"nope\"\n", "`far`: unknown method `nope`"),
+        ("far = \"deliot2023\"\n", "same method"),
+        ("far = \"kica2024\"\nband = [5000, 100]\n", "start must be below the end"),
+        ("far = \"kica2024\"\nband = [0, 100]\n", "band start = 0"),
+        ("far = \"kica2024\"\nband = [1, 2, 3]\n", "band"),
+        ("far = \"kica2024\"\nblend = \"fade\"\n", "`blend` = \"fade\""),
+        ("band = [1, 100]\n", "`band` needs `far"),
+        ("far_preset = \"thesis\"\n", "`far_preset` needs `far"),
+        ("far = \"kica2024\"\nfar_preset = \"nope\"\n", "far_preset"),
+        ("far = \"kica2024\"\n[material.far_params]\nnope = 1\n", "`far_params`: parameter `far_nope`"),
+    ] {
+        let e = Scene::from_toml(&format!("{base}{extra}"), "t.toml").unwrap_err().0;
+        assert!(e.contains(want), "{extra}: {e}");
+    }
+    // set_far: on, off (the near values kept), on again with the band kept.
+    let mut mat = s.materials[0].clone();
+    mat.set_far(None).unwrap();
+    assert_eq!(mat.method.id, "deliot2023");
+    assert_eq!(mat.params.get("log_microfacet_density"), Some(17.0));
+    mat.set_far(Some(glints_methods::method("shopf").unwrap())).unwrap();
+    assert_eq!(mat.method.id, "deliot2023+shopf");
+    assert_eq!(mat.params.get("log_microfacet_density"), Some(17.0));
+    mat.params.set("band_start", 10.0).unwrap();
+    mat.set_far(Some(glints_methods::method("kica2024").unwrap())).unwrap();
+    assert_eq!(mat.params.get("band_start"), Some(10.0));
+}

@@ -12,6 +12,7 @@ mod gpu {
     mod culling;
     mod deliot2023;
     mod gltf;
+    mod hybrid;
     mod golden;
     mod kemppinen2025;
     pub mod layout;

@@ -737,6 +737,18 @@ impl ViewerApp {
                 }
             }
         });
+        // The bench's hybrids of scenario 3 (issue 24): near method up close, far method away.
+        ui.horizontal_wrapped(|ui| {
+            ui.label("hybrid:");
+            for id in glints_methods::hybrid::BENCH_PAIRS {
+                let Ok(m) = glints_methods::method(id) else { continue };
+                if ui.selectable_label(self.night.method.id == m.id, m.id).on_hover_text(m.title).clicked() {
+                    self.night.method = m;
+                    self.night.preset = "default".into();
+                    self.dirty = true;
+                }
+            }
+        });
         if !self.night.method.presets.is_empty() {
             ui.horizontal(|ui| {
                 ui.label("preset:");
@@ -930,12 +942,55 @@ fn frame_graph(ui: &mut egui::Ui, stats: &FrameStats) {
 fn material_panel(ui: &mut egui::Ui, mat: &mut Material, store: &mut PresetStore, msg: &mut Option<String>) -> bool {
     let mut changed = false;
     ui.label("method:");
+    let (near, far) = (mat.near_method(), mat.far_method());
     ui.horizontal_wrapped(|ui| {
         for m in glints_methods::methods() {
-            if ui.selectable_label(mat.method.id == m.id, m.id).on_hover_text(format!("{}\n{}", m.title, m.citation)).clicked() && mat.method.id != m.id {
-                match mat.set_method(m, "default") {
+            if ui.selectable_label(near.id == m.id, m.id).on_hover_text(format!("{}\n{}", m.title, m.citation)).clicked() && near.id != m.id {
+                // A hybrid keeps its far method (unless it is the new near one).
+                let r = mat.set_method(m, "default").and_then(|()| match far.filter(|f| f.id != m.id) {
+                    Some(f) => mat.set_far(Some(f)),
+                    None => Ok(()),
+                });
+                match r {
                     Ok(()) => changed = true,
                     Err(e) => *msg = Some(e.to_string()),
+                }
+            }
+        }
+    });
+    // Hybrid near/far glints (issue 24): the far method, and the band (its parameters below:
+    // band_start, band_end in microfacets per pixel, band_view colours near/band/far).
+    ui.horizontal(|ui| {
+        ui.label("far method:").on_hover_text("where a pixel holds more microfacets than band_start the far method mixes in; above band_end it alone runs (crates/glints-methods/src/hybrid/README.md)");
+        let mut pick: Option<Option<&'static MethodInfo>> = None;
+        egui::ComboBox::from_id_salt("far method").selected_text(far.map_or("(none)", |f| f.id)).show_ui(ui, |ui| {
+            if ui.selectable_label(far.is_none(), "(none)").clicked() {
+                pick = Some(None);
+            }
+            for m in glints_methods::methods().iter().filter(|m| m.id != near.id) {
+                if ui.selectable_label(far.is_some_and(|f| f.id == m.id), m.id).on_hover_text(m.title).clicked() {
+                    pick = Some(Some(m));
+                }
+            }
+        });
+        if let Some(p) = pick
+            && p.map(|m| m.id) != far.map(|m| m.id)
+        {
+            match mat.set_far(p) {
+                Ok(()) => changed = true,
+                Err(e) => *msg = Some(e.to_string()),
+            }
+        }
+        if far.is_some() {
+            let mut view = mat.params.get("band_view").unwrap_or(0.0) != 0.0;
+            if ui.checkbox(&mut view, "show band").on_hover_text("tint the shading: red = near method only, yellow = band (both), green = far method only").changed() {
+                let _ = mat.params.set("band_view", f64::from(u8::from(view)));
+                changed = true;
+            }
+            if ui.small_button("match far to near").on_hover_text("set the far method's density, randomization and roughness and the band's density from the near method's current parameters").clicked() {
+                match glints_methods::hybrid::rematch(mat.method, &mut mat.params, Some(mat.base.alpha)) {
+                    Ok(()) => changed = true,
+                    Err(e) => *msg = Some(e),
                 }
             }
         }

@@ -227,8 +227,15 @@ fn run(cli: Cli) -> Result<()> {
                 print!("{}", glints_export::ops::describe(&list).map_err(|e| anyhow!(e))?);
                 return Ok(());
             }
+            let all = list.len() > 1;
             for m in list {
                 out!("{}", describe_method(m));
+            }
+            if all {
+                outln!(
+                    "hybrids (issue 24): `<near>+<far>` of any two methods above, e.g. {} (`--method`, scene files' `far = \"<method>\"`): the near method where a pixel holds fewer than band_start microfacets, the far one above band_end, both mixed between; the far method matched to the near one. `glints methods <near>+<far>` lists its parameters; crates/glints-methods/src/hybrid/README.md.",
+                    glints_methods::hybrid::BENCH_PAIRS.join(", ")
+                );
             }
             Ok(())
         }

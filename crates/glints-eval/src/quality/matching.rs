@@ -77,6 +77,11 @@ pub fn matched(m: &MethodInfo, p: &mut ParamValues, alpha: f32, ndf: u32, log_de
         let _ = p.set(d.name, v);
         used = Some(v.ln());
     }
+    // A hybrid (issue 24): the far method follows the near one just set (its density,
+    // randomization and roughness; glints_methods::hybrid::rematch), and the band's density.
+    if glints_methods::hybrid::is_hybrid(m) {
+        let _ = glints_methods::hybrid::rematch(m, p, Some([alpha; 2]));
+    }
     let mu = used.unwrap_or(log_density);
     let (lambda, factor) = match c.randomization {
         Randomization::None => (mu.exp(), 1.0),

@@ -14,7 +14,7 @@ pub mod views;
 use crate::bench::{Adapter, adapter_of, now_utc};
 use anyhow::{Context, Result, anyhow};
 use glam::Vec3;
-use glints_methods::MethodInfo;
+use glints_methods::{MethodInfo, ParamValues};
 use glints_methods::reference::Dist;
 use glints_render::Renderer;
 use kernel::{FlakeParams, Kernel, QMaterial};
@@ -677,6 +677,90 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
         glints_methods::outln!("wrote {} with {n} images", rp.display());
     }
     Ok(file)
+}
+
+/// `glints quality`'s zoom sweep alone (the `zoom_jump` metric and its region means), for one
+/// method with its parameters adjusted by `adjust` after the configuration's matching: what the
+/// hybrid's no-pop check (issue 24) compares between a near method and its hybrid.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ZoomSweep {
+    pub method: String,
+    /// Camera distance of each zoom frame (units).
+    pub dist: Vec<f64>,
+    /// Region mean over the smooth BRDF, per frame: method and reference.
+    pub means: Vec<f64>,
+    pub ref_means: Vec<f64>,
+    /// Mean UV area of one pixel in the region, per frame (UV²): the band's measure is the
+    /// density times it.
+    pub region_uv_area: Vec<f64>,
+    /// The zoom jump (largest relative change of region mean or contrast between consecutive
+    /// frames) of the method and of the reference.
+    pub zoom_jump: f64,
+    pub ref_zoom_jump: f64,
+    /// The method's parameter values used (table order).
+    pub params: Vec<(String, f64)>,
+}
+
+/// Runs the zoom sweep of `glints quality` (`frames` frames from 2 to 5 units, `w` x `h`) for
+/// method `m` at `log_density`, its parameters matched as `glints quality` matches them, then
+/// changed by `adjust` (which sees the region's UV area per pixel of every frame).
+pub fn zoom_sweep(r: &Renderer, m: &'static MethodInfo, w: u32, h: u32, frames: usize, log_density: f64, adjust: &dyn Fn(&mut ParamValues, &[f64]) -> Result<()>) -> Result<ZoomSweep> {
+    if frames < 2 {
+        return Err(anyhow!("zoom sweep: {frames} frames; give at least 2 (it measures frame-to-frame change)"));
+    }
+    glints_render::renderer::check_size(&r.gpu, w, h)?;
+    let v = build_views(w, h, 2, frames);
+    let mut p = m.defaults();
+    let matched = matching::matched(m, &mut p, ALPHA, NDF_BECKMANN, log_density);
+    let mat = QMaterial { alpha: matched.alpha, ndf: matched.ndf, f0: F0, seed: SEED };
+    let fp = flake_params(&matched, &v);
+    let smooth = Smooth { dist: if matched.ndf == 1 { Dist::Beckmann } else { Dist::Ggx }, alpha: [f64::from(matched.alpha[0]), f64::from(matched.alpha[1])], f0: f64::from(F0) };
+    let (wu, hu) = (w as usize, h as usize);
+    let regions: Vec<(Vec<f64>, Vec<bool>)> = v
+        .zoom
+        .iter()
+        .map(|f| {
+            let s = views::smooth_values(f, &smooth);
+            let centre: Vec<bool> = f.pixels.iter().enumerate().map(|(i, p)| p.valid && (wu / 4..3 * wu / 4).contains(&(i % wu)) && (hu / 4..3 * hu / 4).contains(&(i / wu))).collect();
+            let region = metrics::highlight_mask(&s, &centre, HIGHLIGHT_FRACTION);
+            (s, region)
+        })
+        .collect();
+    let uv_area: Vec<f64> = v
+        .zoom
+        .iter()
+        .zip(&regions)
+        .map(|(f, (_, reg))| {
+            let (a, n) = f.pixels.iter().zip(reg).filter(|(_, r)| **r).fold((0.0, 0usize), |(a, n), (p, _)| (a + f64::from(p.uv_area), n + 1));
+            if n > 0 { a / n as f64 } else { f64::NAN }
+        })
+        .collect();
+    adjust(&mut p, &uv_area)?;
+    let km = Kernel::method(&r.gpu, m, &p, &mat).with_context(|| format!("method {}", m.id))?;
+    let kr = Kernel::reference(&r.gpu, &mat, &fp).context("the reference kernel")?;
+    let zf: Vec<&Frame> = v.zoom.iter().collect();
+    let rendered = render_all(&km, &kr, &zf, &mut |_| {})?;
+    let series = |vals: &Vec<Vec<f32>>| {
+        let (mut means, mut contrasts) = (Vec::new(), Vec::new());
+        for (k, (s, region)) in regions.iter().enumerate() {
+            means.push(metrics::energy(&vals[k], s, region));
+            contrasts.push(metrics::contrast(&vals[k], s, region));
+        }
+        let jump = metrics::largest_jump(&[means.clone(), contrasts]);
+        (means, jump)
+    };
+    let (means, zoom_jump) = series(&rendered.method);
+    let (ref_means, ref_zoom_jump) = series(&rendered.reference);
+    Ok(ZoomSweep {
+        method: m.id.into(),
+        dist: v.zoom_dist.clone(),
+        means,
+        ref_means,
+        region_uv_area: uv_area,
+        zoom_jump,
+        ref_zoom_jump,
+        params: m.table.iter().map(|d| (d.name.to_string(), p.get(d.name).unwrap_or(f64::NAN))).collect(),
+    })
 }
 
 #[cfg(test)]

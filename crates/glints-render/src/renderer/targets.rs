@@ -50,11 +50,12 @@ pub(crate) struct DeferredBuffers {
     pub(crate) info: TileInfoGpu,
 }
 
-/// Lighting pipeline slots of the deferred path: one per (registry method, glints on/off).
-/// Classification's per-tile bit set has `slot_count().div_ceil(32)` words (composed into
-/// classify.wgsl), so the registry may hold any number of methods.
+/// Lighting pipeline slots of the deferred path: one per (registry method, glints on/off), and
+/// two for each of the at most `HYBRID_MAX` hybrids a program makes (`glints_methods::hybrid`,
+/// after the registry's). Classification's per-tile bit set has `slot_count().div_ceil(32)`
+/// words (composed into classify.wgsl), so the registry may hold any number of methods.
 pub fn slot_count() -> usize {
-    2 * glints_methods::methods().len()
+    2 * (glints_methods::methods().len() + glints_methods::hybrid::HYBRID_MAX)
 }
 
 /// Bytes of the deferred tile lists at this size: one word per tile per slot.

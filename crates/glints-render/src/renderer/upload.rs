@@ -107,9 +107,14 @@ pub fn check_visibility_limits(draws: usize, max_triangles: usize, geometry_byte
     Ok(())
 }
 
-/// Registry index of a method.
+/// Registry index of a method; a hybrid's is the registry's length + its index among the
+/// hybrids made (`glints_methods::hybrid::index`, below `HYBRID_MAX`).
 pub(crate) fn method_index(m: &MethodInfo) -> u32 {
-    glints_methods::methods().iter().position(|x| x.id == m.id).unwrap_or(0) as u32
+    let reg = glints_methods::methods();
+    match reg.iter().position(|x| x.id == m.id) {
+        Some(i) => i as u32,
+        None => (reg.len() + glints_methods::hybrid::index(m).unwrap_or(0)) as u32,
+    }
 }
 
 /// The deferred lighting pipeline of a material's method and glints flag: its bit in the tile
