@@ -690,6 +690,9 @@ pub struct ZoomSweep {
     /// Region mean over the smooth BRDF, per frame: method and reference.
     pub means: Vec<f64>,
     pub ref_means: Vec<f64>,
+    /// Region contrast (std/mean of radiance over the smooth BRDF), per frame: method and reference.
+    pub contrasts: Vec<f64>,
+    pub ref_contrasts: Vec<f64>,
     /// Mean UV area of one pixel in the region, per frame (UV²): the band's measure is the
     /// density times it.
     pub region_uv_area: Vec<f64>,
@@ -746,16 +749,18 @@ pub fn zoom_sweep(r: &Renderer, m: &'static MethodInfo, w: u32, h: u32, frames: 
             means.push(metrics::energy(&vals[k], s, region));
             contrasts.push(metrics::contrast(&vals[k], s, region));
         }
-        let jump = metrics::largest_jump(&[means.clone(), contrasts]);
-        (means, jump)
+        let jump = metrics::largest_jump(&[means.clone(), contrasts.clone()]);
+        (means, contrasts, jump)
     };
-    let (means, zoom_jump) = series(&rendered.method);
-    let (ref_means, ref_zoom_jump) = series(&rendered.reference);
+    let (means, contrasts, zoom_jump) = series(&rendered.method);
+    let (ref_means, ref_contrasts, ref_zoom_jump) = series(&rendered.reference);
     Ok(ZoomSweep {
         method: m.id.into(),
         dist: v.zoom_dist.clone(),
         means,
         ref_means,
+        contrasts,
+        ref_contrasts,
         region_uv_area: uv_area,
         zoom_jump,
         ref_zoom_jump,
