@@ -52,7 +52,7 @@ struct ViewArgs {
 enum Cmd {
     /// Render one scene with one method and preset to a PNG (sRGB) or EXR (linear) file.
     Render {
-        /// Built-in scene (compare, plane, sphere, cube, capsule, model, softbox) or a .toml scene file.
+        /// Built-in scene (compare, plane, sphere, cube, capsule, model, softbox), night (the bench's scenario 3) or a .toml scene file.
         #[arg(long, default_value = "sphere")]
         scene: String,
         /// Glint method id for every glinty material (see `glints methods`); default: the scene's.
@@ -169,7 +169,8 @@ fn run(cli: Cli) -> Result<()> {
             let fs = settings(&view)?;
             glints_render::output::kind_of(&out)?;
             glints_render::output::check_out_dir(&out)?;
-            let mut sc = Scene::load(&scene)?;
+            // `night`: the bench's scenario 3 (glints_render::night), camera at its loop's start.
+            let mut sc = if scene == "night" { glints_render::night::night_scene(glints_methods::baseline()) } else { Scene::load(&scene)? };
             if method.is_some() || preset.is_some() {
                 // Without --method: the preset file's own method, else the scene's.
                 let file_method = match (&method, &preset) {

@@ -39,12 +39,14 @@ fn hybrid_dither(w: f32, s: GlintSurface) -> f32 {
     return select(0.0, 1.0, u32_to_unit(h.x) < w);
 }
 
-// The band's debug view (band_view = 1): the shading tinted red where only the near method
-// runs, green where only the far one does and yellow in the band (both, or the dither's mix).
-fn hybrid_show(view: u32, w: f32, f: vec3f) -> vec3f {
+// The band's debug view (band_view = 1): the specular term tinted and a tinted diffuse-like
+// term added (`cos_in`: cos theta_i for a point light, the emitter's form factor for an area
+// light; 2/pi of it, so the zones show on surfaces whose diffuse term dominates): red where
+// only the near method runs, green where only the far one does, yellow in the band.
+fn hybrid_show(view: u32, w: f32, f: vec3f, cos_in: f32) -> vec3f {
     if view == 0u { return f; }
-    var tint = vec3f(1.0, 1.0, 0.15);
-    if w <= 0.0 { tint = vec3f(1.0, 0.15, 0.15); }
-    if w >= 1.0 { tint = vec3f(0.15, 1.0, 0.15); }
-    return f * tint;
+    var tint = vec3f(1.0, 1.0, 0.05);
+    if w <= 0.0 { tint = vec3f(1.0, 0.05, 0.05); }
+    if w >= 1.0 { tint = vec3f(0.05, 1.0, 0.05); }
+    return (f + vec3f(2.0 * INV_PI * max(cos_in, 0.0))) * tint;
 }

@@ -37,6 +37,8 @@ pub const FAR_PREFIX: &str = "far_";
 pub const BAND_START: f64 = 2.0e4;
 /// Default end of the band: microfacets per pixel from which only the far method runs.
 pub const BAND_END: f64 = 2.0e5;
+/// The band of every hybrid's `early` preset, microfacets per pixel.
+pub const EARLY_BAND: (f64, f64) = (0.25, 2.0);
 /// Range of the band's ends, microfacets per pixel.
 pub const BAND_RANGE: (f64, f64) = (1e-3, 1e15);
 /// Range of the measure's density (microfacets per unit UV area).
@@ -94,7 +96,7 @@ const BAND_TABLE: [ParamDesc; 5] = [
         min: 0.0,
         max: 1.0,
         default: 0.0,
-        meaning: "Debug view of the band: the shading tinted red (near only), yellow (band), green (far only).",
+        meaning: "Debug view of the band: the specular term tinted, plus a tinted diffuse-like term, red (near only), yellow (band), green (far only).",
         kind: ParamKind::Bool,
         scalar: Scalar::U32,
         offset: 16,
@@ -242,13 +244,13 @@ fn glue(near: &MethodInfo, far: &MethodInfo, pfx: &str, params: &str, pixel: &st
          \x20   var v = vec3f(0.0);\n\
          \x20   if px.w < 1.0 {{ v += (1.0 - px.w) * {n}_eval(p.near, px.near, m, wi, wo); }}\n\
          \x20   if px.w > 0.0 {{ v += px.w * {pfx}_far_lobe({f}_eval(p.far, px.far, m, wi, wo), m, wi, wo); }}\n\
-         \x20   return hybrid_show(p.band_view, px.band, v);\n\
+         \x20   return hybrid_show(p.band_view, px.band, v, wi.z);\n\
          }}\n\
          fn {pfx}_eval_area(p: {params}, px: {pixel}, m: Material, light: AreaLight, wo: vec3f) -> vec3f {{\n\
          \x20   var v = vec3f(0.0);\n\
          \x20   if px.w < 1.0 {{ v += (1.0 - px.w) * {pfx}_near_area(p.near, px.near, m, light, wo); }}\n\
          \x20   if px.w > 0.0 {{ v += px.w * {pfx}_far_area(p.far, px.far, m, light, wo); }}\n\
-         \x20   return hybrid_show(p.band_view, px.band, v);\n\
+         \x20   return hybrid_show(p.band_view, px.band, v, area_form_factor(light));\n\
          }}\n",
         np = near.params_struct,
         fp = far.params_struct,
@@ -320,6 +322,17 @@ fn build(near: &'static MethodInfo, far: &'static MethodInfo, id: String) -> Res
         let toml = leak(info.preset_to_toml(&v));
         presets.push(PresetDef { name: p.name, about: leak(format!("{}'s preset `{}` ({}), the far method `{}` matched to it", near.id, p.name, p.about, far.id)), toml });
     }
+    // `early`: the far method from a quarter of a microfacet per pixel (EARLY_BAND), for scenes
+    // whose glints are resolved everywhere (scenario 3 at 4K has about 1 to 50 microfacets per
+    // pixel on its ground at the near methods' default densities): a speed setting, which
+    // changes the look where the near method's glints are still single pixels.
+    let mut v = values(&info, near, &nd, far, None, None)?;
+    set_band(&mut v, EARLY_BAND.0, EARLY_BAND.1)?;
+    presets.push(PresetDef {
+        name: "early",
+        about: leak(format!("the far method `{}` from {} to {} microfacets per pixel (speed over look where glints are resolved), the near method's defaults", far.id, EARLY_BAND.0, EARLY_BAND.1)),
+        toml: leak(info.preset_to_toml(&v)),
+    });
     info.presets = Box::leak(presets.into_boxed_slice());
     Ok(info)
 }
@@ -493,7 +506,10 @@ pub fn set_band(v: &mut ParamValues, start: f64, end: f64) -> Result<(), String>
 
 /// The bench's default `<near>+<far>` variants of scenario 3 (issue 24: a physically based near
 /// method, a cheap procedural far one).
-pub const BENCH_PAIRS: [&str; 2] = ["deliot2023+kica2024", "chermain2020+shopf"];
+/// With `@early` (the `early` preset: the far method from 0.25 microfacets per pixel), which is
+/// where scenario 3 at 4K changes method at all (its ground holds about 1 to 50 microfacets per
+/// pixel at the default densities: glints resolved everywhere, the default band never reached).
+pub const BENCH_PAIRS: [&str; 4] = ["deliot2023+kica2024", "deliot2023+kica2024@early", "chermain2020+shopf", "chermain2020+shopf@early"];
 
 #[cfg(test)]
 mod tests {
@@ -608,8 +624,10 @@ mod tests {
     fn presets_follow_the_near_method() {
         let h = by_id("deliot2023+kica2024").unwrap();
         let (near, _) = parts(h).unwrap();
-        assert_eq!(h.presets.len(), near.presets.len());
+        assert_eq!(h.presets.len(), near.presets.len() + 1);
         h.check_presets().unwrap();
+        let e = h.preset("early").unwrap();
+        assert_eq!((e.get("band_start"), e.get("band_end")), (Some(EARLY_BAND.0), Some(EARLY_BAND.1)));
         for p in near.presets {
             let hv = h.preset(p.name).unwrap();
             let nv = near.preset(p.name).unwrap();
