@@ -147,10 +147,8 @@ impl Material {
     /// Switches the method (and its preset), keeping the base material.
     pub fn set_method(&mut self, method: &'static MethodInfo, preset: &str) -> Result<()> {
         self.params = method.preset(preset).map_err(|e| Error::new(e.to_string()))?;
-        if glints_methods::hybrid::is_hybrid(method) {
-            // The far method's roughness follows this material's alpha.
-            glints_methods::hybrid::rematch(method, &mut self.params, Some(self.base.alpha)).map_err(Error::new)?;
-        }
+        // A hybrid's far roughness follows this material's alpha (the preset's other values stay).
+        glints_methods::hybrid::match_material_alpha(method, &mut self.params, self.base.alpha);
         self.method = method;
         self.preset = preset.to_string();
         self.apply_uv_fallback();

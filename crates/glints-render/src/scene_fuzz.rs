@@ -333,4 +333,9 @@ fn hybrid_materials_read_match_and_bad_values_are_refused_by_name() {
     mat.params.set("band_start", 10.0).unwrap();
     mat.set_far(Some(glints_methods::method("kica2024").unwrap())).unwrap();
     assert_eq!(mat.params.get("band_start"), Some(10.0));
+    // set_method with a hybrid preset: its values stay, the far roughness takes the alpha.
+    let h = glints_methods::method("deliot2023+kica2024").unwrap();
+    mat.set_method(h, "early").unwrap();
+    assert_eq!(mat.params.get("band_start"), Some(glints_methods::hybrid::EARLY_BAND.0));
+    assert_eq!(mat.params.get("far_roughness_y"), Some(f64::from(0.35f32)));
 }

@@ -484,6 +484,21 @@ pub fn rematch(h: &MethodInfo, v: &mut ParamValues, material_alpha: Option<[f32;
     Ok(())
 }
 
+/// Sets a hybrid's far roughness parameters that follow the material (`alpha_x`/`alpha_y`,
+/// `roughness_x`/`roughness_y` of unit alpha, where the near method has no such parameter of
+/// its own) to the material's alpha; every other value is kept (a preset's far values stay).
+pub fn match_material_alpha(h: &MethodInfo, v: &mut ParamValues, alpha: [f32; 2]) {
+    let Some((near, far)) = parts(h) else { return };
+    for (axis, names) in [(0usize, ["alpha_x", "roughness_x"]), (1, ["alpha_y", "roughness_y"])] {
+        if near.table.iter().any(|d| names.contains(&d.name) && d.unit == "alpha") {
+            continue;
+        }
+        for d in far.table.iter().filter(|d| names.contains(&d.name) && d.unit == "alpha") {
+            let _ = v.set(&format!("{FAR_PREFIX}{}", d.name), f64::from(alpha[axis]).clamp(d.min, d.max));
+        }
+    }
+}
+
 /// Checks a band: both ends in range and start < end. The message names the field.
 pub fn check_band(start: f64, end: f64) -> Result<(), String> {
     for (name, v) in [("start", start), ("end", end)] {
