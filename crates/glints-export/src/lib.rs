@@ -104,7 +104,7 @@ fn {KERNEL_ENTRY}(@builtin(global_invocation_id) id: vec3u) {{
     glints_results[i] = vec4f({id}_eval(glints_params, px, glints_material, q.wi.xyz, q.wo.xyz), 1.0);
 }}
 ",
-        id = m.id,
+        id = glints_methods::hybrid::wgsl_prefix(m.id),
         params = m.params_struct,
     )
 }

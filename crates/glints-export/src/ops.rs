@@ -138,8 +138,9 @@ pub fn count_function(source: &str, name: &str) -> Result<Cost, String> {
 /// The counts of one registered method (its module as the renderer composes it).
 pub fn method_ops(m: &'static MethodInfo) -> Result<MethodOps, String> {
     let src = glints_methods::shaders::compose(m, "");
-    let prepare = count_function(&src, &format!("{}_prepare", m.id)).map_err(|e| format!("method `{}`: {e}", m.id))?;
-    let eval = count_function(&src, &format!("{}_eval", m.id)).map_err(|e| format!("method `{}`: {e}", m.id))?;
+    let pfx = glints_methods::hybrid::wgsl_prefix(m.id);
+    let prepare = count_function(&src, &format!("{pfx}_prepare")).map_err(|e| format!("method `{}`: {e}", m.id))?;
+    let eval = count_function(&src, &format!("{pfx}_eval")).map_err(|e| format!("method `{}`: {e}", m.id))?;
     Ok(MethodOps { id: m.id, prepare, eval })
 }
 

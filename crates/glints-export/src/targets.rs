@@ -96,7 +96,7 @@ fn banner(m: &MethodInfo, target: Target) -> String {
          // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.\n\
          // Method: {kind}.\n\
          // Lights: {lights}.\n",
-        id = m.id,
+        id = glints_methods::hybrid::wgsl_prefix(m.id),
         kind = m.contract.describe_kind(),
         lights = m.contract.lights.describe(),
     );
@@ -284,7 +284,7 @@ fn glsl(m: &MethodInfo) -> Result<String> {
     // An include file: the includer writes `#version 450` (naga's first line) itself.
     let body = out.lines().skip_while(|l| l.starts_with("#version")).collect::<Vec<_>>().join("\n");
     let body = glsl_texture_bindings(m, &fence_kernel(&body, "void main("));
-    let guard = format!("GLINTS_{}_GLSL", m.id.to_uppercase());
+    let guard = format!("GLINTS_{}_GLSL", glints_methods::hybrid::wgsl_prefix(m.id).to_uppercase());
     Ok(format!("{}#ifndef {guard}\n#define {guard}\n{body}#endif // {guard}\n", banner(m, Target::Glsl)))
 }
 

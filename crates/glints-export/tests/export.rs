@@ -260,3 +260,32 @@ fn hlsl_example_compiles_with_the_exported_library() {
     );
     assert!(ok, "examples/hlsl/GlintsDeliot2023.hlsl does not compile:\n{out}");
 }
+
+/// A hybrid (issue 24; `glints export --method deliot2023+kica2024`): both methods' textures
+/// (the far one's at binding 3), every target; the SPIR-V passes spirv-val and the GLSL with
+/// its kernel compiles with glslang (Vulkan), the banner names both methods' files.
+#[test]
+fn a_hybrid_exports_to_every_target() {
+    let m = glints_methods::method("deliot2023+kica2024").unwrap();
+    let dir = tmp_dir("hybrid");
+    for t in Target::ALL {
+        let f = export_method(m, t).unwrap_or_else(|e| panic!("{t:?}: {e}"));
+        assert!(!f.bytes.is_empty());
+    }
+    let spv = export_method(m, Target::Spirv).unwrap();
+    let path = dir.join(&spv.name);
+    std::fs::write(&path, &spv.bytes).unwrap();
+    let (ok, out) = tool("spirv-val", "spirv-tools", &["--target-env", "vulkan1.1", path.to_str().unwrap()]);
+    assert!(ok, "spirv-val rejects the hybrid's export:\n{out}");
+    let lib = text(m, Target::Glsl);
+    for f in ["src/deliot2023/deliot2023.wgsl", "src/kica2024/kica2024.wgsl", "src/hybrid/hybrid.wgsl"] {
+        assert!(lib.contains(f), "banner lacks {f}");
+    }
+    let comp = dir.join("hybrid.comp");
+    std::fs::write(&comp, format!("#version 450\n#define GLINTS_KERNEL\n{lib}")).unwrap();
+    let out_spv = dir.join("hybrid.comp.spv");
+    let (ok, out) = tool("glslangValidator", "glslang-tools", &["-V", "--target-env", "vulkan1.1", "-o", out_spv.to_str().unwrap(), comp.to_str().unwrap()]);
+    assert!(ok, "glslangValidator (Vulkan) rejects the hybrid's GLSL:\n{out}");
+    let wgsl = text(m, Target::Wgsl);
+    assert!(wgsl.contains("@group(1) @binding(3) var kica2024_noise") && wgsl.contains("@group(1) @binding(2) var deliot2023_noise"), "texture bindings");
+}
