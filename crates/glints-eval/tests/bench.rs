@@ -63,6 +63,10 @@ fn all_scenarios_one_record_per_configuration() {
             }
             want.insert(format!("scenario|3|night|{m}|{p}"));
         }
+        // Scenario 3 also runs the hybrids `<near>+<far>` (issue 24), only there.
+        for v in glints_eval::scenarios::hybrid_variants().unwrap() {
+            want.insert(format!("scenario|3|night|{}|{p}", v.name()));
+        }
         for m in &on {
             for n in SWEEP_LIGHTS {
                 want.insert(format!("sweep|sweep|plane|{m}|{p}|{n}"));

@@ -363,6 +363,24 @@ mod tests {
     }
 
     #[test]
+    fn hybrid_materials_survive_save_and_load() {
+        // Issue 24: a hybrid material (far method, its edited parameter, band, blend, band view)
+        // is written as `method = "<near>+<far>"` with every parameter and read back the same.
+        let mut s = glints_render::night::night_scene(crate::default_method());
+        let m = &mut s.materials[0];
+        m.set_method(glints_methods::method("deliot2023").unwrap(), "default").unwrap();
+        m.set_far(Some(glints_methods::method("kica2024").unwrap())).unwrap();
+        for (k, v) in [("far_glitter_strength", 12.0), ("band_start", 3.0), ("band_end", 300.0), ("band_blend", 1.0), ("band_view", 1.0)] {
+            m.params.set(k, v).unwrap();
+        }
+        let want = m.params.values.clone();
+        let o = OpenedScene { source: Source::own(&s), scene: s, label: "night".into() };
+        let back = round_trip(&o, &[], "hybrid");
+        assert_eq!(back.materials[0].method.id, "deliot2023+kica2024");
+        assert_eq!(back.materials[0].params.values, want);
+    }
+
+    #[test]
     fn bad_save_targets_are_refused_with_the_fix() {
         let s = glints_render::night::night_scene(crate::default_method());
         let src = Source::own(&s);
