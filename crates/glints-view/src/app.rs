@@ -740,11 +740,13 @@ impl ViewerApp {
         // The bench's hybrids of scenario 3 (issue 24): near method up close, far method away.
         ui.horizontal_wrapped(|ui| {
             ui.label("hybrid:");
-            for id in glints_methods::hybrid::BENCH_PAIRS {
+            for v in glints_methods::hybrid::BENCH_PAIRS {
+                let (id, preset) = v.split_once('@').unwrap_or((v, "default"));
                 let Ok(m) = glints_methods::method(id) else { continue };
-                if ui.selectable_label(self.night.method.id == m.id, m.id).on_hover_text(m.title).clicked() {
+                let on = self.night.method.id == m.id && self.night.preset == preset;
+                if ui.selectable_label(on, v).on_hover_text(m.title).clicked() {
                     self.night.method = m;
-                    self.night.preset = "default".into();
+                    self.night.preset = preset.into();
                     self.dirty = true;
                 }
             }
