@@ -44,7 +44,15 @@ pub fn source_files(m: &MethodInfo) -> Vec<String> {
     if glints_methods::shaders::uses_ltc(m) {
         v.push("crates/glints-methods/shaders/common/ltc.wgsl".into());
     }
-    v.push(format!("crates/glints-methods/src/{0}/{0}.wgsl", m.id));
+    match glints_methods::hybrid::parts(m) {
+        // A hybrid (issue 24): both methods' files and the band's, the glue is generated.
+        Some((near, far)) => {
+            v.push(format!("crates/glints-methods/src/{0}/{0}.wgsl", near.id));
+            v.push(format!("crates/glints-methods/src/{0}/{0}.wgsl", far.id));
+            v.push("crates/glints-methods/src/hybrid/hybrid.wgsl".into());
+        }
+        None => v.push(format!("crates/glints-methods/src/{0}/{0}.wgsl", m.id)),
+    }
     v
 }
 
@@ -96,7 +104,7 @@ fn {KERNEL_ENTRY}(@builtin(global_invocation_id) id: vec3u) {{
     glints_results[i] = vec4f({id}_eval(glints_params, px, glints_material, q.wi.xyz, q.wo.xyz), 1.0);
 }}
 ",
-        id = m.id,
+        id = glints_methods::hybrid::wgsl_prefix(m.id),
         params = m.params_struct,
     )
 }
