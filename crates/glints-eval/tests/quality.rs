@@ -131,6 +131,155 @@ fn area_reference_converges_to_the_smooth_brdf_integrated_over_the_light() {
     assert!((3.0..5.0).contains(&ratio), "flakes lit: {hits_by_size:?}");
 }
 
+/// A CPU copy of `reference_eval_area` (f32 where the shader is, the same hash and draws) for
+/// a sphere light and an isotropic footprint: (value, flakes that reflect the light). The
+/// footprint weight, G2 and F in f64 (they do not decide which flakes count).
+fn cpu_reference_area_sphere(uv: [f32; 2], duv: f32, wo: [f32; 3], c: [f32; 3], radius: f32, mat: &QMaterial, fp: &FlakeParams) -> (f64, u32) {
+    fn pcg(v: u32) -> u32 {
+        let state = v.wrapping_mul(747796405).wrapping_add(2891336453);
+        let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277803737);
+        (word >> 22) ^ word
+    }
+    let next = |st: &mut u32| {
+        *st = pcg(*st);
+        (*st >> 8) as f32 * (1.0 / 16777216.0)
+    };
+    let (cell, bin, lambda, alpha) = (fp.cell as f32, fp.bin as f32, fp.lambda as f32, mat.alpha[0]);
+    let ndf = |m: [f32; 2]| {
+        let z2 = 1.0 - m[0] * m[0] - m[1] * m[1];
+        if z2 <= 0.0 { return 0.0f32; }
+        let e = (m[0] * m[0] + m[1] * m[1]) / (alpha * alpha) / z2;
+        (-e).exp() / (std::f32::consts::PI * alpha * alpha * z2 * z2)
+    };
+    let dmax = |lo: [f32; 2], hi: [f32; 2]| {
+        let near = [0f32.clamp(lo[0], hi[0]), 0f32.clamp(lo[1], hi[1])];
+        [near, lo, [hi[0], lo[1]], [lo[0], hi[1]], hi].iter().map(|m| ndf(*m)).fold(0.0f32, f32::max) * 1.05
+    };
+    let poisson = |mu: f32, st: &mut u32| -> u32 {
+        if mu <= 0.0 { return 0; }
+        assert!(mu <= 30.0, "the copy has the sequential search only");
+        let u = next(st);
+        let (mut p, mut k) = ((-mu).exp(), 0u32);
+        let mut cdf = p;
+        while u > cdf && k < 200 {
+            k += 1;
+            p *= mu / k as f32;
+            cdf += p;
+        }
+        k
+    };
+    let hash = |cx: i32, cy: i32, bx: i32, by: i32| {
+        let mut h = pcg(mat.seed ^ 0x9e3779b9);
+        for v in [cx, cy, bx, by] {
+            h = pcg(h ^ v as u32);
+        }
+        h
+    };
+    // The footprint (isotropic: a = c = s^2 duv^2 + reg, b = 0).
+    let reg = (1e-3 * cell) * (1e-3 * cell);
+    let a = (fp.pixel_sigma as f32).powi(2) * duv * duv + reg;
+    let ext = 3.0 * a.sqrt();
+    let c0 = [((uv[0] - ext) / cell).floor() as i32, ((uv[1] - ext) / cell).floor() as i32];
+    let c1 = [((uv[0] + ext) / cell).floor() as i32, ((uv[1] + ext) / cell).floor() as i32];
+    // The half-vector box.
+    let dot = |x: [f32; 3], y: [f32; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+    let dist = dot(c, c).sqrt();
+    let beta = (radius / dist).clamp(0.0, 1.0).asin();
+    let wc = [c[0] / dist, c[1] / dist, c[2] / dist];
+    let th = dot(wc, wo).clamp(-1.0, 1.0).acos() + beta;
+    assert!(th < std::f32::consts::PI - 1e-3);
+    let hs = [wc[0] + wo[0], wc[1] + wo[1], wc[2] + wo[2]];
+    let hl = dot(hs, hs).sqrt();
+    let e = beta / (2.0 * (0.5 * th).cos()) * 1.001 + 1e-6;
+    let lo_d = [(hs[0] / hl - e).max(-1.0), (hs[1] / hl - e).max(-1.0)];
+    let hi_d = [(hs[0] / hl + e).min(1.0), (hs[1] / hl + e).min(1.0)];
+    let b0 = [(lo_d[0] / bin).floor() as i32, (lo_d[1] / bin).floor() as i32];
+    let b1 = [(hi_d[0] / bin).floor() as i32, (hi_d[1] / bin).floor() as i32];
+    let ncb = ((c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (b1[0] - b0[0] + 1) * (b1[1] - b0[1] + 1)) as u32;
+    let kmax = (32768 / ncb.max(1)).max(1);
+    let (mut sum, mut hits) = (0.0f64, 0u32);
+    let wo64 = [f64::from(wo[0]), f64::from(wo[1]), f64::from(wo[2])];
+    for bx in b0[0]..=b1[0] {
+        for by in b0[1]..=b1[1] {
+            let lo = [bx as f32 * bin, by as f32 * bin];
+            let dm = dmax(lo, [lo[0] + bin, lo[1] + bin]);
+            if dm <= 0.0 { continue; }
+            let mu = lambda * cell * cell * bin * bin * dm;
+            for cx in c0[0]..=c1[0] {
+                for cy in c0[1]..=c1[1] {
+                    let mut st = hash(cx, cy, bx, by);
+                    let n = poisson(mu, &mut st);
+                    let ne = n.min(kmax);
+                    let mut part = 0.0f64;
+                    for _ in 0..ne {
+                        let pu = [(cx as f32 + next(&mut st)) * cell, (cy as f32 + next(&mut st)) * cell];
+                        let md = [lo[0] + next(&mut st) * bin, lo[1] + next(&mut st) * bin];
+                        let keep = next(&mut st) * dm < ndf(md);
+                        let du = [pu[0] - uv[0], pu[1] - uv[1]];
+                        let q = (du[0] * du[0] + du[1] * du[1]) / a;
+                        if !keep || q >= 9.0 { continue; }
+                        let mz = (1.0 - md[0] * md[0] - md[1] * md[1]).max(0.0).sqrt();
+                        if mz <= 0.0 { continue; }
+                        let m = [md[0], md[1], mz];
+                        let om = dot(wo, m);
+                        if om <= 0.0 { continue; }
+                        let r = [2.0 * om * m[0] - wo[0], 2.0 * om * m[1] - wo[1], 2.0 * om * m[2] - wo[2]];
+                        let tc = dot(c, r);
+                        if r[2] <= 0.0 || tc <= 0.0 || dot(c, c) - tc * tc > radius * radius { continue; }
+                        let r64 = [f64::from(r[0]), f64::from(r[1]), f64::from(r[2])];
+                        part += (-0.5 * f64::from(q)).exp() * cpu::g2(Dist::Beckmann, r64, wo64, f64::from(alpha), f64::from(alpha)) * cpu::fresnel_schlick(f64::from(mat.f0), f64::from(om)) * f64::from(om) / f64::from(mz);
+                        hits += 1;
+                    }
+                    sum += part * f64::from(n) / f64::from(ne.max(1));
+                }
+            }
+        }
+    }
+    let norm_k = 1.0 / (2.0 * std::f64::consts::PI * f64::from(a) * 0.98889100346);
+    (sum * norm_k / (fp.lambda * wo64[2]), hits)
+}
+
+#[test]
+fn area_reference_does_not_depend_on_its_neighbours_in_the_workgroup() {
+    // The energy fault of docs/quality-method.md: the same area-light records gave 0.95 of the
+    // quadrature dispatched one per call and 0.40 when 16 shared a workgroup (fine normal bins,
+    // a large light). Cause: llvmpipe's cap of 65535 loop iterations per invocation over all
+    // its loops, counted per SIMD vector (reference.wgsl, Q_ITER_BUDGET); the reference now runs
+    // in passes below it. Each pixel's value must depend on its own record only: 16 records
+    // together (one workgroup of 64 lanes, 16 busy) and each alone, bit for bit; each must light
+    // the flakes a CPU copy of the reference lights (before the fix: 0.47 and 0.71 of them);
+    // and the batch's mean must be near the quadrature (the CPU copy: 1.011).
+    let mat = QMaterial { alpha: [0.5, 0.5], ndf: 1, f0: 0.9, seed: 3 };
+    // deliot2023's fine bins (0.006, ~1150 bins under this light) at 1e9 flakes per UV².
+    let fp = FlakeParams { lambda: 1e9, sigma: 0.0024, cell: 0.004, bin: 0.006, pixel_sigma: 0.5, max_cells: 64 };
+    let gpu = gpu();
+    let k = Kernel::reference(&gpu, &mat, &fp).unwrap();
+    let kq = Kernel::smooth_area(&gpu, &mat, &fp).unwrap();
+    let wc = cpu::sph(0.5, 0.0);
+    let wo = cpu::sph(0.5, std::f64::consts::PI);
+    let c = [(wc[0] * 3.0) as f32, (wc[1] * 3.0) as f32, (wc[2] * 3.0) as f32];
+    let mut rng = SplitMix64::new(9);
+    let recs: Vec<Record> = (0..16).map(|_| area_record([(rng.next_f64() * 50.0 - 25.0) as f32, (rng.next_f64() * 50.0 - 25.0) as f32], 0.004, wo, 2, c, [0.0; 3], [0.0; 3], 0.5)).collect();
+    let together = k.run(&recs).unwrap();
+    let alone: Vec<[f32; 4]> = recs.iter().flat_map(|r| k.run(std::slice::from_ref(r)).unwrap()).collect();
+    let q = kq.run(&recs).unwrap();
+    let sum = |v: &[[f32; 4]]| v.iter().map(|o| f64::from(o[0])).sum::<f64>();
+    let smooth = sum(&q);
+    eprintln!("area reference over the quadrature: together {:.4}, alone {:.4}; flakes per pixel {:.1}", sum(&together) / smooth, sum(&alone) / smooth, together.iter().map(|o| f64::from(o[1])).sum::<f64>() / 16.0);
+    let wo32 = [wo[0] as f32, wo[1] as f32, wo[2] as f32];
+    let cpu: Vec<(f64, u32)> = recs.iter().map(|r| cpu_reference_area_sphere([r.0[0][0], r.0[0][1]], 0.004, wo32, c, 0.5, &mat, &fp)).collect();
+    let cpu_sum = cpu.iter().map(|x| x.0).sum::<f64>();
+    eprintln!("CPU copy over the quadrature: {:.4}; flakes per pixel {:.1}", cpu_sum / smooth, cpu.iter().map(|x| f64::from(x.1)).sum::<f64>() / 16.0);
+    for (i, (a, b)) in together.iter().zip(&alone).enumerate() {
+        assert_eq!(a, b, "record {i}: together {a:?}, alone {b:?}");
+        // The same flakes as the CPU copy (f32 rounding may flip a flake on an edge).
+        let (h, hc) = (f64::from(a[1]), f64::from(cpu[i].1));
+        assert!((h - hc).abs() <= 2.0 + 0.002 * hc, "record {i}: the GPU lit {h} flakes, the CPU copy {hc}: flakes are lost");
+    }
+    // 16 pixels of ~2500 lit flakes each: the mean's noise is ~1 %; 5 % catches a lost third.
+    assert!((sum(&together) / smooth - 1.0).abs() < 0.05, "together {} alone {} quadrature {smooth}", sum(&together), sum(&alone));
+}
+
 #[test]
 fn reference_is_deterministic_and_sparse_flakes_give_glints() {
     // At 2e5 flakes per UV² and lobe 0.01, a footprint of 0.004 UV holds ~0.2 flakes in the

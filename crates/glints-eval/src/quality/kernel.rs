@@ -95,6 +95,8 @@ pub struct FlakeParams {
 pub struct Kernel {
     gpu: std::sync::Arc<Gpu>,
     kernel: ProbeKernel,
+    /// The reference: run in passes (REFERENCE_BODY).
+    passes: bool,
 }
 
 /// The body of a method kernel: output = (specular f cos * E, same, same, 0) per record;
@@ -123,21 +125,27 @@ fn method_body(mat: &QMaterial, glints: bool) -> String {
     )
 }
 
-/// The body of the reference kernel: output = (f cos * E, flakes hit, clipped, estimated).
+/// The body of the reference kernel, one pass (reference.wgsl's Q_ITER_BUDGET: lavapipe's loop
+/// cap): input = the records, then one vec4 per record whose x holds the (bin, cell) pair to
+/// start from (bits of a u32); output per record = (f cos * E, flakes hit, clipped, estimated)
+/// and (pair to resume from: high 16 bits, low 16 bits, 1 if done, 0). [`Kernel::run`] runs
+/// the passes and sums them.
 const REFERENCE_BODY: &str = "
 fn probe(i: u32) {
     var s: GlintSurface;
     var wi: vec3f;
     var e: f32;
-    if !read_record(i, &s, &wi, &e) { probe_out[i] = vec4f(0.0); return; }
+    if !read_record(i, &s, &wi, &e) { probe_out[2u * i] = vec4f(0.0); probe_out[2u * i + 1u] = vec4f(0.0, 0.0, 1.0, 0.0); return; }
+    let start = bitcast<u32>(probe_in[RECORD_VEC4 * probe_count.x + i].x);
     var al: AreaLight;
-    var r: vec4f;
+    var r: QPass;
     if read_area(i, &al) {
-        r = reference_eval_area(s, al, s.wo);
+        r = reference_eval_area(s, al, s.wo, start);
     } else {
-        r = reference_eval(s, wi, s.wo);
+        r = reference_eval(s, wi, s.wo, start);
     }
-    probe_out[i] = vec4f(r.x * e, r.y, r.z, r.w);
+    probe_out[2u * i] = vec4f(r.r.x * e, r.r.y, r.r.z, r.r.w);
+    probe_out[2u * i + 1u] = vec4f(f32(r.next >> 16u), f32(r.next & 0xffffu), select(0.0, 1.0, r.next == Q_DONE), 0.0);
 }
 ";
 
@@ -233,7 +241,9 @@ impl Kernel {
             glints_methods::shaders::common(),
             reference_constants(mat, f)
         );
-        Self::build(gpu, &src, None)
+        let mut k = Self::build(gpu, &src, None)?;
+        k.passes = true;
+        Ok(k)
     }
 
     /// Any kernel: `body` defines `fn probe(i: u32)` after the common files (and the method).
@@ -248,7 +258,7 @@ impl Kernel {
 
     fn build(gpu: &std::sync::Arc<Gpu>, src: &str, method: Option<(&'static MethodInfo, &ParamValues)>) -> Result<Kernel> {
         let kernel = ProbeKernel::new(gpu, src, method).map_err(|e| anyhow!("building a quality kernel: {e}"))?;
-        Ok(Kernel { gpu: gpu.clone(), kernel })
+        Ok(Kernel { gpu: gpu.clone(), kernel, passes: false })
     }
 
     /// Runs over `count` items with `input` as probe_in; returns one vec4 per item.
@@ -266,15 +276,56 @@ impl Kernel {
         Ok(out[..count as usize].to_vec())
     }
 
-    /// Evaluates every record, in chunks that fit the storage binding limit.
+    /// Evaluates every record, in chunks that fit the storage binding limit (the reference in
+    /// passes until every record is done: see REFERENCE_BODY).
     pub fn run(&self, records: &[Record]) -> Result<Vec<[f32; 4]>> {
         let lim = self.gpu.device.limits().max_storage_buffer_binding_size as usize;
-        let per = (lim / (RECORD_VEC4 as usize * 16)).clamp(1, 1 << 20);
+        let per = (lim / ((RECORD_VEC4 as usize + 2) * 16)).clamp(1, 1 << 20);
         let mut out = Vec::with_capacity(records.len());
         for chunk in records.chunks(per) {
-            let flat: Vec<[f32; 4]> = chunk.iter().flat_map(|r| r.0).collect();
-            out.extend(self.run_raw(&flat, chunk.len() as u32)?);
+            if self.passes {
+                out.extend(self.run_passes(chunk)?);
+            } else {
+                let flat: Vec<[f32; 4]> = chunk.iter().flat_map(|r| r.0).collect();
+                out.extend(self.run_raw(&flat, chunk.len() as u32)?);
+            }
         }
         Ok(out)
+    }
+
+    /// The reference's passes over `records`: each pass re-dispatches the records not done,
+    /// from where they stopped, and adds value and flake count (clipped and estimated: any pass).
+    fn run_passes(&self, records: &[Record]) -> Result<Vec<[f32; 4]>> {
+        let mut acc = vec![[0.0f32; 4]; records.len()];
+        let mut todo: Vec<(usize, u32)> = (0..records.len()).map(|i| (i, 0u32)).collect();
+        // A pass does at least one (bin, cell) pair per record; far more passes than any
+        // configuration needs (a record of 1e7 pairs takes ~3000) means something is wrong.
+        for _ in 0..100_000 {
+            if todo.is_empty() {
+                return Ok(acc);
+            }
+            let mut flat: Vec<[f32; 4]> = todo.iter().flat_map(|(i, _)| records[*i].0).collect();
+            flat.extend(todo.iter().map(|(_, start)| [f32::from_bits(*start), 0.0, 0.0, 0.0]));
+            let n = todo.len() as u32;
+            let out = self.kernel.dispatch(&self.gpu, &flat, n, 2, 0).map_err(|e| anyhow!("{e}; use a smaller --size"))?;
+            let mut next = Vec::new();
+            for (k, (i, start)) in todo.iter().enumerate() {
+                let (r, p) = (out[2 * k], out[2 * k + 1]);
+                let a = &mut acc[*i];
+                a[0] += r[0];
+                a[1] += r[1];
+                a[2] = a[2].max(r[2]);
+                a[3] = a[3].max(r[3]);
+                if p[2] < 0.5 {
+                    let resume = ((p[0] as u32) << 16) | p[1] as u32;
+                    if resume <= *start {
+                        return Err(anyhow!("the reference made no progress on a record (pair {start}); this is a bug"));
+                    }
+                    next.push((*i, resume));
+                }
+            }
+            todo = next;
+        }
+        Err(anyhow!("the reference did not finish within 100000 passes; use a smaller --log-density or --size"))
     }
 }

@@ -95,12 +95,20 @@ fn q_cell_hash(cell: vec2i, bin: vec2i) -> u32 {
     return h;
 }
 
-// The reference f * cos for one pixel. `s` holds uv, its derivatives; vectors in the tangent frame.
-// Returns (value, number of flakes evaluated that contributed, 1 if the footprint was clipped
-// to Q_MAX_CELLS cells per axis, 1 if the sum was estimated from a subset (Q_BUDGET)).
-fn reference_eval(s: GlintSurface, wi: vec3f, wo: vec3f) -> vec4f {
-    if wi.z <= 0.0 || wo.z <= 0.0 { return vec4f(0.0); }
-    let h = normalize(wi + wo);
+// ---- shared by the point-light and the area-light reference ----
+
+// A pixel's footprint in UV: the inverse covariance (xx, xy, yy) of its Gaussian filter, the
+// filter's normalization, the cells [c0, c1] its 3-sigma box overlaps (at most Q_MAX_CELLS per
+// axis about the centre cell: `clipped` = 1 then).
+struct QFootprint {
+    inv: vec3f,
+    norm_k: f32,
+    c0: vec2i,
+    c1: vec2i,
+    clipped: f32,
+}
+
+fn q_clip_cells(s: GlintSurface) -> QFootprint {
     // UV covariance of the pixel filter: Sigma = s^2 (dx dx^T + dy dy^T), regularized by a
     // thousandth of a cell so a degenerate footprint stays invertible.
     let s2 = Q_PIX_SIGMA * Q_PIX_SIGMA;
@@ -109,64 +117,165 @@ fn reference_eval(s: GlintSurface, wi: vec3f, wo: vec3f) -> vec4f {
     let b = s2 * (s.duv_dx.x * s.duv_dx.y + s.duv_dy.x * s.duv_dy.y);
     let c = s2 * (s.duv_dx.y * s.duv_dx.y + s.duv_dy.y * s.duv_dy.y) + reg;
     let det = max(a * c - b * b, reg * reg);
-    let inv = vec3f(c, -b, a) / det;
-    let norm_k = 1.0 / (2.0 * PI * sqrt(det) * Q_MASS3);
-    let norm_g = 1.0 / (2.0 * PI * Q_SIGMA * Q_SIGMA * Q_MASS3);
-    // Cells overlapping the 3-sigma box of the footprint, at most Q_MAX_CELLS per axis.
+    var fp: QFootprint;
+    fp.inv = vec3f(c, -b, a) / det;
+    fp.norm_k = 1.0 / (2.0 * PI * sqrt(det) * Q_MASS3);
     let ext = 3.0 * sqrt(vec2f(a, c));
-    var c0 = vec2i(floor((s.uv - ext) / Q_CELL));
-    var c1 = vec2i(floor((s.uv + ext) / Q_CELL));
-    var clipped = 0.0;
+    fp.c0 = vec2i(floor((s.uv - ext) / Q_CELL));
+    fp.c1 = vec2i(floor((s.uv + ext) / Q_CELL));
+    fp.clipped = 0.0;
     let centre = vec2i(floor(s.uv / Q_CELL));
     let half = Q_MAX_CELLS / 2;
-    if c1.x - c0.x >= Q_MAX_CELLS { c0.x = centre.x - half; c1.x = centre.x + half - 1; clipped = 1.0; }
-    if c1.y - c0.y >= Q_MAX_CELLS { c0.y = centre.y - half; c1.y = centre.y + half - 1; clipped = 1.0; }
+    if fp.c1.x - fp.c0.x >= Q_MAX_CELLS { fp.c0.x = centre.x - half; fp.c1.x = centre.x + half - 1; fp.clipped = 1.0; }
+    if fp.c1.y - fp.c0.y >= Q_MAX_CELLS { fp.c0.y = centre.y - half; fp.c1.y = centre.y + half - 1; fp.clipped = 1.0; }
+    return fp;
+}
+
+// One flake of cell `cell` and bin [lo, lo + Q_BIN]: its UV position, its normal on the disk,
+// and whether thinning keeps it. Draws 5 numbers from the (cell, bin)'s stream, in this order.
+struct QFlake {
+    pu: vec2f,
+    m: vec2f,
+    keep: bool,
+}
+
+fn q_draw_flake(cell: vec2i, lo: vec2f, dmax: f32, st: ptr<function, u32>) -> QFlake {
+    var f: QFlake;
+    f.pu = (vec2f(f32(cell.x), f32(cell.y)) + vec2f(q_next(st), q_next(st))) * Q_CELL;
+    f.m = lo + vec2f(q_next(st), q_next(st)) * Q_BIN;
+    f.keep = q_next(st) * dmax < q_ndf(f.m);
+    return f;
+}
+
+// What one flake adds to the pixel (0: nothing; a contribution is > 0). Point light
+// (`area` false): the footprint weight times the flake lobe at the half vector's disk point
+// `hd`. Area light: the footprint weight times G2 F (wo.m) / m.z when the flake's mirror
+// direction hits the emitter `al` (see "under an area light" below).
+fn q_flake_value(f: QFlake, uv: vec2f, fp: QFootprint, hd: vec2f, area: bool, al: AreaLight, wo: vec3f) -> f32 {
+    if !f.keep { return 0.0; }
+    let du = f.pu - uv;
+    let q = fp.inv.x * du.x * du.x + 2.0 * fp.inv.y * du.x * du.y + fp.inv.z * du.y * du.y;
+    if q >= 9.0 { return 0.0; }
+    if !area {
+        let dm = hd - f.m;
+        let g = dot(dm, dm) / (Q_SIGMA * Q_SIGMA);
+        return select(0.0, exp(-0.5 * q - 0.5 * g), g < 9.0);
+    }
+    let mz = sqrt(max(1.0 - dot(f.m, f.m), 0.0));
+    if mz <= 0.0 { return 0.0; }
+    let m = vec3f(f.m, mz);
+    let om = dot(wo, m);
+    if om <= 0.0 { return 0.0; }
+    let r = 2.0 * om * m - wo;
+    if r.z <= 0.0 || !q_area_hit(al, r) { return 0.0; }
+    return exp(-0.5 * q) * smith_g2(r, wo, Q_ALPHA, Q_NDF) * fresnel_schlick(vec3f(Q_F0), om).x * om / mz;
+}
+
+// Loop iterations one invocation may spend before it stops and asks to be resumed. Mesa's
+// llvmpipe (lavapipe, the CI driver) caps the loop iterations of one shader invocation at
+// 65535 in total, over all its loops (gallivm's loop limiter, shared by every loop of the
+// function and counted per SIMD vector), and past the cap every loop silently exits after one
+// iteration: flakes were lost (the area reference read 0.71 of the quadrature alone and 0.47
+// with 16 pixels sharing a workgroup, whose lanes' loops add up; a probe loop of 400 × 400 ran
+// 65209 times). So the reference runs in passes: each invocation counts its iterations
+// (3 + Poisson count + flakes drawn per (cell, bin)) and stops at this budget, returning where
+// to resume; the host (kernel.rs) dispatches the unfinished pixels again and sums. 12000 per
+// lane leaves the vector's count, which takes the largest lane's inner loops, below the cap
+// with margin (measured ratio vector / lane about 2.3 for 8-lane vectors).
+const Q_ITER_BUDGET: u32 = 12000u;
+// `next` when a pixel is done.
+const Q_DONE: u32 = 0xffffffffu;
+
+// The sum over the flakes of the footprint's cells and the normal bins [b0, b1] of
+// q_flake_value, from the (bin, cell) pair `start` of the flat order (bin-major) until done or
+// until Q_ITER_BUDGET: (sum, flakes that contributed, 1 if estimated from a subset (Q_BUDGET),
+// the pair to resume from or Q_DONE). One loop for both lights, so both see the same
+// flakes (same hash, same draws); each (cell, bin) draws from its own hash, so the order and
+// the passes do not change which flakes are seen.
+struct QSum {
+    sum: f32,
+    hits: f32,
+    estimated: f32,
+    next: u32,
+}
+
+fn q_flake_sum(uv: vec2f, fp: QFootprint, b0: vec2i, b1: vec2i, hd: vec2f, area: bool, al: AreaLight, wo: vec3f, start: u32) -> QSum {
+    let ncx = u32(fp.c1.x - fp.c0.x + 1);
+    let ncy = u32(fp.c1.y - fp.c0.y + 1);
+    let nby = u32(b1.y - b0.y + 1);
+    let ncells = ncx * ncy;
+    let total = ncells * u32(b1.x - b0.x + 1) * nby;
+    let kmax = max(Q_BUDGET / max(total, 1u), 1u);
+    var estimated = 0.0;
+    var sum = 0.0;
+    var hits = 0.0;
+    var next = Q_DONE;
+    var it = 0u;
+    var last_bin = Q_DONE;
+    var lo = vec2f(0.0);
+    var dmax = 0.0;
+    for (var j = start; j < total; j += 1u) {
+        if it >= Q_ITER_BUDGET {
+            next = j;
+            break;
+        }
+        it += 3u;
+        let jb = j / ncells;
+        let jc = j - jb * ncells;
+        let bin = vec2i(b0.x + i32(jb / nby), b0.y + i32(jb % nby));
+        if jb != last_bin {
+            last_bin = jb;
+            lo = vec2f(f32(bin.x), f32(bin.y)) * Q_BIN;
+            dmax = q_dmax(lo, lo + vec2f(Q_BIN));
+        }
+        if dmax > 0.0 {
+            let mu = Q_LAMBDA * Q_CELL * Q_CELL * Q_BIN * Q_BIN * dmax;
+            let cell = vec2i(fp.c0.x + i32(jc / ncy), fp.c0.y + i32(jc % ncy));
+            var st = q_cell_hash(cell, bin);
+            let n = q_poisson(mu, &st);
+            let ne = min(n, kmax);
+            it += min(n, 200u) + ne;
+            if ne < n { estimated = 1.0; }
+            var part = 0.0;
+            for (var k = 0u; k < ne; k += 1u) {
+                let v = q_flake_value(q_draw_flake(cell, lo, dmax, &st), uv, fp, hd, area, al, wo);
+                if v > 0.0 {
+                    part += v;
+                    hits += 1.0;
+                }
+            }
+            sum += part * (f32(n) / f32(max(ne, 1u)));
+        }
+    }
+    return QSum(sum, hits, estimated, next);
+}
+
+// What one pass of the reference gives for a pixel: (value, number of flakes evaluated that
+// contributed, 1 if the footprint was clipped to Q_MAX_CELLS cells per axis, 1 if the sum was
+// estimated from a subset (Q_BUDGET)), and the (bin, cell) pair the next pass resumes from
+// (Q_DONE: finished). Values and counts of the passes add up.
+struct QPass {
+    r: vec4f,
+    next: u32,
+}
+
+// The reference f * cos for one pixel, from pair `start` on (0: the first pass). `s` holds
+// uv, its derivatives; vectors in the tangent frame.
+fn reference_eval(s: GlintSurface, wi: vec3f, wo: vec3f, start: u32) -> QPass {
+    if wi.z <= 0.0 || wo.z <= 0.0 { return QPass(vec4f(0.0), Q_DONE); }
+    let h = normalize(wi + wo);
+    let fp = q_clip_cells(s);
+    let norm_g = 1.0 / (2.0 * PI * Q_SIGMA * Q_SIGMA * Q_MASS3);
     // Normal bins overlapping the 3-sigma disk of the flake lobe around h.
     let hd = h.xy;
     let b0 = vec2i(floor((hd - 3.0 * Q_SIGMA) / Q_BIN));
     let b1 = vec2i(floor((hd + 3.0 * Q_SIGMA) / Q_BIN));
-    let ncb = u32(c1.x - c0.x + 1) * u32(c1.y - c0.y + 1) * u32(b1.x - b0.x + 1) * u32(b1.y - b0.y + 1);
-    let kmax = max(Q_BUDGET / max(ncb, 1u), 1u);
-    var estimated = 0.0;
-    var sum = 0.0;
-    var hits = 0.0;
-    for (var bx = b0.x; bx <= b1.x; bx += 1) {
-        for (var by = b0.y; by <= b1.y; by += 1) {
-            let lo = vec2f(f32(bx), f32(by)) * Q_BIN;
-            let hi = lo + vec2f(Q_BIN);
-            let dmax = q_dmax(lo, hi);
-            if dmax <= 0.0 { continue; }
-            let mu = Q_LAMBDA * Q_CELL * Q_CELL * Q_BIN * Q_BIN * dmax;
-            for (var cx = c0.x; cx <= c1.x; cx += 1) {
-                for (var cy = c0.y; cy <= c1.y; cy += 1) {
-                    var st = q_cell_hash(vec2i(cx, cy), vec2i(bx, by));
-                    let n = q_poisson(mu, &st);
-                    let ne = min(n, kmax);
-                    if ne < n { estimated = 1.0; }
-                    let scale = f32(n) / f32(max(ne, 1u));
-                    var part = 0.0;
-                    for (var k = 0u; k < ne; k += 1u) {
-                        let pu = (vec2f(f32(cx), f32(cy)) + vec2f(q_next(&st), q_next(&st))) * Q_CELL;
-                        let m = lo + vec2f(q_next(&st), q_next(&st)) * Q_BIN;
-                        let keep = q_next(&st) * dmax < q_ndf(m);
-                        let du = pu - s.uv;
-                        let q = (inv.x * du.x * du.x + 2.0 * inv.y * du.x * du.y + inv.z * du.y * du.y);
-                        let dm = hd - m;
-                        let g = dot(dm, dm) / (Q_SIGMA * Q_SIGMA);
-                        if keep && q < 9.0 && g < 9.0 {
-                            part += exp(-0.5 * q - 0.5 * g);
-                            hits += 1.0;
-                        }
-                    }
-                    sum += part * scale;
-                }
-            }
-        }
-    }
-    let d_disc = sum * norm_k * norm_g / Q_LAMBDA;
+    var no_light: AreaLight;
+    let r = q_flake_sum(s.uv, fp, b0, b1, hd, false, no_light, wo, start);
+    let d_disc = r.sum * fp.norm_k * norm_g / Q_LAMBDA;
     let f = fresnel_schlick(vec3f(Q_F0), dot(wi, h)).x;
     let v = d_disc * smith_g2(wi, wo, Q_ALPHA, Q_NDF) * f / (4.0 * max(wo.z, COS_EPS));
-    return vec4f(select(0.0, v, v == v && v < 3.0e38), hits, clipped, estimated);
+    return QPass(vec4f(select(0.0, v, v == v && v < 3.0e38), r.hits, fp.clipped, r.estimated), r.next);
 }
 
 // ---- under an area light (issue 20) ----
@@ -218,14 +327,14 @@ fn q_area_bound(al: AreaLight) -> f32 {
     return al.radius;
 }
 
-// The reference ∫ f cos dω over the emitter for one pixel: (value, flakes that reflect it,
-// clipped, estimated), as reference_eval.
-fn reference_eval_area(s: GlintSurface, al: AreaLight, wo: vec3f) -> vec4f {
-    if wo.z <= 0.0 { return vec4f(0.0); }
+// The reference ∫ f cos dω over the emitter for one pixel, from pair `start` on: (value,
+// flakes that reflect it, clipped, estimated) and where to resume, as reference_eval.
+fn reference_eval_area(s: GlintSurface, al: AreaLight, wo: vec3f, start: u32) -> QPass {
+    if wo.z <= 0.0 { return QPass(vec4f(0.0), Q_DONE); }
     let dist = length(al.center);
     let rb = q_area_bound(al);
     // Wholly below the horizon: nothing.
-    if al.center.z + rb <= 0.0 { return vec4f(0.0); }
+    if al.center.z + rb <= 0.0 { return QPass(vec4f(0.0), Q_DONE); }
     // The disk box of the emitter's half-vectors (see above).
     var lo_d = vec2f(-1.0);
     var hi_d = vec2f(1.0);
@@ -241,68 +350,8 @@ fn reference_eval_area(s: GlintSurface, al: AreaLight, wo: vec3f) -> vec4f {
             hi_d = min(hc.xy + ext, vec2f(1.0));
         }
     }
-    let s2 = Q_PIX_SIGMA * Q_PIX_SIGMA;
-    let reg = (1e-3 * Q_CELL) * (1e-3 * Q_CELL);
-    let a = s2 * (s.duv_dx.x * s.duv_dx.x + s.duv_dy.x * s.duv_dy.x) + reg;
-    let b = s2 * (s.duv_dx.x * s.duv_dx.y + s.duv_dy.x * s.duv_dy.y);
-    let c = s2 * (s.duv_dx.y * s.duv_dx.y + s.duv_dy.y * s.duv_dy.y) + reg;
-    let det = max(a * c - b * b, reg * reg);
-    let inv = vec3f(c, -b, a) / det;
-    let norm_k = 1.0 / (2.0 * PI * sqrt(det) * Q_MASS3);
-    let ext = 3.0 * sqrt(vec2f(a, c));
-    var c0 = vec2i(floor((s.uv - ext) / Q_CELL));
-    var c1 = vec2i(floor((s.uv + ext) / Q_CELL));
-    var clipped = 0.0;
-    let centre = vec2i(floor(s.uv / Q_CELL));
-    let half = Q_MAX_CELLS / 2;
-    if c1.x - c0.x >= Q_MAX_CELLS { c0.x = centre.x - half; c1.x = centre.x + half - 1; clipped = 1.0; }
-    if c1.y - c0.y >= Q_MAX_CELLS { c0.y = centre.y - half; c1.y = centre.y + half - 1; clipped = 1.0; }
-    let b0 = vec2i(floor(lo_d / Q_BIN));
-    let b1 = vec2i(floor(hi_d / Q_BIN));
-    let ncb = u32(c1.x - c0.x + 1) * u32(c1.y - c0.y + 1) * u32(b1.x - b0.x + 1) * u32(b1.y - b0.y + 1);
-    let kmax = max(Q_BUDGET / max(ncb, 1u), 1u);
-    var estimated = 0.0;
-    var sum = 0.0;
-    var hits = 0.0;
-    for (var bx = b0.x; bx <= b1.x; bx += 1) {
-        for (var by = b0.y; by <= b1.y; by += 1) {
-            let lo = vec2f(f32(bx), f32(by)) * Q_BIN;
-            let hi = lo + vec2f(Q_BIN);
-            let dmax = q_dmax(lo, hi);
-            if dmax <= 0.0 { continue; }
-            let mu = Q_LAMBDA * Q_CELL * Q_CELL * Q_BIN * Q_BIN * dmax;
-            for (var cx = c0.x; cx <= c1.x; cx += 1) {
-                for (var cy = c0.y; cy <= c1.y; cy += 1) {
-                    // The same flakes as reference_eval (same hash, same draws).
-                    var st = q_cell_hash(vec2i(cx, cy), vec2i(bx, by));
-                    let n = q_poisson(mu, &st);
-                    let ne = min(n, kmax);
-                    if ne < n { estimated = 1.0; }
-                    let scale = f32(n) / f32(max(ne, 1u));
-                    var part = 0.0;
-                    for (var k = 0u; k < ne; k += 1u) {
-                        let pu = (vec2f(f32(cx), f32(cy)) + vec2f(q_next(&st), q_next(&st))) * Q_CELL;
-                        let md = lo + vec2f(q_next(&st), q_next(&st)) * Q_BIN;
-                        let keep = q_next(&st) * dmax < q_ndf(md);
-                        let du = pu - s.uv;
-                        let q = (inv.x * du.x * du.x + 2.0 * inv.y * du.x * du.y + inv.z * du.y * du.y);
-                        if !keep || q >= 9.0 { continue; }
-                        let mz = sqrt(max(1.0 - dot(md, md), 0.0));
-                        if mz <= 0.0 { continue; }
-                        let m = vec3f(md, mz);
-                        let om = dot(wo, m);
-                        if om <= 0.0 { continue; }
-                        let r = 2.0 * om * m - wo;
-                        if r.z <= 0.0 || !q_area_hit(al, r) { continue; }
-                        let f = fresnel_schlick(vec3f(Q_F0), om).x;
-                        part += exp(-0.5 * q) * smith_g2(r, wo, Q_ALPHA, Q_NDF) * f * om / mz;
-                        hits += 1.0;
-                    }
-                    sum += part * scale;
-                }
-            }
-        }
-    }
-    let v = sum * norm_k / (Q_LAMBDA * max(wo.z, COS_EPS));
-    return vec4f(select(0.0, v, v == v && v < 3.0e38), hits, clipped, estimated);
+    let fp = q_clip_cells(s);
+    let r = q_flake_sum(s.uv, fp, vec2i(floor(lo_d / Q_BIN)), vec2i(floor(hi_d / Q_BIN)), vec2f(0.0), true, al, wo, start);
+    let v = r.sum * fp.norm_k / (Q_LAMBDA * max(wo.z, COS_EPS));
+    return QPass(vec4f(select(0.0, v, v == v && v < 3.0e38), r.hits, fp.clipped, r.estimated), r.next);
 }
