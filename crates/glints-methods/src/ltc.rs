@@ -33,6 +33,14 @@ pub const LTC_N: usize = 32;
 pub const LTC_ALPHA_MIN: f64 = 0.01;
 /// Largest view angle the table is fitted at: cos θ ≥ this (grazing views use the last row).
 pub const LTC_COS_MIN: f64 = 1e-3;
+/// Half the points per strategy of the shader's sampled residual (`LTC_CV_HALF` of
+/// `common/ltc.wgsl`, which a test keeps equal): the LTC is the control variate of the
+/// integral, the residual ∫ (f − n D) over the light is estimated from 2 CV_HALF points over
+/// the light and as many from the LTC (MIS; a Hammersley set and its mirror image). Chosen on
+/// the issue's sweep, checked on a held-out one (docs/ltc.md).
+pub const CV_HALF: usize = 12;
+/// The edge band over which the LTC points' MIS weight fades to 0 (`LTC_CV_FADE`).
+pub const CV_FADE: f64 = 0.1;
 /// Hammersley points per distribution in the fitting objective.
 const FIT_SAMPLES: usize = 256;
 /// Points for the albedo integrals A and B (NDF sampling).
@@ -420,6 +428,59 @@ pub fn cap_error(dist: Dist, cos_o: f64, alpha: f64, cell: &LtcCell, axis: V3, h
     (sb * omega, sl * omega * (cell.a + cell.b))
 }
 
+/// ∫ cos θ dω (sr) over the spherical polygon `verts` (seen from the origin, any winding),
+/// clipped to z ≥ 0: Lambert's / Arvo's edge sum, as `area_poly_cos_integral` of
+/// `common/area.wgsl` does in f32 (here f64, for the fitter's tests and error tables).
+pub fn poly_cos_integral(verts: &[V3]) -> f64 {
+    let edge = |a: V3, b: V3| {
+        let c = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+        let s = len(c);
+        if s < 1e-300 { 0.0 } else { s.atan2(r::dot(a, b)) * c[2] / s }
+    };
+    let n = verts.len();
+    let (mut sum, mut exit_p, mut entry_p, mut crossings) = (0.0, [0.0; 3], [0.0; 3], 0);
+    for i in 0..n {
+        let (a, b) = (verts[(i + n - 1) % n], verts[i]);
+        let (au, bu) = (a[2] >= 0.0, b[2] >= 0.0);
+        if au && bu {
+            sum += edge(a, b);
+        } else if au != bu {
+            let t = a[2] / (a[2] - b[2]);
+            let x = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), 0.0];
+            if au {
+                sum += edge(a, x);
+                exit_p = x;
+            } else {
+                sum += edge(x, b);
+                entry_p = x;
+            }
+            crossings += 1;
+        }
+    }
+    if crossings >= 2 {
+        sum += edge(exit_p, entry_p);
+    }
+    0.5 * sum.abs()
+}
+
+/// The probability mass of a cell's LTC over the polygon `verts` (tangent frame, z = normal)
+/// for the view `wo`: the polygon turned so that wo's azimuth is +x (the table's frame),
+/// mapped by M⁻¹, clipped to the cosine's horizon, cosine-integrated, over π (ltc.wgsl's
+/// `ltc_light_mass`).
+pub fn poly_mass(cell: &LtcCell, wo: V3, verts: &[V3]) -> f64 {
+    let l = (wo[0] * wo[0] + wo[1] * wo[1]).sqrt();
+    let (c, s) = if l > 1e-12 { (wo[0] / l, wo[1] / l) } else { (1.0, 0.0) };
+    let m = &cell.minv;
+    let t: Vec<V3> = verts
+        .iter()
+        .map(|v| {
+            let (x, y, z) = (c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]);
+            [m[0] * x + m[1] * z, m[2] * y, m[3] * x + z]
+        })
+        .collect();
+    (poly_cos_integral(&t) / PI).clamp(0.0, 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -476,5 +537,281 @@ mod tests {
             let (b, l) = cap_error(dist, c, al, &bad, [-s, 0.0, c], 0.3, 1 << 16);
             assert!((l - b).abs() > 0.2 * b, "the control: {l} vs {b}");
         }
+    }
+}
+
+/// Tests over real emitters (rects, disks, spheres): the LTC alone and with its sampled
+/// residual (`common/ltc.wgsl`'s `ltc_residual`, mirrored here in f64) against quadrature.
+#[cfg(test)]
+mod area_tests {
+    use super::*;
+    fn cr(a: V3, b: V3) -> V3 {
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    }
+    fn basis(n: V3) -> (V3, V3) {
+        let a = if n[0].abs() > 0.9 { [0.0, 1.0, 0.0] } else { [1.0, 0.0, 0.0] };
+        let u = r::normalize(cr(a, n));
+        (u, cr(n, u))
+    }
+    fn ax(c: V3, u: V3, v: V3, a: f64, b: f64) -> V3 {
+        [c[0] + a * u[0] + b * v[0], c[1] + a * u[1] + b * v[1], c[2] + a * u[2] + b * v[2]]
+    }
+    /// (polygon, quadrature of g over the emitter)
+    struct Em { poly: Vec<V3>, c: V3, u: V3, v: V3, shape: u32, r: f64 }
+    fn rect(c: V3, normal: V3, hx: f64, hy: f64, rot: f64) -> Em {
+        let (u0, v0) = basis(r::normalize(normal));
+        let u = [hx * (u0[0] * rot.cos() + v0[0] * rot.sin()), hx * (u0[1] * rot.cos() + v0[1] * rot.sin()), hx * (u0[2] * rot.cos() + v0[2] * rot.sin())];
+        let v = [hy * (-u0[0] * rot.sin() + v0[0] * rot.cos()), hy * (-u0[1] * rot.sin() + v0[1] * rot.cos()), hy * (-u0[2] * rot.sin() + v0[2] * rot.cos())];
+        let poly = vec![ax(c, u, v, -1.0, -1.0), ax(c, u, v, 1.0, -1.0), ax(c, u, v, 1.0, 1.0), ax(c, u, v, -1.0, 1.0)];
+        Em { poly, c, u, v, shape: 0, r: 0.0 }
+    }
+    fn disk_poly(c: V3, u: V3, v: V3) -> Vec<V3> {
+        let k = 1.0130016;
+        (0..16).map(|i| { let t = 2.0 * PI * i as f64 / 16.0; ax(c, u, v, k * t.cos(), k * t.sin()) }).collect()
+    }
+    fn disk(c: V3, normal: V3, rad: f64) -> Em {
+        let (u, v) = basis(r::normalize(normal));
+        let (u, v) = ([u[0] * rad, u[1] * rad, u[2] * rad], [v[0] * rad, v[1] * rad, v[2] * rad]);
+        Em { poly: disk_poly(c, u, v), c, u, v, shape: 1, r: rad }
+    }
+    fn sphere(c: V3, rad: f64) -> Em {
+        let d2 = r::dot(c, c);
+        let d = d2.sqrt();
+        let cc = [c[0] * (1.0 - rad * rad / d2), c[1] * (1.0 - rad * rad / d2), c[2] * (1.0 - rad * rad / d2)];
+        let rs = rad * (d2 - rad * rad).sqrt() / d;
+        let (u, v) = basis([-c[0] / d, -c[1] / d, -c[2] / d]);
+        let (u, v) = ([u[0] * rs, u[1] * rs, u[2] * rs], [v[0] * rs, v[1] * rs, v[2] * rs]);
+        Em { poly: disk_poly(cc, u, v), c, u, v, shape: 2, r: rad }
+    }
+    fn integrate(e: &Em, n: usize, g: impl Fn(V3) -> f64) -> f64 {
+        let mut s = 0.0;
+        if e.shape == 2 {
+            let d = len(e.c);
+            let w = [e.c[0] / d, e.c[1] / d, e.c[2] / d];
+            let cmax = (1.0 - (e.r / d).powi(2)).max(0.0).sqrt();
+            let (u, v) = basis(w);
+            for i in 0..n {
+                let c = 1.0 - (1.0 - cmax) * (i as f64 + 0.5) / n as f64;
+                let sn = (1.0 - c * c).max(0.0).sqrt();
+                for j in 0..4 * n {
+                    let p = 2.0 * PI * (j as f64 + 0.5) / (4 * n) as f64;
+                    s += g(ax([w[0] * c, w[1] * c, w[2] * c], u, v, sn * p.cos(), sn * p.sin()));
+                }
+            }
+            return s * (1.0 - cmax) * 2.0 * PI / (4 * n * n) as f64;
+        }
+        let nl = cr(e.u, e.v);
+        let area4 = len(nl) * 4.0;
+        let nl = r::normalize(nl);
+        if r::dot(e.c, nl) >= 0.0 { return 0.0; }
+        for i in 0..n {
+            for j in 0..n {
+                let a = -1.0 + 2.0 * (i as f64 + 0.5) / n as f64;
+                let b = -1.0 + 2.0 * (j as f64 + 0.5) / n as f64;
+                if e.shape == 1 && a * a + b * b > 1.0 { continue; }
+                let p = ax(e.c, e.u, e.v, a, b);
+                let d2 = r::dot(p, p);
+                let dir = r::normalize(p);
+                s += g(dir) * (-r::dot(dir, nl)) / d2;
+            }
+        }
+        s * area4 / (n * n) as f64
+    }
+    /// The issue's sweep (as tests/gpu/area.rs): GGX and Beckmann, α 0.1 / 0.3 / 0.6, θo
+    /// 0° / 40° / 70°, a rect, a disk and a sphere at distance 2 at the mirror direction (size
+    /// `sizes[0]`) and `off` beside it (size `sizes[1]`); other arguments make held-out sweeps.
+    fn sweep(alphas: [f64; 3], degs: [f64; 3], sizes: [f64; 2], off: f64) -> Vec<(u32, f64, V3, Em)> {
+        let mut cases = Vec::new();
+        for ndf in [0u32, 1] {
+            for a in alphas {
+                for deg in degs {
+                    let t = deg.to_radians();
+                    let wo = [t.sin(), 0.0, t.cos()];
+                    let mirror = [-t.sin(), 0.0, t.cos()];
+                    for (k, off) in [0.0f64, off].iter().enumerate() {
+                        let dir = r::normalize([mirror[0] + off, 0.2 * off, mirror[2]]);
+                        let c = [2.0 * dir[0], 2.0 * dir[1], 2.0 * dir[2]];
+                        let nd = [-dir[0], -dir[1], -dir[2]];
+                        let size = sizes[k];
+                        cases.push((ndf, a, wo, rect(c, nd, size, 0.6 * size, 0.4)));
+                        cases.push((ndf, a, wo, disk(c, nd, size)));
+                        cases.push((ndf, a, wo, sphere(c, 0.6 * size)));
+                    }
+                }
+            }
+        }
+        cases
+    }
+    fn hit(e: &Em, w: V3) -> bool {
+        if e.shape == 2 {
+            let tc = r::dot(e.c, w);
+            return tc > 0.0 && r::dot(e.c, e.c) - tc * tc <= e.r * e.r;
+        }
+        let n = cr(e.u, e.v);
+        let (dn, cn) = (r::dot(w, n), r::dot(e.c, n));
+        if cn >= 0.0 || dn >= 0.0 { return false; }
+        let t = cn / dn;
+        let q = [w[0] * t - e.c[0], w[1] * t - e.c[1], w[2] * t - e.c[2]];
+        if e.shape == 0 { r::dot(q, e.u).abs() <= r::dot(e.u, e.u) && r::dot(q, e.v).abs() <= r::dot(e.v, e.v) } else { r::dot(q, q) <= r::dot(e.u, e.u) }
+    }
+    /// The solid-angle pdf of uniform light sampling at the hit and the edge fade (ltc.wgsl's
+    /// area_sample_hit; None: miss).
+    fn light_pdf(e: &Em, w: V3) -> Option<(f64, f64)> {
+        if !hit(e, w) { return None; }
+        let fade = |rho: f64| ((1.0 - rho) / CV_FADE).clamp(0.0, 1.0);
+        if e.shape == 2 {
+            let d = len(e.c);
+            let cmax = (1.0 - (e.r / d).powi(2)).max(0.0).sqrt();
+            let rho = (1.0 - r::dot(e.c, w) / d) / (1.0 - cmax);
+            return Some((1.0 / (2.0 * PI * (1.0 - cmax)), fade(rho)));
+        }
+        let n = cr(e.u, e.v);
+        let ln = len(n);
+        let t = r::dot(e.c, n) / r::dot(w, n);
+        let area = if e.shape == 0 { 4.0 * ln } else { PI * ln };
+        let cosl = (r::dot(w, n) / ln).abs();
+        let q = [w[0] * t - e.c[0], w[1] * t - e.c[1], w[2] * t - e.c[2]];
+        let s = if e.shape == 0 { fade(r::dot(q, e.u).abs() / r::dot(e.u, e.u)) * fade(r::dot(q, e.v).abs() / r::dot(e.v, e.v)) } else { fade((r::dot(q, q) / r::dot(e.u, e.u)).sqrt()) };
+        Some((t * t / (area * cosl), s))
+    }
+    /// ltc.wgsl's area_sample_at: (direction, solid-angle pdf, edge fade) from u, no ray test.
+    fn light_at(e: &Em, u1: f64, u2: f64) -> Option<(V3, f64, f64)> {
+        let fade = |rho: f64| ((1.0 - rho) / CV_FADE).clamp(0.0, 1.0);
+        if e.shape == 2 {
+            let d = len(e.c);
+            let w = [e.c[0] / d, e.c[1] / d, e.c[2] / d];
+            let cmax = (1.0 - (e.r / d).powi(2)).max(0.0).sqrt();
+            let (bu, bv) = basis(w);
+            let c = 1.0 - (1.0 - cmax) * u1;
+            let sn = (1.0 - c * c).max(0.0).sqrt();
+            let p = 2.0 * PI * u2;
+            return Some((ax([w[0] * c, w[1] * c, w[2] * c], bu, bv, sn * p.cos(), sn * p.sin()), 1.0 / (2.0 * PI * (1.0 - cmax)), fade(u1)));
+        }
+        let (a, b, f) = if e.shape == 0 {
+            let (a, b) = (2.0 * u1 - 1.0, 2.0 * u2 - 1.0);
+            (a, b, fade(a.abs()) * fade(b.abs()))
+        } else {
+            let rr = u1.sqrt();
+            let p = 2.0 * PI * u2;
+            (rr * p.cos(), rr * p.sin(), fade(rr))
+        };
+        let q = ax(e.c, e.u, e.v, a, b);
+        let d2 = r::dot(q, q);
+        let w = r::normalize(q);
+        let n = cr(e.u, e.v);
+        let ln = len(n);
+        let dn = r::dot(w, n);
+        if r::dot(e.c, n) >= 0.0 || dn >= 0.0 { return None; }
+        let area = if e.shape == 0 { 4.0 * ln } else { PI * ln };
+        Some((w, d2 * ln / (area * -dn), f))
+    }
+    /// The f64 mirror of ltc.wgsl's area_smooth_specular on the LTC path: n P + the residual
+    /// by MIS of 2 h points over the light and 2 h from the LTC (h = 0: the LTC alone).
+    fn mis(cell: &LtcCell, dist: Dist, a: f64, f0: f64, wo: V3, e: &Em, h: usize) -> f64 {
+        let n = f0 * cell.a + cell.b;
+        let p = poly_mass(cell, wo, &e.poly);
+        let minv = [[cell.minv[0], 0.0, cell.minv[1]], [0.0, cell.minv[2], 0.0], [cell.minv[3], 0.0, 1.0]];
+        let (m, det) = inverse(&minv);
+        let l = (wo[0] * wo[0] + wo[1] * wo[1]).sqrt();
+        let (c, s) = if l > 1e-12 { (wo[0] / l, wo[1] / l) } else { (1.0, 0.0) };
+        let to_lobe = |w: V3| [c * w[0] + s * w[1], -s * w[0] + c * w[1], w[2]];
+        let pd = |w: V3| ltc_pdf(&minv, det, to_lobe(w));
+        let gf = |w: V3| r::specular_cos(dist, w, wo, a, a, f0) - n * pd(w);
+        let ns = (2 * h) as f64;
+        let mut acc = 0.0;
+        for k in 0..2 * h {
+            let (u1, u2) = hammersley(k % h, h);
+            let (l1, l2) = if k >= h { (u2, u1) } else { (u1, u2) };
+            if let Some((w, pl, sf)) = light_at(e, l1, l2) {
+                let p = pd(w);
+                acc += gf(w) * (1.0 - sf * p / (pl + p)) / (ns * pl);
+            }
+            let u2 = if k >= h { 1.0 - u2 } else { u2 };
+            let rr = u1.sqrt();
+            let ph = 2.0 * PI * u2;
+            let cd = [rr * ph.cos(), rr * ph.sin(), (1.0 - u1).max(0.0).sqrt()];
+            let wl = r::normalize(mul(&m, cd));
+            let w = [c * wl[0] - s * wl[1], s * wl[0] + c * wl[1], wl[2]];
+            if let Some((pl, sf)) = light_pdf(e, w) {
+                acc += gf(w) * sf / (ns * (pl + pd(w)));
+            }
+        }
+        n * p + acc
+    }
+    /// Mean and worst (over cases; worst over F0 0.9 / 0.6 / 0.3 per case) relative error per
+    /// NDF of the LTC alone (`nl = nd = 0`) or with its residual, against 300² quadrature.
+    fn errors(cases: &[(u32, f64, V3, Em)], h: usize) -> [(f64, f64); 2] {
+        let d = table().unwrap_or_else(|e| panic!("{e}"));
+        let tabs = [cells_of(&d, 0), cells_of(&d, 1)];
+        let mut errs = [Vec::new(), Vec::new()];
+        for (ndf, a, wo, e) in cases {
+            let dist = if *ndf == 1 { Dist::Beckmann } else { Dist::Ggx };
+            let cl = lookup(&tabs[*ndf as usize], wo[2], *a);
+            let mut worst = 0.0f64;
+            for f0 in [0.9, 0.6, 0.3] {
+                let q = integrate(e, 300, |w| r::specular_cos(dist, w, *wo, *a, *a, f0));
+                let l = mis(&cl, dist, *a, f0, *wo, e, h).max(0.0);
+                worst = worst.max((l - q).abs() / q.max(1e-6));
+            }
+            errs[*ndf as usize].push(worst);
+        }
+        errs.map(|e| (e.iter().sum::<f64>() / e.len() as f64, e.iter().cloned().fold(0.0, f64::max)))
+    }
+
+    #[test]
+    fn the_sampled_residual_brings_the_ltc_within_1_percent_over_the_sweep() {
+        // Issue 20: the smooth lobe under an area light within 1 % of brute force. The table's
+        // LTC alone misses it (measured GGX mean 3.56 %, worst 26.4 %; Beckmann 10.40 %, 32.3 %:
+        // the same numbers as the shader on lavapipe, so the shader reads the table right and
+        // the error is the fit's), with the residual sampled as ltc.wgsl does it meets it
+        // (measured GGX 0.39 % / 2.7 %, Beckmann 0.93 % / 7.1 %; held out 0.65 % / 3.2 % and
+        // 1.55 % / 8.9 %). A held-out sweep (other
+        // roughnesses, views, sizes, offset) checks that CV_HALF was not tuned to the sweep.
+        let issue = sweep([0.1, 0.3, 0.6], [0.0, 40.0, 70.0], [0.6, 1.5], 0.35);
+        let held = sweep([0.05, 0.2, 0.45], [20.0, 55.0, 80.0], [0.4, 1.0], 0.2);
+        let alone = errors(&issue, 0);
+        let with = errors(&issue, CV_HALF);
+        let held_with = errors(&held, CV_HALF);
+        for (k, name) in [(0, "GGX"), (1, "Beckmann")] {
+            eprintln!("{name}: LTC alone mean {:.2} % worst {:.2} %; with its residual mean {:.2} % worst {:.2} %; held-out sweep mean {:.2} % worst {:.2} %", 100.0 * alone[k].0, 100.0 * alone[k].1, 100.0 * with[k].0, 100.0 * with[k].1, 100.0 * held_with[k].0, 100.0 * held_with[k].1);
+            assert!(alone[k].0 > 0.03, "{name}: the LTC alone is within {:.2} %: the control is not seeing the fit's error", 100.0 * alone[k].0);
+            assert!(with[k].0 <= 0.01 && with[k].1 <= 0.08, "{name}: mean {:.2} % (goal 1 %), worst {:.2} % (stated 8 %)", 100.0 * with[k].0, 100.0 * with[k].1);
+            assert!(held_with[k].0 <= 0.02 && held_with[k].1 <= 0.10, "{name} held out: mean {:.2} %, worst {:.2} %", 100.0 * held_with[k].0, 100.0 * held_with[k].1);
+        }
+    }
+
+    #[test]
+    fn the_quality_configuration_is_the_fit_and_the_residual_removes_it() {
+        // `glints quality --light rect:1` and `sphere:0.5` read LTC / quadrature = 0.8993 for
+        // both (docs/quality-method.md; both lights subtend the same 0.167 rad half-angle). One
+        // configuration of that view, its centre pixel: Beckmann α 0.5 (the quality material),
+        // θo 50° (its 40° camera pitch), the light 3 m away at the mirror direction, F0 0.9.
+        // The LTC alone is off by 9 % here (measured 1.094 rect, 1.102 sphere: the fitted
+        // density's shape, the table's cell read exactly as the shader reads it, whose albedo
+        // A + B matches quadrature to 0.1 %), and the view's sum mixes such errors of both
+        // signs into 0.899; no constant factor is missing (it would show at every light, and the
+        // small-light path, which bypasses the table, reads 0.9999). The residual removes it.
+        let t = 50f64.to_radians();
+        let wo = [t.sin(), 0.0, t.cos()];
+        let c = [-3.0 * t.sin(), 0.0, 3.0 * t.cos()];
+        let nd = [t.sin(), 0.0, -t.cos()];
+        let (dist, a) = (Dist::Beckmann, 0.5);
+        let d = table().unwrap_or_else(|e| panic!("{e}"));
+        let cl = lookup(&cells_of(&d, 1), t.cos(), a);
+        for e in [rect(c, nd, 0.5, 0.5, 0.0), sphere(c, 0.5)] {
+            let q = integrate(&e, 300, |w| r::specular_cos(dist, w, wo, a, a, 0.9));
+            let alone = (0.9 * cl.a + cl.b) * poly_mass(&cl, wo, &e.poly) / q;
+            let with = mis(&cl, dist, a, 0.9, wo, &e, CV_HALF) / q;
+            eprintln!("shape {}: LTC alone / quadrature {alone:.4}, with the residual {with:.4}", e.shape);
+            assert!((alone - 1.0).abs() > 0.05, "shape {}: the LTC alone {alone}: the control does not see the fit's error", e.shape);
+            assert!((with - 1.0).abs() < 0.01, "shape {}: with the residual {with}", e.shape);
+        }
+    }
+
+    #[test]
+    fn the_shader_uses_the_same_point_sets() {
+        let w = crate::shaders::LTC_WGSL;
+        assert!(w.contains(&format!("const LTC_CV_HALF: u32 = {CV_HALF}u;")), "common/ltc.wgsl's LTC_CV_HALF differs from ltc::CV_HALF");
+        assert!(w.contains(&format!("const LTC_CV_FADE: f32 = {CV_FADE:?};")), "common/ltc.wgsl's LTC_CV_FADE differs from ltc::CV_FADE");
     }
 }

@@ -317,12 +317,11 @@ fn none_under_area_lights_matches_brute_force_integration() {
     for (e, d) in sorted.iter().take(8) {
         eprintln!("{:.2} %  {d}", 100.0 * e);
     }
-    // Measured with the committed table (lavapipe, this test): GGX mean 3.6 %, worst 26 %;
-    // Beckmann mean 10.4 %, worst 32 %; the worst cases are at θo = 70° with α = 0.6 and at
-    // Beckmann α 0.1-0.3 (docs/ltc.md). Issue 20 asks 1 %: NOT met by this fit; the bounds
-    // below are the measured values with a small margin, so a broken table, frame or clipping
-    // (errors of 100 % and more) fails.
-    for (ndf, name, mean_max, worst_max) in [(0, "GGX", 0.045, 0.30), (1, "Beckmann", 0.12, 0.36)] {
+    // The LTC alone (the table, before the sampled residual of ltc.wgsl) measured GGX mean
+    // 3.6 %, worst 26 %; Beckmann mean 10.4 %, worst 32 % here, and fails the bounds below.
+    // With the residual (LTC_CV_HALF = 12: 24 + 24 points; the f64 mirror in ltc.rs reads GGX
+    // 0.39 % / 2.7 %, Beckmann 0.93 % / 7.1 %): issue 20's 1 % mean, and the stated worst 8 %.
+    for (ndf, name, mean_max, worst_max) in [(0, "GGX", 0.01, 0.08), (1, "Beckmann", 0.01, 0.08)] {
         let e: Vec<f64> = errs.iter().zip(&cases).filter(|(_, c)| c.3 == ndf).map(|(e, _)| e.0).collect();
         let mean = e.iter().sum::<f64>() / e.len() as f64;
         let worst = e.iter().cloned().fold(0.0, f64::max);
