@@ -163,6 +163,49 @@ pub fn export_resources(m: &MethodInfo, seed: Option<u64>, dir: &Path) -> Result
     Ok(written)
 }
 
+/// Base name of the exported LTC table (`ltc-table.exr` + `ltc-table.json`).
+pub const LTC_NAME: &str = "ltc-table";
+
+/// The JSON description of the LTC table (`glints_methods::ltc`, docs/ltc.md): what the
+/// texels are, how the shader indexes them, and where the exported kernel binds it.
+pub fn describe_ltc(d: &LutData, file: &str) -> serde_json::Value {
+    let (group, binding) = glints_methods::shaders::LTC_BINDING_KERNEL;
+    let n = glints_methods::ltc::LTC_N;
+    serde_json::json!({
+        "generated_by": format!("glints-export {VERSION} (`glints export`); the table is `glints lut ltc`'s fit (crates/glints-methods/data/ltc-table.glut); regenerate rather than edit"),
+        "resource": "ltc_table",
+        "meaning": format!("linearly transformed cosines (Heitz et al. 2016) fitted to the smooth Cook-Torrance lobe (height-correlated Smith, Schlick Fresnel; docs/ltc.md): layer 2*ndf (ndf 0 GGX, 1 Beckmann) = (m00, m02, m11, m20) of M^-1 (m22 = 1, other entries 0) in the lobe frame (wo in the xz-plane), layer 2*ndf + 1 = (A, B, 0, 0) with the integral of f_s cos over the hemisphere = F0 A + B. Column x: x / {m} = sqrt((alpha - {amin}) / (1 - {amin})); row y: y / {m} = sqrt(1 - cos(theta_o)). Read with integer texel coordinates and interpolated bilinearly by the shader itself (ltc_lookup in common/ltc.wgsl).", m = n - 1, amin = glints_methods::ltc::LTC_ALPHA_MIN),
+        "file": file,
+        "container": "OpenEXR, ZIP compression (lossless)",
+        "width": d.width,
+        "height": d.height,
+        "layers": d.layers,
+        "shape": shape_name(d.shape),
+        "format": format!("{:?}", d.format),
+        "channels": channel_names(d.format),
+        "channel_type": "float32 (EXR FLOAT)",
+        "texel_bytes": d.format.bytes_per_texel(),
+        "api_formats": api_formats(d.format),
+        "layout": "texel (x, y) of layer l is EXR pixel (x, l * height + y); the file's first row is y = 0",
+        "sampling": "integer texel coordinates at mip level 0 only (WGSL textureLoad, GLSL texelFetch, HLSL Load, MSL read): no sampler, no filtering, no mip chain",
+        "wgsl_binding": { "group": group, "binding": binding, "declaration": "var ltc_table: texture_2d_array<f32> (the exported file declares it; an engine binding its own texture defines ltc_fetch(layer, ix, iy) instead)" },
+    })
+}
+
+/// Writes the LTC table as `ltc-table.exr` + `.json` into `dir` (for the methods whose export
+/// uses it: `glints_methods::shaders::uses_ltc`); returns the file names.
+pub fn export_ltc_table(dir: &Path) -> Result<Vec<String>> {
+    let d = glints_methods::ltc::table().map_err(Error)?;
+    let exr_name = format!("{LTC_NAME}.exr");
+    let json_name = format!("{LTC_NAME}.json");
+    let exr = encode_exr(&d)?;
+    let json = serde_json::to_string_pretty(&describe_ltc(&d, &exr_name)).map_err(|e| Error(e.to_string()))? + "\n";
+    for (name, bytes) in [(&exr_name, exr), (&json_name, json.into_bytes())] {
+        glints_methods::io::write_bytes_atomic(&dir.join(name), &bytes).map_err(|e| Error(e.to_string()))?;
+    }
+    Ok(vec![exr_name, json_name])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -206,5 +249,30 @@ mod tests {
         let d = LutData { width: 2, height: 2, layers: 1, format: LutFormat::R32Float, shape: LutShape::D2, bytes: vec![0; 12] };
         let e = encode_exr(&d).unwrap_err().to_string();
         assert!(e.contains("12 bytes") && e.contains("expected 16"), "{e}");
+    }
+
+    /// The LTC table survives EXR bit for bit and its JSON gives the kernel's binding and the
+    /// shader's parametrization. Would catch: a lossy or reordered export of the table, or a
+    /// description whose binding or size disagrees with the composer's.
+    #[test]
+    fn the_ltc_table_round_trips_and_is_described() {
+        let d = glints_methods::ltc::table().unwrap();
+        let back = decode_exr(&encode_exr(&d).unwrap(), d.format).unwrap();
+        assert!(back == d.bytes, "EXR round trip changed the LTC table");
+        let j = describe_ltc(&d, "ltc-table.exr");
+        let (g, b) = glints_methods::shaders::LTC_BINDING_KERNEL;
+        assert_eq!((j["wgsl_binding"]["group"].as_u64(), j["wgsl_binding"]["binding"].as_u64()), (Some(u64::from(g)), Some(u64::from(b))));
+        assert_eq!((j["width"].as_u64(), j["height"].as_u64(), j["layers"].as_u64()), (Some(32), Some(32), Some(4)));
+        assert!(j["meaning"].as_str().is_some_and(|s| s.contains("sqrt(1 - cos(theta_o))")));
+        // The exported kernel source declares the table where the JSON says.
+        let m = glints_methods::method("deliot2023").unwrap();
+        assert!(glints_methods::shaders::uses_ltc(m));
+        assert!(crate::source(m).contains(&format!("@group({g}) @binding({b}) var ltc_table: texture_2d_array<f32>;")));
+        let dir = std::env::temp_dir().join(format!("glints-ltc-export-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let names = export_ltc_table(&dir).unwrap();
+        let exr = std::fs::read(dir.join(&names[0])).unwrap();
+        assert_eq!(decode_exr(&exr, d.format).unwrap(), d.bytes);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -122,7 +122,14 @@ fn target_notes(m: &MethodInfo, target: Target) -> String {
         Target::Msl => "MSL: kernel buffers [[buffer(WGSL binding)]], sizes of runtime arrays [[buffer(4)]]; texture i [[texture(i)]].",
         _ => "",
     };
-    [format!("Textures: {res}."), kernel.to_string(), binds.to_string()].iter().filter(|l| !l.is_empty()).map(|l| format!("// {l}\n")).collect()
+    // The LTC table (area lights' smooth lobe, common/ltc.wgsl) where the method uses it.
+    let ltc = if glints_methods::shaders::uses_ltc(m) {
+        let (g, b) = glints_methods::shaders::LTC_BINDING_KERNEL;
+        format!("LTC table: ltc_table (WGSL group {g}, binding {b}; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`\n// beside this file (ltc-table.json says what the texels are; docs/ltc.md).")
+    } else {
+        String::new()
+    };
+    [format!("Textures: {res}."), ltc, kernel.to_string(), binds.to_string()].iter().filter(|l| !l.is_empty()).map(|l| format!("// {l}\n")).collect()
 }
 
 /// GLSL has one binding number per resource (no groups): the example kernel's buffers keep

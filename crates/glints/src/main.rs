@@ -307,6 +307,12 @@ fn export(target: &str, method: &str, out: &std::path::Path, no_data: bool) -> R
             }
         }
     }
+    // The LTC table once, where an exported method reads it (its banner names the binding).
+    if !no_data && methods.iter().any(|m| glints_methods::shaders::uses_ltc(m)) {
+        for name in glints_export::data::export_ltc_table(out)? {
+            outln!("wrote {}", out.join(name).display());
+        }
+    }
     Ok(())
 }
 

@@ -248,6 +248,17 @@ fn export_writes_every_method_target_and_data() {
             assert_eq!((json["width"].as_u64(), json["seed"].as_u64()), (Some(d.width as u64), Some(r.default_seed)));
         }
     }
+    // The LTC table beside the methods that read it (deliot2023), texels unchanged.
+    let d = glints_methods::ltc::table().unwrap();
+    let exr = std::fs::read(dir.join("ltc-table.exr")).expect("glints export writes ltc-table.exr");
+    assert_eq!(glints_export::data::decode_exr(&exr, d.format).unwrap(), d.bytes, "ltc-table.exr differs from the committed table");
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("ltc-table.json")).unwrap()).unwrap();
+    assert_eq!(json["wgsl_binding"]["binding"].as_u64(), Some(4));
+    // Not for a method that does not read it.
+    let dir2 = tmp("export-none");
+    let o = glints(&["export", "--target", "wgsl", "--method", "none", "--out", dir2.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!dir2.join("ltc-table.exr").exists(), "the LTC table is written for a method that does not read it");
 }
 
 // ---- issue 15: hostile input and faults (points 6-10) ----
