@@ -781,6 +781,18 @@ mod area_tests {
     }
 
     #[test]
+    fn sharp_lobes_under_large_lights() {
+        // The softbox scene's materials (roughness 0.2: α 0.04) and sharper: below the issue's
+        // sweep. The LTC alone and with its residual against quadrature.
+        let cases = sweep([0.02, 0.04, 0.08], [0.0, 40.0, 70.0], [0.6, 1.5], 0.35);
+        let (alone, with) = (errors(&cases, 0), errors(&cases, CV_HALF));
+        for (k, name) in [(0, "GGX"), (1, "Beckmann")] {
+            eprintln!("{name} α 0.02-0.08: LTC alone mean {:.2} % worst {:.2} %; with its residual mean {:.2} % worst {:.2} %", 100.0 * alone[k].0, 100.0 * alone[k].1, 100.0 * with[k].0, 100.0 * with[k].1);
+            assert!(with[k].0 < alone[k].0, "{name}: the residual makes sharp lobes worse");
+        }
+    }
+
+    #[test]
     fn the_quality_configuration_is_the_fit_and_the_residual_removes_it() {
         // `glints quality --light rect:1` and `sphere:0.5` read LTC / quadrature = 0.8993 for
         // both (docs/quality-method.md; both lights subtend the same 0.167 rad half-angle). One
