@@ -15,7 +15,8 @@ use std::time::Instant;
 /// The options of `glints bench`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct BenchArgs {
-    /// Scenarios: 1, 2, 3, sweep (light count), repeat (scenario 3 again), or all; comma-separated.
+    /// Scenarios: 1, 1rect (scenario 1 under a rect light of the same power), 2, 3, sweep (light
+    /// count), repeat (scenario 3 again), or all; comma-separated.
     #[arg(long, default_value = "all", value_delimiter = ',')]
     pub scenario: Vec<String>,
     /// Image size WIDTHxHEIGHT in pixels.
@@ -220,6 +221,7 @@ impl Config {
         let mut s = match (self.kind, self.scenario.as_str()) {
             ("sweep", _) => scenarios::sweep(self.lights)?,
             (_, "1") => scenarios::scenario1(&self.object)?,
+            (_, "1rect") => scenarios::scenario1_rect(&self.object)?,
             (_, "2") => scenarios::scenario2(&self.object)?,
             _ => scenarios::scenario3(),
         };
@@ -248,8 +250,8 @@ pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
     for s in &a.scenario {
         match s.trim() {
             "all" => sc.extend(["1", "2", "3", "sweep", "repeat"]),
-            x @ ("1" | "2" | "3" | "sweep" | "repeat") => sc.push(x),
-            x => return Err(anyhow!("--scenario `{x}`: use 1, 2, 3, sweep, repeat or all (comma-separated)")),
+            x @ ("1" | "1rect" | "2" | "3" | "sweep" | "repeat") => sc.push(x),
+            x => return Err(anyhow!("--scenario `{x}`: use 1, 1rect, 2, 3, sweep, repeat or all (comma-separated)")),
         }
     }
     let paths = match a.path.as_str() {
@@ -276,8 +278,8 @@ pub fn plan(a: &BenchArgs) -> Result<Vec<Config>> {
     };
     for s in sc {
         match s {
-            "1" | "2" => {
-                let lights = if s == "1" { 1 } else { 3 };
+            "1" | "1rect" | "2" => {
+                let lights = if s == "2" { 3 } else { 1 };
                 for o in OBJECTS {
                     for &p in &paths {
                         for &v in &variants {

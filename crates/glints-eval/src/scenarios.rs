@@ -172,6 +172,18 @@ pub fn scenario1(object: &str) -> Result<Scene> {
     scene(format!("scenario 1 {object}"), object, vec![point(Vec3::new(0.0, 3.1, -2.5), 120.0)])
 }
 
+/// Scenario 1 under an area light (issue 20's "rect light vs point light" cost): scenario 1
+/// with its point light replaced by a 1 m × 0.5 m rect at the same place, facing straight
+/// down, of the same power (4π × the point light's intensity). Compare its lighting pass with
+/// scenario 1's, same object, method and path (issue 20's goal for deliot2023: ≤ 1.3×).
+pub fn scenario1_rect(object: &str) -> Result<Scene> {
+    let p = point(Vec3::new(0.0, 3.1, -2.5), 120.0);
+    let LightKind::Point { position, .. } = p.kind else { unreachable!("point() makes a point light") };
+    let rect = LightKind::Rect { position, direction: Vec3::new(0.0, -1.0, 0.0), up: Vec3::new(0.0, 0.0, 1.0), width: 1.0, height: 0.5, range: 200.0 };
+    let light = Light { kind: rect, color: p.color, intensity: 4.0 * std::f32::consts::PI * p.intensity };
+    scene(format!("scenario 1rect {object}"), object, vec![light])
+}
+
 /// Scenario 2: three point lights side by side (along x), away from the camera (at -z).
 pub fn scenario2(object: &str) -> Result<Scene> {
     let lights = [-2.5f32, 0.0, 2.5].iter().map(|&x| point(Vec3::new(x, 3.1, -3.0), 80.0)).collect();
@@ -227,5 +239,26 @@ mod variant_tests {
         assert_eq!(Variant::parse("kica2024@default").unwrap().name(), "kica2024");
         let e = Variant::parse("kica2024@nope").unwrap_err().to_string();
         assert!(e.contains("no preset `nope`") && e.contains("texture"), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod rect_tests {
+    use super::*;
+
+    #[test]
+    fn scenario1_rect_is_scenario1_with_a_rect_of_the_same_power() {
+        // The bench's "rect light vs point light" pair must differ in the light only.
+        for o in OBJECTS {
+            let (p, r) = (scenario1(o).unwrap(), scenario1_rect(o).unwrap());
+            assert_eq!((p.lights.len(), r.lights.len()), (1, 1));
+            let LightKind::Point { position: pp, .. } = p.lights[0].kind else { panic!("scenario 1 has a point light") };
+            let LightKind::Rect { position: rp, direction, width, height, .. } = r.lights[0].kind else { panic!("1rect has a rect light") };
+            assert_eq!(pp, rp);
+            assert!(direction.y < -0.99 && width * height > 0.0);
+            assert!((r.lights[0].intensity - 4.0 * std::f32::consts::PI * p.lights[0].intensity).abs() < 1e-3, "power");
+            assert_eq!(p.objects.len(), r.objects.len());
+            assert_eq!(p.camera, r.camera);
+        }
     }
 }
