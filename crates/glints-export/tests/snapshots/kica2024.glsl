@@ -804,18 +804,19 @@ vec4 wang2016_footprint(GlintSurface s_1) {
 
 float wang2016_sparkle(vec3 local_7, float noise, float noise_amount, float r2_, vec4 fp, bool stretch) {
     vec3 o = vec3(0.0);
-    float r_3 = sqrt(r2_);
-    vec3 _e13 = sparkle_jitter3_((noise_amount * noise));
-    vec3 centre = (vec3(r_3) + ((1.0 - (2.0 * r_3)) * _e13));
-    o = (local_7 - centre);
+    vec3 _e7 = sparkle_jitter3_((noise_amount * noise));
+    o = (local_7 - _e7);
+    vec3 _e10 = o;
+    vec3 _e11 = o;
+    o = (_e10 - roundEven(_e11));
     if (stretch) {
+        vec3 _e14 = o;
         vec3 _e18 = o;
-        vec3 _e22 = o;
-        o = (_e18 + (((fp.w - 1.0) * dot(_e22, fp.xyz)) * fp.xyz));
+        o = (_e14 + (((fp.w - 1.0) * dot(_e18, fp.xyz)) * fp.xyz));
     }
-    vec3 _e29 = o;
-    vec3 _e30 = o;
-    return max((1.0 - (dot(_e29, _e30) / r2_)), 0.0);
+    vec3 _e25 = o;
+    vec3 _e26 = o;
+    return max((1.0 - (dot(_e25, _e26) / r2_)), 0.0);
 }
 
 Wang2016Pixel wang2016_prepare(Wang2016Params p_1, GlintSurface s_2, Material m_2) {

@@ -912,18 +912,19 @@ float wang2016_sparkle(float3 local_7, float noise_, float noise_amount, float r
 {
     float3 o = (float3)0;
 
-    float r_3 = sqrt(r2_);
-    const float3 _e13 = sparkle_jitter3_((noise_amount * noise_));
-    float3 centre = ((r_3).xxx + ((1.0 - (2.0 * r_3)) * _e13));
-    o = (local_7 - centre);
+    const float3 _e7 = sparkle_jitter3_((noise_amount * noise_));
+    o = (local_7 - _e7);
+    float3 _e10 = o;
+    float3 _e11 = o;
+    o = (_e10 - round(_e11));
     if (stretch) {
+        float3 _e14 = o;
         float3 _e18 = o;
-        float3 _e22 = o;
-        o = (_e18 + (((fp.w - 1.0) * dot(_e22, fp.xyz)) * fp.xyz));
+        o = (_e14 + (((fp.w - 1.0) * dot(_e18, fp.xyz)) * fp.xyz));
     }
-    float3 _e29 = o;
-    float3 _e30 = o;
-    return max((1.0 - (dot(_e29, _e30) / r2_)), 0.0);
+    float3 _e25 = o;
+    float3 _e26 = o;
+    return max((1.0 - (dot(_e25, _e26) / r2_)), 0.0);
 }
 
 int naga_f2i32(float value) {

@@ -929,18 +929,19 @@ float wang2016_sparkle(
     bool stretch
 ) {
     metal::float3 o = {};
-    float r_3 = metal::sqrt(r2_);
-    metal::float3 _e13 = sparkle_jitter3_(noise_amount * noise);
-    metal::float3 centre = metal::float3(r_3) + ((1.0 - (2.0 * r_3)) * _e13);
-    o = local_7 - centre;
+    metal::float3 _e7 = sparkle_jitter3_(noise_amount * noise);
+    o = local_7 - _e7;
+    metal::float3 _e10 = o;
+    metal::float3 _e11 = o;
+    o = _e10 - metal::rint(_e11);
     if (stretch) {
+        metal::float3 _e14 = o;
         metal::float3 _e18 = o;
-        metal::float3 _e22 = o;
-        o = _e18 + (((fp.w - 1.0) * metal::dot(_e22, fp.xyz)) * fp.xyz);
+        o = _e14 + (((fp.w - 1.0) * metal::dot(_e18, fp.xyz)) * fp.xyz);
     }
-    metal::float3 _e29 = o;
-    metal::float3 _e30 = o;
-    return metal::max(1.0 - (metal::dot(_e29, _e30) / r2_), 0.0);
+    metal::float3 _e25 = o;
+    metal::float3 _e26 = o;
+    return metal::max(1.0 - (metal::dot(_e25, _e26) / r2_), 0.0);
 }
 
 int naga_f2i32(float value) {

@@ -700,7 +700,10 @@ fn sparkle_footprint(dx_in: vec3f, dy_in: vec3f, min_ratio: f32) -> vec4f {
 //  * The lattice is rotated against the object axes (WANG2016_ROT): axis-aligned surfaces
 //    would otherwise cut every cell at the same height (no sparkles at some heights, contour
 //    rings where a surface is nearly parallel to a lattice plane).
-//  * The sphere centre is kept r away from the cell walls, so no sparkle is cut by its cell.
+//  * The sphere centre is anywhere in its cell and the offset wraps around the cell (a torus),
+//    so every height at which a surface cuts a cell meets a sparkle equally often; kept r from
+//    the walls, surfaces running near a wall had none, and curved surfaces showed the lattice's
+//    contour rings around the points where they are tangent to a lattice plane.
 //  * Bands: log_1.3 of the distance itself (the thesis: log_1.3(0.3 z + 3) with an offset of
 //    -0.2); the constant 60 is the thesis's far-field limit 15 * 0.12 / (0.1 * 0.3).
 //  * The view offset uses the unit view vector in the tangent frame (the thesis: a fract-warped
@@ -800,9 +803,15 @@ fn wang2016_footprint(s: GlintSurface) -> vec4f {
 }
 
 fn wang2016_sparkle(local: vec3f, noise: f32, noise_amount: f32, r2: f32, fp: vec4f, stretch: bool) -> f32 {
-    let r = sqrt(r2);
-    let centre = vec3f(r) + (1.0 - 2.0 * r) * sparkle_jitter3(noise_amount * noise);
+    // The centre anywhere in the cell, the offset taken on the torus of the cell (o - round(o),
+    // each component in [-0.5, 0.5]): the chance that a surface cutting the cell at some height
+    // meets the sparkle is the same at every height. A centre kept r from the walls (the sparkle
+    // never cut) makes it zero where the surface runs near a wall, which drew contour rings of
+    // the lattice on curved surfaces around the points tangent to a lattice plane (issue 19).
+    // The price: a sparkle near a wall shows as two caps at opposite walls of its cell.
+    let centre = sparkle_jitter3(noise_amount * noise);
     var o = local - centre;
+    o -= round(o);
     if stretch {
         // Scale the component along the major axis by minor/major (step 4).
         o += (fp.w - 1.0) * dot(o, fp.xyz) * fp.xyz;

@@ -437,3 +437,54 @@ fn kica2024_texture_and_runtime_render_the_same_amount_of_sparkle() {
     assert!((nt as f64 / nr as f64 - 1.0).abs() < 0.15, "sparkle pixels: texture {nt} vs runtime {nr}");
     assert!((mt / mr - 1.0).abs() < 0.15, "mean luminance: texture {mt} vs runtime {mr}");
 }
+
+#[test]
+fn wang2016_sparkle_chance_does_not_depend_on_the_height_in_the_cell() {
+    // Issue 19: wang2016 on the sphere showed concentric rings left of the highlight. Cause: the
+    // sphere centre was kept r from the cell walls, so a surface running near a lattice plane
+    // (cutting its cells near a wall) met no sparkles; on a curved surface the height in the cell
+    // changes slowly around the points tangent to a lattice plane, and its level sets drew rings.
+    // Measured here on planes parallel to a lattice plane at 16 heights over one cell: the
+    // fraction of points inside a sparkle must be the same at every height.
+    let m = method("wang2016");
+    let p = m.defaults();
+    // The lattice's z axis in object space: the third row of WANG2016_ROT (wang2016.wgsl).
+    let n = [-0.3512785f64, 0.4219059, 0.8358223];
+    let e1 = {
+        let t = [n[1], -n[0], 0.0];
+        let l = (t[0] * t[0] + t[1] * t[1]).sqrt();
+        [t[0] / l, t[1] / l, 0.0]
+    };
+    let e2 = [n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2], n[0] * e1[1] - n[1] * e1[0]];
+    // View distance just above the band boundary 1.3^5: band 5 has weight 1 - 4e-4; its grid has
+    // 60 density / 1.3^5 cells per object unit (WANG2016_CELLS).
+    let z = 1.3f64.powi(5) * 1.0001;
+    let cells = 60.0 * 5.0 / 1.3f64.powi(5);
+    let base = Case { dist: z as f32, ..Case::at([0.0; 3]) };
+    let heights = 16;
+    let per = 8192;
+    let mut rng = SplitMix64::new(19);
+    let mut cases = Vec::with_capacity(heights * per);
+    for j in 0..heights {
+        let h = (j as f64 + 0.5) / heights as f64 / cells;
+        for _ in 0..per {
+            // Random points over 300 x 300 cells of the plane: about one point per 11 cells, so
+            // points rarely share a cell and the coverages are nearly independent samples.
+            let (u, v) = (rng.next_f64() * 300.0 / cells, rng.next_f64() * 300.0 / cells);
+            let pos = [0, 1, 2].map(|i| (h * n[i] + u * e1[i] + v * e2[i]) as f32);
+            cases.push(Case { pos, ..base });
+        }
+    }
+    let mk = masks(m, &p, &cases);
+    // Band 6 enters with weight 4e-4: count only band 5's sparkles.
+    let cover: Vec<f64> = mk.chunks(per).map(|c| c.iter().filter(|&&x| x > 0.01).count() as f64 / per as f64).collect();
+    let mean = cover.iter().sum::<f64>() / heights as f64;
+    let (lo, hi) = cover.iter().fold((f64::MAX, 0.0f64), |(a, b), &c| (a.min(c), b.max(c)));
+    eprintln!("wang2016 coverage over 16 heights in the cell: mean {mean:.4}, min {lo:.4}, max {hi:.4}; {cover:.3?}");
+    // Coverage ~0.086 at the defaults: each estimate's relative standard error is ~3.6 %, so the
+    // extremes of 16 stay within ~±9 % (measured: 0.914-1.133 of the mean with 4096 points per
+    // height). With the centre kept from the walls: 0.000-0.177 (0 near a wall, 2x the mean in
+    // the middle).
+    assert!(mean > 0.04, "almost no sparkles ({mean})");
+    assert!(lo / mean > 0.82 && hi / mean < 1.18, "coverage depends on the height in the cell: {cover:.3?}");
+}
