@@ -14,6 +14,7 @@ const METRICS: &[&str] = &[
     "contrast", "ref_contrast", "contrast_ratio", "glints_per_uv", "ref_glints_per_uv", "glint_ratio",
     "flicker", "ref_flicker", "flicker_ratio", "zoom_jump", "ref_zoom_jump", "zoom_ratio",
     "periodicity", "ref_periodicity", "seam", "ref_seam", "seam_ratio", "nonfinite", "negative", "nonfinite_inputs",
+    "top_energy", "ref_top_energy", "peak_to_smooth", "ref_peak_to_smooth", "hl_p99", "ref_hl_p99", "hl_p999", "ref_hl_p999",
 ];
 
 #[test]
@@ -51,10 +52,15 @@ fn quality_runs_end_to_end_with_every_metric_finite() {
         if r["method"] == "none" {
             assert!((r["energy_point"].as_f64().unwrap() - 1.0).abs() < 1e-3);
             assert!(r["contrast"].as_f64().unwrap() < 1e-3);
+            // ... its brightest pixel is the smooth lobe's peak, and L/S = 1 everywhere.
+            for k in ["peak_to_smooth", "hl_p99", "hl_p999"] {
+                assert!((r[k].as_f64().unwrap() - 1.0).abs() < 1e-3, "none: {k} = {}", r[k]);
+            }
         }
     }
     let md = std::fs::read_to_string(&report).unwrap();
     assert!(md.contains("goal ≤ 1.2") && md.contains(v["adapter"]["name"].as_str().unwrap()));
+    assert!(md.contains("energy in brightest 0.01 %"), "the outlier table is missing from the report");
     for p in ["q-ratios.png", "q-energy.png", "q-zoom.png"] {
         assert!(dir.join(p).exists(), "{p} not written");
     }

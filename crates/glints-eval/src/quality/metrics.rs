@@ -274,6 +274,45 @@ pub fn ratio(a: f64, b: f64) -> f64 {
     }
 }
 
+/// Outliers (issue 19): the fraction of the summed value on the mask carried by its brightest
+/// `frac` of pixels (at least one pixel). 1e-4 of a 512² view is 26 pixels; a smooth image gives
+/// about `frac`, rare extreme glints much more. NaN when the mask is empty or sums to 0.
+pub fn top_energy_fraction(v: &[f32], mask: &[bool], frac: f64) -> f64 {
+    let mut xs: Vec<f64> = (0..v.len()).filter(|&i| mask[i]).map(|i| f64::from(v[i])).collect();
+    let total: f64 = xs.iter().sum();
+    if xs.is_empty() || total <= 0.0 {
+        return f64::NAN;
+    }
+    let k = ((xs.len() as f64 * frac).ceil() as usize).clamp(1, xs.len());
+    xs.sort_by(|a, b| b.total_cmp(a));
+    xs[..k].iter().sum::<f64>() / total
+}
+
+/// The brightest pixel on the mask over the smooth lobe's brightest (1 for the smooth image
+/// itself; a glint at n times the lobe's peak gives n). NaN without a positive smooth value.
+pub fn peak_to_smooth(v: &[f32], smooth: &[f64], mask: &[bool]) -> f64 {
+    let (mut pv, mut ps) = (0.0f64, 0.0f64);
+    for i in 0..v.len() {
+        if mask[i] {
+            pv = pv.max(f64::from(v[i]));
+            ps = ps.max(smooth[i]);
+        }
+    }
+    if ps > 0.0 { pv / ps } else { f64::NAN }
+}
+
+/// Percentiles (nearest rank; each q in [0, 1]) of value / smooth on the mask, e.g. the 99th and
+/// 99.9th inside the highlight: how bright the bright glints are relative to the lobe. NaN if empty.
+pub fn normalized_percentiles(v: &[f32], smooth: &[f64], mask: &[bool], qs: &[f64]) -> Vec<f64> {
+    let mut xs: Vec<f64> = (0..v.len()).filter(|&i| mask[i] && smooth[i] > 0.0).map(|i| f64::from(v[i]) / smooth[i]).collect();
+    if xs.is_empty() {
+        return vec![f64::NAN; qs.len()];
+    }
+    xs.sort_by(f64::total_cmp);
+    let n = xs.len();
+    qs.iter().map(|q| xs[((q.clamp(0.0, 1.0) * n as f64).ceil() as usize).clamp(1, n) - 1]).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -375,5 +414,34 @@ mod tests {
             *x = 0.0;
         }
         assert!((seam_ratio(&v, &s, &near, &away) - 10.0).abs() < 1e-4);
+    }
+    #[test]
+    fn outlier_measures_have_known_answers() {
+        // 9 999 pixels of value 1 and one of 9 999: the brightest 0.01 % (1 pixel) carries half.
+        let mut v = vec![1.0f32; 9_999];
+        v.push(9_999.0);
+        let mask = vec![true; v.len()];
+        assert!((top_energy_fraction(&v, &mask, 1e-4) - 0.5).abs() < 1e-12);
+        // A flat image: the top 0.01 % carries 0.01 % (rounded up to whole pixels).
+        let flat = vec![2.0f32; 20_000];
+        assert!((top_energy_fraction(&flat, &vec![true; 20_000], 1e-4) - 1e-4).abs() < 1e-12);
+        // Masked-out pixels do not count: without the bright one, flat.
+        let mut m2 = mask.clone();
+        m2[9_999] = false;
+        assert!((top_energy_fraction(&v, &m2, 1e-4) - 1.0 / 9_999.0).abs() < 1e-12);
+        assert!(top_energy_fraction(&v, &vec![false; v.len()], 1e-4).is_nan());
+        // Peak over the smooth peak: the bright pixel over the smooth maximum 4.
+        let mut smooth = vec![2.0f64; v.len()];
+        smooth[3] = 4.0;
+        assert!((peak_to_smooth(&v, &smooth, &mask) - 9_999.0 / 4.0).abs() < 1e-9);
+        assert!((peak_to_smooth(&v, &smooth, &m2) - 1.0 / 4.0).abs() < 1e-12);
+        // Percentiles of value/smooth: 1..=1000 over smooth 1; nearest rank.
+        let ramp: Vec<f32> = (1..=1000).map(|i| i as f32).collect();
+        let p = normalized_percentiles(&ramp, &vec![1.0; 1000], &vec![true; 1000], &[0.5, 0.99, 0.999, 1.0]);
+        assert_eq!(p, vec![500.0, 990.0, 999.0, 1000.0]);
+        // Divided by the smooth value per pixel.
+        let p2 = normalized_percentiles(&ramp, &vec![2.0; 1000], &vec![true; 1000], &[0.99]);
+        assert_eq!(p2, vec![495.0]);
+        assert!(normalized_percentiles(&ramp, &vec![1.0; 1000], &vec![false; 1000], &[0.99])[0].is_nan());
     }
 }

@@ -101,6 +101,8 @@ pub const MAX_CELLS: i32 = 64;
 pub const GLINT_THRESHOLD: f64 = 4.0;
 /// Highlight region: smooth value above this fraction of the view's maximum.
 pub const HIGHLIGHT_FRACTION: f64 = 0.1;
+/// Outliers: the brightest fraction of pixels whose share of the energy is reported (0.01 %).
+pub const TOP_FRACTION: f64 = 1e-4;
 /// Seam error floor (fraction of the smooth value): keeps a smooth image's seam ratio at 1.
 pub const SEAM_FLOOR: f64 = 0.01;
 
@@ -136,6 +138,25 @@ pub struct MethodResult {
     pub ref_seam: f64,
     pub seam_ratio: f64,
     pub seam_pixels: usize,
+    /// Fraction of the point-light view's energy in its brightest 0.01 % of pixels (issue 19).
+    #[serde(default)]
+    pub top_energy: f64,
+    #[serde(default)]
+    pub ref_top_energy: f64,
+    /// The point-light view's brightest pixel over the smooth lobe's peak radiance.
+    #[serde(default)]
+    pub peak_to_smooth: f64,
+    #[serde(default)]
+    pub ref_peak_to_smooth: f64,
+    /// 99th and 99.9th percentiles of radiance / smooth inside the highlight (point-light view).
+    #[serde(default)]
+    pub hl_p99: f64,
+    #[serde(default)]
+    pub ref_hl_p99: f64,
+    #[serde(default)]
+    pub hl_p999: f64,
+    #[serde(default)]
+    pub ref_hl_p999: f64,
     pub nonfinite: u64,
     pub negative: u64,
     pub nonfinite_inputs: u64,
@@ -168,7 +189,7 @@ pub struct QualityFile {
     pub results: Vec<MethodResult>,
 }
 
-pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max. zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. *_ratio: method over reference.";
+pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max. zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. top_energy: fraction of the point-light view's energy in its brightest 0.01 % of pixels. peak_to_smooth: its brightest pixel over the smooth lobe's peak. hl_p99, hl_p999: 99th and 99.9th percentiles of radiance/smooth in the highlight. *_ratio: method over reference.";
 
 /// The views of one run, shared by every method (records do not depend on the method).
 pub struct Views {
@@ -489,7 +510,10 @@ fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
         let periodicity = metrics::periodicity(&vals[ipat], &valid_mask(&v.pattern), v.pattern.width as usize, v.pattern.height as usize, 8, 3.0, 2);
         let (near, away) = views::seam_masks(&v.seam, 1, 4);
         let seam = seam_ratio_floored(&vals[iseam], &smooth_v[iseam], &near, &away);
-        Single { energy_point, energy_dir, contrast, glints, flicker, zoom_jump, zoom_means: means, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count() }
+        let top_energy = metrics::top_energy_fraction(&vals[ip], &vm_point, TOP_FRACTION);
+        let peak = metrics::peak_to_smooth(&vals[ip], &s_point, &vm_point);
+        let pct = metrics::normalized_percentiles(&vals[ip], &s_point, &hl, &[0.99, 0.999]);
+        Single { energy_point, energy_dir, contrast, glints, flicker, zoom_jump, zoom_means: means, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count(), top_energy, peak, p99: pct[0], p999: pct[1] }
     };
     MetricsOut { m: one(&r.method), r: one(&r.reference) }
 }
@@ -520,6 +544,10 @@ struct Single {
     periodicity: f64,
     seam: f64,
     seam_pixels: usize,
+    top_energy: f64,
+    peak: f64,
+    p99: f64,
+    p999: f64,
 }
 
 struct MetricsOut {
@@ -644,6 +672,14 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
             ref_seam: mo.r.seam,
             seam_ratio: metrics::ratio(mo.m.seam, mo.r.seam),
             seam_pixels: mo.m.seam_pixels,
+            top_energy: mo.m.top_energy,
+            ref_top_energy: mo.r.top_energy,
+            peak_to_smooth: mo.m.peak,
+            ref_peak_to_smooth: mo.r.peak,
+            hl_p99: mo.m.p99,
+            ref_hl_p99: mo.r.p99,
+            hl_p999: mo.m.p999,
+            ref_hl_p999: mo.r.p999,
             nonfinite: bad,
             negative: neg,
             nonfinite_inputs: a.nonfinite_inputs.div_ceil(16) * 16,

@@ -108,6 +108,11 @@ pub fn write(f: &QualityFile, path: &Path) -> Result<usize> {
     for r in &f.results {
         writeln!(s, "| {} | {} | {} | {} {} | {} | {} | {} {} |", r.method, num(r.flicker), num(r.ref_flicker), num(r.flicker_ratio), pass(r.flicker_ratio <= 1.2), num(r.zoom_jump), num(r.ref_zoom_jump), num(r.zoom_ratio), pass(r.zoom_ratio <= 1.5))?;
     }
+    writeln!(s, "\n## Outliers and the bright tail (point-light view; issue 19)\n")?;
+    writeln!(s, "| method | energy in brightest 0.01 % | reference | peak / smooth peak | reference | in-highlight p99 / smooth | reference | p99.9 / smooth | reference |\n|---|---|---|---|---|---|---|---|---|")?;
+    for r in &f.results {
+        writeln!(s, "| {} | {} | {} | {} | {} | {} | {} | {} | {} |", r.method, num(r.top_energy), num(r.ref_top_energy), num(r.peak_to_smooth), num(r.ref_peak_to_smooth), num(r.hl_p99), num(r.ref_hl_p99), num(r.hl_p999), num(r.ref_hl_p999))?;
+    }
     writeln!(s, "\n## Patterns, seams, non-finite outputs\n")?;
     writeln!(s, "| method | periodicity | reference | seam error ratio | reference | seam pixels | non-finite / negative | inputs | goal met (0 non-finite) |\n|---|---|---|---|---|---|---|---|---|")?;
     for r in &f.results {
