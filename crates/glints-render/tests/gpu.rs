@@ -21,4 +21,5 @@ mod gpu {
     mod render;
     mod zirr2016;
     mod wang2016;
+    mod zoom;
 }

@@ -47,6 +47,7 @@ fn quality_runs_end_to_end_with_every_metric_finite() {
         assert_eq!(r["nonfinite"].as_u64(), Some(0), "{}: non-finite outputs", r["method"]);
         assert!(r["nonfinite_inputs"].as_u64().unwrap() >= 20000);
         assert_eq!(r["zoom_series"].as_array().unwrap().len(), 3);
+        assert_eq!(r["zoom_contrast_series"].as_array().unwrap().len(), 3);
         assert!(dir.join(r["grid"].as_str().unwrap()).exists());
         // `none` is the smooth BRDF itself: energy 1 (the same records feed the CPU smooth BRDF).
         if r["method"] == "none" {

@@ -132,6 +132,9 @@ pub struct MethodResult {
     pub zoom_ratio: f64,
     /// Region mean (energy) along the zoom: (camera distance, method, reference).
     pub zoom_series: Vec<(f64, f64, f64)>,
+    /// Region contrast along the zoom: (camera distance, method, reference) — the other
+    /// statistic of the zoom jump (issue 19: which of the two jumps, and where).
+    pub zoom_contrast_series: Vec<(f64, f64, f64)>,
     pub periodicity: f64,
     pub ref_periodicity: f64,
     pub seam: f64,
@@ -506,14 +509,14 @@ fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
             means.push(metrics::energy(&vals[iz + k], s, &region));
             contrasts.push(metrics::contrast(&vals[iz + k], s, &region));
         }
-        let zoom_jump = metrics::largest_jump(&[means.clone(), contrasts]);
+        let zoom_jump = metrics::largest_jump(&[means.clone(), contrasts.clone()]);
         let periodicity = metrics::periodicity(&vals[ipat], &valid_mask(&v.pattern), v.pattern.width as usize, v.pattern.height as usize, 8, 3.0, 2);
         let (near, away) = views::seam_masks(&v.seam, 1, 4);
         let seam = seam_ratio_floored(&vals[iseam], &smooth_v[iseam], &near, &away);
         let top_energy = metrics::top_energy_fraction(&vals[ip], &vm_point, TOP_FRACTION);
         let peak = metrics::peak_to_smooth(&vals[ip], &s_point, &vm_point);
         let pct = metrics::normalized_percentiles(&vals[ip], &s_point, &hl, &[0.99, 0.999]);
-        Single { energy_point, energy_dir, contrast, glints, flicker, zoom_jump, zoom_means: means, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count(), top_energy, peak, p99: pct[0], p999: pct[1] }
+        Single { energy_point, energy_dir, contrast, glints, flicker, zoom_jump, zoom_means: means, zoom_contrasts: contrasts, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count(), top_energy, peak, p99: pct[0], p999: pct[1] }
     };
     MetricsOut { m: one(&r.method), r: one(&r.reference) }
 }
@@ -541,6 +544,7 @@ struct Single {
     flicker: f64,
     zoom_jump: f64,
     zoom_means: Vec<f64>,
+    zoom_contrasts: Vec<f64>,
     periodicity: f64,
     seam: f64,
     seam_pixels: usize,
@@ -666,6 +670,7 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
             ref_zoom_jump: mo.r.zoom_jump,
             zoom_ratio: metrics::ratio(mo.m.zoom_jump, mo.r.zoom_jump),
             zoom_series: v.zoom_dist.iter().zip(mo.m.zoom_means.iter().zip(&mo.r.zoom_means)).map(|(d, (a, b))| (*d, *a, *b)).collect(),
+            zoom_contrast_series: v.zoom_dist.iter().zip(mo.m.zoom_contrasts.iter().zip(&mo.r.zoom_contrasts)).map(|(d, (a, b))| (*d, *a, *b)).collect(),
             periodicity: mo.m.periodicity,
             ref_periodicity: mo.r.periodicity,
             seam: mo.m.seam,

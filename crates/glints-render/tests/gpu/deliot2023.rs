@@ -280,3 +280,50 @@ fn deliot2023_under_area_lights_converges_to_the_ltc_smooth_lobe_and_sparkles_mo
         assert!(w[1] > w[0], "the reflecting share does not rise with the light's size: {lit_share:?}");
     }
 }
+
+#[test]
+fn deliot2023_unbiased_rescale_is_bounded_at_small_counts() {
+    // Issue 19: are deliot2023's rare extreme pixels near the camera (up to ~1240x the smooth
+    // peak) a blow-up of `unbiased_count`'s rescale k = N p / E[approximate count] where the
+    // expected approximate count is tiny? Probe `deliot2023_counts` itself: with the gate open
+    // (u = 0) and the Gaussian at its mean (g = 0) it returns (1 + clamp(mu, 0, N - 1)) k,
+    // mu = max(N - 1, 0) p, so k is read back exactly. Over N = 1e-3 .. 1e6 and p = 1e-6 .. 0.25
+    // (the slope cell's hit probability is at most microfacet_roughness <= 0.25), k stays in
+    // [0.75, 1]: for N < 1 the gate is N p and k = 1 exactly (no rescale at all where the
+    // outliers live); above, E[approximate] >= N p (the gate + Gaussian over-counts, up to +33 %)
+    // so k <= 1. The rescale never amplifies a count: the extreme pixels are 1/N-sized fractions
+    // of cells with few microfacets (see docs/quality.md), not the rescale.
+    use glints_render::probe;
+    const BODY: &str = "
+fn probe(i: u32) {
+    let a = probe_in[i];
+    let n = a.x;
+    let p = a.y;
+    let x = deliot2023_counts(vec4f(0.0), vec4f(0.0), n, p, deliot2023_log1m(p), true);
+    let mu = max(n - 1.0, 0.0) * p;
+    probe_out[i] = vec4f(x.x / (1.0 + min(mu, max(n - 1.0, 0.0))), x.y, 0.0, 0.0);
+}
+";
+    let mut input = Vec::new();
+    for i in 0..=90 {
+        for j in 0..=54 {
+            let n = 10f32.powf(-3.0 + i as f32 / 10.0);
+            let p = 10f32.powf(-6.0 + j as f32 / 10.0).min(0.25);
+            input.push([n, p, 0.0, 0.0]);
+        }
+    }
+    let m = method();
+    let out = probe::run_method(&super::support::gpu(), m, &m.defaults(), BODY, &input, input.len() as u32, 1).unwrap();
+    let (mut lo, mut hi) = ((f32::INFINITY, 0.0, 0.0), (0.0f32, 0.0, 0.0));
+    for (a, o) in input.iter().zip(&out) {
+        let k = o[0];
+        assert!(k.is_finite(), "k not finite at N {} p {}", a[0], a[1]);
+        if a[0] < 1.0 {
+            assert!((k - 1.0).abs() < 1e-5, "N {} < 1: k = {k}, expected exactly 1 (no rescale)", a[0]);
+        }
+        if k < lo.0 { lo = (k, a[0], a[1]); }
+        if k > hi.0 { hi = (k, a[0], a[1]); }
+    }
+    eprintln!("deliot2023 rescale k: min {:.4} (N {:.3e}, p {:.1e}), max {:.6} (N {:.3e}, p {:.1e}) over {} (N, p)", lo.0, lo.1, lo.2, hi.0, hi.1, hi.2, input.len());
+    assert!(lo.0 > 0.74 && hi.0 < 1.0 + 1e-4, "rescale outside [0.74, 1]: {lo:?} {hi:?}");
+}
