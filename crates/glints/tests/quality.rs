@@ -27,6 +27,7 @@ fn quality_runs_end_to_end_with_every_metric_finite() {
     // to the reference is defined), and cheap for the reference on a software adapter.
     let o = glints(&[
         "quality", "--size", "40x40", "--nonfinite-inputs", "20000", "--log-density", "6", "--orbit-frames", "3", "--zoom-frames", "3",
+        "--set", "deliot2023.density_randomization=1.5",
         "--json", json.to_str().unwrap(), "--report", report.to_str().unwrap(),
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
@@ -48,6 +49,11 @@ fn quality_runs_end_to_end_with_every_metric_finite() {
         assert!(r["nonfinite_inputs"].as_u64().unwrap() >= 20000);
         assert_eq!(r["zoom_series"].as_array().unwrap().len(), 3);
         assert_eq!(r["zoom_contrast_series"].as_array().unwrap().len(), 3);
+        // --set reaches the method (and its matched reference: mean density e^(6 + 1.5²/2)).
+        if r["method"] == "deliot2023" {
+            let p = r["params"].as_array().unwrap();
+            assert!(p.iter().any(|kv| kv[0] == "density_randomization" && kv[1].as_f64() == Some(1.5)), "--set not applied: {p:?}");
+        }
         assert!(dir.join(r["grid"].as_str().unwrap()).exists());
         // `none` is the smooth BRDF itself: energy 1 (the same records feed the CPU smooth BRDF).
         if r["method"] == "none" {
@@ -80,6 +86,10 @@ fn quality_usage_errors_name_the_input() {
         (vec!["quality", "--methods", "nope"], "unknown method `nope`"),
         (vec!["quality", "--log-density", "50"], "--log-density 50"),
         (vec!["quality", "--nonfinite-inputs", "0"], "--nonfinite-inputs 0"),
+        (vec!["quality", "--methods", "deliot2023", "--set", "deliot2023.nope=1"], "no such parameter"),
+        (vec!["quality", "--methods", "deliot2023", "--set", "deliot2023.density_randomization=9"], "outside its range"),
+        (vec!["quality", "--methods", "zirr2016", "--set", "deliot2023.density_randomization=0"], "not measured in this run"),
+        (vec!["quality", "--methods", "deliot2023", "--set", "density_randomization"], "METHOD.PARAM=VALUE"),
     ] {
         let o = glints(&args);
         let err = String::from_utf8_lossy(&o.stderr);

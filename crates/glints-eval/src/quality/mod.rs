@@ -54,6 +54,21 @@ pub struct QualityArgs {
     /// Area-light views (issue 20), comma-separated: `rect:SIZE` (a square rect light SIZE m a side) or `sphere:RADIUS` (m), each in (0, 2], placed where the point light of the still view is (3 m from the view centre, facing it) with the same power (4π × 9 W); per light: energy and glint count of method and reference (results `area`).
     #[arg(long, value_delimiter = ',')]
     pub light: Vec<String>,
+    /// Parameter overrides, comma-separated `METHOD.PARAM=VALUE` (e.g. `deliot2023.density_randomization=0`), applied to the method's defaults before the reference is matched (so a changed randomization changes the matched density); the method's log density stays `--log-density`. For probing a cause (issue 19); results record the parameters used.
+    #[arg(long = "set", value_delimiter = ',')]
+    pub set: Vec<String>,
+}
+
+/// One `--set` override: (method id, parameter, value).
+pub fn parse_set(spec: &str) -> Result<(String, String, f64)> {
+    let bad = || anyhow!("--set `{spec}`: give METHOD.PARAM=VALUE, e.g. --set deliot2023.density_randomization=0");
+    let (lhs, val) = spec.trim().split_once('=').ok_or_else(bad)?;
+    let (id, name) = lhs.trim().split_once('.').ok_or_else(bad)?;
+    let v: f64 = val.trim().parse().map_err(|_| bad())?;
+    let m = glints_methods::method(id.trim()).map_err(|e| anyhow!("--set `{spec}`: {e}"))?;
+    let mut p = m.defaults();
+    p.set(name.trim(), v).map_err(|e| anyhow!("--set `{spec}`: {e}"))?;
+    Ok((id.trim().to_string(), name.trim().to_string(), v))
 }
 
 /// One `--light` spec: (kind, size in metres).
@@ -592,10 +607,21 @@ pub fn plan(a: &QualityArgs) -> Result<Vec<&'static MethodInfo>> {
     for l in &a.light {
         parse_light(l)?;
     }
-    if a.methods.is_empty() {
-        return Ok(glints_methods::methods().iter().collect());
+    for s in &a.set {
+        parse_set(s)?;
     }
-    a.methods.iter().map(|id| glints_methods::method(id.trim()).map_err(|e| anyhow!("--methods: {e}"))).collect()
+    let ms: Vec<&'static MethodInfo> = if a.methods.is_empty() {
+        glints_methods::methods().iter().collect()
+    } else {
+        a.methods.iter().map(|id| glints_methods::method(id.trim()).map_err(|e| anyhow!("--methods: {e}"))).collect::<Result<_>>()?
+    };
+    for s in &a.set {
+        let (id, _, _) = parse_set(s)?;
+        if !ms.iter().any(|m| m.id == id) {
+            return Err(anyhow!("--set `{s}`: {id} is not measured in this run (add it to --methods)"));
+        }
+    }
+    Ok(ms)
 }
 
 /// The smooth lobe a cache of smooth-BRDF images is for: NDF and alpha.
@@ -622,6 +648,11 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
     let mut smooth_cache: Option<(SmoothKey, Vec<Vec<f64>>)> = None;
     for (k, m) in ms.iter().enumerate() {
         let mut p = m.defaults();
+        for (id, name, val) in a.set.iter().map(|s| parse_set(s)).collect::<Result<Vec<_>>>()? {
+            if id == m.id {
+                p.set(&name, val).map_err(|e| anyhow!("--set {id}.{name}={val}: {e}"))?;
+            }
+        }
         let matched = matching::matched(m, &mut p, ALPHA, NDF_BECKMANN, a.log_density);
         let mat = QMaterial { alpha: matched.alpha, ndf: matched.ndf, f0: F0, seed: SEED };
         let fp = flake_params(&matched, &v);
