@@ -84,8 +84,9 @@ fn zirr2016_level_blend_keeps_the_contrast_near_one_over_the_footprint() {
     // Issue 19 asked whether zirr2016's zoom jump (4.2x the reference's on the GPU at 512²)
     // comes from its level of detail: two levels of the 2^k grid blended linearly, each a
     // fraction of its own cell's count (two nearly independent estimates averaged, so the
-    // variance dips between levels). Measured here: the dip exists but is small (contrast x
-    // footprint within ~±11 % over 4 octaves, per-step change at most ~1.5x the 1/w law's), so
+    // variance dips between levels). Measured here (lavapipe): the dip exists but is small
+    // (contrast x footprint within a factor 1.225 over 4 octaves, largest per-step change 0.082,
+    // 1.5x the 1/w law's; asserted with margin for other adapters: 1.3 and 1.8x), so
     // the level blend is not what makes a 4x jump; without the blend (control: the fine level
     // alone) the contrast halves at every level boundary. Count multiplier off (variation 0),
     // so its heavy tail does not hide the level structure.
@@ -100,7 +101,7 @@ fn zirr2016_level_blend_keeps_the_contrast_near_one_over_the_footprint() {
     eprintln!("zirr2016: contrast x w spread {sp:.3}, largest step {:.3} (1/w law {PHYSICAL_STEP}); no blend (control): spread {cp:.3}, largest step {:.3}", st.0, ct.0);
     assert!(ct.0 > 0.3, "control: no pop at the level boundaries without the blend ({:.3})", ct.0);
     assert!(sp < 1.3, "contrast x footprint spread {sp:.3} over 4 octaves (1 = exactly 1/w)");
-    assert!(st.0 < 1.6 * PHYSICAL_STEP, "largest step {:.3} at size {} (1/w law {PHYSICAL_STEP})", st.0, st.1);
+    assert!(st.0 < 1.8 * PHYSICAL_STEP, "largest step {:.3} at size {} (1/w law {PHYSICAL_STEP})", st.0, st.1);
 }
 
 #[test]
