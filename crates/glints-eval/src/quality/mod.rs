@@ -54,6 +54,21 @@ pub struct QualityArgs {
     /// Area-light views (issue 20), comma-separated: `rect:SIZE` (a square rect light SIZE m a side) or `sphere:RADIUS` (m), each in (0, 2], placed where the point light of the still view is (3 m from the view centre, facing it) with the same power (4π × 9 W); per light: energy and glint count of method and reference (results `area`).
     #[arg(long, value_delimiter = ',')]
     pub light: Vec<String>,
+    /// Parameter overrides, comma-separated `METHOD.PARAM=VALUE` (e.g. `deliot2023.density_randomization=0`), applied to the method's defaults before the reference is matched (so a changed randomization changes the matched density); the method's log density stays `--log-density`. For probing a cause (issue 19); results record the parameters used.
+    #[arg(long = "set", value_delimiter = ',')]
+    pub set: Vec<String>,
+}
+
+/// One `--set` override: (method id, parameter, value).
+pub fn parse_set(spec: &str) -> Result<(String, String, f64)> {
+    let bad = || anyhow!("--set `{spec}`: give METHOD.PARAM=VALUE, e.g. --set deliot2023.density_randomization=0");
+    let (lhs, val) = spec.trim().split_once('=').ok_or_else(bad)?;
+    let (id, name) = lhs.trim().split_once('.').ok_or_else(bad)?;
+    let v: f64 = val.trim().parse().map_err(|_| bad())?;
+    let m = glints_methods::method(id.trim()).map_err(|e| anyhow!("--set `{spec}`: {e}"))?;
+    let mut p = m.defaults();
+    p.set(name.trim(), v).map_err(|e| anyhow!("--set `{spec}`: {e}"))?;
+    Ok((id.trim().to_string(), name.trim().to_string(), v))
 }
 
 /// One `--light` spec: (kind, size in metres).
@@ -101,6 +116,8 @@ pub const MAX_CELLS: i32 = 64;
 pub const GLINT_THRESHOLD: f64 = 4.0;
 /// Highlight region: smooth value above this fraction of the view's maximum.
 pub const HIGHLIGHT_FRACTION: f64 = 0.1;
+/// Outliers: the brightest fraction of pixels whose share of the energy is reported (0.01 %).
+pub const TOP_FRACTION: f64 = 1e-4;
 /// Seam error floor (fraction of the smooth value): keeps a smooth image's seam ratio at 1.
 pub const SEAM_FLOOR: f64 = 0.01;
 
@@ -130,12 +147,34 @@ pub struct MethodResult {
     pub zoom_ratio: f64,
     /// Region mean (energy) along the zoom: (camera distance, method, reference).
     pub zoom_series: Vec<(f64, f64, f64)>,
+    /// Region contrast along the zoom: (camera distance, method, reference) — the other
+    /// statistic of the zoom jump (issue 19: which of the two jumps, and where).
+    pub zoom_contrast_series: Vec<(f64, f64, f64)>,
     pub periodicity: f64,
     pub ref_periodicity: f64,
     pub seam: f64,
     pub ref_seam: f64,
     pub seam_ratio: f64,
     pub seam_pixels: usize,
+    /// Fraction of the point-light view's energy in its brightest 0.01 % of pixels (issue 19).
+    #[serde(default)]
+    pub top_energy: f64,
+    #[serde(default)]
+    pub ref_top_energy: f64,
+    /// The point-light view's brightest pixel over the smooth lobe's peak radiance.
+    #[serde(default)]
+    pub peak_to_smooth: f64,
+    #[serde(default)]
+    pub ref_peak_to_smooth: f64,
+    /// 99th and 99.9th percentiles of radiance / smooth inside the highlight (point-light view).
+    #[serde(default)]
+    pub hl_p99: f64,
+    #[serde(default)]
+    pub ref_hl_p99: f64,
+    #[serde(default)]
+    pub hl_p999: f64,
+    #[serde(default)]
+    pub ref_hl_p999: f64,
     pub nonfinite: u64,
     pub negative: u64,
     pub nonfinite_inputs: u64,
@@ -168,7 +207,7 @@ pub struct QualityFile {
     pub results: Vec<MethodResult>,
 }
 
-pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max. zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. *_ratio: method over reference.";
+pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max. zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. top_energy: fraction of the point-light view's energy in its brightest 0.01 % of pixels. peak_to_smooth: its brightest pixel over the smooth lobe's peak. hl_p99, hl_p999: 99th and 99.9th percentiles of radiance/smooth in the highlight. *_ratio: method over reference.";
 
 /// The views of one run, shared by every method (records do not depend on the method).
 pub struct Views {
@@ -485,11 +524,14 @@ fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
             means.push(metrics::energy(&vals[iz + k], s, &region));
             contrasts.push(metrics::contrast(&vals[iz + k], s, &region));
         }
-        let zoom_jump = metrics::largest_jump(&[means.clone(), contrasts]);
+        let zoom_jump = metrics::largest_jump(&[means.clone(), contrasts.clone()]);
         let periodicity = metrics::periodicity(&vals[ipat], &valid_mask(&v.pattern), v.pattern.width as usize, v.pattern.height as usize, 8, 3.0, 2);
         let (near, away) = views::seam_masks(&v.seam, 1, 4);
         let seam = seam_ratio_floored(&vals[iseam], &smooth_v[iseam], &near, &away);
-        Single { energy_point, energy_dir, contrast, glints, flicker, zoom_jump, zoom_means: means, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count() }
+        let top_energy = metrics::top_energy_fraction(&vals[ip], &vm_point, TOP_FRACTION);
+        let peak = metrics::peak_to_smooth(&vals[ip], &s_point, &vm_point);
+        let pct = metrics::normalized_percentiles(&vals[ip], &s_point, &hl, &[0.99, 0.999]);
+        Single { energy_point, energy_dir, contrast, glints, flicker, zoom_jump, zoom_means: means, zoom_contrasts: contrasts, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count(), top_energy, peak, p99: pct[0], p999: pct[1] }
     };
     MetricsOut { m: one(&r.method), r: one(&r.reference) }
 }
@@ -517,9 +559,14 @@ struct Single {
     flicker: f64,
     zoom_jump: f64,
     zoom_means: Vec<f64>,
+    zoom_contrasts: Vec<f64>,
     periodicity: f64,
     seam: f64,
     seam_pixels: usize,
+    top_energy: f64,
+    peak: f64,
+    p99: f64,
+    p999: f64,
 }
 
 struct MetricsOut {
@@ -560,10 +607,21 @@ pub fn plan(a: &QualityArgs) -> Result<Vec<&'static MethodInfo>> {
     for l in &a.light {
         parse_light(l)?;
     }
-    if a.methods.is_empty() {
-        return Ok(glints_methods::methods().iter().collect());
+    for s in &a.set {
+        parse_set(s)?;
     }
-    a.methods.iter().map(|id| glints_methods::method(id.trim()).map_err(|e| anyhow!("--methods: {e}"))).collect()
+    let ms: Vec<&'static MethodInfo> = if a.methods.is_empty() {
+        glints_methods::methods().iter().collect()
+    } else {
+        a.methods.iter().map(|id| glints_methods::method(id.trim()).map_err(|e| anyhow!("--methods: {e}"))).collect::<Result<_>>()?
+    };
+    for s in &a.set {
+        let (id, _, _) = parse_set(s)?;
+        if !ms.iter().any(|m| m.id == id) {
+            return Err(anyhow!("--set `{s}`: {id} is not measured in this run (add it to --methods)"));
+        }
+    }
+    Ok(ms)
 }
 
 /// The smooth lobe a cache of smooth-BRDF images is for: NDF and alpha.
@@ -590,6 +648,11 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
     let mut smooth_cache: Option<(SmoothKey, Vec<Vec<f64>>)> = None;
     for (k, m) in ms.iter().enumerate() {
         let mut p = m.defaults();
+        for (id, name, val) in a.set.iter().map(|s| parse_set(s)).collect::<Result<Vec<_>>>()? {
+            if id == m.id {
+                p.set(&name, val).map_err(|e| anyhow!("--set {id}.{name}={val}: {e}"))?;
+            }
+        }
         let matched = matching::matched(m, &mut p, ALPHA, NDF_BECKMANN, a.log_density);
         let mat = QMaterial { alpha: matched.alpha, ndf: matched.ndf, f0: F0, seed: SEED };
         let fp = flake_params(&matched, &v);
@@ -638,12 +701,21 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
             ref_zoom_jump: mo.r.zoom_jump,
             zoom_ratio: metrics::ratio(mo.m.zoom_jump, mo.r.zoom_jump),
             zoom_series: v.zoom_dist.iter().zip(mo.m.zoom_means.iter().zip(&mo.r.zoom_means)).map(|(d, (a, b))| (*d, *a, *b)).collect(),
+            zoom_contrast_series: v.zoom_dist.iter().zip(mo.m.zoom_contrasts.iter().zip(&mo.r.zoom_contrasts)).map(|(d, (a, b))| (*d, *a, *b)).collect(),
             periodicity: mo.m.periodicity,
             ref_periodicity: mo.r.periodicity,
             seam: mo.m.seam,
             ref_seam: mo.r.seam,
             seam_ratio: metrics::ratio(mo.m.seam, mo.r.seam),
             seam_pixels: mo.m.seam_pixels,
+            top_energy: mo.m.top_energy,
+            ref_top_energy: mo.r.top_energy,
+            peak_to_smooth: mo.m.peak,
+            ref_peak_to_smooth: mo.r.peak,
+            hl_p99: mo.m.p99,
+            ref_hl_p99: mo.r.p99,
+            hl_p999: mo.m.p999,
+            ref_hl_p999: mo.r.p999,
             nonfinite: bad,
             negative: neg,
             nonfinite_inputs: a.nonfinite_inputs.div_ceil(16) * 16,
