@@ -18,6 +18,7 @@ pub mod rng;
 pub mod shaders;
 
 pub mod chermain2020;
+pub mod chermain2021;
 pub mod deliot2023;
 pub mod kica2024;
 pub mod kemppinen2025;
@@ -34,4 +35,4 @@ pub use registry::{
 };
 
 /// The registry, `none` first. A new method adds its `INFO` here and nowhere else.
-pub(crate) static METHODS: [MethodInfo; 8] = [none::INFO, chermain2020::INFO, deliot2023::INFO, zirr2016::INFO, wang2016::INFO, kica2024::INFO, shopf::INFO, kemppinen2025::INFO];
+pub(crate) static METHODS: [MethodInfo; 9] = [none::INFO, chermain2020::INFO, deliot2023::INFO, zirr2016::INFO, wang2016::INFO, kica2024::INFO, shopf::INFO, kemppinen2025::INFO, chermain2021::INFO];

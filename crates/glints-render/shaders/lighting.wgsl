@@ -57,6 +57,9 @@ struct Rebuilt {
     dobj_dy: vec3f,
     world: vec3f,
     normal: vec3f,
+    // Screen derivatives of `normal` (the interpolated vertex normal, not normalized).
+    dnormal_dx: vec3f,
+    dnormal_dy: vec3f,
     tangent: vec4f,
 }
 
@@ -106,7 +109,10 @@ fn rebuild(o: Object, tri: u32, px: vec2u) -> Rebuilt {
     r.dobj_dy = mp * dby;
     r.world = (o.model * vec4f(r.obj, 1.0)).xyz;
     // Normals and tangents are linear in the vertices: transform the interpolated one.
-    r.normal = (o.normal_mat * vec4f(mat3x3f(n[0], n[1], n[2]) * b, 0.0)).xyz;
+    let mn = mat3x3f(n[0], n[1], n[2]);
+    r.normal = (o.normal_mat * vec4f(mn * b, 0.0)).xyz;
+    r.dnormal_dx = (o.normal_mat * vec4f(mn * dbx, 0.0)).xyz;
+    r.dnormal_dy = (o.normal_mat * vec4f(mn * dby, 0.0)).xyz;
     let tw = vec3f(t[0].w, t[1].w, t[2].w);
     r.tangent = vec4f((o.model * vec4f(mat3x3f(t[0].xyz, t[1].xyz, t[2].xyz) * b, 0.0)).xyz, dot(tw, b));
     return r;
@@ -135,6 +141,6 @@ fn light_main(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) li
     if tex_info.flags != 0u {
         m = gmat_apply(m, gmat_encode(ts.color, ts.metallic, ts.alpha_scale));
     }
-    let s = make_surface(a.uv, a.duv_dx, a.duv_dy, a.obj, a.dobj_dx, a.dobj_dy, a.world, ts.normal, a.tangent, m.seed);
+    let s = make_surface(a.uv, a.duv_dx, a.duv_dy, a.obj, a.dobj_dx, a.dobj_dy, a.world, ts.normal, a.tangent, m.seed, a.normal, a.dnormal_dx, a.dnormal_dy);
     textureStore(hdr_out, px, vec4f(shade(s, method_params[mat], m, a.world, px), 1.0));
 }

@@ -169,8 +169,11 @@ fn diffuse_area(m: Material, al: AreaLight, ff: f32, wo: vec3f) -> vec3f {
 
 // Builds the method's GlintSurface from interpolated attributes (forward) or the attributes
 // rebuilt from the visibility buffer (deferred, lighting.wgsl).
+// `n_geo` is the interpolated vertex normal (world, not normalized) and `dn_dx`, `dn_dy` its
+// screen derivatives (GlintSurface.dn); `n_in` the shading normal (normal-mapped where textured).
 fn make_surface(uv: vec2f, duv_dx: vec2f, duv_dy: vec2f, pos_obj: vec3f, dpos_dx: vec3f, dpos_dy: vec3f,
-                world_pos: vec3f, n_in: vec3f, t_in: vec4f, seed: u32) -> GlintSurface {
+                world_pos: vec3f, n_in: vec3f, t_in: vec4f, seed: u32,
+                n_geo: vec3f, dn_dx: vec3f, dn_dy: vec3f) -> GlintSurface {
     var n = normalize(n_in);
     var t = t_in.xyz - n * dot(n, t_in.xyz);
     if dot(t, t) < 1e-12 {
@@ -198,5 +201,13 @@ fn make_surface(uv: vec2f, duv_dx: vec2f, duv_dy: vec2f, pos_obj: vec3f, dpos_dx
     // Interpolated normals can face slightly away at silhouettes: keep wo above the horizon.
     wo.z = max(wo.z, COS_EPS);
     s.wo = normalize(wo);
+    // Derivatives of the unit vertex normal: d(n / |n|) = (dn - u (u . dn)) / |n|, u = n / |n|,
+    // in the tangent frame. Non-finite (degenerate triangles): 0, i.e. no curvature.
+    let len = max(length(n_geo), 1e-20);
+    let u = n_geo / len;
+    let ux = (dn_dx - u * dot(u, dn_dx)) / len;
+    let uy = (dn_dy - u * dot(u, dn_dy)) / len;
+    let dn = vec4f(dot(ux, t), dot(ux, b), dot(uy, t), dot(uy, b));
+    s.dn = select(vec4f(0.0), dn, abs(dn) < vec4f(1e30));
     return s;
 }

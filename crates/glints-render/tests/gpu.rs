@@ -8,6 +8,7 @@ mod gpu {
     mod area_lights;
     mod breakdown;
     mod chermain2020;
+    mod chermain2021;
     mod contract;
     mod culling;
     mod deliot2023;

@@ -12,7 +12,8 @@ fn glints(args: &[&str]) -> std::process::Output {
 const METRICS: &[&str] = &[
     "energy_point", "energy_directional", "ref_energy_point", "ref_energy_directional",
     "contrast", "ref_contrast", "contrast_ratio", "glints_per_uv", "ref_glints_per_uv", "glint_ratio",
-    "flicker", "ref_flicker", "flicker_ratio", "zoom_jump", "ref_zoom_jump", "zoom_ratio",
+    "flicker", "ref_flicker", "flicker_ratio", "flicker_sphere", "ref_flicker_sphere", "flicker_sphere_ratio",
+    "flicker_model", "ref_flicker_model", "flicker_model_ratio", "zoom_jump", "ref_zoom_jump", "zoom_ratio",
     "periodicity", "ref_periodicity", "seam", "ref_seam", "seam_ratio", "nonfinite", "negative", "nonfinite_inputs",
 ];
 

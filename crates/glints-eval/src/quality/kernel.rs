@@ -32,6 +32,7 @@ fn read_record(i: u32, s: ptr<function, GlintSurface>, wi: ptr<function, vec3f>,
     (*s).n = probe_in[base + 7u].xyz;
     (*s).wo = probe_in[base + 8u].xyz;
     (*wi) = probe_in[base + 9u].xyz;
+    (*s).dn = vec4f(probe_in[base + 3u].w, probe_in[base + 4u].w, probe_in[base + 5u].w, probe_in[base + 6u].w);
     return r1.w > 0.5;
 }
 ";

@@ -45,6 +45,11 @@ pub struct QualityArgs {
     /// Natural log of the flake density per unit UV area given to every method with a log-density parameter (the reference matches the resulting mean).
     #[arg(long, default_value_t = 16.0, allow_negative_numbers = true)]
     pub log_density: f64,
+    /// Microfacet alpha of every method's base material and of the reference, in (0, 1] (0.5 is the
+    /// default configuration; smaller values give narrower glint lobes, where the curvature within
+    /// a pixel aliases them: issue 23's flicker on the curved orbits).
+    #[arg(long, default_value_t = ALPHA)]
+    pub alpha: f32,
     /// Frames of the slow orbit (temporal stability), 0.15 degrees apart.
     #[arg(long, default_value_t = 8)]
     pub orbit_frames: usize,
@@ -88,7 +93,7 @@ pub struct AreaResult {
     pub ref_estimated_pixels: u64,
 }
 
-/// The configuration every method is measured in.
+/// The configuration every method is measured in (alpha: `--alpha`'s default).
 pub const ALPHA: f32 = 0.5;
 pub const NDF_BECKMANN: u32 = 1;
 pub const F0: f32 = 0.9;
@@ -125,6 +130,20 @@ pub struct MethodResult {
     pub flicker: f64,
     pub ref_flicker: f64,
     pub flicker_ratio: f64,
+    /// Flicker of the slow orbit around the sphere and around the test model (curved
+    /// surfaces: what geometric glint anti-aliasing addresses; the plane has no curvature).
+    #[serde(default)]
+    pub flicker_sphere: f64,
+    #[serde(default)]
+    pub ref_flicker_sphere: f64,
+    #[serde(default)]
+    pub flicker_sphere_ratio: f64,
+    #[serde(default)]
+    pub flicker_model: f64,
+    #[serde(default)]
+    pub ref_flicker_model: f64,
+    #[serde(default)]
+    pub flicker_model_ratio: f64,
     pub zoom_jump: f64,
     pub ref_zoom_jump: f64,
     pub zoom_ratio: f64,
@@ -168,7 +187,7 @@ pub struct QualityFile {
     pub results: Vec<MethodResult>,
 }
 
-pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max. zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. *_ratio: method over reference.";
+pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max (flicker: the plane; flicker_sphere, flicker_model: orbits around the sphere and the test model). zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. *_ratio: method over reference.";
 
 /// The views of one run, shared by every method (records do not depend on the method).
 pub struct Views {
@@ -176,6 +195,9 @@ pub struct Views {
     pub still_dir: Frame,
     pub orbit: Vec<Frame>,
     pub zoom: Vec<Frame>,
+    /// Slow orbits around the sphere and around the test model (same yaw steps as `orbit`).
+    pub orbit_sphere: Vec<Frame>,
+    pub orbit_model: Vec<Frame>,
     pub zoom_dist: Vec<f64>,
     pub pattern: Frame,
     pub seam: Frame,
@@ -186,6 +208,8 @@ impl Views {
         let mut v = vec![&self.still_point, &self.still_dir, &self.pattern, &self.seam];
         v.extend(self.orbit.iter());
         v.extend(self.zoom.iter());
+        v.extend(self.orbit_sphere.iter());
+        v.extend(self.orbit_model.iter());
         v
     }
 }
@@ -239,7 +263,17 @@ pub fn build_views(w: u32, h: u32, orbit_frames: usize, zoom_frames: usize) -> V
     let mcam = Camera::orbit(Vec3::ZERO, 30.0, 25.0, 3.4, FOV);
     let mlight = Light::Point { pos: mcam.eye + Vec3::new(1.0, 1.5, 0.0), intensity: 12.0 };
     let seam = views::render_records(&model, &mcam, &mlight, w, h);
-    Views { still_point, still_dir, orbit, zoom, zoom_dist, pattern, seam }
+    // Slow orbits around the curved objects, 0.15 degrees of yaw per frame as on the plane,
+    // the point light fixed beside the first frame's camera (the highlight stays in view).
+    let curved_orbit = |mesh: &glints_render::mesh::Mesh, dist: f32| {
+        let first = Camera::orbit(Vec3::ZERO, 30.0, 25.0, dist, FOV);
+        let light = Light::Point { pos: first.eye + Vec3::new(1.0, 1.5, 0.0), intensity: 12.0 };
+        par_map((0..orbit_frames.max(2)).collect(), |k| views::render_records(mesh, &Camera::orbit(Vec3::ZERO, 30.0 + 0.15 * k as f32, 25.0, dist, FOV), &light, w, h))
+    };
+    let sphere = glints_render::mesh::MeshKind::Sphere.build();
+    let orbit_sphere = curved_orbit(&sphere, 3.4);
+    let orbit_model = curved_orbit(&model, 3.4);
+    Views { still_point, still_dir, orbit, zoom, zoom_dist, pattern, seam, orbit_sphere, orbit_model }
 }
 
 /// The still plane view (camera of `still_point`) under a `--light` area light: at the point
@@ -405,6 +439,7 @@ fn probe(i: u32) {
         g.wo = nf_dir(&s);
         let wi = nf_dir(&s);
         let a = vec2f(mix(0.001, 1.0, nf_u(&s)), mix(0.001, 1.0, nf_u(&s)));
+        g.dn = vec4f(nf_mag(&s), nf_mag(&s), nf_mag(&s), nf_mag(&s));
         let m = Material(vec3f(nf_u(&s), nf_u(&s), nf_u(&s)), nf_u(&s), a, select(0u, 1u, nf_u(&s) < 0.5), 0u, 0.04, g.seed, 1u, 0u);
         let px = method_prepare(probe_params, g, m);
         let f = method_eval(probe_params, px, m, wi, g.wo);
@@ -460,8 +495,11 @@ pub fn smooth_all(v: &Views, smooth: &Smooth) -> Vec<Vec<f64>> {
 }
 
 fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
-    // Order of frames in Views::all(): still_point, still_dir, pattern, seam, orbit.., zoom..
+    // Order of frames in Views::all(): still_point, still_dir, pattern, seam, orbit.., zoom..,
+    // orbit_sphere.., orbit_model..
     let (ip, id, ipat, iseam, io, iz) = (0, 1, 2, 3, 4, 4 + v.orbit.len());
+    let ios = iz + v.zoom.len();
+    let iom = ios + v.orbit_sphere.len();
     let s_point = smooth_v[ip].clone();
     let s_dir = smooth_v[id].clone();
     let vm_point = valid_mask(&v.still_point);
@@ -474,8 +512,13 @@ fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
         let energy_dir = metrics::energy(&vals[id], &s_dir, &vm_dir);
         let contrast = metrics::contrast(&vals[ip], &s_point, &hl);
         let (_, glints) = metrics::glint_count(&vals[ip], &s_point, &hl, &area, w, h, GLINT_THRESHOLD);
-        let changes: Vec<f64> = (1..v.orbit.len()).map(|k| metrics::frame_change(&vals[io + k], &reproject(&v.orbit[k - 1], &vals[io + k - 1], &v.orbit[k]))).collect();
-        let flicker = metrics::flicker(&changes);
+        let orbit_flicker = |frames: &[Frame], first: usize| {
+            let changes: Vec<f64> = (1..frames.len()).map(|k| metrics::frame_change(&vals[first + k], &reproject(&frames[k - 1], &vals[first + k - 1], &frames[k]))).collect();
+            metrics::flicker(&changes)
+        };
+        let flicker = orbit_flicker(&v.orbit, io);
+        let flicker_sphere = orbit_flicker(&v.orbit_sphere, ios);
+        let flicker_model = orbit_flicker(&v.orbit_model, iom);
         let mut means = Vec::new();
         let mut contrasts = Vec::new();
         for (k, f) in v.zoom.iter().enumerate() {
@@ -489,7 +532,7 @@ fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
         let periodicity = metrics::periodicity(&vals[ipat], &valid_mask(&v.pattern), v.pattern.width as usize, v.pattern.height as usize, 8, 3.0, 2);
         let (near, away) = views::seam_masks(&v.seam, 1, 4);
         let seam = seam_ratio_floored(&vals[iseam], &smooth_v[iseam], &near, &away);
-        Single { energy_point, energy_dir, contrast, glints, flicker, zoom_jump, zoom_means: means, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count() }
+        Single { energy_point, energy_dir, contrast, glints, flicker, flicker_sphere, flicker_model, zoom_jump, zoom_means: means, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count() }
     };
     MetricsOut { m: one(&r.method), r: one(&r.reference) }
 }
@@ -515,6 +558,8 @@ struct Single {
     contrast: f64,
     glints: f64,
     flicker: f64,
+    flicker_sphere: f64,
+    flicker_model: f64,
     zoom_jump: f64,
     zoom_means: Vec<f64>,
     periodicity: f64,
@@ -550,6 +595,9 @@ pub fn plan(a: &QualityArgs) -> Result<Vec<&'static MethodInfo>> {
     crate::bench::parse_size(&a.size).map_err(|e| anyhow!("{e}"))?;
     if !a.log_density.is_finite() || !(0.0..=30.0).contains(&a.log_density) {
         return Err(anyhow!("--log-density {}: give a natural log of flakes per unit UV area in [0, 30] (the reference enumerates flakes; 16 is the default)", a.log_density));
+    }
+    if !(a.alpha.is_finite() && a.alpha > 0.0 && a.alpha <= 1.0) {
+        return Err(anyhow!("--alpha {}: give a microfacet alpha in (0, 1] (0.5 is the default configuration)", a.alpha));
     }
     if a.nonfinite_inputs == 0 {
         return Err(anyhow!("--nonfinite-inputs 0: give at least 1 (SPEC §5 asks for 10000000)"));
@@ -590,7 +638,7 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
     let mut smooth_cache: Option<(SmoothKey, Vec<Vec<f64>>)> = None;
     for (k, m) in ms.iter().enumerate() {
         let mut p = m.defaults();
-        let matched = matching::matched(m, &mut p, ALPHA, NDF_BECKMANN, a.log_density);
+        let matched = matching::matched(m, &mut p, a.alpha, NDF_BECKMANN, a.log_density);
         let mat = QMaterial { alpha: matched.alpha, ndf: matched.ndf, f0: F0, seed: SEED };
         let fp = flake_params(&matched, &v);
         let smooth = Smooth { dist: if matched.ndf == 1 { Dist::Beckmann } else { Dist::Ggx }, alpha: [f64::from(matched.alpha[0]), f64::from(matched.alpha[1])], f0: f64::from(F0) };
@@ -634,6 +682,12 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
             flicker: mo.m.flicker,
             ref_flicker: mo.r.flicker,
             flicker_ratio: metrics::ratio(mo.m.flicker, mo.r.flicker),
+            flicker_sphere: mo.m.flicker_sphere,
+            ref_flicker_sphere: mo.r.flicker_sphere,
+            flicker_sphere_ratio: metrics::ratio(mo.m.flicker_sphere, mo.r.flicker_sphere),
+            flicker_model: mo.m.flicker_model,
+            ref_flicker_model: mo.r.flicker_model,
+            flicker_model_ratio: metrics::ratio(mo.m.flicker_model, mo.r.flicker_model),
             zoom_jump: mo.m.zoom_jump,
             ref_zoom_jump: mo.r.zoom_jump,
             zoom_ratio: metrics::ratio(mo.m.zoom_jump, mo.r.zoom_jump),
@@ -662,7 +716,7 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
         date: now_utc(),
         command: command.into(),
         log_density: a.log_density,
-        alpha: ALPHA,
+        alpha: a.alpha,
         ndf: "beckmann".into(),
         orbit_frames: v.orbit.len(),
         zoom_frames: v.zoom.len(),

@@ -108,6 +108,11 @@ pub fn write(f: &QualityFile, path: &Path) -> Result<usize> {
     for r in &f.results {
         writeln!(s, "| {} | {} | {} | {} {} | {} | {} | {} {} |", r.method, num(r.flicker), num(r.ref_flicker), num(r.flicker_ratio), pass(r.flicker_ratio <= 1.2), num(r.zoom_jump), num(r.ref_zoom_jump), num(r.zoom_ratio), pass(r.zoom_ratio <= 1.5))?;
     }
+    writeln!(s, "\nFlicker on curved surfaces (slow orbits around the sphere and the test model; geometric glint anti-aliasing acts here, the plane is flat):\n")?;
+    writeln!(s, "| method | sphere | reference | ratio | model | reference | ratio |\n|---|---|---|---|---|---|---|")?;
+    for r in &f.results {
+        writeln!(s, "| {} | {} | {} | {} | {} | {} | {} |", r.method, num(r.flicker_sphere), num(r.ref_flicker_sphere), num(r.flicker_sphere_ratio), num(r.flicker_model), num(r.ref_flicker_model), num(r.flicker_model_ratio))?;
+    }
     writeln!(s, "\n## Patterns, seams, non-finite outputs\n")?;
     writeln!(s, "| method | periodicity | reference | seam error ratio | reference | seam pixels | non-finite / negative | inputs | goal met (0 non-finite) |\n|---|---|---|---|---|---|---|---|---|")?;
     for r in &f.results {

@@ -224,7 +224,10 @@ pub fn render_records(mesh: &Mesh, camera: &Camera, light: &Light, w: u32, h: u3
             let p0 = pos(bc);
             let dpx = pos(bx) - p0;
             let dpy = pos(by) - p0;
-            let nrm = (bc[0] * v3(vs[0].normal) + bc[1] * v3(vs[1].normal) + bc[2] * v3(vs[2].normal)).normalize();
+            let normal_at = |b: [f32; 3]| (b[0] * v3(vs[0].normal) + b[1] * v3(vs[1].normal) + b[2] * v3(vs[2].normal)).normalize();
+            let nrm = normal_at(bc);
+            // The unit normal's change to the neighbouring pixels (GlintSurface.dn, below).
+            let (dnx, dny) = (normal_at(bx) - nrm, normal_at(by) - nrm);
             let tg = bc[0] * Vec3::new(vs[0].tangent[0], vs[0].tangent[1], vs[0].tangent[2]) + bc[1] * Vec3::new(vs[1].tangent[0], vs[1].tangent[1], vs[1].tangent[2]) + bc[2] * Vec3::new(vs[2].tangent[0], vs[2].tangent[1], vs[2].tangent[2]);
             let tg = (tg - nrm * nrm.dot(tg)).normalize();
             let bt = vs[0].tangent[3].signum() * nrm.cross(tg);
@@ -258,10 +261,13 @@ pub fn render_records(mesh: &Mesh, camera: &Camera, light: &Light, w: u32, h: u3
             r[0] = [uv0[0], uv0[1], duv_dx[0], duv_dx[1]];
             r[1] = [duv_dy[0], duv_dy[1], tt, 1.0];
             r[2] = [p0.x, p0.y, p0.z, e];
-            r[3] = [dpx.x, dpx.y, dpx.z, 0.0];
-            r[4] = [dpy.x, dpy.y, dpy.z, 0.0];
-            r[5] = [tg.x, tg.y, tg.z, 0.0];
-            r[6] = [bt.x, bt.y, bt.z, 0.0];
+            // The w of vec4s 3-6: GlintSurface.dn, the unit normal's screen derivatives in the
+            // tangent frame (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b); 0 where not finite.
+            let dn = [dnx.dot(tg), dnx.dot(bt), dny.dot(tg), dny.dot(bt)].map(|x| if x.is_finite() { x } else { 0.0 });
+            r[3] = [dpx.x, dpx.y, dpx.z, dn[0]];
+            r[4] = [dpy.x, dpy.y, dpy.z, dn[1]];
+            r[5] = [tg.x, tg.y, tg.z, dn[2]];
+            r[6] = [bt.x, bt.y, bt.z, dn[3]];
             r[7] = [nrm.x, nrm.y, nrm.z, 0.0];
             r[8] = [wo_t.x, wo_t.y, wo_t.z, 0.0];
             r[9] = [wi_t.x, wi_t.y, wi_t.z, is_area];

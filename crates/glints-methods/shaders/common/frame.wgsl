@@ -37,6 +37,12 @@ struct GlintSurface {
     n: vec3f,
     // Direction toward the eye, tangent frame.
     wo: vec3f,
+    // Screen derivatives of the interpolated (vertex) normal, per pixel step, in the tangent
+    // frame: (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) of the unit normal (1/pixel). The
+    // surface's curvature over the pixel: chermain2021's geometric glint anti-aliasing reads it.
+    // The normal map's variation is not in it. 0 where the caller has none (flat surfaces,
+    // the export's example kernel).
+    dn: vec4f,
 }
 
 // The material every method sits on (uniform, group 1 binding 0). Layout is checked

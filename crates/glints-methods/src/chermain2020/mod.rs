@@ -76,7 +76,7 @@ pub const INFO: MethodInfo = MethodInfo::new::<Chermain2020Params>(
     "chermain2020",
     "Procedural physically based glints from a dictionary of multiscale 1D marginals",
     "X. Chermain, B. Sauvage, J.-M. Dischler, C. Dachsbacher, \"Procedural Physically based BRDF for Real-Time Rendering of Glints\", Computer Graphics Forum 39(7), 2020 (Pacific Graphics)",
-    include_str!("chermain2020.wgsl"),
+    concat!(include_str!("cells.wgsl"), "\n", include_str!("chermain2020.wgsl")),
     "Chermain2020Pixel",
     &PRESETS,
     crate::registry::Contract {

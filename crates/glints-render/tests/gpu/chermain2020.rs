@@ -304,11 +304,11 @@ fn probe(i: u32) {
     let o = i ^ 1u;
     let so = surface(o);
     let mo = material(o);
-    let first = method_eval(probe_params, method_prepare(probe_params, so, mo), mo, probe_in[7u * o].xyz, so.wo);
+    let first = method_eval(probe_params, method_prepare(probe_params, so, mo), mo, probe_in[PROBE_VEC4 * o].xyz, so.wo);
     let s = surface(i);
     let m = material(i);
     let px = method_prepare(probe_params, s, m);
-    probe_out[i] = vec4f(method_eval(probe_params, px, m, probe_in[7u * i].xyz, s.wo).x, first.x, 0.0, 0.0);
+    probe_out[i] = vec4f(method_eval(probe_params, px, m, probe_in[PROBE_VEC4 * i].xyz, s.wo).x, first.x, 0.0, 0.0);
 }
 ";
     let mut rng = SplitMix64::new(5);

@@ -182,6 +182,8 @@ fn finite_and_non_negative(m: &'static MethodInfo) -> Result<(), String> {
                             c.dpy = [0.0, dy[1], -dy[0]];
                         }
                         c.seed = (i * 31 + k) as u32;
+                        // Curvature (GlintSurface.dn): none, ordinary, huge, absurd.
+                        c.dn = [[0.0; 4], [0.01, -0.02, 0.005, 0.03], [40.0, -7.0, 3.0, 90.0], [1e30, -1e30, 1e30, 0.0]][(i + 2 * k) % 4];
                         cases.push(c);
                     }
                 }

@@ -33,7 +33,7 @@ const BODY_EVAL: &str = "
 fn probe(i: u32) {
     let s = surface(i);
     let m = material(i);
-    let wi = probe_in[7u * i].xyz;
+    let wi = probe_in[PROBE_VEC4 * i].xyz;
     let px = method_prepare(probe_params, s, m);
     let e = method_eval(probe_params, px, m, wi, s.wo);
     let n = kemppinen2025_ndf(probe_params, px, m, normalize(wi + s.wo));
@@ -456,7 +456,7 @@ const BODY_FRAMES: &str = "
 fn probe(i: u32) {
     var s = surface(i);
     let m = material(i);
-    let wi = probe_in[7u * i].xyz;
+    let wi = probe_in[PROBE_VEC4 * i].xyz;
     s.n = vec3f(0.0, 0.0, 1.0);
     s.t = vec3f(1.0, 0.0, 0.0);
     s.b = vec3f(0.0, 1.0, 0.0);

@@ -192,6 +192,8 @@ pub struct ProbeCase {
     pub dpy: [f32; 3],
     pub view_dist: f32,
     pub seed: u32,
+    /// GlintSurface.dn: the unit normal's screen derivatives in the tangent frame.
+    pub dn: [f32; 4],
 }
 
 impl ProbeCase {
@@ -213,40 +215,43 @@ impl ProbeCase {
             dpy: [dy[0], dy[1], 0.0],
             view_dist: 3.0,
             seed: 7,
+            dn: [0.0; 4],
         }
     }
 }
 
-/// `surface(i)` and `material(i)` of item i of [`probe_input`] (7 vec4 per item): [wi, ndf],
+/// `surface(i)` and `material(i)` of item i of [`probe_input`] (8 vec4 per item, `PROBE_VEC4`): [wi, ndf],
 /// [wo, glints on], [uv, alpha x, alpha y], [duv_dx, duv_dy], [pos_obj, view distance],
-/// [dpos_dx, material seed], [dpos_dy, -]. Tangent frame = identity; base colour 1, metallic 1
+/// [dpos_dx, material seed], [dpos_dy, -], dn. Tangent frame = identity; base colour 1, metallic 1
 /// (F0 = 1: Fresnel is 1 and eval is D G2 / (4 cos_o) for a microfacet lobe).
 pub const SURFACE_SETUP: &str = "
+const PROBE_VEC4: u32 = 8u;
 fn surface(i: u32) -> GlintSurface {
     var s: GlintSurface;
-    let c = probe_in[7u * i + 2u];
-    let d = probe_in[7u * i + 3u];
-    let e = probe_in[7u * i + 4u];
-    let f = probe_in[7u * i + 5u];
+    let c = probe_in[PROBE_VEC4 * i + 2u];
+    let d = probe_in[PROBE_VEC4 * i + 3u];
+    let e = probe_in[PROBE_VEC4 * i + 4u];
+    let f = probe_in[PROBE_VEC4 * i + 5u];
     s.uv = c.xy;
     s.duv_dx = d.xy;
     s.duv_dy = d.zw;
     s.pos_obj = e.xyz;
     s.dpos_dx = f.xyz;
-    s.dpos_dy = probe_in[7u * i + 6u].xyz;
+    s.dpos_dy = probe_in[PROBE_VEC4 * i + 6u].xyz;
     s.view_dist = e.w;
     s.seed = u32(f.w);
     s.t = vec3f(1.0, 0.0, 0.0);
     s.b = vec3f(0.0, 1.0, 0.0);
     s.n = vec3f(0.0, 0.0, 1.0);
-    s.wo = probe_in[7u * i + 1u].xyz;
+    s.wo = probe_in[PROBE_VEC4 * i + 1u].xyz;
+    s.dn = probe_in[PROBE_VEC4 * i + 7u];
     return s;
 }
 fn material(i: u32) -> Material {
-    let a = probe_in[7u * i];
-    let b = probe_in[7u * i + 1u];
-    let c = probe_in[7u * i + 2u];
-    return Material(vec3f(1.0), 1.0, c.zw, u32(a.w), 0u, 0.04, u32(probe_in[7u * i + 5u].w), u32(b.w), 0u);
+    let a = probe_in[PROBE_VEC4 * i];
+    let b = probe_in[PROBE_VEC4 * i + 1u];
+    let c = probe_in[PROBE_VEC4 * i + 2u];
+    return Material(vec3f(1.0), 1.0, c.zw, u32(a.w), 0u, 0.04, u32(probe_in[PROBE_VEC4 * i + 5u].w), u32(b.w), 0u);
 }
 ";
 
@@ -256,7 +261,7 @@ fn probe(i: u32) {
     let s = surface(i);
     let m = material(i);
     let px = method_prepare(probe_params, s, m);
-    probe_out[i] = vec4f(method_eval(probe_params, px, m, probe_in[7u * i].xyz, s.wo), 0.0);
+    probe_out[i] = vec4f(method_eval(probe_params, px, m, probe_in[PROBE_VEC4 * i].xyz, s.wo), 0.0);
 }
 ";
 
@@ -279,6 +284,7 @@ pub fn probe_input(cases: &[ProbeCase]) -> Vec<[f32; 4]> {
                 [c.pos[0], c.pos[1], c.pos[2], c.view_dist],
                 [c.dpx[0], c.dpx[1], c.dpx[2], c.seed as f32],
                 [c.dpy[0], c.dpy[1], c.dpy[2], 0.0],
+                c.dn,
             ]
         })
         .collect()
