@@ -48,9 +48,13 @@ void main() {
     wo = normalize(wo);
     vec3 wi = to_tangent(frame.light_dir, t, b, n);
 
-    // Per-pixel derivatives drive the methods' level of detail: use the hardware ones.
+    // Per-pixel derivatives drive the methods' level of detail: use the hardware ones. The unit
+    // normal's, in the tangent frame, are the curvature over the pixel (chermain2021's GGAA).
+    vec3 dnx = dFdx(n);
+    vec3 dny = dFdy(n);
+    vec4 dn = vec4(dot(dnx, t), dot(dnx, b), dot(dny, t), dot(dny, b));
     GlintSurface s = GlintSurface(v_uv, dFdx(v_uv), dFdy(v_uv), v_pos_obj, dFdx(v_pos_obj), dFdy(v_pos_obj),
-                                  dist, frame.material_seed, t, b, n, wo);
+                                  dist, frame.material_seed, t, b, n, wo, dn);
     Deliot2023Pixel px = deliot2023_prepare(params, s, material);   // once per pixel
     vec3 f = diffuse_cos(material, wi, wo) + deliot2023_eval(params, px, material, wi, wo); // per light
     o_radiance = vec4(f * frame.light_irradiance, 1.0);

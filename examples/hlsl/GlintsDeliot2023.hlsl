@@ -42,6 +42,11 @@ void GlintsDeliot2023_float(float2 UV, float3 PositionOS, float3 NormalWS, float
     s.b = b;
     s.n = n;
     s.wo = wo;
+    // The unit normal's derivatives in the tangent frame (the curvature over the pixel;
+    // chermain2021's geometric glint anti-aliasing reads them, deliot2023 does not).
+    float3 dnx = ddx(n);
+    float3 dny = ddy(n);
+    s.dn = float4(dot(dnx, t), dot(dnx, b), dot(dny, t), dot(dny, b));
 
     Material m;
     m.base_color = BaseColor;

@@ -188,8 +188,11 @@ fn exported_spirv_matches_the_wgsl_original_for_every_method_and_preset() {
                 }
                 assert_eq!(got[k][3], 1.0, "{} {preset} sample {k}: the kernel did not write it", m.id);
             }
-            // Not vacuous: most lights above the horizon reflect something.
-            assert!(nonzero > N, "{} {preset}: only {nonzero} non-zero channels of {}", m.id, 3 * N);
+            // Not vacuous: most lights above the horizon reflect something (a quarter of that
+            // where a preset leaves most cells empty: chermain2021's `authors`, relative area 0.025).
+            let sparse = params.get("relative_area").is_some_and(|a| a < 0.5);
+            let floor = if sparse { N / 4 } else { N };
+            assert!(nonzero > floor, "{} {preset}: only {nonzero} non-zero channels of {}", m.id, 3 * N);
             eprintln!("{} {preset}: {N} samples, {nonzero} non-zero channels, worst relative difference {worst:.3e}", m.id);
         }
     }

@@ -41,6 +41,7 @@ struct GlintSurface {
     vec3 b;
     vec3 n;
     vec3 wo;
+    vec4 dn;
 };
 struct Material {
     vec3 base_color;
@@ -119,6 +120,7 @@ struct GlintsSample {
     vec4 n;
     vec4 wi;
     vec4 wo;
+    vec4 dn;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -148,14 +150,14 @@ const uint CH20_CACHE_USED = 16u;
 const uint CH20_NO_REST = 4294967295u;
 const int CH20_ROW_MIN = -2147483647;
 
+uvec4 ch20_cells[16] = uvec4[16](uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u));
+
+Ch20Cache ch20_cache = Ch20Cache(false, 0u, 0.0, 0u, 0, 0, 0u, vec2(0.0));
+
 #ifndef CHERMAIN2020_DICT_BINDING
 #define CHERMAIN2020_DICT_BINDING 4
 #endif
 layout(binding = CHERMAIN2020_DICT_BINDING) uniform sampler2D chermain2020_dict;
-
-uvec4 ch20_cells[16] = uvec4[16](uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u), uvec4(0u));
-
-Ch20Cache ch20_cache = Ch20Cache(false, 0u, 0.0, 0u, 0, 0, 0u, vec2(0.0));
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 layout(std430, binding = 0) readonly buffer type_13_block_0Compute { GlintsSample glints_samples[]; };
@@ -806,14 +808,6 @@ float ch20_level_mean(Chermain2020Params p_4, uint k) {
     return (((p_4.log_density * CH20_INV_LN4_) + float(k)) - float((_e7 - 1u)));
 }
 
-float ch20_marginal(uint row, float f_1) {
-    uint i0_ = uint(f_1);
-    float w_8 = (f_1 - float(i0_));
-    vec4 t_5 = texelFetch(chermain2020_dict, ivec2(int((i0_ >> 1u)), int(row)), 0);
-    bool odd = ((i0_ & 1u) != 0u);
-    return mix((odd ? t_5.y : t_5.x), (odd ? t_5.z : t_5.y), w_8);
-}
-
 Ch20Level ch20_level(Chermain2020Params p_5, vec2 uv, vec3 cov, uint k_1) {
     Ch20Level lv = Ch20Level(vec2(0.0), vec3(0.0), 0, 0, 0u, 0.0);
     uint _e5 = ch20_levels(p_5);
@@ -874,29 +868,6 @@ uvec3 ch20_cell_rotation(uvec3 hv_1, float ld) {
     float theta = (6.2831855 * _e10);
     uint row_1 = (uint(ld) * CH20_N_MARGINALS);
     return uvec3(floatBitsToUint(cos(theta)), floatBitsToUint(sin(theta)), ((row_1 + (_e7.y % CH20_N_MARGINALS)) | ((row_1 + (_e7.z % CH20_N_MARGINALS)) << 16u)));
-}
-
-float ch20_cell_dict(vec2 st, uvec3 rot) {
-    bool local_9 = false;
-    float c_7 = uintBitsToFloat(rot.x);
-    float sn = uintBitsToFloat(rot.y);
-    float fx = abs(((c_7 * st.x) + (sn * st.y)));
-    float fy = abs(((-(sn) * st.x) + (c_7 * st.y)));
-    if (!(!((fx < CH20_LAST_TEXEL)))) {
-        local_9 = !((fy < CH20_LAST_TEXEL));
-    } else {
-        local_9 = true;
-    }
-    bool _e29 = local_9;
-    if (_e29) {
-        return 0.0;
-    }
-    float _e34 = ch20_marginal((rot.z & 65535u), fx);
-    if ((_e34 <= 0.0)) {
-        return 0.0;
-    }
-    float _e41 = ch20_marginal((rot.z >> 16u), fy);
-    return (_e34 * _e41);
 }
 
 void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_2, float lw, uint slot) {
@@ -1032,6 +1003,37 @@ void ch20_fill(Chermain2020Params p_8, Chermain2020Pixel px_2) {
     } else {
         return;
     }
+}
+
+float ch20_marginal(uint row, float f_1) {
+    uint i0_ = uint(f_1);
+    float w_8 = (f_1 - float(i0_));
+    vec4 t_5 = texelFetch(chermain2020_dict, ivec2(int((i0_ >> 1u)), int(row)), 0);
+    bool odd = ((i0_ & 1u) != 0u);
+    return mix((odd ? t_5.y : t_5.x), (odd ? t_5.z : t_5.y), w_8);
+}
+
+float ch20_cell_dict(vec2 st, uvec3 rot) {
+    bool local_9 = false;
+    float c_7 = uintBitsToFloat(rot.x);
+    float sn = uintBitsToFloat(rot.y);
+    float fx = abs(((c_7 * st.x) + (sn * st.y)));
+    float fy = abs(((-(sn) * st.x) + (c_7 * st.y)));
+    if (!(!((fx < CH20_LAST_TEXEL)))) {
+        local_9 = !((fy < CH20_LAST_TEXEL));
+    } else {
+        local_9 = true;
+    }
+    bool _e29 = local_9;
+    if (_e29) {
+        return 0.0;
+    }
+    float _e34 = ch20_marginal((rot.z & 65535u), fx);
+    if ((_e34 <= 0.0)) {
+        return 0.0;
+    }
+    float _e41 = ch20_marginal((rot.z >> 16u), fy);
+    return (_e34 * _e41);
 }
 
 float ch20_rest_level(Chermain2020Params p_9, Chermain2020Pixel px_3, uint k_3, vec2 st_1, int j_start, int i_start, uint count_start) {
@@ -1246,14 +1248,14 @@ void main() {
         return;
     }
     GlintsSample q_1 = glints_samples[i_8];
-    GlintSurface s_5 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz);
-    Chermain2020Params _e43 = glints_params;
-    Material _e45 = glints_material;
-    Chermain2020Pixel _e46 = chermain2020_prepare(_e43, s_5, _e45);
-    Chermain2020Params _e50 = glints_params;
-    Material _e52 = glints_material;
-    vec3 _e57 = chermain2020_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results[i_8] = vec4(_e57, 1.0);
+    GlintSurface s_5 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn);
+    Chermain2020Params _e44 = glints_params;
+    Material _e46 = glints_material;
+    Chermain2020Pixel _e47 = chermain2020_prepare(_e44, s_5, _e46);
+    Chermain2020Params _e51 = glints_params;
+    Material _e53 = glints_material;
+    vec3 _e58 = chermain2020_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results[i_8] = vec4(_e58, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

@@ -43,7 +43,8 @@ struct GlintSurface {
     float3 n;
     int _pad11_0;
     float3 wo;
-    int _end_pad_0;
+    int _pad12_0;
+    float4 dn;
 };
 
 struct Material {
@@ -138,6 +139,7 @@ struct GlintsSample {
     float4 n;
     float4 wi;
     float4 wo;
+    float4 dn;
 };
 
 static const float PI = 3.1415927;
@@ -168,11 +170,11 @@ static const uint CH20_CACHE_USED = 16u;
 static const uint CH20_NO_REST = 4294967295u;
 static const int CH20_ROW_MIN = int(-2147483647);
 
+static uint4 ch20_cells[16] = { (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0 };
+static Ch20Cache ch20_cache = (Ch20Cache)0;
 #ifndef CHERMAIN2020_DICT_DECLARED
 Texture2D<float4> chermain2020_dict : register(t2, space1);
 #endif
-static uint4 ch20_cells[16] = { (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0 };
-static Ch20Cache ch20_cache = (Ch20Cache)0;
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 ByteAddressBuffer glints_samples : register(t0);
 RWByteAddressBuffer glints_results : register(u1);
@@ -906,19 +908,6 @@ float ch20_level_mean(Chermain2020Params p_4, uint k)
     return (((p_4.log_density * CH20_INV_LN4_) + float(k)) - float((_e7 - 1u)));
 }
 
-uint naga_f2u32(float value) {
-    return uint(clamp(value, 0.0, 4294967000.0));
-}
-
-float ch20_marginal(uint row, float f_1)
-{
-    uint i0_ = naga_f2u32(f_1);
-    float w_8 = (f_1 - float(i0_));
-    float4 t_5 = chermain2020_dict.Load(int3(int2(int((i0_ >> 1u)), int(row)), int(0)));
-    bool odd = ((i0_ & 1u) != 0u);
-    return lerp((odd ? t_5.y : t_5.x), (odd ? t_5.z : t_5.y), w_8);
-}
-
 int naga_f2i32(float value) {
     return int(clamp(value, -2147483600.0, 2147483500.0));
 }
@@ -988,6 +977,10 @@ uint naga_mod(uint lhs, uint rhs) {
     return lhs % (rhs == 0u ? 1u : rhs);
 }
 
+uint naga_f2u32(float value) {
+    return uint(clamp(value, 0.0, 4294967000.0));
+}
+
 uint3 ch20_cell_rotation(uint3 hv_1, float ld)
 {
     const uint3 _e7 = pcg3d((hv_1 ^ uint3(2654435769u, 2246822507u, 3266489909u)));
@@ -995,31 +988,6 @@ uint3 ch20_cell_rotation(uint3 hv_1, float ld)
     float theta = (6.2831855 * _e10);
     uint row_1 = (naga_f2u32(ld) * CH20_N_MARGINALS);
     return uint3(asuint(cos(theta)), asuint(sin(theta)), ((row_1 + naga_mod(_e7.y, CH20_N_MARGINALS)) | ((row_1 + naga_mod(_e7.z, CH20_N_MARGINALS)) << 16u)));
-}
-
-float ch20_cell_dict(float2 st, uint3 rot)
-{
-    bool local_9 = (bool)0;
-
-    float c_7 = asfloat(rot.x);
-    float sn = asfloat(rot.y);
-    float fx = abs(((c_7 * st.x) + (sn * st.y)));
-    float fy = abs(((-(sn) * st.x) + (c_7 * st.y)));
-    if (!(!((fx < CH20_LAST_TEXEL)))) {
-        local_9 = !((fy < CH20_LAST_TEXEL));
-    } else {
-        local_9 = true;
-    }
-    bool _e29 = local_9;
-    if (_e29) {
-        return 0.0;
-    }
-    const float _e34 = ch20_marginal((rot.z & 65535u), fx);
-    if ((_e34 <= 0.0)) {
-        return 0.0;
-    }
-    const float _e41 = ch20_marginal((rot.z >> 16u), fy);
-    return (_e34 * _e41);
 }
 
 void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_2, float lw, uint slot)
@@ -1180,6 +1148,40 @@ void ch20_fill(Chermain2020Params p_8, Chermain2020Pixel px_2)
     } else {
         return;
     }
+}
+
+float ch20_marginal(uint row, float f_1)
+{
+    uint i0_ = naga_f2u32(f_1);
+    float w_8 = (f_1 - float(i0_));
+    float4 t_5 = chermain2020_dict.Load(int3(int2(int((i0_ >> 1u)), int(row)), int(0)));
+    bool odd = ((i0_ & 1u) != 0u);
+    return lerp((odd ? t_5.y : t_5.x), (odd ? t_5.z : t_5.y), w_8);
+}
+
+float ch20_cell_dict(float2 st, uint3 rot)
+{
+    bool local_9 = (bool)0;
+
+    float c_7 = asfloat(rot.x);
+    float sn = asfloat(rot.y);
+    float fx = abs(((c_7 * st.x) + (sn * st.y)));
+    float fy = abs(((-(sn) * st.x) + (c_7 * st.y)));
+    if (!(!((fx < CH20_LAST_TEXEL)))) {
+        local_9 = !((fy < CH20_LAST_TEXEL));
+    } else {
+        local_9 = true;
+    }
+    bool _e29 = local_9;
+    if (_e29) {
+        return 0.0;
+    }
+    const float _e34 = ch20_marginal((rot.z & 65535u), fx);
+    if ((_e34 <= 0.0)) {
+        return 0.0;
+    }
+    const float _e41 = ch20_marginal((rot.z >> 16u), fy);
+    return (_e34 * _e41);
 }
 
 float ch20_rest_level(Chermain2020Params p_9, Chermain2020Pixel px_3, uint k_3, float2 st_1, int j_start, int i_start, uint count_start)
@@ -1392,7 +1394,7 @@ float3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Materi
     return (((r_3 >= (0.0).xxx) & (r_3 < (1e30).xxx)) ? r_3 : (0.0).xxx);
 }
 
-GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11) {
+GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12) {
     GlintSurface ret = (GlintSurface)0;
     ret.uv = arg0;
     ret.duv_dx = arg1;
@@ -1406,6 +1408,7 @@ GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3
     ret.b = arg9;
     ret.n = arg10;
     ret.wo = arg11;
+    ret.dn = arg12;
     return ret;
 }
 
@@ -1423,7 +1426,7 @@ uint NagaBufferLength(ByteAddressBuffer buffer)
     return ret;
 }
 
-GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9) {
+GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9, float4 arg10) {
     GlintsSample ret = (GlintsSample)0;
     ret.uv_duv_dx = arg0;
     ret.duv_dy_dist_seed = arg1;
@@ -1435,6 +1438,7 @@ GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4
     ret.n = arg7;
     ret.wi = arg8;
     ret.wo = arg9;
+    ret.dn = arg10;
     return ret;
 }
 
@@ -1446,7 +1450,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 
     uint i_8 = id.x;
     if (!((i_8 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_8 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+        local = (i_8 >= ((NagaBufferLength(glints_samples) - 0) / 176));
     } else {
         local = true;
     }
@@ -1454,15 +1458,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_8*160+0)), asfloat(glints_samples.Load4(i_8*160+16)), asfloat(glints_samples.Load4(i_8*160+32)), asfloat(glints_samples.Load4(i_8*160+48)), asfloat(glints_samples.Load4(i_8*160+64)), asfloat(glints_samples.Load4(i_8*160+80)), asfloat(glints_samples.Load4(i_8*160+96)), asfloat(glints_samples.Load4(i_8*160+112)), asfloat(glints_samples.Load4(i_8*160+128)), asfloat(glints_samples.Load4(i_8*160+144)));
-    GlintSurface s_5 = ConstructGlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, asuint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz);
-    Chermain2020Params _e43 = glints_params;
-    Material _e45 = glints_material;
-    const Chermain2020Pixel _e46 = chermain2020_prepare(_e43, s_5, _e45);
-    Chermain2020Params _e50 = glints_params;
-    Material _e52 = glints_material;
-    const float3 _e57 = chermain2020_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results.Store4(i_8*16, asuint(float4(_e57, 1.0)));
+    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_8*176+0)), asfloat(glints_samples.Load4(i_8*176+16)), asfloat(glints_samples.Load4(i_8*176+32)), asfloat(glints_samples.Load4(i_8*176+48)), asfloat(glints_samples.Load4(i_8*176+64)), asfloat(glints_samples.Load4(i_8*176+80)), asfloat(glints_samples.Load4(i_8*176+96)), asfloat(glints_samples.Load4(i_8*176+112)), asfloat(glints_samples.Load4(i_8*176+128)), asfloat(glints_samples.Load4(i_8*176+144)), asfloat(glints_samples.Load4(i_8*176+160)));
+    GlintSurface s_5 = ConstructGlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, asuint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn);
+    Chermain2020Params _e44 = glints_params;
+    Material _e46 = glints_material;
+    const Chermain2020Pixel _e47 = chermain2020_prepare(_e44, s_5, _e46);
+    Chermain2020Params _e51 = glints_params;
+    Material _e53 = glints_material;
+    const float3 _e58 = chermain2020_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results.Store4(i_8*16, asuint(float4(_e58, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

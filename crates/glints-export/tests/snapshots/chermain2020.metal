@@ -45,6 +45,7 @@ struct GlintSurface {
     metal::float3 b;
     metal::float3 n;
     metal::float3 wo;
+    metal::float4 dn;
 };
 struct Material {
     metal::packed_float3 base_color;
@@ -132,6 +133,7 @@ struct GlintsSample {
     metal::float4 n;
     metal::float4 wi;
     metal::float4 wo;
+    metal::float4 dn;
 };
 typedef GlintsSample type_13[1];
 typedef metal::float4 type_14[1];
@@ -940,22 +942,6 @@ float ch20_level_mean(
     return ((p_4.log_density * CH20_INV_LN4_) + static_cast<float>(k)) - static_cast<float>(_e7 - 1u);
 }
 
-uint naga_f2u32(float value) {
-    return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
-}
-
-float ch20_marginal(
-    uint row,
-    float f_1,
-    metal::texture2d<float, metal::access::sample> chermain2020_dict
-) {
-    uint i0_ = naga_f2u32(f_1);
-    float w_8 = f_1 - static_cast<float>(i0_);
-    metal::float4 t_5 = chermain2020_dict.read(metal::uint2(metal::int2(static_cast<int>(i0_ >> 1u), static_cast<int>(row))), 0);
-    bool odd = (i0_ & 1u) != 0u;
-    return metal::mix(odd ? t_5.y : t_5.x, odd ? t_5.z : t_5.y, w_8);
-}
-
 int naga_f2i32(float value) {
     return static_cast<int>(metal::clamp(value, -2147483600.0, 2147483500.0));
 }
@@ -1035,6 +1021,10 @@ float ch20_cell_ld(
     return metal::clamp(metal::floor((l_mean + (metal::max(p_6.density_randomization, 0.0) * z)) + 0.5), 0.0, static_cast<float>(_e32));
 }
 
+uint naga_f2u32(float value) {
+    return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
+}
+
 uint naga_mod(uint lhs, uint rhs) {
     return lhs % metal::select(rhs, 1u, rhs == 0u);
 }
@@ -1048,33 +1038,6 @@ metal::uint3 ch20_cell_rotation(
     float theta = 6.2831855 * _e10;
     uint row_1 = naga_f2u32(ld) * CH20_N_MARGINALS;
     return metal::uint3(as_type<uint>(metal::cos(theta)), as_type<uint>(metal::sin(theta)), (row_1 + naga_mod(_e7.y, CH20_N_MARGINALS)) | ((row_1 + naga_mod(_e7.z, CH20_N_MARGINALS)) << 16u));
-}
-
-float ch20_cell_dict(
-    metal::float2 st,
-    metal::uint3 rot,
-    metal::texture2d<float, metal::access::sample> chermain2020_dict
-) {
-    bool local_9 = {};
-    float c_7 = as_type<float>(rot.x);
-    float sn = as_type<float>(rot.y);
-    float fx = metal::abs((c_7 * st.x) + (sn * st.y));
-    float fy = metal::abs((-(sn) * st.x) + (c_7 * st.y));
-    if (!(!((fx < CH20_LAST_TEXEL)))) {
-        local_9 = !((fy < CH20_LAST_TEXEL));
-    } else {
-        local_9 = true;
-    }
-    bool _e29 = local_9;
-    if (_e29) {
-        return 0.0;
-    }
-    float _e34 = ch20_marginal(rot.z & 65535u, fx, chermain2020_dict);
-    if (_e34 <= 0.0) {
-        return 0.0;
-    }
-    float _e41 = ch20_marginal(rot.z >> 16u, fy, chermain2020_dict);
-    return _e34 * _e41;
 }
 
 void ch20_fill_level(
@@ -1234,6 +1197,45 @@ void ch20_fill(
     }
 }
 
+float ch20_marginal(
+    uint row,
+    float f_1,
+    metal::texture2d<float, metal::access::sample> chermain2020_dict
+) {
+    uint i0_ = naga_f2u32(f_1);
+    float w_8 = f_1 - static_cast<float>(i0_);
+    metal::float4 t_5 = chermain2020_dict.read(metal::uint2(metal::int2(static_cast<int>(i0_ >> 1u), static_cast<int>(row))), 0);
+    bool odd = (i0_ & 1u) != 0u;
+    return metal::mix(odd ? t_5.y : t_5.x, odd ? t_5.z : t_5.y, w_8);
+}
+
+float ch20_cell_dict(
+    metal::float2 st,
+    metal::uint3 rot,
+    metal::texture2d<float, metal::access::sample> chermain2020_dict
+) {
+    bool local_9 = {};
+    float c_7 = as_type<float>(rot.x);
+    float sn = as_type<float>(rot.y);
+    float fx = metal::abs((c_7 * st.x) + (sn * st.y));
+    float fy = metal::abs((-(sn) * st.x) + (c_7 * st.y));
+    if (!(!((fx < CH20_LAST_TEXEL)))) {
+        local_9 = !((fy < CH20_LAST_TEXEL));
+    } else {
+        local_9 = true;
+    }
+    bool _e29 = local_9;
+    if (_e29) {
+        return 0.0;
+    }
+    float _e34 = ch20_marginal(rot.z & 65535u, fx, chermain2020_dict);
+    if (_e34 <= 0.0) {
+        return 0.0;
+    }
+    float _e41 = ch20_marginal(rot.z >> 16u, fy, chermain2020_dict);
+    return _e34 * _e41;
+}
+
 float ch20_rest_level(
     Chermain2020Params p_9,
     Chermain2020Pixel px_3,
@@ -1334,9 +1336,9 @@ metal::float3 chermain2020_eval(
     Material m_4,
     metal::float3 wi_3,
     metal::float3 wo_5,
-    metal::texture2d<float, metal::access::sample> chermain2020_dict,
     thread type_9& ch20_cells,
-    thread Ch20Cache& ch20_cache
+    thread Ch20Cache& ch20_cache,
+    metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
     bool local_10 = {};
     bool local_11 = {};
@@ -1474,7 +1476,7 @@ struct glints_kernelInput {
     bool local = {};
     uint i_8 = id.x;
     if (!((i_8 >= (1 + (_buffer_sizes.size4 - 0 - 16) / 16)))) {
-        local = i_8 >= (1 + (_buffer_sizes.size3 - 0 - 160) / 160);
+        local = i_8 >= (1 + (_buffer_sizes.size3 - 0 - 176) / 176);
     } else {
         local = true;
     }
@@ -1483,13 +1485,13 @@ struct glints_kernelInput {
         return;
     }
     GlintsSample q_1 = glints_samples[i_8];
-    GlintSurface s_5 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz};
-    Chermain2020Params _e43 = glints_params;
-    Material _e45 = glints_material;
-    Chermain2020Pixel _e46 = chermain2020_prepare(_e43, s_5, _e45, ch20_cache);
-    Chermain2020Params _e50 = glints_params;
-    Material _e52 = glints_material;
-    metal::float3 _e57 = chermain2020_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz, chermain2020_dict, ch20_cells, ch20_cache);
-    glints_results[i_8] = metal::float4(_e57, 1.0);
+    GlintSurface s_5 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn};
+    Chermain2020Params _e44 = glints_params;
+    Material _e46 = glints_material;
+    Chermain2020Pixel _e47 = chermain2020_prepare(_e44, s_5, _e46, ch20_cache);
+    Chermain2020Params _e51 = glints_params;
+    Material _e53 = glints_material;
+    metal::float3 _e58 = chermain2020_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz, ch20_cells, ch20_cache, chermain2020_dict);
+    glints_results[i_8] = metal::float4(_e58, 1.0);
     return;
 }

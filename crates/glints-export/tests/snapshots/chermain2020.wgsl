@@ -56,6 +56,12 @@ struct GlintSurface {
     n: vec3f,
     // Direction toward the eye, tangent frame.
     wo: vec3f,
+    // Screen derivatives of the interpolated (vertex) normal, per pixel step, in the tangent
+    // frame: (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) of the unit normal (1/pixel). The
+    // surface's curvature over the pixel: chermain2021's geometric glint anti-aliasing reads it.
+    // The normal map's variation is not in it. 0 where the caller has none (flat surfaces,
+    // the export's example kernel).
+    dn: vec4f,
 }
 
 // The material every method sits on (uniform, group 1 binding 0). Layout is checked
@@ -578,6 +584,11 @@ fn area_point_weight(light: AreaLight, integral: vec3f, lobe: vec3f) -> f32 {
 
 
 // ---- method `chermain2020` ----
+// chermain2020, part 1 of 2: everything that does not read the dictionary texture — the
+// parameters, the pixel, prepare, the cell pyramid, the cell hashes and the per-pixel cell
+// cache. chermain2020.wgsl (part 2) binds the dictionary and evaluates; chermain2021 composes
+// this file with its own part 2 (its MIP-mapped dictionary, GGAA and the slope correlation).
+//
 // chermain2020 — X. Chermain, B. Sauvage, J.-M. Dischler, C. Dachsbacher, "Procedural Physically
 // based BRDF for Real-Time Rendering of Glints", CGF 39(7) 2020. Equation and algorithm numbers
 // below are the paper's ("Alg. 1" = BRDF evaluation, "Alg. 2" = SDF of one LOD over the pixel
@@ -605,8 +616,6 @@ struct Chermain2020Params {
     _pad0: u32,
     _pad1: u32,
 }
-
-@group(1) @binding(2) var chermain2020_dict: texture_2d<f32>;
 
 // Marginals per level in the dictionary and texels per marginal (dict.rs N_MARGINALS, N_TEXELS).
 const CH20_N_MARGINALS: u32 = 192u;
@@ -796,16 +805,6 @@ fn ch20_level_mean(p: Chermain2020Params, k: u32) -> f32 {
     return p.log_density * CH20_INV_LN4 + f32(k) - f32(ch20_levels(p) - 1u);
 }
 
-// One dictionary marginal at texel coordinate f in [0, 63) of dictionary row `row`: linear
-// interpolation between stored values floor(f) and floor(f) + 1, both in one read of the packed
-// texel floor(f) / 2 (.xy for even floor(f), .yz for odd; see the dictionary layout above).
-fn ch20_marginal(row: u32, f: f32) -> f32 {
-    let i0 = u32(f);
-    let w = f - f32(i0);
-    let t = textureLoad(chermain2020_dict, vec2i(i32(i0 >> 1u), i32(row)), 0);
-    let odd = (i0 & 1u) != 0u;
-    return mix(select(t.x, t.y, odd), select(t.y, t.z, odd), w);
-}
 
 // The EWA ellipse of the footprint at one pyramid level (Alg. 2), in cell units.
 struct Ch20Level {
@@ -892,25 +891,6 @@ fn ch20_cell_rotation(hv: vec3u, ld: f32) -> vec3u {
     return vec3u(bitcast<u32>(cos(theta)), bitcast<u32>(sin(theta)), (row + hw.y % CH20_N_MARGINALS) | ((row + hw.z % CH20_N_MARGINALS) << 16u));
 }
 
-// The light-dependent part of a dictionary cell: the rotated slope (eq. 11, Alg. 3 line 16:
-// P22_alpha(s) = P22_dict(R (s alpha_dict / alpha)) alpha_dict^2 / (ax ay), the last factor the
-// caller's) and the product of the two marginals read there (Alg. 3 lines 17-18).
-fn ch20_cell_dict(st: vec2f, rot: vec3u) -> f32 {
-    let c = bitcast<f32>(rot.x);
-    let sn = bitcast<f32>(rot.y);
-    let fx = abs(c * st.x + sn * st.y);
-    let fy = abs(-sn * st.x + c * st.y);
-    // Beyond 4 sigma of the dictionary's target the marginals are stored as zero; testing both
-    // before any texture read skips the reads of cells whose y marginal is out of range.
-    if !(fx < CH20_LAST_TEXEL) || !(fy < CH20_LAST_TEXEL) {
-        return 0.0;
-    }
-    let pxm = ch20_marginal(rot.z & 0xffffu, fx);
-    if pxm <= 0.0 {
-        return 0.0;
-    }
-    return pxm * ch20_marginal(rot.z >> 16u, fy);
-}
 
 // Fill the cache for one pyramid level of blend weight `lw` (`slot` 0: floor(lod), 1: the
 // next), Alg. 2 without the light: visit the footprint's cells, sum their EWA weights, add the
@@ -984,6 +964,42 @@ fn ch20_fill(p: Chermain2020Params, px: Chermain2020Pixel) {
     if lw > 0.0 {
         ch20_fill_level(p, px, u32(k0) + 1u, lw, 1u);
     }
+}
+
+// chermain2020, part 2 of 2 (after cells.wgsl): the dictionary binding, its reads and the
+// method's eval.
+
+@group(1) @binding(2) var chermain2020_dict: texture_2d<f32>;
+
+// One dictionary marginal at texel coordinate f in [0, 63) of dictionary row `row`: linear
+// interpolation between stored values floor(f) and floor(f) + 1, both in one read of the packed
+// texel floor(f) / 2 (.xy for even floor(f), .yz for odd; see the dictionary layout above).
+fn ch20_marginal(row: u32, f: f32) -> f32 {
+    let i0 = u32(f);
+    let w = f - f32(i0);
+    let t = textureLoad(chermain2020_dict, vec2i(i32(i0 >> 1u), i32(row)), 0);
+    let odd = (i0 & 1u) != 0u;
+    return mix(select(t.x, t.y, odd), select(t.y, t.z, odd), w);
+}
+
+// The light-dependent part of a dictionary cell: the rotated slope (eq. 11, Alg. 3 line 16:
+// P22_alpha(s) = P22_dict(R (s alpha_dict / alpha)) alpha_dict^2 / (ax ay), the last factor the
+// caller's) and the product of the two marginals read there (Alg. 3 lines 17-18).
+fn ch20_cell_dict(st: vec2f, rot: vec3u) -> f32 {
+    let c = bitcast<f32>(rot.x);
+    let sn = bitcast<f32>(rot.y);
+    let fx = abs(c * st.x + sn * st.y);
+    let fy = abs(-sn * st.x + c * st.y);
+    // Beyond 4 sigma of the dictionary's target the marginals are stored as zero; testing both
+    // before any texture read skips the reads of cells whose y marginal is out of range.
+    if !(fx < CH20_LAST_TEXEL) || !(fy < CH20_LAST_TEXEL) {
+        return 0.0;
+    }
+    let pxm = ch20_marginal(rot.z & 0xffffu, fx);
+    if pxm <= 0.0 {
+        return 0.0;
+    }
+    return pxm * ch20_marginal(rot.z >> 16u, fy);
 }
 
 // The uncached dictionary cells of pyramid level k, from cell `i_start` of row `j_start` on
@@ -1105,6 +1121,9 @@ struct GlintsSample {
     // xyz: unit vectors toward the light and toward the eye, tangent frame.
     wi: vec4f,
     wo: vec4f,
+    // Screen derivatives of the unit normal in the tangent frame, per pixel step:
+    // (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) (GlintSurface.dn; 0 on flat surfaces).
+    dn: vec4f,
 }
 
 @group(0) @binding(0) var<storage, read> glints_samples: array<GlintsSample>;
@@ -1118,7 +1137,7 @@ fn glints_kernel(@builtin(global_invocation_id) id: vec3u) {
     if i >= arrayLength(&glints_results) || i >= arrayLength(&glints_samples) { return; }
     let q = glints_samples[i];
     let s = GlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz,
-                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz);
+                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn);
     let px = chermain2020_prepare(glints_params, s, glints_material);
     glints_results[i] = vec4f(chermain2020_eval(glints_params, px, glints_material, q.wi.xyz, q.wo.xyz), 1.0);
 }

@@ -44,7 +44,8 @@ struct GlintSurface {
     float3 n;
     int _pad11_0;
     float3 wo;
-    int _end_pad_0;
+    int _pad12_0;
+    float4 dn;
 };
 
 struct Material {
@@ -113,6 +114,7 @@ struct GlintsSample {
     float4 n;
     float4 wi;
     float4 wo;
+    float4 dn;
 };
 
 static const float PI = 3.1415927;
@@ -1382,7 +1384,7 @@ float3 deliot2023_eval_area(Deliot2023Params p_5, Deliot2023Pixel px_3, Material
     return (ok_1 ? res_1 : (0.0).xxx);
 }
 
-GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11) {
+GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12) {
     GlintSurface ret = (GlintSurface)0;
     ret.uv = arg0;
     ret.duv_dx = arg1;
@@ -1396,6 +1398,7 @@ GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3
     ret.b = arg9;
     ret.n = arg10;
     ret.wo = arg11;
+    ret.dn = arg12;
     return ret;
 }
 
@@ -1413,7 +1416,7 @@ uint NagaBufferLength(ByteAddressBuffer buffer)
     return ret;
 }
 
-GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9) {
+GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9, float4 arg10) {
     GlintsSample ret = (GlintsSample)0;
     ret.uv_duv_dx = arg0;
     ret.duv_dy_dist_seed = arg1;
@@ -1425,6 +1428,7 @@ GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4
     ret.n = arg7;
     ret.wi = arg8;
     ret.wo = arg9;
+    ret.dn = arg10;
     return ret;
 }
 
@@ -1436,7 +1440,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 
     uint i_5 = id.x;
     if (!((i_5 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 176));
     } else {
         local = true;
     }
@@ -1444,15 +1448,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*160+0)), asfloat(glints_samples.Load4(i_5*160+16)), asfloat(glints_samples.Load4(i_5*160+32)), asfloat(glints_samples.Load4(i_5*160+48)), asfloat(glints_samples.Load4(i_5*160+64)), asfloat(glints_samples.Load4(i_5*160+80)), asfloat(glints_samples.Load4(i_5*160+96)), asfloat(glints_samples.Load4(i_5*160+112)), asfloat(glints_samples.Load4(i_5*160+128)), asfloat(glints_samples.Load4(i_5*160+144)));
-    GlintSurface s_8 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
-    Deliot2023Params _e43 = glints_params;
-    Material _e45 = glints_material;
-    const Deliot2023Pixel _e46 = deliot2023_prepare(_e43, s_8, _e45);
-    Deliot2023Params _e50 = glints_params;
-    Material _e52 = glints_material;
-    const float3 _e57 = deliot2023_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
-    glints_results.Store4(i_5*16, asuint(float4(_e57, 1.0)));
+    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*176+0)), asfloat(glints_samples.Load4(i_5*176+16)), asfloat(glints_samples.Load4(i_5*176+32)), asfloat(glints_samples.Load4(i_5*176+48)), asfloat(glints_samples.Load4(i_5*176+64)), asfloat(glints_samples.Load4(i_5*176+80)), asfloat(glints_samples.Load4(i_5*176+96)), asfloat(glints_samples.Load4(i_5*176+112)), asfloat(glints_samples.Load4(i_5*176+128)), asfloat(glints_samples.Load4(i_5*176+144)), asfloat(glints_samples.Load4(i_5*176+160)));
+    GlintSurface s_8 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn);
+    Deliot2023Params _e44 = glints_params;
+    Material _e46 = glints_material;
+    const Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_8, _e46);
+    Deliot2023Params _e51 = glints_params;
+    Material _e53 = glints_material;
+    const float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results.Store4(i_5*16, asuint(float4(_e58, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

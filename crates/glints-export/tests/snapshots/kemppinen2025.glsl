@@ -41,6 +41,7 @@ struct GlintSurface {
     vec3 b;
     vec3 n;
     vec3 wo;
+    vec4 dn;
 };
 struct Material {
     vec3 base_color;
@@ -112,6 +113,7 @@ struct GlintsSample {
     vec4 n;
     vec4 wi;
     vec4 wo;
+    vec4 dn;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -1665,14 +1667,14 @@ void main() {
         return;
     }
     GlintsSample q_3 = glints_samples[i_7];
-    GlintSurface s_8 = GlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, floatBitsToUint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz);
-    Kemppinen2025Params _e43 = glints_params;
-    Material _e45 = glints_material;
-    Kemppinen2025Pixel _e46 = kemppinen2025_prepare(_e43, s_8, _e45);
-    Kemppinen2025Params _e50 = glints_params;
-    Material _e52 = glints_material;
-    vec3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
-    glints_results[i_7] = vec4(_e57, 1.0);
+    GlintSurface s_8 = GlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, floatBitsToUint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn);
+    Kemppinen2025Params _e44 = glints_params;
+    Material _e46 = glints_material;
+    Kemppinen2025Pixel _e47 = kemppinen2025_prepare(_e44, s_8, _e46);
+    Kemppinen2025Params _e51 = glints_params;
+    Material _e53 = glints_material;
+    vec3 _e58 = kemppinen2025_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results[i_7] = vec4(_e58, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

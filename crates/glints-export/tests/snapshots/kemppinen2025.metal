@@ -45,6 +45,7 @@ struct GlintSurface {
     metal::float3 b;
     metal::float3 n;
     metal::float3 wo;
+    metal::float4 dn;
 };
 struct Material {
     metal::packed_float3 base_color;
@@ -131,6 +132,7 @@ struct GlintsSample {
     metal::float4 n;
     metal::float4 wi;
     metal::float4 wo;
+    metal::float4 dn;
 };
 typedef GlintsSample type_16[1];
 typedef metal::float4 type_17[1];
@@ -1980,7 +1982,7 @@ struct glints_kernelInput {
     bool local = {};
     uint i_7 = id.x;
     if (!((i_7 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_7 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
+        local = i_7 >= (1 + (_buffer_sizes.size0 - 0 - 176) / 176);
     } else {
         local = true;
     }
@@ -1989,13 +1991,13 @@ struct glints_kernelInput {
         return;
     }
     GlintsSample q_3 = glints_samples[i_7];
-    GlintSurface s_8 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz};
-    Kemppinen2025Params _e43 = glints_params;
-    Material _e45 = glints_material;
-    Kemppinen2025Pixel _e46 = kemppinen2025_prepare(_e43, s_8, _e45);
-    Kemppinen2025Params _e50 = glints_params;
-    Material _e52 = glints_material;
-    metal::float3 _e57 = kemppinen2025_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
-    glints_results[i_7] = metal::float4(_e57, 1.0);
+    GlintSurface s_8 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn};
+    Kemppinen2025Params _e44 = glints_params;
+    Material _e46 = glints_material;
+    Kemppinen2025Pixel _e47 = kemppinen2025_prepare(_e44, s_8, _e46);
+    Kemppinen2025Params _e51 = glints_params;
+    Material _e53 = glints_material;
+    metal::float3 _e58 = kemppinen2025_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results[i_7] = metal::float4(_e58, 1.0);
     return;
 }

@@ -56,6 +56,12 @@ struct GlintSurface {
     n: vec3f,
     // Direction toward the eye, tangent frame.
     wo: vec3f,
+    // Screen derivatives of the interpolated (vertex) normal, per pixel step, in the tangent
+    // frame: (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) of the unit normal (1/pixel). The
+    // surface's curvature over the pixel: chermain2021's geometric glint anti-aliasing reads it.
+    // The normal map's variation is not in it. 0 where the caller has none (flat surfaces,
+    // the export's example kernel).
+    dn: vec4f,
 }
 
 // The material every method sits on (uniform, group 1 binding 0). Layout is checked
@@ -1293,6 +1299,9 @@ struct GlintsSample {
     // xyz: unit vectors toward the light and toward the eye, tangent frame.
     wi: vec4f,
     wo: vec4f,
+    // Screen derivatives of the unit normal in the tangent frame, per pixel step:
+    // (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) (GlintSurface.dn; 0 on flat surfaces).
+    dn: vec4f,
 }
 
 @group(0) @binding(0) var<storage, read> glints_samples: array<GlintsSample>;
@@ -1306,7 +1315,7 @@ fn glints_kernel(@builtin(global_invocation_id) id: vec3u) {
     if i >= arrayLength(&glints_results) || i >= arrayLength(&glints_samples) { return; }
     let q = glints_samples[i];
     let s = GlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz,
-                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz);
+                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn);
     let px = kemppinen2025_prepare(glints_params, s, glints_material);
     glints_results[i] = vec4f(kemppinen2025_eval(glints_params, px, glints_material, q.wi.xyz, q.wo.xyz), 1.0);
 }

@@ -43,7 +43,8 @@ struct GlintSurface {
     float3 n;
     int _pad11_0;
     float3 wo;
-    int _end_pad_0;
+    int _pad12_0;
+    float4 dn;
 };
 
 struct Material {
@@ -131,6 +132,7 @@ struct GlintsSample {
     float4 n;
     float4 wi;
     float4 wo;
+    float4 dn;
 };
 
 static const float PI = 3.1415927;
@@ -1141,7 +1143,7 @@ float3 kica2024_eval(Kica2024Params p_5, Kica2024Pixel px_3, Material m_5, float
     return (_e8 + (glint).xxx);
 }
 
-GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11) {
+GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12) {
     GlintSurface ret = (GlintSurface)0;
     ret.uv = arg0;
     ret.duv_dx = arg1;
@@ -1155,6 +1157,7 @@ GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3
     ret.b = arg9;
     ret.n = arg10;
     ret.wo = arg11;
+    ret.dn = arg12;
     return ret;
 }
 
@@ -1172,7 +1175,7 @@ uint NagaBufferLength(ByteAddressBuffer buffer)
     return ret;
 }
 
-GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9) {
+GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9, float4 arg10) {
     GlintsSample ret = (GlintsSample)0;
     ret.uv_duv_dx = arg0;
     ret.duv_dy_dist_seed = arg1;
@@ -1184,6 +1187,7 @@ GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4
     ret.n = arg7;
     ret.wi = arg8;
     ret.wo = arg9;
+    ret.dn = arg10;
     return ret;
 }
 
@@ -1195,7 +1199,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 
     uint i_5 = id.x;
     if (!((i_5 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 176));
     } else {
         local = true;
     }
@@ -1203,15 +1207,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*160+0)), asfloat(glints_samples.Load4(i_5*160+16)), asfloat(glints_samples.Load4(i_5*160+32)), asfloat(glints_samples.Load4(i_5*160+48)), asfloat(glints_samples.Load4(i_5*160+64)), asfloat(glints_samples.Load4(i_5*160+80)), asfloat(glints_samples.Load4(i_5*160+96)), asfloat(glints_samples.Load4(i_5*160+112)), asfloat(glints_samples.Load4(i_5*160+128)), asfloat(glints_samples.Load4(i_5*160+144)));
-    GlintSurface s_7 = ConstructGlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, asuint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz);
-    Kica2024Params _e43 = glints_params;
-    Material _e45 = glints_material;
-    const Kica2024Pixel _e46 = kica2024_prepare(_e43, s_7, _e45);
-    Kica2024Params _e50 = glints_params;
-    Material _e52 = glints_material;
-    const float3 _e57 = kica2024_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results.Store4(i_5*16, asuint(float4(_e57, 1.0)));
+    GlintsSample q_2 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*176+0)), asfloat(glints_samples.Load4(i_5*176+16)), asfloat(glints_samples.Load4(i_5*176+32)), asfloat(glints_samples.Load4(i_5*176+48)), asfloat(glints_samples.Load4(i_5*176+64)), asfloat(glints_samples.Load4(i_5*176+80)), asfloat(glints_samples.Load4(i_5*176+96)), asfloat(glints_samples.Load4(i_5*176+112)), asfloat(glints_samples.Load4(i_5*176+128)), asfloat(glints_samples.Load4(i_5*176+144)), asfloat(glints_samples.Load4(i_5*176+160)));
+    GlintSurface s_7 = ConstructGlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, asuint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn);
+    Kica2024Params _e44 = glints_params;
+    Material _e46 = glints_material;
+    const Kica2024Pixel _e47 = kica2024_prepare(_e44, s_7, _e46);
+    Kica2024Params _e51 = glints_params;
+    Material _e53 = glints_material;
+    const float3 _e58 = kica2024_eval(_e51, _e47, _e53, q_2.wi.xyz, q_2.wo.xyz);
+    glints_results.Store4(i_5*16, asuint(float4(_e58, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

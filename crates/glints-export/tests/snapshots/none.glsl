@@ -41,6 +41,7 @@ struct GlintSurface {
     vec3 b;
     vec3 n;
     vec3 wo;
+    vec4 dn;
 };
 struct Material {
     vec3 base_color;
@@ -86,6 +87,7 @@ struct GlintsSample {
     vec4 n;
     vec4 wi;
     vec4 wo;
+    vec4 dn;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -664,14 +666,14 @@ void main() {
         return;
     }
     GlintsSample q_1 = glints_samples[i_4];
-    GlintSurface s_5 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz);
-    NoneParams _e43 = glints_params;
-    Material _e45 = glints_material;
-    NonePixel _e46 = none_prepare(_e43, s_5, _e45);
-    NoneParams _e50 = glints_params;
-    Material _e52 = glints_material;
-    vec3 _e57 = none_eval(_e50, _e46, _e52, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results[i_4] = vec4(_e57, 1.0);
+    GlintSurface s_5 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn);
+    NoneParams _e44 = glints_params;
+    Material _e46 = glints_material;
+    NonePixel _e47 = none_prepare(_e44, s_5, _e46);
+    NoneParams _e51 = glints_params;
+    Material _e53 = glints_material;
+    vec3 _e58 = none_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results[i_4] = vec4(_e58, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

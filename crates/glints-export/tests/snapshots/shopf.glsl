@@ -41,6 +41,7 @@ struct GlintSurface {
     vec3 b;
     vec3 n;
     vec3 wo;
+    vec4 dn;
 };
 struct Material {
     vec3 base_color;
@@ -91,6 +92,7 @@ struct GlintsSample {
     vec4 n;
     vec4 wi;
     vec4 wo;
+    vec4 dn;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -787,14 +789,14 @@ void main() {
         return;
     }
     GlintsSample q_2 = glints_samples[i_5];
-    GlintSurface s_5 = GlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, floatBitsToUint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz);
-    ShopfParams _e43 = glints_params;
-    Material _e45 = glints_material;
-    ShopfPixel _e46 = shopf_prepare(_e43, s_5, _e45);
-    ShopfParams _e50 = glints_params;
-    Material _e52 = glints_material;
-    vec3 _e57 = shopf_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results[i_5] = vec4(_e57, 1.0);
+    GlintSurface s_5 = GlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, floatBitsToUint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn);
+    ShopfParams _e44 = glints_params;
+    Material _e46 = glints_material;
+    ShopfPixel _e47 = shopf_prepare(_e44, s_5, _e46);
+    ShopfParams _e51 = glints_params;
+    Material _e53 = glints_material;
+    vec3 _e58 = shopf_eval(_e51, _e47, _e53, q_2.wi.xyz, q_2.wo.xyz);
+    glints_results[i_5] = vec4(_e58, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

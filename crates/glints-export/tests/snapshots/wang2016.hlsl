@@ -43,7 +43,8 @@ struct GlintSurface {
     float3 n;
     int _pad11_0;
     float3 wo;
-    int _end_pad_0;
+    int _pad12_0;
+    float4 dn;
 };
 
 struct Material {
@@ -107,6 +108,7 @@ struct GlintsSample {
     float4 n;
     float4 wi;
     float4 wo;
+    float4 dn;
 };
 
 static const float PI = 3.1415927;
@@ -955,7 +957,7 @@ float3 wang2016_eval(Wang2016Params p_2, Wang2016Pixel px_1, Material m_3, float
     return (_e8 * (1.0 + (p_2.glitter_strength * px_1.mask)));
 }
 
-GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11) {
+GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12) {
     GlintSurface ret = (GlintSurface)0;
     ret.uv = arg0;
     ret.duv_dx = arg1;
@@ -969,6 +971,7 @@ GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3
     ret.b = arg9;
     ret.n = arg10;
     ret.wo = arg11;
+    ret.dn = arg12;
     return ret;
 }
 
@@ -986,7 +989,7 @@ uint NagaBufferLength(ByteAddressBuffer buffer)
     return ret;
 }
 
-GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9) {
+GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9, float4 arg10) {
     GlintsSample ret = (GlintsSample)0;
     ret.uv_duv_dx = arg0;
     ret.duv_dy_dist_seed = arg1;
@@ -998,6 +1001,7 @@ GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4
     ret.n = arg7;
     ret.wi = arg8;
     ret.wo = arg9;
+    ret.dn = arg10;
     return ret;
 }
 
@@ -1009,7 +1013,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 
     uint i_5 = id.x;
     if (!((i_5 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 160));
+        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 176));
     } else {
         local = true;
     }
@@ -1017,15 +1021,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_2 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*160+0)), asfloat(glints_samples.Load4(i_5*160+16)), asfloat(glints_samples.Load4(i_5*160+32)), asfloat(glints_samples.Load4(i_5*160+48)), asfloat(glints_samples.Load4(i_5*160+64)), asfloat(glints_samples.Load4(i_5*160+80)), asfloat(glints_samples.Load4(i_5*160+96)), asfloat(glints_samples.Load4(i_5*160+112)), asfloat(glints_samples.Load4(i_5*160+128)), asfloat(glints_samples.Load4(i_5*160+144)));
-    GlintSurface s_6 = ConstructGlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, asuint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz);
-    Wang2016Params _e43 = glints_params;
-    Material _e45 = glints_material;
-    const Wang2016Pixel _e46 = wang2016_prepare(_e43, s_6, _e45);
-    Wang2016Params _e50 = glints_params;
-    Material _e52 = glints_material;
-    const float3 _e57 = wang2016_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results.Store4(i_5*16, asuint(float4(_e57, 1.0)));
+    GlintsSample q_2 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*176+0)), asfloat(glints_samples.Load4(i_5*176+16)), asfloat(glints_samples.Load4(i_5*176+32)), asfloat(glints_samples.Load4(i_5*176+48)), asfloat(glints_samples.Load4(i_5*176+64)), asfloat(glints_samples.Load4(i_5*176+80)), asfloat(glints_samples.Load4(i_5*176+96)), asfloat(glints_samples.Load4(i_5*176+112)), asfloat(glints_samples.Load4(i_5*176+128)), asfloat(glints_samples.Load4(i_5*176+144)), asfloat(glints_samples.Load4(i_5*176+160)));
+    GlintSurface s_6 = ConstructGlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, asuint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn);
+    Wang2016Params _e44 = glints_params;
+    Material _e46 = glints_material;
+    const Wang2016Pixel _e47 = wang2016_prepare(_e44, s_6, _e46);
+    Wang2016Params _e51 = glints_params;
+    Material _e53 = glints_material;
+    const float3 _e58 = wang2016_eval(_e51, _e47, _e53, q_2.wi.xyz, q_2.wo.xyz);
+    glints_results.Store4(i_5*16, asuint(float4(_e58, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

@@ -45,6 +45,7 @@ struct GlintSurface {
     metal::float3 b;
     metal::float3 n;
     metal::float3 wo;
+    metal::float4 dn;
 };
 struct Material {
     metal::packed_float3 base_color;
@@ -80,10 +81,10 @@ struct Zirr2016Params {
     float dynamic_range;
     float density;
 };
-struct type_7 {
+struct type_8 {
     uint inner[40];
 };
-struct type_8 {
+struct type_9 {
     float inner[40];
 };
 struct Zirr2016Pixel {
@@ -94,8 +95,8 @@ struct Zirr2016Pixel {
     char _pad4[4];
     metal::float2 mu_cone;
     float dl0_;
-    type_7 seed;
-    type_8 weight;
+    type_8 seed;
+    type_9 weight;
     char _pad8[4];
 };
 struct GlintsSample {
@@ -109,6 +110,7 @@ struct GlintsSample {
     metal::float4 n;
     metal::float4 wi;
     metal::float4 wo;
+    metal::float4 dn;
 };
 typedef GlintsSample type_13[1];
 typedef metal::float4 type_14[1];
@@ -1177,8 +1179,8 @@ metal::float3 zirr2016_eval(
 ) {
     bool local_7 = {};
     float hit = {};
-    type_7 seeds = {};
-    type_8 weights = {};
+    type_8 seeds = {};
+    type_9 weights = {};
     float sum_1 = 0.0;
     uint c_3 = 0u;
     float mls = {};
@@ -1303,7 +1305,7 @@ struct glints_kernelInput {
     bool local = {};
     uint i_6 = id.x;
     if (!((i_6 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_6 >= (1 + (_buffer_sizes.size0 - 0 - 160) / 160);
+        local = i_6 >= (1 + (_buffer_sizes.size0 - 0 - 176) / 176);
     } else {
         local = true;
     }
@@ -1312,13 +1314,13 @@ struct glints_kernelInput {
         return;
     }
     GlintsSample q_3 = glints_samples[i_6];
-    GlintSurface s_5 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz};
-    Zirr2016Params _e43 = glints_params;
-    Material _e45 = glints_material;
-    Zirr2016Pixel _e46 = zirr2016_prepare(_e43, s_5, _e45);
-    Zirr2016Params _e50 = glints_params;
-    Material _e52 = glints_material;
-    metal::float3 _e57 = zirr2016_eval(_e50, _e46, _e52, q_3.wi.xyz, q_3.wo.xyz);
-    glints_results[i_6] = metal::float4(_e57, 1.0);
+    GlintSurface s_5 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn};
+    Zirr2016Params _e44 = glints_params;
+    Material _e46 = glints_material;
+    Zirr2016Pixel _e47 = zirr2016_prepare(_e44, s_5, _e46);
+    Zirr2016Params _e51 = glints_params;
+    Material _e53 = glints_material;
+    metal::float3 _e58 = zirr2016_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results[i_6] = metal::float4(_e58, 1.0);
     return;
 }
