@@ -12,8 +12,8 @@ fn glints(args: &[&str]) -> std::process::Output {
 const METRICS: &[&str] = &[
     "energy_point", "energy_directional", "ref_energy_point", "ref_energy_directional",
     "contrast", "ref_contrast", "contrast_ratio", "glints_per_uv", "ref_glints_per_uv", "glint_ratio",
-    "flicker", "ref_flicker", "flicker_ratio", "flicker_sphere", "ref_flicker_sphere", "flicker_sphere_ratio",
-    "flicker_model", "ref_flicker_model", "flicker_model_ratio", "zoom_jump", "ref_zoom_jump", "zoom_ratio",
+    "flicker", "ref_flicker", "flicker_ratio", "flicker_sphere", "ref_flicker_sphere",
+    "flicker_model", "ref_flicker_model", "zoom_jump", "ref_zoom_jump", "zoom_ratio",
     "periodicity", "ref_periodicity", "seam", "ref_seam", "seam_ratio", "nonfinite", "negative", "nonfinite_inputs",
 ];
 
@@ -43,6 +43,15 @@ fn quality_runs_end_to_end_with_every_metric_finite() {
         for k in METRICS {
             let x = r[k].as_f64().unwrap_or_else(|| panic!("{}: {k} is {} (not a finite number)", r["method"], r[k]));
             assert!(x.is_finite(), "{}: {k} = {x}", r["method"]);
+        }
+        // The curved orbits' ratios are undefined (null) exactly where the reference does not
+        // change at all at this tiny size (no flake there): then the method's value is checked
+        // above, else the ratio must be finite.
+        for (ratio, reference) in [("flicker_sphere_ratio", "ref_flicker_sphere"), ("flicker_model_ratio", "ref_flicker_model")] {
+            if r[reference].as_f64() != Some(0.0) {
+                let x = r[ratio].as_f64().unwrap_or_else(|| panic!("{}: {ratio} is {} with a changing reference", r["method"], r[ratio]));
+                assert!(x.is_finite(), "{}: {ratio} = {x}", r["method"]);
+            }
         }
         assert_eq!(r["nonfinite"].as_u64(), Some(0), "{}: non-finite outputs", r["method"]);
         assert!(r["nonfinite_inputs"].as_u64().unwrap() >= 20000);

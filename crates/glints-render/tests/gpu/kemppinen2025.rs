@@ -208,25 +208,25 @@ fn probe(i: u32) {
 ";
 
 /// The sampler's pdf per unit square area on a g x g midpoint grid of the angular square
-/// (item i -> cell (i % g, i / g); g is probe_in[7].x).
+/// (item i -> cell (i % g, i / g); g is probe_in[PROBE_VEC4].x, the vec4 after item 0).
 const BODY_PDF_SQUARE: &str = "
 fn probe(i: u32) {
     let s = surface(0u);
     let m = material(0u);
     let px = method_prepare(probe_params, s, m);
-    let g = u32(probe_in[7].x);
+    let g = u32(probe_in[PROBE_VEC4].x);
     let y = (vec2f(f32(i % g), f32(i / g)) + 0.5) / f32(g);
     probe_out[i] = vec4f(kemppinen2025_pdf_square(probe_params, px, m, y), 0.0, 0.0, 0.0);
 }
 ";
 
-/// pdf_h over the hemisphere on an n x n midpoint grid in (cos theta, phi) (n = probe_in[7].x).
+/// pdf_h over the hemisphere on an n x n midpoint grid in (cos theta, phi) (n = probe_in[PROBE_VEC4].x).
 const BODY_PDF_H: &str = "
 fn probe(i: u32) {
     let s = surface(0u);
     let m = material(0u);
     let px = method_prepare(probe_params, s, m);
-    let n = u32(probe_in[7].x);
+    let n = u32(probe_in[PROBE_VEC4].x);
     let ct = (f32(i % n) + 0.5) / f32(n);
     let phi = 2.0 * PI * (f32(i / n) + 0.5) / f32(n);
     let st = sqrt(max(1.0 - ct * ct, 0.0));
@@ -270,7 +270,7 @@ fn kemppinen2025_sampler_matches_its_pdf_and_the_pdf_integrates_to_one() {
         let mut c = case(r::sph(0.5, pi), wo, [0.4, 0.6], footprint(3e-3, 1.5, 0.4), alpha, dist);
         c.dpx[2] = 0.0;
         let tag = format!("{dist:?} alpha {alpha:?} uv_free {uv_free}");
-        // Probe input: item 0's surface, and the grid size at vec4 7.
+        // Probe input: item 0's surface, and the grid size at the vec4 after it (PROBE_VEC4).
         let with_grid = |g: usize| -> Vec<[f32; 4]> {
             let mut v = input(&[c]);
             v.push([g as f32, 0.0, 0.0, 0.0]);
