@@ -1158,120 +1158,131 @@ float ch21_marginal(uint row_1, float f_2, float lod_1) {
     return _e6;
 }
 
-float ch21_cell_dict(vec2 st, vec2 gx, vec2 gy, uvec3 rot) {
+float ch21_cell_dict(vec2 st, vec2 gx, vec2 gy, bool filtered, uvec3 rot) {
+    float lx = 0.0;
+    float ly = 0.0;
     bool local_9 = false;
     float c_7 = uintBitsToFloat(rot.x);
     float sn = uintBitsToFloat(rot.y);
     float fx = abs(((c_7 * st.x) + (sn * st.y)));
     float fy = abs(((-(sn) * st.x) + (c_7 * st.y)));
-    float _e34 = ch21_lod(max(abs(((c_7 * gx.x) + (sn * gx.y))), abs(((c_7 * gy.x) + (sn * gy.y)))));
-    float _e50 = ch21_lod(max(abs(((-(sn) * gx.x) + (c_7 * gx.y))), abs(((-(sn) * gy.x) + (c_7 * gy.y)))));
-    float _e51 = ch21_reach(_e34);
-    if (!(!((fx < _e51)))) {
-        float _e57 = ch21_reach(_e50);
-        local_9 = !((fy < _e57));
+    if (filtered) {
+        float _e39 = ch21_lod(max(abs(((c_7 * gx.x) + (sn * gx.y))), abs(((c_7 * gy.x) + (sn * gy.y)))));
+        lx = _e39;
+        float _e55 = ch21_lod(max(abs(((-(sn) * gx.x) + (c_7 * gx.y))), abs(((-(sn) * gy.x) + (c_7 * gy.y)))));
+        ly = _e55;
+    }
+    float _e56 = lx;
+    float _e57 = ch21_reach(_e56);
+    if (!(!((fx < _e57)))) {
+        float _e63 = ly;
+        float _e64 = ch21_reach(_e63);
+        local_9 = !((fy < _e64));
     } else {
         local_9 = true;
     }
-    bool _e61 = local_9;
-    if (_e61) {
+    bool _e68 = local_9;
+    if (_e68) {
         return 0.0;
     }
-    float _e66 = ch21_marginal((rot.z & 65535u), fx, _e34);
-    if ((_e66 <= 0.0)) {
+    float _e73 = lx;
+    float _e74 = ch21_marginal((rot.z & 65535u), fx, _e73);
+    if ((_e74 <= 0.0)) {
         return 0.0;
     }
-    float _e73 = ch21_marginal((rot.z >> 16u), fy, _e50);
-    return (_e66 * _e73);
+    float _e81 = ly;
+    float _e82 = ch21_marginal((rot.z >> 16u), fy, _e81);
+    return (_e74 * _e82);
 }
 
-float ch21_rest_level(Chermain2020Params p_11, Chermain2020Pixel px_8, uint k_5, vec2 st_1, vec2 gx_1, vec2 gy_1, int j_start, int i_start, uint count_start) {
+float ch21_rest_level(Chermain2020Params p_11, Chermain2020Pixel px_8, uint k_5, vec2 st_1, vec2 gx_1, vec2 gy_1, bool filtered_1, int j_start, int i_start, uint count_start) {
     float sum_1 = 0.0;
     uint count_1 = 0u;
     int j_4 = 0;
     int i_7 = 0;
-    Ch20Level _e11 = ch20_level(p_11, px_8.uv, px_8.cov, k_5);
-    uint _e12 = ch20_levels(p_11);
-    float nl_1 = float(_e12);
+    Ch20Level _e12 = ch20_level(p_11, px_8.uv, px_8.cov, k_5);
+    uint _e13 = ch20_levels(p_11);
+    float nl_1 = float(_e13);
     count_1 = count_start;
-    j_4 = max(j_start, _e11.j0_);
+    j_4 = max(j_start, _e12.j0_);
     bool loop_init_5 = true;
     while(true) {
         if (!loop_init_5) {
-            int _e67 = j_4;
-            j_4 = (_e67 + 1);
+            int _e68 = j_4;
+            j_4 = (_e68 + 1);
         }
         loop_init_5 = false;
-        int _e20 = j_4;
-        if ((_e20 <= _e11.j1_)) {
+        int _e21 = j_4;
+        if ((_e21 <= _e12.j1_)) {
         } else {
             break;
         }
         {
-            int _e23 = j_4;
-            ivec2 _e24 = ch20_row(_e11, _e23);
-            i_7 = _e24.x;
-            int _e27 = j_4;
-            if ((_e27 == j_start)) {
-                int _e29 = i_7;
-                i_7 = max(_e29, i_start);
+            int _e24 = j_4;
+            ivec2 _e25 = ch20_row(_e12, _e24);
+            i_7 = _e25.x;
+            int _e28 = j_4;
+            if ((_e28 == j_start)) {
+                int _e30 = i_7;
+                i_7 = max(_e30, i_start);
             }
             bool loop_init_6 = true;
             while(true) {
                 if (!loop_init_6) {
-                    int _e64 = i_7;
-                    i_7 = (_e64 + 1);
+                    int _e65 = i_7;
+                    i_7 = (_e65 + 1);
                 }
                 loop_init_6 = false;
-                int _e31 = i_7;
-                if ((_e31 <= _e24.y)) {
+                int _e32 = i_7;
+                if ((_e32 <= _e25.y)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e34 = count_1;
-                    if ((_e34 >= CH20_MAX_CELLS)) {
+                    uint _e35 = count_1;
+                    if ((_e35 >= CH20_MAX_CELLS)) {
                         break;
                     }
-                    uint _e38 = count_1;
-                    count_1 = (_e38 + 1u);
-                    int _e40 = i_7;
-                    int _e41 = j_4;
-                    float _e42 = ch20_ewa(_e11, _e40, _e41);
-                    if (!((_e42 > 0.0))) {
+                    uint _e39 = count_1;
+                    count_1 = (_e39 + 1u);
+                    int _e41 = i_7;
+                    int _e42 = j_4;
+                    float _e43 = ch20_ewa(_e12, _e41, _e42);
+                    if (!((_e43 > 0.0))) {
                         continue;
                     }
-                    int _e48 = i_7;
-                    int _e49 = j_4;
-                    uvec3 _e50 = ch20_cell_hash(px_8.seed, _e11.scale, _e48, _e49);
-                    float _e52 = u32_to_unit(_e50.x);
-                    if ((_e52 >= p_11.relative_area)) {
+                    int _e49 = i_7;
+                    int _e50 = j_4;
+                    uvec3 _e51 = ch20_cell_hash(px_8.seed, _e12.scale, _e49, _e50);
+                    float _e53 = u32_to_unit(_e51.x);
+                    if ((_e53 >= p_11.relative_area)) {
                         continue;
                     }
-                    float _e56 = ch20_cell_ld(p_11, _e50, _e11.l_mean);
-                    if ((_e56 >= nl_1)) {
+                    float _e57 = ch20_cell_ld(p_11, _e51, _e12.l_mean);
+                    if ((_e57 >= nl_1)) {
                         continue;
                     }
-                    float _e58 = sum_1;
-                    uvec3 _e59 = ch20_cell_rotation(_e50, _e56);
-                    float _e60 = ch21_cell_dict(st_1, gx_1, gy_1, _e59);
-                    sum_1 = (_e58 + (_e42 * _e60));
+                    float _e59 = sum_1;
+                    uvec3 _e60 = ch20_cell_rotation(_e51, _e57);
+                    float _e61 = ch21_cell_dict(st_1, gx_1, gy_1, filtered_1, _e60);
+                    sum_1 = (_e59 + (_e43 * _e61));
                 }
             }
         }
     }
-    float _e69 = sum_1;
-    return _e69;
+    float _e70 = sum_1;
+    return _e70;
 }
 
 vec3 chermain2021_eval(Chermain2021Params p_12, Chermain2021Pixel px_9, Material m_5, vec3 wi_5, vec3 wo_7) {
     bool local_10 = false;
     bool local_11 = false;
     bool local_12 = false;
+    bool local_13 = false;
     vec2 ab = vec2(0.0);
     uint c_3 = 0u;
-    bool local_13 = false;
     bool local_14 = false;
+    bool local_15 = false;
     float p22_ = 0.0;
     if (!((wi_5.z <= 0.0))) {
         local_10 = (wo_7.z <= 0.0);
@@ -1315,83 +1326,89 @@ vec3 chermain2021_eval(Chermain2021Params p_12, Chermain2021Pixel px_9, Material
     vec2 _e76 = ch21_decorrelate(px_9, (px_9.dn.zw + (slope_3 * dot(slope_3, px_9.dn.zw))));
     Ch20Light _e77 = ch20_light(_e55, alpha_17, _e76);
     vec2 gy_2 = _e77.st;
-    float _e82 = ch21_lod(max(length(gx_2), length(gy_2)));
-    float _e83 = ch21_reach(_e82);
-    bool far = (dot(st_2, st_2) >= ((2.0406082 * _e83) * _e83));
-    bool _e91 = ch20_cache.ready;
-    if (!(_e91)) {
+    if (!(any(notEqual(gx_2, vec2(0.0))))) {
+        local_13 = any(notEqual(gy_2, vec2(0.0)));
+    } else {
+        local_13 = true;
+    }
+    bool filtered_2 = local_13;
+    float _e95 = ch21_lod(max(length(gx_2), length(gy_2)));
+    float _e96 = ch21_reach(_e95);
+    bool far = (dot(st_2, st_2) >= ((2.0406082 * _e96) * _e96));
+    bool _e104 = ch20_cache.ready;
+    if (!(_e104)) {
         ch20_fill(_e55, b_6);
     }
-    float _e95 = ch20_cache.beckmann;
-    ab = vec2(0.0, _e95);
+    float _e108 = ch20_cache.beckmann;
+    ab = vec2(0.0, _e108);
     if (!(far)) {
         bool loop_init_7 = true;
         while(true) {
             if (!loop_init_7) {
-                uint _e122 = c_3;
-                c_3 = (_e122 + 1u);
+                uint _e135 = c_3;
+                c_3 = (_e135 + 1u);
             }
             loop_init_7 = false;
-            uint _e102 = c_3;
-            uint _e105 = ch20_cache.n_cells;
-            if ((_e102 < _e105)) {
+            uint _e115 = c_3;
+            uint _e118 = ch20_cache.n_cells;
+            if ((_e115 < _e118)) {
             } else {
                 break;
             }
             {
-                uint _e108 = c_3;
-                uvec4 e_5 = ch20_cells[min(_e108, 15u)];
-                float _e114 = ab.x;
-                float _e118 = ch21_cell_dict(st_2, gx_2, gy_2, e_5.yzw);
-                ab.x = (_e114 + (uintBitsToFloat(e_5.x) * _e118));
+                uint _e121 = c_3;
+                uvec4 e_5 = ch20_cells[min(_e121, 15u)];
+                float _e127 = ab.x;
+                float _e131 = ch21_cell_dict(st_2, gx_2, gy_2, filtered_2, e_5.yzw);
+                ab.x = (_e127 + (uintBitsToFloat(e_5.x) * _e131));
             }
         }
         Ch20Cache cache = ch20_cache;
         if ((cache.rest_level != CH20_NO_REST)) {
             uint k0_2 = uint(floor(b_6.lod));
             uint slot_1 = min((cache.rest_level - k0_2), 1u);
-            float _e137 = ab.x;
-            float _e144 = ch21_rest_level(_e55, b_6, cache.rest_level, st_2, gx_2, gy_2, cache.rest_j, cache.rest_i, cache.rest_count);
-            ab.x = (_e137 + (cache.level_scale[slot_1] * _e144));
+            float _e150 = ab.x;
+            float _e157 = ch21_rest_level(_e55, b_6, cache.rest_level, st_2, gx_2, gy_2, filtered_2, cache.rest_j, cache.rest_i, cache.rest_count);
+            ab.x = (_e150 + (cache.level_scale[slot_1] * _e157));
             if ((slot_1 == 0u)) {
-                local_13 = ((b_6.lod - floor(b_6.lod)) > 0.0);
+                local_14 = ((b_6.lod - floor(b_6.lod)) > 0.0);
             } else {
-                local_13 = false;
+                local_14 = false;
             }
-            bool _e158 = local_13;
-            if (_e158) {
-                float _e160 = ab.x;
-                float _e168 = ch21_rest_level(_e55, b_6, (k0_2 + 1u), st_2, gx_2, gy_2, CH20_ROW_MIN, CH20_ROW_MIN, 0u);
-                ab.x = (_e160 + (cache.level_scale.y * _e168));
+            bool _e171 = local_14;
+            if (_e171) {
+                float _e173 = ab.x;
+                float _e181 = ch21_rest_level(_e55, b_6, (k0_2 + 1u), st_2, gx_2, gy_2, filtered_2, CH20_ROW_MIN, CH20_ROW_MIN, 0u);
+                ab.x = (_e173 + (cache.level_scale.y * _e181));
             }
         }
     }
-    float _e172 = ab.x;
-    if (!((_e172 > 0.0))) {
-        float _e179 = ab.y;
-        local_14 = (_e179 > 0.0);
+    float _e185 = ab.x;
+    if (!((_e185 > 0.0))) {
+        float _e192 = ab.y;
+        local_15 = (_e192 > 0.0);
     } else {
-        local_14 = true;
+        local_15 = true;
     }
-    bool _e183 = local_14;
-    if (!(_e183)) {
+    bool _e196 = local_15;
+    if (!(_e196)) {
         return vec3(0.0);
     }
-    float _e188 = ab.x;
-    p22_ = ((_e188 * ((p_12.dict_alpha * p_12.dict_alpha) / (alpha_17.x * alpha_17.y))) * px_9.corr.y);
-    float _e202 = ab.y;
-    if ((_e202 > 0.0)) {
-        float _e205 = p22_;
-        float _e207 = ab.y;
-        float _e208 = ch21_p22_beckmann(px_9, slope_3, alpha_17);
-        p22_ = (_e205 + (_e207 * _e208));
+    float _e201 = ab.x;
+    p22_ = ((_e201 * ((p_12.dict_alpha * p_12.dict_alpha) / (alpha_17.x * alpha_17.y))) * px_9.corr.y);
+    float _e215 = ab.y;
+    if ((_e215 > 0.0)) {
+        float _e218 = p22_;
+        float _e220 = ab.y;
+        float _e221 = ch21_p22_beckmann(px_9, slope_3, alpha_17);
+        p22_ = (_e218 + (_e220 * _e221));
     }
     float c2_3 = (h_6.z * h_6.z);
-    float _e214 = p22_;
-    float d_4 = (_e214 / (c2_3 * c2_3));
-    float _e217 = ch21_g2_(px_9, wi_5, wo_7, alpha_17);
-    vec3 _e220 = fresnel_schlick(b_6.f0_, dot(wi_5, h_6));
-    vec3 r_3 = (_e220 * ((d_4 * _e217) / (4.0 * max(wo_7.z, COS_EPS))));
+    float _e227 = p22_;
+    float d_4 = (_e227 / (c2_3 * c2_3));
+    float _e230 = ch21_g2_(px_9, wi_5, wo_7, alpha_17);
+    vec3 _e233 = fresnel_schlick(b_6.f0_, dot(wi_5, h_6));
+    vec3 r_3 = (_e233 * ((d_4 * _e230) / (4.0 * max(wo_7.z, COS_EPS))));
     return mix(vec3(0.0), r_3, bvec3(greaterThanEqual(r_3, vec3(0.0)).x && lessThan(r_3, vec3(1e30)).x, greaterThanEqual(r_3, vec3(0.0)).y && lessThan(r_3, vec3(1e30)).y, greaterThanEqual(r_3, vec3(0.0)).z && lessThan(r_3, vec3(1e30)).z));
 }
 

@@ -1160,13 +1160,18 @@ fn ch21_marginal(row: u32, f: f32, lod: f32) -> f32 {
 // vector's slope in dictionary texels before the cell's rotation, `gx`, `gy` its screen
 // derivatives in the same units. Each marginal's filter width is the larger of the two
 // derivatives along its axis after the cell's rotation (the 1D textureGrad rule, §4.2).
-fn ch21_cell_dict(st: vec2f, gx: vec2f, gy: vec2f, rot: vec3u) -> f32 {
+// `filtered` false (no slope footprint: a flat surface or kernel 0): LOD 0 without computing it.
+fn ch21_cell_dict(st: vec2f, gx: vec2f, gy: vec2f, filtered: bool, rot: vec3u) -> f32 {
     let c = bitcast<f32>(rot.x);
     let sn = bitcast<f32>(rot.y);
     let fx = abs(c * st.x + sn * st.y);
     let fy = abs(-sn * st.x + c * st.y);
-    let lx = ch21_lod(max(abs(c * gx.x + sn * gx.y), abs(c * gy.x + sn * gy.y)));
-    let ly = ch21_lod(max(abs(-sn * gx.x + c * gx.y), abs(-sn * gy.x + c * gy.y)));
+    var lx = 0.0;
+    var ly = 0.0;
+    if filtered {
+        lx = ch21_lod(max(abs(c * gx.x + sn * gx.y), abs(c * gy.x + sn * gy.y)));
+        ly = ch21_lod(max(abs(-sn * gx.x + c * gx.y), abs(-sn * gy.x + c * gy.y)));
+    }
     // Both range tests before any read (as chermain2020).
     if !(fx < ch21_reach(lx)) || !(fy < ch21_reach(ly)) {
         return 0.0;
@@ -1179,7 +1184,7 @@ fn ch21_cell_dict(st: vec2f, gx: vec2f, gy: vec2f, rot: vec3u) -> f32 {
 }
 
 // chermain2020's ch20_rest_level (the cells beyond the cache, per light) with ch21_cell_dict.
-fn ch21_rest_level(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, st: vec2f, gx: vec2f, gy: vec2f, j_start: i32, i_start: i32, count_start: u32) -> f32 {
+fn ch21_rest_level(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, st: vec2f, gx: vec2f, gy: vec2f, filtered: bool, j_start: i32, i_start: i32, count_start: u32) -> f32 {
     let lv = ch20_level(p, px.uv, px.cov, k);
     let nl = f32(ch20_levels(p));
     var sum = 0.0;
@@ -1207,7 +1212,7 @@ fn ch21_rest_level(p: Chermain2020Params, px: Chermain2020Pixel, k: u32, st: vec
             if ld >= nl {
                 continue;
             }
-            sum += w * ch21_cell_dict(st, gx, gy, ch20_cell_rotation(hv, ld));
+            sum += w * ch21_cell_dict(st, gx, gy, filtered, ch20_cell_rotation(hv, ld));
         }
     }
     return sum;
@@ -1235,6 +1240,7 @@ fn chermain2021_eval(p: Chermain2021Params, px: Chermain2021Pixel, m: Material, 
     let gy = ch20_light(p20, alpha, ch21_decorrelate(px, px.dn.zw + slope * dot(slope, px.dn.zw))).st;
     // Exact skip, as chermain2020's `far`, for the widest filter any cell can use: a rotation
     // keeps lengths, so no cell's footprint along an axis exceeds max(|gx|, |gy|).
+    let filtered = any(gx != vec2f(0.0)) || any(gy != vec2f(0.0));
     let reach = ch21_reach(ch21_lod(max(length(gx), length(gy))));
     let far = dot(st, st) >= (2.0 / (0.99 * 0.99)) * reach * reach;
     if !ch20_cache.ready {
@@ -1244,15 +1250,15 @@ fn chermain2021_eval(p: Chermain2021Params, px: Chermain2021Pixel, m: Material, 
     if !far {
         for (var c = 0u; c < ch20_cache.n_cells; c++) {
             let e = ch20_cells[min(c, CH20_CACHE_CELLS - 1u)];
-            ab.x += bitcast<f32>(e.x) * ch21_cell_dict(st, gx, gy, e.yzw);
+            ab.x += bitcast<f32>(e.x) * ch21_cell_dict(st, gx, gy, filtered, e.yzw);
         }
         let cache = ch20_cache;
         if cache.rest_level != CH20_NO_REST {
             let k0 = u32(floor(b.lod));
             let slot = min(cache.rest_level - k0, 1u);
-            ab.x += cache.level_scale[slot] * ch21_rest_level(p20, b, cache.rest_level, st, gx, gy, cache.rest_j, cache.rest_i, cache.rest_count);
+            ab.x += cache.level_scale[slot] * ch21_rest_level(p20, b, cache.rest_level, st, gx, gy, filtered, cache.rest_j, cache.rest_i, cache.rest_count);
             if slot == 0u && b.lod - floor(b.lod) > 0.0 {
-                ab.x += cache.level_scale.y * ch21_rest_level(p20, b, k0 + 1u, st, gx, gy, CH20_ROW_MIN, CH20_ROW_MIN, 0u);
+                ab.x += cache.level_scale.y * ch21_rest_level(p20, b, k0 + 1u, st, gx, gy, filtered, CH20_ROW_MIN, CH20_ROW_MIN, 0u);
             }
         }
     }
