@@ -16,6 +16,8 @@
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
 // Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
+// LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
+// beside this file (ltc-table.json says what the texels are; docs/ltc.md).
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
 // GLSL bindings: texture i at <NAME>_BINDING (default 4 + i; #define it first to move it);
@@ -73,6 +75,11 @@ struct Ltc {
     float a;
     float b;
 };
+struct AreaSample {
+    vec3 w;
+    float pdf;
+    float fade;
+};
 struct Deliot2023Params {
     float screen_space_scale;
     float log_microfacet_density;
@@ -115,6 +122,8 @@ const float AREA_DISK_SCALE = 1.0130016;
 const float AREA_SMALL_OMEGA = 0.0001;
 const uint LTC_N = 32u;
 const float LTC_ALPHA_MIN = 0.01;
+const uint LTC_CV_HALF = 12u;
+const float LTC_CV_FADE = 0.1;
 const float DELIOT2023_LOG_DENSITY_MIN = 0.0;
 const float DELIOT2023_LOG_DENSITY_MAX = 50.0;
 const float DELIOT2023_LOD_MIN = -24.0;
@@ -360,13 +369,13 @@ AreaLight area_facing(AreaLight al) {
     float d2_ = max(dot(al.center, al.center), 1e-30);
     float d_2 = sqrt(d2_);
     float r_1 = min(al.radius, (0.9999 * d_2));
-    vec3 w_7 = (al.center / vec3(d_2));
+    vec3 w_8 = (al.center / vec3(d_2));
     vec3 c_4 = (al.center * (1.0 - ((r_1 * r_1) / d2_)));
     float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
-    vec3 a_8 = ((abs(w_7.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
-    vec3 u_2 = normalize(cross(a_8, w_7));
-    vec3 v_5 = cross(u_2, w_7);
-    return AreaLight(c_4, AREA_DISK, (u_2 * rs), rs, (v_5 * rs), 0.0);
+    vec3 a_8 = ((abs(w_8.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
+    vec3 u_3 = normalize(cross(a_8, w_8));
+    vec3 v_5 = cross(u_3, w_8);
+    return AreaLight(c_4, AREA_DISK, (u_3 * rs), rs, (v_5 * rs), 0.0);
 }
 
 uint area_vertex_count(AreaLight al_1) {
@@ -658,9 +667,9 @@ vec3 area_representative_dir(AreaLight al_9, vec3 wo_4, vec2 alpha_10) {
         return _e3;
     }
     vec3 _e28 = area_karis_dir(al_9, wo_4);
-    vec3 w_8 = (_e3 + (s_5 * (_e28 - _e3)));
-    float l_2 = length(w_8);
-    return ((l_2 > 1e-20) ? (w_8 / vec3(l_2)) : _e3);
+    vec3 w_9 = (_e3 + (s_5 * (_e28 - _e3)));
+    float l_2 = length(w_9);
+    return ((l_2 > 1e-20) ? (w_9 / vec3(l_2)) : _e3);
 }
 
 float area_point_weight(AreaLight light_2, vec3 integral, vec3 lobe) {
@@ -695,8 +704,8 @@ Ltc ltc_lookup(uint ndf_5, float cos_o, float alpha_11) {
     vec4 _e68 = ltc_fetch((l_3 + 1u), x0_, (y0_ + 1u));
     vec4 _e75 = ltc_fetch((l_3 + 1u), (x0_ + 1u), (y0_ + 1u));
     vec4 s_6 = mix(mix(_e57, _e62, tx), mix(_e68, _e75, tx), ty);
-    mat3x3 minv = mat3x3(vec3(m_6.x, 0.0, m_6.w), vec3(0.0, m_6.z, 0.0), vec3(m_6.y, 0.0, 1.0));
-    return Ltc(minv, s_6.x, s_6.y);
+    mat3x3 minv_1 = mat3x3(vec3(m_6.x, 0.0, m_6.w), vec3(0.0, m_6.z, 0.0), vec3(m_6.y, 0.0, 1.0));
+    return Ltc(minv_1, s_6.x, s_6.y);
 }
 
 mat3x3 ltc_frame(vec3 wo_5) {
@@ -727,20 +736,207 @@ float ltc_density(Ltc ltc_1, vec3 wo_7, vec3 w_6) {
     return (((max((l_4.z / n_2), 0.0) * INV_PI) * abs(determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2));
 }
 
-vec3 area_smooth_specular(AreaLight light_4, vec3 wo_8, vec2 alpha_12, uint ndf_6, vec3 f0_2) {
-    if ((wo_8.z <= 0.0)) {
+vec2 ltc_light_point(uint k) {
+    uint j_2 = (k % LTC_CV_HALF);
+    vec2 u_4 = vec2(((float(j_2) + 0.5) / 12.0), (float(bitfieldReverse(j_2)) * 2.3283064e-10));
+    return ((k >= LTC_CV_HALF) ? u_4.yx : u_4);
+}
+
+vec2 ltc_lobe_point(uint k_1) {
+    uint j_3 = (k_1 % LTC_CV_HALF);
+    vec2 u_5 = vec2(((float(j_3) + 0.5) / 12.0), (float(bitfieldReverse(j_3)) * 2.3283064e-10));
+    return ((k_1 >= LTC_CV_HALF) ? vec2(u_5.x, (1.0 - u_5.y)) : u_5);
+}
+
+vec2 area_sample_hit(AreaLight al_10, vec3 w_7) {
+    bool local_6 = false;
+    bool local_7 = false;
+    float fade = 0.0;
+    bool local_8 = false;
+    if ((al_10.shape == AREA_SPHERE)) {
+        float d2_2 = dot(al_10.center, al_10.center);
+        float d_3 = sqrt(d2_2);
+        float r_3 = min(al_10.radius, (0.9999 * d_3));
+        float tc = dot(al_10.center, w_7);
+        if (!((tc <= 0.0))) {
+            local_6 = ((d2_2 - (tc * tc)) > (r_3 * r_3));
+        } else {
+            local_6 = true;
+        }
+        bool _e25 = local_6;
+        if (_e25) {
+            return vec2(0.0);
+        }
+        float cmax = sqrt(max((1.0 - ((r_3 * r_3) / d2_2)), 0.0));
+        float om = (6.2831855 * max((1.0 - cmax), 1e-12));
+        float rho_1 = ((1.0 - (tc / d_3)) / max((1.0 - cmax), 1e-12));
+        return vec2((1.0 / om), clamp(((1.0 - rho_1) / LTC_CV_FADE), 0.0, 1.0));
+    }
+    vec3 nrm_1 = cross(al_10.ex, al_10.ey);
+    float dn = dot(w_7, nrm_1);
+    float cn = dot(al_10.center, nrm_1);
+    if (!((cn >= 0.0))) {
+        local_7 = (dn >= 0.0);
+    } else {
+        local_7 = true;
+    }
+    bool _e73 = local_7;
+    if (_e73) {
+        return vec2(0.0);
+    }
+    float t_4 = (cn / dn);
+    vec3 q_1 = ((w_7 * t_4) - al_10.center);
+    float ln = length(nrm_1);
+    if ((al_10.shape == AREA_RECT)) {
+        float a_9 = (abs(dot(q_1, al_10.ex)) / dot(al_10.ex, al_10.ex));
+        float b_6 = (abs(dot(q_1, al_10.ey)) / dot(al_10.ey, al_10.ey));
+        if (!((a_9 > 1.0))) {
+            local_8 = (b_6 > 1.0);
+        } else {
+            local_8 = true;
+        }
+        bool _e108 = local_8;
+        if (_e108) {
+            return vec2(0.0);
+        }
+        fade = (clamp(((1.0 - a_9) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - b_6) / LTC_CV_FADE), 0.0, 1.0));
+    } else {
+        float rho_2 = sqrt((dot(q_1, q_1) / dot(al_10.ex, al_10.ex)));
+        if ((rho_2 > 1.0)) {
+            return vec2(0.0);
+        }
+        fade = clamp(((1.0 - rho_2) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float area_1 = (((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln);
+    float _e155 = fade;
+    return vec2((((t_4 * t_4) * ln) / (area_1 * abs(dn))), _e155);
+}
+
+AreaSample area_sample_at(AreaLight al_11, vec2 u_1) {
+    vec2 ab = vec2(0.0);
+    float fade_1 = 0.0;
+    bool local_9 = false;
+    if ((al_11.shape == AREA_SPHERE)) {
+        float d2_3 = dot(al_11.center, al_11.center);
+        float d_4 = sqrt(d2_3);
+        float r_4 = min(al_11.radius, (0.9999 * d_4));
+        vec3 w_10 = (al_11.center / vec3(d_4));
+        float cmax_1 = sqrt(max((1.0 - ((r_4 * r_4) / d2_3)), 0.0));
+        vec3 a_10 = ((abs(w_10.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
+        vec3 bu = normalize(cross(a_10, w_10));
+        vec3 bv = cross(w_10, bu);
+        float c_7 = (1.0 - ((1.0 - cmax_1) * u_1.x));
+        float sn = sqrt(max((1.0 - (c_7 * c_7)), 0.0));
+        float ph = (6.2831855 * u_1.y);
+        float om_1 = (6.2831855 * max((1.0 - cmax_1), 1e-12));
+        return AreaSample(((c_7 * w_10) + (sn * ((cos(ph) * bu) + (sin(ph) * bv)))), (1.0 / om_1), clamp(((1.0 - u_1.x) / LTC_CV_FADE), 0.0, 1.0));
+    }
+    ab = ((2.0 * u_1) - vec2(1.0));
+    float _e86 = ab.x;
+    float _e96 = ab.y;
+    fade_1 = (clamp(((1.0 - abs(_e86)) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - abs(_e96)) / LTC_CV_FADE), 0.0, 1.0));
+    if ((al_11.shape == AREA_DISK)) {
+        float rr = sqrt(u_1.x);
+        float ph_1 = (6.2831855 * u_1.y);
+        ab = (rr * vec2(cos(ph_1), sin(ph_1)));
+        fade_1 = clamp(((1.0 - rr) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float _e128 = ab.x;
+    float _e133 = ab.y;
+    vec3 p_6 = ((al_11.center + (_e128 * al_11.ex)) + (_e133 * al_11.ey));
+    float d2_4 = max(dot(p_6, p_6), 1e-30);
+    vec3 w_11 = (p_6 / vec3(sqrt(d2_4)));
+    vec3 nrm_2 = cross(al_11.ex, al_11.ey);
+    float ln_1 = length(nrm_2);
+    float dn_1 = dot(w_11, nrm_2);
+    if (!((dot(al_11.center, nrm_2) >= 0.0))) {
+        local_9 = !((dn_1 < 0.0));
+    } else {
+        local_9 = true;
+    }
+    bool _e159 = local_9;
+    if (_e159) {
+        return AreaSample(w_11, 0.0, 0.0);
+    }
+    float area_2 = (((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1);
+    float _e174 = fade_1;
+    return AreaSample(w_11, ((d2_4 * ln_1) / (area_2 * -(dn_1))), _e174);
+}
+
+mat3x3 ltc_inverse(mat3x3 minv) {
+    float a_11 = minv[0].x;
+    float b_7 = minv[2].x;
+    float c_8 = minv[0].z;
+    float det_1 = (a_11 - (b_7 * c_8));
+    float id_1 = ((abs(det_1) > 1e-30) ? (1.0 / det_1) : 0.0);
+    float iy_1 = ((abs(minv[1].y) > 1e-30) ? (1.0 / minv[1].y) : 0.0);
+    return mat3x3(vec3(id_1, 0.0, (-(c_8) * id_1)), vec3(0.0, iy_1, 0.0), vec3((-(b_7) * id_1), 0.0, (a_11 * id_1)));
+}
+
+vec3 ltc_residual(AreaLight light_4, vec3 wo_8, vec2 alpha_12, uint ndf_6, vec3 f0_2, Ltc ltc_2) {
+    vec3 acc = vec3(0.0);
+    uint k_2 = 0u;
+    vec3 n_3 = ((f0_2 * ltc_2.a) + vec3(ltc_2.b));
+    mat3x3 _e16 = ltc_inverse(ltc_2.minv);
+    mat3x3 _e17 = ltc_frame(wo_8);
+    mat3x3 fr = transpose(_e17);
+    bool loop_init_2 = true;
+    while(true) {
+        if (!loop_init_2) {
+            uint _e87 = k_2;
+            k_2 = (_e87 + 1u);
+        }
+        loop_init_2 = false;
+        uint _e21 = k_2;
+        if ((_e21 < 24u)) {
+        } else {
+            break;
+        }
+        {
+            uint _e24 = k_2;
+            vec2 _e25 = ltc_light_point(_e24);
+            AreaSample _e26 = area_sample_at(light_4, _e25);
+            if ((_e26.pdf > 0.0)) {
+                float _e31 = ltc_density(ltc_2, wo_8, _e26.w);
+                float w_l = (1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31)));
+                vec3 _e39 = acc;
+                vec3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e39 + ((_e41 - (n_3 * _e31)) * (w_l / (24.0 * _e26.pdf))));
+            }
+            uint _e49 = k_2;
+            vec2 _e50 = ltc_lobe_point(_e49);
+            float rr_1 = sqrt(_e50.x);
+            float ph_2 = (6.2831855 * _e50.y);
+            vec3 wd = (fr * normalize((_e16 * vec3((rr_1 * cos(ph_2)), (rr_1 * sin(ph_2)), sqrt(max((1.0 - _e50.x), 0.0))))));
+            vec2 _e70 = area_sample_hit(light_4, wd);
+            if ((_e70.y > 0.0)) {
+                float _e74 = ltc_density(ltc_2, wo_8, wd);
+                vec3 _e75 = acc;
+                vec3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e75 + ((_e76 - (n_3 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74)))));
+            }
+        }
+    }
+    vec3 _e89 = acc;
+    return _e89;
+}
+
+vec3 area_smooth_specular(AreaLight light_5, vec3 wo_9, vec2 alpha_13, uint ndf_7, vec3 f0_3) {
+    if ((wo_9.z <= 0.0)) {
         return vec3(0.0);
     }
-    float a_iso = sqrt(max((alpha_12.x * alpha_12.y), 0.0));
-    float _e16 = area_solid_angle(light_4);
+    float a_iso = sqrt(max((alpha_13.x * alpha_13.y), 0.0));
+    float _e16 = area_solid_angle(light_5);
     if ((sqrt((_e16 * INV_PI)) < (0.25 * max(a_iso, 0.0001)))) {
-        vec3 _e25 = area_center_dir(light_4);
-        vec3 _e26 = microfacet_specular_cos(_e25, wo_8, alpha_12, ndf_6, f0_2);
+        vec3 _e25 = area_center_dir(light_5);
+        vec3 _e26 = microfacet_specular_cos(_e25, wo_9, alpha_13, ndf_7, f0_3);
         return (_e26 * _e16);
     }
-    Ltc _e29 = ltc_lookup(ndf_6, wo_8.z, a_iso);
-    float _e35 = ltc_light_mass(light_4, wo_8, _e29);
-    return (((f0_2 * _e29.a) + vec3(_e29.b)) * _e35);
+    Ltc _e29 = ltc_lookup(ndf_7, wo_9.z, a_iso);
+    float _e35 = ltc_light_mass(light_5, wo_9, _e29);
+    vec3 _e37 = ltc_residual(light_5, wo_9, alpha_13, ndf_7, f0_3, _e29);
+    vec3 v_6 = ((((f0_3 * _e29.a) + vec3(_e29.b)) * _e35) + _e37);
+    return max(v_6, vec3(0.0));
 }
 
 float deliot2023_log1m(float p_1) {
@@ -758,35 +954,35 @@ float deliot2023_expm1_(float x_2) {
 }
 
 float deliot2023_rectified_mean(float m_2, float s_1) {
-    bool local_6 = false;
+    bool local_10 = false;
     if (!((s_1 < 1e-12))) {
-        local_6 = (abs(m_2) > (8.0 * s_1));
+        local_10 = (abs(m_2) > (8.0 * s_1));
     } else {
-        local_6 = true;
+        local_10 = true;
     }
-    bool _e12 = local_6;
+    bool _e12 = local_10;
     if (_e12) {
         return max(m_2, 0.0);
     }
     float x_5 = (m_2 / s_1);
     float e_4 = exp((-0.5 * min((x_5 * x_5), 200.0)));
     float pdf = (e_4 * 0.3989423);
-    float a_9 = (abs(x_5) * 0.70710677);
-    float t_4 = (1.0 / (1.0 + (0.3275911 * a_9)));
-    float poly_1 = (t_4 * (0.2548296 + (t_4 * (-0.28449672 + (t_4 * (1.4214138 + (t_4 * (-1.4531521 + (t_4 * 1.0614054)))))))));
+    float a_12 = (abs(x_5) * 0.70710677);
+    float t_5 = (1.0 / (1.0 + (0.3275911 * a_12)));
+    float poly_1 = (t_5 * (0.2548296 + (t_5 * (-0.28449672 + (t_5 * (1.4214138 + (t_5 * (-1.4531521 + (t_5 * 1.0614054)))))))));
     float cdf = (0.5 * (1.0 + (sign(x_5) * (1.0 - (poly_1 * e_4)))));
     return max(((s_1 * pdf) + (m_2 * cdf)), 0.0);
 }
 
-uint deliot2023_key(uint j, uint k) {
-    return ((j << 16u) | k);
+uint deliot2023_key(uint j, uint k_3) {
+    return ((j << 16u) | k_3);
 }
 
-float deliot2023_angle(uint j_1, uint k_1) {
+float deliot2023_angle(uint j_1, uint k_4) {
     if ((j_1 == 0u)) {
         return 0.0;
     }
-    return ((PI * float(k_1)) / float((4u << j_1)));
+    return ((PI * float(k_4)) / float((4u << j_1)));
 }
 
 Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Material m_3) {
@@ -827,17 +1023,17 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
     float _e68 = theta;
     float turn = clamp((_e68 / PI), 0.0, 0.99999994);
     if ((j0_ == 0u)) {
-        float q_1 = (turn * 8.0);
-        uint k_3 = (uint(floor(q_1)) % 8u);
-        float x_6 = (q_1 - floor(q_1));
+        float q_2 = (turn * 8.0);
+        uint k_6 = (uint(floor(q_2)) % 8u);
+        float x_6 = (q_2 - floor(q_2));
         tj = uint[3](0u, 1u, 1u);
-        tk = uint[3](0u, k_3, ((k_3 + 1u) % 8u));
+        tk = uint[3](0u, k_6, ((k_6 + 1u) % 8u));
         tw = float[3]((1.0 - y_1), (y_1 * (1.0 - x_6)), (y_1 * x_6));
     } else {
         uint n0_ = (4u << j0_);
-        float q_2 = (turn * float(n0_));
-        uint k0_ = (uint(floor(q_2)) % n0_);
-        float x_7 = (q_2 - floor(q_2));
+        float q_3 = (turn * float(n0_));
+        uint k0_ = (uint(floor(q_3)) % n0_);
+        float x_7 = (q_3 - floor(q_3));
         uint n1_ = (2u * n0_);
         if ((x_7 <= (0.5 * y_1))) {
             tj = uint[3](j0_, (j0_ + 1u), (j0_ + 1u));
@@ -855,13 +1051,13 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
             }
         }
     }
-    bool loop_init_2 = true;
+    bool loop_init_3 = true;
     while(true) {
-        if (!loop_init_2) {
+        if (!loop_init_3) {
             uint _e254 = it;
             it = (_e254 + 1u);
         }
-        loop_init_2 = false;
+        loop_init_3 = false;
         uint _e199 = it;
         if ((_e199 < 3u)) {
         } else {
@@ -926,13 +1122,13 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
         }
     }
     vec2 noise_size = vec2(uvec2(textureSize(deliot2023_noise, 0).xy));
-    bool loop_init_3 = true;
+    bool loop_init_4 = true;
     while(true) {
-        if (!loop_init_3) {
+        if (!loop_init_4) {
             uint _e530 = g;
             g = (_e530 + 1u);
         }
-        loop_init_3 = false;
+        loop_init_4 = false;
         uint _e330 = g;
         if ((_e330 < 4u)) {
         } else {
@@ -941,25 +1137,25 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
         {
             uint _e333 = g;
             uint _e335 = gv[_e333];
-            uint j_2 = tj[_e335];
+            uint j_4 = tj[_e335];
             uint _e338 = g;
             uint _e340 = gv[_e338];
-            uint k_4 = tk[_e340];
+            uint k_7 = tk[_e340];
             uint _e343 = g;
             float level = gl[_e343];
             uint _e346 = g;
             float _e348 = gw[_e346];
-            float w_9 = max(_e348, 0.0);
-            if (!((w_9 > 0.0))) {
+            float w_12 = max(_e348, 0.0);
+            if (!((w_12 > 0.0))) {
                 continue;
             }
-            float _e354 = deliot2023_angle(j_2, k_4);
-            float c_7 = cos(_e354);
-            float sn = sin(_e354);
+            float _e354 = deliot2023_angle(j_4, k_7);
+            float c_9 = cos(_e354);
+            float sn_1 = sin(_e354);
             float cell = exp2(level);
-            float r_3 = float((1u << j_2));
-            vec2 guv = (vec2(((c_7 * s_2.uv.x) + (sn * s_2.uv.y)), ((-(sn) * s_2.uv.x) + (c_7 * s_2.uv.y))) / vec2(cell, (cell * r_3)));
-            uint _e382 = deliot2023_key(j_2, k_4);
+            float r_5 = float((1u << j_4));
+            vec2 guv = (vec2(((c_9 * s_2.uv.x) + (sn_1 * s_2.uv.y)), ((-(sn_1) * s_2.uv.x) + (c_9 * s_2.uv.y))) / vec2(cell, (cell * r_5)));
+            uint _e382 = deliot2023_key(j_4, k_7);
             uvec3 _e385 = pcg3d(uvec3(uint(int(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
             vec2 sk_1 = vec2((guv.x - (DELIOT2023_INV_SQRT3_ * guv.y)), (DELIOT2023_TWO_INV_SQRT3_ * guv.y));
@@ -975,15 +1171,15 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
                 ids = ivec2[3]((ib + ivec2(1, 1)), (ib + ivec2(0, 1)), (ib + ivec2(1, 0)));
                 bary = vec3(((f_1.x + f_1.y) - 1.0), (1.0 - f_1.x), (1.0 - f_1.y));
             }
-            float log_area = (-0.14384106 + (((2.0 * level) * 0.6931472) + log(r_3)));
+            float log_area = (-0.14384106 + (((2.0 * level) * 0.6931472) + log(r_5)));
             v_4 = 0u;
-            bool loop_init_4 = true;
+            bool loop_init_5 = true;
             while(true) {
-                if (!loop_init_4) {
+                if (!loop_init_5) {
                     uint _e527 = v_4;
                     v_4 = (_e527 + 1u);
                 }
-                loop_init_4 = false;
+                loop_init_5 = false;
                 uint _e460 = v_4;
                 if ((_e460 < 3u)) {
                 } else {
@@ -1000,13 +1196,13 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
                     float _e480 = u32_to_unit(_e474.y);
                     float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e480)));
                     float log_density = clamp((p_2.log_microfacet_density + (p_2.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
-                    float n_3 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
+                    float n_4 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     vec2 off = ((vec2(float((_e474.z & 65535u)), float((_e474.z >> 16u))) * 1.5258789e-5) * noise_size);
                     uint _e515 = g;
                     uint _e517 = v_4;
                     uint _e521 = v_4;
                     float _e523 = bary[_e521];
-                    px.cells[((3u * _e515) + _e517)] = vec4((n_3 * w_9), (_e523 / n_3), off);
+                    px.cells[((3u * _e515) + _e517)] = vec4((n_4 * w_12), (_e523 / n_4), off);
                 }
             }
         }
@@ -1015,10 +1211,10 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
     return _e532;
 }
 
-vec4 deliot2023_counts(vec4 u_1, vec4 g_1, float n, float p_3, float log1m_p, bool unbiased) {
+vec4 deliot2023_counts(vec4 u_2, vec4 g_1, float n, float p_3, float log1m_p, bool unbiased) {
     float p1_ = 0.0;
     vec4 gate = vec4(0.0);
-    float k_2 = 1.0;
+    float k_5 = 1.0;
     if ((n < 1.0)) {
         p1_ = (n * p_3);
     } else {
@@ -1027,13 +1223,13 @@ vec4 deliot2023_counts(vec4 u_1, vec4 g_1, float n, float p_3, float log1m_p, bo
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_10 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
-    if ((w_10 > 1e-7)) {
+    float w_13 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
+    if ((w_13 > 1e-7)) {
         float _e33 = p1_;
-        gate = clamp(((vec4((_e33 + w_10)) - u_1) / vec4((2.0 * w_10))), vec4(0.0), vec4(1.0));
+        gate = clamp(((vec4((_e33 + w_13)) - u_2) / vec4((2.0 * w_13))), vec4(0.0), vec4(1.0));
     } else {
         float _e50 = p1_;
-        gate = mix(vec4(0.0), vec4(1.0), lessThan(u_1, vec4(_e50)));
+        gate = mix(vec4(0.0), vec4(1.0), lessThan(u_2, vec4(_e50)));
     }
     vec4 _e54 = gate;
     if (all(equal(_e54, vec4(0.0)))) {
@@ -1049,10 +1245,10 @@ vec4 deliot2023_counts(vec4 u_1, vec4 g_1, float n, float p_3, float log1m_p, bo
         float ey = max((_e80 - _e82), 0.0);
         float _e86 = p1_;
         float e_5 = (_e86 * (1.0 + ey));
-        k_2 = ((e_5 > 1e-30) ? ((n * p_3) / e_5) : 1.0);
+        k_5 = ((e_5 > 1e-30) ? ((n * p_3) / e_5) : 1.0);
     }
     vec4 _e96 = gate;
-    float _e101 = k_2;
+    float _e101 = k_5;
     return ((_e96 * (vec4(1.0) + y_2)) * _e101);
 }
 
@@ -1066,13 +1262,13 @@ float deliot2023_sum(Deliot2023Pixel px_1, vec2 slope, float hit, bool unbiased_
     float _e15 = deliot2023_log1m(hit);
     float gate_bound = (-2.004 * _e15);
     cells = px_1.cells;
-    bool loop_init_5 = true;
+    bool loop_init_6 = true;
     while(true) {
-        if (!loop_init_5) {
+        if (!loop_init_6) {
             uint _e98 = c_2;
             c_2 = (_e98 + 1u);
         }
-        loop_init_5 = false;
+        loop_init_6 = false;
         uint _e24 = c_2;
         if ((_e24 < 12u)) {
         } else {
@@ -1092,94 +1288,94 @@ float deliot2023_sum(Deliot2023Pixel px_1, vec2 slope, float hit, bool unbiased_
                 texel = (((ivec2(sf) % size) + size) % size);
             }
             ivec2 _e50 = texel;
-            uvec4 t_5 = texelFetch(deliot2023_noise, _e50, 0);
-            vec2 q0_ = unpackHalf2x16(t_5.x);
-            vec2 q1_ = unpackHalf2x16(t_5.y);
-            vec2 q2_ = unpackHalf2x16(t_5.z);
-            vec2 q3_ = unpackHalf2x16(t_5.w);
-            vec4 u_3 = vec4(q0_.x, q1_.x, q2_.x, q3_.x);
-            if ((min(min(u_3.x, u_3.y), min(u_3.z, u_3.w)) >= (gate_bound * cell_1.x))) {
+            uvec4 t_6 = texelFetch(deliot2023_noise, _e50, 0);
+            vec2 q0_ = unpackHalf2x16(t_6.x);
+            vec2 q1_ = unpackHalf2x16(t_6.y);
+            vec2 q2_ = unpackHalf2x16(t_6.z);
+            vec2 q3_ = unpackHalf2x16(t_6.w);
+            vec4 u_6 = vec4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if ((min(min(u_6.x, u_6.y), min(u_6.z, u_6.w)) >= (gate_bound * cell_1.x))) {
                 continue;
             }
-            vec4 _e82 = deliot2023_counts(u_3, vec4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
-            float v_6 = mix(mix(_e82.x, _e82.z, st.x), mix(_e82.y, _e82.w, st.x), st.y);
+            vec4 _e82 = deliot2023_counts(u_6, vec4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
+            float v_7 = mix(mix(_e82.x, _e82.z, st.x), mix(_e82.y, _e82.w, st.x), st.y);
             float _e93 = sum_1;
-            sum_1 = (_e93 + (cell_1.y * v_6));
+            sum_1 = (_e93 + (cell_1.y * v_7));
         }
     }
     float _e100 = sum_1;
     return _e100;
 }
 
-vec3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_2, Material m_4, vec3 wi_3, vec3 wo_9) {
-    bool local_7 = false;
+vec3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_2, Material m_4, vec3 wi_3, vec3 wo_10) {
+    bool local_11 = false;
     if ((m_4.glints == 0u)) {
         vec3 _e10 = material_f0_(m_4);
-        vec3 _e11 = microfacet_specular_cos(wi_3, wo_9, m_4.alpha, m_4.ndf, _e10);
+        vec3 _e11 = microfacet_specular_cos(wi_3, wo_10, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_7 = (wo_9.z <= 0.0);
+        local_11 = (wo_10.z <= 0.0);
     } else {
-        local_7 = true;
+        local_11 = true;
     }
-    bool _e22 = local_7;
+    bool _e22 = local_11;
     if (_e22) {
         return vec3(0.0);
     }
-    vec3 h_5 = normalize((wi_3 + wo_9));
-    float rr = p_4.microfacet_roughness;
+    vec3 h_5 = normalize((wi_3 + wo_10));
+    float rr_2 = p_4.microfacet_roughness;
     float d_max = px_2.d_max;
     float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
-    float hit_1 = clamp(((rr * _e31) / d_max), 0.0, rr);
+    float hit_1 = clamp(((rr_2 * _e31) / d_max), 0.0, rr_2);
     if (!((hit_1 > 0.0))) {
         return vec3(0.0);
     }
-    float _e47 = deliot2023_sum(px_2, (h_5.xy / vec2(rr)), hit_1, (p_4.unbiased_count != 0u));
-    float d_glint = ((_e47 * d_max) / rr);
+    float _e47 = deliot2023_sum(px_2, (h_5.xy / vec2(rr_2)), hit_1, (p_4.unbiased_count != 0u));
+    float d_glint = ((_e47 * d_max) / rr_2);
     vec3 _e50 = material_f0_(m_4);
     vec3 _e52 = fresnel_schlick(_e50, dot(wi_3, h_5));
-    float _e55 = smith_g2_(wi_3, wo_9, m_4.alpha, m_4.ndf);
-    vec3 res = (_e52 * ((d_glint * _e55) / (4.0 * max(wo_9.z, COS_EPS))));
+    float _e55 = smith_g2_(wi_3, wo_10, m_4.alpha, m_4.ndf);
+    vec3 res = (_e52 * ((d_glint * _e55) / (4.0 * max(wo_10.z, COS_EPS))));
     bvec3 ok = bvec3(greaterThanEqual(res, vec3(0.0)).x && lessThan(res, vec3(1e30)).x, greaterThanEqual(res, vec3(0.0)).y && lessThan(res, vec3(1e30)).y, greaterThanEqual(res, vec3(0.0)).z && lessThan(res, vec3(1e30)).z);
     return mix(vec3(0.0), res, ok);
 }
 
-vec3 deliot2023_eval_area(Deliot2023Params p_5, Deliot2023Pixel px_3, Material m_5, AreaLight light_5, vec3 wo_10) {
+vec3 deliot2023_eval_area(Deliot2023Params p_5, Deliot2023Pixel px_3, Material m_5, AreaLight light_6, vec3 wo_11) {
     vec3 _e5 = material_f0_(m_5);
-    vec3 _e8 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, _e5);
+    vec3 _e8 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, _e5);
     if ((m_5.glints == 0u)) {
         return _e8;
     }
-    if ((wo_10.z <= 0.0)) {
+    if ((wo_11.z <= 0.0)) {
         return vec3(0.0);
     }
-    float _e17 = area_solid_angle(light_5);
+    float _e17 = area_solid_angle(light_6);
     if (!((_e17 > 0.0))) {
         return vec3(0.0);
     }
-    vec3 _e24 = area_representative_dir(light_5, wo_10, m_5.alpha);
+    vec3 _e24 = area_representative_dir(light_6, wo_11, m_5.alpha);
     if ((_e24.z <= 0.0)) {
         return _e8;
     }
-    vec3 h_6 = normalize((_e24 + wo_10));
-    float rr_1 = p_5.microfacet_roughness;
+    vec3 h_6 = normalize((_e24 + wo_11));
+    float rr_3 = p_5.microfacet_roughness;
     float wh = max(dot(_e24, h_6), COS_EPS);
-    float k_cells = ((_e17 * h_6.z) / (((4.0 * wh) * rr_1) * rr_1));
+    float k_cells = ((_e17 * h_6.z) / (((4.0 * wh) * rr_3) * rr_3));
     if ((k_cells <= DELIOT2023_AREA_SWITCH)) {
-        vec3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_10);
+        vec3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_11);
         return (_e43 * _e17);
     }
-    vec3 _e49 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, vec3(1.0));
+    vec3 _e49 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, vec3(1.0));
     float i1_ = _e49.x;
-    float _e53 = smith_g2_(_e24, wo_10, m_5.alpha, m_5.ndf);
+    float _e53 = smith_g2_(_e24, wo_11, m_5.alpha, m_5.ndf);
     float g2_ = max(_e53, 1e-6);
-    float p_h = (((i1_ * wo_10.z) * h_6.z) / (g2_ * wh));
-    float hit_2 = clamp((p_h / (px_3.d_max * rr_1)), 0.0, 1.0);
+    float p_h = (((i1_ * wo_11.z) * h_6.z) / (g2_ * wh));
+    float hit_2 = clamp((p_h / (px_3.d_max * rr_3)), 0.0, 1.0);
     if (!((hit_2 > 0.0))) {
         return vec3(0.0);
     }
-    float _e79 = deliot2023_sum(px_3, (h_6.xy / vec2(rr_1)), hit_2, (p_5.unbiased_count != 0u));
+    float _e79 = deliot2023_sum(px_3, (h_6.xy / vec2(rr_3)), hit_2, (p_5.unbiased_count != 0u));
     vec3 res_1 = (_e8 * (_e79 / hit_2));
     bvec3 ok_1 = bvec3(greaterThanEqual(res_1, vec3(0.0)).x && lessThan(res_1, vec3(1e30)).x, greaterThanEqual(res_1, vec3(0.0)).y && lessThan(res_1, vec3(1e30)).y, greaterThanEqual(res_1, vec3(0.0)).z && lessThan(res_1, vec3(1e30)).z);
     return mix(vec3(0.0), res_1, ok_1);
@@ -1199,14 +1395,14 @@ void main() {
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = glints_samples[i_5];
-    GlintSurface s_8 = GlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, floatBitsToUint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn);
+    GlintsSample q_4 = glints_samples[i_5];
+    GlintSurface s_8 = GlintSurface(q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, floatBitsToUint(q_4.duv_dy_dist_seed.w), q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn);
     Deliot2023Params _e44 = glints_params;
     Material _e46 = glints_material;
     Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_8, _e46);
     Deliot2023Params _e51 = glints_params;
     Material _e53 = glints_material;
-    vec3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    vec3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
     glints_results[i_5] = vec4(_e58, 1.0);
     return;
 }

@@ -16,6 +16,8 @@
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
 // Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
+// LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
+// beside this file (ltc-table.json says what the texels are; docs/ltc.md).
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
 // HLSL registers: register(<t|u|b><WGSL binding>, space<WGSL group>); no samplers (Load only).
@@ -84,6 +86,15 @@ struct Ltc {
     int _end_pad_1;
 };
 
+struct AreaSample {
+    float3 w;
+    float pdf;
+    float fade;
+    int _end_pad_0;
+    int _end_pad_1;
+    int _end_pad_2;
+};
+
 struct Deliot2023Params {
     float screen_space_scale;
     float log_microfacet_density;
@@ -132,6 +143,8 @@ static const float AREA_DISK_SCALE = 1.0130016;
 static const float AREA_SMALL_OMEGA = 0.0001;
 static const uint LTC_N = 32u;
 static const float LTC_ALPHA_MIN = 0.01;
+static const uint LTC_CV_HALF = 12u;
+static const float LTC_CV_FADE = 0.1;
 static const float DELIOT2023_LOG_DENSITY_MIN = 0.0;
 static const float DELIOT2023_LOG_DENSITY_MAX = 50.0;
 static const float DELIOT2023_LOD_MIN = -24.0;
@@ -415,13 +428,13 @@ AreaLight area_facing(AreaLight al)
     float d2_ = max(dot(al.center_, al.center_), 1e-30);
     float d_2 = sqrt(d2_);
     float r_1 = min(al.radius, (0.9999 * d_2));
-    float3 w_7 = (al.center_ / (d_2).xxx);
+    float3 w_8 = (al.center_ / (d_2).xxx);
     float3 c_4 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
     float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
-    float3 a_8 = ((abs(w_7.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
-    float3 u_2 = normalize(cross(a_8, w_7));
-    float3 v_5 = cross(u_2, w_7);
-    const AreaLight arealight_1 = ConstructAreaLight(c_4, AREA_DISK, (u_2 * rs), rs, (v_5 * rs), 0.0);
+    float3 a_8 = ((abs(w_8.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_3 = normalize(cross(a_8, w_8));
+    float3 v_5 = cross(u_3, w_8);
+    const AreaLight arealight_1 = ConstructAreaLight(c_4, AREA_DISK, (u_3 * rs), rs, (v_5 * rs), 0.0);
     return arealight_1;
 }
 
@@ -739,9 +752,9 @@ float3 area_representative_dir(AreaLight al_9, float3 wo_4, float2 alpha_10)
         return _e3;
     }
     const float3 _e28 = area_karis_dir(al_9, wo_4);
-    float3 w_8 = (_e3 + (s_5 * (_e28 - _e3)));
-    float l_2 = length(w_8);
-    return ((l_2 > 1e-20) ? (w_8 / (l_2).xxx) : _e3);
+    float3 w_9 = (_e3 + (s_5 * (_e28 - _e3)));
+    float l_2 = length(w_9);
+    return ((l_2 > 1e-20) ? (w_9 / (l_2).xxx) : _e3);
 }
 
 float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
@@ -791,9 +804,9 @@ Ltc ltc_lookup(uint ndf_5, float cos_o, float alpha_11)
     const float4 _e68 = ltc_fetch((l_3 + 1u), x0_, (y0_ + 1u));
     const float4 _e75 = ltc_fetch((l_3 + 1u), (x0_ + 1u), (y0_ + 1u));
     float4 s_6 = lerp(lerp(_e57, _e62, tx), lerp(_e68, _e75, tx), ty);
-    float3x3 minv = float3x3(float3(m_6.x, 0.0, m_6.w), float3(0.0, m_6.z, 0.0), float3(m_6.y, 0.0, 1.0));
-    const Ltc ltc_2 = ConstructLtc(minv, s_6.x, s_6.y);
-    return ltc_2;
+    float3x3 minv_1 = float3x3(float3(m_6.x, 0.0, m_6.w), float3(0.0, m_6.z, 0.0), float3(m_6.y, 0.0, 1.0));
+    const Ltc ltc_3 = ConstructLtc(minv_1, s_6.x, s_6.y);
+    return ltc_3;
 }
 
 float3x3 ltc_frame(float3 wo_5)
@@ -827,21 +840,235 @@ float ltc_density(Ltc ltc_1, float3 wo_7, float3 w_6)
     return (((max((l_4.z / n_2), 0.0) * INV_PI) * abs(determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2));
 }
 
-float3 area_smooth_specular(AreaLight light_4, float3 wo_8, float2 alpha_12, uint ndf_6, float3 f0_2)
+uint naga_mod(uint lhs, uint rhs) {
+    return lhs % (rhs == 0u ? 1u : rhs);
+}
+
+float2 ltc_light_point(uint k)
 {
-    if ((wo_8.z <= 0.0)) {
+    uint j_2 = naga_mod(k, LTC_CV_HALF);
+    float2 u_4 = float2(((float(j_2) + 0.5) / 12.0), (float(reversebits(j_2)) * 2.3283064e-10));
+    return ((k >= LTC_CV_HALF) ? u_4.yx : u_4);
+}
+
+float2 ltc_lobe_point(uint k_1)
+{
+    uint j_3 = naga_mod(k_1, LTC_CV_HALF);
+    float2 u_5 = float2(((float(j_3) + 0.5) / 12.0), (float(reversebits(j_3)) * 2.3283064e-10));
+    return ((k_1 >= LTC_CV_HALF) ? float2(u_5.x, (1.0 - u_5.y)) : u_5);
+}
+
+float2 area_sample_hit(AreaLight al_10, float3 w_7)
+{
+    bool local_6 = (bool)0;
+    bool local_7 = (bool)0;
+    float fade = 0.0;
+    bool local_8 = (bool)0;
+
+    if ((al_10.shape == AREA_SPHERE)) {
+        float d2_2 = dot(al_10.center_, al_10.center_);
+        float d_3 = sqrt(d2_2);
+        float r_3 = min(al_10.radius, (0.9999 * d_3));
+        float tc = dot(al_10.center_, w_7);
+        if (!((tc <= 0.0))) {
+            local_6 = ((d2_2 - (tc * tc)) > (r_3 * r_3));
+        } else {
+            local_6 = true;
+        }
+        bool _e25 = local_6;
+        if (_e25) {
+            return (0.0).xx;
+        }
+        float cmax = sqrt(max((1.0 - ((r_3 * r_3) / d2_2)), 0.0));
+        float om = (6.2831855 * max((1.0 - cmax), 1e-12));
+        float rho_1 = ((1.0 - (tc / d_3)) / max((1.0 - cmax), 1e-12));
+        return float2((1.0 / om), clamp(((1.0 - rho_1) / LTC_CV_FADE), 0.0, 1.0));
+    }
+    float3 nrm_1 = cross(al_10.ex, al_10.ey);
+    float dn = dot(w_7, nrm_1);
+    float cn = dot(al_10.center_, nrm_1);
+    if (!((cn >= 0.0))) {
+        local_7 = (dn >= 0.0);
+    } else {
+        local_7 = true;
+    }
+    bool _e73 = local_7;
+    if (_e73) {
+        return (0.0).xx;
+    }
+    float t_4 = (cn / dn);
+    float3 q_1 = ((w_7 * t_4) - al_10.center_);
+    float ln = length(nrm_1);
+    if ((al_10.shape == AREA_RECT)) {
+        float a_9 = (abs(dot(q_1, al_10.ex)) / dot(al_10.ex, al_10.ex));
+        float b_6 = (abs(dot(q_1, al_10.ey)) / dot(al_10.ey, al_10.ey));
+        if (!((a_9 > 1.0))) {
+            local_8 = (b_6 > 1.0);
+        } else {
+            local_8 = true;
+        }
+        bool _e108 = local_8;
+        if (_e108) {
+            return (0.0).xx;
+        }
+        fade = (clamp(((1.0 - a_9) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - b_6) / LTC_CV_FADE), 0.0, 1.0));
+    } else {
+        float rho_2 = sqrt((dot(q_1, q_1) / dot(al_10.ex, al_10.ex)));
+        if ((rho_2 > 1.0)) {
+            return (0.0).xx;
+        }
+        fade = clamp(((1.0 - rho_2) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float area_1 = (((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln);
+    float _e155 = fade;
+    return float2((((t_4 * t_4) * ln) / (area_1 * abs(dn))), _e155);
+}
+
+AreaSample ConstructAreaSample(float3 arg0, float arg1, float arg2) {
+    AreaSample ret = (AreaSample)0;
+    ret.w = arg0;
+    ret.pdf = arg1;
+    ret.fade = arg2;
+    return ret;
+}
+
+AreaSample area_sample_at(AreaLight al_11, float2 u_1)
+{
+    float2 ab = (float2)0;
+    float fade_1 = (float)0;
+    bool local_9 = (bool)0;
+
+    if ((al_11.shape == AREA_SPHERE)) {
+        float d2_3 = dot(al_11.center_, al_11.center_);
+        float d_4 = sqrt(d2_3);
+        float r_4 = min(al_11.radius, (0.9999 * d_4));
+        float3 w_10 = (al_11.center_ / (d_4).xxx);
+        float cmax_1 = sqrt(max((1.0 - ((r_4 * r_4) / d2_3)), 0.0));
+        float3 a_10 = ((abs(w_10.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+        float3 bu = normalize(cross(a_10, w_10));
+        float3 bv = cross(w_10, bu);
+        float c_7 = (1.0 - ((1.0 - cmax_1) * u_1.x));
+        float sn = sqrt(max((1.0 - (c_7 * c_7)), 0.0));
+        float ph = (6.2831855 * u_1.y);
+        float om_1 = (6.2831855 * max((1.0 - cmax_1), 1e-12));
+        const AreaSample areasample = ConstructAreaSample(((c_7 * w_10) + (sn * ((cos(ph) * bu) + (sin(ph) * bv)))), (1.0 / om_1), clamp(((1.0 - u_1.x) / LTC_CV_FADE), 0.0, 1.0));
+        return areasample;
+    }
+    ab = ((2.0 * u_1) - (1.0).xx);
+    float _e86 = ab.x;
+    float _e96 = ab.y;
+    fade_1 = (clamp(((1.0 - abs(_e86)) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - abs(_e96)) / LTC_CV_FADE), 0.0, 1.0));
+    if ((al_11.shape == AREA_DISK)) {
+        float rr = sqrt(u_1.x);
+        float ph_1 = (6.2831855 * u_1.y);
+        ab = (rr * float2(cos(ph_1), sin(ph_1)));
+        fade_1 = clamp(((1.0 - rr) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float _e128 = ab.x;
+    float _e133 = ab.y;
+    float3 p_6 = ((al_11.center_ + (_e128 * al_11.ex)) + (_e133 * al_11.ey));
+    float d2_4 = max(dot(p_6, p_6), 1e-30);
+    float3 w_11 = (p_6 / (sqrt(d2_4)).xxx);
+    float3 nrm_2 = cross(al_11.ex, al_11.ey);
+    float ln_1 = length(nrm_2);
+    float dn_1 = dot(w_11, nrm_2);
+    if (!((dot(al_11.center_, nrm_2) >= 0.0))) {
+        local_9 = !((dn_1 < 0.0));
+    } else {
+        local_9 = true;
+    }
+    bool _e159 = local_9;
+    if (_e159) {
+        const AreaSample areasample_1 = ConstructAreaSample(w_11, 0.0, 0.0);
+        return areasample_1;
+    }
+    float area_2 = (((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1);
+    float _e174 = fade_1;
+    const AreaSample areasample_2 = ConstructAreaSample(w_11, ((d2_4 * ln_1) / (area_2 * -(dn_1))), _e174);
+    return areasample_2;
+}
+
+float3x3 ltc_inverse(float3x3 minv)
+{
+    float a_11 = minv[0].x;
+    float b_7 = minv[2].x;
+    float c_8 = minv[0].z;
+    float det_1 = (a_11 - (b_7 * c_8));
+    float id_1 = ((abs(det_1) > 1e-30) ? (1.0 / det_1) : 0.0);
+    float iy_1 = ((abs(minv[1].y) > 1e-30) ? (1.0 / minv[1].y) : 0.0);
+    return float3x3(float3(id_1, 0.0, (-(c_8) * id_1)), float3(0.0, iy_1, 0.0), float3((-(b_7) * id_1), 0.0, (a_11 * id_1)));
+}
+
+float3 ltc_residual(AreaLight light_4, float3 wo_8, float2 alpha_12, uint ndf_6, float3 f0_2, Ltc ltc_2)
+{
+    float3 acc = (0.0).xxx;
+    uint k_2 = 0u;
+
+    float3 n_3 = ((f0_2 * ltc_2.a) + (ltc_2.b).xxx);
+    const float3x3 _e16 = ltc_inverse(ltc_2.minv);
+    const float3x3 _e17 = ltc_frame(wo_8);
+    float3x3 fr = transpose(_e17);
+    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e87 = k_2;
+            k_2 = (_e87 + 1u);
+        }
+        loop_init_2 = false;
+        uint _e21 = k_2;
+        if ((_e21 < 24u)) {
+        } else {
+            break;
+        }
+        {
+            uint _e24 = k_2;
+            const float2 _e25 = ltc_light_point(_e24);
+            const AreaSample _e26 = area_sample_at(light_4, _e25);
+            if ((_e26.pdf > 0.0)) {
+                const float _e31 = ltc_density(ltc_2, wo_8, _e26.w);
+                float w_l = (1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31)));
+                float3 _e39 = acc;
+                const float3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e39 + ((_e41 - (n_3 * _e31)) * (w_l / (24.0 * _e26.pdf))));
+            }
+            uint _e49 = k_2;
+            const float2 _e50 = ltc_lobe_point(_e49);
+            float rr_1 = sqrt(_e50.x);
+            float ph_2 = (6.2831855 * _e50.y);
+            float3 wd = mul(normalize(mul(float3((rr_1 * cos(ph_2)), (rr_1 * sin(ph_2)), sqrt(max((1.0 - _e50.x), 0.0))), _e16)), fr);
+            const float2 _e70 = area_sample_hit(light_4, wd);
+            if ((_e70.y > 0.0)) {
+                const float _e74 = ltc_density(ltc_2, wo_8, wd);
+                float3 _e75 = acc;
+                const float3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e75 + ((_e76 - (n_3 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74)))));
+            }
+        }
+    }
+    float3 _e89 = acc;
+    return _e89;
+}
+
+float3 area_smooth_specular(AreaLight light_5, float3 wo_9, float2 alpha_13, uint ndf_7, float3 f0_3)
+{
+    if ((wo_9.z <= 0.0)) {
         return (0.0).xxx;
     }
-    float a_iso = sqrt(max((alpha_12.x * alpha_12.y), 0.0));
-    const float _e16 = area_solid_angle(light_4);
+    float a_iso = sqrt(max((alpha_13.x * alpha_13.y), 0.0));
+    const float _e16 = area_solid_angle(light_5);
     if ((sqrt((_e16 * INV_PI)) < (0.25 * max(a_iso, 0.0001)))) {
-        const float3 _e25 = area_center_dir(light_4);
-        const float3 _e26 = microfacet_specular_cos(_e25, wo_8, alpha_12, ndf_6, f0_2);
+        const float3 _e25 = area_center_dir(light_5);
+        const float3 _e26 = microfacet_specular_cos(_e25, wo_9, alpha_13, ndf_7, f0_3);
         return (_e26 * _e16);
     }
-    const Ltc _e29 = ltc_lookup(ndf_6, wo_8.z, a_iso);
-    const float _e35 = ltc_light_mass(light_4, wo_8, _e29);
-    return (((f0_2 * _e29.a) + (_e29.b).xxx) * _e35);
+    const Ltc _e29 = ltc_lookup(ndf_7, wo_9.z, a_iso);
+    const float _e35 = ltc_light_mass(light_5, wo_9, _e29);
+    const float3 _e37 = ltc_residual(light_5, wo_9, alpha_13, ndf_7, f0_3, _e29);
+    float3 v_6 = ((((f0_3 * _e29.a) + (_e29.b).xxx) * _e35) + _e37);
+    return max(v_6, (0.0).xxx);
 }
 
 float deliot2023_log1m(float p_1)
@@ -862,42 +1089,38 @@ float deliot2023_expm1_(float x_2)
 
 float deliot2023_rectified_mean(float m_2, float s_1)
 {
-    bool local_6 = (bool)0;
+    bool local_10 = (bool)0;
 
     if (!((s_1 < 1e-12))) {
-        local_6 = (abs(m_2) > (8.0 * s_1));
+        local_10 = (abs(m_2) > (8.0 * s_1));
     } else {
-        local_6 = true;
+        local_10 = true;
     }
-    bool _e12 = local_6;
+    bool _e12 = local_10;
     if (_e12) {
         return max(m_2, 0.0);
     }
     float x_5 = (m_2 / s_1);
     float e_4 = exp((-0.5 * min((x_5 * x_5), 200.0)));
     float pdf = (e_4 * 0.3989423);
-    float a_9 = (abs(x_5) * 0.70710677);
-    float t_4 = (1.0 / (1.0 + (0.3275911 * a_9)));
-    float poly_1 = (t_4 * (0.2548296 + (t_4 * (-0.28449672 + (t_4 * (1.4214138 + (t_4 * (-1.4531521 + (t_4 * 1.0614054)))))))));
+    float a_12 = (abs(x_5) * 0.70710677);
+    float t_5 = (1.0 / (1.0 + (0.3275911 * a_12)));
+    float poly_1 = (t_5 * (0.2548296 + (t_5 * (-0.28449672 + (t_5 * (1.4214138 + (t_5 * (-1.4531521 + (t_5 * 1.0614054)))))))));
     float cdf = (0.5 * (1.0 + (sign(x_5) * (1.0 - (poly_1 * e_4)))));
     return max(((s_1 * pdf) + (m_2 * cdf)), 0.0);
 }
 
-uint deliot2023_key(uint j, uint k)
+uint deliot2023_key(uint j, uint k_3)
 {
-    return ((j << 16u) | k);
+    return ((j << 16u) | k_3);
 }
 
-float deliot2023_angle(uint j_1, uint k_1)
+float deliot2023_angle(uint j_1, uint k_4)
 {
     if ((j_1 == 0u)) {
         return 0.0;
     }
-    return ((PI * float(k_1)) / float((4u << j_1)));
-}
-
-uint naga_mod(uint lhs, uint rhs) {
-    return lhs % (rhs == 0u ? 1u : rhs);
+    return ((PI * float(k_4)) / float((4u << j_1)));
 }
 
 typedef uint ret_Constructarray3_uint_[3];
@@ -997,17 +1220,17 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
     float _e68 = theta;
     float turn = clamp((_e68 / PI), 0.0, 0.99999994);
     if ((j0_ == 0u)) {
-        float q_1 = (turn * 8.0);
-        uint k_3 = naga_mod(naga_f2u32(floor(q_1)), 8u);
-        float x_6 = (q_1 - floor(q_1));
+        float q_2 = (turn * 8.0);
+        uint k_6 = naga_mod(naga_f2u32(floor(q_2)), 8u);
+        float x_6 = (q_2 - floor(q_2));
         tj = Constructarray3_uint_(0u, 1u, 1u);
-        tk = Constructarray3_uint_(0u, k_3, naga_mod((k_3 + 1u), 8u));
+        tk = Constructarray3_uint_(0u, k_6, naga_mod((k_6 + 1u), 8u));
         tw = Constructarray3_float_((1.0 - y_1), (y_1 * (1.0 - x_6)), (y_1 * x_6));
     } else {
         uint n0_ = (4u << j0_);
-        float q_2 = (turn * float(n0_));
-        uint k0_ = naga_mod(naga_f2u32(floor(q_2)), n0_);
-        float x_7 = (q_2 - floor(q_2));
+        float q_3 = (turn * float(n0_));
+        uint k0_ = naga_mod(naga_f2u32(floor(q_3)), n0_);
+        float x_7 = (q_3 - floor(q_3));
         uint n1_ = (2u * n0_);
         if ((x_7 <= (0.5 * y_1))) {
             tj = Constructarray3_uint_(j0_, (j0_ + 1u), (j0_ + 1u));
@@ -1025,16 +1248,16 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
             }
         }
     }
-    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
-    bool loop_init_2 = true;
+    uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
             uint _e254 = it;
             it = (_e254 + 1u);
         }
-        loop_init_2 = false;
+        loop_init_3 = false;
         uint _e199 = it;
         if ((_e199 < 3u)) {
         } else {
@@ -1099,16 +1322,16 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
         }
     }
     float2 noise_size = float2(NagaDimensions2D(deliot2023_noise));
-    uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
-    bool loop_init_3 = true;
+    uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
+    bool loop_init_4 = true;
     while(true) {
-        if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
-        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-        if (!loop_init_3) {
+        if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
+        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+        if (!loop_init_4) {
             uint _e530 = g;
             g = (_e530 + 1u);
         }
-        loop_init_3 = false;
+        loop_init_4 = false;
         uint _e330 = g;
         if ((_e330 < 4u)) {
         } else {
@@ -1117,25 +1340,25 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
         {
             uint _e333 = g;
             uint _e335 = gv[min(uint(_e333), 3u)];
-            uint j_2 = tj[min(uint(_e335), 2u)];
+            uint j_4 = tj[min(uint(_e335), 2u)];
             uint _e338 = g;
             uint _e340 = gv[min(uint(_e338), 3u)];
-            uint k_4 = tk[min(uint(_e340), 2u)];
+            uint k_7 = tk[min(uint(_e340), 2u)];
             uint _e343 = g;
             float level = gl[min(uint(_e343), 3u)];
             uint _e346 = g;
             float _e348 = gw[min(uint(_e346), 3u)];
-            float w_9 = max(_e348, 0.0);
-            if (!((w_9 > 0.0))) {
+            float w_12 = max(_e348, 0.0);
+            if (!((w_12 > 0.0))) {
                 continue;
             }
-            const float _e354 = deliot2023_angle(j_2, k_4);
-            float c_7 = cos(_e354);
-            float sn = sin(_e354);
+            const float _e354 = deliot2023_angle(j_4, k_7);
+            float c_9 = cos(_e354);
+            float sn_1 = sin(_e354);
             float cell = exp2(level);
-            float r_3 = float((1u << j_2));
-            float2 guv = (float2(((c_7 * s_2.uv.x) + (sn * s_2.uv.y)), ((-(sn) * s_2.uv.x) + (c_7 * s_2.uv.y))) / float2(cell, (cell * r_3)));
-            const uint _e382 = deliot2023_key(j_2, k_4);
+            float r_5 = float((1u << j_4));
+            float2 guv = (float2(((c_9 * s_2.uv.x) + (sn_1 * s_2.uv.y)), ((-(sn_1) * s_2.uv.x) + (c_9 * s_2.uv.y))) / float2(cell, (cell * r_5)));
+            const uint _e382 = deliot2023_key(j_4, k_7);
             const uint3 _e385 = pcg3d(uint3(asuint(naga_f2i32(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
             float2 sk_1 = float2((guv.x - (DELIOT2023_INV_SQRT3_ * guv.y)), (DELIOT2023_TWO_INV_SQRT3_ * guv.y));
@@ -1151,18 +1374,18 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
                 ids = Constructarray3_int2_(asint(asuint(ib) + asuint(int2(int(1), int(1)))), asint(asuint(ib) + asuint(int2(int(0), int(1)))), asint(asuint(ib) + asuint(int2(int(1), int(0)))));
                 bary = float3(((f_1.x + f_1.y) - 1.0), (1.0 - f_1.x), (1.0 - f_1.y));
             }
-            float log_area = (-0.14384106 + (((2.0 * level) * 0.6931472) + log(r_3)));
+            float log_area = (-0.14384106 + (((2.0 * level) * 0.6931472) + log(r_5)));
             v_4 = 0u;
-            uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
-            bool loop_init_4 = true;
+            uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
+            bool loop_init_5 = true;
             while(true) {
-                if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
-                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-                if (!loop_init_4) {
+                if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
+                loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+                if (!loop_init_5) {
                     uint _e527 = v_4;
                     v_4 = (_e527 + 1u);
                 }
-                loop_init_4 = false;
+                loop_init_5 = false;
                 uint _e460 = v_4;
                 if ((_e460 < 3u)) {
                 } else {
@@ -1179,13 +1402,13 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
                     const float _e480 = u32_to_unit(_e474.y);
                     float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e480)));
                     float log_density = clamp((p_2.log_microfacet_density + (p_2.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
-                    float n_3 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
+                    float n_4 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     float2 off = ((float2(float((_e474.z & 65535u)), float((_e474.z >> 16u))) * 1.5258789e-5) * noise_size);
                     uint _e515 = g;
                     uint _e517 = v_4;
                     uint _e521 = v_4;
                     float _e523 = bary[min(uint(_e521), 2u)];
-                    px.cells[min(uint(((3u * _e515) + _e517)), 11u)] = float4((n_3 * w_9), (_e523 / n_3), off);
+                    px.cells[min(uint(((3u * _e515) + _e517)), 11u)] = float4((n_4 * w_12), (_e523 / n_4), off);
                 }
             }
         }
@@ -1195,11 +1418,11 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
     return deliot2023pixel_1;
 }
 
-float4 deliot2023_counts(float4 u_1, float4 g_1, float n, float p_3, float log1m_p, bool unbiased)
+float4 deliot2023_counts(float4 u_2, float4 g_1, float n, float p_3, float log1m_p, bool unbiased)
 {
     float p1_ = (float)0;
     float4 gate = (float4)0;
-    float k_2 = 1.0;
+    float k_5 = 1.0;
 
     if ((n < 1.0)) {
         p1_ = (n * p_3);
@@ -1209,13 +1432,13 @@ float4 deliot2023_counts(float4 u_1, float4 g_1, float n, float p_3, float log1m
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_10 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
-    if ((w_10 > 1e-7)) {
+    float w_13 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
+    if ((w_13 > 1e-7)) {
         float _e33 = p1_;
-        gate = clamp(((((_e33 + w_10)).xxxx - u_1) / ((2.0 * w_10)).xxxx), (0.0).xxxx, (1.0).xxxx);
+        gate = clamp(((((_e33 + w_13)).xxxx - u_2) / ((2.0 * w_13)).xxxx), (0.0).xxxx, (1.0).xxxx);
     } else {
         float _e50 = p1_;
-        gate = ((u_1 < (_e50).xxxx) ? (1.0).xxxx : (0.0).xxxx);
+        gate = ((u_2 < (_e50).xxxx) ? (1.0).xxxx : (0.0).xxxx);
     }
     float4 _e54 = gate;
     if (all((_e54 == (0.0).xxxx))) {
@@ -1231,10 +1454,10 @@ float4 deliot2023_counts(float4 u_1, float4 g_1, float n, float p_3, float log1m
         float ey = max((_e80 - _e82), 0.0);
         float _e86 = p1_;
         float e_5 = (_e86 * (1.0 + ey));
-        k_2 = ((e_5 > 1e-30) ? ((n * p_3) / e_5) : 1.0);
+        k_5 = ((e_5 > 1e-30) ? ((n * p_3) / e_5) : 1.0);
     }
     float4 _e96 = gate;
-    float _e101 = k_2;
+    float _e101 = k_5;
     return ((_e96 * ((1.0).xxxx + y_2)) * _e101);
 }
 
@@ -1255,16 +1478,16 @@ float deliot2023_sum(Deliot2023Pixel px_1, float2 slope, float hit, bool unbiase
     const float _e15 = deliot2023_log1m(hit);
     float gate_bound = (-2.004 * _e15);
     cells = px_1.cells;
-    uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
-    bool loop_init_5 = true;
+    uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
+    bool loop_init_6 = true;
     while(true) {
-        if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
-        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-        if (!loop_init_5) {
+        if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
+        loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+        if (!loop_init_6) {
             uint _e98 = c_2;
             c_2 = (_e98 + 1u);
         }
-        loop_init_5 = false;
+        loop_init_6 = false;
         uint _e24 = c_2;
         if ((_e24 < 12u)) {
         } else {
@@ -1284,101 +1507,101 @@ float deliot2023_sum(Deliot2023Pixel px_1, float2 slope, float hit, bool unbiase
                 texel = naga_mod(asint(asuint(naga_mod(naga_f2i32(sf), size)) + asuint(size)), size);
             }
             int2 _e50 = texel;
-            uint4 t_5 = deliot2023_noise.Load(int3(_e50, int(0)));
-            uint _e53 = t_5.x;
+            uint4 t_6 = deliot2023_noise.Load(int3(_e50, int(0)));
+            uint _e53 = t_6.x;
             float2 q0_ = float2(f16tof32(_e53), f16tof32((_e53) >> 16));
-            uint _e55 = t_5.y;
+            uint _e55 = t_6.y;
             float2 q1_ = float2(f16tof32(_e55), f16tof32((_e55) >> 16));
-            uint _e57 = t_5.z;
+            uint _e57 = t_6.z;
             float2 q2_ = float2(f16tof32(_e57), f16tof32((_e57) >> 16));
-            uint _e59 = t_5.w;
+            uint _e59 = t_6.w;
             float2 q3_ = float2(f16tof32(_e59), f16tof32((_e59) >> 16));
-            float4 u_3 = float4(q0_.x, q1_.x, q2_.x, q3_.x);
-            if ((min(min(u_3.x, u_3.y), min(u_3.z, u_3.w)) >= (gate_bound * cell_1.x))) {
+            float4 u_6 = float4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if ((min(min(u_6.x, u_6.y), min(u_6.z, u_6.w)) >= (gate_bound * cell_1.x))) {
                 continue;
             }
-            const float4 _e82 = deliot2023_counts(u_3, float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
-            float v_6 = lerp(lerp(_e82.x, _e82.z, st.x), lerp(_e82.y, _e82.w, st.x), st.y);
+            const float4 _e82 = deliot2023_counts(u_6, float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
+            float v_7 = lerp(lerp(_e82.x, _e82.z, st.x), lerp(_e82.y, _e82.w, st.x), st.y);
             float _e93 = sum_1;
-            sum_1 = (_e93 + (cell_1.y * v_6));
+            sum_1 = (_e93 + (cell_1.y * v_7));
         }
     }
     float _e100 = sum_1;
     return _e100;
 }
 
-float3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_2, Material m_4, float3 wi_3, float3 wo_9)
+float3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_2, Material m_4, float3 wi_3, float3 wo_10)
 {
-    bool local_7 = (bool)0;
+    bool local_11 = (bool)0;
 
     if ((m_4.glints == 0u)) {
         const float3 _e10 = material_f0_(m_4);
-        const float3 _e11 = microfacet_specular_cos(wi_3, wo_9, m_4.alpha, m_4.ndf, _e10);
+        const float3 _e11 = microfacet_specular_cos(wi_3, wo_10, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_7 = (wo_9.z <= 0.0);
+        local_11 = (wo_10.z <= 0.0);
     } else {
-        local_7 = true;
+        local_11 = true;
     }
-    bool _e22 = local_7;
+    bool _e22 = local_11;
     if (_e22) {
         return (0.0).xxx;
     }
-    float3 h_5 = normalize((wi_3 + wo_9));
-    float rr = p_4.microfacet_roughness;
+    float3 h_5 = normalize((wi_3 + wo_10));
+    float rr_2 = p_4.microfacet_roughness;
     float d_max = px_2.d_max;
     const float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
-    float hit_1 = clamp(((rr * _e31) / d_max), 0.0, rr);
+    float hit_1 = clamp(((rr_2 * _e31) / d_max), 0.0, rr_2);
     if (!((hit_1 > 0.0))) {
         return (0.0).xxx;
     }
-    const float _e47 = deliot2023_sum(px_2, (h_5.xy / (rr).xx), hit_1, (p_4.unbiased_count != 0u));
-    float d_glint = ((_e47 * d_max) / rr);
+    const float _e47 = deliot2023_sum(px_2, (h_5.xy / (rr_2).xx), hit_1, (p_4.unbiased_count != 0u));
+    float d_glint = ((_e47 * d_max) / rr_2);
     const float3 _e50 = material_f0_(m_4);
     const float3 _e52 = fresnel_schlick(_e50, dot(wi_3, h_5));
-    const float _e55 = smith_g2_(wi_3, wo_9, m_4.alpha, m_4.ndf);
-    float3 res = (_e52 * ((d_glint * _e55) / (4.0 * max(wo_9.z, COS_EPS))));
+    const float _e55 = smith_g2_(wi_3, wo_10, m_4.alpha, m_4.ndf);
+    float3 res = (_e52 * ((d_glint * _e55) / (4.0 * max(wo_10.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
 }
 
-float3 deliot2023_eval_area(Deliot2023Params p_5, Deliot2023Pixel px_3, Material m_5, AreaLight light_5, float3 wo_10)
+float3 deliot2023_eval_area(Deliot2023Params p_5, Deliot2023Pixel px_3, Material m_5, AreaLight light_6, float3 wo_11)
 {
     const float3 _e5 = material_f0_(m_5);
-    const float3 _e8 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, _e5);
+    const float3 _e8 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, _e5);
     if ((m_5.glints == 0u)) {
         return _e8;
     }
-    if ((wo_10.z <= 0.0)) {
+    if ((wo_11.z <= 0.0)) {
         return (0.0).xxx;
     }
-    const float _e17 = area_solid_angle(light_5);
+    const float _e17 = area_solid_angle(light_6);
     if (!((_e17 > 0.0))) {
         return (0.0).xxx;
     }
-    const float3 _e24 = area_representative_dir(light_5, wo_10, m_5.alpha);
+    const float3 _e24 = area_representative_dir(light_6, wo_11, m_5.alpha);
     if ((_e24.z <= 0.0)) {
         return _e8;
     }
-    float3 h_6 = normalize((_e24 + wo_10));
-    float rr_1 = p_5.microfacet_roughness;
+    float3 h_6 = normalize((_e24 + wo_11));
+    float rr_3 = p_5.microfacet_roughness;
     float wh = max(dot(_e24, h_6), COS_EPS);
-    float k_cells = ((_e17 * h_6.z) / (((4.0 * wh) * rr_1) * rr_1));
+    float k_cells = ((_e17 * h_6.z) / (((4.0 * wh) * rr_3) * rr_3));
     if ((k_cells <= DELIOT2023_AREA_SWITCH)) {
-        const float3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_10);
+        const float3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_11);
         return (_e43 * _e17);
     }
-    const float3 _e49 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, (1.0).xxx);
+    const float3 _e49 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, (1.0).xxx);
     float i1_ = _e49.x;
-    const float _e53 = smith_g2_(_e24, wo_10, m_5.alpha, m_5.ndf);
+    const float _e53 = smith_g2_(_e24, wo_11, m_5.alpha, m_5.ndf);
     float g2_ = max(_e53, 1e-6);
-    float p_h = (((i1_ * wo_10.z) * h_6.z) / (g2_ * wh));
-    float hit_2 = clamp((p_h / (px_3.d_max * rr_1)), 0.0, 1.0);
+    float p_h = (((i1_ * wo_11.z) * h_6.z) / (g2_ * wh));
+    float hit_2 = clamp((p_h / (px_3.d_max * rr_3)), 0.0, 1.0);
     if (!((hit_2 > 0.0))) {
         return (0.0).xxx;
     }
-    const float _e79 = deliot2023_sum(px_3, (h_6.xy / (rr_1).xx), hit_2, (p_5.unbiased_count != 0u));
+    const float _e79 = deliot2023_sum(px_3, (h_6.xy / (rr_3).xx), hit_2, (p_5.unbiased_count != 0u));
     float3 res_1 = (_e8 * (_e79 / hit_2));
     bool3 ok_1 = ((res_1 >= (0.0).xxx) & (res_1 < (1e30).xxx));
     return (ok_1 ? res_1 : (0.0).xxx);
@@ -1448,14 +1671,14 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*176+0)), asfloat(glints_samples.Load4(i_5*176+16)), asfloat(glints_samples.Load4(i_5*176+32)), asfloat(glints_samples.Load4(i_5*176+48)), asfloat(glints_samples.Load4(i_5*176+64)), asfloat(glints_samples.Load4(i_5*176+80)), asfloat(glints_samples.Load4(i_5*176+96)), asfloat(glints_samples.Load4(i_5*176+112)), asfloat(glints_samples.Load4(i_5*176+128)), asfloat(glints_samples.Load4(i_5*176+144)), asfloat(glints_samples.Load4(i_5*176+160)));
-    GlintSurface s_8 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn);
+    GlintsSample q_4 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*176+0)), asfloat(glints_samples.Load4(i_5*176+16)), asfloat(glints_samples.Load4(i_5*176+32)), asfloat(glints_samples.Load4(i_5*176+48)), asfloat(glints_samples.Load4(i_5*176+64)), asfloat(glints_samples.Load4(i_5*176+80)), asfloat(glints_samples.Load4(i_5*176+96)), asfloat(glints_samples.Load4(i_5*176+112)), asfloat(glints_samples.Load4(i_5*176+128)), asfloat(glints_samples.Load4(i_5*176+144)), asfloat(glints_samples.Load4(i_5*176+160)));
+    GlintSurface s_8 = ConstructGlintSurface(q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, asuint(q_4.duv_dy_dist_seed.w), q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn);
     Deliot2023Params _e44 = glints_params;
     Material _e46 = glints_material;
     const Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_8, _e46);
     Deliot2023Params _e51 = glints_params;
     Material _e53 = glints_material;
-    const float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    const float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
     glints_results.Store4(i_5*16, asuint(float4(_e58, 1.0)));
     return;
 }

@@ -16,6 +16,8 @@
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
 // Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: unsupported.
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
+// LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
+// beside this file (ltc-table.json says what the texels are; docs/ltc.md).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
 // MSL: kernel buffers [[buffer(WGSL binding)]], sizes of runtime arrays [[buffer(4)]]; texture i [[texture(i)]].
@@ -77,6 +79,12 @@ struct Ltc {
     float a;
     float b;
     char _pad3[8];
+};
+struct AreaSample {
+    metal::packed_float3 w;
+    float pdf;
+    float fade;
+    char _pad3[12];
 };
 struct Deliot2023Params {
     float screen_space_scale;
@@ -141,6 +149,8 @@ constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
 constant uint LTC_N = 32u;
 constant float LTC_ALPHA_MIN = 0.01;
+constant uint LTC_CV_HALF = 12u;
+constant float LTC_CV_FADE = 0.1;
 constant float DELIOT2023_LOG_DENSITY_MIN = 0.0;
 constant float DELIOT2023_LOG_DENSITY_MAX = 50.0;
 constant float DELIOT2023_LOD_MIN = -24.0;
@@ -431,13 +441,13 @@ AreaLight area_facing(
     float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
     float d_2 = metal::sqrt(d2_);
     float r_1 = metal::min(al.radius, 0.9999 * d_2);
-    metal::float3 w_7 = al.center / metal::float3(d_2);
+    metal::float3 w_8 = al.center / metal::float3(d_2);
     metal::float3 c_4 = al.center * (1.0 - ((r_1 * r_1) / d2_));
     float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_2;
-    metal::float3 a_8 = (metal::abs(w_7.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-    metal::float3 u_2 = metal::normalize(metal::cross(a_8, w_7));
-    metal::float3 v_5 = metal::cross(u_2, w_7);
-    return AreaLight {c_4, AREA_DISK, u_2 * rs, rs, v_5 * rs, 0.0};
+    metal::float3 a_8 = (metal::abs(w_8.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_3 = metal::normalize(metal::cross(a_8, w_8));
+    metal::float3 v_5 = metal::cross(u_3, w_8);
+    return AreaLight {c_4, AREA_DISK, u_3 * rs, rs, v_5 * rs, 0.0};
 }
 
 uint area_vertex_count(
@@ -780,9 +790,9 @@ metal::float3 area_representative_dir(
         return _e3;
     }
     metal::float3 _e28 = area_karis_dir(al_9, wo_4);
-    metal::float3 w_8 = _e3 + (s_5 * (_e28 - _e3));
-    float l_2 = metal::length(w_8);
-    return (l_2 > 0.00000000000000000001) ? (w_8 / metal::float3(l_2)) : _e3;
+    metal::float3 w_9 = _e3 + (s_5 * (_e28 - _e3));
+    float l_2 = metal::length(w_9);
+    return (l_2 > 0.00000000000000000001) ? (w_9 / metal::float3(l_2)) : _e3;
 }
 
 float area_point_weight(
@@ -835,8 +845,8 @@ Ltc ltc_lookup(
     metal::float4 _e68 = ltc_fetch(l_3 + 1u, x0_, y0_ + 1u, ltc_table);
     metal::float4 _e75 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_ + 1u, ltc_table);
     metal::float4 s_6 = metal::mix(metal::mix(_e57, _e62, tx), metal::mix(_e68, _e75, tx), ty);
-    metal::float3x3 minv = metal::float3x3(metal::float3(m_6.x, 0.0, m_6.w), metal::float3(0.0, m_6.z, 0.0), metal::float3(m_6.y, 0.0, 1.0));
-    return Ltc {minv, s_6.x, s_6.y};
+    metal::float3x3 minv_1 = metal::float3x3(metal::float3(m_6.x, 0.0, m_6.w), metal::float3(0.0, m_6.z, 0.0), metal::float3(m_6.y, 0.0, 1.0));
+    return Ltc {minv_1, s_6.x, s_6.y};
 }
 
 metal::float3x3 ltc_frame(
@@ -877,27 +887,240 @@ float ltc_density(
     return ((metal::max(l_4.z / n_2, 0.0) * INV_PI) * metal::abs(metal::determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2);
 }
 
-metal::float3 area_smooth_specular(
+uint naga_mod(uint lhs, uint rhs) {
+    return lhs % metal::select(rhs, 1u, rhs == 0u);
+}
+
+metal::float2 ltc_light_point(
+    uint k
+) {
+    uint j_2 = naga_mod(k, LTC_CV_HALF);
+    metal::float2 u_4 = metal::float2((static_cast<float>(j_2) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_2)) * 0.00000000023283064);
+    return (k >= LTC_CV_HALF) ? u_4.yx : u_4;
+}
+
+metal::float2 ltc_lobe_point(
+    uint k_1
+) {
+    uint j_3 = naga_mod(k_1, LTC_CV_HALF);
+    metal::float2 u_5 = metal::float2((static_cast<float>(j_3) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_3)) * 0.00000000023283064);
+    return (k_1 >= LTC_CV_HALF) ? metal::float2(u_5.x, 1.0 - u_5.y) : u_5;
+}
+
+metal::float2 area_sample_hit(
+    AreaLight al_10,
+    metal::float3 w_7
+) {
+    bool local_6 = {};
+    bool local_7 = {};
+    float fade = 0.0;
+    bool local_8 = {};
+    if (al_10.shape == AREA_SPHERE) {
+        float d2_2 = metal::dot(al_10.center, al_10.center);
+        float d_3 = metal::sqrt(d2_2);
+        float r_3 = metal::min(al_10.radius, 0.9999 * d_3);
+        float tc = metal::dot(al_10.center, w_7);
+        if (!((tc <= 0.0))) {
+            local_6 = (d2_2 - (tc * tc)) > (r_3 * r_3);
+        } else {
+            local_6 = true;
+        }
+        bool _e25 = local_6;
+        if (_e25) {
+            return metal::float2(0.0);
+        }
+        float cmax = metal::sqrt(metal::max(1.0 - ((r_3 * r_3) / d2_2), 0.0));
+        float om = 6.2831855 * metal::max(1.0 - cmax, 0.000000000001);
+        float rho_1 = (1.0 - (tc / d_3)) / metal::max(1.0 - cmax, 0.000000000001);
+        return metal::float2(1.0 / om, metal::clamp((1.0 - rho_1) / LTC_CV_FADE, 0.0, 1.0));
+    }
+    metal::float3 nrm_1 = metal::cross(al_10.ex, al_10.ey);
+    float dn = metal::dot(w_7, nrm_1);
+    float cn = metal::dot(al_10.center, nrm_1);
+    if (!((cn >= 0.0))) {
+        local_7 = dn >= 0.0;
+    } else {
+        local_7 = true;
+    }
+    bool _e73 = local_7;
+    if (_e73) {
+        return metal::float2(0.0);
+    }
+    float t_4 = cn / dn;
+    metal::float3 q_1 = (w_7 * t_4) - al_10.center;
+    float ln = metal::length(nrm_1);
+    if (al_10.shape == AREA_RECT) {
+        float a_9 = metal::abs(metal::dot(q_1, al_10.ex)) / metal::dot(al_10.ex, al_10.ex);
+        float b_6 = metal::abs(metal::dot(q_1, al_10.ey)) / metal::dot(al_10.ey, al_10.ey);
+        if (!((a_9 > 1.0))) {
+            local_8 = b_6 > 1.0;
+        } else {
+            local_8 = true;
+        }
+        bool _e108 = local_8;
+        if (_e108) {
+            return metal::float2(0.0);
+        }
+        fade = metal::clamp((1.0 - a_9) / LTC_CV_FADE, 0.0, 1.0) * metal::clamp((1.0 - b_6) / LTC_CV_FADE, 0.0, 1.0);
+    } else {
+        float rho_2 = metal::sqrt(metal::dot(q_1, q_1) / metal::dot(al_10.ex, al_10.ex));
+        if (rho_2 > 1.0) {
+            return metal::float2(0.0);
+        }
+        fade = metal::clamp((1.0 - rho_2) / LTC_CV_FADE, 0.0, 1.0);
+    }
+    float area_1 = ((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln;
+    float _e155 = fade;
+    return metal::float2(((t_4 * t_4) * ln) / (area_1 * metal::abs(dn)), _e155);
+}
+
+AreaSample area_sample_at(
+    AreaLight al_11,
+    metal::float2 u_1
+) {
+    metal::float2 ab = {};
+    float fade_1 = {};
+    bool local_9 = {};
+    if (al_11.shape == AREA_SPHERE) {
+        float d2_3 = metal::dot(al_11.center, al_11.center);
+        float d_4 = metal::sqrt(d2_3);
+        float r_4 = metal::min(al_11.radius, 0.9999 * d_4);
+        metal::float3 w_10 = al_11.center / metal::float3(d_4);
+        float cmax_1 = metal::sqrt(metal::max(1.0 - ((r_4 * r_4) / d2_3), 0.0));
+        metal::float3 a_10 = (metal::abs(w_10.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+        metal::float3 bu = metal::normalize(metal::cross(a_10, w_10));
+        metal::float3 bv = metal::cross(w_10, bu);
+        float c_7 = 1.0 - ((1.0 - cmax_1) * u_1.x);
+        float sn = metal::sqrt(metal::max(1.0 - (c_7 * c_7), 0.0));
+        float ph = 6.2831855 * u_1.y;
+        float om_1 = 6.2831855 * metal::max(1.0 - cmax_1, 0.000000000001);
+        return AreaSample {(c_7 * w_10) + (sn * ((metal::cos(ph) * bu) + (metal::sin(ph) * bv))), 1.0 / om_1, metal::clamp((1.0 - u_1.x) / LTC_CV_FADE, 0.0, 1.0)};
+    }
+    ab = (2.0 * u_1) - metal::float2(1.0);
+    float _e86 = ab.x;
+    float _e96 = ab.y;
+    fade_1 = metal::clamp((1.0 - metal::abs(_e86)) / LTC_CV_FADE, 0.0, 1.0) * metal::clamp((1.0 - metal::abs(_e96)) / LTC_CV_FADE, 0.0, 1.0);
+    if (al_11.shape == AREA_DISK) {
+        float rr = metal::sqrt(u_1.x);
+        float ph_1 = 6.2831855 * u_1.y;
+        ab = rr * metal::float2(metal::cos(ph_1), metal::sin(ph_1));
+        fade_1 = metal::clamp((1.0 - rr) / LTC_CV_FADE, 0.0, 1.0);
+    }
+    float _e128 = ab.x;
+    float _e133 = ab.y;
+    metal::float3 p_6 = (al_11.center + (_e128 * al_11.ex)) + (_e133 * al_11.ey);
+    float d2_4 = metal::max(metal::dot(p_6, p_6), 0.000000000000000000000000000001);
+    metal::float3 w_11 = p_6 / metal::float3(metal::sqrt(d2_4));
+    metal::float3 nrm_2 = metal::cross(al_11.ex, al_11.ey);
+    float ln_1 = metal::length(nrm_2);
+    float dn_1 = metal::dot(w_11, nrm_2);
+    if (!((metal::dot(al_11.center, nrm_2) >= 0.0))) {
+        local_9 = !((dn_1 < 0.0));
+    } else {
+        local_9 = true;
+    }
+    bool _e159 = local_9;
+    if (_e159) {
+        return AreaSample {w_11, 0.0, 0.0};
+    }
+    float area_2 = ((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1;
+    float _e174 = fade_1;
+    return AreaSample {w_11, (d2_4 * ln_1) / (area_2 * -(dn_1)), _e174};
+}
+
+metal::float3x3 ltc_inverse(
+    metal::float3x3 minv
+) {
+    float a_11 = minv[0].x;
+    float b_7 = minv[2].x;
+    float c_8 = minv[0].z;
+    float det_1 = a_11 - (b_7 * c_8);
+    float id_1 = (metal::abs(det_1) > 0.000000000000000000000000000001) ? (1.0 / det_1) : 0.0;
+    float iy_1 = (metal::abs(minv[1].y) > 0.000000000000000000000000000001) ? (1.0 / minv[1].y) : 0.0;
+    return metal::float3x3(metal::float3(id_1, 0.0, -(c_8) * id_1), metal::float3(0.0, iy_1, 0.0), metal::float3(-(b_7) * id_1, 0.0, a_11 * id_1));
+}
+
+metal::float3 ltc_residual(
     AreaLight light_4,
     metal::float3 wo_8,
     metal::float2 alpha_12,
     uint ndf_6,
     metal::float3 f0_2,
+    Ltc ltc_2
+) {
+    metal::float3 acc = metal::float3(0.0);
+    uint k_2 = 0u;
+    metal::float3 n_3 = (f0_2 * ltc_2.a) + metal::float3(ltc_2.b);
+    metal::float3x3 _e16 = ltc_inverse(ltc_2.minv);
+    metal::float3x3 _e17 = ltc_frame(wo_8);
+    metal::float3x3 fr = metal::transpose(_e17);
+    uint2 loop_bound_2 = uint2(4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e87 = k_2;
+            k_2 = _e87 + 1u;
+        }
+        loop_init_2 = false;
+        uint _e21 = k_2;
+        if (_e21 < 24u) {
+        } else {
+            break;
+        }
+        {
+            uint _e24 = k_2;
+            metal::float2 _e25 = ltc_light_point(_e24);
+            AreaSample _e26 = area_sample_at(light_4, _e25);
+            if (_e26.pdf > 0.0) {
+                float _e31 = ltc_density(ltc_2, wo_8, _e26.w);
+                float w_l = 1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31));
+                metal::float3 _e39 = acc;
+                metal::float3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
+                acc = _e39 + ((_e41 - (n_3 * _e31)) * (w_l / (24.0 * _e26.pdf)));
+            }
+            uint _e49 = k_2;
+            metal::float2 _e50 = ltc_lobe_point(_e49);
+            float rr_1 = metal::sqrt(_e50.x);
+            float ph_2 = 6.2831855 * _e50.y;
+            metal::float3 wd = fr * metal::normalize(_e16 * metal::float3(rr_1 * metal::cos(ph_2), rr_1 * metal::sin(ph_2), metal::sqrt(metal::max(1.0 - _e50.x, 0.0))));
+            metal::float2 _e70 = area_sample_hit(light_4, wd);
+            if (_e70.y > 0.0) {
+                float _e74 = ltc_density(ltc_2, wo_8, wd);
+                metal::float3 _e75 = acc;
+                metal::float3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
+                acc = _e75 + ((_e76 - (n_3 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74))));
+            }
+        }
+    }
+    metal::float3 _e89 = acc;
+    return _e89;
+}
+
+metal::float3 area_smooth_specular(
+    AreaLight light_5,
+    metal::float3 wo_9,
+    metal::float2 alpha_13,
+    uint ndf_7,
+    metal::float3 f0_3,
     metal::texture2d_array<float, metal::access::sample> ltc_table
 ) {
-    if (wo_8.z <= 0.0) {
+    if (wo_9.z <= 0.0) {
         return metal::float3(0.0);
     }
-    float a_iso = metal::sqrt(metal::max(alpha_12.x * alpha_12.y, 0.0));
-    float _e16 = area_solid_angle(light_4);
+    float a_iso = metal::sqrt(metal::max(alpha_13.x * alpha_13.y, 0.0));
+    float _e16 = area_solid_angle(light_5);
     if (metal::sqrt(_e16 * INV_PI) < (0.25 * metal::max(a_iso, 0.0001))) {
-        metal::float3 _e25 = area_center_dir(light_4);
-        metal::float3 _e26 = microfacet_specular_cos(_e25, wo_8, alpha_12, ndf_6, f0_2);
+        metal::float3 _e25 = area_center_dir(light_5);
+        metal::float3 _e26 = microfacet_specular_cos(_e25, wo_9, alpha_13, ndf_7, f0_3);
         return _e26 * _e16;
     }
-    Ltc _e29 = ltc_lookup(ndf_6, wo_8.z, a_iso, ltc_table);
-    float _e35 = ltc_light_mass(light_4, wo_8, _e29);
-    return ((f0_2 * _e29.a) + metal::float3(_e29.b)) * _e35;
+    Ltc _e29 = ltc_lookup(ndf_7, wo_9.z, a_iso, ltc_table);
+    float _e35 = ltc_light_mass(light_5, wo_9, _e29);
+    metal::float3 _e37 = ltc_residual(light_5, wo_9, alpha_13, ndf_7, f0_3, _e29);
+    metal::float3 v_6 = (((f0_3 * _e29.a) + metal::float3(_e29.b)) * _e35) + _e37;
+    return metal::max(v_6, metal::float3(0.0));
 }
 
 float deliot2023_log1m(
@@ -922,45 +1145,41 @@ float deliot2023_rectified_mean(
     float m_2,
     float s_1
 ) {
-    bool local_6 = {};
+    bool local_10 = {};
     if (!((s_1 < 0.000000000001))) {
-        local_6 = metal::abs(m_2) > (8.0 * s_1);
+        local_10 = metal::abs(m_2) > (8.0 * s_1);
     } else {
-        local_6 = true;
+        local_10 = true;
     }
-    bool _e12 = local_6;
+    bool _e12 = local_10;
     if (_e12) {
         return metal::max(m_2, 0.0);
     }
     float x_5 = m_2 / s_1;
     float e_4 = metal::exp(-0.5 * metal::min(x_5 * x_5, 200.0));
     float pdf = e_4 * 0.3989423;
-    float a_9 = metal::abs(x_5) * 0.70710677;
-    float t_4 = 1.0 / (1.0 + (0.3275911 * a_9));
-    float poly_1 = t_4 * (0.2548296 + (t_4 * (-0.28449672 + (t_4 * (1.4214138 + (t_4 * (-1.4531521 + (t_4 * 1.0614054))))))));
+    float a_12 = metal::abs(x_5) * 0.70710677;
+    float t_5 = 1.0 / (1.0 + (0.3275911 * a_12));
+    float poly_1 = t_5 * (0.2548296 + (t_5 * (-0.28449672 + (t_5 * (1.4214138 + (t_5 * (-1.4531521 + (t_5 * 1.0614054))))))));
     float cdf = 0.5 * (1.0 + (metal::sign(x_5) * (1.0 - (poly_1 * e_4))));
     return metal::max((s_1 * pdf) + (m_2 * cdf), 0.0);
 }
 
 uint deliot2023_key(
     uint j,
-    uint k
+    uint k_3
 ) {
-    return (j << 16u) | k;
+    return (j << 16u) | k_3;
 }
 
 float deliot2023_angle(
     uint j_1,
-    uint k_1
+    uint k_4
 ) {
     if (j_1 == 0u) {
         return 0.0;
     }
-    return (PI * static_cast<float>(k_1)) / static_cast<float>(4u << j_1);
-}
-
-uint naga_mod(uint lhs, uint rhs) {
-    return lhs % metal::select(rhs, 1u, rhs == 0u);
+    return (PI * static_cast<float>(k_4)) / static_cast<float>(4u << j_1);
 }
 
 int naga_f2i32(float value) {
@@ -1014,17 +1233,17 @@ Deliot2023Pixel deliot2023_prepare(
     float _e68 = theta;
     float turn = metal::clamp(_e68 / PI, 0.0, 0.99999994);
     if (j0_ == 0u) {
-        float q_1 = turn * 8.0;
-        uint k_3 = naga_mod(naga_f2u32(metal::floor(q_1)), 8u);
-        float x_6 = q_1 - metal::floor(q_1);
+        float q_2 = turn * 8.0;
+        uint k_6 = naga_mod(naga_f2u32(metal::floor(q_2)), 8u);
+        float x_6 = q_2 - metal::floor(q_2);
         tj = type_12 {{0u, 1u, 1u}};
-        tk = type_12 {{0u, k_3, naga_mod(k_3 + 1u, 8u)}};
+        tk = type_12 {{0u, k_6, naga_mod(k_6 + 1u, 8u)}};
         tw = type_13 {{1.0 - y_1, y_1 * (1.0 - x_6), y_1 * x_6}};
     } else {
         uint n0_ = 4u << j0_;
-        float q_2 = turn * static_cast<float>(n0_);
-        uint k0_ = naga_mod(naga_f2u32(metal::floor(q_2)), n0_);
-        float x_7 = q_2 - metal::floor(q_2);
+        float q_3 = turn * static_cast<float>(n0_);
+        uint k0_ = naga_mod(naga_f2u32(metal::floor(q_3)), n0_);
+        float x_7 = q_3 - metal::floor(q_3);
         uint n1_ = 2u * n0_;
         if (x_7 <= (0.5 * y_1)) {
             tj = type_12 {{j0_, j0_ + 1u, j0_ + 1u}};
@@ -1042,16 +1261,16 @@ Deliot2023Pixel deliot2023_prepare(
             }
         }
     }
-    uint2 loop_bound_2 = uint2(4294967295u);
-    bool loop_init_2 = true;
+    uint2 loop_bound_3 = uint2(4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
             uint _e254 = it;
             it = _e254 + 1u;
         }
-        loop_init_2 = false;
+        loop_init_3 = false;
         uint _e199 = it;
         if (_e199 < 3u) {
         } else {
@@ -1116,16 +1335,16 @@ Deliot2023Pixel deliot2023_prepare(
         }
     }
     metal::float2 noise_size = static_cast<metal::float2>(metal::uint2(deliot2023_noise.get_width(), deliot2023_noise.get_height()));
-    uint2 loop_bound_3 = uint2(4294967295u);
-    bool loop_init_3 = true;
+    uint2 loop_bound_4 = uint2(4294967295u);
+    bool loop_init_4 = true;
     while(true) {
-        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
-        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-        if (!loop_init_3) {
+        if (metal::all(loop_bound_4 == uint2(0u))) { break; }
+        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+        if (!loop_init_4) {
             uint _e530 = g;
             g = _e530 + 1u;
         }
-        loop_init_3 = false;
+        loop_init_4 = false;
         uint _e330 = g;
         if (_e330 < 4u) {
         } else {
@@ -1134,25 +1353,25 @@ Deliot2023Pixel deliot2023_prepare(
         {
             uint _e333 = g;
             uint _e335 = gv.inner[_e333];
-            uint j_2 = tj.inner[_e335];
+            uint j_4 = tj.inner[_e335];
             uint _e338 = g;
             uint _e340 = gv.inner[_e338];
-            uint k_4 = tk.inner[_e340];
+            uint k_7 = tk.inner[_e340];
             uint _e343 = g;
             float level = gl.inner[_e343];
             uint _e346 = g;
             float _e348 = gw.inner[_e346];
-            float w_9 = metal::max(_e348, 0.0);
-            if (!((w_9 > 0.0))) {
+            float w_12 = metal::max(_e348, 0.0);
+            if (!((w_12 > 0.0))) {
                 continue;
             }
-            float _e354 = deliot2023_angle(j_2, k_4);
-            float c_7 = metal::cos(_e354);
-            float sn = metal::sin(_e354);
+            float _e354 = deliot2023_angle(j_4, k_7);
+            float c_9 = metal::cos(_e354);
+            float sn_1 = metal::sin(_e354);
             float cell = metal::exp2(level);
-            float r_3 = static_cast<float>(1u << j_2);
-            metal::float2 guv = metal::float2((c_7 * s_2.uv.x) + (sn * s_2.uv.y), (-(sn) * s_2.uv.x) + (c_7 * s_2.uv.y)) / metal::float2(cell, cell * r_3);
-            uint _e382 = deliot2023_key(j_2, k_4);
+            float r_5 = static_cast<float>(1u << j_4);
+            metal::float2 guv = metal::float2((c_9 * s_2.uv.x) + (sn_1 * s_2.uv.y), (-(sn_1) * s_2.uv.x) + (c_9 * s_2.uv.y)) / metal::float2(cell, cell * r_5);
+            uint _e382 = deliot2023_key(j_4, k_7);
             metal::uint3 _e385 = pcg3d(metal::uint3(as_type<uint>(naga_f2i32(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
             metal::float2 sk_1 = metal::float2(guv.x - (DELIOT2023_INV_SQRT3_ * guv.y), DELIOT2023_TWO_INV_SQRT3_ * guv.y);
@@ -1168,18 +1387,18 @@ Deliot2023Pixel deliot2023_prepare(
                 ids = type_17 {{as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(0, 1))), as_type<metal::int2>(as_type<metal::uint2>(ib) + as_type<metal::uint2>(metal::int2(1, 0)))}};
                 bary = metal::float3((f_1.x + f_1.y) - 1.0, 1.0 - f_1.x, 1.0 - f_1.y);
             }
-            float log_area = -0.14384106 + (((2.0 * level) * 0.6931472) + metal::log(r_3));
+            float log_area = -0.14384106 + (((2.0 * level) * 0.6931472) + metal::log(r_5));
             v_4 = 0u;
-            uint2 loop_bound_4 = uint2(4294967295u);
-            bool loop_init_4 = true;
+            uint2 loop_bound_5 = uint2(4294967295u);
+            bool loop_init_5 = true;
             while(true) {
-                if (metal::all(loop_bound_4 == uint2(0u))) { break; }
-                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-                if (!loop_init_4) {
+                if (metal::all(loop_bound_5 == uint2(0u))) { break; }
+                loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+                if (!loop_init_5) {
                     uint _e527 = v_4;
                     v_4 = _e527 + 1u;
                 }
-                loop_init_4 = false;
+                loop_init_5 = false;
                 uint _e460 = v_4;
                 if (_e460 < 3u) {
                 } else {
@@ -1196,13 +1415,13 @@ Deliot2023Pixel deliot2023_prepare(
                     float _e480 = u32_to_unit(_e474.y);
                     float gauss = metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e480);
                     float log_density = metal::clamp(p_2.log_microfacet_density + (p_2.density_randomization * gauss), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
-                    float n_3 = metal::exp(metal::clamp(log_area + log_density, DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
+                    float n_4 = metal::exp(metal::clamp(log_area + log_density, DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     metal::float2 off = (metal::float2(static_cast<float>(_e474.z & 65535u), static_cast<float>(_e474.z >> 16u)) * 0.000015258789) * noise_size;
                     uint _e515 = g;
                     uint _e517 = v_4;
                     uint _e521 = v_4;
                     float _e523 = bary[_e521];
-                    px.cells.inner[(3u * _e515) + _e517] = metal::float4(n_3 * w_9, _e523 / n_3, off);
+                    px.cells.inner[(3u * _e515) + _e517] = metal::float4(n_4 * w_12, _e523 / n_4, off);
                 }
             }
         }
@@ -1212,7 +1431,7 @@ Deliot2023Pixel deliot2023_prepare(
 }
 
 metal::float4 deliot2023_counts(
-    metal::float4 u_1,
+    metal::float4 u_2,
     metal::float4 g_1,
     float n,
     float p_3,
@@ -1221,7 +1440,7 @@ metal::float4 deliot2023_counts(
 ) {
     float p1_ = {};
     metal::float4 gate = {};
-    float k_2 = 1.0;
+    float k_5 = 1.0;
     if (n < 1.0) {
         p1_ = n * p_3;
     } else {
@@ -1230,13 +1449,13 @@ metal::float4 deliot2023_counts(
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_10 = (0.1 * metal::clamp(10.0 * _e13, 0.0, 1.0)) * metal::clamp(10.0 * (1.0 - _e21), 0.0, 1.0);
-    if (w_10 > 0.0000001) {
+    float w_13 = (0.1 * metal::clamp(10.0 * _e13, 0.0, 1.0)) * metal::clamp(10.0 * (1.0 - _e21), 0.0, 1.0);
+    if (w_13 > 0.0000001) {
         float _e33 = p1_;
-        gate = metal::clamp((metal::float4(_e33 + w_10) - u_1) / metal::float4(2.0 * w_10), metal::float4(0.0), metal::float4(1.0));
+        gate = metal::clamp((metal::float4(_e33 + w_13) - u_2) / metal::float4(2.0 * w_13), metal::float4(0.0), metal::float4(1.0));
     } else {
         float _e50 = p1_;
-        gate = metal::select(metal::float4(0.0), metal::float4(1.0), u_1 < metal::float4(_e50));
+        gate = metal::select(metal::float4(0.0), metal::float4(1.0), u_2 < metal::float4(_e50));
     }
     metal::float4 _e54 = gate;
     if (metal::all(_e54 == metal::float4(0.0))) {
@@ -1252,10 +1471,10 @@ metal::float4 deliot2023_counts(
         float ey = metal::max(_e80 - _e82, 0.0);
         float _e86 = p1_;
         float e_5 = _e86 * (1.0 + ey);
-        k_2 = (e_5 > 0.000000000000000000000000000001) ? ((n * p_3) / e_5) : 1.0;
+        k_5 = (e_5 > 0.000000000000000000000000000001) ? ((n * p_3) / e_5) : 1.0;
     }
     metal::float4 _e96 = gate;
-    float _e101 = k_2;
+    float _e101 = k_5;
     return (_e96 * (metal::float4(1.0) + y_2)) * _e101;
 }
 
@@ -1280,16 +1499,16 @@ float deliot2023_sum(
     float _e15 = deliot2023_log1m(hit);
     float gate_bound = -2.004 * _e15;
     cells = px_1.cells;
-    uint2 loop_bound_5 = uint2(4294967295u);
-    bool loop_init_5 = true;
+    uint2 loop_bound_6 = uint2(4294967295u);
+    bool loop_init_6 = true;
     while(true) {
-        if (metal::all(loop_bound_5 == uint2(0u))) { break; }
-        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-        if (!loop_init_5) {
+        if (metal::all(loop_bound_6 == uint2(0u))) { break; }
+        loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+        if (!loop_init_6) {
             uint _e98 = c_2;
             c_2 = _e98 + 1u;
         }
-        loop_init_5 = false;
+        loop_init_6 = false;
         uint _e24 = c_2;
         if (_e24 < 12u) {
         } else {
@@ -1309,19 +1528,19 @@ float deliot2023_sum(
                 texel = naga_mod(as_type<metal::int2>(as_type<metal::uint2>(naga_mod(naga_f2i32(sf), size)) + as_type<metal::uint2>(size)), size);
             }
             metal::int2 _e50 = texel;
-            metal::uint4 t_5 = deliot2023_noise.read(metal::uint2(_e50), 0);
-            metal::float2 q0_ = float2(as_type<half2>(t_5.x));
-            metal::float2 q1_ = float2(as_type<half2>(t_5.y));
-            metal::float2 q2_ = float2(as_type<half2>(t_5.z));
-            metal::float2 q3_ = float2(as_type<half2>(t_5.w));
-            metal::float4 u_3 = metal::float4(q0_.x, q1_.x, q2_.x, q3_.x);
-            if (metal::min(metal::min(u_3.x, u_3.y), metal::min(u_3.z, u_3.w)) >= (gate_bound * cell_1.x)) {
+            metal::uint4 t_6 = deliot2023_noise.read(metal::uint2(_e50), 0);
+            metal::float2 q0_ = float2(as_type<half2>(t_6.x));
+            metal::float2 q1_ = float2(as_type<half2>(t_6.y));
+            metal::float2 q2_ = float2(as_type<half2>(t_6.z));
+            metal::float2 q3_ = float2(as_type<half2>(t_6.w));
+            metal::float4 u_6 = metal::float4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if (metal::min(metal::min(u_6.x, u_6.y), metal::min(u_6.z, u_6.w)) >= (gate_bound * cell_1.x)) {
                 continue;
             }
-            metal::float4 _e82 = deliot2023_counts(u_3, metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
-            float v_6 = metal::mix(metal::mix(_e82.x, _e82.z, st.x), metal::mix(_e82.y, _e82.w, st.x), st.y);
+            metal::float4 _e82 = deliot2023_counts(u_6, metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
+            float v_7 = metal::mix(metal::mix(_e82.x, _e82.z, st.x), metal::mix(_e82.y, _e82.w, st.x), st.y);
             float _e93 = sum_1;
-            sum_1 = _e93 + (cell_1.y * v_6);
+            sum_1 = _e93 + (cell_1.y * v_7);
         }
     }
     float _e100 = sum_1;
@@ -1333,38 +1552,38 @@ metal::float3 deliot2023_eval(
     Deliot2023Pixel px_2,
     Material m_4,
     metal::float3 wi_3,
-    metal::float3 wo_9,
+    metal::float3 wo_10,
     metal::texture2d<uint, metal::access::sample> deliot2023_noise
 ) {
-    bool local_7 = {};
+    bool local_11 = {};
     if (m_4.glints == 0u) {
         metal::float3 _e10 = material_f0_(m_4);
-        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_9, m_4.alpha, m_4.ndf, _e10);
+        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_10, m_4.alpha, m_4.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_7 = wo_9.z <= 0.0;
+        local_11 = wo_10.z <= 0.0;
     } else {
-        local_7 = true;
+        local_11 = true;
     }
-    bool _e22 = local_7;
+    bool _e22 = local_11;
     if (_e22) {
         return metal::float3(0.0);
     }
-    metal::float3 h_5 = metal::normalize(wi_3 + wo_9);
-    float rr = p_4.microfacet_roughness;
+    metal::float3 h_5 = metal::normalize(wi_3 + wo_10);
+    float rr_2 = p_4.microfacet_roughness;
     float d_max = px_2.d_max;
     float _e31 = ndf_eval(h_5, m_4.alpha, m_4.ndf);
-    float hit_1 = metal::clamp((rr * _e31) / d_max, 0.0, rr);
+    float hit_1 = metal::clamp((rr_2 * _e31) / d_max, 0.0, rr_2);
     if (!((hit_1 > 0.0))) {
         return metal::float3(0.0);
     }
-    float _e47 = deliot2023_sum(px_2, h_5.xy / metal::float2(rr), hit_1, p_4.unbiased_count != 0u, deliot2023_noise);
-    float d_glint = (_e47 * d_max) / rr;
+    float _e47 = deliot2023_sum(px_2, h_5.xy / metal::float2(rr_2), hit_1, p_4.unbiased_count != 0u, deliot2023_noise);
+    float d_glint = (_e47 * d_max) / rr_2;
     metal::float3 _e50 = material_f0_(m_4);
     metal::float3 _e52 = fresnel_schlick(_e50, metal::dot(wi_3, h_5));
-    float _e55 = smith_g2_(wi_3, wo_9, m_4.alpha, m_4.ndf);
-    metal::float3 res = _e52 * ((d_glint * _e55) / (4.0 * metal::max(wo_9.z, COS_EPS)));
+    float _e55 = smith_g2_(wi_3, wo_10, m_4.alpha, m_4.ndf);
+    metal::float3 res = _e52 * ((d_glint * _e55) / (4.0 * metal::max(wo_10.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
 }
@@ -1373,45 +1592,45 @@ metal::float3 deliot2023_eval_area(
     Deliot2023Params p_5,
     Deliot2023Pixel px_3,
     Material m_5,
-    AreaLight light_5,
-    metal::float3 wo_10,
+    AreaLight light_6,
+    metal::float3 wo_11,
     metal::texture2d_array<float, metal::access::sample> ltc_table,
     metal::texture2d<uint, metal::access::sample> deliot2023_noise
 ) {
     metal::float3 _e5 = material_f0_(m_5);
-    metal::float3 _e8 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, _e5, ltc_table);
+    metal::float3 _e8 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, _e5, ltc_table);
     if (m_5.glints == 0u) {
         return _e8;
     }
-    if (wo_10.z <= 0.0) {
+    if (wo_11.z <= 0.0) {
         return metal::float3(0.0);
     }
-    float _e17 = area_solid_angle(light_5);
+    float _e17 = area_solid_angle(light_6);
     if (!((_e17 > 0.0))) {
         return metal::float3(0.0);
     }
-    metal::float3 _e24 = area_representative_dir(light_5, wo_10, m_5.alpha);
+    metal::float3 _e24 = area_representative_dir(light_6, wo_11, m_5.alpha);
     if (_e24.z <= 0.0) {
         return _e8;
     }
-    metal::float3 h_6 = metal::normalize(_e24 + wo_10);
-    float rr_1 = p_5.microfacet_roughness;
+    metal::float3 h_6 = metal::normalize(_e24 + wo_11);
+    float rr_3 = p_5.microfacet_roughness;
     float wh = metal::max(metal::dot(_e24, h_6), COS_EPS);
-    float k_cells = (_e17 * h_6.z) / (((4.0 * wh) * rr_1) * rr_1);
+    float k_cells = (_e17 * h_6.z) / (((4.0 * wh) * rr_3) * rr_3);
     if (k_cells <= DELIOT2023_AREA_SWITCH) {
-        metal::float3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_10, deliot2023_noise);
+        metal::float3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_11, deliot2023_noise);
         return _e43 * _e17;
     }
-    metal::float3 _e49 = area_smooth_specular(light_5, wo_10, m_5.alpha, m_5.ndf, metal::float3(1.0), ltc_table);
+    metal::float3 _e49 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, metal::float3(1.0), ltc_table);
     float i1_ = _e49.x;
-    float _e53 = smith_g2_(_e24, wo_10, m_5.alpha, m_5.ndf);
+    float _e53 = smith_g2_(_e24, wo_11, m_5.alpha, m_5.ndf);
     float g2_ = metal::max(_e53, 0.000001);
-    float p_h = ((i1_ * wo_10.z) * h_6.z) / (g2_ * wh);
-    float hit_2 = metal::clamp(p_h / (px_3.d_max * rr_1), 0.0, 1.0);
+    float p_h = ((i1_ * wo_11.z) * h_6.z) / (g2_ * wh);
+    float hit_2 = metal::clamp(p_h / (px_3.d_max * rr_3), 0.0, 1.0);
     if (!((hit_2 > 0.0))) {
         return metal::float3(0.0);
     }
-    float _e79 = deliot2023_sum(px_3, h_6.xy / metal::float2(rr_1), hit_2, p_5.unbiased_count != 0u, deliot2023_noise);
+    float _e79 = deliot2023_sum(px_3, h_6.xy / metal::float2(rr_3), hit_2, p_5.unbiased_count != 0u, deliot2023_noise);
     metal::float3 res_1 = _e8 * (_e79 / hit_2);
     metal::bool3 ok_1 = (res_1 >= metal::float3(0.0)) & (res_1 < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res_1, ok_1);
@@ -1439,14 +1658,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = glints_samples[i_5];
-    GlintSurface s_8 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn};
+    GlintsSample q_4 = glints_samples[i_5];
+    GlintSurface s_8 = GlintSurface {q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, {}, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, as_type<uint>(q_4.duv_dy_dist_seed.w), {}, q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn};
     Deliot2023Params _e44 = glints_params;
     Material _e46 = glints_material;
     Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_8, _e46, deliot2023_noise);
     Deliot2023Params _e51 = glints_params;
     Material _e53 = glints_material;
-    metal::float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz, deliot2023_noise);
+    metal::float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz, deliot2023_noise);
     glints_results[i_5] = metal::float4(_e58, 1.0);
     return;
 }
