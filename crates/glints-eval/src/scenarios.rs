@@ -21,6 +21,13 @@ pub fn preset_variants() -> Vec<String> {
     glints_methods::methods().iter().flat_map(|m| m.contract.bench_variants.iter().map(move |b| format!("{}@{}", m.id, b.preset))).collect()
 }
 
+/// The hybrid variants `<near>+<far>` scenario 3 measures by default besides the registered
+/// methods (`glints_methods::hybrid::BENCH_PAIRS`: a physically based near method, a cheap
+/// procedural far one; issue 24). Any `<near>+<far>` is accepted by `--methods`.
+pub fn hybrid_variants() -> Result<Vec<Variant>> {
+    glints_methods::hybrid::BENCH_PAIRS.iter().map(|s| Variant::parse(s)).collect()
+}
+
 fn is_baseline(m: &MethodInfo) -> bool {
     m.id == glints_methods::baseline().id
 }
@@ -172,6 +179,18 @@ pub fn scenario1(object: &str) -> Result<Scene> {
     scene(format!("scenario 1 {object}"), object, vec![point(Vec3::new(0.0, 3.1, -2.5), 120.0)])
 }
 
+/// Scenario 1 under an area light (issue 20's "rect light vs point light" cost): scenario 1
+/// with its point light replaced by a 1 m × 0.5 m rect at the same place, facing straight
+/// down, of the same power (4π × the point light's intensity). Compare its lighting pass with
+/// scenario 1's, same object, method and path (issue 20's goal for deliot2023: ≤ 1.3×).
+pub fn scenario1_rect(object: &str) -> Result<Scene> {
+    let p = point(Vec3::new(0.0, 3.1, -2.5), 120.0);
+    let LightKind::Point { position, .. } = p.kind else { unreachable!("point() makes a point light") };
+    let rect = LightKind::Rect { position, direction: Vec3::new(0.0, -1.0, 0.0), up: Vec3::new(0.0, 0.0, 1.0), width: 1.0, height: 0.5, range: 200.0 };
+    let light = Light { kind: rect, color: p.color, intensity: 4.0 * std::f32::consts::PI * p.intensity };
+    scene(format!("scenario 1rect {object}"), object, vec![light])
+}
+
 /// Scenario 2: three point lights side by side (along x), away from the camera (at -z).
 pub fn scenario2(object: &str) -> Result<Scene> {
     let lights = [-2.5f32, 0.0, 2.5].iter().map(|&x| point(Vec3::new(x, 3.1, -3.0), 80.0)).collect();
@@ -210,6 +229,25 @@ mod variant_tests {
     use super::*;
 
     #[test]
+    fn hybrid_variants_parse_and_apply_to_the_night_scene() {
+        // `deliot2023+kica2024` is a variant named as given; on scenario 3 every glinty
+        // material gets the hybrid with kica2024 matched to deliot2023 (its roughness to the
+        // material's alpha) and the band's density from deliot2023's parameters.
+        let v = Variant::parse("deliot2023+kica2024").unwrap();
+        assert_eq!(v.name(), "deliot2023+kica2024");
+        assert!(hybrid_variants().unwrap().iter().any(|x| x.name() == "chermain2020+shopf"));
+        let mut s = scenario3();
+        v.apply(&mut s).unwrap();
+        let m = s.materials.iter().find(|m| m.glinty).unwrap();
+        assert_eq!(m.method.id, "deliot2023+kica2024");
+        assert_eq!(m.params.get("far_roughness_x"), Some(f64::from(m.base.alpha[0])));
+        let rho = glints_methods::hybrid::near_density(glints_methods::method("deliot2023").unwrap(), &glints_methods::hybrid::near_values(m.method, &m.params).unwrap()).unwrap();
+        assert!((m.params.get("band_density").unwrap() / rho - 1.0).abs() < 1e-6);
+        let e = Variant::parse("deliot2023+nope").unwrap_err().to_string();
+        assert!(e.contains("unknown method `nope`"), "{e}");
+    }
+
+    #[test]
     fn preset_variants_parse_apply_and_are_in_all() {
         // `kica2024@texture` puts the texture preset (noise_source = texture) on every glinty
         // material; `all()` measures it by default (SPEC §4: runtime noise vs noise texture).
@@ -227,5 +265,26 @@ mod variant_tests {
         assert_eq!(Variant::parse("kica2024@default").unwrap().name(), "kica2024");
         let e = Variant::parse("kica2024@nope").unwrap_err().to_string();
         assert!(e.contains("no preset `nope`") && e.contains("texture"), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod rect_tests {
+    use super::*;
+
+    #[test]
+    fn scenario1_rect_is_scenario1_with_a_rect_of_the_same_power() {
+        // The bench's "rect light vs point light" pair must differ in the light only.
+        for o in OBJECTS {
+            let (p, r) = (scenario1(o).unwrap(), scenario1_rect(o).unwrap());
+            assert_eq!((p.lights.len(), r.lights.len()), (1, 1));
+            let LightKind::Point { position: pp, .. } = p.lights[0].kind else { panic!("scenario 1 has a point light") };
+            let LightKind::Rect { position: rp, direction, width, height, .. } = r.lights[0].kind else { panic!("1rect has a rect light") };
+            assert_eq!(pp, rp);
+            assert!(direction.y < -0.99 && width * height > 0.0);
+            assert!((r.lights[0].intensity - 4.0 * std::f32::consts::PI * p.lights[0].intensity).abs() < 1e-3, "power");
+            assert_eq!(p.objects.len(), r.objects.len());
+            assert_eq!(p.camera, r.camera);
+        }
     }
 }

@@ -96,7 +96,7 @@ fn banner(m: &MethodInfo, target: Target) -> String {
          // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.\n\
          // Method: {kind}.\n\
          // Lights: {lights}.\n",
-        id = m.id,
+        id = glints_methods::hybrid::wgsl_prefix(m.id),
         kind = m.contract.describe_kind(),
         lights = m.contract.lights.describe(),
     );
@@ -122,7 +122,14 @@ fn target_notes(m: &MethodInfo, target: Target) -> String {
         Target::Msl => "MSL: kernel buffers [[buffer(WGSL binding)]], sizes of runtime arrays [[buffer(4)]]; texture i [[texture(i)]].",
         _ => "",
     };
-    [format!("Textures: {res}."), kernel.to_string(), binds.to_string()].iter().filter(|l| !l.is_empty()).map(|l| format!("// {l}\n")).collect()
+    // The LTC table (area lights' smooth lobe, common/ltc.wgsl) where the method uses it.
+    let ltc = if glints_methods::shaders::uses_ltc(m) {
+        let (g, b) = glints_methods::shaders::LTC_BINDING_KERNEL;
+        format!("LTC table: ltc_table (WGSL group {g}, binding {b}; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`\n// beside this file (ltc-table.json says what the texels are; docs/ltc.md).")
+    } else {
+        String::new()
+    };
+    [format!("Textures: {res}."), ltc, kernel.to_string(), binds.to_string()].iter().filter(|l| !l.is_empty()).map(|l| format!("// {l}\n")).collect()
 }
 
 /// GLSL has one binding number per resource (no groups): the example kernel's buffers keep
@@ -284,7 +291,7 @@ fn glsl(m: &MethodInfo) -> Result<String> {
     // An include file: the includer writes `#version 450` (naga's first line) itself.
     let body = out.lines().skip_while(|l| l.starts_with("#version")).collect::<Vec<_>>().join("\n");
     let body = glsl_texture_bindings(m, &fence_kernel(&body, "void main("));
-    let guard = format!("GLINTS_{}_GLSL", m.id.to_uppercase());
+    let guard = format!("GLINTS_{}_GLSL", glints_methods::hybrid::wgsl_prefix(m.id).to_uppercase());
     Ok(format!("{}#ifndef {guard}\n#define {guard}\n{body}#endif // {guard}\n", banner(m, Target::Glsl)))
 }
 

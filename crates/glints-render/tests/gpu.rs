@@ -8,11 +8,13 @@ mod gpu {
     mod area_lights;
     mod breakdown;
     mod chermain2020;
+    mod chermain2021;
     mod contract;
     mod culling;
     mod deliot2023;
     mod env;
     mod gltf;
+    mod hybrid;
     mod golden;
     mod kemppinen2025;
     pub mod layout;
@@ -22,4 +24,5 @@ mod gpu {
     mod render;
     mod zirr2016;
     mod wang2016;
+    mod zoom;
 }

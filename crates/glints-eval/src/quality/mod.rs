@@ -14,7 +14,7 @@ pub mod views;
 use crate::bench::{Adapter, adapter_of, now_utc};
 use anyhow::{Context, Result, anyhow};
 use glam::Vec3;
-use glints_methods::MethodInfo;
+use glints_methods::{MethodInfo, ParamValues};
 use glints_methods::reference::Dist;
 use glints_render::Renderer;
 use kernel::{FlakeParams, Kernel, QMaterial};
@@ -45,6 +45,11 @@ pub struct QualityArgs {
     /// Natural log of the flake density per unit UV area given to every method with a log-density parameter (the reference matches the resulting mean).
     #[arg(long, default_value_t = 16.0, allow_negative_numbers = true)]
     pub log_density: f64,
+    /// Microfacet alpha of every method's base material and of the reference, in (0, 1] (0.5 is the
+    /// default configuration; smaller values give narrower glint lobes, where the curvature within
+    /// a pixel aliases them: issue 23's flicker on the curved orbits).
+    #[arg(long, default_value_t = ALPHA)]
+    pub alpha: f32,
     /// Frames of the slow orbit (temporal stability), 0.15 degrees apart.
     #[arg(long, default_value_t = 8)]
     pub orbit_frames: usize,
@@ -54,6 +59,21 @@ pub struct QualityArgs {
     /// Area-light views (issue 20), comma-separated: `rect:SIZE` (a square rect light SIZE m a side) or `sphere:RADIUS` (m), each in (0, 2], placed where the point light of the still view is (3 m from the view centre, facing it) with the same power (4π × 9 W); per light: energy and glint count of method and reference (results `area`).
     #[arg(long, value_delimiter = ',')]
     pub light: Vec<String>,
+    /// Parameter overrides, comma-separated `METHOD.PARAM=VALUE` (e.g. `deliot2023.density_randomization=0`), applied to the method's defaults before the reference is matched (so a changed randomization changes the matched density); the method's log density stays `--log-density`. For probing a cause (issue 19); results record the parameters used.
+    #[arg(long = "set", value_delimiter = ',')]
+    pub set: Vec<String>,
+}
+
+/// One `--set` override: (method id, parameter, value).
+pub fn parse_set(spec: &str) -> Result<(String, String, f64)> {
+    let bad = || anyhow!("--set `{spec}`: give METHOD.PARAM=VALUE, e.g. --set deliot2023.density_randomization=0");
+    let (lhs, val) = spec.trim().split_once('=').ok_or_else(bad)?;
+    let (id, name) = lhs.trim().split_once('.').ok_or_else(bad)?;
+    let v: f64 = val.trim().parse().map_err(|_| bad())?;
+    let m = glints_methods::method(id.trim()).map_err(|e| anyhow!("--set `{spec}`: {e}"))?;
+    let mut p = m.defaults();
+    p.set(name.trim(), v).map_err(|e| anyhow!("--set `{spec}`: {e}"))?;
+    Ok((id.trim().to_string(), name.trim().to_string(), v))
 }
 
 /// One `--light` spec: (kind, size in metres).
@@ -88,7 +108,7 @@ pub struct AreaResult {
     pub ref_estimated_pixels: u64,
 }
 
-/// The configuration every method is measured in.
+/// The configuration every method is measured in (alpha: `--alpha`'s default).
 pub const ALPHA: f32 = 0.5;
 pub const NDF_BECKMANN: u32 = 1;
 pub const F0: f32 = 0.9;
@@ -101,6 +121,8 @@ pub const MAX_CELLS: i32 = 64;
 pub const GLINT_THRESHOLD: f64 = 4.0;
 /// Highlight region: smooth value above this fraction of the view's maximum.
 pub const HIGHLIGHT_FRACTION: f64 = 0.1;
+/// Outliers: the brightest fraction of pixels whose share of the energy is reported (0.01 %).
+pub const TOP_FRACTION: f64 = 1e-4;
 /// Seam error floor (fraction of the smooth value): keeps a smooth image's seam ratio at 1.
 pub const SEAM_FLOOR: f64 = 0.01;
 
@@ -125,17 +147,53 @@ pub struct MethodResult {
     pub flicker: f64,
     pub ref_flicker: f64,
     pub flicker_ratio: f64,
+    /// Flicker of the slow orbit around the sphere and around the test model (curved
+    /// surfaces: what geometric glint anti-aliasing addresses; the plane has no curvature).
+    #[serde(default)]
+    pub flicker_sphere: f64,
+    #[serde(default)]
+    pub ref_flicker_sphere: f64,
+    #[serde(default)]
+    pub flicker_sphere_ratio: f64,
+    #[serde(default)]
+    pub flicker_model: f64,
+    #[serde(default)]
+    pub ref_flicker_model: f64,
+    #[serde(default)]
+    pub flicker_model_ratio: f64,
     pub zoom_jump: f64,
     pub ref_zoom_jump: f64,
     pub zoom_ratio: f64,
     /// Region mean (energy) along the zoom: (camera distance, method, reference).
     pub zoom_series: Vec<(f64, f64, f64)>,
+    /// Region contrast along the zoom: (camera distance, method, reference) — the other
+    /// statistic of the zoom jump (issue 19: which of the two jumps, and where).
+    pub zoom_contrast_series: Vec<(f64, f64, f64)>,
     pub periodicity: f64,
     pub ref_periodicity: f64,
     pub seam: f64,
     pub ref_seam: f64,
     pub seam_ratio: f64,
     pub seam_pixels: usize,
+    /// Fraction of the point-light view's energy in its brightest 0.01 % of pixels (issue 19).
+    #[serde(default)]
+    pub top_energy: f64,
+    #[serde(default)]
+    pub ref_top_energy: f64,
+    /// The point-light view's brightest pixel over the smooth lobe's peak radiance.
+    #[serde(default)]
+    pub peak_to_smooth: f64,
+    #[serde(default)]
+    pub ref_peak_to_smooth: f64,
+    /// 99th and 99.9th percentiles of radiance / smooth inside the highlight (point-light view).
+    #[serde(default)]
+    pub hl_p99: f64,
+    #[serde(default)]
+    pub ref_hl_p99: f64,
+    #[serde(default)]
+    pub hl_p999: f64,
+    #[serde(default)]
+    pub ref_hl_p999: f64,
     pub nonfinite: u64,
     pub negative: u64,
     pub nonfinite_inputs: u64,
@@ -168,7 +226,7 @@ pub struct QualityFile {
     pub results: Vec<MethodResult>,
 }
 
-pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max. zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. *_ratio: method over reference.";
+pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max (flicker: the plane; flicker_sphere, flicker_model: orbits around the sphere and the test model). zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. top_energy: fraction of the point-light view's energy in its brightest 0.01 % of pixels. peak_to_smooth: its brightest pixel over the smooth lobe's peak. hl_p99, hl_p999: 99th and 99.9th percentiles of radiance/smooth in the highlight. *_ratio: method over reference.";
 
 /// The views of one run, shared by every method (records do not depend on the method).
 pub struct Views {
@@ -176,6 +234,9 @@ pub struct Views {
     pub still_dir: Frame,
     pub orbit: Vec<Frame>,
     pub zoom: Vec<Frame>,
+    /// Slow orbits around the sphere and around the test model (same yaw steps as `orbit`).
+    pub orbit_sphere: Vec<Frame>,
+    pub orbit_model: Vec<Frame>,
     pub zoom_dist: Vec<f64>,
     pub pattern: Frame,
     pub seam: Frame,
@@ -186,6 +247,8 @@ impl Views {
         let mut v = vec![&self.still_point, &self.still_dir, &self.pattern, &self.seam];
         v.extend(self.orbit.iter());
         v.extend(self.zoom.iter());
+        v.extend(self.orbit_sphere.iter());
+        v.extend(self.orbit_model.iter());
         v
     }
 }
@@ -239,7 +302,17 @@ pub fn build_views(w: u32, h: u32, orbit_frames: usize, zoom_frames: usize) -> V
     let mcam = Camera::orbit(Vec3::ZERO, 30.0, 25.0, 3.4, FOV);
     let mlight = Light::Point { pos: mcam.eye + Vec3::new(1.0, 1.5, 0.0), intensity: 12.0 };
     let seam = views::render_records(&model, &mcam, &mlight, w, h);
-    Views { still_point, still_dir, orbit, zoom, zoom_dist, pattern, seam }
+    // Slow orbits around the curved objects, 0.15 degrees of yaw per frame as on the plane,
+    // the point light fixed beside the first frame's camera (the highlight stays in view).
+    let curved_orbit = |mesh: &glints_render::mesh::Mesh, dist: f32| {
+        let first = Camera::orbit(Vec3::ZERO, 30.0, 25.0, dist, FOV);
+        let light = Light::Point { pos: first.eye + Vec3::new(1.0, 1.5, 0.0), intensity: 12.0 };
+        par_map((0..orbit_frames.max(2)).collect(), |k| views::render_records(mesh, &Camera::orbit(Vec3::ZERO, 30.0 + 0.15 * k as f32, 25.0, dist, FOV), &light, w, h))
+    };
+    let sphere = glints_render::mesh::MeshKind::Sphere.build();
+    let orbit_sphere = curved_orbit(&sphere, 3.4);
+    let orbit_model = curved_orbit(&model, 3.4);
+    Views { still_point, still_dir, orbit, zoom, zoom_dist, pattern, seam, orbit_sphere, orbit_model }
 }
 
 /// The still plane view (camera of `still_point`) under a `--light` area light: at the point
@@ -405,6 +478,7 @@ fn probe(i: u32) {
         g.wo = nf_dir(&s);
         let wi = nf_dir(&s);
         let a = vec2f(mix(0.001, 1.0, nf_u(&s)), mix(0.001, 1.0, nf_u(&s)));
+        g.dn = vec4f(nf_mag(&s), nf_mag(&s), nf_mag(&s), nf_mag(&s));
         let m = Material(vec3f(nf_u(&s), nf_u(&s), nf_u(&s)), nf_u(&s), a, select(0u, 1u, nf_u(&s) < 0.5), 0u, 0.04, g.seed, 1u, 0u);
         let px = method_prepare(probe_params, g, m);
         let f = method_eval(probe_params, px, m, wi, g.wo);
@@ -460,8 +534,11 @@ pub fn smooth_all(v: &Views, smooth: &Smooth) -> Vec<Vec<f64>> {
 }
 
 fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
-    // Order of frames in Views::all(): still_point, still_dir, pattern, seam, orbit.., zoom..
+    // Order of frames in Views::all(): still_point, still_dir, pattern, seam, orbit.., zoom..,
+    // orbit_sphere.., orbit_model..
     let (ip, id, ipat, iseam, io, iz) = (0, 1, 2, 3, 4, 4 + v.orbit.len());
+    let ios = iz + v.zoom.len();
+    let iom = ios + v.orbit_sphere.len();
     let s_point = smooth_v[ip].clone();
     let s_dir = smooth_v[id].clone();
     let vm_point = valid_mask(&v.still_point);
@@ -474,8 +551,13 @@ fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
         let energy_dir = metrics::energy(&vals[id], &s_dir, &vm_dir);
         let contrast = metrics::contrast(&vals[ip], &s_point, &hl);
         let (_, glints) = metrics::glint_count(&vals[ip], &s_point, &hl, &area, w, h, GLINT_THRESHOLD);
-        let changes: Vec<f64> = (1..v.orbit.len()).map(|k| metrics::frame_change(&vals[io + k], &reproject(&v.orbit[k - 1], &vals[io + k - 1], &v.orbit[k]))).collect();
-        let flicker = metrics::flicker(&changes);
+        let orbit_flicker = |frames: &[Frame], first: usize| {
+            let changes: Vec<f64> = (1..frames.len()).map(|k| metrics::frame_change(&vals[first + k], &reproject(&frames[k - 1], &vals[first + k - 1], &frames[k]))).collect();
+            metrics::flicker(&changes)
+        };
+        let flicker = orbit_flicker(&v.orbit, io);
+        let flicker_sphere = orbit_flicker(&v.orbit_sphere, ios);
+        let flicker_model = orbit_flicker(&v.orbit_model, iom);
         let mut means = Vec::new();
         let mut contrasts = Vec::new();
         for (k, f) in v.zoom.iter().enumerate() {
@@ -485,11 +567,14 @@ fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
             means.push(metrics::energy(&vals[iz + k], s, &region));
             contrasts.push(metrics::contrast(&vals[iz + k], s, &region));
         }
-        let zoom_jump = metrics::largest_jump(&[means.clone(), contrasts]);
+        let zoom_jump = metrics::largest_jump(&[means.clone(), contrasts.clone()]);
         let periodicity = metrics::periodicity(&vals[ipat], &valid_mask(&v.pattern), v.pattern.width as usize, v.pattern.height as usize, 8, 3.0, 2);
         let (near, away) = views::seam_masks(&v.seam, 1, 4);
         let seam = seam_ratio_floored(&vals[iseam], &smooth_v[iseam], &near, &away);
-        Single { energy_point, energy_dir, contrast, glints, flicker, zoom_jump, zoom_means: means, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count() }
+        let top_energy = metrics::top_energy_fraction(&vals[ip], &vm_point, TOP_FRACTION);
+        let peak = metrics::peak_to_smooth(&vals[ip], &s_point, &vm_point);
+        let pct = metrics::normalized_percentiles(&vals[ip], &s_point, &hl, &[0.99, 0.999]);
+        Single { energy_point, energy_dir, contrast, glints, flicker, flicker_sphere, flicker_model, zoom_jump, zoom_means: means, zoom_contrasts: contrasts, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count(), top_energy, peak, p99: pct[0], p999: pct[1] }
     };
     MetricsOut { m: one(&r.method), r: one(&r.reference) }
 }
@@ -515,11 +600,18 @@ struct Single {
     contrast: f64,
     glints: f64,
     flicker: f64,
+    flicker_sphere: f64,
+    flicker_model: f64,
     zoom_jump: f64,
     zoom_means: Vec<f64>,
+    zoom_contrasts: Vec<f64>,
     periodicity: f64,
     seam: f64,
     seam_pixels: usize,
+    top_energy: f64,
+    peak: f64,
+    p99: f64,
+    p999: f64,
 }
 
 struct MetricsOut {
@@ -551,6 +643,9 @@ pub fn plan(a: &QualityArgs) -> Result<Vec<&'static MethodInfo>> {
     if !a.log_density.is_finite() || !(0.0..=30.0).contains(&a.log_density) {
         return Err(anyhow!("--log-density {}: give a natural log of flakes per unit UV area in [0, 30] (the reference enumerates flakes; 16 is the default)", a.log_density));
     }
+    if !(a.alpha.is_finite() && a.alpha > 0.0 && a.alpha <= 1.0) {
+        return Err(anyhow!("--alpha {}: give a microfacet alpha in (0, 1] (0.5 is the default configuration)", a.alpha));
+    }
     if a.nonfinite_inputs == 0 {
         return Err(anyhow!("--nonfinite-inputs 0: give at least 1 (SPEC §5 asks for 10000000)"));
     }
@@ -560,10 +655,21 @@ pub fn plan(a: &QualityArgs) -> Result<Vec<&'static MethodInfo>> {
     for l in &a.light {
         parse_light(l)?;
     }
-    if a.methods.is_empty() {
-        return Ok(glints_methods::methods().iter().collect());
+    for s in &a.set {
+        parse_set(s)?;
     }
-    a.methods.iter().map(|id| glints_methods::method(id.trim()).map_err(|e| anyhow!("--methods: {e}"))).collect()
+    let ms: Vec<&'static MethodInfo> = if a.methods.is_empty() {
+        glints_methods::methods().iter().collect()
+    } else {
+        a.methods.iter().map(|id| glints_methods::method(id.trim()).map_err(|e| anyhow!("--methods: {e}"))).collect::<Result<_>>()?
+    };
+    for s in &a.set {
+        let (id, _, _) = parse_set(s)?;
+        if !ms.iter().any(|m| m.id == id) {
+            return Err(anyhow!("--set `{s}`: {id} is not measured in this run (add it to --methods)"));
+        }
+    }
+    Ok(ms)
 }
 
 /// The smooth lobe a cache of smooth-BRDF images is for: NDF and alpha.
@@ -590,7 +696,12 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
     let mut smooth_cache: Option<(SmoothKey, Vec<Vec<f64>>)> = None;
     for (k, m) in ms.iter().enumerate() {
         let mut p = m.defaults();
-        let matched = matching::matched(m, &mut p, ALPHA, NDF_BECKMANN, a.log_density);
+        for (id, name, val) in a.set.iter().map(|s| parse_set(s)).collect::<Result<Vec<_>>>()? {
+            if id == m.id {
+                p.set(&name, val).map_err(|e| anyhow!("--set {id}.{name}={val}: {e}"))?;
+            }
+        }
+        let matched = matching::matched(m, &mut p, a.alpha, NDF_BECKMANN, a.log_density);
         let mat = QMaterial { alpha: matched.alpha, ndf: matched.ndf, f0: F0, seed: SEED };
         let fp = flake_params(&matched, &v);
         let smooth = Smooth { dist: if matched.ndf == 1 { Dist::Beckmann } else { Dist::Ggx }, alpha: [f64::from(matched.alpha[0]), f64::from(matched.alpha[1])], f0: f64::from(F0) };
@@ -634,16 +745,31 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
             flicker: mo.m.flicker,
             ref_flicker: mo.r.flicker,
             flicker_ratio: metrics::ratio(mo.m.flicker, mo.r.flicker),
+            flicker_sphere: mo.m.flicker_sphere,
+            ref_flicker_sphere: mo.r.flicker_sphere,
+            flicker_sphere_ratio: metrics::ratio(mo.m.flicker_sphere, mo.r.flicker_sphere),
+            flicker_model: mo.m.flicker_model,
+            ref_flicker_model: mo.r.flicker_model,
+            flicker_model_ratio: metrics::ratio(mo.m.flicker_model, mo.r.flicker_model),
             zoom_jump: mo.m.zoom_jump,
             ref_zoom_jump: mo.r.zoom_jump,
             zoom_ratio: metrics::ratio(mo.m.zoom_jump, mo.r.zoom_jump),
             zoom_series: v.zoom_dist.iter().zip(mo.m.zoom_means.iter().zip(&mo.r.zoom_means)).map(|(d, (a, b))| (*d, *a, *b)).collect(),
+            zoom_contrast_series: v.zoom_dist.iter().zip(mo.m.zoom_contrasts.iter().zip(&mo.r.zoom_contrasts)).map(|(d, (a, b))| (*d, *a, *b)).collect(),
             periodicity: mo.m.periodicity,
             ref_periodicity: mo.r.periodicity,
             seam: mo.m.seam,
             ref_seam: mo.r.seam,
             seam_ratio: metrics::ratio(mo.m.seam, mo.r.seam),
             seam_pixels: mo.m.seam_pixels,
+            top_energy: mo.m.top_energy,
+            ref_top_energy: mo.r.top_energy,
+            peak_to_smooth: mo.m.peak,
+            ref_peak_to_smooth: mo.r.peak,
+            hl_p99: mo.m.p99,
+            ref_hl_p99: mo.r.p99,
+            hl_p999: mo.m.p999,
+            ref_hl_p999: mo.r.p999,
             nonfinite: bad,
             negative: neg,
             nonfinite_inputs: a.nonfinite_inputs.div_ceil(16) * 16,
@@ -662,7 +788,7 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
         date: now_utc(),
         command: command.into(),
         log_density: a.log_density,
-        alpha: ALPHA,
+        alpha: a.alpha,
         ndf: "beckmann".into(),
         orbit_frames: v.orbit.len(),
         zoom_frames: v.zoom.len(),
@@ -677,6 +803,95 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
         glints_methods::outln!("wrote {} with {n} images", rp.display());
     }
     Ok(file)
+}
+
+/// `glints quality`'s zoom sweep alone (the `zoom_jump` metric and its region means), for one
+/// method with its parameters adjusted by `adjust` after the configuration's matching: what the
+/// hybrid's no-pop check (issue 24) compares between a near method and its hybrid.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ZoomSweep {
+    pub method: String,
+    /// Camera distance of each zoom frame (units).
+    pub dist: Vec<f64>,
+    /// Region mean over the smooth BRDF, per frame: method and reference.
+    pub means: Vec<f64>,
+    pub ref_means: Vec<f64>,
+    /// Region contrast (std/mean of radiance over the smooth BRDF), per frame: method and reference.
+    pub contrasts: Vec<f64>,
+    pub ref_contrasts: Vec<f64>,
+    /// Mean UV area of one pixel in the region, per frame (UV²): the band's measure is the
+    /// density times it.
+    pub region_uv_area: Vec<f64>,
+    /// The zoom jump (largest relative change of region mean or contrast between consecutive
+    /// frames) of the method and of the reference.
+    pub zoom_jump: f64,
+    pub ref_zoom_jump: f64,
+    /// The method's parameter values used (table order).
+    pub params: Vec<(String, f64)>,
+}
+
+/// Runs the zoom sweep of `glints quality` (`frames` frames from 2 to 5 units, `w` x `h`) for
+/// method `m` at `log_density`, its parameters matched as `glints quality` matches them, then
+/// changed by `adjust` (which sees the region's UV area per pixel of every frame).
+pub fn zoom_sweep(r: &Renderer, m: &'static MethodInfo, w: u32, h: u32, frames: usize, log_density: f64, adjust: &dyn Fn(&mut ParamValues, &[f64]) -> Result<()>) -> Result<ZoomSweep> {
+    if frames < 2 {
+        return Err(anyhow!("zoom sweep: {frames} frames; give at least 2 (it measures frame-to-frame change)"));
+    }
+    glints_render::renderer::check_size(&r.gpu, w, h)?;
+    let v = build_views(w, h, 2, frames);
+    let mut p = m.defaults();
+    let matched = matching::matched(m, &mut p, ALPHA, NDF_BECKMANN, log_density);
+    let mat = QMaterial { alpha: matched.alpha, ndf: matched.ndf, f0: F0, seed: SEED };
+    let fp = flake_params(&matched, &v);
+    let smooth = Smooth { dist: if matched.ndf == 1 { Dist::Beckmann } else { Dist::Ggx }, alpha: [f64::from(matched.alpha[0]), f64::from(matched.alpha[1])], f0: f64::from(F0) };
+    let (wu, hu) = (w as usize, h as usize);
+    let regions: Vec<(Vec<f64>, Vec<bool>)> = v
+        .zoom
+        .iter()
+        .map(|f| {
+            let s = views::smooth_values(f, &smooth);
+            let centre: Vec<bool> = f.pixels.iter().enumerate().map(|(i, p)| p.valid && (wu / 4..3 * wu / 4).contains(&(i % wu)) && (hu / 4..3 * hu / 4).contains(&(i / wu))).collect();
+            let region = metrics::highlight_mask(&s, &centre, HIGHLIGHT_FRACTION);
+            (s, region)
+        })
+        .collect();
+    let uv_area: Vec<f64> = v
+        .zoom
+        .iter()
+        .zip(&regions)
+        .map(|(f, (_, reg))| {
+            let (a, n) = f.pixels.iter().zip(reg).filter(|(_, r)| **r).fold((0.0, 0usize), |(a, n), (p, _)| (a + f64::from(p.uv_area), n + 1));
+            if n > 0 { a / n as f64 } else { f64::NAN }
+        })
+        .collect();
+    adjust(&mut p, &uv_area)?;
+    let km = Kernel::method(&r.gpu, m, &p, &mat).with_context(|| format!("method {}", m.id))?;
+    let kr = Kernel::reference(&r.gpu, &mat, &fp).context("the reference kernel")?;
+    let zf: Vec<&Frame> = v.zoom.iter().collect();
+    let rendered = render_all(&km, &kr, &zf, &mut |_| {})?;
+    let series = |vals: &Vec<Vec<f32>>| {
+        let (mut means, mut contrasts) = (Vec::new(), Vec::new());
+        for (k, (s, region)) in regions.iter().enumerate() {
+            means.push(metrics::energy(&vals[k], s, region));
+            contrasts.push(metrics::contrast(&vals[k], s, region));
+        }
+        let jump = metrics::largest_jump(&[means.clone(), contrasts.clone()]);
+        (means, contrasts, jump)
+    };
+    let (means, contrasts, zoom_jump) = series(&rendered.method);
+    let (ref_means, ref_contrasts, ref_zoom_jump) = series(&rendered.reference);
+    Ok(ZoomSweep {
+        method: m.id.into(),
+        dist: v.zoom_dist.clone(),
+        means,
+        ref_means,
+        contrasts,
+        ref_contrasts,
+        region_uv_area: uv_area,
+        zoom_jump,
+        ref_zoom_jump,
+        params: m.table.iter().map(|d| (d.name.to_string(), p.get(d.name).unwrap_or(f64::NAN))).collect(),
+    })
 }
 
 #[cfg(test)]

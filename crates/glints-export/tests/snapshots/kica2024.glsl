@@ -41,6 +41,7 @@ struct GlintSurface {
     vec3 b;
     vec3 n;
     vec3 wo;
+    vec4 dn;
 };
 struct Material {
     vec3 base_color;
@@ -117,6 +118,7 @@ struct GlintsSample {
     vec4 n;
     vec4 wi;
     vec4 wo;
+    vec4 dn;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -804,18 +806,19 @@ vec4 wang2016_footprint(GlintSurface s_1) {
 
 float wang2016_sparkle(vec3 local_7, float noise, float noise_amount, float r2_, vec4 fp, bool stretch) {
     vec3 o = vec3(0.0);
-    float r_3 = sqrt(r2_);
-    vec3 _e13 = sparkle_jitter3_((noise_amount * noise));
-    vec3 centre = (vec3(r_3) + ((1.0 - (2.0 * r_3)) * _e13));
-    o = (local_7 - centre);
+    vec3 _e7 = sparkle_jitter3_((noise_amount * noise));
+    o = (local_7 - _e7);
+    vec3 _e10 = o;
+    vec3 _e11 = o;
+    o = (_e10 - roundEven(_e11));
     if (stretch) {
+        vec3 _e14 = o;
         vec3 _e18 = o;
-        vec3 _e22 = o;
-        o = (_e18 + (((fp.w - 1.0) * dot(_e22, fp.xyz)) * fp.xyz));
+        o = (_e14 + (((fp.w - 1.0) * dot(_e18, fp.xyz)) * fp.xyz));
     }
-    vec3 _e29 = o;
-    vec3 _e30 = o;
-    return max((1.0 - (dot(_e29, _e30) / r2_)), 0.0);
+    vec3 _e25 = o;
+    vec3 _e26 = o;
+    return max((1.0 - (dot(_e25, _e26) / r2_)), 0.0);
 }
 
 Wang2016Pixel wang2016_prepare(Wang2016Params p_1, GlintSurface s_2, Material m_2) {
@@ -1017,14 +1020,14 @@ void main() {
         return;
     }
     GlintsSample q_2 = glints_samples[i_5];
-    GlintSurface s_7 = GlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, floatBitsToUint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz);
-    Kica2024Params _e43 = glints_params;
-    Material _e45 = glints_material;
-    Kica2024Pixel _e46 = kica2024_prepare(_e43, s_7, _e45);
-    Kica2024Params _e50 = glints_params;
-    Material _e52 = glints_material;
-    vec3 _e57 = kica2024_eval(_e50, _e46, _e52, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results[i_5] = vec4(_e57, 1.0);
+    GlintSurface s_7 = GlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, floatBitsToUint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn);
+    Kica2024Params _e44 = glints_params;
+    Material _e46 = glints_material;
+    Kica2024Pixel _e47 = kica2024_prepare(_e44, s_7, _e46);
+    Kica2024Params _e51 = glints_params;
+    Material _e53 = glints_material;
+    vec3 _e58 = kica2024_eval(_e51, _e47, _e53, q_2.wi.xyz, q_2.wo.xyz);
+    glints_results[i_5] = vec4(_e58, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

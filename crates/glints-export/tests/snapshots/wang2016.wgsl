@@ -56,6 +56,12 @@ struct GlintSurface {
     n: vec3f,
     // Direction toward the eye, tangent frame.
     wo: vec3f,
+    // Screen derivatives of the interpolated (vertex) normal, per pixel step, in the tangent
+    // frame: (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) of the unit normal (1/pixel). The
+    // surface's curvature over the pixel: chermain2021's geometric glint anti-aliasing reads it.
+    // The normal map's variation is not in it. 0 where the caller has none (flat surfaces,
+    // the export's example kernel).
+    dn: vec4f,
 }
 
 // The material every method sits on (uniform, group 1 binding 0). Layout is checked
@@ -700,7 +706,10 @@ fn sparkle_footprint(dx_in: vec3f, dy_in: vec3f, min_ratio: f32) -> vec4f {
 //  * The lattice is rotated against the object axes (WANG2016_ROT): axis-aligned surfaces
 //    would otherwise cut every cell at the same height (no sparkles at some heights, contour
 //    rings where a surface is nearly parallel to a lattice plane).
-//  * The sphere centre is kept r away from the cell walls, so no sparkle is cut by its cell.
+//  * The sphere centre is anywhere in its cell and the offset wraps around the cell (a torus),
+//    so every height at which a surface cuts a cell meets a sparkle equally often; kept r from
+//    the walls, surfaces running near a wall had none, and curved surfaces showed the lattice's
+//    contour rings around the points where they are tangent to a lattice plane.
 //  * Bands: log_1.3 of the distance itself (the thesis: log_1.3(0.3 z + 3) with an offset of
 //    -0.2); the constant 60 is the thesis's far-field limit 15 * 0.12 / (0.1 * 0.3).
 //  * The view offset uses the unit view vector in the tangent frame (the thesis: a fract-warped
@@ -800,9 +809,15 @@ fn wang2016_footprint(s: GlintSurface) -> vec4f {
 }
 
 fn wang2016_sparkle(local: vec3f, noise: f32, noise_amount: f32, r2: f32, fp: vec4f, stretch: bool) -> f32 {
-    let r = sqrt(r2);
-    let centre = vec3f(r) + (1.0 - 2.0 * r) * sparkle_jitter3(noise_amount * noise);
+    // The centre anywhere in the cell, the offset taken on the torus of the cell (o - round(o),
+    // each component in [-0.5, 0.5]): the chance that a surface cutting the cell at some height
+    // meets the sparkle is the same at every height. A centre kept r from the walls (the sparkle
+    // never cut) makes it zero where the surface runs near a wall, which drew contour rings of
+    // the lattice on curved surfaces around the points tangent to a lattice plane (issue 19).
+    // The price: a sparkle near a wall shows as two caps at opposite walls of its cell.
+    let centre = sparkle_jitter3(noise_amount * noise);
     var o = local - centre;
+    o -= round(o);
     if stretch {
         // Scale the component along the major axis by minor/major (step 4).
         o += (fp.w - 1.0) * dot(o, fp.xyz) * fp.xyz;
@@ -856,6 +871,9 @@ struct GlintsSample {
     // xyz: unit vectors toward the light and toward the eye, tangent frame.
     wi: vec4f,
     wo: vec4f,
+    // Screen derivatives of the unit normal in the tangent frame, per pixel step:
+    // (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) (GlintSurface.dn; 0 on flat surfaces).
+    dn: vec4f,
 }
 
 @group(0) @binding(0) var<storage, read> glints_samples: array<GlintsSample>;
@@ -869,7 +887,7 @@ fn glints_kernel(@builtin(global_invocation_id) id: vec3u) {
     if i >= arrayLength(&glints_results) || i >= arrayLength(&glints_samples) { return; }
     let q = glints_samples[i];
     let s = GlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz,
-                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz);
+                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn);
     let px = wang2016_prepare(glints_params, s, glints_material);
     glints_results[i] = vec4f(wang2016_eval(glints_params, px, glints_material, q.wi.xyz, q.wo.xyz), 1.0);
 }
