@@ -119,30 +119,63 @@ fn meaning(m: &MethodInfo, r: &ResourceDesc) -> String {
     if text.is_empty() { format!("see the comments on `{}` in crates/glints-methods/src/{}/{}.wgsl", r.name, m.id, m.id) } else { text.join(" ") }
 }
 
+/// The fields every exported texture's JSON shares (container, sizes, format, channels, sampling);
+/// `describe` and `describe_ltc` add what the texels mean and where they bind.
+fn texel_fields(d: &LutData) -> serde_json::Map<String, serde_json::Value> {
+    let uint = d.format == LutFormat::Rgba32Uint;
+    let mut m = serde_json::Map::new();
+    for (k, v) in [
+        ("container", serde_json::json!("OpenEXR, ZIP compression (lossless)")),
+        ("width", d.width.into()),
+        ("height", d.height.into()),
+        ("layers", d.layers.into()),
+        ("shape", shape_name(d.shape).into()),
+        ("format", format!("{:?}", d.format).into()),
+        ("channels", serde_json::json!(channel_names(d.format))),
+        ("channel_type", if uint { "uint32 (EXR UINT): raw 32-bit words" } else { "float32 (EXR FLOAT)" }.into()),
+        ("texel_bytes", d.format.bytes_per_texel().into()),
+        ("api_formats", serde_json::json!(api_formats(d.format))),
+        ("sampling", "integer texel coordinates at mip level 0 only (WGSL textureLoad, GLSL texelFetch, HLSL Load, MSL read): no sampler, no filtering, no mip chain".into()),
+    ] {
+        m.insert(k.into(), v);
+    }
+    m
+}
+
+/// `own` (an object) with the shared texel fields added.
+fn with_texel_fields(mut own: serde_json::Value, d: &LutData) -> serde_json::Value {
+    if let Some(o) = own.as_object_mut() {
+        o.extend(texel_fields(d));
+    }
+    own
+}
+
 /// The JSON description of one exported texture.
 pub fn describe(m: &MethodInfo, index: usize, r: &ResourceDesc, d: &LutData, seed: u64, file: &str) -> serde_json::Value {
-    let uint = d.format == LutFormat::Rgba32Uint;
-    serde_json::json!({
+    let own = serde_json::json!({
         "generated_by": format!("glints-export {VERSION} (`glints export`); regenerate rather than edit"),
         "method": m.id,
         "resource": r.name,
         "meaning": meaning(m, r),
         "file": file,
-        "container": "OpenEXR, ZIP compression (lossless)",
         "seed": seed,
-        "width": d.width,
-        "height": d.height,
-        "layers": d.layers,
-        "shape": shape_name(d.shape),
-        "format": format!("{:?}", d.format),
-        "channels": channel_names(d.format),
-        "channel_type": if uint { "uint32 (EXR UINT): raw 32-bit words" } else { "float32 (EXR FLOAT)" },
-        "texel_bytes": d.format.bytes_per_texel(),
-        "api_formats": api_formats(d.format),
         "layout": "texel (x, y) of layer/slice l is EXR pixel (x, l * height + y); the file's first row is y = 0",
-        "sampling": "integer texel coordinates at mip level 0 only (WGSL textureLoad, GLSL texelFetch, HLSL Load, MSL read): no sampler, no filtering, no mip chain",
         "wgsl_binding": { "group": 1, "binding": 2 + index, "declaration": format!("see `{}` in the method's WGSL", r.name) },
-    })
+    });
+    with_texel_fields(own, d)
+}
+
+/// Writes `<stem>.exr` (the texels) and `<stem>.json` (`describe` given the EXR's file name) into
+/// `dir`, each to a temporary name renamed on success; returns both file names.
+fn write_texture(dir: &Path, stem: &str, d: &LutData, describe: impl FnOnce(&str) -> serde_json::Value) -> Result<[String; 2]> {
+    let exr_name = format!("{stem}.exr");
+    let json_name = format!("{stem}.json");
+    let exr = encode_exr(d)?;
+    let json = serde_json::to_string_pretty(&describe(&exr_name)).map_err(|e| Error(e.to_string()))? + "\n";
+    for (name, bytes) in [(&exr_name, exr), (&json_name, json.into_bytes())] {
+        glints_methods::io::write_bytes_atomic(&dir.join(name), &bytes).map_err(|e| Error(e.to_string()))?;
+    }
+    Ok([exr_name, json_name])
 }
 
 /// Writes every texture of `m` as `<id>-<resource>.exr` + `.json` into `dir`; returns the file names.
@@ -151,14 +184,7 @@ pub fn export_resources(m: &MethodInfo, seed: Option<u64>, dir: &Path) -> Result
     for (i, r) in m.resources.iter().enumerate() {
         let seed = seed.unwrap_or(r.default_seed);
         let d = (r.generate)(seed);
-        let exr_name = format!("{}-{}.exr", m.id, r.name);
-        let json_name = format!("{}-{}.json", m.id, r.name);
-        let exr = encode_exr(&d)?;
-        let json = serde_json::to_string_pretty(&describe(m, i, r, &d, seed, &exr_name)).map_err(|e| Error(e.to_string()))? + "\n";
-        for (name, bytes) in [(&exr_name, exr), (&json_name, json.into_bytes())] {
-            glints_methods::io::write_bytes_atomic(&dir.join(name), &bytes).map_err(|e| Error(e.to_string()))?;
-            written.push(name.clone());
-        }
+        written.extend(write_texture(dir, &format!("{}-{}", m.id, r.name), &d, |file| describe(m, i, r, &d, seed, file))?);
     }
     Ok(written)
 }
@@ -171,39 +197,22 @@ pub const LTC_NAME: &str = "ltc-table";
 pub fn describe_ltc(d: &LutData, file: &str) -> serde_json::Value {
     let (group, binding) = glints_methods::shaders::LTC_BINDING_KERNEL;
     let n = glints_methods::ltc::LTC_N;
-    serde_json::json!({
+    let own = serde_json::json!({
         "generated_by": format!("glints-export {VERSION} (`glints export`); the table is `glints lut ltc`'s fit (crates/glints-methods/data/ltc-table.glut); regenerate rather than edit"),
         "resource": "ltc_table",
         "meaning": format!("linearly transformed cosines (Heitz et al. 2016) fitted to the smooth Cook-Torrance lobe (height-correlated Smith, Schlick Fresnel; docs/ltc.md): layer 2*ndf (ndf 0 GGX, 1 Beckmann) = (m00, m02, m11, m20) of M^-1 (m22 = 1, other entries 0) in the lobe frame (wo in the xz-plane), layer 2*ndf + 1 = (A, B, 0, 0) with the integral of f_s cos over the hemisphere = F0 A + B. Column x: x / {m} = sqrt((alpha - {amin}) / (1 - {amin})); row y: y / {m} = sqrt(1 - cos(theta_o)). Read with integer texel coordinates and interpolated bilinearly by the shader itself (ltc_lookup in common/ltc.wgsl).", m = n - 1, amin = glints_methods::ltc::LTC_ALPHA_MIN),
         "file": file,
-        "container": "OpenEXR, ZIP compression (lossless)",
-        "width": d.width,
-        "height": d.height,
-        "layers": d.layers,
-        "shape": shape_name(d.shape),
-        "format": format!("{:?}", d.format),
-        "channels": channel_names(d.format),
-        "channel_type": "float32 (EXR FLOAT)",
-        "texel_bytes": d.format.bytes_per_texel(),
-        "api_formats": api_formats(d.format),
         "layout": "texel (x, y) of layer l is EXR pixel (x, l * height + y); the file's first row is y = 0",
-        "sampling": "integer texel coordinates at mip level 0 only (WGSL textureLoad, GLSL texelFetch, HLSL Load, MSL read): no sampler, no filtering, no mip chain",
         "wgsl_binding": { "group": group, "binding": binding, "declaration": "var ltc_table: texture_2d_array<f32> (the exported file declares it; an engine binding its own texture defines ltc_fetch(layer, ix, iy) instead)" },
-    })
+    });
+    with_texel_fields(own, d)
 }
 
 /// Writes the LTC table as `ltc-table.exr` + `.json` into `dir` (for the methods whose export
 /// uses it: `glints_methods::shaders::uses_ltc`); returns the file names.
 pub fn export_ltc_table(dir: &Path) -> Result<Vec<String>> {
     let d = glints_methods::ltc::table().map_err(Error)?;
-    let exr_name = format!("{LTC_NAME}.exr");
-    let json_name = format!("{LTC_NAME}.json");
-    let exr = encode_exr(&d)?;
-    let json = serde_json::to_string_pretty(&describe_ltc(&d, &exr_name)).map_err(|e| Error(e.to_string()))? + "\n";
-    for (name, bytes) in [(&exr_name, exr), (&json_name, json.into_bytes())] {
-        glints_methods::io::write_bytes_atomic(&dir.join(name), &bytes).map_err(|e| Error(e.to_string()))?;
-    }
-    Ok(vec![exr_name, json_name])
+    Ok(write_texture(dir, LTC_NAME, &d, |file| describe_ltc(&d, file))?.to_vec())
 }
 
 #[cfg(test)]
