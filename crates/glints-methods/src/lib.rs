@@ -27,6 +27,7 @@ pub mod none;
 pub mod zirr2016;
 pub mod shopf;
 pub mod wang2016;
+pub mod wang2020;
 
 pub use material::{BaseMaterial, Diffuse, MaterialGpu, Ndf};
 pub use params::{ParamDesc, ParamError, ParamKind, ParamStruct, ParamValues};
@@ -36,4 +37,4 @@ pub use registry::{
 };
 
 /// The registry, `none` first. A new method adds its `INFO` here and nowhere else.
-pub(crate) static METHODS: [MethodInfo; 9] = [none::INFO, chermain2020::INFO, deliot2023::INFO, zirr2016::INFO, wang2016::INFO, kica2024::INFO, shopf::INFO, kemppinen2025::INFO, chermain2021::INFO];
+pub(crate) static METHODS: [MethodInfo; 10] = [none::INFO, chermain2020::INFO, deliot2023::INFO, zirr2016::INFO, wang2016::INFO, kica2024::INFO, shopf::INFO, kemppinen2025::INFO, chermain2021::INFO, wang2020::INFO];

@@ -24,5 +24,6 @@ mod gpu {
     mod render;
     mod zirr2016;
     mod wang2016;
+    mod wang2020;
     mod zoom;
 }

@@ -24,8 +24,19 @@ use glints_render::{FrameSettings, Scene, ShadingPath, probe, sparkle};
 pub type Check = fn(&'static MethodInfo) -> Result<(), String>;
 
 /// The registry's methods and the test-only `testcopy`.
-pub fn suite_methods() -> Vec<&'static MethodInfo> {
+pub fn all_suite_methods() -> Vec<&'static MethodInfo> {
     methods().iter().chain(std::iter::once(testcopy())).collect()
+}
+
+/// What the suite runs over: [`all_suite_methods`], or only some of them.
+pub fn suite_methods() -> Vec<&'static MethodInfo> {
+    // GLINTS_CONTRACT_ONLY=<id>,<id>: only those methods (for working on one method; the full
+    // suite is the default and what CI runs).
+    let only = std::env::var("GLINTS_CONTRACT_ONLY").ok().filter(|v| !v.is_empty());
+    let keep = |m: &&'static MethodInfo| only.as_deref().is_none_or(|o| o.split(',').any(|id| id.trim() == m.id));
+    let ms: Vec<&'static MethodInfo> = all_suite_methods().into_iter().filter(keep).collect();
+    assert!(!ms.is_empty(), "GLINTS_CONTRACT_ONLY={only:?} names no registered method");
+    ms
 }
 
 /// Runs `checks` over `ms`; one line `<id>: <check>: <why>` per failure.
@@ -440,7 +451,7 @@ fn contract_goldens() {
 
 #[test]
 fn the_suite_covers_every_method_and_the_test_only_one() {
-    let ids: Vec<_> = suite_methods().iter().map(|m| m.id).collect();
+    let ids: Vec<_> = all_suite_methods().iter().map(|m| m.id).collect();
     assert_eq!(ids.len(), methods().len() + 1, "{ids:?}");
     assert!(ids.contains(&"testcopy") && ids.contains(&"kica2024") && ids.contains(&"shopf"), "{ids:?}");
     // `testcopy` is not in the registry: the suite, not `METHODS`, registers it.
