@@ -73,10 +73,11 @@ pub const INFO: MethodInfo = MethodInfo::new::<Wang2020Params>(
         sparkles_in_highlight: true,
         no_sparkles_outside_lobe: true,
         randomization: crate::registry::Randomization::None,
-        // A facet reflects over a tent of +-1 bin in r = slope / alpha; its standard deviation per
-        // axis is BIN_WIDTH / sqrt 6 = 0.038 in r, 0.038 alpha in slope (0.019 at the default alpha 0.5).
-        flake_lobe: crate::registry::FlakeLobe::Const(0.019),
-        reference_note: "converges to Beckmann of the material's alpha; facets of a tent of +-1 bin (0.094 alpha in slope, std 0.038 alpha: 0.019 at alpha 0.5); fixed facet count per cell (no density randomization)",
+        // A facet reflects over the tent of +-1 bin around its bin's centre, and lies uniformly
+        // in its bin: per axis the response has variance BIN_WIDTH^2 / 6 + BIN_WIDTH^2 / 12, std
+        // BIN_WIDTH / 2 = 0.047 in r = slope / alpha, 0.023 in slope at the quality tool's alpha 0.5.
+        flake_lobe: crate::registry::FlakeLobe::Const(0.023),
+        reference_note: "converges to Beckmann of the material's alpha; a facet reflects over a tent of +-1 bin of 0.094 alpha around its bin's centre (std 0.047 alpha: 0.023 at alpha 0.5); fixed facet count per cell (no density randomization)",
         energy_goal: true,
         speed: crate::registry::SpeedGoals { scenario1: Some(2.0), scenario3: None },
         thesis_column: None,
@@ -100,6 +101,14 @@ mod tests {
         assert_eq!(INFO.params_size % 16, 0);
         assert_eq!(INFO.defaults().get("log_density"), Some(16.0));
         assert_eq!(INFO.preset("authors").unwrap().get("log_density"), Some(13.0));
+    }
+
+    #[test]
+    fn flake_lobe_is_half_a_bin_at_alpha_one_half() {
+        // The quality reference's flake std (FlakeLobe::Const) is BIN_WIDTH / 2 in r, times the
+        // quality tool's default alpha 0.5.
+        let crate::registry::FlakeLobe::Const(s) = INFO.contract.flake_lobe else { panic!("flake lobe must be Const") };
+        assert!((s - 0.5 * table::BIN_WIDTH * 0.5).abs() < 5e-4, "{s}");
     }
 
     #[test]
