@@ -25,9 +25,12 @@
 //! The shader turns each cell's pattern by a random angle and divides the tent-interpolated
 //! count at the rotated r by `A_j(|r|)`, the count averaged over all patterns and all angles at
 //! that radius. Over the cells' random pattern and angle that quotient has expectation exactly
-//! 1 wherever `A_j > 0`, whatever the patterns hold: the footprint average is the smooth
-//! Beckmann lobe (`A_j` is sampled at `PROFILE` radii, linear in between: the only
-//! approximation, checked by `profile_is_the_angular_mean`).
+//! 1 wherever `A_j > 0`, whatever the patterns hold; where `A_j` falls below the smooth
+//! expectation (radii no pattern's few facets reach) the shader divides by that expectation and
+//! adds the missing share as a smooth floor (wang2020.wgsl `wang2020_ratio`), also of
+//! expectation 1. So the footprint average is the smooth Beckmann lobe (`A_j` is sampled at
+//! `PROFILE` radii, linear in between: the only approximation, checked by
+//! `profile_is_the_angular_mean`).
 //!
 //! # Storage (`glints lut wang2020`)
 //!
