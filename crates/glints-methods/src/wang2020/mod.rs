@@ -50,7 +50,7 @@ pub static RESOURCES: [ResourceDesc; 1] = [ResourceDesc {
 
 pub const INFO: MethodInfo = MethodInfo::new::<Wang2020Params>(
     "wang2020",
-    "Discrete stochastic microfacets counted in a pre-filtered table over a footprint hierarchy and slope bins (Wang, Deng & Holzschuch 2020)",
+    "Discrete stochastic microfacets counted in a pre-filtered table over a footprint hierarchy and slope bins (our design after the abstract of Wang, Deng & Holzschuch 2020, whose body was not available: README, Deviations)",
     "B. Wang, H. Deng, N. Holzschuch, \"Real-Time Glints Rendering With Pre-Filtered Discrete Stochastic Microfacets\", Computer Graphics Forum 39(6), 2020, doi 10.1111/cgf.14007",
     include_str!("wang2020.wgsl"),
     "Wang2020Pixel",
