@@ -89,9 +89,7 @@ pub const INFO: MethodInfo = MethodInfo::new::<Chermain2020Params>(
         }),
         smooth: crate::registry::SmoothLobe::Beckmann,
         lights: crate::registry::Lights {
-            area: crate::registry::LightSupport::RepresentativePoint {
-                bias: "energy: footprint mean +0.02 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)",
-            },
+            area: crate::registry::LightSupport::AreaEntryPoint("each cell's SDF (its two rotated 1D marginals) averaged over the light's half-vector region's square in slope space (midpoint taps), over the smooth SDF's average there, times the LTC integral; the point read below one dictionary texel"),
             ..crate::registry::Lights::DELTA
         },
         sparkles_in_highlight: true,

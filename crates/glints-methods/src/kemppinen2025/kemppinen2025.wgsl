@@ -42,6 +42,9 @@ const KEMPPINEN2025_NORMAL_VAR: f32 = 0.15915494309189535;
 // Largest facet-kernel std in the angular square: a kernel wider than a quarter of the
 // hemisphere's map is no glint any more.
 const KEMPPINEN2025_SIGMA_A_MAX: f32 = 0.25;
+// Largest kernel std once widened by an area light's half-vector region (eval_area): the whole
+// square; a wider kernel puts its mass in the compensation term anyway.
+const KEMPPINEN2025_SIGMA_AREA_MAX: f32 = 1.0;
 
 // Parameters (table and units: mod.rs, `glint_params!`; layout checked against it by tests).
 struct Kemppinen2025Params {
@@ -410,6 +413,8 @@ struct Kemppinen2025Ndf {
     d: vec3f,
     // Facets evaluated (the constant cost the tests check).
     visited: u32,
+    // The filtered sum alone, d / D_smooth(h) (expectation 1; kemppinen2025_eval_area's factor).
+    s: vec3f,
 }
 
 // Kernel product of one facet without the level's constant normalizations (Kemppinen2025Pixel
@@ -440,6 +445,13 @@ const KEMPPINEN2025_Q: f32 = 16777216.0;
 const KEMPPINEN2025_Q2_INV: f32 = 3.552713678800501e-15; // 2^-48
 
 fn kemppinen2025_ndf(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Material, h_tan: vec3f) -> Kemppinen2025Ndf {
+    return kemppinen2025_ndf_wide(p, px, m, h_tan, 0.0);
+}
+
+// The filtered NDF with every facet's angular kernel widened by the variance `extra_var` (in
+// units of the angular square, squared): a facet kernel convolved with a region of that
+// second moment (kemppinen2025_eval_area). 0: the plain filtered NDF, the same operations.
+fn kemppinen2025_ndf_wide(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Material, h_tan: vec3f, extra_var: f32) -> Kemppinen2025Ndf {
     var out: Kemppinen2025Ndf;
     out.d = vec3f(0.0);
     if h_tan.z <= 0.0 { return out; }
@@ -448,7 +460,10 @@ fn kemppinen2025_ndf(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Material
     // D(h) once: the kernel width (kemppinen2025_sigma_a, through the Jacobian D cos) and the
     // final scale share it.
     let d_smooth = ndf_eval(h, m.alpha, m.ndf);
-    let sigma_a = clamp(p.microfacet_roughness * sqrt(d_smooth * max(h.z, 0.0)), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
+    var sigma_a = clamp(p.microfacet_roughness * sqrt(d_smooth * max(h.z, 0.0)), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
+    if extra_var > 0.0 {
+        sigma_a = min(sqrt(sigma_a * sigma_a + extra_var), KEMPPINEN2025_SIGMA_AREA_MAX);
+    }
     var sum = vec3f(0.0);
     for (var k = 0u; k < 2u; k++) {
         let lv = px.level[k];
@@ -518,6 +533,7 @@ fn kemppinen2025_ndf(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Material
     // In cell units the kernels' normalizations and the facet density cancel
     // (res_s^2 res_a^2 = N per unit UV area and unit square), so D = D_smooth(h) * sum.
     out.d = d_smooth * sum;
+    out.s = sum;
     return out;
 }
 
@@ -532,6 +548,43 @@ fn kemppinen2025_eval(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Materia
     let g = smith_g2(wi, wo, m.alpha, m.ndf);
     let fr = fresnel_schlick(material_f0(m), dot(wi, h));
     return max(fr * d * (g / (4.0 * max(wo.z, COS_EPS))), vec3f(0.0));
+}
+
+// Area lights (issue 20): the probability of a facet's normal falling in the light's
+// half-vector region H (Kneiphof & Klein 2024's idea, on this method's point process; our own
+// formulation). The square is measure-preserving: square area per steradian of half vectors is
+// D(h) cos θh, so H maps to a region of area a_H = ∫_H D cos θh dω_h of the square, around the
+// half vector h of the representative direction ω. A facet reflects light of the emitter where
+// its angular kernel overlaps that region: the kernel convolved with the region's indicator. We
+// approximate the region by an isotropic disk of area a_H around y(h) (a cap, as deliot2023's
+// small-light case) and the convolution by a Gaussian of the same second moment: each kernel's
+// variance grows by the disk's per-axis variance a_H / (4π) (kemppinen2025_ndf_wide). The
+// widened kernels stay normalized and the compensation term uses the same width, so the filtered
+// sum keeps its expectation 1, and the value is
+//     I × sum_wide(h),     I = ∫ f_s cos dω over the light (LTC, area_smooth_specular),
+// whose expectation is I. a_H comes from I as p_H in deliot2023_eval_area:
+// a_H ≈ (I / F) cos θo cos θh / (G2 ω·h) (channel sums, F and G2 at ω). As the light shrinks,
+// a_H → 0, the kernels are the point light's and I → the point eval's smooth value × Ω: the
+// point-light image. No switch: the widening is continuous in the light's size. Larger lights
+// light more facets per pixel (more, dimmer-per-facet glints), converging to I.
+fn kemppinen2025_eval_area(p: Kemppinen2025Params, px: Kemppinen2025Pixel, m: Material, light: AreaLight, wo: vec3f) -> vec3f {
+    let f0 = material_f0(m);
+    let smooth_i = area_smooth_specular(light, wo, m.alpha, m.ndf, f0);
+    if m.glints == 0u { return smooth_i; }
+    if wo.z <= 0.0 { return vec3f(0.0); }
+    let w = area_representative_dir(light, wo, m.alpha);
+    if w.z <= 0.0 { return smooth_i; }
+    let h = normalize(w + wo);
+    if !(h.z > COS_EPS) { return smooth_i; }
+    let wh = max(dot(w, h), COS_EPS);
+    let f = fresnel_schlick(f0, wh);
+    let i1 = (smooth_i.x + smooth_i.y + smooth_i.z) / max(f.x + f.y + f.z, 1e-6);
+    let g2 = max(smith_g2(w, wo, m.alpha, m.ndf), 1e-6);
+    let a_h = clamp(i1 * wo.z * h.z / (g2 * wh), 0.0, 1.0);
+    let s = kemppinen2025_ndf_wide(p, px, m, h, a_h * (0.25 * INV_PI)).s;
+    let res = smooth_i * s;
+    let ok = (res >= vec3f(0.0)) & (res < vec3f(1e30));
+    return select(vec3f(0.0), res, ok);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -71,9 +71,7 @@ pub const INFO: MethodInfo = MethodInfo::new::<Kemppinen2025Params>(
         }),
         smooth: crate::registry::SmoothLobe::MaterialNdf,
         lights: crate::registry::Lights {
-            area: crate::registry::LightSupport::RepresentativePoint {
-                bias: "energy: footprint mean -0.16 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)",
-            },
+            area: crate::registry::LightSupport::AreaEntryPoint("every facet's angular kernel widened by the light's half-vector region (a cap of its area in the angular square, as a Gaussian of the same second moment), times the LTC integral"),
             ..crate::registry::Lights::DELTA
         },
         sparkles_in_highlight: true,

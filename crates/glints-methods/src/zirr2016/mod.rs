@@ -69,9 +69,7 @@ pub const INFO: MethodInfo = MethodInfo::new::<Zirr2016Params>(
         }),
         smooth: crate::registry::SmoothLobe::Beckmann,
         lights: crate::registry::Lights {
-            area: crate::registry::LightSupport::RepresentativePoint {
-                bias: "energy: footprint mean -0.17 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)",
-            },
+            area: crate::registry::LightSupport::AreaEntryPoint("binomial counts of microdetails with the probability of the light's half-vector region (from the LTC integral) where the region spans over one microdetail lobe, the point-light cap below"),
             ..crate::registry::Lights::DELTA
         },
         sparkles_in_highlight: true,

@@ -325,27 +325,10 @@ fn zirr2016_prepare(p: Zirr2016Params, s: GlintSurface, m: Material) -> Zirr2016
 // ---------------------------------------------------------------------------------------
 // eval
 
-fn zirr2016_eval(p: Zirr2016Params, px: Zirr2016Pixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {
-    let alpha = px.alpha;
-    if m.glints == 0u {
-        // Glints off: the smooth lobe the glints converge to.
-        return microfacet_specular_cos(wi, wo, alpha, NDF_BECKMANN, material_f0(m));
-    }
-    if wi.z <= 0.0 || wo.z <= 0.0 { return vec3f(0.0); }
-    let h = normalize(wi + wo);
-    if !(h.z > COS_EPS) { return vec3f(0.0); }
-
-    // 5. Hit probability of one microdetail [paper: biscale NDF, discretization]:
-    // p = D_g(h) / D_l(0), D_g the Beckmann lobe of width alpha, D_l(0) = 1 / (pi mu_x mu_y) the
-    // peak of a microdetail's lobe of width mu = micro_roughness * alpha (prepare).
-    let dl0 = px.dl0;
-    var hit = ndf_beckmann(h, alpha) / dl0;
-    // Search cone [paper: search cone; authors' code, phenomenological]: a wider cone catches
-    // more microdetails; p moves toward 1 by the cone's projected area cone^2 / (4 (wi.h) h.z).
-    let area = p.search_cone * p.search_cone / (4.0 * max(dot(wi, h), COS_EPS) * h.z);
-    hit = min(mix(hit, 1.0, clamp(area, 0.0, 1.0)), 1.0);
-    if !(hit > 0.0) { return vec3f(0.0); }
-
+// Steps 6-7 for one half vector h and hit probability `hit`: the weighted sum over the pixel's
+// cells of the reflecting fraction kc / ns (capped at dynamic_range * hit). Its expectation is
+// `hit` (the weights sum to 1), up to the cap. Shared by the point eval and the area eval.
+fn zirr2016_count_sum(p: Zirr2016Params, px: Zirr2016Pixel, h: vec3f, hit: f32) -> f32 {
     // 6. Half-vector cell [paper: view-dependent counting]: paraboloid map h.xy / (1 + h.z)
     // (about uniform in solid angle), cells (mu + cone) / 0.75 wide.
     let hp = ZIRR2016_PARABOLOID_SCALE * h.xy / ((1.0 + h.z) * px.mu_cone);
@@ -389,6 +372,31 @@ fn zirr2016_eval(p: Zirr2016Params, px: Zirr2016Pixel, m: Material, wi: vec3f, w
         // Reflecting fraction, capped at dynamic_range * p [paper: dynamic range].
         sum += w * min(kc / ns, cap);
     }
+    return sum;
+}
+
+fn zirr2016_eval(p: Zirr2016Params, px: Zirr2016Pixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {
+    let alpha = px.alpha;
+    if m.glints == 0u {
+        // Glints off: the smooth lobe the glints converge to.
+        return microfacet_specular_cos(wi, wo, alpha, NDF_BECKMANN, material_f0(m));
+    }
+    if wi.z <= 0.0 || wo.z <= 0.0 { return vec3f(0.0); }
+    let h = normalize(wi + wo);
+    if !(h.z > COS_EPS) { return vec3f(0.0); }
+
+    // 5. Hit probability of one microdetail [paper: biscale NDF, discretization]:
+    // p = D_g(h) / D_l(0), D_g the Beckmann lobe of width alpha, D_l(0) = 1 / (pi mu_x mu_y) the
+    // peak of a microdetail's lobe of width mu = micro_roughness * alpha (prepare).
+    let dl0 = px.dl0;
+    var hit = ndf_beckmann(h, alpha) / dl0;
+    // Search cone [paper: search cone; authors' code, phenomenological]: a wider cone catches
+    // more microdetails; p moves toward 1 by the cone's projected area cone^2 / (4 (wi.h) h.z).
+    let area = p.search_cone * p.search_cone / (4.0 * max(dot(wi, h), COS_EPS) * h.z);
+    hit = min(mix(hit, 1.0, clamp(area, 0.0, 1.0)), 1.0);
+    if !(hit > 0.0) { return vec3f(0.0); }
+
+    let sum = zirr2016_count_sum(p, px, h, hit);
     // No glint under any cell: the result below is 0 (or a non-finite value sanitized to 0).
     if sum == 0.0 { return vec3f(0.0); }
 
@@ -397,6 +405,61 @@ fn zirr2016_eval(p: Zirr2016Params, px: Zirr2016Pixel, m: Material, wi: vec3f, w
     let f = fresnel_schlick(material_f0(m), dot(wi, h));
     let g2 = smith_g2(wi, wo, alpha, NDF_BECKMANN);
     let res = f * (d * g2 / (4.0 * max(wo.z, COS_EPS)));
+    let ok = (res >= vec3f(0.0)) & (res < vec3f(1e30));
+    return select(vec3f(0.0), res, ok);
+}
+
+// ---------------------------------------------------------------------------------------
+// Area lights (issue 20): the counting of Kneiphof & Klein 2024 (PG 2024, arXiv 2408.13611)
+// carried over to this method's binary microdetails; our own formulation.
+//
+// A microdetail reflects light of the emitter toward wo when its normal lies in the light's
+// half-vector region H (solid angle Ω_h = Ω / (4 ω·h) at the representative direction ω, Ω the
+// light's solid angle). Its own lobe covers 1 / D_l(0) sr, so the region spans
+// K = Ω_h D_l(0) microdetail lobes:
+//  * K <= ZIRR2016_AREA_SWITCH (1): the cap approximation, D_g locally constant over H: the
+//    point-light eval at ω times Ω (exactly the point light as the light shrinks);
+//  * K > 1: the probability that a microdetail's normal falls in H, p_H = ∫_H D_g dω_h, is
+//    taken from the smooth integral I = ∫ f_s cos dω over the light (LTC, area_smooth_specular):
+//    I ≈ F G2 (ω·h) / cos θo ∫_H D_g dω_h, so p_H ≈ (I / F) cos θo / (G2 ω·h) (channel sums,
+//    F and G2 at ω). Each cell's count is binomial with that probability (the search cone
+//    widens it as for a point light), and the value is I × (count fraction sum / p_H), whose
+//    expectation is I (times the search cone's brightening, as for a point light). At K = 1,
+//    p_H = D_g(h) / D_l(0), the point light's probability, and the value is the point eval × Ω:
+//    the switch is continuous up to D_g's variation over H.
+// The counts use the random numbers of ω's half-vector cell, so the pattern follows the light's
+// centre; a larger light lights more microdetails per cell (more, steadier glints).
+const ZIRR2016_AREA_SWITCH: f32 = 1.0;
+
+fn zirr2016_eval_area(p: Zirr2016Params, px: Zirr2016Pixel, m: Material, light: AreaLight, wo: vec3f) -> vec3f {
+    let alpha = px.alpha;
+    let f0 = material_f0(m);
+    let smooth_i = area_smooth_specular(light, wo, alpha, NDF_BECKMANN, f0);
+    if m.glints == 0u { return smooth_i; }
+    if wo.z <= 0.0 { return vec3f(0.0); }
+    let omega = area_solid_angle(light);
+    if !(omega > 0.0) { return vec3f(0.0); }
+    let w = area_representative_dir(light, wo, alpha);
+    // Representative direction below the horizon: the smooth lobe (no glints).
+    if w.z <= 0.0 { return smooth_i; }
+    let h = normalize(w + wo);
+    if !(h.z > COS_EPS) { return smooth_i; }
+    let wh = max(dot(w, h), COS_EPS);
+    let k_lobes = omega * px.dl0 / (4.0 * wh);
+    if k_lobes <= ZIRR2016_AREA_SWITCH {
+        return zirr2016_eval(p, px, m, w, wo) * omega;
+    }
+    let f = fresnel_schlick(f0, wh);
+    let i1 = (smooth_i.x + smooth_i.y + smooth_i.z) / max(f.x + f.y + f.z, 1e-6);
+    let g2 = max(smith_g2(w, wo, alpha, NDF_BECKMANN), 1e-6);
+    let p_h = min(i1 * wo.z / (g2 * wh), 1.0);
+    if !(p_h > 0.0) { return vec3f(0.0); }
+    // The search cone as in zirr2016_eval, at ω.
+    let cone = p.search_cone * p.search_cone / (4.0 * wh * h.z);
+    let hit = min(mix(p_h, 1.0, clamp(cone, 0.0, 1.0)), 1.0);
+    let sum = zirr2016_count_sum(p, px, h, hit);
+    if sum == 0.0 { return vec3f(0.0); }
+    let res = smooth_i * (sum / p_h);
     let ok = (res >= vec3f(0.0)) & (res < vec3f(1e30));
     return select(vec3f(0.0), res, ok);
 }

@@ -376,3 +376,79 @@ fn representative_point_fallback_energy_is_measured_for_the_physically_based_met
         }
     }
 }
+
+#[test]
+fn area_entry_points_keep_the_ltc_energy_and_light_more_footprints_with_size() {
+    // Issue 20 for chermain2020, zirr2016 and kemppinen2025 (their own `<id>_eval_area`): the
+    // mean over random footprints (the method's convergence regime and parameters) under square
+    // rects and spheres at the mirror direction equals the LTC smooth integral within the
+    // method's convergence tolerance + 1 % (the lights over the half-vector switch: half-size
+    // 0.1 and 0.4 at distance 2); glints off is the LTC integral; and the share of tiny
+    // footprints that reflect rises with the light's size (more microfacets in the larger
+    // half-vector region), from the point-light-like 0.002 up.
+    use super::support::{params_with, probe_input, probe_source, random_footprints, ProbeCase};
+    let pi = std::f64::consts::PI;
+    let wo = r::sph(0.5, 0.0);
+    let c = [-2.0 * wo[0], -2.0 * wo[1], 2.0 * wo[2]];
+    let wgsl = |l: &Light| {
+        let pk = l.pack();
+        format!(
+            "AreaLight(vec3f({:?}, {:?}, {:?}), {}u, vec3f({:?}, {:?}, {:?}), {:?}, vec3f({:?}, {:?}, {:?}), 0.0)",
+            pk[0][0], pk[0][1], pk[0][2], l.shape, pk[1][0], pk[1][1], pk[1][2], pk[1][3], pk[2][0], pk[2][1], pk[2][2]
+        )
+    };
+    for id in ["chermain2020", "zirr2016", "kemppinen2025"] {
+        let m = glints_methods::method(id).unwrap();
+        assert!(m.contract.lights.has_area_entry_point(), "{id} declares its own area entry point");
+        let glints_methods::MethodKind::PhysicallyBased(cv) = m.contract.kind else { panic!("{id} is physically based") };
+        let p = params_with(m, cv.params);
+        let ndf = if m.contract.smooth == glints_methods::SmoothLobe::Beckmann { "NDF_BECKMANN" } else { "m.ndf" };
+        let mut share = Vec::new();
+        for half in [0.002f64, 0.02, 0.1, 0.4] {
+            let lights = [Light::rect(c, scale(c, -1.0), half, half, 0.0), Light::sphere(c, half)];
+            for (li, l) in lights.iter().enumerate() {
+                let body = format!(
+                    "fn probe(i: u32) {{ let s = surface(i); let m = material(i); let px = method_prepare(probe_params, s, m); let l = {};
+                     probe_out[i] = vec4f(method_eval_area(probe_params, px, m, l, s.wo).x, area_smooth_specular(l, s.wo, m.alpha, {ndf}, vec3f(1.0)).x, 0.0, 0.0); }}",
+                    wgsl(l)
+                );
+                if half >= 0.1 {
+                    let mut cases: Vec<ProbeCase> = random_footprints(1 << 16, 31, cv.minor_uv, 4.0).into_iter().map(|(uv, fp)| ProbeCase::new(r::sph(0.5, pi), wo, uv, fp)).collect();
+                    let out = probe::run_method(&gpu(), m, &p, &probe_source(&body), &probe_input(&cases), cases.len() as u32, 1).unwrap();
+                    let vals: Vec<f64> = out.iter().map(|v| f64::from(v[0])).collect();
+                    assert!(vals.iter().all(|v| v.is_finite() && *v >= 0.0), "{id}: non-finite or negative");
+                    let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+                    let smooth = f64::from(out[0][1]);
+                    let bias = (mean - smooth) / smooth;
+                    eprintln!("{id} eval_area {} half-size {half}: footprint mean {mean:.5} LTC {smooth:.5} bias {:+.2} %", ["rect", "sphere"][li], 100.0 * bias);
+                    assert!(bias.abs() <= cv.tolerance + 0.01, "{id}: {l:?}: bias {:.2} % beyond its convergence tolerance {} % + 1 %", 100.0 * bias, 100.0 * cv.tolerance);
+                    for c in cases.iter_mut().take(64) {
+                        c.glints = false;
+                    }
+                    let off = probe::run_method(&gpu(), m, &p, &probe_source(&body), &probe_input(&cases[..64]), 64, 1).unwrap();
+                    for o in &off {
+                        assert!((o[0] - o[1]).abs() <= 1e-5 * o[1].abs().max(1e-12), "{id}: glints off {} vs LTC {}", o[0], o[1]);
+                    }
+                }
+                if li == 0 {
+                    // Few microfacets in view: tiny footprints (minor axis 1e-5 to 1e-4 UV).
+                    let tiny: Vec<ProbeCase> = random_footprints(1 << 14, 23, (1e-5, 1e-4), 4.0).into_iter().map(|(uv, fp)| ProbeCase::new(r::sph(0.5, pi), wo, uv, fp)).collect();
+                    let t = probe::run_method(&gpu(), m, &p, &probe_source(&body), &probe_input(&tiny), tiny.len() as u32, 1).unwrap();
+                    let v: Vec<f64> = t.iter().map(|v| f64::from(v[0])).collect();
+                    let (mean, _) = super::support::mean_and_se(&v);
+                    let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+                    share.push((v.iter().filter(|x| **x > 0.0).count() as f64 / v.len() as f64, sd / mean.max(1e-30)));
+                }
+            }
+        }
+        eprintln!("{id}: tiny footprints, rect half-sizes 0.002, 0.02, 0.1, 0.4: (share that reflects, relative std of the value) {share:?}");
+        // More microfacets reflect under a larger light: the share that reflects does not fall,
+        // and the values get steadier (their relative spread falls) once the half-vector region
+        // exceeds the point-light cap. The representative-point fallback
+        // fails this: its spread is the point light's at every size.
+        assert!(share[3].0 >= share[0].0 && share[2].0 >= share[1].0 - 0.01 && share[3].0 >= share[2].0, "{id}: the reflecting share falls with the light's size: {share:?}");
+        // (Below its switch a method keeps the point light's pattern: zirr2016 up to one
+        // microdetail lobe, half-size 0.1 here; so only the largest light must be steadier.)
+        assert!(share[3].1 < share[2].1 && share[3].1 < 0.9 * share[0].1 && share[2].1 <= 1.05 * share[0].1 && share[1].1 <= 1.05 * share[0].1, "{id}: the values do not get steadier with the light's size: {share:?}");
+    }
+}
