@@ -8,13 +8,16 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/chermain2020/chermain2020.wgsl
 // Contract: chermain2020_prepare(params, surface, material) once per pixel, chermain2020_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: energy: footprint mean +0.02 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)); environment: smooth lobe only (split sum, no glints).
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: each cell's SDF (its two rotated 1D marginals) averaged over the light's half-vector region's square in slope space (midpoint taps), over the smooth SDF's average there, times the LTC integral; the point read below one dictionary texel); environment: smooth lobe only (split sum, no glints).
 // Textures: chermain2020_dict (WGSL group 1, binding 2).
+// LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
+// beside this file (ltc-table.json says what the texels are; docs/ltc.md).
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
 // HLSL registers: register(<t|u|b><WGSL binding>, space<WGSL group>); no samplers (Load only).
@@ -72,6 +75,24 @@ struct AreaLight {
     float radius;
     float3 ey;
     float _pad;
+};
+
+struct Ltc {
+    row_major float3x3 minv;
+    int _pad1_0;
+    float a;
+    float b;
+    int _end_pad_0;
+    int _end_pad_1;
+};
+
+struct AreaSample {
+    float3 w;
+    float pdf;
+    float fade;
+    int _end_pad_0;
+    int _end_pad_1;
+    int _end_pad_2;
 };
 
 struct Chermain2020Params {
@@ -155,6 +176,10 @@ static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
 static const float AREA_SMALL_OMEGA = 0.0001;
+static const uint LTC_N = 32u;
+static const float LTC_ALPHA_MIN = 0.01;
+static const uint LTC_CV_HALF = 12u;
+static const float LTC_CV_FADE = 0.1;
 static const uint CH20_N_MARGINALS = 192u;
 static const float CH20_LAST_TEXEL = 63.0;
 static const uint CH20_DICT_LEVELS = 16u;
@@ -169,7 +194,9 @@ static const uint CH20_CACHE_CELLS = 16u;
 static const uint CH20_CACHE_USED = 16u;
 static const uint CH20_NO_REST = 4294967295u;
 static const int CH20_ROW_MIN = int(-2147483647);
+static const uint CH20_AREA_TAPS = 4u;
 
+Texture2DArray<float4> ltc_table : register(t4);
 static uint4 ch20_cells[16] = { (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0, (uint4)0 };
 static Ch20Cache ch20_cache = (Ch20Cache)0;
 #ifndef CHERMAIN2020_DICT_DECLARED
@@ -192,9 +219,9 @@ float ndf_ggx(float3 h, float2 alpha)
     if ((h.z <= 0.0)) {
         return 0.0;
     }
-    float x_3 = (h.x / alpha.x);
+    float x_4 = (h.x / alpha.x);
     float y = (h.y / alpha.y);
-    float d = (((x_3 * x_3) + (y * y)) + (h.z * h.z));
+    float d = (((x_4 * x_4) + (y * y)) + (h.z * h.z));
     return (1.0 / ((((PI * alpha.x) * alpha.y) * d) * d));
 }
 
@@ -220,9 +247,9 @@ float ndf_eval(float3 h_2, float2 alpha_2, uint ndf)
 
 float alpha_tan(float3 w, float2 alpha_3)
 {
-    float sx = (w.x * alpha_3.x);
-    float sy = (w.y * alpha_3.y);
-    return (sqrt(((sx * sx) + (sy * sy))) / max(abs(w.z), COS_EPS));
+    float sx_1 = (w.x * alpha_3.x);
+    float sy_1 = (w.y * alpha_3.y);
+    return (sqrt(((sx_1 * sx_1) + (sy_1 * sy_1))) / max(abs(w.z), COS_EPS));
 }
 
 float erf_approx(float x)
@@ -442,13 +469,13 @@ AreaLight area_facing(AreaLight al)
     float d2_ = max(dot(al.center_, al.center_), 1e-30);
     float d_2 = sqrt(d2_);
     float r_1 = min(al.radius, (0.9999 * d_2));
-    float3 w_6 = (al.center_ / (d_2).xxx);
+    float3 w_8 = (al.center_ / (d_2).xxx);
     float3 c_5 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
     float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
-    float3 a_8 = ((abs(w_6.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
-    float3 u_1 = normalize(cross(a_8, w_6));
-    float3 v_4 = cross(u_1, w_6);
-    const AreaLight arealight_1 = ConstructAreaLight(c_5, AREA_DISK, (u_1 * rs), rs, (v_4 * rs), 0.0);
+    float3 a_8 = ((abs(w_8.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_2 = normalize(cross(a_8, w_8));
+    float3 v_4 = cross(u_2, w_8);
+    const AreaLight arealight_1 = ConstructAreaLight(c_5, AREA_DISK, (u_2 * rs), rs, (v_4 * rs), 0.0);
     return arealight_1;
 }
 
@@ -469,15 +496,15 @@ float3 area_vertex_offset(AreaLight al_2, uint i)
             local_3 = true;
         }
         bool _e13 = local_3;
-        float sx_1 = (_e13 ? 1.0 : -1.0);
+        float sx_2 = (_e13 ? 1.0 : -1.0);
         if (!((i == 1u))) {
             local_4 = (i == 2u);
         } else {
             local_4 = true;
         }
         bool _e25 = local_4;
-        float sy_1 = (_e25 ? 1.0 : -1.0);
-        return ((sx_1 * al_2.ex) + (sy_1 * al_2.ey));
+        float sy_2 = (_e25 ? 1.0 : -1.0);
+        return ((sx_2 * al_2.ex) + (sy_2 * al_2.ey));
     }
     float t_2 = ((6.2831855 * float(i)) / 16.0);
     return (AREA_DISK_SCALE * ((cos(t_2) * al_2.ex) + (sin(t_2) * al_2.ey)));
@@ -567,8 +594,8 @@ float area_poly_cos_integral(AreaLight al_5, float3x3 t)
                     float3 _e50 = a_2;
                     float _e52 = a_2.z;
                     float _e54 = a_2.z;
-                    float3 x_4 = lerp(_e50, b_5, (_e52 / (_e54 - b_5.z)));
-                    float3 xh = float3(x_4.xy, 0.0);
+                    float3 x_5 = lerp(_e50, b_5, (_e52 / (_e54 - b_5.z)));
+                    float3 xh = float3(x_5.xy, 0.0);
                     if (a_up) {
                         float _e62 = sum;
                         float3 _e63 = a_2;
@@ -766,9 +793,9 @@ float3 area_representative_dir(AreaLight al_9, float3 wo_4, float2 alpha_10)
         return _e3;
     }
     const float3 _e28 = area_karis_dir(al_9, wo_4);
-    float3 w_7 = (_e3 + (s_4 * (_e28 - _e3)));
-    float l_2 = length(w_7);
-    return ((l_2 > 1e-20) ? (w_7 / (l_2).xxx) : _e3);
+    float3 w_9 = (_e3 + (s_4 * (_e28 - _e3)));
+    float l_2 = length(w_9);
+    return ((l_2 > 1e-20) ? (w_9 / (l_2).xxx) : _e3);
 }
 
 float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
@@ -779,6 +806,310 @@ float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
+float4 ltc_fetch(uint layer, uint ix, uint iy)
+{
+    float4 _e6 = ltc_table.Load(int4(uint2(ix, iy), layer, int(0)));
+    return _e6;
+}
+
+Ltc ConstructLtc(float3x3 arg0, float arg1, float arg2) {
+    Ltc ret = (Ltc)0;
+    ret.minv = arg0;
+    ret.a = arg1;
+    ret.b = arg2;
+    return ret;
+}
+
+uint naga_f2u32(float value) {
+    return uint(clamp(value, 0.0, 4294967000.0));
+}
+
+Ltc ltc_lookup(uint ndf_5, float cos_o, float alpha_11)
+{
+    float fy = (sqrt(clamp((1.0 - cos_o), 0.0, 1.0)) * 31.0);
+    float fx = (sqrt(clamp(((alpha_11 - LTC_ALPHA_MIN) / 0.99), 0.0, 1.0)) * 31.0);
+    uint x0_ = min(naga_f2u32(fx), 30u);
+    uint y0_ = min(naga_f2u32(fy), 30u);
+    float tx = clamp((fx - float(x0_)), 0.0, 1.0);
+    float ty = clamp((fy - float(y0_)), 0.0, 1.0);
+    uint l_3 = (2u * min(ndf_5, 1u));
+    const float4 _e40 = ltc_fetch(l_3, x0_, y0_);
+    const float4 _e43 = ltc_fetch(l_3, (x0_ + 1u), y0_);
+    const float4 _e47 = ltc_fetch(l_3, x0_, (y0_ + 1u));
+    const float4 _e52 = ltc_fetch(l_3, (x0_ + 1u), (y0_ + 1u));
+    float4 m_6 = lerp(lerp(_e40, _e43, tx), lerp(_e47, _e52, tx), ty);
+    const float4 _e57 = ltc_fetch((l_3 + 1u), x0_, y0_);
+    const float4 _e62 = ltc_fetch((l_3 + 1u), (x0_ + 1u), y0_);
+    const float4 _e68 = ltc_fetch((l_3 + 1u), x0_, (y0_ + 1u));
+    const float4 _e75 = ltc_fetch((l_3 + 1u), (x0_ + 1u), (y0_ + 1u));
+    float4 s_5 = lerp(lerp(_e57, _e62, tx), lerp(_e68, _e75, tx), ty);
+    float3x3 minv_1 = float3x3(float3(m_6.x, 0.0, m_6.w), float3(0.0, m_6.z, 0.0), float3(m_6.y, 0.0, 1.0));
+    const Ltc ltc_3 = ConstructLtc(minv_1, s_5.x, s_5.y);
+    return ltc_3;
+}
+
+float3x3 ltc_frame(float3 wo_5)
+{
+    float lxy = length(wo_5.xy);
+    float c_7 = ((lxy > 1e-7) ? (wo_5.x / lxy) : 1.0);
+    float s_6 = ((lxy > 1e-7) ? (wo_5.y / lxy) : 0.0);
+    return float3x3(float3(c_7, -(s_6), 0.0), float3(s_6, c_7, 0.0), float3(0.0, 0.0, 1.0));
+}
+
+float ltc_light_mass(AreaLight light_3, float3 wo_6, Ltc ltc)
+{
+    const AreaLight _e3 = area_facing(light_3);
+    const bool _e4 = area_faces_point(_e3);
+    if (!(_e4)) {
+        return 0.0;
+    }
+    const float3x3 _e8 = ltc_frame(wo_6);
+    const float _e10 = area_poly_cos_integral(_e3, mul(_e8, ltc.minv));
+    return clamp((_e10 * INV_PI), 0.0, 1.0);
+}
+
+float ltc_density(Ltc ltc_1, float3 wo_7, float3 w_6)
+{
+    const float3x3 _e4 = ltc_frame(wo_7);
+    float3 l_4 = mul(mul(w_6, _e4), ltc_1.minv);
+    float n_1 = length(l_4);
+    if (!((n_1 > 1e-20))) {
+        return 0.0;
+    }
+    return (((max((l_4.z / n_1), 0.0) * INV_PI) * abs(determinant(ltc_1.minv))) / ((n_1 * n_1) * n_1));
+}
+
+uint naga_mod(uint lhs, uint rhs) {
+    return lhs % (rhs == 0u ? 1u : rhs);
+}
+
+float2 ltc_light_point(uint k)
+{
+    uint j_5 = naga_mod(k, LTC_CV_HALF);
+    float2 u_3 = float2(((float(j_5) + 0.5) / 12.0), (float(reversebits(j_5)) * 2.3283064e-10));
+    return ((k >= LTC_CV_HALF) ? u_3.yx : u_3);
+}
+
+float2 ltc_lobe_point(uint k_1)
+{
+    uint j_6 = naga_mod(k_1, LTC_CV_HALF);
+    float2 u_4 = float2(((float(j_6) + 0.5) / 12.0), (float(reversebits(j_6)) * 2.3283064e-10));
+    return ((k_1 >= LTC_CV_HALF) ? float2(u_4.x, (1.0 - u_4.y)) : u_4);
+}
+
+float2 area_sample_hit(AreaLight al_10, float3 w_7)
+{
+    bool local_6 = (bool)0;
+    bool local_7 = (bool)0;
+    float fade = 0.0;
+    bool local_8 = (bool)0;
+
+    if ((al_10.shape == AREA_SPHERE)) {
+        float d2_2 = dot(al_10.center_, al_10.center_);
+        float d_3 = sqrt(d2_2);
+        float r_3 = min(al_10.radius, (0.9999 * d_3));
+        float tc = dot(al_10.center_, w_7);
+        if (!((tc <= 0.0))) {
+            local_6 = ((d2_2 - (tc * tc)) > (r_3 * r_3));
+        } else {
+            local_6 = true;
+        }
+        bool _e25 = local_6;
+        if (_e25) {
+            return (0.0).xx;
+        }
+        float cmax = sqrt(max((1.0 - ((r_3 * r_3) / d2_2)), 0.0));
+        float om = (6.2831855 * max((1.0 - cmax), 1e-12));
+        float rho_1 = ((1.0 - (tc / d_3)) / max((1.0 - cmax), 1e-12));
+        return float2((1.0 / om), clamp(((1.0 - rho_1) / LTC_CV_FADE), 0.0, 1.0));
+    }
+    float3 nrm_1 = cross(al_10.ex, al_10.ey);
+    float dn = dot(w_7, nrm_1);
+    float cn = dot(al_10.center_, nrm_1);
+    if (!((cn >= 0.0))) {
+        local_7 = (dn >= 0.0);
+    } else {
+        local_7 = true;
+    }
+    bool _e73 = local_7;
+    if (_e73) {
+        return (0.0).xx;
+    }
+    float t_4 = (cn / dn);
+    float3 q_1 = ((w_7 * t_4) - al_10.center_);
+    float ln = length(nrm_1);
+    if ((al_10.shape == AREA_RECT)) {
+        float a_9 = (abs(dot(q_1, al_10.ex)) / dot(al_10.ex, al_10.ex));
+        float b_6 = (abs(dot(q_1, al_10.ey)) / dot(al_10.ey, al_10.ey));
+        if (!((a_9 > 1.0))) {
+            local_8 = (b_6 > 1.0);
+        } else {
+            local_8 = true;
+        }
+        bool _e108 = local_8;
+        if (_e108) {
+            return (0.0).xx;
+        }
+        fade = (clamp(((1.0 - a_9) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - b_6) / LTC_CV_FADE), 0.0, 1.0));
+    } else {
+        float rho_2 = sqrt((dot(q_1, q_1) / dot(al_10.ex, al_10.ex)));
+        if ((rho_2 > 1.0)) {
+            return (0.0).xx;
+        }
+        fade = clamp(((1.0 - rho_2) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float area_1 = (((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln);
+    float _e155 = fade;
+    return float2((((t_4 * t_4) * ln) / (area_1 * abs(dn))), _e155);
+}
+
+AreaSample ConstructAreaSample(float3 arg0, float arg1, float arg2) {
+    AreaSample ret = (AreaSample)0;
+    ret.w = arg0;
+    ret.pdf = arg1;
+    ret.fade = arg2;
+    return ret;
+}
+
+AreaSample area_sample_at(AreaLight al_11, float2 u_1)
+{
+    float2 ab = (float2)0;
+    float fade_1 = (float)0;
+    bool local_9 = (bool)0;
+
+    if ((al_11.shape == AREA_SPHERE)) {
+        float d2_3 = dot(al_11.center_, al_11.center_);
+        float d_4 = sqrt(d2_3);
+        float r_4 = min(al_11.radius, (0.9999 * d_4));
+        float3 w_10 = (al_11.center_ / (d_4).xxx);
+        float cmax_1 = sqrt(max((1.0 - ((r_4 * r_4) / d2_3)), 0.0));
+        float3 a_10 = ((abs(w_10.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+        float3 bu = normalize(cross(a_10, w_10));
+        float3 bv = cross(w_10, bu);
+        float c_8 = (1.0 - ((1.0 - cmax_1) * u_1.x));
+        float sn = sqrt(max((1.0 - (c_8 * c_8)), 0.0));
+        float ph = (6.2831855 * u_1.y);
+        float om_1 = (6.2831855 * max((1.0 - cmax_1), 1e-12));
+        const AreaSample areasample = ConstructAreaSample(((c_8 * w_10) + (sn * ((cos(ph) * bu) + (sin(ph) * bv)))), (1.0 / om_1), clamp(((1.0 - u_1.x) / LTC_CV_FADE), 0.0, 1.0));
+        return areasample;
+    }
+    ab = ((2.0 * u_1) - (1.0).xx);
+    float _e86 = ab.x;
+    float _e96 = ab.y;
+    fade_1 = (clamp(((1.0 - abs(_e86)) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - abs(_e96)) / LTC_CV_FADE), 0.0, 1.0));
+    if ((al_11.shape == AREA_DISK)) {
+        float rr = sqrt(u_1.x);
+        float ph_1 = (6.2831855 * u_1.y);
+        ab = (rr * float2(cos(ph_1), sin(ph_1)));
+        fade_1 = clamp(((1.0 - rr) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float _e128 = ab.x;
+    float _e133 = ab.y;
+    float3 p_13 = ((al_11.center_ + (_e128 * al_11.ex)) + (_e133 * al_11.ey));
+    float d2_4 = max(dot(p_13, p_13), 1e-30);
+    float3 w_11 = (p_13 / (sqrt(d2_4)).xxx);
+    float3 nrm_2 = cross(al_11.ex, al_11.ey);
+    float ln_1 = length(nrm_2);
+    float dn_1 = dot(w_11, nrm_2);
+    if (!((dot(al_11.center_, nrm_2) >= 0.0))) {
+        local_9 = !((dn_1 < 0.0));
+    } else {
+        local_9 = true;
+    }
+    bool _e159 = local_9;
+    if (_e159) {
+        const AreaSample areasample_1 = ConstructAreaSample(w_11, 0.0, 0.0);
+        return areasample_1;
+    }
+    float area_2 = (((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1);
+    float _e174 = fade_1;
+    const AreaSample areasample_2 = ConstructAreaSample(w_11, ((d2_4 * ln_1) / (area_2 * -(dn_1))), _e174);
+    return areasample_2;
+}
+
+float3x3 ltc_inverse(float3x3 minv)
+{
+    float a_11 = minv[0].x;
+    float b_7 = minv[2].x;
+    float c_9 = minv[0].z;
+    float det_1 = (a_11 - (b_7 * c_9));
+    float id_1 = ((abs(det_1) > 1e-30) ? (1.0 / det_1) : 0.0);
+    float iy_1 = ((abs(minv[1].y) > 1e-30) ? (1.0 / minv[1].y) : 0.0);
+    return float3x3(float3(id_1, 0.0, (-(c_9) * id_1)), float3(0.0, iy_1, 0.0), float3((-(b_7) * id_1), 0.0, (a_11 * id_1)));
+}
+
+float3 ltc_residual(AreaLight light_4, float3 wo_8, float2 alpha_12, uint ndf_6, float3 f0_2, Ltc ltc_2)
+{
+    float3 acc = (0.0).xxx;
+    uint k_2 = 0u;
+
+    float3 n_2 = ((f0_2 * ltc_2.a) + (ltc_2.b).xxx);
+    const float3x3 _e16 = ltc_inverse(ltc_2.minv);
+    const float3x3 _e17 = ltc_frame(wo_8);
+    float3x3 fr = transpose(_e17);
+    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e87 = k_2;
+            k_2 = (_e87 + 1u);
+        }
+        loop_init_2 = false;
+        uint _e21 = k_2;
+        if ((_e21 < 24u)) {
+        } else {
+            break;
+        }
+        {
+            uint _e24 = k_2;
+            const float2 _e25 = ltc_light_point(_e24);
+            const AreaSample _e26 = area_sample_at(light_4, _e25);
+            if ((_e26.pdf > 0.0)) {
+                const float _e31 = ltc_density(ltc_2, wo_8, _e26.w);
+                float w_l = (1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31)));
+                float3 _e39 = acc;
+                const float3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e39 + ((_e41 - (n_2 * _e31)) * (w_l / (24.0 * _e26.pdf))));
+            }
+            uint _e49 = k_2;
+            const float2 _e50 = ltc_lobe_point(_e49);
+            float rr_1 = sqrt(_e50.x);
+            float ph_2 = (6.2831855 * _e50.y);
+            float3 wd = mul(normalize(mul(float3((rr_1 * cos(ph_2)), (rr_1 * sin(ph_2)), sqrt(max((1.0 - _e50.x), 0.0))), _e16)), fr);
+            const float2 _e70 = area_sample_hit(light_4, wd);
+            if ((_e70.y > 0.0)) {
+                const float _e74 = ltc_density(ltc_2, wo_8, wd);
+                float3 _e75 = acc;
+                const float3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e75 + ((_e76 - (n_2 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74)))));
+            }
+        }
+    }
+    float3 _e89 = acc;
+    return _e89;
+}
+
+float3 area_smooth_specular(AreaLight light_5, float3 wo_9, float2 alpha_13, uint ndf_7, float3 f0_3)
+{
+    if ((wo_9.z <= 0.0)) {
+        return (0.0).xxx;
+    }
+    float a_iso = sqrt(max((alpha_13.x * alpha_13.y), 0.0));
+    const float _e16 = area_solid_angle(light_5);
+    if ((sqrt((_e16 * INV_PI)) < (0.25 * max(a_iso, 0.0001)))) {
+        const float3 _e25 = area_center_dir(light_5);
+        const float3 _e26 = microfacet_specular_cos(_e25, wo_9, alpha_13, ndf_7, f0_3);
+        return (_e26 * _e16);
+    }
+    const Ltc _e29 = ltc_lookup(ndf_7, wo_9.z, a_iso);
+    const float _e35 = ltc_light_mass(light_5, wo_9, _e29);
+    const float3 _e37 = ltc_residual(light_5, wo_9, alpha_13, ndf_7, f0_3, _e29);
+    float3 v_5 = ((((f0_3 * _e29.a) + (_e29.b).xxx) * _e35) + _e37);
+    return max(v_5, (0.0).xxx);
 }
 
 float2 ch20_alpha(Material m_2)
@@ -799,9 +1130,9 @@ bool ch20_ok(float x_2)
 Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_2, GlintSurface s_1, Material m_3)
 {
     Chermain2020Pixel px = (Chermain2020Pixel)0;
-    bool local_6 = (bool)0;
-    bool local_7 = (bool)0;
-    bool local_8 = (bool)0;
+    bool local_10 = (bool)0;
+    bool local_11 = (bool)0;
+    bool local_12 = (bool)0;
 
     ch20_cache.ready = false;
     const float3 _e8 = material_f0_(m_3);
@@ -825,25 +1156,25 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_2, GlintSurface s_1,
     const bool _e36 = ch20_ok(ja.x);
     if (_e36) {
         const bool _e40 = ch20_ok(ja.y);
-        local_6 = _e40;
+        local_10 = _e40;
     } else {
-        local_6 = false;
+        local_10 = false;
     }
-    bool _e42 = local_6;
+    bool _e42 = local_10;
     if (_e42) {
         const bool _e46 = ch20_ok(jb.x);
-        local_7 = _e46;
+        local_11 = _e46;
     } else {
-        local_7 = false;
+        local_11 = false;
     }
-    bool _e48 = local_7;
+    bool _e48 = local_11;
     if (_e48) {
         const bool _e52 = ch20_ok(jb.y);
-        local_8 = _e52;
+        local_12 = _e52;
     } else {
-        local_8 = false;
+        local_12 = false;
     }
-    bool _e54 = local_8;
+    bool _e54 = local_12;
     if (!(_e54)) {
         Chermain2020Pixel _e56 = px;
         const Chermain2020Pixel chermain2020pixel_1 = _e56;
@@ -882,18 +1213,18 @@ Chermain2020Pixel chermain2020_prepare(Chermain2020Params p_2, GlintSurface s_1,
     return chermain2020pixel_5;
 }
 
-float ch20_p22_beckmann(float2 slope, float2 alpha_11)
+float ch20_p22_beckmann(float2 slope, float2 alpha_14)
 {
-    float2 t_4 = (slope / alpha_11);
-    return (exp(-(dot(t_4, t_4))) / ((PI * alpha_11.x) * alpha_11.y));
+    float2 t_5 = (slope / alpha_14);
+    return (exp(-(dot(t_5, t_5))) / ((PI * alpha_14.x) * alpha_14.y));
 }
 
-Ch20Light ch20_light(Chermain2020Params p_3, float2 alpha_12, float2 slope_1)
+Ch20Light ch20_light(Chermain2020Params p_3, float2 alpha_15, float2 slope_1)
 {
     Ch20Light lt = (Ch20Light)0;
 
     float x_max = ((4.0 * p_3.dict_alpha) / CH20_SQRT2_);
-    lt.st = ((slope_1 * ((p_3.dict_alpha).xx / alpha_12)) * (CH20_LAST_TEXEL / x_max));
+    lt.st = ((slope_1 * ((p_3.dict_alpha).xx / alpha_15)) * (CH20_LAST_TEXEL / x_max));
     float2 _e19 = lt.st;
     float2 _e21 = lt.st;
     lt.far = (dot(_e19, _e21) >= 8099.1743);
@@ -902,25 +1233,25 @@ Ch20Light ch20_light(Chermain2020Params p_3, float2 alpha_12, float2 slope_1)
     return ch20light;
 }
 
-float ch20_level_mean(Chermain2020Params p_4, uint k)
+float ch20_level_mean(Chermain2020Params p_4, uint k_3)
 {
     const uint _e7 = ch20_levels(p_4);
-    return (((p_4.log_density * CH20_INV_LN4_) + float(k)) - float((_e7 - 1u)));
+    return (((p_4.log_density * CH20_INV_LN4_) + float(k_3)) - float((_e7 - 1u)));
 }
 
 int naga_f2i32(float value) {
     return int(clamp(value, -2147483600.0, 2147483500.0));
 }
 
-Ch20Level ch20_level(Chermain2020Params p_5, float2 uv, float3 cov, uint k_1)
+Ch20Level ch20_level(Chermain2020Params p_5, float2 uv, float3 cov, uint k_4)
 {
     Ch20Level lv = (Ch20Level)0;
 
     const uint _e5 = ch20_levels(p_5);
-    const float _e7 = ch20_level_mean(p_5, k_1);
+    const float _e7 = ch20_level_mean(p_5, k_4);
     lv.l_mean = _e7;
-    lv.scale = (1u << min(k_1, 31u));
-    float cells_per_uv = exp2((float((_e5 - 1u)) - float(k_1)));
+    lv.scale = (1u << min(k_4, 31u));
+    float cells_per_uv = exp2((float((_e5 - 1u)) - float(k_4)));
     float r2_ = (cells_per_uv * cells_per_uv);
     float cxx = ((cov.x * r2_) + 1.0);
     float cxy = (cov.y * r2_);
@@ -954,8 +1285,8 @@ float ch20_ewa(Ch20Level lv_2, int i_4, int j_1)
 {
     float dx_1 = (float(i_4) - lv_2.q.x);
     float dy_2 = (float(j_1) - lv_2.q.y);
-    float rr = ((((lv_2.inv.x * dx_1) * dx_1) + (((2.0 * lv_2.inv.y) * dx_1) * dy_2)) + ((lv_2.inv.z * dy_2) * dy_2));
-    return (exp((-2.0 * rr)) - 0.13533528);
+    float rr_2 = ((((lv_2.inv.x * dx_1) * dx_1) + (((2.0 * lv_2.inv.y) * dx_1) * dy_2)) + ((lv_2.inv.z * dy_2) * dy_2));
+    return (exp((-2.0 * rr_2)) - 0.13533528);
 }
 
 uint3 ch20_cell_hash(uint seed, uint scale, int i_5, int j_2)
@@ -973,14 +1304,6 @@ float ch20_cell_ld(Chermain2020Params p_6, uint3 hv, float l_mean)
     return clamp(floor(((l_mean + (max(p_6.density_randomization, 0.0) * z)) + 0.5)), 0.0, float(_e32));
 }
 
-uint naga_mod(uint lhs, uint rhs) {
-    return lhs % (rhs == 0u ? 1u : rhs);
-}
-
-uint naga_f2u32(float value) {
-    return uint(clamp(value, 0.0, 4294967000.0));
-}
-
 uint3 ch20_cell_rotation(uint3 hv_1, float ld)
 {
     const uint3 _e7 = pcg3d((hv_1 ^ uint3(2654435769u, 2246822507u, 3266489909u)));
@@ -990,7 +1313,7 @@ uint3 ch20_cell_rotation(uint3 hv_1, float ld)
     return uint3(asuint(cos(theta)), asuint(sin(theta)), ((row_1 + naga_mod(_e7.y, CH20_N_MARGINALS)) | ((row_1 + naga_mod(_e7.z, CH20_N_MARGINALS)) << 16u)));
 }
 
-void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_2, float lw, uint slot)
+void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_5, float lw, uint slot)
 {
     float sum_w = 0.0;
     float beck = 0.0;
@@ -999,21 +1322,21 @@ void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_2, f
     int i_6 = (int)0;
     uint c_2 = (uint)0;
 
-    const Ch20Level _e7 = ch20_level(p_7, px_1.uv, px_1.cov, k_2);
+    const Ch20Level _e7 = ch20_level(p_7, px_1.uv, px_1.cov, k_5);
     const uint _e8 = ch20_levels(p_7);
     float nl = float(_e8);
     uint first = ch20_cache.n_cells;
     j_3 = _e7.j0_;
-    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
-    bool loop_init_2 = true;
+    uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
             int _e97 = j_3;
             j_3 = asint(asuint(_e97) + asuint(int(1)));
         }
-        loop_init_2 = false;
+        loop_init_3 = false;
         int _e21 = j_3;
         if ((_e21 <= _e7.j1_)) {
         } else {
@@ -1023,16 +1346,16 @@ void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_2, f
             int _e24 = j_3;
             const int2 _e25 = ch20_row(_e7, _e24);
             i_6 = _e25.x;
-            uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
+            bool loop_init_4 = true;
             while(true) {
-                if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
+                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+                if (!loop_init_4) {
                     int _e94 = i_6;
                     i_6 = asint(asuint(_e94) + asuint(int(1)));
                 }
-                loop_init_3 = false;
+                loop_init_4 = false;
                 int _e28 = i_6;
                 if ((_e28 <= _e25.y)) {
                 } else {
@@ -1070,13 +1393,13 @@ void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_2, f
                     if ((_e61 != CH20_NO_REST)) {
                         continue;
                     }
-                    uint n_1 = ch20_cache.n_cells;
-                    if ((n_1 < CH20_CACHE_USED)) {
+                    uint n_3 = ch20_cache.n_cells;
+                    if ((n_3 < CH20_CACHE_USED)) {
                         const uint3 _e69 = ch20_cell_rotation(_e49, _e55);
-                        ch20_cells[min(uint(min(n_1, 15u)), 15u)] = uint4(asuint(_e39), _e69);
-                        ch20_cache.n_cells = (n_1 + 1u);
+                        ch20_cells[min(uint(min(n_3, 15u)), 15u)] = uint4(asuint(_e39), _e69);
+                        ch20_cache.n_cells = (n_3 + 1u);
                     } else {
-                        ch20_cache.rest_level = k_2;
+                        ch20_cache.rest_level = k_5;
                         int _e84 = j_3;
                         ch20_cache.rest_j = _e84;
                         int _e87 = i_6;
@@ -1091,16 +1414,16 @@ void ch20_fill_level(Chermain2020Params p_7, Chermain2020Pixel px_1, uint k_2, f
     float _e99 = sum_w;
     float f_2 = (lw / max(_e99, 1e-30));
     c_2 = first;
-    uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
-    bool loop_init_4 = true;
+    uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
+    bool loop_init_5 = true;
     while(true) {
-        if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
-        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-        if (!loop_init_4) {
+        if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
+        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+        if (!loop_init_5) {
             uint _e127 = c_2;
             c_2 = (_e127 + 1u);
         }
-        loop_init_4 = false;
+        loop_init_5 = false;
         uint _e104 = c_2;
         uint _e107 = ch20_cache.n_cells;
         if ((_e104 < _e107)) {
@@ -1153,245 +1476,437 @@ void ch20_fill(Chermain2020Params p_8, Chermain2020Pixel px_2)
 float ch20_marginal(uint row, float f_1)
 {
     uint i0_ = naga_f2u32(f_1);
-    float w_8 = (f_1 - float(i0_));
-    float4 t_5 = chermain2020_dict.Load(int3(int2(int((i0_ >> 1u)), int(row)), int(0)));
+    float w_12 = (f_1 - float(i0_));
+    float4 t_6 = chermain2020_dict.Load(int3(int2(int((i0_ >> 1u)), int(row)), int(0)));
     bool odd = ((i0_ & 1u) != 0u);
-    return lerp((odd ? t_5.y : t_5.x), (odd ? t_5.z : t_5.y), w_8);
+    return lerp((odd ? t_6.y : t_6.x), (odd ? t_6.z : t_6.y), w_12);
 }
 
 float ch20_cell_dict(float2 st, uint3 rot)
 {
-    bool local_9 = (bool)0;
+    bool local_13 = (bool)0;
 
-    float c_7 = asfloat(rot.x);
-    float sn = asfloat(rot.y);
-    float fx = abs(((c_7 * st.x) + (sn * st.y)));
-    float fy = abs(((-(sn) * st.x) + (c_7 * st.y)));
-    if (!(!((fx < CH20_LAST_TEXEL)))) {
-        local_9 = !((fy < CH20_LAST_TEXEL));
+    float c_10 = asfloat(rot.x);
+    float sn_1 = asfloat(rot.y);
+    float fx_1 = abs(((c_10 * st.x) + (sn_1 * st.y)));
+    float fy_1 = abs(((-(sn_1) * st.x) + (c_10 * st.y)));
+    if (!(!((fx_1 < CH20_LAST_TEXEL)))) {
+        local_13 = !((fy_1 < CH20_LAST_TEXEL));
     } else {
-        local_9 = true;
+        local_13 = true;
     }
-    bool _e29 = local_9;
+    bool _e29 = local_13;
     if (_e29) {
         return 0.0;
     }
-    const float _e34 = ch20_marginal((rot.z & 65535u), fx);
+    const float _e34 = ch20_marginal((rot.z & 65535u), fx_1);
     if ((_e34 <= 0.0)) {
         return 0.0;
     }
-    const float _e41 = ch20_marginal((rot.z >> 16u), fy);
+    const float _e41 = ch20_marginal((rot.z >> 16u), fy_1);
     return (_e34 * _e41);
 }
 
-float ch20_rest_level(Chermain2020Params p_9, Chermain2020Pixel px_3, uint k_3, float2 st_1, int j_start, int i_start, uint count_start)
+float ch20_cell_dict_w(float2 st_1, uint3 rot_1, float hw)
 {
-    float sum_1 = 0.0;
-    uint count_1 = (uint)0;
-    int j_4 = (int)0;
-    int i_7 = (int)0;
+    bool local_14 = (bool)0;
+    float sx = 0.0;
+    uint i_7 = 0u;
+    float sy = 0.0;
+    uint i_8 = 0u;
 
-    const Ch20Level _e9 = ch20_level(p_9, px_3.uv, px_3.cov, k_3);
-    const uint _e10 = ch20_levels(p_9);
-    float nl_1 = float(_e10);
-    count_1 = count_start;
-    j_4 = max(j_start, _e9.j0_);
-    uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
-    bool loop_init_5 = true;
+    if (!((hw > 1.0))) {
+        const float _e6 = ch20_cell_dict(st_1, rot_1);
+        return _e6;
+    }
+    float c_11 = asfloat(rot_1.x);
+    float sn_2 = asfloat(rot_1.y);
+    float gx = ((c_11 * st_1.x) + (sn_2 * st_1.y));
+    float gy = ((-(sn_2) * st_1.x) + (c_11 * st_1.y));
+    if (!(!(((abs(gx) - hw) < CH20_LAST_TEXEL)))) {
+        local_14 = !(((abs(gy) - hw) < CH20_LAST_TEXEL));
+    } else {
+        local_14 = true;
+    }
+    bool _e36 = local_14;
+    if (_e36) {
+        return 0.0;
+    }
+    uint n_4 = min(naga_f2u32(ceil(hw)), CH20_AREA_TAPS);
+    float step_ = ((2.0 * hw) / float(n_4));
+    uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
+    bool loop_init_6 = true;
     while(true) {
-        if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
-        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-        if (!loop_init_5) {
-            int _e65 = j_4;
-            j_4 = asint(asuint(_e65) + asuint(int(1)));
+        if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
+        loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+        if (!loop_init_6) {
+            uint _e69 = i_7;
+            i_7 = (_e69 + 1u);
         }
-        loop_init_5 = false;
-        int _e18 = j_4;
-        if ((_e18 <= _e9.j1_)) {
+        loop_init_6 = false;
+        uint _e50 = i_7;
+        if ((_e50 < n_4)) {
         } else {
             break;
         }
         {
-            int _e21 = j_4;
-            const int2 _e22 = ch20_row(_e9, _e21);
-            i_7 = _e22.x;
-            int _e25 = j_4;
-            if ((_e25 == j_start)) {
-                int _e27 = i_7;
-                i_7 = max(_e27, i_start);
+            uint _e53 = i_7;
+            float f_3 = abs(((gx - hw) + ((float(_e53) + 0.5) * step_)));
+            if ((f_3 < CH20_LAST_TEXEL)) {
+                float _e62 = sx;
+                const float _e66 = ch20_marginal((rot_1.z & 65535u), f_3);
+                sx = (_e62 + _e66);
             }
-            uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
-            bool loop_init_6 = true;
+        }
+    }
+    float _e71 = sx;
+    if (!((_e71 > 0.0))) {
+        return 0.0;
+    }
+    uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
+    bool loop_init_7 = true;
+    while(true) {
+        if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
+        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+        if (!loop_init_7) {
+            uint _e99 = i_8;
+            i_8 = (_e99 + 1u);
+        }
+        loop_init_7 = false;
+        uint _e80 = i_8;
+        if ((_e80 < n_4)) {
+        } else {
+            break;
+        }
+        {
+            uint _e83 = i_8;
+            float f_4 = abs(((gy - hw) + ((float(_e83) + 0.5) * step_)));
+            if ((f_4 < CH20_LAST_TEXEL)) {
+                float _e92 = sy;
+                const float _e96 = ch20_marginal((rot_1.z >> 16u), f_4);
+                sy = (_e92 + _e96);
+            }
+        }
+    }
+    float _e101 = sx;
+    float _e102 = sy;
+    return ((_e101 * _e102) / float((n_4 * n_4)));
+}
+
+float ch20_rest_level(Chermain2020Params p_9, Chermain2020Pixel px_3, uint k_6, float2 st_2, float hw_1, int j_start, int i_start, uint count_start)
+{
+    float sum_1 = 0.0;
+    uint count_1 = (uint)0;
+    int j_4 = (int)0;
+    int i_9 = (int)0;
+
+    const Ch20Level _e10 = ch20_level(p_9, px_3.uv, px_3.cov, k_6);
+    const uint _e11 = ch20_levels(p_9);
+    float nl_1 = float(_e11);
+    count_1 = count_start;
+    j_4 = max(j_start, _e10.j0_);
+    uint2 loop_bound_8 = uint2(4294967295u, 4294967295u);
+    bool loop_init_8 = true;
+    while(true) {
+        if (all(loop_bound_8 == uint2(0u, 0u))) { break; }
+        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
+        if (!loop_init_8) {
+            int _e66 = j_4;
+            j_4 = asint(asuint(_e66) + asuint(int(1)));
+        }
+        loop_init_8 = false;
+        int _e19 = j_4;
+        if ((_e19 <= _e10.j1_)) {
+        } else {
+            break;
+        }
+        {
+            int _e22 = j_4;
+            const int2 _e23 = ch20_row(_e10, _e22);
+            i_9 = _e23.x;
+            int _e26 = j_4;
+            if ((_e26 == j_start)) {
+                int _e28 = i_9;
+                i_9 = max(_e28, i_start);
+            }
+            uint2 loop_bound_9 = uint2(4294967295u, 4294967295u);
+            bool loop_init_9 = true;
             while(true) {
-                if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
-                loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
-                if (!loop_init_6) {
-                    int _e62 = i_7;
-                    i_7 = asint(asuint(_e62) + asuint(int(1)));
+                if (all(loop_bound_9 == uint2(0u, 0u))) { break; }
+                loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
+                if (!loop_init_9) {
+                    int _e63 = i_9;
+                    i_9 = asint(asuint(_e63) + asuint(int(1)));
                 }
-                loop_init_6 = false;
-                int _e29 = i_7;
-                if ((_e29 <= _e22.y)) {
+                loop_init_9 = false;
+                int _e30 = i_9;
+                if ((_e30 <= _e23.y)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e32 = count_1;
-                    if ((_e32 >= CH20_MAX_CELLS)) {
+                    uint _e33 = count_1;
+                    if ((_e33 >= CH20_MAX_CELLS)) {
                         break;
                     }
-                    uint _e36 = count_1;
-                    count_1 = (_e36 + 1u);
-                    int _e38 = i_7;
-                    int _e39 = j_4;
-                    const float _e40 = ch20_ewa(_e9, _e38, _e39);
-                    if (!((_e40 > 0.0))) {
+                    uint _e37 = count_1;
+                    count_1 = (_e37 + 1u);
+                    int _e39 = i_9;
+                    int _e40 = j_4;
+                    const float _e41 = ch20_ewa(_e10, _e39, _e40);
+                    if (!((_e41 > 0.0))) {
                         continue;
                     }
-                    int _e46 = i_7;
-                    int _e47 = j_4;
-                    const uint3 _e48 = ch20_cell_hash(px_3.seed, _e9.scale, _e46, _e47);
-                    const float _e50 = u32_to_unit(_e48.x);
-                    if ((_e50 >= p_9.relative_area)) {
+                    int _e47 = i_9;
+                    int _e48 = j_4;
+                    const uint3 _e49 = ch20_cell_hash(px_3.seed, _e10.scale, _e47, _e48);
+                    const float _e51 = u32_to_unit(_e49.x);
+                    if ((_e51 >= p_9.relative_area)) {
                         continue;
                     }
-                    const float _e54 = ch20_cell_ld(p_9, _e48, _e9.l_mean);
-                    if ((_e54 >= nl_1)) {
+                    const float _e55 = ch20_cell_ld(p_9, _e49, _e10.l_mean);
+                    if ((_e55 >= nl_1)) {
                         continue;
                     }
-                    float _e56 = sum_1;
-                    const uint3 _e57 = ch20_cell_rotation(_e48, _e54);
-                    const float _e58 = ch20_cell_dict(st_1, _e57);
-                    sum_1 = (_e56 + (_e40 * _e58));
+                    float _e57 = sum_1;
+                    const uint3 _e58 = ch20_cell_rotation(_e49, _e55);
+                    const float _e59 = ch20_cell_dict_w(st_2, _e58, hw_1);
+                    sum_1 = (_e57 + (_e41 * _e59));
                 }
             }
         }
     }
-    float _e67 = sum_1;
-    return _e67;
+    float _e68 = sum_1;
+    return _e68;
 }
 
-float3 chermain2020_eval(Chermain2020Params p_10, Chermain2020Pixel px_4, Material m_4, float3 wi_3, float3 wo_5)
+float2 ch20_sdf_ab(Chermain2020Params p_10, Chermain2020Pixel px_4, Ch20Light lt_1, float hw_2)
 {
-    bool local_10 = (bool)0;
-    bool local_11 = (bool)0;
-    bool local_12 = (bool)0;
-    float2 ab = (float2)0;
+    float2 ab_1 = (float2)0;
     uint c_3 = 0u;
-    bool local_13 = (bool)0;
-    bool local_14 = (bool)0;
-    float p22_ = (float)0;
+    bool local_15 = (bool)0;
 
-    if (!((wi_3.z <= 0.0))) {
-        local_10 = (wo_5.z <= 0.0);
-    } else {
-        local_10 = true;
-    }
-    bool _e15 = local_10;
-    if (_e15) {
-        return (0.0).xxx;
-    }
-    float2 alpha_13 = px_4.alpha;
-    if ((px_4.mode == CH20_MODE_SMOOTH)) {
-        const float3 _e24 = microfacet_specular_cos(wi_3, wo_5, alpha_13, NDF_BECKMANN, px_4.f0_);
-        return (_e24 * px_4.smooth_scale);
-    }
-    float3 h_5 = normalize((wi_3 + wo_5));
-    if (!(!((h_5.z > 0.0001)))) {
-        local_11 = (dot(wi_3, h_5) <= 0.0);
-    } else {
-        local_11 = true;
-    }
-    bool _e40 = local_11;
-    if (!(_e40)) {
-        local_12 = (dot(wo_5, h_5) <= 0.0);
-    } else {
-        local_12 = true;
-    }
-    bool _e48 = local_12;
-    if (_e48) {
-        return (0.0).xxx;
-    }
-    float2 slope_2 = (-(h_5.xy) / (h_5.z).xx);
-    const Ch20Light _e56 = ch20_light(p_10, alpha_13, slope_2);
-    bool _e59 = ch20_cache.ready;
-    if (!(_e59)) {
+    bool _e6 = ch20_cache.ready;
+    if (!(_e6)) {
         ch20_fill(p_10, px_4);
     }
-    float _e63 = ch20_cache.beckmann;
-    ab = float2(0.0, _e63);
-    if (!(_e56.far)) {
-        uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
-        bool loop_init_7 = true;
+    float _e10 = ch20_cache.beckmann;
+    ab_1 = float2(0.0, _e10);
+    if (!(lt_1.far)) {
+        uint2 loop_bound_10 = uint2(4294967295u, 4294967295u);
+        bool loop_init_10 = true;
         while(true) {
-            if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
-            loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
-            if (!loop_init_7) {
-                uint _e92 = c_3;
-                c_3 = (_e92 + 1u);
+            if (all(loop_bound_10 == uint2(0u, 0u))) { break; }
+            loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
+            if (!loop_init_10) {
+                uint _e39 = c_3;
+                c_3 = (_e39 + 1u);
             }
-            loop_init_7 = false;
-            uint _e71 = c_3;
-            uint _e74 = ch20_cache.n_cells;
-            if ((_e71 < _e74)) {
+            loop_init_10 = false;
+            uint _e18 = c_3;
+            uint _e21 = ch20_cache.n_cells;
+            if ((_e18 < _e21)) {
             } else {
                 break;
             }
             {
-                uint _e77 = c_3;
-                uint4 e_5 = ch20_cells[min(uint(min(_e77, 15u)), 15u)];
-                float _e83 = ab.x;
-                const float _e88 = ch20_cell_dict(_e56.st, e_5.yzw);
-                ab.x = (_e83 + (asfloat(e_5.x) * _e88));
+                uint _e24 = c_3;
+                uint4 e_5 = ch20_cells[min(uint(min(_e24, 15u)), 15u)];
+                float _e30 = ab_1.x;
+                const float _e35 = ch20_cell_dict_w(lt_1.st, e_5.yzw, hw_2);
+                ab_1.x = (_e30 + (asfloat(e_5.x) * _e35));
             }
         }
         Ch20Cache cache = ch20_cache;
         if ((cache.rest_level != CH20_NO_REST)) {
             uint k0_1 = naga_f2u32(floor(px_4.lod));
             uint slot_1 = min((cache.rest_level - k0_1), 1u);
-            float _e107 = ab.x;
-            const float _e115 = ch20_rest_level(p_10, px_4, cache.rest_level, _e56.st, cache.rest_j, cache.rest_i, cache.rest_count);
-            ab.x = (_e107 + (cache.level_scale[min(uint(slot_1), 1u)] * _e115));
+            float _e54 = ab_1.x;
+            const float _e62 = ch20_rest_level(p_10, px_4, cache.rest_level, lt_1.st, hw_2, cache.rest_j, cache.rest_i, cache.rest_count);
+            ab_1.x = (_e54 + (cache.level_scale[min(uint(slot_1), 1u)] * _e62));
             if ((slot_1 == 0u)) {
-                local_13 = ((px_4.lod - floor(px_4.lod)) > 0.0);
+                local_15 = ((px_4.lod - floor(px_4.lod)) > 0.0);
             } else {
-                local_13 = false;
+                local_15 = false;
             }
-            bool _e129 = local_13;
-            if (_e129) {
-                float _e131 = ab.x;
-                const float _e140 = ch20_rest_level(p_10, px_4, (k0_1 + 1u), _e56.st, CH20_ROW_MIN, CH20_ROW_MIN, 0u);
-                ab.x = (_e131 + (cache.level_scale.y * _e140));
+            bool _e76 = local_15;
+            if (_e76) {
+                float _e78 = ab_1.x;
+                const float _e87 = ch20_rest_level(p_10, px_4, (k0_1 + 1u), lt_1.st, hw_2, CH20_ROW_MIN, CH20_ROW_MIN, 0u);
+                ab_1.x = (_e78 + (cache.level_scale.y * _e87));
             }
         }
     }
-    float _e144 = ab.x;
-    if (!((_e144 > 0.0))) {
-        float _e151 = ab.y;
-        local_14 = (_e151 > 0.0);
+    float2 _e90 = ab_1;
+    return _e90;
+}
+
+float3 chermain2020_eval(Chermain2020Params p_11, Chermain2020Pixel px_5, Material m_4, float3 wi_3, float3 wo_10)
+{
+    bool local_16 = (bool)0;
+    bool local_17 = (bool)0;
+    bool local_18 = (bool)0;
+    bool local_19 = (bool)0;
+    float p22_ = (float)0;
+
+    if (!((wi_3.z <= 0.0))) {
+        local_16 = (wo_10.z <= 0.0);
     } else {
-        local_14 = true;
+        local_16 = true;
     }
-    bool _e155 = local_14;
-    if (!(_e155)) {
+    bool _e15 = local_16;
+    if (_e15) {
         return (0.0).xxx;
     }
-    float _e160 = ab.x;
-    p22_ = (_e160 * ((p_10.dict_alpha * p_10.dict_alpha) / (alpha_13.x * alpha_13.y)));
-    float _e171 = ab.y;
-    if ((_e171 > 0.0)) {
-        float _e174 = p22_;
-        float _e176 = ab.y;
-        const float _e177 = ch20_p22_beckmann(slope_2, alpha_13);
-        p22_ = (_e174 + (_e176 * _e177));
+    float2 alpha_17 = px_5.alpha;
+    if ((px_5.mode == CH20_MODE_SMOOTH)) {
+        const float3 _e24 = microfacet_specular_cos(wi_3, wo_10, alpha_17, NDF_BECKMANN, px_5.f0_);
+        return (_e24 * px_5.smooth_scale);
+    }
+    float3 h_5 = normalize((wi_3 + wo_10));
+    if (!(!((h_5.z > 0.0001)))) {
+        local_17 = (dot(wi_3, h_5) <= 0.0);
+    } else {
+        local_17 = true;
+    }
+    bool _e40 = local_17;
+    if (!(_e40)) {
+        local_18 = (dot(wo_10, h_5) <= 0.0);
+    } else {
+        local_18 = true;
+    }
+    bool _e48 = local_18;
+    if (_e48) {
+        return (0.0).xxx;
+    }
+    float2 slope_3 = (-(h_5.xy) / (h_5.z).xx);
+    const Ch20Light _e56 = ch20_light(p_11, alpha_17, slope_3);
+    const float2 _e58 = ch20_sdf_ab(p_11, px_5, _e56, 0.0);
+    if (!((_e58.x > 0.0))) {
+        local_19 = (_e58.y > 0.0);
+    } else {
+        local_19 = true;
+    }
+    bool _e69 = local_19;
+    if (!(_e69)) {
+        return (0.0).xxx;
+    }
+    p22_ = (_e58.x * ((p_11.dict_alpha * p_11.dict_alpha) / (alpha_17.x * alpha_17.y)));
+    if ((_e58.y > 0.0)) {
+        float _e86 = p22_;
+        const float _e88 = ch20_p22_beckmann(slope_3, alpha_17);
+        p22_ = (_e86 + (_e58.y * _e88));
     }
     float c2_2 = (h_5.z * h_5.z);
-    float _e183 = p22_;
-    float d_3 = (_e183 / (c2_2 * c2_2));
-    const float _e187 = smith_g2_(wi_3, wo_5, alpha_13, NDF_BECKMANN);
-    const float3 _e190 = fresnel_schlick(px_4.f0_, dot(wi_3, h_5));
-    float3 r_3 = (_e190 * ((d_3 * _e187) / (4.0 * max(wo_5.z, COS_EPS))));
-    return (((r_3 >= (0.0).xxx) & (r_3 < (1e30).xxx)) ? r_3 : (0.0).xxx);
+    float _e94 = p22_;
+    float d_5 = (_e94 / (c2_2 * c2_2));
+    const float _e98 = smith_g2_(wi_3, wo_10, alpha_17, NDF_BECKMANN);
+    const float3 _e101 = fresnel_schlick(px_5.f0_, dot(wi_3, h_5));
+    float3 r_5 = (_e101 * ((d_5 * _e98) / (4.0 * max(wo_10.z, COS_EPS))));
+    return (((r_5 >= (0.0).xxx) & (r_5 < (1e30).xxx)) ? r_5 : (0.0).xxx);
+}
+
+float ch20_erfc_pos(float x_3)
+{
+    float t_7 = (1.0 / (1.0 + (0.3275911 * x_3)));
+    float poly_1 = (t_7 * (0.2548296 + (t_7 * (-0.28449672 + (t_7 * (1.4214138 + (t_7 * (-1.4531521 + (t_7 * 1.0614054)))))))));
+    return (poly_1 * exp((-(x_3) * x_3)));
+}
+
+float ch20_erf_diff(float hi, float lo)
+{
+    if ((lo >= 0.0)) {
+        const float _e4 = ch20_erfc_pos(lo);
+        const float _e5 = ch20_erfc_pos(hi);
+        return (_e4 - _e5);
+    }
+    if ((hi <= 0.0)) {
+        const float _e10 = ch20_erfc_pos(-(hi));
+        const float _e12 = ch20_erfc_pos(-(lo));
+        return (_e10 - _e12);
+    }
+    const float _e14 = ch20_erfc_pos(hi);
+    const float _e18 = ch20_erfc_pos(-(lo));
+    return ((2.0 - _e14) - _e18);
+}
+
+float ch20_p22_beckmann_box(float2 slope_2, float2 alpha_16, float hw_s)
+{
+    const float _e11 = ch20_erf_diff(((slope_2.x + hw_s) / alpha_16.x), ((slope_2.x - hw_s) / alpha_16.x));
+    const float _e20 = ch20_erf_diff(((slope_2.y + hw_s) / alpha_16.y), ((slope_2.y - hw_s) / alpha_16.y));
+    return ((max(_e11, 0.0) * max(_e20, 0.0)) / ((16.0 * hw_s) * hw_s));
+}
+
+float3 chermain2020_eval_area(Chermain2020Params p_12, Chermain2020Pixel px_6, Material m_5, AreaLight light_6, float3 wo_11)
+{
+    bool local_20 = (bool)0;
+    bool local_21 = (bool)0;
+    Ch20Light lt_2 = (Ch20Light)0;
+    bool local_22 = (bool)0;
+
+    float2 alpha_18 = px_6.alpha;
+    const float3 _e8 = area_smooth_specular(light_6, wo_11, alpha_18, NDF_BECKMANN, px_6.f0_);
+    if (!((m_5.glints == 0u))) {
+        local_20 = (px_6.mode == CH20_MODE_SMOOTH);
+    } else {
+        local_20 = true;
+    }
+    bool _e19 = local_20;
+    if (_e19) {
+        return (_e8 * px_6.smooth_scale);
+    }
+    if ((wo_11.z <= 0.0)) {
+        return (0.0).xxx;
+    }
+    const float _e27 = area_solid_angle(light_6);
+    if (!((_e27 > 0.0))) {
+        return (0.0).xxx;
+    }
+    const float3 _e33 = area_representative_dir(light_6, wo_11, alpha_18);
+    if ((_e33.z <= 0.0)) {
+        return (_e8 * px_6.smooth_scale);
+    }
+    float3 h_6 = normalize((_e33 + wo_11));
+    float wh = dot(_e33, h_6);
+    if (!(!((h_6.z > 0.0001)))) {
+        local_21 = (wh <= 0.0);
+    } else {
+        local_21 = true;
+    }
+    bool _e52 = local_21;
+    if (_e52) {
+        return (_e8 * px_6.smooth_scale);
+    }
+    float2 slope_4 = (-(h_6.xy) / (h_6.z).xx);
+    float x_max_1 = ((4.0 * p_12.dict_alpha) / CH20_SQRT2_);
+    float hw_s_1 = (0.5 * sqrt((_e27 / ((((4.0 * wh) * h_6.z) * h_6.z) * h_6.z))));
+    float hw_3 = ((hw_s_1 * (p_12.dict_alpha / sqrt((alpha_18.x * alpha_18.y)))) * (CH20_LAST_TEXEL / x_max_1));
+    if (!((hw_3 > 1.0))) {
+        const float3 _e90 = chermain2020_eval(p_12, px_6, m_5, _e33, wo_11);
+        return (_e90 * _e27);
+    }
+    const Ch20Light _e92 = ch20_light(p_12, alpha_18, slope_4);
+    lt_2 = _e92;
+    float2 _e96 = lt_2.st;
+    lt_2.far = (length(_e96) >= (CH20_SQRT2_ * (63.636364 + hw_3)));
+    Ch20Light _e103 = lt_2;
+    const float2 _e104 = ch20_sdf_ab(p_12, px_6, _e103, hw_3);
+    if (!((_e104.x > 0.0))) {
+        local_22 = (_e104.y > 0.0);
+    } else {
+        local_22 = true;
+    }
+    bool _e115 = local_22;
+    if (!(_e115)) {
+        return (0.0).xxx;
+    }
+    const float _e119 = ch20_p22_beckmann_box(slope_4, alpha_18, hw_s_1);
+    if (!((_e119 > 1e-30))) {
+        return (0.0).xxx;
+    }
+    float p22_1 = ((_e104.x * ((p_12.dict_alpha * p_12.dict_alpha) / (alpha_18.x * alpha_18.y))) + (_e104.y * _e119));
+    float3 r_6 = (_e8 * (p22_1 / _e119));
+    return (((r_6 >= (0.0).xxx) & (r_6 < (1e30).xxx)) ? r_6 : (0.0).xxx);
 }
 
 GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12) {
@@ -1448,9 +1963,9 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 {
     bool local = (bool)0;
 
-    uint i_8 = id.x;
-    if (!((i_8 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_8 >= ((NagaBufferLength(glints_samples) - 0) / 176));
+    uint i_10 = id.x;
+    if (!((i_10 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
+        local = (i_10 >= ((NagaBufferLength(glints_samples) - 0) / 176));
     } else {
         local = true;
     }
@@ -1458,15 +1973,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_8*176+0)), asfloat(glints_samples.Load4(i_8*176+16)), asfloat(glints_samples.Load4(i_8*176+32)), asfloat(glints_samples.Load4(i_8*176+48)), asfloat(glints_samples.Load4(i_8*176+64)), asfloat(glints_samples.Load4(i_8*176+80)), asfloat(glints_samples.Load4(i_8*176+96)), asfloat(glints_samples.Load4(i_8*176+112)), asfloat(glints_samples.Load4(i_8*176+128)), asfloat(glints_samples.Load4(i_8*176+144)), asfloat(glints_samples.Load4(i_8*176+160)));
-    GlintSurface s_5 = ConstructGlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, asuint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn);
+    GlintsSample q_2 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_10*176+0)), asfloat(glints_samples.Load4(i_10*176+16)), asfloat(glints_samples.Load4(i_10*176+32)), asfloat(glints_samples.Load4(i_10*176+48)), asfloat(glints_samples.Load4(i_10*176+64)), asfloat(glints_samples.Load4(i_10*176+80)), asfloat(glints_samples.Load4(i_10*176+96)), asfloat(glints_samples.Load4(i_10*176+112)), asfloat(glints_samples.Load4(i_10*176+128)), asfloat(glints_samples.Load4(i_10*176+144)), asfloat(glints_samples.Load4(i_10*176+160)));
+    GlintSurface s_7 = ConstructGlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, asuint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn);
     Chermain2020Params _e44 = glints_params;
     Material _e46 = glints_material;
-    const Chermain2020Pixel _e47 = chermain2020_prepare(_e44, s_5, _e46);
+    const Chermain2020Pixel _e47 = chermain2020_prepare(_e44, s_7, _e46);
     Chermain2020Params _e51 = glints_params;
     Material _e53 = glints_material;
-    const float3 _e58 = chermain2020_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results.Store4(i_8*16, asuint(float4(_e58, 1.0)));
+    const float3 _e58 = chermain2020_eval(_e51, _e47, _e53, q_2.wi.xyz, q_2.wo.xyz);
+    glints_results.Store4(i_10*16, asuint(float4(_e58, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

@@ -8,13 +8,16 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/chermain2020/chermain2020.wgsl
 // Contract: chermain2020_prepare(params, surface, material) once per pixel, chermain2020_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: energy: footprint mean +0.02 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)); environment: smooth lobe only (split sum, no glints).
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: each cell's SDF (its two rotated 1D marginals) averaged over the light's half-vector region's square in slope space (midpoint taps), over the smooth SDF's average there, times the LTC integral; the point read below one dictionary texel); environment: smooth lobe only (split sum, no glints).
 // Textures: chermain2020_dict (WGSL group 1, binding 2).
+// LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
+// beside this file (ltc-table.json says what the texels are; docs/ltc.md).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
 // MSL: kernel buffers [[buffer(WGSL binding)]], sizes of runtime arrays [[buffer(4)]]; texture i [[texture(i)]].
@@ -26,8 +29,8 @@
 using metal::uint;
 
 struct _mslBufferSizes {
-    uint size3;
     uint size4;
+    uint size5;
 };
 
 struct GlintSurface {
@@ -71,6 +74,18 @@ struct AreaLight {
     metal::packed_float3 ey;
     float _pad;
 };
+struct Ltc {
+    metal::float3x3 minv;
+    float a;
+    float b;
+    char _pad3[8];
+};
+struct AreaSample {
+    metal::packed_float3 w;
+    float pdf;
+    float fade;
+    char _pad3[12];
+};
 struct Chermain2020Params {
     float log_density;
     uint levels;
@@ -81,7 +96,7 @@ struct Chermain2020Params {
     uint _pad0_;
     uint _pad1_;
 };
-struct type_9 {
+struct type_11 {
     metal::uint4 inner[16];
 };
 struct Ch20Cache {
@@ -135,8 +150,8 @@ struct GlintsSample {
     metal::float4 wo;
     metal::float4 dn;
 };
-typedef GlintsSample type_13[1];
-typedef metal::float4 type_14[1];
+typedef GlintsSample type_15[1];
+typedef metal::float4 type_16[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -150,6 +165,10 @@ constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
+constant uint LTC_N = 32u;
+constant float LTC_ALPHA_MIN = 0.01;
+constant uint LTC_CV_HALF = 12u;
+constant float LTC_CV_FADE = 0.1;
 constant uint CH20_N_MARGINALS = 192u;
 constant float CH20_LAST_TEXEL = 63.0;
 constant uint CH20_DICT_LEVELS = 16u;
@@ -164,6 +183,7 @@ constant uint CH20_CACHE_CELLS = 16u;
 constant uint CH20_CACHE_USED = 16u;
 constant uint CH20_NO_REST = 4294967295u;
 constant int CH20_ROW_MIN = -2147483647;
+constant uint CH20_AREA_TAPS = 4u;
 
 metal::float3 material_f0_(
     Material m
@@ -178,9 +198,9 @@ float ndf_ggx(
     if (h.z <= 0.0) {
         return 0.0;
     }
-    float x_3 = h.x / alpha.x;
+    float x_4 = h.x / alpha.x;
     float y = h.y / alpha.y;
-    float d = ((x_3 * x_3) + (y * y)) + (h.z * h.z);
+    float d = ((x_4 * x_4) + (y * y)) + (h.z * h.z);
     return 1.0 / ((((PI * alpha.x) * alpha.y) * d) * d);
 }
 
@@ -213,9 +233,9 @@ float alpha_tan(
     metal::float3 w,
     metal::float2 alpha_3
 ) {
-    float sx = w.x * alpha_3.x;
-    float sy = w.y * alpha_3.y;
-    return metal::sqrt((sx * sx) + (sy * sy)) / metal::max(metal::abs(w.z), COS_EPS);
+    float sx_1 = w.x * alpha_3.x;
+    float sy_1 = w.y * alpha_3.y;
+    return metal::sqrt((sx_1 * sx_1) + (sy_1 * sy_1)) / metal::max(metal::abs(w.z), COS_EPS);
 }
 
 float erf_approx(
@@ -443,13 +463,13 @@ AreaLight area_facing(
     float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
     float d_2 = metal::sqrt(d2_);
     float r_1 = metal::min(al.radius, 0.9999 * d_2);
-    metal::float3 w_6 = al.center / metal::float3(d_2);
+    metal::float3 w_8 = al.center / metal::float3(d_2);
     metal::float3 c_5 = al.center * (1.0 - ((r_1 * r_1) / d2_));
     float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_2;
-    metal::float3 a_8 = (metal::abs(w_6.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-    metal::float3 u_1 = metal::normalize(metal::cross(a_8, w_6));
-    metal::float3 v_4 = metal::cross(u_1, w_6);
-    return AreaLight {c_5, AREA_DISK, u_1 * rs, rs, v_4 * rs, 0.0};
+    metal::float3 a_8 = (metal::abs(w_8.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_2 = metal::normalize(metal::cross(a_8, w_8));
+    metal::float3 v_4 = metal::cross(u_2, w_8);
+    return AreaLight {c_5, AREA_DISK, u_2 * rs, rs, v_4 * rs, 0.0};
 }
 
 uint area_vertex_count(
@@ -471,15 +491,15 @@ metal::float3 area_vertex_offset(
             local_3 = true;
         }
         bool _e13 = local_3;
-        float sx_1 = _e13 ? 1.0 : -1.0;
+        float sx_2 = _e13 ? 1.0 : -1.0;
         if (!((i == 1u))) {
             local_4 = i == 2u;
         } else {
             local_4 = true;
         }
         bool _e25 = local_4;
-        float sy_1 = _e25 ? 1.0 : -1.0;
-        return (sx_1 * al_2.ex) + (sy_1 * al_2.ey);
+        float sy_2 = _e25 ? 1.0 : -1.0;
+        return (sx_2 * al_2.ex) + (sy_2 * al_2.ey);
     }
     float t_2 = (6.2831855 * static_cast<float>(i)) / 16.0;
     return AREA_DISK_SCALE * ((metal::cos(t_2) * al_2.ex) + (metal::sin(t_2) * al_2.ey));
@@ -578,8 +598,8 @@ float area_poly_cos_integral(
                     metal::float3 _e50 = a_2;
                     float _e52 = a_2.z;
                     float _e54 = a_2.z;
-                    metal::float3 x_4 = metal::mix(_e50, b_5, _e52 / (_e54 - b_5.z));
-                    metal::float3 xh = metal::float3(x_4.xy, 0.0);
+                    metal::float3 x_5 = metal::mix(_e50, b_5, _e52 / (_e54 - b_5.z));
+                    metal::float3 xh = metal::float3(x_5.xy, 0.0);
                     if (a_up) {
                         float _e62 = sum;
                         metal::float3 _e63 = a_2;
@@ -792,9 +812,9 @@ metal::float3 area_representative_dir(
         return _e3;
     }
     metal::float3 _e28 = area_karis_dir(al_9, wo_4);
-    metal::float3 w_7 = _e3 + (s_4 * (_e28 - _e3));
-    float l_2 = metal::length(w_7);
-    return (l_2 > 0.00000000000000000001) ? (w_7 / metal::float3(l_2)) : _e3;
+    metal::float3 w_9 = _e3 + (s_4 * (_e28 - _e3));
+    float l_2 = metal::length(w_9);
+    return (l_2 > 0.00000000000000000001) ? (w_9 / metal::float3(l_2)) : _e3;
 }
 
 float area_point_weight(
@@ -808,6 +828,321 @@ float area_point_weight(
         return _e11;
     }
     return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
+}
+
+metal::float4 ltc_fetch(
+    uint layer,
+    uint ix,
+    uint iy,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    metal::float4 _e6 = ltc_table.read(metal::uint2(metal::uint2(ix, iy)), layer, 0);
+    return _e6;
+}
+
+uint naga_f2u32(float value) {
+    return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
+}
+
+Ltc ltc_lookup(
+    uint ndf_5,
+    float cos_o,
+    float alpha_11,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    float fy = metal::sqrt(metal::clamp(1.0 - cos_o, 0.0, 1.0)) * 31.0;
+    float fx = metal::sqrt(metal::clamp((alpha_11 - LTC_ALPHA_MIN) / 0.99, 0.0, 1.0)) * 31.0;
+    uint x0_ = metal::min(naga_f2u32(fx), 30u);
+    uint y0_ = metal::min(naga_f2u32(fy), 30u);
+    float tx = metal::clamp(fx - static_cast<float>(x0_), 0.0, 1.0);
+    float ty = metal::clamp(fy - static_cast<float>(y0_), 0.0, 1.0);
+    uint l_3 = 2u * metal::min(ndf_5, 1u);
+    metal::float4 _e40 = ltc_fetch(l_3, x0_, y0_, ltc_table);
+    metal::float4 _e43 = ltc_fetch(l_3, x0_ + 1u, y0_, ltc_table);
+    metal::float4 _e47 = ltc_fetch(l_3, x0_, y0_ + 1u, ltc_table);
+    metal::float4 _e52 = ltc_fetch(l_3, x0_ + 1u, y0_ + 1u, ltc_table);
+    metal::float4 m_6 = metal::mix(metal::mix(_e40, _e43, tx), metal::mix(_e47, _e52, tx), ty);
+    metal::float4 _e57 = ltc_fetch(l_3 + 1u, x0_, y0_, ltc_table);
+    metal::float4 _e62 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_, ltc_table);
+    metal::float4 _e68 = ltc_fetch(l_3 + 1u, x0_, y0_ + 1u, ltc_table);
+    metal::float4 _e75 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_ + 1u, ltc_table);
+    metal::float4 s_5 = metal::mix(metal::mix(_e57, _e62, tx), metal::mix(_e68, _e75, tx), ty);
+    metal::float3x3 minv_1 = metal::float3x3(metal::float3(m_6.x, 0.0, m_6.w), metal::float3(0.0, m_6.z, 0.0), metal::float3(m_6.y, 0.0, 1.0));
+    return Ltc {minv_1, s_5.x, s_5.y};
+}
+
+metal::float3x3 ltc_frame(
+    metal::float3 wo_5
+) {
+    float lxy = metal::length(wo_5.xy);
+    float c_7 = (lxy > 0.0000001) ? (wo_5.x / lxy) : 1.0;
+    float s_6 = (lxy > 0.0000001) ? (wo_5.y / lxy) : 0.0;
+    return metal::float3x3(metal::float3(c_7, -(s_6), 0.0), metal::float3(s_6, c_7, 0.0), metal::float3(0.0, 0.0, 1.0));
+}
+
+float ltc_light_mass(
+    AreaLight light_3,
+    metal::float3 wo_6,
+    Ltc ltc
+) {
+    AreaLight _e3 = area_facing(light_3);
+    bool _e4 = area_faces_point(_e3);
+    if (!(_e4)) {
+        return 0.0;
+    }
+    metal::float3x3 _e8 = ltc_frame(wo_6);
+    float _e10 = area_poly_cos_integral(_e3, ltc.minv * _e8);
+    return metal::clamp(_e10 * INV_PI, 0.0, 1.0);
+}
+
+float ltc_density(
+    Ltc ltc_1,
+    metal::float3 wo_7,
+    metal::float3 w_6
+) {
+    metal::float3x3 _e4 = ltc_frame(wo_7);
+    metal::float3 l_4 = ltc_1.minv * (_e4 * w_6);
+    float n_1 = metal::length(l_4);
+    if (!((n_1 > 0.00000000000000000001))) {
+        return 0.0;
+    }
+    return ((metal::max(l_4.z / n_1, 0.0) * INV_PI) * metal::abs(metal::determinant(ltc_1.minv))) / ((n_1 * n_1) * n_1);
+}
+
+uint naga_mod(uint lhs, uint rhs) {
+    return lhs % metal::select(rhs, 1u, rhs == 0u);
+}
+
+metal::float2 ltc_light_point(
+    uint k
+) {
+    uint j_5 = naga_mod(k, LTC_CV_HALF);
+    metal::float2 u_3 = metal::float2((static_cast<float>(j_5) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_5)) * 0.00000000023283064);
+    return (k >= LTC_CV_HALF) ? u_3.yx : u_3;
+}
+
+metal::float2 ltc_lobe_point(
+    uint k_1
+) {
+    uint j_6 = naga_mod(k_1, LTC_CV_HALF);
+    metal::float2 u_4 = metal::float2((static_cast<float>(j_6) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_6)) * 0.00000000023283064);
+    return (k_1 >= LTC_CV_HALF) ? metal::float2(u_4.x, 1.0 - u_4.y) : u_4;
+}
+
+metal::float2 area_sample_hit(
+    AreaLight al_10,
+    metal::float3 w_7
+) {
+    bool local_6 = {};
+    bool local_7 = {};
+    float fade = 0.0;
+    bool local_8 = {};
+    if (al_10.shape == AREA_SPHERE) {
+        float d2_2 = metal::dot(al_10.center, al_10.center);
+        float d_3 = metal::sqrt(d2_2);
+        float r_3 = metal::min(al_10.radius, 0.9999 * d_3);
+        float tc = metal::dot(al_10.center, w_7);
+        if (!((tc <= 0.0))) {
+            local_6 = (d2_2 - (tc * tc)) > (r_3 * r_3);
+        } else {
+            local_6 = true;
+        }
+        bool _e25 = local_6;
+        if (_e25) {
+            return metal::float2(0.0);
+        }
+        float cmax = metal::sqrt(metal::max(1.0 - ((r_3 * r_3) / d2_2), 0.0));
+        float om = 6.2831855 * metal::max(1.0 - cmax, 0.000000000001);
+        float rho_1 = (1.0 - (tc / d_3)) / metal::max(1.0 - cmax, 0.000000000001);
+        return metal::float2(1.0 / om, metal::clamp((1.0 - rho_1) / LTC_CV_FADE, 0.0, 1.0));
+    }
+    metal::float3 nrm_1 = metal::cross(al_10.ex, al_10.ey);
+    float dn = metal::dot(w_7, nrm_1);
+    float cn = metal::dot(al_10.center, nrm_1);
+    if (!((cn >= 0.0))) {
+        local_7 = dn >= 0.0;
+    } else {
+        local_7 = true;
+    }
+    bool _e73 = local_7;
+    if (_e73) {
+        return metal::float2(0.0);
+    }
+    float t_4 = cn / dn;
+    metal::float3 q_1 = (w_7 * t_4) - al_10.center;
+    float ln = metal::length(nrm_1);
+    if (al_10.shape == AREA_RECT) {
+        float a_9 = metal::abs(metal::dot(q_1, al_10.ex)) / metal::dot(al_10.ex, al_10.ex);
+        float b_6 = metal::abs(metal::dot(q_1, al_10.ey)) / metal::dot(al_10.ey, al_10.ey);
+        if (!((a_9 > 1.0))) {
+            local_8 = b_6 > 1.0;
+        } else {
+            local_8 = true;
+        }
+        bool _e108 = local_8;
+        if (_e108) {
+            return metal::float2(0.0);
+        }
+        fade = metal::clamp((1.0 - a_9) / LTC_CV_FADE, 0.0, 1.0) * metal::clamp((1.0 - b_6) / LTC_CV_FADE, 0.0, 1.0);
+    } else {
+        float rho_2 = metal::sqrt(metal::dot(q_1, q_1) / metal::dot(al_10.ex, al_10.ex));
+        if (rho_2 > 1.0) {
+            return metal::float2(0.0);
+        }
+        fade = metal::clamp((1.0 - rho_2) / LTC_CV_FADE, 0.0, 1.0);
+    }
+    float area_1 = ((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln;
+    float _e155 = fade;
+    return metal::float2(((t_4 * t_4) * ln) / (area_1 * metal::abs(dn)), _e155);
+}
+
+AreaSample area_sample_at(
+    AreaLight al_11,
+    metal::float2 u_1
+) {
+    metal::float2 ab = {};
+    float fade_1 = {};
+    bool local_9 = {};
+    if (al_11.shape == AREA_SPHERE) {
+        float d2_3 = metal::dot(al_11.center, al_11.center);
+        float d_4 = metal::sqrt(d2_3);
+        float r_4 = metal::min(al_11.radius, 0.9999 * d_4);
+        metal::float3 w_10 = al_11.center / metal::float3(d_4);
+        float cmax_1 = metal::sqrt(metal::max(1.0 - ((r_4 * r_4) / d2_3), 0.0));
+        metal::float3 a_10 = (metal::abs(w_10.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+        metal::float3 bu = metal::normalize(metal::cross(a_10, w_10));
+        metal::float3 bv = metal::cross(w_10, bu);
+        float c_8 = 1.0 - ((1.0 - cmax_1) * u_1.x);
+        float sn = metal::sqrt(metal::max(1.0 - (c_8 * c_8), 0.0));
+        float ph = 6.2831855 * u_1.y;
+        float om_1 = 6.2831855 * metal::max(1.0 - cmax_1, 0.000000000001);
+        return AreaSample {(c_8 * w_10) + (sn * ((metal::cos(ph) * bu) + (metal::sin(ph) * bv))), 1.0 / om_1, metal::clamp((1.0 - u_1.x) / LTC_CV_FADE, 0.0, 1.0)};
+    }
+    ab = (2.0 * u_1) - metal::float2(1.0);
+    float _e86 = ab.x;
+    float _e96 = ab.y;
+    fade_1 = metal::clamp((1.0 - metal::abs(_e86)) / LTC_CV_FADE, 0.0, 1.0) * metal::clamp((1.0 - metal::abs(_e96)) / LTC_CV_FADE, 0.0, 1.0);
+    if (al_11.shape == AREA_DISK) {
+        float rr = metal::sqrt(u_1.x);
+        float ph_1 = 6.2831855 * u_1.y;
+        ab = rr * metal::float2(metal::cos(ph_1), metal::sin(ph_1));
+        fade_1 = metal::clamp((1.0 - rr) / LTC_CV_FADE, 0.0, 1.0);
+    }
+    float _e128 = ab.x;
+    float _e133 = ab.y;
+    metal::float3 p_13 = (al_11.center + (_e128 * al_11.ex)) + (_e133 * al_11.ey);
+    float d2_4 = metal::max(metal::dot(p_13, p_13), 0.000000000000000000000000000001);
+    metal::float3 w_11 = p_13 / metal::float3(metal::sqrt(d2_4));
+    metal::float3 nrm_2 = metal::cross(al_11.ex, al_11.ey);
+    float ln_1 = metal::length(nrm_2);
+    float dn_1 = metal::dot(w_11, nrm_2);
+    if (!((metal::dot(al_11.center, nrm_2) >= 0.0))) {
+        local_9 = !((dn_1 < 0.0));
+    } else {
+        local_9 = true;
+    }
+    bool _e159 = local_9;
+    if (_e159) {
+        return AreaSample {w_11, 0.0, 0.0};
+    }
+    float area_2 = ((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1;
+    float _e174 = fade_1;
+    return AreaSample {w_11, (d2_4 * ln_1) / (area_2 * -(dn_1)), _e174};
+}
+
+metal::float3x3 ltc_inverse(
+    metal::float3x3 minv
+) {
+    float a_11 = minv[0].x;
+    float b_7 = minv[2].x;
+    float c_9 = minv[0].z;
+    float det_1 = a_11 - (b_7 * c_9);
+    float id_1 = (metal::abs(det_1) > 0.000000000000000000000000000001) ? (1.0 / det_1) : 0.0;
+    float iy_1 = (metal::abs(minv[1].y) > 0.000000000000000000000000000001) ? (1.0 / minv[1].y) : 0.0;
+    return metal::float3x3(metal::float3(id_1, 0.0, -(c_9) * id_1), metal::float3(0.0, iy_1, 0.0), metal::float3(-(b_7) * id_1, 0.0, a_11 * id_1));
+}
+
+metal::float3 ltc_residual(
+    AreaLight light_4,
+    metal::float3 wo_8,
+    metal::float2 alpha_12,
+    uint ndf_6,
+    metal::float3 f0_2,
+    Ltc ltc_2
+) {
+    metal::float3 acc = metal::float3(0.0);
+    uint k_2 = 0u;
+    metal::float3 n_2 = (f0_2 * ltc_2.a) + metal::float3(ltc_2.b);
+    metal::float3x3 _e16 = ltc_inverse(ltc_2.minv);
+    metal::float3x3 _e17 = ltc_frame(wo_8);
+    metal::float3x3 fr = metal::transpose(_e17);
+    uint2 loop_bound_2 = uint2(4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e87 = k_2;
+            k_2 = _e87 + 1u;
+        }
+        loop_init_2 = false;
+        uint _e21 = k_2;
+        if (_e21 < 24u) {
+        } else {
+            break;
+        }
+        {
+            uint _e24 = k_2;
+            metal::float2 _e25 = ltc_light_point(_e24);
+            AreaSample _e26 = area_sample_at(light_4, _e25);
+            if (_e26.pdf > 0.0) {
+                float _e31 = ltc_density(ltc_2, wo_8, _e26.w);
+                float w_l = 1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31));
+                metal::float3 _e39 = acc;
+                metal::float3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
+                acc = _e39 + ((_e41 - (n_2 * _e31)) * (w_l / (24.0 * _e26.pdf)));
+            }
+            uint _e49 = k_2;
+            metal::float2 _e50 = ltc_lobe_point(_e49);
+            float rr_1 = metal::sqrt(_e50.x);
+            float ph_2 = 6.2831855 * _e50.y;
+            metal::float3 wd = fr * metal::normalize(_e16 * metal::float3(rr_1 * metal::cos(ph_2), rr_1 * metal::sin(ph_2), metal::sqrt(metal::max(1.0 - _e50.x, 0.0))));
+            metal::float2 _e70 = area_sample_hit(light_4, wd);
+            if (_e70.y > 0.0) {
+                float _e74 = ltc_density(ltc_2, wo_8, wd);
+                metal::float3 _e75 = acc;
+                metal::float3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
+                acc = _e75 + ((_e76 - (n_2 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74))));
+            }
+        }
+    }
+    metal::float3 _e89 = acc;
+    return _e89;
+}
+
+metal::float3 area_smooth_specular(
+    AreaLight light_5,
+    metal::float3 wo_9,
+    metal::float2 alpha_13,
+    uint ndf_7,
+    metal::float3 f0_3,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    if (wo_9.z <= 0.0) {
+        return metal::float3(0.0);
+    }
+    float a_iso = metal::sqrt(metal::max(alpha_13.x * alpha_13.y, 0.0));
+    float _e16 = area_solid_angle(light_5);
+    if (metal::sqrt(_e16 * INV_PI) < (0.25 * metal::max(a_iso, 0.0001))) {
+        metal::float3 _e25 = area_center_dir(light_5);
+        metal::float3 _e26 = microfacet_specular_cos(_e25, wo_9, alpha_13, ndf_7, f0_3);
+        return _e26 * _e16;
+    }
+    Ltc _e29 = ltc_lookup(ndf_7, wo_9.z, a_iso, ltc_table);
+    float _e35 = ltc_light_mass(light_5, wo_9, _e29);
+    metal::float3 _e37 = ltc_residual(light_5, wo_9, alpha_13, ndf_7, f0_3, _e29);
+    metal::float3 v_5 = (((f0_3 * _e29.a) + metal::float3(_e29.b)) * _e35) + _e37;
+    return metal::max(v_5, metal::float3(0.0));
 }
 
 metal::float2 ch20_alpha(
@@ -835,9 +1170,9 @@ Chermain2020Pixel chermain2020_prepare(
     thread Ch20Cache& ch20_cache
 ) {
     Chermain2020Pixel px = {};
-    bool local_6 = {};
-    bool local_7 = {};
-    bool local_8 = {};
+    bool local_10 = {};
+    bool local_11 = {};
+    bool local_12 = {};
     ch20_cache.ready = false;
     metal::float3 _e8 = material_f0_(m_3);
     px.f0_ = _e8;
@@ -859,25 +1194,25 @@ Chermain2020Pixel chermain2020_prepare(
     bool _e36 = ch20_ok(s_1.duv_dx.x);
     if (_e36) {
         bool _e40 = ch20_ok(s_1.duv_dx.y);
-        local_6 = _e40;
+        local_10 = _e40;
     } else {
-        local_6 = false;
+        local_10 = false;
     }
-    bool _e42 = local_6;
+    bool _e42 = local_10;
     if (_e42) {
         bool _e46 = ch20_ok(s_1.duv_dy.x);
-        local_7 = _e46;
+        local_11 = _e46;
     } else {
-        local_7 = false;
+        local_11 = false;
     }
-    bool _e48 = local_7;
+    bool _e48 = local_11;
     if (_e48) {
         bool _e52 = ch20_ok(s_1.duv_dy.y);
-        local_8 = _e52;
+        local_12 = _e52;
     } else {
-        local_8 = false;
+        local_12 = false;
     }
-    bool _e54 = local_8;
+    bool _e54 = local_12;
     if (!(_e54)) {
         Chermain2020Pixel _e56 = px;
         return _e56;
@@ -913,20 +1248,20 @@ Chermain2020Pixel chermain2020_prepare(
 
 float ch20_p22_beckmann(
     metal::float2 slope,
-    metal::float2 alpha_11
+    metal::float2 alpha_14
 ) {
-    metal::float2 t_4 = slope / alpha_11;
-    return metal::exp(-(metal::dot(t_4, t_4))) / ((PI * alpha_11.x) * alpha_11.y);
+    metal::float2 t_5 = slope / alpha_14;
+    return metal::exp(-(metal::dot(t_5, t_5))) / ((PI * alpha_14.x) * alpha_14.y);
 }
 
 Ch20Light ch20_light(
     Chermain2020Params p_3,
-    metal::float2 alpha_12,
+    metal::float2 alpha_15,
     metal::float2 slope_1
 ) {
     Ch20Light lt = {};
     float x_max = (4.0 * p_3.dict_alpha) / CH20_SQRT2_;
-    lt.st = (slope_1 * (metal::float2(p_3.dict_alpha) / alpha_12)) * (CH20_LAST_TEXEL / x_max);
+    lt.st = (slope_1 * (metal::float2(p_3.dict_alpha) / alpha_15)) * (CH20_LAST_TEXEL / x_max);
     metal::float2 _e19 = lt.st;
     metal::float2 _e21 = lt.st;
     lt.far = metal::dot(_e19, _e21) >= 8099.1743;
@@ -936,10 +1271,10 @@ Ch20Light ch20_light(
 
 float ch20_level_mean(
     Chermain2020Params p_4,
-    uint k
+    uint k_3
 ) {
     uint _e7 = ch20_levels(p_4);
-    return ((p_4.log_density * CH20_INV_LN4_) + static_cast<float>(k)) - static_cast<float>(_e7 - 1u);
+    return ((p_4.log_density * CH20_INV_LN4_) + static_cast<float>(k_3)) - static_cast<float>(_e7 - 1u);
 }
 
 int naga_f2i32(float value) {
@@ -950,14 +1285,14 @@ Ch20Level ch20_level(
     Chermain2020Params p_5,
     metal::float2 uv,
     metal::float3 cov,
-    uint k_1
+    uint k_4
 ) {
     Ch20Level lv = {};
     uint _e5 = ch20_levels(p_5);
-    float _e7 = ch20_level_mean(p_5, k_1);
+    float _e7 = ch20_level_mean(p_5, k_4);
     lv.l_mean = _e7;
-    lv.scale = 1u << metal::min(k_1, 31u);
-    float cells_per_uv = metal::exp2(static_cast<float>(_e5 - 1u) - static_cast<float>(k_1));
+    lv.scale = 1u << metal::min(k_4, 31u);
+    float cells_per_uv = metal::exp2(static_cast<float>(_e5 - 1u) - static_cast<float>(k_4));
     float r2_ = cells_per_uv * cells_per_uv;
     float cxx = (cov.x * r2_) + 1.0;
     float cxy = cov.y * r2_;
@@ -995,8 +1330,8 @@ float ch20_ewa(
 ) {
     float dx_1 = static_cast<float>(i_4) - lv_2.q.x;
     float dy_2 = static_cast<float>(j_1) - lv_2.q.y;
-    float rr = (((lv_2.inv[0] * dx_1) * dx_1) + (((2.0 * lv_2.inv[1]) * dx_1) * dy_2)) + ((lv_2.inv[2] * dy_2) * dy_2);
-    return metal::exp(-2.0 * rr) - 0.13533528;
+    float rr_2 = (((lv_2.inv[0] * dx_1) * dx_1) + (((2.0 * lv_2.inv[1]) * dx_1) * dy_2)) + ((lv_2.inv[2] * dy_2) * dy_2);
+    return metal::exp(-2.0 * rr_2) - 0.13533528;
 }
 
 metal::uint3 ch20_cell_hash(
@@ -1021,14 +1356,6 @@ float ch20_cell_ld(
     return metal::clamp(metal::floor((l_mean + (metal::max(p_6.density_randomization, 0.0) * z)) + 0.5), 0.0, static_cast<float>(_e32));
 }
 
-uint naga_f2u32(float value) {
-    return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
-}
-
-uint naga_mod(uint lhs, uint rhs) {
-    return lhs % metal::select(rhs, 1u, rhs == 0u);
-}
-
 metal::uint3 ch20_cell_rotation(
     metal::uint3 hv_1,
     float ld
@@ -1043,10 +1370,10 @@ metal::uint3 ch20_cell_rotation(
 void ch20_fill_level(
     Chermain2020Params p_7,
     Chermain2020Pixel px_1,
-    uint k_2,
+    uint k_5,
     float lw,
     uint slot,
-    thread type_9& ch20_cells,
+    thread type_11& ch20_cells,
     thread Ch20Cache& ch20_cache
 ) {
     float sum_w = 0.0;
@@ -1055,21 +1382,21 @@ void ch20_fill_level(
     int j_3 = {};
     int i_6 = {};
     uint c_2 = {};
-    Ch20Level _e7 = ch20_level(p_7, px_1.uv, px_1.cov, k_2);
+    Ch20Level _e7 = ch20_level(p_7, px_1.uv, px_1.cov, k_5);
     uint _e8 = ch20_levels(p_7);
     float nl = static_cast<float>(_e8);
     uint first = ch20_cache.n_cells;
     j_3 = _e7.j0_;
-    uint2 loop_bound_2 = uint2(4294967295u);
-    bool loop_init_2 = true;
+    uint2 loop_bound_3 = uint2(4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
             int _e97 = j_3;
             j_3 = as_type<int>(as_type<uint>(_e97) + as_type<uint>(1));
         }
-        loop_init_2 = false;
+        loop_init_3 = false;
         int _e21 = j_3;
         if (_e21 <= _e7.j1_) {
         } else {
@@ -1079,16 +1406,16 @@ void ch20_fill_level(
             int _e24 = j_3;
             metal::int2 _e25 = ch20_row(_e7, _e24);
             i_6 = _e25.x;
-            uint2 loop_bound_3 = uint2(4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_4 = uint2(4294967295u);
+            bool loop_init_4 = true;
             while(true) {
-                if (metal::all(loop_bound_3 == uint2(0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (metal::all(loop_bound_4 == uint2(0u))) { break; }
+                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+                if (!loop_init_4) {
                     int _e94 = i_6;
                     i_6 = as_type<int>(as_type<uint>(_e94) + as_type<uint>(1));
                 }
-                loop_init_3 = false;
+                loop_init_4 = false;
                 int _e28 = i_6;
                 if (_e28 <= _e25.y) {
                 } else {
@@ -1126,13 +1453,13 @@ void ch20_fill_level(
                     if (_e61 != CH20_NO_REST) {
                         continue;
                     }
-                    uint n_1 = ch20_cache.n_cells;
-                    if (n_1 < CH20_CACHE_USED) {
+                    uint n_3 = ch20_cache.n_cells;
+                    if (n_3 < CH20_CACHE_USED) {
                         metal::uint3 _e69 = ch20_cell_rotation(_e49, _e55);
-                        ch20_cells.inner[metal::min(n_1, 15u)] = metal::uint4(as_type<uint>(_e39), _e69);
-                        ch20_cache.n_cells = n_1 + 1u;
+                        ch20_cells.inner[metal::min(n_3, 15u)] = metal::uint4(as_type<uint>(_e39), _e69);
+                        ch20_cache.n_cells = n_3 + 1u;
                     } else {
-                        ch20_cache.rest_level = k_2;
+                        ch20_cache.rest_level = k_5;
                         int _e84 = j_3;
                         ch20_cache.rest_j = _e84;
                         int _e87 = i_6;
@@ -1147,16 +1474,16 @@ void ch20_fill_level(
     float _e99 = sum_w;
     float f_2 = lw / metal::max(_e99, 0.000000000000000000000000000001);
     c_2 = first;
-    uint2 loop_bound_4 = uint2(4294967295u);
-    bool loop_init_4 = true;
+    uint2 loop_bound_5 = uint2(4294967295u);
+    bool loop_init_5 = true;
     while(true) {
-        if (metal::all(loop_bound_4 == uint2(0u))) { break; }
-        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-        if (!loop_init_4) {
+        if (metal::all(loop_bound_5 == uint2(0u))) { break; }
+        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+        if (!loop_init_5) {
             uint _e127 = c_2;
             c_2 = _e127 + 1u;
         }
-        loop_init_4 = false;
+        loop_init_5 = false;
         uint _e104 = c_2;
         uint _e107 = ch20_cache.n_cells;
         if (_e104 < _e107) {
@@ -1180,7 +1507,7 @@ void ch20_fill_level(
 void ch20_fill(
     Chermain2020Params p_8,
     Chermain2020Pixel px_2,
-    thread type_9& ch20_cells,
+    thread type_11& ch20_cells,
     thread Ch20Cache& ch20_cache
 ) {
     ch20_cache = Ch20Cache {true, {}, 0u, 0.0, 4294967295u, 0, 0, 0u, {}, metal::float2(0.0)};
@@ -1203,10 +1530,10 @@ float ch20_marginal(
     metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
     uint i0_ = naga_f2u32(f_1);
-    float w_8 = f_1 - static_cast<float>(i0_);
-    metal::float4 t_5 = chermain2020_dict.read(metal::uint2(metal::int2(static_cast<int>(i0_ >> 1u), static_cast<int>(row))), 0);
+    float w_12 = f_1 - static_cast<float>(i0_);
+    metal::float4 t_6 = chermain2020_dict.read(metal::uint2(metal::int2(static_cast<int>(i0_ >> 1u), static_cast<int>(row))), 0);
     bool odd = (i0_ & 1u) != 0u;
-    return metal::mix(odd ? t_5.y : t_5.x, odd ? t_5.z : t_5.y, w_8);
+    return metal::mix(odd ? t_6.y : t_6.x, odd ? t_6.z : t_6.y, w_12);
 }
 
 float ch20_cell_dict(
@@ -1214,33 +1541,123 @@ float ch20_cell_dict(
     metal::uint3 rot,
     metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
-    bool local_9 = {};
-    float c_7 = as_type<float>(rot.x);
-    float sn = as_type<float>(rot.y);
-    float fx = metal::abs((c_7 * st.x) + (sn * st.y));
-    float fy = metal::abs((-(sn) * st.x) + (c_7 * st.y));
-    if (!(!((fx < CH20_LAST_TEXEL)))) {
-        local_9 = !((fy < CH20_LAST_TEXEL));
+    bool local_13 = {};
+    float c_10 = as_type<float>(rot.x);
+    float sn_1 = as_type<float>(rot.y);
+    float fx_1 = metal::abs((c_10 * st.x) + (sn_1 * st.y));
+    float fy_1 = metal::abs((-(sn_1) * st.x) + (c_10 * st.y));
+    if (!(!((fx_1 < CH20_LAST_TEXEL)))) {
+        local_13 = !((fy_1 < CH20_LAST_TEXEL));
     } else {
-        local_9 = true;
+        local_13 = true;
     }
-    bool _e29 = local_9;
+    bool _e29 = local_13;
     if (_e29) {
         return 0.0;
     }
-    float _e34 = ch20_marginal(rot.z & 65535u, fx, chermain2020_dict);
+    float _e34 = ch20_marginal(rot.z & 65535u, fx_1, chermain2020_dict);
     if (_e34 <= 0.0) {
         return 0.0;
     }
-    float _e41 = ch20_marginal(rot.z >> 16u, fy, chermain2020_dict);
+    float _e41 = ch20_marginal(rot.z >> 16u, fy_1, chermain2020_dict);
     return _e34 * _e41;
+}
+
+float ch20_cell_dict_w(
+    metal::float2 st_1,
+    metal::uint3 rot_1,
+    float hw,
+    metal::texture2d<float, metal::access::sample> chermain2020_dict
+) {
+    bool local_14 = {};
+    float sx = 0.0;
+    uint i_7 = 0u;
+    float sy = 0.0;
+    uint i_8 = 0u;
+    if (!((hw > 1.0))) {
+        float _e6 = ch20_cell_dict(st_1, rot_1, chermain2020_dict);
+        return _e6;
+    }
+    float c_11 = as_type<float>(rot_1.x);
+    float sn_2 = as_type<float>(rot_1.y);
+    float gx = (c_11 * st_1.x) + (sn_2 * st_1.y);
+    float gy = (-(sn_2) * st_1.x) + (c_11 * st_1.y);
+    if (!(!(((metal::abs(gx) - hw) < CH20_LAST_TEXEL)))) {
+        local_14 = !(((metal::abs(gy) - hw) < CH20_LAST_TEXEL));
+    } else {
+        local_14 = true;
+    }
+    bool _e36 = local_14;
+    if (_e36) {
+        return 0.0;
+    }
+    uint n_4 = metal::min(naga_f2u32(metal::ceil(hw)), CH20_AREA_TAPS);
+    float step = (2.0 * hw) / static_cast<float>(n_4);
+    uint2 loop_bound_6 = uint2(4294967295u);
+    bool loop_init_6 = true;
+    while(true) {
+        if (metal::all(loop_bound_6 == uint2(0u))) { break; }
+        loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+        if (!loop_init_6) {
+            uint _e69 = i_7;
+            i_7 = _e69 + 1u;
+        }
+        loop_init_6 = false;
+        uint _e50 = i_7;
+        if (_e50 < n_4) {
+        } else {
+            break;
+        }
+        {
+            uint _e53 = i_7;
+            float f_3 = metal::abs((gx - hw) + ((static_cast<float>(_e53) + 0.5) * step));
+            if (f_3 < CH20_LAST_TEXEL) {
+                float _e62 = sx;
+                float _e66 = ch20_marginal(rot_1.z & 65535u, f_3, chermain2020_dict);
+                sx = _e62 + _e66;
+            }
+        }
+    }
+    float _e71 = sx;
+    if (!((_e71 > 0.0))) {
+        return 0.0;
+    }
+    uint2 loop_bound_7 = uint2(4294967295u);
+    bool loop_init_7 = true;
+    while(true) {
+        if (metal::all(loop_bound_7 == uint2(0u))) { break; }
+        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+        if (!loop_init_7) {
+            uint _e99 = i_8;
+            i_8 = _e99 + 1u;
+        }
+        loop_init_7 = false;
+        uint _e80 = i_8;
+        if (_e80 < n_4) {
+        } else {
+            break;
+        }
+        {
+            uint _e83 = i_8;
+            float f_4 = metal::abs((gy - hw) + ((static_cast<float>(_e83) + 0.5) * step));
+            if (f_4 < CH20_LAST_TEXEL) {
+                float _e92 = sy;
+                float _e96 = ch20_marginal(rot_1.z >> 16u, f_4, chermain2020_dict);
+                sy = _e92 + _e96;
+            }
+        }
+    }
+    float _e101 = sx;
+    float _e102 = sy;
+    return (_e101 * _e102) / static_cast<float>(n_4 * n_4);
 }
 
 float ch20_rest_level(
     Chermain2020Params p_9,
     Chermain2020Pixel px_3,
-    uint k_3,
-    metal::float2 st_1,
+    uint k_6,
+    metal::float2 st_2,
+    float hw_1,
     int j_start,
     int i_start,
     uint count_start,
@@ -1249,215 +1666,341 @@ float ch20_rest_level(
     float sum_1 = 0.0;
     uint count_1 = {};
     int j_4 = {};
-    int i_7 = {};
-    Ch20Level _e9 = ch20_level(p_9, px_3.uv, px_3.cov, k_3);
-    uint _e10 = ch20_levels(p_9);
-    float nl_1 = static_cast<float>(_e10);
+    int i_9 = {};
+    Ch20Level _e10 = ch20_level(p_9, px_3.uv, px_3.cov, k_6);
+    uint _e11 = ch20_levels(p_9);
+    float nl_1 = static_cast<float>(_e11);
     count_1 = count_start;
-    j_4 = metal::max(j_start, _e9.j0_);
-    uint2 loop_bound_5 = uint2(4294967295u);
-    bool loop_init_5 = true;
+    j_4 = metal::max(j_start, _e10.j0_);
+    uint2 loop_bound_8 = uint2(4294967295u);
+    bool loop_init_8 = true;
     while(true) {
-        if (metal::all(loop_bound_5 == uint2(0u))) { break; }
-        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-        if (!loop_init_5) {
-            int _e65 = j_4;
-            j_4 = as_type<int>(as_type<uint>(_e65) + as_type<uint>(1));
+        if (metal::all(loop_bound_8 == uint2(0u))) { break; }
+        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
+        if (!loop_init_8) {
+            int _e66 = j_4;
+            j_4 = as_type<int>(as_type<uint>(_e66) + as_type<uint>(1));
         }
-        loop_init_5 = false;
-        int _e18 = j_4;
-        if (_e18 <= _e9.j1_) {
+        loop_init_8 = false;
+        int _e19 = j_4;
+        if (_e19 <= _e10.j1_) {
         } else {
             break;
         }
         {
-            int _e21 = j_4;
-            metal::int2 _e22 = ch20_row(_e9, _e21);
-            i_7 = _e22.x;
-            int _e25 = j_4;
-            if (_e25 == j_start) {
-                int _e27 = i_7;
-                i_7 = metal::max(_e27, i_start);
+            int _e22 = j_4;
+            metal::int2 _e23 = ch20_row(_e10, _e22);
+            i_9 = _e23.x;
+            int _e26 = j_4;
+            if (_e26 == j_start) {
+                int _e28 = i_9;
+                i_9 = metal::max(_e28, i_start);
             }
-            uint2 loop_bound_6 = uint2(4294967295u);
-            bool loop_init_6 = true;
+            uint2 loop_bound_9 = uint2(4294967295u);
+            bool loop_init_9 = true;
             while(true) {
-                if (metal::all(loop_bound_6 == uint2(0u))) { break; }
-                loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
-                if (!loop_init_6) {
-                    int _e62 = i_7;
-                    i_7 = as_type<int>(as_type<uint>(_e62) + as_type<uint>(1));
+                if (metal::all(loop_bound_9 == uint2(0u))) { break; }
+                loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
+                if (!loop_init_9) {
+                    int _e63 = i_9;
+                    i_9 = as_type<int>(as_type<uint>(_e63) + as_type<uint>(1));
                 }
-                loop_init_6 = false;
-                int _e29 = i_7;
-                if (_e29 <= _e22.y) {
+                loop_init_9 = false;
+                int _e30 = i_9;
+                if (_e30 <= _e23.y) {
                 } else {
                     break;
                 }
                 {
-                    uint _e32 = count_1;
-                    if (_e32 >= CH20_MAX_CELLS) {
+                    uint _e33 = count_1;
+                    if (_e33 >= CH20_MAX_CELLS) {
                         break;
                     }
-                    uint _e36 = count_1;
-                    count_1 = _e36 + 1u;
-                    int _e38 = i_7;
-                    int _e39 = j_4;
-                    float _e40 = ch20_ewa(_e9, _e38, _e39);
-                    if (!((_e40 > 0.0))) {
+                    uint _e37 = count_1;
+                    count_1 = _e37 + 1u;
+                    int _e39 = i_9;
+                    int _e40 = j_4;
+                    float _e41 = ch20_ewa(_e10, _e39, _e40);
+                    if (!((_e41 > 0.0))) {
                         continue;
                     }
-                    int _e46 = i_7;
-                    int _e47 = j_4;
-                    metal::uint3 _e48 = ch20_cell_hash(px_3.seed, _e9.scale, _e46, _e47);
-                    float _e50 = u32_to_unit(_e48.x);
-                    if (_e50 >= p_9.relative_area) {
+                    int _e47 = i_9;
+                    int _e48 = j_4;
+                    metal::uint3 _e49 = ch20_cell_hash(px_3.seed, _e10.scale, _e47, _e48);
+                    float _e51 = u32_to_unit(_e49.x);
+                    if (_e51 >= p_9.relative_area) {
                         continue;
                     }
-                    float _e54 = ch20_cell_ld(p_9, _e48, _e9.l_mean);
-                    if (_e54 >= nl_1) {
+                    float _e55 = ch20_cell_ld(p_9, _e49, _e10.l_mean);
+                    if (_e55 >= nl_1) {
                         continue;
                     }
-                    float _e56 = sum_1;
-                    metal::uint3 _e57 = ch20_cell_rotation(_e48, _e54);
-                    float _e58 = ch20_cell_dict(st_1, _e57, chermain2020_dict);
-                    sum_1 = _e56 + (_e40 * _e58);
+                    float _e57 = sum_1;
+                    metal::uint3 _e58 = ch20_cell_rotation(_e49, _e55);
+                    float _e59 = ch20_cell_dict_w(st_2, _e58, hw_1, chermain2020_dict);
+                    sum_1 = _e57 + (_e41 * _e59);
                 }
             }
         }
     }
-    float _e67 = sum_1;
-    return _e67;
+    float _e68 = sum_1;
+    return _e68;
 }
 
-metal::float3 chermain2020_eval(
+metal::float2 ch20_sdf_ab(
     Chermain2020Params p_10,
     Chermain2020Pixel px_4,
-    Material m_4,
-    metal::float3 wi_3,
-    metal::float3 wo_5,
-    thread type_9& ch20_cells,
+    Ch20Light lt_1,
+    float hw_2,
+    thread type_11& ch20_cells,
     thread Ch20Cache& ch20_cache,
     metal::texture2d<float, metal::access::sample> chermain2020_dict
 ) {
-    bool local_10 = {};
-    bool local_11 = {};
-    bool local_12 = {};
-    metal::float2 ab = {};
+    metal::float2 ab_1 = {};
     uint c_3 = 0u;
-    bool local_13 = {};
-    bool local_14 = {};
-    float p22_ = {};
-    if (!((wi_3.z <= 0.0))) {
-        local_10 = wo_5.z <= 0.0;
-    } else {
-        local_10 = true;
-    }
-    bool _e15 = local_10;
-    if (_e15) {
-        return metal::float3(0.0);
-    }
-    metal::float2 alpha_13 = px_4.alpha;
-    if (px_4.mode == CH20_MODE_SMOOTH) {
-        metal::float3 _e24 = microfacet_specular_cos(wi_3, wo_5, alpha_13, NDF_BECKMANN, px_4.f0_);
-        return _e24 * px_4.smooth_scale;
-    }
-    metal::float3 h_5 = metal::normalize(wi_3 + wo_5);
-    if (!(!((h_5.z > 0.0001)))) {
-        local_11 = metal::dot(wi_3, h_5) <= 0.0;
-    } else {
-        local_11 = true;
-    }
-    bool _e40 = local_11;
-    if (!(_e40)) {
-        local_12 = metal::dot(wo_5, h_5) <= 0.0;
-    } else {
-        local_12 = true;
-    }
-    bool _e48 = local_12;
-    if (_e48) {
-        return metal::float3(0.0);
-    }
-    metal::float2 slope_2 = -(h_5.xy) / metal::float2(h_5.z);
-    Ch20Light _e56 = ch20_light(p_10, alpha_13, slope_2);
-    bool _e59 = ch20_cache.ready;
-    if (!(_e59)) {
+    bool local_15 = {};
+    bool _e6 = ch20_cache.ready;
+    if (!(_e6)) {
         ch20_fill(p_10, px_4, ch20_cells, ch20_cache);
     }
-    float _e63 = ch20_cache.beckmann;
-    ab = metal::float2(0.0, _e63);
-    if (!(_e56.far)) {
-        uint2 loop_bound_7 = uint2(4294967295u);
-        bool loop_init_7 = true;
+    float _e10 = ch20_cache.beckmann;
+    ab_1 = metal::float2(0.0, _e10);
+    if (!(lt_1.far)) {
+        uint2 loop_bound_10 = uint2(4294967295u);
+        bool loop_init_10 = true;
         while(true) {
-            if (metal::all(loop_bound_7 == uint2(0u))) { break; }
-            loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
-            if (!loop_init_7) {
-                uint _e92 = c_3;
-                c_3 = _e92 + 1u;
+            if (metal::all(loop_bound_10 == uint2(0u))) { break; }
+            loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
+            if (!loop_init_10) {
+                uint _e39 = c_3;
+                c_3 = _e39 + 1u;
             }
-            loop_init_7 = false;
-            uint _e71 = c_3;
-            uint _e74 = ch20_cache.n_cells;
-            if (_e71 < _e74) {
+            loop_init_10 = false;
+            uint _e18 = c_3;
+            uint _e21 = ch20_cache.n_cells;
+            if (_e18 < _e21) {
             } else {
                 break;
             }
             {
-                uint _e77 = c_3;
-                metal::uint4 e_5 = ch20_cells.inner[metal::min(_e77, 15u)];
-                float _e83 = ab.x;
-                float _e88 = ch20_cell_dict(_e56.st, e_5.yzw, chermain2020_dict);
-                ab.x = _e83 + (as_type<float>(e_5.x) * _e88);
+                uint _e24 = c_3;
+                metal::uint4 e_5 = ch20_cells.inner[metal::min(_e24, 15u)];
+                float _e30 = ab_1.x;
+                float _e35 = ch20_cell_dict_w(lt_1.st, e_5.yzw, hw_2, chermain2020_dict);
+                ab_1.x = _e30 + (as_type<float>(e_5.x) * _e35);
             }
         }
         Ch20Cache cache = ch20_cache;
         if (cache.rest_level != CH20_NO_REST) {
             uint k0_1 = naga_f2u32(metal::floor(px_4.lod));
             uint slot_1 = metal::min(cache.rest_level - k0_1, 1u);
-            float _e107 = ab.x;
-            float _e115 = ch20_rest_level(p_10, px_4, cache.rest_level, _e56.st, cache.rest_j, cache.rest_i, cache.rest_count, chermain2020_dict);
-            ab.x = _e107 + (cache.level_scale[slot_1] * _e115);
+            float _e54 = ab_1.x;
+            float _e62 = ch20_rest_level(p_10, px_4, cache.rest_level, lt_1.st, hw_2, cache.rest_j, cache.rest_i, cache.rest_count, chermain2020_dict);
+            ab_1.x = _e54 + (cache.level_scale[slot_1] * _e62);
             if (slot_1 == 0u) {
-                local_13 = (px_4.lod - metal::floor(px_4.lod)) > 0.0;
+                local_15 = (px_4.lod - metal::floor(px_4.lod)) > 0.0;
             } else {
-                local_13 = false;
+                local_15 = false;
             }
-            bool _e129 = local_13;
-            if (_e129) {
-                float _e131 = ab.x;
-                float _e140 = ch20_rest_level(p_10, px_4, k0_1 + 1u, _e56.st, CH20_ROW_MIN, CH20_ROW_MIN, 0u, chermain2020_dict);
-                ab.x = _e131 + (cache.level_scale.y * _e140);
+            bool _e76 = local_15;
+            if (_e76) {
+                float _e78 = ab_1.x;
+                float _e87 = ch20_rest_level(p_10, px_4, k0_1 + 1u, lt_1.st, hw_2, CH20_ROW_MIN, CH20_ROW_MIN, 0u, chermain2020_dict);
+                ab_1.x = _e78 + (cache.level_scale.y * _e87);
             }
         }
     }
-    float _e144 = ab.x;
-    if (!((_e144 > 0.0))) {
-        float _e151 = ab.y;
-        local_14 = _e151 > 0.0;
+    metal::float2 _e90 = ab_1;
+    return _e90;
+}
+
+metal::float3 chermain2020_eval(
+    Chermain2020Params p_11,
+    Chermain2020Pixel px_5,
+    Material m_4,
+    metal::float3 wi_3,
+    metal::float3 wo_10,
+    thread type_11& ch20_cells,
+    thread Ch20Cache& ch20_cache,
+    metal::texture2d<float, metal::access::sample> chermain2020_dict
+) {
+    bool local_16 = {};
+    bool local_17 = {};
+    bool local_18 = {};
+    bool local_19 = {};
+    float p22_ = {};
+    if (!((wi_3.z <= 0.0))) {
+        local_16 = wo_10.z <= 0.0;
     } else {
-        local_14 = true;
+        local_16 = true;
     }
-    bool _e155 = local_14;
-    if (!(_e155)) {
+    bool _e15 = local_16;
+    if (_e15) {
         return metal::float3(0.0);
     }
-    float _e160 = ab.x;
-    p22_ = _e160 * ((p_10.dict_alpha * p_10.dict_alpha) / (px_4.alpha.x * px_4.alpha.y));
-    float _e171 = ab.y;
-    if (_e171 > 0.0) {
-        float _e174 = p22_;
-        float _e176 = ab.y;
-        float _e177 = ch20_p22_beckmann(slope_2, alpha_13);
-        p22_ = _e174 + (_e176 * _e177);
+    metal::float2 alpha_17 = px_5.alpha;
+    if (px_5.mode == CH20_MODE_SMOOTH) {
+        metal::float3 _e24 = microfacet_specular_cos(wi_3, wo_10, alpha_17, NDF_BECKMANN, px_5.f0_);
+        return _e24 * px_5.smooth_scale;
+    }
+    metal::float3 h_5 = metal::normalize(wi_3 + wo_10);
+    if (!(!((h_5.z > 0.0001)))) {
+        local_17 = metal::dot(wi_3, h_5) <= 0.0;
+    } else {
+        local_17 = true;
+    }
+    bool _e40 = local_17;
+    if (!(_e40)) {
+        local_18 = metal::dot(wo_10, h_5) <= 0.0;
+    } else {
+        local_18 = true;
+    }
+    bool _e48 = local_18;
+    if (_e48) {
+        return metal::float3(0.0);
+    }
+    metal::float2 slope_3 = -(h_5.xy) / metal::float2(h_5.z);
+    Ch20Light _e56 = ch20_light(p_11, alpha_17, slope_3);
+    metal::float2 _e58 = ch20_sdf_ab(p_11, px_5, _e56, 0.0, ch20_cells, ch20_cache, chermain2020_dict);
+    if (!((_e58.x > 0.0))) {
+        local_19 = _e58.y > 0.0;
+    } else {
+        local_19 = true;
+    }
+    bool _e69 = local_19;
+    if (!(_e69)) {
+        return metal::float3(0.0);
+    }
+    p22_ = _e58.x * ((p_11.dict_alpha * p_11.dict_alpha) / (px_5.alpha.x * px_5.alpha.y));
+    if (_e58.y > 0.0) {
+        float _e86 = p22_;
+        float _e88 = ch20_p22_beckmann(slope_3, alpha_17);
+        p22_ = _e86 + (_e58.y * _e88);
     }
     float c2_2 = h_5.z * h_5.z;
-    float _e183 = p22_;
-    float d_3 = _e183 / (c2_2 * c2_2);
-    float _e187 = smith_g2_(wi_3, wo_5, alpha_13, NDF_BECKMANN);
-    metal::float3 _e190 = fresnel_schlick(px_4.f0_, metal::dot(wi_3, h_5));
-    metal::float3 r_3 = _e190 * ((d_3 * _e187) / (4.0 * metal::max(wo_5.z, COS_EPS)));
-    return metal::select(metal::float3(0.0), r_3, (r_3 >= metal::float3(0.0)) & (r_3 < metal::float3(1000000000000000000000000000000.0)));
+    float _e94 = p22_;
+    float d_5 = _e94 / (c2_2 * c2_2);
+    float _e98 = smith_g2_(wi_3, wo_10, alpha_17, NDF_BECKMANN);
+    metal::float3 _e101 = fresnel_schlick(px_5.f0_, metal::dot(wi_3, h_5));
+    metal::float3 r_5 = _e101 * ((d_5 * _e98) / (4.0 * metal::max(wo_10.z, COS_EPS)));
+    return metal::select(metal::float3(0.0), r_5, (r_5 >= metal::float3(0.0)) & (r_5 < metal::float3(1000000000000000000000000000000.0)));
+}
+
+float ch20_erfc_pos(
+    float x_3
+) {
+    float t_7 = 1.0 / (1.0 + (0.3275911 * x_3));
+    float poly_1 = t_7 * (0.2548296 + (t_7 * (-0.28449672 + (t_7 * (1.4214138 + (t_7 * (-1.4531521 + (t_7 * 1.0614054))))))));
+    return poly_1 * metal::exp(-(x_3) * x_3);
+}
+
+float ch20_erf_diff(
+    float hi,
+    float lo
+) {
+    if (lo >= 0.0) {
+        float _e4 = ch20_erfc_pos(lo);
+        float _e5 = ch20_erfc_pos(hi);
+        return _e4 - _e5;
+    }
+    if (hi <= 0.0) {
+        float _e10 = ch20_erfc_pos(-(hi));
+        float _e12 = ch20_erfc_pos(-(lo));
+        return _e10 - _e12;
+    }
+    float _e14 = ch20_erfc_pos(hi);
+    float _e18 = ch20_erfc_pos(-(lo));
+    return (2.0 - _e14) - _e18;
+}
+
+float ch20_p22_beckmann_box(
+    metal::float2 slope_2,
+    metal::float2 alpha_16,
+    float hw_s
+) {
+    float _e11 = ch20_erf_diff((slope_2.x + hw_s) / alpha_16.x, (slope_2.x - hw_s) / alpha_16.x);
+    float _e20 = ch20_erf_diff((slope_2.y + hw_s) / alpha_16.y, (slope_2.y - hw_s) / alpha_16.y);
+    return (metal::max(_e11, 0.0) * metal::max(_e20, 0.0)) / ((16.0 * hw_s) * hw_s);
+}
+
+metal::float3 chermain2020_eval_area(
+    Chermain2020Params p_12,
+    Chermain2020Pixel px_6,
+    Material m_5,
+    AreaLight light_6,
+    metal::float3 wo_11,
+    metal::texture2d_array<float, metal::access::sample> ltc_table,
+    thread type_11& ch20_cells,
+    thread Ch20Cache& ch20_cache,
+    metal::texture2d<float, metal::access::sample> chermain2020_dict
+) {
+    bool local_20 = {};
+    bool local_21 = {};
+    Ch20Light lt_2 = {};
+    bool local_22 = {};
+    metal::float2 alpha_18 = px_6.alpha;
+    metal::float3 _e8 = area_smooth_specular(light_6, wo_11, alpha_18, NDF_BECKMANN, px_6.f0_, ltc_table);
+    if (!((m_5.glints == 0u))) {
+        local_20 = px_6.mode == CH20_MODE_SMOOTH;
+    } else {
+        local_20 = true;
+    }
+    bool _e19 = local_20;
+    if (_e19) {
+        return _e8 * px_6.smooth_scale;
+    }
+    if (wo_11.z <= 0.0) {
+        return metal::float3(0.0);
+    }
+    float _e27 = area_solid_angle(light_6);
+    if (!((_e27 > 0.0))) {
+        return metal::float3(0.0);
+    }
+    metal::float3 _e33 = area_representative_dir(light_6, wo_11, alpha_18);
+    if (_e33.z <= 0.0) {
+        return _e8 * px_6.smooth_scale;
+    }
+    metal::float3 h_6 = metal::normalize(_e33 + wo_11);
+    float wh = metal::dot(_e33, h_6);
+    if (!(!((h_6.z > 0.0001)))) {
+        local_21 = wh <= 0.0;
+    } else {
+        local_21 = true;
+    }
+    bool _e52 = local_21;
+    if (_e52) {
+        return _e8 * px_6.smooth_scale;
+    }
+    metal::float2 slope_4 = -(h_6.xy) / metal::float2(h_6.z);
+    float x_max_1 = (4.0 * p_12.dict_alpha) / CH20_SQRT2_;
+    float hw_s_1 = 0.5 * metal::sqrt(_e27 / ((((4.0 * wh) * h_6.z) * h_6.z) * h_6.z));
+    float hw_3 = (hw_s_1 * (p_12.dict_alpha / metal::sqrt(px_6.alpha.x * px_6.alpha.y))) * (CH20_LAST_TEXEL / x_max_1);
+    if (!((hw_3 > 1.0))) {
+        metal::float3 _e90 = chermain2020_eval(p_12, px_6, m_5, _e33, wo_11, ch20_cells, ch20_cache, chermain2020_dict);
+        return _e90 * _e27;
+    }
+    Ch20Light _e92 = ch20_light(p_12, alpha_18, slope_4);
+    lt_2 = _e92;
+    metal::float2 _e96 = lt_2.st;
+    lt_2.far = metal::length(_e96) >= (CH20_SQRT2_ * (63.636364 + hw_3));
+    Ch20Light _e103 = lt_2;
+    metal::float2 _e104 = ch20_sdf_ab(p_12, px_6, _e103, hw_3, ch20_cells, ch20_cache, chermain2020_dict);
+    if (!((_e104.x > 0.0))) {
+        local_22 = _e104.y > 0.0;
+    } else {
+        local_22 = true;
+    }
+    bool _e115 = local_22;
+    if (!(_e115)) {
+        return metal::float3(0.0);
+    }
+    float _e119 = ch20_p22_beckmann_box(slope_4, alpha_18, hw_s_1);
+    if (!((_e119 > 0.000000000000000000000000000001))) {
+        return metal::float3(0.0);
+    }
+    float p22_1 = (_e104.x * ((p_12.dict_alpha * p_12.dict_alpha) / (px_6.alpha.x * px_6.alpha.y))) + (_e104.y * _e119);
+    metal::float3 r_6 = _e8 * (p22_1 / _e119);
+    return metal::select(metal::float3(0.0), r_6, (r_6 >= metal::float3(0.0)) & (r_6 < metal::float3(1000000000000000000000000000000.0)));
 }
 
 struct glints_kernelInput {
@@ -1465,18 +2008,18 @@ struct glints_kernelInput {
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
 , metal::texture2d<float, metal::access::sample> chermain2020_dict [[texture(0)]]
-, device type_13 const& glints_samples [[buffer(0)]]
-, device type_14& glints_results [[buffer(1)]]
+, device type_15 const& glints_samples [[buffer(0)]]
+, device type_16& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Chermain2020Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
-    type_9 ch20_cells = {};
+    type_11 ch20_cells = {};
     Ch20Cache ch20_cache = {};
     bool local = {};
-    uint i_8 = id.x;
-    if (!((i_8 >= (1 + (_buffer_sizes.size4 - 0 - 16) / 16)))) {
-        local = i_8 >= (1 + (_buffer_sizes.size3 - 0 - 176) / 176);
+    uint i_10 = id.x;
+    if (!((i_10 >= (1 + (_buffer_sizes.size5 - 0 - 16) / 16)))) {
+        local = i_10 >= (1 + (_buffer_sizes.size4 - 0 - 176) / 176);
     } else {
         local = true;
     }
@@ -1484,14 +2027,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = glints_samples[i_8];
-    GlintSurface s_5 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn};
+    GlintsSample q_2 = glints_samples[i_10];
+    GlintSurface s_7 = GlintSurface {q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, {}, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, as_type<uint>(q_2.duv_dy_dist_seed.w), {}, q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn};
     Chermain2020Params _e44 = glints_params;
     Material _e46 = glints_material;
-    Chermain2020Pixel _e47 = chermain2020_prepare(_e44, s_5, _e46, ch20_cache);
+    Chermain2020Pixel _e47 = chermain2020_prepare(_e44, s_7, _e46, ch20_cache);
     Chermain2020Params _e51 = glints_params;
     Material _e53 = glints_material;
-    metal::float3 _e58 = chermain2020_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz, ch20_cells, ch20_cache, chermain2020_dict);
-    glints_results[i_8] = metal::float4(_e58, 1.0);
+    metal::float3 _e58 = chermain2020_eval(_e51, _e47, _e53, q_2.wi.xyz, q_2.wo.xyz, ch20_cells, ch20_cache, chermain2020_dict);
+    glints_results[i_10] = metal::float4(_e58, 1.0);
     return;
 }

@@ -8,13 +8,16 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: energy: footprint mean -0.16 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)); environment: smooth lobe only (split sum, no glints).
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: every facet's angular kernel widened by the light's half-vector region (a cap of its area in the angular square, as a Gaussian of the same second moment), times the LTC integral); environment: smooth lobe only (split sum, no glints).
 // Textures: none.
+// LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
+// beside this file (ltc-table.json says what the texels are; docs/ltc.md).
 // The example kernel (buffers, `main`) is compiled only with `#define GLINTS_KERNEL`;
 // without it this file is a function library to #include after `#version 450`.
 // GLSL bindings: texture i at <NAME>_BINDING (default 4 + i; #define it first to move it);
@@ -67,6 +70,16 @@ struct AreaLight {
     vec3 ey;
     float _pad;
 };
+struct Ltc {
+    mat3x3 minv;
+    float a;
+    float b;
+};
+struct AreaSample {
+    vec3 w;
+    float pdf;
+    float fade;
+};
 struct Kemppinen2025Params {
     float log_density;
     float microfacet_roughness;
@@ -95,6 +108,7 @@ struct Kemppinen2025Facet {
 struct Kemppinen2025Ndf {
     vec3 d;
     uint visited;
+    vec3 s;
 };
 struct Kemppinen2025Sample {
     vec3 h;
@@ -128,19 +142,26 @@ const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
 const float AREA_SMALL_OMEGA = 0.0001;
+const uint LTC_N = 32u;
+const float LTC_ALPHA_MIN = 0.01;
+const uint LTC_CV_HALF = 12u;
+const float LTC_CV_FADE = 0.1;
 const float KEMPPINEN2025_LEVEL_MIN = 0.0;
 const float KEMPPINEN2025_LEVEL_MAX = 20.0;
 const float KEMPPINEN2025_RAMP = 0.2;
 const float KEMPPINEN2025_VAR_FLOOR = 1e-6;
 const float KEMPPINEN2025_NORMAL_VAR = 0.15915494;
 const float KEMPPINEN2025_SIGMA_A_MAX = 0.25;
+const float KEMPPINEN2025_SIGMA_AREA_MAX = 1.0;
 const float KEMPPINEN2025_Q = 16777216.0;
 const float KEMPPINEN2025_Q2_INV = 3.5527137e-15;
 
-#ifdef GLINTS_KERNEL // example kernel (see the banner)
-layout(std430, binding = 0) readonly buffer type_16_block_0Compute { GlintsSample glints_samples[]; };
+layout(binding = 4) uniform sampler2DArray ltc_table;
 
-layout(std430, binding = 1) buffer type_17_block_1Compute { vec4 glints_results[]; };
+#ifdef GLINTS_KERNEL // example kernel (see the banner)
+layout(std430, binding = 0) readonly buffer type_18_block_0Compute { GlintsSample glints_samples[]; };
+
+layout(std430, binding = 1) buffer type_19_block_1Compute { vec4 glints_results[]; };
 
 layout(std140, binding = 2) uniform Material_block_2Compute { Material glints_material; };
 
@@ -363,13 +384,13 @@ AreaLight area_facing(AreaLight al) {
     float d2_ = max(dot(al.center, al.center), 1e-30);
     float d_2 = sqrt(d2_);
     float r_4 = min(al.radius, (0.9999 * d_2));
-    vec3 w_8 = (al.center / vec3(d_2));
+    vec3 w_10 = (al.center / vec3(d_2));
     vec3 c_5 = (al.center * (1.0 - ((r_4 * r_4) / d2_)));
     float rs = ((r_4 * sqrt(max((d2_ - (r_4 * r_4)), 0.0))) / d_2);
-    vec3 a_12 = ((abs(w_8.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
-    vec3 u_3 = normalize(cross(a_12, w_8));
-    vec3 v_4 = cross(u_3, w_8);
-    return AreaLight(c_5, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
+    vec3 a_12 = ((abs(w_10.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
+    vec3 u_4 = normalize(cross(a_12, w_10));
+    vec3 v_4 = cross(u_4, w_10);
+    return AreaLight(c_5, AREA_DISK, (u_4 * rs), rs, (v_4 * rs), 0.0);
 }
 
 uint area_vertex_count(AreaLight al_1) {
@@ -661,9 +682,9 @@ vec3 area_representative_dir(AreaLight al_9, vec3 wo_4, vec2 alpha_10) {
         return _e3;
     }
     vec3 _e28 = area_karis_dir(al_9, wo_4);
-    vec3 w_9 = (_e3 + (s_7 * (_e28 - _e3)));
-    float l_2 = length(w_9);
-    return ((l_2 > 1e-20) ? (w_9 / vec3(l_2)) : _e3);
+    vec3 w_11 = (_e3 + (s_7 * (_e28 - _e3)));
+    float l_2 = length(w_11);
+    return ((l_2 > 1e-20) ? (w_11 / vec3(l_2)) : _e3);
 }
 
 float area_point_weight(AreaLight light_2, vec3 integral, vec3 lobe) {
@@ -673,6 +694,264 @@ float area_point_weight(AreaLight light_2, vec3 integral, vec3 lobe) {
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
+vec4 ltc_fetch(uint layer, uint ix, uint iy) {
+    vec4 _e6 = texelFetch(ltc_table, ivec3(uvec2(ix, iy), layer), 0);
+    return _e6;
+}
+
+Ltc ltc_lookup(uint ndf_5, float cos_o, float alpha_11) {
+    float fy = (sqrt(clamp((1.0 - cos_o), 0.0, 1.0)) * 31.0);
+    float fx = (sqrt(clamp(((alpha_11 - LTC_ALPHA_MIN) / 0.99), 0.0, 1.0)) * 31.0);
+    uint x0_ = min(uint(fx), 30u);
+    uint y0_ = min(uint(fy), 30u);
+    float tx = clamp((fx - float(x0_)), 0.0, 1.0);
+    float ty = clamp((fy - float(y0_)), 0.0, 1.0);
+    uint l_3 = (2u * min(ndf_5, 1u));
+    vec4 _e40 = ltc_fetch(l_3, x0_, y0_);
+    vec4 _e43 = ltc_fetch(l_3, (x0_ + 1u), y0_);
+    vec4 _e47 = ltc_fetch(l_3, x0_, (y0_ + 1u));
+    vec4 _e52 = ltc_fetch(l_3, (x0_ + 1u), (y0_ + 1u));
+    vec4 m_11 = mix(mix(_e40, _e43, tx), mix(_e47, _e52, tx), ty);
+    vec4 _e57 = ltc_fetch((l_3 + 1u), x0_, y0_);
+    vec4 _e62 = ltc_fetch((l_3 + 1u), (x0_ + 1u), y0_);
+    vec4 _e68 = ltc_fetch((l_3 + 1u), x0_, (y0_ + 1u));
+    vec4 _e75 = ltc_fetch((l_3 + 1u), (x0_ + 1u), (y0_ + 1u));
+    vec4 s_8 = mix(mix(_e57, _e62, tx), mix(_e68, _e75, tx), ty);
+    mat3x3 minv_1 = mat3x3(vec3(m_11.x, 0.0, m_11.w), vec3(0.0, m_11.z, 0.0), vec3(m_11.y, 0.0, 1.0));
+    return Ltc(minv_1, s_8.x, s_8.y);
+}
+
+mat3x3 ltc_frame(vec3 wo_5) {
+    float lxy = length(wo_5.xy);
+    float c_7 = ((lxy > 1e-7) ? (wo_5.x / lxy) : 1.0);
+    float s_9 = ((lxy > 1e-7) ? (wo_5.y / lxy) : 0.0);
+    return mat3x3(vec3(c_7, -(s_9), 0.0), vec3(s_9, c_7, 0.0), vec3(0.0, 0.0, 1.0));
+}
+
+float ltc_light_mass(AreaLight light_3, vec3 wo_6, Ltc ltc) {
+    AreaLight _e3 = area_facing(light_3);
+    bool _e4 = area_faces_point(_e3);
+    if (!(_e4)) {
+        return 0.0;
+    }
+    mat3x3 _e8 = ltc_frame(wo_6);
+    float _e10 = area_poly_cos_integral(_e3, (ltc.minv * _e8));
+    return clamp((_e10 * INV_PI), 0.0, 1.0);
+}
+
+float ltc_density(Ltc ltc_1, vec3 wo_7, vec3 w_6) {
+    mat3x3 _e4 = ltc_frame(wo_7);
+    vec3 l_4 = (ltc_1.minv * (_e4 * w_6));
+    float n_2 = length(l_4);
+    if (!((n_2 > 1e-20))) {
+        return 0.0;
+    }
+    return (((max((l_4.z / n_2), 0.0) * INV_PI) * abs(determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2));
+}
+
+vec2 ltc_light_point(uint k) {
+    uint j_2 = (k % LTC_CV_HALF);
+    vec2 u_5 = vec2(((float(j_2) + 0.5) / 12.0), (float(bitfieldReverse(j_2)) * 2.3283064e-10));
+    return ((k >= LTC_CV_HALF) ? u_5.yx : u_5);
+}
+
+vec2 ltc_lobe_point(uint k_1) {
+    uint j_3 = (k_1 % LTC_CV_HALF);
+    vec2 u_6 = vec2(((float(j_3) + 0.5) / 12.0), (float(bitfieldReverse(j_3)) * 2.3283064e-10));
+    return ((k_1 >= LTC_CV_HALF) ? vec2(u_6.x, (1.0 - u_6.y)) : u_6);
+}
+
+vec2 area_sample_hit(AreaLight al_10, vec3 w_7) {
+    bool local_6 = false;
+    bool local_7 = false;
+    float fade = 0.0;
+    bool local_8 = false;
+    if ((al_10.shape == AREA_SPHERE)) {
+        float d2_2 = dot(al_10.center, al_10.center);
+        float d_3 = sqrt(d2_2);
+        float r_6 = min(al_10.radius, (0.9999 * d_3));
+        float tc = dot(al_10.center, w_7);
+        if (!((tc <= 0.0))) {
+            local_6 = ((d2_2 - (tc * tc)) > (r_6 * r_6));
+        } else {
+            local_6 = true;
+        }
+        bool _e25 = local_6;
+        if (_e25) {
+            return vec2(0.0);
+        }
+        float cmax = sqrt(max((1.0 - ((r_6 * r_6) / d2_2)), 0.0));
+        float om = (6.2831855 * max((1.0 - cmax), 1e-12));
+        float rho_1 = ((1.0 - (tc / d_3)) / max((1.0 - cmax), 1e-12));
+        return vec2((1.0 / om), clamp(((1.0 - rho_1) / LTC_CV_FADE), 0.0, 1.0));
+    }
+    vec3 nrm_1 = cross(al_10.ex, al_10.ey);
+    float dn = dot(w_7, nrm_1);
+    float cn = dot(al_10.center, nrm_1);
+    if (!((cn >= 0.0))) {
+        local_7 = (dn >= 0.0);
+    } else {
+        local_7 = true;
+    }
+    bool _e73 = local_7;
+    if (_e73) {
+        return vec2(0.0);
+    }
+    float t_5 = (cn / dn);
+    vec3 q_3 = ((w_7 * t_5) - al_10.center);
+    float ln = length(nrm_1);
+    if ((al_10.shape == AREA_RECT)) {
+        float a_13 = (abs(dot(q_3, al_10.ex)) / dot(al_10.ex, al_10.ex));
+        float b_9 = (abs(dot(q_3, al_10.ey)) / dot(al_10.ey, al_10.ey));
+        if (!((a_13 > 1.0))) {
+            local_8 = (b_9 > 1.0);
+        } else {
+            local_8 = true;
+        }
+        bool _e108 = local_8;
+        if (_e108) {
+            return vec2(0.0);
+        }
+        fade = (clamp(((1.0 - a_13) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - b_9) / LTC_CV_FADE), 0.0, 1.0));
+    } else {
+        float rho_2 = sqrt((dot(q_3, q_3) / dot(al_10.ex, al_10.ex)));
+        if ((rho_2 > 1.0)) {
+            return vec2(0.0);
+        }
+        fade = clamp(((1.0 - rho_2) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float area_1 = (((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln);
+    float _e155 = fade;
+    return vec2((((t_5 * t_5) * ln) / (area_1 * abs(dn))), _e155);
+}
+
+AreaSample area_sample_at(AreaLight al_11, vec2 u_1) {
+    vec2 ab = vec2(0.0);
+    float fade_1 = 0.0;
+    bool local_9 = false;
+    if ((al_11.shape == AREA_SPHERE)) {
+        float d2_3 = dot(al_11.center, al_11.center);
+        float d_4 = sqrt(d2_3);
+        float r_7 = min(al_11.radius, (0.9999 * d_4));
+        vec3 w_12 = (al_11.center / vec3(d_4));
+        float cmax_1 = sqrt(max((1.0 - ((r_7 * r_7) / d2_3)), 0.0));
+        vec3 a_14 = ((abs(w_12.x) > 0.9) ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0));
+        vec3 bu = normalize(cross(a_14, w_12));
+        vec3 bv = cross(w_12, bu);
+        float c_8 = (1.0 - ((1.0 - cmax_1) * u_1.x));
+        float sn = sqrt(max((1.0 - (c_8 * c_8)), 0.0));
+        float ph = (6.2831855 * u_1.y);
+        float om_1 = (6.2831855 * max((1.0 - cmax_1), 1e-12));
+        return AreaSample(((c_8 * w_12) + (sn * ((cos(ph) * bu) + (sin(ph) * bv)))), (1.0 / om_1), clamp(((1.0 - u_1.x) / LTC_CV_FADE), 0.0, 1.0));
+    }
+    ab = ((2.0 * u_1) - vec2(1.0));
+    float _e86 = ab.x;
+    float _e96 = ab.y;
+    fade_1 = (clamp(((1.0 - abs(_e86)) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - abs(_e96)) / LTC_CV_FADE), 0.0, 1.0));
+    if ((al_11.shape == AREA_DISK)) {
+        float rr = sqrt(u_1.x);
+        float ph_1 = (6.2831855 * u_1.y);
+        ab = (rr * vec2(cos(ph_1), sin(ph_1)));
+        fade_1 = clamp(((1.0 - rr) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float _e128 = ab.x;
+    float _e133 = ab.y;
+    vec3 p_12 = ((al_11.center + (_e128 * al_11.ex)) + (_e133 * al_11.ey));
+    float d2_4 = max(dot(p_12, p_12), 1e-30);
+    vec3 w_13 = (p_12 / vec3(sqrt(d2_4)));
+    vec3 nrm_2 = cross(al_11.ex, al_11.ey);
+    float ln_1 = length(nrm_2);
+    float dn_1 = dot(w_13, nrm_2);
+    if (!((dot(al_11.center, nrm_2) >= 0.0))) {
+        local_9 = !((dn_1 < 0.0));
+    } else {
+        local_9 = true;
+    }
+    bool _e159 = local_9;
+    if (_e159) {
+        return AreaSample(w_13, 0.0, 0.0);
+    }
+    float area_2 = (((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1);
+    float _e174 = fade_1;
+    return AreaSample(w_13, ((d2_4 * ln_1) / (area_2 * -(dn_1))), _e174);
+}
+
+mat3x3 ltc_inverse(mat3x3 minv) {
+    float a_15 = minv[0].x;
+    float b_10 = minv[2].x;
+    float c_9 = minv[0].z;
+    float det_2 = (a_15 - (b_10 * c_9));
+    float id_1 = ((abs(det_2) > 1e-30) ? (1.0 / det_2) : 0.0);
+    float iy_1 = ((abs(minv[1].y) > 1e-30) ? (1.0 / minv[1].y) : 0.0);
+    return mat3x3(vec3(id_1, 0.0, (-(c_9) * id_1)), vec3(0.0, iy_1, 0.0), vec3((-(b_10) * id_1), 0.0, (a_15 * id_1)));
+}
+
+vec3 ltc_residual(AreaLight light_4, vec3 wo_8, vec2 alpha_12, uint ndf_6, vec3 f0_2, Ltc ltc_2) {
+    vec3 acc = vec3(0.0);
+    uint k_2 = 0u;
+    vec3 n_3 = ((f0_2 * ltc_2.a) + vec3(ltc_2.b));
+    mat3x3 _e16 = ltc_inverse(ltc_2.minv);
+    mat3x3 _e17 = ltc_frame(wo_8);
+    mat3x3 fr = transpose(_e17);
+    bool loop_init_2 = true;
+    while(true) {
+        if (!loop_init_2) {
+            uint _e87 = k_2;
+            k_2 = (_e87 + 1u);
+        }
+        loop_init_2 = false;
+        uint _e21 = k_2;
+        if ((_e21 < 24u)) {
+        } else {
+            break;
+        }
+        {
+            uint _e24 = k_2;
+            vec2 _e25 = ltc_light_point(_e24);
+            AreaSample _e26 = area_sample_at(light_4, _e25);
+            if ((_e26.pdf > 0.0)) {
+                float _e31 = ltc_density(ltc_2, wo_8, _e26.w);
+                float w_l = (1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31)));
+                vec3 _e39 = acc;
+                vec3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e39 + ((_e41 - (n_3 * _e31)) * (w_l / (24.0 * _e26.pdf))));
+            }
+            uint _e49 = k_2;
+            vec2 _e50 = ltc_lobe_point(_e49);
+            float rr_1 = sqrt(_e50.x);
+            float ph_2 = (6.2831855 * _e50.y);
+            vec3 wd = (fr * normalize((_e16 * vec3((rr_1 * cos(ph_2)), (rr_1 * sin(ph_2)), sqrt(max((1.0 - _e50.x), 0.0))))));
+            vec2 _e70 = area_sample_hit(light_4, wd);
+            if ((_e70.y > 0.0)) {
+                float _e74 = ltc_density(ltc_2, wo_8, wd);
+                vec3 _e75 = acc;
+                vec3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e75 + ((_e76 - (n_3 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74)))));
+            }
+        }
+    }
+    vec3 _e89 = acc;
+    return _e89;
+}
+
+vec3 area_smooth_specular(AreaLight light_5, vec3 wo_9, vec2 alpha_13, uint ndf_7, vec3 f0_3) {
+    if ((wo_9.z <= 0.0)) {
+        return vec3(0.0);
+    }
+    float a_iso = sqrt(max((alpha_13.x * alpha_13.y), 0.0));
+    float _e16 = area_solid_angle(light_5);
+    if ((sqrt((_e16 * INV_PI)) < (0.25 * max(a_iso, 0.0001)))) {
+        vec3 _e25 = area_center_dir(light_5);
+        vec3 _e26 = microfacet_specular_cos(_e25, wo_9, alpha_13, ndf_7, f0_3);
+        return (_e26 * _e16);
+    }
+    Ltc _e29 = ltc_lookup(ndf_7, wo_9.z, a_iso);
+    float _e35 = ltc_light_mass(light_5, wo_9, _e29);
+    vec3 _e37 = ltc_residual(light_5, wo_9, alpha_13, ndf_7, f0_3, _e29);
+    vec3 v_5 = ((((f0_3 * _e29.a) + vec3(_e29.b)) * _e35) + _e37);
+    return max(v_5, vec3(0.0));
 }
 
 float kemppinen2025_phi(float x_2) {
@@ -686,25 +965,25 @@ float kemppinen2025_interval(float lo, float hi, float sigma) {
     return max((_e4 - _e6), 0.0);
 }
 
-float kemppinen2025_ramp_integral(float u_1) {
-    if ((u_1 <= (-0.5 * KEMPPINEN2025_RAMP))) {
+float kemppinen2025_ramp_integral(float u_2) {
+    if ((u_2 <= (-0.5 * KEMPPINEN2025_RAMP))) {
         return 0.0;
     }
-    if ((u_1 >= (0.5 * KEMPPINEN2025_RAMP))) {
-        return u_1;
+    if ((u_2 >= (0.5 * KEMPPINEN2025_RAMP))) {
+        return u_2;
     }
-    float a_13 = (u_1 + (0.5 * KEMPPINEN2025_RAMP));
-    return ((a_13 * a_13) / (2.0 * KEMPPINEN2025_RAMP));
+    float a_16 = (u_2 + (0.5 * KEMPPINEN2025_RAMP));
+    return ((a_16 * a_16) / (2.0 * KEMPPINEN2025_RAMP));
 }
 
-float kemppinen2025_presence(float w_6, float r) {
-    float t_5 = ((0.5 * KEMPPINEN2025_RAMP) + ((1.0 - KEMPPINEN2025_RAMP) * r));
-    return clamp((((w_6 - t_5) / KEMPPINEN2025_RAMP) + 0.5), 0.0, 1.0);
+float kemppinen2025_presence(float w_8, float r) {
+    float t_6 = ((0.5 * KEMPPINEN2025_RAMP) + ((1.0 - KEMPPINEN2025_RAMP) * r));
+    return clamp((((w_8 - t_6) / KEMPPINEN2025_RAMP) + 0.5), 0.0, 1.0);
 }
 
-float kemppinen2025_expected_presence(float w_7) {
-    float _e5 = kemppinen2025_ramp_integral((w_7 - (0.5 * KEMPPINEN2025_RAMP)));
-    float _e11 = kemppinen2025_ramp_integral(((w_7 - 1.0) + (0.5 * KEMPPINEN2025_RAMP)));
+float kemppinen2025_expected_presence(float w_9) {
+    float _e5 = kemppinen2025_ramp_integral((w_9 - (0.5 * KEMPPINEN2025_RAMP)));
+    float _e11 = kemppinen2025_ramp_integral(((w_9 - 1.0) + (0.5 * KEMPPINEN2025_RAMP)));
     return ((_e5 - _e11) / (1.0 - KEMPPINEN2025_RAMP));
 }
 
@@ -716,15 +995,15 @@ mat3x3 kemppinen2025_inverse3_(mat3x3 a_5, float det) {
 }
 
 vec2 kemppinen2025_square_to_disk(vec2 s_1) {
-    bool local_6 = false;
+    bool local_10 = false;
     float r_1 = 0.0;
     float phi = 0.0;
     if ((s_1.x == 0.0)) {
-        local_6 = (s_1.y == 0.0);
+        local_10 = (s_1.y == 0.0);
     } else {
-        local_6 = false;
+        local_10 = false;
     }
-    bool _e10 = local_6;
+    bool _e10 = local_10;
     if (_e10) {
         return vec2(0.0);
     }
@@ -743,8 +1022,8 @@ vec2 kemppinen2025_square_to_disk(vec2 s_1) {
 
 vec2 kemppinen2025_disk_to_square(vec2 x_3) {
     float phi_1 = 0.0;
-    float r_6 = length(x_3);
-    if ((r_6 == 0.0)) {
+    float r_8 = length(x_3);
+    if ((r_8 == 0.0)) {
         return vec2(0.0);
     }
     phi_1 = atan(x_3.y, x_3.x);
@@ -756,28 +1035,28 @@ vec2 kemppinen2025_disk_to_square(vec2 x_3) {
     float _e17 = phi_1;
     if ((_e17 < 0.7853982)) {
         float _e19 = phi_1;
-        return vec2(r_6, ((r_6 * _e19) / 0.7853982));
+        return vec2(r_8, ((r_8 * _e19) / 0.7853982));
     }
     float _e23 = phi_1;
     if ((_e23 < (3.0 * 0.7853982))) {
         float _e28 = phi_1;
-        return vec2(((-(r_6) * (_e28 - (2.0 * 0.7853982))) / 0.7853982), r_6);
+        return vec2(((-(r_8) * (_e28 - (2.0 * 0.7853982))) / 0.7853982), r_8);
     }
     float _e35 = phi_1;
     if ((_e35 < (5.0 * 0.7853982))) {
         float _e41 = phi_1;
-        return vec2(-(r_6), ((-(r_6) * (_e41 - (4.0 * 0.7853982))) / 0.7853982));
+        return vec2(-(r_8), ((-(r_8) * (_e41 - (4.0 * 0.7853982))) / 0.7853982));
     }
     float _e48 = phi_1;
-    return vec2(((r_6 * (_e48 - (6.0 * 0.7853982))) / 0.7853982), -(r_6));
+    return vec2(((r_8 * (_e48 - (6.0 * 0.7853982))) / 0.7853982), -(r_8));
 }
 
-vec2 kemppinen2025_to_disk(vec3 h_3, vec2 alpha_11, uint ndf_5) {
+vec2 kemppinen2025_to_disk(vec3 h_3, vec2 alpha_14, uint ndf_8) {
     float q_1 = 0.0;
     float hz = max(h_3.z, 1e-7);
-    if ((ndf_5 == NDF_BECKMANN)) {
-        vec2 m_9 = (vec2((h_3.x / alpha_11.x), (h_3.y / alpha_11.y)) / vec2(hz));
-        float t2_1 = dot(m_9, m_9);
+    if ((ndf_8 == NDF_BECKMANN)) {
+        vec2 m_12 = (vec2((h_3.x / alpha_14.x), (h_3.y / alpha_14.y)) / vec2(hz));
+        float t2_1 = dot(m_12, m_12);
         if ((t2_1 < 0.0001)) {
             q_1 = sqrt(((1.0 - (0.5 * t2_1)) + ((t2_1 * t2_1) / 6.0)));
         } else {
@@ -788,16 +1067,16 @@ vec2 kemppinen2025_to_disk(vec3 h_3, vec2 alpha_11, uint ndf_5) {
             }
         }
         float _e39 = q_1;
-        return (m_9 * _e39);
+        return (m_12 * _e39);
     }
-    return normalize(vec3((h_3.x / alpha_11.x), (h_3.y / alpha_11.y), hz)).xy;
+    return normalize(vec3((h_3.x / alpha_14.x), (h_3.y / alpha_14.y), hz)).xy;
 }
 
-vec3 kemppinen2025_from_disk(vec2 x_4, vec2 alpha_12, uint ndf_6) {
+vec3 kemppinen2025_from_disk(vec2 x_4, vec2 alpha_15, uint ndf_9) {
     float t2_ = 0.0;
-    float k = 1.0;
+    float k_3 = 1.0;
     float r2_ = min(dot(x_4, x_4), 0.9999999);
-    if ((ndf_6 == NDF_BECKMANN)) {
+    if ((ndf_9 == NDF_BECKMANN)) {
         if ((r2_ < 0.0001)) {
             t2_ = (r2_ + ((0.5 * r2_) * r2_));
         } else {
@@ -805,41 +1084,41 @@ vec3 kemppinen2025_from_disk(vec2 x_4, vec2 alpha_12, uint ndf_6) {
         }
         if ((r2_ > 0.0)) {
             float _e23 = t2_;
-            k = sqrt((_e23 / r2_));
+            k_3 = sqrt((_e23 / r2_));
         }
-        float _e26 = k;
-        vec2 m_10 = (x_4 * _e26);
-        return normalize(vec3((m_10.x * alpha_12.x), (m_10.y * alpha_12.y), 1.0));
+        float _e26 = k_3;
+        vec2 m_13 = (x_4 * _e26);
+        return normalize(vec3((m_13.x * alpha_15.x), (m_13.y * alpha_15.y), 1.0));
     }
-    vec3 u_4 = vec3(x_4, sqrt(max((1.0 - dot(x_4, x_4)), 0.0)));
-    return normalize(vec3((u_4.x * alpha_12.x), (u_4.y * alpha_12.y), u_4.z));
+    vec3 u_7 = vec3(x_4, sqrt(max((1.0 - dot(x_4, x_4)), 0.0)));
+    return normalize(vec3((u_7.x * alpha_15.x), (u_7.y * alpha_15.y), u_7.z));
 }
 
-vec2 kemppinen2025_to_square(vec3 h_4, vec2 alpha_13, uint ndf_7) {
-    vec2 _e3 = kemppinen2025_to_disk(h_4, alpha_13, ndf_7);
+vec2 kemppinen2025_to_square(vec3 h_4, vec2 alpha_16, uint ndf_10) {
+    vec2 _e3 = kemppinen2025_to_disk(h_4, alpha_16, ndf_10);
     vec2 _e4 = kemppinen2025_disk_to_square(_e3);
     return clamp(((0.5 * _e4) + vec2(0.5)), vec2(0.0), vec2(1.0));
 }
 
-vec3 kemppinen2025_from_square(vec2 y, vec2 alpha_14, uint ndf_8) {
+vec3 kemppinen2025_from_square(vec2 y, vec2 alpha_17, uint ndf_11) {
     vec2 _e8 = kemppinen2025_square_to_disk(((2.0 * y) - vec2(1.0)));
-    vec3 _e9 = kemppinen2025_from_disk(_e8, alpha_14, ndf_8);
+    vec3 _e9 = kemppinen2025_from_disk(_e8, alpha_17, ndf_11);
     return _e9;
 }
 
-float kemppinen2025_jacobian(vec3 h_5, vec2 alpha_15, uint ndf_9) {
-    float _e3 = ndf_eval(h_5, alpha_15, ndf_9);
+float kemppinen2025_jacobian(vec3 h_5, vec2 alpha_18, uint ndf_12) {
+    float _e3 = ndf_eval(h_5, alpha_18, ndf_12);
     return (_e3 * max(h_5.z, 0.0));
 }
 
-float kemppinen2025_sigma_a(Kemppinen2025Params p_1, vec3 h_6, vec2 alpha_16, uint ndf_10) {
-    float _e5 = kemppinen2025_jacobian(h_6, alpha_16, ndf_10);
+float kemppinen2025_sigma_a(Kemppinen2025Params p_1, vec3 h_6, vec2 alpha_19, uint ndf_13) {
+    float _e5 = kemppinen2025_jacobian(h_6, alpha_19, ndf_13);
     return clamp((p_1.microfacet_roughness * sqrt(_e5)), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
 }
 
 uvec3 kemppinen2025_cell_hash(ivec3 cs, float level, uint seed) {
-    uint l_3 = uint(level);
-    uvec3 _e20 = pcg3d(uvec3((uint(cs.x) ^ seed), (uint(cs.y) ^ (l_3 * 2654435769u)), (uint(cs.z) + (2246822507u * (l_3 + 1u)))));
+    uint l_5 = uint(level);
+    uvec3 _e20 = pcg3d(uvec3((uint(cs.x) ^ seed), (uint(cs.y) ^ (l_5 * 2654435769u)), (uint(cs.z) + (2246822507u * (l_5 + 1u)))));
     return _e20;
 }
 
@@ -877,8 +1156,8 @@ float kemppinen2025_hue(Kemppinen2025Facet f_2) {
 }
 
 vec3 kemppinen2025_colour(float hue, float s_2) {
-    float a_14 = (6.2831855 * hue);
-    return (vec3(1.0) + (s_2 * cos(vec3(a_14, (a_14 - 2.0943952), (a_14 - 4.1887903)))));
+    float a_17 = (6.2831855 * hue);
+    return (vec3(1.0) + (s_2 * cos(vec3(a_17, (a_17 - 2.0943952), (a_17 - 4.1887903)))));
 }
 
 ivec3 kemppinen2025_offset_s(uint j) {
@@ -887,18 +1166,18 @@ ivec3 kemppinen2025_offset_s(uint j) {
 
 vec2 kemppinen2025_reference(GlintSurface s_3) {
     vec3 t_1 = vec3(0.0);
-    vec3 n_2 = s_3.n;
-    float c_7 = (1.0 + n_2.y);
-    if ((c_7 < 0.0001)) {
+    vec3 n_4 = s_3.n;
+    float c_10 = (1.0 + n_4.y);
+    if ((c_10 < 0.0001)) {
         t_1 = vec3(1.0, 0.0, 0.0);
     } else {
-        t_1 = vec3((1.0 - ((n_2.x * n_2.x) / c_7)), -(n_2.x), ((-(n_2.x) * n_2.z) / c_7));
+        t_1 = vec3((1.0 - ((n_4.x * n_4.x) / c_10)), -(n_4.x), ((-(n_4.x) * n_4.z) / c_10));
     }
     vec3 _e26 = t_1;
     vec3 _e29 = t_1;
-    vec2 r_7 = vec2(dot(_e26, s_3.t), dot(_e29, s_3.b));
-    float l_4 = length(r_7);
-    return ((l_4 > 1e-6) ? (r_7 / vec2(l_4)) : vec2(1.0, 0.0));
+    vec2 r_9 = vec2(dot(_e26, s_3.t), dot(_e29, s_3.b));
+    float l_6 = length(r_9);
+    return ((l_6 > 1e-6) ? (r_9 / vec2(l_6)) : vec2(1.0, 0.0));
 }
 
 vec3 kemppinen2025_to_ref(Kemppinen2025Pixel px, vec3 h_7) {
@@ -911,15 +1190,15 @@ vec3 kemppinen2025_from_ref(Kemppinen2025Pixel px_1, vec3 h_8) {
 
 Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s_4, Material m_2) {
     Kemppinen2025Pixel px_2 = Kemppinen2025Pixel(vec4[2](vec4(0.0), vec4(0.0)), mat3x3[2](mat3x3(0.0), mat3x3(0.0)), vec4[2](vec4(0.0), vec4(0.0)), vec2(0.0), 0u, vec2(0.0), uvec3[16](uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u), uvec3(0u)));
-    bool local_7 = false;
+    bool local_11 = false;
     vec3 x_5 = vec3(0.0);
     vec3 a_8 = vec3(0.0);
     vec3 b_5 = vec3(0.0);
     vec3 n = vec3(0.0, 0.0, 1.0);
-    bool local_8 = false;
-    uint k_1 = 0u;
+    bool local_12 = false;
+    uint k_4 = 0u;
     mat3x3 cov = mat3x3(0.0);
-    bool local_9 = false;
+    bool local_13 = false;
     uint js = 0u;
     float ms = 0.0;
     uint seed_1 = ((m_2.seed * 668265261u) + 374761393u);
@@ -929,11 +1208,11 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
         return _e16;
     }
     if ((p_2.uv_free != 0u)) {
-        local_7 = (m_2.alpha.x == m_2.alpha.y);
+        local_11 = (m_2.alpha.x == m_2.alpha.y);
     } else {
-        local_7 = false;
+        local_11 = false;
     }
-    bool _e28 = local_7;
+    bool _e28 = local_11;
     if (_e28) {
         vec2 _e30 = kemppinen2025_reference(s_4);
         px_2.rot = _e30;
@@ -965,41 +1244,41 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
     if ((p_2.uv_free != 0u)) {
         vec3 _e104 = a_8;
         vec3 _e105 = b_5;
-        vec3 c_8 = cross(_e104, _e105);
-        float cl = length(c_8);
+        vec3 c_11 = cross(_e104, _e105);
+        float cl = length(c_11);
         if ((cl > 1e-30)) {
-            local_8 = (cl < 1e30);
+            local_12 = (cl < 1e30);
         } else {
-            local_8 = false;
+            local_12 = false;
         }
-        bool _e119 = local_8;
-        n = (_e119 ? (c_8 / vec3(cl)) : vec3(0.0));
+        bool _e119 = local_12;
+        n = (_e119 ? (c_11 / vec3(cl)) : vec3(0.0));
     }
     float res_1 = exp((0.5 * p_2.log_density));
     float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_3)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
     float l0_ = floor(lambda);
-    float t_6 = (lambda - l0_);
-    bool loop_init_2 = true;
+    float t_7 = (lambda - l0_);
+    bool loop_init_3 = true;
     while(true) {
-        if (!loop_init_2) {
-            uint _e366 = k_1;
-            k_1 = (_e366 + 1u);
+        if (!loop_init_3) {
+            uint _e366 = k_4;
+            k_4 = (_e366 + 1u);
         }
-        loop_init_2 = false;
-        uint _e138 = k_1;
+        loop_init_3 = false;
+        uint _e138 = k_4;
         if ((_e138 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e141 = k_1;
-            float l_5 = (l0_ + float(_e141));
-            uint _e146 = k_1;
-            float w_10 = ((_e146 == 1u) ? t_6 : (1.0 - t_6));
-            float res_s = (res_1 * exp2(-(l_5)));
-            uint _e154 = k_1;
-            float _e156 = kemppinen2025_expected_presence(w_10);
-            px_2.level[_e154] = vec4(l_5, _e156, res_s, w_10);
+            uint _e141 = k_4;
+            float l_7 = (l0_ + float(_e141));
+            uint _e146 = k_4;
+            float w_14 = ((_e146 == 1u) ? t_7 : (1.0 - t_7));
+            float res_s = (res_1 * exp2(-(l_7)));
+            uint _e154 = k_4;
+            float _e156 = kemppinen2025_expected_presence(w_14);
+            px_2.level[_e154] = vec4(l_7, _e156, res_s, w_14);
             vec3 _e158 = a_8;
             vec3 ac = (_e158 * (f_3 * res_s));
             vec3 _e161 = b_5;
@@ -1010,11 +1289,11 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
             if ((p_2.uv_free != 0u)) {
                 vec3 _e202 = n;
                 vec3 _e203 = n;
-                local_9 = (dot(_e202, _e203) > 0.0);
+                local_13 = (dot(_e202, _e203) > 0.0);
             } else {
-                local_9 = false;
+                local_13 = false;
             }
-            bool _e208 = local_9;
+            bool _e208 = local_13;
             if (_e208) {
                 mat3x3 _e209 = cov;
                 vec3 _e211 = n;
@@ -1036,24 +1315,24 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
             mat3x3 _e249 = cov;
             cov = (_e249 + mat3x3(vec3(1e-6, 0.0, 0.0), vec3(0.0, 1e-6, 0.0), vec3(0.0, 0.0, 1e-6)));
             mat3x3 _e264 = cov;
-            float det_2 = max(determinant(_e264), 1e-30);
-            uint _e269 = k_1;
+            float det_3 = max(determinant(_e264), 1e-30);
+            uint _e269 = k_4;
             mat3x3 _e271 = cov;
-            mat3x3 _e272 = kemppinen2025_inverse3_(_e271, det_2);
+            mat3x3 _e272 = kemppinen2025_inverse3_(_e271, det_3);
             px_2.inv_cov[_e269] = _e272;
             vec3 _e273 = x_5;
-            vec3 tc = (_e273 * res_s);
-            vec3 base = roundEven(tc);
-            vec3 fr = ((p_2.uv_free == 0u) ? vec3((tc.xy - base.xy), 0.0) : (tc - base));
+            vec3 tc_1 = (_e273 * res_s);
+            vec3 base = roundEven(tc_1);
+            vec3 fr_1 = ((p_2.uv_free == 0u) ? vec3((tc_1.xy - base.xy), 0.0) : (tc_1 - base));
             ivec3 base_i = ivec3(clamp(base, vec3(-2000000000.0), vec3(2000000000.0)));
             js = 0u;
-            bool loop_init_3 = true;
+            bool loop_init_4 = true;
             while(true) {
-                if (!loop_init_3) {
+                if (!loop_init_4) {
                     uint _e310 = js;
                     js = (_e310 + 1u);
                 }
-                loop_init_3 = false;
+                loop_init_4 = false;
                 uint _e294 = js;
                 uint _e296 = px_2.cells_s;
                 if ((_e294 < _e296)) {
@@ -1061,28 +1340,28 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
                     break;
                 }
                 {
-                    uint _e300 = k_1;
+                    uint _e300 = k_4;
                     uint _e302 = js;
                     uint _e305 = js;
                     ivec3 _e306 = kemppinen2025_offset_s(_e305);
-                    uvec3 _e308 = kemppinen2025_cell_hash((base_i + _e306), l_5, seed_1);
+                    uvec3 _e308 = kemppinen2025_cell_hash((base_i + _e306), l_7, seed_1);
                     px_2.hash_s[((8u * _e300) + _e302)] = _e308;
                 }
             }
-            uint _e313 = k_1;
-            px_2.frac[_e313] = vec4(fr, (1.0 / (15.74961 * sqrt(det_2))));
+            uint _e313 = k_4;
+            px_2.frac[_e313] = vec4(fr_1, (1.0 / (15.74961 * sqrt(det_3))));
             float _e329 = cov[0][0];
-            float _e331 = kemppinen2025_interval((-1.0 - fr.x), (1.0 - fr.x), sqrt(_e329));
+            float _e331 = kemppinen2025_interval((-1.0 - fr_1.x), (1.0 - fr_1.x), sqrt(_e329));
             float _e340 = cov[1][1];
-            float _e342 = kemppinen2025_interval((-1.0 - fr.y), (1.0 - fr.y), sqrt(_e340));
+            float _e342 = kemppinen2025_interval((-1.0 - fr_1.y), (1.0 - fr_1.y), sqrt(_e340));
             ms = (_e331 * _e342);
             if ((p_2.uv_free != 0u)) {
                 float _e348 = ms;
                 float _e357 = cov[2][2];
-                float _e359 = kemppinen2025_interval((-1.0 - fr.z), (1.0 - fr.z), sqrt(_e357));
+                float _e359 = kemppinen2025_interval((-1.0 - fr_1.z), (1.0 - fr_1.z), sqrt(_e357));
                 ms = (_e348 * _e359);
             }
-            uint _e362 = k_1;
+            uint _e362 = k_4;
             float _e364 = ms;
             px_2.mass_s[_e362] = _e364;
         }
@@ -1101,10 +1380,11 @@ vec3 kemppinen2025_facet_colour(Kemppinen2025Params p_3, uvec3 b_6, uvec3 c_2) {
     return _e8;
 }
 
-Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_4, Kemppinen2025Pixel px_3, Material m_3, vec3 h_tan) {
-    Kemppinen2025Ndf out_ = Kemppinen2025Ndf(vec3(0.0), 0u);
+Kemppinen2025Ndf kemppinen2025_ndf_wide(Kemppinen2025Params p_4, Kemppinen2025Pixel px_3, Material m_3, vec3 h_tan, float extra_var) {
+    Kemppinen2025Ndf out_ = Kemppinen2025Ndf(vec3(0.0), 0u, vec3(0.0));
+    float sigma_a = 0.0;
     vec3 sum_1 = vec3(0.0);
-    uint k_2 = 0u;
+    uint k_5 = 0u;
     vec3 lsum = vec3(0.0);
     float gsum = 0.0;
     uint ja = 0u;
@@ -1112,43 +1392,49 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_4, Kemppinen2025Pixel p
     uint js_2 = 0u;
     out_.d = vec3(0.0);
     if ((h_tan.z <= 0.0)) {
-        Kemppinen2025Ndf _e11 = out_;
-        return _e11;
+        Kemppinen2025Ndf _e12 = out_;
+        return _e12;
     }
-    vec3 _e12 = kemppinen2025_to_ref(px_3, h_tan);
-    vec2 _e15 = kemppinen2025_to_square(_e12, m_3.alpha, m_3.ndf);
-    float _e18 = ndf_eval(_e12, m_3.alpha, m_3.ndf);
-    float sigma_a = clamp((p_4.microfacet_roughness * sqrt((_e18 * max(_e12.z, 0.0)))), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
-    bool loop_init_4 = true;
+    vec3 _e13 = kemppinen2025_to_ref(px_3, h_tan);
+    vec2 _e16 = kemppinen2025_to_square(_e13, m_3.alpha, m_3.ndf);
+    float _e19 = ndf_eval(_e13, m_3.alpha, m_3.ndf);
+    sigma_a = clamp((p_4.microfacet_roughness * sqrt((_e19 * max(_e13.z, 0.0)))), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
+    if ((extra_var > 0.0)) {
+        float _e33 = sigma_a;
+        float _e34 = sigma_a;
+        sigma_a = min(sqrt(((_e33 * _e34) + extra_var)), KEMPPINEN2025_SIGMA_AREA_MAX);
+    }
+    bool loop_init_5 = true;
     while(true) {
-        if (!loop_init_4) {
-            uint _e261 = k_2;
-            k_2 = (_e261 + 1u);
+        if (!loop_init_5) {
+            uint _e273 = k_5;
+            k_5 = (_e273 + 1u);
         }
-        loop_init_4 = false;
-        uint _e34 = k_2;
-        if ((_e34 < 2u)) {
+        loop_init_5 = false;
+        uint _e45 = k_5;
+        if ((_e45 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e38 = k_2;
-            vec4 lv = px_3.level[_e38];
+            uint _e49 = k_5;
+            vec4 lv = px_3.level[_e49];
             if ((lv.y <= 0.0)) {
                 continue;
             }
             float res_a_1 = exp2(lv.x);
-            vec2 ta = (_e15 * res_a_1);
+            vec2 ta = (_e16 * res_a_1);
             vec2 base_a = roundEven(ta);
             vec2 fa = (ta - base_a);
-            float sa = max((sigma_a * res_a_1), 0.001);
+            float _e59 = sigma_a;
+            float sa = max((_e59 * res_a_1), 0.001);
             float inv_va = (1.0 / (sa * sa));
             float norm_a = (inv_va / 6.2831855);
             ivec2 ba = ivec2(base_a);
-            uint _e58 = k_2;
-            vec4 fs = px_3.frac[_e58];
-            uint _e61 = k_2;
-            mat3x3 ic = (px_3.inv_cov[_e61] * KEMPPINEN2025_Q2_INV);
+            uint _e70 = k_5;
+            vec4 fs = px_3.frac[_e70];
+            uint _e73 = k_5;
+            mat3x3 ic = (px_3.inv_cov[_e73] * KEMPPINEN2025_Q2_INV);
             mat2x2 ic2_ = mat2x2(ic[0].xy, ic[1].xy);
             vec3 fs_q = (fs.xyz * KEMPPINEN2025_Q);
             vec2 fa_q = (fa * KEMPPINEN2025_Q);
@@ -1157,193 +1443,230 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_4, Kemppinen2025Pixel p
             lsum = vec3(0.0);
             gsum = 0.0;
             ja = 0u;
-            bool loop_init_5 = true;
+            bool loop_init_6 = true;
             while(true) {
-                if (!loop_init_5) {
-                    uint _e214 = ja;
-                    ja = (_e214 + 1u);
+                if (!loop_init_6) {
+                    uint _e226 = ja;
+                    ja = (_e226 + 1u);
                 }
-                loop_init_5 = false;
-                uint _e87 = ja;
-                if ((_e87 < 4u)) {
+                loop_init_6 = false;
+                uint _e99 = ja;
+                if ((_e99 < 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e90 = ja;
-                    uint _e94 = ja;
-                    ivec2 oa = (ivec2(int((_e90 & 1u)), int((_e94 >> 1u))) - ivec2(1, 1));
+                    uint _e102 = ja;
+                    uint _e106 = ja;
+                    ivec2 oa = (ivec2(int((_e102 & 1u)), int((_e106 >> 1u))) - ivec2(1, 1));
                     ivec2 ca_2 = (ba + oa);
                     vec2 oa_q = (vec2(oa) * KEMPPINEN2025_Q);
                     if ((px_3.cells_s == 4u)) {
                         js_1 = 0u;
-                        bool loop_init_6 = true;
+                        bool loop_init_7 = true;
                         while(true) {
-                            if (!loop_init_6) {
-                                uint _e161 = js_1;
-                                js_1 = (_e161 + 1u);
+                            if (!loop_init_7) {
+                                uint _e173 = js_1;
+                                js_1 = (_e173 + 1u);
                             }
-                            loop_init_6 = false;
-                            uint _e112 = js_1;
-                            if ((_e112 < 4u)) {
+                            loop_init_7 = false;
+                            uint _e124 = js_1;
+                            if ((_e124 < 4u)) {
                             } else {
                                 break;
                             }
                             {
-                                uint _e117 = k_2;
-                                uint _e119 = js_1;
-                                uvec3 _e122 = kemppinen2025_hash_b(px_3.hash_s[((8u * _e117) + _e119)], ca_2);
-                                uvec3 _e123 = kemppinen2025_hash_c(_e122);
-                                float _e126 = u32_to_unit(_e123.z);
-                                float _e127 = kemppinen2025_presence(lv.w, _e126);
-                                if ((_e127 <= 0.0)) {
+                                uint _e129 = k_5;
+                                uint _e131 = js_1;
+                                uvec3 _e134 = kemppinen2025_hash_b(px_3.hash_s[((8u * _e129) + _e131)], ca_2);
+                                uvec3 _e135 = kemppinen2025_hash_c(_e134);
+                                float _e138 = u32_to_unit(_e135.z);
+                                float _e139 = kemppinen2025_presence(lv.w, _e138);
+                                if ((_e139 <= 0.0)) {
                                     continue;
                                 }
-                                uint _e131 = js_1;
-                                ivec3 _e132 = kemppinen2025_offset_s(_e131);
-                                vec2 ds_1 = (fs_q.xy - ((vec2(_e132.xy) * KEMPPINEN2025_Q) + vec2((_e122.xy >> uvec2(8u)))));
-                                vec2 da = (fa_q - (oa_q + vec2((_e123.xy >> uvec2(8u)))));
-                                float _e153 = kemppinen2025_facet_g(_e127, dot(ds_1, (ic2_ * ds_1)), da, inv_va_q_1);
+                                uint _e143 = js_1;
+                                ivec3 _e144 = kemppinen2025_offset_s(_e143);
+                                vec2 ds_1 = (fs_q.xy - ((vec2(_e144.xy) * KEMPPINEN2025_Q) + vec2((_e134.xy >> uvec2(8u)))));
+                                vec2 da = (fa_q - (oa_q + vec2((_e135.xy >> uvec2(8u)))));
+                                float _e165 = kemppinen2025_facet_g(_e139, dot(ds_1, (ic2_ * ds_1)), da, inv_va_q_1);
                                 if (coloured) {
-                                    vec3 _e154 = lsum;
-                                    vec3 _e155 = kemppinen2025_facet_colour(p_4, _e122, _e123);
-                                    lsum = (_e154 + (_e153 * _e155));
+                                    vec3 _e166 = lsum;
+                                    vec3 _e167 = kemppinen2025_facet_colour(p_4, _e134, _e135);
+                                    lsum = (_e166 + (_e165 * _e167));
                                 } else {
-                                    float _e158 = gsum;
-                                    gsum = (_e158 + _e153);
+                                    float _e170 = gsum;
+                                    gsum = (_e170 + _e165);
                                 }
                             }
                         }
                     } else {
                         js_2 = 0u;
-                        bool loop_init_7 = true;
+                        bool loop_init_8 = true;
                         while(true) {
-                            if (!loop_init_7) {
-                                uint _e211 = js_2;
-                                js_2 = (_e211 + 1u);
+                            if (!loop_init_8) {
+                                uint _e223 = js_2;
+                                js_2 = (_e223 + 1u);
                             }
-                            loop_init_7 = false;
-                            uint _e165 = js_2;
-                            if ((_e165 < 8u)) {
+                            loop_init_8 = false;
+                            uint _e177 = js_2;
+                            if ((_e177 < 8u)) {
                             } else {
                                 break;
                             }
                             {
-                                uint _e170 = k_2;
-                                uint _e172 = js_2;
-                                uvec3 _e175 = kemppinen2025_hash_b(px_3.hash_s[((8u * _e170) + _e172)], ca_2);
-                                uvec3 _e176 = kemppinen2025_hash_c(_e175);
-                                float _e179 = u32_to_unit(_e176.z);
-                                float _e180 = kemppinen2025_presence(lv.w, _e179);
-                                if ((_e180 <= 0.0)) {
+                                uint _e182 = k_5;
+                                uint _e184 = js_2;
+                                uvec3 _e187 = kemppinen2025_hash_b(px_3.hash_s[((8u * _e182) + _e184)], ca_2);
+                                uvec3 _e188 = kemppinen2025_hash_c(_e187);
+                                float _e191 = u32_to_unit(_e188.z);
+                                float _e192 = kemppinen2025_presence(lv.w, _e191);
+                                if ((_e192 <= 0.0)) {
                                     continue;
                                 }
-                                uint _e183 = js_2;
-                                ivec3 _e184 = kemppinen2025_offset_s(_e183);
-                                vec3 ds_2 = (fs_q - ((vec3(_e184) * KEMPPINEN2025_Q) + vec3((_e175 >> uvec3(8u)))));
-                                vec2 da_1 = (fa_q - (oa_q + vec2((_e176.xy >> uvec2(8u)))));
-                                float _e203 = kemppinen2025_facet_g(_e180, dot(ds_2, (ic * ds_2)), da_1, inv_va_q_1);
+                                uint _e195 = js_2;
+                                ivec3 _e196 = kemppinen2025_offset_s(_e195);
+                                vec3 ds_2 = (fs_q - ((vec3(_e196) * KEMPPINEN2025_Q) + vec3((_e187 >> uvec3(8u)))));
+                                vec2 da_1 = (fa_q - (oa_q + vec2((_e188.xy >> uvec2(8u)))));
+                                float _e215 = kemppinen2025_facet_g(_e192, dot(ds_2, (ic * ds_2)), da_1, inv_va_q_1);
                                 if (coloured) {
-                                    vec3 _e204 = lsum;
-                                    vec3 _e205 = kemppinen2025_facet_colour(p_4, _e175, _e176);
-                                    lsum = (_e204 + (_e203 * _e205));
+                                    vec3 _e216 = lsum;
+                                    vec3 _e217 = kemppinen2025_facet_colour(p_4, _e187, _e188);
+                                    lsum = (_e216 + (_e215 * _e217));
                                 } else {
-                                    float _e208 = gsum;
-                                    gsum = (_e208 + _e203);
+                                    float _e220 = gsum;
+                                    gsum = (_e220 + _e215);
                                 }
                             }
                         }
                     }
                 }
             }
-            vec3 _e216 = lsum;
-            float _e217 = gsum;
-            lsum = (_e216 + vec3(_e217));
-            uint _e221 = out_.visited;
-            out_.visited = (_e221 + (4u * px_3.cells_s));
-            vec3 _e226 = sum_1;
-            vec3 _e229 = lsum;
-            sum_1 = (_e226 + ((fs.w * norm_a) * _e229));
-            float _e238 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
-            float _e245 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
-            float mass_a = (_e238 * _e245);
-            vec3 _e247 = sum_1;
-            uint _e250 = k_2;
-            sum_1 = (_e247 + vec3((lv.y * max((1.0 - (px_3.mass_s[_e250] * mass_a)), 0.0))));
+            vec3 _e228 = lsum;
+            float _e229 = gsum;
+            lsum = (_e228 + vec3(_e229));
+            uint _e233 = out_.visited;
+            out_.visited = (_e233 + (4u * px_3.cells_s));
+            vec3 _e238 = sum_1;
+            vec3 _e241 = lsum;
+            sum_1 = (_e238 + ((fs.w * norm_a) * _e241));
+            float _e250 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
+            float _e257 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
+            float mass_a = (_e250 * _e257);
+            vec3 _e259 = sum_1;
+            uint _e262 = k_5;
+            sum_1 = (_e259 + vec3((lv.y * max((1.0 - (px_3.mass_s[_e262] * mass_a)), 0.0))));
         }
     }
-    vec3 _e264 = sum_1;
-    out_.d = (_e18 * _e264);
-    Kemppinen2025Ndf _e266 = out_;
-    return _e266;
+    vec3 _e276 = sum_1;
+    out_.d = (_e19 * _e276);
+    vec3 _e279 = sum_1;
+    out_.s = _e279;
+    Kemppinen2025Ndf _e280 = out_;
+    return _e280;
 }
 
-vec3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Material m_4, vec3 wi_3, vec3 wo_5) {
-    bool local_10 = false;
-    if ((m_4.glints == 0u)) {
-        vec3 _e10 = material_f0_(m_4);
-        vec3 _e11 = microfacet_specular_cos(wi_3, wo_5, m_4.alpha, m_4.ndf, _e10);
+Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Material m_4, vec3 h_tan_1) {
+    Kemppinen2025Ndf _e5 = kemppinen2025_ndf_wide(p_5, px_4, m_4, h_tan_1, 0.0);
+    return _e5;
+}
+
+vec3 kemppinen2025_eval(Kemppinen2025Params p_6, Kemppinen2025Pixel px_5, Material m_5, vec3 wi_3, vec3 wo_10) {
+    bool local_14 = false;
+    if ((m_5.glints == 0u)) {
+        vec3 _e10 = material_f0_(m_5);
+        vec3 _e11 = microfacet_specular_cos(wi_3, wo_10, m_5.alpha, m_5.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_10 = (wo_5.z <= 0.0);
+        local_14 = (wo_10.z <= 0.0);
     } else {
-        local_10 = true;
+        local_14 = true;
     }
-    bool _e22 = local_10;
+    bool _e22 = local_14;
     if (_e22) {
         return vec3(0.0);
     }
-    vec3 h_11 = normalize((wi_3 + wo_5));
-    Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_5, px_4, m_4, h_11);
-    vec3 d_3 = _e27.d;
-    float _e31 = smith_g2_(wi_3, wo_5, m_4.alpha, m_4.ndf);
-    vec3 _e32 = material_f0_(m_4);
+    vec3 h_11 = normalize((wi_3 + wo_10));
+    Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_6, px_5, m_5, h_11);
+    vec3 d_5 = _e27.d;
+    float _e31 = smith_g2_(wi_3, wo_10, m_5.alpha, m_5.ndf);
+    vec3 _e32 = material_f0_(m_5);
     vec3 _e34 = fresnel_schlick(_e32, dot(wi_3, h_11));
-    return max(((_e34 * d_3) * (_e31 / (4.0 * max(wo_5.z, COS_EPS)))), vec3(0.0));
+    return max(((_e34 * d_5) * (_e31 / (4.0 * max(wo_10.z, COS_EPS)))), vec3(0.0));
+}
+
+vec3 kemppinen2025_eval_area(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6, Material m_6, AreaLight light_6, vec3 wo_11) {
+    vec3 _e5 = material_f0_(m_6);
+    vec3 _e8 = area_smooth_specular(light_6, wo_11, m_6.alpha, m_6.ndf, _e5);
+    if ((m_6.glints == 0u)) {
+        return _e8;
+    }
+    if ((wo_11.z <= 0.0)) {
+        return vec3(0.0);
+    }
+    vec3 _e18 = area_representative_dir(light_6, wo_11, m_6.alpha);
+    if ((_e18.z <= 0.0)) {
+        return _e8;
+    }
+    vec3 h_12 = normalize((_e18 + wo_11));
+    if (!((h_12.z > COS_EPS))) {
+        return _e8;
+    }
+    float wh = max(dot(_e18, h_12), COS_EPS);
+    vec3 _e31 = fresnel_schlick(_e5, wh);
+    float i1_ = (((_e8.x + _e8.y) + _e8.z) / max(((_e31.x + _e31.y) + _e31.z), 1e-6));
+    float _e47 = smith_g2_(_e18, wo_11, m_6.alpha, m_6.ndf);
+    float g2_ = max(_e47, 1e-6);
+    float a_h = clamp((((i1_ * wo_11.z) * h_12.z) / (g2_ * wh)), 0.0, 1.0);
+    Kemppinen2025Ndf _e61 = kemppinen2025_ndf_wide(p_7, px_6, m_6, h_12, (a_h * 0.07957747));
+    vec3 s_10 = _e61.s;
+    vec3 res_2 = (_e8 * s_10);
+    bvec3 ok = bvec3(greaterThanEqual(res_2, vec3(0.0)).x && lessThan(res_2, vec3(1e30)).x, greaterThanEqual(res_2, vec3(0.0)).y && lessThan(res_2, vec3(1e30)).y, greaterThanEqual(res_2, vec3(0.0)).z && lessThan(res_2, vec3(1e30)).z);
+    return mix(vec3(0.0), res_2, ok);
 }
 
 float kemppinen2025_corner_len(int i_4, float res) {
-    bool local_11 = false;
-    bool local_12 = false;
+    bool local_15 = false;
+    bool local_16 = false;
     float fi_1 = float(i_4);
     if (!((fi_1 < 0.0))) {
-        local_11 = (fi_1 > res);
+        local_15 = (fi_1 > res);
     } else {
-        local_11 = true;
+        local_15 = true;
     }
-    bool _e10 = local_11;
+    bool _e10 = local_15;
     if (_e10) {
         return 0.0;
     }
     if (!((fi_1 == 0.0))) {
-        local_12 = (fi_1 == res);
+        local_16 = (fi_1 == res);
     } else {
-        local_12 = true;
+        local_16 = true;
     }
-    bool _e19 = local_12;
+    bool _e19 = local_16;
     if (_e19) {
         return (0.5 / res);
     }
     return (1.0 / res);
 }
 
-float kemppinen2025_accept(Kemppinen2025Pixel px_5, uint k_3, uint js_3, Kemppinen2025Facet fac) {
+float kemppinen2025_accept(Kemppinen2025Pixel px_7, uint k_6, uint js_3, Kemppinen2025Facet fac) {
     vec3 ds = vec3(0.0);
     ivec3 _e4 = kemppinen2025_offset_s(js_3);
-    ds = (px_5.frac[k_3].xyz - (vec3(_e4) + fac.pos));
-    if ((px_5.cells_s == 4u)) {
+    ds = (px_7.frac[k_6].xyz - (vec3(_e4) + fac.pos));
+    if ((px_7.cells_s == 4u)) {
         ds.z = 0.0;
     }
-    float _e22 = kemppinen2025_presence(px_5.level[k_3].w, fac.roulette);
+    float _e22 = kemppinen2025_presence(px_7.level[k_6].w, fac.roulette);
     vec3 _e23 = ds;
     vec3 _e26 = ds;
-    return (_e22 * exp((-0.5 * dot(_e23, (px_5.inv_cov[k_3] * _e26)))));
+    return (_e22 * exp((-0.5 * dot(_e23, (px_7.inv_cov[k_6] * _e26)))));
 }
 
-float kemppinen2025_radius(Kemppinen2025Params p_6, Material m_5, vec2 yk, float res_a) {
-    vec3 _e11 = kemppinen2025_from_square(clamp(yk, vec2(0.0), vec2(1.0)), m_5.alpha, m_5.ndf);
-    float _e14 = kemppinen2025_sigma_a(p_6, _e11, m_5.alpha, m_5.ndf);
+float kemppinen2025_radius(Kemppinen2025Params p_8, Material m_7, vec2 yk, float res_a) {
+    vec3 _e11 = kemppinen2025_from_square(clamp(yk, vec2(0.0), vec2(1.0)), m_7.alpha, m_7.ndf);
+    float _e14 = kemppinen2025_sigma_a(p_8, _e11, m_7.alpha, m_7.ndf);
     return clamp((2.0 * _e14), (0.25 / res_a), min(0.5, (1.0 / res_a)));
 }
 
@@ -1353,13 +1676,13 @@ float kemppinen2025_folded_disk(vec2 y_1, vec2 c_3, float r_2) {
     uint j_1 = 0u;
     float xs[3] = float[3](y_1.x, -(y_1.x), (2.0 - y_1.x));
     float ys[3] = float[3](y_1.y, -(y_1.y), (2.0 - y_1.y));
-    bool loop_init_8 = true;
+    bool loop_init_9 = true;
     while(true) {
-        if (!loop_init_8) {
+        if (!loop_init_9) {
             uint _e45 = i_5;
             i_5 = (_e45 + 1u);
         }
-        loop_init_8 = false;
+        loop_init_9 = false;
         uint _e21 = i_5;
         if ((_e21 < 3u)) {
         } else {
@@ -1367,13 +1690,13 @@ float kemppinen2025_folded_disk(vec2 y_1, vec2 c_3, float r_2) {
         }
         {
             j_1 = 0u;
-            bool loop_init_9 = true;
+            bool loop_init_10 = true;
             while(true) {
-                if (!loop_init_9) {
+                if (!loop_init_10) {
                     uint _e42 = j_1;
                     j_1 = (_e42 + 1u);
                 }
-                loop_init_9 = false;
+                loop_init_10 = false;
                 uint _e26 = j_1;
                 if ((_e26 < 3u)) {
                 } else {
@@ -1382,8 +1705,8 @@ float kemppinen2025_folded_disk(vec2 y_1, vec2 c_3, float r_2) {
                 {
                     uint _e29 = i_5;
                     uint _e31 = j_1;
-                    vec2 d_4 = (vec2(xs[_e29], ys[_e31]) - c_3);
-                    if ((dot(d_4, d_4) < (r_2 * r_2))) {
+                    vec2 d_6 = (vec2(xs[_e29], ys[_e31]) - c_3);
+                    if ((dot(d_6, d_6) < (r_2 * r_2))) {
                         float _e38 = hits;
                         hits = (_e38 + 1.0);
                     }
@@ -1395,48 +1718,48 @@ float kemppinen2025_folded_disk(vec2 y_1, vec2 c_3, float r_2) {
     return (_e47 / ((PI * r_2) * r_2));
 }
 
-float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6, Material m_6, vec2 y_2) {
+float kemppinen2025_pdf_square(Kemppinen2025Params p_9, Kemppinen2025Pixel px_8, Material m_8, vec2 y_2) {
     float pdf = 0.0;
-    uint k_4 = 0u;
+    uint k_7 = 0u;
     float lev = 0.0;
     uint i_6 = 0u;
     uint js_4 = 0u;
     float acc_sum = 0.0;
     uint ja_1 = 0u;
     uint js_5 = 0u;
-    vec2 ek = vec2(px_6.level[0].y, px_6.level[1].y);
+    vec2 ek = vec2(px_8.level[0].y, px_8.level[1].y);
     float etot = (ek.x + ek.y);
-    float kc = float((4u * px_6.cells_s));
-    bool loop_init_10 = true;
+    float kc = float((4u * px_8.cells_s));
+    bool loop_init_11 = true;
     while(true) {
-        if (!loop_init_10) {
-            uint _e175 = k_4;
-            k_4 = (_e175 + 1u);
+        if (!loop_init_11) {
+            uint _e175 = k_7;
+            k_7 = (_e175 + 1u);
         }
-        loop_init_10 = false;
-        uint _e22 = k_4;
+        loop_init_11 = false;
+        uint _e22 = k_7;
         if ((_e22 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e25 = k_4;
+            uint _e25 = k_7;
             if ((ek[_e25] <= 0.0)) {
                 continue;
             }
-            uint _e30 = k_4;
-            vec4 lv_1 = px_6.level[_e30];
+            uint _e30 = k_7;
+            vec4 lv_1 = px_8.level[_e30];
             float res_a_2 = exp2(lv_1.x);
             lev = 0.0;
             ivec2 cy = ivec2(floor((y_2 * res_a_2)));
             i_6 = 0u;
-            bool loop_init_11 = true;
+            bool loop_init_12 = true;
             while(true) {
-                if (!loop_init_11) {
+                if (!loop_init_12) {
                     uint _e109 = i_6;
                     i_6 = (_e109 + 1u);
                 }
-                loop_init_11 = false;
+                loop_init_12 = false;
                 uint _e41 = i_6;
                 if ((_e41 < 9u)) {
                 } else {
@@ -1445,57 +1768,57 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
                 {
                     uint _e44 = i_6;
                     uint _e48 = i_6;
-                    ivec2 c_9 = ((cy + ivec2(int((_e44 % 3u)), int((_e48 / 3u)))) - ivec2(1, 1));
-                    float _e59 = kemppinen2025_corner_len(c_9.x, res_a_2);
-                    float _e63 = kemppinen2025_corner_len((c_9.x + 1), res_a_2);
-                    float _e66 = kemppinen2025_corner_len(c_9.y, res_a_2);
-                    float _e70 = kemppinen2025_corner_len((c_9.y + 1), res_a_2);
+                    ivec2 c_12 = ((cy + ivec2(int((_e44 % 3u)), int((_e48 / 3u)))) - ivec2(1, 1));
+                    float _e59 = kemppinen2025_corner_len(c_12.x, res_a_2);
+                    float _e63 = kemppinen2025_corner_len((c_12.x + 1), res_a_2);
+                    float _e66 = kemppinen2025_corner_len(c_12.y, res_a_2);
+                    float _e70 = kemppinen2025_corner_len((c_12.y + 1), res_a_2);
                     float sel = ((_e59 + _e63) * (_e66 + _e70));
                     if ((sel <= 0.0)) {
                         continue;
                     }
                     js_4 = 0u;
-                    bool loop_init_12 = true;
+                    bool loop_init_13 = true;
                     while(true) {
-                        if (!loop_init_12) {
+                        if (!loop_init_13) {
                             uint _e106 = js_4;
                             js_4 = (_e106 + 1u);
                         }
-                        loop_init_12 = false;
+                        loop_init_13 = false;
                         uint _e77 = js_4;
-                        if ((_e77 < px_6.cells_s)) {
+                        if ((_e77 < px_8.cells_s)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e82 = k_4;
+                            uint _e82 = k_7;
                             uint _e84 = js_4;
-                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[((8u * _e82) + _e84)], c_9);
-                            uint _e88 = k_4;
+                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_8.hash_s[((8u * _e82) + _e84)], c_12);
+                            uint _e88 = k_7;
                             uint _e89 = js_4;
-                            float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
+                            float _e90 = kemppinen2025_accept(px_8, _e88, _e89, _e87);
                             if ((_e90 <= 0.0)) {
                                 continue;
                             }
-                            vec2 yk_1 = ((vec2(c_9) + _e87.dir) / vec2(res_a_2));
+                            vec2 yk_1 = ((vec2(c_12) + _e87.dir) / vec2(res_a_2));
                             float _e98 = lev;
-                            float _e101 = kemppinen2025_radius(p_7, m_6, yk_1, res_a_2);
+                            float _e101 = kemppinen2025_radius(p_9, m_8, yk_1, res_a_2);
                             float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
                             lev = (_e98 + (((sel / kc) * _e90) * _e102));
                         }
                     }
                 }
             }
-            ivec2 v_5 = ivec2(roundEven((y_2 * res_a_2)));
+            ivec2 v_6 = ivec2(roundEven((y_2 * res_a_2)));
             acc_sum = 0.0;
             ja_1 = 0u;
-            bool loop_init_13 = true;
+            bool loop_init_14 = true;
             while(true) {
-                if (!loop_init_13) {
+                if (!loop_init_14) {
                     uint _e157 = ja_1;
                     ja_1 = (_e157 + 1u);
                 }
-                loop_init_13 = false;
+                loop_init_14 = false;
                 uint _e118 = ja_1;
                 if ((_e118 < 4u)) {
                 } else {
@@ -1504,28 +1827,28 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    ivec2 c_10 = ((v_5 + ivec2(int((_e121 & 1u)), int((_e125 >> 1u)))) - ivec2(1, 1));
+                    ivec2 c_13 = ((v_6 + ivec2(int((_e121 & 1u)), int((_e125 >> 1u)))) - ivec2(1, 1));
                     js_5 = 0u;
-                    bool loop_init_14 = true;
+                    bool loop_init_15 = true;
                     while(true) {
-                        if (!loop_init_14) {
+                        if (!loop_init_15) {
                             uint _e154 = js_5;
                             js_5 = (_e154 + 1u);
                         }
-                        loop_init_14 = false;
+                        loop_init_15 = false;
                         uint _e137 = js_5;
-                        if ((_e137 < px_6.cells_s)) {
+                        if ((_e137 < px_8.cells_s)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e142 = k_4;
+                            uint _e142 = k_7;
                             uint _e144 = js_5;
-                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[((8u * _e142) + _e144)], c_10);
+                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_8.hash_s[((8u * _e142) + _e144)], c_13);
                             float _e148 = acc_sum;
-                            uint _e149 = k_4;
+                            uint _e149 = k_7;
                             uint _e150 = js_5;
-                            float _e151 = kemppinen2025_accept(px_6, _e149, _e150, _e147);
+                            float _e151 = kemppinen2025_accept(px_8, _e149, _e150, _e147);
                             acc_sum = (_e148 + _e151);
                         }
                     }
@@ -1535,7 +1858,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
             float _e160 = acc_sum;
             lev = (_e159 + max((1.0 - (_e160 / kc)), 0.0));
             float _e167 = pdf;
-            uint _e168 = k_4;
+            uint _e168 = k_7;
             float _e171 = lev;
             pdf = (_e167 + ((ek[_e168] / etot) * _e171));
         }
@@ -1544,76 +1867,76 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
     return _e177;
 }
 
-float kemppinen2025_pdf_h(Kemppinen2025Params p_8, Kemppinen2025Pixel px_7, Material m_7, vec3 h_tan_1) {
-    bool local_13 = false;
-    if ((h_tan_1.z <= 0.0)) {
+float kemppinen2025_pdf_h(Kemppinen2025Params p_10, Kemppinen2025Pixel px_9, Material m_9, vec3 h_tan_2) {
+    bool local_17 = false;
+    if ((h_tan_2.z <= 0.0)) {
         return 0.0;
     }
-    vec3 _e8 = kemppinen2025_to_ref(px_7, h_tan_1);
-    if (!((m_7.glints == 0u))) {
-        local_13 = ((px_7.level[0].y + px_7.level[1].y) <= 0.0);
+    vec3 _e8 = kemppinen2025_to_ref(px_9, h_tan_2);
+    if (!((m_9.glints == 0u))) {
+        local_17 = ((px_9.level[0].y + px_9.level[1].y) <= 0.0);
     } else {
-        local_13 = true;
+        local_17 = true;
     }
-    bool _e25 = local_13;
+    bool _e25 = local_17;
     if (_e25) {
-        float _e28 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
+        float _e28 = kemppinen2025_jacobian(_e8, m_9.alpha, m_9.ndf);
         return _e28;
     }
-    vec2 _e31 = kemppinen2025_to_square(_e8, m_7.alpha, m_7.ndf);
-    float _e32 = kemppinen2025_pdf_square(p_8, px_7, m_7, _e31);
-    float _e35 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
+    vec2 _e31 = kemppinen2025_to_square(_e8, m_9.alpha, m_9.ndf);
+    float _e32 = kemppinen2025_pdf_square(p_10, px_9, m_9, _e31);
+    float _e35 = kemppinen2025_jacobian(_e8, m_9.alpha, m_9.ndf);
     return (_e32 * _e35);
 }
 
-Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025Pixel px_8, Material m_8, vec3 wo_6, vec4 u_2, vec2 u2_) {
+Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_11, Kemppinen2025Pixel px_10, Material m_10, vec3 wo_12, vec4 u_3, vec2 u2_) {
     vec2 y_3 = vec2(0.0);
-    bool local_14 = false;
-    uint k_5 = 0u;
+    bool local_18 = false;
+    uint k_8 = 0u;
     float uk = 0.0;
     vec2 z = vec2(0.0);
     Kemppinen2025Sample out_1 = Kemppinen2025Sample(vec3(0.0), vec3(0.0), 0.0, 0.0);
-    bool local_15 = false;
-    y_3 = u_2.yz;
-    float e0_ = px_8.level[0].y;
-    float etot_1 = (e0_ + px_8.level[1].y);
-    if ((m_8.glints != 0u)) {
-        local_14 = (etot_1 > 0.0);
+    bool local_19 = false;
+    y_3 = u_3.yz;
+    float e0_ = px_10.level[0].y;
+    float etot_1 = (e0_ + px_10.level[1].y);
+    if ((m_10.glints != 0u)) {
+        local_18 = (etot_1 > 0.0);
     } else {
-        local_14 = false;
+        local_18 = false;
     }
-    bool _e23 = local_14;
+    bool _e23 = local_18;
     if (_e23) {
-        uk = (u_2.x * etot_1);
+        uk = (u_3.x * etot_1);
         float _e29 = uk;
         if ((_e29 >= e0_)) {
-            k_5 = 1u;
+            k_8 = 1u;
             float _e32 = uk;
             uk = ((_e32 - e0_) / max((etot_1 - e0_), 1e-30));
         } else {
             float _e38 = uk;
             uk = (_e38 / max(e0_, 1e-30));
         }
-        uint _e43 = k_5;
-        vec4 lv_2 = px_8.level[_e43];
+        uint _e43 = k_8;
+        vec4 lv_2 = px_10.level[_e43];
         float res_a_3 = exp2(lv_2.x);
-        uint kc_1 = (4u * px_8.cells_s);
+        uint kc_1 = (4u * px_10.cells_s);
         float _e50 = uk;
         uint idx = min(uint((_e50 * float(kc_1))), (kc_1 - 1u));
-        uint ja_2 = (idx / px_8.cells_s);
-        uint js_6 = (idx % px_8.cells_s);
-        ivec2 v_6 = ivec2(roundEven((u_2.yz * res_a_3)));
-        ivec2 c_11 = ((v_6 + ivec2(int((ja_2 & 1u)), int((ja_2 >> 1u)))) - ivec2(1, 1));
-        uint _e79 = k_5;
-        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[((8u * _e79) + js_6)], c_11);
-        uint _e85 = k_5;
-        float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
-        if ((u_2.w < _e86)) {
-            vec2 yk_2 = ((vec2(c_11) + _e83.dir) / vec2(res_a_3));
-            float _e93 = kemppinen2025_radius(p_9, m_8, yk_2, res_a_3);
-            float r_8 = (_e93 * sqrt(u2_.x));
+        uint ja_2 = (idx / px_10.cells_s);
+        uint js_6 = (idx % px_10.cells_s);
+        ivec2 v_7 = ivec2(roundEven((u_3.yz * res_a_3)));
+        ivec2 c_14 = ((v_7 + ivec2(int((ja_2 & 1u)), int((ja_2 >> 1u)))) - ivec2(1, 1));
+        uint _e79 = k_8;
+        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_10.hash_s[((8u * _e79) + js_6)], c_14);
+        uint _e85 = k_8;
+        float _e86 = kemppinen2025_accept(px_10, _e85, js_6, _e83);
+        if ((u_3.w < _e86)) {
+            vec2 yk_2 = ((vec2(c_14) + _e83.dir) / vec2(res_a_3));
+            float _e93 = kemppinen2025_radius(p_11, m_10, yk_2, res_a_3);
+            float r_10 = (_e93 * sqrt(u2_.x));
             float phi_2 = (6.2831855 * u2_.y);
-            z = (yk_2 + (r_8 * vec2(cos(phi_2), sin(phi_2))));
+            z = (yk_2 + (r_10 * vec2(cos(phi_2), sin(phi_2))));
             vec2 _e106 = z;
             vec2 _e107 = z;
             vec2 _e109 = z;
@@ -1627,26 +1950,26 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
         }
     }
     vec2 _e132 = y_3;
-    vec3 _e135 = kemppinen2025_from_square(_e132, m_8.alpha, m_8.ndf);
-    vec3 _e136 = kemppinen2025_from_ref(px_8, _e135);
+    vec3 _e135 = kemppinen2025_from_square(_e132, m_10.alpha, m_10.ndf);
+    vec3 _e136 = kemppinen2025_from_ref(px_10, _e135);
     out_1.h = _e136;
     vec3 _e139 = out_1.h;
-    float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
+    float _e140 = kemppinen2025_pdf_h(p_11, px_10, m_10, _e139);
     out_1.pdf_h = _e140;
     vec3 _e142 = out_1.h;
-    float c_12 = dot(wo_6, _e142);
+    float c_15 = dot(wo_12, _e142);
     vec3 _e148 = out_1.h;
-    out_1.wi = (((2.0 * c_12) * _e148) - wo_6);
-    if ((c_12 > 0.0)) {
+    out_1.wi = (((2.0 * c_15) * _e148) - wo_12);
+    if ((c_15 > 0.0)) {
         float _e157 = out_1.wi.z;
-        local_15 = (_e157 > 0.0);
+        local_19 = (_e157 > 0.0);
     } else {
-        local_15 = false;
+        local_19 = false;
     }
-    bool _e161 = local_15;
+    bool _e161 = local_19;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = (_e164 / (4.0 * c_12));
+        out_1.pdf_wi = (_e164 / (4.0 * c_15));
     }
     Kemppinen2025Sample _e168 = out_1;
     return _e168;
@@ -1666,14 +1989,14 @@ void main() {
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = glints_samples[i_7];
-    GlintSurface s_8 = GlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, floatBitsToUint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn);
+    GlintsSample q_4 = glints_samples[i_7];
+    GlintSurface s_11 = GlintSurface(q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, floatBitsToUint(q_4.duv_dy_dist_seed.w), q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn);
     Kemppinen2025Params _e44 = glints_params;
     Material _e46 = glints_material;
-    Kemppinen2025Pixel _e47 = kemppinen2025_prepare(_e44, s_8, _e46);
+    Kemppinen2025Pixel _e47 = kemppinen2025_prepare(_e44, s_11, _e46);
     Kemppinen2025Params _e51 = glints_params;
     Material _e53 = glints_material;
-    vec3 _e58 = kemppinen2025_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    vec3 _e58 = kemppinen2025_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
     glints_results[i_7] = vec4(_e58, 1.0);
     return;
 }

@@ -8,13 +8,16 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: energy: footprint mean -0.16 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)); environment: smooth lobe only (split sum, no glints).
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: every facet's angular kernel widened by the light's half-vector region (a cap of its area in the angular square, as a Gaussian of the same second moment), times the LTC integral); environment: smooth lobe only (split sum, no glints).
 // Textures: none.
+// LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
+// beside this file (ltc-table.json says what the texels are; docs/ltc.md).
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
 // HLSL registers: register(<t|u|b><WGSL binding>, space<WGSL group>); no samplers (Load only).
@@ -74,6 +77,24 @@ struct AreaLight {
     float _pad;
 };
 
+struct Ltc {
+    row_major float3x3 minv;
+    int _pad1_0;
+    float a;
+    float b;
+    int _end_pad_0;
+    int _end_pad_1;
+};
+
+struct AreaSample {
+    float3 w;
+    float pdf;
+    float fade;
+    int _end_pad_0;
+    int _end_pad_1;
+    int _end_pad_2;
+};
+
 struct Kemppinen2025Params {
     float log_density;
     float microfacet_roughness;
@@ -111,6 +132,8 @@ struct Kemppinen2025Facet {
 struct Kemppinen2025Ndf {
     float3 d;
     uint visited;
+    float3 s;
+    int _end_pad_0;
 };
 
 struct Kemppinen2025Sample {
@@ -151,15 +174,21 @@ static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
 static const float AREA_SMALL_OMEGA = 0.0001;
+static const uint LTC_N = 32u;
+static const float LTC_ALPHA_MIN = 0.01;
+static const uint LTC_CV_HALF = 12u;
+static const float LTC_CV_FADE = 0.1;
 static const float KEMPPINEN2025_LEVEL_MIN = 0.0;
 static const float KEMPPINEN2025_LEVEL_MAX = 20.0;
 static const float KEMPPINEN2025_RAMP = 0.2;
 static const float KEMPPINEN2025_VAR_FLOOR = 1e-6;
 static const float KEMPPINEN2025_NORMAL_VAR = 0.15915494;
 static const float KEMPPINEN2025_SIGMA_A_MAX = 0.25;
+static const float KEMPPINEN2025_SIGMA_AREA_MAX = 1.0;
 static const float KEMPPINEN2025_Q = 16777216.0;
 static const float KEMPPINEN2025_Q2_INV = 3.5527137e-15;
 
+Texture2DArray<float4> ltc_table : register(t4);
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 ByteAddressBuffer glints_samples : register(t0);
 RWByteAddressBuffer glints_results : register(u1);
@@ -427,13 +456,13 @@ AreaLight area_facing(AreaLight al)
     float d2_ = max(dot(al.center_, al.center_), 1e-30);
     float d_2 = sqrt(d2_);
     float r_4 = min(al.radius, (0.9999 * d_2));
-    float3 w_8 = (al.center_ / (d_2).xxx);
+    float3 w_10 = (al.center_ / (d_2).xxx);
     float3 c_5 = (al.center_ * (1.0 - ((r_4 * r_4) / d2_)));
     float rs = ((r_4 * sqrt(max((d2_ - (r_4 * r_4)), 0.0))) / d_2);
-    float3 a_12 = ((abs(w_8.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
-    float3 u_3 = normalize(cross(a_12, w_8));
-    float3 v_4 = cross(u_3, w_8);
-    const AreaLight arealight_1 = ConstructAreaLight(c_5, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
+    float3 a_12 = ((abs(w_10.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_4 = normalize(cross(a_12, w_10));
+    float3 v_4 = cross(u_4, w_10);
+    const AreaLight arealight_1 = ConstructAreaLight(c_5, AREA_DISK, (u_4 * rs), rs, (v_4 * rs), 0.0);
     return arealight_1;
 }
 
@@ -751,9 +780,9 @@ float3 area_representative_dir(AreaLight al_9, float3 wo_4, float2 alpha_10)
         return _e3;
     }
     const float3 _e28 = area_karis_dir(al_9, wo_4);
-    float3 w_9 = (_e3 + (s_7 * (_e28 - _e3)));
-    float l_2 = length(w_9);
-    return ((l_2 > 1e-20) ? (w_9 / (l_2).xxx) : _e3);
+    float3 w_11 = (_e3 + (s_7 * (_e28 - _e3)));
+    float l_2 = length(w_11);
+    return ((l_2 > 1e-20) ? (w_11 / (l_2).xxx) : _e3);
 }
 
 float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
@@ -764,6 +793,310 @@ float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
         return _e11;
     }
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
+}
+
+float4 ltc_fetch(uint layer, uint ix, uint iy)
+{
+    float4 _e6 = ltc_table.Load(int4(uint2(ix, iy), layer, int(0)));
+    return _e6;
+}
+
+Ltc ConstructLtc(float3x3 arg0, float arg1, float arg2) {
+    Ltc ret = (Ltc)0;
+    ret.minv = arg0;
+    ret.a = arg1;
+    ret.b = arg2;
+    return ret;
+}
+
+uint naga_f2u32(float value) {
+    return uint(clamp(value, 0.0, 4294967000.0));
+}
+
+Ltc ltc_lookup(uint ndf_5, float cos_o, float alpha_11)
+{
+    float fy = (sqrt(clamp((1.0 - cos_o), 0.0, 1.0)) * 31.0);
+    float fx = (sqrt(clamp(((alpha_11 - LTC_ALPHA_MIN) / 0.99), 0.0, 1.0)) * 31.0);
+    uint x0_ = min(naga_f2u32(fx), 30u);
+    uint y0_ = min(naga_f2u32(fy), 30u);
+    float tx = clamp((fx - float(x0_)), 0.0, 1.0);
+    float ty = clamp((fy - float(y0_)), 0.0, 1.0);
+    uint l_3 = (2u * min(ndf_5, 1u));
+    const float4 _e40 = ltc_fetch(l_3, x0_, y0_);
+    const float4 _e43 = ltc_fetch(l_3, (x0_ + 1u), y0_);
+    const float4 _e47 = ltc_fetch(l_3, x0_, (y0_ + 1u));
+    const float4 _e52 = ltc_fetch(l_3, (x0_ + 1u), (y0_ + 1u));
+    float4 m_11 = lerp(lerp(_e40, _e43, tx), lerp(_e47, _e52, tx), ty);
+    const float4 _e57 = ltc_fetch((l_3 + 1u), x0_, y0_);
+    const float4 _e62 = ltc_fetch((l_3 + 1u), (x0_ + 1u), y0_);
+    const float4 _e68 = ltc_fetch((l_3 + 1u), x0_, (y0_ + 1u));
+    const float4 _e75 = ltc_fetch((l_3 + 1u), (x0_ + 1u), (y0_ + 1u));
+    float4 s_8 = lerp(lerp(_e57, _e62, tx), lerp(_e68, _e75, tx), ty);
+    float3x3 minv_1 = float3x3(float3(m_11.x, 0.0, m_11.w), float3(0.0, m_11.z, 0.0), float3(m_11.y, 0.0, 1.0));
+    const Ltc ltc_3 = ConstructLtc(minv_1, s_8.x, s_8.y);
+    return ltc_3;
+}
+
+float3x3 ltc_frame(float3 wo_5)
+{
+    float lxy = length(wo_5.xy);
+    float c_7 = ((lxy > 1e-7) ? (wo_5.x / lxy) : 1.0);
+    float s_9 = ((lxy > 1e-7) ? (wo_5.y / lxy) : 0.0);
+    return float3x3(float3(c_7, -(s_9), 0.0), float3(s_9, c_7, 0.0), float3(0.0, 0.0, 1.0));
+}
+
+float ltc_light_mass(AreaLight light_3, float3 wo_6, Ltc ltc)
+{
+    const AreaLight _e3 = area_facing(light_3);
+    const bool _e4 = area_faces_point(_e3);
+    if (!(_e4)) {
+        return 0.0;
+    }
+    const float3x3 _e8 = ltc_frame(wo_6);
+    const float _e10 = area_poly_cos_integral(_e3, mul(_e8, ltc.minv));
+    return clamp((_e10 * INV_PI), 0.0, 1.0);
+}
+
+float ltc_density(Ltc ltc_1, float3 wo_7, float3 w_6)
+{
+    const float3x3 _e4 = ltc_frame(wo_7);
+    float3 l_4 = mul(mul(w_6, _e4), ltc_1.minv);
+    float n_2 = length(l_4);
+    if (!((n_2 > 1e-20))) {
+        return 0.0;
+    }
+    return (((max((l_4.z / n_2), 0.0) * INV_PI) * abs(determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2));
+}
+
+uint naga_mod(uint lhs, uint rhs) {
+    return lhs % (rhs == 0u ? 1u : rhs);
+}
+
+float2 ltc_light_point(uint k)
+{
+    uint j_2 = naga_mod(k, LTC_CV_HALF);
+    float2 u_5 = float2(((float(j_2) + 0.5) / 12.0), (float(reversebits(j_2)) * 2.3283064e-10));
+    return ((k >= LTC_CV_HALF) ? u_5.yx : u_5);
+}
+
+float2 ltc_lobe_point(uint k_1)
+{
+    uint j_3 = naga_mod(k_1, LTC_CV_HALF);
+    float2 u_6 = float2(((float(j_3) + 0.5) / 12.0), (float(reversebits(j_3)) * 2.3283064e-10));
+    return ((k_1 >= LTC_CV_HALF) ? float2(u_6.x, (1.0 - u_6.y)) : u_6);
+}
+
+float2 area_sample_hit(AreaLight al_10, float3 w_7)
+{
+    bool local_6 = (bool)0;
+    bool local_7 = (bool)0;
+    float fade = 0.0;
+    bool local_8 = (bool)0;
+
+    if ((al_10.shape == AREA_SPHERE)) {
+        float d2_2 = dot(al_10.center_, al_10.center_);
+        float d_3 = sqrt(d2_2);
+        float r_6 = min(al_10.radius, (0.9999 * d_3));
+        float tc = dot(al_10.center_, w_7);
+        if (!((tc <= 0.0))) {
+            local_6 = ((d2_2 - (tc * tc)) > (r_6 * r_6));
+        } else {
+            local_6 = true;
+        }
+        bool _e25 = local_6;
+        if (_e25) {
+            return (0.0).xx;
+        }
+        float cmax = sqrt(max((1.0 - ((r_6 * r_6) / d2_2)), 0.0));
+        float om = (6.2831855 * max((1.0 - cmax), 1e-12));
+        float rho_1 = ((1.0 - (tc / d_3)) / max((1.0 - cmax), 1e-12));
+        return float2((1.0 / om), clamp(((1.0 - rho_1) / LTC_CV_FADE), 0.0, 1.0));
+    }
+    float3 nrm_1 = cross(al_10.ex, al_10.ey);
+    float dn = dot(w_7, nrm_1);
+    float cn = dot(al_10.center_, nrm_1);
+    if (!((cn >= 0.0))) {
+        local_7 = (dn >= 0.0);
+    } else {
+        local_7 = true;
+    }
+    bool _e73 = local_7;
+    if (_e73) {
+        return (0.0).xx;
+    }
+    float t_5 = (cn / dn);
+    float3 q_3 = ((w_7 * t_5) - al_10.center_);
+    float ln = length(nrm_1);
+    if ((al_10.shape == AREA_RECT)) {
+        float a_13 = (abs(dot(q_3, al_10.ex)) / dot(al_10.ex, al_10.ex));
+        float b_9 = (abs(dot(q_3, al_10.ey)) / dot(al_10.ey, al_10.ey));
+        if (!((a_13 > 1.0))) {
+            local_8 = (b_9 > 1.0);
+        } else {
+            local_8 = true;
+        }
+        bool _e108 = local_8;
+        if (_e108) {
+            return (0.0).xx;
+        }
+        fade = (clamp(((1.0 - a_13) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - b_9) / LTC_CV_FADE), 0.0, 1.0));
+    } else {
+        float rho_2 = sqrt((dot(q_3, q_3) / dot(al_10.ex, al_10.ex)));
+        if ((rho_2 > 1.0)) {
+            return (0.0).xx;
+        }
+        fade = clamp(((1.0 - rho_2) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float area_1 = (((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln);
+    float _e155 = fade;
+    return float2((((t_5 * t_5) * ln) / (area_1 * abs(dn))), _e155);
+}
+
+AreaSample ConstructAreaSample(float3 arg0, float arg1, float arg2) {
+    AreaSample ret = (AreaSample)0;
+    ret.w = arg0;
+    ret.pdf = arg1;
+    ret.fade = arg2;
+    return ret;
+}
+
+AreaSample area_sample_at(AreaLight al_11, float2 u_1)
+{
+    float2 ab = (float2)0;
+    float fade_1 = (float)0;
+    bool local_9 = (bool)0;
+
+    if ((al_11.shape == AREA_SPHERE)) {
+        float d2_3 = dot(al_11.center_, al_11.center_);
+        float d_4 = sqrt(d2_3);
+        float r_7 = min(al_11.radius, (0.9999 * d_4));
+        float3 w_12 = (al_11.center_ / (d_4).xxx);
+        float cmax_1 = sqrt(max((1.0 - ((r_7 * r_7) / d2_3)), 0.0));
+        float3 a_14 = ((abs(w_12.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+        float3 bu = normalize(cross(a_14, w_12));
+        float3 bv = cross(w_12, bu);
+        float c_8 = (1.0 - ((1.0 - cmax_1) * u_1.x));
+        float sn = sqrt(max((1.0 - (c_8 * c_8)), 0.0));
+        float ph = (6.2831855 * u_1.y);
+        float om_1 = (6.2831855 * max((1.0 - cmax_1), 1e-12));
+        const AreaSample areasample = ConstructAreaSample(((c_8 * w_12) + (sn * ((cos(ph) * bu) + (sin(ph) * bv)))), (1.0 / om_1), clamp(((1.0 - u_1.x) / LTC_CV_FADE), 0.0, 1.0));
+        return areasample;
+    }
+    ab = ((2.0 * u_1) - (1.0).xx);
+    float _e86 = ab.x;
+    float _e96 = ab.y;
+    fade_1 = (clamp(((1.0 - abs(_e86)) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - abs(_e96)) / LTC_CV_FADE), 0.0, 1.0));
+    if ((al_11.shape == AREA_DISK)) {
+        float rr = sqrt(u_1.x);
+        float ph_1 = (6.2831855 * u_1.y);
+        ab = (rr * float2(cos(ph_1), sin(ph_1)));
+        fade_1 = clamp(((1.0 - rr) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float _e128 = ab.x;
+    float _e133 = ab.y;
+    float3 p_12 = ((al_11.center_ + (_e128 * al_11.ex)) + (_e133 * al_11.ey));
+    float d2_4 = max(dot(p_12, p_12), 1e-30);
+    float3 w_13 = (p_12 / (sqrt(d2_4)).xxx);
+    float3 nrm_2 = cross(al_11.ex, al_11.ey);
+    float ln_1 = length(nrm_2);
+    float dn_1 = dot(w_13, nrm_2);
+    if (!((dot(al_11.center_, nrm_2) >= 0.0))) {
+        local_9 = !((dn_1 < 0.0));
+    } else {
+        local_9 = true;
+    }
+    bool _e159 = local_9;
+    if (_e159) {
+        const AreaSample areasample_1 = ConstructAreaSample(w_13, 0.0, 0.0);
+        return areasample_1;
+    }
+    float area_2 = (((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1);
+    float _e174 = fade_1;
+    const AreaSample areasample_2 = ConstructAreaSample(w_13, ((d2_4 * ln_1) / (area_2 * -(dn_1))), _e174);
+    return areasample_2;
+}
+
+float3x3 ltc_inverse(float3x3 minv)
+{
+    float a_15 = minv[0].x;
+    float b_10 = minv[2].x;
+    float c_9 = minv[0].z;
+    float det_2 = (a_15 - (b_10 * c_9));
+    float id_1 = ((abs(det_2) > 1e-30) ? (1.0 / det_2) : 0.0);
+    float iy_1 = ((abs(minv[1].y) > 1e-30) ? (1.0 / minv[1].y) : 0.0);
+    return float3x3(float3(id_1, 0.0, (-(c_9) * id_1)), float3(0.0, iy_1, 0.0), float3((-(b_10) * id_1), 0.0, (a_15 * id_1)));
+}
+
+float3 ltc_residual(AreaLight light_4, float3 wo_8, float2 alpha_12, uint ndf_6, float3 f0_2, Ltc ltc_2)
+{
+    float3 acc = (0.0).xxx;
+    uint k_2 = 0u;
+
+    float3 n_3 = ((f0_2 * ltc_2.a) + (ltc_2.b).xxx);
+    const float3x3 _e16 = ltc_inverse(ltc_2.minv);
+    const float3x3 _e17 = ltc_frame(wo_8);
+    float3x3 fr = transpose(_e17);
+    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e87 = k_2;
+            k_2 = (_e87 + 1u);
+        }
+        loop_init_2 = false;
+        uint _e21 = k_2;
+        if ((_e21 < 24u)) {
+        } else {
+            break;
+        }
+        {
+            uint _e24 = k_2;
+            const float2 _e25 = ltc_light_point(_e24);
+            const AreaSample _e26 = area_sample_at(light_4, _e25);
+            if ((_e26.pdf > 0.0)) {
+                const float _e31 = ltc_density(ltc_2, wo_8, _e26.w);
+                float w_l = (1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31)));
+                float3 _e39 = acc;
+                const float3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e39 + ((_e41 - (n_3 * _e31)) * (w_l / (24.0 * _e26.pdf))));
+            }
+            uint _e49 = k_2;
+            const float2 _e50 = ltc_lobe_point(_e49);
+            float rr_1 = sqrt(_e50.x);
+            float ph_2 = (6.2831855 * _e50.y);
+            float3 wd = mul(normalize(mul(float3((rr_1 * cos(ph_2)), (rr_1 * sin(ph_2)), sqrt(max((1.0 - _e50.x), 0.0))), _e16)), fr);
+            const float2 _e70 = area_sample_hit(light_4, wd);
+            if ((_e70.y > 0.0)) {
+                const float _e74 = ltc_density(ltc_2, wo_8, wd);
+                float3 _e75 = acc;
+                const float3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e75 + ((_e76 - (n_3 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74)))));
+            }
+        }
+    }
+    float3 _e89 = acc;
+    return _e89;
+}
+
+float3 area_smooth_specular(AreaLight light_5, float3 wo_9, float2 alpha_13, uint ndf_7, float3 f0_3)
+{
+    if ((wo_9.z <= 0.0)) {
+        return (0.0).xxx;
+    }
+    float a_iso = sqrt(max((alpha_13.x * alpha_13.y), 0.0));
+    const float _e16 = area_solid_angle(light_5);
+    if ((sqrt((_e16 * INV_PI)) < (0.25 * max(a_iso, 0.0001)))) {
+        const float3 _e25 = area_center_dir(light_5);
+        const float3 _e26 = microfacet_specular_cos(_e25, wo_9, alpha_13, ndf_7, f0_3);
+        return (_e26 * _e16);
+    }
+    const Ltc _e29 = ltc_lookup(ndf_7, wo_9.z, a_iso);
+    const float _e35 = ltc_light_mass(light_5, wo_9, _e29);
+    const float3 _e37 = ltc_residual(light_5, wo_9, alpha_13, ndf_7, f0_3, _e29);
+    float3 v_5 = ((((f0_3 * _e29.a) + (_e29.b).xxx) * _e35) + _e37);
+    return max(v_5, (0.0).xxx);
 }
 
 float kemppinen2025_phi(float x_2)
@@ -779,28 +1112,28 @@ float kemppinen2025_interval(float lo, float hi, float sigma)
     return max((_e4 - _e6), 0.0);
 }
 
-float kemppinen2025_ramp_integral(float u_1)
+float kemppinen2025_ramp_integral(float u_2)
 {
-    if ((u_1 <= (-0.5 * KEMPPINEN2025_RAMP))) {
+    if ((u_2 <= (-0.5 * KEMPPINEN2025_RAMP))) {
         return 0.0;
     }
-    if ((u_1 >= (0.5 * KEMPPINEN2025_RAMP))) {
-        return u_1;
+    if ((u_2 >= (0.5 * KEMPPINEN2025_RAMP))) {
+        return u_2;
     }
-    float a_13 = (u_1 + (0.5 * KEMPPINEN2025_RAMP));
-    return ((a_13 * a_13) / (2.0 * KEMPPINEN2025_RAMP));
+    float a_16 = (u_2 + (0.5 * KEMPPINEN2025_RAMP));
+    return ((a_16 * a_16) / (2.0 * KEMPPINEN2025_RAMP));
 }
 
-float kemppinen2025_presence(float w_6, float r)
+float kemppinen2025_presence(float w_8, float r)
 {
-    float t_5 = ((0.5 * KEMPPINEN2025_RAMP) + ((1.0 - KEMPPINEN2025_RAMP) * r));
-    return clamp((((w_6 - t_5) / KEMPPINEN2025_RAMP) + 0.5), 0.0, 1.0);
+    float t_6 = ((0.5 * KEMPPINEN2025_RAMP) + ((1.0 - KEMPPINEN2025_RAMP) * r));
+    return clamp((((w_8 - t_6) / KEMPPINEN2025_RAMP) + 0.5), 0.0, 1.0);
 }
 
-float kemppinen2025_expected_presence(float w_7)
+float kemppinen2025_expected_presence(float w_9)
 {
-    const float _e5 = kemppinen2025_ramp_integral((w_7 - (0.5 * KEMPPINEN2025_RAMP)));
-    const float _e11 = kemppinen2025_ramp_integral(((w_7 - 1.0) + (0.5 * KEMPPINEN2025_RAMP)));
+    const float _e5 = kemppinen2025_ramp_integral((w_9 - (0.5 * KEMPPINEN2025_RAMP)));
+    const float _e11 = kemppinen2025_ramp_integral(((w_9 - 1.0) + (0.5 * KEMPPINEN2025_RAMP)));
     return ((_e5 - _e11) / (1.0 - KEMPPINEN2025_RAMP));
 }
 
@@ -814,16 +1147,16 @@ float3x3 kemppinen2025_inverse3_(float3x3 a_5, float det)
 
 float2 kemppinen2025_square_to_disk(float2 s_1)
 {
-    bool local_6 = (bool)0;
+    bool local_10 = (bool)0;
     float r_1 = (float)0;
     float phi = (float)0;
 
     if ((s_1.x == 0.0)) {
-        local_6 = (s_1.y == 0.0);
+        local_10 = (s_1.y == 0.0);
     } else {
-        local_6 = false;
+        local_10 = false;
     }
-    bool _e10 = local_6;
+    bool _e10 = local_10;
     if (_e10) {
         return (0.0).xx;
     }
@@ -844,8 +1177,8 @@ float2 kemppinen2025_disk_to_square(float2 x_3)
 {
     float phi_1 = (float)0;
 
-    float r_6 = length(x_3);
-    if ((r_6 == 0.0)) {
+    float r_8 = length(x_3);
+    if ((r_8 == 0.0)) {
         return (0.0).xx;
     }
     phi_1 = atan2(x_3.y, x_3.x);
@@ -857,30 +1190,30 @@ float2 kemppinen2025_disk_to_square(float2 x_3)
     float _e17 = phi_1;
     if ((_e17 < 0.7853982)) {
         float _e19 = phi_1;
-        return float2(r_6, ((r_6 * _e19) / 0.7853982));
+        return float2(r_8, ((r_8 * _e19) / 0.7853982));
     }
     float _e23 = phi_1;
     if ((_e23 < (3.0 * 0.7853982))) {
         float _e28 = phi_1;
-        return float2(((-(r_6) * (_e28 - (2.0 * 0.7853982))) / 0.7853982), r_6);
+        return float2(((-(r_8) * (_e28 - (2.0 * 0.7853982))) / 0.7853982), r_8);
     }
     float _e35 = phi_1;
     if ((_e35 < (5.0 * 0.7853982))) {
         float _e41 = phi_1;
-        return float2(-(r_6), ((-(r_6) * (_e41 - (4.0 * 0.7853982))) / 0.7853982));
+        return float2(-(r_8), ((-(r_8) * (_e41 - (4.0 * 0.7853982))) / 0.7853982));
     }
     float _e48 = phi_1;
-    return float2(((r_6 * (_e48 - (6.0 * 0.7853982))) / 0.7853982), -(r_6));
+    return float2(((r_8 * (_e48 - (6.0 * 0.7853982))) / 0.7853982), -(r_8));
 }
 
-float2 kemppinen2025_to_disk(float3 h_3, float2 alpha_11, uint ndf_5)
+float2 kemppinen2025_to_disk(float3 h_3, float2 alpha_14, uint ndf_8)
 {
     float q_1 = (float)0;
 
     float hz = max(h_3.z, 1e-7);
-    if ((ndf_5 == NDF_BECKMANN)) {
-        float2 m_9 = (float2((h_3.x / alpha_11.x), (h_3.y / alpha_11.y)) / (hz).xx);
-        float t2_1 = dot(m_9, m_9);
+    if ((ndf_8 == NDF_BECKMANN)) {
+        float2 m_12 = (float2((h_3.x / alpha_14.x), (h_3.y / alpha_14.y)) / (hz).xx);
+        float t2_1 = dot(m_12, m_12);
         if ((t2_1 < 0.0001)) {
             q_1 = sqrt(((1.0 - (0.5 * t2_1)) + ((t2_1 * t2_1) / 6.0)));
         } else {
@@ -891,18 +1224,18 @@ float2 kemppinen2025_to_disk(float3 h_3, float2 alpha_11, uint ndf_5)
             }
         }
         float _e39 = q_1;
-        return (m_9 * _e39);
+        return (m_12 * _e39);
     }
-    return normalize(float3((h_3.x / alpha_11.x), (h_3.y / alpha_11.y), hz)).xy;
+    return normalize(float3((h_3.x / alpha_14.x), (h_3.y / alpha_14.y), hz)).xy;
 }
 
-float3 kemppinen2025_from_disk(float2 x_4, float2 alpha_12, uint ndf_6)
+float3 kemppinen2025_from_disk(float2 x_4, float2 alpha_15, uint ndf_9)
 {
     float t2_ = (float)0;
-    float k = 1.0;
+    float k_3 = 1.0;
 
     float r2_ = min(dot(x_4, x_4), 0.9999999);
-    if ((ndf_6 == NDF_BECKMANN)) {
+    if ((ndf_9 == NDF_BECKMANN)) {
         if ((r2_ < 0.0001)) {
             t2_ = (r2_ + ((0.5 * r2_) * r2_));
         } else {
@@ -910,50 +1243,46 @@ float3 kemppinen2025_from_disk(float2 x_4, float2 alpha_12, uint ndf_6)
         }
         if ((r2_ > 0.0)) {
             float _e23 = t2_;
-            k = sqrt((_e23 / r2_));
+            k_3 = sqrt((_e23 / r2_));
         }
-        float _e26 = k;
-        float2 m_10 = (x_4 * _e26);
-        return normalize(float3((m_10.x * alpha_12.x), (m_10.y * alpha_12.y), 1.0));
+        float _e26 = k_3;
+        float2 m_13 = (x_4 * _e26);
+        return normalize(float3((m_13.x * alpha_15.x), (m_13.y * alpha_15.y), 1.0));
     }
-    float3 u_4 = float3(x_4, sqrt(max((1.0 - dot(x_4, x_4)), 0.0)));
-    return normalize(float3((u_4.x * alpha_12.x), (u_4.y * alpha_12.y), u_4.z));
+    float3 u_7 = float3(x_4, sqrt(max((1.0 - dot(x_4, x_4)), 0.0)));
+    return normalize(float3((u_7.x * alpha_15.x), (u_7.y * alpha_15.y), u_7.z));
 }
 
-float2 kemppinen2025_to_square(float3 h_4, float2 alpha_13, uint ndf_7)
+float2 kemppinen2025_to_square(float3 h_4, float2 alpha_16, uint ndf_10)
 {
-    const float2 _e3 = kemppinen2025_to_disk(h_4, alpha_13, ndf_7);
+    const float2 _e3 = kemppinen2025_to_disk(h_4, alpha_16, ndf_10);
     const float2 _e4 = kemppinen2025_disk_to_square(_e3);
     return clamp(((0.5 * _e4) + (0.5).xx), (0.0).xx, (1.0).xx);
 }
 
-float3 kemppinen2025_from_square(float2 y, float2 alpha_14, uint ndf_8)
+float3 kemppinen2025_from_square(float2 y, float2 alpha_17, uint ndf_11)
 {
     const float2 _e8 = kemppinen2025_square_to_disk(((2.0 * y) - (1.0).xx));
-    const float3 _e9 = kemppinen2025_from_disk(_e8, alpha_14, ndf_8);
+    const float3 _e9 = kemppinen2025_from_disk(_e8, alpha_17, ndf_11);
     return _e9;
 }
 
-float kemppinen2025_jacobian(float3 h_5, float2 alpha_15, uint ndf_9)
+float kemppinen2025_jacobian(float3 h_5, float2 alpha_18, uint ndf_12)
 {
-    const float _e3 = ndf_eval(h_5, alpha_15, ndf_9);
+    const float _e3 = ndf_eval(h_5, alpha_18, ndf_12);
     return (_e3 * max(h_5.z, 0.0));
 }
 
-float kemppinen2025_sigma_a(Kemppinen2025Params p_1, float3 h_6, float2 alpha_16, uint ndf_10)
+float kemppinen2025_sigma_a(Kemppinen2025Params p_1, float3 h_6, float2 alpha_19, uint ndf_13)
 {
-    const float _e5 = kemppinen2025_jacobian(h_6, alpha_16, ndf_10);
+    const float _e5 = kemppinen2025_jacobian(h_6, alpha_19, ndf_13);
     return clamp((p_1.microfacet_roughness * sqrt(_e5)), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
-}
-
-uint naga_f2u32(float value) {
-    return uint(clamp(value, 0.0, 4294967000.0));
 }
 
 uint3 kemppinen2025_cell_hash(int3 cs, float level, uint seed)
 {
-    uint l_3 = naga_f2u32(level);
-    const uint3 _e20 = pcg3d(uint3((asuint(cs.x) ^ seed), (asuint(cs.y) ^ (l_3 * 2654435769u)), (asuint(cs.z) + (2246822507u * (l_3 + 1u)))));
+    uint l_5 = naga_f2u32(level);
+    const uint3 _e20 = pcg3d(uint3((asuint(cs.x) ^ seed), (asuint(cs.y) ^ (l_5 * 2654435769u)), (asuint(cs.z) + (2246822507u * (l_5 + 1u)))));
     return _e20;
 }
 
@@ -998,8 +1327,8 @@ float kemppinen2025_hue(Kemppinen2025Facet f_2)
 
 float3 kemppinen2025_colour(float hue, float s_2)
 {
-    float a_14 = (6.2831855 * hue);
-    return ((1.0).xxx + (s_2 * cos(float3(a_14, (a_14 - 2.0943952), (a_14 - 4.1887903)))));
+    float a_17 = (6.2831855 * hue);
+    return ((1.0).xxx + (s_2 * cos(float3(a_17, (a_17 - 2.0943952), (a_17 - 4.1887903)))));
 }
 
 int3 kemppinen2025_offset_s(uint j)
@@ -1011,18 +1340,18 @@ float2 kemppinen2025_reference(GlintSurface s_3)
 {
     float3 t_1 = (float3)0;
 
-    float3 n_2 = s_3.n;
-    float c_7 = (1.0 + n_2.y);
-    if ((c_7 < 0.0001)) {
+    float3 n_4 = s_3.n;
+    float c_10 = (1.0 + n_4.y);
+    if ((c_10 < 0.0001)) {
         t_1 = float3(1.0, 0.0, 0.0);
     } else {
-        t_1 = float3((1.0 - ((n_2.x * n_2.x) / c_7)), -(n_2.x), ((-(n_2.x) * n_2.z) / c_7));
+        t_1 = float3((1.0 - ((n_4.x * n_4.x) / c_10)), -(n_4.x), ((-(n_4.x) * n_4.z) / c_10));
     }
     float3 _e26 = t_1;
     float3 _e29 = t_1;
-    float2 r_7 = float2(dot(_e26, s_3.t), dot(_e29, s_3.b));
-    float l_4 = length(r_7);
-    return ((l_4 > 1e-6) ? (r_7 / (l_4).xx) : float2(1.0, 0.0));
+    float2 r_9 = float2(dot(_e26, s_3.t), dot(_e29, s_3.b));
+    float l_6 = length(r_9);
+    return ((l_6 > 1e-6) ? (r_9 / (l_6).xx) : float2(1.0, 0.0));
 }
 
 float3 kemppinen2025_to_ref(Kemppinen2025Pixel px, float3 h_7)
@@ -1042,15 +1371,15 @@ int3 naga_f2i32(float3 value) {
 Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s_4, Material m_2)
 {
     Kemppinen2025Pixel px_2 = (Kemppinen2025Pixel)0;
-    bool local_7 = (bool)0;
+    bool local_11 = (bool)0;
     float3 x_5 = (float3)0;
     float3 a_8 = (float3)0;
     float3 b_5 = (float3)0;
     float3 n = float3(0.0, 0.0, 1.0);
-    bool local_8 = (bool)0;
-    uint k_1 = 0u;
+    bool local_12 = (bool)0;
+    uint k_4 = 0u;
     float3x3 cov = (float3x3)0;
-    bool local_9 = (bool)0;
+    bool local_13 = (bool)0;
     uint js = (uint)0;
     float ms = (float)0;
 
@@ -1062,11 +1391,11 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
         return kemppinen2025pixel;
     }
     if ((p_2.uv_free != 0u)) {
-        local_7 = (m_2.alpha.x == m_2.alpha.y);
+        local_11 = (m_2.alpha.x == m_2.alpha.y);
     } else {
-        local_7 = false;
+        local_11 = false;
     }
-    bool _e28 = local_7;
+    bool _e28 = local_11;
     if (_e28) {
         const float2 _e30 = kemppinen2025_reference(s_4);
         px_2.rot = _e30;
@@ -1098,44 +1427,44 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
     if ((p_2.uv_free != 0u)) {
         float3 _e104 = a_8;
         float3 _e105 = b_5;
-        float3 c_8 = cross(_e104, _e105);
-        float cl = length(c_8);
+        float3 c_11 = cross(_e104, _e105);
+        float cl = length(c_11);
         if ((cl > 1e-30)) {
-            local_8 = (cl < 1e30);
+            local_12 = (cl < 1e30);
         } else {
-            local_8 = false;
+            local_12 = false;
         }
-        bool _e119 = local_8;
-        n = (_e119 ? (c_8 / (cl).xxx) : (0.0).xxx);
+        bool _e119 = local_12;
+        n = (_e119 ? (c_11 / (cl).xxx) : (0.0).xxx);
     }
     float res_1 = exp((0.5 * p_2.log_density));
     float lambda = clamp((log2(max((major * res_1), 1e-30)) + exp2(f_3)), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
     float l0_ = floor(lambda);
-    float t_6 = (lambda - l0_);
-    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
-    bool loop_init_2 = true;
+    float t_7 = (lambda - l0_);
+    uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
-            uint _e366 = k_1;
-            k_1 = (_e366 + 1u);
+        if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
+            uint _e366 = k_4;
+            k_4 = (_e366 + 1u);
         }
-        loop_init_2 = false;
-        uint _e138 = k_1;
+        loop_init_3 = false;
+        uint _e138 = k_4;
         if ((_e138 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e141 = k_1;
-            float l_5 = (l0_ + float(_e141));
-            uint _e146 = k_1;
-            float w_10 = ((_e146 == 1u) ? t_6 : (1.0 - t_6));
-            float res_s = (res_1 * exp2(-(l_5)));
-            uint _e154 = k_1;
-            const float _e156 = kemppinen2025_expected_presence(w_10);
-            px_2.level[min(uint(_e154), 1u)] = float4(l_5, _e156, res_s, w_10);
+            uint _e141 = k_4;
+            float l_7 = (l0_ + float(_e141));
+            uint _e146 = k_4;
+            float w_14 = ((_e146 == 1u) ? t_7 : (1.0 - t_7));
+            float res_s = (res_1 * exp2(-(l_7)));
+            uint _e154 = k_4;
+            const float _e156 = kemppinen2025_expected_presence(w_14);
+            px_2.level[min(uint(_e154), 1u)] = float4(l_7, _e156, res_s, w_14);
             float3 _e158 = a_8;
             float3 ac = (_e158 * (f_3 * res_s));
             float3 _e161 = b_5;
@@ -1146,11 +1475,11 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
             if ((p_2.uv_free != 0u)) {
                 float3 _e202 = n;
                 float3 _e203 = n;
-                local_9 = (dot(_e202, _e203) > 0.0);
+                local_13 = (dot(_e202, _e203) > 0.0);
             } else {
-                local_9 = false;
+                local_13 = false;
             }
-            bool _e208 = local_9;
+            bool _e208 = local_13;
             if (_e208) {
                 float3x3 _e209 = cov;
                 float3 _e211 = n;
@@ -1172,27 +1501,27 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
             float3x3 _e249 = cov;
             cov = (_e249 + float3x3(float3(1e-6, 0.0, 0.0), float3(0.0, 1e-6, 0.0), float3(0.0, 0.0, 1e-6)));
             float3x3 _e264 = cov;
-            float det_2 = max(determinant(_e264), 1e-30);
-            uint _e269 = k_1;
+            float det_3 = max(determinant(_e264), 1e-30);
+            uint _e269 = k_4;
             float3x3 _e271 = cov;
-            const float3x3 _e272 = kemppinen2025_inverse3_(_e271, det_2);
+            const float3x3 _e272 = kemppinen2025_inverse3_(_e271, det_3);
             px_2.inv_cov[min(uint(_e269), 1u)] = _e272;
             float3 _e273 = x_5;
-            float3 tc = (_e273 * res_s);
-            float3 base = round(tc);
-            float3 fr = ((p_2.uv_free == 0u) ? float3((tc.xy - base.xy), 0.0) : (tc - base));
+            float3 tc_1 = (_e273 * res_s);
+            float3 base = round(tc_1);
+            float3 fr_1 = ((p_2.uv_free == 0u) ? float3((tc_1.xy - base.xy), 0.0) : (tc_1 - base));
             int3 base_i = naga_f2i32(clamp(base, (-2000000000.0).xxx, (2000000000.0).xxx));
             js = 0u;
-            uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
+            bool loop_init_4 = true;
             while(true) {
-                if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
+                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+                if (!loop_init_4) {
                     uint _e310 = js;
                     js = (_e310 + 1u);
                 }
-                loop_init_3 = false;
+                loop_init_4 = false;
                 uint _e294 = js;
                 uint _e296 = px_2.cells_s;
                 if ((_e294 < _e296)) {
@@ -1200,28 +1529,28 @@ Kemppinen2025Pixel kemppinen2025_prepare(Kemppinen2025Params p_2, GlintSurface s
                     break;
                 }
                 {
-                    uint _e300 = k_1;
+                    uint _e300 = k_4;
                     uint _e302 = js;
                     uint _e305 = js;
                     const int3 _e306 = kemppinen2025_offset_s(_e305);
-                    const uint3 _e308 = kemppinen2025_cell_hash(asint(asuint(base_i) + asuint(_e306)), l_5, seed_1);
+                    const uint3 _e308 = kemppinen2025_cell_hash(asint(asuint(base_i) + asuint(_e306)), l_7, seed_1);
                     px_2.hash_s[min(uint(((8u * _e300) + _e302)), 15u)] = _e308;
                 }
             }
-            uint _e313 = k_1;
-            px_2.frac_[min(uint(_e313), 1u)] = float4(fr, (1.0 / (15.74961 * sqrt(det_2))));
+            uint _e313 = k_4;
+            px_2.frac_[min(uint(_e313), 1u)] = float4(fr_1, (1.0 / (15.74961 * sqrt(det_3))));
             float _e329 = cov[0].x;
-            const float _e331 = kemppinen2025_interval((-1.0 - fr.x), (1.0 - fr.x), sqrt(_e329));
+            const float _e331 = kemppinen2025_interval((-1.0 - fr_1.x), (1.0 - fr_1.x), sqrt(_e329));
             float _e340 = cov[1].y;
-            const float _e342 = kemppinen2025_interval((-1.0 - fr.y), (1.0 - fr.y), sqrt(_e340));
+            const float _e342 = kemppinen2025_interval((-1.0 - fr_1.y), (1.0 - fr_1.y), sqrt(_e340));
             ms = (_e331 * _e342);
             if ((p_2.uv_free != 0u)) {
                 float _e348 = ms;
                 float _e357 = cov[2].z;
-                const float _e359 = kemppinen2025_interval((-1.0 - fr.z), (1.0 - fr.z), sqrt(_e357));
+                const float _e359 = kemppinen2025_interval((-1.0 - fr_1.z), (1.0 - fr_1.z), sqrt(_e357));
                 ms = (_e348 * _e359);
             }
-            uint _e362 = k_1;
+            uint _e362 = k_4;
             float _e364 = ms;
             px_2.mass_s[min(uint(_e362), 1u)] = _e364;
         }
@@ -1247,11 +1576,12 @@ int2 naga_f2i32(float2 value) {
     return int2(clamp(value, -2147483600.0, 2147483500.0));
 }
 
-Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_4, Kemppinen2025Pixel px_3, Material m_3, float3 h_tan)
+Kemppinen2025Ndf kemppinen2025_ndf_wide(Kemppinen2025Params p_4, Kemppinen2025Pixel px_3, Material m_3, float3 h_tan, float extra_var)
 {
     Kemppinen2025Ndf out_ = (Kemppinen2025Ndf)0;
+    float sigma_a = (float)0;
     float3 sum_1 = (0.0).xxx;
-    uint k_2 = 0u;
+    uint k_5 = 0u;
     float3 lsum = (float3)0;
     float gsum = (float)0;
     uint ja = (uint)0;
@@ -1260,47 +1590,53 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_4, Kemppinen2025Pixel p
 
     out_.d = (0.0).xxx;
     if ((h_tan.z <= 0.0)) {
-        Kemppinen2025Ndf _e11 = out_;
-        const Kemppinen2025Ndf kemppinen2025ndf = _e11;
+        Kemppinen2025Ndf _e12 = out_;
+        const Kemppinen2025Ndf kemppinen2025ndf = _e12;
         return kemppinen2025ndf;
     }
-    const float3 _e12 = kemppinen2025_to_ref(px_3, h_tan);
-    const float2 _e15 = kemppinen2025_to_square(_e12, m_3.alpha, m_3.ndf);
-    const float _e18 = ndf_eval(_e12, m_3.alpha, m_3.ndf);
-    float sigma_a = clamp((p_4.microfacet_roughness * sqrt((_e18 * max(_e12.z, 0.0)))), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
-    uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
-    bool loop_init_4 = true;
+    const float3 _e13 = kemppinen2025_to_ref(px_3, h_tan);
+    const float2 _e16 = kemppinen2025_to_square(_e13, m_3.alpha, m_3.ndf);
+    const float _e19 = ndf_eval(_e13, m_3.alpha, m_3.ndf);
+    sigma_a = clamp((p_4.microfacet_roughness * sqrt((_e19 * max(_e13.z, 0.0)))), 1e-6, KEMPPINEN2025_SIGMA_A_MAX);
+    if ((extra_var > 0.0)) {
+        float _e33 = sigma_a;
+        float _e34 = sigma_a;
+        sigma_a = min(sqrt(((_e33 * _e34) + extra_var)), KEMPPINEN2025_SIGMA_AREA_MAX);
+    }
+    uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
+    bool loop_init_5 = true;
     while(true) {
-        if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
-        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-        if (!loop_init_4) {
-            uint _e261 = k_2;
-            k_2 = (_e261 + 1u);
+        if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
+        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+        if (!loop_init_5) {
+            uint _e273 = k_5;
+            k_5 = (_e273 + 1u);
         }
-        loop_init_4 = false;
-        uint _e34 = k_2;
-        if ((_e34 < 2u)) {
+        loop_init_5 = false;
+        uint _e45 = k_5;
+        if ((_e45 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e38 = k_2;
-            float4 lv = px_3.level[min(uint(_e38), 1u)];
+            uint _e49 = k_5;
+            float4 lv = px_3.level[min(uint(_e49), 1u)];
             if ((lv.y <= 0.0)) {
                 continue;
             }
             float res_a_1 = exp2(lv.x);
-            float2 ta = (_e15 * res_a_1);
+            float2 ta = (_e16 * res_a_1);
             float2 base_a = round(ta);
             float2 fa = (ta - base_a);
-            float sa = max((sigma_a * res_a_1), 0.001);
+            float _e59 = sigma_a;
+            float sa = max((_e59 * res_a_1), 0.001);
             float inv_va = (1.0 / (sa * sa));
             float norm_a = (inv_va / 6.2831855);
             int2 ba = naga_f2i32(base_a);
-            uint _e58 = k_2;
-            float4 fs = px_3.frac_[min(uint(_e58), 1u)];
-            uint _e61 = k_2;
-            float3x3 ic = mul(KEMPPINEN2025_Q2_INV, px_3.inv_cov[min(uint(_e61), 1u)]);
+            uint _e70 = k_5;
+            float4 fs = px_3.frac_[min(uint(_e70), 1u)];
+            uint _e73 = k_5;
+            float3x3 ic = mul(KEMPPINEN2025_Q2_INV, px_3.inv_cov[min(uint(_e73), 1u)]);
             float2x2 ic2_ = float2x2(ic[0].xy, ic[1].xy);
             float3 fs_q = (fs.xyz * KEMPPINEN2025_Q);
             float2 fa_q = (fa * KEMPPINEN2025_Q);
@@ -1309,210 +1645,250 @@ Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_4, Kemppinen2025Pixel p
             lsum = (0.0).xxx;
             gsum = 0.0;
             ja = 0u;
-            uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
-            bool loop_init_5 = true;
+            uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
+            bool loop_init_6 = true;
             while(true) {
-                if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
-                loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-                if (!loop_init_5) {
-                    uint _e214 = ja;
-                    ja = (_e214 + 1u);
+                if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
+                loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                if (!loop_init_6) {
+                    uint _e226 = ja;
+                    ja = (_e226 + 1u);
                 }
-                loop_init_5 = false;
-                uint _e87 = ja;
-                if ((_e87 < 4u)) {
+                loop_init_6 = false;
+                uint _e99 = ja;
+                if ((_e99 < 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e90 = ja;
-                    uint _e94 = ja;
-                    int2 oa = asint(asuint(int2(int((_e90 & 1u)), int((_e94 >> 1u)))) - asuint(int2(int(1), int(1))));
+                    uint _e102 = ja;
+                    uint _e106 = ja;
+                    int2 oa = asint(asuint(int2(int((_e102 & 1u)), int((_e106 >> 1u)))) - asuint(int2(int(1), int(1))));
                     int2 ca_2 = asint(asuint(ba) + asuint(oa));
                     float2 oa_q = (float2(oa) * KEMPPINEN2025_Q);
                     if ((px_3.cells_s == 4u)) {
                         js_1 = 0u;
-                        uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
-                        bool loop_init_6 = true;
-                        while(true) {
-                            if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
-                            loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
-                            if (!loop_init_6) {
-                                uint _e161 = js_1;
-                                js_1 = (_e161 + 1u);
-                            }
-                            loop_init_6 = false;
-                            uint _e112 = js_1;
-                            if ((_e112 < 4u)) {
-                            } else {
-                                break;
-                            }
-                            {
-                                uint _e117 = k_2;
-                                uint _e119 = js_1;
-                                const uint3 _e122 = kemppinen2025_hash_b(px_3.hash_s[min(uint(((8u * _e117) + _e119)), 15u)], ca_2);
-                                const uint3 _e123 = kemppinen2025_hash_c(_e122);
-                                const float _e126 = u32_to_unit(_e123.z);
-                                const float _e127 = kemppinen2025_presence(lv.w, _e126);
-                                if ((_e127 <= 0.0)) {
-                                    continue;
-                                }
-                                uint _e131 = js_1;
-                                const int3 _e132 = kemppinen2025_offset_s(_e131);
-                                float2 ds_1 = (fs_q.xy - ((float2(_e132.xy) * KEMPPINEN2025_Q) + float2((_e122.xy >> (8u).xx))));
-                                float2 da = (fa_q - (oa_q + float2((_e123.xy >> (8u).xx))));
-                                const float _e153 = kemppinen2025_facet_g(_e127, dot(ds_1, mul(ds_1, ic2_)), da, inv_va_q_1);
-                                if (coloured) {
-                                    float3 _e154 = lsum;
-                                    const float3 _e155 = kemppinen2025_facet_colour(p_4, _e122, _e123);
-                                    lsum = (_e154 + (_e153 * _e155));
-                                } else {
-                                    float _e158 = gsum;
-                                    gsum = (_e158 + _e153);
-                                }
-                            }
-                        }
-                    } else {
-                        js_2 = 0u;
                         uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
                         bool loop_init_7 = true;
                         while(true) {
                             if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
                             loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
                             if (!loop_init_7) {
-                                uint _e211 = js_2;
-                                js_2 = (_e211 + 1u);
+                                uint _e173 = js_1;
+                                js_1 = (_e173 + 1u);
                             }
                             loop_init_7 = false;
-                            uint _e165 = js_2;
-                            if ((_e165 < 8u)) {
+                            uint _e124 = js_1;
+                            if ((_e124 < 4u)) {
                             } else {
                                 break;
                             }
                             {
-                                uint _e170 = k_2;
-                                uint _e172 = js_2;
-                                const uint3 _e175 = kemppinen2025_hash_b(px_3.hash_s[min(uint(((8u * _e170) + _e172)), 15u)], ca_2);
-                                const uint3 _e176 = kemppinen2025_hash_c(_e175);
-                                const float _e179 = u32_to_unit(_e176.z);
-                                const float _e180 = kemppinen2025_presence(lv.w, _e179);
-                                if ((_e180 <= 0.0)) {
+                                uint _e129 = k_5;
+                                uint _e131 = js_1;
+                                const uint3 _e134 = kemppinen2025_hash_b(px_3.hash_s[min(uint(((8u * _e129) + _e131)), 15u)], ca_2);
+                                const uint3 _e135 = kemppinen2025_hash_c(_e134);
+                                const float _e138 = u32_to_unit(_e135.z);
+                                const float _e139 = kemppinen2025_presence(lv.w, _e138);
+                                if ((_e139 <= 0.0)) {
                                     continue;
                                 }
-                                uint _e183 = js_2;
-                                const int3 _e184 = kemppinen2025_offset_s(_e183);
-                                float3 ds_2 = (fs_q - ((float3(_e184) * KEMPPINEN2025_Q) + float3((_e175 >> (8u).xxx))));
-                                float2 da_1 = (fa_q - (oa_q + float2((_e176.xy >> (8u).xx))));
-                                const float _e203 = kemppinen2025_facet_g(_e180, dot(ds_2, mul(ds_2, ic)), da_1, inv_va_q_1);
+                                uint _e143 = js_1;
+                                const int3 _e144 = kemppinen2025_offset_s(_e143);
+                                float2 ds_1 = (fs_q.xy - ((float2(_e144.xy) * KEMPPINEN2025_Q) + float2((_e134.xy >> (8u).xx))));
+                                float2 da = (fa_q - (oa_q + float2((_e135.xy >> (8u).xx))));
+                                const float _e165 = kemppinen2025_facet_g(_e139, dot(ds_1, mul(ds_1, ic2_)), da, inv_va_q_1);
                                 if (coloured) {
-                                    float3 _e204 = lsum;
-                                    const float3 _e205 = kemppinen2025_facet_colour(p_4, _e175, _e176);
-                                    lsum = (_e204 + (_e203 * _e205));
+                                    float3 _e166 = lsum;
+                                    const float3 _e167 = kemppinen2025_facet_colour(p_4, _e134, _e135);
+                                    lsum = (_e166 + (_e165 * _e167));
                                 } else {
-                                    float _e208 = gsum;
-                                    gsum = (_e208 + _e203);
+                                    float _e170 = gsum;
+                                    gsum = (_e170 + _e165);
+                                }
+                            }
+                        }
+                    } else {
+                        js_2 = 0u;
+                        uint2 loop_bound_8 = uint2(4294967295u, 4294967295u);
+                        bool loop_init_8 = true;
+                        while(true) {
+                            if (all(loop_bound_8 == uint2(0u, 0u))) { break; }
+                            loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
+                            if (!loop_init_8) {
+                                uint _e223 = js_2;
+                                js_2 = (_e223 + 1u);
+                            }
+                            loop_init_8 = false;
+                            uint _e177 = js_2;
+                            if ((_e177 < 8u)) {
+                            } else {
+                                break;
+                            }
+                            {
+                                uint _e182 = k_5;
+                                uint _e184 = js_2;
+                                const uint3 _e187 = kemppinen2025_hash_b(px_3.hash_s[min(uint(((8u * _e182) + _e184)), 15u)], ca_2);
+                                const uint3 _e188 = kemppinen2025_hash_c(_e187);
+                                const float _e191 = u32_to_unit(_e188.z);
+                                const float _e192 = kemppinen2025_presence(lv.w, _e191);
+                                if ((_e192 <= 0.0)) {
+                                    continue;
+                                }
+                                uint _e195 = js_2;
+                                const int3 _e196 = kemppinen2025_offset_s(_e195);
+                                float3 ds_2 = (fs_q - ((float3(_e196) * KEMPPINEN2025_Q) + float3((_e187 >> (8u).xxx))));
+                                float2 da_1 = (fa_q - (oa_q + float2((_e188.xy >> (8u).xx))));
+                                const float _e215 = kemppinen2025_facet_g(_e192, dot(ds_2, mul(ds_2, ic)), da_1, inv_va_q_1);
+                                if (coloured) {
+                                    float3 _e216 = lsum;
+                                    const float3 _e217 = kemppinen2025_facet_colour(p_4, _e187, _e188);
+                                    lsum = (_e216 + (_e215 * _e217));
+                                } else {
+                                    float _e220 = gsum;
+                                    gsum = (_e220 + _e215);
                                 }
                             }
                         }
                     }
                 }
             }
-            float3 _e216 = lsum;
-            float _e217 = gsum;
-            lsum = (_e216 + (_e217).xxx);
-            uint _e221 = out_.visited;
-            out_.visited = (_e221 + (4u * px_3.cells_s));
-            float3 _e226 = sum_1;
-            float3 _e229 = lsum;
-            sum_1 = (_e226 + ((fs.w * norm_a) * _e229));
-            const float _e238 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
-            const float _e245 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
-            float mass_a = (_e238 * _e245);
-            float3 _e247 = sum_1;
-            uint _e250 = k_2;
-            sum_1 = (_e247 + ((lv.y * max((1.0 - (px_3.mass_s[min(uint(_e250), 1u)] * mass_a)), 0.0))).xxx);
+            float3 _e228 = lsum;
+            float _e229 = gsum;
+            lsum = (_e228 + (_e229).xxx);
+            uint _e233 = out_.visited;
+            out_.visited = (_e233 + (4u * px_3.cells_s));
+            float3 _e238 = sum_1;
+            float3 _e241 = lsum;
+            sum_1 = (_e238 + ((fs.w * norm_a) * _e241));
+            const float _e250 = kemppinen2025_interval((-1.0 - fa.x), (1.0 - fa.x), sa);
+            const float _e257 = kemppinen2025_interval((-1.0 - fa.y), (1.0 - fa.y), sa);
+            float mass_a = (_e250 * _e257);
+            float3 _e259 = sum_1;
+            uint _e262 = k_5;
+            sum_1 = (_e259 + ((lv.y * max((1.0 - (px_3.mass_s[min(uint(_e262), 1u)] * mass_a)), 0.0))).xxx);
         }
     }
-    float3 _e264 = sum_1;
-    out_.d = (_e18 * _e264);
-    Kemppinen2025Ndf _e266 = out_;
-    const Kemppinen2025Ndf kemppinen2025ndf_1 = _e266;
+    float3 _e276 = sum_1;
+    out_.d = (_e19 * _e276);
+    float3 _e279 = sum_1;
+    out_.s = _e279;
+    Kemppinen2025Ndf _e280 = out_;
+    const Kemppinen2025Ndf kemppinen2025ndf_1 = _e280;
     return kemppinen2025ndf_1;
 }
 
-float3 kemppinen2025_eval(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Material m_4, float3 wi_3, float3 wo_5)
+Kemppinen2025Ndf kemppinen2025_ndf(Kemppinen2025Params p_5, Kemppinen2025Pixel px_4, Material m_4, float3 h_tan_1)
 {
-    bool local_10 = (bool)0;
+    const Kemppinen2025Ndf _e5 = kemppinen2025_ndf_wide(p_5, px_4, m_4, h_tan_1, 0.0);
+    const Kemppinen2025Ndf kemppinen2025ndf_2 = _e5;
+    return kemppinen2025ndf_2;
+}
 
-    if ((m_4.glints == 0u)) {
-        const float3 _e10 = material_f0_(m_4);
-        const float3 _e11 = microfacet_specular_cos(wi_3, wo_5, m_4.alpha, m_4.ndf, _e10);
+float3 kemppinen2025_eval(Kemppinen2025Params p_6, Kemppinen2025Pixel px_5, Material m_5, float3 wi_3, float3 wo_10)
+{
+    bool local_14 = (bool)0;
+
+    if ((m_5.glints == 0u)) {
+        const float3 _e10 = material_f0_(m_5);
+        const float3 _e11 = microfacet_specular_cos(wi_3, wo_10, m_5.alpha, m_5.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_10 = (wo_5.z <= 0.0);
+        local_14 = (wo_10.z <= 0.0);
     } else {
-        local_10 = true;
+        local_14 = true;
     }
-    bool _e22 = local_10;
+    bool _e22 = local_14;
     if (_e22) {
         return (0.0).xxx;
     }
-    float3 h_11 = normalize((wi_3 + wo_5));
-    const Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_5, px_4, m_4, h_11);
-    float3 d_3 = _e27.d;
-    const float _e31 = smith_g2_(wi_3, wo_5, m_4.alpha, m_4.ndf);
-    const float3 _e32 = material_f0_(m_4);
+    float3 h_11 = normalize((wi_3 + wo_10));
+    const Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_6, px_5, m_5, h_11);
+    float3 d_5 = _e27.d;
+    const float _e31 = smith_g2_(wi_3, wo_10, m_5.alpha, m_5.ndf);
+    const float3 _e32 = material_f0_(m_5);
     const float3 _e34 = fresnel_schlick(_e32, dot(wi_3, h_11));
-    return max(((_e34 * d_3) * (_e31 / (4.0 * max(wo_5.z, COS_EPS)))), (0.0).xxx);
+    return max(((_e34 * d_5) * (_e31 / (4.0 * max(wo_10.z, COS_EPS)))), (0.0).xxx);
+}
+
+float3 kemppinen2025_eval_area(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6, Material m_6, AreaLight light_6, float3 wo_11)
+{
+    const float3 _e5 = material_f0_(m_6);
+    const float3 _e8 = area_smooth_specular(light_6, wo_11, m_6.alpha, m_6.ndf, _e5);
+    if ((m_6.glints == 0u)) {
+        return _e8;
+    }
+    if ((wo_11.z <= 0.0)) {
+        return (0.0).xxx;
+    }
+    const float3 _e18 = area_representative_dir(light_6, wo_11, m_6.alpha);
+    if ((_e18.z <= 0.0)) {
+        return _e8;
+    }
+    float3 h_12 = normalize((_e18 + wo_11));
+    if (!((h_12.z > COS_EPS))) {
+        return _e8;
+    }
+    float wh = max(dot(_e18, h_12), COS_EPS);
+    const float3 _e31 = fresnel_schlick(_e5, wh);
+    float i1_ = (((_e8.x + _e8.y) + _e8.z) / max(((_e31.x + _e31.y) + _e31.z), 1e-6));
+    const float _e47 = smith_g2_(_e18, wo_11, m_6.alpha, m_6.ndf);
+    float g2_ = max(_e47, 1e-6);
+    float a_h = clamp((((i1_ * wo_11.z) * h_12.z) / (g2_ * wh)), 0.0, 1.0);
+    const Kemppinen2025Ndf _e61 = kemppinen2025_ndf_wide(p_7, px_6, m_6, h_12, (a_h * 0.07957747));
+    float3 s_10 = _e61.s;
+    float3 res_2 = (_e8 * s_10);
+    bool3 ok = ((res_2 >= (0.0).xxx) & (res_2 < (1e30).xxx));
+    return (ok ? res_2 : (0.0).xxx);
 }
 
 float kemppinen2025_corner_len(int i_4, float res)
 {
-    bool local_11 = (bool)0;
-    bool local_12 = (bool)0;
+    bool local_15 = (bool)0;
+    bool local_16 = (bool)0;
 
     float fi_1 = float(i_4);
     if (!((fi_1 < 0.0))) {
-        local_11 = (fi_1 > res);
+        local_15 = (fi_1 > res);
     } else {
-        local_11 = true;
+        local_15 = true;
     }
-    bool _e10 = local_11;
+    bool _e10 = local_15;
     if (_e10) {
         return 0.0;
     }
     if (!((fi_1 == 0.0))) {
-        local_12 = (fi_1 == res);
+        local_16 = (fi_1 == res);
     } else {
-        local_12 = true;
+        local_16 = true;
     }
-    bool _e19 = local_12;
+    bool _e19 = local_16;
     if (_e19) {
         return (0.5 / res);
     }
     return (1.0 / res);
 }
 
-float kemppinen2025_accept(Kemppinen2025Pixel px_5, uint k_3, uint js_3, Kemppinen2025Facet fac)
+float kemppinen2025_accept(Kemppinen2025Pixel px_7, uint k_6, uint js_3, Kemppinen2025Facet fac)
 {
     float3 ds = (float3)0;
 
     const int3 _e4 = kemppinen2025_offset_s(js_3);
-    ds = (px_5.frac_[min(uint(k_3), 1u)].xyz - (float3(_e4) + fac.pos));
-    if ((px_5.cells_s == 4u)) {
+    ds = (px_7.frac_[min(uint(k_6), 1u)].xyz - (float3(_e4) + fac.pos));
+    if ((px_7.cells_s == 4u)) {
         ds.z = 0.0;
     }
-    const float _e22 = kemppinen2025_presence(px_5.level[min(uint(k_3), 1u)].w, fac.roulette);
+    const float _e22 = kemppinen2025_presence(px_7.level[min(uint(k_6), 1u)].w, fac.roulette);
     float3 _e23 = ds;
     float3 _e26 = ds;
-    return (_e22 * exp((-0.5 * dot(_e23, mul(_e26, px_5.inv_cov[min(uint(k_3), 1u)])))));
+    return (_e22 * exp((-0.5 * dot(_e23, mul(_e26, px_7.inv_cov[min(uint(k_6), 1u)])))));
 }
 
-float kemppinen2025_radius(Kemppinen2025Params p_6, Material m_5, float2 yk, float res_a)
+float kemppinen2025_radius(Kemppinen2025Params p_8, Material m_7, float2 yk, float res_a)
 {
-    const float3 _e11 = kemppinen2025_from_square(clamp(yk, (0.0).xx, (1.0).xx), m_5.alpha, m_5.ndf);
-    const float _e14 = kemppinen2025_sigma_a(p_6, _e11, m_5.alpha, m_5.ndf);
+    const float3 _e11 = kemppinen2025_from_square(clamp(yk, (0.0).xx, (1.0).xx), m_7.alpha, m_7.ndf);
+    const float _e14 = kemppinen2025_sigma_a(p_8, _e11, m_7.alpha, m_7.ndf);
     return clamp((2.0 * _e14), (0.25 / res_a), min(0.5, (1.0 / res_a)));
 }
 
@@ -1530,16 +1906,16 @@ float kemppinen2025_folded_disk(float2 y_1, float2 c_3, float r_2)
 
     float xs[3] = Constructarray3_float_(y_1.x, -(y_1.x), (2.0 - y_1.x));
     float ys[3] = Constructarray3_float_(y_1.y, -(y_1.y), (2.0 - y_1.y));
-    uint2 loop_bound_8 = uint2(4294967295u, 4294967295u);
-    bool loop_init_8 = true;
+    uint2 loop_bound_9 = uint2(4294967295u, 4294967295u);
+    bool loop_init_9 = true;
     while(true) {
-        if (all(loop_bound_8 == uint2(0u, 0u))) { break; }
-        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
-        if (!loop_init_8) {
+        if (all(loop_bound_9 == uint2(0u, 0u))) { break; }
+        loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
+        if (!loop_init_9) {
             uint _e45 = i_5;
             i_5 = (_e45 + 1u);
         }
-        loop_init_8 = false;
+        loop_init_9 = false;
         uint _e21 = i_5;
         if ((_e21 < 3u)) {
         } else {
@@ -1547,16 +1923,16 @@ float kemppinen2025_folded_disk(float2 y_1, float2 c_3, float r_2)
         }
         {
             j_1 = 0u;
-            uint2 loop_bound_9 = uint2(4294967295u, 4294967295u);
-            bool loop_init_9 = true;
+            uint2 loop_bound_10 = uint2(4294967295u, 4294967295u);
+            bool loop_init_10 = true;
             while(true) {
-                if (all(loop_bound_9 == uint2(0u, 0u))) { break; }
-                loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
-                if (!loop_init_9) {
+                if (all(loop_bound_10 == uint2(0u, 0u))) { break; }
+                loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
+                if (!loop_init_10) {
                     uint _e42 = j_1;
                     j_1 = (_e42 + 1u);
                 }
-                loop_init_9 = false;
+                loop_init_10 = false;
                 uint _e26 = j_1;
                 if ((_e26 < 3u)) {
                 } else {
@@ -1565,8 +1941,8 @@ float kemppinen2025_folded_disk(float2 y_1, float2 c_3, float r_2)
                 {
                     uint _e29 = i_5;
                     uint _e31 = j_1;
-                    float2 d_4 = (float2(xs[min(uint(_e29), 2u)], ys[min(uint(_e31), 2u)]) - c_3);
-                    if ((dot(d_4, d_4) < (r_2 * r_2))) {
+                    float2 d_6 = (float2(xs[min(uint(_e29), 2u)], ys[min(uint(_e31), 2u)]) - c_3);
+                    if ((dot(d_6, d_6) < (r_2 * r_2))) {
                         float _e38 = hits;
                         hits = (_e38 + 1.0);
                     }
@@ -1578,18 +1954,14 @@ float kemppinen2025_folded_disk(float2 y_1, float2 c_3, float r_2)
     return (_e47 / ((PI * r_2) * r_2));
 }
 
-uint naga_mod(uint lhs, uint rhs) {
-    return lhs % (rhs == 0u ? 1u : rhs);
-}
-
 uint naga_div(uint lhs, uint rhs) {
     return lhs / (rhs == 0u ? 1u : rhs);
 }
 
-float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6, Material m_6, float2 y_2)
+float kemppinen2025_pdf_square(Kemppinen2025Params p_9, Kemppinen2025Pixel px_8, Material m_8, float2 y_2)
 {
     float pdf = 0.0;
-    uint k_4 = 0u;
+    uint k_7 = 0u;
     float lev = (float)0;
     uint i_6 = (uint)0;
     uint js_4 = (uint)0;
@@ -1597,45 +1969,45 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
     uint ja_1 = (uint)0;
     uint js_5 = (uint)0;
 
-    float2 ek = float2(px_6.level[0].y, px_6.level[1].y);
+    float2 ek = float2(px_8.level[0].y, px_8.level[1].y);
     float etot = (ek.x + ek.y);
-    float kc = float((4u * px_6.cells_s));
-    uint2 loop_bound_10 = uint2(4294967295u, 4294967295u);
-    bool loop_init_10 = true;
+    float kc = float((4u * px_8.cells_s));
+    uint2 loop_bound_11 = uint2(4294967295u, 4294967295u);
+    bool loop_init_11 = true;
     while(true) {
-        if (all(loop_bound_10 == uint2(0u, 0u))) { break; }
-        loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
-        if (!loop_init_10) {
-            uint _e175 = k_4;
-            k_4 = (_e175 + 1u);
+        if (all(loop_bound_11 == uint2(0u, 0u))) { break; }
+        loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
+        if (!loop_init_11) {
+            uint _e175 = k_7;
+            k_7 = (_e175 + 1u);
         }
-        loop_init_10 = false;
-        uint _e22 = k_4;
+        loop_init_11 = false;
+        uint _e22 = k_7;
         if ((_e22 < 2u)) {
         } else {
             break;
         }
         {
-            uint _e25 = k_4;
+            uint _e25 = k_7;
             if ((ek[min(uint(_e25), 1u)] <= 0.0)) {
                 continue;
             }
-            uint _e30 = k_4;
-            float4 lv_1 = px_6.level[min(uint(_e30), 1u)];
+            uint _e30 = k_7;
+            float4 lv_1 = px_8.level[min(uint(_e30), 1u)];
             float res_a_2 = exp2(lv_1.x);
             lev = 0.0;
             int2 cy = naga_f2i32(floor((y_2 * res_a_2)));
             i_6 = 0u;
-            uint2 loop_bound_11 = uint2(4294967295u, 4294967295u);
-            bool loop_init_11 = true;
+            uint2 loop_bound_12 = uint2(4294967295u, 4294967295u);
+            bool loop_init_12 = true;
             while(true) {
-                if (all(loop_bound_11 == uint2(0u, 0u))) { break; }
-                loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
-                if (!loop_init_11) {
+                if (all(loop_bound_12 == uint2(0u, 0u))) { break; }
+                loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
+                if (!loop_init_12) {
                     uint _e109 = i_6;
                     i_6 = (_e109 + 1u);
                 }
-                loop_init_11 = false;
+                loop_init_12 = false;
                 uint _e41 = i_6;
                 if ((_e41 < 9u)) {
                 } else {
@@ -1644,63 +2016,63 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
                 {
                     uint _e44 = i_6;
                     uint _e48 = i_6;
-                    int2 c_9 = asint(asuint(asint(asuint(cy) + asuint(int2(int(naga_mod(_e44, 3u)), int(naga_div(_e48, 3u)))))) - asuint(int2(int(1), int(1))));
-                    const float _e59 = kemppinen2025_corner_len(c_9.x, res_a_2);
-                    const float _e63 = kemppinen2025_corner_len(asint(asuint(c_9.x) + asuint(int(1))), res_a_2);
-                    const float _e66 = kemppinen2025_corner_len(c_9.y, res_a_2);
-                    const float _e70 = kemppinen2025_corner_len(asint(asuint(c_9.y) + asuint(int(1))), res_a_2);
+                    int2 c_12 = asint(asuint(asint(asuint(cy) + asuint(int2(int(naga_mod(_e44, 3u)), int(naga_div(_e48, 3u)))))) - asuint(int2(int(1), int(1))));
+                    const float _e59 = kemppinen2025_corner_len(c_12.x, res_a_2);
+                    const float _e63 = kemppinen2025_corner_len(asint(asuint(c_12.x) + asuint(int(1))), res_a_2);
+                    const float _e66 = kemppinen2025_corner_len(c_12.y, res_a_2);
+                    const float _e70 = kemppinen2025_corner_len(asint(asuint(c_12.y) + asuint(int(1))), res_a_2);
                     float sel = ((_e59 + _e63) * (_e66 + _e70));
                     if ((sel <= 0.0)) {
                         continue;
                     }
                     js_4 = 0u;
-                    uint2 loop_bound_12 = uint2(4294967295u, 4294967295u);
-                    bool loop_init_12 = true;
+                    uint2 loop_bound_13 = uint2(4294967295u, 4294967295u);
+                    bool loop_init_13 = true;
                     while(true) {
-                        if (all(loop_bound_12 == uint2(0u, 0u))) { break; }
-                        loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
-                        if (!loop_init_12) {
+                        if (all(loop_bound_13 == uint2(0u, 0u))) { break; }
+                        loop_bound_13 -= uint2(loop_bound_13.y == 0u, 1u);
+                        if (!loop_init_13) {
                             uint _e106 = js_4;
                             js_4 = (_e106 + 1u);
                         }
-                        loop_init_12 = false;
+                        loop_init_13 = false;
                         uint _e77 = js_4;
-                        if ((_e77 < px_6.cells_s)) {
+                        if ((_e77 < px_8.cells_s)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e82 = k_4;
+                            uint _e82 = k_7;
                             uint _e84 = js_4;
-                            const Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e82) + _e84)), 15u)], c_9);
-                            uint _e88 = k_4;
+                            const Kemppinen2025Facet _e87 = kemppinen2025_facet(px_8.hash_s[min(uint(((8u * _e82) + _e84)), 15u)], c_12);
+                            uint _e88 = k_7;
                             uint _e89 = js_4;
-                            const float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
+                            const float _e90 = kemppinen2025_accept(px_8, _e88, _e89, _e87);
                             if ((_e90 <= 0.0)) {
                                 continue;
                             }
-                            float2 yk_1 = ((float2(c_9) + _e87.dir) / (res_a_2).xx);
+                            float2 yk_1 = ((float2(c_12) + _e87.dir) / (res_a_2).xx);
                             float _e98 = lev;
-                            const float _e101 = kemppinen2025_radius(p_7, m_6, yk_1, res_a_2);
+                            const float _e101 = kemppinen2025_radius(p_9, m_8, yk_1, res_a_2);
                             const float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
                             lev = (_e98 + (((sel / kc) * _e90) * _e102));
                         }
                     }
                 }
             }
-            int2 v_5 = naga_f2i32(round((y_2 * res_a_2)));
+            int2 v_6 = naga_f2i32(round((y_2 * res_a_2)));
             acc_sum = 0.0;
             ja_1 = 0u;
-            uint2 loop_bound_13 = uint2(4294967295u, 4294967295u);
-            bool loop_init_13 = true;
+            uint2 loop_bound_14 = uint2(4294967295u, 4294967295u);
+            bool loop_init_14 = true;
             while(true) {
-                if (all(loop_bound_13 == uint2(0u, 0u))) { break; }
-                loop_bound_13 -= uint2(loop_bound_13.y == 0u, 1u);
-                if (!loop_init_13) {
+                if (all(loop_bound_14 == uint2(0u, 0u))) { break; }
+                loop_bound_14 -= uint2(loop_bound_14.y == 0u, 1u);
+                if (!loop_init_14) {
                     uint _e157 = ja_1;
                     ja_1 = (_e157 + 1u);
                 }
-                loop_init_13 = false;
+                loop_init_14 = false;
                 uint _e118 = ja_1;
                 if ((_e118 < 4u)) {
                 } else {
@@ -1709,31 +2081,31 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    int2 c_10 = asint(asuint(asint(asuint(v_5) + asuint(int2(int((_e121 & 1u)), int((_e125 >> 1u)))))) - asuint(int2(int(1), int(1))));
+                    int2 c_13 = asint(asuint(asint(asuint(v_6) + asuint(int2(int((_e121 & 1u)), int((_e125 >> 1u)))))) - asuint(int2(int(1), int(1))));
                     js_5 = 0u;
-                    uint2 loop_bound_14 = uint2(4294967295u, 4294967295u);
-                    bool loop_init_14 = true;
+                    uint2 loop_bound_15 = uint2(4294967295u, 4294967295u);
+                    bool loop_init_15 = true;
                     while(true) {
-                        if (all(loop_bound_14 == uint2(0u, 0u))) { break; }
-                        loop_bound_14 -= uint2(loop_bound_14.y == 0u, 1u);
-                        if (!loop_init_14) {
+                        if (all(loop_bound_15 == uint2(0u, 0u))) { break; }
+                        loop_bound_15 -= uint2(loop_bound_15.y == 0u, 1u);
+                        if (!loop_init_15) {
                             uint _e154 = js_5;
                             js_5 = (_e154 + 1u);
                         }
-                        loop_init_14 = false;
+                        loop_init_15 = false;
                         uint _e137 = js_5;
-                        if ((_e137 < px_6.cells_s)) {
+                        if ((_e137 < px_8.cells_s)) {
                         } else {
                             break;
                         }
                         {
-                            uint _e142 = k_4;
+                            uint _e142 = k_7;
                             uint _e144 = js_5;
-                            const Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s[min(uint(((8u * _e142) + _e144)), 15u)], c_10);
+                            const Kemppinen2025Facet _e147 = kemppinen2025_facet(px_8.hash_s[min(uint(((8u * _e142) + _e144)), 15u)], c_13);
                             float _e148 = acc_sum;
-                            uint _e149 = k_4;
+                            uint _e149 = k_7;
                             uint _e150 = js_5;
-                            const float _e151 = kemppinen2025_accept(px_6, _e149, _e150, _e147);
+                            const float _e151 = kemppinen2025_accept(px_8, _e149, _e150, _e147);
                             acc_sum = (_e148 + _e151);
                         }
                     }
@@ -1743,7 +2115,7 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
             float _e160 = acc_sum;
             lev = (_e159 + max((1.0 - (_e160 / kc)), 0.0));
             float _e167 = pdf;
-            uint _e168 = k_4;
+            uint _e168 = k_7;
             float _e171 = lev;
             pdf = (_e167 + ((ek[min(uint(_e168), 1u)] / etot) * _e171));
         }
@@ -1752,80 +2124,80 @@ float kemppinen2025_pdf_square(Kemppinen2025Params p_7, Kemppinen2025Pixel px_6,
     return _e177;
 }
 
-float kemppinen2025_pdf_h(Kemppinen2025Params p_8, Kemppinen2025Pixel px_7, Material m_7, float3 h_tan_1)
+float kemppinen2025_pdf_h(Kemppinen2025Params p_10, Kemppinen2025Pixel px_9, Material m_9, float3 h_tan_2)
 {
-    bool local_13 = (bool)0;
+    bool local_17 = (bool)0;
 
-    if ((h_tan_1.z <= 0.0)) {
+    if ((h_tan_2.z <= 0.0)) {
         return 0.0;
     }
-    const float3 _e8 = kemppinen2025_to_ref(px_7, h_tan_1);
-    if (!((m_7.glints == 0u))) {
-        local_13 = ((px_7.level[0].y + px_7.level[1].y) <= 0.0);
+    const float3 _e8 = kemppinen2025_to_ref(px_9, h_tan_2);
+    if (!((m_9.glints == 0u))) {
+        local_17 = ((px_9.level[0].y + px_9.level[1].y) <= 0.0);
     } else {
-        local_13 = true;
+        local_17 = true;
     }
-    bool _e25 = local_13;
+    bool _e25 = local_17;
     if (_e25) {
-        const float _e28 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
+        const float _e28 = kemppinen2025_jacobian(_e8, m_9.alpha, m_9.ndf);
         return _e28;
     }
-    const float2 _e31 = kemppinen2025_to_square(_e8, m_7.alpha, m_7.ndf);
-    const float _e32 = kemppinen2025_pdf_square(p_8, px_7, m_7, _e31);
-    const float _e35 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
+    const float2 _e31 = kemppinen2025_to_square(_e8, m_9.alpha, m_9.ndf);
+    const float _e32 = kemppinen2025_pdf_square(p_10, px_9, m_9, _e31);
+    const float _e35 = kemppinen2025_jacobian(_e8, m_9.alpha, m_9.ndf);
     return (_e32 * _e35);
 }
 
-Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025Pixel px_8, Material m_8, float3 wo_6, float4 u_2, float2 u2_)
+Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_11, Kemppinen2025Pixel px_10, Material m_10, float3 wo_12, float4 u_3, float2 u2_)
 {
     float2 y_3 = (float2)0;
-    bool local_14 = (bool)0;
-    uint k_5 = 0u;
+    bool local_18 = (bool)0;
+    uint k_8 = 0u;
     float uk = (float)0;
     float2 z = (float2)0;
     Kemppinen2025Sample out_1 = (Kemppinen2025Sample)0;
-    bool local_15 = (bool)0;
+    bool local_19 = (bool)0;
 
-    y_3 = u_2.yz;
-    float e0_ = px_8.level[0].y;
-    float etot_1 = (e0_ + px_8.level[1].y);
-    if ((m_8.glints != 0u)) {
-        local_14 = (etot_1 > 0.0);
+    y_3 = u_3.yz;
+    float e0_ = px_10.level[0].y;
+    float etot_1 = (e0_ + px_10.level[1].y);
+    if ((m_10.glints != 0u)) {
+        local_18 = (etot_1 > 0.0);
     } else {
-        local_14 = false;
+        local_18 = false;
     }
-    bool _e23 = local_14;
+    bool _e23 = local_18;
     if (_e23) {
-        uk = (u_2.x * etot_1);
+        uk = (u_3.x * etot_1);
         float _e29 = uk;
         if ((_e29 >= e0_)) {
-            k_5 = 1u;
+            k_8 = 1u;
             float _e32 = uk;
             uk = ((_e32 - e0_) / max((etot_1 - e0_), 1e-30));
         } else {
             float _e38 = uk;
             uk = (_e38 / max(e0_, 1e-30));
         }
-        uint _e43 = k_5;
-        float4 lv_2 = px_8.level[min(uint(_e43), 1u)];
+        uint _e43 = k_8;
+        float4 lv_2 = px_10.level[min(uint(_e43), 1u)];
         float res_a_3 = exp2(lv_2.x);
-        uint kc_1 = (4u * px_8.cells_s);
+        uint kc_1 = (4u * px_10.cells_s);
         float _e50 = uk;
         uint idx = min(naga_f2u32((_e50 * float(kc_1))), (kc_1 - 1u));
-        uint ja_2 = naga_div(idx, px_8.cells_s);
-        uint js_6 = naga_mod(idx, px_8.cells_s);
-        int2 v_6 = naga_f2i32(round((u_2.yz * res_a_3)));
-        int2 c_11 = asint(asuint(asint(asuint(v_6) + asuint(int2(int((ja_2 & 1u)), int((ja_2 >> 1u)))))) - asuint(int2(int(1), int(1))));
-        uint _e79 = k_5;
-        const Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s[min(uint(((8u * _e79) + js_6)), 15u)], c_11);
-        uint _e85 = k_5;
-        const float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
-        if ((u_2.w < _e86)) {
-            float2 yk_2 = ((float2(c_11) + _e83.dir) / (res_a_3).xx);
-            const float _e93 = kemppinen2025_radius(p_9, m_8, yk_2, res_a_3);
-            float r_8 = (_e93 * sqrt(u2_.x));
+        uint ja_2 = naga_div(idx, px_10.cells_s);
+        uint js_6 = naga_mod(idx, px_10.cells_s);
+        int2 v_7 = naga_f2i32(round((u_3.yz * res_a_3)));
+        int2 c_14 = asint(asuint(asint(asuint(v_7) + asuint(int2(int((ja_2 & 1u)), int((ja_2 >> 1u)))))) - asuint(int2(int(1), int(1))));
+        uint _e79 = k_8;
+        const Kemppinen2025Facet _e83 = kemppinen2025_facet(px_10.hash_s[min(uint(((8u * _e79) + js_6)), 15u)], c_14);
+        uint _e85 = k_8;
+        const float _e86 = kemppinen2025_accept(px_10, _e85, js_6, _e83);
+        if ((u_3.w < _e86)) {
+            float2 yk_2 = ((float2(c_14) + _e83.dir) / (res_a_3).xx);
+            const float _e93 = kemppinen2025_radius(p_11, m_10, yk_2, res_a_3);
+            float r_10 = (_e93 * sqrt(u2_.x));
             float phi_2 = (6.2831855 * u2_.y);
-            z = (yk_2 + (r_8 * float2(cos(phi_2), sin(phi_2))));
+            z = (yk_2 + (r_10 * float2(cos(phi_2), sin(phi_2))));
             float2 _e106 = z;
             float2 _e107 = z;
             float2 _e109 = z;
@@ -1839,26 +2211,26 @@ Kemppinen2025Sample kemppinen2025_sample(Kemppinen2025Params p_9, Kemppinen2025P
         }
     }
     float2 _e132 = y_3;
-    const float3 _e135 = kemppinen2025_from_square(_e132, m_8.alpha, m_8.ndf);
-    const float3 _e136 = kemppinen2025_from_ref(px_8, _e135);
+    const float3 _e135 = kemppinen2025_from_square(_e132, m_10.alpha, m_10.ndf);
+    const float3 _e136 = kemppinen2025_from_ref(px_10, _e135);
     out_1.h = _e136;
     float3 _e139 = out_1.h;
-    const float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
+    const float _e140 = kemppinen2025_pdf_h(p_11, px_10, m_10, _e139);
     out_1.pdf_h = _e140;
     float3 _e142 = out_1.h;
-    float c_12 = dot(wo_6, _e142);
+    float c_15 = dot(wo_12, _e142);
     float3 _e148 = out_1.h;
-    out_1.wi = (((2.0 * c_12) * _e148) - wo_6);
-    if ((c_12 > 0.0)) {
+    out_1.wi = (((2.0 * c_15) * _e148) - wo_12);
+    if ((c_15 > 0.0)) {
         float _e157 = out_1.wi.z;
-        local_15 = (_e157 > 0.0);
+        local_19 = (_e157 > 0.0);
     } else {
-        local_15 = false;
+        local_19 = false;
     }
-    bool _e161 = local_15;
+    bool _e161 = local_19;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = (_e164 / (4.0 * c_12));
+        out_1.pdf_wi = (_e164 / (4.0 * c_15));
     }
     Kemppinen2025Sample _e168 = out_1;
     const Kemppinen2025Sample kemppinen2025sample = _e168;
@@ -1929,14 +2301,14 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_7*176+0)), asfloat(glints_samples.Load4(i_7*176+16)), asfloat(glints_samples.Load4(i_7*176+32)), asfloat(glints_samples.Load4(i_7*176+48)), asfloat(glints_samples.Load4(i_7*176+64)), asfloat(glints_samples.Load4(i_7*176+80)), asfloat(glints_samples.Load4(i_7*176+96)), asfloat(glints_samples.Load4(i_7*176+112)), asfloat(glints_samples.Load4(i_7*176+128)), asfloat(glints_samples.Load4(i_7*176+144)), asfloat(glints_samples.Load4(i_7*176+160)));
-    GlintSurface s_8 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn);
+    GlintsSample q_4 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_7*176+0)), asfloat(glints_samples.Load4(i_7*176+16)), asfloat(glints_samples.Load4(i_7*176+32)), asfloat(glints_samples.Load4(i_7*176+48)), asfloat(glints_samples.Load4(i_7*176+64)), asfloat(glints_samples.Load4(i_7*176+80)), asfloat(glints_samples.Load4(i_7*176+96)), asfloat(glints_samples.Load4(i_7*176+112)), asfloat(glints_samples.Load4(i_7*176+128)), asfloat(glints_samples.Load4(i_7*176+144)), asfloat(glints_samples.Load4(i_7*176+160)));
+    GlintSurface s_11 = ConstructGlintSurface(q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, asuint(q_4.duv_dy_dist_seed.w), q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn);
     Kemppinen2025Params _e44 = glints_params;
     Material _e46 = glints_material;
-    const Kemppinen2025Pixel _e47 = kemppinen2025_prepare(_e44, s_8, _e46);
+    const Kemppinen2025Pixel _e47 = kemppinen2025_prepare(_e44, s_11, _e46);
     Kemppinen2025Params _e51 = glints_params;
     Material _e53 = glints_material;
-    const float3 _e58 = kemppinen2025_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    const float3 _e58 = kemppinen2025_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
     glints_results.Store4(i_7*16, asuint(float4(_e58, 1.0)));
     return;
 }

@@ -8,13 +8,16 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: energy: footprint mean -0.16 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)); environment: smooth lobe only (split sum, no glints).
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: every facet's angular kernel widened by the light's half-vector region (a cap of its area in the angular square, as a Gaussian of the same second moment), times the LTC integral); environment: smooth lobe only (split sum, no glints).
 // Textures: none.
+// LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
+// beside this file (ltc-table.json says what the texels are; docs/ltc.md).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
 // MSL: kernel buffers [[buffer(WGSL binding)]], sizes of runtime arrays [[buffer(4)]]; texture i [[texture(i)]].
@@ -26,8 +29,8 @@
 using metal::uint;
 
 struct _mslBufferSizes {
-    uint size0;
     uint size1;
+    uint size2;
 };
 
 struct GlintSurface {
@@ -71,6 +74,18 @@ struct AreaLight {
     metal::packed_float3 ey;
     float _pad;
 };
+struct Ltc {
+    metal::float3x3 minv;
+    float a;
+    float b;
+    char _pad3[8];
+};
+struct AreaSample {
+    metal::packed_float3 w;
+    float pdf;
+    float fade;
+    char _pad3[12];
+};
 struct Kemppinen2025Params {
     float log_density;
     float microfacet_roughness;
@@ -81,25 +96,25 @@ struct Kemppinen2025Params {
     uint _pad1_;
     uint _pad2_;
 };
-struct type_8 {
+struct type_10 {
     metal::float4 inner[2];
 };
-struct type_9 {
+struct type_11 {
     metal::float3x3 inner[2];
 };
-struct type_10 {
+struct type_12 {
     metal::uint3 inner[16];
 };
 struct Kemppinen2025Pixel {
-    type_8 level;
-    type_9 inv_cov;
-    type_8 frac;
+    type_10 level;
+    type_11 inv_cov;
+    type_10 frac;
     metal::float2 mass_s;
     uint cells_s;
     char _pad5[4];
     metal::float2 rot;
     char _pad6[8];
-    type_10 hash_s;
+    type_12 hash_s;
 };
 struct Kemppinen2025Facet {
     metal::float3 pos;
@@ -110,6 +125,7 @@ struct Kemppinen2025Facet {
 struct Kemppinen2025Ndf {
     metal::packed_float3 d;
     uint visited;
+    metal::float3 s;
 };
 struct Kemppinen2025Sample {
     metal::float3 h;
@@ -118,7 +134,7 @@ struct Kemppinen2025Sample {
     float pdf_wi;
     char _pad4[12];
 };
-struct type_15 {
+struct type_17 {
     float inner[3];
 };
 struct GlintsSample {
@@ -134,8 +150,8 @@ struct GlintsSample {
     metal::float4 wo;
     metal::float4 dn;
 };
-typedef GlintsSample type_16[1];
-typedef metal::float4 type_17[1];
+typedef GlintsSample type_18[1];
+typedef metal::float4 type_19[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -149,12 +165,17 @@ constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
+constant uint LTC_N = 32u;
+constant float LTC_ALPHA_MIN = 0.01;
+constant uint LTC_CV_HALF = 12u;
+constant float LTC_CV_FADE = 0.1;
 constant float KEMPPINEN2025_LEVEL_MIN = 0.0;
 constant float KEMPPINEN2025_LEVEL_MAX = 20.0;
 constant float KEMPPINEN2025_RAMP = 0.2;
 constant float KEMPPINEN2025_VAR_FLOOR = 0.000001;
 constant float KEMPPINEN2025_NORMAL_VAR = 0.15915494;
 constant float KEMPPINEN2025_SIGMA_A_MAX = 0.25;
+constant float KEMPPINEN2025_SIGMA_AREA_MAX = 1.0;
 constant float KEMPPINEN2025_Q = 16777216.0;
 constant float KEMPPINEN2025_Q2_INV = 0.0000000000000035527137;
 
@@ -436,13 +457,13 @@ AreaLight area_facing(
     float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
     float d_2 = metal::sqrt(d2_);
     float r_4 = metal::min(al.radius, 0.9999 * d_2);
-    metal::float3 w_8 = al.center / metal::float3(d_2);
+    metal::float3 w_10 = al.center / metal::float3(d_2);
     metal::float3 c_5 = al.center * (1.0 - ((r_4 * r_4) / d2_));
     float rs = (r_4 * metal::sqrt(metal::max(d2_ - (r_4 * r_4), 0.0))) / d_2;
-    metal::float3 a_12 = (metal::abs(w_8.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-    metal::float3 u_3 = metal::normalize(metal::cross(a_12, w_8));
-    metal::float3 v_4 = metal::cross(u_3, w_8);
-    return AreaLight {c_5, AREA_DISK, u_3 * rs, rs, v_4 * rs, 0.0};
+    metal::float3 a_12 = (metal::abs(w_10.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_4 = metal::normalize(metal::cross(a_12, w_10));
+    metal::float3 v_4 = metal::cross(u_4, w_10);
+    return AreaLight {c_5, AREA_DISK, u_4 * rs, rs, v_4 * rs, 0.0};
 }
 
 uint area_vertex_count(
@@ -785,9 +806,9 @@ metal::float3 area_representative_dir(
         return _e3;
     }
     metal::float3 _e28 = area_karis_dir(al_9, wo_4);
-    metal::float3 w_9 = _e3 + (s_7 * (_e28 - _e3));
-    float l_2 = metal::length(w_9);
-    return (l_2 > 0.00000000000000000001) ? (w_9 / metal::float3(l_2)) : _e3;
+    metal::float3 w_11 = _e3 + (s_7 * (_e28 - _e3));
+    float l_2 = metal::length(w_11);
+    return (l_2 > 0.00000000000000000001) ? (w_11 / metal::float3(l_2)) : _e3;
 }
 
 float area_point_weight(
@@ -801,6 +822,321 @@ float area_point_weight(
         return _e11;
     }
     return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
+}
+
+metal::float4 ltc_fetch(
+    uint layer,
+    uint ix,
+    uint iy,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    metal::float4 _e6 = ltc_table.read(metal::uint2(metal::uint2(ix, iy)), layer, 0);
+    return _e6;
+}
+
+uint naga_f2u32(float value) {
+    return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
+}
+
+Ltc ltc_lookup(
+    uint ndf_5,
+    float cos_o,
+    float alpha_11,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    float fy = metal::sqrt(metal::clamp(1.0 - cos_o, 0.0, 1.0)) * 31.0;
+    float fx = metal::sqrt(metal::clamp((alpha_11 - LTC_ALPHA_MIN) / 0.99, 0.0, 1.0)) * 31.0;
+    uint x0_ = metal::min(naga_f2u32(fx), 30u);
+    uint y0_ = metal::min(naga_f2u32(fy), 30u);
+    float tx = metal::clamp(fx - static_cast<float>(x0_), 0.0, 1.0);
+    float ty = metal::clamp(fy - static_cast<float>(y0_), 0.0, 1.0);
+    uint l_3 = 2u * metal::min(ndf_5, 1u);
+    metal::float4 _e40 = ltc_fetch(l_3, x0_, y0_, ltc_table);
+    metal::float4 _e43 = ltc_fetch(l_3, x0_ + 1u, y0_, ltc_table);
+    metal::float4 _e47 = ltc_fetch(l_3, x0_, y0_ + 1u, ltc_table);
+    metal::float4 _e52 = ltc_fetch(l_3, x0_ + 1u, y0_ + 1u, ltc_table);
+    metal::float4 m_11 = metal::mix(metal::mix(_e40, _e43, tx), metal::mix(_e47, _e52, tx), ty);
+    metal::float4 _e57 = ltc_fetch(l_3 + 1u, x0_, y0_, ltc_table);
+    metal::float4 _e62 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_, ltc_table);
+    metal::float4 _e68 = ltc_fetch(l_3 + 1u, x0_, y0_ + 1u, ltc_table);
+    metal::float4 _e75 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_ + 1u, ltc_table);
+    metal::float4 s_8 = metal::mix(metal::mix(_e57, _e62, tx), metal::mix(_e68, _e75, tx), ty);
+    metal::float3x3 minv_1 = metal::float3x3(metal::float3(m_11.x, 0.0, m_11.w), metal::float3(0.0, m_11.z, 0.0), metal::float3(m_11.y, 0.0, 1.0));
+    return Ltc {minv_1, s_8.x, s_8.y};
+}
+
+metal::float3x3 ltc_frame(
+    metal::float3 wo_5
+) {
+    float lxy = metal::length(wo_5.xy);
+    float c_7 = (lxy > 0.0000001) ? (wo_5.x / lxy) : 1.0;
+    float s_9 = (lxy > 0.0000001) ? (wo_5.y / lxy) : 0.0;
+    return metal::float3x3(metal::float3(c_7, -(s_9), 0.0), metal::float3(s_9, c_7, 0.0), metal::float3(0.0, 0.0, 1.0));
+}
+
+float ltc_light_mass(
+    AreaLight light_3,
+    metal::float3 wo_6,
+    Ltc ltc
+) {
+    AreaLight _e3 = area_facing(light_3);
+    bool _e4 = area_faces_point(_e3);
+    if (!(_e4)) {
+        return 0.0;
+    }
+    metal::float3x3 _e8 = ltc_frame(wo_6);
+    float _e10 = area_poly_cos_integral(_e3, ltc.minv * _e8);
+    return metal::clamp(_e10 * INV_PI, 0.0, 1.0);
+}
+
+float ltc_density(
+    Ltc ltc_1,
+    metal::float3 wo_7,
+    metal::float3 w_6
+) {
+    metal::float3x3 _e4 = ltc_frame(wo_7);
+    metal::float3 l_4 = ltc_1.minv * (_e4 * w_6);
+    float n_2 = metal::length(l_4);
+    if (!((n_2 > 0.00000000000000000001))) {
+        return 0.0;
+    }
+    return ((metal::max(l_4.z / n_2, 0.0) * INV_PI) * metal::abs(metal::determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2);
+}
+
+uint naga_mod(uint lhs, uint rhs) {
+    return lhs % metal::select(rhs, 1u, rhs == 0u);
+}
+
+metal::float2 ltc_light_point(
+    uint k
+) {
+    uint j_2 = naga_mod(k, LTC_CV_HALF);
+    metal::float2 u_5 = metal::float2((static_cast<float>(j_2) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_2)) * 0.00000000023283064);
+    return (k >= LTC_CV_HALF) ? u_5.yx : u_5;
+}
+
+metal::float2 ltc_lobe_point(
+    uint k_1
+) {
+    uint j_3 = naga_mod(k_1, LTC_CV_HALF);
+    metal::float2 u_6 = metal::float2((static_cast<float>(j_3) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_3)) * 0.00000000023283064);
+    return (k_1 >= LTC_CV_HALF) ? metal::float2(u_6.x, 1.0 - u_6.y) : u_6;
+}
+
+metal::float2 area_sample_hit(
+    AreaLight al_10,
+    metal::float3 w_7
+) {
+    bool local_6 = {};
+    bool local_7 = {};
+    float fade = 0.0;
+    bool local_8 = {};
+    if (al_10.shape == AREA_SPHERE) {
+        float d2_2 = metal::dot(al_10.center, al_10.center);
+        float d_3 = metal::sqrt(d2_2);
+        float r_6 = metal::min(al_10.radius, 0.9999 * d_3);
+        float tc = metal::dot(al_10.center, w_7);
+        if (!((tc <= 0.0))) {
+            local_6 = (d2_2 - (tc * tc)) > (r_6 * r_6);
+        } else {
+            local_6 = true;
+        }
+        bool _e25 = local_6;
+        if (_e25) {
+            return metal::float2(0.0);
+        }
+        float cmax = metal::sqrt(metal::max(1.0 - ((r_6 * r_6) / d2_2), 0.0));
+        float om = 6.2831855 * metal::max(1.0 - cmax, 0.000000000001);
+        float rho_1 = (1.0 - (tc / d_3)) / metal::max(1.0 - cmax, 0.000000000001);
+        return metal::float2(1.0 / om, metal::clamp((1.0 - rho_1) / LTC_CV_FADE, 0.0, 1.0));
+    }
+    metal::float3 nrm_1 = metal::cross(al_10.ex, al_10.ey);
+    float dn = metal::dot(w_7, nrm_1);
+    float cn = metal::dot(al_10.center, nrm_1);
+    if (!((cn >= 0.0))) {
+        local_7 = dn >= 0.0;
+    } else {
+        local_7 = true;
+    }
+    bool _e73 = local_7;
+    if (_e73) {
+        return metal::float2(0.0);
+    }
+    float t_5 = cn / dn;
+    metal::float3 q_3 = (w_7 * t_5) - al_10.center;
+    float ln = metal::length(nrm_1);
+    if (al_10.shape == AREA_RECT) {
+        float a_13 = metal::abs(metal::dot(q_3, al_10.ex)) / metal::dot(al_10.ex, al_10.ex);
+        float b_9 = metal::abs(metal::dot(q_3, al_10.ey)) / metal::dot(al_10.ey, al_10.ey);
+        if (!((a_13 > 1.0))) {
+            local_8 = b_9 > 1.0;
+        } else {
+            local_8 = true;
+        }
+        bool _e108 = local_8;
+        if (_e108) {
+            return metal::float2(0.0);
+        }
+        fade = metal::clamp((1.0 - a_13) / LTC_CV_FADE, 0.0, 1.0) * metal::clamp((1.0 - b_9) / LTC_CV_FADE, 0.0, 1.0);
+    } else {
+        float rho_2 = metal::sqrt(metal::dot(q_3, q_3) / metal::dot(al_10.ex, al_10.ex));
+        if (rho_2 > 1.0) {
+            return metal::float2(0.0);
+        }
+        fade = metal::clamp((1.0 - rho_2) / LTC_CV_FADE, 0.0, 1.0);
+    }
+    float area_1 = ((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln;
+    float _e155 = fade;
+    return metal::float2(((t_5 * t_5) * ln) / (area_1 * metal::abs(dn)), _e155);
+}
+
+AreaSample area_sample_at(
+    AreaLight al_11,
+    metal::float2 u_1
+) {
+    metal::float2 ab = {};
+    float fade_1 = {};
+    bool local_9 = {};
+    if (al_11.shape == AREA_SPHERE) {
+        float d2_3 = metal::dot(al_11.center, al_11.center);
+        float d_4 = metal::sqrt(d2_3);
+        float r_7 = metal::min(al_11.radius, 0.9999 * d_4);
+        metal::float3 w_12 = al_11.center / metal::float3(d_4);
+        float cmax_1 = metal::sqrt(metal::max(1.0 - ((r_7 * r_7) / d2_3), 0.0));
+        metal::float3 a_14 = (metal::abs(w_12.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+        metal::float3 bu = metal::normalize(metal::cross(a_14, w_12));
+        metal::float3 bv = metal::cross(w_12, bu);
+        float c_8 = 1.0 - ((1.0 - cmax_1) * u_1.x);
+        float sn = metal::sqrt(metal::max(1.0 - (c_8 * c_8), 0.0));
+        float ph = 6.2831855 * u_1.y;
+        float om_1 = 6.2831855 * metal::max(1.0 - cmax_1, 0.000000000001);
+        return AreaSample {(c_8 * w_12) + (sn * ((metal::cos(ph) * bu) + (metal::sin(ph) * bv))), 1.0 / om_1, metal::clamp((1.0 - u_1.x) / LTC_CV_FADE, 0.0, 1.0)};
+    }
+    ab = (2.0 * u_1) - metal::float2(1.0);
+    float _e86 = ab.x;
+    float _e96 = ab.y;
+    fade_1 = metal::clamp((1.0 - metal::abs(_e86)) / LTC_CV_FADE, 0.0, 1.0) * metal::clamp((1.0 - metal::abs(_e96)) / LTC_CV_FADE, 0.0, 1.0);
+    if (al_11.shape == AREA_DISK) {
+        float rr = metal::sqrt(u_1.x);
+        float ph_1 = 6.2831855 * u_1.y;
+        ab = rr * metal::float2(metal::cos(ph_1), metal::sin(ph_1));
+        fade_1 = metal::clamp((1.0 - rr) / LTC_CV_FADE, 0.0, 1.0);
+    }
+    float _e128 = ab.x;
+    float _e133 = ab.y;
+    metal::float3 p_12 = (al_11.center + (_e128 * al_11.ex)) + (_e133 * al_11.ey);
+    float d2_4 = metal::max(metal::dot(p_12, p_12), 0.000000000000000000000000000001);
+    metal::float3 w_13 = p_12 / metal::float3(metal::sqrt(d2_4));
+    metal::float3 nrm_2 = metal::cross(al_11.ex, al_11.ey);
+    float ln_1 = metal::length(nrm_2);
+    float dn_1 = metal::dot(w_13, nrm_2);
+    if (!((metal::dot(al_11.center, nrm_2) >= 0.0))) {
+        local_9 = !((dn_1 < 0.0));
+    } else {
+        local_9 = true;
+    }
+    bool _e159 = local_9;
+    if (_e159) {
+        return AreaSample {w_13, 0.0, 0.0};
+    }
+    float area_2 = ((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1;
+    float _e174 = fade_1;
+    return AreaSample {w_13, (d2_4 * ln_1) / (area_2 * -(dn_1)), _e174};
+}
+
+metal::float3x3 ltc_inverse(
+    metal::float3x3 minv
+) {
+    float a_15 = minv[0].x;
+    float b_10 = minv[2].x;
+    float c_9 = minv[0].z;
+    float det_2 = a_15 - (b_10 * c_9);
+    float id_1 = (metal::abs(det_2) > 0.000000000000000000000000000001) ? (1.0 / det_2) : 0.0;
+    float iy_1 = (metal::abs(minv[1].y) > 0.000000000000000000000000000001) ? (1.0 / minv[1].y) : 0.0;
+    return metal::float3x3(metal::float3(id_1, 0.0, -(c_9) * id_1), metal::float3(0.0, iy_1, 0.0), metal::float3(-(b_10) * id_1, 0.0, a_15 * id_1));
+}
+
+metal::float3 ltc_residual(
+    AreaLight light_4,
+    metal::float3 wo_8,
+    metal::float2 alpha_12,
+    uint ndf_6,
+    metal::float3 f0_2,
+    Ltc ltc_2
+) {
+    metal::float3 acc = metal::float3(0.0);
+    uint k_2 = 0u;
+    metal::float3 n_3 = (f0_2 * ltc_2.a) + metal::float3(ltc_2.b);
+    metal::float3x3 _e16 = ltc_inverse(ltc_2.minv);
+    metal::float3x3 _e17 = ltc_frame(wo_8);
+    metal::float3x3 fr = metal::transpose(_e17);
+    uint2 loop_bound_2 = uint2(4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e87 = k_2;
+            k_2 = _e87 + 1u;
+        }
+        loop_init_2 = false;
+        uint _e21 = k_2;
+        if (_e21 < 24u) {
+        } else {
+            break;
+        }
+        {
+            uint _e24 = k_2;
+            metal::float2 _e25 = ltc_light_point(_e24);
+            AreaSample _e26 = area_sample_at(light_4, _e25);
+            if (_e26.pdf > 0.0) {
+                float _e31 = ltc_density(ltc_2, wo_8, _e26.w);
+                float w_l = 1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31));
+                metal::float3 _e39 = acc;
+                metal::float3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
+                acc = _e39 + ((_e41 - (n_3 * _e31)) * (w_l / (24.0 * _e26.pdf)));
+            }
+            uint _e49 = k_2;
+            metal::float2 _e50 = ltc_lobe_point(_e49);
+            float rr_1 = metal::sqrt(_e50.x);
+            float ph_2 = 6.2831855 * _e50.y;
+            metal::float3 wd = fr * metal::normalize(_e16 * metal::float3(rr_1 * metal::cos(ph_2), rr_1 * metal::sin(ph_2), metal::sqrt(metal::max(1.0 - _e50.x, 0.0))));
+            metal::float2 _e70 = area_sample_hit(light_4, wd);
+            if (_e70.y > 0.0) {
+                float _e74 = ltc_density(ltc_2, wo_8, wd);
+                metal::float3 _e75 = acc;
+                metal::float3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
+                acc = _e75 + ((_e76 - (n_3 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74))));
+            }
+        }
+    }
+    metal::float3 _e89 = acc;
+    return _e89;
+}
+
+metal::float3 area_smooth_specular(
+    AreaLight light_5,
+    metal::float3 wo_9,
+    metal::float2 alpha_13,
+    uint ndf_7,
+    metal::float3 f0_3,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    if (wo_9.z <= 0.0) {
+        return metal::float3(0.0);
+    }
+    float a_iso = metal::sqrt(metal::max(alpha_13.x * alpha_13.y, 0.0));
+    float _e16 = area_solid_angle(light_5);
+    if (metal::sqrt(_e16 * INV_PI) < (0.25 * metal::max(a_iso, 0.0001))) {
+        metal::float3 _e25 = area_center_dir(light_5);
+        metal::float3 _e26 = microfacet_specular_cos(_e25, wo_9, alpha_13, ndf_7, f0_3);
+        return _e26 * _e16;
+    }
+    Ltc _e29 = ltc_lookup(ndf_7, wo_9.z, a_iso, ltc_table);
+    float _e35 = ltc_light_mass(light_5, wo_9, _e29);
+    metal::float3 _e37 = ltc_residual(light_5, wo_9, alpha_13, ndf_7, f0_3, _e29);
+    metal::float3 v_5 = (((f0_3 * _e29.a) + metal::float3(_e29.b)) * _e35) + _e37;
+    return metal::max(v_5, metal::float3(0.0));
 }
 
 float kemppinen2025_phi(
@@ -821,31 +1157,31 @@ float kemppinen2025_interval(
 }
 
 float kemppinen2025_ramp_integral(
-    float u_1
+    float u_2
 ) {
-    if (u_1 <= (-0.5 * KEMPPINEN2025_RAMP)) {
+    if (u_2 <= (-0.5 * KEMPPINEN2025_RAMP)) {
         return 0.0;
     }
-    if (u_1 >= (0.5 * KEMPPINEN2025_RAMP)) {
-        return u_1;
+    if (u_2 >= (0.5 * KEMPPINEN2025_RAMP)) {
+        return u_2;
     }
-    float a_13 = u_1 + (0.5 * KEMPPINEN2025_RAMP);
-    return (a_13 * a_13) / (2.0 * KEMPPINEN2025_RAMP);
+    float a_16 = u_2 + (0.5 * KEMPPINEN2025_RAMP);
+    return (a_16 * a_16) / (2.0 * KEMPPINEN2025_RAMP);
 }
 
 float kemppinen2025_presence(
-    float w_6,
+    float w_8,
     float r
 ) {
-    float t_5 = (0.5 * KEMPPINEN2025_RAMP) + ((1.0 - KEMPPINEN2025_RAMP) * r);
-    return metal::clamp(((w_6 - t_5) / KEMPPINEN2025_RAMP) + 0.5, 0.0, 1.0);
+    float t_6 = (0.5 * KEMPPINEN2025_RAMP) + ((1.0 - KEMPPINEN2025_RAMP) * r);
+    return metal::clamp(((w_8 - t_6) / KEMPPINEN2025_RAMP) + 0.5, 0.0, 1.0);
 }
 
 float kemppinen2025_expected_presence(
-    float w_7
+    float w_9
 ) {
-    float _e5 = kemppinen2025_ramp_integral(w_7 - (0.5 * KEMPPINEN2025_RAMP));
-    float _e11 = kemppinen2025_ramp_integral((w_7 - 1.0) + (0.5 * KEMPPINEN2025_RAMP));
+    float _e5 = kemppinen2025_ramp_integral(w_9 - (0.5 * KEMPPINEN2025_RAMP));
+    float _e11 = kemppinen2025_ramp_integral((w_9 - 1.0) + (0.5 * KEMPPINEN2025_RAMP));
     return (_e5 - _e11) / (1.0 - KEMPPINEN2025_RAMP);
 }
 
@@ -862,15 +1198,15 @@ metal::float3x3 kemppinen2025_inverse3_(
 metal::float2 kemppinen2025_square_to_disk(
     metal::float2 s_1
 ) {
-    bool local_6 = {};
+    bool local_10 = {};
     float r_1 = {};
     float phi = {};
     if (s_1.x == 0.0) {
-        local_6 = s_1.y == 0.0;
+        local_10 = s_1.y == 0.0;
     } else {
-        local_6 = false;
+        local_10 = false;
     }
-    bool _e10 = local_6;
+    bool _e10 = local_10;
     if (_e10) {
         return metal::float2(0.0);
     }
@@ -891,8 +1227,8 @@ metal::float2 kemppinen2025_disk_to_square(
     metal::float2 x_3
 ) {
     float phi_1 = {};
-    float r_6 = metal::length(x_3);
-    if (r_6 == 0.0) {
+    float r_8 = metal::length(x_3);
+    if (r_8 == 0.0) {
         return metal::float2(0.0);
     }
     phi_1 = metal::atan2(x_3.y, x_3.x);
@@ -904,32 +1240,32 @@ metal::float2 kemppinen2025_disk_to_square(
     float _e17 = phi_1;
     if (_e17 < 0.7853982) {
         float _e19 = phi_1;
-        return metal::float2(r_6, (r_6 * _e19) / 0.7853982);
+        return metal::float2(r_8, (r_8 * _e19) / 0.7853982);
     }
     float _e23 = phi_1;
     if (_e23 < (3.0 * 0.7853982)) {
         float _e28 = phi_1;
-        return metal::float2((-(r_6) * (_e28 - (2.0 * 0.7853982))) / 0.7853982, r_6);
+        return metal::float2((-(r_8) * (_e28 - (2.0 * 0.7853982))) / 0.7853982, r_8);
     }
     float _e35 = phi_1;
     if (_e35 < (5.0 * 0.7853982)) {
         float _e41 = phi_1;
-        return metal::float2(-(r_6), (-(r_6) * (_e41 - (4.0 * 0.7853982))) / 0.7853982);
+        return metal::float2(-(r_8), (-(r_8) * (_e41 - (4.0 * 0.7853982))) / 0.7853982);
     }
     float _e48 = phi_1;
-    return metal::float2((r_6 * (_e48 - (6.0 * 0.7853982))) / 0.7853982, -(r_6));
+    return metal::float2((r_8 * (_e48 - (6.0 * 0.7853982))) / 0.7853982, -(r_8));
 }
 
 metal::float2 kemppinen2025_to_disk(
     metal::float3 h_3,
-    metal::float2 alpha_11,
-    uint ndf_5
+    metal::float2 alpha_14,
+    uint ndf_8
 ) {
     float q_1 = {};
     float hz = metal::max(h_3.z, 0.0000001);
-    if (ndf_5 == NDF_BECKMANN) {
-        metal::float2 m_9 = metal::float2(h_3.x / alpha_11.x, h_3.y / alpha_11.y) / metal::float2(hz);
-        float t2_1 = metal::dot(m_9, m_9);
+    if (ndf_8 == NDF_BECKMANN) {
+        metal::float2 m_12 = metal::float2(h_3.x / alpha_14.x, h_3.y / alpha_14.y) / metal::float2(hz);
+        float t2_1 = metal::dot(m_12, m_12);
         if (t2_1 < 0.0001) {
             q_1 = metal::sqrt((1.0 - (0.5 * t2_1)) + ((t2_1 * t2_1) / 6.0));
         } else {
@@ -940,20 +1276,20 @@ metal::float2 kemppinen2025_to_disk(
             }
         }
         float _e39 = q_1;
-        return m_9 * _e39;
+        return m_12 * _e39;
     }
-    return metal::normalize(metal::float3(h_3.x / alpha_11.x, h_3.y / alpha_11.y, hz)).xy;
+    return metal::normalize(metal::float3(h_3.x / alpha_14.x, h_3.y / alpha_14.y, hz)).xy;
 }
 
 metal::float3 kemppinen2025_from_disk(
     metal::float2 x_4,
-    metal::float2 alpha_12,
-    uint ndf_6
+    metal::float2 alpha_15,
+    uint ndf_9
 ) {
     float t2_ = {};
-    float k = 1.0;
+    float k_3 = 1.0;
     float r2_ = metal::min(metal::dot(x_4, x_4), 0.9999999);
-    if (ndf_6 == NDF_BECKMANN) {
+    if (ndf_9 == NDF_BECKMANN) {
         if (r2_ < 0.0001) {
             t2_ = r2_ + ((0.5 * r2_) * r2_);
         } else {
@@ -961,57 +1297,53 @@ metal::float3 kemppinen2025_from_disk(
         }
         if (r2_ > 0.0) {
             float _e23 = t2_;
-            k = metal::sqrt(_e23 / r2_);
+            k_3 = metal::sqrt(_e23 / r2_);
         }
-        float _e26 = k;
-        metal::float2 m_10 = x_4 * _e26;
-        return metal::normalize(metal::float3(m_10.x * alpha_12.x, m_10.y * alpha_12.y, 1.0));
+        float _e26 = k_3;
+        metal::float2 m_13 = x_4 * _e26;
+        return metal::normalize(metal::float3(m_13.x * alpha_15.x, m_13.y * alpha_15.y, 1.0));
     }
-    metal::float3 u_4 = metal::float3(x_4, metal::sqrt(metal::max(1.0 - metal::dot(x_4, x_4), 0.0)));
-    return metal::normalize(metal::float3(u_4.x * alpha_12.x, u_4.y * alpha_12.y, u_4.z));
+    metal::float3 u_7 = metal::float3(x_4, metal::sqrt(metal::max(1.0 - metal::dot(x_4, x_4), 0.0)));
+    return metal::normalize(metal::float3(u_7.x * alpha_15.x, u_7.y * alpha_15.y, u_7.z));
 }
 
 metal::float2 kemppinen2025_to_square(
     metal::float3 h_4,
-    metal::float2 alpha_13,
-    uint ndf_7
+    metal::float2 alpha_16,
+    uint ndf_10
 ) {
-    metal::float2 _e3 = kemppinen2025_to_disk(h_4, alpha_13, ndf_7);
+    metal::float2 _e3 = kemppinen2025_to_disk(h_4, alpha_16, ndf_10);
     metal::float2 _e4 = kemppinen2025_disk_to_square(_e3);
     return metal::clamp((0.5 * _e4) + metal::float2(0.5), metal::float2(0.0), metal::float2(1.0));
 }
 
 metal::float3 kemppinen2025_from_square(
     metal::float2 y,
-    metal::float2 alpha_14,
-    uint ndf_8
+    metal::float2 alpha_17,
+    uint ndf_11
 ) {
     metal::float2 _e8 = kemppinen2025_square_to_disk((2.0 * y) - metal::float2(1.0));
-    metal::float3 _e9 = kemppinen2025_from_disk(_e8, alpha_14, ndf_8);
+    metal::float3 _e9 = kemppinen2025_from_disk(_e8, alpha_17, ndf_11);
     return _e9;
 }
 
 float kemppinen2025_jacobian(
     metal::float3 h_5,
-    metal::float2 alpha_15,
-    uint ndf_9
+    metal::float2 alpha_18,
+    uint ndf_12
 ) {
-    float _e3 = ndf_eval(h_5, alpha_15, ndf_9);
+    float _e3 = ndf_eval(h_5, alpha_18, ndf_12);
     return _e3 * metal::max(h_5.z, 0.0);
 }
 
 float kemppinen2025_sigma_a(
     Kemppinen2025Params p_1,
     metal::float3 h_6,
-    metal::float2 alpha_16,
-    uint ndf_10
+    metal::float2 alpha_19,
+    uint ndf_13
 ) {
-    float _e5 = kemppinen2025_jacobian(h_6, alpha_16, ndf_10);
+    float _e5 = kemppinen2025_jacobian(h_6, alpha_19, ndf_13);
     return metal::clamp(p_1.microfacet_roughness * metal::sqrt(_e5), 0.000001, KEMPPINEN2025_SIGMA_A_MAX);
-}
-
-uint naga_f2u32(float value) {
-    return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
 }
 
 metal::uint3 kemppinen2025_cell_hash(
@@ -1019,8 +1351,8 @@ metal::uint3 kemppinen2025_cell_hash(
     float level,
     uint seed
 ) {
-    uint l_3 = naga_f2u32(level);
-    metal::uint3 _e20 = pcg3d(metal::uint3(as_type<uint>(cs.x) ^ seed, as_type<uint>(cs.y) ^ (l_3 * 2654435769u), as_type<uint>(cs.z) + (2246822507u * (l_3 + 1u))));
+    uint l_5 = naga_f2u32(level);
+    metal::uint3 _e20 = pcg3d(metal::uint3(as_type<uint>(cs.x) ^ seed, as_type<uint>(cs.y) ^ (l_5 * 2654435769u), as_type<uint>(cs.z) + (2246822507u * (l_5 + 1u))));
     return _e20;
 }
 
@@ -1071,8 +1403,8 @@ metal::float3 kemppinen2025_colour(
     float hue,
     float s_2
 ) {
-    float a_14 = 6.2831855 * hue;
-    return metal::float3(1.0) + (s_2 * metal::cos(metal::float3(a_14, a_14 - 2.0943952, a_14 - 4.1887903)));
+    float a_17 = 6.2831855 * hue;
+    return metal::float3(1.0) + (s_2 * metal::cos(metal::float3(a_17, a_17 - 2.0943952, a_17 - 4.1887903)));
 }
 
 metal::int3 kemppinen2025_offset_s(
@@ -1085,18 +1417,18 @@ metal::float2 kemppinen2025_reference(
     GlintSurface s_3
 ) {
     metal::float3 t_1 = {};
-    metal::float3 n_2 = s_3.n;
-    float c_7 = 1.0 + s_3.n.y;
-    if (c_7 < 0.0001) {
+    metal::float3 n_4 = s_3.n;
+    float c_10 = 1.0 + s_3.n.y;
+    if (c_10 < 0.0001) {
         t_1 = metal::float3(1.0, 0.0, 0.0);
     } else {
-        t_1 = metal::float3(1.0 - ((s_3.n.x * s_3.n.x) / c_7), -(s_3.n.x), (-(s_3.n.x) * s_3.n.z) / c_7);
+        t_1 = metal::float3(1.0 - ((s_3.n.x * s_3.n.x) / c_10), -(s_3.n.x), (-(s_3.n.x) * s_3.n.z) / c_10);
     }
     metal::float3 _e26 = t_1;
     metal::float3 _e29 = t_1;
-    metal::float2 r_7 = metal::float2(metal::dot(_e26, s_3.t), metal::dot(_e29, s_3.b));
-    float l_4 = metal::length(r_7);
-    return (l_4 > 0.000001) ? (r_7 / metal::float2(l_4)) : metal::float2(1.0, 0.0);
+    metal::float2 r_9 = metal::float2(metal::dot(_e26, s_3.t), metal::dot(_e29, s_3.b));
+    float l_6 = metal::length(r_9);
+    return (l_6 > 0.000001) ? (r_9 / metal::float2(l_6)) : metal::float2(1.0, 0.0);
 }
 
 metal::float3 kemppinen2025_to_ref(
@@ -1123,15 +1455,15 @@ Kemppinen2025Pixel kemppinen2025_prepare(
     Material m_2
 ) {
     Kemppinen2025Pixel px_2 = {};
-    bool local_7 = {};
+    bool local_11 = {};
     metal::float3 x_5 = {};
     metal::float3 a_8 = {};
     metal::float3 b_5 = {};
     metal::float3 n = metal::float3(0.0, 0.0, 1.0);
-    bool local_8 = {};
-    uint k_1 = 0u;
+    bool local_12 = {};
+    uint k_4 = 0u;
     metal::float3x3 cov = {};
-    bool local_9 = {};
+    bool local_13 = {};
     uint js = {};
     float ms = {};
     uint seed_1 = (m_2.seed * 668265261u) + 374761393u;
@@ -1141,11 +1473,11 @@ Kemppinen2025Pixel kemppinen2025_prepare(
         return _e16;
     }
     if (p_2.uv_free != 0u) {
-        local_7 = m_2.alpha.x == m_2.alpha.y;
+        local_11 = m_2.alpha.x == m_2.alpha.y;
     } else {
-        local_7 = false;
+        local_11 = false;
     }
-    bool _e28 = local_7;
+    bool _e28 = local_11;
     if (_e28) {
         metal::float2 _e30 = kemppinen2025_reference(s_4);
         px_2.rot = _e30;
@@ -1177,44 +1509,44 @@ Kemppinen2025Pixel kemppinen2025_prepare(
     if (p_2.uv_free != 0u) {
         metal::float3 _e104 = a_8;
         metal::float3 _e105 = b_5;
-        metal::float3 c_8 = metal::cross(_e104, _e105);
-        float cl = metal::length(c_8);
+        metal::float3 c_11 = metal::cross(_e104, _e105);
+        float cl = metal::length(c_11);
         if (cl > 0.000000000000000000000000000001) {
-            local_8 = cl < 1000000000000000000000000000000.0;
+            local_12 = cl < 1000000000000000000000000000000.0;
         } else {
-            local_8 = false;
+            local_12 = false;
         }
-        bool _e119 = local_8;
-        n = _e119 ? (c_8 / metal::float3(cl)) : metal::float3(0.0);
+        bool _e119 = local_12;
+        n = _e119 ? (c_11 / metal::float3(cl)) : metal::float3(0.0);
     }
     float res_1 = metal::exp(0.5 * p_2.log_density);
     float lambda = metal::clamp(metal::log2(metal::max(major * res_1, 0.000000000000000000000000000001)) + metal::exp2(f_3), KEMPPINEN2025_LEVEL_MIN, KEMPPINEN2025_LEVEL_MAX);
     float l0_ = metal::floor(lambda);
-    float t_6 = lambda - l0_;
-    uint2 loop_bound_2 = uint2(4294967295u);
-    bool loop_init_2 = true;
+    float t_7 = lambda - l0_;
+    uint2 loop_bound_3 = uint2(4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
-            uint _e366 = k_1;
-            k_1 = _e366 + 1u;
+        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
+            uint _e366 = k_4;
+            k_4 = _e366 + 1u;
         }
-        loop_init_2 = false;
-        uint _e138 = k_1;
+        loop_init_3 = false;
+        uint _e138 = k_4;
         if (_e138 < 2u) {
         } else {
             break;
         }
         {
-            uint _e141 = k_1;
-            float l_5 = l0_ + static_cast<float>(_e141);
-            uint _e146 = k_1;
-            float w_10 = (_e146 == 1u) ? t_6 : (1.0 - t_6);
-            float res_s = res_1 * metal::exp2(-(l_5));
-            uint _e154 = k_1;
-            float _e156 = kemppinen2025_expected_presence(w_10);
-            px_2.level.inner[_e154] = metal::float4(l_5, _e156, res_s, w_10);
+            uint _e141 = k_4;
+            float l_7 = l0_ + static_cast<float>(_e141);
+            uint _e146 = k_4;
+            float w_14 = (_e146 == 1u) ? t_7 : (1.0 - t_7);
+            float res_s = res_1 * metal::exp2(-(l_7));
+            uint _e154 = k_4;
+            float _e156 = kemppinen2025_expected_presence(w_14);
+            px_2.level.inner[_e154] = metal::float4(l_7, _e156, res_s, w_14);
             metal::float3 _e158 = a_8;
             metal::float3 ac = _e158 * (f_3 * res_s);
             metal::float3 _e161 = b_5;
@@ -1225,11 +1557,11 @@ Kemppinen2025Pixel kemppinen2025_prepare(
             if (p_2.uv_free != 0u) {
                 metal::float3 _e202 = n;
                 metal::float3 _e203 = n;
-                local_9 = metal::dot(_e202, _e203) > 0.0;
+                local_13 = metal::dot(_e202, _e203) > 0.0;
             } else {
-                local_9 = false;
+                local_13 = false;
             }
-            bool _e208 = local_9;
+            bool _e208 = local_13;
             if (_e208) {
                 metal::float3x3 _e209 = cov;
                 metal::float3 _e211 = n;
@@ -1251,27 +1583,27 @@ Kemppinen2025Pixel kemppinen2025_prepare(
             metal::float3x3 _e249 = cov;
             cov = _e249 + metal::float3x3(metal::float3(0.000001, 0.0, 0.0), metal::float3(0.0, 0.000001, 0.0), metal::float3(0.0, 0.0, 0.000001));
             metal::float3x3 _e264 = cov;
-            float det_2 = metal::max(metal::determinant(_e264), 0.000000000000000000000000000001);
-            uint _e269 = k_1;
+            float det_3 = metal::max(metal::determinant(_e264), 0.000000000000000000000000000001);
+            uint _e269 = k_4;
             metal::float3x3 _e271 = cov;
-            metal::float3x3 _e272 = kemppinen2025_inverse3_(_e271, det_2);
+            metal::float3x3 _e272 = kemppinen2025_inverse3_(_e271, det_3);
             px_2.inv_cov.inner[_e269] = _e272;
             metal::float3 _e273 = x_5;
-            metal::float3 tc = _e273 * res_s;
-            metal::float3 base = metal::rint(tc);
-            metal::float3 fr = (p_2.uv_free == 0u) ? metal::float3(tc.xy - base.xy, 0.0) : (tc - base);
+            metal::float3 tc_1 = _e273 * res_s;
+            metal::float3 base = metal::rint(tc_1);
+            metal::float3 fr_1 = (p_2.uv_free == 0u) ? metal::float3(tc_1.xy - base.xy, 0.0) : (tc_1 - base);
             metal::int3 base_i = naga_f2i32(metal::clamp(base, metal::float3(-2000000000.0), metal::float3(2000000000.0)));
             js = 0u;
-            uint2 loop_bound_3 = uint2(4294967295u);
-            bool loop_init_3 = true;
+            uint2 loop_bound_4 = uint2(4294967295u);
+            bool loop_init_4 = true;
             while(true) {
-                if (metal::all(loop_bound_3 == uint2(0u))) { break; }
-                loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-                if (!loop_init_3) {
+                if (metal::all(loop_bound_4 == uint2(0u))) { break; }
+                loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+                if (!loop_init_4) {
                     uint _e310 = js;
                     js = _e310 + 1u;
                 }
-                loop_init_3 = false;
+                loop_init_4 = false;
                 uint _e294 = js;
                 uint _e296 = px_2.cells_s;
                 if (_e294 < _e296) {
@@ -1279,28 +1611,28 @@ Kemppinen2025Pixel kemppinen2025_prepare(
                     break;
                 }
                 {
-                    uint _e300 = k_1;
+                    uint _e300 = k_4;
                     uint _e302 = js;
                     uint _e305 = js;
                     metal::int3 _e306 = kemppinen2025_offset_s(_e305);
-                    metal::uint3 _e308 = kemppinen2025_cell_hash(as_type<metal::int3>(as_type<metal::uint3>(base_i) + as_type<metal::uint3>(_e306)), l_5, seed_1);
+                    metal::uint3 _e308 = kemppinen2025_cell_hash(as_type<metal::int3>(as_type<metal::uint3>(base_i) + as_type<metal::uint3>(_e306)), l_7, seed_1);
                     px_2.hash_s.inner[(8u * _e300) + _e302] = _e308;
                 }
             }
-            uint _e313 = k_1;
-            px_2.frac.inner[_e313] = metal::float4(fr, 1.0 / (15.74961 * metal::sqrt(det_2)));
+            uint _e313 = k_4;
+            px_2.frac.inner[_e313] = metal::float4(fr_1, 1.0 / (15.74961 * metal::sqrt(det_3)));
             float _e329 = cov[0].x;
-            float _e331 = kemppinen2025_interval(-1.0 - fr.x, 1.0 - fr.x, metal::sqrt(_e329));
+            float _e331 = kemppinen2025_interval(-1.0 - fr_1.x, 1.0 - fr_1.x, metal::sqrt(_e329));
             float _e340 = cov[1].y;
-            float _e342 = kemppinen2025_interval(-1.0 - fr.y, 1.0 - fr.y, metal::sqrt(_e340));
+            float _e342 = kemppinen2025_interval(-1.0 - fr_1.y, 1.0 - fr_1.y, metal::sqrt(_e340));
             ms = _e331 * _e342;
             if (p_2.uv_free != 0u) {
                 float _e348 = ms;
                 float _e357 = cov[2].z;
-                float _e359 = kemppinen2025_interval(-1.0 - fr.z, 1.0 - fr.z, metal::sqrt(_e357));
+                float _e359 = kemppinen2025_interval(-1.0 - fr_1.z, 1.0 - fr_1.z, metal::sqrt(_e357));
                 ms = _e348 * _e359;
             }
-            uint _e362 = k_1;
+            uint _e362 = k_4;
             float _e364 = ms;
             px_2.mass_s[_e362] = _e364;
         }
@@ -1332,15 +1664,17 @@ metal::int2 naga_f2i32(metal::float2 value) {
     return static_cast<metal::int2>(metal::clamp(value, -2147483600.0, 2147483500.0));
 }
 
-Kemppinen2025Ndf kemppinen2025_ndf(
+Kemppinen2025Ndf kemppinen2025_ndf_wide(
     Kemppinen2025Params p_4,
     Kemppinen2025Pixel px_3,
     Material m_3,
-    metal::float3 h_tan
+    metal::float3 h_tan,
+    float extra_var
 ) {
     Kemppinen2025Ndf out = {};
+    float sigma_a = {};
     metal::float3 sum_1 = metal::float3(0.0);
-    uint k_2 = 0u;
+    uint k_5 = 0u;
     metal::float3 lsum = {};
     float gsum = {};
     uint ja = {};
@@ -1348,46 +1682,52 @@ Kemppinen2025Ndf kemppinen2025_ndf(
     uint js_2 = {};
     out.d = metal::float3(0.0);
     if (h_tan.z <= 0.0) {
-        Kemppinen2025Ndf _e11 = out;
-        return _e11;
+        Kemppinen2025Ndf _e12 = out;
+        return _e12;
     }
-    metal::float3 _e12 = kemppinen2025_to_ref(px_3, h_tan);
-    metal::float2 _e15 = kemppinen2025_to_square(_e12, m_3.alpha, m_3.ndf);
-    float _e18 = ndf_eval(_e12, m_3.alpha, m_3.ndf);
-    float sigma_a = metal::clamp(p_4.microfacet_roughness * metal::sqrt(_e18 * metal::max(_e12.z, 0.0)), 0.000001, KEMPPINEN2025_SIGMA_A_MAX);
-    uint2 loop_bound_4 = uint2(4294967295u);
-    bool loop_init_4 = true;
+    metal::float3 _e13 = kemppinen2025_to_ref(px_3, h_tan);
+    metal::float2 _e16 = kemppinen2025_to_square(_e13, m_3.alpha, m_3.ndf);
+    float _e19 = ndf_eval(_e13, m_3.alpha, m_3.ndf);
+    sigma_a = metal::clamp(p_4.microfacet_roughness * metal::sqrt(_e19 * metal::max(_e13.z, 0.0)), 0.000001, KEMPPINEN2025_SIGMA_A_MAX);
+    if (extra_var > 0.0) {
+        float _e33 = sigma_a;
+        float _e34 = sigma_a;
+        sigma_a = metal::min(metal::sqrt((_e33 * _e34) + extra_var), KEMPPINEN2025_SIGMA_AREA_MAX);
+    }
+    uint2 loop_bound_5 = uint2(4294967295u);
+    bool loop_init_5 = true;
     while(true) {
-        if (metal::all(loop_bound_4 == uint2(0u))) { break; }
-        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-        if (!loop_init_4) {
-            uint _e261 = k_2;
-            k_2 = _e261 + 1u;
+        if (metal::all(loop_bound_5 == uint2(0u))) { break; }
+        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+        if (!loop_init_5) {
+            uint _e273 = k_5;
+            k_5 = _e273 + 1u;
         }
-        loop_init_4 = false;
-        uint _e34 = k_2;
-        if (_e34 < 2u) {
+        loop_init_5 = false;
+        uint _e45 = k_5;
+        if (_e45 < 2u) {
         } else {
             break;
         }
         {
-            uint _e38 = k_2;
-            metal::float4 lv = px_3.level.inner[_e38];
-            if (px_3.level.inner[_e38].y <= 0.0) {
+            uint _e49 = k_5;
+            metal::float4 lv = px_3.level.inner[_e49];
+            if (px_3.level.inner[_e49].y <= 0.0) {
                 continue;
             }
-            float res_a_1 = metal::exp2(px_3.level.inner[_e38].x);
-            metal::float2 ta = _e15 * res_a_1;
+            float res_a_1 = metal::exp2(px_3.level.inner[_e49].x);
+            metal::float2 ta = _e16 * res_a_1;
             metal::float2 base_a = metal::rint(ta);
             metal::float2 fa = ta - base_a;
-            float sa = metal::max(sigma_a * res_a_1, 0.001);
+            float _e59 = sigma_a;
+            float sa = metal::max(_e59 * res_a_1, 0.001);
             float inv_va = 1.0 / (sa * sa);
             float norm_a = inv_va / 6.2831855;
             metal::int2 ba = naga_f2i32(base_a);
-            uint _e58 = k_2;
-            metal::float4 fs = px_3.frac.inner[_e58];
-            uint _e61 = k_2;
-            metal::float3x3 ic = px_3.inv_cov.inner[_e61] * KEMPPINEN2025_Q2_INV;
+            uint _e70 = k_5;
+            metal::float4 fs = px_3.frac.inner[_e70];
+            uint _e73 = k_5;
+            metal::float3x3 ic = px_3.inv_cov.inner[_e73] * KEMPPINEN2025_Q2_INV;
             metal::float2x2 ic2_ = metal::float2x2(ic[0].xy, ic[1].xy);
             metal::float3 fs_q = fs.xyz * KEMPPINEN2025_Q;
             metal::float2 fa_q = fa * KEMPPINEN2025_Q;
@@ -1396,189 +1736,238 @@ Kemppinen2025Ndf kemppinen2025_ndf(
             lsum = metal::float3(0.0);
             gsum = 0.0;
             ja = 0u;
-            uint2 loop_bound_5 = uint2(4294967295u);
-            bool loop_init_5 = true;
+            uint2 loop_bound_6 = uint2(4294967295u);
+            bool loop_init_6 = true;
             while(true) {
-                if (metal::all(loop_bound_5 == uint2(0u))) { break; }
-                loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-                if (!loop_init_5) {
-                    uint _e214 = ja;
-                    ja = _e214 + 1u;
+                if (metal::all(loop_bound_6 == uint2(0u))) { break; }
+                loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                if (!loop_init_6) {
+                    uint _e226 = ja;
+                    ja = _e226 + 1u;
                 }
-                loop_init_5 = false;
-                uint _e87 = ja;
-                if (_e87 < 4u) {
+                loop_init_6 = false;
+                uint _e99 = ja;
+                if (_e99 < 4u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e90 = ja;
-                    uint _e94 = ja;
-                    metal::int2 oa = as_type<metal::int2>(as_type<metal::uint2>(metal::int2(static_cast<int>(_e90 & 1u), static_cast<int>(_e94 >> 1u))) - as_type<metal::uint2>(metal::int2(1, 1)));
+                    uint _e102 = ja;
+                    uint _e106 = ja;
+                    metal::int2 oa = as_type<metal::int2>(as_type<metal::uint2>(metal::int2(static_cast<int>(_e102 & 1u), static_cast<int>(_e106 >> 1u))) - as_type<metal::uint2>(metal::int2(1, 1)));
                     metal::int2 ca_2 = as_type<metal::int2>(as_type<metal::uint2>(ba) + as_type<metal::uint2>(oa));
                     metal::float2 oa_q = static_cast<metal::float2>(oa) * KEMPPINEN2025_Q;
                     if (px_3.cells_s == 4u) {
                         js_1 = 0u;
-                        uint2 loop_bound_6 = uint2(4294967295u);
-                        bool loop_init_6 = true;
-                        while(true) {
-                            if (metal::all(loop_bound_6 == uint2(0u))) { break; }
-                            loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
-                            if (!loop_init_6) {
-                                uint _e161 = js_1;
-                                js_1 = _e161 + 1u;
-                            }
-                            loop_init_6 = false;
-                            uint _e112 = js_1;
-                            if (_e112 < 4u) {
-                            } else {
-                                break;
-                            }
-                            {
-                                uint _e117 = k_2;
-                                uint _e119 = js_1;
-                                metal::uint3 _e122 = kemppinen2025_hash_b(px_3.hash_s.inner[(8u * _e117) + _e119], ca_2);
-                                metal::uint3 _e123 = kemppinen2025_hash_c(_e122);
-                                float _e126 = u32_to_unit(_e123.z);
-                                float _e127 = kemppinen2025_presence(px_3.level.inner[_e38].w, _e126);
-                                if (_e127 <= 0.0) {
-                                    continue;
-                                }
-                                uint _e131 = js_1;
-                                metal::int3 _e132 = kemppinen2025_offset_s(_e131);
-                                metal::float2 ds_1 = fs_q.xy - ((static_cast<metal::float2>(_e132.xy) * KEMPPINEN2025_Q) + static_cast<metal::float2>(_e122.xy >> metal::uint2(8u)));
-                                metal::float2 da = fa_q - (oa_q + static_cast<metal::float2>(_e123.xy >> metal::uint2(8u)));
-                                float _e153 = kemppinen2025_facet_g(_e127, metal::dot(ds_1, ic2_ * ds_1), da, inv_va_q_1);
-                                if (coloured) {
-                                    metal::float3 _e154 = lsum;
-                                    metal::float3 _e155 = kemppinen2025_facet_colour(p_4, _e122, _e123);
-                                    lsum = _e154 + (_e153 * _e155);
-                                } else {
-                                    float _e158 = gsum;
-                                    gsum = _e158 + _e153;
-                                }
-                            }
-                        }
-                    } else {
-                        js_2 = 0u;
                         uint2 loop_bound_7 = uint2(4294967295u);
                         bool loop_init_7 = true;
                         while(true) {
                             if (metal::all(loop_bound_7 == uint2(0u))) { break; }
                             loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
                             if (!loop_init_7) {
-                                uint _e211 = js_2;
-                                js_2 = _e211 + 1u;
+                                uint _e173 = js_1;
+                                js_1 = _e173 + 1u;
                             }
                             loop_init_7 = false;
-                            uint _e165 = js_2;
-                            if (_e165 < 8u) {
+                            uint _e124 = js_1;
+                            if (_e124 < 4u) {
                             } else {
                                 break;
                             }
                             {
-                                uint _e170 = k_2;
-                                uint _e172 = js_2;
-                                metal::uint3 _e175 = kemppinen2025_hash_b(px_3.hash_s.inner[(8u * _e170) + _e172], ca_2);
-                                metal::uint3 _e176 = kemppinen2025_hash_c(_e175);
-                                float _e179 = u32_to_unit(_e176.z);
-                                float _e180 = kemppinen2025_presence(px_3.level.inner[_e38].w, _e179);
-                                if (_e180 <= 0.0) {
+                                uint _e129 = k_5;
+                                uint _e131 = js_1;
+                                metal::uint3 _e134 = kemppinen2025_hash_b(px_3.hash_s.inner[(8u * _e129) + _e131], ca_2);
+                                metal::uint3 _e135 = kemppinen2025_hash_c(_e134);
+                                float _e138 = u32_to_unit(_e135.z);
+                                float _e139 = kemppinen2025_presence(px_3.level.inner[_e49].w, _e138);
+                                if (_e139 <= 0.0) {
                                     continue;
                                 }
-                                uint _e183 = js_2;
-                                metal::int3 _e184 = kemppinen2025_offset_s(_e183);
-                                metal::float3 ds_2 = fs_q - ((static_cast<metal::float3>(_e184) * KEMPPINEN2025_Q) + static_cast<metal::float3>(_e175 >> metal::uint3(8u)));
-                                metal::float2 da_1 = fa_q - (oa_q + static_cast<metal::float2>(_e176.xy >> metal::uint2(8u)));
-                                float _e203 = kemppinen2025_facet_g(_e180, metal::dot(ds_2, ic * ds_2), da_1, inv_va_q_1);
+                                uint _e143 = js_1;
+                                metal::int3 _e144 = kemppinen2025_offset_s(_e143);
+                                metal::float2 ds_1 = fs_q.xy - ((static_cast<metal::float2>(_e144.xy) * KEMPPINEN2025_Q) + static_cast<metal::float2>(_e134.xy >> metal::uint2(8u)));
+                                metal::float2 da = fa_q - (oa_q + static_cast<metal::float2>(_e135.xy >> metal::uint2(8u)));
+                                float _e165 = kemppinen2025_facet_g(_e139, metal::dot(ds_1, ic2_ * ds_1), da, inv_va_q_1);
                                 if (coloured) {
-                                    metal::float3 _e204 = lsum;
-                                    metal::float3 _e205 = kemppinen2025_facet_colour(p_4, _e175, _e176);
-                                    lsum = _e204 + (_e203 * _e205);
+                                    metal::float3 _e166 = lsum;
+                                    metal::float3 _e167 = kemppinen2025_facet_colour(p_4, _e134, _e135);
+                                    lsum = _e166 + (_e165 * _e167);
                                 } else {
-                                    float _e208 = gsum;
-                                    gsum = _e208 + _e203;
+                                    float _e170 = gsum;
+                                    gsum = _e170 + _e165;
+                                }
+                            }
+                        }
+                    } else {
+                        js_2 = 0u;
+                        uint2 loop_bound_8 = uint2(4294967295u);
+                        bool loop_init_8 = true;
+                        while(true) {
+                            if (metal::all(loop_bound_8 == uint2(0u))) { break; }
+                            loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
+                            if (!loop_init_8) {
+                                uint _e223 = js_2;
+                                js_2 = _e223 + 1u;
+                            }
+                            loop_init_8 = false;
+                            uint _e177 = js_2;
+                            if (_e177 < 8u) {
+                            } else {
+                                break;
+                            }
+                            {
+                                uint _e182 = k_5;
+                                uint _e184 = js_2;
+                                metal::uint3 _e187 = kemppinen2025_hash_b(px_3.hash_s.inner[(8u * _e182) + _e184], ca_2);
+                                metal::uint3 _e188 = kemppinen2025_hash_c(_e187);
+                                float _e191 = u32_to_unit(_e188.z);
+                                float _e192 = kemppinen2025_presence(px_3.level.inner[_e49].w, _e191);
+                                if (_e192 <= 0.0) {
+                                    continue;
+                                }
+                                uint _e195 = js_2;
+                                metal::int3 _e196 = kemppinen2025_offset_s(_e195);
+                                metal::float3 ds_2 = fs_q - ((static_cast<metal::float3>(_e196) * KEMPPINEN2025_Q) + static_cast<metal::float3>(_e187 >> metal::uint3(8u)));
+                                metal::float2 da_1 = fa_q - (oa_q + static_cast<metal::float2>(_e188.xy >> metal::uint2(8u)));
+                                float _e215 = kemppinen2025_facet_g(_e192, metal::dot(ds_2, ic * ds_2), da_1, inv_va_q_1);
+                                if (coloured) {
+                                    metal::float3 _e216 = lsum;
+                                    metal::float3 _e217 = kemppinen2025_facet_colour(p_4, _e187, _e188);
+                                    lsum = _e216 + (_e215 * _e217);
+                                } else {
+                                    float _e220 = gsum;
+                                    gsum = _e220 + _e215;
                                 }
                             }
                         }
                     }
                 }
             }
-            metal::float3 _e216 = lsum;
-            float _e217 = gsum;
-            lsum = _e216 + metal::float3(_e217);
-            uint _e221 = out.visited;
-            out.visited = _e221 + (4u * px_3.cells_s);
-            metal::float3 _e226 = sum_1;
-            metal::float3 _e229 = lsum;
-            sum_1 = _e226 + ((px_3.frac.inner[_e58].w * norm_a) * _e229);
-            float _e238 = kemppinen2025_interval(-1.0 - fa.x, 1.0 - fa.x, sa);
-            float _e245 = kemppinen2025_interval(-1.0 - fa.y, 1.0 - fa.y, sa);
-            float mass_a = _e238 * _e245;
-            metal::float3 _e247 = sum_1;
-            uint _e250 = k_2;
-            sum_1 = _e247 + metal::float3(px_3.level.inner[_e38].y * metal::max(1.0 - (px_3.mass_s[_e250] * mass_a), 0.0));
+            metal::float3 _e228 = lsum;
+            float _e229 = gsum;
+            lsum = _e228 + metal::float3(_e229);
+            uint _e233 = out.visited;
+            out.visited = _e233 + (4u * px_3.cells_s);
+            metal::float3 _e238 = sum_1;
+            metal::float3 _e241 = lsum;
+            sum_1 = _e238 + ((px_3.frac.inner[_e70].w * norm_a) * _e241);
+            float _e250 = kemppinen2025_interval(-1.0 - fa.x, 1.0 - fa.x, sa);
+            float _e257 = kemppinen2025_interval(-1.0 - fa.y, 1.0 - fa.y, sa);
+            float mass_a = _e250 * _e257;
+            metal::float3 _e259 = sum_1;
+            uint _e262 = k_5;
+            sum_1 = _e259 + metal::float3(px_3.level.inner[_e49].y * metal::max(1.0 - (px_3.mass_s[_e262] * mass_a), 0.0));
         }
     }
-    metal::float3 _e264 = sum_1;
-    out.d = _e18 * _e264;
-    Kemppinen2025Ndf _e266 = out;
-    return _e266;
+    metal::float3 _e276 = sum_1;
+    out.d = _e19 * _e276;
+    metal::float3 _e279 = sum_1;
+    out.s = _e279;
+    Kemppinen2025Ndf _e280 = out;
+    return _e280;
 }
 
-metal::float3 kemppinen2025_eval(
+Kemppinen2025Ndf kemppinen2025_ndf(
     Kemppinen2025Params p_5,
     Kemppinen2025Pixel px_4,
     Material m_4,
-    metal::float3 wi_3,
-    metal::float3 wo_5
+    metal::float3 h_tan_1
 ) {
-    bool local_10 = {};
-    if (m_4.glints == 0u) {
-        metal::float3 _e10 = material_f0_(m_4);
-        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_5, m_4.alpha, m_4.ndf, _e10);
+    Kemppinen2025Ndf _e5 = kemppinen2025_ndf_wide(p_5, px_4, m_4, h_tan_1, 0.0);
+    return _e5;
+}
+
+metal::float3 kemppinen2025_eval(
+    Kemppinen2025Params p_6,
+    Kemppinen2025Pixel px_5,
+    Material m_5,
+    metal::float3 wi_3,
+    metal::float3 wo_10
+) {
+    bool local_14 = {};
+    if (m_5.glints == 0u) {
+        metal::float3 _e10 = material_f0_(m_5);
+        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_10, m_5.alpha, m_5.ndf, _e10);
         return _e11;
     }
     if (!((wi_3.z <= 0.0))) {
-        local_10 = wo_5.z <= 0.0;
+        local_14 = wo_10.z <= 0.0;
     } else {
-        local_10 = true;
+        local_14 = true;
     }
-    bool _e22 = local_10;
+    bool _e22 = local_14;
     if (_e22) {
         return metal::float3(0.0);
     }
-    metal::float3 h_11 = metal::normalize(wi_3 + wo_5);
-    Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_5, px_4, m_4, h_11);
-    metal::float3 d_3 = _e27.d;
-    float _e31 = smith_g2_(wi_3, wo_5, m_4.alpha, m_4.ndf);
-    metal::float3 _e32 = material_f0_(m_4);
+    metal::float3 h_11 = metal::normalize(wi_3 + wo_10);
+    Kemppinen2025Ndf _e27 = kemppinen2025_ndf(p_6, px_5, m_5, h_11);
+    metal::float3 d_5 = _e27.d;
+    float _e31 = smith_g2_(wi_3, wo_10, m_5.alpha, m_5.ndf);
+    metal::float3 _e32 = material_f0_(m_5);
     metal::float3 _e34 = fresnel_schlick(_e32, metal::dot(wi_3, h_11));
-    return metal::max((_e34 * d_3) * (_e31 / (4.0 * metal::max(wo_5.z, COS_EPS))), metal::float3(0.0));
+    return metal::max((_e34 * d_5) * (_e31 / (4.0 * metal::max(wo_10.z, COS_EPS))), metal::float3(0.0));
+}
+
+metal::float3 kemppinen2025_eval_area(
+    Kemppinen2025Params p_7,
+    Kemppinen2025Pixel px_6,
+    Material m_6,
+    AreaLight light_6,
+    metal::float3 wo_11,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    metal::float3 _e5 = material_f0_(m_6);
+    metal::float3 _e8 = area_smooth_specular(light_6, wo_11, m_6.alpha, m_6.ndf, _e5, ltc_table);
+    if (m_6.glints == 0u) {
+        return _e8;
+    }
+    if (wo_11.z <= 0.0) {
+        return metal::float3(0.0);
+    }
+    metal::float3 _e18 = area_representative_dir(light_6, wo_11, m_6.alpha);
+    if (_e18.z <= 0.0) {
+        return _e8;
+    }
+    metal::float3 h_12 = metal::normalize(_e18 + wo_11);
+    if (!((h_12.z > COS_EPS))) {
+        return _e8;
+    }
+    float wh = metal::max(metal::dot(_e18, h_12), COS_EPS);
+    metal::float3 _e31 = fresnel_schlick(_e5, wh);
+    float i1_ = ((_e8.x + _e8.y) + _e8.z) / metal::max((_e31.x + _e31.y) + _e31.z, 0.000001);
+    float _e47 = smith_g2_(_e18, wo_11, m_6.alpha, m_6.ndf);
+    float g2_ = metal::max(_e47, 0.000001);
+    float a_h = metal::clamp(((i1_ * wo_11.z) * h_12.z) / (g2_ * wh), 0.0, 1.0);
+    Kemppinen2025Ndf _e61 = kemppinen2025_ndf_wide(p_7, px_6, m_6, h_12, a_h * 0.07957747);
+    metal::float3 s_10 = _e61.s;
+    metal::float3 res_2 = _e8 * s_10;
+    metal::bool3 ok = (res_2 >= metal::float3(0.0)) & (res_2 < metal::float3(1000000000000000000000000000000.0));
+    return metal::select(metal::float3(0.0), res_2, ok);
 }
 
 float kemppinen2025_corner_len(
     int i_4,
     float res
 ) {
-    bool local_11 = {};
-    bool local_12 = {};
+    bool local_15 = {};
+    bool local_16 = {};
     float fi_1 = static_cast<float>(i_4);
     if (!((fi_1 < 0.0))) {
-        local_11 = fi_1 > res;
+        local_15 = fi_1 > res;
     } else {
-        local_11 = true;
+        local_15 = true;
     }
-    bool _e10 = local_11;
+    bool _e10 = local_15;
     if (_e10) {
         return 0.0;
     }
     if (!((fi_1 == 0.0))) {
-        local_12 = fi_1 == res;
+        local_16 = fi_1 == res;
     } else {
-        local_12 = true;
+        local_16 = true;
     }
-    bool _e19 = local_12;
+    bool _e19 = local_16;
     if (_e19) {
         return 0.5 / res;
     }
@@ -1586,31 +1975,31 @@ float kemppinen2025_corner_len(
 }
 
 float kemppinen2025_accept(
-    Kemppinen2025Pixel px_5,
-    uint k_3,
+    Kemppinen2025Pixel px_7,
+    uint k_6,
     uint js_3,
     Kemppinen2025Facet fac
 ) {
     metal::float3 ds = {};
     metal::int3 _e4 = kemppinen2025_offset_s(js_3);
-    ds = px_5.frac.inner[k_3].xyz - (static_cast<metal::float3>(_e4) + fac.pos);
-    if (px_5.cells_s == 4u) {
+    ds = px_7.frac.inner[k_6].xyz - (static_cast<metal::float3>(_e4) + fac.pos);
+    if (px_7.cells_s == 4u) {
         ds.z = 0.0;
     }
-    float _e22 = kemppinen2025_presence(px_5.level.inner[k_3].w, fac.roulette);
+    float _e22 = kemppinen2025_presence(px_7.level.inner[k_6].w, fac.roulette);
     metal::float3 _e23 = ds;
     metal::float3 _e26 = ds;
-    return _e22 * metal::exp(-0.5 * metal::dot(_e23, px_5.inv_cov.inner[k_3] * _e26));
+    return _e22 * metal::exp(-0.5 * metal::dot(_e23, px_7.inv_cov.inner[k_6] * _e26));
 }
 
 float kemppinen2025_radius(
-    Kemppinen2025Params p_6,
-    Material m_5,
+    Kemppinen2025Params p_8,
+    Material m_7,
     metal::float2 yk,
     float res_a
 ) {
-    metal::float3 _e11 = kemppinen2025_from_square(metal::clamp(yk, metal::float2(0.0), metal::float2(1.0)), m_5.alpha, m_5.ndf);
-    float _e14 = kemppinen2025_sigma_a(p_6, _e11, m_5.alpha, m_5.ndf);
+    metal::float3 _e11 = kemppinen2025_from_square(metal::clamp(yk, metal::float2(0.0), metal::float2(1.0)), m_7.alpha, m_7.ndf);
+    float _e14 = kemppinen2025_sigma_a(p_8, _e11, m_7.alpha, m_7.ndf);
     return metal::clamp(2.0 * _e14, 0.25 / res_a, metal::min(0.5, 1.0 / res_a));
 }
 
@@ -1622,18 +2011,18 @@ float kemppinen2025_folded_disk(
     float hits = 0.0;
     uint i_5 = 0u;
     uint j_1 = {};
-    type_15 xs = type_15 {{y_1.x, -(y_1.x), 2.0 - y_1.x}};
-    type_15 ys = type_15 {{y_1.y, -(y_1.y), 2.0 - y_1.y}};
-    uint2 loop_bound_8 = uint2(4294967295u);
-    bool loop_init_8 = true;
+    type_17 xs = type_17 {{y_1.x, -(y_1.x), 2.0 - y_1.x}};
+    type_17 ys = type_17 {{y_1.y, -(y_1.y), 2.0 - y_1.y}};
+    uint2 loop_bound_9 = uint2(4294967295u);
+    bool loop_init_9 = true;
     while(true) {
-        if (metal::all(loop_bound_8 == uint2(0u))) { break; }
-        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
-        if (!loop_init_8) {
+        if (metal::all(loop_bound_9 == uint2(0u))) { break; }
+        loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
+        if (!loop_init_9) {
             uint _e45 = i_5;
             i_5 = _e45 + 1u;
         }
-        loop_init_8 = false;
+        loop_init_9 = false;
         uint _e21 = i_5;
         if (_e21 < 3u) {
         } else {
@@ -1641,16 +2030,16 @@ float kemppinen2025_folded_disk(
         }
         {
             j_1 = 0u;
-            uint2 loop_bound_9 = uint2(4294967295u);
-            bool loop_init_9 = true;
+            uint2 loop_bound_10 = uint2(4294967295u);
+            bool loop_init_10 = true;
             while(true) {
-                if (metal::all(loop_bound_9 == uint2(0u))) { break; }
-                loop_bound_9 -= uint2(loop_bound_9.y == 0u, 1u);
-                if (!loop_init_9) {
+                if (metal::all(loop_bound_10 == uint2(0u))) { break; }
+                loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
+                if (!loop_init_10) {
                     uint _e42 = j_1;
                     j_1 = _e42 + 1u;
                 }
-                loop_init_9 = false;
+                loop_init_10 = false;
                 uint _e26 = j_1;
                 if (_e26 < 3u) {
                 } else {
@@ -1659,8 +2048,8 @@ float kemppinen2025_folded_disk(
                 {
                     uint _e29 = i_5;
                     uint _e31 = j_1;
-                    metal::float2 d_4 = metal::float2(xs.inner[_e29], ys.inner[_e31]) - c_3;
-                    if (metal::dot(d_4, d_4) < (r_2 * r_2)) {
+                    metal::float2 d_6 = metal::float2(xs.inner[_e29], ys.inner[_e31]) - c_3;
+                    if (metal::dot(d_6, d_6) < (r_2 * r_2)) {
                         float _e38 = hits;
                         hits = _e38 + 1.0;
                     }
@@ -1672,67 +2061,63 @@ float kemppinen2025_folded_disk(
     return _e47 / ((PI * r_2) * r_2);
 }
 
-uint naga_mod(uint lhs, uint rhs) {
-    return lhs % metal::select(rhs, 1u, rhs == 0u);
-}
-
 uint naga_div(uint lhs, uint rhs) {
     return lhs / metal::select(rhs, 1u, rhs == 0u);
 }
 
 float kemppinen2025_pdf_square(
-    Kemppinen2025Params p_7,
-    Kemppinen2025Pixel px_6,
-    Material m_6,
+    Kemppinen2025Params p_9,
+    Kemppinen2025Pixel px_8,
+    Material m_8,
     metal::float2 y_2
 ) {
     float pdf = 0.0;
-    uint k_4 = 0u;
+    uint k_7 = 0u;
     float lev = {};
     uint i_6 = {};
     uint js_4 = {};
     float acc_sum = {};
     uint ja_1 = {};
     uint js_5 = {};
-    metal::float2 ek = metal::float2(px_6.level.inner[0].y, px_6.level.inner[1].y);
+    metal::float2 ek = metal::float2(px_8.level.inner[0].y, px_8.level.inner[1].y);
     float etot = ek.x + ek.y;
-    float kc = static_cast<float>(4u * px_6.cells_s);
-    uint2 loop_bound_10 = uint2(4294967295u);
-    bool loop_init_10 = true;
+    float kc = static_cast<float>(4u * px_8.cells_s);
+    uint2 loop_bound_11 = uint2(4294967295u);
+    bool loop_init_11 = true;
     while(true) {
-        if (metal::all(loop_bound_10 == uint2(0u))) { break; }
-        loop_bound_10 -= uint2(loop_bound_10.y == 0u, 1u);
-        if (!loop_init_10) {
-            uint _e175 = k_4;
-            k_4 = _e175 + 1u;
+        if (metal::all(loop_bound_11 == uint2(0u))) { break; }
+        loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
+        if (!loop_init_11) {
+            uint _e175 = k_7;
+            k_7 = _e175 + 1u;
         }
-        loop_init_10 = false;
-        uint _e22 = k_4;
+        loop_init_11 = false;
+        uint _e22 = k_7;
         if (_e22 < 2u) {
         } else {
             break;
         }
         {
-            uint _e25 = k_4;
+            uint _e25 = k_7;
             if (ek[_e25] <= 0.0) {
                 continue;
             }
-            uint _e30 = k_4;
-            metal::float4 lv_1 = px_6.level.inner[_e30];
-            float res_a_2 = metal::exp2(px_6.level.inner[_e30].x);
+            uint _e30 = k_7;
+            metal::float4 lv_1 = px_8.level.inner[_e30];
+            float res_a_2 = metal::exp2(px_8.level.inner[_e30].x);
             lev = 0.0;
             metal::int2 cy = naga_f2i32(metal::floor(y_2 * res_a_2));
             i_6 = 0u;
-            uint2 loop_bound_11 = uint2(4294967295u);
-            bool loop_init_11 = true;
+            uint2 loop_bound_12 = uint2(4294967295u);
+            bool loop_init_12 = true;
             while(true) {
-                if (metal::all(loop_bound_11 == uint2(0u))) { break; }
-                loop_bound_11 -= uint2(loop_bound_11.y == 0u, 1u);
-                if (!loop_init_11) {
+                if (metal::all(loop_bound_12 == uint2(0u))) { break; }
+                loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
+                if (!loop_init_12) {
                     uint _e109 = i_6;
                     i_6 = _e109 + 1u;
                 }
-                loop_init_11 = false;
+                loop_init_12 = false;
                 uint _e41 = i_6;
                 if (_e41 < 9u) {
                 } else {
@@ -1741,63 +2126,63 @@ float kemppinen2025_pdf_square(
                 {
                     uint _e44 = i_6;
                     uint _e48 = i_6;
-                    metal::int2 c_9 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(cy) + as_type<metal::uint2>(metal::int2(static_cast<int>(naga_mod(_e44, 3u)), static_cast<int>(naga_div(_e48, 3u)))))) - as_type<metal::uint2>(metal::int2(1, 1)));
-                    float _e59 = kemppinen2025_corner_len(c_9.x, res_a_2);
-                    float _e63 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_9.x) + as_type<uint>(1)), res_a_2);
-                    float _e66 = kemppinen2025_corner_len(c_9.y, res_a_2);
-                    float _e70 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_9.y) + as_type<uint>(1)), res_a_2);
+                    metal::int2 c_12 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(cy) + as_type<metal::uint2>(metal::int2(static_cast<int>(naga_mod(_e44, 3u)), static_cast<int>(naga_div(_e48, 3u)))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+                    float _e59 = kemppinen2025_corner_len(c_12.x, res_a_2);
+                    float _e63 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_12.x) + as_type<uint>(1)), res_a_2);
+                    float _e66 = kemppinen2025_corner_len(c_12.y, res_a_2);
+                    float _e70 = kemppinen2025_corner_len(as_type<int>(as_type<uint>(c_12.y) + as_type<uint>(1)), res_a_2);
                     float sel = (_e59 + _e63) * (_e66 + _e70);
                     if (sel <= 0.0) {
                         continue;
                     }
                     js_4 = 0u;
-                    uint2 loop_bound_12 = uint2(4294967295u);
-                    bool loop_init_12 = true;
+                    uint2 loop_bound_13 = uint2(4294967295u);
+                    bool loop_init_13 = true;
                     while(true) {
-                        if (metal::all(loop_bound_12 == uint2(0u))) { break; }
-                        loop_bound_12 -= uint2(loop_bound_12.y == 0u, 1u);
-                        if (!loop_init_12) {
+                        if (metal::all(loop_bound_13 == uint2(0u))) { break; }
+                        loop_bound_13 -= uint2(loop_bound_13.y == 0u, 1u);
+                        if (!loop_init_13) {
                             uint _e106 = js_4;
                             js_4 = _e106 + 1u;
                         }
-                        loop_init_12 = false;
+                        loop_init_13 = false;
                         uint _e77 = js_4;
-                        if (_e77 < px_6.cells_s) {
+                        if (_e77 < px_8.cells_s) {
                         } else {
                             break;
                         }
                         {
-                            uint _e82 = k_4;
+                            uint _e82 = k_7;
                             uint _e84 = js_4;
-                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e82) + _e84], c_9);
-                            uint _e88 = k_4;
+                            Kemppinen2025Facet _e87 = kemppinen2025_facet(px_8.hash_s.inner[(8u * _e82) + _e84], c_12);
+                            uint _e88 = k_7;
                             uint _e89 = js_4;
-                            float _e90 = kemppinen2025_accept(px_6, _e88, _e89, _e87);
+                            float _e90 = kemppinen2025_accept(px_8, _e88, _e89, _e87);
                             if (_e90 <= 0.0) {
                                 continue;
                             }
-                            metal::float2 yk_1 = (static_cast<metal::float2>(c_9) + _e87.dir) / metal::float2(res_a_2);
+                            metal::float2 yk_1 = (static_cast<metal::float2>(c_12) + _e87.dir) / metal::float2(res_a_2);
                             float _e98 = lev;
-                            float _e101 = kemppinen2025_radius(p_7, m_6, yk_1, res_a_2);
+                            float _e101 = kemppinen2025_radius(p_9, m_8, yk_1, res_a_2);
                             float _e102 = kemppinen2025_folded_disk(y_2, yk_1, _e101);
                             lev = _e98 + (((sel / kc) * _e90) * _e102);
                         }
                     }
                 }
             }
-            metal::int2 v_5 = naga_f2i32(metal::rint(y_2 * res_a_2));
+            metal::int2 v_6 = naga_f2i32(metal::rint(y_2 * res_a_2));
             acc_sum = 0.0;
             ja_1 = 0u;
-            uint2 loop_bound_13 = uint2(4294967295u);
-            bool loop_init_13 = true;
+            uint2 loop_bound_14 = uint2(4294967295u);
+            bool loop_init_14 = true;
             while(true) {
-                if (metal::all(loop_bound_13 == uint2(0u))) { break; }
-                loop_bound_13 -= uint2(loop_bound_13.y == 0u, 1u);
-                if (!loop_init_13) {
+                if (metal::all(loop_bound_14 == uint2(0u))) { break; }
+                loop_bound_14 -= uint2(loop_bound_14.y == 0u, 1u);
+                if (!loop_init_14) {
                     uint _e157 = ja_1;
                     ja_1 = _e157 + 1u;
                 }
-                loop_init_13 = false;
+                loop_init_14 = false;
                 uint _e118 = ja_1;
                 if (_e118 < 4u) {
                 } else {
@@ -1806,31 +2191,31 @@ float kemppinen2025_pdf_square(
                 {
                     uint _e121 = ja_1;
                     uint _e125 = ja_1;
-                    metal::int2 c_10 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_5) + as_type<metal::uint2>(metal::int2(static_cast<int>(_e121 & 1u), static_cast<int>(_e125 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+                    metal::int2 c_13 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_6) + as_type<metal::uint2>(metal::int2(static_cast<int>(_e121 & 1u), static_cast<int>(_e125 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
                     js_5 = 0u;
-                    uint2 loop_bound_14 = uint2(4294967295u);
-                    bool loop_init_14 = true;
+                    uint2 loop_bound_15 = uint2(4294967295u);
+                    bool loop_init_15 = true;
                     while(true) {
-                        if (metal::all(loop_bound_14 == uint2(0u))) { break; }
-                        loop_bound_14 -= uint2(loop_bound_14.y == 0u, 1u);
-                        if (!loop_init_14) {
+                        if (metal::all(loop_bound_15 == uint2(0u))) { break; }
+                        loop_bound_15 -= uint2(loop_bound_15.y == 0u, 1u);
+                        if (!loop_init_15) {
                             uint _e154 = js_5;
                             js_5 = _e154 + 1u;
                         }
-                        loop_init_14 = false;
+                        loop_init_15 = false;
                         uint _e137 = js_5;
-                        if (_e137 < px_6.cells_s) {
+                        if (_e137 < px_8.cells_s) {
                         } else {
                             break;
                         }
                         {
-                            uint _e142 = k_4;
+                            uint _e142 = k_7;
                             uint _e144 = js_5;
-                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_6.hash_s.inner[(8u * _e142) + _e144], c_10);
+                            Kemppinen2025Facet _e147 = kemppinen2025_facet(px_8.hash_s.inner[(8u * _e142) + _e144], c_13);
                             float _e148 = acc_sum;
-                            uint _e149 = k_4;
+                            uint _e149 = k_7;
                             uint _e150 = js_5;
-                            float _e151 = kemppinen2025_accept(px_6, _e149, _e150, _e147);
+                            float _e151 = kemppinen2025_accept(px_8, _e149, _e150, _e147);
                             acc_sum = _e148 + _e151;
                         }
                     }
@@ -1840,7 +2225,7 @@ float kemppinen2025_pdf_square(
             float _e160 = acc_sum;
             lev = _e159 + metal::max(1.0 - (_e160 / kc), 0.0);
             float _e167 = pdf;
-            uint _e168 = k_4;
+            uint _e168 = k_7;
             float _e171 = lev;
             pdf = _e167 + ((ek[_e168] / etot) * _e171);
         }
@@ -1850,87 +2235,87 @@ float kemppinen2025_pdf_square(
 }
 
 float kemppinen2025_pdf_h(
-    Kemppinen2025Params p_8,
-    Kemppinen2025Pixel px_7,
-    Material m_7,
-    metal::float3 h_tan_1
+    Kemppinen2025Params p_10,
+    Kemppinen2025Pixel px_9,
+    Material m_9,
+    metal::float3 h_tan_2
 ) {
-    bool local_13 = {};
-    if (h_tan_1.z <= 0.0) {
+    bool local_17 = {};
+    if (h_tan_2.z <= 0.0) {
         return 0.0;
     }
-    metal::float3 _e8 = kemppinen2025_to_ref(px_7, h_tan_1);
-    if (!((m_7.glints == 0u))) {
-        local_13 = (px_7.level.inner[0].y + px_7.level.inner[1].y) <= 0.0;
+    metal::float3 _e8 = kemppinen2025_to_ref(px_9, h_tan_2);
+    if (!((m_9.glints == 0u))) {
+        local_17 = (px_9.level.inner[0].y + px_9.level.inner[1].y) <= 0.0;
     } else {
-        local_13 = true;
+        local_17 = true;
     }
-    bool _e25 = local_13;
+    bool _e25 = local_17;
     if (_e25) {
-        float _e28 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
+        float _e28 = kemppinen2025_jacobian(_e8, m_9.alpha, m_9.ndf);
         return _e28;
     }
-    metal::float2 _e31 = kemppinen2025_to_square(_e8, m_7.alpha, m_7.ndf);
-    float _e32 = kemppinen2025_pdf_square(p_8, px_7, m_7, _e31);
-    float _e35 = kemppinen2025_jacobian(_e8, m_7.alpha, m_7.ndf);
+    metal::float2 _e31 = kemppinen2025_to_square(_e8, m_9.alpha, m_9.ndf);
+    float _e32 = kemppinen2025_pdf_square(p_10, px_9, m_9, _e31);
+    float _e35 = kemppinen2025_jacobian(_e8, m_9.alpha, m_9.ndf);
     return _e32 * _e35;
 }
 
 Kemppinen2025Sample kemppinen2025_sample(
-    Kemppinen2025Params p_9,
-    Kemppinen2025Pixel px_8,
-    Material m_8,
-    metal::float3 wo_6,
-    metal::float4 u_2,
+    Kemppinen2025Params p_11,
+    Kemppinen2025Pixel px_10,
+    Material m_10,
+    metal::float3 wo_12,
+    metal::float4 u_3,
     metal::float2 u2_
 ) {
     metal::float2 y_3 = {};
-    bool local_14 = {};
-    uint k_5 = 0u;
+    bool local_18 = {};
+    uint k_8 = 0u;
     float uk = {};
     metal::float2 z = {};
     Kemppinen2025Sample out_1 = {};
-    bool local_15 = {};
-    y_3 = u_2.yz;
-    float e0_ = px_8.level.inner[0].y;
-    float etot_1 = e0_ + px_8.level.inner[1].y;
-    if (m_8.glints != 0u) {
-        local_14 = etot_1 > 0.0;
+    bool local_19 = {};
+    y_3 = u_3.yz;
+    float e0_ = px_10.level.inner[0].y;
+    float etot_1 = e0_ + px_10.level.inner[1].y;
+    if (m_10.glints != 0u) {
+        local_18 = etot_1 > 0.0;
     } else {
-        local_14 = false;
+        local_18 = false;
     }
-    bool _e23 = local_14;
+    bool _e23 = local_18;
     if (_e23) {
-        uk = u_2.x * etot_1;
+        uk = u_3.x * etot_1;
         float _e29 = uk;
         if (_e29 >= e0_) {
-            k_5 = 1u;
+            k_8 = 1u;
             float _e32 = uk;
             uk = (_e32 - e0_) / metal::max(etot_1 - e0_, 0.000000000000000000000000000001);
         } else {
             float _e38 = uk;
             uk = _e38 / metal::max(e0_, 0.000000000000000000000000000001);
         }
-        uint _e43 = k_5;
-        metal::float4 lv_2 = px_8.level.inner[_e43];
-        float res_a_3 = metal::exp2(px_8.level.inner[_e43].x);
-        uint kc_1 = 4u * px_8.cells_s;
+        uint _e43 = k_8;
+        metal::float4 lv_2 = px_10.level.inner[_e43];
+        float res_a_3 = metal::exp2(px_10.level.inner[_e43].x);
+        uint kc_1 = 4u * px_10.cells_s;
         float _e50 = uk;
         uint idx = metal::min(naga_f2u32(_e50 * static_cast<float>(kc_1)), kc_1 - 1u);
-        uint ja_2 = naga_div(idx, px_8.cells_s);
-        uint js_6 = naga_mod(idx, px_8.cells_s);
-        metal::int2 v_6 = naga_f2i32(metal::rint(u_2.yz * res_a_3));
-        metal::int2 c_11 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_6) + as_type<metal::uint2>(metal::int2(static_cast<int>(ja_2 & 1u), static_cast<int>(ja_2 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
-        uint _e79 = k_5;
-        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_8.hash_s.inner[(8u * _e79) + js_6], c_11);
-        uint _e85 = k_5;
-        float _e86 = kemppinen2025_accept(px_8, _e85, js_6, _e83);
-        if (u_2.w < _e86) {
-            metal::float2 yk_2 = (static_cast<metal::float2>(c_11) + _e83.dir) / metal::float2(res_a_3);
-            float _e93 = kemppinen2025_radius(p_9, m_8, yk_2, res_a_3);
-            float r_8 = _e93 * metal::sqrt(u2_.x);
+        uint ja_2 = naga_div(idx, px_10.cells_s);
+        uint js_6 = naga_mod(idx, px_10.cells_s);
+        metal::int2 v_7 = naga_f2i32(metal::rint(u_3.yz * res_a_3));
+        metal::int2 c_14 = as_type<metal::int2>(as_type<metal::uint2>(as_type<metal::int2>(as_type<metal::uint2>(v_7) + as_type<metal::uint2>(metal::int2(static_cast<int>(ja_2 & 1u), static_cast<int>(ja_2 >> 1u))))) - as_type<metal::uint2>(metal::int2(1, 1)));
+        uint _e79 = k_8;
+        Kemppinen2025Facet _e83 = kemppinen2025_facet(px_10.hash_s.inner[(8u * _e79) + js_6], c_14);
+        uint _e85 = k_8;
+        float _e86 = kemppinen2025_accept(px_10, _e85, js_6, _e83);
+        if (u_3.w < _e86) {
+            metal::float2 yk_2 = (static_cast<metal::float2>(c_14) + _e83.dir) / metal::float2(res_a_3);
+            float _e93 = kemppinen2025_radius(p_11, m_10, yk_2, res_a_3);
+            float r_10 = _e93 * metal::sqrt(u2_.x);
             float phi_2 = 6.2831855 * u2_.y;
-            z = yk_2 + (r_8 * metal::float2(metal::cos(phi_2), metal::sin(phi_2)));
+            z = yk_2 + (r_10 * metal::float2(metal::cos(phi_2), metal::sin(phi_2)));
             metal::float2 _e106 = z;
             metal::float2 _e107 = z;
             metal::float2 _e109 = z;
@@ -1944,26 +2329,26 @@ Kemppinen2025Sample kemppinen2025_sample(
         }
     }
     metal::float2 _e132 = y_3;
-    metal::float3 _e135 = kemppinen2025_from_square(_e132, m_8.alpha, m_8.ndf);
-    metal::float3 _e136 = kemppinen2025_from_ref(px_8, _e135);
+    metal::float3 _e135 = kemppinen2025_from_square(_e132, m_10.alpha, m_10.ndf);
+    metal::float3 _e136 = kemppinen2025_from_ref(px_10, _e135);
     out_1.h = _e136;
     metal::float3 _e139 = out_1.h;
-    float _e140 = kemppinen2025_pdf_h(p_9, px_8, m_8, _e139);
+    float _e140 = kemppinen2025_pdf_h(p_11, px_10, m_10, _e139);
     out_1.pdf_h = _e140;
     metal::float3 _e142 = out_1.h;
-    float c_12 = metal::dot(wo_6, _e142);
+    float c_15 = metal::dot(wo_12, _e142);
     metal::float3 _e148 = out_1.h;
-    out_1.wi = ((2.0 * c_12) * _e148) - wo_6;
-    if (c_12 > 0.0) {
+    out_1.wi = ((2.0 * c_15) * _e148) - wo_12;
+    if (c_15 > 0.0) {
         float _e157 = out_1.wi[2];
-        local_15 = _e157 > 0.0;
+        local_19 = _e157 > 0.0;
     } else {
-        local_15 = false;
+        local_19 = false;
     }
-    bool _e161 = local_15;
+    bool _e161 = local_19;
     if (_e161) {
         float _e164 = out_1.pdf_h;
-        out_1.pdf_wi = _e164 / (4.0 * c_12);
+        out_1.pdf_wi = _e164 / (4.0 * c_15);
     }
     Kemppinen2025Sample _e168 = out_1;
     return _e168;
@@ -1973,16 +2358,16 @@ struct glints_kernelInput {
 };
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
-, device type_16 const& glints_samples [[buffer(0)]]
-, device type_17& glints_results [[buffer(1)]]
+, device type_18 const& glints_samples [[buffer(0)]]
+, device type_19& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Kemppinen2025Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
     uint i_7 = id.x;
-    if (!((i_7 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_7 >= (1 + (_buffer_sizes.size0 - 0 - 176) / 176);
+    if (!((i_7 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
+        local = i_7 >= (1 + (_buffer_sizes.size1 - 0 - 176) / 176);
     } else {
         local = true;
     }
@@ -1990,14 +2375,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = glints_samples[i_7];
-    GlintSurface s_8 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn};
+    GlintsSample q_4 = glints_samples[i_7];
+    GlintSurface s_11 = GlintSurface {q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, {}, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, as_type<uint>(q_4.duv_dy_dist_seed.w), {}, q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn};
     Kemppinen2025Params _e44 = glints_params;
     Material _e46 = glints_material;
-    Kemppinen2025Pixel _e47 = kemppinen2025_prepare(_e44, s_8, _e46);
+    Kemppinen2025Pixel _e47 = kemppinen2025_prepare(_e44, s_11, _e46);
     Kemppinen2025Params _e51 = glints_params;
     Material _e53 = glints_material;
-    metal::float3 _e58 = kemppinen2025_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    metal::float3 _e58 = kemppinen2025_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
     glints_results[i_7] = metal::float4(_e58, 1.0);
     return;
 }

@@ -8,13 +8,16 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 3 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: energy: footprint mean -0.17 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)); environment: smooth lobe only (split sum, no glints).
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: binomial counts of microdetails with the probability of the light's half-vector region (from the LTC integral) where the region spans over one microdetail lobe, the point-light cap below); environment: smooth lobe only (split sum, no glints).
 // Textures: none.
+// LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
+// beside this file (ltc-table.json says what the texels are; docs/ltc.md).
 // The example kernel (buffers, entry point `glints_kernel`) is compiled only with
 // `#define GLINTS_KERNEL`; without it this file is a function library to #include.
 // HLSL registers: register(<t|u|b><WGSL binding>, space<WGSL group>); no samplers (Load only).
@@ -74,6 +77,24 @@ struct AreaLight {
     float _pad;
 };
 
+struct Ltc {
+    row_major float3x3 minv;
+    int _pad1_0;
+    float a;
+    float b;
+    int _end_pad_0;
+    int _end_pad_1;
+};
+
+struct AreaSample {
+    float3 w;
+    float pdf;
+    float fade;
+    int _end_pad_0;
+    int _end_pad_1;
+    int _end_pad_2;
+};
+
 struct Zirr2016Params {
     uint material_roughness;
     float roughness_x;
@@ -125,6 +146,10 @@ static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
 static const float AREA_SMALL_OMEGA = 0.0001;
+static const uint LTC_N = 32u;
+static const float LTC_ALPHA_MIN = 0.01;
+static const uint LTC_CV_HALF = 12u;
+static const float LTC_CV_FADE = 0.1;
 static const float ZIRR2016_MAX_ANISO = 4.0;
 static const uint ZIRR2016_MAX_HALF_TAPS = 2u;
 static const uint ZIRR2016_CELLS = 40u;
@@ -138,7 +163,9 @@ static const float ZIRR2016_ERFINV_MAX = 2.33;
 static const float ZIRR2016_ZERO_SLACK = 1.01;
 static const float ZIRR2016_ZERO_ABS = 0.0001;
 static const float ZIRR2016_PARABOLOID_SCALE = 0.75;
+static const float ZIRR2016_AREA_SWITCH = 1.0;
 
+Texture2DArray<float4> ltc_table : register(t4);
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 ByteAddressBuffer glints_samples : register(t0);
 RWByteAddressBuffer glints_results : register(u1);
@@ -258,10 +285,10 @@ float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint nd
     if (_e15) {
         return (0.0).xxx;
     }
-    float3 h_3 = normalize((wi_1 + wo_1));
-    const float _e20 = ndf_eval(h_3, alpha_9, ndf_4);
+    float3 h_4 = normalize((wi_1 + wo_1));
+    const float _e20 = ndf_eval(h_4, alpha_9, ndf_4);
     const float _e21 = smith_g2_(wi_1, wo_1, alpha_9, ndf_4);
-    const float3 _e23 = fresnel_schlick(f0_1, dot(wi_1, h_3));
+    const float3 _e23 = fresnel_schlick(f0_1, dot(wi_1, h_4));
     return (_e23 * ((_e20 * _e21) / (4.0 * max(wo_1.z, COS_EPS))));
 }
 
@@ -280,8 +307,8 @@ float3 diffuse_cos(Material m_1, float3 wi_2, float3 wo_2)
     }
     float3 albedo = (m_1.base_color * (1.0 - m_1.metallic));
     if ((m_1.diffuse == DIFFUSE_BURLEY)) {
-        float3 h_4 = normalize((wi_2 + wo_2));
-        float cos_d = dot(wi_2, h_4);
+        float3 h_5 = normalize((wi_2 + wo_2));
+        float cos_d = dot(wi_2, h_5);
         float r = sqrt((0.5 * (m_1.alpha.x + m_1.alpha.y)));
         float f90_ = (0.5 + (((2.0 * r) * cos_d) * cos_d));
         float fi = (1.0 + ((f90_ - 1.0) * pow((1.0 - wi_2.z), 5.0)));
@@ -406,13 +433,13 @@ AreaLight area_facing(AreaLight al)
     float d2_ = max(dot(al.center_, al.center_), 1e-30);
     float d_2 = sqrt(d2_);
     float r_1 = min(al.radius, (0.9999 * d_2));
-    float3 w_7 = (al.center_ / (d_2).xxx);
+    float3 w_9 = (al.center_ / (d_2).xxx);
     float3 c_5 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
     float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
-    float3 a_8 = ((abs(w_7.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
-    float3 u_3 = normalize(cross(a_8, w_7));
-    float3 v_4 = cross(u_3, w_7);
-    const AreaLight arealight_1 = ConstructAreaLight(c_5, AREA_DISK, (u_3 * rs), rs, (v_4 * rs), 0.0);
+    float3 a_8 = ((abs(w_9.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_4 = normalize(cross(a_8, w_9));
+    float3 v_4 = cross(u_4, w_9);
+    const AreaLight arealight_1 = ConstructAreaLight(c_5, AREA_DISK, (u_4 * rs), rs, (v_4 * rs), 0.0);
     return arealight_1;
 }
 
@@ -730,9 +757,9 @@ float3 area_representative_dir(AreaLight al_9, float3 wo_4, float2 alpha_10)
         return _e3;
     }
     const float3 _e28 = area_karis_dir(al_9, wo_4);
-    float3 w_8 = (_e3 + (s_4 * (_e28 - _e3)));
-    float l_2 = length(w_8);
-    return ((l_2 > 1e-20) ? (w_8 / (l_2).xxx) : _e3);
+    float3 w_10 = (_e3 + (s_4 * (_e28 - _e3)));
+    float l_2 = length(w_10);
+    return ((l_2 > 1e-20) ? (w_10 / (l_2).xxx) : _e3);
 }
 
 float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
@@ -745,68 +772,372 @@ float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
     return min((((integral.x + integral.y) + integral.z) / sl_1), 6.2831855);
 }
 
+float4 ltc_fetch(uint layer, uint ix, uint iy)
+{
+    float4 _e6 = ltc_table.Load(int4(uint2(ix, iy), layer, int(0)));
+    return _e6;
+}
+
+Ltc ConstructLtc(float3x3 arg0, float arg1, float arg2) {
+    Ltc ret = (Ltc)0;
+    ret.minv = arg0;
+    ret.a = arg1;
+    ret.b = arg2;
+    return ret;
+}
+
+uint naga_f2u32(float value) {
+    return uint(clamp(value, 0.0, 4294967000.0));
+}
+
+Ltc ltc_lookup(uint ndf_5, float cos_o, float alpha_11)
+{
+    float fy = (sqrt(clamp((1.0 - cos_o), 0.0, 1.0)) * 31.0);
+    float fx = (sqrt(clamp(((alpha_11 - LTC_ALPHA_MIN) / 0.99), 0.0, 1.0)) * 31.0);
+    uint x0_ = min(naga_f2u32(fx), 30u);
+    uint y0_ = min(naga_f2u32(fy), 30u);
+    float tx = clamp((fx - float(x0_)), 0.0, 1.0);
+    float ty = clamp((fy - float(y0_)), 0.0, 1.0);
+    uint l_3 = (2u * min(ndf_5, 1u));
+    const float4 _e40 = ltc_fetch(l_3, x0_, y0_);
+    const float4 _e43 = ltc_fetch(l_3, (x0_ + 1u), y0_);
+    const float4 _e47 = ltc_fetch(l_3, x0_, (y0_ + 1u));
+    const float4 _e52 = ltc_fetch(l_3, (x0_ + 1u), (y0_ + 1u));
+    float4 m_5 = lerp(lerp(_e40, _e43, tx), lerp(_e47, _e52, tx), ty);
+    const float4 _e57 = ltc_fetch((l_3 + 1u), x0_, y0_);
+    const float4 _e62 = ltc_fetch((l_3 + 1u), (x0_ + 1u), y0_);
+    const float4 _e68 = ltc_fetch((l_3 + 1u), x0_, (y0_ + 1u));
+    const float4 _e75 = ltc_fetch((l_3 + 1u), (x0_ + 1u), (y0_ + 1u));
+    float4 s_5 = lerp(lerp(_e57, _e62, tx), lerp(_e68, _e75, tx), ty);
+    float3x3 minv_1 = float3x3(float3(m_5.x, 0.0, m_5.w), float3(0.0, m_5.z, 0.0), float3(m_5.y, 0.0, 1.0));
+    const Ltc ltc_3 = ConstructLtc(minv_1, s_5.x, s_5.y);
+    return ltc_3;
+}
+
+float3x3 ltc_frame(float3 wo_5)
+{
+    float lxy = length(wo_5.xy);
+    float c_7 = ((lxy > 1e-7) ? (wo_5.x / lxy) : 1.0);
+    float s_6 = ((lxy > 1e-7) ? (wo_5.y / lxy) : 0.0);
+    return float3x3(float3(c_7, -(s_6), 0.0), float3(s_6, c_7, 0.0), float3(0.0, 0.0, 1.0));
+}
+
+float ltc_light_mass(AreaLight light_3, float3 wo_6, Ltc ltc)
+{
+    const AreaLight _e3 = area_facing(light_3);
+    const bool _e4 = area_faces_point(_e3);
+    if (!(_e4)) {
+        return 0.0;
+    }
+    const float3x3 _e8 = ltc_frame(wo_6);
+    const float _e10 = area_poly_cos_integral(_e3, mul(_e8, ltc.minv));
+    return clamp((_e10 * INV_PI), 0.0, 1.0);
+}
+
+float ltc_density(Ltc ltc_1, float3 wo_7, float3 w_6)
+{
+    const float3x3 _e4 = ltc_frame(wo_7);
+    float3 l_4 = mul(mul(w_6, _e4), ltc_1.minv);
+    float n_3 = length(l_4);
+    if (!((n_3 > 1e-20))) {
+        return 0.0;
+    }
+    return (((max((l_4.z / n_3), 0.0) * INV_PI) * abs(determinant(ltc_1.minv))) / ((n_3 * n_3) * n_3));
+}
+
+uint naga_mod(uint lhs, uint rhs) {
+    return lhs % (rhs == 0u ? 1u : rhs);
+}
+
+float2 ltc_light_point(uint k)
+{
+    uint j_1 = naga_mod(k, LTC_CV_HALF);
+    float2 u_5 = float2(((float(j_1) + 0.5) / 12.0), (float(reversebits(j_1)) * 2.3283064e-10));
+    return ((k >= LTC_CV_HALF) ? u_5.yx : u_5);
+}
+
+float2 ltc_lobe_point(uint k_1)
+{
+    uint j_2 = naga_mod(k_1, LTC_CV_HALF);
+    float2 u_6 = float2(((float(j_2) + 0.5) / 12.0), (float(reversebits(j_2)) * 2.3283064e-10));
+    return ((k_1 >= LTC_CV_HALF) ? float2(u_6.x, (1.0 - u_6.y)) : u_6);
+}
+
+float2 area_sample_hit(AreaLight al_10, float3 w_7)
+{
+    bool local_6 = (bool)0;
+    bool local_7 = (bool)0;
+    float fade = 0.0;
+    bool local_8 = (bool)0;
+
+    if ((al_10.shape == AREA_SPHERE)) {
+        float d2_2 = dot(al_10.center_, al_10.center_);
+        float d_3 = sqrt(d2_2);
+        float r_3 = min(al_10.radius, (0.9999 * d_3));
+        float tc = dot(al_10.center_, w_7);
+        if (!((tc <= 0.0))) {
+            local_6 = ((d2_2 - (tc * tc)) > (r_3 * r_3));
+        } else {
+            local_6 = true;
+        }
+        bool _e25 = local_6;
+        if (_e25) {
+            return (0.0).xx;
+        }
+        float cmax = sqrt(max((1.0 - ((r_3 * r_3) / d2_2)), 0.0));
+        float om = (6.2831855 * max((1.0 - cmax), 1e-12));
+        float rho_1 = ((1.0 - (tc / d_3)) / max((1.0 - cmax), 1e-12));
+        return float2((1.0 / om), clamp(((1.0 - rho_1) / LTC_CV_FADE), 0.0, 1.0));
+    }
+    float3 nrm_1 = cross(al_10.ex, al_10.ey);
+    float dn = dot(w_7, nrm_1);
+    float cn = dot(al_10.center_, nrm_1);
+    if (!((cn >= 0.0))) {
+        local_7 = (dn >= 0.0);
+    } else {
+        local_7 = true;
+    }
+    bool _e73 = local_7;
+    if (_e73) {
+        return (0.0).xx;
+    }
+    float t_4 = (cn / dn);
+    float3 q_2 = ((w_7 * t_4) - al_10.center_);
+    float ln = length(nrm_1);
+    if ((al_10.shape == AREA_RECT)) {
+        float a_9 = (abs(dot(q_2, al_10.ex)) / dot(al_10.ex, al_10.ex));
+        float b_6 = (abs(dot(q_2, al_10.ey)) / dot(al_10.ey, al_10.ey));
+        if (!((a_9 > 1.0))) {
+            local_8 = (b_6 > 1.0);
+        } else {
+            local_8 = true;
+        }
+        bool _e108 = local_8;
+        if (_e108) {
+            return (0.0).xx;
+        }
+        fade = (clamp(((1.0 - a_9) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - b_6) / LTC_CV_FADE), 0.0, 1.0));
+    } else {
+        float rho_2 = sqrt((dot(q_2, q_2) / dot(al_10.ex, al_10.ex)));
+        if ((rho_2 > 1.0)) {
+            return (0.0).xx;
+        }
+        fade = clamp(((1.0 - rho_2) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float area_1 = (((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln);
+    float _e155 = fade;
+    return float2((((t_4 * t_4) * ln) / (area_1 * abs(dn))), _e155);
+}
+
+AreaSample ConstructAreaSample(float3 arg0, float arg1, float arg2) {
+    AreaSample ret = (AreaSample)0;
+    ret.w = arg0;
+    ret.pdf = arg1;
+    ret.fade = arg2;
+    return ret;
+}
+
+AreaSample area_sample_at(AreaLight al_11, float2 u_1)
+{
+    float2 ab = (float2)0;
+    float fade_1 = (float)0;
+    bool local_9 = (bool)0;
+
+    if ((al_11.shape == AREA_SPHERE)) {
+        float d2_3 = dot(al_11.center_, al_11.center_);
+        float d_4 = sqrt(d2_3);
+        float r_4 = min(al_11.radius, (0.9999 * d_4));
+        float3 w_11 = (al_11.center_ / (d_4).xxx);
+        float cmax_1 = sqrt(max((1.0 - ((r_4 * r_4) / d2_3)), 0.0));
+        float3 a_10 = ((abs(w_11.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+        float3 bu = normalize(cross(a_10, w_11));
+        float3 bv = cross(w_11, bu);
+        float c_8 = (1.0 - ((1.0 - cmax_1) * u_1.x));
+        float sn = sqrt(max((1.0 - (c_8 * c_8)), 0.0));
+        float ph = (6.2831855 * u_1.y);
+        float om_1 = (6.2831855 * max((1.0 - cmax_1), 1e-12));
+        const AreaSample areasample = ConstructAreaSample(((c_8 * w_11) + (sn * ((cos(ph) * bu) + (sin(ph) * bv)))), (1.0 / om_1), clamp(((1.0 - u_1.x) / LTC_CV_FADE), 0.0, 1.0));
+        return areasample;
+    }
+    ab = ((2.0 * u_1) - (1.0).xx);
+    float _e86 = ab.x;
+    float _e96 = ab.y;
+    fade_1 = (clamp(((1.0 - abs(_e86)) / LTC_CV_FADE), 0.0, 1.0) * clamp(((1.0 - abs(_e96)) / LTC_CV_FADE), 0.0, 1.0));
+    if ((al_11.shape == AREA_DISK)) {
+        float rr = sqrt(u_1.x);
+        float ph_1 = (6.2831855 * u_1.y);
+        ab = (rr * float2(cos(ph_1), sin(ph_1)));
+        fade_1 = clamp(((1.0 - rr) / LTC_CV_FADE), 0.0, 1.0);
+    }
+    float _e128 = ab.x;
+    float _e133 = ab.y;
+    float3 p_8 = ((al_11.center_ + (_e128 * al_11.ex)) + (_e133 * al_11.ey));
+    float d2_4 = max(dot(p_8, p_8), 1e-30);
+    float3 w_12 = (p_8 / (sqrt(d2_4)).xxx);
+    float3 nrm_2 = cross(al_11.ex, al_11.ey);
+    float ln_1 = length(nrm_2);
+    float dn_1 = dot(w_12, nrm_2);
+    if (!((dot(al_11.center_, nrm_2) >= 0.0))) {
+        local_9 = !((dn_1 < 0.0));
+    } else {
+        local_9 = true;
+    }
+    bool _e159 = local_9;
+    if (_e159) {
+        const AreaSample areasample_1 = ConstructAreaSample(w_12, 0.0, 0.0);
+        return areasample_1;
+    }
+    float area_2 = (((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1);
+    float _e174 = fade_1;
+    const AreaSample areasample_2 = ConstructAreaSample(w_12, ((d2_4 * ln_1) / (area_2 * -(dn_1))), _e174);
+    return areasample_2;
+}
+
+float3x3 ltc_inverse(float3x3 minv)
+{
+    float a_11 = minv[0].x;
+    float b_7 = minv[2].x;
+    float c_9 = minv[0].z;
+    float det_1 = (a_11 - (b_7 * c_9));
+    float id_1 = ((abs(det_1) > 1e-30) ? (1.0 / det_1) : 0.0);
+    float iy_1 = ((abs(minv[1].y) > 1e-30) ? (1.0 / minv[1].y) : 0.0);
+    return float3x3(float3(id_1, 0.0, (-(c_9) * id_1)), float3(0.0, iy_1, 0.0), float3((-(b_7) * id_1), 0.0, (a_11 * id_1)));
+}
+
+float3 ltc_residual(AreaLight light_4, float3 wo_8, float2 alpha_12, uint ndf_6, float3 f0_2, Ltc ltc_2)
+{
+    float3 acc = (0.0).xxx;
+    uint k_2 = 0u;
+
+    float3 n_4 = ((f0_2 * ltc_2.a) + (ltc_2.b).xxx);
+    const float3x3 _e16 = ltc_inverse(ltc_2.minv);
+    const float3x3 _e17 = ltc_frame(wo_8);
+    float3x3 fr = transpose(_e17);
+    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e87 = k_2;
+            k_2 = (_e87 + 1u);
+        }
+        loop_init_2 = false;
+        uint _e21 = k_2;
+        if ((_e21 < 24u)) {
+        } else {
+            break;
+        }
+        {
+            uint _e24 = k_2;
+            const float2 _e25 = ltc_light_point(_e24);
+            const AreaSample _e26 = area_sample_at(light_4, _e25);
+            if ((_e26.pdf > 0.0)) {
+                const float _e31 = ltc_density(ltc_2, wo_8, _e26.w);
+                float w_l = (1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31)));
+                float3 _e39 = acc;
+                const float3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e39 + ((_e41 - (n_4 * _e31)) * (w_l / (24.0 * _e26.pdf))));
+            }
+            uint _e49 = k_2;
+            const float2 _e50 = ltc_lobe_point(_e49);
+            float rr_1 = sqrt(_e50.x);
+            float ph_2 = (6.2831855 * _e50.y);
+            float3 wd = mul(normalize(mul(float3((rr_1 * cos(ph_2)), (rr_1 * sin(ph_2)), sqrt(max((1.0 - _e50.x), 0.0))), _e16)), fr);
+            const float2 _e70 = area_sample_hit(light_4, wd);
+            if ((_e70.y > 0.0)) {
+                const float _e74 = ltc_density(ltc_2, wo_8, wd);
+                float3 _e75 = acc;
+                const float3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
+                acc = (_e75 + ((_e76 - (n_4 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74)))));
+            }
+        }
+    }
+    float3 _e89 = acc;
+    return _e89;
+}
+
+float3 area_smooth_specular(AreaLight light_5, float3 wo_9, float2 alpha_13, uint ndf_7, float3 f0_3)
+{
+    if ((wo_9.z <= 0.0)) {
+        return (0.0).xxx;
+    }
+    float a_iso = sqrt(max((alpha_13.x * alpha_13.y), 0.0));
+    const float _e16 = area_solid_angle(light_5);
+    if ((sqrt((_e16 * INV_PI)) < (0.25 * max(a_iso, 0.0001)))) {
+        const float3 _e25 = area_center_dir(light_5);
+        const float3 _e26 = microfacet_specular_cos(_e25, wo_9, alpha_13, ndf_7, f0_3);
+        return (_e26 * _e16);
+    }
+    const Ltc _e29 = ltc_lookup(ndf_7, wo_9.z, a_iso);
+    const float _e35 = ltc_light_mass(light_5, wo_9, _e29);
+    const float3 _e37 = ltc_residual(light_5, wo_9, alpha_13, ndf_7, f0_3, _e29);
+    float3 v_5 = ((((f0_3 * _e29.a) + (_e29.b).xxx) * _e35) + _e37);
+    return max(v_5, (0.0).xxx);
+}
+
 float zirr2016_erfinv(float x_2)
 {
-    float w_6 = (float)0;
+    float w_8 = (float)0;
     float q_1 = (float)0;
 
-    w_6 = -(log(max(((1.0 - x_2) * (1.0 + x_2)), 1e-30)));
-    float _e12 = w_6;
+    w_8 = -(log(max(((1.0 - x_2) * (1.0 + x_2)), 1e-30)));
+    float _e12 = w_8;
     if ((_e12 < 5.0)) {
-        float _e15 = w_6;
-        w_6 = (_e15 - 2.5);
+        float _e15 = w_8;
+        w_8 = (_e15 - 2.5);
         q_1 = 2.8102264e-8;
         float _e19 = q_1;
-        float _e20 = w_6;
+        float _e20 = w_8;
         q_1 = (3.4327394e-7 + (_e19 * _e20));
         float _e24 = q_1;
-        float _e25 = w_6;
+        float _e25 = w_8;
         q_1 = (-3.5233877e-6 + (_e24 * _e25));
         float _e29 = q_1;
-        float _e30 = w_6;
+        float _e30 = w_8;
         q_1 = (-4.3915065e-6 + (_e29 * _e30));
         float _e34 = q_1;
-        float _e35 = w_6;
+        float _e35 = w_8;
         q_1 = (0.00021858087 + (_e34 * _e35));
         float _e39 = q_1;
-        float _e40 = w_6;
+        float _e40 = w_8;
         q_1 = (-0.001253725 + (_e39 * _e40));
         float _e44 = q_1;
-        float _e45 = w_6;
+        float _e45 = w_8;
         q_1 = (-0.0041776816 + (_e44 * _e45));
         float _e49 = q_1;
-        float _e50 = w_6;
+        float _e50 = w_8;
         q_1 = (0.24664073 + (_e49 * _e50));
         float _e54 = q_1;
-        float _e55 = w_6;
+        float _e55 = w_8;
         q_1 = (1.5014094 + (_e54 * _e55));
     } else {
-        float _e59 = w_6;
-        w_6 = (sqrt(_e59) - 3.0);
+        float _e59 = w_8;
+        w_8 = (sqrt(_e59) - 3.0);
         q_1 = -0.00020021426;
         float _e64 = q_1;
-        float _e65 = w_6;
+        float _e65 = w_8;
         q_1 = (0.00010095056 + (_e64 * _e65));
         float _e69 = q_1;
-        float _e70 = w_6;
+        float _e70 = w_8;
         q_1 = (0.0013493432 + (_e69 * _e70));
         float _e74 = q_1;
-        float _e75 = w_6;
+        float _e75 = w_8;
         q_1 = (-0.0036734284 + (_e74 * _e75));
         float _e79 = q_1;
-        float _e80 = w_6;
+        float _e80 = w_8;
         q_1 = (0.0057395077 + (_e79 * _e80));
         float _e84 = q_1;
-        float _e85 = w_6;
+        float _e85 = w_8;
         q_1 = (-0.0076224613 + (_e84 * _e85));
         float _e89 = q_1;
-        float _e90 = w_6;
+        float _e90 = w_8;
         q_1 = (0.0094388705 + (_e89 * _e90));
         float _e94 = q_1;
-        float _e95 = w_6;
+        float _e95 = w_8;
         q_1 = (1.001674 + (_e94 * _e95));
         float _e99 = q_1;
-        float _e100 = w_6;
+        float _e100 = w_8;
         q_1 = (2.8329768 + (_e99 * _e100));
     }
     float _e104 = q_1;
@@ -821,11 +1152,11 @@ float zirr2016_log1m(float p_1)
     return log((1.0 - p_1));
 }
 
-float2 zirr2016_binomial_icdf2_(float u_1, float n, float2 p_2)
+float2 zirr2016_binomial_icdf2_(float u_2, float n, float2 p_2)
 {
     float2 pk = (float2)0;
     float2 cdf = (float2)0;
-    float2 k = (0.0).xx;
+    float2 k_3 = (0.0).xx;
     bool2 live = (bool2)0;
     uint i_4 = 0u;
 
@@ -835,18 +1166,18 @@ float2 zirr2016_binomial_icdf2_(float u_1, float n, float2 p_2)
     pk = float2(exp((n * _e9)), exp((n * _e13)));
     float2 _e18 = pk;
     cdf = _e18;
-    float2 r_3 = (p_2 / ((1.0).xx - min(p_2, (0.999999).xx)));
+    float2 r_5 = (p_2 / ((1.0).xx - min(p_2, (0.999999).xx)));
     live = !(certain);
-    uint2 loop_bound_2 = uint2(4294967295u, 4294967295u);
-    bool loop_init_2 = true;
+    uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (all(loop_bound_2 == uint2(0u, 0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
             uint _e76 = i_4;
             i_4 = (_e76 + 1u);
         }
-        loop_init_2 = false;
+        loop_init_3 = false;
         uint _e34 = i_4;
         if ((_e34 < ZIRR2016_MAX_K)) {
         } else {
@@ -855,7 +1186,7 @@ float2 zirr2016_binomial_icdf2_(float u_1, float n, float2 p_2)
         {
             bool2 _e37 = live;
             float2 _e39 = cdf;
-            live = (_e37 & !(((u_1).xx < _e39)));
+            live = (_e37 & !(((u_2).xx < _e39)));
             bool2 _e43 = live;
             if (!(any(_e43))) {
                 break;
@@ -866,11 +1197,11 @@ float2 zirr2016_binomial_icdf2_(float u_1, float n, float2 p_2)
             float2 _e56 = pk;
             float2 _e57 = pk;
             bool2 _e60 = live;
-            pk = (_e60 ? (_e57 * (fac * r_3)) : _e56);
-            float2 _e62 = k;
-            float2 _e63 = k;
+            pk = (_e60 ? (_e57 * (fac * r_5)) : _e56);
+            float2 _e62 = k_3;
+            float2 _e63 = k_3;
             bool2 _e67 = live;
-            k = (_e67 ? (_e63 + (1.0).xx) : _e62);
+            k_3 = (_e67 ? (_e63 + (1.0).xx) : _e62);
             float2 _e69 = cdf;
             float2 _e70 = cdf;
             float2 _e71 = pk;
@@ -878,7 +1209,7 @@ float2 zirr2016_binomial_icdf2_(float u_1, float n, float2 p_2)
             cdf = (_e73 ? (_e70 + _e71) : _e69);
         }
     }
-    float2 _e78 = k;
+    float2 _e78 = k_3;
     return (certain ? (n).xx : min(_e78, (n).xx));
 }
 
@@ -887,16 +1218,16 @@ float zirr2016_zero_below(float bound)
     return ((1.0 - (ZIRR2016_ZERO_SLACK * (bound / ZIRR2016_P_STEP))) - ZIRR2016_ZERO_ABS);
 }
 
-float zirr2016_binomial(float u_2, float n_1, float p_3)
+float zirr2016_binomial(float u_3, float n_1, float p_3)
 {
-    bool local_6 = (bool)0;
+    bool local_10 = (bool)0;
 
     if (!(!((n_1 > 0.0)))) {
-        local_6 = !((p_3 > 0.0));
+        local_10 = !((p_3 > 0.0));
     } else {
-        local_6 = true;
+        local_10 = true;
     }
-    bool _e13 = local_6;
+    bool _e13 = local_10;
     if (_e13) {
         return 0.0;
     }
@@ -906,38 +1237,34 @@ float zirr2016_binomial(float u_2, float n_1, float p_3)
     float mean = (n_1 * p_3);
     if ((mean > ZIRR2016_GAUSS_MEAN)) {
         float sd = sqrt((mean * (1.0 - p_3)));
-        const float _e31 = zirr2016_erfinv(clamp(((2.0 * u_2) - 1.0), -0.999999, 0.999999));
+        const float _e31 = zirr2016_erfinv(clamp(((2.0 * u_3) - 1.0), -0.999999, 0.999999));
         float g = (1.4142135 * _e31);
         return clamp((mean + (sd * g)), 0.0, n_1);
     }
     float nt = max(ceil(n_1), 1.0);
     float pt = min(((p_3 * n_1) / nt), 1.0);
     const float _e46 = zirr2016_zero_below((nt * pt));
-    if ((u_2 < _e46)) {
+    if ((u_3 < _e46)) {
         return 0.0;
     }
     float e_4 = max((log2(pt) / -0.15200312), 0.0);
     float e0_ = floor(e_4);
     float p_hi = exp2((e0_ * -0.15200312));
     float p_lo = (p_hi * ZIRR2016_P_STEP);
-    const float2 _e61 = zirr2016_binomial_icdf2_(u_2, nt, float2(p_hi, p_lo));
+    const float2 _e61 = zirr2016_binomial_icdf2_(u_3, nt, float2(p_hi, p_lo));
     return lerp(_e61.x, _e61.y, (e_4 - e0_));
 }
 
 uint zirr2016_cell_seed(int i_5, int j, int level, uint material_seed)
 {
-    uint t_4 = min(min(min(32u, firstbitlow(asuint(i_5))), min(32u, firstbitlow(asuint(j)))), 31u);
-    int ci = (i_5 >> t_4);
-    int cj = (j >> t_4);
-    int cl = asint(asuint(level) + asuint(int(t_4)));
+    uint t_5 = min(min(min(32u, firstbitlow(asuint(i_5))), min(32u, firstbitlow(asuint(j)))), 31u);
+    int ci = (i_5 >> t_5);
+    int cj = (j >> t_5);
+    int cl = asint(asuint(level) + asuint(int(t_5)));
     const uint _e18 = pcg(material_seed);
     const uint _e20 = pcg((asuint(cl) ^ _e18));
     const uint3 _e22 = pcg3d(uint3(asuint(ci), asuint(cj), _e20));
     return _e22.x;
-}
-
-uint naga_f2u32(float value) {
-    return uint(clamp(value, 0.0, 4294967000.0));
 }
 
 int2 naga_f2i32(float2 value) {
@@ -951,18 +1278,18 @@ int naga_f2i32(float value) {
 Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_4, GlintSurface s_1, Material m_2)
 {
     Zirr2016Pixel px = (Zirr2016Pixel)0;
-    float2 alpha_11 = (float2)0;
+    float2 alpha_14 = (float2)0;
     float tsum = 0.0;
-    uint k_1 = 0u;
+    uint k_4 = 0u;
     uint lv = 0u;
-    uint k_2 = (uint)0;
+    uint k_5 = (uint)0;
     uint c_2 = (uint)0;
 
-    alpha_11 = float2(p_4.roughness_x, p_4.roughness_y);
+    alpha_14 = float2(p_4.roughness_x, p_4.roughness_y);
     if ((p_4.material_roughness != 0u)) {
-        alpha_11 = m_2.alpha;
+        alpha_14 = m_2.alpha;
     }
-    float2 _e13 = alpha_11;
+    float2 _e13 = alpha_14;
     px.alpha = clamp(_e13, (0.01).xx, (1.0).xx);
     if ((m_2.glints == 0u)) {
         Zirr2016Pixel _e22 = px;
@@ -973,34 +1300,34 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_4, GlintSurface s_1, Material m_
     float sig1_ = _e28.major;
     float sig2_ = _e28.minor;
     float2 axis = _e28.axis;
-    float w_9 = max(sig2_, (sig1_ / ZIRR2016_MAX_ANISO));
-    float lod = clamp(log2(max(w_9, 1e-30)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
+    float w_13 = max(sig2_, (sig1_ / ZIRR2016_MAX_ANISO));
+    float lod = clamp(log2(max(w_13, 1e-30)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
     float l0_ = floor(lod);
     float lt = (lod - l0_);
     float2 uv = ((abs(s_1.uv) < (1e30).xx) ? s_1.uv : (0.0).xx);
-    float half_ = max((0.5 * (sig1_ + w_9)), 1e-30);
-    uint mhalf = naga_f2u32(clamp((ceil((half_ / max(w_9, 1e-30))) - 1.0), 0.0, 2.0));
-    uint2 loop_bound_3 = uint2(4294967295u, 4294967295u);
-    bool loop_init_3 = true;
+    float half_ = max((0.5 * (sig1_ + w_13)), 1e-30);
+    uint mhalf = naga_f2u32(clamp((ceil((half_ / max(w_13, 1e-30))) - 1.0), 0.0, 2.0));
+    uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
+    bool loop_init_4 = true;
     while(true) {
-        if (all(loop_bound_3 == uint2(0u, 0u))) { break; }
-        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-        if (!loop_init_3) {
-            uint _e91 = k_1;
-            k_1 = (_e91 + 1u);
+        if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
+        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+        if (!loop_init_4) {
+            uint _e91 = k_4;
+            k_4 = (_e91 + 1u);
         }
-        loop_init_3 = false;
-        uint _e71 = k_1;
+        loop_init_4 = false;
+        uint _e71 = k_4;
         if ((_e71 <= 4u)) {
         } else {
             break;
         }
         {
-            uint _e74 = k_1;
+            uint _e74 = k_4;
             float mm = (float(_e74) - 2.0);
             if ((abs(mm) <= float(mhalf))) {
                 float _e81 = tsum;
-                tsum = (_e81 + max((1.0 - ((abs(mm) * w_9) / half_)), 0.0));
+                tsum = (_e81 + max((1.0 - ((abs(mm) * w_13) / half_)), 0.0));
             }
         }
     }
@@ -1011,16 +1338,16 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_4, GlintSurface s_1, Material m_
     px.dl0_ = (1.0 / ((PI * mu.x) * mu.y));
     px.mu_cone = (mu + (p_4.search_cone).xx);
     float mls_max = max((1.0 + (abs(p_4.variation) * ZIRR2016_ERFINV_MAX)), 1.0);
-    uint2 loop_bound_4 = uint2(4294967295u, 4294967295u);
-    bool loop_init_4 = true;
+    uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
+    bool loop_init_5 = true;
     while(true) {
-        if (all(loop_bound_4 == uint2(0u, 0u))) { break; }
-        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-        if (!loop_init_4) {
+        if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
+        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+        if (!loop_init_5) {
             uint _e274 = lv;
             lv = (_e274 + 1u);
         }
-        loop_init_4 = false;
+        loop_init_5 = false;
         uint _e131 = lv;
         if ((_e131 < 2u)) {
         } else {
@@ -1032,46 +1359,46 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_4, GlintSurface s_1, Material m_
             float cell = exp2(level_1);
             uint _e140 = lv;
             float lweight = ((_e140 == 1u) ? lt : (1.0 - lt));
-            k_2 = 0u;
-            uint2 loop_bound_5 = uint2(4294967295u, 4294967295u);
-            bool loop_init_5 = true;
+            k_5 = 0u;
+            uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
+            bool loop_init_6 = true;
             while(true) {
-                if (all(loop_bound_5 == uint2(0u, 0u))) { break; }
-                loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-                if (!loop_init_5) {
-                    uint _e247 = k_2;
-                    k_2 = (_e247 + 1u);
+                if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
+                loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                if (!loop_init_6) {
+                    uint _e247 = k_5;
+                    k_5 = (_e247 + 1u);
                 }
-                loop_init_5 = false;
-                uint _e146 = k_2;
+                loop_init_6 = false;
+                uint _e146 = k_5;
                 if ((_e146 <= 4u)) {
                 } else {
                     break;
                 }
                 {
-                    uint _e149 = k_2;
+                    uint _e149 = k_5;
                     float mm_1 = (float(_e149) - 2.0);
                     if ((abs(mm_1) > float(mhalf))) {
                         continue;
                     }
                     float _e163 = tsum;
-                    float tw = (max((1.0 - ((abs(mm_1) * w_9) / half_)), 0.0) / _e163);
-                    float2 pos = (uv + (axis * (mm_1 * w_9)));
-                    float2 q_2 = ((pos / (cell).xx) - (0.5).xx);
-                    float2 base = clamp(floor(q_2), (-1073741800.0).xx, (1073741800.0).xx);
-                    float2 f_1 = clamp((q_2 - base), (0.0).xx, (1.0).xx);
+                    float tw = (max((1.0 - ((abs(mm_1) * w_13) / half_)), 0.0) / _e163);
+                    float2 pos = (uv + (axis * (mm_1 * w_13)));
+                    float2 q_3 = ((pos / (cell).xx) - (0.5).xx);
+                    float2 base = clamp(floor(q_3), (-1073741800.0).xx, (1073741800.0).xx);
+                    float2 f_1 = clamp((q_3 - base), (0.0).xx, (1.0).xx);
                     int2 ib = naga_f2i32(base);
                     c_2 = 0u;
-                    uint2 loop_bound_6 = uint2(4294967295u, 4294967295u);
-                    bool loop_init_6 = true;
+                    uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
+                    bool loop_init_7 = true;
                     while(true) {
-                        if (all(loop_bound_6 == uint2(0u, 0u))) { break; }
-                        loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
-                        if (!loop_init_6) {
+                        if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
+                        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+                        if (!loop_init_7) {
                             uint _e244 = c_2;
                             c_2 = (_e244 + 1u);
                         }
-                        loop_init_6 = false;
+                        loop_init_7 = false;
                         uint _e188 = c_2;
                         if ((_e188 < 4u)) {
                         } else {
@@ -1084,7 +1411,7 @@ Zirr2016Pixel zirr2016_prepare(Zirr2016Params p_4, GlintSurface s_1, Material m_
                             float bw = (((o.x == int(1)) ? f_1.x : (1.0 - f_1.x)) * ((o.y == int(1)) ? f_1.y : (1.0 - f_1.y)));
                             uint _e218 = px.level_cells;
                             uint _e219 = lv;
-                            uint _e222 = k_2;
+                            uint _e222 = k_5;
                             uint _e226 = c_2;
                             uint idx = (((_e218 * _e219) + (4u * (_e222 - k0_))) + _e226);
                             const uint _e238 = zirr2016_cell_seed(asint(asuint(ib.x) + asuint(o.x)), asint(asuint(ib.y) + asuint(o.y)), naga_f2i32(level_1), s_1.seed);
@@ -1119,122 +1446,173 @@ uint2 naga_f2u32(float2 value) {
     return uint2(clamp(value, 0.0, 4294967000.0));
 }
 
-float3 zirr2016_eval(Zirr2016Params p_5, Zirr2016Pixel px_1, Material m_3, float3 wi_3, float3 wo_5)
+float zirr2016_count_sum(Zirr2016Params p_5, Zirr2016Pixel px_1, float3 h_3, float hit)
 {
-    bool local_7 = (bool)0;
-    float hit = (float)0;
     uint seeds[40] = { (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0, (uint)0 };
     float weights[40] = { (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0, (float)0 };
     float sum_1 = 0.0;
     uint c_3 = 0u;
     float mls = (float)0;
 
-    float2 alpha_12 = px_1.alpha;
-    if ((m_3.glints == 0u)) {
-        const float3 _e10 = material_f0_(m_3);
-        const float3 _e11 = microfacet_specular_cos(wi_3, wo_5, alpha_12, NDF_BECKMANN, _e10);
-        return _e11;
-    }
-    if (!((wi_3.z <= 0.0))) {
-        local_7 = (wo_5.z <= 0.0);
-    } else {
-        local_7 = true;
-    }
-    bool _e22 = local_7;
-    if (_e22) {
-        return (0.0).xxx;
-    }
-    float3 h_5 = normalize((wi_3 + wo_5));
-    if (!((h_5.z > COS_EPS))) {
-        return (0.0).xxx;
-    }
-    float dl0_ = px_1.dl0_;
-    const float _e34 = ndf_beckmann(h_5, alpha_12);
-    hit = (_e34 / dl0_);
-    float area_1 = ((p_5.search_cone * p_5.search_cone) / ((4.0 * max(dot(wi_3, h_5), COS_EPS)) * h_5.z));
-    float _e48 = hit;
-    hit = min(lerp(_e48, 1.0, clamp(area_1, 0.0, 1.0)), 1.0);
-    float _e56 = hit;
-    if (!((_e56 > 0.0))) {
-        return (0.0).xxx;
-    }
-    float2 hp = ((ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * px_1.mu_cone));
+    float2 hp = ((ZIRR2016_PARABOLOID_SCALE * h_3.xy) / ((1.0 + h_3.z) * px_1.mu_cone));
     int2 hq = naga_f2i32(clamp(floor((hp * 65536.0)), (-1073741800.0).xx, (1073741800.0).xx));
-    float _e81 = hit;
-    float cap = (p_5.dynamic_range * _e81);
-    float _e85 = hit;
-    const float _e87 = zirr2016_zero_below((px_1.trials_max.x * _e85));
-    float _e90 = hit;
-    const float _e92 = zirr2016_zero_below((px_1.trials_max.y * _e90));
-    float2 zero_below = float2(_e87, _e92);
+    float cap = (p_5.dynamic_range * hit);
+    const float _e27 = zirr2016_zero_below((px_1.trials_max.x * hit));
+    const float _e31 = zirr2016_zero_below((px_1.trials_max.y * hit));
+    float2 zero_below = float2(_e27, _e31);
     uint2 zero_below_q = naga_f2u32(clamp(ceil((zero_below * 16777216.0)), (0.0).xx, (16777216.0).xx));
     seeds = px_1.seed;
     weights = px_1.weight;
     uint cells = min((2u * px_1.level_cells), ZIRR2016_CELLS);
-    uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
-    bool loop_init_7 = true;
+    uint2 loop_bound_8 = uint2(4294967295u, 4294967295u);
+    bool loop_init_8 = true;
     while(true) {
-        if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
-        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
-        if (!loop_init_7) {
-            uint _e195 = c_3;
-            c_3 = (_e195 + 1u);
+        if (all(loop_bound_8 == uint2(0u, 0u))) { break; }
+        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
+        if (!loop_init_8) {
+            uint _e133 = c_3;
+            c_3 = (_e133 + 1u);
         }
-        loop_init_7 = false;
-        uint _e116 = c_3;
-        if ((_e116 < cells)) {
+        loop_init_8 = false;
+        uint _e55 = c_3;
+        if ((_e55 < cells)) {
         } else {
             break;
         }
         {
-            uint _e118 = c_3;
-            float w_10 = weights[min(uint(_e118), 39u)];
-            if (!((w_10 > 0.0))) {
+            uint _e57 = c_3;
+            float w_14 = weights[min(uint(_e57), 39u)];
+            if (!((w_14 > 0.0))) {
                 continue;
             }
-            uint _e124 = c_3;
-            uint seed = seeds[min(uint(_e124), 39u)];
-            uint _e127 = c_3;
-            bool fine = (_e127 < px_1.level_cells);
+            uint _e63 = c_3;
+            uint seed = seeds[min(uint(_e63), 39u)];
+            uint _e66 = c_3;
+            bool fine = (_e66 < px_1.level_cells);
             int2 cone = (asint(asuint(hq) + asuint(int2(int((seed & 65535u)), int((seed >> 16u))))) >> (16u).xx);
-            const uint3 _e146 = pcg3d(uint3(seed, asuint(cone.x), asuint(cone.y)));
-            if (((_e146.x >> 8u) < (fine ? zero_below_q.x : zero_below_q.y))) {
+            const uint3 _e85 = pcg3d(uint3(seed, asuint(cone.x), asuint(cone.y)));
+            if (((_e85.x >> 8u) < (fine ? zero_below_q.x : zero_below_q.y))) {
                 continue;
             }
-            float n_3 = (fine ? px_1.count.x : px_1.count.y);
-            const float _e160 = u32_to_unit(_e146.x);
-            const float _e163 = u32_to_unit(_e146.y);
-            const float _e167 = zirr2016_erfinv(lerp(-0.999, 0.999, _e163));
-            mls = (1.0 + (p_5.variation * _e167));
-            float _e172 = mls;
-            if ((_e172 <= 0.0)) {
-                float _e175 = mls;
-                float _e177 = mls;
-                mls = (frac(_e175) / (1.0 - _e177));
+            float n_5 = (fine ? px_1.count.x : px_1.count.y);
+            const float _e99 = u32_to_unit(_e85.x);
+            const float _e102 = u32_to_unit(_e85.y);
+            const float _e106 = zirr2016_erfinv(lerp(-0.999, 0.999, _e102));
+            mls = (1.0 + (p_5.variation * _e106));
+            float _e111 = mls;
+            if ((_e111 <= 0.0)) {
+                float _e114 = mls;
+                float _e116 = mls;
+                mls = (frac(_e114) / (1.0 - _e116));
             }
-            float _e181 = mls;
-            float ns = (n_3 * max(_e181, 1e-12));
-            float _e185 = hit;
-            const float _e186 = zirr2016_binomial(_e160, ns, _e185);
-            if ((_e186 == 0.0)) {
+            float _e120 = mls;
+            float ns = (n_5 * max(_e120, 1e-12));
+            const float _e124 = zirr2016_binomial(_e99, ns, hit);
+            if ((_e124 == 0.0)) {
                 continue;
             }
-            float _e189 = sum_1;
-            sum_1 = (_e189 + (w_10 * min((_e186 / ns), cap)));
+            float _e127 = sum_1;
+            sum_1 = (_e127 + (w_14 * min((_e124 / ns), cap)));
         }
     }
-    float _e197 = sum_1;
-    if ((_e197 == 0.0)) {
+    float _e135 = sum_1;
+    return _e135;
+}
+
+float3 zirr2016_eval(Zirr2016Params p_6, Zirr2016Pixel px_2, Material m_3, float3 wi_3, float3 wo_10)
+{
+    bool local_11 = (bool)0;
+    float hit_1 = (float)0;
+
+    float2 alpha_15 = px_2.alpha;
+    if ((m_3.glints == 0u)) {
+        const float3 _e10 = material_f0_(m_3);
+        const float3 _e11 = microfacet_specular_cos(wi_3, wo_10, alpha_15, NDF_BECKMANN, _e10);
+        return _e11;
+    }
+    if (!((wi_3.z <= 0.0))) {
+        local_11 = (wo_10.z <= 0.0);
+    } else {
+        local_11 = true;
+    }
+    bool _e22 = local_11;
+    if (_e22) {
         return (0.0).xxx;
     }
-    float _e202 = sum_1;
-    float d_3 = (dl0_ * _e202);
-    const float3 _e204 = material_f0_(m_3);
-    const float3 _e206 = fresnel_schlick(_e204, dot(wi_3, h_5));
-    const float _e208 = smith_g2_(wi_3, wo_5, alpha_12, NDF_BECKMANN);
-    float3 res = (_e206 * ((d_3 * _e208) / (4.0 * max(wo_5.z, COS_EPS))));
+    float3 h_6 = normalize((wi_3 + wo_10));
+    if (!((h_6.z > COS_EPS))) {
+        return (0.0).xxx;
+    }
+    float dl0_ = px_2.dl0_;
+    const float _e34 = ndf_beckmann(h_6, alpha_15);
+    hit_1 = (_e34 / dl0_);
+    float area_3 = ((p_6.search_cone * p_6.search_cone) / ((4.0 * max(dot(wi_3, h_6), COS_EPS)) * h_6.z));
+    float _e48 = hit_1;
+    hit_1 = min(lerp(_e48, 1.0, clamp(area_3, 0.0, 1.0)), 1.0);
+    float _e56 = hit_1;
+    if (!((_e56 > 0.0))) {
+        return (0.0).xxx;
+    }
+    float _e62 = hit_1;
+    const float _e63 = zirr2016_count_sum(p_6, px_2, h_6, _e62);
+    if ((_e63 == 0.0)) {
+        return (0.0).xxx;
+    }
+    float d_5 = (dl0_ * _e63);
+    const float3 _e69 = material_f0_(m_3);
+    const float3 _e71 = fresnel_schlick(_e69, dot(wi_3, h_6));
+    const float _e73 = smith_g2_(wi_3, wo_10, alpha_15, NDF_BECKMANN);
+    float3 res = (_e71 * ((d_5 * _e73) / (4.0 * max(wo_10.z, COS_EPS))));
     bool3 ok = ((res >= (0.0).xxx) & (res < (1e30).xxx));
     return (ok ? res : (0.0).xxx);
+}
+
+float3 zirr2016_eval_area(Zirr2016Params p_7, Zirr2016Pixel px_3, Material m_4, AreaLight light_6, float3 wo_11)
+{
+    float2 alpha_16 = px_3.alpha;
+    const float3 _e6 = material_f0_(m_4);
+    const float3 _e8 = area_smooth_specular(light_6, wo_11, alpha_16, NDF_BECKMANN, _e6);
+    if ((m_4.glints == 0u)) {
+        return _e8;
+    }
+    if ((wo_11.z <= 0.0)) {
+        return (0.0).xxx;
+    }
+    const float _e17 = area_solid_angle(light_6);
+    if (!((_e17 > 0.0))) {
+        return (0.0).xxx;
+    }
+    const float3 _e23 = area_representative_dir(light_6, wo_11, alpha_16);
+    if ((_e23.z <= 0.0)) {
+        return _e8;
+    }
+    float3 h_7 = normalize((_e23 + wo_11));
+    if (!((h_7.z > COS_EPS))) {
+        return _e8;
+    }
+    float wh = max(dot(_e23, h_7), COS_EPS);
+    float k_lobes = ((_e17 * px_3.dl0_) / (4.0 * wh));
+    if ((k_lobes <= ZIRR2016_AREA_SWITCH)) {
+        const float3 _e43 = zirr2016_eval(p_7, px_3, m_4, _e23, wo_11);
+        return (_e43 * _e17);
+    }
+    const float3 _e45 = fresnel_schlick(_e6, wh);
+    float i1_ = (((_e8.x + _e8.y) + _e8.z) / max(((_e45.x + _e45.y) + _e45.z), 1e-6));
+    const float _e60 = smith_g2_(_e23, wo_11, alpha_16, NDF_BECKMANN);
+    float g2_ = max(_e60, 1e-6);
+    float p_h = min(((i1_ * wo_11.z) / (g2_ * wh)), 1.0);
+    if (!((p_h > 0.0))) {
+        return (0.0).xxx;
+    }
+    float cone_1 = ((p_7.search_cone * p_7.search_cone) / ((4.0 * wh) * h_7.z));
+    float hit_2 = min(lerp(p_h, 1.0, clamp(cone_1, 0.0, 1.0)), 1.0);
+    const float _e89 = zirr2016_count_sum(p_7, px_3, h_7, hit_2);
+    if ((_e89 == 0.0)) {
+        return (0.0).xxx;
+    }
+    float3 res_1 = (_e8 * (_e89 / p_h));
+    bool3 ok_1 = ((res_1 >= (0.0).xxx) & (res_1 < (1e30).xxx));
+    return (ok_1 ? res_1 : (0.0).xxx);
 }
 
 GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12) {
@@ -1301,14 +1679,14 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_6*176+0)), asfloat(glints_samples.Load4(i_6*176+16)), asfloat(glints_samples.Load4(i_6*176+32)), asfloat(glints_samples.Load4(i_6*176+48)), asfloat(glints_samples.Load4(i_6*176+64)), asfloat(glints_samples.Load4(i_6*176+80)), asfloat(glints_samples.Load4(i_6*176+96)), asfloat(glints_samples.Load4(i_6*176+112)), asfloat(glints_samples.Load4(i_6*176+128)), asfloat(glints_samples.Load4(i_6*176+144)), asfloat(glints_samples.Load4(i_6*176+160)));
-    GlintSurface s_5 = ConstructGlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, asuint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn);
+    GlintsSample q_4 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_6*176+0)), asfloat(glints_samples.Load4(i_6*176+16)), asfloat(glints_samples.Load4(i_6*176+32)), asfloat(glints_samples.Load4(i_6*176+48)), asfloat(glints_samples.Load4(i_6*176+64)), asfloat(glints_samples.Load4(i_6*176+80)), asfloat(glints_samples.Load4(i_6*176+96)), asfloat(glints_samples.Load4(i_6*176+112)), asfloat(glints_samples.Load4(i_6*176+128)), asfloat(glints_samples.Load4(i_6*176+144)), asfloat(glints_samples.Load4(i_6*176+160)));
+    GlintSurface s_7 = ConstructGlintSurface(q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, asuint(q_4.duv_dy_dist_seed.w), q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn);
     Zirr2016Params _e44 = glints_params;
     Material _e46 = glints_material;
-    const Zirr2016Pixel _e47 = zirr2016_prepare(_e44, s_5, _e46);
+    const Zirr2016Pixel _e47 = zirr2016_prepare(_e44, s_7, _e46);
     Zirr2016Params _e51 = glints_params;
     Material _e53 = glints_material;
-    const float3 _e58 = zirr2016_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    const float3 _e58 = zirr2016_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
     glints_results.Store4(i_6*16, asuint(float4(_e58, 1.0)));
     return;
 }

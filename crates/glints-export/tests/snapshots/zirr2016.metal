@@ -8,13 +8,16 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with Beckmann and the material's alpha (within 3 %).
-// Lights: point, spot, directional: one eval per light; area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: energy: footprint mean -0.17 % of the LTC smooth integral (rects at the mirror direction, tests/gpu/area.rs); glints: one point light's pattern at the representative direction, which does not spread with the light's size (not measured against the flake reference)); environment: smooth lobe only (split sum, no glints).
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: binomial counts of microdetails with the probability of the light's half-vector region (from the LTC integral) where the region spans over one microdetail lobe, the point-light cap below); environment: smooth lobe only (split sum, no glints).
 // Textures: none.
+// LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
+// beside this file (ltc-table.json says what the texels are; docs/ltc.md).
 // The example kernel is the `kernel void glints_kernel`; functions reading a texture take it
 // as an extra argument (Metal has no global resources).
 // MSL: kernel buffers [[buffer(WGSL binding)]], sizes of runtime arrays [[buffer(4)]]; texture i [[texture(i)]].
@@ -26,8 +29,8 @@
 using metal::uint;
 
 struct _mslBufferSizes {
-    uint size0;
     uint size1;
+    uint size2;
 };
 
 struct GlintSurface {
@@ -71,6 +74,18 @@ struct AreaLight {
     metal::packed_float3 ey;
     float _pad;
 };
+struct Ltc {
+    metal::float3x3 minv;
+    float a;
+    float b;
+    char _pad3[8];
+};
+struct AreaSample {
+    metal::packed_float3 w;
+    float pdf;
+    float fade;
+    char _pad3[12];
+};
 struct Zirr2016Params {
     uint material_roughness;
     float roughness_x;
@@ -81,10 +96,10 @@ struct Zirr2016Params {
     float dynamic_range;
     float density;
 };
-struct type_8 {
+struct type_10 {
     uint inner[40];
 };
-struct type_9 {
+struct type_11 {
     float inner[40];
 };
 struct Zirr2016Pixel {
@@ -95,8 +110,8 @@ struct Zirr2016Pixel {
     char _pad4[4];
     metal::float2 mu_cone;
     float dl0_;
-    type_8 seed;
-    type_9 weight;
+    type_10 seed;
+    type_11 weight;
     char _pad8[4];
 };
 struct GlintsSample {
@@ -112,8 +127,8 @@ struct GlintsSample {
     metal::float4 wo;
     metal::float4 dn;
 };
-typedef GlintsSample type_13[1];
-typedef metal::float4 type_14[1];
+typedef GlintsSample type_15[1];
+typedef metal::float4 type_16[1];
 constant float PI = 3.1415927;
 constant float INV_PI = 0.31830987;
 constant uint NDF_GGX = 0u;
@@ -127,6 +142,10 @@ constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
+constant uint LTC_N = 32u;
+constant float LTC_ALPHA_MIN = 0.01;
+constant uint LTC_CV_HALF = 12u;
+constant float LTC_CV_FADE = 0.1;
 constant float ZIRR2016_MAX_ANISO = 4.0;
 constant uint ZIRR2016_MAX_HALF_TAPS = 2u;
 constant uint ZIRR2016_CELLS = 40u;
@@ -140,6 +159,7 @@ constant float ZIRR2016_ERFINV_MAX = 2.33;
 constant float ZIRR2016_ZERO_SLACK = 1.01;
 constant float ZIRR2016_ZERO_ABS = 0.0001;
 constant float ZIRR2016_PARABOLOID_SCALE = 0.75;
+constant float ZIRR2016_AREA_SWITCH = 1.0;
 
 metal::float3 material_f0_(
     Material m
@@ -284,10 +304,10 @@ metal::float3 microfacet_specular_cos(
     if (_e15) {
         return metal::float3(0.0);
     }
-    metal::float3 h_3 = metal::normalize(wi_1 + wo_1);
-    float _e20 = ndf_eval(h_3, alpha_9, ndf_4);
+    metal::float3 h_4 = metal::normalize(wi_1 + wo_1);
+    float _e20 = ndf_eval(h_4, alpha_9, ndf_4);
     float _e21 = smith_g2_(wi_1, wo_1, alpha_9, ndf_4);
-    metal::float3 _e23 = fresnel_schlick(f0_1, metal::dot(wi_1, h_3));
+    metal::float3 _e23 = fresnel_schlick(f0_1, metal::dot(wi_1, h_4));
     return _e23 * ((_e20 * _e21) / (4.0 * metal::max(wo_1.z, COS_EPS)));
 }
 
@@ -308,8 +328,8 @@ metal::float3 diffuse_cos(
     }
     metal::float3 albedo = m_1.base_color * (1.0 - m_1.metallic);
     if (m_1.diffuse == DIFFUSE_BURLEY) {
-        metal::float3 h_4 = metal::normalize(wi_2 + wo_2);
-        float cos_d = metal::dot(wi_2, h_4);
+        metal::float3 h_5 = metal::normalize(wi_2 + wo_2);
+        float cos_d = metal::dot(wi_2, h_5);
         float r = metal::sqrt(0.5 * (m_1.alpha.x + m_1.alpha.y));
         float f90_ = 0.5 + (((2.0 * r) * cos_d) * cos_d);
         float fi = 1.0 + ((f90_ - 1.0) * metal::pow(1.0 - wi_2.z, 5.0));
@@ -419,13 +439,13 @@ AreaLight area_facing(
     float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
     float d_2 = metal::sqrt(d2_);
     float r_1 = metal::min(al.radius, 0.9999 * d_2);
-    metal::float3 w_7 = al.center / metal::float3(d_2);
+    metal::float3 w_9 = al.center / metal::float3(d_2);
     metal::float3 c_5 = al.center * (1.0 - ((r_1 * r_1) / d2_));
     float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_2;
-    metal::float3 a_8 = (metal::abs(w_7.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-    metal::float3 u_3 = metal::normalize(metal::cross(a_8, w_7));
-    metal::float3 v_4 = metal::cross(u_3, w_7);
-    return AreaLight {c_5, AREA_DISK, u_3 * rs, rs, v_4 * rs, 0.0};
+    metal::float3 a_8 = (metal::abs(w_9.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_4 = metal::normalize(metal::cross(a_8, w_9));
+    metal::float3 v_4 = metal::cross(u_4, w_9);
+    return AreaLight {c_5, AREA_DISK, u_4 * rs, rs, v_4 * rs, 0.0};
 }
 
 uint area_vertex_count(
@@ -768,9 +788,9 @@ metal::float3 area_representative_dir(
         return _e3;
     }
     metal::float3 _e28 = area_karis_dir(al_9, wo_4);
-    metal::float3 w_8 = _e3 + (s_4 * (_e28 - _e3));
-    float l_2 = metal::length(w_8);
-    return (l_2 > 0.00000000000000000001) ? (w_8 / metal::float3(l_2)) : _e3;
+    metal::float3 w_10 = _e3 + (s_4 * (_e28 - _e3));
+    float l_2 = metal::length(w_10);
+    return (l_2 > 0.00000000000000000001) ? (w_10 / metal::float3(l_2)) : _e3;
 }
 
 float area_point_weight(
@@ -786,68 +806,383 @@ float area_point_weight(
     return metal::min(((integral.x + integral.y) + integral.z) / sl_1, 6.2831855);
 }
 
+metal::float4 ltc_fetch(
+    uint layer,
+    uint ix,
+    uint iy,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    metal::float4 _e6 = ltc_table.read(metal::uint2(metal::uint2(ix, iy)), layer, 0);
+    return _e6;
+}
+
+uint naga_f2u32(float value) {
+    return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
+}
+
+Ltc ltc_lookup(
+    uint ndf_5,
+    float cos_o,
+    float alpha_11,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    float fy = metal::sqrt(metal::clamp(1.0 - cos_o, 0.0, 1.0)) * 31.0;
+    float fx = metal::sqrt(metal::clamp((alpha_11 - LTC_ALPHA_MIN) / 0.99, 0.0, 1.0)) * 31.0;
+    uint x0_ = metal::min(naga_f2u32(fx), 30u);
+    uint y0_ = metal::min(naga_f2u32(fy), 30u);
+    float tx = metal::clamp(fx - static_cast<float>(x0_), 0.0, 1.0);
+    float ty = metal::clamp(fy - static_cast<float>(y0_), 0.0, 1.0);
+    uint l_3 = 2u * metal::min(ndf_5, 1u);
+    metal::float4 _e40 = ltc_fetch(l_3, x0_, y0_, ltc_table);
+    metal::float4 _e43 = ltc_fetch(l_3, x0_ + 1u, y0_, ltc_table);
+    metal::float4 _e47 = ltc_fetch(l_3, x0_, y0_ + 1u, ltc_table);
+    metal::float4 _e52 = ltc_fetch(l_3, x0_ + 1u, y0_ + 1u, ltc_table);
+    metal::float4 m_5 = metal::mix(metal::mix(_e40, _e43, tx), metal::mix(_e47, _e52, tx), ty);
+    metal::float4 _e57 = ltc_fetch(l_3 + 1u, x0_, y0_, ltc_table);
+    metal::float4 _e62 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_, ltc_table);
+    metal::float4 _e68 = ltc_fetch(l_3 + 1u, x0_, y0_ + 1u, ltc_table);
+    metal::float4 _e75 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_ + 1u, ltc_table);
+    metal::float4 s_5 = metal::mix(metal::mix(_e57, _e62, tx), metal::mix(_e68, _e75, tx), ty);
+    metal::float3x3 minv_1 = metal::float3x3(metal::float3(m_5.x, 0.0, m_5.w), metal::float3(0.0, m_5.z, 0.0), metal::float3(m_5.y, 0.0, 1.0));
+    return Ltc {minv_1, s_5.x, s_5.y};
+}
+
+metal::float3x3 ltc_frame(
+    metal::float3 wo_5
+) {
+    float lxy = metal::length(wo_5.xy);
+    float c_7 = (lxy > 0.0000001) ? (wo_5.x / lxy) : 1.0;
+    float s_6 = (lxy > 0.0000001) ? (wo_5.y / lxy) : 0.0;
+    return metal::float3x3(metal::float3(c_7, -(s_6), 0.0), metal::float3(s_6, c_7, 0.0), metal::float3(0.0, 0.0, 1.0));
+}
+
+float ltc_light_mass(
+    AreaLight light_3,
+    metal::float3 wo_6,
+    Ltc ltc
+) {
+    AreaLight _e3 = area_facing(light_3);
+    bool _e4 = area_faces_point(_e3);
+    if (!(_e4)) {
+        return 0.0;
+    }
+    metal::float3x3 _e8 = ltc_frame(wo_6);
+    float _e10 = area_poly_cos_integral(_e3, ltc.minv * _e8);
+    return metal::clamp(_e10 * INV_PI, 0.0, 1.0);
+}
+
+float ltc_density(
+    Ltc ltc_1,
+    metal::float3 wo_7,
+    metal::float3 w_6
+) {
+    metal::float3x3 _e4 = ltc_frame(wo_7);
+    metal::float3 l_4 = ltc_1.minv * (_e4 * w_6);
+    float n_3 = metal::length(l_4);
+    if (!((n_3 > 0.00000000000000000001))) {
+        return 0.0;
+    }
+    return ((metal::max(l_4.z / n_3, 0.0) * INV_PI) * metal::abs(metal::determinant(ltc_1.minv))) / ((n_3 * n_3) * n_3);
+}
+
+uint naga_mod(uint lhs, uint rhs) {
+    return lhs % metal::select(rhs, 1u, rhs == 0u);
+}
+
+metal::float2 ltc_light_point(
+    uint k
+) {
+    uint j_1 = naga_mod(k, LTC_CV_HALF);
+    metal::float2 u_5 = metal::float2((static_cast<float>(j_1) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_1)) * 0.00000000023283064);
+    return (k >= LTC_CV_HALF) ? u_5.yx : u_5;
+}
+
+metal::float2 ltc_lobe_point(
+    uint k_1
+) {
+    uint j_2 = naga_mod(k_1, LTC_CV_HALF);
+    metal::float2 u_6 = metal::float2((static_cast<float>(j_2) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_2)) * 0.00000000023283064);
+    return (k_1 >= LTC_CV_HALF) ? metal::float2(u_6.x, 1.0 - u_6.y) : u_6;
+}
+
+metal::float2 area_sample_hit(
+    AreaLight al_10,
+    metal::float3 w_7
+) {
+    bool local_6 = {};
+    bool local_7 = {};
+    float fade = 0.0;
+    bool local_8 = {};
+    if (al_10.shape == AREA_SPHERE) {
+        float d2_2 = metal::dot(al_10.center, al_10.center);
+        float d_3 = metal::sqrt(d2_2);
+        float r_3 = metal::min(al_10.radius, 0.9999 * d_3);
+        float tc = metal::dot(al_10.center, w_7);
+        if (!((tc <= 0.0))) {
+            local_6 = (d2_2 - (tc * tc)) > (r_3 * r_3);
+        } else {
+            local_6 = true;
+        }
+        bool _e25 = local_6;
+        if (_e25) {
+            return metal::float2(0.0);
+        }
+        float cmax = metal::sqrt(metal::max(1.0 - ((r_3 * r_3) / d2_2), 0.0));
+        float om = 6.2831855 * metal::max(1.0 - cmax, 0.000000000001);
+        float rho_1 = (1.0 - (tc / d_3)) / metal::max(1.0 - cmax, 0.000000000001);
+        return metal::float2(1.0 / om, metal::clamp((1.0 - rho_1) / LTC_CV_FADE, 0.0, 1.0));
+    }
+    metal::float3 nrm_1 = metal::cross(al_10.ex, al_10.ey);
+    float dn = metal::dot(w_7, nrm_1);
+    float cn = metal::dot(al_10.center, nrm_1);
+    if (!((cn >= 0.0))) {
+        local_7 = dn >= 0.0;
+    } else {
+        local_7 = true;
+    }
+    bool _e73 = local_7;
+    if (_e73) {
+        return metal::float2(0.0);
+    }
+    float t_4 = cn / dn;
+    metal::float3 q_2 = (w_7 * t_4) - al_10.center;
+    float ln = metal::length(nrm_1);
+    if (al_10.shape == AREA_RECT) {
+        float a_9 = metal::abs(metal::dot(q_2, al_10.ex)) / metal::dot(al_10.ex, al_10.ex);
+        float b_6 = metal::abs(metal::dot(q_2, al_10.ey)) / metal::dot(al_10.ey, al_10.ey);
+        if (!((a_9 > 1.0))) {
+            local_8 = b_6 > 1.0;
+        } else {
+            local_8 = true;
+        }
+        bool _e108 = local_8;
+        if (_e108) {
+            return metal::float2(0.0);
+        }
+        fade = metal::clamp((1.0 - a_9) / LTC_CV_FADE, 0.0, 1.0) * metal::clamp((1.0 - b_6) / LTC_CV_FADE, 0.0, 1.0);
+    } else {
+        float rho_2 = metal::sqrt(metal::dot(q_2, q_2) / metal::dot(al_10.ex, al_10.ex));
+        if (rho_2 > 1.0) {
+            return metal::float2(0.0);
+        }
+        fade = metal::clamp((1.0 - rho_2) / LTC_CV_FADE, 0.0, 1.0);
+    }
+    float area_1 = ((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln;
+    float _e155 = fade;
+    return metal::float2(((t_4 * t_4) * ln) / (area_1 * metal::abs(dn)), _e155);
+}
+
+AreaSample area_sample_at(
+    AreaLight al_11,
+    metal::float2 u_1
+) {
+    metal::float2 ab = {};
+    float fade_1 = {};
+    bool local_9 = {};
+    if (al_11.shape == AREA_SPHERE) {
+        float d2_3 = metal::dot(al_11.center, al_11.center);
+        float d_4 = metal::sqrt(d2_3);
+        float r_4 = metal::min(al_11.radius, 0.9999 * d_4);
+        metal::float3 w_11 = al_11.center / metal::float3(d_4);
+        float cmax_1 = metal::sqrt(metal::max(1.0 - ((r_4 * r_4) / d2_3), 0.0));
+        metal::float3 a_10 = (metal::abs(w_11.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+        metal::float3 bu = metal::normalize(metal::cross(a_10, w_11));
+        metal::float3 bv = metal::cross(w_11, bu);
+        float c_8 = 1.0 - ((1.0 - cmax_1) * u_1.x);
+        float sn = metal::sqrt(metal::max(1.0 - (c_8 * c_8), 0.0));
+        float ph = 6.2831855 * u_1.y;
+        float om_1 = 6.2831855 * metal::max(1.0 - cmax_1, 0.000000000001);
+        return AreaSample {(c_8 * w_11) + (sn * ((metal::cos(ph) * bu) + (metal::sin(ph) * bv))), 1.0 / om_1, metal::clamp((1.0 - u_1.x) / LTC_CV_FADE, 0.0, 1.0)};
+    }
+    ab = (2.0 * u_1) - metal::float2(1.0);
+    float _e86 = ab.x;
+    float _e96 = ab.y;
+    fade_1 = metal::clamp((1.0 - metal::abs(_e86)) / LTC_CV_FADE, 0.0, 1.0) * metal::clamp((1.0 - metal::abs(_e96)) / LTC_CV_FADE, 0.0, 1.0);
+    if (al_11.shape == AREA_DISK) {
+        float rr = metal::sqrt(u_1.x);
+        float ph_1 = 6.2831855 * u_1.y;
+        ab = rr * metal::float2(metal::cos(ph_1), metal::sin(ph_1));
+        fade_1 = metal::clamp((1.0 - rr) / LTC_CV_FADE, 0.0, 1.0);
+    }
+    float _e128 = ab.x;
+    float _e133 = ab.y;
+    metal::float3 p_8 = (al_11.center + (_e128 * al_11.ex)) + (_e133 * al_11.ey);
+    float d2_4 = metal::max(metal::dot(p_8, p_8), 0.000000000000000000000000000001);
+    metal::float3 w_12 = p_8 / metal::float3(metal::sqrt(d2_4));
+    metal::float3 nrm_2 = metal::cross(al_11.ex, al_11.ey);
+    float ln_1 = metal::length(nrm_2);
+    float dn_1 = metal::dot(w_12, nrm_2);
+    if (!((metal::dot(al_11.center, nrm_2) >= 0.0))) {
+        local_9 = !((dn_1 < 0.0));
+    } else {
+        local_9 = true;
+    }
+    bool _e159 = local_9;
+    if (_e159) {
+        return AreaSample {w_12, 0.0, 0.0};
+    }
+    float area_2 = ((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1;
+    float _e174 = fade_1;
+    return AreaSample {w_12, (d2_4 * ln_1) / (area_2 * -(dn_1)), _e174};
+}
+
+metal::float3x3 ltc_inverse(
+    metal::float3x3 minv
+) {
+    float a_11 = minv[0].x;
+    float b_7 = minv[2].x;
+    float c_9 = minv[0].z;
+    float det_1 = a_11 - (b_7 * c_9);
+    float id_1 = (metal::abs(det_1) > 0.000000000000000000000000000001) ? (1.0 / det_1) : 0.0;
+    float iy_1 = (metal::abs(minv[1].y) > 0.000000000000000000000000000001) ? (1.0 / minv[1].y) : 0.0;
+    return metal::float3x3(metal::float3(id_1, 0.0, -(c_9) * id_1), metal::float3(0.0, iy_1, 0.0), metal::float3(-(b_7) * id_1, 0.0, a_11 * id_1));
+}
+
+metal::float3 ltc_residual(
+    AreaLight light_4,
+    metal::float3 wo_8,
+    metal::float2 alpha_12,
+    uint ndf_6,
+    metal::float3 f0_2,
+    Ltc ltc_2
+) {
+    metal::float3 acc = metal::float3(0.0);
+    uint k_2 = 0u;
+    metal::float3 n_4 = (f0_2 * ltc_2.a) + metal::float3(ltc_2.b);
+    metal::float3x3 _e16 = ltc_inverse(ltc_2.minv);
+    metal::float3x3 _e17 = ltc_frame(wo_8);
+    metal::float3x3 fr = metal::transpose(_e17);
+    uint2 loop_bound_2 = uint2(4294967295u);
+    bool loop_init_2 = true;
+    while(true) {
+        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
+        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
+        if (!loop_init_2) {
+            uint _e87 = k_2;
+            k_2 = _e87 + 1u;
+        }
+        loop_init_2 = false;
+        uint _e21 = k_2;
+        if (_e21 < 24u) {
+        } else {
+            break;
+        }
+        {
+            uint _e24 = k_2;
+            metal::float2 _e25 = ltc_light_point(_e24);
+            AreaSample _e26 = area_sample_at(light_4, _e25);
+            if (_e26.pdf > 0.0) {
+                float _e31 = ltc_density(ltc_2, wo_8, _e26.w);
+                float w_l = 1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31));
+                metal::float3 _e39 = acc;
+                metal::float3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
+                acc = _e39 + ((_e41 - (n_4 * _e31)) * (w_l / (24.0 * _e26.pdf)));
+            }
+            uint _e49 = k_2;
+            metal::float2 _e50 = ltc_lobe_point(_e49);
+            float rr_1 = metal::sqrt(_e50.x);
+            float ph_2 = 6.2831855 * _e50.y;
+            metal::float3 wd = fr * metal::normalize(_e16 * metal::float3(rr_1 * metal::cos(ph_2), rr_1 * metal::sin(ph_2), metal::sqrt(metal::max(1.0 - _e50.x, 0.0))));
+            metal::float2 _e70 = area_sample_hit(light_4, wd);
+            if (_e70.y > 0.0) {
+                float _e74 = ltc_density(ltc_2, wo_8, wd);
+                metal::float3 _e75 = acc;
+                metal::float3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
+                acc = _e75 + ((_e76 - (n_4 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74))));
+            }
+        }
+    }
+    metal::float3 _e89 = acc;
+    return _e89;
+}
+
+metal::float3 area_smooth_specular(
+    AreaLight light_5,
+    metal::float3 wo_9,
+    metal::float2 alpha_13,
+    uint ndf_7,
+    metal::float3 f0_3,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    if (wo_9.z <= 0.0) {
+        return metal::float3(0.0);
+    }
+    float a_iso = metal::sqrt(metal::max(alpha_13.x * alpha_13.y, 0.0));
+    float _e16 = area_solid_angle(light_5);
+    if (metal::sqrt(_e16 * INV_PI) < (0.25 * metal::max(a_iso, 0.0001))) {
+        metal::float3 _e25 = area_center_dir(light_5);
+        metal::float3 _e26 = microfacet_specular_cos(_e25, wo_9, alpha_13, ndf_7, f0_3);
+        return _e26 * _e16;
+    }
+    Ltc _e29 = ltc_lookup(ndf_7, wo_9.z, a_iso, ltc_table);
+    float _e35 = ltc_light_mass(light_5, wo_9, _e29);
+    metal::float3 _e37 = ltc_residual(light_5, wo_9, alpha_13, ndf_7, f0_3, _e29);
+    metal::float3 v_5 = (((f0_3 * _e29.a) + metal::float3(_e29.b)) * _e35) + _e37;
+    return metal::max(v_5, metal::float3(0.0));
+}
+
 float zirr2016_erfinv(
     float x_2
 ) {
-    float w_6 = {};
+    float w_8 = {};
     float q_1 = {};
-    w_6 = -(metal::log(metal::max((1.0 - x_2) * (1.0 + x_2), 0.000000000000000000000000000001)));
-    float _e12 = w_6;
+    w_8 = -(metal::log(metal::max((1.0 - x_2) * (1.0 + x_2), 0.000000000000000000000000000001)));
+    float _e12 = w_8;
     if (_e12 < 5.0) {
-        float _e15 = w_6;
-        w_6 = _e15 - 2.5;
+        float _e15 = w_8;
+        w_8 = _e15 - 2.5;
         q_1 = 0.000000028102264;
         float _e19 = q_1;
-        float _e20 = w_6;
+        float _e20 = w_8;
         q_1 = 0.00000034327394 + (_e19 * _e20);
         float _e24 = q_1;
-        float _e25 = w_6;
+        float _e25 = w_8;
         q_1 = -0.0000035233877 + (_e24 * _e25);
         float _e29 = q_1;
-        float _e30 = w_6;
+        float _e30 = w_8;
         q_1 = -0.0000043915065 + (_e29 * _e30);
         float _e34 = q_1;
-        float _e35 = w_6;
+        float _e35 = w_8;
         q_1 = 0.00021858087 + (_e34 * _e35);
         float _e39 = q_1;
-        float _e40 = w_6;
+        float _e40 = w_8;
         q_1 = -0.001253725 + (_e39 * _e40);
         float _e44 = q_1;
-        float _e45 = w_6;
+        float _e45 = w_8;
         q_1 = -0.0041776816 + (_e44 * _e45);
         float _e49 = q_1;
-        float _e50 = w_6;
+        float _e50 = w_8;
         q_1 = 0.24664073 + (_e49 * _e50);
         float _e54 = q_1;
-        float _e55 = w_6;
+        float _e55 = w_8;
         q_1 = 1.5014094 + (_e54 * _e55);
     } else {
-        float _e59 = w_6;
-        w_6 = metal::sqrt(_e59) - 3.0;
+        float _e59 = w_8;
+        w_8 = metal::sqrt(_e59) - 3.0;
         q_1 = -0.00020021426;
         float _e64 = q_1;
-        float _e65 = w_6;
+        float _e65 = w_8;
         q_1 = 0.00010095056 + (_e64 * _e65);
         float _e69 = q_1;
-        float _e70 = w_6;
+        float _e70 = w_8;
         q_1 = 0.0013493432 + (_e69 * _e70);
         float _e74 = q_1;
-        float _e75 = w_6;
+        float _e75 = w_8;
         q_1 = -0.0036734284 + (_e74 * _e75);
         float _e79 = q_1;
-        float _e80 = w_6;
+        float _e80 = w_8;
         q_1 = 0.0057395077 + (_e79 * _e80);
         float _e84 = q_1;
-        float _e85 = w_6;
+        float _e85 = w_8;
         q_1 = -0.0076224613 + (_e84 * _e85);
         float _e89 = q_1;
-        float _e90 = w_6;
+        float _e90 = w_8;
         q_1 = 0.0094388705 + (_e89 * _e90);
         float _e94 = q_1;
-        float _e95 = w_6;
+        float _e95 = w_8;
         q_1 = 1.001674 + (_e94 * _e95);
         float _e99 = q_1;
-        float _e100 = w_6;
+        float _e100 = w_8;
         q_1 = 2.8329768 + (_e99 * _e100);
     }
     float _e104 = q_1;
@@ -864,13 +1199,13 @@ float zirr2016_log1m(
 }
 
 metal::float2 zirr2016_binomial_icdf2_(
-    float u_1,
+    float u_2,
     float n,
     metal::float2 p_2
 ) {
     metal::float2 pk = {};
     metal::float2 cdf = {};
-    metal::float2 k = metal::float2(0.0);
+    metal::float2 k_3 = metal::float2(0.0);
     metal::bool2 live = {};
     uint i_4 = 0u;
     metal::bool2 certain = p_2 >= metal::float2(0.999999);
@@ -879,18 +1214,18 @@ metal::float2 zirr2016_binomial_icdf2_(
     pk = metal::float2(metal::exp(n * _e9), metal::exp(n * _e13));
     metal::float2 _e18 = pk;
     cdf = _e18;
-    metal::float2 r_3 = p_2 / (metal::float2(1.0) - metal::min(p_2, metal::float2(0.999999)));
+    metal::float2 r_5 = p_2 / (metal::float2(1.0) - metal::min(p_2, metal::float2(0.999999)));
     live = !(certain);
-    uint2 loop_bound_2 = uint2(4294967295u);
-    bool loop_init_2 = true;
+    uint2 loop_bound_3 = uint2(4294967295u);
+    bool loop_init_3 = true;
     while(true) {
-        if (metal::all(loop_bound_2 == uint2(0u))) { break; }
-        loop_bound_2 -= uint2(loop_bound_2.y == 0u, 1u);
-        if (!loop_init_2) {
+        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
+        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
+        if (!loop_init_3) {
             uint _e76 = i_4;
             i_4 = _e76 + 1u;
         }
-        loop_init_2 = false;
+        loop_init_3 = false;
         uint _e34 = i_4;
         if (_e34 < ZIRR2016_MAX_K) {
         } else {
@@ -899,7 +1234,7 @@ metal::float2 zirr2016_binomial_icdf2_(
         {
             metal::bool2 _e37 = live;
             metal::float2 _e39 = cdf;
-            live = _e37 & !((metal::float2(u_1) < _e39));
+            live = _e37 & !((metal::float2(u_2) < _e39));
             metal::bool2 _e43 = live;
             if (!(metal::any(_e43))) {
                 break;
@@ -910,11 +1245,11 @@ metal::float2 zirr2016_binomial_icdf2_(
             metal::float2 _e56 = pk;
             metal::float2 _e57 = pk;
             metal::bool2 _e60 = live;
-            pk = metal::select(_e56, _e57 * (fac * r_3), _e60);
-            metal::float2 _e62 = k;
-            metal::float2 _e63 = k;
+            pk = metal::select(_e56, _e57 * (fac * r_5), _e60);
+            metal::float2 _e62 = k_3;
+            metal::float2 _e63 = k_3;
             metal::bool2 _e67 = live;
-            k = metal::select(_e62, _e63 + metal::float2(1.0), _e67);
+            k_3 = metal::select(_e62, _e63 + metal::float2(1.0), _e67);
             metal::float2 _e69 = cdf;
             metal::float2 _e70 = cdf;
             metal::float2 _e71 = pk;
@@ -922,7 +1257,7 @@ metal::float2 zirr2016_binomial_icdf2_(
             cdf = metal::select(_e69, _e70 + _e71, _e73);
         }
     }
-    metal::float2 _e78 = k;
+    metal::float2 _e78 = k_3;
     return metal::select(metal::min(_e78, metal::float2(n)), metal::float2(n), certain);
 }
 
@@ -933,17 +1268,17 @@ float zirr2016_zero_below(
 }
 
 float zirr2016_binomial(
-    float u_2,
+    float u_3,
     float n_1,
     float p_3
 ) {
-    bool local_6 = {};
+    bool local_10 = {};
     if (!(!((n_1 > 0.0)))) {
-        local_6 = !((p_3 > 0.0));
+        local_10 = !((p_3 > 0.0));
     } else {
-        local_6 = true;
+        local_10 = true;
     }
-    bool _e13 = local_6;
+    bool _e13 = local_10;
     if (_e13) {
         return 0.0;
     }
@@ -953,21 +1288,21 @@ float zirr2016_binomial(
     float mean = n_1 * p_3;
     if (mean > ZIRR2016_GAUSS_MEAN) {
         float sd = metal::sqrt(mean * (1.0 - p_3));
-        float _e31 = zirr2016_erfinv(metal::clamp((2.0 * u_2) - 1.0, -0.999999, 0.999999));
+        float _e31 = zirr2016_erfinv(metal::clamp((2.0 * u_3) - 1.0, -0.999999, 0.999999));
         float g = 1.4142135 * _e31;
         return metal::clamp(mean + (sd * g), 0.0, n_1);
     }
     float nt = metal::max(metal::ceil(n_1), 1.0);
     float pt = metal::min((p_3 * n_1) / nt, 1.0);
     float _e46 = zirr2016_zero_below(nt * pt);
-    if (u_2 < _e46) {
+    if (u_3 < _e46) {
         return 0.0;
     }
     float e_4 = metal::max(metal::log2(pt) / -0.15200312, 0.0);
     float e0_ = metal::floor(e_4);
     float p_hi = metal::exp2(e0_ * -0.15200312);
     float p_lo = p_hi * ZIRR2016_P_STEP;
-    metal::float2 _e61 = zirr2016_binomial_icdf2_(u_2, nt, metal::float2(p_hi, p_lo));
+    metal::float2 _e61 = zirr2016_binomial_icdf2_(u_3, nt, metal::float2(p_hi, p_lo));
     return metal::mix(_e61.x, _e61.y, e_4 - e0_);
 }
 
@@ -977,18 +1312,14 @@ uint zirr2016_cell_seed(
     int level,
     uint material_seed
 ) {
-    uint t_4 = metal::min(metal::min(metal::ctz(as_type<uint>(i_5)), metal::ctz(as_type<uint>(j))), 31u);
-    int ci = i_5 >> t_4;
-    int cj = j >> t_4;
-    int cl = as_type<int>(as_type<uint>(level) + as_type<uint>(static_cast<int>(t_4)));
+    uint t_5 = metal::min(metal::min(metal::ctz(as_type<uint>(i_5)), metal::ctz(as_type<uint>(j))), 31u);
+    int ci = i_5 >> t_5;
+    int cj = j >> t_5;
+    int cl = as_type<int>(as_type<uint>(level) + as_type<uint>(static_cast<int>(t_5)));
     uint _e18 = pcg(material_seed);
     uint _e20 = pcg(as_type<uint>(cl) ^ _e18);
     metal::uint3 _e22 = pcg3d(metal::uint3(as_type<uint>(ci), as_type<uint>(cj), _e20));
     return _e22.x;
-}
-
-uint naga_f2u32(float value) {
-    return static_cast<uint>(metal::clamp(value, 0.0, 4294967000.0));
 }
 
 metal::int2 naga_f2i32(metal::float2 value) {
@@ -1005,17 +1336,17 @@ Zirr2016Pixel zirr2016_prepare(
     Material m_2
 ) {
     Zirr2016Pixel px = {};
-    metal::float2 alpha_11 = {};
+    metal::float2 alpha_14 = {};
     float tsum = 0.0;
-    uint k_1 = 0u;
+    uint k_4 = 0u;
     uint lv = 0u;
-    uint k_2 = {};
+    uint k_5 = {};
     uint c_2 = {};
-    alpha_11 = metal::float2(p_4.roughness_x, p_4.roughness_y);
+    alpha_14 = metal::float2(p_4.roughness_x, p_4.roughness_y);
     if (p_4.material_roughness != 0u) {
-        alpha_11 = m_2.alpha;
+        alpha_14 = m_2.alpha;
     }
-    metal::float2 _e13 = alpha_11;
+    metal::float2 _e13 = alpha_14;
     px.alpha = metal::clamp(_e13, metal::float2(0.01), metal::float2(1.0));
     if (m_2.glints == 0u) {
         Zirr2016Pixel _e22 = px;
@@ -1025,34 +1356,34 @@ Zirr2016Pixel zirr2016_prepare(
     float sig1_ = _e28.major;
     float sig2_ = _e28.minor;
     metal::float2 axis = _e28.axis;
-    float w_9 = metal::max(sig2_, sig1_ / ZIRR2016_MAX_ANISO);
-    float lod = metal::clamp(metal::log2(metal::max(w_9, 0.000000000000000000000000000001)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
+    float w_13 = metal::max(sig2_, sig1_ / ZIRR2016_MAX_ANISO);
+    float lod = metal::clamp(metal::log2(metal::max(w_13, 0.000000000000000000000000000001)), ZIRR2016_LOD_MIN, ZIRR2016_LOD_MAX);
     float l0_ = metal::floor(lod);
     float lt = lod - l0_;
     metal::float2 uv = metal::select(metal::float2(0.0), s_1.uv, metal::abs(s_1.uv) < metal::float2(1000000000000000000000000000000.0));
-    float half_ = metal::max(0.5 * (sig1_ + w_9), 0.000000000000000000000000000001);
-    uint mhalf = naga_f2u32(metal::clamp(metal::ceil(half_ / metal::max(w_9, 0.000000000000000000000000000001)) - 1.0, 0.0, 2.0));
-    uint2 loop_bound_3 = uint2(4294967295u);
-    bool loop_init_3 = true;
+    float half_ = metal::max(0.5 * (sig1_ + w_13), 0.000000000000000000000000000001);
+    uint mhalf = naga_f2u32(metal::clamp(metal::ceil(half_ / metal::max(w_13, 0.000000000000000000000000000001)) - 1.0, 0.0, 2.0));
+    uint2 loop_bound_4 = uint2(4294967295u);
+    bool loop_init_4 = true;
     while(true) {
-        if (metal::all(loop_bound_3 == uint2(0u))) { break; }
-        loop_bound_3 -= uint2(loop_bound_3.y == 0u, 1u);
-        if (!loop_init_3) {
-            uint _e91 = k_1;
-            k_1 = _e91 + 1u;
+        if (metal::all(loop_bound_4 == uint2(0u))) { break; }
+        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
+        if (!loop_init_4) {
+            uint _e91 = k_4;
+            k_4 = _e91 + 1u;
         }
-        loop_init_3 = false;
-        uint _e71 = k_1;
+        loop_init_4 = false;
+        uint _e71 = k_4;
         if (_e71 <= 4u) {
         } else {
             break;
         }
         {
-            uint _e74 = k_1;
+            uint _e74 = k_4;
             float mm = static_cast<float>(_e74) - 2.0;
             if (metal::abs(mm) <= static_cast<float>(mhalf)) {
                 float _e81 = tsum;
-                tsum = _e81 + metal::max(1.0 - ((metal::abs(mm) * w_9) / half_), 0.0);
+                tsum = _e81 + metal::max(1.0 - ((metal::abs(mm) * w_13) / half_), 0.0);
             }
         }
     }
@@ -1063,16 +1394,16 @@ Zirr2016Pixel zirr2016_prepare(
     px.dl0_ = 1.0 / ((PI * mu.x) * mu.y);
     px.mu_cone = mu + metal::float2(p_4.search_cone);
     float mls_max = metal::max(1.0 + (metal::abs(p_4.variation) * ZIRR2016_ERFINV_MAX), 1.0);
-    uint2 loop_bound_4 = uint2(4294967295u);
-    bool loop_init_4 = true;
+    uint2 loop_bound_5 = uint2(4294967295u);
+    bool loop_init_5 = true;
     while(true) {
-        if (metal::all(loop_bound_4 == uint2(0u))) { break; }
-        loop_bound_4 -= uint2(loop_bound_4.y == 0u, 1u);
-        if (!loop_init_4) {
+        if (metal::all(loop_bound_5 == uint2(0u))) { break; }
+        loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
+        if (!loop_init_5) {
             uint _e274 = lv;
             lv = _e274 + 1u;
         }
-        loop_init_4 = false;
+        loop_init_5 = false;
         uint _e131 = lv;
         if (_e131 < 2u) {
         } else {
@@ -1084,46 +1415,46 @@ Zirr2016Pixel zirr2016_prepare(
             float cell = metal::exp2(level_1);
             uint _e140 = lv;
             float lweight = (_e140 == 1u) ? lt : (1.0 - lt);
-            k_2 = 0u;
-            uint2 loop_bound_5 = uint2(4294967295u);
-            bool loop_init_5 = true;
+            k_5 = 0u;
+            uint2 loop_bound_6 = uint2(4294967295u);
+            bool loop_init_6 = true;
             while(true) {
-                if (metal::all(loop_bound_5 == uint2(0u))) { break; }
-                loop_bound_5 -= uint2(loop_bound_5.y == 0u, 1u);
-                if (!loop_init_5) {
-                    uint _e247 = k_2;
-                    k_2 = _e247 + 1u;
+                if (metal::all(loop_bound_6 == uint2(0u))) { break; }
+                loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
+                if (!loop_init_6) {
+                    uint _e247 = k_5;
+                    k_5 = _e247 + 1u;
                 }
-                loop_init_5 = false;
-                uint _e146 = k_2;
+                loop_init_6 = false;
+                uint _e146 = k_5;
                 if (_e146 <= 4u) {
                 } else {
                     break;
                 }
                 {
-                    uint _e149 = k_2;
+                    uint _e149 = k_5;
                     float mm_1 = static_cast<float>(_e149) - 2.0;
                     if (metal::abs(mm_1) > static_cast<float>(mhalf)) {
                         continue;
                     }
                     float _e163 = tsum;
-                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_9) / half_), 0.0) / _e163;
-                    metal::float2 pos = uv + (axis * (mm_1 * w_9));
-                    metal::float2 q_2 = (pos / metal::float2(cell)) - metal::float2(0.5);
-                    metal::float2 base = metal::clamp(metal::floor(q_2), metal::float2(-1073741800.0), metal::float2(1073741800.0));
-                    metal::float2 f_1 = metal::clamp(q_2 - base, metal::float2(0.0), metal::float2(1.0));
+                    float tw = metal::max(1.0 - ((metal::abs(mm_1) * w_13) / half_), 0.0) / _e163;
+                    metal::float2 pos = uv + (axis * (mm_1 * w_13));
+                    metal::float2 q_3 = (pos / metal::float2(cell)) - metal::float2(0.5);
+                    metal::float2 base = metal::clamp(metal::floor(q_3), metal::float2(-1073741800.0), metal::float2(1073741800.0));
+                    metal::float2 f_1 = metal::clamp(q_3 - base, metal::float2(0.0), metal::float2(1.0));
                     metal::int2 ib = naga_f2i32(base);
                     c_2 = 0u;
-                    uint2 loop_bound_6 = uint2(4294967295u);
-                    bool loop_init_6 = true;
+                    uint2 loop_bound_7 = uint2(4294967295u);
+                    bool loop_init_7 = true;
                     while(true) {
-                        if (metal::all(loop_bound_6 == uint2(0u))) { break; }
-                        loop_bound_6 -= uint2(loop_bound_6.y == 0u, 1u);
-                        if (!loop_init_6) {
+                        if (metal::all(loop_bound_7 == uint2(0u))) { break; }
+                        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+                        if (!loop_init_7) {
                             uint _e244 = c_2;
                             c_2 = _e244 + 1u;
                         }
-                        loop_init_6 = false;
+                        loop_init_7 = false;
                         uint _e188 = c_2;
                         if (_e188 < 4u) {
                         } else {
@@ -1136,7 +1467,7 @@ Zirr2016Pixel zirr2016_prepare(
                             float bw = ((o.x == 1) ? f_1.x : (1.0 - f_1.x)) * ((o.y == 1) ? f_1.y : (1.0 - f_1.y));
                             uint _e218 = px.level_cells;
                             uint _e219 = lv;
-                            uint _e222 = k_2;
+                            uint _e222 = k_5;
                             uint _e226 = c_2;
                             uint idx = ((_e218 * _e219) + (4u * (_e222 - k0_))) + _e226;
                             uint _e238 = zirr2016_cell_seed(as_type<int>(as_type<uint>(ib.x) + as_type<uint>(o.x)), as_type<int>(as_type<uint>(ib.y) + as_type<uint>(o.y)), naga_f2i32(level_1), s_1.seed);
@@ -1170,142 +1501,202 @@ metal::uint2 naga_f2u32(metal::float2 value) {
     return static_cast<metal::uint2>(metal::clamp(value, 0.0, 4294967000.0));
 }
 
-metal::float3 zirr2016_eval(
+float zirr2016_count_sum(
     Zirr2016Params p_5,
     Zirr2016Pixel px_1,
-    Material m_3,
-    metal::float3 wi_3,
-    metal::float3 wo_5
+    metal::float3 h_3,
+    float hit
 ) {
-    bool local_7 = {};
-    float hit = {};
-    type_8 seeds = {};
-    type_9 weights = {};
+    type_10 seeds = {};
+    type_11 weights = {};
     float sum_1 = 0.0;
     uint c_3 = 0u;
     float mls = {};
-    metal::float2 alpha_12 = px_1.alpha;
-    if (m_3.glints == 0u) {
-        metal::float3 _e10 = material_f0_(m_3);
-        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_5, alpha_12, NDF_BECKMANN, _e10);
-        return _e11;
-    }
-    if (!((wi_3.z <= 0.0))) {
-        local_7 = wo_5.z <= 0.0;
-    } else {
-        local_7 = true;
-    }
-    bool _e22 = local_7;
-    if (_e22) {
-        return metal::float3(0.0);
-    }
-    metal::float3 h_5 = metal::normalize(wi_3 + wo_5);
-    if (!((h_5.z > COS_EPS))) {
-        return metal::float3(0.0);
-    }
-    float dl0_ = px_1.dl0_;
-    float _e34 = ndf_beckmann(h_5, alpha_12);
-    hit = _e34 / dl0_;
-    float area_1 = (p_5.search_cone * p_5.search_cone) / ((4.0 * metal::max(metal::dot(wi_3, h_5), COS_EPS)) * h_5.z);
-    float _e48 = hit;
-    hit = metal::min(metal::mix(_e48, 1.0, metal::clamp(area_1, 0.0, 1.0)), 1.0);
-    float _e56 = hit;
-    if (!((_e56 > 0.0))) {
-        return metal::float3(0.0);
-    }
-    metal::float2 hp = (ZIRR2016_PARABOLOID_SCALE * h_5.xy) / ((1.0 + h_5.z) * px_1.mu_cone);
+    metal::float2 hp = (ZIRR2016_PARABOLOID_SCALE * h_3.xy) / ((1.0 + h_3.z) * px_1.mu_cone);
     metal::int2 hq = naga_f2i32(metal::clamp(metal::floor(hp * 65536.0), metal::float2(-1073741800.0), metal::float2(1073741800.0)));
-    float _e81 = hit;
-    float cap = p_5.dynamic_range * _e81;
-    float _e85 = hit;
-    float _e87 = zirr2016_zero_below(px_1.trials_max.x * _e85);
-    float _e90 = hit;
-    float _e92 = zirr2016_zero_below(px_1.trials_max.y * _e90);
-    metal::float2 zero_below = metal::float2(_e87, _e92);
+    float cap = p_5.dynamic_range * hit;
+    float _e27 = zirr2016_zero_below(px_1.trials_max.x * hit);
+    float _e31 = zirr2016_zero_below(px_1.trials_max.y * hit);
+    metal::float2 zero_below = metal::float2(_e27, _e31);
     metal::uint2 zero_below_q = naga_f2u32(metal::clamp(metal::ceil(zero_below * 16777216.0), metal::float2(0.0), metal::float2(16777216.0)));
     seeds = px_1.seed;
     weights = px_1.weight;
     uint cells = metal::min(2u * px_1.level_cells, ZIRR2016_CELLS);
-    uint2 loop_bound_7 = uint2(4294967295u);
-    bool loop_init_7 = true;
+    uint2 loop_bound_8 = uint2(4294967295u);
+    bool loop_init_8 = true;
     while(true) {
-        if (metal::all(loop_bound_7 == uint2(0u))) { break; }
-        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
-        if (!loop_init_7) {
-            uint _e195 = c_3;
-            c_3 = _e195 + 1u;
+        if (metal::all(loop_bound_8 == uint2(0u))) { break; }
+        loop_bound_8 -= uint2(loop_bound_8.y == 0u, 1u);
+        if (!loop_init_8) {
+            uint _e133 = c_3;
+            c_3 = _e133 + 1u;
         }
-        loop_init_7 = false;
-        uint _e116 = c_3;
-        if (_e116 < cells) {
+        loop_init_8 = false;
+        uint _e55 = c_3;
+        if (_e55 < cells) {
         } else {
             break;
         }
         {
-            uint _e118 = c_3;
-            float w_10 = weights.inner[_e118];
-            if (!((w_10 > 0.0))) {
+            uint _e57 = c_3;
+            float w_14 = weights.inner[_e57];
+            if (!((w_14 > 0.0))) {
                 continue;
             }
-            uint _e124 = c_3;
-            uint seed = seeds.inner[_e124];
-            uint _e127 = c_3;
-            bool fine = _e127 < px_1.level_cells;
+            uint _e63 = c_3;
+            uint seed = seeds.inner[_e63];
+            uint _e66 = c_3;
+            bool fine = _e66 < px_1.level_cells;
             metal::int2 cone = as_type<metal::int2>(as_type<metal::uint2>(hq) + as_type<metal::uint2>(metal::int2(static_cast<int>(seed & 65535u), static_cast<int>(seed >> 16u)))) >> metal::uint2(16u);
-            metal::uint3 _e146 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
-            if ((_e146.x >> 8u) < (fine ? zero_below_q.x : zero_below_q.y)) {
+            metal::uint3 _e85 = pcg3d(metal::uint3(seed, as_type<uint>(cone.x), as_type<uint>(cone.y)));
+            if ((_e85.x >> 8u) < (fine ? zero_below_q.x : zero_below_q.y)) {
                 continue;
             }
-            float n_3 = fine ? px_1.count.x : px_1.count.y;
-            float _e160 = u32_to_unit(_e146.x);
-            float _e163 = u32_to_unit(_e146.y);
-            float _e167 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e163));
-            mls = 1.0 + (p_5.variation * _e167);
-            float _e172 = mls;
-            if (_e172 <= 0.0) {
-                float _e175 = mls;
-                float _e177 = mls;
-                mls = metal::fract(_e175) / (1.0 - _e177);
+            float n_5 = fine ? px_1.count.x : px_1.count.y;
+            float _e99 = u32_to_unit(_e85.x);
+            float _e102 = u32_to_unit(_e85.y);
+            float _e106 = zirr2016_erfinv(metal::mix(-0.999, 0.999, _e102));
+            mls = 1.0 + (p_5.variation * _e106);
+            float _e111 = mls;
+            if (_e111 <= 0.0) {
+                float _e114 = mls;
+                float _e116 = mls;
+                mls = metal::fract(_e114) / (1.0 - _e116);
             }
-            float _e181 = mls;
-            float ns = n_3 * metal::max(_e181, 0.000000000001);
-            float _e185 = hit;
-            float _e186 = zirr2016_binomial(_e160, ns, _e185);
-            if (_e186 == 0.0) {
+            float _e120 = mls;
+            float ns = n_5 * metal::max(_e120, 0.000000000001);
+            float _e124 = zirr2016_binomial(_e99, ns, hit);
+            if (_e124 == 0.0) {
                 continue;
             }
-            float _e189 = sum_1;
-            sum_1 = _e189 + (w_10 * metal::min(_e186 / ns, cap));
+            float _e127 = sum_1;
+            sum_1 = _e127 + (w_14 * metal::min(_e124 / ns, cap));
         }
     }
-    float _e197 = sum_1;
-    if (_e197 == 0.0) {
+    float _e135 = sum_1;
+    return _e135;
+}
+
+metal::float3 zirr2016_eval(
+    Zirr2016Params p_6,
+    Zirr2016Pixel px_2,
+    Material m_3,
+    metal::float3 wi_3,
+    metal::float3 wo_10
+) {
+    bool local_11 = {};
+    float hit_1 = {};
+    metal::float2 alpha_15 = px_2.alpha;
+    if (m_3.glints == 0u) {
+        metal::float3 _e10 = material_f0_(m_3);
+        metal::float3 _e11 = microfacet_specular_cos(wi_3, wo_10, alpha_15, NDF_BECKMANN, _e10);
+        return _e11;
+    }
+    if (!((wi_3.z <= 0.0))) {
+        local_11 = wo_10.z <= 0.0;
+    } else {
+        local_11 = true;
+    }
+    bool _e22 = local_11;
+    if (_e22) {
         return metal::float3(0.0);
     }
-    float _e202 = sum_1;
-    float d_3 = dl0_ * _e202;
-    metal::float3 _e204 = material_f0_(m_3);
-    metal::float3 _e206 = fresnel_schlick(_e204, metal::dot(wi_3, h_5));
-    float _e208 = smith_g2_(wi_3, wo_5, alpha_12, NDF_BECKMANN);
-    metal::float3 res = _e206 * ((d_3 * _e208) / (4.0 * metal::max(wo_5.z, COS_EPS)));
+    metal::float3 h_6 = metal::normalize(wi_3 + wo_10);
+    if (!((h_6.z > COS_EPS))) {
+        return metal::float3(0.0);
+    }
+    float dl0_ = px_2.dl0_;
+    float _e34 = ndf_beckmann(h_6, alpha_15);
+    hit_1 = _e34 / dl0_;
+    float area_3 = (p_6.search_cone * p_6.search_cone) / ((4.0 * metal::max(metal::dot(wi_3, h_6), COS_EPS)) * h_6.z);
+    float _e48 = hit_1;
+    hit_1 = metal::min(metal::mix(_e48, 1.0, metal::clamp(area_3, 0.0, 1.0)), 1.0);
+    float _e56 = hit_1;
+    if (!((_e56 > 0.0))) {
+        return metal::float3(0.0);
+    }
+    float _e62 = hit_1;
+    float _e63 = zirr2016_count_sum(p_6, px_2, h_6, _e62);
+    if (_e63 == 0.0) {
+        return metal::float3(0.0);
+    }
+    float d_5 = dl0_ * _e63;
+    metal::float3 _e69 = material_f0_(m_3);
+    metal::float3 _e71 = fresnel_schlick(_e69, metal::dot(wi_3, h_6));
+    float _e73 = smith_g2_(wi_3, wo_10, alpha_15, NDF_BECKMANN);
+    metal::float3 res = _e71 * ((d_5 * _e73) / (4.0 * metal::max(wo_10.z, COS_EPS)));
     metal::bool3 ok = (res >= metal::float3(0.0)) & (res < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res, ok);
+}
+
+metal::float3 zirr2016_eval_area(
+    Zirr2016Params p_7,
+    Zirr2016Pixel px_3,
+    Material m_4,
+    AreaLight light_6,
+    metal::float3 wo_11,
+    metal::texture2d_array<float, metal::access::sample> ltc_table
+) {
+    metal::float2 alpha_16 = px_3.alpha;
+    metal::float3 _e6 = material_f0_(m_4);
+    metal::float3 _e8 = area_smooth_specular(light_6, wo_11, alpha_16, NDF_BECKMANN, _e6, ltc_table);
+    if (m_4.glints == 0u) {
+        return _e8;
+    }
+    if (wo_11.z <= 0.0) {
+        return metal::float3(0.0);
+    }
+    float _e17 = area_solid_angle(light_6);
+    if (!((_e17 > 0.0))) {
+        return metal::float3(0.0);
+    }
+    metal::float3 _e23 = area_representative_dir(light_6, wo_11, alpha_16);
+    if (_e23.z <= 0.0) {
+        return _e8;
+    }
+    metal::float3 h_7 = metal::normalize(_e23 + wo_11);
+    if (!((h_7.z > COS_EPS))) {
+        return _e8;
+    }
+    float wh = metal::max(metal::dot(_e23, h_7), COS_EPS);
+    float k_lobes = (_e17 * px_3.dl0_) / (4.0 * wh);
+    if (k_lobes <= ZIRR2016_AREA_SWITCH) {
+        metal::float3 _e43 = zirr2016_eval(p_7, px_3, m_4, _e23, wo_11);
+        return _e43 * _e17;
+    }
+    metal::float3 _e45 = fresnel_schlick(_e6, wh);
+    float i1_ = ((_e8.x + _e8.y) + _e8.z) / metal::max((_e45.x + _e45.y) + _e45.z, 0.000001);
+    float _e60 = smith_g2_(_e23, wo_11, alpha_16, NDF_BECKMANN);
+    float g2_ = metal::max(_e60, 0.000001);
+    float p_h = metal::min((i1_ * wo_11.z) / (g2_ * wh), 1.0);
+    if (!((p_h > 0.0))) {
+        return metal::float3(0.0);
+    }
+    float cone_1 = (p_7.search_cone * p_7.search_cone) / ((4.0 * wh) * h_7.z);
+    float hit_2 = metal::min(metal::mix(p_h, 1.0, metal::clamp(cone_1, 0.0, 1.0)), 1.0);
+    float _e89 = zirr2016_count_sum(p_7, px_3, h_7, hit_2);
+    if (_e89 == 0.0) {
+        return metal::float3(0.0);
+    }
+    metal::float3 res_1 = _e8 * (_e89 / p_h);
+    metal::bool3 ok_1 = (res_1 >= metal::float3(0.0)) & (res_1 < metal::float3(1000000000000000000000000000000.0));
+    return metal::select(metal::float3(0.0), res_1, ok_1);
 }
 
 struct glints_kernelInput {
 };
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
   metal::uint3 id [[thread_position_in_grid]]
-, device type_13 const& glints_samples [[buffer(0)]]
-, device type_14& glints_results [[buffer(1)]]
+, device type_15 const& glints_samples [[buffer(0)]]
+, device type_16& glints_results [[buffer(1)]]
 , constant Material& glints_material [[buffer(2)]]
 , constant Zirr2016Params& glints_params [[buffer(3)]]
 , constant _mslBufferSizes& _buffer_sizes [[buffer(4)]]
 ) {
     bool local = {};
     uint i_6 = id.x;
-    if (!((i_6 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_6 >= (1 + (_buffer_sizes.size0 - 0 - 176) / 176);
+    if (!((i_6 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
+        local = i_6 >= (1 + (_buffer_sizes.size1 - 0 - 176) / 176);
     } else {
         local = true;
     }
@@ -1313,14 +1704,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_3 = glints_samples[i_6];
-    GlintSurface s_5 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn};
+    GlintsSample q_4 = glints_samples[i_6];
+    GlintSurface s_7 = GlintSurface {q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, {}, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, as_type<uint>(q_4.duv_dy_dist_seed.w), {}, q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn};
     Zirr2016Params _e44 = glints_params;
     Material _e46 = glints_material;
-    Zirr2016Pixel _e47 = zirr2016_prepare(_e44, s_5, _e46);
+    Zirr2016Pixel _e47 = zirr2016_prepare(_e44, s_7, _e46);
     Zirr2016Params _e51 = glints_params;
     Material _e53 = glints_material;
-    metal::float3 _e58 = zirr2016_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
+    metal::float3 _e58 = zirr2016_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
     glints_results[i_6] = metal::float4(_e58, 1.0);
     return;
 }
