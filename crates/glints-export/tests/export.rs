@@ -109,11 +109,13 @@ fn glsl_export_compiles_with_glslang_and_reparses() {
         assert!(ok, "{}: glslangValidator (Vulkan) rejects the export:\n{out}", m.id);
         // naga's GLSL front end reads Vulkan-style GLSL only: it has no combined samplers
         // (`sampler2D`), which the GLSL back end writes for textures. Methods with textures are
-        // expected to fail exactly there (so this notices when naga learns them).
+        // expected to fail exactly there (so this notices when naga learns them); so are those
+        // that read the LTC table (their own area entry point: a texture array too).
+        let textured = !m.resources.is_empty() || glints_methods::shaders::uses_ltc(m);
         let mut fe = naga::front::glsl::Frontend::default();
         match fe.parse(&naga::front::glsl::Options::from(naga::ShaderStage::Compute), &full) {
             Ok(module) => {
-                assert!(m.resources.is_empty(), "{}: naga glsl-in now reads combined samplers; drop the exception", m.id);
+                assert!(!textured, "{}: naga glsl-in now reads combined samplers; drop the exception", m.id);
                 // naga 30's GLSL front end types the array members of a struct constructor
                 // (`T(.., uint[40](..), ..)`) wrongly, which its validator then rejects as a
                 // Compose error (glslang above accepts the same file). Allowed only for methods
@@ -126,7 +128,7 @@ fn glsl_export_compiles_with_glslang_and_reparses() {
             }
             Err(e) => {
                 let msg = e.emit_to_string(&full);
-                assert!(!m.resources.is_empty() && msg.contains("sampler"), "{}: naga glsl-in: {msg}", m.id);
+                assert!(textured && msg.contains("sampler"), "{}: naga glsl-in: {msg}", m.id);
             }
         }
     }
