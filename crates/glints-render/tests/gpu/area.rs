@@ -452,3 +452,76 @@ fn area_entry_points_keep_the_ltc_energy_and_light_more_footprints_with_size() {
         assert!(share[3].1 < share[2].1 && share[3].1 < 0.9 * share[0].1 && share[2].1 <= 1.05 * share[0].1 && share[1].1 <= 1.05 * share[0].1, "{id}: the values do not get steadier with the light's size: {share:?}");
     }
 }
+
+/// WGSL: method_eval_area of light 5i.. (probe_in[5i + 3] = (wo, ndf), [5i + 4] = (alpha, UV
+/// derivative per pixel, glints, 0)) on a surface of that footprint.
+const BODY_HOSTILE: &str = "
+fn probe(i: u32) {
+    let l = probe_light(5u * i);
+    let q = probe_in[5u * i + 3u];
+    let e = probe_in[5u * i + 4u];
+    var s: GlintSurface;
+    s.uv = vec2f(0.37, 0.61) + 0.013 * f32(i % 97u);
+    s.duv_dx = vec2f(e.y, 0.3 * e.y);
+    s.duv_dy = vec2f(-0.2 * e.y, 0.5 * e.y);
+    s.pos_obj = vec3f(s.uv, 0.0);
+    s.dpos_dx = vec3f(s.duv_dx, 0.0);
+    s.dpos_dy = vec3f(s.duv_dy, 0.0);
+    s.view_dist = 1.0;
+    s.t = vec3f(1.0, 0.0, 0.0);
+    s.b = vec3f(0.0, 1.0, 0.0);
+    s.n = vec3f(0.0, 0.0, 1.0);
+    s.wo = q.xyz;
+    s.seed = 11u + i;
+    let m = Material(vec3f(0.9, 0.6, 0.3), 1.0, vec2f(e.x, 0.7 * e.x), u32(q.w), 0u, 0.04, 7u, u32(e.z), 0u);
+    let px = method_prepare(probe_params, s, m);
+    probe_out[i] = vec4f(method_eval_area(probe_params, px, m, l, q.xyz), 0.0);
+}
+";
+
+#[test]
+fn own_area_entry_points_are_finite_and_non_negative_for_hostile_lights() {
+    // The methods with their own eval_area (deliot2023, chermain2020, zirr2016, kemppinen2025):
+    // finite and >= 0 at every parameter's range ends, for lights tiny (1e-7 of their distance),
+    // huge (1e3 at distance 1), touching the point, enclosing it (sphere), degenerate (zero
+    // edge), far (1e6), grazing and below the horizon, with zero / 1e-12 / 2e-4 / 1 / 1e9 UV
+    // derivatives, views to 89.9°, alpha 0.001 to 1, GGX and Beckmann, glints on and off.
+    use super::support::range_end_params;
+    let mut ls = lights();
+    ls.extend([
+        Light::rect([0.1, 0.0, 1.0], [0.0, 0.0, -1.0], 1e-7, 1e-7, 0.3),
+        Light::sphere([0.0, 0.2, 1.0], 1e-7),
+        Light::rect([0.0, 0.0, 1.0], [0.0, 0.0, -1.0], 1e3, 1e3, 0.0),
+        Light::disk([0.0, 0.0, 1e-6], [0.0, 0.0, -1.0], 0.5),
+        Light::sphere([0.0, 0.0, 0.5], 2.0),
+        Light::rect([0.3, 0.0, 1.0], [0.0, 0.0, -1.0], 0.0, 0.4, 0.0),
+        Light::rect([1e6, 0.0, 1e6], [-1.0, 0.0, -1.0], 10.0, 10.0, 0.0),
+        Light::rect([1.0, 0.0, -0.5], [-1.0, 0.0, 0.5], 0.5, 0.5, 0.0),
+        Light::sphere([1.0, 0.0, -0.1], 0.2),
+        Light::disk([-2.0, 0.0, 0.01], [1.0, 0.0, 0.0], 0.3),
+    ]);
+    let mut input = Vec::new();
+    let mut n = 0u32;
+    for l in &ls {
+        for deg in [0.0f64, 60.0, 89.9] {
+            let t = deg.to_radians();
+            let wo = [t.sin(), 0.0, t.cos()];
+            for (a, d, ndf, g) in [(0.001, 0.0, 0.0, 1.0), (0.2, 1e-12, 1.0, 1.0), (0.2, 2e-4, 0.0, 1.0), (1.0, 1.0, 1.0, 1.0), (0.5, 1e9, 0.0, 1.0), (0.3, 2e-4, 1.0, 0.0)] {
+                let p = l.pack();
+                input.extend([p[0], p[1], p[2], [wo[0] as f32, wo[1] as f32, wo[2] as f32, ndf], [a, d, g, 0.0]]);
+                n += 1;
+            }
+        }
+    }
+    for id in ["deliot2023", "chermain2020", "zirr2016", "kemppinen2025"] {
+        let m = glints_methods::method(id).unwrap();
+        for (k, p) in range_end_params(m).iter().enumerate() {
+            let out = probe::run_method(&gpu(), m, p, &format!("{READ_LIGHT}\n{BODY_HOSTILE}"), &input, n, 1).unwrap();
+            for (i, o) in out.iter().enumerate() {
+                for c in 0..3 {
+                    assert!(o[c].is_finite() && o[c] >= 0.0, "{id}: parameter set {k}, case {i} (light {:?}): {o:?}", ls[i / 18]);
+                }
+            }
+        }
+    }
+}
