@@ -163,6 +163,13 @@ pub enum LightSupport {
     /// light's size. `bias` states the measured bias of that approximation (or that it is not
     /// measured yet).
     RepresentativePoint { bias: &'static str },
+    /// The environment by the split sum (as [`LightSupport::SmoothLobeOnly`]) with the method's
+    /// own glints over it (issue 21, Kneiphof & Klein 2025): the renderer passes the
+    /// NDF-filtered region probabilities and the regions' radiance levels
+    /// (`common/env_regions.wgsl`, `EnvRegions`) to `<id>_eval_env(p, px, m, env, wo)`, which
+    /// returns the factor (expectation 1 over the footprint) that scales the smooth split-sum
+    /// specular; the text says in one line what it does.
+    EnvEntryPoint(&'static str),
     /// Not supported: the renderer has no such light yet, or the method cannot shade it.
     Unsupported,
 }
@@ -195,6 +202,18 @@ impl Lights {
         matches!(self.area, LightSupport::AreaEntryPoint(_))
     }
 
+    /// Whether the method has its own `<id>_eval_env` (the adapter then calls it; else the
+    /// adapter's `method_eval_env` is 1: the smooth split sum unchanged).
+    pub fn has_env_entry_point(&self) -> bool {
+        matches!(self.environment, LightSupport::EnvEntryPoint(_))
+    }
+
+    /// Whether the renderer shades the environment for the method at all (smooth lobe, with
+    /// or without the method's glints over it).
+    pub fn shades_environment(&self) -> bool {
+        matches!(self.environment, LightSupport::SmoothLobeOnly | LightSupport::EnvEntryPoint(_))
+    }
+
     /// (name as in scene files, support), every light type.
     pub fn all(&self) -> [(&'static str, LightSupport); 5] {
         [("point", self.point), ("spot", self.spot), ("directional", self.directional), ("area", self.area), ("environment", self.environment)]
@@ -215,8 +234,10 @@ impl Lights {
             LightSupport::RepresentativePoint { bias } => parts.push(format!("area: smooth lobe integrated over the emitter, glints at its most representative point (Karis 2013; bias: {bias})")),
             _ => {}
         }
-        if self.environment == LightSupport::SmoothLobeOnly {
-            parts.push("environment: smooth lobe only (split sum, no glints)".to_string());
+        match self.environment {
+            LightSupport::SmoothLobeOnly => parts.push("environment: smooth lobe only (split sum, no glints)".to_string()),
+            LightSupport::EnvEntryPoint(what) => parts.push(format!("environment: split sum with glints (eval_env: {what})")),
+            _ => {}
         }
         let un = names(LightSupport::Unsupported);
         if !un.is_empty() {
@@ -573,6 +594,20 @@ mod tests {
         let l = Lights { area: LightSupport::AreaEntryPoint("x"), ..Lights::DELTA };
         assert!(l.describe().contains("area: own entry point (eval_area: x)"), "{}", l.describe());
         assert!(Lights::DELTA.describe().contains("area: smooth lobe integrated"), "{}", Lights::DELTA.describe());
+    }
+
+    #[test]
+    fn env_entry_point_is_declared_exactly_when_the_wgsl_defines_it() {
+        // The adapter calls `<id>_eval_env` only when the contract says so (issue 21).
+        for m in methods() {
+            let defines = m.wgsl.contains(&format!("fn {}_eval_env(", m.id));
+            assert_eq!(m.contract.lights.has_env_entry_point(), defines, "{}: contract.lights.environment is {:?} but its WGSL {} `{}_eval_env`", m.id, m.contract.lights.environment, if defines { "defines" } else { "does not define" }, m.id);
+            assert!(m.contract.lights.shades_environment(), "{}: every method shades the environment (at least its smooth lobe)", m.id);
+        }
+        let l = Lights { environment: LightSupport::EnvEntryPoint("y"), ..Lights::DELTA };
+        assert!(l.describe().contains("environment: split sum with glints (eval_env: y)"), "{}", l.describe());
+        assert!(!l.describe().contains("smooth lobe only"), "{}", l.describe());
+        assert!(Lights::DELTA.describe().contains("environment: smooth lobe only"), "{}", Lights::DELTA.describe());
     }
 
     #[test]

@@ -11,9 +11,10 @@ pub const MICROFACET_WGSL: &str = include_str!("../shaders/common/microfacet.wgs
 pub const HASH_WGSL: &str = include_str!("../shaders/common/hash.wgsl");
 pub const FOOTPRINT_WGSL: &str = include_str!("../shaders/common/footprint.wgsl");
 pub const AREA_WGSL: &str = include_str!("../shaders/common/area.wgsl");
+pub const ENV_REGIONS_WGSL: &str = include_str!("../shaders/common/env_regions.wgsl");
 
 /// The common files (`shaders/common/<name>.wgsl`), in dependency order.
-pub const COMMON_FILES: [(&str, &str); 5] = [("frame", FRAME_WGSL), ("microfacet", MICROFACET_WGSL), ("hash", HASH_WGSL), ("footprint", FOOTPRINT_WGSL), ("area", AREA_WGSL)];
+pub const COMMON_FILES: [(&str, &str); 6] = [("frame", FRAME_WGSL), ("microfacet", MICROFACET_WGSL), ("hash", HASH_WGSL), ("footprint", FOOTPRINT_WGSL), ("area", AREA_WGSL), ("env_regions", ENV_REGIONS_WGSL)];
 
 /// The LTC integration of the smooth lobe over area lights (`common/ltc.wgsl`). Not one of
 /// [`COMMON_FILES`] (passes without a method do not need it): [`method_module`] composes it
@@ -54,8 +55,12 @@ pub fn common() -> String {
     COMMON_FILES.map(|(_, src)| src).join("\n")
 }
 
-/// `MethodParams`, `MethodPixel`, `method_prepare`, `method_eval` and `method_eval_area` for
-/// one method.
+/// `MethodParams`, `MethodPixel`, `method_prepare`, `method_eval`, `method_eval_area` and
+/// `method_eval_env` for one method.
+///
+/// `method_eval_env(p, px, m, regions, wo)` (meaning: `common/env_regions.wgsl`) calls the method's
+/// `<id>_eval_env` where its contract declares one ([`crate::LightSupport::EnvEntryPoint`]),
+/// else returns 1 (the environment's smooth split sum, unchanged).
 ///
 /// `method_eval_area(p, px, m, light, wo)` (meaning: `common/area.wgsl`) calls the method's
 /// `<id>_eval_area` where its contract declares one ([`crate::LightSupport::AreaEntryPoint`]),
@@ -72,13 +77,15 @@ pub fn common() -> String {
 pub fn adapter(m: &MethodInfo) -> String {
     let id = crate::hybrid::wgsl_prefix(m.id);
     let area = area_body(m, "p", "px", "m", "method_eval");
+    let env = if m.contract.lights.has_env_entry_point() { format!("return {id}_eval_env(p, px, m, regions, wo);") } else { "return 1.0;".to_string() };
     format!(
         "// ---- adapter for `{}` (generated) ----\n\
          alias MethodParams = {p};\n\
          alias MethodPixel = {px};\n\
          fn method_prepare(p: MethodParams, s: GlintSurface, m: Material) -> MethodPixel {{ return {id}_prepare(p, s, m); }}\n\
          fn method_eval(p: MethodParams, px: MethodPixel, m: Material, wi: vec3f, wo: vec3f) -> vec3f {{ return {id}_eval(p, px, m, wi, wo); }}\n\
-         fn method_eval_area(p: MethodParams, px: MethodPixel, m: Material, light: AreaLight, wo: vec3f) -> vec3f {{\n{area}}}\n",
+         fn method_eval_area(p: MethodParams, px: MethodPixel, m: Material, light: AreaLight, wo: vec3f) -> vec3f {{\n{area}}}\n\
+         fn method_eval_env(p: MethodParams, px: MethodPixel, m: Material, regions: EnvRegions, wo: vec3f) -> f32 {{ {env} }}\n",
         m.id,
         p = m.params_struct,
         px = m.pixel_struct,

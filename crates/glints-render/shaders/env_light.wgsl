@@ -72,16 +72,17 @@ fn env_dfg_ab(cos_o: f32, alpha: f32, ndf: u32) -> vec2f {
 // Radiance toward the eye from the environment: the material's smooth lobe (its NDF, or the
 // method's declared smooth lobe ENV_SMOOTH_NDF, composed by sources.rs) by the split sum, plus
 // Lambert diffuse from the irradiance (Burley's retro-reflection is not modelled under the
-// environment). Anisotropic alpha is taken as its geometric mean. Glints do not change it: the
-// methods shade the environment with their smooth lobe (registry `Lights.environment`).
-fn env_shade(s: GlintSurface, m: Material) -> vec3f {
+// environment). Anisotropic alpha is taken as its geometric mean. A method with an environment
+// entry point scales the specular by its glint factor (env_glints.wgsl, expectation 1); for
+// the others `env_glints` is 1 (registry `Lights.environment`).
+fn env_shade(s: GlintSurface, m: Material, p: MethodParams, px: MethodPixel) -> vec3f {
     let wo = s.t * s.wo.x + s.b * s.wo.y + s.n * s.wo.z;
     let r = reflect(-wo, s.n);
     let alpha = sqrt(max(m.alpha.x * m.alpha.y, 0.0));
     var ndf = m.ndf;
     if ENV_SMOOTH_NDF >= 0 { ndf = u32(ENV_SMOOTH_NDF); }
     let ab = env_dfg_ab(s.wo.z, alpha, ndf);
-    let spec = env_specular(r, alpha, ndf) * (material_f0(m) * ab.x + ab.y);
+    let spec = env_specular(r, alpha, ndf) * (material_f0(m) * ab.x + ab.y) * env_glints(s, m, p, px, r, alpha, ndf);
     let albedo = m.base_color * (1.0 - m.metallic);
     let diff = albedo * env_irradiance(s.n) * ENV_INV_PI;
     return spec + diff;

@@ -73,7 +73,7 @@ fn shade(s: GlintSurface, p: MethodParams, mat_in: Material, world_pos: vec3f, p
     // The environment, one more light (env_light.wgsl): the smooth lobe by the split sum and
     // diffuse from the irradiance map; skipped (uniform branch) in scenes without one.
     if frame.env.enabled != 0u {
-        l_out += env_shade(s, m_eval);
+        l_out += env_shade(s, m_eval, p, px_eval);
     }
     if PREPARE_ONLY && method_pixel_sink(px) == PREPARE_SINK_NEVER {
         l_out.x += 1e-30;

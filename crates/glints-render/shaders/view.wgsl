@@ -16,6 +16,9 @@ struct EnvInfo {
     background: u32,
     _p0: u32,
     _p1: u32,
+    // Mean luminance of the environment's regions (env.rs Regions; glints under the
+    // environment, env_glints.wgsl): only their ratios matter.
+    levels: vec4f,
 }
 
 struct Frame {

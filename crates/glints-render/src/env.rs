@@ -419,9 +419,149 @@ pub fn split_sum_ab(dist: Dist, alpha: f64, cos_o: f64, n: usize) -> (f64, f64) 
     ((s1 - s0) / m, s0 / m)
 }
 
+/// Number of regions of near-constant radiance the environment is split into for glints under
+/// the environment (issue 21; Kneiphof & Klein 2025; `ENV_REGIONS` of the methods'
+/// `common/env_regions.wgsl`, which a test checks).
+pub const REGIONS: usize = 4;
+/// Bins of the log-luminance histogram the partition clusters.
+const REGION_BINS: usize = 256;
+
+/// The partition of an environment into [`REGIONS`] regions of near-constant radiance, made
+/// once per environment at load (`EnvGpu::new`), in the environment's own frame (rotation turns
+/// it with the radiance at lookup, so it never changes with the rotation).
+///
+/// How: the luminance Y = 0.2126 R + 0.7152 G + 0.0722 B of every base texel, its natural log
+/// in a 256-bin histogram over the image's range, and a 1-D k-means (Lloyd, 4 clusters,
+/// initialised at the 1/8, 3/8, 5/8, 7/8 quantiles, until stable, at most 100 rounds) of the
+/// *occupied* bins, each bin counting once whatever its solid angle. Counting bins rather than
+/// steradians is what keeps a sun its own region: a 0.53° sun is 5e-6 of the sphere but one
+/// or two bins far above the sky's, so it becomes the top cluster, and the sky's and ground's
+/// range is split among the other three (the default sky: ground, horizon band, upper sky,
+/// sun). Region k holds the texels whose log luminance lies between the midpoints of the
+/// cluster centres; regions are ordered by luminance (0 darkest). An image whose luminance
+/// spans less than 1 % is one region (no glints: every microfacet sees the same radiance).
+/// Each region's level is its mean luminance weighted by solid angle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Regions {
+    /// Region of every base texel (row-major, as the image), 0..REGIONS.
+    pub index: Vec<u8>,
+    /// Mean luminance of each region (solid-angle weighted; 0 for an empty region), the
+    /// image's units (W/(m² sr)) before `intensity`.
+    pub levels: [f32; REGIONS],
+    /// Solid angle of each region, sr (sums to 4π).
+    pub solid_angle: [f64; REGIONS],
+    /// Upper log-luminance bound of regions 0..REGIONS-1 (ln of W/(m² sr)); +inf where unused.
+    pub thresholds: [f64; REGIONS - 1],
+}
+
+/// Luminance of linear RGB (ITU-R BT.709 weights).
+pub fn luminance(t: [f32; 4]) -> f64 {
+    0.2126 * t[0] as f64 + 0.7152 * t[1] as f64 + 0.0722 * t[2] as f64
+}
+
+impl EnvImage {
+    /// The region partition of this image (see [`Regions`]).
+    pub fn regions(&self) -> Regions {
+        // ln Y, with black texels one step below the darkest non-black one (ln 0 is -inf).
+        let lum: Vec<f64> = self.texels.iter().map(|&t| luminance(t).max(0.0)).collect();
+        let min_pos = lum.iter().copied().filter(|&y| y > 0.0).fold(f64::INFINITY, f64::min);
+        let floor = if min_pos.is_finite() { (min_pos * 0.5).ln() } else { 0.0 };
+        let logs: Vec<f64> = lum.iter().map(|&y| if y > 0.0 { y.ln() } else { floor }).collect();
+        let (lo, hi) = logs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let mut thresholds = [f64::INFINITY; REGIONS - 1];
+        if hi - lo > 0.01f64.ln_1p() {
+            let width = (hi - lo) / REGION_BINS as f64;
+            let bin = |x: f64| (((x - lo) / width) as usize).min(REGION_BINS - 1);
+            let mut occupied = [false; REGION_BINS];
+            for &x in &logs {
+                occupied[bin(x)] = true;
+            }
+            let pts: Vec<f64> = (0..REGION_BINS).filter(|&b| occupied[b]).map(|b| lo + (b as f64 + 0.5) * width).collect();
+            let mut centres: Vec<f64> = (0..REGIONS).map(|k| pts[((2 * k + 1) * pts.len() / (2 * REGIONS)).min(pts.len() - 1)]).collect();
+            for _ in 0..100 {
+                let mut sum = vec![0.0; REGIONS];
+                let mut cnt = vec![0usize; REGIONS];
+                for &x in &pts {
+                    let k = (0..REGIONS).min_by(|&a, &b| (x - centres[a]).abs().total_cmp(&(x - centres[b]).abs())).unwrap_or(0);
+                    sum[k] += x;
+                    cnt[k] += 1;
+                }
+                let next: Vec<f64> = (0..REGIONS).map(|k| if cnt[k] > 0 { sum[k] / cnt[k] as f64 } else { centres[k] }).collect();
+                if next == centres {
+                    break;
+                }
+                centres = next;
+            }
+            centres.sort_by(f64::total_cmp);
+            centres.dedup();
+            for k in 0..centres.len().saturating_sub(1) {
+                thresholds[k] = 0.5 * (centres[k] + centres[k + 1]);
+            }
+        }
+        let index: Vec<u8> = logs.iter().map(|&x| thresholds.iter().filter(|&&t| x > t).count() as u8).collect();
+        let mut levels = [0f64; REGIONS];
+        let mut solid_angle = [0f64; REGIONS];
+        for y in 0..self.height {
+            let dw = self.texel_solid_angle(y);
+            for x in 0..self.width {
+                let i = (y * self.width + x) as usize;
+                let k = index[i] as usize;
+                levels[k] += lum[i] * dw;
+                solid_angle[k] += dw;
+            }
+        }
+        let levels = std::array::from_fn(|k| if solid_angle[k] > 0.0 { (levels[k] / solid_angle[k]) as f32 } else { 0.0 });
+        Regions { index, levels, solid_angle, thresholds }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn regions_put_the_sun_alone_and_split_the_sky() {
+        // The default sky: the sun disc is the brightest region on its own (its solid angle
+        // within a texel ring of the disc's 2π(1 − cos r)), the other three hold sky and ground.
+        let s = Sky::default();
+        let img = sky_image(&s);
+        let r = img.regions();
+        assert_eq!(r.index.len(), img.texels.len());
+        let sun_omega = 2.0 * PI * (1.0 - (s.sun_diameter_deg as f64 * 0.5).to_radians().cos());
+        assert!(r.solid_angle[3] > 0.3 * sun_omega && r.solid_angle[3] < 3.0 * sun_omega, "sun region {} sr vs the disc's {sun_omega}", r.solid_angle[3]);
+        assert!(r.levels[3] as f64 > 1000.0 * r.levels[2] as f64, "levels {:?}", r.levels);
+        for k in 0..3 {
+            assert!(r.solid_angle[k] > 0.05, "region {k} is empty: {:?}", r.solid_angle);
+            assert!(r.levels[k] < r.levels[k + 1], "levels not increasing: {:?}", r.levels);
+        }
+        let total: f64 = r.solid_angle.iter().sum();
+        assert!((total / (4.0 * PI) - 1.0).abs() < 1e-6);
+        // The direction toward the sun is in the sun region.
+        let (u, v) = dir_uv(s.sun_dir());
+        let (x, y) = ((u * img.width as f32) as usize, (v * img.height as f32) as usize);
+        assert_eq!(r.index[y * img.width as usize + x], 3);
+        // Without the sun the four regions share the sky and ground.
+        let flat = sky_image(&Sky { sun: Vec3::ZERO, ..s }).regions();
+        assert!(flat.solid_angle.iter().all(|&w| w > 0.05), "{:?}", flat.solid_angle);
+        assert!(flat.levels[3] < 2.0 * s.horizon.max_element(), "{:?}", flat.levels);
+    }
+
+    #[test]
+    fn region_count_agrees_with_the_methods_wgsl() {
+        assert!(glints_methods::shaders::ENV_REGIONS_WGSL.contains(&format!("const ENV_REGIONS: u32 = {REGIONS}u;")));
+    }
+
+    #[test]
+    fn a_constant_environment_is_one_region() {
+        let img = EnvImage { width: 64, height: 32, texels: vec![[0.5, 0.5, 0.5, 1.0]; 64 * 32] };
+        let r = img.regions();
+        assert!(r.index.iter().all(|&k| k == 0));
+        assert!((r.levels[0] - 0.5).abs() < 1e-6 && r.levels[1..].iter().all(|&l| l == 0.0), "{:?}", r.levels);
+        assert!(r.thresholds.iter().all(|t| t.is_infinite()));
+        // Black everywhere: one region of level 0 (the shading then shows no glints).
+        let black = EnvImage { width: 8, height: 4, texels: vec![[0.0, 0.0, 0.0, 1.0]; 32] }.regions();
+        assert_eq!(black.levels, [0.0; REGIONS]);
+    }
 
     #[test]
     fn dfg_matches_a_quadrature_of_the_brdf() {

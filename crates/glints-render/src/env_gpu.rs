@@ -16,11 +16,21 @@
 //! - `irradiance`: [`IRRADIANCE_W`] × [`IRRADIANCE_H`], E(n) summed exactly over every texel of
 //!   radiance level [`IRRADIANCE_SOURCE_LEVEL`] (64 × 32) — no spherical-harmonics ringing
 //!   around a sun;
-//! - `dfg`: the split-sum table of `env::dfg_table` (32 × 32, two layers), made on the CPU.
+//! - `dfg`: the split-sum table of `env::dfg_table` (32 × 32, two layers), made on the CPU;
+//! - `regions` (issue 21, glints under the environment; bound only for methods with an
+//!   environment entry point): the indicator functions of regions 1–3 of the partition
+//!   (`env::Regions`; region 0 is 1 − their sum) as an Rgba16Float base image with its own mip
+//!   chain, filtered with the NDF exactly as the radiance is (`prefilter`, the same α levels
+//!   and layers): texel (r, g, b) = the probability that a microfacet of a mirror-direction-r
+//!   lobe reflects region 1, 2, 3. Made once per environment at load with the rest (not per
+//!   frame: the partition lives in the environment's frame and rotation is applied at lookup,
+//!   so neither rotation nor intensity changes it). The regions' levels go to `EnvInfo.levels`.
 //!
 //! Rgba16Float stores at most 65 504: an environment brighter than [`STORE_MAX`] is stored
 //! divided by a power of two (`scale`), which the shading multiplies back (EnvInfo.intensity).
-//! Memory: radiance 5.6 MB, prefiltered 1.6 MB, irradiance 4 KB, DFG 16 KB (ARCHITECTURE.md).
+//! Memory: radiance 5.6 MB, prefiltered 1.6 MB, irradiance 4 KB, DFG 16 KB; the regions' base
+//! image and mips 5.6 MB (kept only while filtering) and their filtered layers 1.6 MB
+//! (ARCHITECTURE.md).
 
 use crate::env::{self, Environment, BASE_H, BASE_W, DFG_N};
 use crate::error::Result;
@@ -54,6 +64,9 @@ pub struct EnvInfoGpu {
     pub max_level: f32,
     pub background: u32,
     pub _p: [u32; 2],
+    /// Mean luminance of the environment's regions (`env::Regions::levels`), for glints under
+    /// the environment (only their ratios matter: the stored scale and intensity cancel).
+    pub levels: [f32; 4],
 }
 
 /// Whether the renderer shades the environment for a method: as its contract declares
@@ -62,7 +75,13 @@ pub struct EnvInfoGpu {
 /// pipelines of deliot2023, chermain2020 and kemppinen2025 once group 0 held one more uniform
 /// binding, even one the shader never read (ARCHITECTURE.md "Environment lighting").
 pub fn env_supported(m: &glints_methods::MethodInfo) -> bool {
-    m.contract.lights.environment == glints_methods::registry::LightSupport::SmoothLobeOnly
+    m.contract.lights.shades_environment()
+}
+
+/// Whether a method shades glints under the environment (its own `<id>_eval_env`): it then
+/// binds the filtered region maps too.
+pub fn env_glints(m: &glints_methods::MethodInfo) -> bool {
+    m.contract.lights.has_env_entry_point()
 }
 
 /// The first group-1 binding of the environment's textures for a method (after its resources):
@@ -78,7 +97,11 @@ pub fn env_entries(m: &glints_methods::MethodInfo, vis: wgpu::ShaderStages) -> V
     }
     let b = env_first_binding(m);
     let tex = |binding: u32, dim: wgpu::TextureViewDimension| wgpu::BindGroupLayoutEntry { binding, visibility: vis, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: false }, view_dimension: dim, multisampled: false }, count: None };
-    vec![tex(b, wgpu::TextureViewDimension::D2Array), tex(b + 1, wgpu::TextureViewDimension::D2), tex(b + 2, wgpu::TextureViewDimension::D2Array)]
+    let mut v = vec![tex(b, wgpu::TextureViewDimension::D2Array), tex(b + 1, wgpu::TextureViewDimension::D2), tex(b + 2, wgpu::TextureViewDimension::D2Array)];
+    if env_glints(m) {
+        v.push(tex(b + 3, wgpu::TextureViewDimension::D2Array));
+    }
+    v
 }
 
 impl EnvGpu {
@@ -88,17 +111,22 @@ impl EnvGpu {
             return Vec::new();
         }
         let b = env_first_binding(m);
-        vec![
+        let mut v = vec![
             wgpu::BindGroupEntry { binding: b, resource: wgpu::BindingResource::TextureView(&self.prefiltered) },
             wgpu::BindGroupEntry { binding: b + 1, resource: wgpu::BindingResource::TextureView(&self.irradiance) },
             wgpu::BindGroupEntry { binding: b + 2, resource: wgpu::BindingResource::TextureView(&self.dfg) },
-        ]
+        ];
+        if env_glints(m) {
+            v.push(wgpu::BindGroupEntry { binding: b + 3, resource: wgpu::BindingResource::TextureView(&self.regions) });
+        }
+        v
     }
 }
 
 /// The WGSL of the environment (sources.rs composes it).
 pub const ENV_COMMON_WGSL: &str = include_str!("../shaders/env_common.wgsl");
 pub const ENV_LIGHT_WGSL: &str = include_str!("../shaders/env_light.wgsl");
+pub const ENV_GLINTS_WGSL: &str = include_str!("../shaders/env_glints.wgsl");
 pub const ENV_PREFILTER_WGSL: &str = include_str!("../shaders/env_prefilter.wgsl");
 
 /// An environment on the GPU (or the 1 × 1 black placeholder of a scene without one).
@@ -107,6 +135,10 @@ pub struct EnvGpu {
     pub prefiltered: wgpu::TextureView,
     pub irradiance: wgpu::TextureView,
     pub dfg: wgpu::TextureView,
+    /// The NDF-filtered indicators of regions 1–3 (2 × ENV_LEVELS layers, as `prefiltered`).
+    pub regions: wgpu::TextureView,
+    /// The regions' levels (`EnvInfo.levels`).
+    pub levels: [f32; 4],
     pub sampler: wgpu::Sampler,
     /// What the stored texels were divided by.
     pub scale: f32,
@@ -125,6 +157,7 @@ impl EnvGpu {
             max_level: (ENV_LEVELS - 1) as f32,
             background: u32::from(self.enabled && e.is_some_and(|e| e.background)),
             _p: [0; 2],
+            levels: self.levels,
         }
     }
 
@@ -146,7 +179,8 @@ impl EnvGpu {
         let prefiltered = array(&tex("env prefiltered (none)", 2 * ENV_LEVELS));
         let irradiance = tex("env irradiance (none)", 1).create_view(&Default::default());
         let dfg = array(&tex("env dfg (none)", 2));
-        EnvGpu { radiance, prefiltered, irradiance, dfg, sampler: sampler(gpu), scale: 1.0, enabled: false }
+        let regions = array(&tex("env regions (none)", 2 * ENV_LEVELS));
+        EnvGpu { radiance, prefiltered, irradiance, dfg, regions, levels: [0.0; 4], sampler: sampler(gpu), scale: 1.0, enabled: false }
     }
 
     /// Builds an environment's textures: the image on the CPU, then the mip chain, the
@@ -158,32 +192,44 @@ impl EnvGpu {
         let d = &gpu.device;
         use wgpu::TextureUsages as U;
         let base_data: Vec<[f16; 4]> = img.texels.iter().map(|t| [f16::from_f32(t[0] / scale), f16::from_f32(t[1] / scale), f16::from_f32(t[2] / scale), f16::ONE]).collect();
-        let radiance_tex = d.create_texture(&wgpu::TextureDescriptor {
-            label: Some("env radiance"),
-            size: wgpu::Extent3d { width: BASE_W, height: BASE_H, depth_or_array_layers: 1 },
-            mip_level_count: RADIANCE_LEVELS,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: FORMAT,
-            usage: U::TEXTURE_BINDING | U::STORAGE_BINDING | U::COPY_DST,
-            view_formats: &[],
-        });
-        gpu.queue.write_texture(
-            wgpu::TexelCopyTextureInfo { texture: &radiance_tex, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
-            bytemuck::cast_slice(&base_data),
-            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(BASE_W * 8), rows_per_image: Some(BASE_H) },
-            wgpu::Extent3d { width: BASE_W, height: BASE_H, depth_or_array_layers: 1 },
-        );
-        let pre_tex = d.create_texture(&wgpu::TextureDescriptor {
-            label: Some("env prefiltered"),
-            size: wgpu::Extent3d { width: PREFILTER_W, height: PREFILTER_H, depth_or_array_layers: 2 * ENV_LEVELS },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: FORMAT,
-            usage: U::TEXTURE_BINDING | U::STORAGE_BINDING,
-            view_formats: &[],
-        });
+        // The region partition (env.rs) and its indicators: one-hot in r, g, b for regions 1-3.
+        let regions = img.regions();
+        let region_data: Vec<[f16; 4]> = regions.index.iter().map(|&k| std::array::from_fn(|c| if c == 3 || (k as usize) == c + 1 { f16::ONE } else { f16::ZERO })).collect();
+        let base_tex = |label: &str, data: &[[f16; 4]]| {
+            let t = d.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: BASE_W, height: BASE_H, depth_or_array_layers: 1 },
+                mip_level_count: RADIANCE_LEVELS,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: FORMAT,
+                usage: U::TEXTURE_BINDING | U::STORAGE_BINDING | U::COPY_DST,
+                view_formats: &[],
+            });
+            gpu.queue.write_texture(
+                wgpu::TexelCopyTextureInfo { texture: &t, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+                bytemuck::cast_slice(data),
+                wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(BASE_W * 8), rows_per_image: Some(BASE_H) },
+                wgpu::Extent3d { width: BASE_W, height: BASE_H, depth_or_array_layers: 1 },
+            );
+            t
+        };
+        let layers_tex = |label: &str| {
+            d.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: PREFILTER_W, height: PREFILTER_H, depth_or_array_layers: 2 * ENV_LEVELS },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: FORMAT,
+                usage: U::TEXTURE_BINDING | U::STORAGE_BINDING,
+                view_formats: &[],
+            })
+        };
+        let radiance_tex = base_tex("env radiance", &base_data);
+        let region_tex = base_tex("env regions base", &region_data);
+        let pre_tex = layers_tex("env prefiltered");
+        let reg_pre_tex = layers_tex("env regions filtered");
         let irr_tex = d.create_texture(&wgpu::TextureDescriptor {
             label: Some("env irradiance"),
             size: wgpu::Extent3d { width: IRRADIANCE_W, height: IRRADIANCE_H, depth_or_array_layers: 1 },
@@ -205,47 +251,50 @@ impl EnvGpu {
         };
         let radiance_all = radiance_tex.create_view(&Default::default());
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("env prefilter") });
-        // The mip chain, one level after the other.
-        for k in 1..RADIANCE_LEVELS {
-            let (sv, dv) = (level_view(&radiance_tex, k - 1, 0), level_view(&radiance_tex, k, 0));
-            let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("env downsample"),
-                layout: &down.get_bind_group_layout(0),
-                entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&sv) }, wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&dv) }],
-            });
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("env downsample"), timestamp_writes: None });
-            pass.set_pipeline(&down);
-            pass.set_bind_group(0, &bg, &[]);
-            pass.dispatch_workgroups((BASE_W >> k).max(1).div_ceil(8), (BASE_H >> k).max(1).div_ceil(8), 1);
-        }
-        // The prefiltered levels of both NDFs.
         let mut keep = Vec::new();
-        for ndf in 0..2u32 {
-            for k in 0..ENV_LEVELS {
-                let alpha = (k as f32 / (ENV_LEVELS - 1) as f32).powi(2);
-                let w = PREFILTER_W;
-                // A mirror reads the base level whose texels match this level's.
-                let mirror_lod = (BASE_W as f32 / w as f32).log2();
-                let info: [u32; 4] = [alpha.to_bits(), ndf, PREFILTER_SAMPLES, mirror_lod.to_bits()];
-                let ub = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("env prefilter info"), contents: bytemuck::cast_slice(&info), usage: wgpu::BufferUsages::UNIFORM });
-                let dv = level_view(&pre_tex, 0, ndf * ENV_LEVELS + k);
+        // The same chain for the radiance and for the region indicators: the mip chain, one
+        // level after the other, then the prefiltered levels of both NDFs.
+        for (src_tex, dst_tex) in [(&radiance_tex, &pre_tex), (&region_tex, &reg_pre_tex)] {
+            for k in 1..RADIANCE_LEVELS {
+                let (sv, dv) = (level_view(src_tex, k - 1, 0), level_view(src_tex, k, 0));
                 let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("env prefilter"),
-                    layout: &pre.get_bind_group_layout(0),
-                    entries: &[
-                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&radiance_all) },
-                        wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::Sampler(&samp) },
-                        wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&dv) },
-                        wgpu::BindGroupEntry { binding: 5, resource: ub.as_entire_binding() },
-                    ],
+                    label: Some("env downsample"),
+                    layout: &down.get_bind_group_layout(0),
+                    entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&sv) }, wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&dv) }],
                 });
-                {
-                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("env prefilter"), timestamp_writes: None });
-                    pass.set_pipeline(&pre);
-                    pass.set_bind_group(0, &bg, &[]);
-                    pass.dispatch_workgroups(w.div_ceil(8), PREFILTER_H.div_ceil(8), 1);
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("env downsample"), timestamp_writes: None });
+                pass.set_pipeline(&down);
+                pass.set_bind_group(0, &bg, &[]);
+                pass.dispatch_workgroups((BASE_W >> k).max(1).div_ceil(8), (BASE_H >> k).max(1).div_ceil(8), 1);
+            }
+            let src_all = src_tex.create_view(&Default::default());
+            for ndf in 0..2u32 {
+                for k in 0..ENV_LEVELS {
+                    let alpha = (k as f32 / (ENV_LEVELS - 1) as f32).powi(2);
+                    let w = PREFILTER_W;
+                    // A mirror reads the base level whose texels match this level's.
+                    let mirror_lod = (BASE_W as f32 / w as f32).log2();
+                    let info: [u32; 4] = [alpha.to_bits(), ndf, PREFILTER_SAMPLES, mirror_lod.to_bits()];
+                    let ub = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("env prefilter info"), contents: bytemuck::cast_slice(&info), usage: wgpu::BufferUsages::UNIFORM });
+                    let dv = level_view(dst_tex, 0, ndf * ENV_LEVELS + k);
+                    let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("env prefilter"),
+                        layout: &pre.get_bind_group_layout(0),
+                        entries: &[
+                            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&src_all) },
+                            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::Sampler(&samp) },
+                            wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&dv) },
+                            wgpu::BindGroupEntry { binding: 5, resource: ub.as_entire_binding() },
+                        ],
+                    });
+                    {
+                        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("env prefilter"), timestamp_writes: None });
+                        pass.set_pipeline(&pre);
+                        pass.set_bind_group(0, &bg, &[]);
+                        pass.dispatch_workgroups(w.div_ceil(8), PREFILTER_H.div_ceil(8), 1);
+                    }
+                    keep.push(ub);
                 }
-                keep.push(ub);
             }
         }
         // The irradiance map.
@@ -267,10 +316,10 @@ impl EnvGpu {
             pass.dispatch_workgroups(IRRADIANCE_W.div_ceil(8), IRRADIANCE_H.div_ceil(8), 1);
         }
         gpu.queue.submit([enc.finish()]);
-        gpu.check("preparing the environment (mip chain, prefiltered specular, irradiance)")?;
+        gpu.check("preparing the environment (mip chain, prefiltered specular, irradiance, filtered regions)")?;
         let dfg = dfg_texture(gpu);
         let array = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() });
-        Ok(EnvGpu { radiance: radiance_all, prefiltered: array(&pre_tex), irradiance: irr_view, dfg: array(&dfg), sampler: samp, scale, enabled: true })
+        Ok(EnvGpu { radiance: radiance_all, prefiltered: array(&pre_tex), irradiance: irr_view, dfg: array(&dfg), regions: array(&reg_pre_tex), levels: regions.levels, sampler: samp, scale, enabled: true })
     }
 }
 

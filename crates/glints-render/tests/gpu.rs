@@ -13,6 +13,7 @@ mod gpu {
     mod culling;
     mod deliot2023;
     mod env;
+    mod env_glints;
     mod gltf;
     mod hybrid;
     mod golden;

@@ -98,6 +98,7 @@ pub const INFO: MethodInfo = MethodInfo::new::<Deliot2023Params>(
         smooth: crate::registry::SmoothLobe::MaterialNdf,
         lights: crate::registry::Lights {
             area: crate::registry::LightSupport::AreaEntryPoint("Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below"),
+            environment: crate::registry::LightSupport::EnvEntryPoint("Kneiphof & Klein 2025: the cells' microfacets shared among 4 regions of the environment by a hierarchical multinomial (dual-gated Gaussian binomials) with the NDF-filtered region probabilities; scales the split sum, expectation 1"),
             ..crate::registry::Lights::DELTA
         },
         sparkles_in_highlight: true,

@@ -25,14 +25,14 @@ pub const TONEMAP_WGSL: &str = include_str!("../../shaders/tonemap.wgsl");
 fn env_light_source(m: &MethodInfo, env: bool) -> String {
     if !crate::env_gpu::env_supported(m) {
         return format!(
-            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// {} does not shade the environment (env_gpu.rs env_supported).\nfn env_shade(s: GlintSurface, m: Material) -> vec3f {{ return vec3f(0.0); }}\n",
+            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// {} does not shade the environment (env_gpu.rs env_supported).\nfn env_shade(s: GlintSurface, m: Material, p: MethodParams, px: MethodPixel) -> vec3f {{ return vec3f(0.0); }}\n",
             crate::env_gpu::ENV_COMMON_WGSL,
             m.id
         );
     }
     if !env {
         return format!(
-            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// No environment in this scene: nothing to add.\nfn env_shade(s: GlintSurface, m: Material) -> vec3f {{ return vec3f(0.0); }}\n",
+            "const ENV_SMOOTH_NDF: i32 = -1;\n{}\n// No environment in this scene: nothing to add.\nfn env_shade(s: GlintSurface, m: Material, p: MethodParams, px: MethodPixel) -> vec3f {{ return vec3f(0.0); }}\n",
             crate::env_gpu::ENV_COMMON_WGSL
         );
     }
@@ -41,12 +41,19 @@ fn env_light_source(m: &MethodInfo, env: bool) -> String {
         glints_methods::registry::SmoothLobe::Beckmann => 1,
     };
     let b = crate::env_gpu::env_first_binding(m);
+    // Glints under the environment (env_glints.wgsl) where the method has its own entry point,
+    // else a factor of 1 on the smooth split sum.
+    let glints = if crate::env_gpu::env_glints(m) {
+        format!("@group(1) @binding({}) var env_regions_map: texture_2d_array<f32>;\n{}", b + 3, crate::env_gpu::ENV_GLINTS_WGSL)
+    } else {
+        "fn env_glints(s: GlintSurface, m: Material, p: MethodParams, px: MethodPixel, r: vec3f, alpha: f32, ndf: u32) -> f32 { return 1.0; }\n".to_string()
+    };
     format!(
         "// The NDF of {}'s smooth lobe under the environment (-1 = the material's).\nconst ENV_SMOOTH_NDF: i32 = {ndf};\n\
          // The environment's textures, after the method's resources (env_light.wgsl).\n\
          @group(1) @binding({}) var env_prefiltered: texture_2d_array<f32>;\n\
          @group(1) @binding({}) var env_irradiance_map: texture_2d<f32>;\n\
-         @group(1) @binding({}) var env_dfg: texture_2d_array<f32>;\n{}\n{}",
+         @group(1) @binding({}) var env_dfg: texture_2d_array<f32>;\n{}\n{}\n{glints}",
         m.id,
         b,
         b + 1,

@@ -207,7 +207,7 @@ fn env_every_method_shades_the_environment_in_both_paths() {
     // (now Frame.env; issue 21).
     let r = renderer();
     for m in glints_methods::methods() {
-        assert_eq!(m.contract.lights.environment, glints_methods::registry::LightSupport::SmoothLobeOnly, "{} does not shade the environment", m.id);
+        assert!(m.contract.lights.shades_environment(), "{} does not shade the environment", m.id);
         let mut scene = Scene::load("sphere").unwrap();
         scene.set_method(m, "default").unwrap();
         scene.lights.clear();

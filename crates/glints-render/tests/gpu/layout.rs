@@ -61,7 +61,7 @@ fn uniform_structs_match_wgsl() {
     check(&module, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
     let d = naga::front::wgsl::parse_str(&glints_render::renderer::deferred_source(&methods()[0])).expect("deferred module parses");
     use glints_render::env_gpu::EnvInfoGpu;
-    check(&module, "EnvInfo", size_of::<EnvInfoGpu>(), offsets!(EnvInfoGpu: rot_cos, rot_sin, intensity, enabled, max_level, background));
+    check(&module, "EnvInfo", size_of::<EnvInfoGpu>(), offsets!(EnvInfoGpu: rot_cos, rot_sin, intensity, enabled, max_level, background, levels));
     check(&d, "TileInfo", size_of::<TileInfoGpu>(), offsets!(TileInfoGpu: n_tiles, tiles_x, width, height, method, material));
     check(&d, "Object", size_of::<ObjectGpu>(), offsets!(ObjectGpu: model, normal_mat, material, draw, index_word, base_vertex));
 }
