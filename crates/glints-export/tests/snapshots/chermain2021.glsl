@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/chermain2021/chermain2021.wgsl
 // Contract: chermain2021_prepare(params, surface, material) once per pixel, chermain2021_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -66,6 +67,10 @@ struct AreaLight {
     float radius;
     vec3 ey;
     float _pad;
+};
+struct EnvRegions {
+    vec4 prob;
+    vec4 level;
 };
 struct Chermain2020Params {
     float log_density;
@@ -151,6 +156,7 @@ const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
 const float AREA_SMALL_OMEGA = 0.0001;
+const uint ENV_REGIONS = 4u;
 const uint CH20_N_MARGINALS = 192u;
 const float CH20_LAST_TEXEL = 63.0;
 const uint CH20_DICT_LEVELS = 16u;

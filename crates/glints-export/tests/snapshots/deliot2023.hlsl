@@ -8,13 +8,14 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: smooth lobe only (split sum, no glints).
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: split sum with glints (eval_env: Kneiphof & Klein 2025: the cells' microfacets shared among 4 regions of the environment by a hierarchical multinomial (dual-gated Gaussian binomials) with the NDF-filtered region probabilities; scales the split sum, expectation 1).
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
 // beside this file (ltc-table.json says what the texels are; docs/ltc.md).
@@ -75,6 +76,11 @@ struct AreaLight {
     float radius;
     float3 ey;
     float _pad;
+};
+
+struct EnvRegions {
+    float4 prob;
+    float4 level;
 };
 
 struct Ltc {
@@ -141,6 +147,7 @@ static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
 static const float AREA_SMALL_OMEGA = 0.0001;
+static const uint ENV_REGIONS = 4u;
 static const uint LTC_N = 32u;
 static const float LTC_ALPHA_MIN = 0.01;
 static const uint LTC_CV_HALF = 12u;
@@ -156,6 +163,7 @@ static const float DELIOT2023_SIMPLEX_AREA = 0.8660254;
 static const float DELIOT2023_INV_SQRT3_ = 0.57735026;
 static const float DELIOT2023_TWO_INV_SQRT3_ = 1.1547005;
 static const float DELIOT2023_AREA_SWITCH = 1.0;
+static const float DELIOT2023_ENV_GATE_W = 0.05;
 
 Texture2DArray<float4> ltc_table : register(t4);
 #ifndef DELIOT2023_NOISE_DECLARED
@@ -213,11 +221,11 @@ float alpha_tan(float3 w, float2 alpha_3)
 
 float erf_approx(float x)
 {
-    float s_3 = sign(x);
+    float s_4 = sign(x);
     float a_5 = abs(x);
-    float t_1 = (1.0 / (1.0 + (0.3275911 * a_5)));
-    float poly = (t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054)))))))));
-    return (s_3 * (1.0 - (poly * exp((-(a_5) * a_5)))));
+    float t_2 = (1.0 / (1.0 + (0.3275911 * a_5)));
+    float poly = (t_2 * (0.2548296 + (t_2 * (-0.28449672 + (t_2 * (1.4214138 + (t_2 * (-1.4531521 + (t_2 * 1.0614054)))))))));
+    return (s_4 * (1.0 - (poly * exp((-(a_5) * a_5)))));
 }
 
 float lambda_ggx(float3 w_1, float2 alpha_4)
@@ -262,9 +270,9 @@ float smith_g1_(float3 w_4, float2 alpha_8, uint ndf_3)
 
 float3 fresnel_schlick(float3 f0_, float cos_theta)
 {
-    float c_3 = clamp((1.0 - cos_theta), 0.0, 1.0);
-    float c2_1 = (c_3 * c_3);
-    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_3)));
+    float c_4 = clamp((1.0 - cos_theta), 0.0, 1.0);
+    float c2_1 = (c_4 * c_4);
+    return (f0_ + (((1.0).xxx - f0_) * ((c2_1 * c2_1) * c_4)));
 }
 
 float3 microfacet_specular_cos(float3 wi_1, float3 wo_1, float2 alpha_9, uint ndf_4, float3 f0_1)
@@ -428,13 +436,13 @@ AreaLight area_facing(AreaLight al)
     float d2_ = max(dot(al.center_, al.center_), 1e-30);
     float d_2 = sqrt(d2_);
     float r_1 = min(al.radius, (0.9999 * d_2));
-    float3 w_8 = (al.center_ / (d_2).xxx);
-    float3 c_4 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
+    float3 w_9 = (al.center_ / (d_2).xxx);
+    float3 c_5 = (al.center_ * (1.0 - ((r_1 * r_1) / d2_)));
     float rs = ((r_1 * sqrt(max((d2_ - (r_1 * r_1)), 0.0))) / d_2);
-    float3 a_8 = ((abs(w_8.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
-    float3 u_3 = normalize(cross(a_8, w_8));
-    float3 v_5 = cross(u_3, w_8);
-    const AreaLight arealight_1 = ConstructAreaLight(c_4, AREA_DISK, (u_3 * rs), rs, (v_5 * rs), 0.0);
+    float3 a_8 = ((abs(w_9.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+    float3 u_5 = normalize(cross(a_8, w_9));
+    float3 v_5 = cross(u_5, w_9);
+    const AreaLight arealight_1 = ConstructAreaLight(c_5, AREA_DISK, (u_5 * rs), rs, (v_5 * rs), 0.0);
     return arealight_1;
 }
 
@@ -465,8 +473,8 @@ float3 area_vertex_offset(AreaLight al_2, uint i)
         float sy_1 = (_e25 ? 1.0 : -1.0);
         return ((sx_1 * al_2.ex) + (sy_1 * al_2.ey));
     }
-    float t_2 = ((6.2831855 * float(i)) / 16.0);
-    return (AREA_DISK_SCALE * ((cos(t_2) * al_2.ex) + (sin(t_2) * al_2.ey)));
+    float t_3 = ((6.2831855 * float(i)) / 16.0);
+    return (AREA_DISK_SCALE * ((cos(t_3) * al_2.ex) + (sin(t_3) * al_2.ey)));
 }
 
 float3 area_vertex(AreaLight al_3, uint i_1)
@@ -482,12 +490,12 @@ bool area_faces_point(AreaLight al_4)
 
 float area_edge_e(float3 a, float3 b, float3 e)
 {
-    float3 c_5 = cross(a, e);
-    float s_4 = length(c_5);
-    if ((s_4 < 1e-30)) {
+    float3 c_6 = cross(a, e);
+    float s_5 = length(c_6);
+    if ((s_5 < 1e-30)) {
         return 0.0;
     }
-    return ((atan2(s_4, dot(a, b)) * c_5.z) / s_4);
+    return ((atan2(s_5, dot(a, b)) * c_6.z) / s_5);
 }
 
 float area_edge(float3 a_1, float3 b_1)
@@ -588,10 +596,10 @@ float area_poly_cos_integral(AreaLight al_5, float3x3 t)
 
 float area_small_solid_angle(AreaLight al_6)
 {
-    float3 n_1 = cross(al_6.ex, al_6.ey);
+    float3 n_2 = cross(al_6.ex, al_6.ey);
     float d2_1 = max(dot(al_6.center_, al_6.center_), 1e-30);
-    float area = (((al_6.shape == AREA_RECT) ? 4.0 : PI) * length(n_1));
-    return ((area * abs(dot(n_1, al_6.center_))) / ((max(length(n_1), 1e-30) * sqrt(d2_1)) * d2_1));
+    float area = (((al_6.shape == AREA_RECT) ? 4.0 : PI) * length(n_2));
+    return ((area * abs(dot(n_2, al_6.center_))) / ((max(length(n_2), 1e-30) * sqrt(d2_1)) * d2_1));
 }
 
 float3 area_center_dir(AreaLight al_7)
@@ -697,9 +705,9 @@ float3 area_karis_dir(AreaLight al_8, float3 wo_3)
         float den_1 = dot(r_2, nrm);
         q = al_8.center_;
         if ((abs(den_1) > 1e-30)) {
-            float t_3 = (dot(al_8.center_, nrm) / den_1);
-            if ((t_3 > 0.0)) {
-                q = (r_2 * t_3);
+            float t_4 = (dot(al_8.center_, nrm) / den_1);
+            if ((t_4 > 0.0)) {
+                q = (r_2 * t_4);
             }
         }
         float ex2_ = max(dot(al_8.ex, al_8.ex), 1e-30);
@@ -747,14 +755,14 @@ float3 area_representative_dir(AreaLight al_9, float3 wo_4, float2 alpha_10)
     const float _e4 = area_solid_angle(al_9);
     float rho = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
-    float s_5 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
-    if ((s_5 <= 0.0)) {
+    float s_6 = clamp((((rho / width) - 0.25) / 0.75), 0.0, 1.0);
+    if ((s_6 <= 0.0)) {
         return _e3;
     }
     const float3 _e28 = area_karis_dir(al_9, wo_4);
-    float3 w_9 = (_e3 + (s_5 * (_e28 - _e3)));
-    float l_2 = length(w_9);
-    return ((l_2 > 1e-20) ? (w_9 / (l_2).xxx) : _e3);
+    float3 w_10 = (_e3 + (s_6 * (_e28 - _e3)));
+    float l_2 = length(w_10);
+    return ((l_2 > 1e-20) ? (w_10 / (l_2).xxx) : _e3);
 }
 
 float area_point_weight(AreaLight light_2, float3 integral, float3 lobe)
@@ -798,23 +806,23 @@ Ltc ltc_lookup(uint ndf_5, float cos_o, float alpha_11)
     const float4 _e43 = ltc_fetch(l_3, (x0_ + 1u), y0_);
     const float4 _e47 = ltc_fetch(l_3, x0_, (y0_ + 1u));
     const float4 _e52 = ltc_fetch(l_3, (x0_ + 1u), (y0_ + 1u));
-    float4 m_6 = lerp(lerp(_e40, _e43, tx), lerp(_e47, _e52, tx), ty);
+    float4 m_7 = lerp(lerp(_e40, _e43, tx), lerp(_e47, _e52, tx), ty);
     const float4 _e57 = ltc_fetch((l_3 + 1u), x0_, y0_);
     const float4 _e62 = ltc_fetch((l_3 + 1u), (x0_ + 1u), y0_);
     const float4 _e68 = ltc_fetch((l_3 + 1u), x0_, (y0_ + 1u));
     const float4 _e75 = ltc_fetch((l_3 + 1u), (x0_ + 1u), (y0_ + 1u));
-    float4 s_6 = lerp(lerp(_e57, _e62, tx), lerp(_e68, _e75, tx), ty);
-    float3x3 minv_1 = float3x3(float3(m_6.x, 0.0, m_6.w), float3(0.0, m_6.z, 0.0), float3(m_6.y, 0.0, 1.0));
-    const Ltc ltc_3 = ConstructLtc(minv_1, s_6.x, s_6.y);
+    float4 s_7 = lerp(lerp(_e57, _e62, tx), lerp(_e68, _e75, tx), ty);
+    float3x3 minv_1 = float3x3(float3(m_7.x, 0.0, m_7.w), float3(0.0, m_7.z, 0.0), float3(m_7.y, 0.0, 1.0));
+    const Ltc ltc_3 = ConstructLtc(minv_1, s_7.x, s_7.y);
     return ltc_3;
 }
 
 float3x3 ltc_frame(float3 wo_5)
 {
     float lxy = length(wo_5.xy);
-    float c_6 = ((lxy > 1e-7) ? (wo_5.x / lxy) : 1.0);
-    float s_7 = ((lxy > 1e-7) ? (wo_5.y / lxy) : 0.0);
-    return float3x3(float3(c_6, -(s_7), 0.0), float3(s_7, c_6, 0.0), float3(0.0, 0.0, 1.0));
+    float c_7 = ((lxy > 1e-7) ? (wo_5.x / lxy) : 1.0);
+    float s_8 = ((lxy > 1e-7) ? (wo_5.y / lxy) : 0.0);
+    return float3x3(float3(c_7, -(s_8), 0.0), float3(s_8, c_7, 0.0), float3(0.0, 0.0, 1.0));
 }
 
 float ltc_light_mass(AreaLight light_3, float3 wo_6, Ltc ltc)
@@ -833,11 +841,11 @@ float ltc_density(Ltc ltc_1, float3 wo_7, float3 w_6)
 {
     const float3x3 _e4 = ltc_frame(wo_7);
     float3 l_4 = mul(mul(w_6, _e4), ltc_1.minv);
-    float n_2 = length(l_4);
-    if (!((n_2 > 1e-20))) {
+    float n_3 = length(l_4);
+    if (!((n_3 > 1e-20))) {
         return 0.0;
     }
-    return (((max((l_4.z / n_2), 0.0) * INV_PI) * abs(determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2));
+    return (((max((l_4.z / n_3), 0.0) * INV_PI) * abs(determinant(ltc_1.minv))) / ((n_3 * n_3) * n_3));
 }
 
 uint naga_mod(uint lhs, uint rhs) {
@@ -847,15 +855,15 @@ uint naga_mod(uint lhs, uint rhs) {
 float2 ltc_light_point(uint k)
 {
     uint j_2 = naga_mod(k, LTC_CV_HALF);
-    float2 u_4 = float2(((float(j_2) + 0.5) / 12.0), (float(reversebits(j_2)) * 2.3283064e-10));
-    return ((k >= LTC_CV_HALF) ? u_4.yx : u_4);
+    float2 u_6 = float2(((float(j_2) + 0.5) / 12.0), (float(reversebits(j_2)) * 2.3283064e-10));
+    return ((k >= LTC_CV_HALF) ? u_6.yx : u_6);
 }
 
 float2 ltc_lobe_point(uint k_1)
 {
     uint j_3 = naga_mod(k_1, LTC_CV_HALF);
-    float2 u_5 = float2(((float(j_3) + 0.5) / 12.0), (float(reversebits(j_3)) * 2.3283064e-10));
-    return ((k_1 >= LTC_CV_HALF) ? float2(u_5.x, (1.0 - u_5.y)) : u_5);
+    float2 u_7 = float2(((float(j_3) + 0.5) / 12.0), (float(reversebits(j_3)) * 2.3283064e-10));
+    return ((k_1 >= LTC_CV_HALF) ? float2(u_7.x, (1.0 - u_7.y)) : u_7);
 }
 
 float2 area_sample_hit(AreaLight al_10, float3 w_7)
@@ -896,8 +904,8 @@ float2 area_sample_hit(AreaLight al_10, float3 w_7)
     if (_e73) {
         return (0.0).xx;
     }
-    float t_4 = (cn / dn);
-    float3 q_1 = ((w_7 * t_4) - al_10.center_);
+    float t_5 = (cn / dn);
+    float3 q_1 = ((w_7 * t_5) - al_10.center_);
     float ln = length(nrm_1);
     if ((al_10.shape == AREA_RECT)) {
         float a_9 = (abs(dot(q_1, al_10.ex)) / dot(al_10.ex, al_10.ex));
@@ -921,7 +929,7 @@ float2 area_sample_hit(AreaLight al_10, float3 w_7)
     }
     float area_1 = (((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln);
     float _e155 = fade;
-    return float2((((t_4 * t_4) * ln) / (area_1 * abs(dn))), _e155);
+    return float2((((t_5 * t_5) * ln) / (area_1 * abs(dn))), _e155);
 }
 
 AreaSample ConstructAreaSample(float3 arg0, float arg1, float arg2) {
@@ -942,16 +950,16 @@ AreaSample area_sample_at(AreaLight al_11, float2 u_1)
         float d2_3 = dot(al_11.center_, al_11.center_);
         float d_4 = sqrt(d2_3);
         float r_4 = min(al_11.radius, (0.9999 * d_4));
-        float3 w_10 = (al_11.center_ / (d_4).xxx);
+        float3 w_11 = (al_11.center_ / (d_4).xxx);
         float cmax_1 = sqrt(max((1.0 - ((r_4 * r_4) / d2_3)), 0.0));
-        float3 a_10 = ((abs(w_10.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
-        float3 bu = normalize(cross(a_10, w_10));
-        float3 bv = cross(w_10, bu);
-        float c_7 = (1.0 - ((1.0 - cmax_1) * u_1.x));
-        float sn = sqrt(max((1.0 - (c_7 * c_7)), 0.0));
+        float3 a_10 = ((abs(w_11.x) > 0.9) ? float3(0.0, 1.0, 0.0) : float3(1.0, 0.0, 0.0));
+        float3 bu = normalize(cross(a_10, w_11));
+        float3 bv = cross(w_11, bu);
+        float c_8 = (1.0 - ((1.0 - cmax_1) * u_1.x));
+        float sn = sqrt(max((1.0 - (c_8 * c_8)), 0.0));
         float ph = (6.2831855 * u_1.y);
         float om_1 = (6.2831855 * max((1.0 - cmax_1), 1e-12));
-        const AreaSample areasample = ConstructAreaSample(((c_7 * w_10) + (sn * ((cos(ph) * bu) + (sin(ph) * bv)))), (1.0 / om_1), clamp(((1.0 - u_1.x) / LTC_CV_FADE), 0.0, 1.0));
+        const AreaSample areasample = ConstructAreaSample(((c_8 * w_11) + (sn * ((cos(ph) * bu) + (sin(ph) * bv)))), (1.0 / om_1), clamp(((1.0 - u_1.x) / LTC_CV_FADE), 0.0, 1.0));
         return areasample;
     }
     ab = ((2.0 * u_1) - (1.0).xx);
@@ -966,12 +974,12 @@ AreaSample area_sample_at(AreaLight al_11, float2 u_1)
     }
     float _e128 = ab.x;
     float _e133 = ab.y;
-    float3 p_6 = ((al_11.center_ + (_e128 * al_11.ex)) + (_e133 * al_11.ey));
-    float d2_4 = max(dot(p_6, p_6), 1e-30);
-    float3 w_11 = (p_6 / (sqrt(d2_4)).xxx);
+    float3 p_7 = ((al_11.center_ + (_e128 * al_11.ex)) + (_e133 * al_11.ey));
+    float d2_4 = max(dot(p_7, p_7), 1e-30);
+    float3 w_12 = (p_7 / (sqrt(d2_4)).xxx);
     float3 nrm_2 = cross(al_11.ex, al_11.ey);
     float ln_1 = length(nrm_2);
-    float dn_1 = dot(w_11, nrm_2);
+    float dn_1 = dot(w_12, nrm_2);
     if (!((dot(al_11.center_, nrm_2) >= 0.0))) {
         local_9 = !((dn_1 < 0.0));
     } else {
@@ -979,12 +987,12 @@ AreaSample area_sample_at(AreaLight al_11, float2 u_1)
     }
     bool _e159 = local_9;
     if (_e159) {
-        const AreaSample areasample_1 = ConstructAreaSample(w_11, 0.0, 0.0);
+        const AreaSample areasample_1 = ConstructAreaSample(w_12, 0.0, 0.0);
         return areasample_1;
     }
     float area_2 = (((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1);
     float _e174 = fade_1;
-    const AreaSample areasample_2 = ConstructAreaSample(w_11, ((d2_4 * ln_1) / (area_2 * -(dn_1))), _e174);
+    const AreaSample areasample_2 = ConstructAreaSample(w_12, ((d2_4 * ln_1) / (area_2 * -(dn_1))), _e174);
     return areasample_2;
 }
 
@@ -992,11 +1000,11 @@ float3x3 ltc_inverse(float3x3 minv)
 {
     float a_11 = minv[0].x;
     float b_7 = minv[2].x;
-    float c_8 = minv[0].z;
-    float det_1 = (a_11 - (b_7 * c_8));
+    float c_9 = minv[0].z;
+    float det_1 = (a_11 - (b_7 * c_9));
     float id_1 = ((abs(det_1) > 1e-30) ? (1.0 / det_1) : 0.0);
     float iy_1 = ((abs(minv[1].y) > 1e-30) ? (1.0 / minv[1].y) : 0.0);
-    return float3x3(float3(id_1, 0.0, (-(c_8) * id_1)), float3(0.0, iy_1, 0.0), float3((-(b_7) * id_1), 0.0, (a_11 * id_1)));
+    return float3x3(float3(id_1, 0.0, (-(c_9) * id_1)), float3(0.0, iy_1, 0.0), float3((-(b_7) * id_1), 0.0, (a_11 * id_1)));
 }
 
 float3 ltc_residual(AreaLight light_4, float3 wo_8, float2 alpha_12, uint ndf_6, float3 f0_2, Ltc ltc_2)
@@ -1004,7 +1012,7 @@ float3 ltc_residual(AreaLight light_4, float3 wo_8, float2 alpha_12, uint ndf_6,
     float3 acc = (0.0).xxx;
     uint k_2 = 0u;
 
-    float3 n_3 = ((f0_2 * ltc_2.a) + (ltc_2.b).xxx);
+    float3 n_4 = ((f0_2 * ltc_2.a) + (ltc_2.b).xxx);
     const float3x3 _e16 = ltc_inverse(ltc_2.minv);
     const float3x3 _e17 = ltc_frame(wo_8);
     float3x3 fr = transpose(_e17);
@@ -1032,7 +1040,7 @@ float3 ltc_residual(AreaLight light_4, float3 wo_8, float2 alpha_12, uint ndf_6,
                 float w_l = (1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31)));
                 float3 _e39 = acc;
                 const float3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
-                acc = (_e39 + ((_e41 - (n_3 * _e31)) * (w_l / (24.0 * _e26.pdf))));
+                acc = (_e39 + ((_e41 - (n_4 * _e31)) * (w_l / (24.0 * _e26.pdf))));
             }
             uint _e49 = k_2;
             const float2 _e50 = ltc_lobe_point(_e49);
@@ -1044,7 +1052,7 @@ float3 ltc_residual(AreaLight light_4, float3 wo_8, float2 alpha_12, uint ndf_6,
                 const float _e74 = ltc_density(ltc_2, wo_8, wd);
                 float3 _e75 = acc;
                 const float3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
-                acc = (_e75 + ((_e76 - (n_3 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74)))));
+                acc = (_e75 + ((_e76 - (n_4 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74)))));
             }
         }
     }
@@ -1104,8 +1112,8 @@ float deliot2023_rectified_mean(float m_2, float s_1)
     float e_4 = exp((-0.5 * min((x_5 * x_5), 200.0)));
     float pdf = (e_4 * 0.3989423);
     float a_12 = (abs(x_5) * 0.70710677);
-    float t_5 = (1.0 / (1.0 + (0.3275911 * a_12)));
-    float poly_1 = (t_5 * (0.2548296 + (t_5 * (-0.28449672 + (t_5 * (1.4214138 + (t_5 * (-1.4531521 + (t_5 * 1.0614054)))))))));
+    float t_6 = (1.0 / (1.0 + (0.3275911 * a_12)));
+    float poly_1 = (t_6 * (0.2548296 + (t_6 * (-0.28449672 + (t_6 * (1.4214138 + (t_6 * (-1.4531521 + (t_6 * 1.0614054)))))))));
     float cdf = (0.5 * (1.0 + (sign(x_5) * (1.0 - (poly_1 * e_4)))));
     return max(((s_1 * pdf) + (m_2 * cdf)), 0.0);
 }
@@ -1348,16 +1356,16 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
             float level = gl[min(uint(_e343), 3u)];
             uint _e346 = g;
             float _e348 = gw[min(uint(_e346), 3u)];
-            float w_12 = max(_e348, 0.0);
-            if (!((w_12 > 0.0))) {
+            float w_13 = max(_e348, 0.0);
+            if (!((w_13 > 0.0))) {
                 continue;
             }
             const float _e354 = deliot2023_angle(j_4, k_7);
-            float c_9 = cos(_e354);
+            float c_10 = cos(_e354);
             float sn_1 = sin(_e354);
             float cell = exp2(level);
             float r_5 = float((1u << j_4));
-            float2 guv = (float2(((c_9 * s_2.uv.x) + (sn_1 * s_2.uv.y)), ((-(sn_1) * s_2.uv.x) + (c_9 * s_2.uv.y))) / float2(cell, (cell * r_5)));
+            float2 guv = (float2(((c_10 * s_2.uv.x) + (sn_1 * s_2.uv.y)), ((-(sn_1) * s_2.uv.x) + (c_10 * s_2.uv.y))) / float2(cell, (cell * r_5)));
             const uint _e382 = deliot2023_key(j_4, k_7);
             const uint3 _e385 = pcg3d(uint3(asuint(naga_f2i32(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
@@ -1402,13 +1410,13 @@ Deliot2023Pixel deliot2023_prepare(Deliot2023Params p_2, GlintSurface s_2, Mater
                     const float _e480 = u32_to_unit(_e474.y);
                     float gauss = (sqrt((-2.0 * log(u1_))) * cos((6.2831855 * _e480)));
                     float log_density = clamp((p_2.log_microfacet_density + (p_2.density_randomization * gauss)), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
-                    float n_4 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
+                    float n_5 = exp(clamp((log_area + log_density), DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     float2 off = ((float2(float((_e474.z & 65535u)), float((_e474.z >> 16u))) * 1.5258789e-5) * noise_size);
                     uint _e515 = g;
                     uint _e517 = v_4;
                     uint _e521 = v_4;
                     float _e523 = bary[min(uint(_e521), 2u)];
-                    px.cells[min(uint(((3u * _e515) + _e517)), 11u)] = float4((n_4 * w_12), (_e523 / n_4), off);
+                    px.cells[min(uint(((3u * _e515) + _e517)), 11u)] = float4((n_5 * w_13), (_e523 / n_5), off);
                 }
             }
         }
@@ -1432,10 +1440,10 @@ float4 deliot2023_counts(float4 u_2, float4 g_1, float n, float p_3, float log1m
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_13 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
-    if ((w_13 > 1e-7)) {
+    float w_14 = ((0.1 * clamp((10.0 * _e13), 0.0, 1.0)) * clamp((10.0 * (1.0 - _e21)), 0.0, 1.0));
+    if ((w_14 > 1e-7)) {
         float _e33 = p1_;
-        gate = clamp(((((_e33 + w_13)).xxxx - u_2) / ((2.0 * w_13)).xxxx), (0.0).xxxx, (1.0).xxxx);
+        gate = clamp(((((_e33 + w_14)).xxxx - u_2) / ((2.0 * w_14)).xxxx), (0.0).xxxx, (1.0).xxxx);
     } else {
         float _e50 = p1_;
         gate = ((u_2 < (_e50).xxxx) ? (1.0).xxxx : (0.0).xxxx);
@@ -1445,12 +1453,12 @@ float4 deliot2023_counts(float4 u_2, float4 g_1, float n, float p_3, float log1m
         return (0.0).xxxx;
     }
     float rest = max((n - 1.0), 0.0);
-    float mu = (rest * p_3);
+    float mu_1 = (rest * p_3);
     float sigma = sqrt(((rest * p_3) * (1.0 - p_3)));
-    float4 y_2 = clamp(((mu).xxxx + (sigma * g_1)), (0.0).xxxx, (rest).xxxx);
+    float4 y_2 = clamp(((mu_1).xxxx + (sigma * g_1)), (0.0).xxxx, (rest).xxxx);
     if (unbiased) {
-        const float _e80 = deliot2023_rectified_mean(mu, sigma);
-        const float _e82 = deliot2023_rectified_mean((mu - rest), sigma);
+        const float _e80 = deliot2023_rectified_mean(mu_1, sigma);
+        const float _e82 = deliot2023_rectified_mean((mu_1 - rest), sigma);
         float ey = max((_e80 - _e82), 0.0);
         float _e86 = p1_;
         float e_5 = (_e86 * (1.0 + ey));
@@ -1507,20 +1515,20 @@ float deliot2023_sum(Deliot2023Pixel px_1, float2 slope, float hit, bool unbiase
                 texel = naga_mod(asint(asuint(naga_mod(naga_f2i32(sf), size)) + asuint(size)), size);
             }
             int2 _e50 = texel;
-            uint4 t_6 = deliot2023_noise.Load(int3(_e50, int(0)));
-            uint _e53 = t_6.x;
+            uint4 t_7 = deliot2023_noise.Load(int3(_e50, int(0)));
+            uint _e53 = t_7.x;
             float2 q0_ = float2(f16tof32(_e53), f16tof32((_e53) >> 16));
-            uint _e55 = t_6.y;
+            uint _e55 = t_7.y;
             float2 q1_ = float2(f16tof32(_e55), f16tof32((_e55) >> 16));
-            uint _e57 = t_6.z;
+            uint _e57 = t_7.z;
             float2 q2_ = float2(f16tof32(_e57), f16tof32((_e57) >> 16));
-            uint _e59 = t_6.w;
+            uint _e59 = t_7.w;
             float2 q3_ = float2(f16tof32(_e59), f16tof32((_e59) >> 16));
-            float4 u_6 = float4(q0_.x, q1_.x, q2_.x, q3_.x);
-            if ((min(min(u_6.x, u_6.y), min(u_6.z, u_6.w)) >= (gate_bound * cell_1.x))) {
+            float4 u_8 = float4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if ((min(min(u_8.x, u_8.y), min(u_8.z, u_8.w)) >= (gate_bound * cell_1.x))) {
                 continue;
             }
-            const float4 _e82 = deliot2023_counts(u_6, float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
+            const float4 _e82 = deliot2023_counts(u_8, float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
             float v_7 = lerp(lerp(_e82.x, _e82.z, st.x), lerp(_e82.y, _e82.w, st.x), st.y);
             float _e93 = sum_1;
             sum_1 = (_e93 + (cell_1.y * v_7));
@@ -1607,6 +1615,176 @@ float3 deliot2023_eval_area(Deliot2023Params p_5, Deliot2023Pixel px_3, Material
     return (ok_1 ? res_1 : (0.0).xxx);
 }
 
+float deliot2023_clamped_mean(float mu, float s_3, float lo, float hi)
+{
+    const float _e5 = deliot2023_rectified_mean((mu - lo), s_3);
+    const float _e8 = deliot2023_rectified_mean((mu - hi), s_3);
+    return ((lo + _e5) - _e8);
+}
+
+float deliot2023_ramp_below(float u_3, float t_1, float w_8)
+{
+    if ((w_8 > 1e-7)) {
+        return clamp((((t_1 + w_8) - u_3) / (2.0 * w_8)), 0.0, 1.0);
+    }
+    return ((u_3 < t_1) ? 1.0 : 0.0);
+}
+
+float2 deliot2023_dual_gated(float u_4, float g_2, float n_1, float q_in, bool unbiased_2)
+{
+    float w_all = (float)0;
+    float w_some = (float)0;
+    bool local_12 = (bool)0;
+    float pos = (float)0;
+    float neg = (float)0;
+
+    float q_all = clamp(q_in, 0.0, 1.0);
+    if (!((n_1 > 0.0))) {
+        return (0.0).xx;
+    }
+    if ((q_all <= 0.0)) {
+        return float2(0.0, n_1);
+    }
+    if ((q_all >= 1.0)) {
+        return float2(n_1, 0.0);
+    }
+    bool flip = (q_all > 0.5);
+    float q_4 = (flip ? (1.0 - q_all) : q_all);
+    float nm = max(n_1, 1.0);
+    float p_all = exp((nm * log(q_4)));
+    const float _e31 = deliot2023_log1m(q_4);
+    const float _e33 = deliot2023_expm1_((nm * _e31));
+    float p_some = -(_e33);
+    float c_11 = max((p_some - p_all), 0.0);
+    w_all = min(DELIOT2023_ENV_GATE_W, min(p_all, (1.0 - p_some)));
+    float _e44 = w_all;
+    w_some = _e44;
+    if ((c_11 > 0.0)) {
+        w_all = min(DELIOT2023_ENV_GATE_W, min(p_all, (0.5 * c_11)));
+        w_some = min(DELIOT2023_ENV_GATE_W, min((1.0 - p_some), (0.5 * c_11)));
+    }
+    float _e60 = w_some;
+    const float _e61 = deliot2023_ramp_below(u_4, p_some, _e60);
+    if ((_e61 == 0.0)) {
+        local_12 = !(unbiased_2);
+    } else {
+        local_12 = false;
+    }
+    bool _e68 = local_12;
+    if (_e68) {
+        return (flip ? float2(n_1, 0.0) : float2(0.0, n_1));
+    }
+    float _e74 = w_all;
+    const float _e75 = deliot2023_ramp_below(u_4, p_all, _e74);
+    float central = max((_e61 - _e75), 0.0);
+    float lo_1 = min(1.0, (0.5 * n_1));
+    float hi_1 = (n_1 - lo_1);
+    float rest_1 = (n_1 - (2.0 * lo_1));
+    float mu_2 = (lo_1 + (rest_1 * q_4));
+    float s_9 = sqrt(((rest_1 * q_4) * (1.0 - q_4)));
+    float x_8 = clamp((mu_2 + (s_9 * g_2)), lo_1, hi_1);
+    pos = ((_e75 * n_1) + (central * x_8));
+    neg = (((1.0 - _e61) * n_1) + (central * (n_1 - x_8)));
+    if (unbiased_2) {
+        const float _e108 = deliot2023_clamped_mean(mu_2, s_9, lo_1, hi_1);
+        float e_pos = ((p_all * n_1) + (c_11 * _e108));
+        float e_neg = (((1.0 - p_some) * n_1) + (c_11 * (n_1 - _e108)));
+        float _e118 = pos;
+        pos = (_e118 * ((e_pos > 1e-30) ? ((n_1 * q_4) / e_pos) : 1.0));
+        float _e126 = neg;
+        neg = (_e126 * ((e_neg > 1e-30) ? ((n_1 * (1.0 - q_4)) / e_neg) : 1.0));
+    }
+    float _e136 = pos;
+    float _e137 = neg;
+    float _e139 = neg;
+    float _e140 = pos;
+    return (flip ? float2(_e139, _e140) : float2(_e136, _e137));
+}
+
+float deliot2023_eval_env(Deliot2023Params p_6, Deliot2023Pixel px_4, Material m_6, EnvRegions regions, float3 wo_12)
+{
+    bool local_13 = (bool)0;
+    float4 cells_1[12] = { (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0, (float4)0 };
+    float sum_2 = 0.0;
+    uint c_3 = 0u;
+    bool local_14 = (bool)0;
+
+    if (!((m_6.glints == 0u))) {
+        local_13 = (wo_12.z <= 0.0);
+    } else {
+        local_13 = true;
+    }
+    bool _e15 = local_13;
+    if (_e15) {
+        return 1.0;
+    }
+    float4 level_1 = max(regions.level, (0.0).xxxx);
+    float4 pr = max(regions.prob, (0.0).xxxx);
+    float total = (((pr.x + pr.y) + pr.z) + pr.w);
+    if (!((total > 0.0))) {
+        return 1.0;
+    }
+    float4 q_5 = (pr / (total).xxxx);
+    float mean = dot(q_5, level_1);
+    if (!((mean > 0.0))) {
+        return 1.0;
+    }
+    float q_a = (q_5.x + q_5.y);
+    float q_b = (q_5.z + q_5.w);
+    float q_0a = ((q_a > 1e-30) ? (q_5.x / q_a) : 0.5);
+    float q_2b = ((q_b > 1e-30) ? (q_5.z / q_b) : 0.5);
+    float unit = max((px_4.d_max * p_6.microfacet_roughness), 1e-30);
+    bool unbiased_3 = (p_6.unbiased_count != 0u);
+    int2 size_1 = int2(NagaDimensions2D(deliot2023_noise));
+    cells_1 = px_4.cells;
+    uint2 loop_bound_7 = uint2(4294967295u, 4294967295u);
+    bool loop_init_7 = true;
+    while(true) {
+        if (all(loop_bound_7 == uint2(0u, 0u))) { break; }
+        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+        if (!loop_init_7) {
+            uint _e122 = c_3;
+            c_3 = (_e122 + 1u);
+        }
+        loop_init_7 = false;
+        uint _e78 = c_3;
+        if ((_e78 < 12u)) {
+        } else {
+            break;
+        }
+        {
+            uint _e81 = c_3;
+            float4 cell_2 = cells_1[min(uint(_e81), 11u)];
+            if (!((cell_2.x > 0.0))) {
+                continue;
+            }
+            float n_6 = (cell_2.x / unit);
+            int2 texel_1 = naga_mod(naga_f2i32(floor(cell_2.zw)), size_1);
+            uint4 t_8 = deliot2023_noise.Load(int3(texel_1, int(0)));
+            uint _e97 = t_8.x;
+            float2 r0_1 = float2(f16tof32(_e97), f16tof32((_e97) >> 16));
+            uint _e99 = t_8.y;
+            float2 r1_ = float2(f16tof32(_e99), f16tof32((_e99) >> 16));
+            uint _e101 = t_8.z;
+            float2 r2_ = float2(f16tof32(_e101), f16tof32((_e101) >> 16));
+            const float2 _e105 = deliot2023_dual_gated(r0_1.x, r0_1.y, n_6, q_a, unbiased_3);
+            const float2 _e109 = deliot2023_dual_gated(r1_.x, r1_.y, _e105.x, q_0a, unbiased_3);
+            const float2 _e113 = deliot2023_dual_gated(r2_.x, r2_.y, _e105.y, q_2b, unbiased_3);
+            float _e114 = sum_2;
+            sum_2 = (_e114 + ((cell_2.y * unit) * dot(float4(_e109, _e113), level_1)));
+        }
+    }
+    float _e124 = sum_2;
+    float res_2 = (_e124 / mean);
+    if ((res_2 >= 0.0)) {
+        local_14 = (res_2 < 1e30);
+    } else {
+        local_14 = false;
+    }
+    bool _e133 = local_14;
+    return (_e133 ? res_2 : 0.0);
+}
+
 GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12) {
     GlintSurface ret = (GlintSurface)0;
     ret.uv = arg0;
@@ -1671,14 +1849,14 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_4 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*176+0)), asfloat(glints_samples.Load4(i_5*176+16)), asfloat(glints_samples.Load4(i_5*176+32)), asfloat(glints_samples.Load4(i_5*176+48)), asfloat(glints_samples.Load4(i_5*176+64)), asfloat(glints_samples.Load4(i_5*176+80)), asfloat(glints_samples.Load4(i_5*176+96)), asfloat(glints_samples.Load4(i_5*176+112)), asfloat(glints_samples.Load4(i_5*176+128)), asfloat(glints_samples.Load4(i_5*176+144)), asfloat(glints_samples.Load4(i_5*176+160)));
-    GlintSurface s_8 = ConstructGlintSurface(q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, asuint(q_4.duv_dy_dist_seed.w), q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn);
+    GlintsSample q_6 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*176+0)), asfloat(glints_samples.Load4(i_5*176+16)), asfloat(glints_samples.Load4(i_5*176+32)), asfloat(glints_samples.Load4(i_5*176+48)), asfloat(glints_samples.Load4(i_5*176+64)), asfloat(glints_samples.Load4(i_5*176+80)), asfloat(glints_samples.Load4(i_5*176+96)), asfloat(glints_samples.Load4(i_5*176+112)), asfloat(glints_samples.Load4(i_5*176+128)), asfloat(glints_samples.Load4(i_5*176+144)), asfloat(glints_samples.Load4(i_5*176+160)));
+    GlintSurface s_10 = ConstructGlintSurface(q_6.uv_duv_dx.xy, q_6.uv_duv_dx.zw, q_6.duv_dy_dist_seed.xy, q_6.pos_obj.xyz, q_6.dpos_dx.xyz, q_6.dpos_dy.xyz, q_6.duv_dy_dist_seed.z, asuint(q_6.duv_dy_dist_seed.w), q_6.t.xyz, q_6.b.xyz, q_6.n.xyz, q_6.wo.xyz, q_6.dn);
     Deliot2023Params _e44 = glints_params;
     Material _e46 = glints_material;
-    const Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_8, _e46);
+    const Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_10, _e46);
     Deliot2023Params _e51 = glints_params;
     Material _e53 = glints_material;
-    const float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
+    const float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_6.wi.xyz, q_6.wo.xyz);
     glints_results.Store4(i_5*16, asuint(float4(_e58, 1.0)));
     return;
 }

@@ -8,13 +8,14 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: smooth lobe only (split sum, no glints).
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: split sum with glints (eval_env: Kneiphof & Klein 2025: the cells' microfacets shared among 4 regions of the environment by a hierarchical multinomial (dual-gated Gaussian binomials) with the NDF-filtered region probabilities; scales the split sum, expectation 1).
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
 // beside this file (ltc-table.json says what the texels are; docs/ltc.md).
@@ -73,6 +74,10 @@ struct AreaLight {
     float radius;
     metal::packed_float3 ey;
     float _pad;
+};
+struct EnvRegions {
+    metal::float4 prob;
+    metal::float4 level;
 };
 struct Ltc {
     metal::float3x3 minv;
@@ -147,6 +152,7 @@ constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
+constant uint ENV_REGIONS = 4u;
 constant uint LTC_N = 32u;
 constant float LTC_ALPHA_MIN = 0.01;
 constant uint LTC_CV_HALF = 12u;
@@ -162,6 +168,7 @@ constant float DELIOT2023_SIMPLEX_AREA = 0.8660254;
 constant float DELIOT2023_INV_SQRT3_ = 0.57735026;
 constant float DELIOT2023_TWO_INV_SQRT3_ = 1.1547005;
 constant float DELIOT2023_AREA_SWITCH = 1.0;
+constant float DELIOT2023_ENV_GATE_W = 0.05;
 
 metal::float3 material_f0_(
     Material m
@@ -219,11 +226,11 @@ float alpha_tan(
 float erf_approx(
     float x
 ) {
-    float s_3 = metal::sign(x);
+    float s_4 = metal::sign(x);
     float a_5 = metal::abs(x);
-    float t_1 = 1.0 / (1.0 + (0.3275911 * a_5));
-    float poly = t_1 * (0.2548296 + (t_1 * (-0.28449672 + (t_1 * (1.4214138 + (t_1 * (-1.4531521 + (t_1 * 1.0614054))))))));
-    return s_3 * (1.0 - (poly * metal::exp(-(a_5) * a_5)));
+    float t_2 = 1.0 / (1.0 + (0.3275911 * a_5));
+    float poly = t_2 * (0.2548296 + (t_2 * (-0.28449672 + (t_2 * (1.4214138 + (t_2 * (-1.4531521 + (t_2 * 1.0614054))))))));
+    return s_4 * (1.0 - (poly * metal::exp(-(a_5) * a_5)));
 }
 
 float lambda_ggx(
@@ -284,9 +291,9 @@ metal::float3 fresnel_schlick(
     metal::float3 f0_,
     float cos_theta
 ) {
-    float c_3 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
-    float c2_1 = c_3 * c_3;
-    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_3));
+    float c_4 = metal::clamp(1.0 - cos_theta, 0.0, 1.0);
+    float c2_1 = c_4 * c_4;
+    return f0_ + ((metal::float3(1.0) - f0_) * ((c2_1 * c2_1) * c_4));
 }
 
 metal::float3 microfacet_specular_cos(
@@ -441,13 +448,13 @@ AreaLight area_facing(
     float d2_ = metal::max(metal::dot(al.center, al.center), 0.000000000000000000000000000001);
     float d_2 = metal::sqrt(d2_);
     float r_1 = metal::min(al.radius, 0.9999 * d_2);
-    metal::float3 w_8 = al.center / metal::float3(d_2);
-    metal::float3 c_4 = al.center * (1.0 - ((r_1 * r_1) / d2_));
+    metal::float3 w_9 = al.center / metal::float3(d_2);
+    metal::float3 c_5 = al.center * (1.0 - ((r_1 * r_1) / d2_));
     float rs = (r_1 * metal::sqrt(metal::max(d2_ - (r_1 * r_1), 0.0))) / d_2;
-    metal::float3 a_8 = (metal::abs(w_8.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-    metal::float3 u_3 = metal::normalize(metal::cross(a_8, w_8));
-    metal::float3 v_5 = metal::cross(u_3, w_8);
-    return AreaLight {c_4, AREA_DISK, u_3 * rs, rs, v_5 * rs, 0.0};
+    metal::float3 a_8 = (metal::abs(w_9.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+    metal::float3 u_5 = metal::normalize(metal::cross(a_8, w_9));
+    metal::float3 v_5 = metal::cross(u_5, w_9);
+    return AreaLight {c_5, AREA_DISK, u_5 * rs, rs, v_5 * rs, 0.0};
 }
 
 uint area_vertex_count(
@@ -479,8 +486,8 @@ metal::float3 area_vertex_offset(
         float sy_1 = _e25 ? 1.0 : -1.0;
         return (sx_1 * al_2.ex) + (sy_1 * al_2.ey);
     }
-    float t_2 = (6.2831855 * static_cast<float>(i)) / 16.0;
-    return AREA_DISK_SCALE * ((metal::cos(t_2) * al_2.ex) + (metal::sin(t_2) * al_2.ey));
+    float t_3 = (6.2831855 * static_cast<float>(i)) / 16.0;
+    return AREA_DISK_SCALE * ((metal::cos(t_3) * al_2.ex) + (metal::sin(t_3) * al_2.ey));
 }
 
 metal::float3 area_vertex(
@@ -502,12 +509,12 @@ float area_edge_e(
     metal::float3 b,
     metal::float3 e
 ) {
-    metal::float3 c_5 = metal::cross(a, e);
-    float s_4 = metal::length(c_5);
-    if (s_4 < 0.000000000000000000000000000001) {
+    metal::float3 c_6 = metal::cross(a, e);
+    float s_5 = metal::length(c_6);
+    if (s_5 < 0.000000000000000000000000000001) {
         return 0.0;
     }
-    return (metal::atan2(s_4, metal::dot(a, b)) * c_5.z) / s_4;
+    return (metal::atan2(s_5, metal::dot(a, b)) * c_6.z) / s_5;
 }
 
 float area_edge(
@@ -612,10 +619,10 @@ float area_poly_cos_integral(
 float area_small_solid_angle(
     AreaLight al_6
 ) {
-    metal::float3 n_1 = metal::cross(al_6.ex, al_6.ey);
+    metal::float3 n_2 = metal::cross(al_6.ex, al_6.ey);
     float d2_1 = metal::max(metal::dot(al_6.center, al_6.center), 0.000000000000000000000000000001);
-    float area = ((al_6.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n_1);
-    return (area * metal::abs(metal::dot(n_1, al_6.center))) / ((metal::max(metal::length(n_1), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
+    float area = ((al_6.shape == AREA_RECT) ? 4.0 : PI) * metal::length(n_2);
+    return (area * metal::abs(metal::dot(n_2, al_6.center))) / ((metal::max(metal::length(n_2), 0.000000000000000000000000000001) * metal::sqrt(d2_1)) * d2_1);
 }
 
 metal::float3 area_center_dir(
@@ -732,9 +739,9 @@ metal::float3 area_karis_dir(
         float den_1 = metal::dot(r_2, nrm);
         q = al_8.center;
         if (metal::abs(den_1) > 0.000000000000000000000000000001) {
-            float t_3 = metal::dot(al_8.center, nrm) / den_1;
-            if (t_3 > 0.0) {
-                q = r_2 * t_3;
+            float t_4 = metal::dot(al_8.center, nrm) / den_1;
+            if (t_4 > 0.0) {
+                q = r_2 * t_4;
             }
         }
         float ex2_ = metal::max(metal::dot(al_8.ex, al_8.ex), 0.000000000000000000000000000001);
@@ -785,14 +792,14 @@ metal::float3 area_representative_dir(
     float _e4 = area_solid_angle(al_9);
     float rho = metal::sqrt(_e4 * INV_PI);
     float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
-    float s_5 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
-    if (s_5 <= 0.0) {
+    float s_6 = metal::clamp(((rho / width) - 0.25) / 0.75, 0.0, 1.0);
+    if (s_6 <= 0.0) {
         return _e3;
     }
     metal::float3 _e28 = area_karis_dir(al_9, wo_4);
-    metal::float3 w_9 = _e3 + (s_5 * (_e28 - _e3));
-    float l_2 = metal::length(w_9);
-    return (l_2 > 0.00000000000000000001) ? (w_9 / metal::float3(l_2)) : _e3;
+    metal::float3 w_10 = _e3 + (s_6 * (_e28 - _e3));
+    float l_2 = metal::length(w_10);
+    return (l_2 > 0.00000000000000000001) ? (w_10 / metal::float3(l_2)) : _e3;
 }
 
 float area_point_weight(
@@ -839,23 +846,23 @@ Ltc ltc_lookup(
     metal::float4 _e43 = ltc_fetch(l_3, x0_ + 1u, y0_, ltc_table);
     metal::float4 _e47 = ltc_fetch(l_3, x0_, y0_ + 1u, ltc_table);
     metal::float4 _e52 = ltc_fetch(l_3, x0_ + 1u, y0_ + 1u, ltc_table);
-    metal::float4 m_6 = metal::mix(metal::mix(_e40, _e43, tx), metal::mix(_e47, _e52, tx), ty);
+    metal::float4 m_7 = metal::mix(metal::mix(_e40, _e43, tx), metal::mix(_e47, _e52, tx), ty);
     metal::float4 _e57 = ltc_fetch(l_3 + 1u, x0_, y0_, ltc_table);
     metal::float4 _e62 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_, ltc_table);
     metal::float4 _e68 = ltc_fetch(l_3 + 1u, x0_, y0_ + 1u, ltc_table);
     metal::float4 _e75 = ltc_fetch(l_3 + 1u, x0_ + 1u, y0_ + 1u, ltc_table);
-    metal::float4 s_6 = metal::mix(metal::mix(_e57, _e62, tx), metal::mix(_e68, _e75, tx), ty);
-    metal::float3x3 minv_1 = metal::float3x3(metal::float3(m_6.x, 0.0, m_6.w), metal::float3(0.0, m_6.z, 0.0), metal::float3(m_6.y, 0.0, 1.0));
-    return Ltc {minv_1, s_6.x, s_6.y};
+    metal::float4 s_7 = metal::mix(metal::mix(_e57, _e62, tx), metal::mix(_e68, _e75, tx), ty);
+    metal::float3x3 minv_1 = metal::float3x3(metal::float3(m_7.x, 0.0, m_7.w), metal::float3(0.0, m_7.z, 0.0), metal::float3(m_7.y, 0.0, 1.0));
+    return Ltc {minv_1, s_7.x, s_7.y};
 }
 
 metal::float3x3 ltc_frame(
     metal::float3 wo_5
 ) {
     float lxy = metal::length(wo_5.xy);
-    float c_6 = (lxy > 0.0000001) ? (wo_5.x / lxy) : 1.0;
-    float s_7 = (lxy > 0.0000001) ? (wo_5.y / lxy) : 0.0;
-    return metal::float3x3(metal::float3(c_6, -(s_7), 0.0), metal::float3(s_7, c_6, 0.0), metal::float3(0.0, 0.0, 1.0));
+    float c_7 = (lxy > 0.0000001) ? (wo_5.x / lxy) : 1.0;
+    float s_8 = (lxy > 0.0000001) ? (wo_5.y / lxy) : 0.0;
+    return metal::float3x3(metal::float3(c_7, -(s_8), 0.0), metal::float3(s_8, c_7, 0.0), metal::float3(0.0, 0.0, 1.0));
 }
 
 float ltc_light_mass(
@@ -880,11 +887,11 @@ float ltc_density(
 ) {
     metal::float3x3 _e4 = ltc_frame(wo_7);
     metal::float3 l_4 = ltc_1.minv * (_e4 * w_6);
-    float n_2 = metal::length(l_4);
-    if (!((n_2 > 0.00000000000000000001))) {
+    float n_3 = metal::length(l_4);
+    if (!((n_3 > 0.00000000000000000001))) {
         return 0.0;
     }
-    return ((metal::max(l_4.z / n_2, 0.0) * INV_PI) * metal::abs(metal::determinant(ltc_1.minv))) / ((n_2 * n_2) * n_2);
+    return ((metal::max(l_4.z / n_3, 0.0) * INV_PI) * metal::abs(metal::determinant(ltc_1.minv))) / ((n_3 * n_3) * n_3);
 }
 
 uint naga_mod(uint lhs, uint rhs) {
@@ -895,16 +902,16 @@ metal::float2 ltc_light_point(
     uint k
 ) {
     uint j_2 = naga_mod(k, LTC_CV_HALF);
-    metal::float2 u_4 = metal::float2((static_cast<float>(j_2) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_2)) * 0.00000000023283064);
-    return (k >= LTC_CV_HALF) ? u_4.yx : u_4;
+    metal::float2 u_6 = metal::float2((static_cast<float>(j_2) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_2)) * 0.00000000023283064);
+    return (k >= LTC_CV_HALF) ? u_6.yx : u_6;
 }
 
 metal::float2 ltc_lobe_point(
     uint k_1
 ) {
     uint j_3 = naga_mod(k_1, LTC_CV_HALF);
-    metal::float2 u_5 = metal::float2((static_cast<float>(j_3) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_3)) * 0.00000000023283064);
-    return (k_1 >= LTC_CV_HALF) ? metal::float2(u_5.x, 1.0 - u_5.y) : u_5;
+    metal::float2 u_7 = metal::float2((static_cast<float>(j_3) + 0.5) / 12.0, static_cast<float>(metal::reverse_bits(j_3)) * 0.00000000023283064);
+    return (k_1 >= LTC_CV_HALF) ? metal::float2(u_7.x, 1.0 - u_7.y) : u_7;
 }
 
 metal::float2 area_sample_hit(
@@ -946,8 +953,8 @@ metal::float2 area_sample_hit(
     if (_e73) {
         return metal::float2(0.0);
     }
-    float t_4 = cn / dn;
-    metal::float3 q_1 = (w_7 * t_4) - al_10.center;
+    float t_5 = cn / dn;
+    metal::float3 q_1 = (w_7 * t_5) - al_10.center;
     float ln = metal::length(nrm_1);
     if (al_10.shape == AREA_RECT) {
         float a_9 = metal::abs(metal::dot(q_1, al_10.ex)) / metal::dot(al_10.ex, al_10.ex);
@@ -971,7 +978,7 @@ metal::float2 area_sample_hit(
     }
     float area_1 = ((al_10.shape == AREA_RECT) ? 4.0 : PI) * ln;
     float _e155 = fade;
-    return metal::float2(((t_4 * t_4) * ln) / (area_1 * metal::abs(dn)), _e155);
+    return metal::float2(((t_5 * t_5) * ln) / (area_1 * metal::abs(dn)), _e155);
 }
 
 AreaSample area_sample_at(
@@ -985,16 +992,16 @@ AreaSample area_sample_at(
         float d2_3 = metal::dot(al_11.center, al_11.center);
         float d_4 = metal::sqrt(d2_3);
         float r_4 = metal::min(al_11.radius, 0.9999 * d_4);
-        metal::float3 w_10 = al_11.center / metal::float3(d_4);
+        metal::float3 w_11 = al_11.center / metal::float3(d_4);
         float cmax_1 = metal::sqrt(metal::max(1.0 - ((r_4 * r_4) / d2_3), 0.0));
-        metal::float3 a_10 = (metal::abs(w_10.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
-        metal::float3 bu = metal::normalize(metal::cross(a_10, w_10));
-        metal::float3 bv = metal::cross(w_10, bu);
-        float c_7 = 1.0 - ((1.0 - cmax_1) * u_1.x);
-        float sn = metal::sqrt(metal::max(1.0 - (c_7 * c_7), 0.0));
+        metal::float3 a_10 = (metal::abs(w_11.x) > 0.9) ? metal::float3(0.0, 1.0, 0.0) : metal::float3(1.0, 0.0, 0.0);
+        metal::float3 bu = metal::normalize(metal::cross(a_10, w_11));
+        metal::float3 bv = metal::cross(w_11, bu);
+        float c_8 = 1.0 - ((1.0 - cmax_1) * u_1.x);
+        float sn = metal::sqrt(metal::max(1.0 - (c_8 * c_8), 0.0));
         float ph = 6.2831855 * u_1.y;
         float om_1 = 6.2831855 * metal::max(1.0 - cmax_1, 0.000000000001);
-        return AreaSample {(c_7 * w_10) + (sn * ((metal::cos(ph) * bu) + (metal::sin(ph) * bv))), 1.0 / om_1, metal::clamp((1.0 - u_1.x) / LTC_CV_FADE, 0.0, 1.0)};
+        return AreaSample {(c_8 * w_11) + (sn * ((metal::cos(ph) * bu) + (metal::sin(ph) * bv))), 1.0 / om_1, metal::clamp((1.0 - u_1.x) / LTC_CV_FADE, 0.0, 1.0)};
     }
     ab = (2.0 * u_1) - metal::float2(1.0);
     float _e86 = ab.x;
@@ -1008,12 +1015,12 @@ AreaSample area_sample_at(
     }
     float _e128 = ab.x;
     float _e133 = ab.y;
-    metal::float3 p_6 = (al_11.center + (_e128 * al_11.ex)) + (_e133 * al_11.ey);
-    float d2_4 = metal::max(metal::dot(p_6, p_6), 0.000000000000000000000000000001);
-    metal::float3 w_11 = p_6 / metal::float3(metal::sqrt(d2_4));
+    metal::float3 p_7 = (al_11.center + (_e128 * al_11.ex)) + (_e133 * al_11.ey);
+    float d2_4 = metal::max(metal::dot(p_7, p_7), 0.000000000000000000000000000001);
+    metal::float3 w_12 = p_7 / metal::float3(metal::sqrt(d2_4));
     metal::float3 nrm_2 = metal::cross(al_11.ex, al_11.ey);
     float ln_1 = metal::length(nrm_2);
-    float dn_1 = metal::dot(w_11, nrm_2);
+    float dn_1 = metal::dot(w_12, nrm_2);
     if (!((metal::dot(al_11.center, nrm_2) >= 0.0))) {
         local_9 = !((dn_1 < 0.0));
     } else {
@@ -1021,11 +1028,11 @@ AreaSample area_sample_at(
     }
     bool _e159 = local_9;
     if (_e159) {
-        return AreaSample {w_11, 0.0, 0.0};
+        return AreaSample {w_12, 0.0, 0.0};
     }
     float area_2 = ((al_11.shape == AREA_RECT) ? 4.0 : PI) * ln_1;
     float _e174 = fade_1;
-    return AreaSample {w_11, (d2_4 * ln_1) / (area_2 * -(dn_1)), _e174};
+    return AreaSample {w_12, (d2_4 * ln_1) / (area_2 * -(dn_1)), _e174};
 }
 
 metal::float3x3 ltc_inverse(
@@ -1033,11 +1040,11 @@ metal::float3x3 ltc_inverse(
 ) {
     float a_11 = minv[0].x;
     float b_7 = minv[2].x;
-    float c_8 = minv[0].z;
-    float det_1 = a_11 - (b_7 * c_8);
+    float c_9 = minv[0].z;
+    float det_1 = a_11 - (b_7 * c_9);
     float id_1 = (metal::abs(det_1) > 0.000000000000000000000000000001) ? (1.0 / det_1) : 0.0;
     float iy_1 = (metal::abs(minv[1].y) > 0.000000000000000000000000000001) ? (1.0 / minv[1].y) : 0.0;
-    return metal::float3x3(metal::float3(id_1, 0.0, -(c_8) * id_1), metal::float3(0.0, iy_1, 0.0), metal::float3(-(b_7) * id_1, 0.0, a_11 * id_1));
+    return metal::float3x3(metal::float3(id_1, 0.0, -(c_9) * id_1), metal::float3(0.0, iy_1, 0.0), metal::float3(-(b_7) * id_1, 0.0, a_11 * id_1));
 }
 
 metal::float3 ltc_residual(
@@ -1050,7 +1057,7 @@ metal::float3 ltc_residual(
 ) {
     metal::float3 acc = metal::float3(0.0);
     uint k_2 = 0u;
-    metal::float3 n_3 = (f0_2 * ltc_2.a) + metal::float3(ltc_2.b);
+    metal::float3 n_4 = (f0_2 * ltc_2.a) + metal::float3(ltc_2.b);
     metal::float3x3 _e16 = ltc_inverse(ltc_2.minv);
     metal::float3x3 _e17 = ltc_frame(wo_8);
     metal::float3x3 fr = metal::transpose(_e17);
@@ -1078,7 +1085,7 @@ metal::float3 ltc_residual(
                 float w_l = 1.0 - ((_e26.fade * _e31) / (_e26.pdf + _e31));
                 metal::float3 _e39 = acc;
                 metal::float3 _e41 = microfacet_specular_cos(_e26.w, wo_8, alpha_12, ndf_6, f0_2);
-                acc = _e39 + ((_e41 - (n_3 * _e31)) * (w_l / (24.0 * _e26.pdf)));
+                acc = _e39 + ((_e41 - (n_4 * _e31)) * (w_l / (24.0 * _e26.pdf)));
             }
             uint _e49 = k_2;
             metal::float2 _e50 = ltc_lobe_point(_e49);
@@ -1090,7 +1097,7 @@ metal::float3 ltc_residual(
                 float _e74 = ltc_density(ltc_2, wo_8, wd);
                 metal::float3 _e75 = acc;
                 metal::float3 _e76 = microfacet_specular_cos(wd, wo_8, alpha_12, ndf_6, f0_2);
-                acc = _e75 + ((_e76 - (n_3 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74))));
+                acc = _e75 + ((_e76 - (n_4 * _e74)) * (_e70.y / (24.0 * (_e70.x + _e74))));
             }
         }
     }
@@ -1159,8 +1166,8 @@ float deliot2023_rectified_mean(
     float e_4 = metal::exp(-0.5 * metal::min(x_5 * x_5, 200.0));
     float pdf = e_4 * 0.3989423;
     float a_12 = metal::abs(x_5) * 0.70710677;
-    float t_5 = 1.0 / (1.0 + (0.3275911 * a_12));
-    float poly_1 = t_5 * (0.2548296 + (t_5 * (-0.28449672 + (t_5 * (1.4214138 + (t_5 * (-1.4531521 + (t_5 * 1.0614054))))))));
+    float t_6 = 1.0 / (1.0 + (0.3275911 * a_12));
+    float poly_1 = t_6 * (0.2548296 + (t_6 * (-0.28449672 + (t_6 * (1.4214138 + (t_6 * (-1.4531521 + (t_6 * 1.0614054))))))));
     float cdf = 0.5 * (1.0 + (metal::sign(x_5) * (1.0 - (poly_1 * e_4))));
     return metal::max((s_1 * pdf) + (m_2 * cdf), 0.0);
 }
@@ -1361,16 +1368,16 @@ Deliot2023Pixel deliot2023_prepare(
             float level = gl.inner[_e343];
             uint _e346 = g;
             float _e348 = gw.inner[_e346];
-            float w_12 = metal::max(_e348, 0.0);
-            if (!((w_12 > 0.0))) {
+            float w_13 = metal::max(_e348, 0.0);
+            if (!((w_13 > 0.0))) {
                 continue;
             }
             float _e354 = deliot2023_angle(j_4, k_7);
-            float c_9 = metal::cos(_e354);
+            float c_10 = metal::cos(_e354);
             float sn_1 = metal::sin(_e354);
             float cell = metal::exp2(level);
             float r_5 = static_cast<float>(1u << j_4);
-            metal::float2 guv = metal::float2((c_9 * s_2.uv.x) + (sn_1 * s_2.uv.y), (-(sn_1) * s_2.uv.x) + (c_9 * s_2.uv.y)) / metal::float2(cell, cell * r_5);
+            metal::float2 guv = metal::float2((c_10 * s_2.uv.x) + (sn_1 * s_2.uv.y), (-(sn_1) * s_2.uv.x) + (c_10 * s_2.uv.y)) / metal::float2(cell, cell * r_5);
             uint _e382 = deliot2023_key(j_4, k_7);
             metal::uint3 _e385 = pcg3d(metal::uint3(as_type<uint>(naga_f2i32(level)), _e382, s_2.seed));
             uint gseed = _e385.x;
@@ -1415,13 +1422,13 @@ Deliot2023Pixel deliot2023_prepare(
                     float _e480 = u32_to_unit(_e474.y);
                     float gauss = metal::sqrt(-2.0 * metal::log(u1_)) * metal::cos(6.2831855 * _e480);
                     float log_density = metal::clamp(p_2.log_microfacet_density + (p_2.density_randomization * gauss), DELIOT2023_LOG_DENSITY_MIN, DELIOT2023_LOG_DENSITY_MAX);
-                    float n_4 = metal::exp(metal::clamp(log_area + log_density, DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
+                    float n_5 = metal::exp(metal::clamp(log_area + log_density, DELIOT2023_LOG_COUNT_MIN, DELIOT2023_LOG_COUNT_MAX));
                     metal::float2 off = (metal::float2(static_cast<float>(_e474.z & 65535u), static_cast<float>(_e474.z >> 16u)) * 0.000015258789) * noise_size;
                     uint _e515 = g;
                     uint _e517 = v_4;
                     uint _e521 = v_4;
                     float _e523 = bary[_e521];
-                    px.cells.inner[(3u * _e515) + _e517] = metal::float4(n_4 * w_12, _e523 / n_4, off);
+                    px.cells.inner[(3u * _e515) + _e517] = metal::float4(n_5 * w_13, _e523 / n_5, off);
                 }
             }
         }
@@ -1449,10 +1456,10 @@ metal::float4 deliot2023_counts(
     }
     float _e13 = p1_;
     float _e21 = p1_;
-    float w_13 = (0.1 * metal::clamp(10.0 * _e13, 0.0, 1.0)) * metal::clamp(10.0 * (1.0 - _e21), 0.0, 1.0);
-    if (w_13 > 0.0000001) {
+    float w_14 = (0.1 * metal::clamp(10.0 * _e13, 0.0, 1.0)) * metal::clamp(10.0 * (1.0 - _e21), 0.0, 1.0);
+    if (w_14 > 0.0000001) {
         float _e33 = p1_;
-        gate = metal::clamp((metal::float4(_e33 + w_13) - u_2) / metal::float4(2.0 * w_13), metal::float4(0.0), metal::float4(1.0));
+        gate = metal::clamp((metal::float4(_e33 + w_14) - u_2) / metal::float4(2.0 * w_14), metal::float4(0.0), metal::float4(1.0));
     } else {
         float _e50 = p1_;
         gate = metal::select(metal::float4(0.0), metal::float4(1.0), u_2 < metal::float4(_e50));
@@ -1462,12 +1469,12 @@ metal::float4 deliot2023_counts(
         return metal::float4(0.0);
     }
     float rest = metal::max(n - 1.0, 0.0);
-    float mu = rest * p_3;
+    float mu_1 = rest * p_3;
     float sigma = metal::sqrt((rest * p_3) * (1.0 - p_3));
-    metal::float4 y_2 = metal::clamp(metal::float4(mu) + (sigma * g_1), metal::float4(0.0), metal::float4(rest));
+    metal::float4 y_2 = metal::clamp(metal::float4(mu_1) + (sigma * g_1), metal::float4(0.0), metal::float4(rest));
     if (unbiased) {
-        float _e80 = deliot2023_rectified_mean(mu, sigma);
-        float _e82 = deliot2023_rectified_mean(mu - rest, sigma);
+        float _e80 = deliot2023_rectified_mean(mu_1, sigma);
+        float _e82 = deliot2023_rectified_mean(mu_1 - rest, sigma);
         float ey = metal::max(_e80 - _e82, 0.0);
         float _e86 = p1_;
         float e_5 = _e86 * (1.0 + ey);
@@ -1528,16 +1535,16 @@ float deliot2023_sum(
                 texel = naga_mod(as_type<metal::int2>(as_type<metal::uint2>(naga_mod(naga_f2i32(sf), size)) + as_type<metal::uint2>(size)), size);
             }
             metal::int2 _e50 = texel;
-            metal::uint4 t_6 = deliot2023_noise.read(metal::uint2(_e50), 0);
-            metal::float2 q0_ = float2(as_type<half2>(t_6.x));
-            metal::float2 q1_ = float2(as_type<half2>(t_6.y));
-            metal::float2 q2_ = float2(as_type<half2>(t_6.z));
-            metal::float2 q3_ = float2(as_type<half2>(t_6.w));
-            metal::float4 u_6 = metal::float4(q0_.x, q1_.x, q2_.x, q3_.x);
-            if (metal::min(metal::min(u_6.x, u_6.y), metal::min(u_6.z, u_6.w)) >= (gate_bound * cell_1.x)) {
+            metal::uint4 t_7 = deliot2023_noise.read(metal::uint2(_e50), 0);
+            metal::float2 q0_ = float2(as_type<half2>(t_7.x));
+            metal::float2 q1_ = float2(as_type<half2>(t_7.y));
+            metal::float2 q2_ = float2(as_type<half2>(t_7.z));
+            metal::float2 q3_ = float2(as_type<half2>(t_7.w));
+            metal::float4 u_8 = metal::float4(q0_.x, q1_.x, q2_.x, q3_.x);
+            if (metal::min(metal::min(u_8.x, u_8.y), metal::min(u_8.z, u_8.w)) >= (gate_bound * cell_1.x)) {
                 continue;
             }
-            metal::float4 _e82 = deliot2023_counts(u_6, metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
+            metal::float4 _e82 = deliot2023_counts(u_8, metal::float4(q0_.y, q1_.y, q2_.y, q3_.y), cell_1.x, hit, _e15, unbiased_1);
             float v_7 = metal::mix(metal::mix(_e82.x, _e82.z, st.x), metal::mix(_e82.y, _e82.w, st.x), st.y);
             float _e93 = sum_1;
             sum_1 = _e93 + (cell_1.y * v_7);
@@ -1636,6 +1643,189 @@ metal::float3 deliot2023_eval_area(
     return metal::select(metal::float3(0.0), res_1, ok_1);
 }
 
+float deliot2023_clamped_mean(
+    float mu,
+    float s_3,
+    float lo,
+    float hi
+) {
+    float _e5 = deliot2023_rectified_mean(mu - lo, s_3);
+    float _e8 = deliot2023_rectified_mean(mu - hi, s_3);
+    return (lo + _e5) - _e8;
+}
+
+float deliot2023_ramp_below(
+    float u_3,
+    float t_1,
+    float w_8
+) {
+    if (w_8 > 0.0000001) {
+        return metal::clamp(((t_1 + w_8) - u_3) / (2.0 * w_8), 0.0, 1.0);
+    }
+    return (u_3 < t_1) ? 1.0 : 0.0;
+}
+
+metal::float2 deliot2023_dual_gated(
+    float u_4,
+    float g_2,
+    float n_1,
+    float q_in,
+    bool unbiased_2
+) {
+    float w_all = {};
+    float w_some = {};
+    bool local_12 = {};
+    float pos = {};
+    float neg = {};
+    float q_all = metal::clamp(q_in, 0.0, 1.0);
+    if (!((n_1 > 0.0))) {
+        return metal::float2(0.0);
+    }
+    if (q_all <= 0.0) {
+        return metal::float2(0.0, n_1);
+    }
+    if (q_all >= 1.0) {
+        return metal::float2(n_1, 0.0);
+    }
+    bool flip = q_all > 0.5;
+    float q_4 = flip ? (1.0 - q_all) : q_all;
+    float nm = metal::max(n_1, 1.0);
+    float p_all = metal::exp(nm * metal::log(q_4));
+    float _e31 = deliot2023_log1m(q_4);
+    float _e33 = deliot2023_expm1_(nm * _e31);
+    float p_some = -(_e33);
+    float c_11 = metal::max(p_some - p_all, 0.0);
+    w_all = metal::min(DELIOT2023_ENV_GATE_W, metal::min(p_all, 1.0 - p_some));
+    float _e44 = w_all;
+    w_some = _e44;
+    if (c_11 > 0.0) {
+        w_all = metal::min(DELIOT2023_ENV_GATE_W, metal::min(p_all, 0.5 * c_11));
+        w_some = metal::min(DELIOT2023_ENV_GATE_W, metal::min(1.0 - p_some, 0.5 * c_11));
+    }
+    float _e60 = w_some;
+    float _e61 = deliot2023_ramp_below(u_4, p_some, _e60);
+    if (_e61 == 0.0) {
+        local_12 = !(unbiased_2);
+    } else {
+        local_12 = false;
+    }
+    bool _e68 = local_12;
+    if (_e68) {
+        return flip ? metal::float2(n_1, 0.0) : metal::float2(0.0, n_1);
+    }
+    float _e74 = w_all;
+    float _e75 = deliot2023_ramp_below(u_4, p_all, _e74);
+    float central = metal::max(_e61 - _e75, 0.0);
+    float lo_1 = metal::min(1.0, 0.5 * n_1);
+    float hi_1 = n_1 - lo_1;
+    float rest_1 = n_1 - (2.0 * lo_1);
+    float mu_2 = lo_1 + (rest_1 * q_4);
+    float s_9 = metal::sqrt((rest_1 * q_4) * (1.0 - q_4));
+    float x_8 = metal::clamp(mu_2 + (s_9 * g_2), lo_1, hi_1);
+    pos = (_e75 * n_1) + (central * x_8);
+    neg = ((1.0 - _e61) * n_1) + (central * (n_1 - x_8));
+    if (unbiased_2) {
+        float _e108 = deliot2023_clamped_mean(mu_2, s_9, lo_1, hi_1);
+        float e_pos = (p_all * n_1) + (c_11 * _e108);
+        float e_neg = ((1.0 - p_some) * n_1) + (c_11 * (n_1 - _e108));
+        float _e118 = pos;
+        pos = _e118 * ((e_pos > 0.000000000000000000000000000001) ? ((n_1 * q_4) / e_pos) : 1.0);
+        float _e126 = neg;
+        neg = _e126 * ((e_neg > 0.000000000000000000000000000001) ? ((n_1 * (1.0 - q_4)) / e_neg) : 1.0);
+    }
+    float _e136 = pos;
+    float _e137 = neg;
+    float _e139 = neg;
+    float _e140 = pos;
+    return flip ? metal::float2(_e139, _e140) : metal::float2(_e136, _e137);
+}
+
+float deliot2023_eval_env(
+    Deliot2023Params p_6,
+    Deliot2023Pixel px_4,
+    Material m_6,
+    EnvRegions regions,
+    metal::float3 wo_12,
+    metal::texture2d<uint, metal::access::sample> deliot2023_noise
+) {
+    bool local_13 = {};
+    type_11 cells_1 = {};
+    float sum_2 = 0.0;
+    uint c_3 = 0u;
+    bool local_14 = {};
+    if (!((m_6.glints == 0u))) {
+        local_13 = wo_12.z <= 0.0;
+    } else {
+        local_13 = true;
+    }
+    bool _e15 = local_13;
+    if (_e15) {
+        return 1.0;
+    }
+    metal::float4 level_1 = metal::max(regions.level, metal::float4(0.0));
+    metal::float4 pr = metal::max(regions.prob, metal::float4(0.0));
+    float total = ((pr.x + pr.y) + pr.z) + pr.w;
+    if (!((total > 0.0))) {
+        return 1.0;
+    }
+    metal::float4 q_5 = pr / metal::float4(total);
+    float mean = metal::dot(q_5, level_1);
+    if (!((mean > 0.0))) {
+        return 1.0;
+    }
+    float q_a = q_5.x + q_5.y;
+    float q_b = q_5.z + q_5.w;
+    float q_0a = (q_a > 0.000000000000000000000000000001) ? (q_5.x / q_a) : 0.5;
+    float q_2b = (q_b > 0.000000000000000000000000000001) ? (q_5.z / q_b) : 0.5;
+    float unit = metal::max(px_4.d_max * p_6.microfacet_roughness, 0.000000000000000000000000000001);
+    bool unbiased_3 = p_6.unbiased_count != 0u;
+    metal::int2 size_1 = static_cast<metal::int2>(metal::uint2(deliot2023_noise.get_width(), deliot2023_noise.get_height()));
+    cells_1 = px_4.cells;
+    uint2 loop_bound_7 = uint2(4294967295u);
+    bool loop_init_7 = true;
+    while(true) {
+        if (metal::all(loop_bound_7 == uint2(0u))) { break; }
+        loop_bound_7 -= uint2(loop_bound_7.y == 0u, 1u);
+        if (!loop_init_7) {
+            uint _e122 = c_3;
+            c_3 = _e122 + 1u;
+        }
+        loop_init_7 = false;
+        uint _e78 = c_3;
+        if (_e78 < 12u) {
+        } else {
+            break;
+        }
+        {
+            uint _e81 = c_3;
+            metal::float4 cell_2 = cells_1.inner[_e81];
+            if (!((cell_2.x > 0.0))) {
+                continue;
+            }
+            float n_6 = cell_2.x / unit;
+            metal::int2 texel_1 = naga_mod(naga_f2i32(metal::floor(cell_2.zw)), size_1);
+            metal::uint4 t_8 = deliot2023_noise.read(metal::uint2(texel_1), 0);
+            metal::float2 r0_1 = float2(as_type<half2>(t_8.x));
+            metal::float2 r1_ = float2(as_type<half2>(t_8.y));
+            metal::float2 r2_ = float2(as_type<half2>(t_8.z));
+            metal::float2 _e105 = deliot2023_dual_gated(r0_1.x, r0_1.y, n_6, q_a, unbiased_3);
+            metal::float2 _e109 = deliot2023_dual_gated(r1_.x, r1_.y, _e105.x, q_0a, unbiased_3);
+            metal::float2 _e113 = deliot2023_dual_gated(r2_.x, r2_.y, _e105.y, q_2b, unbiased_3);
+            float _e114 = sum_2;
+            sum_2 = _e114 + ((cell_2.y * unit) * metal::dot(metal::float4(_e109, _e113), level_1));
+        }
+    }
+    float _e124 = sum_2;
+    float res_2 = _e124 / mean;
+    if (res_2 >= 0.0) {
+        local_14 = res_2 < 1000000000000000000000000000000.0;
+    } else {
+        local_14 = false;
+    }
+    bool _e133 = local_14;
+    return _e133 ? res_2 : 0.0;
+}
+
 struct glints_kernelInput {
 };
 [[max_total_threads_per_threadgroup(64)]] kernel void glints_kernel(
@@ -1658,14 +1848,14 @@ struct glints_kernelInput {
     if (_e12) {
         return;
     }
-    GlintsSample q_4 = glints_samples[i_5];
-    GlintSurface s_8 = GlintSurface {q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, {}, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, as_type<uint>(q_4.duv_dy_dist_seed.w), {}, q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn};
+    GlintsSample q_6 = glints_samples[i_5];
+    GlintSurface s_10 = GlintSurface {q_6.uv_duv_dx.xy, q_6.uv_duv_dx.zw, q_6.duv_dy_dist_seed.xy, {}, q_6.pos_obj.xyz, q_6.dpos_dx.xyz, q_6.dpos_dy.xyz, q_6.duv_dy_dist_seed.z, as_type<uint>(q_6.duv_dy_dist_seed.w), {}, q_6.t.xyz, q_6.b.xyz, q_6.n.xyz, q_6.wo.xyz, q_6.dn};
     Deliot2023Params _e44 = glints_params;
     Material _e46 = glints_material;
-    Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_8, _e46, deliot2023_noise);
+    Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_10, _e46, deliot2023_noise);
     Deliot2023Params _e51 = glints_params;
     Material _e53 = glints_material;
-    metal::float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz, deliot2023_noise);
+    metal::float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_6.wi.xyz, q_6.wo.xyz, deliot2023_noise);
     glints_results[i_5] = metal::float4(_e58, 1.0);
     return;
 }

@@ -8,13 +8,14 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/deliot2023/deliot2023.wgsl
 // Contract: deliot2023_prepare(params, surface, material) once per pixel, deliot2023_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
 // Inputs and outputs: docs/integration.md and the top of shaders/common/frame.wgsl.
 // Method: physically based: converges to Cook-Torrance with the material's NDF and the material's alpha (within 2 %).
-// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: smooth lobe only (split sum, no glints).
+// Lights: point, spot, directional: one eval per light; area: own entry point (eval_area: Kneiphof & Klein 2024: binomial counts with the probability of the light's half-vector region, from LTC for lights over one slope cell, the point-light cap below); environment: split sum with glints (eval_env: Kneiphof & Klein 2025: the cells' microfacets shared among 4 regions of the environment by a hierarchical multinomial (dual-gated Gaussian binomials) with the NDF-filtered region probabilities; scales the split sum, expectation 1).
 // Textures: deliot2023_noise (WGSL group 1, binding 2).
 // LTC table: ltc_table (WGSL group 0, binding 4; 32x32x4 Rgba32Float) = ltc-table.exr, written by `glints export`
 // beside this file (ltc-table.json says what the texels are; docs/ltc.md).
@@ -583,6 +584,34 @@ fn area_point_weight(light: AreaLight, integral: vec3f, lobe: vec3f) -> f32 {
     let sl = lobe.x + lobe.y + lobe.z;
     if !(sl > 1e-20) { return area_solid_angle(light); }
     return min((integral.x + integral.y + integral.z) / sl, 2.0 * PI);
+}
+
+// The environment as the methods see it (issue 21) — the contract's environment entry point,
+// after Kneiphof & Klein, "Real-time Image-based Lighting of Glints", EGSR 2025 (CGF,
+// doi:10.1111/cgf.70175): the environment is partitioned into ENV_REGIONS regions of
+// near-constant radiance (glints-render env.rs `Regions`: how they are chosen); the renderer
+// filters each region's indicator function with the material's NDF (like the split sum's
+// prefiltered radiance, at n = v = r) and passes, per pixel:
+//
+// * prob[k]: the probability that one microfacet of the pixel reflects (the mirror direction
+//   of wo about its normal lies in) region k; prob sums to 1;
+// * level[k]: the region's mean radiance (luminance, any common unit: only ratios matter).
+//
+// A method's environment entry point returns
+//
+//     <id>_eval_env(p, px, m, regions: EnvRegions, wo) = G
+//
+// the factor by which its glints modulate the smooth split-sum specular of the environment
+// (the renderer multiplies prefiltered radiance × (F0 A + B) by it): G = Σ_k X_k level[k] /
+// Σ_k prob[k] level[k], X_k the method's sampled fraction of microfacets reflecting region k,
+// with E[X_k] = prob[k] over the footprint, hence E[G] = 1 and the environment's energy is the
+// smooth lobe's. Glints off: 1. A method without an entry point gets 1 from the adapter.
+
+const ENV_REGIONS: u32 = 4u;
+
+struct EnvRegions {
+    prob: vec4f,
+    level: vec4f,
 }
 
 // Linearly transformed cosines (Heitz, Dupuy, Hill & Neubelt, SIGGRAPH 2016): the smooth
@@ -1307,6 +1336,148 @@ fn deliot2023_eval_area(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, l
     let res = smooth_i * (sum / hit);
     let ok = (res >= vec3f(0.0)) & (res < vec3f(1e30));
     return select(vec3f(0.0), res, ok);
+}
+
+// ---------------------------------------------------------------------------------------
+// Environment lighting: Kneiphof & Klein, "Real-time Image-based Lighting of Glints", EGSR 2025
+// (CGF, doi:10.1111/cgf.70175, arXiv 2507.02674), on this method's cells; our own formulation.
+//
+// The renderer gives the probabilities prob[k] that one microfacet of the pixel reflects region
+// k of the environment (the region indicators filtered with the NDF) and the regions' radiance
+// levels (common/env_regions.wgsl). A surface cell's microfacets are shared among the four
+// regions by a multinomial law, sampled hierarchically as three binomials [paper: hierarchical
+// multinomial sampling]: regions {0, 1} against {2, 3}, then 0 against 1 among the first part's
+// microfacets and 2 against 3 among the second's; each binomial by a dual-gated Gaussian
+// [paper: dual-gated Gaussian approximation] (below). The result is
+//     G = sum_cells weight * sum_k X_k level[k] / sum_k prob[k] level[k],
+// the factor on the smooth split-sum specular; E[G] = 1 with `unbiased_count` (each binomial's
+// two counts rescaled to their exact means, which the hierarchy passes on), so the footprint
+// average is the split sum.
+//
+// Microfacet count: the point light's count N of a cell (prepare) is the number that can hit
+// one slope cell, hit probability R D(h)/D(0); a sun of half-vector solid angle Ω_h, treated as
+// an area light, hits it with probability P_H/(D(0) R) (deliot2023_eval_area), where P_H =
+// ∫_H D cos θh dΩ_h is the physical probability of one microfacet. So N counts microfacets in
+// units of D(0) R: the cell holds N / (D(0) R) microfacets, each reflecting region k with the
+// physical probability prob[k]. The sun region then sparkles with the same counts as the same
+// sun as an area light.
+//
+// Random numbers: one noise texel per surface cell (its random slope-lattice offset cell.zw,
+// no slope: an environment has no single half vector), three (uniform, Gaussian) pairs of its
+// four. Turning the environment changes prob at each pixel, hence which cells pass the gates:
+// the glints move with the regions' reflections.
+
+// Largest half-width of a smoothed gate (probability units): a glint fades in and out over
+// ±0.05 of its gate probability as prob changes, instead of popping (deliot2023_counts uses
+// 0.1 with the same rule w <= the probabilities on either side, which keeps E[gate] exact).
+const DELIOT2023_ENV_GATE_W: f32 = 0.05;
+
+// E[clamp(Z, lo, hi)] for Z ~ N(mu, s^2) (lo <= hi).
+fn deliot2023_clamped_mean(mu: f32, s: f32, lo: f32, hi: f32) -> f32 {
+    return lo + deliot2023_rectified_mean(mu - lo, s) - deliot2023_rectified_mean(mu - hi, s);
+}
+
+// 1 for u < t - w, 0 for u > t + w, linear between; a plain step u < t for w ~ 0. Its mean over
+// u uniform in [0, 1) is t exactly when w <= min(t, 1 - t).
+fn deliot2023_ramp_below(u: f32, t: f32, w: f32) -> f32 {
+    if w > 1e-7 { return clamp((t + w - u) / (2.0 * w), 0.0, 1.0); }
+    return select(0.0, 1.0, u < t);
+}
+
+// Dual-gated Gaussian binomial [paper: dual-gated Gaussian approximation of the binomial]:
+// n microfacets (real, >= 0), each "positive" with probability q; returns (positive, negative)
+// counts. Two gates on the uniform u: all n positive (probability q^n), at least one positive
+// (1 - (1-q)^n); between them the "central" case (at least one of each) counts the other
+// n - 2 by a Gaussian N((n-2) q, (n-2) q (1-q)), clamped so both counts stay >= 1. For n <= 1
+// there is one (fractional) microfacet: positive with probability q. The smaller of q and 1 - q
+// is the one gated near u = 0, where the noise texture's f16 uniforms are finest.
+fn deliot2023_dual_gated(u: f32, g: f32, n: f32, q_in: f32, unbiased: bool) -> vec2f {
+    let q_all = clamp(q_in, 0.0, 1.0);
+    if !(n > 0.0) { return vec2f(0.0); }
+    if q_all <= 0.0 { return vec2f(0.0, n); }
+    if q_all >= 1.0 { return vec2f(n, 0.0); }
+    let flip = q_all > 0.5;
+    let q = select(q_all, 1.0 - q_all, flip);
+    let nm = max(n, 1.0);
+    // P(all positive) and P(at least one positive); for n <= 1 both are q.
+    let p_all = exp(nm * log(q));
+    let p_some = -deliot2023_expm1(nm * deliot2023_log1m(q));
+    let c = max(p_some - p_all, 0.0);
+    // Gate half-widths: inside [0, 1], and the two ramps never overlap (each <= c/2); for
+    // c = 0 the two gates are one, of one width.
+    var w_all = min(DELIOT2023_ENV_GATE_W, min(p_all, 1.0 - p_some));
+    var w_some = w_all;
+    if c > 0.0 {
+        w_all = min(DELIOT2023_ENV_GATE_W, min(p_all, 0.5 * c));
+        w_some = min(DELIOT2023_ENV_GATE_W, min(1.0 - p_some, 0.5 * c));
+    }
+    let gate_some = deliot2023_ramp_below(u, p_some, w_some);
+    if gate_some == 0.0 && !unbiased {
+        return select(vec2f(0.0, n), vec2f(n, 0.0), flip);
+    }
+    let gate_all = deliot2023_ramp_below(u, p_all, w_all);
+    let central = max(gate_some - gate_all, 0.0);
+    // Central case: one positive and one negative microfacet fixed, the rest Gaussian; for
+    // 1 < n < 2 both counts are n/2 (continuous at n = 1 and n = 2).
+    let lo = min(1.0, 0.5 * n);
+    let hi = n - lo;
+    let rest = n - 2.0 * lo;
+    let mu = lo + rest * q;
+    let s = sqrt(rest * q * (1.0 - q));
+    let x = clamp(mu + s * g, lo, hi);
+    var pos = gate_all * n + central * x;
+    var neg = (1.0 - gate_some) * n + central * (n - x);
+    if unbiased {
+        // The exact means of the two counts under this law (E[gate] is the gate probability:
+        // the ramps are symmetric), rescaled to the binomial's n q and n (1 - q).
+        let ex = deliot2023_clamped_mean(mu, s, lo, hi);
+        let e_pos = p_all * n + c * ex;
+        let e_neg = (1.0 - p_some) * n + c * (n - ex);
+        pos *= select(1.0, n * q / e_pos, e_pos > 1e-30);
+        neg *= select(1.0, n * (1.0 - q) / e_neg, e_neg > 1e-30);
+    }
+    return select(vec2f(pos, neg), vec2f(neg, pos), flip);
+}
+
+fn deliot2023_eval_env(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, regions: EnvRegions, wo: vec3f) -> f32 {
+    if m.glints == 0u || wo.z <= 0.0 { return 1.0; }
+    let level = max(regions.level, vec4f(0.0));
+    let pr = max(regions.prob, vec4f(0.0));
+    let total = pr.x + pr.y + pr.z + pr.w;
+    if !(total > 0.0) { return 1.0; }
+    let q = pr / total;
+    let mean = dot(q, level);
+    // An environment of one level (or black): every microfacet reflects the same radiance, no glints.
+    if !(mean > 0.0) { return 1.0; }
+    // Binomial probabilities of the hierarchy (a part of probability 0 gets no microfacets, so
+    // its split is irrelevant: 0.5).
+    let q_a = q.x + q.y;
+    let q_b = q.z + q.w;
+    let q_0a = select(0.5, q.x / q_a, q_a > 1e-30);
+    let q_2b = select(0.5, q.z / q_b, q_b > 1e-30);
+    // N / (D(0) R) microfacets per cell (see above).
+    let unit = max(px.d_max * p.microfacet_roughness, 1e-30);
+    let unbiased = p.unbiased_count != 0u;
+    let size = vec2i(textureDimensions(deliot2023_noise));
+    var cells = px.cells;
+    var sum = 0.0;
+    for (var c = 0u; c < 12u; c++) {
+        let cell = cells[c];
+        if !(cell.x > 0.0) { continue; }
+        let n = cell.x / unit;
+        // cell.zw is in [0, size): floor is a texel; the modulo guards the upper edge's rounding.
+        let texel = vec2i(floor(cell.zw)) % size;
+        let t = textureLoad(deliot2023_noise, texel, 0);
+        let r0 = unpack2x16float(t.x);
+        let r1 = unpack2x16float(t.y);
+        let r2 = unpack2x16float(t.z);
+        let ab = deliot2023_dual_gated(r0.x, r0.y, n, q_a, unbiased);
+        let x01 = deliot2023_dual_gated(r1.x, r1.y, ab.x, q_0a, unbiased);
+        let x23 = deliot2023_dual_gated(r2.x, r2.y, ab.y, q_2b, unbiased);
+        sum += cell.y * unit * dot(vec4f(x01, x23), level);
+    }
+    let res = sum / mean;
+    return select(0.0, res, res >= 0.0 && res < 1e30);
 }
 
 // ---- example kernel (generated by glints-export 0.1.0) ----

@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -66,6 +67,10 @@ struct AreaLight {
     float radius;
     vec3 ey;
     float _pad;
+};
+struct EnvRegions {
+    vec4 prob;
+    vec4 level;
 };
 struct Kemppinen2025Params {
     float log_density;
@@ -128,6 +133,7 @@ const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
 const float AREA_SMALL_OMEGA = 0.0001;
+const uint ENV_REGIONS = 4u;
 const float KEMPPINEN2025_LEVEL_MIN = 0.0;
 const float KEMPPINEN2025_LEVEL_MAX = 20.0;
 const float KEMPPINEN2025_RAMP = 0.2;

@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/kica2024/kica2024.wgsl
 // Contract: kica2024_prepare(params, surface, material) once per pixel, kica2024_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -70,6 +71,10 @@ struct AreaLight {
     float radius;
     metal::packed_float3 ey;
     float _pad;
+};
+struct EnvRegions {
+    metal::float4 prob;
+    metal::float4 level;
 };
 struct Wang2016Params {
     float glitter_strength;
@@ -139,6 +144,7 @@ constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
+constant uint ENV_REGIONS = 4u;
 constant float WANG2016_CELLS = 60.0;
 constant float WANG2016_BAND_BASE = 1.3;
 constant float WANG2016_INV_LN_BAND = 3.8113642;

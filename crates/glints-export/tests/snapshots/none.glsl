@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/none/none.wgsl
 // Contract: none_prepare(params, surface, material) once per pixel, none_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -67,6 +68,10 @@ struct AreaLight {
     vec3 ey;
     float _pad;
 };
+struct EnvRegions {
+    vec4 prob;
+    vec4 level;
+};
 struct NoneParams {
     uint _unused0_;
     uint _unused1_;
@@ -102,6 +107,7 @@ const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
 const float AREA_SMALL_OMEGA = 0.0001;
+const uint ENV_REGIONS = 4u;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
 layout(std430, binding = 0) readonly buffer type_8_block_0Compute { GlintsSample glints_samples[]; };

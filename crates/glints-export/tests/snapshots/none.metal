@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/none/none.wgsl
 // Contract: none_prepare(params, surface, material) once per pixel, none_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -71,6 +72,10 @@ struct AreaLight {
     metal::packed_float3 ey;
     float _pad;
 };
+struct EnvRegions {
+    metal::float4 prob;
+    metal::float4 level;
+};
 struct NoneParams {
     uint _unused0_;
     uint _unused1_;
@@ -108,6 +113,7 @@ constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
+constant uint ENV_REGIONS = 4u;
 
 metal::float3 material_f0_(
     Material m

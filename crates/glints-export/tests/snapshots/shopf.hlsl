@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/shopf/shopf.wgsl
 // Contract: shopf_prepare(params, surface, material) once per pixel, shopf_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -74,6 +75,11 @@ struct AreaLight {
     float _pad;
 };
 
+struct EnvRegions {
+    float4 prob;
+    float4 level;
+};
+
 struct ShopfParams {
     float glitter_strength;
     float grid_density;
@@ -117,6 +123,7 @@ static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
 static const float AREA_SMALL_OMEGA = 0.0001;
+static const uint ENV_REGIONS = 4u;
 static const float SHOPF_MAX_CELLS = 4194304.0;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)

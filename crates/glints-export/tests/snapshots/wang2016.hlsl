@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/wang2016/wang2016.wgsl
 // Contract: wang2016_prepare(params, surface, material) once per pixel, wang2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -74,6 +75,11 @@ struct AreaLight {
     float _pad;
 };
 
+struct EnvRegions {
+    float4 prob;
+    float4 level;
+};
+
 struct Wang2016Params {
     float glitter_strength;
     uint anisotropy;
@@ -124,6 +130,7 @@ static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
 static const float AREA_SMALL_OMEGA = 0.0001;
+static const uint ENV_REGIONS = 4u;
 static const float WANG2016_CELLS = 60.0;
 static const float WANG2016_BAND_BASE = 1.3;
 static const float WANG2016_INV_LN_BAND = 3.8113642;

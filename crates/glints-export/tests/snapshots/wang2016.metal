@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/wang2016/wang2016.wgsl
 // Contract: wang2016_prepare(params, surface, material) once per pixel, wang2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -71,6 +72,10 @@ struct AreaLight {
     metal::packed_float3 ey;
     float _pad;
 };
+struct EnvRegions {
+    metal::float4 prob;
+    metal::float4 level;
+};
 struct Wang2016Params {
     float glitter_strength;
     uint anisotropy;
@@ -117,6 +122,7 @@ constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
+constant uint ENV_REGIONS = 4u;
 constant float WANG2016_CELLS = 60.0;
 constant float WANG2016_BAND_BASE = 1.3;
 constant float WANG2016_INV_LN_BAND = 3.8113642;

@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -67,6 +68,10 @@ struct AreaLight {
     vec3 ey;
     float _pad;
 };
+struct EnvRegions {
+    vec4 prob;
+    vec4 level;
+};
 struct Zirr2016Params {
     uint material_roughness;
     float roughness_x;
@@ -113,6 +118,7 @@ const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
 const float AREA_SMALL_OMEGA = 0.0001;
+const uint ENV_REGIONS = 4u;
 const float ZIRR2016_MAX_ANISO = 4.0;
 const uint ZIRR2016_MAX_HALF_TAPS = 2u;
 const uint ZIRR2016_CELLS = 40u;

@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -74,6 +75,11 @@ struct AreaLight {
     float _pad;
 };
 
+struct EnvRegions {
+    float4 prob;
+    float4 level;
+};
+
 struct Zirr2016Params {
     uint material_roughness;
     float roughness_x;
@@ -125,6 +131,7 @@ static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
 static const float AREA_SMALL_OMEGA = 0.0001;
+static const uint ENV_REGIONS = 4u;
 static const float ZIRR2016_MAX_ANISO = 4.0;
 static const uint ZIRR2016_MAX_HALF_TAPS = 2u;
 static const uint ZIRR2016_CELLS = 40u;

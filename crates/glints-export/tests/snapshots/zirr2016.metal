@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -71,6 +72,10 @@ struct AreaLight {
     metal::packed_float3 ey;
     float _pad;
 };
+struct EnvRegions {
+    metal::float4 prob;
+    metal::float4 level;
+};
 struct Zirr2016Params {
     uint material_roughness;
     float roughness_x;
@@ -127,6 +132,7 @@ constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
+constant uint ENV_REGIONS = 4u;
 constant float ZIRR2016_MAX_ANISO = 4.0;
 constant uint ZIRR2016_MAX_HALF_TAPS = 2u;
 constant uint ZIRR2016_CELLS = 40u;
