@@ -327,3 +327,55 @@ fn probe(i: u32) {
     eprintln!("deliot2023 rescale k: min {:.4} (N {:.3e}, p {:.1e}), max {:.6} (N {:.3e}, p {:.1e}) over {} (N, p)", lo.0, lo.1, lo.2, hi.0, hi.1, hi.2, input.len());
     assert!(lo.0 > 0.74 && hi.0 < 1.0 + 1e-4, "rescale outside [0.74, 1]: {lo:?} {hi:?}");
 }
+
+/// Probe body: deliot2023's environment entry point (Kneiphof & Klein 2025) for fixed region
+/// probabilities and levels (WGSL vec4f expressions), per case.
+fn env_body(prob: &str, level: &str) -> String {
+    format!(
+        "fn probe(i: u32) {{
+    let s = surface(i);
+    let m = material(i);
+    let px = method_prepare(probe_params, s, m);
+    probe_out[i] = vec4f(method_eval_env(probe_params, px, m, EnvRegions({prob}, {level}), s.wo), 0.0, 0.0, 0.0);
+}}"
+    )
+}
+
+#[test]
+fn deliot2023_env_glint_factor_has_mean_one() {
+    // The environment entry point's factor G on the split sum has expectation 1 over random
+    // footprints (with `unbiased_count`): a wide sky (every region wide), a sun of 2e-4 of the
+    // lobe's microfacets 1e5 times brighter than the sky (the sparse, heavy-tailed case the
+    // renders show 1-2 % low), and one region alone (G = 1 exactly). Glints off: exactly 1.
+    let p = with(&[]);
+    let pi = std::f64::consts::PI;
+    let wo = r::sph(0.5, 0.0);
+    let cases_of = |n: usize, seed: u64| -> Vec<Case> { random_footprints(n, seed, (1e-3, 3e-2), 16.0).into_iter().map(|(uv, fp)| Case::new(r::sph(0.5, pi), wo, uv, fp)).collect() };
+    let cases = cases_of(1 << 16, 31);
+    let run_env = |prob: &str, level: &str, cases: &[Case]| -> Vec<f64> {
+        let src = glints_render::probe::run_method(&super::support::gpu(), method(), &p, &super::support::probe_source(&env_body(prob, level)), &super::support::probe_input(cases), cases.len() as u32, 1).unwrap();
+        src.iter().map(|v| f64::from(v[0])).collect()
+    };
+    for (name, prob, level) in [
+        ("sky", "vec4f(0.1, 0.3, 0.4, 0.2)", "vec4f(0.2, 0.5, 0.8, 1.0)"),
+        ("sun", "vec4f(0.05, 0.35, 0.5998, 2e-4)", "vec4f(0.2, 0.5, 0.8, 8e4)"),
+        ("mid", "vec4f(0.25, 0.25, 0.4, 0.1)", "vec4f(0.0, 1.0, 0.0, 30.0)"),
+    ] {
+        let v = run_env(prob, level, &cases);
+        assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0), "{name}: a non-finite or negative factor");
+        let (mean, se) = mean_and_se(&v);
+        let spread = v.iter().filter(|x| (**x - 1.0).abs() > 0.5).count();
+        eprintln!("deliot2023 env factor {name}: mean {mean:.5} (se {se:.5}), {spread} of {} footprints off by more than 0.5", v.len());
+        assert!((mean - 1.0).abs() < 0.02_f64.max(4.0 * se), "{name}: mean glint factor {mean} (se {se}), expected 1");
+        if name == "sun" {
+            assert!(spread > 100, "the sun region does not sparkle: {spread} footprints off by > 0.5");
+        }
+    }
+    // One region: every microfacet sees the same radiance, G = 1 in every footprint.
+    let one = run_env("vec4f(0.0, 1.0, 0.0, 0.0)", "vec4f(0.3, 0.6, 0.9, 1.2)", &cases[..4096]);
+    assert!(one.iter().all(|x| (x - 1.0).abs() < 1e-4), "one region: factors {:?}", &one[..8]);
+    // Glints off: exactly 1.
+    let mut off = cases[..256].to_vec();
+    off.iter_mut().for_each(|c| c.glints = false);
+    assert!(run_env("vec4f(0.05, 0.35, 0.5998, 2e-4)", "vec4f(0.2, 0.5, 0.8, 8e4)", &off).iter().all(|x| *x == 1.0));
+}
