@@ -24,7 +24,9 @@
 //!   and layers): texel (r, g, b) = the probability that a microfacet of a mirror-direction-r
 //!   lobe reflects region 1, 2, 3. Made once per environment at load with the rest (not per
 //!   frame: the partition lives in the environment's frame and rotation is applied at lookup,
-//!   so neither rotation nor intensity changes it). The regions' levels go to `EnvInfo.levels`.
+//!   so neither rotation nor intensity changes it), and only for scenes that have a material
+//!   with glints under the environment (`EnvGpu::new`'s `with_regions`; else a 1 × 1
+//!   placeholder). The regions' levels go to `EnvInfo.levels`.
 //!
 //! Rgba16Float stores at most 65 504: an environment brighter than [`STORE_MAX`] is stored
 //! divided by a power of two (`scale`), which the shading multiplies back (EnvInfo.intensity).
@@ -139,6 +141,10 @@ pub struct EnvGpu {
     pub regions: wgpu::TextureView,
     /// The regions' levels (`EnvInfo.levels`).
     pub levels: [f32; 4],
+    /// Whether `regions` holds the filtered region maps (made only where a scene has a
+    /// material with glints under the environment, [`env_glints`]); else a 1 × 1 black
+    /// placeholder and `levels` 0 (no method reads them then).
+    pub has_regions: bool,
     pub sampler: wgpu::Sampler,
     /// What the stored texels were divided by.
     pub scale: f32,
@@ -180,12 +186,13 @@ impl EnvGpu {
         let irradiance = tex("env irradiance (none)", 1).create_view(&Default::default());
         let dfg = array(&tex("env dfg (none)", 2));
         let regions = array(&tex("env regions (none)", 2 * ENV_LEVELS));
-        EnvGpu { radiance, prefiltered, irradiance, dfg, regions, levels: [0.0; 4], sampler: sampler(gpu), scale: 1.0, enabled: false }
+        EnvGpu { radiance, prefiltered, irradiance, dfg, regions, levels: [0.0; 4], has_regions: false, sampler: sampler(gpu), scale: 1.0, enabled: false }
     }
 
     /// Builds an environment's textures: the image on the CPU, then the mip chain, the
-    /// prefiltered levels and the irradiance map by compute passes (one submission).
-    pub fn new(gpu: &Gpu, e: &Environment) -> Result<EnvGpu> {
+    /// prefiltered levels and the irradiance map by compute passes (one submission); with
+    /// `regions`, also the region partition and its filtered maps (the same chain again).
+    pub fn new(gpu: &Gpu, e: &Environment, with_regions: bool) -> Result<EnvGpu> {
         let img = e.image()?;
         let peak = img.texels.iter().flat_map(|t| t[..3].iter().copied()).fold(0f32, f32::max);
         let scale = if peak > STORE_MAX { 2f32.powf((peak / STORE_MAX).log2().ceil()) } else { 1.0 };
@@ -193,7 +200,7 @@ impl EnvGpu {
         use wgpu::TextureUsages as U;
         let base_data: Vec<[f16; 4]> = img.texels.iter().map(|t| [f16::from_f32(t[0] / scale), f16::from_f32(t[1] / scale), f16::from_f32(t[2] / scale), f16::ONE]).collect();
         // The region partition (env.rs) and its indicators: one-hot in r, g, b for regions 1-3.
-        let regions = img.regions();
+        let regions = if with_regions { img.regions() } else { crate::env::Regions { index: vec![0; img.texels.len()], levels: [0.0; 4], solid_angle: [0.0; 4], thresholds: [f64::INFINITY; 3] } };
         let region_data: Vec<[f16; 4]> = regions.index.iter().map(|&k| std::array::from_fn(|c| if c == 3 || (k as usize) == c + 1 { f16::ONE } else { f16::ZERO })).collect();
         let base_tex = |label: &str, data: &[[f16; 4]]| {
             let t = d.create_texture(&wgpu::TextureDescriptor {
@@ -227,9 +234,9 @@ impl EnvGpu {
             })
         };
         let radiance_tex = base_tex("env radiance", &base_data);
-        let region_tex = base_tex("env regions base", &region_data);
         let pre_tex = layers_tex("env prefiltered");
-        let reg_pre_tex = layers_tex("env regions filtered");
+        // The region textures only where they are wanted (else a 1 × 1 placeholder, below).
+        let (region_tex, reg_pre_tex) = if with_regions { (base_tex("env regions base", &region_data), layers_tex("env regions filtered")) } else { (black_layers(gpu, "env regions (none)", 1), black_layers(gpu, "env regions (none)", 2 * ENV_LEVELS)) };
         let irr_tex = d.create_texture(&wgpu::TextureDescriptor {
             label: Some("env irradiance"),
             size: wgpu::Extent3d { width: IRRADIANCE_W, height: IRRADIANCE_H, depth_or_array_layers: 1 },
@@ -254,7 +261,8 @@ impl EnvGpu {
         let mut keep = Vec::new();
         // The same chain for the radiance and for the region indicators: the mip chain, one
         // level after the other, then the prefiltered levels of both NDFs.
-        for (src_tex, dst_tex) in [(&radiance_tex, &pre_tex), (&region_tex, &reg_pre_tex)] {
+        let chains: &[(&wgpu::Texture, &wgpu::Texture)] = if with_regions { &[(&radiance_tex, &pre_tex), (&region_tex, &reg_pre_tex)] } else { &[(&radiance_tex, &pre_tex)] };
+        for &(src_tex, dst_tex) in chains {
             for k in 1..RADIANCE_LEVELS {
                 let (sv, dv) = (level_view(src_tex, k - 1, 0), level_view(src_tex, k, 0));
                 let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -319,8 +327,19 @@ impl EnvGpu {
         gpu.check("preparing the environment (mip chain, prefiltered specular, irradiance, filtered regions)")?;
         let dfg = dfg_texture(gpu);
         let array = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() });
-        Ok(EnvGpu { radiance: radiance_all, prefiltered: array(&pre_tex), irradiance: irr_view, dfg: array(&dfg), regions: array(&reg_pre_tex), levels: regions.levels, sampler: samp, scale, enabled: true })
+        Ok(EnvGpu { radiance: radiance_all, prefiltered: array(&pre_tex), irradiance: irr_view, dfg: array(&dfg), regions: array(&reg_pre_tex), levels: regions.levels, has_regions: with_regions, sampler: samp, scale, enabled: true })
     }
+}
+
+/// A 1 × 1 black Rgba16Float texture of `layers` layers (placeholders).
+fn black_layers(gpu: &Gpu, label: &str, layers: u32) -> wgpu::Texture {
+    let data: Vec<[f16; 4]> = vec![[f16::ZERO; 4]; layers as usize];
+    gpu.device.create_texture_with_data(
+        &gpu.queue,
+        &wgpu::TextureDescriptor { label: Some(label), size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: layers }, mip_level_count: 1, sample_count: 1, dimension: wgpu::TextureDimension::D2, format: FORMAT, usage: wgpu::TextureUsages::TEXTURE_BINDING, view_formats: &[] },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        bytemuck::cast_slice(&data),
+    )
 }
 
 /// Linear filtering and mipmaps; repeat across the u seam, clamp at the poles.

@@ -277,15 +277,17 @@ impl Renderer {
 
     /// The environment's textures for a scene: the placeholder without one, else the cached
     /// one if the source is the same as last time, else made now (env_gpu.rs).
-    pub(crate) fn env_gpu(&self, e: Option<&crate::env::Environment>) -> Result<Arc<crate::env_gpu::EnvGpu>> {
+    /// `regions`: the scene has a material with glints under the environment, which needs the
+    /// filtered region maps (a cached environment without them is made again with them).
+    pub(crate) fn env_gpu(&self, e: Option<&crate::env::Environment>, regions: bool) -> Result<Arc<crate::env_gpu::EnvGpu>> {
         let Some(e) = e else { return Ok(self.env_none.clone()) };
         let mut cache = self.env_cache.lock().unwrap_or_else(|p| p.into_inner());
         if let Some((src, g)) = cache.as_ref() {
-            if *src == e.source {
+            if *src == e.source && (g.has_regions || !regions) {
                 return Ok(g.clone());
             }
         }
-        let g = Arc::new(crate::env_gpu::EnvGpu::new(&self.gpu, e)?);
+        let g = Arc::new(crate::env_gpu::EnvGpu::new(&self.gpu, e, regions)?);
         *cache = Some((e.source.clone(), g.clone()));
         Ok(g)
     }

@@ -186,7 +186,9 @@ impl Renderer {
         geo_bytes.extend_from_slice(bytemuck::cast_slice(&indices));
         let geometry = Geometry { buffer: buf("geometry", &geo_bytes, B::VERTEX | B::INDEX | B::STORAGE), index_offset };
         let deferred_refusal = check_visibility_limits(scene.objects.len(), max_triangles, geo_bytes.len() as u64, d.limits().max_storage_buffer_binding_size).err();
-        let env = self.env_gpu(scene.environment.as_ref())?;
+        // The filtered region maps only for scenes with glints under the environment.
+        let regions = scene.materials.iter().any(|m| m.glints_active() && crate::env_gpu::env_glints(m.method));
+        let env = self.env_gpu(scene.environment.as_ref(), regions)?;
         let mut materials = Vec::new();
         for m in &scene.materials {
             m.base.validate().map_err(|e| Error::new(format!("material `{}`: {e}", m.name)))?;

@@ -162,16 +162,23 @@ fn env_glints_off_and_other_methods_keep_the_smooth_split_sum() {
 
 #[test]
 fn env_glints_region_maps_are_made_at_load_and_timed() {
-    // The environment's GPU data, the filtered region maps included, is made once per
-    // environment (not per frame); its time on this adapter is printed for the docs. Its levels
-    // are the CPU partition's.
+    // The environment's GPU data, the filtered region maps included where asked for, is made
+    // once per environment (not per frame); both times on this adapter are printed for the
+    // docs. Its levels are the CPU partition's; without the maps they are 0 and unused.
     let gpu = super::support::gpu();
     let e = Environment::default();
-    let t = std::time::Instant::now();
-    let g = glints_render::env_gpu::EnvGpu::new(&gpu, &e).unwrap();
-    gpu.device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
-    eprintln!("env glints: EnvGpu::new (radiance + region chains, 2 x 24 prefiltered layers, irradiance) {:.2} s", t.elapsed().as_secs_f64());
+    let time = |regions: bool| {
+        let t = std::time::Instant::now();
+        let g = glints_render::env_gpu::EnvGpu::new(&gpu, &e, regions).unwrap();
+        gpu.device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+        (g, t.elapsed().as_secs_f64())
+    };
+    let (plain, t0) = time(false);
+    let (g, t1) = time(true);
+    eprintln!("env glints: EnvGpu::new without region maps {t0:.2} s, with them {t1:.2} s (radiance chain, irradiance; + region chain)");
     let r = e.image().unwrap().regions();
+    assert!(g.has_regions && !plain.has_regions);
     assert_eq!(g.levels, r.levels);
+    assert_eq!(plain.levels, [0.0; 4]);
     assert!(g.levels[3] > 1000.0 * g.levels[2], "the sun is not its own region: {:?}", g.levels);
 }
