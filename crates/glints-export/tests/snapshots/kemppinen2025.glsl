@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
@@ -69,6 +70,10 @@ struct AreaLight {
     float radius;
     vec3 ey;
     float _pad;
+};
+struct EnvRegions {
+    vec4 prob;
+    vec4 level;
 };
 struct Ltc {
     mat3x3 minv;
@@ -142,6 +147,7 @@ const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
 const float AREA_SMALL_OMEGA = 0.0001;
+const uint ENV_REGIONS = 4u;
 const uint LTC_N = 32u;
 const float LTC_ALPHA_MIN = 0.01;
 const uint LTC_CV_HALF = 12u;

@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
@@ -75,6 +76,11 @@ struct AreaLight {
     float radius;
     float3 ey;
     float _pad;
+};
+
+struct EnvRegions {
+    float4 prob;
+    float4 level;
 };
 
 struct Ltc {
@@ -174,6 +180,7 @@ static const uint AREA_SPHERE = 2u;
 static const uint AREA_DISK_EDGES = 16u;
 static const float AREA_DISK_SCALE = 1.0130016;
 static const float AREA_SMALL_OMEGA = 0.0001;
+static const uint ENV_REGIONS = 4u;
 static const uint LTC_N = 32u;
 static const float LTC_ALPHA_MIN = 0.01;
 static const uint LTC_CV_HALF = 12u;

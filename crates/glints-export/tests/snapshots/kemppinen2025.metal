@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/kemppinen2025/kemppinen2025.wgsl
 // Contract: kemppinen2025_prepare(params, surface, material) once per pixel, kemppinen2025_eval(params, pixel,
@@ -73,6 +74,10 @@ struct AreaLight {
     float radius;
     metal::packed_float3 ey;
     float _pad;
+};
+struct EnvRegions {
+    metal::float4 prob;
+    metal::float4 level;
 };
 struct Ltc {
     metal::float3x3 minv;
@@ -165,6 +170,7 @@ constant uint AREA_SPHERE = 2u;
 constant uint AREA_DISK_EDGES = 16u;
 constant float AREA_DISK_SCALE = 1.0130016;
 constant float AREA_SMALL_OMEGA = 0.0001;
+constant uint ENV_REGIONS = 4u;
 constant uint LTC_N = 32u;
 constant float LTC_ALPHA_MIN = 0.01;
 constant uint LTC_CV_HALF = 12u;

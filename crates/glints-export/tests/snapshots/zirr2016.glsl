@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/shaders/common/ltc.wgsl
 //   crates/glints-methods/src/zirr2016/zirr2016.wgsl
 // Contract: zirr2016_prepare(params, surface, material) once per pixel, zirr2016_eval(params, pixel,
@@ -70,6 +71,10 @@ struct AreaLight {
     vec3 ey;
     float _pad;
 };
+struct EnvRegions {
+    vec4 prob;
+    vec4 level;
+};
 struct Ltc {
     mat3x3 minv;
     float a;
@@ -126,6 +131,7 @@ const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
 const float AREA_SMALL_OMEGA = 0.0001;
+const uint ENV_REGIONS = 4u;
 const uint LTC_N = 32u;
 const float LTC_ALPHA_MIN = 0.01;
 const uint LTC_CV_HALF = 12u;
