@@ -18,10 +18,19 @@ struct TexInfo {
 @group(3) @binding(2) var tex_normal: texture_2d<f32>;
 @group(3) @binding(3) var tex_sampler: sampler;
 @group(3) @binding(4) var<uniform> tex_info: TexInfo;
+// LEAN moments of the normal map (Olano & Baker 2010; Chermain et al. 2021 §6; textures.rs
+// `lean_moments`): the tangent-space slopes s = (-n_x/n_z, -n_y/n_z) (after normal_scale, about
+// the map's mean slope), (s_x, s_y, s_x^2, s_y^2) and s_x s_y, MIP-mapped by averaging, so the
+// filtered texel is the mean of the moments over the pixel's footprint.
+@group(3) @binding(5) var tex_lean: texture_2d<f32>;
+@group(3) @binding(6) var tex_lean_cross: texture_2d<f32>;
 
 const TEX_BASE_COLOR: u32 = 1u;
 const TEX_METALLIC_ROUGHNESS: u32 = 2u;
 const TEX_NORMAL: u32 = 4u;
+const TEX_LEAN: u32 = 8u;
+// |rho| of the normal map's slope covariance stays below 1 (as chermain2021's CH21_RHO_MAX).
+const TEX_LEAN_RHO_MAX: f32 = 0.99;
 
 // What the textures do at one pixel: multipliers of the material's factors, and the normal.
 struct TexSample {
@@ -33,6 +42,9 @@ struct TexSample {
     alpha_scale: f32,
     // Shading normal, world space (the interpolated normal where there is no normal map).
     normal: vec3f,
+    // The normal map's slope covariance over the pixel (var_x, var_y, cov_xy), slope^2, in
+    // the tangent frame (GlintSurface.slope_cov); 0 without a normal map.
+    slope_cov: vec3f,
 }
 
 fn tex_sample(uv: vec2f, duv_dx: vec2f, duv_dy: vec2f, n_in: vec3f, t_in: vec4f) -> TexSample {
@@ -42,6 +54,7 @@ fn tex_sample(uv: vec2f, duv_dx: vec2f, duv_dy: vec2f, n_in: vec3f, t_in: vec4f)
     r.alpha_scale = 1.0;
     let n = normalize(n_in);
     r.normal = n;
+    r.slope_cov = vec3f(0.0);
     if (tex_info.flags & TEX_BASE_COLOR) != 0u {
         r.color = tex_read_base_color(uv, duv_dx, duv_dy).rgb;
     }
@@ -63,6 +76,19 @@ fn tex_sample(uv: vec2f, duv_dx: vec2f, duv_dy: vec2f, n_in: vec3f, t_in: vec4f)
                 r.normal = normalize(v);
             }
         }
+    }
+    if (tex_info.flags & TEX_LEAN) != 0u {
+        // Filtered moments -> covariance E[s s^T] - E[s] E[s]^T (Olano & Baker eq. 4), with the
+        // same sampler and derivatives as the normal map. f16 rounding can make a variance
+        // slightly negative: clamped at 0, and the correlation at +-TEX_LEAN_RHO_MAX.
+        let e = tex_read_lean(uv, duv_dx, duv_dy);
+        let exy = tex_read_lean_cross(uv, duv_dx, duv_dy).x;
+        let vx = max(e.z - e.x * e.x, 0.0);
+        let vy = max(e.w - e.y * e.y, 0.0);
+        let cmax = TEX_LEAN_RHO_MAX * sqrt(vx * vy);
+        let c = vec3f(vx, vy, clamp(exy - e.x * e.y, -cmax, cmax));
+        // Non-finite (a hostile texture cannot give one; NaN fails the comparison): none.
+        r.slope_cov = select(vec3f(0.0), c, abs(c) < vec3f(1e30));
     }
     return r;
 }

@@ -16,7 +16,7 @@ mod sources;
 mod targets;
 mod upload;
 
-pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, frame_base as frame_base_bindings, lighting as lighting_bindings, object as object_bindings, tonemap as tonemap_bindings};
+pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, frame_base as frame_base_bindings, lighting as lighting_bindings, material_tex as material_tex_bindings, object as object_bindings, tonemap as tonemap_bindings};
 pub use light_stats::{LightStats, light_stats_source};
 pub use readback::RenderOutput;
 pub use sources::*;

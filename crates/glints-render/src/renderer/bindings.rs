@@ -102,6 +102,24 @@ pub fn tonemap() -> Vec<E> {
     ]
 }
 
+/// Group 3 of the forward pass and of deferred lighting (`material_tex.wgsl`, made by
+/// `textures.rs`): base colour, metallic-roughness, normal map, their sampler, `TexInfo`, and
+/// the normal map's LEAN moments (5: Rgba16Float s_x, s_y, s_x^2, s_y^2; 6: R16Float s_x s_y),
+/// sampled with the same sampler.
+pub fn material_tex() -> Vec<E> {
+    let f = S::FRAGMENT.union(S::COMPUTE);
+    let tex = |binding| E { binding, visibility: f, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None };
+    vec![
+        tex(0),
+        tex(1),
+        tex(2),
+        E { binding: 3, visibility: f, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None },
+        uniform_entry(4, f),
+        tex(5),
+        tex(6),
+    ]
+}
+
 /// A layout from one of the tables above.
 pub fn layout(d: &wgpu::Device, label: &str, entries: &[E]) -> wgpu::BindGroupLayout {
     d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries })

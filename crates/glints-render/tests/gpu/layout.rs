@@ -145,6 +145,8 @@ fn bindings_match_wgsl() {
         check_bindings(&format!("forward/{}", m.id), &forward_source(m), 2, &object_bindings());
         check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 0, &g0);
         check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 2, &lighting_bindings());
+        check_bindings(&format!("forward/{}", m.id), &forward_source(m), 3, &material_tex_bindings());
+        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 3, &material_tex_bindings());
     }
     // The check can fail: a table with one binding's kind changed differs.
     let mut wrong = classify_bindings();
