@@ -35,7 +35,7 @@ pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 pub const KERNEL_ENTRY: &str = "glints_kernel";
 
 /// vec4s per sample in the example kernel's input buffer (`GlintsSample`).
-pub const SAMPLE_VEC4S: usize = 11;
+pub const SAMPLE_VEC4S: usize = 12;
 
 /// The source files a method's export is made from, relative to the repository root, in the
 /// order they are composed (`glints_methods::shaders::compose`'s order).
@@ -89,6 +89,9 @@ struct GlintsSample {{
     // Screen derivatives of the unit normal in the tangent frame, per pixel step:
     // (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) (GlintSurface.dn; 0 on flat surfaces).
     dn: vec4f,
+    // xyz: the normal map's slope covariance (var_x, var_y, cov_xy) over the pixel, slope^2
+    // (GlintSurface.slope_cov: LEAN moments; 0 without a normal map).
+    slope_cov: vec4f,
 }}
 
 @group(0) @binding(0) var<storage, read> glints_samples: array<GlintsSample>;
@@ -102,7 +105,7 @@ fn {KERNEL_ENTRY}(@builtin(global_invocation_id) id: vec3u) {{
     if i >= arrayLength(&glints_results) || i >= arrayLength(&glints_samples) {{ return; }}
     let q = glints_samples[i];
     let s = GlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz,
-                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn);
+                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn, q.slope_cov.xyz);
     let px = {id}_prepare(glints_params, s, glints_material);
     glints_results[i] = vec4f({id}_eval(glints_params, px, glints_material, q.wi.xyz, q.wo.xyz), 1.0);
 }}

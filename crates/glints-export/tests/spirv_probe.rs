@@ -50,7 +50,7 @@ fn body() -> String {
     let mat = Material(vec3f({:?}, {:?}, {:?}), {:?}, vec2f({:?}, {:?}), {}u, {}u, {:?}, {}u, {}u, 0u);
     let s = GlintSurface(probe_in[b].xy, probe_in[b].zw, probe_in[b + 1u].xy, probe_in[b + 2u].xyz, probe_in[b + 3u].xyz,
                          probe_in[b + 4u].xyz, probe_in[b + 1u].z, bitcast<u32>(probe_in[b + 1u].w), probe_in[b + 5u].xyz,
-                         probe_in[b + 6u].xyz, probe_in[b + 7u].xyz, probe_in[b + 9u].xyz, probe_in[b + 10u]);
+                         probe_in[b + 6u].xyz, probe_in[b + 7u].xyz, probe_in[b + 9u].xyz, probe_in[b + 10u], probe_in[b + 11u].xyz);
     let px = method_prepare(probe_params, s, mat);
     probe_out[i] = vec4f(method_eval(probe_params, px, mat, probe_in[b + 8u].xyz, probe_in[b + 9u].xyz), 1.0);
 }}",
@@ -104,6 +104,8 @@ fn samples(n: usize) -> Vec<[f32; 4]> {
             norm(wo),
             // Curvature: normal derivatives up to 0.05 per pixel (0 for every 4th point).
             if k % 4 == 0 { [0.0; 4] } else { [0.05 * (rnd() - 0.5), 0.05 * (rnd() - 0.5), 0.05 * (rnd() - 0.5), 0.05 * (rnd() - 0.5)] },
+            // Normal-map slope covariance up to 0.02 per axis (0 for every 3rd point).
+            if k % 3 == 0 { [0.0; 4] } else { let (vx, vy) = (0.02 * rnd(), 0.02 * rnd()); [vx, vy, 0.5 * (vx * vy).sqrt() * (rnd() - 0.5), 0.0] },
         ]);
     }
     v

@@ -14,7 +14,7 @@ fn fs_main(i: VsOut) -> @location(0) vec4f {
         m = gmat_apply(material, gmat_encode(ts.color, ts.metallic, ts.alpha_scale));
     }
     let s = make_surface(i.uv, dpdx(i.uv), dpdy(i.uv), i.obj, dpdx(i.obj), dpdy(i.obj),
-                         i.world, ts.normal, i.tangent, m.seed, i.normal, dpdx(i.normal), dpdy(i.normal));
+                         i.world, ts.normal, i.tangent, m.seed, i.normal, dpdx(i.normal), dpdy(i.normal), ts.slope_cov);
     // Alpha 1 marks covered pixels (the object mask of the tests).
     return vec4f(shade(s, params, m, i.world, vec2u(i.clip.xy)), 1.0);
 }

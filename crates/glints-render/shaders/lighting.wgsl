@@ -141,6 +141,6 @@ fn light_main(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) li
     if tex_info.flags != 0u {
         m = gmat_apply(m, gmat_encode(ts.color, ts.metallic, ts.alpha_scale));
     }
-    let s = make_surface(a.uv, a.duv_dx, a.duv_dy, a.obj, a.dobj_dx, a.dobj_dy, a.world, ts.normal, a.tangent, m.seed, a.normal, a.dnormal_dx, a.dnormal_dy);
+    let s = make_surface(a.uv, a.duv_dx, a.duv_dy, a.obj, a.dobj_dx, a.dobj_dy, a.world, ts.normal, a.tangent, m.seed, a.normal, a.dnormal_dx, a.dnormal_dy, ts.slope_cov);
     textureStore(hdr_out, px, vec4f(shade(s, method_params[mat], m, a.world, px), 1.0));
 }

@@ -170,10 +170,11 @@ fn diffuse_area(m: Material, al: AreaLight, ff: f32, wo: vec3f) -> vec3f {
 // Builds the method's GlintSurface from interpolated attributes (forward) or the attributes
 // rebuilt from the visibility buffer (deferred, lighting.wgsl).
 // `n_geo` is the interpolated vertex normal (world, not normalized) and `dn_dx`, `dn_dy` its
-// screen derivatives (GlintSurface.dn); `n_in` the shading normal (normal-mapped where textured).
+// screen derivatives (GlintSurface.dn); `n_in` the shading normal (normal-mapped where textured)
+// and `slope_cov` the normal map's filtered slope covariance (TexSample.slope_cov).
 fn make_surface(uv: vec2f, duv_dx: vec2f, duv_dy: vec2f, pos_obj: vec3f, dpos_dx: vec3f, dpos_dy: vec3f,
                 world_pos: vec3f, n_in: vec3f, t_in: vec4f, seed: u32,
-                n_geo: vec3f, dn_dx: vec3f, dn_dy: vec3f) -> GlintSurface {
+                n_geo: vec3f, dn_dx: vec3f, dn_dy: vec3f, slope_cov: vec3f) -> GlintSurface {
     var n = normalize(n_in);
     var t = t_in.xyz - n * dot(n, t_in.xyz);
     if dot(t, t) < 1e-12 {
@@ -209,5 +210,6 @@ fn make_surface(uv: vec2f, duv_dx: vec2f, duv_dy: vec2f, pos_obj: vec3f, dpos_dx
     let uy = (dn_dy - u * dot(u, dn_dy)) / len;
     let dn = vec4f(dot(ux, t), dot(ux, b), dot(uy, t), dot(uy, b));
     s.dn = select(vec4f(0.0), dn, abs(dn) < vec4f(1e30));
+    s.slope_cov = slope_cov;
     return s;
 }

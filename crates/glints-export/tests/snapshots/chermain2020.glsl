@@ -42,6 +42,7 @@ struct GlintSurface {
     vec3 n;
     vec3 wo;
     vec4 dn;
+    vec3 slope_cov;
 };
 struct Material {
     vec3 base_color;
@@ -121,6 +122,7 @@ struct GlintsSample {
     vec4 wi;
     vec4 wo;
     vec4 dn;
+    vec4 slope_cov;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -1248,14 +1250,14 @@ void main() {
         return;
     }
     GlintsSample q_1 = glints_samples[i_8];
-    GlintSurface s_5 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn);
-    Chermain2020Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    Chermain2020Pixel _e47 = chermain2020_prepare(_e44, s_5, _e46);
-    Chermain2020Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    vec3 _e58 = chermain2020_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results[i_8] = vec4(_e58, 1.0);
+    GlintSurface s_5 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn, q_1.slope_cov.xyz);
+    Chermain2020Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    Chermain2020Pixel _e49 = chermain2020_prepare(_e46, s_5, _e48);
+    Chermain2020Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    vec3 _e60 = chermain2020_eval(_e53, _e49, _e55, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results[i_8] = vec4(_e60, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

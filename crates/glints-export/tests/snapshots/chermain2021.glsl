@@ -42,6 +42,7 @@ struct GlintSurface {
     vec3 n;
     vec3 wo;
     vec4 dn;
+    vec3 slope_cov;
 };
 struct Material {
     vec3 base_color;
@@ -137,6 +138,7 @@ struct GlintsSample {
     vec4 wi;
     vec4 wo;
     vec4 dn;
+    vec4 slope_cov;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -694,9 +696,9 @@ vec3 area_karis_dir(AreaLight al_8, vec3 wo_3) {
 vec3 area_representative_dir(AreaLight al_9, vec3 wo_4, vec2 alpha_10) {
     vec3 _e3 = area_center_dir(al_9);
     float _e4 = area_solid_angle(al_9);
-    float rho_1 = sqrt((_e4 * INV_PI));
+    float rho_3 = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
-    float s_6 = clamp((((rho_1 / width) - 0.25) / 0.75), 0.0, 1.0);
+    float s_6 = clamp((((rho_3 / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_6 <= 0.0)) {
         return _e3;
     }
@@ -1027,61 +1029,89 @@ Chermain2020Params ch21_base(Chermain2021Params p_9) {
     return Chermain2020Params(p_9.log_density, p_9.levels, p_9.max_anisotropy, p_9.relative_area, p_9.dict_alpha, p_9.density_randomization, 0u, 0u);
 }
 
+vec3 ch21_lean(vec2 alpha_13, float rho, vec3 cov_1) {
+    bool ok = all(lessThan(abs(cov_1), vec3(1e30)));
+    vec2 v_5 = (ok ? max(cov_1.xy, vec2(0.0)) : vec2(0.0));
+    float cmax = sqrt((v_5.x * v_5.y));
+    float c_7 = (ok ? clamp(cov_1.z, -(cmax), cmax) : 0.0);
+    float vx = (((0.5 * alpha_13.x) * alpha_13.x) + v_5.x);
+    float vy = (((0.5 * alpha_13.y) * alpha_13.y) + v_5.y);
+    float cxy_1 = ((((0.5 * rho) * alpha_13.x) * alpha_13.y) + c_7);
+    vec2 a_9 = clamp(sqrt((2.0 * vec2(vx, vy))), vec2(0.001), vec2(1.0));
+    float r_3 = clamp((cxy_1 / sqrt((vx * vy))), -0.99, CH21_RHO_MAX);
+    return vec3(a_9, ((r_3 == r_3) ? r_3 : 0.0));
+}
+
 Chermain2021Pixel chermain2021_prepare(Chermain2021Params p_10, GlintSurface s_2, Material m_4) {
     Chermain2021Pixel px_3 = Chermain2021Pixel(Chermain2020Pixel(vec3(0.0), 0u, vec2(0.0), 0.0, 0u, vec3(0.0), 0.0, vec2(0.0)), vec4(0.0), 0.0, vec2(0.0));
-    Chermain2020Params _e5 = ch21_base(p_10);
-    Chermain2020Pixel _e6 = chermain2020_prepare(_e5, s_2, m_4);
-    px_3.base = _e6;
-    float rho_2 = ((abs(p_10.slope_correlation) < 2.0) ? clamp(p_10.slope_correlation, -0.99, CH21_RHO_MAX) : 0.0);
-    px_3.rho = rho_2;
-    vec2 a_9 = px_3.base.alpha;
-    px_3.corr = vec2(((rho_2 * a_9.x) / a_9.y), (1.0 / sqrt((1.0 - (rho_2 * rho_2)))));
+    float rho_1 = 0.0;
+    Material mat = Material(vec3(0.0), 0.0, vec2(0.0), 0u, 0u, 0.0, 0u, 0u, 0u);
+    rho_1 = ((abs(p_10.slope_correlation) < 2.0) ? clamp(p_10.slope_correlation, -0.99, CH21_RHO_MAX) : 0.0);
+    mat = m_4;
+    if (any(notEqual(s_2.slope_cov, vec3(0.0)))) {
+        vec2 _e21 = ch20_alpha(m_4);
+        float _e22 = rho_1;
+        vec3 _e24 = ch21_lean(_e21, _e22, s_2.slope_cov);
+        mat.alpha = _e24.xy;
+        rho_1 = _e24.z;
+    }
+    Chermain2020Params _e29 = ch21_base(p_10);
+    Material _e30 = mat;
+    Chermain2020Pixel _e31 = chermain2020_prepare(_e29, s_2, _e30);
+    px_3.base = _e31;
+    float _e33 = rho_1;
+    px_3.rho = _e33;
+    vec2 a_10 = px_3.base.alpha;
+    float _e38 = rho_1;
+    float _e43 = rho_1;
+    float _e44 = rho_1;
+    px_3.corr = vec2(((_e38 * a_10.x) / a_10.y), (1.0 / sqrt((1.0 - (_e43 * _e44)))));
     vec4 dn = (s_2.dn * max(p_10.kernel_size, 0.0));
     px_3.dn = mix(vec4(0.0), dn, lessThan(abs(dn), vec4(1e30)));
-    Chermain2021Pixel _e46 = px_3;
-    return _e46;
+    Chermain2021Pixel _e65 = px_3;
+    return _e65;
 }
 
 vec2 ch21_decorrelate(Chermain2021Pixel px_4, vec2 s_3) {
     return vec2(((s_3.x - (px_4.corr.x * s_3.y)) * px_4.corr.y), s_3.y);
 }
 
-float ch21_p22_beckmann(Chermain2021Pixel px_5, vec2 slope_2, vec2 alpha_13) {
+float ch21_p22_beckmann(Chermain2021Pixel px_5, vec2 slope_2, vec2 alpha_14) {
     if ((px_5.rho == 0.0)) {
-        float _e6 = ch20_p22_beckmann(slope_2, alpha_13);
+        float _e6 = ch20_p22_beckmann(slope_2, alpha_14);
         return _e6;
     }
-    vec2 t_5 = (slope_2 / alpha_13);
+    vec2 t_5 = (slope_2 / alpha_14);
     float q2_ = (1.0 - (px_5.rho * px_5.rho));
-    return ((exp((-((((t_5.x * t_5.x) - (((2.0 * px_5.rho) * t_5.x) * t_5.y)) + (t_5.y * t_5.y))) / q2_)) * px_5.corr.y) / ((PI * alpha_13.x) * alpha_13.y));
+    return ((exp((-((((t_5.x * t_5.x) - (((2.0 * px_5.rho) * t_5.x) * t_5.y)) + (t_5.y * t_5.y))) / q2_)) * px_5.corr.y) / ((PI * alpha_14.x) * alpha_14.y));
 }
 
-float ch21_lambda(vec3 w_6, vec2 alpha_14, float rho) {
-    float sx_2 = (w_6.x * alpha_14.x);
-    float sy_2 = (w_6.y * alpha_14.y);
-    float at = (sqrt(max((((sx_2 * sx_2) + (((2.0 * rho) * sx_2) * sy_2)) + (sy_2 * sy_2)), 0.0)) / max(abs(w_6.z), COS_EPS));
+float ch21_lambda(vec3 w_6, vec2 alpha_15, float rho_2) {
+    float sx_2 = (w_6.x * alpha_15.x);
+    float sy_2 = (w_6.y * alpha_15.y);
+    float at = (sqrt(max((((sx_2 * sx_2) + (((2.0 * rho_2) * sx_2) * sy_2)) + (sy_2 * sy_2)), 0.0)) / max(abs(w_6.z), COS_EPS));
     if ((at < 1e-6)) {
         return 0.0;
     }
-    float a_10 = (1.0 / at);
-    float _e30 = erf_approx(a_10);
-    return max(((0.5 * (_e30 - 1.0)) + (exp((-(a_10) * a_10)) / ((2.0 * a_10) * 1.7724539))), 0.0);
+    float a_11 = (1.0 / at);
+    float _e30 = erf_approx(a_11);
+    return max(((0.5 * (_e30 - 1.0)) + (exp((-(a_11) * a_11)) / ((2.0 * a_11) * 1.7724539))), 0.0);
 }
 
-float ch21_g2_(Chermain2021Pixel px_6, vec3 wi_3, vec3 wo_5, vec2 alpha_15) {
+float ch21_g2_(Chermain2021Pixel px_6, vec3 wi_3, vec3 wo_5, vec2 alpha_16) {
     if ((px_6.rho == 0.0)) {
-        float _e8 = smith_g2_(wi_3, wo_5, alpha_15, NDF_BECKMANN);
+        float _e8 = smith_g2_(wi_3, wo_5, alpha_16, NDF_BECKMANN);
         return _e8;
     }
-    float _e10 = ch21_lambda(wi_3, alpha_15, px_6.rho);
-    float _e14 = ch21_lambda(wo_5, alpha_15, px_6.rho);
+    float _e10 = ch21_lambda(wi_3, alpha_16, px_6.rho);
+    float _e14 = ch21_lambda(wo_5, alpha_16, px_6.rho);
     return (1.0 / ((1.0 + _e10) + _e14));
 }
 
 vec3 ch21_smooth(Chermain2021Pixel px_7, vec3 wi_4, vec3 wo_6) {
-    vec2 alpha_16 = px_7.base.alpha;
+    vec2 alpha_17 = px_7.base.alpha;
     if ((px_7.rho == 0.0)) {
-        vec3 _e11 = microfacet_specular_cos(wi_4, wo_6, alpha_16, NDF_BECKMANN, px_7.base.f0_);
+        vec3 _e11 = microfacet_specular_cos(wi_4, wo_6, alpha_17, NDF_BECKMANN, px_7.base.f0_);
         return _e11;
     }
     vec3 h_5 = normalize((wi_4 + wo_6));
@@ -1089,10 +1119,10 @@ vec3 ch21_smooth(Chermain2021Pixel px_7, vec3 wi_4, vec3 wo_6) {
         return vec3(0.0);
     }
     float c2_2 = (h_5.z * h_5.z);
-    float _e28 = ch21_p22_beckmann(px_7, (-(h_5.xy) / vec2(h_5.z)), alpha_16);
+    float _e28 = ch21_p22_beckmann(px_7, (-(h_5.xy) / vec2(h_5.z)), alpha_17);
     float d_3 = (_e28 / (c2_2 * c2_2));
     vec3 _e34 = fresnel_schlick(px_7.base.f0_, dot(wi_4, h_5));
-    float _e35 = ch21_g2_(px_7, wi_4, wo_6, alpha_16);
+    float _e35 = ch21_g2_(px_7, wi_4, wo_6, alpha_17);
     return (_e34 * ((d_3 * _e35) / (4.0 * max(wo_6.z, COS_EPS))));
 }
 
@@ -1162,14 +1192,14 @@ float ch21_cell_dict(vec2 st, vec2 gx, vec2 gy, bool filtered, uvec3 rot) {
     float lx = 0.0;
     float ly = 0.0;
     bool local_9 = false;
-    float c_7 = uintBitsToFloat(rot.x);
+    float c_8 = uintBitsToFloat(rot.x);
     float sn = uintBitsToFloat(rot.y);
-    float fx = abs(((c_7 * st.x) + (sn * st.y)));
-    float fy = abs(((-(sn) * st.x) + (c_7 * st.y)));
+    float fx = abs(((c_8 * st.x) + (sn * st.y)));
+    float fy = abs(((-(sn) * st.x) + (c_8 * st.y)));
     if (filtered) {
-        float _e39 = ch21_lod(max(abs(((c_7 * gx.x) + (sn * gx.y))), abs(((c_7 * gy.x) + (sn * gy.y)))));
+        float _e39 = ch21_lod(max(abs(((c_8 * gx.x) + (sn * gx.y))), abs(((c_8 * gy.x) + (sn * gy.y)))));
         lx = _e39;
-        float _e55 = ch21_lod(max(abs(((-(sn) * gx.x) + (c_7 * gx.y))), abs(((-(sn) * gy.x) + (c_7 * gy.y)))));
+        float _e55 = ch21_lod(max(abs(((-(sn) * gx.x) + (c_8 * gx.y))), abs(((-(sn) * gy.x) + (c_8 * gy.y)))));
         ly = _e55;
     }
     float _e56 = lx;
@@ -1294,7 +1324,7 @@ vec3 chermain2021_eval(Chermain2021Params p_12, Chermain2021Pixel px_9, Material
         return vec3(0.0);
     }
     Chermain2020Pixel b_6 = px_9.base;
-    vec2 alpha_17 = b_6.alpha;
+    vec2 alpha_18 = b_6.alpha;
     if ((b_6.mode == CH20_MODE_SMOOTH)) {
         vec3 _e23 = ch21_smooth(px_9, wi_5, wo_7);
         return (_e23 * b_6.smooth_scale);
@@ -1318,13 +1348,13 @@ vec3 chermain2021_eval(Chermain2021Params p_12, Chermain2021Pixel px_9, Material
     vec2 slope_3 = (-(h_6.xy) / vec2(h_6.z));
     Chermain2020Params _e55 = ch21_base(p_12);
     vec2 _e56 = ch21_decorrelate(px_9, slope_3);
-    Ch20Light _e57 = ch20_light(_e55, alpha_17, _e56);
+    Ch20Light _e57 = ch20_light(_e55, alpha_18, _e56);
     vec2 st_2 = _e57.st;
     vec2 _e66 = ch21_decorrelate(px_9, (px_9.dn.xy + (slope_3 * dot(slope_3, px_9.dn.xy))));
-    Ch20Light _e67 = ch20_light(_e55, alpha_17, _e66);
+    Ch20Light _e67 = ch20_light(_e55, alpha_18, _e66);
     vec2 gx_2 = _e67.st;
     vec2 _e76 = ch21_decorrelate(px_9, (px_9.dn.zw + (slope_3 * dot(slope_3, px_9.dn.zw))));
-    Ch20Light _e77 = ch20_light(_e55, alpha_17, _e76);
+    Ch20Light _e77 = ch20_light(_e55, alpha_18, _e76);
     vec2 gy_2 = _e77.st;
     if (!(any(notEqual(gx_2, vec2(0.0))))) {
         local_13 = any(notEqual(gy_2, vec2(0.0)));
@@ -1395,21 +1425,21 @@ vec3 chermain2021_eval(Chermain2021Params p_12, Chermain2021Pixel px_9, Material
         return vec3(0.0);
     }
     float _e201 = ab.x;
-    p22_ = ((_e201 * ((p_12.dict_alpha * p_12.dict_alpha) / (alpha_17.x * alpha_17.y))) * px_9.corr.y);
+    p22_ = ((_e201 * ((p_12.dict_alpha * p_12.dict_alpha) / (alpha_18.x * alpha_18.y))) * px_9.corr.y);
     float _e215 = ab.y;
     if ((_e215 > 0.0)) {
         float _e218 = p22_;
         float _e220 = ab.y;
-        float _e221 = ch21_p22_beckmann(px_9, slope_3, alpha_17);
+        float _e221 = ch21_p22_beckmann(px_9, slope_3, alpha_18);
         p22_ = (_e218 + (_e220 * _e221));
     }
     float c2_3 = (h_6.z * h_6.z);
     float _e227 = p22_;
     float d_4 = (_e227 / (c2_3 * c2_3));
-    float _e230 = ch21_g2_(px_9, wi_5, wo_7, alpha_17);
+    float _e230 = ch21_g2_(px_9, wi_5, wo_7, alpha_18);
     vec3 _e233 = fresnel_schlick(b_6.f0_, dot(wi_5, h_6));
-    vec3 r_3 = (_e233 * ((d_4 * _e230) / (4.0 * max(wo_7.z, COS_EPS))));
-    return mix(vec3(0.0), r_3, bvec3(greaterThanEqual(r_3, vec3(0.0)).x && lessThan(r_3, vec3(1e30)).x, greaterThanEqual(r_3, vec3(0.0)).y && lessThan(r_3, vec3(1e30)).y, greaterThanEqual(r_3, vec3(0.0)).z && lessThan(r_3, vec3(1e30)).z));
+    vec3 r_4 = (_e233 * ((d_4 * _e230) / (4.0 * max(wo_7.z, COS_EPS))));
+    return mix(vec3(0.0), r_4, bvec3(greaterThanEqual(r_4, vec3(0.0)).x && lessThan(r_4, vec3(1e30)).x, greaterThanEqual(r_4, vec3(0.0)).y && lessThan(r_4, vec3(1e30)).y, greaterThanEqual(r_4, vec3(0.0)).z && lessThan(r_4, vec3(1e30)).z));
 }
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
@@ -1427,14 +1457,14 @@ void main() {
         return;
     }
     GlintsSample q_1 = glints_samples[i_8];
-    GlintSurface s_7 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn);
-    Chermain2021Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    Chermain2021Pixel _e47 = chermain2021_prepare(_e44, s_7, _e46);
-    Chermain2021Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    vec3 _e58 = chermain2021_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results[i_8] = vec4(_e58, 1.0);
+    GlintSurface s_7 = GlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, floatBitsToUint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn, q_1.slope_cov.xyz);
+    Chermain2021Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    Chermain2021Pixel _e49 = chermain2021_prepare(_e46, s_7, _e48);
+    Chermain2021Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    vec3 _e60 = chermain2021_eval(_e53, _e49, _e55, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results[i_8] = vec4(_e60, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

@@ -45,6 +45,8 @@ struct GlintSurface {
     float3 wo;
     int _pad12_0;
     float4 dn;
+    float3 slope_cov;
+    int _end_pad_0;
 };
 
 struct Material {
@@ -159,6 +161,7 @@ struct GlintsSample {
     float4 wi;
     float4 wo;
     float4 dn;
+    float4 slope_cov;
 };
 
 static const float PI = 3.1415927;
@@ -780,9 +783,9 @@ float3 area_representative_dir(AreaLight al_9, float3 wo_4, float2 alpha_10)
 {
     const float3 _e3 = area_center_dir(al_9);
     const float _e4 = area_solid_angle(al_9);
-    float rho_1 = sqrt((_e4 * INV_PI));
+    float rho_3 = sqrt((_e4 * INV_PI));
     float width = (2.0 * max(sqrt(max((alpha_10.x * alpha_10.y), 0.0)), 0.0001));
-    float s_6 = clamp((((rho_1 / width) - 0.25) / 0.75), 0.0, 1.0);
+    float s_6 = clamp((((rho_3 / width) - 0.25) / 0.75), 0.0, 1.0);
     if ((s_6 <= 0.0)) {
         return _e3;
     }
@@ -1190,21 +1193,50 @@ Chermain2020Params ch21_base(Chermain2021Params p_9)
     return chermain2020params;
 }
 
+float3 ch21_lean(float2 alpha_13, float rho, float3 cov_1)
+{
+    bool ok = all((abs(cov_1) < (1e30).xxx));
+    float2 v_5 = (ok ? max(cov_1.xy, (0.0).xx) : (0.0).xx);
+    float cmax = sqrt((v_5.x * v_5.y));
+    float c_7 = (ok ? clamp(cov_1.z, -(cmax), cmax) : 0.0);
+    float vx = (((0.5 * alpha_13.x) * alpha_13.x) + v_5.x);
+    float vy = (((0.5 * alpha_13.y) * alpha_13.y) + v_5.y);
+    float cxy_1 = ((((0.5 * rho) * alpha_13.x) * alpha_13.y) + c_7);
+    float2 a_9 = clamp(sqrt((2.0 * float2(vx, vy))), (0.001).xx, (1.0).xx);
+    float r_3 = clamp((cxy_1 / sqrt((vx * vy))), -0.99, CH21_RHO_MAX);
+    return float3(a_9, ((r_3 == r_3) ? r_3 : 0.0));
+}
+
 Chermain2021Pixel chermain2021_prepare(Chermain2021Params p_10, GlintSurface s_2, Material m_4)
 {
     Chermain2021Pixel px_3 = (Chermain2021Pixel)0;
+    float rho_1 = (float)0;
+    Material mat = (Material)0;
 
-    const Chermain2020Params _e5 = ch21_base(p_10);
-    const Chermain2020Pixel _e6 = chermain2020_prepare(_e5, s_2, m_4);
-    px_3.base = _e6;
-    float rho_2 = ((abs(p_10.slope_correlation) < 2.0) ? clamp(p_10.slope_correlation, -0.99, CH21_RHO_MAX) : 0.0);
-    px_3.rho = rho_2;
-    float2 a_9 = px_3.base.alpha;
-    px_3.corr = float2(((rho_2 * a_9.x) / a_9.y), (1.0 / sqrt((1.0 - (rho_2 * rho_2)))));
+    rho_1 = ((abs(p_10.slope_correlation) < 2.0) ? clamp(p_10.slope_correlation, -0.99, CH21_RHO_MAX) : 0.0);
+    mat = m_4;
+    if (any((s_2.slope_cov != (0.0).xxx))) {
+        const float2 _e21 = ch20_alpha(m_4);
+        float _e22 = rho_1;
+        const float3 _e24 = ch21_lean(_e21, _e22, s_2.slope_cov);
+        mat.alpha = _e24.xy;
+        rho_1 = _e24.z;
+    }
+    const Chermain2020Params _e29 = ch21_base(p_10);
+    Material _e30 = mat;
+    const Chermain2020Pixel _e31 = chermain2020_prepare(_e29, s_2, _e30);
+    px_3.base = _e31;
+    float _e33 = rho_1;
+    px_3.rho = _e33;
+    float2 a_10 = px_3.base.alpha;
+    float _e38 = rho_1;
+    float _e43 = rho_1;
+    float _e44 = rho_1;
+    px_3.corr = float2(((_e38 * a_10.x) / a_10.y), (1.0 / sqrt((1.0 - (_e43 * _e44)))));
     float4 dn = (s_2.dn * max(p_10.kernel_size, 0.0));
     px_3.dn = ((abs(dn) < (1e30).xxxx) ? dn : (0.0).xxxx);
-    Chermain2021Pixel _e46 = px_3;
-    const Chermain2021Pixel chermain2021pixel = _e46;
+    Chermain2021Pixel _e65 = px_3;
+    const Chermain2021Pixel chermain2021pixel = _e65;
     return chermain2021pixel;
 }
 
@@ -1213,46 +1245,46 @@ float2 ch21_decorrelate(Chermain2021Pixel px_4, float2 s_3)
     return float2(((s_3.x - (px_4.corr.x * s_3.y)) * px_4.corr.y), s_3.y);
 }
 
-float ch21_p22_beckmann(Chermain2021Pixel px_5, float2 slope_2, float2 alpha_13)
+float ch21_p22_beckmann(Chermain2021Pixel px_5, float2 slope_2, float2 alpha_14)
 {
     if ((px_5.rho == 0.0)) {
-        const float _e6 = ch20_p22_beckmann(slope_2, alpha_13);
+        const float _e6 = ch20_p22_beckmann(slope_2, alpha_14);
         return _e6;
     }
-    float2 t_5 = (slope_2 / alpha_13);
+    float2 t_5 = (slope_2 / alpha_14);
     float q2_ = (1.0 - (px_5.rho * px_5.rho));
-    return ((exp((-((((t_5.x * t_5.x) - (((2.0 * px_5.rho) * t_5.x) * t_5.y)) + (t_5.y * t_5.y))) / q2_)) * px_5.corr.y) / ((PI * alpha_13.x) * alpha_13.y));
+    return ((exp((-((((t_5.x * t_5.x) - (((2.0 * px_5.rho) * t_5.x) * t_5.y)) + (t_5.y * t_5.y))) / q2_)) * px_5.corr.y) / ((PI * alpha_14.x) * alpha_14.y));
 }
 
-float ch21_lambda(float3 w_6, float2 alpha_14, float rho)
+float ch21_lambda(float3 w_6, float2 alpha_15, float rho_2)
 {
-    float sx_2 = (w_6.x * alpha_14.x);
-    float sy_2 = (w_6.y * alpha_14.y);
-    float at = (sqrt(max((((sx_2 * sx_2) + (((2.0 * rho) * sx_2) * sy_2)) + (sy_2 * sy_2)), 0.0)) / max(abs(w_6.z), COS_EPS));
+    float sx_2 = (w_6.x * alpha_15.x);
+    float sy_2 = (w_6.y * alpha_15.y);
+    float at = (sqrt(max((((sx_2 * sx_2) + (((2.0 * rho_2) * sx_2) * sy_2)) + (sy_2 * sy_2)), 0.0)) / max(abs(w_6.z), COS_EPS));
     if ((at < 1e-6)) {
         return 0.0;
     }
-    float a_10 = (1.0 / at);
-    const float _e30 = erf_approx(a_10);
-    return max(((0.5 * (_e30 - 1.0)) + (exp((-(a_10) * a_10)) / ((2.0 * a_10) * 1.7724539))), 0.0);
+    float a_11 = (1.0 / at);
+    const float _e30 = erf_approx(a_11);
+    return max(((0.5 * (_e30 - 1.0)) + (exp((-(a_11) * a_11)) / ((2.0 * a_11) * 1.7724539))), 0.0);
 }
 
-float ch21_g2_(Chermain2021Pixel px_6, float3 wi_3, float3 wo_5, float2 alpha_15)
+float ch21_g2_(Chermain2021Pixel px_6, float3 wi_3, float3 wo_5, float2 alpha_16)
 {
     if ((px_6.rho == 0.0)) {
-        const float _e8 = smith_g2_(wi_3, wo_5, alpha_15, NDF_BECKMANN);
+        const float _e8 = smith_g2_(wi_3, wo_5, alpha_16, NDF_BECKMANN);
         return _e8;
     }
-    const float _e10 = ch21_lambda(wi_3, alpha_15, px_6.rho);
-    const float _e14 = ch21_lambda(wo_5, alpha_15, px_6.rho);
+    const float _e10 = ch21_lambda(wi_3, alpha_16, px_6.rho);
+    const float _e14 = ch21_lambda(wo_5, alpha_16, px_6.rho);
     return (1.0 / ((1.0 + _e10) + _e14));
 }
 
 float3 ch21_smooth(Chermain2021Pixel px_7, float3 wi_4, float3 wo_6)
 {
-    float2 alpha_16 = px_7.base.alpha;
+    float2 alpha_17 = px_7.base.alpha;
     if ((px_7.rho == 0.0)) {
-        const float3 _e11 = microfacet_specular_cos(wi_4, wo_6, alpha_16, NDF_BECKMANN, px_7.base.f0_);
+        const float3 _e11 = microfacet_specular_cos(wi_4, wo_6, alpha_17, NDF_BECKMANN, px_7.base.f0_);
         return _e11;
     }
     float3 h_5 = normalize((wi_4 + wo_6));
@@ -1260,10 +1292,10 @@ float3 ch21_smooth(Chermain2021Pixel px_7, float3 wi_4, float3 wo_6)
         return (0.0).xxx;
     }
     float c2_2 = (h_5.z * h_5.z);
-    const float _e28 = ch21_p22_beckmann(px_7, (-(h_5.xy) / (h_5.z).xx), alpha_16);
+    const float _e28 = ch21_p22_beckmann(px_7, (-(h_5.xy) / (h_5.z).xx), alpha_17);
     float d_3 = (_e28 / (c2_2 * c2_2));
     const float3 _e34 = fresnel_schlick(px_7.base.f0_, dot(wi_4, h_5));
-    const float _e35 = ch21_g2_(px_7, wi_4, wo_6, alpha_16);
+    const float _e35 = ch21_g2_(px_7, wi_4, wo_6, alpha_17);
     return (_e34 * ((d_3 * _e35) / (4.0 * max(wo_6.z, COS_EPS))));
 }
 
@@ -1344,14 +1376,14 @@ float ch21_cell_dict(float2 st, float2 gx, float2 gy, bool filtered, uint3 rot)
     float ly = 0.0;
     bool local_9 = (bool)0;
 
-    float c_7 = asfloat(rot.x);
+    float c_8 = asfloat(rot.x);
     float sn = asfloat(rot.y);
-    float fx = abs(((c_7 * st.x) + (sn * st.y)));
-    float fy = abs(((-(sn) * st.x) + (c_7 * st.y)));
+    float fx = abs(((c_8 * st.x) + (sn * st.y)));
+    float fy = abs(((-(sn) * st.x) + (c_8 * st.y)));
     if (filtered) {
-        const float _e39 = ch21_lod(max(abs(((c_7 * gx.x) + (sn * gx.y))), abs(((c_7 * gy.x) + (sn * gy.y)))));
+        const float _e39 = ch21_lod(max(abs(((c_8 * gx.x) + (sn * gx.y))), abs(((c_8 * gy.x) + (sn * gy.y)))));
         lx = _e39;
-        const float _e55 = ch21_lod(max(abs(((-(sn) * gx.x) + (c_7 * gx.y))), abs(((-(sn) * gy.x) + (c_7 * gy.y)))));
+        const float _e55 = ch21_lod(max(abs(((-(sn) * gx.x) + (c_8 * gx.y))), abs(((-(sn) * gy.x) + (c_8 * gy.y)))));
         ly = _e55;
     }
     float _e56 = lx;
@@ -1486,7 +1518,7 @@ float3 chermain2021_eval(Chermain2021Params p_12, Chermain2021Pixel px_9, Materi
         return (0.0).xxx;
     }
     Chermain2020Pixel b_6 = px_9.base;
-    float2 alpha_17 = b_6.alpha;
+    float2 alpha_18 = b_6.alpha;
     if ((b_6.mode == CH20_MODE_SMOOTH)) {
         const float3 _e23 = ch21_smooth(px_9, wi_5, wo_7);
         return (_e23 * b_6.smooth_scale);
@@ -1510,13 +1542,13 @@ float3 chermain2021_eval(Chermain2021Params p_12, Chermain2021Pixel px_9, Materi
     float2 slope_3 = (-(h_6.xy) / (h_6.z).xx);
     const Chermain2020Params _e55 = ch21_base(p_12);
     const float2 _e56 = ch21_decorrelate(px_9, slope_3);
-    const Ch20Light _e57 = ch20_light(_e55, alpha_17, _e56);
+    const Ch20Light _e57 = ch20_light(_e55, alpha_18, _e56);
     float2 st_2 = _e57.st;
     const float2 _e66 = ch21_decorrelate(px_9, (px_9.dn.xy + (slope_3 * dot(slope_3, px_9.dn.xy))));
-    const Ch20Light _e67 = ch20_light(_e55, alpha_17, _e66);
+    const Ch20Light _e67 = ch20_light(_e55, alpha_18, _e66);
     float2 gx_2 = _e67.st;
     const float2 _e76 = ch21_decorrelate(px_9, (px_9.dn.zw + (slope_3 * dot(slope_3, px_9.dn.zw))));
-    const Ch20Light _e77 = ch20_light(_e55, alpha_17, _e76);
+    const Ch20Light _e77 = ch20_light(_e55, alpha_18, _e76);
     float2 gy_2 = _e77.st;
     if (!(any((gx_2 != (0.0).xx)))) {
         local_13 = any((gy_2 != (0.0).xx));
@@ -1590,24 +1622,24 @@ float3 chermain2021_eval(Chermain2021Params p_12, Chermain2021Pixel px_9, Materi
         return (0.0).xxx;
     }
     float _e201 = ab.x;
-    p22_ = ((_e201 * ((p_12.dict_alpha * p_12.dict_alpha) / (alpha_17.x * alpha_17.y))) * px_9.corr.y);
+    p22_ = ((_e201 * ((p_12.dict_alpha * p_12.dict_alpha) / (alpha_18.x * alpha_18.y))) * px_9.corr.y);
     float _e215 = ab.y;
     if ((_e215 > 0.0)) {
         float _e218 = p22_;
         float _e220 = ab.y;
-        const float _e221 = ch21_p22_beckmann(px_9, slope_3, alpha_17);
+        const float _e221 = ch21_p22_beckmann(px_9, slope_3, alpha_18);
         p22_ = (_e218 + (_e220 * _e221));
     }
     float c2_3 = (h_6.z * h_6.z);
     float _e227 = p22_;
     float d_4 = (_e227 / (c2_3 * c2_3));
-    const float _e230 = ch21_g2_(px_9, wi_5, wo_7, alpha_17);
+    const float _e230 = ch21_g2_(px_9, wi_5, wo_7, alpha_18);
     const float3 _e233 = fresnel_schlick(b_6.f0_, dot(wi_5, h_6));
-    float3 r_3 = (_e233 * ((d_4 * _e230) / (4.0 * max(wo_7.z, COS_EPS))));
-    return (((r_3 >= (0.0).xxx) & (r_3 < (1e30).xxx)) ? r_3 : (0.0).xxx);
+    float3 r_4 = (_e233 * ((d_4 * _e230) / (4.0 * max(wo_7.z, COS_EPS))));
+    return (((r_4 >= (0.0).xxx) & (r_4 < (1e30).xxx)) ? r_4 : (0.0).xxx);
 }
 
-GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12) {
+GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12, float3 arg13) {
     GlintSurface ret = (GlintSurface)0;
     ret.uv = arg0;
     ret.duv_dx = arg1;
@@ -1622,6 +1654,7 @@ GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3
     ret.n = arg10;
     ret.wo = arg11;
     ret.dn = arg12;
+    ret.slope_cov = arg13;
     return ret;
 }
 
@@ -1639,7 +1672,7 @@ uint NagaBufferLength(ByteAddressBuffer buffer)
     return ret;
 }
 
-GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9, float4 arg10) {
+GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9, float4 arg10, float4 arg11) {
     GlintsSample ret = (GlintsSample)0;
     ret.uv_duv_dx = arg0;
     ret.duv_dy_dist_seed = arg1;
@@ -1652,6 +1685,7 @@ GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4
     ret.wi = arg8;
     ret.wo = arg9;
     ret.dn = arg10;
+    ret.slope_cov = arg11;
     return ret;
 }
 
@@ -1663,7 +1697,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 
     uint i_8 = id.x;
     if (!((i_8 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_8 >= ((NagaBufferLength(glints_samples) - 0) / 176));
+        local = (i_8 >= ((NagaBufferLength(glints_samples) - 0) / 192));
     } else {
         local = true;
     }
@@ -1671,15 +1705,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_8*176+0)), asfloat(glints_samples.Load4(i_8*176+16)), asfloat(glints_samples.Load4(i_8*176+32)), asfloat(glints_samples.Load4(i_8*176+48)), asfloat(glints_samples.Load4(i_8*176+64)), asfloat(glints_samples.Load4(i_8*176+80)), asfloat(glints_samples.Load4(i_8*176+96)), asfloat(glints_samples.Load4(i_8*176+112)), asfloat(glints_samples.Load4(i_8*176+128)), asfloat(glints_samples.Load4(i_8*176+144)), asfloat(glints_samples.Load4(i_8*176+160)));
-    GlintSurface s_7 = ConstructGlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, asuint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn);
-    Chermain2021Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    const Chermain2021Pixel _e47 = chermain2021_prepare(_e44, s_7, _e46);
-    Chermain2021Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    const float3 _e58 = chermain2021_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results.Store4(i_8*16, asuint(float4(_e58, 1.0)));
+    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_8*192+0)), asfloat(glints_samples.Load4(i_8*192+16)), asfloat(glints_samples.Load4(i_8*192+32)), asfloat(glints_samples.Load4(i_8*192+48)), asfloat(glints_samples.Load4(i_8*192+64)), asfloat(glints_samples.Load4(i_8*192+80)), asfloat(glints_samples.Load4(i_8*192+96)), asfloat(glints_samples.Load4(i_8*192+112)), asfloat(glints_samples.Load4(i_8*192+128)), asfloat(glints_samples.Load4(i_8*192+144)), asfloat(glints_samples.Load4(i_8*192+160)), asfloat(glints_samples.Load4(i_8*192+176)));
+    GlintSurface s_7 = ConstructGlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, asuint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn, q_1.slope_cov.xyz);
+    Chermain2021Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    const Chermain2021Pixel _e49 = chermain2021_prepare(_e46, s_7, _e48);
+    Chermain2021Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    const float3 _e60 = chermain2021_eval(_e53, _e49, _e55, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results.Store4(i_8*16, asuint(float4(_e60, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

@@ -46,6 +46,7 @@ struct GlintSurface {
     metal::float3 n;
     metal::float3 wo;
     metal::float4 dn;
+    metal::float3 slope_cov;
 };
 struct Material {
     metal::packed_float3 base_color;
@@ -151,6 +152,7 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
     metal::float4 dn;
+    metal::float4 slope_cov;
 };
 typedef GlintsSample type_14[1];
 typedef metal::float4 type_15[1];
@@ -804,9 +806,9 @@ metal::float3 area_representative_dir(
 ) {
     metal::float3 _e3 = area_center_dir(al_9);
     float _e4 = area_solid_angle(al_9);
-    float rho_1 = metal::sqrt(_e4 * INV_PI);
+    float rho_3 = metal::sqrt(_e4 * INV_PI);
     float width = 2.0 * metal::max(metal::sqrt(metal::max(alpha_10.x * alpha_10.y, 0.0)), 0.0001);
-    float s_6 = metal::clamp(((rho_1 / width) - 0.25) / 0.75, 0.0, 1.0);
+    float s_6 = metal::clamp(((rho_3 / width) - 0.25) / 0.75, 0.0, 1.0);
     if (s_6 <= 0.0) {
         return _e3;
     }
@@ -1222,6 +1224,23 @@ Chermain2020Params ch21_base(
     return Chermain2020Params {p_9.log_density, p_9.levels, p_9.max_anisotropy, p_9.relative_area, p_9.dict_alpha, p_9.density_randomization, 0u, 0u};
 }
 
+metal::float3 ch21_lean(
+    metal::float2 alpha_13,
+    float rho,
+    metal::float3 cov_1
+) {
+    bool ok = metal::all(metal::abs(cov_1) < metal::float3(1000000000000000000000000000000.0));
+    metal::float2 v_5 = ok ? metal::max(cov_1.xy, metal::float2(0.0)) : metal::float2(0.0);
+    float cmax = metal::sqrt(v_5.x * v_5.y);
+    float c_7 = ok ? metal::clamp(cov_1.z, -(cmax), cmax) : 0.0;
+    float vx = ((0.5 * alpha_13.x) * alpha_13.x) + v_5.x;
+    float vy = ((0.5 * alpha_13.y) * alpha_13.y) + v_5.y;
+    float cxy_1 = (((0.5 * rho) * alpha_13.x) * alpha_13.y) + c_7;
+    metal::float2 a_9 = metal::clamp(metal::sqrt(2.0 * metal::float2(vx, vy)), metal::float2(0.001), metal::float2(1.0));
+    float r_3 = metal::clamp(cxy_1 / metal::sqrt(vx * vy), -0.99, CH21_RHO_MAX);
+    return metal::float3(a_9, (r_3 == r_3) ? r_3 : 0.0);
+}
+
 Chermain2021Pixel chermain2021_prepare(
     Chermain2021Params p_10,
     GlintSurface s_2,
@@ -1229,17 +1248,32 @@ Chermain2021Pixel chermain2021_prepare(
     thread Ch20Cache& ch20_cache
 ) {
     Chermain2021Pixel px_3 = {};
-    Chermain2020Params _e5 = ch21_base(p_10);
-    Chermain2020Pixel _e6 = chermain2020_prepare(_e5, s_2, m_4, ch20_cache);
-    px_3.base = _e6;
-    float rho_2 = (metal::abs(p_10.slope_correlation) < 2.0) ? metal::clamp(p_10.slope_correlation, -0.99, CH21_RHO_MAX) : 0.0;
-    px_3.rho = rho_2;
-    metal::float2 a_9 = px_3.base.alpha;
-    px_3.corr = metal::float2((rho_2 * a_9.x) / a_9.y, 1.0 / metal::sqrt(1.0 - (rho_2 * rho_2)));
+    float rho_1 = {};
+    Material mat = {};
+    rho_1 = (metal::abs(p_10.slope_correlation) < 2.0) ? metal::clamp(p_10.slope_correlation, -0.99, CH21_RHO_MAX) : 0.0;
+    mat = m_4;
+    if (metal::any(s_2.slope_cov != metal::float3(0.0))) {
+        metal::float2 _e21 = ch20_alpha(m_4);
+        float _e22 = rho_1;
+        metal::float3 _e24 = ch21_lean(_e21, _e22, s_2.slope_cov);
+        mat.alpha = _e24.xy;
+        rho_1 = _e24.z;
+    }
+    Chermain2020Params _e29 = ch21_base(p_10);
+    Material _e30 = mat;
+    Chermain2020Pixel _e31 = chermain2020_prepare(_e29, s_2, _e30, ch20_cache);
+    px_3.base = _e31;
+    float _e33 = rho_1;
+    px_3.rho = _e33;
+    metal::float2 a_10 = px_3.base.alpha;
+    float _e38 = rho_1;
+    float _e43 = rho_1;
+    float _e44 = rho_1;
+    px_3.corr = metal::float2((_e38 * a_10.x) / a_10.y, 1.0 / metal::sqrt(1.0 - (_e43 * _e44)));
     metal::float4 dn = s_2.dn * metal::max(p_10.kernel_size, 0.0);
     px_3.dn = metal::select(metal::float4(0.0), dn, metal::abs(dn) < metal::float4(1000000000000000000000000000000.0));
-    Chermain2021Pixel _e46 = px_3;
-    return _e46;
+    Chermain2021Pixel _e65 = px_3;
+    return _e65;
 }
 
 metal::float2 ch21_decorrelate(
@@ -1252,45 +1286,45 @@ metal::float2 ch21_decorrelate(
 float ch21_p22_beckmann(
     Chermain2021Pixel px_5,
     metal::float2 slope_2,
-    metal::float2 alpha_13
+    metal::float2 alpha_14
 ) {
     if (px_5.rho == 0.0) {
-        float _e6 = ch20_p22_beckmann(slope_2, alpha_13);
+        float _e6 = ch20_p22_beckmann(slope_2, alpha_14);
         return _e6;
     }
-    metal::float2 t_5 = slope_2 / alpha_13;
+    metal::float2 t_5 = slope_2 / alpha_14;
     float q2_ = 1.0 - (px_5.rho * px_5.rho);
-    return (metal::exp(-((((t_5.x * t_5.x) - (((2.0 * px_5.rho) * t_5.x) * t_5.y)) + (t_5.y * t_5.y))) / q2_) * px_5.corr.y) / ((PI * alpha_13.x) * alpha_13.y);
+    return (metal::exp(-((((t_5.x * t_5.x) - (((2.0 * px_5.rho) * t_5.x) * t_5.y)) + (t_5.y * t_5.y))) / q2_) * px_5.corr.y) / ((PI * alpha_14.x) * alpha_14.y);
 }
 
 float ch21_lambda(
     metal::float3 w_6,
-    metal::float2 alpha_14,
-    float rho
+    metal::float2 alpha_15,
+    float rho_2
 ) {
-    float sx_2 = w_6.x * alpha_14.x;
-    float sy_2 = w_6.y * alpha_14.y;
-    float at = metal::sqrt(metal::max(((sx_2 * sx_2) + (((2.0 * rho) * sx_2) * sy_2)) + (sy_2 * sy_2), 0.0)) / metal::max(metal::abs(w_6.z), COS_EPS);
+    float sx_2 = w_6.x * alpha_15.x;
+    float sy_2 = w_6.y * alpha_15.y;
+    float at = metal::sqrt(metal::max(((sx_2 * sx_2) + (((2.0 * rho_2) * sx_2) * sy_2)) + (sy_2 * sy_2), 0.0)) / metal::max(metal::abs(w_6.z), COS_EPS);
     if (at < 0.000001) {
         return 0.0;
     }
-    float a_10 = 1.0 / at;
-    float _e30 = erf_approx(a_10);
-    return metal::max((0.5 * (_e30 - 1.0)) + (metal::exp(-(a_10) * a_10) / ((2.0 * a_10) * 1.7724539)), 0.0);
+    float a_11 = 1.0 / at;
+    float _e30 = erf_approx(a_11);
+    return metal::max((0.5 * (_e30 - 1.0)) + (metal::exp(-(a_11) * a_11) / ((2.0 * a_11) * 1.7724539)), 0.0);
 }
 
 float ch21_g2_(
     Chermain2021Pixel px_6,
     metal::float3 wi_3,
     metal::float3 wo_5,
-    metal::float2 alpha_15
+    metal::float2 alpha_16
 ) {
     if (px_6.rho == 0.0) {
-        float _e8 = smith_g2_(wi_3, wo_5, alpha_15, NDF_BECKMANN);
+        float _e8 = smith_g2_(wi_3, wo_5, alpha_16, NDF_BECKMANN);
         return _e8;
     }
-    float _e10 = ch21_lambda(wi_3, alpha_15, px_6.rho);
-    float _e14 = ch21_lambda(wo_5, alpha_15, px_6.rho);
+    float _e10 = ch21_lambda(wi_3, alpha_16, px_6.rho);
+    float _e14 = ch21_lambda(wo_5, alpha_16, px_6.rho);
     return 1.0 / ((1.0 + _e10) + _e14);
 }
 
@@ -1299,9 +1333,9 @@ metal::float3 ch21_smooth(
     metal::float3 wi_4,
     metal::float3 wo_6
 ) {
-    metal::float2 alpha_16 = px_7.base.alpha;
+    metal::float2 alpha_17 = px_7.base.alpha;
     if (px_7.rho == 0.0) {
-        metal::float3 _e11 = microfacet_specular_cos(wi_4, wo_6, alpha_16, NDF_BECKMANN, px_7.base.f0_);
+        metal::float3 _e11 = microfacet_specular_cos(wi_4, wo_6, alpha_17, NDF_BECKMANN, px_7.base.f0_);
         return _e11;
     }
     metal::float3 h_5 = metal::normalize(wi_4 + wo_6);
@@ -1309,10 +1343,10 @@ metal::float3 ch21_smooth(
         return metal::float3(0.0);
     }
     float c2_2 = h_5.z * h_5.z;
-    float _e28 = ch21_p22_beckmann(px_7, -(h_5.xy) / metal::float2(h_5.z), alpha_16);
+    float _e28 = ch21_p22_beckmann(px_7, -(h_5.xy) / metal::float2(h_5.z), alpha_17);
     float d_3 = _e28 / (c2_2 * c2_2);
     metal::float3 _e34 = fresnel_schlick(px_7.base.f0_, metal::dot(wi_4, h_5));
-    float _e35 = ch21_g2_(px_7, wi_4, wo_6, alpha_16);
+    float _e35 = ch21_g2_(px_7, wi_4, wo_6, alpha_17);
     return _e34 * ((d_3 * _e35) / (4.0 * metal::max(wo_6.z, COS_EPS)));
 }
 
@@ -1409,14 +1443,14 @@ float ch21_cell_dict(
     float lx = 0.0;
     float ly = 0.0;
     bool local_9 = {};
-    float c_7 = as_type<float>(rot.x);
+    float c_8 = as_type<float>(rot.x);
     float sn = as_type<float>(rot.y);
-    float fx = metal::abs((c_7 * st.x) + (sn * st.y));
-    float fy = metal::abs((-(sn) * st.x) + (c_7 * st.y));
+    float fx = metal::abs((c_8 * st.x) + (sn * st.y));
+    float fy = metal::abs((-(sn) * st.x) + (c_8 * st.y));
     if (filtered) {
-        float _e39 = ch21_lod(metal::max(metal::abs((c_7 * gx.x) + (sn * gx.y)), metal::abs((c_7 * gy.x) + (sn * gy.y))));
+        float _e39 = ch21_lod(metal::max(metal::abs((c_8 * gx.x) + (sn * gx.y)), metal::abs((c_8 * gy.x) + (sn * gy.y))));
         lx = _e39;
-        float _e55 = ch21_lod(metal::max(metal::abs((-(sn) * gx.x) + (c_7 * gx.y)), metal::abs((-(sn) * gy.x) + (c_7 * gy.y))));
+        float _e55 = ch21_lod(metal::max(metal::abs((-(sn) * gx.x) + (c_8 * gx.y)), metal::abs((-(sn) * gy.x) + (c_8 * gy.y))));
         ly = _e55;
     }
     float _e56 = lx;
@@ -1568,7 +1602,7 @@ metal::float3 chermain2021_eval(
         return metal::float3(0.0);
     }
     Chermain2020Pixel b_6 = px_9.base;
-    metal::float2 alpha_17 = px_9.base.alpha;
+    metal::float2 alpha_18 = px_9.base.alpha;
     if (px_9.base.mode == CH20_MODE_SMOOTH) {
         metal::float3 _e23 = ch21_smooth(px_9, wi_5, wo_7);
         return _e23 * px_9.base.smooth_scale;
@@ -1592,13 +1626,13 @@ metal::float3 chermain2021_eval(
     metal::float2 slope_3 = -(h_6.xy) / metal::float2(h_6.z);
     Chermain2020Params _e55 = ch21_base(p_12);
     metal::float2 _e56 = ch21_decorrelate(px_9, slope_3);
-    Ch20Light _e57 = ch20_light(_e55, alpha_17, _e56);
+    Ch20Light _e57 = ch20_light(_e55, alpha_18, _e56);
     metal::float2 st_2 = _e57.st;
     metal::float2 _e66 = ch21_decorrelate(px_9, px_9.dn.xy + (slope_3 * metal::dot(slope_3, px_9.dn.xy)));
-    Ch20Light _e67 = ch20_light(_e55, alpha_17, _e66);
+    Ch20Light _e67 = ch20_light(_e55, alpha_18, _e66);
     metal::float2 gx_2 = _e67.st;
     metal::float2 _e76 = ch21_decorrelate(px_9, px_9.dn.zw + (slope_3 * metal::dot(slope_3, px_9.dn.zw)));
-    Ch20Light _e77 = ch20_light(_e55, alpha_17, _e76);
+    Ch20Light _e77 = ch20_light(_e55, alpha_18, _e76);
     metal::float2 gy_2 = _e77.st;
     if (!(metal::any(gx_2 != metal::float2(0.0)))) {
         local_13 = metal::any(gy_2 != metal::float2(0.0));
@@ -1677,16 +1711,16 @@ metal::float3 chermain2021_eval(
     if (_e215 > 0.0) {
         float _e218 = p22_;
         float _e220 = ab.y;
-        float _e221 = ch21_p22_beckmann(px_9, slope_3, alpha_17);
+        float _e221 = ch21_p22_beckmann(px_9, slope_3, alpha_18);
         p22_ = _e218 + (_e220 * _e221);
     }
     float c2_3 = h_6.z * h_6.z;
     float _e227 = p22_;
     float d_4 = _e227 / (c2_3 * c2_3);
-    float _e230 = ch21_g2_(px_9, wi_5, wo_7, alpha_17);
+    float _e230 = ch21_g2_(px_9, wi_5, wo_7, alpha_18);
     metal::float3 _e233 = fresnel_schlick(px_9.base.f0_, metal::dot(wi_5, h_6));
-    metal::float3 r_3 = _e233 * ((d_4 * _e230) / (4.0 * metal::max(wo_7.z, COS_EPS)));
-    return metal::select(metal::float3(0.0), r_3, (r_3 >= metal::float3(0.0)) & (r_3 < metal::float3(1000000000000000000000000000000.0)));
+    metal::float3 r_4 = _e233 * ((d_4 * _e230) / (4.0 * metal::max(wo_7.z, COS_EPS)));
+    return metal::select(metal::float3(0.0), r_4, (r_4 >= metal::float3(0.0)) & (r_4 < metal::float3(1000000000000000000000000000000.0)));
 }
 
 struct glints_kernelInput {
@@ -1705,7 +1739,7 @@ struct glints_kernelInput {
     bool local = {};
     uint i_8 = id.x;
     if (!((i_8 >= (1 + (_buffer_sizes.size4 - 0 - 16) / 16)))) {
-        local = i_8 >= (1 + (_buffer_sizes.size3 - 0 - 176) / 176);
+        local = i_8 >= (1 + (_buffer_sizes.size3 - 0 - 192) / 192);
     } else {
         local = true;
     }
@@ -1714,13 +1748,13 @@ struct glints_kernelInput {
         return;
     }
     GlintsSample q_1 = glints_samples[i_8];
-    GlintSurface s_7 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn};
-    Chermain2021Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    Chermain2021Pixel _e47 = chermain2021_prepare(_e44, s_7, _e46, ch20_cache);
-    Chermain2021Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    metal::float3 _e58 = chermain2021_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz, ch20_cells, ch20_cache, chermain2021_dict);
-    glints_results[i_8] = metal::float4(_e58, 1.0);
+    GlintSurface s_7 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn, q_1.slope_cov.xyz};
+    Chermain2021Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    Chermain2021Pixel _e49 = chermain2021_prepare(_e46, s_7, _e48, ch20_cache);
+    Chermain2021Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    metal::float3 _e60 = chermain2021_eval(_e53, _e49, _e55, q_1.wi.xyz, q_1.wo.xyz, ch20_cells, ch20_cache, chermain2021_dict);
+    glints_results[i_8] = metal::float4(_e60, 1.0);
     return;
 }

@@ -62,6 +62,11 @@ struct GlintSurface {
     // The normal map's variation is not in it. 0 where the caller has none (flat surfaces,
     // the export's example kernel).
     dn: vec4f,
+    // The normal map's slope covariance over the pixel, (var_x, var_y, cov_xy) of the slopes
+    // (-n_x/n_z, -n_y/n_z) in the tangent frame, slope^2: the LEAN-filtered normal map
+    // (Olano & Baker 2010), from its MIP-mapped first and second moments. chermain2021 widens
+    // its roughness by it (its §6); the other methods ignore it. 0 without a normal map.
+    slope_cov: vec3f,
 }
 
 // The material every method sits on (uniform, group 1 binding 0). Layout is checked
@@ -1035,11 +1040,40 @@ fn ch21_base(p: Chermain2021Params) -> Chermain2020Params {
     return Chermain2020Params(p.log_density, p.levels, p.max_anisotropy, p.relative_area, p.dict_alpha, p.density_randomization, 0u, 0u);
 }
 
+// LEAN-filtered normal maps (§6; Olano & Baker 2010): the normal map's slope covariance over
+// the pixel (GlintSurface.slope_cov: var_x, var_y, cov_xy) added to the material's. A Beckmann
+// distribution of roughness alpha has slope variance alpha^2 / 2 per axis, and rho is the
+// correlation of the two slopes, so the material's covariance is
+// (ax^2 / 2, ay^2 / 2, rho ax ay / 2); the sum converts back to alpha = sqrt(2 var) per axis
+// (clamped to the material range [1e-3, 1]) and rho = cov / sqrt(var_x var_y) (clamped to
+// +-CH21_RHO_MAX). The glints, the analytic top levels, the smooth lobe and the Smith term all
+// use the result, so the glints converge to the filtered lobe. Returns (alpha_x, alpha_y, rho).
+fn ch21_lean(alpha: vec2f, rho: f32, cov: vec3f) -> vec3f {
+    // Hostile input: non-finite or negative variances count as none, |cov| <= sqrt(vx vy).
+    let ok = all(abs(cov) < vec3f(1e30));
+    let v = select(vec2f(0.0), max(cov.xy, vec2f(0.0)), ok);
+    let cmax = sqrt(v.x * v.y);
+    let c = select(0.0, clamp(cov.z, -cmax, cmax), ok);
+    let vx = 0.5 * alpha.x * alpha.x + v.x;
+    let vy = 0.5 * alpha.y * alpha.y + v.y;
+    let cxy = 0.5 * rho * alpha.x * alpha.y + c;
+    let a = clamp(sqrt(2.0 * vec2f(vx, vy)), vec2f(1e-3), vec2f(1.0));
+    let r = clamp(cxy / sqrt(vx * vy), -CH21_RHO_MAX, CH21_RHO_MAX);
+    return vec3f(a, select(0.0, r, r == r));
+}
+
 fn chermain2021_prepare(p: Chermain2021Params, s: GlintSurface, m: Material) -> Chermain2021Pixel {
     var px: Chermain2021Pixel;
-    px.base = chermain2020_prepare(ch21_base(p), s, m);
     // NaN fails both comparisons of clamp's select: 0.
-    let rho = select(0.0, clamp(p.slope_correlation, -CH21_RHO_MAX, CH21_RHO_MAX), abs(p.slope_correlation) < 2.0);
+    var rho = select(0.0, clamp(p.slope_correlation, -CH21_RHO_MAX, CH21_RHO_MAX), abs(p.slope_correlation) < 2.0);
+    var mat = m;
+    // Without a normal map (slope_cov = 0) this is skipped and every value is as before.
+    if any(s.slope_cov != vec3f(0.0)) {
+        let lean = ch21_lean(ch20_alpha(m), rho, s.slope_cov);
+        mat.alpha = lean.xy;
+        rho = lean.z;
+    }
+    px.base = chermain2020_prepare(ch21_base(p), s, mat);
     px.rho = rho;
     let a = px.base.alpha;
     px.corr = vec2f(rho * a.x / a.y, 1.0 / sqrt(1.0 - rho * rho));
@@ -1302,6 +1336,9 @@ struct GlintsSample {
     // Screen derivatives of the unit normal in the tangent frame, per pixel step:
     // (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) (GlintSurface.dn; 0 on flat surfaces).
     dn: vec4f,
+    // xyz: the normal map's slope covariance (var_x, var_y, cov_xy) over the pixel, slope^2
+    // (GlintSurface.slope_cov: LEAN moments; 0 without a normal map).
+    slope_cov: vec4f,
 }
 
 @group(0) @binding(0) var<storage, read> glints_samples: array<GlintsSample>;
@@ -1315,7 +1352,7 @@ fn glints_kernel(@builtin(global_invocation_id) id: vec3u) {
     if i >= arrayLength(&glints_results) || i >= arrayLength(&glints_samples) { return; }
     let q = glints_samples[i];
     let s = GlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz,
-                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn);
+                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn, q.slope_cov.xyz);
     let px = chermain2021_prepare(glints_params, s, glints_material);
     glints_results[i] = vec4f(chermain2021_eval(glints_params, px, glints_material, q.wi.xyz, q.wo.xyz), 1.0);
 }

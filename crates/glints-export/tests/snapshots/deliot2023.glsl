@@ -45,6 +45,7 @@ struct GlintSurface {
     vec3 n;
     vec3 wo;
     vec4 dn;
+    vec3 slope_cov;
 };
 struct Material {
     vec3 base_color;
@@ -106,6 +107,7 @@ struct GlintsSample {
     vec4 wi;
     vec4 wo;
     vec4 dn;
+    vec4 slope_cov;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -1396,14 +1398,14 @@ void main() {
         return;
     }
     GlintsSample q_4 = glints_samples[i_5];
-    GlintSurface s_8 = GlintSurface(q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, floatBitsToUint(q_4.duv_dy_dist_seed.w), q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn);
-    Deliot2023Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_8, _e46);
-    Deliot2023Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    vec3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
-    glints_results[i_5] = vec4(_e58, 1.0);
+    GlintSurface s_8 = GlintSurface(q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, floatBitsToUint(q_4.duv_dy_dist_seed.w), q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn, q_4.slope_cov.xyz);
+    Deliot2023Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    Deliot2023Pixel _e49 = deliot2023_prepare(_e46, s_8, _e48);
+    Deliot2023Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    vec3 _e60 = deliot2023_eval(_e53, _e49, _e55, q_4.wi.xyz, q_4.wo.xyz);
+    glints_results[i_5] = vec4(_e60, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

@@ -48,6 +48,8 @@ struct GlintSurface {
     float3 wo;
     int _pad12_0;
     float4 dn;
+    float3 slope_cov;
+    int _end_pad_0;
 };
 
 struct Material {
@@ -126,6 +128,7 @@ struct GlintsSample {
     float4 wi;
     float4 wo;
     float4 dn;
+    float4 slope_cov;
 };
 
 static const float PI = 3.1415927;
@@ -1607,7 +1610,7 @@ float3 deliot2023_eval_area(Deliot2023Params p_5, Deliot2023Pixel px_3, Material
     return (ok_1 ? res_1 : (0.0).xxx);
 }
 
-GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12) {
+GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12, float3 arg13) {
     GlintSurface ret = (GlintSurface)0;
     ret.uv = arg0;
     ret.duv_dx = arg1;
@@ -1622,6 +1625,7 @@ GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3
     ret.n = arg10;
     ret.wo = arg11;
     ret.dn = arg12;
+    ret.slope_cov = arg13;
     return ret;
 }
 
@@ -1639,7 +1643,7 @@ uint NagaBufferLength(ByteAddressBuffer buffer)
     return ret;
 }
 
-GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9, float4 arg10) {
+GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9, float4 arg10, float4 arg11) {
     GlintsSample ret = (GlintsSample)0;
     ret.uv_duv_dx = arg0;
     ret.duv_dy_dist_seed = arg1;
@@ -1652,6 +1656,7 @@ GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4
     ret.wi = arg8;
     ret.wo = arg9;
     ret.dn = arg10;
+    ret.slope_cov = arg11;
     return ret;
 }
 
@@ -1663,7 +1668,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 
     uint i_5 = id.x;
     if (!((i_5 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 176));
+        local = (i_5 >= ((NagaBufferLength(glints_samples) - 0) / 192));
     } else {
         local = true;
     }
@@ -1671,15 +1676,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_4 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*176+0)), asfloat(glints_samples.Load4(i_5*176+16)), asfloat(glints_samples.Load4(i_5*176+32)), asfloat(glints_samples.Load4(i_5*176+48)), asfloat(glints_samples.Load4(i_5*176+64)), asfloat(glints_samples.Load4(i_5*176+80)), asfloat(glints_samples.Load4(i_5*176+96)), asfloat(glints_samples.Load4(i_5*176+112)), asfloat(glints_samples.Load4(i_5*176+128)), asfloat(glints_samples.Load4(i_5*176+144)), asfloat(glints_samples.Load4(i_5*176+160)));
-    GlintSurface s_8 = ConstructGlintSurface(q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, asuint(q_4.duv_dy_dist_seed.w), q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn);
-    Deliot2023Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    const Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_8, _e46);
-    Deliot2023Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    const float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
-    glints_results.Store4(i_5*16, asuint(float4(_e58, 1.0)));
+    GlintsSample q_4 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_5*192+0)), asfloat(glints_samples.Load4(i_5*192+16)), asfloat(glints_samples.Load4(i_5*192+32)), asfloat(glints_samples.Load4(i_5*192+48)), asfloat(glints_samples.Load4(i_5*192+64)), asfloat(glints_samples.Load4(i_5*192+80)), asfloat(glints_samples.Load4(i_5*192+96)), asfloat(glints_samples.Load4(i_5*192+112)), asfloat(glints_samples.Load4(i_5*192+128)), asfloat(glints_samples.Load4(i_5*192+144)), asfloat(glints_samples.Load4(i_5*192+160)), asfloat(glints_samples.Load4(i_5*192+176)));
+    GlintSurface s_8 = ConstructGlintSurface(q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, asuint(q_4.duv_dy_dist_seed.w), q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn, q_4.slope_cov.xyz);
+    Deliot2023Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    const Deliot2023Pixel _e49 = deliot2023_prepare(_e46, s_8, _e48);
+    Deliot2023Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    const float3 _e60 = deliot2023_eval(_e53, _e49, _e55, q_4.wi.xyz, q_4.wo.xyz);
+    glints_results.Store4(i_5*16, asuint(float4(_e60, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

@@ -49,6 +49,7 @@ struct GlintSurface {
     metal::float3 n;
     metal::float3 wo;
     metal::float4 dn;
+    metal::float3 slope_cov;
 };
 struct Material {
     metal::packed_float3 base_color;
@@ -131,6 +132,7 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
     metal::float4 dn;
+    metal::float4 slope_cov;
 };
 typedef GlintsSample type_18[1];
 typedef metal::float4 type_19[1];
@@ -1650,7 +1652,7 @@ struct glints_kernelInput {
     bool local = {};
     uint i_5 = id.x;
     if (!((i_5 >= (1 + (_buffer_sizes.size3 - 0 - 16) / 16)))) {
-        local = i_5 >= (1 + (_buffer_sizes.size2 - 0 - 176) / 176);
+        local = i_5 >= (1 + (_buffer_sizes.size2 - 0 - 192) / 192);
     } else {
         local = true;
     }
@@ -1659,13 +1661,13 @@ struct glints_kernelInput {
         return;
     }
     GlintsSample q_4 = glints_samples[i_5];
-    GlintSurface s_8 = GlintSurface {q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, {}, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, as_type<uint>(q_4.duv_dy_dist_seed.w), {}, q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn};
-    Deliot2023Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    Deliot2023Pixel _e47 = deliot2023_prepare(_e44, s_8, _e46, deliot2023_noise);
-    Deliot2023Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    metal::float3 _e58 = deliot2023_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz, deliot2023_noise);
-    glints_results[i_5] = metal::float4(_e58, 1.0);
+    GlintSurface s_8 = GlintSurface {q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, {}, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, as_type<uint>(q_4.duv_dy_dist_seed.w), {}, q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn, q_4.slope_cov.xyz};
+    Deliot2023Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    Deliot2023Pixel _e49 = deliot2023_prepare(_e46, s_8, _e48, deliot2023_noise);
+    Deliot2023Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    metal::float3 _e60 = deliot2023_eval(_e53, _e49, _e55, q_4.wi.xyz, q_4.wo.xyz, deliot2023_noise);
+    glints_results[i_5] = metal::float4(_e60, 1.0);
     return;
 }

@@ -46,6 +46,7 @@ struct GlintSurface {
     metal::float3 n;
     metal::float3 wo;
     metal::float4 dn;
+    metal::float3 slope_cov;
 };
 struct Material {
     metal::packed_float3 base_color;
@@ -133,6 +134,7 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
     metal::float4 dn;
+    metal::float4 slope_cov;
 };
 typedef GlintsSample type_16[1];
 typedef metal::float4 type_17[1];
@@ -1982,7 +1984,7 @@ struct glints_kernelInput {
     bool local = {};
     uint i_7 = id.x;
     if (!((i_7 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_7 >= (1 + (_buffer_sizes.size0 - 0 - 176) / 176);
+        local = i_7 >= (1 + (_buffer_sizes.size0 - 0 - 192) / 192);
     } else {
         local = true;
     }
@@ -1991,13 +1993,13 @@ struct glints_kernelInput {
         return;
     }
     GlintsSample q_3 = glints_samples[i_7];
-    GlintSurface s_8 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn};
-    Kemppinen2025Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    Kemppinen2025Pixel _e47 = kemppinen2025_prepare(_e44, s_8, _e46);
-    Kemppinen2025Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    metal::float3 _e58 = kemppinen2025_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
-    glints_results[i_7] = metal::float4(_e58, 1.0);
+    GlintSurface s_8 = GlintSurface {q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, {}, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, as_type<uint>(q_3.duv_dy_dist_seed.w), {}, q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn, q_3.slope_cov.xyz};
+    Kemppinen2025Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    Kemppinen2025Pixel _e49 = kemppinen2025_prepare(_e46, s_8, _e48);
+    Kemppinen2025Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    metal::float3 _e60 = kemppinen2025_eval(_e53, _e49, _e55, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results[i_7] = metal::float4(_e60, 1.0);
     return;
 }

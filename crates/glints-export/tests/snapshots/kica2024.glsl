@@ -42,6 +42,7 @@ struct GlintSurface {
     vec3 n;
     vec3 wo;
     vec4 dn;
+    vec3 slope_cov;
 };
 struct Material {
     vec3 base_color;
@@ -119,6 +120,7 @@ struct GlintsSample {
     vec4 wi;
     vec4 wo;
     vec4 dn;
+    vec4 slope_cov;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -1020,14 +1022,14 @@ void main() {
         return;
     }
     GlintsSample q_2 = glints_samples[i_5];
-    GlintSurface s_7 = GlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, floatBitsToUint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn);
-    Kica2024Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    Kica2024Pixel _e47 = kica2024_prepare(_e44, s_7, _e46);
-    Kica2024Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    vec3 _e58 = kica2024_eval(_e51, _e47, _e53, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results[i_5] = vec4(_e58, 1.0);
+    GlintSurface s_7 = GlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, floatBitsToUint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn, q_2.slope_cov.xyz);
+    Kica2024Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    Kica2024Pixel _e49 = kica2024_prepare(_e46, s_7, _e48);
+    Kica2024Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    vec3 _e60 = kica2024_eval(_e53, _e49, _e55, q_2.wi.xyz, q_2.wo.xyz);
+    glints_results[i_5] = vec4(_e60, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

@@ -62,6 +62,11 @@ struct GlintSurface {
     // The normal map's variation is not in it. 0 where the caller has none (flat surfaces,
     // the export's example kernel).
     dn: vec4f,
+    // The normal map's slope covariance over the pixel, (var_x, var_y, cov_xy) of the slopes
+    // (-n_x/n_z, -n_y/n_z) in the tangent frame, slope^2: the LEAN-filtered normal map
+    // (Olano & Baker 2010), from its MIP-mapped first and second moments. chermain2021 widens
+    // its roughness by it (its §6); the other methods ignore it. 0 without a normal map.
+    slope_cov: vec3f,
 }
 
 // The material every method sits on (uniform, group 1 binding 0). Layout is checked
@@ -1032,6 +1037,9 @@ struct GlintsSample {
     // Screen derivatives of the unit normal in the tangent frame, per pixel step:
     // (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) (GlintSurface.dn; 0 on flat surfaces).
     dn: vec4f,
+    // xyz: the normal map's slope covariance (var_x, var_y, cov_xy) over the pixel, slope^2
+    // (GlintSurface.slope_cov: LEAN moments; 0 without a normal map).
+    slope_cov: vec4f,
 }
 
 @group(0) @binding(0) var<storage, read> glints_samples: array<GlintsSample>;
@@ -1045,7 +1053,7 @@ fn glints_kernel(@builtin(global_invocation_id) id: vec3u) {
     if i >= arrayLength(&glints_results) || i >= arrayLength(&glints_samples) { return; }
     let q = glints_samples[i];
     let s = GlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz,
-                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn);
+                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn, q.slope_cov.xyz);
     let px = kica2024_prepare(glints_params, s, glints_material);
     glints_results[i] = vec4f(kica2024_eval(glints_params, px, glints_material, q.wi.xyz, q.wo.xyz), 1.0);
 }

@@ -45,6 +45,8 @@ struct GlintSurface {
     float3 wo;
     int _pad12_0;
     float4 dn;
+    float3 slope_cov;
+    int _end_pad_0;
 };
 
 struct Material {
@@ -98,6 +100,7 @@ struct GlintsSample {
     float4 wi;
     float4 wo;
     float4 dn;
+    float4 slope_cov;
 };
 
 static const float PI = 3.1415927;
@@ -739,7 +742,7 @@ float3 none_eval(NoneParams p_2, NonePixel px, Material m_3, float3 wi_3, float3
     return _e8;
 }
 
-GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12) {
+GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3 arg3, float3 arg4, float3 arg5, float arg6, uint arg7, float3 arg8, float3 arg9, float3 arg10, float3 arg11, float4 arg12, float3 arg13) {
     GlintSurface ret = (GlintSurface)0;
     ret.uv = arg0;
     ret.duv_dx = arg1;
@@ -754,6 +757,7 @@ GlintSurface ConstructGlintSurface(float2 arg0, float2 arg1, float2 arg2, float3
     ret.n = arg10;
     ret.wo = arg11;
     ret.dn = arg12;
+    ret.slope_cov = arg13;
     return ret;
 }
 
@@ -771,7 +775,7 @@ uint NagaBufferLength(ByteAddressBuffer buffer)
     return ret;
 }
 
-GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9, float4 arg10) {
+GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4 arg3, float4 arg4, float4 arg5, float4 arg6, float4 arg7, float4 arg8, float4 arg9, float4 arg10, float4 arg11) {
     GlintsSample ret = (GlintsSample)0;
     ret.uv_duv_dx = arg0;
     ret.duv_dy_dist_seed = arg1;
@@ -784,6 +788,7 @@ GlintsSample ConstructGlintsSample(float4 arg0, float4 arg1, float4 arg2, float4
     ret.wi = arg8;
     ret.wo = arg9;
     ret.dn = arg10;
+    ret.slope_cov = arg11;
     return ret;
 }
 
@@ -795,7 +800,7 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
 
     uint i_4 = id.x;
     if (!((i_4 >= ((NagaBufferLengthRW(glints_results) - 0) / 16)))) {
-        local = (i_4 >= ((NagaBufferLength(glints_samples) - 0) / 176));
+        local = (i_4 >= ((NagaBufferLength(glints_samples) - 0) / 192));
     } else {
         local = true;
     }
@@ -803,15 +808,15 @@ void glints_kernel(uint3 id : SV_DispatchThreadID)
     if (_e12) {
         return;
     }
-    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_4*176+0)), asfloat(glints_samples.Load4(i_4*176+16)), asfloat(glints_samples.Load4(i_4*176+32)), asfloat(glints_samples.Load4(i_4*176+48)), asfloat(glints_samples.Load4(i_4*176+64)), asfloat(glints_samples.Load4(i_4*176+80)), asfloat(glints_samples.Load4(i_4*176+96)), asfloat(glints_samples.Load4(i_4*176+112)), asfloat(glints_samples.Load4(i_4*176+128)), asfloat(glints_samples.Load4(i_4*176+144)), asfloat(glints_samples.Load4(i_4*176+160)));
-    GlintSurface s_5 = ConstructGlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, asuint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn);
-    NoneParams _e44 = glints_params;
-    Material _e46 = glints_material;
-    const NonePixel _e47 = none_prepare(_e44, s_5, _e46);
-    NoneParams _e51 = glints_params;
-    Material _e53 = glints_material;
-    const float3 _e58 = none_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results.Store4(i_4*16, asuint(float4(_e58, 1.0)));
+    GlintsSample q_1 = ConstructGlintsSample(asfloat(glints_samples.Load4(i_4*192+0)), asfloat(glints_samples.Load4(i_4*192+16)), asfloat(glints_samples.Load4(i_4*192+32)), asfloat(glints_samples.Load4(i_4*192+48)), asfloat(glints_samples.Load4(i_4*192+64)), asfloat(glints_samples.Load4(i_4*192+80)), asfloat(glints_samples.Load4(i_4*192+96)), asfloat(glints_samples.Load4(i_4*192+112)), asfloat(glints_samples.Load4(i_4*192+128)), asfloat(glints_samples.Load4(i_4*192+144)), asfloat(glints_samples.Load4(i_4*192+160)), asfloat(glints_samples.Load4(i_4*192+176)));
+    GlintSurface s_5 = ConstructGlintSurface(q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, asuint(q_1.duv_dy_dist_seed.w), q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn, q_1.slope_cov.xyz);
+    NoneParams _e46 = glints_params;
+    Material _e48 = glints_material;
+    const NonePixel _e49 = none_prepare(_e46, s_5, _e48);
+    NoneParams _e53 = glints_params;
+    Material _e55 = glints_material;
+    const float3 _e60 = none_eval(_e53, _e49, _e55, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results.Store4(i_4*16, asuint(float4(_e60, 1.0)));
     return;
 }
 #endif // GLINTS_KERNEL

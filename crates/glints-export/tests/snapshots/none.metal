@@ -46,6 +46,7 @@ struct GlintSurface {
     metal::float3 n;
     metal::float3 wo;
     metal::float4 dn;
+    metal::float3 slope_cov;
 };
 struct Material {
     metal::packed_float3 base_color;
@@ -92,6 +93,7 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
     metal::float4 dn;
+    metal::float4 slope_cov;
 };
 typedef GlintsSample type_8[1];
 typedef metal::float4 type_9[1];
@@ -787,7 +789,7 @@ struct glints_kernelInput {
     bool local = {};
     uint i_4 = id.x;
     if (!((i_4 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_4 >= (1 + (_buffer_sizes.size0 - 0 - 176) / 176);
+        local = i_4 >= (1 + (_buffer_sizes.size0 - 0 - 192) / 192);
     } else {
         local = true;
     }
@@ -796,13 +798,13 @@ struct glints_kernelInput {
         return;
     }
     GlintsSample q_1 = glints_samples[i_4];
-    GlintSurface s_5 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn};
-    NoneParams _e44 = glints_params;
-    Material _e46 = glints_material;
-    NonePixel _e47 = none_prepare(_e44, s_5, _e46);
-    NoneParams _e51 = glints_params;
-    Material _e53 = glints_material;
-    metal::float3 _e58 = none_eval(_e51, _e47, _e53, q_1.wi.xyz, q_1.wo.xyz);
-    glints_results[i_4] = metal::float4(_e58, 1.0);
+    GlintSurface s_5 = GlintSurface {q_1.uv_duv_dx.xy, q_1.uv_duv_dx.zw, q_1.duv_dy_dist_seed.xy, {}, q_1.pos_obj.xyz, q_1.dpos_dx.xyz, q_1.dpos_dy.xyz, q_1.duv_dy_dist_seed.z, as_type<uint>(q_1.duv_dy_dist_seed.w), {}, q_1.t.xyz, q_1.b.xyz, q_1.n.xyz, q_1.wo.xyz, q_1.dn, q_1.slope_cov.xyz};
+    NoneParams _e46 = glints_params;
+    Material _e48 = glints_material;
+    NonePixel _e49 = none_prepare(_e46, s_5, _e48);
+    NoneParams _e53 = glints_params;
+    Material _e55 = glints_material;
+    metal::float3 _e60 = none_eval(_e53, _e49, _e55, q_1.wi.xyz, q_1.wo.xyz);
+    glints_results[i_4] = metal::float4(_e60, 1.0);
     return;
 }

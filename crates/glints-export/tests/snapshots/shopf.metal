@@ -46,6 +46,7 @@ struct GlintSurface {
     metal::float3 n;
     metal::float3 wo;
     metal::float4 dn;
+    metal::float3 slope_cov;
 };
 struct Material {
     metal::packed_float3 base_color;
@@ -97,6 +98,7 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
     metal::float4 dn;
+    metal::float4 slope_cov;
 };
 typedef GlintsSample type_9[1];
 typedef metal::float4 type_10[1];
@@ -930,7 +932,7 @@ struct glints_kernelInput {
     bool local = {};
     uint i_5 = id.x;
     if (!((i_5 >= (1 + (_buffer_sizes.size1 - 0 - 16) / 16)))) {
-        local = i_5 >= (1 + (_buffer_sizes.size0 - 0 - 176) / 176);
+        local = i_5 >= (1 + (_buffer_sizes.size0 - 0 - 192) / 192);
     } else {
         local = true;
     }
@@ -939,13 +941,13 @@ struct glints_kernelInput {
         return;
     }
     GlintsSample q_2 = glints_samples[i_5];
-    GlintSurface s_5 = GlintSurface {q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, {}, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, as_type<uint>(q_2.duv_dy_dist_seed.w), {}, q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn};
-    ShopfParams _e44 = glints_params;
-    Material _e46 = glints_material;
-    ShopfPixel _e47 = shopf_prepare(_e44, s_5, _e46);
-    ShopfParams _e51 = glints_params;
-    Material _e53 = glints_material;
-    metal::float3 _e58 = shopf_eval(_e51, _e47, _e53, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results[i_5] = metal::float4(_e58, 1.0);
+    GlintSurface s_5 = GlintSurface {q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, {}, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, as_type<uint>(q_2.duv_dy_dist_seed.w), {}, q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn, q_2.slope_cov.xyz};
+    ShopfParams _e46 = glints_params;
+    Material _e48 = glints_material;
+    ShopfPixel _e49 = shopf_prepare(_e46, s_5, _e48);
+    ShopfParams _e53 = glints_params;
+    Material _e55 = glints_material;
+    metal::float3 _e60 = shopf_eval(_e53, _e49, _e55, q_2.wi.xyz, q_2.wo.xyz);
+    glints_results[i_5] = metal::float4(_e60, 1.0);
     return;
 }

@@ -42,6 +42,7 @@ struct GlintSurface {
     vec3 n;
     vec3 wo;
     vec4 dn;
+    vec3 slope_cov;
 };
 struct Material {
     vec3 base_color;
@@ -99,6 +100,7 @@ struct GlintsSample {
     vec4 wi;
     vec4 wo;
     vec4 dn;
+    vec4 slope_cov;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -1123,14 +1125,14 @@ void main() {
         return;
     }
     GlintsSample q_3 = glints_samples[i_6];
-    GlintSurface s_5 = GlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, floatBitsToUint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn);
-    Zirr2016Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    Zirr2016Pixel _e47 = zirr2016_prepare(_e44, s_5, _e46);
-    Zirr2016Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    vec3 _e58 = zirr2016_eval(_e51, _e47, _e53, q_3.wi.xyz, q_3.wo.xyz);
-    glints_results[i_6] = vec4(_e58, 1.0);
+    GlintSurface s_5 = GlintSurface(q_3.uv_duv_dx.xy, q_3.uv_duv_dx.zw, q_3.duv_dy_dist_seed.xy, q_3.pos_obj.xyz, q_3.dpos_dx.xyz, q_3.dpos_dy.xyz, q_3.duv_dy_dist_seed.z, floatBitsToUint(q_3.duv_dy_dist_seed.w), q_3.t.xyz, q_3.b.xyz, q_3.n.xyz, q_3.wo.xyz, q_3.dn, q_3.slope_cov.xyz);
+    Zirr2016Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    Zirr2016Pixel _e49 = zirr2016_prepare(_e46, s_5, _e48);
+    Zirr2016Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    vec3 _e60 = zirr2016_eval(_e53, _e49, _e55, q_3.wi.xyz, q_3.wo.xyz);
+    glints_results[i_6] = vec4(_e60, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL

@@ -43,6 +43,11 @@ struct GlintSurface {
     // The normal map's variation is not in it. 0 where the caller has none (flat surfaces,
     // the export's example kernel).
     dn: vec4f,
+    // The normal map's slope covariance over the pixel, (var_x, var_y, cov_xy) of the slopes
+    // (-n_x/n_z, -n_y/n_z) in the tangent frame, slope^2: the LEAN-filtered normal map
+    // (Olano & Baker 2010), from its MIP-mapped first and second moments. chermain2021 widens
+    // its roughness by it (its §6); the other methods ignore it. 0 without a normal map.
+    slope_cov: vec3f,
 }
 
 // The material every method sits on (uniform, group 1 binding 0). Layout is checked

@@ -189,3 +189,130 @@ fn chermain2021_ggaa_steadies_a_slow_rotation_and_keeps_the_mean() {
     // The filter keeps the energy (each MIP level integrates to 1).
     assert!((m_on - m_off).abs() <= 0.05 * m_off, "GGAA changed the mean from {m_off} to {m_on}");
 }
+
+/// A `n` x `n` normal map: a checkerboard of single texels alternating between the normals `a`
+/// and `b` (RGB bytes), so every MIP level from 1 up holds both half and half.
+fn checker_normal_map(n: u32, a: [u8; 3], b: [u8; 3]) -> std::sync::Arc<glints_render::textures::MaterialTextures> {
+    use glints_render::textures::{MaterialTextures, TexImage};
+    let mut rgba8 = Vec::with_capacity((n * n * 4) as usize);
+    for y in 0..n {
+        for x in 0..n {
+            let c = if (x + y) % 2 == 0 { a } else { b };
+            rgba8.extend_from_slice(&[c[0], c[1], c[2], 255]);
+        }
+    }
+    let img = std::sync::Arc::new(TexImage { width: n, height: n, rgba8, wrap: Default::default() });
+    std::sync::Arc::new(MaterialTextures { normal: Some(img), normal_scale: 1.0, ..Default::default() })
+}
+
+/// Mean luminance of the covered pixels of each `k` x `k` block (blocks with no covered pixel
+/// are left out), and the image's mean over covered pixels.
+fn block_means(o: &glints_render::RenderOutput, w: usize, k: usize) -> (Vec<f64>, f64) {
+    let h = o.hdr.len() / w;
+    let mut blocks = Vec::new();
+    for by in (0..h).step_by(k) {
+        for bx in (0..w).step_by(k) {
+            let (mut s, mut c) = (0f64, 0usize);
+            for y in by..(by + k).min(h) {
+                for x in bx..(bx + k).min(w) {
+                    let p = o.hdr[y * w + x];
+                    if p[3] > 0.0 {
+                        s += f64::from(super::support::luminance(p));
+                        c += 1;
+                    }
+                }
+            }
+            if c > 0 {
+                blocks.push(s / c as f64);
+            }
+        }
+    }
+    let (s, c) = o.hdr.iter().filter(|p| p[3] > 0.0).fold((0f64, 0usize), |(s, c), p| (s + f64::from(super::support::luminance(*p)), c + 1));
+    (blocks, s / c.max(1) as f64)
+}
+
+/// Median over blocks of |a - b| / max(a, b, 5 % of the brighter image's brightest block).
+fn block_difference(a: &[f64], b: &[f64]) -> f64 {
+    let top = a.iter().chain(b).cloned().fold(0f64, f64::max);
+    let mut d: Vec<f64> = a.iter().zip(b).map(|(x, y)| (x - y).abs() / x.max(*y).max(0.05 * top)).collect();
+    d.sort_by(f64::total_cmp);
+    d[d.len() / 2]
+}
+
+#[test]
+fn chermain2021_lean_normal_map_equals_the_widened_roughness() {
+    // LEAN mapping (paper §6): a normal map far finer than a pixel, a checkerboard of two
+    // normals tilted toward (+x, +y) and (-x, -y) (slopes s_a = (-0.265, -0.265), s_b =
+    // (0.257, 0.257)), averages to a flat normal at every MIP level from 1 on, and its slope
+    // covariance there is var_x = var_y = cov_xy = ((s_a - s_b) / 2)^2 = v. chermain2021 adds it
+    // to the material's (alpha^2 / 2, alpha^2 / 2, 0): alpha' = sqrt(alpha^2 + 2 v) on both
+    // axes and the correlation rho' = v / (alpha^2 / 2 + v). So the normal-mapped plane must
+    // look like the unmapped plane with roughness alpha' and slope_correlation rho': per 8x8
+    // block and over the image. chermain2020, which sees only the (flat) filtered normal, and
+    // the unwidened plane must not.
+    use glints_render::textures::normal_texel_slope;
+    use glints_render::{FrameSettings, Scene, ShadingPath};
+    let r = super::support::renderer();
+    let (ca, cb) = ([160u8, 160, 250], [96u8, 96, 250]);
+    let (sa, sb) = (normal_texel_slope(ca, 1.0), normal_texel_slope(cb, 1.0));
+    let v = f64::from((sa[0] - sb[0]) / 2.0).powi(2);
+    assert_eq!(sa[0], sa[1]);
+    let alpha = 0.1f64;
+    let alpha_w = (alpha * alpha + 2.0 * v).sqrt();
+    let rho_w = v / (0.5 * alpha * alpha + v);
+    assert!(alpha_w > 3.0 * alpha && rho_w > 0.5, "the test's bumps must widen and correlate the lobe clearly ({alpha_w}, {rho_w})");
+    // 1024^2 texels over the plane's UV square: at 128 px some 8 texels a pixel, MIP level >= 1
+    // on every pixel (where the checkerboard's filtered covariance is exact).
+    let mapped = checker_normal_map(1024, ca, cb);
+    let scene = |id: &str, a: f64, rho: f64, tex: bool| {
+        let mut s = Scene::load("plane").unwrap();
+        s.set_method(glints_methods::method(id).unwrap(), "default").unwrap();
+        for m in &mut s.materials {
+            m.base.base_color = [0.9, 0.9, 0.9];
+            m.base.metallic = 1.0;
+            m.base.alpha = [a as f32; 2];
+            if rho != 0.0 {
+                m.params.set("slope_correlation", rho).unwrap();
+            }
+            m.textures = tex.then(|| mapped.clone());
+        }
+        s
+    };
+    let (w, k) = (128usize, 8usize);
+    let go = |s: &Scene, path| r.render_scene(s, w as u32, w as u32, &FrameSettings { path, ..Default::default() }).unwrap();
+    let lean_f = go(&scene("chermain2021", alpha, 0.0, true), ShadingPath::Forward);
+    let lean_d = go(&scene("chermain2021", alpha, 0.0, true), ShadingPath::Deferred);
+    let wide = go(&scene("chermain2021", alpha_w, rho_w, false), ShadingPath::Forward);
+    let wide_uncorr = go(&scene("chermain2021", alpha_w, 0.0, false), ShadingPath::Forward);
+    let narrow = go(&scene("chermain2021", alpha, 0.0, false), ShadingPath::Forward);
+    let ch20 = go(&scene("chermain2020", alpha, 0.0, true), ShadingPath::Forward);
+    for (what, o) in [("forward", &lean_f), ("deferred", &lean_d)] {
+        assert!(o.hdr.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)), "{what}: non-finite or negative radiance on the normal-mapped plane");
+    }
+    let (b_lean, m_lean) = block_means(&lean_f, w, k);
+    let (b_lean_d, _) = block_means(&lean_d, w, k);
+    let (b_wide, m_wide) = block_means(&wide, w, k);
+    let (b_uncorr, _) = block_means(&wide_uncorr, w, k);
+    let (b_narrow, m_narrow) = block_means(&narrow, w, k);
+    let (b_ch20, m_ch20) = block_means(&ch20, w, k);
+    let d_wide = block_difference(&b_lean, &b_wide);
+    let d_paths = block_difference(&b_lean, &b_lean_d);
+    let d_uncorr = block_difference(&b_lean, &b_uncorr);
+    let d_narrow = block_difference(&b_lean, &b_narrow);
+    let d_ch20 = block_difference(&b_ch20, &b_wide);
+    eprintln!(
+        "LEAN: alpha 0.1 -> alpha' {alpha_w:.4}, rho' {rho_w:.4}; image means: mapped {m_lean:.5}, widened {m_wide:.5}, unmapped {m_narrow:.5}, chermain2020 mapped {m_ch20:.5}; \
+         median block difference: mapped vs widened {d_wide:.4}, forward vs deferred {d_paths:.4}, mapped vs widened without rho {d_uncorr:.4}, mapped vs unmapped {d_narrow:.4}, chermain2020 mapped vs widened {d_ch20:.4}"
+    );
+    // Tolerances: the mapped plane's filtered normal is tilted by the checkerboard's mean slope
+    // (-0.004 per axis: 8-bit 128 is not 0) and its moments are f16 (5e-4 relative); the glint
+    // cells are the same. So block means within 5 % (median) and the image mean within 2 %.
+    assert!(d_wide < 0.05, "normal-mapped chermain2021 differs from the widened roughness by {d_wide} (median block)");
+    assert!((m_lean - m_wide).abs() < 0.02 * m_wide, "image mean {m_lean} vs widened {m_wide}");
+    assert!(d_paths < 0.05, "forward and deferred differ by {d_paths} (median block) on the normal-mapped plane");
+    // Controls (the comparison can fail): the widened lobe without its correlation, the
+    // unwidened plane, and chermain2020 on the same normal map are all far from it.
+    for (what, d) in [("the widened lobe without rho", d_uncorr), ("the unmapped alpha-0.1 plane", d_narrow), ("chermain2020 on the normal map", d_ch20)] {
+        assert!(d > 3.0 * d_wide.max(0.02), "{what} is not far from the normal-mapped plane ({d} vs {d_wide})");
+    }
+}
