@@ -13,7 +13,7 @@ const METRICS: &[&str] = &[
     "energy_point", "energy_directional", "ref_energy_point", "ref_energy_directional",
     "contrast", "ref_contrast", "contrast_ratio", "glints_per_uv", "ref_glints_per_uv", "glint_ratio",
     "flicker", "ref_flicker", "flicker_ratio", "flicker_sphere", "ref_flicker_sphere",
-    "flicker_model", "ref_flicker_model", "zoom_jump", "ref_zoom_jump", "zoom_ratio",
+    "flicker_model", "ref_flicker_model", "flicker_normal_map", "ref_flicker_normal_map", "zoom_jump", "ref_zoom_jump", "zoom_ratio",
     "periodicity", "ref_periodicity", "seam", "ref_seam", "seam_ratio", "nonfinite", "negative", "nonfinite_inputs",
     "top_energy", "ref_top_energy", "peak_to_smooth", "ref_peak_to_smooth", "hl_p99", "ref_hl_p99", "hl_p999", "ref_hl_p999",
 ];

@@ -33,6 +33,7 @@ fn read_record(i: u32, s: ptr<function, GlintSurface>, wi: ptr<function, vec3f>,
     (*s).wo = probe_in[base + 8u].xyz;
     (*wi) = probe_in[base + 9u].xyz;
     (*s).dn = vec4f(probe_in[base + 3u].w, probe_in[base + 4u].w, probe_in[base + 5u].w, probe_in[base + 6u].w);
+    (*s).slope_cov = probe_in[base + 13u].xyz;
     return r1.w > 0.5;
 }
 ";

@@ -161,6 +161,16 @@ pub struct MethodResult {
     pub ref_flicker_model: f64,
     #[serde(default)]
     pub flicker_model_ratio: f64,
+    /// Flicker of the slow orbit around the normal-mapped sphere (`views::Bump::SPHERE`,
+    /// filtered per pixel: mean normal and slope covariance, what LEAN mapping gives; issue 23).
+    /// The reference sums its flakes at the pixel's mean normal: it does not see the bumps
+    /// inside a pixel, so it is not a ground truth here.
+    #[serde(default)]
+    pub flicker_normal_map: f64,
+    #[serde(default)]
+    pub ref_flicker_normal_map: f64,
+    #[serde(default)]
+    pub flicker_normal_map_ratio: f64,
     pub zoom_jump: f64,
     pub ref_zoom_jump: f64,
     pub zoom_ratio: f64,
@@ -226,7 +236,7 @@ pub struct QualityFile {
     pub results: Vec<MethodResult>,
 }
 
-pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max (flicker: the plane; flicker_sphere, flicker_model: orbits around the sphere and the test model). zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. top_energy: fraction of the point-light view's energy in its brightest 0.01 % of pixels. peak_to_smooth: its brightest pixel over the smooth lobe's peak. hl_p99, hl_p999: 99th and 99.9th percentiles of radiance/smooth in the highlight. *_ratio: method over reference.";
+pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max (flicker: the plane; flicker_sphere, flicker_model: orbits around the sphere and the test model; flicker_normal_map: the sphere's orbit with a procedural normal map filtered per pixel, mean normal and slope covariance as LEAN mapping gives). zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. top_energy: fraction of the point-light view's energy in its brightest 0.01 % of pixels. peak_to_smooth: its brightest pixel over the smooth lobe's peak. hl_p99, hl_p999: 99th and 99.9th percentiles of radiance/smooth in the highlight. *_ratio: method over reference.";
 
 /// The views of one run, shared by every method (records do not depend on the method).
 pub struct Views {
@@ -237,6 +247,9 @@ pub struct Views {
     /// Slow orbits around the sphere and around the test model (same yaw steps as `orbit`).
     pub orbit_sphere: Vec<Frame>,
     pub orbit_model: Vec<Frame>,
+    /// The same orbit around the sphere with a procedural normal map filtered per pixel
+    /// (`views::Bump::SPHERE`: mean normal + slope covariance, what LEAN mapping gives).
+    pub orbit_bumpy: Vec<Frame>,
     pub zoom_dist: Vec<f64>,
     pub pattern: Frame,
     pub seam: Frame,
@@ -249,6 +262,7 @@ impl Views {
         v.extend(self.zoom.iter());
         v.extend(self.orbit_sphere.iter());
         v.extend(self.orbit_model.iter());
+        v.extend(self.orbit_bumpy.iter());
         v
     }
 }
@@ -304,15 +318,16 @@ pub fn build_views(w: u32, h: u32, orbit_frames: usize, zoom_frames: usize) -> V
     let seam = views::render_records(&model, &mcam, &mlight, w, h);
     // Slow orbits around the curved objects, 0.15 degrees of yaw per frame as on the plane,
     // the point light fixed beside the first frame's camera (the highlight stays in view).
-    let curved_orbit = |mesh: &glints_render::mesh::Mesh, dist: f32| {
+    let curved_orbit = |mesh: &glints_render::mesh::Mesh, dist: f32, bump: Option<&views::Bump>| {
         let first = Camera::orbit(Vec3::ZERO, 30.0, 25.0, dist, FOV);
         let light = Light::Point { pos: first.eye + Vec3::new(1.0, 1.5, 0.0), intensity: 12.0 };
-        par_map((0..orbit_frames.max(2)).collect(), |k| views::render_records(mesh, &Camera::orbit(Vec3::ZERO, 30.0 + 0.15 * k as f32, 25.0, dist, FOV), &light, w, h))
+        par_map((0..orbit_frames.max(2)).collect(), |k| views::render_records_bumped(mesh, &Camera::orbit(Vec3::ZERO, 30.0 + 0.15 * k as f32, 25.0, dist, FOV), &light, w, h, bump))
     };
     let sphere = glints_render::mesh::MeshKind::Sphere.build();
-    let orbit_sphere = curved_orbit(&sphere, 3.4);
-    let orbit_model = curved_orbit(&model, 3.4);
-    Views { still_point, still_dir, orbit, zoom, zoom_dist, pattern, seam, orbit_sphere, orbit_model }
+    let orbit_sphere = curved_orbit(&sphere, 3.4, None);
+    let orbit_model = curved_orbit(&model, 3.4, None);
+    let orbit_bumpy = curved_orbit(&sphere, 3.4, Some(&views::Bump::SPHERE));
+    Views { still_point, still_dir, orbit, zoom, zoom_dist, pattern, seam, orbit_sphere, orbit_model, orbit_bumpy }
 }
 
 /// The still plane view (camera of `still_point`) under a `--light` area light: at the point
@@ -535,10 +550,11 @@ pub fn smooth_all(v: &Views, smooth: &Smooth) -> Vec<Vec<f64>> {
 
 fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
     // Order of frames in Views::all(): still_point, still_dir, pattern, seam, orbit.., zoom..,
-    // orbit_sphere.., orbit_model..
+    // orbit_sphere.., orbit_model.., orbit_bumpy..
     let (ip, id, ipat, iseam, io, iz) = (0, 1, 2, 3, 4, 4 + v.orbit.len());
     let ios = iz + v.zoom.len();
     let iom = ios + v.orbit_sphere.len();
+    let iob = iom + v.orbit_model.len();
     let s_point = smooth_v[ip].clone();
     let s_dir = smooth_v[id].clone();
     let vm_point = valid_mask(&v.still_point);
@@ -558,6 +574,7 @@ fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
         let flicker = orbit_flicker(&v.orbit, io);
         let flicker_sphere = orbit_flicker(&v.orbit_sphere, ios);
         let flicker_model = orbit_flicker(&v.orbit_model, iom);
+        let flicker_normal_map = orbit_flicker(&v.orbit_bumpy, iob);
         let mut means = Vec::new();
         let mut contrasts = Vec::new();
         for (k, f) in v.zoom.iter().enumerate() {
@@ -574,7 +591,7 @@ fn measure(v: &Views, r: &Rendered, smooth_v: &[Vec<f64>]) -> MetricsOut {
         let top_energy = metrics::top_energy_fraction(&vals[ip], &vm_point, TOP_FRACTION);
         let peak = metrics::peak_to_smooth(&vals[ip], &s_point, &vm_point);
         let pct = metrics::normalized_percentiles(&vals[ip], &s_point, &hl, &[0.99, 0.999]);
-        Single { energy_point, energy_dir, contrast, glints, flicker, flicker_sphere, flicker_model, zoom_jump, zoom_means: means, zoom_contrasts: contrasts, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count(), top_energy, peak, p99: pct[0], p999: pct[1] }
+        Single { energy_point, energy_dir, contrast, glints, flicker, flicker_sphere, flicker_model, flicker_normal_map, zoom_jump, zoom_means: means, zoom_contrasts: contrasts, periodicity, seam, seam_pixels: near.iter().filter(|x| **x).count(), top_energy, peak, p99: pct[0], p999: pct[1] }
     };
     MetricsOut { m: one(&r.method), r: one(&r.reference) }
 }
@@ -602,6 +619,7 @@ struct Single {
     flicker: f64,
     flicker_sphere: f64,
     flicker_model: f64,
+    flicker_normal_map: f64,
     zoom_jump: f64,
     zoom_means: Vec<f64>,
     zoom_contrasts: Vec<f64>,
@@ -751,6 +769,9 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
             flicker_model: mo.m.flicker_model,
             ref_flicker_model: mo.r.flicker_model,
             flicker_model_ratio: metrics::ratio(mo.m.flicker_model, mo.r.flicker_model),
+            flicker_normal_map: mo.m.flicker_normal_map,
+            ref_flicker_normal_map: mo.r.flicker_normal_map,
+            flicker_normal_map_ratio: metrics::ratio(mo.m.flicker_normal_map, mo.r.flicker_normal_map),
             zoom_jump: mo.m.zoom_jump,
             ref_zoom_jump: mo.r.zoom_jump,
             zoom_ratio: metrics::ratio(mo.m.zoom_jump, mo.r.zoom_jump),

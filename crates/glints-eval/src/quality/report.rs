@@ -114,9 +114,9 @@ pub fn write(f: &QualityFile, path: &Path) -> Result<usize> {
         writeln!(s, "| {} | {} | {} | {} | {} | {} | {} | {} | {} |", r.method, num(r.top_energy), num(r.ref_top_energy), num(r.peak_to_smooth), num(r.ref_peak_to_smooth), num(r.hl_p99), num(r.ref_hl_p99), num(r.hl_p999), num(r.ref_hl_p999))?;
     }
     writeln!(s, "\nFlicker on curved surfaces (slow orbits around the sphere and the test model; geometric glint anti-aliasing acts here, the plane is flat):\n")?;
-    writeln!(s, "| method | sphere | reference | ratio | model | reference | ratio |\n|---|---|---|---|---|---|---|")?;
+    writeln!(s, "| method | sphere | reference | ratio | model | reference | ratio | normal-mapped sphere | reference (unfiltered) |\n|---|---|---|---|---|---|---|---|---|")?;
     for r in &f.results {
-        writeln!(s, "| {} | {} | {} | {} | {} | {} | {} |", r.method, num(r.flicker_sphere), num(r.ref_flicker_sphere), num(r.flicker_sphere_ratio), num(r.flicker_model), num(r.ref_flicker_model), num(r.flicker_model_ratio))?;
+        writeln!(s, "| {} | {} | {} | {} | {} | {} | {} | {} | {} |", r.method, num(r.flicker_sphere), num(r.ref_flicker_sphere), num(r.flicker_sphere_ratio), num(r.flicker_model), num(r.ref_flicker_model), num(r.flicker_model_ratio), num(r.flicker_normal_map), num(r.ref_flicker_normal_map))?;
     }
     writeln!(s, "\n## Patterns, seams, non-finite outputs\n")?;
     writeln!(s, "| method | periodicity | reference | seam error ratio | reference | seam pixels | non-finite / negative | inputs | goal met (0 non-finite) |\n|---|---|---|---|---|---|---|---|---|")?;

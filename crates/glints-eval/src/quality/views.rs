@@ -13,8 +13,9 @@ use glam::Vec3;
 use glints_methods::reference::{self as cpu, Dist};
 use glints_render::mesh::{Mesh, Vertex};
 
-/// vec4s per record (layout in kernel.rs, READ_RECORD and READ_AREA).
-pub const RECORD_VEC4: u32 = 13;
+/// vec4s per record (layout in kernel.rs, READ_RECORD and READ_AREA; vec4 13 is
+/// GlintSurface.slope_cov, the normal map's filtered slope covariance of the `Bump` views).
+pub const RECORD_VEC4: u32 = 14;
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Record(pub [[f32; 4]; RECORD_VEC4 as usize]);
@@ -139,6 +140,62 @@ pub fn big_plane(half: f32, uv_per_unit: f32) -> Mesh {
     Mesh { vertices, indices: vec![0, 2, 1, 0, 3, 2] }
 }
 
+/// A procedural normal map for the normal-mapped orbit (issue 23: LEAN mapping, Chermain et
+/// al. 2021 §6): tangent-space slopes s = (A cos(2 pi f_u u), A cos(2 pi f_v v)) (the normal map
+/// of the height field A (sin(2 pi f_u u) / (2 pi f_u) + sin(2 pi f_v v) / (2 pi f_v)) in UV
+/// units). Each pixel gets what a normal map filtered over its footprint gives (`filtered`):
+/// the mean slope (its shading normal) and the slopes' covariance (GlintSurface.slope_cov),
+/// both exact over the pixel's UV parallelogram (the box of duv_dx, duv_dy), in closed form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bump {
+    /// Slope amplitude A (tan of the largest tilt).
+    pub amplitude: f32,
+    /// Frequencies (f_u, f_v), periods per UV unit.
+    pub freq: [f32; 2],
+}
+
+/// sin(x) / x.
+fn sinc(x: f64) -> f64 {
+    if x.abs() < 1e-6 { 1.0 - x * x / 6.0 } else { x.sin() / x }
+}
+
+/// Mean of cos(c + a p + b q) over a, b uniform in [-1/2, 1/2].
+fn box_cos(c: f64, p: f64, q: f64) -> f64 {
+    c.cos() * sinc(0.5 * p) * sinc(0.5 * q)
+}
+
+impl Bump {
+    /// The normal-mapped sphere's bumps: slopes up to 0.2 (11 degrees), 160 x 80 periods over
+    /// the UV square (on the unit sphere at 128 px in the quality view, about 2 pixels a period
+    /// at the silhouette's centre; 8 at 512 px).
+    pub const SPHERE: Bump = Bump { amplitude: 0.2, freq: [160.0, 80.0] };
+
+    /// The slope at `uv`.
+    pub fn slope(&self, uv: [f32; 2]) -> [f32; 2] {
+        let tau = std::f32::consts::TAU;
+        [self.amplitude * (tau * self.freq[0] * uv[0]).cos(), self.amplitude * (tau * self.freq[1] * uv[1]).cos()]
+    }
+
+    /// Mean slope and slope covariance (var_x, var_y, cov_xy) over the pixel footprint
+    /// uv + a duv_dx + b duv_dy, a, b uniform in [-1/2, 1/2]: with X = 2 pi f_u u, Y = 2 pi f_v v
+    /// (linear in a, b), E[s_x] = A E[cos X], E[s_x^2] = A^2 (1 + E[cos 2X]) / 2 and
+    /// E[s_x s_y] = A^2 (E[cos(X + Y)] + E[cos(X - Y)]) / 2, each E[cos] a product of sincs.
+    pub fn filtered(&self, uv: [f32; 2], duv_dx: [f32; 2], duv_dy: [f32; 2]) -> ([f32; 2], [f32; 3]) {
+        let tau = std::f64::consts::TAU;
+        let a = f64::from(self.amplitude);
+        let (fu, fv) = (tau * f64::from(self.freq[0]), tau * f64::from(self.freq[1]));
+        let x = [fu * f64::from(uv[0]), fu * f64::from(duv_dx[0]), fu * f64::from(duv_dy[0])];
+        let y = [fv * f64::from(uv[1]), fv * f64::from(duv_dx[1]), fv * f64::from(duv_dy[1])];
+        let e = |k: f64, l: f64| box_cos(k * x[0] + l * y[0], k * x[1] + l * y[1], k * x[2] + l * y[2]);
+        let (mx, my) = (a * e(1.0, 0.0), a * e(0.0, 1.0));
+        let (sxx, syy) = (0.5 * a * a * (1.0 + e(2.0, 0.0)), 0.5 * a * a * (1.0 + e(0.0, 2.0)));
+        let sxy = 0.5 * a * a * (e(1.0, 1.0) + e(1.0, -1.0));
+        let cov = [(sxx - mx * mx).max(0.0), (syy - my * my).max(0.0), sxy - mx * my];
+        let ok = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
+        ([ok(mx), ok(my)], cov.map(ok))
+    }
+}
+
 /// Ray-triangle intersection without bounds (t, b1, b2), or None if parallel.
 fn plane_hit(o: Vec3, d: Vec3, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, f32, f32)> {
     let e1 = p1 - p0;
@@ -163,6 +220,14 @@ fn v3(a: [f32; 3]) -> Vec3 {
 
 /// Rasterizes `mesh` for `camera` and `light` at w x h: one record per pixel.
 pub fn render_records(mesh: &Mesh, camera: &Camera, light: &Light, w: u32, h: u32) -> Frame {
+    render_records_bumped(mesh, camera, light, w, h, None)
+}
+
+/// [`render_records`], with the procedural normal map `bump` (if any) filtered over each
+/// pixel's footprint: the shading normal tilted by the mean slope (the tangent re-orthogonalized
+/// to it), the slope covariance in vec4 13 (GlintSurface.slope_cov). GlintSurface.dn stays the
+/// vertex normal's derivatives (as in the renderer), projected on the shading frame.
+pub fn render_records_bumped(mesh: &Mesh, camera: &Camera, light: &Light, w: u32, h: u32, bump: Option<&Bump>) -> Frame {
     let n = (w * h) as usize;
     let mut depth = vec![f32::INFINITY; n];
     let mut tri = vec![u32::MAX; n];
@@ -234,6 +299,18 @@ pub fn render_records(mesh: &Mesh, camera: &Camera, light: &Light, w: u32, h: u3
             if !nrm.is_finite() || !tg.is_finite() {
                 continue;
             }
+            let mut slope_cov = [0.0f32; 3];
+            let (nrm, tg, bt) = match bump {
+                None => (nrm, tg, bt),
+                Some(bm) => {
+                    // The filtered normal map: n ~ (-s_x, -s_y, 1) in the frame (t, b, n).
+                    let (mu, c) = bm.filtered(uv0, duv_dx, duv_dy);
+                    slope_cov = c;
+                    let n2 = (nrm - mu[0] * tg - mu[1] * bt).normalize();
+                    let t2 = (tg - n2 * n2.dot(tg)).normalize();
+                    (n2, t2, vs[0].tangent[3].signum() * n2.cross(t2))
+                }
+            };
             let wo = -dir;
             let tan = |v: Vec3| Vec3::new(v.dot(tg), v.dot(bt), v.dot(nrm));
             let (wi, e) = match *light {
@@ -271,6 +348,7 @@ pub fn render_records(mesh: &Mesh, camera: &Camera, light: &Light, w: u32, h: u3
             r[7] = [nrm.x, nrm.y, nrm.z, 0.0];
             r[8] = [wo_t.x, wo_t.y, wo_t.z, 0.0];
             r[9] = [wi_t.x, wi_t.y, wi_t.z, is_area];
+            r[13] = [slope_cov[0], slope_cov[1], slope_cov[2], 0.0];
             pixels[i] = PixelInfo {
                 valid: true,
                 tri: tri[i],
@@ -353,4 +431,47 @@ pub fn seam_masks(f: &Frame, band: i32, away: i32) -> (Vec<bool>, Vec<bool>) {
     let away_mask = (0..(w * h) as usize).map(|i| f.pixels[i].valid && !far[i]).collect();
     let near_mask = (0..(w * h) as usize).map(|i| f.pixels[i].valid && near[i]).collect();
     (near_mask, away_mask)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bump_filtered_moments_match_brute_force_averages() {
+        // The closed form against a 400 x 400 average of the slopes over the footprint, for
+        // footprints from a tenth of a period to several periods, skewed and rotated.
+        let b = Bump::SPHERE;
+        for (uv, dx, dy) in [([0.313f32, 0.62f32], [6e-4f32, 1e-4f32], [-2e-4f32, 9e-4f32]), ([0.1, 0.9], [4e-3, 0.0], [0.0, 3e-3]), ([0.77, 0.05], [2e-2, 5e-3], [-1e-2, 3e-2]), ([0.5, 0.5], [1e-5, 0.0], [0.0, 1e-5])] {
+            let n = 400;
+            let (mut m, mut s2) = ([0f64; 2], [0f64; 3]);
+            for i in 0..n {
+                for j in 0..n {
+                    let (a, c) = ((i as f32 + 0.5) / n as f32 - 0.5, (j as f32 + 0.5) / n as f32 - 0.5);
+                    let s = b.slope([uv[0] + a * dx[0] + c * dy[0], uv[1] + a * dx[1] + c * dy[1]]).map(f64::from);
+                    m[0] += s[0];
+                    m[1] += s[1];
+                    s2[0] += s[0] * s[0];
+                    s2[1] += s[1] * s[1];
+                    s2[2] += s[0] * s[1];
+                }
+            }
+            let k = f64::from(n * n);
+            let (m, s2) = (m.map(|v| v / k), s2.map(|v| v / k));
+            let want = [s2[0] - m[0] * m[0], s2[1] - m[1] * m[1], s2[2] - m[0] * m[1]];
+            let (mu, cov) = b.filtered(uv, dx, dy);
+            for c in 0..2 {
+                assert!((f64::from(mu[c]) - m[c]).abs() < 2e-4, "{uv:?}: mean {mu:?} vs {m:?}");
+            }
+            for c in 0..3 {
+                assert!((f64::from(cov[c]) - want[c]).abs() < 2e-4, "{uv:?} {dx:?} {dy:?}: covariance {cov:?} vs {want:?}");
+            }
+        }
+        // A point footprint has no covariance; one of many periods has A^2 / 2 per axis.
+        let (_, c0) = b.filtered([0.3, 0.4], [0.0; 2], [0.0; 2]);
+        assert!(c0.iter().all(|v| v.abs() < 1e-7), "{c0:?}");
+        let (_, c1) = b.filtered([0.3, 0.4], [0.5, 0.0], [0.0, 0.5]);
+        let half = 0.5 * b.amplitude * b.amplitude;
+        assert!((c1[0] - half).abs() < 1e-3 * half && (c1[1] - half).abs() < 1e-3 * half && c1[2].abs() < 1e-3 * half, "{c1:?}");
+    }
 }
