@@ -399,7 +399,10 @@ pub fn flake_params(m: &matching::Matched, v: &Views) -> FlakeParams {
     let mut still = box_widths(&v.still_point);
     still.sort_by(f64::total_cmp);
     let med = still.get(still.len() / 2).copied().unwrap_or(0.01);
-    let mut all: Vec<f64> = v.all().iter().flat_map(|f| box_widths(f)).collect();
+    // Without the normal-mapped orbit (the sphere's orbit again, added after the others): the
+    // cell size, hence the reference's flakes on every view, stays what it was before it.
+    let n_all = v.all().len() - v.orbit_bumpy.len();
+    let mut all: Vec<f64> = v.all()[..n_all].iter().flat_map(|f| box_widths(f)).collect();
     all.sort_by(f64::total_cmp);
     let wide = all.get((all.len() as f64 * 0.995) as usize).copied().unwrap_or(med);
     let d0 = 1.0 / (std::f64::consts::PI * f64::from(m.alpha[0]) * f64::from(m.alpha[1]));
