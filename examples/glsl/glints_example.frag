@@ -54,7 +54,8 @@ void main() {
     vec3 dny = dFdy(n);
     vec4 dn = vec4(dot(dnx, t), dot(dnx, b), dot(dny, t), dot(dny, b));
     GlintSurface s = GlintSurface(v_uv, dFdx(v_uv), dFdy(v_uv), v_pos_obj, dFdx(v_pos_obj), dFdy(v_pos_obj),
-                                  dist, frame.material_seed, t, b, n, wo, dn);
+                                  dist, frame.material_seed, t, b, n, wo, dn,
+                                  vec3(0.0)); // slope_cov: this example has no normal map (LEAN)
     Deliot2023Pixel px = deliot2023_prepare(params, s, material);   // once per pixel
     vec3 f = diffuse_cos(material, wi, wo) + deliot2023_eval(params, px, material, wi, wo); // per light
     o_radiance = vec4(f * frame.light_irradiance, 1.0);

@@ -47,6 +47,9 @@ void GlintsDeliot2023_float(float2 UV, float3 PositionOS, float3 NormalWS, float
     float3 dnx = ddx(n);
     float3 dny = ddy(n);
     s.dn = float4(dot(dnx, t), dot(dnx, b), dot(dny, t), dot(dny, b));
+    // The normal map's slope covariance over the pixel (LEAN moments; chermain2021 reads it):
+    // none here.
+    s.slope_cov = float3(0.0, 0.0, 0.0);
 
     Material m;
     m.base_color = BaseColor;

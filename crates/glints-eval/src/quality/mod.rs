@@ -498,6 +498,9 @@ fn probe(i: u32) {
         let a = vec2f(mix(0.001, 1.0, nf_u(&s)), mix(0.001, 1.0, nf_u(&s)));
         g.dn = vec4f(nf_mag(&s), nf_mag(&s), nf_mag(&s), nf_mag(&s));
         let m = Material(vec3f(nf_u(&s), nf_u(&s), nf_u(&s)), nf_u(&s), a, select(0u, 1u, nf_u(&s) < 0.5), 0u, 0.04, g.seed, 1u, 0u);
+        // A normal map's slope covariance (GlintSurface.slope_cov), any sign and size, 0 in 1 of
+        // 16 per component (drawn last: the earlier inputs are as before it existed).
+        g.slope_cov = vec3f(nf_mag(&s), nf_mag(&s), nf_mag(&s));
         let px = method_prepare(probe_params, g, m);
         let f = method_eval(probe_params, px, m, wi, g.wo);
         let fin = all(f == f) && all(abs(f) < vec3f(3.0e38));
