@@ -50,6 +50,7 @@ struct GlintSurface {
     metal::float3 n;
     metal::float3 wo;
     metal::float4 dn;
+    metal::float3 slope_cov;
 };
 struct Material {
     metal::packed_float3 base_color;
@@ -131,6 +132,7 @@ struct GlintsSample {
     metal::float4 wi;
     metal::float4 wo;
     metal::float4 dn;
+    metal::float4 slope_cov;
 };
 typedef GlintsSample type_15[1];
 typedef metal::float4 type_16[1];
@@ -1702,7 +1704,7 @@ struct glints_kernelInput {
     bool local = {};
     uint i_6 = id.x;
     if (!((i_6 >= (1 + (_buffer_sizes.size2 - 0 - 16) / 16)))) {
-        local = i_6 >= (1 + (_buffer_sizes.size1 - 0 - 176) / 176);
+        local = i_6 >= (1 + (_buffer_sizes.size1 - 0 - 192) / 192);
     } else {
         local = true;
     }
@@ -1711,13 +1713,13 @@ struct glints_kernelInput {
         return;
     }
     GlintsSample q_4 = glints_samples[i_6];
-    GlintSurface s_7 = GlintSurface {q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, {}, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, as_type<uint>(q_4.duv_dy_dist_seed.w), {}, q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn};
-    Zirr2016Params _e44 = glints_params;
-    Material _e46 = glints_material;
-    Zirr2016Pixel _e47 = zirr2016_prepare(_e44, s_7, _e46);
-    Zirr2016Params _e51 = glints_params;
-    Material _e53 = glints_material;
-    metal::float3 _e58 = zirr2016_eval(_e51, _e47, _e53, q_4.wi.xyz, q_4.wo.xyz);
-    glints_results[i_6] = metal::float4(_e58, 1.0);
+    GlintSurface s_7 = GlintSurface {q_4.uv_duv_dx.xy, q_4.uv_duv_dx.zw, q_4.duv_dy_dist_seed.xy, {}, q_4.pos_obj.xyz, q_4.dpos_dx.xyz, q_4.dpos_dy.xyz, q_4.duv_dy_dist_seed.z, as_type<uint>(q_4.duv_dy_dist_seed.w), {}, q_4.t.xyz, q_4.b.xyz, q_4.n.xyz, q_4.wo.xyz, q_4.dn, q_4.slope_cov.xyz};
+    Zirr2016Params _e46 = glints_params;
+    Material _e48 = glints_material;
+    Zirr2016Pixel _e49 = zirr2016_prepare(_e46, s_7, _e48);
+    Zirr2016Params _e53 = glints_params;
+    Material _e55 = glints_material;
+    metal::float3 _e60 = zirr2016_eval(_e53, _e49, _e55, q_4.wi.xyz, q_4.wo.xyz);
+    glints_results[i_6] = metal::float4(_e60, 1.0);
     return;
 }
