@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/none/none.wgsl
 // Contract: none_prepare(params, surface, material) once per pixel, none_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -62,6 +63,11 @@ struct GlintSurface {
     // The normal map's variation is not in it. 0 where the caller has none (flat surfaces,
     // the export's example kernel).
     dn: vec4f,
+    // The normal map's slope covariance over the pixel, (var_x, var_y, cov_xy) of the slopes
+    // (-n_x/n_z, -n_y/n_z) in the tangent frame, slope^2: the LEAN-filtered normal map
+    // (Olano & Baker 2010), from its MIP-mapped first and second moments. chermain2021 widens
+    // its roughness by it (its §6); the other methods ignore it. 0 without a normal map.
+    slope_cov: vec3f,
 }
 
 // The material every method sits on (uniform, group 1 binding 0). Layout is checked
@@ -582,6 +588,34 @@ fn area_point_weight(light: AreaLight, integral: vec3f, lobe: vec3f) -> f32 {
     return min((integral.x + integral.y + integral.z) / sl, 2.0 * PI);
 }
 
+// The environment as the methods see it (issue 21) — the contract's environment entry point,
+// after Kneiphof & Klein, "Real-time Image-based Lighting of Glints", EGSR 2025 (CGF,
+// doi:10.1111/cgf.70175): the environment is partitioned into ENV_REGIONS regions of
+// near-constant radiance (glints-render env.rs `Regions`: how they are chosen); the renderer
+// filters each region's indicator function with the material's NDF (like the split sum's
+// prefiltered radiance, at n = v = r) and passes, per pixel:
+//
+// * prob[k]: the probability that one microfacet of the pixel reflects (the mirror direction
+//   of wo about its normal lies in) region k; prob sums to 1;
+// * level[k]: the region's mean radiance (luminance, any common unit: only ratios matter).
+//
+// A method's environment entry point returns
+//
+//     <id>_eval_env(p, px, m, regions: EnvRegions, wo) = G
+//
+// the factor by which its glints modulate the smooth split-sum specular of the environment
+// (the renderer multiplies prefiltered radiance × (F0 A + B) by it): G = Σ_k X_k level[k] /
+// Σ_k prob[k] level[k], X_k the method's sampled fraction of microfacets reflecting region k,
+// with E[X_k] = prob[k] over the footprint, hence E[G] = 1 and the environment's energy is the
+// smooth lobe's. Glints off: 1. A method without an entry point gets 1 from the adapter.
+
+const ENV_REGIONS: u32 = 4u;
+
+struct EnvRegions {
+    prob: vec4f,
+    level: vec4f,
+}
+
 
 // ---- method `none` ----
 // none — the "Lit" baseline of the thesis (its unmodified HDRP Lit specular).
@@ -634,6 +668,9 @@ struct GlintsSample {
     // Screen derivatives of the unit normal in the tangent frame, per pixel step:
     // (dn/dx . t, dn/dx . b, dn/dy . t, dn/dy . b) (GlintSurface.dn; 0 on flat surfaces).
     dn: vec4f,
+    // xyz: the normal map's slope covariance (var_x, var_y, cov_xy) over the pixel, slope^2
+    // (GlintSurface.slope_cov: LEAN moments; 0 without a normal map).
+    slope_cov: vec4f,
 }
 
 @group(0) @binding(0) var<storage, read> glints_samples: array<GlintsSample>;
@@ -647,7 +684,7 @@ fn glints_kernel(@builtin(global_invocation_id) id: vec3u) {
     if i >= arrayLength(&glints_results) || i >= arrayLength(&glints_samples) { return; }
     let q = glints_samples[i];
     let s = GlintSurface(q.uv_duv_dx.xy, q.uv_duv_dx.zw, q.duv_dy_dist_seed.xy, q.pos_obj.xyz, q.dpos_dx.xyz, q.dpos_dy.xyz,
-                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn);
+                         q.duv_dy_dist_seed.z, bitcast<u32>(q.duv_dy_dist_seed.w), q.t.xyz, q.b.xyz, q.n.xyz, q.wo.xyz, q.dn, q.slope_cov.xyz);
     let px = none_prepare(glints_params, s, glints_material);
     glints_results[i] = vec4f(none_eval(glints_params, px, glints_material, q.wi.xyz, q.wo.xyz), 1.0);
 }

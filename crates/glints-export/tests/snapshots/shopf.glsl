@@ -8,6 +8,7 @@
 //   crates/glints-methods/shaders/common/hash.wgsl
 //   crates/glints-methods/shaders/common/footprint.wgsl
 //   crates/glints-methods/shaders/common/area.wgsl
+//   crates/glints-methods/shaders/common/env_regions.wgsl
 //   crates/glints-methods/src/shopf/shopf.wgsl
 // Contract: shopf_prepare(params, surface, material) once per pixel, shopf_eval(params, pixel,
 // material, wi, wo) once per light = specular BRDF x cos(theta_i), tangent frame (z = normal).
@@ -42,6 +43,7 @@ struct GlintSurface {
     vec3 n;
     vec3 wo;
     vec4 dn;
+    vec3 slope_cov;
 };
 struct Material {
     vec3 base_color;
@@ -66,6 +68,10 @@ struct AreaLight {
     float radius;
     vec3 ey;
     float _pad;
+};
+struct EnvRegions {
+    vec4 prob;
+    vec4 level;
 };
 struct ShopfParams {
     float glitter_strength;
@@ -93,6 +99,7 @@ struct GlintsSample {
     vec4 wi;
     vec4 wo;
     vec4 dn;
+    vec4 slope_cov;
 };
 const float PI = 3.1415927;
 const float INV_PI = 0.31830987;
@@ -107,6 +114,7 @@ const uint AREA_SPHERE = 2u;
 const uint AREA_DISK_EDGES = 16u;
 const float AREA_DISK_SCALE = 1.0130016;
 const float AREA_SMALL_OMEGA = 0.0001;
+const uint ENV_REGIONS = 4u;
 const float SHOPF_MAX_CELLS = 4194304.0;
 
 #ifdef GLINTS_KERNEL // example kernel (see the banner)
@@ -789,14 +797,14 @@ void main() {
         return;
     }
     GlintsSample q_2 = glints_samples[i_5];
-    GlintSurface s_5 = GlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, floatBitsToUint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn);
-    ShopfParams _e44 = glints_params;
-    Material _e46 = glints_material;
-    ShopfPixel _e47 = shopf_prepare(_e44, s_5, _e46);
-    ShopfParams _e51 = glints_params;
-    Material _e53 = glints_material;
-    vec3 _e58 = shopf_eval(_e51, _e47, _e53, q_2.wi.xyz, q_2.wo.xyz);
-    glints_results[i_5] = vec4(_e58, 1.0);
+    GlintSurface s_5 = GlintSurface(q_2.uv_duv_dx.xy, q_2.uv_duv_dx.zw, q_2.duv_dy_dist_seed.xy, q_2.pos_obj.xyz, q_2.dpos_dx.xyz, q_2.dpos_dy.xyz, q_2.duv_dy_dist_seed.z, floatBitsToUint(q_2.duv_dy_dist_seed.w), q_2.t.xyz, q_2.b.xyz, q_2.n.xyz, q_2.wo.xyz, q_2.dn, q_2.slope_cov.xyz);
+    ShopfParams _e46 = glints_params;
+    Material _e48 = glints_material;
+    ShopfPixel _e49 = shopf_prepare(_e46, s_5, _e48);
+    ShopfParams _e53 = glints_params;
+    Material _e55 = glints_material;
+    vec3 _e60 = shopf_eval(_e53, _e49, _e55, q_2.wi.xyz, q_2.wo.xyz);
+    glints_results[i_5] = vec4(_e60, 1.0);
     return;
 }
 #endif // GLINTS_KERNEL
