@@ -161,7 +161,17 @@ fn chromium(exe: &Path, profile: &Path, extra: &[String], url: &str) -> Child {
     ]);
     c.arg(format!("--user-data-dir={}", profile.display()));
     c.args(extra).arg(url).stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::piped());
+    // Its own process group, so that `stop` can end the GPU and renderer processes too: killing
+    // only the main process left the GPU process spinning after the test (session 7).
+    std::os::unix::process::CommandExt::process_group(&mut c, 0);
     c.spawn().unwrap_or_else(|e| panic!("cannot start {} ({e})", exe.display()))
+}
+
+/// Ends the browser and every process it started (its process group, set at spawn).
+fn stop(child: &mut Child) {
+    let _ = Command::new("kill").args(["-KILL", "--", &format!("-{}", child.id())]).status();
+    let _ = child.kill();
+    let _ = child.wait();
 }
 
 /// Collects the browser's stderr (its console and GPU process messages) on a thread.
@@ -215,12 +225,12 @@ fn every_method_renders_and_sparkles_in_a_real_browser() {
     let limit = Duration::from_secs(std::env::var("GLINTS_WEB_TIMEOUT_S").ok().and_then(|s| s.parse().ok()).unwrap_or(1200));
     while !shared.lock().unwrap().done && t0.elapsed() < limit {
         if let Ok(Some(st)) = child.try_wait() {
+            stop(&mut child);
             panic!("the browser exited early ({st}); its output:\n{}", stderr.lock().unwrap().join("\n"));
         }
         std::thread::sleep(Duration::from_millis(200));
     }
-    let _ = child.kill();
-    let _ = child.wait();
+    stop(&mut child);
     let elapsed = t0.elapsed();
     let p = shared.lock().unwrap();
     let browser_log = stderr.lock().unwrap().clone();
@@ -311,11 +321,12 @@ fn screenshot(exe: &Path, out: &Path) -> Result<(), String> {
             break st;
         }
         if t0.elapsed() > Duration::from_secs(600) {
-            let _ = child.kill();
+            stop(&mut child);
             return Err("the browser did not finish within 600 s".into());
         }
         std::thread::sleep(Duration::from_millis(200));
     };
+    stop(&mut child);
     let _ = std::fs::remove_dir_all(&profile);
     if !st.success() || !tmp.is_file() {
         return Err(format!("chromium --screenshot failed ({st})"));
