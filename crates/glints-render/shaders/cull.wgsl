@@ -1,8 +1,10 @@
 // Tiled light culling (both paths): one 16x16 workgroup per screen tile lists the lights that
 // may reach it (the tests of cull_tile.wgsl: range sphere against the tile's side planes, spot
 // cone against the tile's bounding sphere). The deferred path has the depth buffer before this
-// pass, so its entry point first reduces the tile's pixels to their depth bounds (workgroup
-// atomics on the depths' bits: non-negative floats order as their bits) and also drops lights
+// pass, so its entry point first reduces the tile's pixels to their depth bounds (a tree
+// reduction in workgroup memory over the depths' bits: non-negative floats order as their bits;
+// 256 workgroup atomics on one address serialised and cost 0.36 ms a 4K frame on an H200,
+// session 8) and also drops lights
 // whose sphere misses the tile's depth range (2.5D culling: Harada et al. 2012, "Forward+");
 // a tile without geometry gets an empty list (no pixel of it is shaded). The forward path has
 // no depth before its raster pass and tests against the whole frustum in front of the eye.
@@ -15,8 +17,8 @@
 @group(1) @binding(0) var<storage, read_write> tile_lights_out: array<u32>;
 @group(1) @binding(1) var depth_tex: texture_depth_2d;
 
-var<workgroup> depth_lo: atomic<u32>;
-var<workgroup> depth_hi: atomic<u32>;
+var<workgroup> depth_lo: array<u32, 256>;
+var<workgroup> depth_hi: array<u32, 256>;
 var<workgroup> keep_bits: array<atomic<u32>, 8>;
 
 // Writes the tile's list: lights that pass light_in_tile for view depths [z0, z1]; none when
@@ -60,24 +62,31 @@ fn cull_forward(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_inde
 
 @compute @workgroup_size(16, 16)
 fn cull_deferred(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) lid: vec3u, @builtin(local_invocation_index) li: u32) {
-    if li == 0u {
-        atomicStore(&depth_lo, 0xffffffffu);
-        atomicStore(&depth_hi, 0u);
-    }
-    workgroupBarrier();
+    // Each thread's pixel: its depth's bits, or the empty interval (lo > hi) without geometry.
+    var lo = 0xffffffffu;
+    var hi = 0u;
     let px = wg.xy * CULL_TILE + lid.xy;
     if f32(px.x) < frame.viewport.x && f32(px.y) < frame.viewport.y {
         let d = textureLoad(depth_tex, px, 0);
         // Cleared depth (1) = no geometry: the lighting pass skips those pixels too.
         if d < 1.0 {
-            let bits = bitcast<u32>(max(d, 0.0)) & 0x7fffffffu;
-            atomicMin(&depth_lo, bits);
-            atomicMax(&depth_hi, bits);
+            lo = bitcast<u32>(max(d, 0.0)) & 0x7fffffffu;
+            hi = lo;
         }
     }
+    depth_lo[li] = lo;
+    depth_hi[li] = hi;
     workgroupBarrier();
-    let lo_bits = atomicLoad(&depth_lo);
-    let hi_bits = atomicLoad(&depth_hi);
+    // Halve the live range each step: 8 steps for 256 threads, no two threads on one address.
+    for (var n = 128u; n > 0u; n >>= 1u) {
+        if li < n {
+            depth_lo[li] = min(depth_lo[li], depth_lo[li + n]);
+            depth_hi[li] = max(depth_hi[li], depth_hi[li + n]);
+        }
+        workgroupBarrier();
+    }
+    let lo_bits = depth_lo[0];
+    let hi_bits = depth_hi[0];
     let empty = lo_bits > hi_bits;
     var z0 = 0.0;
     var z1 = 3.0e38;
