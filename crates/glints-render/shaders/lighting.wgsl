@@ -11,7 +11,8 @@
 @group(2) @binding(1) var<storage, read> tiles: array<u32>;
 @group(2) @binding(2) var hdr_out: texture_storage_2d<rgba16float, write>;
 @group(2) @binding(3) var<storage, read> material_method: array<u32>;
-@group(2) @binding(4) var<uniform> info: TileInfo;
+// Storage, not uniform, as Frame and TexInfo here (renderer bindings.rs `lighting_frame`).
+@group(2) @binding(4) var<storage, read> info: TileInfo;
 @group(2) @binding(5) var<storage, read> objects: array<Object>;
 // The scene's vertices (VERTEX_WORDS words each: position, normal, uv, tangent as f32, the
 // layout of mesh.rs `Vertex`), then its indices (renderer.rs `upload`).

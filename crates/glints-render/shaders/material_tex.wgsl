@@ -17,7 +17,9 @@ struct TexInfo {
 @group(3) @binding(1) var tex_metal_rough: texture_2d<f32>;
 @group(3) @binding(2) var tex_normal: texture_2d<f32>;
 @group(3) @binding(3) var tex_sampler: sampler;
-@group(3) @binding(4) var<uniform> tex_info: TexInfo;
+// Storage, not uniform: the deferred lighting pass reads no uniform buffer (renderer
+// bindings.rs `lighting_frame`, issue 15).
+@group(3) @binding(4) var<storage, read> tex_info: TexInfo;
 // LEAN moments of the normal map (Olano & Baker 2010; Chermain et al. 2021 §6; textures.rs
 // `lean_moments`): the tangent-space slopes s = (-n_x/n_z, -n_y/n_z) (after normal_scale, about
 // the map's mean slope), (s_x, s_y, s_x^2, s_y^2) and s_x s_y, MIP-mapped by averaging, so the

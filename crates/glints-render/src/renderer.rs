@@ -16,7 +16,7 @@ mod sources;
 mod targets;
 mod upload;
 
-pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, frame_base as frame_base_bindings, lighting as lighting_bindings, material_tex as material_tex_bindings, object as object_bindings, tonemap as tonemap_bindings};
+pub use bindings::{layout as bindings_layout, classify as classify_bindings, cull as cull_bindings, frame as frame_bindings, frame_base as frame_base_bindings, lighting as lighting_bindings, lighting_frame as lighting_frame_bindings, material_tex as material_tex_bindings, object as object_bindings, tonemap as tonemap_bindings};
 pub use light_stats::{LightStats, light_stats_source};
 pub use readback::RenderOutput;
 pub use sources::*;
@@ -163,6 +163,8 @@ pub struct Renderer {
 /// The method-independent half of the deferred path, built on its first use.
 struct DeferredCore {
     classify_bgl: wgpu::BindGroupLayout,
+    /// Group 0 of the lighting pipelines: [`bindings::lighting_frame`] (Frame as storage).
+    light_frame_bgl: wgpu::BindGroupLayout,
     light_bgl: wgpu::BindGroupLayout,
     visibility: wgpu::RenderPipeline,
     classify: wgpu::ComputePipeline,
@@ -252,20 +254,26 @@ impl Renderer {
         }
         let d = &self.gpu.device;
         let classify_bgl = bindings::layout(d, "classify", &bindings::classify());
+        let light_frame_bgl = bindings::layout(d, "deferred lighting frame", &bindings::lighting_frame());
         let light_bgl = bindings::layout(d, "deferred lighting", &bindings::lighting());
         let visibility = passes::visibility::pipeline(self)?;
         let classify = passes::classify::pipeline(self, &classify_bgl)?;
         let cull = self.cull.deferred_pipeline(&self.gpu)?;
         self.gpu.check("creating the deferred pipelines")?;
-        let _ = self.deferred.set(DeferredCore { classify_bgl, light_bgl, visibility, classify, cull });
+        let _ = self.deferred.set(DeferredCore { classify_bgl, light_frame_bgl, light_bgl, visibility, classify, cull });
         Ok(self.deferred.get().expect("just set"))
     }
 
     /// Group 0 of a frame: the Frame uniform, the lights and the light lists `tiles`.
     fn frame_group(&self, s: &GpuScene, tiles: &wgpu::Buffer) -> wgpu::BindGroup {
+        self.frame_group_in(&self.frame_bgl, s, tiles)
+    }
+
+    /// [`Self::frame_group`] in `layout` ([`bindings::frame`] or [`bindings::lighting_frame`]).
+    fn frame_group_in(&self, layout: &wgpu::BindGroupLayout, s: &GpuScene, tiles: &wgpu::Buffer) -> wgpu::BindGroup {
         self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame"),
-            layout: &self.frame_bgl,
+            layout,
             entries: &[
                 entry(0, s.frame_buf.as_entire_binding()),
                 entry(1, s.light_buf.as_entire_binding()),
@@ -340,7 +348,8 @@ impl Renderer {
                 let bufs = t.deferred(&self.gpu.device);
                 let visibility = passes::visibility::Visibility::new(&core.visibility, s, t, &bufs.vis, &frame_bg);
                 let classify = passes::classify::Classify::new(self, s, t, bufs, &frame_bg)?;
-                let lighting = passes::lighting::Lighting::new(self, s, t, bufs, &frame_bg, settings.prepare_only)?;
+                let light_frame_bg = self.frame_group_in(&core.light_frame_bgl, s, &lists);
+                let lighting = passes::lighting::Lighting::new(self, s, t, bufs, &light_frame_bg, settings.prepare_only)?;
                 let visibility = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| visibility.record(e, tm, i);
                 let classify = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| classify.record(e, tm, i);
                 let lighting = |e: &mut wgpu::CommandEncoder, tm: &Timer, i: u32| lighting.record(e, tm, i);

@@ -285,7 +285,7 @@ pub fn bind_group(gpu: &Gpu, layout: &wgpu::BindGroupLayout, t: Option<&Material
         ..Default::default()
     });
     let info = TexInfoGpu { flags: t.flags(), normal_scale: t.normal_scale, _p: [0; 2] };
-    let buf = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tex info"), contents: bytemuck::bytes_of(&info), usage: wgpu::BufferUsages::UNIFORM });
+    let buf = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tex info"), contents: bytemuck::bytes_of(&info), usage: wgpu::BufferUsages::STORAGE });
     gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("material textures"),
         layout,

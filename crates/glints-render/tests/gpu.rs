@@ -18,6 +18,7 @@ mod gpu {
     mod hybrid;
     mod golden;
     mod kemppinen2025;
+    mod memory;
     pub mod layout;
     mod microfacet;
     mod none;

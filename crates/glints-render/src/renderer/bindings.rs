@@ -40,6 +40,19 @@ pub fn frame() -> Vec<E> {
     v
 }
 
+/// [`frame`] for the deferred lighting pass: Frame as a read-only storage buffer instead of a
+/// uniform (same bytes, same resources). The lighting pipelines read no uniform buffer at all
+/// (TileInfo and TexInfo are storage too): Mesa lavapipe 22.3 folds the values of uniform
+/// buffers that decide a branch or a loop's end into a new shader variant every time such a
+/// pipeline is bound and keeps every variant, which grew resident memory by ~2.8 MB and cost
+/// ~3 s of LLVM compilation per deferred frame (issue 15, docs/lavapipe.md); storage buffers
+/// are never folded.
+pub fn lighting_frame() -> Vec<E> {
+    let mut v = frame();
+    v[0] = storage_entry(0, ALL, true);
+    v
+}
+
 /// [`frame`] without the LTC table: what the passes without a method (cull, classify,
 /// visibility, light statistics) declare.
 pub fn frame_base() -> Vec<E> {
@@ -82,7 +95,8 @@ pub fn lighting() -> Vec<E> {
         storage_entry(1, c, true),
         storage_texture_entry(2, HDR_FORMAT),
         storage_entry(3, c, true),
-        uniform_entry(4, c),
+        // TileInfo: storage, not uniform (see `lighting_frame`).
+        storage_entry(4, c, true),
         storage_entry(5, c, true),
         storage_entry(6, c, true),
     ]
@@ -114,7 +128,9 @@ pub fn material_tex() -> Vec<E> {
         tex(1),
         tex(2),
         E { binding: 3, visibility: f, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None },
-        uniform_entry(4, f),
+        // TexInfo: storage, not uniform, as the deferred lighting pass binds this group too
+        // (see `lighting_frame`).
+        storage_entry(4, f, true),
         tex(5),
         tex(6),
     ]

@@ -63,6 +63,30 @@ fn env_light_source(m: &MethodInfo, env: bool) -> String {
     )
 }
 
+/// The environment's shading for a compute kernel over surface records (`glints quality`
+/// under an environment, issue 21): view.wgsl's structs, `frame` as a module constant whose
+/// `env` is `info` (the kernel has no frame uniform; env_light.wgsl reads only `frame.env`),
+/// then the method's environment source as the renderer composes it ([`env_light_source`]:
+/// `env_shade`, and `env_glints` for a method with an environment entry point), its textures
+/// at the group-1 bindings of `EnvGpu::entries` (`probe::ProbeKernel::new_with_env` binds them).
+pub fn probe_env_source(m: &MethodInfo, info: &crate::env_gpu::EnvInfoGpu) -> String {
+    let l = info.levels;
+    format!(
+        "{VIEW_WGSL}\nstruct ProbeEnvFrame {{ env: EnvInfo, }}\n// This kernel's environment values (EnvGpu::info).\nconst frame = ProbeEnvFrame(EnvInfo({:?}, {:?}, {:?}, {}u, {:?}, {}u, 0u, 0u, vec4f({:?}, {:?}, {:?}, {:?})));\n{}",
+        info.rot_cos,
+        info.rot_sin,
+        info.intensity,
+        info.enabled,
+        info.max_level,
+        info.background,
+        l[0],
+        l[1],
+        l[2],
+        l[3],
+        env_light_source(m, true)
+    )
+}
+
 /// The forward module of one method: common files, method, adapter, view, lights, light loop,
 /// vertex stage, material textures, fragment stage; with the environment's shading.
 pub fn forward_source(m: &MethodInfo) -> String {
@@ -80,9 +104,17 @@ pub fn deferred_source(m: &MethodInfo) -> String {
     deferred_source_env(m, crate::env_gpu::env_supported(m))
 }
 
+/// lights.wgsl's declaration of Frame, a uniform in every pass but deferred lighting, which
+/// declares it [`FRAME_STORAGE_DECL`] (renderer bindings.rs `lighting_frame` says why).
+pub const FRAME_UNIFORM_DECL: &str = "@group(0) @binding(0) var<uniform> frame: Frame;";
+pub const FRAME_STORAGE_DECL: &str = "@group(0) @binding(0) var<storage, read> frame: Frame;";
+
 /// [`deferred_source`] with (`env`) or without the environment's shading code.
 pub fn deferred_source_env(m: &MethodInfo, env: bool) -> String {
-    glints_methods::shaders::compose(m, &[VIEW_WGSL, LIGHTS_WGSL, &env_light_source(m, env), SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), VISIBILITY_LAYOUT_WGSL, MATERIAL_TEX_WGSL, TEX_GRAD_WGSL, LIGHTING_WGSL].join("\n"))
+    // Were the declaration renamed in lights.wgsl, the module would declare a uniform Frame:
+    // the layout test (`bindings_match_wgsl`) and `lighting_reads_no_uniform_buffer` fail.
+    let lights = LIGHTS_WGSL.replacen(FRAME_UNIFORM_DECL, FRAME_STORAGE_DECL, 1);
+    glints_methods::shaders::compose(m, &[VIEW_WGSL, &lights, &env_light_source(m, env), SHADE_WGSL, &crate::prepare_only::pixel_sink_wgsl(m), VISIBILITY_LAYOUT_WGSL, MATERIAL_TEX_WGSL, TEX_GRAD_WGSL, LIGHTING_WGSL].join("\n"))
 }
 
 /// The method-independent visibility module (the deferred path's raster pass). It needs

@@ -157,7 +157,7 @@ impl Renderer {
         let d = &self.gpu.device;
         let buf = |label: &str, contents: &[u8], usage| d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage });
         use wgpu::BufferUsages as B;
-        let frame_buf = buf("frame", bytemuck::bytes_of(&FrameGpu::zeroed()), B::UNIFORM | B::COPY_DST);
+        let frame_buf = buf("frame", bytemuck::bytes_of(&FrameGpu::zeroed()), B::UNIFORM | B::STORAGE | B::COPY_DST);
         let mut lights: Vec<LightGpu> = scene.lights.iter().map(LightGpu::from_light).collect();
         let light_count = lights.len() as u32;
         if lights.is_empty() {

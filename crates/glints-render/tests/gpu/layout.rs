@@ -88,6 +88,25 @@ fn visibility_constants_match_wgsl() {
     naga::front::wgsl::parse_str(&glints_render::renderer::visibility_source()).expect("visibility module parses");
 }
 
+/// The deferred lighting modules declare no uniform buffer (Frame, TileInfo and TexInfo are
+/// read-only storage there): Mesa lavapipe 22.3 recompiles a pipeline whose branches or loop
+/// ends depend on uniform-buffer values on every bind, and keeps each variant (issue 15,
+/// docs/lavapipe.md). The forward modules still do (the check can fail).
+#[test]
+fn lighting_reads_no_uniform_buffer() {
+    let uniforms = |src: &str| -> Vec<String> {
+        let m = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(src)));
+        m.global_variables.iter().filter(|(_, v)| v.space == naga::AddressSpace::Uniform).map(|(_, v)| v.name.clone().unwrap_or_default()).collect()
+    };
+    for m in methods() {
+        for env in [false, true] {
+            let u = uniforms(&glints_render::renderer::deferred_source_env(m, env));
+            assert!(u.is_empty(), "lighting/{} (environment {env}) declares uniform buffers {u:?}", m.id);
+        }
+    }
+    assert!(!uniforms(&glints_render::renderer::forward_source(&methods()[0])).is_empty(), "the forward module of `none` declares no uniform: the check sees none");
+}
+
 // Every method's parameter struct against its table: the contract suite (contract.rs,
 // `contract_wgsl_layout_and_presets`).
 
@@ -143,7 +162,7 @@ fn bindings_match_wgsl() {
         let g0 = frame_bindings();
         check_bindings(&format!("forward/{}", m.id), &forward_source(m), 0, &g0);
         check_bindings(&format!("forward/{}", m.id), &forward_source(m), 2, &object_bindings());
-        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 0, &g0);
+        check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 0, &lighting_frame_bindings());
         check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 2, &lighting_bindings());
         check_bindings(&format!("forward/{}", m.id), &forward_source(m), 3, &material_tex_bindings());
         check_bindings(&format!("lighting/{}", m.id), &deferred_source(m), 3, &material_tex_bindings());

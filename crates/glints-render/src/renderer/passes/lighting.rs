@@ -35,7 +35,7 @@ impl Renderer {
         let module = self.gpu.shader(&format!("deferred/{}", m.id), &deferred_source_env(m, env))?;
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("deferred lighting"),
-            bind_group_layouts: &[Some(&self.frame_bgl), Some(&self.method_gpu(m)?.deferred_layout), Some(&core.light_bgl), Some(&self.tex_bgl)],
+            bind_group_layouts: &[Some(&core.light_frame_bgl), Some(&self.method_gpu(m)?.deferred_layout), Some(&core.light_bgl), Some(&self.tex_bgl)],
             immediate_size: 0,
         });
         let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -74,7 +74,7 @@ impl<'a> Lighting<'a> {
             let pipeline = r.lighting_pipeline_env(dm.method, dm.glints_on, prepare_only, s.env.enabled && crate::env_gpu::env_supported(dm.method))?;
             for &(material, tex_of) in &dm.dispatches {
                 let info = TileInfoGpu { method: dm.index, material, ..bufs.info };
-                let ib = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tile info"), contents: bytemuck::bytes_of(&info), usage: wgpu::BufferUsages::UNIFORM });
+                let ib = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tile info"), contents: bytemuck::bytes_of(&info), usage: wgpu::BufferUsages::STORAGE });
                 let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("deferred lighting"),
                     layout: &core.light_bgl,
