@@ -46,6 +46,16 @@ pub struct ProbeKernel {
 
 impl ProbeKernel {
     pub fn new(gpu: &Gpu, src: &str, method: Option<(&MethodInfo, &ParamValues)>) -> Result<Self> {
+        Self::new_with_env(gpu, src, method, None)
+    }
+
+    /// [`ProbeKernel::new`] with an environment's shading textures bound in group 1 after the
+    /// method's resources, as the renderer binds them (`env_gpu::env_entries`; the WGSL is
+    /// `renderer::probe_env_source`). Needs a method (the bindings follow its resources).
+    pub fn new_with_env(gpu: &Gpu, src: &str, method: Option<(&MethodInfo, &ParamValues)>, env: Option<&crate::env_gpu::EnvGpu>) -> Result<Self> {
+        if env.is_some() && method.is_none() {
+            return Err(Error::new("a probe kernel with an environment needs a method (its textures follow the method's resources)"));
+        }
         let module = gpu.shader("probe", src)?;
         let d = &gpu.device;
         let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
@@ -67,9 +77,14 @@ impl ProbeKernel {
         let bgl0 = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("probe"), entries: &entries0 });
         let params = method.map(|(_, v)| d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("probe params"), contents: &v.to_bytes(), usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST }));
         // Group 1: the method's precomputed textures, at the bindings the renderer uses.
+        let env_layout = match (method, env) {
+            (Some((m, _)), Some(_)) => crate::env_gpu::env_entries(m, wgpu::ShaderStages::COMPUTE),
+            _ => Vec::new(),
+        };
         let (bgl1, views) = match method {
-            Some((m, _)) if !m.resources.is_empty() => {
-                let entries: Vec<_> = m.resources.iter().enumerate().map(|(i, r)| crate::resources::resource_entry(r, i, wgpu::ShaderStages::COMPUTE)).collect();
+            Some((m, _)) if !m.resources.is_empty() || !env_layout.is_empty() => {
+                let mut entries: Vec<_> = m.resources.iter().enumerate().map(|(i, r)| crate::resources::resource_entry(r, i, wgpu::ShaderStages::COMPUTE)).collect();
+                entries.extend(env_layout.iter().cloned());
                 (Some(d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("probe method"), entries: &entries })), crate::resources::method_views(gpu, m)?)
             }
             _ => (None, Vec::new()),
@@ -77,7 +92,10 @@ impl ProbeKernel {
         let layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("probe"), bind_group_layouts: &[Some(&bgl0), bgl1.as_ref()], immediate_size: 0 });
         let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("probe"), layout: Some(&layout), module: &module, entry_point: Some("probe_main"), compilation_options: Default::default(), cache: None });
         let bg1 = bgl1.as_ref().map(|l| {
-            let entries: Vec<_> = views.iter().enumerate().map(|(i, v)| wgpu::BindGroupEntry { binding: crate::resources::FIRST_RESOURCE_BINDING + i as u32, resource: wgpu::BindingResource::TextureView(v) }).collect();
+            let mut entries: Vec<_> = views.iter().enumerate().map(|(i, v)| wgpu::BindGroupEntry { binding: crate::resources::FIRST_RESOURCE_BINDING + i as u32, resource: wgpu::BindingResource::TextureView(v) }).collect();
+            if let (Some((m, _)), Some(e)) = (method, env) {
+                entries.extend(e.entries(m));
+            }
             d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("probe method"), layout: l, entries: &entries })
         });
         gpu.check("building a probe kernel")?;

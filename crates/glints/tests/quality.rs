@@ -108,3 +108,44 @@ fn quality_usage_errors_name_the_input() {
         assert!(err.contains(needle) && !err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn quality_env_only_measures_method_and_reference_under_each_environment() {
+    // `glints quality --env ... --env-only` (issue 21) end to end at 32x32: one result per
+    // method and environment with every energy and flicker finite, `none`'s glints the same as
+    // its smooth lobe (energy over its split sum exactly 1), no sun flakes where there is no
+    // sun, and the report's table. Bad specs are refused before any GPU work.
+    let dir = std::env::temp_dir().join(format!("glints-quality-env-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("q.json");
+    let report = dir.join("q.md");
+    for (bad, says) in [(&["--env", "beach"][..], "--env `beach`"), (&["--env", "sky@40"][..], "--env `sky@40`"), (&["--env-only"][..], "--env-only")] {
+        let mut args = vec!["quality", "--methods", "none"];
+        args.extend_from_slice(bad);
+        let o = glints(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{bad:?}: {err}");
+    }
+    let o = glints(&["quality", "--methods", "deliot2023,none", "--env", "sky,sky-nosun", "--env-only", "--size", "32x32", "--orbit-frames", "2", "--json", json.to_str().unwrap(), "--report", report.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "glints quality --env-only failed:\n{err}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let env = v["env"].as_array().unwrap();
+    assert_eq!(env.len(), 4, "{env:?}");
+    for e in env {
+        for k in ["energy", "energy_vs_smooth_lobe", "smooth_lobe_vs_exact", "ref_energy", "flicker", "ref_flicker", "ref_sun_flakes_per_pixel"] {
+            let x = e[k].as_f64().unwrap_or_else(|| panic!("{} {}: {k} is {}", e["method"], e["env"], e[k]));
+            assert!(x.is_finite() && x >= 0.0, "{} {}: {k} = {x}", e["method"], e["env"]);
+        }
+        assert!((e["ref_energy"].as_f64().unwrap() - 1.0).abs() < 0.3, "{e}");
+        if e["method"] == "none" {
+            assert_eq!(e["energy_vs_smooth_lobe"].as_f64(), Some(1.0), "{e}");
+        }
+        if e["env"] == "sky-nosun" {
+            assert_eq!(e["ref_sun_flakes_per_pixel"].as_f64(), Some(0.0), "{e}");
+        }
+    }
+    let md = std::fs::read_to_string(&report).unwrap();
+    assert!(md.contains("## Under environments") && md.contains("| deliot2023 | sky |"), "{md}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

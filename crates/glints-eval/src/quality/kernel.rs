@@ -104,6 +104,24 @@ pub struct Kernel {
 /// The body of a method kernel: output = (specular f cos * E, same, same, 0) per record;
 /// under an area light (∫ f cos dω over it, `method_eval_area`) * L.
 fn method_body(mat: &QMaterial, glints: bool) -> String {
+    method_probe(
+        mat,
+        glints,
+        "    var al: AreaLight;
+    var f: vec3f;
+    if read_area(i, &al) {
+        f = method_eval_area(probe_params, px, m, al, s.wo);
+    } else {
+        f = method_eval(probe_params, px, m, wi, s.wo);
+    }
+    probe_out[i] = vec4f(f * e, 0.0);",
+    )
+}
+
+/// A method kernel's `probe`: read record `i` (a zero output where it is not one), prepare the
+/// method for its surface, then `shade` (WGSL statements over s, wi, e, m, px that write
+/// `probe_out[i]`).
+fn method_probe(mat: &QMaterial, glints: bool, shade: &str) -> String {
     format!(
         "fn probe(i: u32) {{
     var s: GlintSurface;
@@ -113,14 +131,7 @@ fn method_body(mat: &QMaterial, glints: bool) -> String {
     s.seed = {seed}u;
     let m = {m};
     let px = method_prepare(probe_params, s, m);
-    var al: AreaLight;
-    var f: vec3f;
-    if read_area(i, &al) {{
-        f = method_eval_area(probe_params, px, m, al, s.wo);
-    }} else {{
-        f = method_eval(probe_params, px, m, wi, s.wo);
-    }}
-    probe_out[i] = vec4f(f * e, 0.0);
+{shade}
 }}",
         seed = mat.seed,
         m = mat.wgsl_glints(glints)
@@ -129,7 +140,8 @@ fn method_body(mat: &QMaterial, glints: bool) -> String {
 
 /// The body of the reference kernel, one pass (reference.wgsl's Q_ITER_BUDGET: lavapipe's loop
 /// cap): input = the records, then one vec4 per record whose x holds the (bin, cell) pair to
-/// start from (bits of a u32); output per record = (f cos * E, flakes hit, clipped, estimated)
+/// start from (bits of a u32); output per record = (f cos * E, flakes hit, clipped, estimated;
+/// under the environment (∫ f cos L dω, flakes that reflect the sun, clipped, estimated))
 /// and (pair to resume from: high 16 bits, low 16 bits, 1 if done, 0). [`Kernel::run`] runs
 /// the passes and sums them.
 const REFERENCE_BODY: &str = "
@@ -141,12 +153,16 @@ fn probe(i: u32) {
     let start = bitcast<u32>(probe_in[RECORD_VEC4 * probe_count.x + i].x);
     var al: AreaLight;
     var r: QPass;
-    if read_area(i, &al) {
+    if QE_ENABLED {
+        r = reference_eval_env(s, s.wo, start);
+    } else if read_area(i, &al) {
         r = reference_eval_area(s, al, s.wo, start);
     } else {
         r = reference_eval(s, wi, s.wo, start);
     }
-    probe_out[2u * i] = vec4f(r.r.x * e, r.r.y, r.r.z, r.r.w);
+    // Under the environment the radiance is the environment's (the record's irradiance is its light's).
+    let scale = select(e, 1.0, QE_ENABLED);
+    probe_out[2u * i] = vec4f(r.r.x * scale, r.r.y, r.r.z, r.r.w);
     probe_out[2u * i + 1u] = vec4f(f32(r.next >> 16u), f32(r.next & 0xffffu), select(0.0, 1.0, r.next == Q_DONE), 0.0);
 }
 ";
@@ -202,8 +218,166 @@ fn probe(i: u32) {
 }
 ";
 
+/// The environment of `glints quality --env` as the reference and the exact smooth integral
+/// see it (issue 21): the procedural sky (glints-render env.rs `Sky`), in one channel (green:
+/// the channel every quality metric reads), with the environment's rotation applied to the sun.
+/// The sky depends on the direction's height only, so the rotation about +y leaves it alone.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct QEnv {
+    /// Sky radiance straight up, at the horizon, and of the ground (W/(m² sr), green).
+    pub zenith: f32,
+    pub horizon: f32,
+    pub ground: f32,
+    /// Radiance of the sun disc (0: no sun), its world direction (unit) and the cosine of its
+    /// angular radius.
+    pub sun_radiance: f32,
+    pub sun_dir: [f32; 3],
+    pub sun_cos: f32,
+}
+
+impl QEnv {
+    /// The reference's view of `e` (a procedural sky; intensity applied): an error naming the
+    /// source otherwise (the reference evaluates the sky exactly per flake and has no texel
+    /// lookup of an image).
+    pub fn of(e: &glints_render::env::Environment) -> anyhow::Result<QEnv> {
+        let sky = match &e.source {
+            glints_render::env::EnvSource::Sky(s) => *s,
+            other => return Err(anyhow!("--env: the quality reference evaluates the procedural sky exactly and cannot use {other:?}; use sky, sky-nosun or sun-only")),
+        };
+        sky.validate().map_err(|m| anyhow!("--env: {m}"))?;
+        let k = e.intensity;
+        // World = R_y(rotation) env: the inverse of Environment::to_env_frame.
+        let (sn, c) = e.rotation_deg.to_radians().sin_cos();
+        let d = sky.sun_dir();
+        let w = glam::Vec3::new(c * d.x + sn * d.z, d.y, -sn * d.x + c * d.z).normalize();
+        let has_sun = sky.sun.max_element() > 0.0;
+        Ok(QEnv {
+            zenith: sky.zenith.y * k,
+            horizon: sky.horizon.y * k,
+            ground: sky.ground.y * k,
+            sun_radiance: if has_sun { sky.sun_radiance().y * k } else { 0.0 },
+            sun_dir: w.to_array(),
+            sun_cos: (f64::from(sky.sun_diameter_deg) * 0.5).to_radians().cos() as f32,
+        })
+    }
+}
+
+/// Half side of the box of the projected-normal disk the environment reference searches
+/// (reference.wgsl QE_BOX): Beckmann, tan θ <= 4 alpha (D / D(0) = exp(-16) at its edge, the
+/// mass beyond it e^-16 of the whole); GGX, the whole disk (its tails hold 1/17 of the mass
+/// beyond tan θ = 4 alpha: nothing can be cut).
+pub fn env_normal_box(mat: &QMaterial) -> f32 {
+    if mat.ndf != 1 {
+        return 1.0;
+    }
+    let a = mat.alpha[0].max(mat.alpha[1]);
+    ((4.0 * a).atan().sin()).min(1.0)
+}
+
+/// The flake parameters of the environment reference: those of the configuration with normal
+/// bins no smaller than the box over 24 (so at most 24² bins per cell: every bin of the box is
+/// visited for every pixel), and no larger than keeps a (cell, bin) below 1024 flakes on
+/// average at D(0) (the Poisson draw's cap, reference.wgsl Q_MAX_FLAKES = 4096, is then out of
+/// reach). Its realization is not the point-light reference's (other bins hash other flakes),
+/// the density, NDF and pixel filter are the same.
+pub fn env_flake_params(mat: &QMaterial, fp: &FlakeParams) -> FlakeParams {
+    let b = f64::from(env_normal_box(mat));
+    let d0 = 1.0 / (std::f64::consts::PI * f64::from(mat.alpha[0]) * f64::from(mat.alpha[1]));
+    let cap = (1024.0 / (fp.lambda * fp.cell * fp.cell * d0)).sqrt();
+    let bin = fp.bin.max(2.0 * b / 24.0).min(cap).max(1e-6);
+    FlakeParams { bin, ..*fp }
+}
+
+/// The smooth BRDF (the reference's NDF, alpha, F0) integrated over the environment exactly:
+/// the sky by 32 × 32 stratified samples of h with pdf D(h) cos θh (the isotropic alpha
+/// sqrt(ax ay); as env.rs split_sum_ab; the sky is smooth, so well below 0.5 % error), the sun
+/// by a 16 × 16 midpoint quadrature of its disc (uniform in cos and azimuth about its
+/// direction; the disc is far narrower than the lobe). Output (total, sky, sun, 0): what the
+/// energy metrics under the environment divide by.
+const SMOOTH_ENV_BODY: &str = "
+fn qe_world(s: GlintSurface, v: vec3f) -> vec3f { return normalize(s.t * v.x + s.b * v.y + s.n * v.z); }
+fn probe(i: u32) {
+    var s: GlintSurface;
+    var wi: vec3f;
+    var e: f32;
+    if !read_record(i, &s, &wi, &e) || s.wo.z <= 0.0 { probe_out[i] = vec4f(0.0); return; }
+    let wo = s.wo;
+    let ag = sqrt(Q_ALPHA.x * Q_ALPHA.y);
+    let n = 32u;
+    var sky = 0.0;
+    for (var a = 0u; a < n; a += 1u) {
+        for (var k = 0u; k < n; k += 1u) {
+            let u1 = (f32(a) + 0.5) / f32(n);
+            let u2 = (f32(k) + 0.5) / f32(n);
+            var tan2 = ag * ag * u1 / (1.0 - u1);
+            if Q_NDF == 1u { tan2 = -ag * ag * log(1.0 - u1); }
+            let ct = 1.0 / sqrt(1.0 + tan2);
+            let st = sqrt(max(1.0 - ct * ct, 0.0));
+            let ph = 2.0 * PI * u2;
+            let h = vec3f(st * cos(ph), st * sin(ph), ct);
+            let vh = dot(wo, h);
+            if vh <= 0.0 { continue; }
+            let w = 2.0 * vh * h - wo;
+            if w.z <= 0.0 { continue; }
+            let pdf = ndf_eval(h, vec2f(ag), Q_NDF) * ct / (4.0 * vh);
+            if !(pdf > 0.0) { continue; }
+            sky += microfacet_specular_cos(w, wo, Q_ALPHA, Q_NDF, vec3f(Q_F0)).x / pdf * qe_sky(qe_world(s, w));
+        }
+    }
+    sky /= f32(n * n);
+    var sun = 0.0;
+    if QE_SUN_L > 0.0 {
+        // The sun's direction in the tangent frame, and a frame about it.
+        let sd = normalize(vec3f(dot(QE_SUN_DIR, s.t), dot(QE_SUN_DIR, s.b), dot(QE_SUN_DIR, s.n)));
+        let t = normalize(select(cross(sd, vec3f(0.0, 0.0, 1.0)), cross(sd, vec3f(1.0, 0.0, 0.0)), abs(sd.z) > 0.9));
+        let b = cross(sd, t);
+        let m = 16u;
+        for (var a = 0u; a < m; a += 1u) {
+            for (var k = 0u; k < m; k += 1u) {
+                let c = mix(QE_SUN_COS, 1.0, (f32(a) + 0.5) / f32(m));
+                let sn = sqrt(max(1.0 - c * c, 0.0));
+                let ph = 2.0 * PI * (f32(k) + 0.5) / f32(m);
+                let w = c * sd + sn * (cos(ph) * t + sin(ph) * b);
+                if w.z <= 0.0 { continue; }
+                sun += microfacet_specular_cos(w, wo, Q_ALPHA, Q_NDF, vec3f(Q_F0)).x;
+            }
+        }
+        sun *= QE_SUN_L * 2.0 * PI * (1.0 - QE_SUN_COS) / f32(m * m);
+    }
+    probe_out[i] = vec4f(sky + sun, sky, sun, 0.0);
+}
+";
+
+/// The body of a method kernel under the environment: its environment shading as the renderer
+/// runs it (`env_shade` of env_light.wgsl: the split sum of its smooth lobe times its glint
+/// factor `env_glints` where it has an environment entry point; a metal, so no diffuse),
+/// output (RGB, 0).
+fn method_env_body(mat: &QMaterial, glints: bool) -> String {
+    method_probe(mat, glints, "    probe_out[i] = vec4f(env_shade(s, m, probe_params, px), 0.0);")
+}
+
 pub fn reference_constants(mat: &QMaterial, f: &FlakeParams) -> String {
-    format!(
+    reference_constants_env(mat, f, None)
+}
+
+/// The reference's constants, with the environment's (`QE_*`, reference.wgsl "under the
+/// environment") where `env` is given; without one they are zero and QE_ENABLED false.
+pub fn reference_constants_env(mat: &QMaterial, f: &FlakeParams, env: Option<&QEnv>) -> String {
+    let e = env.copied().unwrap_or(QEnv { zenith: 0.0, horizon: 0.0, ground: 0.0, sun_radiance: 0.0, sun_dir: [0.0, 1.0, 0.0], sun_cos: 1.0 });
+    let env_consts = format!(
+        "const QE_ENABLED: bool = {};\nconst QE_ZENITH: f32 = {:e};\nconst QE_HORIZON: f32 = {:e};\nconst QE_GROUND: f32 = {:e};\nconst QE_SUN_L: f32 = {:e};\nconst QE_SUN_DIR: vec3f = vec3f({:?}, {:?}, {:?});\nconst QE_SUN_COS: f32 = {:?};\nconst QE_BOX: f32 = {:?};\n",
+        env.is_some(),
+        e.zenith,
+        e.horizon,
+        e.ground,
+        e.sun_radiance,
+        e.sun_dir[0],
+        e.sun_dir[1],
+        e.sun_dir[2],
+        e.sun_cos,
+        env_normal_box(mat)
+    );
+    env_consts + &format!(
         "const Q_LAMBDA: f32 = {:e};\nconst Q_CELL: f32 = {:e};\nconst Q_BIN: f32 = {:e};\nconst Q_SIGMA: f32 = {:e};\nconst Q_ALPHA: vec2f = vec2f({:?}, {:?});\nconst Q_NDF: u32 = {}u;\nconst Q_F0: f32 = {:?};\nconst Q_SEED: u32 = {}u;\nconst Q_PIX_SIGMA: f32 = {:?};\nconst Q_MAX_CELLS: i32 = {};\n",
         f.lambda as f32, f.cell as f32, f.bin as f32, f.sigma as f32, mat.alpha[0], mat.alpha[1], mat.ndf, mat.f0, mat.seed, f.pixel_sigma as f32, f.max_cells
     )
@@ -238,14 +412,40 @@ impl Kernel {
 
     /// The explicit-flake reference kernel over records.
     pub fn reference(gpu: &std::sync::Arc<Gpu>, mat: &QMaterial, f: &FlakeParams) -> Result<Kernel> {
-        let src = format!(
-            "{}\n{}\n{REFERENCE_WGSL}\nconst RECORD_VEC4: u32 = {RECORD_VEC4}u;\n{HARNESS}\n{READ_RECORD}{READ_AREA}\n{REFERENCE_BODY}\n{ENTRY}",
-            glints_methods::shaders::common(),
-            reference_constants(mat, f)
-        );
-        let mut k = Self::build(gpu, &src, None)?;
+        let mut k = Self::build(gpu, &reference_source(&reference_constants(mat, f), REFERENCE_BODY), None)?;
         k.passes = true;
         Ok(k)
+    }
+
+    /// The explicit-flake reference under the environment `env` (reference.wgsl
+    /// `reference_eval_env`); `f` as [`env_flake_params`] makes it.
+    pub fn reference_env(gpu: &std::sync::Arc<Gpu>, mat: &QMaterial, f: &FlakeParams, env: &QEnv) -> Result<Kernel> {
+        let mut k = Self::build(gpu, &reference_source(&reference_constants_env(mat, f, Some(env)), REFERENCE_BODY), None)?;
+        k.passes = true;
+        Ok(k)
+    }
+
+    /// The smooth BRDF integrated over the environment exactly (SMOOTH_ENV_BODY): per record
+    /// (total, sky, sun, 0).
+    pub fn smooth_env(gpu: &std::sync::Arc<Gpu>, mat: &QMaterial, f: &FlakeParams, env: &QEnv) -> Result<Kernel> {
+        Self::build(gpu, &reference_source(&reference_constants_env(mat, f, Some(env)), SMOOTH_ENV_BODY), None)
+    }
+
+    /// A method's environment shading over records (glints on or off), with the environment's
+    /// textures `eg` bound as the renderer binds them and its per-frame values `info`
+    /// (`EnvGpu::info`) compiled in.
+    pub fn method_env(gpu: &std::sync::Arc<Gpu>, m: &'static MethodInfo, p: &ParamValues, mat: &QMaterial, glints: bool, eg: &glints_render::env_gpu::EnvGpu, info: &glints_render::env_gpu::EnvInfoGpu) -> Result<Kernel> {
+        if !glints_render::env_gpu::env_supported(m) {
+            return Err(anyhow!("{} does not shade the environment (its contract's Lights.environment)", m.id));
+        }
+        let src = format!(
+            "{}\nconst RECORD_VEC4: u32 = {RECORD_VEC4}u;\n{HARNESS}\n{PARAMS_DECL}{READ_RECORD}{READ_AREA}\n{}\n{}\n{ENTRY}",
+            glints_render::probe::method_prelude(m),
+            glints_render::renderer::probe_env_source(m, info),
+            method_env_body(mat, glints)
+        );
+        let kernel = ProbeKernel::new_with_env(gpu, &src, Some((m, p)), Some(eg)).map_err(|e| anyhow!("building a quality kernel under the environment: {e}"))?;
+        Ok(Kernel { gpu: gpu.clone(), kernel, passes: false })
     }
 
     /// Any kernel: `body` defines `fn probe(i: u32)` after the common files (and the method).
@@ -330,4 +530,13 @@ impl Kernel {
         }
         Err(anyhow!("the reference did not finish within 100000 passes; use a smaller --log-density or --size"))
     }
+}
+
+/// A kernel over the reference's WGSL (reference.wgsl with its constants, the record harness)
+/// whose per-record body is `body` (the flake reference, or the exact environment integral).
+fn reference_source(constants: &str, body: &str) -> String {
+    format!(
+        "{}\n{constants}\n{REFERENCE_WGSL}\nconst RECORD_VEC4: u32 = {RECORD_VEC4}u;\n{HARNESS}\n{READ_RECORD}{READ_AREA}\n{body}\n{ENTRY}",
+        glints_methods::shaders::common()
+    )
 }

@@ -5,6 +5,7 @@
 //! reference matches per method (`matching`); the report and images (`report`).
 //! Definitions of every number: docs/quality-method.md.
 
+pub mod envq;
 pub mod kernel;
 pub mod matching;
 pub mod metrics;
@@ -62,6 +63,12 @@ pub struct QualityArgs {
     /// Parameter overrides, comma-separated `METHOD.PARAM=VALUE` (e.g. `deliot2023.density_randomization=0`), applied to the method's defaults before the reference is matched (so a changed randomization changes the matched density); the method's log density stays `--log-density`. For probing a cause (issue 19); results record the parameters used.
     #[arg(long = "set", value_delimiter = ',')]
     pub set: Vec<String>,
+    /// Environment views (issue 21), comma-separated: `sky` (the default procedural sky with its 0.53° sun, as `glints bench --env sky` adds it), `sky-nosun` (that sky without its sun), `sun-only` (the sun on black), each optionally `@D` (the sun's diameter, degrees, [0.1, 20]); turned so the sun's azimuth is the still plane view's mirror direction. Per method and environment: energy, glint count and flicker (the plane's slow orbit) of the method (its environment shading, glints on and off) and of the explicit-flake reference, against the smooth BRDF integrated over the environment exactly (results `env`).
+    #[arg(long, value_delimiter = ',')]
+    pub env: Vec<String>,
+    /// Measure only the `--env` environments (the plane's orbit frames; no other view, no non-finite check): a short run.
+    #[arg(long)]
+    pub env_only: bool,
 }
 
 /// One `--set` override: (method id, parameter, value).
@@ -234,9 +241,12 @@ pub struct QualityFile {
     pub seconds: f64,
     pub definitions: String,
     pub results: Vec<MethodResult>,
+    /// Under each `--env` environment, per method (empty without the option).
+    #[serde(default)]
+    pub env: Vec<envq::EnvResult>,
 }
 
-pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max (flicker: the plane; flicker_sphere, flicker_model: orbits around the sphere and the test model; flicker_normal_map: the sphere's orbit with a procedural normal map filtered per pixel, mean normal and slope covariance as LEAN mapping gives). zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. top_energy: fraction of the point-light view's energy in its brightest 0.01 % of pixels. peak_to_smooth: its brightest pixel over the smooth lobe's peak. hl_p99, hl_p999: 99th and 99.9th percentiles of radiance/smooth in the highlight. *_ratio: method over reference.";
+pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max (flicker: the plane; flicker_sphere, flicker_model: orbits around the sphere and the test model; flicker_normal_map: the sphere's orbit with a procedural normal map filtered per pixel, mean normal and slope covariance as LEAN mapping gives). zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. top_energy: fraction of the point-light view's energy in its brightest 0.01 % of pixels. peak_to_smooth: its brightest pixel over the smooth lobe's peak. hl_p99, hl_p999: 99th and 99.9th percentiles of radiance/smooth in the highlight. env (--env): per method and environment on the plane's still view and orbit, energy = sum of the method's environment shading over the smooth BRDF integrated over the environment exactly, energy_vs_smooth_lobe = over its own glints-off split sum, ref_energy = the mirror-flake reference's, glints against 4x the method's split sum (reference: the exact integral), flicker on the orbit. *_ratio: method over reference.";
 
 /// The views of one run, shared by every method (records do not depend on the method).
 pub struct Views {
@@ -370,6 +380,45 @@ fn measure_area(name: &str, f: &Frame, k_on: &Kernel, k_off: &Kernel, k_ref: &Ke
     })
 }
 
+/// The area-light part of `glints quality` alone, for studying it (issue 20; the
+/// `area_glint_counts` probe of tests/quality.rs): for each method (default parameters, matched
+/// as in [`run`] after the `--set`-style overrides `sets`, views of `orbit_frames` =
+/// `zoom_frames` = 2 for the cell size), the still point-light view's glints per UV² (method,
+/// reference) and the [`AreaResult`] of every light.
+pub fn area_study(gpu: &std::sync::Arc<glints_render::Gpu>, ids: &[&str], w: u32, h: u32, lights: &[&str], log_density: f64, sets: &[&str]) -> Result<Vec<(String, f64, f64, Vec<AreaResult>)>> {
+    let sets = sets.iter().map(|s| parse_set(s)).collect::<Result<Vec<_>>>()?;
+    let v = build_views(w, h, 2, 2);
+    let areas: Vec<(String, Frame)> = lights.iter().map(|l| -> Result<(String, Frame)> { Ok((l.to_string(), area_view(&parse_light(l)?, w, h))) }).collect::<Result<_>>()?;
+    let mut out = Vec::new();
+    for id in ids {
+        let m = glints_methods::method(id).map_err(|e| anyhow!("area_study: {e}"))?;
+        let mut p = m.defaults();
+        for (sid, name, val) in &sets {
+            if sid == m.id {
+                p.set(name, *val).map_err(|e| anyhow!("area_study: {sid}.{name}={val}: {e}"))?;
+            }
+        }
+        let matched = matching::matched(m, &mut p, ALPHA, NDF_BECKMANN, log_density);
+        let mat = QMaterial { alpha: matched.alpha, ndf: matched.ndf, f0: F0, seed: SEED };
+        let fp = flake_params(&matched, &v);
+        let km = Kernel::method(gpu, m, &p, &mat)?;
+        let k_off = Kernel::method_glints(gpu, m, &p, &mat, false)?;
+        let kr = Kernel::reference(gpu, &mat, &fp)?;
+        let k_quad = Kernel::smooth_area(gpu, &mat, &fp)?;
+        let smooth = Smooth { dist: if matched.ndf == 1 { Dist::Beckmann } else { Dist::Ggx }, alpha: [f64::from(matched.alpha[0]), f64::from(matched.alpha[1])], f0: f64::from(F0) };
+        let f = &v.still_point;
+        let s_point = views::smooth_values(f, &smooth);
+        let hl = metrics::highlight_mask(&s_point, &valid_mask(f), HIGHLIGHT_FRACTION);
+        let uv_area: Vec<f32> = f.pixels.iter().map(|p| p.uv_area).collect();
+        let (fw, fh) = (f.width as usize, f.height as usize);
+        let (_, pm) = metrics::glint_count(&channel(&km.run(&f.records)?, 1), &s_point, &hl, &uv_area, fw, fh, GLINT_THRESHOLD);
+        let (_, pr) = metrics::glint_count(&channel(&kr.run(&f.records)?, 0), &s_point, &hl, &uv_area, fw, fh, GLINT_THRESHOLD);
+        let res = areas.iter().map(|(name, f)| measure_area(name, f, &km, &k_off, &kr, &k_quad)).collect::<Result<Vec<_>>>()?;
+        out.push((m.id.to_string(), pm, pr, res));
+    }
+    Ok(out)
+}
+
 /// Widest 3-sigma footprint box (UV) of a frame's pixels, per pixel.
 fn box_widths(f: &Frame) -> Vec<f64> {
     f.records
@@ -393,16 +442,21 @@ fn box_widths(f: &Frame) -> Vec<f64> {
 /// than MAX_CELLS - 2 cells (only the cost changes with the cell size: the flakes summed are
 /// those inside the footprint either way). The same sizes serve every view of a configuration.
 pub fn flake_params(m: &matching::Matched, v: &Views) -> FlakeParams {
-    let sigma = m.lobe_sigma.max(1e-4);
-    let amin = f64::from(m.alpha[0].min(m.alpha[1]));
-    let bin = (3.0 * sigma).min(amin / 4.0);
-    let mut still = box_widths(&v.still_point);
-    still.sort_by(f64::total_cmp);
-    let med = still.get(still.len() / 2).copied().unwrap_or(0.01);
     // Without the normal-mapped orbit (the sphere's orbit again, added after the others): the
     // cell size, hence the reference's flakes on every view, stays what it was before it.
     let n_all = v.all().len() - v.orbit_bumpy.len();
-    let mut all: Vec<f64> = v.all()[..n_all].iter().flat_map(|f| box_widths(f)).collect();
+    flake_params_of(m, &v.still_point, &v.all()[..n_all])
+}
+
+/// [`flake_params`] from the still view `still` and the views `views` the cells must serve.
+pub fn flake_params_of(m: &matching::Matched, still: &Frame, views: &[&Frame]) -> FlakeParams {
+    let sigma = m.lobe_sigma.max(1e-4);
+    let amin = f64::from(m.alpha[0].min(m.alpha[1]));
+    let bin = (3.0 * sigma).min(amin / 4.0);
+    let mut still = box_widths(still);
+    still.sort_by(f64::total_cmp);
+    let med = still.get(still.len() / 2).copied().unwrap_or(0.01);
+    let mut all: Vec<f64> = views.iter().flat_map(|f| box_widths(f)).collect();
     all.sort_by(f64::total_cmp);
     let wide = all.get((all.len() as f64 * 0.995) as usize).copied().unwrap_or(med);
     let d0 = 1.0 / (std::f64::consts::PI * f64::from(m.alpha[0]) * f64::from(m.alpha[1]));
@@ -682,6 +736,12 @@ pub fn plan(a: &QualityArgs) -> Result<Vec<&'static MethodInfo>> {
     for s in &a.set {
         parse_set(s)?;
     }
+    for e in &a.env {
+        envq::parse_env(e)?;
+    }
+    if a.env_only && a.env.is_empty() {
+        return Err(anyhow!("--env-only measures the --env environments: give at least one, e.g. --env sky"));
+    }
     let ms: Vec<&'static MethodInfo> = if a.methods.is_empty() {
         glints_methods::methods().iter().collect()
     } else {
@@ -708,6 +768,9 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
         glints_render::output::check_out_dir(rp)?;
     }
     glints_render::output::check_out_dir(&a.json)?;
+    if a.env_only {
+        return run_env_only(r, a, &ms, command, w, h);
+    }
     let start = Instant::now();
     let prog = Progress { start, total: 1 + 2 * ms.len() };
     prog.show(0, 0.0, "rasterizing the views");
@@ -718,15 +781,13 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
     let stem = a.report.as_ref().or(Some(&a.json)).and_then(|p| p.file_stem()).map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "quality".into());
     let mut results = Vec::new();
     let mut smooth_cache: Option<(SmoothKey, Vec<Vec<f64>>)> = None;
+    let envs = if a.env.is_empty() { Vec::new() } else {
+        prog.show(0, 0.0, "preparing the environments");
+        envq::setup(r, &a.env)?
+    };
+    let mut env_results = Vec::new();
     for (k, m) in ms.iter().enumerate() {
-        let mut p = m.defaults();
-        for (id, name, val) in a.set.iter().map(|s| parse_set(s)).collect::<Result<Vec<_>>>()? {
-            if id == m.id {
-                p.set(&name, val).map_err(|e| anyhow!("--set {id}.{name}={val}: {e}"))?;
-            }
-        }
-        let matched = matching::matched(m, &mut p, a.alpha, NDF_BECKMANN, a.log_density);
-        let mat = QMaterial { alpha: matched.alpha, ndf: matched.ndf, f0: F0, seed: SEED };
+        let (p, matched, mat) = configure(m, a)?;
         let fp = flake_params(&matched, &v);
         let smooth = Smooth { dist: if matched.ndf == 1 { Dist::Beckmann } else { Dist::Ggx }, alpha: [f64::from(matched.alpha[0]), f64::from(matched.alpha[1])], f0: f64::from(F0) };
         let step = 1 + 2 * k;
@@ -751,6 +812,10 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
             let k_quad = Kernel::smooth_area(&r.gpu, &mat, &fp).context("the smooth area-light kernel")?;
             area_views.iter().map(|(name, f)| measure_area(name, f, &km, &k_off, &kr, &k_quad)).collect::<Result<Vec<_>>>()?
         };
+        if !envs.is_empty() {
+            prog.show(step, 1.0, &format!("{}: environments", m.id));
+            env_results.extend(measure_envs(r, m, &p, &matched, &mat, &envs, &v.orbit)?);
+        }
         let grid = report::grid_png(&out_dir, &stem, m.id, &v, &rendered.method, &rendered.reference, sv)?;
         results.push(MethodResult {
             method: m.id.into(),
@@ -822,7 +887,78 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
         seconds: start.elapsed().as_secs_f64(),
         definitions: DEFINITIONS.into(),
         results,
+        env: env_results,
     };
+    write_file(file, a)
+}
+
+/// The method's parameters for the run's configuration (`--set` applied, then matched), what
+/// the reference matches, and the base material.
+fn configure(m: &'static MethodInfo, a: &QualityArgs) -> Result<(ParamValues, matching::Matched, QMaterial)> {
+    let mut p = m.defaults();
+    for (id, name, val) in a.set.iter().map(|s| parse_set(s)).collect::<Result<Vec<_>>>()? {
+        if id == m.id {
+            p.set(&name, val).map_err(|e| anyhow!("--set {id}.{name}={val}: {e}"))?;
+        }
+    }
+    let matched = matching::matched(m, &mut p, a.alpha, NDF_BECKMANN, a.log_density);
+    let mat = QMaterial { alpha: matched.alpha, ndf: matched.ndf, f0: F0, seed: SEED };
+    Ok((p, matched, mat))
+}
+
+/// The plane's slow orbit of `build_views` alone (frame 0 the still view): the views under
+/// an environment.
+pub fn plane_orbit(w: u32, h: u32, frames: usize) -> Vec<Frame> {
+    let plane = views::big_plane(8.0, 0.5);
+    let p = PITCH.to_radians();
+    let point = Light::Point { pos: Vec3::new(0.0, p.sin(), -p.cos()) * DIST, intensity: DIST * DIST };
+    par_map((0..frames.max(2)).collect(), |k| views::render_records(&plane, &Camera::orbit(Vec3::ZERO, 0.15 * k as f32, PITCH, DIST, FOV), &point, w, h))
+}
+
+/// One method under every environment of the run, on the plane's orbit `orbit`. The reference's
+/// cells are chosen for these frames alone (`flake_params_of`), so a full run and an
+/// `--env-only` run measure the same flakes.
+fn measure_envs(r: &Renderer, m: &'static MethodInfo, p: &ParamValues, matched: &matching::Matched, mat: &QMaterial, envs: &[envq::EnvSetup], orbit: &[Frame]) -> Result<Vec<envq::EnvResult>> {
+    let frames: Vec<&Frame> = orbit.iter().collect();
+    let fp = flake_params_of(matched, &orbit[0], &frames);
+    envs.iter().map(|e| envq::measure(&r.gpu, m, p, mat, &fp, e, orbit)).collect()
+}
+
+/// `glints quality --env-only`: the environments alone.
+fn run_env_only(r: &Renderer, a: &QualityArgs, ms: &[&'static MethodInfo], command: &str, w: u32, h: u32) -> Result<QualityFile> {
+    let start = Instant::now();
+    let prog = Progress { start, total: 1 + ms.len() };
+    prog.show(0, 0.0, "rasterizing the orbit, preparing the environments");
+    let orbit = plane_orbit(w, h, a.orbit_frames);
+    let envs = envq::setup(r, &a.env)?;
+    let mut env_results = Vec::new();
+    for (k, m) in ms.iter().enumerate() {
+        prog.show(1 + k, 0.0, &format!("{}: environments", m.id));
+        let (p, matched, mat) = configure(m, a)?;
+        env_results.extend(measure_envs(r, m, &p, &matched, &mat, &envs, &orbit)?);
+    }
+    eprintln!("\r\x1b[2K{} methods measured under {} environments in {:.0}s", ms.len(), envs.len(), start.elapsed().as_secs_f64());
+    let file = QualityFile {
+        adapter: adapter_of(r),
+        size: [w, h],
+        date: now_utc(),
+        command: command.into(),
+        log_density: a.log_density,
+        alpha: a.alpha,
+        ndf: "beckmann".into(),
+        orbit_frames: orbit.len(),
+        zoom_frames: 0,
+        seconds: start.elapsed().as_secs_f64(),
+        definitions: DEFINITIONS.into(),
+        results: Vec::new(),
+        env: env_results,
+    };
+    write_file(file, a)
+}
+
+/// Writes the JSON (and the report) of a run.
+fn write_file(file: QualityFile, a: &QualityArgs) -> Result<QualityFile> {
+    let (w, h) = (file.size[0], file.size[1]);
     glints_render::output::write_bytes_atomic(&a.json, serde_json::to_string_pretty(&file)?.as_bytes())?;
     glints_methods::outln!("wrote {} ({} methods, {}x{}, {})", a.json.display(), file.results.len(), w, h, file.adapter.name);
     if let Some(rp) = &a.report {

@@ -24,7 +24,8 @@
 //
 // Composed after the common files and these constants (written by quality/kernel.rs):
 //   Q_LAMBDA (flakes per unit UV area), Q_CELL (UV), Q_BIN (disk units), Q_SIGMA (disk units),
-//   Q_ALPHA (vec2f), Q_NDF, Q_F0, Q_SEED, Q_PIX_SIGMA (pixels), Q_MAX_CELLS (cells per axis).
+//   Q_ALPHA (vec2f), Q_NDF, Q_F0, Q_SEED, Q_PIX_SIGMA (pixels), Q_MAX_CELLS (cells per axis),
+//   and the environment's QE_* (see "under the environment" below; zero without one).
 
 // 1 - exp(-9/2): the mass of a 2D Gaussian inside 3 sigma (truncation renormalization).
 const Q_MASS3: f32 = 0.98889100346;
@@ -147,28 +148,42 @@ fn q_draw_flake(cell: vec2i, lo: vec2f, dmax: f32, st: ptr<function, u32>) -> QF
     return f;
 }
 
-// What one flake adds to the pixel (0: nothing; a contribution is > 0). Point light
-// (`area` false): the footprint weight times the flake lobe at the half vector's disk point
-// `hd`. Area light: the footprint weight times G2 F (wo.m) / m.z when the flake's mirror
-// direction hits the emitter `al` (see "under an area light" below).
-fn q_flake_value(f: QFlake, uv: vec2f, fp: QFootprint, hd: vec2f, area: bool, al: AreaLight, wo: vec3f) -> f32 {
-    if !f.keep { return 0.0; }
+// What one flake adds to the pixel: (value, weight), (0, 0) for nothing. Point light
+// (Q_MODE_POINT): the footprint weight times the flake lobe at the half vector's disk point
+// `hd`, weight 1 (one flake in the lobe). Area light (Q_MODE_AREA): the footprint weight times
+// the share K of the flake's lobe inside the emitter's half-vector region `rg` times
+// G2 F (wo.m) / m.z, weight K (see "under an area light" below). Environment (Q_MODE_ENV): the
+// mirror weight G2 F (wo.m) / m.z times the environment's radiance in the flake's mirror
+// direction, weight 1 (see "under the environment" below).
+const Q_MODE_POINT: u32 = 0u;
+const Q_MODE_AREA: u32 = 1u;
+const Q_MODE_ENV: u32 = 2u;
+
+fn q_flake_value(f: QFlake, uv: vec2f, fp: QFootprint, hd: vec2f, mode: u32, rg: QRegion, wo: vec3f) -> vec2f {
+    if !f.keep { return vec2f(0.0); }
     let du = f.pu - uv;
     let q = fp.inv.x * du.x * du.x + 2.0 * fp.inv.y * du.x * du.y + fp.inv.z * du.y * du.y;
-    if q >= 9.0 { return 0.0; }
-    if !area {
+    if q >= 9.0 { return vec2f(0.0); }
+    if mode == Q_MODE_POINT {
         let dm = hd - f.m;
         let g = dot(dm, dm) / (Q_SIGMA * Q_SIGMA);
-        return select(0.0, exp(-0.5 * q - 0.5 * g), g < 9.0);
+        return select(vec2f(0.0), vec2f(exp(-0.5 * q - 0.5 * g), 1.0), g < 9.0);
     }
     let mz = sqrt(max(1.0 - dot(f.m, f.m), 0.0));
-    if mz <= 0.0 { return 0.0; }
+    if mz <= 0.0 { return vec2f(0.0); }
     let m = vec3f(f.m, mz);
     let om = dot(wo, m);
-    if om <= 0.0 { return 0.0; }
+    if om <= 0.0 { return vec2f(0.0); }
     let r = 2.0 * om * m - wo;
-    if r.z <= 0.0 || !q_area_hit(al, r) { return 0.0; }
-    return exp(-0.5 * q) * smith_g2(r, wo, Q_ALPHA, Q_NDF) * fresnel_schlick(vec3f(Q_F0), om).x * om / mz;
+    if r.z <= 0.0 { return vec2f(0.0); }
+    if mode == Q_MODE_AREA {
+        let k = q_region_share(rg, r);
+        if k <= 0.0 { return vec2f(0.0); }
+        return vec2f(exp(-0.5 * q) * k * smith_g2(r, wo, Q_ALPHA, Q_NDF) * fresnel_schlick(vec3f(Q_F0), om).x * om / mz, k);
+    }
+    let l = qe_radiance(normalize(qe_t * r.x + qe_b * r.y + qe_n * r.z));
+    if !(l > 0.0) { return vec2f(0.0); }
+    return vec2f(exp(-0.5 * q) * smith_g2(r, wo, Q_ALPHA, Q_NDF) * fresnel_schlick(vec3f(Q_F0), om).x * om / mz * l, 1.0);
 }
 
 // Loop iterations one invocation may spend before it stops and asks to be resumed. Mesa's
@@ -188,7 +203,8 @@ const Q_DONE: u32 = 0xffffffffu;
 
 // The sum over the flakes of the footprint's cells and the normal bins [b0, b1] of
 // q_flake_value, from the (bin, cell) pair `start` of the flat order (bin-major) until done or
-// until Q_ITER_BUDGET: (sum, flakes that contributed, 1 if estimated from a subset (Q_BUDGET),
+// until Q_ITER_BUDGET: (sum, flakes that contributed (under an area light: the sum of their shares K;
+// scaled by n / (flakes evaluated) as the sum is where estimated), 1 if estimated from a subset (Q_BUDGET),
 // the pair to resume from or Q_DONE). One loop for both lights, so both see the same
 // flakes (same hash, same draws); each (cell, bin) draws from its own hash, so the order and
 // the passes do not change which flakes are seen.
@@ -199,7 +215,7 @@ struct QSum {
     next: u32,
 }
 
-fn q_flake_sum(uv: vec2f, fp: QFootprint, b0: vec2i, b1: vec2i, hd: vec2f, area: bool, al: AreaLight, wo: vec3f, start: u32) -> QSum {
+fn q_flake_sum(uv: vec2f, fp: QFootprint, b0: vec2i, b1: vec2i, hd: vec2f, mode: u32, rg: QRegion, wo: vec3f, start: u32) -> QSum {
     let ncx = u32(fp.c1.x - fp.c0.x + 1);
     let ncy = u32(fp.c1.y - fp.c0.y + 1);
     let nby = u32(b1.y - b0.y + 1);
@@ -233,18 +249,22 @@ fn q_flake_sum(uv: vec2f, fp: QFootprint, b0: vec2i, b1: vec2i, hd: vec2f, area:
             let cell = vec2i(fp.c0.x + i32(jc / ncy), fp.c0.y + i32(jc % ncy));
             var st = q_cell_hash(cell, bin);
             let n = q_poisson(mu, &st);
-            let ne = min(n, kmax);
+            // Under the environment the bins that can reflect the sun are summed whole (its
+            // few bright flakes make the glints; a subset scaled up would make false ones).
+            let whole = mode == Q_MODE_ENV && all(bin >= qe_sun_b0) && all(bin <= qe_sun_b1);
+            let ne = select(min(n, kmax), n, whole);
             it += min(n, 200u) + ne;
             if ne < n { estimated = 1.0; }
-            var part = 0.0;
+            var part = vec2f(0.0);
             for (var k = 0u; k < ne; k += 1u) {
-                let v = q_flake_value(q_draw_flake(cell, lo, dmax, &st), uv, fp, hd, area, al, wo);
-                if v > 0.0 {
+                let v = q_flake_value(q_draw_flake(cell, lo, dmax, &st), uv, fp, hd, mode, rg, wo);
+                if v.x > 0.0 {
                     part += v;
-                    hits += 1.0;
                 }
             }
-            sum += part * (f32(n) / f32(max(ne, 1u)));
+            part *= f32(n) / f32(max(ne, 1u));
+            sum += part.x;
+            hits += part.y;
         }
     }
     return QSum(sum, hits, estimated, next);
@@ -270,34 +290,65 @@ fn reference_eval(s: GlintSurface, wi: vec3f, wo: vec3f, start: u32) -> QPass {
     let hd = h.xy;
     let b0 = vec2i(floor((hd - 3.0 * Q_SIGMA) / Q_BIN));
     let b1 = vec2i(floor((hd + 3.0 * Q_SIGMA) / Q_BIN));
-    var no_light: AreaLight;
-    let r = q_flake_sum(s.uv, fp, b0, b1, hd, false, no_light, wo, start);
+    var no_light: QRegion;
+    let r = q_flake_sum(s.uv, fp, b0, b1, hd, Q_MODE_POINT, no_light, wo, start);
     let d_disc = r.sum * fp.norm_k * norm_g / Q_LAMBDA;
     let f = fresnel_schlick(vec3f(Q_F0), dot(wi, h)).x;
     let v = d_disc * smith_g2(wi, wo, Q_ALPHA, Q_NDF) * f / (4.0 * max(wo.z, COS_EPS));
     return QPass(vec4f(select(0.0, v, v == v && v < 3.0e38), r.hits, fp.clipped, r.estimated), r.next);
 }
 
+
 // ---- under an area light (issue 20) ----
 //
-// Each flake is a mirror: it reflects the emitter toward the eye exactly when its mirror
-// direction r = 2 (wo.m) m - wo hits the emitter's emitting side (ray/rect, ray/disk,
-// ray/sphere from the shading point). The flake lobe is not used here: the light's extent is
-// the smoothing, and a mirror flake is the exact limit of the point-light reference's lobe
-// (Q_SIGMA -> 0). With the footprint weight k, the pixel value (∫ f cos dω over the emitter, the
+// Each flake keeps its lobe g (the same as under a point light) and reflects the part of the
+// emitter its lobe covers: with H the emitter's half-vector region on the disk (the disk
+// points of h = normalize(w + wo) for the emitter's directions w), the flake's share is
+//   K_j = ∫_H g(x - m_j) dA_x,
+// and, with the footprint weight k, the pixel value (∫ f cos dω over the emitter, the
 // contract's method_eval_area; unitless) is
-//   (1 / lambda) sum_j k(u_j - uv) [r_j hits] G2(r_j, wo) F(wo.m_j) (wo.m_j) / (wo.z m_j.z),
-// whose mean over the flake process is ∫_H D(m) G2 F (wo.m) / wo.z dω_m over the half-vectors H
-// of the emitter = ∫_light D G2 F / (4 wo.z) dω (dω = 4 (wo.h) dω_h): the smooth BRDF
-// integrated over the light, as the point-light reference's mean is the smooth BRDF.
+//   (1 / lambda) sum_j k(u_j - uv) K_j G2(r_j, wo) F(wo.m_j) (wo.m_j) / (wo.z m_j.z),
+// r_j = 2 (wo.m_j) m_j - wo the flake's mirror direction. This is the point-light value
+// D_disc(h) G2 F / (4 wo.z) integrated over the emitter, dω = 4 (wo.h) dω_h = 4 (wo.h) dA / h.z,
+// with G2, F and (wo.h) / h.z taken at the flake's normal (they vary little across one lobe).
+// Its mean over the flake process is ∫_H (D * g) G2 F (wo.h) / (wo.z h.z) dA: the smooth BRDF
+// integrated over the light, up to the lobe's blur (as for the point light). Limits: a light
+// much smaller than the lobe gives K_j -> A_H g(h_c - m_j), which is the point-light reference
+// of the light's centre times the solid angle (A_H (wo.h) / h.z = Ω / 4) — the same glints;
+// a lobe much narrower than the light gives K_j -> [r_j hits the emitter], a mirror flake.
+// (An earlier version used mirror flakes under every area light; then a small light lit a
+// few flakes at full radiance where the point light lit many through their lobes, and the
+// glint counts of every method read 0.05-0.11 of the reference's, docs/quality.md.)
 //
-// The normal bins searched cover every half-vector of the emitter: its directions lie in the
-// cone of half-angle beta = asin(R / |c|) about the centre direction (R the bounding radius),
-// and along a great circle from the centre direction the half-vector h = normalize(w + wo)
-// moves at most 1 / (2 cos(theta / 2)) as fast as w (theta the angle between w and wo; the
-// tangential stretch of the half-angle map), so within beta / (2 cos((theta_c + beta) / 2)) of
-// the centre's half-vector; disk coordinates move no more than the angle. Where the cone
-// reaches -wo (theta_c + beta >= pi, or the point inside R), the whole disk is searched.
+// K is computed in the emitter's own coordinates, where H is a unit square (rect: the ray
+// r_j hits the emitter's plane at c + s ex + t ey, H is |s|, |t| <= 1) or a unit disk (sphere:
+// the central projection of r_j onto the plane tangent to the sphere's direction wc, over
+// tan beta, beta the angular radius; H is |u| <= 1), so the region itself is exact; the lobe
+// is carried there by the half-vector map linearized over the emitter (secants across it:
+// the disk offsets of the edge midpoints, or of the cap's rim points), so near H's boundary
+// the lobe's width is the one at the light's centre. Rect: the region is a parallelogram
+// spanned by the secants a, b (disk units per unit s, t), and K = strip_s strip_t, each the
+// share of the lobe between two opposite edges (perpendicular distances (1 -+ s) |a x b| / |b|,
+// an erf each); exact for a rectangle, and for a parallelogram its integral over the flake's
+// position is still exactly the region's area (energy kept), only the kernel's shape is skewed.
+// Sphere: the image of the unit disk under A = [a b] is an ellipse with the semi-axes of A's
+// singular values along its singular vectors, so in the singular frame the isotropic lobe has
+// stds Q_SIGMA / S_i per axis; K is its integral over the unit disk, an 8-point Gauss–Legendre
+// rule across the ±3 std window of the narrower axis (substituted v = sin φ to remove the
+// chord's square-root end points) of the erf chord along the other, renormalized by the
+// window's mass erf(3 / √2) (absolute error below 0.004 against a 3000-point rule over the
+// range of stds and positions, measured in Python). Where the linearization does not hold
+// (the shading point inside the emitter's bound, or the emitter reaching -wo), and for disk
+// lights (not among `glints quality --light`'s), the mirror rule K = [r_j hits the emitter].
+//
+// The normal bins searched cover every half-vector of the emitter and the lobe's reach
+// (3.5 Q_SIGMA) around them: the emitter's directions lie in the cone of half-angle
+// beta = asin(R / |c|) about the centre direction (R the bounding radius), and along a great
+// circle from the centre direction the half-vector h = normalize(w + wo) moves at most
+// 1 / (2 cos(theta / 2)) as fast as w (theta the angle between w and wo; the tangential
+// stretch of the half-angle map), so within beta / (2 cos((theta_c + beta) / 2)) of the
+// centre's half-vector; disk coordinates move no more than the angle. Where the cone reaches
+// -wo (theta_c + beta >= pi, or the point inside R), the whole disk is searched.
 
 // Whether the ray from the origin along unit r hits the emitter from its emitting side.
 fn q_area_hit(al: AreaLight, r: vec3f) -> bool {
@@ -327,14 +378,114 @@ fn q_area_bound(al: AreaLight) -> f32 {
     return al.radius;
 }
 
+// How K is computed for one pixel (see above).
+const Q_REG_RECT: u32 = 0u;
+const Q_REG_CAP: u32 = 1u;
+const Q_REG_MIRROR: u32 = 2u;
+// erf(3 / sqrt(2)): the mass of a 1D Gaussian within 3 std (the cap rule's window).
+const Q_MASS1D3: f32 = 0.99730020393;
+const Q_INV_SQRT2: f32 = 0.70710678118;
+const Q_INV_SQRT_PI: f32 = 0.56418958354;
+
+struct QRegion {
+    kind: u32,
+    al: AreaLight,
+    // Rect: 1 / (std sqrt 2) of the lobe across the s and t edges in units of s and t
+    // (perpendicular disk distance per unit / (Q_SIGMA sqrt 2)). Cap: the lobe's std along the
+    // ellipse's two principal axes in units of the semi-axes.
+    k: vec2f,
+    // Cap: the tangent basis at wc, tan beta, the principal frame (cos, sin) in u.
+    wc: vec3f,
+    e1: vec3f,
+    e2: vec3f,
+    tanb: f32,
+    rot: vec2f,
+}
+
+// The disk point of the half vector of direction p (not normalized) and wo.
+fn q_hdisk(p: vec3f, wo: vec3f) -> vec2f {
+    return normalize(normalize(p) + wo).xy;
+}
+
+// The share of a 1D Gaussian centred at c (offset in units where 1 / (std sqrt 2) = k) inside
+// [-hw, hw]: (erf((hw - c) k) + erf((hw + c) k)) / 2; for a strip much narrower than the
+// Gaussian its first-order form (2 hw k / sqrt(pi)) exp(-(c k)^2), which the difference of two
+// erfs near each other would lose to rounding.
+fn q_strip(c: f32, hw: f32, k: f32) -> f32 {
+    if hw * k < 1e-2 { return 2.0 * hw * k * Q_INV_SQRT_PI * exp(-(c * k) * (c * k)); }
+    return max(0.5 * (erf_approx((hw - c) * k) + erf_approx((hw + c) * k)), 0.0);
+}
+
+// One node of the cap rule: the window [lo, hi] of angles φ (v = sin φ along the narrow axis),
+// Gauss–Legendre node x in [-1, 1].
+fn q_cap_node(x: f32, lo: f32, hi: f32, mu: vec2f, sd: vec2f) -> f32 {
+    let ph = 0.5 * (lo + hi) + 0.5 * (hi - lo) * x;
+    let v = sin(ph);
+    let c = cos(ph);
+    let z = (v - mu.x) / sd.x;
+    let n = exp(-0.5 * z * z) / (sd.x * sqrt(2.0 * PI));
+    return n * q_strip(mu.y, c, Q_INV_SQRT2 / sd.y) * c;
+}
+
+// The integral over the unit disk of a Gaussian of mean mu and axis stds sd (the narrower
+// first), by the 8-point Gauss–Legendre rule over the ±3 std window of the first axis.
+fn q_disk_share(mu: vec2f, sd: vec2f) -> f32 {
+    let lo = asin(clamp(mu.x - 3.0 * sd.x, -1.0, 1.0));
+    let hi = asin(clamp(mu.x + 3.0 * sd.x, -1.0, 1.0));
+    if hi <= lo { return 0.0; }
+    // Nodes and weights of the 8-point rule (Abramowitz & Stegun 25.4.30).
+    var acc = 0.3626837833783620 * (q_cap_node(-0.1834346424956498, lo, hi, mu, sd) + q_cap_node(0.1834346424956498, lo, hi, mu, sd));
+    acc += 0.3137066458778873 * (q_cap_node(-0.5255324099163290, lo, hi, mu, sd) + q_cap_node(0.5255324099163290, lo, hi, mu, sd));
+    acc += 0.2223810344533745 * (q_cap_node(-0.7966664774136267, lo, hi, mu, sd) + q_cap_node(0.7966664774136267, lo, hi, mu, sd));
+    acc += 0.1012285362903763 * (q_cap_node(-0.9602898564975363, lo, hi, mu, sd) + q_cap_node(0.9602898564975363, lo, hi, mu, sd));
+    return clamp(acc * 0.5 * (hi - lo) / Q_MASS1D3, 0.0, 1.0);
+}
+
+// K for one flake of mirror direction r (unit, above the horizon).
+fn q_region_share(rg: QRegion, r: vec3f) -> f32 {
+    if rg.kind == Q_REG_MIRROR { return select(0.0, 1.0, q_area_hit(rg.al, r)); }
+    if rg.kind == Q_REG_RECT {
+        let nrm = cross(rg.al.ex, rg.al.ey);
+        let dn = dot(r, nrm);
+        if dn >= 0.0 { return 0.0; }
+        let q = r * (dot(rg.al.center, nrm) / dn) - rg.al.center;
+        let st = vec2f(dot(q, rg.al.ex) / dot(rg.al.ex, rg.al.ex), dot(q, rg.al.ey) / dot(rg.al.ey, rg.al.ey));
+        // Beyond 3.5 std of the lobe outside an edge: nothing (below 3e-4 of a flake).
+        if any((abs(st) - 1.0) * rg.k > vec2f(3.5 * Q_INV_SQRT2)) { return 0.0; }
+        return q_strip(st.x, 1.0, rg.k.x) * q_strip(st.y, 1.0, rg.k.y);
+    }
+    let rc = dot(r, rg.wc);
+    if rc <= 0.0 { return 0.0; }
+    let u = vec2f(dot(r, rg.e1), dot(r, rg.e2)) / (rc * rg.tanb);
+    let mu = vec2f(rg.rot.x * u.x + rg.rot.y * u.y, -rg.rot.y * u.x + rg.rot.x * u.y);
+    let smax = max(rg.k.x, rg.k.y);
+    let d = length(mu);
+    if d >= 1.0 + 3.5 * smax { return 0.0; }
+    if d <= 1.0 - 3.5 * smax { return 1.0; }
+    // A region far smaller than the lobe (both stds above 5 semi-axes): the lobe is flat across
+    // it, K = the unit disk's area times the lobe's density at mu, exp(-|mu / sd|² / 2) /
+    // (2 sd.x sd.y); relative error about 1 / (4 sd²) (exactly that at mu = 0), below 1 %.
+    if min(rg.k.x, rg.k.y) >= 5.0 {
+        let z = mu / rg.k;
+        return exp(-0.5 * dot(z, z)) / (2.0 * rg.k.x * rg.k.y);
+    }
+    // The narrower axis first (the rule's window along it).
+    if rg.k.x <= rg.k.y { return q_disk_share(mu, rg.k); }
+    return q_disk_share(mu.yx, rg.k.yx);
+}
+
 // The reference ∫ f cos dω over the emitter for one pixel, from pair `start` on: (value,
-// flakes that reflect it, clipped, estimated) and where to resume, as reference_eval.
+// the flakes' summed shares K, clipped, estimated) and where to resume, as reference_eval.
 fn reference_eval_area(s: GlintSurface, al: AreaLight, wo: vec3f, start: u32) -> QPass {
     if wo.z <= 0.0 { return QPass(vec4f(0.0), Q_DONE); }
     let dist = length(al.center);
     let rb = q_area_bound(al);
-    // Wholly below the horizon: nothing.
+    // Wholly below the horizon, or a rect seen from its back: nothing.
     if al.center.z + rb <= 0.0 { return QPass(vec4f(0.0), Q_DONE); }
+    if al.shape != AREA_SPHERE && dot(al.center, cross(al.ex, al.ey)) >= 0.0 { return QPass(vec4f(0.0), Q_DONE); }
+    var rg: QRegion;
+    rg.al = al;
+    rg.kind = Q_REG_MIRROR;
     // The disk box of the emitter's half-vectors (see above).
     var lo_d = vec2f(-1.0);
     var hi_d = vec2f(1.0);
@@ -345,13 +496,134 @@ fn reference_eval_area(s: GlintSurface, al: AreaLight, wo: vec3f, start: u32) ->
         let th = theta_c + beta;
         if th < PI - 1e-3 {
             let hc = normalize(wc + wo);
+            let ext = beta / (2.0 * cos(0.5 * th)) * 1.001 + 1e-6 + 3.5 * Q_SIGMA;
+            lo_d = max(hc.xy - ext, vec2f(-1.0));
+            hi_d = min(hc.xy + ext, vec2f(1.0));
+            if al.shape == AREA_SPHERE {
+                // The cap's tangent basis (e1 toward wo) and the ellipse of its half vectors.
+                var e1 = wo - wc * dot(wo, wc);
+                if dot(e1, e1) < 1e-12 { e1 = select(cross(wc, vec3f(0.0, 0.0, 1.0)), cross(wc, vec3f(1.0, 0.0, 0.0)), abs(wc.z) > 0.9); }
+                e1 = normalize(e1);
+                let e2 = cross(wc, e1);
+                let tb = tan(beta);
+                let a = 0.5 * (q_hdisk(wc + tb * e1, wo) - q_hdisk(wc - tb * e1, wo));
+                let b = 0.5 * (q_hdisk(wc + tb * e2, wo) - q_hdisk(wc - tb * e2, wo));
+                // Singular values and right singular vectors of [a b]: the eigen-decomposition
+                // of its Gram matrix [[p, q], [q, r]].
+                let p = dot(a, a);
+                let q = dot(a, b);
+                let r = dot(b, b);
+                let disc = sqrt(0.25 * (p - r) * (p - r) + q * q);
+                let s1 = sqrt(max(0.5 * (p + r) + disc, 0.0));
+                let s2 = sqrt(max(0.5 * (p + r) - disc, 0.0));
+                let ang = 0.5 * atan2(2.0 * q, p - r);
+                if s2 > 0.0 {
+                    rg.kind = Q_REG_CAP;
+                    rg.wc = wc;
+                    rg.e1 = e1;
+                    rg.e2 = e2;
+                    rg.tanb = tb;
+                    rg.rot = vec2f(cos(ang), sin(ang));
+                    rg.k = Q_SIGMA / vec2f(s1, s2);
+                }
+            } else if al.shape == AREA_RECT {
+                let a = 0.5 * (q_hdisk(al.center + al.ex, wo) - q_hdisk(al.center - al.ex, wo));
+                let b = 0.5 * (q_hdisk(al.center + al.ey, wo) - q_hdisk(al.center - al.ey, wo));
+                let cr = abs(a.x * b.y - a.y * b.x);
+                if cr > 0.0 {
+                    rg.kind = Q_REG_RECT;
+                    rg.k = vec2f(cr / length(b), cr / length(a)) * (Q_INV_SQRT2 / Q_SIGMA);
+                }
+            }
+        }
+    }
+    let fp = q_clip_cells(s);
+    let r = q_flake_sum(s.uv, fp, vec2i(floor(lo_d / Q_BIN)), vec2i(floor(hi_d / Q_BIN)), vec2f(0.0), Q_MODE_AREA, rg, wo, start);
+    let v = r.sum * fp.norm_k / (Q_LAMBDA * max(wo.z, COS_EPS));
+    return QPass(vec4f(select(0.0, v, v == v && v < 3.0e38), r.hits, fp.clipped, r.estimated), r.next);
+}
+
+// ---- under the environment (issue 21) ----
+//
+// Each flake is a mirror reflecting the environment's radiance in its mirror direction
+// r = 2 (wo.m) m - wo: the area light's estimator with the emitter's indicator replaced by
+// the radiance L(r) (the environment is at infinity, so r alone says what a flake sees).
+// With the footprint weight k the pixel value is
+//   (1 / lambda) sum_j k(u_j - uv) L(r_j) G2(r_j, wo) F(wo.m_j) (wo.m_j) / (wo.z m_j.z),
+// whose mean over the flake process is ∫ D G2 F L / (4 wo.z) dω: the smooth BRDF integrated
+// over the environment (as under an area light; no lobe blur). Every flake reflects something,
+// so the normal bins searched are all those where D is not negligible: the disk box of half
+// side QE_BOX (kernel.rs: Beckmann tan θ <= 4 alpha, where D / D(0) = exp(-16); GGX the whole
+// disk, its tails being heavy). The environment is the procedural sky (env.rs Sky), one
+// channel, evaluated exactly per flake (no texels): sky and ground by Sky::sky_radiance, the
+// sun as a disc of radiance QE_SUN_L about QE_SUN_DIR (world, the environment's rotation
+// applied) of angular radius acos(QE_SUN_COS). The work per pixel is the flakes of its
+// footprint: Q_BUDGET bounds it as for the other lights, except in the few normal bins that
+// can reflect the sun (its half-vector box, as an area light's), whose flakes are all summed:
+// so a pixel's sun flakes are exact and only the sky's many dim flakes may be a scaled subset
+// (`estimated`); a deterministic seed as always.
+
+// The pixel's tangent frame in world space (set by reference_eval_env).
+var<private> qe_t: vec3f;
+var<private> qe_b: vec3f;
+var<private> qe_n: vec3f;
+// Flakes of this pass that reflect the sun (what reference_eval_env reports as its count).
+var<private> qe_sun_hits: f32;
+// The normal bins that can reflect the sun (inclusive; empty without one): q_flake_sum
+// evaluates every flake of these, never a Q_BUDGET subset.
+var<private> qe_sun_b0: vec2i;
+var<private> qe_sun_b1: vec2i;
+
+// Sky and ground radiance in world direction d (unit; the sky depends on d.y only, so the
+// rotation about +y does not change it): mix(horizon, zenith, y^0.4) above, ground below.
+fn qe_sky(d: vec3f) -> f32 {
+    if d.y >= 0.0 { return mix(QE_HORIZON, QE_ZENITH, pow(max(d.y, 1e-30), 0.4)); }
+    return QE_GROUND;
+}
+
+// The environment's radiance in world direction d (unit): the sky plus the sun disc.
+fn qe_radiance(d: vec3f) -> f32 {
+    var l = qe_sky(d);
+    if QE_SUN_L > 0.0 && dot(d, QE_SUN_DIR) >= QE_SUN_COS {
+        l += QE_SUN_L;
+        qe_sun_hits += 1.0;
+    }
+    return l;
+}
+
+// The reference ∫ f cos L dω over the environment for one pixel, from pair `start` on:
+// (value, flakes evaluated that reflect the sun, clipped, estimated) and where to resume, as
+// reference_eval.
+fn reference_eval_env(s: GlintSurface, wo: vec3f, start: u32) -> QPass {
+    if wo.z <= 0.0 { return QPass(vec4f(0.0), Q_DONE); }
+    qe_sun_hits = 0.0;
+    qe_t = s.t;
+    qe_b = s.b;
+    qe_n = s.n;
+    let fp = q_clip_cells(s);
+    var no_light: QRegion;
+    let b = vec2f(QE_BOX);
+    // The sun's half-vectors, as an area light's (reference_eval_area): the disc is the cone
+    // of half-angle beta about its direction wc, whose half-vectors lie within
+    // beta / (2 cos((theta_c + beta) / 2)) of wc's (theta_c the angle between wc and wo).
+    qe_sun_b0 = vec2i(1);
+    qe_sun_b1 = vec2i(0);
+    if QE_SUN_L > 0.0 {
+        let wc = normalize(vec3f(dot(QE_SUN_DIR, s.t), dot(QE_SUN_DIR, s.b), dot(QE_SUN_DIR, s.n)));
+        let beta = acos(clamp(QE_SUN_COS, -1.0, 1.0));
+        let th = acos(clamp(dot(wc, wo), -1.0, 1.0)) + beta;
+        var lo_d = vec2f(-1.0);
+        var hi_d = vec2f(1.0);
+        if th < PI - 1e-3 {
+            let hc = normalize(wc + wo);
             let ext = beta / (2.0 * cos(0.5 * th)) * 1.001 + 1e-6;
             lo_d = max(hc.xy - ext, vec2f(-1.0));
             hi_d = min(hc.xy + ext, vec2f(1.0));
         }
+        qe_sun_b0 = vec2i(floor(lo_d / Q_BIN));
+        qe_sun_b1 = vec2i(floor(hi_d / Q_BIN));
     }
-    let fp = q_clip_cells(s);
-    let r = q_flake_sum(s.uv, fp, vec2i(floor(lo_d / Q_BIN)), vec2i(floor(hi_d / Q_BIN)), vec2f(0.0), true, al, wo, start);
+    let r = q_flake_sum(s.uv, fp, vec2i(floor(-b / Q_BIN)), vec2i(floor(b / Q_BIN)), vec2f(0.0), Q_MODE_ENV, no_light, wo, start);
     let v = r.sum * fp.norm_k / (Q_LAMBDA * max(wo.z, COS_EPS));
-    return QPass(vec4f(select(0.0, v, v == v && v < 3.0e38), r.hits, fp.clipped, r.estimated), r.next);
+    return QPass(vec4f(select(0.0, v, v == v && v < 3.0e38), qe_sun_hits, fp.clipped, r.estimated), r.next);
 }

@@ -92,6 +92,12 @@ pub fn write(f: &QualityFile, path: &Path) -> Result<usize> {
     writeln!(s, "# Image quality (glints quality)\n")?;
     writeln!(s, "Adapter: **{}** ({}, {}). Size {}x{} per view; {} orbit frames, {} zoom frames; {:.0} s. {}.\n", f.adapter.name, f.adapter.backend, f.adapter.driver, f.size[0], f.size[1], f.orbit_frames, f.zoom_frames, f.seconds, f.date)?;
     writeln!(s, "Configuration: Beckmann/base alpha {}, grey metal F0 0.9, log density {} per unit UV area given to every method with a log-density parameter; the reference matches each method's mean density (log-normal randomization: exp(mu + s²/2)). Definitions: docs/quality-method.md. Command: `{}`\n", f.alpha, f.log_density, f.command)?;
+    if f.results.is_empty() {
+        // `--env-only`: the environments alone.
+        env_section(&mut s, f)?;
+        glints_render::output::write_bytes_atomic(path, s.as_bytes())?;
+        return Ok(0);
+    }
     writeln!(s, "## Energy (footprint average over the smooth BRDF; goal within 2 % for {})\n", energy_goal_methods().join(", "))?;
     writeln!(s, "| method | point light | directional | reference (point / dir.) | goal met |\n|---|---|---|---|---|")?;
     for r in &f.results {
@@ -135,6 +141,7 @@ pub fn write(f: &QualityFile, path: &Path) -> Result<usize> {
         }
         writeln!(s)?;
     }
+    env_section(&mut s, f)?;
     let mut images = 0;
     writeln!(s, "## Plots\n")?;
     let groups: Vec<String> = f.results.iter().map(|r| r.method.clone()).collect();
@@ -161,4 +168,19 @@ pub fn write(f: &QualityFile, path: &Path) -> Result<usize> {
     }
     glints_render::output::write_bytes_atomic(path, s.as_bytes())?;
     Ok(images)
+}
+
+/// The `--env` table (nothing without environments).
+fn env_section(s: &mut String, f: &QualityFile) -> Result<()> {
+    if f.env.is_empty() {
+        return Ok(());
+    }
+    writeln!(s, "## Under environments (`--env`; the still plane view and its slow orbit; goal: energy within 2 % of the smooth lobe for methods with an environment entry point, glint ratio within 0.5–2)\n")?;
+    writeln!(s, "Every value is over the smooth BRDF integrated over the environment exactly, except \"/ smooth lobe\": over the method's own glints-off result (its split sum).\n")?;
+    writeln!(s, "| method | environment | energy / smooth lobe | energy / exact | smooth lobe / exact | reference / exact | glints / UV² | reference | ratio | flicker | reference | ratio | reference sun flakes / pixel | reference pixels estimated / clipped |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")?;
+    for e in &f.env {
+        writeln!(s, "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |", e.method, e.env, num(e.energy_vs_smooth_lobe), num(e.energy), num(e.smooth_lobe_vs_exact), num(e.ref_energy), num(e.glints_per_uv), num(e.ref_glints_per_uv), num(e.glint_ratio), num(e.flicker), num(e.ref_flicker), num(e.flicker_ratio), num(e.ref_sun_flakes_per_pixel), e.ref_estimated_pixels, e.ref_clipped_pixels)?;
+    }
+    writeln!(s)?;
+    Ok(())
 }
