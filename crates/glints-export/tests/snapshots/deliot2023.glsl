@@ -1352,40 +1352,40 @@ vec3 deliot2023_eval(Deliot2023Params p_4, Deliot2023Pixel px_2, Material m_4, v
 
 vec3 deliot2023_eval_area(Deliot2023Params p_5, Deliot2023Pixel px_3, Material m_5, AreaLight light_6, vec3 wo_11) {
     vec3 _e5 = material_f0_(m_5);
-    vec3 _e8 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, _e5);
+    vec3 _e12 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, vec3(0.0, 1.0, 0.0));
+    vec3 smooth_i = max(mix(vec3(_e12.x), vec3(_e12.y), _e5), vec3(0.0));
     if ((m_5.glints == 0u)) {
-        return _e8;
+        return smooth_i;
     }
     if ((wo_11.z <= 0.0)) {
         return vec3(0.0);
     }
-    float _e17 = area_solid_angle(light_6);
-    if (!((_e17 > 0.0))) {
+    float _e29 = area_solid_angle(light_6);
+    if (!((_e29 > 0.0))) {
         return vec3(0.0);
     }
-    vec3 _e24 = area_representative_dir(light_6, wo_11, m_5.alpha);
-    if ((_e24.z <= 0.0)) {
-        return _e8;
+    vec3 _e36 = area_representative_dir(light_6, wo_11, m_5.alpha);
+    if ((_e36.z <= 0.0)) {
+        return smooth_i;
     }
-    vec3 h_6 = normalize((_e24 + wo_11));
+    vec3 h_6 = normalize((_e36 + wo_11));
     float rr_3 = p_5.microfacet_roughness;
-    float wh = max(dot(_e24, h_6), COS_EPS);
-    float k_cells = ((_e17 * h_6.z) / (((4.0 * wh) * rr_3) * rr_3));
+    float wh = max(dot(_e36, h_6), COS_EPS);
+    float k_cells = ((_e29 * h_6.z) / (((4.0 * wh) * rr_3) * rr_3));
     if ((k_cells <= DELIOT2023_AREA_SWITCH)) {
-        vec3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_11);
-        return (_e43 * _e17);
+        vec3 _e55 = deliot2023_eval(p_5, px_3, m_5, _e36, wo_11);
+        return (_e55 * _e29);
     }
-    vec3 _e49 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, vec3(1.0));
-    float i1_ = _e49.x;
-    float _e53 = smith_g2_(_e24, wo_11, m_5.alpha, m_5.ndf);
-    float g2_ = max(_e53, 1e-6);
+    float i1_ = _e12.y;
+    float _e60 = smith_g2_(_e36, wo_11, m_5.alpha, m_5.ndf);
+    float g2_ = max(_e60, 1e-6);
     float p_h = (((i1_ * wo_11.z) * h_6.z) / (g2_ * wh));
     float hit_2 = clamp((p_h / (px_3.d_max * rr_3)), 0.0, 1.0);
     if (!((hit_2 > 0.0))) {
         return vec3(0.0);
     }
-    float _e79 = deliot2023_sum(px_3, (h_6.xy / vec2(rr_3)), hit_2, (p_5.unbiased_count != 0u));
-    vec3 res_1 = (_e8 * (_e79 / hit_2));
+    float _e86 = deliot2023_sum(px_3, (h_6.xy / vec2(rr_3)), hit_2, (p_5.unbiased_count != 0u));
+    vec3 res_1 = (smooth_i * (_e86 / hit_2));
     bvec3 ok_1 = bvec3(greaterThanEqual(res_1, vec3(0.0)).x && lessThan(res_1, vec3(1e30)).x, greaterThanEqual(res_1, vec3(0.0)).y && lessThan(res_1, vec3(1e30)).y, greaterThanEqual(res_1, vec3(0.0)).z && lessThan(res_1, vec3(1e30)).z);
     return mix(vec3(0.0), res_1, ok_1);
 }

@@ -1607,40 +1607,40 @@ metal::float3 deliot2023_eval_area(
     metal::texture2d<uint, metal::access::sample> deliot2023_noise
 ) {
     metal::float3 _e5 = material_f0_(m_5);
-    metal::float3 _e8 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, _e5, ltc_table);
+    metal::float3 _e12 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, metal::float3(0.0, 1.0, 0.0), ltc_table);
+    metal::float3 smooth_i = metal::max(metal::mix(metal::float3(_e12.x), metal::float3(_e12.y), _e5), metal::float3(0.0));
     if (m_5.glints == 0u) {
-        return _e8;
+        return smooth_i;
     }
     if (wo_11.z <= 0.0) {
         return metal::float3(0.0);
     }
-    float _e17 = area_solid_angle(light_6);
-    if (!((_e17 > 0.0))) {
+    float _e29 = area_solid_angle(light_6);
+    if (!((_e29 > 0.0))) {
         return metal::float3(0.0);
     }
-    metal::float3 _e24 = area_representative_dir(light_6, wo_11, m_5.alpha);
-    if (_e24.z <= 0.0) {
-        return _e8;
+    metal::float3 _e36 = area_representative_dir(light_6, wo_11, m_5.alpha);
+    if (_e36.z <= 0.0) {
+        return smooth_i;
     }
-    metal::float3 h_6 = metal::normalize(_e24 + wo_11);
+    metal::float3 h_6 = metal::normalize(_e36 + wo_11);
     float rr_3 = p_5.microfacet_roughness;
-    float wh = metal::max(metal::dot(_e24, h_6), COS_EPS);
-    float k_cells = (_e17 * h_6.z) / (((4.0 * wh) * rr_3) * rr_3);
+    float wh = metal::max(metal::dot(_e36, h_6), COS_EPS);
+    float k_cells = (_e29 * h_6.z) / (((4.0 * wh) * rr_3) * rr_3);
     if (k_cells <= DELIOT2023_AREA_SWITCH) {
-        metal::float3 _e43 = deliot2023_eval(p_5, px_3, m_5, _e24, wo_11, deliot2023_noise);
-        return _e43 * _e17;
+        metal::float3 _e55 = deliot2023_eval(p_5, px_3, m_5, _e36, wo_11, deliot2023_noise);
+        return _e55 * _e29;
     }
-    metal::float3 _e49 = area_smooth_specular(light_6, wo_11, m_5.alpha, m_5.ndf, metal::float3(1.0), ltc_table);
-    float i1_ = _e49.x;
-    float _e53 = smith_g2_(_e24, wo_11, m_5.alpha, m_5.ndf);
-    float g2_ = metal::max(_e53, 0.000001);
+    float i1_ = _e12.y;
+    float _e60 = smith_g2_(_e36, wo_11, m_5.alpha, m_5.ndf);
+    float g2_ = metal::max(_e60, 0.000001);
     float p_h = ((i1_ * wo_11.z) * h_6.z) / (g2_ * wh);
     float hit_2 = metal::clamp(p_h / (px_3.d_max * rr_3), 0.0, 1.0);
     if (!((hit_2 > 0.0))) {
         return metal::float3(0.0);
     }
-    float _e79 = deliot2023_sum(px_3, h_6.xy / metal::float2(rr_3), hit_2, p_5.unbiased_count != 0u, deliot2023_noise);
-    metal::float3 res_1 = _e8 * (_e79 / hit_2);
+    float _e86 = deliot2023_sum(px_3, h_6.xy / metal::float2(rr_3), hit_2, p_5.unbiased_count != 0u, deliot2023_noise);
+    metal::float3 res_1 = smooth_i * (_e86 / hit_2);
     metal::bool3 ok_1 = (res_1 >= metal::float3(0.0)) & (res_1 < metal::float3(1000000000000000000000000000000.0));
     return metal::select(metal::float3(0.0), res_1, ok_1);
 }

@@ -1317,7 +1317,11 @@ const DELIOT2023_AREA_SWITCH: f32 = 1.0;
 
 fn deliot2023_eval_area(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, light: AreaLight, wo: vec3f) -> vec3f {
     let f0 = material_f0(m);
-    let smooth_i = area_smooth_specular(light, wo, m.alpha, m.ndf, f0);
+    // The lobe's integral is linear in F0 (Schlick: F = F0 (1 - s) + s), so one LTC call with
+    // F0 = (0, 1, ·) gives the integrals for F0 = 0 (x) and F0 = 1 (y: I₁ below) and the
+    // material's is their blend: one call of 48 lobe evaluations a light instead of two.
+    let i01 = area_smooth_specular(light, wo, m.alpha, m.ndf, vec3f(0.0, 1.0, 0.0));
+    let smooth_i = max(mix(vec3f(i01.x), vec3f(i01.y), f0), vec3f(0.0));
     if m.glints == 0u { return smooth_i; }
     if wo.z <= 0.0 { return vec3f(0.0); }
     let omega = area_solid_angle(light);
@@ -1332,7 +1336,7 @@ fn deliot2023_eval_area(p: Deliot2023Params, px: Deliot2023Pixel, m: Material, l
     if k_cells <= DELIOT2023_AREA_SWITCH {
         return deliot2023_eval(p, px, m, w, wo) * omega;
     }
-    let i1 = area_smooth_specular(light, wo, m.alpha, m.ndf, vec3f(1.0)).x;
+    let i1 = i01.y;
     let g2 = max(smith_g2(w, wo, m.alpha, m.ndf), 1e-6);
     let p_h = i1 * wo.z * h.z / (g2 * wh);
     let hit = clamp(p_h / (px.d_max * rr), 0.0, 1.0);
