@@ -246,6 +246,29 @@ pub struct QualityFile {
     pub env: Vec<envq::EnvResult>,
 }
 
+impl QualityFile {
+    /// The file of one run: the adapter, the run's configuration from `a`, its `(orbit, zoom)`
+    /// frame counts, the seconds since `start`, and its results.
+    #[allow(clippy::too_many_arguments)]
+    fn of_run(r: &Renderer, a: &QualityArgs, command: &str, size: [u32; 2], frames: (usize, usize), start: Instant, results: Vec<MethodResult>, env: Vec<envq::EnvResult>) -> Self {
+        QualityFile {
+            adapter: adapter_of(r),
+            size,
+            date: now_utc(),
+            command: command.into(),
+            log_density: a.log_density,
+            alpha: a.alpha,
+            ndf: "beckmann".into(),
+            orbit_frames: frames.0,
+            zoom_frames: frames.1,
+            seconds: start.elapsed().as_secs_f64(),
+            definitions: DEFINITIONS.into(),
+            results,
+            env,
+        }
+    }
+}
+
 pub const DEFINITIONS: &str = "See docs/quality-method.md. energy: sum of the method's specular radiance over the smooth BRDF's (same NDF, alpha) on the plane (1 = exact). contrast: std/mean of radiance/smooth in the highlight. glints_per_uv: 4-connected components with radiance > 4x smooth per unit UV area. flicker: mean over orbit frame pairs of sum|L_t - L_{t-1} reprojected| / sum max (flicker: the plane; flicker_sphere, flicker_model: orbits around the sphere and the test model; flicker_normal_map: the sphere's orbit with a procedural normal map filtered per pixel, mean normal and slope covariance as LEAN mapping gives). zoom_jump: largest relative change of region mean or contrast between consecutive zoom frames. periodicity: largest autocorrelation of the glint mask (radiance > 3x its 17x17 local mean) away from the origin. seam: relative L1 error to the smooth BRDF near UV seams over far from seams. top_energy: fraction of the point-light view's energy in its brightest 0.01 % of pixels. peak_to_smooth: its brightest pixel over the smooth lobe's peak. hl_p99, hl_p999: 99th and 99.9th percentiles of radiance/smooth in the highlight. env (--env): per method and environment on the plane's still view and orbit, energy = sum of the method's environment shading over the smooth BRDF integrated over the environment exactly, energy_vs_smooth_lobe = over its own glints-off split sum, ref_energy = the mirror-flake reference's, glints against 4x the method's split sum (reference: the exact integral), flicker on the orbit. *_ratio: method over reference.";
 
 /// The views of one run, shared by every method (records do not depend on the method).
@@ -874,21 +897,7 @@ pub fn run(r: &Renderer, a: &QualityArgs, command: &str) -> Result<QualityFile> 
         });
     }
     eprintln!("\r\x1b[2K{} methods measured in {:.0}s", ms.len(), start.elapsed().as_secs_f64());
-    let file = QualityFile {
-        adapter: adapter_of(r),
-        size: [w, h],
-        date: now_utc(),
-        command: command.into(),
-        log_density: a.log_density,
-        alpha: a.alpha,
-        ndf: "beckmann".into(),
-        orbit_frames: v.orbit.len(),
-        zoom_frames: v.zoom.len(),
-        seconds: start.elapsed().as_secs_f64(),
-        definitions: DEFINITIONS.into(),
-        results,
-        env: env_results,
-    };
+    let file = QualityFile::of_run(r, a, command, [w, h], (v.orbit.len(), v.zoom.len()), start, results, env_results);
     write_file(file, a)
 }
 
@@ -938,21 +947,7 @@ fn run_env_only(r: &Renderer, a: &QualityArgs, ms: &[&'static MethodInfo], comma
         env_results.extend(measure_envs(r, m, &p, &matched, &mat, &envs, &orbit)?);
     }
     eprintln!("\r\x1b[2K{} methods measured under {} environments in {:.0}s", ms.len(), envs.len(), start.elapsed().as_secs_f64());
-    let file = QualityFile {
-        adapter: adapter_of(r),
-        size: [w, h],
-        date: now_utc(),
-        command: command.into(),
-        log_density: a.log_density,
-        alpha: a.alpha,
-        ndf: "beckmann".into(),
-        orbit_frames: orbit.len(),
-        zoom_frames: 0,
-        seconds: start.elapsed().as_secs_f64(),
-        definitions: DEFINITIONS.into(),
-        results: Vec::new(),
-        env: env_results,
-    };
+    let file = QualityFile::of_run(r, a, command, [w, h], (orbit.len(), 0), start, Vec::new(), env_results);
     write_file(file, a)
 }
 
