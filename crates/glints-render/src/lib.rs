@@ -28,3 +28,10 @@ pub use error::{Error, Result};
 pub use gpu::{Gpu, GpuOptions};
 pub use renderer::{FrameSettings, RenderOutput, Renderer, ShadingPath, Targets, ToneMap};
 pub use scene::Scene;
+
+/// The process's resident memory in kB (`VmRSS` of /proc/self/status; None off Linux): what
+/// the viewer's scripted mode and the memory tests read (issue 15).
+pub fn resident_kb() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    s.lines().find_map(|l| l.strip_prefix("VmRSS:"))?.trim().trim_end_matches("kB").trim().parse().ok()
+}

@@ -11,6 +11,7 @@ use eframe::egui::{self, Color32, Pos2, Rect, Sense, Stroke, Vec2};
 use glints_methods::params::ParamKind;
 use glints_methods::MethodInfo;
 use glints_render::mesh::MeshKind;
+use glints_render::resident_kb;
 use glints_render::night::{self, NIGHT_LOOP_SECONDS};
 use glints_render::renderer::{FrameTimes, GpuScene};
 use glints_render::scene::{LightKind, Material, OrbitCamera};
@@ -98,11 +99,6 @@ struct Script {
     rss_ref: Option<u64>,
 }
 
-/// The process's resident memory in kB (`VmRSS` of /proc/self/status; None off Linux).
-fn resident_kb() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    s.lines().find_map(|l| l.strip_prefix("VmRSS:"))?.trim().trim_end_matches("kB").trim().parse().ok()
-}
 
 /// Frames after which scripted mode reports the resident memory: 1, 10, every 100th, the last.
 fn reports_memory_at(frame: u64, last: u64) -> bool {

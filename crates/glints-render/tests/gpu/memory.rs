@@ -10,10 +10,9 @@ use std::process::Command;
 
 const CHILD_ENV: &str = "GLINTS_MEMORY_CHILD";
 
-/// The process's resident memory in kB (`VmRSS` of /proc/self/status).
+/// The process's resident memory in kB (`glints_render::resident_kb`; these tests need Linux).
 fn resident_kb() -> u64 {
-    let s = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status (these tests need Linux)");
-    s.lines().find_map(|l| l.strip_prefix("VmRSS:")).and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok()).expect("a VmRSS line in /proc/self/status")
+    glints_render::resident_kb().expect("a VmRSS line in /proc/self/status (these tests need Linux)")
 }
 
 /// Runs the ignored test `name` of this binary in a child process (argument `arg` in
